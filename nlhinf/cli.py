@@ -1,0 +1,167 @@
+"""Command line: ``python -m nlhinf {run, check, compare} ...``.
+
+A thin wrapper over :func:`nlhinf.sim.simulate`, :mod:`nlhinf.stability`
+and :mod:`nlhinf.compare`. Bad input ends with one line on stderr naming the
+problem and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from typing import NoReturn
+
+import numpy as np
+
+from . import __version__
+from .controllers import CONTROLLERS
+from .metrics import compute_metrics
+from .robots import ModelError
+from .scenarios import ScenarioError, available_scenarios, load_scenario
+from .synthesis import SynthesisError
+
+__all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"nlhinf: error: {message}\n")
+
+
+def _weights_dict(scenario) -> dict[str, object]:
+    w = scenario.weights
+    out: dict[str, object] = {
+        k: getattr(w, k).tolist() for k in ("Q1", "Q2", "Q3", "R", "Q12", "Q13", "Q23", "S1", "S2", "S3")
+    }
+    out["gamma"] = w.gamma if np.isfinite(w.gamma) else "inf"
+    return out
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .sim import simulate
+    from .stability import prepare
+
+    scenario = load_scenario(args.scenario)
+    design, prediction = prepare(scenario, (args.controller,))
+    _warn(scenario, prediction)
+    tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
+    metrics = compute_metrics(tape)
+    if args.json:
+        result = {
+            "scenario": scenario.name,
+            "controller": args.controller,
+            "seed": args.seed,
+            "control_rate_hz": scenario.control_rate,
+            "physics_timestep_s": scenario.physics_timestep,
+            "plant_parameters": tape.plant_parameters,
+            "plant_factors": tape.plant_factors,
+            "weights": _weights_dict(scenario),
+            "epsilon": scenario.epsilon,
+            "bounds": design.bounds.as_dict(),
+            "predicted_spectral_radius": prediction.radius[args.controller],
+            "metrics": metrics,
+            "version": __version__,
+        }
+        json.dump(result, sys.stdout, indent=2, allow_nan=True)
+        sys.stdout.write("\n")
+        return 0
+    print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.control_rate:g} Hz")
+    print("plant: " + "  ".join(f"{k}={v:.4g}" for k, v in tape.plant_parameters.items()))
+    if tape.diverged:
+        print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
+    joints = scenario.robot.joints
+    print(f"{'metric':32s}" + "".join(f"{j:>14s}" for j in joints))
+    for name, values in metrics.items():
+        if isinstance(values, dict):
+            print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
+    return 0
+
+
+def _warn(scenario, prediction) -> None:
+    for c in prediction.unstable():
+        print(f"nlhinf: warning: {scenario.name}: {c} predicted unstable (radius {prediction.radius[c]:.3g})", file=sys.stderr)
+    for c in prediction.chattering():
+        print(
+            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.epsilon:g} is too thin for "
+            f"{scenario.control_rate:g} Hz; its robust term will chatter (layer radius {prediction.layer_radius[c]:.3g})",
+            file=sys.stderr,
+        )
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .controllers import make_design
+    from .stability import min_boundary_layer, min_control_weight, predict
+
+    scenario = load_scenario(args.scenario)
+    if args.rate is not None:
+        scenario = dataclasses.replace(scenario, control_rate=args.rate)
+    design = make_design(scenario)
+    pred = predict(scenario, design)
+    print(f"{scenario.name} at {scenario.control_rate:g} Hz (frozen gains along the reference, box vertices)")
+    print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer radius':>14s}{'relay growth':>14s}  verdict")
+    for c, r in pred.radius.items():
+        layer = pred.layer_radius.get(c)
+        verdict = "UNSTABLE" if c in pred.unstable() else "stable"
+        if c in pred.chattering():
+            verdict += ", boundary layer chatters"
+        layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
+        print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
+    b = design.bounds
+    print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
+    if args.rule:
+        wu = min_control_weight(scenario, b)
+        sc = dataclasses.replace(scenario, weights=dataclasses.replace(scenario.weights, R=wu**2 * np.eye(scenario.robot.n)))
+        eps = min_boundary_layer(sc, make_design(sc, bounds=b))
+        print(f"rule at {scenario.control_rate:g} Hz: w_u = {wu:g} (R = {wu**2:.6g} I), epsilon = {eps:g}")
+    return 1 if pred.unstable() else 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from .compare import compare, format_report
+
+    if args.seeds < 1:
+        raise ScenarioError("--seeds must be at least 1")
+    scenario = load_scenario(args.scenario)
+    result = compare(scenario, seeds=range(args.first_seed, args.first_seed + args.seeds), workers=args.workers)
+    print(format_report(result))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _Parser(prog="python -m nlhinf", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=__version__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser("run", help="run one controller on one perturbed plant and print its metrics")
+    run.add_argument("scenario", help=f"a shipped scenario ({', '.join(available_scenarios())}) or a TOML path")
+    run.add_argument("--controller", required=True, choices=tuple(CONTROLLERS))
+    run.add_argument("--seed", type=int, default=0, help="seed of the plant's parameter draw")
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.set_defaults(func=_run)
+
+    check = sub.add_parser("check", help="predict the sampled-data stability of a scenario")
+    check.add_argument("scenario")
+    check.add_argument("--rate", type=float, help="control rate to check instead of the scenario's, Hz")
+    check.add_argument("--rule", action="store_true", help="also print the design rule's R and epsilon")
+    check.set_defaults(func=_check)
+
+    comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")
+    comp.add_argument("scenario")
+    comp.add_argument("--seeds", type=int, default=16)
+    comp.add_argument("--first-seed", type=int, default=0)
+    comp.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
+    comp.set_defaults(func=_compare)
+
+    args = parser.parse_args(argv)
+    if getattr(args, "rate", None) is not None and not args.rate > 0:
+        parser.error("--rate must be positive")
+    try:
+        return args.func(args)
+    except (ScenarioError, ModelError, SynthesisError) as exc:
+        print(f"nlhinf: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("nlhinf: interrupted", file=sys.stderr)
+        return 130

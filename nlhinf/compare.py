@@ -1,0 +1,135 @@
+"""Paired comparison of the controllers over randomised plants of one scenario.
+
+Every seed is one perturbed plant, driven by every controller (a paired
+design: ratios are taken seed by seed, then summarised by their median). Runs
+execute in worker processes; each (controller, seed) run is a pure function of
+its inputs, so the result does not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from .controllers import CONTROLLERS, Design
+from .metrics import compute_metrics
+from .scenarios import Scenario, load_scenario
+from .stability import prepare
+
+__all__ = ["RATIOS", "Comparison", "compare", "format_report"]
+
+#: Paired peak-error ratios reported, as (numerator, denominator).
+RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
+
+#: The paper's figures for the ratios where it gives them (Section 6: -65 %, then a further -60 %).
+PAPER_RATIOS = {"two_link": {("nlpid", "nlpd"): 0.35, ("rnlpid", "nlpid"): 0.40}}
+
+_worker_state: dict[str, tuple[Scenario, Design]] = {}
+
+
+def _init_worker(path: str, design: Design) -> None:
+    _worker_state["job"] = (load_scenario(path), design)
+
+
+def _one(job: tuple[str, int]) -> tuple[str, int, dict]:
+    from .sim import simulate
+
+    controller, seed = job
+    scenario, design = _worker_state["job"]
+    tape = simulate(scenario=scenario, controller=controller, seed=seed, design=design)
+    return controller, seed, compute_metrics(tape)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Metrics of every (controller, seed) run of one scenario."""
+
+    scenario: Scenario
+    seeds: tuple[int, ...]
+    runs: dict[tuple[str, int], dict]
+
+    def metric(self, controller: str, name: str) -> np.ndarray:
+        """Per-seed values of a per-joint metric, shape (seeds, n); NaN for diverged runs."""
+        joints = self.scenario.robot.joints
+        rows = []
+        for s in self.seeds:
+            run = self.runs[(controller, s)]
+            rows.append([np.nan if run["diverged"] else run[name][j] for j in joints])
+        return np.array(rows)
+
+    def diverged(self, controller: str) -> int:
+        return sum(bool(self.runs[(controller, s)]["diverged"]) for s in self.seeds)
+
+    def ratio(self, num: str, den: str, name: str = "peak_error") -> np.ndarray:
+        """Paired per-seed ratio of a metric, shape (seeds, n)."""
+        return self.metric(num, name) / self.metric(den, name)
+
+
+def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Comparison:
+    """Run every controller on the plant of every seed.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    seeds : iterable of int
+    workers : int
+        Worker processes; 0 means one per core.
+    """
+    seeds = tuple(seeds)
+    design, _ = prepare(scenario)
+    jobs = [(c, s) for s in seeds for c in CONTROLLERS]
+    workers = workers or os.cpu_count() or 1
+    runs: dict[tuple[str, int], dict] = {}
+    if workers == 1:
+        _init_worker(str(scenario.path), design)
+        results = map(_one, jobs)
+    else:
+        pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(str(scenario.path), design))
+        results = pool.map(_one, jobs)
+    for controller, seed, metrics in results:
+        runs[(controller, seed)] = metrics
+    if workers != 1:
+        pool.shutdown()
+    return Comparison(scenario, seeds, runs)
+
+
+def _fmt(values: np.ndarray, spec: str = ".3e") -> str:
+    v = values[np.isfinite(values)]
+    if not len(v):
+        return "n/a"
+    q1, med, q3 = np.percentile(v, [25, 50, 75])
+    return f"{med:{spec}} [{q1:{spec}}, {q3:{spec}}]"
+
+
+def format_report(result: Comparison) -> str:
+    """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
+    sc = result.scenario
+    joints = sc.robot.joints
+    lines = [
+        f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
+        f"control at {sc.control_rate:g} Hz, physics step {sc.physics_timestep * 1e3:g} ms",
+        "",
+        "Median [interquartile range] over seeds; diverged runs are counted, not included.",
+        "",
+    ]
+    for name, unit in (("peak_error", "rad"), ("steady_state_error", "rad"), ("peak_torque", "N m"), ("torque_variation", "N m")):
+        lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
+        lines.append("|---" * (len(joints) + 2) + "|")
+        for c, cls in CONTROLLERS.items():
+            vals = result.metric(c, name)
+            lines.append(f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |")
+        lines.append("")
+    paper = PAPER_RATIOS.get(sc.robot.name, {})
+    lines.append("| paired peak-error ratio | " + " | ".join(joints) + " | paper |")
+    lines.append("|---" * (len(joints) + 2) + "|")
+    for num, den in RATIOS:
+        r = result.ratio(num, den)
+        p = paper.get((num, den))
+        label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
+        lines.append(f"| {label} | " + " | ".join(_fmt(r[:, j], ".3f") for j in range(len(joints)))
+                     + f" | {'~%.2f' % p if p else '-'} |")
+    return "\n".join(lines)

@@ -1,0 +1,332 @@
+"""The four controllers: computed torque with an external (N)L PID, eqs. (19)-(30).
+
+All four share the computed-torque structure
+
+    tau = Mhat(q) v + Nhat(q, qd),      v = qdd_r - K x (+ Delta v),
+
+with the error state ``x = [ed, e, int e]`` (eq. 10), ``e = q - q_r``, the
+nominal model's Mhat and Nhat (:class:`~nlhinf.dynamics.NominalModel`, never
+the plant), and K = [K_D K_P K_I]:
+
+``pid``     linear PID: K constant, the NL PID gains frozen on the nominal
+            model at the home configuration with zero velocity (C = 0), i.e.
+            the same design weights;
+``nlpd``    NL PD of ref. 11: eq. (19) with w3 = 0 (the weights' integral
+            channel removed), K(q, qd);
+``nlpid``   NL PID: eq. (19), K(q, qd);
+``rnlpid``  RNL PID: NL PID plus the saturation-function term Delta v of
+            Section 5.2, eqs. (23), (26)-(30).
+
+The integral of e is kept by the controller at its own rate (forward Euler
+over the control period: the sample used at step k is the sum up to k - 1).
+
+Adding a controller means subclassing :class:`Controller` with a ``name`` and
+decorating it with :func:`register`; the command line reads its choices from
+:data:`CONTROLLERS`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+import scipy.linalg as sla
+
+import mujoco
+
+from .bounds import Bounds, compute_bounds
+from .dynamics import NominalModel
+from .scenarios import Scenario
+from .synthesis import Synthesis, synthesize
+
+__all__ = ["CONTROLLERS", "Controller", "Design", "make_design", "register"]
+
+CONTROLLERS: dict[str, type[Controller]] = {}
+
+
+def register(cls: type[Controller]) -> type[Controller]:
+    """Class decorator adding a controller to :data:`CONTROLLERS` under ``cls.name``."""
+    CONTROLLERS[cls.name] = cls
+    return cls
+
+
+@dataclass(frozen=True)
+class Design:
+    """What the controllers are designed from: weights, bounds, rate. No plant data.
+
+    Attributes
+    ----------
+    period : float
+        Control period Ts, s.
+    nlpid, nlpd : Synthesis
+        Section 3 synthesis with and without the integral channel.
+    home : ndarray, shape (n,)
+        Home configuration, rad (where the linear PID's gains are frozen).
+    bounds : Bounds
+        Section 5 bounds for the RNL PID.
+    epsilon : float
+        Boundary layer of eq. (30), in units of ``||B' dPsi/dx||``.
+    Phi : ndarray, shape (3n, 3n)
+        Right-hand side of the Lyapunov equation for P(t).
+    """
+
+    period: float
+    nlpid: Synthesis
+    nlpd: Synthesis
+    home: np.ndarray
+    bounds: Bounds
+    epsilon: float
+    Phi: np.ndarray
+
+
+def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
+    """Synthesise the gains and compute the bounds of ``scenario`` from its nominal model.
+
+    Raises
+    ------
+    nlhinf.synthesis.SynthesisError
+        If the weights are not admissible.
+    """
+    robot = scenario.robot
+    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
+    if bounds is None:
+        bounds = compute_bounds(scenario, nominal)
+    model = nominal.model
+    home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
+    return Design(
+        period=scenario.period,
+        nlpid=synthesize(scenario.weights),
+        nlpd=synthesize(scenario.weights.without_integral()),
+        home=home,
+        bounds=bounds,
+        epsilon=scenario.epsilon,
+        Phi=scenario.Phi,
+    )
+
+
+class Controller:
+    """Computed torque with an external PID; subclasses choose K and Delta v.
+
+    Parameters
+    ----------
+    model : NominalModel
+        The controller's own model (updated in place every step).
+    design : Design
+
+    Notes
+    -----
+    :meth:`compute` is called once per control period with the measured state
+    and the reference; it returns the torque, shape (n,), N m, in a buffer that
+    the next call overwrites. Per-step work uses preallocated buffers.
+    """
+
+    name: ClassVar[str]
+    label: ClassVar[str]
+    synthesis_attr: ClassVar[str] = "nlpid"
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        n = model.n
+        self.model = model
+        self.design = design
+        self.n = n
+        syn: Synthesis = getattr(design, self.synthesis_attr)
+        self.synthesis = syn
+        self.T = syn.T.copy()
+        self.H = syn.H.copy()
+        self.K0 = syn.K0.copy()
+        T1 = syn.T1
+        rho = T1[0, 0]
+        # T1 = rho I in the diagonal case: M T1^-1 M^-1 = I / rho, no solve needed.
+        self._rho = float(rho) if np.array_equal(T1, rho * np.eye(n)) else None
+        self.T1_inv = syn.T1_inv.copy()
+        self.x = np.zeros(3 * n)
+        self.tau = np.zeros(n)
+        self._v = np.zeros(n)
+        self._w = np.zeros(n)
+        self._y = np.zeros(n)
+        self.robust_norm = 0.0
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the integral state."""
+        self.x[:] = 0.0
+        self.robust_norm = 0.0
+
+    def _error(self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray) -> None:
+        n = self.n
+        np.subtract(qd, qd_r, out=self.x[:n])
+        np.subtract(q, q_r, out=self.x[n : 2 * n])
+
+    def _integrate(self) -> None:
+        n = self.n
+        self.x[2 * n :] += self.design.period * self.x[n : 2 * n]
+
+    def compute(self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray) -> np.ndarray:
+        """Torque for the measured ``q, qd`` and the reference at this sample, each shape (n,)."""
+        self._error(q, qd, q_r, qd_r)
+        self.model.update(q, qd)
+        self._torque(qdd_r)
+        self._integrate()
+        return self.tau
+
+    def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Feedback gain of ``v = qdd_r - K_eff x`` near ``x = 0`` at the state ``(q, qd)``, shape (n, 3n).
+
+        Used by the sampled-data stability check (:mod:`nlhinf.stability`),
+        with the gains frozen at that state.
+        """
+        self.model.update(q, qd)
+        return self.synthesis.gains(self.model.M, self.model.coriolis_matrix())
+
+    def _torque(self, qdd_r: np.ndarray) -> None:
+        """State-dependent gains: tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N."""
+        m, x = self.model, self.x
+        np.dot(self.K0, x, out=self._v)
+        np.subtract(qdd_r, self._v, out=self._v)
+        np.dot(m.M, self._v, out=self.tau)
+        np.dot(self.T, x, out=self._w)
+        m.coriolis_product(self._w, self._y)
+        self._y += np.dot(self.H, x, out=self._w)
+        if self._rho is not None:
+            self._y /= self._rho
+        else:
+            self._y[:] = m.M @ (self.T1_inv @ np.linalg.solve(m.M, self._y))
+        self.tau -= self._y
+        self.tau += m.N
+
+
+@register
+class LinearPID(Controller):
+    """Computed torque with a linear PID of constant gains.
+
+    K is the NL PID's K(q, qd) evaluated once on the nominal model at the home
+    configuration with zero velocity, so C = 0: the same design weights with
+    the state dependence removed.
+    """
+
+    name = "pid"
+    label = "linear PID"
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        super().__init__(model, design)
+        model.update(design.home, np.zeros(self.n))
+        self.K = self.synthesis.gains(model.M.copy(), np.zeros((self.n, self.n)))
+
+    def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return self.K
+
+    def _torque(self, qdd_r: np.ndarray) -> None:
+        np.dot(self.K, self.x, out=self._v)
+        np.subtract(qdd_r, self._v, out=self._v)
+        np.dot(self.model.M, self._v, out=self.tau)
+        self.tau += self.model.N
+
+
+@register
+class NLPD(Controller):
+    """NL PD of Feng and Postlethwaite (ref. 11): eq. (19) with w3 = 0."""
+
+    name = "nlpd"
+    label = "NL PD"
+    synthesis_attr = "nlpd"
+
+
+@register
+class NLPID(Controller):
+    """NL PID: eq. (19) with the state-dependent gains of Section 4."""
+
+    name = "nlpid"
+    label = "NL PID"
+
+
+@register
+class RNLPID(Controller):
+    """RNL PID: NL PID plus the robust term Delta v of Section 5.2.
+
+    ``v = qdd_r - K(q, qd) x + Delta v`` (26) with, at every control step,
+    ``Abar = A - B K(q, qd)`` (28), P solving ``Abar' P + P Abar + Phi = 0``,
+    ``Psi = x' P x`` so ``dPsi/dx = 2 P x``, ``xi`` from eq. (23) with
+    ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g`` (see
+    :mod:`nlhinf.bounds` for why qd rather than ed), and, with
+    ``w = B' dPsi/dx``,
+
+        Delta v = -xi w / ||w||   if ||w|| >= epsilon,
+        Delta v = -xi w / epsilon otherwise.
+
+    Eq. (30) as printed normalises the first branch by ``||dPsi/dx||`` and
+    drops ``B'`` in the second; both are typos against eq. (25) and the proof
+    that follows it (Delta v must be opposite to ``B' dPsi/dx`` with modulus
+    xi), so both branches use ``w = B' dPsi/dx`` here.
+    """
+
+    name = "rnlpid"
+    label = "RNL PID"
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        super().__init__(model, design)
+        n = self.n
+        b = design.bounds
+        if not b.alpha < 1:
+            raise ValueError(f"alpha = {b.alpha:.4g} >= 1: the robust term (23) is unbounded for this uncertainty box")
+        self._C = np.zeros((n, n))
+        self._K = np.zeros((n, 3 * n))
+        self._Abar = np.zeros((3 * n, 3 * n))
+        self._Abar[n : 2 * n, 0:n] = np.eye(n)
+        self._Abar[2 * n :, n : 2 * n] = np.eye(n)
+        self._negPhi = -np.asarray(design.Phi, dtype=float)
+        self._xi_den = 1.0 / (1.0 - b.alpha)
+
+    def _lyapunov(self) -> np.ndarray:
+        """K(q, qd) into ``self._K`` and P of ``Abar' P + P Abar + Phi = 0``, at the last update."""
+        n, m = self.n, self.model
+        m.coriolis_matrix(self._C)
+        K = self._K
+        K[:] = self.K0 + self.T1_inv @ np.linalg.solve(m.M, self._C @ self.T + self.H)
+        self._Abar[:n, :] = -K
+        return sla.solve_continuous_lyapunov(self._Abar.T, self._negPhi)
+
+    def _xi(self, x: np.ndarray) -> float:
+        """xi(x, t) of eq. (23) at the last update."""
+        b = self.design.bounds
+        qd_norm = float(np.linalg.norm(self.model.qd))
+        phi = b.gamma_v * qd_norm**2 + b.gamma_d * qd_norm + b.gamma_g
+        return self._xi_den * (b.alpha * b.Q_max + b.alpha * np.linalg.norm(self._K, 2) * np.linalg.norm(x) + b.M_bar * phi)
+
+    def boundary_layer_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """K plus the gain ``(xi / epsilon) 2 B'P`` of eq. (30)'s linear branch at x = 0, shape (n, 3n)."""
+        n = self.n
+        self.model.update(q, qd)
+        P = self._lyapunov()
+        return self._K + (self._xi(np.zeros(3 * n)) / self.design.epsilon) * 2.0 * P[:n, :]
+
+    def relay_growth(self, q: np.ndarray, qd: np.ndarray) -> float:
+        """Per-sample growth of the robust term when it chatters as a relay, at ``(q, qd)``.
+
+        Outside the boundary layer ``||Delta v|| = xi``, and a held Delta v moves
+        ed by about ``Ts xi`` in one period; eq. (23) feeds ``||x||`` back into
+        xi with the gain ``alpha ||K|| / (1 - alpha)``. The relay's amplitude
+        therefore grows from sample to sample by about ``Ts alpha ||K|| /
+        (1 - alpha)`` (times ``||M^-1 Mhat||`` on the plant): at or above one it
+        runs away, whatever epsilon.
+        """
+        self.model.update(q, qd)
+        self._lyapunov()
+        b = self.design.bounds
+        return self.design.period * b.alpha * float(np.linalg.norm(self._K, 2)) * self._xi_den
+
+    def _torque(self, qdd_r: np.ndarray) -> None:
+        n, m, x = self.n, self.model, self.x
+        P = self._lyapunov()
+        K = self._K
+        w = 2.0 * (P[:n, :] @ x)
+        xi = self._xi(x)
+        wn = float(np.linalg.norm(w))
+        scale = -xi / (wn if wn >= self.design.epsilon else self.design.epsilon)
+        np.multiply(w, scale, out=self._w)  # Delta v
+        self.robust_norm = float(np.linalg.norm(self._w))
+        np.dot(K, x, out=self._v)
+        np.subtract(qdd_r, self._v, out=self._v)
+        self._v += self._w
+        np.dot(m.M, self._v, out=self.tau)
+        self.tau += m.N

@@ -1,0 +1,221 @@
+"""Robot registry: the MJCF model of each robot and the card describing it.
+
+A robot is a pair of files under ``mjcf/``: ``NAME.xml`` (the MJCF model) and
+``NAME.toml`` (its card: the joint, actuator and sensor names the code looks up,
+and the physical parameters the benchmark may perturb, each mapped to the
+MjSpec fields it scales). Adding a robot means adding those two files; nothing
+in the package names a robot.
+
+Perturbations are applied with :class:`mujoco.MjSpec` (MuJoCo's model-editing
+API), never by editing XML text, and the nominal model is always compiled from
+an untouched spec, so the controller's model and the simulated plant are
+distinct compiled models.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+__all__ = [
+    "MJCF_DIR",
+    "ModelError",
+    "Parameter",
+    "Robot",
+    "Target",
+    "available_robots",
+    "load_robot",
+]
+
+MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
+
+_TARGET_RE = re.compile(
+    r"^(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.-]+)\.(?P<attr>\w+)(\[(?P<index>\d+)\])?$"
+)
+_FINDERS = {
+    "body": "body",
+    "geom": "geom",
+    "site": "site",
+    "joint": "joint",
+    "actuator": "actuator",
+}
+
+
+class ModelError(ValueError):
+    """A robot card or MJCF that does not match what the code expects."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """One MjSpec field (or one component of an array field) that a parameter scales."""
+
+    kind: str
+    name: str
+    attribute: str
+    index: int | None
+
+    @classmethod
+    def parse(cls, text: str) -> Target:
+        m = _TARGET_RE.match(text)
+        if m is None:
+            raise ModelError(f"malformed parameter target {text!r} (expected kind:name.attribute[index])")
+        index = m.group("index")
+        return cls(m.group("kind"), m.group("name"), m.group("attr"), None if index is None else int(index))
+
+    def element(self, spec: mujoco.MjSpec):
+        el = getattr(spec, _FINDERS[self.kind])(self.name)
+        if el is None:
+            raise ModelError(f"{self.kind} {self.name!r} not found in the MJCF")
+        if not hasattr(el, self.attribute):
+            raise ModelError(f"{self.kind} {self.name!r} has no attribute {self.attribute!r}")
+        return el
+
+    def get(self, spec: mujoco.MjSpec) -> float:
+        value = getattr(self.element(spec), self.attribute)
+        if self.index is None:
+            return float(np.asarray(value).reshape(-1)[0])
+        return float(np.asarray(value)[self.index])
+
+    def scale(self, spec: mujoco.MjSpec, factor: float) -> None:
+        el = self.element(spec)
+        value = getattr(el, self.attribute)
+        if np.isscalar(value):
+            setattr(el, self.attribute, float(value) * factor)
+            return
+        arr = np.array(value, dtype=float)
+        if self.index is None:
+            arr *= factor
+        else:
+            arr[self.index] *= factor
+        setattr(el, self.attribute, arr)
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A physical plant parameter; every target scales by the same factor."""
+
+    name: str
+    targets: tuple[Target, ...]
+    unit: str
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot model and its card (see module docstring).
+
+    Attributes
+    ----------
+    name : str
+        Registry name (the file stem under ``mjcf/``).
+    mjcf_path : Path
+        The MJCF file.
+    joints, actuators, position_sensors, velocity_sensors : tuple of str
+        MJCF names, in joint order; ``n = len(joints)``.
+    home : str
+        Name of the home keyframe.
+    flange : str
+        Name of the last body (where a payload attaches).
+    parameters : dict of str to Parameter
+        The perturbable parameters, in card order.
+    """
+
+    name: str
+    mjcf_path: Path
+    joints: tuple[str, ...]
+    actuators: tuple[str, ...]
+    position_sensors: tuple[str, ...]
+    velocity_sensors: tuple[str, ...]
+    home: str
+    flange: str
+    parameters: dict[str, Parameter]
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.joints)
+
+    def spec(self) -> mujoco.MjSpec:
+        """A fresh, unmodified spec of the nominal model."""
+        return mujoco.MjSpec.from_file(str(self.mjcf_path))
+
+    def nominal_parameters(self) -> dict[str, float]:
+        """Nominal value of every parameter (its first target's value), by name."""
+        spec = self.spec()
+        return {p.name: p.targets[0].get(spec) for p in self.parameters.values()}
+
+    def perturb(self, spec: mujoco.MjSpec, factors: Mapping[str, float]) -> None:
+        """Scale the named parameters of ``spec`` in place by ``factors`` (dimensionless)."""
+        for name, factor in factors.items():
+            if name not in self.parameters:
+                raise ModelError(f"robot {self.name} has no parameter {name!r}")
+            for target in self.parameters[name].targets:
+                target.scale(spec, factor)
+
+    def check(self, model: mujoco.MjModel) -> None:
+        """Raise ModelError unless every name on the card exists in ``model``."""
+        for kind, names in (
+            (mujoco.mjtObj.mjOBJ_JOINT, self.joints),
+            (mujoco.mjtObj.mjOBJ_ACTUATOR, self.actuators),
+            (mujoco.mjtObj.mjOBJ_SENSOR, self.position_sensors + self.velocity_sensors),
+            (mujoco.mjtObj.mjOBJ_BODY, (self.flange,)),
+            (mujoco.mjtObj.mjOBJ_KEY, (self.home,)),
+        ):
+            for name in names:
+                if mujoco.mj_name2id(model, kind, name) < 0:
+                    label = kind.name.removeprefix("mjOBJ_").lower()
+                    raise ModelError(f"robot {self.name}: {label} {name!r} not found in {self.mjcf_path.name}")
+        spec = self.spec()
+        for p in self.parameters.values():
+            for t in p.targets:
+                t.element(spec)
+
+
+def available_robots() -> list[str]:
+    """Names of the robots shipped under ``mjcf/``."""
+    return sorted(p.stem for p in MJCF_DIR.glob("*.toml"))
+
+
+@lru_cache(maxsize=None)
+def load_robot(name: str) -> Robot:
+    """Load a robot card by registry name.
+
+    Raises
+    ------
+    ModelError
+        Unknown robot, or a card that is incomplete or names missing elements.
+    """
+    card_path = MJCF_DIR / f"{name}.toml"
+    if not card_path.is_file():
+        raise ModelError(f"unknown robot {name!r} (available: {', '.join(available_robots())})")
+    with card_path.open("rb") as f:
+        card = tomllib.load(f)
+    try:
+        params = {
+            pname: Parameter(pname, tuple(Target.parse(t) for t in p["targets"]), str(p.get("unit", "")))
+            for pname, p in card.get("parameters", {}).items()
+        }
+        robot = Robot(
+            name=name,
+            mjcf_path=MJCF_DIR / card["mjcf"],
+            joints=tuple(card["joints"]),
+            actuators=tuple(card["actuators"]),
+            position_sensors=tuple(card["position_sensors"]),
+            velocity_sensors=tuple(card["velocity_sensors"]),
+            home=card["home"],
+            flange=card["flange"],
+            parameters=params,
+        )
+    except KeyError as exc:
+        raise ModelError(f"robot card {card_path.name} lacks the field {exc.args[0]!r}") from None
+    lengths = {len(robot.joints), len(robot.actuators), len(robot.position_sensors), len(robot.velocity_sensors)}
+    if len(lengths) != 1:
+        raise ModelError(f"robot card {card_path.name}: joints, actuators and sensors differ in number")
+    robot.check(mujoco.MjModel.from_xml_path(str(robot.mjcf_path)))
+    return robot

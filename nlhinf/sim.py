@@ -1,0 +1,200 @@
+"""The sampled-data loop: a controller at the scenario's rate driving a MuJoCo plant.
+
+Every control period Ts the controller reads the joint state of the plant
+(``qpos``/``qvel`` of the card's joints, what the MJCF's joint sensors
+measure) and the reference sample, and returns a torque that is held constant
+(zero-order hold) while MuJoCo integrates the plant over ``physics_substeps``
+steps of ``Ts / physics_substeps``. Disturbance torques act on the plant
+(``qfrc_applied``) from their start time, evaluated at every physics step; the
+controller never sees them.
+
+:func:`simulate` is a pure function of (scenario, controller, seed, design)
+and returns a :class:`Tape` of time series; recording, metrics and viewers
+consume the tape and the loop knows nothing about files.
+
+A run ends early, with ``diverged = True`` and the time, when the state or the
+torque becomes non-finite, when MuJoCo reports an unstable integration, or
+when a joint's tracking error exceeds the scenario's ``limits.max_error``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from .controllers import CONTROLLERS, Design
+from .dynamics import NominalModel
+from .plant import Plant, build_plant
+from .scenarios import Scenario
+
+__all__ = ["Tape", "simulate"]
+
+_BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
+
+
+@dataclass
+class Tape:
+    """Time series of one run, sampled at the control instants ``t_k = k Ts``.
+
+    Arrays have ``N`` rows (the number of control periods run; fewer than the
+    scenario's if the run diverged) and ``n`` columns (joints, card order).
+
+    Attributes
+    ----------
+    t : (N,) s
+    q, qd : (N, n) rad, rad/s -- measured joint state at t_k
+    q_r, qd_r, qdd_r : (N, n) rad, rad/s, rad/s^2 -- reference at t_k
+    tau : (N, n) N m -- commanded torque, held over [t_k, t_k + Ts)
+    tau_applied : (N, n) N m -- torque after the actuators' ctrlrange
+    tau_dist : (N, n) N m -- disturbance torque at t_k
+    robust : (N,) rad/s^2 -- ||Delta v|| of the RNL PID (0 for the others)
+    """
+
+    scenario: str
+    controller: str
+    seed: int
+    control_rate: float
+    joint_names: tuple[str, ...]
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_r: np.ndarray
+    qd_r: np.ndarray
+    qdd_r: np.ndarray
+    tau: np.ndarray
+    tau_applied: np.ndarray
+    tau_dist: np.ndarray
+    robust: np.ndarray
+    diverged: bool
+    diverged_time: float | None
+    reason: str
+    plant_parameters: dict[str, float]
+    plant_factors: dict[str, float]
+    disturbance_start: float | None = field(default=None)
+
+    @property
+    def e(self) -> np.ndarray:
+        """Tracking error ``q - q_r``, (N, n), rad."""
+        return self.q - self.q_r
+
+    @property
+    def ed(self) -> np.ndarray:
+        """Velocity error ``qd - qd_r``, (N, n), rad/s."""
+        return self.qd - self.qd_r
+
+
+def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, plant: Plant | None = None) -> Tape:
+    """Run one controller on the perturbed plant of ``(scenario, seed)``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    controller : str
+        A key of :data:`nlhinf.controllers.CONTROLLERS`.
+    seed : int
+        Seed of the plant's parameter draw.
+    design : Design
+        Controller design for this scenario (:func:`nlhinf.design.make_design`).
+    plant : Plant, optional
+        A plant already built for this scenario and seed (it is reset to home);
+        by default it is built here.
+
+    Returns
+    -------
+    Tape
+    """
+    robot = scenario.robot
+    n = robot.n
+    if plant is None:
+        plant = build_plant(scenario, seed)
+    m, d = plant.model, plant.data
+    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home))
+    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
+    ctrl = CONTROLLERS[controller](nominal, design)
+
+    qadr = m.jnt_qposadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in robot.joints]]
+    if not np.array_equal(qadr, np.arange(n)) or m.nv != n:
+        raise ValueError(f"robot {robot.name}: joints must be the model's first {n} dofs, in order")
+    q_view, qd_view = d.qpos[:n], d.qvel[:n]
+    act = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in robot.actuators]
+    lo = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 0], -np.inf)
+    hi = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 1], np.inf)
+    gear = m.actuator_gear[act, 0]
+
+    N = scenario.steps
+    Ts = scenario.period
+    h = m.opt.timestep
+    sub = scenario.physics_substeps
+    t = np.arange(N) * Ts
+    q_r, qd_r, qdd_r = scenario.reference.sample(t)
+    q, qd, tau, tau_app, tau_dist = (np.zeros((N, n)) for _ in range(5))
+    robust = np.zeros(N)
+
+    # disturbances as events: (time, joint, torque), applied from the first physics step at or after start
+    events = sorted((dist.start, dist.joint, dist.torque) for dist in scenario.disturbances)
+    next_event = 0
+    dist_now = np.zeros(n)
+    max_error = scenario.max_error
+
+    diverged, t_div, reason = False, None, ""
+    k = 0
+    for k in range(N):
+        if not (np.isfinite(q_view).all() and np.isfinite(qd_view).all()):
+            diverged, reason = True, "non-finite state"
+            break
+        q[k] = q_view
+        qd[k] = qd_view
+        if np.abs(q[k] - q_r[k]).max() > max_error:
+            diverged, reason = True, f"tracking error above limits.max_error = {max_error:g} rad"
+            break
+        u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
+        if not np.isfinite(u).all():
+            diverged, reason = True, "non-finite torque"
+            break
+        tau[k] = u
+        np.clip(u, lo, hi, out=tau_app[k])
+        robust[k] = ctrl.robust_norm
+        d.ctrl[act] = tau_app[k] / gear
+        for s in range(sub):
+            while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
+                _, j, torque = events[next_event]
+                dist_now[j] += torque
+                d.qfrc_applied[j] = dist_now[j]
+                next_event += 1
+            if s == 0:
+                tau_dist[k] = dist_now
+            mujoco.mj_step(m, d)
+        if any(d.warning[w].number for w in _BAD_WARNINGS):
+            diverged, reason = True, "MuJoCo reported an unstable simulation"
+            k += 1
+            break
+    else:
+        k = N
+    if diverged:
+        t_div = float(k * Ts)
+    first = min((dist.start for dist in scenario.disturbances), default=None)
+    return Tape(
+        scenario=scenario.name,
+        controller=controller,
+        seed=seed,
+        control_rate=scenario.control_rate,
+        joint_names=robot.joints,
+        t=t[:k],
+        q=q[:k],
+        qd=qd[:k],
+        q_r=q_r[:k],
+        qd_r=qd_r[:k],
+        qdd_r=qdd_r[:k],
+        tau=tau[:k],
+        tau_applied=tau_app[:k],
+        tau_dist=tau_dist[:k],
+        robust=robust[:k],
+        diverged=diverged,
+        diverged_time=t_div,
+        reason=reason,
+        plant_parameters=dict(plant.parameters),
+        plant_factors=dict(plant.factors),
+        disturbance_start=first,
+    )

@@ -1,0 +1,315 @@
+"""Sampled-data stability of the error dynamics at the scenario's control rate.
+
+The paper's design is continuous-time. Sampled with a zero-order hold, the
+loop closes on ``v_k = qdd_r - K_eff x_k`` held for Ts. Near the reference,
+with the gains frozen at a state ``(q, qd)`` of the reference and the plant's
+inertia M in place of the nominal Mhat, the computed-torque plant gives
+``edd = -E K_eff x_k`` with ``E = M^-1 Mhat`` between samples, and the
+controller's integral advances as ``z_{k+1} = z_k + Ts e_k``. The exact
+discretisation of ``[ed, e]`` (a double integrator) over one period and that
+integral give
+
+    x_{k+1} = (F - G E K_eff) x_k,
+    F = [[I, 0, 0], [Ts I, I, 0], [0, Ts I, I]],   G = [Ts I; Ts^2/2 I; 0].
+
+The check computes the spectral radius of ``F - G E K_eff`` for every
+controller over configurations along the reference and over vertices of the
+parameter box, and calls the loop stable where the worst radius is below one.
+
+Why the paper's weights fail at 1 kHz: ``K_D ~ Mhat^-1 / w_u^2`` makes the
+fastest mode ``ed_{k+1} ~ (1 - Ts / (w_u^2 lambda(M))) ed_k``; with
+``w_u = 0.01`` and ``lambda_min(M) ~ 0.3 kg m^2`` that factor is about -30.
+
+Design rules derived from the same map (:func:`min_control_weight`,
+:func:`min_boundary_layer`). Stability alone (radius < 1) still lets the fast
+mode flip sign every sample, i.e. over-correct within one period, which leaves
+no margin for what the frozen analysis ignores. The rules therefore ask that
+every eigenvalue of the map, at every box vertex and frozen state, have a
+non-negative real part (for the fast mode ``1 - Ts g >= 0``: the sampling
+period is no longer than the fastest closed-loop time constant ``1/g``):
+
+* keep the paper's ``Q1, Q2, Q3`` and raise the control weight ``R = w_u^2 I``
+  to the smallest value meeting that condition for the linear PID, NL PD and
+  NL PID, rounded up to two significant digits;
+* then take the smallest boundary layer ``epsilon`` for which the RNL PID's
+  linear branch ``K + (xi / epsilon) 2 B'P`` meets it too, rounded up to two
+  significant digits.
+
+Where ``layer_radius >= 1`` the RNL PID's robust term cannot act as a linear
+feedback inside its boundary layer and instead chatters as a relay of height
+xi. Because eq. (23) makes xi grow with ``||x||`` (the term ``alpha ||K||
+||x||``), that relay is itself a sampled feedback loop: its amplitude grows by
+about ``Ts alpha ||K|| ||M^-1 Mhat|| / (1 - alpha)`` per sample. Below one the
+chatter stays bounded (a warning); at or above one the run is predicted to
+diverge. With the paper's weights ``||K|| ~ 2e5``, so this needs a control
+rate of the order of 1 MHz: the paper's RNL PID (epsilon = 1e-6) cannot be
+sampled at any rate this benchmark can afford.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .bounds import _vertices
+from .bounds import Bounds
+from .controllers import CONTROLLERS, Design, make_design
+from .dynamics import NominalModel, RigidBodyDynamics
+from .plant import compile_perturbed
+from .scenarios import Scenario, ScenarioError
+from .synthesis import SynthesisError
+
+__all__ = ["prepare", "Prediction", "min_boundary_layer", "min_control_weight", "predict", "zoh_error_map"]
+
+def zoh_error_map(K: np.ndarray, E: np.ndarray, Ts: float) -> np.ndarray:
+    """One-period map of the error state under a zero-order hold.
+
+    Parameters
+    ----------
+    K : ndarray, shape (n, 3n)
+        Frozen feedback gain, ``v = qdd_r - K x``.
+    E : ndarray, shape (n, n)
+        ``M^-1 Mhat``: plant inertia inverse times the nominal inertia.
+    Ts : float
+        Control period, s.
+
+    Returns
+    -------
+    ndarray, shape (3n, 3n)
+    """
+    n = E.shape[0]
+    eye = np.eye(n)
+    F = np.eye(3 * n)
+    F[n : 2 * n, :n] = Ts * eye
+    F[2 * n :, n : 2 * n] = Ts * eye
+    G = np.vstack([Ts * eye, 0.5 * Ts**2 * eye, np.zeros((n, n))])
+    return F - G @ (E @ K)
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Worst spectral radius per controller over the box and the reference.
+
+    Attributes
+    ----------
+    radius : dict of str to float
+        Of ``F - G E K`` with the controller's feedback gain K.
+    min_real : dict of str to float
+        Smallest real part of those eigenvalues; negative means a mode that
+        flips sign from one sample to the next (the loop over-corrects within
+        a period), which the design rules exclude.
+    layer_radius, layer_min_real : dict of str to float
+        For controllers with a boundary layer (RNL PID): of the map with the
+        layer's linear gain added. At or above one the robust term chatters as
+        a relay instead of acting linearly.
+    relay_growth : dict of str to float
+        For those controllers, the worst per-sample growth of that relay's
+        amplitude (:meth:`nlhinf.controllers.RNLPID.relay_growth` times
+        ``||M^-1 Mhat||``). A chattering layer with growth below one is bounded
+        chatter (a warning); at or above one the run is predicted to diverge.
+    worst_time : dict of str to float
+        Reference time (s) of the frozen state where ``radius`` is worst.
+    control_rate : float
+        Hz.
+    """
+
+    radius: dict[str, float]
+    min_real: dict[str, float]
+    layer_radius: dict[str, float]
+    layer_min_real: dict[str, float]
+    relay_growth: dict[str, float]
+    worst_time: dict[str, float]
+    control_rate: float
+
+    def unstable(self) -> list[str]:
+        """Controllers whose sampled loop is predicted unstable.
+
+        Either the linear loop (``radius >= 1``), or a boundary layer that
+        chatters with a relay whose amplitude grows every sample.
+        """
+        return [
+            c
+            for c, r in self.radius.items()
+            if not r < 1.0 or (c in self.chattering() and not self.relay_growth[c] < 1.0)
+        ]
+
+    def chattering(self) -> list[str]:
+        """Controllers whose boundary layer is predicted to chatter at this rate."""
+        return [c for c, r in self.layer_radius.items() if not r < 1.0]
+
+
+def _frozen_states(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    tc = np.linspace(0.0, scenario.duration, scenario.bound_configurations)
+    q, qd, _ = scenario.reference.sample(tc)
+    return tc, q, qd
+
+
+def _plant_inertia_ratios(scenario: Scenario, nominal: NominalModel, q: np.ndarray) -> np.ndarray:
+    """E = M^-1 Mhat for every vertex of the plant's box and frozen configuration, shape (V, P, n, n)."""
+    robot = scenario.robot
+    zero = np.zeros(robot.n)
+    Mh = []
+    for qi in q:
+        nominal.update(qi, zero)
+        Mh.append(nominal.M.copy())
+    Mh = np.array(Mh)
+    out = []
+    for factors in _vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices):
+        plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors))
+        Ms = []
+        for qi in q:
+            plant.update(qi, zero)
+            Ms.append(plant.M.copy())
+        out.append(np.linalg.solve(np.array(Ms), Mh))
+    return np.array(out)
+
+
+def _worst_eigenvalues(gains: np.ndarray, ratios: np.ndarray, Ts: float) -> tuple[float, float, int]:
+    """Worst spectral radius and smallest real part of the maps' eigenvalues over vertices and states.
+
+    Returns ``(radius, min_real, p)`` with p the frozen-state index of the worst
+    radius. Without integral feedback (``K_I = 0``, the NL PD) the integral
+    coordinate is an open-loop sum that does not act on the loop; its
+    eigenvalue 1 is left out by analysing the ``[ed, e]`` block alone.
+    """
+    n = ratios.shape[-1]
+    F = zoh_error_map(np.zeros((n, 3 * n)), np.eye(n), Ts)
+    G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
+    maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
+    if not np.any(gains[:, :, 2 * n :]):
+        maps = maps[..., : 2 * n, : 2 * n]
+    with np.errstate(all="ignore"):
+        eig = np.linalg.eigvals(maps)
+    rho = np.abs(eig).max(axis=-1)
+    rho = np.where(np.isfinite(rho), rho, np.inf)
+    p = int(np.argmax(rho.max(axis=0)))
+    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), p
+
+
+def predict(
+    scenario: Scenario,
+    design: Design,
+    *,
+    controllers: tuple[str, ...] | None = None,
+    ratios: np.ndarray | None = None,
+) -> Prediction:
+    """Predict, for each controller, whether the sampled loop of ``scenario`` is stable.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    design : Design
+        The design to check (its period is the sampling period).
+    controllers : tuple of str, optional
+        Default: every registered controller.
+    ratios : ndarray, optional
+        Precomputed :func:`_plant_inertia_ratios` (to reuse across designs).
+    """
+    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    tc, q, qd = _frozen_states(scenario)
+    if ratios is None:
+        ratios = _plant_inertia_ratios(scenario, nominal, q)
+    radius, min_real, layer, layer_real, relay, worst = {}, {}, {}, {}, {}, {}
+    e_norm = np.linalg.norm(ratios, ord=2, axis=(-2, -1)).max(axis=0)  # (P,)
+    for name in controllers or tuple(CONTROLLERS):
+        ctrl = CONTROLLERS[name](nominal, design)
+        gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
+        radius[name], min_real[name], p = _worst_eigenvalues(gains, ratios, design.period)
+        worst[name] = float(tc[p])
+        layer_gain = getattr(ctrl, "boundary_layer_gain", None)
+        if layer_gain is not None:
+            gains = np.array([layer_gain(qi, qdi) for qi, qdi in zip(q, qd)])
+            layer[name], layer_real[name], _ = _worst_eigenvalues(gains, ratios, design.period)
+            relay[name] = max(ctrl.relay_growth(qi, qdi) * e for qi, qdi, e in zip(q, qd, e_norm))
+    return Prediction(radius, min_real, layer, layer_real, relay, worst, 1.0 / design.period)
+
+
+def _round_up(x: float, digits: int = 2) -> float:
+    if x <= 0:
+        return x
+    e = math.floor(math.log10(x)) - digits + 1
+    return math.ceil(x / 10**e - 1e-9) * 10**e
+
+
+def _bisect_log(ok, lo: float, hi: float, iters: int = 30) -> float:
+    """Smallest value in [lo, hi] (log scale) with ok(value) true, assuming monotonicity."""
+    if not ok(hi):
+        raise ValueError(f"no value up to {hi:g} meets the target")
+    if ok(lo):
+        return lo
+    for _ in range(iters):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
+
+
+def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
+    """Design rule for ``w_u`` at the scenario's rate (module docstring).
+
+    Parameters
+    ----------
+    bounds : Bounds
+        The scenario's bounds (they do not depend on the weights).
+
+    Returns
+    -------
+    float
+        ``w_u``, rounded up to two significant digits.
+    """
+    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
+    linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
+    n = scenario.robot.n
+
+    def ok(wu: float) -> bool:
+        sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * np.eye(n)))
+        pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
+        return min(pred.min_real.values()) >= 0.0
+
+    return _round_up(_bisect_log(ok, 1e-4, 10.0, iters=24))
+
+
+def min_boundary_layer(scenario: Scenario, design: Design) -> float:
+    """Design rule for the RNL PID's ``epsilon`` at the scenario's rate, rounded up to two digits."""
+    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
+
+    def ok(eps: float) -> bool:
+        pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
+        return pred.layer_min_real["rnlpid"] >= 0.0
+
+    return _round_up(_bisect_log(ok, 1e-8, 1e8, iters=40))
+
+
+def prepare(scenario: Scenario, controllers: tuple[str, ...] | None = None) -> tuple[Design, Prediction]:
+    """Design the controllers of ``scenario`` and check its sampled loop.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    controllers : tuple of str, optional
+        The controllers about to run (default: all registered).
+
+    Raises
+    ------
+    nlhinf.scenarios.ScenarioError
+        If the weights are not admissible, or if one of ``controllers`` is
+        predicted unstable and the scenario's ``stability.action`` is
+        ``"refuse"``. With ``"warn"`` the prediction is returned for the caller
+        to report.
+    """
+    try:
+        design = make_design(scenario)
+    except SynthesisError as exc:
+        raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
+    prediction = predict(scenario, design)
+    bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
+    if bad and scenario.stability_action == "refuse":
+        worst = max(bad, key=lambda c: prediction.radius[c])
+        raise ScenarioError(
+            f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {worst} is predicted unstable "
+            f"(spectral radius {prediction.radius[worst]:.3g}); raise control_rate or the control weight R"
+        )
+    return design, prediction

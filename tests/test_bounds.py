@@ -1,0 +1,67 @@
+"""nlhinf.bounds against an independent closed-form evaluation for the 2-link arm."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from nlhinf.bounds import compute_bounds
+from nlhinf.dynamics import NominalModel
+
+from .test_dynamics import paper_terms
+
+NAMES = ("m1", "m2", "l1", "lc1", "lc2", "I1", "I2")
+NOMINAL = dict(zip(NAMES, (3.0, 3.0, 1.0, 0.5, 0.5, 0.2536, 0.2536)))
+
+
+def closed_form_bounds(scenario):
+    t = np.linspace(0.0, scenario.duration, scenario.bound_configurations)
+    qs = np.unique(np.round(scenario.reference.sample(t)[0], 12), axis=0)
+    a = np.linspace(0.0, np.pi, scenario.bound_directions, endpoint=False)
+    U = np.stack([np.cos(a), np.sin(a)], axis=1)
+    names = scenario.bound_parameters
+    nominal = tuple(NOMINAL[k] for k in NAMES)
+    alpha = mbar = gv = gg = 0.0
+    for signs in itertools.product((-1, 1), repeat=len(names)):
+        f = dict(zip(names, 1 + scenario.fraction * np.array(signs)))
+        p = tuple(NOMINAL[k] * f.get(k, 1.0) for k in NAMES)
+        for q in qs:
+            M, _, G = paper_terms(p, q, np.zeros(2))
+            Mh, _, Gh = paper_terms(nominal, q, np.zeros(2))
+            alpha = max(alpha, np.linalg.norm(np.linalg.solve(M, Mh) - np.eye(2), 2))
+            mbar = max(mbar, 1 / np.linalg.eigvalsh(M).min())
+            gg = max(gg, np.linalg.norm(G - Gh))
+            dc = [paper_terms(p, q, u)[1] @ u - paper_terms(nominal, q, u)[1] @ u for u in U]
+            gv = max(gv, np.linalg.norm(dc, axis=1).max())
+    return alpha, mbar, gv, gg
+
+
+def test_bounds_equal_closed_form_sup_over_the_same_samples(two_link):
+    b = compute_bounds(two_link, NominalModel.from_robot(two_link.robot))
+    alpha, mbar, gv, gg = closed_form_bounds(two_link)
+    assert b.alpha == pytest.approx(alpha, abs=1e-9)
+    assert b.M_bar == pytest.approx(mbar, abs=1e-9)
+    assert b.gamma_v == pytest.approx(gv, abs=1e-9)
+    assert b.gamma_g == pytest.approx(gg, abs=1e-9)
+    assert b.gamma_d == 0.0
+    # the design box (masses and inertias) satisfies hypothesis 2 of Section 5.1
+    assert b.alpha < 1
+
+
+def test_Q_max_is_the_quintic_peak_acceleration(two_link):
+    b = compute_bounds(two_link, NominalModel.from_robot(two_link.robot))
+    # |qdd| peaks at s = 1/2 - sqrt(3)/6 with value 10 d / (sqrt(3) T^2) per joint
+    d, T = np.pi / 4, 2.0
+    exact = np.sqrt(2) * 10 * d / (np.sqrt(3) * T**2)
+    # sampled at 1 kHz: the grid misses the peak by at most (Ts/2)^2 |qdddd| / 2
+    assert b.Q_max == pytest.approx(exact, abs=1e-5)
+    assert b.Q_max <= exact + 1e-12
+
+
+def test_whole_box_violates_alpha_below_one(two_link):
+    """Why the shipped scenarios bound over masses and inertias only (README)."""
+    import dataclasses
+
+    whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
+    b = compute_bounds(whole, NominalModel.from_robot(two_link.robot))
+    assert b.alpha > 1

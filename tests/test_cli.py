@@ -1,0 +1,116 @@
+"""python -m nlhinf: JSON output and one-line errors for bad input."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def nlhinf(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "nlhinf", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def assert_one_line_error(proc, *fragments):
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
+    for f in fragments:
+        assert f in lines[0], lines[0]
+
+
+GOOD = """
+robot = "two_link"
+duration = 0.2
+control_rate = 1000.0
+physics_substeps = 2
+[reference]
+kind = "quintic"
+start = [0.0, 0.0]
+goal = [0.5, 0.5]
+duration = 2.0
+[[disturbances]]
+kind = "step_torque"
+joint = "elbow"
+torque = 1.0
+start = 0.1
+[weights]
+Q1 = 0.25
+Q2 = 1.0
+Q3 = 4.0
+R = 0.008281
+[robust]
+epsilon = 0.074
+[uncertainty]
+fraction = 0.2
+bound_parameters = ["m1", "m2", "I1", "I2"]
+"""
+
+
+def write(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_run_json_holds_the_run_description_and_is_reproducible():
+    a = nlhinf("run", "two_link", "--controller", "nlpid", "--seed", "4", "--json")
+    assert a.returncode == 0, a.stderr
+    out = json.loads(a.stdout)
+    assert out["scenario"] == "two_link" and out["controller"] == "nlpid" and out["seed"] == 4
+    assert out["control_rate_hz"] == 1000.0
+    assert set(out["plant_parameters"]) == {"m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2"}
+    for k, v in out["plant_parameters"].items():
+        assert abs(v / {"m1": 3, "m2": 3, "l1": 1, "l2": 1, "lc1": 0.5, "lc2": 0.5, "I1": 0.2536, "I2": 0.2536}[k] - 1) <= 0.2 + 1e-12
+    assert out["weights"]["R"] == [[0.008281, 0.0], [0.0, 0.008281]]
+    assert out["epsilon"] == 0.074
+    assert set(out["bounds"]) == {"Q_max", "alpha", "M_bar", "gamma_v", "gamma_d", "gamma_g"}
+    m = out["metrics"]
+    assert m["diverged"] is False
+    assert set(m["peak_error"]) == {"shoulder", "elbow"} and 0 < m["peak_error"]["shoulder"] < 0.1
+    b = nlhinf("run", "two_link", "--controller", "nlpid", "--seed", "4", "--json")
+    assert a.stdout == b.stdout
+
+
+def test_run_from_a_toml_path(tmp_path):
+    proc = nlhinf("run", write(tmp_path, GOOD), "--controller", "rnlpid", "--seed", "1")
+    assert proc.returncode == 0, proc.stderr
+    assert "peak_error" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    "args, fragments",
+    [
+        (("run", "two_link", "--controller", "lqr"), ("invalid choice", "lqr")),
+        (("run", "no_such", "--controller", "pid"), ("unknown scenario", "no_such")),
+        (("run", "two_link", "--controller", "pid", "--seed", "x"), ("--seed", "invalid int")),
+        (("run", "/nonexistent/s.toml", "--controller", "pid"), ("not found",)),
+        (("compare", "two_link", "--seeds", "0"), ("--seeds",)),
+    ],
+)
+def test_bad_command_lines(args, fragments):
+    assert_one_line_error(nlhinf(*args), *fragments)
+
+
+@pytest.mark.parametrize(
+    "edit, fragments",
+    [
+        (lambda s: s.replace("[weights]", "[weights"), ("not valid TOML",)),
+        (lambda s: s.replace("R = 0.008281\n", ""), ("weights lacks the field 'R'",)),
+        (lambda s: s.replace("R = 0.008281", "R = -0.1"), ("weights.R must be positive",)),
+        (lambda s: s.replace("Q2 = 1.0", "Q2 = 0"), ("weights.Q2 must be positive",)),
+        (lambda s: s.replace("R = 0.008281", 'R = "big"'), ("weights.R must be a number",)),
+        (lambda s: s.replace('joint = "elbow"', 'joint = "wrist"'), ("no joint 'wrist'",)),
+        (lambda s: s.replace("control_rate = 1000.0", "control_rate = 0"), ("control_rate must be positive",)),
+        (lambda s: s.replace("Q1 = 0.25", "Q1 = 0.25\nQ9 = 1.0"), ("unknown field 'Q9'",)),
+        (lambda s: s.replace('robot = "two_link"', 'robot = "puma"'), ("unknown robot 'puma'",)),
+        (lambda s: s.replace("R = 0.008281", "R = 0.008281\ngamma = 0.01"), ("gamma = 0.01 is too small",)),
+        (lambda s: s.replace("R = 0.008281", "R = 1e-4"), ("predicted unstable",)),
+        (lambda s: s.replace('bound_parameters = ["m1", "m2", "I1", "I2"]', 'bound_parameters = ["m3"]'), ("no parameter 'm3'",)),
+        (lambda s: s.replace("goal = [0.5, 0.5]", "goal = [0.5]"), ("differ in length",)),
+    ],
+)
+def test_bad_scenario_files(tmp_path, edit, fragments):
+    proc = nlhinf("run", write(tmp_path, edit(GOOD)), "--controller", "pid")
+    assert_one_line_error(proc, *fragments)

@@ -1,0 +1,125 @@
+"""nlhinf.sim and nlhinf.controllers in closed loop: tracking, disturbance rejection, the loop itself."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from nlhinf.controllers import CONTROLLERS, make_design
+from nlhinf.dynamics import NominalModel
+from nlhinf.metrics import compute_metrics
+from nlhinf.sim import simulate
+
+
+def nominal_plant(scenario, **changes):
+    """The scenario with the plant equal to the nominal model (nothing randomised)."""
+    return dataclasses.replace(scenario, randomised=(), **changes)
+
+
+def weights(scenario, integral=True):
+    w = scenario.weights
+    w1, w2, w3, wu = (float(np.sqrt(b[0, 0])) for b in (w.Q1, w.Q2, w.Q3, w.R))
+    return w1, w2, (w3 if integral else 0.0), wu
+
+
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
+def test_every_controller_tracks_the_quintic_on_the_nominal_plant(two_link, two_link_design, controller):
+    sc = nominal_plant(two_link, disturbances=(), duration=3.0)
+    tape = simulate(scenario=sc, controller=controller, seed=0, design=two_link_design)
+    assert not tape.diverged
+    # With a perfect model the only error source is the zero-order hold: over one
+    # period the held acceleration lags the reference by at most Ts * max|jerk|
+    # (60 d / T^3 for the quintic), which the loop's position gain
+    # K_P >= a * G_min, G_min = 1 / (wu^2 lambda_max(M)), turns into an error of
+    # at most Ts * jerk / K_P; a factor 2 covers the transient overshoot.
+    w1, w2, w3, wu = weights(sc, integral=controller != "nlpd")
+    a = np.sqrt(w2**2 + 2 * w1 * w3) / w1
+    nominal = NominalModel.from_robot(sc.robot)
+    lam = 0.0
+    for q in tape.q_r[::100]:
+        nominal.update(q, np.zeros(2))
+        lam = max(lam, np.linalg.eigvalsh(nominal.M).max())
+    jerk = 60 * (np.pi / 4) / 2.0**3
+    bound = 2 * sc.period * jerk / (a / (wu**2 * lam))
+    peak = np.abs(tape.e).max()
+    assert peak < bound, (peak, bound)
+
+
+def test_nl_pd_keeps_the_predicted_steady_state_error_under_step_torques(two_link, two_link_design):
+    sc = nominal_plant(two_link)
+    tape = simulate(scenario=sc, controller="nlpd", seed=0, design=two_link_design)
+    # At rest C = 0, so M K_P = (w2/w1) / wu^2 I and M edd = -M K_P e + tau_d
+    # settles at e = wu^2 w1 / w2 tau_d; the slowest mode (s + w2/w1) has
+    # decayed to e^-7.5 of its start 3.75 s after the last step.
+    w1, w2, _, wu = weights(sc)
+    expected = wu**2 * w1 / w2 * np.array([7.0, 2.0])
+    np.testing.assert_allclose(tape.e[-1], expected, rtol=1e-2)
+    ss = compute_metrics(tape)["steady_state_error"]
+    assert ss["shoulder"] == pytest.approx(expected[0], rel=1e-2)
+
+
+def test_nl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design):
+    sc = nominal_plant(two_link)
+    pd = simulate(scenario=sc, controller="nlpd", seed=0, design=two_link_design)
+    pid = simulate(scenario=sc, controller="nlpid", seed=0, design=two_link_design)
+    # integral action: its slowest poles, roots of s^2 + a s + w3/w1 (Re = -1.73),
+    # leave e^-6.5 of the offset 3.75 s after the last step
+    assert np.abs(pid.e[-500:]).max() < 1e-2 * np.abs(pd.e[-1]).min()
+
+
+def test_rnl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design):
+    sc = nominal_plant(two_link, duration=10.0)
+    tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=two_link_design)
+    e5, e10 = np.abs(tape.e[5000]), np.abs(tape.e[-1])
+    # the robust term's high gain inside its boundary layer slows the integral
+    # mode (time constant ~2 s) but it still converges: a bias would not decay
+    assert np.all(e10 < e5 / 3)
+    assert e10.max() < 1e-2 * 2.9e-2  # NL PD's offset on joint 1, test above
+
+
+@pytest.mark.parametrize("controller", ["nlpid", "rnlpid"])
+def test_same_seed_gives_bit_identical_tapes(two_link, two_link_design, controller):
+    sc = dataclasses.replace(two_link, duration=1.5)
+    a = simulate(scenario=sc, controller=controller, seed=11, design=two_link_design)
+    b = simulate(scenario=sc, controller=controller, seed=11, design=two_link_design)
+    for field in ("q", "qd", "tau", "tau_dist", "robust"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert a.plant_parameters == b.plant_parameters
+
+
+def test_design_is_deterministic(two_link, two_link_design):
+    again = make_design(two_link)
+    assert again.bounds == two_link_design.bounds
+    assert np.array_equal(again.nlpid.T, two_link_design.nlpid.T)
+
+
+def test_results_converge_as_the_physics_step_shrinks(two_link, two_link_design):
+    tapes = [
+        simulate(scenario=dataclasses.replace(two_link, physics_substeps=s, duration=2.5), controller="nlpid", seed=2, design=two_link_design)
+        for s in (1, 2, 4, 8)
+    ]
+    diffs = [np.abs(a.q - b.q).max() for a, b in zip(tapes, tapes[1:])]
+    # RK4: the change from halving the step shrinks (by ~2^4) and ends at rounding level
+    assert diffs[0] > diffs[1] > diffs[2] or diffs[2] < 1e-13
+    assert diffs[1] < diffs[0] / 8
+    assert diffs[2] < 1e-11
+
+
+def test_disturbance_appears_at_its_start_time_on_its_joint(two_link, two_link_design):
+    tape = simulate(scenario=dataclasses.replace(two_link, duration=1.5), controller="pid", seed=0, design=two_link_design)
+    k_e, k_s = int(0.75 * 1000), int(1.25 * 1000)
+    np.testing.assert_array_equal(tape.tau_dist[k_e - 1], [0.0, 0.0])
+    np.testing.assert_array_equal(tape.tau_dist[k_e], [0.0, 2.0])
+    np.testing.assert_array_equal(tape.tau_dist[k_s], [7.0, 2.0])
+
+
+def test_divergence_ends_the_run_cleanly(paper, two_link_design):
+    sc = dataclasses.replace(paper, control_rate=1000.0, physics_substeps=4)
+    design = make_design(sc)
+    tape = simulate(scenario=sc, controller="nlpid", seed=0, design=design)
+    assert tape.diverged and tape.diverged_time is not None
+    assert 0 < tape.diverged_time < 0.1
+    assert len(tape.t) == pytest.approx(tape.diverged_time * 1000, abs=1)
+    m = compute_metrics(tape)
+    assert m["diverged"] is True and m["diverged_reason"]
+    assert np.isfinite(tape.q).all()

@@ -1,0 +1,102 @@
+"""nlhinf.stability: the sampled-data prediction against simulation, both ways, and the design rules."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from nlhinf.bounds import compute_bounds
+from nlhinf.controllers import CONTROLLERS, make_design
+from nlhinf.dynamics import NominalModel
+from nlhinf.scenarios import ScenarioError
+from nlhinf.sim import simulate
+from nlhinf.stability import min_boundary_layer, min_control_weight, predict, prepare, zoh_error_map
+
+
+def test_zoh_map_is_the_exact_discretisation_of_the_double_integrator():
+    from scipy.linalg import expm
+
+    n, Ts = 2, 1e-3
+    rng = np.random.default_rng(0)
+    K, E = rng.normal(size=(n, 3 * n)), np.eye(n) + 0.1 * rng.normal(size=(n, n))
+    # continuous [ed, e] with held input u = -E K x_k: augment and take expm
+    A = np.zeros((3 * n, 3 * n))
+    A[n : 2 * n, :n] = np.eye(n)
+    Bu = np.vstack([np.eye(n), np.zeros((2 * n, n))])
+    aug = np.zeros((4 * n, 4 * n))
+    aug[: 3 * n, : 3 * n] = A
+    aug[: 3 * n, 3 * n :] = Bu
+    Phi = expm(aug * Ts)
+    Ad, Bd = Phi[: 3 * n, : 3 * n], Phi[: 3 * n, 3 * n :]
+    Ad[2 * n :] = 0
+    Ad[2 * n :, n : 2 * n] = Ts * np.eye(n)  # the controller's Euler integral
+    Ad[2 * n :, 2 * n :] = np.eye(n)
+    Bd[2 * n :] = 0
+    np.testing.assert_allclose(zoh_error_map(K, E, Ts), Ad - Bd @ E @ K, rtol=0, atol=1e-14)
+
+
+def test_paper_weights_at_1khz_predicted_unstable_and_diverge(paper):
+    sc = dataclasses.replace(paper, control_rate=1000.0, physics_substeps=4)
+    design = make_design(sc)
+    pred = predict(sc, design)
+    assert set(pred.unstable()) == set(CONTROLLERS)
+    for c in ("pid", "nlpd", "nlpid", "rnlpid"):
+        tape = simulate(scenario=sc, controller=c, seed=0, design=design)
+        assert tape.diverged, c
+    with pytest.raises(ScenarioError, match="predicted unstable"):
+        prepare(dataclasses.replace(sc, stability_action="refuse"))
+
+
+def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_link_design):
+    pred = predict(two_link, two_link_design)
+    assert not pred.unstable() and not pred.chattering()
+    assert min(pred.min_real.values()) >= 0
+    # Bound on a stable run: even without integral action (NL PD) a persistent
+    # torque d settles at e = wu^2 w1/w2 d (test_sim); the plant's gravity error
+    # over the whole +-20 % box adds at most gamma_g(box) to the 7 N m step.
+    whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
+    gamma_g = compute_bounds(whole, NominalModel.from_robot(two_link.robot)).gamma_g
+    bound = two_link.weights.R[0, 0] * np.sqrt(two_link.weights.Q1[0, 0] / two_link.weights.Q2[0, 0]) * (7.0 + gamma_g)
+    for seed in (0, 1):
+        for c in CONTROLLERS:
+            tape = simulate(scenario=two_link, controller=c, seed=seed, design=two_link_design)
+            assert not tape.diverged, (c, seed)
+            assert np.abs(tape.e).max() < bound, (c, seed, bound)
+
+
+def test_paper_rate_linear_loops_stable_and_paper_rnl_pid_predicted_to_diverge(paper):
+    design = make_design(paper)
+    pred = predict(paper, design)
+    assert pred.unstable() == ["rnlpid"] and pred.chattering() == ["rnlpid"]
+    assert pred.relay_growth["rnlpid"] > 1
+    # it does: the relay runs away within milliseconds
+    short = dataclasses.replace(paper, duration=0.05)
+    assert simulate(scenario=short, controller="rnlpid", seed=0, design=design).diverged
+    slower = dataclasses.replace(paper, control_rate=40000.0)
+    assert "pid" in predict(slower, make_design(slower), controllers=("pid",)).unstable()
+
+
+@pytest.mark.parametrize("wu, diverges", [(1.0, False), (0.3, True)])
+def test_relay_growth_predicts_whether_a_chattering_rnl_pid_diverges(two_link, wu, diverges):
+    sc = dataclasses.replace(
+        two_link, weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)), epsilon=1e-6, duration=2.0
+    )
+    design = make_design(sc)
+    pred = predict(sc, design, controllers=("rnlpid",))
+    assert pred.chattering() == ["rnlpid"]
+    assert ("rnlpid" in pred.unstable()) == diverges
+    tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design)
+    assert tape.diverged == diverges
+    if not diverges:  # bounded, but it is chatter: the torque flips every sample
+        assert np.abs(np.diff(np.sign(np.diff(tape.tau[:, 0])))).mean() > 1.0
+
+
+def test_shipped_1khz_weights_and_epsilon_follow_the_rule(two_link, two_link_design):
+    wu = min_control_weight(two_link, two_link_design.bounds)
+    assert two_link.weights.R == pytest.approx(wu**2 * np.eye(2), rel=1e-12)
+    eps = min_boundary_layer(two_link, two_link_design)
+    assert two_link.epsilon == pytest.approx(eps, rel=1e-12)
+    # the rule is tight: one step of rounding below it, a mode flips sign
+    smaller = dataclasses.replace(two_link, weights=dataclasses.replace(two_link.weights, R=(wu - 0.001) ** 2 * np.eye(2)))
+    pred = predict(smaller, make_design(smaller, bounds=two_link_design.bounds), controllers=("nlpid", "pid", "nlpd"))
+    assert min(pred.min_real.values()) < 0

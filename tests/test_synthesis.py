@@ -1,0 +1,176 @@
+"""nlhinf.synthesis: the closed form (20) against the general algorithm of Section 3, and eq. (18)."""
+
+import numpy as np
+import pytest
+
+from nlhinf.synthesis import SynthesisError, Weights, _riccati, diagonal_gains, synthesize
+
+
+def random_spd(rng, n, scale=1.0):
+    a = rng.normal(size=(n, n))
+    return scale * (a @ a.T + n * np.eye(n))
+
+
+def random_state(rng, n):
+    return random_spd(rng, n), rng.normal(size=(n, n))
+
+
+@pytest.mark.parametrize("n", [2, 6])
+@pytest.mark.parametrize("w", [(0.5, 1.0, 2.0, 0.01), (0.5, 1.0, 3.0, 0.4), (0.5, 1.0, 0.0, 0.091)])
+def test_general_route_equals_closed_form_in_diagonal_case(n, w):
+    rng = np.random.default_rng(n)
+    syn = synthesize(Weights.diagonal(n, *w))
+    for _ in range(5):
+        M, C = random_state(rng, n)
+        K = syn.gains(M, C)
+        KD, KP, KI = diagonal_gains(M, C, *w)
+        scale = np.abs(np.hstack([KD, KP, KI])).max()
+        np.testing.assert_allclose(K, np.hstack([KD, KP, KI]), rtol=0, atol=1e-11 * scale)
+
+
+def test_diagonal_gains_do_not_depend_on_gamma():
+    rng = np.random.default_rng(1)
+    M, C = random_state(rng, 2)
+    w = (0.5, 1.0, 2.0, 0.01)
+    Ks = [synthesize(Weights.diagonal(2, *w, gamma=g)).gains(M, C) for g in (0.0101, 0.05, 1.0, 100.0, np.inf)]
+    for K in Ks[1:]:
+        np.testing.assert_allclose(K, Ks[0], rtol=1e-10, atol=0)
+    # while T itself does depend on gamma (T1 = w1 / sqrt(1/wu^2 - 1/gamma^2))
+    T1s = [synthesize(Weights.diagonal(2, *w, gamma=g)).T1[0, 0] for g in (0.0101, np.inf)]
+    assert T1s[0] == pytest.approx(0.5 / np.sqrt(1e4 - 1 / 0.0101**2), rel=1e-12)
+    assert T1s[1] == pytest.approx(0.5 * 0.01, rel=1e-12)
+
+
+def commuting_weights(rng, n, gamma):
+    """Full (non-diagonal) Q2, Q3 sharing eigenvectors, scalar Q1 and R.
+
+    The theorem needs X, Y, Z symmetric; with R = wu^2 I and Q1 = w1^2 I that
+    holds exactly when T2 and T3 commute, i.e. when Q2 and Q3 do.
+    """
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    return Weights(
+        Q1=0.25 * np.eye(n),
+        Q2=V @ np.diag(rng.uniform(0.5, 2.0, n)) @ V.T,
+        Q3=V @ np.diag(rng.uniform(1.0, 9.0, n)) @ V.T,
+        R=0.16 * np.eye(n),
+        Q13=V @ np.diag(rng.uniform(-0.1, 0.1, n)) @ V.T,
+        gamma=gamma,
+    )
+
+
+def nonscalar_weights(rng, n, gamma):
+    """Diagonal but not scalar blocks: T1 is then a matrix, not rho I (the T1^-1 generalisation)."""
+    return Weights(
+        Q1=np.diag(rng.uniform(0.1, 0.5, n)),
+        Q2=np.diag(rng.uniform(0.5, 2.0, n)),
+        Q3=np.diag(rng.uniform(1.0, 9.0, n)),
+        R=np.diag(rng.uniform(0.01, 0.2, n)),
+        Q12=np.diag(rng.uniform(-0.05, 0.05, n)),
+        Q23=np.diag(rng.uniform(-0.05, 0.05, n)),
+        S2=np.diag(rng.uniform(-0.01, 0.01, n)),
+        gamma=gamma,
+    )
+
+
+@pytest.mark.parametrize("make", [commuting_weights, nonscalar_weights])
+@pytest.mark.parametrize("gamma", [1.0, 3.0, np.inf])
+def test_residual_of_eq_18_vanishes_for_nondiagonal_weights(make, gamma):
+    rng = np.random.default_rng(7)
+    w = make(rng, 3, gamma)
+    syn = synthesize(w)
+    assert np.abs(syn.residual()).max() < 1e-10
+    if make is commuting_weights:  # full gain blocks
+        KP = syn.gains(np.eye(3), np.zeros((3, 3)))[:, 3:6]
+        assert np.abs(KP - np.diag(np.diag(KP))).max() > 1e-3
+    else:
+        assert not np.allclose(syn.T1, syn.T1[0, 0] * np.eye(3))
+
+
+def test_nondiagonal_gains_depend_on_gamma():
+    rng = np.random.default_rng(2)
+    M, C = random_state(rng, 3)
+    K1 = synthesize(nonscalar_weights(np.random.default_rng(9), 3, 1.0)).gains(M, C)
+    K2 = synthesize(nonscalar_weights(np.random.default_rng(9), 3, np.inf)).gains(M, C)
+    assert np.abs(K1 - K2).max() > 1e-3
+
+
+def test_incompatible_cross_weights_are_refused():
+    rng = np.random.default_rng(4)
+    w = Weights(Q1=np.diag([0.1, 0.4]), Q2=np.eye(2), Q3=random_spd(rng, 2, 0.5), R=np.diag([0.01, 0.1]))
+    with pytest.raises(SynthesisError, match="X is not symmetric"):
+        synthesize(w)
+
+
+@pytest.mark.parametrize("n", [2, 6])
+def test_residual_of_eq_18_vanishes_for_paper_weights(n):
+    for w in [(0.5, 1.0, 2.0, 0.01), (0.5, 1.0, 3.0, 0.4)]:
+        syn = synthesize(Weights.diagonal(n, *w, gamma=2.0))
+        assert np.abs(syn.residual()).max() < 1e-9
+
+
+def test_nondiagonal_gains_reduce_to_section_4_formula_with_T1_inverse():
+    """K = T1^-1 ([T2 T3 0] + M^-1 C T + M^-1 R^-1 (S' + T)), checked block by block."""
+    rng = np.random.default_rng(3)
+    w = nonscalar_weights(rng, 3, 2.0)
+    syn = synthesize(w)
+    M, C = random_state(rng, 3)
+    Minv, Rinv, Ti = np.linalg.inv(M), np.linalg.inv(w.R), np.linalg.inv(syn.T1)
+    KD = Ti @ (syn.T2 + Minv @ C @ syn.T1 + Minv @ Rinv @ (w.S1.T + syn.T1))
+    KP = Ti @ (syn.T3 + Minv @ C @ syn.T2 + Minv @ Rinv @ (w.S2.T + syn.T2))
+    KI = Ti @ (Minv @ C @ syn.T3 + Minv @ Rinv @ (w.S3.T + syn.T3))
+    np.testing.assert_allclose(syn.gains(M, C), np.hstack([KD, KP, KI]), rtol=1e-12, atol=1e-12)
+
+
+def test_closed_loop_of_diagonal_design_is_hurwitz_with_known_poles():
+    """With C = 0, s^3 + K_D s^2 + K_P s + K_I = (s^2 + a s + b)(s + M^-1/wu^2)."""
+    rng = np.random.default_rng(5)
+    w1, w2, w3, wu = 0.5, 1.0, 2.0, 0.1
+    M = random_spd(rng, 2)
+    K = synthesize(Weights.diagonal(2, w1, w2, w3, wu)).gains(M, np.zeros((2, 2)))
+    A = np.zeros((6, 6))
+    A[:2] = -K
+    A[2:4, :2] = np.eye(2)
+    A[4:, 2:4] = np.eye(2)
+    poles = np.linalg.eigvals(A)
+    a, b = np.sqrt(w2**2 + 2 * w1 * w3) / w1, w3 / w1
+    expected = np.concatenate([np.roots([1, a, b])] * 2 + [-np.linalg.eigvals(np.linalg.inv(M) / wu**2)])
+    # match each expected pole to a distinct computed one
+    remaining = list(poles)
+    for p in expected:
+        i = int(np.argmin([abs(p - r) for r in remaining]))
+        assert abs(remaining.pop(i) - p) < 1e-7 * max(1.0, abs(p))
+    assert poles.real.max() < 0
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"R": -np.eye(2)}, "R is not positive definite"),
+        ({"Q1": np.zeros((2, 2))}, "Q1 is not positive definite"),
+        ({"gamma": 0.005}, "gamma = 0.005 is too small"),
+        ({"Q13": -2.0 * np.eye(2)}, r"W'W = \[\[Q, S\], \[S', R\]\] is not positive semidefinite"),
+        ({"Q2": np.array([[1.0, 0.5], [0.0, 1.0]])}, "Q2 is not symmetric"),
+    ],
+)
+def test_inadmissible_weights_are_refused_with_the_failed_condition(kwargs, message):
+    base = dict(Q1=0.25 * np.eye(2), Q2=np.eye(2), Q3=4.0 * np.eye(2), R=1e-4 * np.eye(2))
+    base.update(kwargs)
+    with pytest.raises(SynthesisError, match=message):
+        synthesize(Weights(**base))
+
+
+def test_riccati_without_real_solution_is_refused():
+    """An indefinite constant term (reachable only through X, e.g. by non-PSD weights) has no real T."""
+    eye = np.eye(2)
+    with pytest.raises(SynthesisError, match="Riccati equation for T2 has no real solution"):
+        _riccati(1e4 * eye, 1e-4 * eye, 1e4 * eye, np.zeros((2, 2)), np.diag([1.0, -0.5]), "T2")
+
+
+def test_weights_without_integral_give_nl_pd():
+    w = Weights.diagonal(2, 0.5, 1.0, 2.0, 0.01)
+    syn = synthesize(w.without_integral())
+    assert np.all(syn.T3 == 0) and np.all(syn.X == 0)
+    K = syn.gains(np.eye(2), np.zeros((2, 2)))
+    np.testing.assert_array_equal(K[:, 4:], 0.0)
+    KD, KP, KI = diagonal_gains(np.eye(2), np.zeros((2, 2)), 0.5, 1.0, 0.0, 0.01)
+    np.testing.assert_allclose(K, np.hstack([KD, KP, KI]), rtol=1e-12)
