@@ -81,11 +81,15 @@ def _run(args: argparse.Namespace) -> int:
 
 def _warn(scenario, prediction) -> None:
     for c in prediction.unstable():
-        print(f"nlhinf: warning: {scenario.name}: {c} predicted unstable (radius {prediction.radius[c]:.3g})", file=sys.stderr)
+        print(
+            f"nlhinf: warning: {scenario.name}: {c} predicted unstable (radius {prediction.radius[c]:.3g})",
+            file=sys.stderr,
+        )
     for c in prediction.chattering():
         print(
-            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.epsilon:g} is too thin for "
-            f"{scenario.control_rate:g} Hz; its robust term will chatter (layer radius {prediction.layer_radius[c]:.3g})",
+            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.epsilon:g} is too thin "
+            f"for {scenario.control_rate:g} Hz; its robust term chatters (layer radius "
+            f"{prediction.layer_radius[c]:.3g}, relay growth {prediction.relay_growth[c]:.3g} per sample)",
             file=sys.stderr,
         )
 
@@ -112,7 +116,9 @@ def _check(args: argparse.Namespace) -> int:
     print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
     if args.rule:
         wu = min_control_weight(scenario, b)
-        sc = dataclasses.replace(scenario, weights=dataclasses.replace(scenario.weights, R=wu**2 * np.eye(scenario.robot.n)))
+        sc = dataclasses.replace(
+            scenario, weights=dataclasses.replace(scenario.weights, R=wu**2 * np.eye(scenario.robot.n))
+        )
         eps = min_boundary_layer(sc, make_design(sc, bounds=b))
         print(f"rule at {scenario.control_rate:g} Hz: w_u = {wu:g} (R = {wu**2:.6g} I), epsilon = {eps:g}")
     return 1 if pred.unstable() else 0

@@ -17,7 +17,7 @@ import numpy as np
 
 from .controllers import CONTROLLERS, Design
 from .metrics import compute_metrics
-from .scenarios import Scenario, load_scenario
+from .scenarios import Scenario
 from .stability import prepare
 
 __all__ = ["RATIOS", "Comparison", "compare", "format_report"]
@@ -31,8 +31,8 @@ PAPER_RATIOS = {"two_link": {("nlpid", "nlpd"): 0.35, ("rnlpid", "nlpid"): 0.40}
 _worker_state: dict[str, tuple[Scenario, Design]] = {}
 
 
-def _init_worker(path: str, design: Design) -> None:
-    _worker_state["job"] = (load_scenario(path), design)
+def _init_worker(scenario: Scenario, design: Design) -> None:
+    _worker_state["job"] = (scenario, design)
 
 
 def _one(job: tuple[str, int]) -> tuple[str, int, dict]:
@@ -85,10 +85,10 @@ def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Co
     workers = workers or os.cpu_count() or 1
     runs: dict[tuple[str, int], dict] = {}
     if workers == 1:
-        _init_worker(str(scenario.path), design)
+        _init_worker(scenario, design)
         results = map(_one, jobs)
     else:
-        pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(str(scenario.path), design))
+        pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(scenario, design))
         results = pool.map(_one, jobs)
     for controller, seed, metrics in results:
         runs[(controller, seed)] = metrics
@@ -116,20 +116,35 @@ def format_report(result: Comparison) -> str:
         "Median [interquartile range] over seeds; diverged runs are counted, not included.",
         "",
     ]
-    for name, unit in (("peak_error", "rad"), ("steady_state_error", "rad"), ("peak_torque", "N m"), ("torque_variation", "N m")):
+    for name, unit in (
+        ("peak_error", "rad"),
+        ("steady_state_error", "rad"),
+        ("peak_torque", "N m"),
+        ("torque_variation", "N m"),
+    ):
         lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
         lines.append("|---" * (len(joints) + 2) + "|")
         for c, cls in CONTROLLERS.items():
             vals = result.metric(c, name)
-            lines.append(f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |")
+            lines.append(
+                f"| {cls.label} | "
+                + " | ".join(_fmt(vals[:, j]) for j in range(len(joints)))
+                + f" | {result.diverged(c)} |"
+            )
         lines.append("")
     paper = PAPER_RATIOS.get(sc.robot.name, {})
-    lines.append("| paired peak-error ratio | " + " | ".join(joints) + " | paper |")
-    lines.append("|---" * (len(joints) + 2) + "|")
+    lines.append(
+        "Paired peak-error ratios, seed by seed: median [interquartile range]. "
+        "'all joints' compares the largest peak over the joints."
+    )
+    lines.append("")
+    lines.append("| ratio | " + " | ".join(joints) + " | all joints | paper |")
+    lines.append("|---" * (len(joints) + 3) + "|")
     for num, den in RATIOS:
         r = result.ratio(num, den)
+        overall = result.metric(num, "peak_error").max(axis=1) / result.metric(den, "peak_error").max(axis=1)
         p = paper.get((num, den))
         label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
-        lines.append(f"| {label} | " + " | ".join(_fmt(r[:, j], ".3f") for j in range(len(joints)))
-                     + f" | {'~%.2f' % p if p else '-'} |")
+        cells = [_fmt(r[:, j], ".3f") for j in range(len(joints))] + [_fmt(overall, ".3f")]
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {f'~{p:.2f}' if p else '-'} |")
     return "\n".join(lines)

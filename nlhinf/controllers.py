@@ -30,10 +30,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+import mujoco
 import numpy as np
 import scipy.linalg as sla
-
-import mujoco
 
 from .bounds import Bounds, compute_bounds
 from .dynamics import NominalModel
@@ -162,7 +161,9 @@ class Controller:
         n = self.n
         self.x[2 * n :] += self.design.period * self.x[n : 2 * n]
 
-    def compute(self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray) -> np.ndarray:
+    def compute(
+        self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
+    ) -> np.ndarray:
         """Torque for the measured ``q, qd`` and the reference at this sample, each shape (n,)."""
         self._error(q, qd, q_r, qd_r)
         self.model.update(q, qd)
@@ -291,7 +292,9 @@ class RNLPID(Controller):
         b = self.design.bounds
         qd_norm = float(np.linalg.norm(self.model.qd))
         phi = b.gamma_v * qd_norm**2 + b.gamma_d * qd_norm + b.gamma_g
-        return self._xi_den * (b.alpha * b.Q_max + b.alpha * np.linalg.norm(self._K, 2) * np.linalg.norm(x) + b.M_bar * phi)
+        return self._xi_den * (
+            b.alpha * b.Q_max + b.alpha * np.linalg.norm(self._K, 2) * np.linalg.norm(x) + b.M_bar * phi
+        )
 
     def boundary_layer_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """K plus the gain ``(xi / epsilon) 2 B'P`` of eq. (30)'s linear branch at x = 0, shape (n, 3n)."""

@@ -78,9 +78,7 @@ def compute_metrics(tape: Tape) -> dict[str, object]:
     A diverged run's metrics cover the samples before divergence; its
     ``diverged_time`` says when it ended.
     """
-    out: dict[str, object] = {
-        name: dict(zip(tape.joint_names, map(float, fn(tape)))) for name, fn in METRICS.items()
-    }
+    out: dict[str, object] = {name: dict(zip(tape.joint_names, map(float, fn(tape)))) for name, fn in METRICS.items()}
     out["diverged"] = tape.diverged
     out["diverged_time"] = tape.diverged_time
     out["diverged_reason"] = tape.reason

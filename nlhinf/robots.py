@@ -18,7 +18,7 @@ import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import mujoco
@@ -182,7 +182,7 @@ def available_robots() -> list[str]:
     return sorted(p.stem for p in MJCF_DIR.glob("*.toml"))
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_robot(name: str) -> Robot:
     """Load a robot card by registry name.
 

@@ -19,6 +19,7 @@ when a joint's tracking error exceeds the scenario's ``limits.max_error``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -139,39 +140,49 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     max_error = scenario.max_error
 
     diverged, t_div, reason = False, None, ""
+    warnings = tuple(d.warning[w] for w in _BAD_WARNINGS)
+    err = np.zeros(n)
     k = 0
-    for k in range(N):
-        if not (np.isfinite(q_view).all() and np.isfinite(qd_view).all()):
-            diverged, reason = True, "non-finite state"
-            break
-        q[k] = q_view
-        qd[k] = qd_view
-        if np.abs(q[k] - q_r[k]).max() > max_error:
-            diverged, reason = True, f"tracking error above limits.max_error = {max_error:g} rad"
-            break
-        u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
-        if not np.isfinite(u).all():
-            diverged, reason = True, "non-finite torque"
-            break
-        tau[k] = u
-        np.clip(u, lo, hi, out=tau_app[k])
-        robust[k] = ctrl.robust_norm
-        d.ctrl[act] = tau_app[k] / gear
-        for s in range(sub):
-            while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
-                _, j, torque = events[next_event]
-                dist_now[j] += torque
-                d.qfrc_applied[j] = dist_now[j]
-                next_event += 1
-            if s == 0:
-                tau_dist[k] = dist_now
-            mujoco.mj_step(m, d)
-        if any(d.warning[w].number for w in _BAD_WARNINGS):
-            diverged, reason = True, "MuJoCo reported an unstable simulation"
-            k += 1
-            break
-    else:
-        k = N
+    # MuJoCo's warnings would go to stderr; they become the tape's reason instead.
+    messages: list[str] = []
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(messages.append)
+    try:
+        for k in range(N):
+            q[k] = q_view
+            qd[k] = qd_view
+            if not math.isfinite(q[k].sum() + qd[k].sum()):
+                diverged, reason = True, "non-finite state"
+                break
+            np.subtract(q[k], q_r[k], out=err)
+            if np.abs(err, out=err).max() > max_error:
+                diverged, reason = True, f"tracking error above limits.max_error = {max_error:g} rad"
+                break
+            u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
+            if not math.isfinite(u.sum()):
+                diverged, reason = True, "non-finite torque"
+                break
+            tau[k] = u
+            np.clip(u, lo, hi, out=tau_app[k])
+            robust[k] = ctrl.robust_norm
+            d.ctrl[act] = tau_app[k] / gear
+            for s in range(sub):
+                while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
+                    _, j, torque = events[next_event]
+                    dist_now[j] += torque
+                    d.qfrc_applied[j] = dist_now[j]
+                    next_event += 1
+                if s == 0:
+                    tau_dist[k] = dist_now
+                mujoco.mj_step(m, d)
+            if warnings[0].number or warnings[1].number or warnings[2].number:
+                diverged, reason = True, "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+                k += 1
+                break
+        else:
+            k = N
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
     if diverged:
         t_div = float(k * Ts)
     first = min((dist.start for dist in scenario.disturbances), default=None)

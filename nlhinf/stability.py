@@ -53,8 +53,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .bounds import _vertices
-from .bounds import Bounds
+from .bounds import Bounds, _vertices
 from .controllers import CONTROLLERS, Design, make_design
 from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
@@ -62,6 +61,7 @@ from .scenarios import Scenario, ScenarioError
 from .synthesis import SynthesisError
 
 __all__ = ["prepare", "Prediction", "min_boundary_layer", "min_control_weight", "predict", "zoh_error_map"]
+
 
 def zoh_error_map(K: np.ndarray, E: np.ndarray, Ts: float) -> np.ndarray:
     """One-period map of the error state under a zero-order hold.

@@ -39,7 +39,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.linalg as sla
 
 __all__ = ["SynthesisError", "Synthesis", "Weights", "diagonal_gains", "synthesize"]
 
@@ -104,7 +103,9 @@ class Weights:
     @property
     def Q(self) -> np.ndarray:
         """The state weight, shape (3n, 3n)."""
-        return np.block([[self.Q1, self.Q12, self.Q13], [self.Q12.T, self.Q2, self.Q23], [self.Q13.T, self.Q23.T, self.Q3]])
+        return np.block(
+            [[self.Q1, self.Q12, self.Q13], [self.Q12.T, self.Q2, self.Q23], [self.Q13.T, self.Q23.T, self.Q3]]
+        )
 
     @property
     def S(self) -> np.ndarray:
@@ -244,7 +245,9 @@ def synthesize(weights: Weights) -> Synthesis:
         raise SynthesisError("the weight W'W = [[Q, S], [S', R]] is not positive semidefinite")
     sigma_max = float(np.linalg.eigvalsh(w.R).max())
     if not (w.gamma > 0 and w.gamma**2 > sigma_max):
-        raise SynthesisError(f"gamma = {w.gamma:g} is too small: it must exceed sqrt(sigma_max(R)) = {np.sqrt(sigma_max):g}")
+        raise SynthesisError(
+            f"gamma = {w.gamma:g} is too small: it must exceed sqrt(sigma_max(R)) = {np.sqrt(sigma_max):g}"
+        )
 
     Rinv = np.linalg.inv(w.R)
     g2 = 0.0 if np.isinf(w.gamma) else 1.0 / w.gamma**2

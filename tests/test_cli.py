@@ -62,7 +62,10 @@ def test_run_json_holds_the_run_description_and_is_reproducible():
     assert out["control_rate_hz"] == 1000.0
     assert set(out["plant_parameters"]) == {"m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2"}
     for k, v in out["plant_parameters"].items():
-        assert abs(v / {"m1": 3, "m2": 3, "l1": 1, "l2": 1, "lc1": 0.5, "lc2": 0.5, "I1": 0.2536, "I2": 0.2536}[k] - 1) <= 0.2 + 1e-12
+        assert (
+            abs(v / {"m1": 3, "m2": 3, "l1": 1, "l2": 1, "lc1": 0.5, "lc2": 0.5, "I1": 0.2536, "I2": 0.2536}[k] - 1)
+            <= 0.2 + 1e-12
+        )
     assert out["weights"]["R"] == [[0.008281, 0.0], [0.0, 0.008281]]
     assert out["epsilon"] == 0.074
     assert set(out["bounds"]) == {"Q_max", "alpha", "M_bar", "gamma_v", "gamma_d", "gamma_g"}
@@ -107,7 +110,10 @@ def test_bad_command_lines(args, fragments):
         (lambda s: s.replace('robot = "two_link"', 'robot = "puma"'), ("unknown robot 'puma'",)),
         (lambda s: s.replace("R = 0.008281", "R = 0.008281\ngamma = 0.01"), ("gamma = 0.01 is too small",)),
         (lambda s: s.replace("R = 0.008281", "R = 1e-4"), ("predicted unstable",)),
-        (lambda s: s.replace('bound_parameters = ["m1", "m2", "I1", "I2"]', 'bound_parameters = ["m3"]'), ("no parameter 'm3'",)),
+        (
+            lambda s: s.replace('bound_parameters = ["m1", "m2", "I1", "I2"]', 'bound_parameters = ["m3"]'),
+            ("no parameter 'm3'",),
+        ),
         (lambda s: s.replace("goal = [0.5, 0.5]", "goal = [0.5]"), ("differ in length",)),
     ],
 )

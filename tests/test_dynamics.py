@@ -20,7 +20,9 @@ def paper_terms(p, q, qd):
     M22 = m2 * lc2**2 + I2
     h = m2 * l1 * lc2 * s2
     C = h * np.array([[-qd[1], -qd[1] - qd[0]], [qd[0], 0.0]])
-    G = G0 * np.array([(m1 * lc1 + m2 * l1) * np.cos(q[0]) + m2 * lc2 * np.cos(q[0] + q[1]), m2 * lc2 * np.cos(q[0] + q[1])])
+    G = G0 * np.array(
+        [(m1 * lc1 + m2 * l1) * np.cos(q[0]) + m2 * lc2 * np.cos(q[0] + q[1]), m2 * lc2 * np.cos(q[0] + q[1])]
+    )
     return np.array([[M11, M12], [M12, M22]]), C, G
 
 

@@ -68,7 +68,12 @@ def test_every_card_name_is_found_and_the_model_is_clean():
     robot.check(model)  # raises ModelError on any missing name
     for i in range(model.nbody):
         assert model.body(i).name or i == 0
-    for kind, count in ((mujoco.mjtObj.mjOBJ_JOINT, model.njnt), (mujoco.mjtObj.mjOBJ_ACTUATOR, model.nu), (mujoco.mjtObj.mjOBJ_SENSOR, model.nsensor), (mujoco.mjtObj.mjOBJ_GEOM, model.ngeom)):
+    for kind, count in (
+        (mujoco.mjtObj.mjOBJ_JOINT, model.njnt),
+        (mujoco.mjtObj.mjOBJ_ACTUATOR, model.nu),
+        (mujoco.mjtObj.mjOBJ_SENSOR, model.nsensor),
+        (mujoco.mjtObj.mjOBJ_GEOM, model.ngeom),
+    ):
         assert all(mujoco.mj_id2name(model, kind, i) for i in range(count))
 
 

@@ -95,7 +95,12 @@ def test_design_is_deterministic(two_link, two_link_design):
 
 def test_results_converge_as_the_physics_step_shrinks(two_link, two_link_design):
     tapes = [
-        simulate(scenario=dataclasses.replace(two_link, physics_substeps=s, duration=2.5), controller="nlpid", seed=2, design=two_link_design)
+        simulate(
+            scenario=dataclasses.replace(two_link, physics_substeps=s, duration=2.5),
+            controller="nlpid",
+            seed=2,
+            design=two_link_design,
+        )
         for s in (1, 2, 4, 8)
     ]
     diffs = [np.abs(a.q - b.q).max() for a, b in zip(tapes, tapes[1:])]
@@ -106,7 +111,9 @@ def test_results_converge_as_the_physics_step_shrinks(two_link, two_link_design)
 
 
 def test_disturbance_appears_at_its_start_time_on_its_joint(two_link, two_link_design):
-    tape = simulate(scenario=dataclasses.replace(two_link, duration=1.5), controller="pid", seed=0, design=two_link_design)
+    tape = simulate(
+        scenario=dataclasses.replace(two_link, duration=1.5), controller="pid", seed=0, design=two_link_design
+    )
     k_e, k_s = int(0.75 * 1000), int(1.25 * 1000)
     np.testing.assert_array_equal(tape.tau_dist[k_e - 1], [0.0, 0.0])
     np.testing.assert_array_equal(tape.tau_dist[k_e], [0.0, 2.0])

@@ -97,6 +97,8 @@ def test_shipped_1khz_weights_and_epsilon_follow_the_rule(two_link, two_link_des
     eps = min_boundary_layer(two_link, two_link_design)
     assert two_link.epsilon == pytest.approx(eps, rel=1e-12)
     # the rule is tight: one step of rounding below it, a mode flips sign
-    smaller = dataclasses.replace(two_link, weights=dataclasses.replace(two_link.weights, R=(wu - 0.001) ** 2 * np.eye(2)))
+    smaller = dataclasses.replace(
+        two_link, weights=dataclasses.replace(two_link.weights, R=(wu - 0.001) ** 2 * np.eye(2))
+    )
     pred = predict(smaller, make_design(smaller, bounds=two_link_design.bounds), controllers=("nlpid", "pid", "nlpd"))
     assert min(pred.min_real.values()) < 0
