@@ -22,10 +22,13 @@ test-all: $(STAMP)
 	$(BIN)/python -m pytest
 
 # Until the benchmark runner lands: every controller on the same perturbed
-# plants of the 2-link scenarios, medians and paired peak-error ratios.
+# plants of each shipped scenario, medians and paired peak-error ratios.
 bench: $(STAMP)
 	$(BIN)/python -m nlhinf compare two_link --seeds $(SEEDS)
 	$(BIN)/python -m nlhinf compare two_link_paper --seeds $(PAPER_SEEDS)
+	$(BIN)/python -m nlhinf compare rm10 --seeds $(SEEDS)
+	$(BIN)/python -m nlhinf compare rm10_rule --seeds $(SEEDS)
+	$(BIN)/python -m nlhinf compare rm10_gearless --seeds $(SEEDS)
 
 lint: $(STAMP)
 	$(BIN)/python -m pip install --quiet ruff

@@ -45,7 +45,7 @@ def _run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     design, prediction = prepare(scenario, (args.controller,))
-    _warn(scenario, prediction)
+    _warn(scenario, prediction, (args.controller,))
     tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
     metrics = compute_metrics(tape)
     if args.json:
@@ -68,7 +68,7 @@ def _run(args: argparse.Namespace) -> int:
         sys.stdout.write("\n")
         return 0
     print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.control_rate:g} Hz")
-    print("plant: " + "  ".join(f"{k}={v:.4g}" for k, v in tape.plant_parameters.items()))
+    print("plant factors: " + "  ".join(f"{k}={v:.4f}" for k, v in tape.plant_factors.items()))
     if tape.diverged:
         print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
     joints = scenario.robot.joints
@@ -79,13 +79,20 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _warn(scenario, prediction) -> None:
-    for c in prediction.unstable():
+def _warn(scenario, prediction, controllers) -> None:
+    """Print the stability warnings that concern ``controllers``."""
+    for c in sorted((set(prediction.runaway()) - set(prediction.unstable())) & set(controllers)):
+        print(
+            f"nlhinf: warning: {scenario.name}: {c}'s robust term runs away if the error ever leaves its boundary "
+            f"layer (relay growth {prediction.relay_growth[c]:.3g} per sample)",
+            file=sys.stderr,
+        )
+    for c in [c for c in prediction.unstable() if c in controllers]:
         print(
             f"nlhinf: warning: {scenario.name}: {c} predicted unstable (radius {prediction.radius[c]:.3g})",
             file=sys.stderr,
         )
-    for c in prediction.chattering():
+    for c in [c for c in prediction.chattering() if c in controllers]:
         print(
             f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.epsilon:g} is too thin "
             f"for {scenario.control_rate:g} Hz; its robust term chatters (layer radius "
@@ -110,17 +117,20 @@ def _check(args: argparse.Namespace) -> int:
         verdict = "UNSTABLE" if c in pred.unstable() else "stable"
         if c in pred.chattering():
             verdict += ", boundary layer chatters"
+        elif c in pred.runaway():
+            verdict += ", runs away outside its boundary layer"
         layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
         print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
     b = design.bounds
     print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
+    for c, reason in pred.undesignable.items():
+        print(f"{c:12s}not designable: {reason}")
     if args.rule:
         wu = min_control_weight(scenario, b)
-        sc = dataclasses.replace(
-            scenario, weights=dataclasses.replace(scenario.weights, R=wu**2 * np.eye(scenario.robot.n))
-        )
-        eps = min_boundary_layer(sc, make_design(sc, bounds=b))
-        print(f"rule at {scenario.control_rate:g} Hz: w_u = {wu:g} (R = {wu**2:.6g} I), epsilon = {eps:g}")
+        print(f"rule at {scenario.control_rate:g} Hz: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
+        if "rnlpid" not in pred.undesignable:
+            eps = min_boundary_layer(scenario, design)
+            print(f"rule at {scenario.control_rate:g} Hz with this scenario's weights: smallest epsilon = {eps:g}")
     return 1 if pred.unstable() else 0
 
 
@@ -131,6 +141,7 @@ def _compare(args: argparse.Namespace) -> int:
         raise ScenarioError("--seeds must be at least 1")
     scenario = load_scenario(args.scenario)
     result = compare(scenario, seeds=range(args.first_seed, args.first_seed + args.seeds), workers=args.workers)
+    _warn(scenario, result.prediction, tuple(CONTROLLERS))
     print(format_report(result))
     return 0
 
@@ -171,3 +182,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("nlhinf: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into head & co.
+        sys.stderr.close()
+        return 0

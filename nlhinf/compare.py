@@ -18,15 +18,19 @@ import numpy as np
 from .controllers import CONTROLLERS, Design
 from .metrics import compute_metrics
 from .scenarios import Scenario
-from .stability import prepare
+from .stability import Prediction, prepare
 
 __all__ = ["RATIOS", "Comparison", "compare", "format_report"]
 
 #: Paired peak-error ratios reported, as (numerator, denominator).
 RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
 
-#: The paper's figures for the ratios where it gives them (Section 6: -65 %, then a further -60 %).
-PAPER_RATIOS = {"two_link": {("nlpid", "nlpd"): 0.35, ("rnlpid", "nlpid"): 0.40}}
+#: The paper's figures for the ratios where it gives them, by robot: Section 6 (2-link simulation,
+#: -65 % then a further -60 %) and Section 7 (RM-10 real robot, joint 1: -15 %, then a further -8 %).
+PAPER_RATIOS = {
+    "two_link": {("nlpid", "nlpd"): "~0.35", ("rnlpid", "nlpid"): "~0.40"},
+    "rm10": {("nlpid", "pid"): "~0.85 (joint 1)", ("rnlpid", "nlpid"): "~0.92 (joint 1)"},
+}
 
 _worker_state: dict[str, tuple[Scenario, Design]] = {}
 
@@ -51,18 +55,24 @@ class Comparison:
     scenario: Scenario
     seeds: tuple[int, ...]
     runs: dict[tuple[str, int], dict]
+    prediction: Prediction
+
+    @property
+    def undesignable(self) -> dict[str, str]:
+        """Controllers not run because they cannot be designed for the scenario, with the reason."""
+        return self.prediction.undesignable
 
     def metric(self, controller: str, name: str) -> np.ndarray:
-        """Per-seed values of a per-joint metric, shape (seeds, n); NaN for diverged runs."""
+        """Per-seed values of a per-joint metric, shape (seeds, n); NaN for diverged or absent runs."""
         joints = self.scenario.robot.joints
         rows = []
         for s in self.seeds:
-            run = self.runs[(controller, s)]
-            rows.append([np.nan if run["diverged"] else run[name][j] for j in joints])
+            run = self.runs.get((controller, s))
+            rows.append([np.nan if run is None or run["diverged"] else run[name][j] for j in joints])
         return np.array(rows)
 
     def diverged(self, controller: str) -> int:
-        return sum(bool(self.runs[(controller, s)]["diverged"]) for s in self.seeds)
+        return sum(bool(self.runs[(controller, s)]["diverged"]) for s in self.seeds if (controller, s) in self.runs)
 
     def ratio(self, num: str, den: str, name: str = "peak_error") -> np.ndarray:
         """Paired per-seed ratio of a metric, shape (seeds, n)."""
@@ -80,8 +90,8 @@ def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Co
         Worker processes; 0 means one per core.
     """
     seeds = tuple(seeds)
-    design, _ = prepare(scenario)
-    jobs = [(c, s) for s in seeds for c in CONTROLLERS]
+    design, prediction = prepare(scenario)
+    jobs = [(c, s) for s in seeds for c in CONTROLLERS if c not in prediction.undesignable]
     workers = workers or os.cpu_count() or 1
     runs: dict[tuple[str, int], dict] = {}
     if workers == 1:
@@ -94,7 +104,7 @@ def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Co
         runs[(controller, seed)] = metrics
     if workers != 1:
         pool.shutdown()
-    return Comparison(scenario, seeds, runs)
+    return Comparison(scenario, seeds, runs, prediction)
 
 
 def _fmt(values: np.ndarray, spec: str = ".3e") -> str:
@@ -121,16 +131,23 @@ def format_report(result: Comparison) -> str:
         ("steady_state_error", "rad"),
         ("peak_torque", "N m"),
         ("torque_variation", "N m"),
+        ("saturation", "fraction of periods"),
     ):
         lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
         lines.append("|---" * (len(joints) + 2) + "|")
         for c, cls in CONTROLLERS.items():
+            if c in result.undesignable:
+                lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + " | not designable |")
+                continue
             vals = result.metric(c, name)
             lines.append(
                 f"| {cls.label} | "
                 + " | ".join(_fmt(vals[:, j]) for j in range(len(joints)))
                 + f" | {result.diverged(c)} |"
             )
+        lines.append("")
+    for c, reason in result.undesignable.items():
+        lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
         lines.append("")
     paper = PAPER_RATIOS.get(sc.robot.name, {})
     lines.append(
@@ -146,5 +163,5 @@ def format_report(result: Comparison) -> str:
         p = paper.get((num, den))
         label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
         cells = [_fmt(r[:, j], ".3f") for j in range(len(joints))] + [_fmt(overall, ".3f")]
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {f'~{p:.2f}' if p else '-'} |")
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {p or '-'} |")
     return "\n".join(lines)

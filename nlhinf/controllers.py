@@ -33,13 +33,14 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from .bounds import Bounds, compute_bounds
 from .dynamics import NominalModel
 from .scenarios import Scenario
 from .synthesis import Synthesis, synthesize
 
-__all__ = ["CONTROLLERS", "Controller", "Design", "make_design", "register"]
+__all__ = ["CONTROLLERS", "Controller", "Design", "DesignError", "make_design", "register"]
 
 CONTROLLERS: dict[str, type[Controller]] = {}
 
@@ -48,6 +49,10 @@ def register(cls: type[Controller]) -> type[Controller]:
     """Class decorator adding a controller to :data:`CONTROLLERS` under ``cls.name``."""
     CONTROLLERS[cls.name] = cls
     return cls
+
+
+class DesignError(ValueError):
+    """A controller that cannot be designed for a scenario; the message says why."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +82,26 @@ class Design:
     bounds: Bounds
     epsilon: float
     Phi: np.ndarray
+
+
+def _no_sort(wr: float, wi: float) -> None:
+    return None
+
+
+def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
+    """P with ``Abar' P + P Abar + Phi = 0`` (Bartels-Stewart with LAPACK's dgees and dtrsyl).
+
+    Equivalent to ``scipy.linalg.solve_continuous_lyapunov(Abar.T, -Phi)``
+    without its input validation, which costs more than the solve itself at
+    the RNL PID's sizes (3n = 6 or 18) and runs every control step.
+    """
+    t, _, _, _, z, _, info = lapack.dgees(_no_sort, Abar, compute_v=1, sort_t=0)
+    if info != 0:
+        return sla.solve_continuous_lyapunov(Abar.T, -Phi)
+    y, scale, info = lapack.dtrsyl(t, t, z.T @ Phi @ z, trana="T", tranb="N", isgn=1)
+    if info < 0:
+        return sla.solve_continuous_lyapunov(Abar.T, -Phi)
+    return (z @ y @ z.T) * (-1.0 / scale)
 
 
 def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
@@ -124,7 +149,15 @@ class Controller:
     label: ClassVar[str]
     synthesis_attr: ClassVar[str] = "nlpid"
 
+    @classmethod
+    def undesignable(cls, design: Design) -> str | None:
+        """Why this controller cannot be built from ``design``, or None if it can."""
+        return None
+
     def __init__(self, model: NominalModel, design: Design) -> None:
+        reason = self.undesignable(design)
+        if reason is not None:
+            raise DesignError(f"{self.name}: {reason}")
         n = model.n
         self.model = model
         self.design = design
@@ -264,18 +297,26 @@ class RNLPID(Controller):
     name = "rnlpid"
     label = "RNL PID"
 
+    @classmethod
+    def undesignable(cls, design: Design) -> str | None:
+        a = design.bounds.alpha
+        if not a < 1:
+            return (
+                f"alpha = sup ||M^-1 Mhat - I|| = {a:.4g} >= 1 over the uncertainty box: hypothesis 2 of "
+                "Section 5.1 fails and xi of eq. (23) is unbounded (narrow uncertainty.bound_parameters)"
+            )
+        return None
+
     def __init__(self, model: NominalModel, design: Design) -> None:
         super().__init__(model, design)
         n = self.n
         b = design.bounds
-        if not b.alpha < 1:
-            raise ValueError(f"alpha = {b.alpha:.4g} >= 1: the robust term (23) is unbounded for this uncertainty box")
         self._C = np.zeros((n, n))
         self._K = np.zeros((n, 3 * n))
         self._Abar = np.zeros((3 * n, 3 * n))
         self._Abar[n : 2 * n, 0:n] = np.eye(n)
         self._Abar[2 * n :, n : 2 * n] = np.eye(n)
-        self._negPhi = -np.asarray(design.Phi, dtype=float)
+        self._Phi = np.asarray(design.Phi, dtype=float)
         self._xi_den = 1.0 / (1.0 - b.alpha)
 
     def _lyapunov(self) -> np.ndarray:
@@ -285,16 +326,18 @@ class RNLPID(Controller):
         K = self._K
         K[:] = self.K0 + self.T1_inv @ np.linalg.solve(m.M, self._C @ self.T + self.H)
         self._Abar[:n, :] = -K
-        return sla.solve_continuous_lyapunov(self._Abar.T, self._negPhi)
+        return solve_lyapunov(self._Abar, self._Phi)
 
     def _xi(self, x: np.ndarray) -> float:
         """xi(x, t) of eq. (23) at the last update."""
         b = self.design.bounds
         qd_norm = float(np.linalg.norm(self.model.qd))
         phi = b.gamma_v * qd_norm**2 + b.gamma_d * qd_norm + b.gamma_g
-        return self._xi_den * (
-            b.alpha * b.Q_max + b.alpha * np.linalg.norm(self._K, 2) * np.linalg.norm(x) + b.M_bar * phi
-        )
+        return self._xi_den * (b.alpha * b.Q_max + b.alpha * self._K_norm() * np.linalg.norm(x) + b.M_bar * phi)
+
+    def _K_norm(self) -> float:
+        # ||K||_2 from the n x n Gram matrix: cheaper than an SVD of the n x 3n K
+        return float(np.sqrt(np.linalg.eigvalsh(self._K @ self._K.T)[-1]))
 
     def boundary_layer_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """K plus the gain ``(xi / epsilon) 2 B'P`` of eq. (30)'s linear branch at x = 0, shape (n, 3n)."""
@@ -316,7 +359,7 @@ class RNLPID(Controller):
         self.model.update(q, qd)
         self._lyapunov()
         b = self.design.bounds
-        return self.design.period * b.alpha * float(np.linalg.norm(self._K, 2)) * self._xi_den
+        return self.design.period * b.alpha * self._K_norm() * self._xi_den
 
     def _torque(self, qdd_r: np.ndarray) -> None:
         n, m, x = self.n, self.model, self.x

@@ -5,7 +5,8 @@ joint (shape (n,)); :data:`METRICS` gathers them under the names used in
 tables, JSON and CSV. Adding a metric means adding one function to the table.
 
 Units: errors in rad, torques in N m, the total variation of the commanded
-torque ``sum_k |tau_{k+1} - tau_k|`` in N m (a chatter measure).
+torque ``sum_k |tau_{k+1} - tau_k|`` in N m (a chatter measure), saturation as
+the fraction of control periods in which the torque limit clipped the command.
 """
 
 from __future__ import annotations
@@ -62,6 +63,11 @@ def torque_variation(tape: Tape) -> np.ndarray:
     return np.abs(np.diff(tape.tau, axis=0)).sum(axis=0) if len(tape.t) > 1 else _nan(tape)
 
 
+def saturation(tape: Tape) -> np.ndarray:
+    """Fraction of control periods in which the actuator's torque limit clipped the command."""
+    return np.mean(tape.tau != tape.tau_applied, axis=0) if len(tape.t) else _nan(tape)
+
+
 METRICS: dict[str, Callable[[Tape], np.ndarray]] = {
     "peak_error": peak_error,
     "peak_error_after_disturbance": peak_error_after_disturbance,
@@ -69,6 +75,7 @@ METRICS: dict[str, Callable[[Tape], np.ndarray]] = {
     "steady_state_error": steady_state_error,
     "peak_torque": peak_torque,
     "torque_variation": torque_variation,
+    "saturation": saturation,
 }
 
 

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from .robots import Robot
-from .scenarios import Scenario
+from .scenarios import Payload, Scenario
 
 __all__ = ["Plant", "build_plant", "compile_perturbed", "draw_factors"]
 
@@ -51,14 +51,43 @@ class Plant:
         The perturbed plant; never seen by a controller.
     factors : dict of str to float
         Drawn scale factor of each randomised parameter.
-    parameters : dict of str to float
-        Resulting plant value of every card parameter, by name (units on the card).
+    parameters : dict of str to float or list of float
+        Resulting plant value of every card parameter, by name (units on the
+        card; a list for a vector such as a centre of mass).
     """
 
     model: mujoco.MjModel
     data: mujoco.MjData
     factors: dict[str, float]
-    parameters: dict[str, float]
+    parameters: dict[str, float | list[float]]
+
+    def attach_payload(self, payload: Payload) -> None:
+        """Give the payload's carrier body the payload's mass, centre of mass and inertia.
+
+        The payload is a uniform cube (inertia ``m s^2 / 6`` about each axis)
+        rigidly fixed to the flange, so this is the physics of picking it up
+        at rest relative to the flange. ``mj_setConst`` then re-derives the
+        model's constants (subtree masses, constraint scalings) from the new
+        inertia; it runs on a scratch ``MjData`` so the simulation state is
+        untouched. :meth:`detach_payload` restores the carrier.
+        """
+        m = self.model
+        b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, payload.body)
+        if not hasattr(self, "_carrier"):
+            self._carrier = (b, m.body_mass[b].copy(), m.body_ipos[b].copy(), m.body_inertia[b].copy())
+        m.body_mass[b] = payload.mass
+        m.body_ipos[b] = payload.offset
+        m.body_inertia[b] = payload.mass * payload.size**2 / 6.0
+        mujoco.mj_setConst(m, mujoco.MjData(m))
+
+    def detach_payload(self) -> None:
+        """Undo :meth:`attach_payload` (no-op if nothing is attached)."""
+        if hasattr(self, "_carrier"):
+            b, mass, ipos, inertia = self._carrier
+            m = self.model
+            m.body_mass[b], m.body_ipos[b], m.body_inertia[b] = mass, ipos, inertia
+            mujoco.mj_setConst(m, mujoco.MjData(m))
+            del self._carrier
 
 
 def build_plant(scenario: Scenario, seed: int) -> Plant:

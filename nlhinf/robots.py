@@ -37,8 +37,9 @@ __all__ = [
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
 
 _TARGET_RE = re.compile(
-    r"^(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.-]+)\.(?P<attr>\w+)(\[(?P<index>\d+)\])?$"
+    r"^(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.*-]+)\.(?P<attr>\w+)(\[(?P<index>\d+)\])?$"
 )
+_LISTS = {"body": "bodies", "geom": "geoms", "site": "sites", "joint": "joints", "actuator": "actuators"}
 _FINDERS = {
     "body": "body",
     "geom": "geom",
@@ -77,11 +78,34 @@ class Target:
             raise ModelError(f"{self.kind} {self.name!r} has no attribute {self.attribute!r}")
         return el
 
-    def get(self, spec: mujoco.MjSpec) -> float:
-        value = getattr(self.element(spec), self.attribute)
-        if self.index is None:
-            return float(np.asarray(value).reshape(-1)[0])
-        return float(np.asarray(value)[self.index])
+    def elements(self, spec: mujoco.MjSpec) -> list:
+        """The element, or every element of the kind when the name is ``*``."""
+        if self.name == "*":
+            return [el for el in getattr(spec, _LISTS[self.kind]) if el.name]
+        return [self.element(spec)]
+
+    def assign(self, spec: mujoco.MjSpec, value: float | bool) -> None:
+        """Set the field (every element's, for ``*``) to ``value``."""
+        for el in self.elements(spec):
+            if not hasattr(el, self.attribute):
+                raise ModelError(f"{self.kind} {el.name!r} has no attribute {self.attribute!r}")
+            current = getattr(el, self.attribute)
+            if isinstance(value, bool) or np.isscalar(current):
+                setattr(el, self.attribute, value)
+            else:
+                arr = np.array(current, dtype=float)
+                if self.index is None:
+                    arr[:] = value
+                else:
+                    arr[self.index] = value
+                setattr(el, self.attribute, arr)
+
+    def get(self, spec: mujoco.MjSpec) -> float | list[float]:
+        """The field's value: a number, or a list for a whole vector field (e.g. a centre of mass)."""
+        value = np.asarray(getattr(self.element(spec), self.attribute), dtype=float)
+        if self.index is not None:
+            return float(value[self.index])
+        return float(value) if value.size == 1 else [float(v) for v in value.reshape(-1)]
 
     def scale(self, spec: mujoco.MjSpec, factor: float) -> None:
         el = self.element(spec)
@@ -124,6 +148,10 @@ class Robot:
         Name of the last body (where a payload attaches).
     parameters : dict of str to Parameter
         The perturbable parameters, in card order.
+    overrides : tuple of (Target, value)
+        Fields the card sets on the MJCF before anything else (a variant of
+        a shared model, e.g. the gearless RM-10); they apply to the nominal
+        model and the plant alike.
     """
 
     name: str
@@ -135,6 +163,7 @@ class Robot:
     home: str
     flange: str
     parameters: dict[str, Parameter]
+    overrides: tuple[tuple[Target, float | bool], ...] = ()
 
     @property
     def n(self) -> int:
@@ -142,10 +171,13 @@ class Robot:
         return len(self.joints)
 
     def spec(self) -> mujoco.MjSpec:
-        """A fresh, unmodified spec of the nominal model."""
-        return mujoco.MjSpec.from_file(str(self.mjcf_path))
+        """A fresh spec of the nominal model (the MJCF with the card's overrides)."""
+        spec = mujoco.MjSpec.from_file(str(self.mjcf_path))
+        for target, value in self.overrides:
+            target.assign(spec, value)
+        return spec
 
-    def nominal_parameters(self) -> dict[str, float]:
+    def nominal_parameters(self) -> dict[str, float | list[float]]:
         """Nominal value of every parameter (its first target's value), by name."""
         spec = self.spec()
         return {p.name: p.targets[0].get(spec) for p in self.parameters.values()}
@@ -211,11 +243,12 @@ def load_robot(name: str) -> Robot:
             home=card["home"],
             flange=card["flange"],
             parameters=params,
+            overrides=tuple((Target.parse(k), v) for k, v in card.get("set", {}).items()),
         )
     except KeyError as exc:
         raise ModelError(f"robot card {card_path.name} lacks the field {exc.args[0]!r}") from None
     lengths = {len(robot.joints), len(robot.actuators), len(robot.position_sensors), len(robot.velocity_sensors)}
     if len(lengths) != 1:
         raise ModelError(f"robot card {card_path.name}: joints, actuators and sensors differ in number")
-    robot.check(mujoco.MjModel.from_xml_path(str(robot.mjcf_path)))
+    robot.check(robot.spec().compile())
     return robot

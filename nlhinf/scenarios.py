@@ -31,6 +31,7 @@ from .trajectories import TRAJECTORIES, Reference
 __all__ = [
     "SCENARIO_DIR",
     "Disturbance",
+    "Payload",
     "Scenario",
     "ScenarioError",
     "available_scenarios",
@@ -70,6 +71,22 @@ class Disturbance:
 
 
 @dataclass(frozen=True)
+class Payload:
+    """A payload picked up at the flange during the run, unknown to the controllers.
+
+    At ``time`` the carrier body ``body`` (massless in the MJCF) takes the
+    payload's mass, centre of mass ``offset`` (m, in the body's frame) and the
+    inertia of a uniform cube of edge ``size`` (m); see :mod:`nlhinf.sim`.
+    """
+
+    body: str
+    mass: float
+    time: float
+    offset: tuple[float, float, float]
+    size: float
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario (see the shipped files for every field's meaning)."""
 
@@ -83,6 +100,7 @@ class Scenario:
     integrator: str
     reference: Reference
     disturbances: tuple[Disturbance, ...]
+    payload: Payload | None
     weights: Weights
     epsilon: float
     Phi: np.ndarray
@@ -290,6 +308,24 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         disturbances.append(Disturbance(joint, dt.number("torque"), dt.number("start", nonneg=True)))
         dt.finish()
 
+    payload = None
+    if "payload" in top.data:
+        pt = top.table("payload")
+        body = pt.string("body", "payload")
+        if robot.spec().body(body) is None:
+            raise ScenarioError(f"payload.body: robot {robot.name} has no body {body!r}")
+        offset = pt._get("offset", [0.0, 0.0, 0.0])
+        if not (isinstance(offset, list) and len(offset) == 3 and all(isinstance(v, (int, float)) for v in offset)):
+            raise ScenarioError("payload.offset must be a list of three numbers (m)")
+        payload = Payload(
+            body=body,
+            mass=pt.number("mass", nonneg=True),
+            time=pt.number("time", nonneg=True),
+            offset=tuple(float(v) for v in offset),
+            size=pt.number("size", 0.1, positive=True),
+        )
+        pt.finish()
+
     wt = top.table("weights")
     try:
         weights = Weights(
@@ -343,6 +379,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         integrator=top.string("integrator", "rk4", choices=tuple(INTEGRATORS)),
         reference=reference,
         disturbances=tuple(disturbances),
+        payload=payload,
         weights=weights,
         epsilon=epsilon,
         Phi=Phi,

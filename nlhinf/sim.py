@@ -51,6 +51,7 @@ class Tape:
     tau_applied : (N, n) N m -- torque after the actuators' ctrlrange
     tau_dist : (N, n) N m -- disturbance torque at t_k
     robust : (N,) rad/s^2 -- ||Delta v|| of the RNL PID (0 for the others)
+    disturbance_start : float or None -- s, the first disturbance or payload pickup
     """
 
     scenario: str
@@ -71,7 +72,7 @@ class Tape:
     diverged: bool
     diverged_time: float | None
     reason: str
-    plant_parameters: dict[str, float]
+    plant_parameters: dict[str, float | list[float]]
     plant_factors: dict[str, float]
     disturbance_start: float | None = field(default=None)
 
@@ -133,9 +134,13 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     q, qd, tau, tau_app, tau_dist = (np.zeros((N, n)) for _ in range(5))
     robust = np.zeros(N)
 
-    # disturbances as events: (time, joint, torque), applied from the first physics step at or after start
+    # events (time, joint, torque), applied from the first physics step at or after their time;
+    # joint -1 marks the payload pickup
     events = sorted((dist.start, dist.joint, dist.torque) for dist in scenario.disturbances)
+    if scenario.payload is not None:
+        events = sorted([*events, (scenario.payload.time, -1, 0.0)])
     next_event = 0
+    plant.detach_payload()
     dist_now = np.zeros(n)
     max_error = scenario.max_error
 
@@ -169,8 +174,11 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
             for s in range(sub):
                 while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
                     _, j, torque = events[next_event]
-                    dist_now[j] += torque
-                    d.qfrc_applied[j] = dist_now[j]
+                    if j < 0:
+                        plant.attach_payload(scenario.payload)
+                    else:
+                        dist_now[j] += torque
+                        d.qfrc_applied[j] = dist_now[j]
                     next_event += 1
                 if s == 0:
                     tau_dist[k] = dist_now
@@ -183,9 +191,13 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
             k = N
     finally:
         mujoco.set_mju_user_warning(previous_handler)
+        plant.detach_payload()
     if diverged:
         t_div = float(k * Ts)
-    first = min((dist.start for dist in scenario.disturbances), default=None)
+    starts = [dist.start for dist in scenario.disturbances]
+    if scenario.payload is not None:
+        starts.append(scenario.payload.time)
+    first = min(starts, default=None)
     return Tape(
         scenario=scenario.name,
         controller=controller,

@@ -63,6 +63,10 @@ from .synthesis import SynthesisError
 __all__ = ["prepare", "Prediction", "min_boundary_layer", "min_control_weight", "predict", "zoh_error_map"]
 
 
+#: Relative growth per period above the continuous frozen loop's that counts as a sampling instability.
+EXCESS_TOL = 1e-3
+
+
 def zoh_error_map(K: np.ndarray, E: np.ndarray, Ts: float) -> np.ndarray:
     """One-period map of the error state under a zero-order hold.
 
@@ -100,10 +104,20 @@ class Prediction:
         Smallest real part of those eigenvalues; negative means a mode that
         flips sign from one sample to the next (the loop over-corrects within
         a period), which the design rules exclude.
-    layer_radius, layer_min_real : dict of str to float
+    excess : dict of str to float
+        Largest growth per period that sampling adds to the frozen
+        continuous-time loop (1 where it adds none). A frozen time-varying loop
+        can have slowly growing modes (radius a hair above 1) that are no
+        sampling effect and that its H-infinity storage function rules out;
+        the loop is predicted unstable only where the radius is at least 1
+        *and* sampling is the cause (excess above ``1 + EXCESS_TOL``).
+    layer_radius, layer_min_real, layer_excess : dict of str to float
         For controllers with a boundary layer (RNL PID): of the map with the
         layer's linear gain added. At or above one the robust term chatters as
         a relay instead of acting linearly.
+    undesignable : dict of str to str
+        Controllers that cannot be built for this scenario, with the reason
+        (they have no entry in the other tables).
     relay_growth : dict of str to float
         For those controllers, the worst per-sample growth of that relay's
         amplitude (:meth:`nlhinf.controllers.RNLPID.relay_growth` times
@@ -117,11 +131,14 @@ class Prediction:
 
     radius: dict[str, float]
     min_real: dict[str, float]
+    excess: dict[str, float]
     layer_radius: dict[str, float]
     layer_min_real: dict[str, float]
+    layer_excess: dict[str, float]
     relay_growth: dict[str, float]
     worst_time: dict[str, float]
     control_rate: float
+    undesignable: dict[str, str]
 
     def unstable(self) -> list[str]:
         """Controllers whose sampled loop is predicted unstable.
@@ -132,12 +149,17 @@ class Prediction:
         return [
             c
             for c, r in self.radius.items()
-            if not r < 1.0 or (c in self.chattering() and not self.relay_growth[c] < 1.0)
+            if (not r < 1.0 and not self.excess[c] < 1.0 + EXCESS_TOL)
+            or (c in self.chattering() and not self.relay_growth[c] < 1.0)
         ]
+
+    def runaway(self) -> list[str]:
+        """Controllers whose robust term, once the error leaves its boundary layer, grows without bound."""
+        return [c for c, g in self.relay_growth.items() if not g < 1.0]
 
     def chattering(self) -> list[str]:
         """Controllers whose boundary layer is predicted to chatter at this rate."""
-        return [c for c, r in self.layer_radius.items() if not r < 1.0]
+        return [c for c, r in self.layer_radius.items() if not r < 1.0 and not self.layer_excess[c] < 1.0 + EXCESS_TOL]
 
 
 def _frozen_states(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -166,26 +188,47 @@ def _plant_inertia_ratios(scenario: Scenario, nominal: NominalModel, q: np.ndarr
     return np.array(out)
 
 
-def _worst_eigenvalues(gains: np.ndarray, ratios: np.ndarray, Ts: float) -> tuple[float, float, int]:
-    """Worst spectral radius and smallest real part of the maps' eigenvalues over vertices and states.
+def _continuous_map(K: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """Frozen continuous-time error dynamics ``xdot = (A - B E K) x``, shape (..., 3n, 3n)."""
+    n = E.shape[-1]
+    A = np.zeros((3 * n, 3 * n))
+    A[n : 2 * n, :n] = np.eye(n)
+    A[2 * n :, n : 2 * n] = np.eye(n)
+    out = np.broadcast_to(A, (*np.broadcast_shapes(E.shape[:-2], K.shape[:-2]), 3 * n, 3 * n)).copy()
+    out[..., :n, :] -= E @ K
+    return out
 
-    Returns ``(radius, min_real, p)`` with p the frozen-state index of the worst
-    radius. Without integral feedback (``K_I = 0``, the NL PD) the integral
-    coordinate is an open-loop sum that does not act on the loop; its
-    eigenvalue 1 is left out by analysing the ``[ed, e]`` block alone.
+
+def _worst_eigenvalues(gains: np.ndarray, ratios: np.ndarray, Ts: float) -> tuple[float, float, float, int]:
+    """Sampled-data eigenvalue summary over vertices and frozen states.
+
+    Returns ``(radius, min_real, excess, p)``: the largest spectral radius of
+    the one-period map, the smallest real part of its eigenvalues, the largest
+    growth the sampling adds to the frozen continuous loop,
+    ``radius / max(1, exp(Ts abscissa))`` taken map by map (``abscissa`` the
+    largest real part of the continuous frozen eigenvalues), and the
+    frozen-state index of the largest excess. Without integral feedback
+    (``K_I = 0``, the NL PD) the integral coordinate is an open-loop sum that
+    does not act on the loop; its eigenvalue 1 is left out by analysing the
+    ``[ed, e]`` block alone.
     """
     n = ratios.shape[-1]
     F = zoh_error_map(np.zeros((n, 3 * n)), np.eye(n), Ts)
     G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
     maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
+    cont = _continuous_map(gains[None], ratios)
     if not np.any(gains[:, :, 2 * n :]):
         maps = maps[..., : 2 * n, : 2 * n]
+        cont = cont[..., : 2 * n, : 2 * n]
     with np.errstate(all="ignore"):
         eig = np.linalg.eigvals(maps)
-    rho = np.abs(eig).max(axis=-1)
-    rho = np.where(np.isfinite(rho), rho, np.inf)
-    p = int(np.argmax(rho.max(axis=0)))
-    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), p
+        abscissa = np.linalg.eigvals(cont).real.max(axis=-1)
+        rho = np.abs(eig).max(axis=-1)
+        rho = np.where(np.isfinite(rho), rho, np.inf)
+        excess = rho / np.maximum(1.0, np.exp(Ts * np.nan_to_num(abscissa, nan=np.inf)))
+    excess = np.where(np.isfinite(excess), excess, np.inf)
+    p = int(np.argmax(excess.max(axis=0)))
+    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), float(excess.max()), p
 
 
 def predict(
@@ -211,19 +254,26 @@ def predict(
     tc, q, qd = _frozen_states(scenario)
     if ratios is None:
         ratios = _plant_inertia_ratios(scenario, nominal, q)
-    radius, min_real, layer, layer_real, relay, worst = {}, {}, {}, {}, {}, {}
+    radius, min_real, excess, layer, layer_real, layer_excess, relay, worst = {}, {}, {}, {}, {}, {}, {}, {}
     e_norm = np.linalg.norm(ratios, ord=2, axis=(-2, -1)).max(axis=0)  # (P,)
+    undesignable = {}
     for name in controllers or tuple(CONTROLLERS):
+        reason = CONTROLLERS[name].undesignable(design)
+        if reason is not None:
+            undesignable[name] = reason
+            continue
         ctrl = CONTROLLERS[name](nominal, design)
         gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
-        radius[name], min_real[name], p = _worst_eigenvalues(gains, ratios, design.period)
+        radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period)
         worst[name] = float(tc[p])
         layer_gain = getattr(ctrl, "boundary_layer_gain", None)
         if layer_gain is not None:
             gains = np.array([layer_gain(qi, qdi) for qi, qdi in zip(q, qd)])
-            layer[name], layer_real[name], _ = _worst_eigenvalues(gains, ratios, design.period)
+            layer[name], layer_real[name], layer_excess[name], _ = _worst_eigenvalues(gains, ratios, design.period)
             relay[name] = max(ctrl.relay_growth(qi, qdi) * e for qi, qdi, e in zip(q, qd, e_norm))
-    return Prediction(radius, min_real, layer, layer_real, relay, worst, 1.0 / design.period)
+    return Prediction(
+        radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable
+    )
 
 
 def _round_up(x: float, digits: int = 2) -> float:
@@ -268,7 +318,7 @@ def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
         pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
         return min(pred.min_real.values()) >= 0.0
 
-    return _round_up(_bisect_log(ok, 1e-4, 10.0, iters=24))
+    return _round_up(_bisect_log(ok, 1e-4, 10.0, iters=16))
 
 
 def min_boundary_layer(scenario: Scenario, design: Design) -> float:
@@ -280,7 +330,7 @@ def min_boundary_layer(scenario: Scenario, design: Design) -> float:
         pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
         return pred.layer_min_real["rnlpid"] >= 0.0
 
-    return _round_up(_bisect_log(ok, 1e-8, 1e8, iters=40))
+    return _round_up(_bisect_log(ok, 1e-8, 1e8, iters=16))
 
 
 def prepare(scenario: Scenario, controllers: tuple[str, ...] | None = None) -> tuple[Design, Prediction]:
@@ -295,21 +345,31 @@ def prepare(scenario: Scenario, controllers: tuple[str, ...] | None = None) -> t
     Raises
     ------
     nlhinf.scenarios.ScenarioError
-        If the weights are not admissible, or if one of ``controllers`` is
-        predicted unstable and the scenario's ``stability.action`` is
-        ``"refuse"``. With ``"warn"`` the prediction is returned for the caller
-        to report.
+        If the weights are not admissible, if one of ``controllers`` cannot be
+        designed (:attr:`Prediction.undesignable`), or if one is predicted
+        unstable and the scenario's ``stability.action`` is ``"refuse"``.
+        With ``"warn"`` the prediction is returned for the caller to report.
     """
     try:
         design = make_design(scenario)
     except SynthesisError as exc:
         raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
     prediction = predict(scenario, design)
+    for c in controllers or ():
+        if c in prediction.undesignable:
+            raise ScenarioError(f"scenario {scenario.name}: {c} cannot be designed: {prediction.undesignable[c]}")
     bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
     if bad and scenario.stability_action == "refuse":
-        worst = max(bad, key=lambda c: prediction.radius[c])
+        c = bad[0]
+        if prediction.radius[c] < 1.0 or prediction.excess[c] < 1.0 + EXCESS_TOL:
+            why = (
+                f"its boundary layer chatters and the relay grows {prediction.relay_growth[c]:.3g}x per sample; "
+                "raise robust.epsilon"
+            )
+        else:
+            why = f"spectral radius {prediction.radius[c]:.3g}; raise control_rate or the control weight R"
         raise ScenarioError(
-            f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {worst} is predicted unstable "
-            f"(spectral radius {prediction.radius[worst]:.3g}); raise control_rate or the control weight R"
+            f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {c} "
+            f"is predicted unstable ({why})"
         )
     return design, prediction

@@ -6,6 +6,8 @@ import sys
 
 import pytest
 
+from nlhinf.scenarios import SCENARIO_DIR
+
 
 def nlhinf(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "nlhinf", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
@@ -120,3 +122,27 @@ def test_bad_command_lines(args, fragments):
 def test_bad_scenario_files(tmp_path, edit, fragments):
     proc = nlhinf("run", write(tmp_path, edit(GOOD)), "--controller", "pid")
     assert_one_line_error(proc, *fragments)
+
+
+RM10 = SCENARIO_DIR / "rm10.toml"
+
+
+@pytest.mark.parametrize(
+    "edit, fragments",
+    [
+        (lambda s: s.replace('body = "payload"', 'body = "gripper"'), ("no body 'gripper'",)),
+        (lambda s: s.replace("mass = 10.0", "mass = -10.0"), ("payload.mass must not be negative",)),
+        (
+            lambda s: s + '\n[[disturbances]]\nkind = "step_torque"\njoint = "wrist_4"\ntorque = 5.0\nstart = 1.0\n',
+            ("no joint 'wrist_4'",),
+        ),
+        (lambda s: s.replace("amplitude = [1.2, 0.6, 0.6, 1.0, 0.8, 1.5]", "amplitude = [1.2, 0.6]"), ("amplitude",)),
+    ],
+)
+def test_bad_rm10_scenarios(tmp_path, edit, fragments):
+    proc = nlhinf("run", write(tmp_path, edit(RM10.read_text())), "--controller", "pid")
+    assert_one_line_error(proc, *fragments)
+
+
+def test_undesignable_controller_is_a_one_line_error():
+    assert_one_line_error(nlhinf("run", "rm10_gearless", "--controller", "rnlpid"), "cannot be designed", "alpha")
