@@ -17,13 +17,16 @@ not a bound while the reference moves (at ``ed = 0`` the arm still moves at
 which the controller has. ``gamma_d`` bounds viscous-friction mismatch and
 ``gamma_g`` also absorbs Coulomb friction the controller does not model.
 
-The suprema are estimated numerically: configurations along the scenario's
-reference, every vertex of the parameter box when there are few parameters
-(otherwise random vertices, seeded), and directions u on the unit sphere. The
-sup over the box of these functions is attained at or near vertices for the
-masses and inertias (M and G are affine in them); the estimate is a lower
-bound of the true sup, which is why the controller's boundary-layer design
-does not rely on tightness.
+The box is the scenario's ``uncertainty.bound_parameters`` (the uncertainty
+the RNL PID is designed for, which may be narrower than the plant's
+``uncertainty.parameters``), each within ``1 +- fraction``. The suprema are
+estimated numerically: configurations along the scenario's reference, every
+vertex of the box when there are few parameters (otherwise random vertices,
+seeded), and directions u on the unit sphere. G and c are affine in masses and
+inertias, so the norms of their errors are convex there and their sup over
+such a box is at a vertex; alpha and M_bar involve M^-1, and with lengths or
+centres of mass in the box nothing is affine: there the sampled value is a
+lower estimate of the sup.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
 from .scenarios import Scenario
 
-__all__ = ["Bounds", "compute_bounds", "PAPER_TWO_LINK"]
+__all__ = ["Bounds", "PAPER_TWO_LINK", "box_vertices", "compute_bounds"]
 
 
 @dataclass(frozen=True)
@@ -59,7 +62,12 @@ class Bounds:
 PAPER_TWO_LINK = {"Q_max": 6.505, "alpha": 0.7053, "M_bar": 3.5981, "gamma_v": 26.683, "gamma_g": 1.7266}
 
 
-def _vertices(names: tuple[str, ...], fraction: float, limit: int) -> list[dict[str, float]]:
+def box_vertices(names: tuple[str, ...], fraction: float, limit: int) -> list[dict[str, float]]:
+    """Factor dicts of the vertices of the box ``1 +- fraction`` over ``names``.
+
+    All ``2^p`` vertices when that is at most ``limit``, else ``limit`` random
+    ones drawn with a fixed seed (the same set every time).
+    """
     p = len(names)
     if 2**p <= limit:
         signs = itertools.product((-1.0, 1.0), repeat=p)
@@ -106,7 +114,7 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
 
     alpha = M_bar = gamma_v = gamma_g = gamma_d = 0.0
     coulomb = 0.0
-    for factors in _vertices(scenario.bound_parameters, scenario.fraction, scenario.bound_vertices):
+    for factors in box_vertices(scenario.bound_parameters, scenario.fraction, scenario.bound_vertices):
         model = compile_perturbed(robot, factors)
         plant = RigidBodyDynamics(robot, model, viscous_friction=True)
         gamma_d = max(gamma_d, float(np.abs(model.dof_damping - nominal.damping).max()))

@@ -89,7 +89,7 @@ def _warn(scenario, prediction, controllers) -> None:
         )
     for c in [c for c in prediction.unstable() if c in controllers]:
         print(
-            f"nlhinf: warning: {scenario.name}: {c} predicted unstable (radius {prediction.radius[c]:.3g})",
+            f"nlhinf: warning: {scenario.name}: {c} predicted unstable ({prediction.why_unstable(c)})",
             file=sys.stderr,
         )
     for c in [c for c in prediction.chattering() if c in controllers]:

@@ -10,7 +10,7 @@ gives the same plant, whichever controller drives it.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -60,6 +60,8 @@ class Plant:
     data: mujoco.MjData
     factors: dict[str, float]
     parameters: dict[str, float | list[float]]
+    # (body id, mass, ipos, inertia) of the payload carrier before attach_payload
+    _carrier: tuple | None = field(default=None, repr=False)
 
     def attach_payload(self, payload: Payload) -> None:
         """Give the payload's carrier body the payload's mass, centre of mass and inertia.
@@ -73,7 +75,7 @@ class Plant:
         """
         m = self.model
         b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, payload.body)
-        if not hasattr(self, "_carrier"):
+        if self._carrier is None:
             self._carrier = (b, m.body_mass[b].copy(), m.body_ipos[b].copy(), m.body_inertia[b].copy())
         m.body_mass[b] = payload.mass
         m.body_ipos[b] = payload.offset
@@ -82,12 +84,12 @@ class Plant:
 
     def detach_payload(self) -> None:
         """Undo :meth:`attach_payload` (no-op if nothing is attached)."""
-        if hasattr(self, "_carrier"):
+        if self._carrier is not None:
             b, mass, ipos, inertia = self._carrier
             m = self.model
             m.body_mass[b], m.body_ipos[b], m.body_inertia[b] = mass, ipos, inertia
             mujoco.mj_setConst(m, mujoco.MjData(m))
-            del self._carrier
+            self._carrier = None
 
 
 def build_plant(scenario: Scenario, seed: int) -> Plant:

@@ -53,7 +53,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .bounds import Bounds, _vertices
+from .bounds import Bounds, box_vertices
 from .controllers import CONTROLLERS, Design, make_design
 from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
@@ -153,6 +153,16 @@ class Prediction:
             or (c in self.chattering() and not self.relay_growth[c] < 1.0)
         ]
 
+    def why_unstable(self, controller: str) -> str:
+        """One phrase saying why ``controller`` is in :meth:`unstable`."""
+        c = controller
+        if self.radius[c] < 1.0 or self.excess[c] < 1.0 + EXCESS_TOL:
+            return (
+                f"its boundary layer chatters and the relay grows {self.relay_growth[c]:.3g}x per sample; "
+                "raise robust.epsilon"
+            )
+        return f"spectral radius {self.radius[c]:.3g}; raise control_rate or the control weight R"
+
     def runaway(self) -> list[str]:
         """Controllers whose robust term, once the error leaves its boundary layer, grows without bound."""
         return [c for c, g in self.relay_growth.items() if not g < 1.0]
@@ -178,7 +188,7 @@ def _plant_inertia_ratios(scenario: Scenario, nominal: NominalModel, q: np.ndarr
         Mh.append(nominal.M.copy())
     Mh = np.array(Mh)
     out = []
-    for factors in _vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices):
+    for factors in box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices):
         plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors))
         Ms = []
         for qi in q:
@@ -361,15 +371,8 @@ def prepare(scenario: Scenario, controllers: tuple[str, ...] | None = None) -> t
     bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
     if bad and scenario.stability_action == "refuse":
         c = bad[0]
-        if prediction.radius[c] < 1.0 or prediction.excess[c] < 1.0 + EXCESS_TOL:
-            why = (
-                f"its boundary layer chatters and the relay grows {prediction.relay_growth[c]:.3g}x per sample; "
-                "raise robust.epsilon"
-            )
-        else:
-            why = f"spectral radius {prediction.radius[c]:.3g}; raise control_rate or the control weight R"
         raise ScenarioError(
             f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {c} "
-            f"is predicted unstable ({why})"
+            f"is predicted unstable ({prediction.why_unstable(c)})"
         )
     return design, prediction
