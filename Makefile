@@ -4,10 +4,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
-SEEDS  ?= 16
-PAPER_SEEDS ?= 4
 
-.PHONY: test test-all bench lint clean
+.PHONY: test test-all bench baseline lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,14 +19,16 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(BIN)/python -m pytest
 
-# Until the benchmark runner lands: every controller on the same perturbed
-# plants of each shipped scenario, medians and paired peak-error ratios.
+# The benchmark: every shipped scenario x the four controllers x its seeds
+# (32 unless the scenario file sets fewer), MCAP recordings, summary.json/csv,
+# report.md with plots, under results/. BENCH_ARGS adds options, e.g.
+# BENCH_ARGS="--seeds 8 --no-record".
 bench: $(STAMP)
-	$(BIN)/python -m nlhinf compare two_link --seeds $(SEEDS)
-	$(BIN)/python -m nlhinf compare two_link_paper --seeds $(PAPER_SEEDS)
-	$(BIN)/python -m nlhinf compare rm10 --seeds $(SEEDS)
-	$(BIN)/python -m nlhinf compare rm10_rule --seeds $(SEEDS)
-	$(BIN)/python -m nlhinf compare rm10_gearless --seeds $(SEEDS)
+	$(BIN)/python -m nlhinf bench --out results $(BENCH_ARGS)
+
+# The CI regression baseline of the peak-error ratios (tests/test_regression.py checks it).
+baseline: $(STAMP)
+	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
 
 lint: $(STAMP)
 	$(BIN)/python -m pip install --quiet ruff

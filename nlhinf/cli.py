@@ -11,6 +11,7 @@ import argparse
 import dataclasses
 import json
 import sys
+from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
@@ -18,11 +19,16 @@ import numpy as np
 from . import __version__
 from .controllers import CONTROLLERS
 from .metrics import compute_metrics
+from .regression import BaselineError
 from .robots import ModelError
 from .scenarios import ScenarioError, available_scenarios, load_scenario
 from .synthesis import SynthesisError
+from .viewer import RecordingError
 
-__all__ = ["main"]
+__all__ = ["DEFAULT_SEEDS", "main"]
+
+#: Seeds per scenario in a benchmark sweep unless the scenario file sets fewer ([bench] seeds).
+DEFAULT_SEEDS = 32
 
 
 class _Parser(argparse.ArgumentParser):
@@ -146,6 +152,149 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    import os
+    import platform
+
+    import mujoco
+
+    from .bench import run_sweep, write_outputs
+    from .compare import RATIOS, format_report, from_sweep
+    from .plots import error_traces, ratio_boxplots
+
+    if args.seeds is not None and args.seeds < 1:
+        raise ScenarioError("--seeds must be at least 1")
+    if args.workers < 0:
+        raise ScenarioError("--workers must not be negative")
+    names = args.scenarios or available_scenarios()
+    scenarios = [load_scenario(n) for n in names]
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise ScenarioError(f"cannot write to output directory {out}: {exc.strerror}") from None
+
+    def seeds(sc):
+        n = args.seeds if args.seeds is not None else (sc.bench_seeds or DEFAULT_SEEDS)
+        return range(args.first_seed, args.first_seed + n)
+
+    sweep = run_sweep(scenarios, seeds, workers=args.workers, out=None if args.no_record else out, progress=True)
+    sections = [
+        "# nlhinf benchmark report",
+        "",
+        f"Command: `python -m nlhinf bench {' '.join(names)}`"
+        + (f" --seeds {args.seeds}" if args.seeds is not None else "")
+        + f"; {len(sweep.rows)} runs in {sweep.wall_s:.0f} s with {args.workers or os.cpu_count()} workers on "
+        f"{platform.machine()} ({os.cpu_count()} cores), Python {platform.python_version()}, "
+        f"MuJoCo {mujoco.__version__}, nlhinf {__version__}."
+        + (" **Interrupted: partial results.**" if sweep.interrupted else ""),
+        "",
+    ]
+    failed = [r for r in sweep.rows if r["status"] == "error"]
+    if failed:
+        sections += [f"{len(failed)} runs failed:", ""]
+        sections += [f"- {r['scenario']} {r['controller']} seed {r['seed']}: {r['error']}" for r in failed] + [""]
+    for sc in scenarios:
+        comp = from_sweep(sweep, sc.name)
+        _warn(sc, comp.prediction, tuple(CONTROLLERS))
+        text = format_report(comp, ci=True)
+        print(text + "\n")
+        sections += [text, ""]
+        traces = {c: sweep.traces[(sc.name, c)] for c in CONTROLLERS if (sc.name, c) in sweep.traces}
+        if traces:
+            png = error_traces(
+                traces,
+                sc.robot.joints,
+                f"{sc.name}: tracking error, seed {sweep.seeds[sc.name][0]}",
+                out / f"{sc.name}-errors.png",
+            )
+            sections += [f"![tracking error, {sc.name}]({png.name})", ""]
+        ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
+        ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
+        if ratios:
+            png = ratio_boxplots(
+                ratios, sc.robot.joints, f"{sc.name}: paired peak-error ratios", out / f"{sc.name}-ratios.png"
+            )
+            sections += [f"![peak-error ratios, {sc.name}]({png.name})", ""]
+    if not args.no_speed and not sweep.interrupted:
+        from .speed import format_speed, measure_speed
+
+        speed = {
+            sc.name: measure_speed(sc, sweep.designs[sc.name], duration=0.5 if sc.control_rate > 1e4 else 2.0)
+            for sc in scenarios
+        }
+        sections += [
+            "## Speed",
+            "",
+            "Simulated seconds per wall-clock second, one process, seed 0, 2 s runs (0.5 s above 10 kHz); "
+            "in parentheses the fraction of the bare plant's speed (MuJoCo stepping the same model with zero "
+            "torque, the floor no controller can beat). Reproduce: `python benchmarks/speed.py`.",
+            "",
+            format_speed(speed),
+            "",
+        ]
+        print(format_speed(speed))
+    write_outputs(sweep, out, "\n".join(sections))
+    print(
+        f"wrote {out / 'report.md'}, summary.json, summary.csv" + ("" if args.no_record else " and the MCAP recordings")
+    )
+    return 130 if sweep.interrupted else 0
+
+
+def _baseline(args: argparse.Namespace) -> int:
+    from .regression import compare_to_baseline, load_baseline, run_subset, summarise
+
+    if args.check:
+        baseline = load_baseline(args.path)
+        problems = compare_to_baseline(summarise(run_subset(workers=args.workers)), baseline)
+        for line in problems:
+            print(f"REGRESSION {line}")
+        print(f"{len(problems)} regressions against {args.path}")
+        return 1 if problems else 0
+    data = summarise(run_subset(workers=args.workers))
+    path = Path(args.path)
+    tmp = path.with_name(path.name + ".partial")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    tmp.replace(path)
+    print(f"wrote {path}")
+    return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    from .viewer import RecordingError, find_runs, log_recordings, read_recording
+
+    path = Path(args.path)
+    if path.is_dir():
+        if args.scenario is None or args.seed is None:
+            raise RecordingError(f"{path} is a results folder: give --scenario and --seed")
+        paths = find_runs(path, args.scenario, args.seed)
+    else:
+        paths = [path]
+    recordings = [read_recording(p) for p in paths]
+    keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
+    if len(keys) > 1:
+        raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
+    import rerun as rr
+
+    stream = rr.RecordingStream("nlhinf", recording_id="-".join(map(str, next(iter(keys)))))
+    if args.save:
+        out = Path(args.save)
+        tmp = out.with_name(out.name + ".partial")
+        stream.save(str(tmp))
+        log_recordings(recordings, rr_stream=stream)
+        stream.flush()
+        stream.disconnect()
+        tmp.replace(out)
+        print(f"wrote {out}")
+    else:
+        stream.spawn()
+        log_recordings(recordings, rr_stream=stream)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="python -m nlhinf", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=__version__)
@@ -171,12 +320,35 @@ def main(argv: list[str] | None = None) -> int:
     comp.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
     comp.set_defaults(func=_compare)
 
+    bench = sub.add_parser("bench", help="the benchmark: sweep, MCAP recordings, summary and report")
+    bench.add_argument("scenarios", nargs="*", help="scenarios (default: every shipped one)")
+    bench.add_argument("--seeds", type=int, help=f"seeds per scenario (default: the scenario's, else {DEFAULT_SEEDS})")
+    bench.add_argument("--first-seed", type=int, default=0)
+    bench.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
+    bench.add_argument("--out", default="results", help="output directory (default: results)")
+    bench.add_argument("--no-record", action="store_true", help="skip the MCAP recordings")
+    bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
+    bench.set_defaults(func=_bench)
+
+    base = sub.add_parser("baseline", help="write (or --check against) the CI regression baseline")
+    base.add_argument("path", nargs="?", default="benchmarks/baseline.json")
+    base.add_argument("--check", action="store_true", help="compare a fresh run with the baseline instead")
+    base.add_argument("--workers", type=int, default=0)
+    base.set_defaults(func=_baseline)
+
+    view = sub.add_parser("view", help="open recordings in Rerun: the arm in 3-D and the controllers side by side")
+    view.add_argument("path", help="an MCAP recording, or a results folder with --scenario and --seed")
+    view.add_argument("--scenario")
+    view.add_argument("--seed", type=int)
+    view.add_argument("--save", metavar="FILE.rrd", help="write an .rrd instead of spawning the viewer")
+    view.set_defaults(func=_view)
+
     args = parser.parse_args(argv)
     if getattr(args, "rate", None) is not None and not args.rate > 0:
         parser.error("--rate must be positive")
     try:
         return args.func(args)
-    except (ScenarioError, ModelError, SynthesisError) as exc:
+    except (ScenarioError, ModelError, SynthesisError, BaselineError, RecordingError) as exc:
         print(f"nlhinf: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

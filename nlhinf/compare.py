@@ -8,19 +8,17 @@ its inputs, so the result does not depend on the number of workers.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
-from .controllers import CONTROLLERS, Design
-from .metrics import compute_metrics
+from .bench import Sweep, run_sweep
+from .controllers import CONTROLLERS
 from .scenarios import Scenario
-from .stability import Prediction, prepare
+from .stability import Prediction
 
-__all__ = ["RATIOS", "Comparison", "compare", "format_report"]
+__all__ = ["RATIOS", "Comparison", "bootstrap_median_ci", "compare", "format_report", "from_sweep"]
 
 #: Paired peak-error ratios reported, as (numerator, denominator).
 RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
@@ -31,21 +29,6 @@ PAPER_RATIOS = {
     "two_link": {("nlpid", "nlpd"): "~0.35", ("rnlpid", "nlpid"): "~0.40"},
     "rm10": {("nlpid", "pid"): "~0.85 (joint 1)", ("rnlpid", "nlpid"): "~0.92 (joint 1)"},
 }
-
-_worker_state: dict[str, tuple[Scenario, Design]] = {}
-
-
-def _init_worker(scenario: Scenario, design: Design) -> None:
-    _worker_state["job"] = (scenario, design)
-
-
-def _one(job: tuple[str, int]) -> tuple[str, int, dict]:
-    from .sim import simulate
-
-    controller, seed = job
-    scenario, design = _worker_state["job"]
-    tape = simulate(scenario=scenario, controller=controller, seed=seed, design=design)
-    return controller, seed, compute_metrics(tape)
 
 
 @dataclass(frozen=True)
@@ -80,7 +63,7 @@ class Comparison:
 
 
 def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Comparison:
-    """Run every controller on the plant of every seed.
+    """Run every controller on the plant of every seed (no recordings).
 
     Parameters
     ----------
@@ -90,21 +73,27 @@ def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Co
         Worker processes; 0 means one per core.
     """
     seeds = tuple(seeds)
-    design, prediction = prepare(scenario)
-    jobs = [(c, s) for s in seeds for c in CONTROLLERS if c not in prediction.undesignable]
-    workers = workers or os.cpu_count() or 1
-    runs: dict[tuple[str, int], dict] = {}
-    if workers == 1:
-        _init_worker(scenario, design)
-        results = map(_one, jobs)
-    else:
-        pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(scenario, design))
-        results = pool.map(_one, jobs)
-    for controller, seed, metrics in results:
-        runs[(controller, seed)] = metrics
-    if workers != 1:
-        pool.shutdown()
-    return Comparison(scenario, seeds, runs, prediction)
+    sweep = run_sweep([scenario], lambda sc: seeds, workers=workers)
+    return from_sweep(sweep, scenario.name)
+
+
+def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
+    """The comparison of one scenario of a sweep (failed runs are left out)."""
+    runs = {
+        (r["controller"], r["seed"]): r["metrics"] for r in sweep.rows if r["scenario"] == scenario and "metrics" in r
+    }
+    return Comparison(sweep.scenarios[scenario], sweep.seeds[scenario], runs, sweep.predictions[scenario])
+
+
+def bootstrap_median_ci(values: np.ndarray, *, resamples: int = 2000, level: float = 0.95) -> tuple[float, float]:
+    """Percentile bootstrap confidence interval of the median over seeds (fixed generator: reproducible)."""
+    v = values[np.isfinite(values)]
+    if len(v) < 2:
+        return (np.nan, np.nan)
+    rng = np.random.default_rng(12345)
+    meds = np.median(rng.choice(v, size=(resamples, len(v)), replace=True), axis=1)
+    lo, hi = np.percentile(meds, [50 * (1 - level), 50 * (1 + level)])
+    return float(lo), float(hi)
 
 
 def _fmt(values: np.ndarray, spec: str = ".3e") -> str:
@@ -115,7 +104,17 @@ def _fmt(values: np.ndarray, spec: str = ".3e") -> str:
     return f"{med:{spec}} [{q1:{spec}}, {q3:{spec}}]"
 
 
-def format_report(result: Comparison) -> str:
+def _fmt_ratio(values: np.ndarray, ci: bool) -> str:
+    if not ci:
+        return _fmt(values, ".3f")
+    v = values[np.isfinite(values)]
+    if not len(v):
+        return "n/a"
+    lo, hi = bootstrap_median_ci(v)
+    return f"{np.median(v):.3f} ({lo:.3f}–{hi:.3f})"
+
+
+def format_report(result: Comparison, *, ci: bool = False) -> str:
     """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
     sc = result.scenario
     joints = sc.robot.joints
@@ -123,7 +122,8 @@ def format_report(result: Comparison) -> str:
         f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
         f"control at {sc.control_rate:g} Hz, physics step {sc.physics_timestep * 1e3:g} ms",
         "",
-        "Median [interquartile range] over seeds; diverged runs are counted, not included.",
+        f"Median [interquartile range] over seeds; diverged runs are counted, not included. "
+        f"Each row rests on the runs that finished without diverging, of {len(result.seeds)}.",
         "",
     ]
     for name, unit in (
@@ -151,8 +151,9 @@ def format_report(result: Comparison) -> str:
         lines.append("")
     paper = PAPER_RATIOS.get(sc.robot.name, {})
     lines.append(
-        "Paired peak-error ratios, seed by seed: median [interquartile range]. "
-        "'all joints' compares the largest peak over the joints."
+        "Paired peak-error ratios, seed by seed: median "
+        + ("(bootstrap 95 % confidence interval of the median)" if ci else "[interquartile range]")
+        + ". 'all joints' compares the largest peak over the joints."
     )
     lines.append("")
     lines.append("| ratio | " + " | ".join(joints) + " | all joints | paper |")
@@ -162,6 +163,6 @@ def format_report(result: Comparison) -> str:
         overall = result.metric(num, "peak_error").max(axis=1) / result.metric(den, "peak_error").max(axis=1)
         p = paper.get((num, den))
         label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
-        cells = [_fmt(r[:, j], ".3f") for j in range(len(joints))] + [_fmt(overall, ".3f")]
+        cells = [_fmt_ratio(r[:, j], ci) for j in range(len(joints))] + [_fmt_ratio(overall, ci)]
         lines.append(f"| {label} | " + " | ".join(cells) + f" | {p or '-'} |")
     return "\n".join(lines)

@@ -113,6 +113,7 @@ class Scenario:
     max_error: float
     stability_action: str
     viscous_friction_known: bool
+    bench_seeds: int | None = None
 
     @property
     def period(self) -> float:
@@ -367,6 +368,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     nt = top.table("nominal", required=False)
     viscous = nt.boolean("viscous_friction", True)
     nt.finish()
+    bt = top.table("bench", required=False)
+    bench_seeds = bt.integer("seeds", 0, minimum=1) if "seeds" in bt.data else None
+    bt.finish()
 
     scenario = Scenario(
         name=top.string("name", path.stem),
@@ -392,6 +396,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         max_error=max_error,
         stability_action=action,
         viscous_friction_known=viscous,
+        bench_seeds=bench_seeds,
     )
     top.finish()
     if scenario.steps < 1:

@@ -1,0 +1,81 @@
+"""PNG plots for the benchmark report (matplotlib, no display needed).
+
+* :func:`error_traces`: per-joint tracking error of the four controllers over
+  time for one representative seed (the first of the sweep), like the paper's
+  Figures 3-5 and 7-9;
+* :func:`ratio_boxplots`: the paired peak-error ratios over seeds, per joint.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .controllers import CONTROLLERS  # noqa: E402
+
+__all__ = ["COLOURS", "error_traces", "ratio_boxplots"]
+
+#: Fixed colour per controller, shared with the Rerun view.
+COLOURS = {"pid": "#7f7f7f", "nlpd": "#d62728", "nlpid": "#1f77b4", "rnlpid": "#2ca02c"}
+
+
+def _save(fig, path: str | os.PathLike) -> Path:
+    path = Path(path)
+    tmp = path.with_name(path.stem + ".partial.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def error_traces(traces: dict[str, dict], joints: tuple[str, ...], title: str, path: str | os.PathLike) -> Path:
+    """Plot ``traces[controller] = {"t": (N,), "e": (N, n)}`` one panel per joint."""
+    n = len(joints)
+    cols = 2 if n > 3 else 1
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 2.2 * rows + 0.6), sharex=True, squeeze=False)
+    for j, name in enumerate(joints):
+        ax = axes[j % rows, j // rows]
+        for c, trace in traces.items():
+            ax.plot(trace["t"], trace["e"][:, j], color=COLOURS.get(c), lw=1.0, label=CONTROLLERS[c].label)
+        ax.set_ylabel(f"e, {name} (rad)")
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    axes[0, 0].legend(fontsize=8, ncol=2)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def ratio_boxplots(ratios: dict[str, np.ndarray], joints: tuple[str, ...], title: str, path: str | os.PathLike) -> Path:
+    """Box plots of per-seed ratios, ``ratios[label] = (seeds, n)``, one group per joint."""
+    labels = list(ratios)
+    fig, ax = plt.subplots(figsize=(1.3 * len(joints) * max(1, len(labels)) / 2 + 2, 3.4))
+    width = 0.8 / max(1, len(labels))
+    for i, label in enumerate(labels):
+        data = [v[np.isfinite(v)] for v in ratios[label].T]
+        pos = np.arange(len(joints)) + (i - (len(labels) - 1) / 2) * width
+        bp = ax.boxplot(
+            data, positions=pos, widths=width * 0.9, patch_artist=True, manage_ticks=False, medianprops={"color": "k"}
+        )
+        colour = plt.cm.tab10(i)
+        for box in bp["boxes"]:
+            box.set_facecolor(colour)
+            box.set_alpha(0.6)
+        ax.plot([], [], color=colour, lw=6, alpha=0.6, label=label)
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xticks(np.arange(len(joints)), joints)
+    ax.set_ylabel("paired peak-error ratio")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)

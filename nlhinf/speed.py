@@ -1,0 +1,65 @@
+"""Speed of the loop: simulated seconds per wall-clock second, per controller and robot.
+
+The floor is the bare plant: the same MuJoCo model stepped with zero torque
+at the scenario's physics step and substeps, with no controller and no
+recording. The ratio controller / floor says how much of the run the
+controller costs. Measured in one process, one run at a time (timing belongs
+in benchmarks, not tests).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import mujoco
+
+from .controllers import CONTROLLERS, Design
+from .plant import build_plant
+from .scenarios import Scenario
+from .sim import simulate
+
+__all__ = ["measure_speed", "format_speed"]
+
+
+def _bare_plant(scenario: Scenario, duration: float) -> float:
+    plant = build_plant(scenario, 0)
+    m, d = plant.model, plant.data
+    steps = int(round(duration / m.opt.timestep))
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(m, d)
+    return duration / (time.perf_counter() - t0)
+
+
+def measure_speed(scenario: Scenario, design: Design, *, duration: float = 2.0) -> dict[str, float | None]:
+    """Simulated seconds per wall second for the bare plant and each designable controller.
+
+    A controller whose run diverges (and so ends early) maps to None.
+    """
+    sc = dataclasses.replace(scenario, duration=duration)
+    out: dict[str, float | None] = {"bare plant": _bare_plant(sc, duration)}
+    for name, cls in CONTROLLERS.items():
+        if cls.undesignable(design) is not None:
+            continue
+        t0 = time.perf_counter()
+        tape = simulate(scenario=sc, controller=name, seed=0, design=design)
+        out[name] = None if tape.diverged else duration / (time.perf_counter() - t0)
+    return out
+
+
+def format_speed(results: dict[str, dict[str, float | None]]) -> str:
+    """Markdown table: scenario rows, simulated s per wall s and the ratio to the bare plant."""
+    names = ["bare plant", *CONTROLLERS]
+    lines = [
+        "| scenario | " + " | ".join(names) + " |",
+        "|---" * (len(names) + 1) + "|",
+    ]
+    for sc, r in results.items():
+        floor = r["bare plant"]
+        cells = [f"{floor:.1f}"] + [
+            "-" if c not in r else "diverged" if r[c] is None else f"{r[c]:.2f} ({r[c] / floor:.2f})"
+            for c in CONTROLLERS
+        ]
+        lines.append(f"| {sc} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

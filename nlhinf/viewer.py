@@ -1,0 +1,283 @@
+"""Rerun view of recordings: the arm in 3-D and the controllers side by side.
+
+:func:`read_recording` reads one run's MCAP file (:mod:`nlhinf.recording`);
+:func:`log_recordings` logs one or more runs of the same (scenario, seed) to
+a Rerun recording stream with a blueprint that puts the comparison first:
+
+* ``/world/CONTROLLER/BODY`` -- the plant's bodies, with the MJCF's visual
+  geoms as Rerun primitives and per-sample poses from MuJoCo's forward
+  kinematics of the recorded joint positions; ``/world/reference/BODY`` the
+  reference pose as a translucent ghost (display rate :data:`POSE_RATE`);
+* ``/error/JOINT/CONTROLLER`` -- tracking error, every recorded sample, one
+  fixed colour per controller (:data:`nlhinf.plots.COLOURS`);
+* ``/position/JOINT/{reference, CONTROLLER}`` -- reference and measured position;
+* ``/torque/JOINT/{CONTROLLER, limit+, limit-}`` -- commanded torque and limits;
+* ``/events`` -- disturbance steps and the payload pickup on the timeline;
+* ``/metadata`` -- the run description as a markdown document.
+
+Time is the simulation time on the timeline ``sim_time``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from .plots import COLOURS
+from .robots import ModelError, load_robot
+
+__all__ = ["POSE_RATE", "Recording", "RecordingError", "body_poses", "log_recordings", "read_recording"]
+
+#: Rate at which 3-D poses are logged for display, Hz (plots keep every sample).
+POSE_RATE = 100.0
+_GHOST = (200, 200, 200, 80)
+
+
+class RecordingError(ValueError):
+    """A file that is not an nlhinf MCAP recording, or a results folder without the asked-for runs."""
+
+
+@dataclass
+class Recording:
+    """One run read back from its MCAP file (arrays (N,) or (N, n))."""
+
+    path: Path
+    meta: dict
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    q_r: np.ndarray
+    e: np.ndarray
+    tau_dist: np.ndarray
+
+    @property
+    def controller(self) -> str:
+        return self.meta["controller"]
+
+
+def read_recording(path: str | os.PathLike) -> Recording:
+    """Read an nlhinf MCAP recording.
+
+    Raises
+    ------
+    RecordingError
+        If the file is missing, is not MCAP, or was not written by nlhinf.
+    """
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    path = Path(path)
+    series: dict[str, list] = {"/joint_states": [], "/reference": [], "/tracking_error": [], "/disturbance": []}
+    try:
+        with path.open("rb") as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            meta_raw = {m.name: m.metadata for m in reader.iter_metadata()}
+            if "nlhinf" not in meta_raw:
+                raise RecordingError(f"{path} is an MCAP file but not an nlhinf recording (no 'nlhinf' metadata)")
+            for _, channel, message, decoded in reader.iter_decoded_messages(topics=list(series)):
+                series[channel.topic].append((message.log_time, decoded))
+    except FileNotFoundError:
+        raise RecordingError(f"recording {path} not found") from None
+    except IsADirectoryError:
+        raise RecordingError(f"{path} is a directory: give a scenario and a seed to view a results folder") from None
+    except (McapError, ValueError, KeyError, EOFError, UnicodeDecodeError) as exc:
+        if isinstance(exc, RecordingError):
+            raise
+        raise RecordingError(f"{path} is not a readable MCAP file ({type(exc).__name__})") from None
+    meta = {k: json.loads(v) for k, v in meta_raw["nlhinf"].items()}
+    js = series["/joint_states"]
+    if not js:
+        raise RecordingError(f"{path} holds no joint states")
+
+    def arr(topic, field):
+        return np.array([getattr(m, field) for _, m in series[topic]], dtype=float)
+
+    return Recording(
+        path=path,
+        meta=meta,
+        t=np.array([ns for ns, _ in js], dtype=float) * 1e-9,
+        q=arr("/joint_states", "position"),
+        qd=arr("/joint_states", "velocity"),
+        tau=arr("/joint_states", "effort"),
+        q_r=arr("/reference", "position"),
+        e=arr("/tracking_error", "position"),
+        tau_dist=arr("/disturbance", "effort"),
+    )
+
+
+def find_runs(results: str | os.PathLike, scenario: str, seed: int) -> list[Path]:
+    """The recordings of every controller for (scenario, seed) in a results folder."""
+    folder = Path(results) / "runs" / scenario
+    if not folder.is_dir():
+        raise RecordingError(f"results folder {results} has no recordings of scenario {scenario!r}")
+    paths = sorted(folder.glob(f"*-seed{seed:04d}.mcap"))
+    if not paths:
+        raise RecordingError(f"results folder {results} has no recordings of {scenario} with seed {seed}")
+    return paths
+
+
+def _plant_model(meta: dict) -> mujoco.MjModel:
+    from .plant import compile_perturbed
+
+    try:
+        robot = load_robot(meta["robot"])
+    except (KeyError, ModelError) as exc:
+        raise RecordingError(f"recording names no known robot ({exc})") from None
+    return compile_perturbed(robot, meta.get("plant_factors", {}))
+
+
+def body_poses(model: mujoco.MjModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (N, B, 3) and quaternions (N, B, 4; x, y, z, w as Rerun wants) of bodies 1..B."""
+    data = mujoco.MjData(model)
+    pos = np.empty((len(q), model.nbody - 1, 3))
+    quat = np.empty((len(q), model.nbody - 1, 4))
+    for k, qk in enumerate(q):
+        data.qpos[: len(qk)] = qk
+        mujoco.mj_kinematics(model, data)
+        pos[k] = data.xpos[1:]
+        quat[k] = data.xquat[1:, [1, 2, 3, 0]]
+    return pos, quat
+
+
+def _hex(colour: str, alpha: int = 255) -> tuple[int, int, int, int]:
+    c = colour.lstrip("#")
+    return (int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16), alpha)
+
+
+def _log_geoms(rr, model: mujoco.MjModel, root: str, colour) -> None:
+    """Static visual geoms of every body under ``root/BODY`` (capsules, cylinders, spheres, boxes)."""
+    for g in range(model.ngeom):
+        b = int(model.geom_bodyid[g])
+        body = "world" if b == 0 else model.body(b).name
+        if b == 0:
+            continue
+        path = f"{root}/{body}/{model.geom(g).name or f'geom{g}'}"
+        size = model.geom_size[g]
+        quat = model.geom_quat[g][[1, 2, 3, 0]]
+        rr.log(path, rr.Transform3D(translation=model.geom_pos[g], quaternion=quat), static=True)
+        kind = model.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            shape = rr.Capsules3D(
+                lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[colour]
+            )
+        elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[colour])
+        elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            shape = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[colour], fill_mode="solid")
+        elif kind == mujoco.mjtGeom.mjGEOM_BOX:
+            shape = rr.Boxes3D(half_sizes=[size], colors=[colour], fill_mode="solid")
+        else:
+            continue
+        rr.log(path, shape, static=True)
+
+
+def log_recordings(recordings: list[Recording], *, rr_stream=None):
+    """Log recordings of one (scenario, seed) to a new Rerun recording stream and return it."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    first = recordings[0]
+    joints = list(first.meta.get("joint_names") or [f"joint{i}" for i in range(first.q.shape[1])])
+    stream = rr_stream or rr.RecordingStream(
+        "nlhinf", recording_id=f"{first.meta.get('scenario')}-{first.meta.get('seed')}"
+    )
+    with stream:
+        model = _plant_model(first.meta)
+        names = [model.body(i).name for i in range(1, model.nbody)]
+        stride = max(1, int(round(1.0 / (POSE_RATE * max(first.t[1] - first.t[0], 1e-9))))) if len(first.t) > 1 else 1
+        idx = np.arange(0, len(first.t), stride)
+        times = rr.TimeColumn("sim_time", duration=first.t[idx])
+        ghosts = [("reference", first.q_r, _GHOST)] + [
+            (r.controller, r.q, _hex(COLOURS.get(r.controller, "#444444"))) for r in recordings
+        ]
+        for label, q, colour in ghosts:
+            root = f"/world/{label}"
+            _log_geoms(rr, model, root, colour)
+            pos, quat = body_poses(model, q[idx])
+            for b, body in enumerate(names):
+                rr.send_columns(
+                    f"{root}/{body}",
+                    indexes=[times],
+                    columns=rr.Transform3D.columns(translation=pos[:, b], quaternion=quat[:, b]),
+                )
+        for r in recordings:
+            c = r.controller
+            colour = _hex(COLOURS.get(c, "#444444"))
+            t = rr.TimeColumn("sim_time", duration=r.t)
+            for j, joint in enumerate(joints):
+                for group, values in (("error", r.e[:, j]), ("position", r.q[:, j]), ("torque", r.tau[:, j])):
+                    path = f"/{group}/{joint}/{c}"
+                    rr.log(path, rr.SeriesLines(colors=[colour], names=[c]), static=True)
+                    rr.send_columns(path, indexes=[t], columns=rr.Scalars.columns(scalars=values))
+        t0 = rr.TimeColumn("sim_time", duration=first.t)
+        for j, joint in enumerate(joints):
+            path = f"/position/{joint}/reference"
+            rr.log(path, rr.SeriesLines(colors=[_GHOST[:3]], names=["reference"]), static=True)
+            rr.send_columns(path, indexes=[t0], columns=rr.Scalars.columns(scalars=first.q_r[:, j]))
+        act_limited = model.actuator_ctrllimited.astype(bool)
+        for j, joint in enumerate(joints):
+            if j < model.nu and act_limited[j]:
+                lo, hi = model.actuator_ctrlrange[j]
+                for name, value in (("limit+", hi), ("limit-", lo)):
+                    path = f"/torque/{joint}/{name}"
+                    rr.log(path, rr.SeriesLines(colors=[(0, 0, 0)], names=[name], widths=[0.5]), static=True)
+                    rr.send_columns(
+                        path,
+                        indexes=[rr.TimeColumn("sim_time", duration=first.t[[0, -1]])],
+                        columns=rr.Scalars.columns(scalars=[value, value]),
+                    )
+        # disturbance steps and the payload pickup as events on the timeline
+        d = first.tau_dist
+        steps = np.flatnonzero(np.any(np.diff(d, axis=0) != 0, axis=1)) + 1
+        for k in steps:
+            rr.set_time("sim_time", duration=float(first.t[k]))
+            rr.log("/events", rr.TextLog(f"disturbance torque now {np.round(d[k], 3).tolist()} N m", level="INFO"))
+        payload = first.meta.get("payload")
+        if payload:
+            rr.set_time("sim_time", duration=float(payload["time"]))
+            rr.log("/events", rr.TextLog(f"payload of {payload['mass']} kg picked up", level="WARN"))
+        rr.log("/metadata", rr.TextDocument(_describe(recordings), media_type="text/markdown"), static=True)
+        blueprint = rrb.Blueprint(
+            rrb.Vertical(
+                rrb.Horizontal(
+                    rrb.Spatial3DView(origin="/world", name="arm (reference ghost in grey)"),
+                    rrb.Vertical(
+                        rrb.TextDocumentView(origin="/metadata", name="run"), rrb.TextLogView(origin="/events")
+                    ),
+                    column_shares=[3, 1],
+                ),
+                rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/error/{j}", name=f"error {j} (rad)") for j in joints]),
+                rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/position/{j}", name=f"q {j} (rad)") for j in joints]),
+                rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/torque/{j}", name=f"tau {j} (N m)") for j in joints]),
+                row_shares=[3, 2, 1, 1],
+            ),
+            collapse_panels=True,
+        )
+        stream.send_blueprint(blueprint)
+    return stream
+
+
+def _describe(recordings: list[Recording]) -> str:
+    m = recordings[0].meta
+    lines = [
+        f"## {m.get('scenario')} — seed {m.get('seed')}",
+        "",
+        f"controllers: {', '.join(r.controller for r in recordings)}; control rate {m.get('control_rate_hz')} Hz",
+        "",
+        "| plant parameter | value | factor |",
+        "|---|---|---|",
+    ]
+    factors = m.get("plant_factors", {})
+    for k, v in m.get("plant_parameters", {}).items():
+        lines.append(f"| {k} | {v} | {factors.get(k, 1.0):.4f} |")
+    lines += ["", "weights: " + json.dumps({k: v for k, v in m.get("weights", {}).items() if any(map(any, v))})]
+    lines += ["", f"epsilon = {m.get('epsilon')}; bounds: {json.dumps(m.get('bounds'))}"]
+    lines += ["", f"nlhinf {m.get('version')} at {m.get('git_revision')}"]
+    return "\n".join(lines)

@@ -1,0 +1,133 @@
+"""nlhinf.recording: MCAP files read back exactly, Rerun converts them, failures leave valid files."""
+
+import dataclasses
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from nlhinf import recording
+from nlhinf.metrics import compute_metrics
+from nlhinf.recording import METADATA_NAME, write_mcap
+from nlhinf.sim import simulate
+
+
+@pytest.fixture(scope="module")
+def tape(two_link, two_link_design):
+    sc = dataclasses.replace(two_link, duration=1.0)
+    return simulate(scenario=sc, controller="rnlpid", seed=2, design=two_link_design)
+
+
+@pytest.fixture(scope="module")
+def mcap_file(tape, two_link, tmp_path_factory):
+    path = tmp_path_factory.mktemp("rec") / "run.mcap"
+    write_mcap(
+        path, tape, two_link.robot, {"scenario": "two_link", "seed": 2, "plant_parameters": tape.plant_parameters}
+    )
+    return path
+
+
+def read_all(path):
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        out = {}
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            out.setdefault(channel.topic, []).append((schema.name, message.log_time, decoded))
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    return out, meta
+
+
+def test_samples_read_back_exactly_at_1khz_with_schemas_and_metadata(mcap_file, tape):
+    msgs, meta = read_all(mcap_file)
+    n = len(tape.t)
+    assert n == 1000
+    for topic, schema in [
+        ("/joint_states", "sensor_msgs/msg/JointState"),
+        ("/reference", "sensor_msgs/msg/JointState"),
+        ("/tracking_error", "sensor_msgs/msg/JointState"),
+        ("/disturbance", "sensor_msgs/msg/JointState"),
+        ("/robust_term", "std_msgs/msg/Float64"),
+    ]:
+        assert len(msgs[topic]) == n, topic
+        assert {m[0] for m in msgs[topic]} == {schema}
+        stamps = np.array([m[1] for m in msgs[topic]])
+        np.testing.assert_array_equal(np.diff(stamps), 1_000_000)  # 1 kHz, ns
+    js = msgs["/joint_states"]
+    np.testing.assert_array_equal([m[2].position for m in js], tape.q)
+    np.testing.assert_array_equal([m[2].velocity for m in js], tape.qd)
+    np.testing.assert_array_equal([m[2].effort for m in js], tape.tau)
+    assert list(js[0][2].name) == ["shoulder", "elbow"]
+    np.testing.assert_array_equal([m[2].position for m in msgs["/tracking_error"]], tape.e)
+    np.testing.assert_array_equal([m[2].data for m in msgs["/robust_term"]], tape.robust)
+    assert len(msgs["/tf"]) == n // 10
+    assert meta[METADATA_NAME]["status"] == '"complete"'
+    assert json.loads(meta[METADATA_NAME]["plant_parameters"]) == tape.plant_parameters
+
+
+def test_summary_numbers_match_the_mcap_contents(mcap_file, tape):
+    msgs, _ = read_all(mcap_file)
+    e = np.array([m[2].position for m in msgs["/tracking_error"]])
+    m = compute_metrics(tape)
+    assert m["peak_error"]["shoulder"] == np.abs(e[:, 0]).max()
+    assert m["rms_error"]["elbow"] == pytest.approx(np.sqrt(np.mean(e[:, 1] ** 2)), rel=1e-15)
+
+
+def test_tf_poses_follow_forward_kinematics(mcap_file, tape):
+    msgs, _ = read_all(mcap_file)
+    tf = msgs["/tf"][3][2]
+    q = tape.q[30]
+    tip = {t.child_frame_id: t.transform.translation for t in tf.transforms}["link2"]
+    l1 = tape.plant_parameters["l1"]
+    # link 2's origin is at l1 along link 1, which is rotated by q1 about -y
+    assert tip.x == pytest.approx(l1 * np.cos(q[0]), abs=1e-12)
+    assert tip.z == pytest.approx(l1 * np.sin(q[0]), abs=1e-12)
+
+
+def test_failure_part_way_leaves_a_finished_valid_file(tape, two_link, tmp_path, monkeypatch):
+    calls = {"n": 0}
+    real = recording._joint_state
+
+    def failing(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] > 40:
+            raise RuntimeError("disk full (simulated)")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(recording, "_joint_state", failing)
+    path = tmp_path / "broken.mcap"
+    with pytest.raises(RuntimeError):
+        write_mcap(path, tape, two_link.robot, {"seed": 2})
+    assert path.exists() and not (tmp_path / "broken.mcap.partial").exists()
+    msgs, meta = read_all(path)
+    assert len(msgs["/joint_states"]) == 10
+    assert "failed" in meta[METADATA_NAME]["status"]
+
+
+def test_rerun_converts_the_recording_to_per_joint_scalar_series(mcap_file, tmp_path):
+    rerun = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+    assert rerun, "the rerun CLI comes with rerun-sdk"
+    rrd = tmp_path / "run.rrd"
+    subprocess.run([rerun, "mcap", "convert", str(mcap_file), "-o", str(rrd)], check=True, capture_output=True)
+    subprocess.run([rerun, "rrd", "verify", str(rrd)], check=True, capture_output=True)
+    printed = subprocess.run([rerun, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True).stdout
+    rows = {}
+    for m in re.finditer(r"with (\d+) rows .* - (\S+) - data columns: \[([^\]]*)\]", printed):
+        if "Scalars:scalars" in m.group(3):
+            rows[m.group(2)] = rows.get(m.group(2), 0) + int(m.group(1))
+    for entity in (
+        "/joint_states/position",
+        "/joint_states/velocity",
+        "/joint_states/effort",
+        "/reference/position",
+        "/reference/velocity",
+        "/tracking_error/position",
+        "/tracking_error/velocity",
+    ):
+        assert rows.get(entity) == 1000, (entity, rows)

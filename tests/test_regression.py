@@ -1,0 +1,90 @@
+"""CI regression on the peak-error ratios (nlhinf.regression) and that it catches broken controllers."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import nlhinf.bench
+from nlhinf import controllers
+from nlhinf.regression import (
+    BASELINE,
+    BaselineError,
+    compare_to_baseline,
+    load_baseline,
+    run_subset,
+    summarise,
+)
+
+
+@pytest.fixture(scope="module")
+def clean_sweep():
+    return run_subset(workers=2)
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    return load_baseline(BASELINE)
+
+
+def with_faulty(clean, faulty):
+    """The clean sweep with one controller's rows replaced by a faulty sweep's."""
+    names = {r["controller"] for r in faulty.rows}
+    merged = dataclasses.replace(clean, rows=[r for r in clean.rows if r["controller"] not in names] + faulty.rows)
+    return summarise(merged)
+
+
+def test_current_code_matches_the_committed_baseline(clean_sweep, baseline):
+    problems = compare_to_baseline(summarise(clean_sweep), baseline)
+    assert not problems, "peak-error ratios regressed:\n" + "\n".join(problems)
+
+
+def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baseline, monkeypatch):
+    real_prepare = nlhinf.bench.prepare
+
+    def no_integral(scenario, controllers=None):
+        design, prediction = real_prepare(scenario, controllers)
+        return dataclasses.replace(design, nlpid=design.nlpd), prediction
+
+    monkeypatch.setattr(nlhinf.bench, "prepare", no_integral)
+    faulty = run_subset(workers=1, controllers=("nlpid",))
+    problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
+    assert any("nlpid/nlpd" in p for p in problems), problems
+
+
+def test_flipping_the_sign_of_delta_v_is_caught(clean_sweep, baseline, monkeypatch):
+    real_xi = controllers.RNLPID._xi
+    monkeypatch.setattr(controllers.RNLPID, "_xi", lambda self, x: -real_xi(self, x))
+    faulty = run_subset(workers=1, controllers=("rnlpid",))
+    problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
+    assert any("rnlpid/nlpid" in p or "rnlpid: diverged" in p for p in problems), problems
+
+
+def test_the_report_names_scenario_joint_ratio_baseline_and_tolerance(baseline):
+    current = json.loads(json.dumps(baseline))
+    current["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]["shoulder"] *= 1.5
+    current["scenarios"]["rm10_rule"]["diverged"]["nlpid"] = 2
+    problems = compare_to_baseline(current, baseline)
+    assert len(problems) == 2
+    b = baseline["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]["shoulder"]
+    assert problems[0] == f"two_link shoulder nlpid/nlpd: {round(1.5 * b, 4)} vs baseline {round(b, 4)} (tolerance 3%)"
+    assert problems[1] == "rm10_rule nlpid: diverged in 2 runs, baseline 0"
+    assert compare_to_baseline(baseline, baseline) == []
+
+
+def test_tolerance_is_tighter_than_the_injected_faults_move_the_ratios(clean_sweep, baseline):
+    """The margin argument of nlhinf.regression, checked on the committed numbers."""
+    tol = baseline["tolerance"]
+    r = baseline["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]
+    # without its integral the NL PID *is* the NL PD: the ratio becomes 1
+    assert all(abs(1 - v) > 10 * tol * v for v in r.values())
+    assert np.isfinite(list(r.values())).all()
+
+
+@pytest.mark.parametrize("text", ["{not json", '{"tolerance": "x", "scenarios": {}}', '{"scenarios": {}}', "[]"])
+def test_corrupted_baseline_is_refused(tmp_path, text):
+    p = tmp_path / "baseline.json"
+    p.write_text(text)
+    with pytest.raises(BaselineError):
+        load_baseline(p)

@@ -1,0 +1,104 @@
+"""nlhinf.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
+
+import dataclasses
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from nlhinf.plant import compile_perturbed
+from nlhinf.recording import write_mcap
+from nlhinf.robots import load_robot
+from nlhinf.sim import simulate
+from nlhinf.viewer import body_poses, read_recording
+
+from .test_cli import assert_one_line_error
+from .test_cli import nlhinf as cli
+
+RERUN = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+
+
+@pytest.fixture(scope="module")
+def results(two_link, two_link_design, tmp_path_factory):
+    """A results folder with the four controllers' recordings of one short 2-link run."""
+    out = tmp_path_factory.mktemp("results")
+    folder = out / "runs" / "two_link"
+    folder.mkdir(parents=True)
+    sc = dataclasses.replace(two_link, duration=0.4)
+    for c in ("pid", "nlpd", "nlpid", "rnlpid"):
+        tape = simulate(scenario=sc, controller=c, seed=5, design=two_link_design)
+        meta = {
+            "scenario": "two_link",
+            "robot": "two_link",
+            "controller": c,
+            "seed": 5,
+            "joint_names": list(tape.joint_names),
+            "plant_parameters": tape.plant_parameters,
+            "plant_factors": tape.plant_factors,
+        }
+        write_mcap(folder / f"{c}-seed0005.mcap", tape, sc.robot, meta)
+    return out
+
+
+def rrd_rows(rrd: Path) -> dict[str, int]:
+    printed = subprocess.run([RERUN, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True).stdout
+    rows: dict[str, int] = {}
+    for m in re.finditer(r"with (\d+) rows .* - (\S+) - data columns: \[([^\]]*)\]", printed):
+        if "Scalars:scalars" in m.group(3) or "Transform3D:translation" in m.group(3):
+            rows[m.group(2)] = rows.get(m.group(2), 0) + int(m.group(1))
+    return rows
+
+
+def test_save_writes_a_verified_rrd_with_the_four_controllers(results, tmp_path):
+    rrd = tmp_path / "view.rrd"
+    proc = cli("view", str(results), "--scenario", "two_link", "--seed", "5", "--save", str(rrd))
+    assert proc.returncode == 0, proc.stderr
+    subprocess.run([RERUN, "rrd", "verify", str(rrd)], check=True, capture_output=True)
+    rows = rrd_rows(rrd)
+    n = len(read_recording(results / "runs" / "two_link" / "nlpid-seed0005.mcap").t)
+    assert n == 400
+    for c in ("pid", "nlpd", "nlpid", "rnlpid"):
+        for joint in ("shoulder", "elbow"):
+            for group in ("error", "position", "torque"):
+                assert rows[f"/{group}/{joint}/{c}"] == n, (group, joint, c)
+        # poses at the display rate (100 Hz of the 1 kHz samples)
+        assert rows[f"/world/{c}/link1"] == n // 10
+    assert rows["/position/shoulder/reference"] == n
+    assert rows["/world/reference/link2"] == n // 10
+
+
+def test_logged_poses_are_mujoco_forward_kinematics(results):
+    rec = read_recording(results / "runs" / "two_link" / "rnlpid-seed0005.mcap")
+    model = compile_perturbed(load_robot("two_link"), rec.meta["plant_factors"])
+    pos, quat = body_poses(model, rec.q[[123]])
+    data = mujoco.MjData(model)
+    data.qpos[:] = rec.q[123]
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(pos[0], data.xpos[1:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(quat[0], data.xquat[1:, [1, 2, 3, 0]], rtol=0, atol=1e-12)
+    # and against the closed form: link 2 sits at l1 (cos q1, 0, sin q1)
+    l1 = rec.meta["plant_parameters"]["l1"]
+    q1 = rec.q[123, 0]
+    np.testing.assert_allclose(pos[0, 1], [l1 * np.cos(q1), 0.0, l1 * np.sin(q1)], atol=1e-12)
+
+
+def test_bad_view_inputs_are_one_line_errors(results, tmp_path):
+    other = tmp_path / "other.mcap"
+    from mcap.writer import Writer
+
+    with other.open("wb") as f:
+        w = Writer(f)
+        w.start()
+        w.finish()
+    text = tmp_path / "notes.txt"
+    text.write_text("not mcap")
+    out = str(tmp_path / "x.rrd")
+    assert_one_line_error(cli("view", str(text), "--save", out), "not a readable MCAP file")
+    assert_one_line_error(cli("view", str(other), "--save", out), "not an nlhinf recording")
+    assert_one_line_error(cli("view", str(results), "--scenario", "rm10", "--seed", "5", "--save", out), "rm10")
+    assert_one_line_error(cli("view", str(results), "--scenario", "two_link", "--seed", "9", "--save", out), "seed 9")
