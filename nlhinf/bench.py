@@ -163,6 +163,25 @@ class _Progress:
             sys.stderr.write("\n")
 
 
+def _run_pool(jobs: list[Job], workers: int, init_args: tuple, take: Callable) -> list[Job]:
+    """Run ``jobs`` in one process pool, passing results to ``take``; return the jobs lost to a dead worker."""
+    pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=init_args)
+    pending = {pool.submit(run_job, job): job for job in jobs}
+    broken = []
+    try:
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                job = pending.pop(fut)
+                try:
+                    take(*fut.result())
+                except BrokenProcessPool:
+                    broken.append(job)
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+    return broken
+
+
 def run_sweep(
     scenarios: Sequence[Scenario],
     seeds: Callable[[Scenario], Iterable[int]],
@@ -218,19 +237,12 @@ def run_sweep(
             for job in jobs:
                 take(*run_job(job))
         else:
-            pool = ProcessPoolExecutor(workers or os.cpu_count(), initializer=_init_worker, initargs=init_args)
-            pending = {pool.submit(run_job, job): job for job in jobs}
-            try:
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        job = pending.pop(fut)
-                        try:
-                            take(*fut.result())
-                        except BrokenProcessPool:
-                            take({**job.__dict__, "status": "error", "error": "worker process died"}, None)
-            finally:
-                pool.shutdown(wait=False, cancel_futures=True)
+            # A worker that dies breaks its pool and every run still pending in it. Those runs are
+            # retried each in a pool of its own, so that only the run that kills its worker is lost.
+            broken = _run_pool(jobs, workers or os.cpu_count(), init_args, take)
+            for job in broken:
+                if _run_pool([job], 1, init_args, take):
+                    take({**job.__dict__, "status": "error", "error": "worker process died"}, None)
     except KeyboardInterrupt:
         sweep.interrupted = True
     finally:

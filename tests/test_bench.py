@@ -69,3 +69,23 @@ def test_corrupted_baseline_file_is_a_one_line_error(tmp_path):
     p = tmp_path / "baseline.json"
     p.write_text("{ corrupted")
     assert_one_line_error(cli("baseline", "--check", str(p)), "not valid JSON")
+
+
+def test_a_killed_worker_loses_only_its_own_run(two_link, monkeypatch):
+    import os
+
+    sc = dataclasses.replace(two_link, duration=0.2)
+    real = nlhinf.sim.simulate
+
+    def killer(**kwargs):
+        if kwargs["controller"] == "nlpd" and kwargs["seed"] == 1:
+            os._exit(3)  # the worker process dies without a word
+        return real(**kwargs)
+
+    # the pool forks after the patch, so its workers inherit it
+    monkeypatch.setattr(nlhinf.sim, "simulate", killer)
+    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2)
+    status = {(r["controller"], r["seed"]): r["status"] for r in sweep.rows}
+    assert len(status) == 12
+    assert status.pop(("nlpd", 1)) == "error"
+    assert set(status.values()) == {"ok"}
