@@ -189,6 +189,7 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
         "nlhinf", recording_id=f"{first.meta.get('scenario')}-{first.meta.get('seed')}"
     )
     with stream:
+        rr.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # MuJoCo's convention
         model = _plant_model(first.meta)
         names = [model.body(i).name for i in range(1, model.nbody)]
         stride = max(1, int(round(1.0 / (POSE_RATE * max(first.t[1] - first.t[0], 1e-9))))) if len(first.t) > 1 else 1
