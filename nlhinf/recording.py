@@ -91,14 +91,9 @@ def _stamp(ns: int) -> dict[str, Any]:
     return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
 
 
-def link_poses(robot: Robot, factors: Mapping[str, float], q: np.ndarray) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """World poses of the robot's bodies along ``q`` (shape (N, n)) on the plant's geometry.
-
-    Returns the body names, positions (N, B, 3) and quaternions (N, B, 4, MuJoCo's w-first order).
-    """
-    model = compile_perturbed(robot, factors)
+def body_poses(model: mujoco.MjModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (N, B, 3) and quaternions (N, B, 4; MuJoCo's w, x, y, z) of bodies 1..B along ``q`` (N, n)."""
     data = mujoco.MjData(model)
-    names = [model.body(i).name for i in range(1, model.nbody)]
     pos = np.empty((len(q), model.nbody - 1, 3))
     quat = np.empty((len(q), model.nbody - 1, 4))
     for k, qk in enumerate(q):
@@ -106,7 +101,14 @@ def link_poses(robot: Robot, factors: Mapping[str, float], q: np.ndarray) -> tup
         mujoco.mj_kinematics(model, data)
         pos[k] = data.xpos[1:]
         quat[k] = data.xquat[1:]
-    return names, pos, quat
+    return pos, quat
+
+
+def link_poses(robot: Robot, factors: Mapping[str, float], q: np.ndarray) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Body names and :func:`body_poses` along ``q`` on the plant's geometry (the robot scaled by ``factors``)."""
+    model = compile_perturbed(robot, factors)
+    pos, quat = body_poses(model, q)
+    return [model.body(i).name for i in range(1, model.nbody)], pos, quat
 
 
 def _joint_state(header: dict, names: list[str], pos=(), vel=(), eff=()) -> dict[str, Any]:

@@ -29,9 +29,10 @@ import mujoco
 import numpy as np
 
 from .plots import COLOURS
+from .recording import body_poses
 from .robots import ModelError, load_robot
 
-__all__ = ["POSE_RATE", "Recording", "RecordingError", "body_poses", "log_recordings", "read_recording"]
+__all__ = ["POSE_RATE", "Recording", "RecordingError", "find_runs", "log_recordings", "read_recording"]
 
 #: Rate at which 3-D poses are logged for display, Hz (plots keep every sample).
 POSE_RATE = 100.0
@@ -133,19 +134,6 @@ def _plant_model(meta: dict) -> mujoco.MjModel:
     return compile_perturbed(robot, meta.get("plant_factors", {}))
 
 
-def body_poses(model: mujoco.MjModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World positions (N, B, 3) and quaternions (N, B, 4; x, y, z, w as Rerun wants) of bodies 1..B."""
-    data = mujoco.MjData(model)
-    pos = np.empty((len(q), model.nbody - 1, 3))
-    quat = np.empty((len(q), model.nbody - 1, 4))
-    for k, qk in enumerate(q):
-        data.qpos[: len(qk)] = qk
-        mujoco.mj_kinematics(model, data)
-        pos[k] = data.xpos[1:]
-        quat[k] = data.xquat[1:, [1, 2, 3, 0]]
-    return pos, quat
-
-
 def _hex(colour: str, alpha: int = 255) -> tuple[int, int, int, int]:
     c = colour.lstrip("#")
     return (int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16), alpha)
@@ -202,6 +190,7 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
             root = f"/world/{label}"
             _log_geoms(rr, model, root, colour)
             pos, quat = body_poses(model, q[idx])
+            quat = quat[..., [1, 2, 3, 0]]  # Rerun wants x, y, z, w
             for b, body in enumerate(names):
                 rr.send_columns(
                     f"{root}/{body}",

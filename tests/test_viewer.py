@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from nlhinf.plant import compile_perturbed
-from nlhinf.recording import write_mcap
+from nlhinf.recording import body_poses, write_mcap
 from nlhinf.robots import load_robot
 from nlhinf.sim import simulate
-from nlhinf.viewer import body_poses, read_recording
+from nlhinf.viewer import read_recording
 
 from .test_cli import assert_one_line_error
 from .test_cli import nlhinf as cli
@@ -80,7 +80,7 @@ def test_logged_poses_are_mujoco_forward_kinematics(results):
     data.qpos[:] = rec.q[123]
     mujoco.mj_forward(model, data)
     np.testing.assert_allclose(pos[0], data.xpos[1:], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(quat[0], data.xquat[1:, [1, 2, 3, 0]], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(quat[0], data.xquat[1:], rtol=0, atol=1e-12)
     # and against the closed form: link 2 sits at l1 (cos q1, 0, sin q1)
     l1 = rec.meta["plant_parameters"]["l1"]
     q1 = rec.q[123, 0]
