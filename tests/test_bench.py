@@ -89,3 +89,31 @@ def test_a_killed_worker_loses_only_its_own_run(two_link, monkeypatch):
     assert len(status) == 12
     assert status.pop(("nlpd", 1)) == "error"
     assert set(status.values()) == {"ok"}
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nlhinf", "bench", "two_link", "--seeds", "16", "--no-record", "--out", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    # design and the first few runs take a few seconds; 64 runs take far longer than 10 s
+    time.sleep(10)
+    assert proc.poll() is None
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-2000:]
+    assert "Traceback" not in err
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["interrupted"] is True
+    assert 0 < len(doc["runs"]) < 64
+    assert all(r["status"] in ("ok", "diverged") for r in doc["runs"])
+    assert "Interrupted: partial results" in (tmp_path / "report.md").read_text()
