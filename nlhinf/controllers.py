@@ -324,7 +324,7 @@ class RNLPID(Controller):
         n, m = self.n, self.model
         m.coriolis_matrix(self._C)
         K = self._K
-        K[:] = self.K0 + self.T1_inv @ np.linalg.solve(m.M, self._C @ self.T + self.H)
+        K[:] = self.synthesis.gains(m.M, self._C)
         self._Abar[:n, :] = -K
         return solve_lyapunov(self._Abar, self._Phi)
 

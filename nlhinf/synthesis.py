@@ -37,6 +37,7 @@ Notes on the paper
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -175,7 +176,7 @@ class Synthesis:
     Y: np.ndarray
     Z: np.ndarray
 
-    @property
+    @cached_property
     def T(self) -> np.ndarray:
         """``[T1 T2 T3]``, shape (n, 3n)."""
         return np.hstack([self.T1, self.T2, self.T3])
@@ -191,24 +192,27 @@ class Synthesis:
         return core + w.Q + g2 * T.T @ T - ST.T @ np.linalg.solve(w.R, ST)
 
     # ----------------------------------------------------------- gain parts
-    @property
+    @cached_property
     def T1_inv(self) -> np.ndarray:
         """``T1^-1``, shape (n, n)."""
         return np.linalg.inv(self.T1)
 
-    @property
+    @cached_property
     def K0(self) -> np.ndarray:
         """Configuration-independent part ``T1^-1 [T2 T3 0]`` of K, shape (n, 3n)."""
         n = self.weights.n
         return self.T1_inv @ np.hstack([self.T2, self.T3, _zeros(n)])
 
-    @property
+    @cached_property
     def H(self) -> np.ndarray:
         """``R^-1 (S' + T)``, shape (n, 3n): the H-infinity control effort u* = -H x."""
         return np.linalg.solve(self.weights.R, self.weights.S.T + self.T)
 
     def gains(self, M: np.ndarray, C: np.ndarray) -> np.ndarray:
         """``K = [K_D K_P K_I]`` of eq. (19) at one state, shape (n, 3n).
+
+        ``T``, ``T1_inv``, ``K0`` and ``H`` are constant and computed once per
+        synthesis, so this is cheap enough for every control step.
 
         Parameters
         ----------

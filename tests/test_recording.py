@@ -34,6 +34,20 @@ def mcap_file(tape, two_link, tmp_path_factory):
     return path
 
 
+#: The rerun CLI installed with rerun-sdk, beside this interpreter.
+RERUN = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+
+
+def rrd_rows(rrd: Path) -> dict[str, int]:
+    """Rows per entity of the scalar and transform columns of an .rrd, from ``rerun rrd print``."""
+    printed = subprocess.run([RERUN, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True).stdout
+    rows: dict[str, int] = {}
+    for m in re.finditer(r"with (\d+) rows .* - (\S+) - data columns: \[([^\]]*)\]", printed):
+        if "Scalars:scalars" in m.group(3) or "Transform3D:translation" in m.group(3):
+            rows[m.group(2)] = rows.get(m.group(2), 0) + int(m.group(1))
+    return rows
+
+
 def read_all(path):
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
@@ -111,16 +125,11 @@ def test_failure_part_way_leaves_a_finished_valid_file(tape, two_link, tmp_path,
 
 
 def test_rerun_converts_the_recording_to_per_joint_scalar_series(mcap_file, tmp_path):
-    rerun = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
-    assert rerun, "the rerun CLI comes with rerun-sdk"
+    assert RERUN, "the rerun CLI comes with rerun-sdk"
     rrd = tmp_path / "run.rrd"
-    subprocess.run([rerun, "mcap", "convert", str(mcap_file), "-o", str(rrd)], check=True, capture_output=True)
-    subprocess.run([rerun, "rrd", "verify", str(rrd)], check=True, capture_output=True)
-    printed = subprocess.run([rerun, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True).stdout
-    rows = {}
-    for m in re.finditer(r"with (\d+) rows .* - (\S+) - data columns: \[([^\]]*)\]", printed):
-        if "Scalars:scalars" in m.group(3):
-            rows[m.group(2)] = rows.get(m.group(2), 0) + int(m.group(1))
+    subprocess.run([RERUN, "mcap", "convert", str(mcap_file), "-o", str(rrd)], check=True, capture_output=True)
+    subprocess.run([RERUN, "rrd", "verify", str(rrd)], check=True, capture_output=True)
+    rows = rrd_rows(rrd)
     for entity in (
         "/joint_states/position",
         "/joint_states/velocity",

@@ -1,11 +1,7 @@
 """nlhinf.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
 
 import dataclasses
-import re
-import shutil
 import subprocess
-import sys
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -19,8 +15,7 @@ from nlhinf.viewer import read_recording
 
 from .test_cli import assert_one_line_error
 from .test_cli import nlhinf as cli
-
-RERUN = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+from .test_recording import RERUN, rrd_rows
 
 
 @pytest.fixture(scope="module")
@@ -43,15 +38,6 @@ def results(two_link, two_link_design, tmp_path_factory):
         }
         write_mcap(folder / f"{c}-seed0005.mcap", tape, sc.robot, meta)
     return out
-
-
-def rrd_rows(rrd: Path) -> dict[str, int]:
-    printed = subprocess.run([RERUN, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True).stdout
-    rows: dict[str, int] = {}
-    for m in re.finditer(r"with (\d+) rows .* - (\S+) - data columns: \[([^\]]*)\]", printed):
-        if "Scalars:scalars" in m.group(3) or "Transform3D:translation" in m.group(3):
-            rows[m.group(2)] = rows.get(m.group(2), 0) + int(m.group(1))
-    return rows
 
 
 def test_save_writes_a_verified_rrd_with_the_four_controllers(results, tmp_path):
