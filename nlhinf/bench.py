@@ -29,9 +29,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import __version__
+from .boundary_layer import LayerVerdict, visited_layer
 from .controllers import CONTROLLERS, Design
 from .metrics import compute_metrics
-from .scenarios import Scenario
+from .plant import draw_factors
+from .scenarios import Scenario, ScenarioError
 from .stability import Prediction, prepare
 
 __all__ = ["Job", "Sweep", "run_sweep", "summary_rows", "write_outputs"]
@@ -55,6 +57,7 @@ class Sweep:
     seeds: dict[str, tuple[int, ...]]
     predictions: dict[str, Prediction]
     designs: dict[str, Design]
+    layer: dict[str, dict[int, LayerVerdict]] = field(default_factory=dict)
     rows: list[dict] = field(default_factory=list)
     traces: dict[tuple[str, str], dict] = field(default_factory=dict)
     interrupted: bool = False
@@ -87,7 +90,7 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
         "plant_factors": tape.plant_factors,
         "weights": {k: getattr(w, k).tolist() for k in ("Q1", "Q2", "Q3", "R", "Q12", "Q13", "Q23", "S1", "S2", "S3")},
         "gamma": w.gamma if math.isfinite(w.gamma) else "inf",
-        "epsilon": scenario.epsilon,
+        "epsilon": scenario.robust.epsilon,
         "payload": None if scenario.payload is None else dataclasses.asdict(scenario.payload),
         "disturbances": [dataclasses.asdict(d) for d in scenario.disturbances],
         "bounds": design.bounds.as_dict(),
@@ -205,22 +208,28 @@ def run_sweep(
     progress : bool
         Show a progress line on stderr.
     controllers : sequence of str, optional
-        Restrict to these controllers (default: all registered).
+        Restrict to these controllers (default: all registered, or the
+        scenario's ``bench.controllers``).
+
+    Before any run, the RNL PID of every scenario is predicted seed by seed
+    (:func:`nlhinf.boundary_layer.visited_layer`), into :attr:`Sweep.layer`.
     """
     t0 = time.monotonic()
-    designs, predictions, seed_lists = {}, {}, {}
+    designs, predictions, seed_lists, layer = {}, {}, {}, {}
+    chosen = {}
     for sc in scenarios:
         designs[sc.name], predictions[sc.name] = prepare(sc)
         seed_lists[sc.name] = tuple(seeds(sc))
-    names = tuple(controllers or CONTROLLERS)
-    jobs = [
-        Job(sc.name, c, s)
-        for sc in scenarios
-        for s in seed_lists[sc.name]
-        for c in names
-        if c not in predictions[sc.name].undesignable
-    ]
-    sweep = Sweep({sc.name: sc for sc in scenarios}, seed_lists, predictions, designs)
+        names = tuple(controllers or sc.bench_controllers or CONTROLLERS)
+        unknown = [c for c in names if c not in CONTROLLERS]
+        if unknown:
+            raise ScenarioError(f"scenario {sc.name}: unknown controller {unknown[0]!r} in bench.controllers")
+        chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
+        if "rnlpid" in chosen[sc.name] and seed_lists[sc.name]:
+            plants = [draw_factors(sc.randomised, sc.fraction, s) for s in seed_lists[sc.name]]
+            layer[sc.name] = dict(zip(seed_lists[sc.name], visited_layer(sc, designs[sc.name], plants)))
+    jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
+    sweep = Sweep({sc.name: sc for sc in scenarios}, seed_lists, predictions, designs, layer)
     trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
     init_args = ({sc.name: sc for sc in scenarios}, designs, None if out is None else str(out), trace_seeds)
     bar = _Progress(len(jobs), progress)

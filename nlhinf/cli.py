@@ -51,7 +51,14 @@ def _run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     design, prediction = prepare(scenario, (args.controller,))
-    _warn(scenario, prediction, (args.controller,))
+    layer = None
+    if args.controller == "rnlpid":
+        from .boundary_layer import visited_layer
+        from .plant import draw_factors
+
+        (verdict,) = visited_layer(scenario, design, [draw_factors(scenario.randomised, scenario.fraction, args.seed)])
+        layer = {args.seed: verdict}
+    _warn(scenario, prediction, (args.controller,), layer)
     tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
     metrics = compute_metrics(tape)
     if args.json:
@@ -64,7 +71,7 @@ def _run(args: argparse.Namespace) -> int:
             "plant_parameters": tape.plant_parameters,
             "plant_factors": tape.plant_factors,
             "weights": _weights_dict(scenario),
-            "epsilon": scenario.epsilon,
+            "epsilon": scenario.robust.epsilon,
             "bounds": design.bounds.as_dict(),
             "predicted_spectral_radius": prediction.radius[args.controller],
             "metrics": metrics,
@@ -85,14 +92,17 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _warn(scenario, prediction, controllers) -> None:
-    """Print the stability warnings that concern ``controllers``."""
-    for c in sorted((set(prediction.runaway()) - set(prediction.unstable())) & set(controllers)):
-        print(
-            f"nlhinf: warning: {scenario.name}: {c}'s robust term runs away if the error ever leaves its boundary "
-            f"layer (relay growth {prediction.relay_growth[c]:.3g} per sample)",
-            file=sys.stderr,
-        )
+def _warn(scenario, prediction, controllers, layer=None) -> None:
+    """Print the stability warnings that concern ``controllers`` (``layer``: seed -> LayerVerdict of the RNL PID)."""
+    if layer and "rnlpid" in controllers:
+        bad = {s: v for s, v in layer.items() if v.verdict != "stable"}
+        if bad:
+            seeds = ", ".join(f"{s} ({v.verdict})" for s, v in bad.items())
+            print(
+                f"nlhinf: warning: {scenario.name}: the boundary-layer check predicts that rnlpid is not stable on "
+                f"seed {seeds} (python -m nlhinf check {scenario.name} --seeds N)",
+                file=sys.stderr,
+            )
     for c in [c for c in prediction.unstable() if c in controllers]:
         print(
             f"nlhinf: warning: {scenario.name}: {c} predicted unstable ({prediction.why_unstable(c)})",
@@ -100,7 +110,7 @@ def _warn(scenario, prediction, controllers) -> None:
         )
     for c in [c for c in prediction.chattering() if c in controllers]:
         print(
-            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.epsilon:g} is too thin "
+            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.robust.epsilon:g} is too thin "
             f"for {scenario.control_rate:g} Hz; its robust term chatters (layer radius "
             f"{prediction.layer_radius[c]:.3g}, relay growth {prediction.relay_growth[c]:.3g} per sample)",
             file=sys.stderr,
@@ -117,20 +127,22 @@ def _check(args: argparse.Namespace) -> int:
     design = make_design(scenario)
     pred = predict(scenario, design)
     print(f"{scenario.name} at {scenario.control_rate:g} Hz (frozen gains along the reference, box vertices)")
-    print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer radius':>14s}{'relay growth':>14s}  verdict")
+    print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
     for c, r in pred.radius.items():
         layer = pred.layer_radius.get(c)
         verdict = "UNSTABLE" if c in pred.unstable() else "stable"
         if c in pred.chattering():
             verdict += ", boundary layer chatters"
         elif c in pred.runaway():
-            verdict += ", runs away outside its boundary layer"
+            verdict += ", relay runs away should the error leave the layer"
         layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
         print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
     b = design.bounds
     print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
     for c, reason in pred.undesignable.items():
         print(f"{c:12s}not designable: {reason}")
+    if "rnlpid" in pred.radius and (args.seeds or args.vertices):
+        _check_layer(scenario, design, args)
     if args.rule:
         wu = min_control_weight(scenario, b)
         print(f"rule at {scenario.control_rate:g} Hz: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
@@ -140,6 +152,35 @@ def _check(args: argparse.Namespace) -> int:
     return 1 if pred.unstable() else 0
 
 
+def _check_layer(scenario, design, args: argparse.Namespace) -> None:
+    """Print the boundary-layer check of the RNL PID on the plants of seeds 0..N-1 and, optionally, the box."""
+    from .boundary_layer import visited_layer
+    from .bounds import box_vertices
+    from .plant import draw_factors
+
+    print(
+        "rnlpid boundary layer at the states each run is predicted to visit (nlhinf.boundary_layer): "
+        "excess = growth per sample of the layer's fastest mode, growth = over the run"
+    )
+    print(
+        f"{'plant':>10s}{'excess':>11s}{'growth':>11s}{'at t (s)':>10s}{'xi max':>11s}{'|w|/eps':>10s}"
+        f"{'relay':>8s}  verdict"
+    )
+    seeds = range(args.seeds)
+    plants = [draw_factors(scenario.randomised, scenario.fraction, s) for s in seeds]
+    for s, v in zip(seeds, visited_layer(scenario, design, plants) if plants else []):
+        print(
+            f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
+            f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict}"
+        )
+    if args.vertices:
+        vertices = box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices)
+        counts: dict[str, int] = {}
+        for v in visited_layer(scenario, design, vertices):
+            counts[v.verdict] = counts.get(v.verdict, 0) + 1
+        print(f"box vertices ({len(vertices)}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
+
+
 def _compare(args: argparse.Namespace) -> int:
     from .compare import compare, format_report
 
@@ -147,7 +188,7 @@ def _compare(args: argparse.Namespace) -> int:
         raise ScenarioError("--seeds must be at least 1")
     scenario = load_scenario(args.scenario)
     result = compare(scenario, seeds=range(args.first_seed, args.first_seed + args.seeds), workers=args.workers)
-    _warn(scenario, result.prediction, tuple(CONTROLLERS))
+    _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
     print(format_report(result))
     return 0
 
@@ -159,8 +200,7 @@ def _bench(args: argparse.Namespace) -> int:
     import mujoco
 
     from .bench import run_sweep, write_outputs
-    from .compare import RATIOS, format_report, from_sweep
-    from .plots import error_traces, ratio_boxplots
+    from .report import bench_report
 
     if args.seeds is not None and args.seeds < 1:
         raise ScenarioError("--seeds must be at least 1")
@@ -182,62 +222,29 @@ def _bench(args: argparse.Namespace) -> int:
         return range(args.first_seed, args.first_seed + n)
 
     sweep = run_sweep(scenarios, seeds, workers=args.workers, out=None if args.no_record else out, progress=True)
-    sections = [
-        "# nlhinf benchmark report",
-        "",
+    header = (
         f"Command: `python -m nlhinf bench {' '.join(names)}`"
         + (f" --seeds {args.seeds}" if args.seeds is not None else "")
         + f"; {len(sweep.rows)} runs in {sweep.wall_s:.0f} s with {args.workers or os.cpu_count()} workers on "
         f"{platform.machine()} ({os.cpu_count()} cores), Python {platform.python_version()}, "
         f"MuJoCo {mujoco.__version__}, nlhinf {__version__}."
-        + (" **Interrupted: partial results.**" if sweep.interrupted else ""),
-        "",
-    ]
-    failed = [r for r in sweep.rows if r["status"] == "error"]
-    if failed:
-        sections += [f"{len(failed)} runs failed:", ""]
-        sections += [f"- {r['scenario']} {r['controller']} seed {r['seed']}: {r['error']}" for r in failed] + [""]
+        + (" **Interrupted: partial results.**" if sweep.interrupted else "")
+    )
     for sc in scenarios:
-        comp = from_sweep(sweep, sc.name)
-        _warn(sc, comp.prediction, tuple(CONTROLLERS))
-        text = format_report(comp, ci=True)
-        print(text + "\n")
-        sections += [text, ""]
-        traces = {c: sweep.traces[(sc.name, c)] for c in CONTROLLERS if (sc.name, c) in sweep.traces}
-        if traces:
-            png = error_traces(
-                traces,
-                sc.robot.joints,
-                f"{sc.name}: tracking error, seed {sweep.seeds[sc.name][0]}",
-                out / f"{sc.name}-errors.png",
-            )
-            sections += [f"![tracking error, {sc.name}]({png.name})", ""]
-        ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
-        ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
-        if ratios:
-            png = ratio_boxplots(
-                ratios, sc.robot.joints, f"{sc.name}: paired peak-error ratios", out / f"{sc.name}-ratios.png"
-            )
-            sections += [f"![peak-error ratios, {sc.name}]({png.name})", ""]
+        _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
+    speed_table = None
     if not args.no_speed and not sweep.interrupted:
         from .speed import format_speed, measure_speed
 
         speed = {
             sc.name: measure_speed(sc, sweep.designs[sc.name], duration=0.5 if sc.control_rate > 1e4 else 2.0)
             for sc in scenarios
+            if sc.bench_controllers is None
         }
-        sections += [
-            "## Speed",
-            "",
-            "Simulated seconds per wall-clock second, one process, seed 0, 2 s runs (0.5 s above 10 kHz); "
-            "in parentheses the fraction of the bare plant's speed (MuJoCo stepping the same model with zero "
-            "torque, the floor no controller can beat). Reproduce: `python benchmarks/speed.py`.",
-            "",
-            format_speed(speed),
-            "",
-        ]
-        print(format_speed(speed))
-    write_outputs(sweep, out, "\n".join(sections))
+        speed_table = format_speed(speed)
+        print(speed_table)
+    report = bench_report(sweep, header=header, out=out, speed=speed_table, echo=print)
+    write_outputs(sweep, out, report)
     print(
         f"wrote {out / 'report.md'}, summary.json, summary.csv" + ("" if args.no_record else " and the MCAP recordings")
     )
@@ -311,6 +318,12 @@ def main(argv: list[str] | None = None) -> int:
     check.add_argument("scenario")
     check.add_argument("--rate", type=float, help="control rate to check instead of the scenario's, Hz")
     check.add_argument("--rule", action="store_true", help="also print the design rule's R and epsilon")
+    check.add_argument(
+        "--seeds", type=int, default=4, help="RNL PID: boundary-layer check on the plants of seeds 0..N-1 (default 4)"
+    )
+    check.add_argument(
+        "--vertices", action="store_true", help="RNL PID: also run the boundary-layer check on the box's vertices"
+    )
     check.set_defaults(func=_check)
 
     comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")

@@ -9,7 +9,7 @@ its inputs, so the result does not depend on the number of workers.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -39,6 +39,7 @@ class Comparison:
     seeds: tuple[int, ...]
     runs: dict[tuple[str, int], dict]
     prediction: Prediction
+    layer: dict = field(default_factory=dict)  # seed -> LayerVerdict of the RNL PID (nlhinf.boundary_layer)
 
     @property
     def undesignable(self) -> dict[str, str]:
@@ -73,7 +74,7 @@ def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Co
         Worker processes; 0 means one per core.
     """
     seeds = tuple(seeds)
-    sweep = run_sweep([scenario], lambda sc: seeds, workers=workers)
+    sweep = run_sweep([scenario], lambda sc: seeds, workers=workers, controllers=tuple(CONTROLLERS))
     return from_sweep(sweep, scenario.name)
 
 
@@ -82,7 +83,13 @@ def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
     runs = {
         (r["controller"], r["seed"]): r["metrics"] for r in sweep.rows if r["scenario"] == scenario and "metrics" in r
     }
-    return Comparison(sweep.scenarios[scenario], sweep.seeds[scenario], runs, sweep.predictions[scenario])
+    return Comparison(
+        sweep.scenarios[scenario],
+        sweep.seeds[scenario],
+        runs,
+        sweep.predictions[scenario],
+        sweep.layer.get(scenario, {}),
+    )
 
 
 def bootstrap_median_ci(values: np.ndarray, *, resamples: int = 2000, level: float = 0.95) -> tuple[float, float]:

@@ -68,11 +68,18 @@ class Design:
     home : ndarray, shape (n,)
         Home configuration, rad (where the linear PID's gains are frozen).
     bounds : Bounds
-        Section 5 bounds for the RNL PID.
+        Section 5 bounds for the RNL PID (computed over the box, or as given).
     epsilon : float
-        Boundary layer of eq. (30), in units of ``||B' dPsi/dx||``.
+        Boundary layer of eqs. (25)/(30), in units of ``||w||``, ``w = layer_scale B'Px``.
     Phi : ndarray, shape (3n, 3n)
         Right-hand side of the Lyapunov equation for P(t).
+    phi : str
+        ``"qd"`` or ``"ed"``: the velocity in ``phi = gamma_v ||s||^2 + gamma_d ||s|| + gamma_g``.
+    layer_scale : float
+        1 (``w = B'Px``, eq. 25) or 2 (``w = B' dPsi/dx``, eq. 30 read literally).
+    coriolis_in_integral : bool
+        Whether K_I keeps its ``Mhat^-1 Chat T3`` part (eq. 19 does); False is
+        an ablation that removes the Coriolis coupling of the integral channel only.
     """
 
     period: float
@@ -82,6 +89,9 @@ class Design:
     bounds: Bounds
     epsilon: float
     Phi: np.ndarray
+    phi: str = "qd"
+    layer_scale: float = 2.0
+    coriolis_in_integral: bool = True
 
 
 def _no_sort(wr: float, wi: float) -> None:
@@ -114,8 +124,9 @@ def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
     """
     robot = scenario.robot
     nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
+    rob = scenario.robust
     if bounds is None:
-        bounds = compute_bounds(scenario, nominal)
+        bounds = Bounds(**rob.bounds) if rob.bounds is not None else compute_bounds(scenario, nominal)
     model = nominal.model
     home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
     return Design(
@@ -124,8 +135,11 @@ def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
         nlpd=synthesize(scenario.weights.without_integral()),
         home=home,
         bounds=bounds,
-        epsilon=scenario.epsilon,
-        Phi=scenario.Phi,
+        epsilon=rob.epsilon,
+        Phi=rob.Phi,
+        phi=rob.phi,
+        layer_scale=rob.layer_scale,
+        coriolis_in_integral=scenario.coriolis_in_integral,
     )
 
 
@@ -148,6 +162,8 @@ class Controller:
     name: ClassVar[str]
     label: ClassVar[str]
     synthesis_attr: ClassVar[str] = "nlpid"
+    #: The scenario tables of :data:`nlhinf.scenarios.CONTROLLER_TABLES` this controller reads.
+    reads: ClassVar[frozenset[str]] = frozenset()
 
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
@@ -164,7 +180,10 @@ class Controller:
         self.n = n
         syn: Synthesis = getattr(design, self.synthesis_attr)
         self.synthesis = syn
+        # The T that the nominal C multiplies in eq. (19): T, or [T1 T2 0] for the ablation without C T3 int e.
         self.T = syn.T.copy()
+        if not design.coriolis_in_integral:
+            self.T[:, 2 * n :] = 0.0
         self.H = syn.H.copy()
         self.K0 = syn.K0.copy()
         T1 = syn.T1
@@ -211,7 +230,7 @@ class Controller:
         with the gains frozen at that state.
         """
         self.model.update(q, qd)
-        return self.synthesis.gains(self.model.M, self.model.coriolis_matrix())
+        return self.synthesis.gains(self.model.M, self.model.coriolis_matrix(), self.T)
 
     def _torque(self, qdd_r: np.ndarray) -> None:
         """State-dependent gains: tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N."""
@@ -272,6 +291,7 @@ class NLPID(Controller):
 
     name = "nlpid"
     label = "NL PID"
+    reads = frozenset({"controller"})
 
 
 @register
@@ -280,10 +300,11 @@ class RNLPID(Controller):
 
     ``v = qdd_r - K(q, qd) x + Delta v`` (26) with, at every control step,
     ``Abar = A - B K(q, qd)`` (28), P solving ``Abar' P + P Abar + Phi = 0``,
-    ``Psi = x' P x`` so ``dPsi/dx = 2 P x``, ``xi`` from eq. (23) with
-    ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g`` (see
-    :mod:`nlhinf.bounds` for why qd rather than ed), and, with
-    ``w = B' dPsi/dx``,
+    ``Psi = x' P x``, ``xi`` from eq. (23) with
+    ``phi = gamma_v ||s||^2 + gamma_d ||s|| + gamma_g`` (s = qd or ed, the
+    design's ``phi``; see :mod:`nlhinf.bounds` for why qd is the bound), and,
+    with ``w = c B'Px`` (c = ``layer_scale``: 1 for eq. (25), 2 for
+    ``B' dPsi/dx`` of eq. (30)),
 
         Delta v = -xi w / ||w||   if ||w|| >= epsilon,
         Delta v = -xi w / epsilon otherwise.
@@ -291,11 +312,13 @@ class RNLPID(Controller):
     Eq. (30) as printed normalises the first branch by ``||dPsi/dx||`` and
     drops ``B'`` in the second; both are typos against eq. (25) and the proof
     that follows it (Delta v must be opposite to ``B' dPsi/dx`` with modulus
-    xi), so both branches use ``w = B' dPsi/dx`` here.
+    xi), so both branches use w here. The direction of Delta v is the same
+    for either c; c only sets where the linear branch begins and its gain.
     """
 
     name = "rnlpid"
     label = "RNL PID"
+    reads = frozenset({"controller", "robust"})
 
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
@@ -324,15 +347,15 @@ class RNLPID(Controller):
         n, m = self.n, self.model
         m.coriolis_matrix(self._C)
         K = self._K
-        K[:] = self.synthesis.gains(m.M, self._C)
+        K[:] = self.synthesis.gains(m.M, self._C, self.T)
         self._Abar[:n, :] = -K
         return solve_lyapunov(self._Abar, self._Phi)
 
     def _xi(self, x: np.ndarray) -> float:
         """xi(x, t) of eq. (23) at the last update."""
         b = self.design.bounds
-        qd_norm = float(np.linalg.norm(self.model.qd))
-        phi = b.gamma_v * qd_norm**2 + b.gamma_d * qd_norm + b.gamma_g
+        s = float(np.linalg.norm(self.model.qd if self.design.phi == "qd" else x[: self.n]))
+        phi = b.gamma_v * s**2 + b.gamma_d * s + b.gamma_g
         return self._xi_den * (b.alpha * b.Q_max + b.alpha * self._K_norm() * np.linalg.norm(x) + b.M_bar * phi)
 
     def _K_norm(self) -> float:
@@ -340,11 +363,11 @@ class RNLPID(Controller):
         return float(np.sqrt(np.linalg.eigvalsh(self._K @ self._K.T)[-1]))
 
     def boundary_layer_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """K plus the gain ``(xi / epsilon) 2 B'P`` of eq. (30)'s linear branch at x = 0, shape (n, 3n)."""
+        """K plus the gain ``(xi / epsilon) c B'P`` of the linear branch at x = 0, shape (n, 3n)."""
         n = self.n
         self.model.update(q, qd)
         P = self._lyapunov()
-        return self._K + (self._xi(np.zeros(3 * n)) / self.design.epsilon) * 2.0 * P[:n, :]
+        return self._K + (self._xi(np.zeros(3 * n)) / self.design.epsilon) * self.design.layer_scale * P[:n, :]
 
     def relay_growth(self, q: np.ndarray, qd: np.ndarray) -> float:
         """Per-sample growth of the robust term when it chatters as a relay, at ``(q, qd)``.
@@ -365,7 +388,7 @@ class RNLPID(Controller):
         n, m, x = self.n, self.model, self.x
         P = self._lyapunov()
         K = self._K
-        w = 2.0 * (P[:n, :] @ x)
+        w = self.design.layer_scale * (P[:n, :] @ x)
         xi = self._xi(x)
         wn = float(np.linalg.norm(w))
         scale = -xi / (wn if wn >= self.design.epsilon else self.design.epsilon)

@@ -148,6 +148,10 @@ class Robot:
         Name of the last body (where a payload attaches).
     parameters : dict of str to Parameter
         The perturbable parameters, in card order.
+    runaway_torque : float
+        N m: a commanded torque above this on any joint ends a run as diverged
+        (the scenario's default ``limits.max_torque``), far above anything the
+        arm needs and far below MuJoCo's 1e10 control limit.
     overrides : tuple of (Target, value)
         Fields the card sets on the MJCF before anything else (a variant of
         a shared model, e.g. the gearless RM-10); they apply to the nominal
@@ -163,6 +167,7 @@ class Robot:
     home: str
     flange: str
     parameters: dict[str, Parameter]
+    runaway_torque: float = 1e6
     overrides: tuple[tuple[Target, float | bool], ...] = ()
 
     @property
@@ -243,6 +248,7 @@ def load_robot(name: str) -> Robot:
             home=card["home"],
             flange=card["flange"],
             parameters=params,
+            runaway_torque=float(card["runaway_torque"]),
             overrides=tuple((Target.parse(k), v) for k, v in card.get("set", {}).items()),
         )
     except KeyError as exc:

@@ -32,6 +32,7 @@ __all__ = [
     "SCENARIO_DIR",
     "Disturbance",
     "Payload",
+    "Robust",
     "Scenario",
     "ScenarioError",
     "available_scenarios",
@@ -86,6 +87,53 @@ class Payload:
     size: float
 
 
+#: Scenario tables that only some controllers read (each controller lists those it reads in ``reads``).
+CONTROLLER_TABLES = frozenset({"robust", "controller"})
+#: The Section 5 constants a scenario may give explicitly (``[robust.bounds]``), in
+#: :class:`nlhinf.bounds.Bounds` order; ``gamma_d`` may be left out (0).
+BOUND_NAMES = ("Q_max", "alpha", "M_bar", "gamma_v", "gamma_d", "gamma_g")
+#: ``[robust] phi``: the velocity s in ``phi = gamma_v ||s||^2 + gamma_d ||s|| + gamma_g``.
+PHI_VELOCITIES = ("qd", "ed")
+#: ``[robust] layer``: the vector w whose norm the boundary layer epsilon measures, as a multiple of B'Px.
+LAYER_VARIABLES = {"BtPx": 1.0, "BtdPsi": 2.0}
+
+
+@dataclass(frozen=True)
+class Robust:
+    """The RNL PID's robust term (Section 5): boundary layer, Lyapunov weight and bounds.
+
+    Attributes
+    ----------
+    epsilon : float
+        Boundary-layer thickness of eqs. (25)/(30), in units of ``||w||`` (see ``layer``).
+    Phi : ndarray, shape (3n, 3n)
+        Right-hand side of the Lyapunov equation for P(t).
+    bounds : dict of str to float, or None
+        The Section 5 constants used as given (:data:`BOUND_NAMES`), or None:
+        computed by :func:`nlhinf.bounds.compute_bounds` over the box.
+    phi : str
+        ``"qd"``: ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g`` (a bound
+        on ||Delta N|| whatever the reference does); ``"ed"``: the same with the
+        velocity error, as Section 6 prints it.
+    layer : str
+        ``"BtPx"``: ``w = B'Px``, the normalisation of eq. (25);
+        ``"BtdPsi"``: ``w = B' dPsi/dx = 2 B'Px``, eq. (30) read literally with
+        ``Psi = x'Px``, which halves the layer for the same epsilon and doubles
+        the linear branch's gain ``(xi / epsilon) w``.
+    """
+
+    epsilon: float
+    Phi: np.ndarray
+    bounds: dict[str, float] | None = None
+    phi: str = "qd"
+    layer: str = "BtdPsi"
+
+    @property
+    def layer_scale(self) -> float:
+        """w as a multiple of B'Px (1 or 2)."""
+        return LAYER_VARIABLES[self.layer]
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A validated scenario (see the shipped files for every field's meaning)."""
@@ -102,8 +150,7 @@ class Scenario:
     disturbances: tuple[Disturbance, ...]
     payload: Payload | None
     weights: Weights
-    epsilon: float
-    Phi: np.ndarray
+    robust: Robust
     fraction: float
     randomised: tuple[str, ...]
     bound_parameters: tuple[str, ...]
@@ -111,9 +158,27 @@ class Scenario:
     bound_vertices: int
     bound_directions: int
     max_error: float
+    max_torque: float
     stability_action: str
     viscous_friction_known: bool
+    coriolis_in_integral: bool = True
     bench_seeds: int | None = None
+    bench_controllers: tuple[str, ...] | None = None
+    base: str | None = None
+    base_changes: tuple[str, ...] = ()
+
+    def runs_as_base(self, reads: frozenset[str]) -> bool:
+        """Whether a controller that reads the ``reads`` tables (beyond the shared ones) runs here as in the base.
+
+        Every controller reads every table but ``robust`` and ``controller``
+        (:data:`CONTROLLER_TABLES`); ``bench`` changes no run. A derived
+        scenario that changes only tables a controller does not read gives
+        that controller's runs bit for bit.
+        """
+        if self.base is None:
+            return False
+        changed = set(self.base_changes) - {"bench"}
+        return changed <= CONTROLLER_TABLES - reads
 
     @property
     def period(self) -> float:
@@ -248,12 +313,75 @@ def _joint_index(robot: Robot, name: Any, where: str) -> int:
 def _parameter_list(robot: Robot, names: Any, where: str) -> list[str]:
     if names == "all":
         return list(robot.parameters)
-    if not isinstance(names, list) or not names:
-        raise ScenarioError(f'{where} must be "all" or a non-empty list of parameter names')
+    if not isinstance(names, list):
+        raise ScenarioError(f'{where} must be "all" or a list of parameter names ([] for the exact nominal plant)')
     for pname in names:
         if pname not in robot.parameters:
             raise ScenarioError(f"{where}: robot {robot.name} has no parameter {pname!r}")
     return list(names)
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"scenario {path.name} is not valid TOML: {exc}") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
+
+
+def _merge(base: dict, over: dict) -> dict:
+    """``over`` laid over ``base``: tables merge key by key, anything else (arrays included) replaces."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
+    """The TOML data of a scenario file with its ``base`` (if any) merged in.
+
+    A file with ``base = "NAME"`` (a shipped scenario, or a path relative to
+    the file) holds only what differs from that scenario: its tables are laid
+    over the base's key by key, arrays (such as ``[[disturbances]]``) replace
+    the base's whole. ``name`` and ``description`` are never inherited. Used
+    for ablations, where each file changes one ingredient of its base.
+    """
+    data = _read_toml(path)
+    if "base" not in data:
+        return data
+    ref = data.pop("base")
+    if not isinstance(ref, str):
+        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {ref!r}")
+    base_path = resolve(path.parent / ref if ref.endswith(".toml") else ref)
+    if base_path.resolve() in _seen or base_path.resolve() == path.resolve():
+        raise ScenarioError(f"scenario {path.name}: its base chain loops back through {base_path.name}")
+    base = read_scenario_data(base_path, (*_seen, path.resolve()))
+    base = {k: v for k, v in base.items() if k not in ("name", "description")}
+    merged = _merge(base, data)
+    merged["base"] = base_path.stem if base_path.parent == SCENARIO_DIR else str(base_path)
+    merged["base_changes"] = sorted(k for k in data if k not in ("name", "description"))
+    return merged
+
+
+def _robust(rt: _Table, n: int) -> Robust:
+    epsilon = rt.number("epsilon", positive=True)
+    Phi = rt.matrix("Phi", 3 * n, 1.0, positive=True)
+    phi = rt.string("phi", "qd", choices=PHI_VELOCITIES)
+    layer = rt.string("layer", "BtdPsi", choices=tuple(LAYER_VARIABLES))
+    raw = rt._get("bounds", "computed")
+    bounds = None
+    if raw != "computed":
+        if not isinstance(raw, dict):
+            raise ScenarioError('robust.bounds must be "computed" or a table of the Section 5 constants')
+        bt = _Table(raw, "robust.bounds")
+        bounds = {k: bt.number(k, 0.0 if k == "gamma_d" else None, nonneg=True) for k in BOUND_NAMES}
+        bt.finish()
+        if not bounds["alpha"] < 1:
+            raise ScenarioError(f"robust.bounds.alpha must be below 1 (hypothesis 2), not {bounds['alpha']:g}")
+    rt.finish()
+    return Robust(epsilon=epsilon, Phi=Phi, bounds=bounds, phi=phi, layer=layer)
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
@@ -270,13 +398,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         For any malformed, incomplete or inconsistent field.
     """
     path = resolve(name_or_path)
-    try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"scenario {path.name} is not valid TOML: {exc}") from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
+    data = read_scenario_data(path)
     top = _Table(data, "scenario")
     try:
         robot = load_robot(top.string("robot"))
@@ -341,10 +463,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"weights: {exc}") from None
     wt.finish()
 
-    rt = top.table("robust")
-    epsilon = rt.number("epsilon", positive=True)
-    Phi = rt.matrix("Phi", 3 * n, 1.0, positive=True)
-    rt.finish()
+    robust = _robust(top.table("robust"), n)
 
     ut = top.table("uncertainty")
     fraction = ut.number("fraction", positive=True)
@@ -361,6 +480,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     duration = top.number("duration", positive=True)
     lt = top.table("limits", required=False)
     max_error = lt.number("max_error", 3.0, positive=True)
+    max_torque = lt.number("max_torque", robot.runaway_torque, positive=True)
     lt.finish()
     st = top.table("stability", required=False)
     action = st.string("action", "refuse", choices=("refuse", "warn"))
@@ -368,9 +488,22 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     nt = top.table("nominal", required=False)
     viscous = nt.boolean("viscous_friction", True)
     nt.finish()
+    ct = top.table("controller", required=False)
+    coriolis_in_integral = ct.boolean("coriolis_in_integral", True)
+    ct.finish()
     bt = top.table("bench", required=False)
     bench_seeds = bt.integer("seeds", 0, minimum=1) if "seeds" in bt.data else None
+    bench_controllers = bt._get("controllers", None)
+    if bench_controllers is not None:
+        if not (
+            isinstance(bench_controllers, list)
+            and bench_controllers
+            and all(isinstance(c, str) for c in bench_controllers)
+        ):
+            raise ScenarioError("bench.controllers must be a non-empty list of controller names")
+        bench_controllers = tuple(bench_controllers)
     bt.finish()
+    changes = top._get("base_changes", [])
 
     scenario = Scenario(
         name=top.string("name", path.stem),
@@ -385,8 +518,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         disturbances=tuple(disturbances),
         payload=payload,
         weights=weights,
-        epsilon=epsilon,
-        Phi=Phi,
+        robust=robust,
         fraction=fraction,
         randomised=tuple(names),
         bound_parameters=tuple(bound_names),
@@ -394,9 +526,14 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         bound_vertices=bound_vertices,
         bound_directions=bound_directions,
         max_error=max_error,
+        max_torque=max_torque,
         stability_action=action,
         viscous_friction_known=viscous,
+        coriolis_in_integral=coriolis_in_integral,
         bench_seeds=bench_seeds,
+        bench_controllers=bench_controllers,
+        base=top.string("base", "") or None,
+        base_changes=tuple(changes),
     )
     top.finish()
     if scenario.steps < 1:

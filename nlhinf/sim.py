@@ -12,9 +12,12 @@ controller never sees them.
 and returns a :class:`Tape` of time series; recording, metrics and viewers
 consume the tape and the loop knows nothing about files.
 
-A run ends early, with ``diverged = True`` and the time, when the state or the
-torque becomes non-finite, when MuJoCo reports an unstable integration, or
-when a joint's tracking error exceeds the scenario's ``limits.max_error``.
+A run ends early, with ``diverged = True`` and the time of the offending
+control sample, when the state becomes non-finite, when a joint's tracking
+error exceeds ``limits.max_error``, when the commanded torque is non-finite or
+above ``limits.max_torque`` in magnitude (default: the robot card's
+``runaway_torque``), or when MuJoCo reports an unstable integration or a bad
+control (its BADCTRL warning).
 """
 
 from __future__ import annotations
@@ -32,7 +35,14 @@ from .scenarios import Scenario
 
 __all__ = ["Tape", "simulate"]
 
-_BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
+# MuJoCo's instability warnings. BADCTRL matters as much as the state ones: MuJoCo 4 silently zeroes a
+# control above 1e10 in magnitude and goes on, so a runaway would otherwise coast on with zero torque.
+_BAD_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
 
 
 @dataclass
@@ -143,6 +153,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     plant.detach_payload()
     dist_now = np.zeros(n)
     max_error = scenario.max_error
+    max_torque = scenario.max_torque
 
     diverged, t_div, reason = False, None, ""
     warnings = tuple(d.warning[w] for w in _BAD_WARNINGS)
@@ -164,8 +175,14 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
                 diverged, reason = True, f"tracking error above limits.max_error = {max_error:g} rad"
                 break
             u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
-            if not math.isfinite(u.sum()):
-                diverged, reason = True, "non-finite torque"
+            peak = float(np.abs(u).max())
+            if not peak <= max_torque:  # also true for NaN
+                diverged = True
+                reason = (
+                    f"commanded torque {peak:.3g} N m above limits.max_torque = {max_torque:g} N m"
+                    if math.isfinite(peak)
+                    else "non-finite torque"
+                )
                 break
             tau[k] = u
             np.clip(u, lo, hi, out=tau_app[k])
@@ -183,9 +200,10 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
                 if s == 0:
                     tau_dist[k] = dist_now
                 mujoco.mj_step(m, d)
-            if warnings[0].number or warnings[1].number or warnings[2].number:
+            if any(w.number for w in warnings):
                 diverged, reason = True, "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
-                k += 1
+                # a bad control is this sample's command; a bad state is the end of its period
+                k += 0 if warnings[-1].number else 1
                 break
         else:
             k = N

@@ -208,7 +208,7 @@ class Synthesis:
         """``R^-1 (S' + T)``, shape (n, 3n): the H-infinity control effort u* = -H x."""
         return np.linalg.solve(self.weights.R, self.weights.S.T + self.T)
 
-    def gains(self, M: np.ndarray, C: np.ndarray) -> np.ndarray:
+    def gains(self, M: np.ndarray, C: np.ndarray, T_c: np.ndarray | None = None) -> np.ndarray:
         """``K = [K_D K_P K_I]`` of eq. (19) at one state, shape (n, 3n).
 
         ``T``, ``T1_inv``, ``K0`` and ``H`` are constant and computed once per
@@ -220,8 +220,10 @@ class Synthesis:
             Nominal inertia matrix at q, kg m^2.
         C : ndarray, shape (n, n)
             Nominal Christoffel matrix at (q, qd), N m s.
+        T_c : ndarray, shape (n, 3n), optional
+            The T that C multiplies (default ``T``; an ablation may drop a block of it).
         """
-        return self.K0 + self.T1_inv @ np.linalg.solve(M, C @ self.T + self.H)
+        return self.K0 + self.T1_inv @ np.linalg.solve(M, C @ (self.T if T_c is None else T_c) + self.H)
 
 
 def synthesize(weights: Weights) -> Synthesis:

@@ -99,7 +99,7 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path):
     import time
 
     proc = subprocess.Popen(
-        [sys.executable, "-m", "nlhinf", "bench", "two_link", "--seeds", "16", "--no-record", "--out", str(tmp_path)],
+        [sys.executable, "-m", "nlhinf", "bench", "two_link", "--seeds", "64", "--no-record", "--out", str(tmp_path)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -107,13 +107,13 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path):
     )
     # design and the first few runs take a few seconds; 64 runs take far longer than 10 s
     time.sleep(10)
-    assert proc.poll() is None
+    assert proc.poll() is None, proc.communicate()[1][-3000:]
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err[-2000:]
     assert "Traceback" not in err
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["interrupted"] is True
-    assert 0 < len(doc["runs"]) < 64
+    assert 0 < len(doc["runs"]) < 256
     assert all(r["status"] in ("ok", "diverged") for r in doc["runs"])
     assert "Interrupted: partial results" in (tmp_path / "report.md").read_text()

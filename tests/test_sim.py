@@ -130,3 +130,40 @@ def test_divergence_ends_the_run_cleanly(paper, two_link_design):
     m = compute_metrics(tape)
     assert m["diverged"] is True and m["diverged_reason"]
     assert np.isfinite(tape.q).all()
+
+
+class _Runaway(CONTROLLERS["pid"]):
+    """A controller whose divergence time is known: it commands ``torque(k)`` on joint 1 at sample k."""
+
+    name = "runaway"
+    torque = staticmethod(lambda k: 2.0**k)
+
+    def compute(self, q, qd, q_r, qd_r, qdd_r):
+        k = getattr(self, "_k", 0)
+        self._k = k + 1
+        self.tau[:] = 0.0
+        self.tau[0] = self.torque(k)
+        return self.tau
+
+
+@pytest.mark.parametrize(
+    "torque, max_torque, k_div, cause",
+    [
+        # doubling from 1 N m: 2^14 = 16384 is the first command above the 2-link's 1e4 N m
+        (lambda k: 2.0**k, 1e4, 14, "above limits.max_torque = 10000"),
+        # a spike of 2e10 N m at sample 20 with no torque limit: MuJoCo flags it (BADCTRL, > 1e10)
+        # rather than silently zeroing it
+        (lambda k: 2e10 if k == 20 else 0.0, 1e30, 20, "CTRL"),
+        (lambda k: float("nan") if k == 20 else 0.0, 1e4, 20, "non-finite torque"),
+    ],
+)
+def test_a_runaway_is_caught_at_the_sample_where_it_happens(
+    two_link, two_link_design, monkeypatch, torque, max_torque, k_div, cause
+):
+    monkeypatch.setitem(CONTROLLERS, "runaway", type("R", (_Runaway,), {"torque": staticmethod(torque)}))
+    sc = dataclasses.replace(two_link, max_torque=max_torque, max_error=1e30, duration=0.1)
+    tape = simulate(scenario=sc, controller="runaway", seed=0, design=two_link_design)
+    assert tape.diverged and cause in tape.reason, tape.reason
+    assert len(tape.t) == k_div and tape.diverged_time == pytest.approx(k_div * sc.period, rel=1e-12)
+    # every recorded command is the controller's, up to the one before the runaway
+    np.testing.assert_array_equal(tape.tau[:, 0], [torque(k) for k in range(k_div)])

@@ -8,7 +8,7 @@ import pytest
 from nlhinf.bounds import compute_bounds
 from nlhinf.controllers import CONTROLLERS, make_design
 from nlhinf.dynamics import NominalModel
-from nlhinf.scenarios import ScenarioError
+from nlhinf.scenarios import ScenarioError, load_scenario
 from nlhinf.sim import simulate
 from nlhinf.stability import min_boundary_layer, min_control_weight, predict, prepare, zoh_error_map
 
@@ -64,14 +64,21 @@ def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_
             assert np.abs(tape.e).max() < bound, (c, seed, bound)
 
 
-def test_paper_rate_linear_loops_stable_and_paper_rnl_pid_predicted_to_diverge(paper):
+def test_paper_rate_linear_loops_stable_and_the_computed_rnl_pid_predicted_to_diverge(paper):
     design = make_design(paper)
     pred = predict(paper, design)
-    assert pred.unstable() == ["rnlpid"] and pred.chattering() == ["rnlpid"]
-    assert pred.relay_growth["rnlpid"] > 1
+    # at 50 kHz every loop is stable, the printed RNL PID's boundary layer included (at x = 0; the check at the
+    # states a run visits is in tests/test_boundary_layer.py)
+    assert pred.unstable() == [] and pred.chattering() == []
+    assert max(pred.radius.values()) < 1 and pred.layer_radius["rnlpid"] < 1
+    computed = load_scenario("two_link_paper_computed")
+    cdesign = make_design(computed)
+    cpred = predict(computed, cdesign, controllers=("rnlpid",))
+    assert cpred.unstable() == ["rnlpid"] and cpred.chattering() == ["rnlpid"] and cpred.relay_growth["rnlpid"] > 1
     # it does: the relay runs away within milliseconds
-    short = dataclasses.replace(paper, duration=0.05)
-    assert simulate(scenario=short, controller="rnlpid", seed=0, design=design).diverged
+    short = dataclasses.replace(computed, duration=0.05)
+    tape = simulate(scenario=short, controller="rnlpid", seed=0, design=cdesign)
+    assert tape.diverged and tape.diverged_time < 0.001
     slower = dataclasses.replace(paper, control_rate=40000.0)
     assert "pid" in predict(slower, make_design(slower), controllers=("pid",)).unstable()
 
@@ -79,7 +86,10 @@ def test_paper_rate_linear_loops_stable_and_paper_rnl_pid_predicted_to_diverge(p
 @pytest.mark.parametrize("wu, diverges", [(1.0, False), (0.3, True)])
 def test_relay_growth_predicts_whether_a_chattering_rnl_pid_diverges(two_link, wu, diverges):
     sc = dataclasses.replace(
-        two_link, weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)), epsilon=1e-6, duration=2.0
+        two_link,
+        weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)),
+        robust=dataclasses.replace(two_link.robust, epsilon=1e-6),
+        duration=2.0,
     )
     design = make_design(sc)
     pred = predict(sc, design, controllers=("rnlpid",))
@@ -95,7 +105,7 @@ def test_shipped_1khz_weights_and_epsilon_follow_the_rule(two_link, two_link_des
     wu = min_control_weight(two_link, two_link_design.bounds)
     assert two_link.weights.R == pytest.approx(wu**2 * np.eye(2), rel=1e-12)
     eps = min_boundary_layer(two_link, two_link_design)
-    assert two_link.epsilon == pytest.approx(eps, rel=1e-12)
+    assert two_link.robust.epsilon == pytest.approx(eps, rel=1e-12)
     # the rule is tight: one step of rounding below it, a mode flips sign
     smaller = dataclasses.replace(
         two_link, weights=dataclasses.replace(two_link.weights, R=(wu - 0.001) ** 2 * np.eye(2))

@@ -1,0 +1,324 @@
+"""The benchmark report (``report.md``): verdicts on the paper's claims, ablations, tables and plots.
+
+Everything in it is computed from one :class:`~nlhinf.bench.Sweep`:
+
+* the **verdict table** (:func:`verdict_table`): each claim of the paper
+  listed in ``benchmarks/claims.toml``, the paper's figure, this sweep's
+  figure (median, bootstrap 95 % interval, seeds, scenario) and a verdict;
+* the **ablation tables** (:func:`ablation_table`): a scenario and every
+  scenario of the sweep derived from it by changing only its robust term
+  (``base = ...``), with the RNL PID's diverged count, what the boundary-layer
+  check (:mod:`nlhinf.boundary_layer`) predicted seed by seed, and the RNL PID
+  / NL PID peak ratio;
+* per scenario, the tables of :func:`nlhinf.compare.format_report` and the
+  error-trace and ratio plots of :mod:`nlhinf.plots`.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .bench import Sweep
+from .compare import RATIOS, Comparison, bootstrap_median_ci, format_report, from_sweep
+from .controllers import CONTROLLERS
+from .scenarios import SCENARIO_DIR
+
+__all__ = ["CLAIMS", "Claim", "Verdict", "ablation_table", "bench_report", "evaluate_claim", "load_claims"]
+
+#: The claims file shipped beside the scenarios.
+CLAIMS = SCENARIO_DIR.parent / "claims.toml"
+#: The paper's percentages are rounded to 5 points: a ratio within this of its figure reproduces it.
+PAPER_ROUNDING = 0.05
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper (a row of ``benchmarks/claims.toml``; see its header)."""
+
+    claim: str
+    section: str
+    kind: str
+    scenario: str
+    paper: float
+    expect: str
+    reason: str
+    num: str = ""
+    den: str = ""
+    joint: str = "all"
+    controller: str = ""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A claim evaluated on a sweep: the figure as text, the seeds it rests on, and the verdict."""
+
+    claim: Claim
+    figure: str
+    seeds: int
+    verdict: str
+
+
+def load_claims(path: str | Path = CLAIMS) -> list[Claim]:
+    """The claims of ``path`` (default: the shipped ``benchmarks/claims.toml``)."""
+    with Path(path).open("rb") as f:
+        return [Claim(**row) for row in tomllib.load(f)["claim"]]
+
+
+def _pair(sweep: Sweep, scenario: str, controller: str) -> Comparison:
+    """The comparison holding ``controller``'s runs of ``scenario``: its own, or, if it did not run them and
+    changes nothing the controller reads (:meth:`~nlhinf.scenarios.Scenario.runs_as_base`), its base's."""
+    comp = from_sweep(sweep, scenario)
+    sc = comp.scenario
+    if not any(c == controller for c, _ in comp.runs) and sc.runs_as_base(CONTROLLERS[controller].reads):
+        if sc.base in sweep.scenarios:
+            return _pair(sweep, sc.base, controller)
+    return comp
+
+
+def paired_ratio(sweep: Sweep, scenario: str, num: str, den: str, joint: str = "all") -> np.ndarray:
+    """Per-seed peak-error ratio ``num / den`` on ``scenario``'s plants, shape (seeds,); NaN where either diverged.
+
+    ``joint = "all"`` compares the largest peak over the joints.
+    """
+    a, b = _pair(sweep, scenario, num), _pair(sweep, scenario, den)
+    pa, pb = a.metric(num, "peak_error"), b.metric(den, "peak_error")
+    if joint == "all":
+        return pa.max(axis=1) / pb.max(axis=1)
+    j = a.scenario.robot.joints.index(joint)
+    return pa[:, j] / pb[:, j]
+
+
+def _median_ci(values: np.ndarray) -> tuple[float, float, float, int]:
+    v = values[np.isfinite(values)]
+    if not len(v):
+        return np.nan, np.nan, np.nan, 0
+    lo, hi = bootstrap_median_ci(v)
+    return float(np.median(v)), lo, hi, len(v)
+
+
+def _ratio_text(m: float, lo: float, hi: float, k: int) -> str:
+    if k == 0:
+        return "n/a"
+    if not np.isfinite(lo):
+        return f"{m:.3g} (one seed)"
+    return f"{m:.3g} ({lo:.3g}–{hi:.3g})"
+
+
+def _failed(comp: Comparison, controller: str) -> tuple[int, int]:
+    runs = [comp.runs[(controller, s)] for s in comp.seeds if (controller, s) in comp.runs]
+    return sum(bool(r["diverged"]) for r in runs), len(runs)
+
+
+def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
+    """The verdict on ``claim`` from ``sweep``, or None if the sweep did not run its scenario."""
+    if claim.scenario not in sweep.scenarios:
+        return None
+    comp = from_sweep(sweep, claim.scenario)
+    where = f"`{claim.scenario}`"
+    if claim.kind == "fails":
+        k, n = _failed(comp, claim.controller)
+        verdict = "reproduced" if n and k > n / 2 else "not reproduced"
+        return Verdict(claim, f"{k} of {n} runs fail ({where})", n, verdict)
+    if claim.kind == "all_joints_below_one":
+        meds = [
+            _median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, j)) for j in comp.scenario.robot.joints
+        ]
+        better = sum(hi < 1.0 for _, _, hi, k in meds if k)
+        n = max((k for *_, k in meds), default=0)
+        cells = ", ".join(f"{m:.3g}" for m, *_ in meds)
+        verdict = "reproduced" if better == len(meds) else "not reproduced"
+        return Verdict(claim, f"below one at {better} of {len(meds)} joints: {cells} ({where})", n, verdict)
+    k_div, n_runs = _failed(_pair(sweep, claim.scenario, claim.num), claim.num)
+    m, lo, hi, k = _median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint))
+    joint = "all joints" if claim.joint == "all" else claim.joint
+    if n_runs and k_div > n_runs / 2:
+        return Verdict(
+            claim, f"{CONTROLLERS[claim.num].label} diverged in {k_div} of {n_runs} ({where})", n_runs, "not reproduced"
+        )
+    figure = f"{_ratio_text(m, lo, hi, k)}, {joint}, {k} seeds ({where})"
+    p, tol = claim.paper, PAPER_ROUNDING
+    lo_, hi_ = (lo, hi) if np.isfinite(lo) else (m, m)
+    if k == 0:
+        verdict = "not reproduced"
+    elif lo_ <= p + tol and hi_ >= p - tol:
+        verdict = "reproduced"
+    elif hi_ < p - tol:
+        verdict = "larger improvement"
+    elif hi_ < 1.0:
+        verdict = "smaller improvement"
+    else:
+        verdict = "not reproduced"
+    return Verdict(claim, figure, k, verdict)
+
+
+def verdict_table(sweep: Sweep, claims: list[Claim] | None = None) -> str:
+    """Markdown table of the paper's claims that this sweep tests."""
+    rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep))]
+    if not rows:
+        return ""
+    lines = [
+        "| claim of the paper (section) | paper | this benchmark: median (95 % CI) | verdict | why |",
+        "|---|---|---|---|---|",
+    ]
+    for v in rows:
+        c = v.claim
+        paper = f"{c.paper:g}" if c.kind == "ratio" else ("fails" if c.kind == "fails" else "every joint < 1")
+        why = c.reason if v.verdict == c.expect else f"(differs from the committed results' verdict, {c.expect!r})"
+        lines.append(f"| {c.claim} ({c.section}) | {paper} | {v.figure} | **{v.verdict}** | {why} |")
+    return "\n".join(lines)
+
+
+def _predicted(sweep: Sweep, scenario: str) -> tuple[str, bool]:
+    """Predicted RNL PID outcomes of a scenario's seeds, and whether every decided seed agrees with its run."""
+    comp = from_sweep(sweep, scenario)
+    verdicts = sweep.layer.get(scenario, {})
+    if not verdicts:
+        return "-", True
+    counts: dict[str, int] = {}
+    agree = True
+    for seed, v in verdicts.items():
+        counts[v.verdict] = counts.get(v.verdict, 0) + 1
+        run = comp.runs.get(("rnlpid", seed))
+        if run is not None and v.verdict in ("stable", "diverges", "chatters"):
+            agree &= (v.verdict == "diverges") == bool(run["diverged"])
+    order = ("diverges", "stable", "chatters", "marginal")
+    return ", ".join(f"{counts[k]} {k}" for k in order if k in counts), agree
+
+
+def ablation_groups(sweep: Sweep) -> dict[str, list[str]]:
+    """Base scenario -> [base, its derived scenarios that change only the robust term], for bases in the sweep."""
+    groups: dict[str, list[str]] = {}
+    for name, sc in sweep.scenarios.items():
+        if sc.base in sweep.scenarios:
+            groups.setdefault(sc.base, [sc.base]).append(name)
+    return groups
+
+
+def ablation_table(sweep: Sweep, names: list[str]) -> str:
+    """Markdown table of one ablation: a base scenario, then each scenario derived from it.
+
+    Per row: the RNL PID's diverged count and what the boundary-layer check
+    predicted, the RNL PID / NL PID ratio over all joints, and the NL PID /
+    linear PID ratio at the first joint and over all joints. A controller a
+    row does not run (it changes nothing that controller reads) contributes
+    its runs in the base.
+    """
+    first = sweep.scenarios[names[0]].robot.joints[0]
+    lines = [
+        "| scenario | what changes | seeds | RNL PID diverged | predicted (boundary-layer check) | agrees "
+        f"| RNL PID / NL PID, all joints | NL PID / linear PID, {first} | NL PID / linear PID, all joints |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in names:
+        sc = sweep.scenarios[name]
+        comp = _pair(sweep, name, "rnlpid")
+        k, n = _failed(comp, "rnlpid")
+        predicted, agree = _predicted(sweep, name) if n else ("-", True)
+        cells = [
+            _ratio_text(*_median_ci(paired_ratio(sweep, name, a, b, j)))
+            for a, b, j in (("rnlpid", "nlpid", "all"), ("nlpid", "pid", first), ("nlpid", "pid", "all"))
+        ]
+        what = "the base" if sc.base is None or sc.base not in sweep.scenarios else sc.description
+        lines.append(
+            f"| `{name}` | {what} | {len(sweep.seeds[name])} | {f'{k} of {n}' if n else '-'} | {predicted} "
+            f"| {'yes' if agree else '**no**'} | " + " | ".join(cells) + " |"
+        )
+    return "\n".join(lines)
+
+
+def bench_report(
+    sweep: Sweep,
+    *,
+    header: str,
+    out: Path,
+    plots: bool = True,
+    speed: str | None = None,
+    echo: Callable[[str], None] | None = None,
+) -> str:
+    """The whole report.md text (and its PNG plots under ``out``) for a sweep.
+
+    Parameters
+    ----------
+    header : str
+        The command and machine line(s) that open the report.
+    out : Path
+        Folder for the plots.
+    speed : str, optional
+        The speed table (markdown), appended at the end.
+    echo : callable, optional
+        Receives each scenario's tables as they are made (the CLI prints them).
+    """
+    sections = ["# nlhinf benchmark report", "", header, ""]
+    verdicts = verdict_table(sweep)
+    if verdicts:
+        sections += [
+            "## Verdicts on the paper's claims",
+            "",
+            "Each row is computed from this sweep (`benchmarks/claims.toml` lists the claims). A ratio claim is "
+            f"*reproduced* when the bootstrap 95 % interval of the median meets the paper's figure ± {PAPER_ROUNDING} "
+            "(its percentages are rounded to 5 points); *larger* / *smaller improvement* when the interval lies "
+            "below / above that band but below one; *not reproduced* otherwise.",
+            "",
+            verdicts,
+            "",
+        ]
+    for base, names in ablation_groups(sweep).items():
+        sections += [
+            f"## Ablation: `{base}`",
+            "",
+            "Each row changes one ingredient of the first (`base = ...` in its file); a controller that a row does "
+            "not run contributes its runs of the first row, which are the same bit for bit. *predicted*: the "
+            "boundary-layer check of the RNL PID at the states each seed's run is predicted to visit "
+            "(`python -m nlhinf check SCENARIO --seeds N`); *marginal* seeds lie within 5 % of the edge. "
+            "Ratios: median (bootstrap 95 % interval) over the seeds where neither run diverged.",
+            "",
+            ablation_table(sweep, names),
+            "",
+        ]
+    failed = [r for r in sweep.rows if r["status"] == "error"]
+    if failed:
+        sections += [f"{len(failed)} runs failed:", ""]
+        sections += [f"- {r['scenario']} {r['controller']} seed {r['seed']}: {r['error']}" for r in failed] + [""]
+    for name, sc in sweep.scenarios.items():
+        comp = from_sweep(sweep, name)
+        text = format_report(comp, ci=True)
+        if echo is not None:
+            echo(text + "\n")
+        sections += [text, ""]
+        if not plots:
+            continue
+        from .plots import error_traces, ratio_boxplots
+
+        traces = {c: sweep.traces[(name, c)] for c in CONTROLLERS if (name, c) in sweep.traces}
+        if len(traces) > 1:
+            png = error_traces(
+                traces,
+                sc.robot.joints,
+                f"{name}: tracking error, seed {sweep.seeds[name][0]}",
+                out / f"{name}-errors.png",
+            )
+            sections += [f"![tracking error, {name}]({png.name})", ""]
+        ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
+        ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
+        if ratios:
+            png = ratio_boxplots(
+                ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png"
+            )
+            sections += [f"![peak-error ratios, {name}]({png.name})", ""]
+    if speed:
+        sections += [
+            "## Speed",
+            "",
+            "Simulated seconds per wall-clock second, one process, seed 0, 2 s runs (0.5 s above 10 kHz); "
+            "in parentheses the fraction of the bare plant's speed (MuJoCo stepping the same model with zero "
+            "torque, the floor no controller can beat). Reproduce: `python benchmarks/speed.py`.",
+            "",
+            speed,
+            "",
+        ]
+    return "\n".join(sections)
