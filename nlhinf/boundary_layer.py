@@ -47,7 +47,7 @@ import numpy as np
 
 from .controllers import RNLPID, Design
 from .dynamics import NominalModel, RigidBodyDynamics
-from .plant import compile_perturbed
+from .plant import plant_from_factors
 from .scenarios import Scenario
 
 __all__ = ["LayerVerdict", "visited_layer"]
@@ -115,20 +115,18 @@ def _grid(scenario: Scenario) -> np.ndarray:
 
 def _plant_terms(scenario: Scenario, factors: Mapping[str, float], t, q, qd):
     """M (T, n, n), N (T, n) and Coulomb friction (n,) of one plant along the reference (payload included)."""
-    from .plant import Plant
-
-    robot = scenario.robot
-    model = compile_perturbed(robot, factors)
-    dyn = RigidBodyDynamics(robot, model, viscous_friction=True)
-    plant = Plant(model, dyn.data, dict(factors), {})
-    n = robot.n
+    plant = plant_from_factors(scenario, factors)
+    dyn = RigidBodyDynamics(scenario.robot, plant.model, viscous_friction=True)
+    n = scenario.robot.n
     M, N = np.empty((len(t), n, n)), np.empty((len(t), n))
+    attached = False
     for i in range(len(t)):
-        if scenario.payload is not None and t[i] >= scenario.payload.time and plant._carrier is None:
+        if scenario.payload is not None and t[i] >= scenario.payload.time and not attached:
             plant.attach_payload(scenario.payload)
+            attached = True
         dyn.update(q[i], qd[i])
         M[i], N[i] = dyn.M, dyn.N
-    return M, N, model.dof_frictionloss.copy()
+    return M, N, plant.model.dof_frictionloss.copy()
 
 
 @dataclass(frozen=True)

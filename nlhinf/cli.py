@@ -164,14 +164,14 @@ def _check_layer(scenario, design, args: argparse.Namespace) -> None:
     )
     print(
         f"{'plant':>10s}{'excess':>11s}{'growth':>11s}{'at t (s)':>10s}{'xi max':>11s}{'|w|/eps':>10s}"
-        f"{'relay':>8s}  verdict"
+        f"{'relay':>8s}  {'verdict':10s}peak |e| (rad) of the reduced model"
     )
     seeds = range(args.seeds)
     plants = [draw_factors(scenario.randomised, scenario.fraction, s) for s in seeds]
     for s, v in zip(seeds, visited_layer(scenario, design, plants) if plants else []):
         print(
             f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
-            f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict}"
+            f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict:10s}" + "  ".join(f"{p:.4e}" for p in v.peak_error)
         )
     if args.vertices:
         vertices = box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices)

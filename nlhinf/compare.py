@@ -125,6 +125,8 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
     sc = result.scenario
     joints = sc.robot.joints
+    ran = {c for c, _ in result.runs}
+    skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran and c not in result.undesignable]
     lines = [
         f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
         f"control at {sc.control_rate:g} Hz, physics step {sc.physics_timestep * 1e3:g} ms",
@@ -146,6 +148,8 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
             if c in result.undesignable:
                 lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + " | not designable |")
                 continue
+            if c not in ran:
+                continue
             vals = result.metric(c, name)
             lines.append(
                 f"| {cls.label} | "
@@ -156,6 +160,8 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     for c, reason in result.undesignable.items():
         lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
         lines.append("")
+    if skipped:
+        lines += [f"Not run here: {', '.join(skipped)} (the scenario's bench.controllers).", ""]
     paper = PAPER_RATIOS.get(sc.robot.name, {})
     lines.append(
         "Paired peak-error ratios, seed by seed: median "
@@ -166,6 +172,8 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     lines.append("| ratio | " + " | ".join(joints) + " | all joints | paper |")
     lines.append("|---" * (len(joints) + 3) + "|")
     for num, den in RATIOS:
+        if num not in ran or den not in ran:
+            continue
         r = result.ratio(num, den)
         overall = result.metric(num, "peak_error").max(axis=1) / result.metric(den, "peak_error").max(axis=1)
         p = paper.get((num, den))

@@ -18,7 +18,7 @@ import numpy as np
 from .robots import Robot
 from .scenarios import Payload, Scenario
 
-__all__ = ["Plant", "build_plant", "compile_perturbed", "draw_factors"]
+__all__ = ["Plant", "build_plant", "compile_perturbed", "draw_factors", "plant_from_factors"]
 
 
 def draw_factors(names: tuple[str, ...], fraction: float, seed: int) -> dict[str, float]:
@@ -94,8 +94,13 @@ class Plant:
 
 def build_plant(scenario: Scenario, seed: int) -> Plant:
     """Draw the plant of ``(scenario, seed)`` and compile it with the scenario's physics options."""
+    return plant_from_factors(scenario, draw_factors(scenario.randomised, scenario.fraction, seed))
+
+
+def plant_from_factors(scenario: Scenario, factors: Mapping[str, float]) -> Plant:
+    """The plant with the robot's parameters scaled by ``factors`` (a seed's draw, or a box vertex)."""
     robot = scenario.robot
-    factors = draw_factors(scenario.randomised, scenario.fraction, seed)
+    factors = dict(factors)
     spec = _perturbed_spec(robot, factors, scenario)
     model = spec.compile()
     values = {p.name: p.targets[0].get(spec) for p in robot.parameters.values()}

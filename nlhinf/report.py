@@ -132,7 +132,8 @@ def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
         n = max((k for *_, k in meds), default=0)
         cells = ", ".join(f"{m:.3g}" for m, *_ in meds)
         verdict = "reproduced" if better == len(meds) else "not reproduced"
-        return Verdict(claim, f"below one at {better} of {len(meds)} joints: {cells} ({where})", n, verdict)
+        text = f"interval below one at {better} of {len(meds)} joints; medians {cells} ({where})"
+        return Verdict(claim, text, n, verdict)
     k_div, n_runs = _failed(_pair(sweep, claim.scenario, claim.num), claim.num)
     m, lo, hi, k = _median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint))
     joint = "all joints" if claim.joint == "all" else claim.joint
@@ -193,7 +194,7 @@ def _predicted(sweep: Sweep, scenario: str) -> tuple[str, bool]:
 def ablation_groups(sweep: Sweep) -> dict[str, list[str]]:
     """Base scenario -> [base, its derived scenarios that change only the robust term], for bases in the sweep."""
     groups: dict[str, list[str]] = {}
-    for name, sc in sweep.scenarios.items():
+    for name, sc in sorted(sweep.scenarios.items(), key=lambda item: item[1].description):
         if sc.base in sweep.scenarios:
             groups.setdefault(sc.base, [sc.base]).append(name)
     return groups
@@ -220,7 +221,9 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
         k, n = _failed(comp, "rnlpid")
         predicted, agree = _predicted(sweep, name) if n else ("-", True)
         cells = [
-            _ratio_text(*_median_ci(paired_ratio(sweep, name, a, b, j)))
+            "as the base"
+            if sc.base is not None and all(sc.runs_as_base(CONTROLLERS[c].reads) for c in (a, b))
+            else _ratio_text(*_median_ci(paired_ratio(sweep, name, a, b, j)))
             for a, b, j in (("rnlpid", "nlpid", "all"), ("nlpid", "pid", first), ("nlpid", "pid", "all"))
         ]
         what = "the base" if sc.base is None or sc.base not in sweep.scenarios else sc.description

@@ -18,7 +18,9 @@ parameter box, and calls the loop stable where the worst radius is below one.
 
 Why the paper's weights fail at 1 kHz: ``K_D ~ Mhat^-1 / w_u^2`` makes the
 fastest mode ``ed_{k+1} ~ (1 - Ts / (w_u^2 lambda(M))) ed_k``; with
-``w_u = 0.01`` and ``lambda_min(M) ~ 0.3 kg m^2`` that factor is about -30.
+``w_u = 0.01`` and the smallest plant inertia eigenvalue on the +-20 % box,
+``lambda_min(M) = 0.14 kg m^2``, that factor is about -70 (the check's radius
+at 1 kHz is 70-80).
 
 Design rules derived from the same map (:func:`min_control_weight`,
 :func:`min_boundary_layer`). Stability alone (radius < 1) still lets the fast
@@ -41,9 +43,15 @@ xi. Because eq. (23) makes xi grow with ``||x||`` (the term ``alpha ||K||
 ||x||``), that relay is itself a sampled feedback loop: its amplitude grows by
 about ``Ts alpha ||K|| ||M^-1 Mhat|| / (1 - alpha)`` per sample. Below one the
 chatter stays bounded (a warning); at or above one the run is predicted to
-diverge. With the paper's weights ``||K|| ~ 2e5``, so this needs a control
-rate of the order of 1 MHz: the paper's RNL PID (epsilon = 1e-6) cannot be
-sampled at any rate this benchmark can afford.
+diverge.
+
+This check freezes the layer's gain at x = 0. The gain grows with the error
+the run carries (with the paper's weights ``||K|| ~ 3e5``, so an error of
+1e-4 multiplies xi several times), and the relay growth matters only once the
+term leaves its layer: the printed design of Section 6 has a relay growth of
+15-28 per sample at 50 kHz and holds, because its error never leaves the
+layer. Whether a run's layer survives sampling at the states it visits is
+predicted by :mod:`nlhinf.boundary_layer`.
 """
 
 from __future__ import annotations

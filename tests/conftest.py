@@ -1,5 +1,8 @@
 """Shared fixtures: the shipped 2-link scenarios and their designs (computed once per session)."""
 
+import dataclasses
+
+import numpy as np
 import pytest
 
 from nlhinf.controllers import make_design
@@ -19,3 +22,13 @@ def two_link_design(two_link):
 @pytest.fixture(scope="session")
 def paper():
     return load_scenario("two_link_paper")
+
+
+def thin_layer(two_link, wu):
+    """two_link at 1 kHz with R = wu^2 I and a boundary layer (epsilon = 1e-6) far too thin for the rate, 2 s."""
+    return dataclasses.replace(
+        two_link,
+        weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)),
+        robust=dataclasses.replace(two_link.robust, epsilon=1e-6),
+        duration=2.0,
+    )

@@ -14,9 +14,11 @@ import pytest
 
 from nlhinf.boundary_layer import visited_layer
 from nlhinf.controllers import make_design
-from nlhinf.plant import draw_factors
+from nlhinf.plant import draw_factors, plant_from_factors
 from nlhinf.scenarios import load_scenario
 from nlhinf.sim import simulate
+
+from .conftest import thin_layer
 
 ABLATION = ("two_link_paper_bounds", "two_link_paper_gradient", "two_link_paper_phi_qd", "two_link_paper_computed")
 
@@ -85,12 +87,27 @@ def test_the_1khz_scenarios_predictions_equal_their_outcomes(name, seed, diverge
 
 @pytest.mark.parametrize("wu, verdict", [(1.0, "chatters"), (0.3, "diverges")])
 def test_a_layer_too_thin_for_the_rate_chatters_or_diverges_as_the_relay_growth_says(two_link, wu, verdict):
-    sc = dataclasses.replace(
-        two_link,
-        weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)),
-        robust=dataclasses.replace(two_link.robust, epsilon=1e-6),
-        duration=2.0,
-    )
+    sc = thin_layer(two_link, wu)
     (v,), (tape,) = _predict_and_run(sc, (0,))
     assert v.verdict == verdict, v
     assert tape.diverged == (verdict == "diverges")
+
+
+@pytest.mark.parametrize(
+    "signs, holds",
+    [
+        ("00000000", False),
+        ("01010101", False),
+        ("10101010", False),
+        pytest.param("11111111", True, marks=pytest.mark.slow),
+    ],
+)
+def test_the_printed_design_fails_at_box_corners_as_predicted(signs, holds):
+    """The printed design holds on random draws but not on the whole +-20 % box: each corner as predicted."""
+    sc = load_scenario("two_link_paper")
+    design = make_design(sc)
+    factors = {p: 1.0 + (sc.fraction if s == "1" else -sc.fraction) for p, s in zip(sc.randomised, signs)}
+    (v,) = visited_layer(sc, design, [factors])
+    assert v.verdict == ("stable" if holds else "diverges"), v
+    tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design, plant=plant_from_factors(sc, factors))
+    assert tape.diverged == (not holds), tape.reason

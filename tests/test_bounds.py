@@ -65,3 +65,25 @@ def test_whole_box_violates_alpha_below_one(two_link):
     whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
     b = compute_bounds(whole, NominalModel.from_robot(two_link.robot))
     assert b.alpha > 1
+
+
+def test_the_printed_constants_against_the_computed_ones(two_link):
+    """The README's reading of Section 6's printed bounds, each from a computed value.
+
+    * the printed gamma_v = 26.683 is the gravity bound sup ||Delta G|| over the
+      whole +-20 % box (26.695), not a velocity bound: the two constants are
+      evidently swapped;
+    * the printed M_bar = 3.5981 lies below the nominal ||Mhat^-1|| at q2 = 0
+      alone, so it is no supremum over the configurations the arm visits;
+    * the printed Q_max = 6.505 is four times the quintic's peak ||qdd_r||.
+    """
+    import dataclasses
+
+    nominal = NominalModel.from_robot(two_link.robot)
+    whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
+    b = compute_bounds(whole, nominal)
+    assert b.gamma_g == pytest.approx(26.683, rel=1e-3)
+    nominal.update(np.zeros(2), np.zeros(2))
+    inv_norm = 1 / np.linalg.eigvalsh(nominal.M).min()
+    assert inv_norm == pytest.approx(4.983, abs=5e-4) and inv_norm > 3.5981
+    assert b.Q_max == pytest.approx(1.603, abs=5e-4) and 6.505 / b.Q_max > 4

@@ -12,6 +12,8 @@ from nlhinf.scenarios import ScenarioError, load_scenario
 from nlhinf.sim import simulate
 from nlhinf.stability import min_boundary_layer, min_control_weight, predict, prepare, zoh_error_map
 
+from .conftest import thin_layer
+
 
 def test_zoh_map_is_the_exact_discretisation_of_the_double_integrator():
     from scipy.linalg import expm
@@ -85,12 +87,7 @@ def test_paper_rate_linear_loops_stable_and_the_computed_rnl_pid_predicted_to_di
 
 @pytest.mark.parametrize("wu, diverges", [(1.0, False), (0.3, True)])
 def test_relay_growth_predicts_whether_a_chattering_rnl_pid_diverges(two_link, wu, diverges):
-    sc = dataclasses.replace(
-        two_link,
-        weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)),
-        robust=dataclasses.replace(two_link.robust, epsilon=1e-6),
-        duration=2.0,
-    )
+    sc = thin_layer(two_link, wu)
     design = make_design(sc)
     pred = predict(sc, design, controllers=("rnlpid",))
     assert pred.chattering() == ["rnlpid"]
