@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: test test-all bench baseline lint clean
+.PHONY: test test-all bench baseline lint mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,11 +24,15 @@ test-all: $(STAMP)
 # report.md with plots, under results/. BENCH_ARGS adds options, e.g.
 # BENCH_ARGS="--seeds 8 --no-record".
 bench: $(STAMP)
-	$(BIN)/python -m nlhinf bench --out results $(BENCH_ARGS)
+	$(BIN)/python -m nlhinf bench --out results --overwrite $(BENCH_ARGS)
 
 # The CI regression baseline of the peak-error ratios (tests/test_regression.py checks it).
 baseline: $(STAMP)
 	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
+
+# Plausible one-line bugs applied to a copy of the tree; each must make a test fail.
+mutation: $(STAMP)
+	$(BIN)/python benchmarks/mutation.py
 
 lint: $(STAMP)
 	$(BIN)/python -m pip install --quiet ruff

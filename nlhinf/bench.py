@@ -1,76 +1,88 @@
-"""The benchmark runner: every controller on the same randomised plants, in parallel, recorded.
+"""The benchmark runner: every controller on the same randomised plants, in parallel, recorded, resumable.
 
 A sweep is a list of (scenario, controller, seed) runs: for each scenario and
 seed the plant is the same for every controller (a paired design). Runs
-execute in worker processes; each returns one summary row (all metrics,
-flattened per joint) and, with an output folder, writes one MCAP recording
-(:mod:`nlhinf.recording`). A run that diverges is a result; a run that raises
-is recorded with its error and the sweep goes on. Ctrl-C stops the sweep and
-keeps what finished; a worker that dies loses only its own runs.
+execute in worker processes (:class:`nlhinf.executor.LocalPool`); each returns
+a :class:`~nlhinf.journal.RunResult` and, with a results folder, writes one
+MCAP recording (:mod:`nlhinf.recording`) under a temporary name. The sweep's
+own process is the only writer of the folder: as each run finishes it gives
+the recording its final name and appends the result to the journal
+``runs.jsonl`` (fsynced), from which the summary and report are derived.
 
-Outputs under ``out`` (see :func:`write_outputs`): ``runs/SCENARIO/CONTROLLER-seedNNNN.mcap``,
-``summary.json``, ``summary.csv``, ``report.md`` and PNG plots.
+* A run that diverges is a result; a run that raises, or whose worker dies,
+  is recorded as an error and the sweep goes on.
+* The first Ctrl-C (or SIGTERM) stops the sweep at once: nothing more starts,
+  running runs are abandoned (their temporary recordings are removed), and
+  :func:`run_sweep` returns what finished, marked interrupted. A second one
+  exits the process immediately; the journal already holds every finished run.
+* ``resume=True`` reuses every run of the journal whose scenario content and
+  code match (:attr:`~nlhinf.journal.RunResult.scenario_hash`,
+  :func:`~nlhinf.journal.code_version`) and whose recording exists, and runs
+  the rest.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import __version__
 from .boundary_layer import LayerVerdict, visited_layer
 from .controllers import CONTROLLERS, Design
+from .executor import LocalPool, WorkerDied
+from .journal import PARTIAL, Job, ResultsFolder, RunResult, atomic_write_text, code_version, strict_json
 from .metrics import compute_metrics
 from .plant import draw_factors
 from .scenarios import Scenario, ScenarioError
 from .stability import Prediction, prepare
 
-__all__ = ["Job", "Sweep", "run_sweep", "summary_rows", "write_outputs"]
+__all__ = ["Job", "RunResult", "Sweep", "run_sweep", "summary_rows", "write_outputs"]
 
 #: Control samples between points of the error traces kept for plots.
 TRACE_EVERY = 10
 
 
-@dataclass(frozen=True)
-class Job:
-    scenario: str
-    controller: str
-    seed: int
-
-
 @dataclass
 class Sweep:
-    """What a sweep produced: one row per finished run, plus plot traces and the designs' predictions."""
+    """What a sweep produced: one result per run of its job set, the designs and their predictions."""
 
     scenarios: dict[str, Scenario]
     seeds: dict[str, tuple[int, ...]]
     predictions: dict[str, Prediction]
     designs: dict[str, Design]
     layer: dict[str, dict[int, LayerVerdict]] = field(default_factory=dict)
-    rows: list[dict] = field(default_factory=list)
-    traces: dict[tuple[str, str], dict] = field(default_factory=dict)
+    rows: list[RunResult] = field(default_factory=list)
     interrupted: bool = False
+    reused: int = 0
     wall_s: float = 0.0
+
+    @property
+    def traces(self) -> dict[tuple[str, str], dict]:
+        """(scenario, controller) -> decimated error trace of the scenario's first seed, for the plots."""
+        return {(r.scenario, r.controller): r.trace for r in self.rows if r.trace is not None}
+
+    @property
+    def failed(self) -> list[RunResult]:
+        return [r for r in self.rows if r.status == "error"]
 
 
 _worker: dict = {}
 
 
-def _init_worker(
-    scenarios: dict[str, Scenario], designs: dict[str, Design], out: str | None, trace_seeds: dict
-) -> None:
-    _worker.update(scenarios=scenarios, designs=designs, out=out, trace_seeds=trace_seeds)
+def _init_worker(scenarios: dict[str, Scenario], designs: dict[str, Design], trace_seeds: dict, code: str) -> None:
+    from .recording import git_revision
+
+    _worker.update(scenarios=scenarios, designs=designs, trace_seeds=trace_seeds, code=code, git=git_revision())
 
 
 def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict:
@@ -96,8 +108,11 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
         "bounds": design.bounds.as_dict(),
         "version": __version__,
         "git_revision": _worker.get("git", "unknown"),
+        "scenario_hash": scenario.content_hash,
+        "code": _worker.get("code", ""),
         "diverged": tape.diverged,
         "diverged_reason": tape.reason,
+        "diverged_time": tape.diverged_time,
     }
     if controller == LinearPID.name:
         from .dynamics import NominalModel
@@ -106,37 +121,32 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
     return meta
 
 
-def run_job(job: Job) -> tuple[dict, dict | None]:
-    """Run one job in a worker: returns its summary row and, for a trace seed, its decimated error trace."""
-    from .recording import git_revision, write_mcap
+def run_job(task: tuple[Job, str | None]) -> RunResult:
+    """Run one job (in a worker): its result, with the recording written to the given temporary path."""
+    from .recording import write_mcap
     from .sim import simulate
 
-    if "git" not in _worker:
-        _worker["git"] = git_revision()
+    job, tmp = task
     scenario: Scenario = _worker["scenarios"][job.scenario]
     design: Design = _worker["designs"][job.scenario]
-    row: dict = {"scenario": job.scenario, "controller": job.controller, "seed": job.seed}
+    result = RunResult(
+        job.scenario, job.controller, job.seed, "error", scenario_hash=scenario.content_hash, code=_worker["code"]
+    )
     t0 = time.perf_counter()
-    trace = None
     try:
         tape = simulate(scenario=scenario, controller=job.controller, seed=job.seed, design=design)
-        row["wall_s"] = time.perf_counter() - t0
-        row["status"] = "diverged" if tape.diverged else "ok"
-        row["metrics"] = compute_metrics(tape)
-        if _worker["out"] is not None:
-            folder = Path(_worker["out"]) / "runs" / job.scenario
-            folder.mkdir(parents=True, exist_ok=True)
-            path = folder / f"{job.controller}-seed{job.seed:04d}.mcap"
-            write_mcap(path, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
-            row["mcap"] = str(path.relative_to(_worker["out"]))
+        result.metrics = strict_json(compute_metrics(tape))
+        if tmp is not None:
+            write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
+            result.mcap = tmp
         if job.seed == _worker["trace_seeds"].get(job.scenario):
-            trace = {"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]}
+            result.trace = strict_json({"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]})
+        result.status = "diverged" if tape.diverged else "ok"
     except Exception as exc:  # recorded, and the sweep goes on
-        row["wall_s"] = time.perf_counter() - t0
-        row["status"] = "error"
-        row["error"] = f"{type(exc).__name__}: {exc}"
-        row["traceback"] = traceback.format_exc(limit=5)
-    return row, trace
+        result.error = f"{type(exc).__name__}: {exc}"
+        result.traceback = traceback.format_exc(limit=5)
+    result.wall_s = time.perf_counter() - t0
+    return result
 
 
 class _Progress:
@@ -146,15 +156,15 @@ class _Progress:
         self.total, self.enabled, self.t0 = total, enabled, time.monotonic()
         self.done = self.diverged = self.failed = 0
 
-    def update(self, row: dict) -> None:
+    def update(self, result: RunResult) -> None:
         self.done += 1
-        self.diverged += row.get("status") == "diverged"
-        self.failed += row.get("status") == "error"
+        self.diverged += result.status == "diverged"
+        self.failed += result.status == "error"
         if not self.enabled:
             return
         el = time.monotonic() - self.t0
         eta = el / self.done * (self.total - self.done)
-        bar = "#" * int(30 * self.done / self.total)
+        bar = "#" * int(30 * self.done / max(1, self.total))
         sys.stderr.write(
             f"\r[{bar:<30s}] {self.done}/{self.total} runs  diverged {self.diverged}  failed {self.failed}"
             f"  {el:5.0f} s  ETA {eta:5.0f} s "
@@ -166,23 +176,36 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def _run_pool(jobs: list[Job], workers: int, init_args: tuple, take: Callable) -> list[Job]:
-    """Run ``jobs`` in one process pool, passing results to ``take``; return the jobs lost to a dead worker."""
-    pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=init_args)
-    pending = {pool.submit(run_job, job): job for job in jobs}
-    broken = []
-    try:
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                job = pending.pop(fut)
-                try:
-                    take(*fut.result())
-                except BrokenProcessPool:
-                    broken.append(job)
-    finally:
-        pool.shutdown(wait=False, cancel_futures=True)
-    return broken
+class _Stop:
+    """SIGINT/SIGTERM while a sweep runs: the first stops it, the second exits the process at once."""
+
+    def __init__(self, inline: bool) -> None:
+        self.inline, self.requested, self.critical, self._previous = inline, False, False, {}
+
+    def __call__(self, signum, frame) -> None:
+        if self.requested:
+            os._exit(130)  # the journal is fsynced run by run: nothing finished is lost
+        self.requested = True
+        # A run in this process is abandoned where it stands; a finished run being filed is not.
+        if self.inline and not self.critical:
+            raise KeyboardInterrupt
+
+    def __enter__(self) -> _Stop:
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+
+def _reusable(result: RunResult | None, scenario: Scenario, code: str, folder: ResultsFolder | None) -> bool:
+    """A journal row that stands for this job: same scenario content and code, and its recording if one is kept."""
+    if result is None or not result.finished or result.scenario_hash != scenario.content_hash or result.code != code:
+        return False
+    return folder is None or (folder.path / result.mcap).is_file()
 
 
 def run_sweep(
@@ -190,33 +213,53 @@ def run_sweep(
     seeds: Callable[[Scenario], Iterable[int]],
     *,
     workers: int = 0,
-    out: str | os.PathLike | None = None,
+    out: ResultsFolder | str | os.PathLike | None = None,
     progress: bool = False,
     controllers: Sequence[str] | None = None,
+    resume: bool = False,
+    record: bool = True,
 ) -> Sweep:
-    """Run every designable controller on every seed of every scenario.
+    """Run every designable controller on every seed of every scenario (module docstring).
 
     Parameters
     ----------
     scenarios : sequence of Scenario
+        Their names must differ (they name the recordings' folders).
     seeds : callable
         ``seeds(scenario)`` gives that scenario's seeds.
     workers : int
-        Worker processes (0: one per core; 1: in this process).
-    out : path-like, optional
-        Folder for the MCAP recordings; none are written without it.
+        Worker processes (0: one per core, at most one per run; 1: in this process).
+    out : ResultsFolder or path-like, optional
+        The results folder for the recordings and the journal; none are
+        written without it. A path is opened as a new folder.
     progress : bool
         Show a progress line on stderr.
     controllers : sequence of str, optional
         Restrict to these controllers (default: all registered, or the
         scenario's ``bench.controllers``).
+    resume : bool
+        Reuse the runs of the folder's journal that match (module docstring).
+    record : bool
+        Write an MCAP recording of every run into the folder (the journal and
+        summary are written either way).
+
+    Raises
+    ------
+    nlhinf.scenarios.ScenarioError
+        For two scenarios of one name, an unknown controller, or a scenario
+        that :func:`nlhinf.stability.prepare` refuses.
 
     Before any run, the RNL PID of every scenario is predicted seed by seed
     (:func:`nlhinf.boundary_layer.visited_layer`), into :attr:`Sweep.layer`.
     """
     t0 = time.monotonic()
-    designs, predictions, seed_lists, layer = {}, {}, {}, {}
-    chosen = {}
+    names_seen: set[str] = set()
+    for sc in scenarios:
+        if sc.name in names_seen:
+            raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
+        names_seen.add(sc.name)
+    folder = out if isinstance(out, ResultsFolder) or out is None else ResultsFolder(out)
+    designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
     for sc in scenarios:
         designs[sc.name], predictions[sc.name] = prepare(sc)
         seed_lists[sc.name] = tuple(seeds(sc))
@@ -229,34 +272,77 @@ def run_sweep(
             plants = [draw_factors(sc.randomised, sc.fraction, s) for s in seed_lists[sc.name]]
             layer[sc.name] = dict(zip(seed_lists[sc.name], visited_layer(sc, designs[sc.name], plants)))
     jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
-    sweep = Sweep({sc.name: sc for sc in scenarios}, seed_lists, predictions, designs, layer)
+    by_name = {sc.name: sc for sc in scenarios}
+    sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
+    code = code_version()
+    previous = folder.journal.read() if (folder is not None and resume) else {}
+    results: dict[Job, RunResult] = {}
+    for job in jobs:
+        if resume and _reusable(previous.get(job), by_name[job.scenario], code, folder if record else None):
+            results[job] = previous[job]
+    sweep.reused = len(results)
+    todo = [j for j in jobs if j not in results]
     trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
-    init_args = ({sc.name: sc for sc in scenarios}, designs, None if out is None else str(out), trace_seeds)
-    bar = _Progress(len(jobs), progress)
+    init_args = (by_name, designs, trace_seeds, code)
+    bar = _Progress(len(todo), progress)
 
-    def take(row: dict, trace: dict | None) -> None:
-        sweep.rows.append(row)
-        if trace is not None:
-            sweep.traces[(row["scenario"], row["controller"])] = trace
-        bar.update(row)
+    def task(job: Job) -> tuple[Job, str | None]:
+        if folder is None or not record:
+            return job, None
+        final = folder.recording(job)
+        final.parent.mkdir(parents=True, exist_ok=True)
+        return job, str(final.with_name(f".{final.name}.{os.getpid()}-{id(job)}{PARTIAL}"))
 
-    try:
-        if (workers or os.cpu_count() or 1) == 1:
-            _init_worker(*init_args)
-            for job in jobs:
-                take(*run_job(job))
-        else:
-            # A worker that dies breaks its pool and every run still pending in it. Those runs are
-            # retried each in a pool of its own, so that only the run that kills its worker is lost.
-            broken = _run_pool(jobs, workers or os.cpu_count(), init_args, take)
-            for job in broken:
-                if _run_pool([job], 1, init_args, take):
-                    take({**job.__dict__, "status": "error", "error": "worker process died"}, None)
-    except KeyboardInterrupt:
-        sweep.interrupted = True
-    finally:
-        bar.close()
-    sweep.rows.sort(key=lambda r: (r["scenario"], r["seed"], list(CONTROLLERS).index(r["controller"])))
+    def take(result: RunResult) -> None:
+        stop.critical = True  # the recording's final name and the journal row go together
+        if folder is not None and result.mcap is not None:
+            final = folder.recording(result.job)
+            if result.finished:
+                os.replace(result.mcap, final)
+                result.mcap = str(final.relative_to(folder.path))
+            else:
+                Path(result.mcap).unlink(missing_ok=True)
+                result.mcap = None
+        if folder is not None:
+            folder.journal.append(result)
+        results[result.job] = result
+        bar.update(result)
+        stop.critical = False
+
+    n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
+    tasks = [task(j) for j in todo]
+    stop = _Stop(inline=n == 1)
+    with stop:
+        try:
+            if n == 1:
+                _init_worker(*init_args)
+                for t in tasks:
+                    if stop.requested:
+                        break
+                    take(run_job(t))
+            else:
+                pool = LocalPool(run_job, n, _init_worker, init_args)
+                for (job, _), result in pool.run(tasks, stop=lambda: stop.requested):
+                    if isinstance(result, WorkerDied):
+                        result = RunResult(
+                            job.scenario,
+                            job.controller,
+                            job.seed,
+                            "error",
+                            scenario_hash=by_name[job.scenario].content_hash,
+                            code=code,
+                            error=str(result),
+                        )
+                    take(result)
+        except KeyboardInterrupt:
+            stop.requested = True
+        finally:
+            bar.close()
+            if folder is not None:
+                folder.remove_partials()  # the abandoned runs' recordings
+    sweep.interrupted = stop.requested
+    order = list(CONTROLLERS)
+    sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
     sweep.wall_s = time.monotonic() - t0
     return sweep
 
@@ -264,9 +350,9 @@ def run_sweep(
 def summary_rows(sweep: Sweep) -> list[dict]:
     """Flat rows (one per run) for CSV: metrics as ``metric.joint`` columns."""
     flat = []
-    for row in sweep.rows:
-        r = {k: v for k, v in row.items() if k not in ("metrics", "traceback")}
-        for name, value in row.get("metrics", {}).items():
+    for result in sweep.rows:
+        r = {k: v for k, v in result.to_json().items() if k not in ("metrics", "traceback", "trace")}
+        for name, value in result.metrics.items():
             if isinstance(value, dict):
                 for joint, v in value.items():
                     r[f"{name}.{joint}"] = v
@@ -276,14 +362,10 @@ def summary_rows(sweep: Sweep) -> list[dict]:
     return flat
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".partial")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def write_outputs(sweep: Sweep, out: str | os.PathLike, report: str) -> None:
-    """``summary.json``, ``summary.csv`` and ``report.md`` under ``out`` (each written atomically)."""
+    """``summary.json``, ``summary.csv`` and ``report.md`` under ``out`` (each written atomically, strict JSON)."""
+    import json
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     doc = {
@@ -291,17 +373,18 @@ def write_outputs(sweep: Sweep, out: str | os.PathLike, report: str) -> None:
         "interrupted": sweep.interrupted,
         "wall_s": sweep.wall_s,
         "seeds": {k: list(v) for k, v in sweep.seeds.items()},
-        "runs": sweep.rows,
+        "runs": [{k: v for k, v in r.to_json().items() if k != "trace"} for r in sweep.rows],
     }
-    _atomic_write(out / "summary.json", json.dumps(doc, indent=1, allow_nan=True))
+    atomic_write_text(out / "summary.json", json.dumps(doc, indent=1, allow_nan=False))
     rows = summary_rows(sweep)
     columns: list[str] = []
     for r in rows:
         columns += [k for k in r if k not in columns]
-    tmp = out / "summary.csv.partial"
-    with tmp.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, out / "summary.csv")
-    _atomic_write(out / "report.md", report)
+    import io
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns)
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(out / "summary.csv", buf.getvalue())
+    atomic_write_text(out / "report.md", report)

@@ -10,6 +10,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
+import os
+import shutil
 import sys
 from pathlib import Path
 from typing import NoReturn
@@ -18,6 +21,7 @@ import numpy as np
 
 from . import __version__
 from .controllers import CONTROLLERS
+from .journal import ResultsFolder, ResultsFolderError, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
 from .robots import ModelError
@@ -34,6 +38,41 @@ DEFAULT_SEEDS = 32
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"nlhinf: error: {message}\n")
+
+
+def _int_in(lo: int, hi: int):
+    """An argparse type: an integer within [lo, hi]."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{value} is not within [{lo}, {hi}]")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and 0 < value <= 1e7):
+        raise argparse.ArgumentTypeError(f"{text} is not a control rate in (0, 1e7] Hz")
+    return value
+
+
+_rate.__name__ = "rate"
+#: Seeds are non-negative (numpy's generator takes no negative seed); counts and workers are bounded so a
+#: typo cannot ask for a billion runs or processes.
+SEED = _int_in(0, 2**63 - 1)
+SEEDS = _int_in(1, 100_000)
+WORKERS = _int_in(0, 256)
+RATE = _rate
 
 
 def _weights_dict(scenario) -> dict[str, object]:
@@ -77,7 +116,7 @@ def _run(args: argparse.Namespace) -> int:
             "metrics": metrics,
             "version": __version__,
         }
-        json.dump(result, sys.stdout, indent=2, allow_nan=True)
+        json.dump(strict_json(result), sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
         return 0
     print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.control_rate:g} Hz")
@@ -184,8 +223,6 @@ def _check_layer(scenario, design, args: argparse.Namespace) -> None:
 def _compare(args: argparse.Namespace) -> int:
     from .compare import compare, format_report
 
-    if args.seeds < 1:
-        raise ScenarioError("--seeds must be at least 1")
     scenario = load_scenario(args.scenario)
     result = compare(scenario, seeds=range(args.first_seed, args.first_seed + args.seeds), workers=args.workers)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
@@ -194,37 +231,49 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    import os
-    import platform
 
-    import mujoco
+    from .bench import run_sweep
 
-    from .bench import run_sweep, write_outputs
-    from .report import bench_report
-
-    if args.seeds is not None and args.seeds < 1:
-        raise ScenarioError("--seeds must be at least 1")
-    if args.workers < 0:
-        raise ScenarioError("--workers must not be negative")
+    if args.resume and args.overwrite:
+        raise ScenarioError("--resume and --overwrite exclude each other")
     names = args.scenarios or available_scenarios()
     scenarios = [load_scenario(n) for n in names]
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise ScenarioError(f"cannot write to output directory {out}: {exc.strerror}") from None
 
     def seeds(sc):
         n = args.seeds if args.seeds is not None else (sc.bench_seeds or DEFAULT_SEEDS)
         return range(args.first_seed, args.first_seed + n)
 
-    sweep = run_sweep(scenarios, seeds, workers=args.workers, out=None if args.no_record else out, progress=True)
+    mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
+    with ResultsFolder(args.out, mode) as folder:
+        sweep = run_sweep(
+            scenarios,
+            seeds,
+            workers=args.workers,
+            out=folder,
+            progress=True,
+            resume=args.resume,
+            record=not args.no_record,
+        )
+        _bench_outputs(args, names, scenarios, sweep, folder.path)
+    if sweep.interrupted:
+        return 130
+    return 1 if sweep.failed else 0
+
+
+def _bench_outputs(args, names, scenarios, sweep, out: Path) -> None:
+    """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted)."""
+    import os
+    import platform
+
+    import mujoco
+
+    from .bench import write_outputs
+    from .report import bench_report
+
     header = (
-        f"Command: `python -m nlhinf bench {' '.join(names)}`"
+        f"Command: `python -m nlhinf bench {' '.join(names)}"
         + (f" --seeds {args.seeds}" if args.seeds is not None else "")
+        + "`"
         + f"; {len(sweep.rows)} runs in {sweep.wall_s:.0f} s with {args.workers or os.cpu_count()} workers on "
         f"{platform.machine()} ({os.cpu_count()} cores), Python {platform.python_version()}, "
         f"MuJoCo {mujoco.__version__}, nlhinf {__version__}."
@@ -243,17 +292,34 @@ def _bench(args: argparse.Namespace) -> int:
         }
         speed_table = format_speed(speed)
         print(speed_table)
-    report = bench_report(sweep, header=header, out=out, speed=speed_table, echo=print)
-    write_outputs(sweep, out, report)
-    print(
-        f"wrote {out / 'report.md'}, summary.json, summary.csv" + ("" if args.no_record else " and the MCAP recordings")
+    report = bench_report(
+        sweep,
+        header=header,
+        out=out,
+        plots=not sweep.interrupted,
+        speed=speed_table,
+        echo=None if sweep.interrupted else print,
     )
-    return 130 if sweep.interrupted else 0
+    write_outputs(sweep, out, report)
+    reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
+    print(
+        f"wrote {out / 'report.md'}, summary.json, summary.csv"
+        + ("" if args.no_record else " and the MCAP recordings")
+        + reused
+        + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
+    )
 
 
 def _baseline(args: argparse.Namespace) -> int:
+    from .journal import atomic_write_text
     from .regression import compare_to_baseline, load_baseline, run_subset, summarise
 
+    path = Path(args.path)
+    if not args.check:  # find out now, not after the runs, that the baseline cannot be written
+        if path.is_dir():
+            raise BaselineError(f"baseline path {path} is a directory")
+        if not path.parent.is_dir() or not os.access(path.parent, os.W_OK):
+            raise BaselineError(f"cannot write the baseline to {path}: its folder is missing or not writable")
     if args.check:
         baseline = load_baseline(args.path)
         problems = compare_to_baseline(summarise(run_subset(workers=args.workers)), baseline)
@@ -262,10 +328,7 @@ def _baseline(args: argparse.Namespace) -> int:
         print(f"{len(problems)} regressions against {args.path}")
         return 1 if problems else 0
     data = summarise(run_subset(workers=args.workers))
-    path = Path(args.path)
-    tmp = path.with_name(path.name + ".partial")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    tmp.replace(path)
+    atomic_write_text(path, json.dumps(strict_json(data), indent=1, allow_nan=False) + "\n")
     print(f"wrote {path}")
     return 0
 
@@ -284,17 +347,32 @@ def _view(args: argparse.Namespace) -> int:
     keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
     if len(keys) > 1:
         raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
+    if args.save:
+        out = Path(args.save)
+        if out.is_dir():
+            raise RecordingError(f"--save {out} is a directory: give a file name ending in .rrd")
+        if not out.parent.is_dir() or not os.access(out.parent, os.W_OK):
+            raise RecordingError(f"cannot write {out}: its folder is missing or not writable")
+    elif shutil.which("rerun") is None:
+        beside = Path(sys.executable).parent  # a virtual environment's bin, not activated
+        if not (beside / "rerun").is_file():
+            raise RecordingError(
+                "no Rerun viewer on PATH (it comes with rerun-sdk); use --save FILE.rrd to write a file"
+            )
+        os.environ["PATH"] = f"{beside}{os.pathsep}{os.environ.get('PATH', '')}"  # where Rerun's spawn looks
     import rerun as rr
 
     stream = rr.RecordingStream("nlhinf", recording_id="-".join(map(str, next(iter(keys)))))
     if args.save:
-        out = Path(args.save)
-        tmp = out.with_name(out.name + ".partial")
-        stream.save(str(tmp))
-        log_recordings(recordings, rr_stream=stream)
-        stream.flush()
-        stream.disconnect()
-        tmp.replace(out)
+        tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
+        try:
+            stream.save(str(tmp))
+            log_recordings(recordings, rr_stream=stream)
+            stream.flush()
+            stream.disconnect()
+            tmp.replace(out)
+        finally:
+            tmp.unlink(missing_ok=True)
         print(f"wrote {out}")
     else:
         stream.spawn()
@@ -310,16 +388,19 @@ def main(argv: list[str] | None = None) -> int:
     run = sub.add_parser("run", help="run one controller on one perturbed plant and print its metrics")
     run.add_argument("scenario", help=f"a shipped scenario ({', '.join(available_scenarios())}) or a TOML path")
     run.add_argument("--controller", required=True, choices=tuple(CONTROLLERS))
-    run.add_argument("--seed", type=int, default=0, help="seed of the plant's parameter draw")
+    run.add_argument("--seed", type=SEED, default=0, help="seed of the plant's parameter draw")
     run.add_argument("--json", action="store_true", help="print one JSON object")
     run.set_defaults(func=_run)
 
     check = sub.add_parser("check", help="predict the sampled-data stability of a scenario")
     check.add_argument("scenario")
-    check.add_argument("--rate", type=float, help="control rate to check instead of the scenario's, Hz")
+    check.add_argument("--rate", type=RATE, help="control rate to check instead of the scenario's, Hz")
     check.add_argument("--rule", action="store_true", help="also print the design rule's R and epsilon")
     check.add_argument(
-        "--seeds", type=int, default=4, help="RNL PID: boundary-layer check on the plants of seeds 0..N-1 (default 4)"
+        "--seeds",
+        type=_int_in(0, 10_000),
+        default=4,
+        help="RNL PID: boundary-layer check on the plants of seeds 0..N-1 (default 4)",
     )
     check.add_argument(
         "--vertices", action="store_true", help="RNL PID: also run the boundary-layer check on the box's vertices"
@@ -328,40 +409,42 @@ def main(argv: list[str] | None = None) -> int:
 
     comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")
     comp.add_argument("scenario")
-    comp.add_argument("--seeds", type=int, default=16)
-    comp.add_argument("--first-seed", type=int, default=0)
-    comp.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
+    comp.add_argument("--seeds", type=SEEDS, default=16)
+    comp.add_argument("--first-seed", type=SEED, default=0)
+    comp.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
     comp.set_defaults(func=_compare)
 
     bench = sub.add_parser("bench", help="the benchmark: sweep, MCAP recordings, summary and report")
     bench.add_argument("scenarios", nargs="*", help="scenarios (default: every shipped one)")
-    bench.add_argument("--seeds", type=int, help=f"seeds per scenario (default: the scenario's, else {DEFAULT_SEEDS})")
-    bench.add_argument("--first-seed", type=int, default=0)
-    bench.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
+    bench.add_argument(
+        "--seeds", type=SEEDS, help=f"seeds per scenario (default: the scenario's, else {DEFAULT_SEEDS})"
+    )
+    bench.add_argument("--first-seed", type=SEED, default=0)
+    bench.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
     bench.add_argument("--out", default="results", help="output directory (default: results)")
     bench.add_argument("--no-record", action="store_true", help="skip the MCAP recordings")
     bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
+    bench.add_argument("--resume", action="store_true", help="continue the sweep in --out: rerun only what is missing")
+    bench.add_argument("--overwrite", action="store_true", help="remove the sweep in --out first")
     bench.set_defaults(func=_bench)
 
     base = sub.add_parser("baseline", help="write (or --check against) the CI regression baseline")
     base.add_argument("path", nargs="?", default="benchmarks/baseline.json")
     base.add_argument("--check", action="store_true", help="compare a fresh run with the baseline instead")
-    base.add_argument("--workers", type=int, default=0)
+    base.add_argument("--workers", type=WORKERS, default=0)
     base.set_defaults(func=_baseline)
 
     view = sub.add_parser("view", help="open recordings in Rerun: the arm in 3-D and the controllers side by side")
     view.add_argument("path", help="an MCAP recording, or a results folder with --scenario and --seed")
     view.add_argument("--scenario")
-    view.add_argument("--seed", type=int)
+    view.add_argument("--seed", type=SEED)
     view.add_argument("--save", metavar="FILE.rrd", help="write an .rrd instead of spawning the viewer")
     view.set_defaults(func=_view)
 
     args = parser.parse_args(argv)
-    if getattr(args, "rate", None) is not None and not args.rate > 0:
-        parser.error("--rate must be positive")
     try:
         return args.func(args)
-    except (ScenarioError, ModelError, SynthesisError, BaselineError, RecordingError) as exc:
+    except (ScenarioError, ModelError, SynthesisError, BaselineError, RecordingError, ResultsFolderError) as exc:
         print(f"nlhinf: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -52,8 +52,8 @@ class Comparison:
         rows = []
         for s in self.seeds:
             run = self.runs.get((controller, s))
-            rows.append([np.nan if run is None or run["diverged"] else run[name][j] for j in joints])
-        return np.array(rows)
+            rows.append([np.nan if run is None or run["diverged"] else _finite(run[name][j]) for j in joints])
+        return np.array(rows, dtype=float)
 
     def diverged(self, controller: str) -> int:
         return sum(bool(self.runs[(controller, s)]["diverged"]) for s in self.seeds if (controller, s) in self.runs)
@@ -80,9 +80,7 @@ def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Co
 
 def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
     """The comparison of one scenario of a sweep (failed runs are left out)."""
-    runs = {
-        (r["controller"], r["seed"]): r["metrics"] for r in sweep.rows if r["scenario"] == scenario and "metrics" in r
-    }
+    runs = {(r.controller, r.seed): r.metrics for r in sweep.rows if r.scenario == scenario and r.finished}
     return Comparison(
         sweep.scenarios[scenario],
         sweep.seeds[scenario],
@@ -92,15 +90,35 @@ def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
     )
 
 
-def bootstrap_median_ci(values: np.ndarray, *, resamples: int = 2000, level: float = 0.95) -> tuple[float, float]:
-    """Percentile bootstrap confidence interval of the median over seeds (fixed generator: reproducible)."""
+def _finite(value: float | None) -> float:
+    """A metric as stored (strict JSON writes NaN as null) back to a float."""
+    return np.nan if value is None else value
+
+
+#: Resamples and generator seed of the bootstrap intervals (fixed: the same data give the same interval).
+BOOTSTRAP_RESAMPLES = 9999
+BOOTSTRAP_SEED = 12345
+
+
+def bootstrap_median_ci(values: np.ndarray, *, level: float = 0.95) -> tuple[float, float]:
+    """Percentile bootstrap interval of the median over seeds (:func:`scipy.stats.bootstrap`, fixed generator)."""
+    from scipy.stats import bootstrap
+
     v = values[np.isfinite(values)]
     if len(v) < 2:
         return (np.nan, np.nan)
-    rng = np.random.default_rng(12345)
-    meds = np.median(rng.choice(v, size=(resamples, len(v)), replace=True), axis=1)
-    lo, hi = np.percentile(meds, [50 * (1 - level), 50 * (1 + level)])
-    return float(lo), float(hi)
+    if np.all(v == v[0]):
+        return (float(v[0]), float(v[0]))
+    res = bootstrap(
+        (v,),
+        np.median,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        confidence_level=level,
+        method="percentile",
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+        vectorized=True,
+    )
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
 def _fmt(values: np.ndarray, spec: str = ".3e") -> str:

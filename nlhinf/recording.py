@@ -20,9 +20,9 @@ A metadata record ``nlhinf`` holds the run description (scenario,
 controller, seed, drawn plant parameters, weights, linear PID gains, bounds,
 package version and git revision), each value a JSON string.
 
-The file is written under a temporary name and renamed when complete; if
-writing fails part-way, the file is still finished (valid MCAP, with a
-``status`` metadata entry saying why) before the error propagates.
+The file is written under a unique temporary name, fsynced and renamed when
+complete; if writing fails part-way, the temporary file is deleted before the
+error propagates, so a file under its final name is always complete.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ import mujoco
 import numpy as np
 from mcap_ros2.writer import Writer
 
+from .journal import strict_json
 from .plant import compile_perturbed
 from .robots import Robot
 from .sim import Tape
@@ -77,14 +78,21 @@ TF_MESSAGE = (
 
 
 def git_revision() -> str:
-    """The repository's HEAD revision, or ``unknown`` outside a git checkout."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, cwd=Path(__file__).parent
-        )
-    except (OSError, subprocess.SubprocessError):
+    """The repository's HEAD revision, with ``-dirty`` when tracked files differ from it; ``unknown`` outside git."""
+    here = Path(__file__).parent
+
+    def git(*args: str) -> subprocess.CompletedProcess | None:
+        try:
+            return subprocess.run(["git", *args], capture_output=True, text=True, timeout=5, cwd=here)
+        except (OSError, subprocess.SubprocessError):
+            return None
+
+    head = git("rev-parse", "HEAD")
+    if head is None or head.returncode != 0:
         return "unknown"
-    return out.stdout.strip() if out.returncode == 0 else "unknown"
+    status = git("status", "--porcelain", "--untracked-files=no")
+    dirty = status is None or status.returncode != 0 or bool(status.stdout.strip())
+    return head.stdout.strip() + ("-dirty" if dirty else "")
 
 
 def _stamp(ns: int) -> dict[str, Any]:
@@ -150,11 +158,10 @@ def write_mcap(
         the file.
     """
     path = Path(path)
-    tmp = path.with_name(path.name + ".partial")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
     joints = list(tape.joint_names)
     stride = max(1, int(round(tape.control_rate / max_rate)))
     stamps = np.round(tape.t * 1e9).astype(np.int64)
-    status = "complete"
     with tmp.open("wb") as f:
         writer = Writer(f)
         try:
@@ -194,13 +201,16 @@ def write_mcap(
                         for b, name in enumerate(names)
                     ]
                     writer.write_message("/tf", tfm, {"transforms": transforms}, log_time=ns, publish_time=ns)
-        except BaseException as exc:
-            status = f"failed: {type(exc).__name__}: {exc}"
-            raise
-        finally:
-            meta = {k: json.dumps(v) for k, v in metadata.items()}
-            meta["status"] = json.dumps(status)
-            writer._writer.add_metadata(METADATA_NAME, meta)
+            meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
+            meta["status"] = json.dumps("complete")
+            writer.add_metadata(METADATA_NAME, meta)
             writer.finish()
-            os.replace(tmp, path)
+            f.flush()
+            os.fsync(f.fileno())
+        except BaseException:
+            # a recording is complete or absent: nothing cut short gets the final name
+            f.close()
+            tmp.unlink(missing_ok=True)
+            raise
+    os.replace(tmp, path)
     return path

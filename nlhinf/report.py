@@ -283,10 +283,9 @@ def bench_report(
             ablation_table(sweep, names),
             "",
         ]
-    failed = [r for r in sweep.rows if r["status"] == "error"]
-    if failed:
-        sections += [f"{len(failed)} runs failed:", ""]
-        sections += [f"- {r['scenario']} {r['controller']} seed {r['seed']}: {r['error']}" for r in failed] + [""]
+    if sweep.failed:
+        sections += [f"{len(sweep.failed)} runs failed:", ""]
+        sections += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.error}" for r in sweep.failed] + [""]
     for name, sc in sweep.scenarios.items():
         comp = from_sweep(sweep, name)
         text = format_report(comp, ci=True)
@@ -297,7 +296,11 @@ def bench_report(
             continue
         from .plots import error_traces, ratio_boxplots
 
-        traces = {c: sweep.traces[(name, c)] for c in CONTROLLERS if (name, c) in sweep.traces}
+        traces = {
+            c: {k: np.asarray(v, dtype=float) for k, v in sweep.traces[(name, c)].items()}
+            for c in CONTROLLERS
+            if (name, c) in sweep.traces
+        }
         if len(traces) > 1:
             png = error_traces(
                 traces,

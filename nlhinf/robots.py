@@ -152,6 +152,9 @@ class Robot:
         N m: a commanded torque above this on any joint ends a run as diverged
         (the scenario's default ``limits.max_torque``), far above anything the
         arm needs and far below MuJoCo's 1e10 control limit.
+    payload_carriers : tuple of str
+        Massless bodies of the MJCF that a scenario's payload may be given to
+        (checked massless when the card loads).
     overrides : tuple of (Target, value)
         Fields the card sets on the MJCF before anything else (a variant of
         a shared model, e.g. the gearless RM-10); they apply to the nominal
@@ -168,6 +171,7 @@ class Robot:
     flange: str
     parameters: dict[str, Parameter]
     runaway_torque: float = 1e6
+    payload_carriers: tuple[str, ...] = ()
     overrides: tuple[tuple[Target, float | bool], ...] = ()
 
     @property
@@ -212,6 +216,10 @@ class Robot:
         for p in self.parameters.values():
             for t in p.targets:
                 t.element(spec)
+        for name in self.payload_carriers:
+            b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+            if b < 0 or model.body_mass[b] != 0.0:
+                raise ModelError(f"robot {self.name}: payload carrier {name!r} is not a massless body of the MJCF")
 
 
 def available_robots() -> list[str]:
@@ -231,8 +239,11 @@ def load_robot(name: str) -> Robot:
     card_path = MJCF_DIR / f"{name}.toml"
     if not card_path.is_file():
         raise ModelError(f"unknown robot {name!r} (available: {', '.join(available_robots())})")
-    with card_path.open("rb") as f:
-        card = tomllib.load(f)
+    try:
+        with card_path.open("rb") as f:
+            card = tomllib.load(f)
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ModelError(f"robot card {card_path.name} is not valid UTF-8 TOML: {exc}") from None
     try:
         params = {
             pname: Parameter(pname, tuple(Target.parse(t) for t in p["targets"]), str(p.get("unit", "")))
@@ -249,6 +260,7 @@ def load_robot(name: str) -> Robot:
             flange=card["flange"],
             parameters=params,
             runaway_torque=float(card["runaway_torque"]),
+            payload_carriers=tuple(card.get("payload_carriers", ())),
             overrides=tuple((Target.parse(k), v) for k, v in card.get("set", {}).items()),
         )
     except KeyError as exc:

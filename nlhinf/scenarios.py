@@ -15,7 +15,10 @@ matrix).
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,6 +90,17 @@ class Payload:
     size: float
 
 
+#: Practical limits, refused before any work starts (a run's tape holds ~10 arrays of steps x n floats).
+MAX_STEPS = 5_000_000  # control periods per run
+MAX_PHYSICS_STEPS = 50_000_000  # physics steps per run
+MAX_SUBSTEPS = 1000
+MAX_BOUND_CONFIGURATIONS = 10_000
+MAX_BOUND_VERTICES = 65_536
+MAX_BOUND_DIRECTIONS = 10_000
+#: Weight matrices: entries at most 1e12 in magnitude, eigenvalues at least 1e-12 (and 1e-12 of the largest).
+WEIGHT_RANGE = (1e-12, 1e12)
+#: A scenario's name names folders and files: letters, digits, '_' and '-'.
+NAME_PATTERN = re.compile(r"^[A-Za-z0-9_-]{1,100}$")
 #: Scenario tables that only some controllers read (each controller lists those it reads in ``reads``).
 CONTROLLER_TABLES = frozenset({"robust", "controller"})
 #: The Section 5 constants a scenario may give explicitly (``[robust.bounds]``), in
@@ -167,6 +181,22 @@ class Scenario:
     base: str | None = None
     base_changes: tuple[str, ...] = ()
 
+    @property
+    def content_hash(self) -> str:
+        """Hash of everything a run of this scenario depends on: its fields, the robot card and the MJCF file.
+
+        Name, description and file path are left out (renaming a file does not
+        change its runs); ``--resume`` reuses a run only for an equal hash.
+        """
+        h = hashlib.sha256()
+        skip = {"name", "description", "path", "base", "base_changes", "bench_seeds", "bench_controllers"}
+        for f in dataclasses.fields(self):
+            if f.name not in skip:
+                h.update(f.name.encode())
+                _hash_value(h, getattr(self, f.name))
+        h.update(self.robot.mjcf_path.read_bytes())
+        return h.hexdigest()[:16]
+
     def runs_as_base(self, reads: frozenset[str]) -> bool:
         """Whether a controller that reads the ``reads`` tables (beyond the shared ones) runs here as in the base.
 
@@ -199,6 +229,32 @@ class Scenario:
         """Set the physics step and integrator of a plant spec."""
         spec.option.timestep = self.physics_timestep
         spec.option.integrator = getattr(mujoco.mjtIntegrator, INTEGRATORS[self.integrator])
+
+
+def _hash_value(h, value: Any) -> None:
+    """Feed ``value`` to the hash ``h`` exactly (floats and arrays by their bits)."""
+    if isinstance(value, np.ndarray):
+        h.update(str(value.shape).encode())
+        h.update(np.ascontiguousarray(value, dtype=float).tobytes())
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        h.update(type(value).__name__.encode())
+        for f in dataclasses.fields(value):
+            h.update(f.name.encode())
+            _hash_value(h, getattr(value, f.name))
+    elif isinstance(value, dict):
+        for k in sorted(value, key=str):
+            h.update(str(k).encode())
+            _hash_value(h, value[k])
+    elif isinstance(value, (list, tuple)):
+        h.update(f"[{len(value)}".encode())
+        for v in value:
+            _hash_value(h, v)
+    elif isinstance(value, float):
+        h.update(value.hex().encode())
+    elif isinstance(value, Path):  # where a file lives does not change what it holds (hashed separately)
+        h.update(value.name.encode())
+    else:
+        h.update(repr(value).encode())
 
 
 def available_scenarios() -> list[str]:
@@ -236,23 +292,46 @@ class _Table:
             return default
         return self.data[key]
 
-    def number(self, key: str, default: Any = None, *, positive: bool = False, nonneg: bool = False) -> float:
+    def number(
+        self,
+        key: str,
+        default: Any = None,
+        *,
+        positive: bool = False,
+        nonneg: bool = False,
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> float:
+        """A finite number (not a boolean or a string), optionally > 0, >= 0, or within [lo, hi]."""
         value = self._get(key, _REQUIRED if default is None else default)
+        where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{self.where}.{key} must be a number, not {value!r}")
+            raise ScenarioError(f"{where} must be a number, not {value!r}")
         value = float(value)
-        if math.isnan(value):
-            raise ScenarioError(f"{self.where}.{key} is not a number")
+        if not math.isfinite(value):
+            raise ScenarioError(f"{where} must be a finite number, not {value!r}")
         if positive and not value > 0:
-            raise ScenarioError(f"{self.where}.{key} must be positive, not {value:g}")
+            raise ScenarioError(f"{where} must be positive, not {value:g}")
         if nonneg and value < 0:
-            raise ScenarioError(f"{self.where}.{key} must not be negative, not {value:g}")
+            raise ScenarioError(f"{where} must not be negative, not {value:g}")
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            bound = (
+                f"within [{lo:g}, {hi:g}]"
+                if lo is not None and hi is not None
+                else f"at least {lo:g}"
+                if lo is not None
+                else f"at most {hi:g}"
+            )
+            raise ScenarioError(f"{where} must be {bound}, not {value:g}")
         return value
 
-    def integer(self, key: str, default: Any = None, *, minimum: int = 1) -> int:
+    def integer(self, key: str, default: Any = None, *, minimum: int = 1, maximum: int | None = None) -> int:
         value = self._get(key, _REQUIRED if default is None else default)
+        where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise ScenarioError(f"{self.where}.{key} must be an integer >= {minimum}, not {value!r}")
+            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {value!r}")
+        if maximum is not None and value > maximum:
+            raise ScenarioError(f"{where} must be at most {maximum}, not {value}")
         return value
 
     def string(self, key: str, default: Any = None, *, choices: tuple[str, ...] | None = None) -> str:
@@ -278,20 +357,30 @@ class _Table:
         if value is _ABSENT:
             return None
         where = f"{self.where}.{key}"
+        shape_error = ScenarioError(f"{where} must be a number, a list of {n} numbers or an {n}x{n} matrix")
+        if not _numeric(value):  # booleans and strings would convert silently
+            raise shape_error
         try:
             arr = np.array(value, dtype=float)
         except (TypeError, ValueError):
-            raise ScenarioError(f"{where} must be a number, a list of {n} numbers or an {n}x{n} matrix") from None
+            raise shape_error from None
         if arr.ndim == 0:
             arr = arr * np.eye(n)
         elif arr.ndim == 1 and arr.shape == (n,):
             arr = np.diag(arr)
         if arr.shape != (n, n):
             raise ScenarioError(f"{where} must be a number, a list of {n} numbers or an {n}x{n} matrix")
-        if not np.all(np.isfinite(arr)):
-            raise ScenarioError(f"{where} is not finite")
-        if positive and not np.all(np.linalg.eigvalsh(0.5 * (arr + arr.T)) > 0):
-            raise ScenarioError(f"{where} must be positive (definite), got {value!r}")
+        if not np.all(np.isfinite(arr)) or np.abs(arr).max() > WEIGHT_RANGE[1]:
+            raise ScenarioError(f"{where} must be finite, with entries of at most {WEIGHT_RANGE[1]:g}")
+        if positive:
+            eig = np.linalg.eigvalsh(0.5 * (arr + arr.T))
+            if not eig.min() > 0:
+                raise ScenarioError(f"{where} must be positive (definite), got {value!r}")
+            if eig.min() < WEIGHT_RANGE[0] * eig.max() or eig.min() < WEIGHT_RANGE[0]:
+                raise ScenarioError(
+                    f"{where} is too close to singular (eigenvalues must be at least {WEIGHT_RANGE[0]:g}, "
+                    f"and {WEIGHT_RANGE[0]:g} of the largest)"
+                )
         return arr
 
     def finish(self) -> None:
@@ -304,8 +393,17 @@ _REQUIRED = object()
 _ABSENT = object()
 
 
+def _numeric(value: Any) -> bool:
+    """A number, or a (nested) list of numbers; never a boolean or a string."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, (int, float)):
+        return True
+    return isinstance(value, list) and bool(value) and all(_numeric(v) for v in value)
+
+
 def _joint_index(robot: Robot, name: Any, where: str) -> int:
-    if name not in robot.joints:
+    if not isinstance(name, str) or name not in robot.joints:
         raise ScenarioError(f"{where}: robot {robot.name} has no joint {name!r}")
     return robot.joints.index(name)
 
@@ -313,8 +411,10 @@ def _joint_index(robot: Robot, name: Any, where: str) -> int:
 def _parameter_list(robot: Robot, names: Any, where: str) -> list[str]:
     if names == "all":
         return list(robot.parameters)
-    if not isinstance(names, list):
+    if not isinstance(names, list) or not all(isinstance(p, str) for p in names):
         raise ScenarioError(f'{where} must be "all" or a list of parameter names ([] for the exact nominal plant)')
+    if len(set(names)) != len(names):
+        raise ScenarioError(f"{where} names a parameter twice")
     for pname in names:
         if pname not in robot.parameters:
             raise ScenarioError(f"{where}: robot {robot.name} has no parameter {pname!r}")
@@ -327,6 +427,8 @@ def _read_toml(path: Path) -> dict:
             return tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"scenario {path.name} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"scenario {path.name} is not UTF-8 text") from None
     except OSError as exc:
         raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
 
@@ -411,6 +513,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     cls = TRAJECTORIES[kind]
     kwargs = {k: v for k, v in ref_t.data.items() if k != "kind"}
     ref_t.used.update(kwargs)
+    for k, v in kwargs.items():
+        if not _numeric(v) or not np.all(np.isfinite(np.array(v, dtype=float))) or np.ndim(v) > 1:
+            raise ScenarioError(f"reference.{k} must be a finite number or a list of finite numbers, not {v!r}")
     try:
         kwargs = {k: tuple(float(x) for x in v) if isinstance(v, list) else float(v) for k, v in kwargs.items()}
         reference = cls(**kwargs)
@@ -420,6 +525,16 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"reference has {reference.n} joints, robot {robot.name} has {n}")
     ref_t.finish()
 
+    control_rate = top.number("control_rate", positive=True, hi=1e7)
+    duration = top.number("duration", positive=True)
+    substeps = top.integer("physics_substeps", 1, maximum=MAX_SUBSTEPS)
+    steps = duration * control_rate
+    if steps > MAX_STEPS or steps * substeps > MAX_PHYSICS_STEPS:
+        raise ScenarioError(
+            f"duration x control_rate = {steps:.3g} control periods ({steps * substeps:.3g} physics steps) is too "
+            f"long for one run (at most {MAX_STEPS:g} and {MAX_PHYSICS_STEPS:g})"
+        )
+
     disturbances = []
     dist_list = top._get("disturbances", [])
     if not isinstance(dist_list, list):
@@ -428,25 +543,42 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         dt = _Table(raw, f"disturbances[{i}]")
         dt.string("kind", choices=("step_torque",))
         joint = _joint_index(robot, dt._get("joint", _REQUIRED), f"disturbances[{i}]")
-        disturbances.append(Disturbance(joint, dt.number("torque"), dt.number("start", nonneg=True)))
+        torque = dt.number("torque", lo=-robot.runaway_torque, hi=robot.runaway_torque)
+        start = dt.number("start", nonneg=True)
+        if start >= duration:
+            raise ScenarioError(
+                f"disturbances[{i}].start = {start:g} s is not within the run (duration {duration:g} s)"
+            )
+        disturbances.append(Disturbance(joint, torque, start))
         dt.finish()
 
     payload = None
     if "payload" in top.data:
         pt = top.table("payload")
         body = pt.string("body", "payload")
-        if robot.spec().body(body) is None:
-            raise ScenarioError(f"payload.body: robot {robot.name} has no body {body!r}")
+        if body not in robot.payload_carriers:
+            carriers = ", ".join(robot.payload_carriers) or "none"
+            raise ScenarioError(
+                f"payload.body must be a massless payload carrier of robot {robot.name} (its card lists: "
+                f"{carriers}), not {body!r}"
+            )
         offset = pt._get("offset", [0.0, 0.0, 0.0])
-        if not (isinstance(offset, list) and len(offset) == 3 and all(isinstance(v, (int, float)) for v in offset)):
-            raise ScenarioError("payload.offset must be a list of three numbers (m)")
+        if not (
+            isinstance(offset, list)
+            and len(offset) == 3
+            and _numeric(offset)
+            and all(math.isfinite(v) and abs(v) <= 10.0 for v in offset)
+        ):
+            raise ScenarioError("payload.offset must be a list of three finite numbers within 10 m")
         payload = Payload(
             body=body,
-            mass=pt.number("mass", nonneg=True),
+            mass=pt.number("mass", nonneg=True, hi=1e4),
             time=pt.number("time", nonneg=True),
             offset=tuple(float(v) for v in offset),
-            size=pt.number("size", 0.1, positive=True),
+            size=pt.number("size", 0.1, positive=True, hi=10.0),
         )
+        if payload.time >= duration:
+            raise ScenarioError(f"payload.time = {payload.time:g} s is not within the run (duration {duration:g} s)")
         pt.finish()
 
     wt = top.table("weights")
@@ -457,7 +589,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             Q3=wt.matrix("Q3", n, positive=True),
             R=wt.matrix("R", n, positive=True),
             **{k: wt.matrix(k, n, _ABSENT) for k in ("Q12", "Q13", "Q23", "S1", "S2", "S3")},
-            gamma=wt.number("gamma", float("inf"), positive=True),
+            gamma=wt.number("gamma", positive=True, hi=1e12) if "gamma" in wt.data else float("inf"),
         )
     except SynthesisError as exc:
         raise ScenarioError(f"weights: {exc}") from None
@@ -466,18 +598,15 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     robust = _robust(top.table("robust"), n)
 
     ut = top.table("uncertainty")
-    fraction = ut.number("fraction", positive=True)
-    if fraction >= 1:
-        raise ScenarioError(f"uncertainty.fraction must be below 1, not {fraction:g}")
+    # Beyond +-50 % a mass or a length could approach zero: no physical plant, no meaningful bound.
+    fraction = ut.number("fraction", lo=0.0, hi=0.5)
     names = _parameter_list(robot, ut._get("parameters", "all"), "uncertainty.parameters")
     bound_names = _parameter_list(robot, ut._get("bound_parameters", names), "uncertainty.bound_parameters")
-    bound_configurations = ut.integer("bound_configurations", 41, minimum=2)
-    bound_vertices = ut.integer("bound_vertices", 256)
-    bound_directions = ut.integer("bound_directions", 64, minimum=2)
+    bound_configurations = ut.integer("bound_configurations", 41, minimum=2, maximum=MAX_BOUND_CONFIGURATIONS)
+    bound_vertices = ut.integer("bound_vertices", 256, maximum=MAX_BOUND_VERTICES)
+    bound_directions = ut.integer("bound_directions", 64, minimum=2, maximum=MAX_BOUND_DIRECTIONS)
     ut.finish()
 
-    control_rate = top.number("control_rate", positive=True)
-    duration = top.number("duration", positive=True)
     lt = top.table("limits", required=False)
     max_error = lt.number("max_error", 3.0, positive=True)
     max_torque = lt.number("max_torque", robot.runaway_torque, positive=True)
@@ -492,7 +621,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     coriolis_in_integral = ct.boolean("coriolis_in_integral", True)
     ct.finish()
     bt = top.table("bench", required=False)
-    bench_seeds = bt.integer("seeds", 0, minimum=1) if "seeds" in bt.data else None
+    bench_seeds = bt.integer("seeds", 0, minimum=1, maximum=100_000) if "seeds" in bt.data else None
     bench_controllers = bt._get("controllers", None)
     if bench_controllers is not None:
         if not (
@@ -505,14 +634,17 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     bt.finish()
     changes = top._get("base_changes", [])
 
+    name = top.string("name", path.stem)
+    if not NAME_PATTERN.match(name):
+        raise ScenarioError(f"scenario name {name!r} must be 1-100 letters, digits, '_' or '-' (it names folders)")
     scenario = Scenario(
-        name=top.string("name", path.stem),
+        name=name,
         description=top.string("description", ""),
         path=path,
         robot=robot,
         duration=duration,
         control_rate=control_rate,
-        physics_substeps=top.integer("physics_substeps", 1),
+        physics_substeps=substeps,
         integrator=top.string("integrator", "rk4", choices=tuple(INTEGRATORS)),
         reference=reference,
         disturbances=tuple(disturbances),

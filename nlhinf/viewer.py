@@ -61,6 +61,16 @@ class Recording:
     def controller(self) -> str:
         return self.meta["controller"]
 
+    @property
+    def diverged(self) -> bool:
+        return bool(self.meta.get("diverged"))
+
+    @property
+    def diverged_time(self) -> float:
+        """s: the end of the recording for a diverged run (where it was stopped)."""
+        t = self.meta.get("diverged_time")
+        return float(t) if isinstance(t, (int, float)) else float(self.t[-1]) if len(self.t) else 0.0
+
 
 def read_recording(path: str | os.PathLike) -> Recording:
     """Read an nlhinf MCAP recording.
@@ -70,7 +80,6 @@ def read_recording(path: str | os.PathLike) -> Recording:
     RecordingError
         If the file is missing, is not MCAP, or was not written by nlhinf.
     """
-    from mcap.exceptions import McapError
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
@@ -88,14 +97,25 @@ def read_recording(path: str | os.PathLike) -> Recording:
         raise RecordingError(f"recording {path} not found") from None
     except IsADirectoryError:
         raise RecordingError(f"{path} is a directory: give a scenario and a seed to view a results folder") from None
-    except (McapError, ValueError, KeyError, EOFError, UnicodeDecodeError) as exc:
-        if isinstance(exc, RecordingError):
-            raise
+    except PermissionError:
+        raise RecordingError(f"recording {path} cannot be read (permission denied)") from None
+    except RecordingError:
+        raise
+    except Exception as exc:  # a truncated or foreign file can fail anywhere in the reader and its decoders
         raise RecordingError(f"{path} is not a readable MCAP file ({type(exc).__name__})") from None
-    meta = {k: json.loads(v) for k, v in meta_raw["nlhinf"].items()}
+    try:
+        meta = {k: json.loads(v) for k, v in meta_raw["nlhinf"].items()}
+    except (json.JSONDecodeError, TypeError):
+        raise RecordingError(f"{path}: its 'nlhinf' metadata is not JSON") from None
+    for key, kind in (("controller", str), ("robot", str), ("joint_names", list)):
+        if not isinstance(meta.get(key), kind):
+            raise RecordingError(f"{path}: its 'nlhinf' metadata lacks a valid {key!r}")
     js = series["/joint_states"]
     if not js:
         raise RecordingError(f"{path} holds no joint states")
+    lengths = {len(series[t]) for t in ("/joint_states", "/reference", "/tracking_error", "/disturbance")}
+    if len(lengths) != 1:
+        raise RecordingError(f"{path}: its topics hold different numbers of samples {sorted(lengths)}")
 
     def arr(topic, field):
         return np.array([getattr(m, field) for _, m in series[topic]], dtype=float)
@@ -171,7 +191,8 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
     import rerun as rr
     import rerun.blueprint as rrb
 
-    first = recordings[0]
+    # the longest recording carries the reference and the events: a diverged run stops early
+    first = max(recordings, key=lambda r: len(r.t))
     joints = list(first.meta.get("joint_names") or [f"joint{i}" for i in range(first.q.shape[1])])
     stream = rr_stream or rr.RecordingStream(
         "nlhinf", recording_id=f"{first.meta.get('scenario')}-{first.meta.get('seed')}"
@@ -181,14 +202,14 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
         model = _plant_model(first.meta)
         names = [model.body(i).name for i in range(1, model.nbody)]
         stride = max(1, int(round(1.0 / (POSE_RATE * max(first.t[1] - first.t[0], 1e-9))))) if len(first.t) > 1 else 1
-        idx = np.arange(0, len(first.t), stride)
-        times = rr.TimeColumn("sim_time", duration=first.t[idx])
-        ghosts = [("reference", first.q_r, _GHOST)] + [
-            (r.controller, r.q, _hex(COLOURS.get(r.controller, "#444444"))) for r in recordings
+        ghosts = [("reference", first.t, first.q_r, _GHOST)] + [
+            (r.controller, r.t, r.q, _hex(COLOURS.get(r.controller, "#444444"))) for r in recordings
         ]
-        for label, q, colour in ghosts:
+        for label, t_run, q, colour in ghosts:
             root = f"/world/{label}"
             _log_geoms(rr, model, root, colour)
+            idx = np.arange(0, len(t_run), stride)
+            times = rr.TimeColumn("sim_time", duration=t_run[idx])
             pos, quat = body_poses(model, q[idx])
             quat = quat[..., [1, 2, 3, 0]]  # Rerun wants x, y, z, w
             for b, body in enumerate(names):
@@ -201,10 +222,11 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
             c = r.controller
             colour = _hex(COLOURS.get(c, "#444444"))
             t = rr.TimeColumn("sim_time", duration=r.t)
+            label = f"{c} (diverged at {r.diverged_time:.4g} s)" if r.diverged else c
             for j, joint in enumerate(joints):
                 for group, values in (("error", r.e[:, j]), ("position", r.q[:, j]), ("torque", r.tau[:, j])):
                     path = f"/{group}/{joint}/{c}"
-                    rr.log(path, rr.SeriesLines(colors=[colour], names=[c]), static=True)
+                    rr.log(path, rr.SeriesLines(colors=[colour], names=[label]), static=True)
                     rr.send_columns(path, indexes=[t], columns=rr.Scalars.columns(scalars=values))
         t0 = rr.TimeColumn("sim_time", duration=first.t)
         for j, joint in enumerate(joints):
@@ -229,6 +251,12 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
         for k in steps:
             rr.set_time("sim_time", duration=float(first.t[k]))
             rr.log("/events", rr.TextLog(f"disturbance torque now {np.round(d[k], 3).tolist()} N m", level="INFO"))
+        for r in recordings:
+            if r.diverged:
+                rr.set_time("sim_time", duration=float(r.diverged_time))
+                rr.log(
+                    "/events", rr.TextLog(f"{r.controller} diverged: {r.meta.get('diverged_reason')}", level="ERROR")
+                )
         payload = first.meta.get("payload")
         if payload:
             rr.set_time("sim_time", duration=float(payload["time"]))
@@ -260,6 +288,12 @@ def _describe(recordings: list[Recording]) -> str:
         f"## {m.get('scenario')} — seed {m.get('seed')}",
         "",
         f"controllers: {', '.join(r.controller for r in recordings)}; control rate {m.get('control_rate_hz')} Hz",
+        "",
+        *(
+            f"**{r.controller} diverged** at t = {r.diverged_time:.4g} s: {r.meta.get('diverged_reason')}"
+            for r in recordings
+            if r.diverged
+        ),
         "",
         "| plant parameter | value | factor |",
         "|---|---|---|",

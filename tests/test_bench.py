@@ -24,11 +24,11 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
 
     monkeypatch.setattr(nlhinf.sim, "simulate", flaky)
     sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path)
-    status = {(r["controller"], r["seed"]): r["status"] for r in sweep.rows}
+    status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert status.pop(("nlpid", 1)) == "error"
     assert set(status.values()) == {"ok"} and len(status) == 7
-    failed = next(r for r in sweep.rows if r["status"] == "error")
-    assert "injected failure" in failed["error"]
+    failed = next(r for r in sweep.rows if r.status == "error")
+    assert "injected failure" in failed.error
     write_outputs(sweep, tmp_path, "report")
     files = sorted(p.name for p in (tmp_path / "runs" / "two_link").iterdir())
     assert len(files) == 7 and "nlpid-seed0001.mcap" not in files
@@ -56,7 +56,7 @@ def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
     "args, fragments",
     [
         (("bench", "nowhere_scenario"), ("unknown scenario",)),
-        (("bench", "two_link", "--seeds", "0"), ("--seeds must be at least 1",)),
+        (("bench", "two_link", "--seeds", "0"), ("--seeds", "not within [1, 100000]")),
         (("bench", "two_link", "--out", "/proc/nlhinf-results"), ("cannot write to output directory",)),
         (("baseline", "--check", "/nonexistent/baseline.json"), ("baseline", "not found")),
     ],
@@ -85,35 +85,212 @@ def test_a_killed_worker_loses_only_its_own_run(two_link, monkeypatch):
     # the pool forks after the patch, so its workers inherit it
     monkeypatch.setattr(nlhinf.sim, "simulate", killer)
     sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2)
-    status = {(r["controller"], r["seed"]): r["status"] for r in sweep.rows}
+    status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert len(status) == 12
     assert status.pop(("nlpd", 1)) == "error"
     assert set(status.values()) == {"ok"}
 
 
-def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path):
-    import os
-    import signal
+def _sweep_process(out, *extra, seeds="64"):
     import subprocess
     import sys
-    import time
 
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "nlhinf", "bench", "two_link", "--seeds", "64", "--no-record", "--out", str(tmp_path)],
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "nlhinf",
+            "bench",
+            "two_link",
+            "--seeds",
+            seeds,
+            "--out",
+            str(out),
+            "--no-speed",
+            *extra,
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
     )
-    # design and the first few runs take a few seconds; 64 runs take far longer than 10 s
-    time.sleep(10)
-    assert proc.poll() is None, proc.communicate()[1][-3000:]
-    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
-    out, err = proc.communicate(timeout=120)
+
+
+def _wait_for_runs(out, n, timeout=120):
+    import time
+
+    journal = out / "runs.jsonl"
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if journal.exists() and len(journal.read_text().splitlines()) >= n:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"fewer than {n} runs finished in {timeout} s")
+
+
+def _alive(pgid):
+    """Whether a live process (not a zombie waiting to be reaped) is left in process group ``pgid``."""
+    from pathlib import Path
+
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        state, pgrp = fields[0], int(fields[2])
+        if pgrp == pgid and state not in ("Z", "X"):
+            return True
+    return False
+
+
+def _check_complete_and_listed(out):
+    """Every recording under its final name reads to its end and is listed in the summary; no temporary left."""
+    from mcap.reader import make_reader
+
+    doc = json.loads((out / "summary.json").read_text())
+    listed = {r["mcap"] for r in doc["runs"] if r["mcap"]}
+    on_disk = {str(p.relative_to(out)) for p in (out / "runs").rglob("*.mcap")}
+    assert on_disk == listed
+    for rel in on_disk:
+        with open(out / rel, "rb") as f:
+            reader = make_reader(f)
+            assert reader.get_summary() is not None and "nlhinf" in {m.name for m in reader.iter_metadata()}
+            assert sum(1 for _ in reader.iter_messages(topics=["/joint_states"])) == 5000  # 5 s at 1 kHz
+    assert not [p for p in out.rglob("*") if p.name.endswith(".partial")]
+    return doc
+
+
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_with_recordings_stops_within_two_seconds_and_keeps_what_finished(tmp_path, how):
+    import os
+    import signal
+    import time
+
+    proc = _sweep_process(tmp_path)
+    _wait_for_runs(tmp_path, 6)
+    t0 = time.monotonic()
+    if how == "ctrl-c":
+        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    else:
+        os.kill(proc.pid, signal.SIGTERM)  # what a job scheduler does: the sweep's own process
+    out, err = proc.communicate(timeout=30)
+    elapsed = time.monotonic() - t0
     assert proc.returncode == 130, err[-2000:]
+    assert elapsed < 2.0, elapsed
     assert "Traceback" not in err
-    doc = json.loads((tmp_path / "summary.json").read_text())
-    assert doc["interrupted"] is True
-    assert 0 < len(doc["runs"]) < 256
+    assert not _alive(proc.pid), "a worker outlived its sweep"
+    doc = _check_complete_and_listed(tmp_path)
+    assert doc["interrupted"] is True and 6 <= len(doc["runs"]) < 256
     assert all(r["status"] in ("ok", "diverged") for r in doc["runs"])
     assert "Interrupted: partial results" in (tmp_path / "report.md").read_text()
+
+
+def test_a_second_ctrl_c_exits_at_once_and_the_journal_keeps_every_finished_run(tmp_path):
+    import os
+    import signal
+    import time
+
+    proc = _sweep_process(tmp_path)
+    _wait_for_runs(tmp_path, 4)
+    os.killpg(proc.pid, signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and time.monotonic() - t0 < 2.0
+    assert "Traceback" not in err
+    time.sleep(0.5)
+    assert not _alive(proc.pid)
+    lines = (tmp_path / "runs.jsonl").read_text().splitlines()
+    assert len(lines) >= 4 and all(json.loads(line)["status"] in ("ok", "diverged") for line in lines)
+
+
+def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_path):
+    import os
+    import signal
+    import time
+
+    proc = _sweep_process(tmp_path)
+    _wait_for_runs(tmp_path, 2)
+    os.kill(proc.pid, signal.SIGKILL)  # the parent only: its workers must die with it
+    proc.communicate(timeout=30)
+    time.sleep(1.0)
+    assert not _alive(proc.pid), "a worker outlived its killed sweep"
+    kept = (tmp_path / "runs.jsonl").read_text().splitlines()
+    assert len(kept) >= 2
+    # a resumed sweep reruns only what is missing and cleans up what the dead one left half-written
+    proc = _sweep_process(tmp_path, "--resume", seeds="2")
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err[-2000:]
+    doc = _check_complete_and_listed(tmp_path)
+    assert len(doc["runs"]) == 8
+
+
+def test_a_resumed_sweep_equals_an_uninterrupted_one(tmp_path):
+    import os
+    import signal
+
+    whole = tmp_path / "whole"
+    proc = _sweep_process(whole, seeds="3")
+    assert proc.communicate(timeout=300) and proc.returncode == 0
+    cut = tmp_path / "cut"
+    proc = _sweep_process(cut, seeds="3")
+    _wait_for_runs(cut, 3)
+    os.killpg(proc.pid, signal.SIGINT)
+    proc.communicate(timeout=30)
+    assert proc.returncode == 130
+    proc = _sweep_process(cut, "--resume", seeds="3")
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err[-2000:]
+    assert "reused from the journal" in out
+    a, b = (json.loads((d / "summary.json").read_text())["runs"] for d in (whole, cut))
+    strip = ("wall_s", "code")
+    assert [{k: v for k, v in r.items() if k not in strip} for r in a] == [
+        {k: v for k, v in r.items() if k not in strip} for r in b
+    ]
+
+
+def test_two_sweeps_into_one_folder_the_second_fails_at_once(tmp_path):
+    import time
+
+    first = _sweep_process(tmp_path, seeds="4")
+    _wait_for_runs(tmp_path, 1)
+    t0 = time.monotonic()
+    second = _sweep_process(tmp_path, "--resume", seeds="4")
+    _, err = second.communicate(timeout=60)
+    assert second.returncode == 2 and "in use by another sweep (pid" in err and time.monotonic() - t0 < 20
+    assert len(err.strip().splitlines()) == 1
+    _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err[-2000:]
+    _check_complete_and_listed(tmp_path)
+
+
+def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path):
+    proc = _sweep_process(tmp_path, seeds="1")
+    proc.communicate(timeout=300)
+    assert proc.returncode == 0
+    before = (tmp_path / "summary.json").read_bytes()
+    again = _sweep_process(tmp_path, seeds="1")
+    _, err = again.communicate(timeout=60)
+    assert again.returncode == 2 and "already holds a sweep" in err
+    assert (tmp_path / "summary.json").read_bytes() == before
+    # --overwrite clears the folder's outputs first: no stale recording beside the new summary
+    proc = _sweep_process(tmp_path, "--overwrite", "--no-record", seeds="1")
+    proc.communicate(timeout=300)
+    assert proc.returncode == 0 and not (tmp_path / "runs").exists()
+
+
+def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
+    from nlhinf.cli import main
+
+    def broken(**kwargs):
+        raise RuntimeError("injected failure")
+
+    monkeypatch.setattr(nlhinf.sim, "simulate", broken)
+    args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--workers", "1", "--out"]
+    assert main([*args, str(tmp_path / "failed")]) == 1  # runs that raise are not results
+    monkeypatch.undo()
+    short = tmp_path / "short.toml"
+    short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n')
+    assert main([*args[:1], str(short), *args[2:], str(tmp_path / "ok")]) == 0
+    doc = json.loads((tmp_path / "failed" / "summary.json").read_text())
+    assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 4

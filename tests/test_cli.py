@@ -89,9 +89,17 @@ def test_run_from_a_toml_path(tmp_path):
     [
         (("run", "two_link", "--controller", "lqr"), ("invalid choice", "lqr")),
         (("run", "no_such", "--controller", "pid"), ("unknown scenario", "no_such")),
-        (("run", "two_link", "--controller", "pid", "--seed", "x"), ("--seed", "invalid int")),
+        (("run", "two_link", "--controller", "pid", "--seed", "x"), ("--seed", "not an integer")),
         (("run", "/nonexistent/s.toml", "--controller", "pid"), ("not found",)),
         (("compare", "two_link", "--seeds", "0"), ("--seeds",)),
+        (("run", "two_link", "--controller", "pid", "--seed", "-1"), ("--seed", "not within")),
+        (("check", "two_link", "--rate", "inf"), ("--rate", "not a control rate")),
+        (("check", "two_link", "--rate", "-5"), ("--rate", "not a control rate")),
+        (("compare", "two_link", "--workers", "-2"), ("--workers", "not within")),
+        (("baseline", "--workers", "-1"), ("--workers", "not within")),
+        (("bench", "two_link", "--seeds", "1000000000"), ("--seeds", "not within")),
+        (("baseline", "/nonexistent-dir/baseline.json"), ("cannot write the baseline",)),
+        (("baseline", "/tmp"), ("is a directory",)),
     ],
 )
 def test_bad_command_lines(args, fragments):
@@ -130,7 +138,7 @@ RM10 = SCENARIO_DIR / "rm10.toml"
 @pytest.mark.parametrize(
     "edit, fragments",
     [
-        (lambda s: s.replace('body = "payload"', 'body = "gripper"'), ("no body 'gripper'",)),
+        (lambda s: s.replace('body = "payload"', 'body = "gripper"'), ("massless payload carrier", "'gripper'")),
         (lambda s: s.replace("mass = 10.0", "mass = -10.0"), ("payload.mass must not be negative",)),
         (
             lambda s: s + '\n[[disturbances]]\nkind = "step_torque"\njoint = "wrist_4"\ntorque = 5.0\nstart = 1.0\n',
@@ -146,3 +154,22 @@ def test_bad_rm10_scenarios(tmp_path, edit, fragments):
 
 def test_undesignable_controller_is_a_one_line_error():
     assert_one_line_error(nlhinf("run", "rm10_gearless", "--controller", "rnlpid"), "cannot be designed", "alpha")
+
+
+def test_json_output_is_strict_json_without_nan():
+    proc = nlhinf("run", "two_link_paper_bounds", "--controller", "rnlpid", "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert "NaN" not in proc.stdout and "Infinity" not in proc.stdout
+    out = json.loads(proc.stdout)
+    assert out["metrics"]["diverged"] is True and out["metrics"]["peak_error_after_disturbance"]["shoulder"] is None
+
+
+@pytest.mark.parametrize(
+    "make, fragments",
+    [
+        (lambda d: (d / "eight.mcap").write_bytes(b"12345678") and d / "eight.mcap", ("not a readable MCAP file",)),
+        (lambda d: d / "missing.mcap", ("not found",)),
+    ],
+)
+def test_view_of_bad_files_is_a_one_line_error(tmp_path, make, fragments):
+    assert_one_line_error(nlhinf("view", str(make(tmp_path)), "--save", str(tmp_path / "x.rrd")), *fragments)

@@ -25,3 +25,34 @@ def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_desi
     np.testing.assert_array_equal(r, expected)
     report = format_report(one)
     assert "NL PID / NL PD" in report and "2 seeds (3..4)" in report
+
+
+def test_bootstrap_interval_is_scipys_95_percent_percentile_interval_of_the_median():
+    from scipy.stats import bootstrap
+
+    from nlhinf.compare import BOOTSTRAP_SEED, bootstrap_median_ci
+
+    v = np.random.default_rng(7).lognormal(size=16)
+    lo, hi = bootstrap_median_ci(v)
+    ref = bootstrap(
+        (v,), np.median, confidence_level=0.95, method="percentile", rng=np.random.default_rng(BOOTSTRAP_SEED)
+    )
+    assert (lo, hi) == (ref.confidence_interval.low, ref.confidence_interval.high)
+    assert lo < np.median(v) < hi
+    assert bootstrap_median_ci(v, level=0.9)[1] < hi  # a lower level gives a narrower interval
+
+
+def test_diverged_runs_are_left_out_of_the_metrics_and_counted(two_link):
+    from nlhinf.compare import Comparison
+
+    peak = {"shoulder": 1.0, "elbow": 2.0}
+    runs = {
+        ("nlpid", 0): {"peak_error": peak, "diverged": False},
+        ("nlpid", 1): {"peak_error": {"shoulder": 5.0, "elbow": 9.0}, "diverged": True},
+        ("nlpd", 0): {"peak_error": {"shoulder": 4.0, "elbow": None}, "diverged": False},
+        ("nlpd", 1): {"peak_error": {"shoulder": 2.0, "elbow": 2.0}, "diverged": False},
+    }
+    comp = Comparison(two_link, (0, 1), runs, prediction=None)
+    np.testing.assert_array_equal(comp.metric("nlpid", "peak_error"), [[1.0, 2.0], [np.nan, np.nan]])
+    np.testing.assert_array_equal(comp.ratio("nlpid", "nlpd"), [[0.25, np.nan], [np.nan, np.nan]])
+    assert comp.diverged("nlpid") == 1 and comp.diverged("nlpd") == 0

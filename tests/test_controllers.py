@@ -17,3 +17,22 @@ def test_the_hand_written_lyapunov_solve_equals_scipys(n):
     ref = sla.solve_continuous_lyapunov(A.T, -Phi)
     np.testing.assert_allclose(P, ref, rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(A.T @ P + P @ A + Phi, 0.0, atol=1e-12)
+
+
+def test_the_integral_enters_the_torque_one_period_late(two_link, two_link_design):
+    """tau_k uses int e up to k - 1 (forward Euler kept by the controller): tau_0 has no integral action."""
+    from nlhinf.controllers import LinearPID
+    from nlhinf.dynamics import NominalModel
+
+    ctrl = LinearPID(NominalModel.from_robot(two_link.robot), two_link_design)
+    model = NominalModel.from_robot(two_link.robot)
+    q, qd = np.array([0.1, -0.2]), np.array([0.3, 0.05])
+    q_r, qd_r, qdd_r = np.array([0.12, -0.15]), np.array([0.2, 0.0]), np.array([0.5, -0.1])
+    e, ed = q - q_r, qd - qd_r
+    K = ctrl.K
+    n, Ts = 2, two_link_design.period
+    model.update(q, qd)
+    for z in (np.zeros(n), Ts * e, 2 * Ts * e):
+        x = np.concatenate([ed, e, z])
+        want = model.M @ (qdd_r - K @ x) + model.N
+        np.testing.assert_allclose(ctrl.compute(q, qd, q_r, qd_r, qdd_r), want, rtol=1e-13, atol=1e-12)

@@ -39,11 +39,11 @@ RERUN = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.w
 
 
 def rrd_rows(rrd: Path) -> dict[str, int]:
-    """Rows per entity of the scalar and transform columns of an .rrd, from ``rerun rrd print``."""
+    """Rows per entity of the scalar, transform and text-log columns of an .rrd, from ``rerun rrd print``."""
     printed = subprocess.run([RERUN, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True).stdout
     rows: dict[str, int] = {}
     for m in re.finditer(r"with (\d+) rows .* - (\S+) - data columns: \[([^\]]*)\]", printed):
-        if "Scalars:scalars" in m.group(3) or "Transform3D:translation" in m.group(3):
+        if any(c in m.group(3) for c in ("Scalars:scalars", "Transform3D:translation", "TextLog:text")):
             rows[m.group(2)] = rows.get(m.group(2), 0) + int(m.group(1))
     return rows
 
@@ -104,7 +104,7 @@ def test_tf_poses_follow_forward_kinematics(mcap_file, tape):
     assert tip.z == pytest.approx(l1 * np.sin(q[0]), abs=1e-12)
 
 
-def test_failure_part_way_leaves_a_finished_valid_file(tape, two_link, tmp_path, monkeypatch):
+def test_a_failure_part_way_leaves_no_file_under_the_final_name(tape, two_link, tmp_path, monkeypatch):
     calls = {"n": 0}
     real = recording._joint_state
 
@@ -116,12 +116,10 @@ def test_failure_part_way_leaves_a_finished_valid_file(tape, two_link, tmp_path,
 
     monkeypatch.setattr(recording, "_joint_state", failing)
     path = tmp_path / "broken.mcap"
-    with pytest.raises(RuntimeError):
+    with pytest.raises(RuntimeError, match="disk full"):
         write_mcap(path, tape, two_link.robot, {"seed": 2})
-    assert path.exists() and not (tmp_path / "broken.mcap.partial").exists()
-    msgs, meta = read_all(path)
-    assert len(msgs["/joint_states"]) == 10
-    assert "failed" in meta[METADATA_NAME]["status"]
+    # complete or absent: a cut-off recording keeps neither its final name nor its temporary file
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_rerun_converts_the_recording_to_per_joint_scalar_series(mcap_file, tmp_path):
@@ -140,3 +138,28 @@ def test_rerun_converts_the_recording_to_per_joint_scalar_series(mcap_file, tmp_
         "/tracking_error/velocity",
     ):
         assert rows.get(entity) == 1000, (entity, rows)
+
+
+def test_every_topic_carries_the_tape_and_every_header_stamp_is_its_log_time(mcap_file, tape):
+    msgs, _ = read_all(mcap_file)
+    checks = {
+        "/joint_states": (tape.q, tape.qd, tape.tau),
+        "/reference": (tape.q_r, tape.qd_r, None),
+        "/tracking_error": (tape.e, tape.ed, None),
+        "/disturbance": (None, None, tape.tau_dist),
+    }
+    for topic, (pos, vel, eff) in checks.items():
+        decoded = [m[2] for m in msgs[topic]]
+        for field, want in (("position", pos), ("velocity", vel), ("effort", eff)):
+            got = np.array([getattr(d, field) for d in decoded])
+            if want is None:
+                assert got.size == 0, (topic, field)
+            else:
+                np.testing.assert_array_equal(got, want, err_msg=f"{topic}.{field}")
+    assert np.any(tape.tau_dist != tape.tau)  # the disturbance topic is not the command
+    for topic in ("/joint_states", "/reference", "/tracking_error", "/disturbance", "/tf"):
+        for _, log_time, d in msgs[topic]:
+            headers = [t.header for t in d.transforms] if topic == "/tf" else [d.header]
+            for h in headers:
+                assert h.stamp.sec * 1_000_000_000 + h.stamp.nanosec == log_time, topic
+    np.testing.assert_array_equal([m[1] for m in msgs["/joint_states"]], np.round(tape.t * 1e9).astype(np.int64))

@@ -30,8 +30,8 @@ def baseline():
 
 def with_faulty(clean, faulty):
     """The clean sweep with one controller's rows replaced by a faulty sweep's."""
-    names = {r["controller"] for r in faulty.rows}
-    merged = dataclasses.replace(clean, rows=[r for r in clean.rows if r["controller"] not in names] + faulty.rows)
+    names = {r.controller for r in faulty.rows}
+    merged = dataclasses.replace(clean, rows=[r for r in clean.rows if r.controller not in names] + faulty.rows)
     return summarise(merged)
 
 

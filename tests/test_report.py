@@ -28,14 +28,14 @@ def sweep():
 
 
 def test_a_derived_scenario_runs_only_what_it_changes_and_borrows_the_rest(sweep):
-    ran = {(r["scenario"], r["controller"]) for r in sweep.rows}
+    ran = {(r.scenario, r.controller) for r in sweep.rows}
     assert {c for s, c in ran if s == "two_link_paper_bounds"} == {"rnlpid"}
     assert {c for s, c in ran if s == "two_link_paper"} == set(CONTROLLERS)
 
     # the derived scenario's RNL PID / NL PID ratio takes the base's NL PID run of the same seed
     def peak(scenario, controller, seed):
-        row = next(x for x in sweep.rows if (x["scenario"], x["controller"], x["seed"]) == (scenario, controller, seed))
-        return row["metrics"]["peak_error"]["shoulder"]
+        row = next(x for x in sweep.rows if (x.scenario, x.controller, x.seed) == (scenario, controller, seed))
+        return row.metrics["peak_error"]["shoulder"]
 
     r = paired_ratio(sweep, "two_link_paper", "rnlpid", "nlpid", "shoulder")
     np.testing.assert_array_equal(
@@ -124,8 +124,8 @@ def test_a_derived_ratio_divides_by_the_base_runs_of_the_same_seed():
     sw = run_sweep([base, derived], lambda sc: (0, 1), workers=1)
 
     def peak(scenario, controller, seed):
-        row = next(x for x in sw.rows if (x["scenario"], x["controller"], x["seed"]) == (scenario, controller, seed))
-        return row["metrics"]["peak_error"]["elbow"]
+        row = next(x for x in sw.rows if (x.scenario, x.controller, x.seed) == (scenario, controller, seed))
+        return row.metrics["peak_error"]["elbow"]
 
     r = paired_ratio(sw, "thicker", "rnlpid", "nlpid", "elbow")
     np.testing.assert_array_equal(

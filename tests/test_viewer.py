@@ -88,3 +88,28 @@ def test_bad_view_inputs_are_one_line_errors(results, tmp_path):
     assert_one_line_error(cli("view", str(other), "--save", out), "not an nlhinf recording")
     assert_one_line_error(cli("view", str(results), "--scenario", "rm10", "--seed", "5", "--save", out), "rm10")
     assert_one_line_error(cli("view", str(results), "--scenario", "two_link", "--seed", "9", "--save", out), "seed 9")
+
+
+def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp_path):
+    """make bench writes diverged runs (two_link_paper_computed's RNL PID stops within 0.1 ms): view draws each
+    run as far as it went and says where it stopped."""
+    from nlhinf.bench import run_sweep
+    from nlhinf.scenarios import load_scenario
+
+    base = dataclasses.replace(load_scenario("two_link_paper"), duration=0.004)
+    computed = dataclasses.replace(
+        load_scenario("two_link_paper_computed"), duration=0.004, bench_controllers=("rnlpid", "nlpid")
+    )
+    run_sweep([base, computed], lambda sc: (0,), workers=1, out=tmp_path)
+    rrd = tmp_path / "view.rrd"
+    proc = cli("view", str(tmp_path), "--scenario", "two_link_paper_computed", "--seed", "0", "--save", str(rrd))
+    assert proc.returncode == 0, proc.stderr
+    rows = rrd_rows(rrd)
+    runs = tmp_path / "runs" / "two_link_paper_computed"
+    diverged = read_recording(runs / "rnlpid-seed0000.mcap")
+    held = read_recording(runs / "nlpid-seed0000.mcap")
+    assert diverged.diverged and not held.diverged and len(diverged.t) < len(held.t)
+    assert rows["/error/shoulder/rnlpid"] == len(diverged.t) and rows["/error/shoulder/nlpid"] == len(held.t)
+    assert rows["/events"] == 1  # the divergence is an event on the timeline (no disturbance starts by 4 ms)
+    printed = subprocess.run([RERUN, "rrd", "print", "-vvv", str(rrd)], capture_output=True, text=True).stdout
+    assert "rnlpid diverged" in printed and "rnlpid (diverged at" in printed

@@ -1,0 +1,186 @@
+"""Mutation check of the test suite: plausible one-line bugs that `make test` must catch (`make mutation`).
+
+Each mutation is applied to a fresh copy of the repository (the working tree
+is never touched), the tests that should catch it run there (fast subset,
+stopping at the first failure), and the mutation is *caught* when they fail.
+The first eight are the bugs a probe of the first wave's suite found
+surviving; the rest guard the numerical core. Exit status 1 if any survives.
+
+    python benchmarks/mutation.py            # all of them
+    python benchmarks/mutation.py 3 7        # by number
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: (what the bug is, file, text, replacement, tests that must catch it)
+MUTATIONS = [
+    (
+        "saturation from the peak |tau| instead of tau vs the applied torque",
+        "nlhinf/metrics.py",
+        "np.mean(tape.tau != tape.tau_applied, axis=0)",
+        "np.mean(np.abs(tape.tau) >= np.abs(tape.tau).max(axis=0), axis=0)",
+        ["tests/test_metrics.py"],
+    ),
+    (
+        "after-disturbance peak over the whole run",
+        "nlhinf/metrics.py",
+        "mask = tape.t >= tape.disturbance_start",
+        "mask = tape.t >= 0.0",
+        ["tests/test_metrics.py"],
+    ),
+    (
+        "bootstrap level 0.90 instead of 0.95",
+        "nlhinf/compare.py",
+        "level: float = 0.95",
+        "level: float = 0.90",
+        ["tests/test_compare.py"],
+    ),
+    (
+        "diverged runs kept in the comparison's metrics",
+        "nlhinf/compare.py",
+        'np.nan if run is None or run["diverged"] else',
+        "np.nan if run is None else",
+        ["tests/test_compare.py"],
+    ),
+    (
+        "MCAP header stamps off by a factor 1000",
+        "nlhinf/recording.py",
+        '"nanosec": ns % 1_000_000_000',
+        '"nanosec": (ns // 1000) % 1_000_000_000',
+        ["tests/test_recording.py"],
+    ),
+    (
+        "/disturbance carries the command instead of the disturbance",
+        "nlhinf/recording.py",
+        "eff=tape.tau_dist[k]",
+        "eff=tape.tau[k]",
+        ["tests/test_recording.py"],
+    ),
+    (
+        "integral updated before the torque instead of after",
+        "nlhinf/controllers.py",
+        "        self._torque(qdd_r)\n        self._integrate()",
+        "        self._integrate()\n        self._torque(qdd_r)",
+        ["tests/test_controllers.py"],
+    ),
+    (
+        "NaN written into JSON",
+        "nlhinf/journal.py",
+        "return value if math.isfinite(value) else None",
+        "return value",
+        ["tests/test_cli.py"],
+    ),
+    (
+        "sign of Delta v flipped",
+        "nlhinf/controllers.py",
+        "scale = -xi /",
+        "scale = xi /",
+        ["tests/test_sim.py"],
+    ),
+    (
+        "K_P built from T2 twice (T3 dropped)",
+        "nlhinf/synthesis.py",
+        "np.hstack([self.T2, self.T3, _zeros(n)])",
+        "np.hstack([self.T2, self.T2, _zeros(n)])",
+        ["tests/test_synthesis.py"],
+    ),
+    (
+        "Coriolis product by polarisation with 1/2 instead of 1/4",
+        "nlhinf/dynamics.py",
+        "        out *= 0.25",
+        "        out *= 0.5",
+        ["tests/test_dynamics.py"],
+    ),
+    (
+        "quintic acceleration halved",
+        "nlhinf/trajectories.py",
+        "ddp = (60 * s - 180 * s**2 + 120 * s**3) / T**2",
+        "ddp = (30 * s - 90 * s**2 + 60 * s**3) / T**2",
+        ["tests/test_trajectories.py"],
+    ),
+    (
+        "plant factors drawn only above nominal",
+        "nlhinf/plant.py",
+        "rng.uniform(-fraction, fraction, size=len(names))",
+        "rng.uniform(0.0, fraction, size=len(names))",
+        ["tests/test_plant.py"],
+    ),
+    (
+        "disturbance applied one physics step late",
+        "nlhinf/sim.py",
+        "d.time >= events[next_event][0] - 0.5 * h",
+        "d.time >= events[next_event][0] + 0.5 * h",
+        ["tests/test_sim.py"],
+    ),
+    (
+        "zero-order-hold map with Ts^2 instead of Ts^2 / 2",
+        "nlhinf/stability.py",
+        "G = np.vstack([Ts * eye, 0.5 * Ts**2 * eye, np.zeros((n, n))])",
+        "G = np.vstack([Ts * eye, Ts**2 * eye, np.zeros((n, n))])",
+        ["tests/test_stability.py"],
+    ),
+    (
+        "boundary-layer check ignores the layer's normalisation",
+        "nlhinf/boundary_layer.py",
+        "c = design.layer_scale * gain_scale / design.epsilon",
+        "c = gain_scale / design.epsilon",
+        ["tests/test_boundary_layer.py"],
+    ),
+]
+
+
+def _copy_tree(dest: Path) -> None:
+    ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
+    for name in ("nlhinf", "mjcf", "benchmarks", "tests"):
+        shutil.copytree(ROOT / name, dest / name, ignore=ignore)
+    shutil.copy(ROOT / "pyproject.toml", dest / "pyproject.toml")
+
+
+def run(number: int) -> tuple[bool, float, str]:
+    what, rel, old, new, tests = MUTATIONS[number - 1]
+    with tempfile.TemporaryDirectory(prefix="nlhinf-mutant-") as tmp:
+        root = Path(tmp)
+        _copy_tree(root)
+        path = root / rel
+        text = path.read_text()
+        if text.count(old) != 1:
+            return False, 0.0, f"the text to mutate is not found once in {rel}: the mutation list is stale"
+        path.write_text(text.replace(old, new))
+        env = {**os.environ, "PYTHONPATH": str(root)}  # the copy's package ahead of the installed one
+        t0 = time.monotonic()
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider", *tests],
+            cwd=root,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        caught = proc.returncode != 0
+        last = proc.stdout.strip().splitlines()[-1] if proc.stdout.strip() else proc.stderr.strip()[-200:]
+        return caught, time.monotonic() - t0, last
+
+
+def main(argv: list[str]) -> int:
+    numbers = [int(a) for a in argv] or range(1, len(MUTATIONS) + 1)
+    survived = 0
+    for i in numbers:
+        caught, seconds, last = run(i)
+        survived += not caught
+        verdict = "caught" if caught else "SURVIVED"
+        print(f"{i:2d} {verdict:8s} {seconds:6.1f} s  {MUTATIONS[i - 1][0]}  [{last}]", flush=True)
+    print(f"{len(numbers) - survived} of {len(numbers)} mutations caught")
+    return 1 if survived else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

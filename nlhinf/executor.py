@@ -1,0 +1,161 @@
+"""Run jobs in worker processes that can be stopped at once and never outlive the sweep.
+
+:class:`LocalPool` keeps ``workers`` processes, hands each one job at a time,
+and returns results as they arrive. Compared with
+:class:`concurrent.futures.ProcessPoolExecutor` it has the three properties a
+long benchmark needs:
+
+* **nothing is queued inside a worker**, so stopping cancels every job not
+  yet started, exactly (a pool with a call queue keeps running jobs it had
+  already sent, which is what Ctrl-C met in the first wave);
+* **stopping is immediate**: the workers are killed, the jobs they were
+  running are abandoned (their recordings are temporary files that the next
+  sweep in the folder removes), and the caller learns which ones;
+* **a worker that dies loses only its own job**: the pool reports it and
+  starts a fresh worker.
+
+Workers ignore SIGINT (the terminal sends Ctrl-C to the whole process group;
+the parent decides) and, on Linux, ask the kernel to kill them when their
+parent dies (``PR_SET_PDEATHSIG``), so no worker outlives a killed sweep.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing as mp
+import signal
+import sys
+from collections.abc import Callable, Iterable, Iterator
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+__all__ = ["LocalPool", "WorkerDied"]
+
+_PR_SET_PDEATHSIG = 1
+
+
+class WorkerDied(RuntimeError):
+    """The worker running a job died (killed, segfault, os._exit) before returning its result."""
+
+
+def _die_with_parent() -> None:
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+def _worker(conn: Connection, initializer: Callable[..., None] | None, initargs: tuple, fn: Callable) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    if initializer is not None:
+        initializer(*initargs)
+    while True:
+        try:
+            job = conn.recv()
+        except EOFError:
+            return
+        if job is None:
+            return
+        conn.send(fn(job))
+
+
+class LocalPool:
+    """Worker processes on this machine (module docstring).
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(job) -> result``, run in a worker; it must not raise (wrap errors
+        into the result), and ``job`` and the result must pickle.
+    workers : int
+        Number of processes (at most the number of jobs is started).
+    initializer, initargs
+        Run once in every worker before its first job.
+    """
+
+    def __init__(
+        self, fn: Callable[[Any], Any], workers: int, initializer: Callable | None = None, initargs: tuple = ()
+    ) -> None:
+        self.fn, self.workers, self.initializer, self.initargs = fn, max(1, workers), initializer, initargs
+        self._ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+        self._procs: dict[Connection, tuple[mp.Process, Any]] = {}  # conn -> (process, job or None)
+
+    def _start(self) -> Connection:
+        parent, child = self._ctx.Pipe()
+        p = self._ctx.Process(target=_worker, args=(child, self.initializer, self.initargs, self.fn), daemon=True)
+        p.start()
+        child.close()
+        self._procs[parent] = (p, None)
+        return parent
+
+    def run(self, jobs: Iterable[Any], stop: Callable[[], bool] = lambda: False) -> Iterator[tuple[Any, Any]]:
+        """Yield ``(job, result)`` as jobs finish; ``result`` is a :class:`WorkerDied` for a job whose worker died.
+
+        ``stop()`` is polled a few times a second; once it is true no further
+        job starts, running ones are abandoned and the iteration ends. Call
+        :meth:`abandoned` afterwards for the jobs that were running.
+        """
+        pending = list(jobs)
+        pending.reverse()
+        self._abandoned: list[Any] = []
+        try:
+            for _ in range(min(self.workers, len(pending))):
+                self._start()
+            idle = list(self._procs)
+            while True:
+                while idle and pending and not stop():
+                    conn = idle.pop()
+                    job = pending.pop()
+                    conn.send(job)
+                    self._procs[conn] = (self._procs[conn][0], job)
+                busy = [c for c, (_, j) in self._procs.items() if j is not None]
+                if not busy or stop():
+                    break
+                sentinels = {self._procs[c][0].sentinel: c for c in busy}
+                ready = wait([*busy, *sentinels], timeout=0.2)
+                for r in ready:
+                    conn = sentinels.get(r, r)
+                    if conn not in self._procs:
+                        continue
+                    proc, job = self._procs[conn]
+                    if job is None:
+                        continue
+                    try:
+                        result = conn.recv() if r is conn else None
+                    except (EOFError, OSError):
+                        result = None
+                    if result is None:  # the worker died mid-job: replace it
+                        proc.join(timeout=1)
+                        del self._procs[conn]
+                        conn.close()
+                        yield job, WorkerDied(f"worker process died (exit code {proc.exitcode})")
+                        if pending:
+                            idle.append(self._start())
+                        continue
+                    self._procs[conn] = (proc, None)
+                    idle.append(conn)
+                    yield job, result
+        finally:
+            self._abandoned = [j for _, j in self._procs.values() if j is not None]
+            self.close()
+
+    def abandoned(self) -> list[Any]:
+        """Jobs that were running when :meth:`run` stopped early."""
+        return list(getattr(self, "_abandoned", []))
+
+    def close(self) -> None:
+        """Stop every worker now (idle ones are told to exit, busy ones are killed)."""
+        for conn, (proc, job) in list(self._procs.items()):
+            if job is None:
+                with contextlib.suppress(OSError, BrokenPipeError):
+                    conn.send(None)
+            else:
+                proc.kill()
+        for conn, (proc, _) in list(self._procs.items()):
+            proc.join(timeout=2)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(timeout=2)
+            conn.close()
+        self._procs.clear()

@@ -1,0 +1,285 @@
+"""What a sweep keeps on disk: typed run results, the append-only journal, the results folder and its lock.
+
+A sweep's results folder holds
+
+* ``runs.jsonl``, the **journal**: one :class:`RunResult` per line, appended
+  (flushed and fsynced) by the one process that owns the folder as each run
+  finishes, so that a sweep killed at any point keeps every run that finished;
+  ``summary.json``, ``summary.csv`` and ``report.md`` are derived from it;
+* ``runs/SCENARIO/CONTROLLER-seedNNNN.mcap``, complete recordings only: each is
+  written under a unique temporary name and renamed once complete and fsynced;
+* ``.nlhinf.lock``, held (``flock``) by the sweep that writes the folder, with
+  its pid, so that a second sweep into the same folder fails at once.
+
+Every JSON written here is strict: non-finite numbers are ``null``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import hashlib
+import json
+import math
+import os
+import shutil
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "Job",
+    "Journal",
+    "ResultsFolder",
+    "ResultsFolderError",
+    "RunResult",
+    "atomic_write_text",
+    "code_version",
+    "strict_json",
+]
+
+#: Names under a results folder that a sweep writes (``--overwrite`` removes these and nothing else).
+OUTPUTS = ("runs", "runs.jsonl", "summary.json", "summary.csv", "report.md")
+PARTIAL = ".partial"
+
+
+class ResultsFolderError(ValueError):
+    """A results folder that cannot be used as asked (in use, already holding a sweep, not writable)."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run of a sweep: a controller on the plant of (scenario, seed)."""
+
+    scenario: str
+    controller: str
+    seed: int
+
+
+@dataclass
+class RunResult:
+    """The outcome of one run, as the journal, the summary and the analysis see it.
+
+    Attributes
+    ----------
+    scenario, controller, seed
+        The job.
+    status : str
+        ``"ok"``, ``"diverged"`` (a result: the loop ran away) or ``"error"``
+        (the run raised, or its worker died).
+    metrics : dict
+        :func:`nlhinf.metrics.compute_metrics` of the run (empty on error):
+        per-joint dicts of every metric, plus ``diverged``, ``diverged_time`` and
+        ``diverged_reason``.
+    wall_s : float
+        Wall-clock seconds of the run.
+    scenario_hash, code : str
+        Content hash of the scenario (:attr:`nlhinf.scenarios.Scenario.content_hash`)
+        and of the package (:func:`code_version`) the run was made with;
+        ``--resume`` reuses a run only where both match.
+    mcap : str or None
+        Recording path relative to the results folder, if one was written.
+    error, traceback : str
+        Why a run failed (status ``"error"``).
+    trace : dict or None
+        Decimated time and error series of the run (``{"t": [...], "e": [[...]]}``)
+        for the report's plots, kept for one seed per scenario.
+    """
+
+    scenario: str
+    controller: str
+    seed: int
+    status: str
+    metrics: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+    scenario_hash: str = ""
+    code: str = ""
+    mcap: str | None = None
+    error: str = ""
+    traceback: str = ""
+    trace: dict | None = None
+
+    @property
+    def job(self) -> Job:
+        return Job(self.scenario, self.controller, self.seed)
+
+    @property
+    def finished(self) -> bool:
+        """A run that produced its metrics (diverged runs included)."""
+        return self.status in ("ok", "diverged")
+
+    def to_json(self) -> dict:
+        return strict_json(asdict(self))
+
+    @classmethod
+    def from_json(cls, data: dict) -> RunResult:
+        known = {f: data[f] for f in cls.__dataclass_fields__ if f in data}
+        return cls(**known)
+
+
+def strict_json(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (JSON has no NaN) and tuples as lists."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    if hasattr(value, "tolist"):  # numpy scalars and arrays
+        return strict_json(value.tolist())
+    return value
+
+
+def code_version() -> str:
+    """Content hash of the package's source (and MuJoCo's version): runs made by other code are not reused."""
+    import mujoco
+
+    h = hashlib.sha256(mujoco.__version__.encode())
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _fsync_dir(folder: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a unique temporary name, fsynced, then renamed."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
+    with tmp.open("w") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+
+
+class Journal:
+    """The append-only ``runs.jsonl`` of a results folder."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._f = None
+
+    def append(self, result: RunResult) -> None:
+        """Append one result and make it durable before returning."""
+        if self._f is None:
+            self._f = self.path.open("a")
+        self._f.write(json.dumps(result.to_json(), allow_nan=False) + "\n")
+        self._f.flush()
+        os.fsync(self._f.fileno())
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+    def read(self) -> dict[Job, RunResult]:
+        """The last result of every job in the journal (a line cut short by a kill is skipped)."""
+        out: dict[Job, RunResult] = {}
+        if not self.path.is_file():
+            return out
+        with self.path.open(errors="replace") as f:
+            for line in f:
+                try:
+                    r = RunResult.from_json(json.loads(line))
+                except (json.JSONDecodeError, TypeError, KeyError, ValueError):
+                    continue
+                out[r.job] = r
+        return out
+
+
+class ResultsFolder:
+    """A results folder owned by this process for the time of a sweep (module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+    mode : str
+        ``"new"`` (refuse a folder that already holds a sweep), ``"resume"``
+        (continue the sweep in it) or ``"overwrite"`` (remove its outputs first).
+
+    Raises
+    ------
+    ResultsFolderError
+        If the folder cannot be written, is locked by another live sweep, or
+        already holds a sweep and ``mode`` is ``"new"``.
+    """
+
+    LOCK = ".nlhinf.lock"
+
+    def __init__(self, path: str | os.PathLike, mode: str = "new") -> None:
+        self.path = Path(path)
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            self._lock = os.open(self.path / self.LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise ResultsFolderError(f"cannot write to output directory {self.path}: {exc.strerror}") from None
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(self._lock, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(self._lock)
+            raise ResultsFolderError(f"results folder {self.path} is in use by another sweep (pid {holder})") from None
+        os.ftruncate(self._lock, 0)
+        os.pwrite(self._lock, f"{os.getpid()}\n".encode(), 0)
+        self.journal = Journal(self.path / "runs.jsonl")
+        holds = any((self.path / name).exists() for name in ("runs.jsonl", "summary.json"))
+        if mode == "new" and holds:
+            self.release()
+            raise ResultsFolderError(
+                f"results folder {self.path} already holds a sweep: --resume continues it, --overwrite replaces it"
+            )
+        if mode == "overwrite":
+            for name in OUTPUTS:
+                p = self.path / name
+                if p.is_dir():
+                    shutil.rmtree(p)
+                elif p.exists():
+                    p.unlink()
+            for png in self.path.glob("*-errors.png"):
+                png.unlink()
+            for png in self.path.glob("*-ratios.png"):
+                png.unlink()
+        self.remove_partials()
+
+    def remove_partials(self) -> int:
+        """Delete the temporary files that dead processes left (we hold the lock: nobody else writes here)."""
+        n = 0
+        for p in self._walk():
+            if p.name.endswith(PARTIAL):
+                with contextlib.suppress(OSError):
+                    p.unlink()
+                    n += 1
+        return n
+
+    def _walk(self) -> Iterator[Path]:
+        yield from self.path.glob(f"*{PARTIAL}")
+        yield from self.path.glob(f".*{PARTIAL}")
+        runs = self.path / "runs"
+        if runs.is_dir():
+            yield from runs.rglob(f"*{PARTIAL}")
+
+    def recording(self, job: Job) -> Path:
+        """Final path of a job's recording."""
+        return self.path / "runs" / job.scenario / f"{job.controller}-seed{job.seed:04d}.mcap"
+
+    def release(self) -> None:
+        self.journal.close()
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
+
+    def __enter__(self) -> ResultsFolder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()

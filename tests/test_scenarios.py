@@ -1,0 +1,193 @@
+"""nlhinf.scenarios: every field is validated; a bad file is one clear error, never a traceback or a silent misread."""
+
+import copy
+import math
+import tomllib
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from nlhinf.scenarios import SCENARIO_DIR, ScenarioError, available_scenarios, load_scenario
+
+from .test_cli import GOOD
+
+RM10 = (SCENARIO_DIR / "rm10.toml").read_text()
+
+
+def load_text(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return load_scenario(p)
+
+
+@pytest.mark.parametrize(
+    "edit, fragment",
+    [
+        # numbers must be finite and in range
+        (lambda s: s.replace("duration = 0.2", "duration = inf"), "duration must be a finite number"),
+        (lambda s: s.replace("control_rate = 1000.0", "control_rate = inf"), "control_rate must be a finite"),
+        (lambda s: s.replace("duration = 0.2", "duration = 1e9"), "too long for one run"),
+        (lambda s: s.replace("physics_substeps = 2", "physics_substeps = 100000000"), "must be at most 1000"),
+        (lambda s: s.replace("R = 0.008281", "R = 1e-300"), "too close to singular"),
+        (lambda s: s.replace("R = 0.008281", "R = 1e300"), "entries of at most"),
+        (lambda s: s.replace("goal = [0.5, 0.5]", "goal = [nan, 0.5]"), "reference.goal must be a finite"),
+        (lambda s: s.replace("goal = [0.5, 0.5]", "goal = [inf, 0.5]"), "reference.goal must be a finite"),
+        (lambda s: s.replace("fraction = 0.2", "fraction = 0.999"), "must be within [0, 0.5]"),
+        (lambda s: s.replace("torque = 1.0", "torque = inf"), "torque must be a finite"),
+        (lambda s: s.replace("torque = 1.0", "torque = 1e9"), "within [-10000, 10000]"),
+        (lambda s: s.replace("epsilon = 0.074", "epsilon = inf"), "epsilon must be a finite"),
+        (lambda s: s + "[limits]\nmax_error = inf\n", "max_error must be a finite"),
+        (lambda s: s.replace("fraction = 0.2", "fraction = 0.2\nbound_configurations = 10000000"), "at most 10000"),
+        # booleans and strings are not numbers
+        (lambda s: s.replace("Q1 = 0.25", "Q1 = true"), "weights.Q1 must be a number"),
+        (lambda s: s.replace("R = 0.008281", 'R = "0.008281"'), "weights.R must be a number"),
+        (lambda s: s.replace("torque = 1.0", 'torque = "1.0"'), "torque must be a number"),
+        (lambda s: s.replace("goal = [0.5, 0.5]", 'goal = ["0.5", 0.5]'), "reference.goal must be a finite"),
+        # events outside the run
+        (lambda s: s.replace("start = 0.1", "start = 5.0"), "is not within the run"),
+        # names name folders
+        (lambda s: 'name = "../../escape"\n' + s, "must be 1-100 letters"),
+        (lambda s: 'name = "/tmp/abs"\n' + s, "must be 1-100 letters"),
+        (lambda s: 'name = "a\\u0000b"\n' + s, "must be 1-100 letters"),
+    ],
+)
+def test_bad_fields_are_refused_with_a_message_naming_them(tmp_path, edit, fragment):
+    with pytest.raises(ScenarioError, match=None) as info:
+        load_text(tmp_path, edit(GOOD))
+    assert fragment in str(info.value) and "\n" not in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize(
+    "edit, fragment",
+    [
+        (lambda s: s.replace('body = "payload"', 'body = "world"'), "massless payload carrier"),
+        (lambda s: s.replace('body = "payload"', 'body = "link3"'), "massless payload carrier"),
+        (lambda s: s.replace("mass = 10.0", "mass = inf"), "payload.mass must be a finite"),
+        (lambda s: s.replace("size = 0.1", "size = inf"), "payload.size must be a finite"),
+        (lambda s: s.replace("offset = [0.0, 0.0, 0.05]", "offset = [nan, 0.0, 0.05]"), "payload.offset"),
+        (lambda s: s.replace("time = 5.0", "time = 50.0"), "payload.time = 50 s is not within the run"),
+    ],
+)
+def test_bad_payloads_are_refused(tmp_path, edit, fragment):
+    with pytest.raises(ScenarioError) as info:
+        load_text(tmp_path, edit(RM10))
+    assert fragment in str(info.value), str(info.value)
+
+
+def test_a_file_that_is_not_utf8_is_refused(tmp_path):
+    p = tmp_path / "latin1.toml"
+    p.write_bytes(GOOD.replace("robot", "# caf\xe9\nrobot").encode("latin-1"))
+    with pytest.raises(ScenarioError, match="not UTF-8 text"):
+        load_scenario(p)
+
+
+def test_a_base_file_holds_only_what_changes_and_loops_are_refused(tmp_path):
+    (tmp_path / "a.toml").write_text(GOOD)
+    derived = load_text(tmp_path, 'base = "a.toml"\n[robust]\nepsilon = 0.5\n', "b.toml")
+    assert derived.robust.epsilon == 0.5 and derived.base_changes == ("robust",)
+    assert derived.name == "b" and derived.duration == 0.2
+    assert derived.runs_as_base(frozenset()) and not derived.runs_as_base(frozenset({"robust"}))
+    (tmp_path / "c.toml").write_text('base = "d.toml"\n')
+    (tmp_path / "d.toml").write_text('base = "c.toml"\n')
+    with pytest.raises(ScenarioError, match="loops back"):
+        load_scenario(tmp_path / "c.toml")
+
+
+def test_content_hash_follows_content_not_name():
+    a = load_scenario("two_link_paper")
+    assert a.content_hash == load_scenario("two_link_paper").content_hash
+    assert a.content_hash != load_scenario("two_link_paper_gradient").content_hash
+    # an ablation that changes only the robust term hashes apart from its base (its RNL PID runs differ)
+    assert load_scenario("two_link_paper_bounds").content_hash != a.content_hash
+
+
+# --- property: mutate shipped files field by field -------------------------------------------------------------
+
+
+def _leaves(data, prefix=()):
+    """Paths to every value of a TOML document (tables descended, arrays of tables by index)."""
+    for k, v in data.items():
+        path = (*prefix, k)
+        if isinstance(v, dict):
+            yield from _leaves(v, path)
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            for i, x in enumerate(v):
+                yield from _leaves(x, (*path, i))
+        else:
+            yield path
+
+
+def _set(data, path, value):
+    d = data
+    for k in path[:-1]:
+        d = d[k]
+    d[path[-1]] = value
+
+
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\x00", "\\u0000") + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(v)
+
+
+def _dump(data, prefix=""):
+    lines, tables = [], []
+    for k, v in data.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            for x in v:
+                lines.append(f"\n[[{prefix}{k}]]")
+                lines += [f"{kk} = {_toml_value(vv)}" for kk, vv in x.items()]
+        else:
+            lines.insert(0, f"{k} = {_toml_value(v)}")
+    for k, v in tables:
+        lines.append(f"\n[{prefix}{k}]")
+        lines.append(_dump(v, f"{prefix}{k}."))
+    return "\n".join(lines)
+
+
+SHIPPED = {name: tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text()) for name in available_scenarios()}
+FIELDS = [(name, path) for name, data in SHIPPED.items() for path in _leaves(data) if path != ("base",)]
+
+values = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0, -1, 1, 2**62, 1e-300, 1e300, -0.0]),
+    st.integers(min_value=-(2**63), max_value=2**63 - 1),
+    st.booleans(),
+    st.text(max_size=12),
+    st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=7),
+    st.lists(st.lists(st.floats(min_value=-10, max_value=10), min_size=2, max_size=2), min_size=2, max_size=2),
+)
+
+
+@settings(
+    max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(field=st.sampled_from(FIELDS), value=values)
+def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, value):
+    name, path = field
+    data = copy.deepcopy(SHIPPED[name])
+    _set(data, path, value)
+    p = tmp_path / f"mutated_{name}.toml"
+    p.write_text(_dump(data))
+    try:
+        sc = load_scenario(p)
+    except ScenarioError as exc:
+        msg = str(exc)
+        assert msg and "\n" not in msg and "Traceback" not in msg
+        return
+    # accepted: then every number it carries is finite, and its run fits the stated limits
+    assert math.isfinite(sc.duration) and math.isfinite(sc.control_rate) and sc.steps >= 1
+    assert math.isfinite(sc.max_error) and math.isfinite(sc.max_torque) and math.isfinite(sc.robust.epsilon)
+    assert 0 <= sc.fraction <= 0.5
+    assert all(math.isfinite(d.torque) and 0 <= d.start < sc.duration for d in sc.disturbances)
