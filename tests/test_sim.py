@@ -27,11 +27,13 @@ def test_every_controller_tracks_the_quintic_on_the_nominal_plant(two_link, two_
     sc = nominal_plant(two_link, disturbances=(), duration=3.0)
     tape = simulate(scenario=sc, controller=controller, seed=0, design=two_link_design)
     assert not tape.diverged
-    # With a perfect model the only error source is the zero-order hold: over one
-    # period the held acceleration lags the reference by at most Ts * max|jerk|
-    # (60 d / T^3 for the quintic), which the loop's position gain
-    # K_P >= a * G_min, G_min = 1 / (wu^2 lambda_max(M)), turns into an error of
-    # at most Ts * jerk / K_P; a factor 2 covers the transient overshoot.
+    # With a perfect model the only error source is the zero-order hold: the held
+    # acceleration command lags the reference's by Ts/2 * |jerk| on average over a
+    # period (60 d / T^3 at most for the quintic). The loop's bandwidth (~1/wu^2 =
+    # 120 per s) is far above the quintic's (1/T), so the error tracks that slowly
+    # varying lag quasi-statically, e = lag / K_P, with K_P >= a / (wu^2 lambda_max(M))
+    # along the path: no overshoot factor. The RNL PID's boundary layer adds gain on
+    # top of K_P, so the same bound holds for it (loosely: its error is far smaller).
     w1, w2, w3, wu = weights(sc, integral=controller != "nlpd")
     a = np.sqrt(w2**2 + 2 * w1 * w3) / w1
     nominal = NominalModel.from_robot(sc.robot)
@@ -40,9 +42,11 @@ def test_every_controller_tracks_the_quintic_on_the_nominal_plant(two_link, two_
         nominal.update(q, np.zeros(2))
         lam = max(lam, np.linalg.eigvalsh(nominal.M).max())
     jerk = 60 * (np.pi / 4) / 2.0**3
-    bound = 2 * sc.period * jerk / (a / (wu**2 * lam))
+    bound = 0.5 * sc.period * jerk / (a / (wu**2 * lam))
     peak = np.abs(tape.e).max()
     assert peak < bound, (peak, bound)
+    if controller != "rnlpid":  # the bound is tight where K_P is the only gain: within 40 % of the peak
+        assert peak > 0.6 * bound, (peak, bound)
 
 
 def test_nl_pd_keeps_the_predicted_steady_state_error_under_step_torques(two_link, two_link_design):
