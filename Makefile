@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: test test-all bench baseline lint mutation clean
+.PHONY: test test-all bench baseline lint mutation wheel-check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,19 @@ bench: $(STAMP)
 baseline: $(STAMP)
 	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
 
+# The wheel carries its data and runs anywhere: build it, install it alone in a fresh virtual
+# environment, and run a run and a one-seed sweep from /.
+WHEEL_DIR := build/wheel
+wheel-check: $(STAMP)
+	rm -rf $(WHEEL_DIR) build/wheel-venv build/wheel-bench
+	$(BIN)/python -m pip wheel --quiet --no-deps . -w $(WHEEL_DIR)
+	$(PYTHON) -m venv build/wheel-venv
+	build/wheel-venv/bin/python -m pip install --quiet $(WHEEL_DIR)/nlhinf-*.whl
+	cd / && $(CURDIR)/build/wheel-venv/bin/nlhinf run two_link --controller pid --seed 0 > /dev/null
+	cd / && $(CURDIR)/build/wheel-venv/bin/nlhinf bench two_link --seeds 1 --no-speed \
+		--out $(CURDIR)/build/wheel-bench > /dev/null
+	@echo "wheel-check: the installed wheel runs from / (run and bench)"
+
 # Plausible one-line bugs applied to a copy of the tree; each must make a test fail.
 mutation: $(STAMP)
 	$(BIN)/python benchmarks/mutation.py
@@ -39,4 +52,4 @@ lint: $(STAMP)
 	$(BIN)/ruff check nlhinf tests
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) results build .pytest_cache

@@ -347,6 +347,10 @@ def _view(args: argparse.Namespace) -> int:
     keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
     if len(keys) > 1:
         raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
+    try:
+        import rerun  # noqa: F401
+    except ImportError:
+        raise RecordingError("the Rerun viewer is an extra: pip install 'nlhinf[viewer]'") from None
     if args.save:
         out = Path(args.save)
         if out.is_dir():

@@ -28,10 +28,12 @@ import numpy as np
 from .bench import Sweep, run_sweep
 from .compare import RATIOS, from_sweep
 from .controllers import CONTROLLERS
-from .scenarios import SCENARIO_DIR, load_scenario
+from .data import SCENARIO_DIR
+from .scenarios import load_scenario
 
 __all__ = ["BASELINE", "SUBSET", "TOLERANCE", "BaselineError", "compare_to_baseline", "run_subset", "summarise"]
 
+# The baseline is development data: it lives in the source tree and is not shipped in the wheel.
 BASELINE = SCENARIO_DIR.parent / "baseline.json"
 #: scenario -> seeds of the CI subset
 SUBSET = {"two_link": (0, 1, 2, 3), "rm10_rule": (0, 1)}

@@ -3,7 +3,7 @@
 Everything in it is computed from one :class:`~nlhinf.bench.Sweep`:
 
 * the **verdict table** (:func:`verdict_table`): each claim of the paper
-  listed in ``benchmarks/claims.toml``, the paper's figure, this sweep's
+  listed in ``benchmarks/claims/paper.toml``, the paper's figure, this sweep's
   figure (median, bootstrap 95 % interval, seeds, scenario) and a verdict;
 * the **ablation tables** (:func:`ablation_table`): a scenario and every
   scenario of the sweep derived from it by changing only its robust term
@@ -26,19 +26,19 @@ import numpy as np
 from .bench import Sweep
 from .compare import RATIOS, Comparison, bootstrap_median_ci, format_report, from_sweep
 from .controllers import CONTROLLERS
-from .scenarios import SCENARIO_DIR
+from .data import CLAIMS_DIR
 
 __all__ = ["CLAIMS", "Claim", "Verdict", "ablation_table", "bench_report", "evaluate_claim", "load_claims"]
 
 #: The claims file shipped beside the scenarios.
-CLAIMS = SCENARIO_DIR.parent / "claims.toml"
+CLAIMS = CLAIMS_DIR / "paper.toml"
 #: The paper's percentages are rounded to 5 points: a ratio within this of its figure reproduces it.
 PAPER_ROUNDING = 0.05
 
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper (a row of ``benchmarks/claims.toml``; see its header)."""
+    """One claim of the paper (a row of ``benchmarks/claims/paper.toml``; see its header)."""
 
     claim: str
     section: str
@@ -64,7 +64,7 @@ class Verdict:
 
 
 def load_claims(path: str | Path = CLAIMS) -> list[Claim]:
-    """The claims of ``path`` (default: the shipped ``benchmarks/claims.toml``)."""
+    """The claims of ``path`` (default: the shipped ``benchmarks/claims/paper.toml``)."""
     with Path(path).open("rb") as f:
         return [Claim(**row) for row in tomllib.load(f)["claim"]]
 
@@ -262,7 +262,7 @@ def bench_report(
         sections += [
             "## Verdicts on the paper's claims",
             "",
-            "Each row is computed from this sweep (`benchmarks/claims.toml` lists the claims). A ratio claim is "
+            "Each row is computed from this sweep (`benchmarks/claims/paper.toml` lists the claims). A ratio claim is "
             f"*reproduced* when the bootstrap 95 % interval of the median meets the paper's figure ± {PAPER_ROUNDING} "
             "(its percentages are rounded to 5 points); *larger* / *smaller improvement* when the interval lies "
             "below / above that band but below one; *not reproduced* otherwise.",

@@ -24,6 +24,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from .data import MJCF_DIR
+
 __all__ = [
     "MJCF_DIR",
     "ModelError",
@@ -34,7 +36,6 @@ __all__ = [
     "load_robot",
 ]
 
-MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
 
 _TARGET_RE = re.compile(
     r"^(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.*-]+)\.(?P<attr>\w+)(\[(?P<index>\d+)\])?$"

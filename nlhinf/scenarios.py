@@ -27,6 +27,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from .data import SCENARIO_DIR
 from .robots import ModelError, Robot, load_robot
 from .synthesis import SynthesisError, Weights
 from .trajectories import TRAJECTORIES, Reference
@@ -42,7 +43,6 @@ __all__ = [
     "load_scenario",
 ]
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "benchmarks" / "scenarios"
 INTEGRATORS = {
     "euler": "mjINT_EULER",
     "rk4": "mjINT_RK4",
