@@ -9,7 +9,7 @@ bench` puts the same table in report.md.
 
 import sys
 
-from nlhinf.controllers import make_design
+from nlhinf.design import make_design
 from nlhinf.scenarios import load_scenario
 from nlhinf.speed import format_speed, measure_speed
 

@@ -3,6 +3,60 @@
 The controllers are those of Ortega, Vargas, Vivas and Rubio (2005), "Robustness
 improvement of a nonlinear H-infinity controller for robot manipulators via
 saturation functions", J. Robotic Systems 22(8). See README.md.
+
+The Python API in one screen::
+
+    import nlhinf
+    scenario = nlhinf.load_scenario("two_link")          # or a path to a TOML file
+    design = nlhinf.make_design(scenario)                # the controllers' design: nominal model only
+    tape = nlhinf.simulate(scenario=scenario, controller="nlpid", seed=0, design=design)
+    metrics = nlhinf.compute_metrics(tape)
+
+A new controller subclasses :class:`Controller` (its docstring states the
+protocol) and is registered with :func:`register`, or loaded by
+:func:`resolve_controller` from ``PATH.py:Class``, ``module:Class`` or an
+installed package's ``nlhinf.controllers`` entry point.
 """
 
 __version__ = "0.1.0"
+
+from .controllers import (  # noqa: E402
+    CONTROLLERS,
+    NLPD,
+    NLPID,
+    RNLPID,
+    Controller,
+    Design,
+    LinearPID,
+    register,
+    resolve_controller,
+)
+from .design import make_design, prepare  # noqa: E402
+from .dynamics import NominalModel  # noqa: E402
+from .journal import RunResult  # noqa: E402
+from .metrics import compute_metrics  # noqa: E402
+from .scenario import Scenario, ScenarioError  # noqa: E402
+from .scenarios import load_scenario  # noqa: E402
+from .sim import Tape, simulate  # noqa: E402
+
+__all__ = [
+    "CONTROLLERS",
+    "NLPD",
+    "NLPID",
+    "RNLPID",
+    "Controller",
+    "Design",
+    "LinearPID",
+    "NominalModel",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "Tape",
+    "compute_metrics",
+    "load_scenario",
+    "make_design",
+    "prepare",
+    "register",
+    "resolve_controller",
+    "simulate",
+]

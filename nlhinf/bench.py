@@ -37,14 +37,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import __version__
-from .boundary_layer import LayerVerdict, visited_layer
-from .controllers import CONTROLLERS, Design
+from .boundary_layer import LayerVerdict, predicted_layer
+from .controllers import CONTROLLERS, Design, plugin_sources, resolve_controller
+from .design import prepare
 from .executor import LocalPool, WorkerDied
 from .journal import PARTIAL, Job, ResultsFolder, RunResult, atomic_write_text, code_version, strict_json
 from .metrics import compute_metrics
-from .plant import draw_factors
-from .scenarios import Scenario, ScenarioError
-from .stability import Prediction, prepare
+from .scenario import Scenario, ScenarioError
+from .stability import Prediction
 
 __all__ = ["Job", "RunResult", "Sweep", "run_sweep", "summary_rows", "write_outputs"]
 
@@ -79,9 +79,13 @@ class Sweep:
 _worker: dict = {}
 
 
-def _init_worker(scenarios: dict[str, Scenario], designs: dict[str, Design], trace_seeds: dict, code: str) -> None:
+def _init_worker(
+    scenarios: dict[str, Scenario], designs: dict[str, Design], trace_seeds: dict, code: str, plugins: tuple = ()
+) -> None:
     from .recording import git_revision
 
+    for spec in plugins:  # a worker that was not forked from the sweep loads its plugins itself
+        resolve_controller(spec)
     _worker.update(scenarios=scenarios, designs=designs, trace_seeds=trace_seeds, code=code, git=git_revision())
 
 
@@ -93,6 +97,7 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
         "scenario": scenario.name,
         "scenario_file": str(scenario.path),
         "robot": scenario.robot.name,
+        "robot_card": str(scenario.robot.card_path),
         "controller": controller,
         "seed": tape.seed,
         "control_rate_hz": scenario.control_rate,
@@ -247,7 +252,7 @@ def run_sweep(
     ------
     nlhinf.scenarios.ScenarioError
         For two scenarios of one name, an unknown controller, or a scenario
-        that :func:`nlhinf.stability.prepare` refuses.
+        that :func:`nlhinf.design.prepare` refuses.
 
     Before any run, the RNL PID of every scenario is predicted seed by seed
     (:func:`nlhinf.boundary_layer.visited_layer`), into :attr:`Sweep.layer`.
@@ -263,14 +268,10 @@ def run_sweep(
     for sc in scenarios:
         designs[sc.name], predictions[sc.name] = prepare(sc)
         seed_lists[sc.name] = tuple(seeds(sc))
-        names = tuple(controllers or sc.bench_controllers or CONTROLLERS)
-        unknown = [c for c in names if c not in CONTROLLERS]
-        if unknown:
-            raise ScenarioError(f"scenario {sc.name}: unknown controller {unknown[0]!r} in bench.controllers")
+        names = tuple(resolve_controller(c) for c in (controllers or sc.bench_controllers or CONTROLLERS))
         chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
         if "rnlpid" in chosen[sc.name] and seed_lists[sc.name]:
-            plants = [draw_factors(sc.randomised, sc.fraction, s) for s in seed_lists[sc.name]]
-            layer[sc.name] = dict(zip(seed_lists[sc.name], visited_layer(sc, designs[sc.name], plants)))
+            layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name])
     jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
     by_name = {sc.name: sc for sc in scenarios}
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
@@ -283,7 +284,8 @@ def run_sweep(
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
     trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
-    init_args = (by_name, designs, trace_seeds, code)
+    used = {j.controller for j in jobs}
+    init_args = (by_name, designs, trace_seeds, code, plugin_sources(sorted(used)))
     bar = _Progress(len(todo), progress)
 
     def task(job: Job) -> tuple[Job, str | None]:

@@ -40,6 +40,7 @@ growth is at least one, else **chatters** (bounded).
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
@@ -47,8 +48,8 @@ import numpy as np
 
 from .controllers import RNLPID, Design
 from .dynamics import NominalModel, RigidBodyDynamics
-from .plant import plant_from_factors
-from .scenarios import Scenario
+from .plant import draw_factors
+from .scenario import Scenario
 
 __all__ = ["LayerVerdict", "visited_layer"]
 
@@ -115,7 +116,7 @@ def _grid(scenario: Scenario) -> np.ndarray:
 
 def _plant_terms(scenario: Scenario, factors: Mapping[str, float], t, q, qd):
     """M (T, n, n), N (T, n) and Coulomb friction (n,) of one plant along the reference (payload included)."""
-    plant = plant_from_factors(scenario, factors)
+    plant = scenario.plant_from_factors(factors)
     dyn = RigidBodyDynamics(scenario.robot, plant.model, viscous_friction=True)
     n = scenario.robot.n
     M, N = np.empty((len(t), n, n)), np.empty((len(t), n))
@@ -295,6 +296,18 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
             )
         )
     return out
+
+
+def predicted_layer(scenario: Scenario, design: Design, seeds: Sequence[int]) -> dict[int, LayerVerdict]:
+    """:func:`visited_layer` on the plants of ``seeds``, by seed; cached like the design (nlhinf.design.cached)."""
+    import pickle
+
+    from .design import cached, design_key
+
+    key = hashlib.sha256(pickle.dumps((design, tuple(seeds)))).hexdigest()[:16]
+    plants = [draw_factors(scenario.randomised, scenario.fraction, s) for s in seeds]
+    verdicts = cached("layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants))
+    return dict(zip(seeds, verdicts))
 
 
 def visited_layer(

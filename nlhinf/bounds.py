@@ -32,34 +32,15 @@ lower estimate of the sup.
 from __future__ import annotations
 
 import itertools
-from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .controllers import Bounds
 from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
-from .scenarios import Scenario
+from .scenario import Scenario
 
-__all__ = ["Bounds", "PAPER_TWO_LINK", "box_vertices", "compute_bounds"]
-
-
-@dataclass(frozen=True)
-class Bounds:
-    """Numerical bounds of Section 5 (units: rad/s^2, -, 1/(kg m^2), kg m^2, N m s, N m)."""
-
-    Q_max: float
-    alpha: float
-    M_bar: float
-    gamma_v: float
-    gamma_d: float
-    gamma_g: float
-
-    def as_dict(self) -> dict[str, float]:
-        return asdict(self)
-
-
-#: Values reported in Section 6 of the paper for the 2-link arm.
-PAPER_TWO_LINK = {"Q_max": 6.505, "alpha": 0.7053, "M_bar": 3.5981, "gamma_v": 26.683, "gamma_g": 1.7266}
+__all__ = ["Bounds", "box_vertices", "compute_bounds"]
 
 
 def box_vertices(names: tuple[str, ...], fraction: float, limit: int) -> list[dict[str, float]]:

@@ -20,7 +20,7 @@ from typing import NoReturn
 import numpy as np
 
 from . import __version__
-from .controllers import CONTROLLERS
+from .controllers import CONTROLLERS, PluginError, load_entry_points, resolve_controller
 from .journal import ResultsFolder, ResultsFolderError, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
@@ -75,6 +75,13 @@ WORKERS = _int_in(0, 256)
 RATE = _rate
 
 
+def _controllers(text: str | None) -> tuple[str, ...] | None:
+    """``--controllers a,b,PATH.py:Class`` as registry names (plugins are loaded), or None."""
+    if not text:
+        return None
+    return tuple(resolve_controller(spec.strip()) for spec in text.split(",") if spec.strip())
+
+
 def _weights_dict(scenario) -> dict[str, object]:
     w = scenario.weights
     out: dict[str, object] = {
@@ -85,9 +92,10 @@ def _weights_dict(scenario) -> dict[str, object]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from .design import prepare
     from .sim import simulate
-    from .stability import prepare
 
+    args.controller = resolve_controller(args.controller)
     scenario = load_scenario(args.scenario)
     design, prediction = prepare(scenario, (args.controller,))
     layer = None
@@ -112,7 +120,7 @@ def _run(args: argparse.Namespace) -> int:
             "weights": _weights_dict(scenario),
             "epsilon": scenario.robust.epsilon,
             "bounds": design.bounds.as_dict(),
-            "predicted_spectral_radius": prediction.radius[args.controller],
+            "predicted_spectral_radius": prediction.radius.get(args.controller),
             "metrics": metrics,
             "version": __version__,
         }
@@ -157,14 +165,12 @@ def _warn(scenario, prediction, controllers, layer=None) -> None:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .controllers import make_design
-    from .stability import min_boundary_layer, min_control_weight, predict
+    from .design import min_boundary_layer, min_control_weight, prepare
 
     scenario = load_scenario(args.scenario)
     if args.rate is not None:
         scenario = dataclasses.replace(scenario, control_rate=args.rate)
-    design = make_design(scenario)
-    pred = predict(scenario, design)
+    design, pred = prepare(scenario, policy=False)
     print(f"{scenario.name} at {scenario.control_rate:g} Hz (frozen gains along the reference, box vertices)")
     print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
     for c, r in pred.radius.items():
@@ -220,11 +226,28 @@ def _check_layer(scenario, design, args: argparse.Namespace) -> None:
         print(f"box vertices ({len(vertices)}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
 
 
-def _compare(args: argparse.Namespace) -> int:
-    from .compare import compare, format_report
+def _converge(args: argparse.Namespace) -> int:
+    from .converge import converge, format_convergence
+    from .design import prepare
 
     scenario = load_scenario(args.scenario)
-    result = compare(scenario, seeds=range(args.first_seed, args.first_seed + args.seeds), workers=args.workers)
+    design, _ = prepare(scenario, policy=False)
+    result = converge(scenario, design, seeds=tuple(range(args.seeds)))
+    print(format_convergence(result, (scenario.integrator, scenario.physics_substeps)))
+    best = result.cheapest()
+    print(f"cheapest converged setting: {best[0]} x {best[1]}" if best else "no candidate converged")
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from .bench import run_sweep
+    from .compare import format_report, from_sweep
+
+    scenario = load_scenario(args.scenario)
+    seeds = tuple(range(args.first_seed, args.first_seed + args.seeds))
+    chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
+    sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
+    result = from_sweep(sweep, scenario.name)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
     print(format_report(result))
     return 0
@@ -253,6 +276,7 @@ def _bench(args: argparse.Namespace) -> int:
             progress=True,
             resume=args.resume,
             record=not args.no_record,
+            controllers=_controllers(args.controllers),
         )
         _bench_outputs(args, names, scenarios, sweep, folder.path)
     if sweep.interrupted:
@@ -385,13 +409,21 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        load_entry_points()  # installed plugins are choices like the built-ins
+    except PluginError as exc:
+        print(f"nlhinf: warning: {exc}", file=sys.stderr)
     parser = _Parser(prog="python -m nlhinf", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=__version__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     run = sub.add_parser("run", help="run one controller on one perturbed plant and print its metrics")
     run.add_argument("scenario", help=f"a shipped scenario ({', '.join(available_scenarios())}) or a TOML path")
-    run.add_argument("--controller", required=True, choices=tuple(CONTROLLERS))
+    run.add_argument(
+        "--controller",
+        required=True,
+        help=f"{', '.join(CONTROLLERS)}, an installed plugin, or a plugin as PATH.py:Class or module:Class",
+    )
     run.add_argument("--seed", type=SEED, default=0, help="seed of the plant's parameter draw")
     run.add_argument("--json", action="store_true", help="print one JSON object")
     run.set_defaults(func=_run)
@@ -411,11 +443,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     check.set_defaults(func=_check)
 
+    conv = sub.add_parser("converge", help="which integrator and substeps match a 16x finer RK4 reference")
+    conv.add_argument("scenario")
+    conv.add_argument("--seeds", type=_int_in(1, 100), default=2)
+    conv.set_defaults(func=_converge)
+
     comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")
     comp.add_argument("scenario")
     comp.add_argument("--seeds", type=SEEDS, default=16)
     comp.add_argument("--first-seed", type=SEED, default=0)
     comp.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
+    comp.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
     comp.set_defaults(func=_compare)
 
     bench = sub.add_parser("bench", help="the benchmark: sweep, MCAP recordings, summary and report")
@@ -425,6 +463,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     bench.add_argument("--first-seed", type=SEED, default=0)
     bench.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
+    bench.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
     bench.add_argument("--out", default="results", help="output directory (default: results)")
     bench.add_argument("--no-record", action="store_true", help="skip the MCAP recordings")
     bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
@@ -448,7 +487,15 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, ModelError, SynthesisError, BaselineError, RecordingError, ResultsFolderError) as exc:
+    except (
+        ScenarioError,
+        ModelError,
+        SynthesisError,
+        BaselineError,
+        RecordingError,
+        ResultsFolderError,
+        PluginError,
+    ) as exc:
         print(f"nlhinf: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,24 +1,23 @@
-"""Paired comparison of the controllers over randomised plants of one scenario.
+"""Paired comparison of the controllers over randomised plants of one scenario, from a sweep's results.
 
 Every seed is one perturbed plant, driven by every controller (a paired
-design: ratios are taken seed by seed, then summarised by their median). Runs
-execute in worker processes; each (controller, seed) run is a pure function of
-its inputs, so the result does not depend on the number of workers.
+design: ratios are taken seed by seed, then summarised by their median). This
+module only reads results (:func:`from_sweep`); running them is
+:func:`nlhinf.bench.run_sweep`'s.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bench import Sweep, run_sweep
+from .bench import Sweep
 from .controllers import CONTROLLERS
-from .scenarios import Scenario
+from .scenario import Scenario
 from .stability import Prediction
 
-__all__ = ["RATIOS", "Comparison", "bootstrap_median_ci", "compare", "format_report", "from_sweep"]
+__all__ = ["RATIOS", "Comparison", "bootstrap_median_ci", "format_report", "from_sweep"]
 
 #: Paired peak-error ratios reported, as (numerator, denominator).
 RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
@@ -61,21 +60,6 @@ class Comparison:
     def ratio(self, num: str, den: str, name: str = "peak_error") -> np.ndarray:
         """Paired per-seed ratio of a metric, shape (seeds, n)."""
         return self.metric(num, name) / self.metric(den, name)
-
-
-def compare(scenario: Scenario, *, seeds: Iterable[int], workers: int = 0) -> Comparison:
-    """Run every controller on the plant of every seed (no recordings).
-
-    Parameters
-    ----------
-    scenario : Scenario
-    seeds : iterable of int
-    workers : int
-        Worker processes; 0 means one per core.
-    """
-    seeds = tuple(seeds)
-    sweep = run_sweep([scenario], lambda sc: seeds, workers=workers, controllers=tuple(CONTROLLERS))
-    return from_sweep(sweep, scenario.name)
 
 
 def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
@@ -179,7 +163,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
         lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
         lines.append("")
     if skipped:
-        lines += [f"Not run here: {', '.join(skipped)} (the scenario's bench.controllers).", ""]
+        lines += [f"Not run in this sweep: {', '.join(skipped)}.", ""]
     paper = PAPER_RATIOS.get(sc.robot.name, {})
     lines.append(
         "Paired peak-error ratios, seed by seed: median "

@@ -27,28 +27,151 @@ decorating it with :func:`register`; the command line reads its choices from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import hashlib
+import importlib
+import importlib.util
+import re
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import ClassVar
 
-import mujoco
 import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
-from .bounds import Bounds, compute_bounds
 from .dynamics import NominalModel
-from .scenarios import Scenario
-from .synthesis import Synthesis, synthesize
+from .synthesis import Synthesis
 
-__all__ = ["CONTROLLERS", "Controller", "Design", "DesignError", "make_design", "register"]
+__all__ = [
+    "BUILTIN",
+    "CONTROLLERS",
+    "Bounds",
+    "ComputedTorque",
+    "Controller",
+    "Design",
+    "DesignError",
+    "PluginError",
+    "register",
+    "resolve_controller",
+    "solve_lyapunov",
+]
 
 CONTROLLERS: dict[str, type[Controller]] = {}
 
 
+#: The controllers of the paper; every other entry of :data:`CONTROLLERS` is a plugin.
+BUILTIN = ("pid", "nlpd", "nlpid", "rnlpid")
+#: Entry-point group through which installed packages add controllers (``name = "module:Class"``).
+ENTRY_POINTS = "nlhinf.controllers"
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,40}$")
+
+
+class PluginError(ValueError):
+    """A controller given by path, module or entry point that cannot be loaded; the message says why."""
+
+
 def register(cls: type[Controller]) -> type[Controller]:
     """Class decorator adding a controller to :data:`CONTROLLERS` under ``cls.name``."""
-    CONTROLLERS[cls.name] = cls
+    name = getattr(cls, "name", None)
+    if not (isinstance(cls, type) and issubclass(cls, Controller)):
+        raise PluginError(f"{cls!r} is not a subclass of nlhinf.Controller")
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise PluginError(f"controller class {cls.__name__} needs a name of letters, digits, '_' or '-'")
+    if not isinstance(getattr(cls, "label", None), str):
+        cls.label = name
+    known = CONTROLLERS.get(name)
+    if known is not None and known is not cls and known.__qualname__ != cls.__qualname__:
+        raise PluginError(f"two controllers are named {name!r}: {known.__qualname__} and {cls.__qualname__}")
+    CONTROLLERS[name] = cls
     return cls
+
+
+def _load_class(module_spec: str, attr: str) -> type:
+    if module_spec.endswith(".py"):
+        path = Path(module_spec)
+        if not path.is_file():
+            raise PluginError(f"controller file {module_spec} not found")
+        key = "nlhinf_plugin_" + hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]
+        module = sys.modules.get(key)
+        if module is None:
+            spec = importlib.util.spec_from_file_location(key, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[key] = module
+            try:
+                spec.loader.exec_module(module)
+            except Exception as exc:
+                del sys.modules[key]
+                raise PluginError(f"controller file {module_spec} does not load: {type(exc).__name__}: {exc}") from None
+    else:
+        try:
+            module = importlib.import_module(module_spec)
+        except ImportError as exc:
+            raise PluginError(f"controller module {module_spec} cannot be imported: {exc}") from None
+    cls = getattr(module, attr, None)
+    if cls is None:
+        raise PluginError(f"{module_spec} has no {attr!r}")
+    return cls
+
+
+def load_entry_points() -> None:
+    """Register the controllers that installed packages declare in the ``nlhinf.controllers`` entry points."""
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINTS):
+        if ep.name in CONTROLLERS:
+            continue
+        try:
+            cls = ep.load()
+        except Exception as exc:
+            raise PluginError(
+                f"entry point {ep.name} = {ep.value} does not load: {type(exc).__name__}: {exc}"
+            ) from None
+        register(cls)._source = ep.value
+
+
+def resolve_controller(spec: str) -> str:
+    """The registry name of a controller given as a name, ``PATH.py:Class``, ``package.module:Class`` or an
+    installed entry point, registering it on first use.
+
+    Raises
+    ------
+    PluginError
+        If nothing of that name is known or the class cannot be loaded.
+    """
+    if spec in CONTROLLERS:
+        return spec
+    if ":" in spec:
+        module_spec, _, attr = spec.rpartition(":")
+        cls = register(_load_class(module_spec, attr))
+        cls._source = spec
+        return cls.name
+    load_entry_points()
+    if spec in CONTROLLERS:
+        return spec
+    raise PluginError(
+        f"unknown controller {spec!r} (available: {', '.join(CONTROLLERS)}; or PATH.py:Class, module:Class)"
+    )
+
+
+def plugin_sources(names) -> tuple[str, ...]:
+    """How to load again, in another process, the plugins among ``names`` (their ``PATH:Class`` specs)."""
+    return tuple(CONTROLLERS[n]._source for n in names if n not in BUILTIN and hasattr(CONTROLLERS[n], "_source"))
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Numerical bounds of Section 5 (units: rad/s^2, -, 1/(kg m^2), kg m^2, N m s, N m)."""
+
+    Q_max: float
+    alpha: float
+    M_bar: float
+    gamma_v: float
+    gamma_d: float
+    gamma_g: float
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
 
 
 class DesignError(ValueError):
@@ -114,56 +237,77 @@ def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
     return (z @ y @ z.T) * (-1.0 / scale)
 
 
-def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
-    """Synthesise the gains and compute the bounds of ``scenario`` from its nominal model.
-
-    Raises
-    ------
-    nlhinf.synthesis.SynthesisError
-        If the weights are not admissible.
-    """
-    robot = scenario.robot
-    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
-    rob = scenario.robust
-    if bounds is None:
-        bounds = Bounds(**rob.bounds) if rob.bounds is not None else compute_bounds(scenario, nominal)
-    model = nominal.model
-    home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
-    return Design(
-        period=scenario.period,
-        nlpid=synthesize(scenario.weights),
-        nlpd=synthesize(scenario.weights.without_integral()),
-        home=home,
-        bounds=bounds,
-        epsilon=rob.epsilon,
-        Phi=rob.Phi,
-        phi=rob.phi,
-        layer_scale=rob.layer_scale,
-        coriolis_in_integral=scenario.coriolis_in_integral,
-    )
-
-
 class Controller:
-    """Computed torque with an external PID; subclasses choose K and Delta v.
+    """A controller of the benchmark: the protocol that built-ins and plugins follow.
 
-    Parameters
-    ----------
-    model : NominalModel
-        The controller's own model (updated in place every step).
-    design : Design
+    **The controller protocol** (what every controller, built-in or plugin, is given and must do):
 
-    Notes
-    -----
-    :meth:`compute` is called once per control period with the measured state
-    and the reference; it returns the torque, shape (n,), N m, in a buffer that
-    the next call overwrites. Per-step work uses preallocated buffers.
+    * ``Controller(model, design)``: ``model`` is the controller's *own*
+      :class:`~nlhinf.dynamics.NominalModel`, compiled from the nominal MJCF
+      (``model.update(q, qd)`` then ``model.M``, ``model.N``,
+      ``model.coriolis_product(w, out)``, ``model.gravity()``); ``design`` is
+      the :class:`Design` of the scenario (control period, the Section 3
+      syntheses, bounds, home configuration). Nothing else: a controller never
+      sees the simulated plant (its MjModel/MjData), the drawn parameters, the
+      disturbances or the payload.
+    * ``compute(q, qd, q_r, qd_r, qdd_r) -> tau``, once per control period:
+      the measured joint positions (rad) and velocities (rad/s) and the
+      reference's position, velocity and acceleration at this sample, each
+      shape (n,); it returns the joint torques, shape (n,), N m, held over the
+      period (a buffer the next call may overwrite). It keeps its own state
+      (an integral, say) and should not allocate per step.
+    * class attributes ``name`` (the registry and command-line name: letters,
+      digits, ``_``, ``-``) and ``label`` (for tables); optionally ``reads``
+      (the scenario tables of :data:`nlhinf.scenario.CONTROLLER_TABLES` it
+      depends on), ``robust_norm`` (a scalar recorded on ``/robust_term``) and
+      the classmethod ``undesignable(design)`` (why it cannot run, or None).
+
+    A plugin is such a subclass in a file (``--controller PATH.py:Class``), a
+    module (``package.module:Class``) or an installed package's
+    ``nlhinf.controllers`` entry point; :func:`resolve_controller` loads it.
+    ``benchmarks/controllers/slotine_li.py`` is a worked example.
+
+    The four built-ins share :class:`ComputedTorque`.
     """
 
     name: ClassVar[str]
     label: ClassVar[str]
-    synthesis_attr: ClassVar[str] = "nlpid"
-    #: The scenario tables of :data:`nlhinf.scenarios.CONTROLLER_TABLES` this controller reads.
+    #: The scenario tables of :data:`nlhinf.scenario.CONTROLLER_TABLES` this controller reads.
     reads: ClassVar[frozenset[str]] = frozenset()
+    #: ||Delta v|| (or any scalar) of the last step, recorded on ``/robust_term``.
+    robust_norm: float = 0.0
+
+    @classmethod
+    def undesignable(cls, design: Design) -> str | None:
+        """Why this controller cannot be built from ``design``, or None if it can."""
+        return None
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        self.model, self.design, self.n = model, design, model.n
+
+    def compute(
+        self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
+    ) -> np.ndarray:
+        """Torque, shape (n,), N m, for the measured state and the reference at this sample."""
+        raise NotImplementedError
+
+    def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray | None:
+        """Feedback gain K_eff of ``v = qdd_r - K_eff x`` near the reference at ``(q, qd)``, shape (n, 3n).
+
+        ``x = [ed, e, int e]``. The sampled-data check (:mod:`nlhinf.stability`)
+        uses it with the gains frozen at that state; a controller that is not
+        of this computed-torque form returns None and is not checked.
+        """
+        return None
+
+
+class ComputedTorque(Controller):
+    """Computed torque with an external PID, ``tau = Mhat v + Nhat``; subclasses choose K and Delta v.
+
+    Per-step work uses preallocated buffers.
+    """
+
+    synthesis_attr: ClassVar[str] = "nlpid"
 
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
@@ -174,10 +318,8 @@ class Controller:
         reason = self.undesignable(design)
         if reason is not None:
             raise DesignError(f"{self.name}: {reason}")
-        n = model.n
-        self.model = model
-        self.design = design
-        self.n = n
+        super().__init__(model, design)
+        n = self.n
         syn: Synthesis = getattr(design, self.synthesis_attr)
         self.synthesis = syn
         # The T that the nominal C multiplies in eq. (19): T, or [T1 T2 0] for the ablation without C T3 int e.
@@ -250,7 +392,7 @@ class Controller:
 
 
 @register
-class LinearPID(Controller):
+class LinearPID(ComputedTorque):
     """Computed torque with a linear PID of constant gains.
 
     K is the NL PID's K(q, qd) evaluated once on the nominal model at the home
@@ -277,7 +419,7 @@ class LinearPID(Controller):
 
 
 @register
-class NLPD(Controller):
+class NLPD(ComputedTorque):
     """NL PD of Feng and Postlethwaite (ref. 11): eq. (19) with w3 = 0."""
 
     name = "nlpd"
@@ -286,7 +428,7 @@ class NLPD(Controller):
 
 
 @register
-class NLPID(Controller):
+class NLPID(ComputedTorque):
     """NL PID: eq. (19) with the state-dependent gains of Section 4."""
 
     name = "nlpid"
@@ -295,7 +437,7 @@ class NLPID(Controller):
 
 
 @register
-class RNLPID(Controller):
+class RNLPID(ComputedTorque):
     """RNL PID: NL PID plus the robust term Delta v of Section 5.2.
 
     ``v = qdd_r - K(q, qd) x + Delta v`` (26) with, at every control step,

@@ -9,9 +9,11 @@ and a source checkout (or an editable install) finds it in the folders.
 
 from __future__ import annotations
 
+import hashlib
+from functools import cache
 from pathlib import Path
 
-__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR"]
+__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version"]
 
 _HERE = Path(__file__).resolve().parent
 
@@ -27,3 +29,15 @@ MJCF_DIR = _folder("_mjcf", "mjcf")
 SCENARIO_DIR = _folder("_scenarios", "benchmarks", "scenarios")
 #: The paper's claims that the report's verdict table tests.
 CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
+
+
+@cache
+def code_version() -> str:
+    """Content hash of the package's source (and MuJoCo's version): runs made by other code are not reused."""
+    import mujoco
+
+    h = hashlib.sha256(mujoco.__version__.encode())
+    for path in sorted(_HERE.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]

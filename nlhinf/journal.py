@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
 import json
 import math
 import os
@@ -27,6 +26,8 @@ from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+from .data import code_version
 
 __all__ = [
     "Job",
@@ -129,17 +130,6 @@ def strict_json(value: Any) -> Any:
     if hasattr(value, "tolist"):  # numpy scalars and arrays
         return strict_json(value.tolist())
     return value
-
-
-def code_version() -> str:
-    """Content hash of the package's source (and MuJoCo's version): runs made by other code are not reused."""
-    import mujoco
-
-    h = hashlib.sha256(mujoco.__version__.encode())
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()[:16]
 
 
 def _fsync_dir(folder: Path) -> None:

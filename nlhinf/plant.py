@@ -16,9 +16,43 @@ import mujoco
 import numpy as np
 
 from .robots import Robot
-from .scenarios import Payload, Scenario
 
-__all__ = ["Plant", "build_plant", "compile_perturbed", "draw_factors", "plant_from_factors"]
+__all__ = ["INTEGRATORS", "Payload", "PhysicsOptions", "Plant", "build_plant", "compile_perturbed", "draw_factors"]
+
+INTEGRATORS = {
+    "euler": "mjINT_EULER",
+    "rk4": "mjINT_RK4",
+    "implicit": "mjINT_IMPLICIT",
+    "implicitfast": "mjINT_IMPLICITFAST",
+}
+
+
+@dataclass(frozen=True)
+class PhysicsOptions:
+    """MuJoCo's step (s) and integrator (a key of :data:`INTEGRATORS`) for a plant."""
+
+    timestep: float
+    integrator: str = "rk4"
+
+    def apply(self, spec: mujoco.MjSpec) -> None:
+        spec.option.timestep = self.timestep
+        spec.option.integrator = getattr(mujoco.mjtIntegrator, INTEGRATORS[self.integrator])
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A payload picked up at the flange during the run, unknown to the controllers.
+
+    At ``time`` the carrier body ``body`` (massless in the MJCF) takes the
+    payload's mass, centre of mass ``offset`` (m, in the body's frame) and the
+    inertia of a uniform cube of edge ``size`` (m); see :mod:`nlhinf.sim`.
+    """
+
+    body: str
+    mass: float
+    time: float
+    offset: tuple[float, float, float]
+    size: float
 
 
 def draw_factors(names: tuple[str, ...], fraction: float, seed: int) -> dict[str, float]:
@@ -28,17 +62,19 @@ def draw_factors(names: tuple[str, ...], fraction: float, seed: int) -> dict[str
     return {name: 1.0 + float(x) for name, x in zip(names, draws)}
 
 
-def _perturbed_spec(robot: Robot, factors: Mapping[str, float], scenario: Scenario | None) -> mujoco.MjSpec:
+def _perturbed_spec(robot: Robot, factors: Mapping[str, float], options: PhysicsOptions | None) -> mujoco.MjSpec:
     spec = robot.spec()
     robot.perturb(spec, factors)
-    if scenario is not None:
-        scenario.apply_options(spec)
+    if options is not None:
+        options.apply(spec)
     return spec
 
 
-def compile_perturbed(robot: Robot, factors: Mapping[str, float], scenario: Scenario | None = None) -> mujoco.MjModel:
+def compile_perturbed(
+    robot: Robot, factors: Mapping[str, float], options: PhysicsOptions | None = None
+) -> mujoco.MjModel:
     """Compile the robot's spec with its parameters scaled by ``factors``."""
-    return _perturbed_spec(robot, factors, scenario).compile()
+    return _perturbed_spec(robot, factors, options).compile()
 
 
 @dataclass
@@ -92,16 +128,13 @@ class Plant:
             self._carrier = None
 
 
-def build_plant(scenario: Scenario, seed: int) -> Plant:
-    """Draw the plant of ``(scenario, seed)`` and compile it with the scenario's physics options."""
-    return plant_from_factors(scenario, draw_factors(scenario.randomised, scenario.fraction, seed))
+def build_plant(robot: Robot, factors: Mapping[str, float], options: PhysicsOptions | None = None) -> Plant:
+    """The plant with the robot's parameters scaled by ``factors`` (a seed's draw, or a box vertex), at home.
 
-
-def plant_from_factors(scenario: Scenario, factors: Mapping[str, float]) -> Plant:
-    """The plant with the robot's parameters scaled by ``factors`` (a seed's draw, or a box vertex)."""
-    robot = scenario.robot
+    :meth:`nlhinf.scenario.Scenario.plant` gives the plant of a (scenario, seed).
+    """
     factors = dict(factors)
-    spec = _perturbed_spec(robot, factors, scenario)
+    spec = _perturbed_spec(robot, factors, options)
     model = spec.compile()
     values = {p.name: p.targets[0].get(spec) for p in robot.parameters.values()}
     data = mujoco.MjData(model)

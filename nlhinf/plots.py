@@ -11,13 +11,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .controllers import CONTROLLERS  # noqa: E402
+from .controllers import CONTROLLERS
 
 __all__ = ["COLOURS", "error_traces", "ratio_boxplots"]
 
@@ -25,11 +23,11 @@ __all__ = ["COLOURS", "error_traces", "ratio_boxplots"]
 COLOURS = {"pid": "#7f7f7f", "nlpd": "#d62728", "nlpid": "#1f77b4", "rnlpid": "#2ca02c"}
 
 
-def _save(fig, path: str | os.PathLike) -> Path:
+def _save(fig: Figure, path: str | os.PathLike) -> Path:
+    # Figure objects draw without pyplot's global state or a backend switch (Agg renders PNGs).
     path = Path(path)
-    tmp = path.with_name(path.stem + ".partial.png")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.partial.png")
     fig.savefig(tmp, dpi=110)
-    plt.close(fig)
     os.replace(tmp, path)
     return path
 
@@ -39,7 +37,8 @@ def error_traces(traces: dict[str, dict], joints: tuple[str, ...], title: str, p
     n = len(joints)
     cols = 2 if n > 3 else 1
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 2.2 * rows + 0.6), sharex=True, squeeze=False)
+    fig = Figure(figsize=(6.5 * cols, 2.2 * rows + 0.6))
+    axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
     for j, name in enumerate(joints):
         ax = axes[j % rows, j // rows]
         for c, trace in traces.items():
@@ -57,7 +56,9 @@ def error_traces(traces: dict[str, dict], joints: tuple[str, ...], title: str, p
 def ratio_boxplots(ratios: dict[str, np.ndarray], joints: tuple[str, ...], title: str, path: str | os.PathLike) -> Path:
     """Box plots of per-seed ratios, ``ratios[label] = (seeds, n)``, one group per joint."""
     labels = list(ratios)
-    fig, ax = plt.subplots(figsize=(1.3 * len(joints) * max(1, len(labels)) / 2 + 2, 3.4))
+    # one group per joint; at most ~9 inches (about 1000 px) wide, to read on a laptop screen
+    fig = Figure(figsize=(min(9.0, 1.2 * len(joints) + 3.0), 3.6))
+    ax = fig.subplots()
     width = 0.8 / max(1, len(labels))
     for i, label in enumerate(labels):
         data = [v[np.isfinite(v)] for v in ratios[label].T]
@@ -65,7 +66,7 @@ def ratio_boxplots(ratios: dict[str, np.ndarray], joints: tuple[str, ...], title
         bp = ax.boxplot(
             data, positions=pos, widths=width * 0.9, patch_artist=True, manage_ticks=False, medianprops={"color": "k"}
         )
-        colour = plt.cm.tab10(i)
+        colour = colormaps["tab10"](i)
         for box in bp["boxes"]:
             box.set_facecolor(colour)
             box.set_alpha(0.6)

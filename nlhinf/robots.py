@@ -41,13 +41,6 @@ _TARGET_RE = re.compile(
     r"^(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.*-]+)\.(?P<attr>\w+)(\[(?P<index>\d+)\])?$"
 )
 _LISTS = {"body": "bodies", "geom": "geoms", "site": "sites", "joint": "joints", "actuator": "actuators"}
-_FINDERS = {
-    "body": "body",
-    "geom": "geom",
-    "site": "site",
-    "joint": "joint",
-    "actuator": "actuator",
-}
 
 
 class ModelError(ValueError):
@@ -72,7 +65,7 @@ class Target:
         return cls(m.group("kind"), m.group("name"), m.group("attr"), None if index is None else int(index))
 
     def element(self, spec: mujoco.MjSpec):
-        el = getattr(spec, _FINDERS[self.kind])(self.name)
+        el = getattr(spec, self.kind)(self.name)  # MjSpec.body(name), .geom(name), ...
         if el is None:
             raise ModelError(f"{self.kind} {self.name!r} not found in the MJCF")
         if not hasattr(el, self.attribute):
@@ -173,6 +166,7 @@ class Robot:
     parameters: dict[str, Parameter]
     runaway_torque: float = 1e6
     payload_carriers: tuple[str, ...] = ()
+    card_path: Path | None = None
     overrides: tuple[tuple[Target, float | bool], ...] = ()
 
     @property
@@ -223,23 +217,53 @@ class Robot:
                 raise ModelError(f"robot {self.name}: payload carrier {name!r} is not a massless body of the MJCF")
 
 
+#: Entry-point group through which installed packages add robots: ``name = "module:function"``, the
+#: function returning the path of the robot's card (whose ``mjcf`` is relative to it).
+ENTRY_POINTS = "nlhinf.robots"
+
+
+def _installed_cards() -> dict[str, Path]:
+    from importlib.metadata import entry_points
+
+    out = {}
+    for ep in entry_points(group=ENTRY_POINTS):
+        try:
+            out[ep.name] = Path(ep.load()())
+        except Exception as exc:
+            raise ModelError(f"robot entry point {ep.name} = {ep.value} does not load: {exc}") from None
+    return out
+
+
 def available_robots() -> list[str]:
-    """Names of the robots shipped under ``mjcf/``."""
-    return sorted(p.stem for p in MJCF_DIR.glob("*.toml"))
+    """Names of the robots shipped under ``mjcf/`` and of those installed packages declare."""
+    return sorted({p.stem for p in MJCF_DIR.glob("*.toml")} | set(_installed_cards()))
+
+
+def _card_path(name: str) -> Path:
+    if name.endswith(".toml") or "/" in name:
+        path = Path(name)
+        if not path.is_file():
+            raise ModelError(f"robot card {name} not found")
+        return path
+    shipped = MJCF_DIR / f"{name}.toml"
+    if shipped.is_file():
+        return shipped
+    installed = _installed_cards().get(name)
+    if installed is not None and installed.is_file():
+        return installed
+    raise ModelError(f"unknown robot {name!r} (available: {', '.join(available_robots())}; or a card's path)")
 
 
 @cache
 def load_robot(name: str) -> Robot:
-    """Load a robot card by registry name.
+    """Load a robot card: a shipped name, an installed entry point's name, or the path of a card file.
 
     Raises
     ------
     ModelError
         Unknown robot, or a card that is incomplete or names missing elements.
     """
-    card_path = MJCF_DIR / f"{name}.toml"
-    if not card_path.is_file():
-        raise ModelError(f"unknown robot {name!r} (available: {', '.join(available_robots())})")
+    card_path = _card_path(name)
     try:
         with card_path.open("rb") as f:
             card = tomllib.load(f)
@@ -251,8 +275,8 @@ def load_robot(name: str) -> Robot:
             for pname, p in card.get("parameters", {}).items()
         }
         robot = Robot(
-            name=name,
-            mjcf_path=MJCF_DIR / card["mjcf"],
+            name=card_path.stem if card_path.parent != MJCF_DIR else name,
+            mjcf_path=card_path.parent / card["mjcf"],
             joints=tuple(card["joints"]),
             actuators=tuple(card["actuators"]),
             position_sensors=tuple(card["position_sensors"]),
@@ -263,6 +287,7 @@ def load_robot(name: str) -> Robot:
             runaway_torque=float(card["runaway_torque"]),
             payload_carriers=tuple(card.get("payload_carriers", ())),
             overrides=tuple((Target.parse(k), v) for k, v in card.get("set", {}).items()),
+            card_path=card_path.resolve(),
         )
     except KeyError as exc:
         raise ModelError(f"robot card {card_path.name} lacks the field {exc.args[0]!r}") from None

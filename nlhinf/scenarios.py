@@ -15,22 +15,36 @@ matrix).
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
 import math
-import re
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from .data import SCENARIO_DIR
+from .plant import INTEGRATORS
 from .robots import ModelError, Robot, load_robot
-from .synthesis import SynthesisError, Weights
+from .scenario import (
+    BOUND_NAMES,
+    LAYER_VARIABLES,
+    MAX_BOUND_CONFIGURATIONS,
+    MAX_BOUND_DIRECTIONS,
+    MAX_BOUND_VERTICES,
+    MAX_PHYSICS_STEPS,
+    MAX_STEPS,
+    MAX_SUBSTEPS,
+    NAME_PATTERN,
+    PHI_VELOCITIES,
+    WEIGHT_RANGE,
+    Disturbance,
+    Payload,
+    Robust,
+    Scenario,
+    ScenarioError,
+)
 from .trajectories import TRAJECTORIES, Reference
+from .weights import SynthesisError, Weights
 
 __all__ = [
     "SCENARIO_DIR",
@@ -42,219 +56,6 @@ __all__ = [
     "available_scenarios",
     "load_scenario",
 ]
-
-INTEGRATORS = {
-    "euler": "mjINT_EULER",
-    "rk4": "mjINT_RK4",
-    "implicit": "mjINT_IMPLICIT",
-    "implicitfast": "mjINT_IMPLICITFAST",
-}
-
-
-class ScenarioError(ValueError):
-    """A scenario that cannot be run; the message is one line naming the problem."""
-
-
-@dataclass(frozen=True)
-class Disturbance:
-    """A step torque on one joint, unknown to the controllers.
-
-    Attributes
-    ----------
-    joint : int
-        Joint index.
-    torque : float
-        N m, from ``start`` on.
-    start : float
-        s.
-    """
-
-    joint: int
-    torque: float
-    start: float
-
-
-@dataclass(frozen=True)
-class Payload:
-    """A payload picked up at the flange during the run, unknown to the controllers.
-
-    At ``time`` the carrier body ``body`` (massless in the MJCF) takes the
-    payload's mass, centre of mass ``offset`` (m, in the body's frame) and the
-    inertia of a uniform cube of edge ``size`` (m); see :mod:`nlhinf.sim`.
-    """
-
-    body: str
-    mass: float
-    time: float
-    offset: tuple[float, float, float]
-    size: float
-
-
-#: Practical limits, refused before any work starts (a run's tape holds ~10 arrays of steps x n floats).
-MAX_STEPS = 5_000_000  # control periods per run
-MAX_PHYSICS_STEPS = 50_000_000  # physics steps per run
-MAX_SUBSTEPS = 1000
-MAX_BOUND_CONFIGURATIONS = 10_000
-MAX_BOUND_VERTICES = 65_536
-MAX_BOUND_DIRECTIONS = 10_000
-#: Weight matrices: entries at most 1e12 in magnitude, eigenvalues at least 1e-12 (and 1e-12 of the largest).
-WEIGHT_RANGE = (1e-12, 1e12)
-#: A scenario's name names folders and files: letters, digits, '_' and '-'.
-NAME_PATTERN = re.compile(r"^[A-Za-z0-9_-]{1,100}$")
-#: Scenario tables that only some controllers read (each controller lists those it reads in ``reads``).
-CONTROLLER_TABLES = frozenset({"robust", "controller"})
-#: The Section 5 constants a scenario may give explicitly (``[robust.bounds]``), in
-#: :class:`nlhinf.bounds.Bounds` order; ``gamma_d`` may be left out (0).
-BOUND_NAMES = ("Q_max", "alpha", "M_bar", "gamma_v", "gamma_d", "gamma_g")
-#: ``[robust] phi``: the velocity s in ``phi = gamma_v ||s||^2 + gamma_d ||s|| + gamma_g``.
-PHI_VELOCITIES = ("qd", "ed")
-#: ``[robust] layer``: the vector w whose norm the boundary layer epsilon measures, as a multiple of B'Px.
-LAYER_VARIABLES = {"BtPx": 1.0, "BtdPsi": 2.0}
-
-
-@dataclass(frozen=True)
-class Robust:
-    """The RNL PID's robust term (Section 5): boundary layer, Lyapunov weight and bounds.
-
-    Attributes
-    ----------
-    epsilon : float
-        Boundary-layer thickness of eqs. (25)/(30), in units of ``||w||`` (see ``layer``).
-    Phi : ndarray, shape (3n, 3n)
-        Right-hand side of the Lyapunov equation for P(t).
-    bounds : dict of str to float, or None
-        The Section 5 constants used as given (:data:`BOUND_NAMES`), or None:
-        computed by :func:`nlhinf.bounds.compute_bounds` over the box.
-    phi : str
-        ``"qd"``: ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g`` (a bound
-        on ||Delta N|| whatever the reference does); ``"ed"``: the same with the
-        velocity error, as Section 6 prints it.
-    layer : str
-        ``"BtPx"``: ``w = B'Px``, the normalisation of eq. (25);
-        ``"BtdPsi"``: ``w = B' dPsi/dx = 2 B'Px``, eq. (30) read literally with
-        ``Psi = x'Px``, which halves the layer for the same epsilon and doubles
-        the linear branch's gain ``(xi / epsilon) w``.
-    """
-
-    epsilon: float
-    Phi: np.ndarray
-    bounds: dict[str, float] | None = None
-    phi: str = "qd"
-    layer: str = "BtdPsi"
-
-    @property
-    def layer_scale(self) -> float:
-        """w as a multiple of B'Px (1 or 2)."""
-        return LAYER_VARIABLES[self.layer]
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A validated scenario (see the shipped files for every field's meaning)."""
-
-    name: str
-    description: str
-    path: Path
-    robot: Robot
-    duration: float
-    control_rate: float
-    physics_substeps: int
-    integrator: str
-    reference: Reference
-    disturbances: tuple[Disturbance, ...]
-    payload: Payload | None
-    weights: Weights
-    robust: Robust
-    fraction: float
-    randomised: tuple[str, ...]
-    bound_parameters: tuple[str, ...]
-    bound_configurations: int
-    bound_vertices: int
-    bound_directions: int
-    max_error: float
-    max_torque: float
-    stability_action: str
-    viscous_friction_known: bool
-    coriolis_in_integral: bool = True
-    bench_seeds: int | None = None
-    bench_controllers: tuple[str, ...] | None = None
-    base: str | None = None
-    base_changes: tuple[str, ...] = ()
-
-    @property
-    def content_hash(self) -> str:
-        """Hash of everything a run of this scenario depends on: its fields, the robot card and the MJCF file.
-
-        Name, description and file path are left out (renaming a file does not
-        change its runs); ``--resume`` reuses a run only for an equal hash.
-        """
-        h = hashlib.sha256()
-        skip = {"name", "description", "path", "base", "base_changes", "bench_seeds", "bench_controllers"}
-        for f in dataclasses.fields(self):
-            if f.name not in skip:
-                h.update(f.name.encode())
-                _hash_value(h, getattr(self, f.name))
-        h.update(self.robot.mjcf_path.read_bytes())
-        return h.hexdigest()[:16]
-
-    def runs_as_base(self, reads: frozenset[str]) -> bool:
-        """Whether a controller that reads the ``reads`` tables (beyond the shared ones) runs here as in the base.
-
-        Every controller reads every table but ``robust`` and ``controller``
-        (:data:`CONTROLLER_TABLES`); ``bench`` changes no run. A derived
-        scenario that changes only tables a controller does not read gives
-        that controller's runs bit for bit.
-        """
-        if self.base is None:
-            return False
-        changed = set(self.base_changes) - {"bench"}
-        return changed <= CONTROLLER_TABLES - reads
-
-    @property
-    def period(self) -> float:
-        """Control period Ts, s."""
-        return 1.0 / self.control_rate
-
-    @property
-    def physics_timestep(self) -> float:
-        """MuJoCo integration step, s (the control period divided by the substeps)."""
-        return self.period / self.physics_substeps
-
-    @property
-    def steps(self) -> int:
-        """Number of control periods in a run."""
-        return int(round(self.duration * self.control_rate))
-
-    def apply_options(self, spec: mujoco.MjSpec) -> None:
-        """Set the physics step and integrator of a plant spec."""
-        spec.option.timestep = self.physics_timestep
-        spec.option.integrator = getattr(mujoco.mjtIntegrator, INTEGRATORS[self.integrator])
-
-
-def _hash_value(h, value: Any) -> None:
-    """Feed ``value`` to the hash ``h`` exactly (floats and arrays by their bits)."""
-    if isinstance(value, np.ndarray):
-        h.update(str(value.shape).encode())
-        h.update(np.ascontiguousarray(value, dtype=float).tobytes())
-    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
-        h.update(type(value).__name__.encode())
-        for f in dataclasses.fields(value):
-            h.update(f.name.encode())
-            _hash_value(h, getattr(value, f.name))
-    elif isinstance(value, dict):
-        for k in sorted(value, key=str):
-            h.update(str(k).encode())
-            _hash_value(h, value[k])
-    elif isinstance(value, (list, tuple)):
-        h.update(f"[{len(value)}".encode())
-        for v in value:
-            _hash_value(h, v)
-    elif isinstance(value, float):
-        h.update(value.hex().encode())
-    elif isinstance(value, Path):  # where a file lives does not change what it holds (hashed separately)
-        h.update(value.name.encode())
-    else:
-        h.update(repr(value).encode())
 
 
 def available_scenarios() -> list[str]:
@@ -486,29 +287,19 @@ def _robust(rt: _Table, n: int) -> Robust:
     return Robust(epsilon=epsilon, Phi=Phi, bounds=bounds, phi=phi, layer=layer)
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Read and validate a scenario.
-
-    Parameters
-    ----------
-    name_or_path : str or Path
-        A shipped scenario name (``two_link``) or a path to a TOML file.
-
-    Raises
-    ------
-    ScenarioError
-        For any malformed, incomplete or inconsistent field.
-    """
-    path = resolve(name_or_path)
-    data = read_scenario_data(path)
-    top = _Table(data, "scenario")
+def _robot(top: _Table, path: Path) -> Robot:
+    """The scenario's robot: a shipped or installed name, or a card's path relative to the file."""
     try:
-        robot = load_robot(top.string("robot"))
+        ref = top.string("robot")
+        if (ref.endswith(".toml") or "/" in ref) and not Path(ref).is_absolute():
+            ref = str(path.parent / ref)  # a card's path is relative to the scenario file
+        return load_robot(ref)
     except ModelError as exc:
         raise ScenarioError(str(exc)) from None
-    n = robot.n
 
-    ref_t = top.table("reference")
+
+def _reference(ref_t: _Table, robot: Robot) -> Reference:
+    """``[reference]``: a registered trajectory kind and its finite numeric arguments."""
     kind = ref_t.string("kind", choices=tuple(TRAJECTORIES))
     cls = TRAJECTORIES[kind]
     kwargs = {k: v for k, v in ref_t.data.items() if k != "kind"}
@@ -521,10 +312,14 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         reference = cls(**kwargs)
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"reference ({kind}): {exc}") from None
-    if reference.n != n:
-        raise ScenarioError(f"reference has {reference.n} joints, robot {robot.name} has {n}")
+    if reference.n != robot.n:
+        raise ScenarioError(f"reference has {reference.n} joints, robot {robot.name} has {robot.n}")
     ref_t.finish()
+    return reference
 
+
+def _timing(top: _Table) -> tuple[float, float, int]:
+    """``control_rate``, ``duration`` and ``physics_substeps``, within the run-size limits."""
     control_rate = top.number("control_rate", positive=True, hi=1e7)
     duration = top.number("duration", positive=True)
     substeps = top.integer("physics_substeps", 1, maximum=MAX_SUBSTEPS)
@@ -535,6 +330,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             f"long for one run (at most {MAX_STEPS:g} and {MAX_PHYSICS_STEPS:g})"
         )
 
+    return control_rate, duration, substeps
+
+
+def _disturbances(top: _Table, robot: Robot, duration: float) -> tuple[Disturbance, ...]:
+    """``[[disturbances]]``: step torques on named joints, starting within the run."""
     disturbances = []
     dist_list = top._get("disturbances", [])
     if not isinstance(dist_list, list):
@@ -552,6 +352,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         disturbances.append(Disturbance(joint, torque, start))
         dt.finish()
 
+    return tuple(disturbances)
+
+
+def _payload(top: _Table, robot: Robot, duration: float) -> Payload | None:
+    """``[payload]``: a mass picked up during the run by one of the card's massless carriers."""
     payload = None
     if "payload" in top.data:
         pt = top.table("payload")
@@ -581,6 +386,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             raise ScenarioError(f"payload.time = {payload.time:g} s is not within the run (duration {duration:g} s)")
         pt.finish()
 
+    return payload
+
+
+def _weights(top: _Table, n: int) -> Weights:
+    """``[weights]``: the blocks of W'W (matrices as a number, n numbers or n x n)."""
     wt = top.table("weights")
     try:
         weights = Weights(
@@ -595,8 +405,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"weights: {exc}") from None
     wt.finish()
 
-    robust = _robust(top.table("robust"), n)
+    return weights
 
+
+def _uncertainty(top: _Table, robot: Robot) -> tuple[float, list[str], list[str], int, int, int]:
+    """``[uncertainty]``: the plant's randomisation and the box the bounds are computed over."""
     ut = top.table("uncertainty")
     # Beyond +-50 % a mass or a length could approach zero: no physical plant, no meaningful bound.
     fraction = ut.number("fraction", lo=0.0, hi=0.5)
@@ -607,6 +420,34 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     bound_directions = ut.integer("bound_directions", 64, minimum=2, maximum=MAX_BOUND_DIRECTIONS)
     ut.finish()
 
+    return fraction, names, bound_names, bound_configurations, bound_vertices, bound_directions
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Read and validate a scenario.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped scenario name (``two_link``) or a path to a TOML file.
+
+    Raises
+    ------
+    ScenarioError
+        For any malformed, incomplete or inconsistent field.
+    """
+    path = resolve(name_or_path)
+    data = read_scenario_data(path)
+    top = _Table(data, "scenario")
+    robot = _robot(top, path)
+    n = robot.n
+    reference = _reference(top.table("reference"), robot)
+    control_rate, duration, substeps = _timing(top)
+    disturbances = _disturbances(top, robot, duration)
+    payload = _payload(top, robot, duration)
+    weights = _weights(top, n)
+    robust = _robust(top.table("robust"), n)
+    fraction, names, bound_names, bound_configurations, bound_vertices, bound_directions = _uncertainty(top, robot)
     lt = top.table("limits", required=False)
     max_error = lt.number("max_error", 3.0, positive=True)
     max_torque = lt.number("max_torque", robot.runaway_torque, positive=True)
@@ -647,7 +488,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         physics_substeps=substeps,
         integrator=top.string("integrator", "rk4", choices=tuple(INTEGRATORS)),
         reference=reference,
-        disturbances=tuple(disturbances),
+        disturbances=disturbances,
         payload=payload,
         weights=weights,
         robust=robust,

@@ -30,8 +30,8 @@ import numpy as np
 
 from .controllers import CONTROLLERS, Design
 from .dynamics import NominalModel
-from .plant import Plant, build_plant
-from .scenarios import Scenario
+from .plant import Plant
+from .scenario import Scenario
 
 __all__ = ["Tape", "simulate"]
 
@@ -120,7 +120,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     robot = scenario.robot
     n = robot.n
     if plant is None:
-        plant = build_plant(scenario, seed)
+        plant = scenario.plant(seed)
     m, d = plant.model, plant.data
     mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home))
     nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)

@@ -15,15 +15,14 @@ import time
 import mujoco
 
 from .controllers import CONTROLLERS, Design
-from .plant import build_plant
-from .scenarios import Scenario
+from .scenario import Scenario
 from .sim import simulate
 
 __all__ = ["measure_speed", "format_speed"]
 
 
 def _bare_plant(scenario: Scenario, duration: float) -> float:
-    plant = build_plant(scenario, 0)
+    plant = scenario.plant(0)
     m, d = plant.model, plant.data
     steps = int(round(duration / m.opt.timestep))
     t0 = time.perf_counter()

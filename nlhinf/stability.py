@@ -22,8 +22,8 @@ fastest mode ``ed_{k+1} ~ (1 - Ts / (w_u^2 lambda(M))) ed_k``; with
 ``lambda_min(M) = 0.14 kg m^2``, that factor is about -70 (the check's radius
 at 1 kHz is 70-80).
 
-Design rules derived from the same map (:func:`min_control_weight`,
-:func:`min_boundary_layer`). Stability alone (radius < 1) still lets the fast
+Design rules derived from the same map (:func:`nlhinf.design.min_control_weight`,
+:func:`nlhinf.design.min_boundary_layer`). Stability alone (radius < 1) still lets the fast
 mode flip sign every sample, i.e. over-correct within one period, which leaves
 no margin for what the frozen analysis ignores. The rules therefore ask that
 every eigenvalue of the map, at every box vertex and frozen state, have a
@@ -56,19 +56,17 @@ predicted by :mod:`nlhinf.boundary_layer`.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from .bounds import Bounds, box_vertices
-from .controllers import CONTROLLERS, Design, make_design
+from .bounds import box_vertices
+from .controllers import CONTROLLERS, Design
 from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
-from .scenarios import Scenario, ScenarioError
-from .synthesis import SynthesisError
+from .scenario import Scenario
 
-__all__ = ["prepare", "Prediction", "min_boundary_layer", "min_control_weight", "predict", "zoh_error_map"]
+__all__ = ["EXCESS_TOL", "Prediction", "predict", "zoh_error_map"]
 
 
 #: Relative growth per period above the continuous frozen loop's that counts as a sampling instability.
@@ -281,6 +279,8 @@ def predict(
             undesignable[name] = reason
             continue
         ctrl = CONTROLLERS[name](nominal, design)
+        if ctrl.linear_gain(q[0], qd[0]) is None:  # not of the computed-torque form: nothing to freeze
+            continue
         gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
         radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period)
         worst[name] = float(tc[p])
@@ -292,95 +292,3 @@ def predict(
     return Prediction(
         radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable
     )
-
-
-def _round_up(x: float, digits: int = 2) -> float:
-    if x <= 0:
-        return x
-    e = math.floor(math.log10(x)) - digits + 1
-    return math.ceil(x / 10**e - 1e-9) * 10**e
-
-
-def _bisect_log(ok, lo: float, hi: float, iters: int = 30) -> float:
-    """Smallest value in [lo, hi] (log scale) with ok(value) true, assuming monotonicity."""
-    if not ok(hi):
-        raise ValueError(f"no value up to {hi:g} meets the target")
-    if ok(lo):
-        return lo
-    for _ in range(iters):
-        mid = math.sqrt(lo * hi)
-        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
-    return hi
-
-
-def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
-    """Design rule for ``w_u`` at the scenario's rate (module docstring).
-
-    Parameters
-    ----------
-    bounds : Bounds
-        The scenario's bounds (they do not depend on the weights).
-
-    Returns
-    -------
-    float
-        ``w_u``, rounded up to two significant digits.
-    """
-    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
-    ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
-    linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
-    n = scenario.robot.n
-
-    def ok(wu: float) -> bool:
-        sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * np.eye(n)))
-        pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
-        return min(pred.min_real.values()) >= 0.0
-
-    return _round_up(_bisect_log(ok, 1e-4, 10.0, iters=16))
-
-
-def min_boundary_layer(scenario: Scenario, design: Design) -> float:
-    """Design rule for the RNL PID's ``epsilon`` at the scenario's rate, rounded up to two digits."""
-    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
-    ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
-
-    def ok(eps: float) -> bool:
-        pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
-        return pred.layer_min_real["rnlpid"] >= 0.0
-
-    return _round_up(_bisect_log(ok, 1e-8, 1e8, iters=16))
-
-
-def prepare(scenario: Scenario, controllers: tuple[str, ...] | None = None) -> tuple[Design, Prediction]:
-    """Design the controllers of ``scenario`` and check its sampled loop.
-
-    Parameters
-    ----------
-    scenario : Scenario
-    controllers : tuple of str, optional
-        The controllers about to run (default: all registered).
-
-    Raises
-    ------
-    nlhinf.scenarios.ScenarioError
-        If the weights are not admissible, if one of ``controllers`` cannot be
-        designed (:attr:`Prediction.undesignable`), or if one is predicted
-        unstable and the scenario's ``stability.action`` is ``"refuse"``.
-        With ``"warn"`` the prediction is returned for the caller to report.
-    """
-    try:
-        design = make_design(scenario)
-    except SynthesisError as exc:
-        raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
-    prediction = predict(scenario, design)
-    for c in controllers or ():
-        if c in prediction.undesignable:
-            raise ScenarioError(f"scenario {scenario.name}: {c} cannot be designed: {prediction.undesignable[c]}")
-    bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
-    if bad and scenario.stability_action == "refuse":
-        c = bad[0]
-        raise ScenarioError(
-            f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {c} "
-            f"is predicted unstable ({prediction.why_unstable(c)})"
-        )
-    return design, prediction

@@ -150,7 +150,13 @@ def _plant_model(meta: dict) -> mujoco.MjModel:
     try:
         robot = load_robot(meta["robot"])
     except (KeyError, ModelError) as exc:
-        raise RecordingError(f"recording names no known robot ({exc})") from None
+        card = meta.get("robot_card")
+        try:
+            robot = load_robot(card) if isinstance(card, str) else None
+        except ModelError:
+            robot = None
+        if robot is None:
+            raise RecordingError(f"recording names no known robot ({exc})") from None
     return compile_perturbed(robot, meta.get("plant_factors", {}))
 
 

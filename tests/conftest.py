@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nlhinf.controllers import make_design
+from nlhinf.design import make_design
 from nlhinf.scenarios import load_scenario
 
 

@@ -91,17 +91,25 @@ def test_a_killed_worker_loses_only_its_own_run(two_link, monkeypatch):
     assert set(status.values()) == {"ok"}
 
 
+#: A 1.3 s cut of two_link (both disturbance steps included): runs of ~0.3 s keep the sweep tests short.
+SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n'
+SHORT_SAMPLES = 1300
+
+
 def _sweep_process(out, *extra, seeds="64"):
     import subprocess
     import sys
 
+    scenario = out.parent / f"{out.name}-short.toml"
+    if not scenario.exists():
+        scenario.write_text(SHORT)
     return subprocess.Popen(
         [
             sys.executable,
             "-m",
             "nlhinf",
             "bench",
-            "two_link",
+            str(scenario),
             "--seeds",
             seeds,
             "--out",
@@ -155,7 +163,7 @@ def _check_complete_and_listed(out):
         with open(out / rel, "rb") as f:
             reader = make_reader(f)
             assert reader.get_summary() is not None and "nlhinf" in {m.name for m in reader.iter_metadata()}
-            assert sum(1 for _ in reader.iter_messages(topics=["/joint_states"])) == 5000  # 5 s at 1 kHz
+            assert sum(1 for _ in reader.iter_messages(topics=["/joint_states"])) == SHORT_SAMPLES  # 1.3 s at 1 kHz
     assert not [p for p in out.rglob("*") if p.name.endswith(".partial")]
     return doc
 

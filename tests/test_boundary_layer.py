@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from nlhinf.boundary_layer import visited_layer
-from nlhinf.controllers import make_design
-from nlhinf.plant import draw_factors, plant_from_factors
+from nlhinf.design import make_design
+from nlhinf.plant import draw_factors
 from nlhinf.scenarios import load_scenario
 from nlhinf.sim import simulate
 
@@ -31,11 +31,12 @@ def _predict_and_run(scenario, seeds):
     return verdicts, tapes
 
 
+@pytest.mark.parametrize("seeds", [(0, 1), pytest.param((2, 3), marks=pytest.mark.slow)])
 @pytest.mark.parametrize("name", ABLATION)
-def test_every_single_change_of_the_printed_design_is_predicted_to_diverge_and_does(name):
+def test_every_single_change_of_the_printed_design_is_predicted_to_diverge_and_does(name, seeds):
     sc = load_scenario(name)
-    verdicts, tapes = _predict_and_run(sc, range(4))
-    for seed, (v, tape) in enumerate(zip(verdicts, tapes)):
+    verdicts, tapes = _predict_and_run(sc, seeds)
+    for seed, v, tape in zip(seeds, verdicts, tapes):
         assert v.verdict == "diverges", (name, seed, v)
         assert tape.diverged, (name, seed)
         # a runaway of the robust term, caught at the sample where the torque leaves any physical range
@@ -109,5 +110,5 @@ def test_the_printed_design_fails_at_box_corners_as_predicted(signs, holds):
     factors = {p: 1.0 + (sc.fraction if s == "1" else -sc.fraction) for p, s in zip(sc.randomised, signs)}
     (v,) = visited_layer(sc, design, [factors])
     assert v.verdict == ("stable" if holds else "diverges"), v
-    tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design, plant=plant_from_factors(sc, factors))
+    tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design, plant=sc.plant_from_factors(factors))
     assert tape.diverged == (not holds), tape.reason

@@ -87,7 +87,7 @@ def test_run_from_a_toml_path(tmp_path):
 @pytest.mark.parametrize(
     "args, fragments",
     [
-        (("run", "two_link", "--controller", "lqr"), ("invalid choice", "lqr")),
+        (("run", "two_link", "--controller", "lqr"), ("unknown controller 'lqr'", "available: pid")),
         (("run", "no_such", "--controller", "pid"), ("unknown scenario", "no_such")),
         (("run", "two_link", "--controller", "pid", "--seed", "x"), ("--seed", "not an integer")),
         (("run", "/nonexistent/s.toml", "--controller", "pid"), ("not found",)),

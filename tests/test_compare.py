@@ -4,15 +4,16 @@ import dataclasses
 
 import numpy as np
 
-from nlhinf.compare import compare, format_report
+from nlhinf.bench import run_sweep
+from nlhinf.compare import format_report, from_sweep
 from nlhinf.metrics import compute_metrics
 from nlhinf.sim import simulate
 
 
 def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_design):
     sc = dataclasses.replace(two_link, duration=1.5)
-    one = compare(sc, seeds=(3, 4), workers=1)
-    two = compare(sc, seeds=(3, 4), workers=2)
+    one = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=1), sc.name)
+    two = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=2), sc.name)
     assert one.runs == two.runs
     # a run in the comparison is the same as the run on its own
     alone = compute_metrics(simulate(scenario=sc, controller="nlpid", seed=4, design=two_link_design))

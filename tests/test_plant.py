@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 from nlhinf.dynamics import NominalModel
-from nlhinf.plant import build_plant, draw_factors
+from nlhinf.plant import draw_factors
 from nlhinf.robots import load_robot
 
 
 def test_same_seed_same_plant_different_seed_different_plant(two_link):
-    a, b, c = build_plant(two_link, 5), build_plant(two_link, 5), build_plant(two_link, 6)
+    a, b, c = two_link.plant(5), two_link.plant(5), two_link.plant(6)
     assert a.parameters == b.parameters and a.factors == b.factors
     assert a.parameters != c.parameters
     for field in ("body_mass", "body_ipos", "body_inertia", "body_pos", "geom_size", "site_pos"):
@@ -20,7 +20,7 @@ def test_same_seed_same_plant_different_seed_different_plant(two_link):
 @pytest.mark.parametrize("seed", range(10))
 def test_randomisation_changes_exactly_the_claimed_parameters_within_the_box(two_link, seed):
     robot = two_link.robot
-    plant = build_plant(two_link, seed)
+    plant = two_link.plant(seed)
     nom_model = NominalModel.from_robot(robot).model
     nominal = robot.nominal_parameters()
     for name, value in plant.parameters.items():
@@ -55,7 +55,7 @@ def test_factors_are_uniform_over_the_box():
 
 def test_nominal_model_never_sees_the_plant(two_link):
     robot = two_link.robot
-    plant = build_plant(two_link, 1)
+    plant = two_link.plant(1)
     nominal = NominalModel.from_robot(robot)
     assert nominal.model is not plant.model
     np.testing.assert_array_equal(nominal.model.body_mass[1:], [3.0, 3.0])
@@ -78,7 +78,7 @@ def test_every_card_name_is_found_and_the_model_is_clean():
 
 
 def test_model_steps_random_torques_without_warnings(two_link):
-    plant = build_plant(two_link, 0)
+    plant = two_link.plant(0)
     m, d = plant.model, plant.data
     rng = np.random.default_rng(0)
     steps = int(round(1.0 / m.opt.timestep))

@@ -41,7 +41,7 @@ def test_current_code_matches_the_committed_baseline(clean_sweep, baseline):
 
 
 def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baseline, monkeypatch):
-    real_prepare = nlhinf.bench.prepare
+    real_prepare = nlhinf.bench.prepare  # the design every sweep uses
 
     def no_integral(scenario, controllers=None):
         design, prediction = real_prepare(scenario, controllers)

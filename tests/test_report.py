@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nlhinf.bench import run_sweep
-from nlhinf.controllers import CONTROLLERS
+from nlhinf.controllers import BUILTIN, CONTROLLERS
 from nlhinf.report import (
     Claim,
     ablation_groups,
@@ -30,7 +30,7 @@ def sweep():
 def test_a_derived_scenario_runs_only_what_it_changes_and_borrows_the_rest(sweep):
     ran = {(r.scenario, r.controller) for r in sweep.rows}
     assert {c for s, c in ran if s == "two_link_paper_bounds"} == {"rnlpid"}
-    assert {c for s, c in ran if s == "two_link_paper"} == set(CONTROLLERS)
+    assert {c for s, c in ran if s == "two_link_paper"} == set(BUILTIN)
 
     # the derived scenario's RNL PID / NL PID ratio takes the base's NL PID run of the same seed
     def peak(scenario, controller, seed):

@@ -6,10 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.controllers import make_design
+from nlhinf.design import make_design
 from nlhinf.dynamics import NominalModel, RigidBodyDynamics
 from nlhinf.metrics import compute_metrics
-from nlhinf.plant import build_plant
 from nlhinf.robots import load_robot
 from nlhinf.scenarios import load_scenario
 from nlhinf.sim import simulate
@@ -83,8 +82,8 @@ def test_gearless_card_removes_the_drivetrain():
 @pytest.mark.parametrize("seed", range(4))
 def test_randomisation_changes_exactly_the_claimed_parameters(seed):
     sc = load_scenario("rm10")
-    plant = build_plant(sc, seed)
-    again = build_plant(sc, seed)
+    plant = sc.plant(seed)
+    again = sc.plant(seed)
     assert plant.parameters == again.parameters
     n0 = NominalModel.from_robot(sc.robot).model
     m, f = plant.model, plant.factors
@@ -107,7 +106,7 @@ def test_randomisation_changes_exactly_the_claimed_parameters(seed):
 
 def test_payload_changes_gravity_load_by_its_weight_through_the_jacobian():
     sc = load_scenario("rm10")
-    plant = build_plant(sc, 0)
+    plant = sc.plant(0)
     m, d = plant.model, plant.data
     d.qpos[:] = [0.2, -0.6, -0.9, 0.5, 0.7, 0.1]
     d.qvel[:] = 0
@@ -154,7 +153,7 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
     tape = simulate(scenario=sc, controller="nlpid", seed=0, design=make_design(sc))
     assert not tape.diverged
     k = int(round(3.0 * sc.control_rate))
-    plant = build_plant(sc, 0)
+    plant = sc.plant(0)
     m, d = plant.model, plant.data
     d.qpos[:] = home
     plant.attach_payload(sc.payload)

@@ -5,7 +5,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nlhinf.controllers import CONTROLLERS, make_design
+from nlhinf.controllers import CONTROLLERS
+from nlhinf.design import make_design
 from nlhinf.dynamics import NominalModel
 from nlhinf.metrics import compute_metrics
 from nlhinf.sim import simulate

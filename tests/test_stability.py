@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 
 from nlhinf.bounds import compute_bounds
-from nlhinf.controllers import CONTROLLERS, make_design
+from nlhinf.controllers import BUILTIN
+from nlhinf.design import make_design, min_boundary_layer, min_control_weight, prepare
 from nlhinf.dynamics import NominalModel
 from nlhinf.scenarios import ScenarioError, load_scenario
 from nlhinf.sim import simulate
-from nlhinf.stability import min_boundary_layer, min_control_weight, predict, prepare, zoh_error_map
+from nlhinf.stability import predict, zoh_error_map
 
 from .conftest import thin_layer
 
@@ -41,7 +42,7 @@ def test_paper_weights_at_1khz_predicted_unstable_and_diverge(paper):
     sc = dataclasses.replace(paper, control_rate=1000.0, physics_substeps=4)
     design = make_design(sc)
     pred = predict(sc, design)
-    assert set(pred.unstable()) == set(CONTROLLERS)
+    assert set(pred.unstable()) == set(BUILTIN)
     for c in ("pid", "nlpd", "nlpid", "rnlpid"):
         tape = simulate(scenario=sc, controller=c, seed=0, design=design)
         assert tape.diverged, c
@@ -60,7 +61,7 @@ def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_
     gamma_g = compute_bounds(whole, NominalModel.from_robot(two_link.robot)).gamma_g
     bound = two_link.weights.R[0, 0] * np.sqrt(two_link.weights.Q1[0, 0] / two_link.weights.Q2[0, 0]) * (7.0 + gamma_g)
     for seed in (0, 1):
-        for c in CONTROLLERS:
+        for c in BUILTIN:
             tape = simulate(scenario=two_link, controller=c, seed=seed, design=two_link_design)
             assert not tape.diverged, (c, seed)
             assert np.abs(tape.e).max() < bound, (c, seed, bound)

@@ -1,0 +1,122 @@
+"""The cheapest physics that has converged: integrator and substeps against a 16x finer RK4 reference.
+
+For a scenario, every designable controller runs on a few seeds' plants with
+each candidate (integrator, physics substeps) and with RK4 at 16 times the
+scenario's substeps (the reference); the figure of merit is the largest
+relative difference of the per-joint peak errors from the reference's. The
+cheapest candidate within :data:`TOLERANCE` is the one to ship: cost counts
+MuJoCo's force evaluations per control period (RK4 takes four per step).
+Runs that diverge are compared by their divergence instead: a candidate
+agrees only if it diverges where the reference does.
+
+``python -m nlhinf converge SCENARIO [--seeds N]`` prints the table.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .controllers import CONTROLLERS, Design
+from .scenario import Scenario
+from .sim import simulate
+
+__all__ = ["CANDIDATES", "TOLERANCE", "Convergence", "converge"]
+
+#: Largest relative difference of a peak error from the reference's for a setting to count as converged.
+TOLERANCE = 1e-6
+#: (integrator, substeps) tried, cheapest first by force evaluations per period.
+CANDIDATES = (
+    ("euler", 1),
+    ("implicitfast", 1),
+    ("euler", 2),
+    ("euler", 4),
+    ("rk4", 1),
+    ("rk4", 2),
+    ("rk4", 4),
+)
+_EVALS = {"euler": 1, "implicitfast": 1, "implicit": 1, "rk4": 4}
+
+
+@dataclass(frozen=True)
+class Convergence:
+    """Per candidate, the worst relative peak-error difference from the reference over controllers and seeds."""
+
+    scenario: str
+    reference: tuple[str, int]
+    errors: dict[tuple[str, int], dict[str, float]]  # candidate -> controller -> worst relative difference
+
+    def cost(self, candidate: tuple[str, int]) -> int:
+        """Force evaluations per control period."""
+        return _EVALS[candidate[0]] * candidate[1]
+
+    def worst(self, candidate: tuple[str, int]) -> float:
+        return max(self.errors[candidate].values())
+
+    def cheapest(self, tolerance: float = TOLERANCE) -> tuple[str, int] | None:
+        """The cheapest candidate within ``tolerance`` for every controller, or None."""
+        ok = [c for c in self.errors if self.worst(c) <= tolerance]
+        return min(ok, key=lambda c: (self.cost(c), c)) if ok else None
+
+
+def _peaks(scenario: Scenario, design: Design, controller: str, seed: int) -> tuple[np.ndarray, float | None]:
+    tape = simulate(scenario=scenario, controller=controller, seed=seed, design=design)
+    return np.abs(tape.e).max(axis=0), tape.diverged_time
+
+
+def converge(
+    scenario: Scenario,
+    design: Design,
+    *,
+    seeds: tuple[int, ...] = (0, 1),
+    candidates: tuple[tuple[str, int], ...] = CANDIDATES,
+    controllers: tuple[str, ...] | None = None,
+) -> Convergence:
+    """Compare each candidate's peak errors with the 16x finer RK4 reference (module docstring)."""
+    names = [c for c in (controllers or CONTROLLERS) if CONTROLLERS[c].undesignable(design) is None]
+    ref_setting = ("rk4", 16 * scenario.physics_substeps)
+
+    def with_physics(integrator: str, substeps: int) -> Scenario:
+        return dataclasses.replace(scenario, integrator=integrator, physics_substeps=substeps)
+
+    ref = {(c, s): _peaks(with_physics(*ref_setting), design, c, s) for c in names for s in seeds}
+    errors: dict[tuple[str, int], dict[str, float]] = {}
+    for cand in candidates:
+        sc = with_physics(*cand)
+        per = {}
+        for c in names:
+            worst = 0.0
+            for s in seeds:
+                peak, t_div = _peaks(sc, design, c, s)
+                ref_peak, ref_div = ref[(c, s)]
+                if (t_div is None) != (ref_div is None):
+                    worst = np.inf
+                elif t_div is None:
+                    worst = max(worst, float(np.max(np.abs(peak - ref_peak) / np.abs(ref_peak))))
+            per[c] = worst
+        errors[cand] = per
+    return Convergence(scenario.name, ref_setting, errors)
+
+
+def format_convergence(result: Convergence, current: tuple[str, int]) -> str:
+    """Markdown table of the candidates' differences, with the cheapest converged one and the shipped one."""
+    names = list(next(iter(result.errors.values())))
+    lines = [
+        f"{result.scenario}: worst relative difference of the peak |e| from RK4 x {result.reference[1]} "
+        f"(the reference), over the seeds",
+        "",
+        "| integrator, substeps | evaluations per period | " + " | ".join(names) + " | |",
+        "|---" * (len(names) + 3) + "|",
+    ]
+    best = result.cheapest()
+    for cand, per in result.errors.items():
+        mark = []
+        if cand == best:
+            mark.append(f"cheapest within {TOLERANCE:g}")
+        if cand == current:
+            mark.append("shipped")
+        cells = " | ".join("diverges differently" if not np.isfinite(v) else f"{v:.2g}" for v in per.values())
+        lines.append(f"| {cand[0]} x {cand[1]} | {result.cost(cand)} | {cells} | {', '.join(mark)} |")
+    return "\n".join(lines)

@@ -1,0 +1,212 @@
+"""From a scenario to a checked design: the one place every entry point gets its controllers' design.
+
+* :func:`make_design` synthesises the gains (Sections 3-4) and takes the
+  Section 5 bounds (computed over the box, or as the scenario gives them) from
+  the nominal model only;
+* :func:`prepare` adds the sampled-data check (:mod:`nlhinf.stability`) and
+  applies the scenario's policy (``stability.action``): refuse a loop predicted
+  unstable, or run it with a warning;
+* :func:`min_control_weight` and :func:`min_boundary_layer` are the 1 kHz
+  design rules of :mod:`nlhinf.stability`'s docstring.
+
+Designing and checking takes seconds (the bounds and the check sweep the
+parameter box), so :func:`prepare` computes it once per scenario content and
+package code and keeps it in a cache folder (``$NLHINF_CACHE``, default
+``~/.cache/nlhinf``; ``NLHINF_CACHE=off`` disables it): the cache key is
+:attr:`~nlhinf.scenario.Scenario.content_hash` with
+:func:`~nlhinf.journal.code_version`, so an entry never outlives what it was
+computed from.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import pickle
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from .bounds import compute_bounds
+from .controllers import CONTROLLERS, Bounds, Design
+from .data import code_version
+from .dynamics import NominalModel
+from .scenario import Scenario, ScenarioError
+from .stability import Prediction, _frozen_states, _plant_inertia_ratios, predict
+from .synthesis import synthesize
+from .weights import SynthesisError
+
+__all__ = ["make_design", "min_boundary_layer", "min_control_weight", "prepare"]
+
+
+def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
+    """Synthesise the gains and compute the bounds of ``scenario`` from its nominal model.
+
+    Raises
+    ------
+    nlhinf.synthesis.SynthesisError
+        If the weights are not admissible.
+    """
+    robot = scenario.robot
+    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
+    rob = scenario.robust
+    if bounds is None:
+        bounds = Bounds(**rob.bounds) if rob.bounds is not None else compute_bounds(scenario, nominal)
+    model = nominal.model
+    home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
+    return Design(
+        period=scenario.period,
+        nlpid=synthesize(scenario.weights),
+        nlpd=synthesize(scenario.weights.without_integral()),
+        home=home,
+        bounds=bounds,
+        epsilon=rob.epsilon,
+        Phi=rob.Phi,
+        phi=rob.phi,
+        layer_scale=rob.layer_scale,
+        coriolis_in_integral=scenario.coriolis_in_integral,
+    )
+
+
+def _round_up(x: float, digits: int = 2) -> float:
+    if x <= 0:
+        return x
+    e = math.floor(math.log10(x)) - digits + 1
+    return math.ceil(x / 10**e - 1e-9) * 10**e
+
+
+def _bisect_log(ok, lo: float, hi: float, iters: int = 30) -> float:
+    """Smallest value in [lo, hi] (log scale) with ok(value) true, assuming monotonicity."""
+    if not ok(hi):
+        raise ValueError(f"no value up to {hi:g} meets the target")
+    if ok(lo):
+        return lo
+    for _ in range(iters):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
+
+
+def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
+    """Design rule for ``w_u`` at the scenario's rate (module docstring).
+
+    Parameters
+    ----------
+    bounds : Bounds
+        The scenario's bounds (they do not depend on the weights).
+
+    Returns
+    -------
+    float
+        ``w_u``, rounded up to two significant digits.
+    """
+    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
+    linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
+    n = scenario.robot.n
+
+    def ok(wu: float) -> bool:
+        sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * np.eye(n)))
+        pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
+        return min(pred.min_real.values()) >= 0.0
+
+    return _round_up(_bisect_log(ok, 1e-4, 10.0, iters=16))
+
+
+def min_boundary_layer(scenario: Scenario, design: Design) -> float:
+    """Design rule for the RNL PID's ``epsilon`` at the scenario's rate, rounded up to two digits."""
+    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
+
+    def ok(eps: float) -> bool:
+        pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
+        return pred.layer_min_real["rnlpid"] >= 0.0
+
+    return _round_up(_bisect_log(ok, 1e-8, 1e8, iters=16))
+
+
+def _cache_dir() -> Path | None:
+    where = os.environ.get("NLHINF_CACHE", "")
+    if where.lower() in ("off", "0", "no", "false"):
+        return None
+    return Path(where) if where else Path.home() / ".cache" / "nlhinf"
+
+
+def cached(kind: str, key: str, compute: Callable[[], Any]) -> Any:
+    """``compute()``, kept under ``kind/key`` in the cache folder (module docstring); a bad entry is recomputed."""
+    folder = _cache_dir()
+    path = None if folder is None else folder / kind / f"{key}.pkl"
+    if path is not None and path.is_file():
+        try:
+            with path.open("rb") as f:
+                return pickle.load(f)
+        except Exception:  # a truncated or stale entry: recompute it
+            pass
+    value = compute()
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
+            with tmp.open("wb") as f:
+                pickle.dump(value, f, protocol=pickle.HIGHEST_PROTOCOL)
+            os.replace(tmp, path)
+        except OSError:
+            pass  # a read-only home: no cache, same results
+    return value
+
+
+def design_key(scenario: Scenario) -> str:
+    """Cache key of a scenario's design: its content and the package's code."""
+    return f"{scenario.content_hash}-{code_version()}"
+
+
+def prepare(
+    scenario: Scenario, controllers: tuple[str, ...] | None = None, *, policy: bool = True
+) -> tuple[Design, Prediction]:
+    """Design the controllers of ``scenario`` and check its sampled loop.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    controllers : tuple of str, optional
+        The controllers about to run (default: all registered).
+    policy : bool
+        Apply the scenario's refuse/warn policy and refuse undesignable
+        controllers (False: only design and predict, as ``check`` does).
+
+    Raises
+    ------
+    nlhinf.scenarios.ScenarioError
+        If the weights are not admissible, if one of ``controllers`` cannot be
+        designed (:attr:`Prediction.undesignable`), or if one is predicted
+        unstable and the scenario's ``stability.action`` is ``"refuse"``.
+        With ``"warn"`` the prediction is returned for the caller to report.
+    """
+
+    def compute() -> tuple[Design, Prediction]:
+        try:
+            design = make_design(scenario)
+        except SynthesisError as exc:
+            raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
+        return design, predict(scenario, design, controllers=tuple(c for c in CONTROLLERS))
+
+    names = hashlib.sha256(",".join(CONTROLLERS).encode()).hexdigest()[:8]  # the prediction covers these
+    design, prediction = cached("design", f"{design_key(scenario)}-{names}", compute)
+    if not policy:
+        return design, prediction
+    for c in controllers or ():
+        if c in prediction.undesignable:
+            raise ScenarioError(f"scenario {scenario.name}: {c} cannot be designed: {prediction.undesignable[c]}")
+    bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
+    if bad and scenario.stability_action == "refuse":
+        c = bad[0]
+        raise ScenarioError(
+            f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {c} "
+            f"is predicted unstable ({prediction.why_unstable(c)})"
+        )
+    return design, prediction
