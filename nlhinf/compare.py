@@ -105,7 +105,7 @@ def bootstrap_median_ci(values: np.ndarray, *, level: float = 0.95) -> tuple[flo
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
-def _fmt(values: np.ndarray, spec: str = ".3e") -> str:
+def _fmt(values: np.ndarray, spec: str = ".3g") -> str:
     v = values[np.isfinite(values)]
     if not len(v):
         return "n/a"

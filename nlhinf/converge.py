@@ -53,7 +53,8 @@ class Convergence:
         return _EVALS[candidate[0]] * candidate[1]
 
     def worst(self, candidate: tuple[str, int]) -> float:
-        return max(self.errors[candidate].values())
+        """Largest difference over the controllers (those that diverge alike with the reference count as 0)."""
+        return max(0.0 if np.isnan(v) else v for v in self.errors[candidate].values())
 
     def cheapest(self, tolerance: float = TOLERANCE) -> tuple[str, int] | None:
         """The cheapest candidate within ``tolerance`` for every controller, or None."""
@@ -87,14 +88,15 @@ def converge(
         sc = with_physics(*cand)
         per = {}
         for c in names:
-            worst = 0.0
+            worst = np.nan  # stays NaN where every run diverged, as the reference's did
             for s in seeds:
                 peak, t_div = _peaks(sc, design, c, s)
                 ref_peak, ref_div = ref[(c, s)]
                 if (t_div is None) != (ref_div is None):
                     worst = np.inf
                 elif t_div is None:
-                    worst = max(worst, float(np.max(np.abs(peak - ref_peak) / np.abs(ref_peak))))
+                    d = float(np.max(np.abs(peak - ref_peak) / np.abs(ref_peak)))
+                    worst = d if np.isnan(worst) else max(worst, d)
             per[c] = worst
         errors[cand] = per
     return Convergence(scenario.name, ref_setting, errors)
@@ -117,6 +119,9 @@ def format_convergence(result: Convergence, current: tuple[str, int]) -> str:
             mark.append(f"cheapest within {TOLERANCE:g}")
         if cand == current:
             mark.append("shipped")
-        cells = " | ".join("diverges differently" if not np.isfinite(v) else f"{v:.2g}" for v in per.values())
+        cells = " | ".join(
+            "diverges alike" if np.isnan(v) else "diverges differently" if np.isinf(v) else f"{v:.2g}"
+            for v in per.values()
+        )
         lines.append(f"| {cand[0]} x {cand[1]} | {result.cost(cand)} | {cells} | {', '.join(mark)} |")
     return "\n".join(lines)

@@ -234,6 +234,27 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
     return "\n".join(lines)
 
 
+def summary_table(sweep: Sweep) -> str:
+    """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs."""
+    lines = [
+        "| scenario | seeds | "
+        + " | ".join(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in RATIOS)
+        + " | diverged (of each controller's runs) |",
+        "|---" * (len(RATIOS) + 3) + "|",
+    ]
+    for name in sweep.scenarios:
+        cells = []
+        for a, b in RATIOS:
+            ran = all(any(r.scenario == name and r.controller == c for r in sweep.rows) for c in (a, b))
+            cells.append(_ratio_text(*_median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
+        comp = from_sweep(sweep, name)
+        diverged = ", ".join(
+            f"{CONTROLLERS[c].label} {k}/{n}" for c in CONTROLLERS for k, n in [_failed(comp, c)] if n and k
+        )
+        lines.append(f"| `{name}` | {len(sweep.seeds[name])} | " + " | ".join(cells) + f" | {diverged or 'none'} |")
+    return "\n".join(lines)
+
+
 def bench_report(
     sweep: Sweep,
     *,
@@ -270,6 +291,15 @@ def bench_report(
             verdicts,
             "",
         ]
+    sections += [
+        "## Summary",
+        "",
+        "Median (bootstrap 95 % interval) over seeds of the paired peak-error ratio, the largest peak over the "
+        "joints (dimensionless; below one: the first controller's peak error is smaller). Per-joint tables follow.",
+        "",
+        summary_table(sweep),
+        "",
+    ]
     for base, names in ablation_groups(sweep).items():
         sections += [
             f"## Ablation: `{base}`",

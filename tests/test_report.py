@@ -107,8 +107,7 @@ def test_every_shipped_claim_names_a_shipped_scenario_controllers_and_joint():
 def test_the_report_opens_with_the_verdicts_and_the_ablation(sweep, tmp_path):
     text = bench_report(sweep, header="header", out=tmp_path, plots=False)
     sections = [line for line in text.splitlines() if line.startswith("## ")]
-    assert sections[0] == "## Verdicts on the paper's claims"
-    assert sections[1] == "## Ablation: `two_link_paper`"
+    assert sections[:3] == ["## Verdicts on the paper's claims", "## Summary", "## Ablation: `two_link_paper`"]
 
 
 def test_a_derived_ratio_divides_by_the_base_runs_of_the_same_seed():
