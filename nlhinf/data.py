@@ -31,13 +31,22 @@ SCENARIO_DIR = _folder("_scenarios", "benchmarks", "scenarios")
 CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 
 
+#: Modules that cannot change a run's numbers or recording: a change to them keeps the journal and the design
+#: cache valid (the analysis, the report, the command line, the viewer, the tools; the scenario parser's
+#: output is covered by the scenario's own content hash).
+_NOT_IN_RUNS = {
+    "__init__", "__main__", "cli", "compare", "converge", "executor", "plots", "regression", "report",
+    "scenarios", "speed", "viewer",
+}  # fmt: skip
+
+
 @cache
 def code_version() -> str:
-    """Content hash of the package's source (and MuJoCo's version): runs made by other code are not reused."""
+    """Content hash of the source a run depends on (and MuJoCo's version): runs of other code are not reused."""
     import mujoco
 
     h = hashlib.sha256(mujoco.__version__.encode())
-    for path in sorted(_HERE.glob("*.py")):
+    for path in sorted(p for p in _HERE.glob("*.py") if p.stem not in _NOT_IN_RUNS):
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]

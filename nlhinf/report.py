@@ -28,7 +28,21 @@ from .compare import RATIOS, Comparison, bootstrap_median_ci, format_report, fro
 from .controllers import CONTROLLERS
 from .data import CLAIMS_DIR
 
-__all__ = ["CLAIMS", "Claim", "Verdict", "ablation_table", "bench_report", "evaluate_claim", "load_claims"]
+__all__ = [
+    "CLAIMS",
+    "Claim",
+    "Verdict",
+    "ablation_table",
+    "bench_report",
+    "cvar",
+    "evaluate_claim",
+    "load_claims",
+    "summary_table",
+    "wilson_interval",
+    "win_rate_table",
+    "win_rates",
+    "worst_case_table",
+]
 
 #: The claims file shipped beside the scenarios.
 CLAIMS = CLAIMS_DIR / "paper.toml"
@@ -234,6 +248,101 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
     return "\n".join(lines)
 
 
+#: A run fails when it diverges or when its torque limit clips more than this fraction of its periods.
+SATURATION_FAILURE = 0.05
+#: The tail of the worst cases: CVaR over the worst 10 % of the seeds.
+CVAR_LEVEL = 0.10
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n (sensible at 0 and n, unlike the normal one)."""
+    if n == 0:
+        return (np.nan, np.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def cvar(values: np.ndarray, level: float = CVAR_LEVEL) -> float:
+    """Mean of the worst ``level`` fraction of ``values`` (at least one value): the expected tail."""
+    v = np.sort(values[np.isfinite(values)])[::-1]
+    if not len(v):
+        return np.nan
+    k = max(1, int(np.ceil(level * len(v))))
+    return float(v[:k].mean())
+
+
+def _overall_peak(comp: Comparison, controller: str) -> np.ndarray:
+    """Largest peak |e| over the joints, per seed; NaN for a run that diverged or is absent."""
+    return comp.metric(controller, "peak_error").max(axis=1)
+
+
+def _failures(comp: Comparison, controller: str) -> tuple[int, int]:
+    k = n = 0
+    for s in comp.seeds:
+        run = comp.runs.get((controller, s))
+        if run is None:
+            continue
+        n += 1
+        sat = max((v for v in run.get("saturation", {}).values() if v is not None), default=0.0)
+        k += bool(run["diverged"]) or sat > SATURATION_FAILURE
+    return k, n
+
+
+def worst_case_table(comp: Comparison) -> str:
+    """Per controller: median, max and CVaR (10 %) of the all-joint peak error, and the failure rate."""
+    lines = [
+        f"| controller | median peak (rad) | max (rad) | CVaR {CVAR_LEVEL:.0%} (rad) | failures (95 % interval) |",
+        "|---|---|---|---|---|",
+    ]
+    for c, cls in CONTROLLERS.items():
+        if not any(k[0] == c for k in comp.runs):
+            continue
+        peaks = _overall_peak(comp, c)
+        finite = peaks[np.isfinite(peaks)]
+        k, n = _failures(comp, c)
+        lo, hi = wilson_interval(k, n)
+        med = f"{np.median(finite):.3g}" if len(finite) else "n/a"
+        mx = f"{finite.max():.3g}" if len(finite) else "n/a"
+        tail = f"{cvar(peaks):.3g}" if len(finite) else "n/a"
+        lines.append(f"| {cls.label} | {med} | {mx} | {tail} | {k} of {n} ({lo:.2f}–{hi:.2f}) |")
+    return "\n".join(lines)
+
+
+def win_rates(comp: Comparison, a: str, b: str) -> tuple[int, int]:
+    """Seeds where ``a`` beats ``b`` (finished with a lower all-joint peak, or finished where ``b`` diverged),
+    of the seeds where both ran and at least one finished."""
+    pa, pb = _overall_peak(comp, a), _overall_peak(comp, b)
+    wins = n = 0
+    for s, x, y in zip(comp.seeds, pa, pb):
+        if (a, s) not in comp.runs or (b, s) not in comp.runs or (np.isnan(x) and np.isnan(y)):
+            continue
+        n += 1
+        wins += bool(np.isfinite(x) and (np.isnan(y) or x < y))
+    return wins, n
+
+
+def win_rate_table(comp: Comparison) -> str:
+    """Paired win rate of each controller (row) over each other (column), with 95 % Wilson intervals."""
+    names = [c for c in CONTROLLERS if any(k[0] == c for k in comp.runs)]
+    lines = [
+        "| wins of ↓ over → | " + " | ".join(CONTROLLERS[c].label for c in names) + " |",
+        "|---" * (len(names) + 1) + "|",
+    ]
+    for a in names:
+        cells = []
+        for b in names:
+            if a == b:
+                cells.append("–")
+                continue
+            k, n = win_rates(comp, a, b)
+            lo, hi = wilson_interval(k, n)
+            cells.append(f"{k}/{n} ({lo:.2f}–{hi:.2f})" if n else "n/a")
+        lines.append(f"| {CONTROLLERS[a].label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def summary_table(sweep: Sweep) -> str:
     """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs."""
     lines = [
@@ -245,7 +354,7 @@ def summary_table(sweep: Sweep) -> str:
     for name in sweep.scenarios:
         cells = []
         for a, b in RATIOS:
-            ran = all(any(r.scenario == name and r.controller == c for r in sweep.rows) for c in (a, b))
+            ran = all(any(k[0] == c for k in _pair(sweep, name, c).runs) for c in (a, b))  # own or the base's
             cells.append(_ratio_text(*_median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
         comp = from_sweep(sweep, name)
         diverged = ", ".join(
@@ -321,7 +430,20 @@ def bench_report(
         text = format_report(comp, ci=True)
         if echo is not None:
             echo(text + "\n")
-        sections += [text, ""]
+        sections += [
+            text,
+            "",
+            f"Worst cases over the seeds (all joints' largest peak; a failure is a divergence or more than "
+            f"{SATURATION_FAILURE:.0%} of the periods clipped by a torque limit):",
+            "",
+            worst_case_table(comp),
+            "",
+            "Paired outcomes: seeds where the row's controller has the lower all-joint peak (a run that diverges "
+            "loses), with 95 % Wilson intervals:",
+            "",
+            win_rate_table(comp),
+            "",
+        ]
         if not plots:
             continue
         from .plots import error_traces, ratio_boxplots

@@ -302,3 +302,44 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     assert main([*args[:1], str(short), *args[2:], str(tmp_path / "ok")]) == 0
     doc = json.loads((tmp_path / "failed" / "summary.json").read_text())
     assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 4
+
+
+def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):
+    from nlhinf.scenario import ScenarioError
+
+    variant = dataclasses.replace(two_link, duration=1.3)  # same name, other content
+    with pytest.raises(ScenarioError, match="named 'two_link': names must differ"):
+        run_sweep([two_link, variant], lambda s: (0,), workers=1)
+
+
+def test_no_more_workers_start_than_there_are_runs(two_link, monkeypatch):
+    import nlhinf.executor
+
+    started = []
+    real = nlhinf.executor.LocalPool.__init__
+
+    def spy(self, fn, workers, *args, **kwargs):
+        started.append(workers)
+        real(self, fn, workers, *args, **kwargs)
+
+    monkeypatch.setattr(nlhinf.executor.LocalPool, "__init__", spy)
+    sc = dataclasses.replace(two_link, duration=0.05, disturbances=())
+    run_sweep([sc], lambda s: (0,), workers=64, controllers=("pid", "nlpid"))
+    assert started == [2]
+
+
+def test_the_recorded_revision_says_dirty_when_tracked_files_differ(tmp_path, monkeypatch):
+    import subprocess
+
+    from nlhinf import recording
+
+    calls = {"status": " M nlhinf/sim.py\n"}
+
+    def fake(args, **kwargs):
+        out = "abc123\n" if "rev-parse" in args else calls["status"]
+        return subprocess.CompletedProcess(args, 0, stdout=out, stderr="")
+
+    monkeypatch.setattr(recording.subprocess, "run", fake)
+    assert recording.git_revision() == "abc123-dirty"
+    calls["status"] = ""
+    assert recording.git_revision() == "abc123"

@@ -173,3 +173,21 @@ def test_json_output_is_strict_json_without_nan():
 )
 def test_view_of_bad_files_is_a_one_line_error(tmp_path, make, fragments):
     assert_one_line_error(nlhinf("view", str(make(tmp_path)), "--save", str(tmp_path / "x.rrd")), *fragments)
+
+
+def test_view_refuses_a_directory_to_save_to_and_a_recording_with_bad_metadata(tmp_path):
+    import mcap.writer
+
+    bad = tmp_path / "bad.mcap"
+    with bad.open("wb") as f:
+        w = mcap.writer.Writer(f)
+        w.start()
+        w.add_metadata("nlhinf", {"controller": "{not json"})
+        w.finish()
+    assert_one_line_error(nlhinf("view", str(bad), "--save", str(tmp_path / "x.rrd")), "metadata is not JSON")
+    good = tmp_path / "good.mcap"
+    proc = nlhinf("bench", "two_link_paper_bounds", "--seeds", "1", "--no-speed", "--out", str(tmp_path / "r"))
+    assert proc.returncode == 0, proc.stderr
+    rec = next((tmp_path / "r" / "runs").rglob("*.mcap"))
+    good.write_bytes(rec.read_bytes())
+    assert_one_line_error(nlhinf("view", str(good), "--save", str(tmp_path)), "is a directory")

@@ -131,3 +131,45 @@ def test_a_derived_ratio_divides_by_the_base_runs_of_the_same_seed():
         r, [peak("thicker", "rnlpid", s) / peak("two_link_paper", "nlpid", s) for s in (0, 1)]
     )
     assert not np.array_equal(r, paired_ratio(sw, "two_link_paper", "rnlpid", "nlpid", "elbow"))
+
+
+def test_wilson_intervals_and_cvar_are_the_textbook_values():
+    from nlhinf.report import cvar, wilson_interval
+
+    # Wilson 95 % intervals (Newcombe 1998, table I): 0/10 -> (0, 0.2775), 5/10 -> (0.2366, 0.7634)
+    lo, hi = wilson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
+    assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    assert np.isnan(wilson_interval(0, 0)[0])
+    assert cvar(np.arange(1.0, 11.0)) == 10.0  # the worst 10 % of ten values is the largest
+    assert cvar(np.arange(1.0, 21.0)) == 19.5  # of twenty, the mean of the two largest
+    assert cvar(np.array([np.nan, 3.0, 1.0])) == 3.0
+
+
+def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link):
+    from nlhinf.compare import Comparison
+    from nlhinf.report import win_rates, worst_case_table
+
+    def run(peaks, diverged=False, sat=0.0):
+        return {
+            "peak_error": dict(zip(("shoulder", "elbow"), peaks)),
+            "diverged": diverged,
+            "saturation": {"shoulder": sat, "elbow": 0.0},
+        }
+
+    runs = {
+        ("pid", 0): run((1.0, 0.5)),
+        ("pid", 1): run((2.0, 0.5)),
+        ("pid", 2): run((3.0, 0.5)),
+        ("nlpid", 0): run((0.5, 0.5)),
+        ("nlpid", 1): run((9.0, 9.0), diverged=True),
+        ("nlpid", 2): run((4.0, 1.0), sat=0.2),
+    }
+    comp = Comparison(two_link, (0, 1, 2), runs, prediction=None)
+    # nlpid beats pid on seed 0 only; pid beats nlpid on seeds 1 (nlpid diverged) and 2
+    assert win_rates(comp, "nlpid", "pid") == (1, 3) and win_rates(comp, "pid", "nlpid") == (2, 3)
+    table = worst_case_table(comp)
+    rows = {line.split("|")[1].strip(): line for line in table.splitlines()[2:]}
+    assert "| 2 | 3 | 3 | 0 of 3" in rows["linear PID"]  # median 2, max 3, CVaR of the worst seed 3
+    # nlpid: seed 1 diverged, seed 2 saturated 20 % of its periods: two failures of three
+    assert "| 2 of 3 (" in rows["NL PID"] and "| 2.25 | 4 | 4 |" in rows["NL PID"]
