@@ -27,7 +27,7 @@ MUTATIONS = [
     (
         "saturation from the peak |tau| instead of tau vs the applied torque",
         "nlhinf/metrics.py",
-        "np.mean(tape.tau != tape.tau_applied, axis=0)",
+        "np.mean(tape.tau_motor != tape.tau_applied, axis=0)",
         "np.mean(np.abs(tape.tau) >= np.abs(tape.tau).max(axis=0), axis=0)",
         ["tests/test_metrics.py"],
     ),

@@ -48,7 +48,6 @@ import numpy as np
 
 from .controllers import RNLPID, Design
 from .dynamics import NominalModel, RigidBodyDynamics
-from .plant import draw_factors
 from .scenario import Scenario
 
 __all__ = ["LayerVerdict", "visited_layer"]
@@ -305,7 +304,7 @@ def predicted_layer(scenario: Scenario, design: Design, seeds: Sequence[int]) ->
     from .design import cached, design_key
 
     key = hashlib.sha256(pickle.dumps((design, tuple(seeds)))).hexdigest()[:16]
-    plants = [draw_factors(scenario.randomised, scenario.fraction, s) for s in seeds]
+    plants = [scenario.factors(s) for s in seeds]
     verdicts = cached("layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants))
     return dict(zip(seeds, verdicts))
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import __version__
 from .controllers import CONTROLLERS, PluginError, load_entry_points, resolve_controller
-from .journal import ResultsFolder, ResultsFolderError, strict_json
+from .journal import ResultsFolder, ResultsFolderError, atomic_write_text, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
 from .robots import ModelError
@@ -239,6 +239,40 @@ def _converge(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robustness(args: argparse.Namespace) -> int:
+    from .robustness import parse_axis, plot_axis, profile
+
+    scenario = load_scenario(args.scenario)
+    if not args.axis:
+        raise ScenarioError("give at least one --axis NAME=V1,V2,...")
+    axes = [parse_axis(a, scenario) for a in args.axis]
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ScenarioError(f"cannot write to output directory {out}: {exc.strerror}") from None
+    result = profile(
+        scenario, axes, seeds=range(args.seeds), workers=args.workers, controllers=_controllers(args.controllers)
+    )
+    atomic_write_text(out / "robustness.json", json.dumps(strict_json(result.to_json()), indent=1, allow_nan=False))
+    for axis, levels in axes:
+        plot_axis(result, axis, out / f"{scenario.name}-{axis.replace(':', '_')}.png")
+        print(
+            f"{axis}: "
+            + "  ".join(
+                f"{lv:g}: "
+                + ", ".join(
+                    f"{c} {result.failures[(axis, lv, c)][0]}/{result.failures[(axis, lv, c)][1]} failed"
+                    for c in CONTROLLERS
+                    if (axis, lv, c) in result.failures
+                )
+                for lv in levels
+            )
+        )
+    print(f"wrote {out / 'robustness.json'} and one figure per axis")
+    return 0
+
+
 def _compare(args: argparse.Namespace) -> int:
     from .bench import run_sweep
     from .compare import format_report, from_sweep
@@ -447,6 +481,20 @@ def main(argv: list[str] | None = None) -> int:
     conv.add_argument("scenario")
     conv.add_argument("--seeds", type=_int_in(1, 100), default=2)
     conv.set_defaults(func=_converge)
+
+    rob = sub.add_parser("robustness", help="every controller against one departure from the ideal at a time")
+    rob.add_argument("scenario")
+    rob.add_argument(
+        "--axis",
+        action="append",
+        default=[],
+        help="NAME=V1,V2,... (repeatable): noise, encoder, velocity_cutoff, delay, torque_noise, lag, rate, param:NAME",
+    )
+    rob.add_argument("--seeds", type=SEEDS, default=8)
+    rob.add_argument("--workers", type=WORKERS, default=0)
+    rob.add_argument("--controllers", help="comma-separated controllers (default: all registered)")
+    rob.add_argument("--out", default="results/robustness", help="output directory (default: results/robustness)")
+    rob.set_defaults(func=_robustness)
 
     comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")
     comp.add_argument("scenario")

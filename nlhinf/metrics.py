@@ -65,7 +65,7 @@ def torque_variation(tape: Tape) -> np.ndarray:
 
 def saturation(tape: Tape) -> np.ndarray:
     """Fraction of control periods in which the actuator's torque limit clipped the command."""
-    return np.mean(tape.tau != tape.tau_applied, axis=0) if len(tape.t) else _nan(tape)
+    return np.mean(tape.tau_motor != tape.tau_applied, axis=0) if len(tape.t) else _nan(tape)
 
 
 METRICS: dict[str, Callable[[Tape], np.ndarray]] = {

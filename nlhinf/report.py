@@ -278,7 +278,8 @@ def _overall_peak(comp: Comparison, controller: str) -> np.ndarray:
     return comp.metric(controller, "peak_error").max(axis=1)
 
 
-def _failures(comp: Comparison, controller: str) -> tuple[int, int]:
+def failure_count(comp: Comparison, controller: str) -> tuple[int, int]:
+    """(failed runs, runs) of a controller: diverged, or saturated more than :data:`SATURATION_FAILURE`."""
     k = n = 0
     for s in comp.seeds:
         run = comp.runs.get((controller, s))
@@ -301,7 +302,7 @@ def worst_case_table(comp: Comparison) -> str:
             continue
         peaks = _overall_peak(comp, c)
         finite = peaks[np.isfinite(peaks)]
-        k, n = _failures(comp, c)
+        k, n = failure_count(comp, c)
         lo, hi = wilson_interval(k, n)
         med = f"{np.median(finite):.3g}" if len(finite) else "n/a"
         mx = f"{finite.max():.3g}" if len(finite) else "n/a"
@@ -341,6 +342,41 @@ def win_rate_table(comp: Comparison) -> str:
             cells.append(f"{k}/{n} ({lo:.2f}–{hi:.2f})" if n else "n/a")
         lines.append(f"| {CONTROLLERS[a].label} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def sensitivity(comp: Comparison, controller: str) -> list[tuple[str, float, float]]:
+    """Plant parameters ranked by how strongly their drawn factor orders the controller's all-joint peak error.
+
+    Spearman's rank correlation between each randomised parameter's factor and
+    the peak over the seeds that finished: ``(parameter, rho, p-value)``,
+    strongest first (empty with fewer than four finished seeds).
+    """
+    from scipy.stats import spearmanr
+
+    sc = comp.scenario
+    peaks = _overall_peak(comp, controller)
+    keep = np.isfinite(peaks)
+    if keep.sum() < 4 or not sc.randomised:
+        return []
+    factors = np.array([[sc.factors(s)[p] for p in sc.randomised] for s in comp.seeds])[keep]
+    out = []
+    for j, name in enumerate(sc.randomised):
+        rho, p = spearmanr(factors[:, j], peaks[keep])
+        out.append((name, float(rho), float(p)))
+    return sorted(out, key=lambda r: -abs(r[1]) if np.isfinite(r[1]) else 0.0)
+
+
+def sensitivity_table(comp: Comparison, top: int = 3) -> str:
+    """Per controller, the ``top`` parameters that most order its peak error (Spearman rho, p-value)."""
+    lines = ["| controller | seeds | strongest parameters: rho (p) |", "|---|---|---|"]
+    for c, cls in CONTROLLERS.items():
+        ranked = sensitivity(comp, c)
+        if not ranked:
+            continue
+        n = int(np.isfinite(_overall_peak(comp, c)).sum())
+        cells = ", ".join(f"{name} {rho:+.2f} ({p:.2g})" for name, rho, p in ranked[:top])
+        lines.append(f"| {cls.label} | {n} | {cells} |")
+    return "\n".join(lines) if len(lines) > 2 else ""
 
 
 def summary_table(sweep: Sweep) -> str:
@@ -444,6 +480,15 @@ def bench_report(
             win_rate_table(comp),
             "",
         ]
+        sens = sensitivity_table(comp)
+        if sens:
+            sections += [
+                "Sensitivity: the plant parameters whose drawn factor most orders each controller's all-joint peak "
+                "error over the seeds (Spearman rank correlation, p-value; few seeds give wide uncertainty):",
+                "",
+                sens,
+                "",
+            ]
         if not plots:
             continue
         from .plots import error_traces, ratio_boxplots

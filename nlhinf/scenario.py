@@ -82,6 +82,52 @@ PHI_VELOCITIES = ("qd", "ed")
 LAYER_VARIABLES = {"BtPx": 1.0, "BtdPsi": 2.0}
 
 
+#: ``[realism] velocity``: where the controller's joint velocity comes from.
+VELOCITY_SOURCES = ("true", "difference")
+
+
+@dataclass(frozen=True)
+class Realism:
+    """What stands between the plant and the controller on a real arm; every field off by default.
+
+    All random sequences are drawn from the run's seed (a stream separate from
+    the plant's draw), so every controller on a seed meets the same noise.
+
+    Attributes
+    ----------
+    position_noise : float
+        rad, standard deviation of white Gaussian noise on each measured joint position.
+    encoder_counts : int
+        Counts per revolution of a joint-side encoder quantising the measured position (0: none).
+    velocity : str
+        ``"true"``: the plant's joint velocity; ``"difference"``: the finite difference of the
+        measured positions over one period, low-passed at ``velocity_cutoff``.
+    velocity_cutoff : float
+        Hz, cut-off of the first-order filter on the difference (0: unfiltered).
+    delay : int
+        Control periods between a measurement and the torque computed from it reaching the
+        motors (the delay line starts full of the first command, as if the loop had run at rest).
+    torque_noise : float
+        N m, standard deviation of white Gaussian noise on each applied torque.
+    actuator_lag : float
+        s, time constant of a first-order lag from the command to the motor torque (0: none),
+        discretised exactly over a period.
+    """
+
+    position_noise: float = 0.0
+    encoder_counts: int = 0
+    velocity: str = "true"
+    velocity_cutoff: float = 0.0
+    delay: int = 0
+    torque_noise: float = 0.0
+    actuator_lag: float = 0.0
+
+    @property
+    def active(self) -> bool:
+        """Whether anything departs from ideal sensing and actuation."""
+        return self != Realism()
+
+
 @dataclass(frozen=True)
 class Robust:
     """The RNL PID's robust term (Section 5): boundary layer, Lyapunov weight and bounds.
@@ -146,6 +192,9 @@ class Scenario:
     stability_action: str
     viscous_friction_known: bool
     coriolis_in_integral: bool = True
+    realism: Realism = Realism()
+    #: (parameter, factor) pairs applied on top of the seed's draw (a one-at-a-time robustness axis)
+    fixed_factors: tuple[tuple[str, float], ...] = ()
     bench_seeds: int | None = None
     bench_controllers: tuple[str, ...] | None = None
     base: str | None = None
@@ -200,9 +249,15 @@ class Scenario:
         """The plant's physics step and integrator."""
         return PhysicsOptions(self.physics_timestep, self.integrator)
 
+    def factors(self, seed: int) -> dict[str, float]:
+        """The plant's parameter factors for ``seed``: its draw, then the fixed factors on top."""
+        factors = draw_factors(self.randomised, self.fraction, seed)
+        factors.update(self.fixed_factors)
+        return factors
+
     def plant(self, seed: int) -> Plant:
         """The perturbed plant of ``(scenario, seed)``: the same for every controller."""
-        return build_plant(self.robot, draw_factors(self.randomised, self.fraction, seed), self.physics)
+        return build_plant(self.robot, self.factors(seed), self.physics)
 
     def plant_from_factors(self, factors: Mapping[str, float]) -> Plant:
         """The plant with the randomised parameters scaled by ``factors`` (a box vertex, say)."""

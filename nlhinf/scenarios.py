@@ -36,9 +36,11 @@ from .scenario import (
     MAX_SUBSTEPS,
     NAME_PATTERN,
     PHI_VELOCITIES,
+    VELOCITY_SOURCES,
     WEIGHT_RANGE,
     Disturbance,
     Payload,
+    Realism,
     Robust,
     Scenario,
     ScenarioError,
@@ -268,6 +270,23 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     return merged
 
 
+def _realism(rt: _Table) -> Realism:
+    """``[realism]``: sensing and actuation effects, each within a range a real arm could have."""
+    r = Realism(
+        position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=0.1),
+        encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=10**9),
+        velocity=rt.string("velocity", "true", choices=VELOCITY_SOURCES),
+        velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=1e6),
+        delay=rt.integer("delay", 0, minimum=0, maximum=1000),
+        torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=1e4),
+        actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=10.0),
+    )
+    rt.finish()
+    if r.velocity == "true" and r.velocity_cutoff:
+        raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')
+    return r
+
+
 def _robust(rt: _Table, n: int) -> Robust:
     epsilon = rt.number("epsilon", positive=True)
     Phi = rt.matrix("Phi", 3 * n, 1.0, positive=True)
@@ -458,6 +477,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     nt = top.table("nominal", required=False)
     viscous = nt.boolean("viscous_friction", True)
     nt.finish()
+    realism = _realism(top.table("realism", required=False))
     ct = top.table("controller", required=False)
     coriolis_in_integral = ct.boolean("coriolis_in_integral", True)
     ct.finish()
@@ -503,6 +523,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         stability_action=action,
         viscous_friction_known=viscous,
         coriolis_in_integral=coriolis_in_integral,
+        realism=realism,
         bench_seeds=bench_seeds,
         bench_controllers=bench_controllers,
         base=top.string("base", "") or None,

@@ -31,9 +31,60 @@ import numpy as np
 from .controllers import CONTROLLERS, Design
 from .dynamics import NominalModel
 from .plant import Plant
-from .scenario import Scenario
+from .scenario import Realism, Scenario
 
 __all__ = ["Tape", "simulate"]
+
+
+class _Realism:
+    """Sensing and actuation of one run (:class:`nlhinf.scenario.Realism`), with its seeded noise drawn up front."""
+
+    def __init__(self, r: Realism, seed: int, N: int, n: int, Ts: float) -> None:
+        self.r, self.Ts = r, Ts
+        rng = np.random.default_rng([seed, 0x5EED])  # a stream of its own: the plant's draw is unchanged
+        self.pos_noise = rng.normal(0.0, r.position_noise, (N, n)) if r.position_noise else None
+        self.tau_noise = rng.normal(0.0, r.torque_noise, (N, n)) if r.torque_noise else None
+        self.step = 2 * np.pi / r.encoder_counts if r.encoder_counts else 0.0
+        # first-order filter and lag, exact over one period: y += a (u - y)
+        self.a_vel = 1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts) if r.velocity_cutoff else 1.0
+        self.a_lag = 1.0 - math.exp(-Ts / r.actuator_lag) if r.actuator_lag else 1.0
+        self.q_meas, self.qd_meas = np.zeros(n), np.zeros(n)
+        self._q_prev = None
+        self._line: list[np.ndarray] = []
+        self._motor: np.ndarray | None = None
+
+    def measure(self, k: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        qm = self.q_meas
+        qm[:] = q
+        if self.pos_noise is not None:
+            qm += self.pos_noise[k]
+        if self.step:
+            np.multiply(np.round(qm / self.step), self.step, out=qm)
+        if self.r.velocity == "true":
+            self.qd_meas[:] = qd
+        elif self._q_prev is None:
+            self.qd_meas[:] = 0.0  # the arm starts at rest
+        else:
+            self.qd_meas += self.a_vel * ((qm - self._q_prev) / self.Ts - self.qd_meas)
+        self._q_prev = qm.copy()
+        return qm, self.qd_meas
+
+    def actuate(self, k: int, u: np.ndarray) -> np.ndarray:
+        """The motor torque for command ``u`` of sample k (before the torque limits)."""
+        if self.r.delay:
+            if not self._line:
+                self._line = [u.copy() for _ in range(self.r.delay)]
+            self._line.append(u.copy())
+            u = self._line.pop(0)
+        if self._motor is None or not self.r.actuator_lag:
+            self._motor = u.copy()
+        else:
+            self._motor += self.a_lag * (u - self._motor)
+        out = self._motor.copy()
+        if self.tau_noise is not None:
+            out += self.tau_noise[k]
+        return out
+
 
 # MuJoCo's instability warnings. BADCTRL matters as much as the state ones: MuJoCo 4 silently zeroes a
 # control above 1e10 in magnitude and goes on, so a runaway would otherwise coast on with zero torque.
@@ -59,6 +110,8 @@ class Tape:
     q_r, qd_r, qdd_r : (N, n) rad, rad/s, rad/s^2 -- reference at t_k
     tau : (N, n) N m -- commanded torque, held over [t_k, t_k + Ts)
     tau_applied : (N, n) N m -- torque after the actuators' ctrlrange
+    tau_motor : (N, n) N m -- the motors' torque before the limits (the command, unless realism delays,
+        lags or perturbs it)
     tau_dist : (N, n) N m -- disturbance torque at t_k
     robust : (N,) rad/s^2 -- ||Delta v|| of the RNL PID (0 for the others)
     disturbance_start : float or None -- s, the first disturbance or payload pickup
@@ -77,6 +130,7 @@ class Tape:
     qdd_r: np.ndarray
     tau: np.ndarray
     tau_applied: np.ndarray
+    tau_motor: np.ndarray
     tau_dist: np.ndarray
     robust: np.ndarray
     diverged: bool
@@ -143,6 +197,8 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
     q, qd, tau, tau_app, tau_dist = (np.zeros((N, n)) for _ in range(5))
     robust = np.zeros(N)
+    real = _Realism(scenario.realism, seed, N, n, Ts) if scenario.realism.active else None
+    tau_motor = np.zeros((N, n)) if real is not None else tau  # what the motors produce, before the limits
 
     # events (time, joint, torque), applied from the first physics step at or after their time;
     # joint -1 marks the payload pickup
@@ -174,7 +230,11 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
             if np.abs(err, out=err).max() > max_error:
                 diverged, reason = True, f"tracking error above limits.max_error = {max_error:g} rad"
                 break
-            u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
+            if real is None:
+                u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
+            else:
+                q_m, qd_m = real.measure(k, q[k], qd[k])
+                u = ctrl.compute(q_m, qd_m, q_r[k], qd_r[k], qdd_r[k])
             peak = float(np.abs(u).max())
             if not peak <= max_torque:  # also true for NaN
                 diverged = True
@@ -185,7 +245,9 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
                 )
                 break
             tau[k] = u
-            np.clip(u, lo, hi, out=tau_app[k])
+            if real is not None:
+                tau_motor[k] = real.actuate(k, u)
+            np.clip(tau_motor[k], lo, hi, out=tau_app[k])
             robust[k] = ctrl.robust_norm
             d.ctrl[act] = tau_app[k] / gear
             for s in range(sub):
@@ -230,6 +292,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
         qdd_r=qdd_r[:k],
         tau=tau[:k],
         tau_applied=tau_app[:k],
+        tau_motor=tau_motor[:k],
         tau_dist=tau_dist[:k],
         robust=robust[:k],
         diverged=diverged,

@@ -215,7 +215,28 @@ def _continuous_map(K: np.ndarray, E: np.ndarray) -> np.ndarray:
     return out
 
 
-def _worst_eigenvalues(gains: np.ndarray, ratios: np.ndarray, Ts: float) -> tuple[float, float, float, int]:
+def _delayed(maps_F: np.ndarray, GE: np.ndarray, gains: np.ndarray, delay: int) -> np.ndarray:
+    """The one-period map with the command applied ``delay`` periods late, on ``[x_k, w_{k-1}, ..., w_{k-d}]``.
+
+    ``w_k = K x_k`` is the feedback part of the command computed at sample k;
+    the plant moves under ``w_{k-d}``: ``x_{k+1} = F x_k - G E w_{k-d}``.
+    Shapes: ``maps_F`` (3n, 3n), ``GE`` (..., 3n, n), ``gains`` (..., n, 3n).
+    """
+    m, n = maps_F.shape[0], gains.shape[-2]
+    size = m + delay * n
+    shape = np.broadcast_shapes(GE.shape[:-2], gains.shape[:-2])
+    out = np.zeros((*shape, size, size))
+    out[..., :m, :m] = maps_F
+    out[..., :m, m + (delay - 1) * n :] = -GE  # the oldest command acts
+    out[..., m : m + n, :m] = gains  # the newest command enters the line
+    for i in range(1, delay):  # and the line shifts
+        out[..., m + i * n : m + (i + 1) * n, m + (i - 1) * n : m + i * n] = np.eye(n)
+    return out
+
+
+def _worst_eigenvalues(
+    gains: np.ndarray, ratios: np.ndarray, Ts: float, delay: int = 0
+) -> tuple[float, float, float, int]:
     """Sampled-data eigenvalue summary over vertices and frozen states.
 
     Returns ``(radius, min_real, excess, p)``: the largest spectral radius of
@@ -231,9 +252,12 @@ def _worst_eigenvalues(gains: np.ndarray, ratios: np.ndarray, Ts: float) -> tupl
     n = ratios.shape[-1]
     F = zoh_error_map(np.zeros((n, 3 * n)), np.eye(n), Ts)
     G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
-    maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
+    if delay:  # the delay is a sampling effect: compare with the undelayed continuous loop
+        maps = _delayed(F, G @ ratios, gains[None], delay)  # (V, P, 3n + d n, 3n + d n)
+    else:
+        maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
     cont = _continuous_map(gains[None], ratios)
-    if not np.any(gains[:, :, 2 * n :]):
+    if not np.any(gains[:, :, 2 * n :]) and not delay:
         maps = maps[..., : 2 * n, : 2 * n]
         cont = cont[..., : 2 * n, : 2 * n]
     with np.errstate(all="ignore"):
@@ -282,12 +306,15 @@ def predict(
         if ctrl.linear_gain(q[0], qd[0]) is None:  # not of the computed-torque form: nothing to freeze
             continue
         gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
-        radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period)
+        delay = scenario.realism.delay
+        radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period, delay)
         worst[name] = float(tc[p])
         layer_gain = getattr(ctrl, "boundary_layer_gain", None)
         if layer_gain is not None:
             gains = np.array([layer_gain(qi, qdi) for qi, qdi in zip(q, qd)])
-            layer[name], layer_real[name], layer_excess[name], _ = _worst_eigenvalues(gains, ratios, design.period)
+            layer[name], layer_real[name], layer_excess[name], _ = _worst_eigenvalues(
+                gains, ratios, design.period, delay
+            )
             relay[name] = max(ctrl.relay_growth(qi, qdi) * e for qi, qdi, e in zip(q, qd, e_norm))
     return Prediction(
         radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable

@@ -34,6 +34,7 @@ def known_tape(**changes):
         qdd_r=np.zeros((N, 2)),
         tau=tau,
         tau_applied=applied,
+        tau_motor=tau,
         tau_dist=np.zeros((N, 2)),
         robust=np.zeros(N),
         diverged=False,

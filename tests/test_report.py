@@ -173,3 +173,18 @@ def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link
     assert "| 2 | 3 | 3 | 0 of 3" in rows["linear PID"]  # median 2, max 3, CVaR of the worst seed 3
     # nlpid: seed 1 diverged, seed 2 saturated 20 % of its periods: two failures of three
     assert "| 2 of 3 (" in rows["NL PID"] and "| 2.25 | 4 | 4 |" in rows["NL PID"]
+
+
+def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
+    from nlhinf.compare import Comparison
+    from nlhinf.report import sensitivity
+
+    seeds = tuple(range(12))
+    # a controller whose peak grows with the drawn m2 factor, and nothing else
+    runs = {
+        ("nlpid", s): {"peak_error": {"shoulder": two_link.factors(s)["m2"], "elbow": 0.0}, "diverged": False}
+        for s in seeds
+    }
+    ranked = sensitivity(Comparison(two_link, seeds, runs, prediction=None), "nlpid")
+    assert ranked[0][0] == "m2" and ranked[0][1] == pytest.approx(1.0) and ranked[0][2] < 1e-6
+    assert all(abs(rho) < 1.0 for _, rho, _ in ranked[1:])

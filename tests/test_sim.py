@@ -172,3 +172,61 @@ def test_a_runaway_is_caught_at_the_sample_where_it_happens(
     assert len(tape.t) == k_div and tape.diverged_time == pytest.approx(k_div * sc.period, rel=1e-12)
     # every recorded command is the controller's, up to the one before the runaway
     np.testing.assert_array_equal(tape.tau[:, 0], [torque(k) for k in range(k_div)])
+
+
+def _with_realism(scenario, **fields):
+    from nlhinf.scenario import Realism
+
+    return dataclasses.replace(scenario, realism=Realism(**fields))
+
+
+def test_realism_off_reproduces_the_plain_run_bit_for_bit(two_link, two_link_design):
+    sc = dataclasses.replace(two_link, duration=1.3)
+    plain = simulate(scenario=sc, controller="nlpid", seed=2, design=two_link_design)
+    zero = simulate(
+        scenario=_with_realism(sc, delay=0, position_noise=0.0), controller="nlpid", seed=2, design=two_link_design
+    )
+    np.testing.assert_array_equal(plain.q, zero.q)
+    np.testing.assert_array_equal(plain.tau, zero.tau)
+
+
+def test_a_delay_of_d_periods_applies_each_command_d_periods_late(two_link, two_link_design):
+    sc = _with_realism(dataclasses.replace(two_link, duration=0.5), delay=3)
+    tape = simulate(scenario=sc, controller="pid", seed=0, design=two_link_design)
+    np.testing.assert_array_equal(tape.tau_motor[3:], tape.tau[:-3])
+    np.testing.assert_array_equal(tape.tau_motor[:3], np.repeat(tape.tau[:1], 3, axis=0))  # starts full
+
+
+def test_sensing_models_measure_what_they_say():
+    from nlhinf.scenario import Realism
+    from nlhinf.sim import _Realism
+
+    Ts, N = 1e-3, 20000
+    q = np.sin(np.linspace(0, 3, N))[:, None] * np.array([1.0, -0.5])
+    # noise: paired (the same for every controller on a seed), of the stated spread
+    a, b = (_Realism(Realism(position_noise=1e-3), seed=4, N=N, n=2, Ts=Ts) for _ in range(2))
+    np.testing.assert_array_equal(a.pos_noise, b.pos_noise)
+    assert np.std(a.pos_noise) == pytest.approx(1e-3, rel=0.02)
+    # an encoder of 4096 counts per revolution: every reading is a multiple of its step, within half a step
+    enc = _Realism(Realism(encoder_counts=4096), seed=0, N=N, n=2, Ts=Ts)
+    step = 2 * np.pi / 4096
+    for k in range(0, N, 997):
+        qm, _ = enc.measure(k, q[k], np.zeros(2))
+        np.testing.assert_allclose(qm / step, np.round(qm / step), atol=1e-9)
+        assert np.all(np.abs(qm - q[k]) <= step / 2 + 1e-15)
+    # velocity as the unfiltered difference of the measured positions
+    diff = _Realism(Realism(velocity="difference"), seed=0, N=N, n=2, Ts=Ts)
+    diff.measure(0, q[0], np.zeros(2))
+    _, qd = diff.measure(1, q[1], np.zeros(2))
+    np.testing.assert_allclose(qd, (q[1] - q[0]) / Ts, rtol=1e-12)
+
+
+def test_an_actuator_lag_is_the_exact_first_order_step_response():
+    from nlhinf.scenario import Realism
+    from nlhinf.sim import _Realism
+
+    Ts, T = 1e-3, 0.02
+    lag = _Realism(Realism(actuator_lag=T), seed=0, N=100, n=1, Ts=Ts)
+    lag.actuate(0, np.zeros(1))  # at rest
+    out = [lag.actuate(k, np.ones(1))[0] for k in range(1, 60)]
+    np.testing.assert_allclose(out, 1 - np.exp(-np.arange(1, 60) * Ts / T), rtol=1e-12)
