@@ -13,7 +13,7 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version"]
+__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "toml_file"]
 
 _HERE = Path(__file__).resolve().parent
 
@@ -21,6 +21,18 @@ _HERE = Path(__file__).resolve().parent
 def _folder(installed: str, *source: str) -> Path:
     inside = _HERE / installed
     return inside if inside.is_dir() else _HERE.parent.joinpath(*source)
+
+
+def toml_file(name: str | Path, folder: Path) -> tuple[Path, bool]:
+    """The file a name stands for, and whether the name was a path.
+
+    A name ending in ``.toml`` or holding a ``/`` is a path; any other name is
+    ``folder/NAME.toml`` (a shipped robot card or scenario). The file may not exist.
+    """
+    text = str(name)
+    if text.endswith(".toml") or "/" in text:
+        return Path(text), True
+    return folder / f"{text}.toml", False
 
 
 #: Robot models (``NAME.xml``) and their cards (``NAME.toml``).

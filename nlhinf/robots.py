@@ -24,7 +24,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .data import MJCF_DIR
+from .data import MJCF_DIR, toml_file
 
 __all__ = [
     "MJCF_DIR",
@@ -240,14 +240,11 @@ def available_robots() -> list[str]:
 
 
 def _card_path(name: str) -> Path:
-    if name.endswith(".toml") or "/" in name:
-        path = Path(name)
-        if not path.is_file():
-            raise ModelError(f"robot card {name} not found")
+    path, is_path = toml_file(name, MJCF_DIR)
+    if is_path and not path.is_file():
+        raise ModelError(f"robot card {name} not found")
+    if path.is_file():
         return path
-    shipped = MJCF_DIR / f"{name}.toml"
-    if shipped.is_file():
-        return shipped
     installed = _installed_cards().get(name)
     if installed is not None and installed.is_file():
         return installed

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .data import SCENARIO_DIR
+from .data import SCENARIO_DIR, toml_file
 from .plant import INTEGRATORS
 from .robots import ModelError, Robot, load_robot
 from .scenario import (
@@ -67,16 +67,12 @@ def available_scenarios() -> list[str]:
 
 def resolve(name_or_path: str | Path) -> Path:
     """The file of a shipped scenario name or of a path to a TOML file."""
-    text = str(name_or_path)
-    if text.endswith(".toml") or "/" in text:
-        path = Path(text)
-        if not path.is_file():
-            raise ScenarioError(f"scenario file {text} not found")
+    path, is_path = toml_file(name_or_path, SCENARIO_DIR)
+    if path.is_file():
         return path
-    path = SCENARIO_DIR / f"{text}.toml"
-    if not path.is_file():
-        raise ScenarioError(f"unknown scenario {text!r} (available: {', '.join(available_scenarios())})")
-    return path
+    if is_path:
+        raise ScenarioError(f"scenario file {name_or_path} not found")
+    raise ScenarioError(f"unknown scenario {str(name_or_path)!r} (available: {', '.join(available_scenarios())})")
 
 
 class _Table:
