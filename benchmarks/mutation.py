@@ -55,15 +55,15 @@ MUTATIONS = [
     (
         "MCAP header stamps off by a factor 1000",
         "nlhinf/recording.py",
-        '"nanosec": ns % 1_000_000_000',
-        '"nanosec": (ns // 1000) % 1_000_000_000',
+        'nsec = (stamps % 1_000_000_000).astype("<u4")',
+        'nsec = ((stamps // 1000) % 1_000_000_000).astype("<u4")',
         ["tests/test_recording.py"],
     ),
     (
         "/disturbance carries the command instead of the disturbance",
         "nlhinf/recording.py",
-        "eff=tape.tau_dist[k]",
-        "eff=tape.tau[k]",
+        '("/disturbance", None, None, tape.tau_dist)',
+        '("/disturbance", None, None, tape.tau)',
         ["tests/test_recording.py"],
     ),
     (

@@ -13,8 +13,8 @@ time of each component divided by the number of control periods:
 
 The profiler's own overhead inflates the many small calls, so the shares are
 indicative and the absolute figures above the unprofiled speed table
-(``benchmarks/speed.py``). Usage: ``python benchmarks/period_profile.py [SCENARIO ...]`` (not ``profile.py``: that would shadow the
-standard library module cProfile builds on).
+(``benchmarks/speed.py``). Usage: ``python benchmarks/period_profile.py [SCENARIO ...]``
+(not ``profile.py``: that would shadow the standard library module cProfile builds on).
 """
 
 from __future__ import annotations

@@ -394,6 +394,12 @@ def _baseline(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     from .viewer import RecordingError, find_runs, log_recordings, read_recording
 
+    try:
+        import mcap_ros2  # noqa: F401
+        import rerun  # noqa: F401
+    except ImportError:
+        raise RecordingError("the Rerun viewer is an extra: pip install 'nlhinf[viewer]'") from None
+
     path = Path(args.path)
     if path.is_dir():
         if args.scenario is None or args.seed is None:
@@ -405,10 +411,6 @@ def _view(args: argparse.Namespace) -> int:
     keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
     if len(keys) > 1:
         raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
-    try:
-        import rerun  # noqa: F401
-    except ImportError:
-        raise RecordingError("the Rerun viewer is an extra: pip install 'nlhinf[viewer]'") from None
     if args.save:
         out = Path(args.save)
         if out.is_dir():

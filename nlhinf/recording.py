@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import os
+import struct
 import subprocess
 from collections.abc import Mapping
 from pathlib import Path
@@ -36,8 +37,11 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from mcap_ros2.writer import Writer
+from mcap.well_known import SchemaEncoding
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 
+from . import __version__
 from .journal import strict_json
 from .plant import compile_perturbed
 from .robots import Robot
@@ -95,10 +99,6 @@ def git_revision() -> str:
     return head.stdout.strip() + ("-dirty" if dirty else "")
 
 
-def _stamp(ns: int) -> dict[str, Any]:
-    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
-
-
 def body_poses(model: mujoco.MjModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World positions (N, B, 3) and quaternions (N, B, 4; MuJoCo's w, x, y, z) of bodies 1..B along ``q`` (N, n)."""
     data = mujoco.MjData(model)
@@ -119,14 +119,92 @@ def link_poses(robot: Robot, factors: Mapping[str, float], q: np.ndarray) -> tup
     return [model.body(i).name for i in range(1, model.nbody)], pos, quat
 
 
-def _joint_state(header: dict, names: list[str], pos=(), vel=(), eff=()) -> dict[str, Any]:
-    return {
-        "header": header,
-        "name": names,
-        "position": list(map(float, pos)),
-        "velocity": list(map(float, vel)),
-        "effort": list(map(float, eff)),
-    }
+class _CDRLayout:
+    """A ROS 2 message whose every instance on a topic has the same byte layout: a CDR template plus slots.
+
+    Little-endian CDR (encapsulation ``00 01 00 00``), aligned from the end of
+    the encapsulation header as ROS 2 serialises. Strings and sequence lengths
+    are fixed by the template; the slots are where each message's stamp and
+    doubles go, so a topic's messages are encoded as one numpy array instead of
+    one Python object each (the generic encoder costs more than a run).
+    """
+
+    def __init__(self) -> None:
+        self.buf = bytearray()
+        self.stamps: list[int] = []
+        self.slots: dict[str, tuple[int, int]] = {}  # name -> (offset, count of float64)
+
+    def _align(self, a: int) -> None:
+        self.buf += b"\0" * ((-len(self.buf)) % a)
+
+    def u32(self, value: int) -> None:
+        self._align(4)
+        self.buf += struct.pack("<I", value)
+
+    def string(self, text: str) -> None:
+        data = text.encode() + b"\0"
+        self.u32(len(data))
+        self.buf += data
+
+    def stamp(self) -> None:
+        self._align(4)
+        self.stamps.append(len(self.buf))
+        self.buf += b"\0" * 8
+
+    def doubles(self, name: str, count: int, *, sequence: bool) -> None:
+        if sequence:
+            self.u32(count)
+        if count:
+            self._align(8)
+        self.slots[name] = (len(self.buf), count)
+        self.buf += b"\0" * (8 * count)
+
+    def encode(self, stamps: np.ndarray | None, values: Mapping[str, np.ndarray]) -> np.ndarray:
+        """Every message at once: ``(M, 4 + len)`` bytes for M stamps (ns) and ``values[slot]`` of shape (M, count)."""
+        m = len(next(iter(values.values()))) if stamps is None else len(stamps)
+        body = np.tile(np.frombuffer(bytes(self.buf), dtype=np.uint8), (m, 1))
+        if stamps is not None:
+            sec = (stamps // 1_000_000_000).astype("<i4").view(np.uint8).reshape(m, 4)
+            nsec = (stamps % 1_000_000_000).astype("<u4").view(np.uint8).reshape(m, 4)
+            for off in self.stamps:
+                body[:, off : off + 4] = sec
+                body[:, off + 4 : off + 8] = nsec
+        for name, (off, count) in self.slots.items():
+            if count:
+                data = np.ascontiguousarray(values[name], dtype="<f8").reshape(m, count)
+                body[:, off : off + 8 * count] = data.view(np.uint8).reshape(m, 8 * count)
+        header = np.tile(np.frombuffer(b"\x00\x01\x00\x00", dtype=np.uint8), (m, 1))
+        return np.concatenate([header, body], axis=1)
+
+
+def _joint_state_layout(joints: list[str], npos: int, nvel: int, neff: int) -> _CDRLayout:
+    c = _CDRLayout()
+    c.stamp()  # header.stamp
+    c.string("world")  # header.frame_id
+    c.u32(len(joints))
+    for name in joints:
+        c.string(name)
+    c.doubles("position", npos, sequence=True)
+    c.doubles("velocity", nvel, sequence=True)
+    c.doubles("effort", neff, sequence=True)
+    return c
+
+
+def _float64_layout() -> _CDRLayout:
+    c = _CDRLayout()
+    c.doubles("data", 1, sequence=False)
+    return c
+
+
+def _tf_layout(bodies: list[str]) -> _CDRLayout:
+    c = _CDRLayout()
+    c.u32(len(bodies))
+    for b, name in enumerate(bodies):
+        c.stamp()
+        c.string("world")
+        c.string(name)
+        c.doubles(f"pose{b}", 7, sequence=False)  # translation x, y, z; rotation x, y, z, w
+    return c
 
 
 def write_mcap(
@@ -161,46 +239,52 @@ def write_mcap(
     tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
     joints = list(tape.joint_names)
     stride = max(1, int(round(tape.control_rate / max_rate)))
-    stamps = np.round(tape.t * 1e9).astype(np.int64)
+    rows = np.arange(0, len(tape.t), stride)
+    stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]
     with tmp.open("wb") as f:
-        writer = Writer(f)
+        writer = McapWriter(f, compression=CompressionType.ZSTD)
         try:
-            js = writer.register_msgdef("sensor_msgs/msg/JointState", JOINT_STATE)
-            fl = writer.register_msgdef("std_msgs/msg/Float64", FLOAT64)
-            tfm = writer.register_msgdef("tf2_msgs/msg/TFMessage", TF_MESSAGE)
+            writer.start(profile="ros2", library=f"nlhinf {__version__}")
+            js = writer.register_schema("sensor_msgs/msg/JointState", SchemaEncoding.ROS2, JOINT_STATE.encode())
+            fl = writer.register_schema("std_msgs/msg/Float64", SchemaEncoding.ROS2, FLOAT64.encode())
+            tfm = writer.register_schema("tf2_msgs/msg/TFMessage", SchemaEncoding.ROS2, TF_MESSAGE.encode())
             e, ed = tape.e, tape.ed
-            robust = tape.controller == "rnlpid"
-            for k in range(0, len(stamps), stride):
-                ns = int(stamps[k])
-                header = {"stamp": _stamp(ns), "frame_id": "world"}
-                messages = [
-                    ("/joint_states", _joint_state(header, joints, tape.q[k], tape.qd[k], tape.tau[k])),
-                    ("/reference", _joint_state(header, joints, tape.q_r[k], tape.qd_r[k])),
-                    ("/tracking_error", _joint_state(header, joints, e[k], ed[k])),
-                    ("/disturbance", _joint_state(header, joints, eff=tape.tau_dist[k])),
-                ]
-                for topic, msg in messages:
-                    writer.write_message(topic, js, msg, log_time=ns, publish_time=ns, sequence=k)
-                if robust:
-                    msg = {"data": float(tape.robust[k])}
-                    writer.write_message("/robust_term", fl, msg, log_time=ns, publish_time=ns, sequence=k)
+            n = len(joints)
+            series = [  # (topic, position, velocity, effort): every message of a topic has the same layout
+                ("/joint_states", tape.q, tape.qd, tape.tau),
+                ("/reference", tape.q_r, tape.qd_r, None),
+                ("/tracking_error", e, ed, None),
+                ("/disturbance", None, None, tape.tau_dist),
+            ]
+            encoded = {}
+            for topic, pos, vel, eff in series:
+                layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))
+                values = {
+                    k: a[rows] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None
+                }
+                encoded[topic] = (writer.register_channel(topic, "cdr", js), layout.encode(stamps, values))
+            if tape.controller == "rnlpid":
+                layout = _float64_layout()
+                encoded["/robust_term"] = (
+                    writer.register_channel("/robust_term", "cdr", fl),
+                    layout.encode(None, {"data": tape.robust[rows, None]}),
+                )
+            # messages in time order, the topics of one sample together (as a live recorder writes them)
+            for i, k in enumerate(rows.tolist()):
+                ns = int(stamps[i])
+                for channel, records in encoded.values():
+                    writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns, sequence=k)
             if tf_every and len(tape.t):
                 idx = np.arange(0, len(tape.t), tf_every * stride)
                 names, pos, quat = link_poses(robot, tape.plant_factors, tape.q[idx])
-                for i, k in enumerate(idx.tolist()):
-                    ns = int(stamps[k])
-                    transforms = [
-                        {
-                            "header": {"stamp": _stamp(ns), "frame_id": "world"},
-                            "child_frame_id": name,
-                            "transform": {
-                                "translation": dict(zip("xyz", pos[i, b].tolist())),
-                                "rotation": dict(zip("wxyz", quat[i, b].tolist())),
-                            },
-                        }
-                        for b, name in enumerate(names)
-                    ]
-                    writer.write_message("/tf", tfm, {"transforms": transforms}, log_time=ns, publish_time=ns)
+                layout = _tf_layout(names)
+                tf_stamps = np.round(tape.t[idx] * 1e9).astype(np.int64)
+                # geometry_msgs/Quaternion is x, y, z, w; MuJoCo's is w, x, y, z
+                pose = np.concatenate([pos, quat[..., [1, 2, 3, 0]]], axis=2)  # (T, B, 7)
+                records = layout.encode(tf_stamps, {f"pose{b}": pose[:, b] for b in range(len(names))})
+                channel = writer.register_channel("/tf", "cdr", tfm)
+                for i, ns in enumerate(tf_stamps.tolist()):
+                    writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns)
             meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
             meta["status"] = json.dumps("complete")
             writer.add_metadata(METADATA_NAME, meta)

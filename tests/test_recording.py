@@ -105,16 +105,10 @@ def test_tf_poses_follow_forward_kinematics(mcap_file, tape):
 
 
 def test_a_failure_part_way_leaves_no_file_under_the_final_name(tape, two_link, tmp_path, monkeypatch):
-    calls = {"n": 0}
-    real = recording._joint_state
+    def failing(*args, **kwargs):  # after the joint-state messages, before the link poses
+        raise RuntimeError("disk full (simulated)")
 
-    def failing(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] > 40:
-            raise RuntimeError("disk full (simulated)")
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(recording, "_joint_state", failing)
+    monkeypatch.setattr(recording, "link_poses", failing)
     path = tmp_path / "broken.mcap"
     with pytest.raises(RuntimeError, match="disk full"):
         write_mcap(path, tape, two_link.robot, {"seed": 2})
