@@ -222,7 +222,7 @@ def run_sweep(
     progress: bool = False,
     controllers: Sequence[str] | None = None,
     resume: bool = False,
-    record: bool = True,
+    record: bool | int = True,
 ) -> Sweep:
     """Run every designable controller on every seed of every scenario (module docstring).
 
@@ -244,9 +244,11 @@ def run_sweep(
         scenario's ``bench.controllers``).
     resume : bool
         Reuse the runs of the folder's journal that match (module docstring).
-    record : bool
+    record : bool or int
         Write an MCAP recording of every run into the folder (the journal and
-        summary are written either way).
+        summary are written either way); an integer K records every run of
+        every K-th seed of each scenario (the first, the (K+1)-th, ...), for
+        sweeps too large to keep every recording.
 
     Raises
     ------
@@ -263,7 +265,19 @@ def run_sweep(
         if sc.name in names_seen:
             raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
         names_seen.add(sc.name)
-    folder = out if isinstance(out, ResultsFolder) or out is None else ResultsFolder(out)
+    if out is not None and not isinstance(out, ResultsFolder):  # a path: the sweep owns the folder for its time
+        with ResultsFolder(out, "resume" if resume else "new") as owned:
+            return run_sweep(
+                scenarios,
+                seeds,
+                workers=workers,
+                out=owned,
+                progress=progress,
+                controllers=controllers,
+                resume=resume,
+                record=record,
+            )
+    folder = out
     designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
     for sc in scenarios:
         designs[sc.name], predictions[sc.name] = prepare(sc)
@@ -278,8 +292,13 @@ def run_sweep(
     code = code_version()
     previous = folder.journal.read() if (folder is not None and resume) else {}
     results: dict[Job, RunResult] = {}
+    every = 1 if record is True else int(record)
+    recorded = {
+        (name, s) for name, seeds_ in seed_lists.items() for i, s in enumerate(seeds_) if record and i % every == 0
+    }
     for job in jobs:
-        if resume and _reusable(previous.get(job), by_name[job.scenario], code, folder if record else None):
+        keeps = (job.scenario, job.seed) in recorded
+        if resume and _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
             results[job] = previous[job]
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
@@ -289,7 +308,7 @@ def run_sweep(
     bar = _Progress(len(todo), progress)
 
     def task(job: Job) -> tuple[Job, str | None]:
-        if folder is None or not record:
+        if folder is None or (job.scenario, job.seed) not in recorded:
             return job, None
         final = folder.recording(job)
         final.parent.mkdir(parents=True, exist_ok=True)

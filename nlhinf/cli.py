@@ -309,7 +309,7 @@ def _bench(args: argparse.Namespace) -> int:
             out=folder,
             progress=True,
             resume=args.resume,
-            record=not args.no_record,
+            record=False if args.no_record else args.record_every,
             controllers=_controllers(args.controllers),
         )
         _bench_outputs(args, names, scenarios, sweep, folder.path)
@@ -516,6 +516,13 @@ def main(argv: list[str] | None = None) -> int:
     bench.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
     bench.add_argument("--out", default="results", help="output directory (default: results)")
     bench.add_argument("--no-record", action="store_true", help="skip the MCAP recordings")
+    bench.add_argument(
+        "--record-every",
+        type=_int_in(1, 1_000_000),
+        default=1,
+        metavar="K",
+        help="record only every K-th seed of each scenario (default 1: every run)",
+    )
     bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
     bench.add_argument("--resume", action="store_true", help="continue the sweep in --out: rerun only what is missing")
     bench.add_argument("--overwrite", action="store_true", help="remove the sweep in --out first")

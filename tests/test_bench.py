@@ -343,3 +343,22 @@ def test_the_recorded_revision_says_dirty_when_tracked_files_differ(tmp_path, mo
     assert recording.git_revision() == "abc123-dirty"
     calls["status"] = ""
     assert recording.git_revision() == "abc123"
+
+
+def test_record_every_k_keeps_the_recordings_of_every_kth_seed_only(two_link, tmp_path):
+    sc = dataclasses.replace(two_link, duration=0.05, disturbances=())
+    sweep = run_sweep([sc], lambda s: (0, 1, 2, 3, 4), workers=1, out=tmp_path, record=2, controllers=("pid",))
+    files = sorted(p.name for p in (tmp_path / "runs" / "two_link").iterdir())
+    assert files == ["pid-seed0000.mcap", "pid-seed0002.mcap", "pid-seed0004.mcap"]
+    assert [r.mcap is not None for r in sweep.rows] == [True, False, True, False, True]
+    # a resume reuses the unrecorded runs too
+    again = run_sweep(
+        [sc], lambda s: (0, 1, 2, 3, 4), workers=1, out=_reopen(tmp_path), record=2, resume=True, controllers=("pid",)
+    )
+    assert again.reused == 5
+
+
+def _reopen(path):
+    from nlhinf.journal import ResultsFolder
+
+    return ResultsFolder(path, "resume")
