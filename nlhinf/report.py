@@ -278,17 +278,24 @@ def _overall_peak(comp: Comparison, controller: str) -> np.ndarray:
     return comp.metric(controller, "peak_error").max(axis=1)
 
 
-def failure_count(comp: Comparison, controller: str) -> tuple[int, int]:
-    """(failed runs, runs) of a controller: diverged, or saturated more than :data:`SATURATION_FAILURE`."""
-    k = n = 0
+def failed_seeds(comp: Comparison, controller: str) -> tuple[list[int], int]:
+    """(seeds whose run failed, runs) of a controller: diverged, or saturated more than :data:`SATURATION_FAILURE`."""
+    failed, n = [], 0
     for s in comp.seeds:
         run = comp.runs.get((controller, s))
         if run is None:
             continue
         n += 1
         sat = max((v for v in run.get("saturation", {}).values() if v is not None), default=0.0)
-        k += bool(run["diverged"]) or sat > SATURATION_FAILURE
-    return k, n
+        if bool(run["diverged"]) or sat > SATURATION_FAILURE:
+            failed.append(s)
+    return failed, n
+
+
+def failure_count(comp: Comparison, controller: str) -> tuple[int, int]:
+    """(failed runs, runs) of a controller (:func:`failed_seeds`)."""
+    failed, n = failed_seeds(comp, controller)
+    return len(failed), n
 
 
 def worst_case_table(comp: Comparison) -> str:

@@ -12,8 +12,10 @@ reproduces the plain scenario's runs bit for bit.
 
 For the control-rate and delay axes the sampled-data check
 (:func:`nlhinf.stability.predict`, whose map carries the delay line) predicts
-each level's stability over the parameter box; :attr:`Profile.predicted`
-keeps it beside the observed failure rate.
+each level's stability over the parameter box (:attr:`Profile.predicted`, a
+worst case: a vertex of the box need not be among the drawn plants) and on
+each seed's own plant (:attr:`Profile.predicted_seeds`, with the boundary
+layer's verdict for the RNL PID), kept beside the seeds that failed.
 """
 
 from __future__ import annotations
@@ -27,8 +29,9 @@ import numpy as np
 from .bench import run_sweep
 from .compare import bootstrap_median_ci, from_sweep
 from .controllers import CONTROLLERS
-from .report import failure_count, wilson_interval
+from .report import failed_seeds, wilson_interval
 from .scenario import Scenario, ScenarioError
+from .stability import predict_seeds
 
 __all__ = ["AXES", "Profile", "parse_axis", "profile", "variant"]
 
@@ -94,6 +97,10 @@ class Profile:
     ``(axis, level, controller)`` to per-joint arrays (rad); ``failures`` to
     ``(failed, runs, low, high)``; ``predicted`` (rate and delay axes only) to
     whether the sampled-data check predicts the loop unstable somewhere in the box.
+    ``failed_seeds`` are the seeds whose run failed; ``predicted_seeds`` (rate
+    and delay axes) the seeds whose own plant the check calls unstable
+    (:func:`nlhinf.stability.predict_seeds`; for the RNL PID without delay also
+    the seeds whose boundary layer :mod:`nlhinf.boundary_layer` predicts to diverge).
     """
 
     scenario: str
@@ -105,6 +112,8 @@ class Profile:
     ci_high: dict[tuple[str, float, str], list[float]]
     failures: dict[tuple[str, float, str], tuple[int, int, float, float]]
     predicted: dict[tuple[str, float, str], bool]
+    failed_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
+    predicted_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
 
     def to_json(self) -> dict:
         def rows(table):
@@ -123,6 +132,8 @@ class Profile:
             "ci_high": rows(self.ci_high),
             "failures": rows({k: list(v) for k, v in self.failures.items()}),
             "predicted_unstable": rows(self.predicted),
+            "failed_seeds": rows({k: list(v) for k, v in self.failed_seeds.items()}),
+            "predicted_failing_seeds": rows({k: list(v) for k, v in self.predicted_seeds.items()}),
         }
 
 
@@ -143,12 +154,16 @@ def profile(
         for i, lv in enumerate(levels)
     }
     sweep = run_sweep(list(variants.values()), lambda sc: tuple(seeds), workers=workers, controllers=names)
-    median, lo, hi, failures, predicted = {}, {}, {}, {}, {}
+    median, lo, hi, failures, predicted, failed, per_seed = {}, {}, {}, {}, {}, {}, {}
     for (axis, lv), sc in variants.items():
         comp = from_sweep(sweep, sc.name)
-        for c in names:
-            if c in comp.undesignable:
-                continue
+        run = [c for c in names if c not in comp.undesignable]
+        seed_predictions = (
+            predict_seeds(sc, sweep.designs[sc.name], comp.seeds, controllers=tuple(run))
+            if axis in ("rate", "delay")
+            else {}
+        )
+        for c in run:
             peaks = comp.metric(c, "peak_error")
             stats = [
                 (np.median(col[np.isfinite(col)]) if np.isfinite(col).any() else np.nan, *bootstrap_median_ci(col))
@@ -157,10 +172,17 @@ def profile(
             median[(axis, lv, c)] = [float(s[0]) for s in stats]
             lo[(axis, lv, c)] = [float(s[1]) for s in stats]
             hi[(axis, lv, c)] = [float(s[2]) for s in stats]
-            k, n = failure_count(comp, c)
-            failures[(axis, lv, c)] = (k, n, *wilson_interval(k, n))
+            bad, n = failed_seeds(comp, c)
+            failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
+            failed[(axis, lv, c)] = tuple(bad)
             if axis in ("rate", "delay"):
                 predicted[(axis, lv, c)] = c in sweep.predictions[sc.name].unstable()
+                layer = sweep.layer.get(sc.name, {}) if c == "rnlpid" and not sc.realism.delay else {}
+                per_seed[(axis, lv, c)] = tuple(
+                    s
+                    for s in comp.seeds
+                    if c in seed_predictions[s].unstable() or (s in layer and layer[s].verdict == "diverges")
+                )
     return Profile(
         scenario.name,
         scenario.robot.joints,
@@ -171,6 +193,8 @@ def profile(
         hi,
         failures,
         predicted,
+        failed,
+        per_seed,
     )
 
 
@@ -205,13 +229,25 @@ def plot_axis(result: Profile, axis: str, path) -> None:
         pred = [lv for lv in levels if result.predicted.get((axis, lv, c))]
         if pred:
             ax2.plot(pred, [1.05] * len(pred), "v", color=colour, ms=5)
+        if (axis, levels[0], c) in result.predicted_seeds:  # the check on each seed's own plant
+            predicted_rate = [
+                len(result.predicted_seeds[(axis, lv, c)]) / max(1, result.failures[(axis, lv, c)][1]) for lv in levels
+            ]
+            ax2.plot(levels, predicted_rate, "x--", color=colour, ms=6, lw=0.8)
     ax1.set_yscale("log")
     ax1.set_ylabel("median peak |e|, worst joint (rad)")
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=8)
     ax2.set_ylabel("failure rate")
     ax2.set_ylim(-0.05, 1.12)
-    ax2.set_xlabel(axis + (" (markers at the top: predicted unstable)" if axis in ("rate", "delay") else ""))
+    ax2.set_xlabel(
+        axis
+        + (
+            " (dashed: failures predicted seed by seed; markers at the top: predicted unstable over the box)"
+            if axis in ("rate", "delay")
+            else ""
+        )
+    )
     ax2.grid(alpha=0.3)
     fig.suptitle(f"{result.scenario}: robustness along {axis}, {len(result.seeds)} seeds", fontsize=10)
     fig.tight_layout()

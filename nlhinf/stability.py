@@ -56,6 +56,7 @@ predicted by :mod:`nlhinf.boundary_layer`.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,7 +67,7 @@ from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
 from .scenario import Scenario
 
-__all__ = ["EXCESS_TOL", "Prediction", "predict", "zoh_error_map"]
+__all__ = ["EXCESS_TOL", "Prediction", "predict", "predict_seeds", "zoh_error_map"]
 
 
 #: Relative growth per period above the continuous frozen loop's that counts as a sampling instability.
@@ -184,8 +185,14 @@ def _frozen_states(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return tc, q, qd
 
 
-def _plant_inertia_ratios(scenario: Scenario, nominal: NominalModel, q: np.ndarray) -> np.ndarray:
-    """E = M^-1 Mhat for every vertex of the plant's box and frozen configuration, shape (V, P, n, n)."""
+def _plant_inertia_ratios(
+    scenario: Scenario, nominal: NominalModel, q: np.ndarray, plants: Iterable[Mapping[str, float]] | None = None
+) -> np.ndarray:
+    """E = M^-1 Mhat for every plant and frozen configuration, shape (V, P, n, n).
+
+    ``plants`` are parameter factors, one dict per plant; by default the
+    vertices of the scenario's box.
+    """
     robot = scenario.robot
     zero = np.zeros(robot.n)
     Mh = []
@@ -193,8 +200,10 @@ def _plant_inertia_ratios(scenario: Scenario, nominal: NominalModel, q: np.ndarr
         nominal.update(qi, zero)
         Mh.append(nominal.M.copy())
     Mh = np.array(Mh)
+    if plants is None:
+        plants = box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices)
     out = []
-    for factors in box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices):
+    for factors in plants:
         plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors))
         Ms = []
         for qi in q:
@@ -202,6 +211,28 @@ def _plant_inertia_ratios(scenario: Scenario, nominal: NominalModel, q: np.ndarr
             Ms.append(plant.M.copy())
         out.append(np.linalg.solve(np.array(Ms), Mh))
     return np.array(out)
+
+
+def predict_seeds(
+    scenario: Scenario, design: Design, seeds: Iterable[int], *, controllers: tuple[str, ...] | None = None
+) -> dict[int, Prediction]:
+    """:func:`predict` for each seed's own plant instead of the box's vertices.
+
+    The box-wide check is a worst case (a loop it calls stable is stable for
+    every plant of the box); this one says which of the drawn plants the
+    frozen sampled-data map calls unstable, to set beside their runs.
+    """
+    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    q = _frozen_states(scenario)[1]
+    return {
+        s: predict(
+            scenario,
+            design,
+            controllers=controllers,
+            ratios=_plant_inertia_ratios(scenario, nominal, q, [scenario.factors(s)]),
+        )
+        for s in seeds
+    }
 
 
 def _continuous_map(K: np.ndarray, E: np.ndarray) -> np.ndarray:
