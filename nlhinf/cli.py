@@ -240,23 +240,21 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from .robustness import parse_axis, plot_axis, profile
+    from .robustness import parse_axis, profile, summary_table, write_profile
 
     scenario = load_scenario(args.scenario)
-    if not args.axis:
-        raise ScenarioError("give at least one --axis NAME=V1,V2,...")
-    axes = [parse_axis(a, scenario) for a in args.axis]
+    axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness)
+    if not axes:
+        raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
+    seeds = range(args.seeds if args.seeds is not None else scenario.robustness_seeds)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ScenarioError(f"cannot write to output directory {out}: {exc.strerror}") from None
-    result = profile(
-        scenario, axes, seeds=range(args.seeds), workers=args.workers, controllers=_controllers(args.controllers)
-    )
-    atomic_write_text(out / "robustness.json", json.dumps(strict_json(result.to_json()), indent=1, allow_nan=False))
+    result = profile(scenario, axes, seeds=seeds, workers=args.workers, controllers=_controllers(args.controllers))
+    write_profile(result, scenario, out)
     for axis, levels in axes:
-        plot_axis(result, axis, out / f"{scenario.name}-{axis.replace(':', '_')}.png")
         print(
             f"{axis}: "
             + "  ".join(
@@ -269,7 +267,8 @@ def _robustness(args: argparse.Namespace) -> int:
                 for lv in levels
             )
         )
-    print(f"wrote {out / 'robustness.json'} and one figure per axis")
+    print(summary_table(result, scenario))
+    print(f"wrote {out / 'robustness.json'}, summary.md and one figure per axis")
     return 0
 
 
@@ -312,13 +311,46 @@ def _bench(args: argparse.Namespace) -> int:
             record=False if args.no_record else args.record_every,
             controllers=_controllers(args.controllers),
         )
-        _bench_outputs(args, names, scenarios, sweep, folder.path)
-    if sweep.interrupted:
+        robustness, interrupted = (
+            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
+        )
+        _bench_outputs(args, names, scenarios, sweep, folder.path, robustness)
+    if interrupted:
         return 130
     return 1 if sweep.failed else 0
 
 
-def _bench_outputs(args, names, scenarios, sweep, out: Path) -> None:
+def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str], bool]:
+    """The robustness profile of every scenario with a ``[robustness]`` table, after the sweep.
+
+    Seeds 0..N-1 with N the bench's ``--seeds`` if given, else the table's
+    ``seeds``. Its runs are not journalled (a resumed bench runs them again); a Ctrl-C
+    here stops the profiles but not the report of the sweep. Returns the
+    summary tables by scenario and whether the bench was interrupted.
+    """
+    from .robustness import profile, summary_section, write_profile
+
+    tables: dict[str, str] = {}
+    if sweep.interrupted:
+        return tables, True
+    try:
+        for sc in scenarios:
+            if not sc.robustness:
+                continue
+            print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness)}", file=sys.stderr)
+            n = args.seeds if args.seeds is not None else sc.robustness_seeds
+            result = profile(
+                sc, sc.robustness, seeds=range(n), workers=args.workers, controllers=_controllers(args.controllers)
+            )
+            write_profile(result, sc, out / "robustness" / sc.name)
+            tables[sc.name] = summary_section(result, sc)
+    except KeyboardInterrupt:
+        print("interrupted: the robustness profiles stop; the sweep's report is written", file=sys.stderr)
+        return tables, True
+    return tables, False
+
+
+def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[str, str] | None = None) -> None:
     """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted)."""
     import os
     import platform
@@ -357,6 +389,7 @@ def _bench_outputs(args, names, scenarios, sweep, out: Path) -> None:
         plots=not sweep.interrupted,
         speed=speed_table,
         echo=None if sweep.interrupted else print,
+        robustness=robustness,
     )
     write_outputs(sweep, out, report)
     reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
@@ -369,7 +402,6 @@ def _bench_outputs(args, names, scenarios, sweep, out: Path) -> None:
 
 
 def _baseline(args: argparse.Namespace) -> int:
-    from .journal import atomic_write_text
     from .regression import compare_to_baseline, load_baseline, run_subset, summarise
 
     path = Path(args.path)
@@ -490,9 +522,10 @@ def main(argv: list[str] | None = None) -> int:
         "--axis",
         action="append",
         default=[],
-        help="NAME=V1,V2,... (repeatable): noise, encoder, velocity_cutoff, delay, torque_noise, lag, rate, param:NAME",
+        help="NAME=V1,V2,... (repeatable): noise, encoder, velocity_cutoff, delay, torque_noise, lag, torque_limit, "
+        "rate, deviation, param:NAME (default: the scenario's [robustness] table)",
     )
-    rob.add_argument("--seeds", type=SEEDS, default=8)
+    rob.add_argument("--seeds", type=SEEDS, help="seeds 0..N-1 (default: the scenario's robustness.seeds, else 8)")
     rob.add_argument("--workers", type=WORKERS, default=0)
     rob.add_argument("--controllers", help="comma-separated controllers (default: all registered)")
     rob.add_argument("--out", default="results/robustness", help="output directory (default: results/robustness)")
@@ -524,6 +557,9 @@ def main(argv: list[str] | None = None) -> int:
         help="record only every K-th seed of each scenario (default 1: every run)",
     )
     bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
+    bench.add_argument(
+        "--no-robustness", action="store_true", help="skip the robustness profiles of the scenarios' [robustness]"
+    )
     bench.add_argument("--resume", action="store_true", help="continue the sweep in --out: rerun only what is missing")
     bench.add_argument("--overwrite", action="store_true", help="remove the sweep in --out first")
     bench.set_defaults(func=_bench)

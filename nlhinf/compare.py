@@ -143,6 +143,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
         ("peak_torque", "N m"),
         ("torque_variation", "N m"),
         ("saturation", "fraction of periods"),
+        ("peak_integral_error", "rad s"),
     ):
         lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
         lines.append("|---" * (len(joints) + 2) + "|")

@@ -36,7 +36,7 @@ from .bounds import compute_bounds
 from .controllers import CONTROLLERS, Bounds, Design
 from .data import code_version
 from .dynamics import NominalModel
-from .scenario import Scenario, ScenarioError
+from .scenario import Realism, Scenario, ScenarioError
 from .stability import Prediction, _frozen_states, _plant_inertia_ratios, predict
 from .synthesis import synthesize
 from .weights import SynthesisError
@@ -161,8 +161,21 @@ def cached(kind: str, key: str, compute: Callable[[], Any]) -> Any:
 
 
 def design_key(scenario: Scenario) -> str:
-    """Cache key of a scenario's design: its content and the package's code."""
-    return f"{scenario.content_hash}-{code_version()}"
+    """Cache key of a scenario's design and check: its content and the package's code.
+
+    What neither reads is left out, so that the levels of a robustness axis
+    share one entry: the sensing and actuation realism but the delay (the
+    check's map carries the delay line), the plants' draw (deviation scale,
+    fixed factors) and the refuse/warn policy (applied after the cache).
+    """
+    plain = replace(
+        scenario,
+        realism=Realism(delay=scenario.realism.delay),
+        deviation_scale=1.0,
+        fixed_factors=(),
+        stability_action="refuse",
+    )
+    return f"{plain.content_hash}-{code_version()}"
 
 
 def prepare(

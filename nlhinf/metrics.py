@@ -6,7 +6,8 @@ tables, JSON and CSV. Adding a metric means adding one function to the table.
 
 Units: errors in rad, torques in N m, the total variation of the commanded
 torque ``sum_k |tau_{k+1} - tau_k|`` in N m (a chatter measure), saturation as
-the fraction of control periods in which the torque limit clipped the command.
+the fraction of control periods in which the torque limit clipped the command,
+the peak of the error's integral in rad s.
 """
 
 from __future__ import annotations
@@ -68,6 +69,14 @@ def saturation(tape: Tape) -> np.ndarray:
     return np.mean(tape.tau_motor != tape.tau_applied, axis=0) if len(tape.t) else _nan(tape)
 
 
+def peak_integral_error(tape: Tape) -> np.ndarray:
+    """max_k |Ts sum_{j<=k} e_j|, rad s: how far the error's integral winds up (the integral
+    controllers carry it as a state, one period behind; under saturation it is what winds up)."""
+    if not len(tape.t):
+        return _nan(tape)
+    return np.abs(np.cumsum(tape.e, axis=0)).max(axis=0) / tape.control_rate
+
+
 METRICS: dict[str, Callable[[Tape], np.ndarray]] = {
     "peak_error": peak_error,
     "peak_error_after_disturbance": peak_error_after_disturbance,
@@ -76,6 +85,7 @@ METRICS: dict[str, Callable[[Tape], np.ndarray]] = {
     "peak_torque": peak_torque,
     "torque_variation": torque_variation,
     "saturation": saturation,
+    "peak_integral_error": peak_integral_error,
 }
 
 

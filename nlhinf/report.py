@@ -415,6 +415,7 @@ def bench_report(
     plots: bool = True,
     speed: str | None = None,
     echo: Callable[[str], None] | None = None,
+    robustness: dict[str, str] | None = None,
 ) -> str:
     """The whole report.md text (and its PNG plots under ``out``) for a sweep.
 
@@ -428,6 +429,8 @@ def bench_report(
         The speed table (markdown), appended at the end.
     echo : callable, optional
         Receives each scenario's tables as they are made (the CLI prints them).
+    robustness : dict of str to str, optional
+        Robustness summaries by scenario (:func:`nlhinf.robustness.summary_section`), set near the top.
     """
     sections = ["# nlhinf benchmark report", "", header, ""]
     verdicts = verdict_table(sweep)
@@ -443,6 +446,8 @@ def bench_report(
             verdicts,
             "",
         ]
+    for section in (robustness or {}).values():
+        sections += [section, ""]
     sections += [
         "## Summary",
         "",

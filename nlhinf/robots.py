@@ -14,6 +14,8 @@ distinct compiled models.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import re
 import tomllib
 from collections.abc import Mapping
@@ -149,6 +151,11 @@ class Robot:
     payload_carriers : tuple of str
         Massless bodies of the MJCF that a scenario's payload may be given to
         (checked massless when the card loads).
+    gear_ratios : tuple of float
+        Motor turns per joint turn (card ``gear_ratios``; all one on a direct
+        drive). The MJCF already works at the joint (reflected inertia as
+        armature, limits at the joint); the ratio matters where a sensor sits
+        on the motor shaft (:attr:`nlhinf.scenario.Realism.encoder_side`).
     overrides : tuple of (Target, value)
         Fields the card sets on the MJCF before anything else (a variant of
         a shared model, e.g. the gearless RM-10); they apply to the nominal
@@ -166,6 +173,7 @@ class Robot:
     parameters: dict[str, Parameter]
     runaway_torque: float = 1e6
     payload_carriers: tuple[str, ...] = ()
+    gear_ratios: tuple[float, ...] = ()
     card_path: Path | None = None
     overrides: tuple[tuple[Target, float | bool], ...] = ()
 
@@ -283,6 +291,7 @@ def load_robot(name: str) -> Robot:
             parameters=params,
             runaway_torque=float(card["runaway_torque"]),
             payload_carriers=tuple(card.get("payload_carriers", ())),
+            gear_ratios=tuple(card.get("gear_ratios", [1.0] * len(card["joints"]))),
             overrides=tuple((Target.parse(k), v) for k, v in card.get("set", {}).items()),
             card_path=card_path.resolve(),
         )
@@ -291,5 +300,11 @@ def load_robot(name: str) -> Robot:
     lengths = {len(robot.joints), len(robot.actuators), len(robot.position_sensors), len(robot.velocity_sensors)}
     if len(lengths) != 1:
         raise ModelError(f"robot card {card_path.name}: joints, actuators and sensors differ in number")
+    ratios = robot.gear_ratios
+    if len(ratios) != robot.n or not all(
+        isinstance(r, (int, float)) and not isinstance(r, bool) and math.isfinite(r) and r >= 1 for r in ratios
+    ):
+        raise ModelError(f"robot card {card_path.name}: gear_ratios must be {robot.n} finite numbers >= 1")
+    robot = dataclasses.replace(robot, gear_ratios=tuple(float(r) for r in ratios))
     robot.check(robot.spec().compile())
     return robot

@@ -21,19 +21,21 @@ layer's verdict for the RNL PID), kept beside the seeds that failed.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from .bench import run_sweep
 from .compare import bootstrap_median_ci, from_sweep
 from .controllers import CONTROLLERS
-from .report import failed_seeds, wilson_interval
+from .report import SATURATION_FAILURE, failed_seeds, wilson_interval
 from .scenario import Scenario, ScenarioError
 from .stability import predict_seeds
 
-__all__ = ["AXES", "Profile", "parse_axis", "profile", "variant"]
+__all__ = ["AXES", "PLAIN_LEVELS", "Profile", "check_axis", "parse_axis", "profile", "variant"]
 
 #: Realism axes: command-line name -> Realism field.
 REALISM_AXES = {
@@ -43,8 +45,13 @@ REALISM_AXES = {
     "delay": "delay",
     "torque_noise": "torque_noise",
     "lag": "actuator_lag",
+    "torque_limit": "torque_limit_scale",
 }
-AXES = (*REALISM_AXES, "rate", "param:NAME")
+#: Every axis: the realism fields, the control rate, the plants' deviation from nominal as a multiple of
+#: the scenario's draw (the design still assumes its box), and one parameter's factor with the others nominal.
+AXES = (*REALISM_AXES, "rate", "deviation", "param:NAME")
+#: The level of each axis that leaves the scenario as it is (the rate's is the scenario's own).
+PLAIN_LEVELS = {**{a: 0.0 for a in REALISM_AXES}, "torque_limit": 1.0, "deviation": 1.0}
 
 
 def parse_axis(text: str, scenario: Scenario) -> tuple[str, tuple[float, ...]]:
@@ -52,17 +59,27 @@ def parse_axis(text: str, scenario: Scenario) -> tuple[str, tuple[float, ...]]:
     name, sep, values = text.partition("=")
     if not sep or not values:
         raise ScenarioError(f"--axis {text!r}: give NAME=V1,V2,... (axes: {', '.join(AXES)})")
-    if name not in REALISM_AXES and name != "rate" and not name.startswith("param:"):
-        raise ScenarioError(f"--axis {name!r} is not an axis ({', '.join(AXES)})")
-    if name.startswith("param:") and name[6:] not in scenario.robot.parameters:
-        raise ScenarioError(f"--axis {name}: robot {scenario.robot.name} has no parameter {name[6:]!r}")
     try:
         levels = tuple(float(v) for v in values.split(","))
     except ValueError:
         raise ScenarioError(f"--axis {text!r}: levels must be numbers") from None
-    if not all(np.isfinite(levels)):
-        raise ScenarioError(f"--axis {text!r}: levels must be finite")
+    check_axis(name, levels, scenario, where=f"--axis {text!r}")
     return name, levels
+
+
+def check_axis(name: str, levels: tuple[float, ...], scenario: Scenario, *, where: str) -> None:
+    """Raise ScenarioError (one line, starting with ``where``) unless ``name`` is an axis of ``scenario``
+    and every level a valid setting of it."""
+    if name not in REALISM_AXES and name not in ("rate", "deviation") and not name.startswith("param:"):
+        raise ScenarioError(f"{where}: {name!r} is not an axis ({', '.join(AXES)})")
+    if name.startswith("param:") and name[6:] not in scenario.robot.parameters:
+        raise ScenarioError(f"{where}: robot {scenario.robot.name} has no parameter {name[6:]!r}")
+    if not all(np.isfinite(levels)):
+        raise ScenarioError(f"{where}: levels must be finite")
+    if name == "torque_limit" and not scenario.robot.spec().compile().actuator_ctrllimited.any():
+        raise ScenarioError(f"{where}: robot {scenario.robot.name} has no torque limits")
+    for i, level in enumerate(levels):
+        variant(scenario, name, level, i)  # raises for a level the axis cannot take
 
 
 def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario:
@@ -71,7 +88,11 @@ def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario
     if axis in REALISM_AXES:
         field = REALISM_AXES[axis]
         value = int(level) if field in ("delay", "encoder_counts") else float(level)
-        if value < 0 or (field in ("delay", "encoder_counts") and value != level):
+        if (
+            value < 0
+            or (field in ("delay", "encoder_counts") and value != level)
+            or (field == "torque_limit_scale" and not value > 0)
+        ):
             raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field}")
         changes = {field: value}
         if field == "velocity_cutoff" and value > 0:
@@ -82,6 +103,12 @@ def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario
         if not 0 < level <= 1e7:
             raise ScenarioError(f"--axis rate: {level:g} Hz is not a control rate")
         return dataclasses.replace(scenario, name=name, control_rate=level)
+    if axis == "deviation":
+        if not 0 <= level * scenario.fraction < 1:
+            raise ScenarioError(
+                f"--axis deviation: {level:g} times the ±{scenario.fraction:.0%} draw leaves no parameter positive"
+            )
+        return dataclasses.replace(scenario, name=name, deviation_scale=float(level))
     factor = float(level)
     if not 0 < factor < 2:
         raise ScenarioError(f"--axis {axis}: factor {level:g} is not within (0, 2)")
@@ -101,6 +128,9 @@ class Profile:
     and delay axes) the seeds whose own plant the check calls unstable
     (:func:`nlhinf.stability.predict_seeds`; for the RNL PID without delay also
     the seeds whose boundary layer :mod:`nlhinf.boundary_layer` predicts to diverge).
+    ``saturation`` and ``integral`` are per-joint medians of the fraction of
+    periods clipped by a torque limit and of the peak ``|int e dt|`` (rad s),
+    over the runs that finished: what the integral does under saturation.
     """
 
     scenario: str
@@ -114,6 +144,8 @@ class Profile:
     predicted: dict[tuple[str, float, str], bool]
     failed_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
     predicted_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
+    saturation: dict[tuple[str, float, str], list[float]] = dataclasses.field(default_factory=dict)
+    integral: dict[tuple[str, float, str], list[float]] = dataclasses.field(default_factory=dict)
 
     def to_json(self) -> dict:
         def rows(table):
@@ -132,6 +164,8 @@ class Profile:
             "ci_high": rows(self.ci_high),
             "failures": rows({k: list(v) for k, v in self.failures.items()}),
             "predicted_unstable": rows(self.predicted),
+            "median_saturation": rows(self.saturation),
+            "median_peak_integral_error": rows(self.integral),
             "failed_seeds": rows({k: list(v) for k, v in self.failed_seeds.items()}),
             "predicted_failing_seeds": rows({k: list(v) for k, v in self.predicted_seeds.items()}),
         }
@@ -153,9 +187,15 @@ def profile(
         for axis, levels in axes
         for i, lv in enumerate(levels)
     }
-    sweep = run_sweep(list(variants.values()), lambda sc: tuple(seeds), workers=workers, controllers=names)
-    median, lo, hi, failures, predicted, failed, per_seed = {}, {}, {}, {}, {}, {}, {}
+    # levels that give the same runs (every axis's plain level is the plain scenario) run once
+    unique: dict[str, Scenario] = {}
+    runs_of = {key: unique.setdefault(sc.content_hash, sc).name for key, sc in variants.items()}
+    sweep = run_sweep(list(unique.values()), lambda sc: tuple(seeds), workers=workers, controllers=names)
+    if sweep.interrupted:
+        raise KeyboardInterrupt
+    median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = ({} for _ in range(9))
     for (axis, lv), sc in variants.items():
+        sc = sweep.scenarios[runs_of[(axis, lv)]]
         comp = from_sweep(sweep, sc.name)
         run = [c for c in names if c not in comp.undesignable]
         seed_predictions = (
@@ -172,6 +212,12 @@ def profile(
             median[(axis, lv, c)] = [float(s[0]) for s in stats]
             lo[(axis, lv, c)] = [float(s[1]) for s in stats]
             hi[(axis, lv, c)] = [float(s[2]) for s in stats]
+            for table, metric in ((saturation, "saturation"), (integral, "peak_integral_error")):
+                values = comp.metric(c, metric)
+                table[(axis, lv, c)] = [
+                    float(np.median(col[np.isfinite(col)])) if np.isfinite(col).any() else float("nan")
+                    for col in values.T
+                ]
             bad, n = failed_seeds(comp, c)
             failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
             failed[(axis, lv, c)] = tuple(bad)
@@ -195,6 +241,8 @@ def profile(
         predicted,
         failed,
         per_seed,
+        saturation,
+        integral,
     )
 
 
@@ -208,8 +256,10 @@ def plot_axis(result: Profile, axis: str, path) -> None:
 
     warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)  # levels where every run failed
     levels = np.array(result.levels[axis])
-    fig = Figure(figsize=(7.5, 5.0))
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    windup = axis == "torque_limit"  # what the integral does under saturation
+    fig = Figure(figsize=(7.5, 7.0 if windup else 5.0))
+    axes = fig.subplots(3 if windup else 2, 1, sharex=True)
+    ax1, ax2 = axes[0], axes[-1]
     for c in CONTROLLERS:
         if (axis, levels[0], c) not in result.median:
             continue
@@ -225,6 +275,13 @@ def plot_axis(result: Profile, axis: str, path) -> None:
         flo = np.array([result.failures[(axis, lv, c)][2] for lv in levels])
         fhi = np.array([result.failures[(axis, lv, c)][3] for lv in levels])
         ax2.plot(levels, rate, "o-", color=colour)
+        if windup:
+            integral = [np.nanmax(result.integral[(axis, lv, c)]) for lv in levels]
+            sat = [np.nanmax(result.saturation[(axis, lv, c)]) for lv in levels]
+            axes[1].plot(levels, integral, "o-", color=colour)
+            for lv, value, fraction in zip(levels, integral, sat):
+                if np.isfinite(value) and fraction > 0:
+                    axes[1].annotate(f"{fraction:.0%}", (lv, value), fontsize=6, color=colour)
         ax2.fill_between(levels, flo, fhi, color=colour, alpha=0.15)
         pred = [lv for lv in levels if result.predicted.get((axis, lv, c))]
         if pred:
@@ -238,6 +295,10 @@ def plot_axis(result: Profile, axis: str, path) -> None:
     ax1.set_ylabel("median peak |e|, worst joint (rad)")
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=8)
+    if windup:
+        axes[1].set_yscale("log")
+        axes[1].set_ylabel("median peak |∫e dt|, worst joint (rad s)\n(labels: periods saturated)", fontsize=8)
+        axes[1].grid(alpha=0.3)
     ax2.set_ylabel("failure rate")
     ax2.set_ylim(-0.05, 1.12)
     ax2.set_xlabel(
@@ -252,3 +313,143 @@ def plot_axis(result: Profile, axis: str, path) -> None:
     fig.suptitle(f"{result.scenario}: robustness along {axis}, {len(result.seeds)} seeds", fontsize=10)
     fig.tight_layout()
     _save(fig, path)
+
+
+#: A level is tolerated while a controller's failure rate stays at most this ...
+TOLERATED_FAILURE = 0.10
+#: ... and its median peak error (worst joint) stays below this multiple of the plain level's.
+TOLERATED_GROWTH = 2.0
+
+#: Axes along which a smaller level is the larger departure from the plain scenario (0 is plain for the
+#: encoder and the velocity filter: no encoder, the true velocity).
+_DESCENDING = {"rate", "torque_limit", "encoder", "velocity_cutoff"}
+
+#: How the summary names each axis and its unit.
+_AXIS_TITLES = {
+    "noise": "position noise σ (rad)",
+    "encoder": "encoder (counts/rev)",
+    "velocity_cutoff": "velocity filter (Hz)",
+    "delay": "delay (periods)",
+    "torque_noise": "torque noise σ (N m)",
+    "lag": "actuator lag (s)",
+    "torque_limit": "torque limits (× model)",
+    "rate": "control rate (Hz)",
+    "deviation": "parameter deviation (± of nominal)",
+}
+
+
+def plain_level(scenario: Scenario, axis: str) -> float:
+    """The level of ``axis`` that is the plain scenario."""
+    if axis == "rate":
+        return scenario.control_rate
+    if axis.startswith("param:"):
+        return 1.0
+    return PLAIN_LEVELS[axis]
+
+
+def _departures(axis: str, levels: Sequence[float], plain: float) -> list[float]:
+    """The levels other than the plain one, from the smallest departure to the largest."""
+    others = [lv for lv in levels if lv != plain]
+    if axis in ("encoder", "velocity_cutoff"):
+        return sorted(others, reverse=True)
+    if axis.startswith("param:"):
+        return sorted(others, key=lambda lv: abs(math.log(lv)))
+    return sorted(others, reverse=axis in _DESCENDING)
+
+
+def _level_text(scenario: Scenario, axis: str, level: float) -> str:
+    if axis == "deviation":
+        return f"±{level * scenario.fraction:.0%}"
+    if axis == "delay":
+        return f"{level:g} ({level * scenario.period * 1e3:.3g} ms)"
+    return f"{level:g}"
+
+
+def tolerance(result: Profile, scenario: Scenario, axis: str, controller: str) -> str:
+    """The largest departure along ``axis`` that ``controller`` tolerates, and what happens at the next.
+
+    A level is tolerated while the failure rate is at most :data:`TOLERATED_FAILURE` and the median peak
+    error (worst joint) below :data:`TOLERATED_GROWTH` times the plain level's; walking from the plain
+    level outwards, the first level that is not ends the walk (what lies beyond it is not claimed).
+    """
+    plain = plain_level(scenario, axis)
+    levels = result.levels[axis]
+    if plain not in levels:
+        return "n/a (no plain level)"
+
+    def verdict(level: float) -> str | None:
+        failed, runs = result.failures[(axis, level, controller)][:2]
+        if runs and failed / runs > TOLERATED_FAILURE:
+            return f"{failed}/{runs} fail"
+        peak = np.nanmax(result.median[(axis, level, controller)])
+        base = np.nanmax(result.median[(axis, plain, controller)])
+        if peak >= TOLERATED_GROWTH * base:
+            return f"median peak ×{peak / base:.3g}"
+        return None
+
+    why = verdict(plain)
+    if why is not None:
+        return f"fails plain ({why})"
+    tolerated = None
+    for level in _departures(axis, levels, plain):
+        why = verdict(level)
+        if why is not None:
+            got = _level_text(scenario, axis, tolerated) if tolerated is not None else "none"
+            return f"{got} (at {_level_text(scenario, axis, level)}: {why})"
+        tolerated = level
+    if tolerated is None:
+        return "n/a (only the plain level)"
+    return f"≥ {_level_text(scenario, axis, tolerated)} (every level run)"
+
+
+def summary_table(result: Profile, scenario: Scenario) -> str:
+    """One row per controller, one column per axis: :func:`tolerance` (markdown)."""
+    axes = list(result.levels)
+    lines = [
+        "| controller | " + " | ".join(_AXIS_TITLES.get(a, a) for a in axes) + " |",
+        "|---" * (len(axes) + 1) + "|",
+    ]
+    for c in CONTROLLERS:
+        if (axes[0], result.levels[axes[0]][0], c) not in result.median:
+            continue
+        lines.append(
+            f"| {CONTROLLERS[c].label} | " + " | ".join(tolerance(result, scenario, a, c) for a in axes) + " |"
+        )
+    return "\n".join(lines)
+
+
+def summary_section(result: Profile, scenario: Scenario) -> str:
+    """The report's robustness summary of one scenario: a heading, the rule and :func:`summary_table`."""
+    name = scenario.name
+    return "\n".join(
+        [
+            f"## Robustness summary: `{name}`",
+            "",
+            "Per controller, the largest departure from the scenario that it tolerates, one knob at a time with "
+            f"the others as the scenario has them, over seeds 0–{len(result.seeds) - 1}: its failure rate stays at "
+            f"most {TOLERATED_FAILURE:.0%} (diverged, or more than {SATURATION_FAILURE:.0%} of the periods "
+            f"saturated) and its median peak error (worst joint) below {TOLERATED_GROWTH:g} times the plain "
+            "scenario's; in brackets the first level that is not tolerated and why. Every level's numbers and "
+            f"figures: `robustness/{name}/` (`python -m nlhinf robustness {name}`).",
+            "",
+            summary_table(result, scenario),
+        ]
+    )
+
+
+def write_profile(result: Profile, scenario: Scenario, out: Path) -> list[Path]:
+    """``out/robustness.json``, one figure per axis and ``out/summary.md`` (:func:`summary_table`); each
+    file written under a temporary name and renamed when complete. Returns the paths written."""
+    import json
+
+    from .journal import atomic_write_text, strict_json
+
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "robustness.json"]
+    atomic_write_text(paths[0], json.dumps(strict_json(result.to_json()), indent=1, allow_nan=False))
+    for axis in result.levels:
+        paths.append(out / f"{scenario.name}-{axis.replace(':', '_')}.png")
+        plot_axis(result, axis, paths[-1])
+    paths.append(out / "summary.md")
+    atomic_write_text(paths[-1], summary_section(result, scenario) + "\n")
+    return paths

@@ -84,6 +84,8 @@ LAYER_VARIABLES = {"BtPx": 1.0, "BtdPsi": 2.0}
 
 #: ``[realism] velocity``: where the controller's joint velocity comes from.
 VELOCITY_SOURCES = ("true", "difference")
+#: Where an encoder sits (:attr:`Realism.encoder_side`).
+ENCODER_SIDES = ("motor", "joint")
 
 
 @dataclass(frozen=True)
@@ -98,7 +100,11 @@ class Realism:
     position_noise : float
         rad, standard deviation of white Gaussian noise on each measured joint position.
     encoder_counts : int
-        Counts per revolution of a joint-side encoder quantising the measured position (0: none).
+        Counts per revolution of an encoder quantising the measured position (0: none).
+    encoder_side : str
+        ``"motor"``: the encoder turns with the motor, so a joint's resolution is
+        ``2 pi / (counts N)`` with the card's gear ratio N (:attr:`nlhinf.robots.Robot.gear_ratios`;
+        the same as ``"joint"`` on a direct drive); ``"joint"``: ``2 pi / counts``.
     velocity : str
         ``"true"``: the plant's joint velocity; ``"difference"``: the finite difference of the
         measured positions over one period, low-passed at ``velocity_cutoff``.
@@ -112,15 +118,20 @@ class Realism:
     actuator_lag : float
         s, time constant of a first-order lag from the command to the motor torque (0: none),
         discretised exactly over a period.
+    torque_limit_scale : float
+        Factor on the actuators' torque limits (their ``ctrlrange``; 1: as the model).
+        Unlimited actuators stay unlimited.
     """
 
     position_noise: float = 0.0
     encoder_counts: int = 0
+    encoder_side: str = "motor"
     velocity: str = "true"
     velocity_cutoff: float = 0.0
     delay: int = 0
     torque_noise: float = 0.0
     actuator_lag: float = 0.0
+    torque_limit_scale: float = 1.0
 
     @property
     def active(self) -> bool:
@@ -195,8 +206,15 @@ class Scenario:
     realism: Realism = Realism()
     #: (parameter, factor) pairs applied on top of the seed's draw (a one-at-a-time robustness axis)
     fixed_factors: tuple[tuple[str, float], ...] = ()
+    #: the plants' deviations from nominal as a multiple of the seed's draw, ``1 + s (f - 1)``: the
+    #: design still assumes the ±fraction box (a robustness axis; 1: the plain scenario)
+    deviation_scale: float = 1.0
     bench_seeds: int | None = None
     bench_controllers: tuple[str, ...] | None = None
+    #: the robustness profile ``make bench`` runs for this scenario: (axis, levels) pairs and seeds
+    #: (``[robustness]``; :mod:`nlhinf.robustness`)
+    robustness: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    robustness_seeds: int = 8
     base: str | None = None
     base_changes: tuple[str, ...] = ()
 
@@ -208,7 +226,17 @@ class Scenario:
         change its runs); ``--resume`` reuses a run only for an equal hash.
         """
         h = hashlib.sha256()
-        skip = {"name", "description", "path", "base", "base_changes", "bench_seeds", "bench_controllers"}
+        skip = {
+            "name",
+            "description",
+            "path",
+            "base",
+            "base_changes",
+            "bench_seeds",
+            "bench_controllers",
+            "robustness",
+            "robustness_seeds",
+        }
         for f in dataclasses.fields(self):
             if f.name not in skip:
                 h.update(f.name.encode())
@@ -252,6 +280,8 @@ class Scenario:
     def factors(self, seed: int) -> dict[str, float]:
         """The plant's parameter factors for ``seed``: its draw, then the fixed factors on top."""
         factors = draw_factors(self.randomised, self.fraction, seed)
+        if self.deviation_scale != 1.0:
+            factors = {k: 1.0 + self.deviation_scale * (f - 1.0) for k, f in factors.items()}
         factors.update(self.fixed_factors)
         return factors
 

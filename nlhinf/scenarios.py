@@ -27,6 +27,7 @@ from .plant import INTEGRATORS
 from .robots import ModelError, Robot, load_robot
 from .scenario import (
     BOUND_NAMES,
+    ENCODER_SIDES,
     LAYER_VARIABLES,
     MAX_BOUND_CONFIGURATIONS,
     MAX_BOUND_DIRECTIONS,
@@ -188,6 +189,9 @@ class _Table:
             raise ScenarioError(f"{self.where} has unknown field {extra[0]!r}")
 
 
+#: Levels of one robustness axis at most (each level is a sweep of every controller over the profile's seeds).
+MAX_AXIS_LEVELS = 50
+
 _REQUIRED = object()
 _ABSENT = object()
 
@@ -271,16 +275,34 @@ def _realism(rt: _Table) -> Realism:
     r = Realism(
         position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=0.1),
         encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=10**9),
+        encoder_side=rt.string("encoder_side", "motor", choices=ENCODER_SIDES),
         velocity=rt.string("velocity", "true", choices=VELOCITY_SOURCES),
         velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=1e6),
         delay=rt.integer("delay", 0, minimum=0, maximum=1000),
         torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=1e4),
         actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=10.0),
+        torque_limit_scale=rt.number("torque_limit_scale", 1.0, positive=True, hi=100.0),
     )
     rt.finish()
     if r.velocity == "true" and r.velocity_cutoff:
         raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')
     return r
+
+
+def _robustness(rt: _Table) -> tuple[tuple[tuple[str, tuple[float, ...]], ...], int]:
+    """``[robustness]``: ``seeds`` and one list of levels per axis (checked against the scenario later)."""
+    seeds = rt.integer("seeds", 8, minimum=1, maximum=10_000)
+    axes = []
+    for key in [k for k in rt.data if k != "seeds"]:
+        levels = rt._get(key, None)
+        flat = isinstance(levels, list) and all(_numeric(v) and not isinstance(v, list) for v in levels)
+        if not (flat and 0 < len(levels) <= MAX_AXIS_LEVELS):
+            raise ScenarioError(f"robustness.{key} must be a list of 1 to {MAX_AXIS_LEVELS} numbers")
+        if not all(math.isfinite(v) for v in levels):
+            raise ScenarioError(f"robustness.{key}: levels must be finite")
+        axes.append((key, tuple(float(v) for v in levels)))
+    rt.finish()
+    return tuple(axes), seeds
 
 
 def _robust(rt: _Table, n: int) -> Robust:
@@ -489,6 +511,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             raise ScenarioError("bench.controllers must be a non-empty list of controller names")
         bench_controllers = tuple(bench_controllers)
     bt.finish()
+    robustness, robustness_seeds = _robustness(top.table("robustness", required=False))
     changes = top._get("base_changes", [])
 
     name = top.string("name", path.stem)
@@ -522,10 +545,17 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         realism=realism,
         bench_seeds=bench_seeds,
         bench_controllers=bench_controllers,
+        robustness=robustness,
+        robustness_seeds=robustness_seeds,
         base=top.string("base", "") or None,
         base_changes=tuple(changes),
     )
     top.finish()
     if scenario.steps < 1:
         raise ScenarioError("duration is shorter than one control period")
+    if scenario.robustness:
+        from .robustness import check_axis
+
+        for axis, levels in scenario.robustness:
+            check_axis(axis, levels, scenario, where=f"robustness.{axis}")
     return scenario

@@ -39,12 +39,14 @@ __all__ = ["Tape", "simulate"]
 class _Realism:
     """Sensing and actuation of one run (:class:`nlhinf.scenario.Realism`), with its seeded noise drawn up front."""
 
-    def __init__(self, r: Realism, seed: int, N: int, n: int, Ts: float) -> None:
+    def __init__(self, r: Realism, seed: int, N: int, n: int, Ts: float, gear_ratios: tuple[float, ...]) -> None:
         self.r, self.Ts = r, Ts
         rng = np.random.default_rng([seed, 0x5EED])  # a stream of its own: the plant's draw is unchanged
         self.pos_noise = rng.normal(0.0, r.position_noise, (N, n)) if r.position_noise else None
         self.tau_noise = rng.normal(0.0, r.torque_noise, (N, n)) if r.torque_noise else None
-        self.step = 2 * np.pi / r.encoder_counts if r.encoder_counts else 0.0
+        # the quantum at the joint, per joint: a motor-side encoder's counts divided by the gear ratio
+        turns = np.asarray(gear_ratios) if r.encoder_side == "motor" else np.ones(n)
+        self.step = 2 * np.pi / (r.encoder_counts * turns) if r.encoder_counts else None
         # first-order filter and lag, exact over one period: y += a (u - y)
         self.a_vel = 1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts) if r.velocity_cutoff else 1.0
         self.a_lag = 1.0 - math.exp(-Ts / r.actuator_lag) if r.actuator_lag else 1.0
@@ -58,7 +60,7 @@ class _Realism:
         qm[:] = q
         if self.pos_noise is not None:
             qm += self.pos_noise[k]
-        if self.step:
+        if self.step is not None:
             np.multiply(np.round(qm / self.step), self.step, out=qm)
         if self.r.velocity == "true":
             self.qd_meas[:] = qd
@@ -188,6 +190,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     lo = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 0], -np.inf)
     hi = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 1], np.inf)
     gear = m.actuator_gear[act, 0]
+    lo, hi = lo * scenario.realism.torque_limit_scale, hi * scenario.realism.torque_limit_scale
 
     N = scenario.steps
     Ts = scenario.period
@@ -197,7 +200,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
     q, qd, tau, tau_app, tau_dist = (np.zeros((N, n)) for _ in range(5))
     robust = np.zeros(N)
-    real = _Realism(scenario.realism, seed, N, n, Ts) if scenario.realism.active else None
+    real = _Realism(scenario.realism, seed, N, n, Ts, robot.gear_ratios) if scenario.realism.active else None
     tau_motor = np.zeros((N, n)) if real is not None else tau  # what the motors produce, before the limits
 
     # events (time, joint, torque), applied from the first physics step at or after their time;

@@ -42,7 +42,7 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
 
 
 def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
-    proc = cli("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2")
+    proc = cli("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2", "--no-robustness")
     assert proc.returncode == 0, proc.stderr
     for name in ("report.md", "summary.json", "summary.csv", "two_link-errors.png", "two_link-ratios.png"):
         assert (tmp_path / name).stat().st_size > 0, name
@@ -50,6 +50,31 @@ def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
     report = (tmp_path / "report.md").read_text()
     assert "NL PID / NL PD" in report and "bootstrap 95 %" in report and "1 seeds" in report
     assert "runs done" not in proc.stdout  # the progress line goes to stderr
+
+
+def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_with_its_summary(tmp_path):
+    """The short file inherits two_link's [robustness]; with --seeds the profile runs the bench's seeds."""
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(SHORT)
+    out = tmp_path / "r"
+    proc = cli("bench", str(scenario), "--seeds", "1", "--out", str(out), "--no-speed", "--no-record")
+    assert proc.returncode == 0, proc.stderr
+    report = (out / "report.md").read_text()
+    # the scenario's [robustness] table: the profile on the bench's seeds, its summary above the sweep's
+    rob = out / "robustness" / "short"
+    profile = json.loads((rob / "robustness.json").read_text())
+    assert profile["seeds"] == [0] and set(profile["levels"]) == {"noise", "velocity_cutoff", "delay", "deviation"}
+    assert (rob / "short-delay.png").stat().st_size > 0
+    summary = (rob / "summary.md").read_text()
+    assert report.index("## Robustness summary: `short`") < report.index("## Summary")
+    assert summary.strip() in report
+    # its plain levels are the sweep's runs: the same peak errors
+    sweep = json.loads((out / "summary.json").read_text())
+    run = next(r for r in sweep["runs"] if r["controller"] == "nlpid" and r["seed"] == 0)
+    nlpid = next(
+        r for r in profile["median_peak_error"] if (r["axis"], r["level"], r["controller"]) == ("delay", 0, "nlpid")
+    )
+    assert nlpid["value"] == [run["metrics"]["peak_error"][j] for j in ("shoulder", "elbow")]
 
 
 @pytest.mark.parametrize(
@@ -96,7 +121,7 @@ SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n'
 SHORT_SAMPLES = 1300
 
 
-def _sweep_process(out, *extra, seeds="64"):
+def _sweep_process(out, *extra, seeds="64", robustness=False):
     import subprocess
     import sys
 
@@ -115,6 +140,7 @@ def _sweep_process(out, *extra, seeds="64"):
             "--out",
             str(out),
             "--no-speed",
+            *(() if robustness else ("--no-robustness",)),
             *extra,
         ],
         stdout=subprocess.PIPE,
@@ -166,6 +192,31 @@ def _check_complete_and_listed(out):
             assert sum(1 for _ in reader.iter_messages(topics=["/joint_states"])) == SHORT_SAMPLES  # 1.3 s at 1 kHz
     assert not [p for p in out.rglob("*") if p.name.endswith(".partial")]
     return doc
+
+
+def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_path):
+    """The profile runs after the sweep (two_link's [robustness], inherited by the short file): a Ctrl-C
+    there ends the bench with 130, the sweep's journal, recordings and report complete, no profile files."""
+    import os
+    import signal
+    import time
+
+    proc = _sweep_process(tmp_path, seeds="2", robustness=True)
+    t0 = time.monotonic()
+    err = ""
+    while "robustness profile of short" not in err:
+        assert time.monotonic() - t0 < 120 and proc.poll() is None, err
+        err += proc.stderr.readline()
+    time.sleep(1.0)  # inside the profile's runs
+    os.killpg(proc.pid, signal.SIGINT)
+    out, rest = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err + rest
+    doc = _check_complete_and_listed(tmp_path)
+    assert len(doc["runs"]) == 8 and "interrupted: the robustness profiles stop" in rest
+    report = (tmp_path / "report.md").read_text()
+    assert "## Summary" in report and "Robustness summary" not in report
+    assert not (tmp_path / "robustness" / "short" / "robustness.json").exists()
+    assert not _alive(proc.pid)
 
 
 @pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
@@ -294,7 +345,8 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
         raise RuntimeError("injected failure")
 
     monkeypatch.setattr(nlhinf.sim, "simulate", broken)
-    args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--workers", "1", "--out"]
+    args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
+    args.append("--out")
     assert main([*args, str(tmp_path / "failed")]) == 1  # runs that raise are not results
     monkeypatch.undo()
     short = tmp_path / "short.toml"

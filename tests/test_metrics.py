@@ -61,6 +61,10 @@ def test_metrics_equal_their_definitions_on_a_known_tape():
     assert m["torque_variation"]["a"] == pytest.approx(2.0 * 999, rel=1e-12) and m["torque_variation"]["b"] == 0.0
     # saturation counts the clipped commands (50 of 2000), whatever the command's size
     assert m["saturation"] == {"a": 50 / 2000, "b": 0.0}
+    # the integral of a positive error peaks at its end: 1000 ms of 0.01 and 1000 of 0.002 (rad s);
+    # joint 1's ramp t 1e-3 integrates to 1e-6 sum_k k = 1e-6 * 1999 * 2000 / 2 samples, times Ts
+    assert m["peak_integral_error"]["a"] == pytest.approx(1.0 * 0.01 + 1.0 * 0.002, rel=1e-12)
+    assert m["peak_integral_error"]["b"] == pytest.approx(1e-6 * 1999 * 2000 / 2 * 1e-3, rel=1e-12)
 
 
 def test_a_tape_without_disturbances_has_no_after_disturbance_peak():

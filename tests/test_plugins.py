@@ -53,6 +53,7 @@ def test_a_controller_file_is_benchmarked_against_the_four_through_the_cli(tmp_p
         "1",
         "--no-speed",
         "--no-record",
+        "--no-robustness",
         "--out",
         str(out),
         "--controllers",

@@ -15,7 +15,17 @@ from nlhinf.stability import predict_seeds
 
 def test_level_zero_of_every_axis_reproduces_the_plain_scenario_bit_for_bit(two_link, two_link_design):
     sc = dataclasses.replace(two_link, duration=1.3)
-    axes = [("delay", (0.0,)), ("noise", (0.0,)), ("velocity_cutoff", (0.0,)), ("lag", (0.0,)), ("rate", (1000.0,))]
+    axes = [
+        ("delay", (0.0,)),
+        ("noise", (0.0,)),
+        ("encoder", (0.0,)),
+        ("velocity_cutoff", (0.0,)),
+        ("lag", (0.0,)),
+        ("torque_noise", (0.0,)),
+        ("torque_limit", (1.0,)),
+        ("deviation", (1.0,)),
+        ("rate", (1000.0,)),
+    ]
     result = profile(sc, axes, seeds=(0,), workers=1, controllers=("nlpid",))
     plain = np.abs(simulate(scenario=sc, controller="nlpid", seed=0, design=two_link_design).e).max(axis=0)
     for axis, (level,) in axes:
@@ -86,9 +96,63 @@ def test_the_rnlpid_layer_misses_seed_0_at_300_hz(two_link):
         ("param:m9=1.1", "no parameter 'm9'"),
         ("noise=a", "levels must be numbers"),
         ("noise=nan", "must be finite"),
+        ("torque_limit=0.5", "has no torque limits"),
     ],
 )
 def test_bad_axes_are_one_line_errors(two_link, text, fragment):
     with pytest.raises(ScenarioError, match=None) as info:
         parse_axis(text, two_link)
     assert fragment in str(info.value)
+
+
+def test_the_deviation_axis_scales_each_seeds_draw_and_keeps_the_design(two_link):
+    """Level s moves every drawn factor f to 1 + s (f - 1): the same directions as the plain draw, s times
+    as far; the controllers are still designed for the scenario's box."""
+    plain = two_link.factors(3)
+    for s in (0.0, 2.0, 4.5):
+        v = variant(two_link, "deviation", s, 0)
+        assert v.fraction == two_link.fraction
+        for name, f in v.factors(3).items():
+            assert f == pytest.approx(1 + s * (plain[name] - 1), rel=1e-15)
+    with pytest.raises(ScenarioError, match="leaves no parameter positive"):
+        variant(two_link, "deviation", 5.0, 0)  # 5 x 20 %: a factor could reach zero
+
+
+def _profile(axis, levels, peaks, failed, runs=8):
+    """A profile of one controller (pid) with the given worst-joint median peaks and failure counts."""
+    from nlhinf.robustness import Profile
+
+    key = [(axis, lv, "pid") for lv in levels]
+    return Profile(
+        "two_link",
+        ("shoulder", "elbow"),
+        tuple(range(runs)),
+        {axis: tuple(levels)},
+        {k: [p, p / 2] for k, p in zip(key, peaks)},
+        {k: [p, p / 2] for k, p in zip(key, peaks)},
+        {k: [p, p / 2] for k, p in zip(key, peaks)},
+        {k: (f, runs, 0.0, 1.0) for k, f in zip(key, failed)},
+        {},
+    )
+
+
+@pytest.mark.parametrize(
+    "axis, levels, peaks, failed, expected",
+    [
+        # the walk stops at the first level that fails (1 of 8 > 10 %), even if a later one would pass
+        ("delay", (0.0, 1.0, 2.0, 3.0), (1.0, 1.1, 1.2, 1.0), (0, 0, 1, 0), "1 (1 ms) (at 2 (2 ms): 1/8 fail)"),
+        # a doubled median peak ends it too; levels are walked outwards whatever their order in the list
+        ("noise", (1e-2, 0.0, 1e-3), (2.0, 1.0, 1.5), (0, 0, 0), "0.001 (at 0.01: median peak ×2)"),
+        ("deviation", (1.0, 2.0), (1.0, 1.9), (0, 0), "≥ ±40% (every level run)"),
+        # a smaller rate is the larger departure; the scenario's own is the plain level
+        ("rate", (1000.0, 500.0, 250.0), (1.0, 1.2, 1.3), (0, 0, 8), "500 (at 250: 8/8 fail)"),
+        ("delay", (0.0, 1.0), (1.0, 1.0), (1, 0), "fails plain (1/8 fail)"),
+        ("delay", (1.0, 2.0), (1.0, 1.0), (0, 0), "n/a (no plain level)"),
+    ],
+)
+def test_the_tolerated_level_walks_outwards_from_the_plain_scenario(two_link, axis, levels, peaks, failed, expected):
+    from nlhinf.robustness import summary_table, tolerance
+
+    result = _profile(axis, levels, peaks, failed)
+    assert tolerance(result, two_link, axis, "pid") == expected
+    assert f"| linear PID | {expected} |" in summary_table(result, two_link)
