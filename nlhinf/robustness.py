@@ -304,7 +304,7 @@ def plot_axis(result: Profile, axis: str, path) -> None:
     ax2.set_xlabel(
         axis
         + (
-            " (dashed: failures predicted seed by seed; markers at the top: predicted unstable over the box)"
+            "   (× dashed: predicted seed by seed;  ▼: unstable somewhere in the box)"
             if axis in ("rate", "delay")
             else ""
         )

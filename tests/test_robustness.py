@@ -35,8 +35,9 @@ def test_level_zero_of_every_axis_reproduces_the_plain_scenario_bit_for_bit(two_
 def test_the_predicted_delay_boundary_is_where_runs_start_to_fail(two_link):
     """The sampled-data map with the delay line (stability.predict) is a worst case over the box: where it
     predicts a stable loop no seed fails, where it predicts an unstable one some do, and well past it all.
-    Seed by seed (the map of each seed's own plant) every run that fails was predicted to; the check's
-    false alarms are marginal loops (frozen radius within 2 % of one) that grow but stay within the limits."""
+    Seed by seed (the map of each seed's own plant) every run that fails was predicted to; on these seeds and
+    2 s the check's false alarms are marginal loops (frozen radius within 2 % of one) that grow but stay
+    within the limits (over 8 seeds and the whole 5 s the README counts 13 false alarms, radius <= 1.087)."""
     sc = dataclasses.replace(two_link, duration=2.0)
     levels = (0.0, 1.0, 2.0, 4.0)
     controllers = ("pid", "nlpd", "nlpid")
@@ -60,8 +61,9 @@ def test_the_predicted_delay_boundary_is_where_runs_start_to_fail(two_link):
 
 def test_the_predicted_rate_boundary_matches_every_seed(two_link):
     """Along the control rate the check on each seed's own plant (and, for the RNL PID, the boundary layer
-    at the states the run visits) predicts exactly which runs fail: none at 1 kHz and 400 Hz (where the
-    box-wide check already warns: its worst vertex is no drawn plant), some at 300 Hz, most at 250 Hz."""
+    at the states the run visits) predicts exactly which runs of the reference's first second fail on seeds
+    0-3: none at 1 kHz and 400 Hz (where the box-wide check already warns: its worst vertex is no drawn
+    plant), some at 300 Hz, most at 250 Hz."""
     sc = dataclasses.replace(two_link, duration=1.0)
     levels = (1000.0, 400.0, 300.0, 250.0)
     result = profile(sc, [("rate", levels)], seeds=range(4))
