@@ -40,7 +40,7 @@ from . import __version__
 from .boundary_layer import LayerVerdict, predicted_layer
 from .controllers import CONTROLLERS, Design, plugin_sources, resolve_controller
 from .design import prepare
-from .executor import LocalPool, WorkerDied
+from .executor import DaskPool, LocalPool, WorkerDied
 from .journal import PARTIAL, Job, ResultsFolder, RunResult, atomic_write_text, code_version, strict_json
 from .metrics import compute_metrics
 from .scenario import Scenario, ScenarioError
@@ -223,6 +223,8 @@ def run_sweep(
     controllers: Sequence[str] | None = None,
     resume: bool = False,
     record: bool | int = True,
+    executor: str = "local",
+    scheduler: str | None = None,
 ) -> Sweep:
     """Run every designable controller on every seed of every scenario (module docstring).
 
@@ -249,6 +251,12 @@ def run_sweep(
         summary are written either way); an integer K records every run of
         every K-th seed of each scenario (the first, the (K+1)-th, ...), for
         sweeps too large to keep every recording.
+    executor : str
+        ``"local"``: worker processes on this machine
+        (:class:`nlhinf.executor.LocalPool`); ``"dask"``: a Dask cluster
+        (:class:`nlhinf.executor.DaskPool`), the same runs, journal and numbers.
+    scheduler : str, optional
+        The Dask scheduler's address (default: a local cluster of ``workers``).
 
     Raises
     ------
@@ -276,6 +284,8 @@ def run_sweep(
                 controllers=controllers,
                 resume=resume,
                 record=record,
+                executor=executor,
+                scheduler=scheduler,
             )
     folder = out
     designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
@@ -335,14 +345,18 @@ def run_sweep(
     stop = _Stop(inline=n == 1)
     with stop:
         try:
-            if n == 1:
+            if n == 1 and executor == "local":
                 _init_worker(*init_args)
                 for t in tasks:
                     if stop.requested:
                         break
                     take(run_job(t))
             else:
-                pool = LocalPool(run_job, n, _init_worker, init_args)
+                pool = (
+                    DaskPool(run_job, n, _init_worker, init_args, scheduler=scheduler)
+                    if executor == "dask"
+                    else LocalPool(run_job, n, _init_worker, init_args)
+                )
                 for (job, _), result in pool.run(tasks, stop=lambda: stop.requested):
                     if isinstance(result, WorkerDied):
                         result = RunResult(

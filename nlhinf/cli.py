@@ -292,6 +292,13 @@ def _bench(args: argparse.Namespace) -> int:
 
     if args.resume and args.overwrite:
         raise ScenarioError("--resume and --overwrite exclude each other")
+    if args.scheduler is not None and args.executor != "dask":
+        raise ScenarioError("--scheduler needs --executor dask")
+    if args.executor == "dask":
+        import importlib.util
+
+        if importlib.util.find_spec("distributed") is None:
+            raise ScenarioError("--executor dask needs the dask extra: pip install 'nlhinf[dask]'")
     names = args.scenarios or available_scenarios()
     scenarios = [load_scenario(n) for n in names]
 
@@ -310,6 +317,8 @@ def _bench(args: argparse.Namespace) -> int:
             resume=args.resume,
             record=False if args.no_record else args.record_every,
             controllers=_controllers(args.controllers),
+            executor=args.executor,
+            scheduler=args.scheduler,
         )
         robustness, interrupted = (
             ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
@@ -557,6 +566,15 @@ def main(argv: list[str] | None = None) -> int:
         help="record only every K-th seed of each scenario (default 1: every run)",
     )
     bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
+    bench.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="local: worker processes here; dask: a Dask cluster (pip install 'nlhinf[dask]')",
+    )
+    bench.add_argument(
+        "--scheduler", help="with --executor dask: the scheduler's address (default: a local cluster of --workers)"
+    )
     bench.add_argument(
         "--no-robustness", action="store_true", help="skip the robustness profiles of the scenarios' [robustness]"
     )

@@ -26,11 +26,12 @@ import ctypes
 import multiprocessing as mp
 import signal
 import sys
+import time
 from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-__all__ = ["LocalPool", "WorkerDied"]
+__all__ = ["DaskPool", "LocalPool", "WorkerDied"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -159,3 +160,111 @@ class LocalPool:
                 proc.join(timeout=2)
             conn.close()
         self._procs.clear()
+
+
+#: The initialisation a Dask worker process has run: (pool key) -> done (one sweep's state per process).
+_dask_initialised: set[str] = set()
+
+
+def _dask_call(fn: Callable, initializer: Callable | None, key: str, initargs: tuple, job: Any) -> Any:
+    """Run ``fn(job)`` in a Dask worker, after ``initializer(*initargs)`` once per pool and worker process."""
+    if initializer is not None and key not in _dask_initialised:
+        initializer(*initargs)
+        _dask_initialised.clear()  # the previous sweep's state was replaced
+        _dask_initialised.add(key)
+    return fn(job)
+
+
+class DaskPool:
+    """The same contract as :class:`LocalPool` on a Dask ``distributed`` cluster (``pip install 'nlhinf[dask]'``).
+
+    Without ``scheduler`` a :class:`distributed.LocalCluster` of ``workers``
+    single-threaded processes is started for the sweep and closed after it;
+    with a scheduler address (``tcp://host:8786``: a ``dask scheduler`` with
+    ``dask worker`` processes, or a ``dask-jobqueue`` cluster on SLURM) the
+    jobs go to its workers, which must import this package and reach the
+    results folder (a shared filesystem: each worker writes its recording
+    under a temporary name there, and the sweep renames it when it files the
+    run). The initialisation data is scattered once to every worker. Stopping
+    cancels every job not started; a running job cannot be killed on a remote
+    worker, so it is abandoned (its temporary recording is removed by the next
+    sweep in the folder).
+    """
+
+    def __init__(
+        self,
+        fn: Callable[[Any], Any],
+        workers: int,
+        initializer: Callable | None = None,
+        initargs: tuple = (),
+        *,
+        scheduler: str | None = None,
+    ) -> None:
+        try:
+            import distributed
+        except ImportError:
+            raise RuntimeError("the Dask executor needs the dask extra: pip install 'nlhinf[dask]'") from None
+        self._distributed = distributed
+        self.fn, self.workers, self.initializer, self.initargs = fn, max(1, workers), initializer, initargs
+        self.scheduler = scheduler
+        self._abandoned: list[Any] = []
+
+    def run(self, jobs: Iterable[Any], stop: Callable[[], bool] = lambda: False) -> Iterator[tuple[Any, Any]]:
+        """Yield ``(job, result)`` as jobs finish (:meth:`LocalPool.run`); a lost worker's job is a WorkerDied."""
+        import uuid
+
+        distributed = self._distributed
+        jobs = list(jobs)
+        self._abandoned = []
+        cluster = None
+        if self.scheduler is None:
+            # the worker processes start with SIGINT ignored (a new interpreter keeps an ignored SIGINT), so a
+            # terminal's Ctrl-C reaches only this process, which decides, as with LocalPool
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                cluster = self._local_cluster(len(jobs))
+            finally:
+                signal.signal(signal.SIGINT, previous)
+        client = distributed.Client(cluster if cluster is not None else self.scheduler, set_as_default=False)
+        try:
+            key = uuid.uuid4().hex
+            initargs = client.scatter(self.initargs, broadcast=True, hash=False) if self.initargs else ()
+            futures = {
+                client.submit(_dask_call, self.fn, self.initializer, key, initargs, job, pure=False): job
+                for job in jobs
+            }
+            done = distributed.as_completed(list(futures), loop=client.loop, with_results=False)
+            while not done.is_empty() and not stop():
+                if not done.has_ready():
+                    time.sleep(0.05)  # stop() is polled as often as LocalPool polls it
+                    continue
+                for future in done.next_batch(block=False):
+                    job = futures.pop(future)
+                    try:
+                        result = future.result()
+                    except Exception as exc:  # noqa: BLE001 - a worker lost (KilledWorker) or a transport error
+                        result = WorkerDied(f"Dask worker lost the job: {type(exc).__name__}: {exc}")
+                    yield job, result
+                    if stop():
+                        break
+        finally:
+            pending = list(futures)
+            self._abandoned = [futures[f] for f in pending if f.status not in ("pending", "cancelled")]
+            with contextlib.suppress(Exception):
+                client.cancel(pending, force=True)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+    def _local_cluster(self, jobs: int):
+        return self._distributed.LocalCluster(
+            n_workers=min(self.workers, max(1, jobs)),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=40,  # errors only: the sweep's progress line stays readable
+        )
+
+    def abandoned(self) -> list[Any]:
+        """Jobs that had started (or may have) when :meth:`run` stopped early."""
+        return list(self._abandoned)

@@ -3,7 +3,8 @@
 * :func:`error_traces`: per-joint tracking error of the four controllers over
   time for one representative seed (the first of the sweep), like the paper's
   Figures 3-5 and 7-9;
-* :func:`ratio_boxplots`: the paired peak-error ratios over seeds, per joint.
+* :func:`ratio_boxplots`: the paired peak-error ratios over seeds, per joint;
+* :func:`sensitivity_bars`: which plant parameters order each controller's peak error.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from matplotlib.figure import Figure
 
 from .controllers import CONTROLLERS
 
-__all__ = ["COLOURS", "error_traces", "ratio_boxplots"]
+__all__ = ["COLOURS", "error_traces", "ratio_boxplots", "sensitivity_bars"]
 
 #: Fixed colour per controller, shared with the Rerun view.
 COLOURS = {"pid": "#7f7f7f", "nlpd": "#d62728", "nlpid": "#1f77b4", "rnlpid": "#2ca02c"}
@@ -77,6 +78,44 @@ def ratio_boxplots(ratios: dict[str, np.ndarray], joints: tuple[str, ...], title
     ax.set_yscale("log")
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def strongest(ranked: dict[str, list[tuple[str, float, float]]], top: int = 8) -> list[str]:
+    """The ``top`` parameters by their largest |rho| over the controllers, strongest first."""
+    strength: dict[str, float] = {}
+    for rows in ranked.values():
+        for name, rho, _ in rows:
+            if np.isfinite(rho):
+                strength[name] = max(strength.get(name, 0.0), abs(rho))
+    return sorted(strength, key=lambda k: -strength[k])[:top]
+
+
+def sensitivity_bars(ranked: dict[str, list[tuple[str, float, float]]], title: str, path: str | os.PathLike) -> Path:
+    """Spearman rho of each plant parameter against each controller's peak error, ``ranked[controller] =
+    [(parameter, rho, p), ...]`` (:func:`nlhinf.report.sensitivity`); the ``top`` parameters by largest |rho|."""
+    names = strongest(ranked)
+    fig = Figure(figsize=(min(9.0, 0.9 * len(names) + 3.0), 3.4))
+    ax = fig.subplots()
+    width = 0.8 / max(1, len(ranked))
+    for i, (c, rows) in enumerate(ranked.items()):
+        rho = dict((name, r) for name, r, _ in rows)
+        pos = np.arange(len(names)) + (i - (len(ranked) - 1) / 2) * width
+        ax.bar(
+            pos,
+            [rho.get(n, np.nan) for n in names],
+            width * 0.9,
+            color=COLOURS.get(c, "#444444"),
+            label=CONTROLLERS[c].label,
+        )
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xticks(np.arange(len(names)), names)
+    ax.set_ylim(-1.0, 1.0)
+    ax.set_ylabel("Spearman ρ: factor vs peak |e|")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8, ncols=min(4, len(ranked)))
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)

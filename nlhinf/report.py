@@ -503,7 +503,7 @@ def bench_report(
             ]
         if not plots:
             continue
-        from .plots import error_traces, ratio_boxplots
+        from .plots import error_traces, ratio_boxplots, sensitivity_bars
 
         traces = {
             c: {k: np.asarray(v, dtype=float) for k, v in sweep.traces[(name, c)].items()}
@@ -525,6 +525,13 @@ def bench_report(
                 ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png"
             )
             sections += [f"![peak-error ratios, {name}]({png.name})", ""]
+        ranked = {c: sensitivity(comp, c) for c in CONTROLLERS}
+        ranked = {c: r for c, r in ranked.items() if r}
+        if ranked:
+            png = sensitivity_bars(
+                ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png"
+            )
+            sections += [f"![sensitivity, {name}]({png.name})", ""]
     if speed:
         sections += [
             "## Speed",

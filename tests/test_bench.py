@@ -414,3 +414,30 @@ def _reopen(path):
     from nlhinf.journal import ResultsFolder
 
     return ResultsFolder(path, "resume")
+
+
+def test_a_dask_sweep_gives_the_local_pools_journal_summary_and_numbers(tmp_path):
+    """bench --executor dask on a 2-worker LocalCluster: the same runs, the same metrics to the bit, the same
+    recordings (complete, listed, every message byte for byte) as the local pool."""
+    from mcap.reader import make_reader
+
+    def messages(path):
+        with open(path, "rb") as f:
+            return [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages()]
+
+    pytest.importorskip("distributed")
+    runs = {}
+    for executor in ("local", "dask"):
+        out = tmp_path / executor
+        proc = _sweep_process(out, "--executor", executor, "--workers", "2", seeds="2")
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+        doc = _check_complete_and_listed(out)
+        journal = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+        assert len(journal) == len(doc["runs"]) == 8
+        runs[executor] = {(r["controller"], r["seed"]): r for r in doc["runs"]}
+    assert runs["dask"].keys() == runs["local"].keys()
+    for key, local in runs["local"].items():
+        dask = runs["dask"][key]
+        assert dask["metrics"] == local["metrics"] and dask["status"] == local["status"], key
+        assert messages(tmp_path / "dask" / dask["mcap"]) == messages(tmp_path / "local" / local["mcap"]), key

@@ -188,3 +188,25 @@ def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
     ranked = sensitivity(Comparison(two_link, seeds, runs, prediction=None), "nlpid")
     assert ranked[0][0] == "m2" and ranked[0][1] == pytest.approx(1.0) and ranked[0][2] < 1e-6
     assert all(abs(rho) < 1.0 for _, rho, _ in ranked[1:])
+
+
+def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp_path):
+    from matplotlib.image import imread
+
+    from nlhinf.compare import Comparison
+    from nlhinf.plots import sensitivity_bars, strongest
+    from nlhinf.report import sensitivity
+
+    seeds = tuple(range(12))
+    runs = {
+        ("nlpid", s): {"peak_error": {"shoulder": two_link.factors(s)["m2"], "elbow": 0.0}, "diverged": False}
+        for s in seeds
+    }
+    ranked = {"nlpid": sensitivity(Comparison(two_link, seeds, runs, prediction=None), "nlpid")}
+    ranked["pid"] = [("l1", -0.9, 0.0), ("m2", 0.1, 0.5)]
+    names = strongest(ranked, top=3)
+    assert names[:2] == ["m2", "l1"] and len(names) == 3  # m2 at rho 1 (nlpid), then l1 at |rho| 0.9 (pid)
+    png = sensitivity_bars(ranked, "t", tmp_path / "s.png")
+    image = imread(png)
+    # at most 9 inches at 110 dpi: readable on a laptop screen
+    assert image.shape[1] <= 990 and image.shape[0] == round(3.4 * 110)
