@@ -1,0 +1,196 @@
+"""The 2-link linear PID in Drake and in this suite: peak errors and throughput side by side, in one process.
+
+    pip install drake            # or: pip install '.[peer]'
+    python benchmarks/peer_drake.py [--seeds 3] [--repeats 3]
+
+Drake (pydrake's ``MultibodyPlant``, continuous, integrated by its default
+error-controlled RK3 at a tight accuracy) carries the perturbed plant of each
+seed, built from the same parameters as this suite's MuJoCo plant (masses,
+centres of mass, principal inertias and the elbow's offset, read from the
+compiled MuJoCo model). The controller is the linear PID of the suite, written
+again on Drake: a 1 kHz discrete system holding ``tau = Mhat (qdd_r - K x) +
+Chat qd - tau_g_hat`` between samples, with ``Mhat``, ``Chat qd`` and the
+gravity from a second ``MultibodyPlant`` of the nominal parameters, the
+suite's constant gain K, and the integral ``z_k = Ts sum_{j<k} e_j``. The
+scenario's step torques enter as an applied generalized force held from the
+sample at or after their start, as in the suite.
+
+The peak errors must agree to the integrators' accuracy (MuJoCo's fixed-step
+RK4 at 1 ms against Drake's RK3 at ``--accuracy``); throughput is simulated
+seconds per wall second, best of ``--repeats``, both measured here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from nlhinf.controllers import CONTROLLERS  # noqa: E402
+from nlhinf.design import prepare  # noqa: E402
+from nlhinf.dynamics import NominalModel  # noqa: E402
+from nlhinf.robots import ModelError  # noqa: E402
+from nlhinf.scenarios import ScenarioError, load_scenario  # noqa: E402
+from nlhinf.sim import simulate  # noqa: E402
+
+
+def drake_arm(model, time_step: float = 0.0):
+    """A Drake MultibodyPlant of the 2-link arm with the inertial parameters of the MuJoCo ``model``."""
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, RotationalInertia, SpatialInertia
+
+    plant = MultibodyPlant(time_step)
+    links = []
+    for name in ("link1", "link2"):
+        b = model.body(name)
+        # MuJoCo's body frame carries the principal axes at ipos with identity iquat here (checked)
+        if not np.allclose(b.iquat, [1, 0, 0, 0]):
+            raise ValueError(f"{name}: inertia axes not aligned with the body frame")
+        inertia = SpatialInertia.MakeFromCentralInertia(
+            float(b.mass[0]), np.array(b.ipos), RotationalInertia(*map(float, b.inertia))
+        )
+        links.append(plant.AddRigidBody(name, inertia))
+    axis = np.array([0.0, -1.0, 0.0])
+    shoulder = plant.AddJoint(RevoluteJoint("shoulder", plant.world_frame(), links[0].body_frame(), axis))
+    offset = plant.AddFrame(
+        FixedOffsetFrame("elbow_parent", links[0].body_frame(), RigidTransform(np.array(model.body("link2").pos)))
+    )
+    elbow = plant.AddJoint(RevoluteJoint("elbow", offset, links[1].body_frame(), axis))
+    plant.AddJointActuator("shoulder", shoulder)
+    plant.AddJointActuator("elbow", elbow)
+    plant.mutable_gravity_field().set_gravity_vector(np.array(model.opt.gravity))
+    plant.Finalize()
+    return plant
+
+
+def drake_run(scenario, design, seed: int, accuracy: float):
+    """Simulate the linear PID on seed's plant in Drake; returns (q at the control instants (N, 2), wall s)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder, LeafSystem
+
+    plant_model = scenario.plant(seed).model
+    nominal_model = scenario.plant_from_factors({}).model
+    Ts, N = scenario.period, scenario.steps
+    K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K
+    events = sorted((d.start, d.joint, d.torque) for d in scenario.disturbances)
+
+    nominal = drake_arm(nominal_model)
+    nominal_context = nominal.CreateDefaultContext()
+
+    class LinearPID(LeafSystem):
+        """The suite's linear PID, sampled at 1 kHz, with the scenario's step torques beside it."""
+
+        def __init__(self):
+            super().__init__()
+            self.state_in = self.DeclareVectorInputPort("x", 4)
+            # discrete state: [tau (2), z (2), disturbance (2)]
+            self.DeclareDiscreteState(6)
+            self.DeclarePeriodicDiscreteUpdateEvent(Ts, 0.0, self.update)
+            self.DeclareVectorOutputPort(
+                "tau", 2, lambda c, o: o.SetFromVector(c.get_discrete_state_vector().value()[:2])
+            )
+            self.DeclareVectorOutputPort(
+                "dist", 2, lambda c, o: o.SetFromVector(c.get_discrete_state_vector().value()[4:])
+            )
+            self.log = []
+
+        @staticmethod
+        def _held(context):
+            return context.get_discrete_state_vector().value()
+
+        def update(self, context, state):
+            t = context.get_time()
+            x = self.state_in.Eval(context)
+            q, v = x[:2], x[2:]
+            self.log.append(q.copy())
+            q_r, qd_r, qdd_r = (a[0] for a in scenario.reference.sample(np.array([t])))
+            old = context.get_discrete_state_vector().value()
+            z = old[2:4]
+            err = np.concatenate([v - qd_r, q - q_r, z])
+            a = qdd_r - K @ err
+            nominal.SetPositionsAndVelocities(nominal_context, np.concatenate([q, v]))
+            M = nominal.CalcMassMatrix(nominal_context)
+            Cv = nominal.CalcBiasTerm(nominal_context)
+            tau_g = nominal.CalcGravityGeneralizedForces(nominal_context)
+            tau = M @ a + Cv - tau_g
+            dist = np.zeros(2)
+            for start, joint, torque in events:
+                if t >= start - 0.5 * Ts / scenario.physics_substeps:
+                    dist[joint] += torque
+            new = np.concatenate([tau, z + Ts * (q - q_r), dist])
+            state.get_mutable_vector().SetFromVector(new)
+
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(drake_arm(plant_model))
+    ctrl = builder.AddSystem(LinearPID())
+    builder.Connect(plant.get_state_output_port(), ctrl.state_in)
+    builder.Connect(ctrl.GetOutputPort("tau"), plant.get_actuation_input_port())
+    builder.Connect(ctrl.GetOutputPort("dist"), plant.get_applied_generalized_force_input_port())
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.get_mutable_integrator().set_target_accuracy(accuracy)
+    sim.Initialize()
+    t0 = time.perf_counter()
+    sim.AdvanceTo((N - 1) * Ts + 0.5 * Ts)
+    wall = time.perf_counter() - t0
+    q = np.array(ctrl.log[:N])
+    return q, wall
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="two_link")
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--accuracy", type=float, default=1e-9, help="Drake's integrator target accuracy")
+    args = parser.parse_args(argv)
+    try:
+        import pydrake  # noqa: F401
+    except ImportError:
+        print("peer_drake: needs Drake: pip install drake", file=sys.stderr)
+        return 2
+    try:
+        scenario = load_scenario(args.scenario)
+    except (ScenarioError, ModelError) as exc:
+        print(f"peer_drake: {exc}", file=sys.stderr)
+        return 2
+    if args.seeds < 1 or args.repeats < 1 or not 0 < args.accuracy < 1:
+        print("peer_drake: --seeds and --repeats must be at least 1, --accuracy within (0, 1)", file=sys.stderr)
+        return 2
+    if scenario.payload is not None or scenario.realism.active or scenario.robot.name != "two_link":
+        print("peer_drake: the 2-link arm without payload or realism only", file=sys.stderr)
+        return 2
+    design = prepare(scenario)[0]
+    duration = scenario.duration
+    print(f"{args.scenario}: linear PID, {duration:g} s at {scenario.control_rate:g} Hz, seeds 0..{args.seeds - 1}")
+    columns = ["seed", "peak error, suite (rad)", "peak error, Drake (rad)", "largest relative difference"]
+    columns += ["suite (sim s / wall s)", "Drake (sim s / wall s)"]
+    print("| " + " | ".join(columns) + " |")
+    print("|---|---|---|---|---|---|")
+    for seed in range(args.seeds):
+        plant = scenario.plant(seed)
+        suite_wall, drake_wall = [], []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            tape = simulate(scenario=scenario, controller="pid", seed=seed, design=design, plant=plant)
+            suite_wall.append(time.perf_counter() - t0)
+            q, wall = drake_run(scenario, design, seed, args.accuracy)
+            drake_wall.append(wall)
+        suite_peak = np.abs(tape.e).max(axis=0)
+        drake_peak = np.abs(q - tape.q_r).max(axis=0)
+        rel = np.max(np.abs(drake_peak - suite_peak) / suite_peak)
+        print(
+            f"| {seed} | {', '.join(f'{v:.6g}' for v in suite_peak)} | {', '.join(f'{v:.6g}' for v in drake_peak)} "
+            f"| {rel:.2g} | {duration / min(suite_wall):.1f} | {duration / min(drake_wall):.1f} |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
