@@ -1,0 +1,71 @@
+"""Wall time of a sweep against its seeds and workers, and its efficiency against the bare plant.
+
+    python benchmarks/scaling.py [SCENARIO] [--seeds 8,32,128] [--workers 1,2] [--executor local|dask]
+
+For each (seeds, workers) the sweep of every controller on seeds 0..N-1 runs
+without recordings (``run_sweep``, as ``bench --no-record`` does, after the
+design is cached); its wall time is set beside the time one thread takes to
+step the bare plants of all its runs (the same MuJoCo model with zero torque
+at the scenario's physics step, the floor of :mod:`nlhinf.speed`). Efficiency
+= bare-plant time / sweep wall time: above one, the sweep with its workers
+beats one thread doing only the physics. Linear cost shows as a constant
+wall time per run along the seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from nlhinf.bench import run_sweep  # noqa: E402
+from nlhinf.design import prepare  # noqa: E402
+from nlhinf.robots import ModelError  # noqa: E402
+from nlhinf.scenarios import ScenarioError, load_scenario  # noqa: E402
+from nlhinf.speed import _bare_plant  # noqa: E402
+
+
+def _ints(text: str) -> list[int]:
+    values = [int(v) for v in text.split(",")]
+    if not values or min(values) < 1:
+        raise ValueError
+    return values
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", default="two_link")
+    parser.add_argument("--seeds", default="8,32,128")
+    parser.add_argument("--workers", default="1,2")
+    parser.add_argument("--executor", choices=("local", "dask"), default="local")
+    args = parser.parse_args(argv)
+    try:
+        seeds, workers = _ints(args.seeds), _ints(args.workers)
+        scenario = load_scenario(args.scenario)
+    except ValueError:
+        print("scaling: --seeds and --workers are comma-separated integers >= 1", file=sys.stderr)
+        return 2
+    except (ScenarioError, ModelError) as exc:
+        print(f"scaling: {exc}", file=sys.stderr)
+        return 2
+    prepare(scenario)  # the design, cached: the sweeps below time the runs
+    bare_per_run = scenario.duration / _bare_plant(scenario, scenario.duration)
+    print(f"{scenario.name}: bare plant {bare_per_run * 1e3:.1f} ms per {scenario.duration:g} s run, one thread")
+    print("| seeds | workers | runs | wall (s) | per run (ms) | bare plants, one thread (s) | efficiency |")
+    print("|---|---|---|---|---|---|---|")
+    for n in seeds:
+        for w in workers:
+            t0 = time.perf_counter()
+            sweep = run_sweep([scenario], lambda sc, n=n: range(n), workers=w, record=False, executor=args.executor)
+            wall = time.perf_counter() - t0
+            runs = len(sweep.rows)
+            bare = runs * bare_per_run
+            print(f"| {n} | {w} | {runs} | {wall:.1f} | {wall / runs * 1e3:.0f} | {bare:.1f} | {bare / wall:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
