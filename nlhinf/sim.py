@@ -153,6 +153,38 @@ class Tape:
         return self.qd - self.qd_r
 
 
+@dataclass
+class _Actuation:
+    """Where the joints and motors of a plant model are, and their torque limits (after the realism factor)."""
+
+    q: np.ndarray  # views of qpos and qvel on the joints, (n,)
+    qd: np.ndarray
+    act: list[int]  # actuator ids, card order
+    lo: np.ndarray  # N m at the joint, -inf / inf where unlimited
+    hi: np.ndarray
+    gear: np.ndarray
+
+    @classmethod
+    def of(cls, scenario: Scenario, m: mujoco.MjModel, d: mujoco.MjData) -> _Actuation:
+        robot, n = scenario.robot, scenario.robot.n
+        qadr = m.jnt_qposadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in robot.joints]]
+        if not np.array_equal(qadr, np.arange(n)) or m.nv != n:
+            raise ValueError(f"robot {robot.name}: joints must be the model's first {n} dofs, in order")
+        act = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in robot.actuators]
+        scale = scenario.realism.torque_limit_scale
+        lo = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 0], -np.inf) * scale
+        hi = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 1], np.inf) * scale
+        return cls(d.qpos[:n], d.qvel[:n], act, lo, hi, m.actuator_gear[act, 0])
+
+
+def _events(scenario: Scenario) -> list[tuple[float, int, float]]:
+    """(time, joint, torque) of the step torques and, as joint -1, the payload pickup, in time order."""
+    events = sorted((dist.start, dist.joint, dist.torque) for dist in scenario.disturbances)
+    if scenario.payload is not None:
+        events = sorted([*events, (scenario.payload.time, -1, 0.0)])
+    return events
+
+
 def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, plant: Plant | None = None) -> Tape:
     """Run one controller on the perturbed plant of ``(scenario, seed)``.
 
@@ -174,49 +206,81 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     Tape
     """
     robot = scenario.robot
-    n = robot.n
     if plant is None:
         plant = scenario.plant(seed)
     m, d = plant.model, plant.data
     mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home))
     nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
     ctrl = CONTROLLERS[controller](nominal, design)
-
-    qadr = m.jnt_qposadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in robot.joints]]
-    if not np.array_equal(qadr, np.arange(n)) or m.nv != n:
-        raise ValueError(f"robot {robot.name}: joints must be the model's first {n} dofs, in order")
-    q_view, qd_view = d.qpos[:n], d.qvel[:n]
-    act = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in robot.actuators]
-    lo = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 0], -np.inf)
-    hi = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 1], np.inf)
-    gear = m.actuator_gear[act, 0]
-    lo, hi = lo * scenario.realism.torque_limit_scale, hi * scenario.realism.torque_limit_scale
-
-    N = scenario.steps
-    Ts = scenario.period
-    h = m.opt.timestep
-    sub = scenario.physics_substeps
-    t = np.arange(N) * Ts
+    io = _Actuation.of(scenario, m, d)
+    N, n = scenario.steps, robot.n
+    t = np.arange(N) * scenario.period
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
-    q, qd, tau, tau_app, tau_dist = (np.zeros((N, n)) for _ in range(5))
-    robust = np.zeros(N)
-    real = _Realism(scenario.realism, seed, N, n, Ts, robot.gear_ratios) if scenario.realism.active else None
-    tau_motor = np.zeros((N, n)) if real is not None else tau  # what the motors produce, before the limits
-
-    # events (time, joint, torque), applied from the first physics step at or after their time;
-    # joint -1 marks the payload pickup
-    events = sorted((dist.start, dist.joint, dist.torque) for dist in scenario.disturbances)
-    if scenario.payload is not None:
-        events = sorted([*events, (scenario.payload.time, -1, 0.0)])
-    next_event = 0
+    tape = Tape(
+        scenario=scenario.name,
+        controller=controller,
+        seed=seed,
+        control_rate=scenario.control_rate,
+        joint_names=robot.joints,
+        t=t,
+        q=np.zeros((N, n)),
+        qd=np.zeros((N, n)),
+        q_r=q_r,
+        qd_r=qd_r,
+        qdd_r=qdd_r,
+        tau=np.zeros((N, n)),
+        tau_applied=np.zeros((N, n)),
+        tau_motor=np.zeros((N, n)),
+        tau_dist=np.zeros((N, n)),
+        robust=np.zeros(N),
+        diverged=False,
+        diverged_time=None,
+        reason="",
+        plant_parameters=dict(plant.parameters),
+        plant_factors=dict(plant.factors),
+        disturbance_start=min(
+            [dist.start for dist in scenario.disturbances]
+            + ([scenario.payload.time] if scenario.payload is not None else []),
+            default=None,
+        ),
+    )
+    real = (
+        _Realism(scenario.realism, seed, N, n, scenario.period, robot.gear_ratios) if scenario.realism.active else None
+    )
+    if real is None:
+        tape.tau_motor = tape.tau  # the motors produce the command (before the limits)
     plant.detach_payload()
-    dist_now = np.zeros(n)
-    max_error = scenario.max_error
-    max_torque = scenario.max_torque
+    try:
+        k, reason = _loop(scenario, plant, ctrl, io, real, tape)
+    finally:
+        plant.detach_payload()
+    if reason:
+        tape.diverged, tape.diverged_time, tape.reason = True, float(k * scenario.period), reason
+    for name in ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau", "tau_applied", "tau_motor", "tau_dist", "robust"):
+        setattr(tape, name, getattr(tape, name)[:k])
+    return tape
 
-    diverged, t_div, reason = False, None, ""
+
+def _loop(scenario: Scenario, plant: Plant, ctrl, io: _Actuation, real: _Realism | None, tape: Tape) -> tuple[int, str]:
+    """Run the sampled loop into ``tape``'s arrays; returns (samples run, why it diverged or "").
+
+    The per-period path: read the state, check it, compute, clip, hold for the
+    substeps (applying the events due), check MuJoCo's warnings. Everything it
+    touches is preallocated and bound to locals here.
+    """
+    m, d = plant.model, plant.data
+    N, n = len(tape.t), len(tape.joint_names)
+    h, sub = m.opt.timestep, scenario.physics_substeps
+    q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
+    tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
+    q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
+    events = _events(scenario)
+    next_event = 0
+    dist_now = np.zeros(n)
+    max_error, max_torque = scenario.max_error, scenario.max_torque
     warnings = tuple(d.warning[w] for w in _BAD_WARNINGS)
     err = np.zeros(n)
+    reason = ""
     k = 0
     # MuJoCo's warnings would go to stderr; they become the tape's reason instead.
     messages: list[str] = []
@@ -227,11 +291,11 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
             q[k] = q_view
             qd[k] = qd_view
             if not math.isfinite(q[k].sum() + qd[k].sum()):
-                diverged, reason = True, "non-finite state"
+                reason = "non-finite state"
                 break
             np.subtract(q[k], q_r[k], out=err)
             if np.abs(err, out=err).max() > max_error:
-                diverged, reason = True, f"tracking error above limits.max_error = {max_error:g} rad"
+                reason = f"tracking error above limits.max_error = {max_error:g} rad"
                 break
             if real is None:
                 u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
@@ -240,7 +304,6 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
                 u = ctrl.compute(q_m, qd_m, q_r[k], qd_r[k], qdd_r[k])
             peak = float(np.abs(u).max())
             if not peak <= max_torque:  # also true for NaN
-                diverged = True
                 reason = (
                     f"commanded torque {peak:.3g} N m above limits.max_torque = {max_torque:g} N m"
                     if math.isfinite(peak)
@@ -266,7 +329,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
                     tau_dist[k] = dist_now
                 mujoco.mj_step(m, d)
             if any(w.number for w in warnings):
-                diverged, reason = True, "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+                reason = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
                 # a bad control is this sample's command; a bad state is the end of its period
                 k += 0 if warnings[-1].number else 1
                 break
@@ -274,34 +337,4 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
             k = N
     finally:
         mujoco.set_mju_user_warning(previous_handler)
-        plant.detach_payload()
-    if diverged:
-        t_div = float(k * Ts)
-    starts = [dist.start for dist in scenario.disturbances]
-    if scenario.payload is not None:
-        starts.append(scenario.payload.time)
-    first = min(starts, default=None)
-    return Tape(
-        scenario=scenario.name,
-        controller=controller,
-        seed=seed,
-        control_rate=scenario.control_rate,
-        joint_names=robot.joints,
-        t=t[:k],
-        q=q[:k],
-        qd=qd[:k],
-        q_r=q_r[:k],
-        qd_r=qd_r[:k],
-        qdd_r=qdd_r[:k],
-        tau=tau[:k],
-        tau_applied=tau_app[:k],
-        tau_motor=tau_motor[:k],
-        tau_dist=tau_dist[:k],
-        robust=robust[:k],
-        diverged=diverged,
-        diverged_time=t_div,
-        reason=reason,
-        plant_parameters=dict(plant.parameters),
-        plant_factors=dict(plant.factors),
-        disturbance_start=first,
-    )
+    return k, reason
