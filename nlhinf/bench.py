@@ -155,30 +155,37 @@ def run_job(task: tuple[Job, str | None]) -> RunResult:
 
 
 class _Progress:
-    """One status line on stderr: runs done, diverged, failed, elapsed and ETA."""
+    """The sweep's progress on stderr (tqdm): runs done, diverged, failed, elapsed and ETA.
+
+    On a terminal it redraws a few times a second; in a log (stderr not a
+    terminal) it writes a line every 30 s instead of one per run.
+    """
 
     def __init__(self, total: int, enabled: bool) -> None:
-        self.total, self.enabled, self.t0 = total, enabled, time.monotonic()
+        from tqdm import tqdm
+
+        tty = sys.stderr.isatty()
         self.done = self.diverged = self.failed = 0
+        self._bar = tqdm(
+            total=total,
+            unit="run",
+            file=sys.stderr,
+            disable=not enabled,
+            dynamic_ncols=True,
+            mininterval=0.2 if tty else 30.0,
+            maxinterval=30.0,
+            smoothing=0.05,
+        )
 
     def update(self, result: RunResult) -> None:
         self.done += 1
         self.diverged += result.status == "diverged"
         self.failed += result.status == "error"
-        if not self.enabled:
-            return
-        el = time.monotonic() - self.t0
-        eta = el / self.done * (self.total - self.done)
-        bar = "#" * int(30 * self.done / max(1, self.total))
-        sys.stderr.write(
-            f"\r[{bar:<30s}] {self.done}/{self.total} runs  diverged {self.diverged}  failed {self.failed}"
-            f"  {el:5.0f} s  ETA {eta:5.0f} s "
-        )
-        sys.stderr.flush()
+        self._bar.set_postfix_str(f"diverged {self.diverged}, failed {self.failed}", refresh=False)
+        self._bar.update(1)
 
     def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
+        self._bar.close()
 
 
 class _Stop:
