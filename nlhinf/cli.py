@@ -246,14 +246,26 @@ def _robustness(args: argparse.Namespace) -> int:
     axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness)
     if not axes:
         raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
+    if args.resume and args.overwrite:
+        raise ScenarioError("--resume and --overwrite exclude each other")
     seeds = range(args.seeds if args.seeds is not None else scenario.robustness_seeds)
     out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ScenarioError(f"cannot write to output directory {out}: {exc.strerror}") from None
-    result = profile(scenario, axes, seeds=seeds, workers=args.workers, controllers=_controllers(args.controllers))
-    write_profile(result, scenario, out)
+    mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
+    with ResultsFolder(out, mode) as folder:
+        try:
+            result = profile(
+                scenario,
+                axes,
+                seeds=seeds,
+                workers=args.workers,
+                controllers=_controllers(args.controllers),
+                out=folder,
+                resume=args.resume,
+            )
+        except KeyboardInterrupt:
+            print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
+            return 130
+        write_profile(result, scenario, out)
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -333,9 +345,10 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
     """The robustness profile of every scenario with a ``[robustness]`` table, after the sweep.
 
     Seeds 0..N-1 with N the bench's ``--seeds`` if given, else the table's
-    ``seeds``. Its runs are not journalled (a resumed bench runs them again); a Ctrl-C
-    here stops the profiles but not the report of the sweep. Returns the
-    summary tables by scenario and whether the bench was interrupted.
+    ``seeds``. Its runs are journalled in ``robustness/SCENARIO/`` (a results
+    folder of its own, without recordings), so ``--resume`` continues them; a
+    Ctrl-C here stops the profiles but not the report of the sweep. Returns
+    the summary tables by scenario and whether the bench was interrupted.
     """
     from .robustness import profile, summary_section, write_profile
 
@@ -348,10 +361,20 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
                 continue
             print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness)}", file=sys.stderr)
             n = args.seeds if args.seeds is not None else sc.robustness_seeds
-            result = profile(
-                sc, sc.robustness, seeds=range(n), workers=args.workers, controllers=_controllers(args.controllers)
-            )
-            write_profile(result, sc, out / "robustness" / sc.name)
+            # the bench's overwrite has removed robustness/: "new" there, unless resuming
+            with ResultsFolder(out / "robustness" / sc.name, "resume" if args.resume else "new") as folder:
+                result = profile(
+                    sc,
+                    sc.robustness,
+                    seeds=range(n),
+                    workers=args.workers,
+                    controllers=_controllers(args.controllers),
+                    out=folder,
+                    resume=args.resume,
+                    executor=args.executor,
+                    scheduler=args.scheduler,
+                )
+                write_profile(result, sc, folder.path)
             tables[sc.name] = summary_section(result, sc)
     except KeyboardInterrupt:
         print("interrupted: the robustness profiles stop; the sweep's report is written", file=sys.stderr)
@@ -538,6 +561,8 @@ def main(argv: list[str] | None = None) -> int:
     rob.add_argument("--workers", type=WORKERS, default=0)
     rob.add_argument("--controllers", help="comma-separated controllers (default: all registered)")
     rob.add_argument("--out", default="results/robustness", help="output directory (default: results/robustness)")
+    rob.add_argument("--resume", action="store_true", help="continue an interrupted profile in --out")
+    rob.add_argument("--overwrite", action="store_true", help="replace the profile in --out")
     rob.set_defaults(func=_robustness)
 
     comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")

@@ -41,7 +41,18 @@ __all__ = [
 ]
 
 #: Names under a results folder that a sweep writes (``--overwrite`` removes these and nothing else).
-OUTPUTS = ("runs", "runs.jsonl", "summary.json", "summary.csv", "report.md")
+OUTPUTS = (
+    "runs",
+    "runs.jsonl",
+    "summary.json",
+    "summary.csv",
+    "report.md",
+    "robustness",
+    "robustness.json",
+    "summary.md",
+)
+#: Figures a sweep or a robustness profile writes into its folder (removed by ``overwrite``).
+FIGURES = ("*-errors.png", "*-ratios.png", "*-sensitivity.png", "robustness-*.png")
 PARTIAL = ".partial"
 
 
@@ -235,10 +246,9 @@ class ResultsFolder:
                     shutil.rmtree(p)
                 elif p.exists():
                     p.unlink()
-            for png in self.path.glob("*-errors.png"):
-                png.unlink()
-            for png in self.path.glob("*-ratios.png"):
-                png.unlink()
+            for pattern in FIGURES:
+                for png in self.path.glob(pattern):
+                    png.unlink()
         self.remove_partials()
 
     def remove_partials(self) -> int:

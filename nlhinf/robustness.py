@@ -178,8 +178,17 @@ def profile(
     seeds: Sequence[int],
     workers: int = 0,
     controllers: Sequence[str] | None = None,
+    out: Path | None = None,
+    resume: bool = False,
+    executor: str = "local",
+    scheduler: str | None = None,
 ) -> Profile:
-    """Run every level of every axis (module docstring); the plain scenario's seeds, every controller."""
+    """Run every level of every axis (module docstring); the plain scenario's seeds, every controller.
+
+    With ``out`` the runs are journalled there (a results folder of their own,
+    without recordings), so an interrupted profile resumes with ``resume``.
+    Raises KeyboardInterrupt if the sweep was interrupted.
+    """
     names = tuple(controllers or CONTROLLERS)
     # a level the sampled-data check calls unstable is run (warned), so that its failures are observed
     variants = {
@@ -190,7 +199,17 @@ def profile(
     # levels that give the same runs (every axis's plain level is the plain scenario) run once
     unique: dict[str, Scenario] = {}
     runs_of = {key: unique.setdefault(sc.content_hash, sc).name for key, sc in variants.items()}
-    sweep = run_sweep(list(unique.values()), lambda sc: tuple(seeds), workers=workers, controllers=names)
+    sweep = run_sweep(
+        list(unique.values()),
+        lambda sc: tuple(seeds),
+        workers=workers,
+        controllers=names,
+        out=out,
+        resume=resume,
+        record=False,
+        executor=executor,
+        scheduler=scheduler,
+    )
     if sweep.interrupted:
         raise KeyboardInterrupt
     median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = ({} for _ in range(9))
@@ -448,7 +467,7 @@ def write_profile(result: Profile, scenario: Scenario, out: Path) -> list[Path]:
     paths = [out / "robustness.json"]
     atomic_write_text(paths[0], json.dumps(strict_json(result.to_json()), indent=1, allow_nan=False))
     for axis in result.levels:
-        paths.append(out / f"{scenario.name}-{axis.replace(':', '_')}.png")
+        paths.append(out / f"robustness-{scenario.name}-{axis.replace(':', '_')}.png")
         plot_axis(result, axis, paths[-1])
     paths.append(out / "summary.md")
     atomic_write_text(paths[-1], summary_section(result, scenario) + "\n")

@@ -64,7 +64,7 @@ def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_
     rob = out / "robustness" / "short"
     profile = json.loads((rob / "robustness.json").read_text())
     assert profile["seeds"] == [0] and set(profile["levels"]) == {"noise", "velocity_cutoff", "delay", "deviation"}
-    assert (rob / "short-delay.png").stat().st_size > 0
+    assert (rob / "robustness-short-delay.png").stat().st_size > 0
     summary = (rob / "summary.md").read_text()
     assert report.index("## Robustness summary: `short`") < report.index("## Summary")
     assert summary.strip() in report
@@ -196,7 +196,8 @@ def _check_complete_and_listed(out):
 
 def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_path):
     """The profile runs after the sweep (two_link's [robustness], inherited by the short file): a Ctrl-C
-    there ends the bench with 130, the sweep's journal, recordings and report complete, no profile files."""
+    there ends the bench with 130, the sweep's journal, recordings and report complete, no profile outputs
+    but its journal; --resume finishes the profile without running again what it journalled."""
     import os
     import signal
     import time
@@ -207,7 +208,7 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
     while "robustness profile of short" not in err:
         assert time.monotonic() - t0 < 120 and proc.poll() is None, err
         err += proc.stderr.readline()
-    time.sleep(1.0)  # inside the profile's runs
+    _wait_for_runs(tmp_path / "robustness" / "short", 4)  # inside the profile's runs
     os.killpg(proc.pid, signal.SIGINT)
     out, rest = proc.communicate(timeout=30)
     assert proc.returncode == 130, err + rest
@@ -215,8 +216,19 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
     assert len(doc["runs"]) == 8 and "interrupted: the robustness profiles stop" in rest
     report = (tmp_path / "report.md").read_text()
     assert "## Summary" in report and "Robustness summary" not in report
-    assert not (tmp_path / "robustness" / "short" / "robustness.json").exists()
+    rob = tmp_path / "robustness" / "short"
+    assert not (rob / "robustness.json").exists()
     assert not _alive(proc.pid)
+    # the profile's finished runs are journalled: a resumed bench reuses them and completes the profile
+    journalled = len((rob / "runs.jsonl").read_text().splitlines())
+    assert journalled > 0
+    proc = _sweep_process(tmp_path, "--resume", seeds="2", robustness=True)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    profile = json.loads((rob / "robustness.json").read_text())
+    assert profile["seeds"] == [0, 1] and "Robustness summary: `short`" in (tmp_path / "report.md").read_text()
+    rows = [json.loads(line) for line in (rob / "runs.jsonl").read_text().splitlines()]
+    assert len(rows) == len({(r["scenario"], r["controller"], r["seed"]) for r in rows}) >= journalled
 
 
 @pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])

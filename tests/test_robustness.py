@@ -158,3 +158,26 @@ def test_the_tolerated_level_walks_outwards_from_the_plain_scenario(two_link, ax
     result = _profile(axis, levels, peaks, failed)
     assert tolerance(result, two_link, axis, "pid") == expected
     assert f"| linear PID | {expected} |" in summary_table(result, two_link)
+
+
+def test_the_robustness_command_journals_its_runs_and_refuses_to_mix_two_profiles(tmp_path, capsys):
+    import json
+
+    from nlhinf.cli import main
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('base = "two_link"\nname = "s"\nduration = 1.3\n')
+    out = tmp_path / "r"
+    args = ["robustness", str(scenario), "--axis", "delay=0,1", "--seeds", "2", "--controllers", "pid,nlpid"]
+    args += ["--workers", "1", "--out", str(out)]
+    assert main(args) == 0
+    first = json.loads((out / "robustness.json").read_text())
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 2 * 2 * 2
+    assert (out / "robustness-s-delay.png").stat().st_size > 0 and (out / "summary.md").exists()
+    capsys.readouterr()
+    assert main(args) == 2 and "already holds a sweep" in capsys.readouterr().err
+    assert main([*args, "--resume"]) == 0  # every run reused from the journal, the same profile
+    assert json.loads((out / "robustness.json").read_text()) == first
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 8
+    assert main([*args, "--overwrite"]) == 0
+    assert json.loads((out / "robustness.json").read_text()) == first
