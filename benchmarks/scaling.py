@@ -25,7 +25,7 @@ from nlhinf.bench import run_sweep  # noqa: E402
 from nlhinf.design import prepare  # noqa: E402
 from nlhinf.robots import ModelError  # noqa: E402
 from nlhinf.scenarios import ScenarioError, load_scenario  # noqa: E402
-from nlhinf.speed import _bare_plant  # noqa: E402
+from nlhinf.speed import bare_plant_speed  # noqa: E402
 
 
 def _ints(text: str) -> list[int]:
@@ -52,7 +52,7 @@ def main(argv=None) -> int:
         print(f"scaling: {exc}", file=sys.stderr)
         return 2
     prepare(scenario)  # the design, cached: the sweeps below time the runs
-    bare_per_run = scenario.duration / _bare_plant(scenario, scenario.duration)
+    bare_per_run = scenario.duration / bare_plant_speed(scenario, scenario.duration)
     print(f"{scenario.name}: bare plant {bare_per_run * 1e3:.1f} ms per {scenario.duration:g} s run, one thread")
     print("| seeds | workers | runs | wall (s) | per run (ms) | bare plants, one thread (s) | efficiency |")
     print("|---|---|---|---|---|---|---|")

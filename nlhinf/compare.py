@@ -84,6 +84,21 @@ BOOTSTRAP_RESAMPLES = 9999
 BOOTSTRAP_SEED = 12345
 
 
+def finite_median(values: np.ndarray) -> float:
+    """Median of the finite values (diverged runs are NaN), NaN if there are none."""
+    v = values[np.isfinite(values)]
+    return float(np.median(v)) if len(v) else float("nan")
+
+
+def median_ci(values: np.ndarray) -> tuple[float, float, float, int]:
+    """(median, bootstrap interval low, high, count) of the finite values; NaNs and 0 if there are none."""
+    v = values[np.isfinite(values)]
+    if not len(v):
+        return np.nan, np.nan, np.nan, 0
+    lo, hi = bootstrap_median_ci(v)
+    return float(np.median(v)), lo, hi, len(v)
+
+
 def bootstrap_median_ci(values: np.ndarray, *, level: float = 0.95) -> tuple[float, float]:
     """Percentile bootstrap interval of the median over seeds (:func:`scipy.stats.bootstrap`, fixed generator)."""
     from scipy.stats import bootstrap

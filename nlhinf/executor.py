@@ -162,16 +162,16 @@ class LocalPool:
         self._procs.clear()
 
 
-#: The initialisation a Dask worker process has run: (pool key) -> done (one sweep's state per process).
-_dask_initialised: set[str] = set()
+#: The pool whose initialisation this Dask worker process has run last (a worker holds one sweep's state).
+_dask_pool: str | None = None
 
 
 def _dask_call(fn: Callable, initializer: Callable | None, key: str, initargs: tuple, job: Any) -> Any:
     """Run ``fn(job)`` in a Dask worker, after ``initializer(*initargs)`` once per pool and worker process."""
-    if initializer is not None and key not in _dask_initialised:
+    global _dask_pool
+    if initializer is not None and _dask_pool != key:
         initializer(*initargs)
-        _dask_initialised.clear()  # the previous sweep's state was replaced
-        _dask_initialised.add(key)
+        _dask_pool = key
     return fn(job)
 
 
@@ -226,6 +226,7 @@ class DaskPool:
             finally:
                 signal.signal(signal.SIGINT, previous)
         client = distributed.Client(cluster if cluster is not None else self.scheduler, set_as_default=False)
+        futures: dict = {}
         try:
             key = uuid.uuid4().hex
             initargs = client.scatter(self.initargs, broadcast=True, hash=False) if self.initargs else ()

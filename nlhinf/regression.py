@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .bench import Sweep, run_sweep
-from .compare import RATIOS, from_sweep
+from .compare import RATIOS, finite_median, from_sweep
 from .controllers import CONTROLLERS
 from .data import SCENARIO_DIR
 from .scenarios import load_scenario
@@ -60,7 +60,7 @@ def summarise(sweep: Sweep) -> dict:
         for num, den in RATIOS:
             r = comp.ratio(num, den)
             ratios[f"{num}/{den}"] = {
-                joint: (float(np.median(col[np.isfinite(col)])) if np.isfinite(col).any() else None)
+                joint: (None if np.isnan(m := finite_median(col)) else m)
                 for joint, col in zip(comp.scenario.robot.joints, r.T)
             }
         out["scenarios"][name] = {

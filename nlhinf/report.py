@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .bench import Sweep
-from .compare import RATIOS, Comparison, bootstrap_median_ci, format_report, from_sweep
+from .compare import RATIOS, Comparison, format_report, from_sweep, median_ci
 from .controllers import CONTROLLERS
 from .data import CLAIMS_DIR
 
@@ -107,14 +107,6 @@ def paired_ratio(sweep: Sweep, scenario: str, num: str, den: str, joint: str = "
     return pa[:, j] / pb[:, j]
 
 
-def _median_ci(values: np.ndarray) -> tuple[float, float, float, int]:
-    v = values[np.isfinite(values)]
-    if not len(v):
-        return np.nan, np.nan, np.nan, 0
-    lo, hi = bootstrap_median_ci(v)
-    return float(np.median(v)), lo, hi, len(v)
-
-
 def _ratio_text(m: float, lo: float, hi: float, k: int) -> str:
     if k == 0:
         return "n/a"
@@ -140,7 +132,7 @@ def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
         return Verdict(claim, f"{k} of {n} runs fail ({where})", n, verdict)
     if claim.kind == "all_joints_below_one":
         meds = [
-            _median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, j)) for j in comp.scenario.robot.joints
+            median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, j)) for j in comp.scenario.robot.joints
         ]
         better = sum(hi < 1.0 for _, _, hi, k in meds if k)
         n = max((k for *_, k in meds), default=0)
@@ -149,7 +141,7 @@ def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
         text = f"interval below one at {better} of {len(meds)} joints; medians {cells} ({where})"
         return Verdict(claim, text, n, verdict)
     k_div, n_runs = _failed(_pair(sweep, claim.scenario, claim.num), claim.num)
-    m, lo, hi, k = _median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint))
+    m, lo, hi, k = median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint))
     joint = "all joints" if claim.joint == "all" else claim.joint
     if n_runs and k_div > n_runs / 2:
         return Verdict(
@@ -237,7 +229,7 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
         cells = [
             "as the base"
             if sc.base is not None and all(sc.runs_as_base(CONTROLLERS[c].reads) for c in (a, b))
-            else _ratio_text(*_median_ci(paired_ratio(sweep, name, a, b, j)))
+            else _ratio_text(*median_ci(paired_ratio(sweep, name, a, b, j)))
             for a, b, j in (("rnlpid", "nlpid", "all"), ("nlpid", "pid", first), ("nlpid", "pid", "all"))
         ]
         what = "the base" if sc.base is None or sc.base not in sweep.scenarios else sc.description
@@ -373,16 +365,24 @@ def sensitivity(comp: Comparison, controller: str) -> list[tuple[str, float, flo
     return sorted(out, key=lambda r: -abs(r[1]) if np.isfinite(r[1]) else 0.0)
 
 
-def sensitivity_table(comp: Comparison, top: int = 3) -> str:
-    """Per controller, the ``top`` parameters that most order its peak error (Spearman rho, p-value)."""
+def sensitivity_ranking(comp: Comparison) -> dict[str, list[tuple[str, float, float]]]:
+    """:func:`sensitivity` of every controller that has one, by controller (for the table and the plot)."""
+    ranked = {c: sensitivity(comp, c) for c in CONTROLLERS}
+    return {c: r for c, r in ranked.items() if r}
+
+
+def sensitivity_table(comp: Comparison, top: int = 3, ranked: dict | None = None) -> str:
+    """Per controller, the ``top`` parameters that most order its peak error (Spearman rho, p-value).
+
+    ``ranked`` is :func:`sensitivity_ranking` of ``comp`` if already computed.
+    """
+    if ranked is None:
+        ranked = sensitivity_ranking(comp)
     lines = ["| controller | seeds | strongest parameters: rho (p) |", "|---|---|---|"]
-    for c, cls in CONTROLLERS.items():
-        ranked = sensitivity(comp, c)
-        if not ranked:
-            continue
+    for c, rows in ranked.items():
         n = int(np.isfinite(_overall_peak(comp, c)).sum())
-        cells = ", ".join(f"{name} {rho:+.2f} ({p:.2g})" for name, rho, p in ranked[:top])
-        lines.append(f"| {cls.label} | {n} | {cells} |")
+        cells = ", ".join(f"{name} {rho:+.2f} ({p:.2g})" for name, rho, p in rows[:top])
+        lines.append(f"| {CONTROLLERS[c].label} | {n} | {cells} |")
     return "\n".join(lines) if len(lines) > 2 else ""
 
 
@@ -398,7 +398,7 @@ def summary_table(sweep: Sweep) -> str:
         cells = []
         for a, b in RATIOS:
             ran = all(any(k[0] == c for k in _pair(sweep, name, c).runs) for c in (a, b))  # own or the base's
-            cells.append(_ratio_text(*_median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
+            cells.append(_ratio_text(*median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
         comp = from_sweep(sweep, name)
         diverged = ", ".join(
             f"{CONTROLLERS[c].label} {k}/{n}" for c in CONTROLLERS for k, n in [_failed(comp, c)] if n and k
@@ -492,7 +492,8 @@ def bench_report(
             win_rate_table(comp),
             "",
         ]
-        sens = sensitivity_table(comp)
+        ranked = sensitivity_ranking(comp)
+        sens = sensitivity_table(comp, ranked=ranked)
         if sens:
             sections += [
                 "Sensitivity: the plant parameters whose drawn factor most orders each controller's all-joint peak "
@@ -525,8 +526,6 @@ def bench_report(
                 ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png"
             )
             sections += [f"![peak-error ratios, {name}]({png.name})", ""]
-        ranked = {c: sensitivity(comp, c) for c in CONTROLLERS}
-        ranked = {c: r for c, r in ranked.items() if r}
         if ranked:
             png = sensitivity_bars(
                 ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png"

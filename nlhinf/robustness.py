@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .bench import run_sweep
-from .compare import bootstrap_median_ci, from_sweep
+from .compare import finite_median, from_sweep, median_ci
 from .controllers import CONTROLLERS
 from .report import SATURATION_FAILURE, failed_seeds, wilson_interval
 from .scenario import Scenario, ScenarioError
@@ -223,20 +223,12 @@ def profile(
             else {}
         )
         for c in run:
-            peaks = comp.metric(c, "peak_error")
-            stats = [
-                (np.median(col[np.isfinite(col)]) if np.isfinite(col).any() else np.nan, *bootstrap_median_ci(col))
-                for col in peaks.T
-            ]
+            stats = [median_ci(col) for col in comp.metric(c, "peak_error").T]
             median[(axis, lv, c)] = [float(s[0]) for s in stats]
             lo[(axis, lv, c)] = [float(s[1]) for s in stats]
             hi[(axis, lv, c)] = [float(s[2]) for s in stats]
             for table, metric in ((saturation, "saturation"), (integral, "peak_integral_error")):
-                values = comp.metric(c, metric)
-                table[(axis, lv, c)] = [
-                    float(np.median(col[np.isfinite(col)])) if np.isfinite(col).any() else float("nan")
-                    for col in values.T
-                ]
+                table[(axis, lv, c)] = [finite_median(col) for col in comp.metric(c, metric).T]
             bad, n = failed_seeds(comp, c)
             failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
             failed[(axis, lv, c)] = tuple(bad)
@@ -369,8 +361,6 @@ def plain_level(scenario: Scenario, axis: str) -> float:
 def _departures(axis: str, levels: Sequence[float], plain: float) -> list[float]:
     """The levels other than the plain one, from the smallest departure to the largest."""
     others = [lv for lv in levels if lv != plain]
-    if axis in ("encoder", "velocity_cutoff"):
-        return sorted(others, reverse=True)
     if axis.startswith("param:"):
         return sorted(others, key=lambda lv: abs(math.log(lv)))
     return sorted(others, reverse=axis in _DESCENDING)

@@ -290,7 +290,8 @@ def _realism(rt: _Table) -> Realism:
 
 
 def _robustness(rt: _Table) -> tuple[tuple[tuple[str, tuple[float, ...]], ...], int]:
-    """``[robustness]``: ``seeds`` and one list of levels per axis (checked against the scenario later)."""
+    """``[robustness]``: ``seeds`` and one list of levels per axis (each axis and level is checked against
+    the scenario once it is built: :func:`nlhinf.robustness.check_axis`)."""
     seeds = rt.integer("seeds", 8, minimum=1, maximum=10_000)
     axes = []
     for key in [k for k in rt.data if k != "seeds"]:
@@ -298,8 +299,6 @@ def _robustness(rt: _Table) -> tuple[tuple[tuple[str, tuple[float, ...]], ...], 
         flat = isinstance(levels, list) and all(_numeric(v) and not isinstance(v, list) for v in levels)
         if not (flat and 0 < len(levels) <= MAX_AXIS_LEVELS):
             raise ScenarioError(f"robustness.{key} must be a list of 1 to {MAX_AXIS_LEVELS} numbers")
-        if not all(math.isfinite(v) for v in levels):
-            raise ScenarioError(f"robustness.{key}: levels must be finite")
         axes.append((key, tuple(float(v) for v in levels)))
     rt.finish()
     return tuple(axes), seeds

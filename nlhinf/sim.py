@@ -216,6 +216,11 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     N, n = scenario.steps, robot.n
     t = np.arange(N) * scenario.period
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
+    real = None
+    if scenario.realism.active:
+        real = _Realism(scenario.realism, seed, N, n, scenario.period, robot.gear_ratios)
+    tau = np.zeros((N, n))
+    events = _events(scenario)
     tape = Tape(
         scenario=scenario.name,
         controller=controller,
@@ -228,9 +233,9 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
         q_r=q_r,
         qd_r=qd_r,
         qdd_r=qdd_r,
-        tau=np.zeros((N, n)),
+        tau=tau,
         tau_applied=np.zeros((N, n)),
-        tau_motor=np.zeros((N, n)),
+        tau_motor=tau if real is None else np.zeros((N, n)),  # without realism the motors produce the command
         tau_dist=np.zeros((N, n)),
         robust=np.zeros(N),
         diverged=False,
@@ -238,20 +243,11 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
         reason="",
         plant_parameters=dict(plant.parameters),
         plant_factors=dict(plant.factors),
-        disturbance_start=min(
-            [dist.start for dist in scenario.disturbances]
-            + ([scenario.payload.time] if scenario.payload is not None else []),
-            default=None,
-        ),
+        disturbance_start=events[0][0] if events else None,
     )
-    real = (
-        _Realism(scenario.realism, seed, N, n, scenario.period, robot.gear_ratios) if scenario.realism.active else None
-    )
-    if real is None:
-        tape.tau_motor = tape.tau  # the motors produce the command (before the limits)
     plant.detach_payload()
     try:
-        k, reason = _loop(scenario, plant, ctrl, io, real, tape)
+        k, reason = _loop(scenario, plant, ctrl, io, real, events, tape)
     finally:
         plant.detach_payload()
     if reason:
@@ -261,7 +257,15 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     return tape
 
 
-def _loop(scenario: Scenario, plant: Plant, ctrl, io: _Actuation, real: _Realism | None, tape: Tape) -> tuple[int, str]:
+def _loop(
+    scenario: Scenario,
+    plant: Plant,
+    ctrl,
+    io: _Actuation,
+    real: _Realism | None,
+    events: list[tuple[float, int, float]],
+    tape: Tape,
+) -> tuple[int, str]:
     """Run the sampled loop into ``tape``'s arrays; returns (samples run, why it diverged or "").
 
     The per-period path: read the state, check it, compute, clip, hold for the
@@ -274,7 +278,6 @@ def _loop(scenario: Scenario, plant: Plant, ctrl, io: _Actuation, real: _Realism
     q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
     tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
     q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
-    events = _events(scenario)
     next_event = 0
     dist_now = np.zeros(n)
     max_error, max_torque = scenario.max_error, scenario.max_torque

@@ -18,10 +18,11 @@ from .controllers import CONTROLLERS, Design
 from .scenario import Scenario
 from .sim import simulate
 
-__all__ = ["measure_speed", "format_speed"]
+__all__ = ["bare_plant_speed", "format_speed", "measure_speed"]
 
 
-def _bare_plant(scenario: Scenario, duration: float) -> float:
+def bare_plant_speed(scenario: Scenario, duration: float) -> float:
+    """Simulated seconds per wall second of the plant of seed 0 stepped with zero torque (the floor)."""
     plant = scenario.plant(0)
     m, d = plant.model, plant.data
     steps = int(round(duration / m.opt.timestep))
@@ -37,7 +38,7 @@ def measure_speed(scenario: Scenario, design: Design, *, duration: float = 2.0) 
     A controller whose run diverges (and so ends early) maps to None.
     """
     sc = dataclasses.replace(scenario, duration=duration)
-    out: dict[str, float | None] = {"bare plant": _bare_plant(sc, duration)}
+    out: dict[str, float | None] = {"bare plant": bare_plant_speed(sc, duration)}
     for name, cls in CONTROLLERS.items():
         if cls.undesignable(design) is not None:
             continue
