@@ -11,15 +11,19 @@ The Python API in one screen::
     design = nlhinf.make_design(scenario)                # the controllers' design: nominal model only
     tape = nlhinf.simulate(scenario=scenario, controller="nlpid", seed=0, design=design)
     metrics = nlhinf.compute_metrics(tape)
+    tapes = nlhinf.simulate_batch(scenario=scenario, runs=[("pid", 0), ("nlpid", 0)], design=design)  # lockstep
 
 A new controller subclasses :class:`Controller` (its docstring states the
 protocol) and is registered with :func:`register`, or loaded by
 :func:`resolve_controller` from ``PATH.py:Class``, ``module:Class`` or an
-installed package's ``nlhinf.controllers`` entry point.
+installed package's ``nlhinf.controllers`` entry point; it runs in the
+batched loop as it is (one instance per run), or faster with a stacked form
+(:mod:`nlhinf.stacked`).
 """
 
 __version__ = "0.1.0"
 
+from .batch import simulate_batch  # noqa: E402
 from .controllers import (  # noqa: E402
     CONTROLLERS,
     NLPD,
@@ -59,4 +63,5 @@ __all__ = [
     "register",
     "resolve_controller",
     "simulate",
+    "simulate_batch",
 ]

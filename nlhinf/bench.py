@@ -126,32 +126,97 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
     return meta
 
 
-def run_job(task: tuple[Job, str | None]) -> RunResult:
-    """Run one job (in a worker): its result, with the recording written to the given temporary path."""
+def _file(job: Job, tmp: str | None, scenario: Scenario, design: Design, tape, result: RunResult) -> None:
+    """Metrics, recording and trace of a finished tape into ``result``."""
     from .recording import write_mcap
-    from .sim import simulate
+
+    result.metrics = strict_json(compute_metrics(tape))
+    if tmp is not None:
+        write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
+        result.mcap = tmp
+    if job.seed == _worker["trace_seeds"].get(job.scenario):
+        result.trace = strict_json({"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]})
+    result.status = "diverged" if tape.diverged else "ok"
+
+
+def _new_result(job: Job, scenario: Scenario) -> RunResult:
+    return RunResult(
+        job.scenario, job.controller, job.seed, "error", scenario_hash=scenario.content_hash, code=_worker["code"]
+    )
+
+
+def _failed(result: RunResult, exc: BaseException) -> None:
+    result.error = f"{type(exc).__name__}: {exc}"
+    result.traceback = traceback.format_exc(limit=5)
+
+
+def run_job(task: tuple[Job, str | None]) -> RunResult:
+    """Run one job (in a worker) with the single-run loop: its result, the recording at the given temporary path."""
+    from . import sim
 
     job, tmp = task
     scenario: Scenario = _worker["scenarios"][job.scenario]
     design: Design = _worker["designs"][job.scenario]
-    result = RunResult(
-        job.scenario, job.controller, job.seed, "error", scenario_hash=scenario.content_hash, code=_worker["code"]
-    )
+    result = _new_result(job, scenario)
     t0 = time.perf_counter()
     try:
-        tape = simulate(scenario=scenario, controller=job.controller, seed=job.seed, design=design)
-        result.metrics = strict_json(compute_metrics(tape))
-        if tmp is not None:
-            write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
-            result.mcap = tmp
-        if job.seed == _worker["trace_seeds"].get(job.scenario):
-            result.trace = strict_json({"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]})
-        result.status = "diverged" if tape.diverged else "ok"
+        tape = sim.simulate(scenario=scenario, controller=job.controller, seed=job.seed, design=design)
+        _file(job, tmp, scenario, design, tape, result)
     except Exception as exc:  # recorded, and the sweep goes on
-        result.error = f"{type(exc).__name__}: {exc}"
-        result.traceback = traceback.format_exc(limit=5)
+        _failed(result, exc)
     result.wall_s = time.perf_counter() - t0
     return result
+
+
+def run_batch(tasks: tuple[tuple[Job, str | None], ...]) -> list[RunResult]:
+    """Run jobs of one scenario (in a worker) with the lockstep batched loop (:mod:`nlhinf.batch`).
+
+    Each result's ``wall_s`` is its share of the batch's loop plus its own
+    filing. If the batch raises, its jobs run again one by one with the
+    single-run loop, so only a run that raises there is an error.
+    """
+    from . import batch
+
+    scenario: Scenario = _worker["scenarios"][tasks[0][0].scenario]
+    design: Design = _worker["designs"][tasks[0][0].scenario]
+    t0 = time.perf_counter()
+    try:
+        tapes = batch.simulate_batch(
+            scenario=scenario, runs=[(job.controller, job.seed) for job, _ in tasks], design=design
+        )
+    except Exception:
+        return [run_job(t) for t in tasks]
+    share = (time.perf_counter() - t0) / len(tasks)
+    results = []
+    for (job, tmp), tape in zip(tasks, tapes):
+        result = _new_result(job, scenario)
+        t1 = time.perf_counter()
+        try:
+            _file(job, tmp, scenario, design, tape, result)
+        except Exception as exc:
+            _failed(result, exc)
+        result.wall_s = share + time.perf_counter() - t1
+        results.append(result)
+    return results
+
+
+#: Batches per worker and scenario, at least: more, smaller batches balance the workers' load at a sweep's end
+#: and file results sooner; fewer, larger ones stack more runs per controller (per-run cost levels off near 32).
+BATCHES_PER_WORKER = 2
+
+
+def _batches(tasks: list, batch: int, workers: int) -> list[tuple]:
+    """The tasks as batches: per scenario, by controller then seed, in chunks of at most ``batch`` runs."""
+    order = list(CONTROLLERS)
+    by_scenario: dict[str, list] = {}
+    for t in tasks:
+        by_scenario.setdefault(t[0].scenario, []).append(t)
+    out = []
+    for group in by_scenario.values():
+        group.sort(key=lambda t: (order.index(t[0].controller), t[0].seed))
+        size = max(1, min(batch, math.ceil(len(group) / (BATCHES_PER_WORKER * workers))))
+        out.extend(tuple(group[i : i + size]) for i in range(0, len(group), size))
+    return out
 
 
 class _Progress:
@@ -232,6 +297,7 @@ def run_sweep(
     record: bool | int = True,
     executor: str = "local",
     scheduler: str | None = None,
+    batch: int = 64,
 ) -> Sweep:
     """Run every designable controller on every seed of every scenario (module docstring).
 
@@ -264,6 +330,10 @@ def run_sweep(
         (:class:`nlhinf.executor.DaskPool`), the same runs, journal and numbers.
     scheduler : str, optional
         The Dask scheduler's address (default: a local cluster of ``workers``).
+    batch : int
+        Runs of one scenario advanced together by the lockstep batched loop
+        (:mod:`nlhinf.batch`), at most; 1 runs each job alone with the
+        single-run loop. The numbers agree to 1e-12 relative either way.
 
     Raises
     ------
@@ -293,6 +363,7 @@ def run_sweep(
                 record=record,
                 executor=executor,
                 scheduler=scheduler,
+                batch=batch,
             )
     folder = out
     designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
@@ -349,33 +420,42 @@ def run_sweep(
 
     n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
     tasks = [task(j) for j in todo]
+    if batch > 1:
+        work, fn = _batches(tasks, batch, n), run_batch
+        n = min(n, max(1, len(work)))
+    else:
+        work, fn = tasks, run_job
+
+    def lost(job: Job, died: WorkerDied) -> RunResult:
+        sc = by_name[job.scenario]
+        return RunResult(
+            job.scenario, job.controller, job.seed, "error", scenario_hash=sc.content_hash, code=code, error=str(died)
+        )
+
+    def file(item, outcome) -> None:
+        jobs = [t[0] for t in item] if fn is run_batch else [item[0]]
+        if isinstance(outcome, WorkerDied):
+            outcome = [lost(j, outcome) for j in jobs]
+        for result in outcome if isinstance(outcome, list) else [outcome]:
+            take(result)
+
     stop = _Stop(inline=n == 1)
     with stop:
         try:
             if n == 1 and executor == "local":
                 _init_worker(*init_args)
-                for t in tasks:
+                for item in work:
                     if stop.requested:
                         break
-                    take(run_job(t))
+                    file(item, fn(item))
             else:
                 pool = (
-                    DaskPool(run_job, n, _init_worker, init_args, scheduler=scheduler)
+                    DaskPool(fn, n, _init_worker, init_args, scheduler=scheduler)
                     if executor == "dask"
-                    else LocalPool(run_job, n, _init_worker, init_args)
+                    else LocalPool(fn, n, _init_worker, init_args)
                 )
-                for (job, _), result in pool.run(tasks, stop=lambda: stop.requested):
-                    if isinstance(result, WorkerDied):
-                        result = RunResult(
-                            job.scenario,
-                            job.controller,
-                            job.seed,
-                            "error",
-                            scenario_hash=by_name[job.scenario].content_hash,
-                            code=code,
-                            error=str(result),
-                        )
-                    take(result)
+                for item, outcome in pool.run(work, stop=lambda: stop.requested):
+                    file(item, outcome)
         except KeyboardInterrupt:
             stop.requested = True
         finally:

@@ -331,6 +331,7 @@ def _bench(args: argparse.Namespace) -> int:
             controllers=_controllers(args.controllers),
             executor=args.executor,
             scheduler=args.scheduler,
+            batch=args.batch,
         )
         robustness, interrupted = (
             ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
@@ -405,14 +406,28 @@ def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[st
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
     speed_table = None
     if not args.no_speed and not sweep.interrupted:
-        from .speed import format_speed, measure_speed
+        from .speed import format_speed, measure_batch_speed, measure_speed
 
-        speed = {
+        timed = [sc for sc in scenarios if sc.bench_controllers is None]
+        single = {
             sc.name: measure_speed(sc, sweep.designs[sc.name], duration=0.5 if sc.control_rate > 1e4 else 2.0)
-            for sc in scenarios
-            if sc.bench_controllers is None
+            for sc in timed
         }
-        speed_table = format_speed(speed)
+        batched = {
+            sc.name: measure_batch_speed(
+                sc, sweep.designs[sc.name], duration=0.1 if sc.control_rate > 1e4 else 1.0, runs=16, repeats=1
+            )
+            for sc in timed
+        }
+        speed_table = "\n\n".join(
+            [
+                "One run at a time (the single-run loop, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz):",
+                format_speed(single),
+                "Batched (the lockstep loop of the sweeps): 16 seeds of one controller advanced together, "
+                "1 s runs (0.1 s above 10 kHz), simulated seconds per wall second per run:",
+                format_speed(batched),
+            ]
+        )
         print(speed_table)
     report = bench_report(
         sweep,
@@ -589,6 +604,13 @@ def main(argv: list[str] | None = None) -> int:
         default=1,
         metavar="K",
         help="record only every K-th seed of each scenario (default 1: every run)",
+    )
+    bench.add_argument(
+        "--batch",
+        type=_int_in(1, 4096),
+        default=64,
+        metavar="K",
+        help="runs of a scenario advanced together by the batched loop, at most (default 64; 1: one run at a time)",
     )
     bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
     bench.add_argument(

@@ -55,6 +55,7 @@ __all__ = [
     "register",
     "resolve_controller",
     "solve_lyapunov",
+    "solve_lyapunov_stack",
 ]
 
 CONTROLLERS: dict[str, type[Controller]] = {}
@@ -237,6 +238,60 @@ def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
     return (z @ y @ z.T) * (-1.0 / scale)
 
 
+#: Largest Abar (3n x 3n) that :func:`solve_lyapunov_stack` solves as one linear system per state.
+_KRON_MAX = 9
+_KRON_MAPS: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _kron_map(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For m x m Abar: G with ``L = vec(Abar) @ G`` the m(m+1)/2 square system of ``Abar' P + P Abar`` in the
+    upper triangle of a symmetric P, the rows of that triangle in vec(P), and E expanding it back to vec(P)."""
+    if m not in _KRON_MAPS:
+        iu = np.triu_indices(m)
+        r = len(iu[0])
+        E = np.zeros((m * m, r))
+        E[iu[0] * m + iu[1], np.arange(r)] = 1.0
+        E[iu[1] * m + iu[0], np.arange(r)] = 1.0
+        rows = iu[0] * m + iu[1]
+        G = np.zeros((m * m, r * r))
+        eye = np.eye(m)
+        for a in range(m * m):  # the system is linear in Abar: G's row a is the system of the unit matrix e_a
+            U = np.zeros((m, m))
+            U.flat[a] = 1.0
+            G[a] = ((np.kron(U.T, eye) + np.kron(eye, U.T))[rows] @ E).ravel()
+        _KRON_MAPS[m] = (G, rows, E)
+    return _KRON_MAPS[m]
+
+
+def solve_lyapunov_stack(Abar: np.ndarray, Phi: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """P_i with ``Abar_i' P_i + P_i Abar_i + Phi = 0`` for a stack of Abar, shape (b, m, m).
+
+    Up to m = 9 (the 2-link's 6 x 6) the m(m+1)/2 unknowns of each symmetric
+    P are one LU solve for the whole stack (numpy's batched ``solve``), 2.2
+    times as fast per state as :func:`solve_lyapunov` called in turn (7 against
+    16 us at b = 32, where the per-call cost of LAPACK's Python wrappers
+    dominates); the two agree to about 4e-15 relative. Above that the system's
+    (m(m+1)/2)^3 cost overtakes the Schur method (0.68 ms against 0.12 ms at the
+    RM-10's 18 x 18), so each state is solved with :func:`solve_lyapunov`.
+    """
+    b, m = Abar.shape[0], Abar.shape[1]
+    if out is None:
+        out = np.empty((b, m, m))
+    if m > _KRON_MAX:
+        for i in range(b):
+            out[i] = solve_lyapunov(Abar[i], Phi)
+        return out
+    G, rows, E = _kron_map(m)
+    r = len(rows)
+    # stacked products (b, 1, k) @ (k, l), one per state: a (b, k) @ (k, l) product would be blocked by BLAS
+    # by its size, and a state's P would depend on the stack it is solved in
+    L = np.matmul(Abar.reshape(b, 1, m * m), G).reshape(b, r, r)
+    rhs = np.broadcast_to(-Phi.reshape(-1)[rows], (b, r))[..., None]
+    p = np.linalg.solve(L, rhs).reshape(b, 1, r)
+    out[:] = np.matmul(p, E.T).reshape(b, m, m)
+    return out
+
+
 class Controller:
     """A controller of the benchmark: the protocol that built-ins and plugins follow.
 
@@ -261,6 +316,11 @@ class Controller:
       (the scenario tables of :data:`nlhinf.scenario.CONTROLLER_TABLES` it
       depends on), ``robust_norm`` (a scalar recorded on ``/robust_term``) and
       the classmethod ``undesignable(design)`` (why it cannot run, or None).
+    * In the sweeps' batched loop (:mod:`nlhinf.batch`) every controller runs
+      as ``size`` instances called in turn (:class:`nlhinf.stacked.PerRun`);
+      a classmethod ``stacked(nominal, design, size)`` returning a
+      :class:`nlhinf.stacked.StackedController` (all runs in one call, shape
+      (size, n)) makes it faster. The built-ins have one.
 
     A plugin is such a subclass in a file (``--controller PATH.py:Class``), a
     module (``package.module:Class``) or an installed package's
@@ -497,7 +557,7 @@ class RNLPID(ComputedTorque):
         """xi(x, t) of eq. (23) at the last update."""
         b = self.design.bounds
         s = float(np.linalg.norm(self.model.qd if self.design.phi == "qd" else x[: self.n]))
-        phi = b.gamma_v * s**2 + b.gamma_d * s + b.gamma_g
+        phi = b.gamma_v * (s * s) + b.gamma_d * s + b.gamma_g  # s * s: a float s**2 is pow(), at times an ulp off
         return self._xi_den * (b.alpha * b.Q_max + b.alpha * self._K_norm() * np.linalg.norm(x) + b.M_bar * phi)
 
     def _K_norm(self) -> float:

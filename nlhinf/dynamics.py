@@ -154,6 +154,94 @@ class RigidBodyDynamics:
         self.data.qvel[:] = self._qd
         return out
 
+    # ------------------------------------------------------------ stacked states
+    def evaluate_stack(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        M: np.ndarray,
+        N: np.ndarray,
+        *,
+        w: np.ndarray | None = None,
+        Cw: np.ndarray | None = None,
+        C: np.ndarray | None = None,
+    ) -> None:
+        """M, N (and C w, or C) at ``b`` states at once, for the batched loop (:mod:`nlhinf.batch`).
+
+        Row i gives what :meth:`update` at ``(q[i], qd[i])`` followed by
+        :meth:`coriolis_product` of ``w[i]`` (or :meth:`coriolis_matrix`)
+        gives, with the same floating-point operations, so to the bit. MuJoCo
+        evaluates one state at a time, so the rows are a loop of MuJoCo calls;
+        everything around them is one numpy operation for all rows. The
+        state of the last :meth:`update` is not kept.
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (b, n)
+            rad, rad/s.
+        M : ndarray, shape (b, n, n)
+            Written: M(q_i), kg m^2.
+        N : ndarray, shape (b, n)
+            Written: N(q_i, qd_i), N m.
+        w, Cw : ndarray, shape (b, n), optional
+            Cw is written with ``C(q_i, qd_i) w_i``, N m.
+        C : ndarray, shape (b, n, n), optional
+            Written with the Christoffel matrices C(q_i, qd_i), N m s.
+        """
+        m, d, n = self.model, self.data, self.n
+        b = len(q)
+        kin, compos, crb, fullm, comvel, rne = (
+            mujoco.mj_kinematics,
+            mujoco.mj_comPos,
+            mujoco.mj_crb,
+            mujoco.mj_fullM,
+            mujoco.mj_comVel,
+            mujoco.mj_rne,
+        )
+        qpos, qvel = d.qpos, d.qvel
+        bias = np.empty((b, n))
+        if w is not None:
+            vp, vm = qd + w, qd - w
+            rp, rm = np.empty((b, n)), np.empty((b, n))
+        if C is not None:
+            # qd + s e_j in row j of each state's (n, n) block, as coriolis_matrix polarises
+            s = np.maximum(1.0, np.abs(qd).max(axis=1))
+            step = s[:, None, None] * np.eye(n)
+            cp, cm = qd[:, None, :] + step, qd[:, None, :] - step
+            rcp, rcm = np.empty((b, n, n)), np.empty((b, n, n))
+        for i in range(b):
+            qpos[:] = q[i]
+            qvel[:] = qd[i]
+            kin(m, d)
+            compos(m, d)
+            crb(m, d)
+            fullm(m, d, M[i])
+            comvel(m, d)
+            rne(m, d, 0, bias[i])
+            if w is not None:
+                qvel[:] = vp[i]
+                comvel(m, d)
+                rne(m, d, 0, rp[i])
+                qvel[:] = vm[i]
+                comvel(m, d)
+                rne(m, d, 0, rm[i])
+            if C is not None:
+                for j in range(n):  # the n RNE pairs of the polarisation, as in coriolis_matrix
+                    qvel[:] = cp[i, j]
+                    comvel(m, d)
+                    rne(m, d, 0, rcp[i, j])
+                    qvel[:] = cm[i, j]
+                    comvel(m, d)
+                    rne(m, d, 0, rcm[i, j])
+        np.multiply(self.damping, qd, out=N)
+        N += bias
+        if w is not None:
+            np.subtract(rp, rm, out=Cw)
+            Cw *= 0.25
+        if C is not None:
+            np.divide(rcp - rcm, (4.0 * s)[:, None, None], out=rcp)
+            C[:] = rcp.transpose(0, 2, 1)
+
     def christoffel(self) -> np.ndarray:
         """Christoffel symbols ``Gamma[i, j, k]`` at the last configuration, shape (n, n, n).
 

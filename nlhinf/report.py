@@ -535,9 +535,9 @@ def bench_report(
         sections += [
             "## Speed",
             "",
-            "Simulated seconds per wall-clock second, one process, seed 0, 2 s runs (0.5 s above 10 kHz); "
-            "in parentheses the fraction of the bare plant's speed (MuJoCo stepping the same model with zero "
-            "torque, the floor no controller can beat). Reproduce: `python benchmarks/speed.py`.",
+            "Simulated seconds per wall-clock second, one process; in parentheses the fraction of the bare "
+            "plant's speed (MuJoCo stepping the same model with zero torque, one `mj_step` call at a time, "
+            "measured in the same process). Reproduce: `python benchmarks/speed.py` (best of 3 repeats).",
             "",
             speed,
             "",

@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+import nlhinf.batch
 import nlhinf.sim
 from nlhinf.bench import run_sweep, write_outputs
 
@@ -13,17 +14,25 @@ from .test_cli import assert_one_line_error
 from .test_cli import nlhinf as cli
 
 
-def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_path, monkeypatch):
+@pytest.mark.parametrize("batch", [1, 64])
+def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_path, monkeypatch, batch):
+    """One run raises: in the single-run loop; or in the batched loop, whose batch then reruns run by run."""
     sc = dataclasses.replace(two_link, duration=0.3)
-    real = nlhinf.sim.simulate
+    real, real_batch = nlhinf.sim.simulate, nlhinf.batch.simulate_batch
 
     def flaky(**kwargs):
         if kwargs["seed"] == 1 and kwargs["controller"] == "nlpid":
             raise RuntimeError("injected failure")
         return real(**kwargs)
 
+    def flaky_batch(**kwargs):
+        if ("nlpid", 1) in kwargs["runs"]:
+            raise RuntimeError("injected failure in the batch")
+        return real_batch(**kwargs)
+
     monkeypatch.setattr(nlhinf.sim, "simulate", flaky)
-    sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path)
+    monkeypatch.setattr(nlhinf.batch, "simulate_batch", flaky_batch)
+    sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path, batch=batch)
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert status.pop(("nlpid", 1)) == "error"
     assert set(status.values()) == {"ok"} and len(status) == 7
@@ -96,23 +105,32 @@ def test_corrupted_baseline_file_is_a_one_line_error(tmp_path):
     assert_one_line_error(cli("baseline", "--check", str(p)), "not valid JSON")
 
 
-def test_a_killed_worker_loses_only_its_own_run(two_link, monkeypatch):
+@pytest.mark.parametrize("batch", [1, 64])
+def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, batch):
+    """Its own run; or, in the batched loop, its batch (here the NL PD's three seeds: batches are by controller)."""
     import os
 
     sc = dataclasses.replace(two_link, duration=0.2)
-    real = nlhinf.sim.simulate
+    real, real_batch = nlhinf.sim.simulate, nlhinf.batch.simulate_batch
 
     def killer(**kwargs):
         if kwargs["controller"] == "nlpd" and kwargs["seed"] == 1:
             os._exit(3)  # the worker process dies without a word
         return real(**kwargs)
 
+    def batch_killer(**kwargs):
+        if ("nlpd", 1) in kwargs["runs"]:
+            os._exit(3)
+        return real_batch(**kwargs)
+
     # the pool forks after the patch, so its workers inherit it
     monkeypatch.setattr(nlhinf.sim, "simulate", killer)
-    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2)
+    monkeypatch.setattr(nlhinf.batch, "simulate_batch", batch_killer)
+    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2, batch=batch)
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert len(status) == 12
-    assert status.pop(("nlpd", 1)) == "error"
+    lost = [("nlpd", 1)] if batch == 1 else [("nlpd", s) for s in (0, 1, 2)]
+    assert [status.pop(job) for job in lost] == ["error"] * len(lost)
     assert set(status.values()) == {"ok"}
 
 
@@ -280,7 +298,8 @@ def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_pat
     import signal
     import time
 
-    proc = _sweep_process(tmp_path)
+    # one run per job, seed-major, so the runs filed before the kill are the resumed sweep's (seeds 0-1)
+    proc = _sweep_process(tmp_path, "--batch", "1")
     _wait_for_runs(tmp_path, 2)
     os.kill(proc.pid, signal.SIGKILL)  # the parent only: its workers must die with it
     proc.communicate(timeout=30)
@@ -357,6 +376,7 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
         raise RuntimeError("injected failure")
 
     monkeypatch.setattr(nlhinf.sim, "simulate", broken)
+    monkeypatch.setattr(nlhinf.batch, "simulate_batch", broken)
     args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
     args.append("--out")
     assert main([*args, str(tmp_path / "failed")]) == 1  # runs that raise are not results

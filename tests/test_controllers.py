@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from nlhinf.controllers import solve_lyapunov
+from nlhinf.controllers import solve_lyapunov, solve_lyapunov_stack
 
 
 @pytest.mark.parametrize("n", [2, 6])
@@ -17,6 +17,25 @@ def test_the_hand_written_lyapunov_solve_equals_scipys(n):
     ref = sla.solve_continuous_lyapunov(A.T, -Phi)
     np.testing.assert_allclose(P, ref, rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(A.T @ P + P @ A + Phi, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [2, 6])
+def test_the_stacked_lyapunov_solve_equals_the_single_one(n):
+    """For the batched loop: per state, P within 1e-12 of solve_lyapunov (the 2-link's 6 x 6 as one linear
+    system, the RM-10's 18 x 18 by the same Schur method: to the bit), and the same P whatever the stack."""
+    rng = np.random.default_rng(10 + n)
+    m = 3 * n
+    A = rng.normal(size=(5, m, m)) - 2 * m * np.eye(m)
+    Phi = np.eye(m) + 0.1 * (lambda r: r @ r.T)(rng.normal(size=(m, m)))
+    P = solve_lyapunov_stack(A, Phi)
+    for i in range(5):
+        ref = solve_lyapunov(A[i], Phi)
+        np.testing.assert_allclose(P[i], ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+        np.testing.assert_allclose(A[i].T @ P[i] + P[i] @ A[i] + Phi, 0.0, atol=1e-12 * np.abs(Phi).max() * m)
+        if n == 6:
+            assert np.array_equal(P[i], ref)
+    assert np.array_equal(solve_lyapunov_stack(A[3:4], Phi)[0], P[3])
+    assert np.array_equal(solve_lyapunov_stack(A[::-1], Phi)[::-1], P)
 
 
 def test_the_integral_enters_the_torque_one_period_late(two_link, two_link_design):

@@ -18,9 +18,9 @@ import nlhinf
 
 LAYERS = {
     "model": ["data", "robots", "dynamics", "trajectories", "weights", "plant", "scenario"],
-    "control": ["synthesis", "controllers", "bounds"],
+    "control": ["synthesis", "controllers", "stacked", "bounds"],
     "design": ["stability", "boundary_layer", "design"],
-    "loop": ["sim", "metrics"],
+    "loop": ["sim", "batch", "metrics"],
     "sweep": ["journal", "executor", "recording", "bench", "speed", "converge"],
     "analysis": ["compare", "plots", "report", "robustness"],
     "io": ["scenarios", "regression", "viewer", "cli", "__main__", "__init__"],

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import nlhinf.bench
-from nlhinf import controllers
+from nlhinf import controllers, stacked
 from nlhinf.regression import (
     BASELINE,
     BaselineError,
@@ -54,8 +54,10 @@ def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baselin
 
 
 def test_flipping_the_sign_of_delta_v_is_caught(clean_sweep, baseline, monkeypatch):
-    real_xi = controllers.RNLPID._xi
+    real_xi, real_stacked_xi = controllers.RNLPID._xi, stacked._RNLPID._xi
+    # the single-run controller and its stacked form in the batched loop the sweeps use
     monkeypatch.setattr(controllers.RNLPID, "_xi", lambda self, x: -real_xi(self, x))
+    monkeypatch.setattr(stacked._RNLPID, "_xi", lambda self, x, qd, K: -real_stacked_xi(self, x, qd, K))
     faulty = run_subset(workers=1, controllers=("rnlpid",))
     problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
     assert any("rnlpid/nlpid" in p or "rnlpid: diverged" in p for p in problems), problems

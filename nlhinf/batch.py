@@ -1,0 +1,425 @@
+"""The lockstep batched loop: the runs of one scenario advance together, one control period at a time.
+
+:func:`simulate_batch` runs ``(controller, seed)`` pairs of one scenario and
+returns the :class:`~nlhinf.sim.Tape` that :func:`~nlhinf.sim.simulate` would
+give for each. Per control period it reads every plant's state, checks them
+all with one numpy operation, computes each controller's torques for all its
+runs at once (:mod:`nlhinf.stacked`), clips and holds them, and steps every
+plant; a run that ends (the same checks and reasons as the single-run loop)
+leaves the batch and the rest go on. What remains per run and period is the
+MuJoCo calls themselves: the nominal model's (a handful) and the plant's step.
+
+Why the plants are stepped with ``mj_step`` and not ``mujoco.rollout``:
+``rollout`` starts every call from a state vector without the constraint
+solver's warm start (it zeroes ``qacc_warmstart`` unless given one, and
+cannot return it), so a period-by-period rollout of the RM-10, whose joint
+friction (``frictionloss``) is a constraint, would drift from the single-run
+loop by the solver's tolerance; its threads would also compete with the
+sweep's worker processes for the same cores. With ``mj_step`` on each plant's
+own ``MjData`` the physics of a batched run is the single run's, operation
+for operation.
+
+The numbers equal the single-run loop's up to the rounding of the stacked
+matrix products (``tests/test_batch.py`` holds every series of every run to
+1e-12 relative, on both robots, with disturbances and the payload), do not
+depend on the batch's size or order beyond that, and are the same bit for bit
+from rerun to rerun. Scenarios with sensing or actuation realism
+(:class:`nlhinf.scenario.Realism`) run through the single-run loop, one run
+after the other.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+from .controllers import Design
+from .dynamics import NominalModel
+from .plant import Plant
+from .scenario import Scenario
+from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, simulate
+from .stacked import stack
+
+__all__ = ["simulate_batch"]
+
+_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_CONTROL = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+#: MuJoCo's mjMAXVAL: a control above it is bad (BADCTRL), and zeroed
+_MAXVAL = 1e10
+
+
+def _rollout_exact(m: mujoco.MjModel, io: _Actuation) -> bool:
+    """Whether ``mujoco.rollout`` steps this plant exactly as ``mj_step`` on its own MjData does.
+
+    It does when nothing can reach the constraint solver, whose warm start a
+    rollout call does not carry over (no joint limits, friction loss,
+    equality constraints or tendons, contacts disabled), and when the motors
+    are the controls ``0..n-1`` in card order.
+    """
+    contact_off = bool(m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT) or m.ngeom == 0
+    constraint_off = bool(m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    free = (
+        m.neq == 0 and m.ntendon == 0 and not m.jnt_limited.any() and not (m.dof_frictionloss > 0).any() and contact_off
+    )
+    return (free or constraint_off) and m.nu == len(io.act) and io.act == list(range(m.nu)) and m.nv == m.nu
+
+
+def simulate_batch(
+    *,
+    scenario: Scenario,
+    runs: Sequence[tuple[str, int]],
+    design: Design,
+    size: int | None = None,
+    threads: int = 0,
+) -> list[Tape]:
+    """Run ``(controller, seed)`` pairs of ``scenario`` in lockstep.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    runs : sequence of (str, int)
+        Controller names (keys of :data:`nlhinf.controllers.CONTROLLERS`) and plant seeds.
+    design : Design
+        The scenario's design (:func:`nlhinf.design.make_design`).
+    size : int, optional
+        Advance at most this many runs together (default: all).
+    threads : int
+        Threads of ``mujoco.rollout`` for constraint-free plants (0: this
+        thread; a sweep's worker processes already use the cores).
+
+    Returns
+    -------
+    list of Tape
+        In the order of ``runs``.
+    """
+    runs = [(c, int(s)) for c, s in runs]
+    if scenario.realism.active:
+        return [simulate(scenario=scenario, controller=c, seed=s, design=design) for c, s in runs]
+    if size is not None and 0 < size < len(runs):
+        return [
+            tape
+            for i in range(0, len(runs), size)
+            for tape in simulate_batch(scenario=scenario, runs=runs[i : i + size], design=design, threads=threads)
+        ]
+    return _Batch(scenario, runs, design, threads).run() if runs else []
+
+
+def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndarray, list]:
+    """When each event falls, ``{(period, substep): [events]}``; the plants' time at each period's end; the events.
+
+    The single-run loop applies an event at the first physics step whose time
+    ``d.time >= t_event - h / 2``; MuJoCo advances ``d.time`` by ``h`` per step,
+    so the same sum, run here once, gives the same step for every plant.
+    """
+    events = _events(scenario)
+    at: dict[tuple[int, int], list] = {}
+    ends = np.empty(scenario.steps)
+    t, i, sub = time0, 0, scenario.physics_substeps
+    for k in range(scenario.steps):
+        for s in range(sub):
+            while i < len(events) and t >= events[i][0] - 0.5 * h:
+                at.setdefault((k, s), []).append(events[i])
+                i += 1
+            t += h
+        ends[k] = t
+    return at, ends, events
+
+
+class _Batch:
+    """The state of one lockstep batch (built by :func:`simulate_batch`)."""
+
+    def __init__(self, scenario: Scenario, runs: list[tuple[str, int]], design: Design, threads: int = 0) -> None:
+        robot = scenario.robot
+        self.sc, self.runs, B, n = scenario, runs, len(runs), robot.n
+        self.plants: list[Plant] = []
+        key = mujoco.mjtObj.mjOBJ_KEY
+        for _, seed in runs:
+            p = scenario.plant(seed)
+            mujoco.mj_resetDataKeyframe(p.model, p.data, mujoco.mj_name2id(p.model, key, robot.home))
+            p.detach_payload()
+            self.plants.append(p)
+        self.io = [_Actuation.of(scenario, p.model, p.data) for p in self.plants]
+        self.lo = np.array([a.lo for a in self.io])
+        self.hi = np.array([a.hi for a in self.io])
+        self.gear = np.array([a.gear for a in self.io])
+        # the joints' motors as a view of ctrl where they are ctrl's first n entries, in order (every shipped card)
+        self.ctrl = [p.data.ctrl[:n] if a.act == list(range(n)) else None for p, a in zip(self.plants, self.io)]
+        N = scenario.steps
+        t = np.arange(N) * scenario.period
+        self.t = t
+        self.q_r, self.qd_r, self.qdd_r = scenario.reference.sample(t)
+        self.Q, self.QD = np.zeros((B, N, n)), np.zeros((B, N, n))
+        self.TAU, self.TAU_APP = np.zeros((B, N, n)), np.zeros((B, N, n))
+        self.ROBUST = np.zeros((B, N))
+        self.TAU_DIST = np.zeros((N, n))
+        self.length = np.full(B, N)
+        self.reason = [""] * B
+        viscous = scenario.viscous_friction_known
+
+        def nominal() -> NominalModel:
+            return NominalModel.from_robot(robot, viscous_friction=viscous)
+
+        self.groups = []  # (stacked controller, global run indices), in first-appearance order
+        for name in dict.fromkeys(c for c, _ in runs):
+            idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
+            self.groups.append([stack(name, nominal, design, len(idx)), idx])
+        h = self.plants[0].model.opt.timestep
+        self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
+        self.event_periods = {k for k, _ in self.at}
+        self._after: list[np.ndarray] = []
+        self.disturbance_start = events[0][0] if events else None
+        self.models = [p.model for p in self.plants]
+        self.warns = [tuple(p.data.warning[w] for w in _BAD_WARNINGS) for p in self.plants]
+        # constraint-free plants step in one mujoco.rollout call per period (module docstring)
+        self.states = None
+        if all(_rollout_exact(p.model, a) for p, a in zip(self.plants, self.io)):
+            m0 = self.models[0]
+            nstate = mujoco.mj_stateSize(m0, _FULL)
+            self.states = np.zeros((B, nstate))
+            for p, row in zip(self.plants, self.states):
+                mujoco.mj_getState(p.model, p.data, row, _FULL)
+            self._pool = mujoco.rollout.Rollout(nthread=threads)
+            self._scratch = [mujoco.MjData(m0) for _ in range(max(1, threads))]
+            self._control = np.zeros((B, scenario.physics_substeps, mujoco.mj_stateSize(m0, _CONTROL)))
+            self._out = np.zeros((B, scenario.physics_substeps, nstate))
+
+    # ------------------------------------------------------------------ the loop
+    def close(self) -> None:
+        if self.states is not None:
+            self._pool.close()
+
+    def run(self) -> list[Tape]:
+        messages: list[str] = []
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(messages.append)
+        try:
+            self._loop(messages)
+        finally:
+            mujoco.set_mju_user_warning(previous)
+            self.close()
+            for p in self.plants:
+                p.detach_payload()
+        return [self._tape(i) for i in range(len(self.runs))]
+
+    def _end(self, i: int, k: int, why: str) -> None:
+        self.length[i], self.reason[i] = k, why
+
+    def _drop(self, ended: np.ndarray) -> None:
+        """Take the runs ``ended`` (global indices) out of their controllers' batches."""
+        for g in self.groups:
+            mask = ~np.isin(g[1], ended)
+            if not mask.all():
+                g[0].keep(mask)
+                g[1] = g[1][mask]
+
+    def _loop(self, messages: list[str]) -> None:
+        sc, io = self.sc, self.io
+        B, N, n = len(self.runs), sc.steps, sc.robot.n
+        sub, at = sc.physics_substeps, self.at
+        q_r, qd_r, qdd_r = self.q_r, self.qd_r, self.qdd_r
+        Q, QD, TAU, TAU_APP, ROBUST, TAU_DIST = self.Q, self.QD, self.TAU, self.TAU_APP, self.ROBUST, self.TAU_DIST
+        max_error, max_torque = sc.max_error, sc.max_torque
+        live = np.ones(B, dtype=bool)
+        alive = list(range(B))
+        q, qd = np.zeros((B, n)), np.zeros((B, n))
+        for i in alive:
+            q[i], qd[i] = io[i].q, io[i].qd
+        dist_now = np.zeros(n)
+        for k in range(N):
+            Q[:, k], QD[:, k] = q, qd
+            # the checks of the single-run loop, for every live run at once
+            finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
+            over = np.abs(q - q_r[k]).max(axis=1) > max_error
+            bad = live & (~finite | over)
+            if bad.any():
+                for i in np.flatnonzero(bad):
+                    self._end(
+                        i,
+                        k,
+                        "non-finite state"
+                        if not finite[i]
+                        else f"tracking error above limits.max_error = {max_error:g} rad",
+                    )
+                alive = self._finish(bad, live)
+            for ctrl, idx in self.groups:
+                if len(idx):
+                    TAU[idx, k] = ctrl.compute(q[idx], qd[idx], q_r[k], qd_r[k], qdd_r[k])
+                    ROBUST[idx, k] = ctrl.robust_norm
+            peak = np.abs(TAU[:, k]).max(axis=1)
+            bad = live & ~(peak <= max_torque)  # also true for NaN
+            if bad.any():
+                for i in np.flatnonzero(bad):
+                    self._end(
+                        i,
+                        k,
+                        f"commanded torque {peak[i]:.3g} N m above limits.max_torque = {max_torque:g} N m"
+                        if math.isfinite(peak[i])
+                        else "non-finite torque",
+                    )
+                alive = self._finish(bad, live)
+            if not alive:
+                return
+            np.clip(TAU[:, k], self.lo, self.hi, out=TAU_APP[:, k])
+            u = TAU_APP[:, k] / self.gear
+            due = [at.get((k, s)) for s in range(sub)] if (k in self.event_periods) else None
+            if due is not None:  # a period with events: the disturbance torque after each substep's events
+                self._after = []
+                for s in range(sub):
+                    dist_now = self._sum(due[s], dist_now)
+                    self._after.append(dist_now)
+                hold = self._after[0]
+            else:
+                hold = dist_now
+            TAU_DIST[k] = hold
+            if self.states is not None and not (due is not None and any(due[1:])) and not (np.abs(u) > _MAXVAL).any():
+                ended = self._rollout(k, u, due, hold, alive, q, qd, messages)
+            else:
+                ended = []
+                for i in alive:
+                    why = self._step_plant(i, k, u[i], due, hold, messages)
+                    if why:
+                        ended.append(i)
+                    elif self.states is None:
+                        q[i], qd[i] = io[i].q, io[i].qd
+                    else:
+                        q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
+            if ended:
+                mask = np.zeros(B, dtype=bool)
+                mask[ended] = True
+                alive = self._finish(mask, live)
+
+    def _step_plant(self, i: int, k: int, u: np.ndarray, due, hold: np.ndarray, messages: list[str]) -> str:
+        """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, the single-run loop's way.
+
+        Returns why the run ended (its reason is filed), or "" if it goes on.
+        """
+        p, d = self.plants[i], self.plants[i].data
+        m = p.model
+        if self.states is not None:  # this plant's state lives in the rollout's array: load it, and back after
+            mujoco.mj_setState(m, d, self.states[i], _FULL)
+            d.qfrc_applied[:] = hold
+        view = self.ctrl[i]
+        if view is not None:
+            view[:] = u
+        else:
+            d.ctrl[self.io[i].act] = u
+        if due is not None and due[0]:
+            self._apply(i, due[0], hold)
+        mujoco.mj_step(m, d)
+        for s in range(1, self.sc.physics_substeps):
+            if due is not None and due[s]:
+                self._apply(i, due[s], self._after[s])
+            mujoco.mj_step(m, d)
+        if self.states is not None:
+            mujoco.mj_getState(m, d, self.states[i], _FULL)
+        w = self.warns[i]
+        if w[0].number or w[1].number or w[2].number or w[3].number:
+            # a bad control is this sample's command; a bad state is the end of its period
+            why = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+            self._end(i, k + (0 if w[3].number else 1), why)
+            messages.clear()
+            return why
+        return ""
+
+    def _rollout(self, k: int, u: np.ndarray, due, hold: np.ndarray, alive: list[int], q, qd, messages) -> list[int]:
+        """Step every live plant over period k in one ``mujoco.rollout`` call; the runs that ended.
+
+        MuJoCo resets a plant whose state goes bad, and its time with it: a
+        plant whose time is not the period's end warned, and its period is
+        replayed with ``mj_step`` for the single-run loop's reason.
+        """
+        n, S = self.sc.robot.n, self.states
+        sel = np.asarray(alive)
+        if due is not None and due[0]:
+            for i in alive:  # a payload picked up at the period's start changes that plant's model
+                for _, j, _ in due[0]:
+                    if j < 0:
+                        self.plants[i].attach_payload(self.sc.payload)
+        b = len(sel)
+        start = S[sel]
+        control = self._control[:b]
+        control[:, :, :n] = u[sel, None, :]
+        control[:, :, n:] = hold
+        out = self._out[:b]
+        self._pool.rollout(
+            [self.models[i] for i in alive],
+            self._scratch,
+            start,
+            control,
+            control_spec=_CONTROL,
+            skip_checks=True,
+            nstep=self.sc.physics_substeps,
+            state=out,
+        )
+        end = out[:, -1]
+        S[sel] = end
+        q[sel] = end[:, 1 : 1 + n]
+        qd[sel] = end[:, 1 + n : 1 + 2 * n]
+        ended = []
+        for row in np.flatnonzero(end[:, 0] != self.ends[k]):
+            i = alive[row]
+            S[i] = start[row]
+            if self._step_plant(i, k, u[i], None, hold, messages):
+                ended.append(i)
+            else:  # cannot happen for a deterministic step; kept consistent if it does
+                q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
+        return ended
+
+    def _finish(self, ended: np.ndarray, live: np.ndarray) -> list[int]:
+        """End the runs of the mask ``ended``; the runs still live."""
+        live[ended] = False
+        self._drop(np.flatnonzero(ended))
+        return np.flatnonzero(live).tolist()
+
+    @staticmethod
+    def _sum(events: list | None, dist_now: np.ndarray) -> np.ndarray:
+        """The disturbance torque after ``events`` (a new array if they change it)."""
+        if not events:
+            return dist_now
+        dist_now = dist_now.copy()
+        for _, j, torque in events:
+            if j >= 0:
+                dist_now[j] += torque
+        return dist_now
+
+    def _apply(self, i: int, events: list, dist: np.ndarray) -> None:
+        """Apply one physics step's events to plant i: the payload, or the joints' torques ``dist``."""
+        for _, j, _ in events:
+            if j < 0:
+                self.plants[i].attach_payload(self.sc.payload)
+            else:
+                self.plants[i].data.qfrc_applied[j] = dist[j]
+
+    def _tape(self, i: int) -> Tape:
+        c, seed = self.runs[i]
+        sc, p, L = self.sc, self.plants[i], int(self.length[i])
+        tau = self.TAU[i, :L].copy()
+        reason = self.reason[i]
+        return Tape(
+            scenario=sc.name,
+            controller=c,
+            seed=seed,
+            control_rate=sc.control_rate,
+            joint_names=sc.robot.joints,
+            t=self.t[:L].copy(),
+            q=self.Q[i, :L].copy(),
+            qd=self.QD[i, :L].copy(),
+            q_r=self.q_r[:L].copy(),
+            qd_r=self.qd_r[:L].copy(),
+            qdd_r=self.qdd_r[:L].copy(),
+            tau=tau,
+            tau_applied=self.TAU_APP[i, :L].copy(),
+            tau_motor=tau,
+            tau_dist=self.TAU_DIST[:L].copy(),
+            robust=self.ROBUST[i, :L].copy(),
+            diverged=bool(reason),
+            diverged_time=float(L * sc.period) if reason else None,
+            reason=reason,
+            plant_parameters=dict(p.parameters),
+            plant_factors=dict(p.factors),
+            disturbance_start=self.disturbance_start,
+        )
