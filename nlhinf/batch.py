@@ -23,9 +23,9 @@ The numbers equal the single-run loop's up to the rounding of the stacked
 matrix products (``tests/test_batch.py`` holds every series of every run to
 1e-12 relative, on both robots, with disturbances and the payload), do not
 depend on the batch's size or order beyond that, and are the same bit for bit
-from rerun to rerun. Scenarios with sensing or actuation realism
-(:class:`nlhinf.scenario.Realism`) run through the single-run loop, one run
-after the other.
+from rerun to rerun. Sensing and actuation realism
+(:class:`nlhinf.scenario.Realism`) is stacked too, each run with its own
+seeded noise (:class:`_StackedRealism`).
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ from .controllers import Design
 from .dynamics import NominalModel
 from .plant import Plant
 from .scenario import Scenario
-from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, simulate
+from .scenario import Realism
+from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, _Realism
 from .stacked import stack
 
 __all__ = ["simulate_batch"]
@@ -97,8 +98,6 @@ def simulate_batch(
         In the order of ``runs``.
     """
     runs = [(c, int(s)) for c, s in runs]
-    if scenario.realism.active:
-        return [simulate(scenario=scenario, controller=c, seed=s, design=design) for c, s in runs]
     if size is not None and 0 < size < len(runs):
         return [
             tape
@@ -129,6 +128,48 @@ def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndar
     return at, ends, events
 
 
+class _StackedRealism:
+    """:class:`nlhinf.sim._Realism` for a batch: the same operations on (b, n) rows, each run's own noise."""
+
+    def __init__(self, r: Realism, seeds: list[int], N: int, n: int, Ts: float, gear_ratios) -> None:
+        one = [_Realism(r, s, N, n, Ts, gear_ratios) for s in seeds]  # their noise draws, exactly
+        self.r, self.Ts, self.step, self.a_vel, self.a_lag = r, Ts, one[0].step, one[0].a_vel, one[0].a_lag
+        self.pos_noise = np.stack([x.pos_noise for x in one]) if r.position_noise else None
+        self.tau_noise = np.stack([x.tau_noise for x in one]) if r.torque_noise else None
+        self.q_meas, self.qd_meas = np.zeros((len(seeds), n)), np.zeros((len(seeds), n))
+        self._q_prev: np.ndarray | None = None
+        self._motor: np.ndarray | None = None
+
+    def measure(self, k: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        qm = self.q_meas
+        qm[:] = q
+        if self.pos_noise is not None:
+            qm += self.pos_noise[:, k]
+        if self.step is not None:
+            np.multiply(np.round(qm / self.step), self.step, out=qm)
+        if self.r.velocity == "true":
+            self.qd_meas[:] = qd
+        elif self._q_prev is None:
+            self.qd_meas[:] = 0.0  # the arm starts at rest
+        else:
+            self.qd_meas += self.a_vel * ((qm - self._q_prev) / self.Ts - self.qd_meas)
+        self._q_prev = qm.copy()
+        return qm, self.qd_meas
+
+    def actuate(self, k: int, tau: np.ndarray) -> np.ndarray:
+        """The motors' torques at sample k from the commands so far, ``tau`` (b, N, n); the single run's delay
+        line gives the command of sample ``max(0, k - delay)``."""
+        u = tau[:, max(0, k - self.r.delay)]
+        if self._motor is None or not self.r.actuator_lag:
+            self._motor = u.copy()
+        else:
+            self._motor += self.a_lag * (u - self._motor)
+        out = self._motor.copy()
+        if self.tau_noise is not None:
+            out += self.tau_noise[:, k]
+        return out
+
+
 class _Batch:
     """The state of one lockstep batch (built by :func:`simulate_batch`)."""
 
@@ -155,6 +196,12 @@ class _Batch:
         self.Q, self.QD = np.zeros((B, N, n)), np.zeros((B, N, n))
         self.TAU, self.TAU_APP = np.zeros((B, N, n)), np.zeros((B, N, n))
         self.ROBUST = np.zeros((B, N))
+        self.real = None
+        self.TAU_MOTOR = self.TAU  # without realism the motors produce the command
+        if scenario.realism.active:
+            seeds = [s for _, s in runs]
+            self.real = _StackedRealism(scenario.realism, seeds, N, n, scenario.period, robot.gear_ratios)
+            self.TAU_MOTOR = np.zeros((B, N, n))
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
@@ -223,6 +270,7 @@ class _Batch:
         q_r, qd_r, qdd_r = self.q_r, self.qd_r, self.qdd_r
         Q, QD, TAU, TAU_APP, ROBUST, TAU_DIST = self.Q, self.QD, self.TAU, self.TAU_APP, self.ROBUST, self.TAU_DIST
         max_error, max_torque = sc.max_error, sc.max_torque
+        real = self.real
         live = np.ones(B, dtype=bool)
         alive = list(range(B))
         q, qd = np.zeros((B, n)), np.zeros((B, n))
@@ -245,9 +293,10 @@ class _Batch:
                         else f"tracking error above limits.max_error = {max_error:g} rad",
                     )
                 alive = self._finish(bad, live)
+            q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             for ctrl, idx in self.groups:
                 if len(idx):
-                    TAU[idx, k] = ctrl.compute(q[idx], qd[idx], q_r[k], qd_r[k], qdd_r[k])
+                    TAU[idx, k] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
                     ROBUST[idx, k] = ctrl.robust_norm
             peak = np.abs(TAU[:, k]).max(axis=1)
             bad = live & ~(peak <= max_torque)  # also true for NaN
@@ -263,7 +312,9 @@ class _Batch:
                 alive = self._finish(bad, live)
             if not alive:
                 return
-            np.clip(TAU[:, k], self.lo, self.hi, out=TAU_APP[:, k])
+            if real is not None:
+                self.TAU_MOTOR[:, k] = real.actuate(k, TAU)
+            np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=TAU_APP[:, k])
             u = TAU_APP[:, k] / self.gear
             due = [at.get((k, s)) for s in range(sub)] if (k in self.event_periods) else None
             if due is not None:  # a period with events: the disturbance torque after each substep's events
@@ -413,7 +464,7 @@ class _Batch:
             qdd_r=self.qdd_r[:L].copy(),
             tau=tau,
             tau_applied=self.TAU_APP[i, :L].copy(),
-            tau_motor=tau,
+            tau_motor=tau if self.real is None else self.TAU_MOTOR[i, :L].copy(),
             tau_dist=self.TAU_DIST[:L].copy(),
             robust=self.ROBUST[i, :L].copy(),
             diverged=bool(reason),

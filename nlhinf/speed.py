@@ -50,27 +50,29 @@ def measure_speed(scenario: Scenario, design: Design, *, duration: float = 2.0) 
 
 def measure_batch_speed(
     scenario: Scenario, design: Design, *, duration: float = 2.0, runs: int = 32, repeats: int = 3
-) -> dict[str, float | None]:
+) -> dict[str, float]:
     """As :func:`measure_speed`, for the lockstep batched loop: ``runs`` seeds of each controller in one batch.
 
-    Simulated seconds per wall second per run (the batch's simulated time,
-    runs x duration, over its wall time, plant building and tapes included),
+    Simulated seconds per wall second per run (the simulated time of the
+    batch's runs, up to where any diverged, over its wall time, plant
+    building and tapes included),
     and the bare plant measured between the batches; each the best of
     ``repeats`` (the machines are noisy; the best is the least disturbed).
     """
     from .batch import simulate_batch
 
     sc = dataclasses.replace(scenario, duration=duration)
-    best: dict[str, float | None] = {"bare plant": 0.0}
+    best: dict[str, float] = {"bare plant": 0.0}
     for _ in range(repeats):
         best["bare plant"] = max(best["bare plant"], bare_plant_speed(sc, duration))
         for name, cls in CONTROLLERS.items():
-            if cls.undesignable(design) is not None or best.get(name, 0.0) is None:
+            if cls.undesignable(design) is not None:
                 continue
             t0 = time.perf_counter()
             tapes = simulate_batch(scenario=sc, runs=[(name, s) for s in range(runs)], design=design)
-            speed = runs * duration / (time.perf_counter() - t0)
-            best[name] = None if any(t.diverged for t in tapes) else max(best.get(name, 0.0), speed)
+            wall = time.perf_counter() - t0
+            simulated = sum(len(t.t) for t in tapes) * sc.period  # a run that diverged ends early
+            best[name] = max(best.get(name, 0.0), simulated / wall)
     return best
 
 

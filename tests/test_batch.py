@@ -28,7 +28,7 @@ from nlhinf.sim import _Actuation, simulate
 from .test_plugins import SLOTINE_LI
 
 FOUR = ("pid", "nlpd", "nlpid", "rnlpid")
-SERIES = ("q", "qd", "tau", "tau_applied", "tau_dist", "robust")
+SERIES = ("q", "qd", "tau", "tau_applied", "tau_motor", "tau_dist", "robust")
 
 
 def _assert_close(a, b, rtol=1e-12):
@@ -179,8 +179,22 @@ def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(tw
         CONTROLLERS.update(saved)
 
 
-def test_a_scenario_with_realism_runs_its_runs_through_the_single_run_loop(two_link, two_link_design):
-    sc = dataclasses.replace(two_link, duration=0.5, realism=dataclasses.replace(two_link.realism, position_noise=1e-4))
-    runs = [("nlpid", 0), ("pid", 1)]
-    for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=two_link_design)):
-        _assert_equal(simulate(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
+@pytest.mark.parametrize(
+    "realism",
+    [
+        {"position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0},
+        {"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5},
+        {"torque_limit_scale": 0.5},
+    ],
+)
+def test_sensing_and_actuation_realism_is_stacked_run_by_run(
+    two_link, two_link_design, rm10_rule, rm10_design, realism
+):
+    """Noise (each run its own seeded stream), encoder steps, the velocity filter, the delay line, the motor lag
+    and the torque limits: every run as its single run gives it."""
+    for base, design, duration in ((two_link, two_link_design, 1.5), (rm10_rule, rm10_design, 0.3)):
+        sc = dataclasses.replace(base, duration=duration, realism=dataclasses.replace(base.realism, **realism))
+        runs = [(c, s) for s in range(2) for c in FOUR]
+        for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
+            single = simulate(scenario=sc, controller=c, seed=s, design=design)
+            _assert_same(single, tape)
