@@ -40,8 +40,7 @@ import numpy as np
 from .controllers import Design
 from .dynamics import NominalModel
 from .plant import Plant
-from .scenario import Scenario
-from .scenario import Realism
+from .scenario import Realism, Scenario
 from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, _Realism
 from .stacked import stack
 
