@@ -9,23 +9,27 @@ plant; a run that ends (the same checks and reasons as the single-run loop)
 leaves the batch and the rest go on. What remains per run and period is the
 MuJoCo calls themselves: the nominal model's (a handful) and the plant's step.
 
-Why the plants are stepped with ``mj_step`` and not ``mujoco.rollout``:
-``rollout`` starts every call from a state vector without the constraint
-solver's warm start (it zeroes ``qacc_warmstart`` unless given one, and
-cannot return it), so a period-by-period rollout of the RM-10, whose joint
-friction (``frictionloss``) is a constraint, would drift from the single-run
-loop by the solver's tolerance; its threads would also compete with the
-sweep's worker processes for the same cores. With ``mj_step`` on each plant's
-own ``MjData`` the physics of a batched run is the single run's, operation
-for operation.
+How the plants step. Plants that nothing can bring to MuJoCo's constraint
+solver (the 2-link: no limits, no joint friction, contacts off) step in one
+``mujoco.rollout`` call per period, all of them in C: the call starts each
+from its state vector, which is the whole state of such a plant, so this is
+``mj_step`` to the bit. It would not be for the RM-10: its joint friction
+(``frictionloss``) is a constraint, and a rollout call zeroes the solver's
+warm start and cannot return it, so the batch would drift from the single
+run by the solver's tolerance. Those plants step with ``mj_step`` on their
+own ``MjData``, one after the other. A plant whose state goes bad makes
+MuJoCo warn and reset it (its time with it): the loop ends that run with
+MuJoCo's message, as the single-run loop does. ``rollout``'s threads stay
+off by default: a sweep's worker processes already use the cores.
 
-The numbers equal the single-run loop's up to the rounding of the stacked
-matrix products (``tests/test_batch.py`` holds every series of every run to
-1e-12 relative, on both robots, with disturbances and the payload), do not
-depend on the batch's size or order beyond that, and are the same bit for bit
-from rerun to rerun. Sensing and actuation realism
-(:class:`nlhinf.scenario.Realism`) is stacked too, each run with its own
-seeded noise (:class:`_StackedRealism`).
+The stacked controllers do the single-run controllers' floating-point
+operations row by row, so a batched run equals its single run bit for bit
+whichever runs share its batch, but for the 2-link's RNL PID, whose 6 x 6
+Lyapunov equation is one linear solve per state here (within 1e-12 relative;
+``tests/test_batch.py`` checks both, on both robots, with the disturbances,
+the payload, every way a run ends, realism and a plugin). Sensing and
+actuation realism (:class:`nlhinf.scenario.Realism`) is stacked too, each
+run with its own seeded noise (:class:`nlhinf.sim._Realism` holds rows of runs).
 """
 
 from __future__ import annotations
@@ -40,7 +44,7 @@ import numpy as np
 from .controllers import Design
 from .dynamics import NominalModel
 from .plant import Plant
-from .scenario import Realism, Scenario
+from .scenario import Scenario
 from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, _Realism
 from .stacked import stack
 
@@ -127,48 +131,6 @@ def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndar
     return at, ends, events
 
 
-class _StackedRealism:
-    """:class:`nlhinf.sim._Realism` for a batch: the same operations on (b, n) rows, each run's own noise."""
-
-    def __init__(self, r: Realism, seeds: list[int], N: int, n: int, Ts: float, gear_ratios) -> None:
-        one = [_Realism(r, s, N, n, Ts, gear_ratios) for s in seeds]  # their noise draws, exactly
-        self.r, self.Ts, self.step, self.a_vel, self.a_lag = r, Ts, one[0].step, one[0].a_vel, one[0].a_lag
-        self.pos_noise = np.stack([x.pos_noise for x in one]) if r.position_noise else None
-        self.tau_noise = np.stack([x.tau_noise for x in one]) if r.torque_noise else None
-        self.q_meas, self.qd_meas = np.zeros((len(seeds), n)), np.zeros((len(seeds), n))
-        self._q_prev: np.ndarray | None = None
-        self._motor: np.ndarray | None = None
-
-    def measure(self, k: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        qm = self.q_meas
-        qm[:] = q
-        if self.pos_noise is not None:
-            qm += self.pos_noise[:, k]
-        if self.step is not None:
-            np.multiply(np.round(qm / self.step), self.step, out=qm)
-        if self.r.velocity == "true":
-            self.qd_meas[:] = qd
-        elif self._q_prev is None:
-            self.qd_meas[:] = 0.0  # the arm starts at rest
-        else:
-            self.qd_meas += self.a_vel * ((qm - self._q_prev) / self.Ts - self.qd_meas)
-        self._q_prev = qm.copy()
-        return qm, self.qd_meas
-
-    def actuate(self, k: int, tau: np.ndarray) -> np.ndarray:
-        """The motors' torques at sample k from the commands so far, ``tau`` (b, N, n); the single run's delay
-        line gives the command of sample ``max(0, k - delay)``."""
-        u = tau[:, max(0, k - self.r.delay)]
-        if self._motor is None or not self.r.actuator_lag:
-            self._motor = u.copy()
-        else:
-            self._motor += self.a_lag * (u - self._motor)
-        out = self._motor.copy()
-        if self.tau_noise is not None:
-            out += self.tau_noise[:, k]
-        return out
-
-
 class _Batch:
     """The state of one lockstep batch (built by :func:`simulate_batch`)."""
 
@@ -199,7 +161,7 @@ class _Batch:
         self.TAU_MOTOR = self.TAU  # without realism the motors produce the command
         if scenario.realism.active:
             seeds = [s for _, s in runs]
-            self.real = _StackedRealism(scenario.realism, seeds, N, n, scenario.period, robot.gear_ratios)
+            self.real = _Realism(scenario.realism, seeds, N, n, scenario.period, robot.gear_ratios)
             self.TAU_MOTOR = np.zeros((B, N, n))
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)

@@ -37,29 +37,34 @@ __all__ = ["Tape", "simulate"]
 
 
 class _Realism:
-    """Sensing and actuation of one run (:class:`nlhinf.scenario.Realism`), with its seeded noise drawn up front."""
+    """Sensing and actuation of b runs (:class:`nlhinf.scenario.Realism`), with their seeded noise drawn up front.
 
-    def __init__(self, r: Realism, seed: int, N: int, n: int, Ts: float, gear_ratios: tuple[float, ...]) -> None:
+    Rows are runs: the single-run loop holds one (b = 1), the batched loop
+    (:mod:`nlhinf.batch`) many, with the same operations on every row.
+    """
+
+    def __init__(self, r: Realism, seeds: list[int], N: int, n: int, Ts: float, gear_ratios: tuple[float, ...]) -> None:
         self.r, self.Ts = r, Ts
-        rng = np.random.default_rng([seed, 0x5EED])  # a stream of its own: the plant's draw is unchanged
-        self.pos_noise = rng.normal(0.0, r.position_noise, (N, n)) if r.position_noise else None
-        self.tau_noise = rng.normal(0.0, r.torque_noise, (N, n)) if r.torque_noise else None
+        # each run's streams of its own: the plant's draw is unchanged
+        rngs = [np.random.default_rng([seed, 0x5EED]) for seed in seeds]
+        self.pos_noise = np.stack([g.normal(0.0, r.position_noise, (N, n)) for g in rngs]) if r.position_noise else None
+        self.tau_noise = np.stack([g.normal(0.0, r.torque_noise, (N, n)) for g in rngs]) if r.torque_noise else None
         # the quantum at the joint, per joint: a motor-side encoder's counts divided by the gear ratio
         turns = np.asarray(gear_ratios) if r.encoder_side == "motor" else np.ones(n)
         self.step = 2 * np.pi / (r.encoder_counts * turns) if r.encoder_counts else None
         # first-order filter and lag, exact over one period: y += a (u - y)
         self.a_vel = 1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts) if r.velocity_cutoff else 1.0
         self.a_lag = 1.0 - math.exp(-Ts / r.actuator_lag) if r.actuator_lag else 1.0
-        self.q_meas, self.qd_meas = np.zeros(n), np.zeros(n)
-        self._q_prev = None
-        self._line: list[np.ndarray] = []
+        self.q_meas, self.qd_meas = np.zeros((len(seeds), n)), np.zeros((len(seeds), n))
+        self._q_prev: np.ndarray | None = None
         self._motor: np.ndarray | None = None
 
     def measure(self, k: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured ``q, qd`` of sample k, shape (b, n), from the true ones."""
         qm = self.q_meas
         qm[:] = q
         if self.pos_noise is not None:
-            qm += self.pos_noise[k]
+            qm += self.pos_noise[:, k]
         if self.step is not None:
             np.multiply(np.round(qm / self.step), self.step, out=qm)
         if self.r.velocity == "true":
@@ -71,20 +76,17 @@ class _Realism:
         self._q_prev = qm.copy()
         return qm, self.qd_meas
 
-    def actuate(self, k: int, u: np.ndarray) -> np.ndarray:
-        """The motor torque for command ``u`` of sample k (before the torque limits)."""
-        if self.r.delay:
-            if not self._line:
-                self._line = [u.copy() for _ in range(self.r.delay)]
-            self._line.append(u.copy())
-            u = self._line.pop(0)
+    def actuate(self, k: int, tau: np.ndarray) -> np.ndarray:
+        """The motors' torques of sample k (before the torque limits), shape (b, n), from the commands so far,
+        ``tau`` (b, N, n): the delay line passes the command of sample ``max(0, k - delay)``."""
+        u = tau[:, max(0, k - self.r.delay)]
         if self._motor is None or not self.r.actuator_lag:
             self._motor = u.copy()
         else:
             self._motor += self.a_lag * (u - self._motor)
         out = self._motor.copy()
         if self.tau_noise is not None:
-            out += self.tau_noise[k]
+            out += self.tau_noise[:, k]
         return out
 
 
@@ -218,7 +220,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
     real = None
     if scenario.realism.active:
-        real = _Realism(scenario.realism, seed, N, n, scenario.period, robot.gear_ratios)
+        real = _Realism(scenario.realism, [seed], N, n, scenario.period, robot.gear_ratios)
     tau = np.zeros((N, n))
     events = _events(scenario)
     tape = Tape(
@@ -281,6 +283,7 @@ def _loop(
     next_event = 0
     dist_now = np.zeros(n)
     max_error, max_torque = scenario.max_error, scenario.max_torque
+    history = tau[None]  # the commands so far, as the realism's rows see them
     warnings = tuple(d.warning[w] for w in _BAD_WARNINGS)
     err = np.zeros(n)
     reason = ""
@@ -304,7 +307,7 @@ def _loop(
                 u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
             else:
                 q_m, qd_m = real.measure(k, q[k], qd[k])
-                u = ctrl.compute(q_m, qd_m, q_r[k], qd_r[k], qdd_r[k])
+                u = ctrl.compute(q_m[0], qd_m[0], q_r[k], qd_r[k], qdd_r[k])
             peak = float(np.abs(u).max())
             if not peak <= max_torque:  # also true for NaN
                 reason = (
@@ -315,7 +318,7 @@ def _loop(
                 break
             tau[k] = u
             if real is not None:
-                tau_motor[k] = real.actuate(k, u)
+                tau_motor[k] = real.actuate(k, history)[0]
             np.clip(tau_motor[k], lo, hi, out=tau_app[k])
             robust[k] = ctrl.robust_norm
             d.ctrl[act] = tau_app[k] / gear

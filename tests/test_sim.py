@@ -204,23 +204,27 @@ def test_sensing_models_measure_what_they_say():
     Ts, N = 1e-3, 20000
     q = np.sin(np.linspace(0, 3, N))[:, None] * np.array([1.0, -0.5])
     # noise: paired (the same for every controller on a seed), of the stated spread
-    a, b = (_Realism(Realism(position_noise=1e-3), seed=4, N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0)) for _ in range(2))
+    a, b = (
+        _Realism(Realism(position_noise=1e-3), seeds=[4], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0)) for _ in range(2)
+    )
     np.testing.assert_array_equal(a.pos_noise, b.pos_noise)
     assert np.std(a.pos_noise) == pytest.approx(1e-3, rel=0.02)
     # an encoder of 4096 counts per revolution: every reading is a multiple of its step, within half a step
     # (on the motor shaft of gears 1 and 100, the second joint's step is 100 times finer; on the joint side not)
     for side, ratios in (("motor", (1.0, 100.0)), ("joint", (1.0, 1.0))):
-        enc = _Realism(Realism(encoder_counts=4096, encoder_side=side), seed=0, N=N, n=2, Ts=Ts, gear_ratios=(1, 100))
+        enc = _Realism(
+            Realism(encoder_counts=4096, encoder_side=side), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1, 100)
+        )
         step = 2 * np.pi / (4096 * np.array(ratios))
         for k in range(0, N, 997):
             qm, _ = enc.measure(k, q[k], np.zeros(2))
             np.testing.assert_allclose(qm / step, np.round(qm / step), atol=1e-9)
             assert np.all(np.abs(qm - q[k]) <= step / 2 + 1e-15)
     # velocity as the unfiltered difference of the measured positions
-    diff = _Realism(Realism(velocity="difference"), seed=0, N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0))
+    diff = _Realism(Realism(velocity="difference"), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0))
     diff.measure(0, q[0], np.zeros(2))
     _, qd = diff.measure(1, q[1], np.zeros(2))
-    np.testing.assert_allclose(qd, (q[1] - q[0]) / Ts, rtol=1e-12)
+    np.testing.assert_allclose(qd[0], (q[1] - q[0]) / Ts, rtol=1e-12)  # one run: row 0
 
 
 def test_an_actuator_lag_is_the_exact_first_order_step_response():
@@ -228,9 +232,11 @@ def test_an_actuator_lag_is_the_exact_first_order_step_response():
     from nlhinf.sim import _Realism
 
     Ts, T = 1e-3, 0.02
-    lag = _Realism(Realism(actuator_lag=T), seed=0, N=100, n=1, Ts=Ts, gear_ratios=(1.0,))
-    lag.actuate(0, np.zeros(1))  # at rest
-    out = [lag.actuate(k, np.ones(1))[0] for k in range(1, 60)]
+    lag = _Realism(Realism(actuator_lag=T), seeds=[0], N=100, n=1, Ts=Ts, gear_ratios=(1.0,))
+    commands = np.ones((1, 100, 1))  # the history of commands: at rest, then a unit step
+    commands[0, 0] = 0.0
+    lag.actuate(0, commands)
+    out = [lag.actuate(k, commands)[0, 0] for k in range(1, 60)]
     np.testing.assert_allclose(out, 1 - np.exp(-np.arange(1, 60) * Ts / T), rtol=1e-12)
 
 
