@@ -366,6 +366,64 @@ def run_sweep(
                 batch=batch,
             )
     folder = out
+    designs, predictions, seed_lists, layer, chosen = _plan(scenarios, seeds, controllers)
+    jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
+    by_name = {sc.name: sc for sc in scenarios}
+    sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
+    code = code_version()
+    recorded = _recorded(seed_lists, record)
+    results: dict[Job, RunResult] = {}
+    if resume and folder is not None:
+        previous = folder.journal.read()
+        for job in jobs:
+            keeps = (job.scenario, job.seed) in recorded
+            if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
+                results[job] = previous[job]
+    sweep.reused = len(results)
+    todo = [j for j in jobs if j not in results]
+    trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
+    init_args = (by_name, designs, trace_seeds, code, plugin_sources(sorted({j.controller for j in jobs})))
+    n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
+    filer = _Filer(folder, recorded, results, _Progress(len(todo), progress), by_name, code)
+    tasks = [filer.task(j) for j in todo]
+    if batch > 1:
+        work, fn = _batches(tasks, batch, n), run_batch
+        n = min(n, max(1, len(work)))
+    else:
+        work, fn = tasks, run_job
+    stop = _Stop(inline=n == 1)
+    filer.stop = stop
+    with stop:
+        try:
+            if n == 1 and executor == "local":
+                _init_worker(*init_args)
+                for item in work:
+                    if stop.requested:
+                        break
+                    filer.file(item, fn(item))
+            else:
+                pool = (
+                    DaskPool(fn, n, _init_worker, init_args, scheduler=scheduler)
+                    if executor == "dask"
+                    else LocalPool(fn, n, _init_worker, init_args)
+                )
+                for item, outcome in pool.run(work, stop=lambda: stop.requested):
+                    filer.file(item, outcome)
+        except KeyboardInterrupt:
+            stop.requested = True
+        finally:
+            filer.bar.close()
+            if folder is not None:
+                folder.remove_partials()  # the abandoned runs' recordings
+    sweep.interrupted = stop.requested
+    order = list(CONTROLLERS)
+    sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
+    sweep.wall_s = time.monotonic() - t0
+    return sweep
+
+
+def _plan(scenarios: Sequence[Scenario], seeds: Callable, controllers: Sequence[str] | None) -> tuple[dict, ...]:
+    """Per scenario: its design and prediction, its seeds, the controllers that run, the RNL PID's layer verdicts."""
     designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
     for sc in scenarios:
         designs[sc.name], predictions[sc.name] = prepare(sc)
@@ -374,36 +432,61 @@ def run_sweep(
         chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
         if "rnlpid" in chosen[sc.name] and seed_lists[sc.name]:
             layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name])
-    jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
-    by_name = {sc.name: sc for sc in scenarios}
-    sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
-    code = code_version()
-    previous = folder.journal.read() if (folder is not None and resume) else {}
-    results: dict[Job, RunResult] = {}
-    every = 1 if record is True else int(record)
-    recorded = {
-        (name, s) for name, seeds_ in seed_lists.items() for i, s in enumerate(seeds_) if record and i % every == 0
-    }
-    for job in jobs:
-        keeps = (job.scenario, job.seed) in recorded
-        if resume and _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
-            results[job] = previous[job]
-    sweep.reused = len(results)
-    todo = [j for j in jobs if j not in results]
-    trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
-    used = {j.controller for j in jobs}
-    init_args = (by_name, designs, trace_seeds, code, plugin_sources(sorted(used)))
-    bar = _Progress(len(todo), progress)
+    return designs, predictions, seed_lists, layer, chosen
 
-    def task(job: Job) -> tuple[Job, str | None]:
-        if folder is None or (job.scenario, job.seed) not in recorded:
+
+def _recorded(seed_lists: dict[str, tuple[int, ...]], record: bool | int) -> set[tuple[str, int]]:
+    """The (scenario, seed) pairs whose runs are recorded: all, none, or every K-th seed of each scenario."""
+    if not record:
+        return set()
+    every = 1 if record is True else int(record)
+    return {(name, s) for name, seeds_ in seed_lists.items() for i, s in enumerate(seeds_) if i % every == 0}
+
+
+class _Filer:
+    """The sweep's own process filing results: temporary recording names out, results into the journal.
+
+    A recording is written by a worker under a temporary name in the folder
+    and gets its final name here, with its journal row, as one step that a
+    Ctrl-C does not cut (``stop.critical``).
+    """
+
+    def __init__(self, folder, recorded, results, bar: _Progress, by_name: dict[str, Scenario], code: str) -> None:
+        self.folder, self.recorded, self.results, self.bar = folder, recorded, results, bar
+        self.by_name, self.code = by_name, code
+        self.stop: _Stop | None = None
+
+    def task(self, job: Job) -> tuple[Job, str | None]:
+        """The job and the temporary path of its recording (None if it is not recorded)."""
+        if self.folder is None or (job.scenario, job.seed) not in self.recorded:
             return job, None
-        final = folder.recording(job)
+        final = self.folder.recording(job)
         final.parent.mkdir(parents=True, exist_ok=True)
         return job, str(final.with_name(f".{final.name}.{os.getpid()}-{id(job)}{PARTIAL}"))
 
-    def take(result: RunResult) -> None:
-        stop.critical = True  # the recording's final name and the journal row go together
+    def file(self, item, outcome) -> None:
+        """File what a job or a batch gave: its result(s), or a dead worker's error for each of its jobs."""
+        jobs = [t[0] for t in item] if isinstance(item[0], tuple) else [item[0]]
+        if isinstance(outcome, WorkerDied):
+            outcome = [self._lost(job, outcome) for job in jobs]
+        for result in outcome if isinstance(outcome, list) else [outcome]:
+            self.take(result)
+
+    def _lost(self, job: Job, died: WorkerDied) -> RunResult:
+        sc = self.by_name[job.scenario]
+        return RunResult(
+            job.scenario,
+            job.controller,
+            job.seed,
+            "error",
+            scenario_hash=sc.content_hash,
+            code=self.code,
+            error=str(died),
+        )
+
+    def take(self, result: RunResult) -> None:
+        folder = self.folder
+        self.stop.critical = True  # the recording's final name and the journal row go together
         if folder is not None and result.mcap is not None:
             final = folder.recording(result.job)
             if result.finished:
@@ -414,59 +497,9 @@ def run_sweep(
                 result.mcap = None
         if folder is not None:
             folder.journal.append(result)
-        results[result.job] = result
-        bar.update(result)
-        stop.critical = False
-
-    n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
-    tasks = [task(j) for j in todo]
-    if batch > 1:
-        work, fn = _batches(tasks, batch, n), run_batch
-        n = min(n, max(1, len(work)))
-    else:
-        work, fn = tasks, run_job
-
-    def lost(job: Job, died: WorkerDied) -> RunResult:
-        sc = by_name[job.scenario]
-        return RunResult(
-            job.scenario, job.controller, job.seed, "error", scenario_hash=sc.content_hash, code=code, error=str(died)
-        )
-
-    def file(item, outcome) -> None:
-        jobs = [t[0] for t in item] if fn is run_batch else [item[0]]
-        if isinstance(outcome, WorkerDied):
-            outcome = [lost(j, outcome) for j in jobs]
-        for result in outcome if isinstance(outcome, list) else [outcome]:
-            take(result)
-
-    stop = _Stop(inline=n == 1)
-    with stop:
-        try:
-            if n == 1 and executor == "local":
-                _init_worker(*init_args)
-                for item in work:
-                    if stop.requested:
-                        break
-                    file(item, fn(item))
-            else:
-                pool = (
-                    DaskPool(fn, n, _init_worker, init_args, scheduler=scheduler)
-                    if executor == "dask"
-                    else LocalPool(fn, n, _init_worker, init_args)
-                )
-                for item, outcome in pool.run(work, stop=lambda: stop.requested):
-                    file(item, outcome)
-        except KeyboardInterrupt:
-            stop.requested = True
-        finally:
-            bar.close()
-            if folder is not None:
-                folder.remove_partials()  # the abandoned runs' recordings
-    sweep.interrupted = stop.requested
-    order = list(CONTROLLERS)
-    sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
-    sweep.wall_s = time.monotonic() - t0
-    return sweep
+        self.results[result.job] = result
+        self.bar.update(result)
+        self.stop.critical = False
 
 
 def summary_rows(sweep: Sweep) -> list[dict]:
