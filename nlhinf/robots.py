@@ -137,7 +137,10 @@ class Robot:
     mjcf_path : Path
         The MJCF file.
     joints, actuators, position_sensors, velocity_sensors : tuple of str
-        MJCF names, in joint order; ``n = len(joints)``.
+        MJCF names, in joint order; ``n = len(joints)``. The loop reads the
+        state the sensors measure directly (:mod:`nlhinf.sim`); the sensors
+        are the model's statement of what is measured, and a test holds them
+        to it.
     home : str
         Name of the home keyframe.
     flange : str

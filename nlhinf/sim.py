@@ -1,8 +1,10 @@
 """The sampled-data loop: a controller at the scenario's rate driving a MuJoCo plant.
 
 Every control period Ts the controller reads the joint state of the plant
-(``qpos``/``qvel`` of the card's joints, what the MJCF's joint sensors
-measure) and the reference sample, and returns a torque that is held constant
+(``qpos``/``qvel`` of the card's joints: what the card's joint sensors
+measure, at the sampling instant; MuJoCo's ``sensordata`` after ``mj_step``
+is from the forward pass before the integration, one physics step old) and
+the reference sample, and returns a torque that is held constant
 (zero-order hold) while MuJoCo integrates the plant over ``physics_substeps``
 steps of ``Ts / physics_substeps``. Disturbance torques act on the plant
 (``qfrc_applied``) from their start time, evaluated at every physics step; the

@@ -261,3 +261,29 @@ def test_the_gear_ratios_come_from_the_card():
 
     assert load_robot("rm10").gear_ratios == (120.0, 120.0, 100.0, 80.0, 80.0, 60.0)
     assert load_robot("two_link").gear_ratios == (1.0, 1.0)
+
+
+@pytest.mark.parametrize("name", ["two_link", "rm10"])
+def test_the_cards_sensors_measure_what_the_loop_reads_and_why_it_reads_the_state(name):
+    """The card's joint sensors (position, velocity) measure qpos and qvel of its joints, to the bit, once
+    MuJoCo has run its forward pass at the current state; after mj_step, sensordata is the pass made
+    *before* the integration, one physics step old. The loop reads the state itself: the sensors' values at
+    the sampling instant, without a second forward pass per period."""
+    import mujoco
+
+    from nlhinf.scenarios import load_scenario
+
+    sc = load_scenario(name)
+    plant = sc.plant(0)
+    m, d, robot = plant.model, plant.data, sc.robot
+    ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, s) for s in robot.position_sensors + robot.velocity_sensors]
+    assert min(ids) >= 0
+    adr = m.sensor_adr[ids]
+    d.ctrl[:] = 0.5 * m.actuator_ctrlrange[:, 1] if m.actuator_ctrllimited.any() else 5.0
+    for _ in range(3):
+        mujoco.mj_step(m, d)
+    n = robot.n
+    state = np.concatenate([d.qpos[:n], d.qvel[:n]])
+    assert not np.array_equal(d.sensordata[adr], state)  # one step old
+    mujoco.mj_forward(m, d)
+    np.testing.assert_array_equal(d.sensordata[adr], state)
