@@ -31,17 +31,21 @@ baseline: $(STAMP)
 	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
 
 # The wheel carries its data and runs anywhere: build it, install it alone in a fresh virtual
-# environment, and run a run and a one-seed sweep from /.
+# environment, run a run and a one-seed sweep from /, then add the [viewer] extra and view the sweep.
 WHEEL_DIR := build/wheel
 wheel-check: $(STAMP)
-	rm -rf $(WHEEL_DIR) build/wheel-venv build/wheel-bench
+	rm -rf $(WHEEL_DIR) build/wheel-venv build/wheel-bench build/wheel-view.rrd
 	$(BIN)/python -m pip wheel --quiet --no-deps . -w $(WHEEL_DIR)
 	$(PYTHON) -m venv build/wheel-venv
 	build/wheel-venv/bin/python -m pip install --quiet $(WHEEL_DIR)/nlhinf-*.whl
 	cd / && $(CURDIR)/build/wheel-venv/bin/nlhinf run two_link --controller pid --seed 0 > /dev/null
 	cd / && $(CURDIR)/build/wheel-venv/bin/nlhinf bench two_link --seeds 1 --no-speed \
 		--out $(CURDIR)/build/wheel-bench > /dev/null
-	@echo "wheel-check: the installed wheel runs from / (run and bench)"
+	build/wheel-venv/bin/python -m pip install --quiet "$$(ls $(WHEEL_DIR)/nlhinf-*.whl)[viewer]"
+	cd / && $(CURDIR)/build/wheel-venv/bin/nlhinf view $(CURDIR)/build/wheel-bench --scenario two_link --seed 0 \
+		--save $(CURDIR)/build/wheel-view.rrd
+	test -s build/wheel-view.rrd
+	@echo "wheel-check: the installed wheel runs from / (run and bench; view with [viewer])"
 
 # Plausible one-line bugs applied to a copy of the tree; each must make a test fail.
 mutation: $(STAMP)
