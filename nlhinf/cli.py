@@ -1,8 +1,10 @@
-"""Command line: ``python -m nlhinf {run, check, compare} ...``.
+"""Command line: ``python -m nlhinf COMMAND ...`` (run, check, converge, robustness, compare, bench, baseline, view).
 
-A thin wrapper over :func:`nlhinf.sim.simulate`, :mod:`nlhinf.stability`
-and :mod:`nlhinf.compare`. Bad input ends with one line on stderr naming the
-problem and exit status 2, never a traceback.
+Each command is one ``_add_COMMAND`` (its arguments) and one ``_COMMAND``
+(parsing its input and calling the package: :func:`nlhinf.sim.simulate`,
+:mod:`nlhinf.stability`, :func:`nlhinf.bench.run_sweep`, :mod:`nlhinf.report`,
+...). Bad input ends with one line on stderr naming the problem and exit
+status 2, never a traceback.
 """
 
 from __future__ import annotations
@@ -523,15 +525,8 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    try:
-        load_entry_points()  # installed plugins are choices like the built-ins
-    except PluginError as exc:
-        print(f"nlhinf: warning: {exc}", file=sys.stderr)
-    parser = _Parser(prog="python -m nlhinf", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=__version__)
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _add_run(sub) -> None:
+    """The ``run`` command's arguments."""
     run = sub.add_parser("run", help="run one controller on one perturbed plant and print its metrics")
     run.add_argument("scenario", help=f"a shipped scenario ({', '.join(available_scenarios())}) or a TOML path")
     run.add_argument(
@@ -543,6 +538,9 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--json", action="store_true", help="print one JSON object")
     run.set_defaults(func=_run)
 
+
+def _add_check(sub) -> None:
+    """The ``check`` command's arguments."""
     check = sub.add_parser("check", help="predict the sampled-data stability of a scenario")
     check.add_argument("scenario")
     check.add_argument("--rate", type=RATE, help="control rate to check instead of the scenario's, Hz")
@@ -558,11 +556,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     check.set_defaults(func=_check)
 
+
+def _add_converge(sub) -> None:
+    """The ``converge`` command's arguments."""
     conv = sub.add_parser("converge", help="which integrator and substeps match a 16x finer RK4 reference")
     conv.add_argument("scenario")
     conv.add_argument("--seeds", type=_int_in(1, 100), default=2)
     conv.set_defaults(func=_converge)
 
+
+def _add_robustness(sub) -> None:
+    """The ``robustness`` command's arguments."""
     rob = sub.add_parser("robustness", help="every controller against one departure from the ideal at a time")
     rob.add_argument("scenario")
     rob.add_argument(
@@ -580,6 +584,9 @@ def main(argv: list[str] | None = None) -> int:
     rob.add_argument("--overwrite", action="store_true", help="replace the profile in --out")
     rob.set_defaults(func=_robustness)
 
+
+def _add_compare(sub) -> None:
+    """The ``compare`` command's arguments."""
     comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")
     comp.add_argument("scenario")
     comp.add_argument("--seeds", type=SEEDS, default=16)
@@ -588,6 +595,9 @@ def main(argv: list[str] | None = None) -> int:
     comp.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
     comp.set_defaults(func=_compare)
 
+
+def _add_bench(sub) -> None:
+    """The ``bench`` command's arguments."""
     bench = sub.add_parser("bench", help="the benchmark: sweep, MCAP recordings, summary and report")
     bench.add_argument("scenarios", nargs="*", help="scenarios (default: every shipped one)")
     bench.add_argument(
@@ -629,12 +639,18 @@ def main(argv: list[str] | None = None) -> int:
     bench.add_argument("--overwrite", action="store_true", help="remove the sweep in --out first")
     bench.set_defaults(func=_bench)
 
+
+def _add_baseline(sub) -> None:
+    """The ``baseline`` command's arguments."""
     base = sub.add_parser("baseline", help="write (or --check against) the CI regression baseline")
     base.add_argument("path", nargs="?", default="benchmarks/baseline.json")
     base.add_argument("--check", action="store_true", help="compare a fresh run with the baseline instead")
     base.add_argument("--workers", type=WORKERS, default=0)
     base.set_defaults(func=_baseline)
 
+
+def _add_view(sub) -> None:
+    """The ``view`` command's arguments."""
     view = sub.add_parser("view", help="open recordings in Rerun: the arm in 3-D and the controllers side by side")
     view.add_argument("path", help="an MCAP recording, or a results folder with --scenario and --seed")
     view.add_argument("--scenario")
@@ -642,6 +658,26 @@ def main(argv: list[str] | None = None) -> int:
     view.add_argument("--save", metavar="FILE.rrd", help="write an .rrd instead of spawning the viewer")
     view.set_defaults(func=_view)
 
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        load_entry_points()  # installed plugins are choices like the built-ins
+    except PluginError as exc:
+        print(f"nlhinf: warning: {exc}", file=sys.stderr)
+    parser = _Parser(prog="python -m nlhinf", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=__version__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add in (
+        _add_run,
+        _add_check,
+        _add_converge,
+        _add_robustness,
+        _add_compare,
+        _add_bench,
+        _add_baseline,
+        _add_view,
+    ):
+        add(sub)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
