@@ -407,32 +407,9 @@ def summary_table(sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
-def bench_report(
-    sweep: Sweep,
-    *,
-    header: str,
-    out: Path,
-    plots: bool = True,
-    speed: str | None = None,
-    echo: Callable[[str], None] | None = None,
-    robustness: dict[str, str] | None = None,
-) -> str:
-    """The whole report.md text (and its PNG plots under ``out``) for a sweep.
-
-    Parameters
-    ----------
-    header : str
-        The command and machine line(s) that open the report.
-    out : Path
-        Folder for the plots.
-    speed : str, optional
-        The speed table (markdown), appended at the end.
-    echo : callable, optional
-        Receives each scenario's tables as they are made (the CLI prints them).
-    robustness : dict of str to str, optional
-        Robustness summaries by scenario (:func:`nlhinf.robustness.summary_section`), set near the top.
-    """
-    sections = ["# nlhinf benchmark report", "", header, ""]
+def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
+    """The report's first sections: the verdicts, the robustness summaries, the summary, the ablations, failures."""
+    sections: list[str] = []
     verdicts = verdict_table(sweep)
     if verdicts:
         sections += [
@@ -473,64 +450,103 @@ def bench_report(
     if sweep.failed:
         sections += [f"{len(sweep.failed)} runs failed:", ""]
         sections += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.error}" for r in sweep.failed] + [""]
-    for name, sc in sweep.scenarios.items():
-        comp = from_sweep(sweep, name)
-        text = format_report(comp, ci=True)
-        if echo is not None:
-            echo(text + "\n")
+    return sections
+
+
+def _scenario_tables(comp, ranked, echo: Callable[[str], None] | None) -> list[str]:
+    """One scenario's tables: per metric and joint, worst cases, win rates and the sensitivity ranking."""
+    text = format_report(comp, ci=True)
+    if echo is not None:
+        echo(text + "\n")
+    sections = [
+        text,
+        "",
+        f"Worst cases over the seeds (all joints' largest peak; a failure is a divergence or more than "
+        f"{SATURATION_FAILURE:.0%} of the periods clipped by a torque limit):",
+        "",
+        worst_case_table(comp),
+        "",
+        "Paired outcomes: seeds where the row's controller has the lower all-joint peak (a run that diverges "
+        "loses), with 95 % Wilson intervals:",
+        "",
+        win_rate_table(comp),
+        "",
+    ]
+    sens = sensitivity_table(comp, ranked=ranked)
+    if sens:
         sections += [
-            text,
+            "Sensitivity: the plant parameters whose drawn factor most orders each controller's all-joint peak "
+            "error over the seeds (Spearman rank correlation, p-value; few seeds give wide uncertainty):",
             "",
-            f"Worst cases over the seeds (all joints' largest peak; a failure is a divergence or more than "
-            f"{SATURATION_FAILURE:.0%} of the periods clipped by a torque limit):",
-            "",
-            worst_case_table(comp),
-            "",
-            "Paired outcomes: seeds where the row's controller has the lower all-joint peak (a run that diverges "
-            "loses), with 95 % Wilson intervals:",
-            "",
-            win_rate_table(comp),
+            sens,
             "",
         ]
-        ranked = sensitivity_ranking(comp)
-        sens = sensitivity_table(comp, ranked=ranked)
-        if sens:
-            sections += [
-                "Sensitivity: the plant parameters whose drawn factor most orders each controller's all-joint peak "
-                "error over the seeds (Spearman rank correlation, p-value; few seeds give wide uncertainty):",
-                "",
-                sens,
-                "",
-            ]
-        if not plots:
-            continue
-        from .plots import error_traces, ratio_boxplots, sensitivity_bars
+    return sections
 
-        traces = {
-            c: {k: np.asarray(v, dtype=float) for k, v in sweep.traces[(name, c)].items()}
-            for c in CONTROLLERS
-            if (name, c) in sweep.traces
-        }
-        if len(traces) > 1:
-            png = error_traces(
-                traces,
-                sc.robot.joints,
-                f"{name}: tracking error, seed {sweep.seeds[name][0]}",
-                out / f"{name}-errors.png",
-            )
-            sections += [f"![tracking error, {name}]({png.name})", ""]
-        ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
-        ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
-        if ratios:
-            png = ratio_boxplots(
-                ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png"
-            )
-            sections += [f"![peak-error ratios, {name}]({png.name})", ""]
-        if ranked:
-            png = sensitivity_bars(
-                ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png"
-            )
-            sections += [f"![sensitivity, {name}]({png.name})", ""]
+
+def _scenario_plots(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> list[str]:
+    """One scenario's plots (error traces of its first seed, the ratios, the sensitivity), as markdown images."""
+    from .plots import error_traces, ratio_boxplots, sensitivity_bars
+
+    sections: list[str] = []
+    traces = {
+        c: {k: np.asarray(v, dtype=float) for k, v in sweep.traces[(name, c)].items()}
+        for c in CONTROLLERS
+        if (name, c) in sweep.traces
+    }
+    if len(traces) > 1:
+        png = error_traces(
+            traces,
+            sc.robot.joints,
+            f"{name}: tracking error, seed {sweep.seeds[name][0]}",
+            out / f"{name}-errors.png",
+        )
+        sections += [f"![tracking error, {name}]({png.name})", ""]
+    ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
+    ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
+    if ratios:
+        png = ratio_boxplots(ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png")
+        sections += [f"![peak-error ratios, {name}]({png.name})", ""]
+    if ranked:
+        png = sensitivity_bars(
+            ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png"
+        )
+        sections += [f"![sensitivity, {name}]({png.name})", ""]
+    return sections
+
+
+def bench_report(
+    sweep: Sweep,
+    *,
+    header: str,
+    out: Path,
+    plots: bool = True,
+    speed: str | None = None,
+    echo: Callable[[str], None] | None = None,
+    robustness: dict[str, str] | None = None,
+) -> str:
+    """The whole report.md text (and its PNG plots under ``out``) for a sweep.
+
+    Parameters
+    ----------
+    header : str
+        The command and machine line(s) that open the report.
+    out : Path
+        Folder for the plots.
+    speed : str, optional
+        The speed table (markdown), appended at the end.
+    echo : callable, optional
+        Receives each scenario's tables as they are made (the CLI prints them).
+    robustness : dict of str to str, optional
+        Robustness summaries by scenario (:func:`nlhinf.robustness.summary_section`), set near the top.
+    """
+    sections = ["# nlhinf benchmark report", "", header, "", *_opening(sweep, robustness)]
+    for name, sc in sweep.scenarios.items():
+        comp = from_sweep(sweep, name)
+        ranked = sensitivity_ranking(comp)
+        sections += _scenario_tables(comp, ranked, echo)
+        if plots:
+            sections += _scenario_plots(sweep, name, sc, comp, ranked, out)
     if speed:
         sections += [
             "## Speed",
