@@ -459,6 +459,40 @@ def _uncertainty(top: _Table, robot: Robot) -> tuple[float, list[str], list[str]
     return fraction, names, bound_names, bound_configurations, bound_vertices, bound_directions
 
 
+def _limits(lt: _Table, robot) -> tuple[float, float]:
+    """``[limits]``: the tracking error (rad) and commanded torque (N m) that end a run as diverged."""
+    max_error = lt.number("max_error", 3.0, positive=True)
+    max_torque = lt.number("max_torque", robot.runaway_torque, positive=True)
+    lt.finish()
+    return max_error, max_torque
+
+
+def _switches(top: _Table) -> tuple[str, bool, bool]:
+    """``[stability] action``, ``[nominal] viscous_friction`` and ``[controller] coriolis_in_integral``."""
+    st = top.table("stability", required=False)
+    action = st.string("action", "refuse", choices=("refuse", "warn"))
+    st.finish()
+    nt = top.table("nominal", required=False)
+    viscous = nt.boolean("viscous_friction", True)
+    nt.finish()
+    ct = top.table("controller", required=False)
+    coriolis_in_integral = ct.boolean("coriolis_in_integral", True)
+    ct.finish()
+    return action, viscous, coriolis_in_integral
+
+
+def _bench(bt: _Table) -> tuple[int | None, tuple[str, ...] | None]:
+    """``[bench]``: the seeds a sweep runs by default and the controllers it is limited to."""
+    seeds = bt.integer("seeds", 0, minimum=1, maximum=100_000) if "seeds" in bt.data else None
+    controllers = bt._get("controllers", None)
+    if controllers is not None:
+        if not (isinstance(controllers, list) and controllers and all(isinstance(c, str) for c in controllers)):
+            raise ScenarioError("bench.controllers must be a non-empty list of controller names")
+        controllers = tuple(controllers)
+    bt.finish()
+    return seeds, controllers
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Read and validate a scenario.
 
@@ -484,32 +518,10 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     weights = _weights(top, n)
     robust = _robust(top.table("robust"), n)
     fraction, names, bound_names, bound_configurations, bound_vertices, bound_directions = _uncertainty(top, robot)
-    lt = top.table("limits", required=False)
-    max_error = lt.number("max_error", 3.0, positive=True)
-    max_torque = lt.number("max_torque", robot.runaway_torque, positive=True)
-    lt.finish()
-    st = top.table("stability", required=False)
-    action = st.string("action", "refuse", choices=("refuse", "warn"))
-    st.finish()
-    nt = top.table("nominal", required=False)
-    viscous = nt.boolean("viscous_friction", True)
-    nt.finish()
+    max_error, max_torque = _limits(top.table("limits", required=False), robot)
+    action, viscous, coriolis_in_integral = _switches(top)
     realism = _realism(top.table("realism", required=False))
-    ct = top.table("controller", required=False)
-    coriolis_in_integral = ct.boolean("coriolis_in_integral", True)
-    ct.finish()
-    bt = top.table("bench", required=False)
-    bench_seeds = bt.integer("seeds", 0, minimum=1, maximum=100_000) if "seeds" in bt.data else None
-    bench_controllers = bt._get("controllers", None)
-    if bench_controllers is not None:
-        if not (
-            isinstance(bench_controllers, list)
-            and bench_controllers
-            and all(isinstance(c, str) for c in bench_controllers)
-        ):
-            raise ScenarioError("bench.controllers must be a non-empty list of controller names")
-        bench_controllers = tuple(bench_controllers)
-    bt.finish()
+    bench_seeds, bench_controllers = _bench(top.table("bench", required=False))
     robustness, robustness_seeds = _robustness(top.table("robustness", required=False))
     changes = top._get("base_changes", [])
 
