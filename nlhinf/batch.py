@@ -177,6 +177,12 @@ class _Batch:
             self.groups.append([stack(name, nominal, design, len(idx)), idx])
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
+        # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
+        # rollout stops that plant after the step. A period that ends no later (period 0 from time 0 with one
+        # substep) would hide a reset from the rollout's time check, so it steps plant by plant.
+        self._reset_end = 0.0
+        for _ in range(scenario.physics_substeps):
+            self._reset_end += h
         self.event_periods = {k for k, _ in self.at}
         self._after: list[np.ndarray] = []
         self.disturbance_start = events[0][0] if events else None
@@ -287,7 +293,12 @@ class _Batch:
             else:
                 hold = dist_now
             TAU_DIST[k] = hold
-            if self.states is not None and not (due is not None and any(due[1:])) and not (np.abs(u) > _MAXVAL).any():
+            if (
+                self.states is not None
+                and self.ends[k] > self._reset_end
+                and not (due is not None and any(due[1:]))
+                and not (np.abs(u[alive]) > _MAXVAL).any()
+            ):
                 ended = self._rollout(k, u, due, hold, alive, q, qd, messages)
             else:
                 ended = []

@@ -465,12 +465,20 @@ class _Filer:
         return job, str(final.with_name(f".{final.name}.{os.getpid()}-{id(job)}{PARTIAL}"))
 
     def file(self, item, outcome) -> None:
-        """File what a job or a batch gave: its result(s), or a dead worker's error for each of its jobs."""
+        """File what a job or a batch gave: its result(s), or a dead worker's error for each of its jobs.
+
+        A batch's results are filed together: a Ctrl-C in between waits until
+        the last is in the journal (``stop.critical``).
+        """
         jobs = [t[0] for t in item] if isinstance(item[0], tuple) else [item[0]]
         if isinstance(outcome, WorkerDied):
             outcome = [self._lost(job, outcome) for job in jobs]
-        for result in outcome if isinstance(outcome, list) else [outcome]:
-            self.take(result)
+        self.stop.critical = True  # each recording's final name and its journal row go together
+        try:
+            for result in outcome if isinstance(outcome, list) else [outcome]:
+                self.take(result)
+        finally:
+            self.stop.critical = False
 
     def _lost(self, job: Job, died: WorkerDied) -> RunResult:
         sc = self.by_name[job.scenario]
@@ -485,8 +493,8 @@ class _Filer:
         )
 
     def take(self, result: RunResult) -> None:
+        """Give a result's recording its final name (or remove it) and append the result to the journal."""
         folder = self.folder
-        self.stop.critical = True  # the recording's final name and the journal row go together
         if folder is not None and result.mcap is not None:
             final = folder.recording(result.job)
             if result.finished:
@@ -499,7 +507,6 @@ class _Filer:
             folder.journal.append(result)
         self.results[result.job] = result
         self.bar.update(result)
-        self.stop.critical = False
 
 
 def summary_rows(sweep: Sweep) -> list[dict]:

@@ -320,7 +320,11 @@ class Controller:
       as ``size`` instances called in turn (:class:`nlhinf.stacked.PerRun`);
       a classmethod ``stacked(nominal, design, size)`` returning a
       :class:`nlhinf.stacked.StackedController` (all runs in one call, shape
-      (size, n)) makes it faster. The built-ins have one.
+      (size, n)) makes it faster. The built-ins have stacked forms in
+      :mod:`nlhinf.stacked` (a subclass of a built-in runs per run unless it
+      gives its own).
+    * The arrays ``compute`` receives are the loop's buffers, valid for that
+      call: a controller copies what it keeps and never writes into them.
 
     A plugin is such a subclass in a file (``--controller PATH.py:Class``), a
     module (``package.module:Class``) or an installed package's

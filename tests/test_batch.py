@@ -132,18 +132,20 @@ def test_runs_that_end_leave_the_batch_with_the_single_runs_sample_and_reason(
         _assert_same(simulate(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
 
 
-@pytest.mark.parametrize("name", ["two_link", "rm10_rule"])
-def test_a_mujoco_warning_ends_the_run_with_the_single_runs_message(name, two_link, rm10_rule):
+@pytest.mark.parametrize("name, start", [("two_link", 0.1), ("rm10_rule", 0.1), ("two_link", 0.0)])
+def test_a_mujoco_warning_ends_the_run_with_the_single_runs_message(name, start, two_link, rm10_rule):
     """A 1e12 N m step makes qacc huge: MuJoCo warns and resets the plant. The rollout path sees the reset
-    in the plant's time and replays the period for MuJoCo's message; the mj_step path reads it directly."""
+    in the plant's time and replays the period for MuJoCo's message; the mj_step path reads it directly.
+    From t = 0 with one substep a reset would end period 0 at its own end time: that period steps plant by
+    plant (found by review: the batch had ended the run one sample late)."""
     base = two_link if name == "two_link" else rm10_rule
-    sc = dataclasses.replace(base, duration=0.2, disturbances=(Disturbance(0, 1e12, 0.1),), payload=None)
+    sc = dataclasses.replace(base, duration=0.2, disturbances=(Disturbance(0, 1e12, start),), payload=None)
     design = make_design(sc)
     runs = [("pid", 0), ("nlpid", 1)]
     tapes = simulate_batch(scenario=sc, runs=runs, design=design)
     for (c, s), tape in zip(runs, tapes):
         single = simulate(scenario=sc, controller=c, seed=s, design=design)
-        assert single.reason.startswith("MuJoCo: ") and len(single.t) == 101
+        assert single.reason.startswith("MuJoCo: ") and len(single.t) == round(start * 1000) + 1
         _assert_same(single, tape)
 
 
