@@ -231,13 +231,10 @@ class _Batch:
                 g[1] = g[1][mask]
 
     def _loop(self, messages: list[str]) -> None:
+        """The periods: the single-run loop's per-period path, each step for every live run at once."""
         sc, io = self.sc, self.io
         B, N, n = len(self.runs), sc.steps, sc.robot.n
-        sub, at = sc.physics_substeps, self.at
-        q_r, qd_r, qdd_r = self.q_r, self.qd_r, self.qdd_r
-        Q, QD, TAU, TAU_APP, ROBUST, TAU_DIST = self.Q, self.QD, self.TAU, self.TAU_APP, self.ROBUST, self.TAU_DIST
-        max_error, max_torque = sc.max_error, sc.max_torque
-        real = self.real
+        q_r, qd_r, qdd_r, TAU, real = self.q_r, self.qd_r, self.qdd_r, self.TAU, self.real
         live = np.ones(B, dtype=bool)
         alive = list(range(B))
         q, qd = np.zeros((B, n)), np.zeros((B, n))
@@ -245,54 +242,22 @@ class _Batch:
             q[i], qd[i] = io[i].q, io[i].qd
         dist_now = np.zeros(n)
         for k in range(N):
-            Q[:, k], QD[:, k] = q, qd
-            # the checks of the single-run loop, for every live run at once
-            finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
-            over = np.abs(q - q_r[k]).max(axis=1) > max_error
-            bad = live & (~finite | over)
-            if bad.any():
-                for i in np.flatnonzero(bad):
-                    self._end(
-                        i,
-                        k,
-                        "non-finite state"
-                        if not finite[i]
-                        else f"tracking error above limits.max_error = {max_error:g} rad",
-                    )
-                alive = self._finish(bad, live)
+            self.Q[:, k], self.QD[:, k] = q, qd
+            alive = self._check_states(k, q, qd, live, alive)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             for ctrl, idx in self.groups:
                 if len(idx):
                     TAU[idx, k] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
-                    ROBUST[idx, k] = ctrl.robust_norm
-            peak = np.abs(TAU[:, k]).max(axis=1)
-            bad = live & ~(peak <= max_torque)  # also true for NaN
-            if bad.any():
-                for i in np.flatnonzero(bad):
-                    self._end(
-                        i,
-                        k,
-                        f"commanded torque {peak[i]:.3g} N m above limits.max_torque = {max_torque:g} N m"
-                        if math.isfinite(peak[i])
-                        else "non-finite torque",
-                    )
-                alive = self._finish(bad, live)
+                    self.ROBUST[idx, k] = ctrl.robust_norm
+            alive = self._check_torques(k, live, alive)
             if not alive:
                 return
             if real is not None:
                 self.TAU_MOTOR[:, k] = real.actuate(k, TAU)
-            np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=TAU_APP[:, k])
-            u = TAU_APP[:, k] / self.gear
-            due = [at.get((k, s)) for s in range(sub)] if (k in self.event_periods) else None
-            if due is not None:  # a period with events: the disturbance torque after each substep's events
-                self._after = []
-                for s in range(sub):
-                    dist_now = self._sum(due[s], dist_now)
-                    self._after.append(dist_now)
-                hold = self._after[0]
-            else:
-                hold = dist_now
-            TAU_DIST[k] = hold
+            np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=self.TAU_APP[:, k])
+            u = self.TAU_APP[:, k] / self.gear
+            due, hold, dist_now = self._events_of(k, dist_now)
+            self.TAU_DIST[k] = hold
             if (
                 self.states is not None
                 and self.ends[k] > self._reset_end
@@ -303,8 +268,7 @@ class _Batch:
             else:
                 ended = []
                 for i in alive:
-                    why = self._step_plant(i, k, u[i], due, hold, messages)
-                    if why:
+                    if self._step_plant(i, k, u[i], due, hold, messages):
                         ended.append(i)
                     elif self.states is None:
                         q[i], qd[i] = io[i].q, io[i].qd
@@ -314,6 +278,49 @@ class _Batch:
                 mask = np.zeros(B, dtype=bool)
                 mask[ended] = True
                 alive = self._finish(mask, live)
+
+    def _check_states(self, k: int, q: np.ndarray, qd: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
+        max_error = self.sc.max_error
+        finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
+        over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
+        bad = live & (~finite | over)
+        if not bad.any():
+            return alive
+        for i in np.flatnonzero(bad):
+            why = f"tracking error above limits.max_error = {max_error:g} rad" if finite[i] else "non-finite state"
+            self._end(i, k, why)
+        return self._finish(bad, live)
+
+    def _check_torques(self, k: int, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose command at sample k is non-finite or above the limit; the runs still live."""
+        max_torque = self.sc.max_torque
+        peak = np.abs(self.TAU[:, k]).max(axis=1)
+        bad = live & ~(peak <= max_torque)  # also true for NaN
+        if not bad.any():
+            return alive
+        for i in np.flatnonzero(bad):
+            why = (
+                f"commanded torque {peak[i]:.3g} N m above limits.max_torque = {max_torque:g} N m"
+                if math.isfinite(peak[i])
+                else "non-finite torque"
+            )
+            self._end(i, k, why)
+        return self._finish(bad, live)
+
+    def _events_of(self, k: int, dist_now: np.ndarray) -> tuple[list | None, np.ndarray, np.ndarray]:
+        """Period k's events by substep (None without any), the torque held from its start, the torque after it.
+
+        In a period with events, ``self._after[s]`` is the disturbance torque after substep s's events.
+        """
+        if k not in self.event_periods:
+            return None, dist_now, dist_now
+        due = [self.at.get((k, s)) for s in range(self.sc.physics_substeps)]
+        self._after = []
+        for events in due:
+            dist_now = self._sum(events, dist_now)
+            self._after.append(dist_now)
+        return due, self._after[0], dist_now
 
     def _step_plant(self, i: int, k: int, u: np.ndarray, due, hold: np.ndarray, messages: list[str]) -> str:
         """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, the single-run loop's way.
