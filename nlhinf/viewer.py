@@ -195,7 +195,6 @@ def _log_geoms(rr, model: mujoco.MjModel, root: str, colour) -> None:
 def log_recordings(recordings: list[Recording], *, rr_stream=None):
     """Log recordings of one (scenario, seed) to a new Rerun recording stream and return it."""
     import rerun as rr
-    import rerun.blueprint as rrb
 
     # the longest recording carries the reference and the events: a diverged run stops early
     first = max(recordings, key=lambda r: len(r.t))
@@ -206,86 +205,102 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
     with stream:
         rr.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # MuJoCo's convention
         model = _plant_model(first.meta)
-        names = [model.body(i).name for i in range(1, model.nbody)]
-        stride = max(1, int(round(1.0 / (POSE_RATE * max(first.t[1] - first.t[0], 1e-9))))) if len(first.t) > 1 else 1
-        ghosts = [("reference", first.t, first.q_r, _GHOST)] + [
-            (r.controller, r.t, r.q, _hex(COLOURS.get(r.controller, "#444444"))) for r in recordings
-        ]
-        for label, t_run, q, colour in ghosts:
-            root = f"/world/{label}"
-            _log_geoms(rr, model, root, colour)
-            idx = np.arange(0, len(t_run), stride)
-            times = rr.TimeColumn("sim_time", duration=t_run[idx])
-            pos, quat = body_poses(model, q[idx])
-            quat = quat[..., [1, 2, 3, 0]]  # Rerun wants x, y, z, w
-            for b, body in enumerate(names):
-                rr.send_columns(
-                    f"{root}/{body}",
-                    indexes=[times],
-                    columns=rr.Transform3D.columns(translation=pos[:, b], quaternion=quat[:, b]),
-                )
-        for r in recordings:
-            c = r.controller
-            colour = _hex(COLOURS.get(c, "#444444"))
-            t = rr.TimeColumn("sim_time", duration=r.t)
-            label = f"{c} (diverged at {r.diverged_time:.4g} s)" if r.diverged else c
-            for j, joint in enumerate(joints):
-                for group, values in (("error", r.e[:, j]), ("position", r.q[:, j]), ("torque", r.tau[:, j])):
-                    path = f"/{group}/{joint}/{c}"
-                    rr.log(path, rr.SeriesLines(colors=[colour], names=[label]), static=True)
-                    rr.send_columns(path, indexes=[t], columns=rr.Scalars.columns(scalars=values))
-        t0 = rr.TimeColumn("sim_time", duration=first.t)
-        for j, joint in enumerate(joints):
-            path = f"/position/{joint}/reference"
-            rr.log(path, rr.SeriesLines(colors=[_GHOST[:3]], names=["reference"]), static=True)
-            rr.send_columns(path, indexes=[t0], columns=rr.Scalars.columns(scalars=first.q_r[:, j]))
-        act_limited = model.actuator_ctrllimited.astype(bool)
-        for j, joint in enumerate(joints):
-            if j < model.nu and act_limited[j]:
-                lo, hi = model.actuator_ctrlrange[j]
-                for name, value in (("limit+", hi), ("limit-", lo)):
-                    path = f"/torque/{joint}/{name}"
-                    rr.log(path, rr.SeriesLines(colors=[(0, 0, 0)], names=[name], widths=[0.5]), static=True)
-                    rr.send_columns(
-                        path,
-                        indexes=[rr.TimeColumn("sim_time", duration=first.t[[0, -1]])],
-                        columns=rr.Scalars.columns(scalars=[value, value]),
-                    )
-        # disturbance steps and the payload pickup as events on the timeline
-        d = first.tau_dist
-        steps = np.flatnonzero(np.any(np.diff(d, axis=0) != 0, axis=1)) + 1
-        for k in steps:
-            rr.set_time("sim_time", duration=float(first.t[k]))
-            rr.log("/events", rr.TextLog(f"disturbance torque now {np.round(d[k], 3).tolist()} N m", level="INFO"))
-        for r in recordings:
-            if r.diverged:
-                rr.set_time("sim_time", duration=float(r.diverged_time))
-                rr.log(
-                    "/events", rr.TextLog(f"{r.controller} diverged: {r.meta.get('diverged_reason')}", level="ERROR")
-                )
-        payload = first.meta.get("payload")
-        if payload:
-            rr.set_time("sim_time", duration=float(payload["time"]))
-            rr.log("/events", rr.TextLog(f"payload of {payload['mass']} kg picked up", level="WARN"))
+        _log_arms(rr, model, first, recordings)
+        _log_series(rr, model, first, recordings, joints)
+        _log_events(rr, first, recordings)
         rr.log("/metadata", rr.TextDocument(_describe(recordings), media_type="text/markdown"), static=True)
-        blueprint = rrb.Blueprint(
-            rrb.Vertical(
-                rrb.Horizontal(
-                    rrb.Spatial3DView(origin="/world", name="arm (reference ghost in grey)"),
-                    rrb.Vertical(
-                        rrb.TextDocumentView(origin="/metadata", name="run"), rrb.TextLogView(origin="/events")
-                    ),
-                    column_shares=[3, 1],
-                ),
-                rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/error/{j}", name=f"error {j} (rad)") for j in joints]),
-                rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/position/{j}", name=f"q {j} (rad)") for j in joints]),
-                rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/torque/{j}", name=f"tau {j} (N m)") for j in joints]),
-                row_shares=[3, 2, 1, 1],
-            ),
-            collapse_panels=True,
-        )
-        stream.send_blueprint(blueprint)
+        stream.send_blueprint(_blueprint(joints))
     return stream
+
+
+def _log_arms(rr, model, first: Recording, recordings: list[Recording]) -> None:
+    """The arm of each run, and the reference's as a grey ghost, posed at POSE_RATE in the 3-D view."""
+    names = [model.body(i).name for i in range(1, model.nbody)]
+    stride = max(1, int(round(1.0 / (POSE_RATE * max(first.t[1] - first.t[0], 1e-9))))) if len(first.t) > 1 else 1
+    ghosts = [("reference", first.t, first.q_r, _GHOST)] + [
+        (r.controller, r.t, r.q, _hex(COLOURS.get(r.controller, "#444444"))) for r in recordings
+    ]
+    for label, t_run, q, colour in ghosts:
+        root = f"/world/{label}"
+        _log_geoms(rr, model, root, colour)
+        idx = np.arange(0, len(t_run), stride)
+        times = rr.TimeColumn("sim_time", duration=t_run[idx])
+        pos, quat = body_poses(model, q[idx])
+        quat = quat[..., [1, 2, 3, 0]]  # Rerun wants x, y, z, w
+        for b, body in enumerate(names):
+            rr.send_columns(
+                f"{root}/{body}",
+                indexes=[times],
+                columns=rr.Transform3D.columns(translation=pos[:, b], quaternion=quat[:, b]),
+            )
+
+
+def _log_series(rr, model, first: Recording, recordings: list[Recording], joints: list[str]) -> None:
+    """Per joint: each run's error, position and torque, the reference position and the torque limits."""
+    for r in recordings:
+        c = r.controller
+        colour = _hex(COLOURS.get(c, "#444444"))
+        t = rr.TimeColumn("sim_time", duration=r.t)
+        label = f"{c} (diverged at {r.diverged_time:.4g} s)" if r.diverged else c
+        for j, joint in enumerate(joints):
+            for group, values in (("error", r.e[:, j]), ("position", r.q[:, j]), ("torque", r.tau[:, j])):
+                path = f"/{group}/{joint}/{c}"
+                rr.log(path, rr.SeriesLines(colors=[colour], names=[label]), static=True)
+                rr.send_columns(path, indexes=[t], columns=rr.Scalars.columns(scalars=values))
+    t0 = rr.TimeColumn("sim_time", duration=first.t)
+    for j, joint in enumerate(joints):
+        path = f"/position/{joint}/reference"
+        rr.log(path, rr.SeriesLines(colors=[_GHOST[:3]], names=["reference"]), static=True)
+        rr.send_columns(path, indexes=[t0], columns=rr.Scalars.columns(scalars=first.q_r[:, j]))
+    act_limited = model.actuator_ctrllimited.astype(bool)
+    for j, joint in enumerate(joints):
+        if j < model.nu and act_limited[j]:
+            lo, hi = model.actuator_ctrlrange[j]
+            for name, value in (("limit+", hi), ("limit-", lo)):
+                path = f"/torque/{joint}/{name}"
+                rr.log(path, rr.SeriesLines(colors=[(0, 0, 0)], names=[name], widths=[0.5]), static=True)
+                rr.send_columns(
+                    path,
+                    indexes=[rr.TimeColumn("sim_time", duration=first.t[[0, -1]])],
+                    columns=rr.Scalars.columns(scalars=[value, value]),
+                )
+
+
+def _log_events(rr, first: Recording, recordings: list[Recording]) -> None:
+    """Disturbance steps, divergences and the payload pickup as events on the timeline."""
+    d = first.tau_dist
+    steps = np.flatnonzero(np.any(np.diff(d, axis=0) != 0, axis=1)) + 1
+    for k in steps:
+        rr.set_time("sim_time", duration=float(first.t[k]))
+        rr.log("/events", rr.TextLog(f"disturbance torque now {np.round(d[k], 3).tolist()} N m", level="INFO"))
+    for r in recordings:
+        if r.diverged:
+            rr.set_time("sim_time", duration=float(r.diverged_time))
+            rr.log("/events", rr.TextLog(f"{r.controller} diverged: {r.meta.get('diverged_reason')}", level="ERROR"))
+    payload = first.meta.get("payload")
+    if payload:
+        rr.set_time("sim_time", duration=float(payload["time"]))
+        rr.log("/events", rr.TextLog(f"payload of {payload['mass']} kg picked up", level="WARN"))
+
+
+def _blueprint(joints: list[str]):
+    """The layout: the arms in 3-D beside the run's description and events, then error, position, torque."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Vertical(
+            rrb.Horizontal(
+                rrb.Spatial3DView(origin="/world", name="arm (reference ghost in grey)"),
+                rrb.Vertical(rrb.TextDocumentView(origin="/metadata", name="run"), rrb.TextLogView(origin="/events")),
+                column_shares=[3, 1],
+            ),
+            rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/error/{j}", name=f"error {j} (rad)") for j in joints]),
+            rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/position/{j}", name=f"q {j} (rad)") for j in joints]),
+            rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/torque/{j}", name=f"tau {j} (N m)") for j in joints]),
+            row_shares=[3, 2, 1, 1],
+        ),
+        collapse_panels=True,
+    )
 
 
 def _describe(recordings: list[Recording]) -> str:
