@@ -14,6 +14,7 @@ import numpy as np
 
 from .bench import Sweep
 from .controllers import CONTROLLERS
+from .journal import RunResult
 from .scenario import Scenario
 from .stability import Prediction
 
@@ -32,11 +33,11 @@ PAPER_RATIOS = {
 
 @dataclass(frozen=True)
 class Comparison:
-    """Metrics of every (controller, seed) run of one scenario."""
+    """The finished runs of one scenario, by (controller, seed): their results and metrics."""
 
     scenario: Scenario
     seeds: tuple[int, ...]
-    runs: dict[tuple[str, int], dict]
+    runs: dict[tuple[str, int], RunResult]
     prediction: Prediction
     layer: dict = field(default_factory=dict)  # seed -> LayerVerdict of the RNL PID (nlhinf.boundary_layer)
 
@@ -51,11 +52,11 @@ class Comparison:
         rows = []
         for s in self.seeds:
             run = self.runs.get((controller, s))
-            rows.append([np.nan if run is None or run["diverged"] else _finite(run[name][j]) for j in joints])
+            rows.append([np.nan if run is None or run.diverged else _finite(run.metrics[name][j]) for j in joints])
         return np.array(rows, dtype=float)
 
     def diverged(self, controller: str) -> int:
-        return sum(bool(self.runs[(controller, s)]["diverged"]) for s in self.seeds if (controller, s) in self.runs)
+        return sum(self.runs[(controller, s)].diverged for s in self.seeds if (controller, s) in self.runs)
 
     def ratio(self, num: str, den: str, name: str = "peak_error") -> np.ndarray:
         """Paired per-seed ratio of a metric, shape (seeds, n)."""
@@ -64,7 +65,7 @@ class Comparison:
 
 def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
     """The comparison of one scenario of a sweep (failed runs are left out)."""
-    runs = {(r.controller, r.seed): r.metrics for r in sweep.rows if r.scenario == scenario and r.finished}
+    runs = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.finished}
     return Comparison(
         sweep.scenarios[scenario],
         sweep.seeds[scenario],

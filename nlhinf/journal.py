@@ -121,6 +121,11 @@ class RunResult:
         """A run that produced its metrics (diverged runs included)."""
         return self.status in ("ok", "diverged")
 
+    @property
+    def diverged(self) -> bool:
+        """A finished run that ran away (:attr:`nlhinf.sim.Tape.diverged`)."""
+        return self.status == "diverged"
+
     def to_json(self) -> dict:
         return strict_json(asdict(self))
 

@@ -117,7 +117,7 @@ def _ratio_text(m: float, lo: float, hi: float, k: int) -> str:
 
 def _failed(comp: Comparison, controller: str) -> tuple[int, int]:
     runs = [comp.runs[(controller, s)] for s in comp.seeds if (controller, s) in comp.runs]
-    return sum(bool(r["diverged"]) for r in runs), len(runs)
+    return sum(r.diverged for r in runs), len(runs)
 
 
 def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
@@ -192,7 +192,7 @@ def _predicted(sweep: Sweep, scenario: str) -> tuple[str, bool]:
         counts[v.verdict] = counts.get(v.verdict, 0) + 1
         run = comp.runs.get(("rnlpid", seed))
         if run is not None and v.verdict in ("stable", "diverges", "chatters"):
-            agree &= (v.verdict == "diverges") == bool(run["diverged"])
+            agree &= (v.verdict == "diverges") == run.diverged
     order = ("diverges", "stable", "chatters", "marginal")
     return ", ".join(f"{counts[k]} {k}" for k in order if k in counts), agree
 
@@ -278,8 +278,8 @@ def failed_seeds(comp: Comparison, controller: str) -> tuple[list[int], int]:
         if run is None:
             continue
         n += 1
-        sat = max((v for v in run.get("saturation", {}).values() if v is not None), default=0.0)
-        if bool(run["diverged"]) or sat > SATURATION_FAILURE:
+        sat = max((v for v in run.metrics.get("saturation", {}).values() if v is not None), default=0.0)
+        if run.diverged or sat > SATURATION_FAILURE:
             failed.append(s)
     return failed, n
 

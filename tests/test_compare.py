@@ -14,13 +14,16 @@ def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_desi
     sc = dataclasses.replace(two_link, duration=1.5)
     one = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=1), sc.name)
     two = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=2), sc.name)
-    assert one.runs == two.runs
-    # a run in the comparison is the same as the run on its own
+    assert {k: r.metrics for k, r in one.runs.items()} == {k: r.metrics for k, r in two.runs.items()}
+    # a run in the comparison (the batched loop) is the same as the run on its own
     alone = compute_metrics(simulate(scenario=sc, controller="nlpid", seed=4, design=two_link_design))
-    assert one.runs[("nlpid", 4)] == alone
+    assert one.runs[("nlpid", 4)].metrics == alone
     r = one.ratio("nlpid", "nlpd")
     expected = [
-        [one.runs[("nlpid", s)]["peak_error"][j] / one.runs[("nlpd", s)]["peak_error"][j] for j in sc.robot.joints]
+        [
+            one.runs[("nlpid", s)].metrics["peak_error"][j] / one.runs[("nlpd", s)].metrics["peak_error"][j]
+            for j in sc.robot.joints
+        ]
         for s in (3, 4)
     ]
     np.testing.assert_array_equal(r, expected)
@@ -53,7 +56,17 @@ def test_diverged_runs_are_left_out_of_the_metrics_and_counted(two_link):
         ("nlpd", 0): {"peak_error": {"shoulder": 4.0, "elbow": None}, "diverged": False},
         ("nlpd", 1): {"peak_error": {"shoulder": 2.0, "elbow": 2.0}, "diverged": False},
     }
-    comp = Comparison(two_link, (0, 1), runs, prediction=None)
+    comp = Comparison(two_link, (0, 1), results(runs), prediction=None)
     np.testing.assert_array_equal(comp.metric("nlpid", "peak_error"), [[1.0, 2.0], [np.nan, np.nan]])
     np.testing.assert_array_equal(comp.ratio("nlpid", "nlpd"), [[0.25, np.nan], [np.nan, np.nan]])
     assert comp.diverged("nlpid") == 1 and comp.diverged("nlpd") == 0
+
+
+def results(metrics: dict) -> dict:
+    """RunResults of the given metrics by (controller, seed), as a sweep files them."""
+    from nlhinf.journal import RunResult
+
+    return {
+        (c, s): RunResult("two_link", c, s, "diverged" if m["diverged"] else "ok", metrics=m)
+        for (c, s), m in metrics.items()
+    }

@@ -18,6 +18,8 @@ from nlhinf.report import (
 )
 from nlhinf.scenarios import available_scenarios, load_scenario
 
+from .test_compare import results
+
 
 @pytest.fixture(scope="module")
 def sweep():
@@ -165,7 +167,7 @@ def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link
         ("nlpid", 1): run((9.0, 9.0), diverged=True),
         ("nlpid", 2): run((4.0, 1.0), sat=0.2),
     }
-    comp = Comparison(two_link, (0, 1, 2), runs, prediction=None)
+    comp = Comparison(two_link, (0, 1, 2), results(runs), prediction=None)
     # nlpid beats pid on seed 0 only; pid beats nlpid on seeds 1 (nlpid diverged) and 2
     assert win_rates(comp, "nlpid", "pid") == (1, 3) and win_rates(comp, "pid", "nlpid") == (2, 3)
     table = worst_case_table(comp)
@@ -185,7 +187,7 @@ def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
         ("nlpid", s): {"peak_error": {"shoulder": two_link.factors(s)["m2"], "elbow": 0.0}, "diverged": False}
         for s in seeds
     }
-    ranked = sensitivity(Comparison(two_link, seeds, runs, prediction=None), "nlpid")
+    ranked = sensitivity(Comparison(two_link, seeds, results(runs), prediction=None), "nlpid")
     assert ranked[0][0] == "m2" and ranked[0][1] == pytest.approx(1.0) and ranked[0][2] < 1e-6
     assert all(abs(rho) < 1.0 for _, rho, _ in ranked[1:])
 
@@ -202,7 +204,7 @@ def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp
         ("nlpid", s): {"peak_error": {"shoulder": two_link.factors(s)["m2"], "elbow": 0.0}, "diverged": False}
         for s in seeds
     }
-    ranked = {"nlpid": sensitivity(Comparison(two_link, seeds, runs, prediction=None), "nlpid")}
+    ranked = {"nlpid": sensitivity(Comparison(two_link, seeds, results(runs), prediction=None), "nlpid")}
     ranked["pid"] = [("l1", -0.9, 0.0), ("m2", 0.1, 0.5)]
     names = strongest(ranked, top=3)
     assert names[:2] == ["m2", "l1"] and len(names) == 3  # m2 at rho 1 (nlpid), then l1 at |rho| 0.9 (pid)
