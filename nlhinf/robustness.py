@@ -213,33 +213,9 @@ def profile(
     if sweep.interrupted:
         raise KeyboardInterrupt
     median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = ({} for _ in range(9))
-    for (axis, lv), sc in variants.items():
-        sc = sweep.scenarios[runs_of[(axis, lv)]]
-        comp = from_sweep(sweep, sc.name)
-        run = [c for c in names if c not in comp.undesignable]
-        seed_predictions = (
-            predict_seeds(sc, sweep.designs[sc.name], comp.seeds, controllers=tuple(run))
-            if axis in ("rate", "delay")
-            else {}
-        )
-        for c in run:
-            stats = [median_ci(col) for col in comp.metric(c, "peak_error").T]
-            median[(axis, lv, c)] = [float(s[0]) for s in stats]
-            lo[(axis, lv, c)] = [float(s[1]) for s in stats]
-            hi[(axis, lv, c)] = [float(s[2]) for s in stats]
-            for table, metric in ((saturation, "saturation"), (integral, "peak_integral_error")):
-                table[(axis, lv, c)] = [finite_median(col) for col in comp.metric(c, metric).T]
-            bad, n = failed_seeds(comp, c)
-            failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
-            failed[(axis, lv, c)] = tuple(bad)
-            if axis in ("rate", "delay"):
-                predicted[(axis, lv, c)] = c in sweep.predictions[sc.name].unstable()
-                layer = sweep.layer.get(sc.name, {}) if c == "rnlpid" and not sc.realism.delay else {}
-                per_seed[(axis, lv, c)] = tuple(
-                    s
-                    for s in comp.seeds
-                    if c in seed_predictions[s].unstable() or (s in layer and layer[s].verdict == "diverges")
-                )
+    tables = (median, lo, hi, failures, predicted, failed, per_seed, saturation, integral)
+    for axis, lv in variants:  # each level from the runs of its unique variant
+        _tabulate_level(sweep, sweep.scenarios[runs_of[(axis, lv)]], axis, lv, names, tables)
     return Profile(
         scenario.name,
         scenario.robot.joints,
@@ -255,6 +231,36 @@ def profile(
         saturation,
         integral,
     )
+
+
+def _tabulate_level(sweep, sc: Scenario, axis: str, lv: float, names: tuple[str, ...], tables: tuple) -> None:
+    """One level's entries of the profile's tables (in :class:`Profile`'s order), for every controller it ran."""
+    median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = tables
+    comp = from_sweep(sweep, sc.name)
+    run = [c for c in names if c not in comp.undesignable]
+    seed_predictions = (
+        predict_seeds(sc, sweep.designs[sc.name], comp.seeds, controllers=tuple(run))
+        if axis in ("rate", "delay")
+        else {}
+    )
+    for c in run:
+        stats = [median_ci(col) for col in comp.metric(c, "peak_error").T]
+        median[(axis, lv, c)] = [float(s[0]) for s in stats]
+        lo[(axis, lv, c)] = [float(s[1]) for s in stats]
+        hi[(axis, lv, c)] = [float(s[2]) for s in stats]
+        for table, metric in ((saturation, "saturation"), (integral, "peak_integral_error")):
+            table[(axis, lv, c)] = [finite_median(col) for col in comp.metric(c, metric).T]
+        bad, n = failed_seeds(comp, c)
+        failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
+        failed[(axis, lv, c)] = tuple(bad)
+        if axis in ("rate", "delay"):
+            predicted[(axis, lv, c)] = c in sweep.predictions[sc.name].unstable()
+            layer = sweep.layer.get(sc.name, {}) if c == "rnlpid" and not sc.realism.delay else {}
+            per_seed[(axis, lv, c)] = tuple(
+                s
+                for s in comp.seeds
+                if c in seed_predictions[s].unstable() or (s in layer and layer[s].verdict == "diverges")
+            )
 
 
 def plot_axis(result: Profile, axis: str, path) -> None:
