@@ -34,7 +34,6 @@ run with its own seeded noise (:class:`nlhinf.sim._Realism` holds rows of runs).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import mujoco
@@ -45,7 +44,7 @@ from .controllers import Design
 from .dynamics import NominalModel
 from .plant import Plant
 from .scenario import Scenario
-from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, _Realism
+from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, _Realism, error_reason, torque_reason
 from .stacked import stack
 
 __all__ = ["simulate_batch"]
@@ -137,13 +136,7 @@ class _Batch:
     def __init__(self, scenario: Scenario, runs: list[tuple[str, int]], design: Design, threads: int = 0) -> None:
         robot = scenario.robot
         self.sc, self.runs, B, n = scenario, runs, len(runs), robot.n
-        self.plants: list[Plant] = []
-        key = mujoco.mjtObj.mjOBJ_KEY
-        for _, seed in runs:
-            p = scenario.plant(seed)
-            mujoco.mj_resetDataKeyframe(p.model, p.data, mujoco.mj_name2id(p.model, key, robot.home))
-            p.detach_payload()
-            self.plants.append(p)
+        self.plants: list[Plant] = [scenario.plant(seed) for _, seed in runs]  # built at home, no payload
         self.io = [_Actuation.of(scenario, p.model, p.data) for p in self.plants]
         self.lo = np.array([a.lo for a in self.io])
         self.hi = np.array([a.hi for a in self.io])
@@ -184,7 +177,6 @@ class _Batch:
         for _ in range(scenario.physics_substeps):
             self._reset_end += h
         self.event_periods = {k for k, _ in self.at}
-        self._after: list[np.ndarray] = []
         self.disturbance_start = events[0][0] if events else None
         self.models = [p.model for p in self.plants]
         self.warns = [tuple(p.data.warning[w] for w in _BAD_WARNINGS) for p in self.plants]
@@ -256,7 +248,8 @@ class _Batch:
                 self.TAU_MOTOR[:, k] = real.actuate(k, TAU)
             np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=self.TAU_APP[:, k])
             u = self.TAU_APP[:, k] / self.gear
-            due, hold, dist_now = self._events_of(k, dist_now)
+            due, after, dist_now = self._events_of(k, dist_now)
+            hold = dist_now if due is None else after[0]
             self.TAU_DIST[k] = hold
             if (
                 self.states is not None
@@ -268,7 +261,7 @@ class _Batch:
             else:
                 ended = []
                 for i in alive:
-                    if self._step_plant(i, k, u[i], due, hold, messages):
+                    if self._step_plant(i, k, u[i], due, after, hold, messages):
                         ended.append(i)
                     elif self.states is None:
                         q[i], qd[i] = io[i].q, io[i].qd
@@ -288,8 +281,7 @@ class _Batch:
         if not bad.any():
             return alive
         for i in np.flatnonzero(bad):
-            why = f"tracking error above limits.max_error = {max_error:g} rad" if finite[i] else "non-finite state"
-            self._end(i, k, why)
+            self._end(i, k, error_reason(max_error) if finite[i] else "non-finite state")
         return self._finish(bad, live)
 
     def _check_torques(self, k: int, live: np.ndarray, alive: list[int]) -> list[int]:
@@ -300,30 +292,25 @@ class _Batch:
         if not bad.any():
             return alive
         for i in np.flatnonzero(bad):
-            why = (
-                f"commanded torque {peak[i]:.3g} N m above limits.max_torque = {max_torque:g} N m"
-                if math.isfinite(peak[i])
-                else "non-finite torque"
-            )
-            self._end(i, k, why)
+            self._end(i, k, torque_reason(peak[i], max_torque))
         return self._finish(bad, live)
 
-    def _events_of(self, k: int, dist_now: np.ndarray) -> tuple[list | None, np.ndarray, np.ndarray]:
-        """Period k's events by substep (None without any), the torque held from its start, the torque after it.
-
-        In a period with events, ``self._after[s]`` is the disturbance torque after substep s's events.
-        """
+    def _events_of(self, k: int, dist_now: np.ndarray) -> tuple[list | None, list | None, np.ndarray]:
+        """Period k's events by substep and the disturbance torque after each substep's events (both None in a
+        period without events), and the torque at the period's end."""
         if k not in self.event_periods:
-            return None, dist_now, dist_now
+            return None, None, dist_now
         due = [self.at.get((k, s)) for s in range(self.sc.physics_substeps)]
-        self._after = []
+        after = []
         for events in due:
             dist_now = self._sum(events, dist_now)
-            self._after.append(dist_now)
-        return due, self._after[0], dist_now
+            after.append(dist_now)
+        return due, after, dist_now
 
-    def _step_plant(self, i: int, k: int, u: np.ndarray, due, hold: np.ndarray, messages: list[str]) -> str:
+    def _step_plant(self, i: int, k: int, u: np.ndarray, due, after, hold: np.ndarray, messages: list[str]) -> str:
         """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, the single-run loop's way.
+
+        ``due`` and ``after`` are :meth:`_events_of`'s; ``hold`` the disturbance torque from the period's start.
 
         Returns why the run ended (its reason is filed), or "" if it goes on.
         """
@@ -342,7 +329,7 @@ class _Batch:
         mujoco.mj_step(m, d)
         for s in range(1, self.sc.physics_substeps):
             if due is not None and due[s]:
-                self._apply(i, due[s], self._after[s])
+                self._apply(i, due[s], after[s])
             mujoco.mj_step(m, d)
         if self.states is not None:
             mujoco.mj_getState(m, d, self.states[i], _FULL)
@@ -366,9 +353,7 @@ class _Batch:
         sel = np.asarray(alive)
         if due is not None and due[0]:
             for i in alive:  # a payload picked up at the period's start changes that plant's model
-                for _, j, _ in due[0]:
-                    if j < 0:
-                        self.plants[i].attach_payload(self.sc.payload)
+                self._apply(i, due[0], hold)
         b = len(sel)
         start = S[sel]
         control = self._control[:b]
@@ -393,7 +378,7 @@ class _Batch:
         for row in np.flatnonzero(end[:, 0] != self.ends[k]):
             i = alive[row]
             S[i] = start[row]
-            if self._step_plant(i, k, u[i], None, hold, messages):
+            if self._step_plant(i, k, u[i], None, None, hold, messages):
                 ended.append(i)
             else:  # cannot happen for a deterministic step; kept consistent if it does
                 q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]

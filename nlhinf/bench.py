@@ -333,7 +333,8 @@ def run_sweep(
     batch : int
         Runs of one scenario advanced together by the lockstep batched loop
         (:mod:`nlhinf.batch`), at most; 1 runs each job alone with the
-        single-run loop. The numbers agree to 1e-12 relative either way.
+        single-run loop. The numbers are the same bit for bit either way, but
+        for the 2-link's RNL PID, within 1e-12 relative (:mod:`nlhinf.batch`).
 
     Raises
     ------

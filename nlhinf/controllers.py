@@ -292,6 +292,16 @@ def solve_lyapunov_stack(Abar: np.ndarray, Phi: np.ndarray, out: np.ndarray | No
     return out
 
 
+def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):
+    """xi of eq. (23), ``(alpha Q_max + alpha ||K|| ||x|| + M_bar phi) / (1 - alpha)`` with
+    ``phi = gamma_v s^2 + gamma_d s + gamma_g``; floats, or arrays of one value per run (the stacked RNL PID).
+
+    ``xi_den`` is ``1 / (1 - alpha)``; ``s`` the velocity norm of ``phi``.
+    """
+    phi = b.gamma_v * (s * s) + b.gamma_d * s + b.gamma_g  # s * s: a float s**2 is pow(), at times an ulp off
+    return xi_den * (b.alpha * b.Q_max + b.alpha * K_norm * x_norm + b.M_bar * phi)
+
+
 class Controller:
     """A controller of the benchmark: the protocol that built-ins and plugins follow.
 
@@ -559,10 +569,8 @@ class RNLPID(ComputedTorque):
 
     def _xi(self, x: np.ndarray) -> float:
         """xi(x, t) of eq. (23) at the last update."""
-        b = self.design.bounds
         s = float(np.linalg.norm(self.model.qd if self.design.phi == "qd" else x[: self.n]))
-        phi = b.gamma_v * (s * s) + b.gamma_d * s + b.gamma_g  # s * s: a float s**2 is pow(), at times an ulp off
-        return self._xi_den * (b.alpha * b.Q_max + b.alpha * self._K_norm() * np.linalg.norm(x) + b.M_bar * phi)
+        return xi_bound(self.design.bounds, self._xi_den, s, self._K_norm(), np.linalg.norm(x))
 
     def _K_norm(self) -> float:
         # ||K||_2 from the n x n Gram matrix: cheaper than an SVD of the n x 3n K

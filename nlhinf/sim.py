@@ -102,6 +102,18 @@ _BAD_WARNINGS = (
 )
 
 
+def error_reason(max_error: float) -> str:
+    """Why a run whose tracking error passed the limit ended (the tape's ``reason``)."""
+    return f"tracking error above limits.max_error = {max_error:g} rad"
+
+
+def torque_reason(peak: float, max_torque: float) -> str:
+    """Why a run whose command ``peak`` (N m, or non-finite) failed the limit ended."""
+    if not math.isfinite(peak):
+        return "non-finite torque"
+    return f"commanded torque {peak:.3g} N m above limits.max_torque = {max_torque:g} N m"
+
+
 @dataclass
 class Tape:
     """Time series of one run, sampled at the control instants ``t_k = k Ts``.
@@ -303,7 +315,7 @@ def _loop(
                 break
             np.subtract(q[k], q_r[k], out=err)
             if np.abs(err, out=err).max() > max_error:
-                reason = f"tracking error above limits.max_error = {max_error:g} rad"
+                reason = error_reason(max_error)
                 break
             if real is None:
                 u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
@@ -312,11 +324,7 @@ def _loop(
                 u = ctrl.compute(q_m[0], qd_m[0], q_r[k], qd_r[k], qdd_r[k])
             peak = float(np.abs(u).max())
             if not peak <= max_torque:  # also true for NaN
-                reason = (
-                    f"commanded torque {peak:.3g} N m above limits.max_torque = {max_torque:g} N m"
-                    if math.isfinite(peak)
-                    else "non-finite torque"
-                )
+                reason = torque_reason(peak, max_torque)
                 break
             tau[k] = u
             if real is not None:

@@ -32,6 +32,7 @@ from .controllers import (
     Design,
     LinearPID,
     solve_lyapunov_stack,
+    xi_bound,
 )
 from .dynamics import NominalModel
 
@@ -174,8 +175,7 @@ class _RNLPID(_ComputedTorque):
         one, x, M, n = self.one, self.x, self.M, self.n
         design = one.design
         self.model.evaluate_stack(q, qd, M, self.N, C=self.C)
-        syn = one.synthesis
-        K = syn.K0 + np.matmul(syn.T1_inv, np.linalg.solve(M, np.matmul(self.C, one.T) + syn.H))
+        K = one.synthesis.gains(M, self.C, one.T)  # its products broadcast over the stack, row by row
         self.Abar[:, :n, :] = -K
         solve_lyapunov_stack(self.Abar, one._Phi, out=self.P)
         w = design.layer_scale * _rows(self.P[:, :n, :], x)
@@ -192,11 +192,10 @@ class _RNLPID(_ComputedTorque):
 
     def _xi(self, x: np.ndarray, qd: np.ndarray, K: np.ndarray) -> np.ndarray:
         """xi(x, t) of eq. (23) for each run, shape (b,), as :meth:`nlhinf.controllers.RNLPID._xi`."""
-        one, b = self.one, self.one.design.bounds
+        one = self.one
         s = _norms(qd if one.design.phi == "qd" else x[:, : self.n])
-        phi = b.gamma_v * (s * s) + b.gamma_d * s + b.gamma_g  # s * s: a float s**2 is pow(), at times an ulp off
         K_norm = np.sqrt(np.linalg.eigvalsh(np.matmul(K, K.transpose(0, 2, 1)))[:, -1])
-        return one._xi_den * (b.alpha * b.Q_max + b.alpha * K_norm * _norms(x) + b.M_bar * phi)
+        return xi_bound(one.design.bounds, one._xi_den, s, K_norm, _norms(x))
 
 
 _BUILTIN = {LinearPID: _LinearPID, NLPD: _ComputedTorque, NLPID: _ComputedTorque, RNLPID: _RNLPID}
