@@ -28,14 +28,7 @@ if __name__ == "__main__":
         sc = load_scenario(name)
         design = make_design(sc)
         fast = sc.control_rate > 1e4
-        best = {}
-        for _ in range(args.repeats):
-            r = measure_speed(sc, design, duration=0.5 if fast else 2.0)
-            best = {
-                k: v if k not in best else None if v is None or best[k] is None else max(v, best[k])
-                for k, v in r.items()
-            }
-        single[name] = best
+        single[name] = measure_speed(sc, design, duration=0.5 if fast else 2.0, repeats=args.repeats)
         batched[name] = measure_batch_speed(
             sc, design, duration=0.2 if fast else 2.0, runs=args.runs, repeats=args.repeats
         )

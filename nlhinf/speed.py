@@ -32,19 +32,24 @@ def bare_plant_speed(scenario: Scenario, duration: float) -> float:
     return duration / (time.perf_counter() - t0)
 
 
-def measure_speed(scenario: Scenario, design: Design, *, duration: float = 2.0) -> dict[str, float | None]:
-    """Simulated seconds per wall second for the bare plant and each designable controller.
+def measure_speed(
+    scenario: Scenario, design: Design, *, duration: float = 2.0, repeats: int = 1
+) -> dict[str, float | None]:
+    """Simulated seconds per wall second for the bare plant and each designable controller, best of ``repeats``.
 
     A controller whose run diverges (and so ends early) maps to None.
     """
     sc = dataclasses.replace(scenario, duration=duration)
-    out: dict[str, float | None] = {"bare plant": bare_plant_speed(sc, duration)}
-    for name, cls in CONTROLLERS.items():
-        if cls.undesignable(design) is not None:
-            continue
-        t0 = time.perf_counter()
-        tape = simulate(scenario=sc, controller=name, seed=0, design=design)
-        out[name] = None if tape.diverged else duration / (time.perf_counter() - t0)
+    out: dict[str, float | None] = {"bare plant": 0.0}
+    for _ in range(repeats):
+        out["bare plant"] = max(out["bare plant"], bare_plant_speed(sc, duration))
+        for name, cls in CONTROLLERS.items():
+            if cls.undesignable(design) is not None:
+                continue
+            t0 = time.perf_counter()
+            tape = simulate(scenario=sc, controller=name, seed=0, design=design)
+            speed = duration / (time.perf_counter() - t0)
+            out[name] = None if tape.diverged else max(out.get(name) or 0.0, speed)
     return out
 
 
