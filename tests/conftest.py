@@ -1,4 +1,4 @@
-"""Shared fixtures: the shipped 2-link scenarios and their designs (computed once per session)."""
+"""Shared fixtures: the shipped 2-link scenarios, the RM-10 rule scenario and their designs (once per session)."""
 
 import dataclasses
 
@@ -17,6 +17,16 @@ def two_link():
 @pytest.fixture(scope="session")
 def two_link_design(two_link):
     return make_design(two_link)
+
+
+@pytest.fixture(scope="session")
+def rm10_rule():
+    return load_scenario("rm10_rule")
+
+
+@pytest.fixture(scope="session")
+def rm10_design(rm10_rule):
+    return make_design(rm10_rule)
 
 
 @pytest.fixture(scope="session")

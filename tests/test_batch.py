@@ -22,7 +22,6 @@ from nlhinf.controllers import _KRON_MAX, CONTROLLERS, resolve_controller
 from nlhinf.design import make_design
 from nlhinf.metrics import compute_metrics
 from nlhinf.scenario import Disturbance
-from nlhinf.scenarios import load_scenario
 from nlhinf.sim import _Actuation, simulate
 
 from .test_plugins import SLOTINE_LI
@@ -60,16 +59,6 @@ def _assert_same(single, batched):
         _assert_close(single, batched)
     else:
         _assert_equal(single, batched)
-
-
-@pytest.fixture(scope="module")
-def rm10_rule():
-    return load_scenario("rm10_rule")
-
-
-@pytest.fixture(scope="module")
-def rm10_design(rm10_rule):
-    return make_design(rm10_rule)
 
 
 def test_the_two_link_batch_gives_the_single_runs_numbers(two_link, two_link_design):

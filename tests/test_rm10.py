@@ -169,9 +169,8 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
     assert np.abs(tape.e[k + 50]).max() > 1e-6
 
 
-def test_nl_pid_and_rnl_pid_stay_bounded_and_nl_pd_settles_worse(tmp_path):
-    sc = load_scenario("rm10_rule")
-    design = make_design(sc)
+def test_nl_pid_and_rnl_pid_stay_bounded_and_nl_pd_settles_worse(tmp_path, rm10_rule, rm10_design):
+    sc, design = rm10_rule, rm10_design
     runs = {c: simulate(scenario=sc, controller=c, seed=3, design=design) for c in ("nlpd", "nlpid", "rnlpid")}
     period = int(4.0 * sc.control_rate)
     for c in ("nlpid", "rnlpid"):
