@@ -76,7 +76,7 @@ def drake_run(scenario, design, seed: int, accuracy: float):
 
     plant_model = scenario.plant(seed).model
     nominal_model = scenario.plant_from_factors({}).model
-    Ts, N = scenario.period, scenario.steps
+    Ts, N = scenario.timing.period, scenario.timing.steps
     K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K
     events = sorted((d.start, d.joint, d.torque) for d in scenario.disturbances)
 
@@ -121,7 +121,7 @@ def drake_run(scenario, design, seed: int, accuracy: float):
             tau = M @ a + Cv - tau_g
             dist = np.zeros(2)
             for start, joint, torque in events:
-                if t >= start - 0.5 * Ts / scenario.physics_substeps:
+                if t >= start - 0.5 * Ts / scenario.timing.physics_substeps:
                     dist[joint] += torque
             new = np.concatenate([tau, z + Ts * (q - q_r), dist])
             state.get_mutable_vector().SetFromVector(new)
@@ -167,8 +167,10 @@ def main(argv=None) -> int:
         print("peer_drake: the 2-link arm without payload or realism only", file=sys.stderr)
         return 2
     design = prepare(scenario)[0]
-    duration = scenario.duration
-    print(f"{args.scenario}: linear PID, {duration:g} s at {scenario.control_rate:g} Hz, seeds 0..{args.seeds - 1}")
+    duration = scenario.timing.duration
+    print(
+        f"{args.scenario}: linear PID, {duration:g} s at {scenario.timing.control_rate:g} Hz, seeds 0..{args.seeds - 1}"
+    )
     columns = ["seed", "peak error, suite (rad)", "peak error, Drake (rad)", "largest relative difference"]
     columns += ["suite (sim s / wall s)", "Drake (sim s / wall s)"]
     print("| " + " | ".join(columns) + " |")

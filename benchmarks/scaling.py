@@ -56,9 +56,11 @@ def main(argv=None) -> int:
         return 2
     prepare(scenario)  # the design, cached: the sweeps below time the runs
     # the floor, best of 3: a single measurement of a few ms of stepping is as noisy as the machine
-    bare_per_run = min(scenario.duration / bare_plant_speed(scenario, scenario.duration) for _ in range(3))
+    bare_per_run = min(
+        scenario.timing.duration / bare_plant_speed(scenario, scenario.timing.duration) for _ in range(3)
+    )
     print(
-        f"{scenario.name}: bare plant {bare_per_run * 1e3:.1f} ms per {scenario.duration:g} s run, one thread"
+        f"{scenario.name}: bare plant {bare_per_run * 1e3:.1f} ms per {scenario.timing.duration:g} s run, one thread"
         " (best of 3)"
     )
     print("| seeds | workers | batch | runs | wall (s) | per run (ms) | bare plants, one thread (s) | efficiency |")

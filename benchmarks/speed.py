@@ -27,7 +27,7 @@ if __name__ == "__main__":
     for name in args.scenarios:
         sc = load_scenario(name)
         design = make_design(sc)
-        fast = sc.control_rate > 1e4
+        fast = sc.timing.control_rate > 1e4
         single[name] = measure_speed(sc, design, duration=0.5 if fast else 2.0, repeats=args.repeats)
         batched[name] = measure_batch_speed(
             sc, design, duration=0.2 if fast else 2.0, runs=args.runs, repeats=args.repeats

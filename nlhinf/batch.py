@@ -41,7 +41,6 @@ import mujoco.rollout
 import numpy as np
 
 from .controllers import Design
-from .dynamics import NominalModel
 from .plant import Plant
 from .scenario import Scenario
 from .sim import _BAD_WARNINGS, Tape, _Actuation, _events, _Realism, error_reason, torque_reason
@@ -118,9 +117,9 @@ def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndar
     """
     events = _events(scenario)
     at: dict[tuple[int, int], list] = {}
-    ends = np.empty(scenario.steps)
-    t, i, sub = time0, 0, scenario.physics_substeps
-    for k in range(scenario.steps):
+    ends = np.empty(scenario.timing.steps)
+    t, i, sub = time0, 0, scenario.timing.physics_substeps
+    for k in range(scenario.timing.steps):
         for s in range(sub):
             while i < len(events) and t >= events[i][0] - 0.5 * h:
                 at.setdefault((k, s), []).append(events[i])
@@ -143,8 +142,8 @@ class _Batch:
         self.gear = np.array([a.gear for a in self.io])
         # the joints' motors as a view of ctrl where they are ctrl's first n entries, in order (every shipped card)
         self.ctrl = [p.data.ctrl[:n] if a.act == list(range(n)) else None for p, a in zip(self.plants, self.io)]
-        N = scenario.steps
-        t = np.arange(N) * scenario.period
+        N = scenario.timing.steps
+        t = np.arange(N) * scenario.timing.period
         self.t = t
         self.q_r, self.qd_r, self.qdd_r = scenario.reference.sample(t)
         self.Q, self.QD = np.zeros((B, N, n)), np.zeros((B, N, n))
@@ -154,27 +153,22 @@ class _Batch:
         self.TAU_MOTOR = self.TAU  # without realism the motors produce the command
         if scenario.realism.active:
             seeds = [s for _, s in runs]
-            self.real = _Realism(scenario.realism, seeds, N, n, scenario.period, robot.gear_ratios)
+            self.real = _Realism(scenario.realism, seeds, N, n, scenario.timing.period, robot.gear_ratios)
             self.TAU_MOTOR = np.zeros((B, N, n))
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
-        viscous = scenario.viscous_friction_known
-
-        def nominal() -> NominalModel:
-            return NominalModel.from_robot(robot, viscous_friction=viscous)
-
         self.groups = []  # (stacked controller, global run indices), in first-appearance order
         for name in dict.fromkeys(c for c, _ in runs):
             idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
-            self.groups.append([stack(name, nominal, design, len(idx)), idx])
+            self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), idx])
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
         # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
         # rollout stops that plant after the step. A period that ends no later (period 0 from time 0 with one
         # substep) would hide a reset from the rollout's time check, so it steps plant by plant.
         self._reset_end = 0.0
-        for _ in range(scenario.physics_substeps):
+        for _ in range(scenario.timing.physics_substeps):
             self._reset_end += h
         self.event_periods = {k for k, _ in self.at}
         self.disturbance_start = events[0][0] if events else None
@@ -190,8 +184,8 @@ class _Batch:
                 mujoco.mj_getState(p.model, p.data, row, _FULL)
             self._pool = mujoco.rollout.Rollout(nthread=threads)
             self._scratch = [mujoco.MjData(m0) for _ in range(max(1, threads))]
-            self._control = np.zeros((B, scenario.physics_substeps, mujoco.mj_stateSize(m0, _CONTROL)))
-            self._out = np.zeros((B, scenario.physics_substeps, nstate))
+            self._control = np.zeros((B, scenario.timing.physics_substeps, mujoco.mj_stateSize(m0, _CONTROL)))
+            self._out = np.zeros((B, scenario.timing.physics_substeps, nstate))
 
     # ------------------------------------------------------------------ the loop
     def close(self) -> None:
@@ -225,7 +219,7 @@ class _Batch:
     def _loop(self, messages: list[str]) -> None:
         """The periods: the single-run loop's per-period path, each step for every live run at once."""
         sc, io = self.sc, self.io
-        B, N, n = len(self.runs), sc.steps, sc.robot.n
+        B, N, n = len(self.runs), sc.timing.steps, sc.robot.n
         q_r, qd_r, qdd_r, TAU, real = self.q_r, self.qd_r, self.qdd_r, self.TAU, self.real
         live = np.ones(B, dtype=bool)
         alive = list(range(B))
@@ -274,7 +268,7 @@ class _Batch:
 
     def _check_states(self, k: int, q: np.ndarray, qd: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
-        max_error = self.sc.max_error
+        max_error = self.sc.limits.max_error
         finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
         over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
         bad = live & (~finite | over)
@@ -286,7 +280,7 @@ class _Batch:
 
     def _check_torques(self, k: int, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose command at sample k is non-finite or above the limit; the runs still live."""
-        max_torque = self.sc.max_torque
+        max_torque = self.sc.limits.max_torque
         peak = np.abs(self.TAU[:, k]).max(axis=1)
         bad = live & ~(peak <= max_torque)  # also true for NaN
         if not bad.any():
@@ -300,7 +294,7 @@ class _Batch:
         period without events), and the torque at the period's end."""
         if k not in self.event_periods:
             return None, None, dist_now
-        due = [self.at.get((k, s)) for s in range(self.sc.physics_substeps)]
+        due = [self.at.get((k, s)) for s in range(self.sc.timing.physics_substeps)]
         after = []
         for events in due:
             dist_now = self._sum(events, dist_now)
@@ -327,7 +321,7 @@ class _Batch:
         if due is not None and due[0]:
             self._apply(i, due[0], hold)
         mujoco.mj_step(m, d)
-        for s in range(1, self.sc.physics_substeps):
+        for s in range(1, self.sc.timing.physics_substeps):
             if due is not None and due[s]:
                 self._apply(i, due[s], after[s])
             mujoco.mj_step(m, d)
@@ -367,7 +361,7 @@ class _Batch:
             control,
             control_spec=_CONTROL,
             skip_checks=True,
-            nstep=self.sc.physics_substeps,
+            nstep=self.sc.timing.physics_substeps,
             state=out,
         )
         end = out[:, -1]
@@ -418,7 +412,7 @@ class _Batch:
             scenario=sc.name,
             controller=c,
             seed=seed,
-            control_rate=sc.control_rate,
+            control_rate=sc.timing.control_rate,
             joint_names=sc.robot.joints,
             t=self.t[:L].copy(),
             q=self.Q[i, :L].copy(),
@@ -432,7 +426,7 @@ class _Batch:
             tau_dist=self.TAU_DIST[:L].copy(),
             robust=self.ROBUST[i, :L].copy(),
             diverged=bool(reason),
-            diverged_time=float(L * sc.period) if reason else None,
+            diverged_time=float(L * sc.timing.period) if reason else None,
             reason=reason,
             plant_parameters=dict(p.parameters),
             plant_factors=dict(p.factors),

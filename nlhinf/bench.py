@@ -100,8 +100,8 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
         "robot_card": str(scenario.robot.card_path),
         "controller": controller,
         "seed": tape.seed,
-        "control_rate_hz": scenario.control_rate,
-        "physics_timestep_s": scenario.physics_timestep,
+        "control_rate_hz": scenario.timing.control_rate,
+        "physics_timestep_s": scenario.timing.physics_timestep,
         "joint_names": list(scenario.robot.joints),
         "plant_parameters": tape.plant_parameters,
         "plant_factors": tape.plant_factors,
@@ -429,7 +429,7 @@ def _plan(scenarios: Sequence[Scenario], seeds: Callable, controllers: Sequence[
     for sc in scenarios:
         designs[sc.name], predictions[sc.name] = prepare(sc)
         seed_lists[sc.name] = tuple(seeds(sc))
-        names = tuple(resolve_controller(c) for c in (controllers or sc.bench_controllers or CONTROLLERS))
+        names = tuple(resolve_controller(c) for c in (controllers or sc.bench.controllers or CONTROLLERS))
         chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
         if "rnlpid" in chosen[sc.name] and seed_lists[sc.name]:
             layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name])

@@ -47,7 +47,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .controllers import RNLPID, Design
-from .dynamics import NominalModel, RigidBodyDynamics
+from .dynamics import RigidBodyDynamics
 from .scenario import Scenario
 
 __all__ = ["LayerVerdict", "visited_layer"]
@@ -107,10 +107,10 @@ def _grid(scenario: Scenario) -> np.ndarray:
     events = [0.0, *(d.start for d in scenario.disturbances)]
     if scenario.payload is not None:
         events.append(scenario.payload.time)
-    after = scenario.period * 2.0 ** np.arange(0, 40)
+    after = scenario.timing.period * 2.0 ** np.arange(0, 40)
     refined = [e + after for e in events]
-    t = np.concatenate([np.linspace(0.0, scenario.duration, GRID + 1), events, *refined])
-    return np.unique(t[(t >= 0.0) & (t <= scenario.duration)])
+    t = np.concatenate([np.linspace(0.0, scenario.timing.duration, GRID + 1), events, *refined])
+    return np.unique(t[(t >= 0.0) & (t <= scenario.timing.duration)])
 
 
 def _plant_terms(scenario: Scenario, factors: Mapping[str, float], t, q, qd):
@@ -152,8 +152,8 @@ def _setup(scenario: Scenario, design: Design, plants: Sequence[Mapping[str, flo
     tau_d = np.zeros((len(t), n))
     for d in scenario.disturbances:
         tau_d[t >= d.start - 1e-12, d.joint] += d.torque
-    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
-    ctrl = RNLPID(NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known), design)
+    nominal = scenario.nominal_model()
+    ctrl = RNLPID(scenario.nominal_model(), design)
     Mh, Nh, K, BP = (np.empty((len(t), *s)) for s in ((n, n), (n,), (n, 3 * n), (n, 3 * n)))
     for i in range(len(t)):
         nominal.update(q[i], qd[i])

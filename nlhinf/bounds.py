@@ -79,11 +79,11 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
     """
     robot = scenario.robot
     n = robot.n
-    t = np.arange(scenario.steps + 1) * scenario.period
+    t = np.arange(scenario.timing.steps + 1) * scenario.timing.period
     _, _, qdd_r = scenario.reference.sample(t)
     Q_max = float(np.linalg.norm(qdd_r, axis=1).max())
 
-    tc = np.linspace(0.0, scenario.duration, scenario.bound_configurations)
+    tc = np.linspace(0.0, scenario.timing.duration, scenario.uncertainty.bound_configurations)
     qs, _, _ = scenario.reference.sample(tc)
     qs = np.unique(np.round(qs, 12), axis=0)
     zero = np.zeros(n)
@@ -91,11 +91,13 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
     for q in qs:
         nominal.update(q, zero)
         nominal_terms.append((nominal.M.copy(), nominal.gravity(), nominal.christoffel()))
-    U = _directions(n, scenario.bound_directions)
+    U = _directions(n, scenario.uncertainty.bound_directions)
 
     alpha = M_bar = gamma_v = gamma_g = gamma_d = 0.0
     coulomb = 0.0
-    for factors in box_vertices(scenario.bound_parameters, scenario.fraction, scenario.bound_vertices):
+    for factors in box_vertices(
+        scenario.uncertainty.bound_parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
+    ):
         model = compile_perturbed(robot, factors)
         plant = RigidBodyDynamics(robot, model, viscous_friction=True)
         gamma_d = max(gamma_d, float(np.abs(model.dof_damping - nominal.damping).max()))

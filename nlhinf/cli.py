@@ -10,7 +10,6 @@ status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -105,7 +104,9 @@ def _run(args: argparse.Namespace) -> int:
         from .boundary_layer import visited_layer
         from .plant import draw_factors
 
-        (verdict,) = visited_layer(scenario, design, [draw_factors(scenario.randomised, scenario.fraction, args.seed)])
+        (verdict,) = visited_layer(
+            scenario, design, [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, args.seed)]
+        )
         layer = {args.seed: verdict}
     _warn(scenario, prediction, (args.controller,), layer)
     tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
@@ -115,8 +116,8 @@ def _run(args: argparse.Namespace) -> int:
             "scenario": scenario.name,
             "controller": args.controller,
             "seed": args.seed,
-            "control_rate_hz": scenario.control_rate,
-            "physics_timestep_s": scenario.physics_timestep,
+            "control_rate_hz": scenario.timing.control_rate,
+            "physics_timestep_s": scenario.timing.physics_timestep,
             "plant_parameters": tape.plant_parameters,
             "plant_factors": tape.plant_factors,
             "weights": _weights_dict(scenario),
@@ -129,7 +130,7 @@ def _run(args: argparse.Namespace) -> int:
         json.dump(strict_json(result), sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
         return 0
-    print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.control_rate:g} Hz")
+    print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.timing.control_rate:g} Hz")
     print("plant factors: " + "  ".join(f"{k}={v:.4f}" for k, v in tape.plant_factors.items()))
     if tape.diverged:
         print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
@@ -160,7 +161,7 @@ def _warn(scenario, prediction, controllers, layer=None) -> None:
     for c in [c for c in prediction.chattering() if c in controllers]:
         print(
             f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.robust.epsilon:g} is too thin "
-            f"for {scenario.control_rate:g} Hz; its robust term chatters (layer radius "
+            f"for {scenario.timing.control_rate:g} Hz; its robust term chatters (layer radius "
             f"{prediction.layer_radius[c]:.3g}, relay growth {prediction.relay_growth[c]:.3g} per sample)",
             file=sys.stderr,
         )
@@ -171,9 +172,9 @@ def _check(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     if args.rate is not None:
-        scenario = dataclasses.replace(scenario, control_rate=args.rate)
+        scenario = scenario.replace(timing=dict(control_rate=args.rate))
     design, pred = prepare(scenario, policy=False)
-    print(f"{scenario.name} at {scenario.control_rate:g} Hz (frozen gains along the reference, box vertices)")
+    print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
     print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
     for c, r in pred.radius.items():
         layer = pred.layer_radius.get(c)
@@ -192,10 +193,12 @@ def _check(args: argparse.Namespace) -> int:
         _check_layer(scenario, design, args)
     if args.rule:
         wu = min_control_weight(scenario, b)
-        print(f"rule at {scenario.control_rate:g} Hz: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
+        print(f"rule at {scenario.timing.control_rate:g} Hz: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
         if "rnlpid" not in pred.undesignable:
             eps = min_boundary_layer(scenario, design)
-            print(f"rule at {scenario.control_rate:g} Hz with this scenario's weights: smallest epsilon = {eps:g}")
+            print(
+                f"rule at {scenario.timing.control_rate:g} Hz with this scenario's weights: smallest epsilon = {eps:g}"
+            )
     return 1 if pred.unstable() else 0
 
 
@@ -214,14 +217,16 @@ def _check_layer(scenario, design, args: argparse.Namespace) -> None:
         f"{'relay':>8s}  {'verdict':10s}peak |e| (rad) of the reduced model"
     )
     seeds = range(args.seeds)
-    plants = [draw_factors(scenario.randomised, scenario.fraction, s) for s in seeds]
+    plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
     for s, v in zip(seeds, visited_layer(scenario, design, plants) if plants else []):
         print(
             f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
             f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict:10s}" + "  ".join(f"{p:.4e}" for p in v.peak_error)
         )
     if args.vertices:
-        vertices = box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices)
+        vertices = box_vertices(
+            scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
+        )
         counts: dict[str, int] = {}
         for v in visited_layer(scenario, design, vertices):
             counts[v.verdict] = counts.get(v.verdict, 0) + 1
@@ -235,7 +240,7 @@ def _converge(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     design, _ = prepare(scenario, policy=False)
     result = converge(scenario, design, seeds=tuple(range(args.seeds)))
-    print(format_convergence(result, (scenario.integrator, scenario.physics_substeps)))
+    print(format_convergence(result, (scenario.timing.integrator, scenario.timing.physics_substeps)))
     best = result.cheapest()
     print(f"cheapest converged setting: {best[0]} x {best[1]}" if best else "no candidate converged")
     return 0
@@ -245,12 +250,12 @@ def _robustness(args: argparse.Namespace) -> int:
     from .robustness import parse_axis, profile, summary_table, write_profile
 
     scenario = load_scenario(args.scenario)
-    axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness)
+    axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
     if not axes:
         raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
     if args.resume and args.overwrite:
         raise ScenarioError("--resume and --overwrite exclude each other")
-    seeds = range(args.seeds if args.seeds is not None else scenario.robustness_seeds)
+    seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
     out = Path(args.out)
     mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
     with ResultsFolder(out, mode) as folder:
@@ -317,7 +322,7 @@ def _bench(args: argparse.Namespace) -> int:
     scenarios = [load_scenario(n) for n in names]
 
     def seeds(sc):
-        n = args.seeds if args.seeds is not None else (sc.bench_seeds or DEFAULT_SEEDS)
+        n = args.seeds if args.seeds is not None else (sc.bench.seeds or DEFAULT_SEEDS)
         return range(args.first_seed, args.first_seed + n)
 
     mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
@@ -360,15 +365,15 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
         return tables, True
     try:
         for sc in scenarios:
-            if not sc.robustness:
+            if not sc.robustness.axes:
                 continue
-            print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness)}", file=sys.stderr)
-            n = args.seeds if args.seeds is not None else sc.robustness_seeds
+            print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness.axes)}", file=sys.stderr)
+            n = args.seeds if args.seeds is not None else sc.robustness.seeds
             # the bench's overwrite has removed robustness/: "new" there, unless resuming
             with ResultsFolder(out / "robustness" / sc.name, "resume" if args.resume else "new") as folder:
                 result = profile(
                     sc,
-                    sc.robustness,
+                    sc.robustness.axes,
                     seeds=range(n),
                     workers=args.workers,
                     controllers=_controllers(args.controllers),
@@ -410,14 +415,14 @@ def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[st
     if not args.no_speed and not sweep.interrupted:
         from .speed import format_speed, measure_batch_speed, measure_speed
 
-        timed = [sc for sc in scenarios if sc.bench_controllers is None]
+        timed = [sc for sc in scenarios if sc.bench.controllers is None]
         single = {
-            sc.name: measure_speed(sc, sweep.designs[sc.name], duration=0.5 if sc.control_rate > 1e4 else 2.0)
+            sc.name: measure_speed(sc, sweep.designs[sc.name], duration=0.5 if sc.timing.control_rate > 1e4 else 2.0)
             for sc in timed
         }
         batched = {
             sc.name: measure_batch_speed(
-                sc, sweep.designs[sc.name], duration=0.1 if sc.control_rate > 1e4 else 1.0, runs=16, repeats=1
+                sc, sweep.designs[sc.name], duration=0.1 if sc.timing.control_rate > 1e4 else 1.0, runs=16, repeats=1
             )
             for sc in timed
         }

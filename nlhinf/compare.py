@@ -147,7 +147,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran and c not in result.undesignable]
     lines = [
         f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
-        f"control at {sc.control_rate:g} Hz, physics step {sc.physics_timestep * 1e3:g} ms",
+        f"control at {sc.timing.control_rate:g} Hz, physics step {sc.timing.physics_timestep * 1e3:g} ms",
         "",
         f"Median [interquartile range] over seeds; diverged runs are counted, not included. "
         f"Each row rests on the runs that finished without diverging, of {len(result.seeds)}.",

@@ -14,7 +14,6 @@ agrees only if it diverges where the reference does.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,10 +76,10 @@ def converge(
 ) -> Convergence:
     """Compare each candidate's peak errors with the 16x finer RK4 reference (module docstring)."""
     names = [c for c in (controllers or CONTROLLERS) if CONTROLLERS[c].undesignable(design) is None]
-    ref_setting = ("rk4", 16 * scenario.physics_substeps)
+    ref_setting = ("rk4", 16 * scenario.timing.physics_substeps)
 
     def with_physics(integrator: str, substeps: int) -> Scenario:
-        return dataclasses.replace(scenario, integrator=integrator, physics_substeps=substeps)
+        return scenario.replace(timing=dict(integrator=integrator, physics_substeps=substeps))
 
     ref = {(c, s): _peaks(with_physics(*ref_setting), design, c, s) for c in names for s in seeds}
     errors: dict[tuple[str, int], dict[str, float]] = {}

@@ -35,7 +35,6 @@ import numpy as np
 from .bounds import compute_bounds
 from .controllers import CONTROLLERS, Bounds, Design
 from .data import code_version
-from .dynamics import NominalModel
 from .scenario import Realism, Scenario, ScenarioError
 from .stability import Prediction, _frozen_states, _plant_inertia_ratios, predict
 from .synthesis import synthesize
@@ -53,14 +52,14 @@ def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
         If the weights are not admissible.
     """
     robot = scenario.robot
-    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
+    nominal = scenario.nominal_model()
     rob = scenario.robust
     if bounds is None:
         bounds = Bounds(**rob.bounds) if rob.bounds is not None else compute_bounds(scenario, nominal)
     model = nominal.model
     home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
     return Design(
-        period=scenario.period,
+        period=scenario.timing.period,
         nlpid=synthesize(scenario.weights),
         nlpd=synthesize(scenario.weights.without_integral()),
         home=home,
@@ -69,7 +68,7 @@ def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
         Phi=rob.Phi,
         phi=rob.phi,
         layer_scale=rob.layer_scale,
-        coriolis_in_integral=scenario.coriolis_in_integral,
+        coriolis_in_integral=scenario.controller.coriolis_in_integral,
     )
 
 
@@ -105,7 +104,7 @@ def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
     float
         ``w_u``, rounded up to two significant digits.
     """
-    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    nominal = scenario.nominal_model()
     ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
     linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
     n = scenario.robot.n
@@ -120,7 +119,7 @@ def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
 
 def min_boundary_layer(scenario: Scenario, design: Design) -> float:
     """Design rule for the RNL PID's ``epsilon`` at the scenario's rate, rounded up to two digits."""
-    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    nominal = scenario.nominal_model()
     ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
 
     def ok(eps: float) -> bool:
@@ -168,12 +167,10 @@ def design_key(scenario: Scenario) -> str:
     check's map carries the delay line), the plants' draw (deviation scale,
     fixed factors) and the refuse/warn policy (applied after the cache).
     """
-    plain = replace(
-        scenario,
+    plain = scenario.replace(
         realism=Realism(delay=scenario.realism.delay),
-        deviation_scale=1.0,
-        fixed_factors=(),
-        stability_action="refuse",
+        uncertainty=dict(deviation_scale=1.0, fixed_factors=()),
+        stability=dict(action="refuse"),
     )
     return f"{plain.content_hash}-{code_version()}"
 
@@ -216,10 +213,10 @@ def prepare(
         if c in prediction.undesignable:
             raise ScenarioError(f"scenario {scenario.name}: {c} cannot be designed: {prediction.undesignable[c]}")
     bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
-    if bad and scenario.stability_action == "refuse":
+    if bad and scenario.stability.action == "refuse":
         c = bad[0]
         raise ScenarioError(
-            f"scenario {scenario.name}: the {scenario.control_rate:g} Hz sampled loop of {c} "
+            f"scenario {scenario.name}: the {scenario.timing.control_rate:g} Hz sampled loop of {c} "
             f"is predicted unstable ({prediction.why_unstable(c)})"
         )
     return design, prediction

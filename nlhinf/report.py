@@ -355,11 +355,11 @@ def sensitivity(comp: Comparison, controller: str) -> list[tuple[str, float, flo
     sc = comp.scenario
     peaks = _overall_peak(comp, controller)
     keep = np.isfinite(peaks)
-    if keep.sum() < 4 or not sc.randomised:
+    if keep.sum() < 4 or not sc.uncertainty.parameters:
         return []
-    factors = np.array([[sc.factors(s)[p] for p in sc.randomised] for s in comp.seeds])[keep]
+    factors = np.array([[sc.factors(s)[p] for p in sc.uncertainty.parameters] for s in comp.seeds])[keep]
     out = []
-    for j, name in enumerate(sc.randomised):
+    for j, name in enumerate(sc.uncertainty.parameters):
         rho, p = spearmanr(factors[:, j], peaks[keep])
         out.append((name, float(rho), float(p)))
     return sorted(out, key=lambda r: -abs(r[1]) if np.isfinite(r[1]) else 0.0)

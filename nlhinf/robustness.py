@@ -102,18 +102,19 @@ def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario
     if axis == "rate":
         if not 0 < level <= 1e7:
             raise ScenarioError(f"--axis rate: {level:g} Hz is not a control rate")
-        return dataclasses.replace(scenario, name=name, control_rate=level)
+        return scenario.replace(name=name, timing=dict(control_rate=level))
     if axis == "deviation":
-        if not 0 <= level * scenario.fraction < 1:
+        fraction = scenario.uncertainty.fraction
+        if not 0 <= level * fraction < 1:
             raise ScenarioError(
-                f"--axis deviation: {level:g} times the ±{scenario.fraction:.0%} draw leaves no parameter positive"
+                f"--axis deviation: {level:g} times the ±{fraction:.0%} draw leaves no parameter positive"
             )
-        return dataclasses.replace(scenario, name=name, deviation_scale=float(level))
+        return scenario.replace(name=name, uncertainty=dict(deviation_scale=float(level)))
     factor = float(level)
     if not 0 < factor < 2:
         raise ScenarioError(f"--axis {axis}: factor {level:g} is not within (0, 2)")
     # one parameter at a time: the others nominal (nothing drawn), this one scaled
-    return dataclasses.replace(scenario, name=name, randomised=(), fixed_factors=((axis[6:], factor),))
+    return scenario.replace(name=name, uncertainty=dict(parameters=(), fixed_factors=((axis[6:], factor),)))
 
 
 @dataclass(frozen=True)
@@ -192,7 +193,7 @@ def profile(
     names = tuple(controllers or CONTROLLERS)
     # a level the sampled-data check calls unstable is run (warned), so that its failures are observed
     variants = {
-        (axis, lv): dataclasses.replace(variant(scenario, axis, lv, i), stability_action="warn")
+        (axis, lv): variant(scenario, axis, lv, i).replace(stability=dict(action="warn"))
         for axis, levels in axes
         for i, lv in enumerate(levels)
     }
@@ -358,7 +359,7 @@ _AXIS_TITLES = {
 def plain_level(scenario: Scenario, axis: str) -> float:
     """The level of ``axis`` that is the plain scenario."""
     if axis == "rate":
-        return scenario.control_rate
+        return scenario.timing.control_rate
     if axis.startswith("param:"):
         return 1.0
     return PLAIN_LEVELS[axis]
@@ -374,9 +375,9 @@ def _departures(axis: str, levels: Sequence[float], plain: float) -> list[float]
 
 def _level_text(scenario: Scenario, axis: str, level: float) -> str:
     if axis == "deviation":
-        return f"±{level * scenario.fraction:.0%}"
+        return f"±{level * scenario.uncertainty.fraction:.0%}"
     if axis == "delay":
-        return f"{level:g} ({level * scenario.period * 1e3:.3g} ms)"
+        return f"{level:g} ({level * scenario.timing.period * 1e3:.3g} ms)"
     return f"{level:g}"
 
 

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from .dynamics import NominalModel
 from .plant import Payload, PhysicsOptions, Plant, build_plant, draw_factors
 from .robots import Robot
 from .trajectories import Reference
@@ -32,8 +33,17 @@ __all__ = [
     "PHI_VELOCITIES",
     "Payload",
     "Robust",
+    "Bench",
+    "ControllerOptions",
+    "Limits",
+    "Nominal",
+    "Profile",
+    "Realism",
     "Scenario",
     "ScenarioError",
+    "Stability",
+    "Timing",
+    "Uncertainty",
 ]
 
 
@@ -176,86 +186,25 @@ class Robust:
 
 
 @dataclass(frozen=True)
-class Scenario:
-    """A validated scenario (see the shipped files for every field's meaning)."""
+class Timing:
+    """How long a run lasts and how it is sampled and integrated (the scenario's top-level keys).
 
-    name: str
-    description: str
-    path: Path
-    robot: Robot
+    Attributes
+    ----------
+    duration : float
+        s, simulated time of a run.
+    control_rate : float
+        Hz, the controller's sampling rate (the torque is held between samples).
+    physics_substeps : int
+        MuJoCo steps per control period.
+    integrator : str
+        MuJoCo integrator name (:data:`nlhinf.plant.INTEGRATORS`).
+    """
+
     duration: float
     control_rate: float
-    physics_substeps: int
-    integrator: str
-    reference: Reference
-    disturbances: tuple[Disturbance, ...]
-    payload: Payload | None
-    weights: Weights
-    robust: Robust
-    fraction: float
-    randomised: tuple[str, ...]
-    bound_parameters: tuple[str, ...]
-    bound_configurations: int
-    bound_vertices: int
-    bound_directions: int
-    max_error: float
-    max_torque: float
-    stability_action: str
-    viscous_friction_known: bool
-    coriolis_in_integral: bool = True
-    realism: Realism = Realism()
-    #: (parameter, factor) pairs applied on top of the seed's draw (a one-at-a-time robustness axis)
-    fixed_factors: tuple[tuple[str, float], ...] = ()
-    #: the plants' deviations from nominal as a multiple of the seed's draw, ``1 + s (f - 1)``: the
-    #: design still assumes the ±fraction box (a robustness axis; 1: the plain scenario)
-    deviation_scale: float = 1.0
-    bench_seeds: int | None = None
-    bench_controllers: tuple[str, ...] | None = None
-    #: the robustness profile ``make bench`` runs for this scenario: (axis, levels) pairs and seeds
-    #: (``[robustness]``; :mod:`nlhinf.robustness`)
-    robustness: tuple[tuple[str, tuple[float, ...]], ...] = ()
-    robustness_seeds: int = 8
-    base: str | None = None
-    base_changes: tuple[str, ...] = ()
-
-    @property
-    def content_hash(self) -> str:
-        """Hash of everything a run of this scenario depends on: its fields, the robot card and the MJCF file.
-
-        Name, description and file path are left out (renaming a file does not
-        change its runs); ``--resume`` reuses a run only for an equal hash.
-        """
-        h = hashlib.sha256()
-        skip = {
-            "name",
-            "description",
-            "path",
-            "base",
-            "base_changes",
-            "bench_seeds",
-            "bench_controllers",
-            "robustness",
-            "robustness_seeds",
-        }
-        for f in dataclasses.fields(self):
-            if f.name not in skip:
-                h.update(f.name.encode())
-                _hash_value(h, getattr(self, f.name))
-        h.update(self.robot.mjcf_path.read_bytes())
-        return h.hexdigest()[:16]
-
-    def runs_as_base(self, reads: frozenset[str]) -> bool:
-        """Whether a controller that reads the ``reads`` tables (beyond the shared ones) runs here as in the base.
-
-        Every controller reads every table but ``robust`` and ``controller``
-        (:data:`CONTROLLER_TABLES`); ``bench`` changes no run. A derived
-        scenario that changes only tables a controller does not read gives
-        that controller's runs bit for bit.
-        """
-        if self.base is None:
-            return False
-        changed = set(self.base_changes) - {"bench"}
-        return changed <= CONTROLLER_TABLES - reads
+    physics_substeps: int = 1
+    integrator: str = "rk4"
 
     @property
     def period(self) -> float:
@@ -277,21 +226,265 @@ class Scenario:
         """The plant's physics step and integrator."""
         return PhysicsOptions(self.physics_timestep, self.integrator)
 
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """How the plants depart from the nominal model, and the box the Section 5 bounds cover (``[uncertainty]``).
+
+    Attributes
+    ----------
+    fraction : float
+        Every randomised parameter is drawn within ``+-fraction`` of nominal.
+    parameters : tuple of str
+        The randomised parameters (names of :meth:`nlhinf.robots.Robot.parameters`).
+    bound_parameters : tuple of str
+        The parameters the RNL PID's bounds are computed over (a subset, or all of ``parameters``).
+    bound_configurations : int
+        Points along the reference at which the bounds are evaluated.
+    bound_vertices : int
+        Box vertices sampled per configuration (all of them when fewer).
+    bound_directions : int
+        Unit velocity directions for the velocity bound.
+    fixed_factors : tuple of (str, float)
+        (parameter, factor) pairs applied on top of the seed's draw (a one-at-a-time robustness axis).
+    deviation_scale : float
+        The plants' deviations from nominal as a multiple of the seed's draw, ``1 + s (f - 1)``;
+        the design still assumes the ``+-fraction`` box (a robustness axis; 1: the plain scenario).
+    """
+
+    fraction: float
+    parameters: tuple[str, ...]
+    bound_parameters: tuple[str, ...]
+    bound_configurations: int = 41
+    bound_vertices: int = 256
+    bound_directions: int = 64
+    fixed_factors: tuple[tuple[str, float], ...] = ()
+    deviation_scale: float = 1.0
+
     def factors(self, seed: int) -> dict[str, float]:
         """The plant's parameter factors for ``seed``: its draw, then the fixed factors on top."""
-        factors = draw_factors(self.randomised, self.fraction, seed)
+        factors = draw_factors(self.parameters, self.fraction, seed)
         if self.deviation_scale != 1.0:
             factors = {k: 1.0 + self.deviation_scale * (f - 1.0) for k, f in factors.items()}
         factors.update(self.fixed_factors)
         return factors
 
+
+@dataclass(frozen=True)
+class Limits:
+    """What ends a run as diverged (``[limits]``).
+
+    Attributes
+    ----------
+    max_error : float
+        rad, the largest joint tracking error.
+    max_torque : float
+        N m, the largest commanded joint torque.
+    """
+
+    max_error: float
+    max_torque: float
+
+
+@dataclass(frozen=True)
+class Stability:
+    """What a sweep does when the sampled-data check predicts an unstable loop (``[stability]``).
+
+    Attributes
+    ----------
+    action : str
+        ``"refuse"``: stop with the verdict before any run; ``"warn"``: run anyway.
+    """
+
+    action: str = "refuse"
+
+
+@dataclass(frozen=True)
+class Nominal:
+    """What the controllers' nominal model knows (``[nominal]``).
+
+    Attributes
+    ----------
+    viscous_friction : bool
+        Whether the controllers' N includes the card's nominal viscous joint damping
+        (the plant always has it).
+    """
+
+    viscous_friction: bool = True
+
+
+@dataclass(frozen=True)
+class ControllerOptions:
+    """Options of the paper's controllers (``[controller]``).
+
+    Attributes
+    ----------
+    coriolis_in_integral : bool
+        Whether K_I keeps its ``Mhat^-1 Chat T3`` part (eq. 19 does); False is an ablation
+        that removes the Coriolis coupling of the integral channel only.
+    """
+
+    coriolis_in_integral: bool = True
+
+
+@dataclass(frozen=True)
+class Bench:
+    """What a sweep of this scenario runs when the command line does not say (``[bench]``).
+
+    Attributes
+    ----------
+    seeds : int or None
+        Seeds 0 .. seeds-1 (None: the sweep's default).
+    controllers : tuple of str, or None
+        The controllers a sweep is limited to (None: all).
+    """
+
+    seeds: int | None = None
+    controllers: tuple[str, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Profile:
+    """The robustness profile ``make bench`` runs for this scenario (``[robustness]``; :mod:`nlhinf.robustness`).
+
+    Attributes
+    ----------
+    axes : tuple of (str, tuple of float)
+        (axis, levels) pairs, one knob at a time.
+    seeds : int
+        Seeds 0 .. seeds-1 at every level.
+    """
+
+    axes: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    seeds: int = 8
+
+
+#: Fields of a scenario that change no run (left out of its content hash).
+_NOT_HASHED = frozenset({"name", "description", "path", "base", "base_changes", "bench", "robustness"})
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: one typed group per table of its file (see the shipped files for each field).
+
+    Attributes
+    ----------
+    name, description : str
+        The scenario's name (it names folders and files) and a line about it.
+    path : Path
+        The file it was read from.
+    robot : Robot
+        The arm and its card.
+    timing : Timing
+        Duration, control rate, physics substeps and integrator.
+    reference : Reference
+        The joint trajectory to track.
+    disturbances : tuple of Disturbance
+        Step torques unknown to the controllers.
+    payload : Payload or None
+        A mass picked up during the run.
+    weights : Weights
+        The H-infinity performance weights.
+    robust : Robust
+        The RNL PID's robust term.
+    uncertainty : Uncertainty
+        The plants' randomisation and the bounds' box.
+    limits : Limits
+        What ends a run as diverged.
+    stability : Stability
+        What to do with a predicted-unstable loop.
+    nominal : Nominal
+        What the nominal model knows.
+    controller : ControllerOptions
+        Options of the paper's controllers.
+    realism : Realism
+        Sensing and actuation between plant and controller.
+    bench : Bench
+        A sweep's default seeds and controllers.
+    robustness : Profile
+        The robustness profile of ``make bench``.
+    base : str or None
+        The scenario this one derives from (``base = ...``), and ``base_changes`` the tables it changes.
+    """
+
+    name: str
+    description: str
+    path: Path
+    robot: Robot
+    timing: Timing
+    reference: Reference
+    disturbances: tuple[Disturbance, ...]
+    payload: Payload | None
+    weights: Weights
+    robust: Robust
+    uncertainty: Uncertainty
+    limits: Limits
+    stability: Stability = Stability()
+    nominal: Nominal = Nominal()
+    controller: ControllerOptions = ControllerOptions()
+    realism: Realism = Realism()
+    bench: Bench = Bench()
+    robustness: Profile = Profile()
+    base: str | None = None
+    base_changes: tuple[str, ...] = ()
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with ``changes``; a group (``timing``, ``limits``, ...) may be given as a mapping of its fields.
+
+        ``scenario.replace(timing={"duration": 2.0}, name="short")`` changes the
+        duration and keeps the rest of the timing, as ``dataclasses.replace`` on
+        each level would.
+        """
+        for key, value in changes.items():
+            current = getattr(self, key)
+            if isinstance(value, Mapping) and dataclasses.is_dataclass(current):
+                changes[key] = dataclasses.replace(current, **value)
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def content_hash(self) -> str:
+        """Hash of everything a run of this scenario depends on: its fields, the robot card and the MJCF file.
+
+        Name, description, file path, derivation and the bench and robustness
+        tables are left out (renaming a file does not change its runs);
+        ``--resume`` reuses a run only for an equal hash.
+        """
+        h = hashlib.sha256()
+        for f in dataclasses.fields(self):
+            if f.name not in _NOT_HASHED:
+                h.update(f.name.encode())
+                _hash_value(h, getattr(self, f.name))
+        h.update(self.robot.mjcf_path.read_bytes())
+        return h.hexdigest()[:16]
+
+    def runs_as_base(self, reads: frozenset[str]) -> bool:
+        """Whether a controller that reads the ``reads`` tables (beyond the shared ones) runs here as in the base.
+
+        Every controller reads every table but ``robust`` and ``controller``
+        (:data:`CONTROLLER_TABLES`); ``bench`` changes no run. A derived
+        scenario that changes only tables a controller does not read gives
+        that controller's runs bit for bit.
+        """
+        if self.base is None:
+            return False
+        changed = set(self.base_changes) - {"bench"}
+        return changed <= CONTROLLER_TABLES - reads
+
+    def factors(self, seed: int) -> dict[str, float]:
+        """The plant's parameter factors for ``seed`` (:meth:`Uncertainty.factors`)."""
+        return self.uncertainty.factors(seed)
+
+    def nominal_model(self) -> NominalModel:
+        """The controllers' nominal model: the robot's card, with viscous friction as ``[nominal]`` says."""
+        return NominalModel.from_robot(self.robot, viscous_friction=self.nominal.viscous_friction)
+
     def plant(self, seed: int) -> Plant:
         """The perturbed plant of ``(scenario, seed)``: the same for every controller."""
-        return build_plant(self.robot, self.factors(seed), self.physics)
+        return build_plant(self.robot, self.factors(seed), self.timing.physics)
 
     def plant_from_factors(self, factors: Mapping[str, float]) -> Plant:
         """The plant with the randomised parameters scaled by ``factors`` (a box vertex, say)."""
-        return build_plant(self.robot, factors, self.physics)
+        return build_plant(self.robot, factors, self.timing.physics)
 
 
 def _hash_value(h, value: Any) -> None:

@@ -39,12 +39,20 @@ from .scenario import (
     PHI_VELOCITIES,
     VELOCITY_SOURCES,
     WEIGHT_RANGE,
+    Bench,
+    ControllerOptions,
     Disturbance,
+    Limits,
+    Nominal,
     Payload,
+    Profile,
     Realism,
     Robust,
     Scenario,
     ScenarioError,
+    Stability,
+    Timing,
+    Uncertainty,
 )
 from .trajectories import TRAJECTORIES, Reference
 from .weights import SynthesisError, Weights
@@ -289,7 +297,7 @@ def _realism(rt: _Table) -> Realism:
     return r
 
 
-def _robustness(rt: _Table) -> tuple[tuple[tuple[str, tuple[float, ...]], ...], int]:
+def _robustness(rt: _Table) -> Profile:
     """``[robustness]``: ``seeds`` and one list of levels per axis (each axis and level is checked against
     the scenario once it is built: :func:`nlhinf.robustness.check_axis`)."""
     seeds = rt.integer("seeds", 8, minimum=1, maximum=10_000)
@@ -301,7 +309,7 @@ def _robustness(rt: _Table) -> tuple[tuple[tuple[str, tuple[float, ...]], ...], 
             raise ScenarioError(f"robustness.{key} must be a list of 1 to {MAX_AXIS_LEVELS} numbers")
         axes.append((key, tuple(float(v) for v in levels)))
     rt.finish()
-    return tuple(axes), seeds
+    return Profile(axes=tuple(axes), seeds=seeds)
 
 
 def _robust(rt: _Table, n: int) -> Robust:
@@ -354,8 +362,8 @@ def _reference(ref_t: _Table, robot: Robot) -> Reference:
     return reference
 
 
-def _timing(top: _Table) -> tuple[float, float, int]:
-    """``control_rate``, ``duration`` and ``physics_substeps``, within the run-size limits."""
+def _timing(top: _Table) -> Timing:
+    """``duration``, ``control_rate``, ``physics_substeps`` and ``integrator``, within the run-size limits."""
     control_rate = top.number("control_rate", positive=True, hi=1e7)
     duration = top.number("duration", positive=True)
     substeps = top.integer("physics_substeps", 1, maximum=MAX_SUBSTEPS)
@@ -366,7 +374,8 @@ def _timing(top: _Table) -> tuple[float, float, int]:
             f"long for one run (at most {MAX_STEPS:g} and {MAX_PHYSICS_STEPS:g})"
         )
 
-    return control_rate, duration, substeps
+    integrator = top.string("integrator", "rk4", choices=tuple(INTEGRATORS))
+    return Timing(duration=duration, control_rate=control_rate, physics_substeps=substeps, integrator=integrator)
 
 
 def _disturbances(top: _Table, robot: Robot, duration: float) -> tuple[Disturbance, ...]:
@@ -444,7 +453,7 @@ def _weights(top: _Table, n: int) -> Weights:
     return weights
 
 
-def _uncertainty(top: _Table, robot: Robot) -> tuple[float, list[str], list[str], int, int, int]:
+def _uncertainty(top: _Table, robot: Robot) -> Uncertainty:
     """``[uncertainty]``: the plant's randomisation and the box the bounds are computed over."""
     ut = top.table("uncertainty")
     # Beyond +-50 % a mass or a length could approach zero: no physical plant, no meaningful bound.
@@ -455,19 +464,25 @@ def _uncertainty(top: _Table, robot: Robot) -> tuple[float, list[str], list[str]
     bound_vertices = ut.integer("bound_vertices", 256, maximum=MAX_BOUND_VERTICES)
     bound_directions = ut.integer("bound_directions", 64, minimum=2, maximum=MAX_BOUND_DIRECTIONS)
     ut.finish()
+    return Uncertainty(
+        fraction=fraction,
+        parameters=tuple(names),
+        bound_parameters=tuple(bound_names),
+        bound_configurations=bound_configurations,
+        bound_vertices=bound_vertices,
+        bound_directions=bound_directions,
+    )
 
-    return fraction, names, bound_names, bound_configurations, bound_vertices, bound_directions
 
-
-def _limits(lt: _Table, robot) -> tuple[float, float]:
+def _limits(lt: _Table, robot: Robot) -> Limits:
     """``[limits]``: the tracking error (rad) and commanded torque (N m) that end a run as diverged."""
     max_error = lt.number("max_error", 3.0, positive=True)
     max_torque = lt.number("max_torque", robot.runaway_torque, positive=True)
     lt.finish()
-    return max_error, max_torque
+    return Limits(max_error=max_error, max_torque=max_torque)
 
 
-def _switches(top: _Table) -> tuple[str, bool, bool]:
+def _switches(top: _Table) -> tuple[Stability, Nominal, ControllerOptions]:
     """``[stability] action``, ``[nominal] viscous_friction`` and ``[controller] coriolis_in_integral``."""
     st = top.table("stability", required=False)
     action = st.string("action", "refuse", choices=("refuse", "warn"))
@@ -478,10 +493,10 @@ def _switches(top: _Table) -> tuple[str, bool, bool]:
     ct = top.table("controller", required=False)
     coriolis_in_integral = ct.boolean("coriolis_in_integral", True)
     ct.finish()
-    return action, viscous, coriolis_in_integral
+    return Stability(action), Nominal(viscous), ControllerOptions(coriolis_in_integral)
 
 
-def _bench(bt: _Table) -> tuple[int | None, tuple[str, ...] | None]:
+def _bench(bt: _Table) -> Bench:
     """``[bench]``: the seeds a sweep runs by default and the controllers it is limited to."""
     seeds = bt.integer("seeds", 0, minimum=1, maximum=100_000) if "seeds" in bt.data else None
     controllers = bt._get("controllers", None)
@@ -490,7 +505,7 @@ def _bench(bt: _Table) -> tuple[int | None, tuple[str, ...] | None]:
             raise ScenarioError("bench.controllers must be a non-empty list of controller names")
         controllers = tuple(controllers)
     bt.finish()
-    return seeds, controllers
+    return Bench(seeds=seeds, controllers=controllers)
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
@@ -509,64 +524,40 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     path = resolve(name_or_path)
     data = read_scenario_data(path)
     top = _Table(data, "scenario")
-    robot = _robot(top, path)
-    n = robot.n
-    reference = _reference(top.table("reference"), robot)
-    control_rate, duration, substeps = _timing(top)
-    disturbances = _disturbances(top, robot, duration)
-    payload = _payload(top, robot, duration)
-    weights = _weights(top, n)
-    robust = _robust(top.table("robust"), n)
-    fraction, names, bound_names, bound_configurations, bound_vertices, bound_directions = _uncertainty(top, robot)
-    max_error, max_torque = _limits(top.table("limits", required=False), robot)
-    action, viscous, coriolis_in_integral = _switches(top)
-    realism = _realism(top.table("realism", required=False))
-    bench_seeds, bench_controllers = _bench(top.table("bench", required=False))
-    robustness, robustness_seeds = _robustness(top.table("robustness", required=False))
-    changes = top._get("base_changes", [])
-
     name = top.string("name", path.stem)
     if not NAME_PATTERN.match(name):
         raise ScenarioError(f"scenario name {name!r} must be 1-100 letters, digits, '_' or '-' (it names folders)")
+    robot = _robot(top, path)
+    timing = _timing(top)
+    stability, nominal, controller = _switches(top)
     scenario = Scenario(
         name=name,
         description=top.string("description", ""),
         path=path,
         robot=robot,
-        duration=duration,
-        control_rate=control_rate,
-        physics_substeps=substeps,
-        integrator=top.string("integrator", "rk4", choices=tuple(INTEGRATORS)),
-        reference=reference,
-        disturbances=disturbances,
-        payload=payload,
-        weights=weights,
-        robust=robust,
-        fraction=fraction,
-        randomised=tuple(names),
-        bound_parameters=tuple(bound_names),
-        bound_configurations=bound_configurations,
-        bound_vertices=bound_vertices,
-        bound_directions=bound_directions,
-        max_error=max_error,
-        max_torque=max_torque,
-        stability_action=action,
-        viscous_friction_known=viscous,
-        coriolis_in_integral=coriolis_in_integral,
-        realism=realism,
-        bench_seeds=bench_seeds,
-        bench_controllers=bench_controllers,
-        robustness=robustness,
-        robustness_seeds=robustness_seeds,
+        timing=timing,
+        reference=_reference(top.table("reference"), robot),
+        disturbances=_disturbances(top, robot, timing.duration),
+        payload=_payload(top, robot, timing.duration),
+        weights=_weights(top, robot.n),
+        robust=_robust(top.table("robust"), robot.n),
+        uncertainty=_uncertainty(top, robot),
+        limits=_limits(top.table("limits", required=False), robot),
+        stability=stability,
+        nominal=nominal,
+        controller=controller,
+        realism=_realism(top.table("realism", required=False)),
+        bench=_bench(top.table("bench", required=False)),
+        robustness=_robustness(top.table("robustness", required=False)),
         base=top.string("base", "") or None,
-        base_changes=tuple(changes),
+        base_changes=tuple(top._get("base_changes", [])),
     )
     top.finish()
-    if scenario.steps < 1:
+    if timing.steps < 1:
         raise ScenarioError("duration is shorter than one control period")
-    if scenario.robustness:
+    if scenario.robustness.axes:
         from .robustness import check_axis
 
-        for axis, levels in scenario.robustness:
+        for axis, levels in scenario.robustness.axes:
             check_axis(axis, levels, scenario, where=f"robustness.{axis}")
     return scenario

@@ -31,7 +31,6 @@ import mujoco
 import numpy as np
 
 from .controllers import CONTROLLERS, Design
-from .dynamics import NominalModel
 from .plant import Plant
 from .scenario import Realism, Scenario
 
@@ -226,22 +225,22 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
         plant = scenario.plant(seed)
     m, d = plant.model, plant.data
     mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home))
-    nominal = NominalModel.from_robot(robot, viscous_friction=scenario.viscous_friction_known)
+    nominal = scenario.nominal_model()
     ctrl = CONTROLLERS[controller](nominal, design)
     io = _Actuation.of(scenario, m, d)
-    N, n = scenario.steps, robot.n
-    t = np.arange(N) * scenario.period
+    N, n = scenario.timing.steps, robot.n
+    t = np.arange(N) * scenario.timing.period
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
     real = None
     if scenario.realism.active:
-        real = _Realism(scenario.realism, [seed], N, n, scenario.period, robot.gear_ratios)
+        real = _Realism(scenario.realism, [seed], N, n, scenario.timing.period, robot.gear_ratios)
     tau = np.zeros((N, n))
     events = _events(scenario)
     tape = Tape(
         scenario=scenario.name,
         controller=controller,
         seed=seed,
-        control_rate=scenario.control_rate,
+        control_rate=scenario.timing.control_rate,
         joint_names=robot.joints,
         t=t,
         q=np.zeros((N, n)),
@@ -267,7 +266,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     finally:
         plant.detach_payload()
     if reason:
-        tape.diverged, tape.diverged_time, tape.reason = True, float(k * scenario.period), reason
+        tape.diverged, tape.diverged_time, tape.reason = True, float(k * scenario.timing.period), reason
     for name in ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau", "tau_applied", "tau_motor", "tau_dist", "robust"):
         setattr(tape, name, getattr(tape, name)[:k])
     return tape
@@ -290,13 +289,13 @@ def _loop(
     """
     m, d = plant.model, plant.data
     N, n = len(tape.t), len(tape.joint_names)
-    h, sub = m.opt.timestep, scenario.physics_substeps
+    h, sub = m.opt.timestep, scenario.timing.physics_substeps
     q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
     tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
     q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
     next_event = 0
     dist_now = np.zeros(n)
-    max_error, max_torque = scenario.max_error, scenario.max_torque
+    max_error, max_torque = scenario.limits.max_error, scenario.limits.max_torque
     history = tau[None]  # the commands so far, as the realism's rows see them
     warnings = tuple(d.warning[w] for w in _BAD_WARNINGS)
     err = np.zeros(n)

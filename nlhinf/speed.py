@@ -9,7 +9,6 @@ in benchmarks, not tests).
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import mujoco
@@ -39,7 +38,7 @@ def measure_speed(
 
     A controller whose run diverges (and so ends early) maps to None.
     """
-    sc = dataclasses.replace(scenario, duration=duration)
+    sc = scenario.replace(timing=dict(duration=duration))
     out: dict[str, float | None] = {"bare plant": 0.0}
     for _ in range(repeats):
         out["bare plant"] = max(out["bare plant"], bare_plant_speed(sc, duration))
@@ -66,7 +65,7 @@ def measure_batch_speed(
     """
     from .batch import simulate_batch
 
-    sc = dataclasses.replace(scenario, duration=duration)
+    sc = scenario.replace(timing=dict(duration=duration))
     best: dict[str, float] = {"bare plant": 0.0}
     for _ in range(repeats):
         best["bare plant"] = max(best["bare plant"], bare_plant_speed(sc, duration))
@@ -76,7 +75,7 @@ def measure_batch_speed(
             t0 = time.perf_counter()
             tapes = simulate_batch(scenario=sc, runs=[(name, s) for s in range(runs)], design=design)
             wall = time.perf_counter() - t0
-            simulated = sum(len(t.t) for t in tapes) * sc.period  # a run that diverged ends early
+            simulated = sum(len(t.t) for t in tapes) * sc.timing.period  # a run that diverged ends early
             best[name] = max(best.get(name, 0.0), simulated / wall)
     return best
 

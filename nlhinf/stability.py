@@ -180,7 +180,7 @@ class Prediction:
 
 
 def _frozen_states(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    tc = np.linspace(0.0, scenario.duration, scenario.bound_configurations)
+    tc = np.linspace(0.0, scenario.timing.duration, scenario.uncertainty.bound_configurations)
     q, qd, _ = scenario.reference.sample(tc)
     return tc, q, qd
 
@@ -201,7 +201,9 @@ def _plant_inertia_ratios(
         Mh.append(nominal.M.copy())
     Mh = np.array(Mh)
     if plants is None:
-        plants = box_vertices(scenario.randomised, scenario.fraction, scenario.bound_vertices)
+        plants = box_vertices(
+            scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
+        )
     out = []
     for factors in plants:
         plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors))
@@ -222,7 +224,7 @@ def predict_seeds(
     every plant of the box); this one says which of the drawn plants the
     frozen sampled-data map calls unstable, to set beside their runs.
     """
-    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    nominal = scenario.nominal_model()
     q = _frozen_states(scenario)[1]
     return {
         s: predict(
@@ -321,7 +323,7 @@ def predict(
     ratios : ndarray, optional
         Precomputed :func:`_plant_inertia_ratios` (to reuse across designs).
     """
-    nominal = NominalModel.from_robot(scenario.robot, viscous_friction=scenario.viscous_friction_known)
+    nominal = scenario.nominal_model()
     tc, q, qd = _frozen_states(scenario)
     if ratios is None:
         ratios = _plant_inertia_ratios(scenario, nominal, q)

@@ -36,9 +36,8 @@ def paper():
 
 def thin_layer(two_link, wu):
     """two_link at 1 kHz with R = wu^2 I and a boundary layer (epsilon = 1e-6) far too thin for the rate, 2 s."""
-    return dataclasses.replace(
-        two_link,
+    return two_link.replace(
         weights=dataclasses.replace(two_link.weights, R=wu**2 * np.eye(2)),
         robust=dataclasses.replace(two_link.robust, epsilon=1e-6),
-        duration=2.0,
+        timing=dict(duration=2.0),
     )

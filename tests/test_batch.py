@@ -73,7 +73,7 @@ def test_the_two_link_batch_gives_the_single_runs_numbers(two_link, two_link_des
 def test_the_rm10_batch_gives_the_single_runs_numbers_across_the_payload_pickup(rm10_rule, rm10_design):
     """The geared RM-10 has joint friction (constraints): its plants step with mj_step; the payload at 5 s.
     Its RNL PID solves the 18 x 18 Lyapunov equation per run as the single run does: bit for bit too."""
-    sc = dataclasses.replace(rm10_rule, duration=5.3)
+    sc = rm10_rule.replace(timing=dict(duration=5.3))
     p = sc.plant(0)
     assert not _rollout_exact(p.model, _Actuation.of(sc, p.model, p.data))
     runs = [(c, 0) for c in FOUR]
@@ -89,8 +89,8 @@ def test_the_rm10_batch_gives_the_single_runs_numbers_across_the_payload_pickup(
 def test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with(two_link, two_link_design, rm10_rule, rm10_design):
     """Bit for bit: the whole batch, each run alone, a subset in another order, and a second time."""
     for sc, design in (
-        (dataclasses.replace(two_link, duration=1.0), two_link_design),
-        (dataclasses.replace(rm10_rule, duration=0.3), rm10_design),
+        (two_link.replace(timing=dict(duration=1.0)), two_link_design),
+        (rm10_rule.replace(timing=dict(duration=0.3)), rm10_design),
     ):
         runs = [(c, s) for c in FOUR for s in range(3)]
         whole = dict(zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)))
@@ -112,7 +112,7 @@ def test_runs_that_end_leave_the_batch_with_the_single_runs_sample_and_reason(
     two_link, two_link_design, limit, fragment
 ):
     """Limits that stop some runs and not others: each ends where and why its single run does; the rest go on."""
-    sc = dataclasses.replace(two_link, duration=2.0, **limit)
+    sc = two_link.replace(limits=limit, timing=dict(duration=2.0))
     runs = [(c, s) for s in range(3) for c in FOUR]
     tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
     ended = [t for t in tapes if t.diverged]
@@ -128,7 +128,7 @@ def test_a_mujoco_warning_ends_the_run_with_the_single_runs_message(name, start,
     From t = 0 with one substep a reset would end period 0 at its own end time: that period steps plant by
     plant (found by review: the batch had ended the run one sample late)."""
     base = two_link if name == "two_link" else rm10_rule
-    sc = dataclasses.replace(base, duration=0.2, disturbances=(Disturbance(0, 1e12, start),), payload=None)
+    sc = base.replace(disturbances=(Disturbance(0, 1e12, start),), payload=None, timing=dict(duration=0.2))
     design = make_design(sc)
     runs = [("pid", 0), ("nlpid", 1)]
     tapes = simulate_batch(scenario=sc, runs=runs, design=design)
@@ -141,11 +141,9 @@ def test_a_mujoco_warning_ends_the_run_with_the_single_runs_message(name, start,
 def test_events_inside_a_period_step_those_plants_one_by_one(two_link, two_link_design):
     """Four substeps and disturbance steps that fall on the second and fourth of them (rollout cannot hold a
     torque that changes inside its call): the same numbers as the single runs."""
-    sc = dataclasses.replace(
-        two_link,
-        duration=0.4,
-        physics_substeps=4,
+    sc = two_link.replace(
         disturbances=(Disturbance(0, 5.0, 0.10025), Disturbance(1, -3.0, 0.20075)),
+        timing=dict(duration=0.4, physics_substeps=4),
     )
     runs = [(c, s) for s in range(2) for c in FOUR]
     for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=two_link_design)):
@@ -159,7 +157,7 @@ def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(tw
     saved = dict(CONTROLLERS)
     try:
         name = resolve_controller(SLOTINE_LI)
-        sc = dataclasses.replace(two_link, duration=1.0)
+        sc = two_link.replace(timing=dict(duration=1.0))
         runs = [(name, 0), ("nlpid", 0), (name, 1)]
         tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
         for (c, s), tape in zip(runs, tapes):
@@ -184,7 +182,7 @@ def test_sensing_and_actuation_realism_is_stacked_run_by_run(
     """Noise (each run its own seeded stream), encoder steps, the velocity filter, the delay line, the motor lag
     and the torque limits: every run as its single run gives it."""
     for base, design, duration in ((two_link, two_link_design, 1.5), (rm10_rule, rm10_design, 0.3)):
-        sc = dataclasses.replace(base, duration=duration, realism=dataclasses.replace(base.realism, **realism))
+        sc = base.replace(realism=dataclasses.replace(base.realism, **realism), timing=dict(duration=duration))
         runs = [(c, s) for s in range(2) for c in FOUR]
         for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
             single = simulate(scenario=sc, controller=c, seed=s, design=design)

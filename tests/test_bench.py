@@ -1,7 +1,6 @@
 """nlhinf.bench: sweeps keep going past failures, outputs are complete, bad input is refused."""
 
 import csv
-import dataclasses
 import json
 
 import pytest
@@ -17,7 +16,7 @@ from .test_cli import nlhinf as cli
 @pytest.mark.parametrize("batch", [1, 64])
 def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_path, monkeypatch, batch):
     """One run raises: in the single-run loop; or in the batched loop, whose batch then reruns run by run."""
-    sc = dataclasses.replace(two_link, duration=0.3)
+    sc = two_link.replace(timing=dict(duration=0.3))
     real, real_batch = nlhinf.sim.simulate, nlhinf.batch.simulate_batch
 
     def flaky(**kwargs):
@@ -110,7 +109,7 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
     """Its own run; or, in the batched loop, its batch (here the NL PD's three seeds: batches are by controller)."""
     import os
 
-    sc = dataclasses.replace(two_link, duration=0.2)
+    sc = two_link.replace(timing=dict(duration=0.2))
     real, real_batch = nlhinf.sim.simulate, nlhinf.batch.simulate_batch
 
     def killer(**kwargs):
@@ -391,7 +390,7 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
 def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):
     from nlhinf.scenario import ScenarioError
 
-    variant = dataclasses.replace(two_link, duration=1.3)  # same name, other content
+    variant = two_link.replace(timing=dict(duration=1.3))  # same name, other content
     with pytest.raises(ScenarioError, match="named 'two_link': names must differ"):
         run_sweep([two_link, variant], lambda s: (0,), workers=1)
 
@@ -407,7 +406,7 @@ def test_no_more_workers_start_than_there_are_runs(two_link, monkeypatch):
         real(self, fn, workers, *args, **kwargs)
 
     monkeypatch.setattr(nlhinf.executor.LocalPool, "__init__", spy)
-    sc = dataclasses.replace(two_link, duration=0.05, disturbances=())
+    sc = two_link.replace(disturbances=(), timing=dict(duration=0.05))
     run_sweep([sc], lambda s: (0,), workers=64, controllers=("pid", "nlpid"))
     assert started == [2]
 
@@ -430,7 +429,7 @@ def test_the_recorded_revision_says_dirty_when_tracked_files_differ(tmp_path, mo
 
 
 def test_record_every_k_keeps_the_recordings_of_every_kth_seed_only(two_link, tmp_path):
-    sc = dataclasses.replace(two_link, duration=0.05, disturbances=())
+    sc = two_link.replace(disturbances=(), timing=dict(duration=0.05))
     sweep = run_sweep([sc], lambda s: (0, 1, 2, 3, 4), workers=1, out=tmp_path, record=2, controllers=("pid",))
     files = sorted(p.name for p in (tmp_path / "runs" / "two_link").iterdir())
     assert files == ["pid-seed0000.mcap", "pid-seed0002.mcap", "pid-seed0004.mcap"]

@@ -7,8 +7,6 @@ takes ~35 s); the fast suite cuts them at 1 s, past the first disturbance step
 where the layer is closest to its edge, and make test-all runs them whole.
 """
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -25,7 +23,7 @@ ABLATION = ("two_link_paper_bounds", "two_link_paper_gradient", "two_link_paper_
 
 def _predict_and_run(scenario, seeds):
     design = make_design(scenario)
-    plants = [draw_factors(scenario.randomised, scenario.fraction, s) for s in seeds]
+    plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
     verdicts = visited_layer(scenario, design, plants)
     tapes = [simulate(scenario=scenario, controller="rnlpid", seed=s, design=design) for s in seeds]
     return verdicts, tapes
@@ -45,7 +43,7 @@ def test_every_single_change_of_the_printed_design_is_predicted_to_diverge_and_d
 
 def _printed_cases(duration):
     sc = load_scenario("two_link_paper")
-    return dataclasses.replace(sc, duration=duration) if duration else sc
+    return sc.replace(timing=dict(duration=duration)) if duration else sc
 
 
 @pytest.mark.parametrize(
@@ -107,7 +105,10 @@ def test_the_printed_design_fails_at_box_corners_as_predicted(signs, holds):
     """The printed design holds on random draws but not on the whole +-20 % box: each corner as predicted."""
     sc = load_scenario("two_link_paper")
     design = make_design(sc)
-    factors = {p: 1.0 + (sc.fraction if s == "1" else -sc.fraction) for p, s in zip(sc.randomised, signs)}
+    factors = {
+        p: 1.0 + (sc.uncertainty.fraction if s == "1" else -sc.uncertainty.fraction)
+        for p, s in zip(sc.uncertainty.parameters, signs)
+    }
     (v,) = visited_layer(sc, design, [factors])
     assert v.verdict == ("stable" if holds else "diverges"), v
     tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design, plant=sc.plant_from_factors(factors))

@@ -15,15 +15,15 @@ NOMINAL = dict(zip(NAMES, (3.0, 3.0, 1.0, 0.5, 0.5, 0.2536, 0.2536)))
 
 
 def closed_form_bounds(scenario):
-    t = np.linspace(0.0, scenario.duration, scenario.bound_configurations)
+    t = np.linspace(0.0, scenario.timing.duration, scenario.uncertainty.bound_configurations)
     qs = np.unique(np.round(scenario.reference.sample(t)[0], 12), axis=0)
-    a = np.linspace(0.0, np.pi, scenario.bound_directions, endpoint=False)
+    a = np.linspace(0.0, np.pi, scenario.uncertainty.bound_directions, endpoint=False)
     U = np.stack([np.cos(a), np.sin(a)], axis=1)
-    names = scenario.bound_parameters
+    names = scenario.uncertainty.bound_parameters
     nominal = tuple(NOMINAL[k] for k in NAMES)
     alpha = mbar = gv = gg = 0.0
     for signs in itertools.product((-1, 1), repeat=len(names)):
-        f = dict(zip(names, 1 + scenario.fraction * np.array(signs)))
+        f = dict(zip(names, 1 + scenario.uncertainty.fraction * np.array(signs)))
         p = tuple(NOMINAL[k] * f.get(k, 1.0) for k in NAMES)
         for q in qs:
             M, _, G = paper_terms(p, q, np.zeros(2))
@@ -60,9 +60,8 @@ def test_Q_max_is_the_quintic_peak_acceleration(two_link):
 
 def test_whole_box_violates_alpha_below_one(two_link):
     """Why the shipped scenarios bound over masses and inertias only (README)."""
-    import dataclasses
 
-    whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
+    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
     b = compute_bounds(whole, NominalModel.from_robot(two_link.robot))
     assert b.alpha > 1
 
@@ -77,10 +76,9 @@ def test_the_printed_constants_against_the_computed_ones(two_link):
       alone, so it is no supremum over the configurations the arm visits;
     * the printed Q_max = 6.505 is four times the quintic's peak ||qdd_r||.
     """
-    import dataclasses
 
     nominal = NominalModel.from_robot(two_link.robot)
-    whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
+    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
     b = compute_bounds(whole, nominal)
     assert b.gamma_g == pytest.approx(26.683, rel=1e-3)
     nominal.update(np.zeros(2), np.zeros(2))

@@ -1,7 +1,5 @@
 """nlhinf.compare: paired runs, worker-count independence, ratio bookkeeping."""
 
-import dataclasses
-
 import numpy as np
 
 from nlhinf.bench import run_sweep
@@ -11,7 +9,7 @@ from nlhinf.sim import simulate
 
 
 def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_design):
-    sc = dataclasses.replace(two_link, duration=1.5)
+    sc = two_link.replace(timing=dict(duration=1.5))
     one = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=1), sc.name)
     two = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=2), sc.name)
     assert {k: r.metrics for k, r in one.runs.items()} == {k: r.metrics for k, r in two.runs.items()}

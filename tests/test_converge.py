@@ -18,7 +18,7 @@ from nlhinf.scenarios import load_scenario
 )
 def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, controllers):
     sc = load_scenario(name)
-    shipped = (sc.integrator, sc.physics_substeps)
+    shipped = (sc.timing.integrator, sc.timing.physics_substeps)
     cost = {"euler": 1, "implicitfast": 1, "rk4": 4}
     cheaper = tuple(c for c in CANDIDATES if cost[c[0]] * c[1] < cost[shipped[0]] * shipped[1])
     result = converge(sc, make_design(sc), seeds=seeds, candidates=(*cheaper, shipped), controllers=controllers)

@@ -1,6 +1,5 @@
 """nlhinf.design: one design per scenario content and code, cached without changing a bit."""
 
-import dataclasses
 import pickle
 
 import numpy as np
@@ -23,7 +22,7 @@ def test_a_cached_design_is_the_computed_design_bit_for_bit(two_link, tmp_path, 
 
 def test_the_cache_key_follows_the_scenario_content(two_link, tmp_path, monkeypatch):
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
-    other = dataclasses.replace(two_link, control_rate=2000.0)
+    other = two_link.replace(timing=dict(control_rate=2000.0))
     assert design_key(other) != design_key(two_link)
     a, b = prepare(two_link)[0], prepare(other)[0]
     assert a.period == 1e-3 and b.period == 5e-4
@@ -51,7 +50,7 @@ def test_the_layer_prediction_follows_the_plants_not_only_the_design(two_link, t
 
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
     design = prepare(two_link)[0]
-    short = dataclasses.replace(two_link, duration=0.5)
+    short = two_link.replace(timing=dict(duration=0.5))
     plain = predicted_layer(short, design, (0,))[0]
     far = predicted_layer(variant(short, "deviation", 4.0, 0), design, (0,))[0]
     assert len(list((tmp_path / "layer").glob("*.pkl"))) == 2

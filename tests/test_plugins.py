@@ -1,6 +1,5 @@
 """Controllers from outside the package: a file, a module, an installed entry point, through the CLI and the API."""
 
-import dataclasses
 import json
 import subprocess
 import sys
@@ -34,7 +33,7 @@ def test_a_controller_file_runs_through_the_python_api_and_holds_its_predicted_o
     name = resolve_controller(SLOTINE_LI)
     assert name == "slotine_li" and CONTROLLERS[name].__name__ == "SlotineLi"
     cls = CONTROLLERS[name]
-    sc = dataclasses.replace(two_link, randomised=())  # the plant is the nominal model
+    sc = two_link.replace(uncertainty=dict(parameters=()))  # the plant is the nominal model
     tape = nlhinf.simulate(scenario=sc, controller=name, seed=0, design=two_link_design)
     assert not tape.diverged
     model = nlhinf.NominalModel.from_robot(sc.robot)
@@ -139,6 +138,6 @@ def test_a_robot_card_outside_the_package_is_a_robot(tmp_path):
     design = nlhinf.make_design(sc)
     tape = nlhinf.simulate(scenario=sc, controller="nlpid", seed=3, design=design)
     same = nlhinf.simulate(
-        scenario=dataclasses.replace(shipped, duration=1.3), controller="nlpid", seed=3, design=design
+        scenario=shipped.replace(timing=dict(duration=1.3)), controller="nlpid", seed=3, design=design
     )
     np.testing.assert_array_equal(tape.q, same.q)  # the same model under another name: the same run

@@ -1,6 +1,5 @@
 """nlhinf.recording: MCAP files read back exactly, Rerun converts them, failures leave valid files."""
 
-import dataclasses
 import json
 import re
 import shutil
@@ -21,7 +20,7 @@ from nlhinf.sim import simulate
 
 @pytest.fixture(scope="module")
 def tape(two_link, two_link_design):
-    sc = dataclasses.replace(two_link, duration=1.0)
+    sc = two_link.replace(timing=dict(duration=1.0))
     return simulate(scenario=sc, controller="rnlpid", seed=2, design=two_link_design)
 
 

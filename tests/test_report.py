@@ -24,8 +24,8 @@ from .test_compare import results
 @pytest.fixture(scope="module")
 def sweep():
     # 20 ms of the printed design and of ablation (a): long enough for (a) to diverge on every seed
-    base = dataclasses.replace(load_scenario("two_link_paper"), duration=0.02)
-    derived = dataclasses.replace(load_scenario("two_link_paper_bounds"), duration=0.02)
+    base = load_scenario("two_link_paper").replace(timing=dict(duration=0.02))
+    derived = load_scenario("two_link_paper_bounds").replace(timing=dict(duration=0.02))
     return run_sweep([base, derived], lambda sc: (0, 1, 2), workers=1)
 
 
@@ -113,14 +113,13 @@ def test_the_report_opens_with_the_verdicts_and_the_ablation(sweep, tmp_path):
 
 
 def test_a_derived_ratio_divides_by_the_base_runs_of_the_same_seed():
-    base = dataclasses.replace(load_scenario("two_link_paper"), duration=0.02)
-    derived = dataclasses.replace(
-        base,
+    base = load_scenario("two_link_paper").replace(timing=dict(duration=0.02))
+    derived = base.replace(
         name="thicker",
         base="two_link_paper",
         base_changes=("bench", "robust"),
-        bench_controllers=("rnlpid",),
         robust=dataclasses.replace(base.robust, epsilon=2e-6),
+        bench=dict(controllers=("rnlpid",)),
     )
     sw = run_sweep([base, derived], lambda sc: (0, 1), workers=1)
 

@@ -142,17 +142,16 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
     sc = load_scenario("rm10_rule")
     robot = dataclasses.replace(sc.robot, overrides=((Target.parse("joint:*.frictionloss"), 0.0),))
     home = sc.reference.start
-    sc = dataclasses.replace(
-        sc,
+    sc = sc.replace(
         robot=robot,
         reference=Quintic(start=home, goal=home, duration=1.0),
-        randomised=(),
-        duration=8.0,
         payload=dataclasses.replace(sc.payload, time=3.0),
+        uncertainty=dict(parameters=()),
+        timing=dict(duration=8.0),
     )
     tape = simulate(scenario=sc, controller="nlpid", seed=0, design=make_design(sc))
     assert not tape.diverged
-    k = int(round(3.0 * sc.control_rate))
+    k = int(round(3.0 * sc.timing.control_rate))
     plant = sc.plant(0)
     m, d = plant.model, plant.data
     d.qpos[:] = home
@@ -172,7 +171,7 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
 def test_nl_pid_and_rnl_pid_stay_bounded_and_nl_pd_settles_worse(tmp_path, rm10_rule, rm10_design):
     sc, design = rm10_rule, rm10_design
     runs = {c: simulate(scenario=sc, controller=c, seed=3, design=design) for c in ("nlpd", "nlpid", "rnlpid")}
-    period = int(4.0 * sc.control_rate)
+    period = int(4.0 * sc.timing.control_rate)
     for c in ("nlpid", "rnlpid"):
         tape = runs[c]
         assert not tape.diverged, c

@@ -1,7 +1,5 @@
 """nlhinf.robustness: level 0 is the plain scenario; the check's delay boundary is where runs start failing."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -14,7 +12,7 @@ from nlhinf.stability import predict_seeds
 
 
 def test_level_zero_of_every_axis_reproduces_the_plain_scenario_bit_for_bit(two_link, two_link_design):
-    sc = dataclasses.replace(two_link, duration=1.3)
+    sc = two_link.replace(timing=dict(duration=1.3))
     axes = [
         ("delay", (0.0,)),
         ("noise", (0.0,)),
@@ -38,7 +36,7 @@ def test_the_predicted_delay_boundary_is_where_runs_start_to_fail(two_link):
     Seed by seed (the map of each seed's own plant) every run that fails was predicted to; on these seeds and
     2 s the check's false alarms are marginal loops (frozen radius within 2 % of one) that grow but stay
     within the limits (over 8 seeds and the whole 5 s the README counts 13 false alarms, radius <= 1.087)."""
-    sc = dataclasses.replace(two_link, duration=2.0)
+    sc = two_link.replace(timing=dict(duration=2.0))
     levels = (0.0, 1.0, 2.0, 4.0)
     controllers = ("pid", "nlpd", "nlpid")
     result = profile(sc, [("delay", levels)], seeds=range(4), controllers=controllers)
@@ -53,7 +51,7 @@ def test_the_predicted_delay_boundary_is_where_runs_start_to_fail(two_link):
             assert set(result.failed_seeds[key]) <= set(result.predicted_seeds[key]), key
             false_alarms = set(result.predicted_seeds[key]) - set(result.failed_seeds[key])
             if false_alarms:
-                v = dataclasses.replace(variant(sc, "delay", level, 0), stability_action="warn")
+                v = variant(sc, "delay", level, 0).replace(stability=dict(action="warn"))
                 radii = predict_seeds(v, prepare(v)[0], false_alarms, controllers=(c,))
                 assert max(p.radius[c] for p in radii.values()) < 1.02, (key, radii)
         assert result.failures[("delay", 4.0, c)][0] == 4
@@ -64,7 +62,7 @@ def test_the_predicted_rate_boundary_matches_every_seed(two_link):
     at the states the run visits) predicts exactly which runs of the reference's first second fail on seeds
     0-3: none at 1 kHz and 400 Hz (where the box-wide check already warns: its worst vertex is no drawn
     plant), some at 300 Hz, most at 250 Hz."""
-    sc = dataclasses.replace(two_link, duration=1.0)
+    sc = two_link.replace(timing=dict(duration=1.0))
     levels = (1000.0, 400.0, 300.0, 250.0)
     result = profile(sc, [("rate", levels)], seeds=range(4))
     for c in ("pid", "nlpd", "nlpid", "rnlpid"):
@@ -82,8 +80,8 @@ def test_the_rnlpid_layer_misses_seed_0_at_300_hz(two_link):
     """At 300 Hz (the layer's edge is at about 305 Hz for seed 0) the RNL PID diverges at 0.067 s, its robust
     term flipping sign every period from the first sample and growing; the reduced model gives an excess of
     1.013 at 0.75 s and calls the layer stable. Kept as a strict xfail: a model that learns this case passes."""
-    sc = dataclasses.replace(two_link, duration=1.0)
-    v = dataclasses.replace(variant(sc, "rate", 300.0, 0), stability_action="warn")
+    sc = two_link.replace(timing=dict(duration=1.0))
+    v = variant(sc, "rate", 300.0, 0).replace(stability=dict(action="warn"))
     design = prepare(v)[0]
     tape = simulate(scenario=v, controller="rnlpid", seed=0, design=design)
     verdict = predicted_layer(v, design, (0,))[0]
@@ -113,7 +111,7 @@ def test_the_deviation_axis_scales_each_seeds_draw_and_keeps_the_design(two_link
     plain = two_link.factors(3)
     for s in (0.0, 2.0, 4.5):
         v = variant(two_link, "deviation", s, 0)
-        assert v.fraction == two_link.fraction
+        assert v.uncertainty.fraction == two_link.uncertainty.fraction
         for name, f in v.factors(3).items():
             assert f == pytest.approx(1 + s * (plain[name] - 1), rel=1e-15)
     with pytest.raises(ScenarioError, match="leaves no parameter positive"):

@@ -86,7 +86,7 @@ def test_a_base_file_holds_only_what_changes_and_loops_are_refused(tmp_path):
     (tmp_path / "a.toml").write_text(GOOD)
     derived = load_text(tmp_path, 'base = "a.toml"\n[robust]\nepsilon = 0.5\n', "b.toml")
     assert derived.robust.epsilon == 0.5 and derived.base_changes == ("robust",)
-    assert derived.name == "b" and derived.duration == 0.2
+    assert derived.name == "b" and derived.timing.duration == 0.2
     assert derived.runs_as_base(frozenset()) and not derived.runs_as_base(frozenset({"robust"}))
     (tmp_path / "c.toml").write_text('base = "d.toml"\n')
     (tmp_path / "d.toml").write_text('base = "c.toml"\n')
@@ -187,7 +187,9 @@ def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, 
         assert msg and "\n" not in msg and "Traceback" not in msg
         return
     # accepted: then every number it carries is finite, and its run fits the stated limits
-    assert math.isfinite(sc.duration) and math.isfinite(sc.control_rate) and sc.steps >= 1
-    assert math.isfinite(sc.max_error) and math.isfinite(sc.max_torque) and math.isfinite(sc.robust.epsilon)
-    assert 0 <= sc.fraction <= 0.5
-    assert all(math.isfinite(d.torque) and 0 <= d.start < sc.duration for d in sc.disturbances)
+    assert math.isfinite(sc.timing.duration) and math.isfinite(sc.timing.control_rate) and sc.timing.steps >= 1
+    assert (
+        math.isfinite(sc.limits.max_error) and math.isfinite(sc.limits.max_torque) and math.isfinite(sc.robust.epsilon)
+    )
+    assert 0 <= sc.uncertainty.fraction <= 0.5
+    assert all(math.isfinite(d.torque) and 0 <= d.start < sc.timing.duration for d in sc.disturbances)

@@ -14,7 +14,7 @@ from nlhinf.sim import simulate
 
 def nominal_plant(scenario, **changes):
     """The scenario with the plant equal to the nominal model (nothing randomised)."""
-    return dataclasses.replace(scenario, randomised=(), **changes)
+    return scenario.replace(**changes, uncertainty=dict(parameters=()))
 
 
 def weights(scenario, integral=True):
@@ -25,7 +25,7 @@ def weights(scenario, integral=True):
 
 @pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_every_controller_tracks_the_quintic_on_the_nominal_plant(two_link, two_link_design, controller):
-    sc = nominal_plant(two_link, disturbances=(), duration=3.0)
+    sc = nominal_plant(two_link, disturbances=(), timing=dict(duration=3.0))
     tape = simulate(scenario=sc, controller=controller, seed=0, design=two_link_design)
     assert not tape.diverged
     # With a perfect model the only error source is the zero-order hold: the held
@@ -43,7 +43,7 @@ def test_every_controller_tracks_the_quintic_on_the_nominal_plant(two_link, two_
         nominal.update(q, np.zeros(2))
         lam = max(lam, np.linalg.eigvalsh(nominal.M).max())
     jerk = 60 * (np.pi / 4) / 2.0**3
-    bound = 0.5 * sc.period * jerk / (a / (wu**2 * lam))
+    bound = 0.5 * sc.timing.period * jerk / (a / (wu**2 * lam))
     peak = np.abs(tape.e).max()
     assert peak < bound, (peak, bound)
     if controller != "rnlpid":  # the bound is tight where K_P is the only gain: within 40 % of the peak
@@ -73,7 +73,7 @@ def test_nl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design)
 
 
 def test_rnl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design):
-    sc = nominal_plant(two_link, duration=10.0)
+    sc = nominal_plant(two_link, timing=dict(duration=10.0))
     tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=two_link_design)
     e5, e10 = np.abs(tape.e[5000]), np.abs(tape.e[-1])
     # the robust term's high gain inside its boundary layer slows the integral
@@ -84,7 +84,7 @@ def test_rnl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design
 
 @pytest.mark.parametrize("controller", ["nlpid", "rnlpid"])
 def test_same_seed_gives_bit_identical_tapes(two_link, two_link_design, controller):
-    sc = dataclasses.replace(two_link, duration=1.5)
+    sc = two_link.replace(timing=dict(duration=1.5))
     a = simulate(scenario=sc, controller=controller, seed=11, design=two_link_design)
     b = simulate(scenario=sc, controller=controller, seed=11, design=two_link_design)
     for field in ("q", "qd", "tau", "tau_dist", "robust"):
@@ -101,7 +101,7 @@ def test_design_is_deterministic(two_link, two_link_design):
 def test_results_converge_as_the_physics_step_shrinks(two_link, two_link_design):
     tapes = [
         simulate(
-            scenario=dataclasses.replace(two_link, physics_substeps=s, duration=2.5),
+            scenario=two_link.replace(timing=dict(physics_substeps=s, duration=2.5)),
             controller="nlpid",
             seed=2,
             design=two_link_design,
@@ -117,7 +117,7 @@ def test_results_converge_as_the_physics_step_shrinks(two_link, two_link_design)
 
 def test_disturbance_appears_at_its_start_time_on_its_joint(two_link, two_link_design):
     tape = simulate(
-        scenario=dataclasses.replace(two_link, duration=1.5), controller="pid", seed=0, design=two_link_design
+        scenario=two_link.replace(timing=dict(duration=1.5)), controller="pid", seed=0, design=two_link_design
     )
     k_e, k_s = int(0.75 * 1000), int(1.25 * 1000)
     np.testing.assert_array_equal(tape.tau_dist[k_e - 1], [0.0, 0.0])
@@ -126,7 +126,7 @@ def test_disturbance_appears_at_its_start_time_on_its_joint(two_link, two_link_d
 
 
 def test_divergence_ends_the_run_cleanly(paper, two_link_design):
-    sc = dataclasses.replace(paper, control_rate=1000.0, physics_substeps=4)
+    sc = paper.replace(timing=dict(control_rate=1000.0, physics_substeps=4))
     design = make_design(sc)
     tape = simulate(scenario=sc, controller="nlpid", seed=0, design=design)
     assert tape.diverged and tape.diverged_time is not None
@@ -166,10 +166,10 @@ def test_a_runaway_is_caught_at_the_sample_where_it_happens(
     two_link, two_link_design, monkeypatch, torque, max_torque, k_div, cause
 ):
     monkeypatch.setitem(CONTROLLERS, "runaway", type("R", (_Runaway,), {"torque": staticmethod(torque)}))
-    sc = dataclasses.replace(two_link, max_torque=max_torque, max_error=1e30, duration=0.1)
+    sc = two_link.replace(limits=dict(max_torque=max_torque, max_error=1e30), timing=dict(duration=0.1))
     tape = simulate(scenario=sc, controller="runaway", seed=0, design=two_link_design)
     assert tape.diverged and cause in tape.reason, tape.reason
-    assert len(tape.t) == k_div and tape.diverged_time == pytest.approx(k_div * sc.period, rel=1e-12)
+    assert len(tape.t) == k_div and tape.diverged_time == pytest.approx(k_div * sc.timing.period, rel=1e-12)
     # every recorded command is the controller's, up to the one before the runaway
     np.testing.assert_array_equal(tape.tau[:, 0], [torque(k) for k in range(k_div)])
 
@@ -181,7 +181,7 @@ def _with_realism(scenario, **fields):
 
 
 def test_realism_off_reproduces_the_plain_run_bit_for_bit(two_link, two_link_design):
-    sc = dataclasses.replace(two_link, duration=1.3)
+    sc = two_link.replace(timing=dict(duration=1.3))
     plain = simulate(scenario=sc, controller="nlpid", seed=2, design=two_link_design)
     zero = simulate(
         scenario=_with_realism(sc, delay=0, position_noise=0.0), controller="nlpid", seed=2, design=two_link_design
@@ -191,7 +191,7 @@ def test_realism_off_reproduces_the_plain_run_bit_for_bit(two_link, two_link_des
 
 
 def test_a_delay_of_d_periods_applies_each_command_d_periods_late(two_link, two_link_design):
-    sc = _with_realism(dataclasses.replace(two_link, duration=0.5), delay=3)
+    sc = _with_realism(two_link.replace(timing=dict(duration=0.5)), delay=3)
     tape = simulate(scenario=sc, controller="pid", seed=0, design=two_link_design)
     np.testing.assert_array_equal(tape.tau_motor[3:], tape.tau[:-3])
     np.testing.assert_array_equal(tape.tau_motor[:3], np.repeat(tape.tau[:1], 3, axis=0))  # starts full
@@ -246,7 +246,7 @@ def test_torque_limits_scale_with_the_realism_factor():
     from nlhinf.design import prepare
     from nlhinf.scenarios import load_scenario
 
-    sc = dataclasses.replace(load_scenario("rm10"), duration=1.0, stability_action="warn")
+    sc = load_scenario("rm10").replace(timing=dict(duration=1.0), stability=dict(action="warn"))
     design = prepare(sc)[0]
     limits = np.array([1000, 2000, 700, 200, 180, 80.0])  # mjcf/rm10.xml ctrlrange
     half = simulate(scenario=_with_realism(sc, torque_limit_scale=0.2), controller="pid", seed=0, design=design)

@@ -39,7 +39,7 @@ def test_zoh_map_is_the_exact_discretisation_of_the_double_integrator():
 
 
 def test_paper_weights_at_1khz_predicted_unstable_and_diverge(paper):
-    sc = dataclasses.replace(paper, control_rate=1000.0, physics_substeps=4)
+    sc = paper.replace(timing=dict(control_rate=1000.0, physics_substeps=4))
     design = make_design(sc)
     pred = predict(sc, design)
     assert set(pred.unstable()) == set(BUILTIN)
@@ -47,7 +47,7 @@ def test_paper_weights_at_1khz_predicted_unstable_and_diverge(paper):
         tape = simulate(scenario=sc, controller=c, seed=0, design=design)
         assert tape.diverged, c
     with pytest.raises(ScenarioError, match="predicted unstable"):
-        prepare(dataclasses.replace(sc, stability_action="refuse"))
+        prepare(sc.replace(stability=dict(action="refuse")))
 
 
 def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_link_design):
@@ -57,7 +57,7 @@ def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_
     # Bound on a stable run: even without integral action (NL PD) a persistent
     # torque d settles at e = wu^2 w1/w2 d (test_sim); the plant's gravity error
     # over the whole +-20 % box adds at most gamma_g(box) to the 7 N m step.
-    whole = dataclasses.replace(two_link, bound_parameters=two_link.randomised)
+    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
     gamma_g = compute_bounds(whole, NominalModel.from_robot(two_link.robot)).gamma_g
     bound = two_link.weights.R[0, 0] * np.sqrt(two_link.weights.Q1[0, 0] / two_link.weights.Q2[0, 0]) * (7.0 + gamma_g)
     for seed in (0, 1):
@@ -79,10 +79,10 @@ def test_paper_rate_linear_loops_stable_and_the_computed_rnl_pid_predicted_to_di
     cpred = predict(computed, cdesign, controllers=("rnlpid",))
     assert cpred.unstable() == ["rnlpid"] and cpred.chattering() == ["rnlpid"] and cpred.relay_growth["rnlpid"] > 1
     # it does: the relay runs away within milliseconds
-    short = dataclasses.replace(computed, duration=0.05)
+    short = computed.replace(timing=dict(duration=0.05))
     tape = simulate(scenario=short, controller="rnlpid", seed=0, design=cdesign)
     assert tape.diverged and tape.diverged_time < 0.001
-    slower = dataclasses.replace(paper, control_rate=40000.0)
+    slower = paper.replace(timing=dict(control_rate=40000.0))
     assert "pid" in predict(slower, make_design(slower), controllers=("pid",)).unstable()
 
 

@@ -1,6 +1,5 @@
 """nlhinf.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
 
-import dataclasses
 import subprocess
 
 import mujoco
@@ -24,7 +23,7 @@ def results(two_link, two_link_design, tmp_path_factory):
     out = tmp_path_factory.mktemp("results")
     folder = out / "runs" / "two_link"
     folder.mkdir(parents=True)
-    sc = dataclasses.replace(two_link, duration=0.4)
+    sc = two_link.replace(timing=dict(duration=0.4))
     for c in ("pid", "nlpd", "nlpid", "rnlpid"):
         tape = simulate(scenario=sc, controller=c, seed=5, design=two_link_design)
         meta = {
@@ -96,9 +95,9 @@ def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp
     from nlhinf.bench import run_sweep
     from nlhinf.scenarios import load_scenario
 
-    base = dataclasses.replace(load_scenario("two_link_paper"), duration=0.004)
-    computed = dataclasses.replace(
-        load_scenario("two_link_paper_computed"), duration=0.004, bench_controllers=("rnlpid", "nlpid")
+    base = load_scenario("two_link_paper").replace(timing=dict(duration=0.004))
+    computed = load_scenario("two_link_paper_computed").replace(
+        timing=dict(duration=0.004), bench=dict(controllers=("rnlpid", "nlpid"))
     )
     run_sweep([base, computed], lambda sc: (0,), workers=1, out=tmp_path)
     rrd = tmp_path / "view.rrd"
