@@ -33,7 +33,7 @@ import numpy as np
 
 from .robots import ModelError, Robot
 
-__all__ = ["NominalModel", "RigidBodyDynamics"]
+__all__ = ["NominalModel", "RigidBodyDynamics", "StackedDynamics"]
 
 
 class RigidBodyDynamics:
@@ -154,94 +154,6 @@ class RigidBodyDynamics:
         self.data.qvel[:] = self._qd
         return out
 
-    # ------------------------------------------------------------ stacked states
-    def evaluate_stack(
-        self,
-        q: np.ndarray,
-        qd: np.ndarray,
-        M: np.ndarray,
-        N: np.ndarray,
-        *,
-        w: np.ndarray | None = None,
-        Cw: np.ndarray | None = None,
-        C: np.ndarray | None = None,
-    ) -> None:
-        """M, N (and C w, or C) at ``b`` states at once, for the batched loop (:mod:`nlhinf.batch`).
-
-        Row i gives what :meth:`update` at ``(q[i], qd[i])`` followed by
-        :meth:`coriolis_product` of ``w[i]`` (or :meth:`coriolis_matrix`)
-        gives, with the same floating-point operations, so to the bit. MuJoCo
-        evaluates one state at a time, so the rows are a loop of MuJoCo calls;
-        everything around them is one numpy operation for all rows. The
-        state of the last :meth:`update` is not kept.
-
-        Parameters
-        ----------
-        q, qd : ndarray, shape (b, n)
-            rad, rad/s.
-        M : ndarray, shape (b, n, n)
-            Written: M(q_i), kg m^2.
-        N : ndarray, shape (b, n)
-            Written: N(q_i, qd_i), N m.
-        w, Cw : ndarray, shape (b, n), optional
-            Cw is written with ``C(q_i, qd_i) w_i``, N m.
-        C : ndarray, shape (b, n, n), optional
-            Written with the Christoffel matrices C(q_i, qd_i), N m s.
-        """
-        m, d, n = self.model, self.data, self.n
-        b = len(q)
-        kin, compos, crb, fullm, comvel, rne = (
-            mujoco.mj_kinematics,
-            mujoco.mj_comPos,
-            mujoco.mj_crb,
-            mujoco.mj_fullM,
-            mujoco.mj_comVel,
-            mujoco.mj_rne,
-        )
-        qpos, qvel = d.qpos, d.qvel
-        bias = np.empty((b, n))
-        if w is not None:
-            vp, vm = qd + w, qd - w
-            rp, rm = np.empty((b, n)), np.empty((b, n))
-        if C is not None:
-            # qd + s e_j in row j of each state's (n, n) block, as coriolis_matrix polarises
-            s = np.maximum(1.0, np.abs(qd).max(axis=1))
-            step = s[:, None, None] * np.eye(n)
-            cp, cm = qd[:, None, :] + step, qd[:, None, :] - step
-            rcp, rcm = np.empty((b, n, n)), np.empty((b, n, n))
-        for i in range(b):
-            qpos[:] = q[i]
-            qvel[:] = qd[i]
-            kin(m, d)
-            compos(m, d)
-            crb(m, d)
-            fullm(m, d, M[i])
-            comvel(m, d)
-            rne(m, d, 0, bias[i])
-            if w is not None:
-                qvel[:] = vp[i]
-                comvel(m, d)
-                rne(m, d, 0, rp[i])
-                qvel[:] = vm[i]
-                comvel(m, d)
-                rne(m, d, 0, rm[i])
-            if C is not None:
-                for j in range(n):  # the n RNE pairs of the polarisation, as in coriolis_matrix
-                    qvel[:] = cp[i, j]
-                    comvel(m, d)
-                    rne(m, d, 0, rcp[i, j])
-                    qvel[:] = cm[i, j]
-                    comvel(m, d)
-                    rne(m, d, 0, rcm[i, j])
-        np.multiply(self.damping, qd, out=N)
-        N += bias
-        if w is not None:
-            np.subtract(rp, rm, out=Cw)
-            Cw *= 0.25
-        if C is not None:
-            np.divide(rcp - rcm, (4.0 * s)[:, None, None], out=rcp)
-            C[:] = rcp.transpose(0, 2, 1)
-
     def christoffel(self) -> np.ndarray:
         """Christoffel symbols ``Gamma[i, j, k]`` at the last configuration, shape (n, n, n).
 
@@ -280,3 +192,142 @@ class NominalModel(RigidBodyDynamics):
     def from_robot(cls, robot: Robot, *, viscous_friction: bool = True) -> NominalModel:
         """Compile the nominal MJCF of ``robot`` into a new model."""
         return cls(robot, robot.spec().compile(), viscous_friction=viscous_friction)
+
+    def stacked(self, size: int) -> StackedDynamics:
+        """This model for ``size`` states at once (the batched loop's; :class:`StackedDynamics`).
+
+        It compiles the robot's nominal spec, as :meth:`from_robot` does, and
+        keeps this model's viscous friction.
+        """
+        return StackedDynamics(self.robot, size, damping=self.damping)
+
+
+class StackedDynamics:
+    """M, N, C w and C of up to ``size`` states at once, bit for bit what :class:`RigidBodyDynamics` gives.
+
+    MuJoCo evaluates one state of a model per call, and a call costs about as
+    much as a 2-link arm's dynamics. So this holds one model of ``size``
+    copies of the robot's nominal chain side by side (one ``MjSpec.attach``
+    per copy), and copy i carries state i: one call of each MuJoCo function
+    serves every state. The chains share nothing but the world body, which
+    has no degree of freedom, so each copy's floating-point operations are
+    those of the single model and its rows equal :meth:`RigidBodyDynamics.update`,
+    :meth:`~RigidBodyDynamics.coriolis_product` and
+    :meth:`~RigidBodyDynamics.coriolis_matrix` to the bit (tested).
+
+    Parameters
+    ----------
+    robot : Robot
+        The card whose nominal MJCF (``robot.spec()``) is copied.
+    size : int
+        The most states one call takes.
+    damping : ndarray, shape (n,)
+        N m s, the viscous friction in N (:attr:`RigidBodyDynamics.damping`).
+    """
+
+    def __init__(self, robot: Robot, size: int, *, damping: np.ndarray) -> None:
+        n = robot.n
+        spec = _without_keys(robot.spec())
+        for k in range(1, size):  # copy 0 keeps the card's names
+            spec.attach(_without_keys(robot.spec()), prefix=f"copy{k}/", frame=spec.worldbody.add_frame())
+        m = spec.compile()
+        if m.nv != size * n or m.nq != size * n:
+            raise ModelError(f"robot {robot.name}: {size} copies have {m.nv} dofs, not {size * n}")
+        self.model, self.data, self.n, self.size = m, mujoco.MjData(m), n, size
+        self.damping = np.asarray(damping, dtype=float).copy()
+        self._qpos = self.data.qpos.reshape(size, n)  # views: row i is copy i's joints
+        self._qvel = self.data.qvel.reshape(size, n)
+        self._rest, self._plus, self._minus = (np.zeros((size, n)) for _ in range(3))
+        self._blocks = self._block_index()
+
+    def _block_index(self) -> np.ndarray:
+        """Where each copy's (n, n) block of M sits in MuJoCo's sparse ``MjData.M``, shape (size, n, n).
+
+        Found by letting ``mj_fullM`` (which only copies) place numbered entries.
+        A copied entry is then read with one gather for all states; a tree
+        whose block has structural zeros (branches) is refused rather than read wrong.
+        """
+        m, d, n, size = self.model, self.data, self.n, self.size
+        d.M[:] = np.arange(1, len(d.M) + 1)
+        dense = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, dense)
+        d.M[:] = 0.0
+        k = np.arange(size)
+        blocks = dense.reshape(size, n, size, n)[k, :, k, :]
+        if not np.all(blocks > 0):
+            raise ModelError("the stacked nominal model needs a chain: a block of M has structural zeros")
+        return blocks.astype(np.intp) - 1
+
+    def _bias(self, out: np.ndarray) -> None:
+        # bias at the velocities in qvel for the configurations of the last positions (gravity included)
+        mujoco.mj_comVel(self.model, self.data)
+        mujoco.mj_rne(self.model, self.data, 0, out.reshape(-1))
+
+    def evaluate(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        M: np.ndarray,
+        N: np.ndarray,
+        *,
+        w: np.ndarray | None = None,
+        Cw: np.ndarray | None = None,
+        C: np.ndarray | None = None,
+    ) -> None:
+        """M, N (and C w, or C) at ``b <= size`` states.
+
+        Row i gives what :meth:`RigidBodyDynamics.update` at ``(q[i], qd[i])``
+        followed by :meth:`~RigidBodyDynamics.coriolis_product` of ``w[i]``
+        (or :meth:`~RigidBodyDynamics.coriolis_matrix`) gives. Copies beyond b
+        keep whatever state they last had; their results are not read.
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (b, n)
+            rad, rad/s.
+        M : ndarray, shape (b, n, n)
+            Written: M(q_i), kg m^2.
+        N : ndarray, shape (b, n)
+            Written: N(q_i, qd_i), N m.
+        w, Cw : ndarray, shape (b, n), optional
+            Cw is written with ``C(q_i, qd_i) w_i``, N m.
+        C : ndarray, shape (b, n, n), optional
+            Written with the Christoffel matrices C(q_i, qd_i), N m s.
+        """
+        m, d, n = self.model, self.data, self.n
+        b = len(q)
+        self._qpos[:b] = q
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_crb(m, d)
+        np.take(d.M, self._blocks[:b], out=M)
+        v, bias, plus, minus = self._qvel[:b], self._rest, self._plus, self._minus
+        v[:] = qd
+        self._bias(bias)
+        np.multiply(self.damping, qd, out=N)
+        N += bias[:b]
+        if w is not None:
+            np.add(qd, w, out=v)
+            self._bias(plus)
+            np.subtract(qd, w, out=v)
+            self._bias(minus)
+            np.subtract(plus[:b], minus[:b], out=Cw)
+            Cw *= 0.25
+        if C is not None:
+            # column j: the polarisation with qd +- s e_j, s scaled to the velocity as coriolis_matrix does
+            s = np.maximum(1.0, np.abs(qd).max(axis=1))
+            step = s[:, None] * np.eye(n)[:, None, :]  # (n, b, n): row j is s e_j for every state
+            for j in range(n):
+                np.add(qd, step[j], out=v)
+                self._bias(plus)
+                np.subtract(qd, step[j], out=v)
+                self._bias(minus)
+                np.subtract(plus[:b], minus[:b], out=C[:, :, j])
+            C /= (4.0 * s)[:, None, None]
+
+
+def _without_keys(spec: mujoco.MjSpec) -> mujoco.MjSpec:
+    """``spec`` without its keyframes (a copy's would not fit the stacked model's state)."""
+    for key in list(spec.keys):
+        spec.delete(key)
+    return spec

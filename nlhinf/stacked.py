@@ -3,12 +3,13 @@
 A :class:`StackedController` holds ``b`` runs of one controller (one design,
 one nominal model, ``b`` integral states) and computes their torques in one
 call, from the stacked measurements of shape (b, n). The built-ins compute
-with stacked numpy arrays: everything but the nominal model's MuJoCo calls
-(:meth:`nlhinf.dynamics.RigidBodyDynamics.evaluate_stack`) and, for the RNL
-PID, the Lyapunov solve is one operation for all b runs. They give the
-numbers of the single-run controllers of :mod:`nlhinf.controllers` up to the
-rounding of a different summation order in the matrix products (the batched
-loop's test holds whole runs to 1e-12 relative).
+with stacked numpy arrays and a stacked nominal model
+(:class:`nlhinf.dynamics.StackedDynamics`: one MuJoCo call per function for
+all b runs), so everything but the RM-10 RNL PID's Lyapunov solve is one
+operation for all b runs. Each row does the floating-point operations of the
+single-run controllers of :mod:`nlhinf.controllers`, so they give the same
+numbers bit for bit; the 2-link RNL PID alone solves its Lyapunov equations
+as one batched linear system, within 1e-12 relative (``tests/test_batch.py``).
 
 :func:`stack` is the one entry: it returns a built-in's stacked form, a
 plugin's own (a classmethod ``stacked(nominal, design, size)`` on its
@@ -109,7 +110,8 @@ class _ComputedTorque(StackedController):
 
     def __init__(self, single: ComputedTorque, size: int) -> None:
         super().__init__(size)
-        self.one, self.model, self.n = single, single.model, single.n
+        self.one, self.n = single, single.n
+        self.model = single.model.stacked(size)
         self.period = single.design.period
         self._alloc(size)
 
@@ -138,7 +140,7 @@ class _ComputedTorque(StackedController):
     def _torque(self, q, qd, qdd_r):
         """tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N, row by row."""
         one, x, M = self.one, self.x, self.M
-        self.model.evaluate_stack(q, qd, M, self.N, w=_rows(one.T, x), Cw=self._y)
+        self.model.evaluate(q, qd, M, self.N, w=_rows(one.T, x), Cw=self._y)
         tau = _rows(M, qdd_r - _rows(one.K0, x))
         self._y += _rows(one.H, x)
         if one._rho is not None:
@@ -153,7 +155,7 @@ class _ComputedTorque(StackedController):
 class _LinearPID(_ComputedTorque):
     def _torque(self, q, qd, qdd_r):
         M = self.M
-        self.model.evaluate_stack(q, qd, M, self.N)
+        self.model.evaluate(q, qd, M, self.N)
         tau = _rows(M, qdd_r - _rows(self.one.K, self.x))
         tau += self.N
         return tau
@@ -174,7 +176,7 @@ class _RNLPID(_ComputedTorque):
     def _torque(self, q, qd, qdd_r):
         one, x, M, n = self.one, self.x, self.M, self.n
         design = one.design
-        self.model.evaluate_stack(q, qd, M, self.N, C=self.C)
+        self.model.evaluate(q, qd, M, self.N, C=self.C)
         K = one.synthesis.gains(M, self.C, one.T)  # its products broadcast over the stack, row by row
         self.Abar[:, :n, :] = -K
         solve_lyapunov_stack(self.Abar, one._Phi, out=self.P)

@@ -126,20 +126,27 @@ def test_inverse_dynamics_agrees_with_mj_inverse(nominal):
 
 
 @pytest.mark.parametrize("name", ["two_link", "rm10"])
-def test_a_stacked_evaluation_equals_update_and_products_state_by_state_to_the_bit(name):
-    """evaluate_stack (the batched loop's nominal model) does update, coriolis_product and coriolis_matrix's
-    floating-point operations, row by row."""
-    model = NominalModel.from_robot(load_robot(name))
-    n, b = model.n, 7
+@pytest.mark.parametrize("viscous", [True, False])
+def test_the_stacked_model_equals_update_and_products_state_by_state_to_the_bit(name, viscous):
+    """StackedDynamics (the batched loop's nominal model: copies of the chain side by side) does update,
+    coriolis_product and coriolis_matrix's floating-point operations copy by copy, for any b <= size;
+    what a copy beyond b holds, even a non-finite state, changes no other row."""
+    model = NominalModel.from_robot(load_robot(name), viscous_friction=viscous)
+    n, size = model.n, 9
+    stacked = model.stacked(size)
+    assert stacked.model.nv == size * n
     rng = np.random.default_rng(3)
-    q, qd, w = rng.uniform(-2, 2, (b, n)), rng.uniform(-3, 3, (b, n)), rng.normal(size=(b, n))
-    M, N, Cw = np.zeros((b, n, n)), np.zeros((b, n)), np.zeros((b, n))
-    model.evaluate_stack(q, qd, M, N, w=w, Cw=Cw)
-    M2, N2, C2 = np.zeros((b, n, n)), np.zeros((b, n)), np.zeros((b, n, n))
-    model.evaluate_stack(q, qd, M2, N2, C=C2)
-    for i in range(b):
-        model.update(q[i], qd[i])
-        assert np.array_equal(model.M, M[i]) and np.array_equal(model.N, N[i])
-        assert np.array_equal(model.M, M2[i]) and np.array_equal(model.N, N2[i])
-        assert np.array_equal(model.coriolis_product(w[i], np.zeros(n)), Cw[i])
-        assert np.array_equal(model.coriolis_matrix(), C2[i])
+    for b in (size, 7):
+        q, qd, w = rng.uniform(-2, 2, (b, n)), rng.uniform(-3, 3, (b, n)), rng.normal(size=(b, n))
+        qd[0, 0] = 0.0  # an exact zero, as at rest
+        M, N, Cw = np.zeros((b, n, n)), np.zeros((b, n)), np.zeros((b, n))
+        stacked.evaluate(q, qd, M, N, w=w, Cw=Cw)
+        M2, N2, C2 = np.zeros((b, n, n)), np.zeros((b, n)), np.zeros((b, n, n))
+        stacked.data.qpos[-n:] = np.nan  # the last copy: unread when b < size
+        stacked.evaluate(q, qd, M2, N2, C=C2)
+        for i in range(b):
+            model.update(q[i], qd[i])
+            assert np.array_equal(model.M, M[i]) and np.array_equal(model.N, N[i])
+            assert np.array_equal(model.M, M2[i]) and np.array_equal(model.N, N2[i])
+            assert np.array_equal(model.coriolis_product(w[i], np.zeros(n)), Cw[i])
+            assert np.array_equal(model.coriolis_matrix(), C2[i])
