@@ -346,11 +346,9 @@ def run_sweep(
     (:func:`nlhinf.boundary_layer.visited_layer`), into :attr:`Sweep.layer`.
     """
     t0 = time.monotonic()
-    names_seen: set[str] = set()
-    for sc in scenarios:
-        if sc.name in names_seen:
-            raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
-        names_seen.add(sc.name)
+    if len({sc.name for sc in scenarios}) < len(scenarios):
+        twice = next(sc.name for i, sc in enumerate(scenarios) if sc.name in {o.name for o in scenarios[:i]})
+        raise ScenarioError(f"two scenarios of this sweep are named {twice!r}: names must differ")
     if out is not None and not isinstance(out, ResultsFolder):  # a path: the sweep owns the folder for its time
         with ResultsFolder(out, "resume" if resume else "new") as owned:
             return run_sweep(
@@ -373,13 +371,7 @@ def run_sweep(
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
     code = code_version()
     recorded = _recorded(seed_lists, record)
-    results: dict[Job, RunResult] = {}
-    if resume and folder is not None:
-        previous = folder.journal.read()
-        for job in jobs:
-            keeps = (job.scenario, job.seed) in recorded
-            if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
-                results[job] = previous[job]
+    results = _reused(folder, jobs, by_name, code, recorded) if resume and folder is not None else {}
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
     trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
@@ -392,6 +384,31 @@ def run_sweep(
         n = min(n, max(1, len(work)))
     else:
         work, fn = tasks, run_job
+    sweep.interrupted = _execute(work, fn, n, init_args, filer, executor, scheduler)
+    order = list(CONTROLLERS)
+    sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
+    sweep.wall_s = time.monotonic() - t0
+    return sweep
+
+
+def _reused(
+    folder: ResultsFolder, jobs: list[Job], by_name: dict[str, Scenario], code: str, recorded: set
+) -> dict[Job, RunResult]:
+    """The journalled runs of ``folder`` that ``--resume`` keeps: same scenario content and code, and
+    their recording intact where the sweep records them (:func:`_reusable`)."""
+    previous = folder.journal.read()
+    kept = {}
+    for job in jobs:
+        keeps = (job.scenario, job.seed) in recorded
+        if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
+            kept[job] = previous[job]
+    return kept
+
+
+def _execute(work: list, fn: Callable, n: int, init_args: tuple, filer: _Filer, executor: str, scheduler) -> bool:
+    """Run ``fn`` on every item of ``work`` (in this process for one local worker, else on a pool) and file
+    each outcome as it comes; True if Ctrl-C (or SIGTERM) stopped it first. The partial recordings of
+    abandoned runs are removed either way."""
     stop = _Stop(inline=n == 1)
     filer.stop = stop
     with stop:
@@ -414,13 +431,9 @@ def run_sweep(
             stop.requested = True
         finally:
             filer.bar.close()
-            if folder is not None:
-                folder.remove_partials()  # the abandoned runs' recordings
-    sweep.interrupted = stop.requested
-    order = list(CONTROLLERS)
-    sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
-    sweep.wall_s = time.monotonic() - t0
-    return sweep
+            if filer.folder is not None:
+                filer.folder.remove_partials()  # the abandoned runs' recordings
+    return stop.requested
 
 
 def _plan(scenarios: Sequence[Scenario], seeds: Callable, controllers: Sequence[str] | None) -> tuple[dict, ...]:

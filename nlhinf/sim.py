@@ -287,9 +287,9 @@ def _loop(
     substeps (applying the events due), check MuJoCo's warnings. Everything it
     touches is preallocated and bound to locals here.
     """
-    m, d = plant.model, plant.data
+    d = plant.data
     N, n = len(tape.t), len(tape.joint_names)
-    h, sub = m.opt.timestep, scenario.timing.physics_substeps
+    sub = scenario.timing.physics_substeps
     q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
     tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
     q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
@@ -309,12 +309,8 @@ def _loop(
         for k in range(N):
             q[k] = q_view
             qd[k] = qd_view
-            if not math.isfinite(q[k].sum() + qd[k].sum()):
-                reason = "non-finite state"
-                break
-            np.subtract(q[k], q_r[k], out=err)
-            if np.abs(err, out=err).max() > max_error:
-                reason = error_reason(max_error)
+            reason = _state_reason(q[k], qd[k], q_r[k], err, max_error)
+            if reason:
                 break
             if real is None:
                 u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
@@ -331,18 +327,7 @@ def _loop(
             np.clip(tau_motor[k], lo, hi, out=tau_app[k])
             robust[k] = ctrl.robust_norm
             d.ctrl[act] = tau_app[k] / gear
-            for s in range(sub):
-                while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
-                    _, j, torque = events[next_event]
-                    if j < 0:
-                        plant.attach_payload(scenario.payload)
-                    else:
-                        dist_now[j] += torque
-                        d.qfrc_applied[j] = dist_now[j]
-                    next_event += 1
-                if s == 0:
-                    tau_dist[k] = dist_now
-                mujoco.mj_step(m, d)
+            next_event = _hold(plant, scenario.payload, events, next_event, dist_now, tau_dist[k], sub)
             if any(w.number for w in warnings):
                 reason = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
                 # a bad control is this sample's command; a bad state is the end of its period
@@ -353,3 +338,34 @@ def _loop(
     finally:
         mujoco.set_mju_user_warning(previous_handler)
     return k, reason
+
+
+def _state_reason(q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, err: np.ndarray, max_error: float) -> str:
+    """Why the measured state ends the run ("" if it does not): non-finite, or a tracking error above the limit."""
+    if not math.isfinite(q.sum() + qd.sum()):
+        return "non-finite state"
+    np.subtract(q, q_r, out=err)
+    if np.abs(err, out=err).max() > max_error:
+        return error_reason(max_error)
+    return ""
+
+
+def _hold(plant: Plant, payload, events: list, next_event: int, dist_now: np.ndarray, dist_row, sub: int) -> int:
+    """Step the plant ``sub`` times under the held control, applying the events (time, joint, torque) due
+    before each step (joint -1: the payload pickup); the disturbance at the period's start goes to
+    ``dist_row``. Returns the index of the next event."""
+    m, d = plant.model, plant.data
+    h = m.opt.timestep
+    for s in range(sub):
+        while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
+            _, j, torque = events[next_event]
+            if j < 0:
+                plant.attach_payload(payload)
+            else:
+                dist_now[j] += torque
+                d.qfrc_applied[j] = dist_now[j]
+            next_event += 1
+        if s == 0:
+            dist_row[:] = dist_now
+        mujoco.mj_step(m, d)
+    return next_event
