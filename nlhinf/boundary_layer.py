@@ -235,14 +235,7 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
     Ts, b = design.period, design.bounds
     c = design.layer_scale * gain_scale / design.epsilon
     xi_base = (b.alpha * b.Q_max + b.M_bar * b.gamma_g) / (1.0 - b.alpha)
-    F = np.eye(3 * n)
-    F[n : 2 * n, :n] = Ts * np.eye(n)
-    F[2 * n :, n : 2 * n] = Ts * np.eye(n)
-    G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
-    A = np.zeros((3 * n, 3 * n))
-    A[n : 2 * n, :n] = np.eye(n)
-    A[2 * n :, n : 2 * n] = np.eye(n)
-
+    F, G, A = _error_matrices(n, Ts)
     e, z = np.zeros((P, n)), np.zeros((P, n))
     excess, worst = np.zeros(P), np.zeros(P)
     log_growth, log_growth_max = np.zeros(P), np.zeros(P)
@@ -252,14 +245,7 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
         EBP = c * (s.E[:, i] @ s.BP[i])
         xi_law = _XiLaw(xi_base, float(s.k_x[i]), b, design.phi, float(np.linalg.norm(s.qd[i])))
         xi, x = _fixed_point(EK0, EBP, s.eta[:, i], e, z, xi_law, iterations)
-        EK = EK0 + xi[:, None, None] * EBP
-        maps = F[None] - G[None] @ EK
-        cont = A[None] - np.concatenate([EK, np.zeros((P, 2 * n, 3 * n))], axis=1)
-        with np.errstate(all="ignore"):
-            rho = np.abs(np.linalg.eigvals(maps)).max(axis=1)
-            abscissa = np.linalg.eigvals(cont).real.max(axis=1)
-            ex = rho / np.maximum(1.0, np.exp(Ts * abscissa))
-        ex = np.where(np.isfinite(ex), ex, np.inf)
+        ex = _excess(EK0 + xi[:, None, None] * EBP, F, G, A, Ts)
         worse = ex > excess
         excess, worst = np.where(worse, ex, excess), np.where(worse, s.t[i], worst)
         xi_max = np.maximum(xi_max, xi)
@@ -274,14 +260,45 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
             e = e + h * x[:, :n]
     with np.errstate(over="ignore"):
         growth = np.exp(log_growth_max)
+    return _verdicts(s.relay, excess, growth, worst, xi_max, layer_max, peak)
+
+
+def _error_matrices(n: int, Ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """F, G of the error's sampled map under a held acceleration over Ts (x = (e_dot, e, int e), shape
+    (3n, 3n) and (3n, n)), and A of its continuous form with the feedback left out."""
+    F = np.eye(3 * n)
+    F[n : 2 * n, :n] = Ts * np.eye(n)
+    F[2 * n :, n : 2 * n] = Ts * np.eye(n)
+    G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
+    A = np.zeros((3 * n, 3 * n))
+    A[n : 2 * n, :n] = np.eye(n)
+    A[2 * n :, n : 2 * n] = np.eye(n)
+    return F, G, A
+
+
+def _excess(EK: np.ndarray, F: np.ndarray, G: np.ndarray, A: np.ndarray, Ts: float) -> np.ndarray:
+    """Per plant, the sampled loop's spectral radius under the gains EK (P, n, 3n) beyond what the continuous
+    loop's own growth over a period allows, shape (P,) (inf where it cannot be computed)."""
+    P, n = EK.shape[0], EK.shape[1]
+    maps = F[None] - G[None] @ EK
+    cont = A[None] - np.concatenate([EK, np.zeros((P, 2 * n, 3 * n))], axis=1)
+    with np.errstate(all="ignore"):
+        rho = np.abs(np.linalg.eigvals(maps)).max(axis=1)
+        abscissa = np.linalg.eigvals(cont).real.max(axis=1)
+        ex = rho / np.maximum(1.0, np.exp(Ts * abscissa))
+    return np.where(np.isfinite(ex), ex, np.inf)
+
+
+def _verdicts(relay, excess, growth, worst, xi_max, layer_max, peak) -> list[LayerVerdict]:
+    """One verdict per plant from the march's per-plant extremes."""
     out = []
-    for p in range(P):
+    for p in range(len(relay)):
         # The term leaves its layer if the visited state is outside it, or if the layer's sampled
         # loop amplifies a deviation from the equilibrium beyond the distance to the layer's edge.
         if layer_max[p] < 1.0 and growth[p] * layer_max[p] < 1.0:
             verdict = "stable"
         else:
-            verdict = "diverges" if s.relay[p] >= 1.0 else "chatters"
+            verdict = "diverges" if relay[p] >= 1.0 else "chatters"
         out.append(
             LayerVerdict(
                 verdict,
@@ -290,7 +307,7 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
                 float(worst[p]),
                 float(xi_max[p]),
                 float(layer_max[p]),
-                float(s.relay[p]),
+                float(relay[p]),
                 peak[p].copy(),
             )
         )

@@ -392,49 +392,18 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
 
 def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[str, str] | None = None) -> None:
     """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted)."""
-    import os
-    import platform
-
-    import mujoco
-
     from .bench import write_outputs
-    from .report import bench_report
+    from .report import bench_header, bench_report
 
-    header = (
-        f"Command: `python -m nlhinf bench {' '.join(names)}"
-        + (f" --seeds {args.seeds}" if args.seeds is not None else "")
-        + "`"
-        + f"; {len(sweep.rows)} runs in {sweep.wall_s:.0f} s with {args.workers or os.cpu_count()} workers on "
-        f"{platform.machine()} ({os.cpu_count()} cores), Python {platform.python_version()}, "
-        f"MuJoCo {mujoco.__version__}, nlhinf {__version__}."
-        + (" **Interrupted: partial results.**" if sweep.interrupted else "")
-    )
+    command = f"python -m nlhinf bench {' '.join(names)}" + (f" --seeds {args.seeds}" if args.seeds is not None else "")
+    header = bench_header(command, sweep, args.workers)
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
     speed_table = None
     if not args.no_speed and not sweep.interrupted:
-        from .speed import format_speed, measure_batch_speed, measure_speed
+        from .speed import speed_section
 
-        timed = [sc for sc in scenarios if sc.bench.controllers is None]
-        single = {
-            sc.name: measure_speed(sc, sweep.designs[sc.name], duration=0.5 if sc.timing.control_rate > 1e4 else 2.0)
-            for sc in timed
-        }
-        batched = {
-            sc.name: measure_batch_speed(
-                sc, sweep.designs[sc.name], duration=0.1 if sc.timing.control_rate > 1e4 else 1.0, runs=16, repeats=1
-            )
-            for sc in timed
-        }
-        speed_table = "\n\n".join(
-            [
-                "One run at a time (the single-run loop, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz):",
-                format_speed(single),
-                "Batched (the lockstep loop of the sweeps): 16 seeds of one controller advanced together, "
-                "1 s runs (0.1 s above 10 kHz), simulated seconds per wall second per run:",
-                format_speed(batched),
-            ]
-        )
+        speed_table = speed_section([sc for sc in scenarios if sc.bench.controllers is None], sweep.designs)
         print(speed_table)
     report = bench_report(
         sweep,

@@ -237,7 +237,6 @@ def write_mcap(
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    joints = list(tape.joint_names)
     stride = max(1, int(round(tape.control_rate / max_rate)))
     rows = np.arange(0, len(tape.t), stride)
     stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]
@@ -245,46 +244,14 @@ def write_mcap(
         writer = McapWriter(f, compression=CompressionType.ZSTD)
         try:
             writer.start(profile="ros2", library=f"nlhinf {__version__}")
-            js = writer.register_schema("sensor_msgs/msg/JointState", SchemaEncoding.ROS2, JOINT_STATE.encode())
-            fl = writer.register_schema("std_msgs/msg/Float64", SchemaEncoding.ROS2, FLOAT64.encode())
-            tfm = writer.register_schema("tf2_msgs/msg/TFMessage", SchemaEncoding.ROS2, TF_MESSAGE.encode())
-            e, ed = tape.e, tape.ed
-            n = len(joints)
-            series = [  # (topic, position, velocity, effort): every message of a topic has the same layout
-                ("/joint_states", tape.q, tape.qd, tape.tau),
-                ("/reference", tape.q_r, tape.qd_r, None),
-                ("/tracking_error", e, ed, None),
-                ("/disturbance", None, None, tape.tau_dist),
-            ]
-            encoded = {}
-            for topic, pos, vel, eff in series:
-                layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))
-                values = {
-                    k: a[rows] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None
-                }
-                encoded[topic] = (writer.register_channel(topic, "cdr", js), layout.encode(stamps, values))
-            if tape.controller == "rnlpid":
-                layout = _float64_layout()
-                encoded["/robust_term"] = (
-                    writer.register_channel("/robust_term", "cdr", fl),
-                    layout.encode(None, {"data": tape.robust[rows, None]}),
-                )
+            encoded = _encode_series(writer, tape, rows, stamps)
             # messages in time order, the topics of one sample together (as a live recorder writes them)
             for i, k in enumerate(rows.tolist()):
                 ns = int(stamps[i])
                 for channel, records in encoded.values():
                     writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns, sequence=k)
             if tf_every and len(tape.t):
-                idx = np.arange(0, len(tape.t), tf_every * stride)
-                names, pos, quat = link_poses(robot, tape.plant_factors, tape.q[idx])
-                layout = _tf_layout(names)
-                tf_stamps = np.round(tape.t[idx] * 1e9).astype(np.int64)
-                # geometry_msgs/Quaternion is x, y, z, w; MuJoCo's is w, x, y, z
-                pose = np.concatenate([pos, quat[..., [1, 2, 3, 0]]], axis=2)  # (T, B, 7)
-                records = layout.encode(tf_stamps, {f"pose{b}": pose[:, b] for b in range(len(names))})
-                channel = writer.register_channel("/tf", "cdr", tfm)
-                for i, ns in enumerate(tf_stamps.tolist()):
-                    writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns)
+                _write_poses(writer, tape, robot, np.arange(0, len(tape.t), tf_every * stride))
             meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
             meta["status"] = json.dumps("complete")
             writer.add_metadata(METADATA_NAME, meta)
@@ -298,3 +265,43 @@ def write_mcap(
             raise
     os.replace(tmp, path)
     return path
+
+
+def _encode_series(writer: McapWriter, tape: Tape, rows: np.ndarray, stamps: np.ndarray) -> dict:
+    """Register the per-sample topics and CDR-encode every recorded sample of each at once:
+    topic -> (channel id, records (one per sample))."""
+    js = writer.register_schema("sensor_msgs/msg/JointState", SchemaEncoding.ROS2, JOINT_STATE.encode())
+    joints = list(tape.joint_names)
+    n = len(joints)
+    series = [  # (topic, position, velocity, effort): every message of a topic has the same layout
+        ("/joint_states", tape.q, tape.qd, tape.tau),
+        ("/reference", tape.q_r, tape.qd_r, None),
+        ("/tracking_error", tape.e, tape.ed, None),
+        ("/disturbance", None, None, tape.tau_dist),
+    ]
+    encoded = {}
+    for topic, pos, vel, eff in series:
+        layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))
+        values = {k: a[rows] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None}
+        encoded[topic] = (writer.register_channel(topic, "cdr", js), layout.encode(stamps, values))
+    if tape.controller == "rnlpid":
+        fl = writer.register_schema("std_msgs/msg/Float64", SchemaEncoding.ROS2, FLOAT64.encode())
+        encoded["/robust_term"] = (
+            writer.register_channel("/robust_term", "cdr", fl),
+            _float64_layout().encode(None, {"data": tape.robust[rows, None]}),
+        )
+    return encoded
+
+
+def _write_poses(writer: McapWriter, tape: Tape, robot: Robot, idx: np.ndarray) -> None:
+    """The links' world poses at the samples ``idx``, as ``/tf`` messages (tf2_msgs/TFMessage)."""
+    tfm = writer.register_schema("tf2_msgs/msg/TFMessage", SchemaEncoding.ROS2, TF_MESSAGE.encode())
+    names, pos, quat = link_poses(robot, tape.plant_factors, tape.q[idx])
+    layout = _tf_layout(names)
+    tf_stamps = np.round(tape.t[idx] * 1e9).astype(np.int64)
+    # geometry_msgs/Quaternion is x, y, z, w; MuJoCo's is w, x, y, z
+    pose = np.concatenate([pos, quat[..., [1, 2, 3, 0]]], axis=2)  # (T, B, 7)
+    records = layout.encode(tf_stamps, {f"pose{b}": pose[:, b] for b in range(len(names))})
+    channel = writer.register_channel("/tf", "cdr", tfm)
+    for i, ns in enumerate(tf_stamps.tolist()):
+        writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns)

@@ -33,6 +33,7 @@ __all__ = [
     "Claim",
     "Verdict",
     "ablation_table",
+    "bench_header",
     "bench_report",
     "cvar",
     "evaluate_claim",
@@ -513,6 +514,23 @@ def _scenario_plots(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> lis
         )
         sections += [f"![sensitivity, {name}]({png.name})", ""]
     return sections
+
+
+def bench_header(command: str, sweep: Sweep, workers: int) -> str:
+    """The report's first line: the command, the runs and their wall time, and the machine that ran them."""
+    import os
+    import platform
+
+    import mujoco
+
+    from . import __version__
+
+    return (
+        f"Command: `{command}`; {len(sweep.rows)} runs in {sweep.wall_s:.0f} s with {workers or os.cpu_count()} "
+        f"workers on {platform.machine()} ({os.cpu_count()} cores), Python {platform.python_version()}, "
+        f"MuJoCo {mujoco.__version__}, nlhinf {__version__}."
+        + (" **Interrupted: partial results.**" if sweep.interrupted else "")
+    )
 
 
 def bench_report(

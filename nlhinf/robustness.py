@@ -277,38 +277,56 @@ def plot_axis(result: Profile, axis: str, path) -> None:
     windup = axis == "torque_limit"  # what the integral does under saturation
     fig = Figure(figsize=(7.5, 7.0 if windup else 5.0))
     axes = fig.subplots(3 if windup else 2, 1, sharex=True)
-    ax1, ax2 = axes[0], axes[-1]
     for c in CONTROLLERS:
         if (axis, levels[0], c) not in result.median:
             continue
-        med = np.array([np.nanmax(result.median[(axis, lv, c)]) for lv in levels])
-        low = np.array([np.nanmax(result.ci_low[(axis, lv, c)]) for lv in levels])
-        high = np.array([np.nanmax(result.ci_high[(axis, lv, c)]) for lv in levels])
         colour = COLOURS.get(c, "#444444")
-        ax1.plot(levels, med, "o-", color=colour, label=CONTROLLERS[c].label)
-        ax1.fill_between(levels, low, high, color=colour, alpha=0.2)
-        rate = np.array(
-            [result.failures[(axis, lv, c)][0] / max(1, result.failures[(axis, lv, c)][1]) for lv in levels]
-        )
-        flo = np.array([result.failures[(axis, lv, c)][2] for lv in levels])
-        fhi = np.array([result.failures[(axis, lv, c)][3] for lv in levels])
-        ax2.plot(levels, rate, "o-", color=colour)
+        _plot_error(axes[0], result, axis, levels, c, colour)
+        _plot_failures(axes[-1], result, axis, levels, c, colour)
         if windup:
-            integral = [np.nanmax(result.integral[(axis, lv, c)]) for lv in levels]
-            sat = [np.nanmax(result.saturation[(axis, lv, c)]) for lv in levels]
-            axes[1].plot(levels, integral, "o-", color=colour)
-            for lv, value, fraction in zip(levels, integral, sat):
-                if np.isfinite(value) and fraction > 0:
-                    axes[1].annotate(f"{fraction:.0%}", (lv, value), fontsize=6, color=colour)
-        ax2.fill_between(levels, flo, fhi, color=colour, alpha=0.15)
-        pred = [lv for lv in levels if result.predicted.get((axis, lv, c))]
-        if pred:
-            ax2.plot(pred, [1.05] * len(pred), "v", color=colour, ms=5)
-        if (axis, levels[0], c) in result.predicted_seeds:  # the check on each seed's own plant
-            predicted_rate = [
-                len(result.predicted_seeds[(axis, lv, c)]) / max(1, result.failures[(axis, lv, c)][1]) for lv in levels
-            ]
-            ax2.plot(levels, predicted_rate, "x--", color=colour, ms=6, lw=0.8)
+            _plot_windup(axes[1], result, axis, levels, c, colour)
+    _label_axes(axes, axis, windup)
+    fig.suptitle(f"{result.scenario}: robustness along {axis}, {len(result.seeds)} seeds", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def _plot_error(ax, result: Profile, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
+    """Controller c's median peak error (worst joint) along the axis, its interval as a band."""
+    med = np.array([np.nanmax(result.median[(axis, lv, c)]) for lv in levels])
+    low = np.array([np.nanmax(result.ci_low[(axis, lv, c)]) for lv in levels])
+    high = np.array([np.nanmax(result.ci_high[(axis, lv, c)]) for lv in levels])
+    ax.plot(levels, med, "o-", color=colour, label=CONTROLLERS[c].label)
+    ax.fill_between(levels, low, high, color=colour, alpha=0.2)
+
+
+def _plot_failures(ax, result: Profile, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
+    """Controller c's failure rate with its interval, the box-wide check's verdict (markers) and the
+    rate predicted seed by seed (dashed), where the profile has them."""
+    failures = [result.failures[(axis, lv, c)] for lv in levels]
+    ax.plot(levels, [f[0] / max(1, f[1]) for f in failures], "o-", color=colour)
+    ax.fill_between(levels, [f[2] for f in failures], [f[3] for f in failures], color=colour, alpha=0.15)
+    pred = [lv for lv in levels if result.predicted.get((axis, lv, c))]
+    if pred:
+        ax.plot(pred, [1.05] * len(pred), "v", color=colour, ms=5)
+    if (axis, levels[0], c) in result.predicted_seeds:  # the check on each seed's own plant
+        predicted_rate = [len(result.predicted_seeds[(axis, lv, c)]) / max(1, f[1]) for lv, f in zip(levels, failures)]
+        ax.plot(levels, predicted_rate, "x--", color=colour, ms=6, lw=0.8)
+
+
+def _plot_windup(ax, result: Profile, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
+    """Controller c's median peak integral error, each point labelled with the fraction of periods saturated."""
+    integral = [np.nanmax(result.integral[(axis, lv, c)]) for lv in levels]
+    sat = [np.nanmax(result.saturation[(axis, lv, c)]) for lv in levels]
+    ax.plot(levels, integral, "o-", color=colour)
+    for lv, value, fraction in zip(levels, integral, sat):
+        if np.isfinite(value) and fraction > 0:
+            ax.annotate(f"{fraction:.0%}", (lv, value), fontsize=6, color=colour)
+
+
+def _label_axes(axes, axis: str, windup: bool) -> None:
+    """Scales, labels and grids of the profile figure's panels."""
+    ax1, ax2 = axes[0], axes[-1]
     ax1.set_yscale("log")
     ax1.set_ylabel("median peak |e|, worst joint (rad)")
     ax1.grid(alpha=0.3)
@@ -319,18 +337,9 @@ def plot_axis(result: Profile, axis: str, path) -> None:
         axes[1].grid(alpha=0.3)
     ax2.set_ylabel("failure rate")
     ax2.set_ylim(-0.05, 1.12)
-    ax2.set_xlabel(
-        axis
-        + (
-            "   (× dashed: predicted seed by seed;  ▼: unstable somewhere in the box)"
-            if axis in ("rate", "delay")
-            else ""
-        )
-    )
+    marks = "   (× dashed: predicted seed by seed;  ▼: unstable somewhere in the box)"
+    ax2.set_xlabel(axis + (marks if axis in ("rate", "delay") else ""))
     ax2.grid(alpha=0.3)
-    fig.suptitle(f"{result.scenario}: robustness along {axis}, {len(result.seeds)} seeds", fontsize=10)
-    fig.tight_layout()
-    _save(fig, path)
 
 
 #: A level is tolerated while a controller's failure rate stays at most this ...

@@ -10,6 +10,7 @@ in benchmarks, not tests).
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping, Sequence
 
 import mujoco
 
@@ -17,7 +18,7 @@ from .controllers import CONTROLLERS, Design
 from .scenario import Scenario
 from .sim import simulate
 
-__all__ = ["bare_plant_speed", "format_speed", "measure_batch_speed", "measure_speed"]
+__all__ = ["bare_plant_speed", "format_speed", "measure_batch_speed", "measure_speed", "speed_section"]
 
 
 def bare_plant_speed(scenario: Scenario, duration: float) -> float:
@@ -95,3 +96,26 @@ def format_speed(results: dict[str, dict[str, float | None]]) -> str:
         ]
         lines.append(f"| {sc} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def speed_section(scenarios: Sequence[Scenario], designs: Mapping[str, Design]) -> str:
+    """The speed section of a bench report: a short measurement of both loops on each scenario (markdown)."""
+    single = {
+        sc.name: measure_speed(sc, designs[sc.name], duration=0.5 if sc.timing.control_rate > 1e4 else 2.0)
+        for sc in scenarios
+    }
+    batched = {
+        sc.name: measure_batch_speed(
+            sc, designs[sc.name], duration=0.1 if sc.timing.control_rate > 1e4 else 1.0, runs=16, repeats=1
+        )
+        for sc in scenarios
+    }
+    return "\n\n".join(
+        [
+            "One run at a time (the single-run loop, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz):",
+            format_speed(single),
+            "Batched (the lockstep loop of the sweeps): 16 seeds of one controller advanced together, "
+            "1 s runs (0.1 s above 10 kHz), simulated seconds per wall second per run:",
+            format_speed(batched),
+        ]
+    )

@@ -62,3 +62,20 @@ def test_no_module_imports_from_a_layer_above_it():
 
 def _layer(module: str) -> str:
     return next(name for name, mods in LAYERS.items() if module in mods)
+
+
+#: Issue 10: a function whose body (docstring aside) runs past this is split along its seams.
+MAX_BODY_LINES = 60
+
+
+def test_no_function_body_is_longer_than_sixty_lines():
+    long = []
+    for path in sorted(PACKAGE.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                body = node.body
+                if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                    body = body[1:]  # the docstring
+                if body and body[-1].end_lineno - body[0].lineno + 1 > MAX_BODY_LINES:
+                    long.append(f"{path.stem}.{node.name}: {body[-1].end_lineno - body[0].lineno + 1} lines")
+    assert not long, "\n".join(long)
