@@ -436,8 +436,10 @@ class Scenario:
         each level would.
         """
         for key, value in changes.items():
-            current = getattr(self, key)
-            if isinstance(value, Mapping) and dataclasses.is_dataclass(current):
+            if isinstance(value, Mapping):
+                current = getattr(self, key)
+                if not dataclasses.is_dataclass(current):
+                    raise TypeError(f"Scenario.{key} is not a group of fields: give its new value, not a mapping")
                 changes[key] = dataclasses.replace(current, **value)
         return dataclasses.replace(self, **changes)
 

@@ -102,6 +102,20 @@ def test_content_hash_follows_content_not_name():
     assert load_scenario("two_link_paper_bounds").content_hash != a.content_hash
 
 
+def test_replace_changes_fields_of_a_group_and_keeps_the_rest():
+    sc = load_scenario("two_link")
+    short = sc.replace(timing=dict(duration=0.5), name="short", limits=dict(max_error=1.0))
+    assert short.timing.duration == 0.5 and short.timing.steps == 500 and short.name == "short"
+    assert short.timing.control_rate == sc.timing.control_rate and short.timing.integrator == sc.timing.integrator
+    assert short.limits.max_error == 1.0 and short.limits.max_torque == sc.limits.max_torque
+    assert sc.timing.duration == 5.0  # the original is untouched (frozen)
+    # what a run depends on moves the hash; what only names it does not
+    assert short.content_hash != sc.content_hash
+    assert sc.replace(name="other", bench=dict(seeds=3)).content_hash == sc.content_hash
+    with pytest.raises(TypeError, match="payload is not a group"):
+        sc.replace(payload={"mass": 1.0})  # two_link has no payload to merge into
+
+
 # --- property: mutate shipped files field by field -------------------------------------------------------------
 
 
