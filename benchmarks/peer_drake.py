@@ -18,6 +18,14 @@ sample at or after their start, as in the suite.
 The peak errors must agree to the integrators' accuracy (MuJoCo's fixed-step
 RK4 at 1 ms against Drake's RK3 at ``--accuracy``); throughput is simulated
 seconds per wall second, best of ``--repeats``, both measured here.
+
+Throughput is then set side by side for the ways each tool would run such a
+sweep: the suite one run at a time (``nlhinf run``) and with its batched loop
+(``--batch`` seeds of the linear PID together, as ``nlhinf bench`` runs
+them), and Drake with the Python controller above and with its own C++
+``InverseDynamicsController`` behind a 1 kHz ``ZeroOrderHold`` (Drake at its
+fastest; a *different* controller: its PID gains are diagonal, so it takes the
+diagonals of the suite's K, and its integral is continuous).
 """
 
 from __future__ import annotations
@@ -31,6 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from nlhinf.batch import simulate_batch  # noqa: E402
 from nlhinf.controllers import CONTROLLERS  # noqa: E402
 from nlhinf.design import prepare  # noqa: E402
 from nlhinf.dynamics import NominalModel  # noqa: E402
@@ -143,12 +152,97 @@ def drake_run(scenario, design, seed: int, accuracy: float):
     return q, wall
 
 
+def drake_cpp_run(scenario, design, seed: int, accuracy: float | None, discrete: bool = False):
+    """Drake's C++ InverseDynamicsController (diagonal PID gains from the suite's K) on seed's plant, its torque
+    held at the control rate, the reference and step torques as trajectory sources; returns (peak |e| per
+    joint at the control instants, rad; wall s).
+
+    ``accuracy`` None keeps Drake's default; ``discrete`` makes the plant a discrete MultibodyPlant stepped at
+    the control period (Drake's own time stepping, not an RK method)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.controllers import InverseDynamicsController
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOrderHold
+    from pydrake.trajectories import PiecewisePolynomial
+
+    Ts, N, n = scenario.timing.period, scenario.timing.steps, scenario.robot.n
+    K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K  # acts on (e_dot, e, int e)
+    kd, kp, ki = (np.diag(K[:, i * n : (i + 1) * n]).copy() for i in range(3))
+    t = np.arange(N + 1) * Ts
+    q_r, qd_r, qdd_r = scenario.reference.sample(t)
+    starts = sorted({0.0, *(d.start for d in scenario.disturbances), t[-1]})
+    dist = np.array(
+        [
+            [sum(d.torque for d in scenario.disturbances if d.start <= a and d.joint == j) for j in range(n)]
+            for a in starts
+        ]
+    )
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(drake_arm(scenario.plant(seed).model, Ts if discrete else 0.0))
+    nominal = drake_arm(scenario.plant_from_factors({}).model)
+    idc = builder.AddSystem(InverseDynamicsController(nominal, kp, ki, kd, True))
+    hold = builder.AddSystem(ZeroOrderHold(Ts, n))
+    desired = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, np.hstack([q_r, qd_r]).T)))
+    accel = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, qdd_r.T)))
+    steps = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(starts, dist.T)))
+    builder.Connect(plant.get_state_output_port(), idc.get_input_port_estimated_state())
+    builder.Connect(desired.get_output_port(), idc.get_input_port_desired_state())
+    builder.Connect(accel.get_output_port(), idc.get_input_port_desired_acceleration())
+    builder.Connect(idc.get_output_port_generalized_force(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port())
+    builder.Connect(steps.get_output_port(), plant.get_applied_generalized_force_input_port())
+    logger = LogVectorOutput(plant.get_state_output_port(), builder, Ts)
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    if accuracy is not None:
+        sim.get_mutable_integrator().set_target_accuracy(accuracy)
+    sim.Initialize()
+    t0 = time.perf_counter()
+    sim.AdvanceTo((N - 1) * Ts + 0.5 * Ts)
+    wall = time.perf_counter() - t0
+    q = logger.FindLog(sim.get_context()).data()[:n, :N].T
+    return np.abs(q - q_r[:N]).max(axis=0), wall
+
+
+def throughput(scenario, design, args) -> list[tuple[str, np.ndarray, float]]:
+    """(how, peak |e| per joint (rad), simulated s per wall s per run) of each way to run the linear PID, seed 0
+    (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``."""
+    duration = scenario.timing.duration
+    runs = [("pid", s) for s in range(args.batch)]
+    best, peaks = {}, {}
+    for _ in range(args.repeats):
+        walls = {}
+        t0 = time.perf_counter()
+        tape = simulate(scenario=scenario, controller="pid", seed=0, design=design)
+        walls["suite, one run (nlhinf run)"] = time.perf_counter() - t0
+        peaks["suite, one run (nlhinf run)"] = np.abs(tape.e).max(axis=0)
+        batched = f"suite, batched ({args.batch} seeds together, per run; nlhinf bench)"
+        t0 = time.perf_counter()
+        tapes = simulate_batch(scenario=scenario, runs=runs, design=design)
+        walls[batched] = (time.perf_counter() - t0) / args.batch
+        peaks[batched] = np.abs(tapes[0].e).max(axis=0)
+        leaf = "Drake, the same linear PID as a Python LeafSystem"
+        q, walls[leaf] = drake_run(scenario, design, 0, args.accuracy)
+        peaks[leaf] = np.abs(q - tape.q_r).max(axis=0)
+        cpp = "Drake, C++ InverseDynamicsController (diagonal gains)"
+        for how, accuracy, discrete in (
+            (f"{cpp}, RK3 at accuracy {args.accuracy:g}", args.accuracy, False),
+            (f"{cpp}, RK3 at Drake's default accuracy", None, False),
+            (f"{cpp}, discrete plant at the control period", None, True),
+        ):
+            peaks[how], walls[how] = drake_cpp_run(scenario, design, 0, accuracy, discrete)
+        for k, w in walls.items():
+            best[k] = max(best.get(k, 0.0), duration / w)
+    return [(how, peaks[how], speed) for how, speed in best.items()]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="two_link")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--accuracy", type=float, default=1e-9, help="Drake's integrator target accuracy")
+    parser.add_argument("--batch", type=int, default=32, help="seeds the suite's batched loop runs together")
     args = parser.parse_args(argv)
     try:
         import pydrake  # noqa: F401
@@ -160,8 +254,10 @@ def main(argv=None) -> int:
     except (ScenarioError, ModelError) as exc:
         print(f"peer_drake: {exc}", file=sys.stderr)
         return 2
-    if args.seeds < 1 or args.repeats < 1 or not 0 < args.accuracy < 1:
-        print("peer_drake: --seeds and --repeats must be at least 1, --accuracy within (0, 1)", file=sys.stderr)
+    if args.seeds < 1 or args.repeats < 1 or args.batch < 1 or not 0 < args.accuracy < 1:
+        print(
+            "peer_drake: --seeds, --repeats and --batch must be at least 1, --accuracy within (0, 1)", file=sys.stderr
+        )
         return 2
     if scenario.payload is not None or scenario.realism.active or scenario.robot.name != "two_link":
         print("peer_drake: the 2-link arm without payload or realism only", file=sys.stderr)
@@ -191,6 +287,10 @@ def main(argv=None) -> int:
             f"| {seed} | {', '.join(f'{v:.6g}' for v in suite_peak)} | {', '.join(f'{v:.6g}' for v in drake_peak)} "
             f"| {rel:.2g} | {duration / min(suite_wall):.1f} | {duration / min(drake_wall):.1f} |"
         )
+    print(f"\nThroughput, seed 0, best of {args.repeats}:\n")
+    print("| how | peak error, seed 0 (rad) | sim s / wall s |\n|---|---|---|")
+    for how, peak, speed in throughput(scenario, design, args):
+        print(f"| {how} | {', '.join(f'{v:.6g}' for v in peak)} | {speed:.1f} |")
     return 0
 
 
