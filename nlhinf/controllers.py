@@ -55,7 +55,7 @@ __all__ = [
     "register",
     "resolve_controller",
     "solve_lyapunov",
-    "solve_lyapunov_stack",
+    "solve_error_lyapunov_stack",
 ]
 
 CONTROLLERS: dict[str, type[Controller]] = {}
@@ -238,57 +238,110 @@ def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
     return (z @ y @ z.T) * (-1.0 / scale)
 
 
-#: Largest Abar (3n x 3n) that :func:`solve_lyapunov_stack` solves as one linear system per state.
-_KRON_MAX = 9
-_KRON_MAPS: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+#: Most joints for which :func:`solve_error_lyapunov_stack` solves the reduced linear system (above: Schur).
+_REDUCED_MAX = 3
+_REDUCED_MAPS: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
 
 
-def _kron_map(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For m x m Abar: G with ``L = vec(Abar) @ G`` the m(m+1)/2 square system of ``Abar' P + P Abar`` in the
-    upper triangle of a symmetric P, the rows of that triangle in vec(P), and E expanding it back to vec(P)."""
-    if m not in _KRON_MAPS:
-        iu = np.triu_indices(m)
-        r = len(iu[0])
-        E = np.zeros((m * m, r))
-        E[iu[0] * m + iu[1], np.arange(r)] = 1.0
-        E[iu[1] * m + iu[0], np.arange(r)] = 1.0
-        rows = iu[0] * m + iu[1]
-        G = np.zeros((m * m, r * r))
-        eye = np.eye(m)
-        for a in range(m * m):  # the system is linear in Abar: G's row a is the system of the unit matrix e_a
-            U = np.zeros((m, m))
-            U.flat[a] = 1.0
-            G[a] = ((np.kron(U.T, eye) + np.kron(eye, U.T))[rows] @ E).ravel()
-        _KRON_MAPS[m] = (G, rows, E)
-    return _KRON_MAPS[m]
+def _error_blocks(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np.ndarray:
+    """P (3n, 3n) from the reduced unknowns u = (upper triangle of P11, P12, P13) and K (module-level note
+    in :func:`solve_error_lyapunov_stack`): P22, P23, P33 by the (1,2), (1,3), (2,3) block equations."""
+    iu = np.triu_indices(n)
+    k = len(iu[0])
+    P11 = np.zeros((n, n))
+    P11[iu] = u[:k]
+    P11[iu[1], iu[0]] = u[:k]
+    P12, P13 = u[k : k + n * n].reshape(n, n), u[k + n * n :].reshape(n, n)
+    K1, K2, K3 = K[:, :n], K[:, n : 2 * n], K[:, 2 * n :]
+    P22 = -Phi[:n, n : 2 * n] + K1.T @ P12 + P11 @ K2 - P13
+    P23 = -Phi[:n, 2 * n :] + K1.T @ P13 + P11 @ K3
+    P33 = -Phi[n : 2 * n, 2 * n :] + K2.T @ P13 + P12.T @ K3
+    return np.block([[P11, P12, P13], [P12.T, P22, P23], [P13.T, P23.T, P33]])
 
 
-def solve_lyapunov_stack(Abar: np.ndarray, Phi: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """P_i with ``Abar_i' P_i + P_i Abar_i + Phi = 0`` for a stack of Abar, shape (b, m, m).
+def _error_residual(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np.ndarray:
+    """The (5n^2 + n)/2 equations left for u: the upper triangles of the (1,1), (2,2), (3,3) blocks of
+    ``Abar' P + P Abar + Phi`` and the antisymmetric parts of P22 and P33."""
+    P = _error_blocks(u, K, Phi, n)
+    Abar = np.zeros((3 * n, 3 * n))
+    Abar[:n] = -K
+    Abar[n : 2 * n, :n] = Abar[2 * n :, n : 2 * n] = np.eye(n)
+    R = Abar.T @ P + P @ Abar + Phi
+    iu, su = np.triu_indices(n), np.triu_indices(n, 1)
+    blocks = [R[i * n : (i + 1) * n, i * n : (i + 1) * n][iu] for i in range(3)]
+    return np.concatenate([*blocks, (P - P.T)[n : 2 * n, n : 2 * n][su], (P - P.T)[2 * n :, 2 * n :][su]])
 
-    Up to m = 9 (the 2-link's 6 x 6) the m(m+1)/2 unknowns of each symmetric
-    P are one LU solve for the whole stack (numpy's batched ``solve``), 2.2
-    times as fast per state as :func:`solve_lyapunov` called in turn (7 against
-    16 us at b = 32, where the per-call cost of LAPACK's Python wrappers
-    dominates); the two agree to about 4e-15 relative. Above that the system's
-    (m(m+1)/2)^3 cost overtakes the Schur method (0.68 ms against 0.12 ms at the
-    RM-10's 18 x 18), so each state is solved with :func:`solve_lyapunov`.
+
+def _reduced_map(n: int, Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For n joints and Phi: G with ``L = [1, vec K] @ G`` the reduced system, its right-hand side, H and p0
+    with ``vec P = p0 + ([1, vec K] @ H) u``, and the rows of P's first block row in vec P.
+
+    Both are affine in u with coefficients affine in K, so they are read off unit vectors with Phi = 0
+    (integer coefficients, exact) and the constant part with u = 0, K = 0."""
+    key = (n, Phi.tobytes())
+    if key not in _REDUCED_MAPS:
+        r, nk, m = (5 * n * n + n) // 2, 3 * n * n, 3 * n
+        zero, Z = np.zeros((3 * n, 3 * n)), np.zeros((n, 3 * n))
+        G, H = np.zeros((1 + nk, r, r)), np.zeros((1 + nk, m * m, r))
+        for j in range(r):
+            e = np.zeros(r)
+            e[j] = 1.0
+            G[0, :, j] = _error_residual(e, Z, zero, n) - _error_residual(0 * e, Z, zero, n)
+            H[0, :, j] = _error_blocks(e, Z, zero, n).ravel()
+            for k in range(nk):
+                Kk = np.zeros(nk)
+                Kk[k] = 1.0
+                Kk = Kk.reshape(n, 3 * n)
+                G[1 + k, :, j] = _error_residual(e, Kk, zero, n) - _error_residual(e, Z, zero, n)
+                H[1 + k, :, j] = _error_blocks(e, Kk, zero, n).ravel() - H[0, :, j]
+        rhs = -_error_residual(np.zeros(r), Z, Phi, n)
+        p0 = _error_blocks(np.zeros(r), Z, Phi, n).ravel()
+        _REDUCED_MAPS[key] = (G.reshape(1 + nk, r * r), rhs, H.reshape(1 + nk, m * m * r), p0, r)
+    return _REDUCED_MAPS[key]
+
+
+def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """P_i with ``Abar_i' P_i + P_i Abar_i + Phi = 0`` for the RNL PID's closed error loop of each K_i.
+
+    ``Abar = [[-K1, -K2, -K3], [I, 0, 0], [0, I, 0]]`` on x = (e_dot, e, int e), K of shape (b, n, 3n);
+    returns P, shape (b, 3n, 3n).
+
+    The structure leaves fewer unknowns than the m(m+1)/2 of a symmetric P.
+    The (1,2), (1,3) and (2,3) block equations give P22, P23 and P33 from
+    P11, P12 and P13:
+
+        P22 = K1' P12 + P11 K2 - P13 - Phi12,  P23 = K1' P13 + P11 K3 - Phi13,
+        P33 = K2' P13 + P21 K3 - Phi23,
+
+    so (5n^2 + n)/2 unknowns remain (11 for the 2-link against 21), fixed by
+    the (1,1), (2,2), (3,3) blocks and the symmetry of P22 and P33: one LU
+    solve per state, for the whole stack at once (numpy's batched ``solve``),
+    with the system and the back-substitution each one stacked product with K.
+    The products are stacked ``(b, 1, k) @ (k, l)``, one per state: a
+    ``(b, k) @ (k, l)`` product would be blocked by BLAS by its size, and a
+    state's P would depend on the stack it is solved in. It agrees with
+    :func:`solve_lyapunov` to about 4e-15 relative (tested). Above
+    :data:`_REDUCED_MAX` joints the system's cost overtakes the Schur method
+    (the RM-10's 93 unknowns), so each state is solved with :func:`solve_lyapunov`.
     """
-    b, m = Abar.shape[0], Abar.shape[1]
+    b, n = K.shape[0], K.shape[1]
+    m = 3 * n
     if out is None:
         out = np.empty((b, m, m))
-    if m > _KRON_MAX:
+    if n > _REDUCED_MAX:
+        Abar = np.zeros((m, m))
+        Abar[n : 2 * n, :n] = Abar[2 * n :, n : 2 * n] = np.eye(n)
         for i in range(b):
-            out[i] = solve_lyapunov(Abar[i], Phi)
+            Abar[:n] = -K[i]
+            out[i] = solve_lyapunov(Abar, Phi)
         return out
-    G, rows, E = _kron_map(m)
-    r = len(rows)
-    # stacked products (b, 1, k) @ (k, l), one per state: a (b, k) @ (k, l) product would be blocked by BLAS
-    # by its size, and a state's P would depend on the stack it is solved in
-    L = np.matmul(Abar.reshape(b, 1, m * m), G).reshape(b, r, r)
-    rhs = np.broadcast_to(-Phi.reshape(-1)[rows], (b, r))[..., None]
-    p = np.linalg.solve(L, rhs).reshape(b, 1, r)
-    out[:] = np.matmul(p, E.T).reshape(b, m, m)
+    G, rhs, H, p0, r = _reduced_map(n, Phi)
+    coeff = np.empty((b, 1, 1 + 3 * n * n))
+    coeff[:, 0, 0] = 1.0
+    coeff[:, 0, 1:] = K.reshape(b, -1)
+    L = np.matmul(coeff, G).reshape(b, r, r)
+    u = np.linalg.solve(L, np.broadcast_to(rhs, (b, r))[..., None])
+    out[:] = (np.matmul(np.matmul(coeff, H).reshape(b, m * m, r), u)[..., 0] + p0).reshape(b, m, m)
     return out
 
 

@@ -9,7 +9,9 @@ all b runs), so everything but the RM-10 RNL PID's Lyapunov solve is one
 operation for all b runs. Each row does the floating-point operations of the
 single-run controllers of :mod:`nlhinf.controllers`, so they give the same
 numbers bit for bit; the 2-link RNL PID alone solves its Lyapunov equations
-as one batched linear system, within 1e-12 relative (``tests/test_batch.py``).
+as one batched linear system
+(:func:`nlhinf.controllers.solve_error_lyapunov_stack`), within 1e-12
+relative (``tests/test_batch.py``).
 
 :func:`stack` is the one entry: it returns a built-in's stacked form, a
 plugin's own (a classmethod ``stacked(nominal, design, size)`` on its
@@ -32,7 +34,7 @@ from .controllers import (
     Controller,
     Design,
     LinearPID,
-    solve_lyapunov_stack,
+    solve_error_lyapunov_stack,
     xi_bound,
 )
 from .dynamics import NominalModel
@@ -168,9 +170,6 @@ class _RNLPID(_ComputedTorque):
         super()._alloc(size)
         n = self.n
         self.C = np.zeros((size, n, n))
-        self.Abar = np.zeros((size, 3 * n, 3 * n))
-        self.Abar[:, n : 2 * n, 0:n] = np.eye(n)
-        self.Abar[:, 2 * n :, n : 2 * n] = np.eye(n)
         self.P = np.zeros((size, 3 * n, 3 * n))
 
     def _torque(self, q, qd, qdd_r):
@@ -178,8 +177,7 @@ class _RNLPID(_ComputedTorque):
         design = one.design
         self.model.evaluate(q, qd, M, self.N, C=self.C)
         K = one.synthesis.gains(M, self.C, one.T)  # its products broadcast over the stack, row by row
-        self.Abar[:, :n, :] = -K
-        solve_lyapunov_stack(self.Abar, one._Phi, out=self.P)
+        solve_error_lyapunov_stack(K, one._Phi, out=self.P)
         w = design.layer_scale * _rows(self.P[:, :n, :], x)
         xi = self._xi(x, qd, K)
         wn = _norms(w)

@@ -3,8 +3,9 @@
 The stacked controllers do the single-run controllers' floating-point
 operations row by row, so a batched run equals its single run bit for bit,
 with one exception: the 2-link's RNL PID solves its 6 x 6 Lyapunov equation
-as one linear system per state (:func:`nlhinf.controllers.solve_lyapunov_stack`)
-where the single run uses a Schur decomposition. The two solvers differ by
+as one reduced linear system per state
+(:func:`nlhinf.controllers.solve_error_lyapunov_stack`) where the single run
+uses a Schur decomposition. The two solvers differ by
 rounding, ~4e-15 relative in P; the loop is stable (contracting), so the
 difference stays at a few hundred ulps over a run, and the speed issue's
 bound, 1e-12 relative, is asserted there on every series and every metric.
@@ -18,7 +19,7 @@ import numpy as np
 import pytest
 
 from nlhinf.batch import _rollout_exact, simulate_batch
-from nlhinf.controllers import _KRON_MAX, CONTROLLERS, resolve_controller
+from nlhinf.controllers import _REDUCED_MAX, CONTROLLERS, resolve_controller
 from nlhinf.design import make_design
 from nlhinf.metrics import compute_metrics
 from nlhinf.scenario import Disturbance
@@ -55,7 +56,7 @@ def _assert_equal(a, b):
 
 def _assert_same(single, batched):
     """Bit for bit, but for the RNL PID on a robot whose Lyapunov equation the batch solves as a linear system."""
-    if single.controller == "rnlpid" and 3 * len(single.joint_names) <= _KRON_MAX:
+    if single.controller == "rnlpid" and len(single.joint_names) <= _REDUCED_MAX:
         _assert_close(single, batched)
     else:
         _assert_equal(single, batched)

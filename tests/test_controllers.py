@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from nlhinf.controllers import solve_lyapunov, solve_lyapunov_stack
+from nlhinf.controllers import solve_error_lyapunov_stack, solve_lyapunov
 
 
 @pytest.mark.parametrize("n", [2, 6])
@@ -19,23 +19,29 @@ def test_the_hand_written_lyapunov_solve_equals_scipys(n):
     np.testing.assert_allclose(A.T @ P + P @ A + Phi, 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("n", [2, 6])
-def test_the_stacked_lyapunov_solve_equals_the_single_one(n):
-    """For the batched loop: per state, P within 1e-12 of solve_lyapunov (the 2-link's 6 x 6 as one linear
-    system, the RM-10's 18 x 18 by the same Schur method: to the bit), and the same P whatever the stack."""
+@pytest.mark.parametrize("n", [1, 2, 3, 6])
+def test_the_stacked_error_lyapunov_solve_equals_the_single_one(n):
+    """For the batched loop: per state, P within 1e-12 of solve_lyapunov on the error loop's Abar (up to three
+    joints as the reduced linear system; the RM-10's 18 x 18 by the same Schur method: to the bit), its
+    residual at rounding, and the same P whatever the stack."""
     rng = np.random.default_rng(10 + n)
-    m = 3 * n
-    A = rng.normal(size=(5, m, m)) - 2 * m * np.eye(m)
+    m, b = 3 * n, 5
+    gains = np.concatenate([30 * np.eye(n), 300 * np.eye(n), 1000 * np.eye(n)], axis=1)
+    K = gains * (1 + 0.2 * rng.normal(size=(b, n, m)))  # stable error loops, full (coupled) gains
     Phi = np.eye(m) + 0.1 * (lambda r: r @ r.T)(rng.normal(size=(m, m)))
-    P = solve_lyapunov_stack(A, Phi)
-    for i in range(5):
-        ref = solve_lyapunov(A[i], Phi)
+    P = solve_error_lyapunov_stack(K, Phi)
+    for i in range(b):
+        A = np.zeros((m, m))
+        A[:n], A[n : 2 * n, :n], A[2 * n :, n : 2 * n] = -K[i], np.eye(n), np.eye(n)
+        assert np.linalg.eigvals(A).real.max() < 0  # a stable loop: the equation has one solution
+        ref = solve_lyapunov(A, Phi)
         np.testing.assert_allclose(P[i], ref, rtol=0, atol=1e-12 * np.abs(ref).max())
-        np.testing.assert_allclose(A[i].T @ P[i] + P[i] @ A[i] + Phi, 0.0, atol=1e-12 * np.abs(Phi).max() * m)
+        np.testing.assert_allclose(A.T @ P[i] + P[i] @ A + Phi, 0.0, atol=1e-12 * np.abs(P[i]).max() * m)
+        np.testing.assert_allclose(P[i], P[i].T, rtol=0, atol=1e-13 * np.abs(ref).max())
         if n == 6:
             assert np.array_equal(P[i], ref)
-    assert np.array_equal(solve_lyapunov_stack(A[3:4], Phi)[0], P[3])
-    assert np.array_equal(solve_lyapunov_stack(A[::-1], Phi)[::-1], P)
+    assert np.array_equal(solve_error_lyapunov_stack(K[3:4], Phi)[0], P[3])
+    assert np.array_equal(solve_error_lyapunov_stack(K[::-1], Phi)[::-1], P)
 
 
 def test_the_integral_enters_the_torque_one_period_late(two_link, two_link_design):
