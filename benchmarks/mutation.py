@@ -48,7 +48,7 @@ MUTATIONS = [
     (
         "diverged runs kept in the comparison's metrics",
         "nlhinf/compare.py",
-        'np.nan if run is None or run["diverged"] else',
+        "np.nan if run is None or run.diverged else",
         "np.nan if run is None else",
         ["tests/test_compare.py"],
     ),

@@ -225,7 +225,12 @@ class DaskPool:
                 cluster = self._local_cluster(len(jobs))
             finally:
                 signal.signal(signal.SIGINT, previous)
-        client = distributed.Client(cluster if cluster is not None else self.scheduler, set_as_default=False)
+        try:
+            client = distributed.Client(cluster if cluster is not None else self.scheduler, set_as_default=False)
+        except BaseException:
+            if cluster is not None:  # started for this sweep: its processes must not outlive a failed connect
+                cluster.close()
+            raise
         futures: dict = {}
         try:
             key = uuid.uuid4().hex

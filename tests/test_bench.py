@@ -472,3 +472,25 @@ def test_a_dask_sweep_gives_the_local_pools_journal_summary_and_numbers(tmp_path
         dask = runs["dask"][key]
         assert dask["metrics"] == local["metrics"] and dask["status"] == local["status"], key
         assert messages(tmp_path / "dask" / dask["mcap"]) == messages(tmp_path / "local" / local["mcap"]), key
+
+
+def test_a_local_dask_cluster_is_closed_when_its_client_cannot_connect(monkeypatch):
+    """The cluster DaskPool starts for a sweep does not outlive a failed connect (no worker processes left)."""
+    pytest.importorskip("distributed")
+    from nlhinf.executor import DaskPool
+
+    class Cluster:
+        closed = False
+
+        def close(self):
+            Cluster.closed = True
+
+    def refuse(*args, **kwargs):
+        raise OSError("cannot connect")
+
+    pool = DaskPool(abs, 2)
+    monkeypatch.setattr(pool, "_local_cluster", lambda jobs: Cluster())
+    monkeypatch.setattr(pool._distributed, "Client", refuse)
+    with pytest.raises(OSError, match="cannot connect"):
+        list(pool.run([1, 2]))
+    assert Cluster.closed

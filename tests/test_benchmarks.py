@@ -1,0 +1,19 @@
+"""benchmarks/: the mutation check's list still applies to the tree (a stale entry would count as survived)."""
+
+import importlib.util
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_every_mutation_applies_to_exactly_one_place():
+    spec = importlib.util.spec_from_file_location("mutation", ROOT / "benchmarks" / "mutation.py")
+    mutation = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mutation)
+    stale = [
+        f"{i}: {what} ({rel})"
+        for i, (what, rel, old, _, _) in enumerate(mutation.MUTATIONS, 1)
+        if (ROOT / rel).read_text().count(old) != 1
+    ]
+    assert not stale, "\n".join(stale)
+    assert len(mutation.MUTATIONS) == 16  # the README's count
