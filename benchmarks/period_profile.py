@@ -72,7 +72,7 @@ def profile_run(name: str, controller: str) -> dict[str, float]:
 def main(names: list[str]) -> None:
     names = names or ["two_link", "rm10_rule"]
     cols = [*PARTS, "loop", "recording"]
-    print("| scenario | controller | " + " | ".join(cols) + " | total (profiled) |")
+    print("| scenario | controller | " + " | ".join(cols) + " | total (profiled, without recording) |")
     print("|---" * (len(cols) + 3) + "|")
     for name in names:
         for c in CONTROLLERS:

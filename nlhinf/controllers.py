@@ -240,7 +240,8 @@ def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
 
 #: Most joints for which :func:`solve_error_lyapunov_stack` solves the reduced linear system (above: Schur).
 _REDUCED_MAX = 3
-_REDUCED_MAPS: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+_REDUCED_MAPS: dict[int, tuple[np.ndarray, np.ndarray, int]] = {}
+_REDUCED_RHS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def _error_blocks(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np.ndarray:
@@ -272,32 +273,38 @@ def _error_residual(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np
     return np.concatenate([*blocks, (P - P.T)[n : 2 * n, n : 2 * n][su], (P - P.T)[2 * n :, 2 * n :][su]])
 
 
-def _reduced_map(n: int, Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _reduced_map(n: int, Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
     """For n joints and Phi: G with ``L = [1, vec K] @ G`` the reduced system, its right-hand side, H and p0
-    with ``vec P = p0 + ([1, vec K] @ H) u``, and the rows of P's first block row in vec P.
+    with ``vec P = p0 + ([1, vec K] @ H) u``, and the number r of unknowns.
 
     Both are affine in u with coefficients affine in K, so they are read off unit vectors with Phi = 0
-    (integer coefficients, exact) and the constant part with u = 0, K = 0."""
-    key = (n, Phi.tobytes())
-    if key not in _REDUCED_MAPS:
-        r, nk, m = (5 * n * n + n) // 2, 3 * n * n, 3 * n
-        zero, Z = np.zeros((3 * n, 3 * n)), np.zeros((n, 3 * n))
+    (integer coefficients, exact; G and H depend on n only) and the constant part with u = 0, K = 0
+    (the right-hand side and p0, per Phi)."""
+    r, nk, m = (5 * n * n + n) // 2, 3 * n * n, 3 * n
+    Z = np.zeros((n, 3 * n))
+    if n not in _REDUCED_MAPS:
+        zero = np.zeros((m, m))
         G, H = np.zeros((1 + nk, r, r)), np.zeros((1 + nk, m * m, r))
         for j in range(r):
             e = np.zeros(r)
             e[j] = 1.0
-            G[0, :, j] = _error_residual(e, Z, zero, n) - _error_residual(0 * e, Z, zero, n)
+            G[0, :, j] = _error_residual(e, Z, zero, n)
             H[0, :, j] = _error_blocks(e, Z, zero, n).ravel()
             for k in range(nk):
                 Kk = np.zeros(nk)
                 Kk[k] = 1.0
                 Kk = Kk.reshape(n, 3 * n)
-                G[1 + k, :, j] = _error_residual(e, Kk, zero, n) - _error_residual(e, Z, zero, n)
+                G[1 + k, :, j] = _error_residual(e, Kk, zero, n) - G[0, :, j]
                 H[1 + k, :, j] = _error_blocks(e, Kk, zero, n).ravel() - H[0, :, j]
-        rhs = -_error_residual(np.zeros(r), Z, Phi, n)
-        p0 = _error_blocks(np.zeros(r), Z, Phi, n).ravel()
-        _REDUCED_MAPS[key] = (G.reshape(1 + nk, r * r), rhs, H.reshape(1 + nk, m * m * r), p0, r)
-    return _REDUCED_MAPS[key]
+        _REDUCED_MAPS[n] = (G.reshape(1 + nk, r * r), H.reshape(1 + nk, m * m * r), r)
+    key = (n, Phi.tobytes())
+    if key not in _REDUCED_RHS:
+        if len(_REDUCED_RHS) > 64:  # a sweep has a handful of Phi; an open-ended caller does not fill memory
+            _REDUCED_RHS.clear()
+        _REDUCED_RHS[key] = (-_error_residual(np.zeros(r), Z, Phi, n), _error_blocks(np.zeros(r), Z, Phi, n).ravel())
+    G, H, r = _REDUCED_MAPS[n]
+    rhs, p0 = _REDUCED_RHS[key]
+    return G, rhs, H, p0, r
 
 
 def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -320,7 +327,7 @@ def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray |
     The products are stacked ``(b, 1, k) @ (k, l)``, one per state: a
     ``(b, k) @ (k, l)`` product would be blocked by BLAS by its size, and a
     state's P would depend on the stack it is solved in. It agrees with
-    :func:`solve_lyapunov` to about 4e-15 relative (tested). Above
+    :func:`solve_lyapunov` to about 1e-14 relative (the test holds 1e-12). Above
     :data:`_REDUCED_MAX` joints the system's cost overtakes the Schur method
     (the RM-10's 93 unknowns), so each state is solved with :func:`solve_lyapunov`.
     """

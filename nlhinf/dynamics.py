@@ -231,21 +231,24 @@ class StackedDynamics:
         for k in range(1, size):  # copy 0 keeps the card's names
             spec.attach(_without_keys(robot.spec()), prefix=f"copy{k}/", frame=spec.worldbody.add_frame())
         m = spec.compile()
-        if m.nv != size * n or m.nq != size * n:
-            raise ModelError(f"robot {robot.name}: {size} copies have {m.nv} dofs, not {size * n}")
+        _check_copies(robot, robot.spec().compile(), m, size)
         self.model, self.data, self.n, self.size = m, mujoco.MjData(m), n, size
         self.damping = np.asarray(damping, dtype=float).copy()
         self._qpos = self.data.qpos.reshape(size, n)  # views: row i is copy i's joints
         self._qvel = self.data.qvel.reshape(size, n)
         self._rest, self._plus, self._minus = (np.zeros((size, n)) for _ in range(3))
         self._blocks = self._block_index()
+        # a branched tree's blocks have structural zeros: those entries read a zero kept after d.M
+        self._padded = np.zeros(len(self.data.M) + 1) if np.any(self._blocks < 0) else None
+        if self._padded is not None:
+            self._blocks[self._blocks < 0] = len(self.data.M)
 
     def _block_index(self) -> np.ndarray:
         """Where each copy's (n, n) block of M sits in MuJoCo's sparse ``MjData.M``, shape (size, n, n).
 
         Found by letting ``mj_fullM`` (which only copies) place numbered entries.
-        A copied entry is then read with one gather for all states; a tree
-        whose block has structural zeros (branches) is refused rather than read wrong.
+        A copied entry is then read with one gather for all states; -1 marks a
+        structural zero (two joints on different branches of a tree).
         """
         m, d, n, size = self.model, self.data, self.n, self.size
         d.M[:] = np.arange(1, len(d.M) + 1)
@@ -253,10 +256,7 @@ class StackedDynamics:
         mujoco.mj_fullM(m, d, dense)
         d.M[:] = 0.0
         k = np.arange(size)
-        blocks = dense.reshape(size, n, size, n)[k, :, k, :]
-        if not np.all(blocks > 0):
-            raise ModelError("the stacked nominal model needs a chain: a block of M has structural zeros")
-        return blocks.astype(np.intp) - 1
+        return dense.reshape(size, n, size, n)[k, :, k, :].astype(np.intp) - 1
 
     def _bias(self, out: np.ndarray) -> None:
         # bias at the velocities in qvel for the configurations of the last positions (gravity included)
@@ -300,7 +300,11 @@ class StackedDynamics:
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         mujoco.mj_crb(m, d)
-        np.take(d.M, self._blocks[:b], out=M)
+        if self._padded is None:
+            np.take(d.M, self._blocks[:b], out=M)
+        else:
+            self._padded[:-1] = d.M
+            np.take(self._padded, self._blocks[:b], out=M)
         v, bias, plus, minus = self._qvel[:b], self._rest, self._plus, self._minus
         v[:] = qd
         self._bias(bias)
@@ -324,6 +328,38 @@ class StackedDynamics:
                 self._bias(minus)
                 np.subtract(plus[:b], minus[:b], out=C[:, :, j])
             C /= (4.0 * s)[:, None, None]
+
+
+#: What makes a copy's dynamics the single model's: every inertial, kinematic and joint parameter.
+_COPIED = {
+    "body": ("body_mass", "body_inertia", "body_pos", "body_quat", "body_ipos", "body_iquat"),
+    "jnt": ("jnt_axis", "jnt_pos", "jnt_type"),
+    "dof": ("dof_armature", "dof_damping"),
+}
+
+
+def _check_copies(robot: Robot, single: mujoco.MjModel, stacked: mujoco.MjModel, size: int) -> None:
+    """Refuse a stacked model whose copy k is not the single model, parameter for parameter, or whose joints
+    are not at dofs k n .. k n + n - 1 (compiler options that act on the whole model, such as a total mass to
+    scale to, would make the copies differ)."""
+    n = robot.n
+    if stacked.nv != size * n or stacked.nq != size * n:
+        raise ModelError(f"robot {robot.name}: {size} copies have {stacked.nv} dofs, not {size * n}")
+    bodies = [single.body(i).name for i in range(1, single.nbody)]
+    for k in range(size):
+        prefix = f"copy{k}/" if k else ""
+        ids = {
+            "body": [stacked.body(prefix + b).id for b in bodies],
+            "jnt": [stacked.joint(prefix + j).id for j in robot.joints],
+        }
+        ids["dof"] = [stacked.jnt_dofadr[j] for j in ids["jnt"]]
+        own = {"body": list(range(1, single.nbody)), "jnt": list(range(n)), "dof": list(range(n))}
+        if ids["dof"] != list(range(k * n, (k + 1) * n)) or any(
+            not np.array_equal(getattr(stacked, f)[ids[kind]], getattr(single, f)[own[kind]])
+            for kind, fields in _COPIED.items()
+            for f in fields
+        ):
+            raise ModelError(f"robot {robot.name}: copy {k} of the stacked nominal model differs from the model")
 
 
 def _without_keys(spec: mujoco.MjSpec) -> mujoco.MjSpec:

@@ -181,7 +181,9 @@ class _Table:
         if not np.all(np.isfinite(arr)) or np.abs(arr).max() > WEIGHT_RANGE[1]:
             raise ScenarioError(f"{where} must be finite, with entries of at most {WEIGHT_RANGE[1]:g}")
         if positive:
-            eig = np.linalg.eigvalsh(0.5 * (arr + arr.T))
+            if not np.array_equal(arr, arr.T):  # a weight or Phi is a quadratic form's matrix
+                raise ScenarioError(f"{where} must be a symmetric matrix")
+            eig = np.linalg.eigvalsh(arr)
             if not eig.min() > 0:
                 raise ScenarioError(f"{where} must be positive (definite), got {value!r}")
             if eig.min() < WEIGHT_RANGE[0] * eig.max() or eig.min() < WEIGHT_RANGE[0]:

@@ -6,7 +6,7 @@ with one exception: the 2-link's RNL PID solves its 6 x 6 Lyapunov equation
 as one reduced linear system per state
 (:func:`nlhinf.controllers.solve_error_lyapunov_stack`) where the single run
 uses a Schur decomposition. The two solvers differ by
-rounding, ~4e-15 relative in P; the loop is stable (contracting), so the
+rounding, ~1e-14 relative in P; the loop is stable (contracting), so the
 difference stays at a few hundred ulps over a run, and the speed issue's
 bound, 1e-12 relative, is asserted there on every series and every metric.
 Within the batched loop a run's numbers are the same bit for bit whichever

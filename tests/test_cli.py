@@ -22,6 +22,9 @@ def assert_one_line_error(proc, *fragments):
         assert f in lines[0], lines[0]
 
 
+#: Positive definite but not symmetric (a 6 x 6 identity with one off-diagonal entry).
+_ASYMMETRIC = str([[1.0, 0.5, 0, 0, 0, 0]] + [[0.0] * i + [1.0] + [0.0] * (5 - i) for i in range(1, 6)])
+
 GOOD = """
 robot = "two_link"
 duration = 0.2
@@ -113,6 +116,11 @@ def test_bad_command_lines(args, fragments):
         (lambda s: s.replace("R = 0.008281\n", ""), ("weights lacks the field 'R'",)),
         (lambda s: s.replace("R = 0.008281", "R = -0.1"), ("weights.R must be positive",)),
         (lambda s: s.replace("Q2 = 1.0", "Q2 = 0"), ("weights.Q2 must be positive",)),
+        # Phi is the right-hand side of a Lyapunov equation whose P the RNL PID takes as symmetric
+        (
+            lambda s: s.replace("epsilon = 0.074", "epsilon = 0.074\nPhi = " + _ASYMMETRIC),
+            ("robust.Phi must be a symmetric matrix",),
+        ),
         (lambda s: s.replace("R = 0.008281", 'R = "big"'), ("weights.R must be a number",)),
         (lambda s: s.replace('joint = "elbow"', 'joint = "wrist"'), ("no joint 'wrist'",)),
         (lambda s: s.replace("control_rate = 1000.0", "control_rate = 0"), ("control_rate must be positive",)),

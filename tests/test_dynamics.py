@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.dynamics import NominalModel, RigidBodyDynamics
+from nlhinf.dynamics import NominalModel, RigidBodyDynamics, StackedDynamics
 from nlhinf.plant import compile_perturbed
-from nlhinf.robots import load_robot
+from nlhinf.robots import ModelError, load_robot
 
 G0 = 9.81
 
@@ -150,3 +150,56 @@ def test_the_stacked_model_equals_update_and_products_state_by_state_to_the_bit(
             assert np.array_equal(model.M, M2[i]) and np.array_equal(model.N, N2[i])
             assert np.array_equal(model.coriolis_product(w[i], np.zeros(n)), Cw[i])
             assert np.array_equal(model.coriolis_matrix(), C2[i])
+
+
+_TREE = """
+<mujoco>
+  {compiler}
+  <worldbody>
+    <body name="base">
+      <joint name="j0" type="hinge" axis="0 0 1" damping="0.3"/>
+      <inertial pos="0.1 0 0" mass="2" diaginertia="0.02 0.03 0.04"/>
+      <body name="left" pos="0.2 0.1 0">
+        <joint name="j1" type="hinge" axis="0 1 0" armature="0.05"/>
+        <inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.02 0.02"/>
+      </body>
+      <body name="right" pos="0.2 -0.1 0">
+        <joint name="j2" type="hinge" axis="1 0 0"/>
+        <inertial pos="0 0 -0.1" mass="0.5" diaginertia="0.01 0.01 0.005"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def _toy(compiler=""):
+    """A robot-like object with just what the dynamics reads (name, joints, n, spec)."""
+    from types import SimpleNamespace
+
+    xml = _TREE.format(compiler=compiler)
+    return SimpleNamespace(name="toy", joints=("j0", "j1", "j2"), n=3, spec=lambda: mujoco.MjSpec.from_string(xml))
+
+
+def test_a_branched_tree_stacks_to_the_bit_with_its_structural_zeros():
+    """Joints on different branches have a zero in M that MuJoCo does not store; the stacked model reads it as 0."""
+    robot = _toy()
+    single = RigidBodyDynamics(robot, robot.spec().compile())
+    stacked = StackedDynamics(robot, 4, damping=single.damping)
+    rng = np.random.default_rng(5)
+    q, qd = rng.uniform(-2, 2, (3, 3)), rng.uniform(-3, 3, (3, 3))
+    M, N, C = np.zeros((3, 3, 3)), np.zeros((3, 3)), np.zeros((3, 3, 3))
+    stacked.evaluate(q, qd, M, N, C=C)
+    for i in range(3):
+        single.update(q[i], qd[i])
+        assert single.M[1, 2] == 0.0 and np.array_equal(single.M, M[i]) and np.array_equal(single.N, N[i])
+        assert np.array_equal(single.coriolis_matrix(), C[i])
+
+
+@pytest.mark.filterwarnings("ignore:compiler attribute 'settotalmass' is deprecated")
+def test_a_stacked_model_whose_copies_differ_from_the_model_is_refused():
+    """A compiler option that acts on the whole model (a total mass to scale to) would give each of b copies
+    1/b of the mass: refused, not silently wrong."""
+    robot = _toy('<compiler settotalmass="10"/>')
+    with pytest.raises(ModelError, match="copy 0 of the stacked nominal model differs"):
+        StackedDynamics(robot, 4, damping=np.zeros(3))
