@@ -46,9 +46,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .controllers import RNLPID, Design
+from .controllers import RNLPID, Design, error_chain
 from .dynamics import RigidBodyDynamics
 from .scenario import Scenario
+from .stability import hold_matrices
 
 __all__ = ["LayerVerdict", "visited_layer"]
 
@@ -235,7 +236,7 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
     Ts, b = design.period, design.bounds
     c = design.layer_scale * gain_scale / design.epsilon
     xi_base = (b.alpha * b.Q_max + b.M_bar * b.gamma_g) / (1.0 - b.alpha)
-    F, G, A = _error_matrices(n, Ts)
+    (F, G), A = hold_matrices(n, Ts), error_chain(n)
     e, z = np.zeros((P, n)), np.zeros((P, n))
     excess, worst = np.zeros(P), np.zeros(P)
     log_growth, log_growth_max = np.zeros(P), np.zeros(P)
@@ -261,19 +262,6 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
     with np.errstate(over="ignore"):
         growth = np.exp(log_growth_max)
     return _verdicts(s.relay, excess, growth, worst, xi_max, layer_max, peak)
-
-
-def _error_matrices(n: int, Ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """F, G of the error's sampled map under a held acceleration over Ts (x = (e_dot, e, int e), shape
-    (3n, 3n) and (3n, n)), and A of its continuous form with the feedback left out."""
-    F = np.eye(3 * n)
-    F[n : 2 * n, :n] = Ts * np.eye(n)
-    F[2 * n :, n : 2 * n] = Ts * np.eye(n)
-    G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
-    A = np.zeros((3 * n, 3 * n))
-    A[n : 2 * n, :n] = np.eye(n)
-    A[2 * n :, n : 2 * n] = np.eye(n)
-    return F, G, A
 
 
 def _excess(EK: np.ndarray, F: np.ndarray, G: np.ndarray, A: np.ndarray, Ts: float) -> np.ndarray:

@@ -55,6 +55,7 @@ __all__ = [
     "register",
     "resolve_controller",
     "solve_lyapunov",
+    "error_chain",
     "solve_error_lyapunov_stack",
 ]
 
@@ -238,6 +239,14 @@ def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
     return (z @ y @ z.T) * (-1.0 / scale)
 
 
+def error_chain(n: int) -> np.ndarray:
+    """A of the error state x = (e_dot, e, int e) with the feedback left out, shape (3n, 3n): the closed
+    loop is ``Abar = A - B K`` with ``B = [I, 0, 0]'``, i.e. A with its first n rows set to -K."""
+    A = np.zeros((3 * n, 3 * n))
+    A[n : 2 * n, :n] = A[2 * n :, n : 2 * n] = np.eye(n)
+    return A
+
+
 #: Most joints for which :func:`solve_error_lyapunov_stack` solves the reduced linear system (above: Schur).
 _REDUCED_MAX = 3
 _REDUCED_MAPS: dict[int, tuple[np.ndarray, np.ndarray, int]] = {}
@@ -264,9 +273,8 @@ def _error_residual(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np
     """The (5n^2 + n)/2 equations left for u: the upper triangles of the (1,1), (2,2), (3,3) blocks of
     ``Abar' P + P Abar + Phi`` and the antisymmetric parts of P22 and P33."""
     P = _error_blocks(u, K, Phi, n)
-    Abar = np.zeros((3 * n, 3 * n))
+    Abar = error_chain(n)
     Abar[:n] = -K
-    Abar[n : 2 * n, :n] = Abar[2 * n :, n : 2 * n] = np.eye(n)
     R = Abar.T @ P + P @ Abar + Phi
     iu, su = np.triu_indices(n), np.triu_indices(n, 1)
     blocks = [R[i * n : (i + 1) * n, i * n : (i + 1) * n][iu] for i in range(3)]
@@ -336,8 +344,7 @@ def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray |
     if out is None:
         out = np.empty((b, m, m))
     if n > _REDUCED_MAX:
-        Abar = np.zeros((m, m))
-        Abar[n : 2 * n, :n] = Abar[2 * n :, n : 2 * n] = np.eye(n)
+        Abar = error_chain(n)
         for i in range(b):
             Abar[:n] = -K[i]
             out[i] = solve_lyapunov(Abar, Phi)
@@ -612,9 +619,7 @@ class RNLPID(ComputedTorque):
         b = design.bounds
         self._C = np.zeros((n, n))
         self._K = np.zeros((n, 3 * n))
-        self._Abar = np.zeros((3 * n, 3 * n))
-        self._Abar[n : 2 * n, 0:n] = np.eye(n)
-        self._Abar[2 * n :, n : 2 * n] = np.eye(n)
+        self._Abar = error_chain(n)
         self._Phi = np.asarray(design.Phi, dtype=float)
         self._xi_den = 1.0 / (1.0 - b.alpha)
 

@@ -62,12 +62,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bounds import box_vertices
-from .controllers import CONTROLLERS, Design
+from .controllers import CONTROLLERS, Design, error_chain
 from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
 from .scenario import Scenario
 
-__all__ = ["EXCESS_TOL", "Prediction", "predict", "predict_seeds", "zoh_error_map"]
+__all__ = ["EXCESS_TOL", "Prediction", "hold_matrices", "predict", "predict_seeds", "zoh_error_map"]
 
 
 #: Relative growth per period above the continuous frozen loop's that counts as a sampling instability.
@@ -90,13 +90,19 @@ def zoh_error_map(K: np.ndarray, E: np.ndarray, Ts: float) -> np.ndarray:
     -------
     ndarray, shape (3n, 3n)
     """
-    n = E.shape[0]
+    F, G = hold_matrices(E.shape[0], Ts)
+    return F - G @ (E @ K)
+
+
+def hold_matrices(n: int, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """F (3n, 3n) and G (3n, n) of the error state's map over one period of a held acceleration a:
+    ``x_{k+1} = F x_k + G a_k`` (so ``F - G E K`` under the feedback ``a = -E K x``)."""
     eye = np.eye(n)
     F = np.eye(3 * n)
     F[n : 2 * n, :n] = Ts * eye
     F[2 * n :, n : 2 * n] = Ts * eye
     G = np.vstack([Ts * eye, 0.5 * Ts**2 * eye, np.zeros((n, n))])
-    return F - G @ (E @ K)
+    return F, G
 
 
 @dataclass(frozen=True)
@@ -240,9 +246,7 @@ def predict_seeds(
 def _continuous_map(K: np.ndarray, E: np.ndarray) -> np.ndarray:
     """Frozen continuous-time error dynamics ``xdot = (A - B E K) x``, shape (..., 3n, 3n)."""
     n = E.shape[-1]
-    A = np.zeros((3 * n, 3 * n))
-    A[n : 2 * n, :n] = np.eye(n)
-    A[2 * n :, n : 2 * n] = np.eye(n)
+    A = error_chain(n)
     out = np.broadcast_to(A, (*np.broadcast_shapes(E.shape[:-2], K.shape[:-2]), 3 * n, 3 * n)).copy()
     out[..., :n, :] -= E @ K
     return out
@@ -283,8 +287,7 @@ def _worst_eigenvalues(
     ``[ed, e]`` block alone.
     """
     n = ratios.shape[-1]
-    F = zoh_error_map(np.zeros((n, 3 * n)), np.eye(n), Ts)
-    G = np.vstack([Ts * np.eye(n), 0.5 * Ts**2 * np.eye(n), np.zeros((n, n))])
+    F, G = hold_matrices(n, Ts)
     if delay:  # the delay is a sampling effect: compare with the undelayed continuous loop
         maps = _delayed(F, G @ ratios, gains[None], delay)  # (V, P, 3n + d n, 3n + d n)
     else:
