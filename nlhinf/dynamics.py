@@ -196,10 +196,10 @@ class NominalModel(RigidBodyDynamics):
     def stacked(self, size: int) -> StackedDynamics:
         """This model for ``size`` states at once (the batched loop's; :class:`StackedDynamics`).
 
-        It compiles the robot's nominal spec, as :meth:`from_robot` does, and
-        keeps this model's viscous friction.
+        It compiles the robot's nominal spec, as :meth:`from_robot` does, keeps
+        this model's viscous friction, and checks every copy against this model.
         """
-        return StackedDynamics(self.robot, size, damping=self.damping)
+        return StackedDynamics(self.robot, size, damping=self.damping, model=self.model)
 
 
 class StackedDynamics:
@@ -223,15 +223,17 @@ class StackedDynamics:
         The most states one call takes.
     damping : ndarray, shape (n,)
         N m s, the viscous friction in N (:attr:`RigidBodyDynamics.damping`).
+    model : mujoco.MjModel, optional
+        The single model every copy must equal, parameter for parameter (default: the spec compiled once).
     """
 
-    def __init__(self, robot: Robot, size: int, *, damping: np.ndarray) -> None:
+    def __init__(self, robot: Robot, size: int, *, damping: np.ndarray, model: mujoco.MjModel | None = None) -> None:
         n = robot.n
         spec = _without_keys(robot.spec())
         for k in range(1, size):  # copy 0 keeps the card's names
             spec.attach(_without_keys(robot.spec()), prefix=f"copy{k}/", frame=spec.worldbody.add_frame())
         m = spec.compile()
-        _check_copies(robot, robot.spec().compile(), m, size)
+        _check_copies(robot, model if model is not None else robot.spec().compile(), m, size)
         self.model, self.data, self.n, self.size = m, mujoco.MjData(m), n, size
         self.damping = np.asarray(damping, dtype=float).copy()
         self._qpos = self.data.qpos.reshape(size, n)  # views: row i is copy i's joints
