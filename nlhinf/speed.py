@@ -39,18 +39,13 @@ def measure_speed(
 
     A controller whose run diverges (and so ends early) maps to None.
     """
-    sc = scenario.replace(timing=dict(duration=duration))
-    out: dict[str, float | None] = {"bare plant": 0.0}
-    for _ in range(repeats):
-        out["bare plant"] = max(out["bare plant"], bare_plant_speed(sc, duration))
-        for name, cls in CONTROLLERS.items():
-            if cls.undesignable(design) is not None:
-                continue
-            t0 = time.perf_counter()
-            tape = simulate(scenario=sc, controller=name, seed=0, design=design)
-            speed = duration / (time.perf_counter() - t0)
-            out[name] = None if tape.diverged else max(out.get(name) or 0.0, speed)
-    return out
+
+    def one_run(sc: Scenario, name: str) -> float | None:
+        t0 = time.perf_counter()
+        tape = simulate(scenario=sc, controller=name, seed=0, design=design)
+        return None if tape.diverged else duration / (time.perf_counter() - t0)
+
+    return _best_of(scenario, design, duration, repeats, one_run)
 
 
 def measure_batch_speed(
@@ -66,18 +61,27 @@ def measure_batch_speed(
     """
     from .batch import simulate_batch
 
+    def one_batch(sc: Scenario, name: str) -> float:
+        t0 = time.perf_counter()
+        tapes = simulate_batch(scenario=sc, runs=[(name, s) for s in range(runs)], design=design)
+        wall = time.perf_counter() - t0
+        return sum(len(t.t) for t in tapes) * sc.timing.period / wall  # a run that diverged ends early
+
+    return _best_of(scenario, design, duration, repeats, one_batch)
+
+
+def _best_of(scenario: Scenario, design: Design, duration: float, repeats: int, measure) -> dict:
+    """The bare plant, then ``measure(scenario, controller)`` for each designable controller, ``repeats`` times
+    over ``duration`` s runs; the best of each (None, a run that diverged, stays None)."""
     sc = scenario.replace(timing=dict(duration=duration))
-    best: dict[str, float] = {"bare plant": 0.0}
+    best: dict[str, float | None] = {"bare plant": 0.0}
     for _ in range(repeats):
         best["bare plant"] = max(best["bare plant"], bare_plant_speed(sc, duration))
         for name, cls in CONTROLLERS.items():
             if cls.undesignable(design) is not None:
                 continue
-            t0 = time.perf_counter()
-            tapes = simulate_batch(scenario=sc, runs=[(name, s) for s in range(runs)], design=design)
-            wall = time.perf_counter() - t0
-            simulated = sum(len(t.t) for t in tapes) * sc.timing.period  # a run that diverged ends early
-            best[name] = max(best.get(name, 0.0), simulated / wall)
+            speed = measure(sc, name)
+            best[name] = None if speed is None else max(best.get(name) or 0.0, speed)
     return best
 
 
