@@ -139,9 +139,16 @@ def _file(job: Job, tmp: str | None, scenario: Scenario, design: Design, tape, r
     result.status = "diverged" if tape.diverged else "ok"
 
 
-def _new_result(job: Job, scenario: Scenario) -> RunResult:
+def _new_result(job: Job, scenario: Scenario, code: str | None = None, error: str = "") -> RunResult:
+    """A result of ``job`` that is an error until it is filed (``code``: the worker's by default)."""
     return RunResult(
-        job.scenario, job.controller, job.seed, "error", scenario_hash=scenario.content_hash, code=_worker["code"]
+        job.scenario,
+        job.controller,
+        job.seed,
+        "error",
+        scenario_hash=scenario.content_hash,
+        code=_worker["code"] if code is None else code,
+        error=error,
     )
 
 
@@ -495,16 +502,7 @@ class _Filer:
             self.stop.critical = False
 
     def _lost(self, job: Job, died: WorkerDied) -> RunResult:
-        sc = self.by_name[job.scenario]
-        return RunResult(
-            job.scenario,
-            job.controller,
-            job.seed,
-            "error",
-            scenario_hash=sc.content_hash,
-            code=self.code,
-            error=str(died),
-        )
+        return _new_result(job, self.by_name[job.scenario], self.code, str(died))
 
     def take(self, result: RunResult) -> None:
         """Give a result's recording its final name (or remove it) and append the result to the journal."""
