@@ -155,6 +155,7 @@ class _Batch:
             seeds = [s for _, s in runs]
             self.real = _Realism(scenario.realism, seeds, N, n, scenario.timing.period, robot.gear_ratios)
             self.TAU_MOTOR = np.zeros((B, N, n))
+            self.Q_MEAS, self.QD_MEAS = np.zeros((B, N, n)), np.zeros((B, N, n))
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
@@ -231,6 +232,8 @@ class _Batch:
             self.Q[:, k], self.QD[:, k] = q, qd
             alive = self._check_states(k, q, qd, live, alive)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
+            if real is not None:
+                self.Q_MEAS[:, k], self.QD_MEAS[:, k] = q_m, qd_m
             for ctrl, idx in self.groups:
                 if len(idx):
                     TAU[idx, k] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
@@ -431,4 +434,6 @@ class _Batch:
             plant_parameters=dict(p.parameters),
             plant_factors=dict(p.factors),
             disturbance_start=self.disturbance_start,
+            q_meas=None if self.real is None else self.Q_MEAS[i, :L].copy(),
+            qd_meas=None if self.real is None else self.QD_MEAS[i, :L].copy(),
         )

@@ -5,16 +5,18 @@ Rerun (``rerun run.mcap`` or ``rerun mcap convert``), Foxglove and ROS 2
 tools. Every control sample (at most 1 kHz: see ``max_rate``) is a message,
 stamped with the simulation time (ns from the start of the run):
 
-==================  ==========================  =======================================
-topic               type                        content
-==================  ==========================  =======================================
-/joint_states       sensor_msgs/msg/JointState  measured q, qd; effort = commanded tau
-/reference          sensor_msgs/msg/JointState  q_r, qd_r
-/tracking_error     sensor_msgs/msg/JointState  position = e = q - q_r, velocity = ed
-/disturbance        sensor_msgs/msg/JointState  effort = disturbance torques
-/robust_term        std_msgs/msg/Float64        ||Delta v|| (RNL PID only)
-/tf                 tf2_msgs/msg/TFMessage      link poses (world frame), every ``tf_every`` samples
-==================  ==========================  =======================================
+======================  ==========================  =======================================
+topic                   type                        content
+======================  ==========================  =======================================
+/joint_states           sensor_msgs/msg/JointState  the plant's (true) q, qd; effort = commanded tau
+/joint_states_measured  sensor_msgs/msg/JointState  q, qd as the controller read them (through the
+                                                    sensing realism); only when realism is on
+/reference              sensor_msgs/msg/JointState  q_r, qd_r
+/tracking_error         sensor_msgs/msg/JointState  position = e = q - q_r, velocity = ed
+/disturbance            sensor_msgs/msg/JointState  effort = disturbance torques
+/robust_term            std_msgs/msg/Float64        ||Delta v|| (RNL PID only)
+/tf                     tf2_msgs/msg/TFMessage      link poses (world frame), every ``tf_every`` samples
+======================  ==========================  =======================================
 
 A metadata record ``nlhinf`` holds the run description (scenario,
 controller, seed, drawn plant parameters, weights, linear PID gains, bounds,
@@ -50,7 +52,15 @@ from .sim import Tape
 __all__ = ["METADATA_NAME", "TOPICS", "git_revision", "write_mcap"]
 
 METADATA_NAME = "nlhinf"
-TOPICS = ("/joint_states", "/reference", "/tracking_error", "/disturbance", "/robust_term", "/tf")
+TOPICS = (
+    "/joint_states",
+    "/joint_states_measured",
+    "/reference",
+    "/tracking_error",
+    "/disturbance",
+    "/robust_term",
+    "/tf",
+)
 
 _SEP = "=" * 80 + "\n"
 _TIME = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"
@@ -279,6 +289,8 @@ def _encode_series(writer: McapWriter, tape: Tape, rows: np.ndarray, stamps: np.
         ("/tracking_error", tape.e, tape.ed, None),
         ("/disturbance", None, None, tape.tau_dist),
     ]
+    if tape.q_meas is not None:  # with sensing realism the controller reads another state than the plant's
+        series.insert(1, ("/joint_states_measured", tape.q_meas, tape.qd_meas, None))
     encoded = {}
     for topic, pos, vel, eff in series:
         layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))

@@ -102,8 +102,9 @@ ENCODER_SIDES = ("motor", "joint")
 class Realism:
     """What stands between the plant and the controller on a real arm; every field off by default.
 
-    All random sequences are drawn from the run's seed (a stream separate from
-    the plant's draw), so every controller on a seed meets the same noise.
+    All random sequences are drawn from the run's seed, each knob on a stream of
+    its own, separate from the plant's draw: every controller on a seed meets the
+    same noise, and turning one knob on leaves the other's samples unchanged.
 
     Attributes
     ----------
@@ -126,8 +127,8 @@ class Realism:
     torque_noise : float
         N m, standard deviation of white Gaussian noise on each applied torque.
     actuator_lag : float
-        s, time constant of a first-order lag from the command to the motor torque (0: none),
-        discretised exactly over a period.
+        s, time constant of a first-order lag from the command to the motor torque (0: none); the
+        plant gets the lag's exact average over each period (its response to the held command).
     torque_limit_scale : float
         Factor on the actuators' torque limits (their ``ctrlrange``; 1: as the model).
         Unlimited actuators stay unlimited.

@@ -37,6 +37,16 @@ from .scenario import Realism, Scenario
 __all__ = ["Tape", "simulate"]
 
 
+#: SeedSequence spawn keys of the realism knobs' streams (under the run's ``[seed, 0x5EED]``).
+_POSITION_STREAM: tuple[int, ...] = ()
+_TORQUE_STREAM = (1,)
+
+
+def _stream(seed: int, key: tuple[int, ...]) -> np.random.Generator:
+    """The random stream of one realism knob of the run ``seed``, independent of the others and of the plant's."""
+    return np.random.default_rng(np.random.SeedSequence([seed, 0x5EED], spawn_key=key))
+
+
 class _Realism:
     """Sensing and actuation of b runs (:class:`nlhinf.scenario.Realism`), with their seeded noise drawn up front.
 
@@ -46,16 +56,25 @@ class _Realism:
 
     def __init__(self, r: Realism, seeds: list[int], N: int, n: int, Ts: float, gear_ratios: tuple[float, ...]) -> None:
         self.r, self.Ts = r, Ts
-        # each run's streams of its own: the plant's draw is unchanged
-        rngs = [np.random.default_rng([seed, 0x5EED]) for seed in seeds]
-        self.pos_noise = np.stack([g.normal(0.0, r.position_noise, (N, n)) for g in rngs]) if r.position_noise else None
-        self.tau_noise = np.stack([g.normal(0.0, r.torque_noise, (N, n)) for g in rngs]) if r.torque_noise else None
+        # Each run and each knob a stream of its own, none the plant's: turning one knob on leaves every
+        # other knob's samples as they were. Position noise keeps the stream it always had (the shipped
+        # profiles' numbers stand); torque noise is a child stream of it (SeedSequence spawn key 1).
+        pos = [_stream(seed, _POSITION_STREAM) for seed in seeds]
+        tau = [_stream(seed, _TORQUE_STREAM) for seed in seeds]
+        self.pos_noise = np.stack([g.normal(0.0, r.position_noise, (N, n)) for g in pos]) if r.position_noise else None
+        self.tau_noise = np.stack([g.normal(0.0, r.torque_noise, (N, n)) for g in tau]) if r.torque_noise else None
         # the quantum at the joint, per joint: a motor-side encoder's counts divided by the gear ratio
         turns = np.asarray(gear_ratios) if r.encoder_side == "motor" else np.ones(n)
         self.step = 2 * np.pi / (r.encoder_counts * turns) if r.encoder_counts else None
-        # first-order filter and lag, exact over one period: y += a (u - y)
+        # the velocity filter, exact for its input held over a period: y += a (u - y), a = 1 - exp(-2 pi f_c Ts)
         self.a_vel = 1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts) if r.velocity_cutoff else 1.0
-        self.a_lag = 1.0 - math.exp(-Ts / r.actuator_lag) if r.actuator_lag else 1.0
+        # The actuator lag: over a period with the command u held, the motor's torque m(t) = u + (m_k - u)
+        # exp(-(t - t_k) / T). The plant gets its exact period average, u + (m_k - u) c with
+        # c = (T / Ts)(1 - exp(-Ts / T)), and the state moves on to m_{k+1} = u + (m_k - u) exp(-Ts / T).
+        # (Holding m_{k+1} over the period, as a discrete lag would, runs half a period ahead of the motor.)
+        T = r.actuator_lag
+        self.e_lag = math.exp(-Ts / T) if T else 0.0
+        self.c_lag = -math.expm1(-Ts / T) * (T / Ts) if T else 0.0
         self.q_meas, self.qd_meas = np.zeros((len(seeds), n)), np.zeros((len(seeds), n))
         self._q_prev: np.ndarray | None = None
         self._motor: np.ndarray | None = None
@@ -81,11 +100,14 @@ class _Realism:
         """The motors' torques of sample k (before the torque limits), shape (b, n), from the commands so far,
         ``tau`` (b, N, n): the delay line passes the command of sample ``max(0, k - delay)``."""
         u = tau[:, max(0, k - self.r.delay)]
-        if self._motor is None or not self.r.actuator_lag:
-            self._motor = u.copy()
+        if not self.r.actuator_lag:
+            out = u.copy()
         else:
-            self._motor += self.a_lag * (u - self._motor)
-        out = self._motor.copy()
+            if self._motor is None:
+                self._motor = u.copy()  # the motors start at the first command, as if at rest under it
+            gap = self._motor - u
+            out = u + self.c_lag * gap  # the period average (see __init__)
+            self._motor = u + self.e_lag * gap
         if self.tau_noise is not None:
             out += self.tau_noise[:, k]
         return out
@@ -123,7 +145,9 @@ class Tape:
     Attributes
     ----------
     t : (N,) s
-    q, qd : (N, n) rad, rad/s -- measured joint state at t_k
+    q, qd : (N, n) rad, rad/s -- the plant's joint state at t_k (the true state)
+    q_meas, qd_meas : (N, n) rad, rad/s, or None -- what the controller read at t_k (the state through the
+        sensing realism: noise, encoder, velocity filter); None without realism, where it reads the true state
     q_r, qd_r, qdd_r : (N, n) rad, rad/s, rad/s^2 -- reference at t_k
     tau : (N, n) N m -- commanded torque, held over [t_k, t_k + Ts)
     tau_applied : (N, n) N m -- torque after the actuators' ctrlrange
@@ -156,6 +180,8 @@ class Tape:
     plant_parameters: dict[str, float | list[float]]
     plant_factors: dict[str, float]
     disturbance_start: float | None = field(default=None)
+    q_meas: np.ndarray | None = field(default=None)
+    qd_meas: np.ndarray | None = field(default=None)
 
     @property
     def e(self) -> np.ndarray:
@@ -259,6 +285,8 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
         plant_parameters=dict(plant.parameters),
         plant_factors=dict(plant.factors),
         disturbance_start=events[0][0] if events else None,
+        q_meas=None if real is None else np.zeros((N, n)),
+        qd_meas=None if real is None else np.zeros((N, n)),
     )
     plant.detach_payload()
     try:
@@ -269,6 +297,8 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
         tape.diverged, tape.diverged_time, tape.reason = True, float(k * scenario.timing.period), reason
     for name in ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau", "tau_applied", "tau_motor", "tau_dist", "robust"):
         setattr(tape, name, getattr(tape, name)[:k])
+    if real is not None:
+        tape.q_meas, tape.qd_meas = tape.q_meas[:k], tape.qd_meas[:k]
     return tape
 
 
@@ -292,6 +322,7 @@ def _loop(
     sub = scenario.timing.physics_substeps
     q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
     tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
+    q_meas, qd_meas = tape.q_meas, tape.qd_meas
     q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
     next_event = 0
     dist_now = np.zeros(n)
@@ -316,6 +347,7 @@ def _loop(
                 u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
             else:
                 q_m, qd_m = real.measure(k, q[k], qd[k])
+                q_meas[k], qd_meas[k] = q_m[0], qd_m[0]
                 u = ctrl.compute(q_m[0], qd_m[0], q_r[k], qd_r[k], qdd_r[k])
             peak = float(np.abs(u).max())
             if not peak <= max_torque:  # also true for NaN

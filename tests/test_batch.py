@@ -34,7 +34,9 @@ SERIES = ("q", "qd", "tau", "tau_applied", "tau_motor", "tau_dist", "robust")
 def _assert_close(a, b, rtol=1e-12):
     """Two tapes of one run: same length and ending, series and metrics within rtol (relative to each's scale)."""
     assert (len(a.t), a.reason, a.diverged_time) == (len(b.t), b.reason, b.diverged_time)
-    for name in SERIES:
+    assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
+    assert (a.q_meas is None) == (b.q_meas is None)
+    for name in SERIES + (() if a.q_meas is None else ("q_meas", "qd_meas")):
         x, y = getattr(a, name), getattr(b, name)
         scale = max(np.abs(x).max(initial=0.0), 1e-300)
         assert np.abs(x - y).max(initial=0.0) <= rtol * scale, (a.controller, a.seed, name)
@@ -51,7 +53,11 @@ def _assert_close(a, b, rtol=1e-12):
 def _assert_equal(a, b):
     for name in (*SERIES, "t"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), (a.controller, a.seed, name)
+    for name in ("q_meas", "qd_meas"):  # None without realism
+        x, y = getattr(a, name), getattr(b, name)
+        assert (x is None and y is None) or np.array_equal(x, y), (a.controller, a.seed, name)
     assert (a.reason, a.diverged_time) == (b.reason, b.diverged_time)
+    assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
 
 
 def _assert_same(single, batched):
@@ -188,3 +194,44 @@ def test_sensing_and_actuation_realism_is_stacked_run_by_run(
         for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
             single = simulate(scenario=sc, controller=c, seed=s, design=design)
             _assert_same(single, tape)
+
+
+def test_each_batched_tape_carries_its_own_plants_parameters_and_factors(two_link, two_link_design):
+    """Three seeds in one batch: each tape's plant_parameters and plant_factors (what the MCAP metadata and the
+    /tf geometry are written from) are those of its own seed's plant, as its single run gives them, and the
+    seeds' plants differ (so the first run's plant on every tape would fail)."""
+    sc = two_link.replace(timing=dict(duration=0.05))
+    runs = [("pid", 0), ("nlpd", 1), ("pid", 2)]
+    tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
+    for (c, s), tape in zip(runs, tapes):
+        single = simulate(scenario=sc, controller=c, seed=s, design=two_link_design)
+        plant = sc.plant(s)
+        assert tape.plant_parameters == single.plant_parameters == dict(plant.parameters), s
+        assert tape.plant_factors == single.plant_factors == dict(plant.factors), s
+    assert len({tuple(t.plant_factors.values()) for t in tapes}) == 3
+
+
+def test_the_batched_rnl_pid_with_phi_ed_gives_the_single_runs_numbers(two_link):
+    """phi = "ed": the bound's velocity is the velocity error, not qd. Batched = single within the RNL PID's
+    1e-12 relative (module docstring); the robust term is active, so a batched xi from e instead of ed fails."""
+    sc = two_link.replace(robust=dataclasses.replace(two_link.robust, phi="ed"), timing=dict(duration=1.0))
+    design = make_design(sc)
+    assert design.phi == "ed"
+    runs = [("rnlpid", 0), ("rnlpid", 1)]
+    for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
+        single = simulate(scenario=sc, controller=c, seed=s, design=design)
+        assert np.abs(single.robust).max() > 0.1  # the robust term acts: xi matters
+        _assert_close(single, tape)
+
+
+def test_the_batched_computed_torque_with_a_non_scalar_T1_gives_the_single_runs_numbers(two_link):
+    """Q1 = diag(0.25, 1) makes T1 = diag(0.0455, 0.091), not a multiple of I: the NL PD and NL PID take the
+    M T1^-1 M^-1 path (no scalar shortcut); batched = single bit for bit."""
+    weights = dataclasses.replace(two_link.weights, Q1=np.diag([0.25, 1.0]))
+    sc = two_link.replace(weights=weights, timing=dict(duration=1.0))
+    design = make_design(sc)
+    T1 = design.nlpd.T1
+    assert not np.array_equal(T1, T1[0, 0] * np.eye(2))
+    runs = [(c, s) for s in range(2) for c in ("nlpd", "nlpid")]
+    for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
+        _assert_equal(simulate(scenario=sc, controller=c, seed=s, design=design), tape)
