@@ -1,5 +1,6 @@
 """nlhinf.recording: MCAP files read back exactly, Rerun converts them, failures leave valid files."""
 
+import dataclasses
 import json
 import re
 import shutil
@@ -156,3 +157,74 @@ def test_every_topic_carries_the_tape_and_every_header_stamp_is_its_log_time(mca
             for h in headers:
                 assert h.stamp.sec * 1_000_000_000 + h.stamp.nanosec == log_time, topic
     np.testing.assert_array_equal([m[1] for m in msgs["/joint_states"]], np.round(tape.t * 1e9).astype(np.int64))
+
+
+def test_each_tf_rotation_is_mujocos_body_quaternion_in_ros_order(mcap_file, tape, two_link):
+    """geometry_msgs/Quaternion is (x, y, z, w), MuJoCo's xquat (w, x, y, z): each /tf rotation read back equals
+    the recorded plant's xquat at the recorded q, reordered, to 1e-12 (and its translation the body's xpos)."""
+    import mujoco
+
+    plant = two_link.replace(timing=dict(duration=1.0)).plant(tape.seed)
+    m = plant.model
+    d = mujoco.MjData(m)
+    msgs, _ = read_all(mcap_file)
+    tf = msgs["/tf"]
+    assert len(tf) == 100
+    for i, (_, _, message) in enumerate(tf):
+        d.qpos[:] = tape.q[10 * i]
+        mujoco.mj_kinematics(m, d)
+        assert [t.child_frame_id for t in message.transforms] == [m.body(b).name for b in range(1, m.nbody)]
+        for b, t in enumerate(message.transforms, start=1):
+            r, p = t.transform.rotation, t.transform.translation
+            np.testing.assert_allclose([r.x, r.y, r.z, r.w], d.xquat[b][[1, 2, 3, 0]], rtol=0, atol=1e-12)
+            np.testing.assert_allclose([p.x, p.y, p.z], d.xpos[b], rtol=0, atol=1e-12)
+    assert np.abs(tape.q[::10]).max() > 0.1  # the links turn: the rotations are not the identity
+
+
+def test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond(tape, two_link, tmp_path):
+    """The tape's 1000 samples as a 50 kHz run (20 ms): strided to max_rate = 1 kHz, 20 /joint_states messages,
+    one per ms, each the tape's sample 50 i; /tf every 10 recorded samples, 2 messages."""
+    fast = dataclasses.replace(tape, control_rate=50_000.0, t=np.arange(len(tape.t)) / 50_000.0)
+    path = write_mcap(tmp_path / "fast.mcap", fast, two_link.robot, {"seed": 2})
+    msgs, _ = read_all(path)
+    js = msgs["/joint_states"]
+    assert len(js) == 20
+    np.testing.assert_array_equal([m[1] for m in js], np.arange(20) * 1_000_000)
+    np.testing.assert_array_equal([m[2].position for m in js], tape.q[::50])
+    assert len(msgs["/tf"]) == 2
+
+
+def test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_the_true_state(
+    two_link, two_link_design, tmp_path, monkeypatch
+):
+    """With position noise and a filtered velocity, /joint_states_measured carries exactly the q, qd that the
+    controller was given, and /joint_states the plant's true state, which differs from it by the noise."""
+    from nlhinf.controllers import CONTROLLERS
+    from nlhinf.scenario import Realism
+
+    seen = []
+
+    class Spy(CONTROLLERS["pid"]):
+        def compute(self, q, qd, q_r, qd_r, qdd_r):
+            seen.append((q.copy(), qd.copy()))
+            return super().compute(q, qd, q_r, qd_r, qdd_r)
+
+    monkeypatch.setitem(CONTROLLERS, "spy", Spy)
+    realism = Realism(position_noise=1e-3, velocity="difference", velocity_cutoff=100.0)
+    sc = dataclasses.replace(two_link.replace(timing=dict(duration=0.2)), realism=realism)
+    run = simulate(scenario=sc, controller="spy", seed=1, design=two_link_design)
+    msgs, _ = read_all(write_mcap(tmp_path / "noisy.mcap", run, two_link.robot, {"seed": 1}))
+    measured = [m[2] for m in msgs["/joint_states_measured"]]
+    true = [m[2] for m in msgs["/joint_states"]]
+    assert len(measured) == len(true) == len(seen) == 200
+    np.testing.assert_array_equal([m.position for m in measured], [q for q, _ in seen])
+    np.testing.assert_array_equal([m.velocity for m in measured], [qd for _, qd in seen])
+    np.testing.assert_array_equal([m.position for m in true], run.q)
+    gap = np.array([m.position for m in measured]) - run.q
+    assert 0.5e-3 < np.std(gap) < 2e-3  # the noise of sigma 1e-3 rad stands between them
+    # without realism there is no second topic: the controller reads the true state
+    plain = simulate(
+        scenario=two_link.replace(timing=dict(duration=0.05)), controller="pid", seed=1, design=two_link_design
+    )
+    assert plain.q_meas is None
+    assert "/joint_states_measured" not in read_all(write_mcap(tmp_path / "plain.mcap", plain, two_link.robot, {}))[0]

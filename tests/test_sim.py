@@ -227,7 +227,12 @@ def test_sensing_models_measure_what_they_say():
     np.testing.assert_allclose(qd[0], (q[1] - q[0]) / Ts, rtol=1e-12)  # one run: row 0
 
 
-def test_an_actuator_lag_is_the_exact_first_order_step_response():
+def test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_order_lag():
+    """A unit step commanded at t = Ts (sample 1) through a lag of time constant T: the continuous motor torque
+    is m(t) = 1 - exp(-(t - Ts) / T), and over period k (from k Ts) the plant gets its average,
+    1 - (T / Ts)(exp(-(k - 1) Ts / T) - exp(-k Ts / T)); so the impulse delivered up to any period's end is the
+    lag's integral, t' - T (1 - exp(-t' / T)) with t' the time since the step. (Holding the end-of-period value
+    over the period, a discrete lag, is half a period ahead: 0.049 instead of 0.025 in period 1.)"""
     from nlhinf.scenario import Realism
     from nlhinf.sim import _Realism
 
@@ -235,9 +240,52 @@ def test_an_actuator_lag_is_the_exact_first_order_step_response():
     lag = _Realism(Realism(actuator_lag=T), seeds=[0], N=100, n=1, Ts=Ts, gear_ratios=(1.0,))
     commands = np.ones((1, 100, 1))  # the history of commands: at rest, then a unit step
     commands[0, 0] = 0.0
-    lag.actuate(0, commands)
-    out = [lag.actuate(k, commands)[0, 0] for k in range(1, 60)]
-    np.testing.assert_allclose(out, 1 - np.exp(-np.arange(1, 60) * Ts / T), rtol=1e-12)
+    assert lag.actuate(0, commands)[0, 0] == 0.0  # the motor starts at the first command
+    k = np.arange(1, 60)
+    out = np.array([lag.actuate(i, commands)[0, 0] for i in k])
+    np.testing.assert_allclose(out, 1 - (T / Ts) * (np.exp(-(k - 1) * Ts / T) - np.exp(-k * Ts / T)), rtol=1e-12)
+    since = k * Ts
+    np.testing.assert_allclose(np.cumsum(out) * Ts, since - T * (1 - np.exp(-since / T)), rtol=1e-12)
+
+
+def test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit(two_link, two_link_design):
+    """Each knob its own stream: the position noise with torque noise on is the one without, and the torque
+    noise with position noise on is the one without; in a run (single and batched loops alike) the controller
+    reads q + the position-noise stream's own draw, whatever the torque noise."""
+    from nlhinf.batch import simulate_batch
+    from nlhinf.scenario import Realism
+    from nlhinf.sim import _Realism
+
+    N, n = 300, 2
+    make = lambda **kw: _Realism(Realism(**kw), seeds=[3, 4], N=N, n=n, Ts=1e-3, gear_ratios=(1.0, 1.0))  # noqa: E731
+    pos, both, tau = make(position_noise=1e-3), make(position_noise=1e-3, torque_noise=0.5), make(torque_noise=0.5)
+    np.testing.assert_array_equal(pos.pos_noise, both.pos_noise)
+    np.testing.assert_array_equal(tau.tau_noise, both.tau_noise)
+    assert not np.array_equal(both.pos_noise / 1e-3, both.tau_noise / 0.5)  # not one stream, scaled
+    # the position noise is the run's stream [seed, 0x5EED] (the one it always had): the shipped profiles keep it
+    own = np.random.default_rng([4, 0x5EED]).normal(0.0, 1e-3, (N, n))
+    np.testing.assert_array_equal(pos.pos_noise[1], own)
+    sc = two_link.replace(timing=dict(duration=0.3))
+    for torque_noise in (0.0, 0.5):
+        noisy = _with_realism(sc, position_noise=1e-3, torque_noise=torque_noise)
+        single = simulate(scenario=noisy, controller="pid", seed=4, design=two_link_design)
+        batched = simulate_batch(scenario=noisy, runs=[("pid", 3), ("pid", 4)], design=two_link_design)[1]
+        for tape in (single, batched):
+            np.testing.assert_array_equal(tape.q_meas, tape.q + own)
+
+
+def test_a_ramp_through_the_velocity_filter_reads_v_times_one_minus_exp_of_minus_two_pi_fc_k_T():
+    """The differenced position of a ramp q = v t is v from the second sample on; through the first-order filter
+    y_k = y_(k-1) + a (v - y_(k-1)), a = 1 - exp(-2 pi f_c T), from y_0 = 0 (the arm starts at rest), it reads
+    v (1 - exp(-2 pi f_c k T)): the cut-off is in Hz (taken as rad/s, the exponent would lack its 2 pi)."""
+    from nlhinf.scenario import Realism
+    from nlhinf.sim import _Realism
+
+    T, fc, v = 1e-3, 20.0, 0.7
+    filt = _Realism(Realism(velocity="difference", velocity_cutoff=fc), seeds=[0], N=200, n=1, Ts=T, gear_ratios=(1,))
+    k = np.arange(200)
+    got = np.array([filt.measure(i, np.array([v * i * T]), np.zeros(1))[1][0, 0] for i in k])
+    np.testing.assert_allclose(got, v * (1 - np.exp(-2 * np.pi * fc * k * T)), rtol=0, atol=1e-12)
 
 
 def test_torque_limits_scale_with_the_realism_factor():
