@@ -22,7 +22,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: (what the bug is, file, text, replacement, tests that must catch it)
+#: (what the bug is, file, text, replacement, tests that must catch it: pytest arguments, files or node ids)
 MUTATIONS = [
     (
         "saturation from the peak |tau| instead of tau vs the applied torque",
@@ -135,6 +135,82 @@ MUTATIONS = [
         "c = design.layer_scale * gain_scale / design.epsilon",
         "c = gain_scale / design.epsilon",
         ["tests/test_boundary_layer.py"],
+    ),
+    # The bugs a second probe (issue 18, item 8) found surviving the fast suite; each is caught by a test that
+    # asserts values from first principles (a node id: the one test that must catch it, fast).
+    (
+        "/tf rotations written as MuJoCo's (w, x, y, z) instead of ROS's (x, y, z, w)",
+        "nlhinf/recording.py",
+        "pose = np.concatenate([pos, quat[..., [1, 2, 3, 0]]], axis=2)",
+        "pose = np.concatenate([pos, quat], axis=2)",
+        ["tests/test_recording.py::test_each_tf_rotation_is_mujocos_body_quaternion_in_ros_order"],
+    ),
+    (
+        "batched RNL PID with phi = 'ed' reading e instead of ed",
+        "nlhinf/stacked.py",
+        'qd if one.design.phi == "qd" else x[:, : self.n]',
+        'qd if one.design.phi == "qd" else x[:, self.n : 2 * self.n]',
+        ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_single_runs_numbers"],
+    ),
+    (
+        "batched computed torque multiplying T1^-1 and M in the wrong order (non-scalar T1)",
+        "nlhinf/stacked.py",
+        "self._y = _rows(M, _rows(one.T1_inv, np.linalg.solve(",
+        "self._y = _rows(one.T1_inv, _rows(M, np.linalg.solve(",
+        ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_T1_gives_the_single_runs_numbers"],
+    ),
+    (
+        "every batched tape carrying the first run's plant",
+        "nlhinf/batch.py",
+        "sc, p, L = self.sc, self.plants[i], int(self.length[i])",
+        "sc, p, L = self.sc, self.plants[0], int(self.length[i])",
+        ["tests/test_batch.py::test_each_batched_tape_carries_its_own_plants_parameters_and_factors"],
+    ),
+    (
+        "recording stride max_rate / control_rate (a 50 kHz run recorded at 50 kHz)",
+        "nlhinf/recording.py",
+        "stride = max(1, int(round(tape.control_rate / max_rate)))",
+        "stride = max(1, int(round(max_rate / tape.control_rate)))",
+        ["tests/test_recording.py::test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond"],
+    ),
+    (
+        "velocity filter's cut-off in Hz taken as rad/s",
+        "nlhinf/sim.py",
+        "1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts)",
+        "1.0 - math.exp(-r.velocity_cutoff * Ts)",
+        ["tests/test_sim.py::test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T"],
+    ),
+    (
+        "journal rows matched by scenario name instead of content hash on --resume",
+        "nlhinf/bench.py",
+        "result.scenario_hash != scenario.content_hash",
+        "result.scenario != scenario.name",
+        ["tests/test_bench.py", "-k", "resum"],
+    ),
+    # The realism fixes of the same issue (item 9): each undone is caught.
+    (
+        "position and torque noise drawn from one stream",
+        "nlhinf/sim.py",
+        "tau = [_stream(seed, _TORQUE_STREAM) for seed in seeds]",
+        "tau = pos",
+        ["tests/test_sim.py::test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit"],
+    ),
+    (
+        "actuator lag holding the end-of-period value over the period",
+        "nlhinf/sim.py",
+        "out = u + self.c_lag * gap",
+        "out = u + self.e_lag * gap",
+        ["tests/test_sim.py::test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_order_lag"],
+    ),
+    (
+        "/joint_states_measured carrying the true state",
+        "nlhinf/recording.py",
+        '("/joint_states_measured", tape.q_meas, tape.qd_meas, None)',
+        '("/joint_states_measured", tape.q, tape.qd, None)',
+        [
+            "tests/test_recording.py::"
+            "test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_the_true_state"
+        ],
     ),
 ]
 

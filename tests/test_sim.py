@@ -274,7 +274,7 @@ def test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit
             np.testing.assert_array_equal(tape.q_meas, tape.q + own)
 
 
-def test_a_ramp_through_the_velocity_filter_reads_v_times_one_minus_exp_of_minus_two_pi_fc_k_T():
+def test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T():
     """The differenced position of a ramp q = v t is v from the second sample on; through the first-order filter
     y_k = y_(k-1) + a (v - y_(k-1)), a = 1 - exp(-2 pi f_c T), from y_0 = 0 (the arm starts at rest), it reads
     v (1 - exp(-2 pi f_c k T)): the cut-off is in Hz (taken as rad/s, the exponent would lack its 2 pi)."""
