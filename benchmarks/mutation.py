@@ -212,6 +212,13 @@ MUTATIONS = [
             "test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_the_true_state"
         ],
     ),
+    (
+        "encoder_rounding = 'floor' truncating toward zero",
+        "nlhinf/sim.py",
+        'self._count = np.floor if r.encoder_rounding == "floor" else np.round',
+        'self._count = np.trunc if r.encoder_rounding == "floor" else np.round',
+        ["tests/test_sim.py::test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below"],
+    ),
 ]
 
 

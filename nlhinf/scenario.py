@@ -96,6 +96,8 @@ LAYER_VARIABLES = {"BtPx": 1.0, "BtdPsi": 2.0}
 VELOCITY_SOURCES = ("true", "difference")
 #: Where an encoder sits (:attr:`Realism.encoder_side`).
 ENCODER_SIDES = ("motor", "joint")
+#: How an encoder turns a position into counts (:attr:`Realism.encoder_rounding`).
+ENCODER_ROUNDINGS = ("nearest", "floor")
 
 
 @dataclass(frozen=True)
@@ -116,6 +118,11 @@ class Realism:
         ``"motor"``: the encoder turns with the motor, so a joint's resolution is
         ``2 pi / (counts N)`` with the card's gear ratio N (:attr:`nlhinf.robots.Robot.gear_ratios`;
         the same as ``"joint"`` on a direct drive); ``"joint"``: ``2 pi / counts``.
+    encoder_rounding : str
+        ``"nearest"``: the reading is the nearest multiple of the step (ties to even), within half a
+        step of the position; ``"floor"``: the multiple at or below it (toward -inf), within one step,
+        as an incremental encoder reads the count of the lines it has passed. The counts are
+        multiples of the step from q = 0.
     velocity : str
         ``"true"``: the plant's joint velocity; ``"difference"``: the finite difference of the
         measured positions over one period, low-passed at ``velocity_cutoff``.
@@ -137,6 +144,7 @@ class Realism:
     position_noise: float = 0.0
     encoder_counts: int = 0
     encoder_side: str = "motor"
+    encoder_rounding: str = "nearest"
     velocity: str = "true"
     velocity_cutoff: float = 0.0
     delay: int = 0

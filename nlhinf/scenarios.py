@@ -27,6 +27,7 @@ from .plant import INTEGRATORS
 from .robots import ModelError, Robot, load_robot
 from .scenario import (
     BOUND_NAMES,
+    ENCODER_ROUNDINGS,
     ENCODER_SIDES,
     LAYER_VARIABLES,
     MAX_BOUND_CONFIGURATIONS,
@@ -286,6 +287,7 @@ def _realism(rt: _Table) -> Realism:
         position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=0.1),
         encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=10**9),
         encoder_side=rt.string("encoder_side", "motor", choices=ENCODER_SIDES),
+        encoder_rounding=rt.string("encoder_rounding", "nearest", choices=ENCODER_ROUNDINGS),
         velocity=rt.string("velocity", "true", choices=VELOCITY_SOURCES),
         velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=1e6),
         delay=rt.integer("delay", 0, minimum=0, maximum=1000),

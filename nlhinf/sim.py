@@ -66,6 +66,7 @@ class _Realism:
         # the quantum at the joint, per joint: a motor-side encoder's counts divided by the gear ratio
         turns = np.asarray(gear_ratios) if r.encoder_side == "motor" else np.ones(n)
         self.step = 2 * np.pi / (r.encoder_counts * turns) if r.encoder_counts else None
+        self._count = np.floor if r.encoder_rounding == "floor" else np.round
         # the velocity filter, exact for its input held over a period: y += a (u - y), a = 1 - exp(-2 pi f_c Ts)
         self.a_vel = 1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts) if r.velocity_cutoff else 1.0
         # The actuator lag: over a period with the command u held, the motor's torque m(t) = u + (m_k - u)
@@ -86,7 +87,7 @@ class _Realism:
         if self.pos_noise is not None:
             qm += self.pos_noise[:, k]
         if self.step is not None:
-            np.multiply(np.round(qm / self.step), self.step, out=qm)
+            np.multiply(self._count(qm / self.step), self.step, out=qm)
         if self.r.velocity == "true":
             self.qd_meas[:] = qd
         elif self._q_prev is None:

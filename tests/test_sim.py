@@ -227,6 +227,33 @@ def test_sensing_models_measure_what_they_say():
     np.testing.assert_allclose(qd[0], (q[1] - q[0]) / Ts, rtol=1e-12)  # one run: row 0
 
 
+def test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below(tmp_path):
+    """encoder_rounding = "nearest" (the default): within half a step; "floor" (an incremental encoder's count of
+    the lines passed): the multiple of the step at or below the position, also for negative angles. A scenario
+    file sets it, and a value that is neither is refused."""
+    from nlhinf.scenario import Realism
+    from nlhinf.scenarios import ScenarioError, load_scenario
+    from nlhinf.sim import _Realism
+
+    step = 2 * np.pi / 1000
+    q = np.array([2.3 * step, -2.3 * step, 2.7 * step, -2.7 * step])
+    want = {"nearest": [2, -2, 3, -3], "floor": [2, -3, 2, -3]}
+    for rounding, counts in want.items():
+        enc = _Realism(
+            Realism(encoder_counts=1000, encoder_side="joint", encoder_rounding=rounding),
+            seeds=[0], N=1, n=4, Ts=1e-3, gear_ratios=(1.0,) * 4,
+        )  # fmt: skip
+        qm, _ = enc.measure(0, q, np.zeros(4))
+        np.testing.assert_array_equal(qm[0], np.array(counts) * step)
+    path = tmp_path / "floor.toml"
+    path.write_text('base = "two_link"\nname = "floor"\n[realism]\nencoder_counts = 4096\nencoder_rounding = "floor"\n')
+    assert load_scenario(path).realism.encoder_rounding == "floor"
+    assert load_scenario("two_link").realism.encoder_rounding == "nearest"
+    path.write_text('base = "two_link"\nname = "floor"\n[realism]\nencoder_rounding = "down"\n')
+    with pytest.raises(ScenarioError, match="encoder_rounding"):
+        load_scenario(path)
+
+
 def test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_order_lag():
     """A unit step commanded at t = Ts (sample 1) through a lag of time constant T: the continuous motor torque
     is m(t) = 1 - exp(-(t - Ts) / T), and over period k (from k Ts) the plant gets its average,
