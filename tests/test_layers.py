@@ -22,7 +22,7 @@ LAYERS = {
     "design": ["stability", "boundary_layer", "design"],
     "loop": ["sim", "batch", "metrics"],
     "sweep": ["journal", "executor", "recording", "bench", "speed", "converge"],
-    "analysis": ["compare", "plots", "report", "robustness"],
+    "analysis": ["statistics", "compare", "plots", "report", "robustness"],
     "io": ["scenarios", "regression", "viewer", "cli", "__main__", "__init__"],
 }
 RANK = {m: i for i, (_, mods) in enumerate(LAYERS.items()) for m in mods}
