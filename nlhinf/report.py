@@ -27,10 +27,12 @@ from .bench import Sweep
 from .compare import RATIOS, Comparison, format_report, from_sweep, median_ci
 from .controllers import CONTROLLERS
 from .data import CLAIMS_DIR
+from .statistics import equivalence_verdict, false_pass_rate, log_spread, median_interval, power
 
 __all__ = [
     "CLAIMS",
     "Claim",
+    "Rule",
     "Verdict",
     "ablation_table",
     "bench_header",
@@ -38,6 +40,7 @@ __all__ = [
     "cvar",
     "evaluate_claim",
     "load_claims",
+    "load_rule",
     "summary_table",
     "wilson_interval",
     "win_rate_table",
@@ -47,8 +50,29 @@ __all__ = [
 
 #: The claims file shipped beside the scenarios.
 CLAIMS = CLAIMS_DIR / "paper.toml"
-#: The paper's percentages are rounded to 5 points: a ratio within this of its figure reproduces it.
-PAPER_ROUNDING = 0.05
+
+
+@dataclass(frozen=True)
+class Rule:
+    """The equivalence rule of the ratio claims, fixed in the claims file's ``[rule]`` table before any data.
+
+    Attributes
+    ----------
+    margin : float
+        delta: a claim is *reproduced* when the median's whole interval lies within paper +- delta
+        (a claim's own ``margin`` overrides it).
+    level : float
+        Confidence level of the order-statistic interval (:func:`nlhinf.statistics.median_interval`).
+    min_seeds : int
+        Fewer finite ratios than this: *too few seeds*.
+    power_target : float
+        The power the shipped seeds are meant to give; below it an *inconclusive* verdict says so.
+    """
+
+    margin: float = 0.10
+    level: float = 0.95
+    min_seeds: int = 6
+    power_target: float = 0.8
 
 
 @dataclass(frozen=True)
@@ -66,22 +90,37 @@ class Claim:
     den: str = ""
     joint: str = "all"
     controller: str = ""
+    margin: float | None = None
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """A claim evaluated on a sweep: the figure as text, the seeds it rests on, and the verdict."""
+    """A claim evaluated on a sweep: the figure as text, the seeds it rests on, and the verdict.
+
+    For a ratio claim also the interval's achieved coverage, the rule's power at
+    the observed spread and its false-pass rate at paper +- margin
+    (:mod:`nlhinf.statistics`); NaN for the other kinds.
+    """
 
     claim: Claim
     figure: str
     seeds: int
     verdict: str
+    coverage: float = float("nan")
+    power: float = float("nan")
+    false_pass: float = float("nan")
 
 
 def load_claims(path: str | Path = CLAIMS) -> list[Claim]:
     """The claims of ``path`` (default: the shipped ``benchmarks/claims/paper.toml``)."""
     with Path(path).open("rb") as f:
         return [Claim(**row) for row in tomllib.load(f)["claim"]]
+
+
+def load_rule(path: str | Path = CLAIMS) -> Rule:
+    """The equivalence rule of ``path``'s ``[rule]`` table (the defaults of :class:`Rule` where it has none)."""
+    with Path(path).open("rb") as f:
+        return Rule(**tomllib.load(f).get("rule", {}))
 
 
 def _pair(sweep: Sweep, scenario: str, controller: str) -> Comparison:
@@ -121,8 +160,13 @@ def _failed(comp: Comparison, controller: str) -> tuple[int, int]:
     return sum(r.diverged for r in runs), len(runs)
 
 
-def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
-    """The verdict on ``claim`` from ``sweep``, or None if the sweep did not run its scenario."""
+def evaluate_claim(claim: Claim, sweep: Sweep, rule: Rule | None = None) -> Verdict | None:
+    """The verdict on ``claim`` from ``sweep``, or None if the sweep did not run its scenario.
+
+    A ratio claim is judged by the equivalence ``rule`` (default: the shipped
+    claims file's), a ``fails`` claim by the share of diverged runs, and an
+    ``all_joints_below_one`` claim by the order-statistic interval at each joint.
+    """
     if claim.scenario not in sweep.scenarios:
         return None
     comp = from_sweep(sweep, claim.scenario)
@@ -132,52 +176,76 @@ def evaluate_claim(claim: Claim, sweep: Sweep) -> Verdict | None:
         verdict = "reproduced" if n and k > n / 2 else "not reproduced"
         return Verdict(claim, f"{k} of {n} runs fail ({where})", n, verdict)
     if claim.kind == "all_joints_below_one":
+        level = (rule or load_rule()).level
         meds = [
-            median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, j)) for j in comp.scenario.robot.joints
+            median_interval(paired_ratio(sweep, claim.scenario, claim.num, claim.den, j), level)
+            for j in comp.scenario.robot.joints
         ]
-        better = sum(hi < 1.0 for _, _, hi, k in meds if k)
-        n = max((k for *_, k in meds), default=0)
-        cells = ", ".join(f"{m:.3g}" for m, *_ in meds)
+        better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)
+        n = max((mi.n for mi in meds), default=0)
+        cells = ", ".join(f"{mi.median:.3g}" for mi in meds)
         verdict = "reproduced" if better == len(meds) else "not reproduced"
         text = f"interval below one at {better} of {len(meds)} joints; medians {cells} ({where})"
         return Verdict(claim, text, n, verdict)
+    return _ratio_verdict(claim, sweep, rule or load_rule())
+
+
+def _ratio_verdict(claim: Claim, sweep: Sweep, rule: Rule) -> Verdict:
+    """A ratio claim under the equivalence rule, with the interval's coverage and the rule's power."""
+    where = f"`{claim.scenario}`"
     k_div, n_runs = _failed(_pair(sweep, claim.scenario, claim.num), claim.num)
-    m, lo, hi, k = median_ci(paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint))
-    joint = "all joints" if claim.joint == "all" else claim.joint
     if n_runs and k_div > n_runs / 2:
         return Verdict(
             claim, f"{CONTROLLERS[claim.num].label} diverged in {k_div} of {n_runs} ({where})", n_runs, "not reproduced"
         )
-    figure = f"{_ratio_text(m, lo, hi, k)}, {joint}, {k} seeds ({where})"
-    p, tol = claim.paper, PAPER_ROUNDING
-    lo_, hi_ = (lo, hi) if np.isfinite(lo) else (m, m)
-    if k == 0:
-        verdict = "not reproduced"
-    elif lo_ <= p + tol and hi_ >= p - tol:
-        verdict = "reproduced"
-    elif hi_ < p - tol:
-        verdict = "larger improvement"
-    elif hi_ < 1.0:
-        verdict = "smaller improvement"
-    else:
-        verdict = "not reproduced"
-    return Verdict(claim, figure, k, verdict)
+    ratios = paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint)
+    mi = median_interval(ratios, rule.level)
+    margin = rule.margin if claim.margin is None else claim.margin
+    verdict = equivalence_verdict(mi.low, mi.high, claim.paper, margin, n=mi.n, min_seeds=rule.min_seeds)
+    sigma = log_spread(ratios)
+    pw = power(mi.n, sigma, claim.paper, margin, rule.level)
+    fp = false_pass_rate(mi.n, sigma, claim.paper, margin, rule.level)
+    if verdict == "inconclusive" and np.isfinite(pw):
+        verdict = f"inconclusive (power {pw:.0%})"
+    joint = "all joints" if claim.joint == "all" else claim.joint
+    figure = f"{_ratio_text(mi.median, mi.low, mi.high, mi.n)}, {joint}, {mi.n} seeds ({where})"
+    return Verdict(claim, figure, mi.n, verdict, mi.coverage, pw, fp)
 
 
-def verdict_table(sweep: Sweep, claims: list[Claim] | None = None) -> str:
-    """Markdown table of the paper's claims that this sweep tests."""
-    rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep))]
+def _percent(x: float) -> str:
+    return f"{x:.0%}" if np.isfinite(x) else "–"
+
+
+def verdict_table(sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None) -> str:
+    """Markdown table of the paper's claims that this sweep tests, under the equivalence ``rule``.
+
+    Columns: the paper's figure and the rule's band, this sweep's median with
+    its order-statistic interval and that interval's achieved coverage, the
+    rule's power at the observed spread and its false-pass rate, the verdict.
+    """
+    rule = rule or load_rule()
+    rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep, rule))]
     if not rows:
         return ""
     lines = [
-        "| claim of the paper (section) | paper | this benchmark: median (95 % CI) | verdict | why |",
-        "|---|---|---|---|---|",
+        "| claim of the paper (section) | paper (band) | this benchmark: median (interval) | coverage | power "
+        "| false pass | verdict | why |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for v in rows:
         c = v.claim
-        paper = f"{c.paper:g}" if c.kind == "ratio" else ("fails" if c.kind == "fails" else "every joint < 1")
-        why = c.reason if v.verdict == c.expect else f"(differs from the committed results' verdict, {c.expect!r})"
-        lines.append(f"| {c.claim} ({c.section}) | {paper} | {v.figure} | **{v.verdict}** | {why} |")
+        if c.kind == "ratio":
+            m = rule.margin if c.margin is None else c.margin
+            paper = f"{c.paper:g} ({c.paper - m:.2f}–{c.paper + m:.2f})"
+        else:
+            paper = "fails" if c.kind == "fails" else "every joint < 1"
+        why = (
+            c.reason
+            if v.verdict.split(" (")[0] == c.expect
+            else f"(differs from the committed results' verdict, {c.expect!r})"
+        )
+        cells = " | ".join((paper, v.figure, _percent(v.coverage), _percent(v.power), _percent(v.false_pass)))
+        lines.append(f"| {c.claim} ({c.section}) | {cells} | **{v.verdict}** | {why} |")
     return "\n".join(lines)
 
 
@@ -408,6 +476,19 @@ def summary_table(sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
+def _rule_text(rule: Rule) -> str:
+    return (
+        "Each row is computed from this sweep (`benchmarks/claims/paper.toml` lists the claims and fixes the rule). "
+        "A ratio claim is *reproduced* when the whole distribution-free interval of the median (order statistics, "
+        f"{rule.level:.0%} or the achieved coverage shown) lies within the paper's figure ± {rule.margin:g}; "
+        "*larger* / *smaller improvement* when it lies wholly below / above that band (*not reproduced* if it "
+        f"reaches one); *inconclusive* otherwise; *too few seeds* below {rule.min_seeds}. *power*: the probability "
+        "that the rule says *reproduced* if the population's median ratio were the paper's figure, at the observed "
+        "spread of the log-ratios and this many seeds; *false pass*: the same at the band's ends "
+        "(`nlhinf.statistics`, exact)."
+    )
+
+
 def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
     """The report's first sections: the verdicts, the robustness summaries, the summary, the ablations, failures."""
     sections: list[str] = []
@@ -416,10 +497,7 @@ def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
         sections += [
             "## Verdicts on the paper's claims",
             "",
-            "Each row is computed from this sweep (`benchmarks/claims/paper.toml` lists the claims). A ratio claim is "
-            f"*reproduced* when the bootstrap 95 % interval of the median meets the paper's figure ± {PAPER_ROUNDING} "
-            "(its percentages are rounded to 5 points); *larger* / *smaller improvement* when the interval lies "
-            "below / above that band but below one; *not reproduced* otherwise.",
+            _rule_text(load_rule()),
             "",
             verdicts,
             "",

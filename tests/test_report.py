@@ -1,6 +1,7 @@
 """nlhinf.report: the verdict and ablation tables are computed from the sweep, by value."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -74,20 +75,69 @@ def _claim(**kw):
     return Claim(**{**base, **kw})
 
 
+def _hand_sweep(ratios, diverged=()):
+    """A sweep of ``two_link`` built by hand: NL PD's peak 1.0 at both joints, NL PID's the given ratios."""
+    from nlhinf.bench import Sweep
+    from nlhinf.journal import RunResult
+    from nlhinf.stability import Prediction
+
+    sc = load_scenario("two_link")
+    rows = []
+    for s, r in enumerate(ratios):
+        for c, peak in (("nlpd", 1.0), ("nlpid", r)):
+            status = "diverged" if (c, s) in diverged else "ok"
+            rows.append(RunResult(sc.name, c, s, status, metrics={"peak_error": {"shoulder": peak, "elbow": peak / 2}}))
+    return Sweep({sc.name: sc}, {sc.name: tuple(range(len(ratios)))}, {sc.name: Prediction({}, {}, {}, {}, {}, {}, {}, {}, 1000.0, {})}, {}, rows=rows)
+
+
+#: 32 ratios whose order statistics are known: 0.300, 0.305, ..., 0.455 (ranks 10 and 23 at 95 %: 0.345, 0.410)
+EVEN = [0.300 + 0.005 * i for i in range(32)]
+
+
 @pytest.mark.parametrize(
-    "paper, verdict",
-    [(None, "reproduced"), (2.0, "larger improvement"), (0.01, "smaller improvement")],
+    "ratios, paper, verdict",
+    [
+        (EVEN, 0.35, "reproduced"),  # interval 0.345-0.410 within 0.25-0.45
+        (EVEN, 0.40, "reproduced"),  # within 0.30-0.50
+        (EVEN, 0.55, "larger improvement"),  # wholly below 0.45-0.65
+        (EVEN, 0.20, "smaller improvement"),  # wholly above 0.10-0.30, below one
+        ([r * 3 for r in EVEN], 0.20, "not reproduced"),  # above the band and reaching one
+        (EVEN, 0.27, "inconclusive"),  # 0.17-0.37 holds only part of the interval
+        (EVEN[:5], 0.35, "too few seeds"),
+    ],
 )
-def test_ratio_verdicts_follow_the_interval_against_the_paper_band(sweep, paper, verdict):
-    values = paired_ratio(sweep, "two_link_paper", "nlpid", "nlpd")
-    m = float(np.median(values))
-    if paper is None:
-        paper = m  # the paper's figure at our median: reproduced whatever the interval
-    if verdict == "smaller improvement" and not np.max(values) < 1:
-        pytest.skip("the ratio is not below one on these short runs")
-    v = evaluate_claim(_claim(paper=paper), sweep)
-    assert v.verdict == verdict and v.seeds == 3
-    assert f"{m:.3g}" in v.figure
+def test_ratio_verdicts_follow_the_equivalence_rule_on_a_hand_built_sweep(ratios, paper, verdict):
+    v = evaluate_claim(_claim(scenario="two_link", paper=paper), _hand_sweep(ratios))
+    assert v.verdict.split(" (")[0] == verdict and v.seeds == len(ratios)
+    if ratios is EVEN:
+        assert "0.378 (0.345–0.41)" in v.figure  # median (0.375 + 0.380) / 2 and ranks 10, 23
+        assert v.coverage == pytest.approx(1 - 2 * sum(math.comb(32, i) for i in range(10)) / 2**32, abs=1e-12)
+
+
+def test_an_inconclusive_verdict_states_the_rules_power_at_the_observed_spread():
+    from nlhinf.statistics import log_spread, power
+
+    v = evaluate_claim(_claim(scenario="two_link", paper=0.27), _hand_sweep(EVEN))
+    expected = power(32, log_spread(np.array(EVEN)), 0.27, 0.10)
+    assert v.power == pytest.approx(expected, abs=1e-15)
+    assert v.verdict == f"inconclusive (power {expected:.0%})"
+
+
+def test_a_ratio_claim_counts_only_seeds_where_neither_run_diverged():
+    v = evaluate_claim(_claim(scenario="two_link"), _hand_sweep(EVEN, diverged={("nlpd", 0), ("nlpid", 31)}))
+    assert v.seeds == 30 and "30 seeds" in v.figure
+
+
+def test_a_claims_own_margin_overrides_the_rule():
+    v = evaluate_claim(_claim(scenario="two_link", paper=0.35, margin=0.04), _hand_sweep(EVEN))
+    assert v.verdict.startswith("inconclusive")  # 0.31-0.39 does not hold 0.345-0.410
+
+
+def test_the_shipped_rule_is_the_documented_one():
+    from nlhinf.report import load_rule
+
+    rule = load_rule()
+    assert (rule.margin, rule.level, rule.min_seeds, rule.power_target) == (0.10, 0.95, 6, 0.8)
 
 
 def test_a_diverged_numerator_is_not_reproduced(sweep):
