@@ -139,6 +139,82 @@ MUTATIONS = [
 ]
 
 
+#: The statistics a user reads (the verdicts issue): each pinned by value in tests/test_pinned_statistics.py.
+PINNED = ["tests/test_pinned_statistics.py"]
+MUTATIONS += [
+    (
+        "peak |int e dt| computed from |e|",
+        "nlhinf/metrics.py",
+        "np.abs(np.cumsum(tape.e, axis=0)).max(axis=0)",
+        "np.cumsum(np.abs(tape.e), axis=0).max(axis=0)",
+        PINNED,
+    ),
+    (
+        "the 'all joints' ratio reduced over seeds instead of joints",
+        "nlhinf/report.py",
+        "return pa.max(axis=1) / pb.max(axis=1)",
+        "return pa.max(axis=0) / pb.max(axis=0)",
+        PINNED,
+    ),
+    (
+        "the CVaR tail of floor(level n) seeds instead of ceil",
+        "nlhinf/report.py",
+        "k = max(1, int(np.ceil(level * len(v))))",
+        "k = max(1, int(np.floor(level * len(v))))",
+        PINNED,
+    ),
+    (
+        "the sensitivity ranking by signed instead of absolute rho",
+        "nlhinf/report.py",
+        "key=lambda r: -abs(r[1]) if np.isfinite(r[1]) else 0.0",
+        "key=lambda r: -r[1] if np.isfinite(r[1]) else 0.0",
+        PINNED,
+    ),
+    (
+        "the win-rate table with the pair swapped",
+        "nlhinf/report.py",
+        "k, n = win_rates(comp, a, b)",
+        "k, n = win_rates(comp, b, a)",
+        PINNED,
+    ),
+    (
+        "the 'every joint < 1' claim counting medians instead of intervals",
+        "nlhinf/report.py",
+        "better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)",
+        "better = sum(mi.median < 1.0 for mi in meds if mi.n >= 2)",
+        PINNED,
+    ),
+    (
+        "the regression tolerance as an absolute 0.03 instead of 3 %",
+        "nlhinf/regression.py",
+        "abs(c - b) > tol * abs(b)",
+        "abs(c - b) > tol",
+        PINNED,
+    ),
+    (
+        "the robustness walk of velocity_cutoff starting at the largest departure",
+        "nlhinf/robustness.py",
+        '_DESCENDING = {"rate", "torque_limit", "encoder", "velocity_cutoff"}',
+        '_DESCENDING = {"rate", "torque_limit", "encoder"}',
+        PINNED,
+    ),
+    (
+        "the verdict's interval from the bootstrap's range instead of the order statistics",
+        "nlhinf/statistics.py",
+        "return MedianInterval(float(np.median(v)), float(v[k - 1]), float(v[n - k]), coverage, n, k)",
+        "return MedianInterval(float(np.median(v)), float(v[0]), float(v[n - 1]), coverage, n, k)",
+        ["tests/test_statistics.py"],
+    ),
+    (
+        "the equivalence rule as an overlap test",
+        "nlhinf/statistics.py",
+        "if a <= low and high <= b:",
+        "if low <= b and high >= a:",
+        ["tests/test_statistics.py"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):
