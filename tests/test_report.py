@@ -87,7 +87,8 @@ def _hand_sweep(ratios, diverged=()):
         for c, peak in (("nlpd", 1.0), ("nlpid", r)):
             status = "diverged" if (c, s) in diverged else "ok"
             rows.append(RunResult(sc.name, c, s, status, metrics={"peak_error": {"shoulder": peak, "elbow": peak / 2}}))
-    return Sweep({sc.name: sc}, {sc.name: tuple(range(len(ratios)))}, {sc.name: Prediction({}, {}, {}, {}, {}, {}, {}, {}, 1000.0, {})}, {}, rows=rows)
+    nothing = Prediction({}, {}, {}, {}, {}, {}, {}, {}, 1000.0, {})
+    return Sweep({sc.name: sc}, {sc.name: tuple(range(len(ratios)))}, {sc.name: nothing}, {}, rows=rows)
 
 
 #: 32 ratios whose order statistics are known: 0.300, 0.305, ..., 0.455 (ranks 10 and 23 at 95 %: 0.345, 0.410)
