@@ -234,12 +234,26 @@ def _check_layer(scenario, design, args: argparse.Namespace) -> None:
 
 
 def _converge(args: argparse.Namespace) -> int:
-    from .converge import converge, format_convergence
+    from .converge import CANDIDATES, converge, format_convergence, plan
     from .design import prepare
 
     scenario = load_scenario(args.scenario)
     design, _ = prepare(scenario, policy=False)
-    result = converge(scenario, design, seeds=tuple(range(args.seeds)))
+    seeds = tuple(range(args.seeds))
+    runs, periods, evals = plan(scenario, design, seeds=seeds)
+    print(
+        f"converge {scenario.name}: {runs} runs of {scenario.timing.steps} control periods ({periods:.3g} in all), "
+        f"{evals:.3g} MuJoCo force evaluations, the RK4 x {16 * scenario.timing.physics_substeps} reference "
+        "first; Ctrl-C stops it",
+        file=sys.stderr,
+    )
+    done = iter(range(1, len(CANDIDATES) + 2))
+    result = converge(
+        scenario,
+        design,
+        seeds=seeds,
+        progress=lambda s: print(f"  {next(done)}/{len(CANDIDATES) + 1}: {s[0]} x {s[1]} done", file=sys.stderr),
+    )
     print(format_convergence(result, (scenario.timing.integrator, scenario.timing.physics_substeps)))
     best = result.cheapest()
     print(f"cheapest converged setting: {best[0]} x {best[1]}" if best else "no candidate converged")

@@ -14,6 +14,7 @@ agrees only if it diverges where the reference does.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +23,7 @@ from .controllers import CONTROLLERS, Design
 from .scenario import Scenario
 from .sim import simulate
 
-__all__ = ["CANDIDATES", "TOLERANCE", "Convergence", "converge"]
+__all__ = ["CANDIDATES", "TOLERANCE", "Convergence", "converge", "plan"]
 
 #: Largest relative difference of a peak error from the reference's for a setting to count as converged.
 TOLERANCE = 1e-6
@@ -66,6 +67,30 @@ def _peaks(scenario: Scenario, design: Design, controller: str, seed: int) -> tu
     return np.abs(tape.e).max(axis=0), tape.diverged_time
 
 
+def _designable(design: Design, controllers: tuple[str, ...] | None) -> list[str]:
+    return [c for c in (controllers or CONTROLLERS) if CONTROLLERS[c].undesignable(design) is None]
+
+
+def plan(
+    scenario: Scenario,
+    design: Design,
+    *,
+    seeds: tuple[int, ...] = (0, 1),
+    candidates: tuple[tuple[str, int], ...] = CANDIDATES,
+    controllers: tuple[str, ...] | None = None,
+) -> tuple[int, int, int]:
+    """What :func:`converge` will run: (runs, control periods in all, MuJoCo force evaluations in all).
+
+    Printed before the work starts, so that a scenario whose reference costs
+    hours (a 50 kHz one) says so instead of running without a word.
+    """
+    runs_per_setting = len(_designable(design, controllers)) * len(seeds)
+    settings = (("rk4", 16 * scenario.timing.physics_substeps), *candidates)
+    evals = sum(_EVALS[i] * k for i, k in settings) * runs_per_setting * scenario.timing.steps
+    runs = runs_per_setting * len(settings)
+    return runs, runs * scenario.timing.steps, evals
+
+
 def converge(
     scenario: Scenario,
     design: Design,
@@ -73,15 +98,21 @@ def converge(
     seeds: tuple[int, ...] = (0, 1),
     candidates: tuple[tuple[str, int], ...] = CANDIDATES,
     controllers: tuple[str, ...] | None = None,
+    progress: Callable[[tuple[str, int]], None] | None = None,
 ) -> Convergence:
-    """Compare each candidate's peak errors with the 16x finer RK4 reference (module docstring)."""
-    names = [c for c in (controllers or CONTROLLERS) if CONTROLLERS[c].undesignable(design) is None]
+    """Compare each candidate's peak errors with the 16x finer RK4 reference (module docstring).
+
+    ``progress``, if given, is called with each setting (the reference first) once its runs are done.
+    """
+    names = _designable(design, controllers)
     ref_setting = ("rk4", 16 * scenario.timing.physics_substeps)
 
     def with_physics(integrator: str, substeps: int) -> Scenario:
         return scenario.replace(timing=dict(integrator=integrator, physics_substeps=substeps))
 
     ref = {(c, s): _peaks(with_physics(*ref_setting), design, c, s) for c in names for s in seeds}
+    if progress is not None:
+        progress(ref_setting)
     errors: dict[tuple[str, int], dict[str, float]] = {}
     for cand in candidates:
         sc = with_physics(*cand)
@@ -98,6 +129,8 @@ def converge(
                     worst = d if np.isnan(worst) else max(worst, d)
             per[c] = worst
         errors[cand] = per
+        if progress is not None:
+            progress(cand)
     return Convergence(scenario.name, ref_setting, errors)
 
 

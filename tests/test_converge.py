@@ -25,3 +25,19 @@ def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, cont
     assert result.worst(shipped) <= TOLERANCE, result.errors[shipped]
     for c in cheaper:  # nothing cheaper agrees as well
         assert result.worst(c) > TOLERANCE, (c, result.errors[c])
+
+
+def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_path, capsys):
+    """A scenario whose reference costs hours says so first (issue 18, K-list: converge without a word)."""
+    from nlhinf.cli import main
+
+    from .test_cli import GOOD, write
+
+    path = write(tmp_path, GOOD.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01"))
+    assert main(["converge", path, "--seeds", "1"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    # 4 controllers x 1 seed x (the RK4 x 32 reference + 7 candidates); 20 periods each;
+    # force evaluations per period: 4 * 32 + (1 + 1 + 2 + 4 + 4 + 8 + 16) = 164, times 4 runs of 20 periods
+    assert err[0].startswith("converge s: 32 runs of 20 control periods (640 in all), 1.31e+04 MuJoCo force evaluations")
+    assert [line.split(":")[0].strip() for line in err[1:]] == [f"{i}/8" for i in range(1, 9)]
+    assert err[1].endswith("rk4 x 32 done")
