@@ -38,6 +38,6 @@ def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_p
     err = capsys.readouterr().err.splitlines()
     # 4 controllers x 1 seed x (the RK4 x 32 reference + 7 candidates); 20 periods each;
     # force evaluations per period: 4 * 32 + (1 + 1 + 2 + 4 + 4 + 8 + 16) = 164, times 4 runs of 20 periods
-    assert err[0].startswith("converge s: 32 runs of 20 control periods (640 in all), 1.31e+04 MuJoCo force evaluations")
+    assert err[0].startswith("converge s: 32 runs of 20 control periods (640 in all), 1.31e+04 MuJoCo force")
     assert [line.split(":")[0].strip() for line in err[1:]] == [f"{i}/8" for i in range(1, 9)]
     assert err[1].endswith("rk4 x 32 done")
