@@ -40,8 +40,16 @@ __all__ = [
 
 
 _TARGET_RE = re.compile(
-    r"^(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.*-]+)\.(?P<attr>\w+)(\[(?P<index>\d+)\])?$"
+    r"(?P<kind>body|geom|site|joint|actuator):(?P<name>[\w.*-]+)\.(?P<attr>\w+)(\[(?P<index>\d{1,6})\])?"
 )
+#: Every key a card may hold (any other is a typo that would be silently ignored) and a parameter's keys.
+CARD_KEYS = (
+    "mjcf", "joints", "actuators", "position_sensors", "velocity_sensors", "home", "flange", "runaway_torque",
+    "payload_carriers", "gear_ratios", "set", "parameters",
+)  # fmt: skip
+PARAMETER_KEYS = ("targets", "unit")
+#: A body's inertial fields: the compiler reads them only from an explicit ``<inertial>``.
+_INERTIAL = ("mass", "ipos", "iquat", "inertia", "fullinertia")
 _LISTS = {"body": "bodies", "geom": "geoms", "site": "sites", "joint": "joints", "actuator": "actuators"}
 
 
@@ -60,9 +68,9 @@ class Target:
 
     @classmethod
     def parse(cls, text: str) -> Target:
-        m = _TARGET_RE.match(text)
+        m = _TARGET_RE.fullmatch(text) if isinstance(text, str) else None
         if m is None:
-            raise ModelError(f"malformed parameter target {text!r} (expected kind:name.attribute[index])")
+            raise ModelError(f"malformed parameter target {_show(text)} (expected kind:name.attribute[index])")
         index = m.group("index")
         return cls(m.group("kind"), m.group("name"), m.group("attr"), None if index is None else int(index))
 
@@ -103,6 +111,35 @@ class Target:
             return float(value[self.index])
         return float(value) if value.size == 1 else [float(v) for v in value.reshape(-1)]
 
+    def label(self, el) -> str:
+        """``kind 'name' field attribute[index]`` for messages."""
+        index = "" if self.index is None else f"[{self.index}]"
+        return f"{self.kind} {el.name!r} field {self.attribute}{index}"
+
+    def check(self, spec: mujoco.MjSpec, *, scaled: bool) -> None:
+        """Raise ModelError (one line naming the element and field) unless the target is a field that the
+        compiled model reads, on every element it names, with its index in range; a ``scaled`` target (a
+        parameter's) must also be a finite number that is not zero, since scaling a zero changes nothing."""
+        for el in self.elements(spec):
+            if not hasattr(el, self.attribute):
+                raise ModelError(f"{self.kind} {el.name!r} has no attribute {self.attribute!r}")
+            try:
+                value = np.asarray(getattr(el, self.attribute), dtype=float)
+            except (TypeError, ValueError):
+                raise ModelError(f"{self.label(el)} is not a number") from None
+            if self.index is not None and value.ndim == 0:
+                raise ModelError(f"{self.label(el)}: {self.attribute} is a number, not a vector (drop the index)")
+            if self.index is not None and self.index >= value.size:
+                raise ModelError(f"{self.label(el)}: index out of range ({self.attribute} has {value.size} entries)")
+            unused = _unused(spec, self.kind, el, self.attribute, self.index)
+            if unused:
+                raise ModelError(f"{self.label(el)} is not used by the model: {unused}")
+            part = value.reshape(-1) if self.index is None else value.reshape(-1)[self.index : self.index + 1]
+            if scaled and not np.all(np.isfinite(part)):
+                raise ModelError(f"{self.label(el)} is not set in the MJCF: scaling it changes nothing")
+            if scaled and not np.any(part != 0):
+                raise ModelError(f"{self.label(el)} is zero: scaling it changes nothing")
+
     def scale(self, spec: mujoco.MjSpec, factor: float) -> None:
         el = self.element(spec)
         value = getattr(el, self.attribute)
@@ -115,6 +152,36 @@ class Target:
         else:
             arr[self.index] *= factor
         setattr(el, self.attribute, arr)
+
+
+def _unused(spec: mujoco.MjSpec, kind: str, el, attribute: str, index: int | None) -> str | None:
+    """Why the compiler ignores ``el.attribute[index]`` (None when it reads it): a body's inertial fields
+    without an explicit ``<inertial>``, the inertia form the body is not written in (``diaginertia`` is
+    ``inertia``, ``fullinertia`` its own field), a geom's placement or length under ``fromto``."""
+    if kind == "body" and attribute in _INERTIAL:
+        if not el.explicitinertial:
+            return "the body has no <inertial> (its inertia comes from its geoms)"
+        if spec.compiler.inertiafromgeom == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE:
+            return "the compiler computes every inertia from the geoms (inertiafromgeom)"
+        full = not math.isnan(el.fullinertia[0])
+        if attribute == "fullinertia" and not full:
+            return "the body's inertia is written as diaginertia (target 'inertia')"
+        if attribute in ("inertia", "iquat") and full:
+            return "the body's inertia is written as fullinertia (target 'fullinertia')"
+    if kind == "geom":
+        fromto = not math.isnan(el.fromto[0])
+        if attribute == "fromto" and not fromto:
+            return "the geom has no fromto"
+        if attribute in ("pos", "quat") and fromto:
+            return "the geom is placed by its fromto"
+        used = {
+            mujoco.mjtGeom.mjGEOM_SPHERE: {0},
+            mujoco.mjtGeom.mjGEOM_CAPSULE: {0} if fromto else {0, 1},
+            mujoco.mjtGeom.mjGEOM_CYLINDER: {0} if fromto else {0, 1},
+        }.get(el.type, {0, 1, 2})
+        if attribute == "size" and index is not None and index not in used:
+            return f"a {el.type.name.removeprefix('mjGEOM_').lower()} geom reads size{sorted(used)}"
+    return None
 
 
 @dataclass(frozen=True)
@@ -187,7 +254,11 @@ class Robot:
 
     def spec(self) -> mujoco.MjSpec:
         """A fresh spec of the nominal model (the MJCF with the card's overrides)."""
-        spec = mujoco.MjSpec.from_file(str(self.mjcf_path))
+        try:
+            spec = mujoco.MjSpec.from_file(str(self.mjcf_path))
+        except ValueError as exc:  # a missing file, or not MJCF: MuJoCo's multi-line parser message
+            first = " ".join(str(exc).split())
+            raise ModelError(f"robot {self.name}: {self.mjcf_path} is not a readable MJCF model: {first}") from None
         for target, value in self.overrides:
             target.assign(spec, value)
         return spec
@@ -221,7 +292,10 @@ class Robot:
         spec = self.spec()
         for p in self.parameters.values():
             for t in p.targets:
-                t.element(spec)
+                try:
+                    t.check(spec, scaled=True)
+                except ModelError as exc:
+                    raise ModelError(f"robot {self.name}: parameter {p.name}: {exc}") from None
         for name in self.payload_carriers:
             b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
             if b < 0 or model.body_mass[b] != 0.0:
@@ -262,52 +336,163 @@ def _card_path(name: str) -> Path:
     raise ModelError(f"unknown robot {name!r} (available: {', '.join(available_robots())}; or a card's path)")
 
 
-@cache
-def load_robot(name: str) -> Robot:
-    """Load a robot card: a shipped name, an installed entry point's name, or the path of a card file.
+def _finite(value: object) -> float | None:
+    """``value`` as a finite float, or None for a boolean, a non-number or one beyond a float (a TOML
+    integer may have any number of digits)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        out = float(value)
+    except OverflowError:
+        return None
+    return out if math.isfinite(out) else None
 
-    Raises
-    ------
-    ModelError
-        Unknown robot, or a card that is incomplete or names missing elements.
-    """
-    card_path = _card_path(name)
+
+def _show(value: object) -> str:
+    """``repr(value)``, cut short: a message stays one readable line whatever was typed."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _strings(card: dict, key: str, where: str, default: tuple[str, ...] | None = None) -> tuple[str, ...]:
+    """The card's list of non-empty strings ``key`` (required unless a default is given)."""
+    if key not in card and default is not None:
+        return default
+    value = card.get(key)
+    if not (isinstance(value, list) and all(isinstance(v, str) and v for v in value)):
+        raise ModelError(f"robot card {where}: {key} must be a list of names, not {_show(value)}")
+    return tuple(value)
+
+
+def _string(card: dict, key: str, where: str) -> str:
+    value = card.get(key)
+    if not (isinstance(value, str) and value):
+        raise ModelError(f"robot card {where}: {key} must be a name, not {_show(value)}")
+    return value
+
+
+def _read_card(card_path: Path) -> dict:
+    """The card's TOML data, every key a known one."""
     try:
         with card_path.open("rb") as f:
             card = tomllib.load(f)
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ModelError(f"robot card {card_path.name} is not valid UTF-8 TOML: {exc}") from None
-    try:
-        params = {
-            pname: Parameter(pname, tuple(Target.parse(t) for t in p["targets"]), str(p.get("unit", "")))
-            for pname, p in card.get("parameters", {}).items()
-        }
-        robot = Robot(
-            name=card_path.stem if card_path.parent != MJCF_DIR else name,
-            mjcf_path=card_path.parent / card["mjcf"],
-            joints=tuple(card["joints"]),
-            actuators=tuple(card["actuators"]),
-            position_sensors=tuple(card["position_sensors"]),
-            velocity_sensors=tuple(card["velocity_sensors"]),
-            home=card["home"],
-            flange=card["flange"],
-            parameters=params,
-            runaway_torque=float(card["runaway_torque"]),
-            payload_carriers=tuple(card.get("payload_carriers", ())),
-            gear_ratios=tuple(card.get("gear_ratios", [1.0] * len(card["joints"]))),
-            overrides=tuple((Target.parse(k), v) for k, v in card.get("set", {}).items()),
-            card_path=card_path.resolve(),
+    except RecursionError:
+        raise ModelError(f"robot card {card_path.name} is nested too deeply to read") from None
+    except OSError as exc:
+        raise ModelError(f"cannot read robot card {card_path}: {exc.strerror}") from None
+    for key in card:
+        if key not in CARD_KEYS:
+            raise ModelError(f"robot card {card_path.name} has unknown field {key!r}")
+    for key in CARD_KEYS[:8]:  # the rest have defaults
+        if key not in card:
+            raise ModelError(f"robot card {card_path.name} lacks the field {key!r}")
+    return card
+
+
+def _parameters(card: dict, where: str) -> dict[str, Parameter]:
+    """``[parameters]``: ``NAME = { targets = [...], unit = "..." }`` each."""
+    table = card.get("parameters", {})
+    if not isinstance(table, dict):
+        raise ModelError(f"robot card {where}: parameters must be a table")
+    params = {}
+    for pname, p in table.items():
+        if not isinstance(p, dict):
+            raise ModelError(
+                f"robot card {where}: parameters.{pname} must be a table {{ targets = [...], unit = ... }}"
+            )
+        extra = sorted(set(p) - set(PARAMETER_KEYS))
+        if extra:
+            raise ModelError(f"robot card {where}: parameters.{pname} has unknown field {extra[0]!r}")
+        targets, unit = p.get("targets"), p.get("unit", "")
+        if not (isinstance(targets, list) and targets) or not isinstance(unit, str):
+            raise ModelError(f"robot card {where}: parameters.{pname} needs a non-empty list of targets and a unit")
+        params[pname] = Parameter(pname, tuple(Target.parse(t) for t in targets), unit)
+    return params
+
+
+def _overrides(card: dict, where: str) -> tuple[tuple[Target, float | bool], ...]:
+    """``[set]``: ``"kind:name.attribute" = value`` (a finite number or a boolean) each."""
+    table = card.get("set", {})
+    if not isinstance(table, dict):
+        raise ModelError(f"robot card {where}: set must be a table")
+    out = []
+    for key, value in table.items():
+        if not isinstance(value, bool) and _finite(value) is None:
+            raise ModelError(f"robot card {where}: set.{key} must be a finite number or true/false, not {_show(value)}")
+        out.append((Target.parse(key), value if isinstance(value, bool) else _finite(value)))
+    return tuple(out)
+
+
+def _apply_overrides(robot: Robot) -> None:
+    """Raise ModelError unless every ``[set]`` target exists and takes its value (``robot.spec()`` applies them)."""
+    spec = mujoco.MjSpec.from_file(str(robot.mjcf_path))
+    for target, value in robot.overrides:
+        target.check(spec, scaled=False)
+        try:
+            target.assign(spec, value)
+        except (TypeError, ValueError, IndexError):
+            raise ModelError(
+                f"robot {robot.name}: set {target.kind}:{target.name}.{target.attribute} = {_show(value)} "
+                "does not fit the field"
+            ) from None
+
+
+@cache
+def load_robot(name: str) -> Robot:
+    """Load a robot card: a shipped name, an installed entry point's name, or the path of a card file.
+
+    Every key is checked (an unknown one is an error, not ignored), every target must be a field the
+    compiled model reads with a value that scaling changes (:meth:`Target.check`).
+
+    Raises
+    ------
+    ModelError
+        Unknown robot, or a card that is incomplete, malformed or names missing or unused elements.
+    """
+    card_path = _card_path(name)
+    where = card_path.name
+    card = _read_card(card_path)
+    mjcf = _string(card, "mjcf", where)
+    joints = _strings(card, "joints", where)
+    runaway = _finite(card.get("runaway_torque"))
+    if runaway is None or not runaway > 0:
+        raise ModelError(
+            f"robot card {where}: runaway_torque must be a positive number (N m), not "
+            f"{_show(card.get('runaway_torque'))}"
         )
-    except KeyError as exc:
-        raise ModelError(f"robot card {card_path.name} lacks the field {exc.args[0]!r}") from None
+    robot = Robot(
+        name=card_path.stem if card_path.parent != MJCF_DIR else name,
+        mjcf_path=card_path.parent / mjcf,
+        joints=joints,
+        actuators=_strings(card, "actuators", where),
+        position_sensors=_strings(card, "position_sensors", where),
+        velocity_sensors=_strings(card, "velocity_sensors", where),
+        home=_string(card, "home", where),
+        flange=_string(card, "flange", where),
+        parameters=_parameters(card, where),
+        runaway_torque=runaway,
+        payload_carriers=_strings(card, "payload_carriers", where, ()),
+        overrides=_overrides(card, where),
+        card_path=card_path.resolve(),
+    )
+    if not robot.mjcf_path.is_file():
+        raise ModelError(f"robot card {where}: mjcf file {robot.mjcf_path} not found")
     lengths = {len(robot.joints), len(robot.actuators), len(robot.position_sensors), len(robot.velocity_sensors)}
-    if len(lengths) != 1:
-        raise ModelError(f"robot card {card_path.name}: joints, actuators and sensors differ in number")
-    ratios = robot.gear_ratios
-    if len(ratios) != robot.n or not all(
-        isinstance(r, (int, float)) and not isinstance(r, bool) and math.isfinite(r) and r >= 1 for r in ratios
-    ):
-        raise ModelError(f"robot card {card_path.name}: gear_ratios must be {robot.n} finite numbers >= 1")
+    if len(lengths) != 1 or not robot.joints:
+        raise ModelError(f"robot card {where}: joints, actuators and sensors differ in number (or are empty)")
+    ratios = card.get("gear_ratios", [1.0] * robot.n)
+    if not (isinstance(ratios, list) and len(ratios) == robot.n and all((_finite(r) or 0) >= 1 for r in ratios)):
+        raise ModelError(f"robot card {where}: gear_ratios must be {robot.n} finite numbers >= 1")
     robot = dataclasses.replace(robot, gear_ratios=tuple(float(r) for r in ratios))
-    robot.check(robot.spec().compile())
+    robot.spec()  # a readable MJCF, before the overrides are tried on it
+    _apply_overrides(robot)
+    try:
+        model = robot.spec().compile()
+    except ValueError as exc:
+        raise ModelError(
+            f"robot {robot.name}: {robot.mjcf_path.name} does not compile: {' '.join(str(exc).split())}"
+        ) from None
+    robot.check(model)
     return robot
