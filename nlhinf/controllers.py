@@ -66,7 +66,7 @@ CONTROLLERS: dict[str, type[Controller]] = {}
 BUILTIN = ("pid", "nlpd", "nlpid", "rnlpid")
 #: Entry-point group through which installed packages add controllers (``name = "module:Class"``).
 ENTRY_POINTS = "nlhinf.controllers"
-_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,40}$")
+_NAME = re.compile(r"\A[A-Za-z][A-Za-z0-9_-]{0,40}\Z")  # \Z: "$" would let a trailing newline through (K4)
 
 
 class PluginError(ValueError):

@@ -114,10 +114,10 @@ class _Table:
         value = self._get(key, _REQUIRED if default is None else default)
         where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where} must be a number, not {value!r}")
+            raise ScenarioError(f"{where} must be a number, not {_show(value)}")
+        if _finite(value) is None:  # inf, nan, or an integer beyond any float (TOML allows any length)
+            raise ScenarioError(f"{where} must be a finite number, not {_show(value)}")
         value = float(value)
-        if not math.isfinite(value):
-            raise ScenarioError(f"{where} must be a finite number, not {value!r}")
         if positive and not value > 0:
             raise ScenarioError(f"{where} must be positive, not {value:g}")
         if nonneg and value < 0:
@@ -137,23 +137,23 @@ class _Table:
         value = self._get(key, _REQUIRED if default is None else default)
         where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {value!r}")
+            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {_show(value)}")
         if maximum is not None and value > maximum:
-            raise ScenarioError(f"{where} must be at most {maximum}, not {value}")
+            raise ScenarioError(f"{where} must be at most {maximum}, not {_show(value)}")
         return value
 
     def string(self, key: str, default: Any = None, *, choices: tuple[str, ...] | None = None) -> str:
         value = self._get(key, _REQUIRED if default is None else default)
         if not isinstance(value, str):
-            raise ScenarioError(f"{self.where}.{key} must be a string, not {value!r}")
+            raise ScenarioError(f"{self.where}.{key} must be a string, not {_show(value)}")
         if choices is not None and value not in choices:
-            raise ScenarioError(f"{self.where}.{key} must be one of {', '.join(choices)}, not {value!r}")
+            raise ScenarioError(f"{self.where}.{key} must be one of {', '.join(choices)}, not {_show(value)}")
         return value
 
     def boolean(self, key: str, default: bool) -> bool:
         value = self._get(key, default)
         if not isinstance(value, bool):
-            raise ScenarioError(f"{self.where}.{key} must be true or false, not {value!r}")
+            raise ScenarioError(f"{self.where}.{key} must be true or false, not {_show(value)}")
         return value
 
     def table(self, key: str, *, required: bool = True) -> _Table:
@@ -170,7 +170,7 @@ class _Table:
             raise shape_error
         try:
             arr = np.array(value, dtype=float)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # ragged, or an integer beyond any float
             raise shape_error from None
         if arr.ndim == 0:
             arr = arr * np.eye(n)
@@ -185,7 +185,7 @@ class _Table:
                 raise ScenarioError(f"{where} must be a symmetric matrix")
             eig = np.linalg.eigvalsh(arr)
             if not eig.min() > 0:
-                raise ScenarioError(f"{where} must be positive (definite), got {value!r}")
+                raise ScenarioError(f"{where} must be positive (definite), got {_show(value)}")
             if eig.min() < WEIGHT_RANGE[0] * eig.max() or eig.min() < WEIGHT_RANGE[0]:
                 raise ScenarioError(
                     f"{where} is too close to singular (eigenvalues must be at least {WEIGHT_RANGE[0]:g}, "
@@ -204,6 +204,28 @@ MAX_AXIS_LEVELS = 50
 
 _REQUIRED = object()
 _ABSENT = object()
+
+
+def _show(value: Any) -> str:
+    """``repr(value)``, cut short: an error stays one readable line whatever was typed."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _finite(value: Any) -> float | None:
+    """A number (not a boolean) as a finite float, else None (also for an integer too large for a float)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        out = float(value)
+    except OverflowError:
+        return None
+    return out if math.isfinite(out) else None
+
+
+def _flat_numbers(value: Any) -> bool:
+    """A list of finite numbers (no nested lists, booleans or strings)."""
+    return isinstance(value, list) and all(_finite(v) is not None for v in value)
 
 
 def _numeric(value: Any) -> bool:
@@ -242,6 +264,8 @@ def _read_toml(path: Path) -> dict:
         raise ScenarioError(f"scenario {path.name} is not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"scenario {path.name} is not UTF-8 text") from None
+    except RecursionError:  # tomllib recurses once per nested array or inline table
+        raise ScenarioError(f"scenario {path.name} is nested too deeply to read") from None
     except OSError as exc:
         raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
 
@@ -264,12 +288,15 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     for ablations, where each file changes one ingredient of its base.
     """
     data = _read_toml(path)
+    if "base_changes" in data:  # the loader's own record of what a derived file changes, not a user field
+        raise ScenarioError(f"scenario {path.name} has unknown field 'base_changes'")
     if "base" not in data:
         return data
     ref = data.pop("base")
     if not isinstance(ref, str):
-        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {ref!r}")
-    base_path = resolve(path.parent / ref if ref.endswith(".toml") else ref)
+        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {_show(ref)}")
+    _, is_path = toml_file(ref, SCENARIO_DIR)
+    base_path = resolve(path.parent / ref if is_path else ref)  # a path is relative to the file that says it
     if base_path.resolve() in _seen or base_path.resolve() == path.resolve():
         raise ScenarioError(f"scenario {path.name}: its base chain loops back through {base_path.name}")
     base = read_scenario_data(base_path, (*_seen, path.resolve()))
@@ -306,8 +333,7 @@ def _robustness(rt: _Table) -> Profile:
     axes = []
     for key in [k for k in rt.data if k != "seeds"]:
         levels = rt._get(key, None)
-        flat = isinstance(levels, list) and all(_numeric(v) and not isinstance(v, list) for v in levels)
-        if not (flat and 0 < len(levels) <= MAX_AXIS_LEVELS):
+        if not (_flat_numbers(levels) and 0 < len(levels) <= MAX_AXIS_LEVELS):
             raise ScenarioError(f"robustness.{key} must be a list of 1 to {MAX_AXIS_LEVELS} numbers")
         axes.append((key, tuple(float(v) for v in levels)))
     rt.finish()
@@ -351,8 +377,8 @@ def _reference(ref_t: _Table, robot: Robot) -> Reference:
     kwargs = {k: v for k, v in ref_t.data.items() if k != "kind"}
     ref_t.used.update(kwargs)
     for k, v in kwargs.items():
-        if not _numeric(v) or not np.all(np.isfinite(np.array(v, dtype=float))) or np.ndim(v) > 1:
-            raise ScenarioError(f"reference.{k} must be a finite number or a list of finite numbers, not {v!r}")
+        if _finite(v) is None and not (_flat_numbers(v) and v):  # ragged or nested lists, huge integers too
+            raise ScenarioError(f"reference.{k} must be a finite number or a list of finite numbers, not {_show(v)}")
     try:
         kwargs = {k: tuple(float(x) for x in v) if isinstance(v, list) else float(v) for k, v in kwargs.items()}
         reference = cls(**kwargs)
@@ -415,12 +441,7 @@ def _payload(top: _Table, robot: Robot, duration: float) -> Payload | None:
                 f"{carriers}), not {body!r}"
             )
         offset = pt._get("offset", [0.0, 0.0, 0.0])
-        if not (
-            isinstance(offset, list)
-            and len(offset) == 3
-            and _numeric(offset)
-            and all(math.isfinite(v) and abs(v) <= 10.0 for v in offset)
-        ):
+        if not (_flat_numbers(offset) and len(offset) == 3 and all(abs(float(v)) <= 10.0 for v in offset)):
             raise ScenarioError("payload.offset must be a list of three finite numbers within 10 m")
         payload = Payload(
             body=body,
@@ -527,7 +548,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     data = read_scenario_data(path)
     top = _Table(data, "scenario")
     name = top.string("name", path.stem)
-    if not NAME_PATTERN.match(name):
+    if not NAME_PATTERN.fullmatch(name):  # match with "$" lets "name\n" through, and it names folders
         raise ScenarioError(f"scenario name {name!r} must be 1-100 letters, digits, '_' or '-' (it names folders)")
     robot = _robot(top, path)
     timing = _timing(top)

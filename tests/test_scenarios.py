@@ -3,6 +3,7 @@
 import copy
 import math
 import tomllib
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -114,6 +115,89 @@ def test_replace_changes_fields_of_a_group_and_keeps_the_rest():
     assert sc.replace(name="other", bench=dict(seeds=3)).content_hash == sc.content_hash
     with pytest.raises(TypeError, match="payload is not a group"):
         sc.replace(payload={"mass": 1.0})  # two_link has no payload to merge into
+
+
+BIG = "1" * 400  # tomllib reads an integer of any length; a float cannot hold it
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        (f"duration = {BIG}", "scenario.duration must be a finite number"),
+        (f"[weights]\nQ1 = {BIG}", "weights.Q1 must be a number"),
+        (f"[reference]\nduration = {BIG}", "reference.duration must be a finite number"),
+        (f"[reference]\ngoal = [{BIG}, 0.0]", "reference.goal must be a finite number"),
+        ("[reference]\nstart = [[0.0], [0.0, 1.0]]", "reference.start must be a finite number"),
+        ("[reference]\nstart = [[0.0, 1.0], [0.0, 1.0]]", "reference.start must be a finite number"),
+        (f"[realism]\nencoder_counts = {BIG}", "realism.encoder_counts must be at most"),
+        (f"[robustness]\nnoise = [{BIG}]", "robustness.noise must be a list of 1 to 50 numbers"),
+        ("[robustness]\nnoise = [[0.0]]", "robustness.noise must be a list of 1 to 50 numbers"),
+        ("base_changes = 5", "unknown field 'base_changes'"),
+        ('base_changes = ["robust"]', "unknown field 'base_changes'"),
+        ("x = " + "[" * 5000 + "]" * 5000, "nested too deeply to read"),
+        ("x = " + "{ a = " * 3000 + "1" + " }" * 3000, "nested too deeply to read"),
+    ],
+)
+def test_huge_integers_ragged_lists_internal_keys_and_deep_nesting_are_one_line_errors(tmp_path, text, fragment):
+    """C6: each was a traceback (OverflowError, ValueError, TypeError, RecursionError) or silently taken."""
+    with pytest.raises(ScenarioError) as info:
+        load_text(tmp_path, 'base = "two_link"\n' + text + "\n")
+    msg = str(info.value)
+    assert fragment in msg and "\n" not in msg and len(msg) < 300, msg
+
+
+@pytest.mark.parametrize(
+    "offset", [f"[{BIG}, 0.0, 0.0]", "[[0.0], 0.0, 0.0]", "[[0.0, 0.0, 0.0]]", '[0.0, 0.0, "0.05"]', "[true, 0, 0]"]
+)
+def test_a_huge_or_nested_payload_offset_is_a_one_line_error(tmp_path, offset):
+    with pytest.raises(ScenarioError, match="payload.offset must be a list of three finite numbers"):
+        load_text(tmp_path, f'base = "rm10"\n[payload]\noffset = {offset}\n')
+
+
+def test_a_huge_integer_is_exit_2_and_one_line_from_the_command_line(tmp_path, capsys):
+    from nlhinf.cli import main
+
+    (tmp_path / "s.toml").write_text(f'base = "two_link"\nduration = {BIG}\n')
+    assert main(["check", str(tmp_path / "s.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("nlhinf: error: scenario.duration must be a finite number") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("name", ["short\\n", "short\\r\\n", "a\\tb", "\\n"])
+def test_a_name_with_a_trailing_newline_is_refused(tmp_path, name):
+    """K4: the name pattern is matched in full (re.match with "$" let "short\\n" through to runs/short\\n/)."""
+    with pytest.raises(ScenarioError, match="must be 1-100 letters"):
+        load_text(tmp_path, f'base = "two_link"\nname = "{name}"\n')
+
+
+def test_a_plugin_name_with_a_trailing_newline_is_refused():
+    from nlhinf.controllers import Controller, PluginError, register
+
+    class Trailing(Controller):
+        name = "short\n"
+
+    with pytest.raises(PluginError, match="needs a name of letters"):
+        register(Trailing)
+
+
+def test_a_base_path_is_relative_to_the_file_that_names_it(tmp_path, monkeypatch):
+    """K9: ``base = "../a.toml"`` (or ``"../a"``-style paths) is found from the file's folder, not the cwd."""
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "a.toml").write_text(GOOD)
+    (tmp_path / "sub" / "b.toml").write_text('base = "../a.toml"\nduration = 0.3\n')
+    (tmp_path / "sub" / "c.toml").write_text('base = "../sub/b.toml"\n')
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    b = load_scenario(tmp_path / "sub" / "b.toml")
+    assert b.timing.duration == 0.3 and b.robust.epsilon == 0.074
+    assert Path(b.base).resolve() == (tmp_path / "a.toml").resolve()
+    assert load_scenario(tmp_path / "sub" / "c.toml").timing.duration == 0.3
+    (tmp_path / "elsewhere" / "a.toml").write_text(GOOD.replace("epsilon = 0.074", "epsilon = 0.5"))
+    (tmp_path / "sub" / "d.toml").write_text('base = "./../a.toml"\n')
+    assert load_scenario(tmp_path / "sub" / "d.toml").robust.epsilon == 0.074  # not the cwd's a.toml
+    (tmp_path / "sub" / "e.toml").write_text('base = "../nowhere/a"\n')
+    with pytest.raises(ScenarioError, match="not found"):
+        load_scenario(tmp_path / "sub" / "e.toml")
 
 
 # --- property: mutate shipped files field by field -------------------------------------------------------------
