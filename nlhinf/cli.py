@@ -70,10 +70,18 @@ def _rate(text: str) -> float:
 _rate.__name__ = "rate"
 #: Seeds are non-negative (numpy's generator takes no negative seed); counts and workers are bounded so a
 #: typo cannot ask for a billion runs or processes.
-SEED = _int_in(0, 2**63 - 1)
+MAX_SEED = 2**63 - 1  # numpy's generator takes more, but the journal and the recordings store an int64
+SEED = _int_in(0, MAX_SEED)
 SEEDS = _int_in(1, 100_000)
 WORKERS = _int_in(0, 256)
 RATE = _rate
+
+
+def _seed_range(first: int, n: int) -> range:
+    """Seeds ``first .. first + n - 1``; ScenarioError unless the last is a seed too (K10)."""
+    if first + n - 1 > MAX_SEED:
+        raise ScenarioError(f"--first-seed {first} with {n} seeds goes past the largest seed, {MAX_SEED}")
+    return range(first, first + n)
 
 
 def _controllers(text: str | None) -> tuple[str, ...] | None:
@@ -296,7 +304,7 @@ def _compare(args: argparse.Namespace) -> int:
     from .compare import format_report, from_sweep
 
     scenario = load_scenario(args.scenario)
-    seeds = tuple(range(args.first_seed, args.first_seed + args.seeds))
+    seeds = tuple(_seed_range(args.first_seed, args.seeds))
     chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
     sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
     result = from_sweep(sweep, scenario.name)
@@ -323,7 +331,10 @@ def _bench(args: argparse.Namespace) -> int:
 
     def seeds(sc):
         n = args.seeds if args.seeds is not None else (sc.bench.seeds or DEFAULT_SEEDS)
-        return range(args.first_seed, args.first_seed + n)
+        return _seed_range(args.first_seed, n)
+
+    for sc in scenarios:
+        seeds(sc)  # every scenario's seeds valid before the output folder is touched
 
     mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
     with ResultsFolder(args.out, mode) as folder:

@@ -291,3 +291,26 @@ def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, 
     )
     assert 0 <= sc.uncertainty.fraction <= 0.5
     assert all(math.isfinite(d.torque) and 0 <= d.start < sc.timing.duration for d in sc.disturbances)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["compare", "two_link", "--first-seed", str(2**63 - 1), "--seeds", "2", "--controllers", "pid"],
+        ["bench", "two_link", "--first-seed", str(2**63 - 3), "--seeds", "4", "--controllers", "pid"],
+    ],
+)
+def test_seeds_past_the_largest_int64_are_refused_before_any_work(tmp_path, capsys, args):
+    """K10: --first-seed + --seeds - 1 must stay a seed (<= 2**63 - 1); nothing is created when it does not."""
+    from nlhinf.cli import main
+
+    out = tmp_path / "out"
+    assert main([*args, "--out", str(out)] if args[0] == "bench" else args) == 2
+    err = capsys.readouterr().err
+    assert (
+        err == f"nlhinf: error: --first-seed {args[3]} with {args[5]} seeds goes past the largest seed, {2**63 - 1}\n"
+    )
+    assert not out.exists()
+    with pytest.raises(SystemExit) as info:
+        main(["compare", "two_link", "--first-seed", str(2**63)])
+    assert info.value.code == 2 and "is not within [0, 9223372036854775807]" in capsys.readouterr().err
