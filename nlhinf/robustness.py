@@ -32,7 +32,7 @@ from .bench import run_sweep
 from .compare import finite_median, from_sweep, median_ci
 from .controllers import CONTROLLERS
 from .report import SATURATION_FAILURE, failed_seeds, wilson_interval
-from .scenario import Scenario, ScenarioError
+from .scenario import MAX_AXIS_LEVELS, MAX_CONTROL_RATE, Scenario, ScenarioError, validate
 from .stability import predict_seeds
 
 __all__ = ["AXES", "PLAIN_LEVELS", "Profile", "check_axis", "parse_axis", "profile", "variant"]
@@ -55,44 +55,77 @@ PLAIN_LEVELS = {**{a: 0.0 for a in REALISM_AXES}, "torque_limit": 1.0, "deviatio
 
 
 def parse_axis(text: str, scenario: Scenario) -> tuple[str, tuple[float, ...]]:
-    """``NAME=V1,V2,...`` into (name, levels); raises ScenarioError with one line."""
+    """``NAME=V1,V2,...`` into (name, levels); raises ScenarioError with one line.
+
+    The levels are held to the same checks as the scenario's own ``[robustness]`` table (:func:`check_axis`).
+    """
     name, sep, values = text.partition("=")
+    where = f"--axis {_show(text)}"
     if not sep or not values:
-        raise ScenarioError(f"--axis {text!r}: give NAME=V1,V2,... (axes: {', '.join(AXES)})")
+        raise ScenarioError(f"{where}: give NAME=V1,V2,... (axes: {', '.join(AXES)})")
     try:
         levels = tuple(float(v) for v in values.split(","))
     except ValueError:
-        raise ScenarioError(f"--axis {text!r}: levels must be numbers") from None
-    check_axis(name, levels, scenario, where=f"--axis {text!r}")
+        raise ScenarioError(f"{where}: levels must be numbers") from None
+    check_axis(name, levels, scenario, where=where)
     return name, levels
+
+
+def _show(text: str) -> str:
+    """``repr(text)``, cut short so that an error stays one readable line."""
+    shown = repr(text)
+    return shown if len(shown) <= 60 else shown[:57] + "..."
 
 
 def check_axis(name: str, levels: tuple[float, ...], scenario: Scenario, *, where: str) -> None:
     """Raise ScenarioError (one line, starting with ``where``) unless ``name`` is an axis of ``scenario``
-    and every level a valid setting of it."""
+    and every level a valid setting of it.
+
+    Each level's variant must pass :func:`nlhinf.scenario.validate`, the checks a scenario file passes (the
+    file's limits: the run's size, the realism ranges), so a level cannot leave a run with no control
+    period, or run what the file could not say; a level given twice is refused (it would run twice).
+    """
     if name not in REALISM_AXES and name not in ("rate", "deviation") and not name.startswith("param:"):
-        raise ScenarioError(f"{where}: {name!r} is not an axis ({', '.join(AXES)})")
+        raise ScenarioError(f"{where}: {_show(name)} is not an axis ({', '.join(AXES)})")
     if name.startswith("param:") and name[6:] not in scenario.robot.parameters:
-        raise ScenarioError(f"{where}: robot {scenario.robot.name} has no parameter {name[6:]!r}")
+        raise ScenarioError(f"{where}: robot {scenario.robot.name} has no parameter {_show(name[6:])}")
+    if not 0 < len(levels) <= MAX_AXIS_LEVELS:
+        raise ScenarioError(f"{where}: give 1 to {MAX_AXIS_LEVELS} levels, not {len(levels)}")
     if not all(np.isfinite(levels)):
         raise ScenarioError(f"{where}: levels must be finite")
+    repeated = sorted({lv for lv in levels if levels.count(lv) > 1})
+    if repeated:
+        raise ScenarioError(f"{where}: level {repeated[0]:g} is given twice")
     if name == "torque_limit" and not scenario.robot.spec().compile().actuator_ctrllimited.any():
         raise ScenarioError(f"{where}: robot {scenario.robot.name} has no torque limits")
     for i, level in enumerate(levels):
-        variant(scenario, name, level, i)  # raises for a level the axis cannot take
+        try:
+            variant(scenario, name, level, i)  # raises for a level the axis cannot take
+        except ScenarioError as exc:
+            raise ScenarioError(f"{where}: {str(exc).removeprefix(f'--axis {name}: ')}") from None
 
 
 def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario:
-    """The scenario with ``axis`` at ``level`` (a copy with its own name)."""
+    """The scenario with ``axis`` at ``level`` (a copy with its own name), held to the checks a scenario
+    file is (:func:`nlhinf.scenario.validate`); raises ScenarioError for a level the axis cannot take."""
+    v = _variant(scenario, axis, level, index)
+    try:
+        validate(v)
+    except ScenarioError as exc:
+        raise ScenarioError(f"--axis {axis}: level {level:g}: {exc}") from None
+    return v
+
+
+def _variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario:
+    """:func:`variant` before the scenario's checks."""
     name = f"{scenario.name}-{axis.replace(':', '_')}-{index}"
     if axis in REALISM_AXES:
         field = REALISM_AXES[axis]
-        value = int(level) if field in ("delay", "encoder_counts") else float(level)
-        if (
-            value < 0
-            or (field in ("delay", "encoder_counts") and value != level)
-            or (field == "torque_limit_scale" and not value > 0)
-        ):
+        integer = field in ("delay", "encoder_counts")
+        if integer and not float(level).is_integer():
+            raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field} (a whole number)")
+        value = int(level) if integer else float(level)
+        if value < 0 or (field == "torque_limit_scale" and not value > 0):
             raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field}")
         changes = {field: value}
         if field == "velocity_cutoff" and value > 0:
@@ -100,7 +133,7 @@ def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario
         realism = dataclasses.replace(scenario.realism, **changes)
         return dataclasses.replace(scenario, name=name, realism=realism)
     if axis == "rate":
-        if not 0 < level <= 1e7:
+        if not 0 < level <= MAX_CONTROL_RATE:
             raise ScenarioError(f"--axis rate: {level:g} Hz is not a control rate")
         return scenario.replace(name=name, timing=dict(control_rate=level))
     if axis == "deviation":

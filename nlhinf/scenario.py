@@ -149,6 +149,81 @@ class Realism:
         return self != Realism()
 
 
+#: ``[realism]``: the range of each field (inclusive; a torque limit scale must also be positive), what a
+#: real arm could have. The parser and :func:`validate` both hold a scenario to them.
+REALISM_RANGES = {
+    "position_noise": (0.0, 0.1),
+    "encoder_counts": (0, 10**9),
+    "velocity_cutoff": (0.0, 1e6),
+    "delay": (0, 1000),
+    "torque_noise": (0.0, 1e4),
+    "actuator_lag": (0.0, 10.0),
+    "torque_limit_scale": (0.0, 100.0),
+}
+#: Hz, the largest control rate (a period of 0.1 us).
+MAX_CONTROL_RATE = 1e7
+#: Levels of one robustness axis at most (each level is a sweep of every controller over the profile's seeds).
+MAX_AXIS_LEVELS = 50
+
+
+def check_timing(timing: Timing) -> None:
+    """Raise ScenarioError unless a run of ``timing`` has at least one control period and fits the run-size
+    limits (:data:`MAX_STEPS`, :data:`MAX_PHYSICS_STEPS`)."""
+    rate, duration, substeps = timing.control_rate, timing.duration, timing.physics_substeps
+    if not (np.isfinite(rate) and 0 < rate <= MAX_CONTROL_RATE):
+        raise ScenarioError(f"control_rate must be within (0, {MAX_CONTROL_RATE:g}] Hz, not {rate:g}")
+    if not (np.isfinite(duration) and duration > 0):
+        raise ScenarioError(f"duration must be a positive number of seconds, not {duration:g}")
+    if not (isinstance(substeps, int) and 1 <= substeps <= MAX_SUBSTEPS):
+        raise ScenarioError(f"physics_substeps must be an integer within [1, {MAX_SUBSTEPS}], not {substeps!r}")
+    steps = duration * rate
+    if steps > MAX_STEPS or steps * substeps > MAX_PHYSICS_STEPS:
+        raise ScenarioError(
+            f"duration x control_rate = {steps:.3g} control periods ({steps * substeps:.3g} physics steps) is too "
+            f"long for one run (at most {MAX_STEPS:g} and {MAX_PHYSICS_STEPS:g})"
+        )
+    if timing.steps < 1:
+        raise ScenarioError(
+            f"duration is shorter than one control period ({duration:g} s at {rate:g} Hz: no sample to run)"
+        )
+
+
+def validate(scenario: Scenario) -> None:
+    """Raise ScenarioError (one line) unless a built scenario's values are within the limits a scenario file's
+    are held to: the run's size, the realism ranges, events within the run, a deviation that leaves every
+    parameter positive.
+
+    The parser checks each field as it reads it and then calls this; anything else that builds a scenario
+    (a robustness axis's variant, :func:`nlhinf.robustness.variant`) calls it too, so that no way round the
+    file's checks exists.
+    """
+    check_timing(scenario.timing)
+    duration, r = scenario.timing.duration, scenario.realism
+    for name, (lo, hi) in REALISM_RANGES.items():
+        value = getattr(r, name)
+        if not (lo <= value <= hi) or (name == "torque_limit_scale" and not value > 0):
+            raise ScenarioError(f"realism.{name} must be within [{lo:g}, {hi:g}], not {value:g}")
+    if r.velocity == "true" and r.velocity_cutoff:
+        raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')
+    for i, d in enumerate(scenario.disturbances):
+        if not 0 <= d.start < duration:
+            raise ScenarioError(
+                f"disturbances[{i}].start = {d.start:g} s is not within the run (duration {duration:g} s)"
+            )
+    if scenario.payload is not None and not 0 <= scenario.payload.time < duration:
+        t = scenario.payload.time
+        raise ScenarioError(f"payload.time = {t:g} s is not within the run (duration {duration:g} s)")
+    u = scenario.uncertainty
+    if not (0 <= u.fraction <= 0.5 and 0 <= u.deviation_scale * u.fraction < 1):
+        raise ScenarioError(
+            f"the plants' deviation ({u.deviation_scale:g} times the +-{u.fraction:.0%} draw) leaves no "
+            "parameter positive"
+        )
+    for name, factor in u.fixed_factors:
+        if not 0 < factor < 2:
+            raise ScenarioError(f"the factor {factor:g} on parameter {name} is not within (0, 2)")
+
+
 @dataclass(frozen=True)
 class Robust:
     """The RNL PID's robust term (Section 5): boundary layer, Lyapunov weight and bounds.

@@ -29,14 +29,15 @@ from .scenario import (
     BOUND_NAMES,
     ENCODER_SIDES,
     LAYER_VARIABLES,
+    MAX_AXIS_LEVELS,
     MAX_BOUND_CONFIGURATIONS,
     MAX_BOUND_DIRECTIONS,
     MAX_BOUND_VERTICES,
-    MAX_PHYSICS_STEPS,
-    MAX_STEPS,
+    MAX_CONTROL_RATE,
     MAX_SUBSTEPS,
     NAME_PATTERN,
     PHI_VELOCITIES,
+    REALISM_RANGES,
     VELOCITY_SOURCES,
     WEIGHT_RANGE,
     Bench,
@@ -53,6 +54,8 @@ from .scenario import (
     Stability,
     Timing,
     Uncertainty,
+    check_timing,
+    validate,
 )
 from .trajectories import TRAJECTORIES, Reference
 from .weights import SynthesisError, Weights
@@ -199,9 +202,6 @@ class _Table:
             raise ScenarioError(f"{self.where} has unknown field {extra[0]!r}")
 
 
-#: Levels of one robustness axis at most (each level is a sweep of every controller over the profile's seeds).
-MAX_AXIS_LEVELS = 50
-
 _REQUIRED = object()
 _ABSENT = object()
 
@@ -309,16 +309,17 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
 
 def _realism(rt: _Table) -> Realism:
     """``[realism]``: sensing and actuation effects, each within a range a real arm could have."""
+    hi = {k: v[1] for k, v in REALISM_RANGES.items()}  # the lower ends: 0 (or positive for the scale)
     r = Realism(
-        position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=0.1),
-        encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=10**9),
+        position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=hi["position_noise"]),
+        encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=hi["encoder_counts"]),
         encoder_side=rt.string("encoder_side", "motor", choices=ENCODER_SIDES),
         velocity=rt.string("velocity", "true", choices=VELOCITY_SOURCES),
-        velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=1e6),
-        delay=rt.integer("delay", 0, minimum=0, maximum=1000),
-        torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=1e4),
-        actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=10.0),
-        torque_limit_scale=rt.number("torque_limit_scale", 1.0, positive=True, hi=100.0),
+        velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=hi["velocity_cutoff"]),
+        delay=rt.integer("delay", 0, minimum=0, maximum=hi["delay"]),
+        torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=hi["torque_noise"]),
+        actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=hi["actuator_lag"]),
+        torque_limit_scale=rt.number("torque_limit_scale", 1.0, positive=True, hi=hi["torque_limit_scale"]),
     )
     rt.finish()
     if r.velocity == "true" and r.velocity_cutoff:
@@ -392,18 +393,13 @@ def _reference(ref_t: _Table, robot: Robot) -> Reference:
 
 def _timing(top: _Table) -> Timing:
     """``duration``, ``control_rate``, ``physics_substeps`` and ``integrator``, within the run-size limits."""
-    control_rate = top.number("control_rate", positive=True, hi=1e7)
+    control_rate = top.number("control_rate", positive=True, hi=MAX_CONTROL_RATE)
     duration = top.number("duration", positive=True)
     substeps = top.integer("physics_substeps", 1, maximum=MAX_SUBSTEPS)
-    steps = duration * control_rate
-    if steps > MAX_STEPS or steps * substeps > MAX_PHYSICS_STEPS:
-        raise ScenarioError(
-            f"duration x control_rate = {steps:.3g} control periods ({steps * substeps:.3g} physics steps) is too "
-            f"long for one run (at most {MAX_STEPS:g} and {MAX_PHYSICS_STEPS:g})"
-        )
-
     integrator = top.string("integrator", "rk4", choices=tuple(INTEGRATORS))
-    return Timing(duration=duration, control_rate=control_rate, physics_substeps=substeps, integrator=integrator)
+    timing = Timing(duration=duration, control_rate=control_rate, physics_substeps=substeps, integrator=integrator)
+    check_timing(timing)  # the run's size: what a variant of the scenario is held to too
+    return timing
 
 
 def _disturbances(top: _Table, robot: Robot, duration: float) -> tuple[Disturbance, ...]:
@@ -576,8 +572,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         base_changes=tuple(top._get("base_changes", [])),
     )
     top.finish()
-    if timing.steps < 1:
-        raise ScenarioError("duration is shorter than one control period")
+    validate(scenario)  # the checks every built scenario must pass, an axis variant's included
     if scenario.robustness.axes:
         from .robustness import check_axis
 

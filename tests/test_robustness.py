@@ -179,3 +179,79 @@ def test_the_robustness_command_journals_its_runs_and_refuses_to_mix_two_profile
     assert len((out / "runs.jsonl").read_text().splitlines()) == 8
     assert main([*args, "--overwrite"]) == 0
     assert json.loads((out / "robustness.json").read_text()) == first
+
+
+SHORT = """base = "two_link"
+name = "short"
+duration = 1.0
+[[disturbances]]
+kind = "step_torque"
+joint = "shoulder"
+torque = 7.0
+start = 0.6
+[[disturbances]]
+kind = "step_torque"
+joint = "elbow"
+torque = 2.0
+start = 0.4
+"""
+
+
+@pytest.mark.parametrize(
+    "axis, fragment",
+    [
+        # F4: a level with no control period ran "ok" with no data, and was reported as tolerated
+        ("rate=1000,0.001", "level 0.001: duration is shorter than one control period"),
+        # C7: a delay beyond any integer the delay line can hold (a traceback in stability._delayed)
+        ("delay=99999999999999999999999", "level 1e+23: realism.delay must be within [0, 1000]"),
+        ("rate=0.001", "level 0.001: duration is shorter than one control period"),
+        # K6: the levels are held to the file's limits, and each is given once
+        ("rate=1e7", "is too long for one run"),
+        ("noise=1", "realism.position_noise must be within [0, 0.1], not 1"),
+        ("encoder=1e20", "realism.encoder_counts must be within [0, 1e+09]"),
+        ("lag=20", "realism.actuator_lag must be within [0, 10]"),
+        ("torque_noise=1e5", "realism.torque_noise must be within [0, 10000]"),
+        ("velocity_cutoff=1e7", "realism.velocity_cutoff must be within [0, 1e+06]"),
+        ("noise=0,0.001,0", "level 0 is given twice"),
+        ("deviation=2,2.0", "level 2 is given twice"),
+        ("param:m1=0.5,0.5", "level 0.5 is given twice"),
+        ("delay=0.5", "is not a valid delay (a whole number)"),
+        ("noise=" + ",".join(str(i * 1e-4) for i in range(51)), "give 1 to 50 levels, not 51"),
+    ],
+)
+def test_an_axis_level_the_scenario_file_could_not_hold_is_refused_before_any_run(tmp_path, capsys, axis, fragment):
+    from nlhinf.cli import main
+
+    (tmp_path / "short.toml").write_text(SHORT)
+    out = tmp_path / "out"
+    assert main(["robustness", str(tmp_path / "short.toml"), "--axis", axis, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("nlhinf: error: --axis ") and err.count("\n") == 1 and fragment in err, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "table, fragment",
+    [
+        ("rate = [1000, 0.001]", "robustness.rate: level 0.001: duration is shorter than one control period"),
+        ("noise = [1]", "robustness.noise: level 1: realism.position_noise must be within [0, 0.1]"),
+        ("delay = [1, 1]", "robustness.delay: level 1 is given twice"),
+    ],
+)
+def test_the_robustness_table_is_held_to_the_same_checks_as_axis_flags(tmp_path, table, fragment):
+    from nlhinf.scenarios import load_scenario
+
+    (tmp_path / "s.toml").write_text(SHORT + f"[robustness]\n{table}\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(tmp_path / "s.toml")
+    assert fragment in str(info.value), str(info.value)
+
+
+def test_every_variant_is_validated_as_a_scenario_file(two_link):
+    """variant() itself refuses what validate() refuses, whoever calls it (profile() included)."""
+    with pytest.raises(ScenarioError, match="realism.delay must be within"):
+        variant(two_link, "delay", 1001.0, 0)
+    assert variant(two_link, "delay", 1000.0, 0).realism.delay == 1000
+    assert variant(two_link, "rate", 2.0, 0).timing.steps == 10  # 5 s at 2 Hz
+    with pytest.raises(ScenarioError, match="shorter than one control period"):
+        variant(two_link, "rate", 0.05, 0)  # 5 s at 0.05 Hz: a quarter of a period
