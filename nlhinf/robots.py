@@ -408,7 +408,10 @@ def _parameters(card: dict, where: str) -> dict[str, Parameter]:
         targets, unit = p.get("targets"), p.get("unit", "")
         if not (isinstance(targets, list) and targets) or not isinstance(unit, str):
             raise ModelError(f"robot card {where}: parameters.{pname} needs a non-empty list of targets and a unit")
-        params[pname] = Parameter(pname, tuple(Target.parse(t) for t in targets), unit)
+        try:
+            params[pname] = Parameter(pname, tuple(Target.parse(t) for t in targets), unit)
+        except ModelError as exc:
+            raise ModelError(f"robot card {where}: parameters.{pname}: {exc}") from None
     return params
 
 
@@ -421,7 +424,10 @@ def _overrides(card: dict, where: str) -> tuple[tuple[Target, float | bool], ...
     for key, value in table.items():
         if not isinstance(value, bool) and _finite(value) is None:
             raise ModelError(f"robot card {where}: set.{key} must be a finite number or true/false, not {_show(value)}")
-        out.append((Target.parse(key), value if isinstance(value, bool) else _finite(value)))
+        try:
+            out.append((Target.parse(key), value if isinstance(value, bool) else _finite(value)))
+        except ModelError as exc:
+            raise ModelError(f"robot card {where}: set: {exc}") from None
     return tuple(out)
 
 

@@ -190,29 +190,21 @@ def check_timing(timing: Timing) -> None:
 
 def validate(scenario: Scenario) -> None:
     """Raise ScenarioError (one line) unless a built scenario's values are within the limits a scenario file's
-    are held to: the run's size, the realism ranges, events within the run, a deviation that leaves every
-    parameter positive.
+    are held to: the run's size, the realism ranges, a deviation that leaves every parameter positive.
 
     The parser checks each field as it reads it and then calls this; anything else that builds a scenario
     (a robustness axis's variant, :func:`nlhinf.robustness.variant`) calls it too, so that no way round the
-    file's checks exists.
+    file's checks exists. Events within the run are the parser's alone: no variant moves them, and a test's
+    shortened copy (``replace(timing=...)``) may leave a disturbance past its end, where it never acts.
     """
     check_timing(scenario.timing)
-    duration, r = scenario.timing.duration, scenario.realism
+    r = scenario.realism
     for name, (lo, hi) in REALISM_RANGES.items():
         value = getattr(r, name)
         if not (lo <= value <= hi) or (name == "torque_limit_scale" and not value > 0):
             raise ScenarioError(f"realism.{name} must be within [{lo:g}, {hi:g}], not {value:g}")
     if r.velocity == "true" and r.velocity_cutoff:
         raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')
-    for i, d in enumerate(scenario.disturbances):
-        if not 0 <= d.start < duration:
-            raise ScenarioError(
-                f"disturbances[{i}].start = {d.start:g} s is not within the run (duration {duration:g} s)"
-            )
-    if scenario.payload is not None and not 0 <= scenario.payload.time < duration:
-        t = scenario.payload.time
-        raise ScenarioError(f"payload.time = {t:g} s is not within the run (duration {duration:g} s)")
     u = scenario.uncertainty
     if not (0 <= u.fraction <= 0.5 and 0 <= u.deviation_scale * u.fraction < 1):
         raise ScenarioError(

@@ -2,6 +2,9 @@
 
 import copy
 import math
+import os
+import re
+import shutil
 import tomllib
 from pathlib import Path
 
@@ -9,6 +12,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from nlhinf.plant import build_plant
+from nlhinf.robots import MJCF_DIR, ModelError, load_robot
 from nlhinf.scenarios import SCENARIO_DIR, ScenarioError, available_scenarios, load_scenario
 
 from .test_cli import GOOD
@@ -220,10 +225,33 @@ def _set(data, path, value):
     d = data
     for k in path[:-1]:
         d = d[k]
-    d[path[-1]] = value
+    if value is DELETE:
+        del d[path[-1]]
+    else:
+        d[path[-1]] = value
+
+
+class Deep:
+    """A list nested ``depth`` deep (written directly: a recursive writer would overflow first)."""
+
+    def __init__(self, depth):
+        self.depth = depth
+
+    def __repr__(self):
+        return f"Deep({self.depth})"
+
+
+#: A mutation that removes the field.
+DELETE = object()
+
+
+def _toml_key(k):
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else _toml_value(k)
 
 
 def _toml_value(v):
+    if isinstance(v, Deep):
+        return "[" * v.depth + "]" * v.depth
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -244,33 +272,52 @@ def _dump(data, prefix=""):
             tables.append((k, v))
         elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
             for x in v:
-                lines.append(f"\n[[{prefix}{k}]]")
-                lines += [f"{kk} = {_toml_value(vv)}" for kk, vv in x.items()]
+                lines.append(f"\n[[{prefix}{_toml_key(k)}]]")
+                lines += [f"{_toml_key(kk)} = {_toml_value(vv)}" for kk, vv in x.items()]
         else:
-            lines.insert(0, f"{k} = {_toml_value(v)}")
+            lines.insert(0, f"{_toml_key(k)} = {_toml_value(v)}")
     for k, v in tables:
-        lines.append(f"\n[{prefix}{k}]")
-        lines.append(_dump(v, f"{prefix}{k}."))
+        lines.append(f"\n[{prefix}{_toml_key(k)}]")
+        lines.append(_dump(v, f"{prefix}{_toml_key(k)}."))
     return "\n".join(lines)
 
 
 SHIPPED = {name: tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text()) for name in available_scenarios()}
 FIELDS = [(name, path) for name, data in SHIPPED.items() for path in _leaves(data) if path != ("base",)]
 
-values = st.one_of(
+#: Examples per property: modest by default so the fast suite takes seconds; NLHINF_FUZZ_EXAMPLES=3000 for a soak.
+FUZZ_EXAMPLES = int(os.environ.get("NLHINF_FUZZ_EXAMPLES", "0")) or None
+_numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0, -1, 1, 2**62, 1e-300, 1e300, -0.0]),
     st.integers(min_value=-(2**63), max_value=2**63 - 1),
+    # beyond int64 and beyond any float: tomllib reads integers of any length
+    st.integers(min_value=2**63, max_value=10**400) | st.integers(min_value=-(10**400), max_value=-(2**63)),
+)
+values = st.one_of(
+    _numbers,
+    st.sampled_from([0, -1, 1, 2**62, 2**63, 10**400, 1e-300, 1e300, -0.0, DELETE]),
     st.booleans(),
     st.text(max_size=12),
     st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=7),
     st.lists(st.lists(st.floats(min_value=-10, max_value=10), min_size=2, max_size=2), min_size=2, max_size=2),
+    # ragged and nested lists, mixed types
+    st.recursive(_numbers | st.booleans() | st.text(max_size=3), lambda c: st.lists(c, max_size=4), max_leaves=10),
+    # deep nesting (tomllib recurses once per level)
+    st.integers(min_value=1, max_value=6000).map(Deep),
 )
 
 
-@settings(
-    max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture]
-)
+def _fuzz(default):
+    """Hypothesis settings of one property: ``default`` examples unless NLHINF_FUZZ_EXAMPLES says otherwise."""
+    return settings(
+        max_examples=FUZZ_EXAMPLES or default,
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
+
+
+@_fuzz(150)
 @given(field=st.sampled_from(FIELDS), value=values)
 def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, value):
     name, path = field
@@ -314,3 +361,111 @@ def test_seeds_past_the_largest_int64_are_refused_before_any_work(tmp_path, caps
     with pytest.raises(SystemExit) as info:
         main(["compare", "two_link", "--first-seed", str(2**63)])
     assert info.value.code == 2 and "is not within [0, 9223372036854775807]" in capsys.readouterr().err
+
+
+# --- property: mutate shipped robot cards field by field ------------------------------------------------------
+
+CARDS = {p.stem: tomllib.loads(p.read_text()) for p in sorted(MJCF_DIR.glob("*.toml"))}
+
+
+def _card_leaves(data, prefix=()):
+    """Every value of a card, the entries of its lists (a target, a joint name) included."""
+    for path in _leaves(data, prefix):
+        yield path
+        d = data
+        for k in path:
+            d = d[k]
+        if isinstance(d, list):
+            yield from ((*path, i) for i in range(len(d)))
+
+
+CARD_FIELDS = [(name, path) for name, data in CARDS.items() for path in _card_leaves(data)]
+card_values = values | st.sampled_from(
+    [
+        "body:link1.fullinertia",
+        "body:link1.inertia[7]",
+        "body:link1.ipos[999999]",
+        "body:link1.mass[0]",
+        "joint:*.damping",
+        "geom:link1.size[1]",
+        "site:tip.pos[1]",
+        "body:nowhere.mass",
+        "rm10.xml",
+        "two_link.toml",
+        "../two_link.xml",
+        "",
+    ]
+)
+
+
+@_fuzz(100)
+@given(field=st.sampled_from(CARD_FIELDS), value=card_values, key=st.sampled_from((None,) * 7 + ("flang", "m1", "set")))
+def test_any_single_card_mutation_loads_or_is_one_model_error(tmp_path, field, value, key):
+    """C6 / item 6: a card with one field changed (or removed, or a key added) is a card whose every
+    perturbation compiles, or one line of ModelError; never another exception."""
+    name, path = field
+    data = copy.deepcopy(CARDS[name])
+    if key is not None and value is not DELETE:
+        data[key] = value  # a top-level key: unknown, or a known one given the wrong shape
+    else:
+        _set(data, path, value)
+    for xml in MJCF_DIR.glob("*.xml"):
+        shutil.copy(xml, tmp_path)
+    p = tmp_path / f"mutated_{name}.toml"
+    p.write_text(_dump(data))
+    try:
+        robot = load_robot.__wrapped__(str(p))  # uncached: the same path holds another card each example
+    except ModelError as exc:
+        msg = str(exc)
+        assert msg and "\n" not in msg and len(msg) < 400, msg
+        return
+    assert robot.n >= 1 and robot.runaway_torque > 0 and math.isfinite(robot.runaway_torque)
+    build_plant(robot, {pname: 1.1 for pname in robot.parameters})  # every perturbation compiles
+
+
+# --- property: --axis levels as typed --------------------------------------------------------------------------
+
+_level_text = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(min_value=-(10**30), max_value=10**30).map(str),
+    st.sampled_from(["0", "1", "1e7", "1e-300", "0.001", "99999999999999999999999", "nan", "-0", "1_0", " 2", ""]),
+    st.text(max_size=6),
+)
+axis_texts = st.builds(
+    lambda name, levels: f"{name}={','.join(levels)}",
+    st.sampled_from(["noise", "encoder", "velocity_cutoff", "delay", "torque_noise", "lag", "torque_limit"])
+    | st.sampled_from(["rate", "deviation", "param:m1", "param:l2", "param:zz", "wind", ""])
+    | st.text(max_size=8),
+    st.lists(_level_text, min_size=0, max_size=5),
+) | st.text(max_size=20)
+
+
+@pytest.fixture(scope="module")
+def short_scenario(tmp_path_factory):
+    p = tmp_path_factory.mktemp("axis") / "short.toml"
+    p.write_text(
+        'base = "two_link"\nname = "short"\nduration = 1.0\n[[disturbances]]\nkind = "step_torque"\n'
+        'joint = "shoulder"\ntorque = 7.0\nstart = 0.6\n'
+    )
+    return load_scenario(p)
+
+
+@_fuzz(300)
+@given(text=axis_texts)
+def test_any_axis_text_is_a_valid_axis_or_one_scenario_error(short_scenario, text):
+    """Item 6: whatever is typed after --axis is a list of levels each of whose variants a scenario file could
+    say (validate), every level once, or one line of ScenarioError."""
+    from nlhinf.robustness import parse_axis, variant
+    from nlhinf.scenario import validate
+
+    try:
+        name, levels = parse_axis(text, short_scenario)
+    except ScenarioError as exc:
+        msg = str(exc)
+        assert msg.startswith("--axis ") and "\n" not in msg and len(msg) < 400, msg
+        return
+    assert 0 < len(levels) <= 50 and len(set(levels)) == len(levels) and all(map(math.isfinite, levels))
+    for i, level in enumerate(levels):
+        v = variant(short_scenario, name, level, i)
+        validate(v)
+        assert v.timing.steps >= 1
