@@ -412,7 +412,26 @@ def _parameters(card: dict, where: str) -> dict[str, Parameter]:
             params[pname] = Parameter(pname, tuple(Target.parse(t) for t in targets), unit)
         except ModelError as exc:
             raise ModelError(f"robot card {where}: parameters.{pname}: {exc}") from None
+    _check_overlap(params, where)
     return params
+
+
+def _check_overlap(params: dict[str, Parameter], where: str) -> None:
+    """Raise ModelError if a target names every element (``*``, for ``[set]`` only) or if two targets scale
+    the same component (its factor would apply twice, or be the product of two parameters' draws)."""
+    seen: dict[tuple[str, str, str], list[tuple[str, int | None]]] = {}
+    for p in params.values():
+        for t in p.targets:
+            if t.name == "*":
+                raise ModelError(f"robot card {where}: parameters.{p.name}: a target names one element, not '*'")
+            field = (t.kind, t.name, t.attribute)
+            clash = [(q, i) for q, i in seen.get(field, ()) if i is None or t.index is None or i == t.index]
+            if clash:
+                raise ModelError(
+                    f"robot card {where}: {t.kind} {t.name!r} field {t.attribute} is scaled twice "
+                    f"(parameters {clash[0][0]} and {p.name})"
+                )
+            seen.setdefault(field, []).append((p.name, t.index))
 
 
 def _overrides(card: dict, where: str) -> tuple[tuple[Target, float | bool], ...]:

@@ -204,3 +204,20 @@ def test_a_bad_card_is_one_line_and_exit_2_from_the_command_line(tmp_path, capsy
     assert main(["check", str(tmp_path / "s.toml")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("nlhinf: error: ") and err.count("\n") == 1 and "unknown field 'flang'" in err
+
+
+@pytest.mark.parametrize(
+    "edit, fragment",
+    [
+        (lambda s: s.replace('["body:link1.mass"]', '["body:link1.mass", "body:link1.mass"]'), "scaled twice"),
+        (lambda s: s.replace('["body:link1.ipos[0]"]', '["body:link1.ipos[0]", "body:link1.ipos"]'), "scaled twice"),
+        (lambda s: s.replace('["body:link2.mass"]', '["body:link1.mass"]'), "(parameters m1 and m2)"),
+        (lambda s: s.replace('["body:link1.mass"]', '["body:*.mass"]'), "names one element, not '*'"),
+    ],
+)
+def test_a_field_scaled_twice_or_by_a_wildcard_is_refused(tmp_path, edit, fragment):
+    """A component scaled by two targets would take the factor twice (or the product of two draws) while
+    the card reports one; a wildcard target would load and then fail at the first plant."""
+    with pytest.raises(ModelError) as info:
+        load_robot(str(_card(tmp_path, edit(TWO_LINK_CARD))))
+    assert fragment in str(info.value), str(info.value)
