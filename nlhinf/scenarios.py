@@ -176,7 +176,8 @@ class _Table:
         except (TypeError, ValueError, OverflowError):  # ragged, or an integer beyond any float
             raise shape_error from None
         if arr.ndim == 0:
-            arr = arr * np.eye(n)
+            with np.errstate(invalid="ignore"):  # inf * I: nan off the diagonal, refused just below
+                arr = arr * np.eye(n)
         elif arr.ndim == 1 and arr.shape == (n,):
             arr = np.diag(arr)
         if arr.shape != (n, n):
