@@ -30,14 +30,15 @@ from .scenario import (
     ENCODER_ROUNDINGS,
     ENCODER_SIDES,
     LAYER_VARIABLES,
+    MAX_AXIS_LEVELS,
     MAX_BOUND_CONFIGURATIONS,
     MAX_BOUND_DIRECTIONS,
     MAX_BOUND_VERTICES,
-    MAX_PHYSICS_STEPS,
-    MAX_STEPS,
+    MAX_CONTROL_RATE,
     MAX_SUBSTEPS,
     NAME_PATTERN,
     PHI_VELOCITIES,
+    REALISM_RANGES,
     VELOCITY_SOURCES,
     WEIGHT_RANGE,
     Bench,
@@ -54,6 +55,8 @@ from .scenario import (
     Stability,
     Timing,
     Uncertainty,
+    check_timing,
+    validate,
 )
 from .trajectories import TRAJECTORIES, Reference
 from .weights import SynthesisError, Weights
@@ -115,10 +118,10 @@ class _Table:
         value = self._get(key, _REQUIRED if default is None else default)
         where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where} must be a number, not {value!r}")
+            raise ScenarioError(f"{where} must be a number, not {_show(value)}")
+        if _finite(value) is None:  # inf, nan, or an integer beyond any float (TOML allows any length)
+            raise ScenarioError(f"{where} must be a finite number, not {_show(value)}")
         value = float(value)
-        if not math.isfinite(value):
-            raise ScenarioError(f"{where} must be a finite number, not {value!r}")
         if positive and not value > 0:
             raise ScenarioError(f"{where} must be positive, not {value:g}")
         if nonneg and value < 0:
@@ -138,23 +141,23 @@ class _Table:
         value = self._get(key, _REQUIRED if default is None else default)
         where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {value!r}")
+            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {_show(value)}")
         if maximum is not None and value > maximum:
-            raise ScenarioError(f"{where} must be at most {maximum}, not {value}")
+            raise ScenarioError(f"{where} must be at most {maximum}, not {_show(value)}")
         return value
 
     def string(self, key: str, default: Any = None, *, choices: tuple[str, ...] | None = None) -> str:
         value = self._get(key, _REQUIRED if default is None else default)
         if not isinstance(value, str):
-            raise ScenarioError(f"{self.where}.{key} must be a string, not {value!r}")
+            raise ScenarioError(f"{self.where}.{key} must be a string, not {_show(value)}")
         if choices is not None and value not in choices:
-            raise ScenarioError(f"{self.where}.{key} must be one of {', '.join(choices)}, not {value!r}")
+            raise ScenarioError(f"{self.where}.{key} must be one of {', '.join(choices)}, not {_show(value)}")
         return value
 
     def boolean(self, key: str, default: bool) -> bool:
         value = self._get(key, default)
         if not isinstance(value, bool):
-            raise ScenarioError(f"{self.where}.{key} must be true or false, not {value!r}")
+            raise ScenarioError(f"{self.where}.{key} must be true or false, not {_show(value)}")
         return value
 
     def table(self, key: str, *, required: bool = True) -> _Table:
@@ -171,10 +174,11 @@ class _Table:
             raise shape_error
         try:
             arr = np.array(value, dtype=float)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # ragged, or an integer beyond any float
             raise shape_error from None
         if arr.ndim == 0:
-            arr = arr * np.eye(n)
+            with np.errstate(invalid="ignore"):  # inf * I: nan off the diagonal, refused just below
+                arr = arr * np.eye(n)
         elif arr.ndim == 1 and arr.shape == (n,):
             arr = np.diag(arr)
         if arr.shape != (n, n):
@@ -186,7 +190,7 @@ class _Table:
                 raise ScenarioError(f"{where} must be a symmetric matrix")
             eig = np.linalg.eigvalsh(arr)
             if not eig.min() > 0:
-                raise ScenarioError(f"{where} must be positive (definite), got {value!r}")
+                raise ScenarioError(f"{where} must be positive (definite), got {_show(value)}")
             if eig.min() < WEIGHT_RANGE[0] * eig.max() or eig.min() < WEIGHT_RANGE[0]:
                 raise ScenarioError(
                     f"{where} is too close to singular (eigenvalues must be at least {WEIGHT_RANGE[0]:g}, "
@@ -200,11 +204,30 @@ class _Table:
             raise ScenarioError(f"{self.where} has unknown field {extra[0]!r}")
 
 
-#: Levels of one robustness axis at most (each level is a sweep of every controller over the profile's seeds).
-MAX_AXIS_LEVELS = 50
-
 _REQUIRED = object()
 _ABSENT = object()
+
+
+def _show(value: Any) -> str:
+    """``repr(value)``, cut short: an error stays one readable line whatever was typed."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _finite(value: Any) -> float | None:
+    """A number (not a boolean) as a finite float, else None (also for an integer too large for a float)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        out = float(value)
+    except OverflowError:
+        return None
+    return out if math.isfinite(out) else None
+
+
+def _flat_numbers(value: Any) -> bool:
+    """A list of finite numbers (no nested lists, booleans or strings)."""
+    return isinstance(value, list) and all(_finite(v) is not None for v in value)
 
 
 def _numeric(value: Any) -> bool:
@@ -243,6 +266,8 @@ def _read_toml(path: Path) -> dict:
         raise ScenarioError(f"scenario {path.name} is not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"scenario {path.name} is not UTF-8 text") from None
+    except RecursionError:  # tomllib recurses once per nested array or inline table
+        raise ScenarioError(f"scenario {path.name} is nested too deeply to read") from None
     except OSError as exc:
         raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
 
@@ -265,12 +290,15 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     for ablations, where each file changes one ingredient of its base.
     """
     data = _read_toml(path)
+    if "base_changes" in data:  # the loader's own record of what a derived file changes, not a user field
+        raise ScenarioError(f"scenario {path.name} has unknown field 'base_changes'")
     if "base" not in data:
         return data
     ref = data.pop("base")
     if not isinstance(ref, str):
-        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {ref!r}")
-    base_path = resolve(path.parent / ref if ref.endswith(".toml") else ref)
+        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {_show(ref)}")
+    _, is_path = toml_file(ref, SCENARIO_DIR)
+    base_path = resolve(path.parent / ref if is_path else ref)  # a path is relative to the file that says it
     if base_path.resolve() in _seen or base_path.resolve() == path.resolve():
         raise ScenarioError(f"scenario {path.name}: its base chain loops back through {base_path.name}")
     base = read_scenario_data(base_path, (*_seen, path.resolve()))
@@ -283,17 +311,18 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
 
 def _realism(rt: _Table) -> Realism:
     """``[realism]``: sensing and actuation effects, each within a range a real arm could have."""
+    hi = {k: v[1] for k, v in REALISM_RANGES.items()}  # the lower ends: 0 (or positive for the scale)
     r = Realism(
-        position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=0.1),
-        encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=10**9),
+        position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=hi["position_noise"]),
+        encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=hi["encoder_counts"]),
         encoder_side=rt.string("encoder_side", "motor", choices=ENCODER_SIDES),
         encoder_rounding=rt.string("encoder_rounding", "nearest", choices=ENCODER_ROUNDINGS),
         velocity=rt.string("velocity", "true", choices=VELOCITY_SOURCES),
-        velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=1e6),
-        delay=rt.integer("delay", 0, minimum=0, maximum=1000),
-        torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=1e4),
-        actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=10.0),
-        torque_limit_scale=rt.number("torque_limit_scale", 1.0, positive=True, hi=100.0),
+        velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=hi["velocity_cutoff"]),
+        delay=rt.integer("delay", 0, minimum=0, maximum=hi["delay"]),
+        torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=hi["torque_noise"]),
+        actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=hi["actuator_lag"]),
+        torque_limit_scale=rt.number("torque_limit_scale", 1.0, positive=True, hi=hi["torque_limit_scale"]),
     )
     rt.finish()
     if r.velocity == "true" and r.velocity_cutoff:
@@ -308,8 +337,7 @@ def _robustness(rt: _Table) -> Profile:
     axes = []
     for key in [k for k in rt.data if k != "seeds"]:
         levels = rt._get(key, None)
-        flat = isinstance(levels, list) and all(_numeric(v) and not isinstance(v, list) for v in levels)
-        if not (flat and 0 < len(levels) <= MAX_AXIS_LEVELS):
+        if not (_flat_numbers(levels) and 0 < len(levels) <= MAX_AXIS_LEVELS):
             raise ScenarioError(f"robustness.{key} must be a list of 1 to {MAX_AXIS_LEVELS} numbers")
         axes.append((key, tuple(float(v) for v in levels)))
     rt.finish()
@@ -353,8 +381,8 @@ def _reference(ref_t: _Table, robot: Robot) -> Reference:
     kwargs = {k: v for k, v in ref_t.data.items() if k != "kind"}
     ref_t.used.update(kwargs)
     for k, v in kwargs.items():
-        if not _numeric(v) or not np.all(np.isfinite(np.array(v, dtype=float))) or np.ndim(v) > 1:
-            raise ScenarioError(f"reference.{k} must be a finite number or a list of finite numbers, not {v!r}")
+        if _finite(v) is None and not (_flat_numbers(v) and v):  # ragged or nested lists, huge integers too
+            raise ScenarioError(f"reference.{k} must be a finite number or a list of finite numbers, not {_show(v)}")
     try:
         kwargs = {k: tuple(float(x) for x in v) if isinstance(v, list) else float(v) for k, v in kwargs.items()}
         reference = cls(**kwargs)
@@ -368,18 +396,13 @@ def _reference(ref_t: _Table, robot: Robot) -> Reference:
 
 def _timing(top: _Table) -> Timing:
     """``duration``, ``control_rate``, ``physics_substeps`` and ``integrator``, within the run-size limits."""
-    control_rate = top.number("control_rate", positive=True, hi=1e7)
+    control_rate = top.number("control_rate", positive=True, hi=MAX_CONTROL_RATE)
     duration = top.number("duration", positive=True)
     substeps = top.integer("physics_substeps", 1, maximum=MAX_SUBSTEPS)
-    steps = duration * control_rate
-    if steps > MAX_STEPS or steps * substeps > MAX_PHYSICS_STEPS:
-        raise ScenarioError(
-            f"duration x control_rate = {steps:.3g} control periods ({steps * substeps:.3g} physics steps) is too "
-            f"long for one run (at most {MAX_STEPS:g} and {MAX_PHYSICS_STEPS:g})"
-        )
-
     integrator = top.string("integrator", "rk4", choices=tuple(INTEGRATORS))
-    return Timing(duration=duration, control_rate=control_rate, physics_substeps=substeps, integrator=integrator)
+    timing = Timing(duration=duration, control_rate=control_rate, physics_substeps=substeps, integrator=integrator)
+    check_timing(timing)  # the run's size: what a variant of the scenario is held to too
+    return timing
 
 
 def _disturbances(top: _Table, robot: Robot, duration: float) -> tuple[Disturbance, ...]:
@@ -417,12 +440,7 @@ def _payload(top: _Table, robot: Robot, duration: float) -> Payload | None:
                 f"{carriers}), not {body!r}"
             )
         offset = pt._get("offset", [0.0, 0.0, 0.0])
-        if not (
-            isinstance(offset, list)
-            and len(offset) == 3
-            and _numeric(offset)
-            and all(math.isfinite(v) and abs(v) <= 10.0 for v in offset)
-        ):
+        if not (_flat_numbers(offset) and len(offset) == 3 and all(abs(float(v)) <= 10.0 for v in offset)):
             raise ScenarioError("payload.offset must be a list of three finite numbers within 10 m")
         payload = Payload(
             body=body,
@@ -529,7 +547,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     data = read_scenario_data(path)
     top = _Table(data, "scenario")
     name = top.string("name", path.stem)
-    if not NAME_PATTERN.match(name):
+    if not NAME_PATTERN.fullmatch(name):  # match with "$" lets "name\n" through, and it names folders
         raise ScenarioError(f"scenario name {name!r} must be 1-100 letters, digits, '_' or '-' (it names folders)")
     robot = _robot(top, path)
     timing = _timing(top)
@@ -557,8 +575,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         base_changes=tuple(top._get("base_changes", [])),
     )
     top.finish()
-    if timing.steps < 1:
-        raise ScenarioError("duration is shorter than one control period")
+    validate(scenario)  # the checks every built scenario must pass, an axis variant's included
     if scenario.robustness.axes:
         from .robustness import check_axis
 

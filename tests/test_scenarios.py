@@ -2,12 +2,18 @@
 
 import copy
 import math
+import os
+import re
+import shutil
 import tomllib
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from nlhinf.plant import build_plant
+from nlhinf.robots import MJCF_DIR, ModelError, load_robot
 from nlhinf.scenarios import SCENARIO_DIR, ScenarioError, available_scenarios, load_scenario
 
 from .test_cli import GOOD
@@ -116,6 +122,89 @@ def test_replace_changes_fields_of_a_group_and_keeps_the_rest():
         sc.replace(payload={"mass": 1.0})  # two_link has no payload to merge into
 
 
+BIG = "1" * 400  # tomllib reads an integer of any length; a float cannot hold it
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        (f"duration = {BIG}", "scenario.duration must be a finite number"),
+        (f"[weights]\nQ1 = {BIG}", "weights.Q1 must be a number"),
+        (f"[reference]\nduration = {BIG}", "reference.duration must be a finite number"),
+        (f"[reference]\ngoal = [{BIG}, 0.0]", "reference.goal must be a finite number"),
+        ("[reference]\nstart = [[0.0], [0.0, 1.0]]", "reference.start must be a finite number"),
+        ("[reference]\nstart = [[0.0, 1.0], [0.0, 1.0]]", "reference.start must be a finite number"),
+        (f"[realism]\nencoder_counts = {BIG}", "realism.encoder_counts must be at most"),
+        (f"[robustness]\nnoise = [{BIG}]", "robustness.noise must be a list of 1 to 50 numbers"),
+        ("[robustness]\nnoise = [[0.0]]", "robustness.noise must be a list of 1 to 50 numbers"),
+        ("base_changes = 5", "unknown field 'base_changes'"),
+        ('base_changes = ["robust"]', "unknown field 'base_changes'"),
+        ("x = " + "[" * 5000 + "]" * 5000, "nested too deeply to read"),
+        ("x = " + "{ a = " * 3000 + "1" + " }" * 3000, "nested too deeply to read"),
+    ],
+)
+def test_huge_integers_ragged_lists_internal_keys_and_deep_nesting_are_one_line_errors(tmp_path, text, fragment):
+    """C6: each was a traceback (OverflowError, ValueError, TypeError, RecursionError) or silently taken."""
+    with pytest.raises(ScenarioError) as info:
+        load_text(tmp_path, 'base = "two_link"\n' + text + "\n")
+    msg = str(info.value)
+    assert fragment in msg and "\n" not in msg and len(msg) < 300, msg
+
+
+@pytest.mark.parametrize(
+    "offset", [f"[{BIG}, 0.0, 0.0]", "[[0.0], 0.0, 0.0]", "[[0.0, 0.0, 0.0]]", '[0.0, 0.0, "0.05"]', "[true, 0, 0]"]
+)
+def test_a_huge_or_nested_payload_offset_is_a_one_line_error(tmp_path, offset):
+    with pytest.raises(ScenarioError, match="payload.offset must be a list of three finite numbers"):
+        load_text(tmp_path, f'base = "rm10"\n[payload]\noffset = {offset}\n')
+
+
+def test_a_huge_integer_is_exit_2_and_one_line_from_the_command_line(tmp_path, capsys):
+    from nlhinf.cli import main
+
+    (tmp_path / "s.toml").write_text(f'base = "two_link"\nduration = {BIG}\n')
+    assert main(["check", str(tmp_path / "s.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("nlhinf: error: scenario.duration must be a finite number") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("name", ["short\\n", "short\\r\\n", "a\\tb", "\\n"])
+def test_a_name_with_a_trailing_newline_is_refused(tmp_path, name):
+    """K4: the name pattern is matched in full (re.match with "$" let "short\\n" through to runs/short\\n/)."""
+    with pytest.raises(ScenarioError, match="must be 1-100 letters"):
+        load_text(tmp_path, f'base = "two_link"\nname = "{name}"\n')
+
+
+def test_a_plugin_name_with_a_trailing_newline_is_refused():
+    from nlhinf.controllers import Controller, PluginError, register
+
+    class Trailing(Controller):
+        name = "short\n"
+
+    with pytest.raises(PluginError, match="needs a name of letters"):
+        register(Trailing)
+
+
+def test_a_base_path_is_relative_to_the_file_that_names_it(tmp_path, monkeypatch):
+    """K9: ``base = "../a.toml"`` (or ``"../a"``-style paths) is found from the file's folder, not the cwd."""
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "a.toml").write_text(GOOD)
+    (tmp_path / "sub" / "b.toml").write_text('base = "../a.toml"\nduration = 0.3\n')
+    (tmp_path / "sub" / "c.toml").write_text('base = "../sub/b.toml"\n')
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    b = load_scenario(tmp_path / "sub" / "b.toml")
+    assert b.timing.duration == 0.3 and b.robust.epsilon == 0.074
+    assert Path(b.base).resolve() == (tmp_path / "a.toml").resolve()
+    assert load_scenario(tmp_path / "sub" / "c.toml").timing.duration == 0.3
+    (tmp_path / "elsewhere" / "a.toml").write_text(GOOD.replace("epsilon = 0.074", "epsilon = 0.5"))
+    (tmp_path / "sub" / "d.toml").write_text('base = "./../a.toml"\n')
+    assert load_scenario(tmp_path / "sub" / "d.toml").robust.epsilon == 0.074  # not the cwd's a.toml
+    (tmp_path / "sub" / "e.toml").write_text('base = "../nowhere/a"\n')
+    with pytest.raises(ScenarioError, match="not found"):
+        load_scenario(tmp_path / "sub" / "e.toml")
+
+
 # --- property: mutate shipped files field by field -------------------------------------------------------------
 
 
@@ -136,10 +225,33 @@ def _set(data, path, value):
     d = data
     for k in path[:-1]:
         d = d[k]
-    d[path[-1]] = value
+    if value is DELETE:
+        del d[path[-1]]
+    else:
+        d[path[-1]] = value
+
+
+class Deep:
+    """A list nested ``depth`` deep (written directly: a recursive writer would overflow first)."""
+
+    def __init__(self, depth):
+        self.depth = depth
+
+    def __repr__(self):
+        return f"Deep({self.depth})"
+
+
+#: A mutation that removes the field.
+DELETE = object()
+
+
+def _toml_key(k):
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else _toml_value(k)
 
 
 def _toml_value(v):
+    if isinstance(v, Deep):
+        return "[" * v.depth + "]" * v.depth
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -160,33 +272,52 @@ def _dump(data, prefix=""):
             tables.append((k, v))
         elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
             for x in v:
-                lines.append(f"\n[[{prefix}{k}]]")
-                lines += [f"{kk} = {_toml_value(vv)}" for kk, vv in x.items()]
+                lines.append(f"\n[[{prefix}{_toml_key(k)}]]")
+                lines += [f"{_toml_key(kk)} = {_toml_value(vv)}" for kk, vv in x.items()]
         else:
-            lines.insert(0, f"{k} = {_toml_value(v)}")
+            lines.insert(0, f"{_toml_key(k)} = {_toml_value(v)}")
     for k, v in tables:
-        lines.append(f"\n[{prefix}{k}]")
-        lines.append(_dump(v, f"{prefix}{k}."))
+        lines.append(f"\n[{prefix}{_toml_key(k)}]")
+        lines.append(_dump(v, f"{prefix}{_toml_key(k)}."))
     return "\n".join(lines)
 
 
 SHIPPED = {name: tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text()) for name in available_scenarios()}
 FIELDS = [(name, path) for name, data in SHIPPED.items() for path in _leaves(data) if path != ("base",)]
 
-values = st.one_of(
+#: Examples per property: modest by default so the fast suite takes seconds; NLHINF_FUZZ_EXAMPLES=3000 for a soak.
+FUZZ_EXAMPLES = int(os.environ.get("NLHINF_FUZZ_EXAMPLES", "0")) or None
+_numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0, -1, 1, 2**62, 1e-300, 1e300, -0.0]),
     st.integers(min_value=-(2**63), max_value=2**63 - 1),
+    # beyond int64 and beyond any float: tomllib reads integers of any length
+    st.integers(min_value=2**63, max_value=10**400) | st.integers(min_value=-(10**400), max_value=-(2**63)),
+)
+values = st.one_of(
+    _numbers,
+    st.sampled_from([0, -1, 1, 2**62, 2**63, 10**400, 1e-300, 1e300, -0.0, DELETE]),
     st.booleans(),
     st.text(max_size=12),
     st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=7),
     st.lists(st.lists(st.floats(min_value=-10, max_value=10), min_size=2, max_size=2), min_size=2, max_size=2),
+    # ragged and nested lists, mixed types
+    st.recursive(_numbers | st.booleans() | st.text(max_size=3), lambda c: st.lists(c, max_size=4), max_leaves=10),
+    # deep nesting (tomllib recurses once per level)
+    st.integers(min_value=1, max_value=6000).map(Deep),
 )
 
 
-@settings(
-    max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture]
-)
+def _fuzz(default):
+    """Hypothesis settings of one property: ``default`` examples unless NLHINF_FUZZ_EXAMPLES says otherwise."""
+    return settings(
+        max_examples=FUZZ_EXAMPLES or default,
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
+
+
+@_fuzz(150)
 @given(field=st.sampled_from(FIELDS), value=values)
 def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, value):
     name, path = field
@@ -207,3 +338,134 @@ def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, 
     )
     assert 0 <= sc.uncertainty.fraction <= 0.5
     assert all(math.isfinite(d.torque) and 0 <= d.start < sc.timing.duration for d in sc.disturbances)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["compare", "two_link", "--first-seed", str(2**63 - 1), "--seeds", "2", "--controllers", "pid"],
+        ["bench", "two_link", "--first-seed", str(2**63 - 3), "--seeds", "4", "--controllers", "pid"],
+    ],
+)
+def test_seeds_past_the_largest_int64_are_refused_before_any_work(tmp_path, capsys, args):
+    """K10: --first-seed + --seeds - 1 must stay a seed (<= 2**63 - 1); nothing is created when it does not."""
+    from nlhinf.cli import main
+
+    out = tmp_path / "out"
+    assert main([*args, "--out", str(out)] if args[0] == "bench" else args) == 2
+    err = capsys.readouterr().err
+    assert (
+        err == f"nlhinf: error: --first-seed {args[3]} with {args[5]} seeds goes past the largest seed, {2**63 - 1}\n"
+    )
+    assert not out.exists()
+    with pytest.raises(SystemExit) as info:
+        main(["compare", "two_link", "--first-seed", str(2**63)])
+    assert info.value.code == 2 and "is not within [0, 9223372036854775807]" in capsys.readouterr().err
+
+
+# --- property: mutate shipped robot cards field by field ------------------------------------------------------
+
+CARDS = {p.stem: tomllib.loads(p.read_text()) for p in sorted(MJCF_DIR.glob("*.toml"))}
+
+
+def _card_leaves(data, prefix=()):
+    """Every value of a card, the entries of its lists (a target, a joint name) included."""
+    for path in _leaves(data, prefix):
+        yield path
+        d = data
+        for k in path:
+            d = d[k]
+        if isinstance(d, list):
+            yield from ((*path, i) for i in range(len(d)))
+
+
+CARD_FIELDS = [(name, path) for name, data in CARDS.items() for path in _card_leaves(data)]
+card_values = values | st.sampled_from(
+    [
+        "body:link1.fullinertia",
+        "body:link1.inertia[7]",
+        "body:link1.ipos[999999]",
+        "body:link1.mass[0]",
+        "joint:*.damping",
+        "geom:link1.size[1]",
+        "site:tip.pos[1]",
+        "body:nowhere.mass",
+        "rm10.xml",
+        "two_link.toml",
+        "../two_link.xml",
+        "",
+    ]
+)
+
+
+@_fuzz(100)
+@given(field=st.sampled_from(CARD_FIELDS), value=card_values, key=st.sampled_from((None,) * 7 + ("flang", "m1", "set")))
+def test_any_single_card_mutation_loads_or_is_one_model_error(tmp_path, field, value, key):
+    """C6 / item 6: a card with one field changed (or removed, or a key added) is a card whose every
+    perturbation compiles, or one line of ModelError; never another exception."""
+    name, path = field
+    data = copy.deepcopy(CARDS[name])
+    if key is not None and value is not DELETE:
+        data[key] = value  # a top-level key: unknown, or a known one given the wrong shape
+    else:
+        _set(data, path, value)
+    for xml in MJCF_DIR.glob("*.xml"):
+        shutil.copy(xml, tmp_path)
+    p = tmp_path / f"mutated_{name}.toml"
+    p.write_text(_dump(data))
+    try:
+        robot = load_robot.__wrapped__(str(p))  # uncached: the same path holds another card each example
+    except ModelError as exc:
+        msg = str(exc)
+        assert msg and "\n" not in msg and len(msg) < 400, msg
+        return
+    assert robot.n >= 1 and robot.runaway_torque > 0 and math.isfinite(robot.runaway_torque)
+    build_plant(robot, {pname: 1.1 for pname in robot.parameters})  # every perturbation compiles
+
+
+# --- property: --axis levels as typed --------------------------------------------------------------------------
+
+_level_text = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(min_value=-(10**30), max_value=10**30).map(str),
+    st.sampled_from(["0", "1", "1e7", "1e-300", "0.001", "99999999999999999999999", "nan", "-0", "1_0", " 2", ""]),
+    st.text(max_size=6),
+)
+axis_texts = st.builds(
+    lambda name, levels: f"{name}={','.join(levels)}",
+    st.sampled_from(["noise", "encoder", "velocity_cutoff", "delay", "torque_noise", "lag", "torque_limit"])
+    | st.sampled_from(["rate", "deviation", "param:m1", "param:l2", "param:zz", "wind", ""])
+    | st.text(max_size=8),
+    st.lists(_level_text, min_size=0, max_size=5),
+) | st.text(max_size=20)
+
+
+@pytest.fixture(scope="module")
+def short_scenario(tmp_path_factory):
+    p = tmp_path_factory.mktemp("axis") / "short.toml"
+    p.write_text(
+        'base = "two_link"\nname = "short"\nduration = 1.0\n[[disturbances]]\nkind = "step_torque"\n'
+        'joint = "shoulder"\ntorque = 7.0\nstart = 0.6\n'
+    )
+    return load_scenario(p)
+
+
+@_fuzz(300)
+@given(text=axis_texts)
+def test_any_axis_text_is_a_valid_axis_or_one_scenario_error(short_scenario, text):
+    """Item 6: whatever is typed after --axis is a list of levels each of whose variants a scenario file could
+    say (validate), every level once, or one line of ScenarioError."""
+    from nlhinf.robustness import parse_axis, variant
+    from nlhinf.scenario import validate
+
+    try:
+        name, levels = parse_axis(text, short_scenario)
+    except ScenarioError as exc:
+        msg = str(exc)
+        assert msg.startswith("--axis ") and "\n" not in msg and len(msg) < 400, msg
+        return
+    assert 0 < len(levels) <= 50 and len(set(levels)) == len(levels) and all(map(math.isfinite, levels))
+    for i, level in enumerate(levels):
+        v = variant(short_scenario, name, level, i)
+        validate(v)
+        assert v.timing.steps >= 1
