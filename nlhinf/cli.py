@@ -10,18 +10,20 @@ status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import os
 import shutil
 import sys
+import traceback
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
 
 from . import __version__
-from .controllers import CONTROLLERS, PluginError, load_entry_points, resolve_controller
+from .controllers import BUILTIN, CONTROLLERS, PluginError, load_entry_points, resolve_controller
 from .journal import ResultsFolder, ResultsFolderError, atomic_write_text, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
@@ -109,7 +111,12 @@ def _run(args: argparse.Namespace) -> int:
         )
         layer = {args.seed: verdict}
     _warn(scenario, prediction, (args.controller,), layer)
-    tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
+    try:
+        tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
+    except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
+        if args.controller in BUILTIN:
+            raise
+        raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
     metrics = compute_metrics(tape)
     if args.json:
         result = {
@@ -140,6 +147,26 @@ def _run(args: argparse.Namespace) -> int:
         if isinstance(values, dict):
             print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
     return 0
+
+
+def _plugin_failure(name: str, n: int, exc: Exception) -> str:
+    """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
+
+    The error text is the one ``bench`` files for the run (``Type: message``); a failure outside the
+    plugin's file is the loop refusing what its ``compute`` returned.
+    """
+    cls = CONTROLLERS[name]
+    where = getattr(cls, "_source", cls.__module__)
+    try:
+        own = inspect.getfile(cls)
+    except TypeError:
+        own = None
+    frames = [f.name for f in traceback.extract_tb(exc.__traceback__) if own is not None and f.filename == own]
+    text = f"{type(exc).__name__}: {exc}"
+    if frames:
+        method = frames[0]
+        return f"controller {name} ({where}) raised in {method}: {text}"
+    return f"controller {name} ({where}): compute did not return {n} finite torques ({text})"
 
 
 def _warn(scenario, prediction, controllers, layer=None) -> None:
@@ -302,7 +329,7 @@ def _compare(args: argparse.Namespace) -> int:
     result = from_sweep(sweep, scenario.name)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
     print(format_report(result))
-    return 0
+    return 1 if sweep.failed else 0  # as bench: a run that raised is a failure of the command
 
 
 def _bench(args: argparse.Namespace) -> int:

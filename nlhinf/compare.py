@@ -40,6 +40,13 @@ class Comparison:
     runs: dict[tuple[str, int], RunResult]
     prediction: Prediction
     layer: dict = field(default_factory=dict)  # seed -> LayerVerdict of the RNL PID (nlhinf.boundary_layer)
+    errors: dict = field(default_factory=dict)  # (controller, seed) -> RunResult of a run that raised
+
+    def failures(self, controller: str) -> tuple[int, int, str]:
+        """(runs that raised, runs attempted, the first one's error) of a controller over this comparison's seeds."""
+        failed = [self.errors[(controller, s)] for s in self.seeds if (controller, s) in self.errors]
+        ran = sum((controller, s) in self.runs for s in self.seeds)
+        return len(failed), len(failed) + ran, failed[0].error if failed else ""
 
     @property
     def undesignable(self) -> dict[str, str]:
@@ -64,14 +71,16 @@ class Comparison:
 
 
 def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
-    """The comparison of one scenario of a sweep (failed runs are left out)."""
+    """The comparison of one scenario of a sweep (failed runs are left out of ``runs``, kept in ``errors``)."""
     runs = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.finished}
+    errors = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.status == "error"}
     return Comparison(
         sweep.scenarios[scenario],
         sweep.seeds[scenario],
         runs,
         sweep.predictions[scenario],
         sweep.layer.get(scenario, {}),
+        errors,
     )
 
 
@@ -144,7 +153,8 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     sc = result.scenario
     joints = sc.robot.joints
     ran = {c for c, _ in result.runs}
-    skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran and c not in result.undesignable]
+    raised = {c for c, _ in result.errors}
+    skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran | raised and c not in result.undesignable]
     lines = [
         f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
         f"control at {sc.timing.control_rate:g} Hz, physics step {sc.timing.physics_timestep * 1e3:g} ms",
@@ -168,6 +178,9 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
                 lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + " | not designable |")
                 continue
             if c not in ran:
+                if c in raised:
+                    k, n, _ = result.failures(c)
+                    lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + f" | failed in {k} of {n} |")
                 continue
             vals = result.metric(c, name)
             lines.append(
@@ -179,6 +192,9 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     for c, reason in result.undesignable.items():
         lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
         lines.append("")
+    for c in [c for c in CONTROLLERS if c in raised]:
+        k, n, first = result.failures(c)
+        lines += [f"{CONTROLLERS[c].label} failed in {k} of {n} runs: {first}", ""]
     if skipped:
         lines += [f"Not run in this sweep: {', '.join(skipped)}.", ""]
     paper = PAPER_RATIOS.get(sc.robot.name, {})

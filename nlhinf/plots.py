@@ -34,7 +34,11 @@ def _save(fig: Figure, path: str | os.PathLike) -> Path:
 
 
 def error_traces(traces: dict[str, dict], joints: tuple[str, ...], title: str, path: str | os.PathLike) -> Path:
-    """Plot ``traces[controller] = {"t": (N,), "e": (N, n)}`` one panel per joint."""
+    """Plot ``traces[controller] = {"t": (N,), "e": (N, n)}`` one panel per joint.
+
+    A trace of one sample (a run that diverged at its second) is drawn as a marker; an empty one (diverged
+    at its first sample) only in the legend, as "no samples".
+    """
     n = len(joints)
     cols = 2 if n > 3 else 1
     rows = int(np.ceil(n / cols))
@@ -43,7 +47,10 @@ def error_traces(traces: dict[str, dict], joints: tuple[str, ...], title: str, p
     for j, name in enumerate(joints):
         ax = axes[j % rows, j // rows]
         for c, trace in traces.items():
-            ax.plot(trace["t"], trace["e"][:, j], color=COLOURS.get(c), lw=1.0, label=CONTROLLERS[c].label)
+            t = np.asarray(trace["t"], dtype=float).reshape(-1)
+            e = np.asarray(trace["e"], dtype=float).reshape(len(t), n)  # an empty trace reads as [] (1-D)
+            label = CONTROLLERS[c].label if len(t) else f"{CONTROLLERS[c].label} (no samples)"
+            ax.plot(t, e[:, j], color=COLOURS.get(c), lw=1.0, marker="o" if len(t) == 1 else None, label=label)
         ax.set_ylabel(f"e, {name} (rad)")
         ax.grid(alpha=0.3)
     for ax in axes[-1]:

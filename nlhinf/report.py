@@ -451,7 +451,18 @@ def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
     if sweep.failed:
         sections += [f"{len(sweep.failed)} runs failed:", ""]
         sections += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.error}" for r in sweep.failed] + [""]
+    sections += _diverged_at_start(sweep)
     return sections
+
+
+def _diverged_at_start(sweep: Sweep) -> list[str]:
+    """The runs that diverged at their first sample, by name and reason: they have no metrics and no trace."""
+    rows = [r for r in sweep.rows if r.diverged and r.metrics.get("diverged_time") == 0.0]
+    if not rows:
+        return []
+    lines = [f"{len(rows)} runs diverged at their first sample (t = 0; no metrics, no error trace):", ""]
+    lines += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.metrics.get('diverged_reason')}" for r in rows]
+    return lines + [""]
 
 
 def _scenario_tables(comp, ranked, echo: Callable[[str], None] | None) -> list[str]:
@@ -485,23 +496,35 @@ def _scenario_tables(comp, ranked, echo: Callable[[str], None] | None) -> list[s
     return sections
 
 
+def _traces(sweep: Sweep, name: str, joints: int) -> tuple[int | None, dict[str, dict]]:
+    """The error traces of one seed of a scenario, by controller, and that seed (None if no run kept one).
+
+    The seed is read from the runs that carry the traces (a resumed sweep may hold traces of more than one
+    seed: the smallest is shown). Each trace's error is shaped (samples, joints): a run that diverged at its
+    first sample keeps an empty trace, which is left out.
+    """
+    held = [r for r in sweep.rows if r.scenario == name and r.trace is not None and r.controller in CONTROLLERS]
+    if not held:
+        return None, {}
+    seed = min(r.seed for r in held)
+    traces = {}
+    for r in held:
+        if r.seed != seed:
+            continue
+        t = np.asarray(r.trace["t"], dtype=float).reshape(-1)
+        if len(t):
+            traces[r.controller] = {"t": t, "e": np.asarray(r.trace["e"], dtype=float).reshape(len(t), joints)}
+    return seed, {c: traces[c] for c in CONTROLLERS if c in traces}
+
+
 def _scenario_plots(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> list[str]:
     """One scenario's plots (error traces of its first seed, the ratios, the sensitivity), as markdown images."""
     from .plots import error_traces, ratio_boxplots, sensitivity_bars
 
     sections: list[str] = []
-    traces = {
-        c: {k: np.asarray(v, dtype=float) for k, v in sweep.traces[(name, c)].items()}
-        for c in CONTROLLERS
-        if (name, c) in sweep.traces
-    }
+    seed, traces = _traces(sweep, name, len(sc.robot.joints))
     if len(traces) > 1:
-        png = error_traces(
-            traces,
-            sc.robot.joints,
-            f"{name}: tracking error, seed {sweep.seeds[name][0]}",
-            out / f"{name}-errors.png",
-        )
+        png = error_traces(traces, sc.robot.joints, f"{name}: tracking error, seed {seed}", out / f"{name}-errors.png")
         sections += [f"![tracking error, {name}]({png.name})", ""]
     ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
     ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
@@ -564,7 +587,10 @@ def bench_report(
         ranked = sensitivity_ranking(comp)
         sections += _scenario_tables(comp, ranked, echo)
         if plots:
-            sections += _scenario_plots(sweep, name, sc, comp, ranked, out)
+            try:
+                sections += _scenario_plots(sweep, name, sc, comp, ranked, out)
+            except Exception as exc:  # the runs are computed: a plot that cannot be drawn must not lose the report
+                sections += [f"(The plots of {name} could not be drawn: {type(exc).__name__}: {exc}.)", ""]
     if speed:
         sections += [
             "## Speed",

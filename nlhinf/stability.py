@@ -62,7 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bounds import box_vertices
-from .controllers import CONTROLLERS, Design, error_chain
+from .controllers import BUILTIN, CONTROLLERS, Design, error_chain
 from .dynamics import NominalModel, RigidBodyDynamics
 from .plant import compile_perturbed
 from .scenario import Scenario
@@ -338,8 +338,16 @@ def predict(
         if reason is not None:
             undesignable[name] = reason
             continue
-        ctrl = CONTROLLERS[name](nominal, design)
-        if ctrl.linear_gain(q[0], qd[0]) is None:  # not of the computed-torque form: nothing to freeze
+        try:
+            ctrl = CONTROLLERS[name](nominal, design)
+            gain = ctrl.linear_gain(q[0], qd[0])
+        except Exception:
+            if name in BUILTIN:
+                raise
+            # a plugin's bug: left without a prediction, its runs fail with the same error and are filed as
+            # failures, so that the other controllers of a sweep still run
+            continue
+        if gain is None:  # not of the computed-torque form: nothing to freeze
             continue
         gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
         delay = scenario.realism.delay
