@@ -195,7 +195,7 @@ def _warn(scenario, prediction, controllers, layer=None) -> None:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .design import min_boundary_layer, min_control_weight, prepare
+    from .design import prepare
 
     scenario = load_scenario(args.scenario)
     if args.rate is not None:
@@ -219,14 +219,37 @@ def _check(args: argparse.Namespace) -> int:
     if "rnlpid" in pred.radius and (args.seeds or args.vertices):
         _check_layer(scenario, design, args)
     if args.rule:
-        wu = min_control_weight(scenario, b)
-        print(f"rule at {scenario.timing.control_rate:g} Hz: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
-        if "rnlpid" not in pred.undesignable:
-            eps = min_boundary_layer(scenario, design)
-            print(
-                f"rule at {scenario.timing.control_rate:g} Hz with this scenario's weights: smallest epsilon = {eps:g}"
-            )
+        _check_rule(scenario, design, pred)
     return 1 if pred.unstable() else 0
+
+
+def _check_rule(scenario, design, pred) -> None:
+    """Print the design rule's smallest w_u and epsilon, or, where none in the search range meets the target,
+    that none does and the best value found (its margin: the smallest real part of the sampled modes)."""
+    from .design import RuleError, min_boundary_layer, min_control_weight
+
+    rate = f"rule at {scenario.timing.control_rate:g} Hz"
+    wu = None
+    try:
+        wu = min_control_weight(scenario, design.bounds)
+        print(f"{rate}: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
+    except RuleError as exc:
+        print(
+            f"{rate}: no w_u in [{exc.lo:g}, {exc.hi:g}] meets the target; best found w_u = {exc.best:g} "
+            f"(min Re {exc.margin:.4g} < 0)"
+        )
+    if "rnlpid" in pred.undesignable:
+        return
+    try:
+        eps = min_boundary_layer(scenario, design)
+        print(f"{rate} with this scenario's weights: smallest epsilon = {eps:g}")
+    except RuleError as exc:
+        below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < wu**2
+        print(
+            f"{rate} with this scenario's weights: no epsilon in [{exc.lo:g}, {exc.hi:g}] meets the target; "
+            f"best found epsilon = {exc.best:g} (layer min Re {exc.margin:.4g} < 0)"
+            + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
+        )
 
 
 def _check_layer(scenario, design, args: argparse.Namespace) -> None:

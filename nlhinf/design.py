@@ -40,7 +40,7 @@ from .stability import Prediction, _frozen_states, _plant_inertia_ratios, predic
 from .synthesis import synthesize
 from .weights import SynthesisError
 
-__all__ = ["make_design", "min_boundary_layer", "min_control_weight", "prepare"]
+__all__ = ["RuleError", "make_design", "min_boundary_layer", "min_control_weight", "prepare"]
 
 
 def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
@@ -79,10 +79,44 @@ def _round_up(x: float, digits: int = 2) -> float:
     return math.ceil(x / 10**e - 1e-9) * 10**e
 
 
-def _bisect_log(ok, lo: float, hi: float, iters: int = 30) -> float:
-    """Smallest value in [lo, hi] (log scale) with ok(value) true, assuming monotonicity."""
-    if not ok(hi):
-        raise ValueError(f"no value up to {hi:g} meets the target")
+class RuleError(ValueError):
+    """No value in a design rule's search range meets its target.
+
+    Attributes
+    ----------
+    lo, hi : float
+        The search range.
+    best : float
+        The tested value whose margin came closest to the target.
+    margin : float
+        Its margin (negative: the target is a margin of at least zero).
+    """
+
+    def __init__(self, lo: float, hi: float, best: float, margin: float) -> None:
+        self.lo, self.hi, self.best, self.margin = lo, hi, best, margin
+        super().__init__(
+            f"no value in [{lo:g}, {hi:g}] meets the target; the best found is {best:g} (margin {margin:.3g})"
+        )
+
+
+def _bisect_log(margin, lo: float, hi: float, iters: int = 30) -> float:
+    """Smallest value in [lo, hi] (log scale) with ``margin(value) >= 0``, assuming monotonicity.
+
+    Raises
+    ------
+    RuleError
+        If even ``hi`` misses the target; the best of a few log-spaced values over the range is reported.
+    """
+
+    def ok(value: float) -> bool:
+        return margin(value) >= 0.0  # False for NaN
+
+    top = margin(hi)
+    if not top >= 0.0:
+        # a monotone margin should peak at hi, but say what the range offers: 9 values, one per 2 decades at most
+        tried = [(v, margin(v)) for v in np.geomspace(lo, hi, 9)[:-1]] + [(hi, top)]
+        best, m = max(tried, key=lambda vm: vm[1] if np.isfinite(vm[1]) else -np.inf)
+        raise RuleError(lo, hi, float(best), float(m))
     if ok(lo):
         return lo
     for _ in range(iters):
@@ -109,12 +143,12 @@ def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
     linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
     n = scenario.robot.n
 
-    def ok(wu: float) -> bool:
+    def margin(wu: float) -> float:  # the rule's target: no mode flips sign between samples, min Re >= 0
         sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * np.eye(n)))
         pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
-        return min(pred.min_real.values()) >= 0.0
+        return min(pred.min_real.values())
 
-    return _round_up(_bisect_log(ok, 1e-4, 10.0, iters=16))
+    return _round_up(_bisect_log(margin, 1e-4, 10.0, iters=16))
 
 
 def min_boundary_layer(scenario: Scenario, design: Design) -> float:
@@ -122,11 +156,11 @@ def min_boundary_layer(scenario: Scenario, design: Design) -> float:
     nominal = scenario.nominal_model()
     ratios = _plant_inertia_ratios(scenario, nominal, _frozen_states(scenario)[1])
 
-    def ok(eps: float) -> bool:
+    def margin(eps: float) -> float:
         pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
-        return pred.layer_min_real["rnlpid"] >= 0.0
+        return pred.layer_min_real["rnlpid"]
 
-    return _round_up(_bisect_log(ok, 1e-8, 1e8, iters=16))
+    return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16))
 
 
 def _cache_dir() -> Path | None:
