@@ -496,8 +496,26 @@ def _baseline(args: argparse.Namespace) -> int:
     return 0
 
 
+def _read_folder_runs(paths: list[Path]) -> list:
+    """The recordings of a results folder's (scenario, seed); those without samples (diverged at t = 0) are
+    skipped, each with a note on stderr, unless every one is."""
+    from .viewer import EmptyRecording, read_recording
+
+    recordings, empty = [], []
+    for p in paths:
+        try:
+            recordings.append(read_recording(p))
+        except EmptyRecording as exc:
+            empty.append(exc)
+    if not recordings:
+        raise empty[0]
+    for exc in empty:
+        print(f"nlhinf: note: skipped {exc.path.name}, which holds no samples: {exc.why}", file=sys.stderr)
+    return recordings
+
+
 def _view(args: argparse.Namespace) -> int:
-    from .viewer import RecordingError, find_runs, log_recordings, read_recording
+    from .viewer import RecordingError, check_recordings, find_runs, log_recordings, read_recording
 
     try:
         import mcap_ros2  # noqa: F401
@@ -509,13 +527,13 @@ def _view(args: argparse.Namespace) -> int:
     if path.is_dir():
         if args.scenario is None or args.seed is None:
             raise RecordingError(f"{path} is a results folder: give --scenario and --seed")
-        paths = find_runs(path, args.scenario, args.seed)
+        recordings = _read_folder_runs(find_runs(path, args.scenario, args.seed))
     else:
-        paths = [path]
-    recordings = [read_recording(p) for p in paths]
+        recordings = [read_recording(path)]
     keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
     if len(keys) > 1:
         raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
+    model = check_recordings(recordings)  # before a viewer is spawned or a file begun
     if args.save:
         out = Path(args.save)
         if out.is_dir():
@@ -536,7 +554,7 @@ def _view(args: argparse.Namespace) -> int:
         tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
         try:
             stream.save(str(tmp))
-            log_recordings(recordings, rr_stream=stream)
+            log_recordings(recordings, rr_stream=stream, model=model)
             stream.flush()
             stream.disconnect()
             tmp.replace(out)
@@ -545,7 +563,7 @@ def _view(args: argparse.Namespace) -> int:
         print(f"wrote {out}")
     else:
         stream.spawn()
-        log_recordings(recordings, rr_stream=stream)
+        log_recordings(recordings, rr_stream=stream, model=model)
     return 0
 
 

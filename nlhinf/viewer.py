@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,7 +33,16 @@ from .plots import COLOURS
 from .recording import body_poses
 from .robots import ModelError, load_robot
 
-__all__ = ["POSE_RATE", "Recording", "RecordingError", "find_runs", "log_recordings", "read_recording"]
+__all__ = [
+    "POSE_RATE",
+    "Recording",
+    "RecordingError",
+    "EmptyRecording",
+    "check_recordings",
+    "find_runs",
+    "log_recordings",
+    "read_recording",
+]
 
 #: Rate at which 3-D poses are logged for display, Hz (plots keep every sample).
 POSE_RATE = 100.0
@@ -41,6 +51,18 @@ _GHOST = (200, 200, 200, 80)
 
 class RecordingError(ValueError):
     """A file that is not an nlhinf MCAP recording, or a results folder without the asked-for runs."""
+
+
+class EmptyRecording(RecordingError):
+    """An nlhinf recording without samples: its run diverged at t = 0 (``meta`` holds its description)."""
+
+    def __init__(self, path: Path, why: str, meta: dict) -> None:
+        super().__init__(f"{path} holds no joint states ({why})")
+        self.path, self.why, self.meta = path, why, meta
+
+
+#: A scenario's name as a results folder files it (``runs/NAME/``): no path separators, no dots.
+_SCENARIO_NAME = re.compile(r"[A-Za-z0-9_-]{1,100}")
 
 
 @dataclass
@@ -112,6 +134,9 @@ def read_recording(path: str | os.PathLike) -> Recording:
             raise RecordingError(f"{path}: its 'nlhinf' metadata lacks a valid {key!r}")
     js = series["/joint_states"]
     if not js:
+        if meta.get("diverged"):
+            why = f"its run diverged at t = {meta.get('diverged_time', 0.0)} s: {meta.get('diverged_reason')}"
+            raise EmptyRecording(path, why, meta)
         raise RecordingError(f"{path} holds no joint states")
     lengths = {len(series[t]) for t in ("/joint_states", "/reference", "/tracking_error", "/disturbance")}
     if len(lengths) != 1:
@@ -134,8 +159,20 @@ def read_recording(path: str | os.PathLike) -> Recording:
 
 
 def find_runs(results: str | os.PathLike, scenario: str, seed: int) -> list[Path]:
-    """The recordings of every controller for (scenario, seed) in a results folder."""
-    folder = Path(results) / "runs" / scenario
+    """The recordings of every controller for (scenario, seed) in a results folder.
+
+    Raises
+    ------
+    RecordingError
+        If ``scenario`` is not a scenario's name (1-100 letters, digits, ``_`` or ``-``: never a path that
+        leads out of the folder), or if the folder holds no recording of it for ``seed``.
+    """
+    if not isinstance(scenario, str) or not _SCENARIO_NAME.fullmatch(scenario):
+        raise RecordingError(f"--scenario {scenario!r} is not a scenario name (1-100 letters, digits, _ or -)")
+    runs = (Path(results) / "runs").resolve()
+    folder = (runs / scenario).resolve()
+    if folder.parent != runs:  # a link inside runs/ that leads elsewhere
+        raise RecordingError(f"results folder {results}: runs/{scenario} leads outside its runs/ folder")
     if not folder.is_dir():
         raise RecordingError(f"results folder {results} has no recordings of scenario {scenario!r}")
     paths = sorted(folder.glob(f"*-seed{seed:04d}.mcap"))
@@ -153,11 +190,18 @@ def _plant_model(meta: dict) -> mujoco.MjModel:
         card = meta.get("robot_card")
         try:
             robot = load_robot(card) if isinstance(card, str) else None
-        except ModelError:
-            robot = None
+        except (ModelError, ValueError, OSError) as exc_card:  # MuJoCo's XML errors are ValueErrors
+            why = "; ".join(line.strip() for line in str(exc_card).splitlines() if line.strip())
+            raise RecordingError(f"the recording's robot card {card} does not load: {why}") from None
         if robot is None:
             raise RecordingError(f"recording names no known robot ({exc})") from None
-    return compile_perturbed(robot, meta.get("plant_factors", {}))
+    try:
+        return compile_perturbed(robot, meta.get("plant_factors", {}))
+    except (ValueError, OSError) as exc:  # its MJCF, or a file it includes, is gone or changed since the run
+        why = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise RecordingError(
+            f"the recording's robot {robot.name} ({robot.mjcf_path}) does not compile: {why}"
+        ) from None
 
 
 def _hex(colour: str, alpha: int = 255) -> tuple[int, int, int, int]:
@@ -192,8 +236,34 @@ def _log_geoms(rr, model: mujoco.MjModel, root: str, colour) -> None:
         rr.log(path, shape, static=True)
 
 
-def log_recordings(recordings: list[Recording], *, rr_stream=None):
-    """Log recordings of one (scenario, seed) to a new Rerun recording stream and return it."""
+def check_recordings(recordings: list[Recording]) -> mujoco.MjModel:
+    """The plant model that :func:`log_recordings` draws, after checking that the recordings overlay one plant.
+
+    Raises
+    ------
+    RecordingError
+        If they were made from different scenario contents (their ``scenario_hash`` differs: the same name
+        and seed can be another plant, reference or disturbance), or if the robot no longer compiles.
+    """
+    hashes: dict[str, Path] = {}
+    for r in recordings:
+        h = r.meta.get("scenario_hash")
+        if isinstance(h, str):  # a recording without one (older nlhinf) cannot be compared
+            hashes.setdefault(h, r.path)
+    if len(hashes) > 1:
+        (a, pa), (b, pb) = list(hashes.items())[:2]
+        raise RecordingError(
+            f"recordings made from different scenario contents cannot be overlaid: scenario_hash {a} "
+            f"({pa.name}) and {b} ({pb.name})"
+        )
+    return _plant_model(max(recordings, key=lambda r: len(r.t)).meta)
+
+
+def log_recordings(recordings: list[Recording], *, rr_stream=None, model: mujoco.MjModel | None = None):
+    """Log recordings of one (scenario, seed) to a new Rerun recording stream and return it.
+
+    ``model`` is :func:`check_recordings` of ``recordings``, if already computed.
+    """
     import rerun as rr
 
     # the longest recording carries the reference and the events: a diverged run stops early
@@ -204,7 +274,7 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None):
     )
     with stream:
         rr.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # MuJoCo's convention
-        model = _plant_model(first.meta)
+        model = check_recordings(recordings) if model is None else model
         _log_arms(rr, model, first, recordings)
         _log_series(rr, model, first, recordings, joints)
         _log_events(rr, first, recordings)
