@@ -148,6 +148,19 @@ def _fmt_ratio(values: np.ndarray, ci: bool) -> str:
     return f"{np.median(v):.3f} ({lo:.3f}–{hi:.3f})"
 
 
+def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | None:
+    """One controller's row of a metric's table (None for a controller that neither ran nor failed)."""
+    cls, joints = CONTROLLERS[c], result.scenario.robot.joints
+    dashes = " | ".join("-" for _ in joints)
+    if c in result.undesignable:
+        return f"| {cls.label} | {dashes} | not designable |"
+    if c not in ran:
+        k, n, _ = result.failures(c)
+        return f"| {cls.label} | {dashes} | failed in {k} of {n} |" if k else None
+    vals = result.metric(c, name)
+    return f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |"
+
+
 def format_report(result: Comparison, *, ci: bool = False) -> str:
     """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
     sc = result.scenario
@@ -173,21 +186,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     ):
         lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
         lines.append("|---" * (len(joints) + 2) + "|")
-        for c, cls in CONTROLLERS.items():
-            if c in result.undesignable:
-                lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + " | not designable |")
-                continue
-            if c not in ran:
-                if c in raised:
-                    k, n, _ = result.failures(c)
-                    lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + f" | failed in {k} of {n} |")
-                continue
-            vals = result.metric(c, name)
-            lines.append(
-                f"| {cls.label} | "
-                + " | ".join(_fmt(vals[:, j]) for j in range(len(joints)))
-                + f" | {result.diverged(c)} |"
-            )
+        lines += [row for c in CONTROLLERS if (row := _metric_row(result, c, name, ran)) is not None]
         lines.append("")
     for c, reason in result.undesignable.items():
         lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
