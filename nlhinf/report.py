@@ -500,13 +500,16 @@ def _traces(sweep: Sweep, name: str, joints: int) -> tuple[int | None, dict[str,
     """The error traces of one seed of a scenario, by controller, and that seed (None if no run kept one).
 
     The seed is read from the runs that carry the traces (a resumed sweep may hold traces of more than one
-    seed: the smallest is shown). Each trace's error is shaped (samples, joints): a run that diverged at its
-    first sample keeps an empty trace, which is left out.
+    seed: the one traced for the most controllers is shown, the smallest of a tie). Each trace's error is
+    shaped (samples, joints): a run that diverged at its first sample keeps an empty trace, which is left out.
     """
     held = [r for r in sweep.rows if r.scenario == name and r.trace is not None and r.controller in CONTROLLERS]
     if not held:
         return None, {}
-    seed = min(r.seed for r in held)
+    count: dict[int, int] = {}
+    for r in held:
+        count[r.seed] = count.get(r.seed, 0) + 1
+    seed = min(count, key=lambda s: (-count[s], s))
     traces = {}
     for r in held:
         if r.seed != seed:
