@@ -334,18 +334,19 @@ def predict(
     e_norm = np.linalg.norm(ratios, ord=2, axis=(-2, -1)).max(axis=0)  # (P,)
     undesignable = {}
     for name in controllers or tuple(CONTROLLERS):
-        reason = CONTROLLERS[name].undesignable(design)
-        if reason is not None:
-            undesignable[name] = reason
-            continue
         try:
-            ctrl = CONTROLLERS[name](nominal, design)
-            gain = ctrl.linear_gain(q[0], qd[0])
+            reason = CONTROLLERS[name].undesignable(design)
+            if reason is None:
+                ctrl = CONTROLLERS[name](nominal, design)
+                gain = ctrl.linear_gain(q[0], qd[0])
         except Exception:
             if name in BUILTIN:
                 raise
             # a plugin's bug: left without a prediction, its runs fail with the same error and are filed as
             # failures, so that the other controllers of a sweep still run
+            continue
+        if reason is not None:
+            undesignable[name] = reason
             continue
         if gain is None:  # not of the computed-torque form: nothing to freeze
             continue
