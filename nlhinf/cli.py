@@ -10,18 +10,20 @@ status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import os
 import shutil
 import sys
+import traceback
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
 
 from . import __version__
-from .controllers import CONTROLLERS, PluginError, load_entry_points, resolve_controller
+from .controllers import BUILTIN, CONTROLLERS, PluginError, load_entry_points, resolve_controller
 from .journal import ResultsFolder, ResultsFolderError, atomic_write_text, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
@@ -117,7 +119,12 @@ def _run(args: argparse.Namespace) -> int:
         )
         layer = {args.seed: verdict}
     _warn(scenario, prediction, (args.controller,), layer)
-    tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
+    try:
+        tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
+    except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
+        if args.controller in BUILTIN:
+            raise
+        raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
     metrics = compute_metrics(tape)
     if args.json:
         result = {
@@ -150,6 +157,26 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plugin_failure(name: str, n: int, exc: Exception) -> str:
+    """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
+
+    The error text is the one ``bench`` files for the run (``Type: message``); a failure outside the
+    plugin's file is the loop refusing what its ``compute`` returned.
+    """
+    cls = CONTROLLERS[name]
+    where = getattr(cls, "_source", cls.__module__)
+    try:
+        own = inspect.getfile(cls)
+    except TypeError:
+        own = None
+    frames = [f.name for f in traceback.extract_tb(exc.__traceback__) if own is not None and f.filename == own]
+    text = f"{type(exc).__name__}: {exc}"
+    if frames:
+        method = frames[0]
+        return f"controller {name} ({where}) raised in {method}: {text}"
+    return f"controller {name} ({where}): compute did not return {n} finite torques ({text})"
+
+
 def _warn(scenario, prediction, controllers, layer=None) -> None:
     """Print the stability warnings that concern ``controllers`` (``layer``: seed -> LayerVerdict of the RNL PID)."""
     if layer and "rnlpid" in controllers:
@@ -176,7 +203,7 @@ def _warn(scenario, prediction, controllers, layer=None) -> None:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .design import min_boundary_layer, min_control_weight, prepare
+    from .design import prepare
 
     scenario = load_scenario(args.scenario)
     if args.rate is not None:
@@ -200,14 +227,37 @@ def _check(args: argparse.Namespace) -> int:
     if "rnlpid" in pred.radius and (args.seeds or args.vertices):
         _check_layer(scenario, design, args)
     if args.rule:
-        wu = min_control_weight(scenario, b)
-        print(f"rule at {scenario.timing.control_rate:g} Hz: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
-        if "rnlpid" not in pred.undesignable:
-            eps = min_boundary_layer(scenario, design)
-            print(
-                f"rule at {scenario.timing.control_rate:g} Hz with this scenario's weights: smallest epsilon = {eps:g}"
-            )
+        _check_rule(scenario, design, pred)
     return 1 if pred.unstable() else 0
+
+
+def _check_rule(scenario, design, pred) -> None:
+    """Print the design rule's smallest w_u and epsilon, or, where none in the search range meets the target,
+    that none does and the best value found (its margin: the smallest real part of the sampled modes)."""
+    from .design import RuleError, min_boundary_layer, min_control_weight
+
+    rate = f"rule at {scenario.timing.control_rate:g} Hz"
+    wu = None
+    try:
+        wu = min_control_weight(scenario, design.bounds)
+        print(f"{rate}: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
+    except RuleError as exc:
+        print(
+            f"{rate}: no w_u in [{exc.lo:g}, {exc.hi:g}] meets the target; best found w_u = {exc.best:g} "
+            f"(min Re {exc.margin:.4g} < 0)"
+        )
+    if "rnlpid" in pred.undesignable:
+        return
+    try:
+        eps = min_boundary_layer(scenario, design)
+        print(f"{rate} with this scenario's weights: smallest epsilon = {eps:g}")
+    except RuleError as exc:
+        below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < wu**2
+        print(
+            f"{rate} with this scenario's weights: no epsilon in [{exc.lo:g}, {exc.hi:g}] meets the target; "
+            f"best found epsilon = {exc.best:g} (layer min Re {exc.margin:.4g} < 0)"
+            + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
+        )
 
 
 def _check_layer(scenario, design, args: argparse.Namespace) -> None:
@@ -324,7 +374,7 @@ def _compare(args: argparse.Namespace) -> int:
     result = from_sweep(sweep, scenario.name)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
     print(format_report(result))
-    return 0
+    return 1 if sweep.failed else 0  # as bench: a run that raised is a failure of the command
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -471,8 +521,26 @@ def _baseline(args: argparse.Namespace) -> int:
     return 0
 
 
+def _read_folder_runs(paths: list[Path]) -> list:
+    """The recordings of a results folder's (scenario, seed); those without samples (diverged at t = 0) are
+    skipped, each with a note on stderr, unless every one is."""
+    from .viewer import EmptyRecording, read_recording
+
+    recordings, empty = [], []
+    for p in paths:
+        try:
+            recordings.append(read_recording(p))
+        except EmptyRecording as exc:
+            empty.append(exc)
+    if not recordings:
+        raise empty[0]
+    for exc in empty:
+        print(f"nlhinf: note: skipped {exc.path.name}, which holds no samples: {exc.why}", file=sys.stderr)
+    return recordings
+
+
 def _view(args: argparse.Namespace) -> int:
-    from .viewer import RecordingError, find_runs, log_recordings, read_recording
+    from .viewer import RecordingError, check_recordings, find_runs, log_recordings, read_recording
 
     try:
         import mcap_ros2  # noqa: F401
@@ -484,13 +552,13 @@ def _view(args: argparse.Namespace) -> int:
     if path.is_dir():
         if args.scenario is None or args.seed is None:
             raise RecordingError(f"{path} is a results folder: give --scenario and --seed")
-        paths = find_runs(path, args.scenario, args.seed)
+        recordings = _read_folder_runs(find_runs(path, args.scenario, args.seed))
     else:
-        paths = [path]
-    recordings = [read_recording(p) for p in paths]
+        recordings = [read_recording(path)]
     keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
     if len(keys) > 1:
         raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
+    model = check_recordings(recordings)  # before a viewer is spawned or a file begun
     if args.save:
         out = Path(args.save)
         if out.is_dir():
@@ -511,7 +579,7 @@ def _view(args: argparse.Namespace) -> int:
         tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
         try:
             stream.save(str(tmp))
-            log_recordings(recordings, rr_stream=stream)
+            log_recordings(recordings, rr_stream=stream, model=model)
             stream.flush()
             stream.disconnect()
             tmp.replace(out)
@@ -520,7 +588,7 @@ def _view(args: argparse.Namespace) -> int:
         print(f"wrote {out}")
     else:
         stream.spawn()
-        log_recordings(recordings, rr_stream=stream)
+        log_recordings(recordings, rr_stream=stream, model=model)
     return 0
 
 

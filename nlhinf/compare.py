@@ -40,6 +40,13 @@ class Comparison:
     runs: dict[tuple[str, int], RunResult]
     prediction: Prediction
     layer: dict = field(default_factory=dict)  # seed -> LayerVerdict of the RNL PID (nlhinf.boundary_layer)
+    errors: dict = field(default_factory=dict)  # (controller, seed) -> RunResult of a run that raised
+
+    def failures(self, controller: str) -> tuple[int, int, str]:
+        """(runs that raised, runs attempted, the first one's error) of a controller over this comparison's seeds."""
+        failed = [self.errors[(controller, s)] for s in self.seeds if (controller, s) in self.errors]
+        ran = sum((controller, s) in self.runs for s in self.seeds)
+        return len(failed), len(failed) + ran, failed[0].error if failed else ""
 
     @property
     def undesignable(self) -> dict[str, str]:
@@ -64,14 +71,16 @@ class Comparison:
 
 
 def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
-    """The comparison of one scenario of a sweep (failed runs are left out)."""
+    """The comparison of one scenario of a sweep (failed runs are left out of ``runs``, kept in ``errors``)."""
     runs = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.finished}
+    errors = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.status == "error"}
     return Comparison(
         sweep.scenarios[scenario],
         sweep.seeds[scenario],
         runs,
         sweep.predictions[scenario],
         sweep.layer.get(scenario, {}),
+        errors,
     )
 
 
@@ -139,12 +148,26 @@ def _fmt_ratio(values: np.ndarray, ci: bool) -> str:
     return f"{np.median(v):.3f} ({lo:.3f}–{hi:.3f})"
 
 
+def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | None:
+    """One controller's row of a metric's table (None for a controller that neither ran nor failed)."""
+    cls, joints = CONTROLLERS[c], result.scenario.robot.joints
+    dashes = " | ".join("-" for _ in joints)
+    if c in result.undesignable:
+        return f"| {cls.label} | {dashes} | not designable |"
+    if c not in ran:
+        k, n, _ = result.failures(c)
+        return f"| {cls.label} | {dashes} | failed in {k} of {n} |" if k else None
+    vals = result.metric(c, name)
+    return f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |"
+
+
 def format_report(result: Comparison, *, ci: bool = False) -> str:
     """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
     sc = result.scenario
     joints = sc.robot.joints
     ran = {c for c, _ in result.runs}
-    skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran and c not in result.undesignable]
+    raised = {c for c, _ in result.errors}
+    skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran | raised and c not in result.undesignable]
     lines = [
         f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
         f"control at {sc.timing.control_rate:g} Hz, physics step {sc.timing.physics_timestep * 1e3:g} ms",
@@ -163,22 +186,14 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     ):
         lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
         lines.append("|---" * (len(joints) + 2) + "|")
-        for c, cls in CONTROLLERS.items():
-            if c in result.undesignable:
-                lines.append(f"| {cls.label} | " + " | ".join("-" for _ in joints) + " | not designable |")
-                continue
-            if c not in ran:
-                continue
-            vals = result.metric(c, name)
-            lines.append(
-                f"| {cls.label} | "
-                + " | ".join(_fmt(vals[:, j]) for j in range(len(joints)))
-                + f" | {result.diverged(c)} |"
-            )
+        lines += [row for c in CONTROLLERS if (row := _metric_row(result, c, name, ran)) is not None]
         lines.append("")
     for c, reason in result.undesignable.items():
         lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
         lines.append("")
+    for c in [c for c in CONTROLLERS if c in raised]:
+        k, n, first = result.failures(c)
+        lines += [f"{CONTROLLERS[c].label} failed in {k} of {n} runs: {first}", ""]
     if skipped:
         lines += [f"Not run in this sweep: {', '.join(skipped)}.", ""]
     paper = PAPER_RATIOS.get(sc.robot.name, {})
