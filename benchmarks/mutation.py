@@ -39,11 +39,11 @@ MUTATIONS = [
         ["tests/test_metrics.py"],
     ),
     (
-        "bootstrap level 0.90 instead of 0.95",
-        "nlhinf/compare.py",
-        "level: float = 0.95",
-        "level: float = 0.90",
-        ["tests/test_compare.py"],
+        "median interval at level 0.90 instead of 0.95",
+        "nlhinf/statistics.py",
+        "def median_interval(values: np.ndarray, level: float = 0.95)",
+        "def median_interval(values: np.ndarray, level: float = 0.90)",
+        ["tests/test_statistics.py"],
     ),
     (
         "diverged runs kept in the comparison's metrics",

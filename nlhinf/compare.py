@@ -17,8 +17,9 @@ from .controllers import CONTROLLERS
 from .journal import RunResult
 from .scenario import Scenario
 from .stability import Prediction
+from .statistics import median_interval, order_statistic_rank
 
-__all__ = ["RATIOS", "Comparison", "bootstrap_median_ci", "format_report", "from_sweep"]
+__all__ = ["RATIOS", "Comparison", "format_report", "from_sweep", "interval_note", "median_ci"]
 
 #: Paired peak-error ratios reported, as (numerator, denominator).
 RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
@@ -89,45 +90,30 @@ def _finite(value: float | None) -> float:
     return np.nan if value is None else value
 
 
-#: Resamples and generator seed of the bootstrap intervals (fixed: the same data give the same interval).
-BOOTSTRAP_RESAMPLES = 9999
-BOOTSTRAP_SEED = 12345
-
-
 def finite_median(values: np.ndarray) -> float:
     """Median of the finite values (diverged runs are NaN), NaN if there are none."""
     v = values[np.isfinite(values)]
     return float(np.median(v)) if len(v) else float("nan")
 
 
-def median_ci(values: np.ndarray) -> tuple[float, float, float, int]:
-    """(median, bootstrap interval low, high, count) of the finite values; NaNs and 0 if there are none."""
-    v = values[np.isfinite(values)]
-    if not len(v):
-        return np.nan, np.nan, np.nan, 0
-    lo, hi = bootstrap_median_ci(v)
-    return float(np.median(v)), lo, hi, len(v)
+def median_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float, int]:
+    """(median, interval low, high, count) of the finite values; NaNs and 0 if there are none.
+
+    The interval is the distribution-free one of the order statistics
+    (:func:`nlhinf.statistics.median_interval`): it covers the population's
+    median with at least ``level`` probability, or, for five seeds or fewer,
+    with the coverage :func:`interval_note` states.
+    """
+    mi = median_interval(values, level)
+    return mi.median, mi.low, mi.high, mi.n
 
 
-def bootstrap_median_ci(values: np.ndarray, *, level: float = 0.95) -> tuple[float, float]:
-    """Percentile bootstrap interval of the median over seeds (:func:`scipy.stats.bootstrap`, fixed generator)."""
-    from scipy.stats import bootstrap
-
-    v = values[np.isfinite(values)]
-    if len(v) < 2:
-        return (np.nan, np.nan)
-    if np.all(v == v[0]):
-        return (float(v[0]), float(v[0]))
-    res = bootstrap(
-        (v,),
-        np.median,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        confidence_level=level,
-        method="percentile",
-        rng=np.random.default_rng(BOOTSTRAP_SEED),
-        vectorized=True,
-    )
-    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+def interval_note(n: int, level: float = 0.95) -> str:
+    """``", 88 %"`` where ``n`` seeds cannot reach ``level`` (the interval's achieved coverage), else ``""``."""
+    if n < 2:
+        return ""
+    _, coverage = order_statistic_rank(n, level)
+    return f", {coverage:.0%}" if coverage < level else ""
 
 
 def _fmt(values: np.ndarray, spec: str = ".3g") -> str:
@@ -141,11 +127,12 @@ def _fmt(values: np.ndarray, spec: str = ".3g") -> str:
 def _fmt_ratio(values: np.ndarray, ci: bool) -> str:
     if not ci:
         return _fmt(values, ".3f")
-    v = values[np.isfinite(values)]
-    if not len(v):
+    m, lo, hi, n = median_ci(values)
+    if not n:
         return "n/a"
-    lo, hi = bootstrap_median_ci(v)
-    return f"{np.median(v):.3f} ({lo:.3f}–{hi:.3f})"
+    if n == 1:
+        return f"{m:.3f} (one seed)"
+    return f"{m:.3f} ({lo:.3f}–{hi:.3f}{interval_note(n)})"
 
 
 def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | None:
@@ -199,7 +186,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     paper = PAPER_RATIOS.get(sc.robot.name, {})
     lines.append(
         "Paired peak-error ratios, seed by seed: median "
-        + ("(bootstrap 95 % confidence interval of the median)" if ci else "[interquartile range]")
+        + ("(distribution-free 95 % interval of the median, from order statistics)" if ci else "[interquartile range]")
         + ". 'all joints' compares the largest peak over the joints."
     )
     lines.append("")

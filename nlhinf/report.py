@@ -4,7 +4,7 @@ Everything in it is computed from one :class:`~nlhinf.bench.Sweep`:
 
 * the **verdict table** (:func:`verdict_table`): each claim of the paper
   listed in ``benchmarks/claims/paper.toml``, the paper's figure, this sweep's
-  figure (median, bootstrap 95 % interval, seeds, scenario) and a verdict;
+  figure (median, order-statistic interval, seeds, scenario) and a verdict under the equivalence rule;
 * the **ablation tables** (:func:`ablation_table`): a scenario and every
   scenario of the sweep derived from it by changing only its robust term
   (``base = ...``), with the RNL PID's diverged count, what the boundary-layer
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .bench import Sweep
-from .compare import RATIOS, Comparison, format_report, from_sweep, median_ci
+from .compare import RATIOS, Comparison, format_report, from_sweep, interval_note, median_ci
 from .controllers import CONTROLLERS
 from .data import CLAIMS_DIR
 from .statistics import equivalence_verdict, false_pass_rate, log_spread, median_interval, power
@@ -148,11 +148,12 @@ def paired_ratio(sweep: Sweep, scenario: str, num: str, den: str, joint: str = "
 
 
 def _ratio_text(m: float, lo: float, hi: float, k: int) -> str:
+    """``median (low–high)``, with the interval's achieved coverage where ``k`` seeds cannot reach 95 %."""
     if k == 0:
         return "n/a"
     if not np.isfinite(lo):
         return f"{m:.3g} (one seed)"
-    return f"{m:.3g} ({lo:.3g}–{hi:.3g})"
+    return f"{m:.3g} ({lo:.3g}–{hi:.3g}{interval_note(k)})"
 
 
 def _failed(comp: Comparison, controller: str) -> tuple[int, int]:
@@ -507,8 +508,9 @@ def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
     sections += [
         "## Summary",
         "",
-        "Median (bootstrap 95 % interval) over seeds of the paired peak-error ratio, the largest peak over the "
-        "joints (dimensionless; below one: the first controller's peak error is smaller). Per-joint tables follow.",
+        "Median (distribution-free 95 % interval, order statistics; its coverage where fewer seeds cannot reach "
+        "95 %) over seeds of the paired peak-error ratio, the largest peak over the joints (dimensionless; below "
+        "one: the first controller's peak error is smaller). Per-joint tables follow.",
         "",
         summary_table(sweep),
         "",
@@ -521,7 +523,7 @@ def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
             "not run contributes its runs of the first row, which are the same bit for bit. *predicted*: the "
             "boundary-layer check of the RNL PID at the states each seed's run is predicted to visit "
             "(`python -m nlhinf check SCENARIO --seeds N`); *marginal* seeds lie within 5 % of the edge. "
-            "Ratios: median (bootstrap 95 % interval) over the seeds where neither run diverged.",
+            "Ratios: median (order-statistic 95 % interval) over the seeds where neither run diverged.",
             "",
             ablation_table(sweep, names),
             "",

@@ -5,7 +5,7 @@ noise, encoder, filtered velocity, delay, torque noise, actuator lag; see
 :class:`nlhinf.scenario.Realism`), the control rate, or one plant parameter's
 factor with the others nominal. At each level the scenario's seeds are run by
 every controller (the same plants for all, the same noise for all), and per
-controller and joint the median peak error with its bootstrap interval and
+controller and joint the median peak error with its order-statistic interval and
 the failure rate with its Wilson interval are kept. The level that leaves the
 scenario as it is (0 for the realism fields, the scenario's own rate)
 reproduces the plain scenario's runs bit for bit.

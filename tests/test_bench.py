@@ -56,7 +56,7 @@ def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
         assert (tmp_path / name).stat().st_size > 0, name
     assert len(list((tmp_path / "runs" / "two_link").glob("*.mcap"))) == 4
     report = (tmp_path / "report.md").read_text()
-    assert "NL PID / NL PD" in report and "bootstrap 95 %" in report and "1 seeds" in report
+    assert "NL PID / NL PD" in report and "order statistics" in report and "1 seeds" in report
     assert "runs done" not in proc.stdout  # the progress line goes to stderr
 
 

@@ -29,19 +29,15 @@ def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_desi
     assert "NL PID / NL PD" in report and "2 seeds (3..4)" in report
 
 
-def test_bootstrap_interval_is_scipys_95_percent_percentile_interval_of_the_median():
-    from scipy.stats import bootstrap
-
-    from nlhinf.compare import BOOTSTRAP_SEED, bootstrap_median_ci
+def test_median_ci_is_the_order_statistic_interval_and_notes_a_coverage_below_95_percent():
+    from nlhinf.compare import interval_note, median_ci
 
     v = np.random.default_rng(7).lognormal(size=16)
-    lo, hi = bootstrap_median_ci(v)
-    ref = bootstrap(
-        (v,), np.median, confidence_level=0.95, method="percentile", rng=np.random.default_rng(BOOTSTRAP_SEED)
-    )
-    assert (lo, hi) == (ref.confidence_interval.low, ref.confidence_interval.high)
-    assert lo < np.median(v) < hi
-    assert bootstrap_median_ci(v, level=0.9)[1] < hi  # a lower level gives a narrower interval
+    m, lo, hi, n = median_ci(np.append(v, np.nan))
+    s = np.sort(v)
+    # 16 seeds: ranks 4 and 13 (coverage 1 - 2 P(B <= 3) = 97.9 %)
+    assert (m, lo, hi, n) == (float(np.median(v)), s[3], s[12], 16)
+    assert interval_note(16) == "" and interval_note(4) == ", 88%" and interval_note(5) == ", 94%"
 
 
 def test_diverged_runs_are_left_out_of_the_metrics_and_counted(two_link):

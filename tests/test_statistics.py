@@ -55,6 +55,12 @@ def test_median_interval_leaves_out_nans_and_reads_the_ranks():
     assert mi.coverage == pytest.approx(_coverage(10, 2), abs=1e-12)
 
 
+def test_median_interval_is_at_95_percent_unless_told_otherwise():
+    x = np.arange(1.0, 33.0)  # 32 seeds: ranks 10 and 23 at 95 % (97.99 %); 11 and 22 at 90 %
+    assert (median_interval(x).low, median_interval(x).high) == (10.0, 23.0)
+    assert (median_interval(x, 0.90).low, median_interval(x, 0.90).high) == (11.0, 22.0)
+
+
 def test_median_interval_of_four_seeds_is_their_range_with_its_true_coverage():
     mi = median_interval(np.array([0.227, 0.418, 0.504, 0.265]))
     assert (mi.low, mi.high, mi.coverage) == (0.227, 0.504, 0.875)
