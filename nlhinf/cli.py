@@ -14,7 +14,9 @@ import json
 import math
 import os
 import shutil
+import signal
 import sys
+import threading
 from pathlib import Path
 from typing import NoReturn
 
@@ -22,6 +24,7 @@ import numpy as np
 
 from . import __version__
 from .controllers import CONTROLLERS, PluginError, load_entry_points, resolve_controller
+from .executor import SchedulerError
 from .journal import ResultsFolder, ResultsFolderError, atomic_write_text, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
@@ -77,10 +80,63 @@ RATE = _rate
 
 
 def _controllers(text: str | None) -> tuple[str, ...] | None:
-    """``--controllers a,b,PATH.py:Class`` as registry names (plugins are loaded), or None."""
-    if not text:
+    """``--controllers a,b,PATH.py:Class`` as registry names (plugins are loaded), or None if not given.
+
+    An empty list or name (``--controllers ,``) and a controller named twice
+    are refused: either would silently run something else than was asked.
+    """
+    if text is None:
         return None
-    return tuple(resolve_controller(spec.strip()) for spec in text.split(",") if spec.strip())
+    specs = [spec.strip() for spec in text.split(",")]
+    if not any(specs) or not all(specs):
+        raise ScenarioError(f"--controllers {text!r} has an empty name: give NAME,NAME,... (omit it for all)")
+    names = tuple(resolve_controller(spec) for spec in specs)
+    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:
+        raise ScenarioError(f"--controllers {text!r} names {twice} twice")
+    return names
+
+
+def _out(text: str) -> str:
+    """An argparse type: an output folder, not the empty string (which would mean the current directory)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty output directory: name a folder")
+    return text
+
+
+_out.__name__ = "folder"
+
+
+def _mode(args: argparse.Namespace) -> str:
+    """The results folder's mode from ``--resume`` / ``--overwrite`` (which exclude each other)."""
+    if args.resume and args.overwrite:
+        raise ScenarioError("--resume and --overwrite exclude each other")
+    return "resume" if args.resume else "overwrite" if args.overwrite else "new"
+
+
+def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False) -> None:
+    """Refuse, before any folder is created or removed, what the sweep would refuse at its start.
+
+    Every scenario is designed and checked as the sweep does it
+    (:func:`nlhinf.design.prepare`; cached, so the sweep does not pay twice),
+    and the levels of its robustness profile (``profiles``) are built;
+    ``warn``: as a robustness profile runs it, an unstable prediction warned.
+    """
+    from .design import prepare
+    from .robustness import variant
+
+    seen: set[str] = set()
+    for sc in scenarios:
+        if sc.name in seen:
+            raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
+        seen.add(sc.name)
+        prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
+        for axis, levels in sc.robustness.axes if profiles else ():
+            for i, level in enumerate(levels):
+                variant(sc, axis, level, i)
+    for c in controllers or ():
+        if c not in CONTROLLERS:
+            raise ScenarioError(f"unknown controller {c!r}")
 
 
 def _weights_dict(scenario) -> dict[str, object]:
@@ -249,15 +305,16 @@ def _converge(args: argparse.Namespace) -> int:
 def _robustness(args: argparse.Namespace) -> int:
     from .robustness import parse_axis, profile, summary_table, write_profile
 
+    mode = _mode(args)
+    ResultsFolder.check(args.out, mode)
     scenario = load_scenario(args.scenario)
     axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
     if not axes:
         raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
-    if args.resume and args.overwrite:
-        raise ScenarioError("--resume and --overwrite exclude each other")
+    controllers = _controllers(args.controllers)
+    _validate_sweep([scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True)
     seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
     out = Path(args.out)
-    mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
     with ResultsFolder(out, mode) as folder:
         try:
             result = profile(
@@ -265,7 +322,7 @@ def _robustness(args: argparse.Namespace) -> int:
                 axes,
                 seeds=seeds,
                 workers=args.workers,
-                controllers=_controllers(args.controllers),
+                controllers=controllers,
                 out=folder,
                 resume=args.resume,
             )
@@ -306,11 +363,11 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-
+    """The benchmark; every input is validated before the results folder is created or overwritten."""
     from .bench import run_sweep
+    from .executor import check_scheduler  # noqa: I001
 
-    if args.resume and args.overwrite:
-        raise ScenarioError("--resume and --overwrite exclude each other")
+    mode = _mode(args)
     if args.scheduler is not None and args.executor != "dask":
         raise ScenarioError("--scheduler needs --executor dask")
     if args.executor == "dask":
@@ -318,14 +375,18 @@ def _bench(args: argparse.Namespace) -> int:
 
         if importlib.util.find_spec("distributed") is None:
             raise ScenarioError("--executor dask needs the dask extra: pip install 'nlhinf[dask]'")
+    ResultsFolder.check(args.out, mode)
     names = args.scenarios or available_scenarios()
     scenarios = [load_scenario(n) for n in names]
+    controllers = _controllers(args.controllers)
+    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness)
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
 
     def seeds(sc):
         n = args.seeds if args.seeds is not None else (sc.bench.seeds or DEFAULT_SEEDS)
         return range(args.first_seed, args.first_seed + n)
 
-    mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
     with ResultsFolder(args.out, mode) as folder:
         sweep = run_sweep(
             scenarios,
@@ -335,7 +396,7 @@ def _bench(args: argparse.Namespace) -> int:
             progress=True,
             resume=args.resume,
             record=False if args.no_record else args.record_every,
-            controllers=_controllers(args.controllers),
+            controllers=controllers,
             executor=args.executor,
             scheduler=args.scheduler,
             batch=args.batch,
@@ -343,9 +404,9 @@ def _bench(args: argparse.Namespace) -> int:
         robustness, interrupted = (
             ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
         )
-        _bench_outputs(args, names, scenarios, sweep, folder.path, robustness)
-    if interrupted:
-        return 130
+        status = _bench_outputs(args, names, scenarios, sweep, folder.path, robustness, interrupted)
+    if status:
+        return status
     return 1 if sweep.failed else 0
 
 
@@ -390,8 +451,17 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
     return tables, False
 
 
-def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[str, str] | None = None) -> None:
-    """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted)."""
+def _bench_outputs(
+    args, names, scenarios, sweep, out: Path, robustness: dict[str, str] | None = None, interrupted: bool = False
+) -> int:
+    """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted).
+
+    A Ctrl-C (or SIGTERM) or an error while the speed is measured or the plots
+    are drawn still writes summary.json, summary.csv and a report without
+    plots. ``interrupted``: an earlier phase (the robustness profiles) was cut.
+    summary.json's ``interrupted`` says whether the bench ran to its end.
+    Returns 130 if interrupted, 1 if the report failed, else 0.
+    """
     from .bench import write_outputs
     from .report import bench_header, bench_report
 
@@ -399,21 +469,35 @@ def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[st
     header = bench_header(command, sweep, args.workers)
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
-    speed_table = None
-    if not args.no_speed and not sweep.interrupted:
-        from .speed import speed_section
+    report, failed = None, ""
+    try:
+        speed_table = None
+        if not args.no_speed and not sweep.interrupted:
+            from .speed import speed_section
 
-        speed_table = speed_section([sc for sc in scenarios if sc.bench.controllers is None], sweep.designs)
-        print(speed_table)
-    report = bench_report(
-        sweep,
-        header=header,
-        out=out,
-        plots=not sweep.interrupted,
-        speed=speed_table,
-        echo=None if sweep.interrupted else print,
-        robustness=robustness,
-    )
+            speed_table = speed_section([sc for sc in scenarios if sc.bench.controllers is None], sweep.designs)
+            print(speed_table)
+        report = bench_report(
+            sweep,
+            header=header,
+            out=out,
+            plots=not sweep.interrupted,
+            speed=speed_table,
+            echo=None if sweep.interrupted else print,
+            robustness=robustness,
+        )
+    except KeyboardInterrupt:
+        interrupted = True
+        print("nlhinf: interrupted: the summary and a report without plots are written", file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 - the runs are kept whatever the plots do
+        failed = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        print(
+            f"nlhinf: error: the report failed ({failed}); the summary and a report without plots are written",
+            file=sys.stderr,
+        )
+    sweep.interrupted = sweep.interrupted or interrupted
+    if report is None:
+        report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn")
     write_outputs(sweep, out, report)
     reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
     print(
@@ -422,6 +506,19 @@ def _bench_outputs(args, names, scenarios, sweep, out: Path, robustness: dict[st
         + reused
         + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
     )
+    return 130 if interrupted else 1 if failed else 0
+
+
+def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str) -> str:
+    """The report without plots or speed (after a Ctrl-C or a failure in them); its header only, should the
+    tables fail too. The summary.json beside it holds every run either way."""
+    from .report import bench_report
+
+    note = f"\n\n**Report without plots: {why}.**"
+    try:
+        return bench_report(sweep, header=header + note, out=Path(), plots=False, robustness=robustness)
+    except Exception as exc:  # noqa: BLE001
+        return f"# nlhinf benchmark report\n\n{header}{note}\n\nThe tables failed too: {type(exc).__name__}: {exc}\n"
 
 
 def _baseline(args: argparse.Namespace) -> int:
@@ -553,7 +650,9 @@ def _add_robustness(sub) -> None:
     rob.add_argument("--seeds", type=SEEDS, help="seeds 0..N-1 (default: the scenario's robustness.seeds, else 8)")
     rob.add_argument("--workers", type=WORKERS, default=0)
     rob.add_argument("--controllers", help="comma-separated controllers (default: all registered)")
-    rob.add_argument("--out", default="results/robustness", help="output directory (default: results/robustness)")
+    rob.add_argument(
+        "--out", type=_out, default="results/robustness", help="output directory (default: results/robustness)"
+    )
     rob.add_argument("--resume", action="store_true", help="continue an interrupted profile in --out")
     rob.add_argument("--overwrite", action="store_true", help="replace the profile in --out")
     rob.set_defaults(func=_robustness)
@@ -580,7 +679,7 @@ def _add_bench(sub) -> None:
     bench.add_argument("--first-seed", type=SEED, default=0)
     bench.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
     bench.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
-    bench.add_argument("--out", default="results", help="output directory (default: results)")
+    bench.add_argument("--out", type=_out, default="results", help="output directory (default: results)")
     bench.add_argument("--no-record", action="store_true", help="skip the MCAP recordings")
     bench.add_argument(
         "--record-every",
@@ -633,7 +732,23 @@ def _add_view(sub) -> None:
     view.set_defaults(func=_view)
 
 
+def _sigterm(signum, frame) -> NoReturn:
+    """SIGTERM (what a batch scheduler sends) as Ctrl-C: the same message, outputs and exit status 130."""
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The command line (module docstring); SIGTERM is Ctrl-C in every phase while it runs."""
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _sigterm) if main_thread else None
+    try:
+        return _main(argv)
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         load_entry_points()  # installed plugins are choices like the built-ins
     except PluginError as exc:
@@ -663,6 +778,7 @@ def main(argv: list[str] | None = None) -> int:
         RecordingError,
         ResultsFolderError,
         PluginError,
+        SchedulerError,
     ) as exc:
         print(f"nlhinf: error: {exc}", file=sys.stderr)
         return 2

@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import multiprocessing as mp
+import re
 import signal
 import sys
 import time
@@ -31,7 +32,7 @@ from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-__all__ = ["DaskPool", "LocalPool", "WorkerDied"]
+__all__ = ["DaskPool", "LocalPool", "SchedulerError", "WorkerDied", "check_scheduler"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -160,6 +161,44 @@ class LocalPool:
                 proc.join(timeout=2)
             conn.close()
         self._procs.clear()
+
+
+#: Seconds a sweep waits for a Dask scheduler before it refuses the address (distributed's own default is 30 s,
+#: with retries that took a bad address a minute to report); a reachable scheduler answers in milliseconds.
+CONNECT_TIMEOUT_S = 5.0
+#: A scheduler address as ``distributed`` reads it: ``[PROTOCOL://]HOST:PORT``.
+_ADDRESS = re.compile(r"(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})")
+
+
+class SchedulerError(ValueError):
+    """A ``--scheduler`` address that is not one, or where no Dask scheduler answers."""
+
+
+def check_scheduler(address: str, timeout: float | None = None) -> None:
+    """Refuse a scheduler address that is malformed or unreachable, before a sweep does any work.
+
+    The address is read as ``[PROTOCOL://]HOST:PORT``; then a client connects
+    (``timeout`` seconds at most, default :data:`CONNECT_TIMEOUT_S`) and disconnects.
+
+    Raises
+    ------
+    SchedulerError
+        With one line naming the address and why.
+    """
+    match = _ADDRESS.fullmatch(address.strip())
+    if match is None or not 0 < int(match.group(3)) < 65536:
+        raise SchedulerError(f"--scheduler {address!r} is not a scheduler address (tcp://HOST:PORT)")
+    timeout = CONNECT_TIMEOUT_S if timeout is None else timeout
+    try:
+        import distributed
+    except ImportError:
+        raise SchedulerError("the Dask executor needs the dask extra: pip install 'nlhinf[dask]'") from None
+    try:
+        client = distributed.Client(address.strip(), timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SchedulerError(f"no Dask scheduler answers at {address} within {timeout:g} s ({why})") from None
+    client.close()
 
 
 #: The pool whose initialisation this Dask worker process has run last (a worker holds one sweep's state).

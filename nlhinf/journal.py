@@ -21,9 +21,10 @@ import fcntl
 import json
 import math
 import os
-import shutil
+import re
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
+from glob import escape as glob_escape
 from pathlib import Path
 from typing import Any
 
@@ -40,19 +41,16 @@ __all__ = [
     "strict_json",
 ]
 
-#: Names under a results folder that a sweep writes (``--overwrite`` removes these and nothing else).
-OUTPUTS = (
-    "runs",
-    "runs.jsonl",
-    "summary.json",
-    "summary.csv",
-    "report.md",
-    "robustness",
-    "robustness.json",
-    "summary.md",
-)
-#: Figures a sweep or a robustness profile writes into its folder (removed by ``overwrite``).
-FIGURES = ("*-errors.png", "*-ratios.png", "*-sensitivity.png", "robustness-*.png")
+#: Files at the top of a results folder that a sweep or a robustness profile writes (``--overwrite`` removes
+#: these, the figures of the scenarios its journal names, and the recordings under ``runs/``; nothing else).
+OUTPUTS = ("runs.jsonl", "summary.json", "summary.csv", "report.md", "robustness.json", "summary.md")
+#: Figures a sweep or a robustness profile writes, by scenario name (``{}``): removed by ``overwrite`` for the
+#: scenarios that the folder's journal and summaries name, so that a user's ``fig-errors.png`` survives.
+FIGURES = ("{}-errors.png", "{}-ratios.png", "{}-sensitivity.png", "robustness-{}-*.png")
+#: A recording's name under ``runs/SCENARIO/`` (:meth:`ResultsFolder.recording`).
+RECORDING = re.compile(r"[^/]+-seed[0-9]{4,}\.mcap")
+#: The file that marks a folder as one nlhinf created: only such a folder is written into or overwritten.
+MARKER = ".nlhinf-results"
 PARTIAL = ".partial"
 
 
@@ -203,8 +201,112 @@ class Journal:
         return out
 
 
+def _try_lock(fd: int) -> bool:
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        return False
+    return True
+
+
+def _holder(fd: int) -> str:
+    return os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+
+
+def _check_free(lock: Path, folder: Path) -> None:
+    """Refuse a folder whose lock another live sweep holds (tried and let go at once)."""
+    try:
+        fd = os.open(lock, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        if not _try_lock(fd):
+            raise ResultsFolderError(f"results folder {folder} is in use by another sweep (pid {_holder(fd)})")
+        fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
+
+
+def _clear_outputs(folder: Path) -> None:
+    """Remove what a sweep or profile wrote at the top of ``folder`` and its recordings (nothing else)."""
+    names = _scenario_names(folder)
+    for pattern in [p.format(glob_escape(n)) for n in names for p in FIGURES]:
+        for png in folder.glob(pattern):
+            if png.is_file() and not png.is_symlink():
+                png.unlink()
+    for name in OUTPUTS:
+        p = folder / name
+        if p.is_file() or p.is_symlink():
+            p.unlink()
+    runs = folder / "runs"
+    if runs.is_dir() and not runs.is_symlink():
+        for sub in [p for p in runs.iterdir() if p.is_dir() and not p.is_symlink()]:
+            for f in sub.iterdir():
+                if f.is_file() and (RECORDING.fullmatch(f.name) or f.name.endswith(PARTIAL)):
+                    f.unlink()
+            with contextlib.suppress(OSError):
+                sub.rmdir()
+        with contextlib.suppress(OSError):
+            runs.rmdir()
+
+
+def _is_ours(folder: Path) -> bool:
+    """Whether nlhinf may write into ``folder``: absent or empty, marked (:data:`MARKER`, or the lock of a
+    folder an earlier version made), or holding only such folders (``R/robustness`` above its profiles)."""
+    if not folder.exists():
+        return True
+    if folder.is_symlink() or not folder.is_dir():
+        return False
+    if (folder / MARKER).is_file() or (folder / ResultsFolder.LOCK).is_file():
+        return True
+    return all(p.is_dir() and not p.is_symlink() and _is_ours(p) for p in folder.iterdir())
+
+
+def _scenario_names(folder: Path) -> set[str]:
+    """The scenarios a results folder's journal and summaries name (whose figures ``overwrite`` removes)."""
+    names = {job.scenario for job in Journal(folder / "runs.jsonl").read()}
+    for name, key in (("summary.json", "seeds"), ("robustness.json", "scenario")):
+        with contextlib.suppress(OSError, ValueError, TypeError, AttributeError):
+            value = json.loads((folder / name).read_text()).get(key)
+            names.update(value if isinstance(value, dict) else [value] if isinstance(value, str) else [])
+    return {n for n in names if isinstance(n, str) and n and "/" not in n}
+
+
+def _nested(folder: Path) -> list[Path]:
+    """The results folders under ``folder`` that its overwrite clears: ``robustness/`` and its profiles.
+
+    Raises
+    ------
+    ResultsFolderError
+        If ``runs/`` or ``robustness/`` (or a folder in it) is a symbolic link: an overwrite never follows one.
+    """
+    found = []
+    for name in ("runs", "robustness"):
+        p = folder / name
+        if p.is_symlink():
+            raise ResultsFolderError(f"{p} is a symbolic link: --overwrite does not follow it (remove the link)")
+    rob = folder / "robustness"
+    if rob.is_dir():
+        if (rob / MARKER).is_file() or (rob / ResultsFolder.LOCK).is_file():  # a profile of its own
+            found.append(rob)
+        for p in sorted(rob.iterdir()):
+            if p.is_symlink() and p.is_dir():
+                raise ResultsFolderError(f"{p} is a symbolic link: --overwrite does not follow it (remove the link)")
+            if p.is_dir() and _is_ours(p):
+                found.append(p)
+    return found
+
+
 class ResultsFolder:
     """A results folder owned by this process for the time of a sweep (module docstring).
+
+    nlhinf writes only into a folder it created: absent or empty, it is
+    created and marked (:data:`MARKER`); a non-empty folder without the mark
+    is refused, whatever the mode. ``overwrite`` removes only what a sweep or
+    a profile writes (:data:`OUTPUTS`, the recordings under ``runs/``, the
+    figures of the scenarios the folder names, and the same in the profiles
+    under ``robustness/``), after checking that no other sweep holds one of
+    those folders; a file of the user's among them stays where it is.
 
     Parameters
     ----------
@@ -216,45 +318,94 @@ class ResultsFolder:
     Raises
     ------
     ResultsFolderError
-        If the folder cannot be written, is locked by another live sweep, or
-        already holds a sweep and ``mode`` is ``"new"``.
+        If the path is empty, the folder cannot be written, is not nlhinf's,
+        is locked by another live sweep (or, to overwrite, a nested one is),
+        or already holds a sweep and ``mode`` is ``"new"``.
     """
 
     LOCK = ".nlhinf.lock"
 
     def __init__(self, path: str | os.PathLike, mode: str = "new") -> None:
-        self.path = Path(path)
+        self.path = self.check(path, mode)
         try:
             self.path.mkdir(parents=True, exist_ok=True)
             self._lock = os.open(self.path / self.LOCK, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise ResultsFolderError(f"cannot write to output directory {self.path}: {exc.strerror}") from None
-        try:
-            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            holder = os.pread(self._lock, 32, 0).decode(errors="replace").strip() or "unknown"
+        if not _try_lock(self._lock):
+            holder = _holder(self._lock)
             os.close(self._lock)
             raise ResultsFolderError(f"results folder {self.path} is in use by another sweep (pid {holder})") from None
         os.ftruncate(self._lock, 0)
         os.pwrite(self._lock, f"{os.getpid()}\n".encode(), 0)
         self.journal = Journal(self.path / "runs.jsonl")
-        holds = any((self.path / name).exists() for name in ("runs.jsonl", "summary.json"))
-        if mode == "new" and holds:
+        try:
+            self.check(self.path, mode, held=True)  # again, under the lock: the folder is ours alone from here on
+            (self.path / MARKER).touch()
+            if mode == "overwrite":
+                self._clear()
+        except BaseException:
             self.release()
-            raise ResultsFolderError(
-                f"results folder {self.path} already holds a sweep: --resume continues it, --overwrite replaces it"
-            )
-        if mode == "overwrite":
-            for name in OUTPUTS:
-                p = self.path / name
-                if p.is_dir():
-                    shutil.rmtree(p)
-                elif p.exists():
-                    p.unlink()
-            for pattern in FIGURES:
-                for png in self.path.glob(pattern):
-                    png.unlink()
+            raise
         self.remove_partials()
+
+    @classmethod
+    def check(cls, path: str | os.PathLike, mode: str = "new", *, held: bool = False) -> Path:
+        """Refuse, creating and removing nothing, what the constructor would refuse; the folder's path.
+
+        Called before a sweep's other input is validated, and again by the
+        constructor once it holds the folder's lock (``held``).
+        """
+        if not str(path):
+            raise ResultsFolderError("the output directory is an empty string: name a folder (--out results)")
+        folder = Path(path)
+        if folder.exists() and not folder.is_dir():
+            raise ResultsFolderError(f"output directory {folder} is not a directory")
+        if not _is_ours(folder):
+            raise ResultsFolderError(
+                f"output directory {folder} is not empty and was not made by nlhinf (no {MARKER}): "
+                "give a new or empty folder"
+            )
+        if folder.is_dir():
+            lock = folder / cls.LOCK
+            if lock.is_file() and not held:
+                _check_free(lock, folder)
+            if mode == "new" and any((folder / name).exists() for name in ("runs.jsonl", "summary.json")):
+                raise ResultsFolderError(
+                    f"results folder {folder} already holds a sweep: --resume continues it, --overwrite replaces it"
+                )
+            if mode == "overwrite":
+                for nested in _nested(folder):
+                    if (nested / cls.LOCK).is_file():
+                        _check_free(nested / cls.LOCK, nested)
+        return folder
+
+    def _clear(self) -> None:
+        """Remove the outputs of the folder and of its nested profiles, each one's lock held meanwhile."""
+        nested = _nested(self.path)
+        locks = []
+        try:
+            for folder in nested:
+                lock = folder / self.LOCK
+                if lock.is_file():
+                    fd = os.open(lock, os.O_RDWR)
+                    locks.append(fd)
+                    if not _try_lock(fd):
+                        raise ResultsFolderError(
+                            f"results folder {folder} is in use by another sweep (pid {_holder(fd)})"
+                        )
+            for folder in reversed(nested):  # the profiles first, then robustness/ itself
+                _clear_outputs(folder)
+                for name in (self.LOCK, MARKER):
+                    (folder / name).unlink(missing_ok=True)
+                with contextlib.suppress(OSError):
+                    folder.rmdir()  # only if empty: a user's file keeps its folder
+            with contextlib.suppress(OSError):
+                (self.path / "robustness").rmdir()
+            _clear_outputs(self.path)
+        finally:
+            for fd in locks:
+                os.close(fd)
 
     def remove_partials(self) -> int:
         """Delete the temporary files that dead processes left (we hold the lock: nobody else writes here)."""
@@ -270,7 +421,7 @@ class ResultsFolder:
         yield from self.path.glob(f"*{PARTIAL}")
         yield from self.path.glob(f".*{PARTIAL}")
         runs = self.path / "runs"
-        if runs.is_dir():
+        if runs.is_dir() and not runs.is_symlink():
             yield from runs.rglob(f"*{PARTIAL}")
 
     def recording(self, job: Job) -> Path:

@@ -1,0 +1,207 @@
+"""Results folders: nothing is created or removed before the input is validated, and ``--overwrite`` removes
+only what nlhinf wrote (issue 18: D1, D2, D3, C5, C8, K5, K8, the bad --controllers that created --out)."""
+
+import fcntl
+import json
+import os
+
+import pytest
+
+from nlhinf.cli import main
+from nlhinf.journal import MARKER, ResultsFolder, ResultsFolderError
+
+#: two_link cut to 0.3 s: a sweep of a few runs in well under a second of loop time (benches here skip its
+#: inherited [robustness] table).
+SHORT = 'base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n'
+FAST = ["--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
+
+
+def _short(tmp_path, text=SHORT, name="short.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def _one_line(capsys, *fragments):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("nlhinf: error: "), err
+    for f in fragments:
+        assert f in err[0], err[0]
+
+
+def _tree(folder):
+    """Every path under ``folder`` with the bytes of each file: what a refused command must leave unchanged."""
+    return {
+        str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None for p in sorted(folder.rglob("*"))
+    }
+
+
+@pytest.fixture
+def old_sweep(tmp_path):
+    """A finished one-seed sweep of the short scenario in tmp_path/old (summary, report, journal, recordings)."""
+    out = tmp_path / "old"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST[:3], "--no-robustness", "--workers", "1"]) == 0
+    assert (out / "summary.json").is_file() and list((out / "runs").rglob("*.mcap"))
+    return out
+
+
+@pytest.mark.parametrize(
+    "extra, fragments",
+    [
+        (["--controllers", "nlpidd"], ("unknown controller 'nlpidd'",)),
+        (["--controllers", "pid,pid"], ("names pid twice",)),
+        (["--controllers", ","], ("empty name",)),
+        (["--controllers", "/nowhere/plugin.py:Ctl"], ("plugin",)),
+        (["--executor", "dask", "--scheduler", "not a url"], ("not a scheduler address",)),
+        (["--scheduler", "tcp://127.0.0.1:1"], ("--scheduler needs --executor dask",)),
+    ],
+)
+def test_overwrite_keeps_the_previous_sweep_when_the_rest_of_the_input_is_refused(
+    old_sweep, tmp_path, capsys, extra, fragments
+):
+    before = _tree(old_sweep)
+    capsys.readouterr()
+    code = main(["bench", _short(tmp_path), "--out", str(old_sweep), "--overwrite", *FAST, *extra])
+    assert code == 2
+    _one_line(capsys, *fragments)
+    assert _tree(old_sweep) == before
+
+
+def test_overwrite_keeps_the_previous_sweep_when_the_design_check_refuses_the_scenario(old_sweep, tmp_path, capsys):
+    before = _tree(old_sweep)
+    unstable = _short(tmp_path, SHORT + "[weights]\nR = 1e-6\n", "unstable.toml")
+    capsys.readouterr()
+    assert main(["bench", unstable, "--out", str(old_sweep), "--overwrite", *FAST]) == 2
+    _one_line(capsys, "predicted unstable")
+    assert _tree(old_sweep) == before
+
+
+def test_robustness_overwrite_keeps_the_previous_profile_when_the_input_is_refused(tmp_path, capsys):
+    out = tmp_path / "profile"
+    args = ["robustness", _short(tmp_path), "--axis", "delay=0,1", "--seeds", "1", "--workers", "1", "--out", str(out)]
+    assert main([*args, "--controllers", "pid"]) == 0
+    before = _tree(out)
+    assert "robustness.json" in before and MARKER in before
+    capsys.readouterr()
+    assert main([*args, "--overwrite", "--controllers", "nlpidd"]) == 2
+    _one_line(capsys, "unknown controller 'nlpidd'")
+    assert _tree(out) == before
+
+
+@pytest.mark.parametrize("controllers", ["nlpidd", "pid,pid", ","])
+def test_a_refused_controller_list_creates_no_output_folder(tmp_path, capsys, controllers):
+    out = tmp_path / "never"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST, "--controllers", controllers]) == 2
+    assert not out.exists()
+
+
+def test_a_scheduler_that_does_not_answer_is_refused_before_any_run(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("distributed")
+    import nlhinf.executor
+
+    monkeypatch.setattr(nlhinf.executor, "CONNECT_TIMEOUT_S", 1.0)
+    out = tmp_path / "never"
+    args = ["bench", _short(tmp_path), "--out", str(out), *FAST, "--executor", "dask"]
+    assert main([*args, "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    _one_line(capsys, "no Dask scheduler answers at tcp://127.0.0.1:1 within 1 s")
+    assert not out.exists()
+
+
+def test_an_empty_out_is_refused_not_the_current_directory(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    scenario = _short(tmp_path)
+    before = _tree(tmp_path)
+    for command in (["bench", scenario, *FAST], ["robustness", scenario, "--axis", "delay=0,1"]):
+        with pytest.raises(SystemExit) as exit_:
+            main([*command, "--out", ""])
+        assert exit_.value.code == 2
+        _one_line(capsys, "--out", "empty output directory")
+    with pytest.raises(ResultsFolderError, match="empty string"):
+        ResultsFolder("")
+    assert _tree(tmp_path) == before
+
+
+def test_a_users_folder_without_the_marker_is_refused_and_left_as_it_was(tmp_path, capsys):
+    """A fresh sweep, --resume and --overwrite all refuse a non-empty folder nlhinf did not make."""
+    mine = tmp_path / "mine"
+    (mine / "runs").mkdir(parents=True)
+    (mine / "report.md").write_text("my report")
+    (mine / "summary.csv").write_text("a,b\n1,2\n")
+    (mine / "runs" / "notes.txt").write_text("notes")
+    (mine / "fig-errors.png").write_bytes(b"png")
+    before = _tree(mine)
+    for flag in ([], ["--resume"], ["--overwrite"]):
+        capsys.readouterr()
+        assert main(["bench", _short(tmp_path), "--out", str(mine), *FAST, *flag]) == 2
+        _one_line(capsys, f"output directory {mine} is not empty and was not made by nlhinf")
+        assert _tree(mine) == before
+
+
+def test_overwrite_removes_what_nlhinf_wrote_and_keeps_the_users_files_in_the_folder(old_sweep, tmp_path):
+    """The user's files beside and inside runs/ and robustness/ survive; the old recordings and figures go."""
+    (old_sweep / "runs" / "notes.txt").write_text("notes")
+    (old_sweep / "runs" / "short" / "keep.txt").write_text("kept")
+    (old_sweep / "robustness").mkdir()
+    (old_sweep / "robustness" / "thesis.tex").write_text("thesis")
+    (old_sweep / "fig-errors.png").write_bytes(b"mine")
+    (old_sweep / "short-errors.png").write_bytes(b"old figure")  # the sweep's own, by its scenario's name
+    old_mcaps = sorted((old_sweep / "runs").rglob("*.mcap"))
+    other = _short(tmp_path, SHORT.replace('name = "short"', 'name = "other"'), "other.toml")
+    assert main(["bench", other, "--out", str(old_sweep), "--overwrite", *FAST]) == 0
+    for name, text in (
+        ("runs/notes.txt", "notes"),
+        ("runs/short/keep.txt", "kept"),
+        ("robustness/thesis.tex", "thesis"),
+        ("fig-errors.png", "mine"),
+    ):
+        assert (old_sweep / name).read_text() == text, name
+    assert not [p for p in old_mcaps if p.exists()]  # --no-record: the new sweep recorded nothing
+    assert not (old_sweep / "short-errors.png").exists() and (old_sweep / "other-errors.png").is_file()
+    assert {r["scenario"] for r in json.loads((old_sweep / "summary.json").read_text())["runs"]} == {"other"}
+
+
+def test_overwrite_refuses_a_runs_folder_that_is_a_symbolic_link(old_sweep, tmp_path, capsys):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "precious.mcap").write_bytes(b"data")
+    for p in sorted((old_sweep / "runs").rglob("*"), reverse=True):
+        p.unlink() if p.is_file() else p.rmdir()
+    (old_sweep / "runs").rmdir()
+    (old_sweep / "runs").symlink_to(elsewhere)
+    before = _tree(old_sweep)
+    capsys.readouterr()
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), "--overwrite", *FAST]) == 2
+    _one_line(capsys, "is a symbolic link")
+    assert (elsewhere / "precious.mcap").read_bytes() == b"data" and _tree(old_sweep) == before
+
+
+def test_overwrite_refuses_while_a_nested_profile_is_being_written(old_sweep, tmp_path, capsys):
+    """bench --overwrite --out R while robustness --out R/robustness holds its lock: the profile's journal and
+    lock stay."""
+    live = old_sweep / "robustness"
+    with ResultsFolder(live, "new") as profile:
+        (live / "runs.jsonl").write_text("")
+        before = _tree(old_sweep)
+        capsys.readouterr()
+        assert main(["bench", _short(tmp_path), "--out", str(old_sweep), "--overwrite", *FAST]) == 2
+        _one_line(capsys, f"results folder {live} is in use by another sweep (pid {os.getpid()})")
+        assert _tree(old_sweep) == before
+        # the refusing process let go of the lock it tried
+        fd = os.open(live / ResultsFolder.LOCK, os.O_RDONLY)
+        with pytest.raises(BlockingIOError):
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.close(fd)
+        assert profile.path == live
+
+
+def test_the_profiles_of_a_bench_are_cleared_with_it_and_the_default_paths_combine(tmp_path):
+    """robustness --out R/robustness beside bench --out R (the default paths): both may be written and overwritten."""
+    out = tmp_path / "R"
+    scenario = _short(tmp_path)
+    rob = ["robustness", scenario, "--axis", "delay=0,1", "--seeds", "1", "--workers", "1", "--controllers", "pid"]
+    assert main([*rob, "--out", str(out / "robustness")]) == 0
+    assert main(["bench", scenario, "--out", str(out), *FAST]) == 0
+    assert (out / "robustness" / "robustness.json").is_file()
+    (out / "robustness" / "thesis.tex").write_text("thesis")
+    assert main(["bench", scenario, "--out", str(out), "--overwrite", *FAST]) == 0
+    assert sorted(p.name for p in (out / "robustness").iterdir()) == ["thesis.tex"]
