@@ -205,3 +205,60 @@ def test_the_profiles_of_a_bench_are_cleared_with_it_and_the_default_paths_combi
     (out / "robustness" / "thesis.tex").write_text("thesis")
     assert main(["bench", scenario, "--out", str(out), "--overwrite", *FAST]) == 0
     assert sorted(p.name for p in (out / "robustness").iterdir()) == ["thesis.tex"]
+
+
+def _sigterm_self(*args, **kwargs):
+    """What a batch scheduler's SIGTERM does, delivered to this process where the patched function stands."""
+    import signal
+
+    os.kill(os.getpid(), signal.SIGTERM)
+    raise AssertionError("SIGTERM did not interrupt")
+
+
+def test_sigterm_in_the_design_phase_ends_as_ctrl_c_with_a_message_and_creates_nothing(tmp_path, capsys, monkeypatch):
+    import signal
+
+    import nlhinf.design
+
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(nlhinf.design, "prepare", _sigterm_self)
+    out = tmp_path / "never"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST]) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "nlhinf: interrupted"
+    assert not out.exists()
+    assert signal.getsignal(signal.SIGTERM) is before  # main restores the handler it found
+
+
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm", "error"])
+def test_an_interrupted_or_failed_report_still_writes_the_summary_and_a_report_without_plots(
+    tmp_path, capsys, monkeypatch, how
+):
+    """The plots are cut (Ctrl-C, SIGTERM) or raise: summary.json, summary.csv and report.md are written from
+    every run, and summary.json says whether the bench ran to its end."""
+    import nlhinf.plots
+
+    def cut(*args, **kwargs):
+        if how == "ctrl-c":
+            raise KeyboardInterrupt
+        if how == "sigterm":
+            _sigterm_self()
+        raise RuntimeError("injected failure in the plots")
+
+    monkeypatch.setattr(nlhinf.plots, "error_traces", cut)
+    out = tmp_path / "r"
+    code = main(["bench", _short(tmp_path), "--out", str(out), *FAST])
+    assert code == (1 if how == "error" else 130)
+    doc = json.loads((out / "summary.json").read_text())
+    assert len(doc["runs"]) == 4 and {r["status"] for r in doc["runs"]} == {"ok"}
+    assert doc["interrupted"] is (how != "error")
+    assert len((out / "summary.csv").read_text().splitlines()) == 5
+    report = (out / "report.md").read_text()
+    assert "Report without plots" in report and "## Summary" in report and ".png)" not in report
+    if how == "error":
+        assert "injected failure in the plots" in capsys.readouterr().err
+
+
+def test_summary_says_not_interrupted_when_the_bench_ran_to_its_end(tmp_path):
+    out = tmp_path / "r"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST]) == 0
+    assert json.loads((out / "summary.json").read_text())["interrupted"] is False
