@@ -265,9 +265,13 @@ class _Stop:
 
     def __init__(self, inline: bool) -> None:
         self.inline, self.requested, self.critical, self._previous = inline, False, False, {}
+        self.exit_after_filing = False
 
     def __call__(self, signum, frame) -> None:
         if self.requested:
+            if self.critical:  # a recording renamed but not yet journalled: exit once the row is in
+                self.exit_after_filing = True
+                return
             os._exit(130)  # the journal is fsynced run by run: nothing finished is lost
         self.requested = True
         # A run in this process is abandoned where it stands; a finished run being filed is not.
@@ -500,6 +504,8 @@ class _Filer:
                 self.take(result)
         finally:
             self.stop.critical = False
+            if self.stop.exit_after_filing:
+                os._exit(130)  # the second Ctrl-C, deferred until the batch's rows were journalled
 
     def _lost(self, job: Job, died: WorkerDied) -> RunResult:
         return _new_result(job, self.by_name[job.scenario], self.code, str(died))

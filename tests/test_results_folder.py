@@ -31,9 +31,7 @@ def _one_line(capsys, *fragments):
 
 def _tree(folder):
     """Every path under ``folder`` with the bytes of each file: what a refused command must leave unchanged."""
-    return {
-        str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None for p in sorted(folder.rglob("*"))
-    }
+    return {str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None for p in sorted(folder.rglob("*"))}
 
 
 @pytest.fixture
