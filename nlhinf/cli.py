@@ -24,7 +24,7 @@ import numpy as np
 
 from . import __version__
 from .controllers import CONTROLLERS, PluginError, load_entry_points, resolve_controller
-from .executor import SchedulerError
+from .executor import SchedulerError, check_scheduler
 from .journal import ResultsFolder, ResultsFolderError, atomic_write_text, strict_json
 from .metrics import compute_metrics
 from .regression import BaselineError
@@ -365,7 +365,6 @@ def _compare(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     """The benchmark; every input is validated before the results folder is created or overwritten."""
     from .bench import run_sweep
-    from .executor import check_scheduler  # noqa: I001
 
     mode = _mode(args)
     if args.scheduler is not None and args.executor != "dask":
@@ -380,6 +379,9 @@ def _bench(args: argparse.Namespace) -> int:
     scenarios = [load_scenario(n) for n in names]
     controllers = _controllers(args.controllers)
     _validate_sweep(scenarios, controllers, profiles=not args.no_robustness)
+    for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
+        if sc.robustness.axes:
+            ResultsFolder.check(Path(args.out) / "robustness" / sc.name, "resume" if args.resume else mode)
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
 
@@ -745,7 +747,7 @@ def main(argv: list[str] | None = None) -> int:
         return _main(argv)
     finally:
         if main_thread:
-            signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
 def _main(argv: list[str] | None) -> int:

@@ -260,3 +260,15 @@ def test_summary_says_not_interrupted_when_the_bench_ran_to_its_end(tmp_path):
     out = tmp_path / "r"
     assert main(["bench", _short(tmp_path), "--out", str(out), *FAST]) == 0
     assert json.loads((out / "summary.json").read_text())["interrupted"] is False
+
+
+def test_a_profile_folder_the_bench_could_not_write_is_refused_before_the_sweep(old_sweep, tmp_path, capsys):
+    """The short scenario inherits two_link's [robustness]: its profile goes to robustness/short, here a user's."""
+    users = old_sweep / "robustness" / "short"
+    users.mkdir(parents=True)
+    (users / "thesis.tex").write_text("thesis")
+    before = _tree(old_sweep)
+    capsys.readouterr()
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), "--overwrite", *FAST[:4]]) == 2
+    _one_line(capsys, f"output directory {users} is not empty and was not made by nlhinf")
+    assert _tree(old_sweep) == before
