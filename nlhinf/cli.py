@@ -381,6 +381,10 @@ def _robustness(args: argparse.Namespace) -> int:
     ResultsFolder.check(args.out, mode)
     scenario = load_scenario(args.scenario)
     axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
+    names = [a for a, _ in axes]
+    if len(set(names)) < len(names):  # two flags of one axis would file two profiles under one key
+        twice = next(a for i, a in enumerate(names) if a in names[:i])
+        raise ScenarioError(f"--axis {twice} is given twice: give all its levels in one --axis {twice}=V1,V2,...")
     if not axes:
         raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
     controllers = _controllers(args.controllers)

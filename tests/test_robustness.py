@@ -230,6 +230,18 @@ def test_an_axis_level_the_scenario_file_could_not_hold_is_refused_before_any_ru
     assert not out.exists()
 
 
+def test_an_axis_given_twice_is_refused_before_any_run(tmp_path, capsys):
+    from nlhinf.cli import main
+
+    (tmp_path / "short.toml").write_text(SHORT)
+    out = tmp_path / "out"
+    argv = ["robustness", str(tmp_path / "short.toml"), "--axis", "delay=0,1", "--axis", "delay=2", "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == "nlhinf: error: --axis delay is given twice: give all its levels in one --axis delay=V1,V2,...\n"
+    assert not out.exists()
+
+
 @pytest.mark.parametrize(
     "table, fragment",
     [
