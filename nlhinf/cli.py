@@ -550,8 +550,10 @@ def _bench_outputs(
     header = bench_header(command, sweep, args.workers)
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
-    report, failed = None, ""
+    report, failed, nominal = None, "", None
     try:
+        if not sweep.interrupted:
+            nominal = _nominal_sweep(args, scenarios)
         speed_table = None
         if not args.no_speed and not sweep.interrupted:
             from .speed import speed_section
@@ -566,6 +568,7 @@ def _bench_outputs(
             speed=speed_table,
             echo=None if sweep.interrupted else print,
             robustness=robustness,
+            nominal=nominal,
         )
     except KeyboardInterrupt:
         interrupted = True
@@ -578,7 +581,7 @@ def _bench_outputs(
         )
     sweep.interrupted = sweep.interrupted or interrupted
     if report is None:
-        report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn")
+        report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn", nominal)
     write_outputs(sweep, out, report)
     reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
     print(
@@ -590,14 +593,41 @@ def _bench_outputs(
     return 130 if interrupted else 1 if failed else 0
 
 
-def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str) -> str:
+def _nominal_sweep(args, scenarios):
+    """One run of each claim's controllers on the nominal plant of its scenario (the report's nominal column).
+
+    Not journalled: a handful of runs, redone by every bench (``--resume`` too).
+    """
+    from .bench import run_sweep
+    from .report import nominal_plant_scenarios
+
+    variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
+    if not variants:
+        return None
+    print(f"the paper's claims on the nominal plant: one run of {len(variants)} scenarios", file=sys.stderr)
+    nominal = run_sweep(
+        variants,
+        lambda sc: (0,),
+        workers=args.workers,
+        controllers=_controllers(args.controllers),
+        executor=args.executor,
+        scheduler=args.scheduler,
+    )
+    if nominal.interrupted:
+        raise KeyboardInterrupt
+    return nominal
+
+
+def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str, nominal=None) -> str:
     """The report without plots or speed (after a Ctrl-C or a failure in them); its header only, should the
     tables fail too. The summary.json beside it holds every run either way."""
     from .report import bench_report
 
     note = f"\n\n**Report without plots: {why}.**"
     try:
-        return bench_report(sweep, header=header + note, out=Path(), plots=False, robustness=robustness)
+        return bench_report(
+            sweep, header=header + note, out=Path(), plots=False, robustness=robustness, nominal=nominal
+        )
     except Exception as exc:  # noqa: BLE001
         return f"# nlhinf benchmark report\n\n{header}{note}\n\nThe tables failed too: {type(exc).__name__}: {exc}\n"
 

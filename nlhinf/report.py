@@ -27,6 +27,7 @@ from .bench import Sweep
 from .compare import RATIOS, Comparison, format_report, from_sweep, interval_note, median_ci
 from .controllers import CONTROLLERS
 from .data import CLAIMS_DIR
+from .scenario import Scenario
 from .statistics import equivalence_verdict, false_pass_rate, log_spread, median_interval, power
 
 __all__ = [
@@ -41,6 +42,8 @@ __all__ = [
     "evaluate_claim",
     "load_claims",
     "load_rule",
+    "nominal_figure",
+    "nominal_plant_scenarios",
     "summary_table",
     "wilson_interval",
     "win_rate_table",
@@ -213,16 +216,57 @@ def _ratio_verdict(claim: Claim, sweep: Sweep, rule: Rule) -> Verdict:
     return Verdict(claim, figure, mi.n, verdict, mi.coverage, pw, fp)
 
 
+#: The paper's percentages are rounded to 5 points: the nominal plant's ratio agrees within half of that.
+PAPER_ROUNDING = 0.05
+
+
+def nominal_plant_scenarios(scenarios: dict[str, Scenario], claims: list[Claim] | None = None) -> list[Scenario]:
+    """The scenarios of the ratio and failure claims (and their bases) with every plant factor at one.
+
+    ``deviation_scale = 0`` makes each seed's plant the nominal one while the
+    design keeps its box: one seed of these is the paper's own comparison, one
+    plant with the nominal parameters and the scenario's disturbances.
+    """
+    names: list[str] = []
+    for c in claims if claims is not None else load_claims():
+        name = c.scenario
+        while name in scenarios and name not in names and c.kind in ("ratio", "fails"):
+            names.append(name)
+            name = scenarios[name].base or ""
+    return [scenarios[n].replace(uncertainty=dict(deviation_scale=0.0)) for n in names]
+
+
+def nominal_figure(claim: Claim, nominal: Sweep | None) -> str:
+    """The claim on the nominal plant: its ratio against the paper's figure at its rounding, or whether it fails."""
+    if nominal is None or claim.scenario not in nominal.scenarios:
+        return "–"
+    if claim.kind == "fails":
+        k, n = _failed(_pair(nominal, claim.scenario, claim.controller), claim.controller)
+        return "fails" if n and k == n else "does not fail" if n else "–"
+    if claim.kind != "ratio":
+        return "–"
+    ratios = paired_ratio(nominal, claim.scenario, claim.num, claim.den, claim.joint)
+    r = float(ratios[0]) if len(ratios) else np.nan
+    if not np.isfinite(r):
+        return "diverged"
+    agrees = abs(r - claim.paper) <= PAPER_ROUNDING / 2 + 1e-12
+    return f"{r:.3g} ({'=' if agrees else '≠'} {claim.paper:g} at ±{PAPER_ROUNDING / 2:g})"
+
+
 def _percent(x: float) -> str:
     return f"{x:.0%}" if np.isfinite(x) else "–"
 
 
-def verdict_table(sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None) -> str:
+def verdict_table(
+    sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None, nominal: Sweep | None = None
+) -> str:
     """Markdown table of the paper's claims that this sweep tests, under the equivalence ``rule``.
 
     Columns: the paper's figure and the rule's band, this sweep's median with
     its order-statistic interval and that interval's achieved coverage, the
-    rule's power at the observed spread and its false-pass rate, the verdict.
+    rule's power at the observed spread and its false-pass rate, the verdict,
+    and the claim on the nominal plant (``nominal``: a sweep of
+    :func:`nominal_plant_scenarios`, one seed).
     """
     rule = rule or load_rule()
     rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep, rule))]
@@ -230,8 +274,8 @@ def verdict_table(sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | 
         return ""
     lines = [
         "| claim of the paper (section) | paper (band) | this benchmark: median (interval) | coverage | power "
-        "| false pass | verdict | why |",
-        "|---|---|---|---|---|---|---|---|",
+        "| false pass | verdict | nominal plant | why |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for v in rows:
         c = v.claim
@@ -246,7 +290,7 @@ def verdict_table(sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | 
             else f"(differs from the committed results' verdict, {c.expect!r})"
         )
         cells = " | ".join((paper, v.figure, _percent(v.coverage), _percent(v.power), _percent(v.false_pass)))
-        lines.append(f"| {c.claim} ({c.section}) | {cells} | **{v.verdict}** | {why} |")
+        lines.append(f"| {c.claim} ({c.section}) | {cells} | **{v.verdict}** | {nominal_figure(c, nominal)} | {why} |")
     return "\n".join(lines)
 
 
@@ -486,14 +530,15 @@ def _rule_text(rule: Rule) -> str:
         f"reaches one); *inconclusive* otherwise; *too few seeds* below {rule.min_seeds}. *power*: the probability "
         "that the rule says *reproduced* if the population's median ratio were the paper's figure, at the observed "
         "spread of the log-ratios and this many seeds; *false pass*: the same at the band's ends "
-        "(`nlhinf.statistics`, exact)."
+        "(`nlhinf.statistics`, exact). *nominal plant*: the same ratio on the one plant whose every parameter is "
+        "nominal, as the paper simulated it, against the paper's figure at its rounding (± 0.025)."
     )
 
 
-def _opening(sweep: Sweep, robustness: dict[str, str] | None) -> list[str]:
+def _opening(sweep: Sweep, robustness: dict[str, str] | None, nominal: Sweep | None = None) -> list[str]:
     """The report's first sections: the verdicts, the robustness summaries, the summary, the ablations, failures."""
     sections: list[str] = []
-    verdicts = verdict_table(sweep)
+    verdicts = verdict_table(sweep, nominal=nominal)
     if verdicts:
         sections += [
             "## Verdicts on the paper's claims",
@@ -648,6 +693,7 @@ def bench_report(
     speed: str | None = None,
     echo: Callable[[str], None] | None = None,
     robustness: dict[str, str] | None = None,
+    nominal: Sweep | None = None,
 ) -> str:
     """The whole report.md text (and its PNG plots under ``out``) for a sweep.
 
@@ -663,8 +709,10 @@ def bench_report(
         Receives each scenario's tables as they are made (the CLI prints them).
     robustness : dict of str to str, optional
         Robustness summaries by scenario (:func:`nlhinf.robustness.summary_section`), set near the top.
+    nominal : Sweep, optional
+        One seed of :func:`nominal_plant_scenarios`: the verdict table's nominal-plant column.
     """
-    sections = ["# nlhinf benchmark report", "", header, "", *_opening(sweep, robustness)]
+    sections = ["# nlhinf benchmark report", "", header, "", *_opening(sweep, robustness, nominal)]
     for name, sc in sweep.scenarios.items():
         comp = from_sweep(sweep, name)
         ranked = sensitivity_ranking(comp)

@@ -262,3 +262,58 @@ def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp
     image = imread(png)
     # at most 9 inches at 110 dpi: readable on a laptop screen
     assert image.shape[1] <= 990 and image.shape[0] == round(3.4 * 110)
+
+
+def test_the_nominal_plant_scenarios_are_the_claims_scenarios_and_bases_with_every_factor_one():
+    from nlhinf.report import nominal_plant_scenarios
+
+    names = ("two_link", "two_link_paper", "two_link_paper_computed", "two_link_paper_bounds")
+    scenarios = {n: load_scenario(n) for n in names}
+    got = nominal_plant_scenarios(scenarios)
+    # the claims name two_link_paper, two_link and two_link_paper_computed (whose base is two_link_paper);
+    # two_link_paper_bounds is named by no claim
+    assert [sc.name for sc in got] == ["two_link_paper", "two_link", "two_link_paper_computed"]
+    for sc in got:
+        assert set(sc.factors(0).values()) == {1.0} and set(sc.factors(7).values()) == {1.0}
+        assert sc.uncertainty.fraction == scenarios[sc.name].uncertainty.fraction  # the design keeps its box
+
+
+@pytest.mark.parametrize("ratio, text", [(0.36, "0.36 (= 0.35 at ±0.025)"), (0.38, "0.38 (≠ 0.35 at ±0.025)")])
+def test_the_nominal_figure_is_the_one_plants_ratio_against_the_papers_rounding(ratio, text):
+    from nlhinf.report import nominal_figure
+
+    nominal = _hand_sweep([ratio])
+    assert nominal_figure(_claim(scenario="two_link"), nominal) == text
+    assert nominal_figure(_claim(scenario="rm10"), nominal) == "–"  # not in the nominal sweep
+    diverged = _hand_sweep([ratio], diverged={("nlpid", 0)})
+    assert nominal_figure(_claim(scenario="two_link"), diverged) == "diverged"
+
+
+def test_the_verdict_table_carries_the_nominal_plant_column():
+    from nlhinf.report import verdict_table
+
+    table = verdict_table(_hand_sweep(EVEN), [_claim(scenario="two_link")], nominal=_hand_sweep([0.36]))
+    header, _, row = table.splitlines()
+    assert header.split("|")[8].strip() == "nominal plant"
+    assert row.split("|")[8].strip() == "0.36 (= 0.35 at ±0.025)"
+    assert row.split("|")[7].strip() == "**reproduced**"
+
+
+def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nominal_plant():
+    import argparse
+
+    from nlhinf.cli import _nominal_sweep
+    from nlhinf.journal import strict_json
+    from nlhinf.metrics import compute_metrics
+    from nlhinf.sim import simulate
+
+    short = load_scenario("two_link").replace(timing=dict(duration=0.3), disturbances=())
+    args = argparse.Namespace(workers=1, controllers="pid,nlpid", executor="local", scheduler=None)
+    nominal = _nominal_sweep(args, [short])
+    assert nominal.seeds == {"two_link": (0,)}
+    assert {(r.controller, r.seed) for r in nominal.rows} == {("pid", 0), ("nlpid", 0)}
+    sc = nominal.scenarios["two_link"]
+    assert set(sc.factors(0).values()) == {1.0}
+    run = next(r for r in nominal.rows if r.controller == "nlpid")
+    alone = compute_metrics(simulate(scenario=sc, controller="nlpid", seed=0, design=nominal.designs["two_link"]))
+    assert run.metrics == strict_json(alone)  # as filed: NaN (no disturbance) as None
