@@ -38,7 +38,7 @@ from pathlib import Path
 
 from . import __version__
 from .boundary_layer import LayerVerdict, predicted_layer
-from .controllers import CONTROLLERS, Design, plugin_sources, resolve_controller
+from .controllers import CONTROLLERS, Design, controller_code, plugin_sources, resolve_controller
 from .design import prepare
 from .executor import DaskPool, LocalPool, WorkerDied
 from .journal import PARTIAL, Job, ResultsFolder, RunResult, atomic_write_text, code_version, strict_json
@@ -68,8 +68,16 @@ class Sweep:
 
     @property
     def traces(self) -> dict[tuple[str, str], dict]:
-        """(scenario, controller) -> decimated error trace of the scenario's first seed, for the plots."""
-        return {(r.scenario, r.controller): r.trace for r in self.rows if r.trace is not None}
+        """(scenario, controller) -> decimated error trace of the scenario's first seed, for the plots.
+
+        Only that seed's: a resumed journal may hold the traces of another sweep's first seed.
+        """
+        first = {name: s[0] for name, s in self.seeds.items() if s}
+        return {
+            (r.scenario, r.controller): r.trace
+            for r in self.rows
+            if r.trace is not None and r.seed == first.get(r.scenario)
+        }
 
     @property
     def failed(self) -> list[RunResult]:
@@ -114,7 +122,7 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
         "version": __version__,
         "git_revision": _worker.get("git", "unknown"),
         "scenario_hash": scenario.content_hash,
-        "code": _worker.get("code", ""),
+        "code": controller_code(_worker.get("code", ""), controller),
         "diverged": tape.diverged,
         "diverged_reason": tape.reason,
         "diverged_time": tape.diverged_time,
@@ -134,6 +142,7 @@ def _file(job: Job, tmp: str | None, scenario: Scenario, design: Design, tape, r
     if tmp is not None:
         write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
         result.mcap = tmp
+        result.mcap_sha256, result.messages = _recording_digest(tmp)  # what --resume checks it against
     if job.seed == _worker["trace_seeds"].get(job.scenario):
         result.trace = strict_json({"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]})
     result.status = "diverged" if tape.diverged else "ok"
@@ -147,7 +156,7 @@ def _new_result(job: Job, scenario: Scenario, code: str | None = None, error: st
         job.seed,
         "error",
         scenario_hash=scenario.content_hash,
-        code=_worker["code"] if code is None else code,
+        code=controller_code(_worker["code"] if code is None else code, job.controller),
         error=error,
     )
 
@@ -285,11 +294,46 @@ class _Stop:
             signal.signal(sig, handler)
 
 
-def _reusable(result: RunResult | None, scenario: Scenario, code: str, folder: ResultsFolder | None) -> bool:
-    """A journal row that stands for this job: same scenario content and code, and its recording if one is kept."""
-    if result is None or not result.finished or result.scenario_hash != scenario.content_hash or result.code != code:
+def _reusable(
+    result: RunResult | None, scenario: Scenario, code: str, folder: ResultsFolder | None, trace: bool = False
+) -> bool:
+    """A journal row that stands for this job: same scenario content and code (the plugin's source included),
+    its recording intact if the sweep records the job (``folder`` given), its trace if the job is the
+    scenario's plotted seed (``trace``)."""
+    if result is None or not result.finished or result.scenario_hash != scenario.content_hash:
         return False
-    return folder is None or (folder.path / result.mcap).is_file()
+    if result.code != controller_code(code, result.controller) or (trace and result.trace is None):
+        return False
+    return folder is None or _recording_intact(folder.path, result)
+
+
+def _recording_intact(root: Path, result: RunResult) -> bool:
+    """Whether a row's recording is the file that was filed with it: same bytes (SHA-256), and a complete
+    MCAP whose summary counts the row's messages (a run without a recording has none to reuse)."""
+    if result.mcap is None or result.messages is None or result.mcap_sha256 is None:
+        return False
+    path = root / result.mcap
+    try:
+        return path.is_file() and _recording_digest(path) == (result.mcap_sha256, result.messages)
+    except Exception:  # unreadable, truncated or not an MCAP: the run is redone
+        return False
+
+
+def _recording_digest(path: str | os.PathLike) -> tuple[str, int]:
+    """SHA-256 of a recording's bytes and the message count of its summary (raises if it has none)."""
+    import hashlib
+
+    from mcap.reader import make_reader
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+        f.seek(0)
+        summary = make_reader(f).get_summary()
+    if summary is None or summary.statistics is None:
+        raise ValueError(f"{path}: an MCAP without its summary")
+    return h.hexdigest(), int(summary.statistics.message_count)
 
 
 def run_sweep(
@@ -378,10 +422,10 @@ def run_sweep(
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
     code = code_version()
     recorded = _recorded(seed_lists, record)
-    results = _reused(folder, jobs, by_name, code, recorded) if resume and folder is not None else {}
+    trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
+    results = _reused(folder, jobs, by_name, code, recorded, trace_seeds) if resume and folder is not None else {}
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
-    trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
     init_args = (by_name, designs, trace_seeds, code, plugin_sources(sorted({j.controller for j in jobs})))
     n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
     filer = _Filer(folder, recorded, results, _Progress(len(todo), progress), by_name, code)
@@ -399,15 +443,16 @@ def run_sweep(
 
 
 def _reused(
-    folder: ResultsFolder, jobs: list[Job], by_name: dict[str, Scenario], code: str, recorded: set
+    folder: ResultsFolder, jobs: list[Job], by_name: dict[str, Scenario], code: str, recorded: set, trace_seeds: dict
 ) -> dict[Job, RunResult]:
-    """The journalled runs of ``folder`` that ``--resume`` keeps: same scenario content and code, and
-    their recording intact where the sweep records them (:func:`_reusable`)."""
+    """The journalled runs of ``folder`` that ``--resume`` keeps: same scenario content and code, their
+    recording intact where the sweep records them and their trace on the plotted seed (:func:`_reusable`)."""
     previous = folder.journal.read()
     kept = {}
     for job in jobs:
         keeps = (job.scenario, job.seed) in recorded
-        if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
+        plotted = job.seed == trace_seeds.get(job.scenario)
+        if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None, plotted):
             kept[job] = previous[job]
     return kept
 
@@ -514,7 +559,7 @@ class _Filer:
                 result.mcap = str(final.relative_to(folder.path))
             else:
                 Path(result.mcap).unlink(missing_ok=True)
-                result.mcap = None
+                result.mcap = result.mcap_sha256 = result.messages = None
         if folder is not None:
             folder.journal.append(result)
         self.results[result.job] = result

@@ -52,8 +52,10 @@ __all__ = [
     "Design",
     "DesignError",
     "PluginError",
+    "controller_code",
     "register",
     "resolve_controller",
+    "source_digest",
     "solve_lyapunov",
     "error_chain",
     "solve_error_lyapunov_stack",
@@ -83,10 +85,48 @@ def register(cls: type[Controller]) -> type[Controller]:
     if not isinstance(getattr(cls, "label", None), str):
         cls.label = name
     known = CONTROLLERS.get(name)
-    if known is not None and known is not cls and known.__qualname__ != cls.__qualname__:
-        raise PluginError(f"two controllers are named {name!r}: {known.__qualname__} and {cls.__qualname__}")
+    # The same class loaded twice (one file as a path and as a module) may register again; any other class of
+    # the same name, the built-ins' included, is refused: it would file its runs under the other's name.
+    if known is not None and known is not cls and _where(known) != _where(cls):
+        raise PluginError(
+            f"two controllers are named {name!r}: {_where(known)[1]} in {_where(known)[0]} "
+            f"and {_where(cls)[1]} in {_where(cls)[0]}"
+        )
+    if not cls.__module__.startswith(f"{__package__}."):  # the package's own source is in its code version
+        cls._digest = source_digest(cls)
     CONTROLLERS[name] = cls
     return cls
+
+
+def _source_file(cls: type) -> Path | None:
+    path = getattr(sys.modules.get(cls.__module__), "__file__", None)
+    return Path(path).resolve() if path else None
+
+
+def _where(cls: type) -> tuple[str, str]:
+    """(source file or module, qualified name) of a class: what tells two controller classes apart."""
+    path = _source_file(cls)
+    return (str(path) if path is not None else cls.__module__), cls.__qualname__
+
+
+def source_digest(cls: type) -> str:
+    """Hash of the source file of a controller class's module (its runs' code key, with the package's).
+
+    Taken when the class registers, so it is the source that runs. Only the module that defines the
+    class is covered: a plugin spread over several files is rerun for a change to that one.
+    """
+    path = _source_file(cls)
+    try:
+        data = path.read_bytes() if path is not None else cls.__module__.encode()
+    except OSError:
+        data = cls.__module__.encode()
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def controller_code(code: str, name: str) -> str:
+    """The code key of a run of controller ``name``: the package's ``code``, and a plugin's source digest."""
+    digest = getattr(CONTROLLERS.get(name), "_digest", None)
+    return code if digest is None else f"{code}+{digest}"
 
 
 def _load_class(module_spec: str, attr: str) -> type:

@@ -54,10 +54,16 @@ _NOT_IN_RUNS = {
 
 @cache
 def code_version() -> str:
-    """Content hash of the source a run depends on (and MuJoCo's version): runs of other code are not reused."""
-    import mujoco
+    """Content hash of the source a run depends on and of the versions of MuJoCo, NumPy and SciPy (whose
+    solvers and integrators give the numbers): runs of other code are not reused.
 
-    h = hashlib.sha256(mujoco.__version__.encode())
+    A plugin controller's source is not here but in its runs' code key (:func:`nlhinf.controllers.source_digest`).
+    """
+    import mujoco
+    import numpy
+    import scipy
+
+    h = hashlib.sha256(f"mujoco {mujoco.__version__} numpy {numpy.__version__} scipy {scipy.__version__}".encode())
     for path in sorted(p for p in _HERE.glob("*.py") if p.stem not in _NOT_IN_RUNS):
         h.update(path.name.encode())
         h.update(path.read_bytes())

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import hashlib
 import json
 import math
 import os
@@ -32,6 +33,7 @@ from .data import code_version
 __all__ = [
     "Job",
     "Journal",
+    "JournalError",
     "ResultsFolder",
     "ResultsFolderError",
     "RunResult",
@@ -97,6 +99,9 @@ class RunResult:
     trace : dict or None
         Decimated time and error series of the run (``{"t": [...], "e": [[...]]}``)
         for the report's plots, kept for one seed per scenario.
+    messages, mcap_sha256 : int or str, or None
+        Messages in the recording (``mcap``) and the SHA-256 of its bytes:
+        ``--resume`` reuses a recorded run only if its file still has both.
     """
 
     scenario: str
@@ -111,6 +116,8 @@ class RunResult:
     error: str = ""
     traceback: str = ""
     trace: dict | None = None
+    messages: int | None = None
+    mcap_sha256: str | None = None
 
     @property
     def job(self) -> Job:
@@ -169,38 +176,105 @@ def atomic_write_text(path: Path, text: str) -> None:
 
 
 class Journal:
-    """The append-only ``runs.jsonl`` of a results folder."""
+    """The append-only ``runs.jsonl`` of a results folder.
+
+    Each line is one :class:`RunResult` with a ``checksum`` field, the SHA-256
+    of the row's canonical JSON without it (:func:`row_checksum`): a line that
+    was cut short, or edited by hand, fails it and is ignored, so the run is
+    redone. Appending first drops a torn last line (a crash or a full disk cut
+    it), so that the next row starts a line of its own.
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        self._f = None
+        self._fd: int | None = None
 
     def append(self, result: RunResult) -> None:
-        """Append one result and make it durable before returning."""
-        if self._f is None:
-            self._f = self.path.open("a")
-        self._f.write(json.dumps(result.to_json(), allow_nan=False) + "\n")
-        self._f.flush()
-        os.fsync(self._f.fileno())
+        """Append one result and make it durable before returning.
+
+        Raises
+        ------
+        JournalError
+            If the line cannot be written (a full disk, a file size limit): the
+            journal is cut back to its last complete line first.
+        """
+        row = result.to_json()
+        row["checksum"] = row_checksum(row)
+        data = (json.dumps(row, allow_nan=False) + "\n").encode()
+        try:
+            if self._fd is None:
+                self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+                self._mend()
+            size = os.fstat(self._fd).st_size
+            try:
+                view = memoryview(data)
+                while view:
+                    view = view[os.write(self._fd, view) :]
+                os.fsync(self._fd)
+            except OSError:
+                with contextlib.suppress(OSError):
+                    os.ftruncate(self._fd, size)  # no torn line left behind
+                raise
+        except OSError as exc:
+            raise JournalError(f"cannot write the journal {self.path}: {exc.strerror or exc}") from None
+
+    def _mend(self) -> None:
+        """End the journal at a line boundary: a torn last line is removed, a whole one without its newline
+        gets it (a crash can stop a write anywhere)."""
+        size = os.fstat(self._fd).st_size
+        if size == 0 or os.pread(self._fd, 1, size - 1) == b"\n":
+            return
+        start = size
+        while start > 0:  # back to the byte after the last newline, a block at a time
+            block = os.pread(self._fd, min(start, 1 << 16), start - min(start, 1 << 16))
+            cut = block.rfind(b"\n")
+            if cut >= 0:
+                start -= len(block) - cut - 1
+                break
+            start -= len(block)
+        if _parse(os.pread(self._fd, size - start, start)) is not None:
+            os.write(self._fd, b"\n")
+        else:
+            os.ftruncate(self._fd, start)
+        os.fsync(self._fd)
 
     def close(self) -> None:
-        if self._f is not None:
-            self._f.close()
-            self._f = None
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
     def read(self) -> dict[Job, RunResult]:
-        """The last result of every job in the journal (a line cut short by a kill is skipped)."""
+        """The last valid result of every job in the journal (a torn or altered line is skipped)."""
         out: dict[Job, RunResult] = {}
         if not self.path.is_file():
             return out
-        with self.path.open(errors="replace") as f:
+        with self.path.open("rb") as f:
             for line in f:
-                try:
-                    r = RunResult.from_json(json.loads(line))
-                except (json.JSONDecodeError, TypeError, KeyError, ValueError):
-                    continue
-                out[r.job] = r
+                r = _parse(line)
+                if r is not None:
+                    out[r.job] = r
         return out
+
+
+class JournalError(ResultsFolderError):
+    """The journal cannot be written (the disk is full, say); the message is one line."""
+
+
+def row_checksum(row: dict) -> str:
+    """SHA-256 of a journal row's canonical JSON (sorted keys, no spaces), its ``checksum`` field left out."""
+    body = {k: v for k, v in row.items() if k != "checksum"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()).hexdigest()
+
+
+def _parse(line: bytes) -> RunResult | None:
+    """The result a journal line holds, or None if it is torn, not a row, or fails its checksum."""
+    try:
+        row = json.loads(line)
+        if not isinstance(row, dict) or row.get("checksum") != row_checksum(row):
+            return None
+        return RunResult.from_json(row)
+    except (json.JSONDecodeError, UnicodeDecodeError, TypeError, KeyError, ValueError):
+        return None
 
 
 class ResultsFolder:

@@ -10,6 +10,7 @@ validating TOML files into it is :mod:`nlhinf.scenarios`, at the top.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import re
 from collections.abc import Mapping
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from .dynamics import NominalModel
@@ -443,20 +445,23 @@ class Scenario:
                 changes[key] = dataclasses.replace(current, **value)
         return dataclasses.replace(self, **changes)
 
-    @property
+    @functools.cached_property
     def content_hash(self) -> str:
-        """Hash of everything a run of this scenario depends on: its fields, the robot card and the MJCF file.
+        """Hash of everything a run of this scenario depends on: its fields (those of its whole ``base``
+        chain, as read), the robot card's file and the compiled nominal model.
 
-        Name, description, file path, derivation and the bench and robustness
-        tables are left out (renaming a file does not change its runs);
-        ``--resume`` reuses a run only for an equal hash.
+        The model is hashed compiled (:func:`model_digest`), so that every file the MJCF pulls in (its
+        ``<include>`` files, meshes, textures) is covered, wherever it lives. Name, description, file
+        path, derivation and the bench and robustness tables are left out (renaming a file does not
+        change its runs); ``--resume`` reuses a run only for an equal hash. Computed once per scenario
+        object (it compiles the model): a scenario is read again when its files change.
         """
         h = hashlib.sha256()
         for f in dataclasses.fields(self):
             if f.name not in _NOT_HASHED:
                 h.update(f.name.encode())
                 _hash_value(h, getattr(self, f.name))
-        h.update(self.robot.mjcf_path.read_bytes())
+        h.update(model_digest(self.robot).encode())
         return h.hexdigest()[:16]
 
     def runs_as_base(self, reads: frozenset[str]) -> bool:
@@ -487,6 +492,24 @@ class Scenario:
     def plant_from_factors(self, factors: Mapping[str, float]) -> Plant:
         """The plant with the randomised parameters scaled by ``factors`` (a box vertex, say)."""
         return build_plant(self.robot, factors, self.timing.physics)
+
+
+def model_digest(robot: Robot) -> str:
+    """Hash of the robot's compiled nominal model (the MJCF with the card's overrides) and of its card file.
+
+    The compiled model's binary form (MuJoCo's MJB) holds every number the
+    compiler read from the MJCF and every file it pulls in (``<include>``,
+    meshes, height fields, textures), and no path, so it changes exactly when
+    what the plant is built from changes. The card's bytes are added for what
+    only the card says (the parsed card is in the scenario's fields too).
+    """
+    model = robot.spec().compile()
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    h = hashlib.sha256(buffer.tobytes())
+    if robot.card_path is not None and robot.card_path.is_file():
+        h.update(robot.card_path.read_bytes())
+    return h.hexdigest()
 
 
 def _hash_value(h, value: Any) -> None:
