@@ -311,7 +311,9 @@ def predicted_layer(scenario: Scenario, design: Design, seeds: Sequence[int]) ->
     plants = [scenario.factors(s) for s in seeds]
     # the plants by their factors: design_key leaves out how they were drawn
     key = hashlib.sha256(pickle.dumps((design, tuple(seeds), [sorted(p.items()) for p in plants]))).hexdigest()[:16]
-    verdicts = cached("layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants))
+    verdicts = cached(
+        "layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants), list[LayerVerdict]
+    )
     return dict(zip(seeds, verdicts))
 
 

@@ -20,10 +20,14 @@ computed from.
 
 from __future__ import annotations
 
+import base64
+import dataclasses
 import hashlib
+import json
 import math
 import os
-import pickle
+import types
+import typing
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -136,27 +140,155 @@ def _cache_dir() -> Path | None:
     return Path(where) if where else Path.home() / ".cache" / "nlhinf"
 
 
-def cached(kind: str, key: str, compute: Callable[[], Any]) -> Any:
-    """``compute()``, kept under ``kind/key`` in the cache folder (module docstring); a bad entry is recomputed."""
+#: Version of the cache entries' format (``{"schema", "kind", "key", "value"}``, JSON): other versions are recomputed.
+CACHE_SCHEMA = 1
+
+
+def cached(kind: str, key: str, compute: Callable[[], Any], expect: Any) -> Any:
+    """``compute()``, kept under ``kind/key`` in the cache folder (module docstring).
+
+    An entry is JSON data, never code (:func:`to_data`): it is used only if it
+    parses, holds this schema version, ``kind`` and ``key``, and decodes to a
+    value of the type ``expect`` (a type hint such as ``tuple[Design,
+    Prediction]``); anything else (a truncated, tampered or foreign file, a
+    pickle) is recomputed and replaced.
+    """
     folder = _cache_dir()
-    path = None if folder is None else folder / kind / f"{key}.pkl"
+    path = None if folder is None else folder / kind / f"{key}.json"
     if path is not None and path.is_file():
         try:
-            with path.open("rb") as f:
-                return pickle.load(f)
-        except Exception:  # a truncated or stale entry: recompute it
+            entry = json.loads(path.read_bytes())
+            if entry["schema"] == CACHE_SCHEMA and entry["kind"] == kind and entry["key"] == key:
+                return from_data(entry["value"], expect)
+        except Exception:  # anything but a good entry: recompute it
             pass
     value = compute()
     if path is not None:
+        text = json.dumps({"schema": CACHE_SCHEMA, "kind": kind, "key": key, "value": to_data(value)}, allow_nan=False)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
-            with tmp.open("wb") as f:
-                pickle.dump(value, f, protocol=pickle.HIGHEST_PROTOCOL)
+            tmp.write_text(text)
             os.replace(tmp, path)
         except OSError:
             pass  # a read-only home: no cache, same results
     return value
+
+
+def to_data(value: Any) -> Any:
+    """``value`` as JSON data that :func:`from_data` turns back into an equal value, arrays and floats bit for bit.
+
+    Dataclasses (their ``init`` fields), arrays of numbers (dtype, shape and
+    bytes in base64), tuples, dicts of any keys and non-finite floats are
+    tagged objects; lists, finite floats, ints, strings, booleans and None are
+    themselves.
+    """
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "biuf":
+            raise TypeError(f"cannot cache an array of dtype {value.dtype}")
+        data = base64.b64encode(np.ascontiguousarray(value).tobytes()).decode()
+        return {"ndarray": value.dtype.str, "shape": list(value.shape), "data": data}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value) if f.init}
+        return {"type": type(value).__name__, "fields": fields}
+    if isinstance(value, tuple):
+        return {"tuple": [to_data(v) for v in value]}
+    if isinstance(value, list):
+        return [to_data(v) for v in value]
+    if isinstance(value, dict):
+        return {"dict": [[to_data(k), to_data(v)] for k, v in value.items()]}
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else {"float": repr(float(value))}
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if value is None or isinstance(value, str):
+        return value
+    raise TypeError(f"cannot cache a {type(value).__name__}")
+
+
+def from_data(data: Any, expect: Any) -> Any:
+    """The value :func:`to_data` gave ``data`` for, checked against the type hint ``expect``.
+
+    Only the dataclasses that ``expect`` names (through their fields' hints)
+    are built, each from exactly its fields; nothing in ``data`` chooses code.
+
+    Raises
+    ------
+    ValueError
+        If ``data`` is not such a value, or not of that type.
+    """
+    classes = _dataclasses_in(expect, {})
+    value = _decode(data, classes)
+    if not _conforms(value, expect):
+        raise ValueError(f"a cache entry that is not a {expect}")
+    return value
+
+
+def _dataclasses_in(hint: Any, found: dict[str, type]) -> dict[str, type]:
+    """The dataclasses a type hint names, with those their fields' hints name (by class name)."""
+    if dataclasses.is_dataclass(hint) and isinstance(hint, type):
+        if hint.__name__ not in found:
+            found[hint.__name__] = hint
+            for sub in typing.get_type_hints(hint).values():
+                _dataclasses_in(sub, found)
+    for arg in typing.get_args(hint):
+        _dataclasses_in(arg, found)
+    return found
+
+
+def _decode(data: Any, classes: dict[str, type]) -> Any:
+    if isinstance(data, list):
+        return [_decode(v, classes) for v in data]
+    if not isinstance(data, dict):
+        if data is not None and not isinstance(data, (bool, int, float, str)):
+            raise ValueError(f"not cache data: {type(data).__name__}")
+        return data
+    if set(data) == {"ndarray", "shape", "data"}:
+        dtype = np.dtype(data["ndarray"])
+        if dtype.kind not in "biuf" or not all(isinstance(d, int) and d >= 0 for d in data["shape"]):
+            raise ValueError("a cached array of a dtype or shape not written here")
+        return np.frombuffer(base64.b64decode(data["data"], validate=True), dtype=dtype).reshape(data["shape"]).copy()
+    if set(data) == {"type", "fields"} and data["type"] in classes:
+        cls = classes[data["type"]]
+        if set(data["fields"]) != {f.name for f in dataclasses.fields(cls) if f.init}:
+            raise ValueError(f"a cached {cls.__name__} with other fields")
+        return cls(**{k: _decode(v, classes) for k, v in data["fields"].items()})
+    if set(data) == {"tuple"} and isinstance(data["tuple"], list):
+        return tuple(_decode(v, classes) for v in data["tuple"])
+    if set(data) == {"dict"} and isinstance(data["dict"], list):
+        return {_decode(k, classes): _decode(v, classes) for k, v in data["dict"]}
+    if set(data) == {"float"} and data["float"] in ("inf", "-inf", "nan"):
+        return float(data["float"])
+    raise ValueError("not cache data: an unknown object")
+
+
+def _conforms(value: Any, hint: Any) -> bool:
+    """Whether ``value`` is of the type hint ``hint`` (classes, unions, and dict, list and tuple of them)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return any(_conforms(value, a) for a in args)
+    if origin is dict:
+        return isinstance(value, dict) and all(_conforms(k, args[0]) and _conforms(v, args[1]) for k, v in value.items())
+    if origin is list:
+        return isinstance(value, list) and all(_conforms(v, args[0]) for v in value)
+    if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return isinstance(value, tuple) and all(_conforms(v, args[0]) for v in value)
+        return isinstance(value, tuple) and len(value) == len(args) and all(map(_conforms, value, args))
+    if hint is None or hint is type(None):
+        return value is None
+    if hint is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is Any or not isinstance(hint, type):
+        return True
+    if not isinstance(value, hint):
+        return False
+    if dataclasses.is_dataclass(hint):
+        hints = typing.get_type_hints(hint)
+        return all(_conforms(getattr(value, f.name), hints[f.name]) for f in dataclasses.fields(hint) if f.init)
+    return True
 
 
 def design_key(scenario: Scenario) -> str:
@@ -206,7 +338,7 @@ def prepare(
         return design, predict(scenario, design, controllers=tuple(c for c in CONTROLLERS))
 
     names = hashlib.sha256(",".join(CONTROLLERS).encode()).hexdigest()[:8]  # the prediction covers these
-    design, prediction = cached("design", f"{design_key(scenario)}-{names}", compute)
+    design, prediction = cached("design", f"{design_key(scenario)}-{names}", compute, tuple[Design, Prediction])
     if not policy:
         return design, prediction
     for c in controllers or ():

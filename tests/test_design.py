@@ -1,10 +1,38 @@
 """nlhinf.design: one design per scenario content and code, cached without changing a bit."""
 
+import dataclasses
+import json
 import pickle
 
 import numpy as np
+import pytest
 
-from nlhinf.design import design_key, prepare
+from nlhinf.controllers import Design
+from nlhinf.design import cached, design_key, from_data, prepare, to_data
+from nlhinf.stability import Prediction
+
+
+def assert_same(a, b, where="value"):
+    """``a`` and ``b`` equal field by field: arrays in dtype, shape and bytes, floats in bits, types alike
+    (a NumPy float64 is read back as the Python float of the same bits)."""
+    assert type(a) is type(b) or (isinstance(a, float) and isinstance(b, float)), where
+    if dataclasses.is_dataclass(a):
+        for f in dataclasses.fields(a):
+            assert_same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, np.ndarray):
+        assert (a.dtype, a.shape, a.tobytes()) == (b.dtype, b.shape, b.tobytes()), where
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, dict):
+        assert list(a) == list(b), where
+        for k in a:
+            assert_same(a[k], b[k], f"{where}[{k!r}]")
+    elif isinstance(a, float):
+        assert a.hex() == b.hex() or (a != a and b != b), where
+    else:
+        assert a == b, where
 
 
 def test_a_cached_design_is_the_computed_design_bit_for_bit(two_link, tmp_path, monkeypatch):
@@ -12,11 +40,11 @@ def test_a_cached_design_is_the_computed_design_bit_for_bit(two_link, tmp_path, 
     fresh_design, fresh_pred = prepare(two_link)
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
     first = prepare(two_link)  # computes and stores
-    assert len(list((tmp_path / "design").glob("*.pkl"))) == 1
+    assert len(list((tmp_path / "design").glob("*.json"))) == 1
     second = prepare(two_link)  # reads back
     for design, pred in (first, second):
-        assert pickle.dumps(design) == pickle.dumps(fresh_design)
-        assert pred == fresh_pred
+        assert_same(design, fresh_design)
+        assert_same(pred, fresh_pred)
     np.testing.assert_array_equal(second[0].nlpid.K0, fresh_design.nlpid.K0)
 
 
@@ -27,8 +55,8 @@ def test_the_cache_key_follows_the_scenario_content(two_link, tmp_path, monkeypa
     a, b = prepare(two_link)[0], prepare(other)[0]
     assert a.period == 1e-3 and b.period == 5e-4
     # a corrupt entry is recomputed, not trusted
-    for entry in (tmp_path / "design").glob("*.pkl"):
-        entry.write_bytes(b"not a pickle")
+    for entry in (tmp_path / "design").glob("*.json"):
+        entry.write_bytes(b"not json")
     assert prepare(other)[0].period == 5e-4
 
 
@@ -53,5 +81,73 @@ def test_the_layer_prediction_follows_the_plants_not_only_the_design(two_link, t
     short = two_link.replace(timing=dict(duration=0.5))
     plain = predicted_layer(short, design, (0,))[0]
     far = predicted_layer(variant(short, "deviation", 4.0, 0), design, (0,))[0]
-    assert len(list((tmp_path / "layer").glob("*.pkl"))) == 2
+    assert len(list((tmp_path / "layer").glob("*.json"))) == 2
     assert far.peak_error.max() > plain.peak_error.max()
+
+
+def test_a_design_and_its_prediction_round_trip_through_the_cache_format_bit_for_bit(two_link, two_link_design):
+    from nlhinf.boundary_layer import LayerVerdict, predicted_layer
+
+    pred = prepare(two_link)[1]
+    text = json.dumps(to_data((two_link_design, pred)), allow_nan=False)  # strict JSON, no pickle
+    design, back = from_data(json.loads(text), tuple[Design, Prediction])
+    assert_same(design, two_link_design)
+    assert_same(back, pred)
+    verdicts = list(predicted_layer(two_link.replace(timing=dict(duration=0.3)), two_link_design, (0,)).values())
+    assert_same(from_data(json.loads(json.dumps(to_data(verdicts))), list[LayerVerdict]), verdicts)
+    inf = from_data(to_data({"a": float("inf"), "b": (1, -0.0)}), dict[str, object])
+    assert inf["a"] == float("inf") and inf["b"] == (1, -0.0) and str(inf["b"][1]) == "-0.0"
+
+
+class _Evil:
+    """Unpickling this creates a file: what a cache read with pickle would run."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (str(self.marker), "w"))
+
+
+@pytest.mark.parametrize("tamper", ["wrong key", "wrong type", "garbage", "pickle", "other schema", "wrong fields"])
+def test_a_tampered_cache_entry_is_recomputed_never_trusted_or_executed(tmp_path, monkeypatch, tamper):
+    monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
+    good = (Design.__name__, 1.5)
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return good
+
+    assert cached("t", "k", compute, tuple[str, float]) == good
+    entry = tmp_path / "t" / "k.json"
+    stored = json.loads(entry.read_text())
+    assert stored["key"] == "k" and stored["schema"] == 1 and stored["kind"] == "t"
+    marker = tmp_path / "pwned"
+    if tamper == "wrong key":
+        entry.write_text(json.dumps({**stored, "key": "other", "value": to_data(("x", 9.0))}))
+    elif tamper == "wrong type":
+        entry.write_text(json.dumps({**stored, "value": to_data([1, 2])}))
+    elif tamper == "garbage":
+        entry.write_bytes(b"\x00\xff" * 100)
+    elif tamper == "pickle":
+        entry.write_bytes(pickle.dumps(_Evil(marker)))
+    elif tamper == "other schema":
+        entry.write_text(json.dumps({**stored, "schema": 0, "value": to_data(("x", 9.0))}))
+    else:  # a dataclass with a field it does not have: never built
+        entry.write_text(json.dumps({**stored, "value": {"type": "Design", "fields": {"period": 1.0}}}))
+    assert cached("t", "k", compute, tuple[str, float]) == good and len(calls) == 2
+    assert not marker.exists()
+    assert json.loads(entry.read_text()) == stored  # the bad entry was replaced by a good one
+
+
+def test_a_cached_entry_of_the_wrong_type_is_recomputed_for_a_plain_run(two_link, tmp_path, monkeypatch):
+    """An entry that decodes to something else than (Design, Prediction) does not reach the run."""
+    monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
+    design = prepare(two_link)[0]
+    (entry,) = (tmp_path / "design").glob("*.json")
+    stored = json.loads(entry.read_text())
+    entry.write_text(json.dumps({**stored, "value": to_data((design, design))}))
+    again, pred = prepare(two_link)
+    assert isinstance(pred, Prediction)
+    assert_same(again, design)
