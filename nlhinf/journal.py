@@ -207,9 +207,7 @@ class Journal:
                 self._mend()
             size = os.fstat(self._fd).st_size
             try:
-                view = memoryview(data)
-                while view:
-                    view = view[os.write(self._fd, view) :]
+                self._write(data)
                 os.fsync(self._fd)
             except OSError:
                 with contextlib.suppress(OSError):
@@ -217,6 +215,11 @@ class Journal:
                 raise
         except OSError as exc:
             raise JournalError(f"cannot write the journal {self.path}: {exc.strerror or exc}") from None
+
+    def _write(self, data: bytes) -> None:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(self._fd, view) :]
 
     def _mend(self) -> None:
         """End the journal at a line boundary: a torn last line is removed, a whole one without its newline

@@ -1,0 +1,370 @@
+"""--resume reuses a journalled run only where every input is the same and the row and its recording are intact.
+
+Each test makes a short sweep (0.3 s runs of the linear PID, one worker), changes one input or damages
+one file, resumes, and checks by value which runs were reused and which were redone.
+"""
+
+import json
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nlhinf.bench import run_sweep
+from nlhinf.controllers import CONTROLLERS, PluginError, resolve_controller
+from nlhinf.design import design_key
+from nlhinf.journal import ResultsFolder
+from nlhinf.scenarios import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(autouse=True)
+def _own_cache_and_registry(tmp_path, monkeypatch):
+    """Each test has its own design cache, and a plugin it registers does not leak into the others."""
+    monkeypatch.setenv("NLHINF_CACHE", str(tmp_path / "cache"))
+    saved = dict(CONTROLLERS)
+    yield
+    CONTROLLERS.clear()
+    CONTROLLERS.update(saved)
+
+
+@pytest.fixture
+def short(two_link):
+    return two_link.replace(name="short", timing=dict(duration=0.3))
+
+
+def _sweep(scenario, folder, seeds=(0,), controllers=("pid",), resume=True, record=True):
+    with ResultsFolder(folder, "resume") as owned:
+        return run_sweep(
+            [scenario], lambda s: seeds, workers=1, out=owned, controllers=controllers, resume=resume, record=record
+        )
+
+
+def _peaks(sweep):
+    return {(r.controller, r.seed): r.metrics["peak_error"] for r in sweep.rows}
+
+
+# --- every input in the hash ------------------------------------------------------------------------------
+
+
+def _split_robot(folder: Path) -> Path:
+    """The 2-link arm as a card in ``folder`` whose MJCF takes its <option> (gravity) from an included file."""
+    xml = (ROOT / "mjcf" / "two_link.xml").read_text()
+    start, end = xml.index("  <option"), xml.index("</option>") + len("</option>")
+    (folder / "physics.xml").write_text(f"<mujoco>\n{xml[start:end]}\n</mujoco>\n")
+    (folder / "arm.xml").write_text(xml[:start] + '  <include file="physics.xml"/>' + xml[end:])
+    card = (ROOT / "mjcf" / "two_link.toml").read_text().replace('mjcf = "two_link.xml"', 'mjcf = "arm.xml"')
+    (folder / "arm.toml").write_text(card)
+    scenario = folder / "short.toml"
+    scenario.write_text('base = "two_link"\nname = "short"\nrobot = "arm.toml"\nduration = 0.3\ndisturbances = []\n')
+    return scenario
+
+
+def test_editing_a_file_the_mjcf_includes_changes_the_hash_the_design_and_reruns_on_resume(tmp_path):
+    path = _split_robot(tmp_path)
+    before = load_scenario(path)
+    key = design_key(before)
+    first = _sweep(before, tmp_path / "out", controllers=("pid", "rnlpid"))
+    assert first.reused == 0 and len(first.rows) == 2
+    physics = tmp_path / "physics.xml"
+    physics.write_text(physics.read_text().replace('gravity="0 0 -9.81"', 'gravity="0 0 -12"'))
+    after = load_scenario(path)
+    assert after.content_hash != before.content_hash
+    assert design_key(after) != key
+    # the design cache serves the new bounds, not the stale ones (gamma_g bounds the gravity torque)
+    assert first.designs["short"].bounds.gamma_g < _sweep(after, tmp_path / "o2").designs["short"].bounds.gamma_g
+    again = _sweep(after, tmp_path / "out", controllers=("pid", "rnlpid"))
+    assert again.reused == 0
+    assert all(r.scenario_hash == after.content_hash for r in again.rows)
+    assert _peaks(again) != _peaks(first)
+
+
+def test_editing_the_robot_card_or_a_base_file_changes_the_hash(tmp_path):
+    path = _split_robot(tmp_path)
+    plain = load_scenario(path).content_hash
+    card = tmp_path / "arm.toml"
+    card.write_text(card.read_text().replace("runaway_torque = 1e4", "runaway_torque = 2e4"))
+    from nlhinf.robots import load_robot
+
+    load_robot.cache_clear()  # a new process reads the card again
+    assert load_scenario(path).content_hash != plain
+    (tmp_path / "base.toml").write_text((ROOT / "benchmarks" / "scenarios" / "two_link.toml").read_text())
+    derived = tmp_path / "derived.toml"
+    derived.write_text('base = "base.toml"\nname = "derived"\nduration = 0.3\ndisturbances = []\n')
+    one = load_scenario(derived).content_hash
+    base = tmp_path / "base.toml"
+    base.write_text(base.read_text().replace("goal = [0.7853981633974483,", "goal = [0.7,"))
+    assert load_scenario(derived).content_hash != one
+
+
+def test_the_code_version_follows_numpy_scipy_and_mujoco(monkeypatch):
+    import mujoco
+    import numpy
+    import scipy
+
+    from nlhinf.data import code_version
+
+    plain = code_version()
+    try:
+        for module in (numpy, scipy, mujoco):
+            monkeypatch.setattr(module, "__version__", module.__version__ + ".post1")
+            code_version.cache_clear()
+            assert code_version() != plain, module.__name__
+            monkeypatch.undo()
+    finally:
+        code_version.cache_clear()
+    assert code_version() == plain
+
+
+PLUGIN = '''
+import numpy as np
+from nlhinf import Controller
+
+class JointPD(Controller):
+    """Computed torque with a fixed joint PD."""
+    name = "jointpd"
+
+    def compute(self, q, qd, q_r, qd_r, qdd_r):
+        self.model.update(q, qd)
+        return self.model.M @ (qdd_r - KP * (q - q_r) - 40.0 * (qd - qd_r)) + self.model.N
+
+KP = 400.0
+'''
+
+
+def test_editing_a_plugin_reruns_its_runs_and_reuses_the_built_ins(short, tmp_path):
+    import sys
+
+    plugin = tmp_path / "mine.py"
+    plugin.write_text(PLUGIN)
+    name = resolve_controller(f"{plugin}:JointPD")
+    first = _sweep(short, tmp_path / "out", controllers=("pid", name))
+    assert {r.controller: r.code != first.rows[0].code for r in first.rows} == {"pid": False, "jointpd": True}
+    # a new process: the edited file loads afresh
+    del CONTROLLERS[name]
+    del sys.modules[next(k for k, m in sys.modules.items() if getattr(m, "__file__", None) == str(plugin))]
+    plugin.write_text(PLUGIN.replace("KP = 400.0", "KP = 100.0"))
+    assert resolve_controller(f"{plugin}:JointPD") == name
+    again = _sweep(short, tmp_path / "out", controllers=("pid", name))
+    assert again.reused == 1  # the linear PID's run; the plugin's is redone with the new gain
+    assert _peaks(again)[("pid", 0)] == _peaks(first)[("pid", 0)]
+    assert _peaks(again)[(name, 0)]["shoulder"] > _peaks(first)[(name, 0)]["shoulder"]
+
+
+def test_a_plugin_named_like_a_built_in_is_refused_naming_both(tmp_path, capsys):
+    from nlhinf.cli import main
+
+    plugin = tmp_path / "fake.py"
+    plugin.write_text(PLUGIN.replace("class JointPD", "class LinearPID").replace('"jointpd"', '"pid"'))
+    builtin = CONTROLLERS["pid"]
+    with pytest.raises(PluginError) as info:
+        resolve_controller(f"{plugin}:LinearPID")
+    message = str(info.value)
+    assert "'pid'" in message and "controllers.py" in message and str(plugin) in message and "\n" not in message
+    assert CONTROLLERS["pid"] is builtin
+    code = main(["run", "two_link", "--controller", f"{plugin}:LinearPID", "--json"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("nlhinf: error: two controllers are named 'pid'") and err.count("\n") == 1
+
+
+# --- the journal's rows and recordings -----------------------------------------------------------------
+
+
+def test_a_row_whose_metric_was_edited_is_redone_not_reused(short, tmp_path):
+    first = _sweep(short, tmp_path, seeds=(0, 1))
+    journal = tmp_path / "runs.jsonl"
+    lines = journal.read_text().splitlines()
+    row = json.loads(lines[0])
+    true_peak = row["metrics"]["peak_error"]["shoulder"]
+    row["metrics"]["peak_error"]["shoulder"] = 1e-9  # a falsified result, the checksum left as it was
+    journal.write_text("\n".join([json.dumps(row), *lines[1:]]) + "\n")
+    again = _sweep(short, tmp_path, seeds=(0, 1))
+    assert again.reused == 1
+    assert _peaks(again) == _peaks(first)
+    assert next(r for r in again.rows if r.seed == row["seed"]).metrics["peak_error"]["shoulder"] == true_peak
+
+
+def test_a_truncated_or_altered_recording_is_redone(short, tmp_path):
+    first = _sweep(short, tmp_path, seeds=(0, 1, 2))
+    runs = tmp_path / "runs" / "short"
+    cut, flipped = runs / "pid-seed0000.mcap", runs / "pid-seed0001.mcap"
+    cut.write_bytes(cut.read_bytes()[:-100])  # still a file, no longer complete
+    data = bytearray(flipped.read_bytes())
+    data[len(data) // 2] ^= 1
+    flipped.write_bytes(bytes(data))
+    again = _sweep(short, tmp_path, seeds=(0, 1, 2))
+    assert again.reused == 1
+    assert _peaks(again) == _peaks(first)
+    assert [r.messages for r in again.rows] == [r.messages for r in first.rows]
+    assert all(r.messages > 0 for r in again.rows)
+    from mcap.reader import make_reader
+
+    with cut.open("rb") as f:  # rewritten whole
+        assert make_reader(f).get_summary().statistics.message_count == again.rows[0].messages
+
+
+def test_resume_with_recordings_after_a_sweep_without_redoes_the_runs_to_record_them(short, tmp_path):
+    first = _sweep(short, tmp_path, seeds=(0, 1), record=False)
+    assert [r.mcap for r in first.rows] == [None, None]
+    again = _sweep(short, tmp_path, seeds=(0, 1), record=True)
+    assert again.reused == 0 and _peaks(again) == _peaks(first)
+    assert sorted(p.name for p in (tmp_path / "runs" / "short").iterdir()) == ["pid-seed0000.mcap", "pid-seed0001.mcap"]
+    third = _sweep(short, tmp_path, seeds=(0, 1), record=True)
+    assert third.reused == 2
+    assert _sweep(short, tmp_path, seeds=(0, 1), record=False).reused == 2  # recordings not needed: reused
+
+
+def test_resuming_a_same_named_scenario_of_other_content_reuses_nothing(short, tmp_path):
+    first = _sweep(short, tmp_path, seeds=(0, 1))
+    other = short.replace(uncertainty=dict(fraction=0.1))  # same name, other plants
+    assert other.name == short.name and other.content_hash != short.content_hash
+    again = _sweep(other, tmp_path, seeds=(0, 1))
+    assert again.reused == 0
+    assert all(r.scenario_hash == other.content_hash for r in again.rows)
+    assert all(_peaks(again)[k] != _peaks(first)[k] for k in _peaks(first))
+    assert _sweep(other, tmp_path, seeds=(0, 1)).reused == 2
+
+
+def test_the_plotted_traces_are_those_of_the_seed_the_plot_names(short, tmp_path):
+    """--first-seed 1 --seeds 1, then --seeds 2 --resume: the plot is titled seed 0 and shows seed 0."""
+    _sweep(short, tmp_path / "out", seeds=(1,))
+    resumed = _sweep(short, tmp_path / "out", seeds=(0, 1))
+    assert resumed.reused == 1 and resumed.seeds["short"][0] == 0
+    fresh = _sweep(short, tmp_path / "fresh", seeds=(0, 1))
+    assert resumed.traces == fresh.traces and set(resumed.traces) == {("short", "pid")}
+    seed0 = next(r for r in fresh.rows if r.seed == 0)
+    assert resumed.traces[("short", "pid")] == seed0.trace
+    # and a resumed sweep whose first seed was not plotted before reruns it to get its trace
+    _sweep(short, tmp_path / "late", seeds=(1, 2))
+    late = _sweep(short, tmp_path / "late", seeds=(2,))
+    assert late.reused == 0 and late.traces[("short", "pid")] is not None
+
+
+# --- the journal file ---------------------------------------------------------------------------------
+
+
+def _row(seed: int):
+    from nlhinf.journal import RunResult
+
+    return RunResult("short", "pid", seed, "ok", metrics={"peak_error": {"shoulder": 0.1 * (seed + 1)}})
+
+
+def test_a_torn_last_line_is_dropped_before_the_next_row_is_appended(tmp_path):
+    from nlhinf.journal import Journal
+
+    path = tmp_path / "runs.jsonl"
+    journal = Journal(path)
+    journal.append(_row(0))
+    journal.close()
+    whole = path.read_bytes()
+    path.write_bytes(whole + whole[: len(whole) // 2])  # a crash cut the second row mid-line
+    journal = Journal(path)
+    assert set(journal.read()) == {_row(0).job}
+    journal.append(_row(1))
+    journal.close()
+    lines = path.read_bytes().splitlines()
+    assert len(lines) == 2 and lines[0] == whole.rstrip(b"\n")
+    assert {j.seed: r.metrics for j, r in Journal(path).read().items()} == {
+        0: {"peak_error": {"shoulder": 0.1}},
+        1: {"peak_error": {"shoulder": 0.2}},
+    }
+
+
+def test_a_whole_last_row_without_its_newline_is_kept(tmp_path):
+    from nlhinf.journal import Journal
+
+    path = tmp_path / "runs.jsonl"
+    journal = Journal(path)
+    journal.append(_row(0))
+    journal.close()
+    path.write_bytes(path.read_bytes().rstrip(b"\n"))
+    journal = Journal(path)
+    journal.append(_row(1))
+    journal.close()
+    assert sorted(j.seed for j in Journal(path).read()) == [0, 1]
+    assert path.read_bytes().count(b"\n") == 2
+
+
+def test_a_failed_append_leaves_no_torn_line_and_is_a_one_line_error(tmp_path, monkeypatch):
+    import errno
+    import os
+
+    import nlhinf.journal as jmod
+
+    path = tmp_path / "runs.jsonl"
+    journal = jmod.Journal(path)
+    journal.append(_row(0))
+    before = path.read_bytes()
+
+    def half_then_full(self, data):
+        os.write(self._fd, bytes(data[: len(data) // 2]))
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(jmod.Journal, "_write", half_then_full)
+    with pytest.raises(jmod.JournalError) as info:
+        journal.append(_row(1))
+    assert str(info.value) == f"cannot write the journal {path}: No space left on device"
+    assert isinstance(info.value, jmod.ResultsFolderError)  # the CLI prints it as one line, exit 2
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+    journal.append(_row(2))
+    journal.close()
+    assert sorted(j.seed for j in jmod.Journal(path).read()) == [0, 2]
+
+
+def test_a_file_size_limit_while_journaling_is_one_line_and_exit_2(tmp_path):
+    """``ulimit -f``: the sweep stops with one line and exit 2, and the journal ends at a whole line."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "runs.jsonl"
+    script = textwrap.dedent(f"""
+        import resource, sys
+        from nlhinf.journal import Journal, JournalError, RunResult
+        journal = Journal({str(path)!r})
+        journal.append(RunResult("short", "pid", 0, "ok"))
+        resource.setrlimit(resource.RLIMIT_FSIZE, (2048, 2048))
+        try:
+            journal.append(RunResult("short", "pid", 1, "ok", trace={{"t": list(range(1000))}}))
+        except JournalError as exc:
+            print(f"nlhinf: error: {{exc}}", file=sys.stderr)
+            sys.exit(2)
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr == f"nlhinf: error: cannot write the journal {path}: File too large\n"
+    from nlhinf.journal import Journal
+
+    assert path.read_bytes().count(b"\n") == 1 and path.read_bytes().endswith(b"\n")
+    assert [j.seed for j in Journal(path).read()] == [0]
+
+
+def test_a_full_disk_during_a_bench_is_one_line_exit_2_and_the_resume_completes(tmp_path, monkeypatch, capsys):
+    import errno
+    import os
+
+    import nlhinf.journal as jmod
+    from nlhinf.cli import main
+
+    scenario = tmp_path / "short.toml"
+    scenario.write_text('base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n')
+    out = tmp_path / "out"
+    args = ["bench", str(scenario), "--seeds", "2", "--controllers", "pid", "--workers", "1"]
+    args += ["--no-speed", "--no-robustness", "--out", str(out)]
+
+    def full(self, data):
+        os.write(self._fd, bytes(data[:10]))
+        raise OSError(errno.EFBIG, os.strerror(errno.EFBIG))
+
+    monkeypatch.setattr(jmod.Journal, "_write", full)
+    assert main(args) == 2
+    err = capsys.readouterr().err  # after the progress bar's lines
+    assert err.splitlines()[-1] == f"nlhinf: error: cannot write the journal {out / 'runs.jsonl'}: File too large"
+    assert "Traceback" not in err and err.count("nlhinf:") == 1
+    monkeypatch.undo()
+    assert main([*args, "--resume"]) == 0
+    rows = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert sorted(r["seed"] for r in rows) == [0, 1]
+    assert np.all([r["status"] == "ok" for r in rows])
