@@ -304,13 +304,14 @@ def _verdicts(relay, excess, growth, worst, xi_max, layer_max, peak) -> list[Lay
 
 def predicted_layer(scenario: Scenario, design: Design, seeds: Sequence[int]) -> dict[int, LayerVerdict]:
     """:func:`visited_layer` on the plants of ``seeds``, by seed; cached like the design (nlhinf.design.cached)."""
-    import pickle
+    import json
 
-    from .design import cached, design_key
+    from .design import cached, design_key, to_data
 
     plants = [scenario.factors(s) for s in seeds]
-    # the plants by their factors: design_key leaves out how they were drawn
-    key = hashlib.sha256(pickle.dumps((design, tuple(seeds), [sorted(p.items()) for p in plants]))).hexdigest()[:16]
+    # the plants by their factors: design_key leaves out how they were drawn; the design by its fields' bits
+    data = to_data((design, tuple(seeds), [sorted(p.items()) for p in plants]))
+    key = hashlib.sha256(json.dumps(data, allow_nan=False).encode()).hexdigest()[:16]
     verdicts = cached(
         "layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants), list[LayerVerdict]
     )

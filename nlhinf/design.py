@@ -13,9 +13,11 @@ Designing and checking takes seconds (the bounds and the check sweep the
 parameter box), so :func:`prepare` computes it once per scenario content and
 package code and keeps it in a cache folder (``$NLHINF_CACHE``, default
 ``~/.cache/nlhinf``; ``NLHINF_CACHE=off`` disables it): the cache key is
-:attr:`~nlhinf.scenario.Scenario.content_hash` with
-:func:`~nlhinf.journal.code_version`, so an entry never outlives what it was
-computed from.
+:attr:`~nlhinf.scenario.Scenario.content_hash` (the compiled model, the card,
+the scenario's fields) with :func:`~nlhinf.journal.code_version` (the source,
+MuJoCo, NumPy, SciPy) and the registered controllers' sources, so an entry
+never outlives what it was computed from. Entries are JSON data checked
+against their key and type on every read (:func:`cached`), never pickles.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ import mujoco
 import numpy as np
 
 from .bounds import compute_bounds
-from .controllers import CONTROLLERS, Bounds, Design
+from .controllers import CONTROLLERS, Bounds, Design, controller_code
 from .data import code_version
 from .scenario import Realism, Scenario, ScenarioError
 from .stability import Prediction, _frozen_states, _plant_inertia_ratios, predict
@@ -270,7 +272,8 @@ def _conforms(value: Any, hint: Any) -> bool:
     if origin in (typing.Union, types.UnionType):
         return any(_conforms(value, a) for a in args)
     if origin is dict:
-        return isinstance(value, dict) and all(_conforms(k, args[0]) and _conforms(v, args[1]) for k, v in value.items())
+        items = value.items() if isinstance(value, dict) else None
+        return items is not None and all(_conforms(k, args[0]) and _conforms(v, args[1]) for k, v in items)
     if origin is list:
         return isinstance(value, list) and all(_conforms(v, args[0]) for v in value)
     if origin is tuple:
@@ -337,7 +340,8 @@ def prepare(
             raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
         return design, predict(scenario, design, controllers=tuple(c for c in CONTROLLERS))
 
-    names = hashlib.sha256(",".join(CONTROLLERS).encode()).hexdigest()[:8]  # the prediction covers these
+    # the prediction covers these controllers, each as its source is (a plugin's by its digest)
+    names = hashlib.sha256(",".join(controller_code(c, c) for c in CONTROLLERS).encode()).hexdigest()[:8]
     design, prediction = cached("design", f"{design_key(scenario)}-{names}", compute, tuple[Design, Prediction])
     if not policy:
         return design, prediction
