@@ -566,11 +566,16 @@ class _Filer:
         self.bar.update(result)
 
 
+#: Fields of a journal row that the summaries leave out: the plots' traces, and the recording's digest (which
+#: names the scenario file, so that two equal sweeps from two files differ in it).
+_JOURNAL_ONLY = ("trace", "mcap_sha256")
+
+
 def summary_rows(sweep: Sweep) -> list[dict]:
     """Flat rows (one per run) for CSV: metrics as ``metric.joint`` columns."""
     flat = []
     for result in sweep.rows:
-        r = {k: v for k, v in result.to_json().items() if k not in ("metrics", "traceback", "trace")}
+        r = {k: v for k, v in result.to_json().items() if k not in ("metrics", "traceback", *_JOURNAL_ONLY)}
         for name, value in result.metrics.items():
             if isinstance(value, dict):
                 for joint, v in value.items():
@@ -592,7 +597,7 @@ def write_outputs(sweep: Sweep, out: str | os.PathLike, report: str) -> None:
         "interrupted": sweep.interrupted,
         "wall_s": sweep.wall_s,
         "seeds": {k: list(v) for k, v in sweep.seeds.items()},
-        "runs": [{k: v for k, v in r.to_json().items() if k != "trace"} for r in sweep.rows],
+        "runs": [{k: v for k, v in r.to_json().items() if k not in _JOURNAL_ONLY} for r in sweep.rows],
     }
     atomic_write_text(out / "summary.json", json.dumps(doc, indent=1, allow_nan=False))
     rows = summary_rows(sweep)
