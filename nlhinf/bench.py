@@ -15,10 +15,13 @@ the recording its final name and appends the result to the journal
   running runs are abandoned (their temporary recordings are removed), and
   :func:`run_sweep` returns what finished, marked interrupted. A second one
   exits the process immediately; the journal already holds every finished run.
-* ``resume=True`` reuses every run of the journal whose scenario content and
-  code match (:attr:`~nlhinf.journal.RunResult.scenario_hash`,
-  :func:`~nlhinf.journal.code_version`) and whose recording exists, and runs
-  the rest.
+* ``resume=True`` reuses every run of the journal whose row passes its
+  checksum, whose scenario content and code match
+  (:attr:`~nlhinf.journal.RunResult.scenario_hash`,
+  :func:`~nlhinf.journal.code_version`, a plugin's source digest), whose
+  recording, where the sweep records the run, is the very file filed with it
+  (bytes and message count), and, on the plotted seed, that has its trace;
+  it runs the rest.
 """
 
 from __future__ import annotations

@@ -149,6 +149,8 @@ def test_editing_a_plugin_reruns_its_runs_and_reuses_the_built_ins(short, tmp_pa
     assert resolve_controller(f"{plugin}:JointPD") == name
     again = _sweep(short, tmp_path / "out", controllers=("pid", name))
     assert again.reused == 1  # the linear PID's run; the plugin's is redone with the new gain
+    # the design check predicts every registered controller: the edited plugin's prediction is a new entry
+    assert len(list((tmp_path / "cache" / "design").glob("*.json"))) == 2
     assert _peaks(again)[("pid", 0)] == _peaks(first)[("pid", 0)]
     assert _peaks(again)[(name, 0)]["shoulder"] > _peaks(first)[(name, 0)]["shoulder"]
 
