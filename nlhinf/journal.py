@@ -275,8 +275,12 @@ def _parse(line: bytes) -> RunResult | None:
         row = json.loads(line)
         if not isinstance(row, dict) or row.get("checksum") != row_checksum(row):
             return None
-        return RunResult.from_json(row)
-    except (json.JSONDecodeError, UnicodeDecodeError, TypeError, KeyError, ValueError):
+        r = RunResult.from_json(row)
+        kinds = ((r.scenario, str), (r.controller, str), (r.status, str), (r.metrics, dict), (r.code, str))
+        if not all(isinstance(v, t) for v, t in kinds) or type(r.seed) is not int:
+            return None
+        return r
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, TypeError, KeyError, ValueError):
         return None
 
 

@@ -370,3 +370,17 @@ def test_a_full_disk_during_a_bench_is_one_line_exit_2_and_the_resume_completes(
     rows = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
     assert sorted(r["seed"] for r in rows) == [0, 1]
     assert np.all([r["status"] == "ok" for r in rows])
+
+
+def test_journal_lines_that_are_not_rows_of_the_right_types_are_skipped(tmp_path):
+    from nlhinf.journal import Journal, row_checksum
+
+    path = tmp_path / "runs.jsonl"
+    journal = Journal(path)
+    journal.append(_row(0))
+    journal.close()
+    odd = {"scenario": ["short"], "controller": "pid", "seed": 1, "status": "ok"}  # a list: no job
+    lines = [json.dumps({**odd, "checksum": row_checksum(odd)}), "[" * 100_000, json.dumps([1, 2]), "{}"]
+    with path.open("a") as f:
+        f.write("\n".join(lines) + "\n")
+    assert [(j.seed, r.metrics) for j, r in Journal(path).read().items()] == [(0, {"peak_error": {"shoulder": 0.1}})]
