@@ -502,6 +502,8 @@ def model_digest(robot: Robot) -> str:
     meshes, height fields, textures), and no path, so it changes exactly when
     what the plant is built from changes. The card's bytes are added for what
     only the card says (the parsed card is in the scenario's fields too).
+    (Within one process MuJoCo caches an asset file by its path and time of
+    change: a file rewritten within the same time stamp reads as before.)
     """
     model = robot.spec().compile()
     buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)

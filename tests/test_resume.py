@@ -384,3 +384,25 @@ def test_journal_lines_that_are_not_rows_of_the_right_types_are_skipped(tmp_path
     with path.open("a") as f:
         f.write("\n".join(lines) + "\n")
     assert [(j.seed, r.metrics) for j, r in Journal(path).read().items()] == [(0, {"peak_error": {"shoulder": 0.1}})]
+
+
+def test_editing_a_mesh_file_the_mjcf_loads_changes_the_hash(tmp_path):
+    """Asset files count like included ones: the compiled model holds the mesh's vertices."""
+    import os
+
+    path = _split_robot(tmp_path)
+    cube = "\n".join(f"v {x} {y} {z}" for x in (0, 0.1) for y in (0, 0.1) for z in (0, 0.1))
+    faces = "f 1 2 4 3\nf 5 7 8 6\nf 1 5 6 2\nf 3 4 8 7\nf 1 3 7 5\nf 2 6 8 4\n"
+    (tmp_path / "cap.obj").write_text(cube + "\n" + faces)
+    arm = tmp_path / "arm.xml"
+    xml = arm.read_text().replace("<asset>", '<asset>\n    <mesh name="cap" file="cap.obj"/>')
+    geom = '<geom name="cap" class="visual" type="mesh" mesh="cap"/>\n        '
+    xml = xml.replace('<site name="tip"', geom + '<site name="tip"')
+    arm.write_text(xml)
+    before = load_scenario(path).content_hash
+    assert load_scenario(path).content_hash == before
+    mesh = tmp_path / "cap.obj"
+    mesh.write_text(cube.replace("v 0.1 0.1 0.1", "v 0.1 0.1 0.2") + "\n" + faces)
+    later = mesh.stat().st_mtime + 5  # MuJoCo caches an asset within a process by its path and time of change
+    os.utime(mesh, (later, later))
+    assert load_scenario(path).content_hash != before
