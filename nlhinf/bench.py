@@ -15,10 +15,13 @@ the recording its final name and appends the result to the journal
   running runs are abandoned (their temporary recordings are removed), and
   :func:`run_sweep` returns what finished, marked interrupted. A second one
   exits the process immediately; the journal already holds every finished run.
-* ``resume=True`` reuses every run of the journal whose scenario content and
-  code match (:attr:`~nlhinf.journal.RunResult.scenario_hash`,
-  :func:`~nlhinf.journal.code_version`) and whose recording exists, and runs
-  the rest.
+* ``resume=True`` reuses every run of the journal whose row passes its
+  checksum, whose scenario content and code match
+  (:attr:`~nlhinf.journal.RunResult.scenario_hash`,
+  :func:`~nlhinf.journal.code_version`, a plugin's source digest), whose
+  recording, where the sweep records the run, is the very file filed with it
+  (bytes and message count), and, on the plotted seed, that has its trace;
+  it runs the rest.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from pathlib import Path
 
 from . import __version__
 from .boundary_layer import LayerVerdict, predicted_layer
-from .controllers import CONTROLLERS, Design, plugin_sources, resolve_controller
+from .controllers import CONTROLLERS, Design, controller_code, plugin_sources, resolve_controller
 from .design import prepare
 from .executor import DaskPool, LocalPool, WorkerDied
 from .journal import PARTIAL, Job, ResultsFolder, RunResult, atomic_write_text, code_version, strict_json
@@ -68,8 +71,16 @@ class Sweep:
 
     @property
     def traces(self) -> dict[tuple[str, str], dict]:
-        """(scenario, controller) -> decimated error trace of the scenario's first seed, for the plots."""
-        return {(r.scenario, r.controller): r.trace for r in self.rows if r.trace is not None}
+        """(scenario, controller) -> decimated error trace of the scenario's first seed, for the plots.
+
+        Only that seed's: a resumed journal may hold the traces of another sweep's first seed.
+        """
+        first = {name: s[0] for name, s in self.seeds.items() if s}
+        return {
+            (r.scenario, r.controller): r.trace
+            for r in self.rows
+            if r.trace is not None and r.seed == first.get(r.scenario)
+        }
 
     @property
     def failed(self) -> list[RunResult]:
@@ -114,7 +125,7 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
         "version": __version__,
         "git_revision": _worker.get("git", "unknown"),
         "scenario_hash": scenario.content_hash,
-        "code": _worker.get("code", ""),
+        "code": controller_code(_worker.get("code", ""), controller),
         "diverged": tape.diverged,
         "diverged_reason": tape.reason,
         "diverged_time": tape.diverged_time,
@@ -134,6 +145,7 @@ def _file(job: Job, tmp: str | None, scenario: Scenario, design: Design, tape, r
     if tmp is not None:
         write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
         result.mcap = tmp
+        result.mcap_sha256, result.messages = _recording_digest(tmp)  # what --resume checks it against
     if job.seed == _worker["trace_seeds"].get(job.scenario):
         result.trace = strict_json({"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]})
     result.status = "diverged" if tape.diverged else "ok"
@@ -147,7 +159,7 @@ def _new_result(job: Job, scenario: Scenario, code: str | None = None, error: st
         job.seed,
         "error",
         scenario_hash=scenario.content_hash,
-        code=_worker["code"] if code is None else code,
+        code=controller_code(_worker["code"] if code is None else code, job.controller),
         error=error,
     )
 
@@ -289,11 +301,46 @@ class _Stop:
             signal.signal(sig, handler)
 
 
-def _reusable(result: RunResult | None, scenario: Scenario, code: str, folder: ResultsFolder | None) -> bool:
-    """A journal row that stands for this job: same scenario content and code, and its recording if one is kept."""
-    if result is None or not result.finished or result.scenario_hash != scenario.content_hash or result.code != code:
+def _reusable(
+    result: RunResult | None, scenario: Scenario, code: str, folder: ResultsFolder | None, trace: bool = False
+) -> bool:
+    """A journal row that stands for this job: same scenario content and code (the plugin's source included),
+    its recording intact if the sweep records the job (``folder`` given), its trace if the job is the
+    scenario's plotted seed (``trace``)."""
+    if result is None or not result.finished or result.scenario_hash != scenario.content_hash:
         return False
-    return folder is None or (folder.path / result.mcap).is_file()
+    if result.code != controller_code(code, result.controller) or (trace and result.trace is None):
+        return False
+    return folder is None or _recording_intact(folder.path, result)
+
+
+def _recording_intact(root: Path, result: RunResult) -> bool:
+    """Whether a row's recording is the file that was filed with it: same bytes (SHA-256), and a complete
+    MCAP whose summary counts the row's messages (a run without a recording has none to reuse)."""
+    if result.mcap is None or result.messages is None or result.mcap_sha256 is None:
+        return False
+    path = root / result.mcap
+    try:
+        return path.is_file() and _recording_digest(path) == (result.mcap_sha256, result.messages)
+    except Exception:  # unreadable, truncated or not an MCAP: the run is redone
+        return False
+
+
+def _recording_digest(path: str | os.PathLike) -> tuple[str, int]:
+    """SHA-256 of a recording's bytes and the message count of its summary (raises if it has none)."""
+    import hashlib
+
+    from mcap.reader import make_reader
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+        f.seek(0)
+        summary = make_reader(f).get_summary()
+    if summary is None or summary.statistics is None:
+        raise ValueError(f"{path}: an MCAP without its summary")
+    return h.hexdigest(), int(summary.statistics.message_count)
 
 
 def run_sweep(
@@ -382,10 +429,10 @@ def run_sweep(
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
     code = code_version()
     recorded = _recorded(seed_lists, record)
-    results = _reused(folder, jobs, by_name, code, recorded) if resume and folder is not None else {}
+    trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
+    results = _reused(folder, jobs, by_name, code, recorded, trace_seeds) if resume and folder is not None else {}
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
-    trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
     init_args = (by_name, designs, trace_seeds, code, plugin_sources(sorted({j.controller for j in jobs})))
     n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
     filer = _Filer(folder, recorded, results, _Progress(len(todo), progress), by_name, code)
@@ -403,15 +450,16 @@ def run_sweep(
 
 
 def _reused(
-    folder: ResultsFolder, jobs: list[Job], by_name: dict[str, Scenario], code: str, recorded: set
+    folder: ResultsFolder, jobs: list[Job], by_name: dict[str, Scenario], code: str, recorded: set, trace_seeds: dict
 ) -> dict[Job, RunResult]:
-    """The journalled runs of ``folder`` that ``--resume`` keeps: same scenario content and code, and
-    their recording intact where the sweep records them (:func:`_reusable`)."""
+    """The journalled runs of ``folder`` that ``--resume`` keeps: same scenario content and code, their
+    recording intact where the sweep records them and their trace on the plotted seed (:func:`_reusable`)."""
     previous = folder.journal.read()
     kept = {}
     for job in jobs:
         keeps = (job.scenario, job.seed) in recorded
-        if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None):
+        plotted = job.seed == trace_seeds.get(job.scenario)
+        if _reusable(previous.get(job), by_name[job.scenario], code, folder if keeps else None, plotted):
             kept[job] = previous[job]
     return kept
 
@@ -520,18 +568,23 @@ class _Filer:
                 result.mcap = str(final.relative_to(folder.path))
             else:
                 Path(result.mcap).unlink(missing_ok=True)
-                result.mcap = None
+                result.mcap = result.mcap_sha256 = result.messages = None
         if folder is not None:
             folder.journal.append(result)
         self.results[result.job] = result
         self.bar.update(result)
 
 
+#: Fields of a journal row that the summaries leave out: the plots' traces, and the recording's digest (which
+#: names the scenario file, so that two equal sweeps from two files differ in it).
+_JOURNAL_ONLY = ("trace", "mcap_sha256")
+
+
 def summary_rows(sweep: Sweep) -> list[dict]:
     """Flat rows (one per run) for CSV: metrics as ``metric.joint`` columns."""
     flat = []
     for result in sweep.rows:
-        r = {k: v for k, v in result.to_json().items() if k not in ("metrics", "traceback", "trace")}
+        r = {k: v for k, v in result.to_json().items() if k not in ("metrics", "traceback", *_JOURNAL_ONLY)}
         for name, value in result.metrics.items():
             if isinstance(value, dict):
                 for joint, v in value.items():
@@ -553,7 +606,7 @@ def write_outputs(sweep: Sweep, out: str | os.PathLike, report: str) -> None:
         "interrupted": sweep.interrupted,
         "wall_s": sweep.wall_s,
         "seeds": {k: list(v) for k, v in sweep.seeds.items()},
-        "runs": [{k: v for k, v in r.to_json().items() if k != "trace"} for r in sweep.rows],
+        "runs": [{k: v for k, v in r.to_json().items() if k not in _JOURNAL_ONLY} for r in sweep.rows],
     }
     atomic_write_text(out / "summary.json", json.dumps(doc, indent=1, allow_nan=False))
     rows = summary_rows(sweep)
