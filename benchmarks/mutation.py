@@ -185,7 +185,7 @@ MUTATIONS = [
         "nlhinf/bench.py",
         "result.scenario_hash != scenario.content_hash",
         "result.scenario != scenario.name",
-        ["tests/test_bench.py", "-k", "resum"],
+        ["tests/test_resume.py::test_resuming_a_same_named_scenario_of_other_content_reuses_nothing"],
     ),
     # The realism fixes of the same issue (item 9): each undone is caught.
     (
