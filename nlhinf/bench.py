@@ -423,7 +423,7 @@ def run_sweep(
                 batch=batch,
             )
     folder = out
-    designs, predictions, seed_lists, layer, chosen = _plan(scenarios, seeds, controllers)
+    designs, predictions, seed_lists, layer, chosen = _plan(scenarios, seeds, controllers, progress)
     jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
     by_name = {sc.name: sc for sc in scenarios}
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
@@ -495,12 +495,20 @@ def _execute(work: list, fn: Callable, n: int, init_args: tuple, filer: _Filer, 
     return stop.requested
 
 
-def _plan(scenarios: Sequence[Scenario], seeds: Callable, controllers: Sequence[str] | None) -> tuple[dict, ...]:
-    """Per scenario: its design and prediction, its seeds, the controllers that run, the RNL PID's layer verdicts."""
+def _plan(
+    scenarios: Sequence[Scenario], seeds: Callable, controllers: Sequence[str] | None, progress: bool = False
+) -> tuple[dict, ...]:
+    """Per scenario: its design and prediction, its seeds, the controllers that run, the RNL PID's layer verdicts.
+
+    With ``progress``, one line per scenario says what is being prepared: a sweep of many seeds spends
+    its first seconds (the layer check of every seed) before the progress bar has anything to count.
+    """
     designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
     for sc in scenarios:
-        designs[sc.name], predictions[sc.name] = prepare(sc)
         seed_lists[sc.name] = tuple(seeds(sc))
+        if progress:
+            print(f"{sc.name}: designing and checking ({len(seed_lists[sc.name])} seeds to run)", file=sys.stderr)
+        designs[sc.name], predictions[sc.name] = prepare(sc)
         names = tuple(resolve_controller(c) for c in (controllers or sc.bench.controllers or CONTROLLERS))
         chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
         if "rnlpid" in chosen[sc.name] and seed_lists[sc.name]:

@@ -561,3 +561,12 @@ def test_a_local_dask_cluster_is_closed_when_its_client_cannot_connect(monkeypat
     with pytest.raises(OSError, match="cannot connect"):
         list(pool.run([1, 2]))
     assert Cluster.closed
+
+
+def test_a_sweep_says_what_it_prepares_before_its_first_run(two_link, capsys):
+    """A sweep of many seeds spends seconds on the layer check before the bar moves: it says so (issue 18, K-list)."""
+    short = two_link.replace(name="short", timing=dict(duration=0.05), disturbances=())
+    sweep = run_sweep([short], lambda sc: range(3), workers=1, controllers=("pid",), progress=True)
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == "short: designing and checking (3 seeds to run)"
+    assert len(sweep.rows) == 3
