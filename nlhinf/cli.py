@@ -1,4 +1,4 @@
-"""Command line: ``python -m nlhinf COMMAND ...`` (run, check, converge, robustness, compare, bench, baseline, view).
+"""Command line: ``python -m nlhinf COMMAND`` (run, check, converge, robustness, compare, bench, baseline, docs, view).
 
 Each command is one ``_add_COMMAND`` (its arguments) and one ``_COMMAND``
 (parsing its input and calling the package: :func:`nlhinf.sim.simulate`,
@@ -583,6 +583,9 @@ def _bench_outputs(
     if report is None:
         report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn", nominal)
     write_outputs(sweep, out, report)
+    from .docs import write_verdicts
+
+    write_verdicts(sweep, nominal, out)
     reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
     print(
         f"wrote {out / 'report.md'}, summary.json, summary.csv"
@@ -670,6 +673,27 @@ def _read_folder_runs(paths: list[Path]) -> list:
     for exc in empty:
         print(f"nlhinf: note: skipped {exc.path.name}, which holds no samples: {exc.why}", file=sys.stderr)
     return recordings
+
+
+def _docs(args: argparse.Namespace) -> int:
+    """Copy a bench's verdicts.json to benchmarks/ and regenerate the README's verdict block from it."""
+    from .docs import VERDICTS, update_readme
+
+    src = Path(args.results) / "verdicts.json"
+    if not src.is_file():
+        raise ResultsFolderError(f"{src} not found: run make bench (or bench) into {args.results} first")
+    text = src.read_text()
+    try:
+        json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ResultsFolderError(f"{src} is not valid JSON: {exc}") from None
+    atomic_write_text(VERDICTS, text)
+    try:
+        changed = update_readme(args.readme, VERDICTS)
+    except (OSError, ValueError) as exc:
+        raise ResultsFolderError(str(exc)) from None
+    print(f"wrote {VERDICTS}; {args.readme} {'updated' if changed else 'already current'}")
+    return 0
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -851,6 +875,14 @@ def _add_baseline(sub) -> None:
     base.set_defaults(func=_baseline)
 
 
+def _add_docs(sub) -> None:
+    """The ``docs`` command's arguments."""
+    docs = sub.add_parser("docs", help="regenerate the README's verdict table from a bench's results folder")
+    docs.add_argument("results", help="the bench's --out (it holds verdicts.json)")
+    docs.add_argument("--readme", default="README.md")
+    docs.set_defaults(func=_docs)
+
+
 def _add_view(sub) -> None:
     """The ``view`` command's arguments."""
     view = sub.add_parser("view", help="open recordings in Rerun: the arm in 3-D and the controllers side by side")
@@ -893,6 +925,7 @@ def _main(argv: list[str] | None) -> int:
         _add_compare,
         _add_bench,
         _add_baseline,
+        _add_docs,
         _add_view,
     ):
         add(sub)

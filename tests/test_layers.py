@@ -23,7 +23,7 @@ LAYERS = {
     "loop": ["sim", "batch", "metrics"],
     "sweep": ["journal", "executor", "recording", "bench", "speed", "converge"],
     "analysis": ["statistics", "compare", "plots", "report", "robustness"],
-    "io": ["scenarios", "regression", "viewer", "cli", "__main__", "__init__"],
+    "io": ["scenarios", "regression", "docs", "viewer", "cli", "__main__", "__init__"],
 }
 RANK = {m: i for i, (_, mods) in enumerate(LAYERS.items()) for m in mods}
 PACKAGE = Path(nlhinf.__file__).parent

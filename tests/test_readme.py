@@ -1,6 +1,7 @@
 """The README's claims name the tests that back them: every test it names exists (a renamed test breaks this)."""
 
 import ast
+import json
 import re
 from pathlib import Path
 
@@ -25,3 +26,44 @@ def test_every_test_the_readme_names_exists():
     assert named, "the README names no test"
     assert not named - have, sorted(named - have)
     assert all(any(t.endswith(tail) for t in have) for tail in tails), tails
+
+
+def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_path):
+    from nlhinf.docs import verdict_data, verdicts_from_data
+    from nlhinf.report import verdict_table
+
+    from .test_report import EVEN, _hand_sweep
+
+    sweep, nominal = _hand_sweep(EVEN), _hand_sweep([0.36])
+    data = json.loads(json.dumps(verdict_data(sweep, nominal)))  # through JSON, as the file holds it
+    assert verdicts_from_data(data) == verdict_table(sweep, nominal=nominal)
+    assert "two_link" in data["sweep"] and len(data["sweep"]["two_link"]["runs"]) == 64
+
+
+def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monkeypatch):
+    import nlhinf.docs as docs
+    from nlhinf.cli import main
+
+    from .test_report import EVEN, _hand_sweep
+
+    results = tmp_path / "results"
+    results.mkdir()
+    docs.write_verdicts(_hand_sweep(EVEN), None, results)
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# title\n\n{docs.BEGIN}\nstale table\n{docs.END}\n\nthe rest\n")
+    monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
+    assert main(["docs", str(results), "--readme", str(readme)]) == 0
+    text = readme.read_text()
+    assert text.startswith("# title\n\n") and text.endswith("\n\nthe rest\n") and "stale table" not in text
+    assert docs.readme_block(tmp_path / "verdicts.json") in text
+    assert main(["docs", str(tmp_path / "nowhere"), "--readme", str(readme)]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_the_readmes_verdict_table_is_the_one_the_committed_bench_data_gives():
+    """A hand edit of the table (or a change of the claims, the rule or the statistics) fails here until
+    `python -m nlhinf docs results` is rerun after `make bench`."""
+    from nlhinf.docs import VERDICTS, readme_block
+
+    text = (ROOT / "README.md").read_text()
+    assert readme_block(VERDICTS) in text
