@@ -550,7 +550,7 @@ def _bench_outputs(
     header = bench_header(command, sweep, args.workers)
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
-    report, failed, nominal = None, "", None
+    report, failed, nominal, plot_failures = None, "", None, []
     try:
         if not sweep.interrupted:
             nominal = _nominal_sweep(args, scenarios)
@@ -569,7 +569,11 @@ def _bench_outputs(
             echo=None if sweep.interrupted else print,
             robustness=robustness,
             nominal=nominal,
+            plot_failures=plot_failures,
         )
+        if plot_failures:
+            failed = plot_failures[0]
+            print(f"nlhinf: error: {'; '.join(plot_failures)}; the summary and the report are written", file=sys.stderr)
     except KeyboardInterrupt:
         interrupted = True
         print("nlhinf: interrupted: the summary and a report without plots are written", file=sys.stderr)

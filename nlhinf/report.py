@@ -694,6 +694,7 @@ def bench_report(
     echo: Callable[[str], None] | None = None,
     robustness: dict[str, str] | None = None,
     nominal: Sweep | None = None,
+    plot_failures: list[str] | None = None,
 ) -> str:
     """The whole report.md text (and its PNG plots under ``out``) for a sweep.
 
@@ -711,6 +712,9 @@ def bench_report(
         Robustness summaries by scenario (:func:`nlhinf.robustness.summary_section`), set near the top.
     nominal : Sweep, optional
         One seed of :func:`nominal_plant_scenarios`: the verdict table's nominal-plant column.
+    plot_failures : list, optional
+        Receives one line per scenario whose plots raised (the report holds a note in their place), so that
+        the caller can say so and exit non-zero.
     """
     sections = ["# nlhinf benchmark report", "", header, "", *_opening(sweep, robustness, nominal)]
     for name, sc in sweep.scenarios.items():
@@ -721,7 +725,10 @@ def bench_report(
             try:
                 sections += _scenario_plots(sweep, name, sc, comp, ranked, out)
             except Exception as exc:  # the runs are computed: a plot that cannot be drawn must not lose the report
-                sections += [f"(The plots of {name} could not be drawn: {type(exc).__name__}: {exc}.)", ""]
+                why = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                sections += [f"(The plots of {name} could not be drawn: {why}.)", ""]
+                if plot_failures is not None:
+                    plot_failures.append(f"the plots of {name} could not be drawn ({why})")
     if speed:
         sections += [
             "## Speed",

@@ -16,4 +16,4 @@ def test_every_mutation_applies_to_exactly_one_place():
         if (ROOT / rel).read_text().count(old) != 1
     ]
     assert not stale, "\n".join(stale)
-    assert len(mutation.MUTATIONS) == 16  # the README's count
+    assert len(mutation.MUTATIONS) == 37  # the README's count

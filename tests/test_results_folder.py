@@ -251,9 +251,12 @@ def test_an_interrupted_or_failed_report_still_writes_the_summary_and_a_report_w
     assert doc["interrupted"] is (how != "error")
     assert len((out / "summary.csv").read_text().splitlines()) == 5
     report = (out / "report.md").read_text()
-    assert "Report without plots" in report and "## Summary" in report and ".png)" not in report
-    if how == "error":
+    assert "## Summary" in report and "-errors.png)" not in report
+    if how == "error":  # the report keeps its tables and says which plots failed in their place
+        assert "(The plots of short could not be drawn: RuntimeError: injected failure in the plots.)" in report
         assert "injected failure in the plots" in capsys.readouterr().err
+    else:
+        assert "Report without plots" in report
 
 
 def test_summary_says_not_interrupted_when_the_bench_ran_to_its_end(tmp_path):
