@@ -35,7 +35,9 @@ __all__ = [
     "Robot",
     "Target",
     "available_robots",
+    "finite_float",
     "load_robot",
+    "short_repr",
 ]
 
 
@@ -70,7 +72,7 @@ class Target:
     def parse(cls, text: str) -> Target:
         m = _TARGET_RE.fullmatch(text) if isinstance(text, str) else None
         if m is None:
-            raise ModelError(f"malformed parameter target {_show(text)} (expected kind:name.attribute[index])")
+            raise ModelError(f"malformed parameter target {short_repr(text)} (expected kind:name.attribute[index])")
         index = m.group("index")
         return cls(m.group("kind"), m.group("name"), m.group("attr"), None if index is None else int(index))
 
@@ -336,7 +338,7 @@ def _card_path(name: str) -> Path:
     raise ModelError(f"unknown robot {name!r} (available: {', '.join(available_robots())}; or a card's path)")
 
 
-def _finite(value: object) -> float | None:
+def finite_float(value: object) -> float | None:
     """``value`` as a finite float, or None for a boolean, a non-number or one beyond a float (a TOML
     integer may have any number of digits)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -348,7 +350,7 @@ def _finite(value: object) -> float | None:
     return out if math.isfinite(out) else None
 
 
-def _show(value: object) -> str:
+def short_repr(value: object) -> str:
     """``repr(value)``, cut short: a message stays one readable line whatever was typed."""
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -360,14 +362,14 @@ def _strings(card: dict, key: str, where: str, default: tuple[str, ...] | None =
         return default
     value = card.get(key)
     if not (isinstance(value, list) and all(isinstance(v, str) and v for v in value)):
-        raise ModelError(f"robot card {where}: {key} must be a list of names, not {_show(value)}")
+        raise ModelError(f"robot card {where}: {key} must be a list of names, not {short_repr(value)}")
     return tuple(value)
 
 
 def _string(card: dict, key: str, where: str) -> str:
     value = card.get(key)
     if not (isinstance(value, str) and value):
-        raise ModelError(f"robot card {where}: {key} must be a name, not {_show(value)}")
+        raise ModelError(f"robot card {where}: {key} must be a name, not {short_repr(value)}")
     return value
 
 
@@ -441,10 +443,12 @@ def _overrides(card: dict, where: str) -> tuple[tuple[Target, float | bool], ...
         raise ModelError(f"robot card {where}: set must be a table")
     out = []
     for key, value in table.items():
-        if not isinstance(value, bool) and _finite(value) is None:
-            raise ModelError(f"robot card {where}: set.{key} must be a finite number or true/false, not {_show(value)}")
+        if not isinstance(value, bool) and finite_float(value) is None:
+            raise ModelError(
+                f"robot card {where}: set.{key} must be a finite number or true/false, not {short_repr(value)}"
+            )
         try:
-            out.append((Target.parse(key), value if isinstance(value, bool) else _finite(value)))
+            out.append((Target.parse(key), value if isinstance(value, bool) else finite_float(value)))
         except ModelError as exc:
             raise ModelError(f"robot card {where}: set: {exc}") from None
     return tuple(out)
@@ -459,7 +463,7 @@ def _apply_overrides(robot: Robot) -> None:
             target.assign(spec, value)
         except (TypeError, ValueError, IndexError):
             raise ModelError(
-                f"robot {robot.name}: set {target.kind}:{target.name}.{target.attribute} = {_show(value)} "
+                f"robot {robot.name}: set {target.kind}:{target.name}.{target.attribute} = {short_repr(value)} "
                 "does not fit the field"
             ) from None
 
@@ -481,11 +485,11 @@ def load_robot(name: str) -> Robot:
     card = _read_card(card_path)
     mjcf = _string(card, "mjcf", where)
     joints = _strings(card, "joints", where)
-    runaway = _finite(card.get("runaway_torque"))
+    runaway = finite_float(card.get("runaway_torque"))
     if runaway is None or not runaway > 0:
         raise ModelError(
             f"robot card {where}: runaway_torque must be a positive number (N m), not "
-            f"{_show(card.get('runaway_torque'))}"
+            f"{short_repr(card.get('runaway_torque'))}"
         )
     robot = Robot(
         name=card_path.stem if card_path.parent != MJCF_DIR else name,
@@ -508,7 +512,7 @@ def load_robot(name: str) -> Robot:
     if len(lengths) != 1 or not robot.joints:
         raise ModelError(f"robot card {where}: joints, actuators and sensors differ in number (or are empty)")
     ratios = card.get("gear_ratios", [1.0] * robot.n)
-    if not (isinstance(ratios, list) and len(ratios) == robot.n and all((_finite(r) or 0) >= 1 for r in ratios)):
+    if not (isinstance(ratios, list) and len(ratios) == robot.n and all((finite_float(r) or 0) >= 1 for r in ratios)):
         raise ModelError(f"robot card {where}: gear_ratios must be {robot.n} finite numbers >= 1")
     robot = dataclasses.replace(robot, gear_ratios=tuple(float(r) for r in ratios))
     robot.spec()  # a readable MJCF, before the overrides are tried on it

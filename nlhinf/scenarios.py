@@ -15,7 +15,6 @@ matrix).
 
 from __future__ import annotations
 
-import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -24,7 +23,7 @@ import numpy as np
 
 from .data import SCENARIO_DIR, toml_file
 from .plant import INTEGRATORS
-from .robots import ModelError, Robot, load_robot
+from .robots import ModelError, Robot, finite_float, load_robot, short_repr
 from .scenario import (
     BOUND_NAMES,
     ENCODER_ROUNDINGS,
@@ -118,9 +117,9 @@ class _Table:
         value = self._get(key, _REQUIRED if default is None else default)
         where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where} must be a number, not {_show(value)}")
-        if _finite(value) is None:  # inf, nan, or an integer beyond any float (TOML allows any length)
-            raise ScenarioError(f"{where} must be a finite number, not {_show(value)}")
+            raise ScenarioError(f"{where} must be a number, not {short_repr(value)}")
+        if finite_float(value) is None:  # inf, nan, or an integer beyond any float (TOML allows any length)
+            raise ScenarioError(f"{where} must be a finite number, not {short_repr(value)}")
         value = float(value)
         if positive and not value > 0:
             raise ScenarioError(f"{where} must be positive, not {value:g}")
@@ -141,23 +140,23 @@ class _Table:
         value = self._get(key, _REQUIRED if default is None else default)
         where = f"{self.where}.{key}"
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {_show(value)}")
+            raise ScenarioError(f"{where} must be an integer >= {minimum}, not {short_repr(value)}")
         if maximum is not None and value > maximum:
-            raise ScenarioError(f"{where} must be at most {maximum}, not {_show(value)}")
+            raise ScenarioError(f"{where} must be at most {maximum}, not {short_repr(value)}")
         return value
 
     def string(self, key: str, default: Any = None, *, choices: tuple[str, ...] | None = None) -> str:
         value = self._get(key, _REQUIRED if default is None else default)
         if not isinstance(value, str):
-            raise ScenarioError(f"{self.where}.{key} must be a string, not {_show(value)}")
+            raise ScenarioError(f"{self.where}.{key} must be a string, not {short_repr(value)}")
         if choices is not None and value not in choices:
-            raise ScenarioError(f"{self.where}.{key} must be one of {', '.join(choices)}, not {_show(value)}")
+            raise ScenarioError(f"{self.where}.{key} must be one of {', '.join(choices)}, not {short_repr(value)}")
         return value
 
     def boolean(self, key: str, default: bool) -> bool:
         value = self._get(key, default)
         if not isinstance(value, bool):
-            raise ScenarioError(f"{self.where}.{key} must be true or false, not {_show(value)}")
+            raise ScenarioError(f"{self.where}.{key} must be true or false, not {short_repr(value)}")
         return value
 
     def table(self, key: str, *, required: bool = True) -> _Table:
@@ -190,7 +189,7 @@ class _Table:
                 raise ScenarioError(f"{where} must be a symmetric matrix")
             eig = np.linalg.eigvalsh(arr)
             if not eig.min() > 0:
-                raise ScenarioError(f"{where} must be positive (definite), got {_show(value)}")
+                raise ScenarioError(f"{where} must be positive (definite), got {short_repr(value)}")
             if eig.min() < WEIGHT_RANGE[0] * eig.max() or eig.min() < WEIGHT_RANGE[0]:
                 raise ScenarioError(
                     f"{where} is too close to singular (eigenvalues must be at least {WEIGHT_RANGE[0]:g}, "
@@ -208,26 +207,9 @@ _REQUIRED = object()
 _ABSENT = object()
 
 
-def _show(value: Any) -> str:
-    """``repr(value)``, cut short: an error stays one readable line whatever was typed."""
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-def _finite(value: Any) -> float | None:
-    """A number (not a boolean) as a finite float, else None (also for an integer too large for a float)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return None
-    try:
-        out = float(value)
-    except OverflowError:
-        return None
-    return out if math.isfinite(out) else None
-
-
 def _flat_numbers(value: Any) -> bool:
     """A list of finite numbers (no nested lists, booleans or strings)."""
-    return isinstance(value, list) and all(_finite(v) is not None for v in value)
+    return isinstance(value, list) and all(finite_float(v) is not None for v in value)
 
 
 def _numeric(value: Any) -> bool:
@@ -296,7 +278,7 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
         return data
     ref = data.pop("base")
     if not isinstance(ref, str):
-        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {_show(ref)}")
+        raise ScenarioError(f"scenario {path.name}: base must be a scenario name or path, not {short_repr(ref)}")
     _, is_path = toml_file(ref, SCENARIO_DIR)
     base_path = resolve(path.parent / ref if is_path else ref)  # a path is relative to the file that says it
     if base_path.resolve() in _seen or base_path.resolve() == path.resolve():
@@ -381,8 +363,10 @@ def _reference(ref_t: _Table, robot: Robot) -> Reference:
     kwargs = {k: v for k, v in ref_t.data.items() if k != "kind"}
     ref_t.used.update(kwargs)
     for k, v in kwargs.items():
-        if _finite(v) is None and not (_flat_numbers(v) and v):  # ragged or nested lists, huge integers too
-            raise ScenarioError(f"reference.{k} must be a finite number or a list of finite numbers, not {_show(v)}")
+        if finite_float(v) is None and not (_flat_numbers(v) and v):  # ragged or nested lists, huge integers too
+            raise ScenarioError(
+                f"reference.{k} must be a finite number or a list of finite numbers, not {short_repr(v)}"
+            )
     try:
         kwargs = {k: tuple(float(x) for x in v) if isinstance(v, list) else float(v) for k, v in kwargs.items()}
         reference = cls(**kwargs)
