@@ -13,11 +13,14 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# Two test processes (pytest-xdist), whole files to each so that a file's fixtures are built once.
+TEST_PROCS ?= 2
+
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow" -n $(TEST_PROCS) --dist loadfile
 
 test-all: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_PROCS) --dist loadfile
 
 # The benchmark: every shipped scenario x the four controllers x its seeds
 # (32 unless the scenario file sets fewer), MCAP recordings, summary.json/csv,
