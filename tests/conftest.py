@@ -1,12 +1,23 @@
-"""Shared fixtures: the shipped 2-link scenarios, the RM-10 rule scenario and their designs (once per session)."""
+"""Shared fixtures: the shipped 2-link scenarios, the RM-10 rule scenario and their designs (once per session);
+and, around every test, the controller registry as it was (a plugin registered by one test does not leak)."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
+from nlhinf.controllers import CONTROLLERS
 from nlhinf.design import make_design
 from nlhinf.scenarios import load_scenario
+
+
+@pytest.fixture(autouse=True)
+def _registry_as_before():
+    """The registry is global: each test leaves it as it found it."""
+    saved = dict(CONTROLLERS)
+    yield
+    CONTROLLERS.clear()
+    CONTROLLERS.update(saved)
 
 
 @pytest.fixture(scope="session")

@@ -84,15 +84,6 @@ def plugin(folder: Path, kind: str) -> str:
     return f"{path}:P"
 
 
-@pytest.fixture(autouse=True)
-def _registry_as_before():
-    """A plugin registered by one test does not leak into the others (the registry is global)."""
-    saved = dict(CONTROLLERS)
-    yield
-    CONTROLLERS.clear()
-    CONTROLLERS.update(saved)
-
-
 def one_line_error(capsys, *fragments) -> str:
     err = capsys.readouterr().err
     lines = err.strip().splitlines()

@@ -19,15 +19,6 @@ ROOT = Path(__file__).resolve().parent.parent
 SLOTINE_LI = f"{ROOT}/benchmarks/controllers/slotine_li.py:SlotineLi"
 
 
-@pytest.fixture(autouse=True)
-def _registry_as_before():
-    """A plugin registered by one test does not leak into the others (the registry is global)."""
-    saved = dict(CONTROLLERS)
-    yield
-    CONTROLLERS.clear()
-    CONTROLLERS.update(saved)
-
-
 def test_a_controller_file_runs_through_the_python_api_and_holds_its_predicted_offset(two_link, two_link_design):
     """Slotine-Li has no integral: on the nominal plant a step d leaves e = d / (K_D lambda) on its joint."""
     name = resolve_controller(SLOTINE_LI)

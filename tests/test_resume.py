@@ -21,13 +21,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(autouse=True)
-def _own_cache_and_registry(tmp_path, monkeypatch):
-    """Each test has its own design cache, and a plugin it registers does not leak into the others."""
+def _own_cache(tmp_path, monkeypatch):
+    """Each test has its own design cache (the registry is restored by conftest's fixture)."""
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path / "cache"))
-    saved = dict(CONTROLLERS)
-    yield
-    CONTROLLERS.clear()
-    CONTROLLERS.update(saved)
 
 
 @pytest.fixture
