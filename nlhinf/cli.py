@@ -683,6 +683,8 @@ def _docs(args: argparse.Namespace) -> int:
     """Copy a bench's verdicts.json to benchmarks/ and regenerate the README's verdict block from it."""
     from .docs import VERDICTS, update_readme
 
+    if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
+        raise ResultsFolderError(f"docs updates a source checkout's benchmarks/ folder; {VERDICTS.parent} is not one")
     src = Path(args.results) / "verdicts.json"
     if not src.is_file():
         raise ResultsFolderError(f"{src} not found: run make bench (or bench) into {args.results} first")

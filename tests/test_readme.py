@@ -52,6 +52,9 @@ def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monk
     readme = tmp_path / "README.md"
     readme.write_text(f"# title\n\n{docs.BEGIN}\nstale table\n{docs.END}\n\nthe rest\n")
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
+    assert main(["docs", str(results), "--readme", str(readme)]) == 2  # no baseline.json: not a source checkout
+    assert "is not one" in capsys.readouterr().err
+    (tmp_path / "baseline.json").write_text("{}")
     assert main(["docs", str(results), "--readme", str(readme)]) == 0
     text = readme.read_text()
     assert text.startswith("# title\n\n") and text.endswith("\n\nthe rest\n") and "stale table" not in text
