@@ -406,14 +406,13 @@ def test_a_resumed_sweep_equals_an_uninterrupted_one(tmp_path):
 
 
 def test_two_sweeps_into_one_folder_the_second_fails_at_once(tmp_path):
-    import time
-
+    """The second does not wait for the lock: had it waited, it would have resumed the finished sweep (exit 0);
+    it is refused (exit 2) naming the holder's pid. No wall-clock bound: CI machines are busy."""
     first = _sweep_process(tmp_path, seeds="4")
     _wait_for_runs(tmp_path, 1)
-    t0 = time.monotonic()
     second = _sweep_process(tmp_path, "--resume", seeds="4")
-    _, err = second.communicate(timeout=60)
-    assert second.returncode == 2 and "in use by another sweep (pid" in err and time.monotonic() - t0 < 20
+    _, err = second.communicate(timeout=300)
+    assert second.returncode == 2 and f"in use by another sweep (pid {first.pid})" in err
     assert len(err.strip().splitlines()) == 1
     _, err = first.communicate(timeout=300)
     assert first.returncode == 0, err[-2000:]
