@@ -38,6 +38,7 @@ __all__ = [
     "ablation_table",
     "bench_header",
     "bench_report",
+    "claimed_scenarios",
     "cvar",
     "evaluate_claim",
     "load_claims",
@@ -227,13 +228,22 @@ def nominal_plant_scenarios(scenarios: dict[str, Scenario], claims: list[Claim] 
     design keeps its box: one seed of these is the paper's own comparison, one
     plant with the nominal parameters and the scenario's disturbances.
     """
+    names = claimed_scenarios(scenarios, claims, kinds=("ratio", "fails"))
+    return [scenarios[n].replace(uncertainty=dict(deviation_scale=0.0)) for n in names]
+
+
+def claimed_scenarios(
+    scenarios: dict[str, Scenario], claims: list[Claim] | None = None, kinds: tuple[str, ...] | None = None
+) -> list[str]:
+    """The names in ``scenarios`` that the claims (of ``kinds``, default all) read: each claim's scenario and
+    the bases it borrows runs from (:func:`_pair`), in the claims' order."""
     names: list[str] = []
     for c in claims if claims is not None else load_claims():
         name = c.scenario
-        while name in scenarios and name not in names and c.kind in ("ratio", "fails"):
+        while name in scenarios and name not in names and (kinds is None or c.kind in kinds):
             names.append(name)
             name = scenarios[name].base or ""
-    return [scenarios[n].replace(uncertainty=dict(deviation_scale=0.0)) for n in names]
+    return names
 
 
 def nominal_figure(claim: Claim, nominal: Sweep | None) -> str:
