@@ -13,11 +13,11 @@ measured against this sum.
 
 import argparse
 
-from nlhinf.cli import DEFAULT_SEEDS
-from nlhinf.controllers import CONTROLLERS
-from nlhinf.design import make_design
-from nlhinf.scenarios import available_scenarios, load_scenario
-from nlhinf.speed import bare_plant_speed
+from nlhinf.control.controllers import CONTROLLERS
+from nlhinf.design.checked import make_design
+from nlhinf.io.cli import DEFAULT_SEEDS
+from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.sweep.speed import bare_plant_speed
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()

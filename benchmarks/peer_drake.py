@@ -39,13 +39,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from nlhinf.batch import simulate_batch  # noqa: E402
-from nlhinf.controllers import CONTROLLERS  # noqa: E402
-from nlhinf.design import prepare  # noqa: E402
-from nlhinf.dynamics import NominalModel  # noqa: E402
-from nlhinf.robots import ModelError  # noqa: E402
-from nlhinf.scenarios import ScenarioError, load_scenario  # noqa: E402
-from nlhinf.sim import simulate  # noqa: E402
+from nlhinf.control.controllers import CONTROLLERS  # noqa: E402
+from nlhinf.design.checked import prepare  # noqa: E402
+from nlhinf.errors import ModelError, ScenarioError
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.batch import simulate_batch  # noqa: E402
+from nlhinf.loop.sim import simulate  # noqa: E402
+from nlhinf.model.dynamics import NominalModel  # noqa: E402
 
 
 def drake_arm(model, time_step: float = 0.0):

@@ -27,8 +27,8 @@ import time
 from pathlib import Path
 
 from nlhinf import load_scenario, make_design, simulate
-from nlhinf.controllers import CONTROLLERS
-from nlhinf.recording import write_mcap
+from nlhinf.control.controllers import CONTROLLERS
+from nlhinf.sweep.recording import write_mcap
 
 PARTS = {
     "physics": [("mj_step",)],

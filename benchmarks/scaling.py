@@ -6,7 +6,7 @@ For each (seeds, workers) the sweep of every controller on seeds 0..N-1 runs
 without recordings (``run_sweep``, as ``bench --no-record`` does, after the
 design is cached); its wall time is set beside the time one thread takes to
 step the bare plants of all its runs (the same MuJoCo model with zero torque
-at the scenario's physics step, the floor of :mod:`nlhinf.speed`). Efficiency
+at the scenario's physics step, the floor of :mod:`nlhinf.sweep.speed`). Efficiency
 = bare-plant time / sweep wall time: above one, the sweep with its workers
 beats one thread doing only the physics. Linear cost shows as a constant
 wall time per run along the seeds. ``--batch`` is the sweep's (runs advanced
@@ -23,11 +23,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from nlhinf.bench import run_sweep  # noqa: E402
-from nlhinf.design import prepare  # noqa: E402
-from nlhinf.robots import ModelError  # noqa: E402
-from nlhinf.scenarios import ScenarioError, load_scenario  # noqa: E402
-from nlhinf.speed import bare_plant_speed  # noqa: E402
+from nlhinf.design.checked import prepare  # noqa: E402
+from nlhinf.errors import ModelError, ScenarioError
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.sweep.bench import run_sweep  # noqa: E402
+from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
 
 
 def _ints(text: str) -> list[int]:

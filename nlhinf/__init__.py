@@ -18,13 +18,11 @@ protocol) and is registered with :func:`register`, or loaded by
 :func:`resolve_controller` from ``PATH.py:Class``, ``module:Class`` or an
 installed package's ``nlhinf.controllers`` entry point; it runs in the
 batched loop as it is (one instance per run), or faster with a stacked form
-(:mod:`nlhinf.stacked`).
+(:mod:`nlhinf.control.stacked`).
 """
 
-__version__ = "0.1.0"
-
-from .batch import simulate_batch  # noqa: E402
-from .controllers import (  # noqa: E402
+from ._version import __version__
+from .control.controllers import (
     CONTROLLERS,
     NLPD,
     NLPID,
@@ -35,16 +33,23 @@ from .controllers import (  # noqa: E402
     register,
     resolve_controller,
 )
-from .design import make_design, prepare  # noqa: E402
-from .dynamics import NominalModel  # noqa: E402
-from .journal import RunResult  # noqa: E402
-from .metrics import compute_metrics  # noqa: E402
-from .scenario import Scenario, ScenarioError  # noqa: E402
-from .scenarios import load_scenario  # noqa: E402
-from .sim import Tape, simulate  # noqa: E402
+from .design.checked import make_design, prepare
+from .errors import ScenarioError
+from .io.scenario_files import load_scenario
+from .loop.batch import simulate_batch
+from .loop.metrics import compute_metrics
+from .loop.sim import Tape, simulate
+from .model.dynamics import NominalModel
+from .model.scenario import Scenario
+from .sweep.journal import RunResult
+
+#: The package's layers, lowest first: a module imports only from its own layer and those before it
+#: (``tests/test_layers.py`` checks every import against this order and the folders).
+LAYERS = ("model", "control", "design", "loop", "sweep", "analysis", "io")
 
 __all__ = [
     "CONTROLLERS",
+    "LAYERS",
     "NLPD",
     "NLPID",
     "RNLPID",
@@ -64,4 +69,5 @@ __all__ = [
     "resolve_controller",
     "simulate",
     "simulate_batch",
+    "__version__",
 ]

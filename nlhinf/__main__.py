@@ -1,7 +1,7 @@
-"""``python -m nlhinf``: see :mod:`nlhinf.cli`."""
+"""``python -m nlhinf``: see :mod:`nlhinf.io.cli`."""
 
 import sys
 
-from .cli import main
+from .io.cli import main
 
 sys.exit(main())

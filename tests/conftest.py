@@ -6,9 +6,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nlhinf.controllers import CONTROLLERS
-from nlhinf.design import make_design
-from nlhinf.scenarios import load_scenario
+from nlhinf.control.controllers import CONTROLLERS
+from nlhinf.design.checked import make_design
+from nlhinf.io.scenario_files import load_scenario
 
 
 @pytest.fixture(autouse=True)

@@ -1,10 +1,10 @@
-"""nlhinf.batch: the lockstep batched loop gives the single-run loop's numbers, whatever the batch.
+"""nlhinf.loop.batch: the lockstep batched loop gives the single-run loop's numbers, whatever the batch.
 
 The stacked controllers do the single-run controllers' floating-point
 operations row by row, so a batched run equals its single run bit for bit,
 with one exception: the 2-link's RNL PID solves its 6 x 6 Lyapunov equation
 as one reduced linear system per state
-(:func:`nlhinf.controllers.solve_error_lyapunov_stack`) where the single run
+(:func:`nlhinf.control.controllers.solve_error_lyapunov_stack`) where the single run
 uses a Schur decomposition. The two solvers differ by
 rounding, ~1e-14 relative in P; the loop is stable (contracting), so the
 difference stays at a few hundred ulps over a run, and the speed issue's
@@ -18,12 +18,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nlhinf.batch import _rollout_exact, simulate_batch
-from nlhinf.controllers import _REDUCED_MAX, CONTROLLERS, resolve_controller
-from nlhinf.design import make_design
-from nlhinf.metrics import compute_metrics
-from nlhinf.scenario import Disturbance
-from nlhinf.sim import _Actuation, simulate
+from nlhinf.control.controllers import _REDUCED_MAX, CONTROLLERS, resolve_controller
+from nlhinf.design.checked import make_design
+from nlhinf.loop.batch import _rollout_exact, simulate_batch
+from nlhinf.loop.metrics import compute_metrics
+from nlhinf.loop.sim import Actuation, simulate
+from nlhinf.model.scenario import Disturbance
 
 from .test_plugins import SLOTINE_LI
 
@@ -72,7 +72,7 @@ def test_the_two_link_batch_gives_the_single_runs_numbers(two_link, two_link_des
     """5 s with both disturbance steps, three seeds, the four controllers: the plants step in mujoco.rollout."""
     runs = [(c, s) for s in range(3) for c in FOUR]
     p = two_link.plant(0)
-    assert _rollout_exact(p.model, _Actuation.of(two_link, p.model, p.data))
+    assert _rollout_exact(p.model, Actuation.of(two_link, p.model, p.data))
     for (c, s), tape in zip(runs, simulate_batch(scenario=two_link, runs=runs, design=two_link_design)):
         _assert_same(simulate(scenario=two_link, controller=c, seed=s, design=two_link_design), tape)
 
@@ -82,7 +82,7 @@ def test_the_rm10_batch_gives_the_single_runs_numbers_across_the_payload_pickup(
     Its RNL PID solves the 18 x 18 Lyapunov equation per run as the single run does: bit for bit too."""
     sc = rm10_rule.replace(timing=dict(duration=5.3))
     p = sc.plant(0)
-    assert not _rollout_exact(p.model, _Actuation.of(sc, p.model, p.data))
+    assert not _rollout_exact(p.model, Actuation.of(sc, p.model, p.data))
     runs = [(c, 0) for c in FOUR]
     tapes = simulate_batch(scenario=sc, runs=runs, design=rm10_design)
     for (c, s), tape in zip(runs, tapes):

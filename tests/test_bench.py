@@ -1,4 +1,4 @@
-"""nlhinf.bench: sweeps keep going past failures, outputs are complete, bad input is refused."""
+"""nlhinf.sweep.bench: sweeps keep going past failures, outputs are complete, bad input is refused."""
 
 import csv
 import json
@@ -6,9 +6,9 @@ import os
 
 import pytest
 
-import nlhinf.batch
-import nlhinf.sim
-from nlhinf.bench import run_sweep, write_outputs
+import nlhinf.loop.batch
+import nlhinf.loop.sim
+from nlhinf.sweep.bench import run_sweep, write_outputs
 
 from .test_cli import assert_one_line_error
 from .test_cli import nlhinf as cli
@@ -18,7 +18,7 @@ from .test_cli import nlhinf as cli
 def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_path, monkeypatch, batch):
     """One run raises: in the single-run loop; or in the batched loop, whose batch then reruns run by run."""
     sc = two_link.replace(timing=dict(duration=0.3))
-    real, real_batch = nlhinf.sim.simulate, nlhinf.batch.simulate_batch
+    real, real_batch = nlhinf.loop.sim.simulate, nlhinf.loop.batch.simulate_batch
 
     def flaky(**kwargs):
         if kwargs["seed"] == 1 and kwargs["controller"] == "nlpid":
@@ -30,8 +30,8 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
             raise RuntimeError("injected failure in the batch")
         return real_batch(**kwargs)
 
-    monkeypatch.setattr(nlhinf.sim, "simulate", flaky)
-    monkeypatch.setattr(nlhinf.batch, "simulate_batch", flaky_batch)
+    monkeypatch.setattr(nlhinf.loop.sim, "simulate", flaky)
+    monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", flaky_batch)
     sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path, batch=batch)
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert status.pop(("nlpid", 1)) == "error"
@@ -95,8 +95,8 @@ def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_
         (("baseline", "--check", "/nonexistent/baseline.json"), ("baseline", "not found")),
     ],
 )
-def test_bench_bad_input(args, fragments):
-    assert_one_line_error(cli(*args), *fragments)
+def test_bench_bad_input(args, fragments, tmp_path):
+    assert_one_line_error(cli(*args, cwd=tmp_path), *fragments)  # not beside a results/ folder of the checkout
 
 
 def test_corrupted_baseline_file_is_a_one_line_error(tmp_path):
@@ -111,7 +111,7 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
     import os
 
     sc = two_link.replace(timing=dict(duration=0.2))
-    real, real_batch = nlhinf.sim.simulate, nlhinf.batch.simulate_batch
+    real, real_batch = nlhinf.loop.sim.simulate, nlhinf.loop.batch.simulate_batch
 
     def killer(**kwargs):
         if kwargs["controller"] == "nlpd" and kwargs["seed"] == 1:
@@ -124,8 +124,8 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
         return real_batch(**kwargs)
 
     # the pool forks after the patch, so its workers inherit it
-    monkeypatch.setattr(nlhinf.sim, "simulate", killer)
-    monkeypatch.setattr(nlhinf.batch, "simulate_batch", batch_killer)
+    monkeypatch.setattr(nlhinf.loop.sim, "simulate", killer)
+    monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", batch_killer)
     sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2, batch=batch)
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert len(status) == 12
@@ -256,13 +256,13 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
 #: (``--batch 1`` runs every job by it).
 _START_LOG = """
 import os, runpy, time
-import nlhinf.sim
-_real = nlhinf.sim.simulate
+import nlhinf.loop.sim
+_real = nlhinf.loop.sim.simulate
 def _logged(**kwargs):
     with open(os.environ["NLHINF_TEST_STARTS"], "a") as f:
         f.write(f"{time.monotonic()} {kwargs['controller']} {kwargs['seed']}\\n")
     return _real(**kwargs)
-nlhinf.sim.simulate = _logged
+nlhinf.loop.sim.simulate = _logged
 runpy.run_module("nlhinf", run_name="__main__", alter_sys=True)
 """
 #: Worker processes of the interruption tests: at most this many runs are running (and abandoned) at a signal.
@@ -435,13 +435,13 @@ def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tm
 
 
 def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     def broken(**kwargs):
         raise RuntimeError("injected failure")
 
-    monkeypatch.setattr(nlhinf.sim, "simulate", broken)
-    monkeypatch.setattr(nlhinf.batch, "simulate_batch", broken)
+    monkeypatch.setattr(nlhinf.loop.sim, "simulate", broken)
+    monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", broken)
     args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
     args.append("--out")
     assert main([*args, str(tmp_path / "failed")]) == 1  # runs that raise are not results
@@ -454,7 +454,7 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
 
 
 def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):
-    from nlhinf.scenario import ScenarioError
+    from nlhinf.errors import ScenarioError
 
     variant = two_link.replace(timing=dict(duration=1.3))  # same name, other content
     with pytest.raises(ScenarioError, match="named 'two_link': names must differ"):
@@ -462,16 +462,16 @@ def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):
 
 
 def test_no_more_workers_start_than_there_are_runs(two_link, monkeypatch):
-    import nlhinf.executor
+    import nlhinf.sweep.executor
 
     started = []
-    real = nlhinf.executor.LocalPool.__init__
+    real = nlhinf.sweep.executor.LocalPool.__init__
 
     def spy(self, fn, workers, *args, **kwargs):
         started.append(workers)
         real(self, fn, workers, *args, **kwargs)
 
-    monkeypatch.setattr(nlhinf.executor.LocalPool, "__init__", spy)
+    monkeypatch.setattr(nlhinf.sweep.executor.LocalPool, "__init__", spy)
     sc = two_link.replace(disturbances=(), timing=dict(duration=0.05))
     run_sweep([sc], lambda s: (0,), workers=64, controllers=("pid", "nlpid"))
     assert started == [2]
@@ -480,9 +480,9 @@ def test_no_more_workers_start_than_there_are_runs(two_link, monkeypatch):
 def test_the_recorded_revision_says_dirty_when_tracked_files_differ(tmp_path, monkeypatch):
     import subprocess
 
-    from nlhinf import recording
+    from nlhinf.sweep import recording
 
-    calls = {"status": " M nlhinf/sim.py\n"}
+    calls = {"status": " M nlhinf/loop/sim.py\n"}
 
     def fake(args, **kwargs):
         out = "abc123\n" if "rev-parse" in args else calls["status"]
@@ -508,7 +508,7 @@ def test_record_every_k_keeps_the_recordings_of_every_kth_seed_only(two_link, tm
 
 
 def _reopen(path):
-    from nlhinf.journal import ResultsFolder
+    from nlhinf.sweep.journal import ResultsFolder
 
     return ResultsFolder(path, "resume")
 
@@ -543,7 +543,7 @@ def test_a_dask_sweep_gives_the_local_pools_journal_summary_and_numbers(tmp_path
 def test_a_local_dask_cluster_is_closed_when_its_client_cannot_connect(monkeypatch):
     """The cluster DaskPool starts for a sweep does not outlive a failed connect (no worker processes left)."""
     pytest.importorskip("distributed")
-    from nlhinf.executor import DaskPool
+    from nlhinf.sweep.executor import DaskPool
 
     class Cluster:
         closed = False

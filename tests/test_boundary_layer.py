@@ -1,4 +1,4 @@
-"""nlhinf.boundary_layer: the RNL PID's boundary layer at the visited states predicts what the simulation does.
+"""nlhinf.design.boundary_layer: the RNL PID's boundary layer at the visited states predicts what the simulation does.
 
 Every row of the 50 kHz ablation and the 1 kHz scenarios: the verdict of the
 reduced model for a seed's plant equals the outcome of that seed's run. The
@@ -10,11 +10,11 @@ where the layer is closest to its edge, and make test-all runs them whole.
 import numpy as np
 import pytest
 
-from nlhinf.boundary_layer import visited_layer
-from nlhinf.design import make_design
-from nlhinf.plant import draw_factors
-from nlhinf.scenarios import load_scenario
-from nlhinf.sim import simulate
+from nlhinf.design.boundary_layer import visited_layer
+from nlhinf.design.checked import make_design
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.sim import simulate
+from nlhinf.model.plant import draw_factors
 
 from .conftest import thin_layer
 

@@ -1,12 +1,12 @@
-"""nlhinf.bounds against an independent closed-form evaluation for the 2-link arm."""
+"""nlhinf.control.bounds against an independent closed-form evaluation for the 2-link arm."""
 
 import itertools
 
 import numpy as np
 import pytest
 
-from nlhinf.bounds import compute_bounds
-from nlhinf.dynamics import NominalModel
+from nlhinf.control.bounds import compute_bounds
+from nlhinf.model.dynamics import NominalModel
 
 from .test_dynamics import paper_terms
 

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from nlhinf.scenarios import SCENARIO_DIR
+from nlhinf.model.data import SCENARIO_DIR
 
 
 def nlhinf(*args, cwd=None):

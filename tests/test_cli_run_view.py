@@ -1,6 +1,6 @@
 """What users read from run, view, check, compare and the bench report, off the shipped path (issue 18).
 
-Every case runs in-process through :func:`nlhinf.cli.main` on short scenarios (0.3 s of the 2-link arm, a
+Every case runs in-process through :func:`nlhinf.io.cli.main` on short scenarios (0.3 s of the 2-link arm, a
 small bound box so that the design takes a fraction of a second) and asserts exit codes, files and the
 one line a user reads.
 """
@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nlhinf.cli import main
-from nlhinf.controllers import CONTROLLERS
+from nlhinf.control.controllers import CONTROLLERS
+from nlhinf.io.cli import main
 
 from .test_recording import rrd_rows
 
@@ -310,7 +310,8 @@ def test_check_rule_says_no_epsilon_meets_the_target_when_r_is_below_the_rule(tm
 
 
 def test_a_rule_search_that_no_value_meets_reports_the_best_value_found():
-    from nlhinf.design import RuleError, _bisect_log
+    from nlhinf.design.checked import _bisect_log
+    from nlhinf.errors import RuleError
 
     with pytest.raises(RuleError) as info:
         _bisect_log(lambda v: -1.0 - abs(np.log10(v) - 2.0), 1e-8, 1e8)  # peaks at 100, at -1
@@ -323,13 +324,13 @@ def test_a_rule_search_that_no_value_meets_reports_the_best_value_found():
 
 def test_the_error_plot_is_titled_with_the_seed_whose_traces_it_shows(tmp_path, monkeypatch):
     """A resumed sweep can hold traces of another seed than its first (issue 18, F5)."""
-    import nlhinf.plots
-    from nlhinf.bench import run_sweep
-    from nlhinf.report import bench_report
-    from nlhinf.scenarios import load_scenario
+    import nlhinf.analysis.plots
+    from nlhinf.analysis.report import bench_report
+    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.sweep.bench import run_sweep
 
     drawn = []
-    monkeypatch.setattr(nlhinf.plots, "error_traces", lambda traces, joints, title, path: drawn.append(
+    monkeypatch.setattr(nlhinf.analysis.plots, "error_traces", lambda traces, joints, title, path: drawn.append(
         (title, traces)) or Path(path))  # fmt: skip
     sc = load_scenario(scenario(tmp_path, "s"))
     sweep = run_sweep([sc], lambda _: (0, 1), workers=1, controllers=("pid", "nlpd"))
@@ -362,11 +363,11 @@ def test_the_error_plot_is_titled_with_the_seed_whose_traces_it_shows(tmp_path, 
 
 def test_an_error_plot_draws_one_sample_traces_and_lists_empty_ones(tmp_path, monkeypatch):
     """A run diverged at t = 0 keeps an empty trace (read back from JSON as [], one-dimensional)."""
-    import nlhinf.plots
+    import nlhinf.analysis.plots
 
     figures = []
-    monkeypatch.setattr(nlhinf.plots, "_save", lambda fig, path: figures.append(fig) or Path(path))
-    nlhinf.plots.error_traces(
+    monkeypatch.setattr(nlhinf.analysis.plots, "save_figure", lambda fig, path: figures.append(fig) or Path(path))
+    nlhinf.analysis.plots.error_traces(
         {
             "pid": {"t": [], "e": []},
             "nlpd": {"t": [0.0], "e": [[0.1, 0.2]]},

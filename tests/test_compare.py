@@ -1,11 +1,11 @@
-"""nlhinf.compare: paired runs, worker-count independence, ratio bookkeeping."""
+"""nlhinf.analysis.compare: paired runs, worker-count independence, ratio bookkeeping."""
 
 import numpy as np
 
-from nlhinf.bench import run_sweep
-from nlhinf.compare import format_report, from_sweep
-from nlhinf.metrics import compute_metrics
-from nlhinf.sim import simulate
+from nlhinf.analysis.compare import format_report, from_sweep
+from nlhinf.loop.metrics import compute_metrics
+from nlhinf.loop.sim import simulate
+from nlhinf.sweep.bench import run_sweep
 
 
 def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_design):
@@ -30,7 +30,7 @@ def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_desi
 
 
 def test_median_ci_is_the_order_statistic_interval_and_notes_a_coverage_below_95_percent():
-    from nlhinf.compare import interval_note, median_ci
+    from nlhinf.analysis.compare import interval_note, median_ci
 
     v = np.random.default_rng(7).lognormal(size=16)
     m, lo, hi, n = median_ci(np.append(v, np.nan))
@@ -41,7 +41,7 @@ def test_median_ci_is_the_order_statistic_interval_and_notes_a_coverage_below_95
 
 
 def test_diverged_runs_are_left_out_of_the_metrics_and_counted(two_link):
-    from nlhinf.compare import Comparison
+    from nlhinf.analysis.compare import Comparison
 
     peak = {"shoulder": 1.0, "elbow": 2.0}
     runs = {
@@ -58,7 +58,7 @@ def test_diverged_runs_are_left_out_of_the_metrics_and_counted(two_link):
 
 def results(metrics: dict) -> dict:
     """RunResults of the given metrics by (controller, seed), as a sweep files them."""
-    from nlhinf.journal import RunResult
+    from nlhinf.sweep.journal import RunResult
 
     return {
         (c, s): RunResult("two_link", c, s, "diverged" if m["diverged"] else "ok", metrics=m)

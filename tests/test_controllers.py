@@ -1,10 +1,10 @@
-"""nlhinf.controllers: the pieces of the control laws that the closed-loop tests do not pin down alone."""
+"""nlhinf.control.controllers: the pieces of the control laws that the closed-loop tests do not pin down alone."""
 
 import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from nlhinf.controllers import solve_error_lyapunov_stack, solve_lyapunov
+from nlhinf.control.controllers import solve_error_lyapunov_stack, solve_lyapunov
 
 
 @pytest.mark.parametrize("n", [2, 6])
@@ -46,8 +46,8 @@ def test_the_stacked_error_lyapunov_solve_equals_the_single_one(n):
 
 def test_the_integral_enters_the_torque_one_period_late(two_link, two_link_design):
     """tau_k uses int e up to k - 1 (forward Euler kept by the controller): tau_0 has no integral action."""
-    from nlhinf.controllers import LinearPID
-    from nlhinf.dynamics import NominalModel
+    from nlhinf.control.controllers import LinearPID
+    from nlhinf.model.dynamics import NominalModel
 
     ctrl = LinearPID(NominalModel.from_robot(two_link.robot), two_link_design)
     model = NominalModel.from_robot(two_link.robot)

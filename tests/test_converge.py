@@ -1,10 +1,10 @@
-"""nlhinf.converge: every shipped scenario runs at the cheapest physics that agrees with a 16x finer RK4."""
+"""nlhinf.sweep.converge: every shipped scenario runs at the cheapest physics that agrees with a 16x finer RK4."""
 
 import pytest
 
-from nlhinf.converge import CANDIDATES, TOLERANCE, converge
-from nlhinf.design import make_design
-from nlhinf.scenarios import load_scenario
+from nlhinf.design.checked import make_design
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.sweep.converge import CANDIDATES, TOLERANCE, converge
 
 
 @pytest.mark.parametrize(
@@ -29,7 +29,7 @@ def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, cont
 
 def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_path, capsys):
     """A scenario whose reference costs hours says so first (issue 18, K-list: converge without a word)."""
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     from .test_cli import GOOD, write
 

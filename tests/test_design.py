@@ -1,4 +1,4 @@
-"""nlhinf.design: one design per scenario content and code, cached without changing a bit."""
+"""nlhinf.design.checked: one design per scenario content and code, cached without changing a bit."""
 
 import dataclasses
 import json
@@ -7,9 +7,9 @@ import pickle
 import numpy as np
 import pytest
 
-from nlhinf.controllers import Design
-from nlhinf.design import cached, design_key, from_data, prepare, to_data
-from nlhinf.stability import Prediction
+from nlhinf.control.controllers import Design
+from nlhinf.design.checked import cached, design_key, from_data, prepare, to_data
+from nlhinf.design.stability import Prediction
 
 
 def assert_same(a, b, where="value"):
@@ -63,7 +63,7 @@ def test_the_cache_key_follows_the_scenario_content(two_link, tmp_path, monkeypa
 def test_robustness_levels_that_leave_the_design_share_its_cache_entry(two_link):
     """Noise, filters, torque limits and the plants' draw change no design or check; the delay changes the
     check (its map carries the delay line), so it keys apart."""
-    from nlhinf.robustness import variant
+    from nlhinf.analysis.robustness import variant
 
     plain = design_key(two_link)
     for axis, level in (("noise", 1e-3), ("velocity_cutoff", 50.0), ("lag", 0.01), ("deviation", 3.0)):
@@ -73,8 +73,8 @@ def test_robustness_levels_that_leave_the_design_share_its_cache_entry(two_link)
 
 
 def test_the_layer_prediction_follows_the_plants_not_only_the_design(two_link, tmp_path, monkeypatch):
-    from nlhinf.boundary_layer import predicted_layer
-    from nlhinf.robustness import variant
+    from nlhinf.analysis.robustness import variant
+    from nlhinf.design.boundary_layer import predicted_layer
 
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
     design = prepare(two_link)[0]
@@ -86,7 +86,7 @@ def test_the_layer_prediction_follows_the_plants_not_only_the_design(two_link, t
 
 
 def test_a_design_and_its_prediction_round_trip_through_the_cache_format_bit_for_bit(two_link, two_link_design):
-    from nlhinf.boundary_layer import LayerVerdict, predicted_layer
+    from nlhinf.design.boundary_layer import LayerVerdict, predicted_layer
 
     pred = prepare(two_link)[1]
     text = json.dumps(to_data((two_link_design, pred)), allow_nan=False)  # strict JSON, no pickle

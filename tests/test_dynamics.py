@@ -1,12 +1,13 @@
-"""nlhinf.dynamics against the paper's closed forms for the 2-link arm (Section 6) and MuJoCo identities."""
+"""nlhinf.model.dynamics against the paper's closed forms for the 2-link arm (Section 6) and MuJoCo identities."""
 
 import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.dynamics import NominalModel, RigidBodyDynamics, StackedDynamics
-from nlhinf.plant import compile_perturbed
-from nlhinf.robots import ModelError, load_robot
+from nlhinf.errors import ModelError
+from nlhinf.model.dynamics import NominalModel, RigidBodyDynamics, StackedDynamics
+from nlhinf.model.plant import compile_perturbed
+from nlhinf.model.robots import load_robot
 
 G0 = 9.81
 

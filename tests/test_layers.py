@@ -1,14 +1,11 @@
-"""The package's layers point one way: no module imports from a layer above its own.
+"""The package's layers are its folders, and every import points down.
 
-    model   <- control <- design <- loop <- sweep <- analysis <- io/ui
+    model <- control <- design <- loop <- sweep <- analysis <- io
 
-Imports are read from the source (module level and inside functions), so a
-lazy import does not hide an upward arrow. Two placements differ from the
-issue's sketch, each for a reason: ``recording`` sits in the sweep layer (the
-sweep writes the recordings it files in its journal), and ``plots`` in the
-analysis layer (the report, which is analysis, draws them); ``regression``
-reads and writes baseline files and loads scenarios by name, so it sits with
-the io.
+The order is :data:`nlhinf.LAYERS`; each folder's docstring says what it may
+import. Imports are read from the source (module level and inside functions),
+so a lazy import does not hide an upward arrow. ``nlhinf/errors.py`` and
+``nlhinf/_version.py`` sit below every layer and import nothing of the package.
 """
 
 import ast
@@ -16,52 +13,96 @@ from pathlib import Path
 
 import nlhinf
 
-LAYERS = {
-    "model": ["data", "robots", "dynamics", "trajectories", "weights", "plant", "scenario"],
-    "control": ["synthesis", "controllers", "stacked", "bounds"],
-    "design": ["stability", "boundary_layer", "design"],
-    "loop": ["sim", "batch", "metrics"],
-    "sweep": ["journal", "executor", "recording", "bench", "speed", "converge"],
-    "analysis": ["statistics", "compare", "plots", "report", "robustness"],
-    "io": ["scenarios", "regression", "docs", "viewer", "cli", "__main__", "__init__"],
-}
-RANK = {m: i for i, (_, mods) in enumerate(LAYERS.items()) for m in mods}
 PACKAGE = Path(nlhinf.__file__).parent
+#: Modules beneath every layer, at the package's top.
+BASE = {"errors", "_version"}
+RANK = {**{m: -1 for m in BASE}, **{layer: i for i, layer in enumerate(nlhinf.LAYERS)}}
+
+
+def _modules() -> list[Path]:
+    return sorted(p for p in PACKAGE.rglob("*.py") if "_mjcf" not in p.parts)
+
+
+def _dotted(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
 def _imports(path: Path) -> set[str]:
-    """Package modules imported by ``path`` (relative ``from .x import`` and absolute ``nlhinf.x``)."""
+    """Dotted names of the package's modules (or subpackages) that ``path`` imports."""
+    me = _dotted(path).split(".")
+    package = me if path.name == "__init__.py" else me[:-1]
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom):
-            if node.level == 1 and node.module:
-                out.add(node.module.split(".")[0])
-            elif node.level == 1:
-                out.update(a.name for a in node.names)
-            elif node.module and node.module.startswith("nlhinf."):
-                out.add(node.module.split(".")[1])
+            if node.level:
+                base = package[: len(package) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+                out.update([module] if node.module else [f"{module}.{a.name}" for a in node.names])
+            elif node.module and node.module.startswith("nlhinf"):
+                out.add(node.module)
         elif isinstance(node, ast.Import):
-            out.update(a.name.split(".")[1] for a in node.names if a.name.startswith("nlhinf."))
-    return out - {"__version__"}
+            out.update(a.name for a in node.names if a.name.startswith("nlhinf"))
+    return out
 
 
-def test_every_module_has_a_layer():
-    modules = {p.stem for p in PACKAGE.glob("*.py")}
-    assert modules == set(RANK), f"unplaced: {modules - set(RANK)}, gone: {set(RANK) - modules}"
+def _layer(dotted: str) -> str | None:
+    """The layer (or base module) a dotted name lies in; None for the package itself."""
+    parts = dotted.split(".")
+    return parts[1] if len(parts) > 1 else None
+
+
+def test_the_package_is_its_layer_folders_and_the_base_modules():
+    top = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__", "__main__"}
+    folders = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()}
+    assert top == BASE, f"modules outside a layer folder: {top - BASE}"
+    assert folders == set(nlhinf.LAYERS), f"folders {folders} != layers {nlhinf.LAYERS}"
+    for layer in nlhinf.LAYERS:
+        doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
+        assert doc and "import" in doc, f"nlhinf/{layer}/__init__.py does not say what it may import"
 
 
 def test_no_module_imports_from_a_layer_above_it():
     upward = []
-    for path in sorted(PACKAGE.glob("*.py")):
-        me = path.stem
+    for path in _modules():
+        me = _layer(_dotted(path))
+        if me is None or me == "__main__":
+            continue  # the package's __init__ re-exports the API and __main__ starts the CLI
         for other in _imports(path):
-            if other in RANK and RANK[other] > RANK[me]:
-                upward.append(f"{me} ({_layer(me)}) imports {other} ({_layer(other)})")
+            there = _layer(other)
+            if there is not None and RANK[there] > RANK[me]:
+                upward.append(f"{_dotted(path)} ({me}) imports {other} ({there})")
     assert not upward, "\n".join(upward)
 
 
-def _layer(module: str) -> str:
-    return next(name for name, mods in LAYERS.items() if module in mods)
+def test_the_base_modules_import_nothing_of_the_package():
+    for name in BASE:
+        assert not _imports(PACKAGE / f"{name}.py"), name
+
+
+def test_no_module_imports_a_private_name_of_another():
+    private = []
+    for path in _modules():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("nlhinf")):
+                private += [f"{_dotted(path)}: {node.module}.{a.name}" for a in node.names
+                            if a.name.startswith("_") and a.name != "__version__"]
+    assert not private, "\n".join(private)
+
+
+def test_every_name_a_module_exports_is_defined_there():
+    """One definition site per name: only ``nlhinf/__init__.py`` re-exports."""
+    foreign = []
+    for path in _modules():
+        if path.name == "__init__.py":
+            continue
+        tree = ast.parse(path.read_text())
+        exported = next((ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
+                         and any(getattr(t, "id", "") == "__all__" for t in n.targets)), [])
+        imports = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+        imported = {a.asname or a.name for n in imports for a in n.names}
+        foreign += [f"{_dotted(path)}.{name}" for name in exported if name in imported]
+    assert not foreign, "re-exported from a module that does not define them:\n" + "\n".join(foreign)
 
 
 #: Issue 10: a function whose body (docstring aside) runs past this is split along its seams.
@@ -70,12 +111,12 @@ MAX_BODY_LINES = 60
 
 def test_no_function_body_is_longer_than_sixty_lines():
     long = []
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in _modules():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 body = node.body
                 if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
                     body = body[1:]  # the docstring
                 if body and body[-1].end_lineno - body[0].lineno + 1 > MAX_BODY_LINES:
-                    long.append(f"{path.stem}.{node.name}: {body[-1].end_lineno - body[0].lineno + 1} lines")
+                    long.append(f"{_dotted(path)}.{node.name}: {body[-1].end_lineno - body[0].lineno + 1} lines")
     assert not long, "\n".join(long)

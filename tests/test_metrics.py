@@ -1,12 +1,12 @@
-"""nlhinf.metrics on tapes whose answers are known by construction."""
+"""nlhinf.loop.metrics on tapes whose answers are known by construction."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from nlhinf.metrics import STEADY_WINDOW, compute_metrics
-from nlhinf.sim import Tape
+from nlhinf.loop.metrics import STEADY_WINDOW, compute_metrics
+from nlhinf.loop.sim import Tape
 
 
 def known_tape(**changes):

@@ -12,7 +12,7 @@ def test_drake_and_mujoco_give_the_same_peak_errors_to_the_integrators_accuracy(
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
     from peer_drake import drake_run
 
-    from nlhinf.sim import simulate
+    from nlhinf.loop.sim import simulate
 
     tape = simulate(scenario=two_link, controller="pid", seed=0, design=two_link_design)
     q, _ = drake_run(two_link, two_link_design, 0, accuracy=1e-9)

@@ -10,14 +10,14 @@ import types
 import numpy as np
 import pytest
 
-from nlhinf.compare import Comparison, median_ci
-from nlhinf.journal import RunResult
-from nlhinf.metrics import peak_integral_error
-from nlhinf.regression import compare_to_baseline
-from nlhinf.report import cvar, evaluate_claim, paired_ratio, sensitivity, win_rate_table, win_rates
-from nlhinf.robustness import Profile, tolerance
-from nlhinf.scenarios import load_scenario
-from nlhinf.stability import Prediction
+from nlhinf.analysis.compare import Comparison, median_ci
+from nlhinf.analysis.report import cvar, evaluate_claim, paired_ratio, sensitivity, win_rate_table, win_rates
+from nlhinf.analysis.robustness import ProfileResult, tolerance
+from nlhinf.design.stability import Prediction
+from nlhinf.io.regression import compare_to_baseline
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.metrics import peak_integral_error
+from nlhinf.sweep.journal import RunResult
 
 from .test_report import _claim, _hand_sweep
 
@@ -136,7 +136,7 @@ def test_velocity_cutoff_walk_starts_at_the_mildest_filter():
     levels = (0.0, 10.0, 50.0, 200.0)  # 0: no filter (plain); lower cut-offs depart further
     fails = {0.0: 0, 10.0: 8, 50.0: 0, 200.0: 0}
     key = [("velocity_cutoff", lv, "pid") for lv in levels]
-    result = Profile(
+    result = ProfileResult(
         scenario=sc.name,
         joints=sc.robot.joints,
         seeds=tuple(range(8)),

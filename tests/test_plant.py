@@ -1,12 +1,12 @@
-"""nlhinf.plant and nlhinf.robots: spec-level randomisation and the nominal/plant split."""
+"""nlhinf.model.plant and nlhinf.model.robots: spec-level randomisation and the nominal/plant split."""
 
 import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.dynamics import NominalModel
-from nlhinf.plant import draw_factors
-from nlhinf.robots import load_robot
+from nlhinf.model.dynamics import NominalModel
+from nlhinf.model.plant import draw_factors
+from nlhinf.model.robots import load_robot
 
 
 def test_same_seed_same_plant_different_seed_different_plant(two_link):

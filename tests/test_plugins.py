@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import nlhinf
-from nlhinf.controllers import CONTROLLERS, PluginError, resolve_controller
+from nlhinf.control.controllers import CONTROLLERS, resolve_controller
+from nlhinf.errors import PluginError
 
 from .test_cli import assert_one_line_error
 from .test_cli import nlhinf as cli
@@ -117,7 +118,7 @@ def test_a_robot_card_outside_the_package_is_a_robot(tmp_path):
     """A card file (its MJCF beside it) names a robot, as a path from the scenario file."""
     import shutil
 
-    from nlhinf.scenarios import load_scenario
+    from nlhinf.io.scenario_files import load_scenario
 
     shutil.copy(ROOT / "mjcf" / "two_link.xml", tmp_path / "arm.xml")
     card = (ROOT / "mjcf" / "two_link.toml").read_text().replace('mjcf = "two_link.xml"', 'mjcf = "arm.xml"')

@@ -29,8 +29,8 @@ def test_every_test_the_readme_names_exists():
 
 
 def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_path):
-    from nlhinf.docs import verdict_data, verdicts_from_data
-    from nlhinf.report import verdict_table
+    from nlhinf.analysis.report import verdict_table
+    from nlhinf.io.docs import verdict_data, verdicts_from_data
 
     from .test_report import EVEN, _hand_sweep
 
@@ -41,8 +41,8 @@ def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_p
 
 
 def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monkeypatch):
-    import nlhinf.docs as docs
-    from nlhinf.cli import main
+    import nlhinf.io.docs as docs
+    from nlhinf.io.cli import main
 
     from .test_report import EVEN, _hand_sweep
 
@@ -66,7 +66,7 @@ def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monk
 def test_the_readmes_verdict_table_is_the_one_the_committed_bench_data_gives():
     """A hand edit of the table (or a change of the claims, the rule or the statistics) fails here until
     `python -m nlhinf docs results` is rerun after `make bench`."""
-    from nlhinf.docs import VERDICTS, readme_block
+    from nlhinf.io.docs import VERDICTS, readme_block
 
     text = (ROOT / "README.md").read_text()
     assert readme_block(VERDICTS) in text

@@ -1,4 +1,4 @@
-"""nlhinf.recording: MCAP files read back exactly, Rerun converts them, failures leave valid files."""
+"""nlhinf.sweep.recording: MCAP files read back exactly, Rerun converts them, failures leave valid files."""
 
 import dataclasses
 import json
@@ -13,10 +13,10 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from nlhinf import recording
-from nlhinf.metrics import compute_metrics
-from nlhinf.recording import METADATA_NAME, write_mcap
-from nlhinf.sim import simulate
+from nlhinf.loop.metrics import compute_metrics
+from nlhinf.loop.sim import simulate
+from nlhinf.sweep import recording
+from nlhinf.sweep.recording import METADATA_NAME, write_mcap
 
 
 @pytest.fixture(scope="module")
@@ -199,8 +199,8 @@ def test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_
 ):
     """With position noise and a filtered velocity, /joint_states_measured carries exactly the q, qd that the
     controller was given, and /joint_states the plant's true state, which differs from it by the noise."""
-    from nlhinf.controllers import CONTROLLERS
-    from nlhinf.scenario import Realism
+    from nlhinf.control.controllers import CONTROLLERS
+    from nlhinf.model.scenario import Realism
 
     seen = []
 

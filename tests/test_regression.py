@@ -1,4 +1,4 @@
-"""CI regression on the peak-error ratios (nlhinf.regression) and that it catches broken controllers."""
+"""CI regression on the peak-error ratios (nlhinf.io.regression) and that it catches broken controllers."""
 
 import dataclasses
 import json
@@ -6,16 +6,10 @@ import json
 import numpy as np
 import pytest
 
-import nlhinf.bench
-from nlhinf import controllers, stacked
-from nlhinf.regression import (
-    BASELINE,
-    BaselineError,
-    compare_to_baseline,
-    load_baseline,
-    run_subset,
-    summarise,
-)
+import nlhinf.sweep.bench
+from nlhinf.control import controllers, stacked
+from nlhinf.errors import BaselineError
+from nlhinf.io.regression import BASELINE, compare_to_baseline, load_baseline, run_subset, summarise
 
 
 @pytest.fixture(scope="module")
@@ -41,13 +35,13 @@ def test_current_code_matches_the_committed_baseline(clean_sweep, baseline):
 
 
 def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baseline, monkeypatch):
-    real_prepare = nlhinf.bench.prepare  # the design every sweep uses
+    real_prepare = nlhinf.sweep.bench.prepare  # the design every sweep uses
 
     def no_integral(scenario, controllers=None):
         design, prediction = real_prepare(scenario, controllers)
         return dataclasses.replace(design, nlpid=design.nlpd), prediction
 
-    monkeypatch.setattr(nlhinf.bench, "prepare", no_integral)
+    monkeypatch.setattr(nlhinf.sweep.bench, "prepare", no_integral)
     faulty = run_subset(workers=1, controllers=("nlpid",))
     problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
     assert any("nlpid/nlpd" in p for p in problems), problems
@@ -76,7 +70,7 @@ def test_the_report_names_scenario_joint_ratio_baseline_and_tolerance(baseline):
 
 
 def test_tolerance_is_tighter_than_the_injected_faults_move_the_ratios(clean_sweep, baseline):
-    """The margin argument of nlhinf.regression, checked on the committed numbers."""
+    """The margin argument of nlhinf.io.regression, checked on the committed numbers."""
     tol = baseline["tolerance"]
     r = baseline["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]
     # without its integral the NL PID *is* the NL PD: the ratio becomes 1

@@ -1,4 +1,4 @@
-"""nlhinf.report: the verdict and ablation tables are computed from the sweep, by value."""
+"""nlhinf.analysis.report: the verdict and ablation tables are computed from the sweep, by value."""
 
 import dataclasses
 import math
@@ -6,9 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nlhinf.bench import run_sweep
-from nlhinf.controllers import BUILTIN, CONTROLLERS
-from nlhinf.report import (
+from nlhinf.analysis.report import (
     Claim,
     ablation_groups,
     ablation_table,
@@ -17,7 +15,9 @@ from nlhinf.report import (
     load_claims,
     paired_ratio,
 )
-from nlhinf.scenarios import available_scenarios, load_scenario
+from nlhinf.control.controllers import BUILTIN, CONTROLLERS
+from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.sweep.bench import run_sweep
 
 from .test_compare import results
 
@@ -77,9 +77,9 @@ def _claim(**kw):
 
 def _hand_sweep(ratios, diverged=()):
     """A sweep of ``two_link`` built by hand: NL PD's peak 1.0 at both joints, NL PID's the given ratios."""
-    from nlhinf.bench import Sweep
-    from nlhinf.journal import RunResult
-    from nlhinf.stability import Prediction
+    from nlhinf.design.stability import Prediction
+    from nlhinf.sweep.bench import Sweep
+    from nlhinf.sweep.journal import RunResult
 
     sc = load_scenario("two_link")
     rows = []
@@ -116,7 +116,7 @@ def test_ratio_verdicts_follow_the_equivalence_rule_on_a_hand_built_sweep(ratios
 
 
 def test_an_inconclusive_verdict_states_the_rules_power_at_the_observed_spread():
-    from nlhinf.statistics import log_spread, power
+    from nlhinf.analysis.statistics import log_spread, power
 
     v = evaluate_claim(_claim(scenario="two_link", paper=0.27), _hand_sweep(EVEN))
     expected = power(32, log_spread(np.array(EVEN)), 0.27, 0.10)
@@ -135,7 +135,7 @@ def test_a_claims_own_margin_overrides_the_rule():
 
 
 def test_the_shipped_rule_is_the_documented_one():
-    from nlhinf.report import load_rule
+    from nlhinf.analysis.report import load_rule
 
     rule = load_rule()
     assert (rule.margin, rule.level, rule.min_seeds, rule.power_target) == (0.10, 0.95, 6, 0.8)
@@ -186,7 +186,7 @@ def test_a_derived_ratio_divides_by_the_base_runs_of_the_same_seed():
 
 
 def test_wilson_intervals_and_cvar_are_the_textbook_values():
-    from nlhinf.report import cvar, wilson_interval
+    from nlhinf.analysis.report import cvar, wilson_interval
 
     # Wilson 95 % intervals (Newcombe 1998, table I): 0/10 -> (0, 0.2775), 5/10 -> (0.2366, 0.7634)
     lo, hi = wilson_interval(0, 10)
@@ -199,8 +199,8 @@ def test_wilson_intervals_and_cvar_are_the_textbook_values():
 
 
 def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link):
-    from nlhinf.compare import Comparison
-    from nlhinf.report import win_rates, worst_case_table
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import win_rates, worst_case_table
 
     def run(peaks, diverged=False, sat=0.0):
         return {
@@ -228,8 +228,8 @@ def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link
 
 
 def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
-    from nlhinf.compare import Comparison
-    from nlhinf.report import sensitivity
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import sensitivity
 
     seeds = tuple(range(12))
     # a controller whose peak grows with the drawn m2 factor, and nothing else
@@ -245,9 +245,9 @@ def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
 def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp_path):
     from matplotlib.image import imread
 
-    from nlhinf.compare import Comparison
-    from nlhinf.plots import sensitivity_bars, strongest
-    from nlhinf.report import sensitivity
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.plots import sensitivity_bars, strongest
+    from nlhinf.analysis.report import sensitivity
 
     seeds = tuple(range(12))
     runs = {
@@ -265,7 +265,7 @@ def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp
 
 
 def test_the_nominal_plant_scenarios_are_the_claims_scenarios_and_bases_with_every_factor_one():
-    from nlhinf.report import nominal_plant_scenarios
+    from nlhinf.analysis.report import nominal_plant_scenarios
 
     names = ("two_link", "two_link_paper", "two_link_paper_computed", "two_link_paper_bounds")
     scenarios = {n: load_scenario(n) for n in names}
@@ -280,7 +280,7 @@ def test_the_nominal_plant_scenarios_are_the_claims_scenarios_and_bases_with_eve
 
 @pytest.mark.parametrize("ratio, text", [(0.36, "0.36 (= 0.35 at ±0.025)"), (0.38, "0.38 (≠ 0.35 at ±0.025)")])
 def test_the_nominal_figure_is_the_one_plants_ratio_against_the_papers_rounding(ratio, text):
-    from nlhinf.report import nominal_figure
+    from nlhinf.analysis.report import nominal_figure
 
     nominal = _hand_sweep([ratio])
     assert nominal_figure(_claim(scenario="two_link"), nominal) == text
@@ -290,7 +290,7 @@ def test_the_nominal_figure_is_the_one_plants_ratio_against_the_papers_rounding(
 
 
 def test_the_verdict_table_carries_the_nominal_plant_column():
-    from nlhinf.report import verdict_table
+    from nlhinf.analysis.report import verdict_table
 
     table = verdict_table(_hand_sweep(EVEN), [_claim(scenario="two_link")], nominal=_hand_sweep([0.36]))
     header, _, row = table.splitlines()
@@ -302,10 +302,10 @@ def test_the_verdict_table_carries_the_nominal_plant_column():
 def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nominal_plant():
     import argparse
 
-    from nlhinf.cli import _nominal_sweep
-    from nlhinf.journal import strict_json
-    from nlhinf.metrics import compute_metrics
-    from nlhinf.sim import simulate
+    from nlhinf.io.cli import _nominal_sweep
+    from nlhinf.loop.metrics import compute_metrics
+    from nlhinf.loop.sim import simulate
+    from nlhinf.sweep.journal import strict_json
 
     short = load_scenario("two_link").replace(timing=dict(duration=0.3), disturbances=())
     args = argparse.Namespace(workers=1, controllers="pid,nlpid", executor="local", scheduler=None)

@@ -7,8 +7,9 @@ import os
 
 import pytest
 
-from nlhinf.cli import main
-from nlhinf.journal import MARKER, ResultsFolder, ResultsFolderError
+from nlhinf.errors import ResultsFolderError
+from nlhinf.io.cli import main
+from nlhinf.sweep.journal import MARKER, ResultsFolder
 
 #: two_link cut to 0.3 s: a sweep of a few runs in well under a second of loop time (benches here skip its
 #: inherited [robustness] table).
@@ -95,9 +96,9 @@ def test_a_refused_controller_list_creates_no_output_folder(tmp_path, capsys, co
 
 def test_a_scheduler_that_does_not_answer_is_refused_before_any_run(tmp_path, capsys, monkeypatch):
     pytest.importorskip("distributed")
-    import nlhinf.executor
+    import nlhinf.sweep.executor
 
-    monkeypatch.setattr(nlhinf.executor, "CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(nlhinf.sweep.executor, "CONNECT_TIMEOUT_S", 1.0)
     out = tmp_path / "never"
     args = ["bench", _short(tmp_path), "--out", str(out), *FAST, "--executor", "dask"]
     assert main([*args, "--scheduler", "tcp://127.0.0.1:1"]) == 2
@@ -216,10 +217,10 @@ def _sigterm_self(*args, **kwargs):
 def test_sigterm_in_the_design_phase_ends_as_ctrl_c_with_a_message_and_creates_nothing(tmp_path, capsys, monkeypatch):
     import signal
 
-    import nlhinf.design
+    import nlhinf.design.checked
 
     before = signal.getsignal(signal.SIGTERM)
-    monkeypatch.setattr(nlhinf.design, "prepare", _sigterm_self)
+    monkeypatch.setattr(nlhinf.design.checked, "prepare", _sigterm_self)
     out = tmp_path / "never"
     assert main(["bench", _short(tmp_path), "--out", str(out), *FAST]) == 130
     assert capsys.readouterr().err.strip().splitlines()[-1] == "nlhinf: interrupted"
@@ -233,7 +234,7 @@ def test_an_interrupted_or_failed_report_still_writes_the_summary_and_a_report_w
 ):
     """The plots are cut (Ctrl-C, SIGTERM) or raise: summary.json, summary.csv and report.md are written from
     every run, and summary.json says whether the bench ran to its end."""
-    import nlhinf.plots
+    import nlhinf.analysis.plots
 
     def cut(*args, **kwargs):
         if how == "ctrl-c":
@@ -242,7 +243,7 @@ def test_an_interrupted_or_failed_report_still_writes_the_summary_and_a_report_w
             _sigterm_self()
         raise RuntimeError("injected failure in the plots")
 
-    monkeypatch.setattr(nlhinf.plots, "error_traces", cut)
+    monkeypatch.setattr(nlhinf.analysis.plots, "error_traces", cut)
     out = tmp_path / "r"
     code = main(["bench", _short(tmp_path), "--out", str(out), *FAST])
     assert code == (1 if how == "error" else 130)

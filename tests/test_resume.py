@@ -11,11 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nlhinf.bench import run_sweep
-from nlhinf.controllers import CONTROLLERS, PluginError, resolve_controller
-from nlhinf.design import design_key
-from nlhinf.journal import ResultsFolder
-from nlhinf.scenarios import load_scenario
+from nlhinf.control.controllers import CONTROLLERS, resolve_controller
+from nlhinf.design.checked import design_key
+from nlhinf.errors import PluginError
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.sweep.bench import run_sweep
+from nlhinf.sweep.journal import ResultsFolder
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -82,7 +83,7 @@ def test_editing_the_robot_card_or_a_base_file_changes_the_hash(tmp_path):
     plain = load_scenario(path).content_hash
     card = tmp_path / "arm.toml"
     card.write_text(card.read_text().replace("runaway_torque = 1e4", "runaway_torque = 2e4"))
-    from nlhinf.robots import load_robot
+    from nlhinf.model.robots import load_robot
 
     load_robot.cache_clear()  # a new process reads the card again
     assert load_scenario(path).content_hash != plain
@@ -100,7 +101,7 @@ def test_the_code_version_follows_numpy_scipy_and_mujoco(monkeypatch):
     import numpy
     import scipy
 
-    from nlhinf.data import code_version
+    from nlhinf.model.data import code_version
 
     plain = code_version()
     try:
@@ -152,7 +153,7 @@ def test_editing_a_plugin_reruns_its_runs_and_reuses_the_built_ins(short, tmp_pa
 
 
 def test_a_plugin_named_like_a_built_in_is_refused_naming_both(tmp_path, capsys):
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     plugin = tmp_path / "fake.py"
     plugin.write_text(PLUGIN.replace("class JointPD", "class LinearPID").replace('"jointpd"', '"pid"'))
@@ -244,13 +245,13 @@ def test_the_plotted_traces_are_those_of_the_seed_the_plot_names(short, tmp_path
 
 
 def _row(seed: int):
-    from nlhinf.journal import RunResult
+    from nlhinf.sweep.journal import RunResult
 
     return RunResult("short", "pid", seed, "ok", metrics={"peak_error": {"shoulder": 0.1 * (seed + 1)}})
 
 
 def test_a_torn_last_line_is_dropped_before_the_next_row_is_appended(tmp_path):
-    from nlhinf.journal import Journal
+    from nlhinf.sweep.journal import Journal
 
     path = tmp_path / "runs.jsonl"
     journal = Journal(path)
@@ -271,7 +272,7 @@ def test_a_torn_last_line_is_dropped_before_the_next_row_is_appended(tmp_path):
 
 
 def test_a_whole_last_row_without_its_newline_is_kept(tmp_path):
-    from nlhinf.journal import Journal
+    from nlhinf.sweep.journal import Journal
 
     path = tmp_path / "runs.jsonl"
     journal = Journal(path)
@@ -289,7 +290,7 @@ def test_a_failed_append_leaves_no_torn_line_and_is_a_one_line_error(tmp_path, m
     import errno
     import os
 
-    import nlhinf.journal as jmod
+    import nlhinf.sweep.journal as jmod
 
     path = tmp_path / "runs.jsonl"
     journal = jmod.Journal(path)
@@ -320,7 +321,7 @@ def test_a_file_size_limit_while_journaling_is_one_line_and_exit_2(tmp_path):
     path = tmp_path / "runs.jsonl"
     script = textwrap.dedent(f"""
         import resource, sys
-        from nlhinf.journal import Journal, JournalError, RunResult
+        from nlhinf.sweep.journal import Journal, JournalError, RunResult
         journal = Journal({str(path)!r})
         journal.append(RunResult("short", "pid", 0, "ok"))
         resource.setrlimit(resource.RLIMIT_FSIZE, (2048, 2048))
@@ -333,7 +334,7 @@ def test_a_file_size_limit_while_journaling_is_one_line_and_exit_2(tmp_path):
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr == f"nlhinf: error: cannot write the journal {path}: File too large\n"
-    from nlhinf.journal import Journal
+    from nlhinf.sweep.journal import Journal
 
     assert path.read_bytes().count(b"\n") == 1 and path.read_bytes().endswith(b"\n")
     assert [j.seed for j in Journal(path).read()] == [0]
@@ -343,8 +344,8 @@ def test_a_full_disk_during_a_bench_is_one_line_exit_2_and_the_resume_completes(
     import errno
     import os
 
-    import nlhinf.journal as jmod
-    from nlhinf.cli import main
+    import nlhinf.sweep.journal as jmod
+    from nlhinf.io.cli import main
 
     scenario = tmp_path / "short.toml"
     scenario.write_text('base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n')
@@ -369,7 +370,7 @@ def test_a_full_disk_during_a_bench_is_one_line_exit_2_and_the_resume_completes(
 
 
 def test_journal_lines_that_are_not_rows_of_the_right_types_are_skipped(tmp_path):
-    from nlhinf.journal import Journal, row_checksum
+    from nlhinf.sweep.journal import Journal, row_checksum
 
     path = tmp_path / "runs.jsonl"
     journal = Journal(path)

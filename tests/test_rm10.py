@@ -6,12 +6,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.design import make_design
-from nlhinf.dynamics import NominalModel, RigidBodyDynamics
-from nlhinf.metrics import compute_metrics
-from nlhinf.robots import load_robot
-from nlhinf.scenarios import load_scenario
-from nlhinf.sim import simulate
+from nlhinf.design.checked import make_design
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.metrics import compute_metrics
+from nlhinf.loop.sim import simulate
+from nlhinf.model.dynamics import NominalModel, RigidBodyDynamics
+from nlhinf.model.robots import load_robot
 
 
 @pytest.fixture(scope="module")
@@ -136,8 +136,8 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
     load) and with the rule's w_u: its slowest disturbance mode, min eig of
     M^-1 / w_u^2 ~ 1.1 1/s, has decayed to e^-5.4 five seconds after the pickup.
     """
-    from nlhinf.robots import Target
-    from nlhinf.trajectories import Quintic
+    from nlhinf.model.robots import Target
+    from nlhinf.model.trajectories import Quintic
 
     sc = load_scenario("rm10_rule")
     robot = dataclasses.replace(sc.robot, overrides=((Target.parse("joint:*.frictionloss"), 0.0),))
@@ -201,8 +201,9 @@ def test_model_steps_random_torques_without_warnings(name):
 
 
 def test_gearless_rnl_pid_is_reported_not_designable():
-    from nlhinf.controllers import CONTROLLERS, DesignError
-    from nlhinf.stability import predict
+    from nlhinf.control.controllers import CONTROLLERS
+    from nlhinf.design.stability import predict
+    from nlhinf.errors import DesignError
 
     sc = load_scenario("rm10_gearless")
     design = make_design(sc)

@@ -1,4 +1,4 @@
-"""nlhinf.robots: a card either loads and every perturbation moves the compiled plant, or it is one clear error."""
+"""nlhinf.model.robots: a card loads and every perturbation moves the compiled plant, or it is one clear error."""
 
 import shutil
 
@@ -6,8 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.plant import compile_perturbed
-from nlhinf.robots import MJCF_DIR, ModelError, available_robots, load_robot
+from nlhinf.errors import ModelError
+from nlhinf.model.data import MJCF_DIR
+from nlhinf.model.plant import compile_perturbed
+from nlhinf.model.robots import available_robots, load_robot
 
 TWO_LINK_CARD = (MJCF_DIR / "two_link.toml").read_text()
 TWO_LINK_XML = (MJCF_DIR / "two_link.xml").read_text()
@@ -196,7 +198,7 @@ def test_bad_card_fields_are_one_line_model_errors(tmp_path, edit, fragment):
 
 
 def test_a_bad_card_is_one_line_and_exit_2_from_the_command_line(tmp_path, capsys):
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     shutil.copy(MJCF_DIR / "two_link.xml", tmp_path)
     (tmp_path / "card.toml").write_text(TWO_LINK_CARD.replace('flange = "link2"', 'flang = "link2"'))

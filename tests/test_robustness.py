@@ -1,14 +1,14 @@
-"""nlhinf.robustness: level 0 is the plain scenario; the check's delay boundary is where runs start failing."""
+"""nlhinf.analysis.robustness: level 0 is the plain scenario; the check's delay boundary is where runs start failing."""
 
 import numpy as np
 import pytest
 
-from nlhinf.boundary_layer import predicted_layer
-from nlhinf.design import prepare
-from nlhinf.robustness import parse_axis, profile, variant
-from nlhinf.scenario import ScenarioError
-from nlhinf.sim import simulate
-from nlhinf.stability import predict_seeds
+from nlhinf.analysis.robustness import parse_axis, profile, variant
+from nlhinf.design.boundary_layer import predicted_layer
+from nlhinf.design.checked import prepare
+from nlhinf.design.stability import predict_seeds
+from nlhinf.errors import ScenarioError
+from nlhinf.loop.sim import simulate
 
 
 def test_level_zero_of_every_axis_reproduces_the_plain_scenario_bit_for_bit(two_link, two_link_design):
@@ -120,10 +120,10 @@ def test_the_deviation_axis_scales_each_seeds_draw_and_keeps_the_design(two_link
 
 def _profile(axis, levels, peaks, failed, runs=8):
     """A profile of one controller (pid) with the given worst-joint median peaks and failure counts."""
-    from nlhinf.robustness import Profile
+    from nlhinf.analysis.robustness import ProfileResult
 
     key = [(axis, lv, "pid") for lv in levels]
-    return Profile(
+    return ProfileResult(
         "two_link",
         ("shoulder", "elbow"),
         tuple(range(runs)),
@@ -151,7 +151,7 @@ def _profile(axis, levels, peaks, failed, runs=8):
     ],
 )
 def test_the_tolerated_level_walks_outwards_from_the_plain_scenario(two_link, axis, levels, peaks, failed, expected):
-    from nlhinf.robustness import summary_table, tolerance
+    from nlhinf.analysis.robustness import summary_table, tolerance
 
     result = _profile(axis, levels, peaks, failed)
     assert tolerance(result, two_link, axis, "pid") == expected
@@ -161,7 +161,7 @@ def test_the_tolerated_level_walks_outwards_from_the_plain_scenario(two_link, ax
 def test_the_robustness_command_journals_its_runs_and_refuses_to_mix_two_profiles(tmp_path, capsys):
     import json
 
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     scenario = tmp_path / "s.toml"
     scenario.write_text('base = "two_link"\nname = "s"\nduration = 1.3\n')
@@ -220,7 +220,7 @@ start = 0.4
     ],
 )
 def test_an_axis_level_the_scenario_file_could_not_hold_is_refused_before_any_run(tmp_path, capsys, axis, fragment):
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     (tmp_path / "short.toml").write_text(SHORT)
     out = tmp_path / "out"
@@ -231,7 +231,7 @@ def test_an_axis_level_the_scenario_file_could_not_hold_is_refused_before_any_ru
 
 
 def test_an_axis_given_twice_is_refused_before_any_run(tmp_path, capsys):
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     (tmp_path / "short.toml").write_text(SHORT)
     out = tmp_path / "out"
@@ -251,7 +251,7 @@ def test_an_axis_given_twice_is_refused_before_any_run(tmp_path, capsys):
     ],
 )
 def test_the_robustness_table_is_held_to_the_same_checks_as_axis_flags(tmp_path, table, fragment):
-    from nlhinf.scenarios import load_scenario
+    from nlhinf.io.scenario_files import load_scenario
 
     (tmp_path / "s.toml").write_text(SHORT + f"[robustness]\n{table}\n")
     with pytest.raises(ScenarioError) as info:

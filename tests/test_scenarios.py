@@ -1,4 +1,4 @@
-"""nlhinf.scenarios: every field is validated; a bad file is one clear error, never a traceback or a silent misread."""
+"""nlhinf.io.scenario_files: every field is validated; a bad file is one clear error, never a traceback."""
 
 import copy
 import math
@@ -12,9 +12,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nlhinf.plant import build_plant
-from nlhinf.robots import MJCF_DIR, ModelError, load_robot
-from nlhinf.scenarios import SCENARIO_DIR, ScenarioError, available_scenarios, load_scenario
+from nlhinf.errors import ModelError, ScenarioError
+from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
+from nlhinf.model.plant import build_plant
+from nlhinf.model.robots import load_robot
 
 from .test_cli import GOOD
 
@@ -160,7 +162,7 @@ def test_a_huge_or_nested_payload_offset_is_a_one_line_error(tmp_path, offset):
 
 
 def test_a_huge_integer_is_exit_2_and_one_line_from_the_command_line(tmp_path, capsys):
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     (tmp_path / "s.toml").write_text(f'base = "two_link"\nduration = {BIG}\n')
     assert main(["check", str(tmp_path / "s.toml")]) == 2
@@ -176,7 +178,8 @@ def test_a_name_with_a_trailing_newline_is_refused(tmp_path, name):
 
 
 def test_a_plugin_name_with_a_trailing_newline_is_refused():
-    from nlhinf.controllers import Controller, PluginError, register
+    from nlhinf.control.controllers import Controller, register
+    from nlhinf.errors import PluginError
 
     class Trailing(Controller):
         name = "short\n"
@@ -349,7 +352,7 @@ def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, 
 )
 def test_seeds_past_the_largest_int64_are_refused_before_any_work(tmp_path, capsys, args):
     """K10: --first-seed + --seeds - 1 must stay a seed (<= 2**63 - 1); nothing is created when it does not."""
-    from nlhinf.cli import main
+    from nlhinf.io.cli import main
 
     out = tmp_path / "out"
     assert main([*args, "--out", str(out)] if args[0] == "bench" else args) == 2
@@ -455,8 +458,8 @@ def short_scenario(tmp_path_factory):
 def test_any_axis_text_is_a_valid_axis_or_one_scenario_error(short_scenario, text):
     """Item 6: whatever is typed after --axis is a list of levels each of whose variants a scenario file could
     say (validate), every level once, or one line of ScenarioError."""
-    from nlhinf.robustness import parse_axis, variant
-    from nlhinf.scenario import validate
+    from nlhinf.analysis.robustness import parse_axis, variant
+    from nlhinf.model.scenario import validate
 
     try:
         name, levels = parse_axis(text, short_scenario)

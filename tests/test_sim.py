@@ -1,15 +1,15 @@
-"""nlhinf.sim and nlhinf.controllers in closed loop: tracking, disturbance rejection, the loop itself."""
+"""nlhinf.loop.sim and nlhinf.control.controllers in closed loop: tracking, disturbance rejection, the loop itself."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from nlhinf.controllers import CONTROLLERS
-from nlhinf.design import make_design
-from nlhinf.dynamics import NominalModel
-from nlhinf.metrics import compute_metrics
-from nlhinf.sim import simulate
+from nlhinf.control.controllers import CONTROLLERS
+from nlhinf.design.checked import make_design
+from nlhinf.loop.metrics import compute_metrics
+from nlhinf.loop.sim import simulate
+from nlhinf.model.dynamics import NominalModel
 
 
 def nominal_plant(scenario, **changes):
@@ -175,7 +175,7 @@ def test_a_runaway_is_caught_at_the_sample_where_it_happens(
 
 
 def _with_realism(scenario, **fields):
-    from nlhinf.scenario import Realism
+    from nlhinf.model.scenario import Realism
 
     return dataclasses.replace(scenario, realism=Realism(**fields))
 
@@ -198,21 +198,21 @@ def test_a_delay_of_d_periods_applies_each_command_d_periods_late(two_link, two_
 
 
 def test_sensing_models_measure_what_they_say():
-    from nlhinf.scenario import Realism
-    from nlhinf.sim import _Realism
+    from nlhinf.loop.sim import Sensing
+    from nlhinf.model.scenario import Realism
 
     Ts, N = 1e-3, 20000
     q = np.sin(np.linspace(0, 3, N))[:, None] * np.array([1.0, -0.5])
     # noise: paired (the same for every controller on a seed), of the stated spread
     a, b = (
-        _Realism(Realism(position_noise=1e-3), seeds=[4], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0)) for _ in range(2)
+        Sensing(Realism(position_noise=1e-3), seeds=[4], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0)) for _ in range(2)
     )
     np.testing.assert_array_equal(a.pos_noise, b.pos_noise)
     assert np.std(a.pos_noise) == pytest.approx(1e-3, rel=0.02)
     # an encoder of 4096 counts per revolution: every reading is a multiple of its step, within half a step
     # (on the motor shaft of gears 1 and 100, the second joint's step is 100 times finer; on the joint side not)
     for side, ratios in (("motor", (1.0, 100.0)), ("joint", (1.0, 1.0))):
-        enc = _Realism(
+        enc = Sensing(
             Realism(encoder_counts=4096, encoder_side=side), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1, 100)
         )
         step = 2 * np.pi / (4096 * np.array(ratios))
@@ -221,7 +221,7 @@ def test_sensing_models_measure_what_they_say():
             np.testing.assert_allclose(qm / step, np.round(qm / step), atol=1e-9)
             assert np.all(np.abs(qm - q[k]) <= step / 2 + 1e-15)
     # velocity as the unfiltered difference of the measured positions
-    diff = _Realism(Realism(velocity="difference"), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0))
+    diff = Sensing(Realism(velocity="difference"), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0))
     diff.measure(0, q[0], np.zeros(2))
     _, qd = diff.measure(1, q[1], np.zeros(2))
     np.testing.assert_allclose(qd[0], (q[1] - q[0]) / Ts, rtol=1e-12)  # one run: row 0
@@ -231,15 +231,16 @@ def test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below(tm
     """encoder_rounding = "nearest" (the default): within half a step; "floor" (an incremental encoder's count of
     the lines passed): the multiple of the step at or below the position, also for negative angles. A scenario
     file sets it, and a value that is neither is refused."""
-    from nlhinf.scenario import Realism
-    from nlhinf.scenarios import ScenarioError, load_scenario
-    from nlhinf.sim import _Realism
+    from nlhinf.errors import ScenarioError
+    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.loop.sim import Sensing
+    from nlhinf.model.scenario import Realism
 
     step = 2 * np.pi / 1000
     q = np.array([2.3 * step, -2.3 * step, 2.7 * step, -2.7 * step])
     want = {"nearest": [2, -2, 3, -3], "floor": [2, -3, 2, -3]}
     for rounding, counts in want.items():
-        enc = _Realism(
+        enc = Sensing(
             Realism(encoder_counts=1000, encoder_side="joint", encoder_rounding=rounding),
             seeds=[0], N=1, n=4, Ts=1e-3, gear_ratios=(1.0,) * 4,
         )  # fmt: skip
@@ -260,11 +261,11 @@ def test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_ord
     1 - (T / Ts)(exp(-(k - 1) Ts / T) - exp(-k Ts / T)); so the impulse delivered up to any period's end is the
     lag's integral, t' - T (1 - exp(-t' / T)) with t' the time since the step. (Holding the end-of-period value
     over the period, a discrete lag, is half a period ahead: 0.049 instead of 0.025 in period 1.)"""
-    from nlhinf.scenario import Realism
-    from nlhinf.sim import _Realism
+    from nlhinf.loop.sim import Sensing
+    from nlhinf.model.scenario import Realism
 
     Ts, T = 1e-3, 0.02
-    lag = _Realism(Realism(actuator_lag=T), seeds=[0], N=100, n=1, Ts=Ts, gear_ratios=(1.0,))
+    lag = Sensing(Realism(actuator_lag=T), seeds=[0], N=100, n=1, Ts=Ts, gear_ratios=(1.0,))
     commands = np.ones((1, 100, 1))  # the history of commands: at rest, then a unit step
     commands[0, 0] = 0.0
     assert lag.actuate(0, commands)[0, 0] == 0.0  # the motor starts at the first command
@@ -279,12 +280,12 @@ def test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit
     """Each knob its own stream: the position noise with torque noise on is the one without, and the torque
     noise with position noise on is the one without; in a run (single and batched loops alike) the controller
     reads q + the position-noise stream's own draw, whatever the torque noise."""
-    from nlhinf.batch import simulate_batch
-    from nlhinf.scenario import Realism
-    from nlhinf.sim import _Realism
+    from nlhinf.loop.batch import simulate_batch
+    from nlhinf.loop.sim import Sensing
+    from nlhinf.model.scenario import Realism
 
     N, n = 300, 2
-    make = lambda **kw: _Realism(Realism(**kw), seeds=[3, 4], N=N, n=n, Ts=1e-3, gear_ratios=(1.0, 1.0))  # noqa: E731
+    make = lambda **kw: Sensing(Realism(**kw), seeds=[3, 4], N=N, n=n, Ts=1e-3, gear_ratios=(1.0, 1.0))  # noqa: E731
     pos, both, tau = make(position_noise=1e-3), make(position_noise=1e-3, torque_noise=0.5), make(torque_noise=0.5)
     np.testing.assert_array_equal(pos.pos_noise, both.pos_noise)
     np.testing.assert_array_equal(tau.tau_noise, both.tau_noise)
@@ -305,11 +306,11 @@ def test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T():
     """The differenced position of a ramp q = v t is v from the second sample on; through the first-order filter
     y_k = y_(k-1) + a (v - y_(k-1)), a = 1 - exp(-2 pi f_c T), from y_0 = 0 (the arm starts at rest), it reads
     v (1 - exp(-2 pi f_c k T)): the cut-off is in Hz (taken as rad/s, the exponent would lack its 2 pi)."""
-    from nlhinf.scenario import Realism
-    from nlhinf.sim import _Realism
+    from nlhinf.loop.sim import Sensing
+    from nlhinf.model.scenario import Realism
 
     T, fc, v = 1e-3, 20.0, 0.7
-    filt = _Realism(Realism(velocity="difference", velocity_cutoff=fc), seeds=[0], N=200, n=1, Ts=T, gear_ratios=(1,))
+    filt = Sensing(Realism(velocity="difference", velocity_cutoff=fc), seeds=[0], N=200, n=1, Ts=T, gear_ratios=(1,))
     k = np.arange(200)
     got = np.array([filt.measure(i, np.array([v * i * T]), np.zeros(1))[1][0, 0] for i in k])
     np.testing.assert_allclose(got, v * (1 - np.exp(-2 * np.pi * fc * k * T)), rtol=0, atol=1e-12)
@@ -318,8 +319,8 @@ def test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T():
 def test_torque_limits_scale_with_the_realism_factor():
     """A fifth of the RM-10's limits: every applied torque within a fifth of its ctrlrange, and clipped to
     it where the command exceeds it."""
-    from nlhinf.design import prepare
-    from nlhinf.scenarios import load_scenario
+    from nlhinf.design.checked import prepare
+    from nlhinf.io.scenario_files import load_scenario
 
     sc = load_scenario("rm10").replace(timing=dict(duration=1.0), stability=dict(action="warn"))
     design = prepare(sc)[0]
@@ -332,7 +333,7 @@ def test_torque_limits_scale_with_the_realism_factor():
 
 
 def test_the_gear_ratios_come_from_the_card():
-    from nlhinf.robots import load_robot
+    from nlhinf.model.robots import load_robot
 
     assert load_robot("rm10").gear_ratios == (120.0, 120.0, 100.0, 80.0, 80.0, 60.0)
     assert load_robot("two_link").gear_ratios == (1.0, 1.0)
@@ -346,7 +347,7 @@ def test_the_cards_sensors_measure_what_the_loop_reads_and_why_it_reads_the_stat
     the sampling instant, without a second forward pass per period."""
     import mujoco
 
-    from nlhinf.scenarios import load_scenario
+    from nlhinf.io.scenario_files import load_scenario
 
     sc = load_scenario(name)
     plant = sc.plant(0)

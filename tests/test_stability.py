@@ -1,17 +1,18 @@
-"""nlhinf.stability: the sampled-data prediction against simulation, both ways, and the design rules."""
+"""nlhinf.design.stability: the sampled-data prediction against simulation, both ways, and the design rules."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from nlhinf.bounds import compute_bounds
-from nlhinf.controllers import BUILTIN
-from nlhinf.design import make_design, min_boundary_layer, min_control_weight, prepare
-from nlhinf.dynamics import NominalModel
-from nlhinf.scenarios import ScenarioError, load_scenario
-from nlhinf.sim import simulate
-from nlhinf.stability import predict, zoh_error_map
+from nlhinf.control.bounds import compute_bounds
+from nlhinf.control.controllers import BUILTIN
+from nlhinf.design.checked import make_design, min_boundary_layer, min_control_weight, prepare
+from nlhinf.design.stability import predict, zoh_error_map
+from nlhinf.errors import ScenarioError
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.sim import simulate
+from nlhinf.model.dynamics import NominalModel
 
 from .conftest import thin_layer
 

@@ -1,11 +1,11 @@
-"""nlhinf.statistics: the order-statistic interval against textbook values, the rule by hand, the power exactly."""
+"""nlhinf.analysis.statistics: the order-statistic interval against textbook values, the rule, the power."""
 
 import math
 
 import numpy as np
 import pytest
 
-from nlhinf.statistics import (
+from nlhinf.analysis.statistics import (
     equivalence_verdict,
     false_pass_rate,
     log_spread,

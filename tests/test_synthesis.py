@@ -1,9 +1,11 @@
-"""nlhinf.synthesis: the closed form (20) against the general algorithm of Section 3, and eq. (18)."""
+"""nlhinf.control.synthesis: the closed form (20) against the general algorithm of Section 3, and eq. (18)."""
 
 import numpy as np
 import pytest
 
-from nlhinf.synthesis import SynthesisError, Weights, _riccati, diagonal_gains, synthesize
+from nlhinf.control.synthesis import _riccati, diagonal_gains, synthesize
+from nlhinf.errors import SynthesisError
+from nlhinf.model.weights import Weights
 
 
 def random_spd(rng, n, scale=1.0):

@@ -1,9 +1,9 @@
-"""nlhinf.trajectories: the quintic of Section 6 and the smoothed trapezoidal wave of Section 7."""
+"""nlhinf.model.trajectories: the quintic of Section 6 and the smoothed trapezoidal wave of Section 7."""
 
 import numpy as np
 import pytest
 
-from nlhinf.trajectories import Quintic, SmoothedTrapezoid
+from nlhinf.model.trajectories import Quintic, SmoothedTrapezoid
 
 DT = 1e-5
 

@@ -1,4 +1,4 @@
-"""nlhinf.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
+"""nlhinf.io.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
 
 import subprocess
 
@@ -6,11 +6,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.plant import compile_perturbed
-from nlhinf.recording import body_poses, write_mcap
-from nlhinf.robots import load_robot
-from nlhinf.sim import simulate
-from nlhinf.viewer import read_recording
+from nlhinf.io.viewer import read_recording
+from nlhinf.loop.sim import simulate
+from nlhinf.model.plant import compile_perturbed
+from nlhinf.model.robots import load_robot
+from nlhinf.sweep.recording import body_poses, write_mcap
 
 from .test_cli import assert_one_line_error
 from .test_cli import nlhinf as cli
@@ -92,8 +92,8 @@ def test_bad_view_inputs_are_one_line_errors(results, tmp_path):
 def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp_path):
     """make bench writes diverged runs (two_link_paper_computed's RNL PID stops within 0.1 ms): view draws each
     run as far as it went and says where it stopped."""
-    from nlhinf.bench import run_sweep
-    from nlhinf.scenarios import load_scenario
+    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.sweep.bench import run_sweep
 
     base = load_scenario("two_link_paper").replace(timing=dict(duration=0.004))
     computed = load_scenario("two_link_paper_computed").replace(

@@ -1,0 +1,204 @@
+"""Paired comparison of the controllers over randomised plants of one scenario, from a sweep's results.
+
+Every seed is one perturbed plant, driven by every controller (a paired
+design: ratios are taken seed by seed, then summarised by their median). This
+module only reads results (:func:`from_sweep`); running them is
+:func:`nlhinf.sweep.bench.run_sweep`'s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..control.controllers import CONTROLLERS
+from ..design.stability import Prediction
+from ..model.scenario import Scenario
+from ..sweep.bench import Sweep
+from ..sweep.journal import RunResult
+from .statistics import median_interval, order_statistic_rank
+
+__all__ = ["RATIOS", "Comparison", "format_report", "from_sweep", "interval_note", "median_ci"]
+
+#: Paired peak-error ratios reported, as (numerator, denominator).
+RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
+
+#: The paper's figures for the ratios where it gives them, by robot: Section 6 (2-link simulation,
+#: -65 % then a further -60 %) and Section 7 (RM-10 real robot, joint 1: -15 %, then a further -8 %).
+PAPER_RATIOS = {
+    "two_link": {("nlpid", "nlpd"): "~0.35", ("rnlpid", "nlpid"): "~0.40"},
+    "rm10": {("nlpid", "pid"): "~0.85 (joint 1)", ("rnlpid", "nlpid"): "~0.92 (joint 1)"},
+}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The finished runs of one scenario, by (controller, seed): their results and metrics."""
+
+    scenario: Scenario
+    seeds: tuple[int, ...]
+    runs: dict[tuple[str, int], RunResult]
+    prediction: Prediction
+    layer: dict = field(default_factory=dict)  # seed -> LayerVerdict of the RNL PID (nlhinf.design.boundary_layer)
+    errors: dict = field(default_factory=dict)  # (controller, seed) -> RunResult of a run that raised
+
+    def failures(self, controller: str) -> tuple[int, int, str]:
+        """(runs that raised, runs attempted, the first one's error) of a controller over this comparison's seeds."""
+        failed = [self.errors[(controller, s)] for s in self.seeds if (controller, s) in self.errors]
+        ran = sum((controller, s) in self.runs for s in self.seeds)
+        return len(failed), len(failed) + ran, failed[0].error if failed else ""
+
+    @property
+    def undesignable(self) -> dict[str, str]:
+        """Controllers not run because they cannot be designed for the scenario, with the reason."""
+        return self.prediction.undesignable
+
+    def metric(self, controller: str, name: str) -> np.ndarray:
+        """Per-seed values of a per-joint metric, shape (seeds, n); NaN for diverged or absent runs."""
+        joints = self.scenario.robot.joints
+        rows = []
+        for s in self.seeds:
+            run = self.runs.get((controller, s))
+            rows.append([np.nan if run is None or run.diverged else _finite(run.metrics[name][j]) for j in joints])
+        return np.array(rows, dtype=float)
+
+    def diverged(self, controller: str) -> int:
+        return sum(self.runs[(controller, s)].diverged for s in self.seeds if (controller, s) in self.runs)
+
+    def ratio(self, num: str, den: str, name: str = "peak_error") -> np.ndarray:
+        """Paired per-seed ratio of a metric, shape (seeds, n)."""
+        return self.metric(num, name) / self.metric(den, name)
+
+
+def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
+    """The comparison of one scenario of a sweep (failed runs are left out of ``runs``, kept in ``errors``)."""
+    runs = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.finished}
+    errors = {(r.controller, r.seed): r for r in sweep.rows if r.scenario == scenario and r.status == "error"}
+    return Comparison(
+        sweep.scenarios[scenario],
+        sweep.seeds[scenario],
+        runs,
+        sweep.predictions[scenario],
+        sweep.layer.get(scenario, {}),
+        errors,
+    )
+
+
+def _finite(value: float | None) -> float:
+    """A metric as stored (strict JSON writes NaN as null) back to a float."""
+    return np.nan if value is None else value
+
+
+def finite_median(values: np.ndarray) -> float:
+    """Median of the finite values (diverged runs are NaN), NaN if there are none."""
+    v = values[np.isfinite(values)]
+    return float(np.median(v)) if len(v) else float("nan")
+
+
+def median_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float, int]:
+    """(median, interval low, high, count) of the finite values; NaNs and 0 if there are none.
+
+    The interval is the distribution-free one of the order statistics
+    (:func:`nlhinf.analysis.statistics.median_interval`): it covers the population's
+    median with at least ``level`` probability, or, for five seeds or fewer,
+    with the coverage :func:`interval_note` states.
+    """
+    mi = median_interval(values, level)
+    return mi.median, mi.low, mi.high, mi.n
+
+
+def interval_note(n: int, level: float = 0.95) -> str:
+    """``", 88 %"`` where ``n`` seeds cannot reach ``level`` (the interval's achieved coverage), else ``""``."""
+    if n < 2:
+        return ""
+    _, coverage = order_statistic_rank(n, level)
+    return f", {coverage:.0%}" if coverage < level else ""
+
+
+def _fmt(values: np.ndarray, spec: str = ".3g") -> str:
+    v = values[np.isfinite(values)]
+    if not len(v):
+        return "n/a"
+    q1, med, q3 = np.percentile(v, [25, 50, 75])
+    return f"{med:{spec}} [{q1:{spec}}, {q3:{spec}}]"
+
+
+def _fmt_ratio(values: np.ndarray, ci: bool) -> str:
+    if not ci:
+        return _fmt(values, ".3f")
+    m, lo, hi, n = median_ci(values)
+    if not n:
+        return "n/a"
+    if n == 1:
+        return f"{m:.3f} (one seed)"
+    return f"{m:.3f} ({lo:.3f}–{hi:.3f}{interval_note(n)})"
+
+
+def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | None:
+    """One controller's row of a metric's table (None for a controller that neither ran nor failed)."""
+    cls, joints = CONTROLLERS[c], result.scenario.robot.joints
+    dashes = " | ".join("-" for _ in joints)
+    if c in result.undesignable:
+        return f"| {cls.label} | {dashes} | not designable |"
+    if c not in ran:
+        k, n, _ = result.failures(c)
+        return f"| {cls.label} | {dashes} | failed in {k} of {n} |" if k else None
+    vals = result.metric(c, name)
+    return f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |"
+
+
+def format_report(result: Comparison, *, ci: bool = False) -> str:
+    """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
+    sc = result.scenario
+    joints = sc.robot.joints
+    ran = {c for c, _ in result.runs}
+    raised = {c for c, _ in result.errors}
+    skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran | raised and c not in result.undesignable]
+    lines = [
+        f"## {sc.name}: {len(result.seeds)} seeds ({result.seeds[0]}..{result.seeds[-1]}), "
+        f"control at {sc.timing.control_rate:g} Hz, physics step {sc.timing.physics_timestep * 1e3:g} ms",
+        "",
+        f"Median [interquartile range] over seeds; diverged runs are counted, not included. "
+        f"Each row rests on the runs that finished without diverging, of {len(result.seeds)}.",
+        "",
+    ]
+    for name, unit in (
+        ("peak_error", "rad"),
+        ("steady_state_error", "rad"),
+        ("peak_torque", "N m"),
+        ("torque_variation", "N m"),
+        ("saturation", "fraction of periods"),
+        ("peak_integral_error", "rad s"),
+    ):
+        lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
+        lines.append("|---" * (len(joints) + 2) + "|")
+        lines += [row for c in CONTROLLERS if (row := _metric_row(result, c, name, ran)) is not None]
+        lines.append("")
+    for c, reason in result.undesignable.items():
+        lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
+        lines.append("")
+    for c in [c for c in CONTROLLERS if c in raised]:
+        k, n, first = result.failures(c)
+        lines += [f"{CONTROLLERS[c].label} failed in {k} of {n} runs: {first}", ""]
+    if skipped:
+        lines += [f"Not run in this sweep: {', '.join(skipped)}.", ""]
+    paper = PAPER_RATIOS.get(sc.robot.name, {})
+    lines.append(
+        "Paired peak-error ratios, seed by seed: median "
+        + ("(distribution-free 95 % interval of the median, from order statistics)" if ci else "[interquartile range]")
+        + ". 'all joints' compares the largest peak over the joints."
+    )
+    lines.append("")
+    lines.append("| ratio | " + " | ".join(joints) + " | all joints | paper |")
+    lines.append("|---" * (len(joints) + 3) + "|")
+    for num, den in RATIOS:
+        if num not in ran or den not in ran:
+            continue
+        r = result.ratio(num, den)
+        overall = result.metric(num, "peak_error").max(axis=1) / result.metric(den, "peak_error").max(axis=1)
+        p = paper.get((num, den))
+        label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
+        cells = [_fmt_ratio(r[:, j], ci) for j in range(len(joints))] + [_fmt_ratio(overall, ci)]
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {p or '-'} |")
+    return "\n".join(lines)

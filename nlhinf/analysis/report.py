@@ -1,0 +1,754 @@
+"""The benchmark report (``report.md``): verdicts on the paper's claims, ablations, tables and plots.
+
+Everything in it is computed from one :class:`~nlhinf.sweep.bench.Sweep`:
+
+* the **verdict table** (:func:`verdict_table`): each claim of the paper
+  listed in ``benchmarks/claims/paper.toml``, the paper's figure, this sweep's
+  figure (median, order-statistic interval, seeds, scenario) and a verdict under the equivalence rule;
+* the **ablation tables** (:func:`ablation_table`): a scenario and every
+  scenario of the sweep derived from it by changing only its robust term
+  (``base = ...``), with the RNL PID's diverged count, what the boundary-layer
+  check (:mod:`nlhinf.design.boundary_layer`) predicted seed by seed, and the RNL PID
+  / NL PID peak ratio;
+* per scenario, the tables of :func:`nlhinf.analysis.compare.format_report` and the
+  error-trace and ratio plots of :mod:`nlhinf.analysis.plots`.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..control.controllers import CONTROLLERS
+from ..model.data import CLAIMS_DIR
+from ..model.scenario import Scenario
+from ..sweep.bench import Sweep
+from .compare import RATIOS, Comparison, format_report, from_sweep, interval_note, median_ci
+from .statistics import equivalence_verdict, false_pass_rate, log_spread, median_interval, power
+
+__all__ = [
+    "CLAIMS",
+    "Claim",
+    "Rule",
+    "Verdict",
+    "ablation_table",
+    "bench_header",
+    "bench_report",
+    "claimed_scenarios",
+    "cvar",
+    "evaluate_claim",
+    "load_claims",
+    "load_rule",
+    "nominal_figure",
+    "nominal_plant_scenarios",
+    "summary_table",
+    "wilson_interval",
+    "win_rate_table",
+    "win_rates",
+    "worst_case_table",
+]
+
+#: The claims file shipped beside the scenarios.
+CLAIMS = CLAIMS_DIR / "paper.toml"
+
+
+@dataclass(frozen=True)
+class Rule:
+    """The equivalence rule of the ratio claims, fixed in the claims file's ``[rule]`` table before any data.
+
+    Attributes
+    ----------
+    margin : float
+        delta: a claim is *reproduced* when the median's whole interval lies within paper +- delta
+        (a claim's own ``margin`` overrides it).
+    level : float
+        Confidence level of the order-statistic interval (:func:`nlhinf.analysis.statistics.median_interval`).
+    min_seeds : int
+        Fewer finite ratios than this: *too few seeds*.
+    power_target : float
+        The power the shipped seeds are meant to give; below it an *inconclusive* verdict says so.
+    """
+
+    margin: float = 0.10
+    level: float = 0.95
+    min_seeds: int = 6
+    power_target: float = 0.8
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper (a row of ``benchmarks/claims/paper.toml``; see its header)."""
+
+    claim: str
+    section: str
+    kind: str
+    scenario: str
+    paper: float
+    expect: str
+    reason: str
+    num: str = ""
+    den: str = ""
+    joint: str = "all"
+    controller: str = ""
+    margin: float | None = None
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A claim evaluated on a sweep: the figure as text, the seeds it rests on, and the verdict.
+
+    For a ratio claim also the interval's achieved coverage, the rule's power at
+    the observed spread and its false-pass rate at paper +- margin
+    (:mod:`nlhinf.analysis.statistics`); NaN for the other kinds.
+    """
+
+    claim: Claim
+    figure: str
+    seeds: int
+    verdict: str
+    coverage: float = float("nan")
+    power: float = float("nan")
+    false_pass: float = float("nan")
+
+
+def load_claims(path: str | Path = CLAIMS) -> list[Claim]:
+    """The claims of ``path`` (default: the shipped ``benchmarks/claims/paper.toml``)."""
+    with Path(path).open("rb") as f:
+        return [Claim(**row) for row in tomllib.load(f)["claim"]]
+
+
+def load_rule(path: str | Path = CLAIMS) -> Rule:
+    """The equivalence rule of ``path``'s ``[rule]`` table (the defaults of :class:`Rule` where it has none)."""
+    with Path(path).open("rb") as f:
+        return Rule(**tomllib.load(f).get("rule", {}))
+
+
+def _pair(sweep: Sweep, scenario: str, controller: str) -> Comparison:
+    """The comparison holding ``controller``'s runs of ``scenario``: its own, or, if it did not run them and
+    changes nothing the controller reads (:meth:`~nlhinf.io.scenario_files.Scenario.runs_as_base`), its base's."""
+    comp = from_sweep(sweep, scenario)
+    sc = comp.scenario
+    if not any(c == controller for c, _ in comp.runs) and sc.runs_as_base(CONTROLLERS[controller].reads):
+        if sc.base in sweep.scenarios:
+            return _pair(sweep, sc.base, controller)
+    return comp
+
+
+def paired_ratio(sweep: Sweep, scenario: str, num: str, den: str, joint: str = "all") -> np.ndarray:
+    """Per-seed peak-error ratio ``num / den`` on ``scenario``'s plants, shape (seeds,); NaN where either diverged.
+
+    ``joint = "all"`` compares the largest peak over the joints.
+    """
+    a, b = _pair(sweep, scenario, num), _pair(sweep, scenario, den)
+    pa, pb = a.metric(num, "peak_error"), b.metric(den, "peak_error")
+    if joint == "all":
+        return pa.max(axis=1) / pb.max(axis=1)
+    j = a.scenario.robot.joints.index(joint)
+    return pa[:, j] / pb[:, j]
+
+
+def _ratio_text(m: float, lo: float, hi: float, k: int) -> str:
+    """``median (low–high)``, with the interval's achieved coverage where ``k`` seeds cannot reach 95 %."""
+    if k == 0:
+        return "n/a"
+    if not np.isfinite(lo):
+        return f"{m:.3g} (one seed)"
+    return f"{m:.3g} ({lo:.3g}–{hi:.3g}{interval_note(k)})"
+
+
+def _failed(comp: Comparison, controller: str) -> tuple[int, int]:
+    runs = [comp.runs[(controller, s)] for s in comp.seeds if (controller, s) in comp.runs]
+    return sum(r.diverged for r in runs), len(runs)
+
+
+def evaluate_claim(claim: Claim, sweep: Sweep, rule: Rule | None = None) -> Verdict | None:
+    """The verdict on ``claim`` from ``sweep``, or None if the sweep did not run its scenario.
+
+    A ratio claim is judged by the equivalence ``rule`` (default: the shipped
+    claims file's), a ``fails`` claim by the share of diverged runs, and an
+    ``all_joints_below_one`` claim by the order-statistic interval at each joint.
+    """
+    if claim.scenario not in sweep.scenarios:
+        return None
+    comp = from_sweep(sweep, claim.scenario)
+    where = f"`{claim.scenario}`"
+    if claim.kind == "fails":
+        k, n = _failed(comp, claim.controller)
+        verdict = "reproduced" if n and k > n / 2 else "not reproduced"
+        return Verdict(claim, f"{k} of {n} runs fail ({where})", n, verdict)
+    if claim.kind == "all_joints_below_one":
+        level = (rule or load_rule()).level
+        meds = [
+            median_interval(paired_ratio(sweep, claim.scenario, claim.num, claim.den, j), level)
+            for j in comp.scenario.robot.joints
+        ]
+        better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)
+        n = max((mi.n for mi in meds), default=0)
+        cells = ", ".join(f"{mi.median:.3g}" for mi in meds)
+        verdict = "reproduced" if better == len(meds) else "not reproduced"
+        text = f"interval below one at {better} of {len(meds)} joints; medians {cells} ({where})"
+        return Verdict(claim, text, n, verdict)
+    return _ratio_verdict(claim, sweep, rule or load_rule())
+
+
+def _ratio_verdict(claim: Claim, sweep: Sweep, rule: Rule) -> Verdict:
+    """A ratio claim under the equivalence rule, with the interval's coverage and the rule's power."""
+    where = f"`{claim.scenario}`"
+    k_div, n_runs = _failed(_pair(sweep, claim.scenario, claim.num), claim.num)
+    if n_runs and k_div > n_runs / 2:
+        return Verdict(
+            claim, f"{CONTROLLERS[claim.num].label} diverged in {k_div} of {n_runs} ({where})", n_runs, "not reproduced"
+        )
+    ratios = paired_ratio(sweep, claim.scenario, claim.num, claim.den, claim.joint)
+    mi = median_interval(ratios, rule.level)
+    margin = rule.margin if claim.margin is None else claim.margin
+    verdict = equivalence_verdict(mi.low, mi.high, claim.paper, margin, n=mi.n, min_seeds=rule.min_seeds)
+    sigma = log_spread(ratios)
+    pw = power(mi.n, sigma, claim.paper, margin, rule.level)
+    fp = false_pass_rate(mi.n, sigma, claim.paper, margin, rule.level)
+    if verdict == "inconclusive" and np.isfinite(pw):
+        verdict = f"inconclusive (power {pw:.0%})"
+    joint = "all joints" if claim.joint == "all" else claim.joint
+    figure = f"{_ratio_text(mi.median, mi.low, mi.high, mi.n)}, {joint}, {mi.n} seeds ({where})"
+    return Verdict(claim, figure, mi.n, verdict, mi.coverage, pw, fp)
+
+
+#: The paper's percentages are rounded to 5 points: the nominal plant's ratio agrees within half of that.
+PAPER_ROUNDING = 0.05
+
+
+def nominal_plant_scenarios(scenarios: dict[str, Scenario], claims: list[Claim] | None = None) -> list[Scenario]:
+    """The scenarios of the ratio and failure claims (and their bases) with every plant factor at one.
+
+    ``deviation_scale = 0`` makes each seed's plant the nominal one while the
+    design keeps its box: one seed of these is the paper's own comparison, one
+    plant with the nominal parameters and the scenario's disturbances.
+    """
+    names = claimed_scenarios(scenarios, claims, kinds=("ratio", "fails"))
+    return [scenarios[n].replace(uncertainty=dict(deviation_scale=0.0)) for n in names]
+
+
+def claimed_scenarios(
+    scenarios: dict[str, Scenario], claims: list[Claim] | None = None, kinds: tuple[str, ...] | None = None
+) -> list[str]:
+    """The names in ``scenarios`` that the claims (of ``kinds``, default all) read: each claim's scenario and
+    the bases it borrows runs from (:func:`_pair`), in the claims' order."""
+    names: list[str] = []
+    for c in claims if claims is not None else load_claims():
+        name = c.scenario
+        while name in scenarios and name not in names and (kinds is None or c.kind in kinds):
+            names.append(name)
+            name = scenarios[name].base or ""
+    return names
+
+
+def nominal_figure(claim: Claim, nominal: Sweep | None) -> str:
+    """The claim on the nominal plant: its ratio against the paper's figure at its rounding, or whether it fails."""
+    if nominal is None or claim.scenario not in nominal.scenarios:
+        return "–"
+    if claim.kind == "fails":
+        k, n = _failed(_pair(nominal, claim.scenario, claim.controller), claim.controller)
+        return "fails" if n and k == n else "does not fail" if n else "–"
+    if claim.kind != "ratio":
+        return "–"
+    ratios = paired_ratio(nominal, claim.scenario, claim.num, claim.den, claim.joint)
+    r = float(ratios[0]) if len(ratios) else np.nan
+    if not np.isfinite(r):
+        return "diverged"
+    agrees = abs(r - claim.paper) <= PAPER_ROUNDING / 2 + 1e-12
+    return f"{r:.3g} ({'=' if agrees else '≠'} {claim.paper:g} at ±{PAPER_ROUNDING / 2:g})"
+
+
+def _percent(x: float) -> str:
+    return f"{x:.0%}" if np.isfinite(x) else "–"
+
+
+def verdict_table(
+    sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None, nominal: Sweep | None = None
+) -> str:
+    """Markdown table of the paper's claims that this sweep tests, under the equivalence ``rule``.
+
+    Columns: the paper's figure and the rule's band, this sweep's median with
+    its order-statistic interval and that interval's achieved coverage, the
+    rule's power at the observed spread and its false-pass rate, the verdict,
+    and the claim on the nominal plant (``nominal``: a sweep of
+    :func:`nominal_plant_scenarios`, one seed).
+    """
+    rule = rule or load_rule()
+    rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep, rule))]
+    if not rows:
+        return ""
+    lines = [
+        "| claim of the paper (section) | paper (band) | this benchmark: median (interval) | coverage | power "
+        "| false pass | verdict | nominal plant | why |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for v in rows:
+        c = v.claim
+        if c.kind == "ratio":
+            m = rule.margin if c.margin is None else c.margin
+            paper = f"{c.paper:g} ({c.paper - m:.2f}–{c.paper + m:.2f})"
+        else:
+            paper = "fails" if c.kind == "fails" else "every joint < 1"
+        why = (
+            c.reason
+            if v.verdict.split(" (")[0] == c.expect
+            else f"(differs from the committed results' verdict, {c.expect!r})"
+        )
+        cells = " | ".join((paper, v.figure, _percent(v.coverage), _percent(v.power), _percent(v.false_pass)))
+        lines.append(f"| {c.claim} ({c.section}) | {cells} | **{v.verdict}** | {nominal_figure(c, nominal)} | {why} |")
+    return "\n".join(lines)
+
+
+def _predicted(sweep: Sweep, scenario: str) -> tuple[str, bool]:
+    """Predicted RNL PID outcomes of a scenario's seeds, and whether every decided seed agrees with its run."""
+    comp = from_sweep(sweep, scenario)
+    verdicts = sweep.layer.get(scenario, {})
+    if not verdicts:
+        return "-", True
+    counts: dict[str, int] = {}
+    agree = True
+    for seed, v in verdicts.items():
+        counts[v.verdict] = counts.get(v.verdict, 0) + 1
+        run = comp.runs.get(("rnlpid", seed))
+        if run is not None and v.verdict in ("stable", "diverges", "chatters"):
+            agree &= (v.verdict == "diverges") == run.diverged
+    order = ("diverges", "stable", "chatters", "marginal")
+    return ", ".join(f"{counts[k]} {k}" for k in order if k in counts), agree
+
+
+def ablation_groups(sweep: Sweep) -> dict[str, list[str]]:
+    """Base scenario -> [base, its derived scenarios that change only the robust term], for bases in the sweep."""
+    groups: dict[str, list[str]] = {}
+    for name, sc in sorted(sweep.scenarios.items(), key=lambda item: item[1].description):
+        if sc.base in sweep.scenarios:
+            groups.setdefault(sc.base, [sc.base]).append(name)
+    return groups
+
+
+def ablation_table(sweep: Sweep, names: list[str]) -> str:
+    """Markdown table of one ablation: a base scenario, then each scenario derived from it.
+
+    Per row: the RNL PID's diverged count and what the boundary-layer check
+    predicted, the RNL PID / NL PID ratio over all joints, and the NL PID /
+    linear PID ratio at the first joint and over all joints. A controller a
+    row does not run (it changes nothing that controller reads) contributes
+    its runs in the base.
+    """
+    first = sweep.scenarios[names[0]].robot.joints[0]
+    lines = [
+        "| scenario | what changes | seeds | RNL PID diverged | predicted (boundary-layer check) | agrees "
+        f"| RNL PID / NL PID, all joints | NL PID / linear PID, {first} | NL PID / linear PID, all joints |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in names:
+        sc = sweep.scenarios[name]
+        comp = _pair(sweep, name, "rnlpid")
+        k, n = _failed(comp, "rnlpid")
+        predicted, agree = _predicted(sweep, name) if n else ("-", True)
+        cells = [
+            "as the base"
+            if sc.base is not None and all(sc.runs_as_base(CONTROLLERS[c].reads) for c in (a, b))
+            else _ratio_text(*median_ci(paired_ratio(sweep, name, a, b, j)))
+            for a, b, j in (("rnlpid", "nlpid", "all"), ("nlpid", "pid", first), ("nlpid", "pid", "all"))
+        ]
+        what = "the base" if sc.base is None or sc.base not in sweep.scenarios else sc.description
+        lines.append(
+            f"| `{name}` | {what} | {len(sweep.seeds[name])} | {f'{k} of {n}' if n else '-'} | {predicted} "
+            f"| {'yes' if agree else '**no**'} | " + " | ".join(cells) + " |"
+        )
+    return "\n".join(lines)
+
+
+#: A run fails when it diverges or when its torque limit clips more than this fraction of its periods.
+SATURATION_FAILURE = 0.05
+#: The tail of the worst cases: CVaR over the worst 10 % of the seeds.
+CVAR_LEVEL = 0.10
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n (sensible at 0 and n, unlike the normal one)."""
+    if n == 0:
+        return (np.nan, np.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def cvar(values: np.ndarray, level: float = CVAR_LEVEL) -> float:
+    """Mean of the worst ``level`` fraction of ``values`` (at least one value): the expected tail."""
+    v = np.sort(values[np.isfinite(values)])[::-1]
+    if not len(v):
+        return np.nan
+    k = max(1, int(np.ceil(level * len(v))))
+    return float(v[:k].mean())
+
+
+def _overall_peak(comp: Comparison, controller: str) -> np.ndarray:
+    """Largest peak |e| over the joints, per seed; NaN for a run that diverged or is absent."""
+    return comp.metric(controller, "peak_error").max(axis=1)
+
+
+def failed_seeds(comp: Comparison, controller: str) -> tuple[list[int], int]:
+    """(seeds whose run failed, runs) of a controller: diverged, or saturated more than :data:`SATURATION_FAILURE`."""
+    failed, n = [], 0
+    for s in comp.seeds:
+        run = comp.runs.get((controller, s))
+        if run is None:
+            continue
+        n += 1
+        sat = max((v for v in run.metrics.get("saturation", {}).values() if v is not None), default=0.0)
+        if run.diverged or sat > SATURATION_FAILURE:
+            failed.append(s)
+    return failed, n
+
+
+def failure_count(comp: Comparison, controller: str) -> tuple[int, int]:
+    """(failed runs, runs) of a controller (:func:`failed_seeds`)."""
+    failed, n = failed_seeds(comp, controller)
+    return len(failed), n
+
+
+def worst_case_table(comp: Comparison) -> str:
+    """Per controller: median, max and CVaR (10 %) of the all-joint peak error, and the failure rate."""
+    lines = [
+        f"| controller | median peak (rad) | max (rad) | CVaR {CVAR_LEVEL:.0%} (rad) | failures (95 % interval) |",
+        "|---|---|---|---|---|",
+    ]
+    for c, cls in CONTROLLERS.items():
+        if not any(k[0] == c for k in comp.runs):
+            continue
+        peaks = _overall_peak(comp, c)
+        finite = peaks[np.isfinite(peaks)]
+        k, n = failure_count(comp, c)
+        lo, hi = wilson_interval(k, n)
+        med = f"{np.median(finite):.3g}" if len(finite) else "n/a"
+        mx = f"{finite.max():.3g}" if len(finite) else "n/a"
+        tail = f"{cvar(peaks):.3g}" if len(finite) else "n/a"
+        lines.append(f"| {cls.label} | {med} | {mx} | {tail} | {k} of {n} ({lo:.2f}–{hi:.2f}) |")
+    return "\n".join(lines)
+
+
+def win_rates(comp: Comparison, a: str, b: str) -> tuple[int, int]:
+    """Seeds where ``a`` beats ``b`` (finished with a lower all-joint peak, or finished where ``b`` diverged),
+    of the seeds where both ran and at least one finished."""
+    pa, pb = _overall_peak(comp, a), _overall_peak(comp, b)
+    wins = n = 0
+    for s, x, y in zip(comp.seeds, pa, pb):
+        if (a, s) not in comp.runs or (b, s) not in comp.runs or (np.isnan(x) and np.isnan(y)):
+            continue
+        n += 1
+        wins += bool(np.isfinite(x) and (np.isnan(y) or x < y))
+    return wins, n
+
+
+def win_rate_table(comp: Comparison) -> str:
+    """Paired win rate of each controller (row) over each other (column), with 95 % Wilson intervals."""
+    names = [c for c in CONTROLLERS if any(k[0] == c for k in comp.runs)]
+    lines = [
+        "| wins of ↓ over → | " + " | ".join(CONTROLLERS[c].label for c in names) + " |",
+        "|---" * (len(names) + 1) + "|",
+    ]
+    for a in names:
+        cells = []
+        for b in names:
+            if a == b:
+                cells.append("–")
+                continue
+            k, n = win_rates(comp, a, b)
+            lo, hi = wilson_interval(k, n)
+            cells.append(f"{k}/{n} ({lo:.2f}–{hi:.2f})" if n else "n/a")
+        lines.append(f"| {CONTROLLERS[a].label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def sensitivity(comp: Comparison, controller: str) -> list[tuple[str, float, float]]:
+    """Plant parameters ranked by how strongly their drawn factor orders the controller's all-joint peak error.
+
+    Spearman's rank correlation between each randomised parameter's factor and
+    the peak over the seeds that finished: ``(parameter, rho, p-value)``,
+    strongest first (empty with fewer than four finished seeds).
+    """
+    from scipy.stats import spearmanr
+
+    sc = comp.scenario
+    peaks = _overall_peak(comp, controller)
+    keep = np.isfinite(peaks)
+    if keep.sum() < 4 or not sc.uncertainty.parameters:
+        return []
+    factors = np.array([[sc.factors(s)[p] for p in sc.uncertainty.parameters] for s in comp.seeds])[keep]
+    out = []
+    for j, name in enumerate(sc.uncertainty.parameters):
+        rho, p = spearmanr(factors[:, j], peaks[keep])
+        out.append((name, float(rho), float(p)))
+    return sorted(out, key=lambda r: -abs(r[1]) if np.isfinite(r[1]) else 0.0)
+
+
+def sensitivity_ranking(comp: Comparison) -> dict[str, list[tuple[str, float, float]]]:
+    """:func:`sensitivity` of every controller that has one, by controller (for the table and the plot)."""
+    ranked = {c: sensitivity(comp, c) for c in CONTROLLERS}
+    return {c: r for c, r in ranked.items() if r}
+
+
+def sensitivity_table(comp: Comparison, top: int = 3, ranked: dict | None = None) -> str:
+    """Per controller, the ``top`` parameters that most order its peak error (Spearman rho, p-value).
+
+    ``ranked`` is :func:`sensitivity_ranking` of ``comp`` if already computed.
+    """
+    if ranked is None:
+        ranked = sensitivity_ranking(comp)
+    lines = ["| controller | seeds | strongest parameters: rho (p) |", "|---|---|---|"]
+    for c, rows in ranked.items():
+        n = int(np.isfinite(_overall_peak(comp, c)).sum())
+        cells = ", ".join(f"{name} {rho:+.2f} ({p:.2g})" for name, rho, p in rows[:top])
+        lines.append(f"| {CONTROLLERS[c].label} | {n} | {cells} |")
+    return "\n".join(lines) if len(lines) > 2 else ""
+
+
+def summary_table(sweep: Sweep) -> str:
+    """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs."""
+    lines = [
+        "| scenario | seeds | "
+        + " | ".join(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in RATIOS)
+        + " | diverged (of each controller's runs) |",
+        "|---" * (len(RATIOS) + 3) + "|",
+    ]
+    for name in sweep.scenarios:
+        cells = []
+        for a, b in RATIOS:
+            ran = all(any(k[0] == c for k in _pair(sweep, name, c).runs) for c in (a, b))  # own or the base's
+            cells.append(_ratio_text(*median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
+        comp = from_sweep(sweep, name)
+        diverged = ", ".join(
+            f"{CONTROLLERS[c].label} {k}/{n}" for c in CONTROLLERS for k, n in [_failed(comp, c)] if n and k
+        )
+        lines.append(f"| `{name}` | {len(sweep.seeds[name])} | " + " | ".join(cells) + f" | {diverged or 'none'} |")
+    return "\n".join(lines)
+
+
+def _rule_text(rule: Rule) -> str:
+    return (
+        "Each row is computed from this sweep (`benchmarks/claims/paper.toml` lists the claims and fixes the rule). "
+        "A ratio claim is *reproduced* when the whole distribution-free interval of the median (order statistics, "
+        f"{rule.level:.0%} or the achieved coverage shown) lies within the paper's figure ± {rule.margin:g}; "
+        "*larger* / *smaller improvement* when it lies wholly below / above that band (*not reproduced* if it "
+        f"reaches one); *inconclusive* otherwise; *too few seeds* below {rule.min_seeds}. *power*: the probability "
+        "that the rule says *reproduced* if the population's median ratio were the paper's figure, at the observed "
+        "spread of the log-ratios and this many seeds; *false pass*: the same at the band's ends "
+        "(`nlhinf.analysis.statistics`, exact). *nominal plant*: the same ratio on the one plant whose every "
+        "parameter is "
+        "nominal, as the paper simulated it, against the paper's figure at its rounding (± 0.025)."
+    )
+
+
+def _opening(sweep: Sweep, robustness: dict[str, str] | None, nominal: Sweep | None = None) -> list[str]:
+    """The report's first sections: the verdicts, the robustness summaries, the summary, the ablations, failures."""
+    sections: list[str] = []
+    verdicts = verdict_table(sweep, nominal=nominal)
+    if verdicts:
+        sections += [
+            "## Verdicts on the paper's claims",
+            "",
+            _rule_text(load_rule()),
+            "",
+            verdicts,
+            "",
+        ]
+    for section in (robustness or {}).values():
+        sections += [section, ""]
+    sections += [
+        "## Summary",
+        "",
+        "Median (distribution-free 95 % interval, order statistics; its coverage where fewer seeds cannot reach "
+        "95 %) over seeds of the paired peak-error ratio, the largest peak over the joints (dimensionless; below "
+        "one: the first controller's peak error is smaller). Per-joint tables follow.",
+        "",
+        summary_table(sweep),
+        "",
+    ]
+    for base, names in ablation_groups(sweep).items():
+        sections += [
+            f"## Ablation: `{base}`",
+            "",
+            "Each row changes one ingredient of the first (`base = ...` in its file); a controller that a row does "
+            "not run contributes its runs of the first row, which are the same bit for bit. *predicted*: the "
+            "boundary-layer check of the RNL PID at the states each seed's run is predicted to visit "
+            "(`python -m nlhinf check SCENARIO --seeds N`); *marginal* seeds lie within 5 % of the edge. "
+            "Ratios: median (order-statistic 95 % interval) over the seeds where neither run diverged.",
+            "",
+            ablation_table(sweep, names),
+            "",
+        ]
+    if sweep.failed:
+        sections += [f"{len(sweep.failed)} runs failed:", ""]
+        sections += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.error}" for r in sweep.failed] + [""]
+    sections += _diverged_at_start(sweep)
+    return sections
+
+
+def _diverged_at_start(sweep: Sweep) -> list[str]:
+    """The runs that diverged at their first sample, by name and reason: they have no metrics and no trace."""
+    rows = [r for r in sweep.rows if r.diverged and r.metrics.get("diverged_time") == 0.0]
+    if not rows:
+        return []
+    lines = [f"{len(rows)} runs diverged at their first sample (t = 0; no metrics, no error trace):", ""]
+    lines += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.metrics.get('diverged_reason')}" for r in rows]
+    return lines + [""]
+
+
+def _scenario_tables(comp, ranked, echo: Callable[[str], None] | None) -> list[str]:
+    """One scenario's tables: per metric and joint, worst cases, win rates and the sensitivity ranking."""
+    text = format_report(comp, ci=True)
+    if echo is not None:
+        echo(text + "\n")
+    sections = [
+        text,
+        "",
+        f"Worst cases over the seeds (all joints' largest peak; a failure is a divergence or more than "
+        f"{SATURATION_FAILURE:.0%} of the periods clipped by a torque limit):",
+        "",
+        worst_case_table(comp),
+        "",
+        "Paired outcomes: seeds where the row's controller has the lower all-joint peak (a run that diverges "
+        "loses), with 95 % Wilson intervals:",
+        "",
+        win_rate_table(comp),
+        "",
+    ]
+    sens = sensitivity_table(comp, ranked=ranked)
+    if sens:
+        sections += [
+            "Sensitivity: the plant parameters whose drawn factor most orders each controller's all-joint peak "
+            "error over the seeds (Spearman rank correlation, p-value; few seeds give wide uncertainty):",
+            "",
+            sens,
+            "",
+        ]
+    return sections
+
+
+def _traces(sweep: Sweep, name: str, joints: int) -> tuple[int | None, dict[str, dict]]:
+    """The error traces of one seed of a scenario, by controller, and that seed (None if no run kept one).
+
+    The seed is read from the runs that carry the traces (a resumed sweep may hold traces of more than one
+    seed: the one traced for the most controllers is shown, the smallest of a tie). Each trace's error is
+    shaped (samples, joints): a run that diverged at its first sample keeps an empty trace, which is left out.
+    """
+    held = [r for r in sweep.rows if r.scenario == name and r.trace is not None and r.controller in CONTROLLERS]
+    if not held:
+        return None, {}
+    count: dict[int, int] = {}
+    for r in held:
+        count[r.seed] = count.get(r.seed, 0) + 1
+    seed = min(count, key=lambda s: (-count[s], s))
+    traces = {}
+    for r in held:
+        if r.seed != seed:
+            continue
+        t = np.asarray(r.trace["t"], dtype=float).reshape(-1)
+        if len(t):
+            traces[r.controller] = {"t": t, "e": np.asarray(r.trace["e"], dtype=float).reshape(len(t), joints)}
+    return seed, {c: traces[c] for c in CONTROLLERS if c in traces}
+
+
+def _scenario_plots(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> list[str]:
+    """One scenario's plots (error traces of its first seed, the ratios, the sensitivity), as markdown images."""
+    from .plots import error_traces, ratio_boxplots, sensitivity_bars
+
+    sections: list[str] = []
+    seed, traces = _traces(sweep, name, len(sc.robot.joints))
+    if len(traces) > 1:
+        png = error_traces(traces, sc.robot.joints, f"{name}: tracking error, seed {seed}", out / f"{name}-errors.png")
+        sections += [f"![tracking error, {name}]({png.name})", ""]
+    ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
+    ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
+    if ratios:
+        png = ratio_boxplots(ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png")
+        sections += [f"![peak-error ratios, {name}]({png.name})", ""]
+    if ranked:
+        png = sensitivity_bars(
+            ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png"
+        )
+        sections += [f"![sensitivity, {name}]({png.name})", ""]
+    return sections
+
+
+def bench_header(command: str, sweep: Sweep, workers: int) -> str:
+    """The report's first line: the command, the runs and their wall time, and the machine that ran them."""
+    import os
+    import platform
+
+    import mujoco
+
+    from .._version import __version__
+
+    return (
+        f"Command: `{command}`; {len(sweep.rows)} runs in {sweep.wall_s:.0f} s with {workers or os.cpu_count()} "
+        f"workers on {platform.machine()} ({os.cpu_count()} cores), Python {platform.python_version()}, "
+        f"MuJoCo {mujoco.__version__}, nlhinf {__version__}."
+        + (" **Interrupted: partial results.**" if sweep.interrupted else "")
+    )
+
+
+def bench_report(
+    sweep: Sweep,
+    *,
+    header: str,
+    out: Path,
+    plots: bool = True,
+    speed: str | None = None,
+    echo: Callable[[str], None] | None = None,
+    robustness: dict[str, str] | None = None,
+    nominal: Sweep | None = None,
+    plot_failures: list[str] | None = None,
+) -> str:
+    """The whole report.md text (and its PNG plots under ``out``) for a sweep.
+
+    Parameters
+    ----------
+    header : str
+        The command and machine line(s) that open the report.
+    out : Path
+        Folder for the plots.
+    speed : str, optional
+        The speed table (markdown), appended at the end.
+    echo : callable, optional
+        Receives each scenario's tables as they are made (the CLI prints them).
+    robustness : dict of str to str, optional
+        Robustness summaries by scenario (:func:`nlhinf.analysis.robustness.summary_section`), set near the top.
+    nominal : Sweep, optional
+        One seed of :func:`nominal_plant_scenarios`: the verdict table's nominal-plant column.
+    plot_failures : list, optional
+        Receives one line per scenario whose plots raised (the report holds a note in their place), so that
+        the caller can say so and exit non-zero.
+    """
+    sections = ["# nlhinf benchmark report", "", header, "", *_opening(sweep, robustness, nominal)]
+    for name, sc in sweep.scenarios.items():
+        comp = from_sweep(sweep, name)
+        ranked = sensitivity_ranking(comp)
+        sections += _scenario_tables(comp, ranked, echo)
+        if plots:
+            try:
+                sections += _scenario_plots(sweep, name, sc, comp, ranked, out)
+            except Exception as exc:  # the runs are computed: a plot that cannot be drawn must not lose the report
+                why = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                sections += [f"(The plots of {name} could not be drawn: {why}.)", ""]
+                if plot_failures is not None:
+                    plot_failures.append(f"the plots of {name} could not be drawn ({why})")
+    if speed:
+        sections += [
+            "## Speed",
+            "",
+            "Simulated seconds per wall-clock second, one process; in parentheses the fraction of the bare "
+            "plant's speed (MuJoCo stepping the same model with zero torque, one `mj_step` call at a time, "
+            "measured in the same process). Reproduce: `python benchmarks/speed.py` (best of 3 repeats).",
+            "",
+            speed,
+            "",
+        ]
+    return "\n".join(sections)

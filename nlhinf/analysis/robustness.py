@@ -1,0 +1,514 @@
+"""The robustness profile: every controller against one departure from the ideal at a time, paired over seeds.
+
+An *axis* is one knob turned through *levels*: a realism field (measurement
+noise, encoder, filtered velocity, delay, torque noise, actuator lag; see
+:class:`nlhinf.model.scenario.Realism`), the control rate, or one plant parameter's
+factor with the others nominal. At each level the scenario's seeds are run by
+every controller (the same plants for all, the same noise for all), and per
+controller and joint the median peak error with its order-statistic interval and
+the failure rate with its Wilson interval are kept. The level that leaves the
+scenario as it is (0 for the realism fields, the scenario's own rate)
+reproduces the plain scenario's runs bit for bit.
+
+For the control-rate and delay axes the sampled-data check
+(:func:`nlhinf.design.stability.predict`, whose map carries the delay line) predicts
+each level's stability over the parameter box (:attr:`ProfileResult.predicted`, a
+worst case: a vertex of the box need not be among the drawn plants) and on
+each seed's own plant (:attr:`ProfileResult.predicted_seeds`, with the boundary
+layer's verdict for the RNL PID), kept beside the seeds that failed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..control.controllers import CONTROLLERS
+from ..design.stability import predict_seeds
+from ..errors import ScenarioError
+from ..model.scenario import MAX_AXIS_LEVELS, MAX_CONTROL_RATE, Scenario, validate
+from ..sweep.bench import run_sweep
+from .compare import finite_median, from_sweep, median_ci
+from .report import SATURATION_FAILURE, failed_seeds, wilson_interval
+
+__all__ = ["AXES", "PLAIN_LEVELS", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]
+
+#: Realism axes: command-line name -> Realism field.
+REALISM_AXES = {
+    "noise": "position_noise",
+    "encoder": "encoder_counts",
+    "velocity_cutoff": "velocity_cutoff",
+    "delay": "delay",
+    "torque_noise": "torque_noise",
+    "lag": "actuator_lag",
+    "torque_limit": "torque_limit_scale",
+}
+#: Every axis: the realism fields, the control rate, the plants' deviation from nominal as a multiple of
+#: the scenario's draw (the design still assumes its box), and one parameter's factor with the others nominal.
+AXES = (*REALISM_AXES, "rate", "deviation", "param:NAME")
+#: The level of each axis that leaves the scenario as it is (the rate's is the scenario's own).
+PLAIN_LEVELS = {**{a: 0.0 for a in REALISM_AXES}, "torque_limit": 1.0, "deviation": 1.0}
+
+
+def parse_axis(text: str, scenario: Scenario) -> tuple[str, tuple[float, ...]]:
+    """``NAME=V1,V2,...`` into (name, levels); raises ScenarioError with one line.
+
+    The levels are held to the same checks as the scenario's own ``[robustness]`` table (:func:`check_axis`).
+    """
+    name, sep, values = text.partition("=")
+    where = f"--axis {_show(text)}"
+    if not sep or not values:
+        raise ScenarioError(f"{where}: give NAME=V1,V2,... (axes: {', '.join(AXES)})")
+    try:
+        levels = tuple(float(v) for v in values.split(","))
+    except ValueError:
+        raise ScenarioError(f"{where}: levels must be numbers") from None
+    check_axis(name, levels, scenario, where=where)
+    return name, levels
+
+
+def _show(text: str) -> str:
+    """``repr(text)``, cut short so that an error stays one readable line."""
+    shown = repr(text)
+    return shown if len(shown) <= 60 else shown[:57] + "..."
+
+
+def check_axis(name: str, levels: tuple[float, ...], scenario: Scenario, *, where: str) -> None:
+    """Raise ScenarioError (one line, starting with ``where``) unless ``name`` is an axis of ``scenario``
+    and every level a valid setting of it.
+
+    Each level's variant must pass :func:`nlhinf.model.scenario.validate`, the checks a scenario file passes (the
+    file's limits: the run's size, the realism ranges), so a level cannot leave a run with no control
+    period, or run what the file could not say; a level given twice is refused (it would run twice).
+    """
+    if name not in REALISM_AXES and name not in ("rate", "deviation") and not name.startswith("param:"):
+        raise ScenarioError(f"{where}: {_show(name)} is not an axis ({', '.join(AXES)})")
+    if name.startswith("param:") and name[6:] not in scenario.robot.parameters:
+        raise ScenarioError(f"{where}: robot {scenario.robot.name} has no parameter {_show(name[6:])}")
+    if not 0 < len(levels) <= MAX_AXIS_LEVELS:
+        raise ScenarioError(f"{where}: give 1 to {MAX_AXIS_LEVELS} levels, not {len(levels)}")
+    if not all(np.isfinite(levels)):
+        raise ScenarioError(f"{where}: levels must be finite")
+    repeated = sorted({lv for lv in levels if levels.count(lv) > 1})
+    if repeated:
+        raise ScenarioError(f"{where}: level {repeated[0]:g} is given twice")
+    if name == "torque_limit" and not scenario.robot.spec().compile().actuator_ctrllimited.any():
+        raise ScenarioError(f"{where}: robot {scenario.robot.name} has no torque limits")
+    for i, level in enumerate(levels):
+        try:
+            variant(scenario, name, level, i)  # raises for a level the axis cannot take
+        except ScenarioError as exc:
+            raise ScenarioError(f"{where}: {str(exc).removeprefix(f'--axis {name}: ')}") from None
+
+
+def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario:
+    """The scenario with ``axis`` at ``level`` (a copy with its own name), held to the checks a scenario
+    file is (:func:`nlhinf.model.scenario.validate`); raises ScenarioError for a level the axis cannot take."""
+    v = _variant(scenario, axis, level, index)
+    try:
+        validate(v)
+    except ScenarioError as exc:
+        raise ScenarioError(f"--axis {axis}: level {level:g}: {exc}") from None
+    return v
+
+
+def _variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario:
+    """:func:`variant` before the scenario's checks."""
+    name = f"{scenario.name}-{axis.replace(':', '_')}-{index}"
+    if axis in REALISM_AXES:
+        field = REALISM_AXES[axis]
+        integer = field in ("delay", "encoder_counts")
+        if integer and not float(level).is_integer():
+            raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field} (a whole number)")
+        value = int(level) if integer else float(level)
+        if value < 0 or (field == "torque_limit_scale" and not value > 0):
+            raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field}")
+        changes = {field: value}
+        if field == "velocity_cutoff" and value > 0:
+            changes["velocity"] = "difference"  # level 0: the true velocity, as the plain scenario
+        realism = dataclasses.replace(scenario.realism, **changes)
+        return dataclasses.replace(scenario, name=name, realism=realism)
+    if axis == "rate":
+        if not 0 < level <= MAX_CONTROL_RATE:
+            raise ScenarioError(f"--axis rate: {level:g} Hz is not a control rate")
+        return scenario.replace(name=name, timing=dict(control_rate=level))
+    if axis == "deviation":
+        fraction = scenario.uncertainty.fraction
+        if not 0 <= level * fraction < 1:
+            raise ScenarioError(
+                f"--axis deviation: {level:g} times the ±{fraction:.0%} draw leaves no parameter positive"
+            )
+        return scenario.replace(name=name, uncertainty=dict(deviation_scale=float(level)))
+    factor = float(level)
+    if not 0 < factor < 2:
+        raise ScenarioError(f"--axis {axis}: factor {level:g} is not within (0, 2)")
+    # one parameter at a time: the others nominal (nothing drawn), this one scaled
+    return scenario.replace(name=name, uncertainty=dict(parameters=(), fixed_factors=((axis[6:], factor),)))
+
+
+@dataclass(frozen=True)
+class ProfileResult:
+    """Per axis and level, per controller: peak errors by joint and the failure rate, and what was predicted.
+
+    ``levels[axis]`` are the levels; ``median``, ``ci_low``, ``ci_high`` map
+    ``(axis, level, controller)`` to per-joint arrays (rad); ``failures`` to
+    ``(failed, runs, low, high)``; ``predicted`` (rate and delay axes only) to
+    whether the sampled-data check predicts the loop unstable somewhere in the box.
+    ``failed_seeds`` are the seeds whose run failed; ``predicted_seeds`` (rate
+    and delay axes) the seeds whose own plant the check calls unstable
+    (:func:`nlhinf.design.stability.predict_seeds`; for the RNL PID without delay also
+    the seeds whose boundary layer :mod:`nlhinf.design.boundary_layer` predicts to diverge).
+    ``saturation`` and ``integral`` are per-joint medians of the fraction of
+    periods clipped by a torque limit and of the peak ``|int e dt|`` (rad s),
+    over the runs that finished: what the integral does under saturation.
+    """
+
+    scenario: str
+    joints: tuple[str, ...]
+    seeds: tuple[int, ...]
+    levels: dict[str, tuple[float, ...]]
+    median: dict[tuple[str, float, str], list[float]]
+    ci_low: dict[tuple[str, float, str], list[float]]
+    ci_high: dict[tuple[str, float, str], list[float]]
+    failures: dict[tuple[str, float, str], tuple[int, int, float, float]]
+    predicted: dict[tuple[str, float, str], bool]
+    failed_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
+    predicted_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
+    saturation: dict[tuple[str, float, str], list[float]] = dataclasses.field(default_factory=dict)
+    integral: dict[tuple[str, float, str], list[float]] = dataclasses.field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        def rows(table):
+            return [
+                {"axis": a, "level": lv, "controller": c, "value": v}
+                for (a, lv, c), v in sorted(table.items(), key=lambda kv: (kv[0][0], kv[0][1], kv[0][2]))
+            ]
+
+        return {
+            "scenario": self.scenario,
+            "joints": list(self.joints),
+            "seeds": list(self.seeds),
+            "levels": {a: list(v) for a, v in self.levels.items()},
+            "median_peak_error": rows(self.median),
+            "ci_low": rows(self.ci_low),
+            "ci_high": rows(self.ci_high),
+            "failures": rows({k: list(v) for k, v in self.failures.items()}),
+            "predicted_unstable": rows(self.predicted),
+            "median_saturation": rows(self.saturation),
+            "median_peak_integral_error": rows(self.integral),
+            "failed_seeds": rows({k: list(v) for k, v in self.failed_seeds.items()}),
+            "predicted_failing_seeds": rows({k: list(v) for k, v in self.predicted_seeds.items()}),
+        }
+
+
+def profile(
+    scenario: Scenario,
+    axes: Sequence[tuple[str, tuple[float, ...]]],
+    *,
+    seeds: Sequence[int],
+    workers: int = 0,
+    controllers: Sequence[str] | None = None,
+    out: Path | None = None,
+    resume: bool = False,
+    executor: str = "local",
+    scheduler: str | None = None,
+) -> ProfileResult:
+    """Run every level of every axis (module docstring); the plain scenario's seeds, every controller.
+
+    With ``out`` the runs are journalled there (a results folder of their own,
+    without recordings), so an interrupted profile resumes with ``resume``.
+    Raises KeyboardInterrupt if the sweep was interrupted.
+    """
+    names = tuple(controllers or CONTROLLERS)
+    # a level the sampled-data check calls unstable is run (warned), so that its failures are observed
+    variants = {
+        (axis, lv): variant(scenario, axis, lv, i).replace(stability=dict(action="warn"))
+        for axis, levels in axes
+        for i, lv in enumerate(levels)
+    }
+    # levels that give the same runs (every axis's plain level is the plain scenario) run once
+    unique: dict[str, Scenario] = {}
+    runs_of = {key: unique.setdefault(sc.content_hash, sc).name for key, sc in variants.items()}
+    sweep = run_sweep(
+        list(unique.values()),
+        lambda sc: tuple(seeds),
+        workers=workers,
+        controllers=names,
+        out=out,
+        resume=resume,
+        record=False,
+        executor=executor,
+        scheduler=scheduler,
+    )
+    if sweep.interrupted:
+        raise KeyboardInterrupt
+    median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = ({} for _ in range(9))
+    tables = (median, lo, hi, failures, predicted, failed, per_seed, saturation, integral)
+    for axis, lv in variants:  # each level from the runs of its unique variant
+        _tabulate_level(sweep, sweep.scenarios[runs_of[(axis, lv)]], axis, lv, names, tables)
+    return ProfileResult(
+        scenario.name,
+        scenario.robot.joints,
+        tuple(seeds),
+        {axis: levels for axis, levels in axes},
+        median,
+        lo,
+        hi,
+        failures,
+        predicted,
+        failed,
+        per_seed,
+        saturation,
+        integral,
+    )
+
+
+def _tabulate_level(sweep, sc: Scenario, axis: str, lv: float, names: tuple[str, ...], tables: tuple) -> None:
+    """One level's entries of the profile's tables (in :class:`ProfileResult`'s order), for every controller it ran."""
+    median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = tables
+    comp = from_sweep(sweep, sc.name)
+    run = [c for c in names if c not in comp.undesignable]
+    seed_predictions = (
+        predict_seeds(sc, sweep.designs[sc.name], comp.seeds, controllers=tuple(run))
+        if axis in ("rate", "delay")
+        else {}
+    )
+    for c in run:
+        stats = [median_ci(col) for col in comp.metric(c, "peak_error").T]
+        median[(axis, lv, c)] = [float(s[0]) for s in stats]
+        lo[(axis, lv, c)] = [float(s[1]) for s in stats]
+        hi[(axis, lv, c)] = [float(s[2]) for s in stats]
+        for table, metric in ((saturation, "saturation"), (integral, "peak_integral_error")):
+            table[(axis, lv, c)] = [finite_median(col) for col in comp.metric(c, metric).T]
+        bad, n = failed_seeds(comp, c)
+        failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
+        failed[(axis, lv, c)] = tuple(bad)
+        if axis in ("rate", "delay"):
+            predicted[(axis, lv, c)] = c in sweep.predictions[sc.name].unstable()
+            layer = sweep.layer.get(sc.name, {}) if c == "rnlpid" and not sc.realism.delay else {}
+            per_seed[(axis, lv, c)] = tuple(
+                s
+                for s in comp.seeds
+                if c in seed_predictions[s].unstable() or (s in layer and layer[s].verdict == "diverges")
+            )
+
+
+def plot_axis(result: ProfileResult, axis: str, path) -> None:
+    """Peak error (all joints' largest median, with the interval as a band) and failure rate against the level."""
+    import warnings
+
+    from matplotlib.figure import Figure
+
+    from .plots import COLOURS, save_figure
+
+    warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)  # levels where every run failed
+    levels = np.array(result.levels[axis])
+    windup = axis == "torque_limit"  # what the integral does under saturation
+    fig = Figure(figsize=(7.5, 7.0 if windup else 5.0))
+    axes = fig.subplots(3 if windup else 2, 1, sharex=True)
+    for c in CONTROLLERS:
+        if (axis, levels[0], c) not in result.median:
+            continue
+        colour = COLOURS.get(c, "#444444")
+        _plot_error(axes[0], result, axis, levels, c, colour)
+        _plot_failures(axes[-1], result, axis, levels, c, colour)
+        if windup:
+            _plot_windup(axes[1], result, axis, levels, c, colour)
+    _label_axes(axes, axis, windup)
+    fig.suptitle(f"{result.scenario}: robustness along {axis}, {len(result.seeds)} seeds", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def _plot_error(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
+    """Controller c's median peak error (worst joint) along the axis, its interval as a band."""
+    med = np.array([np.nanmax(result.median[(axis, lv, c)]) for lv in levels])
+    low = np.array([np.nanmax(result.ci_low[(axis, lv, c)]) for lv in levels])
+    high = np.array([np.nanmax(result.ci_high[(axis, lv, c)]) for lv in levels])
+    ax.plot(levels, med, "o-", color=colour, label=CONTROLLERS[c].label)
+    ax.fill_between(levels, low, high, color=colour, alpha=0.2)
+
+
+def _plot_failures(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
+    """Controller c's failure rate with its interval, the box-wide check's verdict (markers) and the
+    rate predicted seed by seed (dashed), where the profile has them."""
+    failures = [result.failures[(axis, lv, c)] for lv in levels]
+    ax.plot(levels, [f[0] / max(1, f[1]) for f in failures], "o-", color=colour)
+    ax.fill_between(levels, [f[2] for f in failures], [f[3] for f in failures], color=colour, alpha=0.15)
+    pred = [lv for lv in levels if result.predicted.get((axis, lv, c))]
+    if pred:
+        ax.plot(pred, [1.05] * len(pred), "v", color=colour, ms=5)
+    if (axis, levels[0], c) in result.predicted_seeds:  # the check on each seed's own plant
+        predicted_rate = [len(result.predicted_seeds[(axis, lv, c)]) / max(1, f[1]) for lv, f in zip(levels, failures)]
+        ax.plot(levels, predicted_rate, "x--", color=colour, ms=6, lw=0.8)
+
+
+def _plot_windup(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
+    """Controller c's median peak integral error, each point labelled with the fraction of periods saturated."""
+    integral = [np.nanmax(result.integral[(axis, lv, c)]) for lv in levels]
+    sat = [np.nanmax(result.saturation[(axis, lv, c)]) for lv in levels]
+    ax.plot(levels, integral, "o-", color=colour)
+    for lv, value, fraction in zip(levels, integral, sat):
+        if np.isfinite(value) and fraction > 0:
+            ax.annotate(f"{fraction:.0%}", (lv, value), fontsize=6, color=colour)
+
+
+def _label_axes(axes, axis: str, windup: bool) -> None:
+    """Scales, labels and grids of the profile figure's panels."""
+    ax1, ax2 = axes[0], axes[-1]
+    ax1.set_yscale("log")
+    ax1.set_ylabel("median peak |e|, worst joint (rad)")
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=8)
+    if windup:
+        axes[1].set_yscale("log")
+        axes[1].set_ylabel("median peak |∫e dt|, worst joint (rad s)\n(labels: periods saturated)", fontsize=8)
+        axes[1].grid(alpha=0.3)
+    ax2.set_ylabel("failure rate")
+    ax2.set_ylim(-0.05, 1.12)
+    marks = "   (× dashed: predicted seed by seed;  ▼: unstable somewhere in the box)"
+    ax2.set_xlabel(axis + (marks if axis in ("rate", "delay") else ""))
+    ax2.grid(alpha=0.3)
+
+
+#: A level is tolerated while a controller's failure rate stays at most this ...
+TOLERATED_FAILURE = 0.10
+#: ... and its median peak error (worst joint) stays below this multiple of the plain level's.
+TOLERATED_GROWTH = 2.0
+
+#: Axes along which a smaller level is the larger departure from the plain scenario (0 is plain for the
+#: encoder and the velocity filter: no encoder, the true velocity).
+_DESCENDING = {"rate", "torque_limit", "encoder", "velocity_cutoff"}
+
+#: How the summary names each axis and its unit.
+_AXIS_TITLES = {
+    "noise": "position noise σ (rad)",
+    "encoder": "encoder (counts/rev)",
+    "velocity_cutoff": "velocity filter (Hz)",
+    "delay": "delay (periods)",
+    "torque_noise": "torque noise σ (N m)",
+    "lag": "actuator lag (s)",
+    "torque_limit": "torque limits (× model)",
+    "rate": "control rate (Hz)",
+    "deviation": "parameter deviation (± of nominal)",
+}
+
+
+def plain_level(scenario: Scenario, axis: str) -> float:
+    """The level of ``axis`` that is the plain scenario."""
+    if axis == "rate":
+        return scenario.timing.control_rate
+    if axis.startswith("param:"):
+        return 1.0
+    return PLAIN_LEVELS[axis]
+
+
+def _departures(axis: str, levels: Sequence[float], plain: float) -> list[float]:
+    """The levels other than the plain one, from the smallest departure to the largest."""
+    others = [lv for lv in levels if lv != plain]
+    if axis.startswith("param:"):
+        return sorted(others, key=lambda lv: abs(math.log(lv)))
+    return sorted(others, reverse=axis in _DESCENDING)
+
+
+def _level_text(scenario: Scenario, axis: str, level: float) -> str:
+    if axis == "deviation":
+        return f"±{level * scenario.uncertainty.fraction:.0%}"
+    if axis == "delay":
+        return f"{level:g} ({level * scenario.timing.period * 1e3:.3g} ms)"
+    return f"{level:g}"
+
+
+def tolerance(result: ProfileResult, scenario: Scenario, axis: str, controller: str) -> str:
+    """The largest departure along ``axis`` that ``controller`` tolerates, and what happens at the next.
+
+    A level is tolerated while the failure rate is at most :data:`TOLERATED_FAILURE` and the median peak
+    error (worst joint) below :data:`TOLERATED_GROWTH` times the plain level's; walking from the plain
+    level outwards, the first level that is not ends the walk (what lies beyond it is not claimed).
+    """
+    plain = plain_level(scenario, axis)
+    levels = result.levels[axis]
+    if plain not in levels:
+        return "n/a (no plain level)"
+
+    def verdict(level: float) -> str | None:
+        failed, runs = result.failures[(axis, level, controller)][:2]
+        if runs and failed / runs > TOLERATED_FAILURE:
+            return f"{failed}/{runs} fail"
+        peak = np.nanmax(result.median[(axis, level, controller)])
+        base = np.nanmax(result.median[(axis, plain, controller)])
+        if peak >= TOLERATED_GROWTH * base:
+            return f"median peak ×{peak / base:.3g}"
+        return None
+
+    why = verdict(plain)
+    if why is not None:
+        return f"fails plain ({why})"
+    tolerated = None
+    for level in _departures(axis, levels, plain):
+        why = verdict(level)
+        if why is not None:
+            got = _level_text(scenario, axis, tolerated) if tolerated is not None else "none"
+            return f"{got} (at {_level_text(scenario, axis, level)}: {why})"
+        tolerated = level
+    if tolerated is None:
+        return "n/a (only the plain level)"
+    return f"≥ {_level_text(scenario, axis, tolerated)} (every level run)"
+
+
+def summary_table(result: ProfileResult, scenario: Scenario) -> str:
+    """One row per controller, one column per axis: :func:`tolerance` (markdown)."""
+    axes = list(result.levels)
+    lines = [
+        "| controller | " + " | ".join(_AXIS_TITLES.get(a, a) for a in axes) + " |",
+        "|---" * (len(axes) + 1) + "|",
+    ]
+    for c in CONTROLLERS:
+        if (axes[0], result.levels[axes[0]][0], c) not in result.median:
+            continue
+        lines.append(
+            f"| {CONTROLLERS[c].label} | " + " | ".join(tolerance(result, scenario, a, c) for a in axes) + " |"
+        )
+    return "\n".join(lines)
+
+
+def summary_section(result: ProfileResult, scenario: Scenario) -> str:
+    """The report's robustness summary of one scenario: a heading, the rule and :func:`summary_table`."""
+    name = scenario.name
+    return "\n".join(
+        [
+            f"## Robustness summary: `{name}`",
+            "",
+            "Per controller, the largest departure from the scenario that it tolerates, one knob at a time with "
+            f"the others as the scenario has them, over seeds 0–{len(result.seeds) - 1}: its failure rate stays at "
+            f"most {TOLERATED_FAILURE:.0%} (diverged, or more than {SATURATION_FAILURE:.0%} of the periods "
+            f"saturated) and its median peak error (worst joint) below {TOLERATED_GROWTH:g} times the plain "
+            "scenario's; in brackets the first level that is not tolerated and why. Every level's numbers and "
+            f"figures: `robustness/{name}/` (`python -m nlhinf robustness {name}`).",
+            "",
+            summary_table(result, scenario),
+        ]
+    )
+
+
+def write_profile(result: ProfileResult, scenario: Scenario, out: Path) -> list[Path]:
+    """``out/robustness.json``, one figure per axis and ``out/summary.md`` (:func:`summary_table`); each
+    file written under a temporary name and renamed when complete. Returns the paths written."""
+    import json
+
+    from ..sweep.journal import atomic_write_text, strict_json
+
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "robustness.json"]
+    atomic_write_text(paths[0], json.dumps(strict_json(result.to_json()), indent=1, allow_nan=False))
+    for axis in result.levels:
+        paths.append(out / f"robustness-{scenario.name}-{axis.replace(':', '_')}.png")
+        plot_axis(result, axis, paths[-1])
+    paths.append(out / "summary.md")
+    atomic_write_text(paths[-1], summary_section(result, scenario) + "\n")
+    return paths

@@ -1,0 +1,115 @@
+"""Uncertainty bounds of Section 5 for a parameter box and a reference.
+
+The robust term of the RNL PID needs (Section 5.1, hypotheses 1-3, eq. (23))
+
+* ``Q_max  >= sup_t ||qdd_r(t)||``;
+* ``alpha  >= sup ||M(q)^-1 Mhat(q) - I||`` (must be < 1);
+* ``M_bar  >= sup ||M(q)^-1||``;
+* ``phi(x, t) >= ||Delta N(q, qd)||`` with ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g``.
+
+Here M is the plant's inertia (any parameter vector in the box), Mhat the
+nominal one, norms are Euclidean / spectral. ``Delta N = Delta C qd + Delta F +
+Delta G``; the velocity-product part is a quadratic form, so
+``||Delta C(q, qd) qd|| <= gamma_v ||qd||^2`` with ``gamma_v`` the largest
+``||Delta c(q, u)||`` over unit u. The paper writes ``gamma_v ||ed||^2``; that is
+not a bound while the reference moves (at ``ed = 0`` the arm still moves at
+``qd_r`` and ``Delta C qd_r`` is not zero), so we bound with the measured ``qd``,
+which the controller has. ``gamma_d`` bounds viscous-friction mismatch and
+``gamma_g`` also absorbs Coulomb friction the controller does not model.
+
+The box is the scenario's ``uncertainty.bound_parameters`` (the uncertainty
+the RNL PID is designed for, which may be narrower than the plant's
+``uncertainty.parameters``), each within ``1 +- fraction``. The suprema are
+estimated numerically: configurations along the scenario's reference, every
+vertex of the box when there are few parameters (otherwise random vertices,
+seeded), and directions u on the unit sphere. G and c are affine in masses and
+inertias, so the norms of their errors are convex there and their sup over
+such a box is at a vertex; alpha and M_bar involve M^-1, and with lengths or
+centres of mass in the box nothing is affine: there the sampled value is a
+lower estimate of the sup.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from ..model.dynamics import NominalModel, RigidBodyDynamics
+from ..model.plant import compile_perturbed
+from ..model.scenario import Scenario
+from .controllers import Bounds
+
+__all__ = ["box_vertices", "compute_bounds"]
+
+
+def box_vertices(names: tuple[str, ...], fraction: float, limit: int) -> list[dict[str, float]]:
+    """Factor dicts of the vertices of the box ``1 +- fraction`` over ``names``.
+
+    All ``2^p`` vertices when that is at most ``limit``, else ``limit`` random
+    ones drawn with a fixed seed (the same set every time).
+    """
+    p = len(names)
+    if 2**p <= limit:
+        signs = itertools.product((-1.0, 1.0), repeat=p)
+    else:
+        rng = np.random.default_rng(0)
+        signs = rng.choice((-1.0, 1.0), size=(limit, p))
+    return [{n: 1.0 + s * fraction for n, s in zip(names, row)} for row in signs]
+
+
+def _directions(n: int, count: int) -> np.ndarray:
+    """Unit vectors, shape (count, n): a half circle for n = 2, else seeded random plus the axes."""
+    if n == 1:
+        return np.ones((1, 1))
+    if n == 2:
+        a = np.linspace(0.0, np.pi, count, endpoint=False)
+        return np.stack([np.cos(a), np.sin(a)], axis=1)
+    rng = np.random.default_rng(1)
+    u = rng.normal(size=(count, n))
+    u = np.vstack([np.eye(n), u])
+    return u / np.linalg.norm(u, axis=1, keepdims=True)
+
+
+def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
+    """Estimate the Section 5 bounds for ``scenario`` (see module docstring).
+
+    Cost: one compile per parameter vertex plus, per vertex and configuration,
+    one evaluation of M, G and the Christoffel symbols.
+    """
+    robot = scenario.robot
+    n = robot.n
+    t = np.arange(scenario.timing.steps + 1) * scenario.timing.period
+    _, _, qdd_r = scenario.reference.sample(t)
+    Q_max = float(np.linalg.norm(qdd_r, axis=1).max())
+
+    tc = np.linspace(0.0, scenario.timing.duration, scenario.uncertainty.bound_configurations)
+    qs, _, _ = scenario.reference.sample(tc)
+    qs = np.unique(np.round(qs, 12), axis=0)
+    zero = np.zeros(n)
+    nominal_terms = []
+    for q in qs:
+        nominal.update(q, zero)
+        nominal_terms.append((nominal.M.copy(), nominal.gravity(), nominal.christoffel()))
+    U = _directions(n, scenario.uncertainty.bound_directions)
+
+    alpha = M_bar = gamma_v = gamma_g = gamma_d = 0.0
+    coulomb = 0.0
+    for factors in box_vertices(
+        scenario.uncertainty.bound_parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
+    ):
+        model = compile_perturbed(robot, factors)
+        plant = RigidBodyDynamics(robot, model, viscous_friction=True)
+        gamma_d = max(gamma_d, float(np.abs(model.dof_damping - nominal.damping).max()))
+        coulomb = max(coulomb, float(np.linalg.norm(model.dof_frictionloss)))
+        for q, (Mh, Gh, Gam_h) in zip(qs, nominal_terms):
+            plant.update(q, zero)
+            M = plant.M
+            Minv = np.linalg.inv(M)
+            alpha = max(alpha, float(np.linalg.norm(Minv @ Mh - np.eye(n), 2)))
+            M_bar = max(M_bar, 1.0 / float(np.linalg.eigvalsh(M).min()))
+            gamma_g = max(gamma_g, float(np.linalg.norm(plant.gravity() - Gh)))
+            dGam = plant.christoffel() - Gam_h
+            dc = np.einsum("ijk,dj,dk->di", dGam, U, U)
+            gamma_v = max(gamma_v, float(np.linalg.norm(dc, axis=1).max()))
+    return Bounds(Q_max=Q_max, alpha=alpha, M_bar=M_bar, gamma_v=gamma_v, gamma_d=gamma_d, gamma_g=gamma_g + coulomb)

@@ -1,0 +1,711 @@
+"""The four controllers: computed torque with an external (N)L PID, eqs. (19)-(30).
+
+All four share the computed-torque structure
+
+    tau = Mhat(q) v + Nhat(q, qd),      v = qdd_r - K x (+ Delta v),
+
+with the error state ``x = [ed, e, int e]`` (eq. 10), ``e = q - q_r``, the
+nominal model's Mhat and Nhat (:class:`~nlhinf.model.dynamics.NominalModel`, never
+the plant), and K = [K_D K_P K_I]:
+
+``pid``     linear PID: K constant, the NL PID gains frozen on the nominal
+            model at the home configuration with zero velocity (C = 0), i.e.
+            the same design weights;
+``nlpd``    NL PD of ref. 11: eq. (19) with w3 = 0 (the weights' integral
+            channel removed), K(q, qd);
+``nlpid``   NL PID: eq. (19), K(q, qd);
+``rnlpid``  RNL PID: NL PID plus the saturation-function term Delta v of
+            Section 5.2, eqs. (23), (26)-(30).
+
+The integral of e is kept by the controller at its own rate (forward Euler
+over the control period: the sample used at step k is the sum up to k - 1).
+
+Adding a controller means subclassing :class:`Controller` with a ``name`` and
+decorating it with :func:`register`; the command line reads its choices from
+:data:`CONTROLLERS`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import importlib.util
+import re
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.linalg import lapack
+
+from ..errors import DesignError, PluginError
+from ..model.dynamics import NominalModel
+from .synthesis import Synthesis
+
+__all__ = [
+    "BUILTIN",
+    "CONTROLLERS",
+    "Bounds",
+    "ComputedTorque",
+    "Controller",
+    "Design",
+    "controller_code",
+    "register",
+    "resolve_controller",
+    "source_digest",
+    "solve_lyapunov",
+    "error_chain",
+    "solve_error_lyapunov_stack",
+]
+
+CONTROLLERS: dict[str, type[Controller]] = {}
+
+
+#: The controllers of the paper; every other entry of :data:`CONTROLLERS` is a plugin.
+BUILTIN = ("pid", "nlpd", "nlpid", "rnlpid")
+#: Entry-point group through which installed packages add controllers (``name = "module:Class"``).
+ENTRY_POINTS = "nlhinf.controllers"
+_NAME = re.compile(r"\A[A-Za-z][A-Za-z0-9_-]{0,40}\Z")  # \Z: "$" would let a trailing newline through (K4)
+
+
+def register(cls: type[Controller]) -> type[Controller]:
+    """Class decorator adding a controller to :data:`CONTROLLERS` under ``cls.name``."""
+    name = getattr(cls, "name", None)
+    if not (isinstance(cls, type) and issubclass(cls, Controller)):
+        raise PluginError(f"{cls!r} is not a subclass of nlhinf.Controller")
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise PluginError(f"controller class {cls.__name__} needs a name of letters, digits, '_' or '-'")
+    if not isinstance(getattr(cls, "label", None), str):
+        cls.label = name
+    known = CONTROLLERS.get(name)
+    # The same class loaded twice (one file as a path and as a module) may register again; any other class of
+    # the same name, the built-ins' included, is refused: it would file its runs under the other's name.
+    if known is not None and known is not cls and _where(known) != _where(cls):
+        raise PluginError(
+            f"two controllers are named {name!r}: {_where(known)[1]} in {_where(known)[0]} "
+            f"and {_where(cls)[1]} in {_where(cls)[0]}"
+        )
+    if not cls.__module__.startswith(f"{__package__}."):  # the package's own source is in its code version
+        cls._digest = source_digest(cls)
+    CONTROLLERS[name] = cls
+    return cls
+
+
+def _source_file(cls: type) -> Path | None:
+    path = getattr(sys.modules.get(cls.__module__), "__file__", None)
+    return Path(path).resolve() if path else None
+
+
+def _where(cls: type) -> tuple[str, str]:
+    """(source file or module, qualified name) of a class: what tells two controller classes apart."""
+    path = _source_file(cls)
+    return (str(path) if path is not None else cls.__module__), cls.__qualname__
+
+
+def source_digest(cls: type) -> str:
+    """Hash of the source file of a controller class's module (its runs' code key, with the package's).
+
+    Taken when the class registers, so it is the source that runs. Only the module that defines the
+    class is covered: a plugin spread over several files is rerun for a change to that one.
+    """
+    path = _source_file(cls)
+    try:
+        data = path.read_bytes() if path is not None else cls.__module__.encode()
+    except OSError:
+        data = cls.__module__.encode()
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def controller_code(code: str, name: str) -> str:
+    """The code key of a run of controller ``name``: the package's ``code``, and a plugin's source digest."""
+    digest = getattr(CONTROLLERS.get(name), "_digest", None)
+    return code if digest is None else f"{code}+{digest}"
+
+
+def _load_class(module_spec: str, attr: str) -> type:
+    if module_spec.endswith(".py"):
+        path = Path(module_spec)
+        if not path.is_file():
+            raise PluginError(f"controller file {module_spec} not found")
+        key = "nlhinf_plugin_" + hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]
+        module = sys.modules.get(key)
+        if module is None:
+            spec = importlib.util.spec_from_file_location(key, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[key] = module
+            try:
+                spec.loader.exec_module(module)
+            except Exception as exc:
+                del sys.modules[key]
+                raise PluginError(f"controller file {module_spec} does not load: {type(exc).__name__}: {exc}") from None
+    else:
+        try:
+            module = importlib.import_module(module_spec)
+        except ImportError as exc:
+            raise PluginError(f"controller module {module_spec} cannot be imported: {exc}") from None
+    cls = getattr(module, attr, None)
+    if cls is None:
+        raise PluginError(f"{module_spec} has no {attr!r}")
+    return cls
+
+
+def load_entry_points() -> None:
+    """Register the controllers that installed packages declare in the ``nlhinf.controllers`` entry points."""
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINTS):
+        if ep.name in CONTROLLERS:
+            continue
+        try:
+            cls = ep.load()
+        except Exception as exc:
+            raise PluginError(
+                f"entry point {ep.name} = {ep.value} does not load: {type(exc).__name__}: {exc}"
+            ) from None
+        register(cls)._source = ep.value
+
+
+def resolve_controller(spec: str) -> str:
+    """The registry name of a controller given as a name, ``PATH.py:Class``, ``package.module:Class`` or an
+    installed entry point, registering it on first use.
+
+    Raises
+    ------
+    PluginError
+        If nothing of that name is known or the class cannot be loaded.
+    """
+    if spec in CONTROLLERS:
+        return spec
+    if ":" in spec:
+        module_spec, _, attr = spec.rpartition(":")
+        cls = register(_load_class(module_spec, attr))
+        cls._source = spec
+        return cls.name
+    load_entry_points()
+    if spec in CONTROLLERS:
+        return spec
+    raise PluginError(
+        f"unknown controller {spec!r} (available: {', '.join(CONTROLLERS)}; or PATH.py:Class, module:Class)"
+    )
+
+
+def plugin_sources(names) -> tuple[str, ...]:
+    """How to load again, in another process, the plugins among ``names`` (their ``PATH:Class`` specs)."""
+    return tuple(CONTROLLERS[n]._source for n in names if n not in BUILTIN and hasattr(CONTROLLERS[n], "_source"))
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Numerical bounds of Section 5 (units: rad/s^2, -, 1/(kg m^2), kg m^2, N m s, N m)."""
+
+    Q_max: float
+    alpha: float
+    M_bar: float
+    gamma_v: float
+    gamma_d: float
+    gamma_g: float
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Design:
+    """What the controllers are designed from: weights, bounds, rate. No plant data.
+
+    Attributes
+    ----------
+    period : float
+        Control period Ts, s.
+    nlpid, nlpd : Synthesis
+        Section 3 synthesis with and without the integral channel.
+    home : ndarray, shape (n,)
+        Home configuration, rad (where the linear PID's gains are frozen).
+    bounds : Bounds
+        Section 5 bounds for the RNL PID (computed over the box, or as given).
+    epsilon : float
+        Boundary layer of eqs. (25)/(30), in units of ``||w||``, ``w = layer_scale B'Px``.
+    Phi : ndarray, shape (3n, 3n)
+        Right-hand side of the Lyapunov equation for P(t).
+    phi : str
+        ``"qd"`` or ``"ed"``: the velocity in ``phi = gamma_v ||s||^2 + gamma_d ||s|| + gamma_g``.
+    layer_scale : float
+        1 (``w = B'Px``, eq. 25) or 2 (``w = B' dPsi/dx``, eq. 30 read literally).
+    coriolis_in_integral : bool
+        Whether K_I keeps its ``Mhat^-1 Chat T3`` part (eq. 19 does); False is
+        an ablation that removes the Coriolis coupling of the integral channel only.
+    """
+
+    period: float
+    nlpid: Synthesis
+    nlpd: Synthesis
+    home: np.ndarray
+    bounds: Bounds
+    epsilon: float
+    Phi: np.ndarray
+    phi: str = "qd"
+    layer_scale: float = 2.0
+    coriolis_in_integral: bool = True
+
+
+def _no_sort(wr: float, wi: float) -> None:
+    return None
+
+
+def solve_lyapunov(Abar: np.ndarray, Phi: np.ndarray) -> np.ndarray:
+    """P with ``Abar' P + P Abar + Phi = 0`` (Bartels-Stewart with LAPACK's dgees and dtrsyl).
+
+    Equivalent to ``scipy.linalg.solve_continuous_lyapunov(Abar.T, -Phi)``
+    without its input validation, which costs more than the solve itself at
+    the RNL PID's sizes (3n = 6 or 18) and runs every control step.
+    """
+    t, _, _, _, z, _, info = lapack.dgees(_no_sort, Abar, compute_v=1, sort_t=0)
+    if info != 0:
+        return sla.solve_continuous_lyapunov(Abar.T, -Phi)
+    y, scale, info = lapack.dtrsyl(t, t, z.T @ Phi @ z, trana="T", tranb="N", isgn=1)
+    if info < 0:
+        return sla.solve_continuous_lyapunov(Abar.T, -Phi)
+    return (z @ y @ z.T) * (-1.0 / scale)
+
+
+def error_chain(n: int) -> np.ndarray:
+    """A of the error state x = (e_dot, e, int e) with the feedback left out, shape (3n, 3n): the closed
+    loop is ``Abar = A - B K`` with ``B = [I, 0, 0]'``, i.e. A with its first n rows set to -K."""
+    A = np.zeros((3 * n, 3 * n))
+    A[n : 2 * n, :n] = A[2 * n :, n : 2 * n] = np.eye(n)
+    return A
+
+
+#: Most joints for which :func:`solve_error_lyapunov_stack` solves the reduced linear system (above: Schur).
+_REDUCED_MAX = 3
+_REDUCED_MAPS: dict[int, tuple[np.ndarray, np.ndarray, int]] = {}
+_REDUCED_RHS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _error_blocks(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np.ndarray:
+    """P (3n, 3n) from the reduced unknowns u = (upper triangle of P11, P12, P13) and K (module-level note
+    in :func:`solve_error_lyapunov_stack`): P22, P23, P33 by the (1,2), (1,3), (2,3) block equations."""
+    iu = np.triu_indices(n)
+    k = len(iu[0])
+    P11 = np.zeros((n, n))
+    P11[iu] = u[:k]
+    P11[iu[1], iu[0]] = u[:k]
+    P12, P13 = u[k : k + n * n].reshape(n, n), u[k + n * n :].reshape(n, n)
+    K1, K2, K3 = K[:, :n], K[:, n : 2 * n], K[:, 2 * n :]
+    P22 = -Phi[:n, n : 2 * n] + K1.T @ P12 + P11 @ K2 - P13
+    P23 = -Phi[:n, 2 * n :] + K1.T @ P13 + P11 @ K3
+    P33 = -Phi[n : 2 * n, 2 * n :] + K2.T @ P13 + P12.T @ K3
+    return np.block([[P11, P12, P13], [P12.T, P22, P23], [P13.T, P23.T, P33]])
+
+
+def _error_residual(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np.ndarray:
+    """The (5n^2 + n)/2 equations left for u: the upper triangles of the (1,1), (2,2), (3,3) blocks of
+    ``Abar' P + P Abar + Phi`` and the antisymmetric parts of P22 and P33."""
+    P = _error_blocks(u, K, Phi, n)
+    Abar = error_chain(n)
+    Abar[:n] = -K
+    R = Abar.T @ P + P @ Abar + Phi
+    iu, su = np.triu_indices(n), np.triu_indices(n, 1)
+    blocks = [R[i * n : (i + 1) * n, i * n : (i + 1) * n][iu] for i in range(3)]
+    return np.concatenate([*blocks, (P - P.T)[n : 2 * n, n : 2 * n][su], (P - P.T)[2 * n :, 2 * n :][su]])
+
+
+def _reduced_map(n: int, Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """For n joints and Phi: G with ``L = [1, vec K] @ G`` the reduced system, its right-hand side, H and p0
+    with ``vec P = p0 + ([1, vec K] @ H) u``, and the number r of unknowns.
+
+    Both are affine in u with coefficients affine in K, so they are read off unit vectors with Phi = 0
+    (integer coefficients, exact; G and H depend on n only) and the constant part with u = 0, K = 0
+    (the right-hand side and p0, per Phi)."""
+    r, nk, m = (5 * n * n + n) // 2, 3 * n * n, 3 * n
+    Z = np.zeros((n, 3 * n))
+    if n not in _REDUCED_MAPS:
+        zero = np.zeros((m, m))
+        G, H = np.zeros((1 + nk, r, r)), np.zeros((1 + nk, m * m, r))
+        for j in range(r):
+            e = np.zeros(r)
+            e[j] = 1.0
+            G[0, :, j] = _error_residual(e, Z, zero, n)
+            H[0, :, j] = _error_blocks(e, Z, zero, n).ravel()
+            for k in range(nk):
+                Kk = np.zeros(nk)
+                Kk[k] = 1.0
+                Kk = Kk.reshape(n, 3 * n)
+                G[1 + k, :, j] = _error_residual(e, Kk, zero, n) - G[0, :, j]
+                H[1 + k, :, j] = _error_blocks(e, Kk, zero, n).ravel() - H[0, :, j]
+        _REDUCED_MAPS[n] = (G.reshape(1 + nk, r * r), H.reshape(1 + nk, m * m * r), r)
+    key = (n, Phi.tobytes())
+    if key not in _REDUCED_RHS:
+        if len(_REDUCED_RHS) > 64:  # a sweep has a handful of Phi; an open-ended caller does not fill memory
+            _REDUCED_RHS.clear()
+        _REDUCED_RHS[key] = (-_error_residual(np.zeros(r), Z, Phi, n), _error_blocks(np.zeros(r), Z, Phi, n).ravel())
+    G, H, r = _REDUCED_MAPS[n]
+    rhs, p0 = _REDUCED_RHS[key]
+    return G, rhs, H, p0, r
+
+
+def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """P_i with ``Abar_i' P_i + P_i Abar_i + Phi = 0`` for the RNL PID's closed error loop of each K_i.
+
+    ``Abar = [[-K1, -K2, -K3], [I, 0, 0], [0, I, 0]]`` on x = (e_dot, e, int e), K of shape (b, n, 3n);
+    returns P, shape (b, 3n, 3n).
+
+    The structure leaves fewer unknowns than the m(m+1)/2 of a symmetric P.
+    The (1,2), (1,3) and (2,3) block equations give P22, P23 and P33 from
+    P11, P12 and P13:
+
+        P22 = K1' P12 + P11 K2 - P13 - Phi12,  P23 = K1' P13 + P11 K3 - Phi13,
+        P33 = K2' P13 + P21 K3 - Phi23,
+
+    so (5n^2 + n)/2 unknowns remain (11 for the 2-link against 21), fixed by
+    the (1,1), (2,2), (3,3) blocks and the symmetry of P22 and P33: one LU
+    solve per state, for the whole stack at once (numpy's batched ``solve``),
+    with the system and the back-substitution each one stacked product with K.
+    The products are stacked ``(b, 1, k) @ (k, l)``, one per state: a
+    ``(b, k) @ (k, l)`` product would be blocked by BLAS by its size, and a
+    state's P would depend on the stack it is solved in. It agrees with
+    :func:`solve_lyapunov` to about 1e-14 relative (the test holds 1e-12). Above
+    :data:`_REDUCED_MAX` joints the system's cost overtakes the Schur method
+    (the RM-10's 93 unknowns), so each state is solved with :func:`solve_lyapunov`.
+    """
+    b, n = K.shape[0], K.shape[1]
+    m = 3 * n
+    if out is None:
+        out = np.empty((b, m, m))
+    if n > _REDUCED_MAX:
+        Abar = error_chain(n)
+        for i in range(b):
+            Abar[:n] = -K[i]
+            out[i] = solve_lyapunov(Abar, Phi)
+        return out
+    G, rhs, H, p0, r = _reduced_map(n, Phi)
+    coeff = np.empty((b, 1, 1 + 3 * n * n))
+    coeff[:, 0, 0] = 1.0
+    coeff[:, 0, 1:] = K.reshape(b, -1)
+    L = np.matmul(coeff, G).reshape(b, r, r)
+    u = np.linalg.solve(L, np.broadcast_to(rhs, (b, r))[..., None])
+    out[:] = (np.matmul(np.matmul(coeff, H).reshape(b, m * m, r), u)[..., 0] + p0).reshape(b, m, m)
+    return out
+
+
+def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):
+    """xi of eq. (23), ``(alpha Q_max + alpha ||K|| ||x|| + M_bar phi) / (1 - alpha)`` with
+    ``phi = gamma_v s^2 + gamma_d s + gamma_g``; floats, or arrays of one value per run (the stacked RNL PID).
+
+    ``xi_den`` is ``1 / (1 - alpha)``; ``s`` the velocity norm of ``phi``.
+    """
+    phi = b.gamma_v * (s * s) + b.gamma_d * s + b.gamma_g  # s * s: a float s**2 is pow(), at times an ulp off
+    return xi_den * (b.alpha * b.Q_max + b.alpha * K_norm * x_norm + b.M_bar * phi)
+
+
+class Controller:
+    """A controller of the benchmark: the protocol that built-ins and plugins follow.
+
+    **The controller protocol** (what every controller, built-in or plugin, is given and must do):
+
+    * ``Controller(model, design)``: ``model`` is the controller's *own*
+      :class:`~nlhinf.model.dynamics.NominalModel`, compiled from the nominal MJCF
+      (``model.update(q, qd)`` then ``model.M``, ``model.N``,
+      ``model.coriolis_product(w, out)``, ``model.gravity()``); ``design`` is
+      the :class:`Design` of the scenario (control period, the Section 3
+      syntheses, bounds, home configuration). Nothing else: a controller never
+      sees the simulated plant (its MjModel/MjData), the drawn parameters, the
+      disturbances or the payload.
+    * ``compute(q, qd, q_r, qd_r, qdd_r) -> tau``, once per control period:
+      the measured joint positions (rad) and velocities (rad/s) and the
+      reference's position, velocity and acceleration at this sample, each
+      shape (n,); it returns the joint torques, shape (n,), N m, held over the
+      period (a buffer the next call may overwrite). It keeps its own state
+      (an integral, say) and should not allocate per step.
+    * class attributes ``name`` (the registry and command-line name: letters,
+      digits, ``_``, ``-``) and ``label`` (for tables); optionally ``reads``
+      (the scenario tables of :data:`nlhinf.model.scenario.CONTROLLER_TABLES` it
+      depends on), ``robust_norm`` (a scalar recorded on ``/robust_term``) and
+      the classmethod ``undesignable(design)`` (why it cannot run, or None).
+    * In the sweeps' batched loop (:mod:`nlhinf.loop.batch`) every controller runs
+      as ``size`` instances called in turn (:class:`nlhinf.control.stacked.PerRun`);
+      a classmethod ``stacked(nominal, design, size)`` returning a
+      :class:`nlhinf.control.stacked.StackedController` (all runs in one call, shape
+      (size, n)) makes it faster. The built-ins have stacked forms in
+      :mod:`nlhinf.control.stacked` (a subclass of a built-in runs per run unless it
+      gives its own).
+    * The arrays ``compute`` receives are the loop's buffers, valid for that
+      call: a controller copies what it keeps and never writes into them.
+
+    A plugin is such a subclass in a file (``--controller PATH.py:Class``), a
+    module (``package.module:Class``) or an installed package's
+    ``nlhinf.controllers`` entry point; :func:`resolve_controller` loads it.
+    ``benchmarks/controllers/slotine_li.py`` is a worked example.
+
+    The four built-ins share :class:`ComputedTorque`.
+    """
+
+    name: ClassVar[str]
+    label: ClassVar[str]
+    #: The scenario tables of :data:`nlhinf.model.scenario.CONTROLLER_TABLES` this controller reads.
+    reads: ClassVar[frozenset[str]] = frozenset()
+    #: ||Delta v|| (or any scalar) of the last step, recorded on ``/robust_term``.
+    robust_norm: float = 0.0
+
+    @classmethod
+    def undesignable(cls, design: Design) -> str | None:
+        """Why this controller cannot be built from ``design``, or None if it can."""
+        return None
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        self.model, self.design, self.n = model, design, model.n
+
+    def compute(
+        self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
+    ) -> np.ndarray:
+        """Torque, shape (n,), N m, for the measured state and the reference at this sample."""
+        raise NotImplementedError
+
+    def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray | None:
+        """Feedback gain K_eff of ``v = qdd_r - K_eff x`` near the reference at ``(q, qd)``, shape (n, 3n).
+
+        ``x = [ed, e, int e]``. The sampled-data check (:mod:`nlhinf.design.stability`)
+        uses it with the gains frozen at that state; a controller that is not
+        of this computed-torque form returns None and is not checked.
+        """
+        return None
+
+
+class ComputedTorque(Controller):
+    """Computed torque with an external PID, ``tau = Mhat v + Nhat``; subclasses choose K and Delta v.
+
+    Per-step work uses preallocated buffers.
+    """
+
+    synthesis_attr: ClassVar[str] = "nlpid"
+
+    @classmethod
+    def undesignable(cls, design: Design) -> str | None:
+        """Why this controller cannot be built from ``design``, or None if it can."""
+        return None
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        reason = self.undesignable(design)
+        if reason is not None:
+            raise DesignError(f"{self.name}: {reason}")
+        super().__init__(model, design)
+        n = self.n
+        syn: Synthesis = getattr(design, self.synthesis_attr)
+        self.synthesis = syn
+        # The T that the nominal C multiplies in eq. (19): T, or [T1 T2 0] for the ablation without C T3 int e.
+        self.T = syn.T.copy()
+        if not design.coriolis_in_integral:
+            self.T[:, 2 * n :] = 0.0
+        self.H = syn.H.copy()
+        self.K0 = syn.K0.copy()
+        T1 = syn.T1
+        rho = T1[0, 0]
+        # T1 = rho I in the diagonal case: M T1^-1 M^-1 = I / rho, no solve needed.
+        self._rho = float(rho) if np.array_equal(T1, rho * np.eye(n)) else None
+        self.T1_inv = syn.T1_inv.copy()
+        self.x = np.zeros(3 * n)
+        self.tau = np.zeros(n)
+        self._v = np.zeros(n)
+        self._w = np.zeros(n)
+        self._y = np.zeros(n)
+        self.robust_norm = 0.0
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the integral state."""
+        self.x[:] = 0.0
+        self.robust_norm = 0.0
+
+    def _error(self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray) -> None:
+        n = self.n
+        np.subtract(qd, qd_r, out=self.x[:n])
+        np.subtract(q, q_r, out=self.x[n : 2 * n])
+
+    def _integrate(self) -> None:
+        n = self.n
+        self.x[2 * n :] += self.design.period * self.x[n : 2 * n]
+
+    def compute(
+        self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
+    ) -> np.ndarray:
+        """Torque for the measured ``q, qd`` and the reference at this sample, each shape (n,)."""
+        self._error(q, qd, q_r, qd_r)
+        self.model.update(q, qd)
+        self._torque(qdd_r)
+        self._integrate()
+        return self.tau
+
+    def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Feedback gain of ``v = qdd_r - K_eff x`` near ``x = 0`` at the state ``(q, qd)``, shape (n, 3n).
+
+        Used by the sampled-data stability check (:mod:`nlhinf.design.stability`),
+        with the gains frozen at that state.
+        """
+        self.model.update(q, qd)
+        return self.synthesis.gains(self.model.M, self.model.coriolis_matrix(), self.T)
+
+    def _torque(self, qdd_r: np.ndarray) -> None:
+        """State-dependent gains: tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N."""
+        m, x = self.model, self.x
+        np.dot(self.K0, x, out=self._v)
+        np.subtract(qdd_r, self._v, out=self._v)
+        np.dot(m.M, self._v, out=self.tau)
+        np.dot(self.T, x, out=self._w)
+        m.coriolis_product(self._w, self._y)
+        self._y += np.dot(self.H, x, out=self._w)
+        if self._rho is not None:
+            self._y /= self._rho
+        else:
+            self._y[:] = m.M @ (self.T1_inv @ np.linalg.solve(m.M, self._y))
+        self.tau -= self._y
+        self.tau += m.N
+
+
+@register
+class LinearPID(ComputedTorque):
+    """Computed torque with a linear PID of constant gains.
+
+    K is the NL PID's K(q, qd) evaluated once on the nominal model at the home
+    configuration with zero velocity, so C = 0: the same design weights with
+    the state dependence removed.
+    """
+
+    name = "pid"
+    label = "linear PID"
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        super().__init__(model, design)
+        model.update(design.home, np.zeros(self.n))
+        self.K = self.synthesis.gains(model.M.copy(), np.zeros((self.n, self.n)))
+
+    def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return self.K
+
+    def _torque(self, qdd_r: np.ndarray) -> None:
+        np.dot(self.K, self.x, out=self._v)
+        np.subtract(qdd_r, self._v, out=self._v)
+        np.dot(self.model.M, self._v, out=self.tau)
+        self.tau += self.model.N
+
+
+@register
+class NLPD(ComputedTorque):
+    """NL PD of Feng and Postlethwaite (ref. 11): eq. (19) with w3 = 0."""
+
+    name = "nlpd"
+    label = "NL PD"
+    synthesis_attr = "nlpd"
+
+
+@register
+class NLPID(ComputedTorque):
+    """NL PID: eq. (19) with the state-dependent gains of Section 4."""
+
+    name = "nlpid"
+    label = "NL PID"
+    reads = frozenset({"controller"})
+
+
+@register
+class RNLPID(ComputedTorque):
+    """RNL PID: NL PID plus the robust term Delta v of Section 5.2.
+
+    ``v = qdd_r - K(q, qd) x + Delta v`` (26) with, at every control step,
+    ``Abar = A - B K(q, qd)`` (28), P solving ``Abar' P + P Abar + Phi = 0``,
+    ``Psi = x' P x``, ``xi`` from eq. (23) with
+    ``phi = gamma_v ||s||^2 + gamma_d ||s|| + gamma_g`` (s = qd or ed, the
+    design's ``phi``; see :mod:`nlhinf.control.bounds` for why qd is the bound), and,
+    with ``w = c B'Px`` (c = ``layer_scale``: 1 for eq. (25), 2 for
+    ``B' dPsi/dx`` of eq. (30)),
+
+        Delta v = -xi w / ||w||   if ||w|| >= epsilon,
+        Delta v = -xi w / epsilon otherwise.
+
+    Eq. (30) as printed normalises the first branch by ``||dPsi/dx||`` and
+    drops ``B'`` in the second; both are typos against eq. (25) and the proof
+    that follows it (Delta v must be opposite to ``B' dPsi/dx`` with modulus
+    xi), so both branches use w here. The direction of Delta v is the same
+    for either c; c only sets where the linear branch begins and its gain.
+    """
+
+    name = "rnlpid"
+    label = "RNL PID"
+    reads = frozenset({"controller", "robust"})
+
+    @classmethod
+    def undesignable(cls, design: Design) -> str | None:
+        a = design.bounds.alpha
+        if not a < 1:
+            return (
+                f"alpha = sup ||M^-1 Mhat - I|| = {a:.4g} >= 1 over the uncertainty box: hypothesis 2 of "
+                "Section 5.1 fails and xi of eq. (23) is unbounded (narrow uncertainty.bound_parameters)"
+            )
+        return None
+
+    def __init__(self, model: NominalModel, design: Design) -> None:
+        super().__init__(model, design)
+        n = self.n
+        b = design.bounds
+        self._C = np.zeros((n, n))
+        self._K = np.zeros((n, 3 * n))
+        self._Abar = error_chain(n)
+        self._Phi = np.asarray(design.Phi, dtype=float)
+        self._xi_den = 1.0 / (1.0 - b.alpha)
+
+    def _lyapunov(self) -> np.ndarray:
+        """K(q, qd) into ``self._K`` and P of ``Abar' P + P Abar + Phi = 0``, at the last update."""
+        n, m = self.n, self.model
+        m.coriolis_matrix(self._C)
+        K = self._K
+        K[:] = self.synthesis.gains(m.M, self._C, self.T)
+        self._Abar[:n, :] = -K
+        return solve_lyapunov(self._Abar, self._Phi)
+
+    def _xi(self, x: np.ndarray) -> float:
+        """xi(x, t) of eq. (23) at the last update."""
+        s = float(np.linalg.norm(self.model.qd if self.design.phi == "qd" else x[: self.n]))
+        return xi_bound(self.design.bounds, self._xi_den, s, self._K_norm(), np.linalg.norm(x))
+
+    def _K_norm(self) -> float:
+        # ||K||_2 from the n x n Gram matrix: cheaper than an SVD of the n x 3n K
+        return float(np.sqrt(np.linalg.eigvalsh(self._K @ self._K.T)[-1]))
+
+    def boundary_layer_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """K plus the gain ``(xi / epsilon) c B'P`` of the linear branch at x = 0, shape (n, 3n)."""
+        n = self.n
+        self.model.update(q, qd)
+        P = self._lyapunov()
+        return self._K + (self._xi(np.zeros(3 * n)) / self.design.epsilon) * self.design.layer_scale * P[:n, :]
+
+    def relay_growth(self, q: np.ndarray, qd: np.ndarray) -> float:
+        """Per-sample growth of the robust term when it chatters as a relay, at ``(q, qd)``.
+
+        Outside the boundary layer ``||Delta v|| = xi``, and a held Delta v moves
+        ed by about ``Ts xi`` in one period; eq. (23) feeds ``||x||`` back into
+        xi with the gain ``alpha ||K|| / (1 - alpha)``. The relay's amplitude
+        therefore grows from sample to sample by about ``Ts alpha ||K|| /
+        (1 - alpha)`` (times ``||M^-1 Mhat||`` on the plant): at or above one it
+        runs away, whatever epsilon.
+        """
+        self.model.update(q, qd)
+        self._lyapunov()
+        b = self.design.bounds
+        return self.design.period * b.alpha * self._K_norm() * self._xi_den
+
+    def _torque(self, qdd_r: np.ndarray) -> None:
+        n, m, x = self.n, self.model, self.x
+        P = self._lyapunov()
+        K = self._K
+        w = self.design.layer_scale * (P[:n, :] @ x)
+        xi = self._xi(x)
+        wn = float(np.linalg.norm(w))
+        scale = -xi / (wn if wn >= self.design.epsilon else self.design.epsilon)
+        np.multiply(w, scale, out=self._w)  # Delta v
+        self.robust_norm = float(np.linalg.norm(self._w))
+        np.dot(K, x, out=self._v)
+        np.subtract(qdd_r, self._v, out=self._v)
+        self._v += self._w
+        np.dot(m.M, self._v, out=self.tau)
+        self.tau += m.N

@@ -1,0 +1,360 @@
+"""The RNL PID's boundary layer at the states a run visits: does its linear branch survive sampling?
+
+Inside its boundary layer the robust term of Section 5 is a linear feedback,
+``Delta v = -(xi(x) / epsilon) c B'P x`` (eqs. 25/30, ``c`` = the design's
+``layer_scale``), added to the NL PID's ``K``. Its gain grows with xi, and eq.
+(23) makes xi grow with the error itself,
+
+    xi(x) = [alpha Q_max + alpha ||K|| ||x|| + M_bar phi] / (1 - alpha),
+
+so the sampled loop that matters is ``x_{k+1} = (F - G E (K + (xi / epsilon) c
+B'P)) x_k`` with xi evaluated at the error the run carries, not at x = 0
+(:func:`nlhinf.design.stability.predict` does the latter). With the paper's weights
+the NL PID's ``||K|| ~ 3e5``: an error of 1e-4 already multiplies xi several
+times, and whether the layer's fast mode stays inside the unit circle is
+decided by that error.
+
+This module predicts that error from a reduced model of the run on a given
+plant, cheaper than the simulation by the ratio of the control rate to a
+coarse grid, and independent of it (no MuJoCo stepping, no controller loop):
+
+* the plant mismatch seen on the reference is the unmodelled acceleration
+  ``eta = (E - I) qdd_r + M^-1 (Nhat - N + tau_d - f_c sign(qd_r))`` with
+  ``E = M^-1 Mhat``, the scenario's disturbance torques ``tau_d``, the
+  plant's Coulomb friction ``f_c`` and, after its pickup time, the payload;
+* the layer's fast mode (rate ~ ``1 / w_u^2``) settles within a few samples,
+  so the velocity error sits at its equilibrium ``E K_D' ed = eta - E K_P' e -
+  E K_I' z`` (singular perturbation, ``K' = K + (xi / epsilon) c B'P``) while
+  e and ``z = int e`` evolve slowly on a coarse grid;
+* xi and ``ed`` are solved together at every grid point (a fixed point: more
+  error raises xi, a larger xi lowers ed), and the sampled map is evaluated
+  at that xi.
+
+The verdict for one plant: **stable** if that map is stable at every grid
+point and ``||w|| = c ||B'Px|| < epsilon`` (the term never leaves its layer);
+otherwise the error grows until the term saturates and chatters as a relay of
+height xi, whose amplitude grows by ``Ts alpha ||K|| ||E|| / (1 - alpha)`` per
+sample (:meth:`nlhinf.control.controllers.RNLPID.relay_growth`): **diverges** if that
+growth is at least one, else **chatters** (bounded).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..control.controllers import RNLPID, Design, error_chain
+from ..model.dynamics import RigidBodyDynamics
+from ..model.scenario import Scenario
+from .stability import hold_matrices
+
+__all__ = ["LayerVerdict", "visited_layer"]
+
+#: Grid points of the reduced model per run (more near nothing: events are added to the grid).
+GRID = 400
+#: Relative band on the layer's gain within which a verdict is called marginal (:func:`visited_layer`):
+#: the reduced model's xi agrees with the simulation's to a few per cent (tests/test_boundary_layer.py).
+MARGIN = 0.05
+
+
+@dataclass(frozen=True)
+class LayerVerdict:
+    """The reduced model's prediction for the RNL PID on one plant.
+
+    Attributes
+    ----------
+    verdict : str
+        ``"stable"``, ``"chatters"``, ``"diverges"`` (module docstring) or
+        ``"marginal"`` (within :data:`MARGIN` of the edge).
+    excess : float
+        Largest growth per period that sampling adds to the frozen loop with
+        the layer's gain at the visited xi.
+    growth : float
+        Largest accumulated growth of that loop's fastest mode over the run,
+        ``exp(max_window sum (h / Ts) log excess)``: how far a deviation from
+        the equilibrium is amplified while the layer is beyond its limit.
+    worst_time : float
+        s, grid time of that largest excess.
+    xi_max : float
+        rad/s^2, largest visited xi.
+    layer_max : float
+        Largest ``||w|| / epsilon`` (at or above one: the term leaves its layer).
+    relay_growth : float
+        Per-sample growth of the relay, should the term leave its layer.
+    peak_error : ndarray, shape (n,)
+        rad, the reduced model's peak |e| per joint (a check on the model itself).
+    """
+
+    verdict: str
+    excess: float
+    growth: float
+    worst_time: float
+    xi_max: float
+    layer_max: float
+    relay_growth: float
+    peak_error: np.ndarray
+
+
+def _grid(scenario: Scenario) -> np.ndarray:
+    """Coarse grid over the run, refined geometrically after each event (start, disturbances, payload).
+
+    At an event the velocity error jumps to a new equilibrium and relaxes as
+    e and z catch up; the refinement (1, 2, 4, ... periods after it) keeps that
+    transient, and the time the layer spends beyond its limit, resolved.
+    """
+    events = [0.0, *(d.start for d in scenario.disturbances)]
+    if scenario.payload is not None:
+        events.append(scenario.payload.time)
+    after = scenario.timing.period * 2.0 ** np.arange(0, 40)
+    refined = [e + after for e in events]
+    t = np.concatenate([np.linspace(0.0, scenario.timing.duration, GRID + 1), events, *refined])
+    return np.unique(t[(t >= 0.0) & (t <= scenario.timing.duration)])
+
+
+def _plant_terms(scenario: Scenario, factors: Mapping[str, float], t, q, qd):
+    """M (T, n, n), N (T, n) and Coulomb friction (n,) of one plant along the reference (payload included)."""
+    plant = scenario.plant_from_factors(factors)
+    dyn = RigidBodyDynamics(scenario.robot, plant.model, viscous_friction=True)
+    n = scenario.robot.n
+    M, N = np.empty((len(t), n, n)), np.empty((len(t), n))
+    attached = False
+    for i in range(len(t)):
+        if scenario.payload is not None and t[i] >= scenario.payload.time and not attached:
+            plant.attach_payload(scenario.payload)
+            attached = True
+        dyn.update(q[i], qd[i])
+        M[i], N[i] = dyn.M, dyn.N
+    return M, N, plant.model.dof_frictionloss.copy()
+
+
+@dataclass(frozen=True)
+class _Setup:
+    """What the reduced model needs along the grid, shared by every gain scale (T grid points, P plants)."""
+
+    t: np.ndarray  # (T,) s
+    qd: np.ndarray  # (T, n) rad/s, reference velocity
+    K: np.ndarray  # (T, n, 3n) NL PID gain at the reference state
+    BP: np.ndarray  # (T, n, 3n) B'P of the Lyapunov solution there
+    k_x: np.ndarray  # (T,) alpha ||K|| / (1 - alpha)
+    E: np.ndarray  # (P, T, n, n) M^-1 Mhat
+    eta: np.ndarray  # (P, T, n) rad/s^2, unmodelled acceleration on the reference
+    relay: np.ndarray  # (P,) per-sample relay growth
+
+
+def _setup(scenario: Scenario, design: Design, plants: Sequence[Mapping[str, float]]) -> _Setup:
+    robot = scenario.robot
+    n = robot.n
+    b = design.bounds
+    t = _grid(scenario)
+    q, qd, qdd = scenario.reference.sample(t)
+    tau_d = np.zeros((len(t), n))
+    for d in scenario.disturbances:
+        tau_d[t >= d.start - 1e-12, d.joint] += d.torque
+    nominal = scenario.nominal_model()
+    ctrl = RNLPID(scenario.nominal_model(), design)
+    Mh, Nh, K, BP = (np.empty((len(t), *s)) for s in ((n, n), (n,), (n, 3 * n), (n, 3 * n)))
+    for i in range(len(t)):
+        nominal.update(q[i], qd[i])
+        Mh[i], Nh[i] = nominal.M, nominal.N
+        ctrl.model.update(q[i], qd[i])
+        BP[i] = ctrl._lyapunov()[:n]
+        K[i] = ctrl._K
+    k_x = b.alpha * np.linalg.norm(K, 2, axis=(1, 2)) / (1.0 - b.alpha)
+    terms = [_plant_terms(scenario, f, t, q, qd) for f in plants]
+    M = np.stack([m for m, _, _ in terms])
+    N = np.stack([v for _, v, _ in terms])
+    fc = np.stack([f for _, _, f in terms])
+    Minv = np.linalg.inv(M)
+    E = Minv @ Mh[None]
+    unmodelled = Nh[None] - N + tau_d[None] - fc[:, None, :] * np.sign(qd)[None]  # (P, T, n), N m
+    eta = np.einsum("ptij,tj->pti", E - np.eye(n), qdd) + np.einsum("ptij,ptj->pti", Minv, unmodelled)
+    relay = design.period * k_x.max() * np.linalg.norm(E, 2, axis=(-2, -1)).max(axis=1)
+    return _Setup(t, qd, K, BP, k_x, E, eta, relay)
+
+
+@dataclass(frozen=True)
+class _XiLaw:
+    """xi(x) of eq. (23) at one grid point: ``base + k_x ||x|| + M_bar (gamma_v v^2 + gamma_d v) / (1 - alpha)``."""
+
+    base: float
+    k_x: float
+    bounds: object
+    phi: str
+    qd_norm: float
+
+    def __call__(self, x: np.ndarray, n: int) -> np.ndarray:
+        b = self.bounds
+        v = self.qd_norm if self.phi == "qd" else np.linalg.norm(x[:, :n], axis=1)
+        return (
+            self.base
+            + b.M_bar * (b.gamma_v * v**2 + b.gamma_d * v) / (1.0 - b.alpha)
+            + self.k_x * np.linalg.norm(x, axis=1)
+        )
+
+
+def _fixed_point(
+    EK0: np.ndarray, EBP: np.ndarray, eta: np.ndarray, e: np.ndarray, z: np.ndarray, xi_law: _XiLaw, iterations: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """xi (P,) and x = [ed, e, z] (P, 3n) with ed at its fast equilibrium and xi = xi_law(x).
+
+    ``E K' = EK0 + xi EBP`` (the layer's gain per unit xi in EBP). xi(x(xi))
+    falls as xi rises (more layer gain, less ed), so the fixed point is
+    bracketed by doubling and then bisected.
+    """
+    P, n = e.shape
+
+    def state(xi: np.ndarray) -> np.ndarray:
+        EK = EK0 + xi[:, None, None] * EBP
+        rhs = eta - np.einsum("pij,pj->pi", EK[:, :, n : 2 * n], e) - np.einsum("pij,pj->pi", EK[:, :, 2 * n :], z)
+        ed = np.linalg.solve(EK[:, :, :n], rhs[..., None])[..., 0]
+        return np.concatenate([ed, e, z], axis=1)
+
+    def short(xi: np.ndarray) -> np.ndarray:  # the fixed point lies above xi
+        return xi_law(state(xi), n) > xi
+
+    lo = xi_law(np.concatenate([np.zeros((P, n)), e, z], axis=1), n)
+    hi = lo.copy()
+    for _ in range(200):
+        up = short(hi)
+        if not up.any():
+            break
+        hi = np.where(up, 2.0 * hi, hi)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        up = short(mid)
+        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+    return hi, state(hi)
+
+
+def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: int) -> list[LayerVerdict]:
+    """March the reduced model with the layer's gain scaled by ``gain_scale`` (1: as designed)."""
+    s = setup
+    P, T, n = s.eta.shape
+    Ts, b = design.period, design.bounds
+    c = design.layer_scale * gain_scale / design.epsilon
+    xi_base = (b.alpha * b.Q_max + b.M_bar * b.gamma_g) / (1.0 - b.alpha)
+    (F, G), A = hold_matrices(n, Ts), error_chain(n)
+    e, z = np.zeros((P, n)), np.zeros((P, n))
+    excess, worst = np.zeros(P), np.zeros(P)
+    log_growth, log_growth_max = np.zeros(P), np.zeros(P)
+    xi_max, layer_max, peak = np.zeros(P), np.zeros(P), np.zeros((P, n))
+    for i in range(T):
+        EK0 = s.E[:, i] @ s.K[i]  # (P, n, 3n)
+        EBP = c * (s.E[:, i] @ s.BP[i])
+        xi_law = _XiLaw(xi_base, float(s.k_x[i]), b, design.phi, float(np.linalg.norm(s.qd[i])))
+        xi, x = _fixed_point(EK0, EBP, s.eta[:, i], e, z, xi_law, iterations)
+        ex = _excess(EK0 + xi[:, None, None] * EBP, F, G, A, Ts)
+        worse = ex > excess
+        excess, worst = np.where(worse, ex, excess), np.where(worse, s.t[i], worst)
+        xi_max = np.maximum(xi_max, xi)
+        layer_max = np.maximum(layer_max, design.layer_scale * np.linalg.norm(x @ s.BP[i].T, axis=1) / design.epsilon)
+        peak = np.maximum(peak, np.abs(e))
+        if i + 1 < T:
+            h = s.t[i + 1] - s.t[i]
+            # running log-growth of the fast mode (a Lindley recursion: a stable stretch damps it again)
+            log_growth = np.maximum(0.0, log_growth + (h / Ts) * np.log(np.maximum(ex, 1e-300)))
+            log_growth_max = np.maximum(log_growth_max, log_growth)
+            z = z + h * e
+            e = e + h * x[:, :n]
+    with np.errstate(over="ignore"):
+        growth = np.exp(log_growth_max)
+    return _verdicts(s.relay, excess, growth, worst, xi_max, layer_max, peak)
+
+
+def _excess(EK: np.ndarray, F: np.ndarray, G: np.ndarray, A: np.ndarray, Ts: float) -> np.ndarray:
+    """Per plant, the sampled loop's spectral radius under the gains EK (P, n, 3n) beyond what the continuous
+    loop's own growth over a period allows, shape (P,) (inf where it cannot be computed)."""
+    P, n = EK.shape[0], EK.shape[1]
+    maps = F[None] - G[None] @ EK
+    cont = A[None] - np.concatenate([EK, np.zeros((P, 2 * n, 3 * n))], axis=1)
+    with np.errstate(all="ignore"):
+        rho = np.abs(np.linalg.eigvals(maps)).max(axis=1)
+        abscissa = np.linalg.eigvals(cont).real.max(axis=1)
+        ex = rho / np.maximum(1.0, np.exp(Ts * abscissa))
+    return np.where(np.isfinite(ex), ex, np.inf)
+
+
+def _verdicts(relay, excess, growth, worst, xi_max, layer_max, peak) -> list[LayerVerdict]:
+    """One verdict per plant from the march's per-plant extremes."""
+    out = []
+    for p in range(len(relay)):
+        # The term leaves its layer if the visited state is outside it, or if the layer's sampled
+        # loop amplifies a deviation from the equilibrium beyond the distance to the layer's edge.
+        if layer_max[p] < 1.0 and growth[p] * layer_max[p] < 1.0:
+            verdict = "stable"
+        else:
+            verdict = "diverges" if relay[p] >= 1.0 else "chatters"
+        out.append(
+            LayerVerdict(
+                verdict,
+                float(excess[p]),
+                float(growth[p]),
+                float(worst[p]),
+                float(xi_max[p]),
+                float(layer_max[p]),
+                float(relay[p]),
+                peak[p].copy(),
+            )
+        )
+    return out
+
+
+def predicted_layer(scenario: Scenario, design: Design, seeds: Sequence[int]) -> dict[int, LayerVerdict]:
+    """:func:`visited_layer` on the plants of ``seeds``, by seed; cached like the design."""
+    import json
+
+    from .checked import cached, design_key, to_data
+
+    plants = [scenario.factors(s) for s in seeds]
+    # the plants by their factors: design_key leaves out how they were drawn; the design by its fields' bits
+    data = to_data((design, tuple(seeds), [sorted(p.items()) for p in plants]))
+    key = hashlib.sha256(json.dumps(data, allow_nan=False).encode()).hexdigest()[:16]
+    verdicts = cached(
+        "layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants), list[LayerVerdict]
+    )
+    return dict(zip(seeds, verdicts))
+
+
+def visited_layer(
+    scenario: Scenario,
+    design: Design,
+    plants: Sequence[Mapping[str, float]],
+    *,
+    band: float = MARGIN,
+    iterations: int = 60,
+) -> list[LayerVerdict]:
+    """Predict the RNL PID's outcome on each plant of ``plants`` (module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    design : Design
+    plants : sequence of mapping
+        Parameter factors of each plant (as :func:`nlhinf.model.plant.draw_factors`
+        gives for a seed, or a box vertex).
+    band : float
+        The reduced model is also run with the layer's gain scaled by
+        ``1 -+ band``; where the verdict differs between the two, the plant
+        is called ``"marginal"``: it sits within that fraction of the edge,
+        closer than the reduced model can tell.
+    iterations : int
+        Bisection steps of the xi fixed point.
+
+    Returns
+    -------
+    list of LayerVerdict, one per plant, in order.
+    """
+    if not plants:
+        return []
+    setup = _setup(scenario, design, plants)
+    nominal = _reduced_run(setup, design, 1.0, iterations)
+    if not band:
+        return nominal
+    weaker = _reduced_run(setup, design, 1.0 - band, iterations)
+    stronger = _reduced_run(setup, design, 1.0 + band, iterations)
+    return [
+        v if w.verdict == s.verdict else replace(v, verdict="marginal") for v, w, s in zip(nominal, weaker, stronger)
+    ]

@@ -1,0 +1,372 @@
+"""From a scenario to a checked design: the one place every entry point gets its controllers' design.
+
+* :func:`make_design` synthesises the gains (Sections 3-4) and takes the
+  Section 5 bounds (computed over the box, or as the scenario gives them) from
+  the nominal model only;
+* :func:`prepare` adds the sampled-data check (:mod:`nlhinf.design.stability`) and
+  applies the scenario's policy (``stability.action``): refuse a loop predicted
+  unstable, or run it with a warning;
+* :func:`min_control_weight` and :func:`min_boundary_layer` are the 1 kHz
+  design rules of :mod:`nlhinf.design.stability`'s docstring.
+
+Designing and checking takes seconds (the bounds and the check sweep the
+parameter box), so :func:`prepare` computes it once per scenario content and
+package code and keeps it in a cache folder (``$NLHINF_CACHE``, default
+``~/.cache/nlhinf``; ``NLHINF_CACHE=off`` disables it): the cache key is
+:attr:`~nlhinf.model.scenario.Scenario.content_hash` (the compiled model, the card,
+the scenario's fields) with :func:`~nlhinf.sweep.journal.code_version` (the source,
+MuJoCo, NumPy, SciPy) and the registered controllers' sources, so an entry
+never outlives what it was computed from. Entries are JSON data checked
+against their key and type on every read (:func:`cached`), never pickles.
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import types
+import typing
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from ..control.bounds import compute_bounds
+from ..control.controllers import CONTROLLERS, Bounds, Design, controller_code
+from ..control.synthesis import synthesize
+from ..errors import RuleError, ScenarioError, SynthesisError
+from ..model.data import code_version
+from ..model.scenario import Realism, Scenario
+from .stability import Prediction, frozen_states, plant_inertia_ratios, predict
+
+__all__ = ["make_design", "min_boundary_layer", "min_control_weight", "prepare"]
+
+
+def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
+    """Synthesise the gains and compute the bounds of ``scenario`` from its nominal model.
+
+    Raises
+    ------
+    nlhinf.control.synthesis.SynthesisError
+        If the weights are not admissible.
+    """
+    robot = scenario.robot
+    nominal = scenario.nominal_model()
+    rob = scenario.robust
+    if bounds is None:
+        bounds = Bounds(**rob.bounds) if rob.bounds is not None else compute_bounds(scenario, nominal)
+    model = nominal.model
+    home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
+    return Design(
+        period=scenario.timing.period,
+        nlpid=synthesize(scenario.weights),
+        nlpd=synthesize(scenario.weights.without_integral()),
+        home=home,
+        bounds=bounds,
+        epsilon=rob.epsilon,
+        Phi=rob.Phi,
+        phi=rob.phi,
+        layer_scale=rob.layer_scale,
+        coriolis_in_integral=scenario.controller.coriolis_in_integral,
+    )
+
+
+def _round_up(x: float, digits: int = 2) -> float:
+    if x <= 0:
+        return x
+    e = math.floor(math.log10(x)) - digits + 1
+    return math.ceil(x / 10**e - 1e-9) * 10**e
+
+
+def _bisect_log(margin, lo: float, hi: float, iters: int = 30) -> float:
+    """Smallest value in [lo, hi] (log scale) with ``margin(value) >= 0``, assuming monotonicity.
+
+    Raises
+    ------
+    RuleError
+        If even ``hi`` misses the target; the best of a few log-spaced values over the range is reported.
+    """
+
+    def ok(value: float) -> bool:
+        return margin(value) >= 0.0  # False for NaN
+
+    top = margin(hi)
+    if not top >= 0.0:
+        # a monotone margin should peak at hi, but say what the range offers: 9 values, one per 2 decades at most
+        tried = [(v, margin(v)) for v in np.geomspace(lo, hi, 9)[:-1]] + [(hi, top)]
+        best, m = max(tried, key=lambda vm: vm[1] if np.isfinite(vm[1]) else -np.inf)
+        raise RuleError(lo, hi, float(best), float(m))
+    if ok(lo):
+        return lo
+    for _ in range(iters):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
+
+
+def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
+    """Design rule for ``w_u`` at the scenario's rate (module docstring).
+
+    Parameters
+    ----------
+    bounds : Bounds
+        The scenario's bounds (they do not depend on the weights).
+
+    Returns
+    -------
+    float
+        ``w_u``, rounded up to two significant digits.
+    """
+    nominal = scenario.nominal_model()
+    ratios = plant_inertia_ratios(scenario, nominal, frozen_states(scenario)[1])
+    linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
+    n = scenario.robot.n
+
+    def margin(wu: float) -> float:  # the rule's target: no mode flips sign between samples, min Re >= 0
+        sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * np.eye(n)))
+        pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
+        return min(pred.min_real.values())
+
+    return _round_up(_bisect_log(margin, 1e-4, 10.0, iters=16))
+
+
+def min_boundary_layer(scenario: Scenario, design: Design) -> float:
+    """Design rule for the RNL PID's ``epsilon`` at the scenario's rate, rounded up to two digits."""
+    nominal = scenario.nominal_model()
+    ratios = plant_inertia_ratios(scenario, nominal, frozen_states(scenario)[1])
+
+    def margin(eps: float) -> float:
+        pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
+        return pred.layer_min_real["rnlpid"]
+
+    return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16))
+
+
+def _cache_dir() -> Path | None:
+    where = os.environ.get("NLHINF_CACHE", "")
+    if where.lower() in ("off", "0", "no", "false"):
+        return None
+    return Path(where) if where else Path.home() / ".cache" / "nlhinf"
+
+
+#: Version of the cache entries' format (``{"schema", "kind", "key", "value"}``, JSON): other versions are recomputed.
+CACHE_SCHEMA = 1
+
+
+def cached(kind: str, key: str, compute: Callable[[], Any], expect: Any) -> Any:
+    """``compute()``, kept under ``kind/key`` in the cache folder (module docstring).
+
+    An entry is JSON data, never code (:func:`to_data`): it is used only if it
+    parses, holds this schema version, ``kind`` and ``key``, and decodes to a
+    value of the type ``expect`` (a type hint such as ``tuple[Design,
+    Prediction]``); anything else (a truncated, tampered or foreign file, a
+    pickle) is recomputed and replaced.
+    """
+    folder = _cache_dir()
+    path = None if folder is None else folder / kind / f"{key}.json"
+    if path is not None and path.is_file():
+        try:
+            entry = json.loads(path.read_bytes())
+            if entry["schema"] == CACHE_SCHEMA and entry["kind"] == kind and entry["key"] == key:
+                return from_data(entry["value"], expect)
+        except Exception:  # anything but a good entry: recompute it
+            pass
+    value = compute()
+    if path is not None:
+        text = json.dumps({"schema": CACHE_SCHEMA, "kind": kind, "key": key, "value": to_data(value)}, allow_nan=False)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        except OSError:
+            pass  # a read-only home: no cache, same results
+    return value
+
+
+def to_data(value: Any) -> Any:
+    """``value`` as JSON data that :func:`from_data` turns back into an equal value, arrays and floats bit for bit.
+
+    Dataclasses (their ``init`` fields), arrays of numbers (dtype, shape and
+    bytes in base64), tuples, dicts of any keys and non-finite floats are
+    tagged objects; lists, finite floats, ints, strings, booleans and None are
+    themselves.
+    """
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "biuf":
+            raise TypeError(f"cannot cache an array of dtype {value.dtype}")
+        data = base64.b64encode(np.ascontiguousarray(value).tobytes()).decode()
+        return {"ndarray": value.dtype.str, "shape": list(value.shape), "data": data}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value) if f.init}
+        return {"type": type(value).__name__, "fields": fields}
+    if isinstance(value, tuple):
+        return {"tuple": [to_data(v) for v in value]}
+    if isinstance(value, list):
+        return [to_data(v) for v in value]
+    if isinstance(value, dict):
+        return {"dict": [[to_data(k), to_data(v)] for k, v in value.items()]}
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else {"float": repr(float(value))}
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if value is None or isinstance(value, str):
+        return value
+    raise TypeError(f"cannot cache a {type(value).__name__}")
+
+
+def from_data(data: Any, expect: Any) -> Any:
+    """The value :func:`to_data` gave ``data`` for, checked against the type hint ``expect``.
+
+    Only the dataclasses that ``expect`` names (through their fields' hints)
+    are built, each from exactly its fields; nothing in ``data`` chooses code.
+
+    Raises
+    ------
+    ValueError
+        If ``data`` is not such a value, or not of that type.
+    """
+    classes = _dataclasses_in(expect, {})
+    value = _decode(data, classes)
+    if not _conforms(value, expect):
+        raise ValueError(f"a cache entry that is not a {expect}")
+    return value
+
+
+def _dataclasses_in(hint: Any, found: dict[str, type]) -> dict[str, type]:
+    """The dataclasses a type hint names, with those their fields' hints name (by class name)."""
+    if dataclasses.is_dataclass(hint) and isinstance(hint, type):
+        if hint.__name__ not in found:
+            found[hint.__name__] = hint
+            for sub in typing.get_type_hints(hint).values():
+                _dataclasses_in(sub, found)
+    for arg in typing.get_args(hint):
+        _dataclasses_in(arg, found)
+    return found
+
+
+def _decode(data: Any, classes: dict[str, type]) -> Any:
+    if isinstance(data, list):
+        return [_decode(v, classes) for v in data]
+    if not isinstance(data, dict):
+        if data is not None and not isinstance(data, (bool, int, float, str)):
+            raise ValueError(f"not cache data: {type(data).__name__}")
+        return data
+    if set(data) == {"ndarray", "shape", "data"}:
+        dtype = np.dtype(data["ndarray"])
+        if dtype.kind not in "biuf" or not all(isinstance(d, int) and d >= 0 for d in data["shape"]):
+            raise ValueError("a cached array of a dtype or shape not written here")
+        return np.frombuffer(base64.b64decode(data["data"], validate=True), dtype=dtype).reshape(data["shape"]).copy()
+    if set(data) == {"type", "fields"} and data["type"] in classes:
+        cls = classes[data["type"]]
+        if set(data["fields"]) != {f.name for f in dataclasses.fields(cls) if f.init}:
+            raise ValueError(f"a cached {cls.__name__} with other fields")
+        return cls(**{k: _decode(v, classes) for k, v in data["fields"].items()})
+    if set(data) == {"tuple"} and isinstance(data["tuple"], list):
+        return tuple(_decode(v, classes) for v in data["tuple"])
+    if set(data) == {"dict"} and isinstance(data["dict"], list):
+        return {_decode(k, classes): _decode(v, classes) for k, v in data["dict"]}
+    if set(data) == {"float"} and data["float"] in ("inf", "-inf", "nan"):
+        return float(data["float"])
+    raise ValueError("not cache data: an unknown object")
+
+
+def _conforms(value: Any, hint: Any) -> bool:
+    """Whether ``value`` is of the type hint ``hint`` (classes, unions, and dict, list and tuple of them)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return any(_conforms(value, a) for a in args)
+    if origin is dict:
+        items = value.items() if isinstance(value, dict) else None
+        return items is not None and all(_conforms(k, args[0]) and _conforms(v, args[1]) for k, v in items)
+    if origin is list:
+        return isinstance(value, list) and all(_conforms(v, args[0]) for v in value)
+    if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return isinstance(value, tuple) and all(_conforms(v, args[0]) for v in value)
+        return isinstance(value, tuple) and len(value) == len(args) and all(map(_conforms, value, args))
+    if hint is None or hint is type(None):
+        return value is None
+    if hint is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is Any or not isinstance(hint, type):
+        return True
+    if not isinstance(value, hint):
+        return False
+    if dataclasses.is_dataclass(hint):
+        hints = typing.get_type_hints(hint)
+        return all(_conforms(getattr(value, f.name), hints[f.name]) for f in dataclasses.fields(hint) if f.init)
+    return True
+
+
+def design_key(scenario: Scenario) -> str:
+    """Cache key of a scenario's design and check: its content and the package's code.
+
+    What neither reads is left out, so that the levels of a robustness axis
+    share one entry: the sensing and actuation realism but the delay (the
+    check's map carries the delay line), the plants' draw (deviation scale,
+    fixed factors) and the refuse/warn policy (applied after the cache).
+    """
+    plain = scenario.replace(
+        realism=Realism(delay=scenario.realism.delay),
+        uncertainty=dict(deviation_scale=1.0, fixed_factors=()),
+        stability=dict(action="refuse"),
+    )
+    return f"{plain.content_hash}-{code_version()}"
+
+
+def prepare(
+    scenario: Scenario, controllers: tuple[str, ...] | None = None, *, policy: bool = True
+) -> tuple[Design, Prediction]:
+    """Design the controllers of ``scenario`` and check its sampled loop.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    controllers : tuple of str, optional
+        The controllers about to run (default: all registered).
+    policy : bool
+        Apply the scenario's refuse/warn policy and refuse undesignable
+        controllers (False: only design and predict, as ``check`` does).
+
+    Raises
+    ------
+    nlhinf.io.scenario_files.ScenarioError
+        If the weights are not admissible, if one of ``controllers`` cannot be
+        designed (:attr:`Prediction.undesignable`), or if one is predicted
+        unstable and the scenario's ``stability.action`` is ``"refuse"``.
+        With ``"warn"`` the prediction is returned for the caller to report.
+    """
+
+    def compute() -> tuple[Design, Prediction]:
+        try:
+            design = make_design(scenario)
+        except SynthesisError as exc:
+            raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
+        return design, predict(scenario, design, controllers=tuple(c for c in CONTROLLERS))
+
+    # the prediction covers these controllers, each as its source is (a plugin's by its digest)
+    names = hashlib.sha256(",".join(controller_code(c, c) for c in CONTROLLERS).encode()).hexdigest()[:8]
+    design, prediction = cached("design", f"{design_key(scenario)}-{names}", compute, tuple[Design, Prediction])
+    if not policy:
+        return design, prediction
+    for c in controllers or ():
+        if c in prediction.undesignable:
+            raise ScenarioError(f"scenario {scenario.name}: {c} cannot be designed: {prediction.undesignable[c]}")
+    bad = [c for c in prediction.unstable() if controllers is None or c in controllers]
+    if bad and scenario.stability.action == "refuse":
+        c = bad[0]
+        raise ScenarioError(
+            f"scenario {scenario.name}: the {scenario.timing.control_rate:g} Hz sampled loop of {c} "
+            f"is predicted unstable ({prediction.why_unstable(c)})"
+        )
+    return design, prediction

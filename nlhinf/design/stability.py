@@ -1,0 +1,366 @@
+"""Sampled-data stability of the error dynamics at the scenario's control rate.
+
+The paper's design is continuous-time. Sampled with a zero-order hold, the
+loop closes on ``v_k = qdd_r - K_eff x_k`` held for Ts. Near the reference,
+with the gains frozen at a state ``(q, qd)`` of the reference and the plant's
+inertia M in place of the nominal Mhat, the computed-torque plant gives
+``edd = -E K_eff x_k`` with ``E = M^-1 Mhat`` between samples, and the
+controller's integral advances as ``z_{k+1} = z_k + Ts e_k``. The exact
+discretisation of ``[ed, e]`` (a double integrator) over one period and that
+integral give
+
+    x_{k+1} = (F - G E K_eff) x_k,
+    F = [[I, 0, 0], [Ts I, I, 0], [0, Ts I, I]],   G = [Ts I; Ts^2/2 I; 0].
+
+The check computes the spectral radius of ``F - G E K_eff`` for every
+controller over configurations along the reference and over vertices of the
+parameter box, and calls the loop stable where the worst radius is below one.
+
+Why the paper's weights fail at 1 kHz: ``K_D ~ Mhat^-1 / w_u^2`` makes the
+fastest mode ``ed_{k+1} ~ (1 - Ts / (w_u^2 lambda(M))) ed_k``; with
+``w_u = 0.01`` and the smallest plant inertia eigenvalue on the +-20 % box,
+``lambda_min(M) = 0.14 kg m^2``, that factor is about -70 (the check's radius
+at 1 kHz is 70-80).
+
+Design rules derived from the same map (:func:`nlhinf.design.checked.min_control_weight`,
+:func:`nlhinf.design.checked.min_boundary_layer`). Stability alone (radius < 1) still lets the fast
+mode flip sign every sample, i.e. over-correct within one period, which leaves
+no margin for what the frozen analysis ignores. The rules therefore ask that
+every eigenvalue of the map, at every box vertex and frozen state, have a
+non-negative real part (for the fast mode ``1 - Ts g >= 0``: the sampling
+period is no longer than the fastest closed-loop time constant ``1/g``):
+
+* keep the paper's ``Q1, Q2, Q3`` and raise the control weight ``R = w_u^2 I``
+  to the smallest value meeting that condition for the linear PID, NL PD and
+  NL PID, rounded up to two significant digits;
+* then take the smallest boundary layer ``epsilon`` for which the RNL PID's
+  linear branch ``K + (xi / epsilon) 2 B'P`` meets it too, rounded up to two
+  significant digits.
+
+Where ``layer_radius >= 1`` the RNL PID's robust term cannot act as a linear
+feedback inside its boundary layer and instead chatters as a relay of height
+xi. Because eq. (23) makes xi grow with ``||x||`` (the term ``alpha ||K||
+||x||``), that relay is itself a sampled feedback loop: its amplitude grows by
+about ``Ts alpha ||K|| ||M^-1 Mhat|| / (1 - alpha)`` per sample. Below one the
+chatter stays bounded (a warning); at or above one the run is predicted to
+diverge.
+
+This check freezes the layer's gain at x = 0. The gain grows with the error
+the run carries (with the paper's weights ``||K|| ~ 3e5``, so an error of
+1e-4 multiplies xi several times), and the relay growth matters only once the
+term leaves its layer: the printed design of Section 6 has a relay growth of
+15-28 per sample at 50 kHz and holds, because its error never leaves the
+layer. Whether a run's layer survives sampling at the states it visits is
+predicted by :mod:`nlhinf.design.boundary_layer`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control.bounds import box_vertices
+from ..control.controllers import BUILTIN, CONTROLLERS, Design, error_chain
+from ..model.dynamics import NominalModel, RigidBodyDynamics
+from ..model.plant import compile_perturbed
+from ..model.scenario import Scenario
+
+__all__ = ["EXCESS_TOL", "Prediction", "hold_matrices", "predict", "predict_seeds", "zoh_error_map"]
+
+
+#: Relative growth per period above the continuous frozen loop's that counts as a sampling instability.
+EXCESS_TOL = 1e-3
+
+
+def zoh_error_map(K: np.ndarray, E: np.ndarray, Ts: float) -> np.ndarray:
+    """One-period map of the error state under a zero-order hold.
+
+    Parameters
+    ----------
+    K : ndarray, shape (n, 3n)
+        Frozen feedback gain, ``v = qdd_r - K x``.
+    E : ndarray, shape (n, n)
+        ``M^-1 Mhat``: plant inertia inverse times the nominal inertia.
+    Ts : float
+        Control period, s.
+
+    Returns
+    -------
+    ndarray, shape (3n, 3n)
+    """
+    F, G = hold_matrices(E.shape[0], Ts)
+    return F - G @ (E @ K)
+
+
+def hold_matrices(n: int, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """F (3n, 3n) and G (3n, n) of the error state's map over one period of a held acceleration a:
+    ``x_{k+1} = F x_k + G a_k`` (so ``F - G E K`` under the feedback ``a = -E K x``)."""
+    eye = np.eye(n)
+    F = np.eye(3 * n)
+    F[n : 2 * n, :n] = Ts * eye
+    F[2 * n :, n : 2 * n] = Ts * eye
+    G = np.vstack([Ts * eye, 0.5 * Ts**2 * eye, np.zeros((n, n))])
+    return F, G
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Worst spectral radius per controller over the box and the reference.
+
+    Attributes
+    ----------
+    radius : dict of str to float
+        Of ``F - G E K`` with the controller's feedback gain K.
+    min_real : dict of str to float
+        Smallest real part of those eigenvalues; negative means a mode that
+        flips sign from one sample to the next (the loop over-corrects within
+        a period), which the design rules exclude.
+    excess : dict of str to float
+        Largest growth per period that sampling adds to the frozen
+        continuous-time loop (1 where it adds none). A frozen time-varying loop
+        can have slowly growing modes (radius a hair above 1) that are no
+        sampling effect and that its H-infinity storage function rules out;
+        the loop is predicted unstable only where the radius is at least 1
+        *and* sampling is the cause (excess above ``1 + EXCESS_TOL``).
+    layer_radius, layer_min_real, layer_excess : dict of str to float
+        For controllers with a boundary layer (RNL PID): of the map with the
+        layer's linear gain added. At or above one the robust term chatters as
+        a relay instead of acting linearly.
+    undesignable : dict of str to str
+        Controllers that cannot be built for this scenario, with the reason
+        (they have no entry in the other tables).
+    relay_growth : dict of str to float
+        For those controllers, the worst per-sample growth of that relay's
+        amplitude (:meth:`nlhinf.control.controllers.RNLPID.relay_growth` times
+        ``||M^-1 Mhat||``). A chattering layer with growth below one is bounded
+        chatter (a warning); at or above one the run is predicted to diverge.
+    worst_time : dict of str to float
+        Reference time (s) of the frozen state where ``radius`` is worst.
+    control_rate : float
+        Hz.
+    """
+
+    radius: dict[str, float]
+    min_real: dict[str, float]
+    excess: dict[str, float]
+    layer_radius: dict[str, float]
+    layer_min_real: dict[str, float]
+    layer_excess: dict[str, float]
+    relay_growth: dict[str, float]
+    worst_time: dict[str, float]
+    control_rate: float
+    undesignable: dict[str, str]
+
+    def unstable(self) -> list[str]:
+        """Controllers whose sampled loop is predicted unstable.
+
+        Either the linear loop (``radius >= 1``), or a boundary layer that
+        chatters with a relay whose amplitude grows every sample.
+        """
+        return [
+            c
+            for c, r in self.radius.items()
+            if (not r < 1.0 and not self.excess[c] < 1.0 + EXCESS_TOL)
+            or (c in self.chattering() and not self.relay_growth[c] < 1.0)
+        ]
+
+    def why_unstable(self, controller: str) -> str:
+        """One phrase saying why ``controller`` is in :meth:`unstable`."""
+        c = controller
+        if self.radius[c] < 1.0 or self.excess[c] < 1.0 + EXCESS_TOL:
+            return (
+                f"its boundary layer chatters and the relay grows {self.relay_growth[c]:.3g}x per sample; "
+                "raise robust.epsilon"
+            )
+        return f"spectral radius {self.radius[c]:.3g}; raise control_rate or the control weight R"
+
+    def runaway(self) -> list[str]:
+        """Controllers whose robust term, once the error leaves its boundary layer, grows without bound."""
+        return [c for c, g in self.relay_growth.items() if not g < 1.0]
+
+    def chattering(self) -> list[str]:
+        """Controllers whose boundary layer is predicted to chatter at this rate."""
+        return [c for c, r in self.layer_radius.items() if not r < 1.0 and not self.layer_excess[c] < 1.0 + EXCESS_TOL]
+
+
+def frozen_states(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    tc = np.linspace(0.0, scenario.timing.duration, scenario.uncertainty.bound_configurations)
+    q, qd, _ = scenario.reference.sample(tc)
+    return tc, q, qd
+
+
+def plant_inertia_ratios(
+    scenario: Scenario, nominal: NominalModel, q: np.ndarray, plants: Iterable[Mapping[str, float]] | None = None
+) -> np.ndarray:
+    """E = M^-1 Mhat for every plant and frozen configuration, shape (V, P, n, n).
+
+    ``plants`` are parameter factors, one dict per plant; by default the
+    vertices of the scenario's box.
+    """
+    robot = scenario.robot
+    zero = np.zeros(robot.n)
+    Mh = []
+    for qi in q:
+        nominal.update(qi, zero)
+        Mh.append(nominal.M.copy())
+    Mh = np.array(Mh)
+    if plants is None:
+        plants = box_vertices(
+            scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
+        )
+    out = []
+    for factors in plants:
+        plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors))
+        Ms = []
+        for qi in q:
+            plant.update(qi, zero)
+            Ms.append(plant.M.copy())
+        out.append(np.linalg.solve(np.array(Ms), Mh))
+    return np.array(out)
+
+
+def predict_seeds(
+    scenario: Scenario, design: Design, seeds: Iterable[int], *, controllers: tuple[str, ...] | None = None
+) -> dict[int, Prediction]:
+    """:func:`predict` for each seed's own plant instead of the box's vertices.
+
+    The box-wide check is a worst case (a loop it calls stable is stable for
+    every plant of the box); this one says which of the drawn plants the
+    frozen sampled-data map calls unstable, to set beside their runs.
+    """
+    nominal = scenario.nominal_model()
+    q = frozen_states(scenario)[1]
+    return {
+        s: predict(
+            scenario,
+            design,
+            controllers=controllers,
+            ratios=plant_inertia_ratios(scenario, nominal, q, [scenario.factors(s)]),
+        )
+        for s in seeds
+    }
+
+
+def _continuous_map(K: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """Frozen continuous-time error dynamics ``xdot = (A - B E K) x``, shape (..., 3n, 3n)."""
+    n = E.shape[-1]
+    A = error_chain(n)
+    out = np.broadcast_to(A, (*np.broadcast_shapes(E.shape[:-2], K.shape[:-2]), 3 * n, 3 * n)).copy()
+    out[..., :n, :] -= E @ K
+    return out
+
+
+def _delayed(maps_F: np.ndarray, GE: np.ndarray, gains: np.ndarray, delay: int) -> np.ndarray:
+    """The one-period map with the command applied ``delay`` periods late, on ``[x_k, w_{k-1}, ..., w_{k-d}]``.
+
+    ``w_k = K x_k`` is the feedback part of the command computed at sample k;
+    the plant moves under ``w_{k-d}``: ``x_{k+1} = F x_k - G E w_{k-d}``.
+    Shapes: ``maps_F`` (3n, 3n), ``GE`` (..., 3n, n), ``gains`` (..., n, 3n).
+    """
+    m, n = maps_F.shape[0], gains.shape[-2]
+    size = m + delay * n
+    shape = np.broadcast_shapes(GE.shape[:-2], gains.shape[:-2])
+    out = np.zeros((*shape, size, size))
+    out[..., :m, :m] = maps_F
+    out[..., :m, m + (delay - 1) * n :] = -GE  # the oldest command acts
+    out[..., m : m + n, :m] = gains  # the newest command enters the line
+    for i in range(1, delay):  # and the line shifts
+        out[..., m + i * n : m + (i + 1) * n, m + (i - 1) * n : m + i * n] = np.eye(n)
+    return out
+
+
+def _worst_eigenvalues(
+    gains: np.ndarray, ratios: np.ndarray, Ts: float, delay: int = 0
+) -> tuple[float, float, float, int]:
+    """Sampled-data eigenvalue summary over vertices and frozen states.
+
+    Returns ``(radius, min_real, excess, p)``: the largest spectral radius of
+    the one-period map, the smallest real part of its eigenvalues, the largest
+    growth the sampling adds to the frozen continuous loop,
+    ``radius / max(1, exp(Ts abscissa))`` taken map by map (``abscissa`` the
+    largest real part of the continuous frozen eigenvalues), and the
+    frozen-state index of the largest excess. Without integral feedback
+    (``K_I = 0``, the NL PD) the integral coordinate is an open-loop sum that
+    does not act on the loop; its eigenvalue 1 is left out by analysing the
+    ``[ed, e]`` block alone.
+    """
+    n = ratios.shape[-1]
+    F, G = hold_matrices(n, Ts)
+    if delay:  # the delay is a sampling effect: compare with the undelayed continuous loop
+        maps = _delayed(F, G @ ratios, gains[None], delay)  # (V, P, 3n + d n, 3n + d n)
+    else:
+        maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
+    cont = _continuous_map(gains[None], ratios)
+    if not np.any(gains[:, :, 2 * n :]) and not delay:
+        maps = maps[..., : 2 * n, : 2 * n]
+        cont = cont[..., : 2 * n, : 2 * n]
+    with np.errstate(all="ignore"):
+        eig = np.linalg.eigvals(maps)
+        abscissa = np.linalg.eigvals(cont).real.max(axis=-1)
+        rho = np.abs(eig).max(axis=-1)
+        rho = np.where(np.isfinite(rho), rho, np.inf)
+        excess = rho / np.maximum(1.0, np.exp(Ts * np.nan_to_num(abscissa, nan=np.inf)))
+    excess = np.where(np.isfinite(excess), excess, np.inf)
+    p = int(np.argmax(excess.max(axis=0)))
+    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), float(excess.max()), p
+
+
+def predict(
+    scenario: Scenario,
+    design: Design,
+    *,
+    controllers: tuple[str, ...] | None = None,
+    ratios: np.ndarray | None = None,
+) -> Prediction:
+    """Predict, for each controller, whether the sampled loop of ``scenario`` is stable.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    design : Design
+        The design to check (its period is the sampling period).
+    controllers : tuple of str, optional
+        Default: every registered controller.
+    ratios : ndarray, optional
+        Precomputed :func:`plant_inertia_ratios` (to reuse across designs).
+    """
+    nominal = scenario.nominal_model()
+    tc, q, qd = frozen_states(scenario)
+    if ratios is None:
+        ratios = plant_inertia_ratios(scenario, nominal, q)
+    radius, min_real, excess, layer, layer_real, layer_excess, relay, worst = {}, {}, {}, {}, {}, {}, {}, {}
+    e_norm = np.linalg.norm(ratios, ord=2, axis=(-2, -1)).max(axis=0)  # (P,)
+    undesignable = {}
+    for name in controllers or tuple(CONTROLLERS):
+        try:
+            reason = CONTROLLERS[name].undesignable(design)
+            if reason is None:
+                ctrl = CONTROLLERS[name](nominal, design)
+                gain = ctrl.linear_gain(q[0], qd[0])
+        except Exception:
+            if name in BUILTIN:
+                raise
+            # a plugin's bug: left without a prediction, its runs fail with the same error and are filed as
+            # failures, so that the other controllers of a sweep still run
+            continue
+        if reason is not None:
+            undesignable[name] = reason
+            continue
+        if gain is None:  # not of the computed-torque form: nothing to freeze
+            continue
+        gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
+        delay = scenario.realism.delay
+        radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period, delay)
+        worst[name] = float(tc[p])
+        layer_gain = getattr(ctrl, "boundary_layer_gain", None)
+        if layer_gain is not None:
+            gains = np.array([layer_gain(qi, qdi) for qi, qdi in zip(q, qd)])
+            layer[name], layer_real[name], layer_excess[name], _ = _worst_eigenvalues(
+                gains, ratios, design.period, delay
+            )
+            relay[name] = max(ctrl.relay_growth(qi, qdi) * e for qi, qdi, e in zip(q, qd, e_norm))
+    return Prediction(
+        radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable
+    )

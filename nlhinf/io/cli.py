@@ -1,0 +1,967 @@
+"""Command line: ``python -m nlhinf COMMAND`` (run, check, converge, robustness, compare, bench, baseline, docs, view).
+
+Each command is one ``_add_COMMAND`` (its arguments) and one ``_COMMAND``
+(parsing its input and calling the package: :func:`nlhinf.loop.sim.simulate`,
+:mod:`nlhinf.design.stability`, :func:`nlhinf.sweep.bench.run_sweep`, :mod:`nlhinf.analysis.report`,
+...). Bad input ends with one line on stderr naming the problem and exit
+status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import math
+import os
+import shutil
+import signal
+import sys
+import threading
+import traceback
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+
+from .._version import __version__
+from ..control.controllers import BUILTIN, CONTROLLERS, load_entry_points, resolve_controller
+from ..errors import (
+    BaselineError,
+    ModelError,
+    PluginError,
+    RecordingError,
+    ResultsFolderError,
+    ScenarioError,
+    SchedulerError,
+    SynthesisError,
+)
+from ..loop.metrics import compute_metrics
+from ..sweep.executor import check_scheduler
+from ..sweep.journal import ResultsFolder, atomic_write_text, strict_json
+from .scenario_files import available_scenarios, load_scenario
+
+__all__ = ["DEFAULT_SEEDS", "main"]
+
+#: Seeds per scenario in a benchmark sweep unless the scenario file sets fewer ([bench] seeds).
+DEFAULT_SEEDS = 32
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"nlhinf: error: {message}\n")
+
+
+def _int_in(lo: int, hi: int):
+    """An argparse type: an integer within [lo, hi]."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{value} is not within [{lo}, {hi}]")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and 0 < value <= 1e7):
+        raise argparse.ArgumentTypeError(f"{text} is not a control rate in (0, 1e7] Hz")
+    return value
+
+
+_rate.__name__ = "rate"
+#: Seeds are non-negative (numpy's generator takes no negative seed); counts and workers are bounded so a
+#: typo cannot ask for a billion runs or processes.
+MAX_SEED = 2**63 - 1  # numpy's generator takes more, but the journal and the recordings store an int64
+SEED = _int_in(0, MAX_SEED)
+SEEDS = _int_in(1, 100_000)
+WORKERS = _int_in(0, 256)
+RATE = _rate
+
+
+def _seed_range(first: int, n: int) -> range:
+    """Seeds ``first .. first + n - 1``; ScenarioError unless the last is a seed too (K10)."""
+    if first + n - 1 > MAX_SEED:
+        raise ScenarioError(f"--first-seed {first} with {n} seeds goes past the largest seed, {MAX_SEED}")
+    return range(first, first + n)
+
+
+def _controllers(text: str | None) -> tuple[str, ...] | None:
+    """``--controllers a,b,PATH.py:Class`` as registry names (plugins are loaded), or None if not given.
+
+    An empty list or name (``--controllers ,``) and a controller named twice
+    are refused: either would silently run something else than was asked.
+    """
+    if text is None:
+        return None
+    specs = [spec.strip() for spec in text.split(",")]
+    if not any(specs) or not all(specs):
+        raise ScenarioError(f"--controllers {text!r} has an empty name: give NAME,NAME,... (omit it for all)")
+    names = tuple(resolve_controller(spec) for spec in specs)
+    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:
+        raise ScenarioError(f"--controllers {text!r} names {twice} twice")
+    return names
+
+
+def _out(text: str) -> str:
+    """An argparse type: an output folder, not the empty string (which would mean the current directory)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty output directory: name a folder")
+    return text
+
+
+_out.__name__ = "folder"
+
+
+def _mode(args: argparse.Namespace) -> str:
+    """The results folder's mode from ``--resume`` / ``--overwrite`` (which exclude each other)."""
+    if args.resume and args.overwrite:
+        raise ScenarioError("--resume and --overwrite exclude each other")
+    return "resume" if args.resume else "overwrite" if args.overwrite else "new"
+
+
+def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False) -> None:
+    """Refuse, before any folder is created or removed, what the sweep would refuse at its start.
+
+    Every scenario is designed and checked as the sweep does it
+    (:func:`nlhinf.design.checked.prepare`; cached, so the sweep does not pay twice),
+    and the levels of its robustness profile (``profiles``) are built;
+    ``warn``: as a robustness profile runs it, an unstable prediction warned.
+    """
+    from ..analysis.robustness import variant
+    from ..design.checked import prepare
+
+    seen: set[str] = set()
+    for sc in scenarios:
+        if sc.name in seen:
+            raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
+        seen.add(sc.name)
+        prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
+        for axis, levels in sc.robustness.axes if profiles else ():
+            for i, level in enumerate(levels):
+                variant(sc, axis, level, i)
+    for c in controllers or ():
+        if c not in CONTROLLERS:
+            raise ScenarioError(f"unknown controller {c!r}")
+
+
+def _weights_dict(scenario) -> dict[str, object]:
+    w = scenario.weights
+    out: dict[str, object] = {
+        k: getattr(w, k).tolist() for k in ("Q1", "Q2", "Q3", "R", "Q12", "Q13", "Q23", "S1", "S2", "S3")
+    }
+    out["gamma"] = w.gamma if np.isfinite(w.gamma) else "inf"
+    return out
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ..design.checked import prepare
+    from ..loop.sim import simulate
+
+    args.controller = resolve_controller(args.controller)
+    scenario = load_scenario(args.scenario)
+    design, prediction = prepare(scenario, (args.controller,))
+    layer = None
+    if args.controller == "rnlpid":
+        from ..design.boundary_layer import visited_layer
+        from ..model.plant import draw_factors
+
+        (verdict,) = visited_layer(
+            scenario, design, [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, args.seed)]
+        )
+        layer = {args.seed: verdict}
+    _warn(scenario, prediction, (args.controller,), layer)
+    try:
+        tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
+    except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
+        if args.controller in BUILTIN:
+            raise
+        raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
+    metrics = compute_metrics(tape)
+    if args.json:
+        result = {
+            "scenario": scenario.name,
+            "controller": args.controller,
+            "seed": args.seed,
+            "control_rate_hz": scenario.timing.control_rate,
+            "physics_timestep_s": scenario.timing.physics_timestep,
+            "plant_parameters": tape.plant_parameters,
+            "plant_factors": tape.plant_factors,
+            "weights": _weights_dict(scenario),
+            "epsilon": scenario.robust.epsilon,
+            "bounds": design.bounds.as_dict(),
+            "predicted_spectral_radius": prediction.radius.get(args.controller),
+            "metrics": metrics,
+            "version": __version__,
+        }
+        json.dump(strict_json(result), sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+        return 0
+    print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.timing.control_rate:g} Hz")
+    print("plant factors: " + "  ".join(f"{k}={v:.4f}" for k, v in tape.plant_factors.items()))
+    if tape.diverged:
+        print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
+    joints = scenario.robot.joints
+    print(f"{'metric':32s}" + "".join(f"{j:>14s}" for j in joints))
+    for name, values in metrics.items():
+        if isinstance(values, dict):
+            print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
+    return 0
+
+
+def _plugin_failure(name: str, n: int, exc: Exception) -> str:
+    """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
+
+    The error text is the one ``bench`` files for the run (``Type: message``); a failure outside the
+    plugin's file is the loop refusing what its ``compute`` returned.
+    """
+    cls = CONTROLLERS[name]
+    where = getattr(cls, "_source", cls.__module__)
+    try:
+        own = inspect.getfile(cls)
+    except TypeError:
+        own = None
+    frames = [f.name for f in traceback.extract_tb(exc.__traceback__) if own is not None and f.filename == own]
+    text = f"{type(exc).__name__}: {exc}"
+    if frames:
+        method = frames[0]
+        return f"controller {name} ({where}) raised in {method}: {text}"
+    return f"controller {name} ({where}): compute did not return {n} finite torques ({text})"
+
+
+def _warn(scenario, prediction, controllers, layer=None) -> None:
+    """Print the stability warnings that concern ``controllers`` (``layer``: seed -> LayerVerdict of the RNL PID)."""
+    if layer and "rnlpid" in controllers:
+        bad = {s: v for s, v in layer.items() if v.verdict != "stable"}
+        if bad:
+            seeds = ", ".join(f"{s} ({v.verdict})" for s, v in bad.items())
+            print(
+                f"nlhinf: warning: {scenario.name}: the boundary-layer check predicts that rnlpid is not stable on "
+                f"seed {seeds} (python -m nlhinf check {scenario.name} --seeds N)",
+                file=sys.stderr,
+            )
+    for c in [c for c in prediction.unstable() if c in controllers]:
+        print(
+            f"nlhinf: warning: {scenario.name}: {c} predicted unstable ({prediction.why_unstable(c)})",
+            file=sys.stderr,
+        )
+    for c in [c for c in prediction.chattering() if c in controllers]:
+        print(
+            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.robust.epsilon:g} is too thin "
+            f"for {scenario.timing.control_rate:g} Hz; its robust term chatters (layer radius "
+            f"{prediction.layer_radius[c]:.3g}, relay growth {prediction.relay_growth[c]:.3g} per sample)",
+            file=sys.stderr,
+        )
+
+
+def _check(args: argparse.Namespace) -> int:
+    from ..design.checked import prepare
+
+    scenario = load_scenario(args.scenario)
+    if args.rate is not None:
+        scenario = scenario.replace(timing=dict(control_rate=args.rate))
+    design, pred = prepare(scenario, policy=False)
+    print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
+    print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
+    for c, r in pred.radius.items():
+        layer = pred.layer_radius.get(c)
+        verdict = "UNSTABLE" if c in pred.unstable() else "stable"
+        if c in pred.chattering():
+            verdict += ", boundary layer chatters"
+        elif c in pred.runaway():
+            verdict += ", relay runs away should the error leave the layer"
+        layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
+        print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
+    b = design.bounds
+    print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
+    for c, reason in pred.undesignable.items():
+        print(f"{c:12s}not designable: {reason}")
+    if "rnlpid" in pred.radius and (args.seeds or args.vertices):
+        _check_layer(scenario, design, args)
+    if args.rule:
+        _check_rule(scenario, design, pred)
+    return 1 if pred.unstable() else 0
+
+
+def _check_rule(scenario, design, pred) -> None:
+    """Print the design rule's smallest w_u and epsilon, or, where none in the search range meets the target,
+    that none does and the best value found (its margin: the smallest real part of the sampled modes)."""
+    from ..design.checked import min_boundary_layer, min_control_weight
+    from ..errors import RuleError
+
+    rate = f"rule at {scenario.timing.control_rate:g} Hz"
+    wu = None
+    try:
+        wu = min_control_weight(scenario, design.bounds)
+        print(f"{rate}: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
+    except RuleError as exc:
+        print(
+            f"{rate}: no w_u in [{exc.lo:g}, {exc.hi:g}] meets the target; best found w_u = {exc.best:g} "
+            f"(min Re {exc.margin:.4g} < 0)"
+        )
+    if "rnlpid" in pred.undesignable:
+        return
+    try:
+        eps = min_boundary_layer(scenario, design)
+        print(f"{rate} with this scenario's weights: smallest epsilon = {eps:g}")
+    except RuleError as exc:
+        below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < wu**2
+        print(
+            f"{rate} with this scenario's weights: no epsilon in [{exc.lo:g}, {exc.hi:g}] meets the target; "
+            f"best found epsilon = {exc.best:g} (layer min Re {exc.margin:.4g} < 0)"
+            + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
+        )
+
+
+def _check_layer(scenario, design, args: argparse.Namespace) -> None:
+    """Print the boundary-layer check of the RNL PID on the plants of seeds 0..N-1 and, optionally, the box."""
+    from ..control.bounds import box_vertices
+    from ..design.boundary_layer import visited_layer
+    from ..model.plant import draw_factors
+
+    print(
+        "rnlpid boundary layer at the states each run is predicted to visit (nlhinf.design.boundary_layer): "
+        "excess = growth per sample of the layer's fastest mode, growth = over the run"
+    )
+    print(
+        f"{'plant':>10s}{'excess':>11s}{'growth':>11s}{'at t (s)':>10s}{'xi max':>11s}{'|w|/eps':>10s}"
+        f"{'relay':>8s}  {'verdict':10s}peak |e| (rad) of the reduced model"
+    )
+    seeds = range(args.seeds)
+    plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
+    for s, v in zip(seeds, visited_layer(scenario, design, plants) if plants else []):
+        print(
+            f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
+            f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict:10s}" + "  ".join(f"{p:.4e}" for p in v.peak_error)
+        )
+    if args.vertices:
+        vertices = box_vertices(
+            scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
+        )
+        counts: dict[str, int] = {}
+        for v in visited_layer(scenario, design, vertices):
+            counts[v.verdict] = counts.get(v.verdict, 0) + 1
+        print(f"box vertices ({len(vertices)}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
+
+
+def _converge(args: argparse.Namespace) -> int:
+    from ..design.checked import prepare
+    from ..sweep.converge import CANDIDATES, converge, format_convergence, plan
+
+    scenario = load_scenario(args.scenario)
+    design, _ = prepare(scenario, policy=False)
+    seeds = tuple(range(args.seeds))
+    runs, periods, evals = plan(scenario, design, seeds=seeds)
+    print(
+        f"converge {scenario.name}: {runs} runs of {scenario.timing.steps} control periods ({periods:.3g} in all), "
+        f"{evals:.3g} MuJoCo force evaluations, the RK4 x {16 * scenario.timing.physics_substeps} reference "
+        "first; Ctrl-C stops it",
+        file=sys.stderr,
+    )
+    done = iter(range(1, len(CANDIDATES) + 2))
+    result = converge(
+        scenario,
+        design,
+        seeds=seeds,
+        progress=lambda s: print(f"  {next(done)}/{len(CANDIDATES) + 1}: {s[0]} x {s[1]} done", file=sys.stderr),
+    )
+    print(format_convergence(result, (scenario.timing.integrator, scenario.timing.physics_substeps)))
+    best = result.cheapest()
+    print(f"cheapest converged setting: {best[0]} x {best[1]}" if best else "no candidate converged")
+    return 0
+
+
+def _robustness(args: argparse.Namespace) -> int:
+    from ..analysis.robustness import parse_axis, profile, summary_table, write_profile
+
+    mode = _mode(args)
+    ResultsFolder.check(args.out, mode)
+    scenario = load_scenario(args.scenario)
+    axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
+    names = [a for a, _ in axes]
+    if len(set(names)) < len(names):  # two flags of one axis would file two profiles under one key
+        twice = next(a for i, a in enumerate(names) if a in names[:i])
+        raise ScenarioError(f"--axis {twice} is given twice: give all its levels in one --axis {twice}=V1,V2,...")
+    if not axes:
+        raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
+    controllers = _controllers(args.controllers)
+    _validate_sweep([scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True)
+    seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
+    out = Path(args.out)
+    with ResultsFolder(out, mode) as folder:
+        try:
+            result = profile(
+                scenario,
+                axes,
+                seeds=seeds,
+                workers=args.workers,
+                controllers=controllers,
+                out=folder,
+                resume=args.resume,
+            )
+        except KeyboardInterrupt:
+            print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
+            return 130
+        write_profile(result, scenario, out)
+    for axis, levels in axes:
+        print(
+            f"{axis}: "
+            + "  ".join(
+                f"{lv:g}: "
+                + ", ".join(
+                    f"{c} {result.failures[(axis, lv, c)][0]}/{result.failures[(axis, lv, c)][1]} failed"
+                    for c in CONTROLLERS
+                    if (axis, lv, c) in result.failures
+                )
+                for lv in levels
+            )
+        )
+    print(summary_table(result, scenario))
+    print(f"wrote {out / 'robustness.json'}, summary.md and one figure per axis")
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from ..analysis.compare import format_report, from_sweep
+    from ..sweep.bench import run_sweep
+
+    scenario = load_scenario(args.scenario)
+    seeds = tuple(_seed_range(args.first_seed, args.seeds))
+    chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
+    sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
+    result = from_sweep(sweep, scenario.name)
+    _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
+    print(format_report(result))
+    return 1 if sweep.failed else 0  # as bench: a run that raised is a failure of the command
+
+
+def _bench(args: argparse.Namespace) -> int:
+    """The benchmark; every input is validated before the results folder is created or overwritten."""
+    from ..sweep.bench import run_sweep
+
+    mode = _mode(args)
+    if args.scheduler is not None and args.executor != "dask":
+        raise ScenarioError("--scheduler needs --executor dask")
+    if args.executor == "dask":
+        import importlib.util
+
+        if importlib.util.find_spec("distributed") is None:
+            raise ScenarioError("--executor dask needs the dask extra: pip install 'nlhinf[dask]'")
+    ResultsFolder.check(args.out, mode)
+    names = args.scenarios or available_scenarios()
+    scenarios = [load_scenario(n) for n in names]
+    controllers = _controllers(args.controllers)
+    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness)
+    for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
+        if sc.robustness.axes:
+            ResultsFolder.check(Path(args.out) / "robustness" / sc.name, "resume" if args.resume else mode)
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
+
+    def seeds(sc):
+        n = args.seeds if args.seeds is not None else (sc.bench.seeds or DEFAULT_SEEDS)
+        return _seed_range(args.first_seed, n)
+
+    for sc in scenarios:
+        seeds(sc)  # every scenario's seeds valid before the output folder is touched
+
+    with ResultsFolder(args.out, mode) as folder:
+        sweep = run_sweep(
+            scenarios,
+            seeds,
+            workers=args.workers,
+            out=folder,
+            progress=True,
+            resume=args.resume,
+            record=False if args.no_record else args.record_every,
+            controllers=controllers,
+            executor=args.executor,
+            scheduler=args.scheduler,
+            batch=args.batch,
+        )
+        robustness, interrupted = (
+            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
+        )
+        status = _bench_outputs(args, names, scenarios, sweep, folder.path, robustness, interrupted)
+    if status:
+        return status
+    return 1 if sweep.failed else 0
+
+
+def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str], bool]:
+    """The robustness profile of every scenario with a ``[robustness]`` table, after the sweep.
+
+    Seeds 0..N-1 with N the bench's ``--seeds`` if given, else the table's
+    ``seeds``. Its runs are journalled in ``robustness/SCENARIO/`` (a results
+    folder of its own, without recordings), so ``--resume`` continues them; a
+    Ctrl-C here stops the profiles but not the report of the sweep. Returns
+    the summary tables by scenario and whether the bench was interrupted.
+    """
+    from ..analysis.robustness import profile, summary_section, write_profile
+
+    tables: dict[str, str] = {}
+    if sweep.interrupted:
+        return tables, True
+    try:
+        for sc in scenarios:
+            if not sc.robustness.axes:
+                continue
+            print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness.axes)}", file=sys.stderr)
+            n = args.seeds if args.seeds is not None else sc.robustness.seeds
+            # the bench's overwrite has removed robustness/: "new" there, unless resuming
+            with ResultsFolder(out / "robustness" / sc.name, "resume" if args.resume else "new") as folder:
+                result = profile(
+                    sc,
+                    sc.robustness.axes,
+                    seeds=range(n),
+                    workers=args.workers,
+                    controllers=_controllers(args.controllers),
+                    out=folder,
+                    resume=args.resume,
+                    executor=args.executor,
+                    scheduler=args.scheduler,
+                )
+                write_profile(result, sc, folder.path)
+            tables[sc.name] = summary_section(result, sc)
+    except KeyboardInterrupt:
+        print("interrupted: the robustness profiles stop; the sweep's report is written", file=sys.stderr)
+        return tables, True
+    return tables, False
+
+
+def _bench_outputs(
+    args, names, scenarios, sweep, out: Path, robustness: dict[str, str] | None = None, interrupted: bool = False
+) -> int:
+    """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted).
+
+    A Ctrl-C (or SIGTERM) or an error while the speed is measured or the plots
+    are drawn still writes summary.json, summary.csv and a report without
+    plots. ``interrupted``: an earlier phase (the robustness profiles) was cut.
+    summary.json's ``interrupted`` says whether the bench ran to its end.
+    Returns 130 if interrupted, 1 if the report failed, else 0.
+    """
+    from ..analysis.report import bench_header, bench_report
+    from ..sweep.bench import write_outputs
+
+    command = f"python -m nlhinf bench {' '.join(names)}" + (f" --seeds {args.seeds}" if args.seeds is not None else "")
+    header = bench_header(command, sweep, args.workers)
+    for sc in scenarios:
+        _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
+    report, failed, nominal, plot_failures = None, "", None, []
+    try:
+        if not sweep.interrupted:
+            nominal = _nominal_sweep(args, scenarios)
+        speed_table = None
+        if not args.no_speed and not sweep.interrupted:
+            from ..sweep.speed import speed_section
+
+            speed_table = speed_section([sc for sc in scenarios if sc.bench.controllers is None], sweep.designs)
+            print(speed_table)
+        report = bench_report(
+            sweep,
+            header=header,
+            out=out,
+            plots=not sweep.interrupted,
+            speed=speed_table,
+            echo=None if sweep.interrupted else print,
+            robustness=robustness,
+            nominal=nominal,
+            plot_failures=plot_failures,
+        )
+        if plot_failures:
+            failed = plot_failures[0]
+            print(f"nlhinf: error: {'; '.join(plot_failures)}; the summary and the report are written", file=sys.stderr)
+    except KeyboardInterrupt:
+        interrupted = True
+        print("nlhinf: interrupted: the summary and a report without plots are written", file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 - the runs are kept whatever the plots do
+        failed = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        print(
+            f"nlhinf: error: the report failed ({failed}); the summary and a report without plots are written",
+            file=sys.stderr,
+        )
+    sweep.interrupted = sweep.interrupted or interrupted
+    if report is None:
+        report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn", nominal)
+    write_outputs(sweep, out, report)
+    from .docs import write_verdicts
+
+    write_verdicts(sweep, nominal, out)
+    reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
+    print(
+        f"wrote {out / 'report.md'}, summary.json, summary.csv"
+        + ("" if args.no_record else " and the MCAP recordings")
+        + reused
+        + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
+    )
+    return 130 if interrupted else 1 if failed else 0
+
+
+def _nominal_sweep(args, scenarios):
+    """One run of each claim's controllers on the nominal plant of its scenario (the report's nominal column).
+
+    Not journalled: a handful of runs, redone by every bench (``--resume`` too).
+    """
+    from ..analysis.report import nominal_plant_scenarios
+    from ..sweep.bench import run_sweep
+
+    variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
+    if not variants:
+        return None
+    print(f"the paper's claims on the nominal plant: one run of {len(variants)} scenarios", file=sys.stderr)
+    nominal = run_sweep(
+        variants,
+        lambda sc: (0,),
+        workers=args.workers,
+        controllers=_controllers(args.controllers),
+        executor=args.executor,
+        scheduler=args.scheduler,
+    )
+    if nominal.interrupted:
+        raise KeyboardInterrupt
+    return nominal
+
+
+def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str, nominal=None) -> str:
+    """The report without plots or speed (after a Ctrl-C or a failure in them); its header only, should the
+    tables fail too. The summary.json beside it holds every run either way."""
+    from ..analysis.report import bench_report
+
+    note = f"\n\n**Report without plots: {why}.**"
+    try:
+        return bench_report(
+            sweep, header=header + note, out=Path(), plots=False, robustness=robustness, nominal=nominal
+        )
+    except Exception as exc:  # noqa: BLE001
+        return f"# nlhinf benchmark report\n\n{header}{note}\n\nThe tables failed too: {type(exc).__name__}: {exc}\n"
+
+
+def _baseline(args: argparse.Namespace) -> int:
+    from .regression import compare_to_baseline, load_baseline, run_subset, summarise
+
+    path = Path(args.path)
+    if not args.check:  # find out now, not after the runs, that the baseline cannot be written
+        if path.is_dir():
+            raise BaselineError(f"baseline path {path} is a directory")
+        if not path.parent.is_dir() or not os.access(path.parent, os.W_OK):
+            raise BaselineError(f"cannot write the baseline to {path}: its folder is missing or not writable")
+    if args.check:
+        baseline = load_baseline(args.path)
+        problems = compare_to_baseline(summarise(run_subset(workers=args.workers)), baseline)
+        for line in problems:
+            print(f"REGRESSION {line}")
+        print(f"{len(problems)} regressions against {args.path}")
+        return 1 if problems else 0
+    data = summarise(run_subset(workers=args.workers))
+    atomic_write_text(path, json.dumps(strict_json(data), indent=1, allow_nan=False) + "\n")
+    print(f"wrote {path}")
+    return 0
+
+
+def _read_folder_runs(paths: list[Path]) -> list:
+    """The recordings of a results folder's (scenario, seed); those without samples (diverged at t = 0) are
+    skipped, each with a note on stderr, unless every one is."""
+    from ..errors import EmptyRecording
+    from .viewer import read_recording
+
+    recordings, empty = [], []
+    for p in paths:
+        try:
+            recordings.append(read_recording(p))
+        except EmptyRecording as exc:
+            empty.append(exc)
+    if not recordings:
+        raise empty[0]
+    for exc in empty:
+        print(f"nlhinf: note: skipped {exc.path.name}, which holds no samples: {exc.why}", file=sys.stderr)
+    return recordings
+
+
+def _docs(args: argparse.Namespace) -> int:
+    """Copy a bench's verdicts.json to benchmarks/ and regenerate the README's verdict block from it."""
+    from .docs import VERDICTS, update_readme
+
+    if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
+        raise ResultsFolderError(f"docs updates a source checkout's benchmarks/ folder; {VERDICTS.parent} is not one")
+    src = Path(args.results) / "verdicts.json"
+    if not src.is_file():
+        raise ResultsFolderError(f"{src} not found: run make bench (or bench) into {args.results} first")
+    text = src.read_text()
+    try:
+        json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ResultsFolderError(f"{src} is not valid JSON: {exc}") from None
+    atomic_write_text(VERDICTS, text)
+    try:
+        changed = update_readme(args.readme, VERDICTS)
+    except (OSError, ValueError) as exc:
+        raise ResultsFolderError(str(exc)) from None
+    print(f"wrote {VERDICTS}; {args.readme} {'updated' if changed else 'already current'}")
+    return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    from ..errors import RecordingError
+    from .viewer import check_recordings, find_runs, log_recordings, read_recording
+
+    try:
+        import mcap_ros2  # noqa: F401
+        import rerun  # noqa: F401
+    except ImportError:
+        raise RecordingError("the Rerun viewer is an extra: pip install 'nlhinf[viewer]'") from None
+
+    path = Path(args.path)
+    if path.is_dir():
+        if args.scenario is None or args.seed is None:
+            raise RecordingError(f"{path} is a results folder: give --scenario and --seed")
+        recordings = _read_folder_runs(find_runs(path, args.scenario, args.seed))
+    else:
+        recordings = [read_recording(path)]
+    keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
+    if len(keys) > 1:
+        raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
+    model = check_recordings(recordings)  # before a viewer is spawned or a file begun
+    if args.save:
+        out = Path(args.save)
+        if out.is_dir():
+            raise RecordingError(f"--save {out} is a directory: give a file name ending in .rrd")
+        if not out.parent.is_dir() or not os.access(out.parent, os.W_OK):
+            raise RecordingError(f"cannot write {out}: its folder is missing or not writable")
+    elif shutil.which("rerun") is None:
+        beside = Path(sys.executable).parent  # a virtual environment's bin, not activated
+        if not (beside / "rerun").is_file():
+            raise RecordingError(
+                "no Rerun viewer on PATH (it comes with rerun-sdk); use --save FILE.rrd to write a file"
+            )
+        os.environ["PATH"] = f"{beside}{os.pathsep}{os.environ.get('PATH', '')}"  # where Rerun's spawn looks
+    import rerun as rr
+
+    stream = rr.RecordingStream("nlhinf", recording_id="-".join(map(str, next(iter(keys)))))
+    if args.save:
+        tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
+        try:
+            stream.save(str(tmp))
+            log_recordings(recordings, rr_stream=stream, model=model)
+            stream.flush()
+            stream.disconnect()
+            tmp.replace(out)
+        finally:
+            tmp.unlink(missing_ok=True)
+        print(f"wrote {out}")
+    else:
+        stream.spawn()
+        log_recordings(recordings, rr_stream=stream, model=model)
+    return 0
+
+
+def _add_run(sub) -> None:
+    """The ``run`` command's arguments."""
+    run = sub.add_parser("run", help="run one controller on one perturbed plant and print its metrics")
+    run.add_argument("scenario", help=f"a shipped scenario ({', '.join(available_scenarios())}) or a TOML path")
+    run.add_argument(
+        "--controller",
+        required=True,
+        help=f"{', '.join(CONTROLLERS)}, an installed plugin, or a plugin as PATH.py:Class or module:Class",
+    )
+    run.add_argument("--seed", type=SEED, default=0, help="seed of the plant's parameter draw")
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.set_defaults(func=_run)
+
+
+def _add_check(sub) -> None:
+    """The ``check`` command's arguments."""
+    check = sub.add_parser("check", help="predict the sampled-data stability of a scenario")
+    check.add_argument("scenario")
+    check.add_argument("--rate", type=RATE, help="control rate to check instead of the scenario's, Hz")
+    check.add_argument("--rule", action="store_true", help="also print the design rule's R and epsilon")
+    check.add_argument(
+        "--seeds",
+        type=_int_in(0, 10_000),
+        default=4,
+        help="RNL PID: boundary-layer check on the plants of seeds 0..N-1 (default 4)",
+    )
+    check.add_argument(
+        "--vertices", action="store_true", help="RNL PID: also run the boundary-layer check on the box's vertices"
+    )
+    check.set_defaults(func=_check)
+
+
+def _add_converge(sub) -> None:
+    """The ``converge`` command's arguments."""
+    conv = sub.add_parser("converge", help="which integrator and substeps match a 16x finer RK4 reference")
+    conv.add_argument("scenario")
+    conv.add_argument("--seeds", type=_int_in(1, 100), default=2)
+    conv.set_defaults(func=_converge)
+
+
+def _add_robustness(sub) -> None:
+    """The ``robustness`` command's arguments."""
+    rob = sub.add_parser("robustness", help="every controller against one departure from the ideal at a time")
+    rob.add_argument("scenario")
+    rob.add_argument(
+        "--axis",
+        action="append",
+        default=[],
+        help="NAME=V1,V2,... (repeatable): noise, encoder, velocity_cutoff, delay, torque_noise, lag, torque_limit, "
+        "rate, deviation, param:NAME (default: the scenario's [robustness] table)",
+    )
+    rob.add_argument("--seeds", type=SEEDS, help="seeds 0..N-1 (default: the scenario's robustness.seeds, else 8)")
+    rob.add_argument("--workers", type=WORKERS, default=0)
+    rob.add_argument("--controllers", help="comma-separated controllers (default: all registered)")
+    rob.add_argument(
+        "--out", type=_out, default="results/robustness", help="output directory (default: results/robustness)"
+    )
+    rob.add_argument("--resume", action="store_true", help="continue an interrupted profile in --out")
+    rob.add_argument("--overwrite", action="store_true", help="replace the profile in --out")
+    rob.set_defaults(func=_robustness)
+
+
+def _add_compare(sub) -> None:
+    """The ``compare`` command's arguments."""
+    comp = sub.add_parser("compare", help="all controllers on the same perturbed plants: medians and paired ratios")
+    comp.add_argument("scenario")
+    comp.add_argument("--seeds", type=SEEDS, default=16)
+    comp.add_argument("--first-seed", type=SEED, default=0)
+    comp.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
+    comp.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
+    comp.set_defaults(func=_compare)
+
+
+def _add_bench(sub) -> None:
+    """The ``bench`` command's arguments."""
+    bench = sub.add_parser("bench", help="the benchmark: sweep, MCAP recordings, summary and report")
+    bench.add_argument("scenarios", nargs="*", help="scenarios (default: every shipped one)")
+    bench.add_argument(
+        "--seeds", type=SEEDS, help=f"seeds per scenario (default: the scenario's, else {DEFAULT_SEEDS})"
+    )
+    bench.add_argument("--first-seed", type=SEED, default=0)
+    bench.add_argument("--workers", type=WORKERS, default=0, help="worker processes (0: all cores)")
+    bench.add_argument("--controllers", help="comma-separated controllers (names or plugins; default: all registered)")
+    bench.add_argument("--out", type=_out, default="results", help="output directory (default: results)")
+    bench.add_argument("--no-record", action="store_true", help="skip the MCAP recordings")
+    bench.add_argument(
+        "--record-every",
+        type=_int_in(1, 1_000_000),
+        default=1,
+        metavar="K",
+        help="record only every K-th seed of each scenario (default 1: every run)",
+    )
+    bench.add_argument(
+        "--batch",
+        type=_int_in(1, 4096),
+        default=64,
+        metavar="K",
+        help="runs of a scenario advanced together by the batched loop, at most (default 64; 1: one run at a time)",
+    )
+    bench.add_argument("--no-speed", action="store_true", help="skip the speed measurement")
+    bench.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="local: worker processes here; dask: a Dask cluster (pip install 'nlhinf[dask]')",
+    )
+    bench.add_argument(
+        "--scheduler", help="with --executor dask: the scheduler's address (default: a local cluster of --workers)"
+    )
+    bench.add_argument(
+        "--no-robustness", action="store_true", help="skip the robustness profiles of the scenarios' [robustness]"
+    )
+    bench.add_argument("--resume", action="store_true", help="continue the sweep in --out: rerun only what is missing")
+    bench.add_argument("--overwrite", action="store_true", help="remove the sweep in --out first")
+    bench.set_defaults(func=_bench)
+
+
+def _add_baseline(sub) -> None:
+    """The ``baseline`` command's arguments."""
+    base = sub.add_parser("baseline", help="write (or --check against) the CI regression baseline")
+    base.add_argument("path", nargs="?", default="benchmarks/baseline.json")
+    base.add_argument("--check", action="store_true", help="compare a fresh run with the baseline instead")
+    base.add_argument("--workers", type=WORKERS, default=0)
+    base.set_defaults(func=_baseline)
+
+
+def _add_docs(sub) -> None:
+    """The ``docs`` command's arguments."""
+    docs = sub.add_parser("docs", help="regenerate the README's verdict table from a bench's results folder")
+    docs.add_argument("results", help="the bench's --out (it holds verdicts.json)")
+    docs.add_argument("--readme", default="README.md")
+    docs.set_defaults(func=_docs)
+
+
+def _add_view(sub) -> None:
+    """The ``view`` command's arguments."""
+    view = sub.add_parser("view", help="open recordings in Rerun: the arm in 3-D and the controllers side by side")
+    view.add_argument("path", help="an MCAP recording, or a results folder with --scenario and --seed")
+    view.add_argument("--scenario")
+    view.add_argument("--seed", type=SEED)
+    view.add_argument("--save", metavar="FILE.rrd", help="write an .rrd instead of spawning the viewer")
+    view.set_defaults(func=_view)
+
+
+def _sigterm(signum, frame) -> NoReturn:
+    """SIGTERM (what a batch scheduler sends) as Ctrl-C: the same message, outputs and exit status 130."""
+    raise KeyboardInterrupt
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The command line (module docstring); SIGTERM is Ctrl-C in every phase while it runs."""
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _sigterm) if main_thread else None
+    try:
+        return _main(argv)
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _main(argv: list[str] | None) -> int:
+    try:
+        load_entry_points()  # installed plugins are choices like the built-ins
+    except PluginError as exc:
+        print(f"nlhinf: warning: {exc}", file=sys.stderr)
+    parser = _Parser(prog="python -m nlhinf", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=__version__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add in (
+        _add_run,
+        _add_check,
+        _add_converge,
+        _add_robustness,
+        _add_compare,
+        _add_bench,
+        _add_baseline,
+        _add_docs,
+        _add_view,
+    ):
+        add(sub)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (
+        ScenarioError,
+        ModelError,
+        SynthesisError,
+        BaselineError,
+        RecordingError,
+        ResultsFolderError,
+        PluginError,
+        SchedulerError,
+    ) as exc:
+        print(f"nlhinf: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("nlhinf: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into head & co.
+        sys.stderr.close()
+        return 0

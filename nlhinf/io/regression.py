@@ -1,0 +1,116 @@
+"""CI regression on the paired peak-error ratios between controllers.
+
+A fast subset of the benchmark (:data:`SUBSET`: both robots, every
+controller, a few seeds) is summarised by the median of each paired
+peak-error ratio per scenario and joint, and by each controller's diverged
+count. ``make baseline`` writes that summary to ``benchmarks/baseline.json``;
+``tests/test_regression.py`` recomputes it and fails, with one readable line
+per difference, when a ratio moves beyond its tolerance or a controller
+diverges that did not before.
+
+The runs are deterministic, so on the machine that wrote the baseline the
+ratios agree to the last bit; the tolerance (:data:`TOLERANCE`, relative)
+only absorbs floating-point differences between machines and libraries. It is
+far below what a broken controller changes: dropping the NL PID's integral
+term moves NL PID / NL PD from about 0.5 to 1, flipping the sign of the RNL
+PID's Delta v multiplies RNL PID / NL PID several times (tests).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.compare import RATIOS, finite_median, from_sweep
+from ..control.controllers import CONTROLLERS
+from ..errors import BaselineError
+from ..model.data import SCENARIO_DIR
+from ..sweep.bench import Sweep, run_sweep
+from .scenario_files import load_scenario
+
+__all__ = ["BASELINE", "SUBSET", "TOLERANCE", "compare_to_baseline", "run_subset", "summarise"]
+
+# The baseline is development data: it lives in the source tree and is not shipped in the wheel.
+BASELINE = SCENARIO_DIR.parent / "baseline.json"
+#: scenario -> seeds of the CI subset
+SUBSET = {"two_link": (0, 1, 2, 3), "rm10_rule": (0, 1)}
+#: Allowed relative change of a median ratio.
+TOLERANCE = 0.03
+
+
+def run_subset(*, workers: int = 0, controllers: tuple[str, ...] | None = None) -> Sweep:
+    """Run the CI subset (no recordings)."""
+    scenarios = [load_scenario(name) for name in SUBSET]
+    return run_sweep(scenarios, lambda sc: SUBSET[sc.name], workers=workers, controllers=controllers)
+
+
+def summarise(sweep: Sweep) -> dict:
+    """Median paired peak-error ratios and diverged counts of a sweep, as JSON-ready data."""
+    out: dict = {"tolerance": TOLERANCE, "scenarios": {}}
+    for name in sweep.scenarios:
+        comp = from_sweep(sweep, name)
+        ratios = {}
+        for num, den in RATIOS:
+            r = comp.ratio(num, den)
+            ratios[f"{num}/{den}"] = {
+                joint: (None if np.isnan(m := finite_median(col)) else m)
+                for joint, col in zip(comp.scenario.robot.joints, r.T)
+            }
+        out["scenarios"][name] = {
+            "seeds": list(comp.seeds),
+            "ratios": ratios,
+            "diverged": {c: comp.diverged(c) for c in CONTROLLERS if c not in comp.undesignable},
+        }
+    return out
+
+
+def load_baseline(path: str | os.PathLike = BASELINE) -> dict:
+    """Read and validate a baseline file."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise BaselineError(f"baseline {path} not found (make baseline writes it)") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise BaselineError(f"baseline {path} is not valid JSON: {exc}") from None
+    try:
+        float(data["tolerance"])
+        for sc in data["scenarios"].values():
+            for joints in sc["ratios"].values():
+                for v in joints.values():
+                    if v is not None:
+                        float(v)
+            {c: int(n) for c, n in sc["diverged"].items()}
+    except (KeyError, TypeError, ValueError, AttributeError):
+        raise BaselineError(f"baseline {path} does not have the structure make baseline writes") from None
+    return data
+
+
+def compare_to_baseline(current: dict, baseline: dict) -> list[str]:
+    """One line per regression: ratios beyond tolerance, new divergences, missing entries."""
+    tol = float(baseline["tolerance"])
+    problems = []
+    for name, base in baseline["scenarios"].items():
+        cur = current["scenarios"].get(name)
+        if cur is None:
+            problems.append(f"{name}: scenario missing from the current run")
+            continue
+        for ratio, joints in base["ratios"].items():
+            for joint, b in joints.items():
+                c = cur["ratios"].get(ratio, {}).get(joint)
+                if b is None and c is None:
+                    continue
+                if b is None or c is None or not math.isfinite(c) or abs(c - b) > tol * abs(b):
+                    problems.append(
+                        f"{name} {joint} {ratio}: {c if c is None else round(c, 4)} vs baseline "
+                        f"{b if b is None else round(b, 4)} (tolerance {tol:.0%})"
+                    )
+        for controller, n in base["diverged"].items():
+            c = cur["diverged"].get(controller)
+            if c is None or c > n:
+                problems.append(f"{name} {controller}: diverged in {c} runs, baseline {n}")
+    return problems

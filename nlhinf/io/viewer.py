@@ -1,0 +1,378 @@
+"""Rerun view of recordings: the arm in 3-D and the controllers side by side.
+
+:func:`read_recording` reads one run's MCAP file (:mod:`nlhinf.sweep.recording`);
+:func:`log_recordings` logs one or more runs of the same (scenario, seed) to
+a Rerun recording stream with a blueprint that puts the comparison first:
+
+* ``/world/CONTROLLER/BODY`` -- the plant's bodies, with the MJCF's visual
+  geoms as Rerun primitives and per-sample poses from MuJoCo's forward
+  kinematics of the recorded joint positions; ``/world/reference/BODY`` the
+  reference pose as a translucent ghost (display rate :data:`POSE_RATE`);
+* ``/error/JOINT/CONTROLLER`` -- tracking error, every recorded sample, one
+  fixed colour per controller (:data:`nlhinf.analysis.plots.COLOURS`);
+* ``/position/JOINT/{reference, CONTROLLER}`` -- reference and measured position;
+* ``/torque/JOINT/{CONTROLLER, limit+, limit-}`` -- commanded torque and limits;
+* ``/events`` -- disturbance steps and the payload pickup on the timeline;
+* ``/metadata`` -- the run description as a markdown document.
+
+Time is the simulation time on the timeline ``sim_time``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ..analysis.plots import COLOURS
+from ..errors import EmptyRecording, ModelError, RecordingError
+from ..model.robots import load_robot
+from ..sweep.recording import body_poses
+
+__all__ = ["POSE_RATE", "Recording", "check_recordings", "find_runs", "log_recordings", "read_recording"]
+
+#: Rate at which 3-D poses are logged for display, Hz (plots keep every sample).
+POSE_RATE = 100.0
+_GHOST = (200, 200, 200, 80)
+
+
+#: A scenario's name as a results folder files it (``runs/NAME/``): no path separators, no dots.
+_SCENARIO_NAME = re.compile(r"[A-Za-z0-9_-]{1,100}")
+
+
+@dataclass
+class Recording:
+    """One run read back from its MCAP file (arrays (N,) or (N, n))."""
+
+    path: Path
+    meta: dict
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    q_r: np.ndarray
+    e: np.ndarray
+    tau_dist: np.ndarray
+
+    @property
+    def controller(self) -> str:
+        return self.meta["controller"]
+
+    @property
+    def diverged(self) -> bool:
+        return bool(self.meta.get("diverged"))
+
+    @property
+    def diverged_time(self) -> float:
+        """s: the end of the recording for a diverged run (where it was stopped)."""
+        t = self.meta.get("diverged_time")
+        return float(t) if isinstance(t, (int, float)) else float(self.t[-1]) if len(self.t) else 0.0
+
+
+def read_recording(path: str | os.PathLike) -> Recording:
+    """Read an nlhinf MCAP recording.
+
+    Raises
+    ------
+    RecordingError
+        If the file is missing, is not MCAP, or was not written by nlhinf.
+    """
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    path = Path(path)
+    series: dict[str, list] = {"/joint_states": [], "/reference": [], "/tracking_error": [], "/disturbance": []}
+    try:
+        with path.open("rb") as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            meta_raw = {m.name: m.metadata for m in reader.iter_metadata()}
+            if "nlhinf" not in meta_raw:
+                raise RecordingError(f"{path} is an MCAP file but not an nlhinf recording (no 'nlhinf' metadata)")
+            for _, channel, message, decoded in reader.iter_decoded_messages(topics=list(series)):
+                series[channel.topic].append((message.log_time, decoded))
+    except FileNotFoundError:
+        raise RecordingError(f"recording {path} not found") from None
+    except IsADirectoryError:
+        raise RecordingError(f"{path} is a directory: give a scenario and a seed to view a results folder") from None
+    except PermissionError:
+        raise RecordingError(f"recording {path} cannot be read (permission denied)") from None
+    except RecordingError:
+        raise
+    except Exception as exc:  # a truncated or foreign file can fail anywhere in the reader and its decoders
+        raise RecordingError(f"{path} is not a readable MCAP file ({type(exc).__name__})") from None
+    try:
+        meta = {k: json.loads(v) for k, v in meta_raw["nlhinf"].items()}
+    except (json.JSONDecodeError, TypeError):
+        raise RecordingError(f"{path}: its 'nlhinf' metadata is not JSON") from None
+    for key, kind in (("controller", str), ("robot", str), ("joint_names", list)):
+        if not isinstance(meta.get(key), kind):
+            raise RecordingError(f"{path}: its 'nlhinf' metadata lacks a valid {key!r}")
+    js = series["/joint_states"]
+    if not js:
+        if meta.get("diverged"):
+            why = f"its run diverged at t = {meta.get('diverged_time', 0.0)} s: {meta.get('diverged_reason')}"
+            raise EmptyRecording(path, why, meta)
+        raise RecordingError(f"{path} holds no joint states")
+    lengths = {len(series[t]) for t in ("/joint_states", "/reference", "/tracking_error", "/disturbance")}
+    if len(lengths) != 1:
+        raise RecordingError(f"{path}: its topics hold different numbers of samples {sorted(lengths)}")
+
+    def arr(topic, field):
+        return np.array([getattr(m, field) for _, m in series[topic]], dtype=float)
+
+    return Recording(
+        path=path,
+        meta=meta,
+        t=np.array([ns for ns, _ in js], dtype=float) * 1e-9,
+        q=arr("/joint_states", "position"),
+        qd=arr("/joint_states", "velocity"),
+        tau=arr("/joint_states", "effort"),
+        q_r=arr("/reference", "position"),
+        e=arr("/tracking_error", "position"),
+        tau_dist=arr("/disturbance", "effort"),
+    )
+
+
+def find_runs(results: str | os.PathLike, scenario: str, seed: int) -> list[Path]:
+    """The recordings of every controller for (scenario, seed) in a results folder.
+
+    Raises
+    ------
+    RecordingError
+        If ``scenario`` is not a scenario's name (1-100 letters, digits, ``_`` or ``-``: never a path that
+        leads out of the folder), or if the folder holds no recording of it for ``seed``.
+    """
+    if not isinstance(scenario, str) or not _SCENARIO_NAME.fullmatch(scenario):
+        raise RecordingError(f"--scenario {scenario!r} is not a scenario name (1-100 letters, digits, _ or -)")
+    runs = (Path(results) / "runs").resolve()
+    folder = (runs / scenario).resolve()
+    if folder.parent != runs:  # a link inside runs/ that leads elsewhere
+        raise RecordingError(f"results folder {results}: runs/{scenario} leads outside its runs/ folder")
+    if not folder.is_dir():
+        raise RecordingError(f"results folder {results} has no recordings of scenario {scenario!r}")
+    paths = sorted(folder.glob(f"*-seed{seed:04d}.mcap"))
+    if not paths:
+        raise RecordingError(f"results folder {results} has no recordings of {scenario} with seed {seed}")
+    return paths
+
+
+def _plant_model(meta: dict) -> mujoco.MjModel:
+    from ..model.plant import compile_perturbed
+
+    try:
+        robot = load_robot(meta["robot"])
+    except (KeyError, ModelError) as exc:
+        card = meta.get("robot_card")
+        try:
+            robot = load_robot(card) if isinstance(card, str) else None
+        except (ModelError, ValueError, OSError) as exc_card:  # MuJoCo's XML errors are ValueErrors
+            why = "; ".join(line.strip() for line in str(exc_card).splitlines() if line.strip())
+            raise RecordingError(f"the recording's robot card {card} does not load: {why}") from None
+        if robot is None:
+            raise RecordingError(f"recording names no known robot ({exc})") from None
+    try:
+        return compile_perturbed(robot, meta.get("plant_factors", {}))
+    except (ValueError, OSError) as exc:  # its MJCF, or a file it includes, is gone or changed since the run
+        why = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise RecordingError(
+            f"the recording's robot {robot.name} ({robot.mjcf_path}) does not compile: {why}"
+        ) from None
+
+
+def _hex(colour: str, alpha: int = 255) -> tuple[int, int, int, int]:
+    c = colour.lstrip("#")
+    return (int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16), alpha)
+
+
+def _log_geoms(rr, model: mujoco.MjModel, root: str, colour) -> None:
+    """Static visual geoms of every body under ``root/BODY`` (capsules, cylinders, spheres, boxes)."""
+    for g in range(model.ngeom):
+        b = int(model.geom_bodyid[g])
+        body = "world" if b == 0 else model.body(b).name
+        if b == 0:
+            continue
+        path = f"{root}/{body}/{model.geom(g).name or f'geom{g}'}"
+        size = model.geom_size[g]
+        quat = model.geom_quat[g][[1, 2, 3, 0]]
+        rr.log(path, rr.Transform3D(translation=model.geom_pos[g], quaternion=quat), static=True)
+        kind = model.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            shape = rr.Capsules3D(
+                lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[colour]
+            )
+        elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[colour])
+        elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            shape = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[colour], fill_mode="solid")
+        elif kind == mujoco.mjtGeom.mjGEOM_BOX:
+            shape = rr.Boxes3D(half_sizes=[size], colors=[colour], fill_mode="solid")
+        else:
+            continue
+        rr.log(path, shape, static=True)
+
+
+def check_recordings(recordings: list[Recording]) -> mujoco.MjModel:
+    """The plant model that :func:`log_recordings` draws, after checking that the recordings overlay one plant.
+
+    Raises
+    ------
+    RecordingError
+        If they were made from different scenario contents (their ``scenario_hash`` differs: the same name
+        and seed can be another plant, reference or disturbance), or if the robot no longer compiles.
+    """
+    hashes: dict[str, Path] = {}
+    for r in recordings:
+        h = r.meta.get("scenario_hash")
+        if isinstance(h, str):  # a recording without one (older nlhinf) cannot be compared
+            hashes.setdefault(h, r.path)
+    if len(hashes) > 1:
+        (a, pa), (b, pb) = list(hashes.items())[:2]
+        raise RecordingError(
+            f"recordings made from different scenario contents cannot be overlaid: scenario_hash {a} "
+            f"({pa.name}) and {b} ({pb.name})"
+        )
+    return _plant_model(max(recordings, key=lambda r: len(r.t)).meta)
+
+
+def log_recordings(recordings: list[Recording], *, rr_stream=None, model: mujoco.MjModel | None = None):
+    """Log recordings of one (scenario, seed) to a new Rerun recording stream and return it.
+
+    ``model`` is :func:`check_recordings` of ``recordings``, if already computed.
+    """
+    import rerun as rr
+
+    # the longest recording carries the reference and the events: a diverged run stops early
+    first = max(recordings, key=lambda r: len(r.t))
+    joints = list(first.meta.get("joint_names") or [f"joint{i}" for i in range(first.q.shape[1])])
+    stream = rr_stream or rr.RecordingStream(
+        "nlhinf", recording_id=f"{first.meta.get('scenario')}-{first.meta.get('seed')}"
+    )
+    with stream:
+        rr.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # MuJoCo's convention
+        model = check_recordings(recordings) if model is None else model
+        _log_arms(rr, model, first, recordings)
+        _log_series(rr, model, first, recordings, joints)
+        _log_events(rr, first, recordings)
+        rr.log("/metadata", rr.TextDocument(_describe(recordings), media_type="text/markdown"), static=True)
+        stream.send_blueprint(_blueprint(joints))
+    return stream
+
+
+def _log_arms(rr, model, first: Recording, recordings: list[Recording]) -> None:
+    """The arm of each run, and the reference's as a grey ghost, posed at POSE_RATE in the 3-D view."""
+    names = [model.body(i).name for i in range(1, model.nbody)]
+    stride = max(1, int(round(1.0 / (POSE_RATE * max(first.t[1] - first.t[0], 1e-9))))) if len(first.t) > 1 else 1
+    ghosts = [("reference", first.t, first.q_r, _GHOST)] + [
+        (r.controller, r.t, r.q, _hex(COLOURS.get(r.controller, "#444444"))) for r in recordings
+    ]
+    for label, t_run, q, colour in ghosts:
+        root = f"/world/{label}"
+        _log_geoms(rr, model, root, colour)
+        idx = np.arange(0, len(t_run), stride)
+        times = rr.TimeColumn("sim_time", duration=t_run[idx])
+        pos, quat = body_poses(model, q[idx])
+        quat = quat[..., [1, 2, 3, 0]]  # Rerun wants x, y, z, w
+        for b, body in enumerate(names):
+            rr.send_columns(
+                f"{root}/{body}",
+                indexes=[times],
+                columns=rr.Transform3D.columns(translation=pos[:, b], quaternion=quat[:, b]),
+            )
+
+
+def _log_series(rr, model, first: Recording, recordings: list[Recording], joints: list[str]) -> None:
+    """Per joint: each run's error, position and torque, the reference position and the torque limits."""
+    for r in recordings:
+        c = r.controller
+        colour = _hex(COLOURS.get(c, "#444444"))
+        t = rr.TimeColumn("sim_time", duration=r.t)
+        label = f"{c} (diverged at {r.diverged_time:.4g} s)" if r.diverged else c
+        for j, joint in enumerate(joints):
+            for group, values in (("error", r.e[:, j]), ("position", r.q[:, j]), ("torque", r.tau[:, j])):
+                path = f"/{group}/{joint}/{c}"
+                rr.log(path, rr.SeriesLines(colors=[colour], names=[label]), static=True)
+                rr.send_columns(path, indexes=[t], columns=rr.Scalars.columns(scalars=values))
+    t0 = rr.TimeColumn("sim_time", duration=first.t)
+    for j, joint in enumerate(joints):
+        path = f"/position/{joint}/reference"
+        rr.log(path, rr.SeriesLines(colors=[_GHOST[:3]], names=["reference"]), static=True)
+        rr.send_columns(path, indexes=[t0], columns=rr.Scalars.columns(scalars=first.q_r[:, j]))
+    act_limited = model.actuator_ctrllimited.astype(bool)
+    for j, joint in enumerate(joints):
+        if j < model.nu and act_limited[j]:
+            lo, hi = model.actuator_ctrlrange[j]
+            for name, value in (("limit+", hi), ("limit-", lo)):
+                path = f"/torque/{joint}/{name}"
+                rr.log(path, rr.SeriesLines(colors=[(0, 0, 0)], names=[name], widths=[0.5]), static=True)
+                rr.send_columns(
+                    path,
+                    indexes=[rr.TimeColumn("sim_time", duration=first.t[[0, -1]])],
+                    columns=rr.Scalars.columns(scalars=[value, value]),
+                )
+
+
+def _log_events(rr, first: Recording, recordings: list[Recording]) -> None:
+    """Disturbance steps, divergences and the payload pickup as events on the timeline."""
+    d = first.tau_dist
+    steps = np.flatnonzero(np.any(np.diff(d, axis=0) != 0, axis=1)) + 1
+    for k in steps:
+        rr.set_time("sim_time", duration=float(first.t[k]))
+        rr.log("/events", rr.TextLog(f"disturbance torque now {np.round(d[k], 3).tolist()} N m", level="INFO"))
+    for r in recordings:
+        if r.diverged:
+            rr.set_time("sim_time", duration=float(r.diverged_time))
+            rr.log("/events", rr.TextLog(f"{r.controller} diverged: {r.meta.get('diverged_reason')}", level="ERROR"))
+    payload = first.meta.get("payload")
+    if payload:
+        rr.set_time("sim_time", duration=float(payload["time"]))
+        rr.log("/events", rr.TextLog(f"payload of {payload['mass']} kg picked up", level="WARN"))
+
+
+def _blueprint(joints: list[str]):
+    """The layout: the arms in 3-D beside the run's description and events, then error, position, torque."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Vertical(
+            rrb.Horizontal(
+                rrb.Spatial3DView(origin="/world", name="arm (reference ghost in grey)"),
+                rrb.Vertical(rrb.TextDocumentView(origin="/metadata", name="run"), rrb.TextLogView(origin="/events")),
+                column_shares=[3, 1],
+            ),
+            rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/error/{j}", name=f"error {j} (rad)") for j in joints]),
+            rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/position/{j}", name=f"q {j} (rad)") for j in joints]),
+            rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/torque/{j}", name=f"tau {j} (N m)") for j in joints]),
+            row_shares=[3, 2, 1, 1],
+        ),
+        collapse_panels=True,
+    )
+
+
+def _describe(recordings: list[Recording]) -> str:
+    m = recordings[0].meta
+    lines = [
+        f"## {m.get('scenario')} — seed {m.get('seed')}",
+        "",
+        f"controllers: {', '.join(r.controller for r in recordings)}; control rate {m.get('control_rate_hz')} Hz",
+        "",
+        *(
+            f"**{r.controller} diverged** at t = {r.diverged_time:.4g} s: {r.meta.get('diverged_reason')}"
+            for r in recordings
+            if r.diverged
+        ),
+        "",
+        "| plant parameter | value | factor |",
+        "|---|---|---|",
+    ]
+    factors = m.get("plant_factors", {})
+    for k, v in m.get("plant_parameters", {}).items():
+        lines.append(f"| {k} | {v} | {factors.get(k, 1.0):.4f} |")
+    lines += ["", "weights: " + json.dumps({k: v for k, v in m.get("weights", {}).items() if any(map(any, v))})]
+    lines += ["", f"epsilon = {m.get('epsilon')}; bounds: {json.dumps(m.get('bounds'))}"]
+    lines += ["", f"nlhinf {m.get('version')} at {m.get('git_revision')}"]
+    return "\n".join(lines)

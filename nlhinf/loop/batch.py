@@ -1,0 +1,439 @@
+"""The lockstep batched loop: the runs of one scenario advance together, one control period at a time.
+
+:func:`simulate_batch` runs ``(controller, seed)`` pairs of one scenario and
+returns the :class:`~nlhinf.loop.sim.Tape` that :func:`~nlhinf.loop.sim.simulate` would
+give for each. Per control period it reads every plant's state, checks them
+all with one numpy operation, computes each controller's torques for all its
+runs at once (:mod:`nlhinf.control.stacked`), clips and holds them, and steps every
+plant; a run that ends (the same checks and reasons as the single-run loop)
+leaves the batch and the rest go on. What remains per run and period is the
+MuJoCo calls themselves: the nominal model's (a handful) and the plant's step.
+
+How the plants step. Plants that nothing can bring to MuJoCo's constraint
+solver (the 2-link: no limits, no joint friction, contacts off) step in one
+``mujoco.rollout`` call per period, all of them in C: the call starts each
+from its state vector, which is the whole state of such a plant, so this is
+``mj_step`` to the bit. It would not be for the RM-10: its joint friction
+(``frictionloss``) is a constraint, and a rollout call zeroes the solver's
+warm start and cannot return it, so the batch would drift from the single
+run by the solver's tolerance. Those plants step with ``mj_step`` on their
+own ``MjData``, one after the other. A plant whose state goes bad makes
+MuJoCo warn and reset it (its time with it): the loop ends that run with
+MuJoCo's message, as the single-run loop does. ``rollout``'s threads stay
+off by default: a sweep's worker processes already use the cores.
+
+The stacked controllers do the single-run controllers' floating-point
+operations row by row, so a batched run equals its single run bit for bit
+whichever runs share its batch, but for the 2-link's RNL PID, whose 6 x 6
+Lyapunov equation is one linear solve per state here (within 1e-12 relative;
+``tests/test_batch.py`` checks both, on both robots, with the disturbances,
+the payload, every way a run ends, realism and a plugin). Sensing and
+actuation realism (:class:`nlhinf.model.scenario.Realism`) is stacked too, each
+run with its own seeded noise (:class:`nlhinf.loop.sim.Sensing` holds rows of runs).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+from ..control.controllers import Design
+from ..control.stacked import stack
+from ..model.plant import Plant
+from ..model.scenario import Scenario
+from .sim import BAD_WARNINGS, Actuation, Sensing, Tape, error_reason, scheduled_events, torque_reason
+
+__all__ = ["simulate_batch"]
+
+_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_CONTROL = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+#: MuJoCo's mjMAXVAL: a control above it is bad (BADCTRL), and zeroed
+_MAXVAL = 1e10
+
+
+def _rollout_exact(m: mujoco.MjModel, io: Actuation) -> bool:
+    """Whether ``mujoco.rollout`` steps this plant exactly as ``mj_step`` on its own MjData does.
+
+    It does when nothing can reach the constraint solver, whose warm start a
+    rollout call does not carry over (no joint limits, friction loss,
+    equality constraints or tendons, contacts disabled), and when the motors
+    are the controls ``0..n-1`` in card order.
+    """
+    contact_off = bool(m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT) or m.ngeom == 0
+    constraint_off = bool(m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    free = (
+        m.neq == 0 and m.ntendon == 0 and not m.jnt_limited.any() and not (m.dof_frictionloss > 0).any() and contact_off
+    )
+    return (free or constraint_off) and m.nu == len(io.act) and io.act == list(range(m.nu)) and m.nv == m.nu
+
+
+def simulate_batch(
+    *,
+    scenario: Scenario,
+    runs: Sequence[tuple[str, int]],
+    design: Design,
+    size: int | None = None,
+    threads: int = 0,
+) -> list[Tape]:
+    """Run ``(controller, seed)`` pairs of ``scenario`` in lockstep.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    runs : sequence of (str, int)
+        Controller names (keys of :data:`nlhinf.control.controllers.CONTROLLERS`) and plant seeds.
+    design : Design
+        The scenario's design (:func:`nlhinf.design.checked.make_design`).
+    size : int, optional
+        Advance at most this many runs together (default: all).
+    threads : int
+        Threads of ``mujoco.rollout`` for constraint-free plants (0: this
+        thread; a sweep's worker processes already use the cores).
+
+    Returns
+    -------
+    list of Tape
+        In the order of ``runs``.
+    """
+    runs = [(c, int(s)) for c, s in runs]
+    if size is not None and 0 < size < len(runs):
+        return [
+            tape
+            for i in range(0, len(runs), size)
+            for tape in simulate_batch(scenario=scenario, runs=runs[i : i + size], design=design, threads=threads)
+        ]
+    return _Batch(scenario, runs, design, threads).run() if runs else []
+
+
+def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndarray, list]:
+    """When each event falls, ``{(period, substep): [events]}``; the plants' time at each period's end; the events.
+
+    The single-run loop applies an event at the first physics step whose time
+    ``d.time >= t_event - h / 2``; MuJoCo advances ``d.time`` by ``h`` per step,
+    so the same sum, run here once, gives the same step for every plant.
+    """
+    events = scheduled_events(scenario)
+    at: dict[tuple[int, int], list] = {}
+    ends = np.empty(scenario.timing.steps)
+    t, i, sub = time0, 0, scenario.timing.physics_substeps
+    for k in range(scenario.timing.steps):
+        for s in range(sub):
+            while i < len(events) and t >= events[i][0] - 0.5 * h:
+                at.setdefault((k, s), []).append(events[i])
+                i += 1
+            t += h
+        ends[k] = t
+    return at, ends, events
+
+
+class _Batch:
+    """The state of one lockstep batch (built by :func:`simulate_batch`)."""
+
+    def __init__(self, scenario: Scenario, runs: list[tuple[str, int]], design: Design, threads: int = 0) -> None:
+        robot = scenario.robot
+        self.sc, self.runs, B, n = scenario, runs, len(runs), robot.n
+        self.plants: list[Plant] = [scenario.plant(seed) for _, seed in runs]  # built at home, no payload
+        self.io = [Actuation.of(scenario, p.model, p.data) for p in self.plants]
+        self.lo = np.array([a.lo for a in self.io])
+        self.hi = np.array([a.hi for a in self.io])
+        self.gear = np.array([a.gear for a in self.io])
+        # the joints' motors as a view of ctrl where they are ctrl's first n entries, in order (every shipped card)
+        self.ctrl = [p.data.ctrl[:n] if a.act == list(range(n)) else None for p, a in zip(self.plants, self.io)]
+        N = scenario.timing.steps
+        t = np.arange(N) * scenario.timing.period
+        self.t = t
+        self.q_r, self.qd_r, self.qdd_r = scenario.reference.sample(t)
+        self.Q, self.QD = np.zeros((B, N, n)), np.zeros((B, N, n))
+        self.TAU, self.TAU_APP = np.zeros((B, N, n)), np.zeros((B, N, n))
+        self.ROBUST = np.zeros((B, N))
+        self.real = None
+        self.TAU_MOTOR = self.TAU  # without realism the motors produce the command
+        if scenario.realism.active:
+            seeds = [s for _, s in runs]
+            self.real = Sensing(scenario.realism, seeds, N, n, scenario.timing.period, robot.gear_ratios)
+            self.TAU_MOTOR = np.zeros((B, N, n))
+            self.Q_MEAS, self.QD_MEAS = np.zeros((B, N, n)), np.zeros((B, N, n))
+        self.TAU_DIST = np.zeros((N, n))
+        self.length = np.full(B, N)
+        self.reason = [""] * B
+        self.groups = []  # (stacked controller, global run indices), in first-appearance order
+        for name in dict.fromkeys(c for c, _ in runs):
+            idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
+            self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), idx])
+        h = self.plants[0].model.opt.timestep
+        self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
+        # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
+        # rollout stops that plant after the step. A period that ends no later (period 0 from time 0 with one
+        # substep) would hide a reset from the rollout's time check, so it steps plant by plant.
+        self._reset_end = 0.0
+        for _ in range(scenario.timing.physics_substeps):
+            self._reset_end += h
+        self.event_periods = {k for k, _ in self.at}
+        self.disturbance_start = events[0][0] if events else None
+        self.models = [p.model for p in self.plants]
+        self.warns = [tuple(p.data.warning[w] for w in BAD_WARNINGS) for p in self.plants]
+        # constraint-free plants step in one mujoco.rollout call per period (module docstring)
+        self.states = None
+        if all(_rollout_exact(p.model, a) for p, a in zip(self.plants, self.io)):
+            m0 = self.models[0]
+            nstate = mujoco.mj_stateSize(m0, _FULL)
+            self.states = np.zeros((B, nstate))
+            for p, row in zip(self.plants, self.states):
+                mujoco.mj_getState(p.model, p.data, row, _FULL)
+            self._pool = mujoco.rollout.Rollout(nthread=threads)
+            self._scratch = [mujoco.MjData(m0) for _ in range(max(1, threads))]
+            self._control = np.zeros((B, scenario.timing.physics_substeps, mujoco.mj_stateSize(m0, _CONTROL)))
+            self._out = np.zeros((B, scenario.timing.physics_substeps, nstate))
+
+    # ------------------------------------------------------------------ the loop
+    def close(self) -> None:
+        if self.states is not None:
+            self._pool.close()
+
+    def run(self) -> list[Tape]:
+        messages: list[str] = []
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(messages.append)
+        try:
+            self._loop(messages)
+        finally:
+            mujoco.set_mju_user_warning(previous)
+            self.close()
+            for p in self.plants:
+                p.detach_payload()
+        return [self._tape(i) for i in range(len(self.runs))]
+
+    def _end(self, i: int, k: int, why: str) -> None:
+        self.length[i], self.reason[i] = k, why
+
+    def _drop(self, ended: np.ndarray) -> None:
+        """Take the runs ``ended`` (global indices) out of their controllers' batches."""
+        for g in self.groups:
+            mask = ~np.isin(g[1], ended)
+            if not mask.all():
+                g[0].keep(mask)
+                g[1] = g[1][mask]
+
+    def _loop(self, messages: list[str]) -> None:
+        """The periods: the single-run loop's per-period path, each step for every live run at once."""
+        sc, io = self.sc, self.io
+        B, N, n = len(self.runs), sc.timing.steps, sc.robot.n
+        q_r, qd_r, qdd_r, TAU, real = self.q_r, self.qd_r, self.qdd_r, self.TAU, self.real
+        live = np.ones(B, dtype=bool)
+        alive = list(range(B))
+        q, qd = np.zeros((B, n)), np.zeros((B, n))
+        for i in alive:
+            q[i], qd[i] = io[i].q, io[i].qd
+        dist_now = np.zeros(n)
+        for k in range(N):
+            self.Q[:, k], self.QD[:, k] = q, qd
+            alive = self._check_states(k, q, qd, live, alive)
+            q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
+            if real is not None:
+                self.Q_MEAS[:, k], self.QD_MEAS[:, k] = q_m, qd_m
+            for ctrl, idx in self.groups:
+                if len(idx):
+                    TAU[idx, k] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
+                    self.ROBUST[idx, k] = ctrl.robust_norm
+            alive = self._check_torques(k, live, alive)
+            if not alive:
+                return
+            if real is not None:
+                self.TAU_MOTOR[:, k] = real.actuate(k, TAU)
+            np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=self.TAU_APP[:, k])
+            u = self.TAU_APP[:, k] / self.gear
+            due, after, dist_now = self._events_of(k, dist_now)
+            hold = dist_now if due is None else after[0]
+            self.TAU_DIST[k] = hold
+            if (
+                self.states is not None
+                and self.ends[k] > self._reset_end
+                and not (due is not None and any(due[1:]))
+                and not (np.abs(u[alive]) > _MAXVAL).any()
+            ):
+                ended = self._rollout(k, u, due, hold, alive, q, qd, messages)
+            else:
+                ended = []
+                for i in alive:
+                    if self._step_plant(i, k, u[i], due, after, hold, messages):
+                        ended.append(i)
+                    elif self.states is None:
+                        q[i], qd[i] = io[i].q, io[i].qd
+                    else:
+                        q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
+            if ended:
+                mask = np.zeros(B, dtype=bool)
+                mask[ended] = True
+                alive = self._finish(mask, live)
+
+    def _check_states(self, k: int, q: np.ndarray, qd: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
+        max_error = self.sc.limits.max_error
+        finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
+        over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
+        bad = live & (~finite | over)
+        if not bad.any():
+            return alive
+        for i in np.flatnonzero(bad):
+            self._end(i, k, error_reason(max_error) if finite[i] else "non-finite state")
+        return self._finish(bad, live)
+
+    def _check_torques(self, k: int, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose command at sample k is non-finite or above the limit; the runs still live."""
+        max_torque = self.sc.limits.max_torque
+        peak = np.abs(self.TAU[:, k]).max(axis=1)
+        bad = live & ~(peak <= max_torque)  # also true for NaN
+        if not bad.any():
+            return alive
+        for i in np.flatnonzero(bad):
+            self._end(i, k, torque_reason(peak[i], max_torque))
+        return self._finish(bad, live)
+
+    def _events_of(self, k: int, dist_now: np.ndarray) -> tuple[list | None, list | None, np.ndarray]:
+        """Period k's events by substep and the disturbance torque after each substep's events (both None in a
+        period without events), and the torque at the period's end."""
+        if k not in self.event_periods:
+            return None, None, dist_now
+        due = [self.at.get((k, s)) for s in range(self.sc.timing.physics_substeps)]
+        after = []
+        for events in due:
+            dist_now = self._sum(events, dist_now)
+            after.append(dist_now)
+        return due, after, dist_now
+
+    def _step_plant(self, i: int, k: int, u: np.ndarray, due, after, hold: np.ndarray, messages: list[str]) -> str:
+        """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, the single-run loop's way.
+
+        ``due`` and ``after`` are :meth:`_events_of`'s; ``hold`` the disturbance torque from the period's start.
+
+        Returns why the run ended (its reason is filed), or "" if it goes on.
+        """
+        p, d = self.plants[i], self.plants[i].data
+        m = p.model
+        if self.states is not None:  # this plant's state lives in the rollout's array: load it, and back after
+            mujoco.mj_setState(m, d, self.states[i], _FULL)
+            d.qfrc_applied[:] = hold
+        view = self.ctrl[i]
+        if view is not None:
+            view[:] = u
+        else:
+            d.ctrl[self.io[i].act] = u
+        if due is not None and due[0]:
+            self._apply(i, due[0], hold)
+        mujoco.mj_step(m, d)
+        for s in range(1, self.sc.timing.physics_substeps):
+            if due is not None and due[s]:
+                self._apply(i, due[s], after[s])
+            mujoco.mj_step(m, d)
+        if self.states is not None:
+            mujoco.mj_getState(m, d, self.states[i], _FULL)
+        w = self.warns[i]
+        if w[0].number or w[1].number or w[2].number or w[3].number:
+            # a bad control is this sample's command; a bad state is the end of its period
+            why = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+            self._end(i, k + (0 if w[3].number else 1), why)
+            messages.clear()
+            return why
+        return ""
+
+    def _rollout(self, k: int, u: np.ndarray, due, hold: np.ndarray, alive: list[int], q, qd, messages) -> list[int]:
+        """Step every live plant over period k in one ``mujoco.rollout`` call; the runs that ended.
+
+        MuJoCo resets a plant whose state goes bad, and its time with it: a
+        plant whose time is not the period's end warned, and its period is
+        replayed with ``mj_step`` for the single-run loop's reason.
+        """
+        n, S = self.sc.robot.n, self.states
+        sel = np.asarray(alive)
+        if due is not None and due[0]:
+            for i in alive:  # a payload picked up at the period's start changes that plant's model
+                self._apply(i, due[0], hold)
+        b = len(sel)
+        start = S[sel]
+        control = self._control[:b]
+        control[:, :, :n] = u[sel, None, :]
+        control[:, :, n:] = hold
+        out = self._out[:b]
+        self._pool.rollout(
+            [self.models[i] for i in alive],
+            self._scratch,
+            start,
+            control,
+            control_spec=_CONTROL,
+            skip_checks=True,
+            nstep=self.sc.timing.physics_substeps,
+            state=out,
+        )
+        end = out[:, -1]
+        S[sel] = end
+        q[sel] = end[:, 1 : 1 + n]
+        qd[sel] = end[:, 1 + n : 1 + 2 * n]
+        ended = []
+        for row in np.flatnonzero(end[:, 0] != self.ends[k]):
+            i = alive[row]
+            S[i] = start[row]
+            if self._step_plant(i, k, u[i], None, None, hold, messages):
+                ended.append(i)
+            else:  # cannot happen for a deterministic step; kept consistent if it does
+                q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
+        return ended
+
+    def _finish(self, ended: np.ndarray, live: np.ndarray) -> list[int]:
+        """End the runs of the mask ``ended``; the runs still live."""
+        live[ended] = False
+        self._drop(np.flatnonzero(ended))
+        return np.flatnonzero(live).tolist()
+
+    @staticmethod
+    def _sum(events: list | None, dist_now: np.ndarray) -> np.ndarray:
+        """The disturbance torque after ``events`` (a new array if they change it)."""
+        if not events:
+            return dist_now
+        dist_now = dist_now.copy()
+        for _, j, torque in events:
+            if j >= 0:
+                dist_now[j] += torque
+        return dist_now
+
+    def _apply(self, i: int, events: list, dist: np.ndarray) -> None:
+        """Apply one physics step's events to plant i: the payload, or the joints' torques ``dist``."""
+        for _, j, _ in events:
+            if j < 0:
+                self.plants[i].attach_payload(self.sc.payload)
+            else:
+                self.plants[i].data.qfrc_applied[j] = dist[j]
+
+    def _tape(self, i: int) -> Tape:
+        c, seed = self.runs[i]
+        sc, p, L = self.sc, self.plants[i], int(self.length[i])
+        tau = self.TAU[i, :L].copy()
+        reason = self.reason[i]
+        return Tape(
+            scenario=sc.name,
+            controller=c,
+            seed=seed,
+            control_rate=sc.timing.control_rate,
+            joint_names=sc.robot.joints,
+            t=self.t[:L].copy(),
+            q=self.Q[i, :L].copy(),
+            qd=self.QD[i, :L].copy(),
+            q_r=self.q_r[:L].copy(),
+            qd_r=self.qd_r[:L].copy(),
+            qdd_r=self.qdd_r[:L].copy(),
+            tau=tau,
+            tau_applied=self.TAU_APP[i, :L].copy(),
+            tau_motor=tau if self.real is None else self.TAU_MOTOR[i, :L].copy(),
+            tau_dist=self.TAU_DIST[:L].copy(),
+            robust=self.ROBUST[i, :L].copy(),
+            diverged=bool(reason),
+            diverged_time=float(L * sc.timing.period) if reason else None,
+            reason=reason,
+            plant_parameters=dict(p.parameters),
+            plant_factors=dict(p.factors),
+            disturbance_start=self.disturbance_start,
+            q_meas=None if self.real is None else self.Q_MEAS[i, :L].copy(),
+            qd_meas=None if self.real is None else self.QD_MEAS[i, :L].copy(),
+        )

@@ -1,0 +1,404 @@
+"""The sampled-data loop: a controller at the scenario's rate driving a MuJoCo plant.
+
+Every control period Ts the controller reads the joint state of the plant
+(``qpos``/``qvel`` of the card's joints: what the card's joint sensors
+measure, at the sampling instant; MuJoCo's ``sensordata`` after ``mj_step``
+is from the forward pass before the integration, one physics step old) and
+the reference sample, and returns a torque that is held constant
+(zero-order hold) while MuJoCo integrates the plant over ``physics_substeps``
+steps of ``Ts / physics_substeps``. Disturbance torques act on the plant
+(``qfrc_applied``) from their start time, evaluated at every physics step; the
+controller never sees them.
+
+:func:`simulate` is a pure function of (scenario, controller, seed, design)
+and returns a :class:`Tape` of time series; recording, metrics and viewers
+consume the tape and the loop knows nothing about files.
+
+A run ends early, with ``diverged = True`` and the time of the offending
+control sample, when the state becomes non-finite, when a joint's tracking
+error exceeds ``limits.max_error``, when the commanded torque is non-finite or
+above ``limits.max_torque`` in magnitude (default: the robot card's
+``runaway_torque``), or when MuJoCo reports an unstable integration or a bad
+control (its BADCTRL warning).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from ..control.controllers import CONTROLLERS, Design
+from ..model.plant import Plant
+from ..model.scenario import Realism, Scenario
+
+__all__ = ["Tape", "simulate"]
+
+
+#: SeedSequence spawn keys of the realism knobs' streams (under the run's ``[seed, 0x5EED]``).
+_POSITION_STREAM: tuple[int, ...] = ()
+_TORQUE_STREAM = (1,)
+
+
+def _stream(seed: int, key: tuple[int, ...]) -> np.random.Generator:
+    """The random stream of one realism knob of the run ``seed``, independent of the others and of the plant's."""
+    return np.random.default_rng(np.random.SeedSequence([seed, 0x5EED], spawn_key=key))
+
+
+class Sensing:
+    """Sensing and actuation of b runs (:class:`nlhinf.model.scenario.Realism`), with their seeded noise drawn up front.
+
+    Rows are runs: the single-run loop holds one (b = 1), the batched loop
+    (:mod:`nlhinf.loop.batch`) many, with the same operations on every row.
+    """
+
+    def __init__(self, r: Realism, seeds: list[int], N: int, n: int, Ts: float, gear_ratios: tuple[float, ...]) -> None:
+        self.r, self.Ts = r, Ts
+        # Each run and each knob a stream of its own, none the plant's: turning one knob on leaves every
+        # other knob's samples as they were. Position noise keeps the stream it always had (the shipped
+        # profiles' numbers stand); torque noise is a child stream of it (SeedSequence spawn key 1).
+        pos = [_stream(seed, _POSITION_STREAM) for seed in seeds]
+        tau = [_stream(seed, _TORQUE_STREAM) for seed in seeds]
+        self.pos_noise = np.stack([g.normal(0.0, r.position_noise, (N, n)) for g in pos]) if r.position_noise else None
+        self.tau_noise = np.stack([g.normal(0.0, r.torque_noise, (N, n)) for g in tau]) if r.torque_noise else None
+        # the quantum at the joint, per joint: a motor-side encoder's counts divided by the gear ratio
+        turns = np.asarray(gear_ratios) if r.encoder_side == "motor" else np.ones(n)
+        self.step = 2 * np.pi / (r.encoder_counts * turns) if r.encoder_counts else None
+        self._count = np.floor if r.encoder_rounding == "floor" else np.round
+        # the velocity filter, exact for its input held over a period: y += a (u - y), a = 1 - exp(-2 pi f_c Ts)
+        self.a_vel = 1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts) if r.velocity_cutoff else 1.0
+        # The actuator lag: over a period with the command u held, the motor's torque m(t) = u + (m_k - u)
+        # exp(-(t - t_k) / T). The plant gets its exact period average, u + (m_k - u) c with
+        # c = (T / Ts)(1 - exp(-Ts / T)), and the state moves on to m_{k+1} = u + (m_k - u) exp(-Ts / T).
+        # (Holding m_{k+1} over the period, as a discrete lag would, runs half a period ahead of the motor.)
+        T = r.actuator_lag
+        self.e_lag = math.exp(-Ts / T) if T else 0.0
+        self.c_lag = -math.expm1(-Ts / T) * (T / Ts) if T else 0.0
+        self.q_meas, self.qd_meas = np.zeros((len(seeds), n)), np.zeros((len(seeds), n))
+        self._q_prev: np.ndarray | None = None
+        self._motor: np.ndarray | None = None
+
+    def measure(self, k: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured ``q, qd`` of sample k, shape (b, n), from the true ones."""
+        qm = self.q_meas
+        qm[:] = q
+        if self.pos_noise is not None:
+            qm += self.pos_noise[:, k]
+        if self.step is not None:
+            np.multiply(self._count(qm / self.step), self.step, out=qm)
+        if self.r.velocity == "true":
+            self.qd_meas[:] = qd
+        elif self._q_prev is None:
+            self.qd_meas[:] = 0.0  # the arm starts at rest
+        else:
+            self.qd_meas += self.a_vel * ((qm - self._q_prev) / self.Ts - self.qd_meas)
+        self._q_prev = qm.copy()
+        return qm, self.qd_meas
+
+    def actuate(self, k: int, tau: np.ndarray) -> np.ndarray:
+        """The motors' torques of sample k (before the torque limits), shape (b, n), from the commands so far,
+        ``tau`` (b, N, n): the delay line passes the command of sample ``max(0, k - delay)``."""
+        u = tau[:, max(0, k - self.r.delay)]
+        if not self.r.actuator_lag:
+            out = u.copy()
+        else:
+            if self._motor is None:
+                self._motor = u.copy()  # the motors start at the first command, as if at rest under it
+            gap = self._motor - u
+            out = u + self.c_lag * gap  # the period average (see __init__)
+            self._motor = u + self.e_lag * gap
+        if self.tau_noise is not None:
+            out += self.tau_noise[:, k]
+        return out
+
+
+# MuJoCo's instability warnings. BADCTRL matters as much as the state ones: MuJoCo 4 silently zeroes a
+# control above 1e10 in magnitude and goes on, so a runaway would otherwise coast on with zero torque.
+BAD_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+def error_reason(max_error: float) -> str:
+    """Why a run whose tracking error passed the limit ended (the tape's ``reason``)."""
+    return f"tracking error above limits.max_error = {max_error:g} rad"
+
+
+def torque_reason(peak: float, max_torque: float) -> str:
+    """Why a run whose command ``peak`` (N m, or non-finite) failed the limit ended."""
+    if not math.isfinite(peak):
+        return "non-finite torque"
+    return f"commanded torque {peak:.3g} N m above limits.max_torque = {max_torque:g} N m"
+
+
+@dataclass
+class Tape:
+    """Time series of one run, sampled at the control instants ``t_k = k Ts``.
+
+    Arrays have ``N`` rows (the number of control periods run; fewer than the
+    scenario's if the run diverged) and ``n`` columns (joints, card order).
+
+    Attributes
+    ----------
+    t : (N,) s
+    q, qd : (N, n) rad, rad/s -- the plant's joint state at t_k (the true state)
+    q_meas, qd_meas : (N, n) rad, rad/s, or None -- what the controller read at t_k (the state through the
+        sensing realism: noise, encoder, velocity filter); None without realism, where it reads the true state
+    q_r, qd_r, qdd_r : (N, n) rad, rad/s, rad/s^2 -- reference at t_k
+    tau : (N, n) N m -- commanded torque, held over [t_k, t_k + Ts)
+    tau_applied : (N, n) N m -- torque after the actuators' ctrlrange
+    tau_motor : (N, n) N m -- the motors' torque before the limits (the command, unless realism delays,
+        lags or perturbs it)
+    tau_dist : (N, n) N m -- disturbance torque at t_k
+    robust : (N,) rad/s^2 -- ||Delta v|| of the RNL PID (0 for the others)
+    disturbance_start : float or None -- s, the first disturbance or payload pickup
+    """
+
+    scenario: str
+    controller: str
+    seed: int
+    control_rate: float
+    joint_names: tuple[str, ...]
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_r: np.ndarray
+    qd_r: np.ndarray
+    qdd_r: np.ndarray
+    tau: np.ndarray
+    tau_applied: np.ndarray
+    tau_motor: np.ndarray
+    tau_dist: np.ndarray
+    robust: np.ndarray
+    diverged: bool
+    diverged_time: float | None
+    reason: str
+    plant_parameters: dict[str, float | list[float]]
+    plant_factors: dict[str, float]
+    disturbance_start: float | None = field(default=None)
+    q_meas: np.ndarray | None = field(default=None)
+    qd_meas: np.ndarray | None = field(default=None)
+
+    @property
+    def e(self) -> np.ndarray:
+        """Tracking error ``q - q_r``, (N, n), rad."""
+        return self.q - self.q_r
+
+    @property
+    def ed(self) -> np.ndarray:
+        """Velocity error ``qd - qd_r``, (N, n), rad/s."""
+        return self.qd - self.qd_r
+
+
+@dataclass
+class Actuation:
+    """Where the joints and motors of a plant model are, and their torque limits (after the realism factor)."""
+
+    q: np.ndarray  # views of qpos and qvel on the joints, (n,)
+    qd: np.ndarray
+    act: list[int]  # actuator ids, card order
+    lo: np.ndarray  # N m at the joint, -inf / inf where unlimited
+    hi: np.ndarray
+    gear: np.ndarray
+
+    @classmethod
+    def of(cls, scenario: Scenario, m: mujoco.MjModel, d: mujoco.MjData) -> Actuation:
+        robot, n = scenario.robot, scenario.robot.n
+        qadr = m.jnt_qposadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in robot.joints]]
+        if not np.array_equal(qadr, np.arange(n)) or m.nv != n:
+            raise ValueError(f"robot {robot.name}: joints must be the model's first {n} dofs, in order")
+        act = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in robot.actuators]
+        scale = scenario.realism.torque_limit_scale
+        lo = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 0], -np.inf) * scale
+        hi = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 1], np.inf) * scale
+        return cls(d.qpos[:n], d.qvel[:n], act, lo, hi, m.actuator_gear[act, 0])
+
+
+def scheduled_events(scenario: Scenario) -> list[tuple[float, int, float]]:
+    """(time, joint, torque) of the step torques and, as joint -1, the payload pickup, in time order."""
+    events = sorted((dist.start, dist.joint, dist.torque) for dist in scenario.disturbances)
+    if scenario.payload is not None:
+        events = sorted([*events, (scenario.payload.time, -1, 0.0)])
+    return events
+
+
+def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, plant: Plant | None = None) -> Tape:
+    """Run one controller on the perturbed plant of ``(scenario, seed)``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    controller : str
+        A key of :data:`nlhinf.control.controllers.CONTROLLERS`.
+    seed : int
+        Seed of the plant's parameter draw.
+    design : Design
+        Controller design for this scenario (:func:`nlhinf.design.checked.make_design`).
+    plant : Plant, optional
+        A plant already built for this scenario and seed (it is reset to home);
+        by default it is built here.
+
+    Returns
+    -------
+    Tape
+    """
+    robot = scenario.robot
+    if plant is None:
+        plant = scenario.plant(seed)
+    m, d = plant.model, plant.data
+    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home))
+    nominal = scenario.nominal_model()
+    ctrl = CONTROLLERS[controller](nominal, design)
+    io = Actuation.of(scenario, m, d)
+    N, n = scenario.timing.steps, robot.n
+    t = np.arange(N) * scenario.timing.period
+    q_r, qd_r, qdd_r = scenario.reference.sample(t)
+    real = None
+    if scenario.realism.active:
+        real = Sensing(scenario.realism, [seed], N, n, scenario.timing.period, robot.gear_ratios)
+    tau = np.zeros((N, n))
+    events = scheduled_events(scenario)
+    tape = Tape(
+        scenario=scenario.name,
+        controller=controller,
+        seed=seed,
+        control_rate=scenario.timing.control_rate,
+        joint_names=robot.joints,
+        t=t,
+        q=np.zeros((N, n)),
+        qd=np.zeros((N, n)),
+        q_r=q_r,
+        qd_r=qd_r,
+        qdd_r=qdd_r,
+        tau=tau,
+        tau_applied=np.zeros((N, n)),
+        tau_motor=tau if real is None else np.zeros((N, n)),  # without realism the motors produce the command
+        tau_dist=np.zeros((N, n)),
+        robust=np.zeros(N),
+        diverged=False,
+        diverged_time=None,
+        reason="",
+        plant_parameters=dict(plant.parameters),
+        plant_factors=dict(plant.factors),
+        disturbance_start=events[0][0] if events else None,
+        q_meas=None if real is None else np.zeros((N, n)),
+        qd_meas=None if real is None else np.zeros((N, n)),
+    )
+    plant.detach_payload()
+    try:
+        k, reason = _loop(scenario, plant, ctrl, io, real, events, tape)
+    finally:
+        plant.detach_payload()
+    if reason:
+        tape.diverged, tape.diverged_time, tape.reason = True, float(k * scenario.timing.period), reason
+    for name in ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau", "tau_applied", "tau_motor", "tau_dist", "robust"):
+        setattr(tape, name, getattr(tape, name)[:k])
+    if real is not None:
+        tape.q_meas, tape.qd_meas = tape.q_meas[:k], tape.qd_meas[:k]
+    return tape
+
+
+def _loop(
+    scenario: Scenario,
+    plant: Plant,
+    ctrl,
+    io: Actuation,
+    real: Sensing | None,
+    events: list[tuple[float, int, float]],
+    tape: Tape,
+) -> tuple[int, str]:
+    """Run the sampled loop into ``tape``'s arrays; returns (samples run, why it diverged or "").
+
+    The per-period path: read the state, check it, compute, clip, hold for the
+    substeps (applying the events due), check MuJoCo's warnings. Everything it
+    touches is preallocated and bound to locals here.
+    """
+    d = plant.data
+    N, n = len(tape.t), len(tape.joint_names)
+    sub = scenario.timing.physics_substeps
+    q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
+    tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
+    q_meas, qd_meas = tape.q_meas, tape.qd_meas
+    q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
+    next_event = 0
+    dist_now = np.zeros(n)
+    max_error, max_torque = scenario.limits.max_error, scenario.limits.max_torque
+    history = tau[None]  # the commands so far, as the realism's rows see them
+    warnings = tuple(d.warning[w] for w in BAD_WARNINGS)
+    err = np.zeros(n)
+    reason = ""
+    k = 0
+    # MuJoCo's warnings would go to stderr; they become the tape's reason instead.
+    messages: list[str] = []
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(messages.append)
+    try:
+        for k in range(N):
+            q[k] = q_view
+            qd[k] = qd_view
+            reason = _state_reason(q[k], qd[k], q_r[k], err, max_error)
+            if reason:
+                break
+            if real is None:
+                u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
+            else:
+                q_m, qd_m = real.measure(k, q[k], qd[k])
+                q_meas[k], qd_meas[k] = q_m[0], qd_m[0]
+                u = ctrl.compute(q_m[0], qd_m[0], q_r[k], qd_r[k], qdd_r[k])
+            peak = float(np.abs(u).max())
+            if not peak <= max_torque:  # also true for NaN
+                reason = torque_reason(peak, max_torque)
+                break
+            tau[k] = u
+            if real is not None:
+                tau_motor[k] = real.actuate(k, history)[0]
+            np.clip(tau_motor[k], lo, hi, out=tau_app[k])
+            robust[k] = ctrl.robust_norm
+            d.ctrl[act] = tau_app[k] / gear
+            next_event = _hold(plant, scenario.payload, events, next_event, dist_now, tau_dist[k], sub)
+            if any(w.number for w in warnings):
+                reason = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+                # a bad control is this sample's command; a bad state is the end of its period
+                k += 0 if warnings[-1].number else 1
+                break
+        else:
+            k = N
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
+    return k, reason
+
+
+def _state_reason(q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, err: np.ndarray, max_error: float) -> str:
+    """Why the measured state ends the run ("" if it does not): non-finite, or a tracking error above the limit."""
+    if not math.isfinite(q.sum() + qd.sum()):
+        return "non-finite state"
+    np.subtract(q, q_r, out=err)
+    if np.abs(err, out=err).max() > max_error:
+        return error_reason(max_error)
+    return ""
+
+
+def _hold(plant: Plant, payload, events: list, next_event: int, dist_now: np.ndarray, dist_row, sub: int) -> int:
+    """Step the plant ``sub`` times under the held control, applying the events (time, joint, torque) due
+    before each step (joint -1: the payload pickup); the disturbance at the period's start goes to
+    ``dist_row``. Returns the index of the next event."""
+    m, d = plant.model, plant.data
+    h = m.opt.timestep
+    for s in range(sub):
+        while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
+            _, j, torque = events[next_event]
+            if j < 0:
+                plant.attach_payload(payload)
+            else:
+                dist_now[j] += torque
+                d.qfrc_applied[j] = dist_now[j]
+            next_event += 1
+        if s == 0:
+            dist_row[:] = dist_now
+        mujoco.mj_step(m, d)
+    return next_event

@@ -1,0 +1,71 @@
+"""Where the shipped data lives: the robot models, the scenarios and the paper's claims.
+
+The project keeps them in top-level folders (``mjcf/``, ``benchmarks/scenarios/``,
+``benchmarks/claims/``); the wheel maps those folders into the package
+(``nlhinf/_mjcf``, ``nlhinf/_scenarios``, ``nlhinf/_claims``, see
+``pyproject.toml``), so an installed package finds its data beside its code
+and a source checkout (or an editable install) finds it in the folders.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import cache
+from pathlib import Path
+
+__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "toml_file"]
+
+#: The package folder (this module sits in its ``model/`` layer).
+_HERE = Path(__file__).resolve().parent.parent
+
+
+def _folder(installed: str, *source: str) -> Path:
+    inside = _HERE / installed
+    return inside if inside.is_dir() else _HERE.parent.joinpath(*source)
+
+
+def toml_file(name: str | Path, folder: Path) -> tuple[Path, bool]:
+    """The file a name stands for, and whether the name was a path.
+
+    A name ending in ``.toml`` or holding a ``/`` is a path; any other name is
+    ``folder/NAME.toml`` (a shipped robot card or scenario). The file may not exist.
+    """
+    text = str(name)
+    if text.endswith(".toml") or "/" in text:
+        return Path(text), True
+    return folder / f"{text}.toml", False
+
+
+#: Robot models (``NAME.xml``) and their cards (``NAME.toml``).
+MJCF_DIR = _folder("_mjcf", "mjcf")
+#: Shipped scenarios, addressed by file stem.
+SCENARIO_DIR = _folder("_scenarios", "benchmarks", "scenarios")
+#: The paper's claims that the report's verdict table tests.
+CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
+
+
+#: Modules that cannot change a run's numbers or recording: a change to them keeps the journal and the design
+#: cache valid (the analysis, the report, the command line, the viewer, the tools; the scenario parser's
+#: output is covered by the scenario's own content hash).
+_NOT_IN_RUNS = {
+    "__init__", "__main__", "cli", "compare", "converge", "executor", "plots", "regression", "report",
+    "scenario_files", "speed", "viewer", "docs", "_version",
+}  # fmt: skip
+
+
+@cache
+def code_version() -> str:
+    """Content hash of the source a run depends on and of the versions of MuJoCo, NumPy and SciPy (whose
+    solvers and integrators give the numbers): runs of other code are not reused.
+
+    A plugin's source is not here but in its runs' code key (:func:`~nlhinf.control.controllers.source_digest`).
+    """
+    import mujoco
+    import numpy
+    import scipy
+
+    h = hashlib.sha256(f"mujoco {mujoco.__version__} numpy {numpy.__version__} scipy {scipy.__version__}".encode())
+    for path in sorted(p for p in _HERE.rglob("*.py") if p.stem not in _NOT_IN_RUNS):
+        h.update(path.relative_to(_HERE).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
