@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: test test-all bench baseline lint mutation wheel-check clean
+.PHONY: test test-all bench baseline lint mutation wheel-check docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -49,6 +49,12 @@ wheel-check: $(STAMP)
 		--save $(CURDIR)/build/wheel-view.rrd
 	test -s build/wheel-view.rrd
 	@echo "wheel-check: the installed wheel runs from / (run and bench; view with [viewer])"
+
+# The pages of docs/ (MkDocs, Material theme, API reference from the docstrings) into build/site/,
+# warnings as errors. Their tables are generated: `python -m nlhinf docs results` after `make bench`.
+docs: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	$(BIN)/python -m mkdocs build --strict --site-dir build/site
 
 # Plausible one-line bugs applied to a copy of the tree; each must make a test fail.
 mutation: $(STAMP)

@@ -1,4 +1,5 @@
-"""The README's claims name the tests that back them: every test it names exists (a renamed test breaks this)."""
+"""The README's and docs/'s claims name the tests that back them: every test they name exists (a renamed test
+breaks this); the README's verdict block is what the committed bench data gives."""
 
 import ast
 import json
@@ -17,13 +18,13 @@ def _test_names() -> set[str]:
     return names
 
 
-def test_every_test_the_readme_names_exists():
-    text = (ROOT / "README.md").read_text()
+def test_every_test_the_readme_and_docs_name_exists():
+    text = "\n".join(p.read_text() for p in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))])
     named = set(re.findall(r"`(test_[a-z0-9_]+)`", text))
     # a name given as a prefix ("…_when_the_design_check_refuses") is matched by its end
     tails = set(re.findall(r"`…(_[a-z0-9_]+)`", text))
     have = _test_names()
-    assert named, "the README names no test"
+    assert named, "the README and docs/ name no test"
     assert not named - have, sorted(named - have)
     assert all(any(t.endswith(tail) for t in have) for tail in tails), tails
 
@@ -44,18 +45,18 @@ def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monk
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    from .test_report import EVEN, _hand_sweep
+    from .test_docs import _results_folder
 
-    results = tmp_path / "results"
-    results.mkdir()
-    docs.write_verdicts(_hand_sweep(EVEN), None, results)
+    results = _results_folder(tmp_path)
     readme = tmp_path / "README.md"
     readme.write_text(f"# title\n\n{docs.BEGIN}\nstale table\n{docs.END}\n\nthe rest\n")
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
-    assert main(["docs", str(results), "--readme", str(readme)]) == 2  # no baseline.json: not a source checkout
+    monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
+    argv = ["docs", str(results), "--readme", str(readme), "--docs", str(tmp_path / "no-pages")]
+    assert main(argv) == 2  # no baseline.json: not a source checkout
     assert "is not one" in capsys.readouterr().err
     (tmp_path / "baseline.json").write_text("{}")
-    assert main(["docs", str(results), "--readme", str(readme)]) == 0
+    assert main(argv) == 0
     text = readme.read_text()
     assert text.startswith("# title\n\n") and text.endswith("\n\nthe rest\n") and "stale table" not in text
     assert docs.readme_block(tmp_path / "verdicts.json") in text

@@ -688,25 +688,16 @@ def _read_folder_runs(paths: list[Path]) -> list:
 
 
 def _docs(args: argparse.Namespace) -> int:
-    """Copy a bench's verdicts.json to benchmarks/ and regenerate the README's verdict block from it."""
-    from .docs import VERDICTS, update_readme
+    """Copy a bench's data to benchmarks/ and regenerate the README's and docs/'s generated blocks from it."""
+    from .docs import RESULTS, VERDICTS, regenerate
 
     if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
         raise ResultsFolderError(f"docs updates a source checkout's benchmarks/ folder; {VERDICTS.parent} is not one")
-    src = Path(args.results) / "verdicts.json"
-    if not src.is_file():
-        raise ResultsFolderError(f"{src} not found: run make bench (or bench) into {args.results} first")
-    text = src.read_text()
     try:
-        json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ResultsFolderError(f"{src} is not valid JSON: {exc}") from None
-    atomic_write_text(VERDICTS, text)
-    try:
-        changed = update_readme(args.readme, VERDICTS)
+        changed = regenerate(args.results, args.readme, args.docs)
     except (OSError, ValueError) as exc:
         raise ResultsFolderError(str(exc)) from None
-    print(f"wrote {VERDICTS}; {args.readme} {'updated' if changed else 'already current'}")
+    print(f"wrote {VERDICTS} and {RESULTS}; updated: {', '.join(map(str, changed)) or 'nothing (already current)'}")
     return 0
 
 
@@ -892,9 +883,10 @@ def _add_baseline(sub) -> None:
 
 def _add_docs(sub) -> None:
     """The ``docs`` command's arguments."""
-    docs = sub.add_parser("docs", help="regenerate the README's verdict table from a bench's results folder")
-    docs.add_argument("results", help="the bench's --out (it holds verdicts.json)")
+    docs = sub.add_parser("docs", help="regenerate the README's and docs/'s tables from a bench's results folder")
+    docs.add_argument("results", help="the bench's --out (it holds verdicts.json and summary.json)")
     docs.add_argument("--readme", default="README.md")
+    docs.add_argument("--docs", default="docs", help="the folder of markdown pages whose generated blocks to rewrite")
     docs.set_defaults(func=_docs)
 
 
