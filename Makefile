@@ -54,7 +54,7 @@ wheel-check: $(STAMP)
 # warnings as errors. Their tables are generated: `python -m nlhinf docs results` after `make bench`.
 docs: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[docs]'
-	$(BIN)/python -m mkdocs build --strict --site-dir build/site
+	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --site-dir build/site
 
 # Plausible one-line bugs applied to a copy of the tree; each must make a test fail.
 mutation: $(STAMP)

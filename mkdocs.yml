@@ -43,3 +43,11 @@ nav:
   - Deviations from the paper: deviations.md
   - Architecture: architecture.md
   - API reference: api.md
+validation:
+  nav:
+    omitted_files: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn

@@ -1,31 +1,19 @@
 """The statistics of a verdict: a distribution-free interval for the median, an equivalence rule and its power.
 
-A claim of the paper is a figure (a peak-error ratio such as 0.35); this
-suite measures a population of randomised plants, one paired ratio per seed.
-A verdict on the claim is drawn in three steps, each fixed before the data:
+A claim of the paper is a figure (a peak-error ratio); this suite measures a
+population of randomised plants, one paired ratio per seed. A verdict is
+drawn in three steps, each fixed before the data:
 
-1. **The interval.** The median's confidence interval from order statistics
-   (:func:`median_interval`): with ``B ~ Binomial(n, 1/2)`` the number of
-   seeds below the true median, ``[x_(k), x_(n-k+1)]`` covers it with
-   probability ``1 - 2 P(B <= k-1)`` for any continuous distribution. ``k`` is
-   the largest rank whose coverage reaches the level; where ``n`` is too small
-   for that (``n <= 5`` at 95 %), the interval is the sample's range and its
-   achieved coverage ``1 - 2^(1-n)`` is reported instead of the nominal one.
-   Order statistics commute with the logarithm, so the interval of the ratios
-   is the exponential of the interval of the log-ratios.
+1. **The interval** (:func:`median_interval`): the median's confidence
+   interval from order statistics, exact for any continuous distribution.
 2. **The rule** (:func:`equivalence_verdict`): *reproduced* when the whole
-   interval lies within ``paper +- margin``; *larger* / *smaller improvement*
-   when it lies wholly below / above that band (*not reproduced* when it
-   reaches a ratio of one: no improvement at all); *inconclusive* otherwise;
-   *too few seeds* below the claim's minimum.
+   interval lies within ``paper +- margin``; *larger* / *smaller improvement*,
+   *not reproduced*, *inconclusive* or *too few seeds* otherwise.
 3. **Its operating characteristic** (:func:`reproduce_probability`): the
-   probability that the rule says *reproduced* when the true median ratio is
-   ``m``, for ``n`` seeds whose log-ratios are normal with the observed spread
-   ``sigma``. It is exact, not simulated: with ``a, b`` the band's ends,
-   ``x_(k) >= a`` and ``x_(n-k+1) <= b`` hold together exactly when at most
-   ``k-1`` seeds fall below ``a`` and at most ``k-1`` above ``b``, a trinomial
-   probability. Its value at ``m = paper`` is the rule's **power**, its larger
-   value at ``m = paper +- margin`` the **false-pass rate**.
+   exact probability that the rule says *reproduced* at a given true median,
+   seeds and spread: the rule's **power** and **false-pass rate**.
+
+The derivations: ``docs/index.md`` (how a verdict is drawn).
 """
 
 from __future__ import annotations

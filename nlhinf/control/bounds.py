@@ -7,26 +7,12 @@ The robust term of the RNL PID needs (Section 5.1, hypotheses 1-3, eq. (23))
 * ``M_bar  >= sup ||M(q)^-1||``;
 * ``phi(x, t) >= ||Delta N(q, qd)||`` with ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g``.
 
-Here M is the plant's inertia (any parameter vector in the box), Mhat the
-nominal one, norms are Euclidean / spectral. ``Delta N = Delta C qd + Delta F +
-Delta G``; the velocity-product part is a quadratic form, so
-``||Delta C(q, qd) qd|| <= gamma_v ||qd||^2`` with ``gamma_v`` the largest
-``||Delta c(q, u)||`` over unit u. The paper writes ``gamma_v ||ed||^2``; that is
-not a bound while the reference moves (at ``ed = 0`` the arm still moves at
-``qd_r`` and ``Delta C qd_r`` is not zero), so we bound with the measured ``qd``,
-which the controller has. ``gamma_d`` bounds viscous-friction mismatch and
-``gamma_g`` also absorbs Coulomb friction the controller does not model.
-
-The box is the scenario's ``uncertainty.bound_parameters`` (the uncertainty
-the RNL PID is designed for, which may be narrower than the plant's
-``uncertainty.parameters``), each within ``1 +- fraction``. The suprema are
-estimated numerically: configurations along the scenario's reference, every
-vertex of the box when there are few parameters (otherwise random vertices,
-seeded), and directions u on the unit sphere. G and c are affine in masses and
-inertias, so the norms of their errors are convex there and their sup over
-such a box is at a vertex; alpha and M_bar involve M^-1, and with lengths or
-centres of mass in the box nothing is affine: there the sampled value is a
-lower estimate of the sup.
+M is the plant's inertia anywhere in the box ``uncertainty.bound_parameters``
+(each within ``1 +- fraction``), Mhat the nominal one; norms are Euclidean /
+spectral. The suprema are estimated numerically over configurations along the
+reference, vertices of the box and unit directions of qd: exact where the
+errors are affine in the parameters, a lower estimate elsewhere. Why phi is
+on ``||qd||`` and how the suprema are sampled: ``docs/design.md``.
 """
 
 from __future__ import annotations

@@ -11,9 +11,8 @@ diverges that did not before.
 The runs are deterministic, so on the machine that wrote the baseline the
 ratios agree to the last bit; the tolerance (:data:`TOLERANCE`, relative)
 only absorbs floating-point differences between machines and libraries. It is
-far below what a broken controller changes: dropping the NL PID's integral
-term moves NL PID / NL PD from about 0.5 to 1, flipping the sign of the RNL
-PID's Delta v multiplies RNL PID / NL PID several times (tests).
+far below what a broken controller changes: the tests drop the NL PID's
+integral term and flip the sign of the RNL PID's Delta v, and both are caught.
 """
 
 from __future__ import annotations

@@ -4,26 +4,16 @@ The manipulator equation of the paper is
 
     M(q) qdd + C(q, qd) qd + F(qd) + G(q) = tau + tau_d          (6)
 
-with C in the Christoffel form ``C = 1/2 Mdot + calN`` of eqs. (7)-(9), for
-which ``Mdot - 2 C`` is skew-symmetric. MuJoCo gives M (``mj_fullM``; it
-includes the joint ``armature``, i.e. reflected rotor inertia) and the bias
-force ``c(q, v) + G(q)`` (``mj_rne`` with ``flg_acc = 0``), but not the matrix C.
+with C in the Christoffel form of eqs. (7)-(9), for which ``Mdot - 2 C`` is
+skew-symmetric. MuJoCo gives M (``mj_fullM``, with the joints' armature) and
+the bias force ``c(q, v) + G(q)`` (``mj_rne``), but not the matrix C, which is
+obtained exactly by polarising the bias force,
+``C(q, qd) w = 1/4 [c(q, qd + w) - c(q, qd - w)]`` (the derivation:
+``docs/deviations.md``).
 
-C comes from polarising the bias force. The velocity-product term
-``c(q, v) = sum_jk Gamma_ijk v_j v_k`` is a quadratic form in v whose symmetric
-coefficients Gamma_ijk (Christoffel symbols of the first kind, symmetric in
-j, k) are unique, and the Christoffel C is ``C_ij = sum_k Gamma_ijk qd_k``.
-Hence, exactly up to rounding,
-
-    C(q, qd) w = b(qd, w) = 1/4 [c(q, qd + w) - c(q, qd - w)],
-
-and gravity cancels in the difference. Column j of C is ``b(qd, e_j)``. This
-works for any chain of hinges, needs no derivative of M and no finite
-differences, and costs two RNE passes per product.
-
-:class:`NominalModel` is the controller's model. It is compiled from the
-nominal MJCF and owns its own ``MjData``; the simulated plant is a different
-object (:class:`nlhinf.model.plant.Plant`).
+:class:`NominalModel` is the controller's model, compiled from the nominal
+MJCF with its own ``MjData``; the simulated plant is a different object
+(:class:`nlhinf.model.plant.Plant`).
 """
 
 from __future__ import annotations
