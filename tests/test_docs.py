@@ -133,3 +133,29 @@ def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_e
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 2
     err = capsys.readouterr().err
     assert "summary.json not found" in err and err.count("\n") == 1
+
+
+def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_nothing(tmp_path, monkeypatch, capsys):
+    import nlhinf.io.docs as docs
+    from nlhinf.io.cli import main
+
+    results = _results_folder(tmp_path)
+    monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
+    monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
+    (tmp_path / "baseline.json").write_text("{}")
+    readme = tmp_path / "README.md"
+    readme.write_text(f"{docs.BEGIN}\n{docs.END}\n")
+    pages = tmp_path / "docs"
+    pages.mkdir()
+    assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
+    committed = (tmp_path / "results.json").read_text()
+    page = pages / "a.md"
+    page.write_text("<!-- generated: summary; x -->\n| hand | 0.1 |\n<!-- end of generated: summary -->\n")
+    (results / "summary.json").unlink()  # --committed reads nothing of the results folder
+    assert main(["docs", "--committed", "--readme", str(readme), "--docs", str(pages)]) == 0
+    assert "| hand |" not in page.read_text() and "| `two_link` | 2 |" in page.read_text()
+    assert (tmp_path / "results.json").read_text() == committed
+    capsys.readouterr()
+    for argv in (["docs"], ["docs", str(results), "--committed"]):
+        assert main([*argv, "--readme", str(readme), "--docs", str(pages)]) == 2
+        assert capsys.readouterr().err.count("\n") == 1

@@ -693,11 +693,14 @@ def _docs(args: argparse.Namespace) -> int:
 
     if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
         raise ResultsFolderError(f"docs updates a source checkout's benchmarks/ folder; {VERDICTS.parent} is not one")
+    if (args.results is None) == (not args.committed):
+        raise ResultsFolderError("docs takes a bench's results folder or --committed (not both)")
     try:
         changed = regenerate(args.results, args.readme, args.docs)
     except (OSError, ValueError) as exc:
         raise ResultsFolderError(str(exc)) from None
-    print(f"wrote {VERDICTS} and {RESULTS}; updated: {', '.join(map(str, changed)) or 'nothing (already current)'}")
+    wrote = "" if args.committed else f"wrote {VERDICTS} and {RESULTS}; "
+    print(f"{wrote}updated: {', '.join(map(str, changed)) or 'nothing (already current)'}")
     return 0
 
 
@@ -884,7 +887,10 @@ def _add_baseline(sub) -> None:
 def _add_docs(sub) -> None:
     """The ``docs`` command's arguments."""
     docs = sub.add_parser("docs", help="regenerate the README's and docs/'s tables from a bench's results folder")
-    docs.add_argument("results", help="the bench's --out (it holds verdicts.json and summary.json)")
+    docs.add_argument("results", nargs="?", help="the bench's --out (it holds verdicts.json and summary.json)")
+    docs.add_argument(
+        "--committed", action="store_true", help="copy nothing: rewrite the blocks from benchmarks/*.json as committed"
+    )
     docs.add_argument("--readme", default="README.md")
     docs.add_argument("--docs", default="docs", help="the folder of markdown pages whose generated blocks to rewrite")
     docs.set_defaults(func=_docs)

@@ -398,11 +398,13 @@ def _results_text(data: dict) -> str:
     return json.dumps(head, indent=1, allow_nan=False)[:-2] + ',\n "runs": [\n' + runs + "\n ]\n}\n"
 
 
-def regenerate(results: str | Path, readme: str | Path, docs: str | Path) -> list[Path]:
+def regenerate(results: str | Path | None, readme: str | Path, docs: str | Path) -> list[Path]:
     """``python -m nlhinf docs RESULTS``: copy the bench's data into ``benchmarks/`` and rewrite every block.
 
     Writes :data:`VERDICTS` (a copy of ``RESULTS/verdicts.json``) and :data:`RESULTS` (:func:`results_data`),
     then the README's verdict block and every generated block of ``docs/*.md``; returns the files that changed.
+    With ``results=None`` (``docs --committed``) it copies nothing and rewrites the blocks from the committed
+    files, as after a change of the code that formats them.
 
     Raises
     ------
@@ -411,7 +413,17 @@ def regenerate(results: str | Path, readme: str | Path, docs: str | Path) -> lis
     ValueError
         If one of them is not valid JSON, or a markdown file's markers are not well formed.
     """
-    results = Path(results)
+    if results is not None:
+        _copy_bench_data(Path(results))
+    bench = Bench(json.loads(RESULTS.read_text()))  # the blocks read what the tests will read
+    changed = [Path(readme)] if update_readme(readme, VERDICTS) else []
+    for page in sorted(Path(docs).glob("*.md")):
+        if update_blocks(page, bench):
+            changed.append(page)
+    return changed
+
+
+def _copy_bench_data(results: Path) -> None:
     for name in ("verdicts.json", "summary.json"):
         if not (results / name).is_file():
             raise FileNotFoundError(f"{results / name} not found: run make bench (or bench) into {results} first")
@@ -423,9 +435,3 @@ def regenerate(results: str | Path, readme: str | Path, docs: str | Path) -> lis
         raise ValueError(f"{results} does not hold a bench's outputs: {exc!r}") from None
     atomic_write_text(VERDICTS, text)
     atomic_write_text(RESULTS, _results_text(data))
-    bench = Bench(json.loads(RESULTS.read_text()))  # the blocks read what the tests will read
-    changed = [Path(readme)] if update_readme(readme, VERDICTS) else []
-    for page in sorted(Path(docs).glob("*.md")):
-        if update_blocks(page, bench):
-            changed.append(page)
-    return changed
