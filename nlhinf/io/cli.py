@@ -694,7 +694,7 @@ def _docs(args: argparse.Namespace) -> int:
     if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
         raise ResultsFolderError(f"docs updates a source checkout's benchmarks/ folder; {VERDICTS.parent} is not one")
     if (args.results is None) == (not args.committed):
-        raise ResultsFolderError("docs takes a bench's results folder or --committed (not both)")
+        raise ResultsFolderError("docs takes either a bench's results folder or --committed")
     try:
         changed = regenerate(args.results, args.readme, args.docs)
     except (OSError, ValueError) as exc:
