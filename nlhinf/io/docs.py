@@ -43,6 +43,7 @@ __all__ = [
     "RESULTS",
     "block",
     "blocks_in",
+    "escape_pipes",
     "readme_block",
     "regenerate",
     "results_data",
@@ -125,9 +126,22 @@ def verdicts_from_data(data: dict) -> str:
     return verdict_table(_sweep(data["sweep"], False), nominal=_sweep(data["nominal"], True))
 
 
+def escape_pipes(table: str) -> str:
+    """``table`` with every ``|`` inside a cell (``||qd||``) escaped, so that markdown does not split the cell.
+
+    Cells are told apart as the report writes them: joined by ``" | "``, each row between ``"| "`` and ``" |"``.
+    """
+    rows = []
+    for line in table.splitlines():
+        if line.startswith("| ") and line.endswith(" |"):
+            line = "| " + " | ".join(c.replace("|", "\\|") for c in line[2:-2].split(" | ")) + " |"
+        rows.append(line)
+    return "\n".join(rows)
+
+
 def readme_block(path: str | Path = VERDICTS) -> str:
     """The README's generated block: the markers around the table recomputed from ``path``."""
-    table = verdicts_from_data(json.loads(Path(path).read_text()))
+    table = escape_pipes(verdicts_from_data(json.loads(Path(path).read_text())))
     return f"{BEGIN}\n\n{table}\n\n{END}"
 
 
@@ -360,7 +374,7 @@ def block(key: str, data: dict | Bench) -> str:
     """The generated block ``key`` (``"KIND ARG"``), markers included, computed from ``data``
     (:func:`results_data`, or a :class:`Bench` of it)."""
     kind, _, arg = key.partition(" ")
-    body = BLOCKS[kind](data if isinstance(data, Bench) else Bench(data), arg)
+    body = escape_pipes(BLOCKS[kind](data if isinstance(data, Bench) else Bench(data), arg))
     return (
         f"<!-- generated: {key}; by `python -m nlhinf docs results` from {_source(kind)} -->\n\n"
         f"{body}\n\n<!-- end of generated: {key} -->"
