@@ -4,18 +4,14 @@
 :func:`log_recordings` logs one or more runs of the same (scenario, seed) to
 a Rerun recording stream with a blueprint that puts the comparison first:
 
-* ``/world/CONTROLLER/BODY`` -- the plant's bodies, with the MJCF's visual
-  geoms as Rerun primitives and per-sample poses from MuJoCo's forward
-  kinematics of the recorded joint positions; ``/world/reference/BODY`` the
-  reference pose as a translucent ghost (display rate :data:`POSE_RATE`);
-* ``/error/JOINT/CONTROLLER`` -- tracking error, every recorded sample, one
-  fixed colour per controller (:data:`nlhinf.analysis.plots.COLOURS`);
-* ``/position/JOINT/{reference, CONTROLLER}`` -- reference and measured position;
-* ``/torque/JOINT/{CONTROLLER, limit+, limit-}`` -- commanded torque and limits;
-* ``/events`` -- disturbance steps and the payload pickup on the timeline;
-* ``/metadata`` -- the run description as a markdown document.
-
-Time is the simulation time on the timeline ``sim_time``.
+* ``/world/CONTROLLER/BODY`` and ``/world/reference/BODY`` -- the plant's bodies
+  from the MJCF's visual geoms, posed by MuJoCo's forward kinematics of the
+  recorded (or reference) joint positions at :data:`POSE_RATE`;
+* ``/error/JOINT/CONTROLLER``, ``/position/JOINT/...``, ``/torque/JOINT/...`` --
+  per-joint series, one fixed colour per controller
+  (:data:`nlhinf.analysis.plots.COLOURS`), torques with their limits;
+* ``/events`` (disturbances, the payload pickup) and ``/metadata`` (the run
+  description), all on the timeline ``sim_time`` (simulation time).
 """
 
 from __future__ import annotations

@@ -1,22 +1,19 @@
 """Run jobs in worker processes that can be stopped at once and never outlive the sweep.
 
 :class:`LocalPool` keeps ``workers`` processes, hands each one job at a time,
-and returns results as they arrive. Compared with
-:class:`concurrent.futures.ProcessPoolExecutor` it has the three properties a
-long benchmark needs:
+and returns results as they arrive. Unlike
+:class:`concurrent.futures.ProcessPoolExecutor`:
 
 * **nothing is queued inside a worker**, so stopping cancels every job not
-  yet started, exactly (a pool with a call queue keeps running jobs it had
-  already sent, which is what Ctrl-C met in the first wave);
-* **stopping is immediate**: the workers are killed, the jobs they were
+  yet started, exactly;
+* **stopping is immediate**: the workers are killed and the jobs they were
   running are abandoned (their recordings are temporary files that the next
   sweep in the folder removes), and the caller learns which ones;
 * **a worker that dies loses only its own job**: the pool reports it and
   starts a fresh worker.
 
-Workers ignore SIGINT (the terminal sends Ctrl-C to the whole process group;
-the parent decides) and, on Linux, ask the kernel to kill them when their
-parent dies (``PR_SET_PDEATHSIG``), so no worker outlives a killed sweep.
+Workers ignore SIGINT (the parent decides) and, on Linux, ask the kernel to
+kill them when their parent dies (``PR_SET_PDEATHSIG``).
 """
 
 from __future__ import annotations
