@@ -8,28 +8,58 @@ module only reads results (:func:`from_sweep`); running them is
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS
+from ..control.controllers import CONTROLLERS, capable
 from ..design.stability import Prediction
+from ..model.data import CLAIMS_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult
 from .statistics import median_interval, order_statistic_rank
 
-__all__ = ["RATIOS", "Comparison", "format_report", "from_sweep", "interval_note", "median_ci"]
+__all__ = [
+    "RATIOS",
+    "Comparison",
+    "format_report",
+    "from_sweep",
+    "interval_note",
+    "median_ci",
+    "paper_figures",
+    "ratio_pairs",
+]
 
-#: Paired peak-error ratios reported, as (numerator, denominator).
-RATIOS = (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
 
-#: The paper's figures for the ratios where it gives them, by robot: Section 6 (2-link simulation,
-#: -65 % then a further -60 %) and Section 7 (RM-10 real robot, joint 1: -15 %, then a further -8 %).
-PAPER_RATIOS = {
-    "two_link": {("nlpid", "nlpd"): "~0.35", ("rnlpid", "nlpid"): "~0.40"},
-    "rm10": {("nlpid", "pid"): "~0.85 (joint 1)", ("rnlpid", "nlpid"): "~0.92 (joint 1)"},
-}
+def ratio_pairs() -> tuple[tuple[str, str], ...]:
+    """The paired peak-error ratios reported, as (numerator, denominator), from the registry's capabilities.
+
+    First each controller over the one it :attr:`~nlhinf.control.controllers.Controller.extends`, then
+    each such controller over the paper's :attr:`~nlhinf.control.controllers.Controller.baseline`, in
+    registry order: for the built-ins NL PID / NL PD, RNL PID / NL PID, NL PID / linear PID, RNL PID /
+    linear PID. A plugin joins them by declaring ``extends``.
+    """
+    steps = [(c, cls.extends) for c, cls in CONTROLLERS.items() if cls.extends in CONTROLLERS]
+    return tuple(dict.fromkeys(steps + [(c, b) for c, _ in steps for b in capable("baseline") if c != b]))
+
+
+#: :func:`ratio_pairs` of the built-ins (taken at import, before any plugin registers): the fixed set of
+#: ratios that the regression baselines (:mod:`nlhinf.io.regression`) store.
+RATIOS = ratio_pairs()
+
+
+def paper_figures(path: str | Path | None = None) -> dict[str, dict[tuple[str, str], str]]:
+    """The paper's figures for the ratios where it gives them, by robot: the ``[[figure]]`` tables of the
+    claims file (default ``benchmarks/claims/paper.toml``), as robot -> (num, den) -> text."""
+    with Path(CLAIMS_DIR / "paper.toml" if path is None else path).open("rb") as f:
+        rows = tomllib.load(f).get("figure", [])
+    figures: dict[str, dict[tuple[str, str], str]] = {}
+    for row in rows:
+        figures.setdefault(row["robot"], {})[(row["num"], row["den"])] = row["text"]
+    return figures
 
 
 @dataclass(frozen=True)
@@ -148,8 +178,9 @@ def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | N
     return f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |"
 
 
-def format_report(result: Comparison, *, ci: bool = False) -> str:
-    """Markdown tables: medians [IQR] per controller and joint, then the paired ratios."""
+def format_report(result: Comparison, *, ci: bool = False, figures: dict | None = None) -> str:
+    """Markdown tables: medians [IQR] per controller and joint, then the paired ratios (:func:`ratio_pairs`),
+    beside the paper's figure for the scenario's robot where ``figures`` (default :func:`paper_figures`) has one."""
     sc = result.scenario
     joints = sc.robot.joints
     ran = {c for c, _ in result.runs}
@@ -183,7 +214,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
         lines += [f"{CONTROLLERS[c].label} failed in {k} of {n} runs: {first}", ""]
     if skipped:
         lines += [f"Not run in this sweep: {', '.join(skipped)}.", ""]
-    paper = PAPER_RATIOS.get(sc.robot.name, {})
+    paper = (paper_figures() if figures is None else figures).get(sc.robot.name, {})
     lines.append(
         "Paired peak-error ratios, seed by seed: median "
         + ("(distribution-free 95 % interval of the median, from order statistics)" if ci else "[interquartile range]")
@@ -192,7 +223,7 @@ def format_report(result: Comparison, *, ci: bool = False) -> str:
     lines.append("")
     lines.append("| ratio | " + " | ".join(joints) + " | all joints | paper |")
     lines.append("|---" * (len(joints) + 3) + "|")
-    for num, den in RATIOS:
+    for num, den in ratio_pairs():
         if num not in ran or den not in ran:
             continue
         r = result.ratio(num, den)

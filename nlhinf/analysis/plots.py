@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +21,27 @@ from ..control.controllers import CONTROLLERS
 
 __all__ = ["COLOURS", "error_traces", "ratio_boxplots", "sensitivity_bars"]
 
-#: Fixed colour per controller, shared with the Rerun view.
-COLOURS = {"pid": "#7f7f7f", "nlpd": "#d62728", "nlpid": "#1f77b4", "rnlpid": "#2ca02c"}
+
+class _Colours(Mapping):
+    """Controller name -> the colour its class declares (:attr:`nlhinf.control.controllers.Controller.colour`),
+    read from the registry at each look-up, so a plugin registered later has its own; a controller that
+    declares none (or is not registered in this process) is absent, and the caller's default applies."""
+
+    def __getitem__(self, name: str) -> str:
+        colour = getattr(CONTROLLERS.get(name), "colour", None)
+        if colour is None:
+            raise KeyError(name)
+        return colour
+
+    def __iter__(self) -> Iterator[str]:
+        return iter([c for c, cls in CONTROLLERS.items() if cls.colour is not None])
+
+    def __len__(self) -> int:
+        return len(list(iter(self)))
+
+
+#: Fixed colour per controller, shared with the Rerun view: a read-only view of the registry's colours.
+COLOURS: Mapping[str, str] = _Colours()
 
 
 def save_figure(fig: Figure, path: str | os.PathLike) -> Path:

@@ -23,11 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS
+from ..control.controllers import CONTROLLERS, capable
 from ..model.data import CLAIMS_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
-from .compare import RATIOS, Comparison, format_report, from_sweep, interval_note, median_ci
+from .compare import Comparison, format_report, from_sweep, interval_note, median_ci, ratio_pairs
 from .statistics import equivalence_verdict, false_pass_rate, log_spread, median_interval, power
 
 __all__ = [
@@ -304,8 +304,9 @@ def verdict_table(
     return "\n".join(lines)
 
 
-def _predicted(sweep: Sweep, scenario: str) -> tuple[str, bool]:
-    """Predicted RNL PID outcomes of a scenario's seeds, and whether every decided seed agrees with its run."""
+def _predicted(sweep: Sweep, scenario: str, checked: str) -> tuple[str, bool]:
+    """Predicted outcomes of a scenario's seeds by the boundary-layer check, and whether every decided seed
+    agrees with its run of ``checked`` (the controller the check predicts: the RNL PID)."""
     comp = from_sweep(sweep, scenario)
     verdicts = sweep.layer.get(scenario, {})
     if not verdicts:
@@ -314,7 +315,7 @@ def _predicted(sweep: Sweep, scenario: str) -> tuple[str, bool]:
     agree = True
     for seed, v in verdicts.items():
         counts[v.verdict] = counts.get(v.verdict, 0) + 1
-        run = comp.runs.get(("rnlpid", seed))
+        run = comp.runs.get((checked, seed))
         if run is not None and v.verdict in ("stable", "diverges", "chatters"):
             agree &= (v.verdict == "diverges") == run.diverged
     order = ("diverges", "stable", "chatters", "marginal")
@@ -340,21 +341,25 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
     its runs in the base.
     """
     first = sweep.scenarios[names[0]].robot.joints[0]
+    # the controller the boundary-layer check predicts, the one it extends, and the paper's baseline
+    r = capable("boundary_layer")[0]
+    p, base = CONTROLLERS[r].extends, capable("baseline")[0]
+    R, P, B = (CONTROLLERS[c].label for c in (r, p, base))
     lines = [
-        "| scenario | what changes | seeds | RNL PID diverged | predicted (boundary-layer check) | agrees "
-        f"| RNL PID / NL PID, all joints | NL PID / linear PID, {first} | NL PID / linear PID, all joints |",
+        f"| scenario | what changes | seeds | {R} diverged | predicted (boundary-layer check) | agrees "
+        f"| {R} / {P}, all joints | {P} / {B}, {first} | {P} / {B}, all joints |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for name in names:
         sc = sweep.scenarios[name]
-        comp = _pair(sweep, name, "rnlpid")
-        k, n = _failed(comp, "rnlpid")
-        predicted, agree = _predicted(sweep, name) if n else ("-", True)
+        comp = _pair(sweep, name, r)
+        k, n = _failed(comp, r)
+        predicted, agree = _predicted(sweep, name, r) if n else ("-", True)
         cells = [
             "as the base"
             if sc.base is not None and all(sc.runs_as_base(CONTROLLERS[c].reads) for c in (a, b))
             else _ratio_text(*median_ci(paired_ratio(sweep, name, a, b, j)))
-            for a, b, j in (("rnlpid", "nlpid", "all"), ("nlpid", "pid", first), ("nlpid", "pid", "all"))
+            for a, b, j in ((r, p, "all"), (p, base, first), (p, base, "all"))
         ]
         what = "the base" if sc.base is None or sc.base not in sweep.scenarios else sc.description
         lines.append(
@@ -512,15 +517,16 @@ def sensitivity_table(comp: Comparison, top: int = 3, ranked: dict | None = None
 
 def summary_table(sweep: Sweep) -> str:
     """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs."""
+    pairs = ratio_pairs()
     lines = [
         "| scenario | seeds | "
-        + " | ".join(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in RATIOS)
+        + " | ".join(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in pairs)
         + " | diverged (of each controller's runs) |",
-        "|---" * (len(RATIOS) + 3) + "|",
+        "|---" * (len(pairs) + 3) + "|",
     ]
     for name in sweep.scenarios:
         cells = []
-        for a, b in RATIOS:
+        for a, b in pairs:
             ran = all(any(k[0] == c for k in _pair(sweep, name, c).runs) for c in (a, b))  # own or the base's
             cells.append(_ratio_text(*median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
         comp = from_sweep(sweep, name)
@@ -665,7 +671,7 @@ def _scenario_plots(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> lis
     if len(traces) > 1:
         png = error_traces(traces, sc.robot.joints, f"{name}: tracking error, seed {seed}", out / f"{name}-errors.png")
         sections += [f"![tracking error, {name}]({png.name})", ""]
-    ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in RATIOS}
+    ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in ratio_pairs()}
     ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
     if ratios:
         png = ratio_boxplots(ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png")

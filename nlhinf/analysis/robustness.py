@@ -290,7 +290,8 @@ def _tabulate_level(sweep, sc: Scenario, axis: str, lv: float, names: tuple[str,
         failed[(axis, lv, c)] = tuple(bad)
         if axis in ("rate", "delay"):
             predicted[(axis, lv, c)] = c in sweep.predictions[sc.name].unstable()
-            layer = sweep.layer.get(sc.name, {}) if c == "rnlpid" and not sc.realism.delay else {}
+            checked = getattr(CONTROLLERS.get(c), "boundary_layer", False) and not sc.realism.delay
+            layer = sweep.layer.get(sc.name, {}) if checked else {}
             per_seed[(axis, lv, c)] = tuple(
                 s
                 for s in comp.seeds

@@ -51,6 +51,7 @@ __all__ = [
     "ComputedTorque",
     "Controller",
     "Design",
+    "capable",
     "controller_code",
     "register",
     "resolve_controller",
@@ -77,8 +78,14 @@ def register(cls: type[Controller]) -> type[Controller]:
         raise PluginError(f"{cls!r} is not a subclass of nlhinf.Controller")
     if not isinstance(name, str) or not _NAME.match(name):
         raise PluginError(f"controller class {cls.__name__} needs a name of letters, digits, '_' or '-'")
-    if not isinstance(getattr(cls, "label", None), str):
+    # How a controller is named and drawn, and its place in the paper's comparisons, belong to the controller:
+    # a subclass of a registered one (a built-in) is another controller and inherits none of them (its
+    # behaviour, robust_term and boundary_layer included, it does inherit).
+    if not isinstance(getattr(cls, "label", None), str) or not _own(cls, "label"):
         cls.label = name
+    for attr in ("colour", "extends", "baseline"):
+        if not _own(cls, attr):
+            setattr(cls, attr, getattr(Controller, attr))
     known = CONTROLLERS.get(name)
     # The same class loaded twice (one file as a path and as a module) may register again; any other class of
     # the same name, the built-ins' included, is refused: it would file its runs under the other's name.
@@ -91,6 +98,14 @@ def register(cls: type[Controller]) -> type[Controller]:
         cls._digest = source_digest(cls)
     CONTROLLERS[name] = cls
     return cls
+
+
+def _own(cls: type, attr: str) -> bool:
+    """Whether ``cls`` or a base of it that is neither registered nor :class:`Controller` defines ``attr``."""
+    for klass in cls.__mro__:
+        if attr in vars(klass):
+            return klass is cls or not (klass is Controller or CONTROLLERS.get(getattr(klass, "name", None)) is klass)
+    return False
 
 
 def _source_file(cls: type) -> Path | None:
@@ -189,6 +204,16 @@ def resolve_controller(spec: str) -> str:
     raise PluginError(
         f"unknown controller {spec!r} (available: {', '.join(CONTROLLERS)}; or PATH.py:Class, module:Class)"
     )
+
+
+def capable(capability: str, names=None) -> tuple[str, ...]:
+    """The registered controllers (of ``names``, default all) whose class sets ``capability``, in registry order.
+
+    ``capability`` is one of the boolean class attributes of :class:`Controller` (``robust_term``,
+    ``boundary_layer``, ``baseline``); the built-ins come first, in :data:`BUILTIN`'s order.
+    """
+    chosen = CONTROLLERS if names is None else set(names)
+    return tuple(c for c, cls in CONTROLLERS.items() if c in chosen and getattr(cls, capability, False))
 
 
 def plugin_sources(names) -> tuple[str, ...]:
@@ -422,8 +447,12 @@ class Controller:
     * class attributes ``name`` (the registry and command-line name: letters,
       digits, ``_``, ``-``) and ``label`` (for tables); optionally ``reads``
       (the scenario tables of :data:`nlhinf.model.scenario.CONTROLLER_TABLES` it
-      depends on), ``robust_norm`` (a scalar recorded on ``/robust_term``) and
-      the classmethod ``undesignable(design)`` (why it cannot run, or None).
+      depends on), ``robust_norm`` (a scalar, recorded on ``/robust_term`` when
+      the class sets ``robust_term = True``), ``colour`` (of its lines in the
+      plots) and the classmethod ``undesignable(design)`` (why it cannot run, or
+      None). The other capabilities below (``boundary_layer``, ``extends``,
+      ``baseline``) place the paper's controllers in its comparisons; a plugin
+      leaves them at their defaults unless it takes such a place.
     * In the sweeps' batched loop (:mod:`nlhinf.loop.batch`) every controller runs
       as ``size`` instances called in turn (:class:`nlhinf.control.stacked.PerRun`);
       a classmethod ``stacked(nominal, design, size)`` returning a
@@ -440,14 +469,49 @@ class Controller:
     ``benchmarks/controllers/slotine_li.py`` is a worked example.
 
     The four built-ins share :class:`ComputedTorque`.
+
+    Attributes
+    ----------
+    name : str
+        The registry and command-line name (class attribute).
+    label : str
+        The name in tables, plot legends and the report (default ``name``, set by :func:`register`;
+        not inherited from a registered parent class).
+    reads : frozenset of str
+        The scenario tables of :data:`nlhinf.model.scenario.CONTROLLER_TABLES` this controller reads.
+    robust_norm : float
+        ||Delta v||, rad/s^2 (or any scalar) of the last step; recorded where ``robust_term`` is set.
+    colour : str or None
+        Colour of this controller's lines in every plot and the viewer (a matplotlib colour such as
+        ``"#1f77b4"``); None leaves it to the plot (matplotlib's colour cycle, or grey). Not inherited.
+    robust_term : bool
+        Whether ``robust_norm`` is a robust term: the recording of each run
+        (:mod:`nlhinf.sweep.recording`) gets a ``/robust_term`` channel with its value at every
+        recorded step. Default False (the channel is left out).
+    boundary_layer : bool
+        Whether the per-seed boundary-layer check of :mod:`nlhinf.design.boundary_layer` (the RNL
+        PID's Delta v law, eqs. (23)-(30)) predicts this controller's runs: the sweep and
+        ``nlhinf run`` compute it, the report's ablation tables and the robustness profile compare
+        its verdicts with these runs. Inherited; a subclass that changes the law sets it False.
+    extends : str or None
+        The registry name of the controller this one adds a term to in the paper (the NL PID adds
+        the integral channel to the NL PD, the RNL PID the robust term to the NL PID), or None: the
+        report's paired ratio ``name / extends`` (:func:`nlhinf.analysis.compare.ratio_pairs`), and
+        for the ``boundary_layer`` controller the ablation tables' comparison. Not inherited.
+    baseline : bool
+        Whether this is the paper's baseline (the linear PID): every controller that ``extends``
+        another is also compared with it, ``name / baseline``. Not inherited.
     """
 
     name: ClassVar[str]
     label: ClassVar[str]
-    #: The scenario tables of :data:`nlhinf.model.scenario.CONTROLLER_TABLES` this controller reads.
     reads: ClassVar[frozenset[str]] = frozenset()
-    #: ||Delta v|| (or any scalar) of the last step, recorded on ``/robust_term``.
     robust_norm: float = 0.0
+    colour: ClassVar[str | None] = None
+    robust_term: ClassVar[bool] = False
+    boundary_layer: ClassVar[bool] = False
+    extends: ClassVar[str | None] = None
+    baseline: ClassVar[bool] = False
 
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
@@ -574,6 +638,8 @@ class LinearPID(ComputedTorque):
 
     name = "pid"
     label = "linear PID"
+    colour = "#7f7f7f"
+    baseline = True
 
     def __init__(self, model: NominalModel, design: Design) -> None:
         super().__init__(model, design)
@@ -596,6 +662,7 @@ class NLPD(ComputedTorque):
 
     name = "nlpd"
     label = "NL PD"
+    colour = "#d62728"
     synthesis_attr = "nlpd"
 
 
@@ -605,6 +672,8 @@ class NLPID(ComputedTorque):
 
     name = "nlpid"
     label = "NL PID"
+    colour = "#1f77b4"
+    extends = "nlpd"
     reads = frozenset({"controller"})
 
 
@@ -632,6 +701,10 @@ class RNLPID(ComputedTorque):
 
     name = "rnlpid"
     label = "RNL PID"
+    colour = "#2ca02c"
+    robust_term = True
+    boundary_layer = True
+    extends = "nlpid"
     reads = frozenset({"controller", "robust"})
 
     @classmethod

@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 
 from ..control.bounds import compute_bounds
-from ..control.controllers import CONTROLLERS, Bounds, Design, controller_code
+from ..control.controllers import CONTROLLERS, Bounds, Design, capable, controller_code
 from ..control.synthesis import synthesize
 from ..errors import RuleError, ScenarioError, SynthesisError
 from ..model.data import code_version
@@ -126,7 +126,7 @@ def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
     """
     nominal = scenario.nominal_model()
     ratios = plant_inertia_ratios(scenario, nominal, frozen_states(scenario)[1])
-    linear = tuple(c for c in CONTROLLERS if c != "rnlpid")
+    linear = tuple(c for c, cls in CONTROLLERS.items() if not cls.boundary_layer)
     n = scenario.robot.n
 
     def margin(wu: float) -> float:  # the rule's target: no mode flips sign between samples, min Re >= 0
@@ -142,9 +142,11 @@ def min_boundary_layer(scenario: Scenario, design: Design) -> float:
     nominal = scenario.nominal_model()
     ratios = plant_inertia_ratios(scenario, nominal, frozen_states(scenario)[1])
 
+    layered = capable("boundary_layer")[0]  # the RNL PID
+
     def margin(eps: float) -> float:
-        pred = predict(scenario, replace(design, epsilon=eps), controllers=("rnlpid",), ratios=ratios)
-        return pred.layer_min_real["rnlpid"]
+        pred = predict(scenario, replace(design, epsilon=eps), controllers=(layered,), ratios=ratios)
+        return pred.layer_min_real[layered]
 
     return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16))
 

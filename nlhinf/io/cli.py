@@ -25,7 +25,7 @@ from typing import NoReturn
 import numpy as np
 
 from .._version import __version__
-from ..control.controllers import BUILTIN, CONTROLLERS, load_entry_points, resolve_controller
+from ..control.controllers import BUILTIN, CONTROLLERS, capable, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
     ModelError,
@@ -172,7 +172,7 @@ def _run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     design, prediction = prepare(scenario, (args.controller,))
     layer = None
-    if args.controller == "rnlpid":
+    if CONTROLLERS[args.controller].boundary_layer:
         from ..design.boundary_layer import visited_layer
         from ..model.plant import draw_factors
 
@@ -241,15 +241,14 @@ def _plugin_failure(name: str, n: int, exc: Exception) -> str:
 
 def _warn(scenario, prediction, controllers, layer=None) -> None:
     """Print the stability warnings that concern ``controllers`` (``layer``: seed -> LayerVerdict of the RNL PID)."""
-    if layer and "rnlpid" in controllers:
-        bad = {s: v for s, v in layer.items() if v.verdict != "stable"}
-        if bad:
-            seeds = ", ".join(f"{s} ({v.verdict})" for s, v in bad.items())
-            print(
-                f"nlhinf: warning: {scenario.name}: the boundary-layer check predicts that rnlpid is not stable on "
-                f"seed {seeds} (python -m nlhinf check {scenario.name} --seeds N)",
-                file=sys.stderr,
-            )
+    bad = {s: v for s, v in (layer or {}).items() if v.verdict != "stable"}
+    for c in capable("boundary_layer", controllers) if bad else ():
+        seeds = ", ".join(f"{s} ({v.verdict})" for s, v in bad.items())
+        print(
+            f"nlhinf: warning: {scenario.name}: the boundary-layer check predicts that {c} is not stable on "
+            f"seed {seeds} (python -m nlhinf check {scenario.name} --seeds N)",
+            file=sys.stderr,
+        )
     for c in [c for c in prediction.unstable() if c in controllers]:
         print(
             f"nlhinf: warning: {scenario.name}: {c} predicted unstable ({prediction.why_unstable(c)})",
@@ -286,8 +285,8 @@ def _check(args: argparse.Namespace) -> int:
     print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
     for c, reason in pred.undesignable.items():
         print(f"{c:12s}not designable: {reason}")
-    if "rnlpid" in pred.radius and (args.seeds or args.vertices):
-        _check_layer(scenario, design, args)
+    for c in capable("boundary_layer", pred.radius)[:1] if args.seeds or args.vertices else ():
+        _check_layer(scenario, design, args, c)
     if args.rule:
         _check_rule(scenario, design, pred)
     return 1 if pred.unstable() else 0
@@ -309,7 +308,7 @@ def _check_rule(scenario, design, pred) -> None:
             f"{rate}: no w_u in [{exc.lo:g}, {exc.hi:g}] meets the target; best found w_u = {exc.best:g} "
             f"(min Re {exc.margin:.4g} < 0)"
         )
-    if "rnlpid" in pred.undesignable:
+    if all(c in pred.undesignable for c in capable("boundary_layer")):
         return
     try:
         eps = min_boundary_layer(scenario, design)
@@ -323,14 +322,15 @@ def _check_rule(scenario, design, pred) -> None:
         )
 
 
-def _check_layer(scenario, design, args: argparse.Namespace) -> None:
-    """Print the boundary-layer check of the RNL PID on the plants of seeds 0..N-1 and, optionally, the box."""
+def _check_layer(scenario, design, args: argparse.Namespace, name: str) -> None:
+    """Print the boundary-layer check of controller ``name`` (the RNL PID) on the plants of seeds 0..N-1 and,
+    optionally, the box."""
     from ..control.bounds import box_vertices
     from ..design.boundary_layer import visited_layer
     from ..model.plant import draw_factors
 
     print(
-        "rnlpid boundary layer at the states each run is predicted to visit (nlhinf.design.boundary_layer): "
+        f"{name} boundary layer at the states each run is predicted to visit (nlhinf.design.boundary_layer): "
         "excess = growth per sample of the layer's fastest mode, growth = over the run"
     )
     print(

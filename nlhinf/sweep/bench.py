@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._version import __version__
-from ..control.controllers import CONTROLLERS, Design, controller_code, plugin_sources, resolve_controller
+from ..control.controllers import CONTROLLERS, Design, capable, controller_code, plugin_sources, resolve_controller
 from ..design.boundary_layer import LayerVerdict, predicted_layer
 from ..design.checked import prepare
 from ..design.stability import Prediction
@@ -513,7 +513,7 @@ def _plan(
         designs[sc.name], predictions[sc.name] = prepare(sc)
         names = tuple(resolve_controller(c) for c in (controllers or sc.bench.controllers or CONTROLLERS))
         chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
-        if "rnlpid" in chosen[sc.name] and seed_lists[sc.name]:
+        if capable("boundary_layer", chosen[sc.name]) and seed_lists[sc.name]:
             layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name])
     return designs, predictions, seed_lists, layer, chosen
 

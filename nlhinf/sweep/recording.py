@@ -14,7 +14,7 @@ topic                   type                        content
 /reference              sensor_msgs/msg/JointState  q_r, qd_r
 /tracking_error         sensor_msgs/msg/JointState  position = e = q - q_r, velocity = ed
 /disturbance            sensor_msgs/msg/JointState  effort = disturbance torques
-/robust_term            std_msgs/msg/Float64        ||Delta v|| (RNL PID only)
+/robust_term            std_msgs/msg/Float64        ||Delta v||: controllers with a robust term only
 /tf                     tf2_msgs/msg/TFMessage      link poses (world frame), every ``tf_every`` samples
 ======================  ==========================  =======================================
 
@@ -44,6 +44,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from .._version import __version__
+from ..control.controllers import CONTROLLERS
 from ..loop.sim import Tape
 from ..model.plant import compile_perturbed
 from ..model.robots import Robot
@@ -296,7 +297,8 @@ def _encode_series(writer: McapWriter, tape: Tape, rows: np.ndarray, stamps: np.
         layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))
         values = {k: a[rows] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None}
         encoded[topic] = (writer.register_channel(topic, "cdr", js), layout.encode(stamps, values))
-    if tape.controller == "rnlpid":
+    # the controller's class says whether its robust_norm means something (a plugin's as well as the RNL PID's)
+    if getattr(CONTROLLERS.get(tape.controller), "robust_term", False):
         fl = writer.register_schema("std_msgs/msg/Float64", SchemaEncoding.ROS2, FLOAT64.encode())
         encoded["/robust_term"] = (
             writer.register_channel("/robust_term", "cdr", fl),
