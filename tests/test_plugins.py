@@ -1,16 +1,19 @@
 """Controllers from outside the package: a file, a module, an installed entry point, through the CLI and the API."""
 
+import ast
 import json
+import re
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 import nlhinf
-from nlhinf.control.controllers import CONTROLLERS, resolve_controller
+from nlhinf.control.controllers import BUILTIN, CONTROLLERS, resolve_controller
 from nlhinf.errors import PluginError
 
 from .test_cli import assert_one_line_error
@@ -133,3 +136,155 @@ def test_a_robot_card_outside_the_package_is_a_robot(tmp_path):
         scenario=shipped.replace(timing=dict(duration=1.3)), controller="nlpid", seed=3, design=design
     )
     np.testing.assert_array_equal(tape.q, same.q)  # the same model under another name: the same run
+
+
+#: Two plugins for the capability tests: a joint PD on computed torque whose robust_norm is 1 + ||e||
+#: (never 0, so a zero-filled channel cannot pass for it), once declaring it a robust term with its own
+#: colour, and once not (its robust_norm is the same: the declaration, not the value, decides the channel).
+CAPABLE_PLUGINS = '''
+import numpy as np
+from nlhinf import Controller
+
+class RobustPD(Controller):
+    name = "robust_pd"
+    label = "robust PD"
+    colour = "#123456"
+    robust_term = True
+    extends = "nlpid"
+
+    def compute(self, q, qd, q_r, qd_r, qdd_r):
+        self.model.update(q, qd)
+        e = q - q_r
+        self.robust_norm = 1.0 + float(np.sqrt(e @ e))
+        return self.model.M @ (qdd_r - 400.0 * e - 40.0 * (qd - qd_r)) + self.model.N
+
+class PlainPD(RobustPD):
+    name = "plain_pd"
+    robust_term = False
+'''
+
+
+def capable_plugins(folder: Path) -> tuple[str, str]:
+    """Register the two plugins of :data:`CAPABLE_PLUGINS` from a file in ``folder``: (robust, plain) names."""
+    path = folder / "capable.py"
+    path.write_text(CAPABLE_PLUGINS)
+    return resolve_controller(f"{path}:RobustPD"), resolve_controller(f"{path}:PlainPD")
+
+
+def test_the_built_ins_capabilities_are_the_papers_roles():
+    from nlhinf.analysis.compare import RATIOS, ratio_pairs
+    from nlhinf.analysis.plots import COLOURS
+    from nlhinf.control.controllers import capable
+
+    assert {c: cls.colour for c, cls in CONTROLLERS.items()} == {
+        "pid": "#7f7f7f",
+        "nlpd": "#d62728",
+        "nlpid": "#1f77b4",
+        "rnlpid": "#2ca02c",
+    }
+    assert dict(COLOURS) == {c: CONTROLLERS[c].colour for c in BUILTIN}
+    assert capable("robust_term") == capable("boundary_layer") == ("rnlpid",) and capable("baseline") == ("pid",)
+    # the report's columns, in the order the report has always had them
+    assert RATIOS == ratio_pairs() == (("nlpid", "nlpd"), ("rnlpid", "nlpid"), ("nlpid", "pid"), ("rnlpid", "pid"))
+
+
+def test_a_subclass_of_a_built_in_inherits_its_law_but_not_its_name_colour_or_place_in_the_paper(tmp_path):
+    from nlhinf.analysis.compare import ratio_pairs
+
+    robust, plain = capable_plugins(tmp_path)
+    (tmp_path / "sub.py").write_text(
+        "from nlhinf.control.controllers import RNLPID\n\nclass MyRNL(RNLPID):\n    name = 'my_rnl'\n"
+    )
+    sub = CONTROLLERS[resolve_controller(f"{tmp_path}/sub.py:MyRNL")]
+    assert (sub.label, sub.colour, sub.extends, sub.baseline) == ("my_rnl", None, None, False)
+    assert sub.robust_term and sub.boundary_layer  # the robust term's law is inherited
+    # PlainPD's parent RobustPD is registered: PlainPD has its own name as label, no colour, no place
+    assert (CONTROLLERS[plain].label, CONTROLLERS[plain].colour, CONTROLLERS[plain].extends) == (plain, None, None)
+    # a plugin that extends a built-in joins the paired ratios, after the built-ins' own
+    assert ratio_pairs() == (
+        ("nlpid", "nlpd"),
+        ("rnlpid", "nlpid"),
+        (robust, "nlpid"),
+        ("nlpid", "pid"),
+        ("rnlpid", "pid"),
+        (robust, "pid"),
+    )
+
+
+def test_a_plugins_label_and_colour_are_its_rows_and_its_legend_entry(tmp_path, two_link, monkeypatch):
+    from nlhinf.analysis import plots
+    from nlhinf.analysis.compare import Comparison, format_report
+
+    from .test_compare import results
+
+    robust, plain = capable_plugins(tmp_path)
+    names = ("peak_error", "steady_state_error", "peak_torque", "torque_variation", "saturation", "peak_integral_error")
+    runs = {
+        (c, s): {**{m: {"shoulder": p * (s + 1), "elbow": p} for m in names}, "diverged": False}
+        for c, p in ((robust, 0.5), ("nlpid", 2.0), (plain, 1.0))
+        for s in (0, 1)
+    }
+    nothing_undesignable = SimpleNamespace(undesignable={})
+    report = format_report(Comparison(two_link, (0, 1), results(runs), nothing_undesignable), figures={})
+    assert "| robust PD | " in report and f"| {plain} | " in report
+    # its ratio over the controller it extends: 0.5 / 2.0 at every joint and seed
+    assert "| robust PD / NL PID | 0.250 [0.250, 0.250] | 0.250 [0.250, 0.250] | 0.250 [0.250, 0.250] | - |" in report
+
+    drawn = {}
+    monkeypatch.setattr(plots, "save_figure", lambda fig, path: drawn.setdefault("fig", fig))
+    t = np.linspace(0.0, 1.0, 5)
+    traces = {c: {"t": t, "e": np.zeros((5, 2))} for c in ("nlpid", robust, plain)}
+    plots.error_traces(traces, ("shoulder", "elbow"), "title", tmp_path / "e.png")
+    ax = drawn["fig"].axes[0]
+    handles, labels = ax.get_legend_handles_labels()
+    assert labels == ["NL PID", "robust PD", plain]
+    assert [h.get_color() for h in handles[:2]] == ["#1f77b4", "#123456"]
+    assert handles[2].get_color() not in ("#1f77b4", "#123456")  # no colour declared: matplotlib's cycle
+
+
+#: The built-ins' registry names, which only their own module and data (TOML, tests) may spell out.
+_BUILTIN_WORDS = re.compile(r"(?<![\w-])(nlpd|nlpid|rnlpid)(?![\w-])")
+
+
+def builtin_names_in(source: str) -> list[tuple[int, str]]:
+    """(line, text) of each string constant of ``source`` that is a built-in's name or holds one as a word,
+    docstrings aside (they may name the paper's controllers). The word "pid" alone is also a process id (the
+    journal's lock messages), so only a constant that is exactly "pid" counts for the linear PID."""
+    tree = ast.parse(source)
+    docstrings = {
+        id(node.body[0].value)
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+        and node.body
+        and isinstance(node.body[0], ast.Expr)
+        and isinstance(node.body[0].value, ast.Constant)
+    }
+    return [
+        (node.lineno, node.value)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant)
+        and isinstance(node.value, str)
+        and id(node) not in docstrings
+        and (node.value in BUILTIN or _BUILTIN_WORDS.search(node.value))
+    ]
+
+
+def test_no_module_but_the_controllers_own_spells_a_built_in_name():
+    """The registry is the one source of truth: outside ``nlhinf/control/controllers.py`` the package reads
+    what it needs of a controller from its class (:func:`builtin_names_in` says what counts as spelling)."""
+    found = [
+        f"{path.relative_to(ROOT)}:{line}: {text[:60]!r}"
+        for path in sorted((ROOT / "nlhinf").rglob("*.py"))
+        if path != ROOT / "nlhinf" / "control" / "controllers.py"
+        for line, text in builtin_names_in(path.read_text())
+    ]
+    assert not found, "\n".join(found)
+
+
+def test_the_name_test_sees_a_built_in_name_in_code_but_not_in_a_docstring_or_a_process_id():
+    source = (
+        '"""The rnlpid module."""\n'
+        'x = {"pid": 1}\n'
+        'def f():\n    """nlpd, in a docstring."""\n    return f"{x} uses nlpid", "sweep (pid 12)", "nlpid_x"\n'
+    )
+    assert builtin_names_in(source) == [(2, "pid"), (5, " uses nlpid")]

@@ -228,3 +228,22 @@ def test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_
     )
     assert plain.q_meas is None
     assert "/joint_states_measured" not in read_all(write_mcap(tmp_path / "plain.mcap", plain, two_link.robot, {}))[0]
+
+
+def test_a_plugin_that_declares_a_robust_term_gets_its_channel_and_one_that_does_not_gets_none(
+    two_link, two_link_design, tmp_path
+):
+    """The /robust_term channel follows the class's ``robust_term``, not the controller's name."""
+    from .test_plugins import capable_plugins
+
+    robust, plain = capable_plugins(tmp_path)
+    sc = two_link.replace(timing=dict(duration=0.2))
+    for name, channel in ((robust, True), (plain, False)):
+        tape = simulate(scenario=sc, controller=name, seed=1, design=two_link_design)
+        # the value the plugin's compute left in robust_norm at each step: 1 + ||q - q_r|| of that sample
+        np.testing.assert_allclose(tape.robust, 1.0 + np.linalg.norm(tape.e, axis=1), rtol=1e-15, atol=0)
+        path = write_mcap(tmp_path / f"{name}.mcap", tape, sc.robot, {"scenario": sc.name, "seed": 1})
+        msgs, _ = read_all(path)
+        assert ("/robust_term" in msgs) is channel and len(msgs["/joint_states"]) == len(tape.t) == 200
+        if channel:
+            np.testing.assert_array_equal([m[2].data for m in msgs["/robust_term"]], tape.robust)
