@@ -308,7 +308,7 @@ def _check_rule(scenario, design, pred) -> None:
             f"{rate}: no w_u in [{exc.lo:g}, {exc.hi:g}] meets the target; best found w_u = {exc.best:g} "
             f"(min Re {exc.margin:.4g} < 0)"
         )
-    if all(c in pred.undesignable for c in capable("boundary_layer")):
+    if capable("boundary_layer")[0] in pred.undesignable:  # the controller min_boundary_layer designs for
         return
     try:
         eps = min_boundary_layer(scenario, design)
