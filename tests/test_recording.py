@@ -247,3 +247,22 @@ def test_a_plugin_that_declares_a_robust_term_gets_its_channel_and_one_that_does
         assert ("/robust_term" in msgs) is channel and len(msgs["/joint_states"]) == len(tape.t) == 200
         if channel:
             np.testing.assert_array_equal([m[2].data for m in msgs["/robust_term"]], tape.robust)
+
+
+def test_a_sweeps_recordings_carry_a_plugins_robust_term_and_only_where_it_declares_one(two_link, tmp_path):
+    """The recordings a sweep writes (in its worker, where the plugin registers from its spec) follow the class."""
+    from nlhinf.sweep.bench import run_sweep
+
+    from .test_plugins import capable_plugins
+
+    robust, plain = capable_plugins(tmp_path)
+    sc = two_link.replace(timing=dict(duration=0.1))
+    sweep = run_sweep([sc], lambda s: (0,), controllers=[robust, plain, "nlpid"], out=tmp_path / "out", workers=1)
+    topics = {}
+    for row in sweep.rows:
+        msgs, _ = read_all(tmp_path / "out" / row.mcap)
+        topics[row.controller] = msgs
+    assert {c for c, msgs in topics.items() if "/robust_term" in msgs} == {robust}
+    values = np.array([m[2].data for m in topics[robust]["/robust_term"]])
+    e = np.array([m[2].position for m in topics[robust]["/tracking_error"]])
+    np.testing.assert_allclose(values, 1.0 + np.linalg.norm(e, axis=1), rtol=1e-15, atol=0)
