@@ -17,6 +17,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
+from ..atomic import atomic_write
 from ..control.controllers import CONTROLLERS
 
 __all__ = ["COLOURS", "error_traces", "ratio_boxplots", "sensitivity_bars"]
@@ -47,9 +48,8 @@ COLOURS: Mapping[str, str] = _Colours()
 def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
     # Figure objects draw without pyplot's global state or a backend switch (Agg renders PNGs).
     path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.partial.png")
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
+    with atomic_write(path, "wb") as f:
+        fig.savefig(f, format="png", dpi=110)
     return path
 
 

@@ -38,6 +38,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from ..atomic import atomic_write_text
 from ..control.bounds import compute_bounds
 from ..control.controllers import CONTROLLERS, Bounds, Design, capable, controller_code
 from ..control.synthesis import synthesize
@@ -185,9 +186,7 @@ def cached(kind: str, key: str, compute: Callable[[], Any], expect: Any) -> Any:
         text = json.dumps({"schema": CACHE_SCHEMA, "kind": kind, "key": key, "value": to_data(value)}, allow_nan=False)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
-            tmp.write_text(text)
-            os.replace(tmp, path)
+            atomic_write_text(path, text)
         except OSError:
             pass  # a read-only home: no cache, same results
     return value

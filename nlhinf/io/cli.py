@@ -25,6 +25,7 @@ from typing import NoReturn
 import numpy as np
 
 from .._version import __version__
+from ..atomic import atomic_write_text
 from ..control.controllers import BUILTIN, CONTROLLERS, capable, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
@@ -38,7 +39,7 @@ from ..errors import (
 )
 from ..loop.metrics import compute_metrics
 from ..sweep.executor import check_scheduler
-from ..sweep.journal import ResultsFolder, atomic_write_text, strict_json
+from ..sweep.journal import ResultsFolder, strict_json
 from .scenario_files import available_scenarios, load_scenario
 
 __all__ = ["DEFAULT_SEEDS", "main"]

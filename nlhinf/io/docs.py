@@ -28,11 +28,12 @@ from ..analysis.compare import format_report, from_sweep
 from ..analysis.report import ablation_groups, ablation_table, claimed_scenarios, summary_table, verdict_table
 from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
+from ..atomic import atomic_write_text
 from ..design.stability import Prediction
 from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
-from ..sweep.journal import RunResult, atomic_write_text, strict_json
+from ..sweep.journal import RunResult, strict_json
 from .scenario_files import load_scenario
 
 __all__ = [

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._version import __version__
+from ..atomic import PARTIAL, atomic_write_text
 from ..control.controllers import CONTROLLERS, Design, capable, controller_code, plugin_sources, resolve_controller
 from ..design.boundary_layer import LayerVerdict, predicted_layer
 from ..design.checked import prepare
@@ -49,7 +50,7 @@ from ..loop.metrics import compute_metrics
 from ..model.data import code_version
 from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool
-from .journal import PARTIAL, Job, ResultsFolder, RunResult, atomic_write_text, strict_json
+from .journal import Job, ResultsFolder, RunResult, strict_json
 
 __all__ = ["Sweep", "run_sweep", "summary_rows", "write_outputs"]
 

@@ -29,9 +29,10 @@ from glob import escape as glob_escape
 from pathlib import Path
 from typing import Any
 
+from ..atomic import PARTIAL
 from ..errors import JournalError, ResultsFolderError
 
-__all__ = ["Job", "Journal", "ResultsFolder", "RunResult", "atomic_write_text", "strict_json"]
+__all__ = ["Job", "Journal", "ResultsFolder", "RunResult", "strict_json"]
 
 #: Files at the top of a results folder that a sweep or a robustness profile writes (``--overwrite`` removes
 #: these, the figures of the scenarios its journal names, and the recordings under ``runs/``; nothing else).
@@ -43,7 +44,6 @@ FIGURES = ("{}-errors.png", "{}-ratios.png", "{}-sensitivity.png", "robustness-{
 RECORDING = re.compile(r"[^/]+-seed[0-9]{4,}\.mcap")
 #: The file that marks a folder as one nlhinf created: only such a folder is written into or overwritten.
 MARKER = ".nlhinf-results"
-PARTIAL = ".partial"
 
 
 @dataclass(frozen=True)
@@ -137,26 +137,6 @@ def strict_json(value: Any) -> Any:
     if hasattr(value, "tolist"):  # numpy scalars and arrays
         return strict_json(value.tolist())
     return value
-
-
-def _fsync_dir(folder: Path) -> None:
-    with contextlib.suppress(OSError):
-        fd = os.open(folder, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a unique temporary name, fsynced, then renamed."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
-    with tmp.open("w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    _fsync_dir(path.parent)
 
 
 class Journal:

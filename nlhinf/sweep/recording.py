@@ -44,6 +44,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from .._version import __version__
+from ..atomic import atomic_write
 from ..control.controllers import CONTROLLERS
 from ..loop.sim import Tape
 from ..model.plant import compile_perturbed
@@ -247,34 +248,25 @@ def write_mcap(
         the file.
     """
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
     stride = max(1, int(round(tape.control_rate / max_rate)))
     rows = np.arange(0, len(tape.t), stride)
     stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]
-    with tmp.open("wb") as f:
+    # a recording is complete or absent: nothing cut short gets the final name
+    with atomic_write(path, "wb") as f:
         writer = McapWriter(f, compression=CompressionType.ZSTD)
-        try:
-            writer.start(profile="ros2", library=f"nlhinf {__version__}")
-            encoded = _encode_series(writer, tape, rows, stamps)
-            # messages in time order, the topics of one sample together (as a live recorder writes them)
-            for i, k in enumerate(rows.tolist()):
-                ns = int(stamps[i])
-                for channel, records in encoded.values():
-                    writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns, sequence=k)
-            if tf_every and len(tape.t):
-                _write_poses(writer, tape, robot, np.arange(0, len(tape.t), tf_every * stride))
-            meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
-            meta["status"] = json.dumps("complete")
-            writer.add_metadata(METADATA_NAME, meta)
-            writer.finish()
-            f.flush()
-            os.fsync(f.fileno())
-        except BaseException:
-            # a recording is complete or absent: nothing cut short gets the final name
-            f.close()
-            tmp.unlink(missing_ok=True)
-            raise
-    os.replace(tmp, path)
+        writer.start(profile="ros2", library=f"nlhinf {__version__}")
+        encoded = _encode_series(writer, tape, rows, stamps)
+        # messages in time order, the topics of one sample together (as a live recorder writes them)
+        for i, k in enumerate(rows.tolist()):
+            ns = int(stamps[i])
+            for channel, records in encoded.values():
+                writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns, sequence=k)
+        if tf_every and len(tape.t):
+            _write_poses(writer, tape, robot, np.arange(0, len(tape.t), tf_every * stride))
+        meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
+        meta["status"] = json.dumps("complete")
+        writer.add_metadata(METADATA_NAME, meta)
+        writer.finish()
     return path
 
 

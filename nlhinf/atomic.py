@@ -1,0 +1,66 @@
+"""Files that are complete or absent: every file nlhinf writes goes through :func:`atomic_write`.
+
+The content goes to a temporary name beside the target (``.NAME.PID.partial``),
+is flushed and fsynced, and only then renamed over the target; an exception,
+a full disk or Ctrl-C part-way removes the temporary file and leaves the
+target as it was. A results folder's cleanup finds leftovers of a killed
+process by the :data:`PARTIAL` suffix.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO
+
+__all__ = ["PARTIAL", "atomic_write", "atomic_write_text"]
+
+#: The suffix of a file being written; such a file is never a result.
+PARTIAL = ".partial"
+
+
+def _fsync_dir(folder: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
+    """Open a temporary file for ``path``; on a clean exit it is fsynced and renamed to ``path``.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to write; its folder must exist.
+    mode : {"w", "wb"}
+        Text or binary.
+
+    Yields
+    ------
+    file object
+        The temporary file, to write the whole content to.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
+    try:
+        with tmp.open(mode) as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` with :func:`atomic_write`."""
+    with atomic_write(path) as f:
+        f.write(text)
