@@ -1,4 +1,5 @@
-"""Command line: ``python -m nlhinf COMMAND`` (run, check, converge, robustness, compare, bench, baseline, docs, view).
+"""Command line: ``python -m nlhinf COMMAND`` (run, check, converge, robustness, compare, bench, baseline, docs, view,
+import-robot).
 
 Each command is one ``_add_COMMAND`` (its arguments) and one ``_COMMAND``
 (parsing its input and calling the package: :func:`nlhinf.loop.sim.simulate`,
@@ -758,6 +759,37 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _import_robot(args: argparse.Namespace) -> int:
+    from .robot_import import import_robot, parse_lock
+
+    locks = dict(parse_lock(text) for text in args.lock)
+    result = import_robot(args.source, args.name, Path(args.out), tip=args.tip, locks=locks, rule=not args.no_rule)
+    print(f"wrote {result.mjcf}, {result.card} and {result.scenario}")
+    print(f"joints: {', '.join(result.joints)}; flange: {result.flange}")
+    print(f"next: python -m nlhinf compare {result.scenario}")
+    return 0
+
+
+def _add_import_robot(sub) -> None:
+    """The ``import-robot`` command's arguments."""
+    imp = sub.add_parser("import-robot", help="convert a serial arm's URDF into a robot (MJCF, card, scenario)")
+    imp.add_argument("source", help="a URDF file, or erd:NAME (example-robot-data: pip install 'nlhinf[robots]')")
+    imp.add_argument("--name", required=True, help="the robot's name: NAME.xml, NAME.toml, scenarios/NAME.toml")
+    imp.add_argument("--out", type=_out, default=".", help="folder to write into (default: the current one)")
+    imp.add_argument("--tip", metavar="LINK", help="the flange link (default: the end of the chain)")
+    imp.add_argument(
+        "--lock",
+        action="append",
+        default=[],
+        metavar="JOINT=VALUE",
+        help="weld a joint at VALUE rad (repeatable); joints below --tip are welded at 0",
+    )
+    imp.add_argument(
+        "--no-rule", action="store_true", help="skip the 1 kHz design rule (seconds): the scenario takes R = 0.16 I"
+    )
+    imp.set_defaults(func=_import_robot)
+
+
 def _add_run(sub) -> None:
     """The ``run`` command's arguments."""
     run = sub.add_parser("run", help="run one controller on one perturbed plant and print its metrics")
@@ -940,6 +972,7 @@ def _main(argv: list[str] | None) -> int:
         _add_baseline,
         _add_docs,
         _add_view,
+        _add_import_robot,
     ):
         add(sub)
     args = parser.parse_args(argv)

@@ -1,0 +1,736 @@
+"""``nlhinf import-robot``: a serial arm's URDF (or MJCF) as a robot of this suite, in one command.
+
+:func:`import_robot` writes three files: ``NAME.xml`` (the MJCF of
+``mjcf/README.md``'s contract), ``NAME.toml`` (its card) and
+``scenarios/NAME.toml`` (a starter scenario that ``run`` and ``compare``
+accept as it is). The model is written by this module, not by MuJoCo's own
+importer, because ``MjSpec.to_xml`` keeps six significant digits and puts a
+URDF ``effort`` into ``actuatorfrcrange`` rather than the motor's
+``ctrlrange``:
+
+* every inertial number is the source's text, copied (``diaginertia`` where the
+  source's products of inertia are zero, ``fullinertia`` otherwise);
+* a fixed joint, a ``--lock``-ed joint and every joint below ``--tip`` become a
+  welded body (no joint), so the link's mass stays in the plant;
+* URDF ``damping``/``friction`` are the joint's ``damping``/``frictionloss``,
+  ``effort`` the ``ctrlrange`` of the joint's torque motor;
+* meshes are dropped; massless capsules between joint origins are drawn
+  instead, and contacts are disabled.
+
+What the controllers cannot handle is refused in one line naming the element
+(:class:`~nlhinf.errors.ModelError`): floating, planar, ball and free joints,
+prismatic joints left free, closed chains, mimic joints, tendons and equality
+constraints, a chain that branches into two moving subtrees.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ModelError
+
+__all__ = ["ImportResult", "erd_urdf", "import_robot", "parse_lock", "read_urdf"]
+
+#: ``erd:NAME`` -> the URDF of example-robot-data (the ``[robots]`` extra), relative to its ``robots/`` folder.
+ERD_MODELS = {
+    "ur3": "ur_description/urdf/ur3_robot.urdf",
+    "ur5": "ur_description/urdf/ur5_robot.urdf",
+    "ur10": "ur_description/urdf/ur10_robot.urdf",
+    "panda": "panda_description/urdf/panda.urdf",
+    "z1": "z1_description/urdf/z1.urdf",
+}
+#: Characters a name may keep: the card's targets and TOML bare keys take these.
+_NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
+
+
+@dataclass
+class _Inertial:
+    """A link's ``<inertial>`` as the source writes it (strings, copied to the output unchanged)."""
+
+    mass: str
+    xyz: list[str]
+    rpy: list[str]
+    inertia: dict[str, str]  # ixx iyy izz ixy ixz iyz
+
+
+@dataclass
+class _Joint:
+    """A URDF joint, its numbers as the source writes them."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz: list[str]
+    rpy: list[str]
+    axis: list[str]
+    lower: str | None = None
+    upper: str | None = None
+    effort: str | None = None
+    damping: str | None = None
+    friction: str | None = None
+    mimic: bool = False
+    lock: float | None = None  # welded at this angle (rad) or offset (m)
+
+
+@dataclass
+class _Tree:
+    """A URDF's kinematic tree: links by name, the joint into each child link, the children of each link."""
+
+    name: str
+    root: str
+    inertials: dict[str, _Inertial | None]
+    joint_into: dict[str, _Joint]
+    children: dict[str, list[_Joint]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ImportResult:
+    """What :func:`import_robot` wrote: the three paths and the moving joints in card order."""
+
+    mjcf: Path
+    card: Path
+    scenario: Path
+    joints: tuple[str, ...]
+    flange: str
+
+
+def _floats(text: str | None, n: int, default: str, where: str) -> list[str]:
+    tokens = (text if text is not None else default).split()
+    if len(tokens) != n:
+        raise ModelError(f"{where} must hold {n} numbers, not {text!r}")
+    for t in tokens:
+        try:
+            if not math.isfinite(float(t)):
+                raise ValueError
+        except ValueError:
+            raise ModelError(f"{where} holds {t!r}, not a finite number") from None
+    return tokens
+
+
+def _number(el: ET.Element | None, attr: str, where: str) -> str | None:
+    if el is None or el.get(attr) is None:
+        return None
+    return _floats(el.get(attr), 1, "", f"{where} {attr}")[0]
+
+
+def _inertial(link: ET.Element) -> _Inertial | None:
+    el = link.find("inertial")
+    if el is None:
+        return None
+    where = f"link {link.get('name')!r} inertial"
+    origin = el.find("origin")
+    mass = _number(el.find("mass"), "value", where)
+    tensor = el.find("inertia")
+    if mass is None or tensor is None:
+        raise ModelError(f"{where} lacks its mass or inertia")
+    inertia = {k: _number(tensor, k, where) or "0" for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+    xyz = _floats(None if origin is None else origin.get("xyz"), 3, "0 0 0", f"{where} origin xyz")
+    rpy = _floats(None if origin is None else origin.get("rpy"), 3, "0 0 0", f"{where} origin rpy")
+    return _Inertial(mass, xyz, rpy, inertia)
+
+
+def _joint(el: ET.Element) -> _Joint:
+    name, kind = el.get("name", ""), el.get("type", "")
+    where = f"joint {name!r}"
+    if kind in ("floating", "planar"):
+        raise ModelError(f"{where} is {kind}: the controllers drive a fixed-base chain of hinges only")
+    if kind not in ("revolute", "continuous", "prismatic", "fixed"):
+        raise ModelError(f"{where} has unknown type {kind!r}")
+    parent, child, origin = el.find("parent"), el.find("child"), el.find("origin")
+    if parent is None or child is None:
+        raise ModelError(f"{where} lacks its parent or child link")
+    limit, dyn = el.find("limit"), el.find("dynamics")
+    return _Joint(
+        name=name,
+        type=kind,
+        parent=parent.get("link", ""),
+        child=child.get("link", ""),
+        xyz=_floats(None if origin is None else origin.get("xyz"), 3, "0 0 0", f"{where} origin xyz"),
+        rpy=_floats(None if origin is None else origin.get("rpy"), 3, "0 0 0", f"{where} origin rpy"),
+        axis=_floats(None if el.find("axis") is None else el.find("axis").get("xyz"), 3, "1 0 0", f"{where} axis"),
+        lower=_number(limit, "lower", where) if kind == "revolute" else None,
+        upper=_number(limit, "upper", where) if kind == "revolute" else None,
+        effort=_number(limit, "effort", where),
+        damping=_number(dyn, "damping", where),
+        friction=_number(dyn, "friction", where),
+        mimic=el.find("mimic") is not None,
+    )
+
+
+def read_urdf(path: Path) -> _Tree:
+    """The kinematic tree of a URDF file; ModelError (one line) if it is not one serial-arm tree can hold.
+
+    Raises
+    ------
+    ModelError
+        Unreadable XML, a floating or planar joint, a link that is the child of two joints (a closed chain),
+        a joint naming a missing link, or more than one root link.
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise ModelError(f"{path} is not a readable URDF: {exc}") from None
+    if root.tag != "robot":
+        raise ModelError(f"{path} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    links = {el.get("name", ""): el for el in root.findall("link")}
+    tree = _Tree(root.get("name", path.stem), "", {n: _inertial(el) for n, el in links.items()}, {})
+    for el in root.findall("joint"):
+        j = _joint(el)
+        for end in (j.parent, j.child):
+            if end not in links:
+                raise ModelError(f"joint {j.name!r} names link {end!r}, which the URDF does not have")
+        if j.child in tree.joint_into:
+            raise ModelError(
+                f"link {j.child!r} is the child of joints {tree.joint_into[j.child].name!r} and {j.name!r}: "
+                "a closed chain, which the controllers cannot handle"
+            )
+        tree.joint_into[j.child] = j
+        tree.children.setdefault(j.parent, []).append(j)
+    roots = [n for n in links if n not in tree.joint_into]
+    if len(roots) != 1:
+        raise ModelError(f"the URDF has {len(roots)} root links ({', '.join(roots[:4])}): a serial arm has one")
+    tree.root = roots[0]
+    return tree
+
+
+def parse_lock(text: str) -> tuple[str, float]:
+    """``JOINT=VALUE`` (rad, or m for a prismatic joint) of ``--lock``."""
+    name, sep, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = math.nan
+    if not sep or not name or not math.isfinite(number):
+        raise ModelError(f"--lock {text!r}: give JOINT=VALUE, VALUE a finite number (rad)")
+    return name, number
+
+
+def erd_urdf(name: str) -> Path:
+    """The URDF of ``erd:NAME``: a model of example-robot-data, installed with the ``[robots]`` extra."""
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    if name not in ERD_MODELS:
+        raise ModelError(f"erd:{name} is not a known example-robot-data arm (known: {', '.join(ERD_MODELS)})")
+    try:
+        dist = distribution("example-robot-data")
+    except PackageNotFoundError:
+        raise ModelError("erd: models need example-robot-data: pip install 'nlhinf[robots]'") from None
+    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))) / ERD_MODELS[name]
+    if not path.is_file():
+        raise ModelError(f"erd:{name}: {path} is not in the installed example-robot-data {dist.version}")
+    return path
+
+
+def _moving_below(tree: _Tree, link: str) -> list[str]:
+    """The free (not fixed, not locked) joints of the subtree below ``link``."""
+    out = []
+    for j in tree.children.get(link, []):
+        if j.type != "fixed" and j.lock is None:
+            out.append(j.name)
+        out += _moving_below(tree, j.child)
+    return out
+
+
+def _chain(tree: _Tree, tip: str | None) -> tuple[list[str], str]:
+    """The links from the root to the flange, and the flange (``tip``, or where the chain ends: past its last
+    free joint, along the welded links while they do not branch)."""
+    if tip is not None:
+        if tip not in tree.inertials:
+            raise ModelError(f"--tip {tip!r}: the URDF has no such link")
+        path = _chain_to(tree, tip)
+        return path, tip
+    path = [tree.root]
+    while True:
+        kids = tree.children.get(path[-1], [])
+        moving = [j for j in kids if (j.type != "fixed" and j.lock is None) or _moving_below(tree, j.child)]
+        if len(moving) > 1:
+            names = ", ".join(j.child for j in moving)
+            raise ModelError(
+                f"the chain branches at link {path[-1]!r} into moving links {names}: give --tip LINK "
+                "(and --lock JOINT=VALUE for the joints off the chain)"
+            )
+        if moving:
+            path.append(moving[0].child)
+        elif len(kids) == 1:  # a welded tool or flange link at the end
+            path.append(kids[0].child)
+        else:
+            return path, path[-1]
+
+
+def _weld_off_chain(tree: _Tree, path: list[str], flange: str) -> None:
+    """Lock every joint below the flange (at 0 or its lower limit); refuse a free joint off the chain."""
+    on = set(path)
+    stack = [flange]
+    while stack:  # below the flange: a tool's fingers become part of the flange's load
+        for j in tree.children.get(stack.pop(), []):
+            if j.type != "fixed" and j.lock is None:
+                j.lock = _rest(j)
+            stack.append(j.child)
+    for child, j in tree.joint_into.items():
+        if j.type == "fixed" or j.lock is not None or child in on or _below(tree, child, flange):
+            continue
+        raise ModelError(f"joint {j.name!r} is off the chain to {flange!r}: lock it with --lock {j.name}=VALUE")
+    for link in path[1:]:
+        j = tree.joint_into[link]
+        if j.lock is None and j.type == "prismatic":
+            raise ModelError(f"joint {j.name!r} is prismatic: the controllers drive hinges only (--lock it)")
+        if j.lock is None and j.mimic:
+            raise ModelError(f"joint {j.name!r} mimics another joint (a coupling the controllers cannot handle)")
+
+
+def _below(tree: _Tree, link: str, ancestor: str) -> bool:
+    while link != tree.root:
+        link = tree.joint_into[link].parent
+        if link == ancestor:
+            return True
+    return False
+
+
+def _rest(j: _Joint) -> float:
+    """0, or the nearest limit when 0 is outside the joint's range."""
+    lo = float(j.lower) if j.lower is not None else -math.inf
+    hi = float(j.upper) if j.upper is not None else math.inf
+    return min(max(0.0, lo), hi) if lo <= hi else 0.0
+
+
+def _quat_rpy(rpy: list[float]) -> np.ndarray:
+    """URDF's fixed-axis roll, pitch, yaw (R = Rz(y) Ry(p) Rx(r)) as a unit quaternion (w, x, y, z)."""
+    r, p, y = (0.5 * a for a in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ])  # fmt: skip
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ])  # fmt: skip
+
+
+def _fmt(values) -> str:
+    """Numbers as the shortest text that reads back to the same double."""
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _frame(j: _Joint) -> str:
+    """The child body's placement attributes: the joint origin, and a locked joint's displacement."""
+    attrs = f' pos="{" ".join(j.xyz)}"'
+    rpy = [float(v) for v in j.rpy]
+    if j.lock is None or j.lock == 0.0:
+        return attrs + (f' euler="{" ".join(j.rpy)}"' if any(rpy) else "")
+    axis = np.array([float(v) for v in j.axis])
+    axis /= np.linalg.norm(axis)
+    q = _quat_rpy(rpy)
+    if j.type == "prismatic":  # the offset along the axis, in the joint frame
+        w, v = q[0], q[1:]
+        shift = j.lock * axis
+        shift = shift + 2 * w * np.cross(v, shift) + 2 * np.cross(v, np.cross(v, shift))
+        pos = np.array([float(v) for v in j.xyz]) + shift
+        return f' pos="{_fmt(pos)}"' + (f' quat="{_fmt(q)}"' if any(rpy) else "")
+    half = 0.5 * j.lock
+    q = _quat_mul(q, np.array([math.cos(half), *(math.sin(half) * axis)]))
+    return attrs + f' quat="{_fmt(q)}"'
+
+
+def _name(text: str) -> str:
+    """A source name as an MJCF and card name (letters, digits, ``_`` and ``-``)."""
+    return _NAME_BAD.sub("_", text) or "_"
+
+
+def _inertial_xml(inr: _Inertial) -> str:
+    """``<inertial>`` with the source's numbers as written: ``diaginertia`` when the products are zero.
+
+    A full tensor in a rotated frame is the one case computed (MuJoCo takes ``fullinertia`` in the body frame
+    only): R I R^T, written to the last bit of the double.
+    """
+    t = inr.inertia
+    rpy = [float(v) for v in inr.rpy]
+    head = f'<inertial pos="{" ".join(inr.xyz)}" mass="{inr.mass}"'
+    if all(float(t[k]) == 0 for k in ("ixy", "ixz", "iyz")):
+        euler = f' euler="{" ".join(inr.rpy)}"' if any(rpy) else ""
+        return f'{head}{euler} diaginertia="{t["ixx"]} {t["iyy"]} {t["izz"]}"/>'
+    if not any(rpy):
+        return f'{head} fullinertia="{" ".join(t[k] for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"))}"/>'
+    f = {k: float(v) for k, v in t.items()}
+    tensor = np.array([[f["ixx"], f["ixy"], f["ixz"]], [f["ixy"], f["iyy"], f["iyz"]], [f["ixz"], f["iyz"], f["izz"]]])
+    w, x, y, z = _quat_rpy(rpy)
+    rot = np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])  # fmt: skip
+    m = rot @ tensor @ rot.T
+    return f'{head} fullinertia="{_fmt([m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[0, 2], m[1, 2]])}"/>'
+
+
+@dataclass
+class _Emitted:
+    """What the MJCF writer found on its way down the chain, for the card and the scenario."""
+
+    lines: list[str] = field(default_factory=list)
+    joints: list[_Joint] = field(default_factory=list)
+    bodies: list[tuple[str, _Inertial]] = field(default_factory=list)
+    names: set[str] = field(default_factory=set)
+
+
+def _unique(out: _Emitted, name: str, what: str) -> str:
+    if name in out.names:
+        raise ModelError(f"{what} {name!r} clashes with another element's name once written to MJCF")
+    out.names.add(name)
+    return name
+
+
+def _joint_xml(j: _Joint, name: str) -> str:
+    attrs = f'name="{name}" axis="{" ".join(j.axis)}"'
+    if j.type == "revolute" and j.lower is not None and j.upper is not None and float(j.lower) < float(j.upper):
+        attrs += f' range="{j.lower} {j.upper}"'
+    if j.damping is not None and float(j.damping) != 0:
+        attrs += f' damping="{j.damping}"'
+    if j.friction is not None and float(j.friction) != 0:
+        attrs += f' frictionloss="{j.friction}"'
+    return f"<joint {attrs}/>"
+
+
+def _drawn(tree: _Tree, link: str, radius: float, pad: str) -> list[str]:
+    """Massless capsules from the link's origin to each child's joint origin (what ``view`` draws)."""
+    out = []
+    for j in tree.children.get(link, []):
+        end = [float(v) for v in j.xyz]
+        if math.hypot(*end) > 1e-6:
+            out.append(f'{pad}<geom class="visual" fromto="0 0 0 {_fmt(end)}" size="{radius:.3g}"/>')
+    return out
+
+
+def _emit(tree: _Tree, link: str, flange: str, radius: float, out: _Emitted, depth: int) -> None:
+    """Write the body of ``link`` (and its subtree) into ``out.lines``."""
+    pad = "  " * depth
+    j = tree.joint_into[link]
+    name = _unique(out, _name(link), "link")
+    out.lines.append(f'{pad}<body name="{name}"{_frame(j)}>')
+    if j.type in ("revolute", "continuous") and j.lock is None:
+        out.lines.append(f"{pad}  {_joint_xml(j, _unique(out, _name(j.name), 'joint'))}")
+        out.lines.append(f'{pad}  <geom class="visual" type="sphere" size="{1.4 * radius:.3g}" material="joint"/>')
+        out.joints.append(j)
+    inr = tree.inertials[link]
+    if inr is not None:
+        out.lines.append(f"{pad}  {_inertial_xml(inr)}")
+        out.bodies.append((name, inr))
+    out.lines += _drawn(tree, link, radius, pad + "  ")
+    for child in tree.children.get(link, []):
+        _emit(tree, child.child, flange, radius, out, depth + 1)
+    if link == flange:
+        out.lines.append(f'{pad}  <site name="flange" size="{radius:.3g}"/>')
+        out.lines.append(f"{pad}  <!-- Payload carrier: massless until a scenario's payload is picked up. -->")
+        out.lines.append(f'{pad}  <body name="{_unique(out, "payload", "link")}">')
+        out.lines.append(f'{pad}    <inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>')
+        out.lines.append(f"{pad}  </body>")
+    out.lines.append(f"{pad}</body>")
+
+
+def _reach(tree: _Tree, path: list[str]) -> float:
+    """Sum of the joint offsets along the chain (m): the arm's scale, for the drawn capsules."""
+    return sum(math.hypot(*(float(v) for v in tree.joint_into[link].xyz)) for link in path[1:])
+
+
+def _home(joints: list[_Joint]) -> list[float]:
+    """Each joint at 0, or at the nearest limit when 0 is outside its range (rad)."""
+    return [_rest(j) for j in joints]
+
+
+def _mjcf_text(tree: _Tree, flange: str, source: str, out: _Emitted) -> str:
+    """The whole MJCF document (``out`` collects the joints and inertial bodies, in MuJoCo's order)."""
+    radius = max(0.005, 0.03 * _reach(tree, _chain_to(tree, flange)))
+    for j in tree.children.get(tree.root, []):
+        _emit(tree, j.child, flange, radius, out, 2)
+    if not out.joints:
+        raise ModelError(f"{source} has no revolute or continuous joint left to drive")
+    names = [_name(j.name) for j in out.joints]
+    motors = []
+    for j, n in zip(out.joints, names):
+        effort = float(j.effort) if j.effort is not None else 0.0
+        limit = f'ctrllimited="true" ctrlrange="-{j.effort} {j.effort}"' if effort > 0 else 'ctrllimited="false"'
+        motors.append(f'    <motor name="{n}" joint="{n}" gear="1" {limit}/>')
+    sensors = [f'    <jointpos name="{n}_pos" joint="{n}"/>' for n in names]
+    sensors += [f'    <jointvel name="{n}_vel" joint="{n}"/>' for n in names]
+    sensors.append('    <framepos name="flange_pos" objtype="site" objname="flange"/>')
+    base = _drawn(tree, tree.root, radius, "    ")
+    return "\n".join([
+        "<!--",
+        f"  {tree.name}: imported by `nlhinf import-robot` from {source}.",
+        "  Every inertial number is the source's text; fixed and locked joints are welded bodies; the capsules",
+        "  are drawn between joint origins (massless, no contacts). The card beside this file lists what the",
+        "  benchmark perturbs; mjcf/README.md states the contract.",
+        "-->",
+        f'<mujoco model="{_name(tree.name)}">',
+        '  <compiler angle="radian" eulerseq="XYZ" autolimits="true" inertiafromgeom="false"/>',
+        "  <!-- timestep and integrator are overridden from the scenario file -->",
+        '  <option timestep="0.001" integrator="RK4" gravity="0 0 -9.81">',
+        '    <flag contact="disable"/>',
+        "  </option>",
+        "  <default>",
+        '    <default class="visual">',
+        '      <geom type="capsule" contype="0" conaffinity="0" group="2" density="0" material="link"/>',
+        "    </default>",
+        "  </default>",
+        "  <asset>",
+        '    <material name="link" rgba="0.55 0.6 0.68 1"/>',
+        '    <material name="joint" rgba="0.15 0.15 0.15 1"/>',
+        "  </asset>",
+        "  <worldbody>",
+        '    <light name="key" pos="1 -2 3" dir="-0.3 0.6 -0.8" directional="true"/>',
+        *base,
+        *out.lines,
+        "  </worldbody>",
+        "  <actuator>", *motors, "  </actuator>",
+        "  <sensor>", *sensors, "  </sensor>",
+        "  <keyframe>",
+        f'    <key name="home" qpos="{_fmt(_home(out.joints))}"/>',
+        "  </keyframe>",
+        "</mujoco>",
+        "",
+    ])  # fmt: skip
+
+
+def _chain_to(tree: _Tree, link: str) -> list[str]:
+    path = [link]
+    while path[-1] != tree.root:
+        path.append(tree.joint_into[path[-1]].parent)
+    return path[::-1]
+
+
+def _parameters(out: _Emitted) -> list[tuple[str, str, str]]:
+    """The card's perturbable parameters (name, target, unit): each link's mass, centre of mass (where not at
+    the body origin) and inertia, each joint's damping and friction where non-zero."""
+    params = []
+    for body, inr in out.bodies:
+        full = "fullinertia" if any(float(inr.inertia[k]) != 0 for k in ("ixy", "ixz", "iyz")) else "inertia"
+        if float(inr.mass) != 0:
+            params.append((f"m_{body}", f"body:{body}.mass", "kg"))
+        if any(float(v) != 0 for v in inr.xyz):
+            params.append((f"c_{body}", f"body:{body}.ipos", "m"))
+        if any(float(inr.inertia[k]) != 0 for k in ("ixx", "iyy", "izz")):
+            params.append((f"I_{body}", f"body:{body}.{full}", "kg m^2"))
+    for j in out.joints:
+        n = _name(j.name)
+        if j.damping is not None and float(j.damping) != 0:
+            params.append((f"b_{n}", f"joint:{n}.damping[0]", "N m s/rad"))
+        if j.friction is not None and float(j.friction) != 0:
+            params.append((f"fc_{n}", f"joint:{n}.frictionloss", "N m"))
+    return params
+
+
+def _runaway(out: _Emitted) -> tuple[float, str]:
+    efforts = [float(j.effort) for j in out.joints if j.effort is not None and float(j.effort) > 0]
+    if not efforts:
+        return 1e6, "no effort limit in the source: 1e6 N m, far above what an arm of this size needs"
+    top = max(efforts)
+    return float(f"{500 * top:.3g}"), f"500 times the largest effort limit ({top:g} N m)"
+
+
+def _card_text(name: str, source: str, flange: str, out: _Emitted) -> str:
+    names = [_name(j.name) for j in out.joints]
+    runaway, why = _runaway(out)
+    q = ", ".join(f'"{n}"' for n in names)
+    lines = [
+        f"# Robot card for {name}.xml, imported by `nlhinf import-robot` from {source}.",
+        "#",
+        "# Parameters: each link's mass, centre of mass (where it is not at the body origin) and inertia (the",
+        "# tensor scaled whole, which keeps it physical), each joint's damping and Coulomb friction where the",
+        "# source gives them. mjcf/README.md documents every key and the target syntax kind:name.attribute[index].",
+        f'mjcf = "{name}.xml"',
+        f"joints = [{q}]",
+        f"actuators = [{q}]",
+        f"position_sensors = [{', '.join(f'{chr(34)}{n}_pos{chr(34)}' for n in names)}]",
+        f"velocity_sensors = [{', '.join(f'{chr(34)}{n}_vel{chr(34)}' for n in names)}]",
+        'home = "home"',
+        f"# A commanded torque above this (N m, any joint) ends a run as diverged: {why}.",
+        f"runaway_torque = {runaway!r}",
+        f'flange = "{flange}"',
+        "# Massless bodies that a scenario's payload may be given to (the flange's carrier).",
+        'payload_carriers = ["payload"]',
+        "",
+        "[parameters]",
+    ]
+    lines += [f'{p} = {{ targets = ["{t}"], unit = "{u}" }}' for p, t, u in _parameters(out)]
+    return "\n".join(lines) + "\n"
+
+
+def _goal(j: _Joint, home: float, amplitude: float = 0.3) -> float:
+    """``home`` moved by ``amplitude`` (rad) in the direction the joint's range allows (home if neither)."""
+    lo = float(j.lower) if j.lower is not None else -math.inf
+    hi = float(j.upper) if j.upper is not None else math.inf
+    if home + amplitude <= hi:
+        return home + amplitude
+    return home - amplitude if home - amplitude >= lo else home
+
+
+def _scenario_text(name: str, out: _Emitted, R: float | list[float], epsilon: float, note: str) -> str:
+    home = _home(out.joints)
+    goal = [_goal(j, h) for j, h in zip(out.joints, home)]
+    masses = [p for p, t, _ in _parameters(out) if t.endswith((".mass", ".inertia", ".fullinertia"))]
+    r = repr(R) if isinstance(R, float) else "[" + ", ".join(repr(v) for v in R) + "]"
+    return "\n".join([
+        f"# Starter scenario for the robot {name} (written by `nlhinf import-robot`): every joint moves 0.3 rad",
+        "# from home along a quintic, the plant's parameters within +-20 %. Edit freely: the reference, the",
+        "# disturbances, a [payload] on the carrier body 'payload', the weights.",
+        f'name = "{name}"',
+        f'description = "{name}: starter scenario of import-robot, quintic 0.3 rad moves of every joint"',
+        f'robot = "../{name}.toml"',
+        "duration = 3.0             # s",
+        "control_rate = 1000.0      # Hz",
+        "physics_substeps = 2       # RK4 steps per control period (python -m nlhinf converge finds the cheapest)",
+        'integrator = "rk4"',
+        "",
+        "[reference]",
+        'kind = "quintic"',
+        f"start = [{', '.join(repr(v) for v in home)}]   # the home keyframe, rad",
+        f"goal = [{', '.join(repr(v) for v in goal)}]",
+        "duration = 2.0",
+        "",
+        f"[weights]                  # Table II's Q weights; {note}",
+        "Q1 = 0.25",
+        "Q2 = 1.0",
+        "Q3 = 4.0",
+        f"R = {r}",
+        "",
+        "[robust]",
+        f"epsilon = {epsilon!r}",
+        "Phi = 1.0",
+        "",
+        "[uncertainty]",
+        "fraction = 0.2",
+        'parameters = "all"',
+        "# The RNL PID's bounds over the masses and inertias (as the 2-link scenario): over the whole box",
+        "# the hypothesis alpha < 1 often fails.",
+        f"bound_parameters = [{', '.join(f'{chr(34)}{m}{chr(34)}' for m in masses)}]",
+        "",
+        "[limits]",
+        "max_error = 1.0            # rad",
+        "",
+        "[stability]",
+        'action = "warn"            # a loop predicted unstable runs, with a warning',
+        "",
+        "[nominal]",
+        "viscous_friction = true",
+        "",
+    ])  # fmt: skip
+
+
+def _source_tree(source: str) -> tuple[_Tree, str]:
+    """The tree of ``source`` (a URDF path or ``erd:NAME``) and how the files name it."""
+    if source.startswith("erd:"):
+        path = erd_urdf(source.removeprefix("erd:"))
+        return read_urdf(path), f"{source} (example-robot-data {path.name})"
+    path = Path(source)
+    if not path.is_file():
+        raise ModelError(f"{source}: no such file (give a URDF or MJCF file, or erd:NAME)")
+    if path.suffix.lower() == ".xml":
+        head = path.read_text(errors="replace")[:4096]
+        if "<mujoco" in head:
+            raise ModelError(f"{source}: MJCF sources are not converted yet; give the arm's URDF")
+    return read_urdf(path), path.name
+
+
+def import_robot(
+    source: str,
+    name: str,
+    out: Path,
+    *,
+    tip: str | None = None,
+    locks: dict[str, float] | None = None,
+    rule: bool = True,
+) -> ImportResult:
+    """Convert ``source`` into ``out/NAME.xml``, ``out/NAME.toml`` and ``out/scenarios/NAME.toml``.
+
+    Parameters
+    ----------
+    source : str
+        A URDF file, or ``erd:NAME`` (example-robot-data's ``ur3``, ``ur5``, ``ur10``, ``panda``, ``z1``).
+    name : str
+        The robot's name (letters, digits, ``_``, ``-``): the files' stem and the scenario's name.
+    out : Path
+        Folder to write into (created if missing).
+    tip : str, optional
+        The flange link; default: the end of the chain. Joints below it are welded at 0.
+    locks : dict of str to float, optional
+        Joints welded at the given angle (rad; m for a prismatic joint).
+    rule : bool
+        Take the scenario's R and epsilon from the 1 kHz design rule (seconds of CPU); else Section 7's
+        R = 0.4^2 I and epsilon = 1.
+
+    Raises
+    ------
+    ModelError
+        One line naming what the controllers cannot handle, or a name that is not a file name.
+    """
+    if not re.fullmatch(r"[A-Za-z0-9_-]{1,100}", name):
+        raise ModelError(f"--name {name!r} must be 1-100 letters, digits, '_' or '-' (it names files)")
+    tree, label = _source_tree(source)
+    for joint, value in (locks or {}).items():
+        j = next((j for j in tree.joint_into.values() if j.name == joint), None)
+        if j is None or j.type == "fixed":
+            raise ModelError(f"--lock {joint}: the source has no moving joint of that name")
+        j.lock = value
+    path, flange = _chain(tree, tip)
+    _weld_off_chain(tree, path, flange)
+    emitted = _Emitted()
+    text = _mjcf_text(tree, flange, label, emitted)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scenarios").mkdir(exist_ok=True)
+    result = ImportResult(
+        mjcf=out / f"{name}.xml",
+        card=out / f"{name}.toml",
+        scenario=out / "scenarios" / f"{name}.toml",
+        joints=tuple(_name(j.name) for j in emitted.joints),
+        flange=_name(flange),
+    )
+    result.mjcf.write_text(text)
+    result.card.write_text(_card_text(name, label, result.flange, emitted))
+    from ..model.robots import load_robot
+
+    load_robot.__wrapped__(str(result.card))  # the card against the contract, uncached: the files are new
+    R, epsilon, note = 0.16, 1.0, "Section 7's R = 0.4^2 I (import-robot --no-rule)"
+    if rule:
+        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note))  # what the rule starts from
+        R, epsilon = _rule(result.scenario)
+        note = "R and epsilon from the 1 kHz sampled-data rule at import"
+    result.scenario.write_text(_scenario_text(name, emitted, R, epsilon, note))
+    return result
+
+
+def _rule(path: Path) -> tuple[float, float]:
+    """The 1 kHz design rule's R (w_u^2, one for every joint) and epsilon for the scenario at ``path``."""
+    from ..design.checked import make_design, min_boundary_layer, min_control_weight
+    from ..errors import RuleError
+    from .scenario_files import load_scenario
+
+    scenario = load_scenario(path)
+    design = make_design(scenario)
+    try:
+        wu = min_control_weight(scenario, design.bounds)
+    except RuleError as exc:
+        wu = exc.best
+    R = float(f"{wu * wu:.6g}")
+    scenario = scenario.replace(weights=dict(R=R * np.eye(scenario.robot.n)))
+    design = make_design(scenario, bounds=design.bounds)
+    try:
+        epsilon = min_boundary_layer(scenario, design)
+    except (RuleError, ValueError) as exc:
+        epsilon = getattr(exc, "best", 1.0)
+    return R, float(epsilon)

@@ -1,0 +1,319 @@
+"""nlhinf import-robot: a URDF becomes a robot whose numbers are the source's, which every controller drives,
+whose card perturbs what it says, and whose dynamics equal Pinocchio's; what it cannot handle is one line."""
+
+import math
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+import pytest
+
+from nlhinf.control.controllers import BUILTIN
+from nlhinf.design.checked import make_design
+from nlhinf.errors import ModelError
+from nlhinf.io.cli import main
+from nlhinf.io.robot_import import ERD_MODELS, erd_urdf, import_robot
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.sim import simulate
+from nlhinf.model.dynamics import RigidBodyDynamics
+from nlhinf.model.plant import compile_perturbed
+from nlhinf.model.robots import load_robot
+
+# Three moving links and a welded tool: l1's inertia is diagonal, l2's has products of inertia (fullinertia),
+# j2's origin is rotated, j3 is locked by the tests (--lock j3=0.4), the tool hangs on a fixed joint.
+URDF = """<?xml version="1.0"?>
+<robot name="test_arm">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3.0" upper="3.0" effort="40" velocity="2"/>
+    <dynamics damping="0.5" friction="0.3"/>
+  </joint>
+  <link name="l1">
+    <inertial><origin xyz="0.0 0.01 0.12"/><mass value="2.345678901234567"/>
+      <inertia ixx="0.0123456789012345" iyy="0.011" izz="0.004" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0.05 0.25" rpy="1.5707963267948966 0 0.3"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.5" upper="2.5" effort="25" velocity="2"/>
+    <dynamics damping="0.2" friction="0.1"/>
+  </joint>
+  <link name="l2">
+    <inertial><origin xyz="0.15 0.0 0.02" rpy="0 0 0"/><mass value="1.5"/>
+      <inertia ixx="0.002" iyy="0.0151" izz="0.0148" ixy="0.0007" ixz="-0.0003" iyz="0.0001"/></inertial>
+  </link>
+  <joint name="j3" type="revolute">
+    <parent link="l2"/><child link="l3"/>
+    <origin xyz="0.3 0 0" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="2"/>
+  </joint>
+  <link name="l3">
+    <inertial><origin xyz="0.1 0 0"/><mass value="0.7"/>
+      <inertia ixx="0.0005" iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="tool_joint" type="fixed">
+    <parent link="l3"/><child link="tool"/>
+    <origin xyz="0.2 0 0" rpy="0 0.2 0"/>
+  </joint>
+  <link name="tool">
+    <inertial><origin xyz="0.03 0 0"/><mass value="0.25"/>
+      <inertia ixx="0.0001" iyy="0.0002" izz="0.0002" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+</robot>
+"""
+LOCK = {"j3": 0.4}
+
+
+@pytest.fixture(scope="module")
+def imported(tmp_path_factory):
+    """The test arm imported once (without the design rule, which takes seconds): (URDF path, ImportResult)."""
+    folder = tmp_path_factory.mktemp("import")
+    urdf = folder / "arm.urdf"
+    urdf.write_text(URDF)
+    return urdf, import_robot(str(urdf), "tarm", folder / "out", locks=LOCK, rule=False)
+
+
+def test_the_import_writes_a_robot_whose_moving_joints_are_the_free_hinges(imported):
+    """j3 is locked and tool_joint fixed: two motors, the chain's end (the welded tool) is the flange."""
+    _, result = imported
+    robot = load_robot(str(result.card))
+    assert robot.joints == ("j1", "j2") == result.joints
+    assert robot.flange == "tool" and robot.payload_carriers == ("payload",)
+    model = robot.spec().compile()
+    assert model.nq == model.nv == model.nu == 2
+    np.testing.assert_array_equal(model.actuator_ctrlrange, [[-40.0, 40.0], [-25.0, 25.0]])  # effort, not frcrange
+    assert model.actuator_ctrllimited.tolist() == [1, 1]
+    np.testing.assert_array_equal(model.dof_damping, [0.5, 0.2])
+    np.testing.assert_array_equal(model.dof_frictionloss, [0.3, 0.1])
+    assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+    assert robot.runaway_torque == 20000.0  # 500 x the largest effort (40 N m)
+    total = 2.345678901234567 + 1.5 + 0.7 + 0.25
+    assert math.isclose(float(model.body_subtreemass[1]), total, rel_tol=1e-15)  # the welded links keep their mass
+
+
+def test_every_inertial_number_is_the_sources_text(imported):
+    """Bit for bit: each link's mass, centre of mass and inertia in the written MJCF are the URDF's strings
+    (diaginertia where the products are zero, fullinertia in URDF's order otherwise), and the compiled
+    masses equal the parsed source numbers exactly."""
+    urdf, result = imported
+    src = {el.get("name"): el.find("inertial") for el in ET.parse(urdf).getroot().findall("link")}
+    out = {el.get("name"): el.find("inertial") for el in ET.parse(result.mjcf).getroot().iter("body")}
+    model = mujoco.MjModel.from_xml_path(str(result.mjcf))
+    for link in ("l1", "l2", "l3", "tool"):
+        s, o = src[link], out[link]
+        t = s.find("inertia")
+        assert o.get("mass") == s.find("mass").get("value")
+        assert o.get("pos").split() == s.find("origin").get("xyz").split()
+        products = [t.get(k) for k in ("ixy", "ixz", "iyz")]
+        if all(float(v) == 0 for v in products):
+            assert o.get("diaginertia").split() == [t.get(k) for k in ("ixx", "iyy", "izz")]
+        else:
+            assert o.get("fullinertia").split() == [t.get(k) for k in ("ixx", "iyy", "izz")] + products
+        b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, link)
+        assert model.body_mass[b] == float(s.find("mass").get("value"))
+    assert out["l2"].get("fullinertia") is not None
+
+
+def _compiled(model, spec, target):
+    """The compiled value of a card target's field, in the layout of the spec field it scales."""
+    kind = {"body": mujoco.mjtObj.mjOBJ_BODY, "joint": mujoco.mjtObj.mjOBJ_JOINT}[target.kind]
+    i = mujoco.mj_name2id(model, kind, target.name)
+    if target.kind == "joint":
+        dof = model.jnt_dofadr[i]
+        field = {"damping": model.dof_damping, "frictionloss": model.dof_frictionloss}[target.attribute]
+        return np.atleast_1d(field[dof])
+    if target.attribute in ("mass", "ipos"):
+        return np.atleast_1d({"mass": model.body_mass, "ipos": model.body_ipos}[target.attribute][i])
+    r = np.zeros(9)
+    mujoco.mju_quat2Mat(r, model.body_iquat[i])
+    r = r.reshape(3, 3)
+    tensor = r @ np.diag(model.body_inertia[i]) @ r.T
+    if target.attribute == "fullinertia":
+        return tensor[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]
+    return np.diag(tensor)  # diaginertia written without a frame rotation: the body-frame diagonal
+
+
+def test_each_parameter_of_the_imported_card_moves_the_compiled_plant_by_its_factor(imported):
+    """F8 on the written card: a factor of 1.1 on one parameter scales its field of the compiled model by 1.1
+    (rel 1e-12), and the card perturbs mass, centre of mass and inertia of every link, damping and friction."""
+    _, result = imported
+    robot = load_robot(str(result.card))
+    assert set(robot.parameters) == {
+        *(f"{k}_{b}" for k in ("m", "c", "I") for b in ("l1", "l2", "l3", "tool")),
+        "b_j1", "b_j2", "fc_j1", "fc_j2",
+    }  # fmt: skip
+    assert [t.attribute for t in robot.parameters["I_l2"].targets] == ["fullinertia"]
+    spec = robot.spec()
+    for name, p in robot.parameters.items():
+        (target,) = p.targets
+        nominal = _compiled(compile_perturbed(robot, {name: 1.0}), spec, target)
+        scaled = _compiled(compile_perturbed(robot, {name: 1.1}), spec, target)
+        np.testing.assert_allclose(scaled, 1.1 * nominal, rtol=1e-12, atol=1e-15, err_msg=name)
+        assert np.any(scaled != nominal), name
+
+
+def test_every_controller_tracks_the_starter_scenario_of_the_imported_arm(imported):
+    """Round trip import-robot -> load_scenario -> run: each built-in controller, 0.5 s of the starter scenario
+    on seed 0, ends without divergence with finite torques and a tracking error below 0.05 rad."""
+    _, result = imported
+    scenario = load_scenario(result.scenario)
+    assert scenario.robot.joints == ("j1", "j2")
+    scenario = scenario.replace(
+        timing=dict(duration=0.5), uncertainty=dict(bound_vertices=8, bound_configurations=5, bound_directions=8)
+    )
+    design = make_design(scenario)
+    for controller in BUILTIN:
+        tape = simulate(scenario=scenario, controller=controller, seed=0, design=design)
+        assert not tape.diverged, (controller, tape.reason)
+        assert np.all(np.isfinite(tape.tau)), controller
+        assert np.abs(tape.q - tape.q_r).max() < 0.05, controller
+
+
+def test_the_command_line_writes_the_three_files_and_names_the_next_step(tmp_path, capsys):
+    (tmp_path / "arm.urdf").write_text(URDF)
+    rc = main(["import-robot", str(tmp_path / "arm.urdf"), "--name", "cli_arm", "--out", str(tmp_path / "o"),
+               "--lock", "j3=0.4", "--no-rule"])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 0
+    for path in ("cli_arm.xml", "cli_arm.toml", "scenarios/cli_arm.toml"):
+        assert (tmp_path / "o" / path).is_file()
+    assert f"compare {tmp_path / 'o' / 'scenarios' / 'cli_arm.toml'}" in out
+
+
+def _refused(tmp_path, capsys, urdf, *extra):
+    (tmp_path / "bad.urdf").write_text(urdf)
+    rc = main(["import-robot", str(tmp_path / "bad.urdf"), "--name", "bad", "--out", str(tmp_path), *extra])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.startswith("nlhinf: error: ") and err.count("\n") == 1, err
+    return err
+
+
+def _link(name):
+    return (
+        f'<link name="{name}"><inertial><mass value="1"/>'
+        '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+    )
+
+
+def _joint(name, kind, parent, child, extra=""):
+    return (
+        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>{extra}</joint>'
+    )
+
+
+def _robot(*parts):
+    return '<robot name="r"><link name="base"/>' + "".join(parts) + "</robot>"
+
+
+@pytest.mark.parametrize(
+    "urdf, extra, fragment",
+    [
+        (_robot(_link("a"), _joint("float", "floating", "base", "a")), (), "joint 'float' is floating"),
+        (_robot(_link("a"), _joint("slide", "prismatic", "base", "a")), (), "joint 'slide' is prismatic"),
+        (
+            _robot(_link("a"), _link("b"), _joint("j1", "revolute", "base", "a"), _joint("j2", "revolute", "base", "b"),
+                   _joint("j3", "revolute", "a", "b")),
+            (), "link 'b' is the child of joints 'j2' and 'j3': a closed chain",
+        ),
+        (
+            _robot(_link("a"), _link("b"), _joint("j1", "continuous", "base", "a"),
+                   _joint("j2", "continuous", "base", "b")),
+            (), "the chain branches at link 'base'",
+        ),
+        (
+            _robot(_link("a"), _link("b"), _joint("j1", "continuous", "base", "a"),
+                   _joint("j2", "continuous", "a", "b", '<mimic joint="j1"/>')),
+            (), "joint 'j2' mimics another joint",
+        ),
+        (_robot(_link("a"), _joint("j1", "fixed", "base", "a")), (), "no revolute or continuous joint"),
+        (_robot(_link("a"), _joint("j1", "continuous", "base", "a")), ("--lock", "jx=1"), "--lock jx"),
+        (_robot(_link("a"), _joint("j1", "continuous", "base", "a")), ("--tip", "nowhere"), "--tip 'nowhere'"),
+        ("<robot name='r'><link", (), "is not a readable URDF"),
+    ],
+)  # fmt: skip
+def test_what_the_controllers_cannot_handle_is_refused_in_one_line_naming_it(tmp_path, capsys, urdf, extra, fragment):
+    assert fragment in _refused(tmp_path, capsys, urdf, *extra, "--no-rule")
+
+
+pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is the independent dynamics")
+
+
+def _pinocchio(urdf, locks):
+    model = pin.buildModelFromUrdf(str(urdf))
+    if locks:
+        q0 = pin.neutral(model)
+        for joint, value in locks.items():
+            q0[model.joints[model.getJointId(joint)].idx_q] = value
+        model = pin.buildReducedModel(model, [model.getJointId(j) for j in locks], q0)
+    return model, model.createData()
+
+
+def _dynamics_agree(urdf, card, locks, points=5, tol=1e-12):
+    """M, C(q, qd) qd, the Christoffel matrix times qd, and G of nlhinf.model.dynamics against Pinocchio at
+    random states; returns the largest relative difference."""
+    robot = load_robot(str(card))
+    dyn = RigidBodyDynamics(robot, robot.spec().compile(), viscous_friction=False)
+    pmodel, pdata = _pinocchio(urdf, locks)
+    order = [pmodel.joints[pmodel.getJointId(j)].idx_v for j in robot.joints]
+    assert sorted(order) == list(range(robot.n))
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for _ in range(points):
+        q, qd = rng.uniform(-1.5, 1.5, robot.n), rng.uniform(-2, 2, robot.n)
+        qp, vp = np.zeros(robot.n), np.zeros(robot.n)
+        qp[order], vp[order] = q, qd
+        dyn.update(q, qd)
+        M = pin.crba(pmodel, pdata, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        G = pin.computeGeneralizedGravity(pmodel, pdata, qp)
+        Cqd = pin.rnea(pmodel, pdata, qp, vp, np.zeros(robot.n)) - G
+        ours_G = dyn.N - dyn.coriolis_product(qd, np.zeros(robot.n))
+        pairs = [
+            (dyn.M, M[np.ix_(order, order)]),
+            (dyn.coriolis_product(qd, np.zeros(robot.n)), Cqd[order]),
+            (dyn.coriolis_matrix() @ qd, Cqd[order]),
+            (ours_G, G[order]),
+        ]
+        for ours, theirs in pairs:
+            scale = max(1.0, np.abs(theirs).max())
+            worst = max(worst, float(np.abs(ours - theirs).max() / scale))
+    assert worst <= tol, worst
+    return worst
+
+
+def test_the_imported_arms_dynamics_equal_pinocchios(imported):
+    """M, C qd and G of the imported test arm (locked j3, welded tool) equal Pinocchio's reduced model built
+    from the same URDF to 1e-12 (relative to max(1, |value|))."""
+    urdf, result = imported
+    _dynamics_agree(urdf, result.card, LOCK)
+
+
+FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+
+
+@pytest.mark.parametrize(
+    "arm, options, welded",
+    [
+        ("ur5", {}, {}),
+        ("panda", {"tip": "panda_hand"}, FINGERS),  # the fingers below the hand are welded at 0
+        ("z1", {"locks": {"jointGripper": 0.0}}, {"jointGripper": 0.0}),
+    ],
+)
+def test_an_example_robot_data_arms_dynamics_equal_pinocchios(tmp_path, arm, options, welded):
+    """The same equality on example-robot-data's UR5, Panda (fingers welded below the hand) and Z1 (gripper
+    locked), as import-robot erd:NAME converts them; Pinocchio's model reduced at the same welds."""
+    pytest.importorskip("cmeel", reason="example-robot-data (the [robots] extra) is not installed")
+    assert arm in ERD_MODELS
+    try:
+        urdf = erd_urdf(arm)
+    except ModelError as exc:
+        pytest.skip(str(exc))
+    result = import_robot(f"erd:{arm}", f"{arm}_t", tmp_path, rule=False, **options)
+    _dynamics_agree(urdf, result.card, welded)
