@@ -15,6 +15,7 @@ from nlhinf.io.cli import main
 from nlhinf.io.robot_import import ERD_MODELS, erd_urdf, import_robot
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.loop.sim import simulate
+from nlhinf.model.data import MJCF_DIR
 from nlhinf.model.dynamics import RigidBodyDynamics
 from nlhinf.model.plant import compile_perturbed
 from nlhinf.model.robots import load_robot
@@ -242,17 +243,17 @@ def test_what_the_controllers_cannot_handle_is_refused_in_one_line_naming_it(tmp
     assert fragment in _refused(tmp_path, capsys, urdf, *extra, "--no-rule")
 
 
-pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is the independent dynamics")
-
-
 def _pinocchio(urdf, locks):
+    """Pinocchio's model of ``urdf`` (a test dependency: skipped where ``pip install pin`` was not done),
+    reduced at the welded joints ``locks``."""
+    pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is the independent dynamics")
     model = pin.buildModelFromUrdf(str(urdf))
     if locks:
         q0 = pin.neutral(model)
         for joint, value in locks.items():
             q0[model.joints[model.getJointId(joint)].idx_q] = value
         model = pin.buildReducedModel(model, [model.getJointId(j) for j in locks], q0)
-    return model, model.createData()
+    return pin, model, model.createData()
 
 
 def _dynamics_agree(urdf, card, locks, points=5, tol=1e-12):
@@ -260,7 +261,7 @@ def _dynamics_agree(urdf, card, locks, points=5, tol=1e-12):
     random states; returns the largest relative difference."""
     robot = load_robot(str(card))
     dyn = RigidBodyDynamics(robot, robot.spec().compile(), viscous_friction=False)
-    pmodel, pdata = _pinocchio(urdf, locks)
+    pin, pmodel, pdata = _pinocchio(urdf, locks)
     order = [pmodel.joints[pmodel.getJointId(j)].idx_v for j in robot.joints]
     assert sorted(order) == list(range(robot.n))
     rng = np.random.default_rng(0)
@@ -317,3 +318,59 @@ def test_an_example_robot_data_arms_dynamics_equal_pinocchios(tmp_path, arm, opt
         pytest.skip(str(exc))
     result = import_robot(f"erd:{arm}", f"{arm}_t", tmp_path, rule=False, **options)
     _dynamics_agree(urdf, result.card, welded)
+
+
+@pytest.mark.parametrize("shipped", ["two_link", "rm10"])
+def test_an_mjcf_source_keeps_its_dynamics_exactly(tmp_path, shipped):
+    """An MJCF source is rewritten from its compiled doubles: the shipped two_link and RM-10 imported give the
+    same M (armature included), C(q, qd) qd and G as the originals (to 1e-13 relative), and the RM-10's
+    drivetrain (armature, damping, friction, torque limits) is on the card and the motors."""
+    result = import_robot(str(MJCF_DIR / f"{shipped}.xml"), f"{shipped}_i", tmp_path, rule=False)
+    original, imported_ = load_robot(shipped), load_robot(str(result.card))
+    assert imported_.joints == original.joints
+    m0, m1 = original.spec().compile(), imported_.spec().compile()
+    np.testing.assert_array_equal(m1.actuator_ctrlrange, m0.actuator_ctrlrange)
+    np.testing.assert_array_equal(m1.dof_frictionloss, m0.dof_frictionloss)
+    d0, d1 = (RigidBodyDynamics(r, m) for r, m in ((original, m0), (imported_, m1)))
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        q, qd = rng.uniform(-1.5, 1.5, original.n), rng.uniform(-2, 2, original.n)
+        d0.update(q, qd)
+        d1.update(q, qd)
+        np.testing.assert_allclose(d1.M, d0.M, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(d1.N, d0.N, rtol=1e-13, atol=1e-12)
+    if shipped == "rm10":
+        assert {f"Jr_{j}" for j in original.joints} <= set(imported_.parameters)
+
+
+def _mjcf(body: str, extra: str = "") -> str:
+    return (
+        '<mujoco><worldbody><body name="a"><inertial pos="0 0 0.1" mass="1" diaginertia="0.01 0.01 0.01"/>'
+        f"{body}</body></worldbody>{extra}</mujoco>"
+    )
+
+
+@pytest.mark.parametrize(
+    "xml, fragment",
+    [
+        (_mjcf('<joint name="b" type="ball"/>'), "joint 'b' is a ball joint"),
+        (_mjcf('<freejoint name="f"/>'), "joint 'f' is a free joint"),
+        (_mjcf('<joint name="s" type="slide"/>'), "joint 's' is a slide (prismatic) joint"),
+        (_mjcf('<joint name="h1"/><joint name="h2" axis="1 0 0"/>'), "body 'a' has 2 joints"),
+        (
+            _mjcf('<joint name="h"/><site name="s1"/><site name="s2" pos="0 0 1"/>',
+                  '<tendon><spatial name="t"><site site="s1"/><site site="s2"/></spatial></tendon>'),
+            "tendon 't'",
+        ),
+        (
+            _mjcf('<joint name="h"/>', '<equality><connect name="loop" body1="a" anchor="0 0 0"/></equality>'),
+            "equality 'loop': a closed chain",
+        ),
+    ],
+)  # fmt: skip
+def test_an_mjcf_source_the_controllers_cannot_handle_is_refused_in_one_line(tmp_path, capsys, xml, fragment):
+    (tmp_path / "bad.xml").write_text(xml)
+    rc = main(["import-robot", str(tmp_path / "bad.xml"), "--name", "bad", "--out", str(tmp_path), "--no-rule"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and err.startswith("nlhinf: error: "), err
+    assert fragment in err

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import ModelError
 
-__all__ = ["ImportResult", "erd_urdf", "import_robot", "parse_lock", "read_urdf"]
+__all__ = ["ERD_MODELS", "ImportResult", "erd_urdf", "import_robot", "parse_lock", "read_mjcf", "read_urdf"]
 
 #: ``erd:NAME`` -> the URDF of example-robot-data (the ``[robots]`` extra), relative to its ``robots/`` folder.
 ERD_MODELS = {
@@ -57,6 +57,7 @@ class _Inertial:
     xyz: list[str]
     rpy: list[str]
     inertia: dict[str, str]  # ixx iyy izz ixy ixz iyz
+    quat: list[str] | None = None  # an MJCF source's principal frame (then rpy is zero and the products too)
 
 
 @dataclass
@@ -77,6 +78,9 @@ class _Joint:
     friction: str | None = None
     mimic: bool = False
     lock: float | None = None  # welded at this angle (rad) or offset (m)
+    quat: list[str] | None = None  # an MJCF source's body orientation (then rpy is zero)
+    anchor: list[str] | None = None  # an MJCF source's joint position in the body frame
+    armature: str | None = None
 
 
 @dataclass
@@ -332,11 +336,15 @@ def _frame(j: _Joint) -> str:
     """The child body's placement attributes: the joint origin, and a locked joint's displacement."""
     attrs = f' pos="{" ".join(j.xyz)}"'
     rpy = [float(v) for v in j.rpy]
-    if j.lock is None or j.lock == 0.0:
+    if j.quat is not None:
+        rpy = [float(v) for v in j.quat[1:]]  # "rotated" unless the identity
+        if j.lock is None or j.lock == 0.0:
+            return attrs + (f' quat="{" ".join(j.quat)}"' if any(rpy) else "")
+    elif j.lock is None or j.lock == 0.0:
         return attrs + (f' euler="{" ".join(j.rpy)}"' if any(rpy) else "")
     axis = np.array([float(v) for v in j.axis])
     axis /= np.linalg.norm(axis)
-    q = _quat_rpy(rpy)
+    q = np.array([float(v) for v in j.quat]) if j.quat is not None else _quat_rpy(rpy)
     if j.type == "prismatic":  # the offset along the axis, in the joint frame
         w, v = q[0], q[1:]
         shift = j.lock * axis
@@ -362,6 +370,8 @@ def _inertial_xml(inr: _Inertial) -> str:
     t = inr.inertia
     rpy = [float(v) for v in inr.rpy]
     head = f'<inertial pos="{" ".join(inr.xyz)}" mass="{inr.mass}"'
+    if inr.quat is not None:
+        return f'{head} quat="{" ".join(inr.quat)}" diaginertia="{t["ixx"]} {t["iyy"]} {t["izz"]}"/>'
     if all(float(t[k]) == 0 for k in ("ixy", "ixz", "iyz")):
         euler = f' euler="{" ".join(inr.rpy)}"' if any(rpy) else ""
         return f'{head}{euler} diaginertia="{t["ixx"]} {t["iyy"]} {t["izz"]}"/>'
@@ -398,6 +408,10 @@ def _unique(out: _Emitted, name: str, what: str) -> str:
 
 def _joint_xml(j: _Joint, name: str) -> str:
     attrs = f'name="{name}" axis="{" ".join(j.axis)}"'
+    if j.anchor is not None and any(float(v) for v in j.anchor):
+        attrs += f' pos="{" ".join(j.anchor)}"'
+    if j.armature is not None and float(j.armature) != 0:
+        attrs += f' armature="{j.armature}"'
     if j.type == "revolute" and j.lower is not None and j.upper is not None and float(j.lower) < float(j.upper):
         attrs += f' range="{j.lower} {j.upper}"'
     if j.damping is not None and float(j.damping) != 0:
@@ -532,6 +546,8 @@ def _parameters(out: _Emitted) -> list[tuple[str, str, str]]:
             params.append((f"b_{n}", f"joint:{n}.damping[0]", "N m s/rad"))
         if j.friction is not None and float(j.friction) != 0:
             params.append((f"fc_{n}", f"joint:{n}.frictionloss", "N m"))
+        if j.armature is not None and float(j.armature) != 0:
+            params.append((f"Jr_{n}", f"joint:{n}.armature", "kg m^2"))
     return params
 
 
@@ -640,10 +656,8 @@ def _source_tree(source: str) -> tuple[_Tree, str]:
     path = Path(source)
     if not path.is_file():
         raise ModelError(f"{source}: no such file (give a URDF or MJCF file, or erd:NAME)")
-    if path.suffix.lower() == ".xml":
-        head = path.read_text(errors="replace")[:4096]
-        if "<mujoco" in head:
-            raise ModelError(f"{source}: MJCF sources are not converted yet; give the arm's URDF")
+    if path.suffix.lower() == ".xml" and "<mujoco" in path.read_text(errors="replace")[:65536]:
+        return read_mjcf(path), path.name
     return read_urdf(path), path.name
 
 
@@ -686,6 +700,8 @@ def import_robot(
         j = next((j for j in tree.joint_into.values() if j.name == joint), None)
         if j is None or j.type == "fixed":
             raise ModelError(f"--lock {joint}: the source has no moving joint of that name")
+        if j.anchor is not None and any(float(v) for v in j.anchor):
+            raise ModelError(f"--lock {joint}: the joint sits off its body's origin (pos), which a lock cannot weld")
         j.lock = value
     path, flange = _chain(tree, tip)
     _weld_off_chain(tree, path, flange)
@@ -734,3 +750,98 @@ def _rule(path: Path) -> tuple[float, float]:
     except (RuleError, ValueError) as exc:
         epsilon = getattr(exc, "best", 1.0)
     return R, float(epsilon)
+
+
+def _r(values) -> list[str]:
+    return [repr(float(v)) for v in np.atleast_1d(values)]
+
+
+def _mjcf_refusals(model) -> None:
+    """One line for what a MJCF source holds that the controllers cannot handle."""
+    for j in range(model.njnt):
+        word = _MJCF_JOINTS.get(int(model.jnt_type[j]))
+        if word is not None:
+            raise ModelError(f"joint {_mj_name(model, 'joint', j)!r} is a {word} joint: the controllers drive hinges")
+    if model.ntendon:
+        raise ModelError(f"tendon {_mj_name(model, 'tendon', 0)!r}: tendons couple joints the controllers drive alone")
+    if model.neq:
+        raise ModelError(
+            f"equality {_mj_name(model, 'equality', 0)!r}: a closed chain, which the controllers cannot handle"
+        )
+    for b in range(1, model.nbody):
+        if model.body_jntnum[b] > 1:
+            raise ModelError(
+                f"body {_mj_name(model, 'body', b)!r} has {model.body_jntnum[b]} joints: give each its body"
+            )
+
+
+_MJCF_JOINTS = {0: "free", 1: "ball", 2: "slide (prismatic)"}  # mjtJoint: the ones refused
+
+
+def _mj_name(model, kind: str, i: int) -> str:
+    import mujoco
+
+    obj = getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}")
+    return mujoco.mj_id2name(model, obj, i) or f"{kind}{i}"
+
+
+def _effort(model, j: int) -> str | None:
+    """The joint's torque limit: its motor's ctrlrange, else the joint's actuatorfrcrange (N m)."""
+    for a in range(model.nu):
+        if model.actuator_trnid[a, 0] == j and model.actuator_ctrllimited[a]:
+            return repr(float(np.abs(model.actuator_ctrlrange[a]).max() * abs(model.actuator_gear[a, 0])))
+    if model.jnt_actfrclimited[j]:
+        return repr(float(np.abs(model.jnt_actfrcrange[j]).max()))
+    return None
+
+
+def read_mjcf(path: Path) -> _Tree:
+    """The kinematic tree of an MJCF file, every number the compiled model's double (written back exactly).
+
+    Frames, inertias (principal, as MuJoCo compiles them: a geom-derived inertia is kept), joint axes,
+    ranges, damping, friction and armature come from the compiled model; the geoms are dropped, and so are
+    massless welded leaf bodies (a payload carrier: the import adds its own at the flange).
+
+    Raises
+    ------
+    ModelError
+        An MJCF that does not compile, a free, ball or slide joint, a tendon, an equality (a closed chain), or
+        a body with two joints.
+    """
+    import mujoco
+
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+        model = spec.compile()
+    except ValueError as exc:
+        raise ModelError(f"{path} is not a compilable MJCF: {' '.join(str(exc).split())}") from None
+    _mjcf_refusals(model)
+    names = ["world"] + [_mj_name(model, "body", b) for b in range(1, model.nbody)]
+    tree = _Tree(spec.modelname or path.stem, "world", {"world": None}, {})
+    parents = set(model.body_parentid[1:].tolist())
+    for b in range(1, model.nbody):
+        if model.body_mass[b] == 0 and model.body_jntnum[b] == 0 and b not in parents:
+            continue  # an empty welded leaf (a payload carrier of the source): the import adds its own
+        inr = _Inertial(_r(model.body_mass[b])[0], _r(model.body_ipos[b]), ["0", "0", "0"], {}, _r(model.body_iquat[b]))
+        inr.inertia = dict(zip(("ixx", "iyy", "izz"), _r(model.body_inertia[b])), ixy="0", ixz="0", iyz="0")
+        tree.inertials[names[b]] = inr if model.body_mass[b] > 0 else None
+        joint = _Joint(
+            name=f"{names[b]}_weld", type="fixed", parent=names[model.body_parentid[b]], child=names[b],
+            xyz=_r(model.body_pos[b]), rpy=["0", "0", "0"], axis=["1", "0", "0"], quat=_r(model.body_quat[b]),
+        )  # fmt: skip
+        if model.body_jntnum[b] == 1:
+            j = model.body_jntadr[b]
+            dof = model.jnt_dofadr[j]
+            joint.name, joint.axis, joint.anchor = (
+                _mj_name(model, "joint", j),
+                _r(model.jnt_axis[j]),
+                _r(model.jnt_pos[j]),
+            )
+            joint.type = "revolute" if model.jnt_limited[j] else "continuous"
+            if model.jnt_limited[j]:
+                joint.lower, joint.upper = _r(model.jnt_range[j])
+            joint.damping, joint.friction = _r(model.dof_damping[dof])[0], _r(model.dof_frictionloss[dof])[0]
+            joint.armature, joint.effort = _r(model.dof_armature[dof])[0], _effort(model, j)
+        tree.joint_into[names[b]] = joint
+        tree.children.setdefault(joint.parent, []).append(joint)
+    return tree
