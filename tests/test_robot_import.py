@@ -374,3 +374,20 @@ def test_an_mjcf_source_the_controllers_cannot_handle_is_refused_in_one_line(tmp
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and err.startswith("nlhinf: error: "), err
     assert fragment in err
+
+
+@pytest.mark.slow
+def test_the_starter_scenario_takes_r_and_epsilon_from_the_1khz_rule(tmp_path):
+    """With the rule (the default), the starter's R is w_u^2 I for a two-digit w_u and its sampled loop is
+    predicted stable for every controller designed at it (nlhinf.design.checked.prepare)."""
+    from nlhinf.design.checked import prepare
+
+    (tmp_path / "arm.urdf").write_text(URDF)
+    result = import_robot(str(tmp_path / "arm.urdf"), "rule_arm", tmp_path / "o", locks=LOCK)
+    scenario = load_scenario(result.scenario)
+    R = scenario.weights.R
+    wu = math.sqrt(R[0, 0])
+    np.testing.assert_array_equal(R, R[0, 0] * np.eye(2))
+    assert float(f"{wu:.2g}") == pytest.approx(wu, rel=1e-12) and R[0, 0] != 0.16
+    _, prediction = prepare(scenario)
+    assert not prediction.unstable()

@@ -731,7 +731,12 @@ def import_robot(
 
 
 def _rule(path: Path) -> tuple[float, float]:
-    """The 1 kHz design rule's R (w_u^2, one for every joint) and epsilon for the scenario at ``path``."""
+    """The 1 kHz design rule's R (w_u^2, one for every joint) and epsilon for the scenario at ``path``.
+
+    Where no w_u in the rule's range meets its target, the best one found; where the RNL PID cannot be designed
+    (its hypothesis alpha < 1 fails), epsilon = 1 (the comparison reports it undesignable).
+    """
+    from ..control.controllers import CONTROLLERS
     from ..design.checked import make_design, min_boundary_layer, min_control_weight
     from ..errors import RuleError
     from .scenario_files import load_scenario
@@ -745,10 +750,12 @@ def _rule(path: Path) -> tuple[float, float]:
     R = float(f"{wu * wu:.6g}")
     scenario = scenario.replace(weights=dict(R=R * np.eye(scenario.robot.n)))
     design = make_design(scenario, bounds=design.bounds)
+    if CONTROLLERS["rnlpid"].undesignable(design) is not None:
+        return R, 1.0
     try:
         epsilon = min_boundary_layer(scenario, design)
-    except (RuleError, ValueError) as exc:
-        epsilon = getattr(exc, "best", 1.0)
+    except RuleError as exc:
+        epsilon = exc.best
     return R, float(epsilon)
 
 
