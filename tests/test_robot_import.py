@@ -391,3 +391,57 @@ def test_the_starter_scenario_takes_r_and_epsilon_from_the_1khz_rule(tmp_path):
     assert float(f"{wu:.2g}") == pytest.approx(wu, rel=1e-12) and R[0, 0] != 0.16
     _, prediction = prepare(scenario)
     assert not prediction.unstable()
+
+
+TWO_LINK_CARD = (MJCF_DIR / "two_link.toml").read_text()
+TWO_LINK_XML = (MJCF_DIR / "two_link.xml").read_text()
+
+
+@pytest.mark.parametrize(
+    "card_edit, xml_edit, fragment",
+    [
+        (('joints = ["shoulder", "elbow"]', 'joints = ["elbow", "shoulder"]'), None,
+         "joint 'elbow' is hinge number 1, card position 0"),
+        (('position_sensors = ["shoulder_pos", "elbow_pos"]', 'position_sensors = ["elbow_pos", "shoulder_pos"]'),
+         None, "sensor 'elbow_pos' is not the jointpos of joint 'shoulder'"),
+        (('position_sensors = ["shoulder_pos", "elbow_pos"]', 'position_sensors = ["shoulder_vel", "elbow_pos"]'),
+         None, "sensor 'shoulder_vel' is not the jointpos of joint 'shoulder'"),
+        (None, ('<motor name="elbow" joint="elbow" class="two_link"/>',
+                '<position name="elbow" joint="elbow" kp="10"/>'),
+         "actuator 'elbow' is not a <motor> on joint 'elbow'"),
+        (None, ('<motor name="elbow" joint="elbow" class="two_link"/>',
+                '<motor name="elbow" joint="shoulder" class="two_link"/>'),
+         "actuator 'elbow' is not a <motor> on joint 'elbow'"),
+        (None, ('<joint name="elbow"/>', '<joint name="elbow"/><joint name="extra" axis="1 0 0"/>'),
+         "has 3 degrees of freedom, the card 2 joints"),
+        (None, ('<flag contact="disable"/>', ""), None),  # visual geoms only (contype 0): no contact to fear
+    ],
+)  # fmt: skip
+def test_a_model_outside_the_contract_is_refused_at_load_in_one_line(tmp_path, card_edit, xml_edit, fragment):
+    """mjcf/README.md's contract, checked when the card loads: hinges in card order and every dof on the card,
+    one torque motor per joint, jointpos / jointvel sensors of the joint at the same position."""
+    card, xml = TWO_LINK_CARD, TWO_LINK_XML
+    if card_edit:
+        assert card_edit[0] in card
+        card = card.replace(*card_edit)
+    if xml_edit:
+        assert xml_edit[0] in xml
+        xml = xml.replace(*xml_edit)
+    (tmp_path / "two_link.xml").write_text(xml)
+    (tmp_path / "c.toml").write_text(card)
+    if fragment is None:
+        assert load_robot(str(tmp_path / "c.toml")).n == 2
+        return
+    with pytest.raises(ModelError) as exc:
+        load_robot(str(tmp_path / "c.toml"))
+    assert fragment in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_a_model_whose_geoms_can_collide_is_refused_unless_contacts_are_off(tmp_path):
+    xml = TWO_LINK_XML.replace('<flag contact="disable"/>', "").replace(
+        '<geom name="link2" class="visual"', '<geom name="link2" class="visual" contype="1" conaffinity="1"'
+    )
+    (tmp_path / "two_link.xml").write_text(xml)
+    (tmp_path / "c.toml").write_text(TWO_LINK_CARD)
+    with pytest.raises(ModelError, match="geom link2 can collide: disable contacts"):
+        load_robot(str(tmp_path / "c.toml"))

@@ -278,6 +278,7 @@ class Robot:
                 if mujoco.mj_name2id(model, kind, name) < 0:
                     label = kind.name.removeprefix("mjOBJ_").lower()
                     raise ModelError(f"robot {self.name}: {label} {name!r} not found in {self.mjcf_path.name}")
+        _check_contract(self, model)
         spec = self.spec()
         for p in self.parameters.values():
             for t in p.targets:
@@ -289,6 +290,40 @@ class Robot:
             b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
             if b < 0 or model.body_mass[b] != 0.0:
                 raise ModelError(f"robot {self.name}: payload carrier {name!r} is not a massless body of the MJCF")
+
+
+def _check_contract(robot: Robot, model: mujoco.MjModel) -> None:
+    """Raise ModelError (one line) unless the model is what the controllers drive (mjcf/README.md): the
+    card's joints are every degree of freedom, hinges in MuJoCo's order; actuator i a torque motor on joint i;
+    sensor i the ``jointpos`` / ``jointvel`` of joint i; contacts disabled."""
+    where = f"robot {robot.name}: {robot.mjcf_path.name}"
+    if model.nq != robot.n or model.nv != robot.n:
+        raise ModelError(f"{where} has {model.nv} degrees of freedom, the card {robot.n} joints (list every hinge)")
+    obj = mujoco.mjtObj
+    for i, name in enumerate(robot.joints):
+        j = mujoco.mj_name2id(model, obj.mjOBJ_JOINT, name)
+        if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
+            raise ModelError(f"{where}: joint {name!r} is not a hinge")
+        if j != i:
+            raise ModelError(f"{where}: joint {name!r} is hinge number {j}, card position {i} (list them in order)")
+        a = mujoco.mj_name2id(model, obj.mjOBJ_ACTUATOR, robot.actuators[i])
+        motor = (
+            model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+            and model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE
+            and model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+            and model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
+        )
+        if not motor or model.actuator_trnid[a, 0] != j:
+            raise ModelError(f"{where}: actuator {robot.actuators[i]!r} is not a <motor> on joint {name!r}")
+        for sensors, kind in ((robot.position_sensors, "jointpos"), (robot.velocity_sensors, "jointvel")):
+            s = mujoco.mj_name2id(model, obj.mjOBJ_SENSOR, sensors[i])
+            expected = getattr(mujoco.mjtSensor, f"mjSENS_{kind.upper()}")
+            if model.sensor_type[s] != expected or model.sensor_objid[s] != j:
+                raise ModelError(f"{where}: sensor {sensors[i]!r} is not the {kind} of joint {name!r}")
+    colliding = [g for g in range(model.ngeom) if model.geom_contype[g] or model.geom_conaffinity[g]]
+    if colliding and not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT:
+        g = mujoco.mj_id2name(model, obj.mjOBJ_GEOM, colliding[0]) or f"number {colliding[0]}"
+        raise ModelError(f"{where}: geom {g} can collide: disable contacts (<flag contact=\"disable\"/>)")
 
 
 #: Entry-point group through which installed packages add robots: ``name = "module:function"``, the
