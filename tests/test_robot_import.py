@@ -445,3 +445,31 @@ def test_a_model_whose_geoms_can_collide_is_refused_unless_contacts_are_off(tmp_
     (tmp_path / "c.toml").write_text(TWO_LINK_CARD)
     with pytest.raises(ModelError, match="geom link2 can collide: disable contacts"):
         load_robot(str(tmp_path / "c.toml"))
+
+
+#: The arms shipped in mjcf/, each imported from its carried URDF (mjcf/urdf/, meshes stripped) with these options.
+SHIPPED = {
+    "ur5": ({}, {}),
+    "panda": ({"tip": "panda_hand"}, FINGERS),
+    "z1": ({"locks": {"jointGripper": 0.0}}, {"jointGripper": 0.0}),
+}
+
+
+@pytest.mark.parametrize("arm", sorted(SHIPPED))
+def test_a_shipped_arm_is_what_import_robot_writes_from_its_carried_urdf(tmp_path, arm):
+    """mjcf/ARM.xml and mjcf/ARM.toml are byte for byte what import-robot writes from mjcf/urdf/ARM.urdf (so
+    a change to the converter shows up here), and the shipped starter scenario loads."""
+    options, _ = SHIPPED[arm]
+    result = import_robot(str(MJCF_DIR / "urdf" / f"{arm}.urdf"), arm, tmp_path, rule=False, **options)
+    assert result.mjcf.read_text() == (MJCF_DIR / f"{arm}.xml").read_text()
+    assert result.card.read_text() == (MJCF_DIR / f"{arm}.toml").read_text()
+    scenario = load_scenario(MJCF_DIR / "scenarios" / f"{arm}.toml")
+    assert scenario.robot.name == arm and scenario.robot.joints == result.joints
+
+
+@pytest.mark.parametrize("arm", sorted(SHIPPED))
+def test_a_shipped_arms_dynamics_equal_pinocchios_from_its_carried_urdf(arm):
+    """M, C(q, qd) qd and G of each shipped arm equal Pinocchio's model of its carried URDF (reduced at the same
+    welds) to 1e-12, relative to max(1, |value|)."""
+    _, welded = SHIPPED[arm]
+    _dynamics_agree(MJCF_DIR / "urdf" / f"{arm}.urdf", load_robot(arm).card_path, welded)

@@ -463,8 +463,17 @@ def _reach(tree: _Tree, path: list[str]) -> float:
 
 
 def _home(joints: list[_Joint]) -> list[float]:
-    """Each joint at 0, or at the nearest limit when 0 is outside its range (rad)."""
-    return [_rest(j) for j in joints]
+    """Each joint at 0, kept a tenth of its range inside its limits (rad): a rest pose off the joint limits,
+    whose constraint forces the controllers do not know."""
+    out = []
+    for j in joints:
+        if j.type != "revolute" or j.lower is None or j.upper is None or not float(j.lower) < float(j.upper):
+            out.append(0.0)
+            continue
+        lo, hi = float(j.lower), float(j.upper)
+        margin = 0.1 * (hi - lo)
+        out.append(float(f"{min(max(0.0, lo + margin), hi - margin):.6g}"))
+    return out
 
 
 def _mjcf_text(tree: _Tree, flange: str, source: str, out: _Emitted) -> str:
@@ -588,17 +597,19 @@ def _card_text(name: str, source: str, flange: str, out: _Emitted) -> str:
 
 
 def _goal(j: _Joint, home: float, amplitude: float = 0.3) -> float:
-    """``home`` moved by ``amplitude`` (rad) in the direction the joint's range allows (home if neither)."""
+    """``home`` moved by ``amplitude`` (rad) in a direction that stays a tenth of the range inside the limits
+    (home if neither does)."""
     lo = float(j.lower) if j.lower is not None else -math.inf
     hi = float(j.upper) if j.upper is not None else math.inf
-    if home + amplitude <= hi:
+    margin = 0.1 * (hi - lo) if math.isfinite(hi - lo) else 0.0
+    if home + amplitude <= hi - margin:
         return home + amplitude
-    return home - amplitude if home - amplitude >= lo else home
+    return home - amplitude if home - amplitude >= lo + margin else home
 
 
 def _scenario_text(name: str, out: _Emitted, R: float | list[float], epsilon: float, note: str) -> str:
     home = _home(out.joints)
-    goal = [_goal(j, h) for j, h in zip(out.joints, home)]
+    goal = [float(f"{_goal(j, h):.6g}") for j, h in zip(out.joints, home)]
     masses = [p for p, t, _ in _parameters(out) if t.endswith((".mass", ".inertia", ".fullinertia"))]
     r = repr(R) if isinstance(R, float) else "[" + ", ".join(repr(v) for v in R) + "]"
     return "\n".join([
