@@ -323,14 +323,16 @@ def test_an_example_robot_data_arms_dynamics_equal_pinocchios(tmp_path, arm, opt
 @pytest.mark.parametrize("shipped", ["two_link", "rm10"])
 def test_an_mjcf_source_keeps_its_dynamics_exactly(tmp_path, shipped):
     """An MJCF source is rewritten from its compiled doubles: the shipped two_link and RM-10 imported give the
-    same M (armature included), C(q, qd) qd and G as the originals (to 1e-13 relative), and the RM-10's
-    drivetrain (armature, damping, friction, torque limits) is on the card and the motors."""
+    same M (armature included), C(q, qd) qd and G as the originals (to 1e-13 relative), the source's home
+    keyframe, and the RM-10's drivetrain (armature, damping, friction, torque limits) on the card and motors."""
     result = import_robot(str(MJCF_DIR / f"{shipped}.xml"), f"{shipped}_i", tmp_path, rule=False)
     original, imported_ = load_robot(shipped), load_robot(str(result.card))
     assert imported_.joints == original.joints
     m0, m1 = original.spec().compile(), imported_.spec().compile()
     np.testing.assert_array_equal(m1.actuator_ctrlrange, m0.actuator_ctrlrange)
     np.testing.assert_array_equal(m1.dof_frictionloss, m0.dof_frictionloss)
+    home = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home") for m in (m0, m1)]
+    np.testing.assert_array_equal(m1.key_qpos[home[1]], m0.key_qpos[home[0]])  # the source's rest pose kept
     d0, d1 = (RigidBodyDynamics(r, m) for r, m in ((original, m0), (imported_, m1)))
     rng = np.random.default_rng(1)
     for _ in range(5):

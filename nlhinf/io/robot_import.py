@@ -81,6 +81,7 @@ class _Joint:
     quat: list[str] | None = None  # an MJCF source's body orientation (then rpy is zero)
     anchor: list[str] | None = None  # an MJCF source's joint position in the body frame
     armature: str | None = None
+    home: float | None = None  # an MJCF source's "home" keyframe angle (rad)
 
 
 @dataclass
@@ -247,7 +248,7 @@ def _chain(tree: _Tree, tip: str | None) -> tuple[list[str], str]:
     free joint, along the welded links while they do not branch)."""
     if tip is not None:
         if tip not in tree.inertials:
-            raise ModelError(f"--tip {tip!r}: the URDF has no such link")
+            raise ModelError(f"--tip {tip!r}: the source has no such link")
         path = _chain_to(tree, tip)
         return path, tip
     path = [tree.root]
@@ -464,9 +465,12 @@ def _reach(tree: _Tree, path: list[str]) -> float:
 
 def _home(joints: list[_Joint]) -> list[float]:
     """Each joint at 0, kept a tenth of its range inside its limits (rad): a rest pose off the joint limits,
-    whose constraint forces the controllers do not know."""
+    whose constraint forces the controllers do not know; an MJCF source's ``home`` keyframe where it has one."""
     out = []
     for j in joints:
+        if j.home is not None:  # the source's own rest pose
+            out.append(j.home)
+            continue
         if j.type != "revolute" or j.lower is None or j.upper is None or not float(j.lower) < float(j.upper):
             out.append(0.0)
             continue
@@ -837,6 +841,7 @@ def read_mjcf(path: Path) -> _Tree:
     names = ["world"] + [_mj_name(model, "body", b) for b in range(1, model.nbody)]
     tree = _Tree(spec.modelname or path.stem, "world", {"world": None}, {})
     parents = set(model.body_parentid[1:].tolist())
+    home = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
     for b in range(1, model.nbody):
         if model.body_mass[b] == 0 and model.body_jntnum[b] == 0 and b not in parents:
             continue  # an empty welded leaf (a payload carrier of the source): the import adds its own
@@ -860,6 +865,8 @@ def read_mjcf(path: Path) -> _Tree:
                 joint.lower, joint.upper = _r(model.jnt_range[j])
             joint.damping, joint.friction = _r(model.dof_damping[dof])[0], _r(model.dof_frictionloss[dof])[0]
             joint.armature, joint.effort = _r(model.dof_armature[dof])[0], _effort(model, j)
+            if home >= 0:
+                joint.home = float(model.key_qpos[home, model.jnt_qposadr[j]])
         tree.joint_into[names[b]] = joint
         tree.children.setdefault(joint.parent, []).append(joint)
     return tree
