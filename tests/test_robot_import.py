@@ -475,3 +475,22 @@ def test_a_shipped_arms_dynamics_equal_pinocchios_from_its_carried_urdf(arm):
     welds) to 1e-12, relative to max(1, |value|)."""
     _, welded = SHIPPED[arm]
     _dynamics_agree(MJCF_DIR / "urdf" / f"{arm}.urdf", load_robot(arm).card_path, welded)
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["erd:nothing"], "erd:nothing is not a known example-robot-data arm (known: ur3, ur5, ur10, panda, z1)"),
+        (["missing.urdf"], "missing.urdf: no such file"),
+        (["x.urdf", "--lock", "j1"], "--lock 'j1': give JOINT=VALUE"),
+        (["x.urdf", "--name", "bad/name"], "--name 'bad/name' must be 1-100 letters"),
+    ],
+)
+def test_a_bad_source_or_option_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch, argv, fragment):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.urdf").write_text(_robot(_link("a"), _joint("j1", "continuous", "base", "a")))
+    name = [] if "--name" in argv else ["--name", "ok"]
+    rc = main(["import-robot", *argv, *name, "--no-rule"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and err.startswith("nlhinf: error: "), err
+    assert fragment in err
