@@ -751,7 +751,7 @@ def _rule(path: Path) -> tuple[float, float]:
     Where no w_u in the rule's range meets its target, the best one found; where the RNL PID cannot be designed
     (its hypothesis alpha < 1 fails), epsilon = 1 (the comparison reports it undesignable).
     """
-    from ..control.controllers import CONTROLLERS
+    from ..control.controllers import CONTROLLERS, capable
     from ..design.checked import make_design, min_boundary_layer, min_control_weight
     from ..errors import RuleError
     from .scenario_files import load_scenario
@@ -765,7 +765,8 @@ def _rule(path: Path) -> tuple[float, float]:
     R = float(f"{wu * wu:.6g}")
     scenario = scenario.replace(weights=dict(R=R * np.eye(scenario.robot.n)))
     design = make_design(scenario, bounds=design.bounds)
-    if CONTROLLERS["rnlpid"].undesignable(design) is not None:
+    layered = capable("boundary_layer")  # the controller whose epsilon the rule picks (the RNL PID)
+    if not layered or CONTROLLERS[layered[0]].undesignable(design) is not None:
         return R, 1.0
     try:
         epsilon = min_boundary_layer(scenario, design)
