@@ -51,7 +51,10 @@ __all__ = [
     "ComputedTorque",
     "Controller",
     "Design",
+    "FrozenTerms",
     "controller_code",
+    "coriolis_T",
+    "frozen_terms",
     "register",
     "resolve_controller",
     "source_digest",
@@ -400,6 +403,56 @@ def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):
     return xi_den * (b.alpha * b.Q_max + b.alpha * K_norm * x_norm + b.M_bar * phi)
 
 
+@dataclass(frozen=True)
+class FrozenTerms:
+    """The nominal model at b states where the design freezes the gains: what every built-in's gain reads.
+
+    Attributes
+    ----------
+    q, qd : ndarray, shape (b, n)
+        rad, rad/s, the states.
+    M : ndarray, shape (b, n, n)
+        Nominal inertia M(q), kg m^2.
+    C : ndarray, shape (b, n, n)
+        Nominal Christoffel matrix C(q, qd), N m s.
+    N : ndarray, shape (b, n)
+        Nominal ``N(q, qd)``, N m.
+    M_home : ndarray, shape (n, n)
+        Nominal inertia at the design's home configuration (where the linear PID's gains are frozen), kg m^2.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    N: np.ndarray
+    M_home: np.ndarray
+
+
+def frozen_terms(nominal: NominalModel, design: Design, q: np.ndarray, qd: np.ndarray) -> FrozenTerms:
+    """:class:`FrozenTerms` of ``nominal`` at the states ``q, qd`` (b, n), each evaluated as a controller's
+    model does at a control step (:meth:`~nlhinf.model.dynamics.RigidBodyDynamics.update`, then
+    :meth:`~nlhinf.model.dynamics.RigidBodyDynamics.coriolis_matrix`)."""
+    q, qd = np.atleast_2d(q), np.atleast_2d(qd)
+    b, n = q.shape
+    M, C, N = np.empty((b, n, n)), np.empty((b, n, n)), np.empty((b, n))
+    for i in range(b):  # design time, not the per-period path: the single model, state by state
+        nominal.update(q[i], qd[i])
+        M[i], N[i] = nominal.M, nominal.N
+        nominal.coriolis_matrix(C[i])
+    nominal.update(design.home, np.zeros(n))
+    return FrozenTerms(q, qd, M, C, N, nominal.M.copy())
+
+
+def coriolis_T(synthesis: Synthesis, design: Design) -> np.ndarray:
+    """The T that the nominal C multiplies in eq. (19), shape (n, 3n): ``T``, or ``[T1 T2 0]`` for the
+    ablation without ``C T3 int e`` (``design.coriolis_in_integral`` False)."""
+    T = synthesis.T.copy()
+    if not design.coriolis_in_integral:
+        T[:, 2 * T.shape[0] :] = 0.0
+    return T
+
+
 class Controller:
     """A controller of the benchmark: the protocol that built-ins and plugins follow.
 
@@ -467,9 +520,17 @@ class Controller:
         """Feedback gain K_eff of ``v = qdd_r - K_eff x`` near the reference at ``(q, qd)``, shape (n, 3n).
 
         ``x = [ed, e, int e]``. The sampled-data check (:mod:`nlhinf.design.stability`)
-        uses it with the gains frozen at that state; a controller that is not
-        of this computed-torque form returns None and is not checked.
+        uses it with the gains frozen at that state, for a controller whose
+        :meth:`frozen_gain` is None (a plugin); a controller that is not of
+        this computed-torque form returns None and is not checked.
         """
+        return None
+
+    @classmethod
+    def frozen_gain(cls, design: Design, terms: FrozenTerms) -> np.ndarray | None:
+        """K_eff of :meth:`linear_gain` at every state of ``terms``, shape (b, n, 3n), as a pure function of the
+        nominal model's terms and the design (no instance), or None: the check then asks an instance's
+        :meth:`linear_gain` state by state. The built-ins give theirs; a plugin may."""
         return None
 
 
@@ -502,8 +563,8 @@ class ComputedTorque(Controller):
         self.K0 = syn.K0.copy()
         T1 = syn.T1
         rho = T1[0, 0]
-        # T1 = rho I in the diagonal case: M T1^-1 M^-1 = I / rho, no solve needed.
-        self._rho = float(rho) if np.array_equal(T1, rho * np.eye(n)) else None
+        #: rho where T1 = rho I (the diagonal case: M T1^-1 M^-1 = I / rho, no solve needed), else None
+        self.rho = float(rho) if np.array_equal(T1, rho * np.eye(n)) else None
         self.T1_inv = syn.T1_inv.copy()
         self.x = np.zeros(3 * n)
         self.tau = np.zeros(n)
@@ -538,13 +599,16 @@ class ComputedTorque(Controller):
         return self.tau
 
     def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Feedback gain of ``v = qdd_r - K_eff x`` near ``x = 0`` at the state ``(q, qd)``, shape (n, 3n).
+        """Feedback gain of ``v = qdd_r - K_eff x`` near ``x = 0`` at the state ``(q, qd)``, shape (n, 3n)
+        (:meth:`frozen_gain` at that one state)."""
+        return self.frozen_gain(self.design, frozen_terms(self.model, self.design, q[None], qd[None]))[0]
 
-        Used by the sampled-data stability check (:mod:`nlhinf.design.stability`),
-        with the gains frozen at that state.
-        """
-        self.model.update(q, qd)
-        return self.synthesis.gains(self.model.M, self.model.coriolis_matrix(), self.T)
+    @classmethod
+    def frozen_gain(cls, design: Design, terms: FrozenTerms) -> np.ndarray:
+        """K(q, qd) of eq. (19) at every state of ``terms``, shape (b, n, 3n) (products broadcast over the
+        states, each state's the single state's to the bit)."""
+        syn: Synthesis = getattr(design, cls.synthesis_attr)
+        return syn.gains(terms.M, terms.C, coriolis_T(syn, design))
 
     def _torque(self, qdd_r: np.ndarray) -> None:
         """State-dependent gains: tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N."""
@@ -555,8 +619,8 @@ class ComputedTorque(Controller):
         np.dot(self.T, x, out=self._w)
         m.coriolis_product(self._w, self._y)
         self._y += np.dot(self.H, x, out=self._w)
-        if self._rho is not None:
-            self._y /= self._rho
+        if self.rho is not None:
+            self._y /= self.rho
         else:
             self._y[:] = m.M @ (self.T1_inv @ np.linalg.solve(m.M, self._y))
         self.tau -= self._y
@@ -578,7 +642,20 @@ class LinearPID(ComputedTorque):
     def __init__(self, model: NominalModel, design: Design) -> None:
         super().__init__(model, design)
         model.update(design.home, np.zeros(self.n))
-        self.K = self.synthesis.gains(model.M.copy(), np.zeros((self.n, self.n)))
+        self.K = self.home_gain(design, model.M.copy())
+
+    @classmethod
+    def home_gain(cls, design: Design, M_home: np.ndarray) -> np.ndarray:
+        """The constant K, shape (n, 3n): the NL PID's K at the nominal inertia ``M_home`` (n, n) of the home
+        configuration, with C = 0."""
+        n = M_home.shape[0]
+        return getattr(design, cls.synthesis_attr).gains(M_home, np.zeros((n, n)))
+
+    @classmethod
+    def frozen_gain(cls, design: Design, terms: FrozenTerms) -> np.ndarray:
+        """The constant K at every state of ``terms``, shape (b, n, 3n) (a read-only broadcast)."""
+        K = cls.home_gain(design, terms.M_home)
+        return np.broadcast_to(K, (len(terms.M), *K.shape))
 
     def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         return self.K
@@ -654,6 +731,48 @@ class RNLPID(ComputedTorque):
         self._Phi = np.asarray(design.Phi, dtype=float)
         self._xi_den = 1.0 / (1.0 - b.alpha)
 
+    @classmethod
+    def lyapunov(cls, design: Design, K: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """P of ``Abar' P + P Abar + Phi = 0`` (28) for each gain K (b, n, 3n), shape (b, 3n, 3n)
+        (:func:`solve_error_lyapunov_stack`)."""
+        return solve_error_lyapunov_stack(K, np.asarray(design.Phi, dtype=float), out=out)
+
+    @staticmethod
+    def gain_norm(K: np.ndarray) -> np.ndarray:
+        """||K_i||_2 of each gain K (b, n, 3n), shape (b,), from the n x n Gram matrices (cheaper than an SVD)."""
+        return np.sqrt(np.linalg.eigvalsh(np.matmul(K, K.transpose(0, 2, 1)))[:, -1])
+
+    @classmethod
+    def xi(cls, design: Design, s, K_norm, x_norm):
+        """xi of eq. (23) (:func:`xi_bound`) with the design's bounds; floats or arrays of one value per state."""
+        return xi_bound(design.bounds, 1.0 / (1.0 - design.bounds.alpha), s, K_norm, x_norm)
+
+    @classmethod
+    def layer_gain(cls, design: Design, terms: FrozenTerms) -> np.ndarray:
+        """K plus the gain ``(xi / epsilon) c B'P`` of the linear branch at x = 0, at every state of ``terms``,
+        shape (b, n, 3n) (the boundary layer the stability check freezes)."""
+        n = terms.M.shape[-1]
+        K = cls.frozen_gain(design, terms)
+        P = cls.lyapunov(design, K)
+        s = np.sqrt(np.einsum("bi,bi->b", terms.qd, terms.qd)) if design.phi == "qd" else np.zeros(len(K))
+        xi0 = cls.xi(design, s, cls.gain_norm(K), 0.0)
+        return K + ((xi0 / design.epsilon) * design.layer_scale)[:, None, None] * P[:, :n, :]
+
+    @classmethod
+    def relay_growth(cls, design: Design, terms: FrozenTerms) -> np.ndarray:
+        """Per-sample growth of the robust term when it chatters as a relay, at every state of ``terms``,
+        shape (b,).
+
+        Outside the boundary layer ``||Delta v|| = xi``, and a held Delta v moves
+        ed by about ``Ts xi`` in one period; eq. (23) feeds ``||x||`` back into
+        xi with the gain ``alpha ||K|| / (1 - alpha)``. The relay's amplitude
+        therefore grows from sample to sample by about ``Ts alpha ||K|| /
+        (1 - alpha)`` (times ``||M^-1 Mhat||`` on the plant): at or above one it
+        runs away, whatever epsilon.
+        """
+        b = design.bounds
+        return design.period * b.alpha * cls.gain_norm(cls.frozen_gain(design, terms)) * (1.0 / (1.0 - b.alpha))
+
     def _lyapunov(self) -> np.ndarray:
         """K(q, qd) into ``self._K`` and P of ``Abar' P + P Abar + Phi = 0``, at the last update."""
         n, m = self.n, self.model
@@ -671,28 +790,6 @@ class RNLPID(ComputedTorque):
     def _K_norm(self) -> float:
         # ||K||_2 from the n x n Gram matrix: cheaper than an SVD of the n x 3n K
         return float(np.sqrt(np.linalg.eigvalsh(self._K @ self._K.T)[-1]))
-
-    def boundary_layer_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """K plus the gain ``(xi / epsilon) c B'P`` of the linear branch at x = 0, shape (n, 3n)."""
-        n = self.n
-        self.model.update(q, qd)
-        P = self._lyapunov()
-        return self._K + (self._xi(np.zeros(3 * n)) / self.design.epsilon) * self.design.layer_scale * P[:n, :]
-
-    def relay_growth(self, q: np.ndarray, qd: np.ndarray) -> float:
-        """Per-sample growth of the robust term when it chatters as a relay, at ``(q, qd)``.
-
-        Outside the boundary layer ``||Delta v|| = xi``, and a held Delta v moves
-        ed by about ``Ts xi`` in one period; eq. (23) feeds ``||x||`` back into
-        xi with the gain ``alpha ||K|| / (1 - alpha)``. The relay's amplitude
-        therefore grows from sample to sample by about ``Ts alpha ||K|| /
-        (1 - alpha)`` (times ``||M^-1 Mhat||`` on the plant): at or above one it
-        runs away, whatever epsilon.
-        """
-        self.model.update(q, qd)
-        self._lyapunov()
-        b = self.design.bounds
-        return self.design.period * b.alpha * self._K_norm() * self._xi_den
 
     def _torque(self, qdd_r: np.ndarray) -> None:
         n, m, x = self.n, self.model, self.x

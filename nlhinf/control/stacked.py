@@ -35,8 +35,6 @@ from .controllers import (
     Controller,
     Design,
     LinearPID,
-    solve_error_lyapunov_stack,
-    xi_bound,
 )
 
 __all__ = ["PerRun", "StackedController", "stack"]
@@ -145,8 +143,8 @@ class _ComputedTorque(StackedController):
         self.model.evaluate(q, qd, M, self.N, w=_rows(one.T, x), Cw=self._y)
         tau = _rows(M, qdd_r - _rows(one.K0, x))
         self._y += _rows(one.H, x)
-        if one._rho is not None:
-            self._y /= one._rho
+        if one.rho is not None:
+            self._y /= one.rho
         else:
             self._y = _rows(M, _rows(one.T1_inv, np.linalg.solve(M, self._y[:, :, None])[:, :, 0]))
         tau -= self._y
@@ -177,7 +175,7 @@ class _RNLPID(_ComputedTorque):
         design = one.design
         self.model.evaluate(q, qd, M, self.N, C=self.C)
         K = one.synthesis.gains(M, self.C, one.T)  # its products broadcast over the stack, row by row
-        solve_error_lyapunov_stack(K, one._Phi, out=self.P)
+        RNLPID.lyapunov(design, K, out=self.P)
         w = design.layer_scale * _rows(self.P[:, :n, :], x)
         xi = self._xi(x, qd, K)
         wn = _norms(w)
@@ -192,10 +190,9 @@ class _RNLPID(_ComputedTorque):
 
     def _xi(self, x: np.ndarray, qd: np.ndarray, K: np.ndarray) -> np.ndarray:
         """xi(x, t) of eq. (23) for each run, shape (b,), as :meth:`nlhinf.control.controllers.RNLPID._xi`."""
-        one = self.one
-        s = _norms(qd if one.design.phi == "qd" else x[:, : self.n])
-        K_norm = np.sqrt(np.linalg.eigvalsh(np.matmul(K, K.transpose(0, 2, 1)))[:, -1])
-        return xi_bound(one.design.bounds, one._xi_den, s, K_norm, _norms(x))
+        design = self.one.design
+        s = _norms(qd if design.phi == "qd" else x[:, : self.n])
+        return RNLPID.xi(design, s, RNLPID.gain_norm(K), _norms(x))
 
 
 _BUILTIN = {LinearPID: _LinearPID, NLPD: _ComputedTorque, NLPID: _ComputedTorque, RNLPID: _RNLPID}

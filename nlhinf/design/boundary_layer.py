@@ -46,7 +46,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..control.controllers import RNLPID, Design, error_chain
+from ..control.controllers import RNLPID, Design, error_chain, frozen_terms
 from ..model.dynamics import RigidBodyDynamics
 from ..model.scenario import Scenario
 from .stability import hold_matrices
@@ -153,15 +153,11 @@ def _setup(scenario: Scenario, design: Design, plants: Sequence[Mapping[str, flo
     tau_d = np.zeros((len(t), n))
     for d in scenario.disturbances:
         tau_d[t >= d.start - 1e-12, d.joint] += d.torque
-    nominal = scenario.nominal_model()
-    ctrl = RNLPID(scenario.nominal_model(), design)
-    Mh, Nh, K, BP = (np.empty((len(t), *s)) for s in ((n, n), (n,), (n, 3 * n), (n, 3 * n)))
-    for i in range(len(t)):
-        nominal.update(q[i], qd[i])
-        Mh[i], Nh[i] = nominal.M, nominal.N
-        ctrl.model.update(q[i], qd[i])
-        BP[i] = ctrl._lyapunov()[:n]
-        K[i] = ctrl._K
+    # the nominal model at every grid point in one call, and the RNL PID's gains from it (no controller)
+    terms = frozen_terms(scenario.nominal_model(), design, q, qd)
+    Mh, Nh = terms.M, terms.N
+    K = RNLPID.frozen_gain(design, terms)
+    BP = RNLPID.lyapunov(design, K)[:, :n]
     k_x = b.alpha * np.linalg.norm(K, 2, axis=(1, 2)) / (1.0 - b.alpha)
     terms = [_plant_terms(scenario, f, t, q, qd) for f in plants]
     M = np.stack([m for m, _, _ in terms])

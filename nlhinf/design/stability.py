@@ -62,7 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.bounds import box_vertices
-from ..control.controllers import BUILTIN, CONTROLLERS, Design, error_chain
+from ..control.controllers import BUILTIN, CONTROLLERS, Design, FrozenTerms, error_chain, frozen_terms
 from ..model.dynamics import NominalModel, RigidBodyDynamics
 from ..model.plant import compile_perturbed
 from ..model.scenario import Scenario
@@ -307,6 +307,22 @@ def _worst_eigenvalues(
     return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), float(excess.max()), p
 
 
+def _frozen_gains(cls: type, design: Design, nominal: NominalModel, terms: FrozenTerms) -> np.ndarray | None:
+    """The controller's frozen gains at the checked states, shape (T, n, 3n), or None (no computed-torque form).
+
+    A built-in's are a pure function of the nominal terms
+    (:meth:`nlhinf.control.controllers.Controller.frozen_gain`); a controller without one (a plugin) is
+    asked state by state through an instance's ``linear_gain``.
+    """
+    gains = cls.frozen_gain(design, terms)
+    if gains is not None:
+        return gains
+    ctrl = cls(nominal, design)
+    if ctrl.linear_gain(terms.q[0], terms.qd[0]) is None:
+        return None
+    return np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(terms.q, terms.qd)])
+
+
 def predict(
     scenario: Scenario,
     design: Design,
@@ -330,15 +346,16 @@ def predict(
     tc, q, qd = frozen_states(scenario)
     if ratios is None:
         ratios = plant_inertia_ratios(scenario, nominal, q)
+    terms = frozen_terms(nominal, design, q, qd)  # the nominal model at every checked state, once
     radius, min_real, excess, layer, layer_real, layer_excess, relay, worst = {}, {}, {}, {}, {}, {}, {}, {}
     e_norm = np.linalg.norm(ratios, ord=2, axis=(-2, -1)).max(axis=0)  # (P,)
     undesignable = {}
+    delay = scenario.realism.delay
     for name in controllers or tuple(CONTROLLERS):
+        cls = CONTROLLERS[name]
         try:
-            reason = CONTROLLERS[name].undesignable(design)
-            if reason is None:
-                ctrl = CONTROLLERS[name](nominal, design)
-                gain = ctrl.linear_gain(q[0], qd[0])
+            reason = cls.undesignable(design)
+            gains = None if reason is not None else _frozen_gains(cls, design, nominal, terms)
         except Exception:
             if name in BUILTIN:
                 raise
@@ -348,19 +365,16 @@ def predict(
         if reason is not None:
             undesignable[name] = reason
             continue
-        if gain is None:  # not of the computed-torque form: nothing to freeze
+        if gains is None:  # not of the computed-torque form: nothing to freeze
             continue
-        gains = np.array([ctrl.linear_gain(qi, qdi) for qi, qdi in zip(q, qd)])
-        delay = scenario.realism.delay
         radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period, delay)
         worst[name] = float(tc[p])
-        layer_gain = getattr(ctrl, "boundary_layer_gain", None)
-        if layer_gain is not None:
-            gains = np.array([layer_gain(qi, qdi) for qi, qdi in zip(q, qd)])
+        layer_gain, relay_growth = getattr(cls, "layer_gain", None), getattr(cls, "relay_growth", None)
+        if layer_gain is not None and relay_growth is not None:
             layer[name], layer_real[name], layer_excess[name], _ = _worst_eigenvalues(
-                gains, ratios, design.period, delay
+                layer_gain(design, terms), ratios, design.period, delay
             )
-            relay[name] = max(ctrl.relay_growth(qi, qdi) * e for qi, qdi, e in zip(q, qd, e_norm))
+            relay[name] = float(np.max(relay_growth(design, terms) * e_norm))
     return Prediction(
         radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable
     )
