@@ -4,7 +4,10 @@ Each mutation is applied to a fresh copy of the repository (the working tree
 is never touched), the tests that should catch it run there (fast subset,
 stopping at the first failure), and the mutation is *caught* when they fail.
 The first eight are the bugs a probe of the first wave's suite found
-surviving; the rest guard the numerical core. Exit status 1 if any survives.
+surviving; the rest guard the numerical core. Every mutation of the loop or a
+control law is to the core (the lockstep loop and the stacked laws, which
+produce the README's numbers), never to the oracle in ``tests/reference``.
+Exit status 1 if any survives.
 
     python benchmarks/mutation.py            # all of them
     python benchmarks/mutation.py 3 7        # by number
@@ -68,9 +71,9 @@ MUTATIONS = [
     ),
     (
         "integral updated before the torque instead of after",
-        "nlhinf/control/controllers.py",
-        "        self._torque(qdd_r)\n        self._integrate()",
-        "        self._integrate()\n        self._torque(qdd_r)",
+        "nlhinf/control/stacked.py",
+        "        tau = self._torque(q, qd, qdd_r)\n        x[:, 2 * n :] += self.period * x[:, n : 2 * n]",
+        "        x[:, 2 * n :] += self.period * x[:, n : 2 * n]\n        tau = self._torque(q, qd, qdd_r)",
         ["tests/test_controllers.py"],
     ),
     (
@@ -82,7 +85,7 @@ MUTATIONS = [
     ),
     (
         "sign of Delta v flipped",
-        "nlhinf/control/controllers.py",
+        "nlhinf/control/stacked.py",
         "scale = -xi /",
         "scale = xi /",
         ["tests/test_sim.py"],
@@ -117,9 +120,9 @@ MUTATIONS = [
     ),
     (
         "disturbance applied one physics step late",
-        "nlhinf/loop/sim.py",
-        "d.time >= events[next_event][0] - 0.5 * h",
-        "d.time >= events[next_event][0] + 0.5 * h",
+        "nlhinf/loop/batch.py",
+        "t >= events[i][0] - 0.5 * h",
+        "t >= events[i][0] + 0.5 * h",
         ["tests/test_sim.py"],
     ),
     (
@@ -148,16 +151,16 @@ MUTATIONS = [
     (
         "batched RNL PID with phi = 'ed' reading e instead of ed",
         "nlhinf/control/stacked.py",
-        'qd if one.design.phi == "qd" else x[:, : self.n]',
-        'qd if one.design.phi == "qd" else x[:, self.n : 2 * self.n]',
-        ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_single_runs_numbers"],
+        'qd if design.phi == "qd" else x[:, : self.n]',
+        'qd if design.phi == "qd" else x[:, self.n : 2 * self.n]',
+        ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers"],
     ),
     (
         "batched computed torque multiplying T1^-1 and M in the wrong order (non-scalar T1)",
         "nlhinf/control/stacked.py",
-        "self._y = _rows(M, _rows(one.T1_inv, np.linalg.solve(",
-        "self._y = _rows(one.T1_inv, _rows(M, np.linalg.solve(",
-        ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_T1_gives_the_single_runs_numbers"],
+        "self._y = _rows(M, _rows(self.T1_inv, np.linalg.solve(",
+        "self._y = _rows(self.T1_inv, _rows(M, np.linalg.solve(",
+        ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers"],
     ),
     (
         "every batched tape carrying the first run's plant",

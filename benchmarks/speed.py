@@ -4,7 +4,7 @@
 
 Prints two tables with the bare MuJoCo plant (zero torque, one mj_step call
 at a time) as the floor and, in parentheses, each controller's speed as a
-fraction of it: one run at a time (the single-run loop of `nlhinf run`), and
+fraction of it: one run at a time (a batch of one, as `nlhinf run` runs it), and
 the lockstep batched loop of the sweeps with --runs seeds of one controller
 advanced together (per run). Each figure is the best of --repeats, the floor
 measured between the runs in the same process. `python -m nlhinf bench`

@@ -1,16 +1,26 @@
-"""nlhinf.loop.batch: the lockstep batched loop gives the single-run loop's numbers, whatever the batch.
+"""The core (nlhinf.loop.batch with the stacked laws) against the oracle (tests/reference), and batch independence.
 
-The stacked controllers do the single-run controllers' floating-point
-operations row by row, so a batched run equals its single run bit for bit,
-with one exception: the 2-link's RNL PID solves its 6 x 6 Lyapunov equation
-as one reduced linear system per state
-(:func:`nlhinf.control.controllers.solve_error_lyapunov_stack`) where the single run
-uses a Schur decomposition. The two solvers differ by
-rounding, ~1e-14 relative in P; the loop is stable (contracting), so the
-difference stays at a few hundred ulps over a run, and the speed issue's
-bound, 1e-12 relative, is asserted there on every series and every metric.
-Within the batched loop a run's numbers are the same bit for bit whichever
-runs share its batch.
+The oracle is a plain single-run loop with the paper's equations
+(``tests/reference``): K(q, qd) formed in full, ``tau = M (qdd_r - K x) + N``,
+P from SciPy's Lyapunov solver. The core computes the same laws in another
+arrangement (K never formed, one C w product, the 2-link's Lyapunov equation
+as a reduced linear system, products stacked over runs), so the two agree up
+to rounding, not bit for bit. Per step they differ by ~1e-16 relative in the
+torque, ~1e-14 in P (which the RNL PID's xi and direction carry into Delta
+v); a contracting loop keeps the difference at some hundreds to thousands of
+ulps over a run: measured at most 4e-15 relative for the linear PID, NL PD and
+NL PID and 3e-12 for the RNL PID on 3 s of two_link and 0.4 s of rm10_rule. A
+loop that amplifies perturbations amplifies rounding as much: the RM-10's RNL
+PID under a two-period delay chatters, its command growing tenfold in 40 ms,
+and the two agree to 1e-10 there. :data:`RTOL`, 1e-8 relative to each series'
+scale, is 100x above the worst seen; a wrong law or loop moves the series by
+far more (a period of delay, a flipped sign, a dropped term: 1e-4 and up).
+The ends of the runs (sample and reason) must be the same exactly.
+
+Within the core a run's numbers are the same bit for bit whichever runs share
+its batch, a batch of one (``simulate``, its plant on ``mj_step``) included.
+
+Each run here is simulated once per loop: the shared cases are module fixtures.
 """
 
 import dataclasses
@@ -18,22 +28,25 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nlhinf.control.controllers import _REDUCED_MAX, CONTROLLERS, resolve_controller
+from nlhinf.control.controllers import CONTROLLERS, resolve_controller
 from nlhinf.design.checked import make_design
 from nlhinf.loop.batch import _rollout_exact, simulate_batch
 from nlhinf.loop.metrics import compute_metrics
 from nlhinf.loop.sim import Actuation, simulate
 from nlhinf.model.scenario import Disturbance
 
+from .reference.loop import simulate as reference
 from .test_plugins import SLOTINE_LI
 
 FOUR = ("pid", "nlpd", "nlpid", "rnlpid")
 SERIES = ("q", "qd", "tau", "tau_applied", "tau_motor", "tau_dist", "robust")
+#: Relative agreement of the core with the oracle (module docstring).
+RTOL = 1e-8
 
 
-def _assert_close(a, b, rtol=1e-12):
+def _assert_close(a, b, rtol=RTOL):
     """Two tapes of one run: same length and ending, series and metrics within rtol (relative to each's scale)."""
-    assert (len(a.t), a.reason, a.diverged_time) == (len(b.t), b.reason, b.diverged_time)
+    assert (len(a.t), a.reason, a.diverged_time) == (len(b.t), b.reason, b.diverged_time), (a.controller, a.seed)
     assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
     assert (a.q_meas is None) == (b.q_meas is None)
     for name in SERIES + (() if a.q_meas is None else ("q_meas", "qd_meas")):
@@ -60,116 +73,125 @@ def _assert_equal(a, b):
     assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
 
 
-def _assert_same(single, batched):
-    """Bit for bit, but for the RNL PID on a robot whose Lyapunov equation the batch solves as a linear system."""
-    if single.controller == "rnlpid" and len(single.joint_names) <= _REDUCED_MAX:
-        _assert_close(single, batched)
-    else:
-        _assert_equal(single, batched)
+def _against_reference(sc, design, runs):
+    """The core's tapes of ``runs`` (one batch), each checked against the oracle's run; the core's tapes."""
+    tapes = simulate_batch(scenario=sc, runs=runs, design=design)
+    for (c, s), tape in zip(runs, tapes):
+        _assert_close(reference(scenario=sc, controller=c, seed=s, design=design), tape)
+    return tapes
 
 
-def test_the_two_link_batch_gives_the_single_runs_numbers(two_link, two_link_design):
-    """5 s with both disturbance steps, three seeds, the four controllers: the plants step in mujoco.rollout."""
+@pytest.fixture(scope="module")
+def two_link_batch(two_link, two_link_design):
+    """5 s with both disturbance steps, three seeds, the four controllers: the core's tapes by run."""
     runs = [(c, s) for s in range(3) for c in FOUR]
+    return dict(zip(runs, simulate_batch(scenario=two_link, runs=runs, design=two_link_design)))
+
+
+@pytest.fixture(scope="module")
+def rm10_payload(rm10_rule):
+    return rm10_rule.replace(timing=dict(duration=5.3))
+
+
+@pytest.fixture(scope="module")
+def rm10_batch(rm10_payload, rm10_design):
+    """The RM-10 for 5.3 s (the payload at 5 s), the four controllers on seed 0: the core's tapes by run."""
+    runs = [(c, 0) for c in FOUR]
+    return dict(zip(runs, simulate_batch(scenario=rm10_payload, runs=runs, design=rm10_design)))
+
+
+def test_the_two_link_core_gives_the_reference_loops_numbers(two_link, two_link_design, two_link_batch):
+    """The plants step in mujoco.rollout (constraint-free); both disturbance steps."""
     p = two_link.plant(0)
     assert _rollout_exact(p.model, Actuation.of(two_link, p.model, p.data))
-    for (c, s), tape in zip(runs, simulate_batch(scenario=two_link, runs=runs, design=two_link_design)):
-        _assert_same(simulate(scenario=two_link, controller=c, seed=s, design=two_link_design), tape)
+    for (c, s), tape in two_link_batch.items():
+        _assert_close(reference(scenario=two_link, controller=c, seed=s, design=two_link_design), tape)
 
 
-def test_the_rm10_batch_gives_the_single_runs_numbers_across_the_payload_pickup(rm10_rule, rm10_design):
-    """The geared RM-10 has joint friction (constraints): its plants step with mj_step; the payload at 5 s.
-    Its RNL PID solves the 18 x 18 Lyapunov equation per run as the single run does: bit for bit too."""
-    sc = rm10_rule.replace(timing=dict(duration=5.3))
-    p = sc.plant(0)
-    assert not _rollout_exact(p.model, Actuation.of(sc, p.model, p.data))
-    runs = [(c, 0) for c in FOUR]
-    tapes = simulate_batch(scenario=sc, runs=runs, design=rm10_design)
-    for (c, s), tape in zip(runs, tapes):
-        _assert_same(simulate(scenario=sc, controller=c, seed=s, design=rm10_design), tape)
+def test_the_rm10_core_gives_the_reference_loops_numbers_across_the_payload_pickup(
+    rm10_payload, rm10_design, rm10_batch
+):
+    """The geared RM-10 has joint friction (constraints): its plants step with mj_step; the payload at 5 s."""
+    p = rm10_payload.plant(0)
+    assert not _rollout_exact(p.model, Actuation.of(rm10_payload, p.model, p.data))
+    for (c, s), tape in rm10_batch.items():
+        _assert_close(reference(scenario=rm10_payload, controller=c, seed=s, design=rm10_design), tape)
     # the payload did something: the shoulder's torque steps up after the pickup
-    pid = tapes[0]
+    pid = rm10_batch[("pid", 0)]
     before, after = np.abs(pid.tau[4900:5000, 1]).mean(), np.abs(pid.tau[5200:5300, 1]).mean()
     assert abs(after - before) > 10.0
 
 
-def test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with(two_link, two_link_design, rm10_rule, rm10_design):
-    """Bit for bit: the whole batch, each run alone, a subset in another order, and a second time."""
-    for sc, design in (
-        (two_link.replace(timing=dict(duration=1.0)), two_link_design),
-        (rm10_rule.replace(timing=dict(duration=0.3)), rm10_design),
-    ):
-        runs = [(c, s) for c in FOUR for s in range(3)]
-        whole = dict(zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)))
-        for run in (runs[0], runs[-1], runs[5]):
-            _assert_equal(whole[run], simulate_batch(scenario=sc, runs=[run], design=design)[0])
+def test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with(
+    two_link, two_link_design, two_link_batch, rm10_payload, rm10_design, rm10_batch
+):
+    """Bit for bit: the whole batch, a run alone (simulate: a batch of one, its plant on mj_step where the
+    batch used mujoco.rollout), and a subset in another order, two at a time."""
+    for sc, design, whole in ((two_link, two_link_design, two_link_batch), (rm10_payload, rm10_design, rm10_batch)):
+        runs = list(whole)
+        for c, s in (runs[0], runs[-1]):
+            _assert_equal(whole[(c, s)], simulate(scenario=sc, controller=c, seed=s, design=design))
         subset = runs[::-3]
         for run, tape in zip(subset, simulate_batch(scenario=sc, runs=subset, design=design, size=2)):
             _assert_equal(whole[run], tape)
-        again = simulate_batch(scenario=sc, runs=runs, design=design)
-        for run, tape in zip(runs, again):
-            _assert_equal(whole[run], tape)
+
+
+def test_simulate_on_a_given_plant_resets_it_and_gives_the_runs_numbers(two_link, two_link_design, two_link_batch):
+    """A plant passed in, already stepped away from home and carrying a payload, is reset first."""
+    sc = two_link
+    plant = sc.plant(1)
+    plant.data.qpos[:] += 0.3
+    tape = simulate(scenario=sc, controller="nlpid", seed=1, design=two_link_design, plant=plant)
+    _assert_equal(two_link_batch[("nlpid", 1)], tape)
 
 
 @pytest.mark.parametrize(
     "limit, fragment",
     [({"max_error": 0.004}, "tracking error above"), ({"max_torque": 70.0}, "commanded torque")],
 )
-def test_runs_that_end_leave_the_batch_with_the_single_runs_sample_and_reason(
-    two_link, two_link_design, limit, fragment
-):
-    """Limits that stop some runs and not others: each ends where and why its single run does; the rest go on."""
+def test_runs_that_end_leave_the_batch_with_the_reference_sample_and_reason(two_link, two_link_design, limit, fragment):
+    """Limits that stop some runs and not others: each ends where and why its oracle run does; the rest go on."""
     sc = two_link.replace(limits=limit, timing=dict(duration=2.0))
-    runs = [(c, s) for s in range(3) for c in FOUR]
-    tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
+    tapes = _against_reference(sc, two_link_design, [(c, s) for s in range(3) for c in FOUR])
     ended = [t for t in tapes if t.diverged]
     assert 0 < len(ended) < len(tapes) and all(fragment in t.reason for t in ended)
-    for (c, s), tape in zip(runs, tapes):
-        _assert_same(simulate(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
 
 
 @pytest.mark.parametrize("name, start", [("two_link", 0.1), ("rm10_rule", 0.1), ("two_link", 0.0)])
-def test_a_mujoco_warning_ends_the_run_with_the_single_runs_message(name, start, two_link, rm10_rule):
+def test_a_mujoco_warning_ends_the_run_with_the_reference_message(name, start, two_link, rm10_rule):
     """A 1e12 N m step makes qacc huge: MuJoCo warns and resets the plant. The rollout path sees the reset
     in the plant's time and replays the period for MuJoCo's message; the mj_step path reads it directly.
     From t = 0 with one substep a reset would end period 0 at its own end time: that period steps plant by
     plant (found by review: the batch had ended the run one sample late)."""
     base = two_link if name == "two_link" else rm10_rule
     sc = base.replace(disturbances=(Disturbance(0, 1e12, start),), payload=None, timing=dict(duration=0.2))
-    design = make_design(sc)
-    runs = [("pid", 0), ("nlpid", 1)]
-    tapes = simulate_batch(scenario=sc, runs=runs, design=design)
-    for (c, s), tape in zip(runs, tapes):
-        single = simulate(scenario=sc, controller=c, seed=s, design=design)
-        assert single.reason.startswith("MuJoCo: ") and len(single.t) == round(start * 1000) + 1
-        _assert_same(single, tape)
+    for tape in _against_reference(sc, make_design(sc), [("pid", 0), ("nlpid", 1)]):
+        assert tape.reason.startswith("MuJoCo: ") and len(tape.t) == round(start * 1000) + 1
 
 
 def test_events_inside_a_period_step_those_plants_one_by_one(two_link, two_link_design):
     """Four substeps and disturbance steps that fall on the second and fourth of them (rollout cannot hold a
-    torque that changes inside its call): the same numbers as the single runs."""
+    torque that changes inside its call): the oracle's numbers."""
     sc = two_link.replace(
         disturbances=(Disturbance(0, 5.0, 0.10025), Disturbance(1, -3.0, 0.20075)),
         timing=dict(duration=0.4, physics_substeps=4),
     )
-    runs = [(c, s) for s in range(2) for c in FOUR]
-    for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=two_link_design)):
-        single = simulate(scenario=sc, controller=c, seed=s, design=two_link_design)
-        _assert_same(single, tape)
+    for tape in _against_reference(sc, two_link_design, [(c, s) for s in range(2) for c in FOUR]):
         assert tape.tau_dist[101, 0] == 5.0 and tape.tau_dist[100, 0] == 0.0
 
 
 def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(two_link, two_link_design):
-    """Slotine-Li through the per-run adapter: its own compute per run, beside a stacked built-in."""
+    """Slotine-Li through the per-run adapter, beside a stacked built-in: its runs are its own class in the
+    oracle's loop to the bit (the same compute; the loops' other operations are exact copies)."""
     saved = dict(CONTROLLERS)
     try:
         name = resolve_controller(SLOTINE_LI)
         sc = two_link.replace(timing=dict(duration=1.0))
         runs = [(name, 0), ("nlpid", 0), (name, 1)]
-        tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
+        tapes = _against_reference(sc, two_link_design, runs)
         for (c, s), tape in zip(runs, tapes):
-            single = simulate(scenario=sc, controller=c, seed=s, design=two_link_design)
-            _assert_same(single, tape)
+            if c == name:
+                _assert_equal(reference(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
     finally:
         CONTROLLERS.clear()
         CONTROLLERS.update(saved)
@@ -187,51 +209,40 @@ def test_sensing_and_actuation_realism_is_stacked_run_by_run(
     two_link, two_link_design, rm10_rule, rm10_design, realism
 ):
     """Noise (each run its own seeded stream), encoder steps, the velocity filter, the delay line, the motor lag
-    and the torque limits: every run as its single run gives it."""
+    and the torque limits: every run as the oracle gives it."""
     for base, design, duration in ((two_link, two_link_design, 1.5), (rm10_rule, rm10_design, 0.3)):
         sc = base.replace(realism=dataclasses.replace(base.realism, **realism), timing=dict(duration=duration))
-        runs = [(c, s) for s in range(2) for c in FOUR]
-        for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
-            single = simulate(scenario=sc, controller=c, seed=s, design=design)
-            _assert_same(single, tape)
+        _against_reference(sc, design, [(c, s) for s in range(2) for c in FOUR])
 
 
-def test_each_batched_tape_carries_its_own_plants_parameters_and_factors(two_link, two_link_design):
+def test_each_batched_tape_carries_its_own_plants_parameters_and_factors(two_link, two_link_batch):
     """Three seeds in one batch: each tape's plant_parameters and plant_factors (what the MCAP metadata and the
-    /tf geometry are written from) are those of its own seed's plant, as its single run gives them, and the
-    seeds' plants differ (so the first run's plant on every tape would fail)."""
-    sc = two_link.replace(timing=dict(duration=0.05))
-    runs = [("pid", 0), ("nlpd", 1), ("pid", 2)]
-    tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
-    for (c, s), tape in zip(runs, tapes):
-        single = simulate(scenario=sc, controller=c, seed=s, design=two_link_design)
-        plant = sc.plant(s)
-        assert tape.plant_parameters == single.plant_parameters == dict(plant.parameters), s
-        assert tape.plant_factors == single.plant_factors == dict(plant.factors), s
+    /tf geometry are written from) are those of its own seed's plant, and the seeds' plants differ (so the
+    first run's plant on every tape would fail)."""
+    tapes = [two_link_batch[run] for run in (("pid", 0), ("nlpd", 1), ("pid", 2))]
+    for s, tape in enumerate(tapes):
+        plant = two_link.plant(s)
+        assert tape.plant_parameters == dict(plant.parameters), s
+        assert tape.plant_factors == dict(plant.factors), s
     assert len({tuple(t.plant_factors.values()) for t in tapes}) == 3
 
 
-def test_the_batched_rnl_pid_with_phi_ed_gives_the_single_runs_numbers(two_link):
-    """phi = "ed": the bound's velocity is the velocity error, not qd. Batched = single within the RNL PID's
-    1e-12 relative (module docstring); the robust term is active, so a batched xi from e instead of ed fails."""
+def test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers(two_link):
+    """phi = "ed": the bound's velocity is the velocity error, not qd; the robust term is active, so a batched
+    xi from e instead of ed fails."""
     sc = two_link.replace(robust=dataclasses.replace(two_link.robust, phi="ed"), timing=dict(duration=1.0))
     design = make_design(sc)
     assert design.phi == "ed"
-    runs = [("rnlpid", 0), ("rnlpid", 1)]
-    for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
-        single = simulate(scenario=sc, controller=c, seed=s, design=design)
-        assert np.abs(single.robust).max() > 0.1  # the robust term acts: xi matters
-        _assert_close(single, tape)
+    for tape in _against_reference(sc, design, [("rnlpid", 0), ("rnlpid", 1)]):
+        assert np.abs(tape.robust).max() > 0.1  # the robust term acts: xi matters
 
 
-def test_the_batched_computed_torque_with_a_non_scalar_T1_gives_the_single_runs_numbers(two_link):
+def test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers(two_link):
     """Q1 = diag(0.25, 1) makes T1 = diag(0.0455, 0.091), not a multiple of I: the NL PD and NL PID take the
-    M T1^-1 M^-1 path (no scalar shortcut); batched = single bit for bit."""
+    M T1^-1 M^-1 path (no scalar shortcut)."""
     weights = dataclasses.replace(two_link.weights, Q1=np.diag([0.25, 1.0]))
     sc = two_link.replace(weights=weights, timing=dict(duration=1.0))
     design = make_design(sc)
     T1 = design.nlpd.T1
     assert not np.array_equal(T1, T1[0, 0] * np.eye(2))
-    runs = [(c, s) for s in range(2) for c in ("nlpd", "nlpid")]
-    for (c, s), tape in zip(runs, simulate_batch(scenario=sc, runs=runs, design=design)):
-        _assert_equal(simulate(scenario=sc, controller=c, seed=s, design=design), tape)
+    _against_reference(sc, design, [(c, s) for s in range(2) for c in ("nlpd", "nlpid")])

@@ -17,3 +17,5 @@ def test_every_mutation_applies_to_exactly_one_place():
     ]
     assert not stale, "\n".join(stale)
     assert len(mutation.MUTATIONS) == 37  # the README's count
+    # the package is mutated, never the test oracle (tests/reference) the core is checked against
+    assert all(rel.startswith("nlhinf/") for _, rel, _, _, _ in mutation.MUTATIONS)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import nlhinf.sweep.bench
-from nlhinf.control import controllers, stacked
+from nlhinf.control import stacked
 from nlhinf.errors import BaselineError
 from nlhinf.io.regression import BASELINE, compare_to_baseline, load_baseline, run_subset, summarise
 
@@ -48,10 +48,9 @@ def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baselin
 
 
 def test_flipping_the_sign_of_delta_v_is_caught(clean_sweep, baseline, monkeypatch):
-    real_xi, real_stacked_xi = controllers.RNLPID._xi, stacked._RNLPID._xi
-    # the single-run controller and its stacked form in the batched loop the sweeps use
-    monkeypatch.setattr(controllers.RNLPID, "_xi", lambda self, x: -real_xi(self, x))
-    monkeypatch.setattr(stacked._RNLPID, "_xi", lambda self, x, qd, K: -real_stacked_xi(self, x, qd, K))
+    real_xi = stacked.StackedRNLPID._xi
+    # the one RNL PID law, which a single run (a batch of one) and the sweeps' batches share
+    monkeypatch.setattr(stacked.StackedRNLPID, "_xi", lambda self, x, qd, K: -real_xi(self, x, qd, K))
     faulty = run_subset(workers=1, controllers=("rnlpid",))
     problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
     assert any("rnlpid/nlpid" in p or "rnlpid: diverged" in p for p in problems), problems

@@ -146,9 +146,9 @@ class _Runaway(CONTROLLERS["pid"]):
     def compute(self, q, qd, q_r, qd_r, qdd_r):
         k = getattr(self, "_k", 0)
         self._k = k + 1
-        self.tau[:] = 0.0
-        self.tau[0] = self.torque(k)
-        return self.tau
+        tau = np.zeros(self.n)
+        tau[0] = self.torque(k)
+        return tau
 
 
 @pytest.mark.parametrize(

@@ -40,7 +40,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
-from ..errors import DesignError, PluginError
+from ..errors import PluginError
 from ..model.dynamics import NominalModel
 from .synthesis import Synthesis
 
@@ -477,13 +477,20 @@ class Controller:
       (the scenario tables of :data:`nlhinf.model.scenario.CONTROLLER_TABLES` it
       depends on), ``robust_norm`` (a scalar recorded on ``/robust_term``) and
       the classmethod ``undesignable(design)`` (why it cannot run, or None).
-    * In the sweeps' batched loop (:mod:`nlhinf.loop.batch`) every controller runs
-      as ``size`` instances called in turn (:class:`nlhinf.control.stacked.PerRun`);
-      a classmethod ``stacked(nominal, design, size)`` returning a
+    * For the sampled-data check (:mod:`nlhinf.design.stability`), optionally:
+      ``linear_gain(q, qd)`` on an instance, or the classmethod
+      ``frozen_gain(design, terms)`` giving it at every state of a
+      :class:`FrozenTerms` at once (the built-ins' way, no instance); and the
+      classmethods ``layer_gain(design, terms)`` and ``relay_growth(design,
+      terms)`` for a boundary layer to check (as :class:`RNLPID` has).
+    * In the lockstep loop (:mod:`nlhinf.loop.batch`, a single run being a batch
+      of one) every controller runs as ``size`` instances called in turn
+      (:class:`nlhinf.control.stacked.PerRun`); a classmethod
+      ``stacked(nominal, design, size)`` returning a
       :class:`nlhinf.control.stacked.StackedController` (all runs in one call, shape
-      (size, n)) makes it faster. The built-ins have stacked forms in
-      :mod:`nlhinf.control.stacked` (a subclass of a built-in runs per run unless it
-      gives its own).
+      (size, n)) makes it faster. The built-ins' laws exist only in that form
+      (:mod:`nlhinf.control.stacked`); a subclass of a built-in that overrides
+      ``compute`` runs per run unless it gives its own ``stacked``.
     * The arrays ``compute`` receives are the loop's buffers, valid for that
       call: a controller copies what it keeps and never writes into them.
 
@@ -537,7 +544,10 @@ class Controller:
 class ComputedTorque(Controller):
     """Computed torque with an external PID, ``tau = Mhat v + Nhat``; subclasses choose K and Delta v.
 
-    Per-step work uses preallocated buffers.
+    The law itself exists once, for a batch of runs: :meth:`stacked` returns it
+    (:mod:`nlhinf.control.stacked`), and a per-run instance is a batch of one,
+    its :meth:`compute` one row. The gains the design freezes are pure
+    functions of the nominal model's terms (:meth:`frozen_gain`).
     """
 
     synthesis_attr: ClassVar[str] = "nlpid"
@@ -547,56 +557,27 @@ class ComputedTorque(Controller):
         """Why this controller cannot be built from ``design``, or None if it can."""
         return None
 
+    @classmethod
+    def stacked(cls, nominal, design: Design, size: int):
+        """The law for ``size`` runs (:class:`nlhinf.control.stacked.StackedComputedTorque`); ``nominal``
+        returns the controller's own :class:`~nlhinf.model.dynamics.NominalModel`."""
+        from .stacked import StackedComputedTorque  # the stacked module builds on this one
+
+        return StackedComputedTorque(cls, nominal(), design, size)
+
     def __init__(self, model: NominalModel, design: Design) -> None:
-        reason = self.undesignable(design)
-        if reason is not None:
-            raise DesignError(f"{self.name}: {reason}")
         super().__init__(model, design)
-        n = self.n
-        syn: Synthesis = getattr(design, self.synthesis_attr)
-        self.synthesis = syn
-        # The T that the nominal C multiplies in eq. (19): T, or [T1 T2 0] for the ablation without C T3 int e.
-        self.T = syn.T.copy()
-        if not design.coriolis_in_integral:
-            self.T[:, 2 * n :] = 0.0
-        self.H = syn.H.copy()
-        self.K0 = syn.K0.copy()
-        T1 = syn.T1
-        rho = T1[0, 0]
-        #: rho where T1 = rho I (the diagonal case: M T1^-1 M^-1 = I / rho, no solve needed), else None
-        self.rho = float(rho) if np.array_equal(T1, rho * np.eye(n)) else None
-        self.T1_inv = syn.T1_inv.copy()
-        self.x = np.zeros(3 * n)
-        self.tau = np.zeros(n)
-        self._v = np.zeros(n)
-        self._w = np.zeros(n)
-        self._y = np.zeros(n)
+        self.row = self.stacked(lambda: model, design, 1)  # raises DesignError if undesignable
+        self.synthesis: Synthesis = self.row.synthesis
         self.robust_norm = 0.0
-        self.reset()
-
-    def reset(self) -> None:
-        """Zero the integral state."""
-        self.x[:] = 0.0
-        self.robust_norm = 0.0
-
-    def _error(self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray) -> None:
-        n = self.n
-        np.subtract(qd, qd_r, out=self.x[:n])
-        np.subtract(q, q_r, out=self.x[n : 2 * n])
-
-    def _integrate(self) -> None:
-        n = self.n
-        self.x[2 * n :] += self.design.period * self.x[n : 2 * n]
 
     def compute(
         self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
     ) -> np.ndarray:
-        """Torque for the measured ``q, qd`` and the reference at this sample, each shape (n,)."""
-        self._error(q, qd, q_r, qd_r)
-        self.model.update(q, qd)
-        self._torque(qdd_r)
-        self._integrate()
-        return self.tau
+        """Torque for the measured ``q, qd`` and the reference at this sample, each shape (n,): one row."""
+        tau = self.row.compute(q[None], qd[None], q_r, qd_r, qdd_r)[0]
+        self.robust_norm = float(self.row.robust_norm[0])
+        return tau
 
     def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Feedback gain of ``v = qdd_r - K_eff x`` near ``x = 0`` at the state ``(q, qd)``, shape (n, 3n)
@@ -609,22 +590,6 @@ class ComputedTorque(Controller):
         states, each state's the single state's to the bit)."""
         syn: Synthesis = getattr(design, cls.synthesis_attr)
         return syn.gains(terms.M, terms.C, coriolis_T(syn, design))
-
-    def _torque(self, qdd_r: np.ndarray) -> None:
-        """State-dependent gains: tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N."""
-        m, x = self.model, self.x
-        np.dot(self.K0, x, out=self._v)
-        np.subtract(qdd_r, self._v, out=self._v)
-        np.dot(m.M, self._v, out=self.tau)
-        np.dot(self.T, x, out=self._w)
-        m.coriolis_product(self._w, self._y)
-        self._y += np.dot(self.H, x, out=self._w)
-        if self.rho is not None:
-            self._y /= self.rho
-        else:
-            self._y[:] = m.M @ (self.T1_inv @ np.linalg.solve(m.M, self._y))
-        self.tau -= self._y
-        self.tau += m.N
 
 
 @register
@@ -639,10 +604,16 @@ class LinearPID(ComputedTorque):
     name = "pid"
     label = "linear PID"
 
+    @classmethod
+    def stacked(cls, nominal, design: Design, size: int):
+        """The law for ``size`` runs (:class:`nlhinf.control.stacked.StackedLinearPID`)."""
+        from .stacked import StackedLinearPID
+
+        return StackedLinearPID(cls, nominal(), design, size)
+
     def __init__(self, model: NominalModel, design: Design) -> None:
         super().__init__(model, design)
-        model.update(design.home, np.zeros(self.n))
-        self.K = self.home_gain(design, model.M.copy())
+        self.K = self.row.K
 
     @classmethod
     def home_gain(cls, design: Design, M_home: np.ndarray) -> np.ndarray:
@@ -659,12 +630,6 @@ class LinearPID(ComputedTorque):
 
     def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         return self.K
-
-    def _torque(self, qdd_r: np.ndarray) -> None:
-        np.dot(self.K, self.x, out=self._v)
-        np.subtract(qdd_r, self._v, out=self._v)
-        np.dot(self.model.M, self._v, out=self.tau)
-        self.tau += self.model.N
 
 
 @register
@@ -721,15 +686,12 @@ class RNLPID(ComputedTorque):
             )
         return None
 
-    def __init__(self, model: NominalModel, design: Design) -> None:
-        super().__init__(model, design)
-        n = self.n
-        b = design.bounds
-        self._C = np.zeros((n, n))
-        self._K = np.zeros((n, 3 * n))
-        self._Abar = error_chain(n)
-        self._Phi = np.asarray(design.Phi, dtype=float)
-        self._xi_den = 1.0 / (1.0 - b.alpha)
+    @classmethod
+    def stacked(cls, nominal, design: Design, size: int):
+        """The law for ``size`` runs (:class:`nlhinf.control.stacked.StackedRNLPID`)."""
+        from .stacked import StackedRNLPID
+
+        return StackedRNLPID(cls, nominal(), design, size)
 
     @classmethod
     def lyapunov(cls, design: Design, K: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -772,37 +734,3 @@ class RNLPID(ComputedTorque):
         """
         b = design.bounds
         return design.period * b.alpha * cls.gain_norm(cls.frozen_gain(design, terms)) * (1.0 / (1.0 - b.alpha))
-
-    def _lyapunov(self) -> np.ndarray:
-        """K(q, qd) into ``self._K`` and P of ``Abar' P + P Abar + Phi = 0``, at the last update."""
-        n, m = self.n, self.model
-        m.coriolis_matrix(self._C)
-        K = self._K
-        K[:] = self.synthesis.gains(m.M, self._C, self.T)
-        self._Abar[:n, :] = -K
-        return solve_lyapunov(self._Abar, self._Phi)
-
-    def _xi(self, x: np.ndarray) -> float:
-        """xi(x, t) of eq. (23) at the last update."""
-        s = float(np.linalg.norm(self.model.qd if self.design.phi == "qd" else x[: self.n]))
-        return xi_bound(self.design.bounds, self._xi_den, s, self._K_norm(), np.linalg.norm(x))
-
-    def _K_norm(self) -> float:
-        # ||K||_2 from the n x n Gram matrix: cheaper than an SVD of the n x 3n K
-        return float(np.sqrt(np.linalg.eigvalsh(self._K @ self._K.T)[-1]))
-
-    def _torque(self, qdd_r: np.ndarray) -> None:
-        n, m, x = self.n, self.model, self.x
-        P = self._lyapunov()
-        K = self._K
-        w = self.design.layer_scale * (P[:n, :] @ x)
-        xi = self._xi(x)
-        wn = float(np.linalg.norm(w))
-        scale = -xi / (wn if wn >= self.design.epsilon else self.design.epsilon)
-        np.multiply(w, scale, out=self._w)  # Delta v
-        self.robust_norm = float(np.linalg.norm(self._w))
-        np.dot(K, x, out=self._v)
-        np.subtract(qdd_r, self._v, out=self._v)
-        self._v += self._w
-        np.dot(m.M, self._v, out=self.tau)
-        self.tau += m.N

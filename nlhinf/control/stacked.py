@@ -1,22 +1,23 @@
-"""Controllers for a batch of runs: the batched loop's side of the controller protocol.
+"""The built-in control laws, once, for a batch of runs: the loop's side of the controller protocol.
 
 A :class:`StackedController` holds ``b`` runs of one controller (one design,
 one nominal model, ``b`` integral states) and computes their torques in one
-call, from the stacked measurements of shape (b, n). The built-ins compute
-with stacked numpy arrays and a stacked nominal model
+call, from the stacked measurements of shape (b, n). The built-ins' laws are
+here and nowhere else (:class:`StackedComputedTorque`, :class:`StackedLinearPID`,
+:class:`StackedRNLPID`); a per-run instance of a built-in
+(:class:`nlhinf.control.controllers.ComputedTorque`) is a batch of one, a row.
+They compute with stacked numpy arrays and a stacked nominal model
 (:class:`nlhinf.model.dynamics.StackedDynamics`: one MuJoCo call per function for
 all b runs), so everything but the RM-10 RNL PID's Lyapunov solve is one
-operation for all b runs. Each row does the floating-point operations of the
-single-run controllers of :mod:`nlhinf.control.controllers`, so they give the same
-numbers bit for bit; the 2-link RNL PID alone solves its Lyapunov equations
-as one batched linear system
-(:func:`nlhinf.control.controllers.solve_error_lyapunov_stack`), within 1e-12
-relative (``tests/test_batch.py``).
+operation for all b runs, and every product is stacked row by row, so a
+run's numbers do not depend on the runs it is batched with.
+``tests/test_batch.py`` checks them against the paper's equations in
+``tests/reference``.
 
-:func:`stack` is the one entry: it returns a built-in's stacked form, a
-plugin's own (a classmethod ``stacked(nominal, design, size)`` on its
-class), or :class:`PerRun`, which drives ``size`` ordinary instances one
-after the other, so every controller runs in the batched loop.
+:func:`stack` is the one entry: it returns a class's stacked form (a
+classmethod ``stacked(nominal, design, size)``: the built-ins', or a
+plugin's own), or :class:`PerRun`, which drives ``size`` ordinary instances
+one after the other, so every controller runs in the lockstep loop.
 """
 
 from __future__ import annotations
@@ -25,19 +26,12 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..errors import DesignError
 from ..model.dynamics import NominalModel
-from .controllers import (
-    CONTROLLERS,
-    NLPD,
-    NLPID,
-    RNLPID,
-    ComputedTorque,
-    Controller,
-    Design,
-    LinearPID,
-)
+from .controllers import CONTROLLERS, RNLPID, ComputedTorque, Controller, Design, coriolis_T
+from .synthesis import Synthesis
 
-__all__ = ["PerRun", "StackedController", "stack"]
+__all__ = ["PerRun", "StackedComputedTorque", "StackedController", "StackedLinearPID", "StackedRNLPID", "stack"]
 
 
 class StackedController:
@@ -88,15 +82,19 @@ class PerRun(StackedController):
         self.robust_norm = self.robust_norm[mask]
 
 
-def _rows(a: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``a @ x_i`` for every row ``x_i`` of x: shape (b, m) from a (m, k) or (b, m, k) and x (b, k).
+def _rows(a: np.ndarray, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``a @ x_i`` for every row ``x_i`` of x: shape (b, m) from a (m, k) or (b, m, k) and x (b, k), into
+    ``out`` (b, m) if given.
 
     A stacked product, one matrix-vector product per row, and not ``x @ a.T``:
     BLAS blocks a matrix-matrix product by its size, so a row's result would
     depend on how many runs share the batch. Row by row it does not, and a
     run's numbers are the same bit for bit whichever runs it is batched with.
     """
-    return np.matmul(a, x[:, :, None])[:, :, 0]
+    if out is None:
+        return np.matmul(a, x[:, :, None])[:, :, 0]
+    np.matmul(a, x[:, :, None], out=out[:, :, None])
+    return out
 
 
 def _norms(x: np.ndarray) -> np.ndarray:
@@ -105,14 +103,40 @@ def _norms(x: np.ndarray) -> np.ndarray:
     return np.sqrt(np.matmul(x[:, None, :], x[:, :, None])[:, 0, 0])
 
 
-class _ComputedTorque(StackedController):
-    """The stacked form of :class:`~nlhinf.control.controllers.ComputedTorque` (and of the NL PD and NL PID)."""
+class StackedComputedTorque(StackedController):
+    """The computed-torque law of the NL PD and NL PID for ``size`` runs, ``tau = Mhat v + Nhat`` row by row.
 
-    def __init__(self, single: ComputedTorque, size: int) -> None:
+    ``v = qdd_r - K(q, qd) x`` with K never formed as a matrix:
+    ``tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N``, where
+    ``K = K0 + T1^-1 M^-1 (C T + H)`` (:meth:`nlhinf.control.synthesis.Synthesis.gains`),
+    so one C w product replaces the full C. The integral of e is forward Euler
+    at the control rate, after the torque (the sample used at step k sums e up
+    to k - 1).
+
+    Parameters
+    ----------
+    law : type
+        The registered class (:class:`nlhinf.control.controllers.ComputedTorque` or a subclass):
+        which synthesis of the design it uses, and why it may be undesignable.
+    model : NominalModel
+        The controller's nominal model (its stacked copies are compiled from it).
+    design : Design
+    size : int
+    """
+
+    def __init__(self, law: type[ComputedTorque], model: NominalModel, design: Design, size: int) -> None:
+        reason = law.undesignable(design)
+        if reason is not None:
+            raise DesignError(f"{law.name}: {reason}")
         super().__init__(size)
-        self.one, self.n = single, single.n
-        self.model = single.model.stacked(size)
-        self.period = single.design.period
+        n = model.n
+        syn: Synthesis = getattr(design, law.synthesis_attr)
+        self.n, self.design, self.period, self.synthesis = n, design, design.period, syn
+        self.T, self.K0, self.H, self.T1_inv = coriolis_T(syn, design), syn.K0, syn.H, syn.T1_inv
+        rho = syn.T1[0, 0]
+        #: rho where T1 = rho I (the diagonal case: M T1^-1 M^-1 = I / rho, no solve), else None
+        self.rho = float(rho) if np.array_equal(syn.T1, rho * np.eye(n)) else None
+        self.model = model.stacked(size)
         self._alloc(size)
 
     def _alloc(self, size: int) -> None:
@@ -121,6 +145,7 @@ class _ComputedTorque(StackedController):
         self.M = np.zeros((size, n, n))
         self.N = np.zeros((size, n))
         self._y = np.zeros((size, n))
+        self._v, self._w, self._tau = np.zeros((size, n)), np.zeros((size, n)), np.zeros((size, n))
 
     def keep(self, mask):
         x = self.x[mask]
@@ -139,30 +164,41 @@ class _ComputedTorque(StackedController):
 
     def _torque(self, q, qd, qdd_r):
         """tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N, row by row."""
-        one, x, M = self.one, self.x, self.M
-        self.model.evaluate(q, qd, M, self.N, w=_rows(one.T, x), Cw=self._y)
-        tau = _rows(M, qdd_r - _rows(one.K0, x))
-        self._y += _rows(one.H, x)
-        if one.rho is not None:
-            self._y /= one.rho
+        x, M, v, tau = self.x, self.M, self._v, self._tau
+        self.model.evaluate(q, qd, M, self.N, w=_rows(self.T, x, self._w), Cw=self._y)
+        np.subtract(qdd_r, _rows(self.K0, x, v), out=v)
+        _rows(M, v, tau)
+        self._y += _rows(self.H, x, self._w)
+        if self.rho is not None:
+            self._y /= self.rho
         else:
-            self._y = _rows(M, _rows(one.T1_inv, np.linalg.solve(M, self._y[:, :, None])[:, :, 0]))
+            self._y = _rows(M, _rows(self.T1_inv, np.linalg.solve(M, self._y[:, :, None])[:, :, 0]))
         tau -= self._y
         tau += self.N
         return tau
 
 
-class _LinearPID(_ComputedTorque):
+class StackedLinearPID(StackedComputedTorque):
+    """The linear PID for ``size`` runs: ``tau = Mhat (qdd_r - K x) + Nhat`` with the constant
+    K of :meth:`nlhinf.control.controllers.LinearPID.home_gain`."""
+
+    def __init__(self, law: type[ComputedTorque], model: NominalModel, design: Design, size: int) -> None:
+        super().__init__(law, model, design, size)
+        model.update(design.home, np.zeros(self.n))
+        self.K = law.home_gain(design, model.M.copy())
+
     def _torque(self, q, qd, qdd_r):
-        M = self.M
+        M, v, tau = self.M, self._v, self._tau
         self.model.evaluate(q, qd, M, self.N)
-        tau = _rows(M, qdd_r - _rows(self.one.K, self.x))
+        np.subtract(qdd_r, _rows(self.K, self.x, v), out=v)
+        _rows(M, v, tau)
         tau += self.N
         return tau
 
 
-class _RNLPID(_ComputedTorque):
-    """The RNL PID for b runs: K(q, qd), P and xi per run as in :class:`~nlhinf.control.controllers.RNLPID`."""
+class StackedRNLPID(StackedComputedTorque):
+    """The RNL PID for ``size`` runs: the NL PID plus Delta v of Section 5.2
+    (:class:`nlhinf.control.controllers.RNLPID` states the law), K(q, qd), P and xi per run."""
 
     def _alloc(self, size: int) -> None:
         super()._alloc(size)
@@ -171,10 +207,9 @@ class _RNLPID(_ComputedTorque):
         self.P = np.zeros((size, 3 * n, 3 * n))
 
     def _torque(self, q, qd, qdd_r):
-        one, x, M, n = self.one, self.x, self.M, self.n
-        design = one.design
+        x, M, n, design = self.x, self.M, self.n, self.design
         self.model.evaluate(q, qd, M, self.N, C=self.C)
-        K = one.synthesis.gains(M, self.C, one.T)  # its products broadcast over the stack, row by row
+        K = self.synthesis.gains(M, self.C, self.T)  # its products broadcast over the stack, row by row
         RNLPID.lyapunov(design, K, out=self.P)
         w = design.layer_scale * _rows(self.P[:, :n, :], x)
         xi = self._xi(x, qd, K)
@@ -189,13 +224,10 @@ class _RNLPID(_ComputedTorque):
         return tau
 
     def _xi(self, x: np.ndarray, qd: np.ndarray, K: np.ndarray) -> np.ndarray:
-        """xi(x, t) of eq. (23) for each run, shape (b,), as :meth:`nlhinf.control.controllers.RNLPID._xi`."""
-        design = self.one.design
+        """xi(x, t) of eq. (23) for each run, shape (b,)."""
+        design = self.design
         s = _norms(qd if design.phi == "qd" else x[:, : self.n])
         return RNLPID.xi(design, s, RNLPID.gain_norm(K), _norms(x))
-
-
-_BUILTIN = {LinearPID: _LinearPID, NLPD: _ComputedTorque, NLPID: _ComputedTorque, RNLPID: _RNLPID}
 
 
 def stack(name: str, nominal: Callable[[], NominalModel], design: Design, size: int) -> StackedController:
@@ -217,10 +249,19 @@ def stack(name: str, nominal: Callable[[], NominalModel], design: Design, size: 
         As the single-run constructor does.
     """
     cls = CONTROLLERS[name]
-    form = _BUILTIN.get(cls)
-    if form is not None:
-        return form(cls(nominal(), design), size)
-    own = getattr(cls, "stacked", None)
-    if callable(own):
-        return own(nominal, design, size)
+    if _fast(cls):
+        return cls.stacked(nominal, design, size)
     return PerRun(cls, nominal, design, size)
+
+
+def _owner(cls: type, attr: str) -> type:
+    return next(k for k in cls.__mro__ if attr in vars(k))
+
+
+def _fast(cls: type) -> bool:
+    """Whether ``cls.stacked`` is the stacked form of the ``compute`` that ``cls`` runs: it is defined on the
+    class that defines that ``compute`` or below it (a subclass of a built-in that overrides ``compute``
+    without its own ``stacked`` runs per run)."""
+    if not callable(getattr(cls, "stacked", None)):
+        return False
+    return issubclass(_owner(cls, "stacked"), _owner(cls, "compute"))

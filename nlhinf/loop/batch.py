@@ -1,11 +1,11 @@
-"""The lockstep batched loop: the runs of one scenario advance together, one control period at a time.
+"""The lockstep loop, the package's only loop: the runs of one scenario advance together, one period at a time.
 
 :func:`simulate_batch` runs ``(controller, seed)`` pairs of one scenario and
-returns the :class:`~nlhinf.loop.sim.Tape` that :func:`~nlhinf.loop.sim.simulate` would
-give for each. Per control period it reads every plant's state, checks them
-all with one numpy operation, computes each controller's torques for all its
-runs at once (:mod:`nlhinf.control.stacked`), clips and holds them, and steps every
-plant; a run that ends (the same checks and reasons as the single-run loop)
+returns a :class:`~nlhinf.loop.sim.Tape` for each; :func:`~nlhinf.loop.sim.simulate`
+is a batch of one. Per control period it reads every plant's state, checks
+them all with one numpy operation, computes each controller's torques for all
+its runs at once (:mod:`nlhinf.control.stacked`), clips and holds them, and
+steps every plant; a run that ends (:mod:`nlhinf.loop.sim` says when and why)
 leaves the batch and the rest go on. What remains per run and period is the
 MuJoCo calls themselves: the nominal model's (a handful) and the plant's step.
 
@@ -17,23 +17,25 @@ from its state vector, which is the whole state of such a plant, so this is
 (``frictionloss``) is a constraint, and a rollout call zeroes the solver's
 warm start and cannot return it, so the batch would drift from the single
 run by the solver's tolerance. Those plants step with ``mj_step`` on their
-own ``MjData``, one after the other. A plant whose state goes bad makes
-MuJoCo warn and reset it (its time with it): the loop ends that run with
-MuJoCo's message, as the single-run loop does. ``rollout``'s threads stay
-off by default: a sweep's worker processes already use the cores.
+own ``MjData``, one after the other, and so does a batch of one (the same
+steps without a rollout call's fixed cost). A plant whose state goes bad
+makes MuJoCo warn and reset it (its time with it): the loop ends that run
+with MuJoCo's message. ``rollout``'s threads stay off by default: a sweep's
+worker processes already use the cores.
 
-The stacked controllers do the single-run controllers' floating-point
-operations row by row, so a batched run equals its single run bit for bit
-whichever runs share its batch, but for the 2-link's RNL PID, whose 6 x 6
-Lyapunov equation is one linear solve per state here (within 1e-12 relative;
-``tests/test_batch.py`` checks both, on both robots, with the disturbances,
-the payload, every way a run ends, realism and a plugin). Sensing and
-actuation realism (:class:`nlhinf.model.scenario.Realism`) is stacked too, each
-run with its own seeded noise (:class:`nlhinf.loop.sim.Sensing` holds rows of runs).
+The stacked laws compute row by row (:mod:`nlhinf.control.stacked`), so a
+run's numbers are the same bit for bit whichever runs share its batch, a
+batch of one included. ``tests/test_batch.py`` checks the loop and the laws
+against a plain single-run oracle with the paper's equations
+(``tests/reference``), on both robots, with the disturbances, the payload,
+every way a run ends, realism and a plugin. Sensing and actuation realism
+(:class:`nlhinf.model.scenario.Realism`) is stacked too, each run with its own
+seeded noise (:class:`nlhinf.loop.sim.Sensing` holds rows of runs).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import mujoco
@@ -77,6 +79,7 @@ def simulate_batch(
     design: Design,
     size: int | None = None,
     threads: int = 0,
+    plants: Sequence[Plant] | None = None,
 ) -> list[Tape]:
     """Run ``(controller, seed)`` pairs of ``scenario`` in lockstep.
 
@@ -92,6 +95,9 @@ def simulate_batch(
     threads : int
         Threads of ``mujoco.rollout`` for constraint-free plants (0: this
         thread; a sweep's worker processes already use the cores).
+    plants : sequence of Plant, optional
+        Plants already built for the runs' scenario and seeds, one per run
+        (each is reset to home); by default each run's is built here.
 
     Returns
     -------
@@ -99,13 +105,18 @@ def simulate_batch(
         In the order of ``runs``.
     """
     runs = [(c, int(s)) for c, s in runs]
+    if plants is not None:
+        if len(plants) != len(runs):
+            raise ValueError(f"{len(plants)} plants for {len(runs)} runs")
+        if size is not None and 0 < size < len(runs):
+            raise ValueError("plants are given for one batch: leave size out")
     if size is not None and 0 < size < len(runs):
         return [
             tape
             for i in range(0, len(runs), size)
             for tape in simulate_batch(scenario=scenario, runs=runs[i : i + size], design=design, threads=threads)
         ]
-    return _Batch(scenario, runs, design, threads).run() if runs else []
+    return _Batch(scenario, runs, design, threads, plants).run() if runs else []
 
 
 def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndarray, list]:
@@ -129,13 +140,26 @@ def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndar
     return at, ends, events
 
 
+def _at_home(scenario: Scenario, runs: list[tuple[str, int]], plants: Sequence[Plant] | None) -> list[Plant]:
+    """The runs' plants at home without payload: built here, or those given, reset."""
+    if plants is None:
+        return [scenario.plant(seed) for _, seed in runs]  # built at home, no payload
+    key = mujoco.mjtObj.mjOBJ_KEY
+    for p in plants:
+        p.detach_payload()
+        mujoco.mj_resetDataKeyframe(p.model, p.data, mujoco.mj_name2id(p.model, key, scenario.robot.home))
+    return list(plants)
+
+
 class _Batch:
     """The state of one lockstep batch (built by :func:`simulate_batch`)."""
 
-    def __init__(self, scenario: Scenario, runs: list[tuple[str, int]], design: Design, threads: int = 0) -> None:
+    def __init__(
+        self, scenario: Scenario, runs: list[tuple[str, int]], design: Design, threads: int = 0, plants=None
+    ) -> None:
         robot = scenario.robot
         self.sc, self.runs, B, n = scenario, runs, len(runs), robot.n
-        self.plants: list[Plant] = [scenario.plant(seed) for _, seed in runs]  # built at home, no payload
+        self.plants = _at_home(scenario, runs, plants)
         self.io = [Actuation.of(scenario, p.model, p.data) for p in self.plants]
         self.lo = np.array([a.lo for a in self.io])
         self.hi = np.array([a.hi for a in self.io])
@@ -162,7 +186,9 @@ class _Batch:
         self.groups = []  # (stacked controller, global run indices), in first-appearance order
         for name in dict.fromkeys(c for c, _ in runs):
             idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
-            self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), idx])
+            # every run in order (a batch of one, or of one controller): a slice, so no copy per period
+            sel = slice(None) if np.array_equal(idx, np.arange(B)) else idx
+            self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), sel])
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
         # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
@@ -175,9 +201,10 @@ class _Batch:
         self.disturbance_start = events[0][0] if events else None
         self.models = [p.model for p in self.plants]
         self.warns = [tuple(p.data.warning[w] for w in BAD_WARNINGS) for p in self.plants]
-        # constraint-free plants step in one mujoco.rollout call per period (module docstring)
+        # constraint-free plants step in one mujoco.rollout call per period (module docstring); a batch of one
+        # steps its plant's own MjData, the same steps without the call's fixed cost
         self.states = None
-        if all(_rollout_exact(p.model, a) for p, a in zip(self.plants, self.io)):
+        if B > 1 and all(_rollout_exact(p.model, a) for p, a in zip(self.plants, self.io)):
             m0 = self.models[0]
             nstate = mujoco.mj_stateSize(m0, _FULL)
             self.states = np.zeros((B, nstate))
@@ -212,6 +239,8 @@ class _Batch:
     def _drop(self, ended: np.ndarray) -> None:
         """Take the runs ``ended`` (global indices) out of their controllers' batches."""
         for g in self.groups:
+            if isinstance(g[1], slice):
+                g[1] = np.arange(len(self.runs))
             mask = ~np.isin(g[1], ended)
             if not mask.all():
                 g[0].keep(mask)
@@ -228,14 +257,15 @@ class _Batch:
         for i in alive:
             q[i], qd[i] = io[i].q, io[i].qd
         dist_now = np.zeros(n)
+        u, err = np.zeros((B, n)), np.zeros((B, n))
         for k in range(N):
             self.Q[:, k], self.QD[:, k] = q, qd
-            alive = self._check_states(k, q, qd, live, alive)
+            alive = self._check_states(k, q, qd, live, alive, err)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             if real is not None:
                 self.Q_MEAS[:, k], self.QD_MEAS[:, k] = q_m, qd_m
             for ctrl, idx in self.groups:
-                if len(idx):
+                if ctrl.size:
                     TAU[idx, k] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
                     self.ROBUST[idx, k] = ctrl.robust_norm
             alive = self._check_torques(k, live, alive)
@@ -244,7 +274,7 @@ class _Batch:
             if real is not None:
                 self.TAU_MOTOR[:, k] = real.actuate(k, TAU)
             np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=self.TAU_APP[:, k])
-            u = self.TAU_APP[:, k] / self.gear
+            u = np.divide(self.TAU_APP[:, k], self.gear, out=u)
             due, after, dist_now = self._events_of(k, dist_now)
             hold = dist_now if due is None else after[0]
             self.TAU_DIST[k] = hold
@@ -269,9 +299,16 @@ class _Batch:
                 mask[ended] = True
                 alive = self._finish(mask, live)
 
-    def _check_states(self, k: int, q: np.ndarray, qd: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
-        """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
+    def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int], err: np.ndarray) -> list[int]:
+        """End the live runs whose state at sample k is non-finite or too far off; the runs still live.
+
+        ``err`` (b, n) is scratch. Two reductions over the whole batch pass it (every state finite and
+        within the limit, the run of every period); only then does it look run by run.
+        """
         max_error = self.sc.limits.max_error
+        np.subtract(q, self.q_r[k], out=err)
+        if math.isfinite(q.sum() + qd.sum()) and np.abs(err, out=err).max() <= max_error:
+            return alive
         finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
         over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
         bad = live & (~finite | over)
@@ -284,6 +321,8 @@ class _Batch:
     def _check_torques(self, k: int, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose command at sample k is non-finite or above the limit; the runs still live."""
         max_torque = self.sc.limits.max_torque
+        if np.abs(self.TAU[:, k]).max() <= max_torque:  # every command within the limit (NaN is not)
+            return alive
         peak = np.abs(self.TAU[:, k]).max(axis=1)
         bad = live & ~(peak <= max_torque)  # also true for NaN
         if not bad.any():

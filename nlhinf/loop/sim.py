@@ -12,7 +12,10 @@ controller never sees them.
 
 :func:`simulate` is a pure function of (scenario, controller, seed, design)
 and returns a :class:`Tape` of time series; recording, metrics and viewers
-consume the tape and the loop knows nothing about files.
+consume the tape and the loop knows nothing about files. It runs the
+lockstep loop of :mod:`nlhinf.loop.batch` with a batch of one; this module
+holds what that loop is made of for every run: the sensing and actuation
+realism, the plant's actuation, the events, the reasons a run ends, the tape.
 
 A run ends early, with ``diverged = True`` and the time of the offending
 control sample, when the state becomes non-finite, when a joint's tracking
@@ -30,7 +33,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from ..control.controllers import CONTROLLERS, Design
+from ..control.controllers import Design
 from ..model.plant import Plant
 from ..model.scenario import Realism, Scenario
 
@@ -50,8 +53,7 @@ def _stream(seed: int, key: tuple[int, ...]) -> np.random.Generator:
 class Sensing:
     """Sensing and actuation of b runs (:class:`nlhinf.model.scenario.Realism`), with their seeded noise drawn up front.
 
-    Rows are runs: the single-run loop holds one (b = 1), the batched loop
-    (:mod:`nlhinf.loop.batch`) many, with the same operations on every row.
+    Rows are runs of the lockstep loop (:mod:`nlhinf.loop.batch`), with the same operations on every row.
     """
 
     def __init__(self, r: Realism, seeds: list[int], N: int, n: int, Ts: float, gear_ratios: tuple[float, ...]) -> None:
@@ -228,7 +230,8 @@ def scheduled_events(scenario: Scenario) -> list[tuple[float, int, float]]:
 
 
 def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, plant: Plant | None = None) -> Tape:
-    """Run one controller on the perturbed plant of ``(scenario, seed)``.
+    """Run one controller on the perturbed plant of ``(scenario, seed)``: the lockstep loop with a batch of one
+    (:func:`nlhinf.loop.batch.simulate_batch`), so a run's numbers are the sweeps' to the bit.
 
     Parameters
     ----------
@@ -247,158 +250,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     -------
     Tape
     """
-    robot = scenario.robot
-    if plant is None:
-        plant = scenario.plant(seed)
-    m, d = plant.model, plant.data
-    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home))
-    nominal = scenario.nominal_model()
-    ctrl = CONTROLLERS[controller](nominal, design)
-    io = Actuation.of(scenario, m, d)
-    N, n = scenario.timing.steps, robot.n
-    t = np.arange(N) * scenario.timing.period
-    q_r, qd_r, qdd_r = scenario.reference.sample(t)
-    real = None
-    if scenario.realism.active:
-        real = Sensing(scenario.realism, [seed], N, n, scenario.timing.period, robot.gear_ratios)
-    tau = np.zeros((N, n))
-    events = scheduled_events(scenario)
-    tape = Tape(
-        scenario=scenario.name,
-        controller=controller,
-        seed=seed,
-        control_rate=scenario.timing.control_rate,
-        joint_names=robot.joints,
-        t=t,
-        q=np.zeros((N, n)),
-        qd=np.zeros((N, n)),
-        q_r=q_r,
-        qd_r=qd_r,
-        qdd_r=qdd_r,
-        tau=tau,
-        tau_applied=np.zeros((N, n)),
-        tau_motor=tau if real is None else np.zeros((N, n)),  # without realism the motors produce the command
-        tau_dist=np.zeros((N, n)),
-        robust=np.zeros(N),
-        diverged=False,
-        diverged_time=None,
-        reason="",
-        plant_parameters=dict(plant.parameters),
-        plant_factors=dict(plant.factors),
-        disturbance_start=events[0][0] if events else None,
-        q_meas=None if real is None else np.zeros((N, n)),
-        qd_meas=None if real is None else np.zeros((N, n)),
-    )
-    plant.detach_payload()
-    try:
-        k, reason = _loop(scenario, plant, ctrl, io, real, events, tape)
-    finally:
-        plant.detach_payload()
-    if reason:
-        tape.diverged, tape.diverged_time, tape.reason = True, float(k * scenario.timing.period), reason
-    for name in ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau", "tau_applied", "tau_motor", "tau_dist", "robust"):
-        setattr(tape, name, getattr(tape, name)[:k])
-    if real is not None:
-        tape.q_meas, tape.qd_meas = tape.q_meas[:k], tape.qd_meas[:k]
-    return tape
+    from .batch import simulate_batch  # the batch builds on this module's sensing, actuation and tape
 
-
-def _loop(
-    scenario: Scenario,
-    plant: Plant,
-    ctrl,
-    io: Actuation,
-    real: Sensing | None,
-    events: list[tuple[float, int, float]],
-    tape: Tape,
-) -> tuple[int, str]:
-    """Run the sampled loop into ``tape``'s arrays; returns (samples run, why it diverged or "").
-
-    The per-period path: read the state, check it, compute, clip, hold for the
-    substeps (applying the events due), check MuJoCo's warnings. Everything it
-    touches is preallocated and bound to locals here.
-    """
-    d = plant.data
-    N, n = len(tape.t), len(tape.joint_names)
-    sub = scenario.timing.physics_substeps
-    q, qd, q_r, qd_r, qdd_r = tape.q, tape.qd, tape.q_r, tape.qd_r, tape.qdd_r
-    tau, tau_app, tau_motor, tau_dist, robust = tape.tau, tape.tau_applied, tape.tau_motor, tape.tau_dist, tape.robust
-    q_meas, qd_meas = tape.q_meas, tape.qd_meas
-    q_view, qd_view, act, lo, hi, gear = io.q, io.qd, io.act, io.lo, io.hi, io.gear
-    next_event = 0
-    dist_now = np.zeros(n)
-    max_error, max_torque = scenario.limits.max_error, scenario.limits.max_torque
-    history = tau[None]  # the commands so far, as the realism's rows see them
-    warnings = tuple(d.warning[w] for w in BAD_WARNINGS)
-    err = np.zeros(n)
-    reason = ""
-    k = 0
-    # MuJoCo's warnings would go to stderr; they become the tape's reason instead.
-    messages: list[str] = []
-    previous_handler = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(messages.append)
-    try:
-        for k in range(N):
-            q[k] = q_view
-            qd[k] = qd_view
-            reason = _state_reason(q[k], qd[k], q_r[k], err, max_error)
-            if reason:
-                break
-            if real is None:
-                u = ctrl.compute(q[k], qd[k], q_r[k], qd_r[k], qdd_r[k])
-            else:
-                q_m, qd_m = real.measure(k, q[k], qd[k])
-                q_meas[k], qd_meas[k] = q_m[0], qd_m[0]
-                u = ctrl.compute(q_m[0], qd_m[0], q_r[k], qd_r[k], qdd_r[k])
-            peak = float(np.abs(u).max())
-            if not peak <= max_torque:  # also true for NaN
-                reason = torque_reason(peak, max_torque)
-                break
-            tau[k] = u
-            if real is not None:
-                tau_motor[k] = real.actuate(k, history)[0]
-            np.clip(tau_motor[k], lo, hi, out=tau_app[k])
-            robust[k] = ctrl.robust_norm
-            d.ctrl[act] = tau_app[k] / gear
-            next_event = _hold(plant, scenario.payload, events, next_event, dist_now, tau_dist[k], sub)
-            if any(w.number for w in warnings):
-                reason = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
-                # a bad control is this sample's command; a bad state is the end of its period
-                k += 0 if warnings[-1].number else 1
-                break
-        else:
-            k = N
-    finally:
-        mujoco.set_mju_user_warning(previous_handler)
-    return k, reason
-
-
-def _state_reason(q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, err: np.ndarray, max_error: float) -> str:
-    """Why the measured state ends the run ("" if it does not): non-finite, or a tracking error above the limit."""
-    if not math.isfinite(q.sum() + qd.sum()):
-        return "non-finite state"
-    np.subtract(q, q_r, out=err)
-    if np.abs(err, out=err).max() > max_error:
-        return error_reason(max_error)
-    return ""
-
-
-def _hold(plant: Plant, payload, events: list, next_event: int, dist_now: np.ndarray, dist_row, sub: int) -> int:
-    """Step the plant ``sub`` times under the held control, applying the events (time, joint, torque) due
-    before each step (joint -1: the payload pickup); the disturbance at the period's start goes to
-    ``dist_row``. Returns the index of the next event."""
-    m, d = plant.model, plant.data
-    h = m.opt.timestep
-    for s in range(sub):
-        while next_event < len(events) and d.time >= events[next_event][0] - 0.5 * h:
-            _, j, torque = events[next_event]
-            if j < 0:
-                plant.attach_payload(payload)
-            else:
-                dist_now[j] += torque
-                d.qfrc_applied[j] = dist_now[j]
-            next_event += 1
-        if s == 0:
-            dist_row[:] = dist_now
-        mujoco.mj_step(m, d)
-    return next_event
+    plants = None if plant is None else [plant]
+    return simulate_batch(scenario=scenario, runs=[(controller, seed)], design=design, plants=plants)[0]
