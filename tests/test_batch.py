@@ -82,52 +82,63 @@ def _against_reference(sc, design, runs):
 
 
 @pytest.fixture(scope="module")
-def two_link_batch(two_link, two_link_design):
-    """5 s with both disturbance steps, three seeds, the four controllers: the core's tapes by run."""
+def two_link_short(two_link):
+    """two_link for 2 s: both disturbance steps (0.75 s and 1.25 s) and the settling after them."""
+    return two_link.replace(timing=dict(duration=2.0))
+
+
+@pytest.fixture(scope="module")
+def two_link_batch(two_link_short, two_link_design):
+    """Three seeds, the four controllers: the core's tapes by run."""
     runs = [(c, s) for s in range(3) for c in FOUR]
-    return dict(zip(runs, simulate_batch(scenario=two_link, runs=runs, design=two_link_design)))
+    return dict(zip(runs, simulate_batch(scenario=two_link_short, runs=runs, design=two_link_design)))
 
 
 @pytest.fixture(scope="module")
 def rm10_payload(rm10_rule):
-    return rm10_rule.replace(timing=dict(duration=5.3))
+    """rm10_rule for 0.6 s with its payload picked up at 0.3 s, while the arm moves (as at 5 s in the scenario)."""
+    return rm10_rule.replace(payload=dataclasses.replace(rm10_rule.payload, time=0.3), timing=dict(duration=0.6))
 
 
 @pytest.fixture(scope="module")
 def rm10_batch(rm10_payload, rm10_design):
-    """The RM-10 for 5.3 s (the payload at 5 s), the four controllers on seed 0: the core's tapes by run."""
+    """The four controllers on seed 0: the core's tapes by run."""
     runs = [(c, 0) for c in FOUR]
     return dict(zip(runs, simulate_batch(scenario=rm10_payload, runs=runs, design=rm10_design)))
 
 
-def test_the_two_link_core_gives_the_reference_loops_numbers(two_link, two_link_design, two_link_batch):
+def test_the_two_link_core_gives_the_reference_loops_numbers(two_link_short, two_link_design, two_link_batch):
     """The plants step in mujoco.rollout (constraint-free); both disturbance steps."""
-    p = two_link.plant(0)
-    assert _rollout_exact(p.model, Actuation.of(two_link, p.model, p.data))
+    sc = two_link_short
+    p = sc.plant(0)
+    assert _rollout_exact(p.model, Actuation.of(sc, p.model, p.data))
     for (c, s), tape in two_link_batch.items():
-        _assert_close(reference(scenario=two_link, controller=c, seed=s, design=two_link_design), tape)
+        _assert_close(reference(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
 
 
 def test_the_rm10_core_gives_the_reference_loops_numbers_across_the_payload_pickup(
     rm10_payload, rm10_design, rm10_batch
 ):
-    """The geared RM-10 has joint friction (constraints): its plants step with mj_step; the payload at 5 s."""
+    """The geared RM-10 has joint friction (constraints): its plants step with mj_step; the payload at 0.3 s."""
     p = rm10_payload.plant(0)
     assert not _rollout_exact(p.model, Actuation.of(rm10_payload, p.model, p.data))
     for (c, s), tape in rm10_batch.items():
         _assert_close(reference(scenario=rm10_payload, controller=c, seed=s, design=rm10_design), tape)
-    # the payload did something: the shoulder's torque steps up after the pickup
+    # the payload did something: the same run without it is the same to the bit up to the pickup's sample
+    # (the command at 0.3 s is computed before the step that picks it up) and the shoulder's torque differs after
     pid = rm10_batch[("pid", 0)]
-    before, after = np.abs(pid.tau[4900:5000, 1]).mean(), np.abs(pid.tau[5200:5300, 1]).mean()
-    assert abs(after - before) > 10.0
+    bare = simulate(scenario=rm10_payload.replace(payload=None), controller="pid", seed=0, design=rm10_design)
+    assert np.array_equal(pid.tau[:301], bare.tau[:301])
+    assert np.abs(pid.tau[400:, 1] - bare.tau[400:, 1]).mean() > 10.0
 
 
 def test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with(
-    two_link, two_link_design, two_link_batch, rm10_payload, rm10_design, rm10_batch
+    two_link_short, two_link_design, two_link_batch, rm10_payload, rm10_design, rm10_batch
 ):
     """Bit for bit: the whole batch, a run alone (simulate: a batch of one, its plant on mj_step where the
     batch used mujoco.rollout), and a subset in another order, two at a time."""
-    for sc, design, whole in ((two_link, two_link_design, two_link_batch), (rm10_payload, rm10_design, rm10_batch)):
+    cases = ((two_link_short, two_link_design, two_link_batch), (rm10_payload, rm10_design, rm10_batch))
+    for sc, design, whole in cases:
         runs = list(whole)
         for c, s in (runs[0], runs[-1]):
             _assert_equal(whole[(c, s)], simulate(scenario=sc, controller=c, seed=s, design=design))
@@ -136,9 +147,11 @@ def test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with(
             _assert_equal(whole[run], tape)
 
 
-def test_simulate_on_a_given_plant_resets_it_and_gives_the_runs_numbers(two_link, two_link_design, two_link_batch):
-    """A plant passed in, already stepped away from home and carrying a payload, is reset first."""
-    sc = two_link
+def test_simulate_on_a_given_plant_resets_it_and_gives_the_runs_numbers(
+    two_link_short, two_link_design, two_link_batch
+):
+    """A plant passed in, moved away from home, is reset first."""
+    sc = two_link_short
     plant = sc.plant(1)
     plant.data.qpos[:] += 0.3
     tape = simulate(scenario=sc, controller="nlpid", seed=1, design=two_link_design, plant=plant)
@@ -158,14 +171,16 @@ def test_runs_that_end_leave_the_batch_with_the_reference_sample_and_reason(two_
 
 
 @pytest.mark.parametrize("name, start", [("two_link", 0.1), ("rm10_rule", 0.1), ("two_link", 0.0)])
-def test_a_mujoco_warning_ends_the_run_with_the_reference_message(name, start, two_link, rm10_rule):
+def test_a_mujoco_warning_ends_the_run_with_the_reference_message(
+    name, start, two_link, two_link_design, rm10_rule, rm10_design
+):
     """A 1e12 N m step makes qacc huge: MuJoCo warns and resets the plant. The rollout path sees the reset
     in the plant's time and replays the period for MuJoCo's message; the mj_step path reads it directly.
     From t = 0 with one substep a reset would end period 0 at its own end time: that period steps plant by
     plant (found by review: the batch had ended the run one sample late)."""
-    base = two_link if name == "two_link" else rm10_rule
+    base, design = (two_link, two_link_design) if name == "two_link" else (rm10_rule, rm10_design)
     sc = base.replace(disturbances=(Disturbance(0, 1e12, start),), payload=None, timing=dict(duration=0.2))
-    for tape in _against_reference(sc, make_design(sc), [("pid", 0), ("nlpid", 1)]):
+    for tape in _against_reference(sc, design, [("pid", 0), ("nlpid", 1)]):
         assert tape.reason.startswith("MuJoCo: ") and len(tape.t) == round(start * 1000) + 1
 
 
