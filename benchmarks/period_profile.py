@@ -4,10 +4,10 @@ One run per (scenario, controller), seed 0, under cProfile; the cumulative
 time of each component divided by the number of control periods:
 
 * physics: MuJoCo's ``mj_step`` on the plant (all substeps of a period);
-* nominal model: ``NominalModel.update`` (M and the bias force by MuJoCo);
-* Coriolis: the products and matrices of C(q, qd) by polarised RNE passes;
+* nominal model: ``StackedDynamics.evaluate`` (M, the bias force and the C w
+  products or C by polarised RNE passes, by MuJoCo; a run is a batch of one);
 * gains: ``Synthesis.gains``, K(q, qd) from M and C;
-* Lyapunov: the RNL PID's ``solve_lyapunov`` (LAPACK ``dgees`` + ``dtrsyl``);
+* Lyapunov: the RNL PID's ``solve_error_lyapunov_stack`` (a reduced linear solve, or Schur above 3 joints);
 * loop: everything else in ``simulate`` (error state, torque assembly, checks, bookkeeping);
 * recording: ``write_mcap`` of the same run, timed apart (a sweep writes it after the run).
 
@@ -32,10 +32,9 @@ from nlhinf.sweep.recording import write_mcap
 
 PARTS = {
     "physics": [("mj_step",)],
-    "nominal model": [("dynamics.py", "update")],
-    "Coriolis": [("dynamics.py", "coriolis_product"), ("dynamics.py", "coriolis_matrix")],
+    "nominal model": [("dynamics.py", "evaluate")],
     "gains": [("synthesis.py", "gains")],
-    "Lyapunov": [("controllers.py", "solve_lyapunov")],
+    "Lyapunov": [("controllers.py", "solve_error_lyapunov_stack")],
 }
 
 

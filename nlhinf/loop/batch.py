@@ -258,8 +258,10 @@ class _Batch:
             q[i], qd[i] = io[i].q, io[i].qd
         dist_now = np.zeros(n)
         u, err = np.zeros((B, n)), np.zeros((B, n))
+        Q, QD, TAU_APP, TAU_MOTOR = self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
+        lo, hi, gear = self.lo, self.hi, self.gear
         for k in range(N):
-            self.Q[:, k], self.QD[:, k] = q, qd
+            Q[:, k], QD[:, k] = q, qd
             alive = self._check_states(k, q, qd, live, alive, err)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             if real is not None:
@@ -272,10 +274,12 @@ class _Batch:
             if not alive:
                 return
             if real is not None:
-                self.TAU_MOTOR[:, k] = real.actuate(k, TAU)
-            np.clip(self.TAU_MOTOR[:, k], self.lo, self.hi, out=self.TAU_APP[:, k])
-            u = np.divide(self.TAU_APP[:, k], self.gear, out=u)
-            due, after, dist_now = self._events_of(k, dist_now)
+                TAU_MOTOR[:, k] = real.actuate(k, TAU)
+            np.clip(TAU_MOTOR[:, k], lo, hi, out=TAU_APP[:, k])
+            u = np.divide(TAU_APP[:, k], gear, out=u)
+            due = after = None
+            if k in self.event_periods:
+                due, after, dist_now = self._events_of(k, dist_now)
             hold = dist_now if due is None else after[0]
             self.TAU_DIST[k] = hold
             if (
@@ -307,7 +311,8 @@ class _Batch:
         """
         max_error = self.sc.limits.max_error
         np.subtract(q, self.q_r[k], out=err)
-        if math.isfinite(q.sum() + qd.sum()) and np.abs(err, out=err).max() <= max_error:
+        # a non-finite q makes the largest |error| NaN or inf, which fails the limit: only qd's sum is needed
+        if np.abs(err, out=err).max() <= max_error and math.isfinite(qd.sum()):
             return alive
         finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
         over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
