@@ -1,7 +1,9 @@
 """Shared fixtures: the shipped 2-link scenarios, the RM-10 rule scenario and their designs (once per session);
-and, around every test, the controller registry as it was (a plugin registered by one test does not leak)."""
+around every test, the controller registry as it was (a plugin registered by one test does not leak); and, for
+the whole run, a design cache of its own (never the user's ~/.cache/nlhinf)."""
 
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -9,6 +11,29 @@ import pytest
 from nlhinf.control.controllers import CONTROLLERS
 from nlhinf.design.checked import make_design
 from nlhinf.io.scenario_files import load_scenario
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _design_cache_of_this_run(tmp_path_factory, request):
+    """$NLHINF_CACHE (nlhinf.design.checked) points into this run's temporary folder, for the test processes and
+    every subprocess they start (they inherit the environment).
+
+    So the suite never writes into the user's ~/.cache/nlhinf, and its speed does not depend on what an earlier
+    run left there: every design is computed once per run, then read. The xdist workers share one folder (their
+    temporary folders have a common parent), so a design one worker computed the other reads; the cache writes
+    each entry whole (a rename), so they never read a torn one. A test about the cache sets its own folder.
+    """
+    base = tmp_path_factory.getbasetemp()
+    if hasattr(request.config, "workerinput"):  # a pytest-xdist worker: basetemp is <the run's basetemp>/<worker>
+        base = base.parent
+    folder = base / "nlhinf-cache"
+    saved = os.environ.get("NLHINF_CACHE")
+    os.environ["NLHINF_CACHE"] = str(folder)
+    yield folder
+    if saved is None:
+        del os.environ["NLHINF_CACHE"]
+    else:
+        os.environ["NLHINF_CACHE"] = saved
 
 
 @pytest.fixture(autouse=True)

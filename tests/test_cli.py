@@ -1,16 +1,46 @@
-"""python -m nlhinf: JSON output and one-line errors for bad input."""
+"""python -m nlhinf: JSON output and one-line errors for bad input.
 
+The error matrix runs in this process through :func:`nlhinf.io.cli.main` (:func:`in_process`): a subprocess
+costs an interpreter start and the package's imports (about half a second) per case. A few cases run in a
+real process (:func:`nlhinf`) for what only it shows: ``python -m nlhinf``'s exit status and stderr, and
+output that does not depend on the process (hash seeds, caches warmed by earlier tests).
+"""
+
+import dataclasses
 import json
 import subprocess
 import sys
 
 import pytest
 
+from nlhinf.io.cli import main
 from nlhinf.model.data import SCENARIO_DIR
 
 
 def nlhinf(*args, cwd=None):
+    """``python -m nlhinf ARGS`` in a new process: its CompletedProcess."""
     return subprocess.run([sys.executable, "-m", "nlhinf", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+@dataclasses.dataclass
+class Ran:
+    """What a command printed and its exit status, as a CompletedProcess names them."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def in_process(capsys, *args) -> Ran:
+    """``python -m nlhinf ARGS`` in this process: main()'s return value, or the status of the SystemExit that
+    argparse raises for a bad command line (``__main__`` passes either to sys.exit), and what it printed."""
+    capsys.readouterr()  # only this command's output
+    try:
+        code = main(list(args))
+    except SystemExit as exc:
+        code = 0 if exc.code is None else exc.code
+    out = capsys.readouterr()
+    return Ran(code, out.out, out.err)
 
 
 def assert_one_line_error(proc, *fragments):
@@ -59,7 +89,8 @@ def write(tmp_path, text, name="s.toml"):
     return str(p)
 
 
-def test_run_json_holds_the_run_description_and_is_reproducible():
+def test_run_json_holds_the_run_description_and_is_reproducible(capsys):
+    """A new process and this one (hash seed, caches warmed by other tests) print the same bytes."""
     a = nlhinf("run", "two_link", "--controller", "nlpid", "--seed", "4", "--json")
     assert a.returncode == 0, a.stderr
     out = json.loads(a.stdout)
@@ -77,12 +108,18 @@ def test_run_json_holds_the_run_description_and_is_reproducible():
     m = out["metrics"]
     assert m["diverged"] is False
     assert set(m["peak_error"]) == {"shoulder", "elbow"} and 0 < m["peak_error"]["shoulder"] < 0.1
-    b = nlhinf("run", "two_link", "--controller", "nlpid", "--seed", "4", "--json")
-    assert a.stdout == b.stdout
+    b = in_process(capsys, "run", "two_link", "--controller", "nlpid", "--seed", "4", "--json")
+    assert b.returncode == 0 and a.stdout == b.stdout
 
 
-def test_run_from_a_toml_path(tmp_path):
-    proc = nlhinf("run", write(tmp_path, GOOD), "--controller", "rnlpid", "--seed", "1")
+#: A small sample of the bound box (3 configurations x 4 vertices; [uncertainty] fields): a design of a fraction
+#: of a second instead of seconds, where a test is not about the bounds' values.
+SMALL_BOX = "bound_configurations = 3\nbound_vertices = 4\n"
+
+
+def test_run_from_a_toml_path(tmp_path, capsys):
+    """The RNL PID: its run also checks the seed's boundary layer."""
+    proc = in_process(capsys, "run", write(tmp_path, GOOD + SMALL_BOX), "--controller", "rnlpid", "--seed", "1")
     assert proc.returncode == 0, proc.stderr
     assert "peak_error" in proc.stdout
 
@@ -105,7 +142,19 @@ def test_run_from_a_toml_path(tmp_path):
         (("baseline", "/tmp"), ("is a directory",)),
     ],
 )
-def test_bad_command_lines(args, fragments):
+def test_bad_command_lines(args, fragments, capsys):
+    assert_one_line_error(in_process(capsys, *args), *fragments)
+
+
+@pytest.mark.parametrize(
+    "args, fragments",
+    [
+        (("run", "two_link", "--controller", "pid", "--seed", "x"), ("--seed", "not an integer")),  # argparse exits
+        (("run", "no_such", "--controller", "pid"), ("unknown scenario", "no_such")),  # main() returns 2
+    ],
+)
+def test_python_m_nlhinf_exits_2_with_one_line_on_bad_input(args, fragments):
+    """The real process: __main__ hands both ways of refusing (argparse's exit, main's 2) to the shell."""
     assert_one_line_error(nlhinf(*args), *fragments)
 
 
@@ -135,8 +184,8 @@ def test_bad_command_lines(args, fragments):
         (lambda s: s.replace("goal = [0.5, 0.5]", "goal = [0.5]"), ("differ in length",)),
     ],
 )
-def test_bad_scenario_files(tmp_path, edit, fragments):
-    proc = nlhinf("run", write(tmp_path, edit(GOOD)), "--controller", "pid")
+def test_bad_scenario_files(tmp_path, edit, fragments, capsys):
+    proc = in_process(capsys, "run", write(tmp_path, edit(GOOD)), "--controller", "pid")
     assert_one_line_error(proc, *fragments)
 
 
@@ -155,17 +204,34 @@ RM10 = SCENARIO_DIR / "rm10.toml"
         (lambda s: s.replace("amplitude = [1.2, 0.6, 0.6, 1.0, 0.8, 1.5]", "amplitude = [1.2, 0.6]"), ("amplitude",)),
     ],
 )
-def test_bad_rm10_scenarios(tmp_path, edit, fragments):
-    proc = nlhinf("run", write(tmp_path, edit(RM10.read_text())), "--controller", "pid")
+def test_bad_rm10_scenarios(tmp_path, edit, fragments, capsys):
+    proc = in_process(capsys, "run", write(tmp_path, edit(RM10.read_text())), "--controller", "pid")
     assert_one_line_error(proc, *fragments)
 
 
-def test_undesignable_controller_is_a_one_line_error():
-    assert_one_line_error(nlhinf("run", "rm10_gearless", "--controller", "rnlpid"), "cannot be designed", "alpha")
+def test_undesignable_controller_is_a_one_line_error(tmp_path, capsys):
+    """The gearless RM-10 on a sample of its box: alpha >= 1 on a sample (6.7 here) bounds the supremum from below,
+    so the full box fails too (test_rm10.py checks the shipped scenario's verdict; 40x the cost through run)."""
+    gearless = write(tmp_path, 'base = "rm10_gearless"\nname = "gearless"\n[uncertainty]\n' + SMALL_BOX)
+    proc = in_process(capsys, "run", gearless, "--controller", "rnlpid")
+    assert_one_line_error(proc, "cannot be designed", "alpha")
 
 
-def test_json_output_is_strict_json_without_nan():
-    proc = nlhinf("run", "two_link_paper_bounds", "--controller", "rnlpid", "--json")
+def test_json_of_a_diverged_run_is_strict_json_without_nan(tmp_path, capsys):
+    """Every run of max_torque = 1 mN m diverges at its first sample: its metrics are NaN, printed as null."""
+    limited = 'base = "two_link"\nduration = 0.3\ndisturbances = []\n[limits]\nmax_torque = 0.001\n'
+    limited += "[uncertainty]\n" + SMALL_BOX
+    proc = in_process(capsys, "run", write(tmp_path, limited), "--controller", "pid", "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert "NaN" not in proc.stdout and "Infinity" not in proc.stdout
+    out = json.loads(proc.stdout)
+    assert out["metrics"]["diverged"] is True and out["metrics"]["peak_error_after_disturbance"]["shoulder"] is None
+
+
+@pytest.mark.slow
+def test_json_output_is_strict_json_without_nan(capsys):
+    """The paper's case: the RNL PID of the computed bounds diverges at 50 kHz (its per-seed layer check: ~15 s)."""
+    proc = in_process(capsys, "run", "two_link_paper_bounds", "--controller", "rnlpid", "--json")
     assert proc.returncode == 0, proc.stderr
     assert "NaN" not in proc.stdout and "Infinity" not in proc.stdout
     out = json.loads(proc.stdout)
@@ -179,11 +245,12 @@ def test_json_output_is_strict_json_without_nan():
         (lambda d: d / "missing.mcap", ("not found",)),
     ],
 )
-def test_view_of_bad_files_is_a_one_line_error(tmp_path, make, fragments):
-    assert_one_line_error(nlhinf("view", str(make(tmp_path)), "--save", str(tmp_path / "x.rrd")), *fragments)
+def test_view_of_bad_files_is_a_one_line_error(tmp_path, make, fragments, capsys):
+    proc = in_process(capsys, "view", str(make(tmp_path)), "--save", str(tmp_path / "x.rrd"))
+    assert_one_line_error(proc, *fragments)
 
 
-def test_view_refuses_a_directory_to_save_to_and_a_recording_with_bad_metadata(tmp_path):
+def test_view_refuses_a_directory_to_save_to_and_a_recording_with_bad_metadata(tmp_path, capsys):
     import mcap.writer
 
     bad = tmp_path / "bad.mcap"
@@ -192,10 +259,13 @@ def test_view_refuses_a_directory_to_save_to_and_a_recording_with_bad_metadata(t
         w.start()
         w.add_metadata("nlhinf", {"controller": "{not json"})
         w.finish()
-    assert_one_line_error(nlhinf("view", str(bad), "--save", str(tmp_path / "x.rrd")), "metadata is not JSON")
+    proc = in_process(capsys, "view", str(bad), "--save", str(tmp_path / "x.rrd"))
+    assert_one_line_error(proc, "metadata is not JSON")
     good = tmp_path / "good.mcap"
-    proc = nlhinf("bench", "two_link_paper_bounds", "--seeds", "1", "--no-speed", "--out", str(tmp_path / "r"))
+    short = write(tmp_path, 'base = "two_link"\nname = "short"\nduration = 0.1\ndisturbances = []\n')  # any recording
+    bench = ("bench", short, "--seeds", "1", "--controllers", "pid", "--no-speed", "--no-robustness")
+    proc = in_process(capsys, *bench, "--out", str(tmp_path / "r"))
     assert proc.returncode == 0, proc.stderr
     rec = next((tmp_path / "r" / "runs").rglob("*.mcap"))
     good.write_bytes(rec.read_bytes())
-    assert_one_line_error(nlhinf("view", str(good), "--save", str(tmp_path)), "is a directory")
+    assert_one_line_error(in_process(capsys, "view", str(good), "--save", str(tmp_path)), "is a directory")
