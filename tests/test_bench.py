@@ -10,8 +10,7 @@ import nlhinf.loop.batch
 import nlhinf.loop.sim
 from nlhinf.sweep.bench import run_sweep, write_outputs
 
-from .test_cli import assert_one_line_error
-from .test_cli import nlhinf as cli
+from .test_cli import assert_one_line_error, in_process
 
 
 @pytest.mark.parametrize("batch", [1, 64])
@@ -50,8 +49,9 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
     assert float(ok["peak_error.shoulder"]) == run["metrics"]["peak_error"]["shoulder"]
 
 
-def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
-    proc = cli("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2", "--no-robustness")
+def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path, capsys):
+    args = ("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2", "--no-robustness")
+    proc = in_process(capsys, *args)
     assert proc.returncode == 0, proc.stderr
     for name in ("report.md", "summary.json", "summary.csv", "two_link-errors.png", "two_link-ratios.png"):
         assert (tmp_path / name).stat().st_size > 0, name
@@ -61,12 +61,13 @@ def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
     assert "runs done" not in proc.stdout  # the progress line goes to stderr
 
 
-def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_with_its_summary(tmp_path):
-    """The short file inherits two_link's [robustness]; with --seeds the profile runs the bench's seeds."""
+def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_with_its_summary(tmp_path, capsys):
+    """The short file's [robustness] (two_link's, two levels per axis); with --seeds the profile runs the bench's
+    seeds."""
     scenario = tmp_path / "short.toml"
-    scenario.write_text(SHORT)
+    scenario.write_text(SHORT + SHORT_PROFILE)
     out = tmp_path / "r"
-    proc = cli("bench", str(scenario), "--seeds", "1", "--out", str(out), "--no-speed", "--no-record")
+    proc = in_process(capsys, "bench", str(scenario), "--seeds", "1", "--out", str(out), "--no-speed", "--no-record")
     assert proc.returncode == 0, proc.stderr
     report = (out / "report.md").read_text()
     # the scenario's [robustness] table: the profile on the bench's seeds, its summary above the sweep's
@@ -95,14 +96,15 @@ def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_
         (("baseline", "--check", "/nonexistent/baseline.json"), ("baseline", "not found")),
     ],
 )
-def test_bench_bad_input(args, fragments, tmp_path):
-    assert_one_line_error(cli(*args, cwd=tmp_path), *fragments)  # not beside a results/ folder of the checkout
+def test_bench_bad_input(args, fragments, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # not beside a results/ folder of the checkout
+    assert_one_line_error(in_process(capsys, *args), *fragments)
 
 
-def test_corrupted_baseline_file_is_a_one_line_error(tmp_path):
+def test_corrupted_baseline_file_is_a_one_line_error(tmp_path, capsys):
     p = tmp_path / "baseline.json"
     p.write_text("{ corrupted")
-    assert_one_line_error(cli("baseline", "--check", str(p)), "not valid JSON")
+    assert_one_line_error(in_process(capsys, "baseline", "--check", str(p)), "not valid JSON")
 
 
 @pytest.mark.parametrize("batch", [1, 64])
@@ -137,29 +139,46 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
 #: A 1.3 s cut of two_link (both disturbance steps included): runs of ~0.3 s keep the sweep tests short.
 SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n'
 SHORT_SAMPLES = 1300
+#: two_link's [robustness] axes at two levels each (a third of its runs): the profile's tests are about its
+#: outputs, journal and interruption, not about the levels (tests/test_robustness.py).
+SHORT_PROFILE = "[robustness]\nnoise = [0, 1e-3]\nvelocity_cutoff = [0, 200]\ndelay = [0, 1]\ndeviation = [1, 2]\n"
+
+
+def _scenario_file(out, text=SHORT):
+    """The short scenario of the sweep into ``out``, written beside it once: its path."""
+    scenario = out.parent / f"{out.name}-short.toml"
+    if not scenario.exists():
+        scenario.write_text(text)
+    return scenario
+
+
+def _bench_args(out, *extra, seeds="64", robustness=False):
+    """``bench`` of the short scenario into ``out`` (``python -m nlhinf``'s arguments)."""
+    scenario = _scenario_file(out, SHORT + SHORT_PROFILE if robustness else SHORT)
+    return [
+        "bench",
+        str(scenario),
+        "--seeds",
+        seeds,
+        "--out",
+        str(out),
+        "--no-speed",
+        *(() if robustness else ("--no-robustness",)),
+        *extra,
+    ]
 
 
 def _sweep_process(out, *extra, seeds="64", robustness=False, env=None, prelude=None):
+    """That bench in a new process (its own session: a signal to its group reaches its workers too)."""
     import os
     import subprocess
     import sys
 
-    scenario = out.parent / f"{out.name}-short.toml"
-    if not scenario.exists():
-        scenario.write_text(SHORT)
     return subprocess.Popen(
         [
             sys.executable,
             *(("-m", "nlhinf") if prelude is None else ("-c", prelude)),
-            "bench",
-            str(scenario),
-            "--seeds",
-            seeds,
-            "--out",
-            str(out),
-            "--no-speed",
-            *(() if robustness else ("--no-robustness",)),
-            *extra,
+            *_bench_args(out, *extra, seeds=seeds, robustness=robustness),
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -213,8 +232,8 @@ def _check_complete_and_listed(out):
     return doc
 
 
-def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_path):
-    """The profile runs after the sweep (two_link's [robustness], inherited by the short file): a Ctrl-C
+def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_path, capsys):
+    """The profile runs after the sweep (the short file's [robustness], SHORT_PROFILE): a Ctrl-C
     there ends the bench with 130, the sweep's journal, recordings and report complete, no profile outputs
     but its journal; --resume finishes the profile without running again what it journalled."""
     import os
@@ -242,9 +261,8 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
     # the profile's finished runs are journalled: a resumed bench reuses them and completes the profile
     journalled = len((rob / "runs.jsonl").read_text().splitlines())
     assert journalled > 0
-    proc = _sweep_process(tmp_path, "--resume", seeds="2", robustness=True)
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err
+    proc = in_process(capsys, *_bench_args(tmp_path, "--resume", seeds="2", robustness=True))
+    assert proc.returncode == 0, proc.stderr
     profile = json.loads((rob / "robustness.json").read_text())
     assert profile["seeds"] == [0, 1] and "Robustness summary: `short`" in (tmp_path / "report.md").read_text()
     rows = [json.loads(line) for line in (rob / "runs.jsonl").read_text().splitlines()]
@@ -359,7 +377,7 @@ def test_a_second_ctrl_c_exits_at_once_keeping_every_journalled_run_and_starting
     assert 0 <= len(starts) - len(rows) <= _WORKERS
 
 
-def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_path):
+def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_path, capsys):
     import os
     import signal
     import time
@@ -374,30 +392,28 @@ def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_pat
     kept = (tmp_path / "runs.jsonl").read_text().splitlines()
     assert len(kept) >= 2
     # a resumed sweep reruns only what is missing and cleans up what the dead one left half-written
-    proc = _sweep_process(tmp_path, "--resume", seeds="2")
-    out, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err[-2000:]
+    proc = in_process(capsys, *_bench_args(tmp_path, "--resume", seeds="2"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
     doc = _check_complete_and_listed(tmp_path)
     assert len(doc["runs"]) == 8
 
 
-def test_a_resumed_sweep_equals_an_uninterrupted_one(tmp_path):
+def test_a_resumed_sweep_equals_an_uninterrupted_one(tmp_path, capsys):
+    """The whole sweep and the resume run in this process; the one cut by Ctrl-C in its own."""
     import os
     import signal
 
     whole = tmp_path / "whole"
-    proc = _sweep_process(whole, seeds="3")
-    assert proc.communicate(timeout=300) and proc.returncode == 0
+    assert in_process(capsys, *_bench_args(whole, seeds="3")).returncode == 0
     cut = tmp_path / "cut"
     proc = _sweep_process(cut, seeds="3")
     _wait_for_runs(cut, 3)
     os.killpg(proc.pid, signal.SIGINT)
     proc.communicate(timeout=30)
     assert proc.returncode == 130
-    proc = _sweep_process(cut, "--resume", seeds="3")
-    out, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err[-2000:]
-    assert "reused from the journal" in out
+    proc = in_process(capsys, *_bench_args(cut, "--resume", seeds="3"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "reused from the journal" in proc.stdout
     a, b = (json.loads((d / "summary.json").read_text())["runs"] for d in (whole, cut))
     strip = ("wall_s", "code")
     assert [{k: v for k, v in r.items() if k not in strip} for r in a] == [
@@ -419,18 +435,14 @@ def test_two_sweeps_into_one_folder_the_second_fails_at_once(tmp_path):
     _check_complete_and_listed(tmp_path)
 
 
-def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path):
-    proc = _sweep_process(tmp_path, seeds="1")
-    proc.communicate(timeout=300)
-    assert proc.returncode == 0
+def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path, capsys):
+    assert in_process(capsys, *_bench_args(tmp_path, seeds="1")).returncode == 0
     before = (tmp_path / "summary.json").read_bytes()
-    again = _sweep_process(tmp_path, seeds="1")
-    _, err = again.communicate(timeout=60)
-    assert again.returncode == 2 and "already holds a sweep" in err
+    again = in_process(capsys, *_bench_args(tmp_path, seeds="1"))
+    assert again.returncode == 2 and "already holds a sweep" in again.stderr
     assert (tmp_path / "summary.json").read_bytes() == before
     # --overwrite clears the folder's outputs first: no stale recording beside the new summary
-    proc = _sweep_process(tmp_path, "--overwrite", "--no-record", seeds="1")
-    proc.communicate(timeout=300)
+    proc = in_process(capsys, *_bench_args(tmp_path, "--overwrite", "--no-record", seeds="1"))
     assert proc.returncode == 0 and not (tmp_path / "runs").exists()
 
 

@@ -27,9 +27,16 @@ def _own_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path / "cache"))
 
 
+#: A small sample of the bound box (3 configurations x 4 vertices): each test's own cache designs in a fraction of a
+#: second (the full box: seconds), and what a resume reuses does not depend on the box's size.
+SMALL_BOX = "[uncertainty]\nbound_configurations = 3\nbound_vertices = 4\n"
+
+
 @pytest.fixture
 def short(two_link):
-    return two_link.replace(name="short", timing=dict(duration=0.3))
+    return two_link.replace(
+        name="short", timing=dict(duration=0.3), uncertainty=dict(bound_configurations=3, bound_vertices=4)
+    )
 
 
 def _sweep(scenario, folder, seeds=(0,), controllers=("pid",), resume=True, record=True):
@@ -55,7 +62,8 @@ def _split_robot(folder: Path) -> Path:
     card = (ROOT / "mjcf" / "two_link.toml").read_text().replace('mjcf = "two_link.xml"', 'mjcf = "arm.xml"')
     (folder / "arm.toml").write_text(card)
     scenario = folder / "short.toml"
-    scenario.write_text('base = "two_link"\nname = "short"\nrobot = "arm.toml"\nduration = 0.3\ndisturbances = []\n')
+    text = 'base = "two_link"\nname = "short"\nrobot = "arm.toml"\nduration = 0.3\ndisturbances = []\n'
+    scenario.write_text(text + SMALL_BOX)
     return scenario
 
 
@@ -348,7 +356,7 @@ def test_a_full_disk_during_a_bench_is_one_line_exit_2_and_the_resume_completes(
     from nlhinf.io.cli import main
 
     scenario = tmp_path / "short.toml"
-    scenario.write_text('base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n')
+    scenario.write_text('base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n' + SMALL_BOX)
     out = tmp_path / "out"
     args = ["bench", str(scenario), "--seeds", "2", "--controllers", "pid", "--workers", "1"]
     args += ["--no-speed", "--no-robustness", "--out", str(out)]

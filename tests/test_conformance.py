@@ -1,0 +1,112 @@
+"""Every built-in controller on every shipped scenario, on a short window from t = 0: what physics allows.
+
+One test per scenario runs the four controllers in one batch (:func:`nlhinf.loop.batch.simulate_batch`, the loop
+behind the README's numbers) on the first 100 control periods at 1 kHz (0.1 s) and the first 1000 at 50 kHz
+(0.02 s): long enough for a sampled loop that the design check calls unstable to show it (a mode growing by 1.5x
+per sample grows 1e17-fold in 100 samples; the diverging RNL PIDs of the paper's ablations leave within 10), short
+enough that a scenario costs a fraction of a second. The design uses a small sample of the scenario's bound box
+(3 configurations x 4 vertices instead of 41 x 256): the checks below hold for whichever design the runs use, and
+the shipped boxes' designs cost seconds each (their values are checked in test_design.py and test_bounds.py).
+
+What is asserted, and why it must hold:
+
+- the arm starts at rest on the reference (e = 0 and de/dt = 0 at t = 0, to the bit): the home keyframe is the
+  reference's start and every reference starts at rest;
+- what the design check predicts: a run diverges only where the check says it may (the sampled loop's spectral
+  radius, the chattering layer's relay growth, and for the RNL PID the seed's boundary-layer verdict);
+- every recorded sample of a run that did not diverge is finite;
+- the applied torque is within the card's actuator limits (ctrlrange times the realism's torque_limit_scale), and a
+  run that did not diverge never commanded more than limits.max_torque (a command above it ends the run);
+- Newton's bound on the tracking error: from rest on the reference, |e(t)| <= t^2 / 2 * sup |d^2e/dt^2|, and the
+  plant's acceleration is at most ||M^-1|| times the net joint torque (applied + disturbance + passive - bias, plus
+  at most the Coulomb friction), the reference's is known: the window allows no more error than that.
+"""
+
+import mujoco
+import numpy as np
+import pytest
+
+from nlhinf.control.controllers import BUILTIN
+from nlhinf.design.boundary_layer import visited_layer
+from nlhinf.design.checked import prepare
+from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.loop.batch import simulate_batch
+from nlhinf.model.plant import draw_factors
+
+SEED = 3
+#: Control periods of the window: 100 at 1 kHz (0.1 s), capped at 0.02 s at higher rates (1000 periods at 50 kHz).
+PERIODS, MAX_WINDOW = 100, 0.02
+
+
+def windowed(name: str):
+    """The shipped scenario ``name`` cut to its window, with a small bound box; its design and prediction."""
+    sc = load_scenario(name)
+    window = min(0.1, max(PERIODS / sc.timing.control_rate, MAX_WINDOW))
+    short = sc.replace(
+        timing=dict(duration=window),
+        uncertainty=dict(bound_configurations=3, bound_vertices=4),
+        disturbances=tuple(d for d in sc.disturbances if d.start < window),  # those later are outside the run
+    )
+    design, prediction = prepare(short, policy=False)  # policy=False: a predicted-unstable one runs too
+    return short, design, prediction
+
+
+def predicted_to_diverge_possibly(scenario, design, prediction, controller: str) -> bool:
+    """Whether the design check leaves the run open to divergence: predicted unstable, or (RNL PID) a boundary
+    layer whose seed's verdict is not "stable" (diverges or marginal: too close to the edge to tell)."""
+    if controller in prediction.unstable():
+        return True
+    if controller != "rnlpid":
+        return False
+    plant = draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, SEED)
+    (verdict,) = visited_layer(scenario, design, [plant])
+    return verdict.verdict != "stable"
+
+
+def newton_bound(scenario, tape) -> np.ndarray:
+    """Per joint, t_k^2 / 2 times the largest error acceleration the plant's dynamics allow up to t_k: (N, n) rad.
+
+    From rest on the reference, e(t) = int_0^t (t - s) e''(s) ds, so |e_j(t)| <= t^2 / 2 sup_{s <= t} |e_j''(s)|,
+    and e'' = qdd - qdd_r. On the true (perturbed) plant at the recorded state, M qdd = tau_applied + tau_dist +
+    qfrc_passive - qfrc_bias + f, with f the Coulomb friction, a constraint force of at most frictionloss per
+    joint: |qdd_j| <= |M^-1 (applied + ...)|_j + (|M^-1| frictionloss)_j. The factor 2 covers the state's change
+    within a period, which the samples do not see (the torque is held; M and the bias forces move by well under
+    a percent in one period).
+    """
+    plant = scenario.plant(tape.seed)
+    m, d = plant.model, plant.data
+    n = scenario.robot.n
+    M = np.zeros((m.nv, m.nv))
+    accel = np.empty_like(tape.e)
+    for k in range(len(tape.t)):
+        d.qpos[:n], d.qvel[:n] = tape.q[k], tape.qd[k]
+        mujoco.mj_forward(m, d)
+        mujoco.mj_fullM(m, d, M)
+        inverse = np.linalg.inv(M[:n, :n])
+        net = tape.tau_applied[k] + tape.tau_dist[k] + d.qfrc_passive[:n] - d.qfrc_bias[:n]
+        qdd = np.abs(inverse @ net) + np.abs(inverse) @ m.dof_frictionloss[:n]
+        accel[k] = qdd + np.abs(tape.qdd_r[k])
+    return 2.0 * 0.5 * tape.t[:, None] ** 2 * np.maximum.accumulate(accel, axis=0)
+
+
+@pytest.mark.parametrize("name", available_scenarios())
+def test_every_controller_on_every_scenario_does_what_physics_and_the_design_check_allow(name):
+    scenario, design, prediction = windowed(name)
+    controllers = [c for c in BUILTIN if c not in prediction.undesignable]  # those refused at design time
+    assert set(BUILTIN) - set(controllers) == set(prediction.undesignable)
+    tapes = simulate_batch(scenario=scenario, runs=[(c, SEED) for c in controllers], design=design)
+    plant = scenario.plant(SEED)
+    limited = plant.model.actuator_ctrllimited.astype(bool)
+    limit = np.where(limited, plant.model.actuator_ctrlrange[:, 1], np.inf) * scenario.realism.torque_limit_scale
+    for c, tape in zip(controllers, tapes):
+        assert tape.t[0] == 0.0 and np.all(tape.e[0] == 0.0) and np.all(tape.ed[0] == 0.0), c
+        if tape.diverged:
+            assert predicted_to_diverge_possibly(scenario, design, prediction, c), f"{c}: {tape.reason}"
+            continue
+        assert len(tape.t) == round(scenario.timing.duration * scenario.timing.control_rate), c
+        for field in ("q", "qd", "tau", "tau_applied", "robust"):
+            assert np.isfinite(getattr(tape, field)).all(), (c, field)
+        assert np.all(np.abs(tape.tau_applied) <= limit * (1 + 1e-12)), c
+        assert np.abs(tape.tau).max() <= scenario.limits.max_torque, c
+        bound = newton_bound(scenario, tape)
+        assert np.all(np.abs(tape.e) <= bound + 1e-12), (c, (np.abs(tape.e) - bound).max())
