@@ -13,11 +13,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# Two test processes (pytest-xdist), whole files to each so that a file's fixtures are built once.
+# Two test processes (pytest-xdist), whole files to each so that a file's fixtures are built once. The slowest
+# tests are listed at the end (the fast suite's budget is three minutes on two cores; @pytest.mark.slow marks
+# what runs only in test-all).
 TEST_PROCS ?= 2
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow" -n $(TEST_PROCS) --dist loadfile
+	$(BIN)/python -m pytest -m "not slow" -n $(TEST_PROCS) --dist loadfile --durations=15
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -n $(TEST_PROCS) --dist loadfile

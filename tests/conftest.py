@@ -8,8 +8,9 @@ import os
 import numpy as np
 import pytest
 
+from nlhinf import Design
 from nlhinf.control.controllers import CONTROLLERS
-from nlhinf.design.checked import make_design
+from nlhinf.design.checked import cached, design_key, make_design
 from nlhinf.io.scenario_files import load_scenario
 
 
@@ -61,8 +62,10 @@ def rm10_rule():
 
 
 @pytest.fixture(scope="session")
-def rm10_design(rm10_rule):
-    return make_design(rm10_rule)
+def rm10_design(rm10_rule, _design_cache_of_this_run):
+    """make_design(rm10_rule), kept in this run's design cache: it takes seconds (its bounds over the 6-DOF box),
+    and the files that use it may run on either xdist worker; the later one reads it (bit for bit, as cached)."""
+    return cached("test-design", design_key(rm10_rule), lambda: make_design(rm10_rule), Design)
 
 
 @pytest.fixture(scope="session")

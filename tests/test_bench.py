@@ -50,12 +50,14 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
 
 
 def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path, capsys):
+    """A shipped scenario with claims (its nominal-plant runs too); without the RNL PID, whose boundary-layer checks
+    of the seed and of the nominal plant would double the time."""
     args = ("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2", "--no-robustness")
-    proc = in_process(capsys, *args)
+    proc = in_process(capsys, *args, "--controllers", "pid,nlpd,nlpid")
     assert proc.returncode == 0, proc.stderr
     for name in ("report.md", "summary.json", "summary.csv", "two_link-errors.png", "two_link-ratios.png"):
         assert (tmp_path / name).stat().st_size > 0, name
-    assert len(list((tmp_path / "runs" / "two_link").glob("*.mcap"))) == 4
+    assert len(list((tmp_path / "runs" / "two_link").glob("*.mcap"))) == 3
     report = (tmp_path / "report.md").read_text()
     assert "NL PID / NL PD" in report and "order statistics" in report and "1 seeds" in report
     assert "runs done" not in proc.stdout  # the progress line goes to stderr
@@ -67,7 +69,9 @@ def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_
     scenario = tmp_path / "short.toml"
     scenario.write_text(SHORT + SHORT_PROFILE)
     out = tmp_path / "r"
-    proc = in_process(capsys, "bench", str(scenario), "--seeds", "1", "--out", str(out), "--no-speed", "--no-record")
+    # the linear and NL PIDs: the RNL PID's boundary-layer check of every level's design costs seconds each
+    args = ("bench", str(scenario), "--seeds", "1", "--controllers", "pid,nlpid", "--no-speed", "--no-record")
+    proc = in_process(capsys, *args, "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     report = (out / "report.md").read_text()
     # the scenario's [robustness] table: the profile on the bench's seeds, its summary above the sweep's
@@ -136,8 +140,10 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
     assert set(status.values()) == {"ok"}
 
 
-#: A 1.3 s cut of two_link (both disturbance steps included): runs of ~0.3 s keep the sweep tests short.
-SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n'
+#: A 1.3 s cut of two_link (both disturbance steps included): runs of ~0.3 s keep the sweep tests short; a small
+#: sample of the bound box (3 configurations x 4 vertices) designs it in a fraction of a second.
+SMALL_BOX = "[uncertainty]\nbound_configurations = 3\nbound_vertices = 4\n"
+SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n' + SMALL_BOX
 SHORT_SAMPLES = 1300
 #: two_link's [robustness] axes at two levels each (a third of its runs): the profile's tests are about its
 #: outputs, journal and interruption, not about the levels (tests/test_robustness.py).
@@ -240,7 +246,7 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
     import signal
     import time
 
-    proc = _sweep_process(tmp_path, seeds="2", robustness=True)
+    proc = _sweep_process(tmp_path, "--controllers", "pid,nlpid", seeds="2", robustness=True)
     t0 = time.monotonic()
     err = ""
     while "robustness profile of short" not in err:
@@ -251,7 +257,7 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
     out, rest = proc.communicate(timeout=30)
     assert proc.returncode == 130, err + rest
     doc = _check_complete_and_listed(tmp_path)
-    assert len(doc["runs"]) == 8 and "interrupted: the robustness profiles stop" in rest
+    assert len(doc["runs"]) == 4 and "interrupted: the robustness profiles stop" in rest
     assert doc["interrupted"] is True  # the bench did not run to its end: --resume finishes it
     report = (tmp_path / "report.md").read_text()
     assert "## Summary" in report and "Robustness summary" not in report
@@ -261,7 +267,8 @@ def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_pat
     # the profile's finished runs are journalled: a resumed bench reuses them and completes the profile
     journalled = len((rob / "runs.jsonl").read_text().splitlines())
     assert journalled > 0
-    proc = in_process(capsys, *_bench_args(tmp_path, "--resume", seeds="2", robustness=True))
+    resume = _bench_args(tmp_path, "--resume", "--controllers", "pid,nlpid", seeds="2", robustness=True)
+    proc = in_process(capsys, *resume)
     assert proc.returncode == 0, proc.stderr
     profile = json.loads((rob / "robustness.json").read_text())
     assert profile["seeds"] == [0, 1] and "Robustness summary: `short`" in (tmp_path / "report.md").read_text()
@@ -538,12 +545,12 @@ def test_a_dask_sweep_gives_the_local_pools_journal_summary_and_numbers(tmp_path
     runs = {}
     for executor in ("local", "dask"):
         out = tmp_path / executor
-        proc = _sweep_process(out, "--executor", executor, "--workers", "2", seeds="2")
+        proc = _sweep_process(out, "--executor", executor, "--workers", "2", seeds="1")
         _, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err
         doc = _check_complete_and_listed(out)
         journal = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
-        assert len(journal) == len(doc["runs"]) == 8
+        assert len(journal) == len(doc["runs"]) == 4
         runs[executor] = {(r["controller"], r["seed"]): r for r in doc["runs"]}
     assert runs["dask"].keys() == runs["local"].keys()
     for key, local in runs["local"].items():

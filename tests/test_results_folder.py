@@ -12,8 +12,9 @@ from nlhinf.io.cli import main
 from nlhinf.sweep.journal import MARKER, ResultsFolder
 
 #: two_link cut to 0.3 s: a sweep of a few runs in well under a second of loop time (benches here skip its
-#: inherited [robustness] table).
+#: inherited [robustness] table); a small sample of its bound box designs it in a fraction of a second.
 SHORT = 'base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n'
+SHORT += "[uncertainty]\nbound_configurations = 3\nbound_vertices = 4\n"
 FAST = ["--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
 
 
