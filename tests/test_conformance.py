@@ -6,7 +6,7 @@ behind the README's numbers) on the first 100 control periods at 1 kHz (0.1 s) a
 per sample grows 1e17-fold in 100 samples; the diverging RNL PIDs of the paper's ablations leave within 10), short
 enough that a scenario costs a fraction of a second. The design uses a small sample of the scenario's bound box
 (3 configurations x 4 vertices instead of 41 x 256): the checks below hold for whichever design the runs use, and
-the shipped boxes' designs cost seconds each (their values are checked in test_design.py and test_bounds.py).
+the shipped boxes' designs cost seconds each.
 
 What is asserted, and why it must hold:
 
@@ -17,9 +17,12 @@ What is asserted, and why it must hold:
 - every recorded sample of a run that did not diverge is finite;
 - the applied torque is within the card's actuator limits (ctrlrange times the realism's torque_limit_scale), and a
   run that did not diverge never commanded more than limits.max_torque (a command above it ends the run);
-- Newton's bound on the tracking error: from rest on the reference, |e(t)| <= t^2 / 2 * sup |d^2e/dt^2|, and the
-  plant's acceleration is at most ||M^-1|| times the net joint torque (applied + disturbance + passive - bias, plus
-  at most the Coulomb friction), the reference's is known: the window allows no more error than that.
+- Newton's bound on the tracking error, joint by joint: from rest on the reference, |e(t)| <= t^2 / 2 sup |e''|,
+  where the plant's acceleration is M^-1 times the net joint torque (applied + disturbance + passive - bias) plus
+  at most M^-1 times the Coulomb friction, and the reference's is known (:func:`newton_bound`): the window allows
+  no more error than that. It is tight where nothing has acted yet (at the first sample the error is half the
+  bound, the factor 2 of the margin); a wrong initial state, a shifted reference or torque applied other than
+  recorded breaks it.
 """
 
 import mujoco
@@ -95,9 +98,13 @@ def test_every_controller_on_every_scenario_does_what_physics_and_the_design_che
     controllers = [c for c in BUILTIN if c not in prediction.undesignable]  # those refused at design time
     assert set(BUILTIN) - set(controllers) == set(prediction.undesignable)
     tapes = simulate_batch(scenario=scenario, runs=[(c, SEED) for c in controllers], design=design)
-    plant = scenario.plant(SEED)
-    limited = plant.model.actuator_ctrllimited.astype(bool)
-    limit = np.where(limited, plant.model.actuator_ctrlrange[:, 1], np.inf) * scenario.realism.torque_limit_scale
+    # the card's actuator limits at the joints, in card order (as the loop applies them: ctrlrange x realism)
+    m = scenario.plant(SEED).model
+    act = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in scenario.robot.actuators]
+    limited = m.actuator_ctrllimited[act].astype(bool)
+    scale = scenario.realism.torque_limit_scale
+    lo = np.where(limited, m.actuator_ctrlrange[act, 0], -np.inf) * scale
+    hi = np.where(limited, m.actuator_ctrlrange[act, 1], np.inf) * scale
     for c, tape in zip(controllers, tapes):
         assert tape.t[0] == 0.0 and np.all(tape.e[0] == 0.0) and np.all(tape.ed[0] == 0.0), c
         if tape.diverged:
@@ -106,7 +113,7 @@ def test_every_controller_on_every_scenario_does_what_physics_and_the_design_che
         assert len(tape.t) == round(scenario.timing.duration * scenario.timing.control_rate), c
         for field in ("q", "qd", "tau", "tau_applied", "robust"):
             assert np.isfinite(getattr(tape, field)).all(), (c, field)
-        assert np.all(np.abs(tape.tau_applied) <= limit * (1 + 1e-12)), c
+        assert np.all((lo <= tape.tau_applied) & (tape.tau_applied <= hi)), c
         assert np.abs(tape.tau).max() <= scenario.limits.max_torque, c
         bound = newton_bound(scenario, tape)
         assert np.all(np.abs(tape.e) <= bound + 1e-12), (c, (np.abs(tape.e) - bound).max())
