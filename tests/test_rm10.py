@@ -8,7 +8,6 @@ import pytest
 
 from nlhinf.design.checked import make_design
 from nlhinf.io.scenario_files import load_scenario
-from nlhinf.loop.batch import simulate_batch
 from nlhinf.loop.metrics import compute_metrics
 from nlhinf.loop.sim import simulate
 from nlhinf.model.dynamics import NominalModel, RigidBodyDynamics
@@ -171,9 +170,7 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
 
 def test_nl_pid_and_rnl_pid_stay_bounded_and_nl_pd_settles_worse(tmp_path, rm10_rule, rm10_design):
     sc, design = rm10_rule, rm10_design
-    controllers = ("nlpd", "nlpid", "rnlpid")
-    # one lockstep batch: the single runs' numbers (test_batch.py), a third of the time
-    runs = dict(zip(controllers, simulate_batch(scenario=sc, runs=[(c, 3) for c in controllers], design=design)))
+    runs = {c: simulate(scenario=sc, controller=c, seed=3, design=design) for c in ("nlpd", "nlpid", "rnlpid")}
     period = int(4.0 * sc.timing.control_rate)
     for c in ("nlpid", "rnlpid"):
         tape = runs[c]
