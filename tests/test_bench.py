@@ -190,15 +190,16 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     def broken(**kwargs):
         raise RuntimeError("injected failure")
 
+    # one short scenario for both benches: its design and boundary-layer check are made once (the cache)
+    short = tmp_path / "short.toml"
+    short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n' + SMALL_BOX)
+    args = ["bench", str(short), "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
+    args.append("--out")
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", broken)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", broken)
-    args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
-    args.append("--out")
     assert main([*args, str(tmp_path / "failed")]) == 1  # runs that raise are not results
     monkeypatch.undo()
-    short = tmp_path / "short.toml"
-    short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n')
-    assert main([*args[:1], str(short), *args[2:], str(tmp_path / "ok")]) == 0
+    assert main([*args, str(tmp_path / "ok")]) == 0
     doc = json.loads((tmp_path / "failed" / "summary.json").read_text())
     assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 4
 
