@@ -38,9 +38,11 @@ def _tree(folder):
 
 @pytest.fixture
 def old_sweep(tmp_path):
-    """A finished one-seed sweep of the short scenario in tmp_path/old (summary, report, journal, recordings)."""
+    """A finished one-seed sweep of the short scenario in tmp_path/old (summary, report, journal, recordings); of the
+    linear PID only, as what is kept or removed does not depend on how many runs it holds (a dozen tests build it)."""
     out = tmp_path / "old"
-    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST[:3], "--no-robustness", "--workers", "1"]) == 0
+    args = ["bench", _short(tmp_path), "--out", str(out), *FAST[:3], "--no-robustness", "--workers", "1"]
+    assert main([*args, "--controllers", "pid"]) == 0
     assert (out / "summary.json").is_file() and list((out / "runs").rglob("*.mcap"))
     return out
 
