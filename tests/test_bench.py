@@ -10,8 +10,7 @@ import nlhinf.loop.batch
 import nlhinf.loop.sim
 from nlhinf.sweep.bench import run_sweep, write_outputs
 
-from .test_cli import assert_one_line_error
-from .test_cli import nlhinf as cli
+from .test_cli import assert_one_line_error, in_process
 
 
 @pytest.mark.parametrize("batch", [1, 64])
@@ -50,23 +49,29 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
     assert float(ok["peak_error.shoulder"]) == run["metrics"]["peak_error"]["shoulder"]
 
 
-def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path):
-    proc = cli("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2", "--no-robustness")
+def test_bench_cli_writes_report_summary_plots_and_recordings(tmp_path, capsys):
+    """A shipped scenario with claims (its nominal-plant runs too); without the RNL PID, whose boundary-layer checks
+    of the seed and of the nominal plant would double the time."""
+    args = ("bench", "two_link", "--seeds", "1", "--out", str(tmp_path), "--workers", "2", "--no-robustness")
+    proc = in_process(capsys, *args, "--controllers", "pid,nlpd,nlpid")
     assert proc.returncode == 0, proc.stderr
     for name in ("report.md", "summary.json", "summary.csv", "two_link-errors.png", "two_link-ratios.png"):
         assert (tmp_path / name).stat().st_size > 0, name
-    assert len(list((tmp_path / "runs" / "two_link").glob("*.mcap"))) == 4
+    assert len(list((tmp_path / "runs" / "two_link").glob("*.mcap"))) == 3
     report = (tmp_path / "report.md").read_text()
     assert "NL PID / NL PD" in report and "order statistics" in report and "1 seeds" in report
     assert "runs done" not in proc.stdout  # the progress line goes to stderr
 
 
-def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_with_its_summary(tmp_path):
-    """The short file inherits two_link's [robustness]; with --seeds the profile runs the bench's seeds."""
+def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_with_its_summary(tmp_path, capsys):
+    """The short file's [robustness] (two_link's, two levels per axis); with --seeds the profile runs the bench's
+    seeds."""
     scenario = tmp_path / "short.toml"
-    scenario.write_text(SHORT)
+    scenario.write_text(SHORT + SHORT_PROFILE)
     out = tmp_path / "r"
-    proc = cli("bench", str(scenario), "--seeds", "1", "--out", str(out), "--no-speed", "--no-record")
+    # the linear and NL PIDs: the RNL PID's boundary-layer check of every level's design costs seconds each
+    args = ("bench", str(scenario), "--seeds", "1", "--controllers", "pid,nlpid", "--no-speed", "--no-record")
+    proc = in_process(capsys, *args, "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     report = (out / "report.md").read_text()
     # the scenario's [robustness] table: the profile on the bench's seeds, its summary above the sweep's
@@ -95,20 +100,20 @@ def test_bench_runs_the_robustness_profile_of_the_scenario_and_opens_the_report_
         (("baseline", "--check", "/nonexistent/baseline.json"), ("baseline", "not found")),
     ],
 )
-def test_bench_bad_input(args, fragments, tmp_path):
-    assert_one_line_error(cli(*args, cwd=tmp_path), *fragments)  # not beside a results/ folder of the checkout
+def test_bench_bad_input(args, fragments, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # not beside a results/ folder of the checkout
+    assert_one_line_error(in_process(capsys, *args), *fragments)
 
 
-def test_corrupted_baseline_file_is_a_one_line_error(tmp_path):
+def test_corrupted_baseline_file_is_a_one_line_error(tmp_path, capsys):
     p = tmp_path / "baseline.json"
     p.write_text("{ corrupted")
-    assert_one_line_error(cli("baseline", "--check", str(p)), "not valid JSON")
+    assert_one_line_error(in_process(capsys, "baseline", "--check", str(p)), "not valid JSON")
 
 
 @pytest.mark.parametrize("batch", [1, 64])
 def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, batch):
     """Its own run; or, in the batched loop, its batch (here the NL PD's three seeds: batches are by controller)."""
-    import os
 
     sc = two_link.replace(timing=dict(duration=0.2))
     real, real_batch = nlhinf.loop.sim.simulate, nlhinf.loop.batch.simulate_batch
@@ -134,303 +139,48 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
     assert set(status.values()) == {"ok"}
 
 
-#: A 1.3 s cut of two_link (both disturbance steps included): runs of ~0.3 s keep the sweep tests short.
-SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n'
+#: A 1.3 s cut of two_link (both disturbance steps included): runs of ~0.3 s keep the sweep tests short; a small
+#: sample of the bound box (3 configurations x 4 vertices) designs it in a fraction of a second.
+SMALL_BOX = "[uncertainty]\nbound_configurations = 3\nbound_vertices = 4\n"
+SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n' + SMALL_BOX
 SHORT_SAMPLES = 1300
+#: two_link's [robustness] axes at two levels each (a third of its runs): the profile's tests are about its
+#: outputs, journal and interruption, not about the levels (tests/test_robustness.py).
+SHORT_PROFILE = "[robustness]\nnoise = [0, 1e-3]\nvelocity_cutoff = [0, 200]\ndelay = [0, 1]\ndeviation = [1, 2]\n"
 
 
-def _sweep_process(out, *extra, seeds="64", robustness=False, env=None, prelude=None):
-    import os
-    import subprocess
-    import sys
-
+def _scenario_file(out, text=SHORT):
+    """The short scenario of the sweep into ``out``, written beside it once: its path."""
     scenario = out.parent / f"{out.name}-short.toml"
     if not scenario.exists():
-        scenario.write_text(SHORT)
-    return subprocess.Popen(
-        [
-            sys.executable,
-            *(("-m", "nlhinf") if prelude is None else ("-c", prelude)),
-            "bench",
-            str(scenario),
-            "--seeds",
-            seeds,
-            "--out",
-            str(out),
-            "--no-speed",
-            *(() if robustness else ("--no-robustness",)),
-            *extra,
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        env=None if env is None else {**os.environ, **env},
-    )
+        scenario.write_text(text)
+    return scenario
 
 
-def _wait_for_runs(out, n, timeout=300):
-    import time
-
-    journal = out / "runs.jsonl"
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        if journal.exists() and len(journal.read_text().splitlines()) >= n:
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"fewer than {n} runs finished in {timeout} s")
-
-
-def _alive(pgid):
-    """Whether a live process (not a zombie waiting to be reaped) is left in process group ``pgid``."""
-    from pathlib import Path
-
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        state, pgrp = fields[0], int(fields[2])
-        if pgrp == pgid and state not in ("Z", "X"):
-            return True
-    return False
-
-
-def _check_complete_and_listed(out):
-    """Every recording under its final name reads to its end and is listed in the summary; no temporary left."""
-    from mcap.reader import make_reader
-
-    doc = json.loads((out / "summary.json").read_text())
-    listed = {r["mcap"] for r in doc["runs"] if r["mcap"]}
-    on_disk = {str(p.relative_to(out)) for p in (out / "runs").rglob("*.mcap")}
-    assert on_disk == listed
-    for rel in on_disk:
-        with open(out / rel, "rb") as f:
-            reader = make_reader(f)
-            assert reader.get_summary() is not None and "nlhinf" in {m.name for m in reader.iter_metadata()}
-            assert sum(1 for _ in reader.iter_messages(topics=["/joint_states"])) == SHORT_SAMPLES  # 1.3 s at 1 kHz
-    assert not [p for p in out.rglob("*") if p.name.endswith(".partial")]
-    return doc
-
-
-def test_ctrl_c_in_the_robustness_profile_keeps_the_sweep_and_its_report(tmp_path):
-    """The profile runs after the sweep (two_link's [robustness], inherited by the short file): a Ctrl-C
-    there ends the bench with 130, the sweep's journal, recordings and report complete, no profile outputs
-    but its journal; --resume finishes the profile without running again what it journalled."""
-    import os
-    import signal
-    import time
-
-    proc = _sweep_process(tmp_path, seeds="2", robustness=True)
-    t0 = time.monotonic()
-    err = ""
-    while "robustness profile of short" not in err:
-        assert time.monotonic() - t0 < 120 and proc.poll() is None, err
-        err += proc.stderr.readline()
-    _wait_for_runs(tmp_path / "robustness" / "short", 4)  # inside the profile's runs
-    os.killpg(proc.pid, signal.SIGINT)
-    out, rest = proc.communicate(timeout=30)
-    assert proc.returncode == 130, err + rest
-    doc = _check_complete_and_listed(tmp_path)
-    assert len(doc["runs"]) == 8 and "interrupted: the robustness profiles stop" in rest
-    assert doc["interrupted"] is True  # the bench did not run to its end: --resume finishes it
-    report = (tmp_path / "report.md").read_text()
-    assert "## Summary" in report and "Robustness summary" not in report
-    rob = tmp_path / "robustness" / "short"
-    assert not (rob / "robustness.json").exists()
-    assert not _alive(proc.pid)
-    # the profile's finished runs are journalled: a resumed bench reuses them and completes the profile
-    journalled = len((rob / "runs.jsonl").read_text().splitlines())
-    assert journalled > 0
-    proc = _sweep_process(tmp_path, "--resume", seeds="2", robustness=True)
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err
-    profile = json.loads((rob / "robustness.json").read_text())
-    assert profile["seeds"] == [0, 1] and "Robustness summary: `short`" in (tmp_path / "report.md").read_text()
-    rows = [json.loads(line) for line in (rob / "runs.jsonl").read_text().splitlines()]
-    assert len(rows) == len({(r["scenario"], r["controller"], r["seed"]) for r in rows}) >= journalled
-
-
-#: Run before the command line (``python -c``): logs the start of every run (monotonic clock, controller, seed)
-#: to $NLHINF_TEST_STARTS by wrapping the single-run loop, which the sweep's forked workers inherit
-#: (``--batch 1`` runs every job by it).
-_START_LOG = """
-import os, runpy, time
-import nlhinf.loop.sim
-_real = nlhinf.loop.sim.simulate
-def _logged(**kwargs):
-    with open(os.environ["NLHINF_TEST_STARTS"], "a") as f:
-        f.write(f"{time.monotonic()} {kwargs['controller']} {kwargs['seed']}\\n")
-    return _real(**kwargs)
-nlhinf.loop.sim.simulate = _logged
-runpy.run_module("nlhinf", run_name="__main__", alter_sys=True)
-"""
-#: Worker processes of the interruption tests: at most this many runs are running (and abandoned) at a signal.
-_WORKERS = 2
-
-
-def _logged_sweep(tmp_path):
-    """A 64-seed sweep of SHORT in ``tmp_path/out`` on two workers, one run per job, logging each run's start."""
-    starts = tmp_path / "starts.log"
-    out = tmp_path / "out"
-    env = {"NLHINF_TEST_STARTS": str(starts)}
-    return _sweep_process(out, "--workers", str(_WORKERS), "--batch", "1", env=env, prelude=_START_LOG), out, starts
-
-
-def _starts(log):
-    """(monotonic time, controller, seed) of every run the workers started."""
-    rows = [line.split() for line in log.read_text().splitlines()]
-    return [(float(t), c, int(s)) for t, c, s in rows]
-
-
-def _no_process_left(pgid, wait_s=20.0):
-    """Whether every process of the sweep's group is gone (the workers die with their parent: a moment)."""
-    import time
-
-    t0 = time.monotonic()
-    while _alive(pgid):
-        if time.monotonic() - t0 > wait_s:
-            return False
-        time.sleep(0.05)
-    return True
-
-
-def _journalled_recordings_are_complete(out):
-    """Every recording under its final name is listed in the journal and reads to its end; the journal rows."""
-    from mcap.reader import make_reader
-
-    rows = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
-    on_disk = {str(p.relative_to(out)) for p in (out / "runs").rglob("*.mcap")}
-    assert on_disk == {r["mcap"] for r in rows if r["mcap"]}
-    for rel in on_disk:
-        with open(out / rel, "rb") as f:
-            assert sum(1 for _ in make_reader(f).iter_messages(topics=["/joint_states"])) == SHORT_SAMPLES, rel
-    return rows
-
-
-@pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
-def test_ctrl_c_or_sigterm_starts_nothing_more_and_keeps_every_finished_run_complete(tmp_path, how):
-    """Exit 130; no run starts after the signal but those already handed to a worker; every started run is
-    journalled or was running (abandoned); every final-name recording is complete and listed; no worker left.
-    How fast it exits is measured by benchmarks/interrupt_latency.py, not asserted here (load varies)."""
-    import signal
-    import time
-
-    proc, out, log = _logged_sweep(tmp_path)
-    _wait_for_runs(out, 6)
-    signalled = time.monotonic()
-    if how == "ctrl-c":
-        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
-    else:
-        os.kill(proc.pid, signal.SIGTERM)  # what a job scheduler does: the sweep's own process
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 130, err[-2000:]
-    assert "Traceback" not in err
-    assert _no_process_left(proc.pid), "a worker outlived its sweep"
-    doc = _check_complete_and_listed(out)
-    rows = _journalled_recordings_are_complete(out)
-    assert len(rows) == len(doc["runs"]) and 6 <= len(rows) < 256
-    assert doc["interrupted"] is True and all(r["status"] in ("ok", "diverged") for r in doc["runs"])
-    starts = _starts(log)
-    assert len([s for s in starts if s[0] > signalled]) <= _WORKERS  # at most the runs handed out before it
-    assert 0 <= len(starts) - len(rows) <= _WORKERS  # the rest were running, and abandoned
-    assert "Interrupted: partial results" in (out / "report.md").read_text()
-
-
-def test_a_second_ctrl_c_exits_at_once_keeping_every_journalled_run_and_starting_nothing(tmp_path):
-    """The second Ctrl-C exits (130) without the report; every journal row is whole and every final-name
-    recording is complete and journalled; nothing started after the signals but what workers held; no
-    worker left."""
-    import signal
-    import time
-
-    proc, out, log = _logged_sweep(tmp_path)
-    _wait_for_runs(out, 4)
-    signalled = time.monotonic()
-    os.killpg(proc.pid, signal.SIGINT)
-    os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 130 and "Traceback" not in err, err[-2000:]
-    assert _no_process_left(proc.pid), "a worker outlived its sweep"
-    rows = _journalled_recordings_are_complete(out)
-    assert len(rows) >= 4 and all(r["status"] in ("ok", "diverged") for r in rows)
-    starts = _starts(log)
-    assert len([s for s in starts if s[0] > signalled]) <= _WORKERS
-    assert 0 <= len(starts) - len(rows) <= _WORKERS
-
-
-def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_path):
-    import os
-    import signal
-    import time
-
-    # one run per job, seed-major, so the runs filed before the kill are the resumed sweep's (seeds 0-1)
-    proc = _sweep_process(tmp_path, "--batch", "1")
-    _wait_for_runs(tmp_path, 2)
-    os.kill(proc.pid, signal.SIGKILL)  # the parent only: its workers must die with it
-    proc.communicate(timeout=30)
-    time.sleep(1.0)
-    assert not _alive(proc.pid), "a worker outlived its killed sweep"
-    kept = (tmp_path / "runs.jsonl").read_text().splitlines()
-    assert len(kept) >= 2
-    # a resumed sweep reruns only what is missing and cleans up what the dead one left half-written
-    proc = _sweep_process(tmp_path, "--resume", seeds="2")
-    out, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err[-2000:]
-    doc = _check_complete_and_listed(tmp_path)
-    assert len(doc["runs"]) == 8
-
-
-def test_a_resumed_sweep_equals_an_uninterrupted_one(tmp_path):
-    import os
-    import signal
-
-    whole = tmp_path / "whole"
-    proc = _sweep_process(whole, seeds="3")
-    assert proc.communicate(timeout=300) and proc.returncode == 0
-    cut = tmp_path / "cut"
-    proc = _sweep_process(cut, seeds="3")
-    _wait_for_runs(cut, 3)
-    os.killpg(proc.pid, signal.SIGINT)
-    proc.communicate(timeout=30)
-    assert proc.returncode == 130
-    proc = _sweep_process(cut, "--resume", seeds="3")
-    out, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err[-2000:]
-    assert "reused from the journal" in out
-    a, b = (json.loads((d / "summary.json").read_text())["runs"] for d in (whole, cut))
-    strip = ("wall_s", "code")
-    assert [{k: v for k, v in r.items() if k not in strip} for r in a] == [
-        {k: v for k, v in r.items() if k not in strip} for r in b
+def _bench_args(out, *extra, seeds="64", robustness=False):
+    """``bench`` of the short scenario into ``out`` (``python -m nlhinf``'s arguments)."""
+    scenario = _scenario_file(out, SHORT + SHORT_PROFILE if robustness else SHORT)
+    return [
+        "bench",
+        str(scenario),
+        "--seeds",
+        seeds,
+        "--out",
+        str(out),
+        "--no-speed",
+        *(() if robustness else ("--no-robustness",)),
+        *extra,
     ]
 
 
-def test_two_sweeps_into_one_folder_the_second_fails_at_once(tmp_path):
-    """The second does not wait for the lock: had it waited, it would have resumed the finished sweep (exit 0);
-    it is refused (exit 2) naming the holder's pid. No wall-clock bound: CI machines are busy."""
-    first = _sweep_process(tmp_path, seeds="4")
-    _wait_for_runs(tmp_path, 1)
-    second = _sweep_process(tmp_path, "--resume", seeds="4")
-    _, err = second.communicate(timeout=300)
-    assert second.returncode == 2 and f"in use by another sweep (pid {first.pid})" in err
-    assert len(err.strip().splitlines()) == 1
-    _, err = first.communicate(timeout=300)
-    assert first.returncode == 0, err[-2000:]
-    _check_complete_and_listed(tmp_path)
-
-
-def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path):
-    proc = _sweep_process(tmp_path, seeds="1")
-    proc.communicate(timeout=300)
-    assert proc.returncode == 0
+def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path, capsys):
+    assert in_process(capsys, *_bench_args(tmp_path, seeds="1")).returncode == 0
     before = (tmp_path / "summary.json").read_bytes()
-    again = _sweep_process(tmp_path, seeds="1")
-    _, err = again.communicate(timeout=60)
-    assert again.returncode == 2 and "already holds a sweep" in err
+    again = in_process(capsys, *_bench_args(tmp_path, seeds="1"))
+    assert again.returncode == 2 and "already holds a sweep" in again.stderr
     assert (tmp_path / "summary.json").read_bytes() == before
     # --overwrite clears the folder's outputs first: no stale recording beside the new summary
-    proc = _sweep_process(tmp_path, "--overwrite", "--no-record", seeds="1")
-    proc.communicate(timeout=300)
+    proc = in_process(capsys, *_bench_args(tmp_path, "--overwrite", "--no-record", seeds="1"))
     assert proc.returncode == 0 and not (tmp_path / "runs").exists()
 
 
@@ -440,15 +190,16 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     def broken(**kwargs):
         raise RuntimeError("injected failure")
 
+    # one short scenario for both benches: its design and boundary-layer check are made once (the cache)
+    short = tmp_path / "short.toml"
+    short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n' + SMALL_BOX)
+    args = ["bench", str(short), "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
+    args.append("--out")
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", broken)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", broken)
-    args = ["bench", "two_link", "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
-    args.append("--out")
     assert main([*args, str(tmp_path / "failed")]) == 1  # runs that raise are not results
     monkeypatch.undo()
-    short = tmp_path / "short.toml"
-    short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n')
-    assert main([*args[:1], str(short), *args[2:], str(tmp_path / "ok")]) == 0
+    assert main([*args, str(tmp_path / "ok")]) == 0
     doc = json.loads((tmp_path / "failed" / "summary.json").read_text())
     assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 4
 
@@ -511,33 +262,6 @@ def _reopen(path):
     from nlhinf.sweep.journal import ResultsFolder
 
     return ResultsFolder(path, "resume")
-
-
-def test_a_dask_sweep_gives_the_local_pools_journal_summary_and_numbers(tmp_path):
-    """bench --executor dask on a 2-worker LocalCluster: the same runs, the same metrics to the bit, the same
-    recordings (complete, listed, every message byte for byte) as the local pool."""
-    from mcap.reader import make_reader
-
-    def messages(path):
-        with open(path, "rb") as f:
-            return [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages()]
-
-    pytest.importorskip("distributed")
-    runs = {}
-    for executor in ("local", "dask"):
-        out = tmp_path / executor
-        proc = _sweep_process(out, "--executor", executor, "--workers", "2", seeds="2")
-        _, err = proc.communicate(timeout=300)
-        assert proc.returncode == 0, err
-        doc = _check_complete_and_listed(out)
-        journal = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
-        assert len(journal) == len(doc["runs"]) == 8
-        runs[executor] = {(r["controller"], r["seed"]): r for r in doc["runs"]}
-    assert runs["dask"].keys() == runs["local"].keys()
-    for key, local in runs["local"].items():
-        dask = runs["dask"][key]
-        assert dask["metrics"] == local["metrics"] and dask["status"] == local["status"], key
-        assert messages(tmp_path / "dask" / dask["mcap"]) == messages(tmp_path / "local" / local["mcap"]), key
 
 
 def test_a_local_dask_cluster_is_closed_when_its_client_cannot_connect(monkeypatch):

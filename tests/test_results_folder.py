@@ -12,8 +12,9 @@ from nlhinf.io.cli import main
 from nlhinf.sweep.journal import MARKER, ResultsFolder
 
 #: two_link cut to 0.3 s: a sweep of a few runs in well under a second of loop time (benches here skip its
-#: inherited [robustness] table).
+#: inherited [robustness] table); a small sample of its bound box designs it in a fraction of a second.
 SHORT = 'base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n'
+SHORT += "[uncertainty]\nbound_configurations = 3\nbound_vertices = 4\n"
 FAST = ["--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
 
 
@@ -37,9 +38,11 @@ def _tree(folder):
 
 @pytest.fixture
 def old_sweep(tmp_path):
-    """A finished one-seed sweep of the short scenario in tmp_path/old (summary, report, journal, recordings)."""
+    """A finished one-seed sweep of the short scenario in tmp_path/old (summary, report, journal, recordings); of the
+    linear PID only, as what is kept or removed does not depend on how many runs it holds (a dozen tests build it)."""
     out = tmp_path / "old"
-    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST[:3], "--no-robustness", "--workers", "1"]) == 0
+    args = ["bench", _short(tmp_path), "--out", str(out), *FAST[:3], "--no-robustness", "--workers", "1"]
+    assert main([*args, "--controllers", "pid"]) == 0
     assert (out / "summary.json").is_file() and list((out / "runs").rglob("*.mcap"))
     return out
 
