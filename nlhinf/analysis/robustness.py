@@ -502,7 +502,8 @@ def write_profile(result: ProfileResult, scenario: Scenario, out: Path) -> list[
     file written under a temporary name and renamed when complete. Returns the paths written."""
     import json
 
-    from ..sweep.journal import atomic_write_text, strict_json
+    from ..atomic import atomic_write_text
+    from ..sweep.journal import strict_json
 
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "robustness.json"]

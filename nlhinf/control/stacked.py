@@ -72,7 +72,10 @@ class PerRun(StackedController):
         if self._tau is None or len(self._tau) != self.size:
             self._tau = np.zeros((self.size, q.shape[1]))
         for i, c in enumerate(self.runs):
-            self._tau[i] = c.compute(q[i], qd[i], q_r, qd_r, qdd_r)
+            tau = c.compute(q[i], qd[i], q_r, qd_r, qdd_r)
+            if tau is None:  # numpy would store it as NaN, and the run would seem to diverge
+                raise TypeError(f"{type(c).__name__}.compute returned None")
+            self._tau[i] = tau
             self.robust_norm[i] = c.robust_norm
         return self._tau
 
