@@ -33,15 +33,32 @@ import json
 import os
 import struct
 import subprocess
+import zlib
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import mujoco
 import numpy as np
+import zstandard
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (
+    Channel,
+    Chunk,
+    ChunkIndex,
+    DataEnd,
+    Footer,
+    Header,
+    McapRecord,
+    Metadata,
+    MetadataIndex,
+    Schema,
+    Statistics,
+    SummaryOffset,
+)
 from mcap.well_known import SchemaEncoding
-from mcap.writer import CompressionType
-from mcap.writer import Writer as McapWriter
 
 from .._version import __version__
 from ..atomic import atomic_write
@@ -171,10 +188,12 @@ class _CDRLayout:
         self.slots[name] = (len(self.buf), count)
         self.buf += b"\0" * (8 * count)
 
-    def encode(self, stamps: np.ndarray | None, values: Mapping[str, np.ndarray]) -> np.ndarray:
-        """Every message at once: ``(M, 4 + len)`` bytes for M stamps (ns) and ``values[slot]`` of shape (M, count)."""
-        m = len(next(iter(values.values()))) if stamps is None else len(stamps)
-        body = np.tile(np.frombuffer(bytes(self.buf), dtype=np.uint8), (m, 1))
+    def encode(self, stamps: np.ndarray | None, values: Mapping[str, np.ndarray], out: np.ndarray) -> None:
+        """Every message at once into ``out`` (M, 4 + len) bytes, for M stamps (ns) and ``values[slot]`` (M, count)."""
+        m = len(out)
+        out[:, :4] = np.frombuffer(b"\x00\x01\x00\x00", dtype=np.uint8)
+        body = out[:, 4:]
+        body[:] = np.frombuffer(bytes(self.buf), dtype=np.uint8)
         if stamps is not None:
             sec = (stamps // 1_000_000_000).astype("<i4").view(np.uint8).reshape(m, 4)
             nsec = (stamps % 1_000_000_000).astype("<u4").view(np.uint8).reshape(m, 4)
@@ -185,8 +204,6 @@ class _CDRLayout:
             if count:
                 data = np.ascontiguousarray(values[name], dtype="<f8").reshape(m, count)
                 body[:, off : off + 8 * count] = data.view(np.uint8).reshape(m, 8 * count)
-        header = np.tile(np.frombuffer(b"\x00\x01\x00\x00", dtype=np.uint8), (m, 1))
-        return np.concatenate([header, body], axis=1)
 
 
 def _joint_state_layout(joints: list[str], npos: int, nvel: int, neff: int) -> _CDRLayout:
@@ -219,6 +236,188 @@ def _tf_layout(bodies: list[str]) -> _CDRLayout:
     return c
 
 
+#: The chunk compressions offered, as MCAP names them ("none": uncompressed chunks).
+COMPRESSIONS = ("zstd", "lz4", "none")
+#: The default, by measurement (``benchmarks/recording_cost.py``): zstd at level 1 is as small as level 3
+#: (the mcap writer's) at half its time; lz4 is faster still but its files are about a fifth larger.
+DEFAULT_COMPRESSION = "zstd"
+ZSTD_LEVEL = 1
+#: Uncompressed bytes after which a chunk is closed (the mcap writer's rule and default).
+CHUNK_SIZE = 1024 * 1024
+_MAGIC = b"\x89MCAP0\r\n"
+
+
+class _McapFile:
+    """An indexed, chunked MCAP file written from whole arrays of message records.
+
+    It lays out what ``mcap.writer.Writer`` writes for the same calls (schemas
+    and channels registered first, messages added in file order, then one
+    metadata record; the chunk indexes, message indexes, statistics and
+    summary offsets of ``IndexType.ALL``), byte for byte at the same
+    compression level, but builds the chunks and their message indexes with
+    numpy instead of a few Python calls per message.
+    """
+
+    def __init__(self, compression: str, chunk_size: int = CHUNK_SIZE) -> None:
+        self.compression = compression
+        self.chunk_size = chunk_size
+        self.registered: list[Schema | Channel] = []  # in call order: the first chunk opens with them
+        self.schemas: list[Schema] = []
+        self.channels: list[Channel] = []
+
+    def schema(self, name: str, text: str) -> int:
+        schema = Schema(id=len(self.schemas) + 1, name=name, encoding=SchemaEncoding.ROS2, data=text.encode())
+        self.schemas.append(schema)
+        self.registered.append(schema)
+        return schema.id
+
+    def channel(self, topic: str, schema_id: int) -> int:
+        channel = Channel(
+            id=len(self.channels) + 1, topic=topic, message_encoding="cdr", schema_id=schema_id, metadata={}
+        )
+        self.channels.append(channel)
+        self.registered.append(channel)
+        return channel.id
+
+    def _compress(self, data: bytes) -> tuple[str, bytes]:
+        if self.compression == "zstd":
+            return "zstd", zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(data)
+        if self.compression == "lz4":
+            import lz4.frame  # only where chosen
+
+            return "lz4", lz4.frame.compress(data)
+        return "", data
+
+    def _bounds(self, stream: _Stream, prefix: int) -> list[tuple[int, int, bool]]:
+        """Messages [a, b) of each chunk, and whether it is full: closed after the first message that takes it
+        past ``chunk_size`` (the first chunk counts the ``prefix`` bytes of the schemas and channels)."""
+        ends = prefix + np.cumsum(stream.size)
+        bounds, a, base = [], 0, 0
+        while a < len(ends):
+            b = min(int(np.searchsorted(ends, base + self.chunk_size, side="right")) + 1, len(ends))
+            bounds.append((a, b, int(ends[b - 1]) - base > self.chunk_size))
+            a, base = b, int(ends[b - 1])
+        return bounds
+
+    def _chunk(self, out: _Output, stream: _Stream, starts: np.ndarray, a: int, b: int, prefix: bytes) -> ChunkIndex:
+        """Write messages [a, b) as a chunk (``prefix``: records before them) and their message indexes."""
+        lo, hi = int(starts[a]), int(starts[b - 1] + stream.size[b - 1])
+        data = prefix + stream.data[lo:hi].tobytes()
+        compression, packed = self._compress(data)
+        log = stream.log_time[a:b]
+        chunk = Chunk(
+            compression=compression,
+            data=packed,
+            message_end_time=int(log.max()),
+            message_start_time=int(log.min()),
+            uncompressed_crc=zlib.crc32(data),
+            uncompressed_size=len(data),
+        )
+        start = out.offset
+        out.record(chunk)
+        index = ChunkIndex(
+            message_start_time=chunk.message_start_time,
+            message_end_time=chunk.message_end_time,
+            chunk_start_offset=start,
+            chunk_length=out.offset - start,
+            message_index_offsets={},
+            message_index_length=0,
+            compression=compression,
+            compressed_size=len(packed),
+            uncompressed_size=len(data),
+        )
+        channel, offset, first = stream.channel[a:b], starts[a:b] - lo + len(prefix), out.offset
+        ids, seen = np.unique(channel, return_index=True)
+        for c in ids[np.argsort(seen)].tolist():  # each channel's index, in the order the chunk first holds them
+            mine = channel == c
+            entries = np.stack([log[mine], offset[mine]], axis=1).astype("<u8")
+            index.message_index_offsets[c] = out.offset
+            out.write(struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + entries.nbytes, c, entries.nbytes) + entries.tobytes())
+        index.message_index_length = out.offset - first
+        return index
+
+    def write(self, f: IO[bytes], stream: _Stream, metadata: Mapping[str, Mapping[str, str]]) -> None:
+        """The whole file: header, chunks of ``stream``, one metadata record per item of ``metadata``, summary."""
+        out = _Output(f)
+        out.write(_MAGIC)
+        out.record(Header(profile="ros2", library=f"nlhinf {__version__}"))
+        builder = RecordBuilder()
+        for record in self.registered:
+            record.write(builder)
+        prefix = builder.end()
+        starts = np.cumsum(stream.size) - stream.size
+        bounds = self._bounds(stream, len(prefix))
+        chunks, meta_index = [], []
+        for i, (a, b, full) in enumerate(bounds):
+            if full:  # a chunk not full is still open when the metadata comes, and written after it
+                chunks.append(self._chunk(out, stream, starts, a, b, prefix if i == 0 else b""))
+        for name, data in metadata.items():
+            start = out.offset
+            out.record(Metadata(name=name, metadata=dict(data)))
+            meta_index.append(MetadataIndex(offset=start, length=out.offset - start, name=name))
+        if bounds and not bounds[-1][2]:
+            a, b, _ = bounds[-1]
+            chunks.append(self._chunk(out, stream, starts, a, b, prefix if len(bounds) == 1 else b""))
+        out.record(DataEnd(data_section_crc=0))
+        self._summary(out, stream, chunks, meta_index)
+
+    def _summary(self, out: _Output, stream: _Stream, chunks: list[ChunkIndex], meta: list[MetadataIndex]) -> None:
+        """Schemas, channels, statistics and indexes again at the end, their offsets, the footer, the magic."""
+        ids, seen = np.unique(stream.channel, return_index=True)
+        counts = np.bincount(stream.channel, minlength=len(self.channels) + 1) if len(stream.channel) else []
+        stats = Statistics(
+            attachment_count=0,
+            channel_count=len(self.channels),
+            channel_message_counts={c: int(counts[c]) for c in ids[np.argsort(seen)].tolist()},
+            chunk_count=len(chunks),
+            message_count=len(stream.channel),
+            message_end_time=int(stream.log_time.max()) if len(stream.log_time) else 0,
+            message_start_time=int(stream.log_time.min()) if len(stream.log_time) else 0,
+            metadata_count=len(meta),
+            schema_count=len(self.schemas),
+        )
+        start, builder, offsets = out.offset, RecordBuilder(), []
+        groups = [
+            (Opcode.SCHEMA, self.schemas),
+            (Opcode.CHANNEL, self.channels),
+            (Opcode.STATISTICS, [stats]),
+            (Opcode.CHUNK_INDEX, chunks),
+            (Opcode.ATTACHMENT_INDEX, []),
+            (Opcode.METADATA_INDEX, meta),
+        ]
+        for opcode, records in groups:
+            group = builder.count
+            for record in records:
+                record.write(builder)
+            offsets.append(
+                SummaryOffset(group_opcode=opcode, group_start=start + group, group_length=builder.count - group)
+            )
+        offset_start = start + builder.count
+        for record in offsets:
+            record.write(builder)
+        summary = builder.end()
+        crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, start, offset_start), zlib.crc32(summary))
+        out.write(summary)
+        out.record(Footer(summary_start=start, summary_offset_start=offset_start, summary_crc=crc))
+        out.write(_MAGIC)
+
+
+class _Output:
+    """A binary file and the offset written so far (the file object's ``tell`` is not needed)."""
+
+    def __init__(self, f: IO[bytes]) -> None:
+        self.f, self.offset = f, 0
+
+    def write(self, data: bytes) -> None:
+        self.f.write(data)
+        self.offset += len(data)
+
+    def record(self, record: McapRecord) -> None:
+        builder = RecordBuilder()
+        record.write(builder)
+        self.write(builder.end())
+
+
 def write_mcap(
     path: str | os.PathLike,
     tape: Tape,
@@ -227,6 +426,7 @@ def write_mcap(
     *,
     tf_every: int = 10,
     max_rate: float = 1000.0,
+    compression: str = DEFAULT_COMPRESSION,
 ) -> Path:
     """Write ``tape`` to ``path`` (see module docstring); returns the path.
 
@@ -246,34 +446,35 @@ def write_mcap(
         down to it (the 50 kHz scenario records every 50th sample, i.e. 1 kHz).
         Metrics are always computed from every sample of the tape, not from
         the file.
+    compression : {"zstd", "lz4", "none"}
+        The chunks' compression (:data:`COMPRESSIONS`); the messages are the
+        same whichever is chosen.
     """
+    if compression not in COMPRESSIONS:
+        raise ValueError(f"compression must be one of {', '.join(COMPRESSIONS)}, not {compression!r}")
     path = Path(path)
     stride = max(1, int(round(tape.control_rate / max_rate)))
     rows = np.arange(0, len(tape.t), stride)
     stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]
+    mcap = _McapFile(compression)
+    series = _encode_series(mcap, tape, rows, stamps)
+    poses = None
+    if tf_every and len(tape.t):
+        poses = _encode_poses(mcap, tape, robot, np.arange(0, len(tape.t), tf_every * stride))
+    # messages in time order, the topics of one sample together (as a live recorder writes them),
+    # a sample's link poses after its joint states
+    stream = _interleave([series, poses] if poses is not None else [series], tf_every)
+    meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
+    meta["status"] = json.dumps("complete")
     # a recording is complete or absent: nothing cut short gets the final name
     with atomic_write(path, "wb") as f:
-        writer = McapWriter(f, compression=CompressionType.ZSTD)
-        writer.start(profile="ros2", library=f"nlhinf {__version__}")
-        encoded = _encode_series(writer, tape, rows, stamps)
-        # messages in time order, the topics of one sample together (as a live recorder writes them)
-        for i, k in enumerate(rows.tolist()):
-            ns = int(stamps[i])
-            for channel, records in encoded.values():
-                writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns, sequence=k)
-        if tf_every and len(tape.t):
-            _write_poses(writer, tape, robot, np.arange(0, len(tape.t), tf_every * stride))
-        meta = {k: json.dumps(strict_json(v), allow_nan=False) for k, v in metadata.items()}
-        meta["status"] = json.dumps("complete")
-        writer.add_metadata(METADATA_NAME, meta)
-        writer.finish()
+        mcap.write(f, stream, {METADATA_NAME: meta})
     return path
 
 
-def _encode_series(writer: McapWriter, tape: Tape, rows: np.ndarray, stamps: np.ndarray) -> dict:
-    """Register the per-sample topics and CDR-encode every recorded sample of each at once:
-    topic -> (channel id, records (one per sample))."""
-    js = writer.register_schema("sensor_msgs/msg/JointState", SchemaEncoding.ROS2, JOINT_STATE.encode())
+def _encode_series(mcap: _McapFile, tape: Tape, rows: np.ndarray, stamps: np.ndarray) -> _Messages:
+    """Register the per-sample topics and encode every recorded sample's message on each at once."""
+    js = mcap.schema("sensor_msgs/msg/JointState", JOINT_STATE)
     joints = list(tape.joint_names)
     n = len(joints)
     series = [  # (topic, position, velocity, effort): every message of a topic has the same layout
@@ -284,30 +485,100 @@ def _encode_series(writer: McapWriter, tape: Tape, rows: np.ndarray, stamps: np.
     ]
     if tape.q_meas is not None:  # with sensing realism the controller reads another state than the plant's
         series.insert(1, ("/joint_states_measured", tape.q_meas, tape.qd_meas, None))
-    encoded = {}
+    parts = []
     for topic, pos, vel, eff in series:
         layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))
         values = {k: a[rows] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None}
-        encoded[topic] = (writer.register_channel(topic, "cdr", js), layout.encode(stamps, values))
+        parts.append((mcap.channel(topic, js), layout, values, True))
     # the controller's class says whether its robust_norm means something (a plugin's as well as the RNL PID's)
     if getattr(CONTROLLERS.get(tape.controller), "robust_term", False):
-        fl = writer.register_schema("std_msgs/msg/Float64", SchemaEncoding.ROS2, FLOAT64.encode())
-        encoded["/robust_term"] = (
-            writer.register_channel("/robust_term", "cdr", fl),
-            _float64_layout().encode(None, {"data": tape.robust[rows, None]}),
-        )
-    return encoded
+        fl = mcap.schema("std_msgs/msg/Float64", FLOAT64)
+        parts.append((mcap.channel("/robust_term", fl), _float64_layout(), {"data": tape.robust[rows, None]}, False))
+    return _message_block(stamps, parts, sequence=rows)
 
 
-def _write_poses(writer: McapWriter, tape: Tape, robot: Robot, idx: np.ndarray) -> None:
+def _encode_poses(mcap: _McapFile, tape: Tape, robot: Robot, idx: np.ndarray) -> _Messages:
     """The links' world poses at the samples ``idx``, as ``/tf`` messages (tf2_msgs/TFMessage)."""
-    tfm = writer.register_schema("tf2_msgs/msg/TFMessage", SchemaEncoding.ROS2, TF_MESSAGE.encode())
+    tfm = mcap.schema("tf2_msgs/msg/TFMessage", TF_MESSAGE)
     names, pos, quat = link_poses(robot, tape.plant_factors, tape.q[idx])
-    layout = _tf_layout(names)
     tf_stamps = np.round(tape.t[idx] * 1e9).astype(np.int64)
     # geometry_msgs/Quaternion is x, y, z, w; MuJoCo's is w, x, y, z
     pose = np.concatenate([pos, quat[..., [1, 2, 3, 0]]], axis=2)  # (T, B, 7)
-    records = layout.encode(tf_stamps, {f"pose{b}": pose[:, b] for b in range(len(names))})
-    channel = writer.register_channel("/tf", "cdr", tfm)
-    for i, ns in enumerate(tf_stamps.tolist()):
-        writer.add_message(channel, log_time=ns, data=records[i].tobytes(), publish_time=ns)
+    values = {f"pose{b}": pose[:, b] for b in range(len(names))}
+    return _message_block(tf_stamps, [(mcap.channel("/tf", tfm), _tf_layout(names), values, True)], sequence=None)
+
+
+#: An MCAP Message record's fields before its data (opcode, record length, channel, sequence, log and
+#: publish time), packed as the format lays them out: 31 bytes.
+_MESSAGE_HEAD = np.dtype(
+    [("opcode", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"), ("log", "<u8"), ("publish", "<u8")]
+)
+
+
+@dataclass
+class _Messages:
+    """The Message records of k channels at M instants: row i holds instant i's records in channel order."""
+
+    records: np.ndarray  # (M, W) uint8, W = sum of sizes
+    channels: np.ndarray  # (k,) channel ids
+    sizes: np.ndarray  # (k,) bytes of one record of each channel
+    log_time: np.ndarray  # (M,) ns
+
+
+def _message_block(stamps: np.ndarray, parts: list, sequence: np.ndarray | None) -> _Messages:
+    """Message records of ``parts`` (channel, layout, values, stamped) at ``stamps`` (M,) ns, all at once.
+
+    ``stamped``: the layout has header stamps (the log time); ``sequence``: (M,) or None (0).
+    """
+    m = len(stamps)
+    sizes = np.array([_MESSAGE_HEAD.itemsize + 4 + len(layout.buf) for _, layout, _, _ in parts], dtype=np.int64)
+    records = np.empty((m, int(sizes.sum())), dtype=np.uint8)
+    head = np.zeros(m, dtype=_MESSAGE_HEAD)
+    head["opcode"] = Opcode.MESSAGE
+    head["log"] = head["publish"] = stamps
+    head["sequence"] = 0 if sequence is None else sequence
+    col = 0
+    for (channel, layout, values, stamped), size in zip(parts, sizes.tolist()):
+        head["length"] = size - 9  # the record's length after its opcode and length fields
+        head["channel"] = channel
+        records[:, col : col + _MESSAGE_HEAD.itemsize] = head.view(np.uint8).reshape(m, _MESSAGE_HEAD.itemsize)
+        layout.encode(stamps if stamped else None, values, out=records[:, col + _MESSAGE_HEAD.itemsize : col + size])
+        col += size
+    return _Messages(records, np.array([p[0] for p in parts], dtype=np.int64), sizes, np.asarray(stamps, np.int64))
+
+
+def _weave(a: np.ndarray, b: np.ndarray, every: int) -> np.ndarray:
+    """Rows of ``a`` (M, X) with row j of ``b`` (ceil(M / every), Y) after row ``j * every`` of ``a``, flattened."""
+    m = len(a)
+    if m == 0:
+        return np.zeros(0, dtype=a.dtype)
+    full = m // every
+    head = a[: full * every].reshape(full, every, -1)
+    woven = np.concatenate([head[:, 0], b[:full], head[:, 1:].reshape(full, -1)], axis=1).ravel()
+    if m > full * every:  # a last, shorter block
+        rest = a[full * every :]
+        woven = np.concatenate([woven, rest[0], b[full], rest[1:].ravel()])
+    return woven
+
+
+@dataclass
+class _Stream:
+    """Every message record of a file in file order (``data``), and each message's channel, log time and size."""
+
+    data: np.ndarray  # (B,) uint8
+    channel: np.ndarray  # (K,)
+    log_time: np.ndarray  # (K,) ns
+    size: np.ndarray  # (K,) bytes
+
+
+def _interleave(blocks: list[_Messages], every: int) -> _Stream:
+    """One block per sample, or a second (the poses) after every ``every``-th sample of the first."""
+    a = blocks[0]
+    m, k = len(a.log_time), len(a.channels)
+    cols = (np.tile(a.channels, (m, 1)), np.repeat(a.log_time[:, None], k, axis=1), np.tile(a.sizes, (m, 1)))
+    if len(blocks) == 1:
+        return _Stream(a.records.ravel(), *(c.ravel() for c in cols))
+    b = blocks[1]
+    t = len(b.log_time)
+    other = (np.tile(b.channels, (t, 1)), b.log_time[:, None], np.tile(b.sizes, (t, 1)))
+    return _Stream(_weave(a.records, b.records, every), *(_weave(x, y, every) for x, y in zip(cols, other)))

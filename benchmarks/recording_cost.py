@@ -1,0 +1,98 @@
+"""What a recording costs per control period, beside the physics it records (issue 22, item 2).
+
+For each scenario: one run (seed 0, one controller) is simulated once; then
+
+* physics: a bare ``mujoco.mj_step`` loop on the same plant, the scenario's
+  substeps per control period, no controller (the floor a recording is compared with);
+* write: :func:`nlhinf.sweep.recording.write_mcap` of the run's tape into a
+  temporary folder (fsync and rename included, as a sweep writes it);
+* bytes: the file's size per recorded period.
+
+Each figure is the median of ``--repeats`` timings. The machine may be shared:
+compare two versions of the code by running this script for each in turn, a
+few times, interleaved (``PYTHONPATH=OTHER_CHECKOUT python benchmarks/recording_cost.py``).
+``--compression`` picks the chunk compression where the installed
+``write_mcap`` offers it; ``--profile`` prints cProfile's top functions of one write.
+
+Usage: ``python benchmarks/recording_cost.py [SCENARIO ...] [--repeats 7] [--controller rnlpid]
+[--compression zstd|lz4|none] [--profile]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import inspect
+import pstats
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+from nlhinf import load_scenario, make_design, simulate
+from nlhinf.sweep import recording
+
+
+def physics_us_per_period(scenario, periods: int, repeats: int) -> float:
+    """Median wall time of ``periods`` control periods of bare ``mj_step`` on the seed-0 plant, us per period."""
+    plant = scenario.plant(0)
+    substeps = scenario.timing.physics_substeps
+    times = []
+    for _ in range(repeats):
+        mujoco.mj_resetData(plant.model, plant.data)
+        t0 = time.perf_counter()
+        for _ in range(periods):
+            for _ in range(substeps):
+                mujoco.mj_step(plant.model, plant.data)
+        times.append(time.perf_counter() - t0)
+    return 1e6 * statistics.median(times) / periods
+
+
+def write_us_per_period(tape, scenario, folder: Path, repeats: int, options: dict) -> tuple[float, int]:
+    """Median wall time of ``write_mcap`` of ``tape``, us per recorded period, and the file's size in bytes."""
+    path = folder / "run.mcap"
+    meta = {"scenario": scenario.name, "seed": tape.seed, "plant_parameters": tape.plant_parameters}
+    recording.write_mcap(path, tape, scenario.robot, meta, **options)  # warm: imports, first allocations
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        recording.write_mcap(path, tape, scenario.robot, meta, **options)
+        times.append(time.perf_counter() - t0)
+    return 1e6 * statistics.median(times) / len(tape.t), path.stat().st_size
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="*", default=["two_link", "rm10_rule"])
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--controller", default="rnlpid", help="the run recorded (rnlpid: every topic)")
+    parser.add_argument("--compression", default=None, help="zstd, lz4 or none (the writer's default if omitted)")
+    parser.add_argument("--profile", action="store_true", help="cProfile one write of each scenario")
+    args = parser.parse_args()
+    options = {}
+    if args.compression is not None:
+        if "compression" not in inspect.signature(recording.write_mcap).parameters:
+            parser.error("this write_mcap has no compression option")
+        options["compression"] = args.compression
+    print(f"write_mcap from {recording.__file__}, options {options or 'default'}, median of {args.repeats}")
+    print("| scenario | periods | physics us/period | write us/period | write / physics | bytes/period |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name in args.scenarios:
+        sc = load_scenario(name)
+        tape = simulate(scenario=sc, controller=args.controller, seed=0, design=make_design(sc))
+        with tempfile.TemporaryDirectory() as tmp:
+            write, size = write_us_per_period(tape, sc, Path(tmp), args.repeats, options)
+            if args.profile:
+                prof = cProfile.Profile()
+                prof.runcall(recording.write_mcap, Path(tmp) / "p.mcap", tape, sc.robot, {"seed": 0}, **options)
+        physics = physics_us_per_period(sc, len(tape.t), args.repeats)
+        n = len(tape.t)
+        print(f"| `{name}` | {n} | {physics:.1f} | {write:.1f} | {write / physics:.2f} | {size / n:.0f} |", flush=True)
+        if args.profile:
+            pstats.Stats(prof).sort_stats("tottime").print_stats(15)
+
+
+if __name__ == "__main__":
+    main()
