@@ -266,3 +266,144 @@ def test_a_sweeps_recordings_carry_a_plugins_robust_term_and_only_where_it_decla
     values = np.array([m[2].data for m in topics[robust]["/robust_term"]])
     e = np.array([m[2].position for m in topics[robust]["/tracking_error"]])
     np.testing.assert_allclose(values, 1.0 + np.linalg.norm(e, axis=1), rtol=1e-15, atol=0)
+
+
+def mcap_writers_file(path, compression) -> bytes:
+    """What mcap's own Writer writes when fed the schemas, channels, messages and metadata of the file at ``path``,
+    in the file's order, with its default chunk rule at ``recording.CHUNK_SIZE``: the reference for the layout."""
+    import io
+
+    from mcap.records import Channel, Header, Message, Metadata, Schema
+    from mcap.stream_reader import StreamReader
+    from mcap.writer import Writer
+
+    with open(path, "rb") as f:
+        records = list(StreamReader(f).records)  # chunks opened: their records in file order
+    out = io.BytesIO()
+    writer = Writer(out, chunk_size=recording.CHUNK_SIZE, compression=compression)
+    header = next(r for r in records if isinstance(r, Header))
+    writer.start(profile=header.profile, library=header.library)
+    registered = set()
+    for r in records:
+        if isinstance(r, (Schema, Channel)) and (type(r), r.id) not in registered:  # the summary repeats them
+            registered.add((type(r), r.id))
+            if isinstance(r, Schema):
+                assert writer.register_schema(r.name, r.encoding, r.data) == r.id
+            else:
+                assert writer.register_channel(r.topic, r.message_encoding, r.schema_id, r.metadata) == r.id
+        elif isinstance(r, Message):
+            writer.add_message(r.channel_id, r.log_time, r.data, r.publish_time, r.sequence)
+    for r in records:
+        if isinstance(r, Metadata):
+            writer.add_metadata(r.name, r.metadata)
+    writer.finish()
+    return out.getvalue()
+
+
+def file_messages(path) -> list[tuple[int, int, int, int, bytes]]:
+    """(channel, log time, publish time, sequence, data) of every message, in file order."""
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
+    with open(path, "rb") as f:
+        return [
+            (r.channel_id, r.log_time, r.publish_time, r.sequence, r.data)
+            for r in StreamReader(f).records
+            if isinstance(r, Message)
+        ]
+
+
+@pytest.mark.parametrize("duration", [1.0, 0.0])
+def test_the_file_is_byte_for_byte_what_mcaps_own_writer_writes_for_the_same_messages(
+    tape, two_link, tmp_path, monkeypatch, duration
+):
+    """The numpy-built chunks, message indexes, statistics and summary equal mcap.writer.Writer's for the same
+    calls, at each compression (zstd at the Writer's level 3), across chunk boundaries (chunks of 64 KiB: 10 of
+    them) and for a run without a sample; and the messages are in time order in the file (poses after their
+    sample's joint states), as a live recorder writes them."""
+    from mcap.writer import CompressionType
+
+    monkeypatch.setattr(recording, "CHUNK_SIZE", 64 * 1024)
+    monkeypatch.setattr(recording, "ZSTD_LEVEL", 3)  # zstandard.compress's level, which the Writer uses
+    run = (
+        tape
+        if duration
+        else dataclasses.replace(
+            tape, **{k: getattr(tape, k)[:0] for k in ("t", "q", "qd", "q_r", "qd_r", "tau", "tau_dist", "robust")}
+        )
+    )
+    kinds = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+    for name, kind in kinds.items():
+        path = write_mcap(tmp_path / f"{name}.mcap", run, two_link.robot, {"seed": 2, "x": [1.5]}, compression=name)
+        assert path.read_bytes() == mcap_writers_file(path, kind), name
+    messages = file_messages(tmp_path / "zstd.mcap")
+    assert len(messages) == 5 * len(run.t) + len(run.t[::10])
+    assert all(a[1] <= b[1] for a, b in zip(messages, messages[1:]))
+    if duration:
+        from mcap.reader import make_reader
+
+        with open(tmp_path / "zstd.mcap", "rb") as f:
+            assert make_reader(f).get_summary().statistics.chunk_count == 10
+
+
+def test_the_same_tape_writes_the_same_bytes(tape, two_link, tmp_path):
+    """Per-run determinism: two writes of one tape are the same file, at each compression."""
+    meta = {"scenario": "two_link", "seed": 2, "plant_parameters": tape.plant_parameters}
+    for name in recording.COMPRESSIONS:
+        first = write_mcap(tmp_path / f"a-{name}.mcap", tape, two_link.robot, meta, compression=name).read_bytes()
+        second = write_mcap(tmp_path / f"b-{name}.mcap", tape, two_link.robot, meta, compression=name).read_bytes()
+        assert first == second, name
+
+
+def test_each_compression_holds_the_same_messages_and_reads_back_the_tape(mcap_file, tape, two_link, tmp_path):
+    """zstd (the default), lz4 and none differ only in their chunks' compression: every message's channel,
+    stamps, sequence and bytes are the same, and the mcap_ros2 decoder reads the tape back from each."""
+    from mcap.reader import make_reader
+
+    assert recording.DEFAULT_COMPRESSION == "zstd"
+    reference = file_messages(mcap_file)
+    assert len(reference) == 5100
+    for name, label in (("zstd", "zstd"), ("lz4", "lz4"), ("none", "")):
+        path = write_mcap(tmp_path / f"{name}.mcap", tape, two_link.robot, {"seed": 2}, compression=name)
+        with open(path, "rb") as f:
+            assert {c.compression for c in make_reader(f).get_summary().chunk_indexes} == {label}
+        assert file_messages(path) == reference, name
+        msgs, _ = read_all(path)
+        np.testing.assert_array_equal([m[2].position for m in msgs["/joint_states"]], tape.q)
+        np.testing.assert_array_equal([m[2].data for m in msgs["/robust_term"]], tape.robust)
+
+
+def test_an_unknown_compression_is_refused_before_any_file_is_written(tape, two_link, tmp_path):
+    with pytest.raises(ValueError, match="compression must be one of zstd, lz4, none, not 'brotli'"):
+        write_mcap(tmp_path / "x.mcap", tape, two_link.robot, {}, compression="brotli")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_rosbags_reads_every_message_of_each_compression_with_the_tapes_values(tape, two_link, tmp_path):
+    """A reader of another family (rosbags, pure Python, its own MCAP index reader and CDR decoder from the
+    embedded message definitions) reads every message, by the chunk and message indexes, with the tape's values."""
+    pytest.importorskip("rosbags", reason="rosbags is in the test extra")
+    from rosbags.highlevel import AnyReader
+
+    for name in recording.COMPRESSIONS:
+        path = write_mcap(tmp_path / f"{name}.mcap", tape, two_link.robot, {"seed": 2}, compression=name)
+        with AnyReader([path]) as reader:
+            got: dict[str, list] = {}
+            for connection, timestamp, raw in reader.messages():
+                got.setdefault(connection.topic, []).append((timestamp, reader.deserialize(raw, connection.msgtype)))
+            assert reader.message_count == 5100
+        assert {t: len(v) for t, v in got.items()} == {
+            "/joint_states": 1000,
+            "/reference": 1000,
+            "/tracking_error": 1000,
+            "/disturbance": 1000,
+            "/robust_term": 1000,
+            "/tf": 100,
+        }
+        js = got["/joint_states"]
+        np.testing.assert_array_equal([ts for ts, _ in js], np.round(tape.t * 1e9).astype(np.int64))
+        np.testing.assert_array_equal([m.position for _, m in js], tape.q)
+        np.testing.assert_array_equal([m.effort for _, m in js], tape.tau)
+        np.testing.assert_array_equal([m.effort for _, m in got["/disturbance"]], tape.tau_dist)
+        np.testing.assert_array_equal([m.data for _, m in got["/robust_term"]], tape.robust)
+        assert [t.child_frame_id for t in got["/tf"][0][1].transforms] == ["link1", "link2"]

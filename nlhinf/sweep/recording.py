@@ -258,9 +258,9 @@ class _McapFile:
     numpy instead of a few Python calls per message.
     """
 
-    def __init__(self, compression: str, chunk_size: int = CHUNK_SIZE) -> None:
+    def __init__(self, compression: str) -> None:
         self.compression = compression
-        self.chunk_size = chunk_size
+        self.chunk_size = CHUNK_SIZE
         self.registered: list[Schema | Channel] = []  # in call order: the first chunk opens with them
         self.schemas: list[Schema] = []
         self.channels: list[Channel] = []
