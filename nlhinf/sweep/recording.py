@@ -1,9 +1,10 @@
 """MCAP recordings of runs, with ROS 2 message definitions (``mcap-ros2-support``).
 
-One file per run, zstd-compressed chunks, readable by the ``mcap`` library,
-Rerun (``rerun run.mcap`` or ``rerun mcap convert``), Foxglove and ROS 2
-tools. Every control sample (at most 1 kHz: see ``max_rate``) is a message,
-stamped with the simulation time (ns from the start of the run):
+One file per run, zstd-compressed chunks (``compression``: lz4 or none on
+request), readable by the ``mcap`` library, rosbags, Rerun (``rerun run.mcap``
+or ``rerun mcap convert``), Foxglove and ROS 2 tools. Every control sample
+(at most 1 kHz: see ``max_rate``) is a message, stamped with the simulation
+time (ns from the start of the run):
 
 ======================  ==========================  =======================================
 topic                   type                        content
@@ -17,6 +18,12 @@ topic                   type                        content
 /robust_term            std_msgs/msg/Float64        ||Delta v||: controllers with a robust term only
 /tf                     tf2_msgs/msg/TFMessage      link poses (world frame), every ``tf_every`` samples
 ======================  ==========================  =======================================
+
+The messages are in time order, a sample's topics together. The file's chunks,
+indexes and summary are laid out as ``mcap``'s own writer lays them out, but
+built from whole arrays: a few numpy operations per topic
+instead of several Python calls per message, so that writing a run costs less
+than simulating it (``benchmarks/recording_cost.py``).
 
 A metadata record ``nlhinf`` holds the run description (scenario,
 controller, seed, drawn plant parameters, weights, linear PID gains, bounds,
@@ -332,7 +339,8 @@ class _McapFile:
             mine = channel == c
             entries = np.stack([log[mine], offset[mine]], axis=1).astype("<u8")
             index.message_index_offsets[c] = out.offset
-            out.write(struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + entries.nbytes, c, entries.nbytes) + entries.tobytes())
+            head = struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + entries.nbytes, c, entries.nbytes)
+            out.write(head + entries.tobytes())
         index.message_index_length = out.offset - first
         return index
 
