@@ -63,6 +63,31 @@ def write_us_per_period(tape, scenario, folder: Path, repeats: int, options: dic
     return 1e6 * statistics.median(times) / len(tape.t), path.stat().st_size
 
 
+#: The settings ``--compare`` measures: (compression, zstd level).
+SETTINGS = [("zstd", 3), ("zstd", 1), ("zstd", -1), ("zstd", -3), ("lz4", None), ("none", None)]
+
+
+def compare(names: list[str], controller: str, repeats: int) -> None:
+    """Write time and size per recorded period of each compression setting, runs interleaved."""
+    print(f"write_mcap from {recording.__file__}, median of {repeats} (runs of the settings interleaved)")
+    print("| scenario | compression | write us/period | bytes/period |")
+    print("|---|---|---:|---:|")
+    for name in names:
+        sc = load_scenario(name)
+        tape = simulate(scenario=sc, controller=controller, seed=0, design=make_design(sc))
+        times: dict = {s: [] for s in SETTINGS}
+        sizes = {}
+        with tempfile.TemporaryDirectory() as tmp:
+            for _ in range(repeats):
+                for setting in SETTINGS:
+                    recording.ZSTD_LEVEL = setting[1] or 1
+                    t, sizes[setting] = write_us_per_period(tape, sc, Path(tmp), 1, {"compression": setting[0]})
+                    times[setting].append(t)
+        for (comp, level), t in times.items():
+            label = comp if level is None else f"{comp} level {level}"
+            print(f"| `{name}` | {label} | {statistics.median(t):.1f} | {sizes[comp, level] / len(tape.t):.0f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="*", default=["two_link", "rm10_rule"])
@@ -70,7 +95,11 @@ def main() -> None:
     parser.add_argument("--controller", default="rnlpid", help="the run recorded (rnlpid: every topic)")
     parser.add_argument("--compression", default=None, help="zstd, lz4 or none (the writer's default if omitted)")
     parser.add_argument("--profile", action="store_true", help="cProfile one write of each scenario")
+    parser.add_argument("--compare", action="store_true", help="time and size of each compression (and zstd level)")
     args = parser.parse_args()
+    if args.compare:
+        compare(args.scenarios, args.controller, args.repeats)
+        return
     options = {}
     if args.compression is not None:
         if "compression" not in inspect.signature(recording.write_mcap).parameters:

@@ -1,6 +1,7 @@
 """nlhinf.sweep.recording: MCAP files read back exactly, Rerun converts them, failures leave valid files."""
 
 import dataclasses
+import hashlib
 import json
 import re
 import shutil
@@ -407,3 +408,37 @@ def test_rosbags_reads_every_message_of_each_compression_with_the_tapes_values(t
         np.testing.assert_array_equal([m.effort for _, m in got["/disturbance"]], tape.tau_dist)
         np.testing.assert_array_equal([m.data for _, m in got["/robust_term"]], tape.robust)
         assert [t.child_frame_id for t in got["/tf"][0][1].transforms] == ["link1", "link2"]
+
+
+def test_the_messages_are_those_the_per_message_writer_wrote_before(tape, two_link, tmp_path):
+    """Same topics, same messages: the log and publish times, sequence numbers and CDR bytes of every message on
+    each per-sample topic of a synthetic 300-sample tape (exact ramps, no simulation) hash to what the writer of
+    mcap.writer.Writer.add_message per message wrote (SHA-256, first 16 hex digits, computed with it before
+    issue 22). The /tf poses come from MuJoCo's kinematics and are checked against it above instead."""
+    n = 300
+    ramp = np.arange(2 * n, dtype=float).reshape(n, 2)
+    synthetic = dataclasses.replace(
+        tape,
+        t=np.arange(n) / 1000.0,
+        q=ramp * 1e-3,
+        qd=ramp * 2e-3,
+        q_r=ramp * 0.5e-3,
+        qd_r=-ramp * 1e-3,
+        tau=ramp * 0.25,
+        tau_dist=-ramp,
+        robust=np.arange(n) * 0.125,
+    )
+    path = write_mcap(tmp_path / "synthetic.mcap", synthetic, two_link.robot, {"seed": 2})
+    digests: dict = {}
+    with open(path, "rb") as f:
+        for _, channel, m in make_reader(f).iter_messages(log_time_order=False):
+            if channel.topic != "/tf":
+                stamps = np.array([m.log_time, m.publish_time, m.sequence], dtype="<u8").tobytes()
+                digests.setdefault(channel.topic, hashlib.sha256()).update(stamps + m.data)
+    assert {topic: h.hexdigest()[:16] for topic, h in digests.items()} == {
+        "/joint_states": "7419f5449818d588",
+        "/reference": "d84f73d3b78ceb7b",
+        "/tracking_error": "7594cb8d44443506",
+        "/disturbance": "18d0d1df3945f95a",
+        "/robust_term": "6fa25b5dec7622c1",
+    }

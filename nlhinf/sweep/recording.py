@@ -140,11 +140,13 @@ def body_poses(model: mujoco.MjModel, q: np.ndarray) -> tuple[np.ndarray, np.nda
     data = mujoco.MjData(model)
     pos = np.empty((len(q), model.nbody - 1, 3))
     quat = np.empty((len(q), model.nbody - 1, 4))
-    for k, qk in enumerate(q):
-        data.qpos[: len(qk)] = qk
+    # the views once: MjData makes a new array object at each attribute access, most of a pose's cost
+    qpos, xpos, xquat, n = data.qpos[: q.shape[1]], data.xpos[1:], data.xquat[1:], len(q)
+    for k in range(n):
+        qpos[:] = q[k]
         mujoco.mj_kinematics(model, data)
-        pos[k] = data.xpos[1:]
-        quat[k] = data.xquat[1:]
+        pos[k] = xpos
+        quat[k] = xquat
     return pos, quat
 
 
@@ -195,22 +197,13 @@ class _CDRLayout:
         self.slots[name] = (len(self.buf), count)
         self.buf += b"\0" * (8 * count)
 
-    def encode(self, stamps: np.ndarray | None, values: Mapping[str, np.ndarray], out: np.ndarray) -> None:
-        """Every message at once into ``out`` (M, 4 + len) bytes, for M stamps (ns) and ``values[slot]`` (M, count)."""
-        m = len(out)
-        out[:, :4] = np.frombuffer(b"\x00\x01\x00\x00", dtype=np.uint8)
-        body = out[:, 4:]
-        body[:] = np.frombuffer(bytes(self.buf), dtype=np.uint8)
-        if stamps is not None:
-            sec = (stamps // 1_000_000_000).astype("<i4").view(np.uint8).reshape(m, 4)
-            nsec = (stamps % 1_000_000_000).astype("<u4").view(np.uint8).reshape(m, 4)
-            for off in self.stamps:
-                body[:, off : off + 4] = sec
-                body[:, off + 4 : off + 8] = nsec
-        for name, (off, count) in self.slots.items():
-            if count:
-                data = np.ascontiguousarray(values[name], dtype="<f8").reshape(m, count)
-                body[:, off : off + 8 * count] = data.view(np.uint8).reshape(m, 8 * count)
+    def columns(self, at: int, stamped: bool) -> list[tuple[int, Any, str]]:
+        """The slots as fields of a record whose message body starts at byte ``at``: (offset, format, source),
+        source ``"sec"`` or ``"nsec"`` for a stamp's halves (when ``stamped``), else the slot's name."""
+        out = []
+        for off in self.stamps if stamped else ():
+            out += [(at + off, "<i4", "sec"), (at + off + 4, "<u4", "nsec")]
+        return out + [(at + off, ("<f8", (n,)), name) for name, (off, n) in self.slots.items() if n]
 
 
 def _joint_state_layout(joints: list[str], npos: int, nvel: int, neff: int) -> _CDRLayout:
@@ -334,10 +327,12 @@ class _McapFile:
             uncompressed_size=len(data),
         )
         channel, offset, first = stream.channel[a:b], starts[a:b] - lo + len(prefix), out.offset
-        ids, seen = np.unique(channel, return_index=True)
-        for c in ids[np.argsort(seen)].tolist():  # each channel's index, in the order the chunk first holds them
-            mine = channel == c
-            entries = np.stack([log[mine], offset[mine]], axis=1).astype("<u8")
+        held = [
+            (mine[0], c, mine) for c in range(1, len(self.channels) + 1) if len(mine := np.flatnonzero(channel == c))
+        ]
+        for _, c, mine in sorted(held):  # each channel's index, in the order the chunk first holds them
+            entries = np.empty((len(mine), 2), dtype="<u8")
+            entries[:, 0], entries[:, 1] = log[mine], offset[mine]
             index.message_index_offsets[c] = out.offset
             head = struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + entries.nbytes, c, entries.nbytes)
             out.write(head + entries.tobytes())
@@ -483,6 +478,7 @@ def write_mcap(
 def _encode_series(mcap: _McapFile, tape: Tape, rows: np.ndarray, stamps: np.ndarray) -> _Messages:
     """Register the per-sample topics and encode every recorded sample's message on each at once."""
     js = mcap.schema("sensor_msgs/msg/JointState", JOINT_STATE)
+    take = slice(0, None, int(rows[1] - rows[0]) if len(rows) > 1 else 1)  # the rows as a view: no copies
     joints = list(tape.joint_names)
     n = len(joints)
     series = [  # (topic, position, velocity, effort): every message of a topic has the same layout
@@ -496,12 +492,12 @@ def _encode_series(mcap: _McapFile, tape: Tape, rows: np.ndarray, stamps: np.nda
     parts = []
     for topic, pos, vel, eff in series:
         layout = _joint_state_layout(joints, *(n if a is not None else 0 for a in (pos, vel, eff)))
-        values = {k: a[rows] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None}
+        values = {k: a[take] for k, a in (("position", pos), ("velocity", vel), ("effort", eff)) if a is not None}
         parts.append((mcap.channel(topic, js), layout, values, True))
     # the controller's class says whether its robust_norm means something (a plugin's as well as the RNL PID's)
     if getattr(CONTROLLERS.get(tape.controller), "robust_term", False):
         fl = mcap.schema("std_msgs/msg/Float64", FLOAT64)
-        parts.append((mcap.channel("/robust_term", fl), _float64_layout(), {"data": tape.robust[rows, None]}, False))
+        parts.append((mcap.channel("/robust_term", fl), _float64_layout(), {"data": tape.robust[take, None]}, False))
     return _message_block(stamps, parts, sequence=rows)
 
 
@@ -516,6 +512,8 @@ def _encode_poses(mcap: _McapFile, tape: Tape, robot: Robot, idx: np.ndarray) ->
     return _message_block(tf_stamps, [(mcap.channel("/tf", tfm), _tf_layout(names), values, True)], sequence=None)
 
 
+#: The CDR encapsulation header of every message: little-endian plain CDR.
+_CDR_LE = b"\x00\x01\x00\x00"
 #: An MCAP Message record's fields before its data (opcode, record length, channel, sequence, log and
 #: publish time), packed as the format lays them out: 31 bytes.
 _MESSAGE_HEAD = np.dtype(
@@ -536,23 +534,37 @@ class _Messages:
 def _message_block(stamps: np.ndarray, parts: list, sequence: np.ndarray | None) -> _Messages:
     """Message records of ``parts`` (channel, layout, values, stamped) at ``stamps`` (M,) ns, all at once.
 
-    ``stamped``: the layout has header stamps (the log time); ``sequence``: (M,) or None (0).
+    ``stamped``: the layout's header stamps are the log time; ``sequence``: (M,) or None (0). One row of
+    every constant byte (record headers, encapsulation, strings, lengths), copied to all M rows, then each
+    varying field written as a column of a structured view of the rows: a few numpy copies per topic.
     """
     m = len(stamps)
-    sizes = np.array([_MESSAGE_HEAD.itemsize + 4 + len(layout.buf) for _, layout, _, _ in parts], dtype=np.int64)
-    records = np.empty((m, int(sizes.sum())), dtype=np.uint8)
-    head = np.zeros(m, dtype=_MESSAGE_HEAD)
-    head["opcode"] = Opcode.MESSAGE
-    head["log"] = head["publish"] = stamps
-    head["sequence"] = 0 if sequence is None else sequence
-    col = 0
-    for (channel, layout, values, stamped), size in zip(parts, sizes.tolist()):
-        head["length"] = size - 9  # the record's length after its opcode and length fields
-        head["channel"] = channel
-        records[:, col : col + _MESSAGE_HEAD.itemsize] = head.view(np.uint8).reshape(m, _MESSAGE_HEAD.itemsize)
-        layout.encode(stamps if stamped else None, values, out=records[:, col + _MESSAGE_HEAD.itemsize : col + size])
-        col += size
-    return _Messages(records, np.array([p[0] for p in parts], dtype=np.int64), sizes, np.asarray(stamps, np.int64))
+    template, fields, values = bytearray(), [], {}
+    values["sec"] = stamps // 1_000_000_000
+    values["nsec"] = stamps % 1_000_000_000
+    sizes, channels = [], []
+    for j, (channel, layout, data, stamped) in enumerate(parts):
+        col = len(template)
+        size = _MESSAGE_HEAD.itemsize + 4 + len(layout.buf)
+        template += struct.pack("<BQHIQQ", Opcode.MESSAGE, size - 9, channel, 0, 0, 0) + _CDR_LE + layout.buf
+        fields += [(f"{j}/log", col + 15, "<u8"), (f"{j}/publish", col + 23, "<u8")]
+        values[f"{j}/log"] = values[f"{j}/publish"] = stamps
+        if sequence is not None:
+            fields.append((f"{j}/sequence", col + 11, "<u4"))
+            values[f"{j}/sequence"] = sequence
+        for off, fmt, source in layout.columns(col + _MESSAGE_HEAD.itemsize + 4, stamped):
+            fields.append((f"{j}/{off}", off, fmt))
+            values[f"{j}/{off}"] = values[source] if source in ("sec", "nsec") else data[source]
+        sizes.append(size)
+        channels.append(channel)
+    names, offsets, formats = zip(*fields) if fields else ((), (), ())
+    dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": len(template)})
+    rows = np.empty(m, dtype=dtype)
+    records = rows.view(np.uint8).reshape(m, len(template))
+    records[:] = np.frombuffer(bytes(template), dtype=np.uint8)
+    for name in names:
+        rows[name] = values[name]
+    return _Messages(records, np.array(channels, dtype=np.int64), np.array(sizes, dtype=np.int64), stamps)
 
 
 def _weave(a: np.ndarray, b: np.ndarray, every: int) -> np.ndarray:
