@@ -314,37 +314,33 @@ def file_messages(path) -> list[tuple[int, int, int, int, bytes]]:
         ]
 
 
-@pytest.mark.parametrize("duration", [1.0, 0.0])
+@pytest.mark.parametrize(("samples", "rate"), [(1000, 1000.0), (15, 1000.0), (3, 1000.0), (0, 1000.0), (120, 50_000.0)])
 def test_the_file_is_byte_for_byte_what_mcaps_own_writer_writes_for_the_same_messages(
-    tape, two_link, tmp_path, monkeypatch, duration
+    tape, two_link, tmp_path, monkeypatch, samples, rate
 ):
     """The numpy-built chunks, message indexes, statistics and summary equal mcap.writer.Writer's for the same
     calls, at each compression (zstd at the Writer's level 3), across chunk boundaries (chunks of 64 KiB: 10 of
-    them) and for a run without a sample; and the messages are in time order in the file (poses after their
-    sample's joint states), as a live recorder writes them."""
+    them for 1000 samples), for runs shorter than a pose interval or a whole number of them, without a sample,
+    and strided (a 50 kHz tape recorded at 1 kHz: 3 samples); and the messages are in time order in the file
+    (poses after their sample's joint states), as a live recorder writes them."""
+    from mcap.reader import make_reader
     from mcap.writer import CompressionType
 
     monkeypatch.setattr(recording, "CHUNK_SIZE", 64 * 1024)
     monkeypatch.setattr(recording, "ZSTD_LEVEL", 3)  # zstandard.compress's level, which the Writer uses
-    run = (
-        tape
-        if duration
-        else dataclasses.replace(
-            tape, **{k: getattr(tape, k)[:0] for k in ("t", "q", "qd", "q_r", "qd_r", "tau", "tau_dist", "robust")}
-        )
-    )
+    rows = ("t", "q", "qd", "q_r", "qd_r", "tau", "tau_dist", "robust")
+    run = dataclasses.replace(tape, control_rate=rate, **{k: getattr(tape, k)[:samples] for k in rows})
+    run = dataclasses.replace(run, t=np.arange(samples) / rate)
     kinds = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
     for name, kind in kinds.items():
         path = write_mcap(tmp_path / f"{name}.mcap", run, two_link.robot, {"seed": 2, "x": [1.5]}, compression=name)
         assert path.read_bytes() == mcap_writers_file(path, kind), name
+    recorded = len(run.t[:: int(rate / 1000)])
     messages = file_messages(tmp_path / "zstd.mcap")
-    assert len(messages) == 5 * len(run.t) + len(run.t[::10])
+    assert len(messages) == 5 * recorded + len(range(0, recorded, 10))
     assert all(a[1] <= b[1] for a, b in zip(messages, messages[1:]))
-    if duration:
-        from mcap.reader import make_reader
-
-        with open(tmp_path / "zstd.mcap", "rb") as f:
-            assert make_reader(f).get_summary().statistics.chunk_count == 10
+    with open(tmp_path / "zstd.mcap", "rb") as f:
+        assert make_reader(f).get_summary().statistics.chunk_count == {1000: 10, 0: 0}.get(samples, 1)
 
 
 def test_the_same_tape_writes_the_same_bytes(tape, two_link, tmp_path):

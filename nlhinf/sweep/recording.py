@@ -460,7 +460,7 @@ def write_mcap(
     rows = np.arange(0, len(tape.t), stride)
     stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]
     mcap = _McapFile(compression)
-    series = _encode_series(mcap, tape, rows, stamps)
+    series = _encode_series(mcap, tape, stride, stamps)
     poses = None
     if tf_every and len(tape.t):
         poses = _encode_poses(mcap, tape, robot, np.arange(0, len(tape.t), tf_every * stride))
@@ -475,10 +475,10 @@ def write_mcap(
     return path
 
 
-def _encode_series(mcap: _McapFile, tape: Tape, rows: np.ndarray, stamps: np.ndarray) -> _Messages:
-    """Register the per-sample topics and encode every recorded sample's message on each at once."""
+def _encode_series(mcap: _McapFile, tape: Tape, stride: int, stamps: np.ndarray) -> _Messages:
+    """Register the per-sample topics and encode the message of every ``stride``-th sample on each at once."""
     js = mcap.schema("sensor_msgs/msg/JointState", JOINT_STATE)
-    take = slice(0, None, int(rows[1] - rows[0]) if len(rows) > 1 else 1)  # the rows as a view: no copies
+    take = slice(0, len(tape.t), stride)  # the recorded rows as views: no copies
     joints = list(tape.joint_names)
     n = len(joints)
     series = [  # (topic, position, velocity, effort): every message of a topic has the same layout
@@ -498,7 +498,7 @@ def _encode_series(mcap: _McapFile, tape: Tape, rows: np.ndarray, stamps: np.nda
     if getattr(CONTROLLERS.get(tape.controller), "robust_term", False):
         fl = mcap.schema("std_msgs/msg/Float64", FLOAT64)
         parts.append((mcap.channel("/robust_term", fl), _float64_layout(), {"data": tape.robust[take, None]}, False))
-    return _message_block(stamps, parts, sequence=rows)
+    return _message_block(stamps, parts, sequence=np.arange(0, len(tape.t), stride))
 
 
 def _encode_poses(mcap: _McapFile, tape: Tape, robot: Robot, idx: np.ndarray) -> _Messages:
@@ -570,11 +570,11 @@ def _message_block(stamps: np.ndarray, parts: list, sequence: np.ndarray | None)
 def _weave(a: np.ndarray, b: np.ndarray, every: int) -> np.ndarray:
     """Rows of ``a`` (M, X) with row j of ``b`` (ceil(M / every), Y) after row ``j * every`` of ``a``, flattened."""
     m = len(a)
-    if m == 0:
-        return np.zeros(0, dtype=a.dtype)
     full = m // every
-    head = a[: full * every].reshape(full, every, -1)
-    woven = np.concatenate([head[:, 0], b[:full], head[:, 1:].reshape(full, -1)], axis=1).ravel()
+    woven = np.zeros(0, dtype=a.dtype)
+    if full:
+        head = a[: full * every].reshape(full, every, -1)
+        woven = np.concatenate([head[:, 0], b[:full], head[:, 1:].reshape(full, -1)], axis=1).ravel()
     if m > full * every:  # a last, shorter block
         rest = a[full * every :]
         woven = np.concatenate([woven, rest[0], b[full], rest[1:].ravel()])
