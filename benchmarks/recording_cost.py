@@ -8,7 +8,9 @@ For each scenario: one run (seed 0, one controller) is simulated once; then
   temporary folder (fsync and rename included, as a sweep writes it);
 * bytes: the file's size per recorded period.
 
-Each figure is the median of ``--repeats`` timings. The machine may be shared:
+Each figure is the median of ``--repeats`` timings, wall clock and this
+process's CPU time (on a loaded machine the wall time counts the waits for a
+core; the CPU time is closer to the cost, the ratio of CPU times the figure to compare). The machine may be shared:
 compare two versions of the code by running this script for each in turn, a
 few times, interleaved (``PYTHONPATH=OTHER_CHECKOUT python benchmarks/recording_cost.py``).
 ``--compression`` picks the chunk compression where the installed
@@ -35,32 +37,43 @@ from nlhinf import load_scenario, make_design, simulate
 from nlhinf.sweep import recording
 
 
-def physics_us_per_period(scenario, periods: int, repeats: int) -> float:
-    """Median wall time of ``periods`` control periods of bare ``mj_step`` on the seed-0 plant, us per period."""
+def _median_us(times: list[tuple[float, float]], periods: int) -> tuple[float, float]:
+    """Median wall and CPU (this process) times of the repeats, us per period."""
+    return tuple(1e6 * statistics.median(t[i] for t in times) / periods for i in (0, 1))
+
+
+def _clock() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def physics_us_per_period(scenario, periods: int, repeats: int) -> tuple[float, float]:
+    """``periods`` control periods of bare ``mj_step`` on the seed-0 plant: median wall and CPU us per period."""
     plant = scenario.plant(0)
     substeps = scenario.timing.physics_substeps
     times = []
     for _ in range(repeats):
         mujoco.mj_resetData(plant.model, plant.data)
-        t0 = time.perf_counter()
+        w0, c0 = _clock()
         for _ in range(periods):
             for _ in range(substeps):
                 mujoco.mj_step(plant.model, plant.data)
-        times.append(time.perf_counter() - t0)
-    return 1e6 * statistics.median(times) / periods
+        w1, c1 = _clock()
+        times.append((w1 - w0, c1 - c0))
+    return _median_us(times, periods)
 
 
-def write_us_per_period(tape, scenario, folder: Path, repeats: int, options: dict) -> tuple[float, int]:
-    """Median wall time of ``write_mcap`` of ``tape``, us per recorded period, and the file's size in bytes."""
+def write_us_per_period(tape, scenario, folder: Path, repeats: int, options: dict) -> tuple[float, float, int]:
+    """``write_mcap`` of ``tape``: median wall and CPU us per recorded period, and the file's size in bytes."""
     path = folder / "run.mcap"
     meta = {"scenario": scenario.name, "seed": tape.seed, "plant_parameters": tape.plant_parameters}
     recording.write_mcap(path, tape, scenario.robot, meta, **options)  # warm: imports, first allocations
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        w0, c0 = _clock()
         recording.write_mcap(path, tape, scenario.robot, meta, **options)
-        times.append(time.perf_counter() - t0)
-    return 1e6 * statistics.median(times) / len(tape.t), path.stat().st_size
+        w1, c1 = _clock()
+        times.append((w1 - w0, c1 - c0))
+    return (*_median_us(times, len(tape.t)), path.stat().st_size)
 
 
 #: The settings ``--compare`` measures: (compression, zstd level).
@@ -70,8 +83,8 @@ SETTINGS = [("zstd", 3), ("zstd", 1), ("zstd", -1), ("zstd", -3), ("lz4", None),
 def compare(names: list[str], controller: str, repeats: int) -> None:
     """Write time and size per recorded period of each compression setting, runs interleaved."""
     print(f"write_mcap from {recording.__file__}, median of {repeats} (runs of the settings interleaved)")
-    print("| scenario | compression | write us/period | bytes/period |")
-    print("|---|---|---:|---:|")
+    print("| scenario | compression | write us/period (wall) | (CPU) | bytes/period |")
+    print("|---|---|---:|---:|---:|")
     for name in names:
         sc = load_scenario(name)
         tape = simulate(scenario=sc, controller=controller, seed=0, design=make_design(sc))
@@ -81,11 +94,12 @@ def compare(names: list[str], controller: str, repeats: int) -> None:
             for _ in range(repeats):
                 for setting in SETTINGS:
                     recording.ZSTD_LEVEL = setting[1] or 1
-                    t, sizes[setting] = write_us_per_period(tape, sc, Path(tmp), 1, {"compression": setting[0]})
+                    *t, sizes[setting] = write_us_per_period(tape, sc, Path(tmp), 1, {"compression": setting[0]})
                     times[setting].append(t)
         for (comp, level), t in times.items():
             label = comp if level is None else f"{comp} level {level}"
-            print(f"| `{name}` | {label} | {statistics.median(t):.1f} | {sizes[comp, level] / len(tape.t):.0f} |")
+            wall, cpu = (statistics.median(x[i] for x in t) for i in (0, 1))
+            print(f"| `{name}` | {label} | {wall:.1f} | {cpu:.1f} | {sizes[comp, level] / len(tape.t):.0f} |")
 
 
 def main() -> None:
@@ -106,19 +120,21 @@ def main() -> None:
             parser.error("this write_mcap has no compression option")
         options["compression"] = args.compression
     print(f"write_mcap from {recording.__file__}, options {options or 'default'}, median of {args.repeats}")
-    print("| scenario | periods | physics us/period | write us/period | write / physics | bytes/period |")
+    print("us per control period, wall (CPU of this process: what a loaded machine's wall time inflates)")
+    print("| scenario | periods | physics | write | write / physics (CPU) | bytes/period |")
     print("|---|---:|---:|---:|---:|---:|")
     for name in args.scenarios:
         sc = load_scenario(name)
         tape = simulate(scenario=sc, controller=args.controller, seed=0, design=make_design(sc))
         with tempfile.TemporaryDirectory() as tmp:
-            write, size = write_us_per_period(tape, sc, Path(tmp), args.repeats, options)
+            *write, size = write_us_per_period(tape, sc, Path(tmp), args.repeats, options)
             if args.profile:
                 prof = cProfile.Profile()
                 prof.runcall(recording.write_mcap, Path(tmp) / "p.mcap", tape, sc.robot, {"seed": 0}, **options)
         physics = physics_us_per_period(sc, len(tape.t), args.repeats)
         n = len(tape.t)
-        print(f"| `{name}` | {n} | {physics:.1f} | {write:.1f} | {write / physics:.2f} | {size / n:.0f} |", flush=True)
+        cells = " | ".join(f"{w:.1f} ({c:.1f})" for w, c in (physics, write))
+        print(f"| `{name}` | {n} | {cells} | {write[1] / physics[1]:.2f} | {size / n:.0f} |", flush=True)
         if args.profile:
             pstats.Stats(prof).sort_stats("tottime").print_stats(15)
 
