@@ -75,7 +75,7 @@ from ..model.plant import compile_perturbed
 from ..model.robots import Robot
 from .journal import strict_json
 
-__all__ = ["METADATA_NAME", "TOPICS", "git_revision", "write_mcap"]
+__all__ = ["COMPRESSIONS", "DEFAULT_COMPRESSION", "METADATA_NAME", "TOPICS", "git_revision", "write_mcap"]
 
 METADATA_NAME = "nlhinf"
 TOPICS = (
@@ -238,8 +238,9 @@ def _tf_layout(bodies: list[str]) -> _CDRLayout:
 
 #: The chunk compressions offered, as MCAP names them ("none": uncompressed chunks).
 COMPRESSIONS = ("zstd", "lz4", "none")
-#: The default, by measurement (``benchmarks/recording_cost.py``): zstd at level 1 is as small as level 3
-#: (the mcap writer's) at half its time; lz4 is faster still but its files are about a fifth larger.
+#: The default, by measurement (``benchmarks/recording_cost.py --compare``): zstd at level 1 is within 1 % of
+#: level 3's size (the mcap writer's level) at half its compression time; lz4 and zstd's negative levels save
+#: a few tenths of a microsecond per period more, for files 8 to 20 % larger.
 DEFAULT_COMPRESSION = "zstd"
 ZSTD_LEVEL = 1
 #: Uncompressed bytes after which a chunk is closed (the mcap writer's rule and default).
