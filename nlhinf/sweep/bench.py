@@ -173,7 +173,7 @@ def _failed(result: RunResult, exc: BaseException) -> None:
 
 
 def run_job(task: tuple[Job, str | None]) -> RunResult:
-    """Run one job (in a worker) with the single-run loop: its result, the recording at the given temporary path."""
+    """Run one job (in a worker) as a batch of one: its result, the recording at the given temporary path."""
     from ..loop import sim
 
     job, tmp = task
@@ -195,7 +195,7 @@ def run_batch(tasks: tuple[tuple[Job, str | None], ...]) -> list[RunResult]:
 
     Each result's ``wall_s`` is its share of the batch's loop plus its own
     filing. If the batch raises, its jobs run again one by one with the
-    single-run loop, so only a run that raises there is an error.
+    as batches of one, so only a run that raises alone is an error.
     """
     from ..loop import batch
 
@@ -393,9 +393,8 @@ def run_sweep(
         The Dask scheduler's address (default: a local cluster of ``workers``).
     batch : int
         Runs of one scenario advanced together by the lockstep batched loop
-        (:mod:`nlhinf.loop.batch`), at most; 1 runs each job alone with the
-        single-run loop. The numbers are the same bit for bit either way, but
-        for the 2-link's RNL PID, within 1e-12 relative (:mod:`nlhinf.loop.batch`).
+        (:mod:`nlhinf.loop.batch`), at most; 1 runs each job alone (a batch of
+        one). The numbers are the same bit for bit either way.
 
     Raises
     ------

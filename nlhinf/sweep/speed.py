@@ -116,7 +116,7 @@ def speed_section(scenarios: Sequence[Scenario], designs: Mapping[str, Design]) 
     }
     return "\n\n".join(
         [
-            "One run at a time (the single-run loop, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz):",
+            "One run at a time (a batch of one, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz):",
             format_speed(single),
             "Batched (the lockstep loop of the sweeps): 16 seeds of one controller advanced together, "
             "1 s runs (0.1 s above 10 kHz), simulated seconds per wall second per run:",
