@@ -58,8 +58,8 @@ MUTATIONS = [
     (
         "MCAP header stamps off by a factor 1000",
         "nlhinf/sweep/recording.py",
-        'nsec = (stamps % 1_000_000_000).astype("<u4")',
-        'nsec = ((stamps // 1000) % 1_000_000_000).astype("<u4")',
+        'values["nsec"] = stamps % 1_000_000_000',
+        'values["nsec"] = (stamps // 1000) % 1_000_000_000',
         ["tests/test_recording.py"],
     ),
     (
