@@ -87,18 +87,26 @@ def _results_folder(tmp_path: Path) -> Path:
     return results
 
 
-def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys):
+def _sandbox(tmp_path, monkeypatch, readme_text: str):
+    """A results folder, and the committed data, README and docs/ of a checkout, all under tmp_path."""
     import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
 
     results = _results_folder(tmp_path)
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
     monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
     (tmp_path / "baseline.json").write_text("{}")  # what marks benchmarks/ as a source checkout's
     readme = tmp_path / "README.md"
-    readme.write_text(f"# t\n\n{docs.BEGIN}\n{docs.END}\n")
+    readme.write_text(readme_text)
     pages = tmp_path / "docs"
     pages.mkdir()
+    return results, readme, pages
+
+
+def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys):
+    import nlhinf.io.docs as docs
+    from nlhinf.io.cli import main
+
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n")
     key = "scenario two_link"
     page = pages / "results.md"
     stale = f"<!-- generated: {key}; old -->\n| stale | 0.5 |\n<!-- end of generated: {key} -->"
@@ -117,14 +125,7 @@ def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_e
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results = _results_folder(tmp_path)
-    monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
-    monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
-    (tmp_path / "baseline.json").write_text("{}")
-    readme = tmp_path / "README.md"
-    readme.write_text(f"{docs.BEGIN}\n{docs.END}\n")
-    pages = tmp_path / "docs"
-    pages.mkdir()
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
     (pages / "a.md").write_text("<!-- generated: nonsense x; y -->\n<!-- end of generated: nonsense x -->\n")
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 2
     err = capsys.readouterr().err
@@ -139,14 +140,7 @@ def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_n
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results = _results_folder(tmp_path)
-    monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
-    monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
-    (tmp_path / "baseline.json").write_text("{}")
-    readme = tmp_path / "README.md"
-    readme.write_text(f"{docs.BEGIN}\n{docs.END}\n")
-    pages = tmp_path / "docs"
-    pages.mkdir()
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
     committed = (tmp_path / "results.json").read_text()
     page = pages / "a.md"
