@@ -1,57 +1,19 @@
 """Sampled-data stability of the error dynamics at the scenario's control rate.
 
-The paper's design is continuous-time. Sampled with a zero-order hold, the
-loop closes on ``v_k = qdd_r - K_eff x_k`` held for Ts. Near the reference,
-with the gains frozen at a state ``(q, qd)`` of the reference and the plant's
-inertia M in place of the nominal Mhat, the computed-torque plant gives
-``edd = -E K_eff x_k`` with ``E = M^-1 Mhat`` between samples, and the
-controller's integral advances as ``z_{k+1} = z_k + Ts e_k``. The exact
-discretisation of ``[ed, e]`` (a double integrator) over one period and that
-integral give
+Sampled with a zero-order hold, the loop closes on ``v_k = qdd_r - K_eff x_k``
+held for Ts. With the gains frozen at a state of the reference and the plant's
+inertia M in place of the nominal Mhat (``E = M^-1 Mhat``), the exact one-period
+map of the error state ``x = [ed, e, int e]`` is
 
     x_{k+1} = (F - G E K_eff) x_k,
     F = [[I, 0, 0], [Ts I, I, 0], [0, Ts I, I]],   G = [Ts I; Ts^2/2 I; 0].
 
-The check computes the spectral radius of ``F - G E K_eff`` for every
-controller over configurations along the reference and over vertices of the
-parameter box, and calls the loop stable where the worst radius is below one.
-
-Why the paper's weights fail at 1 kHz: ``K_D ~ Mhat^-1 / w_u^2`` makes the
-fastest mode ``ed_{k+1} ~ (1 - Ts / (w_u^2 lambda(M))) ed_k``; with
-``w_u = 0.01`` and the smallest plant inertia eigenvalue on the +-20 % box,
-``lambda_min(M) = 0.14 kg m^2``, that factor is about -70 (the check's radius
-at 1 kHz is 70-80).
-
-Design rules derived from the same map (:func:`nlhinf.design.checked.min_control_weight`,
-:func:`nlhinf.design.checked.min_boundary_layer`). Stability alone (radius < 1) still lets the fast
-mode flip sign every sample, i.e. over-correct within one period, which leaves
-no margin for what the frozen analysis ignores. The rules therefore ask that
-every eigenvalue of the map, at every box vertex and frozen state, have a
-non-negative real part (for the fast mode ``1 - Ts g >= 0``: the sampling
-period is no longer than the fastest closed-loop time constant ``1/g``):
-
-* keep the paper's ``Q1, Q2, Q3`` and raise the control weight ``R = w_u^2 I``
-  to the smallest value meeting that condition for the linear PID, NL PD and
-  NL PID, rounded up to two significant digits;
-* then take the smallest boundary layer ``epsilon`` for which the RNL PID's
-  linear branch ``K + (xi / epsilon) 2 B'P`` meets it too, rounded up to two
-  significant digits.
-
-Where ``layer_radius >= 1`` the RNL PID's robust term cannot act as a linear
-feedback inside its boundary layer and instead chatters as a relay of height
-xi. Because eq. (23) makes xi grow with ``||x||`` (the term ``alpha ||K||
-||x||``), that relay is itself a sampled feedback loop: its amplitude grows by
-about ``Ts alpha ||K|| ||M^-1 Mhat|| / (1 - alpha)`` per sample. Below one the
-chatter stays bounded (a warning); at or above one the run is predicted to
-diverge.
-
-This check freezes the layer's gain at x = 0. The gain grows with the error
-the run carries (with the paper's weights ``||K|| ~ 3e5``, so an error of
-1e-4 multiplies xi several times), and the relay growth matters only once the
-term leaves its layer: the printed design of Section 6 has a relay growth of
-15-28 per sample at 50 kHz and holds, because its error never leaves the
-layer. Whether a run's layer survives sampling at the states it visits is
-predicted by :mod:`nlhinf.design.boundary_layer`.
+:func:`predict` takes its spectral radius for every controller over frozen
+states along the reference and the vertices of the parameter box: stable where
+the worst radius is below one. The design rules of :mod:`nlhinf.design.checked`
+ask more (no eigenvalue with a negative real part). A boundary layer too thin
+for the rate chatters as a relay, whose growth per sample decides between
+bounded chatter and divergence. The derivation is in ``docs/design.md``.
 """
 
 from __future__ import annotations
