@@ -1,41 +1,17 @@
 """The RNL PID's boundary layer at the states a run visits: does its linear branch survive sampling?
 
-Inside its boundary layer the robust term of Section 5 is a linear feedback,
-``Delta v = -(xi(x) / epsilon) c B'P x`` (eqs. 25/30, ``c`` = the design's
-``layer_scale``), added to the NL PID's ``K``. Its gain grows with xi, and eq.
-(23) makes xi grow with the error itself,
-
-    xi(x) = [alpha Q_max + alpha ||K|| ||x|| + M_bar phi] / (1 - alpha),
-
-so the sampled loop that matters is ``x_{k+1} = (F - G E (K + (xi / epsilon) c
-B'P)) x_k`` with xi evaluated at the error the run carries, not at x = 0
-(:func:`nlhinf.design.stability.predict` does the latter). With the paper's weights
-the NL PID's ``||K|| ~ 3e5``: an error of 1e-4 already multiplies xi several
-times, and whether the layer's fast mode stays inside the unit circle is
-decided by that error.
-
-This module predicts that error from a reduced model of the run on a given
-plant, cheaper than the simulation by the ratio of the control rate to a
-coarse grid, and independent of it (no MuJoCo stepping, no controller loop):
-
-* the plant mismatch seen on the reference is the unmodelled acceleration
-  ``eta = (E - I) qdd_r + M^-1 (Nhat - N + tau_d - f_c sign(qd_r))`` with
-  ``E = M^-1 Mhat``, the scenario's disturbance torques ``tau_d``, the
-  plant's Coulomb friction ``f_c`` and, after its pickup time, the payload;
-* the layer's fast mode (rate ~ ``1 / w_u^2``) settles within a few samples,
-  so the velocity error sits at its equilibrium ``E K_D' ed = eta - E K_P' e -
-  E K_I' z`` (singular perturbation, ``K' = K + (xi / epsilon) c B'P``) while
-  e and ``z = int e`` evolve slowly on a coarse grid;
-* xi and ``ed`` are solved together at every grid point (a fixed point: more
-  error raises xi, a larger xi lowers ed), and the sampled map is evaluated
-  at that xi.
-
-The verdict for one plant: **stable** if that map is stable at every grid
-point and ``||w|| = c ||B'Px|| < epsilon`` (the term never leaves its layer);
-otherwise the error grows until the term saturates and chatters as a relay of
-height xi, whose amplitude grows by ``Ts alpha ||K|| ||E|| / (1 - alpha)`` per
-sample (:meth:`nlhinf.control.controllers.RNLPID.relay_growth`): **diverges** if that
-growth is at least one, else **chatters** (bounded).
+Inside its layer the robust term is a linear feedback ``-(xi(x) / epsilon) c B'P x``
+added to the NL PID's K, and eq. (23) makes xi grow with the error the run
+carries, so the sampled map ``F - G E (K + (xi / epsilon) c B'P)`` must be
+judged at that error, not at x = 0 (:func:`nlhinf.design.stability.predict`).
+:func:`visited_layer` predicts the error from a reduced model of the run on
+each given plant (no MuJoCo stepping, no controller loop): the unmodelled
+acceleration on the reference, the velocity error at its fast equilibrium,
+e and its integral on a coarse grid, xi and the velocity error solved together
+at each grid point. A plant is **stable** if the map is stable throughout and
+the term never leaves its layer; else the term chatters as a relay whose growth
+per sample (``RNLPID.relay_growth``) says **diverges** (at least one) or
+**chatters**. The derivation is in ``docs/design.md``.
 """
 
 from __future__ import annotations
