@@ -4,33 +4,14 @@
 returns a :class:`~nlhinf.loop.sim.Tape` for each; :func:`~nlhinf.loop.sim.simulate`
 is a batch of one. Per control period it reads every plant's state, checks
 them all with one numpy operation, computes each controller's torques for all
-its runs at once (:mod:`nlhinf.control.stacked`), clips and holds them, and
-steps every plant; a run that ends (:mod:`nlhinf.loop.sim` says when and why)
-leaves the batch and the rest go on. What remains per run and period is the
-MuJoCo calls themselves: the nominal model's (a handful) and the plant's step.
-
-How the plants step. Plants that nothing can bring to MuJoCo's constraint
-solver (the 2-link: no limits, no joint friction, contacts off) step in one
-``mujoco.rollout`` call per period, all of them in C: the call starts each
-from its state vector, which is the whole state of such a plant, so this is
-``mj_step`` to the bit. It would not be for the RM-10: its joint friction
-(``frictionloss``) is a constraint, and a rollout call zeroes the solver's
-warm start and cannot return it, so the batch would drift from the single
-run by the solver's tolerance. Those plants step with ``mj_step`` on their
-own ``MjData``, one after the other, and so does a batch of one (the same
-steps without a rollout call's fixed cost). A plant whose state goes bad
-makes MuJoCo warn and reset it (its time with it): the loop ends that run
-with MuJoCo's message. ``rollout``'s threads stay off by default: a sweep's
-worker processes already use the cores.
-
-The stacked laws compute row by row (:mod:`nlhinf.control.stacked`), so a
-run's numbers are the same bit for bit whichever runs share its batch, a
-batch of one included. ``tests/test_batch.py`` checks the loop and the laws
-against a plain single-run oracle with the paper's equations
-(``tests/reference``), on both robots, with the disturbances, the payload,
-every way a run ends, realism and a plugin. Sensing and actuation realism
-(:class:`nlhinf.model.scenario.Realism`) is stacked too, each run with its own
-seeded noise (:class:`nlhinf.loop.sim.Sensing` holds rows of runs).
+its runs at once (:mod:`nlhinf.control.stacked`, row by row, so a run's numbers
+do not depend on what shares its batch), clips and holds them, and steps every
+plant; a run that ends (:mod:`nlhinf.loop.sim` says when and why) leaves the
+batch. Plants without constraints (the 2-link) step in one ``mujoco.rollout``
+call per period; those whose joint friction is a constraint (the RM-10) step
+with ``mj_step`` each, since a rollout call drops the solver's warm start
+(``docs/runner.md``). ``tests/test_batch.py`` checks the loop against the
+plain oracle of ``tests/reference``.
 """
 
 from __future__ import annotations
