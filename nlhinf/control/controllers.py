@@ -52,6 +52,7 @@ __all__ = [
     "Controller",
     "Design",
     "FrozenTerms",
+    "LAYER_CONTRACT",
     "capable",
     "controller_code",
     "coriolis_T",
@@ -71,6 +72,8 @@ CONTROLLERS: dict[str, type[Controller]] = {}
 BUILTIN = ("pid", "nlpd", "nlpid", "rnlpid")
 #: Entry-point group through which installed packages add controllers (``name = "module:Class"``).
 ENTRY_POINTS = "nlhinf.controllers"
+#: What a class with ``boundary_layer = True`` provides for the checks of its layer (:class:`Controller`).
+LAYER_CONTRACT = ("frozen_gain", "lyapunov", "gain_norm", "xi", "layer_gain", "relay_growth")
 _NAME = re.compile(r"\A[A-Za-z][A-Za-z0-9_-]{0,40}\Z")  # \Z: "$" would let a trailing newline through (K4)
 
 
@@ -81,6 +84,13 @@ def register(cls: type[Controller]) -> type[Controller]:
         raise PluginError(f"{cls!r} is not a subclass of nlhinf.Controller")
     if not isinstance(name, str) or not _NAME.match(name):
         raise PluginError(f"controller class {cls.__name__} needs a name of letters, digits, '_' or '-'")
+    if getattr(cls, "boundary_layer", False):  # the checks of its layer call these on the class (Controller)
+        missing = [f for f in LAYER_CONTRACT if not callable(getattr(cls, f, None)) or _owner(cls, f) is Controller]
+        if missing:
+            raise PluginError(
+                f"controller class {cls.__name__} sets boundary_layer = True but lacks the classmethods "
+                f"{', '.join(missing)} that the boundary-layer check calls (see nlhinf.Controller)"
+            )
     # How a controller is named and drawn, and its place in the paper's comparisons, belong to the controller:
     # a subclass of a registered one (a built-in) is another controller and inherits none of them (its
     # behaviour, robust_term and boundary_layer included, it does inherit).
@@ -101,6 +111,11 @@ def register(cls: type[Controller]) -> type[Controller]:
         cls._digest = source_digest(cls)
     CONTROLLERS[name] = cls
     return cls
+
+
+def _owner(cls: type, attr: str) -> type | None:
+    """The class of ``cls``'s MRO that defines ``attr`` (None if none does)."""
+    return next((k for k in cls.__mro__ if attr in vars(k)), None)
 
 
 def _own(cls: type, attr: str) -> bool:
@@ -509,9 +524,29 @@ class Controller:
     * For the sampled-data check (:mod:`nlhinf.design.stability`), optionally:
       ``linear_gain(q, qd)`` on an instance, or the classmethod
       ``frozen_gain(design, terms)`` giving it at every state of a
-      :class:`FrozenTerms` at once (the built-ins' way, no instance); and the
-      classmethods ``layer_gain(design, terms)`` and ``relay_growth(design,
-      terms)`` for a boundary layer to check (as :class:`RNLPID` has).
+      :class:`FrozenTerms` at once (the built-ins' way, no instance).
+    * **A boundary layer to check** (``boundary_layer = True``): the class's
+      robust term has the saturation form of :class:`RNLPID`, ``Delta v =
+      -xi w / max(||w||, epsilon)`` with ``w = c B'P x`` (c, epsilon: the
+      design's ``layer_scale``, ``epsilon``), and the class provides the
+      classmethods of :data:`LAYER_CONTRACT` (:func:`register` refuses a class
+      that lacks one, naming it), pure functions of the design and the nominal
+      model's terms: ``frozen_gain(design, terms)``, K at every state of a
+      :class:`FrozenTerms`, shape (b, n, 3n); ``lyapunov(design, K,
+      out=None)``, P for each K, shape (b, 3n, 3n) (into ``out`` if given),
+      whose first n rows are the layer's ``B'P``; ``gain_norm(K)``, the
+      ``||K||`` its xi reads, shape (b,); ``xi(design, s, K_norm, x_norm)``,
+      the relay magnitude ``||Delta v||`` outside the layer, rad/s^2, for the
+      velocity norm ``s`` (rad/s) that the design's ``phi`` names, ``||K||``
+      and ``||x||``, floats or arrays of one value per state (eq. 23 for the
+      RNL PID); ``layer_gain(design, terms)``, K plus the linear branch's gain
+      ``(xi / epsilon) c B'P`` at x = 0, shape (b, n, 3n); and
+      ``relay_growth(design, terms)``, the relay's growth per sample on the
+      nominal model, shape (b,). :mod:`nlhinf.design.stability` freezes
+      ``layer_gain`` and ``relay_growth``; :mod:`nlhinf.design.boundary_layer`
+      marches its reduced model with the other four. They must be the law the
+      class runs: a subclass of :class:`RNLPID` that overrides ``xi`` runs,
+      and is checked, with its own.
     * In the lockstep loop (:mod:`nlhinf.loop.batch`, a single run being a batch
       of one) every controller runs as ``size`` instances called in turn
       (:class:`nlhinf.control.stacked.PerRun`); a classmethod
@@ -549,10 +584,11 @@ class Controller:
         (:mod:`nlhinf.sweep.recording`) gets a ``/robust_term`` channel with its value at every
         recorded step. Default False (the channel is left out).
     boundary_layer : bool
-        Whether the per-seed boundary-layer check of :mod:`nlhinf.design.boundary_layer` (the RNL
-        PID's Delta v law, eqs. (23)-(30)) predicts this controller's runs: the sweep and
-        ``nlhinf run`` compute it, the report's ablation tables and the robustness profile compare
-        its verdicts with these runs. Inherited; a subclass that changes the law sets it False.
+        Whether the per-seed boundary-layer check of :mod:`nlhinf.design.boundary_layer` predicts
+        this controller's runs, with the class's own gain functions (the contract above): the sweep
+        and ``nlhinf run`` compute it, the report's ablation tables and the robustness profile compare
+        its verdicts with these runs. Inherited; a subclass whose robust term is not of the
+        saturation form sets it False.
     extends : str or None
         The registry name of the controller this one adds a term to in the paper (the NL PID adds
         the integral channel to the NL PD, the RNL PID the robust term to the NL PID), or None: the

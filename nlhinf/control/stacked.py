@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import DesignError
 from ..model.dynamics import NominalModel
-from .controllers import CONTROLLERS, RNLPID, ComputedTorque, Controller, Design, coriolis_T
+from .controllers import CONTROLLERS, ComputedTorque, Controller, Design, coriolis_T
 from .synthesis import Synthesis
 
 __all__ = ["PerRun", "StackedComputedTorque", "StackedController", "StackedLinearPID", "StackedRNLPID", "stack"]
@@ -133,6 +133,7 @@ class StackedComputedTorque(StackedController):
             raise DesignError(f"{law.name}: {reason}")
         super().__init__(size)
         n = model.n
+        self.law = law  # a subclass's own gain functions (RNLPID.xi, ...) are the ones that run
         syn: Synthesis = getattr(design, law.synthesis_attr)
         self.n, self.design, self.period, self.synthesis = n, design, design.period, syn
         self.T, self.K0, self.H, self.T1_inv = coriolis_T(syn, design), syn.K0, syn.H, syn.T1_inv
@@ -213,7 +214,7 @@ class StackedRNLPID(StackedComputedTorque):
         x, M, n, design = self.x, self.M, self.n, self.design
         self.model.evaluate(q, qd, M, self.N, C=self.C)
         K = self.synthesis.gains(M, self.C, self.T)  # its products broadcast over the stack, row by row
-        RNLPID.lyapunov(design, K, out=self.P)
+        self.law.lyapunov(design, K, out=self.P)
         w = design.layer_scale * _rows(self.P[:, :n, :], x)
         xi = self._xi(x, qd, K)
         wn = _norms(w)
@@ -230,7 +231,7 @@ class StackedRNLPID(StackedComputedTorque):
         """xi(x, t) of eq. (23) for each run, shape (b,)."""
         design = self.design
         s = _norms(qd if design.phi == "qd" else x[:, : self.n])
-        return RNLPID.xi(design, s, RNLPID.gain_norm(K), _norms(x))
+        return self.law.xi(design, s, self.law.gain_norm(K), _norms(x))
 
 
 def stack(name: str, nominal: Callable[[], NominalModel], design: Design, size: int) -> StackedController:

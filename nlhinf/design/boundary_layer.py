@@ -1,17 +1,17 @@
-"""The RNL PID's boundary layer at the states a run visits: does its linear branch survive sampling?
+"""A controller's boundary layer at the states a run visits: does its linear branch survive sampling?
 
-Inside its layer the robust term is a linear feedback ``-(xi(x) / epsilon) c B'P x``
+Inside its layer the RNL PID's robust term is a linear feedback ``-(xi(x) / epsilon) c B'P x``
 added to the NL PID's K, and eq. (23) makes xi grow with the error the run
 carries, so the sampled map ``F - G E (K + (xi / epsilon) c B'P)`` must be
 judged at that error, not at x = 0 (:func:`nlhinf.design.stability.predict`).
 :func:`visited_layer` predicts the error from a reduced model of the run on
-each given plant (no MuJoCo stepping, no controller loop): the unmodelled
-acceleration on the reference, the velocity error at its fast equilibrium,
-e and its integral on a coarse grid, xi and the velocity error solved together
-at each grid point. A plant is **stable** if the map is stable throughout and
-the term never leaves its layer; else the term chatters as a relay whose growth
-per sample (``RNLPID.relay_growth``) says **diverges** (at least one) or
-**chatters**. The derivation is in ``docs/design.md``.
+each given plant (no MuJoCo stepping, no controller loop), with the gain, P,
+xi and relay growth of the checked controller's class (the contract of a
+``boundary_layer`` class: :class:`nlhinf.control.controllers.Controller`). A
+plant is **stable** if the map is stable throughout and the term never leaves
+its layer; else the term chatters as a relay whose growth per sample says
+**diverges** (at least one) or **chatters**. The derivation is in
+``docs/design.md``.
 """
 
 from __future__ import annotations
@@ -22,12 +22,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..control.controllers import RNLPID, Design, error_chain, frozen_terms
+from ..control.controllers import BUILTIN, CONTROLLERS, Design, capable, controller_code, error_chain, frozen_terms
+from ..errors import PluginError
 from ..model.dynamics import RigidBodyDynamics
 from ..model.scenario import Scenario
 from .stability import hold_matrices
 
-__all__ = ["LayerVerdict", "visited_layer"]
+__all__ = ["LayerVerdict", "layer_law", "predicted_layer", "visited_layer"]
 
 #: Grid points of the reduced model per run (more near nothing: events are added to the grid).
 GRID = 400
@@ -38,7 +39,7 @@ MARGIN = 0.05
 
 @dataclass(frozen=True)
 class LayerVerdict:
-    """The reduced model's prediction for the RNL PID on one plant.
+    """The reduced model's prediction for a boundary-layer controller (the RNL PID) on one plant.
 
     Attributes
     ----------
@@ -110,61 +111,73 @@ def _plant_terms(scenario: Scenario, factors: Mapping[str, float], t, q, qd):
 class _Setup:
     """What the reduced model needs along the grid, shared by every gain scale (T grid points, P plants)."""
 
+    law: type  # the checked controller's class: its xi (:meth:`nlhinf.control.controllers.RNLPID.xi`)
     t: np.ndarray  # (T,) s
     qd: np.ndarray  # (T, n) rad/s, reference velocity
-    K: np.ndarray  # (T, n, 3n) NL PID gain at the reference state
-    BP: np.ndarray  # (T, n, 3n) B'P of the Lyapunov solution there
-    k_x: np.ndarray  # (T,) alpha ||K|| / (1 - alpha)
+    K: np.ndarray  # (T, n, 3n) the controller's frozen gain at the reference state
+    BP: np.ndarray  # (T, n, 3n) B'P of its Lyapunov solution there
+    K_norm: np.ndarray  # (T,) ||K|| as its xi law reads it
     E: np.ndarray  # (P, T, n, n) M^-1 Mhat
     eta: np.ndarray  # (P, T, n) rad/s^2, unmodelled acceleration on the reference
     relay: np.ndarray  # (P,) per-sample relay growth
 
 
-def _setup(scenario: Scenario, design: Design, plants: Sequence[Mapping[str, float]]) -> _Setup:
+def layer_law(controller: str | None = None) -> type:
+    """The registered class whose boundary layer is checked: ``controller``'s, or the first that has one.
+
+    Raises
+    ------
+    PluginError
+        If ``controller`` is not registered or sets no ``boundary_layer``.
+    """
+    name = controller if controller is not None else next(iter(capable("boundary_layer")), None)
+    if name is None:
+        raise PluginError("no registered controller has a boundary layer to check (boundary_layer = True)")
+    cls = CONTROLLERS.get(name)
+    if cls is None or not cls.boundary_layer:
+        raise PluginError(f"controller {name!r} has no boundary layer to check (boundary_layer = True)")
+    return cls
+
+
+def _setup(scenario: Scenario, design: Design, plants: Sequence[Mapping[str, float]], law: type) -> _Setup:
     robot = scenario.robot
     n = robot.n
-    b = design.bounds
     t = _grid(scenario)
     q, qd, qdd = scenario.reference.sample(t)
     tau_d = np.zeros((len(t), n))
     for d in scenario.disturbances:
         tau_d[t >= d.start - 1e-12, d.joint] += d.torque
-    # the nominal model at every grid point in one call, and the RNL PID's gains from it (no controller)
+    # the nominal model at every grid point in one call, and the controller's own gains from it (no instance)
     terms = frozen_terms(scenario.nominal_model(), design, q, qd)
     Mh, Nh = terms.M, terms.N
-    K = RNLPID.frozen_gain(design, terms)
-    BP = RNLPID.lyapunov(design, K)[:, :n]
-    k_x = b.alpha * np.linalg.norm(K, 2, axis=(1, 2)) / (1.0 - b.alpha)
-    terms = [_plant_terms(scenario, f, t, q, qd) for f in plants]
-    M = np.stack([m for m, _, _ in terms])
-    N = np.stack([v for _, v, _ in terms])
-    fc = np.stack([f for _, _, f in terms])
+    K = law.frozen_gain(design, terms)
+    BP = law.lyapunov(design, K)[:, :n]
+    plant_terms = [_plant_terms(scenario, f, t, q, qd) for f in plants]
+    M = np.stack([m for m, _, _ in plant_terms])
+    N = np.stack([v for _, v, _ in plant_terms])
+    fc = np.stack([f for _, _, f in plant_terms])
     Minv = np.linalg.inv(M)
     E = Minv @ Mh[None]
     unmodelled = Nh[None] - N + tau_d[None] - fc[:, None, :] * np.sign(qd)[None]  # (P, T, n), N m
     eta = np.einsum("ptij,tj->pti", E - np.eye(n), qdd) + np.einsum("ptij,ptj->pti", Minv, unmodelled)
-    relay = design.period * k_x.max() * np.linalg.norm(E, 2, axis=(-2, -1)).max(axis=1)
-    return _Setup(t, qd, K, BP, k_x, E, eta, relay)
+    # the relay's growth per sample on the nominal model, times how much the plant amplifies a held Delta v
+    relay = np.max(law.relay_growth(design, terms)) * np.linalg.norm(E, 2, axis=(-2, -1)).max(axis=1)
+    return _Setup(law, t, qd, K, BP, law.gain_norm(K), E, eta, relay)
 
 
 @dataclass(frozen=True)
 class _XiLaw:
-    """xi(x) of eq. (23) at one grid point: ``base + k_x ||x|| + M_bar (gamma_v v^2 + gamma_d v) / (1 - alpha)``."""
+    """The checked controller's xi(x) at one grid point (eq. 23 for the RNL PID): its ``xi`` classmethod
+    with the velocity of the design's ``phi`` (the reference's, or the state's ed) and ``||K||`` there."""
 
-    base: float
-    k_x: float
-    bounds: object
-    phi: str
+    law: type
+    design: Design
+    K_norm: float
     qd_norm: float
 
     def __call__(self, x: np.ndarray, n: int) -> np.ndarray:
-        b = self.bounds
-        v = self.qd_norm if self.phi == "qd" else np.linalg.norm(x[:, :n], axis=1)
-        return (
-            self.base
-            + b.M_bar * (b.gamma_v * v**2 + b.gamma_d * v) / (1.0 - b.alpha)
-            + self.k_x * np.linalg.norm(x, axis=1)
-        )
+        s = self.qd_norm if self.design.phi == "qd" else np.linalg.norm(x[:, :n], axis=1)
+        return self.law.xi(self.design, s, self.K_norm, np.linalg.norm(x, axis=1))
 
 
 def _fixed_point(
@@ -205,9 +218,8 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
     """March the reduced model with the layer's gain scaled by ``gain_scale`` (1: as designed)."""
     s = setup
     P, T, n = s.eta.shape
-    Ts, b = design.period, design.bounds
+    Ts = design.period
     c = design.layer_scale * gain_scale / design.epsilon
-    xi_base = (b.alpha * b.Q_max + b.M_bar * b.gamma_g) / (1.0 - b.alpha)
     (F, G), A = hold_matrices(n, Ts), error_chain(n)
     e, z = np.zeros((P, n)), np.zeros((P, n))
     excess, worst = np.zeros(P), np.zeros(P)
@@ -216,7 +228,7 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
     for i in range(T):
         EK0 = s.E[:, i] @ s.K[i]  # (P, n, 3n)
         EBP = c * (s.E[:, i] @ s.BP[i])
-        xi_law = _XiLaw(xi_base, float(s.k_x[i]), b, design.phi, float(np.linalg.norm(s.qd[i])))
+        xi_law = _XiLaw(s.law, design, float(s.K_norm[i]), float(np.linalg.norm(s.qd[i])))
         xi, x = _fixed_point(EK0, EBP, s.eta[:, i], e, z, xi_law, iterations)
         ex = _excess(EK0 + xi[:, None, None] * EBP, F, G, A, Ts)
         worse = ex > excess
@@ -274,18 +286,23 @@ def _verdicts(relay, excess, growth, worst, xi_max, layer_max, peak) -> list[Lay
     return out
 
 
-def predicted_layer(scenario: Scenario, design: Design, seeds: Sequence[int]) -> dict[int, LayerVerdict]:
-    """:func:`visited_layer` on the plants of ``seeds``, by seed; cached like the design."""
+def predicted_layer(
+    scenario: Scenario, design: Design, seeds: Sequence[int], controller: str | None = None
+) -> dict[int, LayerVerdict]:
+    """:func:`visited_layer` on the plants of ``seeds``, by seed; cached like the design (a plugin's entry
+    also by its name and source digest)."""
     import json
 
     from .checked import cached, design_key, to_data
 
+    name = layer_law(controller).name
     plants = [scenario.factors(s) for s in seeds]
     # the plants by their factors: design_key leaves out how they were drawn; the design by its fields' bits
     data = to_data((design, tuple(seeds), [sorted(p.items()) for p in plants]))
     key = hashlib.sha256(json.dumps(data, allow_nan=False).encode()).hexdigest()[:16]
+    tag = design_key(scenario) if name in BUILTIN else f"{controller_code(design_key(scenario), name)}-{name}"
     verdicts = cached(
-        "layer", f"{design_key(scenario)}-{key}", lambda: visited_layer(scenario, design, plants), list[LayerVerdict]
+        "layer", f"{tag}-{key}", lambda: visited_layer(scenario, design, plants, controller=name), list[LayerVerdict]
     )
     return dict(zip(seeds, verdicts))
 
@@ -297,8 +314,9 @@ def visited_layer(
     *,
     band: float = MARGIN,
     iterations: int = 60,
+    controller: str | None = None,
 ) -> list[LayerVerdict]:
-    """Predict the RNL PID's outcome on each plant of ``plants`` (module docstring).
+    """Predict the outcome of a ``boundary_layer`` controller (the RNL PID) on each plant of ``plants``.
 
     Parameters
     ----------
@@ -314,14 +332,24 @@ def visited_layer(
         closer than the reduced model can tell.
     iterations : int
         Bisection steps of the xi fixed point.
+    controller : str, optional
+        Registry name of the controller whose layer is checked, with its own
+        ``frozen_gain``, ``lyapunov``, ``gain_norm``, ``xi`` and ``relay_growth``;
+        default the first registered one with ``boundary_layer`` (the RNL PID).
 
     Returns
     -------
     list of LayerVerdict, one per plant, in order.
+
+    Raises
+    ------
+    PluginError
+        If ``controller`` has no boundary layer to check.
     """
+    law = layer_law(controller)
     if not plants:
         return []
-    setup = _setup(scenario, design, plants)
+    setup = _setup(scenario, design, plants, law)
     nominal = _reduced_run(setup, design, 1.0, iterations)
     if not band:
         return nominal

@@ -179,7 +179,10 @@ def _run(args: argparse.Namespace) -> int:
         from ..model.plant import draw_factors
 
         (verdict,) = visited_layer(
-            scenario, design, [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, args.seed)]
+            scenario,
+            design,
+            [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, args.seed)],
+            controller=args.controller,
         )
         layer = {args.seed: verdict}
     _warn(scenario, prediction, (args.controller,), layer)
@@ -341,7 +344,7 @@ def _check_layer(scenario, design, args: argparse.Namespace, name: str) -> None:
     )
     seeds = range(args.seeds)
     plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
-    for s, v in zip(seeds, visited_layer(scenario, design, plants) if plants else []):
+    for s, v in zip(seeds, visited_layer(scenario, design, plants, controller=name) if plants else []):
         print(
             f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
             f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict:10s}" + "  ".join(f"{p:.4e}" for p in v.peak_error)
@@ -351,7 +354,7 @@ def _check_layer(scenario, design, args: argparse.Namespace, name: str) -> None:
             scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
         )
         counts: dict[str, int] = {}
-        for v in visited_layer(scenario, design, vertices):
+        for v in visited_layer(scenario, design, vertices, controller=name):
             counts[v.verdict] = counts.get(v.verdict, 0) + 1
         print(f"box vertices ({len(vertices)}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
 

@@ -513,8 +513,9 @@ def _plan(
         designs[sc.name], predictions[sc.name] = prepare(sc)
         names = tuple(resolve_controller(c) for c in (controllers or sc.bench.controllers or CONTROLLERS))
         chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
-        if capable("boundary_layer", chosen[sc.name]) and seed_lists[sc.name]:
-            layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name])
+        layered = capable("boundary_layer", chosen[sc.name])  # the report compares the first one's verdicts
+        if layered and seed_lists[sc.name]:
+            layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name], controller=layered[0])
     return designs, predictions, seed_lists, layer, chosen
 
 
