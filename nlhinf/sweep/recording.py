@@ -1,37 +1,16 @@
 """MCAP recordings of runs, with ROS 2 message definitions (``mcap-ros2-support``).
 
-One file per run, zstd-compressed chunks (``compression``: lz4 or none on
-request), readable by the ``mcap`` library, rosbags, Rerun (``rerun run.mcap``
-or ``rerun mcap convert``), Foxglove and ROS 2 tools. Every control sample
-(at most 1 kHz: see ``max_rate``) is a message, stamped with the simulation
-time (ns from the start of the run):
-
-======================  ==========================  =======================================
-topic                   type                        content
-======================  ==========================  =======================================
-/joint_states           sensor_msgs/msg/JointState  the plant's (true) q, qd; effort = commanded tau
-/joint_states_measured  sensor_msgs/msg/JointState  q, qd as the controller read them (through the
-                                                    sensing realism); only when realism is on
-/reference              sensor_msgs/msg/JointState  q_r, qd_r
-/tracking_error         sensor_msgs/msg/JointState  position = e = q - q_r, velocity = ed
-/disturbance            sensor_msgs/msg/JointState  effort = disturbance torques
-/robust_term            std_msgs/msg/Float64        ||Delta v||: controllers with a robust term only
-/tf                     tf2_msgs/msg/TFMessage      link poses (world frame), every ``tf_every`` samples
-======================  ==========================  =======================================
-
-The messages are in time order, a sample's topics together. The file's chunks,
-indexes and summary are laid out as ``mcap``'s own writer lays them out, but
-built from whole arrays: a few numpy operations per topic
-instead of several Python calls per message, so that writing a run costs less
-than simulating it (``benchmarks/recording_cost.py``).
-
-A metadata record ``nlhinf`` holds the run description (scenario,
-controller, seed, drawn plant parameters, weights, linear PID gains, bounds,
-package version and git revision), each value a JSON string.
-
-The file is written under a unique temporary name, fsynced and renamed when
-complete; if writing fails part-way, the temporary file is deleted before the
-error propagates, so a file under its final name is always complete.
+:func:`write_mcap` writes one file per run, in zstd-compressed chunks by default
+(:data:`COMPRESSIONS`), readable by the ``mcap`` library, rosbags, Rerun, Foxglove
+and ROS 2 tools. Every recorded control sample (at most ``max_rate``) is a message
+on each of :data:`TOPICS`, stamped with the simulation time, in time order; a
+metadata record :data:`METADATA_NAME` describes the run. The format, topic by
+topic (types, fields, which topics a run has), is specified in ``docs/runner.md``
+(the recording format). The chunks, indexes and summary are laid out as
+``mcap``'s own writer lays them out, but built from whole arrays: a few numpy
+operations per topic instead of Python calls per message. A file is written
+under a temporary name, fsynced and renamed when complete, and deleted if
+writing fails part-way: a file under its final name is always complete.
 """
 
 from __future__ import annotations
