@@ -8,20 +8,10 @@ MCAP recording (:mod:`nlhinf.sweep.recording`) under a temporary name. The sweep
 own process is the only writer of the folder: as each run finishes it gives
 the recording its final name and appends the result to the journal
 ``runs.jsonl`` (fsynced), from which the summary and report are derived.
-
-* A run that diverges is a result; a run that raises, or whose worker dies,
-  is recorded as an error and the sweep goes on.
-* The first Ctrl-C (or SIGTERM) stops the sweep at once: nothing more starts,
-  running runs are abandoned (their temporary recordings are removed), and
-  :func:`run_sweep` returns what finished, marked interrupted. A second one
-  exits the process immediately; the journal already holds every finished run.
-* ``resume=True`` reuses every run of the journal whose row passes its
-  checksum, whose scenario content and code match
-  (:attr:`~nlhinf.sweep.journal.RunResult.scenario_hash`,
-  :func:`~nlhinf.sweep.journal.code_version`, a plugin's source digest), whose
-  recording, where the sweep records the run, is the very file filed with it
-  (bytes and message count), and, on the plotted seed, that has its trace;
-  it runs the rest.
+A run that diverges is a result; one that raises, or whose worker dies, is an
+error and the sweep goes on. What a long sweep relies on (Ctrl-C and SIGTERM,
+``resume=True`` and what it reuses, the folder's lock) is stated, with the tests
+that check it, in ``docs/reliability.md``.
 """
 
 from __future__ import annotations
