@@ -1,8 +1,6 @@
 """nlhinf: MuJoCo physics-in-the-loop benchmark of nonlinear H-infinity robot controllers.
 
-The controllers are those of Ortega, Vargas, Vivas and Rubio (2005), "Robustness
-improvement of a nonlinear H-infinity controller for robot manipulators via
-saturation functions", J. Robotic Systems 22(8). See README.md.
+The controllers are those of Ortega, Vargas, Vivas and Rubio (2005), J. Robotic Systems 22(8).
 
 The Python API in one screen::
 
@@ -13,12 +11,8 @@ The Python API in one screen::
     metrics = nlhinf.compute_metrics(tape)
     tapes = nlhinf.simulate_batch(scenario=scenario, runs=[("pid", 0), ("nlpid", 0)], design=design)  # lockstep
 
-A new controller subclasses :class:`Controller` (its docstring states the
-protocol) and is registered with :func:`register`, or loaded by
-:func:`resolve_controller` from ``PATH.py:Class``, ``module:Class`` or an
-installed package's ``nlhinf.controllers`` entry point; it runs in the
-batched loop as it is (one instance per run), or faster with a stacked form
-(:mod:`nlhinf.control.stacked`).
+A new controller subclasses :class:`Controller` (its docstring states the protocol) and is registered
+with :func:`register` or loaded by :func:`resolve_controller`: ``docs/architecture.md``, extension points.
 """
 
 from ._version import __version__
