@@ -1,28 +1,18 @@
-"""The four controllers: computed torque with an external (N)L PID, eqs. (19)-(30).
+"""The controller protocol, the registry and the four controllers of the paper, eqs. (19)-(30).
 
-All four share the computed-torque structure
+All four share the computed-torque structure ``tau = Mhat(q) v + Nhat(q, qd)``,
+``v = qdd_r - K x (+ Delta v)``, on the error state ``x = [ed, e, int e]`` (eq. 10) and
+the nominal model's Mhat and Nhat (:class:`~nlhinf.model.dynamics.NominalModel`, never
+the plant): :class:`LinearPID` (K frozen at the home configuration with C = 0),
+:class:`NLPD` (eq. 19 with w3 = 0, ref. 11), :class:`NLPID` (eq. 19, K(q, qd)) and
+:class:`RNLPID` (the NL PID plus the saturation-function term of Section 5.2). Their gains
+are pure functions of the nominal model's terms (:func:`frozen_terms`), classmethods on
+the classes; their laws run in stacked form (:mod:`nlhinf.control.stacked`).
 
-    tau = Mhat(q) v + Nhat(q, qd),      v = qdd_r - K x (+ Delta v),
-
-with the error state ``x = [ed, e, int e]`` (eq. 10), ``e = q - q_r``, the
-nominal model's Mhat and Nhat (:class:`~nlhinf.model.dynamics.NominalModel`, never
-the plant), and K = [K_D K_P K_I]:
-
-``pid``     linear PID: K constant, the NL PID gains frozen on the nominal
-            model at the home configuration with zero velocity (C = 0), i.e.
-            the same design weights;
-``nlpd``    NL PD of ref. 11: eq. (19) with w3 = 0 (the weights' integral
-            channel removed), K(q, qd);
-``nlpid``   NL PID: eq. (19), K(q, qd);
-``rnlpid``  RNL PID: NL PID plus the saturation-function term Delta v of
-            Section 5.2, eqs. (23), (26)-(30).
-
-The integral of e is kept by the controller at its own rate (forward Euler
-over the control period: the sample used at step k is the sum up to k - 1).
-
-Adding a controller means subclassing :class:`Controller` with a ``name`` and
-decorating it with :func:`register`; the command line reads its choices from
-:data:`CONTROLLERS`.
+A controller is a subclass of :class:`Controller` (its docstring is the protocol, and
+what a class with a boundary layer to check provides) registered under its ``name`` by
+:func:`register`; :func:`resolve_controller` loads a plugin, and the command line reads
+its choices from :data:`CONTROLLERS` (``docs/architecture.md``, extension points).
 """
 
 from __future__ import annotations
