@@ -11,11 +11,9 @@ scenario as it is (0 for the realism fields, the scenario's own rate)
 reproduces the plain scenario's runs bit for bit.
 
 For the control-rate and delay axes the sampled-data check
-(:func:`nlhinf.design.stability.predict`, whose map carries the delay line) predicts
-each level's stability over the parameter box (:attr:`ProfileResult.predicted`, a
-worst case: a vertex of the box need not be among the drawn plants) and on
-each seed's own plant (:attr:`ProfileResult.predicted_seeds`, with the boundary
-layer's verdict for the RNL PID), kept beside the seeds that failed.
+(:func:`nlhinf.design.stability.predict`) predicts each level's stability over the
+box (:attr:`ProfileResult.predicted`) and on each seed's own plant
+(:attr:`ProfileResult.predicted_seeds`), beside the seeds that failed (``docs/robustness.md``).
 """
 
 from __future__ import annotations
