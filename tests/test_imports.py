@@ -19,6 +19,7 @@ from .test_cli import GOOD, write
 #: Top-level packages a run or a worker must not import.
 HEAVY = ("matplotlib", "rerun", "mcap_ros2", "pyarrow")
 
+
 def _heavy_after(args, tmp_path) -> list[str]:
     """``python -m nlhinf ARGS`` as __main__ in a fresh interpreter; the heavy packages it holds afterwards."""
     script = textwrap.dedent(
