@@ -1,39 +1,105 @@
-"""The floor of `make bench`: what its runs cost before any controller computes a torque.
+"""The floor of `make bench`: what its runs cost before any controller computes a torque, and their recordings.
 
-    .venv/bin/python benchmarks/bench_floor.py [SCENARIO ...]
+    .venv/bin/python benchmarks/bench_floor.py [SCENARIO ...] [--seeds N] [--json PATH]
 
 For each shipped scenario (or those named), the runs `make bench` makes of it
-(its `[bench]` seeds, default 32, times the controllers that can be designed
-and that it runs), the wall time one thread takes to step their bare plants
-(zero torque, best of 3 over a 2 s stretch, scaled to the run's duration), and
-the control periods its recordings hold (at most 1 kHz, as the recorder
-strides faster loops). The speed issue's 2-minute target for `make bench` is
-measured against this sum.
+(its `[bench]` seeds, default 32, or ``--seeds``, times the controllers that
+can be designed and that it runs):
+
+* bare plants: what one thread takes to step their bare plants (zero torque,
+  a 2 s stretch scaled to the run's duration, best of 3), in wall seconds and
+  in CPU seconds of this process (``time.process_time``: on a shared machine
+  the wall time also counts the waits for a core);
+* recordings: the CPU seconds of writing their recordings
+  (``write_mcap`` of a 2 s run of seed 0, scaled by the periods recorded,
+  at most 1 kHz as the recorder strides faster loops);
+* recorded periods.
+
+The speed issue's targets are measured against these sums: the efficiency
+of a sweep is the bare plants' time over its wall time, and `make bench`'s
+two minutes cannot beat (bare plants + recordings) / cores.
 """
 
 import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
 
 from nlhinf.control.controllers import CONTROLLERS
 from nlhinf.design.checked import make_design
 from nlhinf.io.cli import DEFAULT_SEEDS
 from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.loop.sim import simulate
+from nlhinf.sweep.recording import write_mcap
 from nlhinf.sweep.speed import bare_plant_speed
 
-if __name__ == "__main__":
-    ap = argparse.ArgumentParser()
+
+def bare_plant_cpu(sc, duration: float) -> tuple[float, float]:
+    """Wall and CPU seconds per simulated second of the seed-0 bare plant, each the best of 3."""
+    walls, cpus = [], []
+    for _ in range(3):
+        c0 = time.process_time()
+        walls.append(1.0 / bare_plant_speed(sc, duration))
+        cpus.append((time.process_time() - c0) / duration)
+    return min(walls), min(cpus)
+
+
+def recording_cpu_per_period(sc, design, names, duration: float) -> float:
+    """CPU seconds per recorded period of writing one run's recording (seed 0, the first controller), best of 3."""
+    short = sc.replace(timing=dict(duration=duration))
+    tape = simulate(scenario=short, controller=names[0], seed=0, design=design)
+    best = float("inf")
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(3):
+            c0 = time.process_time()
+            write_mcap(Path(tmp) / f"{i}.mcap", tape, sc.robot, {"seed": 0})
+            best = min(best, time.process_time() - c0)
+    return best / round(len(tape.t) * min(1.0, 1000.0 / sc.timing.control_rate))
+
+
+def floor(name: str, seeds: int | None) -> dict:
+    sc = load_scenario(name)
+    design = make_design(sc)
+    names = [c for c in (sc.bench.controllers or tuple(CONTROLLERS)) if CONTROLLERS[c].undesignable(design) is None]
+    runs = (seeds or sc.bench.seeds or DEFAULT_SEEDS) * len(names)
+    stretch = min(2.0, sc.timing.duration)
+    wall, cpu = bare_plant_cpu(sc, stretch)
+    periods = runs * round(sc.timing.duration * min(sc.timing.control_rate, 1000.0))
+    rec = recording_cpu_per_period(sc, design, names, stretch) * periods
+    return dict(
+        runs=runs,
+        bare_wall_s=runs * sc.timing.duration * wall,
+        bare_cpu_s=runs * sc.timing.duration * cpu,
+        recording_cpu_s=rec,
+        recorded_periods=periods,
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenarios", nargs="*")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds per scenario (default: its [bench] seeds)")
+    ap.add_argument("--json", default=None, help="also write the figures here")
     args = ap.parse_args()
-    total_s = total_periods = total_runs = 0
-    print("| scenario | runs | bare plant (sim s / wall s) | its bare plants, one thread (s) | recorded periods |")
-    print("|---|---|---|---|---|")
-    for name in args.scenarios or available_scenarios():
-        sc = load_scenario(name)
-        design = make_design(sc)
-        names = sc.bench.controllers or tuple(CONTROLLERS)
-        runs = (sc.bench.seeds or DEFAULT_SEEDS) * sum(CONTROLLERS[c].undesignable(design) is None for c in names)
-        speed = max(bare_plant_speed(sc, min(2.0, sc.timing.duration)) for _ in range(3))
-        wall = runs * sc.timing.duration / speed
-        periods = runs * round(sc.timing.duration * min(sc.timing.control_rate, 1000.0))
-        total_s, total_periods, total_runs = total_s + wall, total_periods + periods, total_runs + runs
-        print(f"| `{name}` | {runs} | {speed:.1f} | {wall:.1f} | {periods:,} |")
-    print(f"| all | {total_runs} | | {total_s:.1f} | {total_periods:,} |")
+    rows = {name: floor(name, args.seeds) for name in args.scenarios or available_scenarios()}
+    keys = ("runs", "bare_wall_s", "bare_cpu_s", "recording_cpu_s", "recorded_periods")
+    print("| scenario | runs | bare plants, one thread: wall s | CPU s | recordings: CPU s | recorded periods |")
+    print("|---|---|---|---|---|---|")
+    for name, r in rows.items():
+        print(
+            f"| `{name}` | {r['runs']} | {r['bare_wall_s']:.1f} | {r['bare_cpu_s']:.1f} | "
+            f"{r['recording_cpu_s']:.1f} | {r['recorded_periods']:,} |"
+        )
+    total = {k: sum(r[k] for r in rows.values()) for k in keys}
+    print(
+        f"| all | {total['runs']} | {total['bare_wall_s']:.1f} | {total['bare_cpu_s']:.1f} | "
+        f"{total['recording_cpu_s']:.1f} | {total['recorded_periods']:,} |"
+    )
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(dict(seeds=args.seeds, scenarios=rows, all=total), f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

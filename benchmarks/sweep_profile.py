@@ -1,0 +1,221 @@
+"""Where the CPU time of a default sweep goes, per scenario (issue 22, "measure first").
+
+    python benchmarks/sweep_profile.py [SCENARIO ...] [--seeds N] [--json PATH] [--warm-design]
+
+Runs ``python -m nlhinf bench SCENARIO --workers 1`` in this process, one
+scenario at a time (with every default: recordings, the nominal-plant runs,
+the speed section, the robustness profiles, the report and its plots), with
+timers wrapped around the public functions that do each part, and prints the
+CPU seconds (``time.process_time``: the machine may be shared, so wall time
+would measure the other processes too) and shares of each part:
+
+* start-up: a fresh interpreter's ``import nlhinf.io.cli`` (what every
+  ``python -m nlhinf`` pays once; forked workers inherit it), best of 3;
+* design: ``prepare`` and the boundary-layer prediction of every seed;
+* plants: compiling each run's perturbed plant (``build_plant``);
+* physics: ``mujoco.mj_step`` and ``mujoco.rollout`` on the plants;
+* controllers: the stacked controllers' ``compute``;
+* metrics, recording (``write_mcap`` and the digest the journal keeps),
+  journal (``Journal.append``), report (the report and summaries, less its
+  plots), plots (the figures, matplotlib's import included);
+* speed, robustness: the report's speed section and the robustness profiles,
+  whole (their own physics included);
+* other: the rest of the loop (state checks, torque clipping, tapes) and the sweep's bookkeeping.
+
+A part nested in another (the physics of the nominal-plant runs, the design of
+the robustness profiles' variants is inside "robustness") counts once, in the
+innermost part that is not inside an opaque one (speed, robustness). The
+timers add about a microsecond per call. With one worker a sweep's CPU time
+is its work; with W workers the wall time is at best this over W.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import functools
+import importlib
+import io
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+
+import mujoco
+import mujoco.rollout
+
+PARTS = (
+    "start-up",
+    "design",
+    "plants",
+    "physics",
+    "controllers",
+    "metrics",
+    "recording",
+    "journal",
+    "speed",
+    "robustness",
+    "report",
+    "plots",
+    "other",
+)
+
+
+class Timers:
+    """CPU seconds per part; a part's time excludes the parts called inside it (module docstring)."""
+
+    def __init__(self) -> None:
+        self.cpu: dict[str, float] = defaultdict(float)
+        self.stack: list[list] = []
+        self.opaque = 0
+        self.undo: list = []
+
+    def wrap(self, part: str, fn, opaque: bool = False):
+        @functools.wraps(fn)
+        def timed(*args, **kwargs):
+            if self.opaque:
+                return fn(*args, **kwargs)
+            frame = [time.process_time(), 0.0]
+            self.stack.append(frame)
+            self.opaque += opaque
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.opaque -= opaque
+                self.stack.pop()
+                elapsed = time.process_time() - frame[0]
+                self.cpu[part] += elapsed - frame[1]
+                if self.stack:
+                    self.stack[-1][1] += elapsed
+
+        return timed
+
+    def patch(self, owner, name: str, part: str, opaque: bool = False) -> None:
+        original = getattr(owner, name)
+        self.undo.append((owner, name, original))
+        setattr(owner, name, self.wrap(part, original, opaque))
+
+    def restore(self) -> None:
+        for owner, name, original in reversed(self.undo):
+            setattr(owner, name, original)
+        self.undo.clear()
+
+
+def _install(t: Timers) -> None:
+    from nlhinf.analysis import plots, report, robustness
+    from nlhinf.io import cli, docs
+    from nlhinf.loop import batch
+    from nlhinf.model import scenario
+    from nlhinf.sweep import bench, journal, recording, speed
+
+    for name in ("prepare", "predicted_layer"):
+        t.patch(bench, name, "design")
+    t.patch(scenario, "build_plant", "plants")
+    t.patch(mujoco, "mj_step", "physics")
+    t.patch(mujoco.rollout.Rollout, "rollout", "physics")
+    t.patch(bench, "compute_metrics", "metrics")
+    t.patch(recording, "write_mcap", "recording")
+    t.patch(bench, "_recording_digest", "recording")  # the sha256 and message count the journal keeps
+    t.patch(journal.Journal, "append", "journal")
+    t.patch(speed, "speed_section", "speed", opaque=True)
+    t.patch(robustness, "profile", "robustness", opaque=True)
+    for name in ("bench_report",):
+        t.patch(report, name, "report")
+    t.patch(bench, "write_outputs", "report")
+    t.patch(docs, "write_verdicts", "report")
+    for name in ("error_traces", "ratio_boxplots", "sensitivity_bars"):
+        t.patch(plots, name, "plots")
+    stack = batch.stack
+
+    def timed_stack(*args, **kwargs):
+        ctrl = stack(*args, **kwargs)
+        ctrl.compute = t.wrap("controllers", ctrl.compute)
+        return ctrl
+
+    t.undo.append((batch, "stack", stack))
+    batch.stack = timed_stack
+    del cli  # imported so that the timers are in place before the command line's own lazy imports
+
+
+def startup_cpu(repeats: int = 3) -> float:
+    """CPU seconds (user + system) of a fresh interpreter importing the command line, best of ``repeats``."""
+    code = (
+        "import resource, nlhinf.io.cli; r = resource.getrusage(resource.RUSAGE_SELF); print(r.ru_utime + r.ru_stime)"
+    )
+    return min(float(subprocess.check_output([sys.executable, "-c", code], text=True)) for _ in range(repeats))
+
+
+def profile_bench(name: str, seeds: int | None) -> dict[str, float]:
+    """CPU seconds per part of ``bench NAME --workers 1`` in this process.
+
+    The first call also pays the imports that the command line defers (the
+    loop, the recorder, the report; matplotlib, timed as "plots"), as the
+    bench's one process does once.
+    """
+    from nlhinf.io.cli import main
+
+    t = Timers()
+    t0 = time.process_time()
+    t.wrap("plots", importlib.import_module)("nlhinf.analysis.plots")
+    _install(t)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            args = ["bench", name, "--workers", "1", "--out", os.path.join(tmp, "results")]
+            args += [] if seeds is None else ["--seeds", str(seeds)]
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+                code = main(args)
+            total = time.process_time() - t0
+    finally:
+        t.restore()
+    if code != 0:
+        raise SystemExit(f"bench {name} exited with {code}")
+    out = dict(t.cpu)
+    out["other"] = total - sum(out.values())
+    out["total"] = total
+    return out
+
+
+def table(rows: dict[str, dict[str, float]], startup: float) -> str:
+    """Markdown: per scenario, each part's share of the scenario's CPU time (start-up included) and the total."""
+    lines = [
+        "| scenario | " + " | ".join(PARTS) + " | CPU s |",
+        "|---" * (len(PARTS) + 2) + "|",
+    ]
+    for name, r in rows.items():
+        total = r["total"] + startup
+        cells = [startup if p == "start-up" else r.get(p, 0.0) for p in PARTS]
+        lines.append(f"| `{name}` | " + " | ".join(f"{100 * c / total:.1f} %" for c in cells) + f" | {total:.1f} |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenarios", nargs="*", help="default: every shipped scenario, one bench each")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds per scenario (default: each scenario's own)")
+    ap.add_argument("--json", default=None, help="also write the CPU seconds per part here")
+    ap.add_argument(
+        "--warm-design", action="store_true", help="use the design cache as it is (default: a new, empty one)"
+    )
+    args = ap.parse_args()
+    from nlhinf.io.scenario_files import available_scenarios
+
+    with tempfile.TemporaryDirectory() as cache:
+        if not args.warm_design:
+            os.environ["NLHINF_CACHE"] = cache
+        startup = startup_cpu()
+        rows = {}
+        for name in args.scenarios or available_scenarios():
+            rows[name] = profile_bench(name, args.seeds)
+            print(f"{name}: {rows[name]['total']:.1f} CPU s", file=sys.stderr, flush=True)
+    print(table(rows, startup))
+    if args.json:
+        data = {"seeds": args.seeds, "startup_cpu_s": startup, "cpu_s": rows, "clock": "process_time"}
+        with open(args.json, "w") as f:
+            json.dump(data, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
