@@ -4,7 +4,7 @@ import pytest
 
 from nlhinf.design.checked import make_design
 from nlhinf.io.scenario_files import load_scenario
-from nlhinf.sweep.converge import CANDIDATES, TOLERANCE, converge
+from nlhinf.sweep.converge import CANDIDATES, EVALUATIONS, TOLERANCE, converge
 
 
 @pytest.mark.parametrize(
@@ -19,8 +19,7 @@ from nlhinf.sweep.converge import CANDIDATES, TOLERANCE, converge
 def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, controllers):
     sc = load_scenario(name)
     shipped = (sc.timing.integrator, sc.timing.physics_substeps)
-    cost = {"euler": 1, "implicitfast": 1, "rk4": 4}
-    cheaper = tuple(c for c in CANDIDATES if cost[c[0]] * c[1] < cost[shipped[0]] * shipped[1])
+    cheaper = tuple(c for c in CANDIDATES if EVALUATIONS[c[0]] * c[1] < EVALUATIONS[shipped[0]] * shipped[1])
     result = converge(sc, make_design(sc), seeds=seeds, candidates=(*cheaper, shipped), controllers=controllers)
     assert result.worst(shipped) <= TOLERANCE, result.errors[shipped]
     for c in cheaper:  # nothing cheaper agrees as well
@@ -36,8 +35,8 @@ def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_p
     path = write(tmp_path, GOOD.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01"))
     assert main(["converge", path, "--seeds", "1"]) == 0
     err = capsys.readouterr().err.splitlines()
-    # 4 controllers x 1 seed x (the RK4 x 32 reference + 7 candidates); 20 periods each;
-    # force evaluations per period: 4 * 32 + (1 + 1 + 2 + 4 + 4 + 8 + 16) = 164, times 4 runs of 20 periods
-    assert err[0].startswith("converge s: 32 runs of 20 control periods (640 in all), 1.31e+04 MuJoCo force")
-    assert [line.split(":")[0].strip() for line in err[1:]] == [f"{i}/8" for i in range(1, 9)]
+    # 4 controllers x 1 seed x (the RK4 x 32 reference + 9 candidates); 20 periods each;
+    # force evaluations per period: 4 * 32 + (1 + 1 + 1 + 2 + 4 + 4 + 8 + 12 + 16) = 177, times 4 runs of 20 periods
+    assert err[0].startswith("converge s: 40 runs of 20 control periods (800 in all), 1.42e+04 MuJoCo force")
+    assert [line.split(":")[0].strip() for line in err[1:]] == [f"{i}/10" for i in range(1, 11)]
     assert err[1].endswith("rk4 x 32 done")

@@ -23,7 +23,7 @@ from ..control.controllers import CONTROLLERS, Design
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
 
-__all__ = ["CANDIDATES", "TOLERANCE", "Convergence", "converge", "plan"]
+__all__ = ["CANDIDATES", "EVALUATIONS", "TOLERANCE", "Convergence", "converge", "plan"]
 
 #: Largest relative difference of a peak error from the reference's for a setting to count as converged.
 TOLERANCE = 1e-6
@@ -31,13 +31,16 @@ TOLERANCE = 1e-6
 CANDIDATES = (
     ("euler", 1),
     ("implicitfast", 1),
+    ("implicit", 1),
     ("euler", 2),
     ("euler", 4),
     ("rk4", 1),
     ("rk4", 2),
+    ("rk4", 3),
     ("rk4", 4),
 )
-_EVALS = {"euler": 1, "implicitfast": 1, "implicit": 1, "rk4": 4}
+#: MuJoCo force evaluations per physics step of each integrator (RK4 takes four).
+EVALUATIONS = {"euler": 1, "implicitfast": 1, "implicit": 1, "rk4": 4}
 
 
 @dataclass(frozen=True)
@@ -50,7 +53,7 @@ class Convergence:
 
     def cost(self, candidate: tuple[str, int]) -> int:
         """Force evaluations per control period."""
-        return _EVALS[candidate[0]] * candidate[1]
+        return EVALUATIONS[candidate[0]] * candidate[1]
 
     def worst(self, candidate: tuple[str, int]) -> float:
         """Largest difference over the controllers (those that diverge alike with the reference count as 0)."""
@@ -86,7 +89,7 @@ def plan(
     """
     runs_per_setting = len(_designable(design, controllers)) * len(seeds)
     settings = (("rk4", 16 * scenario.timing.physics_substeps), *candidates)
-    evals = sum(_EVALS[i] * k for i, k in settings) * runs_per_setting * scenario.timing.steps
+    evals = sum(EVALUATIONS[i] * k for i, k in settings) * runs_per_setting * scenario.timing.steps
     runs = runs_per_setting * len(settings)
     return runs, runs * scenario.timing.steps, evals
 
