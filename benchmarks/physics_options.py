@@ -96,6 +96,24 @@ def _runs(scenario, design, integrator, substeps, options, controllers, seeds):
     return peaks, cpu / max(periods, 1)
 
 
+def bare_cpu_per_period(scenario, integrator, substeps, options, periods: int = 2000) -> float:
+    """CPU seconds per control period of the seed-0 plant stepped alone (zero torque, from home), best of 3.
+
+    The physics' own cost, without the controller that a whole run's figure includes.
+    """
+    sc = scenario.replace(timing=dict(integrator=integrator, physics_substeps=substeps))
+    best = float("inf")
+    with solver_options(options):
+        for _ in range(3):
+            plant = sc.plant(0)
+            m, d = plant.model, plant.data
+            t0 = time.process_time()
+            for _ in range(periods * substeps):
+                plant_module.mujoco.mj_step(m, d)
+            best = min(best, time.process_time() - t0)
+    return best / periods
+
+
 def _difference(peaks, ref) -> float:
     """converge's figure: the largest relative peak difference; inf where one diverges and the other not."""
     worst = 0.0
@@ -115,10 +133,17 @@ def main() -> None:
     ap.add_argument("--controllers", default=None, help="comma-separated (default: the designable built-ins)")
     ap.add_argument("--only", default=None, help="comma-separated setting labels to run (default: all)")
     ap.add_argument("--json", default=None, help="write the table as JSON here")
+    ap.add_argument("--bare", action="store_true", help="only the bare plant's CPU per period of each setting")
     args = ap.parse_args()
     from nlhinf.control.controllers import BUILTIN, CONTROLLERS
 
     sc = load_scenario(args.scenario)
+    chosen = [s for s in SETTINGS if args.only is None or s[0] in args.only.split(",")]
+    if args.bare:
+        print("| setting | bare plant: CPU us per period |\n|---|---|")
+        for label, integrator, k, options in chosen:
+            print(f"| {label} | {1e6 * bare_cpu_per_period(sc, integrator, k, options):.1f} |", flush=True)
+        return
     design = make_design(sc)
     seeds = tuple(int(s) for s in args.seeds.split(","))
     names = args.controllers.split(",") if args.controllers else list(BUILTIN)
@@ -130,7 +155,6 @@ def main() -> None:
     )
     noslip_refs: dict[int, dict] = {}
     rows = []
-    chosen = [s for s in SETTINGS if args.only is None or s[0] in args.only.split(",")]
     print(f"| setting | difference from RK4 x {ref_k} | same-noslip ref. | CPU us per period | within {TOLERANCE:g} |")
     print("|---|---|---|---|---|")
     for label, integrator, k, options in chosen:
