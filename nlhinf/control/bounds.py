@@ -26,7 +26,7 @@ from ..model.plant import compile_perturbed
 from ..model.scenario import Scenario
 from .controllers import Bounds
 
-__all__ = ["box_vertices", "compute_bounds"]
+__all__ = ["alpha_drivers", "box_vertices", "compute_bounds"]
 
 
 def box_vertices(names: tuple[str, ...], fraction: float, limit: int) -> list[dict[str, float]]:
@@ -98,4 +98,45 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
             dGam = plant.christoffel() - Gam_h
             dc = np.einsum("ijk,dj,dk->di", dGam, U, U)
             gamma_v = max(gamma_v, float(np.linalg.norm(dc, axis=1).max()))
-    return Bounds(Q_max=Q_max, alpha=alpha, M_bar=M_bar, gamma_v=gamma_v, gamma_d=gamma_d, gamma_g=gamma_g + coulomb)
+    drivers = alpha_drivers(scenario, nominal) if not alpha < 1 else ()
+    return Bounds(
+        Q_max=Q_max,
+        alpha=alpha,
+        M_bar=M_bar,
+        gamma_v=gamma_v,
+        gamma_d=gamma_d,
+        gamma_g=gamma_g + coulomb,
+        alpha_drivers=drivers,
+    )
+
+
+def alpha_drivers(scenario: Scenario, nominal: NominalModel, top: int = 3) -> tuple[tuple[str, float], ...]:
+    """Which bound parameters drive ``alpha = sup ||M^-1 Mhat - I||``, one at a time.
+
+    Each parameter of ``uncertainty.bound_parameters`` is set to ``1 - fraction`` and to ``1 + fraction``
+    with the others nominal, and alpha is taken over the configurations :func:`compute_bounds` samples.
+
+    Returns
+    -------
+    tuple of (str, float)
+        The ``top`` largest, ``(name, alpha)``, largest first (ties in the box's order).
+    """
+    u = scenario.uncertainty
+    n = scenario.robot.n
+    tc = np.linspace(0.0, scenario.timing.duration, u.bound_configurations)
+    qs = np.unique(np.round(scenario.reference.sample(tc)[0], 12), axis=0)
+    zero = np.zeros(n)
+    Mh = []
+    for q in qs:
+        nominal.update(q, zero)
+        Mh.append(nominal.M.copy())
+    found = []
+    for name in u.bound_parameters:
+        a = 0.0
+        for factor in (1.0 - u.fraction, 1.0 + u.fraction):
+            plant = RigidBodyDynamics(scenario.robot, compile_perturbed(scenario.robot, {name: factor}))
+            for q, M_hat in zip(qs, Mh):
+                plant.update(q, zero)
+                a = max(a, float(np.linalg.norm(np.linalg.solve(plant.M, M_hat) - np.eye(n), 2)))
+        found.append((name, a))
+    return tuple(sorted(found, key=lambda na: -na[1])[:top])

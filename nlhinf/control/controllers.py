@@ -234,9 +234,12 @@ class Bounds:
     gamma_v: float
     gamma_d: float
     gamma_g: float
+    #: Where alpha >= 1: the parameters that drive it, (name, alpha with it alone off nominal), largest first
+    #: (:func:`nlhinf.control.bounds.alpha_drivers`).
+    alpha_drivers: tuple[tuple[str, float], ...] = ()
 
     def as_dict(self) -> dict[str, float]:
-        return asdict(self)
+        return {k: v for k, v in asdict(self).items() if k != "alpha_drivers"}
 
 
 @dataclass(frozen=True)
@@ -753,9 +756,12 @@ class RNLPID(ComputedTorque):
     def undesignable(cls, design: Design) -> str | None:
         a = design.bounds.alpha
         if not a < 1:
+            drivers = ", ".join(f"{name} ({value:.3g})" for name, value in design.bounds.alpha_drivers)
             return (
                 f"alpha = sup ||M^-1 Mhat - I|| = {a:.4g} >= 1 over the uncertainty box: hypothesis 2 of "
-                "Section 5.1 fails and xi of eq. (23) is unbounded (narrow uncertainty.bound_parameters)"
+                "Section 5.1 fails and xi of eq. (23) is unbounded (narrow uncertainty.bound_parameters"
+                + (f"; alpha with one parameter off nominal at a time: {drivers}" if drivers else "")
+                + ")"
             )
         return None
 

@@ -1,37 +1,19 @@
 """Nonlinear H-infinity PID gain synthesis: Sections 3 and 4 of the paper.
 
 Two routes to the gains of the computed-torque law (19),
+``tau = M(q) qdd_r + N(q, qd) - M(q) (K_D ed + K_P e + K_I int e)``:
 
-    tau = M(q) qdd_r + N(q, qd) - M(q) (K_D ed + K_P e + K_I int e),
-
-1. :func:`diagonal_gains`, the closed form of the diagonal case (20),
-   independent of gamma;
+1. :func:`diagonal_gains`, the closed form of the diagonal case (20) (a scalar
+   or a per-joint diagonal R), independent of gamma;
 2. :func:`synthesize`, the general algorithm of Section 3 (T1, T3 from their
-   Riccati equations, then X, then T2), which also handles non-diagonal and
-   cross weights; :meth:`Synthesis.gains` then evaluates K(q, qd) from M, C.
+   Riccati equations, then X, then T2) for any admissible weights, non-diagonal
+   and cross weights included; :meth:`Synthesis.gains` then evaluates K(q, qd).
 
-Notes on the paper
-------------------
-* The "Riccati algebraic equations" of steps 1 and 3 have no dynamics term:
-  completing the square turns ``T' (I/g^2 - R^-1) T - S R^-1 T - T' R^-1 S' -
-  S R^-1 S' + Q = 0`` into ``W' D W = Qt`` with ``D = R^-1 - I/g^2``,
-  ``W = T + D^-1 R^-1 S'`` and ``Qt = Q - S R^-1 S' + S R^-1 D^-1 R^-1 S'``.
-  The solutions are ``W = D^-1/2 U Qt^1/2`` for any orthogonal U; we take the
-  unique symmetric positive definite one (the matrix geometric mean of
-  ``D^-1`` and ``Qt``), which in the diagonal case is the paper's ``T_i =
-  w_i / sqrt(1/w_u^2 - 1/g^2)``. D > 0 is the paper's condition
-  ``gamma > sqrt(sigma_max(R))``; Qt >= 0 is the condition for a real solution.
-* Eq. (12) fixes ``T1 = rho I``. The general algorithm gives a T1 that is a
-  multiple of I only when Q1 and R are. For any invertible T1 the same
-  derivation goes through with ``1/rho`` replaced by ``T1^-1`` on the left
-  (disturbance channel ``omega = M T1 M^-1 tau_d``), giving
-  ``K = T1^-1 ([T2 T3 0] + M^-1 C T + M^-1 R^-1 (S' + T))``, which reduces to
-  Section 4's K_D, K_P, K_I when ``T1 = rho I``. We implement that form.
-* Theorem (17)-(18) needs X, Y, Z symmetric and V positive definite, i.e.
-  ``Y > 0`` and ``Z - X Y^-1 X + 2 X > 0`` (Appendix 9.1). Without integral
-  weight (the NL PD of ref. 11) X = Z = 0 and V is only semidefinite in the
-  unused integral coordinate; we then require the Schur complement to be
-  positive semidefinite.
+The Riccati equations are solved by completing the square (the unique symmetric
+positive definite solution); an invertible T1 other than Eq. (12)'s ``rho I``
+enters as ``T1^-1`` on the left of K; without integral weight the storage
+function need only be semidefinite in the integral coordinate. The derivations
+are in ``docs/design.md`` (Notes on the synthesis).
 """
 
 from __future__ import annotations
@@ -209,7 +191,7 @@ def synthesize(weights: Weights) -> Synthesis:
 
 
 def diagonal_gains(
-    M: np.ndarray, C: np.ndarray, w1: float, w2: float, w3: float, wu: float
+    M: np.ndarray, C: np.ndarray, w1: float, w2: float, w3: float, wu: float | np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closed-form gains of the diagonal case (20), independent of gamma.
 
@@ -217,8 +199,11 @@ def diagonal_gains(
     ----------
     M, C : ndarray, shape (n, n)
         Inertia and Christoffel matrices at the current state.
-    w1, w2, w3, wu : float
-        Weights on ed, e, int e and u (``w3 = 0`` gives the NL PD).
+    w1, w2, w3 : float
+        Weights on ed, e, int e (``w3 = 0`` gives the NL PD).
+    wu : float or ndarray, shape (n,)
+        Weight on u: ``R = wu^2 I``, or ``R = diag(wu^2)`` per joint. Then ``T_i`` are diagonal,
+        ``T1^-1 T2 = a I`` still, and ``G = R^-1/2 M^-1 (C + R^-1) R^1/2``.
 
     Returns
     -------
@@ -228,5 +213,9 @@ def diagonal_gains(
     eye = np.eye(n)
     a = np.sqrt(w2**2 + 2 * w1 * w3) / w1
     b = w3 / w1
-    G = np.linalg.solve(M, C + eye / wu**2)
+    if np.ndim(wu) == 0:
+        G = np.linalg.solve(M, C + eye / wu**2)
+    else:
+        wu = np.asarray(wu, dtype=float)
+        G = (np.linalg.solve(M, C + np.diag(1.0 / wu**2)) * wu[None, :]) / wu[:, None]
     return a * eye + G, b * eye + a * G, b * G

@@ -31,7 +31,7 @@ import os
 import types
 import typing
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -40,14 +40,33 @@ import numpy as np
 
 from ..atomic import atomic_write_text
 from ..control.bounds import compute_bounds
-from ..control.controllers import CONTROLLERS, Bounds, Design, capable, controller_code
+from ..control.controllers import (
+    BUILTIN,
+    CONTROLLERS,
+    Bounds,
+    Design,
+    FrozenTerms,
+    capable,
+    controller_code,
+    frozen_terms,
+)
 from ..control.synthesis import synthesize
 from ..errors import RuleError, ScenarioError, SynthesisError
 from ..model.data import code_version
 from ..model.scenario import Realism, Scenario
-from .stability import Prediction, frozen_states, plant_inertia_ratios, predict
+from .stability import Prediction, frozen_gains, frozen_states, min_real_part, plant_inertia_ratios, predict
 
-__all__ = ["make_design", "min_boundary_layer", "min_control_weight", "prepare"]
+__all__ = [
+    "joint_weight_scales",
+    "make_design",
+    "min_boundary_layer",
+    "min_control_weight",
+    "prepare",
+    "RuleValue",
+    "Rules",
+    "rule_context",
+    "rule_values",
+]
 
 
 def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
@@ -86,17 +105,22 @@ def _round_up(x: float, digits: int = 2) -> float:
     return math.ceil(x / 10**e - 1e-9) * 10**e
 
 
-def _bisect_log(margin, lo: float, hi: float, iters: int = 30) -> float:
+def _bisect_log(margin, lo: float, hi: float, iters: int = 30, ok=None) -> float:
     """Smallest value in [lo, hi] (log scale) with ``margin(value) >= 0``, assuming monotonicity.
+
+    ``ok(value)``, if given, answers ``margin(value) >= 0`` more cheaply. The bisection stops early once
+    every value still in the bracket rounds up (:func:`_round_up`) to the same number: the rounded result is
+    then the one the full ``iters`` steps give.
 
     Raises
     ------
     RuleError
         If even ``hi`` misses the target; the best of a few log-spaced values over the range is reported.
     """
+    if ok is None:
 
-    def ok(value: float) -> bool:
-        return margin(value) >= 0.0  # False for NaN
+        def ok(value: float) -> bool:
+            return margin(value) >= 0.0  # False for NaN
 
     top = margin(hi)
     if not top >= 0.0:
@@ -107,49 +131,158 @@ def _bisect_log(margin, lo: float, hi: float, iters: int = 30) -> float:
     if ok(lo):
         return lo
     for _ in range(iters):
+        if _settled(lo, hi):
+            break
         mid = math.sqrt(lo * hi)
         lo, hi = (lo, mid) if ok(mid) else (mid, hi)
     return hi
 
 
-def min_control_weight(scenario: Scenario, bounds: Bounds) -> float:
-    """Design rule for ``w_u`` at the scenario's rate (module docstring).
+def _settled(lo: float, hi: float) -> bool:
+    """Whether every value in (lo, hi] rounds up to the same two digits (same decade, same ceiling)."""
+    if not 0 < lo < hi or math.floor(math.log10(lo)) != math.floor(math.log10(hi)):
+        return False
+    return _round_up(math.nextafter(lo, math.inf)) == _round_up(hi)
+
+
+def joint_weight_scales(scenario: Scenario) -> np.ndarray:
+    """The per-joint rule's shape ``s`` of ``R = w^2 diag(s)``, shape (n,), two significant digits.
+
+    With diagonal weights the frozen loop of joint i has one fast real mode at ``-1 / (R_ii M_ii)``
+    (``docs/design.md``, The per-joint control weight), and sampling bounds it by about ``1/Ts``: the
+    lightest joint decides a scalar R, the heavy joints get soft gains. ``s_i = m_min / m_i``, with
+    ``m_i`` the smallest nominal ``M_ii`` over the checked states, puts every joint's fast mode where the
+    lightest joint's is (Jacobi scaling of M); for equal ``m_i`` it is all ones, the scalar rule.
+    """
+    nominal = scenario.nominal_model()
+    zero = np.zeros(scenario.robot.n)
+    diag = []
+    for qi in frozen_states(scenario)[1]:
+        nominal.update(qi, zero)
+        diag.append(np.diag(nominal.M).copy())
+    m = np.min(diag, axis=0)
+    return np.array([float(f"{x:.2g}") for x in m.min() / m])
+
+
+def rule_context(scenario: Scenario, bounds: Bounds) -> tuple[np.ndarray, FrozenTerms]:
+    """The plants' inertia ratios and the nominal terms at the checked states (:func:`predict`'s), which
+    every step of the rules shares: neither depends on the weights or epsilon."""
+    nominal = scenario.nominal_model()
+    _, q, qd = frozen_states(scenario)
+    terms = frozen_terms(nominal, make_design(scenario, bounds=bounds), q, qd)
+    return plant_inertia_ratios(scenario, nominal, q), terms
+
+
+def min_control_weight(
+    scenario: Scenario, bounds: Bounds, scales: np.ndarray | None = None, *, context: tuple | None = None
+) -> float:
+    """Design rule for the control weight at the scenario's rate (:mod:`nlhinf.design.stability`).
 
     Parameters
     ----------
     bounds : Bounds
         The scenario's bounds (they do not depend on the weights).
+    scales : ndarray, shape (n,), optional
+        ``R = w^2 diag(scales)``; default all ones (``R = w_u^2 I``, the scalar rule). The per-joint rule
+        passes :func:`joint_weight_scales`.
+    context : tuple, optional
+        :func:`rule_context` of the scenario, to share between rules.
 
     Returns
     -------
     float
-        ``w_u``, rounded up to two significant digits.
+        ``w`` (``w_u`` for the scalar rule), rounded up to two significant digits.
     """
-    nominal = scenario.nominal_model()
-    ratios = plant_inertia_ratios(scenario, nominal, frozen_states(scenario)[1])
+    ratios, terms = context or rule_context(scenario, bounds)
     linear = tuple(c for c, cls in CONTROLLERS.items() if not cls.boundary_layer)
     n = scenario.robot.n
+    shape = np.eye(n) if scales is None else np.diag(np.asarray(scales, dtype=float))
 
-    def margin(wu: float) -> float:  # the rule's target: no mode flips sign between samples, min Re >= 0
-        sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * np.eye(n)))
-        pred = predict(sc, make_design(sc, bounds=bounds), controllers=linear, ratios=ratios)
-        return min(pred.min_real.values())
+    def margin(wu: float, below: float | None = None) -> float:  # the target: no mode flips sign, min Re >= 0
+        sc = replace(scenario, weights=replace(scenario.weights, R=wu**2 * shape))
+        design = make_design(sc, bounds=bounds)
+        worst = np.inf
+        for c in linear:
+            gains = _linear_gains(CONTROLLERS[c], design, sc, terms)
+            if gains is None:
+                continue
+            worst = min(worst, min_real_part(gains, ratios, design.period, sc.realism.delay, below=below))
+            if below is not None and worst < below:
+                break
+        return worst
 
-    return _round_up(_bisect_log(margin, 1e-4, 10.0, iters=16))
+    return _round_up(_bisect_log(margin, 1e-4, 10.0, iters=16, ok=lambda wu: margin(wu, 0.0) >= 0.0))
 
 
-def min_boundary_layer(scenario: Scenario, design: Design) -> float:
+def _linear_gains(cls, design: Design, scenario: Scenario, terms: FrozenTerms) -> np.ndarray | None:
+    """A linear-law controller's frozen gains at the checked states (as :func:`predict` freezes them)."""
+    try:
+        if cls.undesignable(design) is not None:
+            return None
+        return frozen_gains(cls, design, scenario.nominal_model(), terms)
+    except Exception:
+        if cls.name in BUILTIN:
+            raise
+        return None  # a plugin's bug: predict leaves it out too
+
+
+def min_boundary_layer(scenario: Scenario, design: Design, *, context: tuple | None = None) -> float:
     """Design rule for the RNL PID's ``epsilon`` at the scenario's rate, rounded up to two digits."""
-    nominal = scenario.nominal_model()
-    ratios = plant_inertia_ratios(scenario, nominal, frozen_states(scenario)[1])
+    ratios, terms = context or rule_context(scenario, design.bounds)
+    layered = CONTROLLERS[capable("boundary_layer")[0]]  # the RNL PID
+    delay = scenario.realism.delay
 
-    layered = capable("boundary_layer")[0]  # the RNL PID
+    def margin(eps: float, below: float | None = None) -> float:
+        trial = replace(design, epsilon=eps)
+        return min_real_part(layered.layer_gain(trial, terms), ratios, design.period, delay, below=below)
 
-    def margin(eps: float) -> float:
-        pred = predict(scenario, replace(design, epsilon=eps), controllers=(layered,), ratios=ratios)
-        return pred.layer_min_real[layered]
+    return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16, ok=lambda eps: margin(eps, 0.0) >= 0.0))
 
-    return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16))
+
+@dataclass(frozen=True)
+class RuleValue:
+    """One rule's outcome: ``value`` (None where nothing in ``[lo, hi]`` meets the target) or the best value
+    found and its margin (the smallest real part of the sampled modes)."""
+
+    value: float | None
+    lo: float
+    hi: float
+    best: float
+    margin: float
+
+
+@dataclass(frozen=True)
+class Rules:
+    """The rules of :func:`rule_values`: ``scalar`` (``R = w^2 I``), ``per_joint`` (``R = w^2 diag(scales)``)
+    and ``epsilon`` (None where the RNL PID cannot be designed)."""
+
+    scalar: RuleValue
+    per_joint: RuleValue
+    scales: np.ndarray
+    epsilon: RuleValue | None
+
+
+def _outcome(rule: Callable[[], float]) -> RuleValue:
+    try:
+        return RuleValue(rule(), float("nan"), float("nan"), float("nan"), float("nan"))
+    except RuleError as exc:
+        return RuleValue(None, exc.lo, exc.hi, exc.best, exc.margin)
+
+
+def rule_values(scenario: Scenario, design: Design, *, with_epsilon: bool = True) -> Rules:
+    """The scalar and per-joint control weights and (``with_epsilon``) epsilon for this scenario's weights,
+    cached with its design (:func:`cached`, the key :func:`design_key`)."""
+
+    def compute() -> Rules:
+        context = rule_context(scenario, design.bounds)
+        scales = joint_weight_scales(scenario)
+        scalar = _outcome(lambda: min_control_weight(scenario, design.bounds, context=context))
+        per_joint = _outcome(lambda: min_control_weight(scenario, design.bounds, scales, context=context))
+        eps = _outcome(lambda: min_boundary_layer(scenario, design, context=context)) if with_epsilon else None
+        return Rules(scalar, per_joint, scales, eps)
+
+    key = f"{design_key(scenario)}-{_controllers()}-{int(with_epsilon)}"
+    return cached("rule", key, compute, Rules)
 
 
 def _cache_dir() -> Path | None:
@@ -309,6 +442,12 @@ def _conforms(value: Any, hint: Any) -> bool:
     return True
 
 
+def _controllers() -> str:
+    """Digest of the registered controllers, each as its source is (a plugin's by its digest): the predictions
+    and rules cover them."""
+    return hashlib.sha256(",".join(controller_code(c, c) for c in CONTROLLERS).encode()).hexdigest()[:8]
+
+
 def design_key(scenario: Scenario) -> str:
     """Cache key of a scenario's design and check: its content and the package's code.
 
@@ -355,9 +494,9 @@ def prepare(
             raise ScenarioError(f"scenario {scenario.name}: weights not admissible: {exc}") from None
         return design, predict(scenario, design, controllers=tuple(c for c in CONTROLLERS))
 
-    # the prediction covers these controllers, each as its source is (a plugin's by its digest)
-    names = hashlib.sha256(",".join(controller_code(c, c) for c in CONTROLLERS).encode()).hexdigest()[:8]
-    design, prediction = cached("design", f"{design_key(scenario)}-{names}", compute, tuple[Design, Prediction])
+    design, prediction = cached(
+        "design", f"{design_key(scenario)}-{_controllers()}", compute, tuple[Design, Prediction]
+    )
     if not policy:
         return design, prediction
     for c in controllers or ():

@@ -29,7 +29,18 @@ from ..model.dynamics import NominalModel, RigidBodyDynamics
 from ..model.plant import compile_perturbed
 from ..model.scenario import Scenario
 
-__all__ = ["EXCESS_TOL", "Prediction", "hold_matrices", "predict", "predict_seeds", "zoh_error_map"]
+__all__ = [
+    "EXCESS_TOL",
+    "Prediction",
+    "frozen_gains",
+    "frozen_states",
+    "hold_matrices",
+    "min_real_part",
+    "plant_inertia_ratios",
+    "predict",
+    "predict_seeds",
+    "zoh_error_map",
+]
 
 
 #: Relative growth per period above the continuous frozen loop's that counts as a sampling instability.
@@ -233,6 +244,50 @@ def _delayed(maps_F: np.ndarray, GE: np.ndarray, gains: np.ndarray, delay: int) 
     return out
 
 
+def _distinct_states(gains: np.ndarray | None, ratios: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The frozen states with bit-equal gains (if given) and inertia ratios grouped: the index of each
+    group's first state, ascending, and each state's group.
+
+    Equal inputs give equal maps and eigenvalues, so the states a reference rests at (its holds, its end)
+    are analysed once; the first of a group stands for it where a state's index is reported.
+    """
+    groups: dict[bytes, int] = {}
+    first, group = [], np.empty(ratios.shape[1], dtype=int)
+    for p in range(ratios.shape[1]):
+        key = ratios[:, p].tobytes() + (b"" if gains is None else gains[p].tobytes())
+        if key not in groups:
+            groups[key] = len(first)
+            first.append(p)
+        group[p] = groups[key]
+    return np.array(first, dtype=int), group
+
+
+def _sampled_maps(gains: np.ndarray, ratios: np.ndarray, Ts: float, delay: int) -> tuple[np.ndarray, np.ndarray]:
+    """The one-period maps (V, P, m, m) and the frozen continuous loops (V, P, 3n, 3n) or, without integral
+    feedback (``K_I = 0``, the NL PD), their ``[ed, e]`` blocks (:func:`_worst_eigenvalues`)."""
+    n = ratios.shape[-1]
+    F, G = hold_matrices(n, Ts)
+    if delay:  # the delay is a sampling effect: compare with the undelayed continuous loop
+        maps = _delayed(F, G @ ratios, gains[None], delay)  # (V, P, 3n + d n, 3n + d n)
+    else:
+        maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
+    cont = _continuous_map(gains[None], ratios)
+    if not np.any(gains[:, :, 2 * n :]) and not delay:
+        maps = maps[..., : 2 * n, : 2 * n]
+        cont = cont[..., : 2 * n, : 2 * n]
+    return maps, cont
+
+
+def _eigvals(maps: np.ndarray) -> np.ndarray:
+    """Eigenvalues of each matrix, NaN for a matrix with a non-finite entry (which LAPACK refuses)."""
+    finite = np.isfinite(maps).all(axis=(-2, -1))
+    if finite.all():
+        return np.linalg.eigvals(maps)
+    out = np.full(maps.shape[:-1], np.nan, dtype=complex)
+    out[finite] = np.linalg.eigvals(maps[finite])
+    return out
+
+
 def _worst_eigenvalues(
     gains: np.ndarray, ratios: np.ndarray, Ts: float, delay: int = 0
 ) -> tuple[float, float, float, int]:
@@ -248,28 +303,74 @@ def _worst_eigenvalues(
     does not act on the loop; its eigenvalue 1 is left out by analysing the
     ``[ed, e]`` block alone.
     """
-    n = ratios.shape[-1]
-    F, G = hold_matrices(n, Ts)
-    if delay:  # the delay is a sampling effect: compare with the undelayed continuous loop
-        maps = _delayed(F, G @ ratios, gains[None], delay)  # (V, P, 3n + d n, 3n + d n)
-    else:
-        maps = F - G @ (ratios @ gains[None])  # (V, P, 3n, 3n)
-    cont = _continuous_map(gains[None], ratios)
-    if not np.any(gains[:, :, 2 * n :]) and not delay:
-        maps = maps[..., : 2 * n, : 2 * n]
-        cont = cont[..., : 2 * n, : 2 * n]
+    keep = _distinct_states(gains, ratios)[0]
+    maps, cont = _sampled_maps(gains[keep], ratios[:, keep], Ts, delay)
     with np.errstate(all="ignore"):
-        eig = np.linalg.eigvals(maps)
-        abscissa = np.linalg.eigvals(cont).real.max(axis=-1)
+        eig = _eigvals(maps)
         rho = np.abs(eig).max(axis=-1)
-        rho = np.where(np.isfinite(rho), rho, np.inf)
-        excess = rho / np.maximum(1.0, np.exp(Ts * np.nan_to_num(abscissa, nan=np.inf)))
-    excess = np.where(np.isfinite(excess), excess, np.inf)
-    p = int(np.argmax(excess.max(axis=0)))
-    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), float(excess.max()), p
+    rho = np.where(np.isfinite(rho), rho, np.inf)
+    excess, p = _largest_excess(rho, cont, Ts)
+    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), excess, int(keep[p])
 
 
-def _frozen_gains(cls: type, design: Design, nominal: NominalModel, terms: FrozenTerms) -> np.ndarray | None:
+def _largest_excess(rho: np.ndarray, cont: np.ndarray, Ts: float, chunk: int = 64) -> tuple[float, int]:
+    """The largest ``rho / max(1, exp(Ts abscissa))`` over the maps (V, P) and the first state index with it.
+
+    A map's excess is at most its radius, so the continuous loops' eigenvalues are computed only for the maps
+    whose radius reaches the largest excess found so far, largest radius first: the same maximum and index as
+    taking every map's, at a fraction of the eigenvalue problems (most often one chunk).
+    """
+    flat = rho.reshape(-1)
+    order = np.argsort(-flat, kind="stable")
+    conts = cont.reshape(-1, *cont.shape[-2:])
+    best, at = -np.inf, []
+    for start in range(0, flat.size, chunk):
+        idx = order[start : start + chunk]
+        idx = idx[flat[idx] >= best]
+        if idx.size == 0:
+            break
+        with np.errstate(all="ignore"):
+            abscissa = _eigvals(conts[idx]).real.max(axis=-1)
+            ex = flat[idx] / np.maximum(1.0, np.exp(Ts * np.nan_to_num(abscissa, nan=np.inf)))
+        ex = np.where(np.isfinite(ex), ex, np.inf)
+        if ex.max() > best:
+            best, at = float(ex.max()), []
+        at.extend(int(i) for i in idx[ex == best])
+    return best, min(i % rho.shape[1] for i in at)
+
+
+def min_real_part(
+    gains: np.ndarray, ratios: np.ndarray, Ts: float, delay: int = 0, *, below: float | None = None
+) -> float:
+    """Smallest real part of the one-period maps' eigenvalues: ``min_real`` of :func:`predict`, bit for bit.
+
+    Parameters
+    ----------
+    gains : ndarray, shape (P, n, 3n)
+        Frozen feedback gains at the checked states.
+    ratios : ndarray, shape (V, P, n, n)
+        :func:`plant_inertia_ratios` at those states.
+    Ts : float
+        Control period, s.
+    delay : int
+        Periods of command delay.
+    below : float, optional
+        Stop at the first vertex whose maps have a real part below this and return that value (any one below
+        it): all a yes/no question such as a bisection's needs, without the other vertices' eigenvalues.
+    """
+    keep = _distinct_states(gains, ratios)[0]
+    gains, ratios = gains[keep], ratios[:, keep]
+    worst = np.inf
+    for v in range(ratios.shape[0]):
+        maps, _ = _sampled_maps(gains, ratios[v : v + 1], Ts, delay)
+        with np.errstate(all="ignore"):
+            worst = min(worst, float(np.nan_to_num(_eigvals(maps).real, nan=-np.inf).min()))
+        if below is not None and worst < below:
+            break
+    return worst
+
+
+def frozen_gains(cls: type, design: Design, nominal: NominalModel, terms: FrozenTerms) -> np.ndarray | None:
     """The controller's frozen gains at the checked states, shape (T, n, 3n), or None (no computed-torque form).
 
     A built-in's are a pure function of the nominal terms
@@ -291,6 +392,7 @@ def predict(
     *,
     controllers: tuple[str, ...] | None = None,
     ratios: np.ndarray | None = None,
+    terms: FrozenTerms | None = None,
 ) -> Prediction:
     """Predict, for each controller, whether the sampled loop of ``scenario`` is stable.
 
@@ -303,21 +405,33 @@ def predict(
         Default: every registered controller.
     ratios : ndarray, optional
         Precomputed :func:`plant_inertia_ratios` (to reuse across designs).
+    terms : FrozenTerms, optional
+        Precomputed :func:`~nlhinf.control.controllers.frozen_terms` at :func:`frozen_states` (they depend on
+        the design's home only: to reuse across designs of one scenario).
     """
     nominal = scenario.nominal_model()
     tc, q, qd = frozen_states(scenario)
     if ratios is None:
         ratios = plant_inertia_ratios(scenario, nominal, q)
-    terms = frozen_terms(nominal, design, q, qd)  # the nominal model at every checked state, once
+    if terms is None:
+        terms = frozen_terms(nominal, design, q, qd)  # the nominal model at every checked state, once
     radius, min_real, excess, layer, layer_real, layer_excess, relay, worst = {}, {}, {}, {}, {}, {}, {}, {}
-    e_norm = np.linalg.norm(ratios, ord=2, axis=(-2, -1)).max(axis=0)  # (P,)
+    keep, group = _distinct_states(None, ratios)
+    e_norm = np.linalg.norm(ratios[:, keep], ord=2, axis=(-2, -1)).max(axis=0)[group]  # (P,)
     undesignable = {}
-    delay = scenario.realism.delay
+    seen: dict[bytes, tuple[float, float, float, int]] = {}  # controllers with the same gains (RNL PID, NL PID)
+
+    def summary(gains: np.ndarray) -> tuple[float, float, float, int]:
+        key = str(gains.shape).encode() + gains.tobytes()
+        if key not in seen:
+            seen[key] = _worst_eigenvalues(gains, ratios, design.period, scenario.realism.delay)
+        return seen[key]
+
     for name in controllers or tuple(CONTROLLERS):
         cls = CONTROLLERS[name]
         try:
             reason = cls.undesignable(design)
-            gains = None if reason is not None else _frozen_gains(cls, design, nominal, terms)
+            gains = None if reason is not None else frozen_gains(cls, design, nominal, terms)
         except Exception:
             if name in BUILTIN:
                 raise
@@ -329,13 +443,11 @@ def predict(
             continue
         if gains is None:  # not of the computed-torque form: nothing to freeze
             continue
-        radius[name], min_real[name], excess[name], p = _worst_eigenvalues(gains, ratios, design.period, delay)
+        radius[name], min_real[name], excess[name], p = summary(gains)
         worst[name] = float(tc[p])
         layer_gain, relay_growth = getattr(cls, "layer_gain", None), getattr(cls, "relay_growth", None)
         if layer_gain is not None and relay_growth is not None:
-            layer[name], layer_real[name], layer_excess[name], _ = _worst_eigenvalues(
-                layer_gain(design, terms), ratios, design.period, delay
-            )
+            layer[name], layer_real[name], layer_excess[name], _ = summary(layer_gain(design, terms))
             relay[name] = float(np.max(relay_growth(design, terms) * e_norm))
     return Prediction(
         radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable

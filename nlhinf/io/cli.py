@@ -295,33 +295,36 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _check_rule(scenario, design, pred) -> None:
-    """Print the design rule's smallest w_u and epsilon, or, where none in the search range meets the target,
-    that none does and the best value found (its margin: the smallest real part of the sampled modes)."""
-    from ..design.checked import min_boundary_layer, min_control_weight
-    from ..errors import RuleError
+    """Print the design rules at the scenario's rate: the scalar w_u, the per-joint R and epsilon, or, where no
+    value in a rule's range meets its target, that none does and the best value found (its margin: the smallest
+    real part of the sampled modes). The rules' values are cached with the design (nlhinf.design.checked)."""
+    from ..design.checked import rule_values
 
     rate = f"rule at {scenario.timing.control_rate:g} Hz"
-    wu = None
-    try:
-        wu = min_control_weight(scenario, design.bounds)
-        print(f"{rate}: smallest w_u = {wu:g} (R = {wu**2:.6g} I)")
-    except RuleError as exc:
-        print(
-            f"{rate}: no w_u in [{exc.lo:g}, {exc.hi:g}] meets the target; best found w_u = {exc.best:g} "
-            f"(min Re {exc.margin:.4g} < 0)"
-        )
-    if capable("boundary_layer")[0] in pred.undesignable:  # the controller min_boundary_layer designs for
+    rules = rule_values(scenario, design, with_epsilon=capable("boundary_layer")[0] not in pred.undesignable)
+    for what, found in (("scalar", rules.scalar), ("per-joint", rules.per_joint)):
+        if found.value is None:
+            print(
+                f"{rate}, {what}: no w in [{found.lo:g}, {found.hi:g}] meets the target; best found w = "
+                f"{found.best:g} (min Re {found.margin:.4g} < 0)"
+            )
+            continue
+        shape = "I" if what == "scalar" else "diag(" + ", ".join(f"{x:g}" for x in rules.scales) + ")"
+        R = ", ".join(f"{found.value**2 * x:.6g}" for x in (rules.scales if what != "scalar" else [1.0]))
+        print(f"{rate}, {what}: smallest w = {found.value:g}, R = w^2 {shape} = [{R}]")
+    eps = rules.epsilon
+    if eps is None:  # the controller min_boundary_layer designs for cannot be designed
         return
-    try:
-        eps = min_boundary_layer(scenario, design)
-        print(f"{rate} with this scenario's weights: smallest epsilon = {eps:g}")
-    except RuleError as exc:
-        below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < wu**2
-        print(
-            f"{rate} with this scenario's weights: no epsilon in [{exc.lo:g}, {exc.hi:g}] meets the target; "
-            f"best found epsilon = {exc.best:g} (layer min Re {exc.margin:.4g} < 0)"
-            + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
-        )
+    if eps.value is not None:
+        print(f"{rate} with this scenario's weights: smallest epsilon = {eps.value:g}")
+        return
+    wu = rules.scalar.value
+    below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < wu**2
+    print(
+        f"{rate} with this scenario's weights: no epsilon in [{eps.lo:g}, {eps.hi:g}] meets the target; "
+        f"best found epsilon = {eps.best:g} (layer min Re {eps.margin:.4g} < 0)"
+        + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
+    )
 
 
 def _check_layer(scenario, design, args: argparse.Namespace, name: str) -> None:

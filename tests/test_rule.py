@@ -1,0 +1,142 @@
+"""The per-joint design rule, a diagonal R through the synthesis and the check, and alpha's attribution."""
+
+import dataclasses
+import re
+
+import mujoco
+import numpy as np
+import pytest
+
+from nlhinf.control.bounds import alpha_drivers, compute_bounds
+from nlhinf.control.synthesis import diagonal_gains, synthesize
+from nlhinf.design.checked import joint_weight_scales, make_design, min_control_weight, rule_context
+from nlhinf.design.stability import predict
+from nlhinf.io.cli import main
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
+from nlhinf.model.dynamics import NominalModel
+from nlhinf.model.plant import compile_perturbed
+from nlhinf.model.weights import Weights
+
+
+def test_a_diagonal_r_solves_the_riccati_equations_and_gives_the_closed_form_gains():
+    """The general algorithm with R = diag(wu^2) satisfies eq. (18) to rounding, and its K(q, qd) equals the
+    closed form of the diagonal case with a per-joint wu (the T_i are diagonal; G = R^-1/2 M^-1 (C + R^-1) R^1/2)."""
+    n, (w1, w2, w3) = 3, (0.5, 1.0, 2.0)
+    wu = np.array([0.05, 0.2, 0.9])
+    syn = synthesize(Weights(Q1=w1**2 * np.eye(n), Q2=w2**2 * np.eye(n), Q3=w3**2 * np.eye(n), R=np.diag(wu**2)))
+    # eq. (18)'s terms are of the size of R^-1 T ~ w / wu: 1e-9 of the largest is rounding, not a solution error
+    scale = np.abs(np.linalg.solve(syn.weights.R, syn.T)).max()
+    assert np.abs(syn.residual()).max() < 1e-9 * scale
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(n, n))
+    M, C = A @ A.T + n * np.eye(n), rng.normal(size=(n, n))
+    K = syn.gains(M, C)
+    for got, want in zip(np.split(K, 3, axis=1), diagonal_gains(M, C, w1, w2, w3, wu)):
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+
+
+def _parallel_arm(tmp_path, m2: float):
+    """The 2-link arm with its second link hung from the world instead of link 1: two uncoupled joints,
+    M = diag(I1 + m1 lc1^2, I2 + m2 lc2^2) at every q (equal for m2 = m1)."""
+    xml = (MJCF_DIR / "two_link.xml").read_text()
+    outer = re.search(r'\n( *)<body name="link2".*?</body>\n', xml, flags=re.S).group(0)
+    xml = xml.replace(outer, "\n").replace(
+        "  </worldbody>", outer.replace(' mass="3"', f' mass="{m2}"') + "  </worldbody>"
+    )
+    xml = xml.replace('<body name="link2" pos="1 0 0">', '<body name="link2" pos="1 0 0" childclass="two_link">')
+    (tmp_path / "two_link.xml").write_text(xml)
+    (tmp_path / "arm.toml").write_text((MJCF_DIR / "two_link.toml").read_text())
+    text = load_scenario_text().replace('robot = "two_link"', f'robot = "{tmp_path / "arm.toml"}"')
+    (tmp_path / "sc.toml").write_text(text)
+    return load_scenario(tmp_path / "sc.toml")
+
+
+def load_scenario_text():
+    return (SCENARIO_DIR / "two_link.toml").read_text()
+
+
+@pytest.mark.slow
+def test_the_per_joint_rule_is_the_scalar_rule_where_the_inertia_is_uniform(tmp_path):
+    sc = _parallel_arm(tmp_path, 3.0)
+    nominal = sc.nominal_model()
+    nominal.update(np.array([0.3, -0.2]), np.zeros(2))
+    assert nominal.M[0, 1] == 0 and nominal.M[0, 0] == pytest.approx(nominal.M[1, 1], rel=1e-12)  # rounding
+    scales = joint_weight_scales(sc)
+    np.testing.assert_array_equal(scales, [1.0, 1.0])
+    bounds = make_design(sc).bounds
+    context = rule_context(sc, bounds)
+    assert min_control_weight(sc, bounds, scales, context=context) == min_control_weight(sc, bounds, context=context)
+
+
+@pytest.mark.slow
+def test_on_uncoupled_joints_the_per_joint_rule_stiffens_the_heavy_joint_at_the_light_joints_w(tmp_path):
+    """Joint 2 four times heavier: the scalar R is set by joint 1; the per-joint rule keeps joint 1's weight
+    (its fast mode -1/(R_11 M_11) binds alike) and divides joint 2's R by its inertia ratio."""
+    sc = _parallel_arm(tmp_path, 13.0)  # M_22 = 0.2536 + 13/4 against M_11 = 0.2536 + 3/4
+    nominal = sc.nominal_model()
+    nominal.update(np.zeros(2), np.zeros(2))
+    ratio = nominal.M[0, 0] / nominal.M[1, 1]
+    scales = joint_weight_scales(sc)
+    assert scales[0] == 1.0 and scales[1] == pytest.approx(ratio, rel=0.05)  # two significant digits
+    bounds = make_design(sc).bounds
+    context = rule_context(sc, bounds)
+    w_scalar = min_control_weight(sc, bounds, context=context)
+    w_joint = min_control_weight(sc, bounds, scales, context=context)
+    # the same binding joint: equal up to the two-digit roundings of s_2 (<= 5 %, so w by <= 2.5 %) and of w
+    assert w_joint == pytest.approx(w_scalar, rel=0.05)
+    R = w_joint**2 * np.diag(scales)
+    per_joint = dataclasses.replace(sc, weights=dataclasses.replace(sc.weights, R=R))
+    pred = predict(per_joint, make_design(per_joint, bounds=bounds), controllers=("pid", "nlpd", "nlpid"))
+    assert min(pred.min_real.values()) >= 0
+    assert R[1, 1] < 0.5 * w_scalar**2  # the heavy joint: R (and its gain's inverse) at least halved
+
+
+def test_alpha_attribution_equals_a_brute_force_one_at_a_time_evaluation():
+    """On the UR5 starter scenario (alpha > 1 over its box) each parameter's alpha alone, computed here from
+    MuJoCo's M directly, and the largest three in order; the refusal names them."""
+    sc = load_scenario(MJCF_DIR / "scenarios" / "ur5.toml")
+    nominal = NominalModel.from_robot(sc.robot)
+    u = sc.uncertainty
+    qs = np.unique(
+        np.round(sc.reference.sample(np.linspace(0, sc.timing.duration, u.bound_configurations))[0], 12), axis=0
+    )
+
+    def full_M(model, q):
+        data = mujoco.MjData(model)
+        data.qpos[:] = q
+        mujoco.mj_forward(model, data)
+        M = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, M)
+        return M
+
+    base = compile_perturbed(sc.robot, {})
+    brute = {}
+    for name in u.bound_parameters:
+        models = [compile_perturbed(sc.robot, {name: 1 + s * u.fraction}) for s in (-1, 1)]
+        brute[name] = max(
+            np.linalg.norm(np.linalg.inv(full_M(m, q)) @ full_M(base, q) - np.eye(6), 2) for m in models for q in qs
+        )
+    want = sorted(brute.items(), key=lambda kv: -kv[1])[:3]
+    got = alpha_drivers(sc, nominal)
+    assert [n for n, _ in got] == [n for n, _ in want]
+    for (_, a), (_, b) in zip(got, want):
+        assert a == pytest.approx(b, rel=1e-9)  # two evaluations of the same M: rounding apart
+    bounds = compute_bounds(sc, nominal)
+    assert bounds.alpha > 1 and bounds.alpha_drivers == got
+    reason = predict(sc, make_design(sc, bounds=bounds), controllers=("rnlpid",)).undesignable["rnlpid"]
+    assert all(name in reason for name, _ in got)
+
+
+@pytest.mark.slow
+def test_check_rule_below_the_rule_and_with_a_diagonal_r_prints_one_line_per_rule(tmp_path, capsys):
+    """A scenario whose (diagonal) R is below the rule's: check --rule prints the scalar and per-joint R and a
+    one-line epsilon verdict, no traceback."""
+    text = load_scenario_text().replace("R = 0.008281", "R = [0.0001, 0.0004]")
+    (tmp_path / "low.toml").write_text(text)
+    rc = main(["check", str(tmp_path / "low.toml"), "--rule"])
+    out = capsys.readouterr().out
+    assert rc == 1  # the scenario itself is predicted unstable
+    assert "scalar: smallest w = 0.091, R = w^2 I = [0.008281]" in out
+    assert re.search(r"per-joint: smallest w = [0-9.]+, R = w\^2 diag\([0-9.]+, 1\) = \[", out)
+    assert "no epsilon in [1e-08, 1e+08] meets the target" in out and "Traceback" not in out
