@@ -57,6 +57,7 @@ from ..model.scenario import Realism, Scenario
 from .stability import Prediction, frozen_gains, frozen_states, min_real_part, plant_inertia_ratios, predict
 
 __all__ = [
+    "PER_JOINT_SPREAD",
     "joint_weight_scales",
     "make_design",
     "min_boundary_layer",
@@ -143,6 +144,11 @@ def _settled(lo: float, hi: float) -> bool:
     if not 0 < lo < hi or math.floor(math.log10(lo)) != math.floor(math.log10(hi)):
         return False
     return _round_up(math.nextafter(lo, math.inf)) == _round_up(hi)
+
+
+#: Spread of the nominal inertia's diagonal (largest over smallest) above which ``import-robot`` writes the
+#: per-joint R: a scalar R then leaves the heavy joints' fast modes this many times below the light ones'.
+PER_JOINT_SPREAD = 10.0
 
 
 def joint_weight_scales(scenario: Scenario) -> np.ndarray:

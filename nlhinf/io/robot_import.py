@@ -745,25 +745,34 @@ def import_robot(
     return result
 
 
-def _rule(path: Path) -> tuple[float, float]:
-    """The 1 kHz design rule's R (w_u^2, one for every joint) and epsilon for the scenario at ``path``.
+def _rule(path: Path) -> tuple[float | list[float], float]:
+    """The 1 kHz design rule's R and epsilon for the scenario at ``path``: ``w_u^2`` for every joint, or, where
+    the nominal inertia's diagonal spreads more than ``PER_JOINT_SPREAD``, the per-joint ``w^2 s_i``.
 
     Where no w_u in the rule's range meets its target, the best one found; where the RNL PID cannot be designed
     (its hypothesis alpha < 1 fails), epsilon = 1 (the comparison reports it undesignable).
     """
     from ..control.controllers import CONTROLLERS, capable
-    from ..design.checked import make_design, min_boundary_layer, min_control_weight
+    from ..design.checked import (
+        PER_JOINT_SPREAD,
+        joint_weight_scales,
+        make_design,
+        min_boundary_layer,
+        min_control_weight,
+    )
     from ..errors import RuleError
     from .scenario_files import load_scenario
 
     scenario = load_scenario(path)
     design = make_design(scenario)
+    scales = joint_weight_scales(scenario)
+    per_joint = bool(scales.min() * PER_JOINT_SPREAD < 1.0)
     try:
-        wu = min_control_weight(scenario, design.bounds)
+        wu = min_control_weight(scenario, design.bounds, scales if per_joint else None)
     except RuleError as exc:
         wu = exc.best
-    R = float(f"{wu * wu:.6g}")
-    scenario = scenario.replace(weights=dict(R=R * np.eye(scenario.robot.n)))
+    R = [float(f"{wu * wu * s:.6g}") for s in scales] if per_joint else float(f"{wu * wu:.6g}")
+    scenario = scenario.replace(weights=dict(R=np.diag(R) if per_joint else R * np.eye(scenario.robot.n)))
     design = make_design(scenario, bounds=design.bounds)
     layered = capable("boundary_layer")  # the controller whose epsilon the rule picks (the RNL PID)
     if not layered or CONTROLLERS[layered[0]].undesignable(design) is not None:
