@@ -1,23 +1,17 @@
 """From a scenario to a checked design: the one place every entry point gets its controllers' design.
 
 * :func:`make_design` synthesises the gains (Sections 3-4) and takes the
-  Section 5 bounds (computed over the box, or as the scenario gives them) from
-  the nominal model only;
-* :func:`prepare` adds the sampled-data check (:mod:`nlhinf.design.stability`) and
-  applies the scenario's policy (``stability.action``): refuse a loop predicted
-  unstable, or run it with a warning;
-* :func:`min_control_weight` and :func:`min_boundary_layer` are the 1 kHz
-  design rules of :mod:`nlhinf.design.stability`'s docstring.
+  Section 5 bounds from the nominal model only;
+* :func:`prepare` adds the sampled-data check (:mod:`nlhinf.design.stability`)
+  and applies the scenario's ``stability.action`` (refuse, or warn);
+* :func:`min_control_weight` (scalar ``R = w_u^2 I``, or per joint
+  ``R = w^2 diag(s)`` with :func:`joint_weight_scales`) and
+  :func:`min_boundary_layer` are the design rules at the scenario's rate
+  (``docs/design.md``); :func:`rule_values` runs them all.
 
-Designing and checking takes seconds (the bounds and the check sweep the
-parameter box), so :func:`prepare` computes it once per scenario content and
-package code and keeps it in a cache folder (``$NLHINF_CACHE``, default
-``~/.cache/nlhinf``; ``NLHINF_CACHE=off`` disables it): the cache key is
-:attr:`~nlhinf.model.scenario.Scenario.content_hash` (the compiled model, the card,
-the scenario's fields) with :func:`~nlhinf.sweep.journal.code_version` (the source,
-MuJoCo, NumPy, SciPy) and the registered controllers' sources, so an entry
-never outlives what it was computed from. Entries are JSON data checked
-against their key and type on every read (:func:`cached`), never pickles.
+Designs, checks and rules are cached per scenario content and package code
+(:func:`cached`; ``$NLHINF_CACHE``, default ``~/.cache/nlhinf``, ``off``
+disables it) as JSON data checked against key and type on every read.
 """
 
 from __future__ import annotations
