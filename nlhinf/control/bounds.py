@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 
+import mujoco
 import numpy as np
 
 from ..model.dynamics import NominalModel, RigidBodyDynamics
@@ -78,6 +79,8 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
         nominal.update(q, zero)
         nominal_terms.append((nominal.M.copy(), nominal.gravity(), nominal.christoffel()))
     U = _directions(n, scenario.uncertainty.bound_directions)
+    Mh = np.array([m for m, _, _ in nominal_terms])
+    pairs = np.triu_indices(n)
 
     alpha = M_bar = gamma_v = gamma_g = gamma_d = 0.0
     coulomb = 0.0
@@ -88,16 +91,17 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
         plant = RigidBodyDynamics(robot, model, viscous_friction=True)
         gamma_d = max(gamma_d, float(np.abs(model.dof_damping - nominal.damping).max()))
         coulomb = max(coulomb, float(np.linalg.norm(model.dof_frictionloss)))
-        for q, (Mh, Gh, Gam_h) in zip(qs, nominal_terms):
+        Ms = np.empty((len(qs), n, n))
+        for i, (q, (_, Gh, Gam_h)) in enumerate(zip(qs, nominal_terms)):
             plant.update(q, zero)
-            M = plant.M
-            Minv = np.linalg.inv(M)
-            alpha = max(alpha, float(np.linalg.norm(Minv @ Mh - np.eye(n), 2)))
-            M_bar = max(M_bar, 1.0 / float(np.linalg.eigvalsh(M).min()))
+            Ms[i] = plant.M
             gamma_g = max(gamma_g, float(np.linalg.norm(plant.gravity() - Gh)))
-            dGam = plant.christoffel() - Gam_h
+            dGam = _christoffel(plant, pairs) - Gam_h
             dc = np.einsum("ijk,dj,dk->di", dGam, U, U)
             gamma_v = max(gamma_v, float(np.linalg.norm(dc, axis=1).max()))
+        # the matrix functions over the configurations at once: each matrix's result is its own, bit for bit
+        alpha = max(alpha, float(np.linalg.norm(np.linalg.inv(Ms) @ Mh - np.eye(n), 2, axis=(-2, -1)).max()))
+        M_bar = max(M_bar, float((1.0 / np.linalg.eigvalsh(Ms).min(axis=-1)).max()))
     drivers = alpha_drivers(scenario, nominal) if not alpha < 1 else ()
     return Bounds(
         Q_max=Q_max,
@@ -108,6 +112,31 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
         gamma_g=gamma_g + coulomb,
         alpha_drivers=drivers,
     )
+
+
+def _christoffel(plant: RigidBodyDynamics, pairs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """:meth:`~nlhinf.model.dynamics.RigidBodyDynamics.christoffel` of ``plant`` (n, n, n), bit for bit, with
+    the velocities of its polarisation built once: the bounds evaluate it at every vertex and configuration.
+
+    ``pairs`` are the indices (j, k), j <= k (``np.triu_indices(n)``).
+    """
+    m, d, n = plant.model, plant.data, plant.n
+    eye = np.eye(n)
+    j, k = pairs
+    plus, minus = np.empty((len(j), n)), np.empty((len(j), n))
+    for i, (vp, vm) in enumerate(zip(eye[j] + eye[k], eye[j] - eye[k])):
+        d.qvel[:] = vp
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, plus[i])
+        d.qvel[:] = vm
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, minus[i])
+    d.qvel[:] = plant.qd
+    half = (0.25 * (plus - minus)).T
+    gamma = np.empty((n, n, n))
+    gamma[:, j, k] = half
+    gamma[:, k, j] = half
+    return gamma
 
 
 def alpha_drivers(scenario: Scenario, nominal: NominalModel, top: int = 3) -> tuple[tuple[str, float], ...]:
