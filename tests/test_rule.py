@@ -137,6 +137,6 @@ def test_check_rule_below_the_rule_and_with_a_diagonal_r_prints_one_line_per_rul
     rc = main(["check", str(tmp_path / "low.toml"), "--rule"])
     out = capsys.readouterr().out
     assert rc == 1  # the scenario itself is predicted unstable
-    assert "scalar: smallest w = 0.091, R = w^2 I = [0.008281]" in out
-    assert re.search(r"per-joint: smallest w = [0-9.]+, R = w\^2 diag\([0-9.]+, 1\) = \[", out)
+    assert "rule at 1000 Hz: smallest w_u = 0.091 (R = 0.008281 I)" in out
+    assert re.search(r"per joint: s = \[0\.14, 1\], smallest w = [0-9.]+ \(R = \[[0-9.]+, [0-9.]+\]\)", out)
     assert "no epsilon in [1e-08, 1e+08] meets the target" in out and "Traceback" not in out

@@ -100,12 +100,12 @@ def _round_up(x: float, digits: int = 2) -> float:
     return math.ceil(x / 10**e - 1e-9) * 10**e
 
 
-def _bisect_log(margin, lo: float, hi: float, iters: int = 30, ok=None) -> float:
+def _bisect_log(margin, lo: float, hi: float, iters: int = 30, ok=None, settle: bool = False) -> float:
     """Smallest value in [lo, hi] (log scale) with ``margin(value) >= 0``, assuming monotonicity.
 
-    ``ok(value)``, if given, answers ``margin(value) >= 0`` more cheaply. The bisection stops early once
-    every value still in the bracket rounds up (:func:`_round_up`) to the same number: the rounded result is
-    then the one the full ``iters`` steps give.
+    ``ok(value)``, if given, answers ``margin(value) >= 0`` more cheaply. With ``settle`` (for a caller that
+    rounds the result up with :func:`_round_up`) the bisection stops once every value still in the bracket
+    rounds up to the same number: the rounded result is then the one the full ``iters`` steps give.
 
     Raises
     ------
@@ -126,7 +126,7 @@ def _bisect_log(margin, lo: float, hi: float, iters: int = 30, ok=None) -> float
     if ok(lo):
         return lo
     for _ in range(iters):
-        if _settled(lo, hi):
+        if settle and _settled(lo, hi):
             break
         mid = math.sqrt(lo * hi)
         lo, hi = (lo, mid) if ok(mid) else (mid, hi)
@@ -211,7 +211,7 @@ def min_control_weight(
                 break
         return worst
 
-    return _round_up(_bisect_log(margin, 1e-4, 10.0, iters=16, ok=lambda wu: margin(wu, 0.0) >= 0.0))
+    return _round_up(_bisect_log(margin, 1e-4, 10.0, iters=16, ok=lambda wu: margin(wu, 0.0) >= 0.0, settle=True))
 
 
 def _linear_gains(cls, design: Design, scenario: Scenario, terms: FrozenTerms) -> np.ndarray | None:
@@ -236,7 +236,7 @@ def min_boundary_layer(scenario: Scenario, design: Design, *, context: tuple | N
         trial = replace(design, epsilon=eps)
         return min_real_part(layered.layer_gain(trial, terms), ratios, design.period, delay, below=below)
 
-    return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16, ok=lambda eps: margin(eps, 0.0) >= 0.0))
+    return _round_up(_bisect_log(margin, 1e-8, 1e8, iters=16, ok=lambda eps: margin(eps, 0.0) >= 0.0, settle=True))
 
 
 @dataclass(frozen=True)

@@ -302,16 +302,19 @@ def _check_rule(scenario, design, pred) -> None:
 
     rate = f"rule at {scenario.timing.control_rate:g} Hz"
     rules = rule_values(scenario, design, with_epsilon=capable("boundary_layer")[0] not in pred.undesignable)
-    for what, found in (("scalar", rules.scalar), ("per-joint", rules.per_joint)):
+    for what, found in (("w_u", rules.scalar), ("per-joint w", rules.per_joint)):
+        head = rate if what == "w_u" else f"{rate}, R = w^2 diag(s) per joint"
         if found.value is None:
             print(
-                f"{rate}, {what}: no w in [{found.lo:g}, {found.hi:g}] meets the target; best found w = "
+                f"{head}: no {what} in [{found.lo:g}, {found.hi:g}] meets the target; best found {what} = "
                 f"{found.best:g} (min Re {found.margin:.4g} < 0)"
             )
-            continue
-        shape = "I" if what == "scalar" else "diag(" + ", ".join(f"{x:g}" for x in rules.scales) + ")"
-        R = ", ".join(f"{found.value**2 * x:.6g}" for x in (rules.scales if what != "scalar" else [1.0]))
-        print(f"{rate}, {what}: smallest w = {found.value:g}, R = w^2 {shape} = [{R}]")
+        elif what == "w_u":
+            print(f"{head}: smallest w_u = {found.value:g} (R = {found.value**2:.6g} I)")
+        else:
+            s = ", ".join(f"{x:g}" for x in rules.scales)
+            R = ", ".join(f"{found.value**2 * x:.6g}" for x in rules.scales)
+            print(f"{head}: s = [{s}], smallest w = {found.value:g} (R = [{R}])")
     eps = rules.epsilon
     if eps is None:  # the controller min_boundary_layer designs for cannot be designed
         return
