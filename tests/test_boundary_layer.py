@@ -5,7 +5,16 @@ reduced model for a seed's plant equals the outcome of that seed's run. The
 printed design's rows are the costly ones (a stable 50 kHz run of the RNL PID
 takes ~35 s); the fast suite cuts them at 1 s, past the first disturbance step
 where the layer is closest to its edge, and make test-all runs them whole.
+
+One call of visited_layer costs seconds whatever the number of plants (its
+reduced runs are over a grid of the reference, the plants are a batch), so a
+scenario's verdicts are computed once per test process for every seed or corner a
+test of this file asks about (:func:`_verdicts`), each then read by its seed.
+The slow runs (the phi_qd ablation's runaway takes half a second of 50 kHz
+samples; rm10_rule's stable 12 s) are in make test-all.
 """
+
+import functools
 
 import numpy as np
 import pytest
@@ -21,19 +30,54 @@ from .conftest import thin_layer
 ABLATION = ("two_link_paper_bounds", "two_link_paper_gradient", "two_link_paper_phi_qd", "two_link_paper_computed")
 
 
-def _predict_and_run(scenario, seeds):
-    design = make_design(scenario)
-    plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
-    verdicts = visited_layer(scenario, design, plants)
+#: the seeds whose verdicts a module computes at once, per scenario (a superset of what any test asks)
+SEEDS = (0, 1, 2, 3)
+
+
+@functools.cache
+def _design(name, duration=None):
+    sc = load_scenario(name)
+    sc = sc.replace(timing=dict(duration=duration)) if duration else sc
+    return sc, make_design(sc)
+
+
+@functools.cache
+def _verdicts(name, duration=None, seeds=SEEDS):
+    """visited_layer of scenario ``name`` for the plants of ``seeds``, once per process: seed -> verdict."""
+    sc, design = _design(name, duration)
+    plants = [draw_factors(sc.uncertainty.parameters, sc.uncertainty.fraction, s) for s in seeds]
+    return dict(zip(seeds, visited_layer(sc, design, plants)))
+
+
+def _predict_and_run(scenario, seeds, design=None, verdicts=None):
+    design = make_design(scenario) if design is None else design
+    if verdicts is None:
+        plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
+        verdicts = visited_layer(scenario, design, plants)
+    else:
+        verdicts = [verdicts[s] for s in seeds]
     tapes = [simulate(scenario=scenario, controller="rnlpid", seed=s, design=design) for s in seeds]
     return verdicts, tapes
 
 
-@pytest.mark.parametrize("seeds", [(0, 1), pytest.param((2, 3), marks=pytest.mark.slow)])
-@pytest.mark.parametrize("name", ABLATION)
+def _shared(name, seeds, duration=None):
+    sc, design = _design(name, duration)
+    return _predict_and_run(sc, seeds, design, _verdicts(name, duration))
+
+
+def _ablation_cases():
+    """Seeds 0 and 1 of each change fast, 2 and 3 slow; phi_qd (a runaway over 0.5 s of 50 kHz samples per seed)
+    slow on every seed."""
+    for name in ABLATION:
+        for seeds in ((0, 1), (2, 3)):
+            slow = seeds == (2, 3) or name == "two_link_paper_phi_qd"
+            marks = (pytest.mark.slow,) if slow else ()
+            yield pytest.param(name, seeds, marks=marks, id=f"{name}-seeds{seeds[0]}{seeds[1]}")
+
+
+@pytest.mark.parametrize("name, seeds", list(_ablation_cases()))
 def test_every_single_change_of_the_printed_design_is_predicted_to_diverge_and_does(name, seeds):
-    sc = load_scenario(name)
-    verdicts, tapes = _predict_and_run(sc, seeds)
+    verdicts, tapes = _shared(name, seeds)
     for seed, v, tape in zip(seeds, verdicts, tapes):
         assert v.verdict == "diverges", (name, seed, v)
         assert tape.diverged, (name, seed)
@@ -41,18 +85,13 @@ def test_every_single_change_of_the_printed_design_is_predicted_to_diverge_and_d
         assert "limits.max_torque" in tape.reason, tape.reason
 
 
-def _printed_cases(duration):
-    sc = load_scenario("two_link_paper")
-    return sc.replace(timing=dict(duration=duration)) if duration else sc
-
-
 @pytest.mark.parametrize(
     "duration, seeds",
     [(1.0, (1,)), pytest.param(None, (0, 1, 2, 3), marks=pytest.mark.slow)],
 )
 def test_the_printed_design_is_predicted_to_hold_and_does(duration, seeds):
-    sc = _printed_cases(duration)
-    verdicts, tapes = _predict_and_run(sc, seeds)
+    sc, design = _design("two_link_paper", duration)
+    verdicts, tapes = _predict_and_run(sc, seeds, design, _verdicts("two_link_paper", duration, seeds))
     for seed, v, tape in zip(seeds, verdicts, tapes):
         assert not tape.diverged, (seed, tape.reason)
         assert v.verdict in ("stable", "marginal"), (seed, v)
@@ -71,15 +110,18 @@ def test_reduced_model_peaks_agree_with_the_simulation(two_link):
     It neglects the fast mode's transients, which decay within a few periods
     (rate ~ 1/w_u^2 = 120 per ms here): peaks agree to a few per cent.
     """
-    (v,), (tape,) = _predict_and_run(two_link, (0,))
+    (v,), (tape,) = _shared("two_link", (0,))
     assert v.verdict == "stable" and not tape.diverged
     np.testing.assert_allclose(v.peak_error, np.abs(tape.e).max(axis=0), rtol=0.03)
 
 
-@pytest.mark.parametrize("name, seed, diverges", [("two_link", 1, False), ("rm10", 0, True), ("rm10_rule", 0, False)])
+@pytest.mark.parametrize(
+    "name, seed, diverges",
+    [("two_link", 1, False), ("rm10", 0, True), pytest.param("rm10_rule", 0, False, marks=pytest.mark.slow)],
+)
 def test_the_1khz_scenarios_predictions_equal_their_outcomes(name, seed, diverges):
-    sc = load_scenario(name)
-    (v,), (tape,) = _predict_and_run(sc, (seed,))
+    """two_link (stable) and rm10 (diverges) fast; rm10_rule's stable 12 s of the 6-DOF arm in make test-all."""
+    (v,), (tape,) = _shared(name, (seed,))
     assert v.verdict == ("diverges" if diverges else "stable"), v
     assert tape.diverged == diverges, tape.reason
 
@@ -90,6 +132,23 @@ def test_a_layer_too_thin_for_the_rate_chatters_or_diverges_as_the_relay_growth_
     (v,), (tape,) = _predict_and_run(sc, (0,))
     assert v.verdict == verdict, v
     assert tape.diverged == (verdict == "diverges")
+
+
+CORNERS = ("00000000", "01010101", "10101010", "11111111")
+
+
+def _corner(sc, signs):
+    return {
+        p: 1.0 + (sc.uncertainty.fraction if s == "1" else -sc.uncertainty.fraction)
+        for p, s in zip(sc.uncertainty.parameters, signs)
+    }
+
+
+@functools.cache
+def _corner_verdicts():
+    """The verdicts at every corner this file checks, in one visited_layer call."""
+    sc, design = _design("two_link_paper")
+    return dict(zip(CORNERS, visited_layer(sc, design, [_corner(sc, signs) for signs in CORNERS])))
 
 
 @pytest.mark.parametrize(
@@ -103,13 +162,9 @@ def test_a_layer_too_thin_for_the_rate_chatters_or_diverges_as_the_relay_growth_
 )
 def test_the_printed_design_fails_at_box_corners_as_predicted(signs, holds):
     """The printed design holds on random draws but not on the whole +-20 % box: each corner as predicted."""
-    sc = load_scenario("two_link_paper")
-    design = make_design(sc)
-    factors = {
-        p: 1.0 + (sc.uncertainty.fraction if s == "1" else -sc.uncertainty.fraction)
-        for p, s in zip(sc.uncertainty.parameters, signs)
-    }
-    (v,) = visited_layer(sc, design, [factors])
+    sc, design = _design("two_link_paper")
+    factors = _corner(sc, signs)
+    v = _corner_verdicts()[signs]
     assert v.verdict == ("stable" if holds else "diverges"), v
     tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design, plant=sc.plant_from_factors(factors))
     assert tape.diverged == (not holds), tape.reason

@@ -16,7 +16,7 @@ import nlhinf
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS, resolve_controller
 from nlhinf.errors import PluginError
 
-from .test_cli import assert_one_line_error
+from .test_cli import assert_one_line_error, in_process
 from .test_cli import nlhinf as cli
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -38,9 +38,12 @@ def test_a_controller_file_runs_through_the_python_api_and_holds_its_predicted_o
     np.testing.assert_allclose(tape.e[-1], np.array([7.0, 2.0]) / (K_D * cls.LAMBDA), rtol=0.02)
 
 
-def test_a_controller_file_is_benchmarked_against_the_four_through_the_cli(tmp_path):
+def test_a_controller_file_is_benchmarked_against_the_four_through_the_cli(tmp_path, capsys):
+    """Through main(argv) in this process (the command line's parsing and output; a subprocess adds only the
+    interpreter's start, which the exit-code tests of test_cli.py cover)."""
     out = tmp_path / "results"
-    proc = cli(
+    proc = in_process(
+        capsys,
         "bench",
         "two_link",
         "--seeds",
@@ -58,7 +61,7 @@ def test_a_controller_file_is_benchmarked_against_the_four_through_the_cli(tmp_p
     assert {r["controller"] for r in runs} == {"pid", "nlpd", "nlpid", "rnlpid", "slotine_li"}
     assert all(r["status"] == "ok" for r in runs)
     assert "| Slotine–Li |" in (out / "report.md").read_text()
-    one = cli("run", "two_link", "--controller", SLOTINE_LI, "--seed", "0", "--json")
+    one = in_process(capsys, "run", "two_link", "--controller", SLOTINE_LI, "--seed", "0", "--json")
     assert one.returncode == 0, one.stderr
     # the sweep's run and the single run are the same run
     row = next(r for r in runs if r["controller"] == "slotine_li")
@@ -141,7 +144,7 @@ def test_a_robot_card_outside_the_package_is_a_robot(tmp_path):
 #: Two plugins for the capability tests: a joint PD on computed torque whose robust_norm is 1 + ||e||
 #: (never 0, so a zero-filled channel cannot pass for it), once declaring it a robust term with its own
 #: colour, and once not (its robust_norm is the same: the declaration, not the value, decides the channel).
-CAPABLE_PLUGINS = '''
+CAPABLE_PLUGINS = """
 import numpy as np
 from nlhinf import Controller
 
@@ -161,7 +164,7 @@ class RobustPD(Controller):
 class PlainPD(RobustPD):
     name = "plain_pd"
     robust_term = False
-'''
+"""
 
 
 def capable_plugins(folder: Path) -> tuple[str, str]:

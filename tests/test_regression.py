@@ -1,4 +1,10 @@
-"""CI regression on the peak-error ratios (nlhinf.io.regression) and that it catches broken controllers."""
+"""CI regression on the peak-error ratios (nlhinf.io.regression) and that it catches broken controllers.
+
+The fast suite regresses the two_link part of the committed baseline (every seed of its subset, whole runs:
+the same numbers ``make baseline`` wrote) and injects the faults there; the full subset, the 6-DOF rm10_rule's
+12 s runs included (most of the cost), is checked against the whole baseline by a slow test (make test-all,
+and ``python -m nlhinf baseline --check``).
+"""
 
 import dataclasses
 import json
@@ -9,12 +15,26 @@ import pytest
 import nlhinf.sweep.bench
 from nlhinf.control import stacked
 from nlhinf.errors import BaselineError
-from nlhinf.io.regression import BASELINE, compare_to_baseline, load_baseline, run_subset, summarise
+from nlhinf.io.regression import BASELINE, SUBSET, compare_to_baseline, load_baseline, run_subset, summarise
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.sweep.bench import run_sweep
+
+#: the scenario of the subset the fast tests regress on
+FAST = "two_link"
+
+
+def _fast_subset(workers, controllers=None):
+    """run_subset restricted to FAST: the same scenario and seeds, so its summary is the baseline's FAST entry."""
+    return run_sweep([load_scenario(FAST)], lambda sc: SUBSET[FAST], workers=workers, controllers=controllers)
+
+
+def _only_fast(baseline):
+    return {**baseline, "scenarios": {FAST: baseline["scenarios"][FAST]}}
 
 
 @pytest.fixture(scope="module")
 def clean_sweep():
-    return run_subset(workers=2)
+    return _fast_subset(workers=2)
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +49,14 @@ def with_faulty(clean, faulty):
     return summarise(merged)
 
 
-def test_current_code_matches_the_committed_baseline(clean_sweep, baseline):
-    problems = compare_to_baseline(summarise(clean_sweep), baseline)
+def test_current_code_matches_the_committed_baseline_on_two_link(clean_sweep, baseline):
+    problems = compare_to_baseline(summarise(clean_sweep), _only_fast(baseline))
+    assert not problems, "peak-error ratios regressed:\n" + "\n".join(problems)
+
+
+@pytest.mark.slow
+def test_current_code_matches_the_committed_baseline(baseline):
+    problems = compare_to_baseline(summarise(run_subset(workers=2)), baseline)
     assert not problems, "peak-error ratios regressed:\n" + "\n".join(problems)
 
 
@@ -42,8 +68,8 @@ def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baselin
         return dataclasses.replace(design, nlpid=design.nlpd), prediction
 
     monkeypatch.setattr(nlhinf.sweep.bench, "prepare", no_integral)
-    faulty = run_subset(workers=1, controllers=("nlpid",))
-    problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
+    faulty = _fast_subset(workers=1, controllers=("nlpid",))
+    problems = compare_to_baseline(with_faulty(clean_sweep, faulty), _only_fast(baseline))
     assert any("nlpid/nlpd" in p for p in problems), problems
 
 
@@ -51,8 +77,8 @@ def test_flipping_the_sign_of_delta_v_is_caught(clean_sweep, baseline, monkeypat
     real_xi = stacked.StackedRNLPID._xi
     # the one RNL PID law, which a single run (a batch of one) and the sweeps' batches share
     monkeypatch.setattr(stacked.StackedRNLPID, "_xi", lambda self, x, qd, K: -real_xi(self, x, qd, K))
-    faulty = run_subset(workers=1, controllers=("rnlpid",))
-    problems = compare_to_baseline(with_faulty(clean_sweep, faulty), baseline)
+    faulty = _fast_subset(workers=1, controllers=("rnlpid",))
+    problems = compare_to_baseline(with_faulty(clean_sweep, faulty), _only_fast(baseline))
     assert any("rnlpid/nlpid" in p or "rnlpid: diverged" in p for p in problems), problems
 
 

@@ -57,22 +57,34 @@ def test_the_predicted_delay_boundary_is_where_runs_start_to_fail(two_link):
         assert result.failures[("delay", 4.0, c)][0] == 4
 
 
-def test_the_predicted_rate_boundary_matches_every_seed(two_link):
+def _rate_boundary(two_link, controllers):
     """Along the control rate the check on each seed's own plant (and, for the RNL PID, the boundary layer
     at the states the run visits) predicts exactly which runs of the reference's first second fail on seeds
     0-3: none at 1 kHz and 400 Hz (where the box-wide check already warns: its worst vertex is no drawn
     plant), some at 300 Hz, most at 250 Hz."""
     sc = two_link.replace(timing=dict(duration=1.0))
     levels = (1000.0, 400.0, 300.0, 250.0)
-    result = profile(sc, [("rate", levels)], seeds=range(4))
-    for c in ("pid", "nlpd", "nlpid", "rnlpid"):
+    result = profile(sc, [("rate", levels)], seeds=range(4), controllers=controllers)
+    for c in controllers:
         for level in levels:
             key = ("rate", level, c)
             if key == ("rate", 300.0, "rnlpid"):
                 continue  # the reduced model's known miss: test_the_rnlpid_layer_misses_seed_0_at_300_hz
             assert result.failed_seeds[key] == result.predicted_seeds[key], key
         assert result.failed_seeds[("rate", 1000.0, c)] == () and result.failed_seeds[("rate", 250.0, c)]
+    return result
+
+
+def test_the_predicted_rate_boundary_matches_every_seed(two_link):
+    """The sampled-data check's side of :func:`_rate_boundary`: the three loops without a boundary layer."""
+    result = _rate_boundary(two_link, ("pid", "nlpd", "nlpid"))
     assert result.predicted[("rate", 400.0, "pid")] and not result.failed_seeds[("rate", 400.0, "pid")]
+
+
+@pytest.mark.slow
+def test_the_predicted_rate_boundary_of_the_rnlpid_layer_matches_every_seed(two_link):
+    """The boundary layer's side of :func:`_rate_boundary` (a visited_layer call per rate, seconds each)."""
+    _rate_boundary(two_link, ("rnlpid",))
 
 
 @pytest.mark.xfail(strict=True, reason="the boundary layer's reduced model misses a divergence near its edge")

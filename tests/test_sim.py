@@ -204,17 +204,13 @@ def test_sensing_models_measure_what_they_say():
     Ts, N = 1e-3, 20000
     q = np.sin(np.linspace(0, 3, N))[:, None] * np.array([1.0, -0.5])
     # noise: paired (the same for every controller on a seed), of the stated spread
-    a, b = (
-        Sensing(Realism(position_noise=1e-3), seeds=[4], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0)) for _ in range(2)
-    )
+    a, b = (Sensing(Realism(position_noise=1e-3), seeds=[4], N=N, n=2, Ts=Ts, gear_ratios=(1.0, 1.0)) for _ in range(2))
     np.testing.assert_array_equal(a.pos_noise, b.pos_noise)
     assert np.std(a.pos_noise) == pytest.approx(1e-3, rel=0.02)
     # an encoder of 4096 counts per revolution: every reading is a multiple of its step, within half a step
     # (on the motor shaft of gears 1 and 100, the second joint's step is 100 times finer; on the joint side not)
     for side, ratios in (("motor", (1.0, 100.0)), ("joint", (1.0, 1.0))):
-        enc = Sensing(
-            Realism(encoder_counts=4096, encoder_side=side), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1, 100)
-        )
+        enc = Sensing(Realism(encoder_counts=4096, encoder_side=side), seeds=[0], N=N, n=2, Ts=Ts, gear_ratios=(1, 100))
         step = 2 * np.pi / (4096 * np.array(ratios))
         for k in range(0, N, 997):
             qm, _ = enc.measure(k, q[k], np.zeros(2))
@@ -318,12 +314,13 @@ def test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T():
 
 def test_torque_limits_scale_with_the_realism_factor():
     """A fifth of the RM-10's limits: every applied torque within a fifth of its ctrlrange, and clipped to
-    it where the command exceeds it."""
-    from nlhinf.design.checked import prepare
+    it where the command exceeds it. The gains only (make_design): the loop check's prediction, which prepare
+    would add, is not what this test is about."""
+    from nlhinf.design.checked import make_design
     from nlhinf.io.scenario_files import load_scenario
 
     sc = load_scenario("rm10").replace(timing=dict(duration=1.0), stability=dict(action="warn"))
-    design = prepare(sc)[0]
+    design = make_design(sc)
     limits = np.array([1000, 2000, 700, 200, 180, 80.0])  # mjcf/rm10.xml ctrlrange
     half = simulate(scenario=_with_realism(sc, torque_limit_scale=0.2), controller="pid", seed=0, design=design)
     assert np.all(np.abs(half.tau_applied) <= 0.2 * limits + 1e-12)

@@ -12,8 +12,7 @@ from nlhinf.model.plant import compile_perturbed
 from nlhinf.model.robots import load_robot
 from nlhinf.sweep.recording import body_poses, write_mcap
 
-from .test_cli import assert_one_line_error
-from .test_cli import nlhinf as cli
+from .test_cli import assert_one_line_error, in_process
 from .test_recording import RERUN, rrd_rows
 
 
@@ -39,9 +38,9 @@ def results(two_link, two_link_design, tmp_path_factory):
     return out
 
 
-def test_save_writes_a_verified_rrd_with_the_four_controllers(results, tmp_path):
+def test_save_writes_a_verified_rrd_with_the_four_controllers(results, tmp_path, capsys):
     rrd = tmp_path / "view.rrd"
-    proc = cli("view", str(results), "--scenario", "two_link", "--seed", "5", "--save", str(rrd))
+    proc = in_process(capsys, "view", str(results), "--scenario", "two_link", "--seed", "5", "--save", str(rrd))
     assert proc.returncode == 0, proc.stderr
     subprocess.run([RERUN, "rrd", "verify", str(rrd)], check=True, capture_output=True)
     rows = rrd_rows(rrd)
@@ -72,7 +71,9 @@ def test_logged_poses_are_mujoco_forward_kinematics(results):
     np.testing.assert_allclose(pos[0, 1], [l1 * np.cos(q1), 0.0, l1 * np.sin(q1)], atol=1e-12)
 
 
-def test_bad_view_inputs_are_one_line_errors(results, tmp_path):
+def test_bad_view_inputs_are_one_line_errors(results, tmp_path, capsys):
+    """Through main(argv) in this process: the message and the status main returns (test_cli.py's subprocess
+    tests check that a status reaches the shell)."""
     other = tmp_path / "other.mcap"
     from mcap.writer import Writer
 
@@ -83,13 +84,17 @@ def test_bad_view_inputs_are_one_line_errors(results, tmp_path):
     text = tmp_path / "notes.txt"
     text.write_text("not mcap")
     out = str(tmp_path / "x.rrd")
-    assert_one_line_error(cli("view", str(text), "--save", out), "not a readable MCAP file")
-    assert_one_line_error(cli("view", str(other), "--save", out), "not an nlhinf recording")
-    assert_one_line_error(cli("view", str(results), "--scenario", "rm10", "--seed", "5", "--save", out), "rm10")
-    assert_one_line_error(cli("view", str(results), "--scenario", "two_link", "--seed", "9", "--save", out), "seed 9")
+    assert_one_line_error(in_process(capsys, "view", str(text), "--save", out), "not a readable MCAP file")
+    assert_one_line_error(in_process(capsys, "view", str(other), "--save", out), "not an nlhinf recording")
+    assert_one_line_error(
+        in_process(capsys, "view", str(results), "--scenario", "rm10", "--seed", "5", "--save", out), "rm10"
+    )
+    assert_one_line_error(
+        in_process(capsys, "view", str(results), "--scenario", "two_link", "--seed", "9", "--save", out), "seed 9"
+    )
 
 
-def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp_path):
+def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp_path, capsys):
     """make bench writes diverged runs (two_link_paper_computed's RNL PID stops within 0.1 ms): view draws each
     run as far as it went and says where it stopped."""
     from nlhinf.io.scenario_files import load_scenario
@@ -101,7 +106,9 @@ def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp
     )
     run_sweep([base, computed], lambda sc: (0,), workers=1, out=tmp_path)
     rrd = tmp_path / "view.rrd"
-    proc = cli("view", str(tmp_path), "--scenario", "two_link_paper_computed", "--seed", "0", "--save", str(rrd))
+    proc = in_process(
+        capsys, "view", str(tmp_path), "--scenario", "two_link_paper_computed", "--seed", "0", "--save", str(rrd)
+    )
     assert proc.returncode == 0, proc.stderr
     rows = rrd_rows(rrd)
     runs = tmp_path / "runs" / "two_link_paper_computed"
