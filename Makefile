@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: test test-all bench baseline lint mutation wheel-check docs clean
+.PHONY: test test-all bench baseline regression lint mutation wheel-check docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,11 @@ bench: $(STAMP)
 # The CI regression baseline of the peak-error ratios (tests/test_regression.py checks it).
 baseline: $(STAMP)
 	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
+
+# CI's regression on the peak-error ratios: a fresh run of the whole baseline subset (the 2-link's and the
+# RM-10's) against benchmarks/baseline.json; the fast suite checks only the 2-link part.
+regression: $(STAMP)
+	$(BIN)/python -m nlhinf baseline --check benchmarks/baseline.json
 
 # The wheel carries its data and runs anywhere: build it, install it alone in a fresh virtual
 # environment, run a run and a one-seed sweep from /, then add the [viewer] extra and view the sweep.
