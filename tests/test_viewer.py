@@ -6,7 +6,15 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.io.viewer import read_recording
+from nlhinf.io.viewer import (
+    FIELD_OF_VIEW,
+    LIMIT_NAME,
+    ROW_SHARES,
+    camera_framing,
+    find_runs,
+    log_recordings,
+    read_recording,
+)
 from nlhinf.loop.sim import simulate
 from nlhinf.model.plant import compile_perturbed
 from nlhinf.model.robots import load_robot
@@ -112,3 +120,75 @@ def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp
     assert rows["/events"] == 1  # the divergence is an event on the timeline (no disturbance starts by 4 ms)
     printed = subprocess.run([RERUN, "rrd", "print", "-vvv", str(rrd)], capture_output=True, text=True).stdout
     assert "rnlpid diverged" in printed and "rnlpid (diverged at" in printed
+
+
+@pytest.mark.parametrize("arm", ["two_link", "rm10", "ur5", "panda", "z1", "ur10", "so101"])
+def test_the_camera_frames_every_pose_of_every_arm(arm):
+    """The 3-D camera's ball holds every body origin and every point of every drawn geom in 2000 random
+    configurations over the joints' ranges (a continuous joint over a full turn), and the eye is far enough
+    back that the ball fits the field of view. The ball is a triangle-inequality bound, so it may exceed the
+    reach seen, but not by more than a factor 2.5 (the 2-link's bound is its reach exactly: both joints sit
+    at their bodies' origins, and the capsules end where the next link starts)."""
+    model = load_robot(arm).spec().compile()
+    framing = camera_framing(model)
+    rng = np.random.default_rng(0)
+    data = mujoco.MjData(model)
+    lo = np.where(model.jnt_limited, model.jnt_range[:, 0], -np.pi)
+    hi = np.where(model.jnt_limited, model.jnt_range[:, 1], np.pi)
+    seen = 0.0
+    for _ in range(2000):
+        data.qpos[:] = rng.uniform(lo, hi)
+        mujoco.mj_kinematics(model, data)
+        points = [data.xpos[1:]]
+        for g in range(model.ngeom):
+            if model.geom_bodyid[g] == 0:
+                continue
+            axes = data.geom_xmat[g].reshape(3, 3)
+            size = model.geom_size[g]
+            ends = {
+                mujoco.mjtGeom.mjGEOM_CAPSULE: [[0, 0, size[1] + size[0]], [0, 0, -size[1] - size[0]]],
+                mujoco.mjtGeom.mjGEOM_SPHERE: [[size[0], 0, 0], [-size[0], 0, 0]],
+            }.get(model.geom_type[g], [[0, 0, 0]])
+            points.append(data.geom_xpos[g] + np.asarray(ends, dtype=float) @ axes.T)
+        seen = max(seen, float(np.linalg.norm(np.vstack(points) - framing.target, axis=1).max()))
+    assert seen <= framing.radius * (1 + 1e-12), (seen, framing.radius)
+    assert framing.radius <= 2.5 * seen, (seen, framing.radius)
+    distance = np.linalg.norm(framing.position - framing.target)
+    assert np.arcsin(framing.radius / distance) <= FIELD_OF_VIEW / 2 * (1 + 1e-12)
+
+
+def test_the_two_link_camera_is_centred_on_the_shoulder_at_its_reach():
+    """The 2-link's shoulder is at the origin and its reach is l1 + l2 = 2 m plus the radius of link 2's
+    capsule, which ends at the tip: the ball is exactly that, seen from the front (-y)."""
+    model = load_robot("two_link").spec().compile()
+    framing = camera_framing(model)
+    np.testing.assert_allclose(framing.target, 0.0, atol=1e-15)
+    assert framing.radius == pytest.approx(2.0 + model.geom("link2").size[0], rel=1e-12)
+    assert framing.position[1] < 0 and abs(framing.position[1]) > abs(framing.position[0])
+
+
+def test_every_panel_legend_lists_the_four_controllers(results, monkeypatch):
+    """Each error, q and tau panel names all four controllers in its legend, and a q or tau panel, whose legend
+    holds one entry more (the reference, or the torque limit under one name), gets a row at least as tall as
+    the error panel's (a legend longer than its panel is cut at the bottom, where the RNL PID sits by name)."""
+    import rerun as rr
+
+    names: dict[str, set[str]] = {}
+    log = rr.log
+
+    def spy(path, entity, *args, **kwargs):
+        if isinstance(entity, rr.SeriesLines):
+            panel = path.rsplit("/", 1)[0]
+            names.setdefault(panel, set()).update(entity.names.as_arrow_array().to_pylist())
+        return log(path, entity, *args, **kwargs)
+
+    monkeypatch.setattr(rr, "log", spy)
+    recordings = [read_recording(p) for p in find_runs(results, "two_link", 5)]
+    log_recordings(recordings, rr_stream=rr.RecordingStream("nlhinf-test"))
+    controllers = {"pid", "nlpd", "nlpid", "rnlpid"}
+    for group, extra in (("error", set()), ("position", {"reference"}), ("torque", {LIMIT_NAME})):
+        for joint in ("shoulder", "elbow"):
+            panel = names[f"/{group}/{joint}"]  # the 2-link's motors are unlimited: no limit lines
+            assert controllers <= panel and panel - controllers <= extra, (group, joint, panel)
+    _, error, q, tau = ROW_SHARES
+    assert q >= error and tau >= error

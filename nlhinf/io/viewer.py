@@ -30,11 +30,32 @@ from ..errors import EmptyRecording, ModelError, RecordingError
 from ..model.robots import load_robot
 from ..sweep.recording import body_poses
 
-__all__ = ["POSE_RATE", "Recording", "check_recordings", "find_runs", "log_recordings", "read_recording"]
+__all__ = [
+    "FIELD_OF_VIEW",
+    "LIMIT_NAME",
+    "POSE_RATE",
+    "ROW_SHARES",
+    "Framing",
+    "Recording",
+    "camera_framing",
+    "check_recordings",
+    "find_runs",
+    "log_recordings",
+    "read_recording",
+]
 
 #: Rate at which 3-D poses are logged for display, Hz (plots keep every sample).
 POSE_RATE = 100.0
 _GHOST = (200, 200, 200, 80)
+#: The legend name of both torque-limit lines of a tau panel.
+LIMIT_NAME = "torque limit"
+#: Heights of the view's rows: the 3-D arm, then the error, q and tau panels (each row as tall as the error's).
+ROW_SHARES = (3, 2, 2, 2)
+#: rad: the narrowest vertical field of view the 3-D camera is framed for (Rerun's default eye is wider).
+FIELD_OF_VIEW = np.radians(45.0)
+#: Where the eye sits seen from the arm (a unit vector, world frame): in front (-y, where the planar 2-link
+#: is seen face on), a little to the side and above, so that a spatial arm's links do not hide each other.
+_EYE_DIRECTION = np.array([0.45, -1.0, 0.35]) / np.linalg.norm([0.45, -1.0, 0.35])
 
 
 #: A scenario's name as a results folder files it (``runs/NAME/``): no path separators, no dots.
@@ -180,6 +201,71 @@ def _plant_model(meta: dict) -> mujoco.MjModel:
         ) from None
 
 
+@dataclass(frozen=True)
+class Framing:
+    """The 3-D camera of :func:`log_recordings`: a ball that holds the arm in every pose, and the eye on it.
+
+    ``target`` (3,) m is the anchor of the first moving joint, ``radius`` m bounds the distance from it of
+    every body origin and every drawn geom in any joint configuration, and ``position`` (3,) m is the eye,
+    that far back from ``target`` (in front, to the side, above) where the ball fits a cone of
+    :data:`FIELD_OF_VIEW`: at ``radius / sin(FIELD_OF_VIEW / 2)``.
+    """
+
+    target: np.ndarray
+    radius: float
+    position: np.ndarray
+
+
+def _geom_extent(model: mujoco.MjModel, g: int) -> float:
+    """m: the farthest a point of geom ``g`` lies from its centre (capsule, cylinder, sphere, box, other)."""
+    size, kind = model.geom_size[g], model.geom_type[g]
+    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        return float(size[0] + size[1])
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return float(size[0])
+    if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return float(np.hypot(size[0], size[1]))
+    return float(np.linalg.norm(size))  # a box's corner; any other kind bounded the same way
+
+
+def camera_framing(model: mujoco.MjModel) -> Framing:
+    """The camera that frames the whole arm at its reach (every pose of every joint), for any serial arm.
+
+    A bound, not a fit: a body's distance from the first joint's anchor is at most its parent's plus its
+    offset (a hinge's anchor offset a moves the child's origin by up to 2 |a|), so by the triangle
+    inequality the ball holds every configuration, not only the poses of one run.
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)  # qpos0: the fixed bodies' places
+    moving = {int(b) for b in model.jnt_bodyid}
+    target = data.xanchor[0].copy() if model.njnt else np.zeros(3)
+    reach = np.zeros(model.nbody)
+    for b in range(1, model.nbody):
+        if not _moves_above(model, b, moving):
+            reach[b] = np.linalg.norm(data.xpos[b] - target)  # welded to the world: where it is
+            continue
+        joints = range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b])
+        offset = sum(2.0 * np.linalg.norm(model.jnt_pos[j]) for j in joints)
+        reach[b] = reach[model.body_parentid[b]] + np.linalg.norm(model.body_pos[b]) + offset
+    radius = 0.0
+    for g in range(model.ngeom):
+        b = int(model.geom_bodyid[g])
+        if b:
+            radius = max(radius, reach[b] + np.linalg.norm(model.geom_pos[g]) + _geom_extent(model, g))
+    radius = max(radius, float(reach.max()), 1e-3)
+    distance = radius / np.sin(FIELD_OF_VIEW / 2)
+    return Framing(target, float(radius), target + distance * _EYE_DIRECTION)
+
+
+def _moves_above(model: mujoco.MjModel, b: int, moving: set[int]) -> bool:
+    """Whether body ``b`` or one of its ancestors carries a joint (so that ``b`` moves with the arm)."""
+    while b > 0:
+        if b in moving:
+            return True
+        b = int(model.body_parentid[b])
+    return False
+
+
 def _hex(colour: str, alpha: int = 255) -> tuple[int, int, int, int]:
     c = colour.lstrip("#")
     return (int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16), alpha)
@@ -255,7 +341,7 @@ def log_recordings(recordings: list[Recording], *, rr_stream=None, model: mujoco
         _log_series(rr, model, first, recordings, joints)
         _log_events(rr, first, recordings)
         rr.log("/metadata", rr.TextDocument(_describe(recordings), media_type="text/markdown"), static=True)
-        stream.send_blueprint(_blueprint(joints))
+        stream.send_blueprint(_blueprint(joints, camera_framing(model)))
     return stream
 
 
@@ -304,7 +390,8 @@ def _log_series(rr, model, first: Recording, recordings: list[Recording], joints
             lo, hi = model.actuator_ctrlrange[j]
             for name, value in (("limit+", hi), ("limit-", lo)):
                 path = f"/torque/{joint}/{name}"
-                rr.log(path, rr.SeriesLines(colors=[(0, 0, 0)], names=[name], widths=[0.5]), static=True)
+                # one legend name for both lines: a legend entry fewer, so the four controllers' fit the panel
+                rr.log(path, rr.SeriesLines(colors=[(0, 0, 0)], names=[LIMIT_NAME], widths=[0.5]), static=True)
                 rr.send_columns(
                     path,
                     indexes=[rr.TimeColumn("sim_time", duration=first.t[[0, -1]])],
@@ -329,21 +416,27 @@ def _log_events(rr, first: Recording, recordings: list[Recording]) -> None:
         rr.log("/events", rr.TextLog(f"payload of {payload['mass']} kg picked up", level="WARN"))
 
 
-def _blueprint(joints: list[str]):
-    """The layout: the arms in 3-D beside the run's description and events, then error, position, torque."""
+def _blueprint(joints: list[str], framing: Framing):
+    """The layout: the arms in 3-D beside the run's description and events, then error, position, torque.
+
+    The q and tau panels list one legend entry more than the error panel (the reference, the torque limit),
+    and a legend longer than its panel is cut at the bottom, where the RNL PID (last by name) sits: so those
+    rows are as tall as the error row. The camera is ``framing``'s, around the arm's whole reach.
+    """
     import rerun.blueprint as rrb
 
+    eye = rrb.EyeControls3D(position=framing.position, look_target=framing.target, eye_up=[0.0, 0.0, 1.0])
     return rrb.Blueprint(
         rrb.Vertical(
             rrb.Horizontal(
-                rrb.Spatial3DView(origin="/world", name="arm (reference ghost in grey)"),
+                rrb.Spatial3DView(origin="/world", name="arm (reference ghost in grey)", eye_controls=eye),
                 rrb.Vertical(rrb.TextDocumentView(origin="/metadata", name="run"), rrb.TextLogView(origin="/events")),
                 column_shares=[3, 1],
             ),
             rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/error/{j}", name=f"error {j} (rad)") for j in joints]),
             rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/position/{j}", name=f"q {j} (rad)") for j in joints]),
             rrb.Horizontal(*[rrb.TimeSeriesView(origin=f"/torque/{j}", name=f"tau {j} (N m)") for j in joints]),
-            row_shares=[3, 2, 1, 1],
+            row_shares=list(ROW_SHARES),
         ),
         collapse_panels=True,
     )
