@@ -305,11 +305,14 @@ FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
         ("ur5", {}, {}),
         ("panda", {"tip": "panda_hand"}, FINGERS),  # the fingers below the hand are welded at 0
         ("z1", {"locks": {"jointGripper": 0.0}}, {"jointGripper": 0.0}),
+        ("ur10", {}, {}),
+        ("so101", {"locks": {"gripper": 0.0}}, {"gripper": 0.0}),  # the jaw welded shut
     ],
 )
 def test_an_example_robot_data_arms_dynamics_equal_pinocchios(tmp_path, arm, options, welded):
-    """The same equality on example-robot-data's UR5, Panda (fingers welded below the hand) and Z1 (gripper
-    locked), as import-robot erd:NAME converts them; Pinocchio's model reduced at the same welds."""
+    """The same equality on example-robot-data's UR5, Panda (fingers welded below the hand), Z1 (gripper
+    locked), UR10 and SO-101 (jaw locked), as import-robot erd:NAME converts them; Pinocchio's model reduced
+    at the same welds."""
     pytest.importorskip("cmeel", reason="example-robot-data (the [robots] extra) is not installed")
     assert arm in ERD_MODELS
     try:
@@ -454,6 +457,8 @@ SHIPPED = {
     "ur5": ({}, {}),
     "panda": ({"tip": "panda_hand"}, FINGERS),
     "z1": ({"locks": {"jointGripper": 0.0}}, {"jointGripper": 0.0}),
+    "ur10": ({}, {}),
+    "so101": ({"locks": {"gripper": 0.0}}, {"gripper": 0.0}),
 }
 
 
@@ -480,7 +485,7 @@ def test_a_shipped_arms_dynamics_equal_pinocchios_from_its_carried_urdf(arm):
 @pytest.mark.parametrize(
     "argv, fragment",
     [
-        (["erd:nothing"], "erd:nothing is not a known example-robot-data arm (known: ur3, ur5, ur10, panda, z1)"),
+        (["erd:nothing"], "erd:nothing is not a known example-robot-data arm (known: ur3, ur5, ur10, panda, z1, so"),
         (["missing.urdf"], "missing.urdf: no such file"),
         (["x.urdf", "--lock", "j1"], "--lock 'j1': give JOINT=VALUE"),
         (["x.urdf", "--name", "bad/name"], "--name 'bad/name' must be 1-100 letters"),

@@ -44,6 +44,7 @@ ERD_MODELS = {
     "ur10": "ur_description/urdf/ur10_robot.urdf",
     "panda": "panda_description/urdf/panda.urdf",
     "z1": "z1_description/urdf/z1.urdf",
+    "so101": "so_arm_description/urdf/so101.urdf",
 }
 #: Characters a name may keep: the card's targets and TOML bare keys take these.
 _NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
@@ -690,7 +691,7 @@ def import_robot(
     Parameters
     ----------
     source : str
-        A URDF file, or ``erd:NAME`` (example-robot-data's ``ur3``, ``ur5``, ``ur10``, ``panda``, ``z1``).
+        A URDF file, or ``erd:NAME`` (example-robot-data's ``ur3``, ``ur5``, ``ur10``, ``panda``, ``z1``, ``so101``).
     name : str
         The robot's name (letters, digits, ``_``, ``-``): the files' stem and the scenario's name.
     out : Path
