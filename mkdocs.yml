@@ -36,6 +36,7 @@ nav:
   - Results:
       - The 2-link: results-two-link.md
       - The RM-10: results-rm10.md
+      - Real arms: arms.md
   - Robustness profile: robustness.md
   - The runner: runner.md
   - Reliability: reliability.md

@@ -37,6 +37,7 @@ from ..sweep.journal import RunResult, strict_json
 from .scenario_files import load_scenario
 
 __all__ = [
+    "ARM_PREFIX",
     "BEGIN",
     "BLOCKS",
     "END",
@@ -353,9 +354,41 @@ def _summary_block(bench: Bench, _arg: str) -> str:
     return summary_table(bench.sweep)
 
 
+#: The bench scenarios of the real arms (one per arm, ``benchmarks/scenarios/arm_ROBOT.toml``) start so.
+ARM_PREFIX = "arm_"
+
+
+@functools.cache
+def _alpha(name: str) -> float:
+    """Hypothesis 2's alpha = sup ||M^-1 Mhat - I|| over scenario ``name``'s bound box (what decides whether
+    the RNL PID can be designed)."""
+    from ..control.bounds import compute_bounds
+
+    sc = _scenario(name)
+    return float(compute_bounds(sc, sc.nominal_model()).alpha)
+
+
+def _arms_block(bench: Bench, _arg: str) -> str:
+    """The cross-robot table: per real arm (each ``arm_*`` scenario of the bench) the summary's paired ratios
+    of the peak errors over all joints, the diverged runs, and whether the RNL PID could be designed."""
+    head, _rule, *body = (line[2:-2].split(" | ") for line in summary_table(bench.sweep).splitlines())
+    cells = ["robot (joints)", *head[:-1], "RNL PID designable", head[-1]]
+    lines = ["| " + " | ".join(cells) + " |", "|---" * len(cells) + "|"]
+    for row in body:
+        name = row[0].strip("`")
+        if not name.startswith(ARM_PREFIX):
+            continue
+        sc, a = _scenario(name), _alpha(name)
+        box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
+        designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
+        lines.append("| " + " | ".join([f"`{sc.robot.name}` ({sc.robot.n})", *row[:-1], designable, row[-1]]) + " |")
+    return "\n".join(lines)
+
+
 #: Block kinds: ``KIND`` -> function of (the bench's results, the block's argument) -> markdown.
 BLOCKS: dict[str, Callable[[Bench, str], str]] = {
     "summary": _summary_block,
+    "arms": _arms_block,
     "scenario": _scenario_block,
     "ablation": _ablation_block,
     "robustness": _robustness_block,

@@ -1,0 +1,120 @@
+"""The five real arms: their bench scenarios are what docs/arms.md says, and an arm goes from
+example-robot-data to four-controller results in two commands, no file edited."""
+
+import re
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+import pytest
+
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.model.data import SCENARIO_DIR
+
+from .test_cli import in_process
+
+MJCF_DIR = SCENARIO_DIR.parent.parent / "mjcf"
+#: Each arm's rated payload, kg (the makers' data sheets; the SO-101 has none: a light tool-held object).
+RATED = {"ur5": 5.0, "panda": 3.0, "z1": 2.0, "ur10": 10.0, "so101": 0.2}
+ARMS = sorted(RATED)
+
+
+def _urdf_limits(arm: str) -> dict[str, tuple[float, float, float, float]]:
+    """Per joint of the carried URDF: (lower, upper, velocity, effort), rad, rad/s, N m."""
+    limits = {}
+    for joint in ET.parse(MJCF_DIR / "urdf" / f"{arm}.urdf").getroot().iter("joint"):
+        limit = joint.find("limit")
+        if limit is not None:
+            limits[joint.get("name")] = tuple(float(limit.get(k)) for k in ("lower", "upper", "velocity", "effort"))
+    return limits
+
+
+@pytest.mark.parametrize("arm", ARMS)
+def test_an_arms_bench_scenario_moves_every_joint_within_its_limits(arm):
+    """arm_NAME: 1 kHz; the reference moves every joint by at least 0.3 rad, stays inside the URDF's position
+    limits and below its velocity limits over the whole run; the payload is within the rated one and lands on
+    the flange's carrier; two step torques, each below a fifth of its joint's effort limit; the plant varies
+    every card parameter by +-20 %."""
+    sc = load_scenario(f"arm_{arm}")
+    assert sc.robot.name == arm and sc.timing.control_rate == 1000.0
+    t = np.arange(0.0, sc.timing.duration, 1e-3)
+    q, qd, _ = sc.reference.sample(t)
+    limits = _urdf_limits(arm)
+    for j, joint in enumerate(sc.robot.joints):
+        lower, upper, velocity, _ = limits[joint]
+        assert np.ptp(q[:, j]) >= 0.3, joint
+        assert lower < q[:, j].min() and q[:, j].max() < upper, joint
+        assert np.abs(qd[:, j]).max() < velocity, joint
+    assert 0 < sc.payload.mass <= RATED[arm] and sc.payload.body in sc.robot.payload_carriers
+    assert 0 < sc.payload.time < sc.timing.duration
+    assert len(sc.disturbances) == 2
+    for d in sc.disturbances:
+        joint = sc.robot.joints[d.joint]
+        assert 0 < abs(d.torque) <= 0.2 * limits[joint][3], joint
+    assert sc.uncertainty.fraction == 0.2 and set(sc.uncertainty.parameters) == set(sc.robot.parameters)
+
+
+@pytest.mark.parametrize("arm", ARMS)
+def test_a_diagonal_r_is_scaled_by_one_over_the_root_of_the_home_inertia(arm):
+    """Where an arm's R is diagonal, its entries fall as the joints' nominal inertias at home grow: R_ii
+    sqrt(M_ii) is the same for every joint up to the three significant digits written and the cap at the scalar
+    rule's value (the lightest joints), so no joint gets a softer weight than a heavier one."""
+    sc = load_scenario(f"arm_{arm}")
+    r = np.diag(sc.weights.R)
+    if np.all(r == r[0]):
+        pytest.skip(f"arm_{arm} keeps the scalar rule's R")
+    model = sc.nominal_model().model
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, sc.robot.home)]
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, M, data.qM)
+    m = np.diag(M)
+    capped = r == r.max()
+    product = r[~capped] * np.sqrt(m[~capped])
+    np.testing.assert_allclose(product, product[0], rtol=1e-2)  # 3 digits written: 0.5e-2 each way
+    assert np.all(m[capped] <= m[~capped].min() * (1 + 1e-9))
+
+
+@pytest.mark.slow
+def test_import_robot_then_compare_runs_the_four_controllers_on_a_ur5(tmp_path, capsys):
+    """The README's two commands: import-robot erd:ur5 writes a model, card and starter scenario, and compare
+    runs it as written: every controller's row has a finite peak error at every joint, below the 0.3 rad move
+    (a controller that tracks at all keeps its error below the step it is asked to make)."""
+    pytest.importorskip("cmeel", reason="example-robot-data (the [robots] extra) is not installed")
+    out = tmp_path / "arm"
+    ran = in_process(capsys, "import-robot", "erd:ur5", "--name", "ur5_test", "--out", str(out))
+    assert ran.returncode == 0, ran.stderr
+    ran = in_process(capsys, "compare", str(out / "scenarios" / "ur5_test.toml"), "--seeds", "1", "--workers", "1")
+    assert ran.returncode == 0, ran.stderr
+    table = ran.stdout.split("| peak_error (rad)", 1)[1].split("\n\n", 1)[0]
+    for label in ("linear PID", "NL PD", "NL PID", "RNL PID"):
+        row = re.search(rf"^\| {re.escape(label)} \|(.*)\|$", table, re.M)
+        assert row, label
+        peaks = [float(c.split()[0]) for c in row.group(1).split("|")[:6]]
+        assert all(np.isfinite(p) and 0 < p < 0.3 for p in peaks), (label, peaks)
+
+
+def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
+    """The docs' ``arms`` block from a hand-made extract: the UR5's row holds the paired median ratios of the
+    four controllers' peak errors (exact: every seed's errors are in the ratios 2 : 1 : 1 : 0.5 for NL PD,
+    NL PID, linear PID, RNL PID), no divergence, and alpha over its bound box below 1; a scenario not named
+    arm_* is left out."""
+    from nlhinf.io.docs import block
+
+    sc = load_scenario("arm_ur5")
+    scale = {"nlpd": 2.0, "nlpid": 1.0, "pid": 1.0, "rnlpid": 0.5}
+    runs = [
+        [name, c, s, "ok", {"peak_error": [k * (1 + s) * 0.01] * n, "steady_state_error": [0.001] * n}]
+        for name, n in (("arm_ur5", 6), ("two_link", 2))
+        for c, k in scale.items()
+        for s in range(4)
+    ]
+    joints = {"arm_ur5": list(sc.robot.joints), "two_link": ["shoulder", "elbow"]}
+    data = {"schema": 1, "seeds": {"arm_ur5": [0, 1, 2, 3], "two_link": [0, 1, 2, 3]}, "joints": joints}
+    text = block("arms", {**data, "runs": runs, "robustness": {}})
+    rows = [line for line in text.splitlines() if line.startswith("| `")]
+    assert len(rows) == 1 and rows[0].startswith("| `ur5` (6) | `arm_ur5` | 4 | "), rows
+    cells = rows[0].split(" | ")
+    assert [c.split(" ")[0] for c in cells[3:7]] == ["0.5", "0.5", "1", "0.5"], cells
+    assert cells[7].startswith("yes, α = 0.951 over the box of 7 parameters") and cells[8] == "none |", cells
