@@ -612,10 +612,42 @@ def _goal(j: _Joint, home: float, amplitude: float = 0.3) -> float:
     return home - amplitude if home - amplitude >= lo + margin else home
 
 
-def _scenario_text(name: str, out: _Emitted, R: float | list[float], epsilon: float, note: str) -> str:
+def _bound_sets(out: _Emitted) -> list[list[str]]:
+    """The RNL PID's candidate bound sets, widest first: the masses and inertias (as the 2-link's), the masses."""
+    params = _parameters(out)
+    return [
+        [p for p, t, _ in params if t.endswith((".mass", ".inertia", ".fullinertia"))],
+        [p for p, t, _ in params if t.endswith(".mass")],
+    ]
+
+
+def _bound_choice(path: Path, sets: list[list[str]]) -> tuple[list[str], str]:
+    """The widest of ``sets`` over which the hypothesis alpha < 1 holds for the scenario at ``path`` (else the
+    first), and the comment that says so."""
+    from ..control.bounds import compute_bounds
+    from .scenario_files import load_scenario
+
+    scenario = load_scenario(path)
+    alphas = []
+    for names, what in zip(sets, ("masses and inertias", "masses")):
+        sc = scenario.replace(uncertainty=dict(bound_parameters=tuple(names)))
+        alpha = compute_bounds(sc, sc.nominal_model()).alpha
+        alphas.append(f"{alpha:.3g} over the {what}")
+        if alpha < 1:
+            return names, f"the widest set with alpha < 1 (alpha = {'; '.join(alphas)})"
+    return sets[0], f"alpha >= 1 on each set tried ({'; '.join(alphas)}): the RNL PID is not designable"
+
+
+def _scenario_text(
+    name: str, out: _Emitted, R: float | list[float], epsilon: float, note: str, bounds: tuple[list[str], str] | None
+) -> str:
     home = _home(out.joints)
     goal = [float(f"{_goal(j, h):.6g}") for j, h in zip(out.joints, home)]
-    masses = [p for p, t, _ in _parameters(out) if t.endswith((".mass", ".inertia", ".fullinertia"))]
+    masses, why = bounds or (
+        _bound_sets(out)[0],
+        "over the masses and inertias (as the 2-link scenario): over the whole box the hypothesis alpha < 1 "
+        "often fails",
+    )
     r = repr(R) if isinstance(R, float) else "[" + ", ".join(repr(v) for v in R) + "]"
     return "\n".join([
         f"# Starter scenario for the robot {name} (written by `nlhinf import-robot`): every joint moves 0.3 rad",
@@ -648,8 +680,7 @@ def _scenario_text(name: str, out: _Emitted, R: float | list[float], epsilon: fl
         "[uncertainty]",
         "fraction = 0.2",
         'parameters = "all"',
-        "# The RNL PID's bounds over the masses and inertias (as the 2-link scenario): over the whole box",
-        "# the hypothesis alpha < 1 often fails.",
+        f"# The RNL PID's bounds: {why}.",
         f"bound_parameters = [{', '.join(f'{chr(34)}{m}{chr(34)}' for m in masses)}]",
         "",
         "[limits]",
@@ -738,11 +769,14 @@ def import_robot(
 
     load_robot.__wrapped__(str(result.card))  # the card against the contract, uncached: the files are new
     R, epsilon, note = 0.16, 1.0, "Section 7's R = 0.4^2 I (import-robot --no-rule)"
+    bounds = None
     if rule:
-        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note))  # what the rule starts from
+        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note, None))  # what the rule starts from
+        bounds = _bound_choice(result.scenario, _bound_sets(emitted))
+        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note, bounds))
         R, epsilon = _rule(result.scenario)
         note = "R and epsilon from the 1 kHz sampled-data rule at import"
-    result.scenario.write_text(_scenario_text(name, emitted, R, epsilon, note))
+    result.scenario.write_text(_scenario_text(name, emitted, R, epsilon, note, bounds))
     return result
 
 
