@@ -10,6 +10,7 @@ import pytest
 
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.model.data import SCENARIO_DIR
+from nlhinf.model.dynamics import RigidBodyDynamics
 
 from .test_cli import in_process
 
@@ -56,24 +57,19 @@ def test_an_arms_bench_scenario_moves_every_joint_within_its_limits(arm):
 
 @pytest.mark.parametrize("arm", ARMS)
 def test_a_diagonal_r_is_scaled_by_one_over_the_root_of_the_home_inertia(arm):
-    """Where an arm's R is diagonal, its entries fall as the joints' nominal inertias at home grow: R_ii
-    sqrt(M_ii) is the same for every joint up to the three significant digits written and the cap at the scalar
-    rule's value (the lightest joints), so no joint gets a softer weight than a heavier one."""
+    """Each arm's R is diagonal with R_ii sqrt(M_ii) the same for every joint (M the nominal inertia matrix at
+    home), to the three significant digits written (0.5e-2 relative each way on each entry): no joint gets a
+    softer weight than a heavier one, and the heavy joints are far stiffer than under one scalar R."""
     sc = load_scenario(f"arm_{arm}")
     r = np.diag(sc.weights.R)
-    if np.all(r == r[0]):
-        pytest.skip(f"arm_{arm} keeps the scalar rule's R")
+    np.testing.assert_array_equal(sc.weights.R, np.diag(r))
     model = sc.nominal_model().model
-    data = mujoco.MjData(model)
-    data.qpos[:] = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, sc.robot.home)]
-    mujoco.mj_forward(model, data)
-    M = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, M, data.qM)
-    m = np.diag(M)
-    capped = r == r.max()
-    product = r[~capped] * np.sqrt(m[~capped])
-    np.testing.assert_allclose(product, product[0], rtol=1e-2)  # 3 digits written: 0.5e-2 each way
-    assert np.all(m[capped] <= m[~capped].min() * (1 + 1e-9))
+    home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, sc.robot.home)].copy()
+    dynamics = RigidBodyDynamics(sc.robot, model)
+    dynamics.update(home, np.zeros(sc.robot.n))
+    product = r * np.sqrt(np.diag(dynamics.M))
+    np.testing.assert_allclose(product, product.mean(), rtol=1e-2)
+    assert r.max() / r.min() > 10  # the inertias at home span more than 100:1 on every arm
 
 
 @pytest.mark.slow
