@@ -6,21 +6,12 @@
 accept as it is). The model is written by this module, not by MuJoCo's own
 importer, because ``MjSpec.to_xml`` keeps six significant digits and puts a
 URDF ``effort`` into ``actuatorfrcrange`` rather than the motor's
-``ctrlrange``:
-
-* every inertial number is the source's text, copied (``diaginertia`` where the
-  source's products of inertia are zero, ``fullinertia`` otherwise);
-* a fixed joint, a ``--lock``-ed joint and every joint below ``--tip`` become a
-  welded body (no joint), so the link's mass stays in the plant;
-* URDF ``damping``/``friction`` are the joint's ``damping``/``frictionloss``,
-  ``effort`` the ``ctrlrange`` of the joint's torque motor;
-* meshes are dropped; massless capsules between joint origins are drawn
-  instead, and contacts are disabled.
-
-What the controllers cannot handle is refused in one line naming the element
-(:class:`~nlhinf.errors.ModelError`): floating, planar, ball and free joints,
-prismatic joints left free, closed chains, mimic joints, tendons and equality
-constraints, a chain that branches into two moving subtrees.
+``ctrlrange``. Inertial numbers are the source's text, copied; fixed and locked
+joints become welded bodies; meshes become massless capsules. What the
+controllers cannot handle (floating, ball and free joints, closed chains,
+mimic joints, tendons, branching chains) is refused in one line naming the
+element (:class:`~nlhinf.errors.ModelError`). ``mjcf/README.md`` (section
+"nlhinf import-robot") gives every rule of the conversion.
 """
 
 from __future__ import annotations
