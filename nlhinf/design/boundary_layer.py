@@ -209,27 +209,39 @@ def _fixed_point(
         hi = np.where(up, 2.0 * hi, hi)
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
+        if np.all((mid == lo) | (mid == hi)):
+            break  # adjacent floats everywhere: each further step would leave lo and hi as they are
         up = short(mid)
         lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
     return hi, state(hi)
 
 
-def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: int) -> list[LayerVerdict]:
-    """March the reduced model with the layer's gain scaled by ``gain_scale`` (1: as designed)."""
+def _reduced_run(
+    setup: _Setup, design: Design, gain_scales: Sequence[float], iterations: int
+) -> list[list[LayerVerdict]]:
+    """March the reduced model with the layer's gain scaled by each of ``gain_scales`` (1: as designed).
+
+    The scales march side by side as ``len(gain_scales) * P`` plants: every
+    step is per row (batched solves, eigenvalues, norms), so each scale's rows
+    are those of a march of its own, with a third of the Python-level steps.
+    """
     s = setup
     P, T, n = s.eta.shape
+    S = len(gain_scales)
+    R = S * P
     Ts = design.period
-    c = design.layer_scale * gain_scale / design.epsilon
+    cs = [design.layer_scale * g / design.epsilon for g in gain_scales]
     (F, G), A = hold_matrices(n, Ts), error_chain(n)
-    e, z = np.zeros((P, n)), np.zeros((P, n))
-    excess, worst = np.zeros(P), np.zeros(P)
-    log_growth, log_growth_max = np.zeros(P), np.zeros(P)
-    xi_max, layer_max, peak = np.zeros(P), np.zeros(P), np.zeros((P, n))
+    e, z = np.zeros((R, n)), np.zeros((R, n))
+    excess, worst = np.zeros(R), np.zeros(R)
+    log_growth, log_growth_max = np.zeros(R), np.zeros(R)
+    xi_max, layer_max, peak = np.zeros(R), np.zeros(R), np.zeros((R, n))
     for i in range(T):
-        EK0 = s.E[:, i] @ s.K[i]  # (P, n, 3n)
-        EBP = c * (s.E[:, i] @ s.BP[i])
+        EK0 = np.tile(s.E[:, i] @ s.K[i], (S, 1, 1))  # (R, n, 3n)
+        EBP_unit = s.E[:, i] @ s.BP[i]
+        EBP = np.concatenate([c * EBP_unit for c in cs])
         xi_law = _XiLaw(s.law, design, float(s.K_norm[i]), float(np.linalg.norm(s.qd[i])))
-        xi, x = _fixed_point(EK0, EBP, s.eta[:, i], e, z, xi_law, iterations)
+        xi, x = _fixed_point(EK0, EBP, np.tile(s.eta[:, i], (S, 1)), e, z, xi_law, iterations)
         ex = _excess(EK0 + xi[:, None, None] * EBP, F, G, A, Ts)
         worse = ex > excess
         excess, worst = np.where(worse, ex, excess), np.where(worse, s.t[i], worst)
@@ -245,7 +257,9 @@ def _reduced_run(setup: _Setup, design: Design, gain_scale: float, iterations: i
             e = e + h * x[:, :n]
     with np.errstate(over="ignore"):
         growth = np.exp(log_growth_max)
-    return _verdicts(s.relay, excess, growth, worst, xi_max, layer_max, peak)
+    relay = np.tile(s.relay, S)
+    rows = [slice(k * P, (k + 1) * P) for k in range(S)]
+    return [_verdicts(*(a[r] for a in (relay, excess, growth, worst, xi_max, layer_max, peak))) for r in rows]
 
 
 def _excess(EK: np.ndarray, F: np.ndarray, G: np.ndarray, A: np.ndarray, Ts: float) -> np.ndarray:
@@ -350,11 +364,9 @@ def visited_layer(
     if not plants:
         return []
     setup = _setup(scenario, design, plants, law)
-    nominal = _reduced_run(setup, design, 1.0, iterations)
     if not band:
-        return nominal
-    weaker = _reduced_run(setup, design, 1.0 - band, iterations)
-    stronger = _reduced_run(setup, design, 1.0 + band, iterations)
+        return _reduced_run(setup, design, (1.0,), iterations)[0]
+    nominal, weaker, stronger = _reduced_run(setup, design, (1.0, 1.0 - band, 1.0 + band), iterations)
     return [
         v if w.verdict == s.verdict else replace(v, verdict="marginal") for v, w, s in zip(nominal, weaker, stronger)
     ]
