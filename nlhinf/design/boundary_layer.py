@@ -176,8 +176,13 @@ class _XiLaw:
     qd_norm: float
 
     def __call__(self, x: np.ndarray, n: int) -> np.ndarray:
-        s = self.qd_norm if self.design.phi == "qd" else np.linalg.norm(x[:, :n], axis=1)
-        return self.law.xi(self.design, s, self.K_norm, np.linalg.norm(x, axis=1))
+        s = self.qd_norm if self.design.phi == "qd" else _row_norms(x[:, :n])
+        return self.law.xi(self.design, s, self.K_norm, _row_norms(x))
+
+
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=1)`` of a real x, by the same operations, without its checks (a hot loop)."""
+    return np.sqrt(np.add.reduce(x * x, axis=1))
 
 
 def _fixed_point(
@@ -209,7 +214,7 @@ def _fixed_point(
         hi = np.where(up, 2.0 * hi, hi)
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
-        if np.all((mid == lo) | (mid == hi)):
+        if ((mid == lo) | (mid == hi)).all():
             break  # adjacent floats everywhere: each further step would leave lo and hi as they are
         up = short(mid)
         lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
@@ -345,7 +350,7 @@ def visited_layer(
         is called ``"marginal"``: it sits within that fraction of the edge,
         closer than the reduced model can tell.
     iterations : int
-        Bisection steps of the xi fixed point.
+        Most bisection steps of the xi fixed point (it stops where every bracket is two adjacent floats).
     controller : str, optional
         Registry name of the controller whose layer is checked, with its own
         ``frozen_gain``, ``lyapunov``, ``gain_norm``, ``xi`` and ``relay_growth``;
