@@ -45,6 +45,9 @@ class StackedController:
         The per-run scalar of :attr:`nlhinf.control.controllers.Controller.robust_norm` for the last call.
     """
 
+    #: whether :attr:`robust_norm` may be other than zero (the loop records it only then)
+    robust: bool = True
+
     def __init__(self, size: int) -> None:
         self.size = size
         self.robust_norm = np.zeros(size)
@@ -127,6 +130,8 @@ class StackedComputedTorque(StackedController):
     size : int
     """
 
+    robust = False  # no robust term: the RNL PID's subclass has one
+
     def __init__(self, law: type[ComputedTorque], model: NominalModel, design: Design, size: int) -> None:
         reason = law.undesignable(design)
         if reason is not None:
@@ -149,6 +154,10 @@ class StackedComputedTorque(StackedController):
         self.N = np.zeros((size, n))
         self._y = np.zeros((size, n))
         self._v, self._w, self._tau = np.zeros((size, n)), np.zeros((size, n)), np.zeros((size, n))
+        # views made once (each costs about a small ufunc call): x's three blocks, the buffers as columns
+        self._xd, self._xe, self._xint = self.x[:, :n], self.x[:, n : 2 * n], self.x[:, 2 * n :]
+        self._x3, self._v3, self._tau3 = self.x[:, :, None], self._v[:, :, None], self._tau[:, :, None]
+        self._step = np.zeros((size, n))  # the integral's increment, period * e
 
     def keep(self, mask):
         x = self.x[mask]
@@ -158,11 +167,10 @@ class StackedComputedTorque(StackedController):
         self.robust_norm = self.robust_norm[mask]
 
     def compute(self, q, qd, q_r, qd_r, qdd_r):
-        n, x = self.n, self.x
-        np.subtract(qd, qd_r, out=x[:, :n])
-        np.subtract(q, q_r, out=x[:, n : 2 * n])
+        np.subtract(qd, qd_r, out=self._xd)
+        np.subtract(q, q_r, out=self._xe)
         tau = self._torque(q, qd, qdd_r)
-        x[:, 2 * n :] += self.period * x[:, n : 2 * n]
+        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)
         return tau
 
     def _torque(self, q, qd, qdd_r):
@@ -191,17 +199,20 @@ class StackedLinearPID(StackedComputedTorque):
         self.K = law.home_gain(design, model.M.copy())
 
     def _torque(self, q, qd, qdd_r):
-        M, v, tau = self.M, self._v, self._tau
-        self.model.evaluate(q, qd, M, self.N)
-        np.subtract(qdd_r, _rows(self.K, self.x, v), out=v)
-        _rows(M, v, tau)
-        tau += self.N
+        v, tau = self._v, self._tau
+        self.model.evaluate(q, qd, self.M, self.N)
+        np.matmul(self.K, self._x3, out=self._v3)  # _rows(K, x), on the views made once
+        np.subtract(qdd_r, v, out=v)
+        np.matmul(self.M, self._v3, out=self._tau3)  # _rows(M, v)
+        np.add(tau, self.N, out=tau)
         return tau
 
 
 class StackedRNLPID(StackedComputedTorque):
     """The RNL PID for ``size`` runs: the NL PID plus Delta v of Section 5.2
     (:class:`nlhinf.control.controllers.RNLPID` states the law), K(q, qd), P and xi per run."""
+
+    robust = True
 
     def _alloc(self, size: int) -> None:
         super()._alloc(size)

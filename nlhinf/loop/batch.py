@@ -35,6 +35,8 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _CONTROL = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
 #: MuJoCo's mjMAXVAL: a control above it is bad (BADCTRL), and zeroed
 _MAXVAL = 1e10
+#: where MuJoCo counts the warnings of a bad state (acceleration, position, velocity) and of a bad control
+_QACC, _QPOS, _QVEL, _CTRL = (int(w) for w in BAD_WARNINGS)
 
 
 def _rollout_exact(m: mujoco.MjModel, io: Actuation) -> bool:
@@ -151,24 +153,25 @@ class _Batch:
         t = np.arange(N) * scenario.timing.period
         self.t = t
         self.q_r, self.qd_r, self.qdd_r = scenario.reference.sample(t)
-        self.Q, self.QD = np.zeros((B, N, n)), np.zeros((B, N, n))
-        self.TAU, self.TAU_APP = np.zeros((B, N, n)), np.zeros((B, N, n))
-        self.ROBUST = np.zeros((B, N))
+        # the records, period by period (N, B, n): a period's rows are one block, written without a strided view
+        self.Q, self.QD = np.zeros((N, B, n)), np.zeros((N, B, n))
+        self.TAU, self.TAU_APP = np.zeros((N, B, n)), np.zeros((N, B, n))
+        self.ROBUST = np.zeros((N, B))
         self.real = None
         self.TAU_MOTOR = self.TAU  # without realism the motors produce the command
         if scenario.realism.active:
             seeds = [s for _, s in runs]
             self.real = Sensing(scenario.realism, seeds, N, n, scenario.timing.period, robot.gear_ratios)
-            self.TAU_MOTOR = np.zeros((B, N, n))
-            self.Q_MEAS, self.QD_MEAS = np.zeros((B, N, n)), np.zeros((B, N, n))
+            self.TAU_MOTOR = np.zeros((N, B, n))
+            self.Q_MEAS, self.QD_MEAS = np.zeros((N, B, n)), np.zeros((N, B, n))
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
         self.groups = []  # (stacked controller, global run indices), in first-appearance order
         for name in dict.fromkeys(c for c, _ in runs):
             idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
-            # every run in order (a batch of one, or of one controller): a slice, so no copy per period
-            sel = slice(None) if np.array_equal(idx, np.arange(B)) else idx
+            # every run in order (a batch of one, or of one controller): None, the whole arrays, no copy per period
+            sel = None if np.array_equal(idx, np.arange(B)) else idx
             self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), sel])
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
@@ -180,21 +183,33 @@ class _Batch:
             self._reset_end += h
         self.event_periods = {k for k, _ in self.at}
         self.disturbance_start = events[0][0] if events else None
+        self.due = self._disturbances()  # and TAU_DIST: the same for every run, so written here once
+        self.sub = scenario.timing.physics_substeps
         self.models = [p.model for p in self.plants]
-        self.warns = [tuple(p.data.warning[w] for w in BAD_WARNINGS) for p in self.plants]
+        # the warning counters, live views (MjData.warning.number), read as one list per period
+        self.warns = [p.data.warning.number for p in self.plants]
+        self._rollout_setup(threads)
+        # A batch of one that steps its own MjData reads its state from the plant and writes its motors'
+        # controls there (views of qpos, qvel and ctrl): no copies per period.
+        self.direct = B == 1 and self.states is None and self.ctrl[0] is not None
+        self._abs = np.zeros((B, n))  # scratch of the torque check
+        self._small = B * n <= 16  # the checks' fast path (see _check_states)
+
+    def _rollout_setup(self, threads: int) -> None:
+        """The rollout's state array, pool and buffers where every plant may step in it; else states is None."""
         # constraint-free plants step in one mujoco.rollout call per period (module docstring); a batch of one
         # steps its plant's own MjData, the same steps without the call's fixed cost
         self.states = None
-        if B > 1 and all(_rollout_exact(p.model, a) for p, a in zip(self.plants, self.io)):
-            m0 = self.models[0]
+        if len(self.runs) > 1 and all(_rollout_exact(p.model, a) for p, a in zip(self.plants, self.io)):
+            m0, B, sub = self.models[0], len(self.runs), self.sc.timing.physics_substeps
             nstate = mujoco.mj_stateSize(m0, _FULL)
-            self.states = np.zeros((B, nstate))
+            self.states = np.zeros((len(self.runs), nstate))
             for p, row in zip(self.plants, self.states):
                 mujoco.mj_getState(p.model, p.data, row, _FULL)
             self._pool = mujoco.rollout.Rollout(nthread=threads)
             self._scratch = [mujoco.MjData(m0) for _ in range(max(1, threads))]
-            self._control = np.zeros((B, scenario.timing.physics_substeps, mujoco.mj_stateSize(m0, _CONTROL)))
-            self._out = np.zeros((B, scenario.timing.physics_substeps, nstate))
+            self._control = np.zeros((B, sub, mujoco.mj_stateSize(m0, _CONTROL)))
+            self._out = np.zeros((B, sub, nstate))
 
     # ------------------------------------------------------------------ the loop
     def close(self) -> None:
@@ -220,7 +235,7 @@ class _Batch:
     def _drop(self, ended: np.ndarray) -> None:
         """Take the runs ``ended`` (global indices) out of their controllers' batches."""
         for g in self.groups:
-            if isinstance(g[1], slice):
+            if g[1] is None:
                 g[1] = np.arange(len(self.runs))
             mask = ~np.isin(g[1], ended)
             if not mask.all():
@@ -234,55 +249,69 @@ class _Batch:
         q_r, qd_r, qdd_r, TAU, real = self.q_r, self.qd_r, self.qdd_r, self.TAU, self.real
         live = np.ones(B, dtype=bool)
         alive = list(range(B))
-        q, qd = np.zeros((B, n)), np.zeros((B, n))
-        for i in alive:
-            q[i], qd[i] = io[i].q, io[i].qd
-        dist_now = np.zeros(n)
-        u, err = np.zeros((B, n)), np.zeros((B, n))
+        if self.direct:  # views of the plant's state and controls (see __init__)
+            q, qd, u = io[0].q[None], io[0].qd[None], self.ctrl[0][None]
+        else:
+            q, qd, u = np.zeros((B, n)), np.zeros((B, n)), np.zeros((B, n))
+            for i in alive:
+                q[i], qd[i] = io[i].q, io[i].qd
+        err = np.zeros((B, n))
         Q, QD, TAU_APP, TAU_MOTOR = self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
-        lo, hi, gear = self.lo, self.hi, self.gear
+        by_run = TAU.transpose(1, 0, 2)  # the commands as the sensing reads them, (B, N, n)
+        lo, hi, gear, maximum, minimum = self.lo, self.hi, self.gear, np.maximum, np.minimum
         for k in range(N):
-            Q[:, k], QD[:, k] = q, qd
+            Q[k], QD[k] = q, qd
             alive = self._check_states(k, q, qd, live, alive, err)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             if real is not None:
-                self.Q_MEAS[:, k], self.QD_MEAS[:, k] = q_m, qd_m
+                self.Q_MEAS[k], self.QD_MEAS[k] = q_m, qd_m
+            tau = TAU[k]
             for ctrl, idx in self.groups:
-                if ctrl.size:
-                    TAU[idx, k] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
-                    self.ROBUST[idx, k] = ctrl.robust_norm
-            alive = self._check_torques(k, live, alive)
+                if idx is None:  # the whole batch
+                    tau[...] = ctrl.compute(q_m, qd_m, q_r[k], qd_r[k], qdd_r[k])
+                elif ctrl.size:
+                    tau[idx] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
+                if ctrl.robust:
+                    self.ROBUST[k, idx if idx is not None else slice(None)] = ctrl.robust_norm
+            alive = self._check_torques(k, tau, live, alive)
             if not alive:
                 return
             if real is not None:
-                TAU_MOTOR[:, k] = real.actuate(k, TAU)
-            np.clip(TAU_MOTOR[:, k], lo, hi, out=TAU_APP[:, k])
-            u = np.divide(TAU_APP[:, k], gear, out=u)
-            due = after = None
-            if k in self.event_periods:
-                due, after, dist_now = self._events_of(k, dist_now)
-            hold = dist_now if due is None else after[0]
-            self.TAU_DIST[k] = hold
-            if (
-                self.states is not None
-                and self.ends[k] > self._reset_end
-                and not (due is not None and any(due[1:]))
-                and not (np.abs(u[alive]) > _MAXVAL).any()
-            ):
-                ended = self._rollout(k, u, due, hold, alive, q, qd, messages)
+                TAU_MOTOR[k] = real.actuate(k, by_run)
+            applied = TAU_APP[k]
+            # np.clip's bits (NaN passes through both) without its Python wrapper
+            minimum(maximum(TAU_MOTOR[k], lo, out=applied), hi, out=applied)
+            np.divide(applied, gear, out=u)
+            due = self.due.get(k)  # (events by substep, the torque after each), or None in most periods
+            if self.direct:
+                ended = [0] if self._advance(0, k, due, messages) else []
             else:
-                ended = []
-                for i in alive:
-                    if self._step_plant(i, k, u[i], due, after, hold, messages):
-                        ended.append(i)
-                    elif self.states is None:
-                        q[i], qd[i] = io[i].q, io[i].qd
-                    else:
-                        q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
+                ended = self._step_all(k, u, due, alive, q, qd, messages)
             if ended:
                 mask = np.zeros(B, dtype=bool)
                 mask[ended] = True
                 alive = self._finish(mask, live)
+
+    def _step_all(self, k: int, u: np.ndarray, due, alive: list[int], q, qd, messages: list[str]) -> list[int]:
+        """Step every live plant over period k (:meth:`_rollout` where it may, else plant by plant) and copy
+        their states into ``q, qd``; the runs that ended."""
+        n, hold = self.sc.robot.n, self.TAU_DIST[k]
+        if (
+            self.states is not None
+            and self.ends[k] > self._reset_end
+            and not (due is not None and any(due[0][1:]))
+            and not (np.abs(u[alive]) > _MAXVAL).any()
+        ):
+            return self._rollout(k, u, due, hold, alive, q, qd, messages)
+        ended = []
+        for i in alive:
+            if self._step_plant(i, k, u[i], due, hold, messages):
+                ended.append(i)
+            elif self.states is None:
+                q[i], qd[i] = self.io[i].q, self.io[i].qd
+            else:
+                q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
+        return ended
 
     def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int], err: np.ndarray) -> list[int]:
         """End the live runs whose state at sample k is non-finite or too far off; the runs still live.
@@ -291,9 +320,14 @@ class _Batch:
         within the limit, the run of every period); only then does it look run by run.
         """
         max_error = self.sc.limits.max_error
-        np.subtract(q, self.q_r[k], out=err)
-        # a non-finite q makes the largest |error| NaN or inf, which fails the limit: only qd's sum is needed
-        if np.abs(err, out=err).max() <= max_error and math.isfinite(qd.sum()):
+        np.abs(np.subtract(q, self.q_r[k], out=err), out=err)
+        if self._small:  # a few numbers: Python's max and sum on a list cost less than numpy's reductions
+            e = err.ravel().tolist()
+            # the sum catches a NaN, which max may pass over
+            fine = max(e) <= max_error and math.isfinite(sum(e) + sum(qd.ravel().tolist()))
+        else:  # a non-finite q makes the largest |error| NaN or inf, which fails the limit
+            fine = err.max() <= max_error and math.isfinite(qd.sum())
+        if fine:
             return alive
         finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
         over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
@@ -304,12 +338,18 @@ class _Batch:
             self._end(i, k, error_reason(max_error) if finite[i] else "non-finite state")
         return self._finish(bad, live)
 
-    def _check_torques(self, k: int, live: np.ndarray, alive: list[int]) -> list[int]:
-        """End the live runs whose command at sample k is non-finite or above the limit; the runs still live."""
+    def _check_torques(self, k: int, tau: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose command ``tau`` (b, n) at sample k is non-finite or above the limit; the runs
+        still live."""
         max_torque = self.sc.limits.max_torque
-        if np.abs(self.TAU[:, k]).max() <= max_torque:  # every command within the limit (NaN is not)
+        if self._small:  # as in _check_states: the sum catches a NaN
+            t = tau.ravel().tolist()
+            fine = max(t) <= max_torque and -min(t) <= max_torque and math.isfinite(sum(t))
+        else:
+            fine = np.abs(tau, out=self._abs).max() <= max_torque  # NaN fails
+        if fine:  # every command within the limit
             return alive
-        peak = np.abs(self.TAU[:, k]).max(axis=1)
+        peak = np.abs(tau).max(axis=1)
         bad = live & ~(peak <= max_torque)  # also true for NaN
         if not bad.any():
             return alive
@@ -317,27 +357,33 @@ class _Batch:
             self._end(i, k, torque_reason(peak[i], max_torque))
         return self._finish(bad, live)
 
-    def _events_of(self, k: int, dist_now: np.ndarray) -> tuple[list | None, list | None, np.ndarray]:
-        """Period k's events by substep and the disturbance torque after each substep's events (both None in a
-        period without events), and the torque at the period's end."""
-        if k not in self.event_periods:
-            return None, None, dist_now
-        due = [self.at.get((k, s)) for s in range(self.sc.timing.physics_substeps)]
-        after = []
-        for events in due:
-            dist_now = self._sum(events, dist_now)
-            after.append(dist_now)
-        return due, after, dist_now
+    def _disturbances(self) -> dict[int, tuple[list, list]]:
+        """The periods with events: ``{k: (events by substep, the disturbance torque after each)}``; writes
+        ``TAU_DIST``, the torque held at each period's start (after its first substep's events)."""
+        n, sub = self.sc.robot.n, self.sc.timing.physics_substeps
+        dist, last, due = np.zeros(n), 0, {}
+        for k in sorted(self.event_periods):
+            self.TAU_DIST[last:k] = dist
+            events = [self.at.get((k, s)) for s in range(sub)]
+            after = []
+            for e in events:
+                dist = self._sum(e, dist)
+                after.append(dist)
+            due[k] = (events, after)
+            self.TAU_DIST[k] = after[0]
+            last = k + 1
+        self.TAU_DIST[last:] = dist
+        return due
 
-    def _step_plant(self, i: int, k: int, u: np.ndarray, due, after, hold: np.ndarray, messages: list[str]) -> str:
+    def _step_plant(self, i: int, k: int, u: np.ndarray, due, hold: np.ndarray, messages: list[str]) -> str:
         """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, the single-run loop's way.
 
-        ``due`` and ``after`` are :meth:`_events_of`'s; ``hold`` the disturbance torque from the period's start.
+        ``due`` is period k's entry of :meth:`_disturbances` (None without events); ``hold`` the disturbance
+        torque from the period's start.
 
         Returns why the run ended (its reason is filed), or "" if it goes on.
         """
-        p, d = self.plants[i], self.plants[i].data
-        m = p.model
+        m, d = self.models[i], self.plants[i].data
         if self.states is not None:  # this plant's state lives in the rollout's array: load it, and back after
             mujoco.mj_setState(m, d, self.states[i], _FULL)
             d.qfrc_applied[:] = hold
@@ -346,20 +392,32 @@ class _Batch:
             view[:] = u
         else:
             d.ctrl[self.io[i].act] = u
-        if due is not None and due[0]:
-            self._apply(i, due[0], hold)
-        mujoco.mj_step(m, d)
-        for s in range(1, self.sc.timing.physics_substeps):
-            if due is not None and due[s]:
-                self._apply(i, due[s], after[s])
-            mujoco.mj_step(m, d)
-        if self.states is not None:
-            mujoco.mj_getState(m, d, self.states[i], _FULL)
-        w = self.warns[i]
-        if w[0].number or w[1].number or w[2].number or w[3].number:
+        if self.states is None:
+            return self._advance(i, k, due, messages)
+        self._advance(i, k, due, None)
+        mujoco.mj_getState(m, d, self.states[i], _FULL)
+        return self._warned(i, k, messages)
+
+    def _advance(self, i: int, k: int, due, messages: list[str] | None) -> str:
+        """Step plant i over period k, its controls set, with period k's events (``due``, as
+        :meth:`_step_plant`); then, unless ``messages`` is None, :meth:`_warned`."""
+        m, d = self.models[i], self.plants[i].data
+        if due is None:
+            mujoco.mj_step(m, d, self.sub)  # the substeps in one call: MuJoCo loops mj_step itself
+        else:
+            for events, dist in zip(*due):
+                if events:
+                    self._apply(i, events, dist)
+                mujoco.mj_step(m, d)
+        return "" if messages is None else self._warned(i, k, messages)
+
+    def _warned(self, i: int, k: int, messages: list[str]) -> str:
+        """Why run i ended if its plant warned over period k (its reason is filed), or ""."""
+        w = self.warns[i].tolist()
+        if w[_QACC] or w[_QPOS] or w[_QVEL] or w[_CTRL]:
             # a bad control is this sample's command; a bad state is the end of its period
             why = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
-            self._end(i, k + (0 if w[3].number else 1), why)
+            self._end(i, k + (0 if w[_CTRL] else 1), why)
             messages.clear()
             return why
         return ""
@@ -373,9 +431,9 @@ class _Batch:
         """
         n, S = self.sc.robot.n, self.states
         sel = np.asarray(alive)
-        if due is not None and due[0]:
+        if due is not None and due[0][0]:
             for i in alive:  # a payload picked up at the period's start changes that plant's model
-                self._apply(i, due[0], hold)
+                self._apply(i, due[0][0], hold)
         b = len(sel)
         start = S[sel]
         control = self._control[:b]
@@ -400,7 +458,7 @@ class _Batch:
         for row in np.flatnonzero(end[:, 0] != self.ends[k]):
             i = alive[row]
             S[i] = start[row]
-            if self._step_plant(i, k, u[i], None, None, hold, messages):
+            if self._step_plant(i, k, u[i], None, hold, messages):
                 ended.append(i)
             else:  # cannot happen for a deterministic step; kept consistent if it does
                 q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
@@ -434,7 +492,7 @@ class _Batch:
     def _tape(self, i: int) -> Tape:
         c, seed = self.runs[i]
         sc, p, L = self.sc, self.plants[i], int(self.length[i])
-        tau = self.TAU[i, :L].copy()
+        tau = self.TAU[:L, i].copy()
         reason = self.reason[i]
         return Tape(
             scenario=sc.name,
@@ -443,22 +501,22 @@ class _Batch:
             control_rate=sc.timing.control_rate,
             joint_names=sc.robot.joints,
             t=self.t[:L].copy(),
-            q=self.Q[i, :L].copy(),
-            qd=self.QD[i, :L].copy(),
+            q=self.Q[:L, i].copy(),
+            qd=self.QD[:L, i].copy(),
             q_r=self.q_r[:L].copy(),
             qd_r=self.qd_r[:L].copy(),
             qdd_r=self.qdd_r[:L].copy(),
             tau=tau,
-            tau_applied=self.TAU_APP[i, :L].copy(),
-            tau_motor=tau if self.real is None else self.TAU_MOTOR[i, :L].copy(),
+            tau_applied=self.TAU_APP[:L, i].copy(),
+            tau_motor=tau if self.real is None else self.TAU_MOTOR[:L, i].copy(),
             tau_dist=self.TAU_DIST[:L].copy(),
-            robust=self.ROBUST[i, :L].copy(),
+            robust=self.ROBUST[:L, i].copy(),
             diverged=bool(reason),
             diverged_time=float(L * sc.timing.period) if reason else None,
             reason=reason,
             plant_parameters=dict(p.parameters),
             plant_factors=dict(p.factors),
             disturbance_start=self.disturbance_start,
-            q_meas=None if self.real is None else self.Q_MEAS[i, :L].copy(),
-            qd_meas=None if self.real is None else self.QD_MEAS[i, :L].copy(),
+            q_meas=None if self.real is None else self.Q_MEAS[:L, i].copy(),
+            qd_meas=None if self.real is None else self.QD_MEAS[:L, i].copy(),
         )

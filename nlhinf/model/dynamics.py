@@ -230,11 +230,16 @@ class StackedDynamics:
         self._qpos = self.data.qpos.reshape(size, n)  # views: row i is copy i's joints
         self._qvel = self.data.qvel.reshape(size, n)
         self._rest, self._plus, self._minus = (np.zeros((size, n)) for _ in range(3))
+        # the buffers as mj_rne writes them, and MjData.M, made once: a view made per call costs about
+        # as much as a 2-link arm's kinematics
+        self._flat = {id(a): a.reshape(-1) for a in (self._rest, self._plus, self._minus)}
+        self._sparse_M = self.data.M
         self._blocks = self._block_index()
         # a branched tree's blocks have structural zeros: those entries read a zero kept after d.M
         self._padded = np.zeros(len(self.data.M) + 1) if np.any(self._blocks < 0) else None
         if self._padded is not None:
             self._blocks[self._blocks < 0] = len(self.data.M)
+            self._sparse_M = self._padded
 
     def _block_index(self) -> np.ndarray:
         """Where each copy's (n, n) block of M sits in MuJoCo's sparse ``MjData.M``, shape (size, n, n).
@@ -254,7 +259,7 @@ class StackedDynamics:
     def _bias(self, out: np.ndarray) -> None:
         # bias at the velocities in qvel for the configurations of the last positions (gravity included)
         mujoco.mj_comVel(self.model, self.data)
-        mujoco.mj_rne(self.model, self.data, 0, out.reshape(-1))
+        mujoco.mj_rne(self.model, self.data, 0, self._flat[id(out)])
 
     def evaluate(
         self,
@@ -289,20 +294,22 @@ class StackedDynamics:
         """
         m, d, n = self.model, self.data, self.n
         b = len(q)
-        self._qpos[:b] = q
+        full = b == self.size  # every copy in use: the buffers themselves, no slices made per call
+        v, bias, plus, minus = self._qvel, self._rest, self._plus, self._minus
+        blocks, pos = self._blocks, self._qpos
+        if not full:
+            v, blocks, pos = v[:b], blocks[:b], pos[:b]
+        pos[...] = q
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         mujoco.mj_crb(m, d)
-        if self._padded is None:
-            np.take(d.M, self._blocks[:b], out=M)
-        else:
+        if self._padded is not None:
             self._padded[:-1] = d.M
-            np.take(self._padded, self._blocks[:b], out=M)
-        v, bias, plus, minus = self._qvel[:b], self._rest, self._plus, self._minus
-        v[:] = qd
+        self._sparse_M.take(blocks, out=M)
+        v[...] = qd
         self._bias(bias)
         np.multiply(self.damping, qd, out=N)
-        N += bias[:b]
+        np.add(N, bias if full else bias[:b], out=N)
         if w is not None:
             np.add(qd, w, out=v)
             self._bias(plus)
