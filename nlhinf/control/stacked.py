@@ -2,22 +2,17 @@
 
 A :class:`StackedController` holds ``b`` runs of one controller (one design,
 one nominal model, ``b`` integral states) and computes their torques in one
-call, from the stacked measurements of shape (b, n). The built-ins' laws are
-here and nowhere else (:class:`StackedComputedTorque`, :class:`StackedLinearPID`,
-:class:`StackedRNLPID`); a per-run instance of a built-in
-(:class:`nlhinf.control.controllers.ComputedTorque`) is a batch of one, a row.
-They compute with stacked numpy arrays and a stacked nominal model
-(:class:`nlhinf.model.dynamics.StackedDynamics`: one MuJoCo call per function for
-all b runs), so everything but the RM-10 RNL PID's Lyapunov solve is one
-operation for all b runs, and every product is stacked row by row, so a
-run's numbers do not depend on the runs it is batched with.
-``tests/test_batch.py`` checks them against the paper's equations in
-``tests/reference``.
+call from the stacked measurements, shape (b, n). The built-ins' laws are here
+and nowhere else (:class:`StackedComputedTorque`, :class:`StackedLinearPID`,
+:class:`StackedRNLPID`); a per-run built-in is a batch of one, a row. They use
+a stacked nominal model (:class:`nlhinf.model.dynamics.StackedDynamics`) and
+stack every product row by row, so a run's numbers do not depend on the runs
+it is batched with (``docs/runner.md``); ``tests/test_batch.py`` checks them
+against the paper's equations in ``tests/reference``.
 
-:func:`stack` is the one entry: it returns a class's stacked form (a
-classmethod ``stacked(nominal, design, size)``: the built-ins', or a
-plugin's own), or :class:`PerRun`, which drives ``size`` ordinary instances
-one after the other, so every controller runs in the lockstep loop.
+:func:`stack` is the one entry: a class's stacked form (a classmethod
+``stacked(nominal, design, size)``: the built-ins', or a plugin's own), or
+:class:`PerRun`, which drives ``size`` ordinary instances one after the other.
 """
 
 from __future__ import annotations

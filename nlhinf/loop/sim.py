@@ -1,28 +1,17 @@
-"""The sampled-data loop: a controller at the scenario's rate driving a MuJoCo plant.
+"""The sampled-data loop's parts: a controller at the scenario's rate driving a MuJoCo plant.
 
-Every control period Ts the controller reads the joint state of the plant
-(``qpos``/``qvel`` of the card's joints: what the card's joint sensors
-measure, at the sampling instant; MuJoCo's ``sensordata`` after ``mj_step``
-is from the forward pass before the integration, one physics step old) and
-the reference sample, and returns a torque that is held constant
-(zero-order hold) while MuJoCo integrates the plant over ``physics_substeps``
-steps of ``Ts / physics_substeps``. Disturbance torques act on the plant
-(``qfrc_applied``) from their start time, evaluated at every physics step; the
+Every control period Ts the controller reads the plant's joint state
+(``qpos``/``qvel`` of the card's joints at the sampling instant) and the
+reference sample, and returns a torque held constant (zero-order hold) while
+MuJoCo integrates ``physics_substeps`` steps of ``Ts / physics_substeps``.
+Disturbance torques act on the plant (``qfrc_applied``) from their start; the
 controller never sees them.
 
 :func:`simulate` is a pure function of (scenario, controller, seed, design)
-and returns a :class:`Tape` of time series; recording, metrics and viewers
-consume the tape and the loop knows nothing about files. It runs the
-lockstep loop of :mod:`nlhinf.loop.batch` with a batch of one; this module
-holds what that loop is made of for every run: the sensing and actuation
-realism, the plant's actuation, the events, the reasons a run ends, the tape.
-
-A run ends early, with ``diverged = True`` and the time of the offending
-control sample, when the state becomes non-finite, when a joint's tracking
-error exceeds ``limits.max_error``, when the commanded torque is non-finite or
-above ``limits.max_torque`` in magnitude (default: the robot card's
-``runaway_torque``), or when MuJoCo reports an unstable integration or a bad
-control (its BADCTRL warning).
+returning a :class:`Tape`: the lockstep loop of :mod:`nlhinf.loop.batch` with
+a batch of one. This module holds what that loop is made of for every run:
+the sensing and actuation realism, the plant's actuation, the events, the
+reasons a run ends (``docs/runner.md``, *When a run ends*), the tape.
 """
 
 from __future__ import annotations
