@@ -72,8 +72,8 @@ MUTATIONS = [
     (
         "integral updated before the torque instead of after",
         "nlhinf/control/stacked.py",
-        "        tau = self._torque(q, qd, qdd_r)\n        x[:, 2 * n :] += self.period * x[:, n : 2 * n]",
-        "        x[:, 2 * n :] += self.period * x[:, n : 2 * n]\n        tau = self._torque(q, qd, qdd_r)",
+        "        tau = self._torque(q, qd, qdd_r)\n        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)",
+        "        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)\n        tau = self._torque(q, qd, qdd_r)",
         ["tests/test_controllers.py"],
     ),
     (
@@ -135,8 +135,8 @@ MUTATIONS = [
     (
         "boundary-layer check ignores the layer's normalisation",
         "nlhinf/design/boundary_layer.py",
-        "c = design.layer_scale * gain_scale / design.epsilon",
-        "c = gain_scale / design.epsilon",
+        "cs = [design.layer_scale * g / design.epsilon for g in gain_scales]",
+        "cs = [g / design.epsilon for g in gain_scales]",
         ["tests/test_boundary_layer.py"],
     ),
     # The bugs a second probe (issue 18, item 8) found surviving the fast suite; each is caught by a test that
