@@ -15,6 +15,7 @@ Exit status 1 if any survives.
 
 from __future__ import annotations
 
+import argparse
 import os
 import shutil
 import subprocess
@@ -72,8 +73,10 @@ MUTATIONS = [
     (
         "integral updated before the torque instead of after",
         "nlhinf/control/stacked.py",
-        "        tau = self._torque(q, qd, qdd_r)\n        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)",
-        "        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)\n        tau = self._torque(q, qd, qdd_r)",
+        "        tau = self._torque(q, qd, qdd_r)\n"
+        "        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)",
+        "        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)\n"
+        "        tau = self._torque(q, qd, qdd_r)",
         ["tests/test_controllers.py"],
     ),
     (
@@ -333,7 +336,15 @@ def run(number: int) -> tuple[bool, float, str]:
 
 
 def main(argv: list[str]) -> int:
-    numbers = [int(a) for a in argv] or range(1, len(MUTATIONS) + 1)
+    parser = argparse.ArgumentParser(
+        prog="benchmarks/mutation.py", description="Apply each mutation to a copy of the tree; a test must catch it."
+    )
+    parser.add_argument("numbers", nargs="*", type=int, help=f"mutations to apply, 1 to {len(MUTATIONS)} (all)")
+    args = parser.parse_args(argv)
+    bad = [i for i in args.numbers if not 1 <= i <= len(MUTATIONS)]
+    if bad:
+        parser.error(f"no mutation {bad[0]}: they are numbered 1 to {len(MUTATIONS)}")
+    numbers = args.numbers or range(1, len(MUTATIONS) + 1)
     survived = 0
     for i in numbers:
         caught, seconds, last = run(i)
