@@ -94,7 +94,7 @@ def test_import_robot_then_compare_runs_the_four_controllers_on_a_ur5(tmp_path, 
 
 
 def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
-    """The docs' ``arms`` block from a hand-made extract: the UR5's row holds the paired median ratios of the
+    """The docs' ``arms`` block from a hand-made extract: the UR5's row holds its diagonal R and the paired median ratios of the
     four controllers' peak errors (exact: every seed's errors are in the ratios 2 : 1 : 1 : 0.5 for NL PD,
     NL PID, linear PID, RNL PID), no divergence, and alpha over its bound box below 1; a scenario not named
     arm_* is left out."""
@@ -115,4 +115,5 @@ def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
     assert len(rows) == 1 and rows[0].startswith("| `ur5` (6) | `arm_ur5` | 4 | "), rows
     cells = rows[0].split(" | ")
     assert [c.split(" ")[0] for c in cells[3:7]] == ["0.5", "0.5", "1", "0.5"], cells
-    assert cells[7].startswith("yes, α = 0.951 over the box of 7 parameters") and cells[8] == "none |", cells
+    assert cells[7].startswith("yes, α = 0.951 over the box of 7 parameters") and cells[9] == "none |", cells
+    assert cells[8] == "diag(" + ", ".join(f"{r:.3g}" for r in np.diag(sc.weights.R)) + ")", cells

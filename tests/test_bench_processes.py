@@ -280,6 +280,7 @@ def test_two_sweeps_into_one_folder_the_second_fails_at_once(tmp_path):
     _check_complete_and_listed(tmp_path)
 
 
+@pytest.mark.slow  # the optional executor (the [dask] extra): two sweeps and a LocalCluster's start, make test-all
 def test_a_dask_sweep_gives_the_local_pools_journal_summary_and_numbers(tmp_path):
     """bench --executor dask on a 2-worker LocalCluster: the same runs, the same metrics to the bit, the same
     recordings (complete, listed, every message byte for byte) as the local pool."""

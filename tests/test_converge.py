@@ -10,7 +10,8 @@ from nlhinf.sweep.converge import CANDIDATES, EVALUATIONS, TOLERANCE, converge
 @pytest.mark.parametrize(
     "name, seeds, controllers",
     [
-        ("two_link", (0,), ("nlpid", "rnlpid")),
+        # a check of the shipped data (each case runs a 16x finer reference): make test-all
+        pytest.param("two_link", (0,), ("nlpid", "rnlpid"), marks=pytest.mark.slow),
         pytest.param("rm10_rule", (0,), ("pid", "nlpid", "rnlpid"), marks=pytest.mark.slow),
         pytest.param("rm10", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
         pytest.param("rm10_gearless", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),

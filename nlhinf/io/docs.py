@@ -368,11 +368,23 @@ def _alpha(name: str) -> float:
     return float(compute_bounds(sc, sc.nominal_model()).alpha)
 
 
+def _weight(sc) -> str:
+    """The scenario's R as written: ``r I`` for a scalar weight, ``diag(r1, ..., rn)`` otherwise (3 digits)."""
+    R = sc.weights.R
+    d = np.diag(R)
+    if np.array_equal(R, np.diag(d)) and np.all(d == d[0]):
+        return f"{d[0]:.3g} I"
+    if np.array_equal(R, np.diag(d)):
+        return "diag(" + ", ".join(f"{r:.3g}" for r in d) + ")"
+    return "full matrix"
+
+
 def _arms_block(bench: Bench, _arg: str) -> str:
     """The cross-robot table: per real arm (each ``arm_*`` scenario of the bench) the summary's paired ratios
-    of the peak errors over all joints, the diverged runs, and whether the RNL PID could be designed."""
+    of the peak errors over all joints, the diverged runs, whether the RNL PID could be designed, and the
+    control weight R the design used (per joint where the scenario gives a diagonal R)."""
     head, _rule, *body = (line[2:-2].split(" | ") for line in summary_table(bench.sweep).splitlines())
-    cells = ["robot (joints)", *head[:-1], "RNL PID designable", head[-1]]
+    cells = ["robot (joints)", *head[:-1], "RNL PID designable", "control weight R", head[-1]]
     lines = ["| " + " | ".join(cells) + " |", "|---" * len(cells) + "|"]
     for row in body:
         name = row[0].strip("`")
@@ -381,7 +393,9 @@ def _arms_block(bench: Bench, _arg: str) -> str:
         sc, a = _scenario(name), _alpha(name)
         box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
         designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
-        lines.append("| " + " | ".join([f"`{sc.robot.name}` ({sc.robot.n})", *row[:-1], designable, row[-1]]) + " |")
+        lines.append(
+            "| " + " | ".join([f"`{sc.robot.name}` ({sc.robot.n})", *row[:-1], designable, _weight(sc), row[-1]]) + " |"
+        )
     return "\n".join(lines)
 
 
