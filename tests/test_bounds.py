@@ -85,3 +85,14 @@ def test_the_printed_constants_against_the_computed_ones(two_link):
     inv_norm = 1 / np.linalg.eigvalsh(nominal.M).min()
     assert inv_norm == pytest.approx(4.983, abs=5e-4) and inv_norm > 3.5981
     assert b.Q_max == pytest.approx(1.603, abs=5e-4) and 6.505 / b.Q_max > 4
+
+
+@pytest.mark.parametrize("name", ["two_link", "arm_ur5"])
+def test_box_alpha_is_the_bounds_alpha_bit_for_bit(name):
+    """The docs' designability column reads box_alpha: the same vertices, configurations and matrix functions
+    as compute_bounds, so the same float (not merely close)."""
+    from nlhinf.control.bounds import box_alpha
+    from nlhinf.io.scenario_files import load_scenario
+
+    sc = load_scenario(name)
+    assert box_alpha(sc, sc.nominal_model()) == compute_bounds(sc, sc.nominal_model()).alpha

@@ -27,7 +27,7 @@ from ..model.plant import compile_perturbed
 from ..model.scenario import Scenario
 from .controllers import Bounds
 
-__all__ = ["alpha_drivers", "box_vertices", "compute_bounds"]
+__all__ = ["alpha_drivers", "box_alpha", "box_vertices", "compute_bounds"]
 
 
 def box_vertices(names: tuple[str, ...], fraction: float, limit: int) -> list[dict[str, float]]:
@@ -112,6 +112,32 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
         gamma_g=gamma_g + coulomb,
         alpha_drivers=drivers,
     )
+
+
+def box_alpha(scenario: Scenario, nominal: NominalModel) -> float:
+    """:func:`compute_bounds`'s ``alpha`` alone, bit for bit, without the other bounds' Christoffel symbols.
+
+    For a reader that only asks whether the RNL PID can be designed (hypothesis 2: ``alpha < 1``), such as
+    the docs' cross-robot table.
+    """
+    robot, u, n = scenario.robot, scenario.uncertainty, scenario.robot.n
+    qs, _, _ = scenario.reference.sample(np.linspace(0.0, scenario.timing.duration, u.bound_configurations))
+    qs = np.unique(np.round(qs, 12), axis=0)
+    zero = np.zeros(n)
+    Mh = []
+    for q in qs:
+        nominal.update(q, zero)
+        Mh.append(nominal.M.copy())
+    Mh = np.array(Mh)
+    alpha = 0.0
+    for factors in box_vertices(u.bound_parameters, u.fraction, u.bound_vertices):
+        plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors), viscous_friction=True)
+        Ms = np.empty((len(qs), n, n))
+        for i, q in enumerate(qs):
+            plant.update(q, zero)
+            Ms[i] = plant.M
+        alpha = max(alpha, float(np.linalg.norm(np.linalg.inv(Ms) @ Mh - np.eye(n), 2, axis=(-2, -1)).max()))
+    return alpha
 
 
 def _christoffel(plant: RigidBodyDynamics, pairs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:

@@ -362,10 +362,10 @@ ARM_PREFIX = "arm_"
 def _alpha(name: str) -> float:
     """Hypothesis 2's alpha = sup ||M^-1 Mhat - I|| over scenario ``name``'s bound box (what decides whether
     the RNL PID can be designed)."""
-    from ..control.bounds import compute_bounds
+    from ..control.bounds import box_alpha
 
     sc = _scenario(name)
-    return float(compute_bounds(sc, sc.nominal_model()).alpha)
+    return box_alpha(sc, sc.nominal_model())
 
 
 def _weight(sc) -> str:
