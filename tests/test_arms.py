@@ -94,8 +94,9 @@ def test_import_robot_then_compare_runs_the_four_controllers_on_a_ur5(tmp_path, 
 
 
 def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
-    """The docs' ``arms`` block from a hand-made extract: the UR5's row holds its diagonal R and the paired median ratios of the
-    four controllers' peak errors (exact: every seed's errors are in the ratios 2 : 1 : 1 : 0.5 for NL PD,
+    """The docs' ``arms`` block from a hand-made extract: the UR5's row holds its diagonal R and the paired
+    median ratios of the four controllers' peak errors (exact: every seed's errors are in the ratios
+    2 : 1 : 1 : 0.5 for NL PD,
     NL PID, linear PID, RNL PID), no divergence, and alpha over its bound box below 1; a scenario not named
     arm_* is left out."""
     from nlhinf.io.docs import block

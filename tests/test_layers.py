@@ -85,8 +85,11 @@ def test_no_module_imports_a_private_name_of_another():
     for path in _modules():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("nlhinf")):
-                private += [f"{_dotted(path)}: {node.module}.{a.name}" for a in node.names
-                            if a.name.startswith("_") and a.name != "__version__"]
+                private += [
+                    f"{_dotted(path)}: {node.module}.{a.name}"
+                    for a in node.names
+                    if a.name.startswith("_") and a.name != "__version__"
+                ]
     assert not private, "\n".join(private)
 
 
@@ -97,8 +100,14 @@ def test_every_name_a_module_exports_is_defined_there():
         if path.name == "__init__.py":
             continue
         tree = ast.parse(path.read_text())
-        exported = next((ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
-                         and any(getattr(t, "id", "") == "__all__" for t in n.targets)), [])
+        exported = next(
+            (
+                ast.literal_eval(n.value)
+                for n in tree.body
+                if isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in n.targets)
+            ),
+            [],
+        )
         imports = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
         imported = {a.asname or a.name for n in imports for a in n.names}
         foreign += [f"{_dotted(path)}.{name}" for name in exported if name in imported]

@@ -97,9 +97,7 @@ def median_interval(values: np.ndarray, level: float = 0.95) -> MedianInterval:
     return MedianInterval(float(np.median(v)), float(v[k - 1]), float(v[n - k]), coverage, n, k)
 
 
-def equivalence_verdict(
-    low: float, high: float, paper: float, margin: float, n: int = 0, min_seeds: int = 0
-) -> str:
+def equivalence_verdict(low: float, high: float, paper: float, margin: float, n: int = 0, min_seeds: int = 0) -> str:
     """The verdict of the equivalence rule (module docstring) on an interval ``[low, high]`` of a ratio.
 
     Returns one of ``"too few seeds"``, ``"reproduced"``, ``"larger improvement"``,

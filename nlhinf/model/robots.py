@@ -323,7 +323,7 @@ def _check_contract(robot: Robot, model: mujoco.MjModel) -> None:
     colliding = [g for g in range(model.ngeom) if model.geom_contype[g] or model.geom_conaffinity[g]]
     if colliding and not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT:
         g = mujoco.mj_id2name(model, obj.mjOBJ_GEOM, colliding[0]) or f"number {colliding[0]}"
-        raise ModelError(f"{where}: geom {g} can collide: disable contacts (<flag contact=\"disable\"/>)")
+        raise ModelError(f'{where}: geom {g} can collide: disable contacts (<flag contact="disable"/>)')
 
 
 #: Entry-point group through which installed packages add robots: ``name = "module:function"``, the
