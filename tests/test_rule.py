@@ -93,9 +93,12 @@ def test_on_uncoupled_joints_the_per_joint_rule_stiffens_the_heavy_joint_at_the_
 
 
 def test_alpha_attribution_equals_a_brute_force_one_at_a_time_evaluation():
-    """On the UR5 starter scenario (alpha > 1 over its box) each parameter's alpha alone, computed here from
+    """On the UR5 starter scenario bounded over every link's mass and inertia (alpha > 1 over that box; the
+    starter itself bounds the masses only, where alpha < 1) each parameter's alpha alone, computed here from
     MuJoCo's M directly, and the largest three in order; the refusal names them."""
     sc = load_scenario(MJCF_DIR / "scenarios" / "ur5.toml")
+    whole = tuple(p for p in sc.robot.parameters if p.startswith(("m_", "I_")))
+    sc = sc.replace(uncertainty=dict(bound_parameters=whole))
     nominal = NominalModel.from_robot(sc.robot)
     u = sc.uncertainty
     qs = np.unique(
