@@ -70,16 +70,14 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
     _, _, qdd_r = scenario.reference.sample(t)
     Q_max = float(np.linalg.norm(qdd_r, axis=1).max())
 
-    tc = np.linspace(0.0, scenario.timing.duration, scenario.uncertainty.bound_configurations)
-    qs, _, _ = scenario.reference.sample(tc)
-    qs = np.unique(np.round(qs, 12), axis=0)
+    qs = _configurations(scenario)
     zero = np.zeros(n)
     nominal_terms = []
     for q in qs:
         nominal.update(q, zero)
         nominal_terms.append((nominal.M.copy(), nominal.gravity(), nominal.christoffel()))
     U = _directions(n, scenario.uncertainty.bound_directions)
-    Mh = np.array([m for m, _, _ in nominal_terms])
+    Mh = np.array([m for m, _, _ in nominal_terms])  # nominal.inertias(qs), taken with G and the symbols
     pairs = np.triu_indices(n)
 
     alpha = M_bar = gamma_v = gamma_g = gamma_d = 0.0
@@ -94,7 +92,7 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
         Ms = np.empty((len(qs), n, n))
         for i, (q, (_, Gh, Gam_h)) in enumerate(zip(qs, nominal_terms)):
             plant.update(q, zero)
-            Ms[i] = plant.M
+            Ms[i] = plant.M  # with G and the symbols at the same update, not a second pass of inertias()
             gamma_g = max(gamma_g, float(np.linalg.norm(plant.gravity() - Gh)))
             dGam = _christoffel(plant, pairs) - Gam_h
             dc = np.einsum("ijk,dj,dk->di", dGam, U, U)
@@ -121,23 +119,21 @@ def box_alpha(scenario: Scenario, nominal: NominalModel) -> float:
     the docs' cross-robot table.
     """
     robot, u, n = scenario.robot, scenario.uncertainty, scenario.robot.n
-    qs, _, _ = scenario.reference.sample(np.linspace(0.0, scenario.timing.duration, u.bound_configurations))
-    qs = np.unique(np.round(qs, 12), axis=0)
-    zero = np.zeros(n)
-    Mh = []
-    for q in qs:
-        nominal.update(q, zero)
-        Mh.append(nominal.M.copy())
-    Mh = np.array(Mh)
+    qs = _configurations(scenario)
+    Mh = nominal.inertias(qs)
     alpha = 0.0
     for factors in box_vertices(u.bound_parameters, u.fraction, u.bound_vertices):
-        plant = RigidBodyDynamics(robot, compile_perturbed(robot, factors), viscous_friction=True)
-        Ms = np.empty((len(qs), n, n))
-        for i, q in enumerate(qs):
-            plant.update(q, zero)
-            Ms[i] = plant.M
+        Ms = RigidBodyDynamics(robot, compile_perturbed(robot, factors)).inertias(qs)
         alpha = max(alpha, float(np.linalg.norm(np.linalg.inv(Ms) @ Mh - np.eye(n), 2, axis=(-2, -1)).max()))
     return alpha
+
+
+def _configurations(scenario: Scenario) -> np.ndarray:
+    """The distinct configurations (k, n) the bounds take their suprema over: ``bound_configurations``
+    samples of the reference, rounded to 1e-12 rad so that its holds count once."""
+    u = scenario.uncertainty
+    qs, _, _ = scenario.reference.sample(np.linspace(0.0, scenario.timing.duration, u.bound_configurations))
+    return np.unique(np.round(qs, 12), axis=0)
 
 
 def _christoffel(plant: RigidBodyDynamics, pairs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -178,20 +174,13 @@ def alpha_drivers(scenario: Scenario, nominal: NominalModel, top: int = 3) -> tu
     """
     u = scenario.uncertainty
     n = scenario.robot.n
-    tc = np.linspace(0.0, scenario.timing.duration, u.bound_configurations)
-    qs = np.unique(np.round(scenario.reference.sample(tc)[0], 12), axis=0)
-    zero = np.zeros(n)
-    Mh = []
-    for q in qs:
-        nominal.update(q, zero)
-        Mh.append(nominal.M.copy())
+    qs = _configurations(scenario)
+    Mh = nominal.inertias(qs)
     found = []
     for name in u.bound_parameters:
         a = 0.0
         for factor in (1.0 - u.fraction, 1.0 + u.fraction):
-            plant = RigidBodyDynamics(scenario.robot, compile_perturbed(scenario.robot, {name: factor}))
-            for q, M_hat in zip(qs, Mh):
-                plant.update(q, zero)
-                a = max(a, float(np.linalg.norm(np.linalg.solve(plant.M, M_hat) - np.eye(n), 2)))
+            Ms = RigidBodyDynamics(scenario.robot, compile_perturbed(scenario.robot, {name: factor})).inertias(qs)
+            a = max(a, float(np.linalg.norm(np.linalg.solve(Ms, Mh) - np.eye(n), 2, axis=(-2, -1)).max()))
         found.append((name, a))
     return tuple(sorted(found, key=lambda na: -na[1])[:top])

@@ -154,13 +154,8 @@ def joint_weight_scales(scenario: Scenario) -> np.ndarray:
     ``m_i`` the smallest nominal ``M_ii`` over the checked states, puts every joint's fast mode where the
     lightest joint's is (Jacobi scaling of M); for equal ``m_i`` it is all ones, the scalar rule.
     """
-    nominal = scenario.nominal_model()
-    zero = np.zeros(scenario.robot.n)
-    diag = []
-    for qi in frozen_states(scenario)[1]:
-        nominal.update(qi, zero)
-        diag.append(np.diag(nominal.M).copy())
-    m = np.min(diag, axis=0)
+    M = scenario.nominal_model().inertias(frozen_states(scenario)[1])
+    m = np.diagonal(M, axis1=1, axis2=2).min(axis=0)
     return np.array([float(f"{x:.2g}") for x in m.min() / m])
 
 

@@ -241,12 +241,7 @@ def plant_inertia_ratios(
     a caller gets its own copy.
     """
     robot = scenario.robot
-    zero = np.zeros(robot.n)
-    Mh = []
-    for qi in q:
-        nominal.update(qi, zero)
-        Mh.append(nominal.M.copy())
-    Mh = np.array(Mh)
+    Mh = nominal.inertias(q)
     if plants is None:
         plants = box_vertices(
             scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
@@ -262,12 +257,7 @@ def plant_inertia_ratios(
     def compute() -> np.ndarray:
         out = []
         for factors in plants:
-            plant = _plant_dynamics(robot, digest, factors)
-            Ms = []
-            for qi in q:
-                plant.update(qi, zero)
-                Ms.append(plant.M.copy())
-            out.append(np.linalg.solve(np.array(Ms), Mh))
+            out.append(np.linalg.solve(_plant_dynamics(robot, digest, factors).inertias(q), Mh))
         return np.array(out)
 
     return RATIO_MEMO.get(h.hexdigest(), compute).copy()

@@ -92,6 +92,16 @@ class RigidBodyDynamics:
         """Inertia matrix M(q), shape (n, n), kg m^2, at the last update."""
         return self._M
 
+    def inertias(self, qs: np.ndarray) -> np.ndarray:
+        """M(q) at each configuration of ``qs`` (k, n), shape (k, n, n), kg m^2 (each an :meth:`update` at
+        zero velocity, which M does not depend on; the last one stays the current state)."""
+        zero = np.zeros(self.n)
+        out = np.empty((len(qs), self.n, self.n))
+        for i, q in enumerate(qs):
+            self.update(q, zero)
+            out[i] = self._M
+        return out
+
     @property
     def qd(self) -> np.ndarray:
         """Joint velocity of the last update, shape (n,), rad/s."""
