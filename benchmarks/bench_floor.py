@@ -11,8 +11,9 @@ can be designed and that it runs):
   in CPU seconds of this process (``time.process_time``: on a shared machine
   the wall time also counts the waits for a core);
 * recordings: the CPU seconds of writing their recordings
-  (``write_mcap`` of a 2 s run of seed 0, scaled by the periods recorded,
-  at most 1 kHz as the recorder strides faster loops);
+  (``write_mcap`` of a 2 s run of seed 0, of the first controller whose run
+  lasts it, scaled by the periods recorded, at most 1 kHz as the recorder
+  strides faster loops);
 * recorded periods.
 
 The speed issue's targets are measured against these sums: the efficiency
@@ -46,16 +47,26 @@ def bare_plant_cpu(sc, duration: float) -> tuple[float, float]:
 
 
 def recording_cpu_per_period(sc, design, names, duration: float) -> float:
-    """CPU seconds per recorded period of writing one run's recording (seed 0, the first controller), best of 3."""
+    """CPU seconds per recorded period of writing one run's recording (seed 0), best of 3.
+
+    The run is the first controller's that lasts ``duration``, else the longest: a run that diverges in its
+    first periods would weigh the file's fixed cost (opening, index, fsync) on a handful of periods.
+    """
     short = sc.replace(timing=dict(duration=duration))
-    tape = simulate(scenario=short, controller=names[0], seed=0, design=design)
+    tape = None
+    for name in names:
+        run = simulate(scenario=short, controller=name, seed=0, design=design)
+        tape = run if tape is None or len(run.t) > len(tape.t) else tape
+        if len(tape.t) >= short.timing.steps:
+            break
     best = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(3):
             c0 = time.process_time()
             write_mcap(Path(tmp) / f"{i}.mcap", tape, sc.robot, {"seed": 0})
             best = min(best, time.process_time() - c0)
-    return best / round(len(tape.t) * min(1.0, 1000.0 / sc.timing.control_rate))
+    stride = max(1, round(sc.timing.control_rate / 1000.0))  # write_mcap's: at most 1 kHz
+    return best / len(range(0, len(tape.t), stride))
 
 
 def floor(name: str, seeds: int | None) -> dict:

@@ -1,7 +1,7 @@
 """The 2-link linear PID in Drake and in this suite: peak errors and throughput side by side, in one process.
 
     pip install drake            # or: pip install '.[peer]'
-    python benchmarks/peer_drake.py [--seeds 3] [--repeats 3]
+    python benchmarks/peer_drake.py [--seeds 3] [--repeats 3] [--json PATH]
 
 Drake (pydrake's ``MultibodyPlant``, continuous, integrated by its default
 error-controlled RK3 at a tight accuracy) carries the perturbed plant of each
@@ -25,12 +25,17 @@ sweep: the suite one run at a time (``nlhinf run``) and with its batched loop
 them), and Drake with the Python controller above and with its own C++
 ``InverseDynamicsController`` behind a 1 kHz ``ZeroOrderHold`` (Drake at its
 fastest; a *different* controller: its PID gains are diagonal, so it takes the
-diagonals of the suite's K, and its integral is continuous).
+diagonals of the suite's K, and its integral is continuous), beside the bare
+MuJoCo plant of seed 0 (zero torque, one ``mj_step`` call at a time: the
+most the suite's loop could reach). ``--json`` also writes both tables and
+the versions of Python, MuJoCo, numpy and Drake.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import platform
 import sys
 import time
 from pathlib import Path
@@ -46,6 +51,10 @@ from nlhinf.io.scenario_files import load_scenario
 from nlhinf.loop.batch import simulate_batch  # noqa: E402
 from nlhinf.loop.sim import simulate  # noqa: E402
 from nlhinf.model.dynamics import NominalModel  # noqa: E402
+from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
+
+#: The row of the bare plant in :func:`throughput` (no controller, so no peak error).
+BARE = "MuJoCo bare plant of seed 0, zero torque (the suite's ceiling)"
 
 
 def drake_arm(model, time_step: float = 0.0):
@@ -204,9 +213,10 @@ def drake_cpp_run(scenario, design, seed: int, accuracy: float | None, discrete:
     return np.abs(q - q_r[:N]).max(axis=0), wall
 
 
-def throughput(scenario, design, args) -> list[tuple[str, np.ndarray, float]]:
+def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, float]]:
     """(how, peak |e| per joint (rad), simulated s per wall s per run) of each way to run the linear PID, seed 0
-    (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``."""
+    (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``; the suite's two first, the
+    bare plant (peak None) last."""
     duration = scenario.timing.duration
     runs = [("pid", s) for s in range(args.batch)]
     best, peaks = {}, {}
@@ -231,6 +241,7 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray, float]]:
             (f"{cpp}, discrete plant at the control period", None, True),
         ):
             peaks[how], walls[how] = drake_cpp_run(scenario, design, 0, accuracy, discrete)
+        walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
         for k, w in walls.items():
             best[k] = max(best.get(k, 0.0), duration / w)
     return [(how, peaks[how], speed) for how, speed in best.items()]
@@ -243,6 +254,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--accuracy", type=float, default=1e-9, help="Drake's integrator target accuracy")
     parser.add_argument("--batch", type=int, default=32, help="seeds the suite's batched loop runs together")
+    parser.add_argument("--json", default=None, help="also write both tables here")
     args = parser.parse_args(argv)
     try:
         import pydrake  # noqa: F401
@@ -271,27 +283,61 @@ def main(argv=None) -> int:
     columns += ["suite (sim s / wall s)", "Drake (sim s / wall s)"]
     print("| " + " | ".join(columns) + " |")
     print("|---|---|---|---|---|---|")
-    for seed in range(args.seeds):
-        plant = scenario.plant(seed)
-        suite_wall, drake_wall = [], []
-        for _ in range(args.repeats):
-            t0 = time.perf_counter()
-            tape = simulate(scenario=scenario, controller="pid", seed=seed, design=design, plant=plant)
-            suite_wall.append(time.perf_counter() - t0)
-            q, wall = drake_run(scenario, design, seed, args.accuracy)
-            drake_wall.append(wall)
-        suite_peak = np.abs(tape.e).max(axis=0)
-        drake_peak = np.abs(q - tape.q_r).max(axis=0)
-        rel = np.max(np.abs(drake_peak - suite_peak) / suite_peak)
-        print(
-            f"| {seed} | {', '.join(f'{v:.6g}' for v in suite_peak)} | {', '.join(f'{v:.6g}' for v in drake_peak)} "
-            f"| {rel:.2g} | {duration / min(suite_wall):.1f} | {duration / min(drake_wall):.1f} |"
-        )
+    agreement = [_agreement(scenario, design, seed, args) for seed in range(args.seeds)]
     print(f"\nThroughput, seed 0, best of {args.repeats}:\n")
     print("| how | peak error, seed 0 (rad) | sim s / wall s |\n|---|---|---|")
-    for how, peak, speed in throughput(scenario, design, args):
-        print(f"| {how} | {', '.join(f'{v:.6g}' for v in peak)} | {speed:.1f} |")
+    rows = throughput(scenario, design, args)
+    for how, peak, speed in rows:
+        print(f"| {how} | {'–' if peak is None else ', '.join(f'{v:.6g}' for v in peak)} | {speed:.1f} |")
+    if args.json:
+        doc = dict(vars(args), versions=_versions(), agreement=agreement)
+        doc["throughput"] = [
+            dict(how=how, kind=_kind(i, how, len(rows)), peak=None if p is None else p.tolist(), speed=v)
+            for i, (how, p, v) in enumerate(rows)
+        ]
+        Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
     return 0
+
+
+def _agreement(scenario, design, seed: int, args) -> dict:
+    """Seed ``seed`` in both simulators (best of ``args.repeats``), printed as a row and returned as data."""
+    duration = scenario.timing.duration
+    plant = scenario.plant(seed)
+    suite_wall, drake_wall = [], []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        tape = simulate(scenario=scenario, controller="pid", seed=seed, design=design, plant=plant)
+        suite_wall.append(time.perf_counter() - t0)
+        q, wall = drake_run(scenario, design, seed, args.accuracy)
+        drake_wall.append(wall)
+    suite_peak = np.abs(tape.e).max(axis=0)
+    drake_peak = np.abs(q - tape.q_r).max(axis=0)
+    rel = float(np.max(np.abs(drake_peak - suite_peak) / suite_peak))
+    suite, drake = duration / min(suite_wall), duration / min(drake_wall)
+    print(
+        f"| {seed} | {', '.join(f'{v:.6g}' for v in suite_peak)} | {', '.join(f'{v:.6g}' for v in drake_peak)} "
+        f"| {rel:.2g} | {suite:.1f} | {drake:.1f} |"
+    )
+    return dict(
+        seed=seed, suite_peak=suite_peak.tolist(), drake_peak=drake_peak.tolist(), rel=rel, speeds=[suite, drake]
+    )
+
+
+def _kind(i: int, how: str, rows: int) -> str:
+    """A throughput row's role in the speed targets: suite_single, suite_batched, drake or bare."""
+    if i == rows - 1:
+        return "bare"
+    return ("suite_single", "suite_batched")[i] if i < 2 else "drake"
+
+
+def _versions() -> dict:
+    from importlib.metadata import version
+
+    import mujoco
+
+    return dict(
+        python=platform.python_version(), mujoco=mujoco.__version__, numpy=np.__version__, drake=version("drake")
+    )
 
 
 if __name__ == "__main__":

@@ -15,9 +15,11 @@ compare two versions of the code by running this script for each in turn, a
 few times, interleaved (``PYTHONPATH=OTHER_CHECKOUT python benchmarks/recording_cost.py``).
 ``--compression`` picks the chunk compression where the installed
 ``write_mcap`` offers it; ``--profile`` prints cProfile's top functions of one write.
+``--compare`` measures every setting of :data:`SETTINGS`, interleaved, and
+with ``--json PATH`` writes them, per recorded period, beside the physics.
 
 Usage: ``python benchmarks/recording_cost.py [SCENARIO ...] [--repeats 7] [--controller rnlpid]
-[--compression zstd|lz4|none] [--profile]``
+[--compression zstd|lz4|none] [--profile] [--compare [--json PATH]]``
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import inspect
+import json
 import pstats
 import statistics
 import tempfile
@@ -35,6 +38,7 @@ import mujoco
 
 from nlhinf import load_scenario, make_design, simulate
 from nlhinf.sweep import recording
+from nlhinf.sweep.recording import DEFAULT_COMPRESSION
 
 
 def _median_us(times: list[tuple[float, float]], periods: int) -> tuple[float, float]:
@@ -78,13 +82,20 @@ def write_us_per_period(tape, scenario, folder: Path, repeats: int, options: dic
 
 #: The settings ``--compare`` measures: (compression, zstd level).
 SETTINGS = [("zstd", 3), ("zstd", 1), ("zstd", -1), ("zstd", -3), ("lz4", None), ("none", None)]
+#: The writer's own zstd level, restored after ``--compare``.
+DEFAULT_LEVEL = recording.ZSTD_LEVEL
 
 
-def compare(names: list[str], controller: str, repeats: int) -> None:
-    """Write time and size per recorded period of each compression setting, runs interleaved."""
+def compare(names: list[str], controller: str, repeats: int) -> dict:
+    """Write time and size per recorded period of each compression setting, runs interleaved, and the physics.
+
+    Returns, per scenario, its periods and recorded periods, the bare physics' median wall and CPU us per
+    period, and per setting ``{"compression", "level", "wall_us", "cpu_us", "bytes"}`` per recorded period.
+    """
     print(f"write_mcap from {recording.__file__}, median of {repeats} (runs of the settings interleaved)")
     print("| scenario | compression | write us/period (wall) | (CPU) | bytes/period |")
     print("|---|---|---:|---:|---:|")
+    data = {}
     for name in names:
         sc = load_scenario(name)
         tape = simulate(scenario=sc, controller=controller, seed=0, design=make_design(sc))
@@ -96,10 +107,21 @@ def compare(names: list[str], controller: str, repeats: int) -> None:
                     recording.ZSTD_LEVEL = setting[1] or 1
                     *t, sizes[setting] = write_us_per_period(tape, sc, Path(tmp), 1, {"compression": setting[0]})
                     times[setting].append(t)
+        recording.ZSTD_LEVEL = DEFAULT_LEVEL
+        n = len(tape.t)
+        recorded = len(range(0, n, max(1, round(sc.timing.control_rate / 1000.0))))  # write_mcap's 1 kHz stride
+        rows = []
         for (comp, level), t in times.items():
             label = comp if level is None else f"{comp} level {level}"
             wall, cpu = (statistics.median(x[i] for x in t) for i in (0, 1))
-            print(f"| `{name}` | {label} | {wall:.1f} | {cpu:.1f} | {sizes[comp, level] / len(tape.t):.0f} |")
+            print(f"| `{name}` | {label} | {wall:.1f} | {cpu:.1f} | {sizes[comp, level] / n:.0f} |")
+            per = n / recorded  # write_us_per_period divides by the run's periods
+            rows.append(dict(compression=comp, level=level, wall_us=wall * per, cpu_us=cpu * per))
+            rows[-1]["bytes"] = sizes[comp, level] / recorded
+        physics = physics_us_per_period(sc, n, repeats)
+        data[name] = dict(periods=n, recorded_periods=recorded, physics_wall_us=physics[0], physics_cpu_us=physics[1])
+        data[name]["settings"] = rows
+    return data
 
 
 def main() -> None:
@@ -110,9 +132,16 @@ def main() -> None:
     parser.add_argument("--compression", default=None, help="zstd, lz4 or none (the writer's default if omitted)")
     parser.add_argument("--profile", action="store_true", help="cProfile one write of each scenario")
     parser.add_argument("--compare", action="store_true", help="time and size of each compression (and zstd level)")
+    parser.add_argument("--json", default=None, help="with --compare: also write the figures here")
     args = parser.parse_args()
+    if args.json and not args.compare:
+        parser.error("--json goes with --compare")
     if args.compare:
-        compare(args.scenarios, args.controller, args.repeats)
+        data = compare(args.scenarios, args.controller, args.repeats)
+        if args.json:
+            doc = dict(controller=args.controller, repeats=args.repeats, default_compression=DEFAULT_COMPRESSION)
+            doc.update(default_level=DEFAULT_LEVEL, scenarios=data, clock="median of wall and process_time")
+            Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
         return
     options = {}
     if args.compression is not None:

@@ -1,6 +1,7 @@
 """Where the CPU time of a default sweep goes, per scenario (issue 22, "measure first").
 
     python benchmarks/sweep_profile.py [SCENARIO ...] [--seeds N] [--json PATH] [--warm-design]
+        [--no-speed] [--no-robustness]
 
 Runs ``python -m nlhinf bench SCENARIO --workers 1`` in this process, one
 scenario at a time (with every default: recordings, the nominal-plant runs,
@@ -27,6 +28,10 @@ the robustness profiles' variants is inside "robustness") counts once, in the
 innermost part that is not inside an opaque one (speed, robustness). The
 timers add about a microsecond per call. With one worker a sweep's CPU time
 is its work; with W workers the wall time is at best this over W.
+``--no-speed`` and ``--no-robustness`` pass on to the bench (the
+efficiency's command of ``benchmarks/performance.py``). ``--json`` also
+writes the run-periods the controllers computed (runs times control
+periods, the nominal-plant runs included), for their CPU per period.
 """
 
 from __future__ import annotations
@@ -69,6 +74,7 @@ class Timers:
 
     def __init__(self) -> None:
         self.cpu: dict[str, float] = defaultdict(float)
+        self.run_periods = 0  # the rows of every controllers' compute: runs times periods
         self.stack: list[list] = []
         self.opaque = 0
         self.undo: list = []
@@ -132,7 +138,14 @@ def _install(t: Timers) -> None:
 
     def timed_stack(*args, **kwargs):
         ctrl = stack(*args, **kwargs)
-        ctrl.compute = t.wrap("controllers", ctrl.compute)
+        compute = t.wrap("controllers", ctrl.compute)
+
+        def counted(q, *rest):
+            if not t.opaque:  # as the timer: the speed section's and the profiles' runs are not the sweep's
+                t.run_periods += len(q)
+            return compute(q, *rest)
+
+        ctrl.compute = counted
         return ctrl
 
     t.undo.append((batch, "stack", stack))
@@ -148,8 +161,9 @@ def startup_cpu(repeats: int = 3) -> float:
     return min(float(subprocess.check_output([sys.executable, "-c", code], text=True)) for _ in range(repeats))
 
 
-def profile_bench(name: str, seeds: int | None) -> dict[str, float]:
-    """CPU seconds per part of ``bench NAME --workers 1`` in this process.
+def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> dict[str, float]:
+    """CPU seconds per part of ``bench NAME --workers 1 [extra ...]`` in this process, and under
+    ``"run_periods"`` the controllers' run-periods.
 
     The first call also pays the imports that the command line defers (the
     loop, the recorder, the report; matplotlib, timed as "plots"), as the
@@ -164,7 +178,7 @@ def profile_bench(name: str, seeds: int | None) -> dict[str, float]:
     try:
         with tempfile.TemporaryDirectory() as tmp:
             args = ["bench", name, "--workers", "1", "--out", os.path.join(tmp, "results")]
-            args += [] if seeds is None else ["--seeds", str(seeds)]
+            args += ([] if seeds is None else ["--seeds", str(seeds)]) + list(extra)
             with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
                 code = main(args)
             total = time.process_time() - t0
@@ -175,6 +189,7 @@ def profile_bench(name: str, seeds: int | None) -> dict[str, float]:
     out = dict(t.cpu)
     out["other"] = total - sum(out.values())
     out["total"] = total
+    out["run_periods"] = t.run_periods
     return out
 
 
@@ -199,7 +214,10 @@ def main() -> None:
     ap.add_argument(
         "--warm-design", action="store_true", help="use the design cache as it is (default: a new, empty one)"
     )
+    ap.add_argument("--no-speed", action="store_true", help="passed on to the bench")
+    ap.add_argument("--no-robustness", action="store_true", help="passed on to the bench")
     args = ap.parse_args()
+    extra = tuple(f"--{k.replace('_', '-')}" for k in ("no_speed", "no_robustness") if getattr(args, k))
     from nlhinf.io.scenario_files import available_scenarios
 
     with tempfile.TemporaryDirectory() as cache:
@@ -208,11 +226,13 @@ def main() -> None:
         startup = startup_cpu()
         rows = {}
         for name in args.scenarios or available_scenarios():
-            rows[name] = profile_bench(name, args.seeds)
+            rows[name] = profile_bench(name, args.seeds, extra)
             print(f"{name}: {rows[name]['total']:.1f} CPU s", file=sys.stderr, flush=True)
     print(table(rows, startup))
     if args.json:
-        data = {"seeds": args.seeds, "startup_cpu_s": startup, "cpu_s": rows, "clock": "process_time"}
+        periods = {name: r.pop("run_periods") for name, r in rows.items()}
+        data = {"seeds": args.seeds, "bench_args": list(extra), "startup_cpu_s": startup, "cpu_s": rows}
+        data.update(run_periods=periods, clock="process_time")
         with open(args.json, "w") as f:
             json.dump(data, f, indent=1)
 
