@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: test test-all bench baseline regression lint mutation wheel-check docs clean
+.PHONY: test test-all bench perf baseline regression lint mutation wheel-check docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,11 @@ test-all: $(STAMP)
 # BENCH_ARGS="--seeds 8 --no-record".
 bench: $(STAMP)
 	$(BIN)/python -m nlhinf bench --out results --overwrite $(BENCH_ARGS)
+
+# The speed measurements of docs/performance.md into benchmarks/performance.json (not the bench itself unless
+# PERF_ARGS="--only bench"); `python -m nlhinf docs --committed` then rewrites the page's blocks.
+perf: $(STAMP)
+	$(BIN)/python benchmarks/performance.py $(PERF_ARGS)
 
 # The CI regression baseline of the peak-error ratios (tests/test_regression.py checks it).
 baseline: $(STAMP)

@@ -66,6 +66,7 @@ def test_every_generated_block_is_what_the_committed_bench_data_gives():
             found.append(key)
     kinds = {key.split()[0] for key in found}
     assert {"summary", "scenario", "ablation", "robustness", "scenarios", "bounds", "verdicts"} <= kinds, kinds
+    assert "performance" in kinds, kinds
 
 
 def _results_folder(tmp_path: Path) -> Path:
@@ -162,3 +163,28 @@ def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_col
     out = escape_pipes(table)
     assert out.splitlines()[2] == r"| phi on \|\|qd\|\| | 0.5 |" and out.splitlines()[:2] == table.splitlines()[:2]
     assert [len(re.split(r"(?<!\\)\|", row)) for row in out.splitlines()] == [4, 4, 4]
+
+
+def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys):
+    """The performance blocks read benchmarks/performance.json (tests/test_performance_docs.py checks their
+    figures); a rerun of the driver shows in the page after ``docs --committed``."""
+    import nlhinf.io.docs as docs
+    from nlhinf.io.cli import main
+
+    from .test_performance_docs import performance
+
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
+    monkeypatch.setattr(docs, "PERFORMANCE", tmp_path / "performance.json")
+    page = pages / "performance.md"
+    page.write_text(
+        "<!-- generated: performance drake; x -->\n| hand | 9.9 |\n<!-- end of generated: performance drake -->\n"
+    )
+    assert main(["docs", "--committed", "--readme", str(readme), "--docs", str(pages)]) == 0
+    assert "| hand |" not in page.read_text() and "Not measured yet" in page.read_text()
+    (tmp_path / "performance.json").write_text(json.dumps(performance(drake=20.0)))
+    assert main(["docs", "--committed", "--readme", str(readme), "--docs", str(pages)]) == 0
+    text = page.read_text()
+    assert "batched: 5.50× Drake's fastest, target ≥ 5×: **met**" in text
+    assert docs.block("performance drake", docs.Bench({})) in text
+    capsys.readouterr()

@@ -10,7 +10,10 @@ every generated block: the README's verdict table between :data:`BEGIN` and
 ``<!-- generated: KIND ARG ... -->`` and ``<!-- end of generated: KIND ARG -->``
 (:data:`BLOCKS` lists the kinds). ``tests/test_readme.py`` and
 ``tests/test_docs.py`` recompute every block from the committed files, so a
-hand edit of a table fails the suite until the command is rerun.
+hand edit of a table fails the suite until the command is rerun. The
+``performance KIND`` blocks read :data:`PERFORMANCE`, which
+``benchmarks/performance.py`` writes (:func:`performance_block`): each states
+its command, machine and date, and the speed target it is held against.
 """
 
 from __future__ import annotations
@@ -42,10 +45,14 @@ __all__ = [
     "BLOCKS",
     "END",
     "Bench",
+    "PERFORMANCE",
+    "PERFORMANCE_KINDS",
     "RESULTS",
+    "TARGETS",
     "block",
     "blocks_in",
     "escape_pipes",
+    "performance_block",
     "readme_block",
     "regenerate",
     "results_data",
@@ -399,6 +406,254 @@ def _arms_block(bench: Bench, _arg: str) -> str:
     return "\n".join(lines)
 
 
+# ----------------------------------------------------------------------------------------------------------
+# docs/performance.md: the speed issue's measurements (benchmarks/performance.py)
+
+#: Where ``benchmarks/performance.py`` writes the speed measurements the performance blocks read.
+PERFORMANCE = SCENARIO_DIR.parent / "performance.json"
+#: The speed targets of issue 22: the efficiency of the recorded sweep, ``make bench``'s wall seconds on two
+#: cores, and the linear PID's throughput over Drake's fastest configuration, batched and one run at a time.
+TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 5.0, "drake_single": 1.0}
+#: The profile's parts, in the order of ``benchmarks/sweep_profile.py``.
+_PARTS = (
+    "start-up",
+    "design",
+    "plants",
+    "physics",
+    "controllers",
+    "metrics",
+    "recording",
+    "journal",
+    "speed",
+    "robustness",
+    "report",
+    "plots",
+    "other",
+)
+
+
+def _performance_data() -> dict:
+    return json.loads(PERFORMANCE.read_text()) if PERFORMANCE.is_file() else {}
+
+
+def _verdict(met: bool) -> str:
+    return "**met**" if met else "**not met**"
+
+
+def _measured(part: dict) -> str:
+    """The line that names a part's command, machine and date."""
+    m = part["machine"]
+    load = " → ".join(f"{a:.2f}" for a in (m["load_start"][0], m["load_end"][0]))
+    version = part.get("versions", {}).get("drake")
+    drake = f", Drake {version}" if version else ""
+    return (
+        f"Measured by `{part['command']}` on {m['cpu']} ({m['cores']} cores; Python {m['python']}, "
+        f"MuJoCo {m['mujoco']}, numpy {m['numpy']}{drake}; load average {load}), {part['date']}, "
+        f"commit `{part['commit'][:9]}`{' with uncommitted changes' if part['commit'].endswith('+') else ''}."
+    )
+
+
+def _profile_rows(cpu: dict[str, dict[str, float]], startup: float, periods: dict[str, int]) -> list[str]:
+    """sweep_profile's table: per scenario each part's share of its CPU time (start-up included), the CPU
+    seconds and the controllers' CPU per run-period."""
+    lines = [
+        "| scenario | " + " | ".join(_PARTS) + " | CPU s | controllers: µs per run-period |",
+        "|---" * (len(_PARTS) + 3) + "|",
+    ]
+    for name, r in cpu.items():
+        total = r["total"] + startup
+        cells = [startup if p == "start-up" else r.get(p, 0.0) for p in _PARTS]
+        per = f"{1e6 * r.get('controllers', 0.0) / periods[name]:.1f}" if periods.get(name) else "–"
+        shares = " | ".join(f"{100 * c / total:.1f} %" for c in cells)
+        lines.append(f"| `{name}` | {shares} | {total:.1f} | {per} |")
+    return lines
+
+
+def _profile_block(part: dict) -> str:
+    rows = _profile_rows(part["cpu_s"], part["startup_cpu_s"], part.get("run_periods", {}))
+    seeds = "each scenario's own seeds" if part["seeds"] is None else f"{part['seeds']} seeds"
+    return "\n".join(
+        [
+            _measured(part),
+            "",
+            f"Shares of each scenario's CPU time (`time.process_time`, one worker, {seeds}; a run-period is one"
+            " run's control period):",
+            "",
+            *rows,
+        ]
+    )
+
+
+def _recording_block(part: dict) -> str:
+    lines = [
+        "| scenario | compression | write: CPU µs per recorded period | wall µs | bytes per recorded period "
+        "| write / physics (CPU) |",
+        "|---|---|---|---|---|---|",
+    ]
+    physics = []
+    for name, sc in part["scenarios"].items():
+        physics.append(f"`{name}` {sc['physics_cpu_us']:.1f} µs")
+        for s in sc["settings"]:
+            label = s["compression"] if s["level"] is None else f"{s['compression']} level {s['level']}"
+            if s["compression"] == part["default_compression"] and s["level"] in (None, part["default_level"]):
+                label += " (the writer's)"
+            lines.append(
+                f"| `{name}` | {label} | {s['cpu_us']:.1f} | {s['wall_us']:.1f} | {s['bytes']:.0f} | "
+                f"{s['cpu_us'] / sc['physics_cpu_us']:.2f} |"
+            )
+    head = (
+        f"{_measured(part)}\n\nOne recording of `{part['controller']}` on seed 0, median of {part['repeats']}; the"
+        f" bare physics per control period (CPU): {', '.join(physics)}."
+    )
+    return head + "\n\n" + "\n".join(lines)
+
+
+def _efficiency_gap(e: float, ceiling: float, prof: dict, per_period: float) -> str:
+    """Why the efficiency misses its target: the ceiling that physics and controllers leave, or else the
+    other parts of the profile a cut could remove."""
+    target = TARGETS["efficiency"]
+    why = f"the controllers' {per_period:.1f} µs of CPU per run-period (measured by the profile below)"
+    if ceiling < target:
+        return (
+            f"The measured floor that stops it: {why} and the physics leave a ceiling of {ceiling:.2f} even with"
+            " no other cost, below the target; no cut of the sweep's overhead can remove it."
+        )
+    rest = {p: prof.get(p, 0.0) for p in _PARTS if p not in ("physics", "controllers", "start-up")}
+    big = max(rest, key=rest.get)
+    return (
+        f"Physics and {why} leave a ceiling of {ceiling:.2f}, above the target: the gap is the sweep's other"
+        f" CPU ({sum(rest.values()):.1f} s, the largest part {big}, {rest[big]:.1f} s) and the waits for a core."
+    )
+
+
+def _efficiency_block(part: dict) -> str:
+    """The efficiency (bare plants' one-thread wall over the sweep's wall) against its target, and the ceiling
+    that the profile's physics and controllers leave (bare plants' CPU times the workers over their CPU)."""
+    fl, w = part["floor"], part["workers"]
+    prof = part["profile"]["cpu_s"]["two_link"]
+    e = fl["bare_wall_s"] / part["wall_s"]
+    ceiling = fl["bare_cpu_s"] * w / (prof["physics"] + prof["controllers"])
+    per_period = 1e6 * prof["controllers"] / part["profile"]["run_periods"]["two_link"]
+    ok = e >= TARGETS["efficiency"]
+    lines = [
+        "| runs | workers | wall s | CPU s | bare plants, one thread: wall s | CPU s | recordings: CPU s "
+        "| efficiency | target | ceiling (physics and controllers only) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+        f"| {fl['runs']} | {w} | {part['wall_s']:.1f} | {part['cpu_s']:.1f} | {fl['bare_wall_s']:.1f} | "
+        f"{fl['bare_cpu_s']:.1f} | {fl['recording_cpu_s']:.1f} | {e:.2f} | ≥ {TARGETS['efficiency']:g}: "
+        f"{_verdict(ok)} | {ceiling:.2f} |",
+    ]
+    verdict = "" if ok else "\n\n" + _efficiency_gap(e, ceiling, prof, per_period)
+    profile = _profile_rows({"two_link": prof}, part["profile"]["startup_cpu_s"], part["profile"]["run_periods"])
+    return (
+        f"{_measured(part)} Floor: `{part['floor_command']}`; profile: `{part['profile_command']}`.\n\n"
+        + "\n".join(lines)
+        + verdict
+        + "\n\nThe same sweep in one worker, shares of its CPU time:\n\n"
+        + "\n".join(profile)
+    )
+
+
+def _bench_floor_s(floor: dict) -> float:
+    """``make bench``'s floor: (bare plants' CPU + recordings' CPU) over the floor machine's cores, s."""
+    return (floor["all"]["bare_cpu_s"] + floor["all"]["recording_cpu_s"]) / floor["machine"]["cores"]
+
+
+def _bench_verdict(floor: dict, bench: dict | None) -> str:
+    target, f = TARGETS["bench_s"], _bench_floor_s(floor)
+    limit = f"its floor (bare plants + recordings) / cores is {f:.1f} s"
+    if bench is None:
+        return (
+            f"`make bench`'s wall time is not measured in benchmarks/performance.json (`python benchmarks/"
+            f"performance.py --only bench`, as long as the bench); against the target of {target:g} s, {limit}."
+        )
+    ok = bench["wall_s"] <= target
+    head = (
+        f"{_measured(bench)}\n\n`make bench`: {bench['wall_s']:.1f} s wall ({bench['cpu_s']:.1f} s CPU; the sweep"
+        f" {bench['sweep_wall_s']:.1f} s of it), target ≤ {target:g} s: {_verdict(ok)}; {limit}."
+    )
+    if ok:
+        return head
+    if f > target:
+        return head + " The floor is above the target: it is what stops it."
+    return head + f" The {bench['wall_s'] - f:.1f} s above the floor are the parts of the profile above."
+
+
+def _bench_block(data: dict) -> str:
+    """The floor of ``make bench`` per scenario and its total, and the bench's wall time against its target."""
+    floor = data["floor"]
+    lines = [
+        "| scenario | runs | bare plants, one thread: wall s | CPU s | recordings: CPU s | recorded periods |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, r in [*floor["scenarios"].items(), ("all", floor["all"])]:
+        label = name if name == "all" else f"`{name}`"
+        lines.append(
+            f"| {label} | {r['runs']} | {r['bare_wall_s']:.1f} | {r['bare_cpu_s']:.1f} | "
+            f"{r['recording_cpu_s']:.1f} | {r['recorded_periods']:,} |"
+        )
+    return f"{_measured(floor)}\n\n" + "\n".join(lines) + "\n\n" + _bench_verdict(floor, data.get("bench"))
+
+
+def _drake_ratios(part: dict) -> dict[str, float]:
+    """The suite's speeds (batched, one run, bare plant) over Drake's fastest configuration."""
+    by = {}
+    for row in part["throughput"]:
+        by.setdefault(row["kind"], []).append(row["speed"])
+    fastest = max(by["drake"])
+    return {k: max(by[k]) / fastest for k in ("suite_batched", "suite_single", "bare")}
+
+
+def _drake_block(part: dict) -> str:
+    fastest = max(r["speed"] for r in part["throughput"] if r["kind"] == "drake")
+    lines = ["| how | sim s / wall s | over Drake's fastest |", "|---|---|---|"]
+    lines += [f"| {r['how']} | {r['speed']:.1f} | {r['speed'] / fastest:.2f} |" for r in part["throughput"]]
+    ratios = _drake_ratios(part)
+    verdicts = []
+    for key, what in (("suite_batched", "batched"), ("suite_single", "one run at a time")):
+        target = TARGETS[f"drake_{key.split('_')[1]}"]
+        ok = ratios[key] >= target
+        text = f"{what}: {ratios[key]:.2f}× Drake's fastest, target ≥ {target:g}×: {_verdict(ok)}"
+        if not ok:
+            text += f" (the floor: the bare MuJoCo plant alone, no controller, is {ratios['bare']:.2f}×)"
+        verdicts.append(text)
+    agree = max(a["rel"] for a in part["agreement"])
+    return (
+        f"{_measured(part)}\n\n"
+        + "\n".join(lines)
+        + f"\n\nThe linear PID {'; '.join(verdicts)}. Peak errors of seeds 0..{len(part['agreement']) - 1} agree"
+        f" within a relative {agree:.2g}."
+    )
+
+
+#: The performance blocks: ``KIND`` -> (the parts of performance.json it needs, function of the file's parts).
+PERFORMANCE_KINDS: dict[str, tuple[tuple[str, ...], Callable[[dict], str]]] = {
+    "profile": (("profile",), lambda d: _profile_block(d["profile"])),
+    "recording": (("recording",), lambda d: _recording_block(d["recording"])),
+    "efficiency": (("efficiency",), lambda d: _efficiency_block(d["efficiency"])),
+    "bench": (("floor",), _bench_block),
+    "drake": (("drake",), lambda d: _drake_block(d["drake"])),
+}
+
+
+def performance_block(kind: str, data: dict) -> str:
+    """The body of block ``performance KIND`` from ``data`` (``benchmarks/performance.json``'s content).
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is not one of :data:`PERFORMANCE_KINDS`.
+    """
+    if kind not in PERFORMANCE_KINDS:
+        raise ValueError(f"unknown performance block {kind!r} (kinds: {', '.join(PERFORMANCE_KINDS)})")
+    needs, render = PERFORMANCE_KINDS[kind]
+    parts = data.get("parts", {})
+    missing = [p for p in needs if p not in parts]
+    if missing:
+        return f"Not measured yet: `python benchmarks/performance.py --only {','.join(missing)}`."
+    return render(parts)
+
+
 #: Block kinds: ``KIND`` -> function of (the bench's results, the block's argument) -> markdown.
 BLOCKS: dict[str, Callable[[Bench, str], str]] = {
     "summary": _summary_block,
@@ -409,12 +664,15 @@ BLOCKS: dict[str, Callable[[Bench, str], str]] = {
     "scenarios": lambda _data, robot: _scenarios_block(robot),
     "bounds": lambda _data, name: _bounds_block(name),
     "verdicts": lambda _data, _arg: verdicts_from_data(json.loads(VERDICTS.read_text())),
+    "performance": lambda _data, kind: performance_block(kind, _performance_data()),
 }
 
 
 def _source(kind: str) -> str:
     if kind == "verdicts":
         return "benchmarks/verdicts.json"
+    if kind == "performance":
+        return "benchmarks/performance.json"
     return "benchmarks/scenarios/*.toml" if kind in ("scenarios", "bounds") else "benchmarks/results.json"
 
 

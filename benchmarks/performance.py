@@ -1,0 +1,218 @@
+"""The speed issue's measurements as data: runs the benchmark scripts and writes ``benchmarks/performance.json``.
+
+    python benchmarks/performance.py [--only PART,...] [--drake-python PATH] [--out PATH]
+
+Each part runs its commands in fresh processes (``PYTHONPATH`` the checkout)
+and keeps their ``--json`` figures with the command, the date, the commit and
+the machine (CPU model, cores, versions of Python, MuJoCo and numpy, load
+average before and after); a rerun of some parts (``--only``) replaces those
+and keeps the others, so that they can be measured again on a quiet machine.
+
+* profile: ``sweep_profile.py two_link rm10_rule --seeds 2``, CPU per part;
+* recording: ``recording_cost.py two_link rm10_rule --compare``, CPU us and
+  bytes per recorded period for each compression, beside the bare physics;
+* efficiency: the wall and CPU time of the efficiency's recorded sweep,
+  with ``bench_floor.py two_link --seeds 16`` and the same sweep profiled in one worker;
+* floor: ``bench_floor.py`` of every scenario, the floor of ``make bench``;
+* drake: ``peer_drake.py`` with ``--drake-python`` (skipped when it cannot import pydrake);
+* bench (only when named, about as long as ``make bench``): the wall and CPU
+  time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder.
+
+``python -m nlhinf docs --committed`` then rewrites the performance blocks
+of ``docs/performance.md`` from the file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from nlhinf.atomic import atomic_write_text
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "benchmarks" / "performance.json"
+#: The efficiency's sweep (issue 22): its seeds and workers.
+EFFICIENCY_SEEDS, EFFICIENCY_WORKERS = 16, 2
+PARTS = ("profile", "recording", "efficiency", "floor", "drake", "bench")
+#: What runs without ``--only``: every part but the bench itself.
+DEFAULT = PARTS[:-1]
+
+
+def cpu_model() -> str:
+    """The CPU's model name (``/proc/cpuinfo``, else :func:`platform.processor`)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def versions(python: str) -> dict:
+    """Python, MuJoCo and numpy versions of the interpreter ``python``."""
+    code = "import json, platform, mujoco, numpy; print(json.dumps(dict(python=platform.python_version(), "
+    code += "mujoco=mujoco.__version__, numpy=numpy.__version__)))"
+    return json.loads(subprocess.check_output([python, "-c", code], text=True))
+
+
+def commit() -> str:
+    """The checkout's commit, ``+`` when tracked files differ from it."""
+    head = subprocess.check_output(["git", "-C", str(ROOT), "rev-parse", "HEAD"], text=True).strip()
+    dirty = subprocess.run(["git", "-C", str(ROOT), "diff", "--quiet", "HEAD"], check=False).returncode != 0
+    return head + ("+" if dirty else "")
+
+
+def timed(argv: list[str]) -> tuple[float, float]:
+    """Run ``argv`` from the checkout's root; its wall seconds and CPU seconds (user + system, its children's
+    included: the workers of a sweep). Its output goes to this process's standard error.
+
+    Raises
+    ------
+    subprocess.CalledProcessError
+        If it exits with a status other than 0.
+    """
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(argv, cwd=ROOT, env=env, check=True, stdout=sys.stderr)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def script(tmp: Path, name: str, *args: str, python: str = sys.executable) -> tuple[str, dict]:
+    """Run ``benchmarks/NAME.py ARGS --json FILE``: the command as the docs cite it, and the figures."""
+    out = tmp / f"{name}.json"
+    timed([python, str(ROOT / "benchmarks" / f"{name}.py"), *args, "--json", str(out)])
+    return " ".join(["python", f"benchmarks/{name}.py", *args]), json.loads(out.read_text())
+
+
+def profile(tmp: Path, _args) -> dict:
+    command, data = script(tmp, "sweep_profile", "two_link", "rm10_rule", "--seeds", "2")
+    return dict(command=command, **data)
+
+
+def recording(tmp: Path, _args) -> dict:
+    command, data = script(tmp, "recording_cost", "two_link", "rm10_rule", "--compare", "--repeats", "5")
+    return dict(command=command, **data)
+
+
+def efficiency(tmp: Path, _args) -> dict:
+    """The efficiency's sweep timed (wall, CPU), its floor, and the same sweep profiled in one worker."""
+    args = ["two_link", "--seeds", str(EFFICIENCY_SEEDS)]
+    flags = ["--no-speed", "--no-robustness"]
+    bench = ["-m", "nlhinf", "bench", *args, "--workers", str(EFFICIENCY_WORKERS), *flags]
+    wall, cpu = timed([sys.executable, *bench, "--out", str(tmp / "efficiency")])
+    floor_command, floor = script(tmp, "bench_floor", *args)
+    profile_command, prof = script(tmp, "sweep_profile", *args, *flags)
+    return dict(
+        command=" ".join(["python", *bench, "--out", "TMP"]),
+        workers=EFFICIENCY_WORKERS,
+        wall_s=wall,
+        cpu_s=cpu,
+        floor_command=floor_command,
+        floor=floor["scenarios"]["two_link"],
+        profile_command=profile_command,
+        profile=prof,
+    )
+
+
+def floor(tmp: Path, _args) -> dict:
+    command, data = script(tmp, "bench_floor")
+    return dict(command=command, **data)
+
+
+def drake(tmp: Path, args) -> dict | None:
+    python = args.drake_python
+    if subprocess.run([python, "-c", "import pydrake"], capture_output=True, check=False).returncode != 0:
+        print(f"performance: {python} cannot import pydrake: the drake part is skipped", file=sys.stderr)
+        return None
+    command, data = script(tmp, "peer_drake", "--seeds", "3", "--repeats", "3", python=python)
+    return dict(command=f"PYTHONPATH=$PWD {python} {command.removeprefix('python ')}", **data)
+
+
+def bench(tmp: Path, _args) -> dict:
+    """``python -m nlhinf bench`` (every scenario and default, as ``make bench``) timed, and its summary's
+    ``wall_s`` (the sweep's own part: the design and the runs)."""
+    out = tmp / "results"
+    wall, cpu = timed([sys.executable, "-m", "nlhinf", "bench", "--out", str(out)])
+    summary = json.loads((out / "summary.json").read_text())
+    return dict(
+        command="python -m nlhinf bench --out results --overwrite",
+        wall_s=wall,
+        cpu_s=cpu,
+        sweep_wall_s=summary["wall_s"],
+        interrupted=summary["interrupted"],
+    )
+
+
+def machine(python: str = sys.executable) -> dict:
+    return dict(cpu=cpu_model(), cores=os.cpu_count(), **versions(python))
+
+
+def measure(part: str, tmp: Path, args) -> dict | None:
+    """One part's figures with its date, commit and machine (load average at its start and its end)."""
+    start = os.getloadavg()
+    date = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    data = globals()[part](tmp, args)
+    if data is None:
+        return None
+    host = machine(args.drake_python if part == "drake" else sys.executable)
+    host.update(load_start=[round(x, 2) for x in start], load_end=[round(x, 2) for x in os.getloadavg()])
+    return dict(date=date, commit=commit(), machine=host, **data)
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", default=",".join(DEFAULT), help=f"comma-separated parts of: {', '.join(PARTS)}")
+    ap.add_argument("--drake-python", default=sys.executable, help="a Python that imports pydrake")
+    ap.add_argument("--out", type=Path, default=OUT)
+    args = ap.parse_args(argv)
+    args.parts = [p.strip() for p in args.only.split(",") if p.strip()]
+    unknown = sorted(set(args.parts) - set(PARTS))
+    if unknown or not args.parts:
+        ap.exit(2, f"performance: unknown part {', '.join(unknown) or '(none)'}; parts: {', '.join(PARTS)}\n")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    try:
+        doc = json.loads(args.out.read_text()) if args.out.exists() else {}
+    except json.JSONDecodeError:
+        print(f"performance: {args.out} is not JSON: remove it or name another --out", file=sys.stderr)
+        return 2
+    doc.setdefault("schema", 1)
+    results = doc.setdefault("parts", {})
+    failed = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for part in args.parts:
+            print(f"performance: {part}", file=sys.stderr, flush=True)
+            try:
+                data = measure(part, Path(tmp), args)
+            except subprocess.CalledProcessError as exc:  # the other parts are still measured
+                print(f"performance: {part}: {exc}", file=sys.stderr)
+                failed.append(part)
+                continue
+            if data is not None:
+                results[part] = data
+                doc["parts"] = {p: results[p] for p in PARTS if p in results}
+                atomic_write_text(args.out, json.dumps(doc, indent=1) + "\n")  # each part kept once measured
+    print(f"wrote {args.out}; python -m nlhinf docs --committed rewrites docs/performance.md from it")
+    if failed:
+        print(f"performance: failed: {', '.join(failed)} (kept as measured before)", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,230 @@
+"""The performance blocks of docs/performance.md, rendered from a hand-made ``benchmarks/performance.json``.
+
+Every figure of a block must be one the test computes from the hand-made data by the definitions of
+docs/performance.md (efficiency = bare plants' one-thread wall over the sweep's wall; its ceiling = bare
+plants' CPU times the workers over the profile's physics and controllers; ``make bench``'s floor = (bare
+plants' + recordings' CPU) over the cores; Drake ratios = the suite's speed over Drake's fastest), and each
+verdict must follow from its target. The numbers are chosen so that every derived figure is exact in decimal.
+"""
+
+import copy
+import importlib.util
+import re
+from pathlib import Path
+
+import pytest
+
+from nlhinf.io.docs import TARGETS, performance_block
+
+ROOT = Path(__file__).resolve().parent.parent
+#: A figure as the blocks print them: digits with a decimal point (counts and years are left out).
+DECIMAL = re.compile(r"(?<![\w.])\d[\d,]*\.\d+")
+
+MACHINE = dict(cpu="Test CPU", cores=2, python="3.11.9", mujoco="4.2.0", numpy="2.4.6")
+MACHINE.update(load_start=[1.25, 1.0, 1.0], load_end=[2.5, 1.0, 1.0])
+
+
+def _part(command: str, **data) -> dict:
+    return dict(command=command, date="2026-01-02 03:04 UTC", commit="0123456789abcdef", machine=MACHINE, **data)
+
+
+def _profile_cpu(**parts) -> dict:
+    names = ("design", "plants", "physics", "controllers", "metrics", "recording", "journal", "speed", "robustness")
+    cpu = dict.fromkeys((*names, "report", "plots", "other"), 0.0)
+    cpu.update(parts)
+    cpu["total"] = sum(cpu.values())
+    return cpu
+
+
+def performance(bench_s: float | None = None, wall_s: float = 10.0, drake: float = 20.0) -> dict:
+    """A hand-made performance.json: every part, the bench's wall ``bench_s`` (None: not measured)."""
+    prof = _profile_cpu(physics=6.0, controllers=4.0, recording=1.5, other=0.5)  # 12 s, start-up 0 below
+    eff_profile = dict(seeds=16, startup_cpu_s=0.0, cpu_s={"two_link": prof}, run_periods={"two_link": 200000})
+    floor_one = dict(runs=64, bare_wall_s=9.0, bare_cpu_s=8.0, recording_cpu_s=1.5, recorded_periods=128000)
+    parts = {
+        "profile": _part(
+            "python benchmarks/sweep_profile.py two_link --seeds 2",
+            seeds=2,
+            startup_cpu_s=1.0,
+            cpu_s={"two_link": _profile_cpu(physics=3.0, controllers=4.0, other=2.0)},  # 9 s + 1 s start-up
+            run_periods={"two_link": 40000},
+        ),
+        "recording": _part(
+            "python benchmarks/recording_cost.py two_link --compare",
+            controller="rnlpid",
+            repeats=5,
+            default_compression="zstd",
+            default_level=1,
+            scenarios={
+                "two_link": dict(
+                    periods=2000,
+                    recorded_periods=2000,
+                    physics_wall_us=5.0,
+                    physics_cpu_us=4.0,
+                    settings=[
+                        dict(compression="zstd", level=1, wall_us=7.5, cpu_us=3.0, bytes=199.0),
+                        dict(compression="none", level=None, wall_us=6.5, cpu_us=2.0, bytes=688.0),
+                    ],
+                )
+            },
+        ),
+        "efficiency": _part(
+            "python -m nlhinf bench two_link --seeds 16 --workers 2",
+            workers=2,
+            wall_s=wall_s,
+            cpu_s=19.5,
+            floor_command="python benchmarks/bench_floor.py two_link --seeds 16",
+            floor=floor_one,
+            profile_command="python benchmarks/sweep_profile.py two_link --seeds 16",
+            profile=eff_profile,
+        ),
+        "floor": _part(
+            "python benchmarks/bench_floor.py",
+            seeds=None,
+            scenarios={"two_link": floor_one},
+            all=dict(floor_one, bare_cpu_s=150.0, recording_cpu_s=50.0),
+        ),
+        "drake": _part(
+            "PYTHONPATH=$PWD /tmp/drakevenv/bin/python benchmarks/peer_drake.py",
+            versions=dict(drake="1.51.1"),
+            agreement=[dict(seed=0, rel=2.5e-9), dict(seed=1, rel=1e-9)],
+            throughput=[
+                dict(how="suite, one run", kind="suite_single", speed=25.0),
+                dict(how="suite, batched", kind="suite_batched", speed=110.0),
+                dict(how="Drake, Python", kind="drake", speed=drake / 4),
+                dict(how="Drake, C++", kind="drake", speed=drake),
+                dict(how="bare plant", kind="bare", speed=500.0),
+            ],
+        ),
+    }
+    if bench_s is not None:
+        parts["bench"] = _part("python -m nlhinf bench", wall_s=bench_s, cpu_s=230.0, sweep_wall_s=90.0)
+    return {"schema": 1, "parts": parts}
+
+
+def _figures(text: str) -> set[str]:
+    """The decimals of a block's text, the line naming command and machine left out (checked on its own)."""
+    body = "\n".join(line for line in text.splitlines() if not line.startswith("Measured by"))
+    return set(DECIMAL.findall(body))
+
+
+def test_each_block_names_its_command_machine_and_date():
+    data = performance(bench_s=100.0)
+    for kind in ("profile", "recording", "efficiency", "bench", "drake"):
+        text = performance_block(kind, data)
+        assert "on Test CPU (2 cores; Python 3.11.9, MuJoCo 4.2.0, numpy 2.4.6" in text, kind
+        assert "load average 1.25 → 2.50), 2026-01-02 03:04 UTC, commit `012345678`." in text, kind
+    assert "Drake 1.51.1" in performance_block("drake", data)
+    assert "`python benchmarks/sweep_profile.py two_link --seeds 2`" in performance_block("profile", data)
+
+
+def test_the_profile_block_shares_are_each_part_over_the_cpu_time_with_start_up():
+    text = performance_block("profile", performance())
+    row = next(line for line in text.splitlines() if line.startswith("| `two_link`"))
+    cells = row.strip("| ").split(" | ")
+    # start-up 1 s, physics 3, controllers 4, other 2 of 10 s; 4 s of controllers over 40000 run-periods
+    assert cells[1:] == ["10.0 %", "0.0 %", "0.0 %", "30.0 %", "40.0 %"] + ["0.0 %"] * 7 + ["20.0 %", "10.0", "100.0"]
+    assert _figures(text) == {"0.0", "10.0", "30.0", "40.0", "20.0", "100.0"}
+
+
+def test_the_recording_block_is_cpu_and_bytes_per_recorded_period_beside_the_physics():
+    text = performance_block("recording", performance())
+    assert "| `two_link` | zstd level 1 (the writer's) | 3.0 | 7.5 | 199 | 0.75 |" in text
+    assert "| `two_link` | none | 2.0 | 6.5 | 688 | 0.50 |" in text  # 2.0 / 4.0 µs of physics
+    assert "`two_link` 4.0 µs" in text
+    assert _figures(text) == {"3.0", "7.5", "0.75", "2.0", "6.5", "0.50", "4.0"}
+
+
+def test_the_efficiency_is_the_bare_plants_wall_over_the_sweeps_wall_with_its_ceiling():
+    text = performance_block("efficiency", performance(wall_s=10.0))
+    # 9.0 / 10.0 = 0.90 >= 0.8; ceiling 8.0 * 2 / (6.0 + 4.0) = 1.60
+    assert "| 64 | 2 | 10.0 | 19.5 | 9.0 | 8.0 | 1.5 | 0.90 | ≥ 0.8: **met** | 1.60 |" in text
+    assert "not met" not in text and "floor that stops it" not in text
+    profile = {"0.0", "50.0", "33.3", "12.5", "4.2", "12.0", "20.0"}  # shares of 12 s; 4 s / 200000 run-periods
+    assert _figures(text) == {"10.0", "19.5", "9.0", "8.0", "1.5", "0.90", "0.8", "1.60"} | profile
+
+
+def test_a_missed_efficiency_names_the_gap_or_the_floor_that_stops_it():
+    gap = performance_block("efficiency", performance(wall_s=15.0))  # 9 / 15 = 0.60, ceiling 1.60
+    assert "| 0.60 | ≥ 0.8: **not met** | 1.60 |" in gap
+    assert "ceiling of 1.60, above the target" in gap and "2.0 s, the largest part recording, 1.5 s" in gap
+    slow = copy.deepcopy(performance(wall_s=15.0))
+    slow["parts"]["efficiency"]["profile"]["cpu_s"]["two_link"]["controllers"] = 30.0  # 16 / 36 = 0.44
+    text = performance_block("efficiency", slow)
+    assert "| 0.60 | ≥ 0.8: **not met** | 0.44 |" in text
+    assert "The measured floor that stops it: the controllers' 150.0 µs of CPU per run-period" in text
+    assert "ceiling of 0.44 even with no other cost" in text
+
+
+@pytest.mark.parametrize(
+    ("bench_s", "expect"),
+    [
+        (None, "is not measured in benchmarks/performance.json"),
+        (100.0, "`make bench`: 100.0 s wall (230.0 s CPU; the sweep 90.0 s of it), target ≤ 120 s: **met**"),
+        (130.0, "target ≤ 120 s: **not met**; its floor (bare plants + recordings) / cores is 100.0 s. The 30.0 s"),
+    ],
+)
+def test_make_bench_is_held_against_two_minutes_and_its_floor(bench_s, expect):
+    text = performance_block("bench", performance(bench_s=bench_s))
+    assert expect in text
+    assert "floor (bare plants + recordings) / cores is 100.0 s" in text  # (150 + 50) / 2
+    assert "| all | 64 | 9.0 | 150.0 | 50.0 | 128,000 |" in text and "| `two_link` | 64 | 9.0 | 8.0 | 1.5 |" in text
+
+
+def test_a_bench_floor_above_the_target_is_what_stops_it():
+    data = performance(bench_s=130.0)
+    data["parts"]["floor"]["all"]["bare_cpu_s"] = 250.0  # (250 + 50) / 2 = 150 s > 120 s
+    text = performance_block("bench", data)
+    assert "cores is 150.0 s. The floor is above the target: it is what stops it." in text
+
+
+def test_the_drake_ratios_are_the_suites_speeds_over_drakes_fastest():
+    text = performance_block("drake", performance(drake=20.0))
+    # batched 110 / 20 = 5.50 >= 5, single 25 / 20 = 1.25 >= 1; Python LeafSystem 5 / 20 = 0.25
+    assert "batched: 5.50× Drake's fastest, target ≥ 5×: **met**" in text
+    assert "one run at a time: 1.25× Drake's fastest, target ≥ 1×: **met**" in text
+    assert "| Drake, Python | 5.0 | 0.25 |" in text and "| bare plant | 500.0 | 25.00 |" in text
+    assert "agree within a relative 2.5e-09" in text
+    ratios = {"1.25", "5.50", "0.25", "1.00", "25.00", "2.5"}  # and the agreement, 2.5e-09
+    assert _figures(text) == {"25.0", "110.0", "5.0", "20.0", "500.0"} | ratios
+    slow = performance_block("drake", performance(drake=40.0))  # 110 / 40 = 2.75, 25 / 40 = 0.625
+    assert "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the floor: the bare MuJoCo plant" in slow
+    assert "is 12.50×)" in slow and "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met**" in slow
+
+
+def test_the_targets_are_issue_22s():
+    assert TARGETS == {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 5.0, "drake_single": 1.0}
+
+
+def test_a_part_not_measured_names_the_command_that_measures_it_and_an_unknown_kind_is_refused():
+    data = performance()
+    del data["parts"]["drake"]
+    assert performance_block("drake", data) == "Not measured yet: `python benchmarks/performance.py --only drake`."
+    with pytest.raises(ValueError, match="unknown performance block 'speed'"):
+        performance_block("speed", data)
+
+
+def test_the_committed_performance_json_fills_every_block_of_the_page():
+    """docs/performance.md holds one block of each kind, each what benchmarks/performance.json gives."""
+    import json
+
+    from nlhinf.io.docs import PERFORMANCE, PERFORMANCE_KINDS, Bench, block, blocks_in
+
+    text = (ROOT / "docs" / "performance.md").read_text()
+    keys = [k for k in blocks_in(text) if k.startswith("performance ")]
+    assert sorted(keys) == sorted(f"performance {k}" for k in PERFORMANCE_KINDS)
+    data = json.loads(PERFORMANCE.read_text())
+    for key in keys:
+        assert block(key, Bench({})) in text, key
+        assert "Not measured yet" not in performance_block(key.split()[1], data), key
+
+
+def test_the_driver_refuses_an_unknown_part_in_one_line(capsys):
+    spec = importlib.util.spec_from_file_location("performance", ROOT / "benchmarks" / "performance.py")
+    driver = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(driver)
+    with pytest.raises(SystemExit) as exit_:
+        driver.main(["--only", "efficiency,nope", "--out", "/nonexistent/never-written.json"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err == "performance: unknown part nope; parts: profile, recording, efficiency, floor, drake, bench\n"
