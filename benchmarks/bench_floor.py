@@ -7,14 +7,17 @@ For each shipped scenario (or those named), the runs `make bench` makes of it
 can be designed and that it runs):
 
 * bare plants: what one thread takes to step their bare plants (zero torque,
-  a 2 s stretch scaled to the run's duration, best of 3), in wall seconds and
-  in CPU seconds of this process (``time.process_time``: on a shared machine
-  the wall time also counts the waits for a core);
+  a 2 s stretch scaled to the time the runs last, best of 3), in wall seconds
+  and in CPU seconds of this process (``time.process_time``: on a shared
+  machine the wall time also counts the waits for a core);
 * recordings: the CPU seconds of writing their recordings
-  (``write_mcap`` of a 2 s run of seed 0, of the first controller whose run
-  lasts it, scaled by the periods recorded, at most 1 kHz as the recorder
-  strides faster loops);
-* recorded periods.
+  (``write_mcap`` of each controller's 2 s run of seed 0, scaled to the
+  bench's duration);
+* recorded periods (at most 1 kHz, as the recorder strides faster loops).
+
+A run of seed 0 that diverges within the 2 s stretch ends there, and so do
+its bench runs (every seed of it taken to end alike): neither its plant nor
+its recording is scaled to the whole duration.
 
 The speed issue's targets are measured against these sums: the efficiency
 of a sweep is the bare plants' time over its wall time, and `make bench`'s
@@ -46,44 +49,42 @@ def bare_plant_cpu(sc, duration: float) -> tuple[float, float]:
     return min(walls), min(cpus)
 
 
-def recording_cpu_per_period(sc, design, names, duration: float) -> float:
-    """CPU seconds per recorded period of writing one run's recording (seed 0), best of 3.
-
-    The run is the first controller's that lasts ``duration``, else the longest: a run that diverges in its
-    first periods would weigh the file's fixed cost (opening, index, fsync) on a handful of periods.
-    """
-    short = sc.replace(timing=dict(duration=duration))
-    tape = None
-    for name in names:
-        run = simulate(scenario=short, controller=name, seed=0, design=design)
-        tape = run if tape is None or len(run.t) > len(tape.t) else tape
-        if len(tape.t) >= short.timing.steps:
-            break
-    best = float("inf")
-    with tempfile.TemporaryDirectory() as tmp:
-        for i in range(3):
-            c0 = time.process_time()
-            write_mcap(Path(tmp) / f"{i}.mcap", tape, sc.robot, {"seed": 0})
-            best = min(best, time.process_time() - c0)
+def run_lengths(sc, design, names, stretch: float) -> list[tuple[float, float, int]]:
+    """Per controller, seed 0 over a ``stretch`` s run: (simulated s, CPU s of writing its recording (best of 3),
+    recorded periods), each scaled to the bench's duration when the run lasts the stretch; a run that diverges
+    within it ends there, in the bench too (the same seed; the other seeds are taken to end alike)."""
+    short = sc.replace(timing=dict(duration=stretch))
     stride = max(1, round(sc.timing.control_rate / 1000.0))  # write_mcap's: at most 1 kHz
-    return best / len(range(0, len(tape.t), stride))
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            tape = simulate(scenario=short, controller=name, seed=0, design=design)
+            best = float("inf")
+            for i in range(3):
+                c0 = time.process_time()
+                write_mcap(Path(tmp) / f"{i}.mcap", tape, sc.robot, {"seed": 0})
+                best = min(best, time.process_time() - c0)
+            scale = sc.timing.duration / stretch if len(tape.t) >= short.timing.steps else 1.0
+            recorded = len(range(0, len(tape.t), stride))
+            out.append((len(tape.t) * sc.timing.period * scale, best * scale, round(recorded * scale)))
+    return out
 
 
 def floor(name: str, seeds: int | None) -> dict:
     sc = load_scenario(name)
     design = make_design(sc)
     names = [c for c in (sc.bench.controllers or tuple(CONTROLLERS)) if CONTROLLERS[c].undesignable(design) is None]
-    runs = (seeds or sc.bench.seeds or DEFAULT_SEEDS) * len(names)
+    n = seeds or sc.bench.seeds or DEFAULT_SEEDS
     stretch = min(2.0, sc.timing.duration)
     wall, cpu = bare_plant_cpu(sc, stretch)
-    periods = runs * round(sc.timing.duration * min(sc.timing.control_rate, 1000.0))
-    rec = recording_cpu_per_period(sc, design, names, stretch) * periods
+    lengths = run_lengths(sc, design, names, stretch)
+    simulated = n * sum(r[0] for r in lengths)
     return dict(
-        runs=runs,
-        bare_wall_s=runs * sc.timing.duration * wall,
-        bare_cpu_s=runs * sc.timing.duration * cpu,
-        recording_cpu_s=rec,
-        recorded_periods=periods,
+        runs=n * len(names),
+        bare_wall_s=simulated * wall,
+        bare_cpu_s=simulated * cpu,
+        recording_cpu_s=n * sum(r[1] for r in lengths),
+        recorded_periods=n * sum(r[2] for r in lengths),
     )
 
 

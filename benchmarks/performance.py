@@ -114,7 +114,7 @@ def efficiency(tmp: Path, _args) -> dict:
     bench = ["-m", "nlhinf", "bench", *args, "--workers", str(EFFICIENCY_WORKERS), *flags]
     wall, cpu = timed([sys.executable, *bench, "--out", str(tmp / "efficiency")])
     floor_command, floor = script(tmp, "bench_floor", *args)
-    profile_command, prof = script(tmp, "sweep_profile", *args, *flags)
+    profile_command, prof = script(tmp, "sweep_profile", *args, *flags, "--warm-design")  # as the timed bench
     return dict(
         command=" ".join(["python", *bench, "--out", "TMP"]),
         workers=EFFICIENCY_WORKERS,

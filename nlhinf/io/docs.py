@@ -576,7 +576,8 @@ def _bench_verdict(floor: dict, bench: dict | None) -> str:
         return head
     if f > target:
         return head + " The floor is above the target: it is what stops it."
-    return head + f" The {bench['wall_s'] - f:.1f} s above the floor are the parts of the profile above."
+    excess = bench["wall_s"] - f
+    return head + f" The {excess:.1f} s above the floor are the bench's other parts (*Where a sweep's time goes*)."
 
 
 def _bench_block(data: dict) -> str:
