@@ -162,14 +162,14 @@ def machine(python: str = sys.executable) -> dict:
 
 def measure(part: str, tmp: Path, args) -> dict | None:
     """One part's figures with its date, commit and machine (load average at its start and its end)."""
-    start = os.getloadavg()
+    start, code = os.getloadavg(), commit()  # the code measured, as it was when the part started
     date = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     data = globals()[part](tmp, args)
     if data is None:
         return None
     host = machine(args.drake_python if part == "drake" else sys.executable)
     host.update(load_start=[round(x, 2) for x in start], load_end=[round(x, 2) for x in os.getloadavg()])
-    return dict(date=date, commit=commit(), machine=host, **data)
+    return dict(date=date, commit=code, machine=host, **data)
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:

@@ -187,9 +187,12 @@ def test_the_drake_ratios_are_the_suites_speeds_over_drakes_fastest():
     assert "agree within a relative 2.5e-09" in text
     ratios = {"1.25", "5.50", "0.25", "1.00", "25.00", "2.5"}  # and the agreement, 2.5e-09
     assert _figures(text) == {"25.0", "110.0", "5.0", "20.0", "500.0"} | ratios
-    slow = performance_block("drake", performance(drake=40.0))  # 110 / 40 = 2.75, 25 / 40 = 0.625
-    assert "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the floor: the bare MuJoCo plant" in slow
-    assert "is 12.50×)" in slow and "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met**" in slow
+    slow = performance_block("drake", performance(drake=40.0))  # 110 / 40 = 2.75, 25 / 40 = 0.625, bare 12.5
+    assert "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×:" in slow
+    assert "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met** (the bare MuJoCo plant" in slow
+    floor = performance_block("drake", performance(drake=125.0))  # bare 500 / 125 = 4.00 < 5
+    assert "batched: 0.88× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it:" in floor
+    assert "the bare MuJoCo plant alone is 4.00×)" in floor
 
 
 def test_the_targets_are_issue_22s():

@@ -615,8 +615,10 @@ def _drake_block(part: dict) -> str:
         target = TARGETS[f"drake_{key.split('_')[1]}"]
         ok = ratios[key] >= target
         text = f"{what}: {ratios[key]:.2f}× Drake's fastest, target ≥ {target:g}×: {_verdict(ok)}"
-        if not ok:
-            text += f" (the floor: the bare MuJoCo plant alone, no controller, is {ratios['bare']:.2f}×)"
+        if not ok and ratios["bare"] < target:
+            text += f" (the measured floor that stops it: the bare MuJoCo plant alone is {ratios['bare']:.2f}×)"
+        elif not ok:
+            text += f" (the bare MuJoCo plant alone is {ratios['bare']:.2f}×: the controller and the loop are the gap)"
         verdicts.append(text)
     agree = max(a["rel"] for a in part["agreement"])
     return (
