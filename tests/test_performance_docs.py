@@ -171,11 +171,12 @@ def test_make_bench_is_held_against_two_minutes_and_its_floor(bench_s, expect):
     assert "| all | 64 | 9.0 | 150.0 | 50.0 | 128,000 |" in text and "| `two_link` | 64 | 9.0 | 8.0 | 1.5 |" in text
 
 
-def test_a_bench_floor_above_the_target_is_what_stops_it():
-    data = performance(bench_s=130.0)
+@pytest.mark.parametrize("bench_s", [None, 160.0])
+def test_a_bench_floor_above_the_target_is_what_stops_it(bench_s):
+    data = performance(bench_s=bench_s)
     data["parts"]["floor"]["all"]["bare_cpu_s"] = 250.0  # (250 + 50) / 2 = 150 s > 120 s
     text = performance_block("bench", data)
-    assert "cores is 150.0 s. The floor is above the target: it is what stops it." in text
+    assert text.endswith("cores is 150.0 s. The floor is above the target: it is what stops it.")
 
 
 def test_the_drake_ratios_are_the_suites_speeds_over_drakes_fastest():

@@ -562,20 +562,19 @@ def _bench_floor_s(floor: dict) -> float:
 def _bench_verdict(floor: dict, bench: dict | None) -> str:
     target, f = TARGETS["bench_s"], _bench_floor_s(floor)
     limit = f"its floor (bare plants + recordings) / cores is {f:.1f} s"
+    stop = " The floor is above the target: it is what stops it." if f > target else ""
     if bench is None:
         return (
             f"`make bench`'s wall time is not measured in benchmarks/performance.json (`python benchmarks/"
-            f"performance.py --only bench`, as long as the bench); against the target of {target:g} s, {limit}."
+            f"performance.py --only bench`, as long as the bench); against the target of {target:g} s, {limit}." + stop
         )
     ok = bench["wall_s"] <= target
     head = (
         f"{_measured(bench)}\n\n`make bench`: {bench['wall_s']:.1f} s wall ({bench['cpu_s']:.1f} s CPU; the sweep"
         f" {bench['sweep_wall_s']:.1f} s of it), target ≤ {target:g} s: {_verdict(ok)}; {limit}."
     )
-    if ok:
-        return head
-    if f > target:
-        return head + " The floor is above the target: it is what stops it."
+    if ok or stop:
+        return head + ("" if ok else stop)
     excess = bench["wall_s"] - f
     return head + f" The {excess:.1f} s above the floor are the bench's other parts (*Where a sweep's time goes*)."
 
