@@ -16,7 +16,8 @@ and keeps the others, so that they can be measured again on a quiet machine.
 * floor: ``bench_floor.py`` of every scenario, the floor of ``make bench``;
 * drake: ``peer_drake.py`` with ``--drake-python`` (skipped when it cannot import pydrake);
 * bench (only when named, about as long as ``make bench``): the wall and CPU
-  time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder.
+  time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder
+  (or ``--bench-out results``, which then serves as the bench's own results).
 
 ``python -m nlhinf docs --committed`` then rewrites the performance blocks
 of ``docs/performance.md`` from the file.
@@ -144,8 +145,9 @@ def drake(tmp: Path, args) -> dict | None:
 def bench(tmp: Path, _args) -> dict:
     """``python -m nlhinf bench`` (every scenario and default, as ``make bench``) timed, and its summary's
     ``wall_s`` (the sweep's own part: the design and the runs)."""
-    out = tmp / "results"
-    wall, cpu = timed([sys.executable, "-m", "nlhinf", "bench", "--out", str(out)])
+    # --bench-out keeps the bench's folder (e.g. results/, for `nlhinf docs results`): this part is then `make bench`
+    out = Path(_args.bench_out) if _args.bench_out else tmp / "results"
+    wall, cpu = timed([sys.executable, "-m", "nlhinf", "bench", "--out", str(out), "--overwrite"])
     summary = json.loads((out / "summary.json").read_text())
     return dict(
         command="python -m nlhinf bench --out results --overwrite",
@@ -177,6 +179,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--only", default=",".join(DEFAULT), help=f"comma-separated parts of: {', '.join(PARTS)}")
     ap.add_argument("--drake-python", default=sys.executable, help="a Python that imports pydrake")
     ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--bench-out", default=None, help="the bench part's results folder (default: a temporary one)")
     args = ap.parse_args(argv)
     args.parts = [p.strip() for p in args.only.split(",") if p.strip()]
     unknown = sorted(set(args.parts) - set(PARTS))
