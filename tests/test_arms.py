@@ -4,13 +4,13 @@ example-robot-data to four-controller results in two commands, no file edited.""
 import re
 import xml.etree.ElementTree as ET
 
-import mujoco
 import numpy as np
 import pytest
 
+from nlhinf.design.checked import joint_weight_scales
+from nlhinf.design.stability import frozen_states
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.model.data import SCENARIO_DIR
-from nlhinf.model.dynamics import RigidBodyDynamics
 
 from .test_cli import in_process
 
@@ -56,20 +56,22 @@ def test_an_arms_bench_scenario_moves_every_joint_within_its_limits(arm):
 
 
 @pytest.mark.parametrize("arm", ARMS)
-def test_a_diagonal_r_is_scaled_by_one_over_the_root_of_the_home_inertia(arm):
-    """Each arm's R is diagonal with R_ii sqrt(M_ii) the same for every joint (M the nominal inertia matrix at
-    home), to the three significant digits written (0.5e-2 relative each way on each entry): no joint gets a
-    softer weight than a heavier one, and the heavy joints are far stiffer than under one scalar R."""
+def test_an_arms_r_has_the_per_joint_rules_shape(arm):
+    """Each arm's R is diagonal, R = w^2 diag(s) with s the per-joint rule's shape (m_min / m_i)^p
+    (nlhinf.design.checked.joint_weight_scales): R_ii / s_i is the same w^2 for every joint to the six
+    significant digits written (5e-6 relative each way on each entry, so 1e-5 between two). No joint gets a
+    softer weight than a lighter one, and the heavy joints are far stiffer than under one scalar R (that w is
+    the rule's, to the digit, is test_rule's test_check_rule_prints_the_r_each_arm_ships)."""
     sc = load_scenario(f"arm_{arm}")
     r = np.diag(sc.weights.R)
     np.testing.assert_array_equal(sc.weights.R, np.diag(r))
-    model = sc.nominal_model().model
-    home = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, sc.robot.home)].copy()
-    dynamics = RigidBodyDynamics(sc.robot, model)
-    dynamics.update(home, np.zeros(sc.robot.n))
-    product = r * np.sqrt(np.diag(dynamics.M))
-    np.testing.assert_allclose(product, product.mean(), rtol=1e-2)
-    assert r.max() / r.min() > 10  # the inertias at home span more than 100:1 on every arm
+    s = joint_weight_scales(sc)
+    np.testing.assert_allclose(r / s, r[-1] / s[-1], rtol=1e-5)
+    M = sc.nominal_model().inertias(frozen_states(sc)[1])
+    m = np.diagonal(M, axis1=1, axis2=2).min(axis=0)
+    heavier = m[:, None] > m[None, :]
+    assert np.all(r[:, None] <= r[None, :], where=heavier)  # s rounded to two digits keeps the order
+    assert r.max() / r.min() > 10  # the inertias span more than 100:1 on every arm, and p >= 1/2
 
 
 @pytest.mark.slow

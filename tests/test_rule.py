@@ -9,9 +9,17 @@ import pytest
 
 from nlhinf.control.bounds import alpha_drivers, compute_bounds
 from nlhinf.control.synthesis import diagonal_gains, synthesize
-from nlhinf.design.checked import joint_weight_scales, make_design, min_control_weight, rule_context
+from nlhinf.design.checked import (
+    PER_JOINT_EXPONENT,
+    joint_weight_scales,
+    make_design,
+    min_control_weight,
+    per_joint_weights,
+    rule_context,
+)
 from nlhinf.design.stability import predict
 from nlhinf.io.cli import main
+from nlhinf.io.robot_import import write_rule_weights
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 from nlhinf.model.dynamics import NominalModel
@@ -72,24 +80,26 @@ def test_the_per_joint_rule_is_the_scalar_rule_where_the_inertia_is_uniform(tmp_
 @pytest.mark.slow
 def test_on_uncoupled_joints_the_per_joint_rule_stiffens_the_heavy_joint_at_the_light_joints_w(tmp_path):
     """Joint 2 four times heavier: the scalar R is set by joint 1; the per-joint rule keeps joint 1's weight
-    (its fast mode -1/(R_11 M_11) binds alike) and divides joint 2's R by its inertia ratio."""
+    (its fast mode -1/(R_11 M_11) binds alike: joint 2's, -1/(w^2 ratio^p M_22), is slower for p <= 1) and
+    multiplies joint 2's R by its inertia ratio to the power PER_JOINT_EXPONENT."""
     sc = _parallel_arm(tmp_path, 13.0)  # M_22 = 0.2536 + 13/4 against M_11 = 0.2536 + 3/4
     nominal = sc.nominal_model()
     nominal.update(np.zeros(2), np.zeros(2))
     ratio = nominal.M[0, 0] / nominal.M[1, 1]
     scales = joint_weight_scales(sc)
-    assert scales[0] == 1.0 and scales[1] == pytest.approx(ratio, rel=0.05)  # two significant digits
+    assert scales[0] == 1.0 and scales[1] == pytest.approx(ratio**PER_JOINT_EXPONENT, rel=0.05)  # two digits
+    np.testing.assert_array_equal(joint_weight_scales(sc, 1.0), [1.0, float(f"{ratio:.2g}")])  # Jacobi: p = 1
     bounds = make_design(sc).bounds
     context = rule_context(sc, bounds)
     w_scalar = min_control_weight(sc, bounds, context=context)
     w_joint = min_control_weight(sc, bounds, scales, context=context)
     # the same binding joint: equal up to the two-digit roundings of s_2 (<= 5 %, so w by <= 2.5 %) and of w
     assert w_joint == pytest.approx(w_scalar, rel=0.05)
-    R = w_joint**2 * np.diag(scales)
+    R = np.diag(per_joint_weights(w_joint, scales))
     per_joint = dataclasses.replace(sc, weights=dataclasses.replace(sc.weights, R=R))
     pred = predict(per_joint, make_design(per_joint, bounds=bounds), controllers=("pid", "nlpd", "nlpid"))
     assert min(pred.min_real.values()) >= 0
-    assert R[1, 1] < 0.5 * w_scalar**2  # the heavy joint: R (and its gain's inverse) at least halved
+    assert R[1, 1] < 0.6 * w_scalar**2  # the heavy joint: R (and its gain's inverse) cut by ratio^p = 0.54
 
 
 def test_alpha_attribution_equals_a_brute_force_one_at_a_time_evaluation():
@@ -141,5 +151,40 @@ def test_check_rule_below_the_rule_and_with_a_diagonal_r_prints_one_line_per_rul
     out = capsys.readouterr().out
     assert rc == 1  # the scenario itself is predicted unstable
     assert "rule at 1000 Hz: smallest w_u = 0.091 (R = 0.008281 I)" in out
-    assert re.search(r"per joint: s = \[0\.14, 1\], smallest w = [0-9.]+ \(R = \[[0-9.]+, [0-9.]+\]\)", out)
+    s = ", ".join(f"{x:g}" for x in joint_weight_scales(load_scenario(tmp_path / "low.toml")))
+    assert re.search(rf"per joint: s = \[{re.escape(s)}\], smallest w = [0-9.]+ \(R = \[[0-9.]+, [0-9.]+\]\)", out)
     assert "no epsilon in [1e-08, 1e+08] meets the target" in out and "Traceback" not in out
+
+
+ARMS = ("panda", "so101", "ur10", "ur5", "z1")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", ARMS)
+def test_check_rule_prints_the_r_each_arm_ships(arm, capsys):
+    """``check arm_NAME --rule`` prints, as its per-joint R, exactly the R the file ships (the files are
+    written from the rule by nlhinf.io.robot_import.write_rule_weights; the rule does not read the file's R),
+    each entry equal as the six-digit number printed."""
+    assert main(["check", f"arm_{arm}", "--rule", "--seeds", "0"]) == 0  # and predicted stable as shipped
+    out = capsys.readouterr().out
+    found = re.search(r"per joint: s = \[[^]]*\], smallest w = [0-9.e+-]+ \(R = \[([^]]*)\]\)", out)
+    assert found, out
+    printed = [float(x) for x in found.group(1).split(",")]
+    assert printed == list(np.diag(load_scenario(f"arm_{arm}").weights.R))
+
+
+def test_write_rule_weights_rewrites_only_the_r_line_and_is_a_fixed_point(tmp_path):
+    """On the 2-link scenario: the file's ``R = ...`` line becomes the per-joint rule's list and every other
+    byte stays; writing again changes nothing (the rule does not read R), and the list is w^2 s."""
+    path = tmp_path / "two_link.toml"
+    before = load_scenario_text()
+    path.write_text(before)
+    R = write_rule_weights(path)
+    after = path.read_text()
+    assert before.count("\nR = 0.008281 ") == 1  # the line's own comment follows, and stays
+    assert after == before.replace("\nR = 0.008281 ", "\nR = [" + ", ".join(repr(r) for r in R) + "] ", 1)
+    assert write_rule_weights(path) == R and path.read_text() == after
+    sc = load_scenario(path)
+    scales = joint_weight_scales(sc)
+    assert R == per_joint_weights(min_control_weight(sc, make_design(sc).bounds, scales), scales)
+    np.testing.assert_array_equal(sc.weights.R, np.diag(R))

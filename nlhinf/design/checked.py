@@ -51,11 +51,13 @@ from ..model.scenario import Realism, Scenario
 from .stability import Prediction, frozen_gains, frozen_states, min_real_part, plant_inertia_ratios, predict
 
 __all__ = [
+    "PER_JOINT_EXPONENT",
     "PER_JOINT_SPREAD",
     "joint_weight_scales",
     "make_design",
     "min_boundary_layer",
     "min_control_weight",
+    "per_joint_weights",
     "prepare",
     "RuleValue",
     "Rules",
@@ -144,19 +146,30 @@ def _settled(lo: float, hi: float) -> bool:
 #: per-joint R: a scalar R then leaves the heavy joints' fast modes this many times below the light ones'.
 PER_JOINT_SPREAD = 10.0
 
+#: Exponent p of the per-joint rule's shape ``s_i = (m_min / m_i)^p``: chosen by runs of the shipped arms
+#: (``docs/design.md``, The per-joint control weight).
+PER_JOINT_EXPONENT = 0.5
 
-def joint_weight_scales(scenario: Scenario) -> np.ndarray:
+
+def joint_weight_scales(scenario: Scenario, exponent: float = PER_JOINT_EXPONENT) -> np.ndarray:
     """The per-joint rule's shape ``s`` of ``R = w^2 diag(s)``, shape (n,), two significant digits.
 
     With diagonal weights the frozen loop of joint i has one fast real mode at ``-1 / (R_ii M_ii)``
     (``docs/design.md``, The per-joint control weight), and sampling bounds it by about ``1/Ts``: the
-    lightest joint decides a scalar R, the heavy joints get soft gains. ``s_i = m_min / m_i``, with
-    ``m_i`` the smallest nominal ``M_ii`` over the checked states, puts every joint's fast mode where the
-    lightest joint's is (Jacobi scaling of M); for equal ``m_i`` it is all ones, the scalar rule.
+    lightest joint decides a scalar R, the heavy joints get soft gains. ``s_i = (m_min / m_i)^p``, with
+    ``m_i`` the smallest nominal ``M_ii`` over the checked states, stiffens the heavy joints: ``p = 1``
+    puts every joint's fast mode where the lightest joint's is (Jacobi scaling of M), ``p = 0`` is the
+    scalar rule; for equal ``m_i`` it is all ones, the scalar rule, at any ``p``.
     """
     M = scenario.nominal_model().inertias(frozen_states(scenario)[1])
     m = np.diagonal(M, axis1=1, axis2=2).min(axis=0)
-    return np.array([float(f"{x:.2g}") for x in m.min() / m])
+    return np.array([float(f"{x:.2g}") for x in (m.min() / m) ** exponent])
+
+
+def per_joint_weights(w: float, scales: np.ndarray) -> list[float]:
+    """The per-joint rule's diagonal of ``R = w^2 diag(scales)``, shape (n,), as ``check --rule`` prints it
+    and a scenario file takes it: six significant digits."""
+    return [float(f"{w**2 * s:.6g}") for s in scales]  # w**2 as check --rule prints it
 
 
 def rule_context(scenario: Scenario, bounds: Bounds) -> tuple[np.ndarray, FrozenTerms]:

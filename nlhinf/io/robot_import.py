@@ -24,9 +24,19 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_write_text
 from ..errors import ModelError
 
-__all__ = ["ERD_MODELS", "ImportResult", "erd_urdf", "import_robot", "parse_lock", "read_mjcf", "read_urdf"]
+__all__ = [
+    "ERD_MODELS",
+    "ImportResult",
+    "erd_urdf",
+    "import_robot",
+    "parse_lock",
+    "read_mjcf",
+    "read_urdf",
+    "write_rule_weights",
+]
 
 #: ``erd:NAME`` -> the URDF of example-robot-data (the ``[robots]`` extra), relative to its ``robots/`` folder.
 ERD_MODELS = {
@@ -785,6 +795,7 @@ def _rule(path: Path) -> tuple[float | list[float], float]:
         make_design,
         min_boundary_layer,
         min_control_weight,
+        per_joint_weights,
     )
     from ..errors import RuleError
     from .scenario_files import load_scenario
@@ -797,7 +808,7 @@ def _rule(path: Path) -> tuple[float | list[float], float]:
         wu = min_control_weight(scenario, design.bounds, scales if per_joint else None)
     except RuleError as exc:
         wu = exc.best
-    R = [float(f"{wu * wu * s:.6g}") for s in scales] if per_joint else float(f"{wu * wu:.6g}")
+    R = per_joint_weights(wu, scales) if per_joint else float(f"{wu * wu:.6g}")
     scenario = scenario.replace(weights=dict(R=np.diag(R) if per_joint else R * np.eye(scenario.robot.n)))
     design = make_design(scenario, bounds=design.bounds)
     layered = capable("boundary_layer")  # the controller whose epsilon the rule picks (the RNL PID)
@@ -808,6 +819,47 @@ def _rule(path: Path) -> tuple[float | list[float], float]:
     except RuleError as exc:
         epsilon = exc.best
     return R, float(epsilon)
+
+
+def write_rule_weights(path: Path) -> list[float]:
+    """Write the per-joint 1 kHz rule's R into the scenario file at ``path``: the ``R = ...`` line of its
+    ``[weights]`` table becomes the list ``python -m nlhinf check PATH --rule`` prints, ``w^2 s_i`` to six
+    significant digits (:func:`nlhinf.design.checked.per_joint_weights`); every other byte is kept.
+
+    The rule does not read the file's own R (it bisects w over ``R = w^2 diag(s)``), so writing it is a
+    fixed point: the rewritten file's rule is the R it holds.
+
+    Returns
+    -------
+    list of float
+        The R written, shape (n,).
+
+    Raises
+    ------
+    ModelError
+        If the file has no ``R = ...`` line in ``[weights]``, or no w in the rule's range meets its target.
+    """
+    from ..design.checked import joint_weight_scales, make_design, min_control_weight, per_joint_weights
+    from ..errors import RuleError
+    from .scenario_files import load_scenario
+
+    path = Path(path)
+    scenario = load_scenario(path)
+    scales = joint_weight_scales(scenario)
+    try:
+        w = min_control_weight(scenario, make_design(scenario).bounds, scales)
+    except RuleError as exc:
+        raise ModelError(f"{path}: no per-joint w meets the rule's target ({exc})") from None
+    R = per_joint_weights(w, scales)
+    text = path.read_text()
+    weights = re.search(r"^\[weights\][^\n]*\n(?:(?!\[)[^\n]*\n)*", text, flags=re.M)
+    line = re.search(r"^R = [^#\n]*?(?=\s*(#|$))", weights.group(0), flags=re.M) if weights else None
+    if line is None:
+        raise ModelError(f"{path}: no 'R = ...' line in its [weights] table to rewrite")
+    at = weights.start() + line.start()
+    new = "R = [" + ", ".join(repr(r) for r in R) + "]"
+    atomic_write_text(path, text[:at] + new + text[at + len(line.group(0)) :])
+    return R
 
 
 def _r(values) -> list[str]:
