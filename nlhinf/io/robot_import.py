@@ -803,7 +803,7 @@ def _rule(path: Path) -> tuple[float | list[float], float]:
     scenario = load_scenario(path)
     design = make_design(scenario)
     scales = joint_weight_scales(scenario)
-    per_joint = bool(scales.min() * PER_JOINT_SPREAD < 1.0)
+    per_joint = bool(joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD < 1.0)  # the inertias' spread
     try:
         wu = min_control_weight(scenario, design.bounds, scales if per_joint else None)
     except RuleError as exc:
