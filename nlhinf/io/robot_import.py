@@ -12,6 +12,8 @@ controllers cannot handle (floating, ball and free joints, closed chains,
 mimic joints, tendons, branching chains) is refused in one line naming the
 element (:class:`~nlhinf.errors.ModelError`). ``mjcf/README.md`` (section
 "nlhinf import-robot") gives every rule of the conversion.
+:func:`write_rule_weights` writes the per-joint design rule's R into an
+existing scenario file (the shipped arm scenarios' R).
 """
 
 from __future__ import annotations
