@@ -39,8 +39,9 @@ def variant(arm: str, p: float, folder: Path) -> tuple[Path, list[float], float]
     path = folder / f"{tag}.toml"
     path.write_text(
         f'base = "{arm}"\nname = "{tag}"\ndescription = "{arm}, per-joint R at p = {p:g}"\n\n'
-        f"[weights]\nQ1 = {sc.weights.Q1[0, 0]!r}\nQ2 = {sc.weights.Q2[0, 0]!r}\nQ3 = {sc.weights.Q3[0, 0]!r}\n"
-        f'R = {R!r}\n\n[stability]\naction = "warn"\n'
+        "[weights]\n"
+        + "".join(f"{k} = {float(getattr(sc.weights, k)[0, 0])!r}\n" for k in ("Q1", "Q2", "Q3"))
+        + f'R = {R!r}\n\n[stability]\naction = "warn"\n'
     )
     return path, R, w
 
@@ -50,8 +51,10 @@ def peak_errors(path: Path, seeds: int) -> dict[str, list[float]]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     done = subprocess.run(
         [sys.executable, "-m", "nlhinf", "compare", str(path), "--seeds", str(seeds), "--workers", "1"],
-        cwd=ROOT, env=env, capture_output=True, text=True, check=True,
+        cwd=ROOT, env=env, capture_output=True, text=True,
     )  # fmt: skip
+    if done.returncode:
+        raise SystemExit(f"compare {path.name}: {done.stderr.strip()[-500:]}")
     table = done.stdout.split("| peak_error (rad)", 1)[1].split("\n\n", 1)[0]
     rows = {}
     for line in table.splitlines()[2:]:
