@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import binom, norm
 
 __all__ = [
     "MedianInterval",
@@ -73,6 +72,9 @@ def order_statistic_rank(n: int, level: float = 0.95) -> tuple[int, float]:
         raise ValueError(f"order_statistic_rank needs n >= 1, got {n}")
     if not 0.0 < level < 1.0:
         raise ValueError(f"level must lie in (0, 1), got {level}")
+    from scipy.stats import binom  # here, not at the top: reading a scenario imports this module, and scipy.stats
+    # takes longer to import than most commands take to run
+
     ks = np.arange(1, n // 2 + 1)
     cov = 1.0 - 2.0 * binom.cdf(ks - 1, n, 0.5)
     ok = ks[cov >= level]
@@ -145,6 +147,8 @@ def reproduce_probability(n: int, sigma: float, true_ratio: float, paper: float,
     """
     if n < 2 or not (np.isfinite(sigma) and sigma > 0 and true_ratio > 0):
         return np.nan
+    from scipy.stats import binom, norm  # as in order_statistic_rank
+
     k, _ = order_statistic_rank(n, level)
     a, b = _band(paper, margin)
     mu = math.log(true_ratio)

@@ -486,6 +486,12 @@ def _bench(args: argparse.Namespace) -> int:
     for sc in scenarios:
         seeds(sc)  # every scenario's seeds valid before the output folder is touched
 
+    from ..analysis.report import nominal_plant_scenarios
+
+    # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
+    variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
+    if variants:
+        print(f"the paper's claims on the nominal plant: one run of {len(variants)} scenarios", file=sys.stderr)
     with ResultsFolder(args.out, mode) as folder:
         sweep = run_sweep(
             scenarios,
@@ -499,6 +505,7 @@ def _bench(args: argparse.Namespace) -> int:
             executor=args.executor,
             scheduler=args.scheduler,
             batch=args.batch,
+            nominal=variants,
         )
         robustness, interrupted = (
             ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
@@ -568,10 +575,8 @@ def _bench_outputs(
     header = bench_header(command, sweep, args.workers)
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
-    report, failed, nominal, plot_failures = None, "", None, []
+    report, failed, nominal, plot_failures = None, "", sweep.nominal, []
     try:
-        if not sweep.interrupted:
-            nominal = _nominal_sweep(args, scenarios)
         speed_table = None
         if not args.no_speed and not sweep.interrupted:
             from ..sweep.speed import speed_section
@@ -616,31 +621,6 @@ def _bench_outputs(
         + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
     )
     return 130 if interrupted else 1 if failed else 0
-
-
-def _nominal_sweep(args, scenarios):
-    """One run of each claim's controllers on the nominal plant of its scenario (the report's nominal column).
-
-    Not journalled: a handful of runs, redone by every bench (``--resume`` too).
-    """
-    from ..analysis.report import nominal_plant_scenarios
-    from ..sweep.bench import run_sweep
-
-    variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
-    if not variants:
-        return None
-    print(f"the paper's claims on the nominal plant: one run of {len(variants)} scenarios", file=sys.stderr)
-    nominal = run_sweep(
-        variants,
-        lambda sc: (0,),
-        workers=args.workers,
-        controllers=_controllers(args.controllers),
-        executor=args.executor,
-        scheduler=args.scheduler,
-    )
-    if nominal.interrupted:
-        raise KeyboardInterrupt
-    return nominal
 
 
 def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str, nominal=None) -> str:

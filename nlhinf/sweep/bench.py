@@ -28,6 +28,7 @@ import traceback
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 from .._version import __version__
 from ..atomic import PARTIAL, atomic_write_text
@@ -61,6 +62,9 @@ class Sweep:
     interrupted: bool = False
     reused: int = 0
     wall_s: float = 0.0
+    #: One seed of each scenario's nominal plant (``run_sweep(nominal=...)``), run with the sweep; None when
+    #: none was asked for or the sweep was interrupted.
+    nominal: Sweep | None = None
 
     @property
     def traces(self) -> dict[tuple[str, str], dict]:
@@ -83,14 +87,40 @@ class Sweep:
 _worker: dict = {}
 
 
+class _Task(NamedTuple):
+    """A job as a worker gets it: the job, its recording's temporary path (None: not recorded) and whether it
+    runs on its scenario's nominal plant (``run_sweep(nominal=...)``: never recorded nor journalled)."""
+
+    job: Job
+    tmp: str | None
+    nominal: bool = False
+
+
 def _init_worker(
-    scenarios: dict[str, Scenario], designs: dict[str, Design], trace_seeds: dict, code: str, plugins: tuple = ()
+    scenarios: dict[str, Scenario],
+    designs: dict[str, Design],
+    trace_seeds: dict,
+    code: str,
+    plugins: tuple = (),
+    nominal: dict[str, Scenario] | None = None,
 ) -> None:
     from .recording import git_revision
 
     for spec in plugins:  # a worker that was not forked from the sweep loads its plugins itself
         resolve_controller(spec)
-    _worker.update(scenarios=scenarios, designs=designs, trace_seeds=trace_seeds, code=code, git=git_revision())
+    _worker.update(
+        scenarios=scenarios,
+        designs=designs,
+        trace_seeds=trace_seeds,
+        code=code,
+        git=git_revision(),
+        nominal=nominal or {},
+    )
+
+
+def _scenario_of(task: _Task) -> Scenario:
+    """The scenario a task's plant is drawn from: the sweep's, or its nominal-plant variant."""
+    return (_worker["nominal"] if task.nominal else _worker["scenarios"])[task.job.scenario]
 
 
 def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict:
@@ -130,16 +160,18 @@ def _metadata(scenario: Scenario, design: Design, tape, controller: str) -> dict
     return meta
 
 
-def _file(job: Job, tmp: str | None, scenario: Scenario, design: Design, tape, result: RunResult) -> None:
-    """Metrics, recording and trace of a finished tape into ``result``."""
+def _file(task: _Task, scenario: Scenario, design: Design, tape, result: RunResult) -> None:
+    """Metrics, recording and trace (the plotted seed's, not on the nominal plant) of a finished tape into
+    ``result``."""
     from .recording import write_mcap
 
+    job, tmp = task.job, task.tmp
     result.metrics = strict_json(compute_metrics(tape))
     if tmp is not None:
         write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
         result.mcap = tmp
         result.mcap_sha256, result.messages = _recording_digest(tmp)  # what --resume checks it against
-    if job.seed == _worker["trace_seeds"].get(job.scenario):
+    if not task.nominal and job.seed == _worker["trace_seeds"].get(job.scenario):
         result.trace = strict_json({"t": tape.t[::TRACE_EVERY], "e": tape.e[::TRACE_EVERY]})
     result.status = "diverged" if tape.diverged else "ok"
 
@@ -162,49 +194,53 @@ def _failed(result: RunResult, exc: BaseException) -> None:
     result.traceback = traceback.format_exc(limit=5)
 
 
-def run_job(task: tuple[Job, str | None]) -> RunResult:
+def run_job(task: _Task) -> RunResult:
     """Run one job (in a worker) as a batch of one: its result, the recording at the given temporary path."""
     from ..loop import sim
 
-    job, tmp = task
-    scenario: Scenario = _worker["scenarios"][job.scenario]
+    job = task.job
+    scenario = _scenario_of(task)
     design: Design = _worker["designs"][job.scenario]
     result = _new_result(job, scenario)
     t0 = time.perf_counter()
     try:
         tape = sim.simulate(scenario=scenario, controller=job.controller, seed=job.seed, design=design)
-        _file(job, tmp, scenario, design, tape, result)
+        _file(task, scenario, design, tape, result)
     except Exception as exc:  # recorded, and the sweep goes on
         _failed(result, exc)
     result.wall_s = time.perf_counter() - t0
     return result
 
 
-def run_batch(tasks: tuple[tuple[Job, str | None], ...]) -> list[RunResult]:
+def run_batch(tasks: tuple[_Task, ...]) -> list[RunResult]:
     """Run jobs of one scenario (in a worker) with the lockstep batched loop (:mod:`nlhinf.loop.batch`).
 
     Each result's ``wall_s`` is its share of the batch's loop plus its own
-    filing. If the batch raises, its jobs run again one by one with the
-    as batches of one, so only a run that raises alone is an error.
+    filing. If the batch raises, its jobs run again one by one
+    as batches of one, so only a run that raises alone is an error. A run on
+    the nominal plant is a row of the batch with that plant: the scenario's
+    variant differs only in the plants' draw, which the loop does not read.
     """
     from ..loop import batch
 
-    scenario: Scenario = _worker["scenarios"][tasks[0][0].scenario]
-    design: Design = _worker["designs"][tasks[0][0].scenario]
+    scenario: Scenario = _worker["scenarios"][tasks[0].job.scenario]
+    design: Design = _worker["designs"][tasks[0].job.scenario]
     t0 = time.perf_counter()
     try:
+        # plants given only where a row's is not the scenario's own draw (the batch builds the others alike)
+        plants = [_scenario_of(t).plant(t.job.seed) for t in tasks] if any(t.nominal for t in tasks) else None
         tapes = batch.simulate_batch(
-            scenario=scenario, runs=[(job.controller, job.seed) for job, _ in tasks], design=design
+            scenario=scenario, runs=[(t.job.controller, t.job.seed) for t in tasks], design=design, plants=plants
         )
     except Exception:
         return [run_job(t) for t in tasks]
     share = (time.perf_counter() - t0) / len(tasks)
     results = []
-    for (job, tmp), tape in zip(tasks, tapes):
-        result = _new_result(job, scenario)
+    for task, tape in zip(tasks, tapes):
+        result = _new_result(task.job, _scenario_of(task))
         t1 = time.perf_counter()
         try:
-            _file(job, tmp, scenario, design, tape, result)
+            _file(task, _scenario_of(task), design, tape, result)
         except Exception as exc:
             _failed(result, exc)
         result.wall_s = share + time.perf_counter() - t1
@@ -218,14 +254,15 @@ BATCHES_PER_WORKER = 2
 
 
 def _batches(tasks: list, batch: int, workers: int) -> list[tuple]:
-    """The tasks as batches: per scenario, by controller then seed, in chunks of at most ``batch`` runs."""
+    """The tasks as batches: per scenario, by controller then seed, in chunks of at most ``batch`` runs (a
+    controller's nominal-plant run after its seeds, so that it joins their batch)."""
     order = list(CONTROLLERS)
     by_scenario: dict[str, list] = {}
     for t in tasks:
-        by_scenario.setdefault(t[0].scenario, []).append(t)
+        by_scenario.setdefault(t.job.scenario, []).append(t)
     out = []
     for group in by_scenario.values():
-        group.sort(key=lambda t: (order.index(t[0].controller), t[0].seed))
+        group.sort(key=lambda t: (order.index(t.job.controller), t.nominal, t.job.seed))
         size = max(1, min(batch, math.ceil(len(group) / (BATCHES_PER_WORKER * workers))))
         out.extend(tuple(group[i : i + size]) for i in range(0, len(group), size))
     return out
@@ -349,6 +386,7 @@ def run_sweep(
     executor: str = "local",
     scheduler: str | None = None,
     batch: int = 64,
+    nominal: Sequence[Scenario] = (),
 ) -> Sweep:
     """Run every designable controller on every seed of every scenario (module docstring).
 
@@ -385,6 +423,12 @@ def run_sweep(
         Runs of one scenario advanced together by the lockstep batched loop
         (:mod:`nlhinf.loop.batch`), at most; 1 runs each job alone (a batch of
         one). The numbers are the same bit for bit either way.
+    nominal : sequence of Scenario
+        Variants of some of ``scenarios`` (same names) whose plants are the
+        nominal one (``deviation_scale = 0``): seed 0 of each runs, with the
+        same controllers and design, as rows of the sweep's batches, into
+        :attr:`Sweep.nominal`; neither recorded nor journalled (redone by a
+        resumed sweep too).
 
     Raises
     ------
@@ -413,6 +457,7 @@ def run_sweep(
                 executor=executor,
                 scheduler=scheduler,
                 batch=batch,
+                nominal=nominal,
             )
     folder = out
     designs, predictions, seed_lists, layer, chosen = _plan(scenarios, seeds, controllers, progress)
@@ -425,10 +470,12 @@ def run_sweep(
     results = _reused(folder, jobs, by_name, code, recorded, trace_seeds) if resume and folder is not None else {}
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
-    init_args = (by_name, designs, trace_seeds, code, plugin_sources(sorted({j.controller for j in jobs})))
-    n = min(workers or os.cpu_count() or 1, max(1, len(todo)))
+    variants = {v.name: v for v in nominal if v.name in by_name}
+    plugins = plugin_sources(sorted({j.controller for j in jobs}))
+    init_args = (by_name, designs, trace_seeds, code, plugins, variants)
     filer = _Filer(folder, recorded, results, _Progress(len(todo), progress), by_name, code)
-    tasks = [filer.task(j) for j in todo]
+    tasks = [filer.task(j) for j in todo] + [_Task(Job(v, c, 0), None, True) for v in variants for c in chosen[v]]
+    n = min(workers or os.cpu_count() or 1, max(1, len(tasks)))
     if batch > 1:
         work, fn = _batches(tasks, batch, n), run_batch
         n = min(n, max(1, len(work)))
@@ -437,6 +484,15 @@ def run_sweep(
     sweep.interrupted = _execute(work, fn, n, init_args, filer, executor, scheduler)
     order = list(CONTROLLERS)
     sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
+    if variants and not sweep.interrupted:  # the design is the sweep's: the plants' draw is not in its key
+        rows = sorted(filer.nominal.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
+        sweep.nominal = Sweep(
+            variants,
+            {v: (0,) for v in variants},
+            {v: predictions[v] for v in variants},
+            {v: designs[v] for v in variants},
+            rows=rows,
+        )
     sweep.wall_s = time.monotonic() - t0
     return sweep
 
@@ -529,14 +585,15 @@ class _Filer:
         self.folder, self.recorded, self.results, self.bar = folder, recorded, results, bar
         self.by_name, self.code = by_name, code
         self.stop: _Stop | None = None
+        self.nominal: dict[Job, RunResult] = {}  # the nominal-plant runs: kept here, not journalled
 
-    def task(self, job: Job) -> tuple[Job, str | None]:
+    def task(self, job: Job) -> _Task:
         """The job and the temporary path of its recording (None if it is not recorded)."""
         if self.folder is None or (job.scenario, job.seed) not in self.recorded:
-            return job, None
+            return _Task(job, None)
         final = self.folder.recording(job)
         final.parent.mkdir(parents=True, exist_ok=True)
-        return job, str(final.with_name(f".{final.name}.{os.getpid()}-{id(job)}{PARTIAL}"))
+        return _Task(job, str(final.with_name(f".{final.name}.{os.getpid()}-{id(job)}{PARTIAL}")))
 
     def file(self, item, outcome) -> None:
         """File what a job or a batch gave: its result(s), or a dead worker's error for each of its jobs.
@@ -544,13 +601,16 @@ class _Filer:
         A batch's results are filed together: a Ctrl-C in between waits until
         the last is in the journal (``stop.critical``).
         """
-        jobs = [t[0] for t in item] if isinstance(item[0], tuple) else [item[0]]
+        tasks = list(item) if isinstance(item[0], tuple) else [item]
         if isinstance(outcome, WorkerDied):
-            outcome = [self._lost(job, outcome) for job in jobs]
+            outcome = [self._lost(t.job, outcome) for t in tasks]
         self.stop.critical = True  # each recording's final name and its journal row go together
         try:
-            for result in outcome if isinstance(outcome, list) else [outcome]:
-                self.take(result)
+            for task, result in zip(tasks, outcome if isinstance(outcome, list) else [outcome]):
+                if task.nominal:
+                    self.nominal[task.job] = result
+                else:
+                    self.take(result)
         finally:
             self.stop.critical = False
             if self.stop.exit_after_filing:
