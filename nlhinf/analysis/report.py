@@ -41,6 +41,7 @@ __all__ = [
     "claimed_scenarios",
     "cvar",
     "evaluate_claim",
+    "import_dependencies",
     "load_claims",
     "load_rule",
     "nominal_figure",
@@ -662,26 +663,122 @@ def _traces(sweep: Sweep, name: str, joints: int) -> tuple[int | None, dict[str,
     return seed, {c: traces[c] for c in CONTROLLERS if c in traces}
 
 
-def _scenario_plots(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> list[str]:
-    """One scenario's plots (error traces of its first seed, the ratios, the sensitivity), as markdown images."""
-    from .plots import error_traces, ratio_boxplots, sensitivity_bars
+def _scenario_figures(sweep: Sweep, name: str, sc, comp, ranked, out: Path) -> list[tuple[str, Callable, tuple]]:
+    """One scenario's figures (error traces of its first seed, the ratios, the sensitivity), each as
+    (markdown alt text, the plotting function, its arguments), for :func:`_draw`."""
+    from . import plots
 
-    sections: list[str] = []
-    seed, traces = _traces(sweep, name, len(sc.robot.joints))
+    joints, figures = sc.robot.joints, []
+    seed, traces = _traces(sweep, name, len(joints))
     if len(traces) > 1:
-        png = error_traces(traces, sc.robot.joints, f"{name}: tracking error, seed {seed}", out / f"{name}-errors.png")
-        sections += [f"![tracking error, {name}]({png.name})", ""]
+        args = (traces, joints, f"{name}: tracking error, seed {seed}", out / f"{name}-errors.png")
+        figures.append((f"tracking error, {name}", plots.error_traces, args))
     ratios = {f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}": comp.ratio(a, b) for a, b in ratio_pairs()}
     ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}
     if ratios:
-        png = ratio_boxplots(ratios, sc.robot.joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png")
-        sections += [f"![peak-error ratios, {name}]({png.name})", ""]
+        args = (ratios, joints, f"{name}: paired peak-error ratios", out / f"{name}-ratios.png")
+        figures.append((f"peak-error ratios, {name}", plots.ratio_boxplots, args))
     if ranked:
-        png = sensitivity_bars(
-            ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png"
-        )
-        sections += [f"![sensitivity, {name}]({png.name})", ""]
+        args = (ranked, f"{name}: sensitivity to the plant's parameters", out / f"{name}-sensitivity.png")
+        figures.append((f"sensitivity, {name}", plots.sensitivity_bars, args))
+    return figures
+
+
+def _why(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}".splitlines()[0]
+
+
+def _draw_one(figure: tuple[str, Callable, tuple]) -> tuple[str | None, str]:
+    """Draw one figure: the PNG's file name and "", or None and why it could not be drawn."""
+    _, fn, args = figure
+    try:
+        return Path(fn(*args)).name, ""
+    except Exception as exc:  # the runs are computed: a plot that cannot be drawn must not lose the report
+        return None, _why(exc)
+
+
+def _draw_share(conn, figures: list) -> None:
+    """A forked process's share of :func:`_draw`: the outcomes, or None if a Ctrl-C (or SIGTERM) cut it."""
+    try:
+        outcomes = [_draw_one(f) for f in figures]
+    except BaseException:  # noqa: BLE001 - the parent raises the interrupt itself
+        outcomes = None
+    conn.send(outcomes)
+    conn.close()
+
+
+def _draw(figures: list[tuple[str, Callable, tuple]]) -> list[tuple[str | None, str]]:
+    """:func:`_draw_one` of every figure, in order. Where the platform forks and has cores to spare, forked
+    processes draw a share each beside this one (matplotlib draws on one core; the figures are independent).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        If a Ctrl-C (or SIGTERM) cut the drawing here or in a drawing process.
+    """
+    import multiprocessing as mp
+    import os
+
+    n = min(len(figures), os.cpu_count() or 1)
+    if n < 2 or "fork" not in mp.get_all_start_methods() or mp.current_process().daemon:
+        return [_draw_one(f) for f in figures]
+    ctx, shares, children = mp.get_context("fork"), [list(range(i, len(figures), n)) for i in range(n)], []
+    try:
+        for share in shares[1:]:
+            recv, send = ctx.Pipe(duplex=False)
+            child = ctx.Process(target=_draw_share, args=(send, [figures[i] for i in share]), daemon=True)
+            child.start()
+            send.close()
+            children.append((child, recv))
+        outcomes = dict(zip(shares[0], [_draw_one(figures[i]) for i in shares[0]]))
+        for share, (_, recv) in zip(shares[1:], children):
+            try:
+                got = recv.recv()
+            except EOFError:
+                got = [(None, "the process that drew it died")] * len(share)
+            if got is None:
+                raise KeyboardInterrupt
+            outcomes.update(zip(share, got))
+        return [outcomes[i] for i in range(len(figures))]
+    except BaseException:  # a Ctrl-C here: the shares still drawing are abandoned
+        for child, _ in children:
+            child.kill()
+        raise
+    finally:
+        for child, recv in children:
+            child.join()
+            recv.close()
+
+
+def _plot_sections(names: list[str], figures: dict[str, list], failures: list[str] | None) -> dict[str, list[str]]:
+    """Each scenario's markdown images, drawn together (:func:`_draw`); a note in their place where one failed
+    (``figures[name]`` a string: why its figures could not be listed), its line appended to ``failures``."""
+    listed = [(name, f) for name in names if not isinstance(figures[name], str) for f in figures[name]]
+    drawn = dict(zip(range(len(listed)), _draw([f for _, f in listed])))
+    sections: dict[str, list[str]] = {name: [] for name in names}
+    why: dict[str, str] = {name: figures[name] for name in names if isinstance(figures[name], str)}
+    for i, (name, (alt, _, _)) in enumerate(listed):
+        png, error = drawn[i]
+        if error:
+            why.setdefault(name, error)
+        sections[name] += [f"![{alt}]({png})", ""]
+    for name in names:
+        if name in why:
+            sections[name] = [f"(The plots of {name} could not be drawn: {why[name]}.)", ""]
+            if failures is not None:
+                failures.append(f"the plots of {name} could not be drawn ({why[name]})")
     return sections
+
+
+def import_dependencies() -> None:
+    """Import what :func:`bench_report` computes and draws with (``scipy.stats``, matplotlib), ahead of it.
+
+    For a caller with time to spare before the report (the bench, while its
+    workers run the sweep): the report's own imports then find them loaded.
+    """
+    import scipy.stats  # noqa: F401
+
+    from . import plots  # noqa: F401
 
 
 def bench_header(command: str, sweep: Sweep, workers: int) -> str:
@@ -734,18 +831,20 @@ def bench_report(
         the caller can say so and exit non-zero.
     """
     sections = ["# nlhinf benchmark report", "", header, "", *_opening(sweep, robustness, nominal)]
+    tables: dict[str, list[str]] = {}
+    figures: dict[str, list | str] = {}
     for name, sc in sweep.scenarios.items():
         comp = from_sweep(sweep, name)
         ranked = sensitivity_ranking(comp)
-        sections += _scenario_tables(comp, ranked, echo)
+        tables[name] = _scenario_tables(comp, ranked, echo)
         if plots:
             try:
-                sections += _scenario_plots(sweep, name, sc, comp, ranked, out)
-            except Exception as exc:  # the runs are computed: a plot that cannot be drawn must not lose the report
-                why = f"{type(exc).__name__}: {exc}".splitlines()[0]
-                sections += [f"(The plots of {name} could not be drawn: {why}.)", ""]
-                if plot_failures is not None:
-                    plot_failures.append(f"the plots of {name} could not be drawn ({why})")
+                figures[name] = _scenario_figures(sweep, name, sc, comp, ranked, out)
+            except Exception as exc:  # as a figure that cannot be drawn (_plot_sections)
+                figures[name] = _why(exc)
+    images = _plot_sections(list(tables), figures, plot_failures) if plots else {}  # every scenario's at once
+    for name in tables:
+        sections += tables[name] + images.get(name, [])
     if speed:
         sections += [
             "## Speed",

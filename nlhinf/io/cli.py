@@ -486,7 +486,7 @@ def _bench(args: argparse.Namespace) -> int:
     for sc in scenarios:
         seeds(sc)  # every scenario's seeds valid before the output folder is touched
 
-    from ..analysis.report import nominal_plant_scenarios
+    from ..analysis.report import import_dependencies, nominal_plant_scenarios
 
     # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
     variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
@@ -506,6 +506,7 @@ def _bench(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             batch=args.batch,
             nominal=variants,
+            meanwhile=import_dependencies,  # the report's imports, while this process waits for the workers
         )
         robustness, interrupted = (
             ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)

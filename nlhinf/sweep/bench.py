@@ -387,6 +387,7 @@ def run_sweep(
     scheduler: str | None = None,
     batch: int = 64,
     nominal: Sequence[Scenario] = (),
+    meanwhile: Callable[[], object] | None = None,
 ) -> Sweep:
     """Run every designable controller on every seed of every scenario (module docstring).
 
@@ -429,6 +430,10 @@ def run_sweep(
         same controllers and design, as rows of the sweep's batches, into
         :attr:`Sweep.nominal`; neither recorded nor journalled (redone by a
         resumed sweep too).
+    meanwhile : callable, optional
+        Work for this process while local worker processes run the sweep
+        (:class:`nlhinf.sweep.executor.LocalPool`'s ``meanwhile``: the
+        bench imports what its report draws with); not called otherwise.
 
     Raises
     ------
@@ -458,6 +463,7 @@ def run_sweep(
                 scheduler=scheduler,
                 batch=batch,
                 nominal=nominal,
+                meanwhile=meanwhile,
             )
     folder = out
     designs, predictions, seed_lists, layer, chosen = _plan(scenarios, seeds, controllers, progress)
@@ -481,7 +487,7 @@ def run_sweep(
         n = min(n, max(1, len(work)))
     else:
         work, fn = tasks, run_job
-    sweep.interrupted = _execute(work, fn, n, init_args, filer, executor, scheduler)
+    sweep.interrupted = _execute(work, fn, n, init_args, filer, executor, scheduler, meanwhile)
     order = list(CONTROLLERS)
     sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
     if variants and not sweep.interrupted:  # the design is the sweep's: the plants' draw is not in its key
@@ -512,7 +518,9 @@ def _reused(
     return kept
 
 
-def _execute(work: list, fn: Callable, n: int, init_args: tuple, filer: _Filer, executor: str, scheduler) -> bool:
+def _execute(
+    work: list, fn: Callable, n: int, init_args: tuple, filer: _Filer, executor: str, scheduler, meanwhile=None
+) -> bool:
     """Run ``fn`` on every item of ``work`` (in this process for one local worker, else on a pool) and file
     each outcome as it comes; True if Ctrl-C (or SIGTERM) stopped it first. The partial recordings of
     abandoned runs are removed either way."""
@@ -530,7 +538,7 @@ def _execute(work: list, fn: Callable, n: int, init_args: tuple, filer: _Filer, 
                 pool = (
                     DaskPool(fn, n, _init_worker, init_args, scheduler=scheduler)
                     if executor == "dask"
-                    else LocalPool(fn, n, _init_worker, init_args)
+                    else LocalPool(fn, n, _init_worker, init_args, meanwhile=meanwhile)
                 )
                 for item, outcome in pool.run(work, stop=lambda: stop.requested):
                     filer.file(item, outcome)

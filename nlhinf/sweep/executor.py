@@ -24,6 +24,7 @@ import multiprocessing as mp
 import re
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import Connection, wait
@@ -57,6 +58,11 @@ def _worker(conn: Connection, initializer: Callable[..., None] | None, initargs:
         conn.send(fn(job))
 
 
+def _quietly(fn: Callable[[], Any]) -> None:
+    with contextlib.suppress(Exception):
+        fn()
+
+
 class LocalPool:
     """Worker processes on this machine (module docstring).
 
@@ -69,16 +75,30 @@ class LocalPool:
         Number of processes (at most the number of jobs is started).
     initializer, initargs
         Run once in every worker before its first job.
+    meanwhile : callable, optional
+        Run once in a thread of this process, started once the first
+        workers are (this process mostly waits for results meanwhile); its
+        errors are ignored. A worker started later (in place of one that
+        died) waits for it to end, so that no process forks while the thread
+        may hold a lock, such as an import's.
     """
 
     def __init__(
-        self, fn: Callable[[Any], Any], workers: int, initializer: Callable | None = None, initargs: tuple = ()
+        self,
+        fn: Callable[[Any], Any],
+        workers: int,
+        initializer: Callable | None = None,
+        initargs: tuple = (),
+        meanwhile: Callable[[], Any] | None = None,
     ) -> None:
         self.fn, self.workers, self.initializer, self.initargs = fn, max(1, workers), initializer, initargs
         self._ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
         self._procs: dict[Connection, tuple[mp.Process, Any]] = {}  # conn -> (process, job or None)
+        self.meanwhile, self._thread = meanwhile, None
 
     def _start(self) -> Connection:
+        if self._thread is not None:
+            self._thread.join()
         parent, child = self._ctx.Pipe()
         p = self._ctx.Process(target=_worker, args=(child, self.initializer, self.initargs, self.fn), daemon=True)
         p.start()
@@ -99,6 +119,9 @@ class LocalPool:
         try:
             for _ in range(min(self.workers, len(pending))):
                 self._start()
+            if self.meanwhile is not None and self._thread is None:
+                self._thread = threading.Thread(target=_quietly, args=(self.meanwhile,), daemon=True)
+                self._thread.start()
             idle = list(self._procs)
             while True:
                 while idle and pending and not stop():
