@@ -300,16 +300,15 @@ def test_the_verdict_table_carries_the_nominal_plant_column():
 
 
 def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nominal_plant():
-    import argparse
-
-    from nlhinf.io.cli import _nominal_sweep
+    from nlhinf.analysis.report import nominal_plant_scenarios
     from nlhinf.loop.metrics import compute_metrics
     from nlhinf.loop.sim import simulate
+    from nlhinf.sweep.bench import run_sweep
     from nlhinf.sweep.journal import strict_json
 
     short = load_scenario("two_link").replace(timing=dict(duration=0.3), disturbances=())
-    args = argparse.Namespace(workers=1, controllers="pid,nlpid", executor="local", scheduler=None)
-    nominal = _nominal_sweep(args, [short])
+    variants = nominal_plant_scenarios({"two_link": short})  # as the bench runs them: rows of its sweep
+    nominal = run_sweep([short], lambda sc: (0,), workers=1, controllers=("pid", "nlpid"), nominal=variants).nominal
     assert nominal.seeds == {"two_link": (0,)}
     assert {(r.controller, r.seed) for r in nominal.rows} == {("pid", 0), ("nlpid", 0)}
     sc = nominal.scenarios["two_link"]

@@ -490,9 +490,9 @@ def _bench(args: argparse.Namespace) -> int:
 
     # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
     variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
-    if variants:
-        print(f"the paper's claims on the nominal plant: one run of {len(variants)} scenarios", file=sys.stderr)
     with ResultsFolder(args.out, mode) as folder:
+        if variants:
+            print(f"the paper's claims on the nominal plant: {len(variants)} scenarios, in the sweep", file=sys.stderr)
         sweep = run_sweep(
             scenarios,
             seeds,
