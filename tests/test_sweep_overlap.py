@@ -123,3 +123,20 @@ def test_draw_keeps_the_figures_order_over_the_shares(tmp_path):
     outcomes = report._draw([figure(i) for i in range(5)])
     assert outcomes == [(f"f{i}.png", "") if i != 3 else (None, "ValueError: figure 3") for i in range(5)]
     assert [np.frombuffer((tmp_path / f"f{i}.png").read_bytes(), np.int64)[0] for i in (0, 1, 2, 4)] == [0, 1, 2, 4]
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_a_pools_meanwhile_runs_once_in_this_process_and_its_errors_are_its_own():
+    from nlhinf.sweep.executor import LocalPool
+
+    calls: list[int] = []
+    got = dict(LocalPool(_square, 2, meanwhile=lambda: calls.append(os.getpid())).run(range(6)))
+    assert got == {i: i * i for i in range(6)} and calls == [os.getpid()]
+
+    def fails():
+        raise RuntimeError("not the pool's")
+
+    assert dict(LocalPool(_square, 2, meanwhile=fails).run(range(3))) == {0: 0, 1: 1, 2: 4}

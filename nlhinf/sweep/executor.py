@@ -165,7 +165,8 @@ class LocalPool:
         return list(getattr(self, "_abandoned", []))
 
     def close(self) -> None:
-        """Stop every worker now (idle ones are told to exit, busy ones are killed)."""
+        """Stop every worker now (idle ones are told to exit, busy ones are killed); wait for ``meanwhile``, so
+        that no thread of the pool's outlives it (the caller may fork next)."""
         for conn, (proc, job) in list(self._procs.items()):
             if job is None:
                 with contextlib.suppress(OSError, BrokenPipeError):
@@ -179,6 +180,8 @@ class LocalPool:
                 proc.join(timeout=2)
             conn.close()
         self._procs.clear()
+        if self._thread is not None:
+            self._thread.join()
 
 
 #: Seconds a sweep waits for a Dask scheduler before it refuses the address (distributed's own default is 30 s,
