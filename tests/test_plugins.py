@@ -16,6 +16,7 @@ import nlhinf
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS, resolve_controller
 from nlhinf.errors import PluginError
 
+from .test_bench import SHORT
 from .test_cli import assert_one_line_error, in_process
 from .test_cli import nlhinf as cli
 
@@ -40,12 +41,16 @@ def test_a_controller_file_runs_through_the_python_api_and_holds_its_predicted_o
 
 def test_a_controller_file_is_benchmarked_against_the_four_through_the_cli(tmp_path, capsys):
     """Through main(argv) in this process (the command line's parsing and output; a subprocess adds only the
-    interpreter's start, which the exit-code tests of test_cli.py cover)."""
+    interpreter's start, which the exit-code tests of test_cli.py cover). On the 1.3 s cut of two_link of the
+    sweep tests (both disturbance steps, a small sample of the bound box): what is checked is the plugin's
+    way through the sweep, its report and the single run, not two_link's numbers (test_sim, test_batch)."""
     out = tmp_path / "results"
+    short = tmp_path / "short.toml"
+    short.write_text(SHORT)
     proc = in_process(
         capsys,
         "bench",
-        "two_link",
+        str(short),
         "--seeds",
         "1",
         "--no-speed",
@@ -61,7 +66,7 @@ def test_a_controller_file_is_benchmarked_against_the_four_through_the_cli(tmp_p
     assert {r["controller"] for r in runs} == {"pid", "nlpd", "nlpid", "rnlpid", "slotine_li"}
     assert all(r["status"] == "ok" for r in runs)
     assert "| Slotine–Li |" in (out / "report.md").read_text()
-    one = in_process(capsys, "run", "two_link", "--controller", SLOTINE_LI, "--seed", "0", "--json")
+    one = in_process(capsys, "run", str(short), "--controller", SLOTINE_LI, "--seed", "0", "--json")
     assert one.returncode == 0, one.stderr
     # the sweep's run and the single run are the same run
     row = next(r for r in runs if r["controller"] == "slotine_li")

@@ -11,6 +11,7 @@ from nlhinf.design.checked import make_design, min_boundary_layer, min_control_w
 from nlhinf.design.stability import predict, zoh_error_map
 from nlhinf.errors import ScenarioError
 from nlhinf.io.scenario_files import load_scenario
+from nlhinf.loop.batch import simulate_batch
 from nlhinf.loop.sim import simulate
 from nlhinf.model.dynamics import NominalModel
 
@@ -61,11 +62,11 @@ def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_
     whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
     gamma_g = compute_bounds(whole, NominalModel.from_robot(two_link.robot)).gamma_g
     bound = two_link.weights.R[0, 0] * np.sqrt(two_link.weights.Q1[0, 0] / two_link.weights.Q2[0, 0]) * (7.0 + gamma_g)
-    for seed in (0, 1):
-        for c in BUILTIN:
-            tape = simulate(scenario=two_link, controller=c, seed=seed, design=two_link_design)
-            assert not tape.diverged, (c, seed)
-            assert np.abs(tape.e).max() < bound, (c, seed, bound)
+    # one lockstep batch: each run's numbers are its single run's to the bit (tests/test_batch.py)
+    runs = [(c, seed) for seed in (0, 1) for c in BUILTIN]
+    for (c, seed), tape in zip(runs, simulate_batch(scenario=two_link, runs=runs, design=two_link_design)):
+        assert not tape.diverged, (c, seed)
+        assert np.abs(tape.e).max() < bound, (c, seed, bound)
 
 
 def test_paper_rate_linear_loops_stable_and_the_computed_rnl_pid_predicted_to_diverge(paper):
