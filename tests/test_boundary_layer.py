@@ -3,8 +3,10 @@
 Every row of the 50 kHz ablation and the 1 kHz scenarios: the verdict of the
 reduced model for a seed's plant equals the outcome of that seed's run. The
 printed design's rows are the costly ones (a stable 50 kHz run of the RNL PID
-takes ~35 s); the fast suite cuts them at 1 s, past the first disturbance step
-where the layer is closest to its edge, and make test-all runs them whole.
+takes ~35 s); the fast suite cuts them at 0.8 s, 50 ms past the first disturbance
+step (0.75 s): the robust term of the first second peaks on the sample after
+that step and falls after it, so 0.8 s checks the peaks a 1 s cut did; make
+test-all runs them whole.
 
 One call of visited_layer costs seconds whatever the number of plants (its
 reduced runs are over a grid of the reference, the plants are a batch), so a
@@ -87,7 +89,7 @@ def test_every_single_change_of_the_printed_design_is_predicted_to_diverge_and_d
 
 @pytest.mark.parametrize(
     "duration, seeds",
-    [(1.0, (1,)), pytest.param(None, (0, 1, 2, 3), marks=pytest.mark.slow)],
+    [(0.8, (1,)), pytest.param(None, (0, 1, 2, 3), marks=pytest.mark.slow)],
 )
 def test_the_printed_design_is_predicted_to_hold_and_does(duration, seeds):
     sc, design = _design("two_link_paper", duration)
