@@ -51,7 +51,9 @@ def test_a_command_imports_no_plotting_or_viewer_package(args, tmp_path):
 
 def test_a_sweep_worker_imports_no_plotting_or_viewer_package(tmp_path):
     """Two workers, recordings on: each worker reports its modules after its batch (and its recordings) is done."""
-    path = write(tmp_path, GOOD.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01"))
+    # 20 ms, and a small sample of the bound box (the design is not what is probed): seconds less of design
+    short = GOOD.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01")
+    path = write(tmp_path, short + "bound_configurations = 3\nbound_vertices = 4\n")
     out = tmp_path / "probe"
     script = textwrap.dedent(
         f"""

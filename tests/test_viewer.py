@@ -108,7 +108,8 @@ def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp
     from nlhinf.io.scenario_files import load_scenario
     from nlhinf.sweep.bench import run_sweep
 
-    base = load_scenario("two_link_paper").replace(timing=dict(duration=0.004))
+    # the base only for the NL PID the derived file borrows from it (its RNL PID's layer check costs seconds)
+    base = load_scenario("two_link_paper").replace(timing=dict(duration=0.004), bench=dict(controllers=("nlpid",)))
     computed = load_scenario("two_link_paper_computed").replace(
         timing=dict(duration=0.004), bench=dict(controllers=("rnlpid", "nlpid"))
     )
