@@ -162,10 +162,23 @@ def test_simulate_on_a_given_plant_resets_it_and_gives_the_runs_numbers(
     "limit, fragment",
     [({"max_error": 0.004}, "tracking error above"), ({"max_torque": 70.0}, "commanded torque")],
 )
-def test_runs_that_end_leave_the_batch_with_the_reference_sample_and_reason(two_link, two_link_design, limit, fragment):
-    """Limits that stop some runs and not others: each ends where and why its oracle run does; the rest go on."""
-    sc = two_link.replace(limits=limit, timing=dict(duration=2.0))
-    tapes = _against_reference(sc, two_link_design, [(c, s) for s in range(3) for c in FOUR])
+def test_runs_that_end_leave_the_batch_with_the_reference_sample_and_reason(
+    two_link_short, two_link_design, two_link_batch, limit, fragment
+):
+    """Limits that stop some runs and not others: each ends where and why its oracle run does; the rest go on.
+
+    The runs that go on are those of the batch without the limit to the bit (which the oracle gives, the first
+    test of this file), and they never reach the limit, so their oracle runs would not end either: only the runs
+    that end are run again in the oracle (up to their end, a fraction of the 2 s)."""
+    sc = two_link_short.replace(limits=limit)
+    runs = list(two_link_batch)
+    tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
+    for (c, s), tape in zip(runs, tapes):
+        if tape.diverged:
+            _assert_close(reference(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
+        else:
+            _assert_equal(two_link_batch[(c, s)], tape)
+            assert np.abs(tape.e).max() <= sc.limits.max_error and np.abs(tape.tau).max() <= sc.limits.max_torque
     ended = [t for t in tapes if t.diverged]
     assert 0 < len(ended) < len(tapes) and all(fragment in t.reason for t in ended)
 
@@ -213,21 +226,25 @@ def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(tw
 
 
 @pytest.mark.parametrize(
-    "realism",
+    "realism, two_link_s",
     [
-        {"position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0},
-        {"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5},
-        {"torque_limit_scale": 0.5},
+        ({"position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0}, 1.5),
+        ({"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5}, 1.5),
+        # the 2-link's motors have no torque limit (ctrllimited off) to scale: its leg checks only that the scale
+        # leaves an unlimited motor unlimited, which its first 0.3 s show as well as 1.5 s; the RM-10's saturate
+        ({"torque_limit_scale": 0.5}, 0.3),
     ],
 )
 def test_sensing_and_actuation_realism_is_stacked_run_by_run(
-    two_link, two_link_design, rm10_rule, rm10_design, realism
+    two_link, two_link_design, rm10_rule, rm10_design, realism, two_link_s
 ):
     """Noise (each run its own seeded stream), encoder steps, the velocity filter, the delay line, the motor lag
     and the torque limits: every run as the oracle gives it."""
-    for base, design, duration in ((two_link, two_link_design, 1.5), (rm10_rule, rm10_design, 0.3)):
+    for base, design, duration in ((two_link, two_link_design, two_link_s), (rm10_rule, rm10_design, 0.3)):
         sc = base.replace(realism=dataclasses.replace(base.realism, **realism), timing=dict(duration=duration))
-        _against_reference(sc, design, [(c, s) for s in range(2) for c in FOUR])
+        tapes = _against_reference(sc, design, [(c, s) for s in range(2) for c in FOUR])
+        if "torque_limit_scale" in realism and base is rm10_rule:  # the halved limits act: samples saturate
+            assert all(np.any(t.tau_applied != t.tau_motor) for t in tapes)
 
 
 def test_each_batched_tape_carries_its_own_plants_parameters_and_factors(two_link, two_link_batch):

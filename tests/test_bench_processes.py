@@ -130,6 +130,10 @@ runpy.run_module("nlhinf", run_name="__main__", alter_sys=True)
 """
 #: Worker processes of the interruption tests: at most this many runs are running (and abandoned) at a signal.
 _WORKERS = 2
+#: The signal tests' controllers: what a signal or a kill does is the sweep's, not a law's. Without the RNL PID
+#: (the costliest runs, and its boundary-layer check of the 64 seeds before the first run) each run is a
+#: fraction of the cost; the RNL PID's runs are interrupted and resumed in the other tests of this file.
+_SIGNALLED = ("pid", "nlpid")
 
 
 def _logged_sweep(tmp_path):
@@ -137,7 +141,8 @@ def _logged_sweep(tmp_path):
     starts = tmp_path / "starts.log"
     out = tmp_path / "out"
     env = {"NLHINF_TEST_STARTS": str(starts)}
-    return _sweep_process(out, "--workers", str(_WORKERS), "--batch", "1", env=env, prelude=_START_LOG), out, starts
+    extra = ("--workers", str(_WORKERS), "--batch", "1", "--controllers", ",".join(_SIGNALLED))
+    return _sweep_process(out, *extra, env=env, prelude=_START_LOG), out, starts
 
 
 def _starts(log):
@@ -192,7 +197,7 @@ def test_ctrl_c_or_sigterm_starts_nothing_more_and_keeps_every_finished_run_comp
     assert _no_process_left(proc.pid), "a worker outlived its sweep"
     doc = _check_complete_and_listed(out)
     rows = _journalled_recordings_are_complete(out)
-    assert len(rows) == len(doc["runs"]) and 6 <= len(rows) < 256
+    assert len(rows) == len(doc["runs"]) and 6 <= len(rows) < 64 * len(_SIGNALLED)
     assert doc["interrupted"] is True and all(r["status"] in ("ok", "diverged") for r in doc["runs"])
     starts = _starts(log)
     assert len([s for s in starts if s[0] > signalled]) <= _WORKERS  # at most the runs handed out before it
@@ -227,8 +232,10 @@ def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_pat
     import signal
     import time
 
-    # one run per job, seed-major, so the runs filed before the kill are the resumed sweep's (seeds 0-1)
-    proc = _sweep_process(tmp_path, "--batch", "1")
+    # one run per job, seed-major, so the runs filed before the kill are the resumed sweep's (seeds 0-2: two
+    # runs and the few that end while the kill is sent)
+    signalled = ("--controllers", ",".join(_SIGNALLED))
+    proc = _sweep_process(tmp_path, "--batch", "1", *signalled)
     _wait_for_runs(tmp_path, 2)
     os.kill(proc.pid, signal.SIGKILL)  # the parent only: its workers must die with it
     proc.communicate(timeout=30)
@@ -237,10 +244,10 @@ def test_a_killed_sweep_leaves_no_worker_and_loses_only_its_running_runs(tmp_pat
     kept = (tmp_path / "runs.jsonl").read_text().splitlines()
     assert len(kept) >= 2
     # a resumed sweep reruns only what is missing and cleans up what the dead one left half-written
-    proc = in_process(capsys, *_bench_args(tmp_path, "--resume", seeds="2"))
+    proc = in_process(capsys, *_bench_args(tmp_path, "--resume", *signalled, seeds="3"))
     assert proc.returncode == 0, proc.stderr[-2000:]
     doc = _check_complete_and_listed(tmp_path)
-    assert len(doc["runs"]) == 8
+    assert len(doc["runs"]) == 3 * len(_SIGNALLED)
 
 
 def test_a_resumed_sweep_equals_an_uninterrupted_one(tmp_path, capsys):
