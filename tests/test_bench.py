@@ -31,21 +31,23 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
 
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", flaky)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", flaky_batch)
-    sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path, batch=batch)
+    # without the RNL PID (its boundary-layer check of the seeds is seconds; a failing run is no law's)
+    three = ("pid", "nlpd", "nlpid")
+    sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path, batch=batch, controllers=three)
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert status.pop(("nlpid", 1)) == "error"
-    assert set(status.values()) == {"ok"} and len(status) == 7
+    assert set(status.values()) == {"ok"} and len(status) == 5
     failed = next(r for r in sweep.rows if r.status == "error")
     assert "injected failure" in failed.error
     write_outputs(sweep, tmp_path, "report")
     files = sorted(p.name for p in (tmp_path / "runs" / "two_link").iterdir())
-    assert len(files) == 7 and "nlpid-seed0001.mcap" not in files
+    assert len(files) == 5 and "nlpid-seed0001.mcap" not in files
     doc = json.loads((tmp_path / "summary.json").read_text())
-    assert len(doc["runs"]) == 8
+    assert len(doc["runs"]) == 6
     with open(tmp_path / "summary.csv") as f:
         rows = list(csv.DictReader(f))
-    ok = next(r for r in rows if r["controller"] == "rnlpid" and r["seed"] == "0")
-    run = next(r for r in doc["runs"] if r["controller"] == "rnlpid" and r["seed"] == 0)
+    ok = next(r for r in rows if r["controller"] == "nlpd" and r["seed"] == "0")
+    run = next(r for r in doc["runs"] if r["controller"] == "nlpd" and r["seed"] == 0)
     assert float(ok["peak_error.shoulder"]) == run["metrics"]["peak_error"]["shoulder"]
 
 
@@ -131,9 +133,10 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
     # the pool forks after the patch, so its workers inherit it
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", killer)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", batch_killer)
-    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2, batch=batch)
+    # without the RNL PID: its boundary-layer check of the seeds is seconds, and a dying worker is no law's
+    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2, batch=batch, controllers=("pid", "nlpd", "nlpid"))
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
-    assert len(status) == 12
+    assert len(status) == 9
     lost = [("nlpd", 1)] if batch == 1 else [("nlpd", s) for s in (0, 1, 2)]
     assert [status.pop(job) for job in lost] == ["error"] * len(lost)
     assert set(status.values()) == {"ok"}

@@ -312,15 +312,12 @@ def test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T():
     np.testing.assert_allclose(got, v * (1 - np.exp(-2 * np.pi * fc * k * T)), rtol=0, atol=1e-12)
 
 
-def test_torque_limits_scale_with_the_realism_factor():
+def test_torque_limits_scale_with_the_realism_factor(rm10_rule, rm10_design):
     """A fifth of the RM-10's limits: every applied torque within a fifth of its ctrlrange, and clipped to
-    it where the command exceeds it. The gains only (make_design): the loop check's prediction, which prepare
-    would add, is not what this test is about."""
-    from nlhinf.design.checked import make_design
-    from nlhinf.io.scenario_files import load_scenario
-
-    sc = load_scenario("rm10").replace(timing=dict(duration=1.0), stability=dict(action="warn"))
-    design = make_design(sc)
+    it where the command exceeds it. The session's RM-10 design (the suite's design cache: the 6-DOF box's
+    bounds are computed once per run); the loop check's prediction is not what this test is about."""
+    sc = rm10_rule.replace(timing=dict(duration=1.0), stability=dict(action="warn"))
+    design = rm10_design
     limits = np.array([1000, 2000, 700, 200, 180, 80.0])  # mjcf/rm10.xml ctrlrange
     half = simulate(scenario=_with_realism(sc, torque_limit_scale=0.2), controller="pid", seed=0, design=design)
     assert np.all(np.abs(half.tau_applied) <= 0.2 * limits + 1e-12)
