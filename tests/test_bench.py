@@ -177,13 +177,14 @@ def _bench_args(out, *extra, seeds="64", robustness=False):
 
 
 def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path, capsys):
-    assert in_process(capsys, *_bench_args(tmp_path, seeds="1")).returncode == 0
+    two = ("--controllers", "pid,nlpid")  # what a finished folder refuses is no law's (no RNL PID layer check)
+    assert in_process(capsys, *_bench_args(tmp_path, *two, seeds="1")).returncode == 0
     before = (tmp_path / "summary.json").read_bytes()
-    again = in_process(capsys, *_bench_args(tmp_path, seeds="1"))
+    again = in_process(capsys, *_bench_args(tmp_path, *two, seeds="1"))
     assert again.returncode == 2 and "already holds a sweep" in again.stderr
     assert (tmp_path / "summary.json").read_bytes() == before
     # --overwrite clears the folder's outputs first: no stale recording beside the new summary
-    proc = in_process(capsys, *_bench_args(tmp_path, "--overwrite", "--no-record", seeds="1"))
+    proc = in_process(capsys, *_bench_args(tmp_path, "--overwrite", "--no-record", *two, seeds="1"))
     assert proc.returncode == 0 and not (tmp_path / "runs").exists()
 
 
@@ -193,10 +194,11 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     def broken(**kwargs):
         raise RuntimeError("injected failure")
 
-    # one short scenario for both benches: its design and boundary-layer check are made once (the cache)
+    # one short scenario for both benches: its design is made once (the cache)
     short = tmp_path / "short.toml"
     short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n' + SMALL_BOX)
     args = ["bench", str(short), "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
+    args += ["--controllers", "pid,nlpid"]  # an exit status is no law's (no RNL PID layer check)
     args.append("--out")
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", broken)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", broken)
@@ -204,7 +206,7 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     monkeypatch.undo()
     assert main([*args, str(tmp_path / "ok")]) == 0
     doc = json.loads((tmp_path / "failed" / "summary.json").read_text())
-    assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 4
+    assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 2
 
 
 def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):

@@ -10,8 +10,11 @@ from nlhinf.sweep.bench import run_sweep
 
 def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_design):
     sc = two_link.replace(timing=dict(duration=1.5))
-    one = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=1), sc.name)
-    two = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=2), sc.name)
+    # the three laws without a boundary layer: the RNL PID's check of the seeds costs seconds, and its runs'
+    # independence of their batch is tests/test_batch.py's (bit for bit)
+    three = ("pid", "nlpd", "nlpid")
+    one = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=1, controllers=three), sc.name)
+    two = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=2, controllers=three), sc.name)
     assert {k: r.metrics for k, r in one.runs.items()} == {k: r.metrics for k, r in two.runs.items()}
     # a run in the comparison (the batched loop) is the same as the run on its own
     alone = compute_metrics(simulate(scenario=sc, controller="nlpid", seed=4, design=two_link_design))
