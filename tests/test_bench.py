@@ -31,21 +31,23 @@ def test_a_forced_failure_is_recorded_and_the_other_runs_written(two_link, tmp_p
 
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", flaky)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", flaky_batch)
-    sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path, batch=batch)
+    # without the RNL PID (its boundary-layer check of the seeds is seconds; a failing run is no law's)
+    three = ("pid", "nlpd", "nlpid")
+    sweep = run_sweep([sc], lambda s: (0, 1), workers=1, out=tmp_path, batch=batch, controllers=three)
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
     assert status.pop(("nlpid", 1)) == "error"
-    assert set(status.values()) == {"ok"} and len(status) == 7
+    assert set(status.values()) == {"ok"} and len(status) == 5
     failed = next(r for r in sweep.rows if r.status == "error")
     assert "injected failure" in failed.error
     write_outputs(sweep, tmp_path, "report")
     files = sorted(p.name for p in (tmp_path / "runs" / "two_link").iterdir())
-    assert len(files) == 7 and "nlpid-seed0001.mcap" not in files
+    assert len(files) == 5 and "nlpid-seed0001.mcap" not in files
     doc = json.loads((tmp_path / "summary.json").read_text())
-    assert len(doc["runs"]) == 8
+    assert len(doc["runs"]) == 6
     with open(tmp_path / "summary.csv") as f:
         rows = list(csv.DictReader(f))
-    ok = next(r for r in rows if r["controller"] == "rnlpid" and r["seed"] == "0")
-    run = next(r for r in doc["runs"] if r["controller"] == "rnlpid" and r["seed"] == 0)
+    ok = next(r for r in rows if r["controller"] == "nlpd" and r["seed"] == "0")
+    run = next(r for r in doc["runs"] if r["controller"] == "nlpd" and r["seed"] == 0)
     assert float(ok["peak_error.shoulder"]) == run["metrics"]["peak_error"]["shoulder"]
 
 
@@ -131,9 +133,10 @@ def test_a_killed_worker_loses_only_what_it_was_running(two_link, monkeypatch, b
     # the pool forks after the patch, so its workers inherit it
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", killer)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", batch_killer)
-    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2, batch=batch)
+    # without the RNL PID: its boundary-layer check of the seeds is seconds, and a dying worker is no law's
+    sweep = run_sweep([sc], lambda s: (0, 1, 2), workers=2, batch=batch, controllers=("pid", "nlpd", "nlpid"))
     status = {(r.controller, r.seed): r.status for r in sweep.rows}
-    assert len(status) == 12
+    assert len(status) == 9
     lost = [("nlpd", 1)] if batch == 1 else [("nlpd", s) for s in (0, 1, 2)]
     assert [status.pop(job) for job in lost] == ["error"] * len(lost)
     assert set(status.values()) == {"ok"}
@@ -174,13 +177,14 @@ def _bench_args(out, *extra, seeds="64", robustness=False):
 
 
 def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tmp_path, capsys):
-    assert in_process(capsys, *_bench_args(tmp_path, seeds="1")).returncode == 0
+    two = ("--controllers", "pid,nlpid")  # what a finished folder refuses is no law's (no RNL PID layer check)
+    assert in_process(capsys, *_bench_args(tmp_path, *two, seeds="1")).returncode == 0
     before = (tmp_path / "summary.json").read_bytes()
-    again = in_process(capsys, *_bench_args(tmp_path, seeds="1"))
+    again = in_process(capsys, *_bench_args(tmp_path, *two, seeds="1"))
     assert again.returncode == 2 and "already holds a sweep" in again.stderr
     assert (tmp_path / "summary.json").read_bytes() == before
     # --overwrite clears the folder's outputs first: no stale recording beside the new summary
-    proc = in_process(capsys, *_bench_args(tmp_path, "--overwrite", "--no-record", seeds="1"))
+    proc = in_process(capsys, *_bench_args(tmp_path, "--overwrite", "--no-record", *two, seeds="1"))
     assert proc.returncode == 0 and not (tmp_path / "runs").exists()
 
 
@@ -190,10 +194,11 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     def broken(**kwargs):
         raise RuntimeError("injected failure")
 
-    # one short scenario for both benches: its design and boundary-layer check are made once (the cache)
+    # one short scenario for both benches: its design is made once (the cache)
     short = tmp_path / "short.toml"
     short.write_text('base = "two_link"\nduration = 0.05\ndisturbances = []\n' + SMALL_BOX)
     args = ["bench", str(short), "--seeds", "1", "--no-speed", "--no-record", "--no-robustness", "--workers", "1"]
+    args += ["--controllers", "pid,nlpid"]  # an exit status is no law's (no RNL PID layer check)
     args.append("--out")
     monkeypatch.setattr(nlhinf.loop.sim, "simulate", broken)
     monkeypatch.setattr(nlhinf.loop.batch, "simulate_batch", broken)
@@ -201,7 +206,7 @@ def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
     monkeypatch.undo()
     assert main([*args, str(tmp_path / "ok")]) == 0
     doc = json.loads((tmp_path / "failed" / "summary.json").read_text())
-    assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 4
+    assert {r["status"] for r in doc["runs"]} == {"error"} and len(doc["runs"]) == 2
 
 
 def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):
