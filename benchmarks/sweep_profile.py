@@ -7,7 +7,7 @@ Runs ``python -m nlhinf bench SCENARIO --workers 1`` in this process, one
 scenario at a time (with every default: recordings, the nominal-plant runs,
 the speed section, the robustness profiles, the report and its plots), with
 timers wrapped around the public functions that do each part, and prints the
-CPU seconds (``time.process_time``: the machine may be shared, so wall time
+CPU seconds (``time.process_time`` plus waited-for children: the machine may be shared, so wall time
 would measure the other processes too) and shares of each part:
 
 * start-up: a fresh interpreter's ``import nlhinf.io.cli`` (what every
@@ -43,6 +43,7 @@ import importlib
 import io
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -69,6 +70,12 @@ PARTS = (
 )
 
 
+def cpu_time() -> float:
+    """This process's CPU seconds and those of its waited-for children (the report's forked figure shares)."""
+    child = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + child.ru_utime + child.ru_stime
+
+
 class Timers:
     """CPU seconds per part; a part's time excludes the parts called inside it (module docstring)."""
 
@@ -84,7 +91,7 @@ class Timers:
         def timed(*args, **kwargs):
             if self.opaque:
                 return fn(*args, **kwargs)
-            frame = [time.process_time(), 0.0]
+            frame = [cpu_time(), 0.0]
             self.stack.append(frame)
             self.opaque += opaque
             try:
@@ -92,7 +99,7 @@ class Timers:
             finally:
                 self.opaque -= opaque
                 self.stack.pop()
-                elapsed = time.process_time() - frame[0]
+                elapsed = cpu_time() - frame[0]
                 self.cpu[part] += elapsed - frame[1]
                 if self.stack:
                     self.stack[-1][1] += elapsed
@@ -172,7 +179,7 @@ def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> 
     from nlhinf.io.cli import main
 
     t = Timers()
-    t0 = time.process_time()
+    t0 = cpu_time()
     t.wrap("plots", importlib.import_module)("nlhinf.analysis.plots")
     _install(t)
     try:
@@ -181,7 +188,7 @@ def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> 
             args += ([] if seeds is None else ["--seeds", str(seeds)]) + list(extra)
             with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
                 code = main(args)
-            total = time.process_time() - t0
+            total = cpu_time() - t0
     finally:
         t.restore()
     if code != 0:
@@ -232,7 +239,7 @@ def main() -> None:
     if args.json:
         periods = {name: r.pop("run_periods") for name, r in rows.items()}
         data = {"seeds": args.seeds, "bench_args": list(extra), "startup_cpu_s": startup, "cpu_s": rows}
-        data.update(run_periods=periods, clock="process_time")
+        data.update(run_periods=periods, clock="process_time + children")
         with open(args.json, "w") as f:
             json.dump(data, f, indent=1)
 
