@@ -22,6 +22,7 @@ import importlib
 import importlib.util
 import re
 import sys
+import threading
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import ClassVar
@@ -416,14 +417,46 @@ def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray |
             Abar[:n] = -K[i]
             out[i] = solve_lyapunov(Abar, Phi)
         return out
-    G, rhs, H, p0, r = _reduced_map(n, Phi)
-    coeff = np.empty((b, 1, 1 + 3 * n * n))
-    coeff[:, 0, 0] = 1.0
+    G, H, p0, work = _reduced_work(n, Phi, b)
+    coeff, L, L3, rhs, HU, HU3, PU, PU2 = work
     coeff[:, 0, 1:] = K.reshape(b, -1)
-    L = np.matmul(coeff, G).reshape(b, r, r)
-    u = np.linalg.solve(L, np.broadcast_to(rhs, (b, r))[..., None])
-    out[:] = (np.matmul(np.matmul(coeff, H).reshape(b, m * m, r), u)[..., 0] + p0).reshape(b, m, m)
+    np.matmul(coeff, G, out=L)
+    u = np.linalg.solve(L3, rhs)
+    np.matmul(coeff, H, out=HU)
+    np.matmul(HU3, u, out=PU)
+    if out.flags.c_contiguous:
+        np.add(PU2, p0, out=out.reshape(b, m * m))
+    else:
+        out[:] = (PU2 + p0).reshape(b, m, m)
     return out
+
+
+#: The reduced solve's buffers per (n, Phi, b) (:func:`_reduced_work`), one set per thread (a threaded
+#: scheduler may solve two stacks at once).
+_REDUCED_WORK = threading.local()
+
+
+def _reduced_work(n: int, Phi: np.ndarray, b: int) -> tuple:
+    """G, H, p0 of :func:`_reduced_map` and the buffers of a stack of b states, made once: the coefficients
+    ``[1, vec K]`` (b, 1, 1 + 3n^2), the system (b, 1, r^2) and its (b, r, r) view, the right-hand side
+    (b, r, 1), ``[1, vec K] @ H`` (b, 1, 9n^2 r) and its (b, 9n^2, r) view, and its product with u
+    (b, 9n^2, 1) with its (b, 9n^2) view. The products are :func:`solve_error_lyapunov_stack`'s, into them."""
+    key = (n, b, Phi.tobytes())
+    cache = getattr(_REDUCED_WORK, "cache", None)
+    if cache is None:
+        cache = _REDUCED_WORK.cache = {}
+    work = cache.get(key)
+    if work is None:
+        G, rhs, H, p0, r = _reduced_map(n, Phi)
+        mm = 9 * n * n
+        if len(cache) > 64:  # as _REDUCED_RHS: a handful of (Phi, b) in a sweep
+            cache.clear()
+        coeff = np.empty((b, 1, 1 + 3 * n * n))
+        coeff[:, 0, 0] = 1.0
+        L, HU, PU = np.empty((b, 1, r * r)), np.empty((b, 1, mm * r)), np.empty((b, mm, 1))
+        buffers = (coeff, L, L.reshape(b, r, r), np.ascontiguousarray(np.broadcast_to(rhs, (b, r))[..., None]))
+        work = cache[key] = (G, H, p0, (*buffers, HU, HU.reshape(b, mm, r), PU, PU[:, :, 0]))
+    return work
 
 
 def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):

@@ -153,6 +153,7 @@ class StackedComputedTorque(StackedController):
         # views made once (each costs about a small ufunc call): x's three blocks, the buffers as columns
         self._xd, self._xe, self._xint = self.x[:, :n], self.x[:, n : 2 * n], self.x[:, 2 * n :]
         self._x3, self._v3, self._tau3 = self.x[:, :, None], self._v[:, :, None], self._tau[:, :, None]
+        self._w3 = self._w[:, :, None]
         self._step = np.zeros((size, n))  # the integral's increment, period * e
 
     def keep(self, mask):
@@ -171,11 +172,14 @@ class StackedComputedTorque(StackedController):
 
     def _torque(self, q, qd, qdd_r):
         """tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N, row by row."""
-        x, M, v, tau = self.x, self.M, self._v, self._tau
-        self.model.evaluate(q, qd, M, self.N, w=_rows(self.T, x, self._w), Cw=self._y)
-        np.subtract(qdd_r, _rows(self.K0, x, v), out=v)
-        _rows(M, v, tau)
-        self._y += _rows(self.H, x, self._w)
+        x3, M, v, tau = self._x3, self.M, self._v, self._tau
+        np.matmul(self.T, x3, out=self._w3)  # _rows(T, x, w), on the views made once
+        self.model.evaluate(q, qd, M, self.N, w=self._w, Cw=self._y)
+        np.matmul(self.K0, x3, out=self._v3)
+        np.subtract(qdd_r, v, out=v)
+        np.matmul(M, self._v3, out=self._tau3)
+        np.matmul(self.H, x3, out=self._w3)
+        self._y += self._w
         if self.rho is not None:
             self._y /= self.rho
         else:
@@ -215,29 +219,51 @@ class StackedRNLPID(StackedComputedTorque):
         n = self.n
         self.C = np.zeros((size, n, n))
         self.P = np.zeros((size, 3 * n, 3 * n))
+        # the buffers of the robust term and the views of them its products take, made once
+        self._BtP = self.P[:, :n, :]  # B'P, (size, n, 3n)
+        self._dv = np.zeros((size, n))
+        self._dv3, self._kx3 = self._dv[:, :, None], np.zeros((size, n, 1))
+        self._kx = self._kx3[:, :, 0]
+        self._row, self._col = self.x[:, None, :], self._x3  # x as (size, 1, 3n) and (size, 3n, 1)
+        self._dot = np.zeros((size, 1, 1))  # a row's dot product
+        self._sq = self._dot[:, 0, 0]
+
+    def _norm(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """:func:`_norms` of the rows whose views as (b, 1, k) and (b, k, 1) are ``row`` and ``col``, into a
+        new (b,) array."""
+        np.matmul(row, col, out=self._dot)
+        return np.sqrt(self._sq)
 
     def _torque(self, q, qd, qdd_r):
-        x, M, n, design = self.x, self.M, self.n, self.design
+        M, design, w, w3, dv = self.M, self.design, self._w, self._w3, self._dv
         self.model.evaluate(q, qd, M, self.N, C=self.C)
         K = self.synthesis.gains(M, self.C, self.T)  # its products broadcast over the stack, row by row
         self.law.lyapunov(design, K, out=self.P)
-        w = design.layer_scale * _rows(self.P[:, :n, :], x)
-        xi = self._xi(x, qd, K)
-        wn = _norms(w)
+        np.matmul(self._BtP, self._x3, out=w3)  # _rows(P[:, :n, :], x)
+        np.multiply(design.layer_scale, w, out=w)
+        xi = self._xi(qd, K)
+        wn = self._norm(w[:, None, :], w3)
         scale = -xi / np.where(wn >= design.epsilon, wn, design.epsilon)
-        dv = w * scale[:, None]
-        self.robust_norm[:] = _norms(dv)
-        v = qdd_r - _rows(K, x)
+        np.multiply(w, scale[:, None], out=dv)
+        self.robust_norm[:] = self._norm(dv[:, None, :], self._dv3)
+        np.matmul(K, self._x3, out=self._kx3)  # _rows(K, x)
+        v = self._v
+        np.subtract(qdd_r, self._kx, out=v)
         v += dv
-        tau = _rows(M, v)
+        np.matmul(M, self._v3, out=self._tau3)  # _rows(M, v)
+        tau = self._tau
         tau += self.N
         return tau
 
-    def _xi(self, x: np.ndarray, qd: np.ndarray, K: np.ndarray) -> np.ndarray:
-        """xi(x, t) of eq. (23) for each run, shape (b,)."""
-        design = self.design
+    def _xi(self, qd: np.ndarray, K: np.ndarray):
+        """xi(x, t) of eq. (23) for each run, shape (b,) (a float for one run: the same operations on one
+        number, without numpy's per-call cost)."""
+        design, x = self.design, self.x
         s = _norms(qd if design.phi == "qd" else x[:, : self.n])
-        return self.law.xi(design, s, self.law.gain_norm(K), _norms(x))
+        K_norm, x_norm = self.law.gain_norm(K), self._norm(self._row, self._col)
+        if self.size == 1:
+            s, K_norm, x_norm = float(s[0]), float(K_norm[0]), float(x_norm[0])
+        return self.law.xi(design, s, K_norm, x_norm)
 
 
 def stack(name: str, nominal: Callable[[], NominalModel], design: Design, size: int) -> StackedController:

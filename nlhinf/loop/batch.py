@@ -37,6 +37,8 @@ _CONTROL = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_
 _MAXVAL = 1e10
 #: where MuJoCo counts the warnings of a bad state (acceleration, position, velocity) and of a bad control
 _QACC, _QPOS, _QVEL, _CTRL = (int(w) for w in BAD_WARNINGS)
+#: looked up once: ``mujoco.mj_step`` per period costs two attribute lookups
+_mj_step = mujoco.mj_step
 
 
 def _rollout_exact(m: mujoco.MjModel, io: Actuation) -> bool:
@@ -186,6 +188,7 @@ class _Batch:
         self.due = self._disturbances()  # and TAU_DIST: the same for every run, so written here once
         self.sub = scenario.timing.physics_substeps
         self.models = [p.model for p in self.plants]
+        self.datas = [p.data for p in self.plants]
         # the warning counters, live views (MjData.warning.number), read as one list per period
         self.warns = [p.data.warning.number for p in self.plants]
         self._rollout_setup(threads)
@@ -193,7 +196,22 @@ class _Batch:
         # controls there (views of qpos, qvel and ctrl): no copies per period.
         self.direct = B == 1 and self.states is None and self.ctrl[0] is not None
         self._abs = np.zeros((B, n))  # scratch of the torque check
-        self._small = B * n <= 16  # the checks' fast path (see _check_states)
+        self._small = B * n <= 16  # the checks' fast path (see _states_fine)
+        # the applied torque's identities: no finite limit (the clip passes every number through) and unit gears
+        self._clip = bool(np.isfinite(self.lo).any() or np.isfinite(self.hi).any())
+        self._unit_gear = bool((self.gear == 1.0).all())
+        self._u_bounded = self._controls_bounded()
+
+    def _controls_bounded(self) -> bool:
+        """Whether every live run's control is below MuJoCo's mjMAXVAL by construction: without realism a live
+        run's command is within limits.max_torque (the torque check), the clip keeps it within its finite
+        limits, and the gears divide it; then the rollout's check of the controls is not needed."""
+        if self.real is not None:
+            return False
+        finite = [abs(x) for x in (*self.lo.ravel(), *self.hi.ravel()) if math.isfinite(x)]
+        peak = max([self.sc.limits.max_torque, *finite])
+        with np.errstate(divide="ignore"):  # a zero gear: an infinite bound, so the check stays
+            return math.isfinite(peak) and bool(np.all(peak / np.abs(self.gear) < 0.5 * _MAXVAL))
 
     def _rollout_setup(self, threads: int) -> None:
         """The rollout's state array, pool and buffers where every plant may step in it; else states is None."""
@@ -256,12 +274,16 @@ class _Batch:
             for i in alive:
                 q[i], qd[i] = io[i].q, io[i].qd
         err = np.zeros((B, n))
+        # flat views made once, for the checks' lists (a view made per period costs about a small ufunc call)
+        flat, TAUF = (q.reshape(-1), qd.reshape(-1), err.reshape(-1)), TAU.reshape(N, B * n)
         Q, QD, TAU_APP, TAU_MOTOR = self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
         by_run = TAU.transpose(1, 0, 2)  # the commands as the sensing reads them, (B, N, n)
         lo, hi, gear, maximum, minimum = self.lo, self.hi, self.gear, np.maximum, np.minimum
         for k in range(N):
             Q[k], QD[k] = q, qd
-            alive = self._check_states(k, q, qd, live, alive, err)
+            np.subtract(q, q_r[k], out=err)
+            if not self._states_fine(err, qd, flat):
+                alive = self._check_states(k, q, qd, live, alive)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             if real is not None:
                 self.Q_MEAS[k], self.QD_MEAS[k] = q_m, qd_m
@@ -273,15 +295,21 @@ class _Batch:
                     tau[idx] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
                 if ctrl.robust:
                     self.ROBUST[k, idx if idx is not None else slice(None)] = ctrl.robust_norm
-            alive = self._check_torques(k, tau, live, alive)
+            if not self._torques_fine(tau, TAUF[k]):
+                alive = self._check_torques(k, tau, live, alive)
             if not alive:
                 return
             if real is not None:
                 TAU_MOTOR[k] = real.actuate(k, by_run)
             applied = TAU_APP[k]
-            # np.clip's bits (NaN passes through both) without its Python wrapper
-            minimum(maximum(TAU_MOTOR[k], lo, out=applied), hi, out=applied)
-            np.divide(applied, gear, out=u)
+            if self._clip:  # np.clip's bits (NaN passes through both) without its Python wrapper
+                minimum(maximum(TAU_MOTOR[k], lo, out=applied), hi, out=applied)
+            else:  # no finite limit: the clip is the identity, to the bit
+                applied[...] = TAU_MOTOR[k]
+            if self._unit_gear:  # x / 1 is x
+                u[...] = applied
+            else:
+                np.divide(applied, gear, out=u)
             due = self.due.get(k)  # (events by substep, the torque after each), or None in most periods
             if self.direct:
                 ended = [0] if self._advance(0, k, due, messages) else []
@@ -300,7 +328,7 @@ class _Batch:
             self.states is not None
             and self.ends[k] > self._reset_end
             and not (due is not None and any(due[0][1:]))
-            and not (np.abs(u[alive]) > _MAXVAL).any()
+            and (self._u_bounded or not (np.abs(u[alive]) > _MAXVAL).any())
         ):
             return self._rollout(k, u, due, hold, alive, q, qd, messages)
         ended = []
@@ -313,22 +341,20 @@ class _Batch:
                 q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
         return ended
 
-    def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int], err: np.ndarray) -> list[int]:
-        """End the live runs whose state at sample k is non-finite or too far off; the runs still live.
-
-        ``err`` (b, n) is scratch. Two reductions over the whole batch pass it (every state finite and
-        within the limit, the run of every period); only then does it look run by run.
-        """
+    def _states_fine(self, d: np.ndarray, qd: np.ndarray, flat: tuple) -> bool:
+        """Whether every state passes the check at a glance: ``d = q - q_r`` (b, n) within the error limit and
+        every number finite (False sends the period to :meth:`_check_states`, which decides run by run)."""
         max_error = self.sc.limits.max_error
-        np.abs(np.subtract(q, self.q_r[k], out=err), out=err)
-        if self._small:  # a few numbers: Python's max and sum on a list cost less than numpy's reductions
-            e = err.ravel().tolist()
-            # the sum catches a NaN, which max may pass over
-            fine = max(e) <= max_error and math.isfinite(sum(e) + sum(qd.ravel().tolist()))
-        else:  # a non-finite q makes the largest |error| NaN or inf, which fails the limit
-            fine = err.max() <= max_error and math.isfinite(qd.sum())
-        if fine:
-            return alive
+        if self._small:  # a few numbers: Python's max, min and sum on a list cost less than numpy's reductions
+            e = flat[2].tolist()
+            # |d| <= E is d <= E and -d <= E; the sum catches a NaN, which max and min may pass over
+            return max(e) <= max_error and -min(e) <= max_error and math.isfinite(sum(e) + sum(flat[1].tolist()))
+        # a non-finite q makes the largest |error| NaN or inf, which fails the limit
+        return np.abs(d, out=d).max() <= max_error and math.isfinite(qd.sum())
+
+    def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
+        max_error = self.sc.limits.max_error
         finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
         over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
         bad = live & (~finite | over)
@@ -338,17 +364,18 @@ class _Batch:
             self._end(i, k, error_reason(max_error) if finite[i] else "non-finite state")
         return self._finish(bad, live)
 
+    def _torques_fine(self, tau: np.ndarray, flat: np.ndarray) -> bool:
+        """Whether every command ``tau`` (b, n; ``flat`` its flat view) is finite and within the limit."""
+        max_torque = self.sc.limits.max_torque
+        if self._small:  # as in _states_fine: the sum catches a NaN
+            t = flat.tolist()
+            return max(t) <= max_torque and -min(t) <= max_torque and math.isfinite(sum(t))
+        return np.abs(tau, out=self._abs).max() <= max_torque  # NaN fails
+
     def _check_torques(self, k: int, tau: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose command ``tau`` (b, n) at sample k is non-finite or above the limit; the runs
         still live."""
         max_torque = self.sc.limits.max_torque
-        if self._small:  # as in _check_states: the sum catches a NaN
-            t = tau.ravel().tolist()
-            fine = max(t) <= max_torque and -min(t) <= max_torque and math.isfinite(sum(t))
-        else:
-            fine = np.abs(tau, out=self._abs).max() <= max_torque  # NaN fails
-        if fine:  # every command within the limit
-            return alive
         peak = np.abs(tau).max(axis=1)
         bad = live & ~(peak <= max_torque)  # also true for NaN
         if not bad.any():
@@ -383,7 +410,7 @@ class _Batch:
 
         Returns why the run ended (its reason is filed), or "" if it goes on.
         """
-        m, d = self.models[i], self.plants[i].data
+        m, d = self.models[i], self.datas[i]
         if self.states is not None:  # this plant's state lives in the rollout's array: load it, and back after
             mujoco.mj_setState(m, d, self.states[i], _FULL)
             d.qfrc_applied[:] = hold
@@ -401,9 +428,9 @@ class _Batch:
     def _advance(self, i: int, k: int, due, messages: list[str] | None) -> str:
         """Step plant i over period k, its controls set, with period k's events (``due``, as
         :meth:`_step_plant`); then, unless ``messages`` is None, :meth:`_warned`."""
-        m, d = self.models[i], self.plants[i].data
+        m, d = self.models[i], self.datas[i]
         if due is None:
-            mujoco.mj_step(m, d, self.sub)  # the substeps in one call: MuJoCo loops mj_step itself
+            _mj_step(m, d, self.sub)  # the substeps in one call: MuJoCo loops mj_step itself
         else:
             for events, dist in zip(*due):
                 if events:
@@ -430,18 +457,20 @@ class _Batch:
         replayed with ``mj_step`` for the single-run loop's reason.
         """
         n, S = self.sc.robot.n, self.states
-        sel = np.asarray(alive)
         if due is not None and due[0][0]:
             for i in alive:  # a payload picked up at the period's start changes that plant's model
                 self._apply(i, due[0][0], hold)
-        b = len(sel)
-        start = S[sel]
-        control = self._control[:b]
-        control[:, :, :n] = u[sel, None, :]
+        b = len(alive)
+        if b == len(self.runs):  # every run live: the arrays themselves, no gather (S keeps the start)
+            sel, start, models, control, out = slice(None), S, self.models, self._control, self._out
+            control[:, :, :n] = u[:, None, :]
+        else:
+            sel = np.asarray(alive)
+            start, models, control, out = S[sel], [self.models[i] for i in alive], self._control[:b], self._out[:b]
+            control[:, :, :n] = u[sel, None, :]
         control[:, :, n:] = hold
-        out = self._out[:b]
         self._pool.rollout(
-            [self.models[i] for i in alive],
+            models,
             self._scratch,
             start,
             control,
@@ -451,17 +480,27 @@ class _Batch:
             state=out,
         )
         end = out[:, -1]
-        S[sel] = end
-        q[sel] = end[:, 1 : 1 + n]
-        qd[sel] = end[:, 1 + n : 1 + 2 * n]
+        time_k = float(self.ends[k])
+        if end[:, 0].tolist().count(time_k) == b:  # every plant at the period's end: none was reset
+            S[sel] = end
+            q[sel] = end[:, 1 : 1 + n]
+            qd[sel] = end[:, 1 + n : 1 + 2 * n]
+            return []
+        return self._after_reset(k, u, hold, alive, end, time_k, q, qd, messages)
+
+    def _after_reset(self, k: int, u, hold, alive: list[int], end: np.ndarray, time_k: float, q, qd, messages):
+        """Take the rollout's end states ``end`` of the plants that ran through period k, and replay with
+        ``mj_step`` those that MuJoCo reset (their time is not ``time_k``); the runs that ended."""
+        n, S = self.sc.robot.n, self.states
         ended = []
-        for row in np.flatnonzero(end[:, 0] != self.ends[k]):
-            i = alive[row]
-            S[i] = start[row]
-            if self._step_plant(i, k, u[i], None, hold, messages):
+        for row, i in enumerate(alive):
+            if end[row, 0] == time_k:
+                S[i] = end[row]
+            elif self._step_plant(i, k, u[i], None, hold, messages):  # S[i] still holds the period's start
                 ended.append(i)
-            else:  # cannot happen for a deterministic step; kept consistent if it does
-                q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
+                continue
+            # a replay that goes on cannot happen for a deterministic step; kept consistent if it does
+            q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
         return ended
 
     def _finish(self, ended: np.ndarray, live: np.ndarray) -> list[int]:

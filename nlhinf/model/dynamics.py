@@ -239,10 +239,10 @@ class StackedDynamics:
         self.damping = np.asarray(damping, dtype=float).copy()
         self._qpos = self.data.qpos.reshape(size, n)  # views: row i is copy i's joints
         self._qvel = self.data.qvel.reshape(size, n)
-        self._rest, self._plus, self._minus = (np.zeros((size, n)) for _ in range(3))
-        # the buffers as mj_rne writes them, and MjData.M, made once: a view made per call costs about
-        # as much as a 2-link arm's kinematics
-        self._flat = {id(a): a.reshape(-1) for a in (self._rest, self._plus, self._minus)}
+        # mj_fwdVelocity's qfrc_bias, row i copy i's: the bias of mj_rne(flg_acc = 0) after mj_comVel, to the bit
+        # (one call for the two; it also fills the passive and actuator velocities, which nothing reads)
+        self._bias_rows = self.data.qfrc_bias.reshape(size, n)
+        self._plus = np.zeros((size, n))
         self._sparse_M = self.data.M
         self._blocks = self._block_index()
         # a branched tree's blocks have structural zeros: those entries read a zero kept after d.M
@@ -250,6 +250,10 @@ class StackedDynamics:
         if self._padded is not None:
             self._blocks[self._blocks < 0] = len(self.data.M)
             self._sparse_M = self._padded
+        # the views of a batch of b < size states, made once per b: a view made per call costs about as much
+        # as a 2-link arm's kinematics
+        self._views: dict[int, tuple] = {}
+        self._eye = np.eye(n)[:, None, :]  # (n, 1, n): row j is e_j, for the columns of C
 
     def _block_index(self) -> np.ndarray:
         """Where each copy's (n, n) block of M sits in MuJoCo's sparse ``MjData.M``, shape (size, n, n).
@@ -266,10 +270,13 @@ class StackedDynamics:
         k = np.arange(size)
         return dense.reshape(size, n, size, n)[k, :, k, :].astype(np.intp) - 1
 
-    def _bias(self, out: np.ndarray) -> None:
-        # bias at the velocities in qvel for the configurations of the last positions (gravity included)
-        mujoco.mj_comVel(self.model, self.data)
-        mujoco.mj_rne(self.model, self.data, 0, self._flat[id(out)])
+    def _rows(self, b: int) -> tuple:
+        """(qpos, qvel, bias, plus, M blocks) of the first b copies: the buffers themselves when b is size."""
+        views = self._views.get(b)
+        if views is None:
+            full = (self._qpos, self._qvel, self._bias_rows, self._plus, self._blocks)
+            views = self._views[b] = full if b == self.size else tuple(a[:b] for a in full)
+        return views
 
     def evaluate(
         self,
@@ -302,42 +309,44 @@ class StackedDynamics:
         C : ndarray, shape (b, n, n), optional
             Written with the Christoffel matrices C(q_i, qd_i), N m s.
         """
-        m, d, n = self.model, self.data, self.n
-        b = len(q)
-        full = b == self.size  # every copy in use: the buffers themselves, no slices made per call
-        v, bias, plus, minus = self._qvel, self._rest, self._plus, self._minus
-        blocks, pos = self._blocks, self._qpos
-        if not full:
-            v, blocks, pos = v[:b], blocks[:b], pos[:b]
+        m, d = self.model, self.data
+        pos, v, bias, plus, blocks = self._rows(len(q))
         pos[...] = q
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_crb(m, d)
+        _kinematics(m, d)
+        _com_pos(m, d)
+        _crb(m, d)
         if self._padded is not None:
             self._padded[:-1] = d.M
         self._sparse_M.take(blocks, out=M)
         v[...] = qd
-        self._bias(bias)
+        _fwd_velocity(m, d)
         np.multiply(self.damping, qd, out=N)
-        np.add(N, bias if full else bias[:b], out=N)
+        np.add(N, bias, out=N)
         if w is not None:
             np.add(qd, w, out=v)
-            self._bias(plus)
+            _fwd_velocity(m, d)
+            plus[...] = bias
             np.subtract(qd, w, out=v)
-            self._bias(minus)
-            np.subtract(plus[:b], minus[:b], out=Cw)
+            _fwd_velocity(m, d)
+            np.subtract(plus, bias, out=Cw)
             Cw *= 0.25
         if C is not None:
             # column j: the polarisation with qd +- s e_j, s scaled to the velocity as coriolis_matrix does
             s = np.maximum(1.0, np.abs(qd).max(axis=1))
-            step = s[:, None] * np.eye(n)[:, None, :]  # (n, b, n): row j is s e_j for every state
-            for j in range(n):
+            step = s[:, None] * self._eye  # (n, b, n): row j is s e_j for every state
+            for j in range(self.n):
                 np.add(qd, step[j], out=v)
-                self._bias(plus)
+                _fwd_velocity(m, d)
+                plus[...] = bias
                 np.subtract(qd, step[j], out=v)
-                self._bias(minus)
-                np.subtract(plus[:b], minus[:b], out=C[:, :, j])
+                _fwd_velocity(m, d)
+                np.subtract(plus, bias, out=C[:, :, j])
             C /= (4.0 * s)[:, None, None]
+
+
+#: MuJoCo's stages as module constants: a lookup of ``mujoco.NAME`` per call costs as much as a small stage
+_kinematics, _com_pos, _crb = mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_crb
+_fwd_velocity = mujoco.mj_fwdVelocity
 
 
 #: What makes a copy's dynamics the single model's: every inertial, kinematic and joint parameter.
