@@ -74,8 +74,8 @@ MUTATIONS = [
         "integral updated before the torque instead of after",
         "nlhinf/control/stacked.py",
         "        tau = self._torque(q, qd, qdd_r)\n"
-        "        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)",
-        "        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)\n"
+        "        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)",
+        "        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)\n"
         "        tau = self._torque(q, qd, qdd_r)",
         ["tests/test_controllers.py"],
     ),

@@ -42,6 +42,9 @@ class StackedController:
 
     #: whether :attr:`robust_norm` may be other than zero (the loop records it only then)
     robust: bool = True
+    #: whether :meth:`compute` takes the reference as rows of shape (1, n) as well as (n,): the loop then
+    #: passes rows (numpy's same-shape fast path for a batch of one: broadcasting costs about a ufunc call)
+    reference_rows: bool = False
 
     def __init__(self, size: int) -> None:
         self.size = size
@@ -126,6 +129,7 @@ class StackedComputedTorque(StackedController):
     """
 
     robust = False  # no robust term: the RNL PID's subclass has one
+    reference_rows = True  # every use broadcasts it over the runs
 
     def __init__(self, law: type[ComputedTorque], model: NominalModel, design: Design, size: int) -> None:
         reason = law.undesignable(design)
@@ -155,6 +159,10 @@ class StackedComputedTorque(StackedController):
         self._x3, self._v3, self._tau3 = self.x[:, :, None], self._v[:, :, None], self._tau[:, :, None]
         self._w3 = self._w[:, :, None]
         self._step = np.zeros((size, n))  # the integral's increment, period * e
+        # the scalars the law multiplies by, as arrays of the buffers' shape: numpy converts a Python float at
+        # every call, and same-shape operands take its fast path (the products are the same to the bit)
+        self._Ts = np.full((size, n), self.period)
+        self._layer = np.full((size, n), self.design.layer_scale)
 
     def keep(self, mask):
         x = self.x[mask]
@@ -167,7 +175,7 @@ class StackedComputedTorque(StackedController):
         np.subtract(qd, qd_r, out=self._xd)
         np.subtract(q, q_r, out=self._xe)
         tau = self._torque(q, qd, qdd_r)
-        np.add(self._xint, np.multiply(self.period, self._xe, out=self._step), out=self._xint)
+        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)
         return tau
 
     def _torque(self, q, qd, qdd_r):
@@ -240,7 +248,7 @@ class StackedRNLPID(StackedComputedTorque):
         K = self.synthesis.gains(M, self.C, self.T)  # its products broadcast over the stack, row by row
         self.law.lyapunov(design, K, out=self.P)
         np.matmul(self._BtP, self._x3, out=w3)  # _rows(P[:, :n, :], x)
-        np.multiply(design.layer_scale, w, out=w)
+        np.multiply(self._layer, w, out=w)  # layer_scale w
         xi = self._xi(qd, K)
         wn = self._norm(w[:, None, :], w3)
         scale = -xi / np.where(wn >= design.epsilon, wn, design.epsilon)

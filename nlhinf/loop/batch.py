@@ -169,12 +169,15 @@ class _Batch:
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
-        self.groups = []  # (stacked controller, global run indices), in first-appearance order
+        self.groups = []  # (stacked controller, global run indices, its reference), in first-appearance order
         for name in dict.fromkeys(c for c, _ in runs):
             idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
             # every run in order (a batch of one, or of one controller): None, the whole arrays, no copy per period
             sel = None if np.array_equal(idx, np.arange(B)) else idx
-            self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), sel])
+            ctrl = stack(name, scenario.nominal_model, design, len(idx))
+            # the reference as the controller takes it: rows (1, n) where it may (StackedController.reference_rows)
+            refs = tuple(r[:, None, :] if ctrl.reference_rows else r for r in (self.q_r, self.qd_r, self.qdd_r))
+            self.groups.append([ctrl, sel, refs])
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
         # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
@@ -260,39 +263,43 @@ class _Batch:
                 g[0].keep(mask)
                 g[1] = g[1][mask]
 
-    def _loop(self, messages: list[str]) -> None:
-        """The periods: the single-run loop's per-period path, each step for every live run at once."""
-        sc, io = self.sc, self.io
-        B, N, n = len(self.runs), sc.timing.steps, sc.robot.n
-        q_r, qd_r, qdd_r, TAU, real = self.q_r, self.qd_r, self.qdd_r, self.TAU, self.real
-        live = np.ones(B, dtype=bool)
-        alive = list(range(B))
+    def _buffers(self) -> tuple:
+        """The loop's state, command and error buffers (b, n), with flat views of the first three made once
+        for the checks' lists (a view made per period costs about a small ufunc call)."""
+        B, n, io = len(self.runs), self.sc.robot.n, self.io
         if self.direct:  # views of the plant's state and controls (see __init__)
             q, qd, u = io[0].q[None], io[0].qd[None], self.ctrl[0][None]
         else:
             q, qd, u = np.zeros((B, n)), np.zeros((B, n)), np.zeros((B, n))
-            for i in alive:
+            for i in range(B):
                 q[i], qd[i] = io[i].q, io[i].qd
         err = np.zeros((B, n))
-        # flat views made once, for the checks' lists (a view made per period costs about a small ufunc call)
-        flat, TAUF = (q.reshape(-1), qd.reshape(-1), err.reshape(-1)), TAU.reshape(N, B * n)
-        Q, QD, TAU_APP, TAU_MOTOR = self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
+        return q, qd, u, err, (q.reshape(-1), qd.reshape(-1), err.reshape(-1))
+
+    def _loop(self, messages: list[str]) -> None:
+        """The periods: the single-run loop's per-period path, each step for every live run at once."""
+        B, N, sub = len(self.runs), self.sc.timing.steps, self.sub
+        q_rows, TAU, real = self.q_r[:, None, :], self.TAU, self.real  # q_r as rows (1, n): see _Batch.groups
+        live, alive = np.ones(B, dtype=bool), list(range(B))
+        q, qd, u, err, flat = self._buffers()
+        TAUF, Q, QD, TAU_APP, TAU_MOTOR = TAU.reshape(N, -1), self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
         by_run = TAU.transpose(1, 0, 2)  # the commands as the sensing reads them, (B, N, n)
         lo, hi, gear, maximum, minimum = self.lo, self.hi, self.gear, np.maximum, np.minimum
+        m0, d0 = self.models[0], self.datas[0]
         for k in range(N):
             Q[k], QD[k] = q, qd
-            np.subtract(q, q_r[k], out=err)
+            np.subtract(q, q_rows[k], out=err)
             if not self._states_fine(err, qd, flat):
                 alive = self._check_states(k, q, qd, live, alive)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             if real is not None:
                 self.Q_MEAS[k], self.QD_MEAS[k] = q_m, qd_m
             tau = TAU[k]
-            for ctrl, idx in self.groups:
+            for ctrl, idx, (r, rd, rdd) in self.groups:
                 if idx is None:  # the whole batch
-                    tau[...] = ctrl.compute(q_m, qd_m, q_r[k], qd_r[k], qdd_r[k])
+                    tau[...] = ctrl.compute(q_m, qd_m, r[k], rd[k], rdd[k])
                 elif ctrl.size:
-                    tau[idx] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
+                    tau[idx] = ctrl.compute(q_m[idx], qd_m[idx], r[k], rd[k], rdd[k])
                 if ctrl.robust:
                     self.ROBUST[k, idx if idx is not None else slice(None)] = ctrl.robust_norm
             if not self._torques_fine(tau, TAUF[k]):
@@ -311,7 +318,10 @@ class _Batch:
             else:
                 np.divide(applied, gear, out=u)
             due = self.due.get(k)  # (events by substep, the torque after each), or None in most periods
-            if self.direct:
+            if self.direct and due is None:  # _advance's common case, without its call
+                _mj_step(m0, d0, sub)
+                ended = [0] if self._warned(0, k, messages) else []
+            elif self.direct:
                 ended = [0] if self._advance(0, k, due, messages) else []
             else:
                 ended = self._step_all(k, u, due, alive, q, qd, messages)
