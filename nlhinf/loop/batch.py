@@ -39,6 +39,7 @@ _MAXVAL = 1e10
 _QACC, _QPOS, _QVEL, _CTRL = (int(w) for w in BAD_WARNINGS)
 #: looked up once: ``mujoco.mj_step`` per period costs two attribute lookups
 _mj_step = mujoco.mj_step
+_max, _sum = np.maximum.reduce, np.add.reduce
 
 
 def _rollout_exact(m: mujoco.MjModel, io: Actuation) -> bool:
@@ -360,7 +361,8 @@ class _Batch:
             # |d| <= E is d <= E and -d <= E; the sum catches a NaN, which max and min may pass over
             return max(e) <= max_error and -min(e) <= max_error and math.isfinite(sum(e) + sum(flat[1].tolist()))
         # a non-finite q makes the largest |error| NaN or inf, which fails the limit
-        return np.abs(d, out=d).max() <= max_error and math.isfinite(qd.sum())
+        # (the ufuncs' reductions: the methods' Python wrappers cost as much as the work at these sizes)
+        return _max(np.abs(d, out=d), axis=None) <= max_error and math.isfinite(_sum(qd, axis=None))
 
     def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
@@ -380,7 +382,7 @@ class _Batch:
         if self._small:  # as in _states_fine: the sum catches a NaN
             t = flat.tolist()
             return max(t) <= max_torque and -min(t) <= max_torque and math.isfinite(sum(t))
-        return np.abs(tau, out=self._abs).max() <= max_torque  # NaN fails
+        return _max(np.abs(tau, out=self._abs), axis=None) <= max_torque  # NaN fails
 
     def _check_torques(self, k: int, tau: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose command ``tau`` (b, n) at sample k is non-finite or above the limit; the runs

@@ -271,10 +271,12 @@ class StackedDynamics:
         return dense.reshape(size, n, size, n)[k, :, k, :].astype(np.intp) - 1
 
     def _rows(self, b: int) -> tuple:
-        """(qpos, qvel, bias, plus, M blocks) of the first b copies: the buffers themselves when b is size."""
+        """(qpos, qvel, bias, plus, M blocks, damping) of the first b copies: the buffers themselves when b is
+        size (the damping as b rows: a product of same-shape operands takes numpy's fast path)."""
         views = self._views.get(b)
         if views is None:
-            full = (self._qpos, self._qvel, self._bias_rows, self._plus, self._blocks)
+            rows = np.tile(self.damping, (self.size, 1))
+            full = (self._qpos, self._qvel, self._bias_rows, self._plus, self._blocks, rows)
             views = self._views[b] = full if b == self.size else tuple(a[:b] for a in full)
         return views
 
@@ -310,7 +312,7 @@ class StackedDynamics:
             Written with the Christoffel matrices C(q_i, qd_i), N m s.
         """
         m, d = self.model, self.data
-        pos, v, bias, plus, blocks = self._rows(len(q))
+        pos, v, bias, plus, blocks, damping = self._rows(len(q))
         pos[...] = q
         _kinematics(m, d)
         _com_pos(m, d)
@@ -320,7 +322,7 @@ class StackedDynamics:
         self._sparse_M.take(blocks, out=M)
         v[...] = qd
         _fwd_velocity(m, d)
-        np.multiply(self.damping, qd, out=N)
+        np.multiply(damping, qd, out=N)
         np.add(N, bias, out=N)
         if w is not None:
             np.add(qd, w, out=v)
@@ -332,7 +334,7 @@ class StackedDynamics:
             Cw *= 0.25
         if C is not None:
             # column j: the polarisation with qd +- s e_j, s scaled to the velocity as coriolis_matrix does
-            s = np.maximum(1.0, np.abs(qd).max(axis=1))
+            s = np.maximum(1.0, np.maximum.reduce(np.abs(qd), axis=1))  # qd's largest |entry| per state
             step = s[:, None] * self._eye  # (n, b, n): row j is s e_j for every state
             for j in range(self.n):
                 np.add(qd, step[j], out=v)
