@@ -170,15 +170,7 @@ class _Batch:
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
-        self.groups = []  # (stacked controller, global run indices, its reference), in first-appearance order
-        for name in dict.fromkeys(c for c, _ in runs):
-            idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
-            # every run in order (a batch of one, or of one controller): None, the whole arrays, no copy per period
-            sel = None if np.array_equal(idx, np.arange(B)) else idx
-            ctrl = stack(name, scenario.nominal_model, design, len(idx))
-            # the reference as the controller takes it: rows (1, n) where it may (StackedController.reference_rows)
-            refs = tuple(r[:, None, :] if ctrl.reference_rows else r for r in (self.q_r, self.qd_r, self.qdd_r))
-            self.groups.append([ctrl, sel, refs])
+        self.groups = self._stack(design)
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
         # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
@@ -216,6 +208,19 @@ class _Batch:
         peak = max([self.sc.limits.max_torque, *finite])
         with np.errstate(divide="ignore"):  # a zero gear: an infinite bound, so the check stays
             return math.isfinite(peak) and bool(np.all(peak / np.abs(self.gear) < 0.5 * _MAXVAL))
+
+    def _stack(self, design: Design) -> list[list]:
+        """(stacked controller, global run indices, its reference) of each controller, in first-appearance order."""
+        groups, runs, B = [], self.runs, len(self.runs)
+        for name in dict.fromkeys(c for c, _ in runs):
+            idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
+            # every run in order (a batch of one, or of one controller): None, the whole arrays, no copy per period
+            sel = None if np.array_equal(idx, np.arange(B)) else idx
+            ctrl = stack(name, self.sc.nominal_model, design, len(idx))
+            # the reference as the controller takes it: rows (1, n) where it may (StackedController.reference_rows)
+            refs = tuple(r[:, None, :] if ctrl.reference_rows else r for r in (self.q_r, self.qd_r, self.qdd_r))
+            groups.append([ctrl, sel, refs])
+        return groups
 
     def _rollout_setup(self, threads: int) -> None:
         """The rollout's state array, pool and buffers where every plant may step in it; else states is None."""
@@ -342,6 +347,8 @@ class _Batch:
             and (self._u_bounded or not (np.abs(u[alive]) > _MAXVAL).any())
         ):
             return self._rollout(k, u, due, hold, alive, q, qd, messages)
+        if self.states is None and due is None:
+            return self._step_each(k, u, alive, q, qd, messages)
         ended = []
         for i in alive:
             if self._step_plant(i, k, u[i], due, hold, messages):
@@ -350,6 +357,28 @@ class _Batch:
                 q[i], qd[i] = self.io[i].q, self.io[i].qd
             else:
                 q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
+        return ended
+
+    def _step_each(self, k: int, u: np.ndarray, alive: list[int], q, qd, messages: list[str]) -> list[int]:
+        """:meth:`_step_plant` of every live plant on its own MjData in a period without events, without its
+        calls (a plant's step is some tens of microseconds; the calls were a tenth of it); the runs that ended."""
+        ended = []
+        sub, models, datas, ctrl, io, warns = self.sub, self.models, self.datas, self.ctrl, self.io, self.warns
+        for i in alive:
+            view = ctrl[i]
+            if view is None:  # motors elsewhere in ctrl: the general way
+                if self._step_plant(i, k, u[i], None, self.TAU_DIST[k], messages):
+                    ended.append(i)
+                else:
+                    q[i], qd[i] = io[i].q, io[i].qd
+                continue
+            view[:] = u[i]
+            _mj_step(models[i], datas[i], sub)
+            w = warns[i].tolist()
+            if (w[_QACC] or w[_QPOS] or w[_QVEL] or w[_CTRL]) and self._warned(i, k, messages):
+                ended.append(i)
+            else:
+                q[i], qd[i] = io[i].q, io[i].qd
         return ended
 
     def _states_fine(self, d: np.ndarray, qd: np.ndarray, flat: tuple) -> bool:
