@@ -53,7 +53,8 @@ class StackedController:
     def compute(
         self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
     ) -> np.ndarray:
-        """Torques, shape (size, n), N m, for measured ``q, qd`` of shape (size, n) and the reference, (n,)."""
+        """Torques, shape (size, n), N m, for measured ``q, qd`` of shape (size, n) and the reference, (n,), or
+        (1, n) rows where :attr:`reference_rows` is set."""
         raise NotImplementedError
 
     def keep(self, mask: np.ndarray) -> None:
