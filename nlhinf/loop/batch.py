@@ -37,6 +37,9 @@ _CONTROL = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_
 _MAXVAL = 1e10
 #: where MuJoCo counts the warnings of a bad state (acceleration, position, velocity) and of a bad control
 _QACC, _QPOS, _QVEL, _CTRL = (int(w) for w in BAD_WARNINGS)
+#: looked up once: ``mujoco.mj_step`` per period costs two attribute lookups
+_mj_step = mujoco.mj_step
+_max, _sum = np.maximum.reduce, np.add.reduce
 
 
 def _rollout_exact(m: mujoco.MjModel, io: Actuation) -> bool:
@@ -167,12 +170,7 @@ class _Batch:
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
-        self.groups = []  # (stacked controller, global run indices), in first-appearance order
-        for name in dict.fromkeys(c for c, _ in runs):
-            idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
-            # every run in order (a batch of one, or of one controller): None, the whole arrays, no copy per period
-            sel = None if np.array_equal(idx, np.arange(B)) else idx
-            self.groups.append([stack(name, scenario.nominal_model, design, len(idx)), sel])
+        self.groups = self._stack(design)
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
         # The latest a plant that MuJoCo reset in a period can end it: a reset sets the time to 0 and the
@@ -186,6 +184,7 @@ class _Batch:
         self.due = self._disturbances()  # and TAU_DIST: the same for every run, so written here once
         self.sub = scenario.timing.physics_substeps
         self.models = [p.model for p in self.plants]
+        self.datas = [p.data for p in self.plants]
         # the warning counters, live views (MjData.warning.number), read as one list per period
         self.warns = [p.data.warning.number for p in self.plants]
         self._rollout_setup(threads)
@@ -193,7 +192,35 @@ class _Batch:
         # controls there (views of qpos, qvel and ctrl): no copies per period.
         self.direct = B == 1 and self.states is None and self.ctrl[0] is not None
         self._abs = np.zeros((B, n))  # scratch of the torque check
-        self._small = B * n <= 16  # the checks' fast path (see _check_states)
+        self._small = B * n <= 16  # the checks' fast path (see _states_fine)
+        # the applied torque's identities: no finite limit (the clip passes every number through) and unit gears
+        self._clip = bool(np.isfinite(self.lo).any() or np.isfinite(self.hi).any())
+        self._unit_gear = bool((self.gear == 1.0).all())
+        self._u_bounded = self._controls_bounded()
+
+    def _controls_bounded(self) -> bool:
+        """Whether every live run's control is below MuJoCo's mjMAXVAL by construction: without realism a live
+        run's command is within limits.max_torque (the torque check), the clip keeps it within its finite
+        limits, and the gears divide it; then the rollout's check of the controls is not needed."""
+        if self.real is not None:
+            return False
+        finite = [abs(x) for x in (*self.lo.ravel(), *self.hi.ravel()) if math.isfinite(x)]
+        peak = max([self.sc.limits.max_torque, *finite])
+        with np.errstate(divide="ignore"):  # a zero gear: an infinite bound, so the check stays
+            return math.isfinite(peak) and bool(np.all(peak / np.abs(self.gear) < 0.5 * _MAXVAL))
+
+    def _stack(self, design: Design) -> list[list]:
+        """(stacked controller, global run indices, its reference) of each controller, in first-appearance order."""
+        groups, runs, B = [], self.runs, len(self.runs)
+        for name in dict.fromkeys(c for c, _ in runs):
+            idx = np.array([i for i, (c, _) in enumerate(runs) if c == name])
+            # every run in order (a batch of one, or of one controller): None, the whole arrays, no copy per period
+            sel = None if np.array_equal(idx, np.arange(B)) else idx
+            ctrl = stack(name, self.sc.nominal_model, design, len(idx))
+            # the reference as the controller takes it: rows (1, n) where it may (StackedController.reference_rows)
+            refs = tuple(r[:, None, :] if ctrl.reference_rows else r for r in (self.q_r, self.qd_r, self.qdd_r))
+            groups.append([ctrl, sel, refs])
+        return groups
 
     def _rollout_setup(self, threads: int) -> None:
         """The rollout's state array, pool and buffers where every plant may step in it; else states is None."""
@@ -242,48 +269,65 @@ class _Batch:
                 g[0].keep(mask)
                 g[1] = g[1][mask]
 
-    def _loop(self, messages: list[str]) -> None:
-        """The periods: the single-run loop's per-period path, each step for every live run at once."""
-        sc, io = self.sc, self.io
-        B, N, n = len(self.runs), sc.timing.steps, sc.robot.n
-        q_r, qd_r, qdd_r, TAU, real = self.q_r, self.qd_r, self.qdd_r, self.TAU, self.real
-        live = np.ones(B, dtype=bool)
-        alive = list(range(B))
+    def _buffers(self) -> tuple:
+        """The loop's state, command and error buffers (b, n), with flat views of the first three made once
+        for the checks' lists (a view made per period costs about a small ufunc call)."""
+        B, n, io = len(self.runs), self.sc.robot.n, self.io
         if self.direct:  # views of the plant's state and controls (see __init__)
             q, qd, u = io[0].q[None], io[0].qd[None], self.ctrl[0][None]
         else:
             q, qd, u = np.zeros((B, n)), np.zeros((B, n)), np.zeros((B, n))
-            for i in alive:
+            for i in range(B):
                 q[i], qd[i] = io[i].q, io[i].qd
         err = np.zeros((B, n))
-        Q, QD, TAU_APP, TAU_MOTOR = self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
+        return q, qd, u, err, (q.reshape(-1), qd.reshape(-1), err.reshape(-1))
+
+    def _loop(self, messages: list[str]) -> None:
+        """The periods: the single-run loop's per-period path, each step for every live run at once."""
+        B, N, sub = len(self.runs), self.sc.timing.steps, self.sub
+        q_rows, TAU, real = self.q_r[:, None, :], self.TAU, self.real  # q_r as rows (1, n): see _Batch.groups
+        live, alive = np.ones(B, dtype=bool), list(range(B))
+        q, qd, u, err, flat = self._buffers()
+        TAUF, Q, QD, TAU_APP, TAU_MOTOR = TAU.reshape(N, -1), self.Q, self.QD, self.TAU_APP, self.TAU_MOTOR
         by_run = TAU.transpose(1, 0, 2)  # the commands as the sensing reads them, (B, N, n)
         lo, hi, gear, maximum, minimum = self.lo, self.hi, self.gear, np.maximum, np.minimum
+        m0, d0 = self.models[0], self.datas[0]
         for k in range(N):
             Q[k], QD[k] = q, qd
-            alive = self._check_states(k, q, qd, live, alive, err)
+            np.subtract(q, q_rows[k], out=err)
+            if not self._states_fine(err, qd, flat):
+                alive = self._check_states(k, q, qd, live, alive)
             q_m, qd_m = (q, qd) if real is None else real.measure(k, q, qd)
             if real is not None:
                 self.Q_MEAS[k], self.QD_MEAS[k] = q_m, qd_m
             tau = TAU[k]
-            for ctrl, idx in self.groups:
+            for ctrl, idx, (r, rd, rdd) in self.groups:
                 if idx is None:  # the whole batch
-                    tau[...] = ctrl.compute(q_m, qd_m, q_r[k], qd_r[k], qdd_r[k])
+                    tau[...] = ctrl.compute(q_m, qd_m, r[k], rd[k], rdd[k])
                 elif ctrl.size:
-                    tau[idx] = ctrl.compute(q_m[idx], qd_m[idx], q_r[k], qd_r[k], qdd_r[k])
+                    tau[idx] = ctrl.compute(q_m[idx], qd_m[idx], r[k], rd[k], rdd[k])
                 if ctrl.robust:
                     self.ROBUST[k, idx if idx is not None else slice(None)] = ctrl.robust_norm
-            alive = self._check_torques(k, tau, live, alive)
+            if not self._torques_fine(tau, TAUF[k]):
+                alive = self._check_torques(k, tau, live, alive)
             if not alive:
                 return
             if real is not None:
                 TAU_MOTOR[k] = real.actuate(k, by_run)
             applied = TAU_APP[k]
-            # np.clip's bits (NaN passes through both) without its Python wrapper
-            minimum(maximum(TAU_MOTOR[k], lo, out=applied), hi, out=applied)
-            np.divide(applied, gear, out=u)
+            if self._clip:  # np.clip's bits (NaN passes through both) without its Python wrapper
+                minimum(maximum(TAU_MOTOR[k], lo, out=applied), hi, out=applied)
+            else:  # no finite limit: the clip is the identity, to the bit
+                applied[...] = TAU_MOTOR[k]
+            if self._unit_gear:  # x / 1 is x
+                u[...] = applied
+            else:
+                np.divide(applied, gear, out=u)
             due = self.due.get(k)  # (events by substep, the torque after each), or None in most periods
-            if self.direct:
+            if self.direct and due is None:  # _advance's common case, without its call
+                _mj_step(m0, d0, sub)
+                ended = [0] if self._warned(0, k, messages) else []
+            elif self.direct:
                 ended = [0] if self._advance(0, k, due, messages) else []
             else:
                 ended = self._step_all(k, u, due, alive, q, qd, messages)
@@ -300,9 +344,11 @@ class _Batch:
             self.states is not None
             and self.ends[k] > self._reset_end
             and not (due is not None and any(due[0][1:]))
-            and not (np.abs(u[alive]) > _MAXVAL).any()
+            and (self._u_bounded or not (np.abs(u[alive]) > _MAXVAL).any())
         ):
             return self._rollout(k, u, due, hold, alive, q, qd, messages)
+        if self.states is None and due is None:
+            return self._step_each(k, u, alive, q, qd, messages)
         ended = []
         for i in alive:
             if self._step_plant(i, k, u[i], due, hold, messages):
@@ -313,22 +359,43 @@ class _Batch:
                 q[i], qd[i] = self.states[i, 1 : 1 + n], self.states[i, 1 + n : 1 + 2 * n]
         return ended
 
-    def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int], err: np.ndarray) -> list[int]:
-        """End the live runs whose state at sample k is non-finite or too far off; the runs still live.
+    def _step_each(self, k: int, u: np.ndarray, alive: list[int], q, qd, messages: list[str]) -> list[int]:
+        """:meth:`_step_plant` of every live plant on its own MjData in a period without events, without its
+        calls (a plant's step is some tens of microseconds; the calls were a tenth of it); the runs that ended."""
+        ended = []
+        sub, models, datas, ctrl, io, warns = self.sub, self.models, self.datas, self.ctrl, self.io, self.warns
+        for i in alive:
+            view = ctrl[i]
+            if view is None:  # motors elsewhere in ctrl: the general way
+                if self._step_plant(i, k, u[i], None, self.TAU_DIST[k], messages):
+                    ended.append(i)
+                else:
+                    q[i], qd[i] = io[i].q, io[i].qd
+                continue
+            view[:] = u[i]
+            _mj_step(models[i], datas[i], sub)
+            w = warns[i].tolist()
+            if (w[_QACC] or w[_QPOS] or w[_QVEL] or w[_CTRL]) and self._warned(i, k, messages):
+                ended.append(i)
+            else:
+                q[i], qd[i] = io[i].q, io[i].qd
+        return ended
 
-        ``err`` (b, n) is scratch. Two reductions over the whole batch pass it (every state finite and
-        within the limit, the run of every period); only then does it look run by run.
-        """
+    def _states_fine(self, d: np.ndarray, qd: np.ndarray, flat: tuple) -> bool:
+        """Whether every state passes the check at a glance: ``d = q - q_r`` (b, n) within the error limit and
+        every number finite (False sends the period to :meth:`_check_states`, which decides run by run)."""
         max_error = self.sc.limits.max_error
-        np.abs(np.subtract(q, self.q_r[k], out=err), out=err)
-        if self._small:  # a few numbers: Python's max and sum on a list cost less than numpy's reductions
-            e = err.ravel().tolist()
-            # the sum catches a NaN, which max may pass over
-            fine = max(e) <= max_error and math.isfinite(sum(e) + sum(qd.ravel().tolist()))
-        else:  # a non-finite q makes the largest |error| NaN or inf, which fails the limit
-            fine = err.max() <= max_error and math.isfinite(qd.sum())
-        if fine:
-            return alive
+        if self._small:  # a few numbers: Python's max, min and sum on a list cost less than numpy's reductions
+            e = flat[2].tolist()
+            # |d| <= E is d <= E and -d <= E; the sum catches a NaN, which max and min may pass over
+            return max(e) <= max_error and -min(e) <= max_error and math.isfinite(sum(e) + sum(flat[1].tolist()))
+        # a non-finite q makes the largest |error| NaN or inf, which fails the limit
+        # (the ufuncs' reductions: the methods' Python wrappers cost as much as the work at these sizes)
+        return _max(np.abs(d, out=d), axis=None) <= max_error and math.isfinite(_sum(qd, axis=None))
+
+    def _check_states(self, k: int, q, qd, live: np.ndarray, alive: list[int]) -> list[int]:
+        """End the live runs whose state at sample k is non-finite or too far off; the runs still live."""
+        max_error = self.sc.limits.max_error
         finite = np.isfinite(q.sum(axis=1) + qd.sum(axis=1))
         over = np.abs(q - self.q_r[k]).max(axis=1) > max_error
         bad = live & (~finite | over)
@@ -338,17 +405,18 @@ class _Batch:
             self._end(i, k, error_reason(max_error) if finite[i] else "non-finite state")
         return self._finish(bad, live)
 
+    def _torques_fine(self, tau: np.ndarray, flat: np.ndarray) -> bool:
+        """Whether every command ``tau`` (b, n; ``flat`` its flat view) is finite and within the limit."""
+        max_torque = self.sc.limits.max_torque
+        if self._small:  # as in _states_fine: the sum catches a NaN
+            t = flat.tolist()
+            return max(t) <= max_torque and -min(t) <= max_torque and math.isfinite(sum(t))
+        return _max(np.abs(tau, out=self._abs), axis=None) <= max_torque  # NaN fails
+
     def _check_torques(self, k: int, tau: np.ndarray, live: np.ndarray, alive: list[int]) -> list[int]:
         """End the live runs whose command ``tau`` (b, n) at sample k is non-finite or above the limit; the runs
         still live."""
         max_torque = self.sc.limits.max_torque
-        if self._small:  # as in _check_states: the sum catches a NaN
-            t = tau.ravel().tolist()
-            fine = max(t) <= max_torque and -min(t) <= max_torque and math.isfinite(sum(t))
-        else:
-            fine = np.abs(tau, out=self._abs).max() <= max_torque  # NaN fails
-        if fine:  # every command within the limit
-            return alive
         peak = np.abs(tau).max(axis=1)
         bad = live & ~(peak <= max_torque)  # also true for NaN
         if not bad.any():
@@ -383,7 +451,7 @@ class _Batch:
 
         Returns why the run ended (its reason is filed), or "" if it goes on.
         """
-        m, d = self.models[i], self.plants[i].data
+        m, d = self.models[i], self.datas[i]
         if self.states is not None:  # this plant's state lives in the rollout's array: load it, and back after
             mujoco.mj_setState(m, d, self.states[i], _FULL)
             d.qfrc_applied[:] = hold
@@ -401,9 +469,9 @@ class _Batch:
     def _advance(self, i: int, k: int, due, messages: list[str] | None) -> str:
         """Step plant i over period k, its controls set, with period k's events (``due``, as
         :meth:`_step_plant`); then, unless ``messages`` is None, :meth:`_warned`."""
-        m, d = self.models[i], self.plants[i].data
+        m, d = self.models[i], self.datas[i]
         if due is None:
-            mujoco.mj_step(m, d, self.sub)  # the substeps in one call: MuJoCo loops mj_step itself
+            _mj_step(m, d, self.sub)  # the substeps in one call: MuJoCo loops mj_step itself
         else:
             for events, dist in zip(*due):
                 if events:
@@ -430,18 +498,20 @@ class _Batch:
         replayed with ``mj_step`` for the single-run loop's reason.
         """
         n, S = self.sc.robot.n, self.states
-        sel = np.asarray(alive)
         if due is not None and due[0][0]:
             for i in alive:  # a payload picked up at the period's start changes that plant's model
                 self._apply(i, due[0][0], hold)
-        b = len(sel)
-        start = S[sel]
-        control = self._control[:b]
-        control[:, :, :n] = u[sel, None, :]
+        b = len(alive)
+        if b == len(self.runs):  # every run live: the arrays themselves, no gather (S keeps the start)
+            sel, start, models, control, out = slice(None), S, self.models, self._control, self._out
+            control[:, :, :n] = u[:, None, :]
+        else:
+            sel = np.asarray(alive)
+            start, models, control, out = S[sel], [self.models[i] for i in alive], self._control[:b], self._out[:b]
+            control[:, :, :n] = u[sel, None, :]
         control[:, :, n:] = hold
-        out = self._out[:b]
         self._pool.rollout(
-            [self.models[i] for i in alive],
+            models,
             self._scratch,
             start,
             control,
@@ -451,17 +521,27 @@ class _Batch:
             state=out,
         )
         end = out[:, -1]
-        S[sel] = end
-        q[sel] = end[:, 1 : 1 + n]
-        qd[sel] = end[:, 1 + n : 1 + 2 * n]
+        time_k = float(self.ends[k])
+        if end[:, 0].tolist().count(time_k) == b:  # every plant at the period's end: none was reset
+            S[sel] = end
+            q[sel] = end[:, 1 : 1 + n]
+            qd[sel] = end[:, 1 + n : 1 + 2 * n]
+            return []
+        return self._after_reset(k, u, hold, alive, end, time_k, q, qd, messages)
+
+    def _after_reset(self, k: int, u, hold, alive: list[int], end: np.ndarray, time_k: float, q, qd, messages):
+        """Take the rollout's end states ``end`` of the plants that ran through period k, and replay with
+        ``mj_step`` those that MuJoCo reset (their time is not ``time_k``); the runs that ended."""
+        n, S = self.sc.robot.n, self.states
         ended = []
-        for row in np.flatnonzero(end[:, 0] != self.ends[k]):
-            i = alive[row]
-            S[i] = start[row]
-            if self._step_plant(i, k, u[i], None, hold, messages):
+        for row, i in enumerate(alive):
+            if end[row, 0] == time_k:
+                S[i] = end[row]
+            elif self._step_plant(i, k, u[i], None, hold, messages):  # S[i] still holds the period's start
                 ended.append(i)
-            else:  # cannot happen for a deterministic step; kept consistent if it does
-                q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
+                continue
+            # a replay that goes on cannot happen for a deterministic step; kept consistent if it does
+            q[i], qd[i] = S[i, 1 : 1 + n], S[i, 1 + n : 1 + 2 * n]
         return ended
 
     def _finish(self, ended: np.ndarray, live: np.ndarray) -> list[int]:
