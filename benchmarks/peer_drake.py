@@ -27,8 +27,12 @@ them), and Drake with the Python controller above and with its own C++
 fastest; a *different* controller: its PID gains are diagonal, so it takes the
 diagonals of the suite's K, and its integral is continuous), beside the bare
 MuJoCo plant of seed 0 (zero torque, one ``mj_step`` call at a time: the
-most the suite's loop could reach). ``--json`` also writes both tables and
-the versions of Python, MuJoCo, numpy and Drake.
+most the suite's loop could reach), and beside that plant with, each control
+period, the MuJoCo calls one evaluation of the linear PID's nominal model
+makes (M, C qd and G on a second ``MjData`` at the plant's state, copied in
+by slice assignment; no other numpy): the least work any computed-torque loop
+in Python that makes one MuJoCo call at a time can do. ``--json`` also writes
+both tables and the versions of Python, MuJoCo, numpy and Drake.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ import sys
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -55,6 +60,8 @@ from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
 
 #: The row of the bare plant in :func:`throughput` (no controller, so no peak error).
 BARE = "MuJoCo bare plant of seed 0, zero torque (the suite's ceiling)"
+#: The row of the bare plant plus the nominal model's MuJoCo calls of one controller evaluation per period.
+FLOOR = "MuJoCo bare plant + the nominal model's MuJoCo calls per period (the linear PID's least work, no numpy)"
 
 
 def drake_arm(model, time_step: float = 0.0):
@@ -213,10 +220,47 @@ def drake_cpp_run(scenario, design, seed: int, accuracy: float | None, discrete:
     return np.abs(q - q_r[:N]).max(axis=0), wall
 
 
+def floor_speed(scenario, duration: float) -> float:
+    """Simulated s per wall s of seed 0's plant, zero torque, with the nominal model evaluated each period.
+
+    Per control period: the plant's state copied into a second ``MjData`` of the nominal model (numpy slice
+    assignment, as the loop must), then the MuJoCo calls of one evaluation of the linear PID's model
+    (:meth:`nlhinf.model.dynamics.StackedDynamics.evaluate` without C: kinematics, centres of mass and the
+    composite inertias for M(q), ``mj_fwdVelocity`` for the bias ``C(q, qd) qd + G(q)``), then the plant's
+    ``mj_step`` substeps. Nothing else: no control law, no reference, no recording.
+    """
+    plant = scenario.plant(0)
+    m, d = plant.model, plant.data
+    nominal = NominalModel.from_robot(scenario.robot)
+    nm, nd = nominal.model, mujoco.MjData(nominal.model)
+    substeps = int(round(scenario.timing.period / m.opt.timestep))
+    periods = int(round(duration / scenario.timing.period))
+    # local names: a lookup of mujoco.NAME per call costs about as much as a small stage
+    step, kinematics, com_pos, crb, fwd_velocity = (
+        mujoco.mj_step,
+        mujoco.mj_kinematics,
+        mujoco.mj_comPos,
+        mujoco.mj_crb,
+        mujoco.mj_fwdVelocity,
+    )
+    qpos, qvel, nqpos, nqvel = d.qpos, d.qvel, nd.qpos, nd.qvel
+    t0 = time.perf_counter()
+    for _ in range(periods):
+        nqpos[:] = qpos
+        nqvel[:] = qvel
+        kinematics(nm, nd)
+        com_pos(nm, nd)
+        crb(nm, nd)
+        fwd_velocity(nm, nd)
+        for _ in range(substeps):
+            step(m, d)
+    return periods * scenario.timing.period / (time.perf_counter() - t0)
+
+
 def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, float]]:
     """(how, peak |e| per joint (rad), simulated s per wall s per run) of each way to run the linear PID, seed 0
     (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``; the suite's two first, the
-    bare plant (peak None) last."""
+    bare plant and the bare plant with the nominal model's calls (peak None) last."""
     duration = scenario.timing.duration
     runs = [("pid", s) for s in range(args.batch)]
     best, peaks = {}, {}
@@ -242,6 +286,7 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, flo
         ):
             peaks[how], walls[how] = drake_cpp_run(scenario, design, 0, accuracy, discrete)
         walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
+        walls[FLOOR], peaks[FLOOR] = duration / floor_speed(scenario, duration), None
         for k, w in walls.items():
             best[k] = max(best.get(k, 0.0), duration / w)
     return [(how, peaks[how], speed) for how, speed in best.items()]
@@ -292,7 +337,7 @@ def main(argv=None) -> int:
     if args.json:
         doc = dict(vars(args), versions=_versions(), agreement=agreement)
         doc["throughput"] = [
-            dict(how=how, kind=_kind(i, how, len(rows)), peak=None if p is None else p.tolist(), speed=v)
+            dict(how=how, kind=_kind(i, how), peak=None if p is None else p.tolist(), speed=v)
             for i, (how, p, v) in enumerate(rows)
         ]
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
@@ -323,10 +368,11 @@ def _agreement(scenario, design, seed: int, args) -> dict:
     )
 
 
-def _kind(i: int, how: str, rows: int) -> str:
-    """A throughput row's role in the speed targets: suite_single, suite_batched, drake or bare."""
-    if i == rows - 1:
-        return "bare"
+def _kind(i: int, how: str) -> str:
+    """A throughput row's role in the speed targets: suite_single, suite_batched, drake, bare or floor (the
+    bare plant with the nominal model's calls)."""
+    if how in (BARE, FLOOR):
+        return "bare" if how == BARE else "floor"
     return ("suite_single", "suite_batched")[i] if i < 2 else "drake"
 
 

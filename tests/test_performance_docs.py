@@ -36,8 +36,12 @@ def _profile_cpu(**parts) -> dict:
     return cpu
 
 
-def performance(bench_s: float | None = None, wall_s: float = 10.0, drake: float = 20.0) -> dict:
-    """A hand-made performance.json: every part, the bench's wall ``bench_s`` (None: not measured)."""
+def performance(
+    bench_s: float | None = None, wall_s: float = 10.0, drake: float = 20.0, floor: float | None = None
+) -> dict:
+    """A hand-made performance.json: every part, the bench's wall ``bench_s`` (None: not measured), Drake's
+    fastest speed ``drake`` and the speed ``floor`` of the bare plant with the nominal model's calls (None: the
+    row is absent, as in a file written before peer_drake.py measured it)."""
     prof = _profile_cpu(physics=6.0, controllers=4.0, recording=1.5, other=0.5)  # 12 s, start-up 0 below
     eff_profile = dict(seeds=16, startup_cpu_s=0.0, cpu_s={"two_link": prof}, run_periods={"two_link": 200000})
     floor_one = dict(runs=64, bare_wall_s=9.0, bare_cpu_s=8.0, recording_cpu_s=1.5, recorded_periods=128000)
@@ -97,6 +101,8 @@ def performance(bench_s: float | None = None, wall_s: float = 10.0, drake: float
             ],
         ),
     }
+    if floor is not None:
+        parts["drake"]["throughput"].append(dict(how="bare plant + nominal calls", kind="floor", speed=floor))
     if bench_s is not None:
         parts["bench"] = _part("python -m nlhinf bench", wall_s=bench_s, cpu_s=230.0, sweep_wall_s=90.0)
     return {"schema": 1, "parts": parts}
@@ -194,6 +200,37 @@ def test_the_drake_ratios_are_the_suites_speeds_over_drakes_fastest():
     floor = performance_block("drake", performance(drake=125.0))  # bare 500 / 125 = 4.00 < 5
     assert "batched: 0.88× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it:" in floor
     assert "the bare MuJoCo plant alone is 4.00×)" in floor
+
+
+def test_a_missed_drake_target_names_the_bare_plant_with_the_nominal_models_calls_when_it_is_below_it():
+    # Drake's fastest 40: batched 110 / 40 = 2.75 < 5, one run 25 / 40 = 0.625 < 1, bare plant 500 / 40 = 12.5
+    below = performance_block("drake", performance(drake=40.0, floor=180.0))  # 180 / 40 = 4.50: < 5, >= 1
+    assert "| bare plant + nominal calls | 180.0 | 4.50 |" in below
+    assert (
+        "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it: the bare plant"
+        " plus the nominal model's calls is 4.50×: the least any computed-torque loop in Python that steps one"
+        " MuJoCo call at a time can reach)" in below
+    )
+    # the one-run target (1×) is below both floors: the controller and the loop are that gap
+    assert (
+        "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met** (the bare MuJoCo plant alone is"
+        " 12.50×, with the nominal model's calls 4.50×: the controller and the loop are the gap)" in below
+    )
+    above = performance_block("drake", performance(drake=40.0, floor=300.0))  # 300 / 40 = 7.50 >= 5
+    assert (
+        "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×, with the"
+        " nominal model's calls 7.50×: the controller and the loop are the gap)" in above
+    )
+    assert "the measured floor" not in above
+    # bare plant 500 / 125 = 4.00 < 5 too: the lower floor, 300 / 125 = 2.40, is the one that stops it
+    both = performance_block("drake", performance(drake=125.0, floor=300.0))
+    assert (
+        "**not met** (the measured floor that stops it: the bare plant plus the nominal model's calls is 2.40×" in both
+    )
+    assert "the bare MuJoCo plant alone is 4.00×)" not in both
+    met = performance_block("drake", performance(drake=20.0, floor=300.0)).split("\n\n")[-1]  # 5.50, 1.25
+    assert met.startswith("The linear PID batched: 5.50× Drake's fastest, target ≥ 5×: **met**; one run at a time:")
+    assert "floor" not in met and "gap" not in met
 
 
 def test_the_targets_are_issue_22s():

@@ -596,12 +596,27 @@ def _bench_block(data: dict) -> str:
 
 
 def _drake_ratios(part: dict) -> dict[str, float]:
-    """The suite's speeds (batched, one run, bare plant) over Drake's fastest configuration."""
+    """The suite's speeds (batched, one run, bare plant, and the bare plant with the nominal model's calls where
+    measured) over Drake's fastest configuration."""
     by = {}
     for row in part["throughput"]:
         by.setdefault(row["kind"], []).append(row["speed"])
     fastest = max(by["drake"])
-    return {k: max(by[k]) / fastest for k in ("suite_batched", "suite_single", "bare")}
+    return {k: max(by[k]) / fastest for k in ("suite_batched", "suite_single", "bare", "floor") if k in by}
+
+
+def _drake_gap(ratios: dict[str, float], target: float) -> str:
+    """What stops a missed Drake target: the lowest measured floor below it, else that the floors clear it."""
+    floor, bare = ratios.get("floor"), ratios["bare"]
+    if floor is not None and floor < target:
+        return (
+            f" (the measured floor that stops it: the bare plant plus the nominal model's calls is {floor:.2f}×: the"
+            " least any computed-torque loop in Python that steps one MuJoCo call at a time can reach)"
+        )
+    if bare < target:
+        return f" (the measured floor that stops it: the bare MuJoCo plant alone is {bare:.2f}×)"
+    with_calls = "" if floor is None else f", with the nominal model's calls {floor:.2f}×"
+    return f" (the bare MuJoCo plant alone is {bare:.2f}×{with_calls}: the controller and the loop are the gap)"
 
 
 def _drake_block(part: dict) -> str:
@@ -614,11 +629,7 @@ def _drake_block(part: dict) -> str:
         target = TARGETS[f"drake_{key.split('_')[1]}"]
         ok = ratios[key] >= target
         text = f"{what}: {ratios[key]:.2f}× Drake's fastest, target ≥ {target:g}×: {_verdict(ok)}"
-        if not ok and ratios["bare"] < target:
-            text += f" (the measured floor that stops it: the bare MuJoCo plant alone is {ratios['bare']:.2f}×)"
-        elif not ok:
-            text += f" (the bare MuJoCo plant alone is {ratios['bare']:.2f}×: the controller and the loop are the gap)"
-        verdicts.append(text)
+        verdicts.append(text if ok else text + _drake_gap(ratios, target))
     agree = max(a["rel"] for a in part["agreement"])
     return (
         f"{_measured(part)}\n\n"
