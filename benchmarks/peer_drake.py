@@ -31,8 +31,11 @@ most the suite's loop could reach), and beside that plant with, each control
 period, the MuJoCo calls one evaluation of the linear PID's nominal model
 makes (M, C qd and G on a second ``MjData`` at the plant's state, copied in
 by slice assignment; no other numpy): the least work any computed-torque loop
-in Python that makes one MuJoCo call at a time can do. ``--json`` also writes
-both tables and the versions of Python, MuJoCo, numpy and Drake.
+in Python that makes one MuJoCo call at a time can do; and the batched
+loop's counterpart, per run: the ``--batch`` plants in one ``mujoco.rollout``
+call per period, as that loop steps them, with one evaluation of the stacked
+nominal model for all of them. ``--json`` also writes both tables and the
+versions of Python, MuJoCo, numpy and Drake.
 """
 
 from __future__ import annotations
@@ -62,6 +65,11 @@ from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
 BARE = "MuJoCo bare plant of seed 0, zero torque (the suite's ceiling)"
 #: The row of the bare plant plus the nominal model's MuJoCo calls of one controller evaluation per period.
 FLOOR = "MuJoCo bare plant + the nominal model's MuJoCo calls per period (the linear PID's least work, no numpy)"
+#: The batched loop's counterpart of FLOOR, per run; its label names the batch size.
+BATCH_FLOOR = (
+    "MuJoCo bare plants of seeds 0..{last} in one mujoco.rollout call per period + the stacked nominal model's"
+    " MuJoCo calls, per run (the batched linear PID's least work)"
+)
 
 
 def drake_arm(model, time_step: float = 0.0):
@@ -257,6 +265,54 @@ def floor_speed(scenario, duration: float) -> float:
     return periods * scenario.timing.period / (time.perf_counter() - t0)
 
 
+def batch_floor_speed(scenario, duration: float, batch: int) -> float:
+    """Simulated s per wall s per run of the plants of seeds 0 .. batch - 1, zero torque, stepped as the batched
+    loop steps constraint-free plants (one ``mujoco.rollout`` call per period from a state array), with one
+    evaluation of the stacked nominal model per period (:class:`nlhinf.model.dynamics.StackedDynamics`: the
+    states copied into its rows by slice assignment, then the calls of :func:`floor_speed` once for all runs).
+    """
+    import mujoco.rollout
+
+    plants = [scenario.plant(s) for s in range(batch)]
+    models, n = [p.model for p in plants], scenario.robot.n
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    control_spec = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+    states = np.zeros((batch, mujoco.mj_stateSize(models[0], full)))
+    for p, row in zip(plants, states):
+        mujoco.mj_getState(p.model, p.data, row, full)
+    substeps = int(round(scenario.timing.period / models[0].opt.timestep))
+    control = np.zeros((batch, substeps, mujoco.mj_stateSize(models[0], control_spec)))
+    out = np.zeros((batch, substeps, states.shape[1]))
+    stacked = NominalModel.from_robot(scenario.robot).stacked(batch)
+    nm, nd = stacked.model, stacked.data
+    pos, vel = nd.qpos.reshape(batch, n), nd.qvel.reshape(batch, n)
+    kinematics, com_pos, crb, fwd_velocity = (
+        mujoco.mj_kinematics,
+        mujoco.mj_comPos,
+        mujoco.mj_crb,
+        mujoco.mj_fwdVelocity,
+    )
+    periods = int(round(duration / scenario.timing.period))
+    pool, scratch = mujoco.rollout.Rollout(nthread=0), [mujoco.MjData(models[0])]
+    try:
+        t0 = time.perf_counter()
+        for _ in range(periods):
+            pos[...] = states[:, 1 : 1 + n]
+            vel[...] = states[:, 1 + n : 1 + 2 * n]
+            kinematics(nm, nd)
+            com_pos(nm, nd)
+            crb(nm, nd)
+            fwd_velocity(nm, nd)
+            pool.rollout(
+                models, scratch, states, control, control_spec=control_spec, skip_checks=True, nstep=substeps, state=out
+            )
+            states[...] = out[:, -1]
+        wall = time.perf_counter() - t0
+    finally:
+        pool.close()
+    return periods * scenario.timing.period * batch / wall
+
+
 def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, float]]:
     """(how, peak |e| per joint (rad), simulated s per wall s per run) of each way to run the linear PID, seed 0
     (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``; the suite's two first, the
@@ -287,6 +343,8 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, flo
             peaks[how], walls[how] = drake_cpp_run(scenario, design, 0, accuracy, discrete)
         walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
         walls[FLOOR], peaks[FLOOR] = duration / floor_speed(scenario, duration), None
+        batch_floor = BATCH_FLOOR.format(last=args.batch - 1)
+        walls[batch_floor], peaks[batch_floor] = duration / batch_floor_speed(scenario, duration, args.batch), None
         for k, w in walls.items():
             best[k] = max(best.get(k, 0.0), duration / w)
     return [(how, peaks[how], speed) for how, speed in best.items()]
@@ -369,10 +427,12 @@ def _agreement(scenario, design, seed: int, args) -> dict:
 
 
 def _kind(i: int, how: str) -> str:
-    """A throughput row's role in the speed targets: suite_single, suite_batched, drake, bare or floor (the
-    bare plant with the nominal model's calls)."""
+    """A throughput row's role in the speed targets: suite_single, suite_batched, drake, bare, floor (the bare
+    plant with the nominal model's calls) or floor_batched (the batched loop's)."""
     if how in (BARE, FLOOR):
         return "bare" if how == BARE else "floor"
+    if how.startswith(BATCH_FLOOR.split("{")[0]):
+        return "floor_batched"
     return ("suite_single", "suite_batched")[i] if i < 2 else "drake"
 
 

@@ -37,11 +37,16 @@ def _profile_cpu(**parts) -> dict:
 
 
 def performance(
-    bench_s: float | None = None, wall_s: float = 10.0, drake: float = 20.0, floor: float | None = None
+    bench_s: float | None = None,
+    wall_s: float = 10.0,
+    drake: float = 20.0,
+    floor: float | None = None,
+    floor_batched: float | None = None,
 ) -> dict:
     """A hand-made performance.json: every part, the bench's wall ``bench_s`` (None: not measured), Drake's
-    fastest speed ``drake`` and the speed ``floor`` of the bare plant with the nominal model's calls (None: the
-    row is absent, as in a file written before peer_drake.py measured it)."""
+    fastest speed ``drake``, the speeds ``floor`` of the bare plant with the nominal model's calls and
+    ``floor_batched`` of the batched loop's counterpart (None: the row is absent, as in a file written before
+    peer_drake.py measured it)."""
     prof = _profile_cpu(physics=6.0, controllers=4.0, recording=1.5, other=0.5)  # 12 s, start-up 0 below
     eff_profile = dict(seeds=16, startup_cpu_s=0.0, cpu_s={"two_link": prof}, run_periods={"two_link": 200000})
     floor_one = dict(runs=64, bare_wall_s=9.0, bare_cpu_s=8.0, recording_cpu_s=1.5, recorded_periods=128000)
@@ -103,6 +108,9 @@ def performance(
     }
     if floor is not None:
         parts["drake"]["throughput"].append(dict(how="bare plant + nominal calls", kind="floor", speed=floor))
+    if floor_batched is not None:
+        row = dict(how="bare plants, rollout + stacked calls", kind="floor_batched", speed=floor_batched)
+        parts["drake"]["throughput"].append(row)
     if bench_s is not None:
         parts["bench"] = _part("python -m nlhinf bench", wall_s=bench_s, cpu_s=230.0, sweep_wall_s=90.0)
     return {"schema": 1, "parts": parts}
@@ -202,35 +210,49 @@ def test_the_drake_ratios_are_the_suites_speeds_over_drakes_fastest():
     assert "the bare MuJoCo plant alone is 4.00×)" in floor
 
 
-def test_a_missed_drake_target_names_the_bare_plant_with_the_nominal_models_calls_when_it_is_below_it():
-    # Drake's fastest 40: batched 110 / 40 = 2.75 < 5, one run 25 / 40 = 0.625 < 1, bare plant 500 / 40 = 12.5
-    below = performance_block("drake", performance(drake=40.0, floor=180.0))  # 180 / 40 = 4.50: < 5, >= 1
+def test_a_missed_drake_target_names_its_own_floor_row_when_that_is_below_it():
+    # Drake's fastest 40: batched 110 / 40 = 2.75 < 5, one run 25 / 40 = 0.625 < 1, bare plant 500 / 40 = 12.5;
+    # the one-run floor 180 / 40 = 4.50 and the batched floor 190 / 40 = 4.75, both below 5 and above 1
+    below = performance_block("drake", performance(drake=40.0, floor=180.0, floor_batched=190.0))
     assert "| bare plant + nominal calls | 180.0 | 4.50 |" in below
+    assert "| bare plants, rollout + stacked calls | 190.0 | 4.75 |" in below
     assert (
-        "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it: the bare plant"
-        " plus the nominal model's calls is 4.50×: the least any computed-torque loop in Python that steps one"
-        " MuJoCo call at a time can reach)" in below
+        "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it: the bare plants"
+        " stepped as the batched loop steps them plus the stacked nominal model's calls are 4.75× per run: the least"
+        " the batched computed-torque loop can reach)" in below
     )
-    # the one-run target (1×) is below both floors: the controller and the loop are that gap
+    # the one-run target (1×) is below its floor: the controller and the loop are that gap
     assert (
         "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met** (the bare MuJoCo plant alone is"
         " 12.50×, with the nominal model's calls 4.50×: the controller and the loop are the gap)" in below
     )
-    above = performance_block("drake", performance(drake=40.0, floor=300.0))  # 300 / 40 = 7.50 >= 5
+    single = performance_block("drake", performance(drake=125.0, floor=100.0))  # one run 0.20, its floor 0.80 < 1
+    assert (
+        "one run at a time: 0.20× Drake's fastest, target ≥ 1×: **not met** (the measured floor that stops it: the"
+        " bare plant plus the nominal model's calls is 0.80×: the least any computed-torque loop in Python that steps"
+        " one MuJoCo call at a time can reach)" in single
+    )
+
+
+def test_a_drake_floor_row_above_its_target_or_absent_leaves_the_verdict_to_the_bare_plant():
+    # the batched floor 300 / 40 = 7.50 >= 5: the gap is the controller's and the loop's, whatever the one-run
+    # floor (4.50 < 5) says, which is not the batched loop's
+    above = performance_block("drake", performance(drake=40.0, floor=180.0, floor_batched=300.0))
     assert (
         "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×, with the"
         " nominal model's calls 7.50×: the controller and the loop are the gap)" in above
     )
     assert "the measured floor" not in above
-    # bare plant 500 / 125 = 4.00 < 5 too: the lower floor, 300 / 125 = 2.40, is the one that stops it
-    both = performance_block("drake", performance(drake=125.0, floor=300.0))
-    assert (
-        "**not met** (the measured floor that stops it: the bare plant plus the nominal model's calls is 2.40×" in both
-    )
-    assert "the bare MuJoCo plant alone is 4.00×)" not in both
-    met = performance_block("drake", performance(drake=20.0, floor=300.0)).split("\n\n")[-1]  # 5.50, 1.25
+    # no batched floor row (a file written before it was measured): the bare plant's verdict, as before
+    absent = performance_block("drake", performance(drake=40.0, floor=180.0))
+    assert "target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×: the controller and the loop" in absent
+    # bare plant 500 / 125 = 4.00 < 5 too: the lower floor, the batched one's 300 / 125 = 2.40, is what stops it
+    both = performance_block("drake", performance(drake=125.0, floor=300.0, floor_batched=300.0))
+    assert "target ≥ 5×: **not met** (the measured floor that stops it: the bare plants stepped as the batched" in both
+    assert "nominal model's calls are 2.40× per run" in both and "the bare MuJoCo plant alone is 4.00×)" not in both
+    met = performance_block("drake", performance(drake=20.0, floor=300.0, floor_batched=300.0)).split("\n\n")[-1]
     assert met.startswith("The linear PID batched: 5.50× Drake's fastest, target ≥ 5×: **met**; one run at a time:")
-    assert "floor" not in met and "gap" not in met
+    assert "floor" not in met and "gap" not in met  # both met (5.50, 1.25): no floor named
 
 
 def test_the_targets_are_issue_22s():

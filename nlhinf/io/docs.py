@@ -596,23 +596,38 @@ def _bench_block(data: dict) -> str:
 
 
 def _drake_ratios(part: dict) -> dict[str, float]:
-    """The suite's speeds (batched, one run, bare plant, and the bare plant with the nominal model's calls where
-    measured) over Drake's fastest configuration."""
+    """The suite's speeds (batched, one run, bare plant, and where measured the floors: the bare plant with the
+    nominal model's calls, one run's and the batched loop's) over Drake's fastest configuration."""
     by = {}
     for row in part["throughput"]:
         by.setdefault(row["kind"], []).append(row["speed"])
     fastest = max(by["drake"])
-    return {k: max(by[k]) / fastest for k in ("suite_batched", "suite_single", "bare", "floor") if k in by}
+    kinds = ("suite_batched", "suite_single", "bare", "floor", "floor_batched")
+    return {k: max(by[k]) / fastest for k in kinds if k in by}
 
 
-def _drake_gap(ratios: dict[str, float], target: float) -> str:
-    """What stops a missed Drake target: the lowest measured floor below it, else that the floors clear it."""
-    floor, bare = ratios.get("floor"), ratios["bare"]
+#: Each Drake target's floor row (kind in peer_drake.py's --json) and what it is, said of its ratio.
+_DRAKE_FLOORS = {
+    "suite_single": (
+        "floor",
+        "the bare plant plus the nominal model's calls is {:.2f}×: the least any computed-torque loop in Python"
+        " that steps one MuJoCo call at a time can reach",
+    ),
+    "suite_batched": (
+        "floor_batched",
+        "the bare plants stepped as the batched loop steps them plus the stacked nominal model's calls are {:.2f}×"
+        " per run: the least the batched computed-torque loop can reach",
+    ),
+}
+
+
+def _drake_gap(ratios: dict[str, float], key: str, target: float) -> str:
+    """What stops the missed Drake target of ``key``: its floor row where measured and below the target, else the
+    bare plant where below it, else the controller and the loop (a file without the floor rows: the bare plant)."""
+    kind, said = _DRAKE_FLOORS[key]
+    floor, bare = ratios.get(kind), ratios["bare"]
     if floor is not None and floor < target:
-        return (
-            f" (the measured floor that stops it: the bare plant plus the nominal model's calls is {floor:.2f}×: the"
-            " least any computed-torque loop in Python that steps one MuJoCo call at a time can reach)"
-        )
+        return f" (the measured floor that stops it: {said.format(floor)})"
     if bare < target:
         return f" (the measured floor that stops it: the bare MuJoCo plant alone is {bare:.2f}×)"
     with_calls = "" if floor is None else f", with the nominal model's calls {floor:.2f}×"
@@ -629,7 +644,7 @@ def _drake_block(part: dict) -> str:
         target = TARGETS[f"drake_{key.split('_')[1]}"]
         ok = ratios[key] >= target
         text = f"{what}: {ratios[key]:.2f}× Drake's fastest, target ≥ {target:g}×: {_verdict(ok)}"
-        verdicts.append(text if ok else text + _drake_gap(ratios, target))
+        verdicts.append(text if ok else text + _drake_gap(ratios, key, target))
     agree = max(a["rel"] for a in part["agreement"])
     return (
         f"{_measured(part)}\n\n"
