@@ -27,8 +27,15 @@ them), and Drake with the Python controller above and with its own C++
 fastest; a *different* controller: its PID gains are diagonal, so it takes the
 diagonals of the suite's K, and its integral is continuous), beside the bare
 MuJoCo plant of seed 0 (zero torque, one ``mj_step`` call at a time: the
-most the suite's loop could reach). ``--json`` also writes both tables and
-the versions of Python, MuJoCo, numpy and Drake.
+most the suite's loop could reach), and beside that plant with, each control
+period, the MuJoCo calls one evaluation of the linear PID's nominal model
+makes (M, C qd and G on a second ``MjData`` at the plant's state, copied in
+by slice assignment; no other numpy): the least work any computed-torque loop
+in Python that makes one MuJoCo call at a time can do; and the batched
+loop's counterpart, per run: the ``--batch`` plants in one ``mujoco.rollout``
+call per period, as that loop steps them, with one evaluation of the stacked
+nominal model for all of them. ``--json`` also writes both tables and the
+versions of Python, MuJoCo, numpy and Drake.
 """
 
 from __future__ import annotations
@@ -40,6 +47,7 @@ import sys
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -55,6 +63,13 @@ from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
 
 #: The row of the bare plant in :func:`throughput` (no controller, so no peak error).
 BARE = "MuJoCo bare plant of seed 0, zero torque (the suite's ceiling)"
+#: The row of the bare plant plus the nominal model's MuJoCo calls of one controller evaluation per period.
+FLOOR = "MuJoCo bare plant + the nominal model's MuJoCo calls per period (the linear PID's least work, no numpy)"
+#: The batched loop's counterpart of FLOOR, per run; its label names the batch size.
+BATCH_FLOOR = (
+    "MuJoCo bare plants of seeds 0..{last} in one mujoco.rollout call per period + the stacked nominal model's"
+    " MuJoCo calls, per run (the batched linear PID's least work)"
+)
 
 
 def drake_arm(model, time_step: float = 0.0):
@@ -213,10 +228,95 @@ def drake_cpp_run(scenario, design, seed: int, accuracy: float | None, discrete:
     return np.abs(q - q_r[:N]).max(axis=0), wall
 
 
+def floor_speed(scenario, duration: float) -> float:
+    """Simulated s per wall s of seed 0's plant, zero torque, with the nominal model evaluated each period.
+
+    Per control period: the plant's state copied into a second ``MjData`` of the nominal model (numpy slice
+    assignment, as the loop must), then the MuJoCo calls of one evaluation of the linear PID's model
+    (:meth:`nlhinf.model.dynamics.StackedDynamics.evaluate` without C: kinematics, centres of mass and the
+    composite inertias for M(q), ``mj_fwdVelocity`` for the bias ``C(q, qd) qd + G(q)``), then the plant's
+    ``mj_step`` substeps. Nothing else: no control law, no reference, no recording.
+    """
+    plant = scenario.plant(0)
+    m, d = plant.model, plant.data
+    nominal = NominalModel.from_robot(scenario.robot)
+    nm, nd = nominal.model, mujoco.MjData(nominal.model)
+    substeps = int(round(scenario.timing.period / m.opt.timestep))
+    periods = int(round(duration / scenario.timing.period))
+    # local names: a lookup of mujoco.NAME per call costs about as much as a small stage
+    step, kinematics, com_pos, crb, fwd_velocity = (
+        mujoco.mj_step,
+        mujoco.mj_kinematics,
+        mujoco.mj_comPos,
+        mujoco.mj_crb,
+        mujoco.mj_fwdVelocity,
+    )
+    qpos, qvel, nqpos, nqvel = d.qpos, d.qvel, nd.qpos, nd.qvel
+    t0 = time.perf_counter()
+    for _ in range(periods):
+        nqpos[:] = qpos
+        nqvel[:] = qvel
+        kinematics(nm, nd)
+        com_pos(nm, nd)
+        crb(nm, nd)
+        fwd_velocity(nm, nd)
+        for _ in range(substeps):
+            step(m, d)
+    return periods * scenario.timing.period / (time.perf_counter() - t0)
+
+
+def batch_floor_speed(scenario, duration: float, batch: int) -> float:
+    """Simulated s per wall s per run of the plants of seeds 0 .. batch - 1, zero torque, stepped as the batched
+    loop steps constraint-free plants (one ``mujoco.rollout`` call per period from a state array), with one
+    evaluation of the stacked nominal model per period (:class:`nlhinf.model.dynamics.StackedDynamics`: the
+    states copied into its rows by slice assignment, then the calls of :func:`floor_speed` once for all runs).
+    """
+    import mujoco.rollout
+
+    plants = [scenario.plant(s) for s in range(batch)]
+    models, n = [p.model for p in plants], scenario.robot.n
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    control_spec = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+    states = np.zeros((batch, mujoco.mj_stateSize(models[0], full)))
+    for p, row in zip(plants, states):
+        mujoco.mj_getState(p.model, p.data, row, full)
+    substeps = int(round(scenario.timing.period / models[0].opt.timestep))
+    control = np.zeros((batch, substeps, mujoco.mj_stateSize(models[0], control_spec)))
+    out = np.zeros((batch, substeps, states.shape[1]))
+    stacked = NominalModel.from_robot(scenario.robot).stacked(batch)
+    nm, nd = stacked.model, stacked.data
+    pos, vel = nd.qpos.reshape(batch, n), nd.qvel.reshape(batch, n)
+    kinematics, com_pos, crb, fwd_velocity = (
+        mujoco.mj_kinematics,
+        mujoco.mj_comPos,
+        mujoco.mj_crb,
+        mujoco.mj_fwdVelocity,
+    )
+    periods = int(round(duration / scenario.timing.period))
+    pool, scratch = mujoco.rollout.Rollout(nthread=0), [mujoco.MjData(models[0])]
+    try:
+        t0 = time.perf_counter()
+        for _ in range(periods):
+            pos[...] = states[:, 1 : 1 + n]
+            vel[...] = states[:, 1 + n : 1 + 2 * n]
+            kinematics(nm, nd)
+            com_pos(nm, nd)
+            crb(nm, nd)
+            fwd_velocity(nm, nd)
+            pool.rollout(
+                models, scratch, states, control, control_spec=control_spec, skip_checks=True, nstep=substeps, state=out
+            )
+            states[...] = out[:, -1]
+        wall = time.perf_counter() - t0
+    finally:
+        pool.close()
+    return periods * scenario.timing.period * batch / wall
+
+
 def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, float]]:
     """(how, peak |e| per joint (rad), simulated s per wall s per run) of each way to run the linear PID, seed 0
     (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``; the suite's two first, the
-    bare plant (peak None) last."""
+    bare plant and the bare plant with the nominal model's calls (peak None) last."""
     duration = scenario.timing.duration
     runs = [("pid", s) for s in range(args.batch)]
     best, peaks = {}, {}
@@ -242,6 +342,9 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, flo
         ):
             peaks[how], walls[how] = drake_cpp_run(scenario, design, 0, accuracy, discrete)
         walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
+        walls[FLOOR], peaks[FLOOR] = duration / floor_speed(scenario, duration), None
+        batch_floor = BATCH_FLOOR.format(last=args.batch - 1)
+        walls[batch_floor], peaks[batch_floor] = duration / batch_floor_speed(scenario, duration, args.batch), None
         for k, w in walls.items():
             best[k] = max(best.get(k, 0.0), duration / w)
     return [(how, peaks[how], speed) for how, speed in best.items()]
@@ -292,7 +395,7 @@ def main(argv=None) -> int:
     if args.json:
         doc = dict(vars(args), versions=_versions(), agreement=agreement)
         doc["throughput"] = [
-            dict(how=how, kind=_kind(i, how, len(rows)), peak=None if p is None else p.tolist(), speed=v)
+            dict(how=how, kind=_kind(i, how), peak=None if p is None else p.tolist(), speed=v)
             for i, (how, p, v) in enumerate(rows)
         ]
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
@@ -323,10 +426,13 @@ def _agreement(scenario, design, seed: int, args) -> dict:
     )
 
 
-def _kind(i: int, how: str, rows: int) -> str:
-    """A throughput row's role in the speed targets: suite_single, suite_batched, drake or bare."""
-    if i == rows - 1:
-        return "bare"
+def _kind(i: int, how: str) -> str:
+    """A throughput row's role in the speed targets: suite_single, suite_batched, drake, bare, floor (the bare
+    plant with the nominal model's calls) or floor_batched (the batched loop's)."""
+    if how in (BARE, FLOOR):
+        return "bare" if how == BARE else "floor"
+    if how.startswith(BATCH_FLOOR.split("{")[0]):
+        return "floor_batched"
     return ("suite_single", "suite_batched")[i] if i < 2 else "drake"
 
 
