@@ -2,8 +2,8 @@
 
     .venv/bin/python benchmarks/design_timing.py [--repeat N] [--json PATH]
 
-For each case (the UR5 starter `mjcf/scenarios/ur5.toml`, the RM-10 with its
-boundary-layer check off, `two_link_paper`) and each of `check` and
+For each case (the UR5 starter `mjcf/scenarios/ur5.toml`, with its 4 seeds'
+boundary-layer check and without it (`--seeds 0`), the RM-10 without it, `two_link_paper`) and each of `check` and
 `check --rule`, a fresh Python process runs the command line in-process with
 ``NLHINF_CACHE`` pointed at an empty temporary folder, so nothing of an earlier
 design is reused (neither the on-disk cache nor a process's memos). Two
@@ -34,6 +34,9 @@ ROOT = Path(__file__).resolve().parent.parent
 #: (label, the command's arguments after ``check``): the cases the issue names.
 CASES = (
     ("ur5 starter (6 joints)", ["mjcf/scenarios/ur5.toml"]),
+    # the design alone, as the rm10 case: synthesis, bounds and the whole box's sampled-data check, without the
+    # boundary-layer prediction of each seed's visited states that plain `check` adds
+    ("ur5 starter, --seeds 0", ["mjcf/scenarios/ur5.toml", "--seeds", "0"]),
     ("rm10, --seeds 0", ["rm10", "--seeds", "0"]),
     ("two_link_paper", ["two_link_paper"]),
 )

@@ -69,7 +69,9 @@ def versions(python: str) -> dict:
 def commit() -> str:
     """The checkout's commit, ``+`` when tracked files differ from it."""
     head = subprocess.check_output(["git", "-C", str(ROOT), "rev-parse", "HEAD"], text=True).strip()
-    dirty = subprocess.run(["git", "-C", str(ROOT), "diff", "--quiet", "HEAD"], check=False).returncode != 0
+    # the json this driver writes is not the code measured: a rerun of some parts after others must not mark it
+    paths = ["--", ".", f":!{OUT.relative_to(ROOT)}"]
+    dirty = subprocess.run(["git", "-C", str(ROOT), "diff", "--quiet", "HEAD", *paths], check=False).returncode != 0
     return head + ("+" if dirty else "")
 
 
