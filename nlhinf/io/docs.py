@@ -508,15 +508,21 @@ def _recording_block(part: dict) -> str:
     return head + "\n\n" + "\n".join(lines)
 
 
-def _efficiency_gap(e: float, ceiling: float, prof: dict, per_period: float) -> str:
-    """Why the efficiency misses its target: the ceiling that physics and controllers leave, or else the
-    other parts of the profile a cut could remove."""
-    target = TARGETS["efficiency"]
+def _efficiency_gap(e: float, ceilings: tuple[float, float], prof: dict, per_period: float, floor: str) -> str:
+    """Why the efficiency misses its target: the ceiling that physics and controllers leave, or the one that
+    start-up and recordings lower further (``floor`` says of what), or else the other parts a cut could remove."""
+    target, (ceiling, required) = TARGETS["efficiency"], ceilings
     why = f"the controllers' {per_period:.1f} µs of CPU per run-period (measured by the profile below)"
     if ceiling < target:
         return (
             f"The measured floor that stops it: {why} and the physics leave a ceiling of {ceiling:.2f} even with"
             " no other cost, below the target; no cut of the sweep's overhead can remove it."
+        )
+    if required < target:
+        return (
+            f"The measured floor that stops it: {floor} leave a ceiling of {required:.2f}, below the target, with"
+            f" no report, journal or bookkeeping; the report after the last run ({prof.get('report', 0.0):.1f} s"
+            f" of CPU, its figures {prof.get('plots', 0.0):.1f} s) and the workers' waits take the rest."
         )
     rest = {p: prof.get(p, 0.0) for p in _PARTS if p not in ("physics", "controllers", "start-up")}
     big = max(rest, key=rest.get)
@@ -533,17 +539,25 @@ def _efficiency_block(part: dict) -> str:
     prof = part["profile"]["cpu_s"]["two_link"]
     e = fl["bare_wall_s"] / part["wall_s"]
     ceiling = fl["bare_cpu_s"] * w / (prof["physics"] + prof["controllers"])
+    # what every recorded sweep must do: start an interpreter, then step, control and record its runs on w workers
+    startup = part["profile"]["startup_cpu_s"]
+    required_s = startup + (prof["physics"] + prof["controllers"] + prof["recording"]) / w
+    required = fl["bare_cpu_s"] / required_s
+    floor = (
+        f"start-up ({startup:.2f} s) and the runs' physics, controllers and recordings over the {w} workers"
+        f" ({required_s - startup:.2f} s), each a part of any recorded sweep,"
+    )
     per_period = 1e6 * prof["controllers"] / part["profile"]["run_periods"]["two_link"]
     ok = e >= TARGETS["efficiency"]
     lines = [
         "| runs | workers | wall s | CPU s | bare plants, one thread: wall s | CPU s | recordings: CPU s "
-        "| efficiency | target | ceiling (physics and controllers only) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| efficiency | target | ceiling (physics and controllers only) | ceiling (and start-up, recordings) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
         f"| {fl['runs']} | {w} | {part['wall_s']:.1f} | {part['cpu_s']:.1f} | {fl['bare_wall_s']:.1f} | "
         f"{fl['bare_cpu_s']:.1f} | {fl['recording_cpu_s']:.1f} | {e:.2f} | ≥ {TARGETS['efficiency']:g}: "
-        f"{_verdict(ok)} | {ceiling:.2f} |",
+        f"{_verdict(ok)} | {ceiling:.2f} | {required:.2f} |",
     ]
-    verdict = "" if ok else "\n\n" + _efficiency_gap(e, ceiling, prof, per_period)
+    verdict = "" if ok else "\n\n" + _efficiency_gap(e, (ceiling, required), prof, per_period, floor)
     profile = _profile_rows({"two_link": prof}, part["profile"]["startup_cpu_s"], part["profile"]["run_periods"])
     return (
         f"{_measured(part)} Floor: `{part['floor_command']}`; profile: `{part['profile_command']}`.\n\n"
