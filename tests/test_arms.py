@@ -118,5 +118,26 @@ def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
     assert len(rows) == 1 and rows[0].startswith("| `ur5` (6) | `arm_ur5` | 4 | "), rows
     cells = rows[0].split(" | ")
     assert [c.split(" ")[0] for c in cells[3:7]] == ["0.5", "0.5", "1", "0.5"], cells
-    assert cells[7].startswith("yes, α = 0.951 over the box of 7 parameters") and cells[9] == "none |", cells
+    assert cells[7].startswith("yes, α = 0.951 over the box of 7 parameters") and cells[10] == "none |", cells
+    # NL PID / NL PD and RNL PID / NL PID are 0.5 on every seed (intervals 0.5-0.5, below 1); NL PID / linear
+    # PID is exactly 1, an interval that holds 1
+    assert cells[9] == "holds, holds, not shown", cells
     assert cells[8] == "diag(" + ", ".join(f"{r:.3g}" for r in np.diag(sc.weights.R)) + ")", cells
+
+
+def test_the_cross_robot_table_says_where_the_papers_ordering_is_reversed_or_not_measured():
+    """The ordering column from exact ratios: an NL PID twice the linear PID's error on every seed (interval
+    2-2, above 1) is "reversed", and with no RNL PID runs its ratio is "–"."""
+    from nlhinf.io.docs import block
+
+    sc = load_scenario("arm_ur5")
+    scale = {"nlpd": 4.0, "nlpid": 2.0, "pid": 1.0}
+    runs = [
+        ["arm_ur5", c, s, "ok", {"peak_error": [k * (1 + s) * 0.01] * 6, "steady_state_error": [0.001] * 6}]
+        for c, k in scale.items()
+        for s in range(4)
+    ]
+    data = {"schema": 1, "seeds": {"arm_ur5": [0, 1, 2, 3]}, "joints": {"arm_ur5": list(sc.robot.joints)}}
+    text = block("arms", {**data, "runs": runs, "robustness": {}})
+    (row,) = [line for line in text.splitlines() if line.startswith("| `")]
+    assert row.split(" | ")[9] == "holds, –, reversed", row

@@ -386,12 +386,33 @@ def _weight(sc) -> str:
     return "full matrix"
 
 
+#: A summary cell's ratio interval: "median (low–high, coverage%)".
+_INTERVAL = re.compile(r"\(([0-9.e+-]+)–([0-9.e+-]+),")
+
+
+def _ordering(cells: list[str]) -> str:
+    """Whether the paper's ordering holds on an arm, ratio by ratio (NL PID / NL PD, RNL PID / NL PID, NL PID /
+    linear PID, each below 1 in the paper): "holds" where the ratio's interval lies below 1, "reversed" where it
+    lies above, "not shown" where it holds 1, "–" where the ratio was not measured (a controller not run)."""
+    said = []
+    for cell in cells:
+        m = _INTERVAL.search(cell)
+        if m is None:
+            said.append("–")
+            continue
+        low, high = float(m[1]), float(m[2])
+        said.append("holds" if high < 1 else "reversed" if low > 1 else "not shown")
+    return ", ".join(said)
+
+
 def _arms_block(bench: Bench, _arg: str) -> str:
     """The cross-robot table: per real arm (each ``arm_*`` scenario of the bench) the summary's paired ratios
-    of the peak errors over all joints, the diverged runs, whether the RNL PID could be designed, and the
-    control weight R the design used (per joint where the scenario gives a diagonal R)."""
+    of the peak errors over all joints, the diverged runs, whether the RNL PID could be designed, the
+    control weight R the design used (per joint where the scenario gives a diagonal R) and whether the
+    paper's ordering holds, ratio by ratio (:func:`_ordering`)."""
     head, _rule, *body = (line[2:-2].split(" | ") for line in summary_table(bench.sweep).splitlines())
-    cells = ["robot (joints)", *head[:-1], "RNL PID designable", "control weight R", head[-1]]
+    order = "the paper's ordering (NL PID < NL PD, RNL PID < NL PID, NL PID < linear PID)"
+    cells = ["robot (joints)", *head[:-1], "RNL PID designable", "control weight R", order, head[-1]]
     lines = ["| " + " | ".join(cells) + " |", "|---" * len(cells) + "|"]
     for row in body:
         name = row[0].strip("`")
@@ -401,7 +422,11 @@ def _arms_block(bench: Bench, _arg: str) -> str:
         box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
         designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
         lines.append(
-            "| " + " | ".join([f"`{sc.robot.name}` ({sc.robot.n})", *row[:-1], designable, _weight(sc), row[-1]]) + " |"
+            "| "
+            + " | ".join(
+                [f"`{sc.robot.name}` ({sc.robot.n})", *row[:-1], designable, _weight(sc), _ordering(row[2:5]), row[-1]]
+            )
+            + " |"
         )
     return "\n".join(lines)
 
