@@ -141,3 +141,29 @@ def test_the_cross_robot_table_says_where_the_papers_ordering_is_reversed_or_not
     text = block("arms", {**data, "runs": runs, "robustness": {}})
     (row,) = [line for line in text.splitlines() if line.startswith("| `")]
     assert row.split(" | ")[9] == "holds, –, reversed", row
+
+
+def test_a_bench_report_with_arms_holds_the_cross_robot_table(tmp_path):
+    """results/report.md carries the same table as docs/arms.md: a section after the summary whose table is the
+    docs' block, row for row (one arm, hand-made runs); a sweep of no arm has no such section."""
+    from nlhinf.analysis.report import bench_report
+    from nlhinf.io.docs import Bench, block
+
+    sc = load_scenario("arm_ur5")
+    runs = [
+        ["arm_ur5", c, s, "ok", {"peak_error": [k * (1 + s) * 0.01] * 6, "steady_state_error": [0.001] * 6}]
+        for c, k in {"nlpd": 2.0, "nlpid": 1.0, "pid": 1.0, "rnlpid": 0.5}.items()
+        for s in range(4)
+    ]
+    data = {"schema": 1, "seeds": {"arm_ur5": [0, 1, 2, 3]}, "joints": {"arm_ur5": list(sc.robot.joints)}}
+    data |= {"runs": runs, "robustness": {}}
+    report = bench_report(Bench(data).sweep, header="test", out=tmp_path, plots=False)
+    section = report.split("## The paper's ranking on each arm\n", 1)[1].split("\n## ", 1)[0]
+    table = [line for line in section.splitlines() if line.startswith("|")]
+    assert table == [line for line in block("arms", data).splitlines() if line.startswith("|")], section
+    assert len(table) == 3 and table[2].startswith("| `ur5` (6) | `arm_ur5` | 4 | 0.5 "), table
+    two = {**data, "seeds": {"two_link": [0]}, "joints": {"two_link": ["shoulder", "elbow"]}}
+    two["runs"] = [["two_link", c, 0, "ok", {"peak_error": [0.01, 0.01], "steady_state_error": [0.0, 0.0]}]
+                   for c in ("pid", "nlpd")]  # fmt: skip
+    assert "## The paper's ranking on each arm" not in bench_report(Bench(two).sweep, header="t", out=tmp_path,
+                                                                    plots=False)  # fmt: skip

@@ -16,6 +16,7 @@ Everything in it is computed from one :class:`~nlhinf.sweep.bench.Sweep`:
 
 from __future__ import annotations
 
+import re
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -47,6 +48,8 @@ __all__ = [
     "nominal_figure",
     "nominal_plant_scenarios",
     "summary_table",
+    "arms_table",
+    "ARM_PREFIX",
     "wilson_interval",
     "win_rate_table",
     "win_rates",
@@ -538,6 +541,68 @@ def summary_table(sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
+#: The bench scenarios of the real arms (one per arm, ``benchmarks/scenarios/arm_ROBOT.toml``) start so.
+ARM_PREFIX = "arm_"
+#: Each arm scenario's alpha over its bound box, by the scenario's content hash.
+_ALPHA: dict[str, float] = {}
+#: A summary cell's ratio interval: "median (low–high, coverage%)".
+_INTERVAL = re.compile(r"\(([0-9.e+-]+)–([0-9.e+-]+),")
+
+
+def _weight(sc: Scenario) -> str:
+    """The scenario's R as written: ``r I`` for a scalar weight, ``diag(r1, ..., rn)`` otherwise (3 digits)."""
+    R = sc.weights.R
+    d = np.diag(R)
+    if np.array_equal(R, np.diag(d)) and np.all(d == d[0]):
+        return f"{d[0]:.3g} I"
+    if np.array_equal(R, np.diag(d)):
+        return "diag(" + ", ".join(f"{r:.3g}" for r in d) + ")"
+    return "full matrix"
+
+
+def _ordering(cells: list[str]) -> str:
+    """Whether the paper's ordering holds on an arm, ratio by ratio (NL PID / NL PD, RNL PID / NL PID, NL PID /
+    linear PID, each below 1 in the paper): "holds" where the ratio's interval lies below 1, "reversed" where it
+    lies above, "not shown" where it holds 1, "–" where the ratio was not measured (a controller not run)."""
+    said = []
+    for cell in cells:
+        m = _INTERVAL.search(cell)
+        if m is None:
+            said.append("–")
+            continue
+        low, high = float(m[1]), float(m[2])
+        said.append("holds" if high < 1 else "reversed" if low > 1 else "not shown")
+    return ", ".join(said)
+
+
+def arms_table(sweep: Sweep) -> str:
+    """The cross-robot table: per real arm (each ``arm_*`` scenario of the sweep) the summary's paired ratios
+    of the peak errors over all joints, whether the RNL PID could be designed (alpha over the scenario's bound
+    box, :func:`nlhinf.control.bounds.box_alpha`), the control weight R the design used (per joint where the
+    scenario gives a diagonal R), whether the paper's ordering holds ratio by ratio, and the diverged runs;
+    empty where the sweep has no arm."""
+    from ..control.bounds import box_alpha
+
+    head, _rule, *body = (line[2:-2].split(" | ") for line in summary_table(sweep).splitlines())
+    order = "the paper's ordering (NL PID < NL PD, RNL PID < NL PID, NL PID < linear PID)"
+    cells = ["robot (joints)", *head[:-1], "RNL PID designable", "control weight R", order, head[-1]]
+    lines = ["| " + " | ".join(cells) + " |", "|---" * len(cells) + "|"]
+    for row in body:
+        name = row[0].strip("`")
+        if not name.startswith(ARM_PREFIX):
+            continue
+        sc = sweep.scenarios[name]
+        key = sc.content_hash  # every file the scenario reads: alpha is a function of it (docs rebuild often)
+        a = _ALPHA[key] if key in _ALPHA else _ALPHA.setdefault(key, box_alpha(sc, sc.nominal_model()))
+        box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
+        designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
+        robot = f"`{sc.robot.name}` ({sc.robot.n})"
+        lines.append(
+            "| " + " | ".join([robot, *row[:-1], designable, _weight(sc), _ordering(row[2:5]), row[-1]]) + " |"
+        )
+    return "\n".join(lines)
+
+
 def _rule_text(rule: Rule) -> str:
     return (
         "Each row is computed from this sweep (`benchmarks/claims/paper.toml` lists the claims and fixes the rule). "
@@ -578,6 +643,17 @@ def _opening(sweep: Sweep, robustness: dict[str, str] | None, nominal: Sweep | N
         summary_table(sweep),
         "",
     ]
+    if any(name.startswith(ARM_PREFIX) for name in sweep.scenarios):
+        sections += [
+            "## The paper's ranking on each arm",
+            "",
+            "Per real arm, the ratios above with whether the RNL PID could be designed (alpha over the bound box "
+            "below one), the control weight R and, ratio by ratio, whether the paper's ordering holds (the "
+            "interval below one), is reversed (above one) or is not shown (the interval holds one).",
+            "",
+            arms_table(sweep),
+            "",
+        ]
     for base, names in ablation_groups(sweep).items():
         sections += [
             f"## Ablation: `{base}`",

@@ -28,7 +28,14 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.compare import format_report, from_sweep
-from ..analysis.report import ablation_groups, ablation_table, claimed_scenarios, summary_table, verdict_table
+from ..analysis.report import (
+    ablation_groups,
+    ablation_table,
+    arms_table,
+    claimed_scenarios,
+    summary_table,
+    verdict_table,
+)
 from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
 from ..atomic import atomic_write_text
@@ -40,7 +47,6 @@ from ..sweep.journal import RunResult, strict_json
 from .scenario_files import load_scenario
 
 __all__ = [
-    "ARM_PREFIX",
     "BEGIN",
     "BLOCKS",
     "END",
@@ -361,74 +367,9 @@ def _summary_block(bench: Bench, _arg: str) -> str:
     return summary_table(bench.sweep)
 
 
-#: The bench scenarios of the real arms (one per arm, ``benchmarks/scenarios/arm_ROBOT.toml``) start so.
-ARM_PREFIX = "arm_"
-
-
-@functools.cache
-def _alpha(name: str) -> float:
-    """Hypothesis 2's alpha = sup ||M^-1 Mhat - I|| over scenario ``name``'s bound box (what decides whether
-    the RNL PID can be designed)."""
-    from ..control.bounds import box_alpha
-
-    sc = _scenario(name)
-    return box_alpha(sc, sc.nominal_model())
-
-
-def _weight(sc) -> str:
-    """The scenario's R as written: ``r I`` for a scalar weight, ``diag(r1, ..., rn)`` otherwise (3 digits)."""
-    R = sc.weights.R
-    d = np.diag(R)
-    if np.array_equal(R, np.diag(d)) and np.all(d == d[0]):
-        return f"{d[0]:.3g} I"
-    if np.array_equal(R, np.diag(d)):
-        return "diag(" + ", ".join(f"{r:.3g}" for r in d) + ")"
-    return "full matrix"
-
-
-#: A summary cell's ratio interval: "median (low–high, coverage%)".
-_INTERVAL = re.compile(r"\(([0-9.e+-]+)–([0-9.e+-]+),")
-
-
-def _ordering(cells: list[str]) -> str:
-    """Whether the paper's ordering holds on an arm, ratio by ratio (NL PID / NL PD, RNL PID / NL PID, NL PID /
-    linear PID, each below 1 in the paper): "holds" where the ratio's interval lies below 1, "reversed" where it
-    lies above, "not shown" where it holds 1, "–" where the ratio was not measured (a controller not run)."""
-    said = []
-    for cell in cells:
-        m = _INTERVAL.search(cell)
-        if m is None:
-            said.append("–")
-            continue
-        low, high = float(m[1]), float(m[2])
-        said.append("holds" if high < 1 else "reversed" if low > 1 else "not shown")
-    return ", ".join(said)
-
-
 def _arms_block(bench: Bench, _arg: str) -> str:
-    """The cross-robot table: per real arm (each ``arm_*`` scenario of the bench) the summary's paired ratios
-    of the peak errors over all joints, the diverged runs, whether the RNL PID could be designed, the
-    control weight R the design used (per joint where the scenario gives a diagonal R) and whether the
-    paper's ordering holds, ratio by ratio (:func:`_ordering`)."""
-    head, _rule, *body = (line[2:-2].split(" | ") for line in summary_table(bench.sweep).splitlines())
-    order = "the paper's ordering (NL PID < NL PD, RNL PID < NL PID, NL PID < linear PID)"
-    cells = ["robot (joints)", *head[:-1], "RNL PID designable", "control weight R", order, head[-1]]
-    lines = ["| " + " | ".join(cells) + " |", "|---" * len(cells) + "|"]
-    for row in body:
-        name = row[0].strip("`")
-        if not name.startswith(ARM_PREFIX):
-            continue
-        sc, a = _scenario(name), _alpha(name)
-        box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
-        designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
-        lines.append(
-            "| "
-            + " | ".join(
-                [f"`{sc.robot.name}` ({sc.robot.n})", *row[:-1], designable, _weight(sc), _ordering(row[2:5]), row[-1]]
-            )
-            + " |"
-        )
-    return "\n".join(lines)
+    """The cross-robot table of the bench's real arms (:func:`nlhinf.analysis.report.arms_table`)."""
+    return arms_table(bench.sweep)
 
 
 # ----------------------------------------------------------------------------------------------------------
