@@ -15,6 +15,12 @@ from nlhinf.sweep.converge import CANDIDATES, EVALUATIONS, TOLERANCE, converge
         pytest.param("rm10_rule", (0,), ("pid", "nlpid", "rnlpid"), marks=pytest.mark.slow),
         pytest.param("rm10", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
         pytest.param("rm10_gearless", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
+        # the real arms, with the controller that decided each one's setting (their files say which)
+        pytest.param("arm_ur5", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
+        pytest.param("arm_z1", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
+        pytest.param("arm_ur10", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
+        pytest.param("arm_panda", (0,), ("nlpd",), marks=pytest.mark.slow),
+        pytest.param("arm_so101", (0,), ("pid",), marks=pytest.mark.slow),
     ],
 )
 def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, controllers):
