@@ -238,7 +238,13 @@ def main() -> None:
     print(table(rows, startup))
     if args.json:
         periods = {name: r.pop("run_periods") for name, r in rows.items()}
-        data = {"seeds": args.seeds, "bench_args": list(extra), "startup_cpu_s": startup, "cpu_s": rows}
+        data = {
+            "seeds": args.seeds,
+            "bench_args": list(extra),
+            "parts": list(PARTS),
+            "startup_cpu_s": startup,
+            "cpu_s": rows,
+        }
         data.update(run_periods=periods, clock="process_time + children")
         with open(args.json, "w") as f:
             json.dump(data, f, indent=1)

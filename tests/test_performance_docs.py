@@ -9,6 +9,7 @@ verdict must follow from its target. The numbers are chosen so that every derive
 
 import copy
 import importlib.util
+import json
 import re
 from pathlib import Path
 
@@ -19,6 +20,10 @@ from nlhinf.io.docs import TARGETS, performance_block
 ROOT = Path(__file__).resolve().parent.parent
 #: A figure as the blocks print them: digits with a decimal point (counts and years are left out).
 DECIMAL = re.compile(r"(?<![\w.])\d[\d,]*\.\d+")
+
+#: sweep_profile.py's parts, in the order its --json gives them.
+PARTS = ["start-up", "design", "plants", "physics", "controllers", "metrics", "recording", "journal", "speed"]
+PARTS += ["robustness", "report", "plots", "other"]
 
 MACHINE = dict(cpu="Test CPU", cores=2, python="3.11.9", mujoco="4.2.0", numpy="2.4.6")
 MACHINE.update(load_start=[1.25, 1.0, 1.0], load_end=[2.5, 1.0, 1.0])
@@ -48,12 +53,15 @@ def performance(
     ``floor_batched`` of the batched loop's counterpart (None: the row is absent, as in a file written before
     peer_drake.py measured it)."""
     prof = _profile_cpu(physics=6.0, controllers=4.0, recording=1.5, other=0.5)  # 12 s, start-up 0 below
-    eff_profile = dict(seeds=16, startup_cpu_s=0.0, cpu_s={"two_link": prof}, run_periods={"two_link": 200000})
+    eff_profile = dict(
+        seeds=16, parts=PARTS, startup_cpu_s=0.0, cpu_s={"two_link": prof}, run_periods={"two_link": 200000}
+    )
     floor_one = dict(runs=64, bare_wall_s=9.0, bare_cpu_s=8.0, recording_cpu_s=1.5, recorded_periods=128000)
     parts = {
         "profile": _part(
             "python benchmarks/sweep_profile.py two_link --seeds 2",
             seeds=2,
+            parts=PARTS,
             startup_cpu_s=1.0,
             cpu_s={"two_link": _profile_cpu(physics=3.0, controllers=4.0, other=2.0)},  # 9 s + 1 s start-up
             run_periods={"two_link": 40000},
@@ -305,3 +313,14 @@ def test_the_driver_refuses_an_unknown_part_in_one_line(capsys):
     assert exit_.value.code == 2
     err = capsys.readouterr().err
     assert err == "performance: unknown part nope; parts: profile, recording, efficiency, floor, drake, bench\n"
+
+
+def test_the_committed_profiles_carry_the_parts_of_sweep_profile_in_its_order():
+    """The profile tables take their columns from the json, which sweep_profile.py writes from its PARTS: the
+    committed file's order is the script's, and the hand-made one here is too."""
+    spec = importlib.util.spec_from_file_location("sweep_profile", ROOT / "benchmarks" / "sweep_profile.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    parts = json.loads((ROOT / "benchmarks" / "performance.json").read_text())["parts"]
+    assert parts["profile"]["parts"] == list(script.PARTS) == PARTS
+    assert parts["efficiency"]["profile"]["parts"] == list(script.PARTS)

@@ -380,22 +380,6 @@ PERFORMANCE = SCENARIO_DIR.parent / "performance.json"
 #: The speed targets of issue 22: the efficiency of the recorded sweep, ``make bench``'s wall seconds on two
 #: cores, and the linear PID's throughput over Drake's fastest configuration, batched and one run at a time.
 TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 5.0, "drake_single": 1.0}
-#: The profile's parts, in the order of ``benchmarks/sweep_profile.py``.
-_PARTS = (
-    "start-up",
-    "design",
-    "plants",
-    "physics",
-    "controllers",
-    "metrics",
-    "recording",
-    "journal",
-    "speed",
-    "robustness",
-    "report",
-    "plots",
-    "other",
-)
 
 
 def _performance_data() -> dict:
@@ -419,16 +403,18 @@ def _measured(part: dict) -> str:
     )
 
 
-def _profile_rows(cpu: dict[str, dict[str, float]], startup: float, periods: dict[str, int]) -> list[str]:
-    """sweep_profile's table: per scenario each part's share of its CPU time (start-up included), the CPU
-    seconds and the controllers' CPU per run-period."""
+def _profile_rows(profile: dict, cpu: dict[str, dict[str, float]]) -> list[str]:
+    """sweep_profile's table from its ``--json`` ``profile`` (its parts in order, start-up, run-periods): per
+    scenario of ``cpu`` each part's share of its CPU time (start-up included), the CPU seconds and the
+    controllers' CPU per run-period."""
+    parts, startup, periods = profile["parts"], profile["startup_cpu_s"], profile.get("run_periods", {})
     lines = [
-        "| scenario | " + " | ".join(_PARTS) + " | CPU s | controllers: µs per run-period |",
-        "|---" * (len(_PARTS) + 3) + "|",
+        "| scenario | " + " | ".join(parts) + " | CPU s | controllers: µs per run-period |",
+        "|---" * (len(parts) + 3) + "|",
     ]
     for name, r in cpu.items():
         total = r["total"] + startup
-        cells = [startup if p == "start-up" else r.get(p, 0.0) for p in _PARTS]
+        cells = [startup if p == "start-up" else r.get(p, 0.0) for p in parts]
         per = f"{1e6 * r.get('controllers', 0.0) / periods[name]:.1f}" if periods.get(name) else "–"
         shares = " | ".join(f"{100 * c / total:.1f} %" for c in cells)
         lines.append(f"| `{name}` | {shares} | {total:.1f} | {per} |")
@@ -436,7 +422,7 @@ def _profile_rows(cpu: dict[str, dict[str, float]], startup: float, periods: dic
 
 
 def _profile_block(part: dict) -> str:
-    rows = _profile_rows(part["cpu_s"], part["startup_cpu_s"], part.get("run_periods", {}))
+    rows = _profile_rows(part, part["cpu_s"])
     seeds = "each scenario's own seeds" if part["seeds"] is None else f"{part['seeds']} seeds"
     return "\n".join(
         [
@@ -474,7 +460,7 @@ def _recording_block(part: dict) -> str:
     return head + "\n\n" + "\n".join(lines)
 
 
-def _efficiency_gap(e: float, ceilings: tuple[float, float], prof: dict, per_period: float, floor: str) -> str:
+def _efficiency_gap(ceilings: tuple[float, float], prof: dict, parts: list[str], per_period: float, floor: str) -> str:
     """Why the efficiency misses its target: the ceiling that physics and controllers leave, or the one that
     start-up and recordings lower further (``floor`` says of what), or else the other parts a cut could remove."""
     target, (ceiling, required) = TARGETS["efficiency"], ceilings
@@ -490,7 +476,7 @@ def _efficiency_gap(e: float, ceilings: tuple[float, float], prof: dict, per_per
             f" no report, journal or bookkeeping; the report after the last run ({prof.get('report', 0.0):.1f} s"
             f" of CPU, its figures {prof.get('plots', 0.0):.1f} s) and the workers' waits take the rest."
         )
-    rest = {p: prof.get(p, 0.0) for p in _PARTS if p not in ("physics", "controllers", "start-up")}
+    rest = {p: prof.get(p, 0.0) for p in parts if p not in ("physics", "controllers", "start-up")}
     big = max(rest, key=rest.get)
     return (
         f"Physics and {why} leave a ceiling of {ceiling:.2f}, above the target: the gap is the sweep's other"
@@ -523,8 +509,9 @@ def _efficiency_block(part: dict) -> str:
         f"{fl['bare_cpu_s']:.1f} | {fl['recording_cpu_s']:.1f} | {e:.2f} | ≥ {TARGETS['efficiency']:g}: "
         f"{_verdict(ok)} | {ceiling:.2f} | {required:.2f} |",
     ]
-    verdict = "" if ok else "\n\n" + _efficiency_gap(e, (ceiling, required), prof, per_period, floor)
-    profile = _profile_rows({"two_link": prof}, part["profile"]["startup_cpu_s"], part["profile"]["run_periods"])
+    gaps = (ceiling, required), prof, part["profile"]["parts"], per_period, floor
+    verdict = "" if ok else "\n\n" + _efficiency_gap(*gaps)
+    profile = _profile_rows(part["profile"], {"two_link": prof})
     return (
         f"{_measured(part)} Floor: `{part['floor_command']}`; profile: `{part['profile_command']}`.\n\n"
         + "\n".join(lines)
