@@ -170,3 +170,44 @@ def test_the_printed_design_fails_at_box_corners_as_predicted(signs, holds):
     assert v.verdict == ("stable" if holds else "diverges"), v
     tape = simulate(scenario=sc, controller="rnlpid", seed=0, design=design, plant=sc.plant_from_factors(factors))
     assert tape.diverged == (not holds), tape.reason
+
+
+def _bisected(g, lo, hi):
+    """The reference: plain bisection of each row to two adjacent floats (what the fixed point did before ITP);
+    the upper ends and the number of steps."""
+    lo, hi = lo.copy(), hi.copy()
+    for k in range(5000):
+        mid = 0.5 * (lo + hi)
+        if ((mid == lo) | (mid == hi)).all():
+            return hi, k
+        up = g(mid) > 0
+        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+
+
+@pytest.mark.parametrize(
+    "g, smooth",
+    [
+        (lambda x: 312.48874125 + 1e-3 * np.sin(x) - x, True),  # the layer's: xi_law nearly flat in xi
+        (lambda x: np.exp(-x) - 0.1 * x, True),  # curved: regula falsi alone would creep from one side
+        (lambda x: np.where(x < 1.75, 1.0, -1.0) * (1.0 + x), False),  # a jump: no secant helps
+    ],
+)
+def test_the_narrowing_ends_on_the_float_bisection_ends_on_in_fewer_steps(g, smooth):
+    from nlhinf.design.boundary_layer import _narrow
+
+    lo = np.array([0.0, 0.5, 1.0, 1.5])
+    hi = np.full(4, 400.0)
+    calls = []
+
+    def counted(x):
+        calls.append(1)
+        return g(x)
+
+    got = _narrow(counted, lo, hi, g(lo), g(hi), 2000)
+    bisected, steps = _bisected(g, lo, hi)
+    assert np.array_equal(got, bisected)  # the same float, bit for bit
+    below = np.nextafter(got, -np.inf)
+    assert np.all(g(got) <= 0) and np.all(g(below) > 0)  # adjacent floats on either side of the root
+    # ITP's guarantee: one step beyond bisection's at most; on a smooth g under half (bisection: 53 to 61 here)
+    assert len(calls) <= steps + 1
+    assert not smooth or len(calls) <= steps // 2

@@ -17,7 +17,7 @@ its layer; else the term chatters as a relay whose growth per sample says
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -190,9 +190,10 @@ def _fixed_point(
 ) -> tuple[np.ndarray, np.ndarray]:
     """xi (P,) and x = [ed, e, z] (P, 3n) with ed at its fast equilibrium and xi = xi_law(x).
 
-    ``E K' = EK0 + xi EBP`` (the layer's gain per unit xi in EBP). xi(x(xi))
-    falls as xi rises (more layer gain, less ed), so the fixed point is
-    bracketed by doubling and then bisected.
+    ``E K' = EK0 + xi EBP`` (the layer's gain per unit xi in EBP). g(xi) =
+    xi_law(x(xi)) - xi falls as xi rises (more layer gain, less ed), so the
+    fixed point is bracketed by doubling and then narrowed (:func:`_narrow`)
+    to two adjacent floats, at most ``iterations`` steps.
     """
     P, n = e.shape
 
@@ -202,23 +203,69 @@ def _fixed_point(
         ed = np.linalg.solve(EK[:, :, :n], rhs[..., None])[..., 0]
         return np.concatenate([ed, e, z], axis=1)
 
-    def short(xi: np.ndarray) -> np.ndarray:  # the fixed point lies above xi
-        return xi_law(state(xi), n) > xi
+    def g(xi: np.ndarray) -> np.ndarray:  # > 0: the fixed point lies above xi
+        return xi_law(state(xi), n) - xi
 
     lo = xi_law(np.concatenate([np.zeros((P, n)), e, z], axis=1), n)
-    hi = lo.copy()
+    hi, g_hi = lo.copy(), g(lo)
+    g_lo = g_hi.copy()
     for _ in range(200):
-        up = short(hi)
+        up = g_hi > 0
         if not up.any():
             break
         hi = np.where(up, 2.0 * hi, hi)
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        if ((mid == lo) | (mid == hi)).all():
-            break  # adjacent floats everywhere: each further step would leave lo and hi as they are
-        up = short(mid)
-        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+        g_hi = np.where(up, g(hi), g_hi)
+    hi = _narrow(g, lo, hi, g_lo, g_hi, iterations)
     return hi, state(hi)
+
+
+def _narrow(
+    g: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray, g_lo: np.ndarray, g_hi: np.ndarray, steps: int
+) -> np.ndarray:
+    """Each row's bracket of a falling g (g(lo) > 0 >= g(hi), shapes (P,)) narrowed to two adjacent floats
+    or for ``steps`` steps; returns its upper end, the first float where g <= 0, as bisection finds it
+    wherever the sign of g is monotone over the floats.
+
+    The steps are ITP's (Oliveira and Takahashi, ACM TOMS 47, 2021): regula
+    falsi, truncated towards the midpoint so that both ends move, projected
+    so that no row takes more than one step beyond bisection's. The g of the
+    layer's fixed point is nearly linear, so a handful of steps do what
+    bisection does in some fifty.
+    """
+    width = hi - lo
+    ulp = np.spacing(hi)
+    with np.errstate(all="ignore"):
+        # steps bisection would take to adjacent floats, plus one (ITP's n0)
+        n_max = np.ceil(np.log2(np.maximum(width, ulp) / ulp)) + 1.0
+        kappa = 0.2 / np.where(width > 0, width, 1.0)
+        stay, last = np.zeros_like(lo), np.zeros(lo.shape, dtype=bool)
+        for j in range(steps):
+            mid = 0.5 * (lo + hi)
+            done = (mid == lo) | (mid == hi)
+            if done.all():
+                break  # adjacent floats everywhere
+            w = hi - lo
+            falsi = (hi * g_lo - lo * g_hi) / (g_lo - g_hi)
+            sigma = np.sign(mid - falsi)
+            # near the root g's rounding leaves falsi a few ulps off: a step that grows while one end
+            # stays put carries the estimate across it, so that both ends close in
+            delta = np.maximum(kappa * w * w, ulp * 2.0 ** stay)
+            x = np.where(delta <= np.abs(mid - falsi), falsi + sigma * delta, mid)
+            r = 0.5 * ulp * 2.0 ** (n_max - j) - 0.5 * w
+            x = np.where(np.abs(x - mid) <= r, x, mid - sigma * r)
+            x = np.where((x > lo) & (x < hi), x, mid)  # a non-finite falsi or a rounding onto an end: bisect
+            g_x = g(x)
+            up = (g_x > 0) & ~done
+            down = ~up & ~done
+            stay = np.where(up == last, stay + 1.0, 0.0)
+            last = up
+            # Illinois: the end that stays put has its g halved, so that the next secant moves it
+            kept = stay > 0
+            g_lo = np.where(kept & down, 0.5 * g_lo, g_lo)
+            g_hi = np.where(kept & up, 0.5 * g_hi, g_hi)
+            lo, g_lo = np.where(up, x, lo), np.where(up, g_x, g_lo)
+            hi, g_hi = np.where(down, x, hi), np.where(down, g_x, g_hi)
+    return hi
 
 
 def _reduced_run(
@@ -350,7 +397,7 @@ def visited_layer(
         is called ``"marginal"``: it sits within that fraction of the edge,
         closer than the reduced model can tell.
     iterations : int
-        Most bisection steps of the xi fixed point (it stops where every bracket is two adjacent floats).
+        Most narrowing steps of the xi fixed point (it stops where every bracket is two adjacent floats).
     controller : str, optional
         Registry name of the controller whose layer is checked, with its own
         ``frozen_gain``, ``lyapunov``, ``gain_norm``, ``xi`` and ``relay_growth``;
