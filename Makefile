@@ -5,13 +5,16 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: test test-all bench perf baseline regression lint mutation wheel-check docs clean
+.PHONY: venv test test-all bench perf baseline regression lint mutation wheel-check docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
+
+# The virtual environment alone (what `make test` builds first when it is missing): CI times it apart from the suite.
+venv: $(STAMP)
 
 # Two test processes (pytest-xdist), whole files to each so that a file's fixtures are built once. The slowest
 # tests are listed at the end (the fast suite's budget is three minutes on two cores; @pytest.mark.slow marks

@@ -18,6 +18,7 @@ The derivations: ``docs/index.md`` (how a verdict is drawn).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -61,6 +62,7 @@ class MedianInterval:
     k: int
 
 
+@functools.lru_cache(maxsize=None)  # a pure function of (n, level), called per table cell; scipy's cdf is slow
 def order_statistic_rank(n: int, level: float = 0.95) -> tuple[int, float]:
     """The rank ``k`` of the median's interval ``[x_(k), x_(n-k+1)]`` for ``n`` values, and its coverage.
 
