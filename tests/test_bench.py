@@ -298,3 +298,35 @@ def test_a_sweep_says_what_it_prepares_before_its_first_run(two_link, capsys):
     err = capsys.readouterr().err
     assert err.splitlines()[0] == "short: designing and checking (3 seeds to run)"
     assert len(sweep.rows) == 3
+
+
+def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(two_link, rm10_rule):
+    """The sweep's batches (longest processing time first): every task in exactly one batch, each batch one
+    scenario and one controller, at most the batch size, a controller's batches shrunk by its period_cost,
+    and handed out by falling cost (runs x periods x joints x period_cost)."""
+    from nlhinf.control.controllers import BUILTIN, CONTROLLERS
+    from nlhinf.sweep.bench import _batches, _Task
+    from nlhinf.sweep.journal import Job
+
+    scenarios = {"two_link": two_link, "rm10_rule": rm10_rule}
+    tasks = [_Task(Job(n, c, s), None) for n in scenarios for s in range(16) for c in BUILTIN]
+    tasks += [_Task(Job(n, c, 0), None, True) for n in scenarios for c in BUILTIN]
+    batches = _batches(list(tasks), 12, 2, scenarios)
+    key = lambda t: (t.job.scenario, t.job.controller, t.job.seed, t.nominal)  # noqa: E731
+    assert sorted(map(key, (t for b in batches for t in b))) == sorted(map(key, tasks))
+    assert all(len({(t.job.scenario, t.job.controller) for t in b}) == 1 for b in batches)
+    # 68 tasks per scenario over 2 batches per worker x 2 workers: 17 a batch, capped at 12; the RNL PID's
+    # ceil(12 / 2.5) = 5. A controller's 17 runs (16 seeds, then the nominal plant's): 12 + 5, or 5 + 5 + 5 + 2
+    assert CONTROLLERS["rnlpid"].period_cost == 2.5
+    sizes = {}
+    for b in batches:
+        sizes.setdefault((b[0].job.scenario, b[0].job.controller), []).append(len(b))
+    assert sizes == {(n, c): [5, 5, 5, 2] if c == "rnlpid" else [12, 5] for n in scenarios for c in BUILTIN}
+
+    def cost(b):
+        sc = scenarios[b[0].job.scenario]
+        return len(b) * sc.timing.duration / sc.timing.period * sc.robot.n * CONTROLLERS[b[0].job.controller].period_cost
+
+    costs = [cost(b) for b in batches]
+    assert costs == sorted(costs, reverse=True)
+    assert batches[0][0].job == Job("rm10_rule", "rnlpid", 0)  # the costliest: the 6-joint arm's RNL PID

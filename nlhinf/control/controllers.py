@@ -623,6 +623,10 @@ class Controller:
     baseline : bool
         Whether this is the paper's baseline (the linear PID): every controller that ``extends``
         another is also compared with it, ``name / baseline``. Not inherited.
+    period_cost : float
+        Roughly what one control period of a batched run costs, relative to the computed-torque laws'
+        (1). The sweep makes this controller's batches smaller by it and hands the costliest out
+        first, so that its workers finish together; it never changes a number. Inherited.
     """
 
     name: ClassVar[str]
@@ -634,6 +638,7 @@ class Controller:
     boundary_layer: ClassVar[bool] = False
     extends: ClassVar[str | None] = None
     baseline: ClassVar[bool] = False
+    period_cost: ClassVar[float] = 1.0
 
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
@@ -808,6 +813,9 @@ class RNLPID(ComputedTorque):
     colour = "#2ca02c"
     robust_term = True
     boundary_layer = True
+    # its Lyapunov solve and gain norm per period: two to three times the NL PID's batched period
+    # (benchmarks/speed.py)
+    period_cost = 2.5
     extends = "nlpid"
     reads = frozenset({"controller", "robust"})
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import itertools
 import math
 import os
 import signal
@@ -253,9 +254,17 @@ def run_batch(tasks: tuple[_Task, ...]) -> list[RunResult]:
 BATCHES_PER_WORKER = 2
 
 
-def _batches(tasks: list, batch: int, workers: int) -> list[tuple]:
-    """The tasks as batches: per scenario, by controller then seed, in chunks of at most ``batch`` runs (a
-    controller's nominal-plant run after its seeds, so that it joins their batch)."""
+def _batches(tasks: list, batch: int, workers: int, scenarios: dict[str, Scenario]) -> list[tuple]:
+    """The tasks as batches, the costliest first.
+
+    Per scenario and controller, by seed (a controller's nominal-plant run
+    after its seeds, so that it joins their batch), in chunks of at most
+    ``batch`` runs, fewer for a controller of a larger ``period_cost`` so that
+    the chunks cost about the same. Handing out the costliest first (longest
+    processing time first) leaves the cheap ones for the end, where the
+    workers finish together rather than one running the last costly batch
+    alone; a run's numbers do not depend on its batch or its order.
+    """
     order = list(CONTROLLERS)
     by_scenario: dict[str, list] = {}
     for t in tasks:
@@ -264,8 +273,16 @@ def _batches(tasks: list, batch: int, workers: int) -> list[tuple]:
     for group in by_scenario.values():
         group.sort(key=lambda t: (order.index(t.job.controller), t.nominal, t.job.seed))
         size = max(1, min(batch, math.ceil(len(group) / (BATCHES_PER_WORKER * workers))))
-        out.extend(tuple(group[i : i + size]) for i in range(0, len(group), size))
-    return out
+        for c, runs in itertools.groupby(group, key=lambda t: t.job.controller):
+            runs = list(runs)
+            step = max(1, math.ceil(size / CONTROLLERS[c].period_cost))
+            out.extend(tuple(runs[k : k + step]) for k in range(0, len(runs), step))
+
+    def cost(chunk: tuple) -> float:
+        sc, c = scenarios[chunk[0].job.scenario], chunk[0].job.controller
+        return len(chunk) * sc.timing.duration / sc.timing.period * sc.robot.n * CONTROLLERS[c].period_cost
+
+    return sorted(out, key=cost, reverse=True)  # stable: equal costs keep the order above
 
 
 class _Progress:
@@ -483,7 +500,7 @@ def run_sweep(
     tasks = [filer.task(j) for j in todo] + [_Task(Job(v, c, 0), None, True) for v in variants for c in chosen[v]]
     n = min(workers or os.cpu_count() or 1, max(1, len(tasks)))
     if batch > 1:
-        work, fn = _batches(tasks, batch, n), run_batch
+        work, fn = _batches(tasks, batch, n, by_name), run_batch
         n = min(n, max(1, len(work)))
     else:
         work, fn = tasks, run_job
