@@ -324,8 +324,8 @@ def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(t
     assert sizes == {(n, c): [5, 5, 5, 2] if c == "rnlpid" else [12, 5] for n in scenarios for c in BUILTIN}
 
     def cost(b):
-        sc = scenarios[b[0].job.scenario]
-        return len(b) * sc.timing.duration / sc.timing.period * sc.robot.n * CONTROLLERS[b[0].job.controller].period_cost
+        sc, c = scenarios[b[0].job.scenario], CONTROLLERS[b[0].job.controller]
+        return len(b) * sc.timing.duration / sc.timing.period * sc.robot.n * c.period_cost
 
     costs = [cost(b) for b in batches]
     assert costs == sorted(costs, reverse=True)

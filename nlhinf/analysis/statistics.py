@@ -62,7 +62,7 @@ class MedianInterval:
     k: int
 
 
-@functools.lru_cache(maxsize=None)  # a pure function of (n, level), called per table cell; scipy's cdf is slow
+@functools.cache  # a pure function of (n, level), called per table cell; scipy's cdf is slow
 def order_statistic_rank(n: int, level: float = 0.95) -> tuple[int, float]:
     """The rank ``k`` of the median's interval ``[x_(k), x_(n-k+1)]`` for ``n`` values, and its coverage.
 

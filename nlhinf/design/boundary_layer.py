@@ -220,7 +220,12 @@ def _fixed_point(
 
 
 def _narrow(
-    g: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray, g_lo: np.ndarray, g_hi: np.ndarray, steps: int
+    g: Callable[[np.ndarray], np.ndarray],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    g_lo: np.ndarray,
+    g_hi: np.ndarray,
+    steps: int,
 ) -> np.ndarray:
     """Each row's bracket of a falling g (g(lo) > 0 >= g(hi), shapes (P,)) narrowed to two adjacent floats
     or for ``steps`` steps; returns its upper end, the first float where g <= 0, as bisection finds it
