@@ -254,7 +254,7 @@ def _narrow(
             sigma = np.sign(mid - falsi)
             # near the root g's rounding leaves falsi a few ulps off: a step that grows while one end
             # stays put carries the estimate across it, so that both ends close in
-            delta = np.maximum(kappa * w * w, ulp * 2.0 ** stay)
+            delta = np.maximum(kappa * w * w, ulp * 2.0**stay)
             x = np.where(delta <= np.abs(mid - falsi), falsi + sigma * delta, mid)
             r = 0.5 * ulp * 2.0 ** (n_max - j) - 0.5 * w
             x = np.where(np.abs(x - mid) <= r, x, mid - sigma * r)
