@@ -302,8 +302,8 @@ def test_a_sweep_says_what_it_prepares_before_its_first_run(two_link, capsys):
 
 def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(two_link, rm10_rule):
     """The sweep's batches (longest processing time first): every task in exactly one batch, each batch one
-    scenario and one controller, at most the batch size, a controller's batches shrunk by its period_cost,
-    and handed out by falling cost (runs x periods x joints x period_cost)."""
+    scenario and one controller, at most the batch size, handed out by falling cost (runs x periods x joints x
+    the controller's period_cost)."""
     from nlhinf.control.controllers import BUILTIN, CONTROLLERS
     from nlhinf.sweep.bench import _batches, _Task
     from nlhinf.sweep.journal import Job
@@ -315,13 +315,13 @@ def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(t
     key = lambda t: (t.job.scenario, t.job.controller, t.job.seed, t.nominal)  # noqa: E731
     assert sorted(map(key, (t for b in batches for t in b))) == sorted(map(key, tasks))
     assert all(len({(t.job.scenario, t.job.controller) for t in b}) == 1 for b in batches)
-    # 68 tasks per scenario over 2 batches per worker x 2 workers: 17 a batch, capped at 12; the RNL PID's
-    # ceil(12 / 2.5) = 5. A controller's 17 runs (16 seeds, then the nominal plant's): 12 + 5, or 5 + 5 + 5 + 2
-    assert CONTROLLERS["rnlpid"].period_cost == 2.5
+    # 68 tasks per scenario over 2 batches per worker x 2 workers: 17 a batch, capped at 12. A controller's 17
+    # runs (16 seeds, then the nominal plant's): 12 + 5
     sizes = {}
     for b in batches:
         sizes.setdefault((b[0].job.scenario, b[0].job.controller), []).append(len(b))
-    assert sizes == {(n, c): [5, 5, 5, 2] if c == "rnlpid" else [12, 5] for n in scenarios for c in BUILTIN}
+    assert sizes == {(n, c): [12, 5] for n in scenarios for c in BUILTIN}
+    assert all(b[-1].nominal for b in batches if len(b) == 5)
 
     def cost(b):
         sc, c = scenarios[b[0].job.scenario], CONTROLLERS[b[0].job.controller]
@@ -329,4 +329,6 @@ def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(t
 
     costs = [cost(b) for b in batches]
     assert costs == sorted(costs, reverse=True)
-    assert batches[0][0].job == Job("rm10_rule", "rnlpid", 0)  # the costliest: the 6-joint arm's RNL PID
+    assert CONTROLLERS["rnlpid"].period_cost == 2.5
+    # the costliest: the 6-joint arm's RNL PID, both its batches (its 5 runs cost more than 12 of a cost-1 law)
+    assert [(b[0].job.scenario, b[0].job.controller) for b in batches[:2]] == [("rm10_rule", "rnlpid")] * 2

@@ -625,8 +625,8 @@ class Controller:
         another is also compared with it, ``name / baseline``. Not inherited.
     period_cost : float
         Roughly what one control period of a batched run costs, relative to the computed-torque laws'
-        (1). The sweep makes this controller's batches smaller by it and hands the costliest out
-        first, so that its workers finish together; it never changes a number. Inherited.
+        (1). The sweep hands its costliest batches out first by it, so that its workers finish
+        together; it never changes a number. Inherited.
     """
 
     name: ClassVar[str]

@@ -259,11 +259,13 @@ def _batches(tasks: list, batch: int, workers: int, scenarios: dict[str, Scenari
 
     Per scenario and controller, by seed (a controller's nominal-plant run
     after its seeds, so that it joins their batch), in chunks of at most
-    ``batch`` runs, fewer for a controller of a larger ``period_cost`` so that
-    the chunks cost about the same. Handing out the costliest first (longest
-    processing time first) leaves the cheap ones for the end, where the
+    ``batch`` runs. Handing out the costliest first (longest processing time
+    first; a chunk's cost is its runs' periods times joints times the
+    controller's ``period_cost``) leaves the cheap ones for the end, where the
     workers finish together rather than one running the last costly batch
-    alone; a run's numbers do not depend on its batch or its order.
+    alone. The chunks are not made smaller for a costly controller: a batch's
+    cost per run falls with its size (most for the RNL PID). A run's numbers
+    do not depend on its batch or its order.
     """
     order = list(CONTROLLERS)
     by_scenario: dict[str, list] = {}
@@ -273,10 +275,9 @@ def _batches(tasks: list, batch: int, workers: int, scenarios: dict[str, Scenari
     for group in by_scenario.values():
         group.sort(key=lambda t: (order.index(t.job.controller), t.nominal, t.job.seed))
         size = max(1, min(batch, math.ceil(len(group) / (BATCHES_PER_WORKER * workers))))
-        for c, runs in itertools.groupby(group, key=lambda t: t.job.controller):
+        for _, runs in itertools.groupby(group, key=lambda t: t.job.controller):
             runs = list(runs)
-            step = max(1, math.ceil(size / CONTROLLERS[c].period_cost))
-            out.extend(tuple(runs[k : k + step]) for k in range(0, len(runs), step))
+            out.extend(tuple(runs[k : k + size]) for k in range(0, len(runs), size))
 
     def cost(chunk: tuple) -> float:
         sc, c = scenarios[chunk[0].job.scenario], chunk[0].job.controller
