@@ -143,22 +143,23 @@ def test_the_camera_frames_every_pose_of_every_arm(arm):
     data = mujoco.MjData(model)
     lo = np.where(model.jnt_limited, model.jnt_range[:, 0], -np.pi)
     hi = np.where(model.jnt_limited, model.jnt_range[:, 1], np.pi)
+    # each drawn geom's extreme points in its own frame: a capsule's two caps, a sphere's two poles, else its centre
+    drawn = np.flatnonzero(model.geom_bodyid != 0)
+    ends = np.zeros((len(drawn), 2, 3))
+    for k, g in enumerate(drawn):
+        size = model.geom_size[g]
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            ends[k, :, 2] = (size[1] + size[0], -size[1] - size[0])
+        elif model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+            ends[k, :, 0] = (size[0], -size[0])
     seen = 0.0
     for _ in range(2000):
         data.qpos[:] = rng.uniform(lo, hi)
         mujoco.mj_kinematics(model, data)
-        points = [data.xpos[1:]]
-        for g in range(model.ngeom):
-            if model.geom_bodyid[g] == 0:
-                continue
-            axes = data.geom_xmat[g].reshape(3, 3)
-            size = model.geom_size[g]
-            ends = {
-                mujoco.mjtGeom.mjGEOM_CAPSULE: [[0, 0, size[1] + size[0]], [0, 0, -size[1] - size[0]]],
-                mujoco.mjtGeom.mjGEOM_SPHERE: [[size[0], 0, 0], [-size[0], 0, 0]],
-            }.get(model.geom_type[g], [[0, 0, 0]])
-            points.append(data.geom_xpos[g] + np.asarray(ends, dtype=float) @ axes.T)
-        seen = max(seen, float(np.linalg.norm(np.vstack(points) - framing.target, axis=1).max()))
+        axes = data.geom_xmat[drawn].reshape(-1, 3, 3)
+        points = data.geom_xpos[drawn][:, None, :] + np.einsum("gij,gkj->gki", axes, ends)
+        points = np.vstack([data.xpos[1:], points.reshape(-1, 3)])
+        seen = max(seen, float(np.linalg.norm(points - framing.target, axis=1).max()))
     assert seen <= framing.radius * (1 + 1e-12), (seen, framing.radius)
     assert framing.radius <= 2.5 * seen, (seen, framing.radius)
     distance = np.linalg.norm(framing.position - framing.target)
