@@ -73,11 +73,16 @@ def _assert_equal(a, b):
     assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
 
 
-def _against_reference(sc, design, runs):
-    """The core's tapes of ``runs`` (one batch), each checked against the oracle's run; the core's tapes."""
+def _against_reference(sc, design, runs, oracle=None):
+    """The core's tapes of ``runs`` (one batch), each checked against the oracle's run; the core's tapes.
+
+    ``oracle``, a dict, receives the oracle's tapes by run (for a test that checks them further)."""
     tapes = simulate_batch(scenario=sc, runs=runs, design=design)
     for (c, s), tape in zip(runs, tapes):
-        _assert_close(reference(scenario=sc, controller=c, seed=s, design=design), tape)
+        want = reference(scenario=sc, controller=c, seed=s, design=design)
+        _assert_close(want, tape)
+        if oracle is not None:
+            oracle[(c, s)] = want
     return tapes
 
 
@@ -200,9 +205,11 @@ def test_a_mujoco_warning_ends_the_run_with_the_reference_message(
 def test_events_inside_a_period_step_those_plants_one_by_one(two_link, two_link_design):
     """Four substeps and disturbance steps that fall on the second and fourth of them (rollout cannot hold a
     torque that changes inside its call): the oracle's numbers."""
+    # 0.25 s: both steps (0.10025 s, 0.20075 s) and 49 periods after the second, in which the plants are back
+    # in the rollout with the states the plant-by-plant periods left them
     sc = two_link.replace(
         disturbances=(Disturbance(0, 5.0, 0.10025), Disturbance(1, -3.0, 0.20075)),
-        timing=dict(duration=0.4, physics_substeps=4),
+        timing=dict(duration=0.25, physics_substeps=4),
     )
     for tape in _against_reference(sc, two_link_design, [(c, s) for s in range(2) for c in FOUR]):
         assert tape.tau_dist[101, 0] == 5.0 and tape.tau_dist[100, 0] == 0.0
@@ -216,10 +223,11 @@ def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(tw
         name = resolve_controller(SLOTINE_LI)
         sc = two_link.replace(timing=dict(duration=1.0))
         runs = [(name, 0), ("nlpid", 0), (name, 1)]
-        tapes = _against_reference(sc, two_link_design, runs)
+        oracle = {}  # the oracle's tapes, each run once
+        tapes = _against_reference(sc, two_link_design, runs, oracle)
         for (c, s), tape in zip(runs, tapes):
             if c == name:
-                _assert_equal(reference(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
+                _assert_equal(oracle[(c, s)], tape)
     finally:
         CONTROLLERS.clear()
         CONTROLLERS.update(saved)

@@ -6,12 +6,24 @@ import numpy as np
 import pytest
 
 from nlhinf.control.bounds import compute_bounds
+from nlhinf.control.controllers import Bounds
+from nlhinf.design.checked import cached, design_key
 from nlhinf.model.dynamics import NominalModel
 
 from .test_dynamics import paper_terms
 
 NAMES = ("m1", "m2", "l1", "lc1", "lc2", "I1", "I2")
 NOMINAL = dict(zip(NAMES, (3.0, 3.0, 1.0, 0.5, 0.5, 0.2536, 0.2536)))
+
+
+def whole_box_bounds(two_link) -> Bounds:
+    """compute_bounds of two_link over the whole +-20 % box (every parameter, not the masses and inertias only),
+    kept in this run's design cache (tests/conftest.py): three tests in two files read it, and it costs a
+    second (all 256 vertices of the 8 parameters). The cache gives the computed Bounds back bit for bit
+    (tests/test_design.py)."""
+    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
+    compute = lambda: compute_bounds(whole, NominalModel.from_robot(two_link.robot))  # noqa: E731
+    return cached("test-bounds", design_key(whole), compute, Bounds)
 
 
 def closed_form_bounds(scenario):
@@ -61,9 +73,7 @@ def test_Q_max_is_the_quintic_peak_acceleration(two_link):
 def test_whole_box_violates_alpha_below_one(two_link):
     """Why the shipped scenarios bound over masses and inertias only (README)."""
 
-    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
-    b = compute_bounds(whole, NominalModel.from_robot(two_link.robot))
-    assert b.alpha > 1
+    assert whole_box_bounds(two_link).alpha > 1
 
 
 def test_the_printed_constants_against_the_computed_ones(two_link):
@@ -78,8 +88,7 @@ def test_the_printed_constants_against_the_computed_ones(two_link):
     """
 
     nominal = NominalModel.from_robot(two_link.robot)
-    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
-    b = compute_bounds(whole, nominal)
+    b = whole_box_bounds(two_link)
     assert b.gamma_g == pytest.approx(26.683, rel=1e-3)
     nominal.update(np.zeros(2), np.zeros(2))
     inv_norm = 1 / np.linalg.eigvalsh(nominal.M).min()

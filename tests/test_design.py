@@ -72,12 +72,12 @@ def test_robustness_levels_that_leave_the_design_share_its_cache_entry(two_link)
     assert design_key(variant(two_link, "rate", 500.0, 0)) != plain
 
 
-def test_the_layer_prediction_follows_the_plants_not_only_the_design(two_link, tmp_path, monkeypatch):
+def test_the_layer_prediction_follows_the_plants_not_only_the_design(two_link, two_link_design, tmp_path, monkeypatch):
     from nlhinf.analysis.robustness import variant
     from nlhinf.design.boundary_layer import predicted_layer
 
     monkeypatch.setenv("NLHINF_CACHE", str(tmp_path))
-    design = prepare(two_link)[0]
+    design = two_link_design  # prepare's design, make_design(two_link), without the loop check it adds
     short = two_link.replace(timing=dict(duration=0.5))
     plain = predicted_layer(short, design, (0,))[0]
     far = predicted_layer(variant(short, "deviation", 4.0, 0), design, (0,))[0]

@@ -9,6 +9,7 @@ import pytest
 
 from nlhinf.control.bounds import alpha_drivers, compute_bounds
 from nlhinf.control.synthesis import diagonal_gains, synthesize
+from nlhinf.design import checked
 from nlhinf.design.checked import (
     PER_JOINT_EXPONENT,
     joint_weight_scales,
@@ -124,11 +125,14 @@ def test_alpha_attribution_equals_a_brute_force_one_at_a_time_evaluation():
         return M
 
     base = compile_perturbed(sc.robot, {})
+    nominal_M = [full_M(base, q) for q in qs]  # the nominal M at each configuration, once for every parameter
     brute = {}
     for name in u.bound_parameters:
         models = [compile_perturbed(sc.robot, {name: 1 + s * u.fraction}) for s in (-1, 1)]
         brute[name] = max(
-            np.linalg.norm(np.linalg.inv(full_M(m, q)) @ full_M(base, q) - np.eye(6), 2) for m in models for q in qs
+            np.linalg.norm(np.linalg.inv(full_M(m, q)) @ Mh - np.eye(6), 2)
+            for m in models
+            for q, Mh in zip(qs, nominal_M)
         )
     want = sorted(brute.items(), key=lambda kv: -kv[1])[:3]
     got = alpha_drivers(sc, nominal)
@@ -173,9 +177,21 @@ def test_check_rule_prints_the_r_each_arm_ships(arm, capsys):
     assert printed == list(np.diag(load_scenario(f"arm_{arm}").weights.R))
 
 
-def test_write_rule_weights_rewrites_only_the_r_line_and_is_a_fixed_point(tmp_path):
+def test_write_rule_weights_rewrites_only_the_r_line_and_is_a_fixed_point(tmp_path, monkeypatch):
     """On the 2-link scenario: the file's ``R = ...`` line becomes the per-joint rule's list and every other
     byte stays; writing again changes nothing (the rule does not read R), and the list is w^2 s."""
+    # The rule is a function of its arguments: evaluated once per distinct (scenario content, bounds, scales).
+    # The second write and the check of w^2 s below ask it for the same rewritten file, bounds and scales, so
+    # the check reads the value the second write's rule computed (each bisection costs about a second).
+    rule, memo = checked.min_control_weight, {}
+
+    def once(scenario, bounds, scales=None):
+        key = (scenario.content_hash, bounds, None if scales is None else np.asarray(scales).tobytes())
+        if key not in memo:
+            memo[key] = rule(scenario, bounds, scales)
+        return memo[key]
+
+    monkeypatch.setattr(checked, "min_control_weight", once)  # write_rule_weights imports it when called
     path = tmp_path / "two_link.toml"
     before = load_scenario_text()
     path.write_text(before)
@@ -186,5 +202,6 @@ def test_write_rule_weights_rewrites_only_the_r_line_and_is_a_fixed_point(tmp_pa
     assert write_rule_weights(path) == R and path.read_text() == after
     sc = load_scenario(path)
     scales = joint_weight_scales(sc)
-    assert R == per_joint_weights(min_control_weight(sc, make_design(sc).bounds, scales), scales)
+    assert R == per_joint_weights(checked.min_control_weight(sc, make_design(sc).bounds, scales), scales)
+    assert len(memo) == 2  # the file as shipped and as rewritten (their R differ, so do their contents)
     np.testing.assert_array_equal(sc.weights.R, np.diag(R))

@@ -50,9 +50,15 @@ def test_every_controller_tracks_the_quintic_on_the_nominal_plant(two_link, two_
         assert peak > 0.6 * bound, (peak, bound)
 
 
-def test_nl_pd_keeps_the_predicted_steady_state_error_under_step_torques(two_link, two_link_design):
+@pytest.fixture(scope="module")
+def nominal_nlpd(two_link, two_link_design):
+    """The NL PD on the nominal plant, the whole 5 s with both steps: two tests read it."""
+    return simulate(scenario=nominal_plant(two_link), controller="nlpd", seed=0, design=two_link_design)
+
+
+def test_nl_pd_keeps_the_predicted_steady_state_error_under_step_torques(two_link, nominal_nlpd):
     sc = nominal_plant(two_link)
-    tape = simulate(scenario=sc, controller="nlpd", seed=0, design=two_link_design)
+    tape = nominal_nlpd
     # At rest C = 0, so M K_P = (w2/w1) / wu^2 I and M edd = -M K_P e + tau_d
     # settles at e = wu^2 w1 / w2 tau_d; the slowest mode (s + w2/w1) has
     # decayed to e^-7.5 of its start 3.75 s after the last step.
@@ -63,9 +69,9 @@ def test_nl_pd_keeps_the_predicted_steady_state_error_under_step_torques(two_lin
     assert ss["shoulder"] == pytest.approx(expected[0], rel=1e-2)
 
 
-def test_nl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design):
+def test_nl_pid_drives_the_steady_state_error_to_zero(two_link, two_link_design, nominal_nlpd):
     sc = nominal_plant(two_link)
-    pd = simulate(scenario=sc, controller="nlpd", seed=0, design=two_link_design)
+    pd = nominal_nlpd
     pid = simulate(scenario=sc, controller="nlpid", seed=0, design=two_link_design)
     # integral action: its slowest poles, roots of s^2 + a s + w3/w1 (Re = -1.73),
     # leave e^-6.5 of the offset 3.75 s after the last step

@@ -5,17 +5,16 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nlhinf.control.bounds import compute_bounds
 from nlhinf.control.controllers import BUILTIN
-from nlhinf.design.checked import make_design, min_boundary_layer, min_control_weight, prepare
+from nlhinf.design.checked import make_design, min_boundary_layer, min_control_weight, prepare, rule_context
 from nlhinf.design.stability import predict, zoh_error_map
 from nlhinf.errors import ScenarioError
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.loop.batch import simulate_batch
 from nlhinf.loop.sim import simulate
-from nlhinf.model.dynamics import NominalModel
 
 from .conftest import thin_layer
+from .test_bounds import whole_box_bounds
 
 
 def test_zoh_map_is_the_exact_discretisation_of_the_double_integrator():
@@ -42,8 +41,9 @@ def test_zoh_map_is_the_exact_discretisation_of_the_double_integrator():
 
 def test_paper_weights_at_1khz_predicted_unstable_and_diverge(paper):
     sc = paper.replace(timing=dict(control_rate=1000.0, physics_substeps=4))
-    design = make_design(sc)
-    pred = predict(sc, design)
+    # prepare without its policy: make_design(sc) and predict(sc, design) for every registered controller, kept
+    # in this run's design cache, from which the refusing prepare below reads them (its key leaves out the policy)
+    design, pred = prepare(sc, policy=False)
     assert set(pred.unstable()) == set(BUILTIN)
     for c in ("pid", "nlpd", "nlpid", "rnlpid"):
         tape = simulate(scenario=sc, controller=c, seed=0, design=design)
@@ -53,14 +53,15 @@ def test_paper_weights_at_1khz_predicted_unstable_and_diverge(paper):
 
 
 def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_link_design):
-    pred = predict(two_link, two_link_design)
+    # prepare's prediction is predict(two_link, make_design(two_link)) for every registered controller, kept in
+    # this run's design cache (the sweeps and the cache's own tests ask for it too)
+    pred = prepare(two_link)[1]
     assert not pred.unstable() and not pred.chattering()
     assert min(pred.min_real.values()) >= 0
     # Bound on a stable run: even without integral action (NL PD) a persistent
     # torque d settles at e = wu^2 w1/w2 d (test_sim); the plant's gravity error
     # over the whole +-20 % box adds at most gamma_g(box) to the 7 N m step.
-    whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
-    gamma_g = compute_bounds(whole, NominalModel.from_robot(two_link.robot)).gamma_g
+    gamma_g = whole_box_bounds(two_link).gamma_g  # compute_bounds over the whole box, once per run
     bound = two_link.weights.R[0, 0] * np.sqrt(two_link.weights.Q1[0, 0] / two_link.weights.Q2[0, 0]) * (7.0 + gamma_g)
     # one lockstep batch: each run's numbers are its single run's to the bit (tests/test_batch.py)
     runs = [(c, seed) for seed in (0, 1) for c in BUILTIN]
@@ -102,9 +103,11 @@ def test_relay_growth_predicts_whether_a_chattering_rnl_pid_diverges(two_link, w
 
 
 def test_shipped_1khz_weights_and_epsilon_follow_the_rule(two_link, two_link_design):
-    wu = min_control_weight(two_link, two_link_design.bounds)
+    # both rules at the same checked states: their context computed once (as rule_values shares it)
+    context = rule_context(two_link, two_link_design.bounds)
+    wu = min_control_weight(two_link, two_link_design.bounds, context=context)
     assert two_link.weights.R == pytest.approx(wu**2 * np.eye(2), rel=1e-12)
-    eps = min_boundary_layer(two_link, two_link_design)
+    eps = min_boundary_layer(two_link, two_link_design, context=context)
     assert two_link.robust.epsilon == pytest.approx(eps, rel=1e-12)
     # the rule is tight: one step of rounding below it, a mode flips sign
     smaller = dataclasses.replace(
