@@ -234,21 +234,26 @@ def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(tw
 
 
 @pytest.mark.parametrize(
-    "realism, two_link_s",
+    "realism",
     [
-        ({"position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0}, 1.5),
-        ({"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5}, 1.5),
-        # the 2-link's motors have no torque limit (ctrllimited off) to scale: its leg checks only that the scale
-        # leaves an unlimited motor unlimited, which its first 0.3 s show as well as 1.5 s; the RM-10's saturate
-        ({"torque_limit_scale": 0.5}, 0.3),
+        # the sensing realism with the torque limits halved (once a case of its own, 16 more oracle runs): the
+        # limits clip the motor torque, which without actuation realism is the command itself, so the clip of
+        # the plain command is what this case checks, whatever the sensing fed the law. The 2-link's motors
+        # have no torque limit (ctrllimited off) to scale: its leg checks that the scale leaves an unlimited
+        # motor unlimited; the RM-10's saturate (asserted below)
+        {
+            "position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0,
+            "torque_limit_scale": 0.5,
+        },
+        {"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5},
     ],
-)
+)  # fmt: skip
 def test_sensing_and_actuation_realism_is_stacked_run_by_run(
-    two_link, two_link_design, rm10_rule, rm10_design, realism, two_link_s
+    two_link, two_link_design, rm10_rule, rm10_design, realism
 ):
     """Noise (each run its own seeded stream), encoder steps, the velocity filter, the delay line, the motor lag
     and the torque limits: every run as the oracle gives it."""
-    for base, design, duration in ((two_link, two_link_design, two_link_s), (rm10_rule, rm10_design, 0.3)):
+    for base, design, duration in ((two_link, two_link_design, 1.5), (rm10_rule, rm10_design, 0.3)):
         sc = base.replace(realism=dataclasses.replace(base.realism, **realism), timing=dict(duration=duration))
         tapes = _against_reference(sc, design, [(c, s) for s in range(2) for c in FOUR])
         if "torque_limit_scale" in realism and base is rm10_rule:  # the halved limits act: samples saturate

@@ -78,17 +78,19 @@ def newton_bound(scenario, tape) -> np.ndarray:
     """
     plant = scenario.plant(tape.seed)
     m, d = plant.model, plant.data
-    n = scenario.robot.n
+    n, N = scenario.robot.n, len(tape.t)
     M = np.zeros((m.nv, m.nv))
-    accel = np.empty_like(tape.e)
-    for k in range(len(tape.t)):
+    Ms, passive_minus_bias = np.empty((N, n, n)), np.empty((N, n))
+    for k in range(N):  # MuJoCo's M and forces at each recorded state; the algebra below on all samples at once
         d.qpos[:n], d.qvel[:n] = tape.q[k], tape.qd[k]
         mujoco.mj_forward(m, d)
         mujoco.mj_fullM(m, d, M)
-        inverse = np.linalg.inv(M[:n, :n])
-        net = tape.tau_applied[k] + tape.tau_dist[k] + d.qfrc_passive[:n] - d.qfrc_bias[:n]
-        qdd = np.abs(inverse @ net) + np.abs(inverse) @ m.dof_frictionloss[:n]
-        accel[k] = qdd + np.abs(tape.qdd_r[k])
+        Ms[k] = M[:n, :n]
+        passive_minus_bias[k] = d.qfrc_passive[:n] - d.qfrc_bias[:n]
+    inverse = np.linalg.inv(Ms)
+    net = tape.tau_applied + tape.tau_dist + passive_minus_bias
+    qdd = np.abs(np.einsum("kij,kj->ki", inverse, net)) + np.abs(inverse) @ m.dof_frictionloss[:n]
+    accel = qdd + np.abs(tape.qdd_r)
     return 2.0 * 0.5 * tape.t[:, None] ** 2 * np.maximum.accumulate(accel, axis=0)
 
 

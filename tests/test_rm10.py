@@ -129,7 +129,7 @@ def test_payload_changes_gravity_load_by_its_weight_through_the_jacobian():
     assert nominal.model.body_mass[b] == 0.0
 
 
-def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
+def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop(rm10_design):
     """Holding home, the NL PID's integral settles on the payload's gravity load, from the pickup on.
 
     The geared arm without Coulomb friction (stiction would hide part of the
@@ -149,7 +149,9 @@ def test_payload_is_picked_up_at_the_scenario_time_in_closed_loop():
         uncertainty=dict(parameters=()),
         timing=dict(duration=8.0),
     )
-    tape = simulate(scenario=sc, controller="nlpid", seed=0, design=make_design(sc))
+    # The NL PID's law reads no Section 5 bound (they are the RNL PID's robust term's): the session's rm10_rule
+    # bounds stand in for this variant's, whose box would cost a second, and the synthesis is this scenario's
+    tape = simulate(scenario=sc, controller="nlpid", seed=0, design=make_design(sc, bounds=rm10_design.bounds))
     assert not tape.diverged
     k = int(round(3.0 * sc.timing.control_rate))
     plant = sc.plant(0)
