@@ -73,11 +73,16 @@ def _assert_equal(a, b):
     assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
 
 
-def _against_reference(sc, design, runs):
-    """The core's tapes of ``runs`` (one batch), each checked against the oracle's run; the core's tapes."""
+def _against_reference(sc, design, runs, oracle=None):
+    """The core's tapes of ``runs`` (one batch), each checked against the oracle's run; the core's tapes.
+
+    ``oracle``, a dict, receives the oracle's tapes by run (for a test that checks them further)."""
     tapes = simulate_batch(scenario=sc, runs=runs, design=design)
     for (c, s), tape in zip(runs, tapes):
-        _assert_close(reference(scenario=sc, controller=c, seed=s, design=design), tape)
+        want = reference(scenario=sc, controller=c, seed=s, design=design)
+        _assert_close(want, tape)
+        if oracle is not None:
+            oracle[(c, s)] = want
     return tapes
 
 
@@ -200,9 +205,11 @@ def test_a_mujoco_warning_ends_the_run_with_the_reference_message(
 def test_events_inside_a_period_step_those_plants_one_by_one(two_link, two_link_design):
     """Four substeps and disturbance steps that fall on the second and fourth of them (rollout cannot hold a
     torque that changes inside its call): the oracle's numbers."""
+    # 0.25 s: both steps (0.10025 s, 0.20075 s) and 49 periods after the second, in which the plants are back
+    # in the rollout with the states the plant-by-plant periods left them
     sc = two_link.replace(
         disturbances=(Disturbance(0, 5.0, 0.10025), Disturbance(1, -3.0, 0.20075)),
-        timing=dict(duration=0.4, physics_substeps=4),
+        timing=dict(duration=0.25, physics_substeps=4),
     )
     for tape in _against_reference(sc, two_link_design, [(c, s) for s in range(2) for c in FOUR]):
         assert tape.tau_dist[101, 0] == 5.0 and tape.tau_dist[100, 0] == 0.0
@@ -216,31 +223,37 @@ def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(tw
         name = resolve_controller(SLOTINE_LI)
         sc = two_link.replace(timing=dict(duration=1.0))
         runs = [(name, 0), ("nlpid", 0), (name, 1)]
-        tapes = _against_reference(sc, two_link_design, runs)
+        oracle = {}  # the oracle's tapes, each run once
+        tapes = _against_reference(sc, two_link_design, runs, oracle)
         for (c, s), tape in zip(runs, tapes):
             if c == name:
-                _assert_equal(reference(scenario=sc, controller=c, seed=s, design=two_link_design), tape)
+                _assert_equal(oracle[(c, s)], tape)
     finally:
         CONTROLLERS.clear()
         CONTROLLERS.update(saved)
 
 
 @pytest.mark.parametrize(
-    "realism, two_link_s",
+    "realism",
     [
-        ({"position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0}, 1.5),
-        ({"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5}, 1.5),
-        # the 2-link's motors have no torque limit (ctrllimited off) to scale: its leg checks only that the scale
-        # leaves an unlimited motor unlimited, which its first 0.3 s show as well as 1.5 s; the RM-10's saturate
-        ({"torque_limit_scale": 0.5}, 0.3),
+        # the sensing realism with the torque limits halved (once a case of its own, 16 more oracle runs): the
+        # limits clip the motor torque, which without actuation realism is the command itself, so the clip of
+        # the plain command is what this case checks, whatever the sensing fed the law. The 2-link's motors
+        # have no torque limit (ctrllimited off) to scale: its leg checks that the scale leaves an unlimited
+        # motor unlimited; the RM-10's saturate (asserted below)
+        {
+            "position_noise": 1e-4, "encoder_counts": 4096, "velocity": "difference", "velocity_cutoff": 50.0,
+            "torque_limit_scale": 0.5,
+        },
+        {"delay": 2, "actuator_lag": 0.003, "torque_noise": 0.5},
     ],
-)
+)  # fmt: skip
 def test_sensing_and_actuation_realism_is_stacked_run_by_run(
-    two_link, two_link_design, rm10_rule, rm10_design, realism, two_link_s
+    two_link, two_link_design, rm10_rule, rm10_design, realism
 ):
     """Noise (each run its own seeded stream), encoder steps, the velocity filter, the delay line, the motor lag
     and the torque limits: every run as the oracle gives it."""
-    for base, design, duration in ((two_link, two_link_design, two_link_s), (rm10_rule, rm10_design, 0.3)):
+    for base, design, duration in ((two_link, two_link_design, 1.5), (rm10_rule, rm10_design, 0.3)):
         sc = base.replace(realism=dataclasses.replace(base.realism, **realism), timing=dict(duration=duration))
         tapes = _against_reference(sc, design, [(c, s) for s in range(2) for c in FOUR])
         if "torque_limit_scale" in realism and base is rm10_rule:  # the halved limits act: samples saturate
