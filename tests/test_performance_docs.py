@@ -160,21 +160,21 @@ def test_the_recording_block_is_cpu_and_bytes_per_recorded_period_beside_the_phy
 def test_the_efficiency_is_the_bare_plants_wall_over_the_sweeps_wall_with_its_ceiling():
     text = performance_block("efficiency", performance(wall_s=10.0))
     # 9.0 / 10.0 = 0.90 >= 0.8; ceiling 8.0 * 2 / (6.0 + 4.0) = 1.60; with the recordings (start-up 0)
-    # 8.0 / ((6.0 + 4.0 + 1.5) / 2) = 1.39
-    assert "| 64 | 2 | 10.0 | 19.5 | 9.0 | 8.0 | 1.5 | 0.90 | ≥ 0.8: **met** | 1.60 | 1.39 |" in text
+    # 8.0 / ((6.0 + 4.0 + 1.5) / 2) = 1.391; with the report (none here) the same, 1.39
+    assert "| 64 | 2 | 10.0 | 19.5 | 9.0 | 8.0 | 1.5 | 0.90 | ≥ 0.8: **met** | 1.60 | 1.391 | 1.39 |" in text
     assert "not met" not in text and "floor that stops it" not in text
     profile = {"0.0", "50.0", "33.3", "12.5", "4.2", "12.0", "20.0"}  # shares of 12 s; 4 s / 200000 run-periods
-    assert _figures(text) == {"10.0", "19.5", "9.0", "8.0", "1.5", "0.90", "0.8", "1.60", "1.39"} | profile
+    assert _figures(text) == {"10.0", "19.5", "9.0", "8.0", "1.5", "0.90", "0.8", "1.60", "1.391", "1.39"} | profile
 
 
 def test_a_missed_efficiency_names_the_gap_or_the_floor_that_stops_it():
     gap = performance_block("efficiency", performance(wall_s=15.0))  # 9 / 15 = 0.60, ceiling 1.60
-    assert "| 0.60 | ≥ 0.8: **not met** | 1.60 | 1.39 |" in gap
+    assert "| 0.60 | ≥ 0.8: **not met** | 1.60 | 1.391 | 1.39 |" in gap
     assert "ceiling of 1.60, above the target" in gap and "2.0 s, the largest part recording, 1.5 s" in gap
     slow = copy.deepcopy(performance(wall_s=15.0))
     slow["parts"]["efficiency"]["profile"]["cpu_s"]["two_link"]["controllers"] = 30.0  # 16 / 36 = 0.44
     text = performance_block("efficiency", slow)
-    assert "| 0.60 | ≥ 0.8: **not met** | 0.44 | 0.43 |" in text  # 8 / ((6 + 30 + 1.5) / 2) = 0.427
+    assert "| 0.60 | ≥ 0.8: **not met** | 0.44 | 0.427 | 0.43 |" in text  # 8 / ((6 + 30 + 1.5) / 2) = 0.427
     assert "The measured floor that stops it: the controllers' 150.0 µs of CPU per run-period" in text
     assert "ceiling of 0.44 even with no other cost" in text
 
@@ -184,12 +184,30 @@ def test_a_missed_efficiency_names_start_up_and_recordings_when_they_alone_stop_
     late["parts"]["efficiency"]["profile"]["startup_cpu_s"] = 6.25  # 8 / (6.25 + 11.5 / 2) = 0.67 < 0.8 <= 1.60
     late["parts"]["efficiency"]["profile"]["cpu_s"]["two_link"].update(report=1.25, plots=0.75)
     text = performance_block("efficiency", late)
-    assert "| 0.60 | ≥ 0.8: **not met** | 1.60 | 0.67 |" in text
+    assert "| 0.60 | ≥ 0.8: **not met** | 1.60 | 0.667 | 0.62 |" in text  # with the report 8 / (12 + 2 / 2)
     assert (
         "The measured floor that stops it: start-up (6.25 s) and the runs' physics, controllers and recordings"
         " over the 2 workers (5.75 s), each a part of any recorded sweep, leave a ceiling of 0.67" in text
     )
     assert "the report after the last run (1.2 s of CPU, its figures 0.8 s)" in text
+
+
+def test_a_ceiling_just_below_the_target_is_not_called_the_floor_and_the_report_is():
+    """Start-up and recordings leave 7.92 / (4.25 + 11.5 / 2) = 0.792, 1 % below 0.8: within the profile's
+    noise, said so; with the report (1 s of CPU, figures 1 s, over 2 workers) 7.92 / 11 = 0.72 is the floor."""
+    near = copy.deepcopy(performance(wall_s=15.0))
+    eff = near["parts"]["efficiency"]
+    eff["floor"] = dict(eff["floor"], bare_cpu_s=7.92)
+    eff["profile"]["startup_cpu_s"] = 4.25
+    eff["profile"]["cpu_s"]["two_link"].update(report=1.0, plots=1.0)
+    text = performance_block("efficiency", near)
+    assert "| 0.60 | ≥ 0.8: **not met** | 1.58 | 0.792 | 0.72 |" in text  # 7.92 * 2 / 10 = 1.584
+    assert "leave a ceiling of 0.792, within 1.0 % of the target: too close to call from CPU times" in text
+    assert (
+        "The measured floor that stops it: start-up (4.25 s) and the runs' physics, controllers and recordings"
+        " over the 2 workers (5.75 s), each a part of any recorded sweep, and the report after the last run"
+        " (1.0 s of CPU, its figures 1.0 s) over the workers leave a ceiling of 0.72, below the target" in text
+    )
 
 
 @pytest.mark.parametrize(

@@ -460,25 +460,44 @@ def _recording_block(part: dict) -> str:
     return head + "\n\n" + "\n".join(lines)
 
 
-def _efficiency_gap(ceilings: tuple[float, float], prof: dict, parts: list[str], per_period: float, floor: str) -> str:
-    """Why the efficiency misses its target: the ceiling that physics and controllers leave, or the one that
-    start-up and recordings lower further (``floor`` says of what), or else the other parts a cut could remove."""
-    target, (ceiling, required) = TARGETS["efficiency"], ceilings
+#: A ceiling this close below a target (as a fraction of it) is not called the floor that stops it: the profile's
+#: CPU times vary by a few per cent between runs.
+CLOSE = 0.98
+
+
+def _efficiency_gap(ceilings: tuple[float, float, float], prof: dict, parts: list[str], per_period: float,
+                    floor: str) -> str:  # fmt: skip
+    """Why the efficiency misses its target: the first ceiling below it (physics and controllers; and start-up
+    and recordings, ``floor`` says of what; and the report), or else the other parts a cut could remove."""
+    target, (ceiling, required, reported) = TARGETS["efficiency"], ceilings
     why = f"the controllers' {per_period:.1f} µs of CPU per run-period (measured by the profile below)"
+    cpu = prof.get("report", 0.0), prof.get("plots", 0.0)
+    report = f"the report after the last run ({cpu[0]:.1f} s of CPU, its figures {cpu[1]:.1f} s)"
     if ceiling < target:
         return (
             f"The measured floor that stops it: {why} and the physics leave a ceiling of {ceiling:.2f} even with"
             " no other cost, below the target; no cut of the sweep's overhead can remove it."
         )
-    if required < target:
+    if required < CLOSE * target:
         return (
             f"The measured floor that stops it: {floor} leave a ceiling of {required:.2f}, below the target, with"
-            f" no report, journal or bookkeeping; the report after the last run ({prof.get('report', 0.0):.1f} s"
-            f" of CPU, its figures {prof.get('plots', 0.0):.1f} s) and the workers' waits take the rest."
+            f" no report, journal or bookkeeping; {report} and the workers' waits take the rest."
+        )
+    thin = ""
+    if required < target:
+        thin = (
+            f"Start-up and the runs' physics, controllers and recordings leave a ceiling of {required:.3f}, within"
+            f" {100 * (1 - required / target):.1f} % of the target: too close to call from CPU times. "
+        )
+    if reported < target:
+        return thin + (
+            f"The measured floor that stops it: {floor} and {report} over the workers leave a ceiling of"
+            f" {reported:.2f}, below the target, with no journal or bookkeeping: every bench writes them; the"
+            " workers' waits (one batch per controller, the costliest the longest) take the rest."
         )
     rest = {p: prof.get(p, 0.0) for p in parts if p not in ("physics", "controllers", "start-up")}
     big = max(rest, key=rest.get)
-    return (
+    return thin + (
         f"Physics and {why} leave a ceiling of {ceiling:.2f}, above the target: the gap is the sweep's other"
         f" CPU ({sum(rest.values()):.1f} s, the largest part {big}, {rest[big]:.1f} s) and the waits for a core."
     )
@@ -495,6 +514,8 @@ def _efficiency_block(part: dict) -> str:
     startup = part["profile"]["startup_cpu_s"]
     required_s = startup + (prof["physics"] + prof["controllers"] + prof["recording"]) / w
     required = fl["bare_cpu_s"] / required_s
+    # and the report every bench writes after its last run, its figures drawn over the workers too
+    reported = fl["bare_cpu_s"] / (required_s + (prof.get("report", 0.0) + prof.get("plots", 0.0)) / w)
     floor = (
         f"start-up ({startup:.2f} s) and the runs' physics, controllers and recordings over the {w} workers"
         f" ({required_s - startup:.2f} s), each a part of any recorded sweep,"
@@ -503,13 +524,14 @@ def _efficiency_block(part: dict) -> str:
     ok = e >= TARGETS["efficiency"]
     lines = [
         "| runs | workers | wall s | CPU s | bare plants, one thread: wall s | CPU s | recordings: CPU s "
-        "| efficiency | target | ceiling (physics and controllers only) | ceiling (and start-up, recordings) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| efficiency | target | ceiling (physics and controllers only) | ceiling (and start-up, recordings) "
+        "| ceiling (and the report) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
         f"| {fl['runs']} | {w} | {part['wall_s']:.1f} | {part['cpu_s']:.1f} | {fl['bare_wall_s']:.1f} | "
         f"{fl['bare_cpu_s']:.1f} | {fl['recording_cpu_s']:.1f} | {e:.2f} | ≥ {TARGETS['efficiency']:g}: "
-        f"{_verdict(ok)} | {ceiling:.2f} | {required:.2f} |",
+        f"{_verdict(ok)} | {ceiling:.2f} | {required:.3f} | {reported:.2f} |",
     ]
-    gaps = (ceiling, required), prof, part["profile"]["parts"], per_period, floor
+    gaps = (ceiling, required, reported), prof, part["profile"]["parts"], per_period, floor
     verdict = "" if ok else "\n\n" + _efficiency_gap(*gaps)
     profile = _profile_rows(part["profile"], {"two_link": prof})
     return (
