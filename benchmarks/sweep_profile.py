@@ -200,19 +200,6 @@ def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> 
     return out
 
 
-def table(rows: dict[str, dict[str, float]], startup: float) -> str:
-    """Markdown: per scenario, each part's share of the scenario's CPU time (start-up included) and the total."""
-    lines = [
-        "| scenario | " + " | ".join(PARTS) + " | CPU s |",
-        "|---" * (len(PARTS) + 2) + "|",
-    ]
-    for name, r in rows.items():
-        total = r["total"] + startup
-        cells = [startup if p == "start-up" else r.get(p, 0.0) for p in PARTS]
-        lines.append(f"| `{name}` | " + " | ".join(f"{100 * c / total:.1f} %" for c in cells) + f" | {total:.1f} |")
-    return "\n".join(lines)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenarios", nargs="*", help="default: every shipped scenario, one bench each")
@@ -235,7 +222,10 @@ def main() -> None:
         for name in args.scenarios or available_scenarios():
             rows[name] = profile_bench(name, args.seeds, extra)
             print(f"{name}: {rows[name]['total']:.1f} CPU s", file=sys.stderr, flush=True)
-    print(table(rows, startup))
+    from nlhinf.io.docs import profile_rows  # the table the docs render from the --json, printed here
+
+    periods = {name: r["run_periods"] for name, r in rows.items()}
+    print("\n".join(profile_rows({"parts": list(PARTS), "startup_cpu_s": startup, "run_periods": periods}, rows)))
     if args.json:
         periods = {name: r.pop("run_periods") for name, r in rows.items()}
         data = {

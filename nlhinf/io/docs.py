@@ -59,6 +59,7 @@ __all__ = [
     "blocks_in",
     "escape_pipes",
     "performance_block",
+    "profile_rows",
     "readme_block",
     "regenerate",
     "results_data",
@@ -403,10 +404,10 @@ def _measured(part: dict) -> str:
     )
 
 
-def _profile_rows(profile: dict, cpu: dict[str, dict[str, float]]) -> list[str]:
-    """sweep_profile's table from its ``--json`` ``profile`` (its parts in order, start-up, run-periods): per
-    scenario of ``cpu`` each part's share of its CPU time (start-up included), the CPU seconds and the
-    controllers' CPU per run-period."""
+def profile_rows(profile: dict, cpu: dict[str, dict[str, float]]) -> list[str]:
+    """benchmarks/sweep_profile.py's table (it prints it, the docs render it) from its ``--json``
+    ``profile`` (its parts in order, start-up, run-periods): per scenario of ``cpu`` each part's share of its
+    CPU time (start-up included), the CPU seconds and the controllers' CPU per run-period."""
     parts, startup, periods = profile["parts"], profile["startup_cpu_s"], profile.get("run_periods", {})
     lines = [
         "| scenario | " + " | ".join(parts) + " | CPU s | controllers: µs per run-period |",
@@ -422,7 +423,7 @@ def _profile_rows(profile: dict, cpu: dict[str, dict[str, float]]) -> list[str]:
 
 
 def _profile_block(part: dict) -> str:
-    rows = _profile_rows(part, part["cpu_s"])
+    rows = profile_rows(part, part["cpu_s"])
     seeds = "each scenario's own seeds" if part["seeds"] is None else f"{part['seeds']} seeds"
     return "\n".join(
         [
@@ -533,7 +534,7 @@ def _efficiency_block(part: dict) -> str:
     ]
     gaps = (ceiling, required, reported), prof, part["profile"]["parts"], per_period, floor
     verdict = "" if ok else "\n\n" + _efficiency_gap(*gaps)
-    profile = _profile_rows(part["profile"], {"two_link": prof})
+    profile = profile_rows(part["profile"], {"two_link": prof})
     return (
         f"{_measured(part)} Floor: `{part['floor_command']}`; profile: `{part['profile_command']}`.\n\n"
         + "\n".join(lines)
