@@ -224,10 +224,9 @@ def main() -> None:
             print(f"{name}: {rows[name]['total']:.1f} CPU s", file=sys.stderr, flush=True)
     from nlhinf.io.docs import profile_rows  # the table the docs render from the --json, printed here
 
-    periods = {name: r["run_periods"] for name, r in rows.items()}
+    periods = {name: r.pop("run_periods") for name, r in rows.items()}
     print("\n".join(profile_rows({"parts": list(PARTS), "startup_cpu_s": startup, "run_periods": periods}, rows)))
     if args.json:
-        periods = {name: r.pop("run_periods") for name, r in rows.items()}
         data = {
             "seeds": args.seeds,
             "bench_args": list(extra),
