@@ -264,12 +264,16 @@ def _dynamics_agree(urdf, card, locks, points=5, tol=1e-12):
     pin, pmodel, pdata = _pinocchio(urdf, locks)
     order = [pmodel.joints[pmodel.getJointId(j)].idx_v for j in robot.joints]
     assert sorted(order) == list(range(robot.n))
+    at_q = [pmodel.joints[pmodel.getJointId(j)].idx_q for j in robot.joints]
+    circle = [pmodel.joints[pmodel.getJointId(j)].nq == 2 for j in robot.joints]  # continuous: (cos, sin)
     rng = np.random.default_rng(0)
     worst = 0.0
     for _ in range(points):
         q, qd = rng.uniform(-1.5, 1.5, robot.n), rng.uniform(-2, 2, robot.n)
-        qp, vp = np.zeros(robot.n), np.zeros(robot.n)
-        qp[order], vp[order] = q, qd
+        qp, vp = pin.neutral(pmodel), np.zeros(robot.n)
+        for i, (k, two) in enumerate(zip(at_q, circle)):
+            qp[k : k + 1 + two] = (math.cos(q[i]), math.sin(q[i])) if two else (q[i],)
+        vp[order] = qd
         dyn.update(q, qd)
         M = pin.crba(pmodel, pdata, qp)
         M = np.triu(M) + np.triu(M, 1).T
@@ -360,16 +364,17 @@ def _mjcf(body: str, extra: str = "") -> str:
     [
         (_mjcf('<joint name="b" type="ball"/>'), "joint 'b' is a ball joint"),
         (_mjcf('<freejoint name="f"/>'), "joint 'f' is a free joint"),
-        (_mjcf('<joint name="s" type="slide"/>'), "joint 's' is a slide (prismatic) joint"),
+        (_mjcf('<joint name="s" type="slide"/>'), "joint 's' is prismatic: the controllers drive hinges only (--lock it)"),
         (_mjcf('<joint name="h1"/><joint name="h2" axis="1 0 0"/>'), "body 'a' has 2 joints"),
         (
-            _mjcf('<joint name="h"/><site name="s1"/><site name="s2" pos="0 0 1"/>',
-                  '<tendon><spatial name="t"><site site="s1"/><site site="s2"/></spatial></tendon>'),
-            "tendon 't'",
+            _mjcf('<joint name="h"/><site name="s2" pos="0 0 1"/>',
+                  '<tendon><spatial name="t"><site site="s1"/><site site="s2"/></spatial></tendon>')
+            .replace("<worldbody>", '<worldbody><site name="s1"/>'),
+            "tendon 't' ties moving links together",
         ),
         (
             _mjcf('<joint name="h"/>', '<equality><connect name="loop" body1="a" anchor="0 0 0"/></equality>'),
-            "equality 'loop': a closed chain",
+            "equality 'loop' ties moving links together (a closed chain",
         ),
     ],
 )  # fmt: skip
@@ -485,7 +490,7 @@ def test_a_shipped_arms_dynamics_equal_pinocchios_from_its_carried_urdf(arm):
 @pytest.mark.parametrize(
     "argv, fragment",
     [
-        (["erd:nothing"], "erd:nothing is not a known example-robot-data arm (known: ur3, ur5, ur10, panda, z1, so"),
+        (["erd:nothing"], "erd:nothing is not in example-robot-data"),
         (["missing.urdf"], "missing.urdf: no such file"),
         (["x.urdf", "--lock", "j1"], "--lock 'j1': give JOINT=VALUE"),
         (["x.urdf", "--name", "bad/name"], "--name 'bad/name' must be 1-100 letters"),

@@ -751,10 +751,22 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _import_robot(args: argparse.Namespace) -> int:
-    from .robot_import import import_robot, parse_lock
+    from .robot_import import import_robot, parse_lock, parse_torque_limits
+    from .robot_sources import listing
 
+    if args.list:
+        print("\n".join(listing(args.menagerie)))
+        return 0
+    if args.source is None or args.name is None:
+        raise ModelError("import-robot needs a SOURCE and --name NAME (or --list to see the sources)")
     locks = dict(parse_lock(text) for text in args.lock)
-    result = import_robot(args.source, args.name, Path(args.out), tip=args.tip, locks=locks, rule=not args.no_rule)
+    limits = parse_torque_limits(args.torque_limits) if args.torque_limits is not None else None
+    result = import_robot(
+        args.source, args.name, Path(args.out), tip=args.tip, locks=locks, rule=not args.no_rule,
+        torque_limits=limits, menagerie=args.menagerie, base=args.base,
+    )  # fmt: skip
+    for note in result.notes:
+        print(f"note: {note}")
     print(f"wrote {result.mjcf}, {result.card} and {result.scenario}")
     print(f"joints: {', '.join(result.joints)}; flange: {result.flange}")
     print(f"next: python -m nlhinf compare {result.scenario}")
@@ -763,17 +775,38 @@ def _import_robot(args: argparse.Namespace) -> int:
 
 def _add_import_robot(sub) -> None:
     """The ``import-robot`` command's arguments."""
-    imp = sub.add_parser("import-robot", help="convert a serial arm's URDF into a robot (MJCF, card, scenario)")
-    imp.add_argument("source", help="a URDF file, or erd:NAME (example-robot-data: pip install 'nlhinf[robots]')")
-    imp.add_argument("--name", required=True, help="the robot's name: NAME.xml, NAME.toml, scenarios/NAME.toml")
+    imp = sub.add_parser(
+        "import-robot", help="convert a serial arm (URDF, MJCF, Menagerie, example-robot-data) into a robot"
+    )
+    imp.add_argument(
+        "source",
+        nargs="?",
+        help="a URDF or MJCF file, erd:NAME (example-robot-data) or menagerie:NAME[/MODEL] (MuJoCo Menagerie); "
+        "--list shows what each offers",
+    )
+    imp.add_argument("--name", help="the robot's name: NAME.xml, NAME.toml, scenarios/NAME.toml")
+    imp.add_argument("--list", action="store_true", help="print what each source offers and exit")
+    imp.add_argument(
+        "--menagerie", metavar="PATH", help="a checkout of MuJoCo Menagerie (default: MENAGERIE_ROOT, else the package)"
+    )
     imp.add_argument("--out", type=_out, default=".", help="folder to write into (default: the current one)")
     imp.add_argument("--tip", metavar="LINK", help="the flange link (default: the end of the chain)")
+    imp.add_argument(
+        "--base",
+        metavar="LINK",
+        help="the link fixed to the world, for an arm on a torso or a mobile base (default: the source's root)",
+    )
     imp.add_argument(
         "--lock",
         action="append",
         default=[],
         metavar="JOINT=VALUE",
         help="weld a joint at VALUE rad (repeatable); joints below --tip are welded at 0",
+    )
+    imp.add_argument(
+        "--torque-limits",
+        metavar="N,N,...",
+        help="the moving joints' torque limits (N m, in joint order), in place of the source's (which may have none)",
     )
     imp.add_argument(
         "--no-rule", action="store_true", help="skip the 1 kHz design rule (seconds): the scenario takes R = 0.16 I"

@@ -7,7 +7,12 @@ accept as it is). The model is written by this module, not by MuJoCo's own
 importer, because ``MjSpec.to_xml`` keeps six significant digits and puts a
 URDF ``effort`` into ``actuatorfrcrange`` rather than the motor's
 ``ctrlrange``. Inertial numbers are the source's text, copied; fixed and locked
-joints become welded bodies; meshes become massless capsules. What the
+joints become welded bodies; meshes become massless capsules. An MJCF source's
+actuators become torque motors whose limit is what MuJoCo applies to the joint
+(``forcerange`` x gear, a motor's ``ctrlrange`` x gain x gear, the joint's
+``actuatorfrcrange``; a servo's ``ctrlrange`` is a set point and bounds
+nothing); tendons and equalities inside what the import welds are dropped.
+Sources are found by :mod:`nlhinf.io.robot_sources`. What the
 controllers cannot handle (floating, ball and free joints, closed chains,
 mimic joints, tendons, branching chains) is refused in one line naming the
 element (:class:`~nlhinf.errors.ModelError`). ``mjcf/README.md`` (section
@@ -28,27 +33,18 @@ import numpy as np
 
 from ..atomic import atomic_write_text
 from ..errors import ModelError
+from .robot_sources import ERD_MODELS, erd_urdf, resolve
 
 __all__ = [
-    "ERD_MODELS",
     "ImportResult",
-    "erd_urdf",
     "import_robot",
     "parse_lock",
+    "parse_torque_limits",
     "read_mjcf",
     "read_urdf",
     "write_rule_weights",
 ]
 
-#: ``erd:NAME`` -> the URDF of example-robot-data (the ``[robots]`` extra), relative to its ``robots/`` folder.
-ERD_MODELS = {
-    "ur3": "ur_description/urdf/ur3_robot.urdf",
-    "ur5": "ur_description/urdf/ur5_robot.urdf",
-    "ur10": "ur_description/urdf/ur10_robot.urdf",
-    "panda": "panda_description/urdf/panda.urdf",
-    "z1": "z1_description/urdf/z1.urdf",
-    "so101": "so_arm_description/urdf/so101.urdf",
-}
 #: Characters a name may keep: the card's targets and TOML bare keys take these.
 _NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
 
@@ -86,6 +82,8 @@ class _Joint:
     anchor: list[str] | None = None  # an MJCF source's joint position in the body frame
     armature: str | None = None
     home: float | None = None  # an MJCF source's "home" keyframe angle (rad)
+    effort_from: str = "the URDF's limit effort"  # where the torque limit comes from (the card says it)
+    servos: list[str] = field(default_factory=list)  # an MJCF source's servo actuators, replaced by a motor
 
 
 @dataclass
@@ -97,6 +95,8 @@ class _Tree:
     inertials: dict[str, _Inertial | None]
     joint_into: dict[str, _Joint]
     children: dict[str, list[_Joint]] = field(default_factory=dict)
+    couplings: list[tuple[str, set[str]]] = field(default_factory=list)  # an MJCF's tendons and equalities
+    notes: list[str] = field(default_factory=list)  # what the reader dropped that the user must hear
 
 
 @dataclass(frozen=True)
@@ -108,6 +108,7 @@ class ImportResult:
     scenario: Path
     joints: tuple[str, ...]
     flange: str
+    notes: tuple[str, ...] = ()  # what the user must hear (no torque limit, servos replaced), one line each
 
 
 def _floats(text: str | None, n: int, default: str, where: str) -> list[str]:
@@ -221,22 +222,6 @@ def parse_lock(text: str) -> tuple[str, float]:
     return name, number
 
 
-def erd_urdf(name: str) -> Path:
-    """The URDF of ``erd:NAME``: a model of example-robot-data, installed with the ``[robots]`` extra."""
-    from importlib.metadata import PackageNotFoundError, distribution
-
-    if name not in ERD_MODELS:
-        raise ModelError(f"erd:{name} is not a known example-robot-data arm (known: {', '.join(ERD_MODELS)})")
-    try:
-        dist = distribution("example-robot-data")
-    except PackageNotFoundError:
-        raise ModelError("erd: models need example-robot-data: pip install 'nlhinf[robots]'") from None
-    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))) / ERD_MODELS[name]
-    if not path.is_file():
-        raise ModelError(f"erd:{name}: {path} is not in the installed example-robot-data {dist.version}")
-    return path
-
-
 def _moving_below(tree: _Tree, link: str) -> list[str]:
     """The free (not fixed, not locked) joints of the subtree below ``link``."""
     out = []
@@ -262,8 +247,9 @@ def _chain(tree: _Tree, tip: str | None) -> tuple[list[str], str]:
         if len(moving) > 1:
             names = ", ".join(j.child for j in moving)
             raise ModelError(
-                f"the chain branches at link {path[-1]!r} into moving links {names}: give --tip LINK "
-                "(and --lock JOINT=VALUE for the joints off the chain)"
+                f"the chain branches at link {path[-1]!r} into moving links {names}: give --tip {path[-1]} "
+                "to end the arm there (what hangs below is welded, a gripper's fingers), or --base "
+                f"{path[-1]} --tip LINK for one branch (an arm on a torso or a mobile base)"
             )
         if moving:
             path.append(moving[0].child)
@@ -292,6 +278,35 @@ def _weld_off_chain(tree: _Tree, path: list[str], flange: str) -> None:
             raise ModelError(f"joint {j.name!r} is prismatic: the controllers drive hinges only (--lock it)")
         if j.lock is None and j.mimic:
             raise ModelError(f"joint {j.name!r} mimics another joint (a coupling the controllers cannot handle)")
+
+
+def _rigid_root(tree: _Tree, link: str) -> str:
+    """The link that ``link`` is welded to: up through fixed and locked joints to the first moving one's child."""
+    while link != tree.root and (tree.joint_into[link].type == "fixed" or tree.joint_into[link].lock is not None):
+        link = tree.joint_into[link].parent
+    return link
+
+
+def _drop_couplings(tree: _Tree) -> list[str]:
+    """Drop the source's tendons and equalities that tie bodies of one rigid group (a gripper's linkage once
+    its fingers are welded below the flange: the constraint then holds by construction); refuse the rest.
+
+    Returns
+    -------
+    list of str
+        The dropped couplings, as the card names them.
+    """
+    dropped = []
+    for what, bodies in tree.couplings:
+        groups = {_rigid_root(tree, b) if b in tree.inertials else tree.root for b in bodies}
+        if len(groups) > 1:
+            raise ModelError(
+                f"{what} ties moving links together (a closed chain or a coupled drive), which the controllers "
+                "cannot handle: give --tip LINK above it or --lock JOINT=VALUE on its joints (or a variant of the "
+                "model without it)"
+            )
+        dropped.append(what)
+    return dropped
 
 
 def _below(tree: _Tree, link: str, ancestor: str) -> bool:
@@ -332,6 +347,12 @@ def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     ])  # fmt: skip
 
 
+def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``v`` rotated by the unit quaternion ``q`` (w, x, y, z)."""
+    w, u = q[0], q[1:]
+    return v + 2 * w * np.cross(u, v) + 2 * np.cross(u, np.cross(u, v))
+
+
 def _fmt(values) -> str:
     """Numbers as the shortest text that reads back to the same double."""
     return " ".join(repr(float(v)) for v in values)
@@ -357,8 +378,70 @@ def _frame(j: _Joint) -> str:
         pos = np.array([float(v) for v in j.xyz]) + shift
         return f' pos="{_fmt(pos)}"' + (f' quat="{_fmt(q)}"' if any(rpy) else "")
     half = 0.5 * j.lock
-    q = _quat_mul(q, np.array([math.cos(half), *(math.sin(half) * axis)]))
-    return attrs + f' quat="{_fmt(q)}"'
+    turn = np.array([math.cos(half), *(math.sin(half) * axis)])
+    if j.anchor is not None and any(float(v) for v in j.anchor):  # about the axis through the joint's pos
+        p = np.array([float(v) for v in j.anchor])
+        pos = np.array([float(v) for v in j.xyz]) + _rotate(q, p - _rotate(turn, p))
+        return f' pos="{_fmt(pos)}" quat="{_fmt(_quat_mul(q, turn))}"'
+    return attrs + f' quat="{_fmt(_quat_mul(q, turn))}"'
+
+
+def _placement(j: _Joint, at: float) -> tuple[np.ndarray, np.ndarray]:
+    """The child frame of ``j`` in its parent's, with the joint at ``at`` (rad, or m): (pos (3,), quat (4,))."""
+    pos = np.array([float(v) for v in j.xyz])
+    q = np.array([float(v) for v in j.quat]) if j.quat is not None else _quat_rpy([float(v) for v in j.rpy])
+    if j.type == "fixed" or at == 0.0:
+        return pos, q
+    axis = np.array([float(v) for v in j.axis])
+    axis /= np.linalg.norm(axis)
+    if j.type == "prismatic":
+        return pos + _rotate(q, at * axis), q
+    turn = np.array([math.cos(0.5 * at), *(math.sin(0.5 * at) * axis)])
+    anchor = np.array([float(v) for v in j.anchor]) if j.anchor is not None else np.zeros(3)
+    return pos + _rotate(q, anchor - _rotate(turn, anchor)), _quat_mul(q, turn)
+
+
+def _reroot(tree: _Tree, base: str) -> list[str]:
+    """Make ``base`` the fixed root (``--base``): its place in the world is the source's with every joint above
+    it at rest (its lock, else 0 or the nearest limit); what does not hang below it is dropped, since it does
+    not move once the base is fixed.
+
+    Returns
+    -------
+    list of str
+        The joints above the base, welded (for the card's note).
+    """
+    if base not in tree.inertials:
+        raise ModelError(f"--base {base!r}: the source has no such link")
+    path = _chain_to(tree, base)
+    pos, quat = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+    for link in path[1:]:
+        j = tree.joint_into[link]
+        p, q = _placement(j, j.lock if j.lock is not None else (_rest(j) if j.type != "fixed" else 0.0))
+        pos, quat = pos + _rotate(quat, p), _quat_mul(quat, q)
+    keep = {base} | {link for link in tree.inertials if link != base and _below(tree, link, base)}
+    welded = [tree.joint_into[link].name for link in path[1:] if tree.joint_into[link].type != "fixed"]
+    for j in tree.children.get(base, []):
+        p, q = _placement(j, 0.0)
+        j.xyz, j.quat, j.rpy = _r(pos + _rotate(quat, p)), _r(_quat_mul(quat, q)), ["0", "0", "0"]
+    tree.inertials = {k: (v if k != base else None) for k, v in tree.inertials.items() if k in keep}
+    tree.joint_into = {k: v for k, v in tree.joint_into.items() if k in keep and k != base}
+    tree.children = {k: v for k, v in tree.children.items() if k in keep}
+    tree.root = base
+    return welded
+
+
+def _drop_beside(tree: _Tree, path: list[str]) -> list[str]:
+    """Drop what hangs on the base beside the chain (``--base``: the head, the other arm; fixed with the base,
+    they cannot move the chain). Returns the moving joints dropped."""
+    dropped, stack = [], [j for j in tree.children.get(tree.root, []) if j.child not in path]
+    tree.children[tree.root] = [j for j in tree.children.get(tree.root, []) if j.child in path]
+    while stack:
+        j = stack.pop()
+        dropped += [j.name] if j.type != "fixed" else []
+        stack += tree.children.pop(j.child, [])
+        del tree.joint_into[j.child], tree.inertials[j.child]
+    return dropped
 
 
 def _name(text: str) -> str:
@@ -576,6 +659,78 @@ def _runaway(out: _Emitted) -> tuple[float, str]:
     return float(f"{500 * top:.3g}"), f"500 times the largest effort limit ({top:g} N m)"
 
 
+def _limit_comment(out: _Emitted) -> list[str]:
+    """The card's account of its torque limits: each joint's value and source, and the servos replaced."""
+    each = ", ".join(
+        f"{_name(j.name)} {float(j.effort):g}" if j.effort is not None else f"{_name(j.name)} none" for j in out.joints
+    )
+    if all(j.effort is not None and j.effort_from == _Joint.effort_from and not j.servos for j in out.joints):
+        return []  # every limit is the URDF's effort, as the motors say: nothing to add
+    lines = [f"# Torque limits (N m; the motors' ctrlrange in the MJCF): {each}."]
+    sources = sorted({j.effort_from for j in out.joints if j.effort is not None})
+    if sources:
+        lines.append(f"# From {', '.join(sources)}.")
+    missing = [_name(j.name) for j in out.joints if j.effort is None]
+    if missing:
+        lines.append(f"# No torque limit in the source for {', '.join(missing)}: unlimited (--torque-limits sets one).")
+    servos = sorted({k for j in out.joints for k in j.servos})
+    if servos:
+        lines.append(
+            f"# The source's {' and '.join(servos)} servos are replaced by torque motors (gear 1), their gains "
+            "dropped: the controllers under test write the joint torque."
+        )
+    return lines
+
+
+def import_notes(out: _Emitted, dropped: list[str] = (), notes_in: list[str] = ()) -> list[str]:
+    """What the user must hear at import, one line each: joints without a torque limit, servos replaced, the
+    couplings (tendons, equalities) dropped inside a welded group."""
+    notes = list(notes_in)
+    if dropped:
+        notes.append(f"{', '.join(dropped)} dropped: each ties bodies the import welds into one, so it holds")
+    missing = [_name(j.name) for j in out.joints if j.effort is None]
+    if missing:
+        notes.append(
+            f"no torque limit in the source for {', '.join(missing)}: they run unlimited; give "
+            f"--torque-limits N,N,... (N m, {len(out.joints)} values in joint order) for the maker's"
+        )
+    servos = sorted({k for j in out.joints for k in j.servos})
+    if servos:
+        notes.append(f"the source's {' and '.join(servos)} servos are replaced by torque motors, their gains dropped")
+    return notes
+
+
+def _above_note(welded: list[str]) -> list[str]:
+    if not welded:
+        return []
+    shown = ", ".join(welded[:6]) + (", ..." if len(welded) > 6 else "")
+    return [f"--base: {len(welded)} joints above the base or beside the chain welded or dropped ({shown})"]
+
+
+def parse_torque_limits(text: str) -> list[float]:
+    """``--torque-limits``: comma-separated torque limits (N m), one per moving joint in chain order."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or not all(math.isfinite(v) and v > 0 for v in values):
+        raise ModelError(f"--torque-limits {text!r}: give N,N,... (N m), each a finite number above 0")
+    return values
+
+
+def _set_torque_limits(tree: _Tree, path: list[str], limits: list[float] | None) -> None:
+    """Give the chain's moving joints the limits of ``--torque-limits`` (in chain order)."""
+    if limits is None:
+        return
+    moving = [tree.joint_into[link] for link in path[1:]]
+    moving = [j for j in moving if j.type in ("revolute", "continuous") and j.lock is None]
+    if len(limits) != len(moving):
+        names = ", ".join(_name(j.name) for j in moving)
+        raise ModelError(f"--torque-limits gives {len(limits)} values for {len(moving)} moving joints ({names})")
+    for j, value in zip(moving, limits):
+        j.effort, j.effort_from = repr(value), "--torque-limits"
+
+
 def _card_text(name: str, source: str, flange: str, out: _Emitted) -> str:
     names = [_name(j.name) for j in out.joints]
     runaway, why = _runaway(out)
@@ -592,6 +747,7 @@ def _card_text(name: str, source: str, flange: str, out: _Emitted) -> str:
         f"position_sensors = [{', '.join(f'{chr(34)}{n}_pos{chr(34)}' for n in names)}]",
         f"velocity_sensors = [{', '.join(f'{chr(34)}{n}_vel{chr(34)}' for n in names)}]",
         'home = "home"',
+        *_limit_comment(out),
         f"# A commanded torque above this (N m, any joint) ends a run as diverged: {why}.",
         f"runaway_torque = {runaway!r}",
         f'flange = "{flange}"',
@@ -698,17 +854,15 @@ def _scenario_text(
     ])  # fmt: skip
 
 
-def _source_tree(source: str) -> tuple[_Tree, str]:
-    """The tree of ``source`` (a URDF path or ``erd:NAME``) and how the files name it."""
-    if source.startswith("erd:"):
-        path = erd_urdf(source.removeprefix("erd:"))
-        return read_urdf(path), f"{source} (example-robot-data {path.name})"
-    path = Path(source)
+def _source_tree(source: str, menagerie: str | None = None) -> tuple[_Tree, str]:
+    """The tree of ``source`` (a URDF or MJCF path, ``erd:NAME``, ``menagerie:NAME``) and how the files name it."""
+    found = resolve(source, menagerie)
+    path = found.path
     if not path.is_file():
-        raise ModelError(f"{source}: no such file (give a URDF or MJCF file, or erd:NAME)")
+        raise ModelError(f"{source}: no such file (give a URDF or MJCF file, erd:NAME or menagerie:NAME)")
     if path.suffix.lower() == ".xml" and "<mujoco" in path.read_text(errors="replace")[:65536]:
-        return read_mjcf(path), path.name
-    return read_urdf(path), path.name
+        return read_mjcf(path), found.label
+    return read_urdf(path), found.label
 
 
 def import_robot(
@@ -719,13 +873,17 @@ def import_robot(
     tip: str | None = None,
     locks: dict[str, float] | None = None,
     rule: bool = True,
+    torque_limits: list[float] | None = None,
+    menagerie: str | None = None,
+    base: str | None = None,
 ) -> ImportResult:
     """Convert ``source`` into ``out/NAME.xml``, ``out/NAME.toml`` and ``out/scenarios/NAME.toml``.
 
     Parameters
     ----------
     source : str
-        A URDF file, or ``erd:NAME`` (example-robot-data's ``ur3``, ``ur5``, ``ur10``, ``panda``, ``z1``, ``so101``).
+        A URDF or MJCF file, ``erd:NAME`` (any URDF of example-robot-data) or ``menagerie:NAME[/MODEL]`` (a model
+        of MuJoCo Menagerie): :mod:`nlhinf.io.robot_sources`.
     name : str
         The robot's name (letters, digits, ``_``, ``-``): the files' stem and the scenario's name.
     out : Path
@@ -734,6 +892,13 @@ def import_robot(
         The flange link; default: the end of the chain. Joints below it are welded at 0.
     locks : dict of str to float, optional
         Joints welded at the given angle (rad; m for a prismatic joint).
+    torque_limits : list of float, optional
+        The moving joints' torque limits (N m), in chain order, in place of the source's.
+    menagerie : str, optional
+        A checkout of MuJoCo Menagerie for ``menagerie:`` sources (default ``MENAGERIE_ROOT``, else the package).
+    base : str, optional
+        The link fixed to the world (an arm on a humanoid or a mobile base); default the source's root. The
+        joints above it are welded at rest and what does not hang below it is dropped.
     rule : bool
         Take the scenario's R and epsilon from the 1 kHz design rule (seconds of CPU); else Section 7's
         R = 0.4^2 I and epsilon = 1.
@@ -745,16 +910,19 @@ def import_robot(
     """
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,100}", name):
         raise ModelError(f"--name {name!r} must be 1-100 letters, digits, '_' or '-' (it names files)")
-    tree, label = _source_tree(source)
+    tree, label = _source_tree(source, menagerie)
     for joint, value in (locks or {}).items():
         j = next((j for j in tree.joint_into.values() if j.name == joint), None)
         if j is None or j.type == "fixed":
             raise ModelError(f"--lock {joint}: the source has no moving joint of that name")
-        if j.anchor is not None and any(float(v) for v in j.anchor):
-            raise ModelError(f"--lock {joint}: the joint sits off its body's origin (pos), which a lock cannot weld")
         j.lock = value
+    above = _reroot(tree, base) if base is not None else []
     path, flange = _chain(tree, tip)
+    if base is not None:
+        above += _drop_beside(tree, path)
     _weld_off_chain(tree, path, flange)
+    _set_torque_limits(tree, path, torque_limits)
+    dropped = _drop_couplings(tree)
     emitted = _Emitted()
     text = _mjcf_text(tree, flange, label, emitted)
     out.mkdir(parents=True, exist_ok=True)
@@ -765,6 +933,7 @@ def import_robot(
         scenario=out / "scenarios" / f"{name}.toml",
         joints=tuple(_name(j.name) for j in emitted.joints),
         flange=_name(flange),
+        notes=tuple(import_notes(emitted, dropped, tree.notes + _above_note(above))),
     )
     result.mjcf.write_text(text)
     result.card.write_text(_card_text(name, label, result.flange, emitted))
@@ -869,17 +1038,12 @@ def _r(values) -> list[str]:
 
 
 def _mjcf_refusals(model) -> None:
-    """One line for what a MJCF source holds that the controllers cannot handle."""
+    """One line for what a MJCF source holds that no lock or tip can take away: a free or ball joint, a body
+    with several joints. Slide joints and couplings (tendons, equalities) are kept for the chain to decide."""
     for j in range(model.njnt):
         word = _MJCF_JOINTS.get(int(model.jnt_type[j]))
         if word is not None:
             raise ModelError(f"joint {_mj_name(model, 'joint', j)!r} is a {word} joint: the controllers drive hinges")
-    if model.ntendon:
-        raise ModelError(f"tendon {_mj_name(model, 'tendon', 0)!r}: tendons couple joints the controllers drive alone")
-    if model.neq:
-        raise ModelError(
-            f"equality {_mj_name(model, 'equality', 0)!r}: a closed chain, which the controllers cannot handle"
-        )
     for b in range(1, model.nbody):
         if model.body_jntnum[b] > 1:
             raise ModelError(
@@ -887,7 +1051,49 @@ def _mjcf_refusals(model) -> None:
             )
 
 
-_MJCF_JOINTS = {0: "free", 1: "ball", 2: "slide (prismatic)"}  # mjtJoint: the ones refused
+_MJCF_JOINTS = {0: "free", 1: "ball"}  # mjtJoint: the ones refused (a slide is a prismatic joint, lockable)
+
+
+def _tendon_bodies(model, t: int) -> set[int]:
+    """The bodies a tendon's path touches (its joints', sites' and wrapping geoms' bodies)."""
+    import mujoco
+
+    owner = {  # keyed by int: numpy's integers do not hash as MuJoCo's enums
+        int(mujoco.mjtWrap.mjWRAP_JOINT): model.jnt_bodyid,
+        int(mujoco.mjtWrap.mjWRAP_SITE): model.site_bodyid,
+        int(mujoco.mjtWrap.mjWRAP_SPHERE): model.geom_bodyid,
+        int(mujoco.mjtWrap.mjWRAP_CYLINDER): model.geom_bodyid,
+    }
+    kinds = [int(model.wrap_type[w]) for w in range(model.tendon_adr[t], model.tendon_adr[t] + model.tendon_num[t])]
+    objs = model.wrap_objid[model.tendon_adr[t] : model.tendon_adr[t] + model.tendon_num[t]]
+    return {int(owner[k][o]) for k, o in zip(kinds, objs) if k in owner}
+
+
+def _equality_bodies(model, e: int) -> set[int]:
+    """The bodies an equality constraint ties together (its joints', tendons', sites' or own bodies)."""
+    import mujoco
+
+    ids = (int(model.eq_obj1id[e]), int(model.eq_obj2id[e]))
+    kind = int(model.eq_type[e])  # an int: numpy's integers are not found among MuJoCo's enums by `in`
+    if kind == mujoco.mjtEq.mjEQ_JOINT:
+        return {int(model.jnt_bodyid[i]) for i in ids if i >= 0}
+    if kind == mujoco.mjtEq.mjEQ_TENDON:
+        return set().union(*(_tendon_bodies(model, i) for i in ids if i >= 0))
+    if kind in (int(mujoco.mjtEq.mjEQ_CONNECT), int(mujoco.mjtEq.mjEQ_WELD)):
+        on_site = int(model.eq_objtype[e]) == mujoco.mjtObj.mjOBJ_SITE
+        return {int(model.site_bodyid[i]) if on_site else i for i in ids if i >= 0} | ({0} if -1 in ids else set())
+    return {-1}  # a flex constraint: never inside one rigid group
+
+
+def _couplings(model, names: list[str]) -> list[tuple[str, set[str]]]:
+    """Each tendon and equality of the source as (how a message names it, the bodies it couples)."""
+    out = []
+    for t in range(model.ntendon):
+        out.append((f"tendon {_mj_name(model, 'tendon', t)!r}", {names[b] for b in _tendon_bodies(model, t)}))
+    for e in range(model.neq):
+        bodies = {names[b] if b >= 0 else "<flex>" for b in _equality_bodies(model, e)}
+        out.append((f"equality {_mj_name(model, 'equality', e)!r}", bodies))
+    return out
 
 
 def _mj_name(model, kind: str, i: int) -> str:
@@ -897,14 +1103,59 @@ def _mj_name(model, kind: str, i: int) -> str:
     return mujoco.mj_id2name(model, obj, i) or f"{kind}{i}"
 
 
-def _effort(model, j: int) -> str | None:
-    """The joint's torque limit: its motor's ctrlrange, else the joint's actuatorfrcrange (N m)."""
-    for a in range(model.nu):
-        if model.actuator_trnid[a, 0] == j and model.actuator_ctrllimited[a]:
-            return repr(float(np.abs(model.actuator_ctrlrange[a]).max() * abs(model.actuator_gear[a, 0])))
+def _servo(model, a: int) -> str | None:
+    """What kind of servo actuator ``a`` is (``"position"``, ``"velocity"``, ...), or None for a torque motor.
+
+    A motor is MuJoCo's ``<motor>``: fixed gain, no bias, no activation dynamics, so that its force is
+    ``gain * ctrl``; anything else closes a loop of its own (a ``<position>``'s ``kp (ctrl - q) - kv qdot``),
+    which the import replaces by a torque motor, since the controllers under test write the torque.
+    """
+    import mujoco
+
+    gain, bias, dyn = (
+        int(v) for v in (model.actuator_gaintype[a], model.actuator_biastype[a], model.actuator_dyntype[a])
+    )
+    if gain == mujoco.mjtGain.mjGAIN_FIXED and bias == mujoco.mjtBias.mjBIAS_NONE and dyn == mujoco.mjtDyn.mjDYN_NONE:
+        return None
+    if gain == mujoco.mjtGain.mjGAIN_FIXED and bias == mujoco.mjtBias.mjBIAS_AFFINE:
+        kp, kv = model.actuator_gainprm[a, 0], -model.actuator_biasprm[a, 2]
+        if model.actuator_biasprm[a, 1] == -kp and kp != 0:
+            return "intvelocity" if dyn == mujoco.mjtDyn.mjDYN_INTEGRATOR else "position"
+        if model.actuator_biasprm[a, 1] == 0 and model.actuator_gainprm[a, 0] == kv and kv != 0:
+            return "velocity"
+    return "general"
+
+
+def _torque_limit(model, j: int) -> tuple[str | None, str]:
+    """The joint's torque limit (N m, as text) and where it comes from, as MuJoCo applies it to the joint.
+
+    The joint torque of an actuator is ``gear * force``; its force is clamped to ``forcerange``, and a motor's
+    force is ``gain * ctrl`` with ``ctrl`` clamped to ``ctrlrange``, so a motor's ``ctrlrange * gain * gear``
+    bounds it too. A servo's ``ctrlrange`` is a set point (an angle, a speed), not a torque, and bounds
+    nothing. ``actuatorfrcrange`` clamps the sum of the actuators on the joint. The tightest of these holds;
+    an asymmetric range gives its smaller side (the controllers' limit is symmetric).
+    """
+    bounds: list[tuple[float, str]] = []
+    for a in np.flatnonzero((model.actuator_trnid[:, 0] == j) & (model.actuator_trntype == 0)):
+        scale = abs(float(model.actuator_gear[a, 0]))
+        if model.actuator_forcelimited[a]:
+            bounds.append((scale * float(np.abs(model.actuator_forcerange[a]).min()), "the actuator's forcerange"))
+        if _servo(model, a) is None and model.actuator_ctrllimited[a]:
+            gain = abs(float(model.actuator_gainprm[a, 0]))
+            bounds.append((scale * gain * float(np.abs(model.actuator_ctrlrange[a]).min()), "the motor's ctrlrange"))
     if model.jnt_actfrclimited[j]:
-        return repr(float(np.abs(model.jnt_actfrcrange[j]).max()))
-    return None
+        bounds.append((float(np.abs(model.jnt_actfrcrange[j]).min()), "the joint's actuatorfrcrange"))
+    bounds = [b for b in bounds if b[0] > 0]
+    if not bounds:
+        return None, "none in the source"
+    limit, where = min(bounds)
+    return repr(limit), where
+
+
+def _servos(model, j: int) -> list[str]:
+    """The servo actuators on joint ``j`` (their kinds), which the import replaces by a torque motor."""
+    on = np.flatnonzero((model.actuator_trnid[:, 0] == j) & (model.actuator_trntype == 0))
+    return [kind for a in on if (kind := _servo(model, int(a))) is not None]
 
 
 def read_mjcf(path: Path) -> _Tree:
@@ -951,12 +1202,22 @@ def read_mjcf(path: Path) -> _Tree:
                 _r(model.jnt_pos[j]),
             )
             joint.type = "revolute" if model.jnt_limited[j] else "continuous"
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE:
+                joint.type = "prismatic"
             if model.jnt_limited[j]:
                 joint.lower, joint.upper = _r(model.jnt_range[j])
             joint.damping, joint.friction = _r(model.dof_damping[dof])[0], _r(model.dof_frictionloss[dof])[0]
-            joint.armature, joint.effort = _r(model.dof_armature[dof])[0], _effort(model, j)
+            joint.armature = _r(model.dof_armature[dof])[0]
+            joint.effort, joint.effort_from = _torque_limit(model, j)
+            joint.servos = _servos(model, j)
             if home >= 0:
                 joint.home = float(model.key_qpos[home, model.jnt_qposadr[j]])
         tree.joint_into[names[b]] = joint
         tree.children.setdefault(joint.parent, []).append(joint)
+    tree.couplings = _couplings(model, names)
+    if np.any(model.body_gravcomp[1:] != 0):
+        tree.notes.append(
+            "the source's gravcomp (gravity cancelled as a passive force) is dropped: the controllers under test "
+            "compensate gravity themselves"
+        )
     return tree
