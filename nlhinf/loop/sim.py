@@ -23,7 +23,7 @@ import mujoco
 import numpy as np
 
 from ..control.controllers import Design
-from ..model.plant import Plant
+from ..model.plant import Plant, torque_limits
 from ..model.scenario import Realism, Scenario
 
 __all__ = ["Tape", "simulate"]
@@ -204,9 +204,7 @@ class Actuation:
         if not np.array_equal(qadr, np.arange(n)) or m.nv != n:
             raise ValueError(f"robot {robot.name}: joints must be the model's first {n} dofs, in order")
         act = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in robot.actuators]
-        scale = scenario.realism.torque_limit_scale
-        lo = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 0], -np.inf) * scale
-        hi = np.where(m.actuator_ctrllimited[act], m.actuator_ctrlrange[act, 1], np.inf) * scale
+        lo, hi = torque_limits(m, act, scenario.realism.torque_limit_scale)
         return cls(d.qpos[:n], d.qvel[:n], act, lo, hi, m.actuator_gear[act, 0])
 
 

@@ -17,7 +17,16 @@ import numpy as np
 
 from .robots import Robot
 
-__all__ = ["INTEGRATORS", "Payload", "PhysicsOptions", "Plant", "build_plant", "compile_perturbed", "draw_factors"]
+__all__ = [
+    "INTEGRATORS",
+    "Payload",
+    "PhysicsOptions",
+    "Plant",
+    "build_plant",
+    "compile_perturbed",
+    "draw_factors",
+    "torque_limits",
+]
 
 INTEGRATORS = {
     "euler": "mjINT_EULER",
@@ -53,6 +62,32 @@ class Payload:
     time: float
     offset: tuple[float, float, float]
     size: float
+
+
+def torque_limits(model: mujoco.MjModel, actuators: list[int], scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The joints' torque limits as the loop applies them: the motors' ``ctrlrange`` times ``scale``.
+
+    The loop clips the joint torque to these and then divides it by the gear (:mod:`nlhinf.loop.batch`),
+    so ``ctrlrange`` is read as N m at the joint (every shipped motor has gear 1).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        The compiled model (nominal or plant).
+    actuators : list of int
+        Actuator ids, card order (n of them).
+    scale : float
+        :attr:`nlhinf.model.scenario.Realism.torque_limit_scale`.
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (n,)
+        N m; -inf and inf where the motor is unlimited.
+    """
+    limited = model.actuator_ctrllimited[actuators]
+    lo = np.where(limited, model.actuator_ctrlrange[actuators, 0], -np.inf) * scale
+    hi = np.where(limited, model.actuator_ctrlrange[actuators, 1], np.inf) * scale
+    return lo, hi
 
 
 def draw_factors(names: tuple[str, ...], fraction: float, seed: int) -> dict[str, float]:
