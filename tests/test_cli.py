@@ -14,7 +14,7 @@ import sys
 import pytest
 
 from nlhinf.io.cli import main
-from nlhinf.model.data import SCENARIO_DIR
+from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 
 
 def nlhinf(*args, cwd=None):
@@ -269,3 +269,37 @@ def test_view_refuses_a_directory_to_save_to_and_a_recording_with_bad_metadata(t
     rec = next((tmp_path / "r" / "runs").rglob("*.mcap"))
     good.write_bytes(rec.read_bytes())
     assert_one_line_error(in_process(capsys, "view", str(good), "--save", str(tmp_path)), "is a directory")
+
+
+def _weak_ur5(tmp_path):
+    """The UR5 starter scenario (mjcf/scenarios/ur5.toml) and card in ``tmp_path``, its shoulder-lift motor
+    limited to 5 N m (150 in the model): far below the arm's weight on that joint (59 N m at home)."""
+    mjcf = MJCF_DIR
+    xml = (mjcf / "ur5.xml").read_text()
+    lift = 'name="shoulder_lift_joint" joint="shoulder_lift_joint" gear="1" ctrllimited="true" ctrlrange="-150.0 150.0"'
+    assert lift in xml
+    (tmp_path / "ur5.xml").write_text(xml.replace(lift, lift.replace("-150.0 150.0", "-5 5")))
+    (tmp_path / "ur5.toml").write_text((mjcf / "ur5.toml").read_text())
+    (tmp_path / "scenarios").mkdir()
+    scenario = (mjcf / "scenarios" / "ur5.toml").read_text().replace("fraction = 0.2\n", "fraction = 0.2\n" + SMALL_BOX)
+    path = tmp_path / "scenarios" / "ur5.toml"
+    path.write_text(scenario)
+    return path
+
+
+def test_check_prints_a_finding_where_the_motors_cannot_hold_the_arm(tmp_path, capsys):
+    proc = in_process(capsys, "check", str(_weak_ur5(tmp_path)), "--seeds", "0")
+    lines = proc.stdout.splitlines()
+    assert proc.returncode == 0, proc.stderr  # a finding warns; every controller is still predicted stable
+    assert lines[0] == (
+        "finding: joint 'shoulder_lift_joint' needs 59.2 N m against gravity on its reference (at t = 0 s), "
+        "its torque limit is 5 N m: it cannot hold the arm"
+    )
+    assert sum(line.startswith("finding:") for line in lines) == 1
+    verdicts = lines.index(next(line for line in lines if line.startswith("controller")))
+    assert verdicts > 0 and "assume unlimited torque" in proc.stdout  # the stable verdicts are qualified
+
+
+def test_check_of_a_sane_scenario_prints_no_finding(capsys):
+    proc = in_process(capsys, "check", "two_link", "--seeds", "0")
+    assert proc.returncode == 0 and "finding:" not in proc.stdout and "unlimited torque" not in proc.stdout

@@ -275,6 +275,7 @@ def _check(args: argparse.Namespace) -> int:
     if args.rate is not None:
         scenario = scenario.replace(timing=dict(control_rate=args.rate))
     design, pred = prepare(scenario, policy=False)
+    findings = _print_findings(scenario)
     print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
     print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
     for c, r in pred.radius.items():
@@ -286,6 +287,10 @@ def _check(args: argparse.Namespace) -> int:
             verdict += ", relay runs away should the error leave the layer"
         layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
         print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
+    if any(f.kind == "torque_limit" for f in findings):
+        print(
+            "(these verdicts assume unlimited torque: the findings above say the arm cannot be held on its reference)"
+        )
     b = design.bounds
     print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
     for c, reason in pred.undesignable.items():
@@ -295,6 +300,18 @@ def _check(args: argparse.Namespace) -> int:
     if args.rule:
         _check_rule(scenario, design, pred)
     return 1 if pred.unstable() else 0
+
+
+def _print_findings(scenario) -> list:
+    """Print the physics sanity findings of the scenario's nominal model (:func:`nlhinf.design.sanity.sanity_findings`),
+    one ``finding:`` line each, before the verdicts: a loop the check calls stable still cannot hold an arm whose
+    torque limits are below its weight. A finding warns; it does not change the exit status."""
+    from ..design.sanity import sanity_findings
+
+    findings = sanity_findings(scenario)
+    for f in findings:
+        print(f"finding: {f.message}")
+    return findings
 
 
 def _check_rule(scenario, design, pred) -> None:
@@ -797,7 +814,14 @@ def _add_run(sub) -> None:
 
 def _add_check(sub) -> None:
     """The ``check`` command's arguments."""
-    check = sub.add_parser("check", help="predict the sampled-data stability of a scenario")
+    check = sub.add_parser(
+        "check",
+        help="predict the sampled-data stability of a scenario",
+        description="Print the physics sanity findings of the scenario's nominal model ('finding:' lines: a torque "
+        "limit below the gravity torque of the reference, an armature above half a joint's inertia), then the "
+        "sampled-data stability verdict of every controller. Exit status 1 if a controller is predicted unstable; "
+        "a finding is a warning and leaves the status 0.",
+    )
     check.add_argument("scenario")
     check.add_argument("--rate", type=RATE, help="control rate to check instead of the scenario's, Hz")
     check.add_argument("--rule", action="store_true", help="also print the design rule's R and epsilon")
