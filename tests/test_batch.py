@@ -46,7 +46,12 @@ RTOL = 1e-8
 
 def _assert_close(a, b, rtol=RTOL):
     """Two tapes of one run: same length and ending, series and metrics within rtol (relative to each's scale)."""
-    assert (len(a.t), a.reason, a.diverged_time) == (len(b.t), b.reason, b.diverged_time), (a.controller, a.seed)
+    assert (len(a.t), a.reason, a.diverged_time, a.diverged_joint) == (
+        len(b.t),
+        b.reason,
+        b.diverged_time,
+        b.diverged_joint,
+    ), (a.controller, a.seed)
     assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
     assert (a.q_meas is None) == (b.q_meas is None)
     for name in SERIES + (() if a.q_meas is None else ("q_meas", "qd_meas")):
@@ -69,7 +74,7 @@ def _assert_equal(a, b):
     for name in ("q_meas", "qd_meas"):  # None without realism
         x, y = getattr(a, name), getattr(b, name)
         assert (x is None and y is None) or np.array_equal(x, y), (a.controller, a.seed, name)
-    assert (a.reason, a.diverged_time) == (b.reason, b.diverged_time)
+    assert (a.reason, a.diverged_time, a.diverged_joint) == (b.reason, b.diverged_time, b.diverged_joint)
     assert (a.plant_parameters, a.plant_factors) == (b.plant_parameters, b.plant_factors), (a.controller, a.seed)
 
 

@@ -67,3 +67,60 @@ def results(metrics: dict) -> dict:
         (c, s): RunResult("two_link", c, s, "diverged" if m["diverged"] else "ok", metrics=m)
         for (c, s), m in metrics.items()
     }
+
+
+def test_a_diverged_run_says_why_at_which_joint_and_how_saturated(two_link):
+    from nlhinf.analysis.compare import Comparison, divergence_line
+
+    why = "tracking error above limits.max_error = 3 rad"
+    ok = {
+        "peak_error": {"shoulder": 1.0, "elbow": 2.0},
+        "saturation": {"shoulder": 0.0, "elbow": 0.0},
+        "diverged": False,
+    }
+
+    def gone(seed_time, sat, joint="elbow", reason=why):
+        return {
+            "peak_error": {"shoulder": 9.0, "elbow": 9.0},
+            "saturation": {"shoulder": 0.25, "elbow": sat},
+            "diverged": True,
+            "diverged_time": seed_time,
+            "diverged_reason": reason,
+            "diverged_joint": joint,
+        }
+
+    runs = {
+        ("nlpid", 0): gone(0.41, 1.0),
+        ("nlpid", 1): ok,
+        ("nlpid", 2): gone(0.52, 0.5),  # the same reason at the same joint: counted with seed 0
+        ("nlpid", 3): {
+            **gone(1.5, 0.0, "shoulder", "MuJoCo: Nan, Inf or huge value in QACC at DOF 0."),
+            "diverged_joint": None,
+        },
+        ("nlpd", 0): ok,
+    }
+    comp = Comparison(two_link, (0, 1, 2, 3), results(runs), prediction=None)
+    assert divergence_line(comp, "nlpd") is None
+    assert divergence_line(comp, "nlpid") == (
+        "NL PID diverged in 3 of 4: tracking error above limits.max_error = 3 rad at joint 'elbow' (seed 0 at 0.41 s, "
+        "100 % of periods saturated at 'elbow'), and 1 more such; "
+        "MuJoCo: Nan, Inf or huge value in QACC at DOF 0. (seed 3 at 1.5 s)"  # no joint named: none claimed
+    )
+    old = {k: {m: v for m, v in r.items() if m != "diverged_joint"} for k, r in runs.items()}  # an older journal
+    assert divergence_line(Comparison(two_link, (0, 1, 2, 3), results(old), prediction=None), "nlpid").startswith(
+        "NL PID diverged in 3 of 4: tracking error above limits.max_error = 3 rad (seed 0 at 0.41 s)"
+    )
+
+
+def test_compare_of_diverging_runs_names_the_reason_joint_and_saturation(paper):
+    """The paper's weights at 1 kHz: the loop runs away within milliseconds (docs/design.md)."""
+    sc = paper.replace(
+        timing=dict(control_rate=1000.0, physics_substeps=4, duration=0.05), stability=dict(action="warn")
+    )
+    comp = from_sweep(run_sweep([sc], lambda s: (0, 1), workers=1, controllers=("pid",)), sc.name)
+    m = comp.runs[("pid", 0)].metrics
+    assert m["diverged"] and m["diverged_joint"] in sc.robot.joints
+    line = next(line for line in format_report(comp).splitlines() if line.startswith("linear PID diverged in 2 of 2: "))
+    joint = m["diverged_joint"]
+    share = f"{100 * m['saturation'][joint]:.0f} % of periods saturated at {joint!r}"
+    assert f"{m['diverged_reason']} at joint {joint!r} (seed 0 at {m['diverged_time']:.3g} s, {share})" in line

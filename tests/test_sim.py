@@ -140,6 +140,7 @@ def test_divergence_ends_the_run_cleanly(paper, two_link_design):
     assert len(tape.t) == pytest.approx(tape.diverged_time * 1000, abs=1)
     m = compute_metrics(tape)
     assert m["diverged"] is True and m["diverged_reason"]
+    assert m["diverged_joint"] in sc.robot.joints and tape.diverged_joint is not None
     assert np.isfinite(tape.q).all()
 
 
@@ -175,6 +176,7 @@ def test_a_runaway_is_caught_at_the_sample_where_it_happens(
     sc = two_link.replace(limits=dict(max_torque=max_torque, max_error=1e30), timing=dict(duration=0.1))
     tape = simulate(scenario=sc, controller="runaway", seed=0, design=two_link_design)
     assert tape.diverged and cause in tape.reason, tape.reason
+    assert tape.diverged_joint == 0  # the command on joint 0 ended it (for CTRL: MuJoCo's "at ACTUATOR 0")
     assert len(tape.t) == k_div and tape.diverged_time == pytest.approx(k_div * sc.timing.period, rel=1e-12)
     # every recorded command is the controller's, up to the one before the runaway
     np.testing.assert_array_equal(tape.tau[:, 0], [torque(k) for k in range(k_div)])
@@ -363,3 +365,12 @@ def test_the_cards_sensors_measure_what_the_loop_reads_and_why_it_reads_the_stat
     assert not np.array_equal(d.sensordata[adr], state)  # one step old
     mujoco.mj_forward(m, d)
     np.testing.assert_array_equal(d.sensordata[adr], state)
+
+
+def test_the_joint_a_mujoco_warning_names():
+    from nlhinf.loop.sim import warning_joint
+
+    assert warning_joint("MuJoCo: Nan, Inf or huge value in QACC at DOF 1. The simulation is unstable.", [0, 1]) == 1
+    assert warning_joint("MuJoCo: Nan, Inf or huge value in CTRL at ACTUATOR 3", [2, 3]) == 1  # card order
+    assert warning_joint("MuJoCo: unstable simulation", [0, 1]) is None
+    assert warning_joint("MuJoCo: ... at DOF 7", [0, 1]) is None  # not one of the card's joints

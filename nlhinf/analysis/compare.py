@@ -8,6 +8,7 @@ module only reads results (:func:`from_sweep`); running them is
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +26,7 @@ from .statistics import median_interval, order_statistic_rank
 __all__ = [
     "RATIOS",
     "Comparison",
+    "divergence_line",
     "format_report",
     "from_sweep",
     "interval_note",
@@ -178,6 +180,39 @@ def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | N
     return f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |"
 
 
+def _divergence(run: RunResult) -> str:
+    """Why one diverged run ended: its reason, joint, seed, time and the share of its periods saturated there."""
+    m = run.metrics
+    joint = m.get("diverged_joint")  # absent from a journal written before it was recorded
+    when = f"seed {run.seed} at {m.get('diverged_time') or 0.0:.3g} s"
+    if joint is None:
+        return f"{m.get('diverged_reason') or 'diverged'} ({when})"
+    sat = _finite(m.get("saturation", {}).get(joint))
+    share = "no period run" if np.isnan(sat) else f"{100 * sat:.0f} % of periods saturated at {joint!r}"
+    return f"{m.get('diverged_reason') or 'diverged'} at joint {joint!r} ({when}, {share})"
+
+
+def divergence_line(result: Comparison, controller: str) -> str | None:
+    """One line on why ``controller``'s runs diverged, or None if none did.
+
+    The runs are grouped by the kind of their reason (its text up to the first digit: the limit crossed) and
+    their joint; each group is told by its first seed's run (reason, joint, when,
+    and the share of the control periods before the end in which the torque limit clipped that joint), e.g.
+    ``NL PID diverged in 2 of 4: tracking error above limits.max_error = 1 rad at joint 'j2' (seed 0 at 0.41 s,
+    100 % of periods saturated at 'j2'); ...``.
+    """
+    runs = [result.runs[(controller, s)] for s in result.seeds if (controller, s) in result.runs]
+    diverged = [r for r in runs if r.diverged]
+    if not diverged:
+        return None
+    groups: dict[tuple, list[RunResult]] = {}
+    for r in diverged:
+        kind = re.split("[0-9]", r.metrics.get("diverged_reason") or "", maxsplit=1)[0]
+        groups.setdefault((kind, r.metrics.get("diverged_joint")), []).append(r)
+    parts = [_divergence(g[0]) + (f", and {len(g) - 1} more such" if len(g) > 1 else "") for g in groups.values()]
+    return f"{CONTROLLERS[controller].label} diverged in {len(diverged)} of {len(runs)}: " + "; ".join(parts)
+
+
 def format_report(result: Comparison, *, ci: bool = False, figures: dict | None = None) -> str:
     """Markdown tables: medians [IQR] per controller and joint, then the paired ratios (:func:`ratio_pairs`),
     beside the paper's figure for the scenario's robot where ``figures`` (default :func:`paper_figures`) has one."""
@@ -206,6 +241,8 @@ def format_report(result: Comparison, *, ci: bool = False, figures: dict | None 
         lines.append("|---" * (len(joints) + 2) + "|")
         lines += [row for c in CONTROLLERS if (row := _metric_row(result, c, name, ran)) is not None]
         lines.append("")
+    why = [line for c in CONTROLLERS if c in ran and (line := divergence_line(result, c)) is not None]
+    lines += [*why, ""] if why else []
     for c, reason in result.undesignable.items():
         lines.append(f"{CONTROLLERS[c].label} not designable: {reason}")
         lines.append("")

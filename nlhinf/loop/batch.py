@@ -27,7 +27,18 @@ from ..control.controllers import Design
 from ..control.stacked import stack
 from ..model.plant import Plant
 from ..model.scenario import Scenario
-from .sim import BAD_WARNINGS, Actuation, Sensing, Tape, error_reason, scheduled_events, torque_reason
+from .sim import (
+    BAD_WARNINGS,
+    Actuation,
+    Sensing,
+    Tape,
+    error_reason,
+    scheduled_events,
+    state_joint,
+    torque_joint,
+    torque_reason,
+    warning_joint,
+)
 
 __all__ = ["simulate_batch"]
 
@@ -170,6 +181,7 @@ class _Batch:
         self.TAU_DIST = np.zeros((N, n))
         self.length = np.full(B, N)
         self.reason = [""] * B
+        self.joint: list[int | None] = [None] * B  # the joint that ended each run (Tape.diverged_joint)
         self.groups = self._stack(design)
         h = self.plants[0].model.opt.timestep
         self.at, self.ends, events = _schedule(scenario, float(self.plants[0].data.time), h)
@@ -256,8 +268,8 @@ class _Batch:
                 p.detach_payload()
         return [self._tape(i) for i in range(len(self.runs))]
 
-    def _end(self, i: int, k: int, why: str) -> None:
-        self.length[i], self.reason[i] = k, why
+    def _end(self, i: int, k: int, why: str, joint: int | None) -> None:
+        self.length[i], self.reason[i], self.joint[i] = k, why, joint
 
     def _drop(self, ended: np.ndarray) -> None:
         """Take the runs ``ended`` (global indices) out of their controllers' batches."""
@@ -402,7 +414,8 @@ class _Batch:
         if not bad.any():
             return alive
         for i in np.flatnonzero(bad):
-            self._end(i, k, error_reason(max_error) if finite[i] else "non-finite state")
+            why = error_reason(max_error) if finite[i] else "non-finite state"
+            self._end(i, k, why, state_joint(q[i], qd[i], self.q_r[k]))
         return self._finish(bad, live)
 
     def _torques_fine(self, tau: np.ndarray, flat: np.ndarray) -> bool:
@@ -422,7 +435,7 @@ class _Batch:
         if not bad.any():
             return alive
         for i in np.flatnonzero(bad):
-            self._end(i, k, torque_reason(peak[i], max_torque))
+            self._end(i, k, torque_reason(peak[i], max_torque), torque_joint(tau[i]))
         return self._finish(bad, live)
 
     def _disturbances(self) -> dict[int, tuple[list, list]]:
@@ -485,7 +498,7 @@ class _Batch:
         if w[_QACC] or w[_QPOS] or w[_QVEL] or w[_CTRL]:
             # a bad control is this sample's command; a bad state is the end of its period
             why = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
-            self._end(i, k + (0 if w[_CTRL] else 1), why)
+            self._end(i, k + (0 if w[_CTRL] else 1), why, warning_joint(why, self.io[i].act))
             messages.clear()
             return why
         return ""
@@ -599,4 +612,5 @@ class _Batch:
             disturbance_start=self.disturbance_start,
             q_meas=None if self.real is None else self.Q_MEAS[:L, i].copy(),
             qd_meas=None if self.real is None else self.QD_MEAS[:L, i].copy(),
+            diverged_joint=self.joint[i],
         )

@@ -93,10 +93,12 @@ def compute_metrics(tape: Tape) -> dict[str, object]:
     """All metrics of a tape: each per joint as a dict joint -> value, plus ``diverged``.
 
     A diverged run's metrics cover the samples before divergence; its
-    ``diverged_time`` says when it ended.
+    ``diverged_time`` says when it ended, ``diverged_reason`` why, and ``diverged_joint`` at which joint
+    (its name, or None: a run that did not diverge, or a MuJoCo warning that named no joint).
     """
     out: dict[str, object] = {name: dict(zip(tape.joint_names, map(float, fn(tape)))) for name, fn in METRICS.items()}
     out["diverged"] = tape.diverged
     out["diverged_time"] = tape.diverged_time
     out["diverged_reason"] = tape.reason
+    out["diverged_joint"] = None if tape.diverged_joint is None else tape.joint_names[tape.diverged_joint]
     return out

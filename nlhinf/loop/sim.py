@@ -17,6 +17,7 @@ reasons a run ends (``docs/runner.md``, *When a run ends*), the tape.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import mujoco
@@ -120,6 +121,37 @@ def error_reason(max_error: float) -> str:
     return f"tracking error above limits.max_error = {max_error:g} rad"
 
 
+#: Where a MuJoCo instability warning points: "... in QACC at DOF 1. ...", "... in CTRL at ACTUATOR 0 ...".
+_WARNING_AT = re.compile(r" at (DOF|ACTUATOR) ([0-9]+)")
+
+
+def warning_joint(message: str, actuators: list[int]) -> int | None:
+    """The joint (card index) that a MuJoCo instability warning names, or None if it names none.
+
+    The card's joints are the model's dofs in order, and ``actuators`` its motors' ids in card order.
+    """
+    at = _WARNING_AT.search(message)
+    if at is None:
+        return None
+    i = int(at.group(2))
+    if at.group(1) == "ACTUATOR":
+        return actuators.index(i) if i in actuators else None
+    return i if i < len(actuators) else None
+
+
+def state_joint(q: np.ndarray, qd: np.ndarray, q_r: np.ndarray) -> int:
+    """The joint that ends a run on its state ``q, qd`` (n,) against the reference ``q_r`` (n,): the first
+    non-finite one, else the one of the largest tracking error."""
+    bad = np.flatnonzero(~np.isfinite(q) | ~np.isfinite(qd))
+    return int(bad[0]) if len(bad) else int(np.abs(q - q_r).argmax())
+
+
+def torque_joint(tau: np.ndarray) -> int:
+    """The joint that ends a run on its command ``tau`` (n,): the first non-finite one, else the largest."""
+    bad = np.flatnonzero(~np.isfinite(tau))
+    return int(bad[0]) if len(bad) else int(np.abs(tau).argmax())
+
+
 def torque_reason(peak: float, max_torque: float) -> str:
     """Why a run whose command ``peak`` (N m, or non-finite) failed the limit ended."""
     if not math.isfinite(peak):
@@ -148,6 +180,9 @@ class Tape:
     tau_dist : (N, n) N m -- disturbance torque at t_k
     robust : (N,) rad/s^2 -- ||Delta v|| of the RNL PID (0 for the others)
     disturbance_start : float or None -- s, the first disturbance or payload pickup
+    diverged_joint : int or None -- the joint (card index) whose error, command or MuJoCo warning ended a
+        diverged run (:func:`state_joint`, :func:`torque_joint`, :func:`warning_joint`); None if it ran to the
+        end, or if MuJoCo's warning named no joint
     """
 
     scenario: str
@@ -174,6 +209,7 @@ class Tape:
     disturbance_start: float | None = field(default=None)
     q_meas: np.ndarray | None = field(default=None)
     qd_meas: np.ndarray | None = field(default=None)
+    diverged_joint: int | None = field(default=None)
 
     @property
     def e(self) -> np.ndarray:

@@ -15,7 +15,16 @@ import mujoco
 import numpy as np
 
 from nlhinf.control.controllers import CONTROLLERS, Design
-from nlhinf.loop.sim import BAD_WARNINGS, Actuation, Sensing, Tape, error_reason, scheduled_events, torque_reason
+from nlhinf.loop.sim import (
+    BAD_WARNINGS,
+    Actuation,
+    Sensing,
+    Tape,
+    error_reason,
+    scheduled_events,
+    torque_reason,
+    warning_joint,
+)
 from nlhinf.model.scenario import Scenario
 
 from .controllers import BUILTIN, ReferenceLaw
@@ -53,12 +62,12 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design) 
     previous = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(messages.append)
     try:
-        k, reason = N, ""
+        k, reason, joint = N, "", None
         for k in range(N):
             reason = _period(scenario, plant, ctrl, io, real, pending, tape, k, messages)
             if reason:
                 k += reason[0]
-                reason = reason[1]
+                reason, joint = reason[1], reason[2]
                 break
         else:
             k = N
@@ -66,7 +75,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design) 
         mujoco.set_mju_user_warning(previous)
         plant.detach_payload()
     if reason:
-        tape.diverged, tape.diverged_time, tape.reason = True, float(k * Ts), reason
+        tape.diverged, tape.diverged_time, tape.reason, tape.diverged_joint = True, float(k * Ts), reason, joint
     for name in SERIES:
         setattr(tape, name, getattr(tape, name)[:k])
     if real is not None:
@@ -75,14 +84,14 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design) 
 
 
 def _period(scenario, plant, ctrl, io, real, pending, tape, k, messages):
-    """Control period k; None, or (samples past k that count, reason) if the run ends in it."""
+    """Control period k; None, or (samples past k that count, reason, joint) if the run ends in it."""
     limits, d = scenario.limits, plant.data
     tape.q[k], tape.qd[k] = io.q, io.qd
     q, qd = tape.q[k], tape.qd[k]
     if not (np.isfinite(q).all() and np.isfinite(qd).all()):
-        return 0, "non-finite state"
+        return 0, "non-finite state", min(j for j in range(len(q)) if not np.isfinite([q[j], qd[j]]).all())
     if np.abs(q - tape.q_r[k]).max() > limits.max_error:
-        return 0, error_reason(limits.max_error)
+        return 0, error_reason(limits.max_error), int(np.argmax(np.abs(q - tape.q_r[k])))
     if real is not None:
         q_m, qd_m = real.measure(k, q[None], qd[None])
         q, qd = q_m[0].copy(), qd_m[0].copy()
@@ -90,7 +99,8 @@ def _period(scenario, plant, ctrl, io, real, pending, tape, k, messages):
     u = np.array(ctrl.compute(q, qd, tape.q_r[k], tape.qd_r[k], tape.qdd_r[k]), dtype=float)
     peak = float(np.abs(u).max())
     if not peak <= limits.max_torque:  # also true for NaN
-        return 0, torque_reason(peak, limits.max_torque)
+        bad = [j for j in range(len(u)) if not np.isfinite(u[j])]
+        return 0, torque_reason(peak, limits.max_torque), bad[0] if bad else int(np.argmax(np.abs(u)))
     tape.tau[k] = u
     tape.tau_motor[k] = u if real is None else real.actuate(k, tape.tau[None])[0]
     tape.tau_applied[k] = np.clip(tape.tau_motor[k], io.lo, io.hi)
@@ -110,5 +120,6 @@ def _period(scenario, plant, ctrl, io, real, pending, tape, k, messages):
     warned = [d.warning[w].number for w in BAD_WARNINGS]
     if any(warned):
         # a bad control is this sample's command; a bad state is the end of its period
-        return (0 if warned[-1] else 1), "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+        why = "MuJoCo: " + (messages[-1] if messages else "unstable simulation")
+        return (0 if warned[-1] else 1), why, warning_joint(why, io.act)
     return None
