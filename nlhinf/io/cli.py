@@ -784,10 +784,29 @@ def _import_robot(args: argparse.Namespace) -> int:
     )  # fmt: skip
     for note in result.notes:
         print(f"note: {note}")
+    for finding in _import_findings(result.scenario):
+        print(f"warning: {finding}")
     print(f"wrote {result.mjcf}, {result.card} and {result.scenario}")
     print(f"joints: {', '.join(result.joints)}; flange: {result.flange}")
-    print(f"next: python -m nlhinf compare {result.scenario}")
+    scenario = result.scenario
+    if args.bench:
+        from .bench_scenario import write_bench_scenario
+
+        scenario = write_bench_scenario(
+            result.scenario, result.scenario.with_name(f"arm_{args.name}.toml"), f"arm_{args.name}", args.payload
+        )
+        print(f"wrote {scenario} (the bench scenario: python -m nlhinf bench {scenario})")
+    print(f"next: python -m nlhinf compare {scenario}")
     return 0
+
+
+def _import_findings(path: Path) -> list[str]:
+    """The physics findings of ``check`` on a freshly imported starter scenario (torque limits below the
+    gravity torque of its reference, an armature that dominates a joint's inertia)."""
+    from ..design.sanity import sanity_findings
+    from .scenario_files import load_scenario
+
+    return [f.message for f in sanity_findings(load_scenario(path))]
 
 
 def _add_import_robot(sub) -> None:
@@ -820,6 +839,12 @@ def _add_import_robot(sub) -> None:
         metavar="JOINT=VALUE",
         help="weld a joint at VALUE rad (repeatable); joints below --tip are welded at 0",
     )
+    imp.add_argument(
+        "--bench",
+        action="store_true",
+        help="also write scenarios/arm_NAME.toml: every joint moving inside its limits, step torques, 16 seeds",
+    )
+    imp.add_argument("--payload", type=float, metavar="KG", help="with --bench: the payload picked up at 3 s (kg)")
     imp.add_argument(
         "--torque-limits",
         metavar="N,N,...",
