@@ -51,6 +51,11 @@ ERD_MODELS = {
 }
 #: Characters a name may keep: the card's targets and TOML bare keys take these.
 _NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
+#: Element nesting at which MuJoCo's XML reader (tinyxml2, MuJoCo 3.x) stops: XML_ELEMENT_DEPTH_EXCEEDED.
+_XML_DEPTH_LIMIT = 500
+#: The most bodies the written MJCF nests: below ``<mujoco>`` and ``<worldbody>``, the deepest body holds
+#: its ``<inertial>``, or at the flange the payload carrier and its ``<inertial>`` (the 500th is refused).
+_MAX_BODY_DEPTH = _XML_DEPTH_LIMIT - 5
 
 
 @dataclass
@@ -188,6 +193,8 @@ def read_urdf(path: Path) -> _Tree:
         raise ModelError(f"{path} is not a readable URDF: {exc}") from None
     if root.tag != "robot":
         raise ModelError(f"{path} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    _no_duplicates(root, "link")
+    _no_duplicates(root, "joint")
     links = {el.get("name", ""): el for el in root.findall("link")}
     tree = _Tree(root.get("name", path.stem), "", {n: _inertial(el) for n, el in links.items()}, {})
     for el in root.findall("joint"):
@@ -206,7 +213,35 @@ def read_urdf(path: Path) -> _Tree:
     if len(roots) != 1:
         raise ModelError(f"the URDF has {len(roots)} root links ({', '.join(roots[:4])}): a serial arm has one")
     tree.root = roots[0]
+    _check_connected(tree)
     return tree
+
+
+def _no_duplicates(root: ET.Element, tag: str) -> None:
+    """Refuse two ``<link>`` (or ``<joint>``) elements of one name: a dict of them would keep the last one."""
+    seen: set[str] = set()
+    for el in root.findall(tag):
+        name = el.get("name", "")
+        if name in seen:
+            raise ModelError(f"the URDF has two {tag}s named {name!r}: each {tag} needs its own name")
+        seen.add(name)
+
+
+def _check_connected(tree: _Tree) -> None:
+    """Refuse a link the root does not reach: joints in a cycle (A -> B -> A) beside the chain have no root
+    link of their own, and a walk up from one of them would circle forever."""
+    reached, stack = {tree.root}, [tree.root]
+    while stack:
+        for j in tree.children.get(stack.pop(), []):
+            if j.child not in reached:
+                reached.add(j.child)
+                stack.append(j.child)
+    lost = [n for n in tree.inertials if n not in reached]
+    if lost:
+        raise ModelError(
+            f"link {lost[0]!r} is not connected to the root link {tree.root!r}: its joints form a cycle "
+            f"({', '.join(lost[:4])}{', ...' if len(lost) > 4 else ''}), which the controllers cannot handle"
+        )
 
 
 def parse_lock(text: str) -> tuple[str, float]:
@@ -239,11 +274,12 @@ def erd_urdf(name: str) -> Path:
 
 def _moving_below(tree: _Tree, link: str) -> list[str]:
     """The free (not fixed, not locked) joints of the subtree below ``link``."""
-    out = []
-    for j in tree.children.get(link, []):
+    out, stack = [], list(reversed(tree.children.get(link, [])))
+    while stack:  # depth first with a list, not recursion: a chain may be deeper than Python's stack
+        j = stack.pop()
         if j.type != "fixed" and j.lock is None:
             out.append(j.name)
-        out += _moving_below(tree, j.child)
+        stack += reversed(tree.children.get(j.child, []))
     return out
 
 
@@ -437,8 +473,24 @@ def _drawn(tree: _Tree, link: str, radius: float, pad: str) -> list[str]:
 
 
 def _emit(tree: _Tree, link: str, flange: str, radius: float, out: _Emitted, depth: int) -> None:
-    """Write the body of ``link`` (and its subtree) into ``out.lines``."""
-    pad = "  " * depth
+    """Write the body of ``link`` (and its subtree) into ``out.lines``.
+
+    Depth first with a list of pending bodies, not recursion: a chain deeper than Python's recursion limit is
+    refused by :data:`_MAX_BODY_DEPTH` in one line, not by a RecursionError.
+    """
+    stack: list[tuple[str, int, bool]] = [(link, depth, False)]
+    while stack:
+        node, level, closing = stack.pop()
+        if closing:
+            _close_body(node == flange, radius, out, "  " * level)
+            continue
+        _open_body(tree, node, radius, out, "  " * level)
+        stack.append((node, level, True))
+        stack += [(j.child, level + 1, False) for j in reversed(tree.children.get(node, []))]
+
+
+def _open_body(tree: _Tree, link: str, radius: float, out: _Emitted, pad: str) -> None:
+    """The ``<body>`` line of ``link`` and what it holds before its children: joint, inertial, capsules."""
     j = tree.joint_into[link]
     name = _unique(out, _name(link), "link")
     out.lines.append(f'{pad}<body name="{name}"{_frame(j)}>')
@@ -451,15 +503,27 @@ def _emit(tree: _Tree, link: str, flange: str, radius: float, out: _Emitted, dep
         out.lines.append(f"{pad}  {_inertial_xml(inr)}")
         out.bodies.append((name, inr))
     out.lines += _drawn(tree, link, radius, pad + "  ")
-    for child in tree.children.get(link, []):
-        _emit(tree, child.child, flange, radius, out, depth + 1)
-    if link == flange:
+
+
+def _close_body(flange: bool, radius: float, out: _Emitted, pad: str) -> None:
+    """What follows a body's children: at the flange its site and payload carrier; then ``</body>``."""
+    if flange:
         out.lines.append(f'{pad}  <site name="flange" size="{radius:.3g}"/>')
         out.lines.append(f"{pad}  <!-- Payload carrier: massless until a scenario's payload is picked up. -->")
         out.lines.append(f'{pad}  <body name="{_unique(out, "payload", "link")}">')
         out.lines.append(f'{pad}    <inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>')
         out.lines.append(f"{pad}  </body>")
     out.lines.append(f"{pad}</body>")
+
+
+def _body_depth(tree: _Tree) -> int:
+    """The most bodies nested in one another below the root (the longest path from it, in links)."""
+    deepest, stack = 0, [(tree.root, 0)]
+    while stack:
+        link, level = stack.pop()
+        deepest = max(deepest, level)
+        stack += [(j.child, level + 1) for j in tree.children.get(link, [])]
+    return deepest
 
 
 def _reach(tree: _Tree, path: list[str]) -> float:
@@ -486,6 +550,12 @@ def _home(joints: list[_Joint]) -> list[float]:
 
 def _mjcf_text(tree: _Tree, flange: str, source: str, out: _Emitted) -> str:
     """The whole MJCF document (``out`` collects the joints and inertial bodies, in MuJoCo's order)."""
+    depth = _body_depth(tree)
+    if depth > _MAX_BODY_DEPTH:
+        raise ModelError(
+            f"{source} nests {depth} bodies in one another: MuJoCo's XML reader stops at {_XML_DEPTH_LIMIT} "
+            f"nested elements, which hold at most {_MAX_BODY_DEPTH} bodies in the written model"
+        )
     radius = max(0.005, 0.03 * _reach(tree, _chain_to(tree, flange)))
     for j in tree.children.get(tree.root, []):
         _emit(tree, j.child, flange, radius, out, 2)
