@@ -21,7 +21,12 @@ JOINT = (
 
 def _urdf(*parts: str, mass: str = "1") -> str:
     """A two-joint arm base -> a -> b (``mass`` the mass of both links) and ``parts``."""
-    body = [LINK.format("a", mass), LINK.format("b", mass), JOINT.format("j1", "base", "a"), JOINT.format("j2", "a", "b")]
+    body = [
+        LINK.format("a", mass),
+        LINK.format("b", mass),
+        JOINT.format("j1", "base", "a"),
+        JOINT.format("j2", "a", "b"),
+    ]
     return '<robot name="r"><link name="base"/>' + "".join(body + list(parts)) + "</robot>"
 
 
@@ -44,7 +49,9 @@ def _cli(capsys, *argv: str) -> tuple[int, str]:
 
 def _refused(tmp_path, capsys, urdf: str, *extra: str) -> str:
     (tmp_path / "src.urdf").write_text(urdf)
-    rc, err = _cli(capsys, str(tmp_path / "src.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule", *extra)
+    rc, err = _cli(
+        capsys, str(tmp_path / "src.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule", *extra
+    )
     assert rc == 2
     return err
 
