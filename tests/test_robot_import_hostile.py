@@ -1,6 +1,7 @@
 """nlhinf import-robot against hostile input: a refused import leaves every file as it was, an existing robot is
 replaced only when asked (a shipped one never), and a source that would hang, recurse or inject is one line."""
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -118,3 +119,63 @@ def test_a_495_joint_chain_the_deepest_mujoco_reads_imports(tmp_path, capsys):
 
     assert load_robot(str(tmp_path / "o" / "deep.toml")).n == 495
     assert "at most 495 bodies" in _refused(tmp_path, capsys, _chain(496))
+
+
+# N20: the source's kind and the files that are not one ---------------------------------------------------------
+
+
+def test_an_mjcf_whose_mujoco_tag_starts_after_64_kib_is_read_as_mjcf(tmp_path, capsys):
+    """The kind is the XML root element's, however long the comment before it."""
+    from nlhinf.model.data import MJCF_DIR
+    from nlhinf.model.robots import load_robot
+
+    xml = "<!--" + "x" * 70000 + "-->\n" + (MJCF_DIR / "two_link.xml").read_text()
+    (tmp_path / "late.xml").write_text(xml)
+    rc, err = _cli(capsys, str(tmp_path / "late.xml"), "--name", "late", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 0, err
+    assert load_robot(str(tmp_path / "o" / "late.toml")).joints == ("shoulder", "elbow")
+
+
+def test_a_folder_is_refused_as_a_folder(tmp_path, capsys):
+    (tmp_path / "d.urdf").mkdir()
+    rc, err = _cli(capsys, str(tmp_path / "d.urdf"), "--name", "d", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 2 and "d.urdf is a folder: give a URDF or MJCF file" in err
+
+
+def test_a_fifo_is_refused_without_being_opened(tmp_path):
+    """Opening a FIFO for reading blocks until a writer comes: the check must not open it (a subprocess with a
+    timeout, so a block fails the test)."""
+    os.mkfifo(tmp_path / "pipe.urdf")
+    code = textwrap.dedent(f"""
+        from nlhinf.io.cli import main
+        raise SystemExit(main(["import-robot", {str(tmp_path / "pipe.urdf")!r}, "--name", "p",
+                               "--out", {str(tmp_path / "o")!r}, "--no-rule"]))
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=20)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and "pipe.urdf is not a regular file" in done.stderr, done.stderr
+
+
+@pytest.mark.parametrize(
+    "source, fragment",
+    [
+        ("missing.urdf", "missing.urdf: no such file"),
+        ("x.urdf/inside.urdf", "x.urdf/inside.urdf cannot be read: Not a directory"),
+        ("empty.urdf", "empty.urdf is not readable XML (give a URDF or MJCF file): no element found"),
+    ],
+)
+def test_a_missing_or_unreadable_source_has_its_own_line(tmp_path, capsys, monkeypatch, source, fragment):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.urdf").write_text(_urdf())
+    (tmp_path / "empty.urdf").write_text("")
+    rc, err = _cli(capsys, source, "--name", "m", "--out", "o", "--no-rule")
+    assert rc == 2 and fragment in err, err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root reads a file of mode 000")
+def test_a_source_without_read_permission_says_so(tmp_path, capsys):
+    (tmp_path / "locked.urdf").write_text(_urdf())
+    (tmp_path / "locked.urdf").chmod(0)
+    rc, err = _cli(capsys, str(tmp_path / "locked.urdf"), "--name", "m", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 2 and "locked.urdf cannot be read: Permission denied" in err

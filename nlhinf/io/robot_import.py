@@ -19,7 +19,9 @@ existing scenario file (the shipped arm scenarios' R).
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -774,11 +776,57 @@ def _source_tree(source: str) -> tuple[_Tree, str]:
         path = erd_urdf(source.removeprefix("erd:"))
         return read_urdf(path), f"{source} (example-robot-data {path.name})"
     path = Path(source)
-    if not path.is_file():
-        raise ModelError(f"{source}: no such file (give a URDF or MJCF file, or erd:NAME)")
-    if path.suffix.lower() == ".xml" and "<mujoco" in path.read_text(errors="replace")[:65536]:
+    if _source_kind(path) == "mjcf":
         return read_mjcf(path), path.name
     return read_urdf(path), path.name
+
+
+def _source_kind(path: Path) -> str:
+    """``"mjcf"`` where the file's XML root element is ``<mujoco>``, else ``"urdf"`` (:func:`read_urdf` names
+    another root); a missing, unreadable or irregular file is refused in its own line.
+
+    Only a regular file is opened: :func:`os.stat` first, since opening a FIFO would block.
+    """
+    shown = _printable(str(path))
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise ModelError(f"{shown}: no such file (give a URDF or MJCF file, or erd:NAME)") from None
+    except OSError as exc:
+        raise ModelError(f"{shown} cannot be read: {exc.strerror or exc}") from None
+    _check_regular(mode, shown)
+    return "mjcf" if _root_tag(path, shown) == "mujoco" else "urdf"
+
+
+def _check_regular(mode: int, shown: str) -> None:
+    if stat.S_ISDIR(mode):
+        raise ModelError(f"{shown} is a folder: give a URDF or MJCF file")
+    if not stat.S_ISREG(mode):
+        raise ModelError(f"{shown} is not a regular file (a FIFO, socket or device): give a URDF or MJCF file")
+
+
+def _root_tag(path: Path, shown: str) -> str:
+    """The tag of the file's first element, however far into the file it starts."""
+    try:  # O_NONBLOCK: a FIFO swapped in since the stat must not block the open either
+        f = os.fdopen(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb")
+    except OSError as exc:
+        raise ModelError(f"{shown} cannot be read: {exc.strerror or exc}") from None
+    with f:
+        _check_regular(os.fstat(f.fileno()).st_mode, shown)
+        try:
+            for _, el in ET.iterparse(f, events=("start",)):
+                return el.tag
+        except ET.ParseError as exc:
+            raise ModelError(f"{shown} is not readable XML (give a URDF or MJCF file): {exc}") from None
+        except OSError as exc:
+            raise ModelError(f"{shown} cannot be read: {exc.strerror or exc}") from None
+    raise ModelError(f"{shown} holds no XML element (give a URDF or MJCF file)")  # not reached: expat raises first
+
+
+def _printable(text: str) -> str:
+    """``text`` on one line: each unprintable character (a newline, a tab, a control or undecodable byte) as its
+    Python escape, so that a file name cannot end a comment or a message and start a line of its own."""
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
 
 
 def import_robot(
