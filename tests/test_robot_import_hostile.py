@@ -4,10 +4,12 @@ replaced only when asked (a shipped one never), and a source that would hang, re
 import os
 import subprocess
 import sys
+import tempfile
 import textwrap
 
 import pytest
 
+from nlhinf.errors import ModelError
 from nlhinf.io.cli import main
 
 LINK = (
@@ -179,3 +181,195 @@ def test_a_source_without_read_permission_says_so(tmp_path, capsys):
     (tmp_path / "locked.urdf").chmod(0)
     rc, err = _cli(capsys, str(tmp_path / "locked.urdf"), "--name", "m", "--out", str(tmp_path / "o"), "--no-rule")
     assert rc == 2 and "locked.urdf cannot be read: Permission denied" in err
+
+
+# N1, N2, N8, N13: the three files are one set, installed only when all of it is checked ------------------------
+
+
+def _snapshot(folder) -> dict[str, bytes]:
+    """Every file below ``folder`` (hidden ones too: a lock or a temporary file left behind shows), as bytes."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture
+def installed(tmp_path, capsys):
+    """A good import of robot ``arm`` into ``tmp_path/o``, and a snapshot of that folder."""
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 0, err
+    before = _snapshot(tmp_path / "o")
+    assert sorted(before) == ["arm.toml", "arm.xml", "scenarios/arm.toml"]
+    return tmp_path / "o", before
+
+
+#: A URDF that every check up to the card passes and MuJoCo refuses to compile (a negative mass).
+NEGATIVE_MASS = _urdf(mass="-1")
+
+
+def test_a_refused_import_leaves_the_robot_it_would_replace_byte_for_byte(tmp_path, capsys, installed):
+    """N1: the source fails when the card is compiled, after the MJCF and card texts exist: with --overwrite,
+    the earlier robot's three files are still what they were, and no temporary file is left."""
+    out, before = installed
+    (tmp_path / "bad.urdf").write_text(NEGATIVE_MASS)
+    rc, err = _cli(capsys, str(tmp_path / "bad.urdf"), "--name", "arm", "--out", str(out), "--no-rule", "--overwrite")
+    assert rc == 2 and "mass and inertia of moving bodies must be larger than mjMINVAL" in err
+    assert _snapshot(out) == before
+
+
+@pytest.mark.parametrize("extra", [(), ("--overwrite",)])
+@pytest.mark.parametrize("source", [NEGATIVE_MASS, _urdf()])
+def test_a_shipped_robot_is_never_replaced_in_the_packages_folder(tmp_path, capsys, extra, source):
+    """N1, N2: ``--out mjcf --name ur5`` is refused before a byte is written, a bad source or a good one,
+    with --overwrite or without; the folder (its hidden files included) is unchanged."""
+    from nlhinf.model.data import MJCF_DIR
+
+    before = _snapshot(MJCF_DIR)
+    (tmp_path / "src.urdf").write_text(source)
+    rc, err = _cli(capsys, str(tmp_path / "src.urdf"), "--name", "ur5", "--out", str(MJCF_DIR), "--no-rule", *extra)
+    assert rc == 2
+    assert (
+        f"ur5 is a robot shipped in {MJCF_DIR}, which import-robot never replaces: pick another --name or --out" in err
+    )
+    assert _snapshot(MJCF_DIR) == before
+
+
+def test_an_existing_robot_is_replaced_only_with_overwrite(tmp_path, capsys, installed):
+    """N2: without --overwrite the import is refused naming the file; with it the three files are the new robot's."""
+    from nlhinf.model.robots import load_robot
+
+    out, before = installed
+    (tmp_path / "heavy.urdf").write_text(_urdf(mass="2"))
+    argv = [str(tmp_path / "heavy.urdf"), "--name", "arm", "--out", str(out), "--no-rule"]
+    rc, err = _cli(capsys, *argv)
+    assert rc == 2 and f"{out / 'arm.xml'} exists: give --overwrite to replace robot arm's files" in err
+    assert _snapshot(out) == before
+    assert _cli(capsys, *argv, "--overwrite")[0] == 0
+    after = _snapshot(out)
+    assert sorted(after) == sorted(before) and after["arm.xml"] != before["arm.xml"]
+    model = load_robot(str(out / "arm.toml")).spec().compile()
+    assert model.body("a").mass[0] == 2.0
+
+
+def test_a_lone_starter_scenario_of_the_name_also_stops_the_import(tmp_path, capsys):
+    """N2: any one of the three files is enough (a user's edited scenarios/NAME.toml would be lost)."""
+    (tmp_path / "o" / "scenarios").mkdir(parents=True)
+    (tmp_path / "o" / "scenarios" / "arm.toml").write_text("# mine\n")
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 2 and "scenarios/arm.toml exists: give --overwrite" in err
+    assert _snapshot(tmp_path / "o") == {"scenarios/arm.toml": b"# mine\n"}
+
+
+@pytest.mark.parametrize("link", ["arm.xml", "arm.toml", "scenarios/arm.toml", "scenarios"])
+def test_no_file_is_written_through_a_symbolic_link(tmp_path, capsys, link):
+    """N2: a link at a target (or at the scenarios folder) is refused, --overwrite or not; its target unchanged."""
+    out = tmp_path / "o"
+    (out / "scenarios").mkdir(parents=True)
+    victim = tmp_path / "victim"
+    victim.mkdir() if link == "scenarios" else victim.write_text("precious\n")
+    if link == "scenarios":
+        (out / "scenarios").rmdir()
+    (out / link).symlink_to(victim)
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(out), "--no-rule", "--overwrite")
+    assert rc == 2 and f"{out / link} is a symbolic link: import-robot never writes through one" in err
+    assert (victim.read_text() == "precious\n") if link != "scenarios" else not any(victim.iterdir())
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+
+
+def _no_rule_texts(monkeypatch, failure: BaseException):
+    """Make the design rule quick and then fail with ``failure`` (a bound set chosen at once)."""
+    import nlhinf.io.robot_import as ri
+
+    monkeypatch.setattr(ri, "_bound_choice", lambda path, sets: (sets[0], "chosen by the test"))
+
+    def rule(path):
+        assert path.read_text().count("R = 1.0") == 1  # the scenario the rule reads: R = 1, a temporary file
+        raise failure
+
+    monkeypatch.setattr(ri, "_rule", rule)
+
+
+@pytest.mark.parametrize("failure, status", [(ModelError("the rule failed"), 2), (KeyboardInterrupt(), 130)])
+def test_an_import_interrupted_in_the_rule_leaves_nothing(tmp_path, capsys, monkeypatch, failure, status):
+    """N8: the rule part-way (the scenario with R = 1 written for it), refused or Ctrl-C: nothing in --out, not
+    even the folder, and nothing in the temporary folder."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    _no_rule_texts(monkeypatch, failure)
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc = main(["import-robot", str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "o")])
+    assert rc == status
+    assert not (tmp_path / "o").exists()
+    assert not list((tmp_path / "tmp").iterdir())
+
+
+def test_an_import_interrupted_in_the_rule_leaves_the_robot_it_would_replace(tmp_path, capsys, monkeypatch, installed):
+    """N8 with --overwrite: the earlier robot's starter scenario keeps its own R, never the rule's R = 1."""
+    out, before = installed
+    _no_rule_texts(monkeypatch, ModelError("the rule failed"))
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(out), "--overwrite")
+    assert rc == 2 and "the rule failed" in err
+    assert _snapshot(out) == before
+
+
+def test_a_rename_failing_part_way_puts_back_the_files_already_replaced(tmp_path, capsys, monkeypatch, installed):
+    """The set is installed by three renames: the second failing, the first is undone (the old card back)."""
+    out, before = installed
+    real, calls = os.replace, []
+
+    def flaky(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError(5, "Input/output error")
+        return real(src, dst)
+
+    monkeypatch.setattr(os, "replace", flaky)
+    (tmp_path / "heavy.urdf").write_text(_urdf(mass="2"))
+    rc, err = _cli(capsys, str(tmp_path / "heavy.urdf"), "--name", "arm", "--out", str(out), "--no-rule", "--overwrite")
+    assert rc == 2 and f"cannot write into {out}: Input/output error" in err
+    assert _snapshot(out) == before
+
+
+def test_an_out_that_is_a_file_is_one_line_and_left_alone(tmp_path, capsys):
+    """N13: a file as --out (or as a folder above it) is refused; the file keeps its bytes."""
+    (tmp_path / "good.urdf").write_text(_urdf())
+    (tmp_path / "f").write_text("mine\n")
+    for out in (tmp_path / "f", tmp_path / "f" / "below"):
+        rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(out), "--no-rule")
+        assert rc == 2 and f"--out {out}: {tmp_path / 'f'} is a file, not a folder" in err
+    assert (tmp_path / "f").read_text() == "mine\n"
+
+
+@pytest.mark.parametrize("where", ["out", "temporary"])
+def test_a_full_disk_is_one_line_and_leaves_nothing_behind(tmp_path, capsys, monkeypatch, where):
+    """N13: ENOSPC while writing the files into --out (or into the temporary folder that checks them): one
+    line, and neither the new folder nor a temporary file is left."""
+    import errno
+
+    import nlhinf.io.robot_import as ri
+
+    real = ri._write_new
+
+    def full(path, text):
+        if (where == "out") == (tmp_path / "o" in path.parents):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(path, text)
+
+    monkeypatch.setattr(ri, "_write_new", full)
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 2
+    assert ("cannot write into " if where == "out" else "cannot check the import in ") in err
+    assert err.rstrip().endswith("No space left on device")
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a folder of mode 500")
+def test_an_unwritable_out_is_one_line(tmp_path, capsys):
+    (tmp_path / "ro").mkdir(mode=0o500)
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "ro"), "--no-rule")
+    assert rc == 2 and "Permission denied" in err
+    assert not list((tmp_path / "ro").iterdir())

@@ -754,7 +754,8 @@ def _import_robot(args: argparse.Namespace) -> int:
     from .robot_import import import_robot, parse_lock
 
     locks = dict(parse_lock(text) for text in args.lock)
-    result = import_robot(args.source, args.name, Path(args.out), tip=args.tip, locks=locks, rule=not args.no_rule)
+    options = dict(tip=args.tip, locks=locks, rule=not args.no_rule, overwrite=args.overwrite)
+    result = import_robot(args.source, args.name, Path(args.out), **options)
     print(f"wrote {result.mjcf}, {result.card} and {result.scenario}")
     print(f"joints: {', '.join(result.joints)}; flange: {result.flange}")
     print(f"next: python -m nlhinf compare {result.scenario}")
@@ -777,6 +778,11 @@ def _add_import_robot(sub) -> None:
     )
     imp.add_argument(
         "--no-rule", action="store_true", help="skip the 1 kHz design rule (seconds): the scenario takes R = 0.16 I"
+    )
+    imp.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace NAME's files where they exist (never a robot shipped in the package's mjcf folder)",
     )
     imp.set_defaults(func=_import_robot)
 

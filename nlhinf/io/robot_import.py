@@ -18,17 +18,22 @@ existing scenario file (the shipped arm scenarios' R).
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import math
 import os
 import re
+import secrets
 import stat
+import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_write_text
+from ..atomic import PARTIAL, atomic_write_text
 from ..errors import ModelError
 
 __all__ = [
@@ -575,7 +580,7 @@ def _mjcf_text(tree: _Tree, flange: str, source: str, out: _Emitted) -> str:
     base = _drawn(tree, tree.root, radius, "    ")
     return "\n".join([
         "<!--",
-        f"  {tree.name}: imported by `nlhinf import-robot` from {source}.",
+        f"  {_comment(tree.name)}: imported by `nlhinf import-robot` from {source}.",
         "  Every inertial number is the source's text; fixed and locked joints are welded bodies; the capsules",
         "  are drawn between joint origins (massless, no contacts). The card beside this file lists what the",
         "  benchmark perturbs; mjcf/README.md states the contract.",
@@ -829,6 +834,11 @@ def _printable(text: str) -> str:
     return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
 
 
+def _comment(text: str) -> str:
+    """``text`` fit for a TOML or XML comment: :func:`_printable`, and no ``--`` (which ends an XML comment)."""
+    return _printable(text).replace("--", "-\\x2d")
+
+
 def import_robot(
     source: str,
     name: str,
@@ -837,8 +847,15 @@ def import_robot(
     tip: str | None = None,
     locks: dict[str, float] | None = None,
     rule: bool = True,
+    overwrite: bool = False,
 ) -> ImportResult:
     """Convert ``source`` into ``out/NAME.xml``, ``out/NAME.toml`` and ``out/scenarios/NAME.toml``.
+
+    The three files are installed as one set or not at all: they are built and checked (the card loaded
+    against the contract, the design rule run, the scenario loaded) in a private temporary folder, then
+    written beside their targets under temporary names and renamed over them. A refusal, a full disk or
+    Ctrl-C part-way leaves the folder as it was, byte for byte; an exclusive lock
+    (``out/.NAME.import.lock``) keeps a second import of the name out while one runs.
 
     Parameters
     ----------
@@ -855,16 +872,86 @@ def import_robot(
     rule : bool
         Take the scenario's R and epsilon from the 1 kHz design rule (seconds of CPU); else Section 7's
         R = 0.4^2 I and epsilon = 1.
+    overwrite : bool
+        Replace the robot's files where one of them exists (else refused). A robot shipped in the package's
+        own mjcf folder is never replaced, and no file is written through a symbolic link.
 
     Raises
     ------
     ModelError
-        One line naming what the controllers cannot handle, or a name that is not a file name.
+        One line naming what the controllers cannot handle, a name that is not a file name, a target that
+        exists (without ``overwrite``) or may not be replaced, another import of the name running, or an
+        output folder that cannot be written.
     """
+    try:
+        return _import(source, name, Path(out), tip, dict(locks or {}), rule, overwrite)
+    except ModelError as exc:  # one line, whatever a file or link name held
+        raise ModelError(_printable(str(exc))) from None
+
+
+def _import(
+    source: str, name: str, out: Path, tip: str | None, locks: dict[str, float], rule: bool, overwrite: bool
+) -> ImportResult:
+    """:func:`import_robot`, its options checked before anything is read or written."""
+    _check_options(name, tip, locks)
+    _refuse_shipped(out, name)
+    targets = (out / f"{name}.xml", out / f"{name}.toml", out / "scenarios" / f"{name}.toml")
+    with _import_lock(out, name):
+        tree, label = _source_tree(source)
+        flange = _weld(tree, tip, locks)
+        emitted = _Emitted()
+        mjcf = _mjcf_text(tree, flange, _comment(label), emitted)
+        card = _card_text(name, _comment(label), _name(flange), emitted)
+        _check_targets(targets, name, overwrite)  # after the source's own refusals, before the rule's seconds
+        scenario = _staged_scenario(name, mjcf, card, emitted, rule)
+        _install(dict(zip(targets, (mjcf, card, scenario))), out)
+    if overwrite:
+        from ..model.robots import load_robot
+
+        load_robot.cache_clear()  # a card loaded before under the same path would be the replaced one
+    joints = tuple(_name(j.name) for j in emitted.joints)
+    return ImportResult(mjcf=targets[0], card=targets[1], scenario=targets[2], joints=joints, flange=_name(flange))
+
+
+def _check_options(name: str, tip: str | None, locks: dict[str, float]) -> None:
+    """Refuse a robot name that is not a plain file stem, and a --tip or --lock name no source could hold."""
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,100}", name):
         raise ModelError(f"--name {name!r} must be 1-100 letters, digits, '_' or '-' (it names files)")
-    tree, label = _source_tree(source)
-    for joint, value in (locks or {}).items():
+    for option, text in [("--tip", tip), *(("--lock", joint) for joint in locks)]:
+        if text is not None and not (0 < len(text) <= 1000 and text.isprintable()):
+            raise ModelError(f"{option} {text!r}: a link or joint name is 1-1000 printable characters")
+
+
+def _refuse_shipped(out: Path, name: str) -> None:
+    """Refuse to write a robot the package ships into the package's own mjcf folder, ``overwrite`` or not."""
+    from ..model.data import MJCF_DIR
+
+    try:
+        ours = out.is_dir() and os.path.samefile(out, MJCF_DIR)
+    except OSError:
+        ours = False
+    files = (*MJCF_DIR.glob("*.toml"), *MJCF_DIR.glob("*.xml"), *MJCF_DIR.glob("scenarios/*.toml"))
+    if ours and name.casefold() in {p.stem.casefold() for p in files}:
+        raise ModelError(
+            f"{name} is a robot shipped in {MJCF_DIR}, which import-robot never replaces: pick another --name or --out"
+        )
+
+
+def _check_targets(targets: tuple[Path, ...], name: str, overwrite: bool) -> None:
+    """Refuse a target that is a symbolic link or not a file, and an existing one unless ``overwrite``."""
+    for path in (targets[2].parent, *targets):
+        if path.is_symlink():
+            raise ModelError(f"{path} is a symbolic link: import-robot never writes through one (remove it)")
+    for path in targets:
+        if path.exists() and not path.is_file():
+            raise ModelError(f"{path} exists and is not a regular file")
+        if path.exists() and not overwrite:
+            raise ModelError(f"{path} exists: give --overwrite to replace robot {name}'s files, or another --name")
+
+
+def _weld(tree: _Tree, tip: str | None, locks: dict[str, float]) -> str:
+    """Weld the ``locks`` and every joint off the chain to the flange; the flange."""
+    for joint, value in locks.items():
         j = next((j for j in tree.joint_into.values() if j.name == joint), None)
         if j is None or j.type == "fixed":
             raise ModelError(f"--lock {joint}: the source has no moving joint of that name")
@@ -873,32 +960,185 @@ def import_robot(
         j.lock = value
     path, flange = _chain(tree, tip)
     _weld_off_chain(tree, path, flange)
-    emitted = _Emitted()
-    text = _mjcf_text(tree, flange, label, emitted)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "scenarios").mkdir(exist_ok=True)
-    result = ImportResult(
-        mjcf=out / f"{name}.xml",
-        card=out / f"{name}.toml",
-        scenario=out / "scenarios" / f"{name}.toml",
-        joints=tuple(_name(j.name) for j in emitted.joints),
-        flange=_name(flange),
-    )
-    result.mjcf.write_text(text)
-    result.card.write_text(_card_text(name, label, result.flange, emitted))
-    from ..model.robots import load_robot
+    return flange
 
-    load_robot.__wrapped__(str(result.card))  # the card against the contract, uncached: the files are new
-    R, epsilon, note = 0.16, 1.0, "Section 7's R = 0.4^2 I (import-robot --no-rule)"
-    bounds = None
-    if rule:
-        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note, None))  # what the rule starts from
-        bounds = _bound_choice(result.scenario, _bound_sets(emitted))
-        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note, bounds))
-        R, epsilon = _rule(result.scenario)
-        note = "R and epsilon from the 1 kHz sampled-data rule at import"
-    result.scenario.write_text(_scenario_text(name, emitted, R, epsilon, note, bounds))
-    return result
+
+def _staged_scenario(name: str, mjcf: str, card: str, out: _Emitted, rule: bool) -> str:
+    """The starter scenario's text, the MJCF and card checked with it in a private temporary folder (nothing
+    of the target folder is touched until all three have passed)."""
+    try:
+        with tempfile.TemporaryDirectory(prefix="nlhinf-import-", ignore_cleanup_errors=True) as tmp:
+            return _checked(Path(tmp), name, mjcf, card, out, rule)
+    except OSError as exc:
+        raise ModelError(f"cannot check the import in {tempfile.gettempdir()}: {exc.strerror or exc}") from None
+
+
+def _checked(folder: Path, name: str, mjcf: str, card: str, out: _Emitted, rule: bool) -> str:
+    """Write the MJCF and card into ``folder``, load the card against the contract, and return the starter
+    scenario's text (R and epsilon from the design rule, run on the files in ``folder``), which loads."""
+    from ..model.robots import load_robot
+    from .scenario_files import load_scenario
+
+    (folder / "scenarios").mkdir()
+    _write_new(folder / f"{name}.xml", mjcf)
+    _write_new(folder / f"{name}.toml", card)
+    load_robot.__wrapped__(str(folder / f"{name}.toml"))  # uncached: a folder of its own each time
+    path = folder / "scenarios" / f"{name}.toml"
+    text = _ruled_scenario(path, name, out) if rule else _scenario_text(name, out, 0.16, 1.0, _NO_RULE, None)
+    path.write_text(text, encoding="utf-8")
+    try:
+        load_scenario(path)  # what `run` and `compare` will read
+    except ValueError as exc:  # ScenarioError and the like: a bug of this module, told in one line
+        raise ModelError(f"the starter scenario of {name} does not load: {exc}") from None
+    return text
+
+
+#: The [weights] comment of a scenario without the rule.
+_NO_RULE = "Section 7's R = 0.4^2 I (import-robot --no-rule)"
+
+
+def _ruled_scenario(path: Path, name: str, out: _Emitted) -> str:
+    """The starter scenario with the RNL PID's widest designable bound set and the 1 kHz rule's R and epsilon:
+    the rule reads a scenario file, so each step first writes ``path`` (in the temporary folder)."""
+    path.write_text(_scenario_text(name, out, 1.0, 1.0, _NO_RULE, None), encoding="utf-8")  # what the rule starts from
+    bounds = _bound_choice(path, _bound_sets(out))
+    path.write_text(_scenario_text(name, out, 1.0, 1.0, _NO_RULE, bounds), encoding="utf-8")
+    R, epsilon = _rule(path)
+    return _scenario_text(name, out, R, epsilon, "R and epsilon from the 1 kHz sampled-data rule at import", bounds)
+
+
+@contextlib.contextmanager
+def _import_lock(out: Path, name: str) -> Iterator[None]:
+    """Hold ``out/.NAME.import.lock`` while the import runs, creating ``out`` and ``out/scenarios`` where
+    missing; on a failure the folders it created are removed again (where empty)."""
+    made = _make_folders(out)
+    lock = out / f".{name}.import.lock"
+    try:
+        fd = _lock(lock, name, out)
+        try:
+            yield
+        finally:
+            lock.unlink(missing_ok=True)  # while still held: the next import creates and locks a new file
+            os.close(fd)
+    except BaseException:
+        for folder in reversed(made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+
+
+def _make_folders(out: Path) -> list[Path]:
+    """Create ``out/scenarios`` and the folders above it that are missing; those created, outermost first."""
+    missing, p = [], out / "scenarios"
+    while not os.path.lexists(p):
+        missing.append(p)
+        p = p.parent
+    if not p.is_dir():
+        raise ModelError(
+            f"--out {out}: {p} is a file, not a folder" if p.exists() else f"--out {out}: {p} is not a folder"
+        )
+    made: list[Path] = []
+    for folder in reversed(missing):
+        try:
+            folder.mkdir()
+        except OSError as exc:
+            for done in reversed(made):
+                with contextlib.suppress(OSError):
+                    done.rmdir()
+            raise ModelError(f"--out {out}: cannot create {folder}: {exc.strerror or exc}") from None
+        made.append(folder)
+    return made
+
+
+def _lock(path: Path, name: str, out: Path) -> int:
+    """A descriptor of ``path`` (created, never through a link) holding an exclusive ``flock``, which the kernel
+    lets go when a killed import's process ends; ModelError if another import holds it."""
+    busy = f"another import of {name} into {out} is running"
+    for _ in range(3):  # the holder may remove the file between our open and our flock: lock the new one
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise ModelError(f"--out {out}: cannot create the lock {path.name}: {exc.strerror or exc}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise ModelError(f"{busy} (pid {holder})") from None
+        if os.path.lexists(path) and os.path.samestat(os.fstat(fd), os.lstat(path)):
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+            return fd
+        os.close(fd)
+    raise ModelError(busy)
+
+
+def _install(files: dict[Path, str], out: Path) -> None:
+    """Write each text beside its target under a temporary name, then rename them over the targets; on any
+    failure the temporary files are removed and the targets left as they were."""
+    staged: dict[Path, Path] = {}
+    try:
+        for target, text in files.items():
+            staged[target] = _write_new(_partial(target), text)
+        _swap_in(staged)
+    except OSError as exc:
+        raise ModelError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    finally:
+        for tmp in staged.values():
+            tmp.unlink(missing_ok=True)  # a temporary file not renamed
+
+
+def _partial(target: Path) -> Path:
+    """A temporary name beside ``target``, which :mod:`nlhinf.atomic`'s suffix marks as never a result."""
+    return target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}{PARTIAL}")
+
+
+def _write_new(path: Path, text: str | bytes) -> Path:
+    """Create ``path`` (never an existing file, never through a link) holding ``text`` (UTF-8), fsynced."""
+    data = text.encode() if isinstance(text, str) else text
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _swap_in(staged: dict[Path, Path]) -> None:
+    """Rename each staged file over its target; if a rename fails, undo the earlier ones (each replaced file
+    kept meanwhile under a temporary name)."""
+    kept: dict[Path, Path | None] = {}
+    try:
+        for target, tmp in staged.items():
+            kept[target] = _keep(target)
+            os.replace(tmp, target)  # replaces a link planted since the check, never writes through it
+    except BaseException:
+        for target in reversed([t for t in kept if not staged[t].exists()]):  # the ones renamed
+            if kept[target] is None:
+                target.unlink(missing_ok=True)
+            else:
+                os.replace(kept[target], target)
+        raise
+    finally:
+        for old in kept.values():
+            if old is not None:
+                old.unlink(missing_ok=True)
+
+
+def _keep(target: Path) -> Path | None:
+    """A second name for the file at ``target`` (a hard link, else a copy), or None where there is none."""
+    if not target.exists():
+        return None
+    old = _partial(target)
+    try:
+        os.link(target, old, follow_symlinks=False)
+    except OSError:  # a file system without hard links
+        _write_new(old, target.read_bytes())
+    return old
 
 
 def _rule(path: Path) -> tuple[float | list[float], float]:
