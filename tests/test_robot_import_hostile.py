@@ -373,3 +373,118 @@ def test_an_unwritable_out_is_one_line(tmp_path, capsys):
     rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "ro"), "--no-rule")
     assert rc == 2 and "Permission denied" in err
     assert not list((tmp_path / "ro").iterdir())
+
+
+# N16: one import of a name into a folder at a time ---------------------------------------------------------------
+
+
+def test_a_second_import_of_the_name_while_one_runs_is_refused(tmp_path, capsys, monkeypatch):
+    """Two threads: the first holds its lock inside the checks (held there by the test); the second is refused
+    at once in one line; the first then completes, and the lock file is gone."""
+    import threading
+
+    import nlhinf.io.robot_import as ri
+
+    inside, release, results = threading.Event(), threading.Event(), []
+    real = ri._checked
+
+    def slow(*args):
+        inside.set()
+        assert release.wait(20)
+        return real(*args)
+
+    monkeypatch.setattr(ri, "_checked", slow)
+    (tmp_path / "good.urdf").write_text(_urdf())
+    argv = [str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule"]
+    first = threading.Thread(target=lambda: results.append(ri.import_robot(argv[0], "arm", tmp_path / "o", rule=False)))
+    first.start()
+    try:
+        assert inside.wait(20)
+        monkeypatch.setattr(ri, "_checked", real)
+        rc, err = _cli(capsys, *argv)
+    finally:
+        release.set()
+        first.join(20)
+    assert rc == 2 and f"another import of arm into {tmp_path / 'o'} is running (pid {os.getpid()})" in err
+    assert results and results[0].card.is_file()
+    assert sorted(_snapshot(tmp_path / "o")) == ["arm.toml", "arm.xml", "scenarios/arm.toml"]
+
+
+def test_the_lock_of_a_killed_import_does_not_stop_the_next(tmp_path, capsys):
+    """A lock file nobody holds (its import was killed: flock went with the process) is taken over."""
+    (tmp_path / "o").mkdir()
+    (tmp_path / "o" / ".arm.import.lock").write_text("99999999\n")
+    (tmp_path / "good.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 0, err
+    assert not (tmp_path / "o" / ".arm.import.lock").exists()
+
+
+# N10: names that would inject into the card, and other text that reaches the files ------------------------------
+
+
+@pytest.mark.parametrize(
+    "filename",
+    [
+        "arm\n[set]\nmass = 1000.urdf",
+        'arm\n[set]\n"body:a.mass" = 1000\n#.urdf',
+        'arm\r[set]\r"body:a.mass" = 1000\u2028x.urdf',
+        'a--b"]>.urdf',
+    ],
+)
+def test_a_file_name_cannot_inject_into_the_card_or_the_mjcf(tmp_path, capsys, filename):
+    """The name's newlines (and other unprintables) are escaped in the comments, ``--`` is broken up (it would
+    end the MJCF's comment): the card loads with the URDF's mass, and no line of it starts a table."""
+    from nlhinf.model.robots import load_robot
+
+    (tmp_path / filename).write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / filename), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 0, err
+    robot = load_robot(str(tmp_path / "o" / "arm.toml"))
+    assert robot.overrides == ()
+    assert robot.spec().compile().body("a").mass[0] == 1.0
+    for path in ("arm.toml", "arm.xml", "scenarios/arm.toml"):
+        text = (tmp_path / "o" / path).read_text()
+        assert not any(line.startswith("[set]") for line in text.splitlines()), path
+        assert "\r" not in text and "\u2028" not in text, path
+    shown = "".join(c if c.isprintable() else ascii(c)[1:-1] for c in filename).replace("--", "-\\x2d")
+    assert f"imported by `nlhinf import-robot` from {shown}.\n" in (tmp_path / "o" / "arm.toml").read_text()
+
+
+def test_a_robot_name_attribute_cannot_break_the_mjcf_comment(tmp_path, capsys):
+    """The URDF's <robot name> reaches the MJCF's opening comment: a newline and ``--`` in it are neutralised."""
+    (tmp_path / "r.urdf").write_text(_urdf().replace('name="r"', 'name="x&#10;--&gt;&lt;mujoco/&gt;--"', 1))
+    rc, err = _cli(capsys, str(tmp_path / "r.urdf"), "--name", "arm", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 0, err
+    head = (tmp_path / "o" / "arm.xml").read_text().split("-->")[0]
+    assert "x\\n-\\x2d><mujoco/>-\\x2d: imported by" in head
+
+
+def test_an_error_naming_a_file_with_a_newline_stays_one_line(tmp_path, capsys):
+    (tmp_path / "bad\nname.urdf").write_text("<robot")
+    rc, err = _cli(capsys, str(tmp_path / "bad\nname.urdf"), "--name", "arm", "--out", str(tmp_path / "o"))
+    assert rc == 2 and "bad\\nname.urdf" in err
+
+
+@pytest.mark.parametrize(
+    "extra, fragment",
+    [
+        (("--tip", "a\nb"), "--tip 'a\\nb': a link or joint name is 1-1000 printable characters"),
+        (("--tip", ""), "--tip '': a link or joint name is 1-1000 printable characters"),
+        (("--lock", "j\t1=0"), "--lock 'j\\t1': a link or joint name is 1-1000 printable characters"),
+        (("--name", "../ur5"), "--name '../ur5' must be 1-100 letters, digits, '_' or '-'"),
+        (("--name", "arm\n"), "--name 'arm\\n' must be 1-100 letters"),
+    ],
+)
+def test_a_tip_lock_or_name_that_no_source_could_hold_is_refused_first(tmp_path, capsys, extra, fragment):
+    (tmp_path / "good.urdf").write_text(_urdf())
+    name = () if "--name" in extra else ("--name", "arm")
+    rc, err = _cli(capsys, str(tmp_path / "good.urdf"), *name, "--out", str(tmp_path / "o"), "--no-rule", *extra)
+    assert rc == 2 and fragment in err, err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("token", ["1_0", "\u0661", "0x10"])
+def test_a_number_python_reads_but_mujoco_would_not_is_refused(tmp_path, capsys, token):
+    """Inertial numbers are copied as text: ``1_0`` is 10 to Python, and MuJoCo reads another number (or none)."""
+    assert f"holds {token!r}, not a finite number" in _refused(tmp_path, capsys, _urdf(mass=token))

@@ -58,6 +58,8 @@ ERD_MODELS = {
 }
 #: Characters a name may keep: the card's targets and TOML bare keys take these.
 _NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
+#: A number as a URDF writes it (and MuJoCo reads it back as the same double).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 #: Element nesting at which MuJoCo's XML reader (tinyxml2, MuJoCo 3.x) stops: XML_ELEMENT_DEPTH_EXCEEDED.
 _XML_DEPTH_LIMIT = 500
 #: The most bodies the written MJCF nests: below ``<mujoco>`` and ``<worldbody>``, the deepest body holds
@@ -126,12 +128,9 @@ def _floats(text: str | None, n: int, default: str, where: str) -> list[str]:
     tokens = (text if text is not None else default).split()
     if len(tokens) != n:
         raise ModelError(f"{where} must hold {n} numbers, not {text!r}")
-    for t in tokens:
-        try:
-            if not math.isfinite(float(t)):
-                raise ValueError
-        except ValueError:
-            raise ModelError(f"{where} holds {t!r}, not a finite number") from None
+    for t in tokens:  # copied as text: the XML number syntax only (float() also reads "1_0" and other digits)
+        if not _NUMBER.fullmatch(t) or not math.isfinite(float(t)):
+            raise ModelError(f"{where} holds {t!r}, not a finite number")
     return tokens
 
 
@@ -968,7 +967,10 @@ def _staged_scenario(name: str, mjcf: str, card: str, out: _Emitted, rule: bool)
     of the target folder is touched until all three have passed)."""
     try:
         with tempfile.TemporaryDirectory(prefix="nlhinf-import-", ignore_cleanup_errors=True) as tmp:
-            return _checked(Path(tmp), name, mjcf, card, out, rule)
+            try:
+                return _checked(Path(tmp), name, mjcf, card, out, rule)
+            except ModelError as exc:  # name the file, not the temporary folder that is gone after this
+                raise ModelError(str(exc).replace(f"{tmp}{os.sep}", "")) from None
     except OSError as exc:
         raise ModelError(f"cannot check the import in {tempfile.gettempdir()}: {exc.strerror or exc}") from None
 
