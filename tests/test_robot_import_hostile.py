@@ -488,3 +488,40 @@ def test_a_tip_lock_or_name_that_no_source_could_hold_is_refused_first(tmp_path,
 def test_a_number_python_reads_but_mujoco_would_not_is_refused(tmp_path, capsys, token):
     """Inertial numbers are copied as text: ``1_0`` is 10 to Python, and MuJoCo reads another number (or none)."""
     assert f"holds {token!r}, not a finite number" in _refused(tmp_path, capsys, _urdf(mass=token))
+
+
+# N9: view draws the card a recording names, not a shipped robot of the same name ---------------------------------
+
+
+def _user_ur5(tmp_path, capsys):
+    """A user's card named ``ur5`` (the shipped arm's name) whose MJCF is the two-joint test arm."""
+    (tmp_path / "mine.urdf").write_text(_urdf())
+    rc, err = _cli(capsys, str(tmp_path / "mine.urdf"), "--name", "ur5", "--out", str(tmp_path / "o"), "--no-rule")
+    assert rc == 0, err
+    return tmp_path / "o" / "ur5.toml"
+
+
+def test_view_draws_the_recorded_card_not_the_shipped_robot_of_its_name(tmp_path, capsys):
+    """A recording of the user's ur5 (its metadata as a sweep writes it: the robot's name and its card's path)
+    gives the viewer the user's two-joint model, not the shipped six-joint UR5."""
+    from nlhinf.io.viewer import _plant_model
+
+    card = _user_ur5(tmp_path, capsys)
+    meta = {"robot": "ur5", "robot_card": str(card), "joint_names": ["j1", "j2"], "plant_factors": {}}
+    model = _plant_model(meta)
+    assert model.nq == 2 and model.body("a").mass[0] == 1.0
+
+
+def test_view_refuses_a_shipped_robot_of_the_name_when_the_recorded_card_is_gone(tmp_path, capsys):
+    """The card moved away: the shipped ur5 has other joints than the recording, so it is not drawn in its place."""
+    from nlhinf.errors import RecordingError
+    from nlhinf.io.viewer import _plant_model
+
+    card = _user_ur5(tmp_path, capsys)
+    card.unlink()
+    meta = {"robot": "ur5", "robot_card": str(card), "joint_names": ["j1", "j2"], "plant_factors": {}}
+    with pytest.raises(RecordingError, match=r"robot card .*ur5.toml is gone, and robot ur5 has other joints"):
+        _plant_model(meta)
+    meta["joint_names"] = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
+                           "wrist_2_joint", "wrist_3_joint"]  # fmt: skip
+    assert _plant_model(meta).nq == 6  # a recording of the shipped arm itself, made elsewhere

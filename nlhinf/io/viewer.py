@@ -27,7 +27,7 @@ import numpy as np
 
 from ..analysis.plots import COLOURS
 from ..errors import EmptyRecording, ModelError, RecordingError
-from ..model.robots import load_robot
+from ..model.robots import Robot, load_robot
 from ..sweep.recording import body_poses
 
 __all__ = [
@@ -181,17 +181,7 @@ def find_runs(results: str | os.PathLike, scenario: str, seed: int) -> list[Path
 def _plant_model(meta: dict) -> mujoco.MjModel:
     from ..model.plant import compile_perturbed
 
-    try:
-        robot = load_robot(meta["robot"])
-    except (KeyError, ModelError) as exc:
-        card = meta.get("robot_card")
-        try:
-            robot = load_robot(card) if isinstance(card, str) else None
-        except (ModelError, ValueError, OSError) as exc_card:  # MuJoCo's XML errors are ValueErrors
-            why = "; ".join(line.strip() for line in str(exc_card).splitlines() if line.strip())
-            raise RecordingError(f"the recording's robot card {card} does not load: {why}") from None
-        if robot is None:
-            raise RecordingError(f"recording names no known robot ({exc})") from None
+    robot = _recorded_robot(meta)
     try:
         return compile_perturbed(robot, meta.get("plant_factors", {}))
     except (ValueError, OSError) as exc:  # its MJCF, or a file it includes, is gone or changed since the run
@@ -199,6 +189,43 @@ def _plant_model(meta: dict) -> mujoco.MjModel:
         raise RecordingError(
             f"the recording's robot {robot.name} ({robot.mjcf_path}) does not compile: {why}"
         ) from None
+
+
+def _recorded_robot(meta: dict) -> Robot:
+    """The robot a recording was made with: the card file it names, where that file is still there (a user's
+    card may share a shipped robot's name, and the name would draw the shipped one); else the robot of its
+    name, if that robot has the recorded joints.
+
+    Raises
+    ------
+    RecordingError
+        The card does not load, or neither the card nor a robot of the recorded name and joints is found.
+    """
+    card = meta.get("robot_card")
+    if isinstance(card, str) and Path(card).is_file():
+        return _card_robot(card)
+    try:
+        robot = load_robot(meta["robot"])
+    except (KeyError, ModelError) as exc:
+        if isinstance(card, str):
+            return _card_robot(card)  # gone: its own line says so
+        raise RecordingError(f"recording names no known robot ({exc})") from None
+    joints = meta.get("joint_names")
+    if isinstance(card, str) and isinstance(joints, list) and tuple(joints) != robot.joints:
+        raise RecordingError(
+            f"the recording's robot card {card} is gone, and robot {robot.name} has other joints "
+            f"({', '.join(robot.joints)}, the recording {', '.join(map(str, joints))})"
+        )
+    return robot
+
+
+def _card_robot(card: str) -> Robot:
+    """:func:`load_robot` of a recording's card path, its failure a one-line RecordingError."""
+    try:
+        return load_robot(card)
+    except (ModelError, ValueError, OSError) as exc:  # MuJoCo's XML errors are ValueErrors
+        why = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise RecordingError(f"the recording's robot card {card} does not load: {why}") from None
 
 
 @dataclass(frozen=True)
