@@ -12,6 +12,14 @@ controllers cannot handle (floating, ball and free joints, closed chains,
 mimic joints, tendons, branching chains) is refused in one line naming the
 element (:class:`~nlhinf.errors.ModelError`). ``mjcf/README.md`` (section
 "nlhinf import-robot") gives every rule of the conversion.
+
+The three files are one set, installed whole or not at all: built and checked
+in a private temporary folder (the card against the contract, the design
+rule, the scenario loaded), then written beside their targets under temporary
+names and renamed over them. An existing file of the name is replaced only
+with ``overwrite``, a robot shipped in the package's own mjcf folder never;
+nothing is written through a symbolic link, and an ``flock`` on
+``DIR/.NAME.import.lock`` keeps a second import of the name out while one runs.
 :func:`write_rule_weights` writes the per-joint design rule's R into an
 existing scenario file (the shipped arm scenarios' R).
 """
