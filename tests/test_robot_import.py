@@ -12,7 +12,8 @@ from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.checked import make_design
 from nlhinf.errors import ModelError
 from nlhinf.io.cli import main
-from nlhinf.io.robot_import import ERD_MODELS, erd_urdf, import_robot
+from nlhinf.io.robot_import import import_robot
+from nlhinf.io.robot_sources import ERD_MODELS, erd_urdf
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.loop.sim import simulate
 from nlhinf.model.data import MJCF_DIR
@@ -364,7 +365,7 @@ def _mjcf(body: str, extra: str = "") -> str:
     [
         (_mjcf('<joint name="b" type="ball"/>'), "joint 'b' is a ball joint"),
         (_mjcf('<freejoint name="f"/>'), "joint 'f' is a free joint"),
-        (_mjcf('<joint name="s" type="slide"/>'), "joint 's' is prismatic: the controllers drive hinges only (--lock it)"),
+        (_mjcf('<joint name="s" type="slide"/>'), "joint 's' is prismatic: the controllers drive hinges only"),
         (_mjcf('<joint name="h1"/><joint name="h2" axis="1 0 0"/>'), "body 'a' has 2 joints"),
         (
             _mjcf('<joint name="h"/><site name="s2" pos="0 0 1"/>',

@@ -102,8 +102,13 @@ def _text(starter: dict, name: str, robot: str, amplitude, limits, joints, paylo
             "offset = [0.0, 0.0, 0.05]  # m, centre of mass from the flange",
             "size = 0.08                # m, edge of the uniform cube",
         ]
+    return "\n".join(lines + _design(starter))
+
+
+def _design(starter: dict) -> list[str]:
+    """The weights, robust term, uncertainty and the rest, after the reference, disturbances and payload."""
     w, unc = starter["weights"], starter["uncertainty"]
-    lines += [
+    return [
         "",
         "[weights]                  # Table II's Q weights; R and epsilon: the 1 kHz rule on this scenario",
         f"Q1 = {w['Q1']!r}",
@@ -133,7 +138,6 @@ def _text(starter: dict, name: str, robot: str, amplitude, limits, joints, paylo
         "seeds = 16",
         "",
     ]
-    return "\n".join(lines)
 
 
 def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | None = None) -> Path:
@@ -155,7 +159,7 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     Path
         ``out``.
     """
-    from .robot_import import _rule
+    from .robot_import import rule_design
     from .scenario_files import load_scenario
 
     if payload is not None and not (math.isfinite(payload) and payload > 0):
@@ -172,7 +176,7 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     draft = out.with_name(f".{out.name}.draft")
     try:
         draft.write_text(text)
-        R, epsilon = _rule(draft)
+        R, epsilon = rule_design(draft)
         data["weights"]["R"], data["robust"]["epsilon"] = R, epsilon
         text = _text(data, name, scenario.robot.name, amplitude, limits, scenario.robot.joints, payload)
     finally:

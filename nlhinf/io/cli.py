@@ -780,7 +780,7 @@ def _import_robot(args: argparse.Namespace) -> int:
     limits = parse_torque_limits(args.torque_limits) if args.torque_limits is not None else None
     result = import_robot(
         args.source, args.name, Path(args.out), tip=args.tip, locks=locks, rule=not args.no_rule,
-        torque_limits=limits, menagerie=args.menagerie, base=args.base,
+        torque_limits=limits, menagerie=args.menagerie, base=args.base, overwrite=args.overwrite,
     )  # fmt: skip
     for note in result.notes:
         print(f"note: {note}")
@@ -852,6 +852,11 @@ def _add_import_robot(sub) -> None:
     )
     imp.add_argument(
         "--no-rule", action="store_true", help="skip the 1 kHz design rule (seconds): the scenario takes R = 0.16 I"
+    )
+    imp.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace NAME's files where they exist (never a robot shipped in the package's mjcf folder)",
     )
     imp.set_defaults(func=_import_robot)
 

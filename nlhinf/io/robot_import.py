@@ -1,39 +1,41 @@
-"""``nlhinf import-robot``: a serial arm's URDF (or MJCF) as a robot of this suite, in one command.
+"""``nlhinf import-robot``: a serial arm (URDF, MJCF, Menagerie, example-robot-data) as a robot of this suite.
 
-:func:`import_robot` writes three files: ``NAME.xml`` (the MJCF of
-``mjcf/README.md``'s contract), ``NAME.toml`` (its card) and
-``scenarios/NAME.toml`` (a starter scenario that ``run`` and ``compare``
-accept as it is). The model is written by this module, not by MuJoCo's own
-importer, because ``MjSpec.to_xml`` keeps six significant digits and puts a
-URDF ``effort`` into ``actuatorfrcrange`` rather than the motor's
-``ctrlrange``. Inertial numbers are the source's text, copied; fixed and locked
-joints become welded bodies; meshes become massless capsules. An MJCF source's
-actuators become torque motors whose limit is what MuJoCo applies to the joint
-(``forcerange`` x gear, a motor's ``ctrlrange`` x gain x gear, the joint's
-``actuatorfrcrange``; a servo's ``ctrlrange`` is a set point and bounds
-nothing); tendons and equalities inside what the import welds are dropped.
-Sources are found by :mod:`nlhinf.io.robot_sources`. What the
-controllers cannot handle (floating, ball and free joints, closed chains,
-mimic joints, tendons, branching chains) is refused in one line naming the
-element (:class:`~nlhinf.errors.ModelError`). ``mjcf/README.md`` (section
-"nlhinf import-robot") gives every rule of the conversion.
-:func:`write_rule_weights` writes the per-joint design rule's R into an
-existing scenario file (the shipped arm scenarios' R).
+:func:`import_robot` writes ``NAME.xml`` (the MJCF of ``mjcf/README.md``'s contract), ``NAME.toml`` (its card)
+and ``scenarios/NAME.toml`` (a starter scenario). The model is written here, not by ``MjSpec.to_xml`` (six
+significant digits; a URDF ``effort`` into ``actuatorfrcrange``). Inertial numbers are the source's text or
+the compiled doubles; fixed and locked joints become welded bodies, meshes massless capsules. An MJCF's
+actuators become torque motors limited by what MuJoCo applies to the joint (``forcerange`` x gear, a motor's
+``ctrlrange`` x gain x gear, ``actuatorfrcrange``; a servo's ``ctrlrange`` is a set point); tendons and
+equalities inside what the import welds are dropped. Sources: :mod:`nlhinf.io.robot_sources`. What the
+controllers cannot handle is refused in one line naming the element and the fix
+(:class:`~nlhinf.errors.ModelError`); ``mjcf/README.md`` ("nlhinf import-robot") gives every rule.
+
+The three files are one set, installed whole or not at all: built and checked in a private temporary folder,
+then renamed over their targets. An existing robot is replaced only with ``overwrite``, a shipped one never;
+nothing is written through a symbolic link; an ``flock`` on ``DIR/.NAME.import.lock`` keeps a second import
+of the name out. :func:`write_rule_weights` writes the per-joint rule's R into a scenario file.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import math
+import os
 import re
+import secrets
+import stat
+import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_write_text
+from ..atomic import PARTIAL, atomic_write_text
 from ..errors import ModelError
-from .robot_sources import ERD_MODELS, erd_urdf, resolve
+from .robot_sources import resolve
 
 __all__ = [
     "ImportResult",
@@ -42,11 +44,19 @@ __all__ = [
     "parse_torque_limits",
     "read_mjcf",
     "read_urdf",
+    "rule_design",
     "write_rule_weights",
 ]
 
 #: Characters a name may keep: the card's targets and TOML bare keys take these.
 _NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
+#: A number as a URDF writes it (and MuJoCo reads it back as the same double).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+#: Element nesting at which MuJoCo's XML reader (tinyxml2, MuJoCo 3.x) stops: XML_ELEMENT_DEPTH_EXCEEDED.
+_XML_DEPTH_LIMIT = 500
+#: The most bodies the written MJCF nests: below ``<mujoco>`` and ``<worldbody>``, the deepest body holds
+#: its ``<inertial>``, or at the flange the payload carrier and its ``<inertial>`` (the 500th is refused).
+_MAX_BODY_DEPTH = _XML_DEPTH_LIMIT - 5
 
 
 @dataclass
@@ -115,12 +125,9 @@ def _floats(text: str | None, n: int, default: str, where: str) -> list[str]:
     tokens = (text if text is not None else default).split()
     if len(tokens) != n:
         raise ModelError(f"{where} must hold {n} numbers, not {text!r}")
-    for t in tokens:
-        try:
-            if not math.isfinite(float(t)):
-                raise ValueError
-        except ValueError:
-            raise ModelError(f"{where} holds {t!r}, not a finite number") from None
+    for t in tokens:  # copied as text: the XML number syntax only (float() also reads "1_0" and other digits)
+        if not _NUMBER.fullmatch(t) or not math.isfinite(float(t)):
+            raise ModelError(f"{where} holds {t!r}, not a finite number")
     return tokens
 
 
@@ -189,6 +196,8 @@ def read_urdf(path: Path) -> _Tree:
         raise ModelError(f"{path} is not a readable URDF: {exc}") from None
     if root.tag != "robot":
         raise ModelError(f"{path} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    _no_duplicates(root, "link")
+    _no_duplicates(root, "joint")
     links = {el.get("name", ""): el for el in root.findall("link")}
     tree = _Tree(root.get("name", path.stem), "", {n: _inertial(el) for n, el in links.items()}, {})
     for el in root.findall("joint"):
@@ -207,7 +216,35 @@ def read_urdf(path: Path) -> _Tree:
     if len(roots) != 1:
         raise ModelError(f"the URDF has {len(roots)} root links ({', '.join(roots[:4])}): a serial arm has one")
     tree.root = roots[0]
+    _check_connected(tree)
     return tree
+
+
+def _no_duplicates(root: ET.Element, tag: str) -> None:
+    """Refuse two ``<link>`` (or ``<joint>``) elements of one name: a dict of them would keep the last one."""
+    seen: set[str] = set()
+    for el in root.findall(tag):
+        name = el.get("name", "")
+        if name in seen:
+            raise ModelError(f"the URDF has two {tag}s named {name!r}: each {tag} needs its own name")
+        seen.add(name)
+
+
+def _check_connected(tree: _Tree) -> None:
+    """Refuse a link the root does not reach: joints in a cycle (A -> B -> A) beside the chain have no root
+    link of their own, and a walk up from one of them would circle forever."""
+    reached, stack = {tree.root}, [tree.root]
+    while stack:
+        for j in tree.children.get(stack.pop(), []):
+            if j.child not in reached:
+                reached.add(j.child)
+                stack.append(j.child)
+    lost = [n for n in tree.inertials if n not in reached]
+    if lost:
+        raise ModelError(
+            f"link {lost[0]!r} is not connected to the root link {tree.root!r}: its joints form a cycle "
+            f"({', '.join(lost[:4])}{', ...' if len(lost) > 4 else ''}), which the controllers cannot handle"
+        )
 
 
 def parse_lock(text: str) -> tuple[str, float]:
@@ -224,11 +261,12 @@ def parse_lock(text: str) -> tuple[str, float]:
 
 def _moving_below(tree: _Tree, link: str) -> list[str]:
     """The free (not fixed, not locked) joints of the subtree below ``link``."""
-    out = []
-    for j in tree.children.get(link, []):
+    out, stack = [], list(reversed(tree.children.get(link, [])))
+    while stack:  # depth first with a list, not recursion: a chain may be deeper than Python's stack
+        j = stack.pop()
         if j.type != "fixed" and j.lock is None:
             out.append(j.name)
-        out += _moving_below(tree, j.child)
+        stack += reversed(tree.children.get(j.child, []))
     return out
 
 
@@ -520,8 +558,24 @@ def _drawn(tree: _Tree, link: str, radius: float, pad: str) -> list[str]:
 
 
 def _emit(tree: _Tree, link: str, flange: str, radius: float, out: _Emitted, depth: int) -> None:
-    """Write the body of ``link`` (and its subtree) into ``out.lines``."""
-    pad = "  " * depth
+    """Write the body of ``link`` (and its subtree) into ``out.lines``.
+
+    Depth first with a list of pending bodies, not recursion: a chain deeper than Python's recursion limit is
+    refused by :data:`_MAX_BODY_DEPTH` in one line, not by a RecursionError.
+    """
+    stack: list[tuple[str, int, bool]] = [(link, depth, False)]
+    while stack:
+        node, level, closing = stack.pop()
+        if closing:
+            _close_body(node == flange, radius, out, "  " * level)
+            continue
+        _open_body(tree, node, radius, out, "  " * level)
+        stack.append((node, level, True))
+        stack += [(j.child, level + 1, False) for j in reversed(tree.children.get(node, []))]
+
+
+def _open_body(tree: _Tree, link: str, radius: float, out: _Emitted, pad: str) -> None:
+    """The ``<body>`` line of ``link`` and what it holds before its children: joint, inertial, capsules."""
     j = tree.joint_into[link]
     name = _unique(out, _name(link), "link")
     out.lines.append(f'{pad}<body name="{name}"{_frame(j)}>')
@@ -534,15 +588,27 @@ def _emit(tree: _Tree, link: str, flange: str, radius: float, out: _Emitted, dep
         out.lines.append(f"{pad}  {_inertial_xml(inr)}")
         out.bodies.append((name, inr))
     out.lines += _drawn(tree, link, radius, pad + "  ")
-    for child in tree.children.get(link, []):
-        _emit(tree, child.child, flange, radius, out, depth + 1)
-    if link == flange:
+
+
+def _close_body(flange: bool, radius: float, out: _Emitted, pad: str) -> None:
+    """What follows a body's children: at the flange its site and payload carrier; then ``</body>``."""
+    if flange:
         out.lines.append(f'{pad}  <site name="flange" size="{radius:.3g}"/>')
         out.lines.append(f"{pad}  <!-- Payload carrier: massless until a scenario's payload is picked up. -->")
         out.lines.append(f'{pad}  <body name="{_unique(out, "payload", "link")}">')
         out.lines.append(f'{pad}    <inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>')
         out.lines.append(f"{pad}  </body>")
     out.lines.append(f"{pad}</body>")
+
+
+def _body_depth(tree: _Tree) -> int:
+    """The most bodies nested in one another below the root (the longest path from it, in links)."""
+    deepest, stack = 0, [(tree.root, 0)]
+    while stack:
+        link, level = stack.pop()
+        deepest = max(deepest, level)
+        stack += [(j.child, level + 1) for j in tree.children.get(link, [])]
+    return deepest
 
 
 def _reach(tree: _Tree, path: list[str]) -> float:
@@ -569,6 +635,12 @@ def _home(joints: list[_Joint]) -> list[float]:
 
 def _mjcf_text(tree: _Tree, flange: str, source: str, out: _Emitted) -> str:
     """The whole MJCF document (``out`` collects the joints and inertial bodies, in MuJoCo's order)."""
+    depth = _body_depth(tree)
+    if depth > _MAX_BODY_DEPTH:
+        raise ModelError(
+            f"{source} nests {depth} bodies in one another: MuJoCo's XML reader stops at {_XML_DEPTH_LIMIT} "
+            f"nested elements, which hold at most {_MAX_BODY_DEPTH} bodies in the written model"
+        )
     radius = max(0.005, 0.03 * _reach(tree, _chain_to(tree, flange)))
     for j in tree.children.get(tree.root, []):
         _emit(tree, j.child, flange, radius, out, 2)
@@ -586,7 +658,7 @@ def _mjcf_text(tree: _Tree, flange: str, source: str, out: _Emitted) -> str:
     base = _drawn(tree, tree.root, radius, "    ")
     return "\n".join([
         "<!--",
-        f"  {tree.name}: imported by `nlhinf import-robot` from {source}.",
+        f"  {_comment(tree.name)}: imported by `nlhinf import-robot` from {source}.",
         "  Every inertial number is the source's text; fixed and locked joints are welded bodies; the capsules",
         "  are drawn between joint origins (massless, no contacts). The card beside this file lists what the",
         "  benchmark perturbs; mjcf/README.md states the contract.",
@@ -682,12 +754,10 @@ def _limit_comment(out: _Emitted) -> list[str]:
     return lines
 
 
-def import_notes(out: _Emitted, dropped: list[str] = (), notes_in: list[str] = ()) -> list[str]:
-    """What the user must hear at import, one line each: joints without a torque limit, servos replaced, the
-    couplings (tendons, equalities) dropped inside a welded group."""
+def import_notes(out: _Emitted, notes_in: list[str] = ()) -> list[str]:
+    """What the user must hear at import, one line each: what the chain's welds dropped (``notes_in``),
+    joints without a torque limit, servos replaced."""
     notes = list(notes_in)
-    if dropped:
-        notes.append(f"{', '.join(dropped)} dropped: each ties bodies the import welds into one, so it holds")
     missing = [_name(j.name) for j in out.joints if j.effort is None]
     if missing:
         notes.append(
@@ -698,6 +768,12 @@ def import_notes(out: _Emitted, dropped: list[str] = (), notes_in: list[str] = (
     if servos:
         notes.append(f"the source's {' and '.join(servos)} servos are replaced by torque motors, their gains dropped")
     return notes
+
+
+def _dropped_note(dropped: list[str]) -> list[str]:
+    if not dropped:
+        return []
+    return [f"{', '.join(dropped)} dropped: each ties bodies the import welds into one, so it holds"]
 
 
 def _above_note(welded: list[str]) -> list[str]:
@@ -857,12 +933,62 @@ def _scenario_text(
 def _source_tree(source: str, menagerie: str | None = None) -> tuple[_Tree, str]:
     """The tree of ``source`` (a URDF or MJCF path, ``erd:NAME``, ``menagerie:NAME``) and how the files name it."""
     found = resolve(source, menagerie)
-    path = found.path
-    if not path.is_file():
-        raise ModelError(f"{source}: no such file (give a URDF or MJCF file, erd:NAME or menagerie:NAME)")
-    if path.suffix.lower() == ".xml" and "<mujoco" in path.read_text(errors="replace")[:65536]:
-        return read_mjcf(path), found.label
-    return read_urdf(path), found.label
+    if _source_kind(found.path) == "mjcf":
+        return read_mjcf(found.path), found.label
+    return read_urdf(found.path), found.label
+
+
+def _source_kind(path: Path) -> str:
+    """``"mjcf"`` where the file's XML root element is ``<mujoco>``, else ``"urdf"`` (:func:`read_urdf` names
+    another root); a missing, unreadable or irregular file is refused in its own line.
+
+    Only a regular file is opened: :func:`os.stat` first, since opening a FIFO would block.
+    """
+    shown = _printable(str(path))
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise ModelError(f"{shown}: no such file (give a URDF or MJCF file, or erd:NAME)") from None
+    except OSError as exc:
+        raise ModelError(f"{shown} cannot be read: {exc.strerror or exc}") from None
+    _check_regular(mode, shown)
+    return "mjcf" if _root_tag(path, shown) == "mujoco" else "urdf"
+
+
+def _check_regular(mode: int, shown: str) -> None:
+    if stat.S_ISDIR(mode):
+        raise ModelError(f"{shown} is a folder: give a URDF or MJCF file")
+    if not stat.S_ISREG(mode):
+        raise ModelError(f"{shown} is not a regular file (a FIFO, socket or device): give a URDF or MJCF file")
+
+
+def _root_tag(path: Path, shown: str) -> str:
+    """The tag of the file's first element, however far into the file it starts."""
+    try:  # O_NONBLOCK: a FIFO swapped in since the stat must not block the open either
+        f = os.fdopen(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb")
+    except OSError as exc:
+        raise ModelError(f"{shown} cannot be read: {exc.strerror or exc}") from None
+    with f:
+        _check_regular(os.fstat(f.fileno()).st_mode, shown)
+        try:
+            for _, el in ET.iterparse(f, events=("start",)):
+                return el.tag
+        except ET.ParseError as exc:
+            raise ModelError(f"{shown} is not readable XML (give a URDF or MJCF file): {exc}") from None
+        except OSError as exc:
+            raise ModelError(f"{shown} cannot be read: {exc.strerror or exc}") from None
+    raise ModelError(f"{shown} holds no XML element (give a URDF or MJCF file)")  # not reached: expat raises first
+
+
+def _printable(text: str) -> str:
+    """``text`` on one line: each unprintable character (a newline, a tab, a control or undecodable byte) as its
+    Python escape, so that a file name cannot end a comment or a message and start a line of its own."""
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
+
+
+def _comment(text: str) -> str:
+    """``text`` fit for a TOML or XML comment: :func:`_printable`, and no ``--`` (which ends an XML comment)."""
+    return _printable(text).replace("--", "-\\x2d")
 
 
 def import_robot(
@@ -873,11 +999,18 @@ def import_robot(
     tip: str | None = None,
     locks: dict[str, float] | None = None,
     rule: bool = True,
+    overwrite: bool = False,
     torque_limits: list[float] | None = None,
     menagerie: str | None = None,
     base: str | None = None,
 ) -> ImportResult:
     """Convert ``source`` into ``out/NAME.xml``, ``out/NAME.toml`` and ``out/scenarios/NAME.toml``.
+
+    The three files are installed as one set or not at all: they are built and checked (the card loaded
+    against the contract, the design rule run, the scenario loaded) in a private temporary folder, then
+    written beside their targets under temporary names and renamed over them. A refusal, a full disk or
+    Ctrl-C part-way leaves the folder as it was, byte for byte; an exclusive lock
+    (``out/.NAME.import.lock``) keeps a second import of the name out while one runs.
 
     Parameters
     ----------
@@ -902,16 +1035,92 @@ def import_robot(
     rule : bool
         Take the scenario's R and epsilon from the 1 kHz design rule (seconds of CPU); else Section 7's
         R = 0.4^2 I and epsilon = 1.
+    overwrite : bool
+        Replace the robot's files where one of them exists (else refused). A robot shipped in the package's
+        own mjcf folder is never replaced, and no file is written through a symbolic link.
 
     Raises
     ------
     ModelError
-        One line naming what the controllers cannot handle, or a name that is not a file name.
+        One line naming what the controllers cannot handle, a name that is not a file name, a target that
+        exists (without ``overwrite``) or may not be replaced, another import of the name running, or an
+        output folder that cannot be written.
     """
+    try:
+        chain = dict(tip=tip, locks=dict(locks or {}), base=base, torque_limits=torque_limits)
+        return _import(source, name, Path(out), chain, rule, overwrite, menagerie)
+    except ModelError as exc:  # one line, whatever a file or link name held
+        raise ModelError(_printable(str(exc))) from None
+
+
+def _import(
+    source: str, name: str, out: Path, chain: dict, rule: bool, overwrite: bool, menagerie: str | None
+) -> ImportResult:
+    """:func:`import_robot`, its options checked before anything is read or written (``chain``: the keywords
+    of :func:`_weld`)."""
+    _check_options(name, chain["tip"], chain["locks"])
+    _refuse_shipped(out, name)
+    targets = (out / f"{name}.xml", out / f"{name}.toml", out / "scenarios" / f"{name}.toml")
+    with _import_lock(out, name):
+        tree, label = _source_tree(source, menagerie)
+        flange, notes = _weld(tree, **chain)
+        emitted = _Emitted()
+        mjcf = _mjcf_text(tree, flange, _comment(label), emitted)
+        card = _card_text(name, _comment(label), _name(flange), emitted)
+        _check_targets(targets, name, overwrite)  # after the source's own refusals, before the rule's seconds
+        scenario = _staged_scenario(name, mjcf, card, emitted, rule)
+        _install(dict(zip(targets, (mjcf, card, scenario))), out)
+    if overwrite:
+        from ..model.robots import load_robot
+
+        load_robot.cache_clear()  # a card loaded before under the same path would be the replaced one
+    joints = tuple(_name(j.name) for j in emitted.joints)
+    notes = tuple(import_notes(emitted, notes))
+    return ImportResult(targets[0], targets[1], targets[2], joints=joints, flange=_name(flange), notes=notes)
+
+
+def _check_options(name: str, tip: str | None, locks: dict[str, float]) -> None:
+    """Refuse a robot name that is not a plain file stem, and a --tip or --lock name no source could hold."""
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,100}", name):
         raise ModelError(f"--name {name!r} must be 1-100 letters, digits, '_' or '-' (it names files)")
-    tree, label = _source_tree(source, menagerie)
-    for joint, value in (locks or {}).items():
+    for option, text in [("--tip", tip), *(("--lock", joint) for joint in locks)]:
+        if text is not None and not (0 < len(text) <= 1000 and text.isprintable()):
+            raise ModelError(f"{option} {text!r}: a link or joint name is 1-1000 printable characters")
+
+
+def _refuse_shipped(out: Path, name: str) -> None:
+    """Refuse to write a robot the package ships into the package's own mjcf folder, ``overwrite`` or not."""
+    from ..model.data import MJCF_DIR
+
+    try:
+        ours = out.is_dir() and os.path.samefile(out, MJCF_DIR)
+    except OSError:
+        ours = False
+    files = (*MJCF_DIR.glob("*.toml"), *MJCF_DIR.glob("*.xml"), *MJCF_DIR.glob("scenarios/*.toml"))
+    if ours and name.casefold() in {p.stem.casefold() for p in files}:
+        raise ModelError(
+            f"{name} is a robot shipped in {MJCF_DIR}, which import-robot never replaces: pick another --name or --out"
+        )
+
+
+def _check_targets(targets: tuple[Path, ...], name: str, overwrite: bool) -> None:
+    """Refuse a target that is a symbolic link or not a file, and an existing one unless ``overwrite``."""
+    for path in (targets[2].parent, *targets):
+        if path.is_symlink():
+            raise ModelError(f"{path} is a symbolic link: import-robot never writes through one (remove it)")
+    for path in targets:
+        if path.exists() and not path.is_file():
+            raise ModelError(f"{path} exists and is not a regular file")
+        if path.exists() and not overwrite:
+            raise ModelError(f"{path} exists: give --overwrite to replace robot {name}'s files, or another --name")
+
+
+def _weld(
+    tree: _Tree, tip: str | None, locks: dict[str, float], base: str | None, torque_limits: list[float] | None
+) -> tuple[str, list[str]]:
+    """Weld the ``locks`` and every joint off the chain to the flange (from ``base``, where given), give the
+    chain ``torque_limits``; the flange, and the notes of what was welded or dropped on the way."""
+    for joint, value in locks.items():
         j = next((j for j in tree.joint_into.values() if j.name == joint), None)
         if j is None or j.type == "fixed":
             raise ModelError(f"--lock {joint}: the source has no moving joint of that name")
@@ -922,37 +1131,191 @@ def import_robot(
         above += _drop_beside(tree, path)
     _weld_off_chain(tree, path, flange)
     _set_torque_limits(tree, path, torque_limits)
-    dropped = _drop_couplings(tree)
-    emitted = _Emitted()
-    text = _mjcf_text(tree, flange, label, emitted)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "scenarios").mkdir(exist_ok=True)
-    result = ImportResult(
-        mjcf=out / f"{name}.xml",
-        card=out / f"{name}.toml",
-        scenario=out / "scenarios" / f"{name}.toml",
-        joints=tuple(_name(j.name) for j in emitted.joints),
-        flange=_name(flange),
-        notes=tuple(import_notes(emitted, dropped, tree.notes + _above_note(above))),
-    )
-    result.mjcf.write_text(text)
-    result.card.write_text(_card_text(name, label, result.flange, emitted))
+    return flange, tree.notes + _above_note(above) + _dropped_note(_drop_couplings(tree))
+
+
+def _staged_scenario(name: str, mjcf: str, card: str, out: _Emitted, rule: bool) -> str:
+    """The starter scenario's text, the MJCF and card checked with it in a private temporary folder (nothing
+    of the target folder is touched until all three have passed)."""
+    try:
+        with tempfile.TemporaryDirectory(prefix="nlhinf-import-", ignore_cleanup_errors=True) as tmp:
+            try:
+                return _checked(Path(tmp), name, mjcf, card, out, rule)
+            except ModelError as exc:  # name the file, not the temporary folder that is gone after this
+                raise ModelError(str(exc).replace(f"{tmp}{os.sep}", "")) from None
+    except OSError as exc:
+        raise ModelError(f"cannot check the import in {tempfile.gettempdir()}: {exc.strerror or exc}") from None
+
+
+def _checked(folder: Path, name: str, mjcf: str, card: str, out: _Emitted, rule: bool) -> str:
+    """Write the MJCF and card into ``folder``, load the card against the contract, and return the starter
+    scenario's text (R and epsilon from the design rule, run on the files in ``folder``), which loads."""
     from ..model.robots import load_robot
+    from .scenario_files import load_scenario
 
-    load_robot.__wrapped__(str(result.card))  # the card against the contract, uncached: the files are new
-    R, epsilon, note = 0.16, 1.0, "Section 7's R = 0.4^2 I (import-robot --no-rule)"
-    bounds = None
-    if rule:
-        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note, None))  # what the rule starts from
-        bounds = _bound_choice(result.scenario, _bound_sets(emitted))
-        result.scenario.write_text(_scenario_text(name, emitted, 1.0, 1.0, note, bounds))
-        R, epsilon = _rule(result.scenario)
-        note = "R and epsilon from the 1 kHz sampled-data rule at import"
-    result.scenario.write_text(_scenario_text(name, emitted, R, epsilon, note, bounds))
-    return result
+    (folder / "scenarios").mkdir()
+    _write_new(folder / f"{name}.xml", mjcf)
+    _write_new(folder / f"{name}.toml", card)
+    load_robot.__wrapped__(str(folder / f"{name}.toml"))  # uncached: a folder of its own each time
+    path = folder / "scenarios" / f"{name}.toml"
+    text = _ruled_scenario(path, name, out) if rule else _scenario_text(name, out, 0.16, 1.0, _NO_RULE, None)
+    path.write_text(text, encoding="utf-8")
+    try:
+        load_scenario(path)  # what `run` and `compare` will read
+    except ValueError as exc:  # ScenarioError and the like: a bug of this module, told in one line
+        raise ModelError(f"the starter scenario of {name} does not load: {exc}") from None
+    return text
 
 
-def _rule(path: Path) -> tuple[float | list[float], float]:
+#: The [weights] comment of a scenario without the rule.
+_NO_RULE = "Section 7's R = 0.4^2 I (import-robot --no-rule)"
+
+
+def _ruled_scenario(path: Path, name: str, out: _Emitted) -> str:
+    """The starter scenario with the RNL PID's widest designable bound set and the 1 kHz rule's R and epsilon:
+    the rule reads a scenario file, so each step first writes ``path`` (in the temporary folder)."""
+    path.write_text(_scenario_text(name, out, 1.0, 1.0, _NO_RULE, None), encoding="utf-8")  # what the rule starts from
+    bounds = _bound_choice(path, _bound_sets(out))
+    path.write_text(_scenario_text(name, out, 1.0, 1.0, _NO_RULE, bounds), encoding="utf-8")
+    R, epsilon = rule_design(path)
+    return _scenario_text(name, out, R, epsilon, "R and epsilon from the 1 kHz sampled-data rule at import", bounds)
+
+
+@contextlib.contextmanager
+def _import_lock(out: Path, name: str) -> Iterator[None]:
+    """Hold ``out/.NAME.import.lock`` while the import runs, creating ``out`` and ``out/scenarios`` where
+    missing; on a failure the folders it created are removed again (where empty)."""
+    made = _make_folders(out)
+    lock = out / f".{name}.import.lock"
+    try:
+        fd = _lock(lock, name, out)
+        try:
+            yield
+        finally:
+            lock.unlink(missing_ok=True)  # while still held: the next import creates and locks a new file
+            os.close(fd)
+    except BaseException:
+        for folder in reversed(made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+
+
+def _make_folders(out: Path) -> list[Path]:
+    """Create ``out/scenarios`` and the folders above it that are missing; those created, outermost first."""
+    missing, p = [], out / "scenarios"
+    while not os.path.lexists(p):
+        missing.append(p)
+        p = p.parent
+    if not p.is_dir():
+        raise ModelError(
+            f"--out {out}: {p} is a file, not a folder" if p.exists() else f"--out {out}: {p} is not a folder"
+        )
+    made: list[Path] = []
+    for folder in reversed(missing):
+        try:
+            folder.mkdir()
+        except OSError as exc:
+            for done in reversed(made):
+                with contextlib.suppress(OSError):
+                    done.rmdir()
+            raise ModelError(f"--out {out}: cannot create {folder}: {exc.strerror or exc}") from None
+        made.append(folder)
+    return made
+
+
+def _lock(path: Path, name: str, out: Path) -> int:
+    """A descriptor of ``path`` (created, never through a link) holding an exclusive ``flock``, which the kernel
+    lets go when a killed import's process ends; ModelError if another import holds it."""
+    busy = f"another import of {name} into {out} is running"
+    for _ in range(3):  # the holder may remove the file between our open and our flock: lock the new one
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise ModelError(f"--out {out}: cannot create the lock {path.name}: {exc.strerror or exc}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise ModelError(f"{busy} (pid {holder})") from None
+        if os.path.lexists(path) and os.path.samestat(os.fstat(fd), os.lstat(path)):
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+            return fd
+        os.close(fd)
+    raise ModelError(busy)
+
+
+def _install(files: dict[Path, str], out: Path) -> None:
+    """Write each text beside its target under a temporary name, then rename them over the targets; on any
+    failure the temporary files are removed and the targets left as they were."""
+    staged: dict[Path, Path] = {}
+    try:
+        for target, text in files.items():
+            staged[target] = _write_new(_partial(target), text)
+        _swap_in(staged)
+    except OSError as exc:
+        raise ModelError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    finally:
+        for tmp in staged.values():
+            tmp.unlink(missing_ok=True)  # a temporary file not renamed
+
+
+def _partial(target: Path) -> Path:
+    """A temporary name beside ``target``, which :mod:`nlhinf.atomic`'s suffix marks as never a result."""
+    return target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}{PARTIAL}")
+
+
+def _write_new(path: Path, text: str | bytes) -> Path:
+    """Create ``path`` (never an existing file, never through a link) holding ``text`` (UTF-8), fsynced."""
+    data = text.encode() if isinstance(text, str) else text
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _swap_in(staged: dict[Path, Path]) -> None:
+    """Rename each staged file over its target; if a rename fails, undo the earlier ones (each replaced file
+    kept meanwhile under a temporary name)."""
+    kept: dict[Path, Path | None] = {}
+    try:
+        for target, tmp in staged.items():
+            kept[target] = _keep(target)
+            os.replace(tmp, target)  # replaces a link planted since the check, never writes through it
+    except BaseException:
+        for target in reversed([t for t in kept if not staged[t].exists()]):  # the ones renamed
+            if kept[target] is None:
+                target.unlink(missing_ok=True)
+            else:
+                os.replace(kept[target], target)
+        raise
+    finally:
+        for old in kept.values():
+            if old is not None:
+                old.unlink(missing_ok=True)
+
+
+def _keep(target: Path) -> Path | None:
+    """A second name for the file at ``target`` (a hard link, else a copy), or None where there is none."""
+    if not target.exists():
+        return None
+    old = _partial(target)
+    try:
+        os.link(target, old, follow_symlinks=False)
+    except OSError:  # a file system without hard links
+        _write_new(old, target.read_bytes())
+    return old
+
+
+def rule_design(path: Path) -> tuple[float | list[float], float]:
     """The 1 kHz design rule's R and epsilon for the scenario at ``path``: ``w_u^2`` for every joint, or, where
     the nominal inertia's diagonal spreads more than ``PER_JOINT_SPREAD``, the per-joint ``w^2 s_i``.
 
