@@ -37,6 +37,7 @@ nav:
       - The 2-link: results-two-link.md
       - The RM-10: results-rm10.md
       - Real arms: arms.md
+  - Bring your own arm: bring-your-own-arm.md
   - Robustness profile: robustness.md
   - The runner: runner.md
   - Reliability: reliability.md

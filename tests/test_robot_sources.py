@@ -276,3 +276,15 @@ def test_list_prints_every_source_and_its_names(capsys, monkeypatch):
     assert "kinova_gen3" in lines[-1] and "ufactory_lite6" in lines[-1] and lines[-1].startswith("menagerie:")
     assert "missing" not in lines[-1]
     assert "needs a SOURCE and --name" in _one_line(capsys, ["import-robot"])
+
+
+def test_the_import_warns_when_its_torque_limits_cannot_hold_the_arm(tmp_path, capsys):
+    """Limits of 5 N m on the Gen3: its shoulder needs more against gravity on the starter's reference, which
+    check's finding says at import (a warning: the files are written)."""
+    argv = ["import-robot", "menagerie:kinova_gen3", "--menagerie", str(MENAGERIE), "--no-rule", "--name", "g"]
+    assert main([*argv, "--out", str(tmp_path), "--torque-limits", ",".join(["5"] * 7)]) == 0
+    out = capsys.readouterr().out
+    assert "warning: joint 'joint_2' needs" in out and "its torque limit is 5 N m: it cannot hold the arm" in out
+    assert (tmp_path / "g.toml").is_file()
+    assert main([*argv, "--out", str(tmp_path / "b")]) == 0
+    assert "warning:" not in capsys.readouterr().out  # its forcerange of 105 N m holds it
