@@ -2,6 +2,8 @@
 angle, not a torque), MuJoCo Menagerie (a checkout, the package, a failed download), any URDF of
 example-robot-data (an arm on a torso by --base), and the refusals that name their fix."""
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -15,7 +17,7 @@ from nlhinf.model.robots import load_robot
 
 from .test_robot_import import _dynamics_agree
 
-MENAGERIE = __import__("pathlib").Path(__file__).parent / "data" / "menagerie"
+MENAGERIE = Path(__file__).parent / "data" / "menagerie"
 
 
 def _one_line(capsys, argv):

@@ -16,10 +16,12 @@ import math
 import tomllib
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from ..atomic import atomic_write_text
 from ..errors import ModelError
+from ..model.plant import torque_limits
 
 __all__ = ["bench_amplitudes", "write_bench_scenario"]
 
@@ -171,7 +173,8 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     model = scenario.robot.spec().compile()
     home = np.array(data["reference"]["start"], dtype=float)
     amplitude = bench_amplitudes(home, model.jnt_range, model.jnt_limited.astype(bool))
-    limits = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 1], np.inf)
+    actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in scenario.robot.actuators]
+    limits = torque_limits(model, actuators)[1]  # as the loop reads the motors, in card order
     text = _text(data, name, scenario.robot.name, amplitude, limits, scenario.robot.joints, payload)
     draft = out.with_name(f".{out.name}.draft")
     try:

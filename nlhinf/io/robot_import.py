@@ -48,6 +48,8 @@ __all__ = [
     "write_rule_weights",
 ]
 
+#: Where a URDF joint's torque limit comes from (a card whose every limit is this says nothing more of them).
+_URDF_EFFORT = "the URDF's limit effort"
 #: Characters a name may keep: the card's targets and TOML bare keys take these.
 _NAME_BAD = re.compile(r"[^A-Za-z0-9_-]")
 #: A number as a URDF writes it (and MuJoCo reads it back as the same double).
@@ -92,7 +94,7 @@ class _Joint:
     anchor: list[str] | None = None  # an MJCF source's joint position in the body frame
     armature: str | None = None
     home: float | None = None  # an MJCF source's "home" keyframe angle (rad)
-    effort_from: str = "the URDF's limit effort"  # where the torque limit comes from (the card says it)
+    effort_from: str = _URDF_EFFORT  # where the torque limit comes from (the card says it)
     servos: list[str] = field(default_factory=list)  # an MJCF source's servo actuators, replaced by a motor
 
 
@@ -406,22 +408,8 @@ def _frame(j: _Joint) -> str:
             return attrs + (f' quat="{" ".join(j.quat)}"' if any(rpy) else "")
     elif j.lock is None or j.lock == 0.0:
         return attrs + (f' euler="{" ".join(j.rpy)}"' if any(rpy) else "")
-    axis = np.array([float(v) for v in j.axis])
-    axis /= np.linalg.norm(axis)
-    q = np.array([float(v) for v in j.quat]) if j.quat is not None else _quat_rpy(rpy)
-    if j.type == "prismatic":  # the offset along the axis, in the joint frame
-        w, v = q[0], q[1:]
-        shift = j.lock * axis
-        shift = shift + 2 * w * np.cross(v, shift) + 2 * np.cross(v, np.cross(v, shift))
-        pos = np.array([float(v) for v in j.xyz]) + shift
-        return f' pos="{_fmt(pos)}"' + (f' quat="{_fmt(q)}"' if any(rpy) else "")
-    half = 0.5 * j.lock
-    turn = np.array([math.cos(half), *(math.sin(half) * axis)])
-    if j.anchor is not None and any(float(v) for v in j.anchor):  # about the axis through the joint's pos
-        p = np.array([float(v) for v in j.anchor])
-        pos = np.array([float(v) for v in j.xyz]) + _rotate(q, p - _rotate(turn, p))
-        return f' pos="{_fmt(pos)}" quat="{_fmt(_quat_mul(q, turn))}"'
-    return attrs + f' quat="{_fmt(_quat_mul(q, turn))}"'
+    pos, q = _placement(j, j.lock)  # a locked joint's displacement: along its axis, or about it through its pos
+    return f' pos="{_fmt(pos)}" quat="{_fmt(q)}"'
 
 
 def _placement(j: _Joint, at: float) -> tuple[np.ndarray, np.ndarray]:
@@ -455,7 +443,7 @@ def _reroot(tree: _Tree, base: str) -> list[str]:
     pos, quat = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
     for link in path[1:]:
         j = tree.joint_into[link]
-        p, q = _placement(j, j.lock if j.lock is not None else (_rest(j) if j.type != "fixed" else 0.0))
+        p, q = _placement(j, j.lock if j.lock is not None else _rest(j))  # a fixed joint ignores it
         pos, quat = pos + _rotate(quat, p), _quat_mul(quat, q)
     keep = {base} | {link for link in tree.inertials if link != base and _below(tree, link, base)}
     welded = [tree.joint_into[link].name for link in path[1:] if tree.joint_into[link].type != "fixed"]
@@ -731,21 +719,31 @@ def _runaway(out: _Emitted) -> tuple[float, str]:
     return float(f"{500 * top:.3g}"), f"500 times the largest effort limit ({top:g} N m)"
 
 
+def _unlimited(out: _Emitted) -> list[str]:
+    """The moving joints whose source gives no torque limit."""
+    return [_name(j.name) for j in out.joints if j.effort is None]
+
+
+def _servo_kinds(out: _Emitted) -> list[str]:
+    """The kinds of servo the source drove the moving joints with (replaced by torque motors)."""
+    return sorted({k for j in out.joints for k in j.servos})
+
+
 def _limit_comment(out: _Emitted) -> list[str]:
     """The card's account of its torque limits: each joint's value and source, and the servos replaced."""
     each = ", ".join(
         f"{_name(j.name)} {float(j.effort):g}" if j.effort is not None else f"{_name(j.name)} none" for j in out.joints
     )
-    if all(j.effort is not None and j.effort_from == _Joint.effort_from and not j.servos for j in out.joints):
+    if all(j.effort is not None and j.effort_from == _URDF_EFFORT and not j.servos for j in out.joints):
         return []  # every limit is the URDF's effort, as the motors say: nothing to add
     lines = [f"# Torque limits (N m; the motors' ctrlrange in the MJCF): {each}."]
     sources = sorted({j.effort_from for j in out.joints if j.effort is not None})
     if sources:
         lines.append(f"# From {', '.join(sources)}.")
-    missing = [_name(j.name) for j in out.joints if j.effort is None]
+    missing = _unlimited(out)
     if missing:
         lines.append(f"# No torque limit in the source for {', '.join(missing)}: unlimited (--torque-limits sets one).")
-    servos = sorted({k for j in out.joints for k in j.servos})
+    servos = _servo_kinds(out)
     if servos:
         lines.append(
             f"# The source's {' and '.join(servos)} servos are replaced by torque motors (gear 1), their gains "
@@ -758,13 +756,13 @@ def import_notes(out: _Emitted, notes_in: list[str] = ()) -> list[str]:
     """What the user must hear at import, one line each: what the chain's welds dropped (``notes_in``),
     joints without a torque limit, servos replaced."""
     notes = list(notes_in)
-    missing = [_name(j.name) for j in out.joints if j.effort is None]
+    missing = _unlimited(out)
     if missing:
         notes.append(
             f"no torque limit in the source for {', '.join(missing)}: they run unlimited; give "
             f"--torque-limits N,N,... (N m, {len(out.joints)} values in joint order) for the maker's"
         )
-    servos = sorted({k for j in out.joints for k in j.servos})
+    servos = _servo_kinds(out)
     if servos:
         notes.append(f"the source's {' and '.join(servos)} servos are replaced by torque motors, their gains dropped")
     return notes
@@ -1489,8 +1487,9 @@ def _servo(model, a: int) -> str | None:
     return "general"
 
 
-def _torque_limit(model, j: int) -> tuple[str | None, str]:
-    """The joint's torque limit (N m, as text) and where it comes from, as MuJoCo applies it to the joint.
+def _drive(model, j: int) -> tuple[str | None, str, list[str]]:
+    """The joint's torque limit (N m, as text) and where it comes from, as MuJoCo applies it to the joint, and
+    the kinds of the servo actuators on it (which the import replaces by a torque motor).
 
     The joint torque of an actuator is ``gear * force``; its force is clamped to ``forcerange``, and a motor's
     force is ``gain * ctrl`` with ``ctrl`` clamped to ``ctrlrange``, so a motor's ``ctrlrange * gain * gear``
@@ -1499,26 +1498,22 @@ def _torque_limit(model, j: int) -> tuple[str | None, str]:
     an asymmetric range gives its smaller side (the controllers' limit is symmetric).
     """
     bounds: list[tuple[float, str]] = []
+    servos: list[str] = []
     for a in np.flatnonzero((model.actuator_trnid[:, 0] == j) & (model.actuator_trntype == 0)):
-        scale = abs(float(model.actuator_gear[a, 0]))
+        scale, servo = abs(float(model.actuator_gear[a, 0])), _servo(model, int(a))
+        servos += [servo] if servo is not None else []
         if model.actuator_forcelimited[a]:
             bounds.append((scale * float(np.abs(model.actuator_forcerange[a]).min()), "the actuator's forcerange"))
-        if _servo(model, a) is None and model.actuator_ctrllimited[a]:
+        if servo is None and model.actuator_ctrllimited[a]:
             gain = abs(float(model.actuator_gainprm[a, 0]))
             bounds.append((scale * gain * float(np.abs(model.actuator_ctrlrange[a]).min()), "the motor's ctrlrange"))
     if model.jnt_actfrclimited[j]:
         bounds.append((float(np.abs(model.jnt_actfrcrange[j]).min()), "the joint's actuatorfrcrange"))
     bounds = [b for b in bounds if b[0] > 0]
     if not bounds:
-        return None, "none in the source"
+        return None, "none in the source", servos
     limit, where = min(bounds)
-    return repr(limit), where
-
-
-def _servos(model, j: int) -> list[str]:
-    """The servo actuators on joint ``j`` (their kinds), which the import replaces by a torque motor."""
-    on = np.flatnonzero((model.actuator_trnid[:, 0] == j) & (model.actuator_trntype == 0))
-    return [kind for a in on if (kind := _servo(model, int(a))) is not None]
+    return repr(limit), where, servos
 
 
 def read_mjcf(path: Path) -> _Tree:
@@ -1531,8 +1526,8 @@ def read_mjcf(path: Path) -> _Tree:
     Raises
     ------
     ModelError
-        An MJCF that does not compile, a free, ball or slide joint, a tendon, an equality (a closed chain), or
-        a body with two joints.
+        An MJCF that does not compile, a free or ball joint, or a body with two joints (slide joints, tendons
+        and equalities are the chain's to decide: :func:`_weld_off_chain`, :func:`_drop_couplings`).
     """
     import mujoco
 
@@ -1571,8 +1566,7 @@ def read_mjcf(path: Path) -> _Tree:
                 joint.lower, joint.upper = _r(model.jnt_range[j])
             joint.damping, joint.friction = _r(model.dof_damping[dof])[0], _r(model.dof_frictionloss[dof])[0]
             joint.armature = _r(model.dof_armature[dof])[0]
-            joint.effort, joint.effort_from = _torque_limit(model, j)
-            joint.servos = _servos(model, j)
+            joint.effort, joint.effort_from, joint.servos = _drive(model, j)
             if home >= 0:
                 joint.home = float(model.key_qpos[home, model.jnt_qposadr[j]])
         tree.joint_into[names[b]] = joint
