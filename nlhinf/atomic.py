@@ -4,7 +4,8 @@ The content goes to a temporary name beside the target (``.NAME.PID.partial``),
 is flushed and fsynced, and only then renamed over the target; an exception,
 a full disk or Ctrl-C part-way removes the temporary file and leaves the
 target as it was. A results folder's cleanup finds leftovers of a killed
-process by the :data:`PARTIAL` suffix.
+process by the :data:`PARTIAL` suffix. :func:`replace_all` replaces a set of
+files together: every one is staged, and only then are they renamed.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["PARTIAL", "atomic_write", "atomic_write_text"]
+__all__ = ["PARTIAL", "atomic_write", "atomic_write_text", "replace_all"]
 
 #: The suffix of a file being written; such a file is never a result.
 PARTIAL = ".partial"
@@ -64,3 +65,30 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` to ``path`` with :func:`atomic_write`."""
     with atomic_write(path) as f:
         f.write(text)
+
+
+def replace_all(files: dict[Path, str]) -> None:
+    """Write every ``path: text`` of ``files`` as one set: each text to its temporary file (flushed and
+    fsynced) first, then every temporary renamed over its target.
+
+    Nothing is renamed until every file is staged, so an error or Ctrl-C while staging leaves every target as
+    it was (the temporary files removed); only the renames, each atomic, remain after the last write.
+    """
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for path, text in files.items():
+            path = Path(path)
+            tmp = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
+            staged.append((tmp, path))
+            with tmp.open("w") as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+    except BaseException:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        raise
+    for tmp, path in staged:
+        os.replace(tmp, path)
+    for folder in {path.parent for _, path in staged}:
+        _fsync_dir(folder)

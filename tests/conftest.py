@@ -80,3 +80,19 @@ def thin_layer(two_link, wu):
         robust=dataclasses.replace(two_link.robust, epsilon=1e-6),
         timing=dict(duration=2.0),
     )
+
+
+@pytest.fixture(scope="session")
+def bench_folder(tmp_path_factory):
+    """A complete bench of this code (``docs`` accepts it): two_link, seeds 0 and 1, the NL PD and the NL PID, no
+    recordings, speed or profile (about 2 s). Copy it before changing it."""
+    import contextlib
+    import io
+
+    from nlhinf.io.cli import main
+
+    out = tmp_path_factory.mktemp("bench") / "results"
+    argv = ["bench", "two_link", "--seeds", "2", "--controllers", "nlpd,nlpid", "--no-speed", "--no-record"]
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main([*argv, "--no-robustness", "--out", str(out)]) == 0
+    return out

@@ -69,30 +69,20 @@ def test_every_generated_block_is_what_the_committed_bench_data_gives():
     assert "performance" in kinds, kinds
 
 
-def _results_folder(tmp_path: Path) -> Path:
-    """A results folder as bench writes it, with two seeds of two_link's NL PD and NL PID."""
-    import nlhinf.io.docs as docs
+def _results_folder(tmp_path: Path, bench_folder: Path) -> Path:
+    """A copy of a complete bench (the ``bench_folder`` fixture: two_link, seeds 0 and 1, NL PD and NL PID)."""
+    import shutil
 
-    from .test_report import _hand_sweep
-
-    sweep = _hand_sweep([0.4, 0.5])
     results = tmp_path / "results"
-    results.mkdir()
-    docs.write_verdicts(sweep, None, results)
-    runs = []
-    for r in sweep.rows:
-        row = r.to_json()
-        row["metrics"]["steady_state_error"] = {"shoulder": 0.01, "elbow": 0.02}
-        runs.append(row)
-    (results / "summary.json").write_text(json.dumps({"seeds": {"two_link": [0, 1]}, "runs": runs}))
+    shutil.copytree(bench_folder, results)
     return results
 
 
-def _sandbox(tmp_path, monkeypatch, readme_text: str):
+def _sandbox(tmp_path, monkeypatch, readme_text: str, bench_folder: Path):
     """A results folder, and the committed data, README and docs/ of a checkout, all under tmp_path."""
     import nlhinf.io.docs as docs
 
-    results = _results_folder(tmp_path)
+    results = _results_folder(tmp_path, bench_folder)
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
     monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
     (tmp_path / "baseline.json").write_text("{}")  # what marks benchmarks/ as a source checkout's
@@ -103,11 +93,11 @@ def _sandbox(tmp_path, monkeypatch, readme_text: str):
     return results, readme, pages
 
 
-def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys):
+def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys, bench_folder):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n", bench_folder)
     key = "scenario two_link"
     page = pages / "results.md"
     stale = f"<!-- generated: {key}; old -->\n| stale | 0.5 |\n<!-- end of generated: {key} -->"
@@ -118,15 +108,17 @@ def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path
     data = json.loads((tmp_path / "results.json").read_text())
     assert [r[:4] for r in data["runs"]] == [["two_link", c, s, "ok"] for s in (0, 1) for c in ("nlpd", "nlpid")]
     assert docs.block(key, data) in text
-    assert "| NL PID / NL PD | 0.400 (one seed)" not in text and "| NL PID / NL PD | 0.450" in text  # median of 2
+    assert "(one seed)" not in text and "| NL PID / NL PD | " in text  # the median of two seeds
     assert "results.md" in capsys.readouterr().out
 
 
-def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
+def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_exit_2(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     (pages / "a.md").write_text("<!-- generated: nonsense x; y -->\n<!-- end of generated: nonsense x -->\n")
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 2
     err = capsys.readouterr().err
@@ -137,11 +129,13 @@ def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_e
     assert "summary.json not found" in err and err.count("\n") == 1
 
 
-def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_nothing(tmp_path, monkeypatch, capsys):
+def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_nothing(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
     committed = (tmp_path / "results.json").read_text()
     page = pages / "a.md"
@@ -165,7 +159,7 @@ def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_col
     assert [len(re.split(r"(?<!\\)\|", row)) for row in out.splitlines()] == [4, 4, 4]
 
 
-def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys):
+def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys, bench_folder):
     """The performance blocks read benchmarks/performance.json (tests/test_performance_docs.py checks their
     figures); a rerun of the driver shows in the page after ``docs --committed``."""
     import nlhinf.io.docs as docs
@@ -173,7 +167,7 @@ def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_p
 
     from .test_performance_docs import performance
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
     monkeypatch.setattr(docs, "PERFORMANCE", tmp_path / "performance.json")
     page = pages / "performance.md"
@@ -188,3 +182,168 @@ def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_p
     assert "batched: 5.50× Drake's fastest, target ≥ 5×: **met**" in text
     assert docs.block("performance drake", docs.Bench({})) in text
     capsys.readouterr()
+
+
+# ----------------------------------------------------------------------------------------------------------
+# docs checks the bench before it writes: anything but a complete bench of this code is one line, exit 2, and
+# every file of the checkout byte for byte as it was
+
+
+def _checkout(tmp_path, monkeypatch, bench_folder):
+    """A sandbox checkout whose committed data and pages ``docs`` has written once from the bench: its files."""
+    import nlhinf.io.docs as docs
+    from nlhinf.io.cli import main
+
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n", bench_folder)
+    (pages / "r.md").write_text(
+        "<!-- generated: scenario two_link; x -->\n<!-- end of generated: scenario two_link -->\n"
+    )
+    argv = ["docs", str(results), "--readme", str(readme), "--docs", str(pages)]
+    assert main(argv) == 0
+    return results, argv, [tmp_path / "verdicts.json", tmp_path / "results.json", readme, pages / "r.md"]
+
+
+def _rewrite_summary(results: Path, edit) -> None:
+    data = json.loads((results / "summary.json").read_text())
+    edit(data)
+    (results / "summary.json").write_text(json.dumps(data, indent=1))
+
+
+def _drop_last_journal_line(results: Path) -> None:
+    lines = (results / "runs.jsonl").read_text().splitlines(keepends=True)
+    (results / "runs.jsonl").write_text("".join(lines[:-1]))
+
+
+def _tamper_journal(results: Path) -> None:
+    text = (results / "runs.jsonl").read_text()
+    (results / "runs.jsonl").write_text(text.replace('"status": "ok"', '"status": "diverged"', 1))
+
+
+def _other_code(results: Path) -> None:
+    from nlhinf.sweep.journal import row_checksum
+
+    rows = [json.loads(line) for line in (results / "runs.jsonl").read_text().splitlines()]
+    for row in rows:
+        row["code"] = "0123456789abcdef"
+        row["checksum"] = row_checksum(row)
+    (results / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    _rewrite_summary(results, lambda d: [r.update(code="0123456789abcdef") for r in d["runs"]])
+
+
+def _first_peak(d: dict) -> None:
+    d["runs"][0]["metrics"]["peak_error"]["shoulder"] *= 1.001
+
+
+#: Folders ``docs`` refuses: how each is made from a complete bench, and what its line says.
+REFUSED = {
+    "tampered_summary": (lambda r: _rewrite_summary(r, _first_peak), "is not the journal's"),
+    "tampered_journal": (_tamper_journal, "fails its checksum"),
+    "tampered_verdicts": (
+        lambda r: (r / "verdicts.json").write_text((r / "verdicts.json").read_text().replace("0.", "0.9", 1)),
+        "verdicts.json's run",
+    ),
+    "partial": (lambda r: (r / "verdicts.json").unlink(), "verdicts.json not found"),
+    "interrupted": (
+        lambda r: (_drop_last_journal_line(r), _rewrite_summary(r, lambda d: d.update(interrupted=True))),
+        "interrupted",
+    ),
+    "journal_incomplete": (_drop_last_journal_line, "is not the journal's"),
+    "seed_missing": (lambda r: _rewrite_summary(r, lambda d: d["seeds"]["two_link"].append(2)), "each of its seeds"),
+    "other_code": (_other_code, "this checkout is"),
+    "no_journal": (lambda r: (r / "runs.jsonl").unlink(), "no journal"),
+}
+
+
+@pytest.mark.parametrize("case", REFUSED)
+def test_docs_refuses_anything_but_a_complete_bench_of_this_code_in_one_line_and_touches_no_file(
+    case, tmp_path, monkeypatch, capsys, bench_folder
+):
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    before = {f: f.read_bytes() for f in files}
+    spoil, said = REFUSED[case]
+    spoil(results)
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and said in err and "nothing was written" in err, err
+    assert {f: f.read_bytes() for f in files} == before
+    assert not list(tmp_path.glob(".*.partial")) and not list((tmp_path / "docs").glob(".*.partial"))
+
+
+def test_a_recording_whose_bytes_are_not_the_journals_is_refused(tmp_path, monkeypatch, capsys, bench_folder):
+    """Where the journal has a recording's SHA-256 the file must still have it (a rerecorded or edited MCAP)."""
+    import hashlib
+
+    from nlhinf.io.bench_check import verify_bench
+    from nlhinf.sweep.journal import row_checksum
+
+    results = _results_folder(tmp_path, bench_folder)
+    mcap = results / "runs" / "two_link" / "nlpd-seed0000.mcap"
+    mcap.parent.mkdir(parents=True)
+    mcap.write_bytes(b"a recording")
+    rows = [json.loads(line) for line in (results / "runs.jsonl").read_text().splitlines()]
+    row = next(r for r in rows if (r["controller"], r["seed"]) == ("nlpd", 0))
+    row.update(mcap="runs/two_link/nlpd-seed0000.mcap", mcap_sha256=hashlib.sha256(b"a recording").hexdigest())
+    row["checksum"] = row_checksum(row)
+    (results / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    job = ("two_link", "nlpd", 0)
+    _rewrite_summary(
+        results,
+        lambda d: [r.update(mcap=row["mcap"]) for r in d["runs"] if (r["scenario"], r["controller"], r["seed"]) == job],
+    )
+    verify_bench(results)
+    mcap.write_bytes(b"another one")
+    with pytest.raises(ValueError, match="not the one the journal filed"):
+        verify_bench(results)
+
+
+def test_replace_all_stages_every_file_before_it_renames_one(tmp_path, monkeypatch):
+    import nlhinf.atomic as atomic
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.write_text("old a")
+    b.write_text("old b")
+    real_open = Path.open
+
+    def full_disk(self, *args, **kwargs):
+        if self.name.startswith(".b."):
+            raise OSError(28, "No space left on device")
+        return real_open(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "open", full_disk)
+    with pytest.raises(OSError):
+        atomic.replace_all({a: "new a", b: "new b"})
+    assert (a.read_text(), b.read_text()) == ("old a", "old b") and sorted(p.name for p in tmp_path.iterdir()) == [
+        "a",
+        "b",
+    ]
+    monkeypatch.setattr(Path, "open", real_open)
+    atomic.replace_all({a: "new a", b: "new b"})
+    assert (a.read_text(), b.read_text()) == ("new a", "new b")
+
+
+def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_tolerance(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
+    from nlhinf.io.bench_check import TOLERANCE, agreement, version_note
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    data = json.loads(files[1].read_text())
+    assert data["versions"].keys() == {"mujoco", "numpy", "scipy"} and version_note(data, data) is None
+    old = json.loads(json.dumps(data))
+    old["versions"]["mujoco"] = "4.1.0"
+    old["runs"][0][4]["peak_error"][0] *= 1 + 1e-11  # what a MuJoCo release moves
+    assert agreement(old, data)[1:] == (0, pytest.approx(1e-11, rel=1e-3))
+    assert "of 16 figures they agree" in version_note(old, data) and f"{TOLERANCE:g} relative" in version_note(
+        old, data
+    )
+    old["runs"][1][4]["peak_error"][1] *= 1 + 1e-6
+    assert "differ in 1 (beyond the tolerance)" in version_note(old, data)
+    files[1].write_text(json.dumps(old))
+    capsys.readouterr()
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "mujoco 4.1.0" in err and "differ in 1" in err and err.count("\n") == 1

@@ -41,13 +41,13 @@ def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_p
     assert "two_link" in data["sweep"] and len(data["sweep"]["two_link"]["runs"]) == 64
 
 
-def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monkeypatch):
+def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monkeypatch, bench_folder):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
     from .test_docs import _results_folder
 
-    results = _results_folder(tmp_path)
+    results = _results_folder(tmp_path, bench_folder)
     readme = tmp_path / "README.md"
     readme.write_text(f"# title\n\n{docs.BEGIN}\nstale table\n{docs.END}\n\nthe rest\n")
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")

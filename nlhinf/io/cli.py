@@ -697,7 +697,7 @@ def _read_folder_runs(paths: list[Path]) -> list:
 
 
 def _docs(args: argparse.Namespace) -> int:
-    """Copy a bench's data to benchmarks/ and regenerate the README's and docs/'s generated blocks from it."""
+    """Check a bench, then replace benchmarks/'s data and the README's and docs/'s generated blocks with it."""
     from .docs import RESULTS, VERDICTS, regenerate
 
     if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
@@ -705,7 +705,7 @@ def _docs(args: argparse.Namespace) -> int:
     if (args.results is None) == (not args.committed):
         raise ResultsFolderError("docs takes either a bench's results folder or --committed")
     try:
-        changed = regenerate(args.results, args.readme, args.docs)
+        changed = regenerate(args.results, args.readme, args.docs, echo=lambda line: print(line, file=sys.stderr))
     except (OSError, ValueError) as exc:
         raise ResultsFolderError(str(exc)) from None
     wrote = "" if args.committed else f"wrote {VERDICTS} and {RESULTS}; "

@@ -2,9 +2,10 @@
 
 ``bench`` writes ``verdicts.json`` beside its report (:func:`write_verdicts`):
 the status and per-joint peak errors of every run the verdict table reads.
-``python -m nlhinf docs RESULTS`` copies it to ``benchmarks/verdicts.json``,
-extracts what the docs' tables read of ``summary.json`` and the robustness
-profiles into ``benchmarks/results.json`` (:func:`results_data`), and rewrites
+``python -m nlhinf docs RESULTS`` checks that RESULTS is a complete bench of
+this code (:mod:`nlhinf.io.bench_check`), then replaces as one set
+``benchmarks/verdicts.json`` (a copy), ``benchmarks/results.json`` (what the
+docs read of ``summary.json`` and the profiles, :func:`results_data`) and
 every generated block: the README's verdict table between :data:`BEGIN` and
 :data:`END`, and in ``docs/*.md`` each block between
 ``<!-- generated: KIND ARG ... -->`` and ``<!-- end of generated: KIND ARG -->``
@@ -38,12 +39,13 @@ from ..analysis.report import (
 )
 from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
-from ..atomic import atomic_write_text
+from ..atomic import atomic_write_text, replace_all
 from ..design.stability import Prediction
 from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult, strict_json
+from .bench_check import verify_bench, version_note
 from .scenario_files import load_scenario
 
 __all__ = [
@@ -57,10 +59,12 @@ __all__ = [
     "TARGETS",
     "block",
     "blocks_in",
+    "blocks_text",
     "escape_pipes",
     "performance_block",
     "profile_rows",
     "readme_block",
+    "readme_text",
     "regenerate",
     "results_data",
     "update_blocks",
@@ -155,10 +159,26 @@ def escape_pipes(table: str) -> str:
     return "\n".join(rows)
 
 
-def readme_block(path: str | Path = VERDICTS) -> str:
-    """The README's generated block: the markers around the table recomputed from ``path``."""
-    table = escape_pipes(verdicts_from_data(json.loads(Path(path).read_text())))
+def readme_block(path: str | Path | dict = VERDICTS) -> str:
+    """The README's generated block: the markers around the table recomputed from ``path`` (or its data)."""
+    data = path if isinstance(path, dict) else json.loads(Path(path).read_text())
+    table = escape_pipes(verdicts_from_data(data))
     return f"{BEGIN}\n\n{table}\n\n{END}"
+
+
+def readme_text(text: str, data: dict, name: str = "README.md") -> str:
+    """``text`` (a README's) with its verdict block recomputed from ``data`` (:func:`verdict_data`).
+
+    Raises
+    ------
+    ValueError
+        If the text has not exactly one pair of markers.
+    """
+    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
+        raise ValueError(f"{name} must hold one pair of verdict markers ({BEGIN!r} ... {END!r})")
+    head, rest = text.split(BEGIN)
+    _, tail = rest.split(END)
+    return head + readme_block(data) + tail
 
 
 def update_readme(readme: str | Path, data: str | Path = VERDICTS) -> bool:
@@ -171,11 +191,7 @@ def update_readme(readme: str | Path, data: str | Path = VERDICTS) -> bool:
     """
     readme = Path(readme)
     text = readme.read_text()
-    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
-        raise ValueError(f"{readme} must hold one pair of verdict markers ({BEGIN!r} ... {END!r})")
-    head, rest = text.split(BEGIN)
-    _, tail = rest.split(END)
-    new = head + readme_block(data) + tail
+    new = readme_text(text, json.loads(Path(data).read_text()), str(readme))
     if new != text:
         atomic_write_text(readme, new)
     return new != text
@@ -212,7 +228,9 @@ def results_data(results: str | Path) -> dict:
         p = json.loads(path.read_text())
         keep = ("scenario", "joints", "seeds", "levels", "median_peak_error", "failures")
         profiles[p["scenario"]] = {k: p[k] for k in keep}
-    return strict_json({"schema": 1, "seeds": summary["seeds"], "joints": joints, "runs": runs, "robustness": profiles})
+    versions = {"versions": summary["versions"]} if "versions" in summary else {}
+    data = {"schema": 1, **versions, "seeds": summary["seeds"], "joints": joints, "runs": runs, "robustness": profiles}
+    return strict_json(data)
 
 
 def _results_sweep(data: dict) -> Sweep:
@@ -242,9 +260,17 @@ def _scenario(name: str) -> Scenario:
 
 @dataclasses.dataclass
 class Bench:
-    """The results extract (:func:`results_data`) of one bench and the sweep built from it once, for the blocks."""
+    """The results extract (:func:`results_data`) of one bench and the sweep built from it once, for the blocks;
+    ``verdicts`` the bench's :func:`verdict_data` (None: the committed :data:`VERDICTS`, read when needed)."""
 
     data: dict
+    verdicts: dict | None = None
+
+    @property
+    def verdict_data(self) -> dict:
+        if self.verdicts is None:
+            self.verdicts = json.loads(VERDICTS.read_text())
+        return self.verdicts
 
     @functools.cached_property
     def sweep(self) -> Sweep:
@@ -681,7 +707,7 @@ BLOCKS: dict[str, Callable[[Bench, str], str]] = {
     "robustness": _robustness_block,
     "scenarios": lambda _data, robot: _scenarios_block(robot),
     "bounds": lambda _data, name: _bounds_block(name),
-    "verdicts": lambda _data, _arg: verdicts_from_data(json.loads(VERDICTS.read_text())),
+    "verdicts": lambda bench, _arg: verdicts_from_data(bench.verdict_data),
     "performance": lambda _data, kind: performance_block(kind, _performance_data()),
 }
 
@@ -710,6 +736,21 @@ def blocks_in(text: str) -> list[str]:
     return [m["key"] for m in _BLOCK.finditer(text)]
 
 
+def blocks_text(text: str, data: dict | Bench, name: str = "page") -> str:
+    """``text`` (a markdown page's) with every generated block recomputed from ``data``.
+
+    Raises
+    ------
+    ValueError
+        If a block names an unknown kind.
+    """
+    bench = data if isinstance(data, Bench) else Bench(data)
+    for key in blocks_in(text):
+        if key.partition(" ")[0] not in BLOCKS:
+            raise ValueError(f"{name}: unknown generated block {key!r} (kinds: {', '.join(BLOCKS)})")
+    return _BLOCK.sub(lambda m: block(m["key"], bench), text)
+
+
 def update_blocks(path: str | Path, data: dict | Bench) -> bool:
     """Rewrite every generated block of the markdown file ``path`` from ``data``; whether it changed.
 
@@ -718,12 +759,9 @@ def update_blocks(path: str | Path, data: dict | Bench) -> bool:
     ValueError
         If a block names an unknown kind.
     """
-    path, bench = Path(path), data if isinstance(data, Bench) else Bench(data)
+    path = Path(path)
     text = path.read_text()
-    for key in blocks_in(text):
-        if key.partition(" ")[0] not in BLOCKS:
-            raise ValueError(f"{path}: unknown generated block {key!r} (kinds: {', '.join(BLOCKS)})")
-    new = _BLOCK.sub(lambda m: block(m["key"], bench), text)
+    new = blocks_text(text, data, str(path))
     if new != text:
         atomic_write_text(path, new)
     return new != text
@@ -736,40 +774,45 @@ def _results_text(data: dict) -> str:
     return json.dumps(head, indent=1, allow_nan=False)[:-2] + ',\n "runs": [\n' + runs + "\n ]\n}\n"
 
 
-def regenerate(results: str | Path | None, readme: str | Path, docs: str | Path) -> list[Path]:
-    """``python -m nlhinf docs RESULTS``: copy the bench's data into ``benchmarks/`` and rewrite every block.
+def regenerate(
+    results: str | Path | None, readme: str | Path, docs: str | Path, echo: Callable[[str], object] | None = None
+) -> list[Path]:
+    """``python -m nlhinf docs RESULTS``: check the bench, then replace its data in ``benchmarks/`` and every
+    generated block as one set.
 
-    Writes :data:`VERDICTS` (a copy of ``RESULTS/verdicts.json``) and :data:`RESULTS` (:func:`results_data`),
-    then the README's verdict block and every generated block of ``docs/*.md``; returns the files that changed.
-    With ``results=None`` (``docs --committed``) it copies nothing and rewrites the blocks from the committed
-    files, as after a change of the code that formats them.
+    :func:`nlhinf.io.bench_check.verify_bench` checks that ``RESULTS`` is a complete bench of this code; then
+    :data:`VERDICTS` (a copy of ``RESULTS/verdicts.json``), :data:`RESULTS` (:func:`results_data`), the
+    README's verdict block and every generated block of ``docs/*.md`` are computed in memory and written by
+    :func:`nlhinf.atomic.replace_all` (all staged, then renamed): a refusal or a failure leaves every file as it
+    was. With ``results=None`` (``docs --committed``) it copies nothing and rewrites the blocks from the
+    committed files, as after a change of the code that formats them. ``echo`` gets a note when the bench's
+    library versions differ from the committed data's (:func:`nlhinf.io.bench_check.version_note`). Returns
+    the pages that changed.
 
     Raises
     ------
-    FileNotFoundError
-        If ``RESULTS`` lacks ``verdicts.json`` or ``summary.json``.
+    ResultsFolderError
+        If ``RESULTS`` is not a complete bench of this code.
     ValueError
-        If one of them is not valid JSON, or a markdown file's markers are not well formed.
+        If a markdown file's markers are not well formed.
     """
-    if results is not None:
-        _copy_bench_data(Path(results))
-    bench = Bench(json.loads(RESULTS.read_text()))  # the blocks read what the tests will read
-    changed = [Path(readme)] if update_readme(readme, VERDICTS) else []
+    files: dict[Path, str] = {}
+    if results is None:
+        verdicts, data = json.loads(VERDICTS.read_text()), json.loads(RESULTS.read_text())
+    else:
+        verify_bench(results)
+        text = (Path(results) / "verdicts.json").read_text()
+        verdicts, data = json.loads(text), results_data(results)
+        files = {VERDICTS: text, RESULTS: _results_text(data)}
+        data = json.loads(files[RESULTS])  # the blocks read what the tests will read
+        note = version_note(json.loads(RESULTS.read_text()), data) if RESULTS.is_file() else None
+        if note and echo is not None:
+            echo(note)
+    bench = Bench(data, verdicts)
+    readme = Path(readme)
+    pages = {readme: readme_text(readme.read_text(), verdicts, str(readme))}
     for page in sorted(Path(docs).glob("*.md")):
-        if update_blocks(page, bench):
-            changed.append(page)
+        pages[page] = blocks_text(page.read_text(), bench, str(page))
+    changed = [p for p, t in pages.items() if p.read_text() != t]
+    replace_all({**files, **{p: pages[p] for p in changed}})
     return changed
-
-
-def _copy_bench_data(results: Path) -> None:
-    for name in ("verdicts.json", "summary.json"):
-        if not (results / name).is_file():
-            raise FileNotFoundError(f"{results / name} not found: run make bench (or bench) into {results} first")
-    text = (results / "verdicts.json").read_text()
-    try:
-        json.loads(text)
-        data = results_data(results)
-    except (json.JSONDecodeError, KeyError, TypeError) as exc:
-        raise ValueError(f"{results} does not hold a bench's outputs: {exc!r}") from None
-    atomic_write_text(VERDICTS, text)
-    atomic_write_text(RESULTS, _results_text(data))

@@ -13,7 +13,7 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "toml_file"]
+__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "library_versions", "toml_file"]
 
 #: The package folder (this module sits in its ``model/`` layer).
 _HERE = Path(__file__).resolve().parent.parent
@@ -49,22 +49,31 @@ CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 #: output is covered by the scenario's own content hash).
 _NOT_IN_RUNS = {
     "__init__", "__main__", "cli", "compare", "converge", "executor", "plots", "regression", "report",
-    "scenario_files", "speed", "viewer", "docs", "_version",
+    "scenario_files", "speed", "viewer", "docs", "bench_check", "_version",
 }  # fmt: skip
 
 
 @cache
+def library_versions() -> dict[str, str]:
+    """The versions of MuJoCo, NumPy and SciPy, whose solvers and integrators give a run's numbers.
+
+    The same seeds give the same numbers bit for bit under the same three versions; ``summary.json`` and
+    ``benchmarks/results.json`` carry them, and ``docs`` and ``baseline --check`` say when they differ.
+    """
+    import mujoco
+    import numpy
+    import scipy
+
+    return {"mujoco": mujoco.__version__, "numpy": numpy.__version__, "scipy": scipy.__version__}
+
+
 def code_version() -> str:
     """Content hash of the source a run depends on and of the versions of MuJoCo, NumPy and SciPy (whose
     solvers and integrators give the numbers): runs of other code are not reused.
 
     A plugin's source is not here but in its runs' code key (:func:`~nlhinf.control.controllers.source_digest`).
     """
-    import mujoco
-    import numpy
-    import scipy
-
-    h = hashlib.sha256(f"mujoco {mujoco.__version__} numpy {numpy.__version__} scipy {scipy.__version__}".encode())
+    h = hashlib.sha256(" ".join(f"{k} {v}" for k, v in library_versions().items()).encode())
     for path in sorted(p for p in _HERE.rglob("*.py") if p.stem not in _NOT_IN_RUNS):
         h.update(path.relative_to(_HERE).as_posix().encode())
         h.update(path.read_bytes())

@@ -39,7 +39,7 @@ from ..design.checked import prepare
 from ..design.stability import Prediction
 from ..errors import ScenarioError, WorkerDied
 from ..loop.metrics import compute_metrics
-from ..model.data import code_version
+from ..model.data import code_version, library_versions
 from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool
 from .journal import Job, ResultsFolder, RunResult, strict_json
@@ -690,6 +690,7 @@ def write_outputs(sweep: Sweep, out: str | os.PathLike, report: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     doc = {
         "version": __version__,
+        "versions": library_versions(),
         "interrupted": sweep.interrupted,
         "wall_s": sweep.wall_s,
         "seeds": {k: list(v) for k, v in sweep.seeds.items()},

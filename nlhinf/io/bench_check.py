@@ -1,0 +1,205 @@
+"""What ``python -m nlhinf docs RESULTS`` checks before it writes anything: the folder is a complete bench of this code.
+
+:func:`verify_bench` reads the folder as the sweep wrote it (``nlhinf/sweep/journal.py``): the journal
+``runs.jsonl`` (every line passes its checksum), ``summary.json`` (not interrupted, every run's row equal
+to the journal's last row of its job, every seed of every scenario run by the same controllers, no failed
+run), ``verdicts.json`` (every run it reads equal to the summary's), every row's code key and scenario hash
+those of this checkout, the recordings' SHA-256 where the journal has one, and each robustness profile's
+journal of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with one line, before a
+file is touched. :func:`version_note` says, when the folder's MuJoCo, NumPy and SciPy differ from those of
+the committed data, whether the figures still agree within :data:`TOLERANCE`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+
+from ..control.controllers import controller_code
+from ..errors import ResultsFolderError
+from ..model.data import code_version, library_versions
+from ..sweep.journal import RunResult, row_checksum
+from .scenario_files import load_scenario
+
+__all__ = ["TOLERANCE", "agreement", "verify_bench", "version_note"]
+
+#: The relative difference between two benches' figures that a change of MuJoCo, NumPy or SciPy is allowed
+#: (peaks moved by up to 1.8e-11 from MuJoCo 4.1.0 to 4.2.0); under the same three versions they are equal.
+TOLERANCE = 1e-9
+#: Fields of a journal row that ``summary.json`` leaves out (``nlhinf/sweep/bench.py``).
+_JOURNAL_ONLY = ("trace", "mcap_sha256")
+
+
+def _refuse(folder: Path, why: str) -> ResultsFolderError:
+    return ResultsFolderError(f"{folder} is not a complete bench of this code: {why}; nothing was written")
+
+
+def _read_json(folder: Path, name: str) -> dict:
+    path = folder / name
+    if not path.is_file():
+        raise _refuse(folder, f"{name} not found (run make bench, or bench --out {folder}, to the end)")
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _refuse(folder, f"{name} is not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise _refuse(folder, f"{name} is not a JSON object")
+    return data
+
+
+def _journal(folder: Path) -> dict[tuple, dict]:
+    """The journal's last row per job, each as ``summary.json`` writes it; every line must pass its checksum."""
+    path = folder / "runs.jsonl"
+    if not path.is_file():
+        raise _refuse(folder, "no journal (runs.jsonl): a summary without its journal cannot be checked")
+    rows: dict[tuple, dict] = {}
+    for n, line in enumerate(path.read_bytes().splitlines(), 1):
+        try:
+            row = json.loads(line)
+            ok = isinstance(row, dict) and row.get("checksum") == row_checksum(row)
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            ok = False
+        if not ok:
+            raise _refuse(folder, f"line {n} of runs.jsonl fails its checksum (cut short or edited)")
+        result = RunResult.from_json(row)
+        rows[(result.scenario, result.controller, result.seed)] = result.to_json()
+    return rows
+
+
+def _check_complete(folder: Path, summary: dict, journal: dict[tuple, dict]) -> None:
+    if summary.get("interrupted") is not False:
+        raise _refuse(folder, "summary.json says the bench was interrupted (bench --resume finishes it)")
+    seeds, runs = summary.get("seeds"), summary.get("runs")
+    if not isinstance(seeds, dict) or not isinstance(runs, list):
+        raise _refuse(folder, "summary.json has no seeds or runs")
+    jobs = {}
+    for r in runs:
+        key = (r.get("scenario"), r.get("controller"), r.get("seed"))
+        row = journal.get(key)
+        if row is None or {k: v for k, v in row.items() if k not in _JOURNAL_ONLY} != r:
+            raise _refuse(folder, f"summary.json's run {key} is not the journal's")
+        jobs.setdefault(key[0], {}).setdefault(key[2], set()).add(key[1])
+    if set(journal) - {(r["scenario"], r["controller"], r["seed"]) for r in runs}:
+        extra = sorted(set(journal) - {(r["scenario"], r["controller"], r["seed"]) for r in runs})
+        raise _refuse(folder, f"the journal has runs summary.json lacks, e.g. {extra[0]}")
+    for name, listed in seeds.items():
+        by_seed = jobs.get(name, {})
+        if set(by_seed) != set(listed) or len({frozenset(c) for c in by_seed.values()}) != 1:
+            raise _refuse(folder, f"scenario {name} has not run every controller on each of its seeds")
+    failed = [r for r in runs if r["status"] not in ("ok", "diverged")]
+    if failed:
+        raise _refuse(folder, f"{len(failed)} runs failed, e.g. {failed[0]['scenario']} {failed[0]['controller']}")
+
+
+def _check_code(folder: Path, summary: dict, rows: list[dict]) -> None:
+    """Every row of ``rows`` made by this checkout's code and scenario files."""
+    code, hashes = code_version(), {}
+    versions = summary.get("versions")
+    for r in rows:
+        if r["code"] != controller_code(code, r["controller"]):
+            here = ", ".join(f"{k} {v}" for k, v in library_versions().items())
+            there = "not recorded" if versions is None else ", ".join(f"{k} {v}" for k, v in versions.items())
+            raise _refuse(
+                folder,
+                f"its runs are of code {r['code']}, this checkout is {code} (libraries: the bench's {there};"
+                f" here {here}); rerun the bench",
+            )
+        name = r["scenario"]
+        if name not in hashes:
+            try:
+                hashes[name] = load_scenario(name).content_hash
+            except Exception:  # noqa: BLE001 - whatever stops the shipped file loading, one line
+                hashes[name] = None
+        if r["scenario_hash"] != hashes[name]:
+            raise _refuse(folder, f"scenario {name} is not the shipped benchmarks/scenarios/{name}.toml it ran")
+
+
+def _check_recordings(folder: Path, journal: dict[tuple, dict]) -> None:
+    for row in journal.values():
+        if row.get("mcap") and row.get("mcap_sha256"):
+            path = folder / row["mcap"]
+            digest = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+            if digest != row["mcap_sha256"]:
+                raise _refuse(folder, f"recording {row['mcap']} is missing or not the one the journal filed")
+
+
+def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict]) -> None:
+    by_job = {(r["scenario"], r["controller"], r["seed"]): r for r in runs}
+    for name, part in (verdicts.get("sweep") or {}).items():
+        for controller, seed, status, peaks in part.get("runs", []):
+            r = by_job.get((name, controller, seed))
+            if r is None or [r["status"], r["metrics"].get("peak_error", {})] != [status, peaks]:
+                raise _refuse(folder, f"verdicts.json's run {(name, controller, seed)} is not summary.json's")
+
+
+def _check_profiles(folder: Path) -> None:
+    code = code_version()
+    for path in sorted(folder.glob("robustness/*/robustness.json")):
+        _read_json(path.parent, "robustness.json")
+        rows = _journal(path.parent).values()
+        if not rows or any(r["code"] != controller_code(code, r["controller"]) for r in rows):
+            raise _refuse(folder, f"the robustness profile {path.parent.name} is not of this code")
+
+
+def verify_bench(folder: str | Path) -> dict:
+    """Check that ``folder`` holds a complete bench of this checkout's code (module docstring); its summary.
+
+    Raises
+    ------
+    ResultsFolderError
+        With one line saying what is missing or differs.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise _refuse(folder, "not a folder")
+    summary = _read_json(folder, "summary.json")
+    verdicts = _read_json(folder, "verdicts.json")
+    journal = _journal(folder)
+    _check_complete(folder, summary, journal)
+    _check_code(folder, summary, summary["runs"])
+    _check_recordings(folder, journal)
+    _check_verdicts(folder, verdicts, summary["runs"])
+    _check_profiles(folder)
+    return summary
+
+
+def agreement(old: dict, new: dict) -> tuple[int, int, float]:
+    """How two results extracts (``benchmarks/results.json``) agree: figures compared, those beyond
+    :data:`TOLERANCE` relative (a status that differs counts as one), and the largest relative difference."""
+    before = {tuple(r[:3]): r for r in old.get("runs", [])}
+    compared, beyond, worst = 0, 0, 0.0
+    for r in new.get("runs", []):
+        o = before.get(tuple(r[:3]))
+        if o is None or o[3] != r[3]:
+            beyond += 1
+            continue
+        for metric, values in r[4].items():
+            for a, b in zip(o[4].get(metric, []), values):
+                if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
+                    continue
+                compared += 1
+                rel = abs(a - b) / max(abs(a), abs(b), 1e-300)
+                worst = max(worst, rel)
+                beyond += rel > TOLERANCE
+    return compared, beyond, worst
+
+
+def version_note(old: dict, new: dict) -> str | None:
+    """A line saying that the committed data (``old``) and the bench (``new``) ran under other MuJoCo, NumPy
+    or SciPy versions and how their figures agree (:func:`agreement`); None under the same versions."""
+    a, b = old.get("versions"), new.get("versions")
+    if a == b:
+        return None
+
+    def said(v: dict | None) -> str:
+        return "versions not recorded" if v is None else ", ".join(f"{k} {x}" for k, x in v.items())
+
+    compared, beyond, worst = agreement(old, new)
+    verdict = "agree" if beyond == 0 else f"differ in {beyond} (beyond the tolerance)"
+    return (
+        f"note: the committed data ran under {said(a)}, the bench under {said(b)}: the same seeds give the same"
+        f" numbers only within one set of versions, so the figures are compared within {TOLERANCE:g} relative:"
+        f" of {compared} figures they {verdict}, the largest difference {worst:.2g}"
+    )
