@@ -27,6 +27,7 @@ def _outside_blocks(text: str) -> str:
     from nlhinf.io.docs import BEGIN, END
 
     text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), "", text, flags=re.S)
+    text = re.sub(r"<!-- generated: fig (\S+) -->.*?<!-- end of generated: fig \1 -->", "", text)
     return re.sub(r"<!-- generated: (.*?);.*?<!-- end of generated: \1 -->", "", text, flags=re.S)
 
 
@@ -337,7 +338,7 @@ def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_t
     old["versions"]["mujoco"] = "4.1.0"
     old["runs"][0][4]["peak_error"][0] *= 1 + 1e-11  # what a MuJoCo release moves
     assert agreement(old, data)[1:] == (0, pytest.approx(1e-11, rel=1e-3))
-    assert "of 16 figures they agree" in version_note(old, data) and f"{TOLERANCE:g} relative" in version_note(
+    assert "of 32 figures they agree" in version_note(old, data) and f"{TOLERANCE:g} relative" in version_note(
         old, data
     )
     old["runs"][1][4]["peak_error"][1] *= 1 + 1e-6
@@ -347,3 +348,112 @@ def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_t
     assert main(argv) == 0
     err = capsys.readouterr().err
     assert "mujoco 4.1.0" in err and "differ in 1" in err and err.count("\n") == 1
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the sentences that quote a run: fragments rendered from the committed data (nlhinf/io/prose.py)
+
+
+def _committed():
+    from nlhinf.io.docs import RESULTS, VERDICTS, Bench
+
+    return Bench(json.loads(RESULTS.read_text()), json.loads(VERDICTS.read_text()))
+
+
+def test_every_generated_fragment_of_a_sentence_is_what_the_committed_data_give():
+    """A sentence's figure typed over (or data that no longer give it) fails here until `docs --committed`."""
+    from nlhinf.io.docs import fragment, fragments_in
+    from nlhinf.io.prose import FRAGMENTS
+
+    bench, found = _committed(), set()
+    for page in PAGES:
+        text = page.read_text()
+        for name in fragments_in(text):
+            assert fragment(name, bench) in text, (page.name, name)
+            found.add(name)
+    assert found == set(FRAGMENTS)  # every template is used by a page
+
+
+#: The sentences issue 30 found false, as the committed data now render them (pinned by value).
+TRUE_SENTENCES = {
+    "results-rm10.md": [
+        "relay runs away: all 32 runs diverge",
+        "its median steady-state errors are 2.4–9.0 times those of the NL PID",
+        "in 28 of 32 runs on the geared arm and in all 32 without gears",
+    ],
+    "robustness.md": [
+        "moves the median peak errors by −0.9 % to +9.5 % (the largest change the NL PID's at the elbow)",
+        "filtered down to 50 Hz moves the median peak errors by −20.2 % to +1.2 %",
+        "at every level and joint but the shoulder at a delay of 3 periods; the elbow at a delay of 3 periods;"
+        " the elbow at deviations of ±40, ±60, ±80 %",
+        "×2.11 at ±60 %",
+    ],
+    "design.md": ["12–31 on the 29 of the printed design's 32 seeds that hold"],
+}
+
+
+@pytest.mark.parametrize("page", TRUE_SENTENCES)
+def test_the_sentences_issue_30_found_false_now_say_what_the_data_give(page):
+    text = re.sub(r"\s+", " ", re.sub(r"<!-- [^>]* -->", "", (ROOT / "docs" / page).read_text()))
+    for sentence in TRUE_SENTENCES[page]:
+        assert sentence in text
+    assert "all 16 runs" not in text and "2–20 times" not in text and "3.8 %" not in text and "16–28" not in text
+
+
+def _edited(edit) -> object:
+    from nlhinf.io.docs import Bench
+
+    bench = _committed()
+    data = json.loads(json.dumps(bench.data))
+    edit(data)
+    return Bench(data, bench.verdicts)
+
+
+def _scale_steady(data: dict) -> None:
+    for r in data["runs"]:
+        if r[:2] == ["rm10_rule", "nlpd"]:
+            r[4]["steady_state_error"] = [3 * x for x in r[4]["steady_state_error"]]
+
+
+def _scale_profile(data: dict) -> None:
+    rows = data["robustness"]["two_link"]["median_peak_error"]
+    row = next(r for r in rows if (r["axis"], r["level"], r["controller"]) == ("noise", 0.01, "nlpid"))
+    row["value"] = [v * 1.5 for v in row["value"]]
+
+
+@pytest.mark.parametrize(
+    ("edit", "page", "name"),
+    [(_scale_steady, "results-rm10.md", "rm10-nlpd-steady"), (_scale_profile, "robustness.md", "two-link-noise")],
+)
+def test_editing_one_number_of_the_data_changes_the_sentence_that_quotes_it(edit, page, name):
+    from nlhinf.io.docs import blocks_text, fragment
+
+    text = (ROOT / "docs" / page).read_text()
+    bench = _edited(edit)
+    new = blocks_text(text, bench)
+    assert new != text and fragment(name, _committed()) in text and fragment(name, bench) in new
+    assert fragment(name, bench) not in text
+
+
+def test_an_unknown_fragment_is_one_line():
+    from nlhinf.io.docs import blocks_text
+
+    with pytest.raises(ValueError, match="unknown generated fragment 'nonsense'"):
+        blocks_text("a <!-- generated: fig nonsense -->x<!-- end of generated: fig nonsense --> b", {})
+
+
+def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_torques():
+    """The committed extract has no peak |τ| (the next bench's will): the sentence says so rather than a figure."""
+    from nlhinf.io.prose import fragment_text
+
+    assert "not in the committed data" in fragment_text("two-link-torque", _committed())
+
+    def torques(data):
+        for r in data["runs"]:
+            law = ["pid", "nlpd", "nlpid", "rnlpid"].index(r[1])
+            r[4]["peak_torque"] = [10.0 * (1 + 0.01 * law), 5.0]
+            r[4]["torque_variation"] = [2.0 * (1 + 0.05 * law), 1.0]
+
+    text = fragment_text("two-link-torque", _edited(torques))
+    assert text.startswith("The median peak |τ| of the four controllers differ by at most 3.0 % at each joint")
+    assert text.endswith("within 15 % of the others'")

@@ -9,7 +9,8 @@ docs read of ``summary.json`` and the profiles, :func:`results_data`) and
 every generated block: the README's verdict table between :data:`BEGIN` and
 :data:`END`, and in ``docs/*.md`` each block between
 ``<!-- generated: KIND ARG ... -->`` and ``<!-- end of generated: KIND ARG -->``
-(:data:`BLOCKS` lists the kinds). ``tests/test_readme.py`` and
+(:data:`BLOCKS` lists the kinds), and each sentence's fragment between
+``<!-- generated: fig NAME -->`` and its end (:mod:`nlhinf.io.prose`). ``tests/test_readme.py`` and
 ``tests/test_docs.py`` recompute every block from the committed files, so a
 hand edit of a table fails the suite until the command is rerun. The
 ``performance KIND`` blocks read :data:`PERFORMANCE`, which
@@ -46,6 +47,7 @@ from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult, strict_json
 from .bench_check import verify_bench, version_note
+from .prose import FRAGMENTS, fragment_text
 from .scenario_files import load_scenario
 
 __all__ = [
@@ -60,6 +62,8 @@ __all__ = [
     "block",
     "blocks_in",
     "blocks_text",
+    "fragment",
+    "fragments_in",
     "escape_pipes",
     "performance_block",
     "profile_rows",
@@ -81,10 +85,14 @@ VERDICTS = SCENARIO_DIR.parent / "verdicts.json"
 #: Where the committed extract of the last bench's summary and robustness profiles lives.
 RESULTS = SCENARIO_DIR.parent / "results.json"
 #: The metrics the docs' tables read of each run (the rest of summary.json stays out of the repository).
-DOC_METRICS = ("peak_error", "steady_state_error")
+DOC_METRICS = ("peak_error", "steady_state_error", "peak_torque", "torque_variation")
 #: A generated block of docs/: ``<!-- generated: KIND ARG; ... -->`` ... ``<!-- end of generated: KIND ARG -->``.
 _BLOCK = re.compile(
     r"<!-- generated: (?P<key>[a-z_]+(?: [A-Za-z0-9_-]+)?);[^\n]*-->\n.*?<!-- end of generated: (?P=key) -->", re.S
+)
+#: A generated fragment of a sentence, on one line: ``<!-- generated: fig NAME -->`` ... its end marker.
+_FRAGMENT = re.compile(
+    r"<!-- generated: fig (?P<name>[A-Za-z0-9_-]+) -->[^\n]*?<!-- end of generated: fig (?P=name) -->"
 )
 
 
@@ -731,6 +739,17 @@ def block(key: str, data: dict | Bench) -> str:
     )
 
 
+def fragment(name: str, data: dict | Bench) -> str:
+    """The generated fragment ``name`` of a sentence (:data:`nlhinf.io.prose.FRAGMENTS`), markers included."""
+    text = fragment_text(name, data if isinstance(data, Bench) else Bench(data))
+    return f"<!-- generated: fig {name} -->{text}<!-- end of generated: fig {name} -->"
+
+
+def fragments_in(text: str) -> list[str]:
+    """The names of the generated fragments of a markdown text, in order."""
+    return [m["name"] for m in _FRAGMENT.finditer(text)]
+
+
 def blocks_in(text: str) -> list[str]:
     """The keys of the generated blocks of a markdown text, in order."""
     return [m["key"] for m in _BLOCK.finditer(text)]
@@ -748,7 +767,11 @@ def blocks_text(text: str, data: dict | Bench, name: str = "page") -> str:
     for key in blocks_in(text):
         if key.partition(" ")[0] not in BLOCKS:
             raise ValueError(f"{name}: unknown generated block {key!r} (kinds: {', '.join(BLOCKS)})")
-    return _BLOCK.sub(lambda m: block(m["key"], bench), text)
+    for fig in fragments_in(text):
+        if fig not in FRAGMENTS:
+            raise ValueError(f"{name}: unknown generated fragment {fig!r} (fragments: {', '.join(FRAGMENTS)})")
+    text = _BLOCK.sub(lambda m: block(m["key"], bench), text)
+    return _FRAGMENT.sub(lambda m: fragment(m["name"], bench), text)
 
 
 def update_blocks(path: str | Path, data: dict | Bench) -> bool:

@@ -49,7 +49,7 @@ CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 #: output is covered by the scenario's own content hash).
 _NOT_IN_RUNS = {
     "__init__", "__main__", "cli", "compare", "converge", "executor", "plots", "regression", "report",
-    "scenario_files", "speed", "viewer", "docs", "bench_check", "_version",
+    "scenario_files", "speed", "viewer", "docs", "bench_check", "prose", "_version",
 }  # fmt: skip
 
 
