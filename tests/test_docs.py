@@ -328,7 +328,7 @@ def test_replace_all_stages_every_file_before_it_renames_one(tmp_path, monkeypat
 def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_tolerance(
     tmp_path, monkeypatch, capsys, bench_folder
 ):
-    from nlhinf.io.bench_check import TOLERANCE, agreement, version_note
+    from nlhinf.io.bench_check import agreement, version_note
     from nlhinf.io.cli import main
 
     results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
@@ -338,9 +338,7 @@ def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_t
     old["versions"]["mujoco"] = "4.1.0"
     old["runs"][0][4]["peak_error"][0] *= 1 + 1e-11  # what a MuJoCo release moves
     assert agreement(old, data)[1:] == (0, pytest.approx(1e-11, rel=1e-3))
-    assert "of 32 figures they agree" in version_note(old, data) and f"{TOLERANCE:g} relative" in version_note(
-        old, data
-    )
+    assert "of 32 figures they agree" in version_note(old, data) and "1e-9 relative" in version_note(old, data)
     old["runs"][1][4]["peak_error"][1] *= 1 + 1e-6
     assert "differ in 1 (beyond the tolerance)" in version_note(old, data)
     files[1].write_text(json.dumps(old))
@@ -457,3 +455,14 @@ def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_tor
     text = fragment_text("two-link-torque", _edited(torques))
     assert text.startswith("The median peak |τ| of the four controllers differ by at most 3.0 % at each joint")
     assert text.endswith("within 15 % of the others'")
+
+
+def test_bit_for_bit_names_the_library_versions_of_the_data():
+    from nlhinf.io.prose import fragment_text
+
+    assert "predate their record" in fragment_text("versions", _committed())
+    versions = {"mujoco": "4.1.0", "numpy": "2.3.0", "scipy": "1.16.0"}
+    text = fragment_text("versions", _edited(lambda d: d.update(versions=versions)))
+    assert "(the committed data's are mujoco 4.1.0, numpy 2.3.0, scipy 1.16.0)" in text
+    assert text.startswith("bit for bit under the same MuJoCo, NumPy and SciPy versions")
+    assert text.endswith("`docs` compares the figures within 1e-9 relative")

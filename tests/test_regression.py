@@ -109,3 +109,16 @@ def test_corrupted_baseline_is_refused(tmp_path, text):
     p.write_text(text)
     with pytest.raises(BaselineError):
         load_baseline(p)
+
+
+def test_baseline_check_says_when_the_library_versions_differ_and_the_tolerance_it_compares_within(baseline):
+    from nlhinf.io.regression import versions_note
+    from nlhinf.model.data import library_versions
+
+    here = {**baseline, "versions": library_versions()}
+    assert versions_note(here, here) is None
+    other = {**here, "versions": {**library_versions(), "mujoco": "4.1.0"}}
+    note = versions_note(here, other)
+    assert "the baseline ran under mujoco 4.1.0" in note and f"mujoco {library_versions()['mujoco']}" in note
+    assert note.endswith("compared within the baseline's tolerance of 3% relative")
+    assert "versions it does not record" in versions_note(here, {k: v for k, v in here.items() if k != "versions"})

@@ -23,13 +23,19 @@ from ..model.data import code_version, library_versions
 from ..sweep.journal import RunResult, row_checksum
 from .scenario_files import load_scenario
 
-__all__ = ["TOLERANCE", "agreement", "verify_bench", "version_note"]
+__all__ = ["TOLERANCE", "agreement", "tolerance_text", "verify_bench", "version_note"]
 
 #: The relative difference between two benches' figures that a change of MuJoCo, NumPy or SciPy is allowed
 #: (peaks moved by up to 1.8e-11 from MuJoCo 4.1.0 to 4.2.0); under the same three versions they are equal.
 TOLERANCE = 1e-9
 #: Fields of a journal row that ``summary.json`` leaves out (``nlhinf/sweep/bench.py``).
 _JOURNAL_ONLY = ("trace", "mcap_sha256")
+
+
+def tolerance_text() -> str:
+    """:data:`TOLERANCE` as the docs write it (1e-9)."""
+    mantissa, exponent = f"{TOLERANCE:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
 
 
 def _refuse(folder: Path, why: str) -> ResultsFolderError:
@@ -200,6 +206,6 @@ def version_note(old: dict, new: dict) -> str | None:
     verdict = "agree" if beyond == 0 else f"differ in {beyond} (beyond the tolerance)"
     return (
         f"note: the committed data ran under {said(a)}, the bench under {said(b)}: the same seeds give the same"
-        f" numbers only within one set of versions, so the figures are compared within {TOLERANCE:g} relative:"
+        f" numbers only within one set of versions, so the figures are compared within {tolerance_text()} relative:"
         f" of {compared} figures they {verdict}, the largest difference {worst:.2g}"
     )

@@ -656,7 +656,7 @@ def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: st
 
 
 def _baseline(args: argparse.Namespace) -> int:
-    from .regression import compare_to_baseline, load_baseline, run_subset, summarise
+    from .regression import compare_to_baseline, load_baseline, run_subset, summarise, versions_note
 
     path = Path(args.path)
     if not args.check:  # find out now, not after the runs, that the baseline cannot be written
@@ -666,7 +666,11 @@ def _baseline(args: argparse.Namespace) -> int:
             raise BaselineError(f"cannot write the baseline to {path}: its folder is missing or not writable")
     if args.check:
         baseline = load_baseline(args.path)
-        problems = compare_to_baseline(summarise(run_subset(workers=args.workers)), baseline)
+        current = summarise(run_subset(workers=args.workers))
+        note = versions_note(current, baseline)
+        if note:
+            print(note)
+        problems = compare_to_baseline(current, baseline)
         for line in problems:
             print(f"REGRESSION {line}")
         print(f"{len(problems)} regressions against {args.path}")

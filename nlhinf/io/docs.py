@@ -833,7 +833,7 @@ def regenerate(
             echo(note)
     bench = Bench(data, verdicts)
     readme = Path(readme)
-    pages = {readme: readme_text(readme.read_text(), verdicts, str(readme))}
+    pages = {readme: blocks_text(readme_text(readme.read_text(), verdicts, str(readme)), bench, str(readme))}
     for page in sorted(Path(docs).glob("*.md")):
         pages[page] = blocks_text(page.read_text(), bench, str(page))
     changed = [p for p, t in pages.items() if p.read_text() != t]

@@ -353,6 +353,27 @@ def _relay_growth(bench: Any) -> str:
     return f"{span} on the {len(held)} of the printed design's {len(comp.seeds)} seeds that hold"
 
 
+# ----------------------------------------------------------------------------------------------------------
+# README.md: what "bit for bit" holds under
+
+
+def _versions(bench: Any) -> str:
+    """The library versions that "bit for bit" holds under, those of the committed data where recorded."""
+    from .bench_check import tolerance_text
+
+    v = bench.data.get("versions")
+    which = (
+        "the committed data's are " + ", ".join(f"{k} {x}" for k, x in v.items())
+        if v
+        else "the committed data predate their record, which `summary.json` and `benchmarks/results.json` carry"
+        " from the next bench on"
+    )
+    return (
+        f"bit for bit under the same MuJoCo, NumPy and SciPy versions ({which}); under others `docs` and"
+        f" `baseline --check` say so, and `docs` compares the figures within {tolerance_text()} relative"
+    )
+
+
 #: Fragment names -> their template.
 FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "rm10-paper-weights": _rm10_paper_weights,
@@ -375,6 +396,7 @@ FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "two-link-smallest": _two_link_smallest,
     "two-link-deviation": _two_link_deviation,
     "relay-growth": _relay_growth,
+    "versions": _versions,
 }
 
 

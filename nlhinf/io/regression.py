@@ -27,11 +27,11 @@ import numpy as np
 from ..analysis.compare import RATIOS, finite_median, from_sweep
 from ..control.controllers import CONTROLLERS
 from ..errors import BaselineError
-from ..model.data import SCENARIO_DIR
+from ..model.data import SCENARIO_DIR, library_versions
 from ..sweep.bench import Sweep, run_sweep
 from .scenario_files import load_scenario
 
-__all__ = ["BASELINE", "SUBSET", "TOLERANCE", "compare_to_baseline", "run_subset", "summarise"]
+__all__ = ["BASELINE", "SUBSET", "TOLERANCE", "compare_to_baseline", "run_subset", "summarise", "versions_note"]
 
 # The baseline is development data: it lives in the source tree and is not shipped in the wheel.
 BASELINE = SCENARIO_DIR.parent / "baseline.json"
@@ -49,7 +49,7 @@ def run_subset(*, workers: int = 0, controllers: tuple[str, ...] | None = None) 
 
 def summarise(sweep: Sweep) -> dict:
     """Median paired peak-error ratios and diverged counts of a sweep, as JSON-ready data."""
-    out: dict = {"tolerance": TOLERANCE, "scenarios": {}}
+    out: dict = {"tolerance": TOLERANCE, "versions": library_versions(), "scenarios": {}}
     for name in sweep.scenarios:
         comp = from_sweep(sweep, name)
         ratios = {}
@@ -113,3 +113,24 @@ def compare_to_baseline(current: dict, baseline: dict) -> list[str]:
             if c is None or c > n:
                 problems.append(f"{name} {controller}: diverged in {c} runs, baseline {n}")
     return problems
+
+
+def versions_note(current: dict, baseline: dict) -> str | None:
+    """A line saying that the baseline ran under other MuJoCo, NumPy or SciPy versions than ``current`` (or
+    does not record them), and the tolerance its ratios are compared within; None under the same versions.
+
+    Under the same three versions the runs give the baseline's ratios to the last bit; another release moves
+    a peak by about 1e-11 relative (MuJoCo 4.1.0 to 4.2.0: 1.8e-11), far inside the baseline's tolerance.
+    """
+    a, b = baseline.get("versions"), current.get("versions")
+    if a == b:
+        return None
+
+    def said(v: dict | None) -> str:
+        return "versions it does not record" if v is None else ", ".join(f"{k} {x}" for k, x in v.items())
+
+    return (
+        f"note: the baseline ran under {said(a)}, this run under {said(b)}: the ratios are not equal to the last"
+        f" bit across versions and are compared within the baseline's tolerance of {float(baseline['tolerance']):.0%}"
+        " relative"
+    )
