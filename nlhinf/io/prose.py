@@ -225,6 +225,49 @@ def _two_link_nominal_rnlpid(bench: Any) -> str:
     return f"{_signed(_nominal(bench, 'two_link_paper', 'rnlpid', 'nlpid') - 1)} on the nominal plant"
 
 
+def _two_link_rule_rnlpid(bench: Any) -> str:
+    return _signed(_all_joints(bench, "two_link", "rnlpid", "nlpid")[0] - 1)
+
+
+def _two_link_slow_mode(bench: Any) -> str:
+    times = _ratio(bench, "two_link", "rnlpid", "nlpid", "steady_state_error")
+    return f"its steady-state error is still {_span(times.min(), times.max(), '.0f')} times the NL PID's"
+
+
+def _two_link_nlpid_linear(bench: Any) -> str:
+    rule, paper = (_ratio(bench, n, "nlpid", "pid")[0] for n in ("two_link", "two_link_paper"))
+    rates = "both rates" if f"{rule:.2f}" == f"{paper:.2f}" else f"{_pct(abs(1 - paper))} at 50 kHz"
+    verb = "lower" if rule < 1 else "raise"
+    return f"{verb} the linear PID's peak error by {_pct(abs(1 - rule))} at joint 1 ({rates})"
+
+
+def _two_link_first_seeds(bench: Any) -> str:
+    """The all-joints NL PID / NL PD ratio on the first four seeds (what the earlier bench had) and on all."""
+    comp = from_sweep(bench.sweep, "two_link_paper")
+    r = comp.metric("nlpid", "peak_error").max(axis=1) / comp.metric("nlpd", "peak_error").max(axis=1)
+    m, lo, hi, n = median_ci(r[:4])
+    return (
+        f"({n} seeds: {m:.3f}, interval {lo:.3f}–{hi:.3f}) was the overlap rule's; {len(r)} seeds move the median"
+        f" to {median_ci(r)[0]:.3f}"
+    )
+
+
+def _two_link_paper_held(bench: Any) -> str:
+    return f"{_held(bench, 'two_link_paper', 'rnlpid')} seeds"
+
+
+def _design_paper_holds(bench: Any) -> str:
+    comp = from_sweep(bench.sweep, "two_link_paper")
+    lost = [s for s in comp.seeds if comp.runs[("rnlpid", s)].diverged]
+    said = ", ".join(map(str, lost[:-1])) + f" and {lost[-1]}" if len(lost) > 1 else "".join(map(str, lost))
+    return f"finishes {len(comp.seeds) - len(lost)} of {len(comp.seeds)} seeds at 50 kHz (seeds {said} diverge"
+
+
+def _design_paper_cut(bench: Any) -> str:
+    cut = 1 - _all_joints(bench, "two_link_paper", "rnlpid", "nlpid")[0]
+    return f"by a median {_pct(cut)} on those {_held(bench, 'two_link_paper', 'rnlpid')}"
+
+
 # ----------------------------------------------------------------------------------------------------------
 # docs/robustness.md: the two_link profile (robustness.json's medians and failures)
 
@@ -390,6 +433,13 @@ FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "two-link-rnlpid": _two_link_rnlpid,
     "two-link-nominal-nlpid-nlpd": _two_link_nominal_nlpid_nlpd,
     "two-link-nominal-rnlpid": _two_link_nominal_rnlpid,
+    "two-link-rule-rnlpid": _two_link_rule_rnlpid,
+    "two-link-slow-mode": _two_link_slow_mode,
+    "two-link-nlpid-linear": _two_link_nlpid_linear,
+    "two-link-first-seeds": _two_link_first_seeds,
+    "two-link-paper-held": _two_link_paper_held,
+    "design-paper-holds": _design_paper_holds,
+    "design-paper-cut": _design_paper_cut,
     "two-link-noise": _two_link_noise,
     "two-link-filter": _two_link_filter,
     "two-link-delay": _two_link_delay,
