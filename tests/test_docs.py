@@ -380,7 +380,8 @@ TRUE_SENTENCES = {
         "in 28 of 32 runs on the geared arm and in all 32 without gears",
     ],
     "robustness.md": [
-        "moves the median peak errors by −0.9 % to +9.5 % (the largest change the NL PID's at the elbow)",
+        "Over the profile's seeds, position noise up to 10 mrad (with the true velocity) moves the median peak"
+        " errors by −0.9 % to +9.5 % (the largest change the NL PID's at the elbow)",
         "filtered down to 50 Hz moves the median peak errors by −20.2 % to +1.2 %",
         "at every level and joint but the shoulder at a delay of 3 periods; the elbow at a delay of 3 periods;"
         " the elbow at deviations of ±40, ±60, ±80 %",

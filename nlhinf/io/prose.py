@@ -304,7 +304,7 @@ def _moves(bench: Any, name: str, axis: str, levels: list[float]) -> str:
 def _two_link_noise(bench: Any) -> str:
     levels = [lv for lv in _profile(bench, "two_link")[0]["noise"] if lv != PLAIN_LEVELS["noise"]]
     moves = _moves(bench, "two_link", "noise", levels)
-    return f"Position noise up to {max(levels) * 1e3:g} mrad (with the true velocity) {moves}"
+    return f"position noise up to {max(levels) * 1e3:g} mrad (with the true velocity) {moves}"
 
 
 def _two_link_filter(bench: Any) -> str:
