@@ -522,3 +522,29 @@ def test_the_typed_number_check_sees_a_typed_figure_and_not_a_generated_one():
     typed = "The RNL PID lowers it by 77 % on 29 seeds (`check --seeds 4`, [x](a-1.md)).\n"
     assert typed_numbers(typed) == {"77", "29"}
     assert typed_numbers("<!-- generated: fig a -->by 77 %<!-- end of generated: fig a --> of it\n") == set()
+
+
+def test_a_robustness_profile_with_a_run_missing_is_refused(tmp_path, bench_folder):
+    """A profile's journal must hold every controller on every seed of each level, the plain level once."""
+    from nlhinf.io.bench_check import verify_bench
+    from nlhinf.sweep.journal import row_checksum
+
+    results = _results_folder(tmp_path, bench_folder)
+    profile = results / "robustness" / "two_link"
+    profile.mkdir(parents=True)
+    failures = [
+        {"axis": "delay", "level": lv, "controller": c, "value": [0, 1]} for lv in (0.0, 1.0) for c in ("nlpd", "nlpid")
+    ]
+    spec = {"scenario": "two_link", "seeds": [0], "levels": {"delay": [0.0, 1.0]}, "failures": failures}
+    (profile / "robustness.json").write_text(json.dumps(spec))
+    rows = [json.loads(line) for line in (results / "runs.jsonl").read_text().splitlines()]
+    runs = []
+    for level in (0, 1):
+        for row in (r for r in rows if r["seed"] == 0):
+            runs.append({**row, "scenario": f"two_link-delay-{level}"})
+            runs[-1]["checksum"] = row_checksum(runs[-1])
+    (profile / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in runs))
+    verify_bench(results)
+    (profile / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in runs[:-1]))
+    with pytest.raises(ValueError, match="the robustness profile two_link holds 3 of its 4 runs"):
+        verify_bench(results)

@@ -5,7 +5,7 @@
 to the journal's last row of its job, every seed of every scenario run by the same controllers, no failed
 run), ``verdicts.json`` (every run it reads equal to the summary's), every row's code key and scenario hash
 those of this checkout, the recordings' SHA-256 where the journal has one, and each robustness profile's
-journal of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with one line, before a
+journal complete and of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with one line, before a
 file is touched. :func:`version_note` says, when the folder's MuJoCo, NumPy and SciPy differ from those of
 the committed data, whether the figures still agree within :data:`TOLERANCE`.
 """
@@ -17,6 +17,7 @@ import json
 import math
 from pathlib import Path
 
+from ..analysis.robustness import plain_level
 from ..control.controllers import controller_code
 from ..errors import ResultsFolderError
 from ..model.data import code_version, library_versions
@@ -140,13 +141,30 @@ def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict]) -> None:
                 raise _refuse(folder, f"verdicts.json's run {(name, controller, seed)} is not summary.json's")
 
 
+def _profile_runs(profile: dict) -> int:
+    """The runs a complete profile journals: every controller on every seed of each level, the plain level
+    (shared by the axes) once."""
+    sc = load_scenario(profile["scenario"])
+    levels = sum(len([lv for lv in lvs if lv != plain_level(sc, axis)]) for axis, lvs in profile["levels"].items())
+    laws = {r["controller"] for r in profile["failures"]}
+    return (1 + levels) * len(profile["seeds"]) * len(laws)
+
+
 def _check_profiles(folder: Path) -> None:
+    """Each robustness profile's journal: every row of this code, every run of the profile finished."""
     code = code_version()
     for path in sorted(folder.glob("robustness/*/robustness.json")):
-        _read_json(path.parent, "robustness.json")
-        rows = _journal(path.parent).values()
+        name, profile = path.parent.name, _read_json(path.parent, "robustness.json")
+        rows = list(_journal(path.parent).values())
         if not rows or any(r["code"] != controller_code(code, r["controller"]) for r in rows):
-            raise _refuse(folder, f"the robustness profile {path.parent.name} is not of this code")
+            raise _refuse(folder, f"the robustness profile {name} is not of this code")
+        try:
+            expected = _profile_runs(profile)
+        except Exception:  # noqa: BLE001 - whatever is wrong with the file, one line
+            raise _refuse(folder, f"robustness/{name}/robustness.json is not a profile of a shipped scenario") from None
+        finished = sum(r["status"] in ("ok", "diverged") for r in rows)
+        if finished != expected:
+            raise _refuse(folder, f"the robustness profile {name} holds {finished} of its {expected} runs")
 
 
 def verify_bench(folder: str | Path) -> dict:
