@@ -5,9 +5,9 @@
 to the journal's last row of its job, every seed of every scenario run by the same controllers, no failed
 run), ``verdicts.json`` (every run it reads equal to the summary's), every row's code key and scenario hash
 those of this checkout, the recordings' SHA-256 where the journal has one, and each robustness profile's
-journal complete and of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with one line, before a
-file is touched. :func:`version_note` says, when the folder's MuJoCo, NumPy and SciPy differ from those of
-the committed data, whether the figures still agree within :data:`TOLERANCE`.
+journal complete and of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with
+one line, before a file is touched. :func:`version_note` says, when the folder's MuJoCo, NumPy and SciPy
+differ from those of the committed data, whether the figures still agree within :data:`TOLERANCE`.
 """
 
 from __future__ import annotations
