@@ -397,6 +397,30 @@ def _relay_growth(bench: Any) -> str:
 
 
 # ----------------------------------------------------------------------------------------------------------
+# docs/scenarios.md: the RM-10's computed bounds (nlhinf.control.bounds, from the shipped scenario files)
+
+
+def _bounds(name: str) -> dict[str, float]:
+    from ..control.bounds import compute_bounds
+    from .scenario_files import load_scenario
+
+    sc = load_scenario(name)
+    return compute_bounds(sc, sc.nominal_model()).as_dict()
+
+
+def _rm10_bounds(_bench: Any) -> str:
+    b = _bounds("rm10")
+    return (
+        f"α = {b['alpha']:.3g}, M̄ = {b['M_bar']:.3g}, Q_max = {b['Q_max']:.3g}, γ_v = {b['gamma_v']:.3g},"
+        f" γ_d = {b['gamma_d']:.1f}, γ_g = {b['gamma_g']:.3g}"
+    )
+
+
+def _rm10_gearless_alpha(_bench: Any) -> str:
+    return f"α = {_bounds('rm10_gearless')['alpha']:.3g}"
+
+
+# ----------------------------------------------------------------------------------------------------------
 # README.md: what "bit for bit" holds under
 
 
@@ -446,6 +470,8 @@ FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "two-link-smallest": _two_link_smallest,
     "two-link-deviation": _two_link_deviation,
     "relay-growth": _relay_growth,
+    "rm10-bounds": _rm10_bounds,
+    "rm10-gearless-alpha": _rm10_gearless_alpha,
     "versions": _versions,
 }
 
