@@ -10,6 +10,7 @@ that returns the text, the claim's words included where the data decide them ("a
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -400,7 +401,9 @@ def _relay_growth(bench: Any) -> str:
 # docs/scenarios.md: the RM-10's computed bounds (nlhinf.control.bounds, from the shipped scenario files)
 
 
+@functools.cache
 def _bounds(name: str) -> dict[str, float]:
+    """The computed bounds of a shipped scenario, once per process (the scenario files do not change)."""
     from ..control.bounds import compute_bounds
     from .scenario_files import load_scenario
 
