@@ -548,3 +548,19 @@ def test_a_robustness_profile_with_a_run_missing_is_refused(tmp_path, bench_fold
     (profile / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in runs[:-1]))
     with pytest.raises(ValueError, match="the robustness profile two_link holds 3 of its 4 runs"):
         verify_bench(results)
+
+
+def test_docs_committed_notes_data_of_other_library_versions(tmp_path, monkeypatch, capsys, bench_folder):
+    from nlhinf.io.bench_check import environment_note
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    data = json.loads(files[1].read_text())
+    assert environment_note(data) is None and environment_note({}) is None
+    data["versions"]["mujoco"] = "4.1.0"
+    files[1].write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["docs", "--committed", *argv[2:]]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("note: the committed data ran under mujoco 4.1.0,") and err.count("\n") == 1
+    assert err.rstrip().endswith("within 1e-9 relative, not bit for bit")

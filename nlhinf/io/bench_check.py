@@ -24,7 +24,7 @@ from ..model.data import code_version, library_versions
 from ..sweep.journal import RunResult, row_checksum
 from .scenario_files import load_scenario
 
-__all__ = ["TOLERANCE", "agreement", "tolerance_text", "verify_bench", "version_note"]
+__all__ = ["TOLERANCE", "agreement", "environment_note", "tolerance_text", "verify_bench", "version_note"]
 
 #: The relative difference between two benches' figures that a change of MuJoCo, NumPy or SciPy is allowed
 #: (peaks moved by up to 1.8e-11 from MuJoCo 4.1.0 to 4.2.0); under the same three versions they are equal.
@@ -226,4 +226,17 @@ def version_note(old: dict, new: dict) -> str | None:
         f"note: the committed data ran under {said(a)}, the bench under {said(b)}: the same seeds give the same"
         f" numbers only within one set of versions, so the figures are compared within {tolerance_text()} relative:"
         f" of {compared} figures they {verdict}, the largest difference {worst:.2g}"
+    )
+
+
+def environment_note(data: dict) -> str | None:
+    """A line saying that the committed data (``data``) ran under other MuJoCo, NumPy or SciPy versions than
+    this environment's (``docs --committed``); None where they are the same or not recorded."""
+    v, here = data.get("versions"), library_versions()
+    if v is None or v == here:
+        return None
+    return (
+        f"note: the committed data ran under {', '.join(f'{k} {x}' for k, x in v.items())}, this environment has"
+        f" {', '.join(f'{k} {x}' for k, x in here.items())}: a bench here reproduces them within"
+        f" {tolerance_text()} relative, not bit for bit"
     )

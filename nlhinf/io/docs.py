@@ -46,7 +46,7 @@ from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult, strict_json
-from .bench_check import verify_bench, version_note
+from .bench_check import environment_note, verify_bench, version_note
 from .prose import FRAGMENTS, fragment_text
 from .scenario_files import load_scenario
 
@@ -822,6 +822,9 @@ def regenerate(
     files: dict[Path, str] = {}
     if results is None:
         verdicts, data = json.loads(VERDICTS.read_text()), json.loads(RESULTS.read_text())
+        note = environment_note(data)
+        if note and echo is not None:
+            echo(note)
     else:
         verify_bench(results)
         text = (Path(results) / "verdicts.json").read_text()
