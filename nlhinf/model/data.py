@@ -53,7 +53,6 @@ _NOT_IN_RUNS = {
 }  # fmt: skip
 
 
-@cache
 def library_versions() -> dict[str, str]:
     """The versions of MuJoCo, NumPy and SciPy, whose solvers and integrators give a run's numbers.
 
@@ -67,6 +66,7 @@ def library_versions() -> dict[str, str]:
     return {"mujoco": mujoco.__version__, "numpy": numpy.__version__, "scipy": scipy.__version__}
 
 
+@cache
 def code_version() -> str:
     """Content hash of the source a run depends on and of the versions of MuJoCo, NumPy and SciPy (whose
     solvers and integrators give the numbers): runs of other code are not reused.
