@@ -455,7 +455,7 @@ def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_tor
 
     text = fragment_text("two-link-torque", _edited(torques))
     assert text.startswith("The median peak |τ| of the four controllers differ by at most 3.0 % at each joint")
-    assert text.endswith("within 15 % of the others'")
+    assert text.endswith("within 15 % of the others' (no chatter with the rule's ε)")
 
 
 def test_bit_for_bit_names_the_library_versions_of_the_data():

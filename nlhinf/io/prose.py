@@ -172,7 +172,7 @@ def _two_link_torque(bench: Any) -> str:
     return (
         f"The median peak |τ| of the four controllers differ by at most {_pct((m.max(0) / m.min(0) - 1).max(), 1)}"
         f" at each joint, and at 1 kHz the RNL PID's median torque total variation is within"
-        f" {_pct(np.abs(tv[3] / tv[:3] - 1).max())} of the others'"
+        f" {_pct(np.abs(tv[3] / tv[:3] - 1).max())} of the others' (no chatter with the rule's ε)"
     )
 
 
