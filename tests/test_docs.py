@@ -383,8 +383,8 @@ TRUE_SENTENCES = {
         "Over the profile's seeds, position noise up to 10 mrad (with the true velocity) moves the median peak"
         " errors by −0.9 % to +9.5 % (the largest change the NL PID's at the elbow)",
         "filtered down to 50 Hz moves the median peak errors by −20.2 % to +1.2 %",
-        "at every level and joint but the shoulder at a delay of 3 periods; the elbow at a delay of 3 periods;"
-        " the elbow at deviations of ±40, ±60, ±80 %",
+        "at every level and joint but the shoulder and elbow at a delay of 3 periods; the elbow at deviations of"
+        " ±40, ±60, ±80 %",
         "×2.11 at ±60 %",
     ],
     "design.md": ["12–31 on the 29 of the printed design's 32 seeds that hold"],

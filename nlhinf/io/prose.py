@@ -357,7 +357,12 @@ def _two_link_smallest(bench: Any) -> str:
     if not misses:
         return "The RNL PID has the smallest median peak error at every level and joint"
     fraction = _scenario_of(bench, "two_link").uncertainty.fraction
-    where = "; ".join(f"the {joint} at {_levels(axis, lvs, fraction)}" for (axis, joint), lvs in misses.items())
+    places: dict[tuple, list[str]] = {}  # the joints that miss at the same levels of an axis, together
+    for (axis, joint), lvs in misses.items():
+        places.setdefault((axis, tuple(lvs)), []).append(joint)
+    where = "; ".join(
+        f"the {' and '.join(js)} at {_levels(axis, list(lvs), fraction)}" for (axis, lvs), js in places.items()
+    )
     return f"The RNL PID has the smallest median peak error at every level and joint but {where}"
 
 
