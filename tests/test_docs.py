@@ -564,3 +564,21 @@ def test_docs_committed_notes_data_of_other_library_versions(tmp_path, monkeypat
     err = capsys.readouterr().err
     assert err.startswith("note: the committed data ran under mujoco 4.1.0,") and err.count("\n") == 1
     assert err.rstrip().endswith("within 1e-9 relative, not bit for bit")
+
+
+def test_a_bench_that_lacks_a_scenario_a_page_reads_is_one_line_and_touches_no_file(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    page = tmp_path / "docs" / "paper.md"
+    page.write_text(
+        "<!-- generated: scenario two_link_paper; x -->\n<!-- end of generated: scenario two_link_paper -->\n"
+    )
+    before = {f: f.read_bytes() for f in [*files, page]}
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "paper.md reads 'two_link_paper'" in err and "nothing was written" in err
+    assert {f: f.read_bytes() for f in before} == before

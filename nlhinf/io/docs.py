@@ -42,6 +42,7 @@ from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
 from ..atomic import atomic_write_text, replace_all
 from ..design.stability import Prediction
+from ..errors import ResultsFolderError
 from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
@@ -797,6 +798,25 @@ def _results_text(data: dict) -> str:
     return json.dumps(head, indent=1, allow_nan=False)[:-2] + ',\n "runs": [\n' + runs + "\n ]\n}\n"
 
 
+def _render_pages(readme: Path, docs: Path, bench: Bench, results: str | Path | None) -> dict[Path, str]:
+    """Every page's text with its generated parts from ``bench``; a part that reads what the bench lacks (a
+    scenario or profile it did not run) is one line."""
+    pages = {}
+    for page in [readme, *sorted(docs.glob("*.md"))]:
+        text = page.read_text()
+        try:
+            if page == readme:
+                text = readme_text(text, bench.verdict_data, str(readme))
+            pages[page] = blocks_text(text, bench, str(page))
+        except (KeyError, IndexError) as exc:
+            source = "the committed data" if results is None else str(results)
+            raise ResultsFolderError(
+                f"{page} reads {exc} that {source} does not hold (a bench of every scenario the pages read, as"
+                " make bench runs, fills them); nothing was written"
+            ) from None
+    return pages
+
+
 def regenerate(
     results: str | Path | None, readme: str | Path, docs: str | Path, echo: Callable[[str], object] | None = None
 ) -> list[Path]:
@@ -834,11 +854,7 @@ def regenerate(
         note = version_note(json.loads(RESULTS.read_text()), data) if RESULTS.is_file() else None
         if note and echo is not None:
             echo(note)
-    bench = Bench(data, verdicts)
-    readme = Path(readme)
-    pages = {readme: blocks_text(readme_text(readme.read_text(), verdicts, str(readme)), bench, str(readme))}
-    for page in sorted(Path(docs).glob("*.md")):
-        pages[page] = blocks_text(page.read_text(), bench, str(page))
+    pages = _render_pages(Path(readme), Path(docs), Bench(data, verdicts), results)
     changed = [p for p, t in pages.items() if p.read_text() != t]
     replace_all({**files, **{p: pages[p] for p in changed}})
     return changed
