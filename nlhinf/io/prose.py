@@ -11,6 +11,7 @@ that returns the text, the claim's words included where the data decide them ("a
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -388,8 +389,9 @@ def _two_link_deviation(bench: Any) -> str:
 # docs/design.md: the relay growth of the printed design on the plants that hold
 
 
-def _relay_growth(bench: Any) -> str:
-    """The boundary-layer check's per-sample relay growth over the two_link_paper seeds whose RNL PID held."""
+def _printed_layer(bench: Any) -> tuple[dict, list[int]]:
+    """The boundary-layer check's verdicts on every two_link_paper seed (cached like the design), and the
+    seeds whose RNL PID held in the bench."""
     from ..design.boundary_layer import predicted_layer
     from ..design.checked import make_design
     from .scenario_files import load_scenario
@@ -397,9 +399,38 @@ def _relay_growth(bench: Any) -> str:
     sc = load_scenario("two_link_paper")
     comp = from_sweep(bench.sweep, "two_link_paper")
     held = [s for s in comp.seeds if ("rnlpid", s) in comp.runs and not comp.runs[("rnlpid", s)].diverged]
-    growth = [v.relay_growth for v in predicted_layer(sc, make_design(sc), held).values()]
+    return predicted_layer(sc, make_design(sc), list(comp.seeds)), held
+
+
+def _relay_growth(bench: Any) -> str:
+    """The boundary-layer check's per-sample relay growth over the two_link_paper seeds whose RNL PID held."""
+    verdicts, held = _printed_layer(bench)
+    growth = [verdicts[s].relay_growth for s in held]
     span = _span(min(growth), max(growth), ".0f")
-    return f"{span} on the {len(held)} of the printed design's {len(comp.seeds)} seeds that hold"
+    return f"{span} on the {len(held)} of the printed design's {len(verdicts)} seeds that hold"
+
+
+def _seeds(seeds: list[int]) -> str:
+    return ", ".join(map(str, seeds[:-1])) + f" and {seeds[-1]}" if len(seeds) > 1 else "".join(map(str, seeds))
+
+
+def _layer_verdicts(bench: Any) -> str:
+    """The check's verdicts on the printed design against the bench's outcomes."""
+    verdicts, held = _printed_layer(bench)
+    lost = [s for s in verdicts if s not in held]
+    called = [s for s in verdicts if verdicts[s].verdict == "diverges"]
+    caught, safe, missed = [s for s in lost if s in called], [s for s in called if s in held], []
+    missed = [s for s in lost if s not in called]
+    head = f"all {len(lost)}" if len(caught) == len(lost) else f"{len(caught)} of the {len(lost)}"
+    text = f"it predicts {head} divergences and calls {len(safe)} more seeds ({_seeds(safe)}) diverging that hold"
+    return text + (f", and misses seeds {_seeds(missed)}" if missed else ": it errs on the safe side there")
+
+
+def _layer_inside(bench: Any) -> str:
+    """The largest layer excursion the check predicts on seeds 0-3 of the printed design, rounded up."""
+    verdicts, _ = _printed_layer(bench)
+    worst = max(verdicts[s].layer_max for s in list(verdicts)[:4])
+    return f"‖BᵀPx‖/ε ≤ {math.ceil(worst * 1000) / 1000:.3f} on seeds 0–3"
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -478,6 +509,8 @@ FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "two-link-smallest": _two_link_smallest,
     "two-link-deviation": _two_link_deviation,
     "relay-growth": _relay_growth,
+    "layer-verdicts": _layer_verdicts,
+    "layer-inside": _layer_inside,
     "rm10-bounds": _rm10_bounds,
     "rm10-gearless-alpha": _rm10_gearless_alpha,
     "versions": _versions,
