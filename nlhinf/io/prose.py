@@ -419,7 +419,7 @@ def _layer_verdicts(bench: Any) -> str:
     verdicts, held = _printed_layer(bench)
     lost = [s for s in verdicts if s not in held]
     called = [s for s in verdicts if verdicts[s].verdict == "diverges"]
-    caught, safe, missed = [s for s in lost if s in called], [s for s in called if s in held], []
+    caught, safe = [s for s in lost if s in called], [s for s in called if s in held]
     missed = [s for s in lost if s not in called]
     head = f"all {len(lost)}" if len(caught) == len(lost) else f"{len(caught)} of the {len(lost)}"
     text = f"it predicts {head} divergences and calls {len(safe)} more seeds ({_seeds(safe)}) diverging that hold"
