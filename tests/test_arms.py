@@ -1,23 +1,38 @@
-"""The five real arms: their bench scenarios are what docs/arms.md says, and an arm goes from
-example-robot-data to four-controller results in two commands, no file edited."""
+"""The ten real arms: their bench scenarios are what docs/arms.md says (the five Menagerie arms' exactly what
+``import-robot --bench`` writes), and an arm goes from example-robot-data to four-controller results in two
+commands, no file edited."""
 
 import re
 import xml.etree.ElementTree as ET
 
+import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.design.checked import joint_weight_scales
+from nlhinf.design.checked import PER_JOINT_SPREAD, joint_weight_scales
 from nlhinf.design.stability import frozen_states
+from nlhinf.io.bench_scenario import MARGIN, STEP_DEFLECTION, STEP_SHARE, loop_compliance, payload_cap
+from nlhinf.io.robot_import import import_robot
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.model.data import SCENARIO_DIR
+from nlhinf.model.plant import torque_limits
 
 from .test_cli import in_process
 
 MJCF_DIR = SCENARIO_DIR.parent.parent / "mjcf"
 #: Each arm's rated payload, kg (the makers' data sheets; the SO-101 has none: a light tool-held object).
 RATED = {"ur5": 5.0, "panda": 3.0, "z1": 2.0, "ur10": 10.0, "so101": 0.2}
+#: The Menagerie arms: rated payload (kg, the makers' data sheets) and import-robot's options beyond
+#: ``--menagerie mjcf/menagerie --bench --payload KG`` (the iiwa's MJCF has no torque limits: the maker's).
+MENAGERIE_ARMS = {
+    "gen3": (4.0, ["menagerie:kinova_gen3"]),
+    "iiwa14": (14.0, ["menagerie:kuka_iiwa_14", "--torque-limits", "320,320,176,176,110,40,40"]),
+    "lite6": (0.6, ["menagerie:ufactory_lite6"]),
+    "wx250s": (0.25, ["menagerie:trossen_wx250s", "--tip", "wx250s/gripper_link"]),
+    "xarm7": (3.5, ["menagerie:ufactory_xarm7/xarm7_nohand"]),
+}
 ARMS = sorted(RATED)
+ALL_ARMS = sorted({**RATED, **MENAGERIE_ARMS})
 
 
 def _urdf_limits(arm: str) -> dict[str, tuple[float, float, float, float]]:
@@ -55,16 +70,90 @@ def test_an_arms_bench_scenario_moves_every_joint_within_its_limits(arm):
     assert sc.uncertainty.fraction == 0.2 and set(sc.uncertainty.parameters) == set(sc.robot.parameters)
 
 
-@pytest.mark.parametrize("arm", ARMS)
+def _cli_options(options: list[str]) -> dict:
+    """import_robot's keywords from the CLI options of MENAGERIE_ARMS."""
+    kw = {"menagerie": str(MJCF_DIR / "menagerie")}
+    for flag, value in zip(options[1::2], options[2::2], strict=True):
+        if flag == "--tip":
+            kw["tip"] = value
+        elif flag == "--torque-limits":
+            kw["torque_limits"] = [float(v) for v in value.split(",")]
+    return kw
+
+
+@pytest.mark.parametrize("arm", sorted(MENAGERIE_ARMS))
+def test_a_menagerie_arm_is_what_import_robot_writes_from_its_carried_mjcf(tmp_path, arm):
+    """mjcf/ARM.xml and mjcf/ARM.toml are byte for byte what import-robot writes from the Menagerie model carried
+    in mjcf/menagerie/ (meshes stripped, dynamics equal: mjcf/tools/strip_menagerie.py), with the options the
+    bench's files state; the torque limits are the source's forcerange (the iiwa's, the maker's)."""
+    _, options = MENAGERIE_ARMS[arm]
+    result = import_robot(options[0], arm, tmp_path, rule=False, **_cli_options(options))
+    assert result.mjcf.read_text() == (MJCF_DIR / f"{arm}.xml").read_text()
+    assert result.card.read_text() == (MJCF_DIR / f"{arm}.toml").read_text()
+    assert load_scenario(MJCF_DIR / "scenarios" / f"{arm}.toml").robot.joints == result.joints
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", sorted(MENAGERIE_ARMS))
+def test_a_menagerie_arms_bench_scenario_is_what_import_robot_bench_writes(tmp_path, capsys, arm):
+    """benchmarks/scenarios/arm_ARM.toml is what ``import-robot ... --bench --payload KG`` writes, but for its
+    robot line (the shipped name instead of the card's path): R, epsilon, the step torques and the payload are
+    the rules' (about 20 s an arm: the 1 kHz rule's bisection)."""
+    rated, options = MENAGERIE_ARMS[arm]
+    argv = ["import-robot", *options, "--name", arm, "--menagerie", str(MJCF_DIR / "menagerie")]
+    ran = in_process(capsys, *argv, "--out", str(tmp_path), "--bench", "--payload", str(rated))
+    assert ran.returncode == 0, ran.stderr
+    written = (tmp_path / "scenarios" / f"arm_{arm}.toml").read_text()
+    written = written.replace(f'robot = "../{arm}.toml"', f'robot = "{arm}"', 1)
+    assert written == (SCENARIO_DIR / f"arm_{arm}.toml").read_text()
+
+
+@pytest.mark.parametrize("arm", sorted(MENAGERIE_ARMS))
+def test_a_menagerie_arms_bench_scenario_keeps_its_rules(arm):
+    """arm_ARM of a Menagerie arm: 1 kHz, 16 seeds; every joint moves by at least 0.3 rad, ending a tenth of its
+    range inside the MJCF's limits; each step torque at most a tenth of its joint's limit and at most a
+    0.05 rad static deflection of the nominal loop (the larger of the two bounds is not reached by more than
+    the rounding down to two digits: 10 %); the payload at most the rated one and at most the mass whose weight
+    deflects the loop by 0.05 rad at home; +-20 % on every card parameter."""
+    rated, _ = MENAGERIE_ARMS[arm]
+    sc = load_scenario(f"arm_{arm}")
+    assert sc.robot.name == arm and sc.timing.control_rate == 1000.0 and sc.bench.seeds == 16
+    model = sc.robot.spec().compile()
+    t = np.arange(0.0, sc.timing.duration, 1e-3)
+    q = sc.reference.sample(t)[0]
+    lo, hi, limited = model.jnt_range[:, 0], model.jnt_range[:, 1], model.jnt_limited.astype(bool)
+    inside = MARGIN * (hi - lo) - 1e-9
+    end = np.array(sc.reference.start) + np.array(sc.reference.amplitude)
+    assert np.all(np.ptp(q, axis=0) >= 0.3)
+    assert np.all((q.min(axis=0) >= lo) & (q.max(axis=0) <= hi) | ~limited)
+    assert np.all((end >= lo + inside) & (end <= hi - inside) | ~limited)
+    actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in sc.robot.actuators]
+    limits = torque_limits(model, actuators)[1]
+    compliance = loop_compliance(sc)
+    assert len(sc.disturbances) == 2
+    for d in sc.disturbances:
+        bound = min(STEP_SHARE * limits[d.joint], STEP_DEFLECTION / compliance[d.joint])
+        assert 0.9 * bound < d.torque <= bound, (d.joint, d.torque, bound)
+    cap = payload_cap(sc, compliance)
+    assert 0 < sc.payload.mass <= min(rated, cap) and sc.payload.mass > 0.9 * min(rated, cap)
+    assert sc.uncertainty.fraction == 0.2 and set(sc.uncertainty.parameters) == set(sc.robot.parameters)
+
+
+@pytest.mark.parametrize("arm", ALL_ARMS)
 def test_an_arms_r_has_the_per_joint_rules_shape(arm):
     """Each arm's R is diagonal, R = w^2 diag(s) with s the per-joint rule's shape (m_min / m_i)^p
     (nlhinf.design.checked.joint_weight_scales): R_ii / s_i is the same w^2 for every joint to the six
     significant digits written (5e-6 relative each way on each entry, so 1e-5 between two). No joint gets a
     softer weight than a lighter one, and the heavy joints are far stiffer than under one scalar R (that w is
-    the rule's, to the digit, is test_rule's test_check_rule_prints_the_r_each_arm_ships)."""
+    the rule's, to the digit, is test_rule's test_check_rule_prints_the_r_each_arm_ships). An arm whose
+    inertia diagonal spreads less than PER_JOINT_SPREAD (the armature dominates the wrists of the Lite 6, the
+    xArm7 and the wx250s) keeps the scalar rule's R = w^2 I, as import-robot writes it."""
     sc = load_scenario(f"arm_{arm}")
     r = np.diag(sc.weights.R)
     np.testing.assert_array_equal(sc.weights.R, np.diag(r))
+    if joint_weight_scales(sc, 1.0).min() * PER_JOINT_SPREAD >= 1.0:  # rule_design's test, the same comparison
+        np.testing.assert_array_equal(r, r[0])
+        return
     s = joint_weight_scales(sc)
     np.testing.assert_allclose(r / s, r[-1] / s[-1], rtol=1e-5)
     M = sc.nominal_model().inertias(frozen_states(sc)[1])

@@ -5,7 +5,18 @@ import numpy as np
 import pytest
 
 from nlhinf.errors import ModelError
-from nlhinf.io.bench_scenario import MARGIN, MAX_AMPLITUDE, bench_amplitudes, write_bench_scenario
+from nlhinf.io.bench_scenario import (
+    MARGIN,
+    MAX_AMPLITUDE,
+    PAYLOAD_OFFSET,
+    STEP_DEFLECTION,
+    STEP_SHARE,
+    bench_amplitudes,
+    loop_compliance,
+    payload_cap,
+    step_torques,
+    write_bench_scenario,
+)
 from nlhinf.io.robot_import import import_robot
 from nlhinf.io.scenario_files import load_scenario
 
@@ -52,3 +63,66 @@ def test_the_bench_scenario_loads_with_the_rules_r_its_steps_and_payload(tmp_pat
     with pytest.raises(ModelError, match="above 0"):
         write_bench_scenario(result.scenario, tmp_path / "x.toml", "x", payload=-1.0)
     assert not (tmp_path / "x.toml").exists() and not list(out.parent.glob(".*draft"))
+
+
+def test_a_step_torque_is_the_smaller_bound_rounded_down_to_two_digits():
+    """STEP_SHARE of the limit against STEP_DEFLECTION / compliance, each side of the tie and on it; rounding is
+    downwards (2.56 -> 2.5, never 2.6), a value already of two digits is kept (2.5 stays 2.5), and a joint with
+    no limit takes the deflection bound."""
+    assert STEP_SHARE == 0.1 and STEP_DEFLECTION == 0.05
+    limits = np.array([25.6, 25.0, 25.0, 25.0, np.inf])
+    compliance = np.array([1e-6, 0.02, 0.05 / 2.5, 0.0199, 0.05 / 3.0])
+    # bounds: 2.56 (limit) | 2.5 vs 2.5 (tie) | 2.5 vs 2.5 exactly | 2.5 vs 2.5126 (limit smaller) | inf vs 3.0
+    np.testing.assert_array_equal(step_torques(limits, compliance), [2.5, 2.5, 2.5, 2.5, 3.0])
+    assert step_torques(np.array([30.0]), np.array([0.05 / 2.99]))[0] == 2.9  # deflection 2.99 rounds down
+    assert step_torques(np.array([1e4]), np.array([0.05 / 0.0123456]))[0] == 0.012  # small torques, two digits
+
+
+def _tarm(tmp_path, payload=1.5):
+    (tmp_path / "arm.urdf").write_text(URDF)
+    result = import_robot(str(tmp_path / "arm.urdf"), "tarm", tmp_path / "out", locks={"j3": 0.4}, rule=False)
+    return result.scenario
+
+
+def test_the_loop_compliance_and_the_payload_cap_equal_their_definitions(tmp_path):
+    """loop_compliance is the column maximum of |(M K_P)^-1| with K the linear PID's home gain of the design
+    (1e-12 relative); payload_cap is STEP_DEFLECTION over the largest compliance-weighted gravity torque of
+    one kilogram at PAYLOAD_OFFSET, that torque taken from the carrier's translational Jacobian (J^T m g),
+    not from the bias difference the function uses (1e-9)."""
+    import mujoco
+
+    from nlhinf.control.controllers import LinearPID
+    from nlhinf.design.checked import make_design
+
+    sc = load_scenario(_tarm(tmp_path))
+    nominal = sc.nominal_model()
+    model = nominal.model
+    home = model.key_qpos[0].copy()
+    M = nominal.inertias(home[None])[0]
+    n = len(M)
+    K = LinearPID.home_gain(make_design(sc), M)
+    expected = np.abs(np.linalg.inv(M @ K[:, n : 2 * n])).max(axis=0)
+    compliance = loop_compliance(sc)
+    np.testing.assert_allclose(compliance, expected, rtol=1e-12)
+    plant = sc.robot.spec().compile()
+    data = mujoco.MjData(plant)
+    data.qpos[:] = home
+    mujoco.mj_forward(plant, data)
+    body = mujoco.mj_name2id(plant, mujoco.mjtObj.mjOBJ_BODY, "payload")
+    point = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.array(PAYLOAD_OFFSET)
+    jacp = np.zeros((3, plant.nv))
+    mujoco.mj_jac(plant, data, jacp, None, point, body)
+    per_kg = np.abs(jacp.T @ np.array([0.0, 0.0, -9.81]))
+    np.testing.assert_allclose(payload_cap(sc, compliance), STEP_DEFLECTION / np.max(compliance * per_kg), rtol=1e-9)
+
+
+def test_a_payload_above_its_cap_is_written_as_the_cap_and_one_below_as_rated(tmp_path):
+    """--payload above payload_cap is written as the cap rounded down to two digits, with the rated mass in the
+    comment; one below it is written as given and called rated."""
+    starter = _tarm(tmp_path)
+    heavy = write_bench_scenario(starter, starter.with_name("heavy.toml"), "heavy", payload=1000.0)
+    sc = load_scenario(heavy)  # the cap is the written scenario's: its R is the rule's, not the starter's
+    mass, cap = sc.payload.mass, payload_cap(sc, loop_compliance(sc))
+    assert mass <= cap < mass * 1.1 and "capped from 1000 kg" in heavy.read_text()
+    light = write_bench_scenario(starter, starter.with_name("light.toml"), "light", payload=0.5 * cap)
+    assert load_scenario(light).payload.mass == 0.5 * cap and "the rated mass" in light.read_text()

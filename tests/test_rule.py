@@ -160,7 +160,7 @@ def test_check_rule_below_the_rule_and_with_a_diagonal_r_prints_one_line_per_rul
     assert "no epsilon in [1e-08, 1e+08] meets the target" in out and "Traceback" not in out
 
 
-ARMS = ("panda", "so101", "ur10", "ur5", "z1")
+ARMS = ("gen3", "iiwa14", "panda", "so101", "ur10", "ur5", "z1")  # the arms with a per-joint R
 
 
 @pytest.mark.slow

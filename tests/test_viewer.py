@@ -130,7 +130,9 @@ def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp
     assert "rnlpid diverged" in printed and "rnlpid (diverged at" in printed
 
 
-@pytest.mark.parametrize("arm", ["two_link", "rm10", "ur5", "panda", "z1", "ur10", "so101"])
+@pytest.mark.parametrize(
+    "arm", ["two_link", "rm10", "ur5", "panda", "z1", "ur10", "so101", "gen3", "iiwa14", "lite6", "wx250s", "xarm7"]
+)
 def test_the_camera_frames_every_pose_of_every_arm(arm):
     """The 3-D camera's ball holds every body origin and every point of every drawn geom in 2000 random
     configurations over the joints' ranges (a continuous joint over a full turn), and the eye is far enough

@@ -1,6 +1,6 @@
 """Copy MuJoCo Menagerie arms without their meshes, for the tests (which must not need the network).
 
-    python mjcf/tools/strip_menagerie.py MENAGERIE_CHECKOUT tests/data/menagerie kinova_gen3/gen3.xml ...
+    python mjcf/tools/strip_menagerie.py MENAGERIE_CHECKOUT mjcf/menagerie kinova_gen3/gen3.xml ...
 
 Each model file is copied as text with every ``<mesh>``, ``<texture>`` and mesh-bearing ``<geom>`` removed
 (and materials' textures), so that it compiles without the assets. The copy is kept only if its compiled

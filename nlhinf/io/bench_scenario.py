@@ -4,8 +4,9 @@
 The reference is a smoothed trapezoid from the home pose: each joint moves by up to 0.8 rad towards the side
 of its range with more room, kept a tenth of the range inside the limits, in 1.5 s moves with 0.5 s holds
 (peak speed amplitude / (move_time (1 - blend)) = 0.71 rad/s at 0.8 rad, below every shipped arm's velocity
-limit). Two step torques at a tenth of the torque limits of the second and fourth joints (unknown to the
-controllers) push at 1 s and 2 s; the payload (``--payload KG``) is picked up at 3 s, 5 cm beyond the flange.
+limit). Two step torques on the second and fourth joints (unknown to the controllers) push at 1 s and 2 s,
+each at a tenth of its joint's limit or at what deflects the nominal loop by ``STEP_DEFLECTION``, whichever is
+smaller (:func:`step_torques`); the payload (``--payload KG``) is picked up at 3 s, 5 cm beyond the flange.
 The source's friction and damping stay in the plant (the card's parameters); R and epsilon are the 1 kHz
 sampled-data rule's on this scenario.
 """
@@ -23,10 +24,16 @@ from ..atomic import atomic_write_text
 from ..errors import ModelError
 from ..model.plant import torque_limits
 
-__all__ = ["bench_amplitudes", "write_bench_scenario"]
+__all__ = ["bench_amplitudes", "loop_compliance", "payload_cap", "step_torques", "write_bench_scenario"]
 
 #: The largest move of a joint (rad) and the share of its range kept clear of each limit.
 MAX_AMPLITUDE, MARGIN = 0.8, 0.1
+#: A step torque's share of its joint's limit, and the largest static deflection (rad) it may cause under the
+#: nominal loop's proportional stiffness: a twentieth of the bench's ``limits.max_error`` of 1 rad. A tenth of
+#: the limit alone pushed the Kinova Gen3's and the KUKA iiwa's soft 1 kHz loops past 1 rad on every run.
+STEP_SHARE, STEP_DEFLECTION = 0.1, 0.05
+#: The payload's centre of mass from the flange's carrier (m) and its cube's edge (m).
+PAYLOAD_OFFSET, PAYLOAD_SIZE = (0.0, 0.0, 0.05), 0.08
 
 
 def bench_amplitudes(home: np.ndarray, ranges: np.ndarray, limited: np.ndarray) -> np.ndarray:
@@ -50,35 +57,109 @@ def bench_amplitudes(home: np.ndarray, ranges: np.ndarray, limited: np.ndarray) 
     return np.round(np.where(up >= down, size, -size), 3)
 
 
+def loop_compliance(scenario) -> np.ndarray:
+    """Each joint's static compliance under the linear PID's proportional stiffness at home, rad per N m.
+
+    A constant torque ``d`` on joint j deflects the nominal computed-torque loop by ``(M K_P)^-1 d e_j`` before
+    the integral removes it (M the nominal inertia at home, K_P the linear PID's proportional block); entry j
+    is the largest joint deflection per N m on joint j, shape (n,).
+    """
+    from ..control.controllers import LinearPID
+    from ..control.synthesis import synthesize
+
+    _, home = _home(scenario)
+    M = scenario.nominal_model().inertias(home[None])[0]
+    n = len(M)
+    K = synthesize(scenario.weights).gains(M, np.zeros((n, n)))
+    assert LinearPID.synthesis_attr == "nlpid"  # the linear PID's K is the NL PID's at home with C = 0
+    return np.abs(np.linalg.inv(M @ K[:, n : 2 * n])).max(axis=0)
+
+
+def _home(scenario) -> tuple[mujoco.MjModel, np.ndarray]:
+    model = scenario.nominal_model().model
+    return model, model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, scenario.robot.home)].copy()
+
+
+def payload_cap(scenario, compliance: np.ndarray) -> float:
+    """The heaviest payload (kg) whose weight at home deflects the nominal loop by ``STEP_DEFLECTION``.
+
+    The payload's gravity torque is linear in its mass: one kilogram on the carrier ``payload`` at
+    ``PAYLOAD_OFFSET`` gives the joint torques g1 (N m per kg, MuJoCo's bias at rest with and without it), and
+    the deflection per kilogram is taken joint by joint as ``compliance * |g1|`` (an upper bound of each joint's
+    share). Infinite where the weight loads no joint.
+    """
+    _, home = _home(scenario)
+    model = scenario.robot.spec().compile()  # a copy of its own: the carrier is loaded below
+    data = mujoco.MjData(model)
+    data.qpos[:] = home
+    mujoco.mj_forward(model, data)
+    unloaded = data.qfrc_bias.copy()
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "payload")
+    if body < 0:
+        return math.inf
+    model.body_mass[body], model.body_ipos[body] = 1.0, PAYLOAD_OFFSET
+    model.body_inertia[body] = PAYLOAD_SIZE**2 / 6.0
+    mujoco.mj_setConst(model, mujoco.MjData(model))  # as Plant.attach_payload: re-derives the frame flags too
+    mujoco.mj_forward(model, data)
+    per_kg = np.abs(data.qfrc_bias - unloaded)[: len(compliance)]
+    worst = float(np.max(compliance * per_kg))
+    return STEP_DEFLECTION / worst if worst > 0 else math.inf
+
+
+def step_torques(limits: np.ndarray, compliance: np.ndarray) -> np.ndarray:
+    """The step torque of each joint, N m: ``STEP_SHARE`` of its limit or ``STEP_DEFLECTION / compliance``,
+    whichever is smaller, rounded down to two significant digits (so neither bound is ever exceeded).
+
+    Parameters
+    ----------
+    limits : (n,) array
+        The torque limits (N m; infinite where a joint has none).
+    compliance : (n,) array
+        :func:`loop_compliance` (rad per N m).
+    """
+    return _two_digits_down(np.minimum(STEP_SHARE * limits, STEP_DEFLECTION / compliance))
+
+
+def _two_digits_down(x):
+    """``x`` (> 0) rounded down to two significant digits, elementwise; infinities pass through."""
+
+    def one(v: float) -> float:
+        if not math.isfinite(v):
+            return v
+        scale = 10.0 ** (math.floor(math.log10(v)) - 1)
+        return float(f"{math.floor(v / scale * (1 + 1e-12)) * scale:.2g}")
+
+    return one(float(x)) if np.ndim(x) == 0 else np.array([one(float(v)) for v in x])
+
+
 def _list(values) -> str:
     return "[" + ", ".join(repr(float(v)) for v in values) + "]"
 
 
-def _disturbances(joints: tuple[str, ...], limits: np.ndarray) -> list[str]:
-    """Step torques at a tenth of the second and fourth joints' limits (N m, two significant digits)."""
+def _disturbances(joints: tuple[str, ...], torques: np.ndarray | None) -> list[str]:
+    """Step torques on the second and fourth joints (:func:`step_torques`, N m); none before they are sized."""
     lines = []
     for index, start in ((1, 1), (3, 2)):
-        if index >= len(joints) or not np.isfinite(limits[index]):
+        if torques is None or index >= len(joints):
             continue
-        torque = float(f"{0.1 * limits[index]:.2g}")
         lines += [
             "",
-            "[[disturbances]]           # step torque, unknown to the controllers: a tenth of the joint's limit",
-            'kind = "step_torque"',
+            "[[disturbances]]           # step torque, unknown to the controllers (import-robot --bench's rule:",
+            'kind = "step_torque"       # a tenth of the limit or a 0.05 rad deflection, whichever is smaller)',
             f'joint = "{joints[index]}"',
-            f"torque = {torque!r}           # N m",
+            f"torque = {float(torques[index])!r}           # N m",
             f"start = {start}                  # s",
         ]
     return lines
 
 
-def _text(starter: dict, name: str, robot: str, amplitude, limits, joints, payload: float | None) -> str:
+def _text(starter: dict, name: str, robot: str, amplitude, torques, joints, payload: tuple | None) -> str:
     home = starter["reference"]["start"]
     lines = [
         f"# Bench scenario of {robot} (written by `nlhinf import-robot --bench` from its starter scenario).",
         f'name = "{name}"',
-        f'description = "{name}: every joint moves, step torques at a tenth of the limits'
-        + (f', a {payload:g} kg payload"' if payload else '"'),
+        f'description = "{name}: every joint moves, step torques sized by the loop and the limits'
+        + (f', a {payload[0]:g} kg payload"' if payload else '"'),
         f'robot = "{starter["robot"]}"',
         "duration = 6.0             # s",
         "control_rate = 1000.0      # Hz",
@@ -92,17 +173,19 @@ def _text(starter: dict, name: str, robot: str, amplitude, limits, joints, paylo
         "move_time = 1.5            # s per move",
         "hold_time = 0.5            # s at each end",
         "blend = 0.25               # fraction of a move spent accelerating (and decelerating)",
-        *_disturbances(joints, limits),
+        *_disturbances(joints, torques),
     ]
     if payload:
+        mass, rated = payload
+        why = "the rated mass" if mass == rated else f"capped from {rated:g} kg: a 0.05 rad deflection at home"
         lines += [
             "",
             "[payload]                  # picked up at the tool while the arm moves; unknown to the controllers",
             'body = "payload"           # the massless carrier at the flange (import-robot)',
-            f"mass = {payload!r}              # kg",
+            f"mass = {mass!r}              # kg, {why}",
             "time = 3.0                 # s",
-            "offset = [0.0, 0.0, 0.05]  # m, centre of mass from the flange",
-            "size = 0.08                # m, edge of the uniform cube",
+            f"offset = {_list(PAYLOAD_OFFSET)}  # m, centre of mass from the flange",
+            f"size = {PAYLOAD_SIZE!r}                # m, edge of the uniform cube",
         ]
     return "\n".join(lines + _design(starter))
 
@@ -154,7 +237,7 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     name : str
         The scenario's name.
     payload : float, optional
-        The payload (kg) picked up at 3 s; none if not given.
+        The rated payload (kg) picked up at 3 s, capped by :func:`payload_cap`; none if not given.
 
     Returns
     -------
@@ -175,13 +258,19 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     amplitude = bench_amplitudes(home, model.jnt_range, model.jnt_limited.astype(bool))
     actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in scenario.robot.actuators]
     limits = torque_limits(model, actuators)[1]  # as the loop reads the motors, in card order
-    text = _text(data, name, scenario.robot.name, amplitude, limits, scenario.robot.joints, payload)
-    draft = out.with_name(f".{out.name}.draft")
+    draft, joints = out.with_name(f".{out.name}.draft"), scenario.robot.joints
     try:
-        draft.write_text(text)
+        # R and epsilon depend on the moves (the states the rule checks), the step torques and the payload's
+        # cap on R: two drafts
+        draft.write_text(_text(data, name, scenario.robot.name, amplitude, None, joints, None))
         R, epsilon = rule_design(draft)
         data["weights"]["R"], data["robust"]["epsilon"] = R, epsilon
-        text = _text(data, name, scenario.robot.name, amplitude, limits, scenario.robot.joints, payload)
+        draft.write_text(_text(data, name, scenario.robot.name, amplitude, None, joints, None))
+        sized = load_scenario(draft)
+        compliance = loop_compliance(sized)
+        torques = step_torques(limits, compliance)
+        load = None if payload is None else (min(payload, _two_digits_down(payload_cap(sized, compliance))), payload)
+        text = _text(data, name, scenario.robot.name, amplitude, torques, joints, load)
     finally:
         draft.unlink(missing_ok=True)
     atomic_write_text(out, text)
