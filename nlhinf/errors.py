@@ -11,6 +11,7 @@ from pathlib import Path
 __all__ = [
     "ModelError",
     "ScenarioError",
+    "ClaimsError",
     "SynthesisError",
     "DesignError",
     "RuleError",
@@ -32,6 +33,13 @@ class ModelError(ValueError):
 
 class ScenarioError(ValueError):
     """A scenario that cannot be run; the message is one line naming the problem."""
+
+
+class ClaimsError(ScenarioError):
+    """A claims file (``benchmarks/claims/paper.toml``) that breaks its header's rules; one line naming the first.
+
+    A kind of :class:`ScenarioError`: the claims are data beside the scenarios, refused as they are.
+    """
 
 
 class SynthesisError(ValueError):
@@ -102,6 +110,7 @@ class BaselineError(ValueError):
 USER_ERRORS = (
     ModelError,
     ScenarioError,
+    ClaimsError,
     SynthesisError,
     DesignError,
     RuleError,

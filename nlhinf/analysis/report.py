@@ -16,6 +16,8 @@ Everything in it is computed from one :class:`~nlhinf.sweep.bench.Sweep`:
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import re
 import tomllib
 from collections.abc import Callable
@@ -25,16 +27,25 @@ from pathlib import Path
 import numpy as np
 
 from ..control.controllers import CONTROLLERS, capable
-from ..model.data import CLAIMS_DIR
+from ..errors import ClaimsError
+from ..model.data import CLAIMS_DIR, SCENARIO_DIR, toml_file
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from .compare import Comparison, format_report, from_sweep, interval_note, median_ci, ratio_pairs
-from .statistics import equivalence_verdict, false_pass_rate, log_spread, median_interval, power
+from .statistics import (
+    equivalence_verdict,
+    false_pass_rate,
+    log_spread,
+    median_interval,
+    min_seeds_for_level,
+    power,
+)
 
 __all__ = [
     "CLAIMS",
     "Claim",
     "Rule",
+    "KINDS",
     "Verdict",
     "ablation_table",
     "bench_header",
@@ -45,6 +56,7 @@ __all__ = [
     "import_dependencies",
     "load_claims",
     "load_rule",
+    "read_claims",
     "nominal_figure",
     "nominal_plant_scenarios",
     "summary_table",
@@ -119,16 +131,148 @@ class Verdict:
     false_pass: float = float("nan")
 
 
-def load_claims(path: str | Path = CLAIMS) -> list[Claim]:
-    """The claims of ``path`` (default: the shipped ``benchmarks/claims/paper.toml``)."""
-    with Path(path).open("rb") as f:
-        return [Claim(**row) for row in tomllib.load(f)["claim"]]
+#: The kinds of claim (the claims file's header says what each measures).
+KINDS = ("ratio", "fails", "all_joints_below_one")
+#: The fields every claim has, and those each kind reads besides (no other key is accepted).
+_COMMON = ("claim", "section", "kind", "scenario", "paper", "expect", "reason")
+_KIND_FIELDS = {
+    "ratio": ("num", "den", "joint", "margin"),
+    "fails": ("controller",),
+    "all_joints_below_one": ("num", "den"),
+}
+_REQUIRED = {"ratio": ("num", "den"), "fails": ("controller",), "all_joints_below_one": ("num", "den")}
+#: The verdicts a claim of each kind can be expected to have.
+_VERDICTS = {
+    "ratio": ("reproduced", "larger improvement", "smaller improvement", "not reproduced", "inconclusive",
+              "too few seeds"),
+    "fails": ("reproduced", "not reproduced"),
+    "all_joints_below_one": ("reproduced", "not reproduced"),
+}  # fmt: skip
+_FIGURE_FIELDS = ("robot", "num", "den", "text")
 
 
-def load_rule(path: str | Path = CLAIMS) -> Rule:
+def _number(table: dict, key: str, where: str, default: float | None = None) -> float:
+    """``table[key]`` as a finite float (not a boolean or a string), ``default`` where absent (None: required)."""
+    value = table.get(key, default)
+    if value is None:
+        raise ClaimsError(f"{where} lacks the field {key!r}")
+    try:
+        ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    except OverflowError:  # an integer beyond any float (TOML allows any length)
+        ok = False
+    if not ok:
+        raise ClaimsError(f"{where}: {key} must be a finite number, not {value!r:.40}")
+    return float(value)
+
+
+def _integer(table: dict, key: str, where: str, default: int) -> int:
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ClaimsError(f"{where}: {key} must be an integer, not {value!r:.40}")
+    return value
+
+
+def _only(table: object, keys: tuple[str, ...], where: str) -> dict:
+    """``table`` if it is a table of ``keys`` only."""
+    if not isinstance(table, dict):
+        raise ClaimsError(f"{where} must be a table")
+    extra = sorted(set(table) - set(keys))
+    if extra:
+        raise ClaimsError(f"{where} has unknown field {extra[0]!r}")
+    return table
+
+
+def _rule(table: object, where: str) -> Rule:
+    """The ``[rule]`` table, each value within what the rule can mean."""
+    table, d = _only(table, tuple(f.name for f in dataclasses.fields(Rule)), where), Rule()
+    margin = _number(table, "margin", where, d.margin)
+    if not margin > 0:
+        raise ClaimsError(f"{where}: margin must be positive, not {margin:g}")
+    level, target = _number(table, "level", where, d.level), _number(table, "power_target", where, d.power_target)
+    for key, value in (("level", level), ("power_target", target)):
+        if not 0.0 < value < 1.0:
+            raise ClaimsError(f"{where}: {key} must lie strictly between 0 and 1, not {value:g}")
+    least = min_seeds_for_level(level)
+    min_seeds = _integer(table, "min_seeds", where, d.min_seeds)
+    if min_seeds < least:
+        raise ClaimsError(
+            f"{where}: min_seeds must be at least {least}, the fewest seeds whose interval reaches the level "
+            f"{level:g}, not {min_seeds}"
+        )
+    return Rule(margin, level, min_seeds, target)
+
+
+def _claim(row: object, where: str) -> Claim:
+    """One ``[[claim]]`` table: its kind's fields only, shipped scenario, known controllers, figure in range."""
+    kind = row.get("kind") if isinstance(row, dict) else None
+    if kind not in KINDS:
+        raise ClaimsError(f"{where}: kind must be one of {', '.join(KINDS)}, not {kind!r:.40}")
+    row = _only(row, _COMMON + _KIND_FIELDS[kind], f"{where} ({kind})")
+    for key in _COMMON + _KIND_FIELDS[kind]:
+        if key not in row and (key in _COMMON or key in _REQUIRED[kind]):
+            raise ClaimsError(f"{where} lacks the field {key!r}")
+        if key in row and key not in ("paper", "margin") and not isinstance(row[key], str):
+            raise ClaimsError(f"{where}: {key} must be a string, not {row[key]!r:.40}")
+    if not toml_file(row["scenario"], SCENARIO_DIR)[0].is_file():
+        raise ClaimsError(f"{where}: no shipped scenario {row['scenario']!r}")
+    for key in ("num", "den", "controller"):
+        if key in row and row[key] not in CONTROLLERS:
+            raise ClaimsError(f"{where}: {key} must be one of {', '.join(CONTROLLERS)}, not {row[key]!r}")
+    paper = _number(row, "paper", where)
+    if kind == "ratio" and not paper > 0:
+        raise ClaimsError(f"{where}: paper must be a positive ratio (its band lies about it), not {paper:g}")
+    if kind == "fails" and not 0.0 <= paper <= 1.0:
+        raise ClaimsError(f"{where}: paper must be a fraction of runs in [0, 1], not {paper:g}")
+    if kind == "all_joints_below_one" and paper != 1.0:
+        raise ClaimsError(f"{where}: paper must be 1 (the ratio every joint's interval lies below), not {paper:g}")
+    margin = _number(row, "margin", where) if "margin" in row else None
+    if margin is not None and not margin > 0:
+        raise ClaimsError(f"{where}: margin must be positive, not {margin:g}")
+    if row["expect"] not in _VERDICTS[kind]:
+        raise ClaimsError(f"{where}: expect must be one of {', '.join(_VERDICTS[kind])}, not {row['expect']!r}")
+    return Claim(**{**row, "paper": paper, "margin": margin})
+
+
+def read_claims(path: str | Path | None = None) -> tuple[Rule, list[Claim]]:
+    """The rule and the claims of ``path`` (default :data:`CLAIMS`), the whole file validated as a scenario is.
+
+    Raises
+    ------
+    ClaimsError
+        One line naming the first problem: not TOML, an unknown table or field, a margin that is not
+        positive, a level or power target outside (0, 1), ``min_seeds`` below the fewest seeds whose interval
+        reaches the level, an unknown kind, controller or scenario, a figure outside its kind's range.
+    """
+    path = Path(CLAIMS if path is None else path)
+    where = f"claims file {path.name}"
+    try:
+        with path.open("rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ClaimsError(f"{where} is not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError, RecursionError) as exc:
+        raise ClaimsError(f"cannot read {where}: {type(exc).__name__}") from None
+    _only(data, ("rule", "claim", "figure"), where)
+    rule = _rule(data.get("rule", {}), f"{where}, [rule]")
+    rows, figures = data.get("claim", []), data.get("figure", [])
+    if not isinstance(rows, list) or not isinstance(figures, list):
+        raise ClaimsError(f"{where}: claim and figure must be arrays of tables ([[claim]], [[figure]])")
+    claims = [_claim(row, f"{where}, claim {i}") for i, row in enumerate(rows, 1)]
+    for i, row in enumerate(figures, 1):
+        _only(row, _FIGURE_FIELDS, f"{where}, figure {i}")
+        if sorted(row) != sorted(_FIGURE_FIELDS) or not all(isinstance(v, str) for v in row.values()):
+            raise ClaimsError(f"{where}, figure {i} must give robot, num, den and text, each a string")
+    return rule, claims
+
+
+def load_claims(path: str | Path | None = None) -> list[Claim]:
+    """The claims of ``path`` (default: the shipped claims file), validated (:func:`read_claims`)."""
+    return read_claims(path)[1]
+
+
+def load_rule(path: str | Path | None = None) -> Rule:
     """The equivalence rule of ``path``'s ``[rule]`` table (the defaults of :class:`Rule` where it has none)."""
-    with Path(path).open("rb") as f:
-        return Rule(**tomllib.load(f).get("rule", {}))
+    return read_claims(path)[0]
 
 
 def _pair(sweep: Sweep, scenario: str, controller: str) -> Comparison:

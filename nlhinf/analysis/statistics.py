@@ -30,6 +30,7 @@ __all__ = [
     "false_pass_rate",
     "log_spread",
     "median_interval",
+    "min_seeds_for_level",
     "order_statistic_rank",
     "power",
     "reproduce_probability",
@@ -82,6 +83,20 @@ def order_statistic_rank(n: int, level: float = 0.95) -> tuple[int, float]:
     ok = ks[cov >= level]
     k = int(ok.max()) if len(ok) else 1
     return k, float(1.0 - 2.0 * binom.cdf(k - 1, n, 0.5)) if n > 1 else 0.0
+
+
+def min_seeds_for_level(level: float) -> int:
+    """The fewest values whose order-statistic interval (the range, ``k = 1``) reaches ``level``: 6 at 0.95.
+
+    The range of ``n`` values covers the median with probability ``1 - 2^(1-n)``
+    (:func:`order_statistic_rank`); below this ``n`` no interval of the rule has the stated level.
+    """
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level must lie in (0, 1), got {level}")
+    n = 2
+    while order_statistic_rank(n, level)[1] < level:
+        n += 1
+    return n
 
 
 def median_interval(values: np.ndarray, level: float = 0.95) -> MedianInterval:

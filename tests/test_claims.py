@@ -1,0 +1,140 @@
+"""The claims file is validated at load as a scenario file is: each refusal one line, at each boundary.
+
+Every case edits the shipped ``benchmarks/claims/paper.toml`` in one place and loads the copy; a refused
+file raises :class:`nlhinf.errors.ClaimsError` (a :class:`~nlhinf.errors.ScenarioError`), which the
+command line prints as one line with exit status 2.
+"""
+
+import pytest
+
+from nlhinf.analysis import report
+from nlhinf.analysis.report import CLAIMS, read_claims
+from nlhinf.errors import ClaimsError, ScenarioError
+
+SHIPPED = CLAIMS.read_text()
+RULE = "margin = 0.10\nlevel = 0.95\nmin_seeds = 6\npower_target = 0.8\n"
+FIRST = 'scenario = "two_link_paper"\nnum = "nlpid"\nden = "nlpd"\njoint = "all"\npaper = 0.35\n'
+
+
+def _file(tmp_path, old: str = "", new: str = "", text: str | None = None):
+    """The shipped claims file with its first ``old`` replaced by ``new``, written to ``tmp_path``."""
+    if text is None:
+        assert old in SHIPPED, old
+        text = SHIPPED.replace(old, new, 1)
+    path = tmp_path / "paper.toml"
+    path.write_text(text)
+    return path
+
+
+def _rule(**values) -> str:
+    lines = dict(line.split(" = ") for line in RULE.splitlines())
+    lines.update({k: str(v) for k, v in values.items()})
+    return "".join(f"{k} = {v}\n" for k, v in lines.items())
+
+
+def test_the_shipped_file_loads_and_its_rule_section_is_the_one_these_cases_edit():
+    rule, claims = read_claims()
+    assert RULE in SHIPPED and FIRST in SHIPPED
+    assert len(claims) == 9 and rule.margin == 0.10
+
+
+@pytest.mark.parametrize(
+    "values, accepted",
+    [
+        (dict(margin=0), False),  # the boundary: a band of width zero
+        (dict(margin=-0.01), False),  # a negative margin would flip verdicts
+        (dict(margin=0.01), True),
+        (dict(margin="inf"), False),
+        (dict(margin='"0.3"'), False),
+        (dict(level=0), False),
+        (dict(level=-0.01), False),
+        (dict(level=0.01, min_seeds=6), True),
+        (dict(level=1), False),
+        (dict(level=1.01), False),
+        (dict(level=0.99, min_seeds=8), True),  # 1 - 2^-7 = 99.2 %: eight seeds reach 99 %
+        (dict(level=0.99, min_seeds=7), False),  # 1 - 2^-6 = 98.4 %
+        (dict(min_seeds=6), True),  # at 95 %: the range of 6 covers the median 96.9 % of the time
+        (dict(min_seeds=5), False),  # of 5, 93.75 %: min_seeds = 5 would let a verdict stand on less
+        (dict(min_seeds=7), True),
+        (dict(min_seeds=2), False),  # the issue's case: 50 % coverage
+        (dict(level=0.9375, min_seeds=5), True),  # exactly at 93.75 %
+        (dict(level=0.9376, min_seeds=5), False),
+        (dict(min_seeds="true"), False),
+        (dict(min_seeds=6.0), False),
+        (dict(power_target=0), False),
+        (dict(power_target=1), False),
+        (dict(power_target=0.99), True),
+        (dict(margim=0.1), False),  # an unknown key
+    ],
+)
+def test_the_rule_is_refused_outside_what_it_can_mean(tmp_path, values, accepted):
+    path = _file(tmp_path, RULE, _rule(**values))
+    if accepted:
+        rule, _ = read_claims(path)
+        for key, value in values.items():
+            assert getattr(rule, key) == value
+        return
+    with pytest.raises(ClaimsError) as info:
+        read_claims(path)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("claims file paper.toml, [rule]")
+    assert next(iter(values)) in message
+
+
+@pytest.mark.parametrize(
+    "old, new, accepted, named",
+    [
+        ("paper = 0.35\n", "paper = 0\n", False, "paper"),  # no band of ratios holds zero
+        ("paper = 0.35\n", "paper = -0.35\n", False, "paper"),
+        ("paper = 0.35\n", "paper = 1e-9\n", True, ""),
+        ("paper = 0.35\n", "paper = 0.35\nmargin = 0\n", False, "margin"),
+        ("paper = 0.35\n", "paper = 0.35\nmargin = -0.1\n", False, "margin"),
+        ("paper = 0.35\n", "paper = 0.35\nmargin = 0.01\n", True, ""),
+        ('kind = "ratio"\nscenario', 'kind = "ratios"\nscenario', False, "kind"),
+        ('num = "nlpid"', 'num = "nlpidd"', False, "num"),
+        ('den = "nlpd"', 'den = 3', False, "den"),
+        ('scenario = "two_link_paper"', 'scenario = "two_link_papers"', False, "scenario"),
+        ('expect = "inconclusive"', 'expect = "reproducd"', False, "expect"),
+        ('expect = "inconclusive"', 'expect = "inconclusive"\nexpected = "x"', False, "expected"),
+        ('joint = "all"', 'joint = "all"\ncontroller = "pid"', False, "controller"),  # a fails claim's field
+        ('num = "nlpid"\n', "", False, "num"),  # a ratio needs both controllers
+        ('controller = "nlpd"', 'controller = "nlpdd"', False, "controller"),
+        ("paper = 1.0\nexpect = \"reproduced\"", "paper = 1.5\nexpect = \"reproduced\"", False, "paper"),  # a fraction
+        ('expect = "reproduced"\nreason = "with the paper', 'expect = "larger improvement"\nreason = "with the paper',
+         False, "expect"),  # not a verdict a fails claim can have
+        ("[[figure]]\nrobot", "[[figure]]\nrobots", False, "robots"),
+        ("[rule]", "[rules]\n[rule]", False, "rules"),
+    ],
+)  # fmt: skip
+def test_a_claim_is_refused_unless_its_kind_controllers_scenario_and_figure_are_known(
+    tmp_path, old, new, accepted, named
+):
+    path = _file(tmp_path, old, new)
+    if accepted:
+        read_claims(path)
+        return
+    with pytest.raises(ClaimsError) as info:
+        read_claims(path)
+    assert "\n" not in str(info.value) and named in str(info.value)
+
+
+def test_a_file_that_is_not_toml_is_one_line(tmp_path):
+    with pytest.raises(ClaimsError, match="is not valid TOML") as info:
+        read_claims(_file(tmp_path, text="[rule\nmargin = 0.1\n"))
+    assert "\n" not in str(info.value)
+    with pytest.raises(ClaimsError, match="cannot read"):
+        read_claims(tmp_path / "absent.toml")
+    assert issubclass(ClaimsError, ScenarioError)  # refused wherever a scenario is
+
+
+def test_a_refused_claims_file_is_one_line_and_exit_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    from nlhinf.io.cli import main
+    from nlhinf.io.docs import BEGIN, END
+
+    readme = tmp_path / "README.md"
+    readme.write_text(f"{BEGIN}\nold\n{END}\n")
+    monkeypatch.setattr(report, "CLAIMS", _file(tmp_path, RULE, _rule(min_seeds=2)))
+    assert main(["docs", "--committed", "--readme", str(readme), "--docs", str(tmp_path / "pages")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "min_seeds must be at least 6" in err
+    assert readme.read_text() == f"{BEGIN}\nold\n{END}\n"
