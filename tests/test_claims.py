@@ -12,7 +12,7 @@ from nlhinf.analysis.report import CLAIMS, read_claims
 from nlhinf.errors import ClaimsError, ScenarioError
 
 SHIPPED = CLAIMS.read_text()
-RULE = "margin = 0.10\nlevel = 0.95\nmin_seeds = 6\npower_target = 0.8\n"
+RULE = "margin = 0.30\nlevel = 0.95\nmin_seeds = 6\npower_target = 0.8\nmax_seeds = 256\n"
 FIRST = 'scenario = "two_link_paper"\nnum = "nlpid"\nden = "nlpd"\njoint = "all"\npaper = 0.35\n'
 
 
@@ -35,7 +35,7 @@ def _rule(**values) -> str:
 def test_the_shipped_file_loads_and_its_rule_section_is_the_one_these_cases_edit():
     rule, claims = read_claims()
     assert RULE in SHIPPED and FIRST in SHIPPED
-    assert len(claims) == 9 and rule.margin == 0.10
+    assert len(claims) == 9 and rule.margin == 0.30
 
 
 @pytest.mark.parametrize(
@@ -64,7 +64,11 @@ def test_the_shipped_file_loads_and_its_rule_section_is_the_one_these_cases_edit
         (dict(power_target=0), False),
         (dict(power_target=1), False),
         (dict(power_target=0.99), True),
-        (dict(margim=0.1), False),  # an unknown key
+        (dict(max_seeds=6), True),  # = min_seeds
+        (dict(max_seeds=5), False),
+        (dict(max_seeds=4096), True),
+        (dict(max_seeds=4097), False),
+        (dict(margim=0.3), False),  # an unknown key
     ],
 )
 def test_the_rule_is_refused_outside_what_it_can_mean(tmp_path, values, accepted):
@@ -120,7 +124,7 @@ def test_a_claim_is_refused_unless_its_kind_controllers_scenario_and_figure_are_
 
 def test_a_file_that_is_not_toml_is_one_line(tmp_path):
     with pytest.raises(ClaimsError, match="is not valid TOML") as info:
-        read_claims(_file(tmp_path, text="[rule\nmargin = 0.1\n"))
+        read_claims(_file(tmp_path, text="[rule\nmargin = 0.3\n"))
     assert "\n" not in str(info.value)
     with pytest.raises(ClaimsError, match="cannot read"):
         read_claims(tmp_path / "absent.toml")

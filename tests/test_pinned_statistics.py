@@ -5,7 +5,10 @@ names the plausible one-line bug it would catch; ``benchmarks/mutation.py``
 carries those bugs so that they stay caught.
 """
 
+import functools
+import math
 import types
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -148,3 +151,112 @@ def test_velocity_cutoff_walk_starts_at_the_mildest_filter():
         predicted={},
     )
     assert tolerance(result, sc, "velocity_cutoff", "pid") == "50 (at 10: 8/8 fail)"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The verdict table's power, seeds and distance columns (issue 30): written out again here, from the committed
+# bench data as JSON, and held against the function's output and the README's rendered table.
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _own_k(n: int, level: float = 0.95) -> int:
+    """The largest rank k with 1 - 2 P(B <= k-1) >= level, B ~ Binomial(n, 1/2), in integers."""
+    k = 1
+    while 2 * sum(math.comb(n, i) for i in range(k + 1)) <= (1 - level) * 2**n:
+        k += 1
+    return k
+
+
+def _own_band(paper: float, margin: float) -> tuple[float, float]:
+    f = min(1 + margin, 1 / paper) if paper < 1 else 1 + margin
+    return round(paper / f, 12), round(paper * f, 12)
+
+
+def _own_ratios(data: dict, claim) -> np.ndarray:
+    """num / den of the peak (the largest over the joints for "all") seed by seed, from the JSON's runs."""
+    runs = {(c, s): (status, peaks) for c, s, status, peaks in data["sweep"][claim.scenario]["runs"]}
+
+    def peak(c, s):
+        status, peaks = runs.get((c, s), ("absent", {}))
+        if status != "ok":
+            return np.nan
+        return max(peaks.values()) if claim.joint == "all" else peaks[claim.joint]
+
+    seeds = data["sweep"][claim.scenario]["seeds"]
+    return np.array([peak(claim.num, s) / peak(claim.den, s) for s in seeds])
+
+
+def _own_power(logs: np.ndarray, paper: float, band: tuple[float, float], n: int, replicates: int, seed: int):
+    """Share of ``replicates`` samples of ``n`` (PCG64's raw stream modulo the size) of the logs moved to the
+    paper whose order statistics k and n-k+1 lie in the band; ``logs`` may hold several samples (rows)."""
+    x = logs - np.median(logs, axis=-1, keepdims=True) + math.log(paper)
+    m, k = x.shape[-1], _own_k(n)
+    idx = (np.random.PCG64(seed).random_raw(replicates * n) % np.uint64(m)).astype(np.intp).reshape(replicates, n)
+    part = np.partition(x[..., idx], (k - 1, n - k), axis=-1)
+    ok = (band[0] <= np.exp(part[..., k - 1])) & (np.exp(part[..., n - k]) <= band[1])
+    return ok.mean(axis=-1)
+
+
+def _own_columns(data: dict, claim, rule) -> tuple[str, str, str] | None:
+    r = _own_ratios(data, claim)
+    r = r[np.isfinite(r)]
+    if len(r) < 2:
+        return None
+    logs, n = np.log(r), len(r)
+    band = _own_band(claim.paper, rule.margin if claim.margin is None else claim.margin)
+    s, k = np.sort(r), _own_k(n)
+    low, high = s[k - 1], s[n - k]
+    far = high < band[0] or low > band[1]
+    if far:
+        power = "far from the paper"
+    else:
+        p = float(_own_power(logs, claim.paper, band, n, 4000, 2005))
+        outer = (np.random.PCG64(2006).random_raw(200 * n) % np.uint64(n)).astype(np.intp).reshape(200, n)
+        lo, hi = np.quantile(_own_power(logs[outer], claim.paper, band, n, 1000, 2007), [0.025, 0.975])
+        power = f"{p:.0%} ({lo:.0%}–{hi:.0%})"
+    at_max = float(_own_power(logs, claim.paper, band, rule.max_seeds, 4000, 2005))
+    if at_max < rule.power_target:
+        seeds = f"> {rule.max_seeds}: the band is too narrow for the spread"
+    elif far:
+        seeds = "–"
+    else:  # the first n from which on the power holds the target: checked on the 24 seed counts after it
+        pw = functools.cache(lambda m: float(_own_power(logs, claim.paper, band, m, 4000, 2005)))
+        first = next(m for m in range(6, rule.max_seeds) if all(pw(j) >= rule.power_target for j in range(m, m + 24)))
+        seeds = str(first)
+    if far:
+        d, side = (band[0] - high, "below") if high < band[0] else (low - band[1], "above")
+    elif band[0] <= low and high <= band[1]:
+        d, side = min(low - band[0], band[1] - high), "inside"
+    else:
+        d, side = max((high - band[1], "past the upper end"), (band[0] - low, "past the lower end"))
+    return power, seeds, f"{d:.2g} {side}"
+
+
+def test_the_verdict_tables_new_columns_equal_an_independent_implementation_on_the_committed_data():
+    """Bug caught: any change of the power's draws, its recentring, the rule it applies, the outer
+    resampling, the seed search or the distance; and a README rendered from other data."""
+    import json
+
+    from nlhinf.analysis.report import load_claims, load_rule
+    from nlhinf.io.docs import VERDICTS, verdicts_from_data
+
+    data, rule = json.loads(VERDICTS.read_text()), load_rule()
+    readme = {
+        row.split(" | ")[0][2:]: row[2:-2].split(" | ")
+        for row in (ROOT / "README.md").read_text().splitlines()
+        if row.startswith("| ") and " | **" in row
+    }
+    computed = {row[2:-2].split(" | ")[0]: row[2:-2].split(" | ") for row in verdicts_from_data(data).splitlines()}
+    checked = 0
+    for claim in load_claims():
+        if claim.kind != "ratio" or claim.scenario not in data["sweep"]:
+            continue
+        own = _own_columns(data, claim, rule)
+        if own is None:  # the computed design: every RNL PID run diverged
+            continue
+        row = readme[f"{claim.claim} ({claim.section})"]
+        assert tuple(row[4:7]) == own, claim.claim
+        assert tuple(computed[f"{claim.claim} ({claim.section})"][4:7]) == own, claim.claim
+        checked += 1
+    assert checked == 6

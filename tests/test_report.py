@@ -98,12 +98,12 @@ EVEN = [0.300 + 0.005 * i for i in range(32)]
 @pytest.mark.parametrize(
     "ratios, paper, verdict",
     [
-        (EVEN, 0.35, "reproduced"),  # interval 0.345-0.410 within 0.25-0.45
-        (EVEN, 0.40, "reproduced"),  # within 0.30-0.50
-        (EVEN, 0.55, "larger improvement"),  # wholly below 0.45-0.65
-        (EVEN, 0.20, "smaller improvement"),  # wholly above 0.10-0.30, below one
+        (EVEN, 0.35, "reproduced"),  # interval 0.345-0.410 within 0.269-0.455 (0.35 x/ 1.3)
+        (EVEN, 0.40, "reproduced"),  # within 0.308-0.52
+        (EVEN, 0.55, "larger improvement"),  # wholly below 0.423-0.715
+        (EVEN, 0.20, "smaller improvement"),  # wholly above 0.154-0.26, below one
         ([r * 3 for r in EVEN], 0.20, "not reproduced"),  # above the band and reaching one
-        (EVEN, 0.27, "inconclusive"),  # 0.17-0.37 holds only part of the interval
+        (EVEN, 0.27, "inconclusive"),  # 0.208-0.351 holds only part of the interval
         (EVEN[:5], 0.35, "too few seeds"),
     ],
 )
@@ -115,13 +115,28 @@ def test_ratio_verdicts_follow_the_equivalence_rule_on_a_hand_built_sweep(ratios
         assert v.coverage == pytest.approx(1 - 2 * sum(math.comb(32, i) for i in range(10)) / 2**32, abs=1e-12)
 
 
-def test_an_inconclusive_verdict_states_the_rules_power_at_the_observed_spread():
-    from nlhinf.analysis.statistics import log_spread, power
+def test_an_inconclusive_verdict_carries_the_bootstrap_power_its_interval_and_the_seeds_it_needs():
+    from nlhinf.analysis.statistics import bootstrap_power, power_interval, seeds_for_power
 
     v = evaluate_claim(_claim(scenario="two_link", paper=0.27), _hand_sweep(EVEN))
-    expected = power(32, log_spread(np.array(EVEN)), 0.27, 0.10)
-    assert v.power == pytest.approx(expected, abs=1e-15)
-    assert v.verdict == f"inconclusive (power {expected:.0%})"
+    r = np.array(EVEN)
+    assert v.verdict == "inconclusive" and not v.far
+    assert v.power == bootstrap_power(r, 0.27, 0.30, min_seeds=6)
+    assert (v.power_low, v.power_high) == power_interval(r, 0.27, 0.30, min_seeds=6)
+    assert v.seeds_needed == seeds_for_power(r, 0.27, 0.30, 0.8, min_seeds=6, max_seeds=256) and v.reachable
+    # 0.345-0.410 against 0.208-0.351: it reaches 0.059 past the band's upper end
+    assert v.side == "past the upper end" and v.distance == pytest.approx(0.410 - 0.351, abs=1e-12)
+
+
+def test_a_far_verdict_gives_no_power_but_its_distance_and_whether_the_claim_can_be_reproduced():
+    v = evaluate_claim(_claim(scenario="two_link", paper=0.55), _hand_sweep(EVEN))
+    assert v.verdict == "larger improvement" and v.far
+    assert np.isnan(v.power) and np.isnan(v.power_low) and v.seeds_needed is None
+    assert v.side == "below" and v.distance == pytest.approx(0.55 / 1.3 - 0.410, abs=1e-12)
+    assert v.reachable  # the even spread, moved to 0.55, reaches 80 % well within 256 seeds
+    wide = [0.55 * 4.0 ** ((i - 15.5) / 15.5) for i in range(32)]  # log-ratios spread +-1.4: the band cannot hold it
+    v = evaluate_claim(_claim(scenario="two_link", paper=0.92), _hand_sweep(wide))
+    assert v.verdict == "inconclusive" and v.seeds_needed is None and not v.reachable
 
 
 def test_a_ratio_claim_counts_only_seeds_where_neither_run_diverged():
@@ -131,14 +146,14 @@ def test_a_ratio_claim_counts_only_seeds_where_neither_run_diverged():
 
 def test_a_claims_own_margin_overrides_the_rule():
     v = evaluate_claim(_claim(scenario="two_link", paper=0.35, margin=0.04), _hand_sweep(EVEN))
-    assert v.verdict.startswith("inconclusive")  # 0.31-0.39 does not hold 0.345-0.410
+    assert v.verdict == "inconclusive"  # 0.337-0.364 does not hold 0.345-0.410
 
 
 def test_the_shipped_rule_is_the_documented_one():
     from nlhinf.analysis.report import load_rule
 
     rule = load_rule()
-    assert (rule.margin, rule.level, rule.min_seeds, rule.power_target) == (0.10, 0.95, 6, 0.8)
+    assert (rule.margin, rule.level, rule.min_seeds, rule.power_target, rule.max_seeds) == (0.30, 0.95, 6, 0.8, 256)
 
 
 def test_a_diverged_numerator_is_not_reproduced(sweep):
@@ -294,9 +309,9 @@ def test_the_verdict_table_carries_the_nominal_plant_column():
 
     table = verdict_table(_hand_sweep(EVEN), [_claim(scenario="two_link")], nominal=_hand_sweep([0.36]))
     header, _, row = table.splitlines()
-    assert header.split("|")[8].strip() == "nominal plant"
-    assert row.split("|")[8].strip() == "0.36 (= 0.35 at ±0.025)"
-    assert row.split("|")[7].strip() == "**reproduced**"
+    assert header.split("|")[9].strip() == "nominal plant"
+    assert row.split("|")[9].strip() == "0.36 (= 0.35 at ±0.025)"
+    assert row.split("|")[8].strip() == "**reproduced**"
 
 
 def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nominal_plant():

@@ -1,4 +1,9 @@
-"""nlhinf.analysis.statistics: the order-statistic interval against textbook values, the rule, the power."""
+"""nlhinf.analysis.statistics: the order-statistic interval against textbook values, the rule, the band, the power.
+
+The power is checked three ways: against an independent implementation of the bootstrap (a loop over the
+replicates through ``median_interval`` and ``equivalence_verdict``, bit for bit), against an exact trinomial
+sum where the sample makes one possible, and by value on fixed samples (the seeded bootstrap is reproducible).
+"""
 
 import math
 
@@ -6,13 +11,19 @@ import numpy as np
 import pytest
 
 from nlhinf.analysis.statistics import (
+    BOOTSTRAP_SEED,
+    INNER_RESAMPLES,
+    OUTER_RESAMPLES,
+    RESAMPLES,
+    band_distance,
+    bootstrap_power,
     equivalence_verdict,
-    false_pass_rate,
-    log_spread,
+    false_pass_bound,
     median_interval,
+    min_seeds_for_level,
     order_statistic_rank,
-    power,
-    reproduce_probability,
+    power_interval,
+    ratio_band,
     seeds_for_power,
 )
 
@@ -81,27 +92,76 @@ def test_the_interval_of_ratios_is_the_exponential_of_the_interval_of_log_ratios
     )
 
 
+#: The band of 0.35 at margin 0.30: 0.35 / 1.3 and 0.35 * 1.3, at the 12 decimals of ratio_band.
+LOW, HIGH = 0.269230769231, 0.455
+
+
 @pytest.mark.parametrize(
     "low, high, n, verdict",
     [
-        (0.30, 0.44, 32, "reproduced"),  # inside 0.35 +- 0.10
-        (0.25, 0.45, 32, "reproduced"),  # the band's ends are inside
-        (0.10, 0.24, 32, "larger improvement"),
+        (0.30, 0.44, 32, "reproduced"),  # inside 0.35 x/ 1.3
+        (LOW, HIGH, 32, "reproduced"),  # the band's ends are inside
+        (LOW - 1e-12, HIGH, 32, "inconclusive"),  # one step past the lower end
+        (LOW, HIGH + 1e-12, 32, "inconclusive"),  # one step past the upper end
+        (0.10, 0.26, 32, "larger improvement"),
+        (0.10, LOW - 1e-12, 32, "larger improvement"),
         (0.46, 0.90, 32, "smaller improvement"),
         (0.46, 1.20, 32, "not reproduced"),  # reaches no improvement at all
         (0.227, 0.504, 32, "inconclusive"),  # the old rule's 'reproduced' of 4 seeds: it overlaps, no more
         (0.30, 0.40, 5, "too few seeds"),
+        (0.30, 0.40, 6, "reproduced"),
         (np.nan, np.nan, 32, "too few seeds"),
     ],
 )
 def test_equivalence_rule_by_hand(low, high, n, verdict):
-    assert equivalence_verdict(low, high, 0.35, 0.10, n=n, min_seeds=6) == verdict
+    assert equivalence_verdict(low, high, 0.35, 0.30, n=n, min_seeds=6) == verdict
 
 
-def test_log_spread_is_the_sample_sd_of_the_log_ratios():
-    r = np.array([0.5, 1.0, 2.0, np.nan, -1.0])
-    assert log_spread(r) == pytest.approx(math.log(2.0), abs=1e-15)  # logs -l, 0, l: sd = l
-    assert np.isnan(log_spread(np.array([0.4])))
+@pytest.mark.parametrize(
+    "paper, margin, band",
+    [
+        (0.35, 0.30, (LOW, HIGH)),
+        (0.40, 0.25, (0.32, 0.5)),  # the decimals of 0.40 * 1.25 rounded away
+        (0.40, 0.30, (0.307692307692, 0.52)),
+        (0.85, 0.30, (0.7225, 1.0)),  # narrowed to f = 1 / 0.85: the band stops at one, symmetric in log
+        (0.92, 0.30, (0.8464, 1.0)),
+        (0.5, 1.0, (0.25, 1.0)),  # f = 2 = 1 / 0.5 exactly: the narrowing changes nothing
+        (1.0, 0.30, (0.769230769231, 1.3)),  # a claim of no change is not narrowed
+        (1.5, 0.30, (1.153846153846, 1.95)),
+    ],
+)
+def test_ratio_band_is_multiplicative_and_stops_at_one_for_an_improvement(paper, margin, band):
+    assert ratio_band(paper, margin) == band
+    a, b = ratio_band(paper, margin)
+    assert math.log(b / paper) == pytest.approx(math.log(paper / a), abs=1e-11)  # symmetric in log
+
+
+@pytest.mark.parametrize(
+    "level, n",
+    [(0.95, 6), (0.9375, 5), (0.9375 + 1e-12, 6), (0.99, 8), (0.5, 2), (0.75, 3), (0.75 + 1e-12, 4), (0.999, 11)],
+)
+def test_min_seeds_for_level_is_the_fewest_whose_range_reaches_the_level(level, n):
+    """The range of n values covers the median with probability 1 - 2^(1-n): 6 at 95 %, exactly 93.75 % at 5."""
+    assert min_seeds_for_level(level) == n
+    assert 1 - 2.0 ** (1 - n) >= level > 1 - 2.0 ** (2 - n)
+
+
+@pytest.mark.parametrize(
+    "low, high, distance, side",
+    [
+        (0.207, 0.276, 0.32 - 0.276, "below"),
+        (0.55, 0.70, 0.05, "above"),
+        (0.33, 0.49, 0.01, "inside"),  # nearer edge: 0.50 - 0.49
+        (0.35, 0.56, 0.06, "past the upper end"),
+        (0.25, 0.45, 0.07, "past the lower end"),
+        (0.25, 0.58, 0.08, "past the upper end"),  # across both: the farther overshoot
+        (np.nan, np.nan, np.nan, ""),
+    ],
+)
+def test_band_distance_by_hand(low, high, distance, side):
+    d, s = band_distance(low, high, (0.32, 0.50))
+    assert s == side
+    assert (np.isnan(d) and np.isnan(distance)) or d == pytest.approx(distance, abs=1e-15)
 
 
 def _simulated(n, sigma, m, paper, margin, draws=20000, seed=11):
@@ -109,7 +169,7 @@ def _simulated(n, sigma, m, paper, margin, draws=20000, seed=11):
     rng = np.random.default_rng(seed)
     x = np.sort(np.exp(rng.normal(math.log(m), sigma, (draws, n))), axis=1)
     k, _ = order_statistic_rank(n)
-    a, b = round(paper - margin, 12), round(paper + margin, 12)
+    a, b = ratio_band(paper, margin)
     hit = (x[:, k - 1] >= a) & (x[:, n - k] <= b)
     for row, h in zip(x[:200], hit[:200]):
         mi = median_interval(row)
@@ -117,25 +177,103 @@ def _simulated(n, sigma, m, paper, margin, draws=20000, seed=11):
     return hit.mean()
 
 
-@pytest.mark.parametrize("n, sigma, m", [(8, 0.15, 0.35), (32, 0.3, 0.35), (32, 0.3, 0.42), (17, 0.2, 0.30)])
-def test_exact_reproduce_probability_equals_a_simulation_of_the_rule(n, sigma, m):
-    exact = reproduce_probability(n, sigma, m, 0.35, 0.10)
-    sim = _simulated(n, sigma, m, 0.35, 0.10)
-    se = math.sqrt(max(exact * (1 - exact), 1e-4) / 20000)
-    assert abs(exact - sim) < 4 * se, (exact, sim)
-
-
-def test_false_pass_rate_is_bounded_by_the_interval_level():
-    """At the band's end with a tiny spread, half the seeds lie beyond it: P = P(B <= k-1) = (1 - coverage)/2."""
+def test_false_pass_bound_is_half_the_miss_of_the_coverage_and_holds_at_the_bands_end():
+    """At the band's end with a tiny spread half the seeds lie beyond it: P(reproduced) -> (1 - coverage) / 2."""
     for n in (8, 16, 32, 64):
-        k, cov = order_statistic_rank(n)
-        assert false_pass_rate(n, 1e-6, 0.35, 0.10) == pytest.approx((1 - cov) / 2, abs=1e-9)
-        assert (1 - cov) / 2 <= 0.025
+        k, _ = order_statistic_rank(n)
+        assert false_pass_bound(n) == pytest.approx((1 - _coverage(n, k)) / 2, abs=1e-12)
+        assert false_pass_bound(n) <= 0.025
+    sim = _simulated(32, 1e-6, ratio_band(0.35, 0.30)[1], 0.35, 0.30)
+    assert abs(sim - false_pass_bound(32)) < 4 * math.sqrt(false_pass_bound(32) / 20000)
 
 
-def test_power_grows_to_one_with_seeds_and_falls_with_spread():
-    assert power(64, 0.05, 0.35, 0.10) > 0.999
-    assert power(32, 0.6, 0.35, 0.10) < power(32, 0.3, 0.35, 0.10) < power(32, 0.15, 0.35, 0.10)
-    n = seeds_for_power(0.3, 0.35, 0.10)
-    assert n is not None and power(n, 0.3, 0.35, 0.10) >= 0.8
-    assert all(power(m, 0.3, 0.35, 0.10) < 0.8 for m in range(2, n))
+def _independent_power(ratios, paper, margin, n, replicates, seed, min_seeds=0):
+    """The bootstrap power written out: PCG64's raw stream modulo the sample size gives each replicate's seeds,
+    the sample moved in log so that its median is the paper's figure, each replicate judged by the rule's own
+    functions (median_interval, equivalence_verdict), one at a time."""
+    r = np.asarray(ratios, dtype=float)
+    x = np.log(r[np.isfinite(r) & (r > 0)])
+    x = x - np.median(x) + math.log(paper)
+    raw = np.random.PCG64(seed).random_raw(replicates * n) % np.uint64(len(x))
+    hits = 0
+    for row in raw.astype(np.intp).reshape(replicates, n):
+        mi = median_interval(np.exp(x[row]))
+        hits += equivalence_verdict(mi.low, mi.high, paper, margin, n=mi.n, min_seeds=min_seeds) == "reproduced"
+    return hits / replicates
+
+
+#: 32 ratios of an uneven shape (a skewed draw, fixed here so that the figures below are pinned).
+SKEWED = np.exp(np.random.default_rng(30).gamma(2.0, 0.15, 32)) * 0.3
+
+
+@pytest.mark.parametrize("paper, n", [(0.35, 32), (0.35, 17), (0.40, 64), (0.92, 32)])
+def test_bootstrap_power_equals_an_independent_loop_through_the_rule(paper, n):
+    got = bootstrap_power(SKEWED, paper, 0.30, n, resamples=600, min_seeds=6)
+    assert got == _independent_power(SKEWED, paper, 0.30, n, 600, BOOTSTRAP_SEED, min_seeds=6)
+
+
+def test_bootstrap_power_equals_the_exact_trinomial_sum_on_a_three_point_sample():
+    """8 values below the band, 14 at the paper's figure, 10 above: each seed falls below / above with
+    probability 8/32 / 10/32, and 'reproduced' is at most k-1 below and at most k-1 above."""
+    r = np.array([0.35 / 2] * 8 + [0.35] * 14 + [0.35 * 2] * 10)
+    n = 32
+    k, _ = order_statistic_rank(n)
+    pa, pb = 8 / 32, 10 / 32
+    exact = sum(
+        math.comb(n, i) * math.comb(n - i, j) * pa**i * pb**j * (1 - pa - pb) ** (n - i - j)
+        for i in range(k)
+        for j in range(k)
+        if i + j <= n
+    )
+    got = bootstrap_power(r, 0.35, 0.30)
+    assert abs(got - exact) < 4 * math.sqrt(exact * (1 - exact) / RESAMPLES), (got, exact)
+
+
+def test_bootstrap_power_by_value_and_reproducible():
+    """Pinned: the seeded bootstrap gives these figures on every run (a change of the draws or the rule shows)."""
+    assert bootstrap_power(SKEWED, 0.35, 0.30) == bootstrap_power(SKEWED, 0.35, 0.30)
+    assert bootstrap_power(SKEWED, 0.35, 0.30) == PINNED["power"]
+    assert bootstrap_power(SKEWED, 0.35, 0.30, seed=BOOTSTRAP_SEED + 7) != PINNED["power"]
+    assert bootstrap_power(SKEWED, 0.35, 0.30, n=5, min_seeds=6) == 0.0  # too few seeds never reproduce
+    assert np.isnan(bootstrap_power(np.array([0.3, np.nan]), 0.35, 0.30))
+    constant = np.full(12, 0.8)  # no spread: moved to the paper, every replicate's interval is the figure
+    assert bootstrap_power(constant, 0.35, 0.30) == 1.0
+
+
+def _independent_interval(ratios, paper, margin, outer, inner, seed, confidence=0.95):
+    """The percentile interval written out: each outer replicate draws the seeds (seed + 1), and its power is
+    the independent loop over ``inner`` replicates of the same draws (seed + 2)."""
+    r = np.asarray(ratios, dtype=float)
+    m = len(r)
+    raw = np.random.PCG64(seed + 1).random_raw(outer * m) % np.uint64(m)
+    powers = [
+        _independent_power(r[row], paper, margin, m, inner, seed + 2) for row in raw.astype(np.intp).reshape(outer, m)
+    ]
+    return tuple(np.quantile(powers, [(1 - confidence) / 2, (1 + confidence) / 2]))
+
+
+def test_power_interval_equals_an_independent_outer_bootstrap():
+    got = power_interval(SKEWED, 0.35, 0.30, outer=40, inner=100)
+    assert got == _independent_interval(SKEWED, 0.35, 0.30, 40, 100, BOOTSTRAP_SEED)
+
+
+def test_power_interval_by_value_and_around_the_power():
+    low, high = power_interval(SKEWED, 0.35, 0.30)
+    assert (low, high) == PINNED["interval"]
+    assert 0.0 <= low <= bootstrap_power(SKEWED, 0.35, 0.30) <= high <= 1.0
+    assert (OUTER_RESAMPLES, INNER_RESAMPLES, RESAMPLES) == (200, 1000, 4000)  # the counts the claims file states
+
+
+def test_seeds_for_power_is_where_the_power_stays_above_the_target():
+    """Against a scan of every n: the fewest n from which on the power reaches the target up to the maximum."""
+    r = SKEWED * np.exp(0.8 * (np.log(SKEWED) - np.median(np.log(SKEWED))))  # wider: the target lies past 32 seeds
+    scan = {n: bootstrap_power(r, 0.35, 0.30, n, min_seeds=6) for n in range(6, 97)}
+    first = min(n for n in scan if all(scan[m] >= 0.8 for m in scan if m >= n))
+    assert seeds_for_power(r, 0.35, 0.30, min_seeds=6, max_seeds=96) == first == PINNED["seeds"]
+    assert scan[first - 1] < 0.8
+    assert seeds_for_power(r, 0.35, 0.30, min_seeds=6, max_seeds=first - 1) is None  # bounded by the maximum
+    assert seeds_for_power(np.full(12, 0.8), 0.35, 0.30, min_seeds=6) == 6  # reached at once
+
+
+#: The figures of SKEWED (and its widened copy) that the seeded bootstrap gives.
+PINNED = {"power": 0.982, "interval": (0.58085, 1.0), "seeds": 35}

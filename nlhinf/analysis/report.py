@@ -33,12 +33,14 @@ from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from .compare import Comparison, format_report, from_sweep, interval_note, median_ci, ratio_pairs
 from .statistics import (
+    band_distance,
+    bootstrap_power,
     equivalence_verdict,
-    false_pass_rate,
-    log_spread,
     median_interval,
     min_seeds_for_level,
-    power,
+    power_interval,
+    ratio_band,
+    seeds_for_power,
 )
 
 __all__ = [
@@ -46,6 +48,7 @@ __all__ = [
     "Claim",
     "Rule",
     "KINDS",
+    "MAX_SEEDS_LIMIT",
     "Verdict",
     "ablation_table",
     "bench_header",
@@ -79,20 +82,25 @@ class Rule:
     Attributes
     ----------
     margin : float
-        delta: a claim is *reproduced* when the median's whole interval lies within paper +- delta
-        (a claim's own ``margin`` overrides it).
+        A claim is *reproduced* when the median's whole interval lies within ``paper / (1 + margin)`` ..
+        ``paper * (1 + margin)`` (:func:`nlhinf.analysis.statistics.ratio_band`; a claim's own ``margin``
+        overrides it).
     level : float
         Confidence level of the order-statistic interval (:func:`nlhinf.analysis.statistics.median_interval`).
     min_seeds : int
         Fewer finite ratios than this: *too few seeds*.
     power_target : float
-        The power the shipped seeds are meant to give; below it an *inconclusive* verdict says so.
+        The power asked of a claim: an *inconclusive* row says the seeds that reach it.
+    max_seeds : int
+        The most seeds the bench is taken to run for a claim: a claim that does not reach
+        ``power_target`` by then cannot read *reproduced*, and its row says so.
     """
 
-    margin: float = 0.10
+    margin: float = 0.30
     level: float = 0.95
     min_seeds: int = 6
     power_target: float = 0.8
+    max_seeds: int = 256
 
 
 @dataclass(frozen=True)
@@ -117,9 +125,11 @@ class Claim:
 class Verdict:
     """A claim evaluated on a sweep: the figure as text, the seeds it rests on, and the verdict.
 
-    For a ratio claim also the interval's achieved coverage, the rule's power at
-    the observed spread and its false-pass rate at paper +- margin
-    (:mod:`nlhinf.analysis.statistics`); NaN for the other kinds.
+    For a ratio claim also the interval's achieved coverage, the rule's power at these seeds with its
+    interval (NaN where the interval lies wholly outside the band: ``far``), the seeds that reach the
+    rule's power target (an *inconclusive* or *too few seeds* row; None otherwise or past ``max_seeds``),
+    whether ``max_seeds`` reach it at all, and the distance of the interval to the band with its side
+    (:func:`nlhinf.analysis.statistics.band_distance`); NaN for the other kinds.
     """
 
     claim: Claim
@@ -128,7 +138,13 @@ class Verdict:
     verdict: str
     coverage: float = float("nan")
     power: float = float("nan")
-    false_pass: float = float("nan")
+    power_low: float = float("nan")
+    power_high: float = float("nan")
+    far: bool = False
+    seeds_needed: int | None = None
+    reachable: bool = True
+    distance: float = float("nan")
+    side: str = ""
 
 
 #: The kinds of claim (the claims file's header says what each measures).
@@ -149,6 +165,8 @@ _VERDICTS = {
     "all_joints_below_one": ("reproduced", "not reproduced"),
 }  # fmt: skip
 _FIGURE_FIELDS = ("robot", "num", "den", "text")
+#: The most seeds ``max_seeds`` may name: the bootstrap's cost grows with it.
+MAX_SEEDS_LIMIT = 4096
 
 
 def _number(table: dict, key: str, where: str, default: float | None = None) -> float:
@@ -199,7 +217,10 @@ def _rule(table: object, where: str) -> Rule:
             f"{where}: min_seeds must be at least {least}, the fewest seeds whose interval reaches the level "
             f"{level:g}, not {min_seeds}"
         )
-    return Rule(margin, level, min_seeds, target)
+    max_seeds = _integer(table, "max_seeds", where, d.max_seeds)
+    if not min_seeds <= max_seeds <= MAX_SEEDS_LIMIT:
+        raise ClaimsError(f"{where}: max_seeds must lie within [min_seeds, {MAX_SEEDS_LIMIT}], not {max_seeds}")
+    return Rule(margin, level, min_seeds, target, max_seeds)
 
 
 def _claim(row: object, where: str) -> Claim:
@@ -355,14 +376,31 @@ def _ratio_verdict(claim: Claim, sweep: Sweep, rule: Rule) -> Verdict:
     mi = median_interval(ratios, rule.level)
     margin = rule.margin if claim.margin is None else claim.margin
     verdict = equivalence_verdict(mi.low, mi.high, claim.paper, margin, n=mi.n, min_seeds=rule.min_seeds)
-    sigma = log_spread(ratios)
-    pw = power(mi.n, sigma, claim.paper, margin, rule.level)
-    fp = false_pass_rate(mi.n, sigma, claim.paper, margin, rule.level)
-    if verdict == "inconclusive" and np.isfinite(pw):
-        verdict = f"inconclusive (power {pw:.0%})"
     joint = "all joints" if claim.joint == "all" else claim.joint
     figure = f"{_ratio_text(mi.median, mi.low, mi.high, mi.n)}, {joint}, {mi.n} seeds ({where})"
-    return Verdict(claim, figure, mi.n, verdict, mi.coverage, pw, fp)
+    power = _power_fields(ratios, claim.paper, margin, rule, verdict) if mi.n >= 2 else {}
+    distance, side = band_distance(mi.low, mi.high, ratio_band(claim.paper, margin))
+    return Verdict(claim, figure, mi.n, verdict, mi.coverage, distance=distance, side=side, **power)
+
+
+def _power_fields(ratios: np.ndarray, paper: float, margin: float, rule: Rule, verdict: str) -> dict:
+    """The :class:`Verdict` fields of the rule's power (:mod:`nlhinf.analysis.statistics`'s bootstrap).
+
+    The power and its interval only where the interval does not lie wholly outside the band (there the
+    figure is far from the paper: a power at the paper's figure answers no question the row asks); the
+    seeds that reach the target for a row the seeds leave open; whether ``rule.max_seeds`` reach it, always.
+    """
+    args = dict(level=rule.level, min_seeds=rule.min_seeds)
+    far = verdict in ("larger improvement", "smaller improvement", "not reproduced")
+    fields: dict = {"far": far}
+    if not far:
+        fields["power"] = bootstrap_power(ratios, paper, margin, **args)
+        fields["power_low"], fields["power_high"] = power_interval(ratios, paper, margin, **args)
+    needed = seeds_for_power(ratios, paper, margin, rule.power_target, max_seeds=rule.max_seeds, **args)
+    fields["reachable"] = needed is not None
+    if verdict in ("inconclusive", "too few seeds"):
+        fields["seeds_needed"] = needed
+    return fields
 
 
 #: The paper's percentages are rounded to 5 points: the nominal plant's ratio agrees within half of that.
@@ -415,39 +453,57 @@ def _percent(x: float) -> str:
     return f"{x:.0%}" if np.isfinite(x) else "–"
 
 
+def _power_cells(v: Verdict, rule: Rule) -> tuple[str, str, str]:
+    """A ratio row's power (with its interval), seeds for the target and distance to the band, as cells."""
+    if v.claim.kind != "ratio" or not v.side:
+        return "–", "–", "–"
+    power = (
+        "far from the paper"
+        if v.far
+        else f"{v.power:.0%} ({v.power_low:.0%}–{v.power_high:.0%})"
+        if np.isfinite(v.power)
+        else "–"
+    )
+    seeds = (
+        f"> {rule.max_seeds}: the band is too narrow for the spread"
+        if not v.reachable
+        else str(v.seeds_needed)
+        if v.seeds_needed is not None
+        else "–"
+    )
+    return power, seeds, f"{v.distance:.2g} {v.side}"
+
+
 def verdict_table(
     sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None, nominal: Sweep | None = None
 ) -> str:
     """Markdown table of the paper's claims that this sweep tests, under the equivalence ``rule``.
 
-    Columns: the paper's figure and the rule's band, this sweep's median with
-    its order-statistic interval and that interval's achieved coverage, the
-    rule's power at the observed spread and its false-pass rate, the verdict,
-    and the claim on the nominal plant (``nominal``: a sweep of
-    :func:`nominal_plant_scenarios`, one seed).
+    Columns: the paper's figure and the rule's band, this sweep's median with its order-statistic interval
+    and that interval's achieved coverage, the rule's power at these seeds with its interval (or "far from
+    the paper"), the seeds that reach the power target (an open row's; "> max_seeds" on any row that cannot),
+    the distance of the interval to the band, the verdict, and the claim on the nominal plant
+    (``nominal``: a sweep of :func:`nominal_plant_scenarios`, one seed).
     """
     rule = rule or load_rule()
     rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep, rule))]
     if not rows:
         return ""
     lines = [
-        "| claim of the paper (section) | paper (band) | this benchmark: median (interval) | coverage | power "
-        "| false pass | verdict | nominal plant | why |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| claim of the paper (section) | paper (band) | this benchmark: median (interval) | coverage "
+        f"| power (interval) | seeds for {rule.power_target:.0%} power | interval to the band | verdict "
+        "| nominal plant | why |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for v in rows:
         c = v.claim
         if c.kind == "ratio":
-            m = rule.margin if c.margin is None else c.margin
-            paper = f"{c.paper:g} ({c.paper - m:.2f}–{c.paper + m:.2f})"
+            a, b = ratio_band(c.paper, rule.margin if c.margin is None else c.margin)
+            paper = f"{c.paper:g} ({a:.3g}–{b:.3g})"
         else:
             paper = "fails" if c.kind == "fails" else "every joint < 1"
-        why = (
-            c.reason
-            if v.verdict.split(" (")[0] == c.expect
-            else f"(differs from the committed results' verdict, {c.expect!r})"
-        )
-        cells = " | ".join((paper, v.figure, _percent(v.coverage), _percent(v.power), _percent(v.false_pass)))
+        why = c.reason if v.verdict == c.expect else f"(differs from the committed results' verdict, {c.expect!r})"
+        cells = " | ".join((paper, v.figure, _percent(v.coverage), *_power_cells(v, rule)))
         lines.append(f"| {c.claim} ({c.section}) | {cells} | **{v.verdict}** | {nominal_figure(c, nominal)} | {why} |")
     return "\n".join(lines)
 
@@ -748,17 +804,27 @@ def arms_table(sweep: Sweep) -> str:
 
 
 def _rule_text(rule: Rule) -> str:
+    """The paragraph before the verdict table: the rule, each column, and the bound on a false pass."""
     return (
         "Each row is computed from this sweep (`benchmarks/claims/paper.toml` lists the claims and fixes the rule). "
         "A ratio claim is *reproduced* when the whole distribution-free interval of the median (order statistics, "
-        f"{rule.level:.0%} or the achieved coverage shown) lies within the paper's figure ± {rule.margin:g}; "
-        "*larger* / *smaller improvement* when it lies wholly below / above that band (*not reproduced* if it "
-        f"reaches one); *inconclusive* otherwise; *too few seeds* below {rule.min_seeds}. *power*: the probability "
-        "that the rule says *reproduced* if the population's median ratio were the paper's figure, at the observed "
-        "spread of the log-ratios and this many seeds; *false pass*: the same at the band's ends "
-        "(`nlhinf.analysis.statistics`, exact). *nominal plant*: the same ratio on the one plant whose every "
-        "parameter is "
-        "nominal, as the paper simulated it, against the paper's figure at its rounding (± 0.025)."
+        f"{rule.level:.0%} or the achieved coverage shown) lies within the paper's figure ×/÷ {1 + rule.margin:g}, "
+        "narrowed, for a figure below one, so that the band does not pass one; *larger* / *smaller improvement* "
+        "when it lies wholly below / above that band (*not reproduced* if it reaches one); *inconclusive* "
+        f"otherwise; *too few seeds* below {rule.min_seeds}. *power*: the probability that the rule says "
+        "*reproduced* at this many seeds if the population were the observed one with its median moved to the "
+        "paper's figure (a bootstrap of the log-ratios, seeded), with its 95 % percentile interval over "
+        "resamples of the seeds; where the interval lies wholly outside the band the figure is far from the "
+        f"paper and no power is given. *seeds for {rule.power_target:.0%} power*: for a row the seeds leave "
+        f"open, the seeds at which that power reaches {rule.power_target:.0%} (the same bootstrap); "
+        f'"> {rule.max_seeds}" on any row where {rule.max_seeds} seeds, the most the bench is taken to run, '
+        "would not: that claim cannot read *reproduced* at its spread. *interval to the band*: the gap from "
+        "the interval's nearer end to the band, or how far inside it or past its edge the interval reaches. "
+        "Where the population's median lies outside the band the rule says *reproduced* with probability at "
+        f"most (1 − coverage)/2 ≤ {(1 - rule.level) / 2:.1%}, whatever the distribution: the interval would "
+        "have to miss the median wholly on one side (`nlhinf.analysis.statistics`). *nominal plant*: the same "
+        "ratio on the one plant whose every parameter is nominal, as the paper simulated it, against the "
+        "paper's figure at its rounding (± 0.025)."
     )
 
 

@@ -1,17 +1,19 @@
 """The statistics of a verdict: a distribution-free interval for the median, an equivalence rule and its power.
 
-A claim of the paper is a figure (a peak-error ratio); this suite measures a
-population of randomised plants, one paired ratio per seed. A verdict is
-drawn in three steps, each fixed before the data:
+A claim of the paper is a figure (a peak-error ratio); this suite measures a population of randomised
+plants, one paired ratio per seed. A verdict is drawn in three steps:
 
 1. **The interval** (:func:`median_interval`): the median's confidence
    interval from order statistics, exact for any continuous distribution.
 2. **The rule** (:func:`equivalence_verdict`): *reproduced* when the whole
-   interval lies within ``paper +- margin``; *larger* / *smaller improvement*,
-   *not reproduced*, *inconclusive* or *too few seeds* otherwise.
-3. **Its operating characteristic** (:func:`reproduce_probability`): the
-   exact probability that the rule says *reproduced* at a given true median,
-   seeds and spread: the rule's **power** and **false-pass rate**.
+   interval lies within the band ``paper / f .. paper * f`` (:func:`ratio_band`);
+   *larger* / *smaller improvement*, *not reproduced*, *inconclusive* or *too few seeds* otherwise.
+3. **Its power** (:func:`bootstrap_power`): P(*reproduced*) for seeds drawn from the observed log-ratios
+   moved so that their median is the paper's figure, each sample judged by the rule: 4000 resamples
+   (:data:`RESAMPLES`, seed :data:`BOOTSTRAP_SEED`), with its percentile interval over 200 resamples of the
+   seeds of 1000 each (:func:`power_interval`) and the seeds a target needs (:func:`seeds_for_power`).
+   Where the true median lies outside the band the rule says *reproduced* with probability at most
+   ``(1 - coverage) / 2`` (:func:`false_pass_bound`), whatever the distribution.
 
 The derivations: ``docs/index.md`` (how a verdict is drawn).
 """
@@ -25,17 +27,32 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "BOOTSTRAP_SEED",
+    "INNER_RESAMPLES",
     "MedianInterval",
+    "OUTER_RESAMPLES",
+    "RESAMPLES",
+    "band_distance",
+    "bootstrap_power",
     "equivalence_verdict",
-    "false_pass_rate",
-    "log_spread",
+    "false_pass_bound",
     "median_interval",
     "min_seeds_for_level",
     "order_statistic_rank",
-    "power",
-    "reproduce_probability",
+    "power_interval",
+    "ratio_band",
     "seeds_for_power",
 ]
+
+#: The bootstrap's fixed seed: every power, interval and seed count is the same, bit for bit, on every run.
+BOOTSTRAP_SEED = 2005
+#: Replicates of a power (:func:`bootstrap_power`): its Monte Carlo standard error is at most 0.8 points.
+RESAMPLES = 4000
+#: Outer replicates (resampled seeds) of the power's interval (:func:`power_interval`), and the replicates
+#: of each one's power: the interval's width is the sample's uncertainty, the inner Monte Carlo's is
+#: at most 1.6 points per replicate and, the same draws serving every replicate, mostly shared.
+OUTER_RESAMPLES = 200
+INNER_RESAMPLES = 1000
 
 
 @dataclass(frozen=True)
@@ -85,20 +102,6 @@ def order_statistic_rank(n: int, level: float = 0.95) -> tuple[int, float]:
     return k, float(1.0 - 2.0 * binom.cdf(k - 1, n, 0.5)) if n > 1 else 0.0
 
 
-def min_seeds_for_level(level: float) -> int:
-    """The fewest values whose order-statistic interval (the range, ``k = 1``) reaches ``level``: 6 at 0.95.
-
-    The range of ``n`` values covers the median with probability ``1 - 2^(1-n)``
-    (:func:`order_statistic_rank`); below this ``n`` no interval of the rule has the stated level.
-    """
-    if not 0.0 < level < 1.0:
-        raise ValueError(f"level must lie in (0, 1), got {level}")
-    n = 2
-    while order_statistic_rank(n, level)[1] < level:
-        n += 1
-    return n
-
-
 def median_interval(values: np.ndarray, level: float = 0.95) -> MedianInterval:
     """The median of the finite entries of ``values`` (shape (seeds,)) and its order-statistic interval.
 
@@ -116,16 +119,44 @@ def median_interval(values: np.ndarray, level: float = 0.95) -> MedianInterval:
     return MedianInterval(float(np.median(v)), float(v[k - 1]), float(v[n - k]), coverage, n, k)
 
 
+def min_seeds_for_level(level: float) -> int:
+    """The fewest values whose order-statistic interval (the range, ``k = 1``) reaches ``level``: 6 at 0.95.
+
+    The range of ``n`` values covers the median with probability ``1 - 2^(1-n)``
+    (:func:`order_statistic_rank`); below this ``n`` no interval of the rule has the stated level.
+    """
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level must lie in (0, 1), got {level}")
+    n = 2
+    while order_statistic_rank(n, level)[1] < level:
+        n += 1
+    return n
+
+
+def ratio_band(paper: float, margin: float) -> tuple[float, float]:
+    """The band of a ratio claim: ``paper / f .. paper * f``, ``f = 1 + margin``, with ``f <= 1 / paper`` where
+    ``paper < 1``; both ends rounded to 12 decimals (0.40 * 1.25 is 0.50).
+
+    Multiplicative (``benchmarks/claims/paper.toml`` argues it): the band is the same width in log-ratio,
+    the scale on which the plants spread the ratios, whatever the figure. An improvement claim's band is
+    narrowed, still symmetric in log, so that it does not pass one: no improvement never reads *reproduced*.
+    """
+    f = 1.0 + margin
+    if paper < 1.0:
+        f = min(f, 1.0 / paper)
+    return round(paper / f, 12), round(paper * f, 12)
+
+
 def equivalence_verdict(low: float, high: float, paper: float, margin: float, n: int = 0, min_seeds: int = 0) -> str:
     """The verdict of the equivalence rule (module docstring) on an interval ``[low, high]`` of a ratio.
 
     Returns one of ``"too few seeds"``, ``"reproduced"``, ``"larger improvement"``,
     ``"smaller improvement"``, ``"not reproduced"`` (the interval lies above the
-    band and reaches one) and ``"inconclusive"``.
+    band and reaches one) and ``"inconclusive"``; the band is :func:`ratio_band`'s.
     """
     if n < max(min_seeds, 2) or not (np.isfinite(low) and np.isfinite(high)):
         return "too few seeds"
-    a, b = _band(paper, margin)
+    a, b = ratio_band(paper, margin)
     if a <= low and high <= b:
         return "reproduced"
     if high < a:
@@ -135,69 +166,136 @@ def equivalence_verdict(low: float, high: float, paper: float, margin: float, n:
     return "inconclusive"
 
 
-def _band(paper: float, margin: float) -> tuple[float, float]:
-    """The band ``paper +- margin``, rounded to 12 decimals: figures and margins are decimal (0.35 + 0.10 is 0.45)."""
-    return round(paper - margin, 12), round(paper + margin, 12)
+def band_distance(low: float, high: float, band: tuple[float, float]) -> tuple[float, str]:
+    """How far the interval ``[low, high]`` lies from the band ``(a, b)``, in ratio units, and where.
+
+    ``"below"`` / ``"above"``: the gap from the interval's nearer end to the band (the interval lies
+    wholly outside it); ``"inside"``: the least distance from an end to the band's edge; ``"past the
+    upper end"`` / ``"past the lower end"``: how far the interval reaches beyond the edge it crosses
+    (the farther, if it crosses both). NaN and ``""`` without an interval.
+    """
+    a, b = band
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return np.nan, ""
+    if high < a:
+        return a - high, "below"
+    if low > b:
+        return low - b, "above"
+    over, under = high - b, a - low  # how far each end lies outside the band (negative: inside)
+    if over <= 0 and under <= 0:
+        return min(-over, -under), "inside"
+    return (over, "past the upper end") if over >= under else (under, "past the lower end")
 
 
-def log_spread(ratios: np.ndarray) -> float:
-    """Sample standard deviation (ddof = 1) of the log of the finite positive ratios; NaN for fewer than two."""
+def false_pass_bound(n: int, level: float = 0.95) -> float:
+    """The most often the rule says *reproduced* when the population's median lies outside the band.
+
+    *Reproduced* then needs the interval wholly on one side of the true median,
+    ``P(B <= k-1) = (1 - coverage) / 2`` for any continuous distribution, at most ``(1 - level) / 2``.
+    """
+    return (1.0 - order_statistic_rank(n, level)[1]) / 2.0 if n > 1 else 0.5
+
+
+def _draws(seed: int, replicates: int, n: int, m: int) -> np.ndarray:
+    """Indices (replicates, n) into ``m`` values: a seeded PCG64's raw 64-bit stream modulo ``m``.
+
+    The raw stream of PCG64 is fixed across numpy versions (``Generator``'s methods are not promised
+    to be); the modulo's bias is below ``m / 2**64``.
+    """
+    raw = np.random.PCG64(seed).random_raw(replicates * n)
+    return (raw % np.uint64(m)).astype(np.intp).reshape(replicates, n)
+
+
+def _recentred(ratios: np.ndarray, paper: float) -> np.ndarray:
+    """The logs of the finite positive ``ratios`` (shape (seeds,)), shifted so that their median is ``log(paper)``."""
     r = np.asarray(ratios, dtype=float).ravel()
-    r = r[np.isfinite(r) & (r > 0)]
-    return float(np.std(np.log(r), ddof=1)) if len(r) >= 2 else np.nan
+    return _moved(np.log(r[np.isfinite(r) & (r > 0)]), paper)
 
 
-def reproduce_probability(n: int, sigma: float, true_ratio: float, paper: float, margin: float,
-                          level: float = 0.95) -> float:  # fmt: skip
-    """P(the rule says *reproduced*) for ``n`` seeds with log-ratios ~ Normal(log true_ratio, sigma) (exact).
+def _moved(x: np.ndarray, paper: float) -> np.ndarray:
+    """Log-ratios ``x`` (last axis: seeds) shifted, row by row, so that each row's median is ``log(paper)``."""
+    return x - np.median(x, axis=-1, keepdims=True) + math.log(paper)
 
-    Parameters
-    ----------
-    n : int
-        Seeds (the finite ratios the interval rests on).
-    sigma : float
-        Standard deviation of the log-ratios (:func:`log_spread` of the observed ones).
-    true_ratio, paper, margin : float
-        The population's median ratio, the paper's figure and the rule's margin.
-    level : float
-        The interval's confidence level.
-    """
-    if n < 2 or not (np.isfinite(sigma) and sigma > 0 and true_ratio > 0):
-        return np.nan
-    from scipy.stats import binom, norm  # as in order_statistic_rank
 
+def _rule_holds(x: np.ndarray, n: int, band: tuple[float, float], level: float) -> np.ndarray:
+    """Whether the rule says *reproduced* on each row (last axis, ``n`` log-ratios) of ``x``: the interval of
+    :func:`median_interval`, ``[x_(k), x_(n-k+1)]`` back in ratios, within the band (:func:`equivalence_verdict`)."""
     k, _ = order_statistic_rank(n, level)
-    a, b = _band(paper, margin)
-    mu = math.log(true_ratio)
-    pa = float(norm.cdf((math.log(a) - mu) / sigma)) if a > 0 else 0.0  # P(one seed below the band)
-    pb = float(norm.sf((math.log(b) - mu) / sigma))  # P(one seed above it)
-    i = np.arange(0, min(k - 1, n) + 1)
-    # at most k-1 below a, and given i below, at most k-1 of the other n-i above b
-    above = pb / (1.0 - pa) if pa < 1.0 else 0.0
-    return float(np.sum(binom.pmf(i, n, pa) * binom.cdf(k - 1, n - i, min(above, 1.0))))
+    s = np.sort(x, axis=-1)
+    a, b = band
+    return (a <= np.exp(s[..., k - 1])) & (np.exp(s[..., n - k]) <= b)
 
 
-def power(n: int, sigma: float, paper: float, margin: float, level: float = 0.95) -> float:
-    """The rule's power: P(*reproduced*) when the population's median ratio equals the paper's figure."""
-    return reproduce_probability(n, sigma, paper, paper, margin, level)
+def bootstrap_power(ratios: np.ndarray, paper: float, margin: float, n: int | None = None, level: float = 0.95,
+                    min_seeds: int = 0, resamples: int = RESAMPLES, seed: int = BOOTSTRAP_SEED) -> float:  # fmt: skip
+    """The rule's power: P(*reproduced*) for ``n`` seeds if the population were the observed one moved to the paper.
 
-
-def false_pass_rate(n: int, sigma: float, paper: float, margin: float, level: float = 0.95) -> float:
-    """P(*reproduced*) when the true median ratio lies at an end of the band, ``paper +- margin`` (the larger)."""
-    ends = [m for m in (paper - margin, paper + margin) if m > 0]
-    return max(reproduce_probability(n, sigma, m, paper, margin, level) for m in ends)
-
-
-def seeds_for_power(sigma: float, paper: float, margin: float, target: float = 0.8, level: float = 0.95,
-                    max_seeds: int = 4096) -> int | None:  # fmt: skip
-    """The fewest seeds whose power (:func:`power`) reaches ``target`` at spread ``sigma``; None past ``max_seeds``.
-
-    Power is not monotone in ``n`` (the rank ``k`` steps), so this is the first
-    ``n`` that reaches the target, found by a scan.
+    The finite positive ``ratios`` (shape (seeds,)) are moved, in log, so that their
+    median is the paper's figure; ``resamples`` samples of ``n`` (default: as many as
+    there are) are drawn from them with replacement (:data:`BOOTSTRAP_SEED`) and each
+    is judged by the rule. Distribution-free: the shape is the observed one; the
+    assumption is that the plants would spread the ratios so about the paper's figure.
+    NaN for fewer than two ratios; 0 where ``n`` is below ``min_seeds`` (*too few seeds*).
     """
-    if not (np.isfinite(sigma) and sigma > 0):
+    x = _recentred(ratios, paper)
+    n = len(x) if n is None else n
+    if len(x) < 2:
+        return np.nan
+    if n < max(min_seeds, 2):
+        return 0.0
+    hits = _rule_holds(x[_draws(seed, resamples, n, len(x))], n, ratio_band(paper, margin), level)
+    return float(np.mean(hits))
+
+
+def power_interval(ratios: np.ndarray, paper: float, margin: float, level: float = 0.95, min_seeds: int = 0,
+                   confidence: float = 0.95, outer: int = OUTER_RESAMPLES, inner: int = INNER_RESAMPLES,
+                   seed: int = BOOTSTRAP_SEED) -> tuple[float, float]:  # fmt: skip
+    """The percentile interval (at ``confidence``) of :func:`bootstrap_power` over ``outer`` resamples of the seeds.
+
+    Each outer replicate draws as many seeds as were observed, with replacement, moves them to the paper's
+    figure and takes its power over ``inner`` samples (the same inner draws for every replicate), so that
+    the interval's width is the uncertainty of a power estimated from this many seeds.
+    """
+    x = _recentred(ratios, paper)
+    m = len(x)
+    if m < 2:
+        return np.nan, np.nan
+    if m < max(min_seeds, 2):
+        return 0.0, 0.0
+    band = ratio_band(paper, margin)
+    samples = _moved(x[_draws(seed + 1, outer, m, m)], paper)  # (outer, m), each moved to the paper
+    idx = _draws(seed + 2, inner, m, m)
+    powers = np.array([np.mean(_rule_holds(row[idx], m, band, level)) for row in samples])
+    tail = (1.0 - confidence) / 2.0
+    low, high = np.quantile(powers, [tail, 1.0 - tail])
+    return float(low), float(high)
+
+
+def _plateau_ends(lo: int, hi: int, level: float) -> list[int]:
+    """The seed counts in ``[lo, hi]`` after which the rank ``k`` steps up (and ``hi``): along a run of
+    equal ``k`` the interval widens and the power falls, so each run's least power is at its end."""
+    return [
+        n
+        for n in range(lo, hi + 1)
+        if n == hi or order_statistic_rank(n + 1, level)[0] > order_statistic_rank(n, level)[0]
+    ]
+
+
+def seeds_for_power(ratios: np.ndarray, paper: float, margin: float, target: float = 0.8, level: float = 0.95,
+                    min_seeds: int = 0, max_seeds: int = 256, seed: int = BOOTSTRAP_SEED) -> int | None:  # fmt: skip
+    """The fewest seeds from which on :func:`bootstrap_power` stays at or above ``target``; None past ``max_seeds``.
+
+    Power is a sawtooth in ``n``: it falls along each run of equal rank ``k`` and jumps where ``k`` steps.
+    The ends of the runs carry its low points and rise with ``n``; the first end that reaches the target
+    is found by bisection over them, and the answer is the first ``n`` of its run (every ``n`` of that run,
+    and of each run after it, has at least that power, up to the Monte Carlo error).
+    """
+    ends = _plateau_ends(max(min_seeds, 2), max_seeds, level)
+    reach = functools.cache(lambda n: bootstrap_power(ratios, paper, margin, n, level, min_seeds, seed=seed) >= target)
+    if not ends or not reach(ends[-1]):
         return None
-    for n in range(2, max_seeds + 1):
-        if power(n, sigma, paper, margin, level) >= target:
-            return n
-    return None
+    lo, hi = -1, len(ends) - 1  # ends[hi] reaches the target; ends[lo] does not (-1: none before)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if reach(ends[mid]) else (mid, hi)
+    return ends[hi - 1] + 1 if hi > 0 else max(min_seeds, 2)
