@@ -304,6 +304,53 @@ MUTATIONS += [
 ]
 
 
+#: The verdict table's power, band, seeds and distance and the claims file's checks (issue 30).
+MUTATIONS += [
+    (
+        "the bootstrap power drawn from the observed ratios, not moved to the paper's figure",
+        "nlhinf/analysis/statistics.py",
+        "return x - np.median(x, axis=-1, keepdims=True) + math.log(paper)",
+        "return x",
+        ["tests/test_statistics.py"],
+    ),
+    (
+        "the power interval's inner samples drawn from the outer samples' stream",
+        "nlhinf/analysis/statistics.py",
+        "idx = _draws(seed + 2, inner, m, m)",
+        "idx = _draws(seed + 1, inner, m, m)",
+        ["tests/test_statistics.py"],
+    ),
+    (
+        "an improvement claim's band not stopped at one",
+        "nlhinf/analysis/statistics.py",
+        "        f = min(f, 1.0 / paper)\n",
+        "        f = f\n",
+        ["tests/test_statistics.py"],
+    ),
+    (
+        "the seeds for the power target read at the end of the rank's run, not its start",
+        "nlhinf/analysis/statistics.py",
+        "return ends[hi - 1] + 1 if hi > 0 else max(min_seeds, 2)",
+        "return ends[hi]",
+        ["tests/test_statistics.py"],
+    ),
+    (
+        "a power printed on a row whose interval lies wholly outside the band",
+        "nlhinf/analysis/report.py",
+        'far = verdict in ("larger improvement", "smaller improvement", "not reproduced")',
+        'far = verdict in ("not reproduced",)',
+        ["tests/test_report.py"],
+    ),
+    (
+        "min_seeds accepted one below the fewest seeds that reach the level",
+        "nlhinf/analysis/report.py",
+        "if min_seeds < least:",
+        "if min_seeds < least - 1:",
+        ["tests/test_claims.py"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):
