@@ -142,3 +142,14 @@ def test_a_refused_claims_file_is_one_line_and_exit_2_and_writes_nothing(tmp_pat
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "min_seeds must be at least 6" in err
     assert readme.read_text() == f"{BEGIN}\nold\n{END}\n"
+
+
+def test_bench_refuses_a_bad_claims_file_before_it_runs_or_writes_anything(tmp_path, monkeypatch, capsys):
+    from nlhinf.io.cli import main
+
+    monkeypatch.setattr(report, "CLAIMS", _file(tmp_path, RULE, _rule(margin=-0.1)))
+    out = tmp_path / "results"
+    assert main(["bench", "two_link", "--seeds", "1", "--no-robustness", "--no-record", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "margin must be positive" in err
+    assert not out.exists()
