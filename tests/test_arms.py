@@ -97,15 +97,18 @@ def test_a_menagerie_arm_is_what_import_robot_writes_from_its_carried_mjcf(tmp_p
 @pytest.mark.parametrize("arm", sorted(MENAGERIE_ARMS))
 def test_a_menagerie_arms_bench_scenario_is_what_import_robot_bench_writes(tmp_path, capsys, arm):
     """benchmarks/scenarios/arm_ARM.toml is what ``import-robot ... --bench --payload KG`` writes, but for its
-    robot line (the shipped name instead of the card's path): R, epsilon, the step torques and the payload are
-    the rules' (about 20 s an arm: the 1 kHz rule's bisection)."""
+    robot line (the shipped name instead of the card's path) and its physics_substeps (the cheapest setting
+    ``converge`` found, as its comment says): R, epsilon, the step torques and the payload are the rules'
+    (about 20 s an arm: the 1 kHz rule's bisection)."""
     rated, options = MENAGERIE_ARMS[arm]
     argv = ["import-robot", *options, "--name", arm, "--menagerie", str(MJCF_DIR / "menagerie")]
     ran = in_process(capsys, *argv, "--out", str(tmp_path), "--bench", "--payload", str(rated))
     assert ran.returncode == 0, ran.stderr
     written = (tmp_path / "scenarios" / f"arm_{arm}.toml").read_text()
     written = written.replace(f'robot = "../{arm}.toml"', f'robot = "{arm}"', 1)
-    assert written == (SCENARIO_DIR / f"arm_{arm}.toml").read_text()
+    shipped = (SCENARIO_DIR / f"arm_{arm}.toml").read_text()
+    physics = re.compile(r"^physics_substeps = .*$", re.M)  # converge's choice (tests/test_converge.py)
+    assert physics.sub("", written) == physics.sub("", shipped)
 
 
 @pytest.mark.parametrize("arm", sorted(MENAGERIE_ARMS))

@@ -21,6 +21,11 @@ from nlhinf.sweep.converge import CANDIDATES, EVALUATIONS, TOLERANCE, converge
         pytest.param("arm_ur10", (0,), ("pid", "nlpid"), marks=pytest.mark.slow),
         pytest.param("arm_panda", (0,), ("nlpd",), marks=pytest.mark.slow),
         pytest.param("arm_so101", (0,), ("pid",), marks=pytest.mark.slow),
+        pytest.param("arm_gen3", (0,), ("pid",), marks=pytest.mark.slow),
+        pytest.param("arm_iiwa14", (0,), ("pid",), marks=pytest.mark.slow),
+        pytest.param("arm_lite6", (0,), ("nlpd",), marks=pytest.mark.slow),
+        pytest.param("arm_wx250s", (0,), ("nlpd",), marks=pytest.mark.slow),
+        pytest.param("arm_xarm7", (0,), ("rnlpid",), marks=pytest.mark.slow),
     ],
 )
 def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, controllers):
