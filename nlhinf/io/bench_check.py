@@ -88,9 +88,7 @@ def _check_complete(folder: Path, summary: dict, journal: dict[tuple, dict]) -> 
         if row is None or {k: v for k, v in row.items() if k not in _JOURNAL_ONLY} != r:
             raise _refuse(folder, f"summary.json's run {key} is not the journal's")
         jobs.setdefault(key[0], {}).setdefault(key[2], set()).add(key[1])
-    if set(journal) - {(r["scenario"], r["controller"], r["seed"]) for r in runs}:
-        extra = sorted(set(journal) - {(r["scenario"], r["controller"], r["seed"]) for r in runs})
-        raise _refuse(folder, f"the journal has runs summary.json lacks, e.g. {extra[0]}")
+    # the journal may hold more (a resumed sweep asked fewer seeds): what the summary reads must be its rows
     for name, listed in seeds.items():
         by_seed = jobs.get(name, {})
         if set(by_seed) != set(listed) or len({frozenset(c) for c in by_seed.values()}) != 1:
