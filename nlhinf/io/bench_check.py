@@ -121,11 +121,19 @@ def _check_code(folder: Path, summary: dict, rows: list[dict]) -> None:
             raise _refuse(folder, f"scenario {name} is not the shipped benchmarks/scenarios/{name}.toml it ran")
 
 
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
 def _check_recordings(folder: Path, journal: dict[tuple, dict]) -> None:
     for row in journal.values():
         if row.get("mcap") and row.get("mcap_sha256"):
             path = folder / row["mcap"]
-            digest = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+            digest = _sha256(path) if path.is_file() else None
             if digest != row["mcap_sha256"]:
                 raise _refuse(folder, f"recording {row['mcap']} is missing or not the one the journal filed")
 
