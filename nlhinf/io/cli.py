@@ -1001,7 +1001,11 @@ def _add_baseline(sub) -> None:
 def _add_docs(sub) -> None:
     """The ``docs`` command's arguments."""
     docs = sub.add_parser("docs", help="regenerate the README's and docs/'s tables from a bench's results folder")
-    docs.add_argument("results", nargs="?", help="the bench's --out (it holds verdicts.json and summary.json)")
+    docs.add_argument(
+        "results",
+        nargs="?",
+        help="the bench's --out: a complete bench of this code (checked before anything is written)",
+    )
     docs.add_argument(
         "--committed", action="store_true", help="copy nothing: rewrite the blocks from benchmarks/*.json as committed"
     )
