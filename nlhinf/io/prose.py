@@ -75,7 +75,7 @@ def _rm10_paper_weights(bench: Any) -> str:
     at = int(np.unravel_index(np.argmax(times), times.shape)[1])
     return (
         f"up to {times.max():.0f} times at the {_joint(bench, 'rm10', at)} "
-        f"({_span(paper.min(), paper.max(), '.2f')} rad, the linear PID and NL PID)"
+        f"({_span(paper.min(), paper.max(), '.2f')} rad, the {' and '.join(CONTROLLERS[c].label for c in finish)})"
     )
 
 
@@ -112,9 +112,9 @@ def _rm10_rnlpid_helps(bench: Any) -> str:
 
 
 def _rm10_nlpid_linear(bench: Any) -> str:
-    r = _ratio(bench, "rm10_rule", "nlpid", "pid")
+    r, what = _ratio(bench, "rm10_rule", "nlpid", "pid"), "the linear PID's peak error"
     return (
-        f"At the shoulder the NL PID {_change(r[1], 'the linear PID' + chr(39) + 's peak error')} with the rule's"
+        f"At the shoulder the NL PID {_change(r[1], what)} with the rule's"
         f" weights (paper: ≈ 15 % at joint 1), but at the waist it {_change(r[0], 'it')}"
     )
 
