@@ -64,14 +64,14 @@ def loop_compliance(scenario) -> np.ndarray:
     the integral removes it (M the nominal inertia at home, K_P the linear PID's proportional block); entry j
     is the largest joint deflection per N m on joint j, shape (n,).
     """
-    from ..control.controllers import LinearPID
+    from ..control.controllers import NLPID, LinearPID
     from ..control.synthesis import synthesize
 
     _, home = _home(scenario)
     M = scenario.nominal_model().inertias(home[None])[0]
     n = len(M)
     K = synthesize(scenario.weights).gains(M, np.zeros((n, n)))
-    assert LinearPID.synthesis_attr == "nlpid"  # the linear PID's K is the NL PID's at home with C = 0
+    assert LinearPID.synthesis_attr == NLPID.synthesis_attr  # its K: the NL PID's at home with C = 0
     return np.abs(np.linalg.inv(M @ K[:, n : 2 * n])).max(axis=0)
 
 

@@ -19,9 +19,12 @@ import numpy as np
 
 from ..analysis.compare import finite_median, from_sweep, median_ci
 from ..analysis.robustness import PLAIN_LEVELS
-from ..control.controllers import CONTROLLERS
+from ..control.controllers import CONTROLLERS, NLPD, NLPID, RNLPID, LinearPID
 
 __all__ = ["FRAGMENTS", "fragment_text"]
+
+# The controllers' names from their classes (the registry is the one place that spells them).
+_PID, _NLPD, _NLPID, _RNLPID = (c.name for c in (LinearPID, NLPD, NLPID, RNLPID))
 
 
 def _medians(bench: Any, name: str, controller: str, metric: str = "peak_error") -> np.ndarray:
@@ -69,7 +72,7 @@ def _change(r: float, what: str) -> str:
 
 def _rm10_paper_weights(bench: Any) -> str:
     """How much larger the paper's weights make the errors than the rule's, for the controllers that finish."""
-    finish = [c for c in ("pid", "nlpid") if np.isfinite(_medians(bench, "rm10", c)).all()]
+    finish = [c for c in (_PID, _NLPID) if np.isfinite(_medians(bench, "rm10", c)).all()]
     paper = np.array([_medians(bench, "rm10", c) for c in finish])
     times = paper / np.array([_medians(bench, "rm10_rule", c) for c in finish])
     at = int(np.unravel_index(np.argmax(times), times.shape)[1])
@@ -81,29 +84,29 @@ def _rm10_paper_weights(bench: Any) -> str:
 
 def _rm10_nlpd(bench: Any) -> str:
     return (
-        f"NL PD ran away (|e| > 1 rad) in {_diverged(bench, 'rm10', 'nlpd')} runs on the geared arm and in"
-        f" {_diverged(bench, 'rm10_gearless', 'nlpd')} without gears"
+        f"NL PD ran away (|e| > 1 rad) in {_diverged(bench, 'rm10', _NLPD)} runs on the geared arm and in"
+        f" {_diverged(bench, 'rm10_gearless', _NLPD)} without gears"
     )
 
 
 def _rm10_nlpd_steady(bench: Any) -> str:
-    times = _medians(bench, "rm10_rule", "nlpd", "steady_state_error") / _medians(
-        bench, "rm10_rule", "nlpid", "steady_state_error"
+    times = _medians(bench, "rm10_rule", _NLPD, "steady_state_error") / _medians(
+        bench, "rm10_rule", _NLPID, "steady_state_error"
     )
     return f"its median steady-state errors are {_span(times.min(), times.max(), '.1f')} times those of the NL PID"
 
 
 def _rm10_rnlpid(bench: Any) -> str:
-    reach = max(np.nanmax(_medians(bench, "rm10", c)) for c in ("pid", "nlpid"))
+    reach = max(np.nanmax(_medians(bench, "rm10", c)) for c in (_PID, _NLPID))
     return (
         f"median peak errors reach {reach:.2f} rad, and the boundary-layer check predicts, as happens, that the"
-        f" RNL PID's layer fails at those errors and its relay runs away: {_diverged(bench, 'rm10', 'rnlpid')}"
+        f" RNL PID's layer fails at those errors and its relay runs away: {_diverged(bench, 'rm10', _RNLPID)}"
         " runs diverge"
     )
 
 
 def _rm10_rnlpid_helps(bench: Any) -> str:
-    cut = 1 - _ratio(bench, "rm10_rule", "rnlpid", "nlpid")
+    cut = 1 - _ratio(bench, "rm10_rule", _RNLPID, _NLPID)
     heavy = [f"{_pct(c)} ({_joint(bench, 'rm10_rule', i)})" for i, c in enumerate(cut[:3])]
     return (
         f"lowers NL PID's peak error by {heavy[0]}, {heavy[1]} and {heavy[2]}, and by"
@@ -112,7 +115,7 @@ def _rm10_rnlpid_helps(bench: Any) -> str:
 
 
 def _rm10_nlpid_linear(bench: Any) -> str:
-    r, what = _ratio(bench, "rm10_rule", "nlpid", "pid"), "the linear PID's peak error"
+    r, what = _ratio(bench, "rm10_rule", _NLPID, _PID), "the linear PID's peak error"
     return (
         f"At the shoulder the NL PID {_change(r[1], what)} with the rule's"
         f" weights (paper: ≈ 15 % at joint 1), but at the waist it {_change(r[0], 'it')}"
@@ -120,12 +123,12 @@ def _rm10_nlpid_linear(bench: Any) -> str:
 
 
 def _rm10_gearless(bench: Any) -> str:
-    r = _ratio(bench, "rm10_gearless", "nlpid", "pid")
+    r = _ratio(bench, "rm10_gearless", _NLPID, _PID)
     worse = int((r > 1).sum())
     return (
         f"here NL PID is worse at {worse} of {len(r)} joints (ratios {_span(r.min(), r.max(), '.2g')}), NL PD"
-        f" diverges in {_diverged(bench, 'rm10_gearless', 'nlpd')} runs and NL PID in"
-        f" {_diverged(bench, 'rm10_gearless', 'nlpid')}"
+        f" diverges in {_diverged(bench, 'rm10_gearless', _NLPD)} runs and NL PID in"
+        f" {_diverged(bench, 'rm10_gearless', _NLPID)}"
     )
 
 
@@ -141,7 +144,7 @@ def _held(bench: Any, name: str, controller: str) -> int:
 def _two_link_paper_peaks(bench: Any) -> str:
     """The median peaks (per joint) of two_link_paper per controller."""
     parts = []
-    for c in ("pid", "nlpd", "nlpid", "rnlpid"):
+    for c in (_PID, _NLPD, _NLPID, _RNLPID):
         m, held = _medians(bench, "two_link_paper", c), _held(bench, "two_link_paper", c)
         seeds = "" if held == len(bench.data["seeds"]["two_link_paper"]) else f", {held} seeds"
         parts.append((" / ".join(_sci(x) for x in m), f"{CONTROLLERS[c].label}{seeds}"))
@@ -154,7 +157,7 @@ def _two_link_smaller(bench: Any) -> str:
     times = np.concatenate(
         [
             _medians(bench, "two_link", c) / _medians(bench, "two_link_paper", c)
-            for c in ("pid", "nlpd", "nlpid", "rnlpid")
+            for c in (_PID, _NLPD, _NLPID, _RNLPID)
         ]
     )
     return f"every median peak error is {_span(times.min(), times.max(), '.0f')} times smaller"
@@ -167,7 +170,7 @@ def _two_link_torque(bench: Any) -> str:
             "How far the controllers' peak |τ| and torque total variation differ is not in the committed data"
             " (`benchmarks/results.json` carries them from the next `make bench` on)"
         )
-    laws = ("pid", "nlpd", "nlpid", "rnlpid")
+    laws = (_PID, _NLPD, _NLPID, _RNLPID)
     m = np.array([_medians(bench, "two_link_paper", c, "peak_torque") for c in laws])
     tv = np.array([_medians(bench, "two_link", c, "torque_variation") for c in laws])
     return (
@@ -194,7 +197,7 @@ def _all_joints(bench: Any, name: str, num: str, den: str) -> tuple[float, float
 
 
 def _two_link_nlpid_nlpd(bench: Any) -> str:
-    paper, rule = (_all_joints(bench, n, "nlpid", "nlpd") for n in ("two_link_paper", "two_link"))
+    paper, rule = (_all_joints(bench, n, _NLPID, _NLPD) for n in ("two_link_paper", "two_link"))
     return (
         f"a median {_signed(paper[0] - 1)} at the paper's weights (50 kHz) and {_signed(rule[0] - 1)} at 1 kHz,"
         f" against the paper's −65 %; the interval ({paper[1]:.2f}–{paper[2]:.2f})"
@@ -202,11 +205,11 @@ def _two_link_nlpid_nlpd(bench: Any) -> str:
 
 
 def _two_link_rnlpid(bench: Any) -> str:
-    ratio = _ratio(bench, "two_link_paper", "rnlpid", "nlpid")
-    whole, n = _all_joints(bench, "two_link_paper", "rnlpid", "nlpid"), len(bench.data["seeds"]["two_link_paper"])
+    ratio = _ratio(bench, "two_link_paper", _RNLPID, _NLPID)
+    whole, n = _all_joints(bench, "two_link_paper", _RNLPID, _NLPID), len(bench.data["seeds"]["two_link_paper"])
     return (
         f"a median {_signed(whole[0] - 1)} over both joints ({_signed(ratio[0] - 1)} at joint 1,"
-        f" {_signed(ratio[1] - 1)} at joint 2) on the {_held(bench, 'two_link_paper', 'rnlpid')} of {n} plants on"
+        f" {_signed(ratio[1] - 1)} at joint 2) on the {_held(bench, 'two_link_paper', _RNLPID)} of {n} plants on"
         f" which it did not diverge"
     )
 
@@ -219,25 +222,25 @@ def _nominal(bench: Any, name: str, num: str, den: str) -> float:
 
 
 def _two_link_nominal_nlpid_nlpd(bench: Any) -> str:
-    r = _nominal(bench, "two_link_paper", "nlpid", "nlpd")
+    r = _nominal(bench, "two_link_paper", _NLPID, _NLPD)
     return f"the ratio is {r:.3f} ({_signed(r - 1)})"
 
 
 def _two_link_nominal_rnlpid(bench: Any) -> str:
-    return f"{_signed(_nominal(bench, 'two_link_paper', 'rnlpid', 'nlpid') - 1)} on the nominal plant"
+    return f"{_signed(_nominal(bench, 'two_link_paper', _RNLPID, _NLPID) - 1)} on the nominal plant"
 
 
 def _two_link_rule_rnlpid(bench: Any) -> str:
-    return _signed(_all_joints(bench, "two_link", "rnlpid", "nlpid")[0] - 1)
+    return _signed(_all_joints(bench, "two_link", _RNLPID, _NLPID)[0] - 1)
 
 
 def _two_link_slow_mode(bench: Any) -> str:
-    times = _ratio(bench, "two_link", "rnlpid", "nlpid", "steady_state_error")
+    times = _ratio(bench, "two_link", _RNLPID, _NLPID, "steady_state_error")
     return f"its steady-state error is still {_span(times.min(), times.max(), '.0f')} times the NL PID's"
 
 
 def _two_link_nlpid_linear(bench: Any) -> str:
-    rule, paper = (_ratio(bench, n, "nlpid", "pid")[0] for n in ("two_link", "two_link_paper"))
+    rule, paper = (_ratio(bench, n, _NLPID, _PID)[0] for n in ("two_link", "two_link_paper"))
     rates = "both rates" if f"{rule:.2f}" == f"{paper:.2f}" else f"{_pct(abs(1 - paper))} at 50 kHz"
     verb = "lower" if rule < 1 else "raise"
     return f"{verb} the linear PID's peak error by {_pct(abs(1 - rule))} at joint 1 ({rates})"
@@ -246,7 +249,7 @@ def _two_link_nlpid_linear(bench: Any) -> str:
 def _two_link_first_seeds(bench: Any) -> str:
     """The all-joints NL PID / NL PD ratio on the first four seeds (what the earlier bench had) and on all."""
     comp = from_sweep(bench.sweep, "two_link_paper")
-    r = comp.metric("nlpid", "peak_error").max(axis=1) / comp.metric("nlpd", "peak_error").max(axis=1)
+    r = comp.metric(_NLPID, "peak_error").max(axis=1) / comp.metric(_NLPD, "peak_error").max(axis=1)
     m, lo, hi, n = median_ci(r[:4])
     return (
         f"({n} seeds: {m:.3f}, interval {lo:.3f}–{hi:.3f}) was the overlap rule's; {len(r)} seeds move the median"
@@ -255,19 +258,19 @@ def _two_link_first_seeds(bench: Any) -> str:
 
 
 def _two_link_paper_held(bench: Any) -> str:
-    return f"{_held(bench, 'two_link_paper', 'rnlpid')} seeds"
+    return f"{_held(bench, 'two_link_paper', _RNLPID)} seeds"
 
 
 def _design_paper_holds(bench: Any) -> str:
     comp = from_sweep(bench.sweep, "two_link_paper")
-    lost = [s for s in comp.seeds if comp.runs[("rnlpid", s)].diverged]
+    lost = [s for s in comp.seeds if comp.runs[(_RNLPID, s)].diverged]
     said = ", ".join(map(str, lost[:-1])) + f" and {lost[-1]}" if len(lost) > 1 else "".join(map(str, lost))
     return f"finishes {len(comp.seeds) - len(lost)} of {len(comp.seeds)} seeds at 50 kHz (seeds {said} diverge"
 
 
 def _design_paper_cut(bench: Any) -> str:
-    cut = 1 - _all_joints(bench, "two_link_paper", "rnlpid", "nlpid")[0]
-    return f"by a median {_pct(cut)} on those {_held(bench, 'two_link_paper', 'rnlpid')}"
+    cut = 1 - _all_joints(bench, "two_link_paper", _RNLPID, _NLPID)[0]
+    return f"by a median {_pct(cut)} on those {_held(bench, 'two_link_paper', _RNLPID)}"
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -347,12 +350,12 @@ def _levels(axis: str, levels: list[float], fraction: float) -> str:
 def _two_link_smallest(bench: Any) -> str:
     """Where the RNL PID's median peak error is not the smallest of the controllers, level by level."""
     levels, median, _ = _profile(bench, "two_link")
-    joints, others = bench.data["robustness"]["two_link"]["joints"], [c for c in _laws(median) if c != "rnlpid"]
+    joints, others = bench.data["robustness"]["two_link"]["joints"], [c for c in _laws(median) if c != _RNLPID]
     misses = {}
     for axis, lvs in levels.items():
         for lv in lvs:
             for j, joint in enumerate(joints):
-                rnl = median[(axis, lv, "rnlpid")][j]
+                rnl = median[(axis, lv, _RNLPID)][j]
                 if not rnl < min(median[(axis, lv, c)][j] for c in others):
                     misses.setdefault((axis, joint), []).append(lv)
     if not misses:
@@ -376,11 +379,11 @@ def _two_link_deviation(bench: Any) -> str:
     growth = {
         c: np.nanmax(median[("deviation", lv, c)]) / np.nanmax(median[("deviation", plain, c)]) for c in _laws(median)
     }
-    others = max(g for c, g in growth.items() if c != "rnlpid")
-    fastest = "grows fastest" if growth["rnlpid"] > others else "grows"
+    others = max(g for c, g in growth.items() if c != _RNLPID)
+    fastest = "grows fastest" if growth[_RNLPID] > others else "grows"
     fraction = _scenario_of(bench, "two_link").uncertainty.fraction
     return (
-        f"its error {fastest} with the parameter deviation (×{growth['rnlpid']:.2f} at ±{_pct(lv * fraction)}, the"
+        f"its error {fastest} with the parameter deviation (×{growth[_RNLPID]:.2f} at ±{_pct(lv * fraction)}, the"
         f" largest deviation at which no plant fails, where the others grow by at most ×{others:.2f})"
     )
 
@@ -398,7 +401,7 @@ def _printed_layer(bench: Any) -> tuple[dict, list[int]]:
 
     sc = load_scenario("two_link_paper")
     comp = from_sweep(bench.sweep, "two_link_paper")
-    held = [s for s in comp.seeds if ("rnlpid", s) in comp.runs and not comp.runs[("rnlpid", s)].diverged]
+    held = [s for s in comp.seeds if (_RNLPID, s) in comp.runs and not comp.runs[(_RNLPID, s)].diverged]
     return predicted_layer(sc, make_design(sc), list(comp.seeds)), held
 
 
