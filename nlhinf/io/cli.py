@@ -192,6 +192,13 @@ def _run(args: argparse.Namespace) -> int:
         if args.controller in BUILTIN:
             raise
         raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
+    if tape.reason == "non-finite torque" and args.controller not in BUILTIN:
+        # the loop checks the state before the command: a finite state and a NaN command are the plugin's
+        raise PluginError(
+            f"controller {args.controller} ({_plugin_source(args.controller)}): "
+            f"compute did not return {scenario.robot.n} finite torques (a non-finite torque at "
+            f"t = {tape.diverged_time:g} s, from a finite state)"
+        )
     metrics = compute_metrics(tape)
     if args.json:
         result = {
@@ -224,6 +231,12 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plugin_source(name: str) -> str:
+    """Where plugin ``name`` came from: its ``PATH.py:Class`` or entry point, else its module."""
+    cls = CONTROLLERS[name]
+    return getattr(cls, "_source", cls.__module__)
+
+
 def _plugin_failure(name: str, n: int, exc: Exception) -> str:
     """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
 
@@ -231,7 +244,7 @@ def _plugin_failure(name: str, n: int, exc: Exception) -> str:
     plugin's file is the loop refusing what its ``compute`` returned.
     """
     cls = CONTROLLERS[name]
-    where = getattr(cls, "_source", cls.__module__)
+    where = _plugin_source(name)
     try:
         own = inspect.getfile(cls)
     except TypeError:
