@@ -15,6 +15,31 @@ A new controller subclasses :class:`Controller` (its docstring states the protoc
 with :func:`register` or loaded by :func:`resolve_controller`: ``docs/architecture.md``, extension points.
 """
 
+# ruff: noqa: E402 (the SIGTERM handler goes in before the API's imports)
+import os as _os
+import signal as _signal
+import sys as _sys
+
+
+def _early_sigterm(signum, frame) -> None:
+    """SIGTERM before the command line's own handler is in place (the imports below take seconds on a loaded
+    machine): the same line and status as later (``nlhinf.io.cli.main``); nothing is written yet to lose."""
+    _os.write(2, b"nlhinf: interrupted\n")
+    _os._exit(130)
+
+
+def _is_command_line() -> bool:
+    """Whether this process is ``python -m nlhinf`` or the ``nlhinf`` script, not a program importing the package."""
+    argv = list(getattr(_sys, "orig_argv", ()))
+    if "-m" in argv and argv[argv.index("-m") + 1 :][:1] == ["nlhinf"]:
+        return True
+    return _os.path.basename(_sys.argv[0] if _sys.argv else "") == "nlhinf"
+
+
+# first, before the heavy imports: a SIGTERM in the first seconds is then one line and 130, not a silent -15
+if _is_command_line() and _signal.getsignal(_signal.SIGTERM) == _signal.SIG_DFL:
+    _signal.signal(_signal.SIGTERM, _early_sigterm)
+
 from ._version import __version__
 from .control.controllers import (
     CONTROLLERS,

@@ -303,3 +303,47 @@ def test_check_prints_a_finding_where_the_motors_cannot_hold_the_arm(tmp_path, c
 def test_check_of_a_sane_scenario_prints_no_finding(capsys):
     proc = in_process(capsys, "check", "two_link", "--seeds", "0")
     assert proc.returncode == 0 and "finding:" not in proc.stdout and "unlimited torque" not in proc.stdout
+
+
+def _sigterm_caught(pid: int) -> bool:
+    """Whether process ``pid`` has a handler for SIGTERM (bit 15 of /proc/PID/status's SigCgt)."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            mask = next(line.split()[1] for line in f if line.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return False
+    return bool(int(mask, 16) >> 14 & 1)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_sigterm_at_the_first_moment_of_start_up_is_one_line_and_130():
+    """N22 (issue 31): the handler goes in before the package's heavy imports; SIGTERM the moment it is in
+    (polled), long before the command runs, is ``nlhinf: interrupted`` and status 130, not a silent -15."""
+    import os
+    import signal
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nlhinf", "run", "two_link", "--controller", "pid"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not _sigterm_caught(proc.pid) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.0005)
+    os.kill(proc.pid, signal.SIGSTOP)  # held where it stands: which libraries has it loaded?
+    with open(f"/proc/{proc.pid}/maps") as f:
+        loaded = f.read()
+    os.kill(proc.pid, signal.SIGTERM)
+    os.kill(proc.pid, signal.SIGCONT)
+    assert "mujoco" not in loaded  # the handler came before the physics engine (a second of imports) loaded
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert err.strip() == "nlhinf: interrupted" and out == ""
+
+
+def test_importing_the_package_installs_no_signal_handler():
+    """The early SIGTERM handler is the command line's alone: a program that imports nlhinf keeps its own."""
+    code = "import signal, nlhinf; print(signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "True"

@@ -1040,6 +1040,9 @@ def main(argv: list[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _sigterm) if main_thread else None
     try:
         return _main(argv)
+    except KeyboardInterrupt:  # while the plugins load or the command line is parsed, before a command runs
+        print("nlhinf: interrupted", file=sys.stderr)
+        return 130
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
