@@ -192,13 +192,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.controller in BUILTIN:
             raise
         raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
-    if tape.reason == "non-finite torque" and args.controller not in BUILTIN:
-        # the loop checks the state before the command: a finite state and a NaN command are the plugin's
-        raise PluginError(
-            f"controller {args.controller} ({_plugin_source(args.controller)}): "
-            f"compute did not return {scenario.robot.n} finite torques (a non-finite torque at "
-            f"t = {tape.diverged_time:g} s, from a finite state)"
-        )
+    _refuse_non_finite_plugin(args.controller, scenario.robot.n, tape)
     metrics = compute_metrics(tape)
     if args.json:
         result = {
@@ -229,6 +223,16 @@ def _run(args: argparse.Namespace) -> int:
         if isinstance(values, dict):
             print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
     return 0
+
+
+def _refuse_non_finite_plugin(name: str, n: int, tape) -> None:
+    """Raise PluginError if plugin ``name``'s run ended on a non-finite command: the loop checks the state
+    before the command, so the state was finite and the NaN is the plugin's (``run``'s exit 2, as documented)."""
+    if tape.reason == "non-finite torque" and name not in BUILTIN:
+        raise PluginError(
+            f"controller {name} ({_plugin_source(name)}): compute did not return {n} finite torques "
+            f"(a non-finite torque at t = {tape.diverged_time:g} s, from a finite state)"
+        )
 
 
 def _plugin_source(name: str) -> str:
