@@ -49,7 +49,9 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
     try:
-        with tmp.open(mode) as f:
+        # never through a link at the temporary name (a results folder's files are never links: journal.py)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        with os.fdopen(fd, mode) as f:
             yield f
             f.flush()
             os.fsync(f.fileno())

@@ -178,10 +178,10 @@ def test_overwrite_refuses_a_runs_folder_that_is_a_symbolic_link(old_sweep, tmp_
 
 
 def test_overwrite_refuses_while_a_nested_profile_is_being_written(old_sweep, tmp_path, capsys):
-    """bench --overwrite --out R while robustness --out R/robustness holds its lock: the profile's journal and
-    lock stay."""
-    live = old_sweep / "robustness"
-    with ResultsFolder(live, "new") as profile:
+    """bench --overwrite --out R while a bench's profile R/robustness/NAME holds its lock: the profile's journal
+    and lock stay."""
+    live = old_sweep / "robustness" / "short"
+    with ResultsFolder(live, "new", kind="bench-profile") as profile:
         (live / "runs.jsonl").write_text("")
         before = _tree(old_sweep)
         capsys.readouterr()
@@ -196,17 +196,32 @@ def test_overwrite_refuses_while_a_nested_profile_is_being_written(old_sweep, tm
         assert profile.path == live
 
 
-def test_the_profiles_of_a_bench_are_cleared_with_it_and_the_default_paths_combine(tmp_path):
-    """robustness --out R/robustness beside bench --out R (the default paths): both may be written and overwritten."""
+def test_a_benchs_overwrite_leaves_a_profile_it_did_not_write_and_the_default_paths_combine(tmp_path, capsys):
+    """N23 (issue 31): robustness --out R/robustness beside bench --out R (the default paths): both may be
+    written; the bench's --overwrite removes its own profiles (R/robustness/NAME) and leaves the separate
+    profile's files; neither command writes into the other's folder, --resume included."""
     out = tmp_path / "R"
     scenario = _short(tmp_path)
     rob = ["robustness", scenario, "--axis", "delay=0,1", "--seeds", "1", "--workers", "1", "--controllers", "pid"]
     assert main([*rob, "--out", str(out / "robustness")]) == 0
-    assert main(["bench", scenario, "--out", str(out), *FAST]) == 0
-    assert (out / "robustness" / "robustness.json").is_file()
+    profile = _tree(out / "robustness")
+    assert main(["bench", scenario, "--out", str(out), *FAST[:4], "--workers", "1", "--controllers", "pid"]) == 0
+    assert (out / "robustness" / "short" / "robustness.json").is_file()  # the bench's own profile of short
     (out / "robustness" / "thesis.tex").write_text("thesis")
     assert main(["bench", scenario, "--out", str(out), "--overwrite", *FAST]) == 0
-    assert sorted(p.name for p in (out / "robustness").iterdir()) == ["thesis.tex"]
+    assert not (out / "robustness" / "short").exists()
+    left = _tree(out / "robustness")
+    assert left.pop("thesis.tex") == b"thesis" and left == profile
+    bench = _tree(out)
+    for command, folder, says in (
+        ([*rob, "--resume"], out, "holds a bench's results, not a robustness profile"),
+        ([*rob, "--overwrite"], out, "holds a bench's results, not a robustness profile"),
+        (["bench", scenario, *FAST, "--resume"], out / "robustness", "holds a robustness profile, not a bench's"),
+    ):
+        capsys.readouterr()
+        assert main([*command, "--out", str(folder)]) == 2
+        _one_line(capsys, f"results folder {folder} {says}")
+        assert _tree(out) == bench
 
 
 def _sigterm_self(*args, **kwargs):
@@ -279,3 +294,113 @@ def test_a_profile_folder_the_bench_could_not_write_is_refused_before_the_sweep(
     assert main(["bench", _short(tmp_path), "--out", str(old_sweep), "--overwrite", *FAST[:4]]) == 2
     _one_line(capsys, f"output directory {users} is not empty and was not made by nlhinf")
     assert _tree(old_sweep) == before
+
+
+@pytest.mark.parametrize("name", [".nlhinf.lock", "runs.jsonl", MARKER, "summary.json", "report.md", "runs/short"])
+@pytest.mark.parametrize("flag", [[], ["--resume"], ["--overwrite"]])
+def test_a_link_where_nlhinf_writes_is_refused_in_one_line_and_followed_nowhere(
+    old_sweep, tmp_path, capsys, name, flag
+):
+    """N3 (issue 31): the lock, journal, marker, an output or a scenario's recordings linked to a user's file (or
+    to nothing) is refused in one line, exit 2; the user's file, the link and the folder stay as they were."""
+    users = tmp_path / "users-file"
+    users.write_bytes(b"precious\nlines\n")
+    link = old_sweep / name
+    if link.is_dir():
+        for p in link.iterdir():
+            p.unlink()
+        link.rmdir()
+    else:
+        link.unlink(missing_ok=True)
+    link.symlink_to(users)
+    before = _tree(old_sweep)
+    capsys.readouterr()
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), *FAST, *flag]) == 2
+    _one_line(capsys, f"{link} is a symbolic link: nlhinf never opens a link in a results folder")
+    assert users.read_bytes() == b"precious\nlines\n" and _tree(old_sweep) == before
+    users.unlink()  # a dangling link: nothing is created where it points
+    capsys.readouterr()
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), *FAST, *flag]) == 2
+    _one_line(capsys, "is a symbolic link")
+    assert not users.exists()
+
+
+def test_the_folders_files_are_opened_without_following_a_link_made_after_the_check(tmp_path):
+    """N3: the journal and the marker are opened with O_NOFOLLOW, so a link that appears after the folder's check
+    (a race) is refused too, not written through."""
+    users = tmp_path / "users-file"
+    users.write_text("precious\n")
+    with ResultsFolder(tmp_path / "r") as folder:
+        (folder.path / "runs.jsonl").symlink_to(users)
+        from nlhinf.sweep.journal import RunResult
+
+        with pytest.raises(ResultsFolderError, match="is a symbolic link"):
+            folder.journal.append(RunResult("s", "pid", 0, "ok"))
+        with pytest.raises(ResultsFolderError, match="is a symbolic link"):
+            folder.journal.read()
+    assert users.read_text() == "precious\n"
+
+
+def test_a_folder_that_lost_its_marker_but_holds_a_journal_is_still_nlhinfs(old_sweep, tmp_path, capsys):
+    """N19 (issue 31): the journal's checksummed rows show nlhinf wrote it: a new sweep is told --resume or
+    --overwrite, and --resume continues it (the marker written again)."""
+    (old_sweep / MARKER).unlink()
+    (old_sweep / ResultsFolder.LOCK).unlink()
+    capsys.readouterr()
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), *FAST]) == 2
+    _one_line(capsys, "already holds a sweep: --resume continues it, --overwrite replaces it")
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), *FAST, "--resume", "--controllers", "pid"]) == 0
+    assert (old_sweep / MARKER).read_text() == "bench\n"
+
+
+def test_a_folder_nlhinf_did_not_make_is_refused_with_what_to_do(tmp_path, capsys):
+    """N19: the refusal names the way forward: another --out, or the marker restored and --overwrite."""
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "summary.json").write_text("{}")
+    assert main(["bench", _short(tmp_path), "--out", str(mine), *FAST, "--overwrite"]) == 2
+    _one_line(capsys, "was not made by nlhinf", "give another --out", f"create the empty file {mine / MARKER}")
+    (mine / MARKER).write_text("")  # the user says so: an overwrite then removes only what nlhinf writes
+    (mine / "notes.txt").write_text("mine")
+    assert main(["bench", _short(tmp_path), "--out", str(mine), *FAST, "--overwrite", "--controllers", "pid"]) == 0
+    assert (mine / "notes.txt").read_text() == "mine" and "short" in (mine / "summary.json").read_text()
+
+
+def test_a_symlinked_out_is_resolved_once_and_a_dangling_one_refused(tmp_path, capsys):
+    """N19: --out given as a link to a folder is that folder (the user named it); a link to nothing is refused
+    in one line, creating nothing."""
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "link").symlink_to(real)
+    assert main(["bench", _short(tmp_path), "--out", str(tmp_path / "link"), *FAST, "--controllers", "pid"]) == 0
+    assert (real / "summary.json").is_file() and (real / MARKER).read_text() == "bench\n"
+    assert (tmp_path / "link").is_symlink()
+    (tmp_path / "nowhere").symlink_to(tmp_path / "gone")
+    capsys.readouterr()
+    assert main(["bench", _short(tmp_path), "--out", str(tmp_path / "nowhere"), *FAST]) == 2
+    _one_line(capsys, f"is a symbolic link to {tmp_path / 'gone'}, which does not exist")
+    assert not (tmp_path / "gone").exists()
+
+
+def test_an_interrupted_write_leaves_no_partial_file_once_the_command_ends(tmp_path, capsys, monkeypatch):
+    """N17 (issue 31): a figure cut where its own cleanup cannot run (a second signal inside it, say) leaves its
+    .partial file; the folder removes every such file before it lets go of its lock."""
+    import contextlib
+
+    import nlhinf.analysis.plots
+
+    @contextlib.contextmanager
+    def cut(path, mode="w"):
+        partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
+        partial.write_bytes(b"half a png")
+        raise KeyboardInterrupt
+        yield
+
+    monkeypatch.setattr(nlhinf.analysis.plots, "atomic_write", cut)
+    out = tmp_path / "r"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST]) == 130
+    rob = ["robustness", _short(tmp_path), "--axis", "delay=0,1", "--seeds", "1", "--workers", "1"]
+    assert main([*rob, "--controllers", "pid", "--out", str(tmp_path / "p")]) == 130
+    for folder in (out, tmp_path / "p"):
+        assert not [p for p in folder.rglob("*") if p.name.endswith(".partial")], folder
+    assert (out / "summary.json").is_file() and (tmp_path / "p" / "runs.jsonl").is_file()

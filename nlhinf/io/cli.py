@@ -430,7 +430,7 @@ def _robustness(args: argparse.Namespace) -> int:
     from ..analysis.robustness import parse_axis, profile, summary_table, write_profile
 
     mode = _mode(args)
-    ResultsFolder.check(args.out, mode)
+    ResultsFolder.check(args.out, mode, kind="profile")
     scenario = load_scenario(args.scenario)
     axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
     names = [a for a, _ in axes]
@@ -443,7 +443,7 @@ def _robustness(args: argparse.Namespace) -> int:
     _validate_sweep([scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True)
     seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
     out = Path(args.out)
-    with ResultsFolder(out, mode) as folder:
+    with ResultsFolder(out, mode, kind="profile") as folder:
         try:
             result = profile(
                 scenario,
@@ -457,7 +457,7 @@ def _robustness(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
             return 130
-        write_profile(result, scenario, out)
+        write_profile(result, scenario, folder.path)
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -509,7 +509,8 @@ def _bench(args: argparse.Namespace) -> int:
     _validate_sweep(scenarios, controllers, profiles=not args.no_robustness)
     for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
         if sc.robustness.axes:
-            ResultsFolder.check(Path(args.out) / "robustness" / sc.name, "resume" if args.resume else mode)
+            profile_folder = ResultsFolder.check(args.out, mode) / "robustness" / sc.name
+            ResultsFolder.check(profile_folder, "resume" if args.resume else mode, kind="bench-profile")
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
 
@@ -572,7 +573,8 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
             print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness.axes)}", file=sys.stderr)
             n = args.seeds if args.seeds is not None else sc.robustness.seeds
             # the bench's overwrite has removed robustness/: "new" there, unless resuming
-            with ResultsFolder(out / "robustness" / sc.name, "resume" if args.resume else "new") as folder:
+            where, how = out / "robustness" / sc.name, "resume" if args.resume else "new"
+            with ResultsFolder(where, how, kind="bench-profile") as folder:
                 result = profile(
                     sc,
                     sc.robustness.axes,

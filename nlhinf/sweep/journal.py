@@ -11,18 +11,21 @@ A sweep's results folder holds
 * ``.nlhinf.lock``, held (``flock``) by the sweep that writes the folder, with
   its pid, so that a second sweep into the same folder fails at once.
 
-Every JSON written here is strict: non-finite numbers are ``null``.
+Nothing in the folder is opened through a symbolic link (``O_NOFOLLOW``); its marker names the command that
+made it (:data:`KINDS`). Every JSON written here is strict: non-finite numbers are ``null``.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import hashlib
 import json
 import math
 import os
 import re
+import stat
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from glob import escape as glob_escape
@@ -44,6 +47,16 @@ FIGURES = ("{}-errors.png", "{}-ratios.png", "{}-sensitivity.png", "robustness-{
 RECORDING = re.compile(r"[^/]+-seed[0-9]{4,}\.mcap")
 #: The file that marks a folder as one nlhinf created: only such a folder is written into or overwritten.
 MARKER = ".nlhinf-results"
+#: What made a results folder, the one line its marker holds: a folder of one kind refuses a command of another
+#: (an empty marker is an earlier version's, of any kind).
+KINDS = {
+    "bench": "a bench's results",
+    "profile": "a robustness profile",
+    "bench-profile": "a bench's robustness profile",
+}
+#: Names in a results folder that nlhinf opens or writes: none may be a symbolic link (a link nlhinf did not make
+#: could send its lock, journal or marker to a user's file, or outside the folder).
+OWN_NAMES = (".nlhinf.lock", MARKER, *OUTPUTS, "verdicts.json", "runs", "robustness")
 
 
 @dataclass(frozen=True)
@@ -167,7 +180,7 @@ class Journal:
         data = (json.dumps(row, allow_nan=False) + "\n").encode()
         try:
             if self._fd is None:
-                self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+                self._fd = open_no_link(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
                 self._mend()
             size = os.fstat(self._fd).st_size
             try:
@@ -213,14 +226,77 @@ class Journal:
     def read(self) -> dict[Job, RunResult]:
         """The last valid result of every job in the journal (a torn or altered line is skipped)."""
         out: dict[Job, RunResult] = {}
-        if not self.path.is_file():
+        if not _regular(self.path) and not self.path.is_symlink():
             return out
-        with self.path.open("rb") as f:
+        with os.fdopen(open_no_link(self.path, os.O_RDONLY), "rb") as f:
             for line in f:
                 r = _parse(line)
                 if r is not None:
                     out[r.job] = r
         return out
+
+
+def _link_refused(path: Path) -> ResultsFolderError:
+    return ResultsFolderError(
+        f"{path} is a symbolic link: nlhinf never opens a link in a results folder (remove it, or give another --out)"
+    )
+
+
+def open_no_link(path: Path, flags: int) -> int:
+    """``os.open`` that never follows a symbolic link at ``path`` (``O_NOFOLLOW``, even where one appears after
+    the folder's check); ResultsFolderError for a link, other OSErrors as they are."""
+    try:
+        return os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise _link_refused(path) from None
+        raise
+
+
+def _regular(path: Path) -> bool:
+    """A regular file at ``path`` itself (a link to one is not)."""
+    try:
+        return stat.S_ISREG(os.lstat(path).st_mode)
+    except OSError:
+        return False
+
+
+def _refuse_links(folder: Path) -> None:
+    """Raise ResultsFolderError if a name nlhinf opens in ``folder`` (:data:`OWN_NAMES`, a scenario's folder under
+    ``runs/``) is a symbolic link."""
+    for name in OWN_NAMES:
+        if (folder / name).is_symlink():
+            raise _link_refused(folder / name)
+    runs = folder / "runs"
+    for p in sorted(runs.iterdir()) if runs.is_dir() else ():
+        if p.is_symlink():
+            raise _link_refused(p)
+
+
+def made_by(folder: Path) -> str | None:
+    """What the folder's marker says made it (:data:`KINDS`; "" for an earlier version's empty marker), or None
+    without a marker."""
+    try:
+        fd = open_no_link(folder / MARKER, os.O_RDONLY)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        raise ResultsFolderError(f"cannot read {folder / MARKER}: {exc.strerror}") from None
+    try:
+        return os.read(fd, 64).decode(errors="replace").strip()
+    finally:
+        os.close(fd)
+
+
+def _holds_journal(folder: Path) -> bool:
+    """Whether ``folder`` holds an nlhinf journal (a row among its first lines passes its checksum): a folder
+    that lost its marker but holds one is still nlhinf's."""
+    path = folder / "runs.jsonl"
+    if not _regular(path):
+        return False
+    with contextlib.suppress(OSError), os.fdopen(open_no_link(path, os.O_RDONLY), "rb") as f:
+        return any(_parse(f.readline()) is not None for _ in range(16))
+    return False
 
 
 def _try_lock(fd: int) -> bool:
@@ -238,7 +314,7 @@ def _holder(fd: int) -> str:
 def _check_free(lock: Path, folder: Path) -> None:
     """Refuse a folder whose lock another live sweep holds (tried and let go at once)."""
     try:
-        fd = os.open(lock, os.O_RDONLY)
+        fd = open_no_link(lock, os.O_RDONLY)
     except OSError:
         return
     try:
@@ -279,9 +355,34 @@ def _is_ours(folder: Path) -> bool:
         return True
     if folder.is_symlink() or not folder.is_dir():
         return False
-    if (folder / MARKER).is_file() or (folder / ResultsFolder.LOCK).is_file():
+    if _regular(folder / MARKER) or _regular(folder / ResultsFolder.LOCK) or _holds_journal(folder):
         return True
     return all(p.is_dir() and not p.is_symlink() and _is_ours(p) for p in folder.iterdir())
+
+
+def _resolved(folder: Path) -> Path:
+    """``folder``, or where it points if it is itself a symbolic link (resolved once: the user named it);
+    ResultsFolderError for a link to nothing (nlhinf would create a folder elsewhere than the name says)."""
+    if not folder.is_symlink():
+        return folder
+    target = Path(os.path.realpath(folder))
+    if not target.exists():
+        raise ResultsFolderError(
+            f"output directory {folder} is a symbolic link to {target}, which does not exist: "
+            "create that folder or give another --out"
+        )
+    return target
+
+
+def _refuse_kind(folder: Path, kind: str) -> None:
+    """Raise ResultsFolderError if ``folder``'s marker says another kind of command made it (:data:`KINDS`)."""
+    made = made_by(folder)
+    if made and made != kind:
+        hint = f" (robustness --out {folder / 'robustness'})" if made == "bench" and kind == "profile" else ""
+        raise ResultsFolderError(
+            f"results folder {folder} holds {KINDS.get(made, repr(made))}, not {KINDS.get(kind, kind)}: "
+            f"give it a folder of its own{hint}"
+        )
 
 
 def _scenario_names(folder: Path) -> set[str]:
@@ -295,7 +396,8 @@ def _scenario_names(folder: Path) -> set[str]:
 
 
 def _nested(folder: Path) -> list[Path]:
-    """The results folders under ``folder`` that its overwrite clears: ``robustness/`` and its profiles.
+    """The results folders under ``folder`` that its overwrite clears: the bench's profiles ``robustness/NAME``
+    (a profile made by ``robustness --out`` is left where it is, at ``robustness/`` or in it).
 
     Raises
     ------
@@ -308,14 +410,12 @@ def _nested(folder: Path) -> list[Path]:
         if p.is_symlink():
             raise ResultsFolderError(f"{p} is a symbolic link: --overwrite does not follow it (remove the link)")
     rob = folder / "robustness"
-    if rob.is_dir():
-        if (rob / MARKER).is_file() or (rob / ResultsFolder.LOCK).is_file():  # a profile of its own
-            found.append(rob)
-        for p in sorted(rob.iterdir()):
-            if p.is_symlink() and p.is_dir():
-                raise ResultsFolderError(f"{p} is a symbolic link: --overwrite does not follow it (remove the link)")
-            if p.is_dir() and _is_ours(p):
-                found.append(p)
+    # robustness/ itself, if marked, is a profile of its own (robustness --out R/robustness): not the bench's
+    for p in sorted(rob.iterdir()) if rob.is_dir() else ():
+        if p.is_symlink() and p.is_dir():
+            raise ResultsFolderError(f"{p} is a symbolic link: --overwrite does not follow it (remove the link)")
+        if p.is_dir() and _is_ours(p) and made_by(p) not in ("bench", "profile"):  # the bench's profiles
+            found.append(p)
     return found
 
 
@@ -357,61 +457,88 @@ class ResultsFolder:
     mode : str
         ``"new"`` (refuse a folder that already holds a sweep), ``"resume"``
         (continue the sweep in it) or ``"overwrite"`` (remove its outputs first).
+    kind : str
+        What writes the folder (:data:`KINDS`), kept in its marker: a folder
+        one kind made refuses another (a profile never resumes into a bench's
+        folder), and a bench's overwrite leaves a profile of its own in
+        ``robustness/``.
 
     Raises
     ------
     ResultsFolderError
-        If the path is empty, the folder cannot be written, is not nlhinf's,
-        is locked by another live sweep (or, to overwrite, a nested one is),
-        or already holds a sweep and ``mode`` is ``"new"``.
+        If the path is empty, the folder cannot be written, is not nlhinf's
+        or another kind's, holds a symbolic link where nlhinf writes
+        (:data:`OWN_NAMES`), is locked by another live sweep (or, to
+        overwrite, a nested one is), or already holds a sweep and ``mode``
+        is ``"new"``.
     """
 
     LOCK = ".nlhinf.lock"
 
-    def __init__(self, path: str | os.PathLike, mode: str = "new") -> None:
-        self.path = self.check(path, mode)
+    def __init__(self, path: str | os.PathLike, mode: str = "new", kind: str = "bench") -> None:
+        self.path, self.kind, self._opened = self.check(path, mode, kind=kind), kind, False
         try:
             self.path.mkdir(parents=True, exist_ok=True)
-            self._lock = os.open(self.path / self.LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+            self._lock = open_no_link(self.path / self.LOCK, os.O_RDWR | os.O_CREAT)
         except OSError as exc:
             raise ResultsFolderError(f"cannot write to output directory {self.path}: {exc.strerror}") from None
         if not _try_lock(self._lock):
             holder = _holder(self._lock)
             os.close(self._lock)
             raise ResultsFolderError(f"results folder {self.path} is in use by another sweep (pid {holder})") from None
-        os.ftruncate(self._lock, 0)
-        os.pwrite(self._lock, f"{os.getpid()}\n".encode(), 0)
         self.journal = Journal(self.path / "runs.jsonl")
         try:
-            self.check(self.path, mode, held=True)  # again, under the lock: the folder is ours alone from here on
-            (self.path / MARKER).touch()
+            os.ftruncate(self._lock, 0)
+            os.pwrite(self._lock, f"{os.getpid()}\n".encode(), 0)
+            self.check(self.path, mode, held=True, kind=kind)  # again, under the lock: ours alone from here on
+            self._mark()
             if mode == "overwrite":
                 self._clear()
+        except OSError as exc:  # a folder that turned read-only, a full disk: one line, the lock let go
+            self.release()
+            raise ResultsFolderError(f"cannot write to output directory {self.path}: {exc.strerror}") from None
         except BaseException:
             self.release()
             raise
+        self._opened = True
         self.remove_partials()
 
+    def _mark(self) -> None:
+        """Write the marker with the folder's kind, unless it holds it already (or an earlier version's empty one
+        whose kind it now learns)."""
+        if made_by(self.path) == self.kind:
+            return
+        fd = open_no_link(self.path / MARKER, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
+        try:
+            os.write(fd, f"{self.kind}\n".encode())
+        finally:
+            os.close(fd)
+
     @classmethod
-    def check(cls, path: str | os.PathLike, mode: str = "new", *, held: bool = False) -> Path:
+    def check(cls, path: str | os.PathLike, mode: str = "new", *, held: bool = False, kind: str = "bench") -> Path:
         """Refuse, creating and removing nothing, what the constructor would refuse; the folder's path.
 
         Called before a sweep's other input is validated, and again by the
-        constructor once it holds the folder's lock (``held``).
+        constructor once it holds the folder's lock (``held``). A ``path``
+        that is itself a symbolic link is resolved, once, to the folder it
+        names (the user gave it); no link inside the folder is followed.
         """
         if not str(path):
             raise ResultsFolderError("the output directory is an empty string: name a folder (--out results)")
-        folder = Path(path)
+        folder = _resolved(Path(path))
         if folder.exists() and not folder.is_dir():
             raise ResultsFolderError(f"output directory {folder} is not a directory")
         if not _is_ours(folder):
             raise ResultsFolderError(
-                f"output directory {folder} is not empty and was not made by nlhinf (no {MARKER}): "
-                "give a new or empty folder"
+                f"output directory {folder} is not empty and was not made by nlhinf (no {MARKER}, no nlhinf journal): "
+                f"give another --out, or, if nlhinf made it and lost its marker, create the empty file "
+                f"{folder / MARKER} and rerun with --overwrite (it removes only what nlhinf writes)"
             )
         if folder.is_dir():
+            _refuse_links(folder)
+            _refuse_kind(folder, kind)
             lock = folder / cls.LOCK
-            if lock.is_file() and not held:
+            if _regular(lock) and not held:
                 _check_free(lock, folder)
             if mode == "new" and any((folder / name).exists() for name in ("runs.jsonl", "summary.json")):
                 raise ResultsFolderError(
@@ -419,7 +546,7 @@ class ResultsFolder:
                 )
             if mode == "overwrite":
                 for nested in _nested(folder):
-                    if (nested / cls.LOCK).is_file():
+                    if _regular(nested / cls.LOCK):
                         _check_free(nested / cls.LOCK, nested)
         return folder
 
@@ -430,8 +557,8 @@ class ResultsFolder:
         try:
             for folder in nested:
                 lock = folder / self.LOCK
-                if lock.is_file():
-                    fd = os.open(lock, os.O_RDWR)
+                if _regular(lock):
+                    fd = open_no_link(lock, os.O_RDWR)
                     locks.append(fd)
                     if not _try_lock(fd):
                         raise ResultsFolderError(
@@ -472,7 +599,12 @@ class ResultsFolder:
         return self.path / "runs" / job.scenario / f"{job.controller}-seed{job.seed:04d}.mcap"
 
     def release(self) -> None:
+        """Let go of the folder; first remove the temporary files a cut write left (an interrupted figure,
+        say), while the lock still keeps every other writer out."""
         self.journal.close()
+        if self._opened and self._lock is not None:
+            with contextlib.suppress(OSError):
+                self.remove_partials()
         if self._lock is not None:
             os.close(self._lock)
             self._lock = None
