@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from nlhinf.errors import ResultsFolderError
+from nlhinf.errors import ResultsFolderError, SchedulerError
 from nlhinf.io.cli import main
 from nlhinf.sweep.journal import MARKER, ResultsFolder
 
@@ -404,3 +404,42 @@ def test_an_interrupted_write_leaves_no_partial_file_once_the_command_ends(tmp_p
     for folder in (out, tmp_path / "p"):
         assert not [p for p in folder.rglob("*") if p.name.endswith(".partial")], folder
     assert (out / "summary.json").is_file() and (tmp_path / "p" / "runs.jsonl").is_file()
+
+
+def test_a_scheduler_without_workers_is_refused_before_any_run(tmp_path, capsys, monkeypatch):
+    """N15 (issue 31): a live Dask scheduler with no worker passed the check, then the sweep died with a
+    traceback; now the check waits for a first worker (WORKERS_TIMEOUT_S, here 1 s) and refuses in one line."""
+    distributed = pytest.importorskip("distributed")
+    import nlhinf.sweep.executor
+
+    monkeypatch.setattr(nlhinf.sweep.executor, "WORKERS_TIMEOUT_S", 1.0)
+    out = tmp_path / "never"
+    args = ["bench", _short(tmp_path), "--out", str(out), *FAST, "--executor", "dask"]
+    with distributed.LocalCluster(
+        n_workers=0, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        address = cluster.scheduler_address
+        assert main([*args, "--scheduler", address]) == 2
+        pool = nlhinf.sweep.executor.DaskPool(abs, 1, scheduler=address)  # its workers gone after the check
+        with pytest.raises(SchedulerError, match="has no workers"):
+            list(pool.run([1, 2]))
+    _one_line(capsys, f"the Dask scheduler at {address} has no workers (none joined within 1 s)", "dask worker")
+    assert not out.exists()
+
+
+def test_a_cluster_lost_during_the_profiles_still_writes_the_sweeps_report(tmp_path, capsys, monkeypatch):
+    """N15: workers gone after the sweep (the profiles' pool refuses the scheduler): the sweep's summary and
+    report are written, then one line and exit 2."""
+    import nlhinf.analysis.robustness
+
+    def lost(*args, **kwargs):
+        raise SchedulerError("the Dask scheduler at tcp://h:1 has no workers")
+
+    monkeypatch.setattr(nlhinf.analysis.robustness, "profile", lost)
+    out = tmp_path / "r"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST[:4], "--workers", "1"]) == 2
+    assert (
+        capsys.readouterr().err.strip().splitlines()[-1]
+        == "nlhinf: error: the Dask scheduler at tcp://h:1 has no workers"
+    )
+    assert json.loads((out / "summary.json").read_text())["interrupted"] is True and (out / "report.md").is_file()

@@ -543,13 +543,26 @@ def _bench(args: argparse.Namespace) -> int:
             nominal=variants,
             meanwhile=import_dependencies,  # the report's imports, while this process waits for the workers
         )
-        robustness, interrupted = (
-            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
-        )
-        status = _bench_outputs(args, names, scenarios, sweep, folder.path, robustness, interrupted)
+        status = _after_sweep(args, names, scenarios, sweep, folder.path)
     if status:
         return status
     return 1 if sweep.failed else 0
+
+
+def _after_sweep(args, names, scenarios, sweep, out: Path) -> int:
+    """The profiles and the outputs of a sweep (:func:`_bench_outputs`' status); a Dask cluster that lost its
+    workers during the profiles still gets the sweep's summary and report written, then is one line and 2."""
+    lost = None
+    try:
+        robustness, interrupted = (
+            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, out)
+        )
+    except SchedulerError as exc:
+        lost, robustness, interrupted = exc, {}, True
+    status = _bench_outputs(args, names, scenarios, sweep, out, robustness, interrupted)
+    if lost is not None:
+        raise lost
+    return status
 
 
 def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str], bool]:

@@ -32,7 +32,7 @@ from typing import Any
 
 from ..errors import SchedulerError, WorkerDied
 
-__all__ = ["DaskPool", "LocalPool", "check_scheduler"]
+__all__ = ["DaskPool", "LocalPool", "check_scheduler", "wait_for_workers"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -187,6 +187,9 @@ class LocalPool:
 #: Seconds a sweep waits for a Dask scheduler before it refuses the address (distributed's own default is 30 s,
 #: with retries that took a bad address a minute to report); a reachable scheduler answers in milliseconds.
 CONNECT_TIMEOUT_S = 5.0
+#: Seconds a sweep waits for a scheduler's first worker before it refuses the scheduler: a cluster that has none
+#: (its workers not started, or all gone) would take the sweep's jobs and never run them.
+WORKERS_TIMEOUT_S = 30.0
 #: A scheduler address as ``distributed`` reads it: ``[PROTOCOL://]HOST:PORT``.
 _ADDRESS = re.compile(r"(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})")
 
@@ -195,7 +198,9 @@ def check_scheduler(address: str, timeout: float | None = None) -> None:
     """Refuse a scheduler address that is malformed or unreachable, before a sweep does any work.
 
     The address is read as ``[PROTOCOL://]HOST:PORT``; then a client connects
-    (``timeout`` seconds at most, default :data:`CONNECT_TIMEOUT_S`) and disconnects.
+    (``timeout`` seconds at most, default :data:`CONNECT_TIMEOUT_S`), waits for
+    the scheduler's first worker (:data:`WORKERS_TIMEOUT_S` at most) and
+    disconnects.
 
     Raises
     ------
@@ -215,7 +220,21 @@ def check_scheduler(address: str, timeout: float | None = None) -> None:
     except (OSError, TimeoutError, ValueError) as exc:
         why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise SchedulerError(f"no Dask scheduler answers at {address} within {timeout:g} s ({why})") from None
-    client.close()
+    try:
+        wait_for_workers(client, address)
+    finally:
+        client.close()
+
+
+def wait_for_workers(client, address: str) -> None:
+    """Wait up to :data:`WORKERS_TIMEOUT_S` for a worker of ``client``'s scheduler; SchedulerError if none joins."""
+    try:
+        client.wait_for_workers(1, timeout=WORKERS_TIMEOUT_S)
+    except (TimeoutError, OSError):
+        raise SchedulerError(
+            f"the Dask scheduler at {address} has no workers (none joined within {WORKERS_TIMEOUT_S:g} s): "
+            f"start some (dask worker {address}) or give another --scheduler"
+        ) from None
 
 
 #: The pool whose initialisation this Dask worker process has run last (a worker holds one sweep's state).
@@ -289,6 +308,8 @@ class DaskPool:
             raise
         futures: dict = {}
         try:
+            if self.scheduler is not None:  # its workers may have gone since the check: refuse, do not hang
+                wait_for_workers(client, self.scheduler)
             key = uuid.uuid4().hex
             initargs = client.scatter(self.initargs, broadcast=True, hash=False) if self.initargs else ()
             futures = {
