@@ -279,3 +279,23 @@ def test_every_variant_is_validated_as_a_scenario_file(two_link):
     assert variant(two_link, "rate", 2.0, 0).timing.steps == 10  # 5 s at 2 Hz
     with pytest.raises(ScenarioError, match="shorter than one control period"):
         variant(two_link, "rate", 0.05, 0)  # 5 s at 0.05 Hz: a quarter of a period
+
+
+@pytest.mark.parametrize("axis", ["rate", "torque_limit", "delay"])
+@pytest.mark.parametrize("value", [np.nan, 0.0])
+def test_a_profile_whose_every_run_failed_still_draws_its_figure(tmp_path, axis, value):
+    """N14 (issue 31): ``--axis rate=3`` (every run diverges at once) left every median NaN and the log scale
+    raised ("Data cannot be log-scaled"); a panel with nothing positive now stays linear, with a note."""
+    from nlhinf.analysis.robustness import ProfileResult, plot_axis
+
+    levels = (3.0, 5.0)
+    keys = [(axis, lv, c) for lv in levels for c in ("pid", "nlpid")]
+    nan = {k: [value, value] for k in keys}
+    result = ProfileResult(
+        "s", ("shoulder", "elbow"), (0,), {axis: levels}, nan, nan, nan,
+        {k: (1, 1, 0.2, 1.0) for k in keys}, {k: True for k in keys},
+        saturation={k: [np.nan, np.nan] for k in keys}, integral=nan,
+    )  # fmt: skip
+    path = tmp_path / "f.png"
+    plot_axis(result, axis, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

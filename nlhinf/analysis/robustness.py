@@ -310,27 +310,36 @@ def plot_axis(result: ProfileResult, axis: str, path) -> None:
     windup = axis == "torque_limit"  # what the integral does under saturation
     fig = Figure(figsize=(7.5, 7.0 if windup else 5.0))
     axes = fig.subplots(3 if windup else 2, 1, sharex=True)
+    positive = [False, False]  # whether the error and windup panels drew a value a log scale can show
     for c in CONTROLLERS:
         if (axis, levels[0], c) not in result.median:
             continue
         colour = COLOURS.get(c, "#444444")
-        _plot_error(axes[0], result, axis, levels, c, colour)
+        positive[0] |= _plot_error(axes[0], result, axis, levels, c, colour)
         _plot_failures(axes[-1], result, axis, levels, c, colour)
         if windup:
-            _plot_windup(axes[1], result, axis, levels, c, colour)
-    _label_axes(axes, axis, windup)
+            positive[1] |= _plot_windup(axes[1], result, axis, levels, c, colour)
+    _label_axes(axes, axis, windup, positive)
     fig.suptitle(f"{result.scenario}: robustness along {axis}, {len(result.seeds)} seeds", fontsize=10)
     fig.tight_layout()
     save_figure(fig, path)
 
 
-def _plot_error(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
-    """Controller c's median peak error (worst joint) along the axis, its interval as a band."""
+def _positive(values) -> bool:
+    """Whether ``values`` hold a finite positive number (a log scale of none raises in matplotlib)."""
+    values = np.asarray(values, dtype=float)
+    return bool(np.any(np.isfinite(values) & (values > 0)))
+
+
+def _plot_error(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> bool:
+    """Controller c's median peak error (worst joint) along the axis, its interval as a band; whether any
+    level had a finite positive median (not every run failed)."""
     med = np.array([np.nanmax(result.median[(axis, lv, c)]) for lv in levels])
     low = np.array([np.nanmax(result.ci_low[(axis, lv, c)]) for lv in levels])
     high = np.array([np.nanmax(result.ci_high[(axis, lv, c)]) for lv in levels])
     ax.plot(levels, med, "o-", color=colour, label=CONTROLLERS[c].label)
     ax.fill_between(levels, low, high, color=colour, alpha=0.2)
+    return _positive(med)
 
 
 def _plot_failures(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
@@ -347,25 +356,31 @@ def _plot_failures(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: 
         ax.plot(levels, predicted_rate, "x--", color=colour, ms=6, lw=0.8)
 
 
-def _plot_windup(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> None:
-    """Controller c's median peak integral error, each point labelled with the fraction of periods saturated."""
+def _plot_windup(ax, result: ProfileResult, axis: str, levels: np.ndarray, c: str, colour: str) -> bool:
+    """Controller c's median peak integral error, each point labelled with the fraction of periods saturated;
+    whether any was finite and positive."""
     integral = [np.nanmax(result.integral[(axis, lv, c)]) for lv in levels]
     sat = [np.nanmax(result.saturation[(axis, lv, c)]) for lv in levels]
     ax.plot(levels, integral, "o-", color=colour)
     for lv, value, fraction in zip(levels, integral, sat):
         if np.isfinite(value) and fraction > 0:
             ax.annotate(f"{fraction:.0%}", (lv, value), fontsize=6, color=colour)
+    return _positive(integral)
 
 
-def _label_axes(axes, axis: str, windup: bool) -> None:
-    """Scales, labels and grids of the profile figure's panels."""
+def _label_axes(axes, axis: str, windup: bool, positive: Sequence[bool] = (True, True)) -> None:
+    """Scales, labels and grids of the profile figure's panels; a panel with no positive value (every run of
+    every level failed) stays linear, with a note, where a log scale would raise."""
     ax1, ax2 = axes[0], axes[-1]
-    ax1.set_yscale("log")
+    for ax, drawn in zip(axes[:-1], positive):
+        if drawn:
+            ax.set_yscale("log")
+        else:
+            ax.text(0.5, 0.5, "no run finished at any level", transform=ax.transAxes, ha="center", fontsize=8)
     ax1.set_ylabel("median peak |e|, worst joint (rad)")
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=8)
     if windup:
-        axes[1].set_yscale("log")
         axes[1].set_ylabel("median peak |∫e dt|, worst joint (rad s)\n(labels: periods saturated)", fontsize=8)
         axes[1].grid(alpha=0.3)
     ax2.set_ylabel("failure rate")
