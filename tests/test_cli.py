@@ -347,3 +347,55 @@ def test_importing_the_package_installs_no_signal_handler():
     """The early SIGTERM handler is the command line's alone: a program that imports nlhinf keeps its own."""
     code = "import signal, nlhinf; print(signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "True"
+
+
+SLOW_PLUGIN = """
+import time
+import numpy as np
+from nlhinf import Controller
+
+
+class Slow(Controller):
+    name = "slow"
+
+    def __init__(self, model, design):
+        time.sleep(2.5)  # a slow start, as a 40-joint arm's design is
+        self.n = model.n
+        self.robust_norm = 0.0
+
+    def compute(self, q, qd, q_r, qd_r, qdd_r):
+        return -50.0 * (q - q_r) - 5.0 * (qd - qd_r)
+"""
+
+
+def test_a_command_that_works_in_silence_says_so_within_two_seconds(tmp_path):
+    """N21 (issue 31): ``run`` of a plugin that takes 2.5 s to start printed nothing meanwhile; a heartbeat on
+    stderr names the command, what it does and for how long (stdout, the metrics, is untouched)."""
+    import re
+
+    (tmp_path / "slow.py").write_text(SLOW_PLUGIN)
+    (tmp_path / "s.toml").write_text('base = "two_link"\nname = "s"\nduration = 0.2\ndisturbances = []\n')
+    proc = nlhinf("run", str(tmp_path / "s.toml"), "--controller", f"{tmp_path / 'slow.py'}:Slow")
+    assert proc.returncode == 0, proc.stderr
+    beats = [line for line in proc.stderr.splitlines() if line.startswith("nlhinf: run: ")]
+    doing = r"(designing and checking s \(2 joints\)|running slow on s, seed 0 \(200 control periods\))"
+    assert beats and re.fullmatch(rf"nlhinf: run: {doing} \(\d+ s\)", beats[0]), beats
+    assert "nlhinf" not in proc.stdout and "metric" in proc.stdout
+
+
+def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before(capsys):
+    """The first line comes after FIRST_S (1.5 s) without output on stderr, within two seconds; a command
+    that ends or writes sooner gets none."""
+    import time
+
+    from nlhinf.io.progress import heartbeat, phase
+
+    with heartbeat("x"):
+        for _ in range(4):  # talking every half second: no heartbeat
+            time.sleep(0.5)
+            print("working", file=sys.stderr)
+    assert "nlhinf: x" not in capsys.readouterr().err
+    with heartbeat("x"):
+        phase("thinking")
+        time.sleep(2.1)
+    assert capsys.readouterr().err.splitlines() == ["nlhinf: x: thinking (2 s)"]

@@ -390,8 +390,10 @@ def test_an_error_plot_draws_one_sample_traces_and_lists_empty_ones(tmp_path, mo
 def test_run_of_a_plugin_that_returns_nan_is_one_line_and_exit_2(tmp_path, capsys):
     """N18 (issue 31): the loop ends the run on its first non-finite command from a finite state; ``run`` says
     so in one line naming the plugin and exits 2, as the docs promise (bench files it as a diverged run)."""
-    spec = plugin(tmp_path, "nan")
+    path = tmp_path / "plugin_nan_run.py"  # a name of its own: the module's bench fixture registers p_nan
+    path.write_text(PLUGIN.format(kind="nan").replace('name = "p_nan"', 'name = "p_nan_run"'))
+    spec = f"{path}:P"
     assert main(["run", scenario(tmp_path, "s"), "--controller", spec]) == 2
-    one_line_error(capsys, f"controller p_nan ({spec})", "compute did not return 2 finite torques", "t = 0 s")
+    one_line_error(capsys, f"controller p_nan_run ({spec})", "compute did not return 2 finite torques", "t = 0 s")
     assert main(["run", scenario(tmp_path, "s"), "--controller", spec, "--json"]) == 2
     assert capsys.readouterr().out == ""

@@ -299,3 +299,58 @@ def test_a_profile_whose_every_run_failed_still_draws_its_figure(tmp_path, axis,
     path = tmp_path / "f.png"
     plot_axis(result, axis, path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_level_whose_check_cannot_end_is_refused_with_its_estimate_before_any_folder(tmp_path, capsys):
+    """N14 (issue 31): ``--axis delay=1000`` built 10496 maps of 2006 x 2006 (315 GiB) for the sampled-data
+    check; each level's check is now estimated first (maps x 10 size^3 operations at EIG_RATE) and one above
+    MAX_CHECK_SECONDS is refused in one line with the figure; the rate and delay levels count the profile's
+    seeds too (their own plants are checked)."""
+    from nlhinf.io.cli import main
+
+    out = tmp_path / "never"
+    assert main(["robustness", "two_link", "--axis", "delay=0,1000", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert (
+        len(err) == 1
+        and "level 1000: the sampled-data check would solve 10496 eigenvalue problems of size 2006" in err[0]
+    )
+    assert "above the 600 s cap" in err[0] and not out.exists()
+    assert main(["robustness", "two_link", "--axis", "delay=0,8", "--seeds", "100000", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "level 8 with 100000 seeds: the sampled-data check would solve" in err[0]
+    assert not out.exists()
+
+
+def test_the_check_walks_the_box_in_chunks_with_the_same_numbers(monkeypatch):
+    """The maps are built a chunk of vertices at a time (CHECK_CHUNK_BYTES), bit for bit the one-chunk result."""
+    import nlhinf.design.stability as stability
+    from nlhinf.design.checked import make_design
+    from nlhinf.io.scenario_files import load_scenario
+
+    sc = variant(load_scenario("two_link").replace(uncertainty=dict(bound_configurations=5)), "delay", 2, 0)
+    design = make_design(sc)
+    whole = stability.predict(sc, design)
+    monkeypatch.setattr(stability, "CHECK_CHUNK_BYTES", 1)  # one vertex per chunk
+    chunked = stability.predict(sc, design)
+    assert (whole.radius, whole.min_real, whole.excess) == (chunked.radius, chunked.min_real, chunked.excess)
+
+
+def test_a_level_whose_runs_cannot_be_held_is_refused_and_batches_are_cut_to_fit(tmp_path, capsys, monkeypatch):
+    """N14: a run's memory is estimated (periods x joints x RUN_ARRAYS doubles); a level one run of which needs
+    more than half the available memory is refused with the figure, and a batch is cut to BATCH_BYTES."""
+    import nlhinf.sweep.bench as bench
+    from nlhinf.io.cli import main
+    from nlhinf.io.scenario_files import load_scenario
+
+    monkeypatch.setattr(bench, "available_memory", lambda: 3 * 2**20)  # 3 MiB: a 1 kHz run of two_link fits
+    out = tmp_path / "never"
+    assert main(["robustness", "two_link", "--axis", "rate=1000,5000", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "level 5000: one run of two_link-rate-1 would hold about 0.00596 GiB" in err[0], err
+    assert "(25000 control periods x 2 joints x 16 arrays of doubles), more than half the 0.00293 GiB" in err[0]
+    assert not out.exists()
+    sc = load_scenario("two_link")
+    tasks = [bench._Task(bench.Job(sc.name, "pid", s), None) for s in range(64)]
+    monkeypatch.setattr(bench, "BATCH_BYTES", 3 * bench.run_bytes(sc))
+    assert {len(b) for b in bench._batches(tasks, 64, 1, {sc.name: sc})} == {3, 1}

@@ -27,10 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from ..control.controllers import CONTROLLERS
-from ..design.stability import predict_seeds
+from ..design.stability import predict_seeds, refuse_slow_check
 from ..errors import ScenarioError
 from ..model.scenario import MAX_AXIS_LEVELS, MAX_CONTROL_RATE, Scenario, validate
-from ..sweep.bench import run_sweep
+from ..sweep.bench import refuse_large_run, run_sweep
 from .compare import finite_median, from_sweep, median_ci
 from .report import SATURATION_FAILURE, failed_seeds, wilson_interval
 
@@ -110,6 +110,8 @@ def variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenario
     v = _variant(scenario, axis, level, index)
     try:
         validate(v)
+        refuse_slow_check(v)  # a level whose check cannot end (delay=1000: 315 GiB of maps) is refused here
+        refuse_large_run(v)  # and one whose runs cannot be held (a rate of MHz on a long run)
     except ScenarioError as exc:
         raise ScenarioError(f"--axis {axis}: level {level:g}: {exc}") from None
     return v

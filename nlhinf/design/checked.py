@@ -48,7 +48,15 @@ from ..control.synthesis import synthesize
 from ..errors import RuleError, ScenarioError, SynthesisError
 from ..model.data import code_version
 from ..model.scenario import Realism, Scenario
-from .stability import Prediction, frozen_gains, frozen_states, min_real_part, plant_inertia_ratios, predict
+from .stability import (
+    Prediction,
+    frozen_gains,
+    frozen_states,
+    min_real_part,
+    plant_inertia_ratios,
+    predict,
+    refuse_slow_check,
+)
 
 __all__ = [
     "PER_JOINT_EXPONENT",
@@ -494,6 +502,8 @@ def prepare(
         unstable and the scenario's ``stability.action`` is ``"refuse"``.
         With ``"warn"`` the prediction is returned for the caller to report.
     """
+
+    refuse_slow_check(scenario)  # before the design: a check that cannot end is refused with its estimate
 
     def compute() -> tuple[Design, Prediction]:
         try:

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..control.bounds import box_vertices
 from ..control.controllers import BUILTIN, CONTROLLERS, Design, FrozenTerms, error_chain, frozen_terms
+from ..errors import ScenarioError
 from ..model.dynamics import NominalModel, RigidBodyDynamics
 from ..model.plant import compile_perturbed
 from ..model.robots import Robot
@@ -35,6 +36,7 @@ from ..model.scenario import Scenario, model_digest
 
 __all__ = [
     "EXCESS_TOL",
+    "MAX_CHECK_SECONDS",
     "PLANT_MEMO",
     "RATIO_MEMO",
     "DigestMemo",
@@ -46,6 +48,8 @@ __all__ = [
     "plant_inertia_ratios",
     "predict",
     "predict_seeds",
+    "check_seconds",
+    "refuse_slow_check",
     "zoh_error_map",
 ]
 
@@ -357,6 +361,37 @@ def _eigvals(maps: np.ndarray) -> np.ndarray:
     return out
 
 
+#: Operations per second of the check's eigenvalue solves (about 10 s^3 for a map of size s), as measured low on
+#: a loaded 2-core machine: what :func:`check_seconds` assumes.
+EIG_RATE = 1e9
+#: Seconds of eigenvalue work the sampled-data check of one scenario (or robustness level) may be estimated at:
+#: above it (a delay of hundreds of periods on the whole box) it is refused with the figure before any work.
+MAX_CHECK_SECONDS = 600.0
+#: Bytes of one-period maps the check holds at once (it walks the box's vertices in chunks of at most this).
+CHECK_CHUNK_BYTES = 256 * 2**20
+
+
+def check_seconds(scenario: Scenario, plants: int = 0) -> tuple[float, int, int]:
+    """Estimated seconds of the sampled-data check of ``scenario`` (the box's vertices and ``plants`` seeds' own
+    plants, each at every frozen state, for every registered controller), the number of maps and their size."""
+    u, n = scenario.uncertainty, scenario.robot.n
+    maps = (len(box_vertices(u.parameters, u.fraction, u.bound_vertices)) + plants) * u.bound_configurations
+    size = (3 + scenario.realism.delay) * n
+    return maps * len(CONTROLLERS) * 10.0 * size**3 / EIG_RATE, maps, size
+
+
+def refuse_slow_check(scenario: Scenario, plants: int = 0) -> None:
+    """Raise ScenarioError (one line, with the estimate) if :func:`check_seconds` is above :data:`MAX_CHECK_SECONDS`."""
+    seconds, maps, size = check_seconds(scenario, plants)
+    if seconds > MAX_CHECK_SECONDS:
+        raise ScenarioError(
+            f"the sampled-data check would solve {maps} eigenvalue problems of size {size} per controller "
+            f"(delay {scenario.realism.delay}: (3 + delay) x {scenario.robot.n} joints), about {seconds:.3g} s at "
+            f"{EIG_RATE:.0e} operations/s, above the {MAX_CHECK_SECONDS:g} s cap: give a smaller delay, or fewer "
+            "uncertainty.bound_configurations or bound_vertices"
+        )
+
+
 def _worst_eigenvalues(
     gains: np.ndarray, ratios: np.ndarray, Ts: float, delay: int = 0
 ) -> tuple[float, float, float, int]:
@@ -373,13 +408,20 @@ def _worst_eigenvalues(
     ``[ed, e]`` block alone.
     """
     keep = _distinct_states(gains, ratios)[0]
-    maps, cont = _sampled_maps(gains[keep], ratios[:, keep], Ts, delay)
-    with np.errstate(all="ignore"):
-        eig = _eigvals(maps)
-        rho = np.abs(eig).max(axis=-1)
+    n, rhos, conts, low = ratios.shape[-1], [], [], np.inf
+    size = (3 + delay) * n
+    step = max(1, CHECK_CHUNK_BYTES // (8 * size * size * len(keep)))  # vertices per chunk: bounded memory
+    for v in range(0, ratios.shape[0], step):  # each matrix's eigenvalues are its own: the same in any chunk
+        maps, cont = _sampled_maps(gains[keep], ratios[v : v + step, keep], Ts, delay)
+        with np.errstate(all="ignore"):
+            eig = _eigvals(maps)
+            rhos.append(np.abs(eig).max(axis=-1))
+        low = min(low, float(np.nan_to_num(eig.real, nan=-np.inf).min()))
+        conts.append(cont)
+    rho = np.concatenate(rhos)
     rho = np.where(np.isfinite(rho), rho, np.inf)
-    excess, p = _largest_excess(rho, cont, Ts)
-    return float(rho.max()), float(np.nan_to_num(eig.real, nan=-np.inf).min()), excess, int(keep[p])
+    excess, p = _largest_excess(rho, np.concatenate(conts), Ts)
+    return float(rho.max()), low, excess, int(keep[p])
 
 
 def _largest_excess(rho: np.ndarray, cont: np.ndarray, Ts: float, chunk: int = 64) -> tuple[float, int]:

@@ -41,6 +41,7 @@ from ..errors import (
 from ..loop.metrics import compute_metrics
 from ..sweep.executor import check_scheduler
 from ..sweep.journal import ResultsFolder, strict_json
+from .progress import heartbeat, phase
 from .scenario_files import available_scenarios, load_scenario
 
 __all__ = ["DEFAULT_SEEDS", "main"]
@@ -132,16 +133,19 @@ def _mode(args: argparse.Namespace) -> str:
     return "resume" if args.resume else "overwrite" if args.overwrite else "new"
 
 
-def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False) -> None:
+def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False, seeds=None) -> None:
     """Refuse, before any folder is created or removed, what the sweep would refuse at its start.
 
     Every scenario is designed and checked as the sweep does it
     (:func:`nlhinf.design.checked.prepare`; cached, so the sweep does not pay twice),
     and the levels of its robustness profile (``profiles``) are built;
-    ``warn``: as a robustness profile runs it, an unstable prediction warned.
+    ``warn``: as a robustness profile runs it, an unstable prediction warned. ``seeds(scenario)``: the
+    profile's seed count, whose own plants the rate and delay levels are checked on too (estimated first).
     """
     from ..analysis.robustness import variant
     from ..design.checked import prepare
+    from ..design.stability import refuse_slow_check
+    from ..sweep.bench import refuse_large_run
 
     seen: set[str] = set()
     for sc in scenarios:
@@ -149,9 +153,15 @@ def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = 
             raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
         seen.add(sc.name)
         prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
+        refuse_large_run(sc)
         for axis, levels in sc.robustness.axes if profiles else ():
             for i, level in enumerate(levels):
-                variant(sc, axis, level, i)
+                v = variant(sc, axis, level, i)
+                if axis in ("rate", "delay") and seeds is not None:
+                    try:
+                        refuse_slow_check(v, plants=seeds(sc))
+                    except ScenarioError as exc:
+                        raise ScenarioError(f"--axis {axis}: level {level:g} with {seeds(sc)} seeds: {exc}") from None
     for c in controllers or ():
         if c not in CONTROLLERS:
             raise ScenarioError(f"unknown controller {c!r}")
@@ -172,6 +182,7 @@ def _run(args: argparse.Namespace) -> int:
 
     args.controller = resolve_controller(args.controller)
     scenario = load_scenario(args.scenario)
+    phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
     design, prediction = prepare(scenario, (args.controller,))
     layer = None
     if CONTROLLERS[args.controller].boundary_layer:
@@ -186,6 +197,7 @@ def _run(args: argparse.Namespace) -> int:
         )
         layer = {args.seed: verdict}
     _warn(scenario, prediction, (args.controller,), layer)
+    phase(f"running {args.controller} on {scenario.name}, seed {args.seed} ({scenario.timing.steps} control periods)")
     try:
         tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
     except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
@@ -291,6 +303,7 @@ def _check(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.rate is not None:
         scenario = scenario.replace(timing=dict(control_rate=args.rate))
+    phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
     design, pred = prepare(scenario, policy=False)
     findings = _print_findings(scenario)
     print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
@@ -440,9 +453,14 @@ def _robustness(args: argparse.Namespace) -> int:
     if not axes:
         raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
     controllers = _controllers(args.controllers)
-    _validate_sweep([scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True)
     seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
+    levels = sum(len(lv) for _, lv in axes)
+    phase(f"designing and checking {scenario.name} and its {levels} levels")
+    _validate_sweep(
+        [scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True, seeds=lambda sc: len(seeds)
+    )
     out = Path(args.out)
+    phase(f"profile of {scenario.name}: {levels} levels x {len(seeds)} seeds (designing each level, then its runs)")
     with ResultsFolder(out, mode, kind="profile") as folder:
         try:
             result = profile(
@@ -483,6 +501,7 @@ def _compare(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     seeds = tuple(_seed_range(args.first_seed, args.seeds))
     chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
+    phase(f"comparing on {scenario.name}: {len(seeds)} seeds x {len(chosen)} controllers")
     sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
     result = from_sweep(sweep, scenario.name)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
@@ -506,7 +525,8 @@ def _bench(args: argparse.Namespace) -> int:
     names = args.scenarios or available_scenarios()
     scenarios = [load_scenario(n) for n in names]
     controllers = _controllers(args.controllers)
-    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness)
+    profile_seeds = lambda sc: args.seeds if args.seeds is not None else sc.robustness.seeds  # noqa: E731
+    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness, seeds=profile_seeds)
     for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
         if sc.robustness.axes:
             profile_folder = ResultsFolder.check(args.out, mode) / "robustness" / sc.name
@@ -1090,7 +1110,8 @@ def _main(argv: list[str] | None) -> int:
         add(sub)
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with heartbeat(args.command, enabled=argv is None):  # a process's command line, not a caller's main([...])
+            return args.func(args)
     except (
         ScenarioError,
         ModelError,

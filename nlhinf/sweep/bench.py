@@ -44,7 +44,7 @@ from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool
 from .journal import Job, ResultsFolder, RunResult, strict_json
 
-__all__ = ["Sweep", "run_sweep", "summary_rows", "write_outputs"]
+__all__ = ["Sweep", "refuse_large_run", "run_bytes", "run_sweep", "summary_rows", "write_outputs"]
 
 #: Control samples between points of the error traces kept for plots.
 TRACE_EVERY = 10
@@ -254,6 +254,39 @@ def run_batch(tasks: tuple[_Task, ...]) -> list[RunResult]:
 BATCHES_PER_WORKER = 2
 
 
+#: Arrays of (control periods x joints) doubles that one run holds in the batched loop and in its tape (the
+#: records, the sensing's, the tape's own copies and the metrics' work): what a run's memory is estimated by.
+RUN_ARRAYS = 16
+#: Bytes one batch of runs may hold: a batch is cut to fit (a run's numbers do not depend on its batch).
+BATCH_BYTES = 2 * 2**30
+
+
+def run_bytes(scenario: Scenario) -> int:
+    """Estimated bytes one run of ``scenario`` holds (:data:`RUN_ARRAYS` arrays of periods x joints)."""
+    return scenario.timing.steps * scenario.robot.n * 8 * RUN_ARRAYS
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available now (``MemAvailable`` of /proc/meminfo), or None where it cannot be read."""
+    try:
+        with open("/proc/meminfo") as f:
+            return next(int(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:"))
+    except (OSError, StopIteration, ValueError, IndexError):
+        return None
+
+
+def refuse_large_run(scenario: Scenario) -> None:
+    """Raise ScenarioError (one line, with the estimate) if one run of ``scenario`` needs more than half the
+    memory available now (:func:`run_bytes`): it would be killed, or push the machine into swap, mid-sweep."""
+    need, free = run_bytes(scenario), available_memory()
+    if free is not None and need > free / 2:
+        raise ScenarioError(
+            f"one run of {scenario.name} would hold about {need / 2**30:.3g} GiB ({scenario.timing.steps} control "
+            f"periods x {scenario.robot.n} joints x {RUN_ARRAYS} arrays of doubles), more than half the "
+            f"{free / 2**30:.3g} GiB available: give a lower control rate or a shorter duration"
+        )
+
+
 def _batches(tasks: list, batch: int, workers: int, scenarios: dict[str, Scenario]) -> list[tuple]:
     """The tasks as batches, the costliest first.
 
@@ -275,6 +308,7 @@ def _batches(tasks: list, batch: int, workers: int, scenarios: dict[str, Scenari
     for group in by_scenario.values():
         group.sort(key=lambda t: (order.index(t.job.controller), t.nominal, t.job.seed))
         size = max(1, min(batch, math.ceil(len(group) / (BATCHES_PER_WORKER * workers))))
+        size = max(1, min(size, BATCH_BYTES // run_bytes(scenarios[group[0].job.scenario])))  # a batch that fits
         for _, runs in itertools.groupby(group, key=lambda t: t.job.controller):
             runs = list(runs)
             out.extend(tuple(runs[k : k + size]) for k in range(0, len(runs), size))
