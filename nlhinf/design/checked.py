@@ -22,6 +22,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import types
 import typing
 from collections.abc import Callable
@@ -336,9 +337,23 @@ def cached(kind: str, key: str, compute: Callable[[], Any], expect: Any) -> Any:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write_text(path, text)
-        except OSError:
-            pass  # a read-only home: no cache, same results
+        except OSError as exc:  # a read-only home: no cache, same results; said once, in one line
+            _cache_unwritable(path.parent, exc)
     return value
+
+
+_unwritable: set[Path] = set()
+
+
+def _cache_unwritable(folder: Path, exc: OSError) -> None:
+    """Warn once per folder and process that the cache cannot be written: the command goes on without it."""
+    if folder not in _unwritable:
+        _unwritable.add(folder)
+        print(
+            f"nlhinf: warning: cannot write the design cache {folder} ({exc.strerror or exc}): designs are "
+            "recomputed each time (NLHINF_CACHE moves the cache, NLHINF_CACHE=off turns it off)",
+            file=sys.stderr,
+        )
 
 
 def to_data(value: Any) -> Any:

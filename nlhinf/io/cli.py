@@ -475,7 +475,7 @@ def _robustness(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
             return 130
-        write_profile(result, scenario, folder.path)
+        _write_or_refuse(folder.path, lambda: write_profile(result, scenario, folder.path))
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -619,7 +619,7 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
                     executor=args.executor,
                     scheduler=args.scheduler,
                 )
-                write_profile(result, sc, folder.path)
+                _write_or_refuse(folder.path, lambda: write_profile(result, sc, folder.path))  # noqa: B023
             tables[sc.name] = summary_section(result, sc)
     except KeyboardInterrupt:
         print("interrupted: the robustness profiles stop; the sweep's report is written", file=sys.stderr)
@@ -639,7 +639,6 @@ def _bench_outputs(
     Returns 130 if interrupted, 1 if the report failed, else 0.
     """
     from ..analysis.report import bench_header, bench_report
-    from ..sweep.bench import write_outputs
 
     command = f"python -m nlhinf bench {' '.join(names)}" + (f" --seeds {args.seeds}" if args.seeds is not None else "")
     header = bench_header(command, sweep, args.workers)
@@ -679,10 +678,7 @@ def _bench_outputs(
     sweep.interrupted = sweep.interrupted or interrupted
     if report is None:
         report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn", nominal)
-    write_outputs(sweep, out, report)
-    from .docs import write_verdicts
-
-    write_verdicts(sweep, nominal, out)
+    _write_or_refuse(out, lambda: _write_bench_files(sweep, nominal, out, report))
     reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
     print(
         f"wrote {out / 'report.md'}, summary.json, summary.csv"
@@ -691,6 +687,27 @@ def _bench_outputs(
         + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
     )
     return 130 if interrupted else 1 if failed else 0
+
+
+def _write_bench_files(sweep, nominal, out: Path, report: str) -> None:
+    """summary.json, summary.csv, report.md and verdicts.json of a finished (or interrupted) sweep."""
+    from ..sweep.bench import write_outputs
+    from .docs import write_verdicts
+
+    write_outputs(sweep, out, report)
+    write_verdicts(sweep, nominal, out)
+
+
+def _write_or_refuse(out: Path, write) -> None:
+    """``write()``; a folder that became read-only or full meanwhile is one line (ResultsFolderError), not a
+    traceback: every finished run is in the journal already, and --resume writes the outputs from it."""
+    try:
+        write()
+    except OSError as exc:
+        raise ResultsFolderError(
+            f"cannot write the outputs to {out}: {exc.strerror or exc}; the finished runs are in its journal "
+            "(--resume writes them once the folder can be written)"
+        ) from None
 
 
 def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str, nominal=None) -> str:

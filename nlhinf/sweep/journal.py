@@ -477,10 +477,14 @@ class ResultsFolder:
 
     def __init__(self, path: str | os.PathLike, mode: str = "new", kind: str = "bench") -> None:
         self.path, self.kind, self._opened = self.check(path, mode, kind=kind), kind, False
+        created = not self.path.exists()
         try:
             self.path.mkdir(parents=True, exist_ok=True)
             self._lock = open_no_link(self.path / self.LOCK, os.O_RDWR | os.O_CREAT)
         except OSError as exc:
+            if created:  # nothing left behind: a folder it made but cannot write in goes again
+                with contextlib.suppress(OSError):
+                    self.path.rmdir()
             raise ResultsFolderError(f"cannot write to output directory {self.path}: {exc.strerror}") from None
         if not _try_lock(self._lock):
             holder = _holder(self._lock)
