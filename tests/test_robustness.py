@@ -275,7 +275,10 @@ def test_every_variant_is_validated_as_a_scenario_file(two_link):
     """variant() itself refuses what validate() refuses, whoever calls it (profile() included)."""
     with pytest.raises(ScenarioError, match="realism.delay must be within"):
         variant(two_link, "delay", 1001.0, 0)
-    assert variant(two_link, "delay", 1000.0, 0).realism.delay == 1000
+    with pytest.raises(ScenarioError, match="sampled-data check would solve 10496 eigenvalue problems"):
+        variant(two_link, "delay", 1000.0, 0)  # in the range, but not on the whole box (issue 31, N14)
+    one_state = two_link.replace(uncertainty=dict(bound_configurations=1, bound_vertices=1))
+    assert variant(one_state, "delay", 1000.0, 0).realism.delay == 1000
     assert variant(two_link, "rate", 2.0, 0).timing.steps == 10  # 5 s at 2 Hz
     with pytest.raises(ScenarioError, match="shorter than one control period"):
         variant(two_link, "rate", 0.05, 0)  # 5 s at 0.05 Hz: a quarter of a period
