@@ -399,3 +399,26 @@ def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before(capsys):
         phase("thinking")
         time.sleep(2.1)
     assert capsys.readouterr().err.splitlines() == ["nlhinf: x: thinking (2 s)"]
+
+
+def test_a_profile_of_many_seeds_says_what_it_does_and_a_sigterm_then_ends_it(tmp_path):
+    """N21 (issue 31): ``robustness`` with 100000 seeds printed nothing for minutes; its heartbeat names the
+    profile within seconds, and a SIGTERM then is the interrupted line and 130 (nothing written but its folder)."""
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "p"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nlhinf", "robustness", "two_link", "--axis", "noise=0,1e-4", "--seeds", "100000",
+         "--controllers", "pid", "--workers", "1", "--out", str(out)],
+        stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+    )  # fmt: skip
+    started = time.monotonic()
+    first = proc.stderr.readline()
+    waited = time.monotonic() - started
+    os.kill(proc.pid, signal.SIGTERM)
+    rest = proc.communicate(timeout=120)[1]
+    assert first.startswith("nlhinf: robustness: "), first + rest
+    assert "two_link" in first and waited < 60
+    assert proc.returncode == 130 and "Traceback" not in rest, rest
