@@ -390,7 +390,8 @@ def _scenario_names(folder: Path) -> set[str]:
     names = {job.scenario for job in Journal(folder / "runs.jsonl").read()}
     for name, key in (("summary.json", "seeds"), ("robustness.json", "scenario")):
         with contextlib.suppress(OSError, ValueError, TypeError, AttributeError):
-            value = json.loads((folder / name).read_text()).get(key)
+            with os.fdopen(open_no_link(folder / name, os.O_RDONLY), "rb") as f:  # never a link's target
+                value = json.loads(f.read()).get(key)
             names.update(value if isinstance(value, dict) else [value] if isinstance(value, str) else [])
     return {n for n in names if isinstance(n, str) and n and "/" not in n}
 
