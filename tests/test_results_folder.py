@@ -443,3 +443,18 @@ def test_a_cluster_lost_during_the_profiles_still_writes_the_sweeps_report(tmp_p
         == "nlhinf: error: the Dask scheduler at tcp://h:1 has no workers"
     )
     assert json.loads((out / "summary.json").read_text())["interrupted"] is True and (out / "report.md").is_file()
+
+
+def test_a_recordings_folder_linked_after_the_check_is_refused_before_any_run(tmp_path):
+    """N3: runs/SCENARIO made a link between the folder's check and the sweep's first recording is refused
+    (ResultsFolderError, one line) before any worker writes through it."""
+    from nlhinf.sweep.journal import Job
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    with ResultsFolder(tmp_path / "r") as folder:
+        (folder.path / "runs").mkdir()
+        (folder.path / "runs" / "short").symlink_to(elsewhere)
+        with pytest.raises(ResultsFolderError, match="runs/short is a symbolic link"):
+            folder.recording_folder(Job("short", "pid", 0).scenario)
+    assert not list(elsewhere.iterdir())

@@ -652,7 +652,7 @@ class _Filer:
         if self.folder is None or (job.scenario, job.seed) not in self.recorded:
             return _Task(job, None)
         final = self.folder.recording(job)
-        final.parent.mkdir(parents=True, exist_ok=True)
+        self.folder.recording_folder(job.scenario)
         return _Task(job, str(final.with_name(f".{final.name}.{os.getpid()}-{id(job)}{PARTIAL}")))
 
     def file(self, item, outcome) -> None:

@@ -603,6 +603,17 @@ class ResultsFolder:
         """Final path of a job's recording."""
         return self.path / "runs" / job.scenario / f"{job.controller}-seed{job.seed:04d}.mcap"
 
+    def recording_folder(self, scenario: str) -> Path:
+        """``runs/SCENARIO``, made where absent; ResultsFolderError if it or ``runs`` is a symbolic link (one
+        made since the folder's check: the workers would write their recordings through it)."""
+        folder = self.path
+        for name in ("runs", scenario):
+            folder = folder / name
+            if folder.is_symlink():
+                raise _link_refused(folder)
+            folder.mkdir(exist_ok=True)
+        return folder
+
     def release(self) -> None:
         """Let go of the folder; first remove the temporary files a cut write left (an interrupted figure,
         say), while the lock still keeps every other writer out."""
