@@ -526,6 +526,7 @@ def _bench(args: argparse.Namespace) -> int:
     scenarios = [load_scenario(n) for n in names]
     controllers = _controllers(args.controllers)
     profile_seeds = lambda sc: args.seeds if args.seeds is not None else sc.robustness.seeds  # noqa: E731
+    phase(f"designing and checking {len(scenarios)} scenarios")
     _validate_sweep(scenarios, controllers, profiles=not args.no_robustness, seeds=profile_seeds)
     for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
         if sc.robustness.axes:
@@ -545,6 +546,7 @@ def _bench(args: argparse.Namespace) -> int:
 
     # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
     variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
+    phase("sweeping (its progress line follows the design of each scenario)")
     with ResultsFolder(args.out, mode) as folder:
         if variants:
             print(f"the paper's claims on the nominal plant: {len(variants)} scenarios, in the sweep", file=sys.stderr)
@@ -604,6 +606,7 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
             if not sc.robustness.axes:
                 continue
             print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness.axes)}", file=sys.stderr)
+            phase(f"robustness profile of {sc.name} (designing each level, then its runs)")
             n = args.seeds if args.seeds is not None else sc.robustness.seeds
             # the bench's overwrite has removed robustness/: "new" there, unless resuming
             where, how = out / "robustness" / sc.name, "resume" if args.resume else "new"
@@ -645,6 +648,7 @@ def _bench_outputs(
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
     report, failed, nominal, plot_failures = None, "", sweep.nominal, []
+    phase("measuring the speed, drawing the plots and writing the report")
     try:
         speed_table = None
         if not args.no_speed and not sweep.interrupted:
