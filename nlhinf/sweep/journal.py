@@ -284,6 +284,8 @@ def made_by(folder: Path) -> str | None:
         raise ResultsFolderError(f"cannot read {folder / MARKER}: {exc.strerror}") from None
     try:
         return os.read(fd, 64).decode(errors="replace").strip()
+    except OSError as exc:  # a folder of that name, say
+        raise ResultsFolderError(f"cannot read {folder / MARKER}: {exc.strerror}") from None
     finally:
         os.close(fd)
 
@@ -295,7 +297,7 @@ def _holds_journal(folder: Path) -> bool:
     if not _regular(path):
         return False
     with contextlib.suppress(OSError), os.fdopen(open_no_link(path, os.O_RDONLY), "rb") as f:
-        return any(_parse(f.readline()) is not None for _ in range(16))
+        return any(_parse(f.readline(1 << 23)) is not None for _ in range(16))  # a row: kB (with its trace, more)
     return False
 
 
