@@ -30,10 +30,10 @@ def _early_sigterm(signum, frame) -> None:
 
 def _is_command_line() -> bool:
     """Whether this process is ``python -m nlhinf`` or the ``nlhinf`` script, not a program importing the package."""
-    argv = list(getattr(_sys, "orig_argv", ()))
+    argv = list(getattr(_sys, "orig_argv", ()))  # the interpreter's own: a spawned worker's is its -c line
     if "-m" in argv and argv[argv.index("-m") + 1 :][:1] == ["nlhinf"]:
         return True
-    return _os.path.basename(_sys.argv[0] if _sys.argv else "") == "nlhinf"
+    return len(argv) > 1 and _os.path.basename(argv[1]) == "nlhinf"
 
 
 # first, before the heavy imports: a SIGTERM in the first seconds is then one line and 130, not a silent -15

@@ -316,15 +316,21 @@ def _sigterm_caught(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-def test_sigterm_at_the_first_moment_of_start_up_is_one_line_and_130():
+@pytest.mark.parametrize("how", ["python -m nlhinf", "the nlhinf script"])
+def test_sigterm_at_the_first_moment_of_start_up_is_one_line_and_130(how):
     """N22 (issue 31): the handler goes in before the package's heavy imports; SIGTERM the moment it is in
     (polled), long before the command runs, is ``nlhinf: interrupted`` and status 130, not a silent -15."""
     import os
     import signal
     import time
+    from pathlib import Path
 
+    script = Path(sys.executable).parent / "nlhinf"
+    if how == "the nlhinf script" and not script.is_file():
+        pytest.skip("the package is not installed with its script here")
+    command = [sys.executable, "-m", "nlhinf"] if how == "python -m nlhinf" else [sys.executable, str(script)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "nlhinf", "run", "two_link", "--controller", "pid"],
+        [*command, "run", "two_link", "--controller", "pid"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
