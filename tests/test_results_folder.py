@@ -458,3 +458,17 @@ def test_a_recordings_folder_linked_after_the_check_is_refused_before_any_run(tm
         with pytest.raises(ResultsFolderError, match="runs/short is a symbolic link"):
             folder.recording_folder(Job("short", "pid", 0).scenario)
     assert not list(elsewhere.iterdir())
+
+
+def test_a_folder_of_an_earlier_version_is_told_apart_by_what_it_holds(old_sweep, tmp_path, capsys):
+    """N23: an empty marker (an earlier version's) on a bench's folder (its summary.json) still refuses a
+    profile; the bench itself resumes into it."""
+    (old_sweep / MARKER).write_text("")
+    before = _tree(old_sweep)
+    rob = ["robustness", _short(tmp_path), "--axis", "delay=0,1", "--seeds", "1", "--workers", "1"]
+    capsys.readouterr()
+    assert main([*rob, "--resume", "--out", str(old_sweep)]) == 2
+    _one_line(capsys, f"results folder {old_sweep} holds a bench's results, not a robustness profile")
+    assert _tree(old_sweep) == before
+    assert main(["bench", _short(tmp_path), "--out", str(old_sweep), *FAST, "--resume", "--controllers", "pid"]) == 0
+    assert (old_sweep / MARKER).read_text() == "bench\n"

@@ -379,6 +379,12 @@ def _resolved(folder: Path) -> Path:
 def _refuse_kind(folder: Path, kind: str) -> None:
     """Raise ResultsFolderError if ``folder``'s marker says another kind of command made it (:data:`KINDS`)."""
     made = made_by(folder)
+    if made == "":  # an earlier version's empty marker: what it holds says which command wrote it
+        made = (
+            "bench" if _regular(folder / "summary.json") else "profile" if _regular(folder / "robustness.json") else ""
+        )
+        if made == "profile" and kind == "bench-profile":
+            made = kind  # a bench's profile holds the same files as a separate one
     if made and made != kind:
         hint = f" (robustness --out {folder / 'robustness'})" if made == "bench" and kind == "profile" else ""
         raise ResultsFolderError(
