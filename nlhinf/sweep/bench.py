@@ -258,7 +258,7 @@ BATCHES_PER_WORKER = 2
 #: records, the sensing's, the tape's own copies and the metrics' work): what a run's memory is estimated by.
 RUN_ARRAYS = 16
 #: Bytes one batch of runs may hold: a batch is cut to fit (a run's numbers do not depend on its batch).
-BATCH_BYTES = 2 * 2**30
+BATCH_BYTES = 4 * 2**30  # no shipped scenario's batch of 64 is cut (two_link_paper: 49 MiB a run)
 
 
 def run_bytes(scenario: Scenario) -> int:
