@@ -303,3 +303,128 @@ def test_check_prints_a_finding_where_the_motors_cannot_hold_the_arm(tmp_path, c
 def test_check_of_a_sane_scenario_prints_no_finding(capsys):
     proc = in_process(capsys, "check", "two_link", "--seeds", "0")
     assert proc.returncode == 0 and "finding:" not in proc.stdout and "unlimited torque" not in proc.stdout
+
+
+def _sigterm_caught(pid: int) -> bool:
+    """Whether process ``pid`` has a handler for SIGTERM (bit 15 of /proc/PID/status's SigCgt)."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            mask = next(line.split()[1] for line in f if line.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return False
+    return bool(int(mask, 16) >> 14 & 1)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("how", ["python -m nlhinf", "the nlhinf script"])
+def test_sigterm_at_the_first_moment_of_start_up_is_one_line_and_130(how):
+    """N22 (issue 31): the handler goes in before the package's heavy imports; SIGTERM the moment it is in
+    (polled), long before the command runs, is ``nlhinf: interrupted`` and status 130, not a silent -15."""
+    import os
+    import signal
+    import time
+    from pathlib import Path
+
+    script = Path(sys.executable).parent / "nlhinf"
+    if how == "the nlhinf script" and not script.is_file():
+        pytest.skip("the package is not installed with its script here")
+    command = [sys.executable, "-m", "nlhinf"] if how == "python -m nlhinf" else [sys.executable, str(script)]
+    proc = subprocess.Popen(
+        [*command, "run", "two_link", "--controller", "pid"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not _sigterm_caught(proc.pid) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.0005)
+    os.kill(proc.pid, signal.SIGSTOP)  # held where it stands: which libraries has it loaded?
+    with open(f"/proc/{proc.pid}/maps") as f:
+        loaded = f.read()
+    os.kill(proc.pid, signal.SIGTERM)
+    os.kill(proc.pid, signal.SIGCONT)
+    assert "mujoco" not in loaded  # the handler came before the physics engine (a second of imports) loaded
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert err.strip() == "nlhinf: interrupted" and out == ""
+
+
+def test_importing_the_package_installs_no_signal_handler():
+    """The early SIGTERM handler is the command line's alone: a program that imports nlhinf keeps its own."""
+    code = "import signal, nlhinf; print(signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "True"
+
+
+SLOW_PLUGIN = """
+import time
+import numpy as np
+from nlhinf import Controller
+
+
+class Slow(Controller):
+    name = "slow"
+
+    def __init__(self, model, design):
+        time.sleep(2.5)  # a slow start, as a 40-joint arm's design is
+        self.n = model.n
+        self.robust_norm = 0.0
+
+    def compute(self, q, qd, q_r, qd_r, qdd_r):
+        return -50.0 * (q - q_r) - 5.0 * (qd - qd_r)
+"""
+
+
+def test_a_command_that_works_in_silence_says_so_within_two_seconds(tmp_path):
+    """N21 (issue 31): ``run`` of a plugin that takes 2.5 s to start printed nothing meanwhile; a heartbeat on
+    stderr names the command, what it does and for how long (stdout, the metrics, is untouched)."""
+    import re
+
+    (tmp_path / "slow.py").write_text(SLOW_PLUGIN)
+    (tmp_path / "s.toml").write_text('base = "two_link"\nname = "s"\nduration = 0.2\ndisturbances = []\n')
+    proc = nlhinf("run", str(tmp_path / "s.toml"), "--controller", f"{tmp_path / 'slow.py'}:Slow")
+    assert proc.returncode == 0, proc.stderr
+    beats = [line for line in proc.stderr.splitlines() if line.startswith("nlhinf: run: ")]
+    doing = r"(designing and checking s \(2 joints\)|running slow on s, seed 0 \(200 control periods\))"
+    assert beats and re.fullmatch(rf"nlhinf: run: {doing} \(\d+ s\)", beats[0]), beats
+    assert "nlhinf" not in proc.stdout and "metric" in proc.stdout
+
+
+def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before(capsys):
+    """The first line comes after FIRST_S (1.5 s) without output on stderr, within two seconds; a command
+    that ends or writes sooner gets none."""
+    import time
+
+    from nlhinf.io.progress import heartbeat, phase
+
+    with heartbeat("x"):
+        for _ in range(4):  # talking every half second: no heartbeat
+            time.sleep(0.5)
+            print("working", file=sys.stderr)
+    assert "nlhinf: x" not in capsys.readouterr().err
+    with heartbeat("x"):
+        phase("thinking")
+        time.sleep(2.1)
+    assert capsys.readouterr().err.splitlines() == ["nlhinf: x: thinking (2 s)"]
+
+
+def test_a_profile_of_many_seeds_says_what_it_does_and_a_sigterm_then_ends_it(tmp_path):
+    """N21 (issue 31): ``robustness`` with 100000 seeds printed nothing for minutes; its heartbeat names the
+    profile within seconds, and a SIGTERM then is the interrupted line and 130 (nothing written but its folder)."""
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "p"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nlhinf", "robustness", "two_link", "--axis", "noise=0,1e-4", "--seeds", "100000",
+         "--controllers", "pid", "--workers", "1", "--out", str(out)],
+        stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+    )  # fmt: skip
+    started = time.monotonic()
+    first = proc.stderr.readline()
+    waited = time.monotonic() - started
+    os.kill(proc.pid, signal.SIGTERM)
+    rest = proc.communicate(timeout=120)[1]
+    assert first.startswith("nlhinf: robustness: "), first + rest
+    assert "two_link" in first and waited < 60
+    assert proc.returncode == 130 and "Traceback" not in rest, rest

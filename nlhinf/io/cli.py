@@ -41,6 +41,7 @@ from ..errors import (
 from ..loop.metrics import compute_metrics
 from ..sweep.executor import check_scheduler
 from ..sweep.journal import ResultsFolder, strict_json
+from .progress import heartbeat, phase
 from .scenario_files import available_scenarios, load_scenario
 
 __all__ = ["DEFAULT_SEEDS", "main"]
@@ -132,16 +133,19 @@ def _mode(args: argparse.Namespace) -> str:
     return "resume" if args.resume else "overwrite" if args.overwrite else "new"
 
 
-def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False) -> None:
+def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False, seeds=None) -> None:
     """Refuse, before any folder is created or removed, what the sweep would refuse at its start.
 
     Every scenario is designed and checked as the sweep does it
     (:func:`nlhinf.design.checked.prepare`; cached, so the sweep does not pay twice),
     and the levels of its robustness profile (``profiles``) are built;
-    ``warn``: as a robustness profile runs it, an unstable prediction warned.
+    ``warn``: as a robustness profile runs it, an unstable prediction warned. ``seeds(scenario)``: the
+    profile's seed count, whose own plants the rate and delay levels are checked on too (estimated first).
     """
     from ..analysis.robustness import variant
     from ..design.checked import prepare
+    from ..design.stability import refuse_slow_check
+    from ..sweep.bench import refuse_large_run
 
     seen: set[str] = set()
     for sc in scenarios:
@@ -149,9 +153,15 @@ def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = 
             raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
         seen.add(sc.name)
         prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
+        refuse_large_run(sc)
         for axis, levels in sc.robustness.axes if profiles else ():
             for i, level in enumerate(levels):
-                variant(sc, axis, level, i)
+                v = variant(sc, axis, level, i)
+                if axis in ("rate", "delay") and seeds is not None:
+                    try:
+                        refuse_slow_check(v, plants=seeds(sc))
+                    except ScenarioError as exc:
+                        raise ScenarioError(f"--axis {axis}: level {level:g} with {seeds(sc)} seeds: {exc}") from None
     for c in controllers or ():
         if c not in CONTROLLERS:
             raise ScenarioError(f"unknown controller {c!r}")
@@ -172,6 +182,7 @@ def _run(args: argparse.Namespace) -> int:
 
     args.controller = resolve_controller(args.controller)
     scenario = load_scenario(args.scenario)
+    phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
     design, prediction = prepare(scenario, (args.controller,))
     layer = None
     if CONTROLLERS[args.controller].boundary_layer:
@@ -186,12 +197,14 @@ def _run(args: argparse.Namespace) -> int:
         )
         layer = {args.seed: verdict}
     _warn(scenario, prediction, (args.controller,), layer)
+    phase(f"running {args.controller} on {scenario.name}, seed {args.seed} ({scenario.timing.steps} control periods)")
     try:
         tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
     except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
         if args.controller in BUILTIN:
             raise
         raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
+    _refuse_non_finite_plugin(args.controller, scenario.robot.n, tape)
     metrics = compute_metrics(tape)
     if args.json:
         result = {
@@ -224,6 +237,22 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _refuse_non_finite_plugin(name: str, n: int, tape) -> None:
+    """Raise PluginError if plugin ``name``'s run ended on a non-finite command: the loop checks the state
+    before the command, so the state was finite and the NaN is the plugin's (``run``'s exit 2, as documented)."""
+    if tape.reason == "non-finite torque" and name not in BUILTIN:
+        raise PluginError(
+            f"controller {name} ({_plugin_source(name)}): compute did not return {n} finite torques "
+            f"(a non-finite torque at t = {tape.diverged_time:g} s, from a finite state)"
+        )
+
+
+def _plugin_source(name: str) -> str:
+    """Where plugin ``name`` came from: its ``PATH.py:Class`` or entry point, else its module."""
+    cls = CONTROLLERS[name]
+    return getattr(cls, "_source", cls.__module__)
+
+
 def _plugin_failure(name: str, n: int, exc: Exception) -> str:
     """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
 
@@ -231,7 +260,7 @@ def _plugin_failure(name: str, n: int, exc: Exception) -> str:
     plugin's file is the loop refusing what its ``compute`` returned.
     """
     cls = CONTROLLERS[name]
-    where = getattr(cls, "_source", cls.__module__)
+    where = _plugin_source(name)
     try:
         own = inspect.getfile(cls)
     except TypeError:
@@ -274,6 +303,7 @@ def _check(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.rate is not None:
         scenario = scenario.replace(timing=dict(control_rate=args.rate))
+    phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
     design, pred = prepare(scenario, policy=False)
     findings = _print_findings(scenario)
     print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
@@ -413,7 +443,7 @@ def _robustness(args: argparse.Namespace) -> int:
     from ..analysis.robustness import parse_axis, profile, summary_table, write_profile
 
     mode = _mode(args)
-    ResultsFolder.check(args.out, mode)
+    ResultsFolder.check(args.out, mode, kind="profile")
     scenario = load_scenario(args.scenario)
     axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
     names = [a for a, _ in axes]
@@ -423,10 +453,15 @@ def _robustness(args: argparse.Namespace) -> int:
     if not axes:
         raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
     controllers = _controllers(args.controllers)
-    _validate_sweep([scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True)
     seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
+    levels = sum(len(lv) for _, lv in axes)
+    phase(f"designing and checking {scenario.name} and its {levels} levels")
+    _validate_sweep(
+        [scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True, seeds=lambda sc: len(seeds)
+    )
     out = Path(args.out)
-    with ResultsFolder(out, mode) as folder:
+    phase(f"profile of {scenario.name}: {levels} levels x {len(seeds)} seeds (designing each level, then its runs)")
+    with ResultsFolder(out, mode, kind="profile") as folder:
         try:
             result = profile(
                 scenario,
@@ -440,7 +475,7 @@ def _robustness(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
             return 130
-        write_profile(result, scenario, out)
+        _write_or_refuse(folder.path, lambda: write_profile(result, scenario, folder.path))
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -466,6 +501,7 @@ def _compare(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     seeds = tuple(_seed_range(args.first_seed, args.seeds))
     chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
+    phase(f"comparing on {scenario.name}: {len(seeds)} seeds x {len(chosen)} controllers")
     sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
     result = from_sweep(sweep, scenario.name)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
@@ -489,10 +525,13 @@ def _bench(args: argparse.Namespace) -> int:
     names = args.scenarios or available_scenarios()
     scenarios = [load_scenario(n) for n in names]
     controllers = _controllers(args.controllers)
-    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness)
+    profile_seeds = lambda sc: args.seeds if args.seeds is not None else sc.robustness.seeds  # noqa: E731
+    phase(f"designing and checking {len(scenarios)} scenarios")
+    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness, seeds=profile_seeds)
     for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
         if sc.robustness.axes:
-            ResultsFolder.check(Path(args.out) / "robustness" / sc.name, "resume" if args.resume else mode)
+            profile_folder = ResultsFolder.check(args.out, mode) / "robustness" / sc.name
+            ResultsFolder.check(profile_folder, "resume" if args.resume else mode, kind="bench-profile")
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
 
@@ -507,6 +546,7 @@ def _bench(args: argparse.Namespace) -> int:
 
     # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
     variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
+    phase("sweeping (its progress line follows the design of each scenario)")
     with ResultsFolder(args.out, mode) as folder:
         if variants:
             print(f"the paper's claims on the nominal plant: {len(variants)} scenarios, in the sweep", file=sys.stderr)
@@ -525,13 +565,26 @@ def _bench(args: argparse.Namespace) -> int:
             nominal=variants,
             meanwhile=import_dependencies,  # the report's imports, while this process waits for the workers
         )
-        robustness, interrupted = (
-            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, folder.path)
-        )
-        status = _bench_outputs(args, names, scenarios, sweep, folder.path, robustness, interrupted)
+        status = _after_sweep(args, names, scenarios, sweep, folder.path)
     if status:
         return status
     return 1 if sweep.failed else 0
+
+
+def _after_sweep(args, names, scenarios, sweep, out: Path) -> int:
+    """The profiles and the outputs of a sweep (:func:`_bench_outputs`' status); a Dask cluster that lost its
+    workers during the profiles still gets the sweep's summary and report written, then is one line and 2."""
+    lost = None
+    try:
+        robustness, interrupted = (
+            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, out)
+        )
+    except SchedulerError as exc:
+        lost, robustness, interrupted = exc, {}, True
+    status = _bench_outputs(args, names, scenarios, sweep, out, robustness, interrupted)
+    if lost is not None:
+        raise lost
+    return status
 
 
 def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str], bool]:
@@ -553,9 +606,11 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
             if not sc.robustness.axes:
                 continue
             print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness.axes)}", file=sys.stderr)
+            phase(f"robustness profile of {sc.name} (designing each level, then its runs)")
             n = args.seeds if args.seeds is not None else sc.robustness.seeds
             # the bench's overwrite has removed robustness/: "new" there, unless resuming
-            with ResultsFolder(out / "robustness" / sc.name, "resume" if args.resume else "new") as folder:
+            where, how = out / "robustness" / sc.name, "resume" if args.resume else "new"
+            with ResultsFolder(where, how, kind="bench-profile") as folder:
                 result = profile(
                     sc,
                     sc.robustness.axes,
@@ -567,7 +622,7 @@ def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str]
                     executor=args.executor,
                     scheduler=args.scheduler,
                 )
-                write_profile(result, sc, folder.path)
+                _write_or_refuse(folder.path, lambda: write_profile(result, sc, folder.path))  # noqa: B023
             tables[sc.name] = summary_section(result, sc)
     except KeyboardInterrupt:
         print("interrupted: the robustness profiles stop; the sweep's report is written", file=sys.stderr)
@@ -587,13 +642,13 @@ def _bench_outputs(
     Returns 130 if interrupted, 1 if the report failed, else 0.
     """
     from ..analysis.report import bench_header, bench_report
-    from ..sweep.bench import write_outputs
 
     command = f"python -m nlhinf bench {' '.join(names)}" + (f" --seeds {args.seeds}" if args.seeds is not None else "")
     header = bench_header(command, sweep, args.workers)
     for sc in scenarios:
         _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
     report, failed, nominal, plot_failures = None, "", sweep.nominal, []
+    phase("measuring the speed, drawing the plots and writing the report")
     try:
         speed_table = None
         if not args.no_speed and not sweep.interrupted:
@@ -627,10 +682,7 @@ def _bench_outputs(
     sweep.interrupted = sweep.interrupted or interrupted
     if report is None:
         report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn", nominal)
-    write_outputs(sweep, out, report)
-    from .docs import write_verdicts
-
-    write_verdicts(sweep, nominal, out)
+    _write_or_refuse(out, lambda: _write_bench_files(sweep, nominal, out, report))
     reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
     print(
         f"wrote {out / 'report.md'}, summary.json, summary.csv"
@@ -639,6 +691,27 @@ def _bench_outputs(
         + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
     )
     return 130 if interrupted else 1 if failed else 0
+
+
+def _write_bench_files(sweep, nominal, out: Path, report: str) -> None:
+    """summary.json, summary.csv, report.md and verdicts.json of a finished (or interrupted) sweep."""
+    from ..sweep.bench import write_outputs
+    from .docs import write_verdicts
+
+    write_outputs(sweep, out, report)
+    write_verdicts(sweep, nominal, out)
+
+
+def _write_or_refuse(out: Path, write) -> None:
+    """``write()``; a folder that became read-only or full meanwhile is one line (ResultsFolderError), not a
+    traceback: every finished run is in the journal already, and --resume writes the outputs from it."""
+    try:
+        write()
+    except OSError as exc:
+        raise ResultsFolderError(
+            f"cannot write the outputs to {out}: {exc.strerror or exc}; the finished runs are in its journal "
+            "(--resume writes them once the folder can be written)"
+        ) from None
 
 
 def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str, nominal=None) -> str:
@@ -1035,6 +1108,9 @@ def main(argv: list[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _sigterm) if main_thread else None
     try:
         return _main(argv)
+    except KeyboardInterrupt:  # while the plugins load or the command line is parsed, before a command runs
+        print("nlhinf: interrupted", file=sys.stderr)
+        return 130
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
@@ -1063,7 +1139,8 @@ def _main(argv: list[str] | None) -> int:
         add(sub)
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with heartbeat(args.command, enabled=argv is None):  # a process's command line, not a caller's main([...])
+            return args.func(args)
     except (
         ScenarioError,
         ModelError,
