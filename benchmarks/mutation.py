@@ -304,6 +304,109 @@ MUTATIONS += [
 ]
 
 
+# The seven survivors of issue 31 (each changed what a user reads, checked on a second clone, and passed the
+# fast suite), then the boundary mutations that the same issue's search of the package's comparisons found;
+# each is caught by a test that sits on the rule's edge. A mutation is kept here only if it changes an output
+# a user reads: its comment says which.
+MUTATIONS += [
+    (
+        # the tape's end and reason: a run past -max_error goes on (NL PD seed 0, max_error 1e-4: 8 ms -> 13 ms)
+        "the small-batch state check reading min(e) instead of -min(e)",
+        "nlhinf/loop/batch.py",
+        "max(e) <= max_error and -min(e) <= max_error",
+        "max(e) <= max_error and min(e) <= max_error",
+        ["tests/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
+    ),
+    (
+        # the RNL PID's xi (from gamma_g: the RM-10's 413.8 -> 345.5), so its robust term and every RNL PID number
+        "gamma_g without the Coulomb friction of the box",
+        "nlhinf/control/bounds.py",
+        "gamma_g=gamma_g + coulomb,",
+        "gamma_g=gamma_g,",
+        ["tests/test_bounds.py::test_gamma_g_carries_the_coulomb_friction_of_the_box_on_the_rm10"],
+    ),
+    (
+        # the imported arm's MJCF and so its M(q), every run of it and the card's numbers
+        "a turned inertial frame's products of inertia turned the wrong way (R^T I R)",
+        "nlhinf/io/robot_import.py",
+        "m = rot @ tensor @ rot.T",
+        "m = rot.T @ tensor @ rot",
+        [
+            "tests/test_robot_import.py::"
+            "test_a_turned_inertial_frame_with_products_of_inertia_is_r_i_r_transpose_in_the_body_frame"
+        ],
+    ),
+    (
+        # the starter scenario's R (and so every controller's gains on an imported arm)
+        "the scalar 1 kHz rule's R written as w_u instead of w_u^2",
+        "nlhinf/io/robot_import.py",
+        'float(f"{wu * wu:.6g}")',
+        'float(f"{wu:.6g}")',
+        ["tests/test_robot_import.py::test_the_scalar_rules_r_is_the_square_of_its_weight"],
+    ),
+    (
+        # the verdict table: 4 of 8 failing runs read "reproduced"
+        "a fails claim reproduced at k >= n / 2 instead of k > n / 2",
+        "nlhinf/analysis/report.py",
+        'verdict = "reproduced" if n and k > n / 2 else "not reproduced"',
+        'verdict = "reproduced" if n and k >= n / 2 else "not reproduced"',
+        ["tests/test_report.py::test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail"],
+    ),
+    (
+        # the robustness summary table: 1 of 10 failing ends the tolerated walk
+        "the tolerance rule failing at >= 10 % instead of > 10 %",
+        "nlhinf/analysis/robustness.py",
+        "if runs and failed / runs > TOLERATED_FAILURE:",
+        "if runs and failed / runs >= TOLERATED_FAILURE:",
+        [
+            "tests/test_robustness.py::"
+            "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
+        ],
+    ),
+    (
+        # the recording a user views: a 50 kHz run's /tf every 0.2 ms between joint states 1 ms apart, out of order
+        "/tf indices without the recording stride",
+        "nlhinf/sweep/recording.py",
+        "np.arange(0, len(tape.t), tf_every * stride)",
+        "np.arange(0, len(tape.t), tf_every)",
+        [
+            "tests/test_recording.py::"
+            "test_a_50_khz_recordings_link_poses_are_every_tenth_recorded_sample_and_the_file_is_in_time_order"
+        ],
+    ),
+    (
+        # the tape's end and reason: a run whose error equals max_error is ended (the limit is inclusive)
+        "the batch's per-run state check ending a run at |e| = max_error",
+        "nlhinf/loop/batch.py",
+        "over = np.abs(q - self.q_r[k]).max(axis=1) > max_error",
+        "over = np.abs(q - self.q_r[k]).max(axis=1) >= max_error",
+        ["tests/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
+    ),
+    (
+        # the verdict table: a ratio claim with half its numerator runs diverged reads "not reproduced"
+        "a ratio claim refused at half its numerator runs diverged instead of more than half",
+        "nlhinf/analysis/report.py",
+        "if n_runs and k_div > n_runs / 2:",
+        "if n_runs and k_div >= n_runs / 2:",
+        [
+            "tests/test_report.py::"
+            "test_a_ratio_claim_whose_numerator_diverges_in_more_than_half_of_the_runs_is_not_reproduced"
+        ],
+    ),
+    (
+        # the robustness summary table: a median peak of exactly twice the plain one is tolerated
+        "the tolerance rule's growth limit as > 2x instead of >= 2x",
+        "nlhinf/analysis/robustness.py",
+        "if peak >= TOLERATED_GROWTH * base:",
+        "if peak > TOLERATED_GROWTH * base:",
+        [
+            "tests/test_robustness.py::"
+            "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
+        ],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):

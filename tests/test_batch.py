@@ -296,3 +296,23 @@ def test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_nu
     T1 = design.nlpd.T1
     assert not np.array_equal(T1, T1[0, 0] * np.eye(2))
     _against_reference(sc, design, [(c, s) for s in range(2) for c in ("nlpd", "nlpid")])
+
+
+@pytest.mark.parametrize("batch", [1, 9], ids=["small_path", "numpy_path"])
+def test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path(two_link, two_link_design, batch):
+    """|e| <= max_error is the rule at both signs: the NL PD's elbow error on seed 0 runs negative (-1.04e-4 rad
+    at 8 ms) while its shoulder error stays below 1e-4 until 13 ms. With max_error set to that |e| exactly the
+    run goes on past 8 ms (the limit is inclusive) and ends at 9 ms; one ulp below it, it ends at 8 ms, on the
+    elbow (a run that ends at sample k keeps samples 0 to k - 1 on its tape). A batch of one takes the
+    few-numbers path (Python's max and min), nine runs numpy's reductions."""
+    sc = two_link.replace(timing=dict(duration=0.03))
+    free = simulate(scenario=sc, controller="nlpd", seed=0, design=two_link_design)
+    edge = -float(free.e[8, 1])
+    assert edge > 1e-4 > float(np.abs(free.e[:13, 0]).max())  # the elbow's negative error decides, not the shoulder's
+    runs = [("nlpd", 0)] + [("pid", s) for s in range(1, batch)]
+    for limit, ended in ((edge, 9), (np.nextafter(edge, 0.0), 8)):
+        tape = simulate_batch(scenario=sc.replace(limits=dict(max_error=limit)), runs=runs, design=two_link_design)[0]
+        assert tape.diverged and len(tape.t) == ended, (limit, len(tape.t))
+        assert tape.diverged_time == pytest.approx(ended * 1e-3, abs=1e-15) and tape.diverged_joint == 1
+        assert "tracking error above" in tape.reason
+        np.testing.assert_array_equal(tape.q, free.q[:ended])  # the same run up to its end

@@ -1,14 +1,16 @@
 """nlhinf.control.bounds against an independent closed-form evaluation for the 2-link arm."""
 
+import dataclasses
 import itertools
 
 import numpy as np
 import pytest
 
-from nlhinf.control.bounds import compute_bounds
+from nlhinf.control.bounds import box_vertices, compute_bounds
 from nlhinf.control.controllers import Bounds
 from nlhinf.design.checked import cached, design_key
 from nlhinf.model.dynamics import NominalModel
+from nlhinf.model.robots import Target
 
 from .test_dynamics import paper_terms
 
@@ -105,3 +107,37 @@ def test_box_alpha_is_the_bounds_alpha_bit_for_bit(name):
 
     sc = load_scenario(name)
     assert box_alpha(sc, sc.nominal_model()) == compute_bounds(sc, sc.nominal_model()).alpha
+
+
+def _with_friction(sc, value):
+    """``sc`` with every joint's Coulomb friction (frictionloss) set to ``value``, N m."""
+    return sc.replace(robot=dataclasses.replace(sc.robot, overrides=((Target.parse("joint:*.frictionloss"), value),)))
+
+
+def test_gamma_g_carries_the_coulomb_friction_of_the_box_on_the_rm10(rm10_rule):
+    """phi must cover ||Delta N||, and N holds the plant's Coulomb friction, which the nominal model does not:
+    gamma_g is sup ||Delta G|| plus the largest ||frictionloss|| over the box's vertices. On the RM-10 (30, 40,
+    25, 8, 6, 4 N m, each scaled by its fc factor) gamma_g less that of the same arm without friction is the
+    friction's norm at the vertex that scales it most, to 1e-12 (a few vertices and configurations: the
+    decomposition holds for any sample, and it costs milliseconds)."""
+    small = rm10_rule.replace(uncertainty=dict(bound_configurations=3, bound_vertices=4, bound_directions=4))
+    u = small.uncertainty
+    friction = small.robot.spec().compile().dof_frictionloss
+    np.testing.assert_array_equal(friction, [30.0, 40.0, 25.0, 8.0, 6.0, 4.0])
+    coulomb = max(
+        np.linalg.norm(friction * [v[f"fc{i + 1}"] for i in range(6)])
+        for v in box_vertices(u.bound_parameters, u.fraction, u.bound_vertices)
+    )
+    with_friction = compute_bounds(small, small.nominal_model()).gamma_g
+    frictionless = compute_bounds(_with_friction(small, 0.0), small.nominal_model()).gamma_g
+    assert with_friction - frictionless == pytest.approx(coulomb, rel=1e-12)
+    assert coulomb > 50.0 and frictionless > 100.0  # both parts weigh: neither hides the other
+
+
+def test_gamma_g_of_the_two_link_grows_by_the_norm_of_a_friction_added_to_it(two_link):
+    """The 2-link has no friction (gamma_g is sup ||Delta G|| alone, as the closed form above); a frictionloss
+    of 0.7 N m on both joints, not a bound parameter, adds sqrt(2) 0.7 exactly."""
+    rough = _with_friction(two_link, 0.7)
+    assert rough.robot.spec().compile().dof_frictionloss.tolist() == [0.7, 0.7]
+    plain = compute_bounds(two_link, two_link.nominal_model()).gamma_g
+    assert compute_bounds(rough, rough.nominal_model()).gamma_g == pytest.approx(plain + np.hypot(0.7, 0.7), rel=1e-12)

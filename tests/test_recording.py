@@ -195,6 +195,27 @@ def test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond(tape, 
     assert len(msgs["/tf"]) == 2
 
 
+def test_a_50_khz_recordings_link_poses_are_every_tenth_recorded_sample_and_the_file_is_in_time_order(
+    tape, two_link, tmp_path
+):
+    """/tf every tf_every = 10 *recorded* samples: at 50 kHz strided to 1 kHz, the poses are the tape's samples
+    0 and 500 (0 and 10 ms), each at the stamp of a /joint_states message and at the forward kinematics of its q,
+    and the file's messages, read in file order, never go back in time."""
+    fast = dataclasses.replace(tape, control_rate=50_000.0, t=np.arange(len(tape.t)) / 50_000.0)
+    path = write_mcap(tmp_path / "fast.mcap", fast, two_link.robot, {"seed": 2})
+    msgs, _ = read_all(path)
+    tf = msgs["/tf"]
+    np.testing.assert_array_equal([m[1] for m in tf], [0, 10_000_000])
+    assert {m[1] for m in tf} <= {m[1] for m in msgs["/joint_states"]}
+    l1 = tape.plant_parameters["l1"]
+    for (_, _, message), k in zip(tf, (0, 500)):
+        tip = {t.child_frame_id: t.transform.translation for t in message.transforms}["link2"]
+        assert (tip.x, tip.z) == pytest.approx((l1 * np.cos(tape.q[k, 0]), l1 * np.sin(tape.q[k, 0])), abs=1e-12)
+    with open(path, "rb") as f:
+        times = [message.log_time for _, _, message in make_reader(f).iter_messages(log_time_order=False)]
+    assert len(times) == 20 * 5 + 2 and all(np.diff(times) >= 0)
+
+
 def test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_the_true_state(
     two_link, two_link_design, tmp_path, monkeypatch
 ):

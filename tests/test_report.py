@@ -115,6 +115,26 @@ def test_ratio_verdicts_follow_the_equivalence_rule_on_a_hand_built_sweep(ratios
         assert v.coverage == pytest.approx(1 - 2 * sum(math.comb(32, i) for i in range(10)) / 2**32, abs=1e-12)
 
 
+@pytest.mark.parametrize(
+    "n, k, verdict",
+    [(8, 3, "not reproduced"), (8, 4, "not reproduced"), (8, 5, "reproduced"), (7, 3, "not reproduced"),
+     (7, 4, "reproduced"), (1, 1, "reproduced"), (1, 0, "not reproduced")],
+)  # fmt: skip
+def test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail(n, k, verdict):
+    """The fails rule is k > n / 2: half the runs failing (4 of 8) does not reproduce it, 5 of 8 does."""
+    claim = _claim(scenario="two_link", kind="fails", controller="nlpid", num="", den="", paper=1.0)
+    v = evaluate_claim(claim, _hand_sweep([0.4] * n, diverged={("nlpid", s) for s in range(k)}))
+    assert v.verdict == verdict and v.figure == f"{k} of {n} runs fail (`two_link`)" and v.seeds == n
+
+
+@pytest.mark.parametrize("k, verdict", [(4, "too few seeds"), (5, "not reproduced")])
+def test_a_ratio_claim_whose_numerator_diverges_in_more_than_half_of_the_runs_is_not_reproduced(k, verdict):
+    """4 of 8 numerator runs diverged leave 4 ratios (too few for the rule); 5 of 8 end the claim there."""
+    v = evaluate_claim(_claim(scenario="two_link"), _hand_sweep(EVEN[:8], diverged={("nlpid", s) for s in range(k)}))
+    assert v.verdict.split(" (")[0] == verdict
+    assert ("diverged in 5 of 8" in v.figure) == (k == 5)
+
+
 def test_an_inconclusive_verdict_states_the_rules_power_at_the_observed_spread():
     from nlhinf.analysis.statistics import log_spread, power
 

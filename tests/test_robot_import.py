@@ -301,6 +301,41 @@ def test_the_imported_arms_dynamics_equal_pinocchios(imported):
     _dynamics_agree(urdf, result.card, LOCK)
 
 
+#: The test arm with l2's inertial frame turned (roll, pitch, yaw) while its tensor keeps its products of
+#: inertia: the one inertial the import computes (MuJoCo takes fullinertia in the body frame only).
+TURNED_L2 = ('<origin xyz="0.15 0.0 0.02" rpy="0 0 0"/>', '<origin xyz="0.15 0.0 0.02" rpy="0.4 -0.3 1.1"/>')
+
+
+def _rz_ry_rx(roll, pitch, yaw):
+    """URDF's fixed-axis rotation Rz(yaw) Ry(pitch) Rx(roll), written out here apart from the import's."""
+    cr, sr, cp, sp, cy, sy = (f(a) for a in (roll, pitch, yaw) for f in (math.cos, math.sin))
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def test_a_turned_inertial_frame_with_products_of_inertia_is_r_i_r_transpose_in_the_body_frame(tmp_path):
+    """The body-frame tensor of a link whose <inertial> is turned by R is R I R^T (not R^T I R): the compiled
+    principal inertia and its frame give back R I R^T to 1e-13 (relative: MuJoCo diagonalises it), and the
+    arm's M, C qd and G equal Pinocchio's from the same URDF to 1e-12."""
+    assert URDF.count(TURNED_L2[0]) == 1
+    (tmp_path / "arm.urdf").write_text(URDF.replace(*TURNED_L2))
+    result = import_robot(str(tmp_path / "arm.urdf"), "turned", tmp_path / "out", locks=LOCK, rule=False)
+    model = mujoco.MjModel.from_xml_path(str(result.mjcf))
+    b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "l2")
+    frame = np.empty(9)
+    mujoco.mju_quat2Mat(frame, model.body_iquat[b])
+    frame = frame.reshape(3, 3)
+    compiled = frame @ np.diag(model.body_inertia[b]) @ frame.T
+    source = np.array([[0.002, 0.0007, -0.0003], [0.0007, 0.0151, 0.0001], [-0.0003, 0.0001, 0.0148]])
+    R = _rz_ry_rx(0.4, -0.3, 1.1)
+    want = R @ source @ R.T
+    np.testing.assert_allclose(compiled, want, rtol=0, atol=1e-13 * np.abs(want).max())
+    assert np.abs(R.T @ source @ R - want).max() > 1e-3 * np.abs(want).max()  # the turn matters here
+    _dynamics_agree(tmp_path / "arm.urdf", result.card, LOCK)
+
+
 FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 
 
@@ -385,6 +420,22 @@ def test_an_mjcf_source_the_controllers_cannot_handle_is_refused_in_one_line(tmp
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and err.startswith("nlhinf: error: "), err
     assert fragment in err
+
+
+def test_the_scalar_rules_r_is_the_square_of_its_weight(tmp_path, monkeypatch):
+    """The test arm's inertias spread less than PER_JOINT_SPREAD, so the rule's R is w_u^2 I (scalar), not w_u I:
+    with the rule's search replaced by a known w_u = 7.3 (and epsilon = 0.02) the starter holds R = 53.29 I and
+    that epsilon (the slow test below runs the search itself)."""
+    import nlhinf.design.checked as checked
+
+    monkeypatch.setattr(checked, "min_control_weight", lambda *args, **kwargs: 7.3)
+    monkeypatch.setattr(checked, "min_boundary_layer", lambda *args, **kwargs: 0.02)
+    (tmp_path / "arm.urdf").write_text(URDF)
+    result = import_robot(str(tmp_path / "arm.urdf"), "scalar_arm", tmp_path / "o", locks=LOCK)
+    scenario = load_scenario(result.scenario)
+    assert checked.joint_weight_scales(scenario, 1.0).min() * checked.PER_JOINT_SPREAD >= 1.0  # the scalar branch
+    np.testing.assert_array_equal(scenario.weights.R, 53.29 * np.eye(2))
+    assert scenario.robust.epsilon == 0.02
 
 
 @pytest.mark.slow

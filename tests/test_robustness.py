@@ -170,6 +170,28 @@ def test_the_tolerated_level_walks_outwards_from_the_plain_scenario(two_link, ax
     assert f"| linear PID | {expected} |" in summary_table(result, two_link)
 
 
+@pytest.mark.parametrize(
+    "failed, runs, peak, expected",
+    [
+        (1, 10, 1.0, "≥ 1 (1 ms) (every level run)"),  # exactly 10 % failing is tolerated
+        (2, 10, 1.0, "none (at 1 (1 ms): 2/10 fail)"),  # just above
+        (0, 10, 1.0, "≥ 1 (1 ms) (every level run)"),
+        (1, 9, 1.0, "none (at 1 (1 ms): 1/9 fail)"),  # 11 %: above
+        (0, 10, np.nextafter(2.0, 0.0), "≥ 1 (1 ms) (every level run)"),  # the median peak just below twice
+        (0, 10, 2.0, "none (at 1 (1 ms): median peak ×2)"),  # at twice: not tolerated
+    ],
+)
+def test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak(
+    two_link, failed, runs, peak, expected
+):
+    """The tolerance rule at both of its edges: failed / runs > 10 % ends the walk, 10 % itself does not; a
+    median peak of exactly twice the plain level's ends it, one ulp below does not."""
+    from nlhinf.analysis.robustness import tolerance
+
+    result = _profile("delay", (0.0, 1.0), (1.0, peak), (0, failed), runs=runs)
+    assert tolerance(result, two_link, "delay", "pid") == expected
+
+
 def test_the_robustness_command_journals_its_runs_and_refuses_to_mix_two_profiles(tmp_path, capsys):
     import json
 
