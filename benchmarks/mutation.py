@@ -404,6 +404,64 @@ MUTATIONS += [
             "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
         ],
     ),
+    (
+        # the tape's end and reason: a command past -max_torque in a batch of one (any run of `nlhinf run`) goes on
+        "the small-batch torque check reading min(tau) instead of -min(tau)",
+        "nlhinf/loop/batch.py",
+        "max(t) <= max_torque and -min(t) <= max_torque",
+        "max(t) <= max_torque and min(t) <= max_torque",
+        ["tests/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
+    ),
+    (
+        # the tape's end and reason: a command of exactly max_torque (a clipped law's ceiling) ends the run
+        "the per-run torque check ending a run at |tau| = max_torque",
+        "nlhinf/loop/batch.py",
+        "bad = live & ~(peak <= max_torque)",
+        "bad = live & ~(peak < max_torque)",
+        ["tests/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
+    ),
+    (
+        # the verdict table: a bench of min_seeds = 6 seeds (--seeds 6) reads "too few seeds" on every ratio
+        "min_seeds as more than a minimum (n <= min_seeds is too few)",
+        "nlhinf/analysis/statistics.py",
+        "if n < max(min_seeds, 2) or",
+        "if n <= max(min_seeds, 2) or",
+        ["tests/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"],
+    ),
+    (
+        # the verdict table: an interval above the band whose upper end is a ratio of exactly 1 (a seed whose
+        # two peaks are equal) reads "smaller improvement" though it shows none
+        "an interval reaching one read as a smaller improvement",
+        "nlhinf/analysis/statistics.py",
+        'return "smaller improvement" if high < 1.0 else "not reproduced"',
+        'return "smaller improvement" if high <= 1.0 else "not reproduced"',
+        ["tests/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"],
+    ),
+    (
+        # the starter scenario's R: an arm whose inertia scale rounds to 0.1 (a spread of about 10) gets the
+        # per-joint R instead of the scalar one
+        "the per-joint rule taken at a spread of exactly PER_JOINT_SPREAD",
+        "nlhinf/io/robot_import.py",
+        "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD < 1.0",
+        "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD <= 1.0",
+        ["tests/test_robot_import.py::test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times"],
+    ),
+    (
+        # the worst-case table's failures and the robustness tolerance: 150 of 3000 periods saturated counts
+        "a run failing at exactly 5 % of its periods saturated",
+        "nlhinf/analysis/report.py",
+        "if run.diverged or sat > SATURATION_FAILURE:",
+        "if run.diverged or sat >= SATURATION_FAILURE:",
+        ["tests/test_report.py::test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods"],
+    ),
+    (
+        # import-robot --bench --payload 0 writes a scenario with a 0 kg pickup instead of one line and exit 2
+        "a payload of 0 kg accepted",
+        "nlhinf/io/bench_scenario.py",
+        "math.isfinite(payload) and payload > 0)",
+        "math.isfinite(payload) and payload >= 0)",
+        ["tests/test_bench_scenario.py::test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything"],
+    ),
 ]
 
 

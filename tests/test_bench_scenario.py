@@ -52,3 +52,12 @@ def test_the_bench_scenario_loads_with_the_rules_r_its_steps_and_payload(tmp_pat
     with pytest.raises(ModelError, match="above 0"):
         write_bench_scenario(result.scenario, tmp_path / "x.toml", "x", payload=-1.0)
     assert not (tmp_path / "x.toml").exists() and not list(out.parent.glob(".*draft"))
+
+
+@pytest.mark.parametrize("payload", [0.0, -0.0, -1e-300, float("nan"), float("inf")])
+def test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything(tmp_path, payload):
+    """--payload takes a mass above 0: zero itself is refused (a 0 kg payload would be a pickup of nothing),
+    before the starter is read or a file written."""
+    with pytest.raises(ModelError, match="give a mass in kg above 0"):
+        write_bench_scenario(tmp_path / "absent.toml", tmp_path / "out.toml", "x", payload=payload)
+    assert list(tmp_path.iterdir()) == []

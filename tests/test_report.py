@@ -247,6 +247,23 @@ def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link
     assert "| 2 of 3 (" in rows["NL PID"] and "| 2.25 | 4 | 4 |" in rows["NL PID"]
 
 
+def test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods(two_link):
+    """150 of 3000 periods saturated is 0.05 exactly (as compute_metrics' mean gives it): not a failure; a
+    share one ulp above is. Diverged runs fail whatever their saturation."""
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import SATURATION_FAILURE, failed_seeds
+
+    share = float(np.mean(np.arange(3000) < 150))
+    assert share == SATURATION_FAILURE == 0.05
+    sats = (share, float(np.nextafter(share, 1.0)), 0.0, float(np.nextafter(share, 0.0)))
+    runs = {
+        ("pid", s): {"peak_error": {"shoulder": 1.0, "elbow": 1.0}, "diverged": s == 2, "saturation": {"elbow": v}}
+        for s, v in enumerate(sats)
+    }
+    comp = Comparison(two_link, (0, 1, 2, 3), results(runs), prediction=None)
+    assert failed_seeds(comp, "pid") == ([1, 2], 4)
+
+
 def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
     from nlhinf.analysis.compare import Comparison
     from nlhinf.analysis.report import sensitivity

@@ -438,6 +438,22 @@ def test_the_scalar_rules_r_is_the_square_of_its_weight(tmp_path, monkeypatch):
     assert scenario.robust.epsilon == 0.02
 
 
+@pytest.mark.parametrize("lightest, R", [(0.1, 53.29), (0.099, [53.29, 17.0528])])
+def test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times(imported, monkeypatch, lightest, R):
+    """The per-joint R is written where the smallest of the inertia scales at p = 1 (two digits: m_min / m_i)
+    times PER_JOINT_SPREAD falls below one: 0.1 (a spread of 10) keeps the scalar w_u^2 I, 0.099 the next
+    value written, gives w_u^2 s_i with the scales at the rule's p (here a stand-in 1 and 0.32)."""
+    import nlhinf.design.checked as checked
+    from nlhinf.io.robot_import import rule_design
+
+    monkeypatch.setattr(
+        checked, "joint_weight_scales", lambda sc, p=0.5: np.array([1.0, lightest if p == 1.0 else 0.32])
+    )
+    monkeypatch.setattr(checked, "min_control_weight", lambda *args, **kwargs: 7.3)
+    monkeypatch.setattr(checked, "min_boundary_layer", lambda *args, **kwargs: 0.02)
+    assert rule_design(imported[1].scenario) == (R, 0.02)
+
+
 @pytest.mark.slow
 def test_the_starter_scenario_takes_r_and_epsilon_from_the_1khz_rule(tmp_path):
     """With the rule (the default), the starter's R is w_u^2 I for a two-digit w_u and its sampled loop is

@@ -182,6 +182,31 @@ def test_a_runaway_is_caught_at_the_sample_where_it_happens(
     np.testing.assert_array_equal(tape.tau[:, 0], [torque(k) for k in range(k_div)])
 
 
+@pytest.mark.parametrize("batch", [1, 2, 9], ids=["alone", "small_path", "numpy_path"])
+@pytest.mark.parametrize("sign", [1.0, -1.0], ids=["positive", "negative"])
+def test_a_command_ends_the_run_only_past_max_torque_at_either_sign(
+    two_link, two_link_design, monkeypatch, sign, batch
+):
+    """|tau| <= max_torque is allowed: a ramp of k N m (either sign) under max_torque = 14 N m commands 14 at
+    sample 14 and is ended at 15; one ulp below 14 it is ended at 14. Alone, the check's few-numbers path
+    (Python's max and min) decides; beside runs that spike to 100 N m at sample 14, the per-run check does
+    (two runs: the few-numbers path sends it there, nine: numpy's)."""
+    from nlhinf.loop.batch import simulate_batch
+
+    monkeypatch.setitem(CONTROLLERS, "runaway", type("R", (_Runaway,), {"torque": staticmethod(lambda k: sign * k)}))
+    spike = staticmethod(lambda k: 100.0 if k >= 14 else 0.0)
+    monkeypatch.setitem(CONTROLLERS, "spike", type("S", (_Runaway,), {"name": "spike", "torque": spike}))
+    for limit, k_div in ((14.0, 15), (float(np.nextafter(14.0, 0.0)), 14)):
+        sc = two_link.replace(limits=dict(max_torque=limit, max_error=1e30), timing=dict(duration=0.05))
+        runs = [("runaway", 0)] + [("spike", s) for s in range(1, batch)]
+        tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
+        assert all(len(t.t) == 14 and t.diverged for t in tapes[1:])  # the spikes end at 14 whatever the limit
+        tape = tapes[0]
+        assert tape.diverged and "above limits.max_torque" in tape.reason, tape.reason
+        assert len(tape.t) == k_div and tape.diverged_joint == 0, (limit, len(tape.t))
+        np.testing.assert_array_equal(tape.tau[:, 0], sign * np.arange(k_div))
+
+
 def _with_realism(scenario, **fields):
     from nlhinf.model.scenario import Realism
 

@@ -115,3 +115,56 @@ def test_shipped_1khz_weights_and_epsilon_follow_the_rule(two_link, two_link_des
     )
     pred = predict(smaller, make_design(smaller, bounds=two_link_design.bounds), controllers=("nlpid", "pid", "nlpd"))
     assert min(pred.min_real.values()) < 0
+
+
+def _prediction(radius, excess, layer_radius=0.5, layer_excess=0.5, relay_growth=0.5):
+    """A Prediction of one controller ("c") with the given figures (the rest irrelevant to the verdicts)."""
+    from nlhinf.design.stability import Prediction
+
+    one = lambda v: {"c": v}  # noqa: E731
+    return Prediction(
+        one(radius), one(0.0), one(excess), one(layer_radius), one(0.0), one(layer_excess), one(relay_growth),
+        one(0.0), 1000.0, {},
+    )  # fmt: skip
+
+
+_TOL = 1.0 + 1e-3  # 1 + EXCESS_TOL, the transient growth a loop may show and still be called stable
+_BELOW = lambda x: float(np.nextafter(x, 0.0))  # noqa: E731
+
+
+@pytest.mark.parametrize(
+    "figures, unstable, chattering, runaway",
+    [
+        ((1.0, _TOL), True, False, False),  # radius 1 and the excess at its tolerance: unstable
+        ((_BELOW(1.0), 5.0), False, False, False),  # a radius below one is stable whatever the excess
+        ((1.0, _BELOW(_TOL)), False, False, False),  # an excess below the tolerance is stable whatever the radius
+        ((0.5, 0.5, 1.0, _TOL, 1.0), True, True, True),  # a chattering layer whose relay grows (factor 1)
+        ((0.5, 0.5, 1.0, _TOL, _BELOW(1.0)), False, True, False),  # chatters, the relay decays: not unstable
+        ((0.5, 0.5, _BELOW(1.0), _TOL, 1.0), False, False, True),  # a relay that would grow, in a layer that
+        ((0.5, 0.5, 1.0, _BELOW(_TOL), 1.0), False, False, True),  # does not chatter: stable
+    ],
+)
+def test_the_stability_verdicts_at_radius_one_growth_one_and_the_excess_tolerance(
+    figures, unstable, chattering, runaway
+):
+    """Stable means radius < 1 or excess < 1 + EXCESS_TOL; a layer chatters by the same test on its own
+    figures; the relay runs away at growth >= 1; a loop is unstable if it is not stable, or if it chatters with
+    a relay that runs away. Each figure exactly at its edge and one ulp below."""
+    from nlhinf.design.stability import EXCESS_TOL
+
+    assert _TOL == 1.0 + EXCESS_TOL
+    p = _prediction(*figures)
+    assert (p.unstable(), p.chattering(), p.runaway()) == (["c"] * unstable, ["c"] * chattering, ["c"] * runaway)
+
+
+@pytest.mark.parametrize("alpha, refused", [(1.0, True), (float(np.nextafter(1.0, 0.0)), False)])
+def test_the_rnl_pid_is_undesignable_from_alpha_one(two_link_design, alpha, refused):
+    """Hypothesis 2 of Section 5.1 is alpha < 1: at alpha = 1 the RNL PID is refused with the figure, one ulp
+    below it is designed."""
+    from nlhinf.control.controllers import CONTROLLERS
+
+    design = dataclasses.replace(two_link_design, bounds=dataclasses.replace(two_link_design.bounds, alpha=alpha))
+    why = CONTROLLERS["rnlpid"].undesignable(design)
+    assert (why is not None) == refused
+    if refused:
+        assert why.startswith("alpha = sup ||M^-1 Mhat - I|| = 1 >= 1 over the uncertainty box")

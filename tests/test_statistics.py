@@ -98,6 +98,48 @@ def test_equivalence_rule_by_hand(low, high, n, verdict):
     assert equivalence_verdict(low, high, 0.35, 0.10, n=n, min_seeds=6) == verdict
 
 
+UP, DOWN = (lambda x: float(np.nextafter(x, 2.0))), (lambda x: float(np.nextafter(x, -1.0)))
+
+
+@pytest.mark.parametrize(
+    "low, high, n, min_seeds, verdict",
+    [
+        (DOWN(0.25), 0.40, 32, 6, "inconclusive"),  # one ulp below the band's lower end
+        (0.30, UP(0.45), 32, 6, "inconclusive"),  # one ulp above its upper end
+        (0.10, 0.25, 32, 6, "inconclusive"),  # touching the band from below is not wholly below it
+        (0.10, DOWN(0.25), 32, 6, "larger improvement"),
+        (0.45, 0.90, 32, 6, "inconclusive"),  # touching it from above
+        (UP(0.45), 0.90, 32, 6, "smaller improvement"),
+        (0.46, 1.0, 32, 6, "not reproduced"),  # above the band and reaching one (no improvement)
+        (0.46, DOWN(1.0), 32, 6, "smaller improvement"),
+        (0.30, 0.40, 6, 6, "reproduced"),  # min_seeds itself is enough
+        (0.30, 0.40, 5, 6, "too few seeds"),
+        (0.30, 0.40, 2, 0, "reproduced"),  # without min_seeds two values make an interval
+        (0.30, 0.40, 1, 0, "too few seeds"),
+    ],
+)
+def test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds(low, high, n, min_seeds, verdict):
+    """Each comparison of the rule exactly at its edge and one ulp beyond: the band's ends belong to the band
+    (paper 0.35 +- 0.10: 0.25 and 0.45), an interval reaching 1.0 shows no improvement, min_seeds is a minimum."""
+    assert equivalence_verdict(low, high, 0.35, 0.10, n=n, min_seeds=min_seeds) == verdict
+
+
+@pytest.mark.parametrize("n, k", [(10, 2), (20, 6), (32, 10)])
+def test_the_rank_at_a_level_equal_to_its_coverage_is_that_rank(n, k):
+    """Coverage >= level: a level equal to rank k's exact coverage gives k; one ulp above it gives k - 1."""
+    exact = _coverage(n, k)
+    assert order_statistic_rank(n, exact) == (k, pytest.approx(exact, abs=1e-15))
+    assert order_statistic_rank(n, UP(exact))[0] == k - 1
+
+
+def test_the_interval_note_appears_only_where_the_coverage_falls_short_of_the_level():
+    """Six seeds' range covers the median 96.875 %: no note at that level, the note one ulp above it."""
+    from nlhinf.analysis.compare import interval_note
+
+    assert interval_note(6, 0.96875) == "" and interval_note(6, UP(0.96875)) == ", 97%"
+    assert interval_note(6, DOWN(0.96875)) == ""
+
+
 def test_log_spread_is_the_sample_sd_of_the_log_ratios():
     r = np.array([0.5, 1.0, 2.0, np.nan, -1.0])
     assert log_spread(r) == pytest.approx(math.log(2.0), abs=1e-15)  # logs -l, 0, l: sd = l
