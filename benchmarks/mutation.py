@@ -462,6 +462,30 @@ MUTATIONS += [
         "math.isfinite(payload) and payload >= 0)",
         ["tests/test_bench_scenario.py::test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything"],
     ),
+    (
+        # a scenario file or robustness level at a realism range's upper end (delay = 1000, noise = 0.1) refused
+        "the realism ranges open at their upper end",
+        "nlhinf/model/scenario.py",
+        "if not (lo <= value <= hi) or",
+        "if not (lo <= value < hi) or",
+        ["tests/test_scenarios.py::test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond"],
+    ),
+    (
+        # robustness --axis deviation=5 on a +-20 % scenario runs plants with a parameter at zero
+        "a deviation whose draw reaches zero accepted",
+        "nlhinf/model/scenario.py",
+        "0 <= u.deviation_scale * u.fraction < 1):",
+        "0 <= u.deviation_scale * u.fraction <= 1):",
+        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+    ),
+    (
+        # a run of exactly MAX_STEPS control periods (5000 s at 1 kHz) refused as too long
+        "the run-size limit refusing MAX_STEPS itself",
+        "nlhinf/model/scenario.py",
+        "if steps > MAX_STEPS or",
+        "if steps >= MAX_STEPS or",
+        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+    ),
 ]
 
 

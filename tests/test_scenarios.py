@@ -472,3 +472,74 @@ def test_any_axis_text_is_a_valid_axis_or_one_scenario_error(short_scenario, tex
         v = variant(short_scenario, name, level, i)
         validate(v)
         assert v.timing.steps >= 1
+
+
+def _up(x):
+    return float(math.nextafter(x, math.inf))
+
+
+def _down(x):
+    return float(math.nextafter(x, -math.inf))
+
+
+def _realism_edges():
+    """Each realism range's ends (accepted) and the number one step beyond each (refused): the next float, or
+    the next integer for the integer fields; a torque limit scale of 0 is refused, the smallest above it not."""
+    from nlhinf.model.scenario import REALISM_RANGES
+
+    cases = []
+    for name, (lo, hi) in REALISM_RANGES.items():
+        step = (lambda x, d: x + d) if isinstance(hi, int) else (lambda x, d: _up(x) if d > 0 else _down(x))
+        cases += [(name, hi, True), (name, step(hi, 1), False), (name, step(lo, -1), False)]
+        cases.append((name, lo, name != "torque_limit_scale"))
+    return cases + [("torque_limit_scale", 5e-324, True)]
+
+
+@pytest.mark.parametrize("field, value, ok", _realism_edges())
+def test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond(two_link, field, value, ok):
+    import dataclasses
+
+    from nlhinf.model.scenario import validate
+
+    changes = {field: value} | ({"velocity": "difference"} if field == "velocity_cutoff" else {})
+    sc = dataclasses.replace(two_link, realism=dataclasses.replace(two_link.realism, **changes))
+    if ok:
+        validate(sc)
+    else:
+        with pytest.raises(ScenarioError, match=f"realism.{field} must be within"):
+            validate(sc)
+
+
+@pytest.mark.parametrize(
+    "timing, uncertainty, fragment",
+    [
+        ({"control_rate": 1e7, "duration": 1e-6}, {}, None),  # MAX_CONTROL_RATE itself
+        ({"control_rate": _up(1e7), "duration": 1e-6}, {}, "control_rate must be within"),
+        ({"physics_substeps": 1000, "duration": 0.01}, {}, None),  # MAX_SUBSTEPS
+        ({"physics_substeps": 1001, "duration": 0.01}, {}, "physics_substeps must be an integer within"),
+        ({"physics_substeps": 0}, {}, "physics_substeps must be an integer within"),
+        ({"duration": 5000.0}, {}, None),  # 5e6 periods at 1 kHz: MAX_STEPS
+        ({"duration": 5000.001}, {}, "too long for one run"),
+        ({"duration": 50.0, "physics_substeps": 1000}, {}, None),  # 5e7 physics steps: MAX_PHYSICS_STEPS
+        ({"duration": 50.001, "physics_substeps": 1000}, {}, "too long for one run"),
+        ({}, {"fraction": 0.5}, None),
+        ({}, {"fraction": _up(0.5)}, "leaves no parameter positive"),
+        ({}, {"deviation_scale": _down(5.0)}, None),  # 0.2 x just under 5: every factor still above 0
+        ({}, {"deviation_scale": 5.0}, "leaves no parameter positive"),  # 0.2 x 5 = 1: a factor reaches 0
+        ({}, {"fixed_factors": (("m1", _down(2.0)),)}, None),
+        ({}, {"fixed_factors": (("m1", 2.0),)}, "is not within (0, 2)"),
+        ({}, {"fixed_factors": (("m1", 5e-324),)}, None),
+        ({}, {"fixed_factors": (("m1", 0.0),)}, "is not within (0, 2)"),
+    ],
+)
+def test_the_run_size_and_the_deviation_limits_at_their_edges(two_link, timing, uncertainty, fragment):
+    """Each limit validate holds a built scenario to, exactly at its edge (accepted: each is inclusive, but
+    the factors' open interval) and one step beyond (one line naming it)."""
+    from nlhinf.model.scenario import validate
+
+    sc = two_link.replace(timing=timing, uncertainty=uncertainty)
+    if fragment is None:
+        validate(sc)
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            validate(sc)
