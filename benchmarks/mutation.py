@@ -486,6 +486,31 @@ MUTATIONS += [
         "if steps >= MAX_STEPS or",
         ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
     ),
+    (
+        # the verdict table: an all-joints claim whose interval ends at a ratio of exactly 1 reads "reproduced"
+        "the 'every joint < 1' claim taking an interval that reaches one",
+        "nlhinf/analysis/report.py",
+        "better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)",
+        "better = sum(mi.high <= 1.0 for mi in meds if mi.n >= 2)",
+        ["tests/test_report.py::test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one"],
+    ),
+    (
+        # a scenario with gamma = w_u (R = 0.25 I, gamma = 0.5) gets a singular D instead of the one-line refusal
+        "gamma allowed to equal sqrt(sigma_max(R))",
+        "nlhinf/control/synthesis.py",
+        "w.gamma**2 > sigma_max):",
+        "w.gamma**2 >= sigma_max):",
+        ["tests/test_synthesis.py::test_gamma_must_exceed_the_root_of_r_s_largest_eigenvalue_strictly"],
+    ),
+    (
+        # make_design on weights with R = 0 or a zero on its diagonal (the Python API: a file's R is refused
+        # earlier) gets a singular inverse's traceback instead of the one-line refusal
+        "R with a zero eigenvalue taken as positive definite",
+        "nlhinf/control/synthesis.py",
+        "if _min_eig(w.R) <= 0:",
+        "if _min_eig(w.R) < 0:",
+        ["tests/test_synthesis.py::test_inadmissible_weights_are_refused_with_the_failed_condition"],
+    ),
 ]
 
 

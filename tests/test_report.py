@@ -135,6 +135,21 @@ def test_a_ratio_claim_whose_numerator_diverges_in_more_than_half_of_the_runs_is
     assert ("diverged in 5 of 8" in v.figure) == (k == 5)
 
 
+@pytest.mark.parametrize(
+    "ratios, below, verdict",
+    [
+        ([0.5] * 7 + [1.0], 0, "not reproduced"),  # 8 seeds: the interval is their range, reaching 1.0
+        ([0.5] * 7 + [float(np.nextafter(1.0, 0.0))], 2, "reproduced"),  # one ulp below 1.0 at both joints
+        ([0.5], 0, "not reproduced"),  # one seed makes no interval: no joint shown below one
+        ([0.5, 0.5], 2, "reproduced"),
+    ],
+)
+def test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one(ratios, below, verdict):
+    claim = _claim(scenario="two_link", kind="all_joints_below_one", num="nlpid", den="nlpd", paper=1.0)
+    v = evaluate_claim(claim, _hand_sweep(ratios))
+    assert v.verdict == verdict and v.figure.startswith(f"interval below one at {below} of 2 joints")
+
+
 def test_an_inconclusive_verdict_states_the_rules_power_at_the_observed_spread():
     from nlhinf.analysis.statistics import log_spread, power
 
@@ -315,7 +330,19 @@ def test_the_nominal_plant_scenarios_are_the_claims_scenarios_and_bases_with_eve
         assert sc.uncertainty.fraction == scenarios[sc.name].uncertainty.fraction  # the design keeps its box
 
 
-@pytest.mark.parametrize("ratio, text", [(0.36, "0.36 (= 0.35 at ±0.025)"), (0.38, "0.38 (≠ 0.35 at ±0.025)")])
+@pytest.mark.parametrize(
+    "ratio, text",
+    [
+        (0.36, "0.36 (= 0.35 at ±0.025)"),
+        (0.38, "0.38 (≠ 0.35 at ±0.025)"),
+        # the rounding's edges belong to it (0.375 - 0.35 is 0.025 and 2e-17: the 1e-12 slack takes decimals as
+        # written), 1e-9 beyond them not
+        (0.375, "0.375 (= 0.35 at ±0.025)"),
+        (0.375 + 1e-9, "0.375 (≠ 0.35 at ±0.025)"),
+        (0.325, "0.325 (= 0.35 at ±0.025)"),
+        (0.325 - 1e-9, "0.325 (≠ 0.35 at ±0.025)"),
+    ],
+)
 def test_the_nominal_figure_is_the_one_plants_ratio_against_the_papers_rounding(ratio, text):
     from nlhinf.analysis.report import nominal_figure
 

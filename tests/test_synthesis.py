@@ -148,6 +148,8 @@ def test_closed_loop_of_diagonal_design_is_hurwitz_with_known_poles():
     "kwargs, message",
     [
         ({"R": -np.eye(2)}, "R is not positive definite"),
+        ({"R": np.zeros((2, 2))}, "R is not positive definite"),  # its edge: a zero eigenvalue
+        ({"R": np.diag([1e-4, 0.0])}, "R is not positive definite"),
         ({"Q1": np.zeros((2, 2))}, "Q1 is not positive definite"),
         ({"gamma": 0.005}, "gamma = 0.005 is too small"),
         ({"Q13": -2.0 * np.eye(2)}, r"W'W = \[\[Q, S\], \[S', R\]\] is not positive semidefinite"),
@@ -159,6 +161,20 @@ def test_inadmissible_weights_are_refused_with_the_failed_condition(kwargs, mess
     base.update(kwargs)
     with pytest.raises(SynthesisError, match=message):
         synthesize(Weights(**base))
+
+
+@pytest.mark.parametrize("gamma", [0.5, float(np.nextafter(0.5, 0.0)), float(np.nextafter(0.5, 1.0)), 0.5000001])
+def test_gamma_must_exceed_the_root_of_r_s_largest_eigenvalue_strictly(gamma):
+    """R = 0.25 I: gamma = 0.5 = sqrt(sigma_max(R)) exactly is refused (D = R^-1 - I / gamma^2 would be
+    singular), as is anything below; one ulp above it synthesises, with T1 = w1 / sqrt(1 / w_u^2 - 1 / gamma^2)
+    of the diagonal case (20)."""
+    w = Weights(Q1=0.25 * np.eye(2), Q2=np.eye(2), Q3=4.0 * np.eye(2), R=0.25 * np.eye(2), gamma=gamma)
+    if gamma <= 0.5:
+        with pytest.raises(SynthesisError, match=f"gamma = {gamma:g} is too small: it must exceed .* = 0.5$"):
+            synthesize(w)
+        return
+    T1 = synthesize(w).T1
+    np.testing.assert_allclose(T1, 0.5 / np.sqrt(4.0 - 1.0 / gamma**2) * np.eye(2), rtol=1e-6, atol=0)
 
 
 def test_riccati_without_real_solution_is_refused():
