@@ -511,6 +511,23 @@ MUTATIONS += [
         "if _min_eig(w.R) < 0:",
         ["tests/test_synthesis.py::test_inadmissible_weights_are_refused_with_the_failed_condition"],
     ),
+    (
+        # a file whose step starts at the run's end is accepted (a disturbance that never acts) instead of refused
+        "a disturbance at the run's end taken as within the run",
+        "nlhinf/io/scenario_files.py",
+        "        if start >= duration:",
+        "        if start > duration:",
+        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+    ),
+    (
+        # a file with printed bounds alpha = 1 loads (its RNL PID is refused only later, at design) instead of the
+        # file's one-line refusal
+        "printed bounds with alpha = 1 accepted",
+        "nlhinf/io/scenario_files.py",
+        'if not bounds["alpha"] < 1:',
+        'if bounds["alpha"] > 1:',
+        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+    ),
 ]
 
 

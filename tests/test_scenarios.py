@@ -23,6 +23,16 @@ from .test_cli import GOOD
 RM10 = (SCENARIO_DIR / "rm10.toml").read_text()
 
 
+def _up(x):
+    """The float after ``x``."""
+    return float(math.nextafter(x, math.inf))
+
+
+def _down(x):
+    """The float before ``x``."""
+    return float(math.nextafter(x, -math.inf))
+
+
 def load_text(tmp_path, text, name="s.toml"):
     p = tmp_path / name
     p.write_text(text)
@@ -81,6 +91,39 @@ def test_bad_payloads_are_refused(tmp_path, edit, fragment):
     with pytest.raises(ScenarioError) as info:
         load_text(tmp_path, edit(RM10))
     assert fragment in str(info.value), str(info.value)
+
+
+PRINTED_BOUNDS = "[robust.bounds]\nQ_max = 1.0\nalpha = {}\nM_bar = 1.0\ngamma_v = 1.0\ngamma_g = 1.0\n"
+
+
+@pytest.mark.parametrize(
+    "base, old, new, fragment",
+    [
+        # an event at the run's end is outside it (it could never act); the float before it is inside
+        ("GOOD", "start = 0.1", "start = 0.2", "disturbances[0].start = 0.2 s is not within the run"),
+        ("GOOD", "start = 0.1", f"start = {_down(0.2)!r}", None),
+        ("GOOD", "start = 0.1", "start = 0.0", None),
+        # the step torque within the robot's runaway torque (the 2-link's 1e4 N m), inclusive
+        ("GOOD", "torque = 1.0", "torque = -10000.0", None),
+        ("GOOD", "torque = 1.0", f"torque = {_up(10000.0)!r}", "within [-10000, 10000]"),
+        ("RM10", "time = 5.0", "time = 12.0", "payload.time = 12 s is not within the run"),
+        ("RM10", "time = 5.0", f"time = {_down(12.0)!r}", None),
+        # each offset component within 10 m, inclusive
+        ("RM10", "offset = [0.0, 0.0, 0.05]", "offset = [0.0, -10.0, 10.0]", None),
+        ("RM10", "offset = [0.0, 0.0, 0.05]", f"offset = [0.0, 0.0, {_up(10.0)!r}]", "payload.offset"),
+        # printed bounds: hypothesis 2 is alpha < 1
+        ("GOOD", "[uncertainty]", PRINTED_BOUNDS.format(1.0) + "[uncertainty]", "alpha must be below 1"),
+        ("GOOD", "[uncertainty]", PRINTED_BOUNDS.format(repr(_down(1.0))) + "[uncertainty]", None),
+    ],
+)
+def test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges(tmp_path, base, old, new, fragment):
+    text = {"GOOD": GOOD, "RM10": RM10}[base]
+    assert text.count(old) == 1
+    if fragment is None:
+        load_text(tmp_path, text.replace(old, new))
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            load_text(tmp_path, text.replace(old, new))
 
 
 def test_a_file_that_is_not_utf8_is_refused(tmp_path):
@@ -472,14 +515,6 @@ def test_any_axis_text_is_a_valid_axis_or_one_scenario_error(short_scenario, tex
         v = variant(short_scenario, name, level, i)
         validate(v)
         assert v.timing.steps >= 1
-
-
-def _up(x):
-    return float(math.nextafter(x, math.inf))
-
-
-def _down(x):
-    return float(math.nextafter(x, -math.inf))
 
 
 def _realism_edges():
