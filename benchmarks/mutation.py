@@ -528,6 +528,22 @@ MUTATIONS += [
         'if bounds["alpha"] > 1:',
         ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
     ),
+    (
+        # `--first-seed 9223372036854775807 --seeds 1` (the largest seed itself) refused in one line
+        "the seed range refusing a last seed equal to the largest",
+        "nlhinf/io/cli.py",
+        "if first + n - 1 > MAX_SEED:",
+        "if first + n - 1 >= MAX_SEED:",
+        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+    ),
+    (
+        # `--seeds 100000`, `--workers 256`, `--seed 2^63 - 1` refused: every integer option open at its top
+        "the integer options' ranges open at their upper end",
+        "nlhinf/io/cli.py",
+        "if not lo <= value <= hi:",
+        "if not lo <= value < hi:",
+        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+    ),
 ]
 
 

@@ -303,3 +303,25 @@ def test_check_prints_a_finding_where_the_motors_cannot_hold_the_arm(tmp_path, c
 def test_check_of_a_sane_scenario_prints_no_finding(capsys):
     proc = in_process(capsys, "check", "two_link", "--seeds", "0")
     assert proc.returncode == 0 and "finding:" not in proc.stdout and "unlimited torque" not in proc.stdout
+
+
+def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
+    """--seeds within [1, 100000], --seed within [0, 2^63 - 1], --rate within (0, 1e7] Hz, --first-seed with
+    --seeds ending at the largest seed at most: each end accepted, one step past it refused."""
+    import argparse
+    import math
+
+    from nlhinf.errors import ScenarioError
+    from nlhinf.io.cli import MAX_SEED, RATE, SEED, SEEDS, _seed_range
+
+    assert (SEEDS("1"), SEEDS("100000"), SEED("0"), SEED(str(MAX_SEED)), RATE("1e7")) == (1, 100000, 0, MAX_SEED, 1e7)
+    assert RATE("5e-324") == 5e-324
+    for parse, text in ((SEEDS, "0"), (SEEDS, "100001"), (SEED, "-1"), (SEED, str(MAX_SEED + 1)), (RATE, "0")):
+        with pytest.raises(argparse.ArgumentTypeError, match="not within|not a control rate"):
+            parse(text)
+    with pytest.raises(argparse.ArgumentTypeError, match="not a control rate in"):
+        RATE(repr(math.nextafter(1e7, math.inf)))
+    assert _seed_range(MAX_SEED, 1) == range(MAX_SEED, MAX_SEED + 1)
+    assert _seed_range(MAX_SEED - 1, 2)[-1] == MAX_SEED
+    with pytest.raises(ScenarioError, match="goes past the largest seed"):
+        _seed_range(MAX_SEED, 2)
