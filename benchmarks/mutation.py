@@ -544,6 +544,14 @@ MUTATIONS += [
         "if not lo <= value < hi:",
         ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
     ),
+    (
+        # `robustness --axis noise=<50 levels>` (MAX_AXIS_LEVELS itself) refused in one line
+        "an axis of MAX_AXIS_LEVELS levels refused",
+        "nlhinf/analysis/robustness.py",
+        "if not 0 < len(levels) <= MAX_AXIS_LEVELS:",
+        "if not 0 < len(levels) < MAX_AXIS_LEVELS:",
+        ["tests/test_robustness.py::test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused"],
+    ),
 ]
 
 

@@ -1,5 +1,7 @@
 """nlhinf.analysis.robustness: level 0 is the plain scenario; the check's delay boundary is where runs start failing."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -115,6 +117,27 @@ def test_bad_axes_are_one_line_errors(two_link, text, fragment):
     with pytest.raises(ScenarioError, match=None) as info:
         parse_axis(text, two_link)
     assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("noise=" + ",".join(repr(i * 1e-4) for i in range(50)), None),  # MAX_AXIS_LEVELS levels
+        ("param:m1=1.9999999999999998", None),  # the float below 2
+        ("param:m1=2", "factor 2 is not within (0, 2)"),
+        ("param:m1=5e-324", None),
+        ("param:m1=0", "factor 0 is not within (0, 2)"),
+        ("deviation=4.999999999999999", None),  # x 20 %: just under every factor reaching zero
+        ("deviation=5", "leaves no parameter positive"),
+        ("deviation=0", None),
+    ],
+)
+def test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused(two_link, text, fragment):
+    if fragment is None:
+        assert len(parse_axis(text, two_link)[1]) == text.count(",") + 1
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            parse_axis(text, two_link)
 
 
 def test_the_deviation_axis_scales_each_seeds_draw_and_keeps_the_design(two_link):
