@@ -552,6 +552,33 @@ MUTATIONS += [
         "if not 0 < len(levels) < MAX_AXIS_LEVELS:",
         ["tests/test_robustness.py::test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused"],
     ),
+    (
+        # import-robot --bench: a joint with equal room each way (home mid-range) moves down instead of up
+        "the bench move's tie between up and down going down",
+        "nlhinf/io/bench_scenario.py",
+        "np.where(up >= down, size, -size)",
+        "np.where(up > down, size, -size)",
+        [
+            "tests/test_bench_scenario.py::test_a_move_is_capped_at_its_largest_and_kept_a_tenth_of_the_range_inside_the_limits"
+        ],
+    ),
+    (
+        # `nlhinf check`'s finding and import-robot's warning: a torque limit equal to the gravity torque is
+        # reported as unable to hold the arm
+        "the gravity-torque finding at a limit equal to the torque",
+        "nlhinf/design/sanity.py",
+        "for i in np.flatnonzero(excess[worst, np.arange(robot.n)] > 0):",
+        "for i in np.flatnonzero(excess[worst, np.arange(robot.n)] >= 0):",
+        ["tests/test_sanity.py::test_a_torque_limit_is_a_finding_strictly_below_the_gravity_torque"],
+    ),
+    (
+        # `nlhinf check`'s armature finding at an armature of exactly half of M_ii
+        "the armature finding at exactly ARMATURE_SHARE of M_ii",
+        "nlhinf/design/sanity.py",
+        "np.flatnonzero(armature > bound)",
+        "np.flatnonzero(armature >= bound)",
+        ["tests/test_sanity.py::test_the_armature_rule_at_its_boundary"],
+    ),
 ]
 
 
