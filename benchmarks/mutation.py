@@ -7,7 +7,9 @@ The first eight are the bugs a probe of the first wave's suite found
 surviving; the rest guard the numerical core. Every mutation of the loop or a
 control law is to the core (the lockstep loop and the stacked laws, which
 produce the README's numbers), never to the oracle in ``tests/reference``.
-Exit status 1 if any survives.
+The last block (issue 31) flips rules at their edges; an entry is kept only if
+it changes an output a user reads, which its comment names. Exit status 1 if
+any survives.
 
     python benchmarks/mutation.py            # all of them
     python benchmarks/mutation.py 3 7        # by number
