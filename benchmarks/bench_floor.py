@@ -26,6 +26,7 @@ two minutes cannot beat (bare plants + recordings) / cores.
 
 import argparse
 import json
+import math
 import tempfile
 import time
 from pathlib import Path
@@ -54,7 +55,7 @@ def run_lengths(sc, design, names, stretch: float) -> list[tuple[float, float, i
     recorded periods), each scaled to the bench's duration when the run lasts the stretch; a run that diverges
     within it ends there, in the bench too (the same seed; the other seeds are taken to end alike)."""
     short = sc.replace(timing=dict(duration=stretch))
-    stride = max(1, round(sc.timing.control_rate / 1000.0))  # write_mcap's: at most 1 kHz
+    stride = max(1, math.ceil(sc.timing.control_rate / 1000.0))  # write_mcap's: at most 1 kHz
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:

@@ -177,8 +177,8 @@ MUTATIONS = [
     (
         "recording stride max_rate / control_rate (a 50 kHz run recorded at 50 kHz)",
         "nlhinf/sweep/recording.py",
-        "stride = max(1, int(round(tape.control_rate / max_rate)))",
-        "stride = max(1, int(round(max_rate / tape.control_rate)))",
+        "stride = max(1, int(np.ceil(tape.control_rate / max_rate)))",
+        "stride = max(1, int(np.ceil(max_rate / tape.control_rate)))",
         ["tests/test_recording.py::test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond"],
     ),
     (
@@ -580,6 +580,15 @@ MUTATIONS += [
         "np.flatnonzero(armature > bound)",
         "np.flatnonzero(armature >= bound)",
         ["tests/test_sanity.py::test_the_armature_rule_at_its_boundary"],
+    ),
+    (
+        # the recording of a 1.4 kHz run holds every sample (1.4 kHz) and a 2.5 kHz run's 1.25 kHz, above the
+        # documented 1 kHz (the bug this boundary test found, fixed)
+        "the recording stride rounded to the nearest instead of up",
+        "nlhinf/sweep/recording.py",
+        "stride = max(1, int(np.ceil(tape.control_rate / max_rate)))",
+        "stride = max(1, int(np.round(tape.control_rate / max_rate)))",
+        ["tests/test_recording.py::test_a_recording_is_never_denser_than_max_rate"],
     ),
 ]
 

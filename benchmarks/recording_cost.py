@@ -28,6 +28,7 @@ import argparse
 import cProfile
 import inspect
 import json
+import math
 import pstats
 import statistics
 import tempfile
@@ -109,7 +110,7 @@ def compare(names: list[str], controller: str, repeats: int) -> dict:
                     times[setting].append(t)
         recording.ZSTD_LEVEL = DEFAULT_LEVEL
         n = len(tape.t)
-        recorded = len(range(0, n, max(1, round(sc.timing.control_rate / 1000.0))))  # write_mcap's 1 kHz stride
+        recorded = len(range(0, n, max(1, math.ceil(sc.timing.control_rate / 1000.0))))  # write_mcap's 1 kHz stride
         rows = []
         for (comp, level), t in times.items():
             label = comp if level is None else f"{comp} level {level}"

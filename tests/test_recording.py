@@ -216,6 +216,18 @@ def test_a_50_khz_recordings_link_poses_are_every_tenth_recorded_sample_and_the_
     assert len(times) == 20 * 5 + 2 and all(np.diff(times) >= 0)
 
 
+@pytest.mark.parametrize("rate, stride", [(1000.0, 1), (1400.0, 2), (2000.0, 2), (2500.0, 3), (3000.0, 3)])
+def test_a_recording_is_never_denser_than_max_rate(tape, two_link, tmp_path, rate, stride):
+    """max_rate is the highest rate written: the stride is the least that brings the control rate down to
+    1 kHz or below (1.4 kHz every 2nd sample, 2.5 kHz every 3rd), never the nearest (which wrote 1.4 kHz
+    unstrided and 2.5 kHz at 1.25 kHz), and a rate that is a multiple of it records exactly at it."""
+    fast = dataclasses.replace(tape, control_rate=rate, t=np.arange(len(tape.t)) / rate)
+    msgs, _ = read_all(write_mcap(tmp_path / "r.mcap", fast, two_link.robot, {"seed": 2}))
+    js = msgs["/joint_states"]
+    np.testing.assert_array_equal([m[2].position for m in js], tape.q[::stride])
+    assert rate / stride <= 1000.0 < rate / (stride - 1) if stride > 1 else rate <= 1000.0
+
+
 def test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_the_true_state(
     two_link, two_link_design, tmp_path, monkeypatch
 ):

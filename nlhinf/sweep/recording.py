@@ -436,7 +436,8 @@ def write_mcap(
     if compression not in COMPRESSIONS:
         raise ValueError(f"compression must be one of {', '.join(COMPRESSIONS)}, not {compression!r}")
     path = Path(path)
-    stride = max(1, int(round(tape.control_rate / max_rate)))
+    # the least stride that brings the rate to max_rate or below (the nearest wrote 1.4 kHz unstrided)
+    stride = max(1, int(np.ceil(tape.control_rate / max_rate)))
     rows = np.arange(0, len(tape.t), stride)
     stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]
     mcap = _McapFile(compression)
