@@ -590,6 +590,15 @@ MUTATIONS += [
         "stride = max(1, int(np.round(tape.control_rate / max_rate)))",
         ["tests/test_recording.py::test_a_recording_is_never_denser_than_max_rate"],
     ),
+    (
+        # the bounds (and so the RNL PID's xi) of a box of 8 parameters at the default 256 vertices: a random
+        # sample of the box (repeats, missed vertices) instead of every vertex
+        "the box walked whole only below the vertex limit",
+        "nlhinf/control/bounds.py",
+        "    if 2**p <= limit:",
+        "    if 2**p < limit:",
+        ["tests/test_bounds.py::test_the_box_is_walked_whole_up_to_the_vertex_limit_itself"],
+    ),
 ]
 
 

@@ -141,3 +141,17 @@ def test_gamma_g_of_the_two_link_grows_by_the_norm_of_a_friction_added_to_it(two
     assert rough.robot.spec().compile().dof_frictionloss.tolist() == [0.7, 0.7]
     plain = compute_bounds(two_link, two_link.nominal_model()).gamma_g
     assert compute_bounds(rough, rough.nominal_model()).gamma_g == pytest.approx(plain + np.hypot(0.7, 0.7), rel=1e-12)
+
+
+@pytest.mark.parametrize("p, limit, every", [(8, 256, True), (8, 255, False), (3, 8, True), (3, 7, False)])
+def test_the_box_is_walked_whole_up_to_the_vertex_limit_itself(p, limit, every):
+    """All 2^p vertices when 2^p <= bound_vertices (8 parameters and the default 256: the whole box, each
+    vertex once, in sign order); one fewer allowed, that many seeded random vertices instead."""
+    names = tuple(f"x{i}" for i in range(p))
+    vertices = box_vertices(names, 0.2, limit)
+    signs = [tuple(np.sign(v[k] - 1.0) for k in names) for v in vertices]
+    if every:
+        assert signs == list(itertools.product((-1.0, 1.0), repeat=p))
+    else:
+        assert len(vertices) == limit and set(signs) < set(itertools.product((-1.0, 1.0), repeat=p))
+    assert all(v[k] in (0.8, 1.2) for v in vertices for k in names)
