@@ -599,6 +599,14 @@ MUTATIONS += [
         "    if 2**p < limit:",
         ["tests/test_bounds.py::test_the_box_is_walked_whole_up_to_the_vertex_limit_itself"],
     ),
+    (
+        # report.md's sensitivity table and plot: a bench of 4 seeds shows none
+        "the sensitivity ranking refused at four finished seeds",
+        "nlhinf/analysis/report.py",
+        "if keep.sum() < 4 or",
+        "if keep.sum() <= 4 or",
+        ["tests/test_report.py::test_the_sensitivity_ranking_needs_four_finished_seeds"],
+    ),
 ]
 
 

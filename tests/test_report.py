@@ -294,6 +294,25 @@ def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
     assert all(abs(rho) < 1.0 for _, rho, _ in ranked[1:])
 
 
+@pytest.mark.parametrize("seeds, diverged, ranked", [(4, (), True), (3, (), False), (5, (4,), True), (4, (3,), False)])
+def test_the_sensitivity_ranking_needs_four_finished_seeds(two_link, seeds, diverged, ranked):
+    """Spearman's rho over fewer than four finished seeds is no ranking: four give one (rho 1 for m2, whose
+    factor orders the peaks here), three, or four of which one diverged, give none and the table is empty."""
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import sensitivity, sensitivity_table
+
+    runs = {
+        ("nlpid", s): {"peak_error": {"shoulder": two_link.factors(s)["m2"], "elbow": 0.0}, "diverged": s in diverged}
+        for s in range(seeds)
+    }
+    comp = Comparison(two_link, tuple(range(seeds)), results(runs), prediction=None)
+    got = sensitivity(comp, "nlpid")
+    assert bool(got) == ranked and (sensitivity_table(comp) != "") == ranked
+    if ranked:
+        assert got[0][0] == "m2" and got[0][1] == pytest.approx(1.0, abs=1e-12)
+        assert len(got) == len(two_link.uncertainty.parameters)
+
+
 def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp_path):
     from matplotlib.image import imread
 
