@@ -607,6 +607,14 @@ MUTATIONS += [
         "if keep.sum() <= 4 or",
         ["tests/test_report.py::test_the_sensitivity_ranking_needs_four_finished_seeds"],
     ),
+    (
+        # report.md's win-rate table: a seed where both controllers reach the same peak counts as a win for each
+        "a tie counted as a win",
+        "nlhinf/analysis/report.py",
+        "wins += bool(np.isfinite(x) and (np.isnan(y) or x < y))",
+        "wins += bool(np.isfinite(x) and (np.isnan(y) or x <= y))",
+        ["tests/test_report.py::test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest"],
+    ),
 ]
 
 

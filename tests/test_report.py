@@ -262,6 +262,21 @@ def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link
     assert "| 2 of 3 (" in rows["NL PID"] and "| 2.25 | 4 | 4 |" in rows["NL PID"]
 
 
+def test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest(two_link):
+    """A lower peak wins: equal peaks (seed 0) win for neither side; one ulp lower (seed 1) wins; a seed where
+    both diverged (seed 2) is left out of the count."""
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import win_rates
+
+    def run(peak, diverged=False):
+        return {"peak_error": {"shoulder": peak, "elbow": 0.0}, "diverged": diverged}
+
+    runs = {("pid", 0): run(0.5), ("nlpid", 0): run(0.5), ("pid", 1): run(0.5)}
+    runs |= {("nlpid", 1): run(float(np.nextafter(0.5, 0.0))), ("pid", 2): run(1.0, True), ("nlpid", 2): run(1.0, True)}
+    comp = Comparison(two_link, (0, 1, 2), results(runs), prediction=None)
+    assert win_rates(comp, "nlpid", "pid") == (1, 2) and win_rates(comp, "pid", "nlpid") == (0, 2)
+
+
 def test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods(two_link):
     """150 of 3000 periods saturated is 0.05 exactly (as compute_metrics' mean gives it): not a failure; a
     share one ulp above is. Diverged runs fail whatever their saturation."""
