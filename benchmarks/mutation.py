@@ -615,6 +615,14 @@ MUTATIONS += [
         "wins += bool(np.isfinite(x) and (np.isnan(y) or x <= y))",
         ["tests/test_report.py::test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest"],
     ),
+    (
+        # a scenario whose quintic lasts 1e-300 s loads, runs and "diverges" at t = 0 (exit 0) instead of one line
+        "validate without the reference's finiteness check",
+        "nlhinf/model/scenario.py",
+        "    _check_reference(scenario.reference, scenario.timing)\n",
+        "",
+        ["tests/test_scenarios.py::test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line"],
+    ),
 ]
 
 

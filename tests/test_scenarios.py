@@ -8,6 +8,7 @@ import shutil
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -124,6 +125,43 @@ def test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges(tm
     else:
         with pytest.raises(ScenarioError, match=re.escape(fragment)):
             load_text(tmp_path, text.replace(old, new))
+
+
+TRAPEZOID = (
+    '[reference]\nkind = "smoothed_trapezoid"\nstart = [0.0, 0.0]\namplitude = 0.5\nmove_time = 1.0\n'
+    "hold_time = 0.5\nblend = {}\n[weights]"
+)
+
+
+@pytest.mark.parametrize(
+    "old, new, fragment",
+    [
+        # a positive duration so small that 1 / T^2 overflows: the reference's acceleration is NaN everywhere
+        ("duration = 2.0", "duration = 1e-300", "reference (quintic) is not finite at t = 0 s"),
+        ("duration = 2.0", "duration = 1e-150", None),  # T^2 = 1e-300: huge, but a number
+        # the least positive blend: its ramps' a0 = 2 / (f (1 - f)) is inf
+        ('[reference]\nkind = "quintic"', None, "reference (smoothed_trapezoid) is not finite at t = 0 s"),
+        ('[reference]\nkind = "quintic"', "1e-300", None),
+    ],
+)
+def test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line(tmp_path, old, new, fragment):
+    """Each of a reference's times is checked positive, and the least positive ones pass that check; what they
+    give must still be numbers at the run's samples, or the run would start from a NaN command (found at the
+    edges of the positive ranges: a quintic of 1e-300 s ran and diverged at t = 0, exit 0)."""
+    text = GOOD
+    if old.startswith("[reference]"):
+        head, tail = text.split("[reference]", 1)
+        text = head + TRAPEZOID.format(new or "5e-324") + tail.split("[weights]", 1)[1]
+    else:
+        text = text.replace(old, new)
+    if fragment is None:
+        sc = load_text(tmp_path, text)
+        t = np.arange(sc.timing.steps + 1) * sc.timing.period
+        with np.errstate(over="ignore"):  # a blend of 1e-300: (cos(w u) - 1) / w^2 with w^2 = inf is 0, as wanted
+            assert all(np.isfinite(x).all() for x in sc.reference.sample(t))
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            load_text(tmp_path, text)
 
 
 def test_a_file_that_is_not_utf8_is_refused(tmp_path):

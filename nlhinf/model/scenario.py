@@ -196,7 +196,8 @@ def check_timing(timing: Timing) -> None:
 
 def validate(scenario: Scenario) -> None:
     """Raise ScenarioError (one line) unless a built scenario's values are within the limits a scenario file's
-    are held to: the run's size, the realism ranges, a deviation that leaves every parameter positive.
+    are held to: the run's size, the realism ranges, a deviation that leaves every parameter positive, a
+    reference that is finite over the run.
 
     The parser checks each field as it reads it and then calls this; anything else that builds a scenario
     (a robustness axis's variant, :func:`nlhinf.analysis.robustness.variant`) calls it too, so that no way round the
@@ -220,6 +221,25 @@ def validate(scenario: Scenario) -> None:
     for name, factor in u.fixed_factors:
         if not 0 < factor < 2:
             raise ScenarioError(f"the factor {factor:g} on parameter {name} is not within (0, 2)")
+    _check_reference(scenario.reference, scenario.timing)
+
+
+#: Reference samples :func:`_check_reference` reads at most (evenly over the run; a long run is sampled, not read).
+REFERENCE_CHECKS = 4097
+
+
+def _check_reference(reference: Reference, timing: Timing) -> None:
+    """Raise ScenarioError unless ``reference`` gives finite q_r, qd_r and qdd_r over the run: its times are
+    checked positive where it is built, and the least positive pass that check yet overflow (a quintic of
+    1e-300 s has 1 / T^2 = inf), which would start the run from a NaN command."""
+    t = np.linspace(0.0, timing.steps * timing.period, min(timing.steps + 1, REFERENCE_CHECKS))
+    with np.errstate(all="ignore"):  # the overflow is what is reported, not warned about
+        bad = ~np.logical_and.reduce([np.isfinite(x).all(axis=1) for x in reference.sample(t)])
+    if bad.any():
+        raise ScenarioError(
+            f"reference ({reference.kind}) is not finite at t = {t[bad.argmax()]:g} s: a time or blend this "
+            "small overflows floating point"
+        )
 
 
 @dataclass(frozen=True)
