@@ -422,20 +422,18 @@ def test_an_mjcf_source_the_controllers_cannot_handle_is_refused_in_one_line(tmp
     assert fragment in err
 
 
-def test_the_scalar_rules_r_is_the_square_of_its_weight(tmp_path, monkeypatch):
+def test_the_scalar_rules_r_is_the_square_of_its_weight(imported, monkeypatch):
     """The test arm's inertias spread less than PER_JOINT_SPREAD, so the rule's R is w_u^2 I (scalar), not w_u I:
-    with the rule's search replaced by a known w_u = 7.3 (and epsilon = 0.02) the starter holds R = 53.29 I and
-    that epsilon (the slow test below runs the search itself)."""
+    with the rule's search replaced by a known w_u = 7.3 (and epsilon = 0.02) the rule gives R = 53.29 and that
+    epsilon for the imported starter (the slow test below runs the search itself, and writes the file)."""
     import nlhinf.design.checked as checked
+    from nlhinf.io.robot_import import rule_design
 
     monkeypatch.setattr(checked, "min_control_weight", lambda *args, **kwargs: 7.3)
     monkeypatch.setattr(checked, "min_boundary_layer", lambda *args, **kwargs: 0.02)
-    (tmp_path / "arm.urdf").write_text(URDF)
-    result = import_robot(str(tmp_path / "arm.urdf"), "scalar_arm", tmp_path / "o", locks=LOCK)
-    scenario = load_scenario(result.scenario)
+    scenario = load_scenario(imported[1].scenario)
     assert checked.joint_weight_scales(scenario, 1.0).min() * checked.PER_JOINT_SPREAD >= 1.0  # the scalar branch
-    np.testing.assert_array_equal(scenario.weights.R, 53.29 * np.eye(2))
-    assert scenario.robust.epsilon == 0.02
+    assert rule_design(imported[1].scenario) == (53.29, 0.02)
 
 
 @pytest.mark.parametrize("lightest, R", [(0.1, 53.29), (0.099, [53.29, 17.0528])])
