@@ -623,6 +623,15 @@ MUTATIONS += [
         "",
         ["tests/test_scenarios.py::test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line"],
     ),
+    (
+        # `check --rule`: a scenario at the rule's own R (e.g. 1.21 I for w_u = 1.1) told its R is below the rule's
+        # (the bug this boundary test found, fixed)
+        "the R-below-the-rule clause against w_u^2 unrounded",
+        "nlhinf/io/cli.py",
+        'eigvalsh(scenario.weights.R).min() < float(f"{wu**2:.6g}")',
+        "eigvalsh(scenario.weights.R).min() < wu**2",
+        ["tests/test_cli_run_view.py::test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes"],
+    ),
 ]
 
 

@@ -309,6 +309,25 @@ def test_check_rule_says_no_epsilon_meets_the_target_when_r_is_below_the_rule(tm
     assert any(s.startswith("rule at 1000 Hz: smallest w_u = ") for s in captured.out.splitlines())
 
 
+@pytest.mark.parametrize("R, below", [(1.21, False), (float(np.nextafter(1.21, 0.0)), True), (1.0, True)])
+def test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes(two_link, capsys, monkeypatch, R, below):
+    """w_u = 1.1: the rule's R is 1.21 I as written (six digits; 1.1**2 is 1.2100000000000002). A scenario at that
+    R is not below the rule; one ulp under it is (rule values stood in: what is tested is the clause)."""
+    import dataclasses
+    from types import SimpleNamespace
+
+    import nlhinf.design.checked as checked
+    from nlhinf.io import cli
+
+    found, none = checked.RuleValue(1.1, *[float("nan")] * 4), checked.RuleValue(None, 1e-8, 1e8, 0.5, -0.1)
+    rules = checked.Rules(found, found, np.ones(2), none)
+    monkeypatch.setattr(checked, "rule_values", lambda *args, **kwargs: rules)
+    sc = two_link.replace(weights=dataclasses.replace(two_link.weights, R=R * np.eye(2)))
+    cli._check_rule(sc, None, SimpleNamespace(undesignable={}))
+    (line,) = [s for s in capsys.readouterr().out.splitlines() if "no epsilon" in s]
+    assert line.endswith("; the scenario's R is below the rule's 1.21 I") == below, line
+
+
 def test_a_rule_search_that_no_value_meets_reports_the_best_value_found():
     from nlhinf.design.checked import _bisect_log
     from nlhinf.errors import RuleError

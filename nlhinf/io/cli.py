@@ -342,7 +342,8 @@ def _check_rule(scenario, design, pred) -> None:
         print(f"{rate} with this scenario's weights: smallest epsilon = {eps.value:g}")
         return
     wu = rules.scalar.value
-    below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < wu**2
+    # against the rule's R as written (six digits): 1.1**2 is 1.2100000000000002, and R = 1.21 is the rule's
+    below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < float(f"{wu**2:.6g}")
     print(
         f"{rate} with this scenario's weights: no epsilon in [{eps.lo:g}, {eps.hi:g}] meets the target; "
         f"best found epsilon = {eps.best:g} (layer min Re {eps.margin:.4g} < 0)"
