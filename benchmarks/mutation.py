@@ -632,6 +632,15 @@ MUTATIONS += [
         "eigvalsh(scenario.weights.R).min() < wu**2",
         ["tests/test_cli_run_view.py::test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes"],
     ),
+    (
+        # `bench --executor dask --scheduler tcp://host:65536` tries to connect to a port that does not exist
+        # instead of the one-line "not a scheduler address"
+        "a scheduler port of 65536 taken as an address",
+        "nlhinf/sweep/executor.py",
+        "not 0 < int(match.group(3)) < 65536:",
+        "not 0 < int(match.group(3)) <= 65536:",
+        ["tests/test_executor.py::test_a_scheduler_port_is_taken_from_1_to_65535"],
+    ),
 ]
 
 
