@@ -27,6 +27,7 @@ def _outside_blocks(text: str) -> str:
     from nlhinf.io.docs import BEGIN, END
 
     text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), "", text, flags=re.S)
+    text = re.sub(r"<!-- generated: fig (\S+) -->.*?<!-- end of generated: fig \1 -->", "", text)
     return re.sub(r"<!-- generated: (.*?);.*?<!-- end of generated: \1 -->", "", text, flags=re.S)
 
 
@@ -69,30 +70,20 @@ def test_every_generated_block_is_what_the_committed_bench_data_gives():
     assert "performance" in kinds, kinds
 
 
-def _results_folder(tmp_path: Path) -> Path:
-    """A results folder as bench writes it, with two seeds of two_link's NL PD and NL PID."""
-    import nlhinf.io.docs as docs
+def _results_folder(tmp_path: Path, bench_folder: Path) -> Path:
+    """A copy of a complete bench (the ``bench_folder`` fixture: two_link, seeds 0 and 1, NL PD and NL PID)."""
+    import shutil
 
-    from .test_report import _hand_sweep
-
-    sweep = _hand_sweep([0.4, 0.5])
     results = tmp_path / "results"
-    results.mkdir()
-    docs.write_verdicts(sweep, None, results)
-    runs = []
-    for r in sweep.rows:
-        row = r.to_json()
-        row["metrics"]["steady_state_error"] = {"shoulder": 0.01, "elbow": 0.02}
-        runs.append(row)
-    (results / "summary.json").write_text(json.dumps({"seeds": {"two_link": [0, 1]}, "runs": runs}))
+    shutil.copytree(bench_folder, results)
     return results
 
 
-def _sandbox(tmp_path, monkeypatch, readme_text: str):
+def _sandbox(tmp_path, monkeypatch, readme_text: str, bench_folder: Path):
     """A results folder, and the committed data, README and docs/ of a checkout, all under tmp_path."""
     import nlhinf.io.docs as docs
 
-    results = _results_folder(tmp_path)
+    results = _results_folder(tmp_path, bench_folder)
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
     monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
     (tmp_path / "baseline.json").write_text("{}")  # what marks benchmarks/ as a source checkout's
@@ -103,11 +94,11 @@ def _sandbox(tmp_path, monkeypatch, readme_text: str):
     return results, readme, pages
 
 
-def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys):
+def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys, bench_folder):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n", bench_folder)
     key = "scenario two_link"
     page = pages / "results.md"
     stale = f"<!-- generated: {key}; old -->\n| stale | 0.5 |\n<!-- end of generated: {key} -->"
@@ -118,15 +109,17 @@ def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path
     data = json.loads((tmp_path / "results.json").read_text())
     assert [r[:4] for r in data["runs"]] == [["two_link", c, s, "ok"] for s in (0, 1) for c in ("nlpd", "nlpid")]
     assert docs.block(key, data) in text
-    assert "| NL PID / NL PD | 0.400 (one seed)" not in text and "| NL PID / NL PD | 0.450" in text  # median of 2
+    assert "(one seed)" not in text and "| NL PID / NL PD | " in text  # the median of two seeds
     assert "results.md" in capsys.readouterr().out
 
 
-def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
+def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_exit_2(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     (pages / "a.md").write_text("<!-- generated: nonsense x; y -->\n<!-- end of generated: nonsense x -->\n")
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 2
     err = capsys.readouterr().err
@@ -137,11 +130,13 @@ def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_e
     assert "summary.json not found" in err and err.count("\n") == 1
 
 
-def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_nothing(tmp_path, monkeypatch, capsys):
+def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_nothing(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
     import nlhinf.io.docs as docs
     from nlhinf.io.cli import main
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
     committed = (tmp_path / "results.json").read_text()
     page = pages / "a.md"
@@ -165,7 +160,7 @@ def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_col
     assert [len(re.split(r"(?<!\\)\|", row)) for row in out.splitlines()] == [4, 4, 4]
 
 
-def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys):
+def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys, bench_folder):
     """The performance blocks read benchmarks/performance.json (tests/test_performance_docs.py checks their
     figures); a rerun of the driver shows in the page after ``docs --committed``."""
     import nlhinf.io.docs as docs
@@ -173,7 +168,7 @@ def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_p
 
     from .test_performance_docs import performance
 
-    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n")
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
     monkeypatch.setattr(docs, "PERFORMANCE", tmp_path / "performance.json")
     page = pages / "performance.md"
@@ -188,3 +183,402 @@ def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_p
     assert "batched: 5.50× Drake's fastest, target ≥ 5×: **met**" in text
     assert docs.block("performance drake", docs.Bench({})) in text
     capsys.readouterr()
+
+
+# ----------------------------------------------------------------------------------------------------------
+# docs checks the bench before it writes: anything but a complete bench of this code is one line, exit 2, and
+# every file of the checkout byte for byte as it was
+
+
+def _checkout(tmp_path, monkeypatch, bench_folder):
+    """A sandbox checkout whose committed data and pages ``docs`` has written once from the bench: its files."""
+    import nlhinf.io.docs as docs
+    from nlhinf.io.cli import main
+
+    results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n", bench_folder)
+    (pages / "r.md").write_text(
+        "<!-- generated: scenario two_link; x -->\n<!-- end of generated: scenario two_link -->\n"
+    )
+    argv = ["docs", str(results), "--readme", str(readme), "--docs", str(pages)]
+    assert main(argv) == 0
+    return results, argv, [tmp_path / "verdicts.json", tmp_path / "results.json", readme, pages / "r.md"]
+
+
+def _rewrite_summary(results: Path, edit) -> None:
+    data = json.loads((results / "summary.json").read_text())
+    edit(data)
+    (results / "summary.json").write_text(json.dumps(data, indent=1))
+
+
+def _drop_last_journal_line(results: Path) -> None:
+    lines = (results / "runs.jsonl").read_text().splitlines(keepends=True)
+    (results / "runs.jsonl").write_text("".join(lines[:-1]))
+
+
+def _tamper_journal(results: Path) -> None:
+    text = (results / "runs.jsonl").read_text()
+    (results / "runs.jsonl").write_text(text.replace('"status": "ok"', '"status": "diverged"', 1))
+
+
+def _other_code(results: Path) -> None:
+    from nlhinf.sweep.journal import row_checksum
+
+    rows = [json.loads(line) for line in (results / "runs.jsonl").read_text().splitlines()]
+    for row in rows:
+        row["code"] = "0123456789abcdef"
+        row["checksum"] = row_checksum(row)
+    (results / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    _rewrite_summary(results, lambda d: [r.update(code="0123456789abcdef") for r in d["runs"]])
+
+
+def _first_peak(d: dict) -> None:
+    d["runs"][0]["metrics"]["peak_error"]["shoulder"] *= 1.001
+
+
+#: Folders ``docs`` refuses: how each is made from a complete bench, and what its line says.
+REFUSED = {
+    "tampered_summary": (lambda r: _rewrite_summary(r, _first_peak), "is not the journal's"),
+    "tampered_journal": (_tamper_journal, "fails its checksum"),
+    "tampered_verdicts": (
+        lambda r: (r / "verdicts.json").write_text((r / "verdicts.json").read_text().replace("0.", "0.9", 1)),
+        "verdicts.json's run",
+    ),
+    "partial": (lambda r: (r / "verdicts.json").unlink(), "verdicts.json not found"),
+    "interrupted": (
+        lambda r: (_drop_last_journal_line(r), _rewrite_summary(r, lambda d: d.update(interrupted=True))),
+        "interrupted",
+    ),
+    "journal_incomplete": (_drop_last_journal_line, "is not the journal's"),
+    "seed_missing": (lambda r: _rewrite_summary(r, lambda d: d["seeds"]["two_link"].append(2)), "each of its seeds"),
+    "other_code": (_other_code, "this checkout is"),
+    "no_journal": (lambda r: (r / "runs.jsonl").unlink(), "no journal"),
+}
+
+
+@pytest.mark.parametrize("case", REFUSED)
+def test_docs_refuses_anything_but_a_complete_bench_of_this_code_in_one_line_and_touches_no_file(
+    case, tmp_path, monkeypatch, capsys, bench_folder
+):
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    before = {f: f.read_bytes() for f in files}
+    spoil, said = REFUSED[case]
+    spoil(results)
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and said in err and "nothing was written" in err, err
+    assert {f: f.read_bytes() for f in files} == before
+    assert not list(tmp_path.glob(".*.partial")) and not list((tmp_path / "docs").glob(".*.partial"))
+
+
+def test_a_recording_whose_bytes_are_not_the_journals_is_refused(tmp_path, monkeypatch, capsys, bench_folder):
+    """Where the journal has a recording's SHA-256 the file must still have it (a rerecorded or edited MCAP)."""
+    import hashlib
+
+    from nlhinf.io.bench_check import verify_bench
+    from nlhinf.sweep.journal import row_checksum
+
+    results = _results_folder(tmp_path, bench_folder)
+    mcap = results / "runs" / "two_link" / "nlpd-seed0000.mcap"
+    mcap.parent.mkdir(parents=True)
+    mcap.write_bytes(b"a recording")
+    rows = [json.loads(line) for line in (results / "runs.jsonl").read_text().splitlines()]
+    row = next(r for r in rows if (r["controller"], r["seed"]) == ("nlpd", 0))
+    row.update(mcap="runs/two_link/nlpd-seed0000.mcap", mcap_sha256=hashlib.sha256(b"a recording").hexdigest())
+    row["checksum"] = row_checksum(row)
+    (results / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    job = ("two_link", "nlpd", 0)
+    _rewrite_summary(
+        results,
+        lambda d: [r.update(mcap=row["mcap"]) for r in d["runs"] if (r["scenario"], r["controller"], r["seed"]) == job],
+    )
+    verify_bench(results)
+    mcap.write_bytes(b"another one")
+    with pytest.raises(ValueError, match="not the one the journal filed"):
+        verify_bench(results)
+
+
+def test_replace_all_stages_every_file_before_it_renames_one(tmp_path, monkeypatch):
+    import nlhinf.atomic as atomic
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.write_text("old a")
+    b.write_text("old b")
+    real_open = Path.open
+
+    def full_disk(self, *args, **kwargs):
+        if self.name.startswith(".b."):
+            raise OSError(28, "No space left on device")
+        return real_open(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "open", full_disk)
+    with pytest.raises(OSError):
+        atomic.replace_all({a: "new a", b: "new b"})
+    assert (a.read_text(), b.read_text()) == ("old a", "old b") and sorted(p.name for p in tmp_path.iterdir()) == [
+        "a",
+        "b",
+    ]
+    monkeypatch.setattr(Path, "open", real_open)
+    atomic.replace_all({a: "new a", b: "new b"})
+    assert (a.read_text(), b.read_text()) == ("new a", "new b")
+
+
+def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_tolerance(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
+    from nlhinf.io.bench_check import agreement, version_note
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    data = json.loads(files[1].read_text())
+    assert data["versions"].keys() == {"mujoco", "numpy", "scipy"} and version_note(data, data) is None
+    old = json.loads(json.dumps(data))
+    old["versions"]["mujoco"] = "4.1.0"
+    old["runs"][0][4]["peak_error"][0] *= 1 + 1e-11  # what a MuJoCo release moves
+    assert agreement(old, data)[1:] == (0, pytest.approx(1e-11, rel=1e-3))
+    assert "of 32 figures they agree" in version_note(old, data) and "1e-9 relative" in version_note(old, data)
+    old["runs"][1][4]["peak_error"][1] *= 1 + 1e-6
+    assert "differ in 1 (beyond the tolerance)" in version_note(old, data)
+    files[1].write_text(json.dumps(old))
+    capsys.readouterr()
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "mujoco 4.1.0" in err and "differ in 1" in err and err.count("\n") == 1
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the sentences that quote a run: fragments rendered from the committed data (nlhinf/io/prose.py)
+
+
+def _committed():
+    from nlhinf.io.docs import RESULTS, VERDICTS, Bench
+
+    return Bench(json.loads(RESULTS.read_text()), json.loads(VERDICTS.read_text()))
+
+
+def test_every_generated_fragment_of_a_sentence_is_what_the_committed_data_give():
+    """A sentence's figure typed over (or data that no longer give it) fails here until `docs --committed`."""
+    from nlhinf.io.docs import fragment, fragments_in
+    from nlhinf.io.prose import FRAGMENTS
+
+    bench, found = _committed(), set()
+    for page in PAGES:
+        text = page.read_text()
+        for name in fragments_in(text):
+            assert fragment(name, bench) in text, (page.name, name)
+            found.add(name)
+    assert found == set(FRAGMENTS)  # every template is used by a page
+
+
+#: The sentences issue 30 found false, as the committed data now render them (pinned by value).
+TRUE_SENTENCES = {
+    "results-rm10.md": [
+        "relay runs away: all 32 runs diverge",
+        "its median steady-state errors are 2.4–9.0 times those of the NL PID",
+        "in 28 of 32 runs on the geared arm and in all 32 without gears",
+    ],
+    "robustness.md": [
+        "Over the profile's seeds, position noise up to 10 mrad (with the true velocity) moves the median peak"
+        " errors by −0.9 % to +9.5 % (the largest change the NL PID's at the elbow)",
+        "filtered down to 50 Hz moves the median peak errors by −20.2 % to +1.2 %",
+        "at every level and joint but the shoulder and elbow at a delay of 3 periods; the elbow at deviations of"
+        " ±40, ±60, ±80 %",
+        "×2.11 at ±60 %",
+    ],
+    "design.md": ["12–31 on the 29 of the printed design's 32 seeds that hold"],
+}
+
+
+@pytest.mark.parametrize("page", TRUE_SENTENCES)
+def test_the_sentences_issue_30_found_false_now_say_what_the_data_give(page):
+    text = re.sub(r"\s+", " ", re.sub(r"<!-- [^>]* -->", "", (ROOT / "docs" / page).read_text()))
+    for sentence in TRUE_SENTENCES[page]:
+        assert sentence in text
+    assert "all 16 runs" not in text and "2–20 times" not in text and "3.8 %" not in text and "16–28" not in text
+
+
+def _edited(edit) -> object:
+    from nlhinf.io.docs import Bench
+
+    bench = _committed()
+    data = json.loads(json.dumps(bench.data))
+    edit(data)
+    return Bench(data, bench.verdicts)
+
+
+def _scale_steady(data: dict) -> None:
+    for r in data["runs"]:
+        if r[:2] == ["rm10_rule", "nlpd"]:
+            r[4]["steady_state_error"] = [3 * x for x in r[4]["steady_state_error"]]
+
+
+def _scale_profile(data: dict) -> None:
+    rows = data["robustness"]["two_link"]["median_peak_error"]
+    row = next(r for r in rows if (r["axis"], r["level"], r["controller"]) == ("noise", 0.01, "nlpid"))
+    row["value"] = [v * 1.5 for v in row["value"]]
+
+
+@pytest.mark.parametrize(
+    ("edit", "page", "name"),
+    [(_scale_steady, "results-rm10.md", "rm10-nlpd-steady"), (_scale_profile, "robustness.md", "two-link-noise")],
+)
+def test_editing_one_number_of_the_data_changes_the_sentence_that_quotes_it(edit, page, name):
+    from nlhinf.io.docs import blocks_text, fragment
+
+    text = (ROOT / "docs" / page).read_text()
+    bench = _edited(edit)
+    new = blocks_text(text, bench)
+    assert new != text and fragment(name, _committed()) in text and fragment(name, bench) in new
+    assert fragment(name, bench) not in text
+
+
+def test_an_unknown_fragment_is_one_line():
+    from nlhinf.io.docs import blocks_text
+
+    with pytest.raises(ValueError, match="unknown generated fragment 'nonsense'"):
+        blocks_text("a <!-- generated: fig nonsense -->x<!-- end of generated: fig nonsense --> b", {})
+
+
+def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_torques():
+    """The committed extract has no peak |τ| (the next bench's will): the sentence says so rather than a figure."""
+    from nlhinf.io.prose import fragment_text
+
+    assert "not in the committed data" in fragment_text("two-link-torque", _committed())
+
+    def torques(data):
+        for r in data["runs"]:
+            law = ["pid", "nlpd", "nlpid", "rnlpid"].index(r[1])
+            r[4]["peak_torque"] = [10.0 * (1 + 0.01 * law), 5.0]
+            r[4]["torque_variation"] = [2.0 * (1 + 0.05 * law), 1.0]
+
+    text = fragment_text("two-link-torque", _edited(torques))
+    assert text.startswith("The median peak |τ| of the four controllers differ by at most 3.0 % at each joint")
+    assert text.endswith("within 15 % of the others' (no chatter with the rule's ε)")
+
+
+def test_bit_for_bit_names_the_library_versions_of_the_data():
+    from nlhinf.io.prose import fragment_text
+
+    assert "predate their record" in fragment_text("versions", _committed())
+    versions = {"mujoco": "4.1.0", "numpy": "2.3.0", "scipy": "1.16.0"}
+    text = fragment_text("versions", _edited(lambda d: d.update(versions=versions)))
+    assert "(the committed data's are mujoco 4.1.0, numpy 2.3.0, scipy 1.16.0)" in text
+    assert text.startswith("bit for bit under the same MuJoCo, NumPy and SciPy versions")
+    assert text.endswith("`docs` compares the figures within 1e-9 relative")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the figures typed in the results pages' prose: each a constant, or a run's figure the committed data lack
+
+#: A number in prose (a version, a decimal, a count, a power of ten).
+_NUMBER = re.compile(r"(?<![\w.])[−-]?\d+(?:[.,]\d+)*(?:e[-+−]?\d+)?(?:·10[⁰¹²³⁴⁵⁶⁷⁸⁹⁻]+)?")
+
+#: Per page, the numbers its prose types outside generated text: ``constants`` (the paper's figures, the
+#: scenarios' parameters, the statistics' coverage, section numbers, test tolerances, design-check and model
+#: constants) and ``unbacked`` (a run's figure whose data are not in benchmarks/*.json: the machine and its
+#: versions, the timings, the rate/delay and torque-limit profiles, the per-joint exponent study); a new
+#: number fails here until it is generated (nlhinf/io/prose.py) or declared.
+TYPED = {
+    "results-rm10.md": {
+        "constants": "0 1 2 4 19 20 32 40 50 95 98 −8 1000 6.25 0.082",
+        "unbacked": "4.1.0",
+    },
+    "results-two-link.md": {
+        "constants": "0 1 2 5 7 31 32 50 83 95 98 0.5 −60 0.01 0.074",
+        "unbacked": "4.1.0 3.11.7",
+    },
+    "robustness.md": {
+        "constants": "0 1 2 3 4 5 7 8 9 10 20 50 60 120 0.239 0.314 0.2696 8.8e-7 6.8e-10 1.6031873",
+        "unbacked": "69 155 168 184 300 305 352 400 1.002 1.087 0.067 13 0.7 0.8 0.9 1.3 0.08 0.10 0.16 0.18 0.41"
+        " 0.42 0.72 0.74",
+    },
+    "design.md": {
+        "constants": "0 1 2 3 4 5 6 10 11 12 17 18 19 20 23 25 29 30 31 32 40 41 50 60 64 79 95 −1 0.1 0.2 0.3 0.5"
+        " 0.9 110 134 160 200 256 5.1 5.2 9.1 −20 −70 0.01 0.05 0.14 0.34 1e-4 4.98 0.074 0.091 0.736 1.035"
+        " 1.134 1.603 26.70 3·10⁵ 6.505 0.7053 26.683 3.5981 −7·10⁴ 2.7·10⁵",
+        "unbacked": "0.4 0.097 0.12 0.37 0.089 0.66 0.93 0.83",
+    },
+}
+
+
+def typed_numbers(text: str) -> set[str]:
+    """The numbers of a page's prose outside generated text, code, links, headings and indented blocks."""
+    text = re.sub(r"```.*?```", "", _outside_blocks(text), flags=re.S)
+    text = re.sub(r"!\[[^\]]*\]", "", re.sub(r"\]\([^)]*\)", "]", re.sub(r"`[^`]*`", "", text)))
+    lines = [line for line in text.splitlines() if not line.startswith(("    ", "#"))]
+    return set(_NUMBER.findall("\n".join(lines)))
+
+
+@pytest.mark.parametrize("page", TYPED)
+def test_every_number_typed_in_a_results_page_is_a_declared_constant_or_unbacked_figure(page):
+    declared = set(TYPED[page]["constants"].split()) | set(TYPED[page]["unbacked"].split())
+    new = typed_numbers((ROOT / "docs" / page).read_text()) - declared
+    assert not new, f"{page} types {sorted(new)}: generate them from the data (nlhinf/io/prose.py) or declare them"
+
+
+def test_the_typed_number_check_sees_a_typed_figure_and_not_a_generated_one():
+    typed = "The RNL PID lowers it by 77 % on 29 seeds (`check --seeds 4`, [x](a-1.md)).\n"
+    assert typed_numbers(typed) == {"77", "29"}
+    assert typed_numbers("<!-- generated: fig a -->by 77 %<!-- end of generated: fig a --> of it\n") == set()
+
+
+def test_a_robustness_profile_with_a_run_missing_is_refused(tmp_path, bench_folder):
+    """A profile's journal must hold every controller on every seed of each level, the plain level once."""
+    from nlhinf.io.bench_check import verify_bench
+    from nlhinf.sweep.journal import row_checksum
+
+    results = _results_folder(tmp_path, bench_folder)
+    profile = results / "robustness" / "two_link"
+    profile.mkdir(parents=True)
+    failures = [
+        {"axis": "delay", "level": lv, "controller": c, "value": [0, 1]} for lv in (0.0, 1.0) for c in ("nlpd", "nlpid")
+    ]
+    spec = {"scenario": "two_link", "seeds": [0], "levels": {"delay": [0.0, 1.0]}, "failures": failures}
+    (profile / "robustness.json").write_text(json.dumps(spec))
+    rows = [json.loads(line) for line in (results / "runs.jsonl").read_text().splitlines()]
+    runs = []
+    for level in (0, 1):
+        for row in (r for r in rows if r["seed"] == 0):
+            runs.append({**row, "scenario": f"two_link-delay-{level}"})
+            runs[-1]["checksum"] = row_checksum(runs[-1])
+    (profile / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in runs))
+    verify_bench(results)
+    (profile / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in runs[:-1]))
+    with pytest.raises(ValueError, match="the robustness profile two_link holds 3 of its 4 runs"):
+        verify_bench(results)
+
+
+def test_docs_committed_notes_data_of_other_library_versions(tmp_path, monkeypatch, capsys, bench_folder):
+    from nlhinf.io.bench_check import environment_note
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    data = json.loads(files[1].read_text())
+    assert environment_note(data) is None and environment_note({}) is None
+    data["versions"]["mujoco"] = "4.1.0"
+    files[1].write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["docs", "--committed", *argv[2:]]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("note: the committed data ran under mujoco 4.1.0,") and err.count("\n") == 1
+    assert err.rstrip().endswith("within 1e-9 relative, not bit for bit")
+
+
+def test_a_bench_that_lacks_a_scenario_a_page_reads_is_one_line_and_touches_no_file(
+    tmp_path, monkeypatch, capsys, bench_folder
+):
+    from nlhinf.io.cli import main
+
+    results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
+    page = tmp_path / "docs" / "paper.md"
+    page.write_text(
+        "<!-- generated: scenario two_link_paper; x -->\n<!-- end of generated: scenario two_link_paper -->\n"
+    )
+    before = {f: f.read_bytes() for f in [*files, page]}
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "paper.md reads 'two_link_paper'" in err and "nothing was written" in err
+    assert {f: f.read_bytes() for f in before} == before

@@ -657,7 +657,7 @@ def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: st
 
 
 def _baseline(args: argparse.Namespace) -> int:
-    from .regression import compare_to_baseline, load_baseline, run_subset, summarise
+    from .regression import compare_to_baseline, load_baseline, run_subset, summarise, versions_note
 
     path = Path(args.path)
     if not args.check:  # find out now, not after the runs, that the baseline cannot be written
@@ -667,7 +667,11 @@ def _baseline(args: argparse.Namespace) -> int:
             raise BaselineError(f"cannot write the baseline to {path}: its folder is missing or not writable")
     if args.check:
         baseline = load_baseline(args.path)
-        problems = compare_to_baseline(summarise(run_subset(workers=args.workers)), baseline)
+        current = summarise(run_subset(workers=args.workers))
+        note = versions_note(current, baseline)
+        if note:
+            print(note)
+        problems = compare_to_baseline(current, baseline)
         for line in problems:
             print(f"REGRESSION {line}")
         print(f"{len(problems)} regressions against {args.path}")
@@ -698,7 +702,7 @@ def _read_folder_runs(paths: list[Path]) -> list:
 
 
 def _docs(args: argparse.Namespace) -> int:
-    """Copy a bench's data to benchmarks/ and regenerate the README's and docs/'s generated blocks from it."""
+    """Check a bench, then replace benchmarks/'s data and the README's and docs/'s generated blocks with it."""
     from .docs import RESULTS, VERDICTS, regenerate
 
     if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
@@ -706,7 +710,7 @@ def _docs(args: argparse.Namespace) -> int:
     if (args.results is None) == (not args.committed):
         raise ResultsFolderError("docs takes either a bench's results folder or --committed")
     try:
-        changed = regenerate(args.results, args.readme, args.docs)
+        changed = regenerate(args.results, args.readme, args.docs, echo=lambda line: print(line, file=sys.stderr))
     except (OSError, ValueError) as exc:
         raise ResultsFolderError(str(exc)) from None
     wrote = "" if args.committed else f"wrote {VERDICTS} and {RESULTS}; "
@@ -998,7 +1002,11 @@ def _add_baseline(sub) -> None:
 def _add_docs(sub) -> None:
     """The ``docs`` command's arguments."""
     docs = sub.add_parser("docs", help="regenerate the README's and docs/'s tables from a bench's results folder")
-    docs.add_argument("results", nargs="?", help="the bench's --out (it holds verdicts.json and summary.json)")
+    docs.add_argument(
+        "results",
+        nargs="?",
+        help="the bench's --out: a complete bench of this code (checked before anything is written)",
+    )
     docs.add_argument(
         "--committed", action="store_true", help="copy nothing: rewrite the blocks from benchmarks/*.json as committed"
     )
