@@ -7,7 +7,9 @@ The first eight are the bugs a probe of the first wave's suite found
 surviving; the rest guard the numerical core. Every mutation of the loop or a
 control law is to the core (the lockstep loop and the stacked laws, which
 produce the README's numbers), never to the oracle in ``tests/reference``.
-Exit status 1 if any survives.
+The last block (issue 31) flips rules at their edges; an entry is kept only if
+it changes an output a user reads, which its comment names. Exit status 1 if
+any survives.
 
     python benchmarks/mutation.py            # all of them
     python benchmarks/mutation.py 3 7        # by number
@@ -175,8 +177,8 @@ MUTATIONS = [
     (
         "recording stride max_rate / control_rate (a 50 kHz run recorded at 50 kHz)",
         "nlhinf/sweep/recording.py",
-        "stride = max(1, int(round(tape.control_rate / max_rate)))",
-        "stride = max(1, int(round(max_rate / tape.control_rate)))",
+        "stride = max(1, int(np.ceil(tape.control_rate / max_rate)))",
+        "stride = max(1, int(np.ceil(max_rate / tape.control_rate)))",
         ["tests/test_recording.py::test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond"],
     ),
     (
@@ -347,6 +349,344 @@ MUTATIONS += [
         "if min_seeds < least:",
         "if min_seeds < least - 1:",
         ["tests/test_claims.py"],
+    ),
+]
+
+
+# The seven survivors of issue 31 (each changed what a user reads, checked on a second clone, and passed the
+# fast suite), then the boundary mutations that the same issue's search of the package's comparisons found;
+# each is caught by a test that sits on the rule's edge. A mutation is kept here only if it changes an output
+# a user reads: its comment says which.
+MUTATIONS += [
+    (
+        # the tape's end and reason: a run past -max_error goes on (NL PD seed 0, max_error 1e-4: 8 ms -> 13 ms)
+        "the small-batch state check reading min(e) instead of -min(e)",
+        "nlhinf/loop/batch.py",
+        "max(e) <= max_error and -min(e) <= max_error",
+        "max(e) <= max_error and min(e) <= max_error",
+        ["tests/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
+    ),
+    (
+        # the RNL PID's xi (from gamma_g: the RM-10's 413.8 -> 345.5), so its robust term and every RNL PID number
+        "gamma_g without the Coulomb friction of the box",
+        "nlhinf/control/bounds.py",
+        "gamma_g=gamma_g + coulomb,",
+        "gamma_g=gamma_g,",
+        ["tests/test_bounds.py::test_gamma_g_carries_the_coulomb_friction_of_the_box_on_the_rm10"],
+    ),
+    (
+        # the imported arm's MJCF and so its M(q), every run of it and the card's numbers
+        "a turned inertial frame's products of inertia turned the wrong way (R^T I R)",
+        "nlhinf/io/robot_import.py",
+        "m = rot @ tensor @ rot.T",
+        "m = rot.T @ tensor @ rot",
+        [
+            "tests/test_robot_import.py::"
+            "test_a_turned_inertial_frame_with_products_of_inertia_is_r_i_r_transpose_in_the_body_frame"
+        ],
+    ),
+    (
+        # the starter scenario's R (and so every controller's gains on an imported arm)
+        "the scalar 1 kHz rule's R written as w_u instead of w_u^2",
+        "nlhinf/io/robot_import.py",
+        'float(f"{wu * wu:.6g}")',
+        'float(f"{wu:.6g}")',
+        ["tests/test_robot_import.py::test_the_scalar_rules_r_is_the_square_of_its_weight"],
+    ),
+    (
+        # the verdict table: 4 of 8 failing runs read "reproduced"
+        "a fails claim reproduced at k >= n / 2 instead of k > n / 2",
+        "nlhinf/analysis/report.py",
+        'verdict = "reproduced" if n and k > n / 2 else "not reproduced"',
+        'verdict = "reproduced" if n and k >= n / 2 else "not reproduced"',
+        ["tests/test_report.py::test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail"],
+    ),
+    (
+        # the robustness summary table: 1 of 10 failing ends the tolerated walk
+        "the tolerance rule failing at >= 10 % instead of > 10 %",
+        "nlhinf/analysis/robustness.py",
+        "if runs and failed / runs > TOLERATED_FAILURE:",
+        "if runs and failed / runs >= TOLERATED_FAILURE:",
+        [
+            "tests/test_robustness.py::"
+            "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
+        ],
+    ),
+    (
+        # the recording a user views: a 50 kHz run's /tf every 0.2 ms between joint states 1 ms apart, out of order
+        "/tf indices without the recording stride",
+        "nlhinf/sweep/recording.py",
+        "np.arange(0, len(tape.t), tf_every * stride)",
+        "np.arange(0, len(tape.t), tf_every)",
+        [
+            "tests/test_recording.py::"
+            "test_a_50_khz_recordings_link_poses_are_every_tenth_recorded_sample_and_the_file_is_in_time_order"
+        ],
+    ),
+    (
+        # the tape's end and reason: a run whose error equals max_error is ended (the limit is inclusive)
+        "the batch's per-run state check ending a run at |e| = max_error",
+        "nlhinf/loop/batch.py",
+        "over = np.abs(q - self.q_r[k]).max(axis=1) > max_error",
+        "over = np.abs(q - self.q_r[k]).max(axis=1) >= max_error",
+        ["tests/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
+    ),
+    (
+        # the verdict table: a ratio claim with half its numerator runs diverged reads "not reproduced"
+        "a ratio claim refused at half its numerator runs diverged instead of more than half",
+        "nlhinf/analysis/report.py",
+        "if n_runs and k_div > n_runs / 2:",
+        "if n_runs and k_div >= n_runs / 2:",
+        [
+            "tests/test_report.py::"
+            "test_a_ratio_claim_whose_numerator_diverges_in_more_than_half_of_the_runs_is_not_reproduced"
+        ],
+    ),
+    (
+        # the robustness summary table: a median peak of exactly twice the plain one is tolerated
+        "the tolerance rule's growth limit as > 2x instead of >= 2x",
+        "nlhinf/analysis/robustness.py",
+        "if peak >= TOLERATED_GROWTH * base:",
+        "if peak > TOLERATED_GROWTH * base:",
+        [
+            "tests/test_robustness.py::"
+            "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
+        ],
+    ),
+    (
+        # the tape's end and reason: a command past -max_torque in a batch of one (any run of `nlhinf run`) goes on
+        "the small-batch torque check reading min(tau) instead of -min(tau)",
+        "nlhinf/loop/batch.py",
+        "max(t) <= max_torque and -min(t) <= max_torque",
+        "max(t) <= max_torque and min(t) <= max_torque",
+        ["tests/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
+    ),
+    (
+        # the tape's end and reason: a command of exactly max_torque (a clipped law's ceiling) ends the run
+        "the per-run torque check ending a run at |tau| = max_torque",
+        "nlhinf/loop/batch.py",
+        "bad = live & ~(peak <= max_torque)",
+        "bad = live & ~(peak < max_torque)",
+        ["tests/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
+    ),
+    (
+        # the verdict table: a bench of min_seeds = 6 seeds (--seeds 6) reads "too few seeds" on every ratio
+        "min_seeds as more than a minimum (n <= min_seeds is too few)",
+        "nlhinf/analysis/statistics.py",
+        "if n < max(min_seeds, 2) or",
+        "if n <= max(min_seeds, 2) or",
+        ["tests/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"],
+    ),
+    (
+        # the verdict table: an interval above the band whose upper end is a ratio of exactly 1 (a seed whose
+        # two peaks are equal) reads "smaller improvement" though it shows none
+        "an interval reaching one read as a smaller improvement",
+        "nlhinf/analysis/statistics.py",
+        'return "smaller improvement" if high < 1.0 else "not reproduced"',
+        'return "smaller improvement" if high <= 1.0 else "not reproduced"',
+        ["tests/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"],
+    ),
+    (
+        # the starter scenario's R: an arm whose inertia scale rounds to 0.1 (a spread of about 10) gets the
+        # per-joint R instead of the scalar one
+        "the per-joint rule taken at a spread of exactly PER_JOINT_SPREAD",
+        "nlhinf/io/robot_import.py",
+        "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD < 1.0",
+        "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD <= 1.0",
+        ["tests/test_robot_import.py::test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times"],
+    ),
+    (
+        # the worst-case table's failures and the robustness tolerance: 150 of 3000 periods saturated counts
+        "a run failing at exactly 5 % of its periods saturated",
+        "nlhinf/analysis/report.py",
+        "if run.diverged or sat > SATURATION_FAILURE:",
+        "if run.diverged or sat >= SATURATION_FAILURE:",
+        ["tests/test_report.py::test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods"],
+    ),
+    (
+        # import-robot --bench --payload 0 writes a scenario with a 0 kg pickup instead of one line and exit 2
+        "a payload of 0 kg accepted",
+        "nlhinf/io/bench_scenario.py",
+        "math.isfinite(payload) and payload > 0)",
+        "math.isfinite(payload) and payload >= 0)",
+        ["tests/test_bench_scenario.py::test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything"],
+    ),
+    (
+        # a scenario file or robustness level at a realism range's upper end (delay = 1000, noise = 0.1) refused
+        "the realism ranges open at their upper end",
+        "nlhinf/model/scenario.py",
+        "if not (lo <= value <= hi) or",
+        "if not (lo <= value < hi) or",
+        ["tests/test_scenarios.py::test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond"],
+    ),
+    (
+        # robustness --axis deviation=5 on a +-20 % scenario runs plants with a parameter at zero
+        "a deviation whose draw reaches zero accepted",
+        "nlhinf/model/scenario.py",
+        "0 <= u.deviation_scale * u.fraction < 1):",
+        "0 <= u.deviation_scale * u.fraction <= 1):",
+        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+    ),
+    (
+        # a run of exactly MAX_STEPS control periods (5000 s at 1 kHz) refused as too long
+        "the run-size limit refusing MAX_STEPS itself",
+        "nlhinf/model/scenario.py",
+        "if steps > MAX_STEPS or",
+        "if steps >= MAX_STEPS or",
+        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+    ),
+    (
+        # the verdict table: an all-joints claim whose interval ends at a ratio of exactly 1 reads "reproduced"
+        "the 'every joint < 1' claim taking an interval that reaches one",
+        "nlhinf/analysis/report.py",
+        "better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)",
+        "better = sum(mi.high <= 1.0 for mi in meds if mi.n >= 2)",
+        ["tests/test_report.py::test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one"],
+    ),
+    (
+        # a scenario with gamma = w_u (R = 0.25 I, gamma = 0.5) gets a singular D instead of the one-line refusal
+        "gamma allowed to equal sqrt(sigma_max(R))",
+        "nlhinf/control/synthesis.py",
+        "w.gamma**2 > sigma_max):",
+        "w.gamma**2 >= sigma_max):",
+        ["tests/test_synthesis.py::test_gamma_must_exceed_the_root_of_r_s_largest_eigenvalue_strictly"],
+    ),
+    (
+        # make_design on weights with R = 0 or a zero on its diagonal (the Python API: a file's R is refused
+        # earlier) gets a singular inverse's traceback instead of the one-line refusal
+        "R with a zero eigenvalue taken as positive definite",
+        "nlhinf/control/synthesis.py",
+        "if _min_eig(w.R) <= 0:",
+        "if _min_eig(w.R) < 0:",
+        ["tests/test_synthesis.py::test_inadmissible_weights_are_refused_with_the_failed_condition"],
+    ),
+    (
+        # a file whose step starts at the run's end is accepted (a disturbance that never acts) instead of refused
+        "a disturbance at the run's end taken as within the run",
+        "nlhinf/io/scenario_files.py",
+        "        if start >= duration:",
+        "        if start > duration:",
+        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+    ),
+    (
+        # a file with printed bounds alpha = 1 loads (its RNL PID is refused only later, at design) instead of the
+        # file's one-line refusal
+        "printed bounds with alpha = 1 accepted",
+        "nlhinf/io/scenario_files.py",
+        'if not bounds["alpha"] < 1:',
+        'if bounds["alpha"] > 1:',
+        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+    ),
+    (
+        # `--first-seed 9223372036854775807 --seeds 1` (the largest seed itself) refused in one line
+        "the seed range refusing a last seed equal to the largest",
+        "nlhinf/io/cli.py",
+        "if first + n - 1 > MAX_SEED:",
+        "if first + n - 1 >= MAX_SEED:",
+        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+    ),
+    (
+        # `--seeds 100000`, `--workers 256`, `--seed 2^63 - 1` refused: every integer option open at its top
+        "the integer options' ranges open at their upper end",
+        "nlhinf/io/cli.py",
+        "if not lo <= value <= hi:",
+        "if not lo <= value < hi:",
+        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+    ),
+    (
+        # `robustness --axis noise=<50 levels>` (MAX_AXIS_LEVELS itself) refused in one line
+        "an axis of MAX_AXIS_LEVELS levels refused",
+        "nlhinf/analysis/robustness.py",
+        "if not 0 < len(levels) <= MAX_AXIS_LEVELS:",
+        "if not 0 < len(levels) < MAX_AXIS_LEVELS:",
+        ["tests/test_robustness.py::test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused"],
+    ),
+    (
+        # import-robot --bench: a joint with equal room each way (home mid-range) moves down instead of up
+        "the bench move's tie between up and down going down",
+        "nlhinf/io/bench_scenario.py",
+        "np.where(up >= down, size, -size)",
+        "np.where(up > down, size, -size)",
+        [
+            "tests/test_bench_scenario.py::test_a_move_is_capped_at_its_largest_and_kept_a_tenth_of_the_range_inside_the_limits"
+        ],
+    ),
+    (
+        # `nlhinf check`'s finding and import-robot's warning: a torque limit equal to the gravity torque is
+        # reported as unable to hold the arm
+        "the gravity-torque finding at a limit equal to the torque",
+        "nlhinf/design/sanity.py",
+        "for i in np.flatnonzero(excess[worst, np.arange(robot.n)] > 0):",
+        "for i in np.flatnonzero(excess[worst, np.arange(robot.n)] >= 0):",
+        ["tests/test_sanity.py::test_a_torque_limit_is_a_finding_strictly_below_the_gravity_torque"],
+    ),
+    (
+        # `nlhinf check`'s armature finding at an armature of exactly half of M_ii
+        "the armature finding at exactly ARMATURE_SHARE of M_ii",
+        "nlhinf/design/sanity.py",
+        "np.flatnonzero(armature > bound)",
+        "np.flatnonzero(armature >= bound)",
+        ["tests/test_sanity.py::test_the_armature_rule_at_its_boundary"],
+    ),
+    (
+        # the recording of a 1.4 kHz run holds every sample (1.4 kHz) and a 2.5 kHz run's 1.25 kHz, above the
+        # documented 1 kHz (the bug this issue's boundary test found, fixed)
+        "the recording stride rounded to the nearest instead of up",
+        "nlhinf/sweep/recording.py",
+        "stride = max(1, int(np.ceil(tape.control_rate / max_rate)))",
+        "stride = max(1, int(np.round(tape.control_rate / max_rate)))",
+        ["tests/test_recording.py::test_a_recording_is_never_denser_than_max_rate"],
+    ),
+    (
+        # the bounds (and so the RNL PID's xi) of a box of 8 parameters at the default 256 vertices: a random
+        # sample of the box (repeats, missed vertices) instead of every vertex
+        "the box walked whole only below the vertex limit",
+        "nlhinf/control/bounds.py",
+        "    if 2**p <= limit:",
+        "    if 2**p < limit:",
+        ["tests/test_bounds.py::test_the_box_is_walked_whole_up_to_the_vertex_limit_itself"],
+    ),
+    (
+        # report.md's sensitivity table and plot: a bench of 4 seeds shows none
+        "the sensitivity ranking refused at four finished seeds",
+        "nlhinf/analysis/report.py",
+        "if keep.sum() < 4 or",
+        "if keep.sum() <= 4 or",
+        ["tests/test_report.py::test_the_sensitivity_ranking_needs_four_finished_seeds"],
+    ),
+    (
+        # report.md's win-rate table: a seed where both controllers reach the same peak counts as a win for each
+        "a tie counted as a win",
+        "nlhinf/analysis/report.py",
+        "wins += bool(np.isfinite(x) and (np.isnan(y) or x < y))",
+        "wins += bool(np.isfinite(x) and (np.isnan(y) or x <= y))",
+        ["tests/test_report.py::test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest"],
+    ),
+    (
+        # a scenario whose quintic lasts 1e-300 s loads, runs and "diverges" at t = 0 (exit 0) instead of one line
+        "validate without the reference's finiteness check",
+        "nlhinf/model/scenario.py",
+        "    _check_reference(scenario.reference, scenario.timing)\n",
+        "",
+        ["tests/test_scenarios.py::test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line"],
+    ),
+    (
+        # `check --rule`: a scenario at the rule's own R (e.g. 1.21 I for w_u = 1.1) told its R is below the rule's
+        # (the bug this issue's boundary test found, fixed)
+        "the R-below-the-rule clause against w_u^2 unrounded",
+        "nlhinf/io/cli.py",
+        'eigvalsh(scenario.weights.R).min() < float(f"{wu**2:.6g}")',
+        "eigvalsh(scenario.weights.R).min() < wu**2",
+        ["tests/test_cli_run_view.py::test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes"],
+    ),
+    (
+        # `bench --executor dask --scheduler tcp://host:65536` tries to connect to a port that does not exist
+        # instead of the one-line "not a scheduler address"
+        "a scheduler port of 65536 taken as an address",
+        "nlhinf/sweep/executor.py",
+        "not 0 < int(match.group(3)) < 65536:",
+        "not 0 < int(match.group(3)) <= 65536:",
+        ["tests/test_executor.py::test_a_scheduler_port_is_taken_from_1_to_65535"],
     ),
 ]
 

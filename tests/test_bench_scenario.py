@@ -126,3 +126,12 @@ def test_a_payload_above_its_cap_is_written_as_the_cap_and_one_below_as_rated(tm
     assert mass <= cap < mass * 1.1 and "capped from 1000 kg" in heavy.read_text()
     light = write_bench_scenario(starter, starter.with_name("light.toml"), "light", payload=0.5 * cap)
     assert load_scenario(light).payload.mass == 0.5 * cap and "the rated mass" in light.read_text()
+
+
+@pytest.mark.parametrize("payload", [0.0, -0.0, -1e-300, float("nan"), float("inf")])
+def test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything(tmp_path, payload):
+    """--payload takes a mass above 0: zero itself is refused (a 0 kg payload would be a pickup of nothing),
+    before the starter is read or a file written."""
+    with pytest.raises(ModelError, match="give a mass in kg above 0"):
+        write_bench_scenario(tmp_path / "absent.toml", tmp_path / "out.toml", "x", payload=payload)
+    assert list(tmp_path.iterdir()) == []

@@ -115,6 +115,41 @@ def test_ratio_verdicts_follow_the_equivalence_rule_on_a_hand_built_sweep(ratios
         assert v.coverage == pytest.approx(1 - 2 * sum(math.comb(32, i) for i in range(10)) / 2**32, abs=1e-12)
 
 
+@pytest.mark.parametrize(
+    "n, k, verdict",
+    [(8, 3, "not reproduced"), (8, 4, "not reproduced"), (8, 5, "reproduced"), (7, 3, "not reproduced"),
+     (7, 4, "reproduced"), (1, 1, "reproduced"), (1, 0, "not reproduced")],
+)  # fmt: skip
+def test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail(n, k, verdict):
+    """The fails rule is k > n / 2: half the runs failing (4 of 8) does not reproduce it, 5 of 8 does."""
+    claim = _claim(scenario="two_link", kind="fails", controller="nlpid", num="", den="", paper=1.0)
+    v = evaluate_claim(claim, _hand_sweep([0.4] * n, diverged={("nlpid", s) for s in range(k)}))
+    assert v.verdict == verdict and v.figure == f"{k} of {n} runs fail (`two_link`)" and v.seeds == n
+
+
+@pytest.mark.parametrize("k, verdict", [(4, "too few seeds"), (5, "not reproduced")])
+def test_a_ratio_claim_whose_numerator_diverges_in_more_than_half_of_the_runs_is_not_reproduced(k, verdict):
+    """4 of 8 numerator runs diverged leave 4 ratios (too few for the rule); 5 of 8 end the claim there."""
+    v = evaluate_claim(_claim(scenario="two_link"), _hand_sweep(EVEN[:8], diverged={("nlpid", s) for s in range(k)}))
+    assert v.verdict.split(" (")[0] == verdict
+    assert ("diverged in 5 of 8" in v.figure) == (k == 5)
+
+
+@pytest.mark.parametrize(
+    "ratios, below, verdict",
+    [
+        ([0.5] * 7 + [1.0], 0, "not reproduced"),  # 8 seeds: the interval is their range, reaching 1.0
+        ([0.5] * 7 + [float(np.nextafter(1.0, 0.0))], 2, "reproduced"),  # one ulp below 1.0 at both joints
+        ([0.5], 0, "not reproduced"),  # one seed makes no interval: no joint shown below one
+        ([0.5, 0.5], 2, "reproduced"),
+    ],
+)
+def test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one(ratios, below, verdict):
+    claim = _claim(scenario="two_link", kind="all_joints_below_one", num="nlpid", den="nlpd", paper=1.0)
+    v = evaluate_claim(claim, _hand_sweep(ratios))
+    assert v.verdict == verdict and v.figure.startswith(f"interval below one at {below} of 2 joints")
+
+
 def test_an_inconclusive_verdict_carries_the_bootstrap_power_its_interval_and_the_seeds_it_needs():
     from nlhinf.analysis.statistics import bootstrap_power, power_interval, seeds_for_power
 
@@ -242,6 +277,38 @@ def test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss(two_link
     assert "| 2 of 3 (" in rows["NL PID"] and "| 2.25 | 4 | 4 |" in rows["NL PID"]
 
 
+def test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest(two_link):
+    """A lower peak wins: equal peaks (seed 0) win for neither side; one ulp lower (seed 1) wins; a seed where
+    both diverged (seed 2) is left out of the count."""
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import win_rates
+
+    def run(peak, diverged=False):
+        return {"peak_error": {"shoulder": peak, "elbow": 0.0}, "diverged": diverged}
+
+    runs = {("pid", 0): run(0.5), ("nlpid", 0): run(0.5), ("pid", 1): run(0.5)}
+    runs |= {("nlpid", 1): run(float(np.nextafter(0.5, 0.0))), ("pid", 2): run(1.0, True), ("nlpid", 2): run(1.0, True)}
+    comp = Comparison(two_link, (0, 1, 2), results(runs), prediction=None)
+    assert win_rates(comp, "nlpid", "pid") == (1, 2) and win_rates(comp, "pid", "nlpid") == (0, 2)
+
+
+def test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods(two_link):
+    """150 of 3000 periods saturated is 0.05 exactly (as compute_metrics' mean gives it): not a failure; a
+    share one ulp above is. Diverged runs fail whatever their saturation."""
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import SATURATION_FAILURE, failed_seeds
+
+    share = float(np.mean(np.arange(3000) < 150))
+    assert share == SATURATION_FAILURE == 0.05
+    sats = (share, float(np.nextafter(share, 1.0)), 0.0, float(np.nextafter(share, 0.0)))
+    runs = {
+        ("pid", s): {"peak_error": {"shoulder": 1.0, "elbow": 1.0}, "diverged": s == 2, "saturation": {"elbow": v}}
+        for s, v in enumerate(sats)
+    }
+    comp = Comparison(two_link, (0, 1, 2, 3), results(runs), prediction=None)
+    assert failed_seeds(comp, "pid") == ([1, 2], 4)
+
+
 def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
     from nlhinf.analysis.compare import Comparison
     from nlhinf.analysis.report import sensitivity
@@ -255,6 +322,25 @@ def test_sensitivity_ranks_the_parameter_that_orders_the_peaks(two_link):
     ranked = sensitivity(Comparison(two_link, seeds, results(runs), prediction=None), "nlpid")
     assert ranked[0][0] == "m2" and ranked[0][1] == pytest.approx(1.0) and ranked[0][2] < 1e-6
     assert all(abs(rho) < 1.0 for _, rho, _ in ranked[1:])
+
+
+@pytest.mark.parametrize("seeds, diverged, ranked", [(4, (), True), (3, (), False), (5, (4,), True), (4, (3,), False)])
+def test_the_sensitivity_ranking_needs_four_finished_seeds(two_link, seeds, diverged, ranked):
+    """Spearman's rho over fewer than four finished seeds is no ranking: four give one (rho 1 for m2, whose
+    factor orders the peaks here), three, or four of which one diverged, give none and the table is empty."""
+    from nlhinf.analysis.compare import Comparison
+    from nlhinf.analysis.report import sensitivity, sensitivity_table
+
+    runs = {
+        ("nlpid", s): {"peak_error": {"shoulder": two_link.factors(s)["m2"], "elbow": 0.0}, "diverged": s in diverged}
+        for s in range(seeds)
+    }
+    comp = Comparison(two_link, tuple(range(seeds)), results(runs), prediction=None)
+    got = sensitivity(comp, "nlpid")
+    assert bool(got) == ranked and (sensitivity_table(comp) != "") == ranked
+    if ranked:
+        assert got[0][0] == "m2" and got[0][1] == pytest.approx(1.0, abs=1e-12)
+        assert len(got) == len(two_link.uncertainty.parameters)
 
 
 def test_the_sensitivity_plot_draws_the_strongest_parameters_first(two_link, tmp_path):
@@ -293,7 +379,19 @@ def test_the_nominal_plant_scenarios_are_the_claims_scenarios_and_bases_with_eve
         assert sc.uncertainty.fraction == scenarios[sc.name].uncertainty.fraction  # the design keeps its box
 
 
-@pytest.mark.parametrize("ratio, text", [(0.36, "0.36 (= 0.35 at ±0.025)"), (0.38, "0.38 (≠ 0.35 at ±0.025)")])
+@pytest.mark.parametrize(
+    "ratio, text",
+    [
+        (0.36, "0.36 (= 0.35 at ±0.025)"),
+        (0.38, "0.38 (≠ 0.35 at ±0.025)"),
+        # the rounding's edges belong to it (0.375 - 0.35 is 0.025 and 2e-17: the 1e-12 slack takes decimals as
+        # written), 1e-9 beyond them not
+        (0.375, "0.375 (= 0.35 at ±0.025)"),
+        (0.375 + 1e-9, "0.375 (≠ 0.35 at ±0.025)"),
+        (0.325, "0.325 (= 0.35 at ±0.025)"),
+        (0.325 - 1e-9, "0.325 (≠ 0.35 at ±0.025)"),
+    ],
+)
 def test_the_nominal_figure_is_the_one_plants_ratio_against_the_papers_rounding(ratio, text):
     from nlhinf.analysis.report import nominal_figure
 

@@ -1,5 +1,7 @@
 """nlhinf.analysis.robustness: level 0 is the plain scenario; the check's delay boundary is where runs start failing."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -117,6 +119,27 @@ def test_bad_axes_are_one_line_errors(two_link, text, fragment):
     assert fragment in str(info.value)
 
 
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("noise=" + ",".join(repr(i * 1e-4) for i in range(50)), None),  # MAX_AXIS_LEVELS levels
+        ("param:m1=1.9999999999999998", None),  # the float below 2
+        ("param:m1=2", "factor 2 is not within (0, 2)"),
+        ("param:m1=5e-324", None),
+        ("param:m1=0", "factor 0 is not within (0, 2)"),
+        ("deviation=4.999999999999999", None),  # x 20 %: just under every factor reaching zero
+        ("deviation=5", "leaves no parameter positive"),
+        ("deviation=0", None),
+    ],
+)
+def test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused(two_link, text, fragment):
+    if fragment is None:
+        assert len(parse_axis(text, two_link)[1]) == text.count(",") + 1
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            parse_axis(text, two_link)
+
+
 def test_the_deviation_axis_scales_each_seeds_draw_and_keeps_the_design(two_link):
     """Level s moves every drawn factor f to 1 + s (f - 1): the same directions as the plain draw, s times
     as far; the controllers are still designed for the scenario's box."""
@@ -168,6 +191,28 @@ def test_the_tolerated_level_walks_outwards_from_the_plain_scenario(two_link, ax
     result = _profile(axis, levels, peaks, failed)
     assert tolerance(result, two_link, axis, "pid") == expected
     assert f"| linear PID | {expected} |" in summary_table(result, two_link)
+
+
+@pytest.mark.parametrize(
+    "failed, runs, peak, expected",
+    [
+        (1, 10, 1.0, "≥ 1 (1 ms) (every level run)"),  # exactly 10 % failing is tolerated
+        (2, 10, 1.0, "none (at 1 (1 ms): 2/10 fail)"),  # just above
+        (0, 10, 1.0, "≥ 1 (1 ms) (every level run)"),
+        (1, 9, 1.0, "none (at 1 (1 ms): 1/9 fail)"),  # 11 %: above
+        (0, 10, np.nextafter(2.0, 0.0), "≥ 1 (1 ms) (every level run)"),  # the median peak just below twice
+        (0, 10, 2.0, "none (at 1 (1 ms): median peak ×2)"),  # at twice: not tolerated
+    ],
+)
+def test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak(
+    two_link, failed, runs, peak, expected
+):
+    """The tolerance rule at both of its edges: failed / runs > 10 % ends the walk, 10 % itself does not; a
+    median peak of exactly twice the plain level's ends it, one ulp below does not."""
+    from nlhinf.analysis.robustness import tolerance
+
+    result = _profile("delay", (0.0, 1.0), (1.0, peak), (0, failed), runs=runs)
+    assert tolerance(result, two_link, "delay", "pid") == expected
 
 
 def test_the_robustness_command_journals_its_runs_and_refuses_to_mix_two_profiles(tmp_path, capsys):

@@ -8,6 +8,7 @@ import shutil
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -21,6 +22,16 @@ from nlhinf.model.robots import load_robot
 from .test_cli import GOOD
 
 RM10 = (SCENARIO_DIR / "rm10.toml").read_text()
+
+
+def _up(x):
+    """The float after ``x``."""
+    return float(math.nextafter(x, math.inf))
+
+
+def _down(x):
+    """The float before ``x``."""
+    return float(math.nextafter(x, -math.inf))
 
 
 def load_text(tmp_path, text, name="s.toml"):
@@ -81,6 +92,76 @@ def test_bad_payloads_are_refused(tmp_path, edit, fragment):
     with pytest.raises(ScenarioError) as info:
         load_text(tmp_path, edit(RM10))
     assert fragment in str(info.value), str(info.value)
+
+
+PRINTED_BOUNDS = "[robust.bounds]\nQ_max = 1.0\nalpha = {}\nM_bar = 1.0\ngamma_v = 1.0\ngamma_g = 1.0\n"
+
+
+@pytest.mark.parametrize(
+    "base, old, new, fragment",
+    [
+        # an event at the run's end is outside it (it could never act); the float before it is inside
+        ("GOOD", "start = 0.1", "start = 0.2", "disturbances[0].start = 0.2 s is not within the run"),
+        ("GOOD", "start = 0.1", f"start = {_down(0.2)!r}", None),
+        ("GOOD", "start = 0.1", "start = 0.0", None),
+        # the step torque within the robot's runaway torque (the 2-link's 1e4 N m), inclusive
+        ("GOOD", "torque = 1.0", "torque = -10000.0", None),
+        ("GOOD", "torque = 1.0", f"torque = {_up(10000.0)!r}", "within [-10000, 10000]"),
+        ("RM10", "time = 5.0", "time = 12.0", "payload.time = 12 s is not within the run"),
+        ("RM10", "time = 5.0", f"time = {_down(12.0)!r}", None),
+        # each offset component within 10 m, inclusive
+        ("RM10", "offset = [0.0, 0.0, 0.05]", "offset = [0.0, -10.0, 10.0]", None),
+        ("RM10", "offset = [0.0, 0.0, 0.05]", f"offset = [0.0, 0.0, {_up(10.0)!r}]", "payload.offset"),
+        # printed bounds: hypothesis 2 is alpha < 1
+        ("GOOD", "[uncertainty]", PRINTED_BOUNDS.format(1.0) + "[uncertainty]", "alpha must be below 1"),
+        ("GOOD", "[uncertainty]", PRINTED_BOUNDS.format(repr(_down(1.0))) + "[uncertainty]", None),
+    ],
+)
+def test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges(tmp_path, base, old, new, fragment):
+    text = {"GOOD": GOOD, "RM10": RM10}[base]
+    assert text.count(old) == 1
+    if fragment is None:
+        load_text(tmp_path, text.replace(old, new))
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            load_text(tmp_path, text.replace(old, new))
+
+
+TRAPEZOID = (
+    '[reference]\nkind = "smoothed_trapezoid"\nstart = [0.0, 0.0]\namplitude = 0.5\nmove_time = 1.0\n'
+    "hold_time = 0.5\nblend = {}\n[weights]"
+)
+
+
+@pytest.mark.parametrize(
+    "old, new, fragment",
+    [
+        # a positive duration so small that 1 / T^2 overflows: the reference's acceleration is NaN everywhere
+        ("duration = 2.0", "duration = 1e-300", "reference (quintic) is not finite at t = 0 s"),
+        ("duration = 2.0", "duration = 1e-150", None),  # T^2 = 1e-300: huge, but a number
+        # the least positive blend: its ramps' a0 = 2 / (f (1 - f)) is inf
+        ('[reference]\nkind = "quintic"', None, "reference (smoothed_trapezoid) is not finite at t = 0 s"),
+        ('[reference]\nkind = "quintic"', "1e-300", None),
+    ],
+)
+def test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line(tmp_path, old, new, fragment):
+    """Each of a reference's times is checked positive, and the least positive ones pass that check; what they
+    give must still be numbers at the run's samples, or the run would start from a NaN command (found at the
+    edges of the positive ranges: a quintic of 1e-300 s ran and diverged at t = 0, exit 0)."""
+    text = GOOD
+    if old.startswith("[reference]"):
+        head, tail = text.split("[reference]", 1)
+        text = head + TRAPEZOID.format(new or "5e-324") + tail.split("[weights]", 1)[1]
+    else:
+        text = text.replace(old, new)
+    if fragment is None:
+        sc = load_text(tmp_path, text)
+        t = np.arange(sc.timing.steps + 1) * sc.timing.period
+        with np.errstate(over="ignore"):  # a blend of 1e-300: (cos(w u) - 1) / w^2 with w^2 = inf is 0, as wanted
+            assert all(np.isfinite(x).all() for x in sc.reference.sample(t))
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            load_text(tmp_path, text)
 
 
 def test_a_file_that_is_not_utf8_is_refused(tmp_path):
@@ -472,3 +553,66 @@ def test_any_axis_text_is_a_valid_axis_or_one_scenario_error(short_scenario, tex
         v = variant(short_scenario, name, level, i)
         validate(v)
         assert v.timing.steps >= 1
+
+
+def _realism_edges():
+    """Each realism range's ends (accepted) and the number one step beyond each (refused): the next float, or
+    the next integer for the integer fields; a torque limit scale of 0 is refused, the smallest above it not."""
+    from nlhinf.model.scenario import REALISM_RANGES
+
+    cases = []
+    for name, (lo, hi) in REALISM_RANGES.items():
+        step = (lambda x, d: x + d) if isinstance(hi, int) else (lambda x, d: _up(x) if d > 0 else _down(x))
+        cases += [(name, hi, True), (name, step(hi, 1), False), (name, step(lo, -1), False)]
+        cases.append((name, lo, name != "torque_limit_scale"))
+    return cases + [("torque_limit_scale", 5e-324, True)]
+
+
+@pytest.mark.parametrize("field, value, ok", _realism_edges())
+def test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond(two_link, field, value, ok):
+    import dataclasses
+
+    from nlhinf.model.scenario import validate
+
+    changes = {field: value} | ({"velocity": "difference"} if field == "velocity_cutoff" else {})
+    sc = dataclasses.replace(two_link, realism=dataclasses.replace(two_link.realism, **changes))
+    if ok:
+        validate(sc)
+    else:
+        with pytest.raises(ScenarioError, match=f"realism.{field} must be within"):
+            validate(sc)
+
+
+@pytest.mark.parametrize(
+    "timing, uncertainty, fragment",
+    [
+        ({"control_rate": 1e7, "duration": 1e-6}, {}, None),  # MAX_CONTROL_RATE itself
+        ({"control_rate": _up(1e7), "duration": 1e-6}, {}, "control_rate must be within"),
+        ({"physics_substeps": 1000, "duration": 0.01}, {}, None),  # MAX_SUBSTEPS
+        ({"physics_substeps": 1001, "duration": 0.01}, {}, "physics_substeps must be an integer within"),
+        ({"physics_substeps": 0}, {}, "physics_substeps must be an integer within"),
+        ({"duration": 5000.0}, {}, None),  # 5e6 periods at 1 kHz: MAX_STEPS
+        ({"duration": 5000.001}, {}, "too long for one run"),
+        ({"duration": 50.0, "physics_substeps": 1000}, {}, None),  # 5e7 physics steps: MAX_PHYSICS_STEPS
+        ({"duration": 50.001, "physics_substeps": 1000}, {}, "too long for one run"),
+        ({}, {"fraction": 0.5}, None),
+        ({}, {"fraction": _up(0.5)}, "leaves no parameter positive"),
+        ({}, {"deviation_scale": _down(5.0)}, None),  # 0.2 x just under 5: every factor still above 0
+        ({}, {"deviation_scale": 5.0}, "leaves no parameter positive"),  # 0.2 x 5 = 1: a factor reaches 0
+        ({}, {"fixed_factors": (("m1", _down(2.0)),)}, None),
+        ({}, {"fixed_factors": (("m1", 2.0),)}, "is not within (0, 2)"),
+        ({}, {"fixed_factors": (("m1", 5e-324),)}, None),
+        ({}, {"fixed_factors": (("m1", 0.0),)}, "is not within (0, 2)"),
+    ],
+)
+def test_the_run_size_and_the_deviation_limits_at_their_edges(two_link, timing, uncertainty, fragment):
+    """Each limit validate holds a built scenario to, exactly at its edge (accepted: each is inclusive, but
+    the factors' open interval) and one step beyond (one line naming it)."""
+    from nlhinf.model.scenario import validate
+
+    sc = two_link.replace(timing=timing, uncertainty=uncertainty)
+    if fragment is None:
+        validate(sc)
+    else:
+        with pytest.raises(ScenarioError, match=re.escape(fragment)):
+            validate(sc)
