@@ -14,7 +14,8 @@ would measure the other processes too) and shares of each part:
   ``python -m nlhinf`` pays once; forked workers inherit it), best of 3;
 * design: ``prepare`` and the boundary-layer prediction of every seed;
 * plants: compiling each run's perturbed plant (``build_plant``);
-* physics: ``mujoco.mj_step`` and ``mujoco.rollout`` on the plants;
+* physics: every MuJoCo step of the plants (``mj_step``, ``mj_step1``/``2``,
+  ``mujoco.rollout``), however the caller bound it (:func:`patch_physics`);
 * controllers: the stacked controllers' ``compute``;
 * metrics, recording (``write_mcap`` and the digest the journal keeps),
   journal (``Journal.append``), report (the report and summaries, less its
@@ -31,7 +32,8 @@ is its work; with W workers the wall time is at best this over W.
 ``--no-speed`` and ``--no-robustness`` pass on to the bench (the
 efficiency's command of ``benchmarks/performance.py``). ``--json`` also
 writes the run-periods the controllers computed (runs times control
-periods, the nominal-plant runs included), for their CPU per period.
+periods, the nominal-plant runs included), for their CPU per period, and
+the plants' MuJoCo steps counted as physics.
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ from collections import defaultdict
 
 import mujoco
 import mujoco.rollout
+import numpy as np
 
 PARTS = (
     "start-up",
@@ -82,15 +85,18 @@ class Timers:
     def __init__(self) -> None:
         self.cpu: dict[str, float] = defaultdict(float)
         self.run_periods = 0  # the rows of every controllers' compute: runs times periods
+        self.steps = 0  # the plants' MuJoCo steps, each plant's counted (a rollout of b plants x s steps: b s)
         self.stack: list[list] = []
         self.opaque = 0
         self.undo: list = []
 
-    def wrap(self, part: str, fn, opaque: bool = False):
+    def wrap(self, part: str, fn, opaque: bool = False, steps=None):
         @functools.wraps(fn)
         def timed(*args, **kwargs):
             if self.opaque:
                 return fn(*args, **kwargs)
+            if steps is not None:
+                self.steps += steps(*args, **kwargs)
             frame = [cpu_time(), 0.0]
             self.stack.append(frame)
             self.opaque += opaque
@@ -106,15 +112,61 @@ class Timers:
 
         return timed
 
-    def patch(self, owner, name: str, part: str, opaque: bool = False) -> None:
+    def patch(self, owner, name: str, part: str, opaque: bool = False, steps=None) -> None:
         original = getattr(owner, name)
         self.undo.append((owner, name, original))
-        setattr(owner, name, self.wrap(part, original, opaque))
+        setattr(owner, name, self.wrap(part, original, opaque, steps))
 
     def restore(self) -> None:
         for owner, name, original in reversed(self.undo):
             setattr(owner, name, original)
         self.undo.clear()
+
+
+def _mj_steps(m, d, nstep: int = 1) -> int:
+    """The steps of one ``mj_step(m, d[, nstep])`` call."""
+    return nstep
+
+
+def _rollout_steps(self, model, data, initial_state, control=None, *, nstep=None, **kwargs) -> int:
+    """The plant steps of one ``Rollout.rollout`` call: its batch (the initial states' rows) times its steps
+    (``nstep``, else the controls' second axis, as MuJoCo infers it)."""
+    state = np.asarray(initial_state)
+    batch = 1 if state.ndim < 2 else state.shape[0]
+    if nstep is None:
+        nstep = 1 if control is None or np.ndim(control) < 3 else np.shape(control)[1]
+    return batch * nstep
+
+
+#: MuJoCo's stepping functions and the steps of a call (``mj_step1`` and ``mj_step2`` make one step between them).
+PHYSICS = {
+    "mj_step": _mj_steps,
+    "mj_step1": lambda m, d: 0,
+    "mj_step2": lambda m, d: 1,
+}
+
+
+def patch_physics(t: Timers) -> None:
+    """Time every MuJoCo step as physics and count it in ``t.steps``, however its caller reaches it.
+
+    ``mujoco.mj_step`` itself is not enough: the loop binds it once at import
+    (``nlhinf.loop.batch._mj_step``, to spare a lookup per period), so a patch of
+    the attribute alone missed every plant stepped on its own (a batch of one,
+    the RM-10's and the arms' plants). Every loaded ``nlhinf`` module's global
+    that *is* one of MuJoCo's stepping functions is patched too; the rollout is
+    a method, looked up on its class at each call.
+    """
+    originals = {id(getattr(mujoco, name)): name for name in PHYSICS}
+    for modname, module in list(sys.modules.items()):
+        if module is None or not (modname == "nlhinf" or modname.startswith("nlhinf.")):
+            continue
+        for attr, value in list(vars(module).items()):
+            name = originals.get(id(value))
+            if name is not None:
+                t.patch(module, attr, "physics", steps=PHYSICS[name])
+    for name, steps in PHYSICS.items():
+        t.patch(mujoco, name, "physics", steps=steps)
+    t.patch(mujoco.rollout.Rollout, "rollout", "physics", steps=_rollout_steps)
 
 
 def _install(t: Timers) -> None:
@@ -127,8 +179,7 @@ def _install(t: Timers) -> None:
     for name in ("prepare", "predicted_layer"):
         t.patch(bench, name, "design")
     t.patch(scenario, "build_plant", "plants")
-    t.patch(mujoco, "mj_step", "physics")
-    t.patch(mujoco.rollout.Rollout, "rollout", "physics")
+    patch_physics(t)  # after the loop's import: it binds mj_step once
     t.patch(bench, "compute_metrics", "metrics")
     t.patch(recording, "write_mcap", "recording")
     t.patch(bench, "_recording_digest", "recording")  # the sha256 and message count the journal keeps
@@ -170,7 +221,7 @@ def startup_cpu(repeats: int = 3) -> float:
 
 def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> dict[str, float]:
     """CPU seconds per part of ``bench NAME --workers 1 [extra ...]`` in this process, and under
-    ``"run_periods"`` the controllers' run-periods.
+    ``"run_periods"`` the controllers' run-periods, under ``"steps"`` the plants' MuJoCo steps.
 
     The first call also pays the imports that the command line defers (the
     loop, the recorder, the report; matplotlib, timed as "plots"), as the
@@ -197,6 +248,7 @@ def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> 
     out["other"] = total - sum(out.values())
     out["total"] = total
     out["run_periods"] = t.run_periods
+    out["steps"] = t.steps
     return out
 
 
@@ -225,6 +277,7 @@ def main() -> None:
     from nlhinf.io.docs import profile_rows  # the table the docs render from the --json, printed here
 
     periods = {name: r.pop("run_periods") for name, r in rows.items()}
+    steps = {name: r.pop("steps") for name, r in rows.items()}
     print("\n".join(profile_rows({"parts": list(PARTS), "startup_cpu_s": startup, "run_periods": periods}, rows)))
     if args.json:
         data = {
@@ -234,7 +287,7 @@ def main() -> None:
             "startup_cpu_s": startup,
             "cpu_s": rows,
         }
-        data.update(run_periods=periods, clock="process_time + children")
+        data.update(run_periods=periods, physics_steps=steps, clock="process_time + children")
         with open(args.json, "w") as f:
             json.dump(data, f, indent=1)
 
