@@ -13,7 +13,8 @@ and keeps the others, so that they can be measured again on a quiet machine.
   bytes per recorded period for each compression, beside the bare physics;
 * efficiency: the wall and CPU time of the efficiency's recorded sweep,
   with ``bench_floor.py two_link --seeds 16`` and the same sweep profiled in one worker;
-* floor: ``bench_floor.py`` of every scenario, the floor of ``make bench``;
+* floor: ``bench_floor.py`` of every scenario of a bench's journal (``--bench-out``'s, else ``results/``),
+  the floor of ``make bench``;
 * drake: ``peer_drake.py`` with ``--drake-python`` (skipped when it cannot import pydrake);
 * bench (only when named, about as long as ``make bench``): the wall and CPU
   time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder
@@ -116,7 +117,9 @@ def efficiency(tmp: Path, _args) -> dict:
     flags = ["--no-speed", "--no-robustness"]
     bench = ["-m", "nlhinf", "bench", *args, "--workers", str(EFFICIENCY_WORKERS), *flags]
     wall, cpu = timed([sys.executable, *bench, "--out", str(tmp / "efficiency")])
-    floor_command, floor = script(tmp, "bench_floor", *args)
+    # the floor of the very runs timed: each to its own end, read from that sweep's journal
+    floor_command, floor = script(tmp, "bench_floor", *args, "--journal", str(tmp / "efficiency"))
+    floor_command = floor_command.replace(str(tmp / "efficiency"), "TMP")
     profile_command, prof = script(tmp, "sweep_profile", *args, *flags, "--warm-design")  # as the timed bench
     return dict(
         command=" ".join(["python", *bench, "--out", "TMP"]),
@@ -130,9 +133,11 @@ def efficiency(tmp: Path, _args) -> dict:
     )
 
 
-def floor(tmp: Path, _args) -> dict:
-    command, data = script(tmp, "bench_floor")
-    return dict(command=command, **data)
+def floor(tmp: Path, args) -> dict:
+    """``bench_floor.py`` of the bench's journal: ``--bench-out``'s, else ``results/`` (`make bench`'s)."""
+    journal = args.bench_out or str(ROOT / "results")
+    command, data = script(tmp, "bench_floor", "--journal", journal)
+    return dict(command=command.replace(str(ROOT) + "/", ""), **data)
 
 
 def drake(tmp: Path, args) -> dict | None:
