@@ -22,10 +22,15 @@ seconds per wall second, best of ``--repeats``, both measured here.
 Throughput is then set side by side for the ways each tool would run such a
 sweep: the suite one run at a time (``nlhinf run``) and with its batched loop
 (``--batch`` seeds of the linear PID together, as ``nlhinf bench`` runs
-them), and Drake with the Python controller above and with its own C++
-``InverseDynamicsController`` behind a 1 kHz ``ZeroOrderHold`` (Drake at its
-fastest; a *different* controller: its PID gains are diagonal, so it takes the
-diagonals of the suite's K, and its integral is continuous), beside the bare
+them), and Drake with the Python controller above and in two C++
+configurations of the same law: its ``PidController`` (the suite's full K,
+through its state and output projections) feeding ``InverseDynamics`` of the
+nominal plant, (1) into a discrete MultibodyPlant at the control period,
+which samples its input each step, so no ``ZeroOrderHold`` (Drake's fastest;
+first order, its peaks a few per cent off RK4's), and (2) into the continuous
+plant under RK3 at the loosest accuracy whose peaks come within 1e-3
+(relative) of the suite's RK4 (equal accuracy); every row prints its peak
+error beside its speed; beside the bare
 MuJoCo plant of seed 0 (zero torque, one ``mj_step`` call at a time: the
 most the suite's loop could reach), and beside that plant with, each control
 period, the MuJoCo calls one evaluation of the linear PID's nominal model
@@ -176,56 +181,94 @@ def drake_run(scenario, design, seed: int, accuracy: float):
     return q, wall
 
 
-def drake_cpp_run(scenario, design, seed: int, accuracy: float | None, discrete: bool = False):
-    """Drake's C++ InverseDynamicsController (diagonal PID gains from the suite's K) on seed's plant, its torque
-    held at the control rate, the reference and step torques as trajectory sources; returns (peak |e| per
-    joint at the control instants, rad; wall s).
+def _pid_gains(K: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
+    """The suite's full gain ``K`` (on ``(e_dot, e, int e)``) as a Drake ``PidController``'s projections and
+    gains: ``(P_x, P_y, kp, ki, kd)``.
 
-    ``accuracy`` None keeps Drake's default; ``discrete`` makes the plant a discrete MultibodyPlant stepped at
-    the control period (Drake's own time stepping, not an RK method)."""
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.controllers import InverseDynamicsController
+    A PidController's gains are per coordinate (diagonal), and the suite's K is not. So the controller sees
+    three copies of ``(q, v)`` (``P_x``, 6n x 2n): the first copy with unit P gain gives ``q_d - q``, the second
+    with unit D gain ``v_d - v``, the third with unit I gain the integral of ``q_d - q``; ``P_y = [Kp Kd Ki]``
+    mixes them into ``-K x``, to the bit the suite's law but for the integral (continuous here, the rectangle
+    sum ``Ts sum_{j<k} e_j`` in the suite)."""
+    eye, zero, one, none = np.eye(n), np.zeros((n, n)), np.ones(n), np.zeros(n)
+    P_x = np.vstack([np.hstack([eye, zero])] * 3 + [np.hstack([zero, eye])] * 3)
+    P_y = np.hstack([K[:, n : 2 * n], K[:, :n], K[:, 2 * n :]])
+    kp, kd, ki = (np.concatenate([one if i == k else none for i in range(3)]) for k in range(3))
+    return P_x, P_y, kp, ki, kd
+
+
+def drake_pid_run(scenario, design, seed: int, accuracy: float | None, discrete: bool):
+    """Drake's C++ ``PidController`` (the suite's K, :func:`_pid_gains`) into ``InverseDynamics`` of the nominal
+    plant (``tau = Mhat (qdd_r + pid) + Chat qd - tau_g_hat``, the linear PID's law) on seed's plant, the
+    reference and step torques as trajectory sources; returns (peak |e| per joint at the control instants, rad;
+    wall s).
+
+    ``discrete``: the plant is a discrete MultibodyPlant at the control period, which samples its actuation
+    input at each step (a ZeroOrderHold in front would only repeat that: Drake's fastest, first order); else
+    a continuous plant under RK3 (``runge_kutta3``) at ``accuracy`` (None: Drake's default), the torque then
+    continuous too."""
+    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+    from pydrake.systems.controllers import InverseDynamics, PidController
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOrderHold
+    from pydrake.systems.primitives import Adder, LogVectorOutput, TrajectorySource
     from pydrake.trajectories import PiecewisePolynomial
 
     Ts, N, n = scenario.timing.period, scenario.timing.steps, scenario.robot.n
-    K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K  # acts on (e_dot, e, int e)
-    kd, kp, ki = (np.diag(K[:, i * n : (i + 1) * n]).copy() for i in range(3))
+    K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K
     t = np.arange(N + 1) * Ts
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
     starts = sorted({0.0, *(d.start for d in scenario.disturbances), t[-1]})
-    dist = np.array(
-        [
-            [sum(d.torque for d in scenario.disturbances if d.start <= a and d.joint == j) for j in range(n)]
-            for a in starts
-        ]
-    )
+    dist = [
+        [sum(d.torque for d in scenario.disturbances if d.start <= a and d.joint == j) for j in range(n)]
+        for a in starts
+    ]
     builder = DiagramBuilder()
     plant = builder.AddSystem(drake_arm(scenario.plant(seed).model, Ts if discrete else 0.0))
-    nominal = drake_arm(scenario.plant_from_factors({}).model)
-    idc = builder.AddSystem(InverseDynamicsController(nominal, kp, ki, kd, True))
-    hold = builder.AddSystem(ZeroOrderHold(Ts, n))
-    desired = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, np.hstack([q_r, qd_r]).T)))
-    accel = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, qdd_r.T)))
-    steps = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(starts, dist.T)))
-    builder.Connect(plant.get_state_output_port(), idc.get_input_port_estimated_state())
-    builder.Connect(desired.get_output_port(), idc.get_input_port_desired_state())
-    builder.Connect(accel.get_output_port(), idc.get_input_port_desired_acceleration())
-    builder.Connect(idc.get_output_port_generalized_force(), hold.get_input_port())
-    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port())
+    nominal = drake_arm(scenario.plant_from_factors({}).model)  # kept alive here: InverseDynamics holds a pointer
+    pid = builder.AddSystem(PidController(*_pid_gains(K, n)))
+    inverse = builder.AddSystem(InverseDynamics(nominal))  # its default mode: kInverseDynamics
+    accel = builder.AddSystem(Adder(2, n))
+    desired = np.vstack([q_r.T] * 3 + [qd_r.T] * 3)  # the three copies' (q_d, v_d)
+    desired = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, desired)))
+    reference_accel = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, qdd_r.T)))
+    steps = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(starts, np.array(dist).T)))
+    builder.Connect(plant.get_state_output_port(), pid.get_input_port_estimated_state())
+    builder.Connect(desired.get_output_port(), pid.get_input_port_desired_state())
+    builder.Connect(pid.get_output_port_control(), accel.get_input_port(0))
+    builder.Connect(reference_accel.get_output_port(), accel.get_input_port(1))
+    builder.Connect(plant.get_state_output_port(), inverse.get_input_port_estimated_state())
+    builder.Connect(accel.get_output_port(), inverse.get_input_port_desired_acceleration())
+    builder.Connect(inverse.get_output_port_generalized_force(), plant.get_actuation_input_port())
     builder.Connect(steps.get_output_port(), plant.get_applied_generalized_force_input_port())
     logger = LogVectorOutput(plant.get_state_output_port(), builder, Ts)
-    diagram = builder.Build()
-    sim = Simulator(diagram)
-    if accuracy is not None:
-        sim.get_mutable_integrator().set_target_accuracy(accuracy)
+    sim = Simulator(builder.Build())
+    if not discrete:
+        integrator = ResetIntegratorFromFlags(sim, "runge_kutta3", Ts)
+        if accuracy is not None:
+            integrator.set_target_accuracy(accuracy)
     sim.Initialize()
     t0 = time.perf_counter()
     sim.AdvanceTo((N - 1) * Ts + 0.5 * Ts)
     wall = time.perf_counter() - t0
     q = logger.FindLog(sim.get_context()).data()[:n, :N].T
     return np.abs(q - q_r[:N]).max(axis=0), wall
+
+
+#: How close a Drake configuration's peaks must come to the suite's RK4 ones (relative) to count as its equal.
+EQUAL_PEAKS = 1e-3
+
+
+def equal_accuracy(scenario, design, suite_peak: np.ndarray) -> tuple[float, float]:
+    """The loosest RK3 accuracy (a power of ten, 1e-2 to 1e-10) at which :func:`drake_pid_run` on the
+    continuous plant gives seed 0's peaks within :data:`EQUAL_PEAKS` (relative) of the suite's, and that
+    difference; the tightest tried, and its difference, if none does."""
+    for exponent in range(2, 11):
+        accuracy = 10.0**-exponent
+        peak, _ = drake_pid_run(scenario, design, 0, accuracy, discrete=False)
+        diff = float(np.max(np.abs(peak - suite_peak) / suite_peak))
+        if diff <= EQUAL_PEAKS:
+            break
+    return accuracy, diff
 
 
 def floor_speed(scenario, duration: float) -> float:
@@ -320,6 +363,7 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, flo
     duration = scenario.timing.duration
     runs = [("pid", s) for s in range(args.batch)]
     best, peaks = {}, {}
+    drake_rows = _drake_rows(scenario, design)
     for _ in range(args.repeats):
         walls = {}
         t0 = time.perf_counter()
@@ -334,13 +378,8 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, flo
         leaf = "Drake, the same linear PID as a Python LeafSystem"
         q, walls[leaf] = drake_run(scenario, design, 0, args.accuracy)
         peaks[leaf] = np.abs(q - tape.q_r).max(axis=0)
-        cpp = "Drake, C++ InverseDynamicsController (diagonal gains)"
-        for how, accuracy, discrete in (
-            (f"{cpp}, RK3 at accuracy {args.accuracy:g}", args.accuracy, False),
-            (f"{cpp}, RK3 at Drake's default accuracy", None, False),
-            (f"{cpp}, discrete plant at the control period", None, True),
-        ):
-            peaks[how], walls[how] = drake_cpp_run(scenario, design, 0, accuracy, discrete)
+        for how, (accuracy, discrete) in drake_rows.items():
+            peaks[how], walls[how] = drake_pid_run(scenario, design, 0, accuracy, discrete)
         walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
         walls[FLOOR], peaks[FLOOR] = duration / floor_speed(scenario, duration), None
         batch_floor = BATCH_FLOOR.format(last=args.batch - 1)
@@ -348,6 +387,25 @@ def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, flo
         for k, w in walls.items():
             best[k] = max(best.get(k, 0.0), duration / w)
     return [(how, peaks[how], speed) for how, speed in best.items()]
+
+
+#: The label of Drake's fastest configuration, and of its equal-accuracy one (formatted with the accuracy found).
+FASTEST = (
+    "Drake's fastest: C++ PidController (the suite's K) + InverseDynamics, discrete plant at the control period"
+    " (it samples its input each step: no ZeroOrderHold; first order)"
+)
+EQUAL = (
+    "Drake at equal accuracy: C++ PidController + InverseDynamics, continuous plant, RK3 at accuracy {accuracy:g}"
+    " (seed 0's peaks within {diff:.1g} of the suite's RK4; the target {target:g})"
+)
+
+
+def _drake_rows(scenario, design) -> dict[str, tuple[float | None, bool]]:
+    """The C++ rows of :func:`throughput`: label -> (accuracy, discrete) of :func:`drake_pid_run`; the equal
+    accuracy is searched once here, on seed 0, against the suite's one run."""
+    tape = simulate(scenario=scenario, controller="pid", seed=0, design=design)
+    accuracy, diff = equal_accuracy(scenario, design, np.abs(tape.e).max(axis=0))
+    return {FASTEST: (None, True), EQUAL.format(accuracy=accuracy, diff=diff, target=EQUAL_PEAKS): (accuracy, False)}
 
 
 def main(argv=None) -> int:
@@ -362,7 +420,7 @@ def main(argv=None) -> int:
     try:
         import pydrake  # noqa: F401
     except ImportError:
-        print("peer_drake: needs Drake: pip install drake", file=sys.stderr)
+        print("peer_drake: needs Drake (pydrake cannot be imported): pip install drake", file=sys.stderr)
         return 2
     try:
         scenario = load_scenario(args.scenario)
@@ -427,8 +485,12 @@ def _agreement(scenario, design, seed: int, args) -> dict:
 
 
 def _kind(i: int, how: str) -> str:
-    """A throughput row's role in the speed targets: suite_single, suite_batched, drake, bare, floor (the bare
-    plant with the nominal model's calls) or floor_batched (the batched loop's)."""
+    """A throughput row's role in the speed targets: suite_single, suite_batched, drake (Drake's rows the
+    targets are set against: the fastest is the largest), drake_equal_accuracy (shown, not a target's
+    denominator), bare, floor (the bare plant with the nominal model's calls) or floor_batched (the batched
+    loop's)."""
+    if how.startswith(EQUAL.split("{")[0]):
+        return "drake_equal_accuracy"
     if how in (BARE, FLOOR):
         return "bare" if how == BARE else "floor"
     if how.startswith(BATCH_FLOOR.split("{")[0]):
