@@ -14,7 +14,7 @@ and keeps the others, so that they can be measured again on a quiet machine.
 * efficiency: the wall and CPU time of the efficiency's recorded sweep,
   with ``bench_floor.py two_link --seeds 16`` and the same sweep profiled in one worker;
 * floor: ``bench_floor.py`` of every scenario of a bench's journal (``--bench-out``'s, else ``results/``),
-  the floor of ``make bench``;
+  the floor of ``make bench`` (each run to its own end: after ``make bench``, or ``--only bench,floor``);
 * drake: ``peer_drake.py`` with ``--drake-python`` (skipped when it cannot import pydrake);
 * bench (only when named, about as long as ``make bench``): the wall and CPU
   time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder
