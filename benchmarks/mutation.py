@@ -688,6 +688,14 @@ MUTATIONS += [
         "not 0 < int(match.group(3)) <= 65536:",
         ["tests/test_executor.py::test_a_scheduler_port_is_taken_from_1_to_65535"],
     ),
+    (
+        "the cross-robot ordering reads only an interval with its coverage note (docs/arms.md's ordering column"
+        " all '-' at 16 seeds)",
+        "nlhinf/analysis/report.py",
+        '_INTERVAL = re.compile(r"\\(([0-9.e+-]+)–([0-9.e+-]+)[,)]")',
+        '_INTERVAL = re.compile(r"\\(([0-9.e+-]+)–([0-9.e+-]+),")',
+        ["tests/test_arms.py::test_the_ordering_reads_an_interval_with_or_without_its_coverage_note"],
+    ),
 ]
 
 

@@ -217,6 +217,27 @@ def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
     assert cells[8] == "diag(" + ", ".join(f"{r:.3g}" for r in np.diag(sc.weights.R)) + ")", cells
 
 
+def test_the_ordering_reads_an_interval_with_or_without_its_coverage_note():
+    """At 16 seeds the summary's interval reaches 95 % and its cell carries no coverage note ("(a–b)"); at 4
+    it does ("(a–b, 88%)"): the ordering column reads both (16 seeds of a ratio exactly 0.5: "holds")."""
+    from nlhinf.io.docs import block
+
+    sc = load_scenario("arm_ur5")
+    for seeds in (4, 16):
+        runs = [
+            ["arm_ur5", c, s, "ok", {"peak_error": [k * (1 + s) * 0.01] * 6, "steady_state_error": [0.001] * 6}]
+            for c, k in {"nlpd": 2.0, "nlpid": 1.0, "pid": 4.0, "rnlpid": 0.5}.items()
+            for s in range(seeds)
+        ]
+        data = {"schema": 1, "seeds": {"arm_ur5": list(range(seeds))}, "joints": {"arm_ur5": list(sc.robot.joints)}}
+        (row,) = [
+            line for line in block("arms", {**data, "runs": runs, "robustness": {}}).splitlines() if "`ur5`" in line
+        ]
+        cells = row.split(" | ")
+        assert ("%)" in cells[3]) == (seeds == 4), cells[3]
+        assert cells[9] == "holds, holds, holds", (seeds, row)
+
+
 def test_the_cross_robot_table_says_where_the_papers_ordering_is_reversed_or_not_measured():
     """The ordering column from exact ratios: an NL PID twice the linear PID's error on every seed (interval
     2-2, above 1) is "reversed", and with no RNL PID runs its ratio is "–"."""

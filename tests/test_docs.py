@@ -442,10 +442,15 @@ def test_an_unknown_fragment_is_one_line():
 
 
 def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_torques():
-    """The committed extract has no peak |τ| (the next bench's will): the sentence says so rather than a figure."""
+    """Data without peak |τ| (a bench before results.json carried it): the sentence says so rather than a
+    figure; with them, the figures are the medians' spreads."""
     from nlhinf.io.prose import fragment_text
 
-    assert "not in the committed data" in fragment_text("two-link-torque", _committed())
+    def without(data):
+        for r in data["runs"]:
+            r[4].pop("peak_torque", None), r[4].pop("torque_variation", None)
+
+    assert "not in the committed data" in fragment_text("two-link-torque", _edited(without))
 
     def torques(data):
         for r in data["runs"]:
@@ -461,7 +466,7 @@ def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_tor
 def test_bit_for_bit_names_the_library_versions_of_the_data():
     from nlhinf.io.prose import fragment_text
 
-    assert "predate their record" in fragment_text("versions", _committed())
+    assert "predate their record" in fragment_text("versions", _edited(lambda d: d.pop("versions", None)))
     versions = {"mujoco": "4.1.0", "numpy": "2.3.0", "scipy": "1.16.0"}
     text = fragment_text("versions", _edited(lambda d: d.update(versions=versions)))
     assert "(the committed data's are mujoco 4.1.0, numpy 2.3.0, scipy 1.16.0)" in text

@@ -746,7 +746,8 @@ ARM_PREFIX = "arm_"
 #: Each arm scenario's alpha over its bound box, by the scenario's content hash.
 _ALPHA: dict[str, float] = {}
 #: A summary cell's ratio interval: "median (low–high, coverage%)".
-_INTERVAL = re.compile(r"\(([0-9.e+-]+)–([0-9.e+-]+),")
+# A summary cell's interval: "(low–high)", or "(low–high, 88%)" where fewer seeds cannot reach the level.
+_INTERVAL = re.compile(r"\(([0-9.e+-]+)–([0-9.e+-]+)[,)]")
 
 
 def _weight(sc: Scenario) -> str:
