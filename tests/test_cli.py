@@ -450,3 +450,12 @@ def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
     assert _seed_range(MAX_SEED - 1, 2)[-1] == MAX_SEED
     with pytest.raises(ScenarioError, match="goes past the largest seed"):
         _seed_range(MAX_SEED, 2)
+
+
+def test_a_live_progress_bar_in_a_log_silences_the_heartbeat():
+    """In a log the sweep's bar writes every LOG_EVERY_S; the heartbeat speaks after EVERY_S of quiet, at least
+    twice that, so a bench's log does not carry both lines every half minute (they alternated at 30 s each)."""
+    from nlhinf.io.progress import EVERY_S, FIRST_S
+    from nlhinf.sweep.bench import LOG_EVERY_S
+
+    assert LOG_EVERY_S == 30.0 and EVERY_S == 60.0 and EVERY_S >= 2 * LOG_EVERY_S and FIRST_S < 2.0

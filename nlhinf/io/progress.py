@@ -22,8 +22,9 @@ __all__ = ["EVERY_S", "FIRST_S", "heartbeat", "phase"]
 
 #: Seconds of quiet on stderr before the first line (issue 31: a progress line within two seconds) ...
 FIRST_S = 1.5
-#: ... and between the later ones (a log is not flooded; the sweep's own bar writes every 30 s in one).
-EVERY_S = 30.0
+#: ... and between the later ones: twice the sweep's bar's interval in a log
+#: (:data:`nlhinf.sweep.bench.LOG_EVERY_S`), so that a bar that is alive silences it (at 30 s the two alternated).
+EVERY_S = 60.0
 
 
 class _Watched:

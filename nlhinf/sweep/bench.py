@@ -44,10 +44,12 @@ from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool
 from .journal import Job, ResultsFolder, RunResult, strict_json
 
-__all__ = ["Sweep", "refuse_large_run", "run_bytes", "run_sweep", "summary_rows", "write_outputs"]
+__all__ = ["LOG_EVERY_S", "Sweep", "refuse_large_run", "run_bytes", "run_sweep", "summary_rows", "write_outputs"]
 
 #: Control samples between points of the error traces kept for plots.
 TRACE_EVERY = 10
+#: Seconds between the progress bar's lines when stderr is a log, not a terminal.
+LOG_EVERY_S = 30.0
 
 
 @dataclass
@@ -338,8 +340,8 @@ class _Progress:
             file=sys.stderr,
             disable=not enabled,
             dynamic_ncols=True,
-            mininterval=0.2 if tty else 30.0,
-            maxinterval=30.0,
+            mininterval=0.2 if tty else LOG_EVERY_S,
+            maxinterval=LOG_EVERY_S,
             smoothing=0.05,
         )
 
