@@ -135,3 +135,34 @@ def test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything(t
     with pytest.raises(ModelError, match="give a mass in kg above 0"):
         write_bench_scenario(tmp_path / "absent.toml", tmp_path / "out.toml", "x", payload=payload)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_move_lasts_1_5_s_unless_a_velocity_limit_asks_for_longer():
+    """move_time: a peak speed |a| / (T (1 - blend)) at most 90 % of the limit; 1.5 s where that holds (exactly
+    at the limit's edge too), else the need rounded up to 0.1 s; a joint without a limit asks nothing."""
+    from nlhinf.io.bench_scenario import BLEND, MOVE_TIME, VELOCITY_SHARE, move_time
+
+    assert (MOVE_TIME, BLEND, VELOCITY_SHARE) == (1.5, 0.25, 0.9)
+    edge = 0.8 / (0.9 * 1.5 * 0.75)  # the limit at which 0.8 rad in 1.5 s peaks at exactly 90 % of it
+    assert move_time(np.array([0.8]), [edge]) == 1.5
+    assert move_time(np.array([0.8]), [edge * (1 - 1e-9)]) == 1.6  # a hair slower: the next tenth
+    assert move_time(np.array([0.8, -0.8]), [None, 0.5]) == pytest.approx(2.4)  # 0.8 / (0.9 0.5 0.75) = 2.37
+    assert move_time(np.array([0.8]), [None]) == move_time(np.array([0.8]), ()) == 1.5
+
+
+def test_a_slow_joints_bench_scenario_moves_below_its_velocity_limit_and_lasts_its_moves(tmp_path):
+    """With a 0.3 rad/s limit on j2 the moves stretch to 4 s (0.8 / (0.9 0.3 0.75) = 3.95) and the run to a whole
+    cycle of the trapezoid, 2 (4 + 0.5) = 9 s: every joint's peak speed on the sampled reference is at most 90 %
+    of its limit, and the last half second holds home; 0.5 rad/s stretches the moves to 2.4 s, whose cycle
+    of 5.8 s fits the 6 s run."""
+    starter = _tarm(tmp_path)
+    slow = write_bench_scenario(starter, starter.with_name("slow.toml"), "slow", velocity_limits=[None, 0.3])
+    sc = load_scenario(slow)
+    assert sc.reference.move_time == 4.0 and sc.timing.duration == 9.0
+    t = np.arange(0.0, sc.timing.duration, 1e-3)
+    q, qd, _ = sc.reference.sample(t)
+    assert np.abs(qd[:, 1]).max() <= 0.9 * 0.3 + 1e-12
+    np.testing.assert_allclose(q[8500:], np.broadcast_to(sc.reference.start, q[8500:].shape), atol=1e-12)
+    assert "stretched" in slow.read_text()
+    less = load_scenario(write_bench_scenario(starter, starter.with_name("less.toml"), "less", None, [None, 0.5]))
+    assert less.reference.move_time == pytest.approx(2.4) and less.timing.duration == 6.0

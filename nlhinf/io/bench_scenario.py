@@ -3,10 +3,11 @@
 
 The reference is a smoothed trapezoid from the home pose: each joint moves by up to 0.8 rad towards the side
 of its range with more room, kept a tenth of the range inside the limits, in 1.5 s moves with 0.5 s holds
-(peak speed amplitude / (move_time (1 - blend)) = 0.71 rad/s at 0.8 rad, below every shipped arm's velocity
-limit). Two step torques on the second and fourth joints (unknown to the controllers) push at 1 s and 2 s,
-each at a tenth of its joint's limit or at what deflects the nominal loop by ``STEP_DEFLECTION``, whichever is
-smaller (:func:`step_torques`); the payload (``--payload KG``) is picked up at 3 s, 5 cm beyond the flange.
+(peak speed amplitude / (move_time (1 - blend)) = 0.71 rad/s at 0.8 rad), longer where a URDF's velocity
+limit asks for it (:func:`move_time`; the run then lasts at least one cycle out and back). Two step torques on the
+second and fourth joints (unknown to the controllers) push at 1 s and 2 s, each at a tenth of its joint's
+limit or at what deflects the nominal loop by ``STEP_DEFLECTION``, whichever is smaller
+(:func:`step_torques`); the payload (``--payload KG``) is picked up at 3 s, 5 cm beyond the flange.
 The source's friction and damping stay in the plant (the card's parameters); R and epsilon are the 1 kHz
 sampled-data rule's on this scenario.
 """
@@ -24,7 +25,7 @@ from ..atomic import atomic_write_text
 from ..errors import ModelError
 from ..model.plant import torque_limits
 
-__all__ = ["bench_amplitudes", "loop_compliance", "payload_cap", "step_torques", "write_bench_scenario"]
+__all__ = ["bench_amplitudes", "loop_compliance", "move_time", "payload_cap", "step_torques", "write_bench_scenario"]
 
 #: The largest move of a joint (rad) and the share of its range kept clear of each limit.
 MAX_AMPLITUDE, MARGIN = 0.8, 0.1
@@ -32,6 +33,9 @@ MAX_AMPLITUDE, MARGIN = 0.8, 0.1
 #: nominal loop's proportional stiffness: a twentieth of the bench's ``limits.max_error`` of 1 rad. A tenth of
 #: the limit alone pushed the Kinova Gen3's and the KUKA iiwa's soft 1 kHz loops past 1 rad on every run.
 STEP_SHARE, STEP_DEFLECTION = 0.1, 0.05
+#: A move's duration (s) unless a velocity limit asks for longer, its blend, and the share of a joint's velocity
+#: limit its peak speed may reach.
+MOVE_TIME, BLEND, VELOCITY_SHARE = 1.5, 0.25, 0.9
 #: The payload's centre of mass from the flange's carrier (m) and its cube's edge (m).
 PAYLOAD_OFFSET, PAYLOAD_SIZE = (0.0, 0.0, 0.05), 0.08
 
@@ -73,6 +77,26 @@ def loop_compliance(scenario) -> np.ndarray:
     K = synthesize(scenario.weights).gains(M, np.zeros((n, n)))
     assert LinearPID.synthesis_attr == NLPID.synthesis_attr  # its K: the NL PID's at home with C = 0
     return np.abs(np.linalg.inv(M @ K[:, n : 2 * n])).max(axis=0)
+
+
+def move_time(amplitude: np.ndarray, velocity_limits) -> float:
+    """The move's duration (s): ``MOVE_TIME``, or longer (rounded up to 0.1 s) where a joint's peak speed
+    ``|a| / (T (1 - BLEND))`` would pass ``VELOCITY_SHARE`` of its velocity limit.
+
+    Parameters
+    ----------
+    amplitude : (n,) array
+        The moves (rad).
+    velocity_limits : sequence of float or None
+        Each joint's velocity limit (rad/s), None (or an empty sequence) where the source gives none.
+    """
+    need = [
+        abs(float(a)) / (VELOCITY_SHARE * v * (1 - BLEND))
+        for a, v in zip(amplitude, velocity_limits or (), strict=False)
+        if v is not None
+    ]
+    longest = max(need, default=0.0)
+    return MOVE_TIME if longest <= MOVE_TIME else math.ceil(longest * 10 - 1e-9) / 10
 
 
 def _home(scenario) -> tuple[mujoco.MjModel, np.ndarray]:
@@ -153,7 +177,8 @@ def _disturbances(joints: tuple[str, ...], torques: np.ndarray | None) -> list[s
     return lines
 
 
-def _text(starter: dict, name: str, robot: str, amplitude, torques, joints, payload: tuple | None) -> str:
+def _text(starter: dict, name: str, robot: str, motion: tuple, torques, joints, payload: tuple | None) -> str:
+    amplitude, duration = motion  # the moves (rad) and their duration (s, move_time)
     home = starter["reference"]["start"]
     lines = [
         f"# Bench scenario of {robot} (written by `nlhinf import-robot --bench` from its starter scenario).",
@@ -161,7 +186,7 @@ def _text(starter: dict, name: str, robot: str, amplitude, torques, joints, payl
         f'description = "{name}: every joint moves, step torques sized by the loop and the limits'
         + (f', a {payload[0]:g} kg payload"' if payload else '"'),
         f'robot = "{starter["robot"]}"',
-        "duration = 6.0             # s",
+        f"duration = {float(max(6.0, math.ceil(2 * (duration + 0.5))))!r}             # s",
         "control_rate = 1000.0      # Hz",
         f"physics_substeps = {starter.get('physics_substeps', 2)}       # RK4 steps per period (nlhinf converge)",
         'integrator = "rk4"',
@@ -170,9 +195,10 @@ def _text(starter: dict, name: str, robot: str, amplitude, torques, joints, payl
         'kind = "smoothed_trapezoid"',
         f"start = {_list(home)}   # the home keyframe, rad",
         f"amplitude = {_list(amplitude)}   # rad",
-        "move_time = 1.5            # s per move",
+        f"move_time = {duration!r}            # s per move"
+        + ("" if duration == MOVE_TIME else ", stretched: each joint peaks below 90 % of its velocity limit"),
         "hold_time = 0.5            # s at each end",
-        "blend = 0.25               # fraction of a move spent accelerating (and decelerating)",
+        f"blend = {BLEND!r}               # fraction of a move spent accelerating (and decelerating)",
         *_disturbances(joints, torques),
     ]
     if payload:
@@ -225,7 +251,7 @@ def _design(starter: dict) -> list[str]:
     ]
 
 
-def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | None = None) -> Path:
+def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | None = None, velocity_limits=()) -> Path:
     """Write the bench scenario ``out`` (named ``name``) from the starter scenario at ``starter``.
 
     Parameters
@@ -238,6 +264,8 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
         The scenario's name.
     payload : float, optional
         The rated payload (kg) picked up at 3 s, capped by :func:`payload_cap`; none if not given.
+    velocity_limits : sequence of float or None, optional
+        Each joint's velocity limit (rad/s; :attr:`ImportResult.velocity_limits`): :func:`move_time`.
 
     Returns
     -------
@@ -256,21 +284,22 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     model = scenario.robot.spec().compile()
     home = np.array(data["reference"]["start"], dtype=float)
     amplitude = bench_amplitudes(home, model.jnt_range, model.jnt_limited.astype(bool))
+    motion = (amplitude, move_time(amplitude, velocity_limits))
     actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in scenario.robot.actuators]
     limits = torque_limits(model, actuators)[1]  # as the loop reads the motors, in card order
     draft, joints = out.with_name(f".{out.name}.draft"), scenario.robot.joints
     try:
         # R and epsilon depend on the moves (the states the rule checks), the step torques and the payload's
         # cap on R: two drafts
-        draft.write_text(_text(data, name, scenario.robot.name, amplitude, None, joints, None))
+        draft.write_text(_text(data, name, scenario.robot.name, motion, None, joints, None))
         R, epsilon = rule_design(draft)
         data["weights"]["R"], data["robust"]["epsilon"] = R, epsilon
-        draft.write_text(_text(data, name, scenario.robot.name, amplitude, None, joints, None))
+        draft.write_text(_text(data, name, scenario.robot.name, motion, None, joints, None))
         sized = load_scenario(draft)
         compliance = loop_compliance(sized)
         torques = step_torques(limits, compliance)
         load = None if payload is None else (min(payload, _two_digits_down(payload_cap(sized, compliance))), payload)
-        text = _text(data, name, scenario.robot.name, amplitude, torques, joints, load)
+        text = _text(data, name, scenario.robot.name, motion, torques, joints, load)
     finally:
         draft.unlink(missing_ok=True)
     atomic_write_text(out, text)

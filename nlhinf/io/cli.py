@@ -871,7 +871,11 @@ def _import_robot(args: argparse.Namespace) -> int:
         from .bench_scenario import write_bench_scenario
 
         scenario = write_bench_scenario(
-            result.scenario, result.scenario.with_name(f"arm_{args.name}.toml"), f"arm_{args.name}", args.payload
+            result.scenario,
+            result.scenario.with_name(f"arm_{args.name}.toml"),
+            f"arm_{args.name}",
+            args.payload,
+            result.velocity_limits,
         )
         print(f"wrote {scenario} (the bench scenario: python -m nlhinf bench {scenario})")
     print(f"next: python -m nlhinf compare {scenario}")

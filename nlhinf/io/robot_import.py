@@ -86,6 +86,7 @@ class _Joint:
     lower: str | None = None
     upper: str | None = None
     effort: str | None = None
+    velocity: str | None = None  # a URDF's limit velocity (rad/s): --bench keeps its moves below it
     damping: str | None = None
     friction: str | None = None
     mimic: bool = False
@@ -121,6 +122,7 @@ class ImportResult:
     joints: tuple[str, ...]
     flange: str
     notes: tuple[str, ...] = ()  # what the user must hear (no torque limit, servos replaced), one line each
+    velocity_limits: tuple[float | None, ...] = ()  # rad/s per joint in card order, None where the source has none
 
 
 def _floats(text: str | None, n: int, default: str, where: str) -> list[str]:
@@ -177,6 +179,7 @@ def _joint(el: ET.Element) -> _Joint:
         lower=_number(limit, "lower", where) if kind == "revolute" else None,
         upper=_number(limit, "upper", where) if kind == "revolute" else None,
         effort=_number(limit, "effort", where),
+        velocity=_number(limit, "velocity", where),
         damping=_number(dyn, "damping", where),
         friction=_number(dyn, "friction", where),
         mimic=el.find("mimic") is not None,
@@ -1074,7 +1077,10 @@ def _import(
         load_robot.cache_clear()  # a card loaded before under the same path would be the replaced one
     joints = tuple(_name(j.name) for j in emitted.joints)
     notes = tuple(import_notes(emitted, notes))
-    return ImportResult(targets[0], targets[1], targets[2], joints=joints, flange=_name(flange), notes=notes)
+    speeds = tuple(
+        float(j.velocity) if j.velocity is not None and float(j.velocity) > 0 else None for j in emitted.joints
+    )
+    return ImportResult(*targets, joints=joints, flange=_name(flange), notes=notes, velocity_limits=speeds)
 
 
 def _check_options(name: str, tip: str | None, locks: dict[str, float]) -> None:
