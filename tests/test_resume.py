@@ -411,3 +411,21 @@ def test_editing_a_mesh_file_the_mjcf_loads_changes_the_hash(tmp_path):
     later = mesh.stat().st_mtime + 5  # MuJoCo caches an asset within a process by its path and time of change
     os.utime(mesh, (later, later))
     assert load_scenario(path).content_hash != before
+
+
+def test_the_code_version_hashes_the_run_layers_by_a_rule_of_folders():
+    """code_version reads every module of the layers a run imports (model, control, design, loop, sweep, and
+    the leaves errors and atomic), a new one without an edit, and none above them (analysis/, io/: issue 32
+    found statistics, robustness and robot_import hashed by mistake), nor the sweep's three tools."""
+    import nlhinf
+    from nlhinf.model.data import RUN_FOLDER_TOOLS, RUN_FOLDERS, run_sources
+
+    pkg = Path(nlhinf.__file__).parent
+    hashed = {p.relative_to(pkg).as_posix() for p in run_sources()}
+    every = {
+        p.relative_to(pkg).as_posix() for f in RUN_FOLDERS for p in (pkg / f).glob("*.py") if p.name != "__init__.py"
+    }
+    assert hashed == (every - RUN_FOLDER_TOOLS) | {"errors.py", "atomic.py"}
+    assert {"loop/batch.py", "control/controllers.py", "model/plant.py", "sweep/journal.py"} <= hashed
+    assert not [f for f in hashed if f.startswith(("analysis/", "io/"))]
+    assert RUN_FOLDER_TOOLS == {"sweep/converge.py", "sweep/executor.py", "sweep/speed.py"}

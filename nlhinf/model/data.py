@@ -44,13 +44,23 @@ SCENARIO_DIR = _folder("_scenarios", "benchmarks", "scenarios")
 CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 
 
-#: Modules that cannot change a run's numbers or recording: a change to them keeps the journal and the design
-#: cache valid (the analysis, the report, the command line, the viewer, the tools; the scenario parser's
-#: output is covered by the scenario's own content hash).
-_NOT_IN_RUNS = {
-    "__init__", "__main__", "cli", "compare", "converge", "executor", "plots", "regression", "report",
-    "scenario_files", "speed", "viewer", "docs", "bench_check", "prose", "_version",
-}  # fmt: skip
+#: What a run's numbers and recording depend on, by a rule of folders: the layers a run imports (the model, the
+#: laws and their design, the loop, the sweep that batches and files it) and the leaves they import. The
+#: layers above (analysis/, io/: the report, the command line, the importer, the docs) cannot change a run:
+#: tests/test_layers.py holds that nothing below imports them, and the scenario parser's output is covered by
+#: the scenario's own content hash. A module added to a run folder is hashed without an edit here.
+RUN_FOLDERS, RUN_LEAVES = ("model", "control", "design", "loop", "sweep"), ("errors.py", "atomic.py")
+#: The tools inside the run folders that only read or time runs (converge, the Dask executor, the speed
+#: table): their edits keep the journal and the design cache valid.
+RUN_FOLDER_TOOLS = frozenset({"sweep/converge.py", "sweep/executor.py", "sweep/speed.py"})
+
+
+def run_sources() -> list[Path]:
+    """The package files :func:`code_version` hashes (the rule above), sorted."""
+    files = [_HERE / leaf for leaf in RUN_LEAVES]
+    for folder in RUN_FOLDERS:
+        files += (p for p in (_HERE / folder).glob("*.py") if p.name != "__init__.py")
+    return sorted(p for p in files if p.relative_to(_HERE).as_posix() not in RUN_FOLDER_TOOLS)
 
 
 def library_versions() -> dict[str, str]:
@@ -74,7 +84,7 @@ def code_version() -> str:
     A plugin's source is not here but in its runs' code key (:func:`~nlhinf.control.controllers.source_digest`).
     """
     h = hashlib.sha256(" ".join(f"{k} {v}" for k, v in library_versions().items()).encode())
-    for path in sorted(p for p in _HERE.rglob("*.py") if p.stem not in _NOT_IN_RUNS):
+    for path in run_sources():
         h.update(path.relative_to(_HERE).as_posix().encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
