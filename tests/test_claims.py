@@ -153,3 +153,39 @@ def test_bench_refuses_a_bad_claims_file_before_it_runs_or_writes_anything(tmp_p
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "margin must be positive" in err
     assert not out.exists()
+
+
+def test_the_reasons_figures_are_what_the_committed_data_give():
+    """A claim's ``reason`` (printed in the README's verdict table) quotes figures of the runs: each is held to
+    the committed data at the rounding it is written with, so that a bench which moves one fails here until
+    the reason is rewritten (issue 30: no figure typed by hand goes unchecked). The 50 kHz NL PID / NL PD
+    median 0.45 and the nominal plant's 0.405; the RNL PID removing 77 % of the NL PID's peak on 29 of 32
+    plants (3 diverge); and the design constant 83 = R(1 kHz rule) / R(paper)."""
+    import json
+
+    import numpy as np
+
+    from nlhinf.analysis.compare import from_sweep, median_ci
+    from nlhinf.io.docs import RESULTS, VERDICTS, Bench
+    from nlhinf.io.scenario_files import load_scenario
+
+    reasons = [c.reason for c in read_claims()[1] if c.reason]
+
+    def reason(fragment: str) -> str:
+        (found,) = [r for r in reasons if fragment in r]
+        return found
+
+    bench = Bench(json.loads(RESULTS.read_text()), json.loads(VERDICTS.read_text()))
+    comp = from_sweep(bench.sweep, "two_link_paper")
+    peak = {c: comp.metric(c, "peak_error").max(axis=1) for c in ("nlpid", "nlpd", "rnlpid")}
+    nominal = {r[0]: max(r[3].values()) for r in bench.verdicts["nominal"]["two_link_paper"]["runs"]}
+    first = reason("at the paper's weights and 50 kHz")
+    assert f"put the median at {median_ci(peak['nlpid'] / peak['nlpd'])[0]:.2f} with" in first
+    assert f"the nominal plant gives {nominal['nlpid'] / nominal['nlpd']:.3f}" in first
+    cut = peak["rnlpid"] / peak["nlpid"]
+    held = np.isfinite(cut)
+    printed = reason("with the printed constants")
+    assert f"removes {100 * (1 - median_ci(cut[held])[0]):.0f} % of the NL PID's peak" in printed
+    assert f"on the {held.sum()} of {len(cut)} plants where it holds ({len(cut) - held.sum()} diverge)" in printed
+    ratio = float(load_scenario("two_link").weights.R[0, 0] / load_scenario("two_link_paper").weights.R[0, 0])
+    assert f"R must be {ratio:.0f} times softer" in reason("at 1 kHz R must be")
