@@ -16,7 +16,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["PARTIAL", "atomic_write", "atomic_write_text", "replace_all"]
+__all__ = ["PARTIAL", "atomic_write", "atomic_write_text", "replace_all", "write_new_text"]
 
 #: The suffix of a file being written; such a file is never a result.
 PARTIAL = ".partial"
@@ -69,6 +69,20 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
         f.write(text)
 
 
+def _create_new(path: Path) -> int:
+    """A file descriptor of a new file at ``path``, opened for writing: whatever stood there (a stale
+    temporary, a link someone planted) is unlinked first, and the file is created exclusively without following
+    a link, so nothing is ever written through one."""
+    path.unlink(missing_ok=True)
+    return os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+
+
+def write_new_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to a new file at ``path`` (:func:`_create_new`: never through a link)."""
+    with os.fdopen(_create_new(Path(path)), "w") as f:
+        f.write(text)
+
+
 def replace_all(files: dict[Path, str]) -> None:
     """Write every ``path: text`` of ``files`` as one set: each text to its temporary file (flushed and
     fsynced) first, then every temporary renamed over its target.
@@ -82,7 +96,7 @@ def replace_all(files: dict[Path, str]) -> None:
             path = Path(path)
             tmp = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
             staged.append((tmp, path))
-            with tmp.open("w") as f:
+            with os.fdopen(_create_new(tmp), "w") as f:
                 f.write(text)
                 f.flush()
                 os.fsync(f.fileno())

@@ -38,6 +38,7 @@ def test_a_move_is_capped_at_its_largest_and_kept_a_tenth_of_the_range_inside_th
     assert _one(0.7, 0.0, 0.6) == -0.64  # home above its range: down, to a tenth of the range above the lower limit
     assert _one(0.3, 0.3, 0.3) == 0.0  # a range of zero width: no room either way, no move
     assert _one(5.0, 0.0, 0.0, limited=False) == 0.8  # an unlimited joint moves by the cap
+    assert _one(0.0, 0.0, 0.685111) == 0.616  # room 0.6166: rounded down, never past the margin (0.617 was)
     end = 0.3 + _one(0.3, 0.0, 0.6)
     assert end == pytest.approx(0.6 - 0.1 * 0.6)  # the move ends exactly a tenth of the range short
 
@@ -166,3 +167,15 @@ def test_a_slow_joints_bench_scenario_moves_below_its_velocity_limit_and_lasts_i
     assert "stretched" in slow.read_text()
     less = load_scenario(write_bench_scenario(starter, starter.with_name("less.toml"), "less", None, [None, 0.5]))
     assert less.reference.move_time == pytest.approx(2.4) and less.timing.duration == 6.0
+
+
+def test_the_draft_is_never_written_through_a_link(tmp_path):
+    """A link planted at the bench scenario's draft name is removed, not followed (its target keeps its bytes),
+    and the scenario is written."""
+    starter = _tarm(tmp_path)
+    out = starter.with_name("arm_x.toml")
+    victim = tmp_path / "victim.txt"
+    victim.write_text("mine\n")
+    out.with_name(f".{out.name}.draft").symlink_to(victim)
+    write_bench_scenario(starter, out, "arm_x")
+    assert victim.read_text() == "mine\n" and load_scenario(out).name == "arm_x"

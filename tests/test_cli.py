@@ -459,3 +459,19 @@ def test_a_live_progress_bar_in_a_log_silences_the_heartbeat():
     from nlhinf.sweep.bench import LOG_EVERY_S
 
     assert LOG_EVERY_S == 30.0 and EVERY_S == 60.0 and EVERY_S >= 2 * LOG_EVERY_S and FIRST_S < 2.0
+
+
+def test_after_main_the_start_up_handler_gives_way_to_the_default():
+    """main() takes SIGTERM over from the package's early handler and, when the command is done, leaves the
+    default, not the early handler: a SIGTERM in the shutdown after a finished command is not 'interrupted'."""
+    code = (
+        "import signal, nlhinf\n"
+        "def _early_sigterm(*a): pass\n"
+        "_early_sigterm.__module__ = 'nlhinf'\n"
+        "signal.signal(signal.SIGTERM, _early_sigterm)\n"
+        "from nlhinf.io.cli import main\n"
+        "main(['run', 'two_link', '--controller', 'pid'])\n"
+        "print(signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip().splitlines()[-1] == "True", (out.stdout, out.stderr)

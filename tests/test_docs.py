@@ -244,6 +244,12 @@ REFUSED = {
         "verdicts.json's run",
     ),
     "partial": (lambda r: (r / "verdicts.json").unlink(), "verdicts.json not found"),
+    "verdicts_without_a_claimed_scenario": (
+        lambda r: (r / "verdicts.json").write_text(
+            json.dumps({**json.loads((r / "verdicts.json").read_text()), "sweep": {}})
+        ),
+        "verdicts.json lacks the runs of two_link",
+    ),
     "interrupted": (
         lambda r: (_drop_last_journal_line(r), _rewrite_summary(r, lambda d: d.update(interrupted=True))),
         "interrupted",
@@ -301,26 +307,28 @@ def test_a_recording_whose_bytes_are_not_the_journals_is_refused(tmp_path, monke
 
 
 def test_replace_all_stages_every_file_before_it_renames_one(tmp_path, monkeypatch):
+    import os
+
     import nlhinf.atomic as atomic
 
     a, b = tmp_path / "a", tmp_path / "b"
     a.write_text("old a")
     b.write_text("old b")
-    real_open = Path.open
+    real_open = os.open
 
-    def full_disk(self, *args, **kwargs):
-        if self.name.startswith(".b."):
+    def full_disk(path, *args, **kwargs):
+        if Path(path).name.startswith(".b."):
             raise OSError(28, "No space left on device")
-        return real_open(self, *args, **kwargs)
+        return real_open(path, *args, **kwargs)
 
-    monkeypatch.setattr(Path, "open", full_disk)
+    monkeypatch.setattr(os, "open", full_disk)
     with pytest.raises(OSError):
         atomic.replace_all({a: "new a", b: "new b"})
     assert (a.read_text(), b.read_text()) == ("old a", "old b") and sorted(p.name for p in tmp_path.iterdir()) == [
         "a",
         "b",
     ]
-    monkeypatch.setattr(Path, "open", real_open)
+    monkeypatch.setattr(os, "open", real_open)
     atomic.replace_all({a: "new a", b: "new b"})
     assert (a.read_text(), b.read_text()) == ("new a", "new b")
 
@@ -537,6 +545,7 @@ def test_a_robustness_profile_with_a_run_missing_is_refused(tmp_path, bench_fold
     results = _results_folder(tmp_path, bench_folder)
     profile = results / "robustness" / "two_link"
     profile.mkdir(parents=True)
+    (profile / ".nlhinf-results").write_text("bench-profile")  # a profile the bench made (bench_profiles)
     failures = [
         {"axis": "delay", "level": lv, "controller": c, "value": [0, 1]} for lv in (0.0, 1.0) for c in ("nlpd", "nlpid")
     ]
@@ -587,3 +596,89 @@ def test_a_bench_that_lacks_a_scenario_a_page_reads_is_one_line_and_touches_no_f
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "paper.md reads 'two_link_paper'" in err and "nothing was written" in err
     assert {f: f.read_bytes() for f in before} == before
+
+
+def test_the_version_note_counts_every_run_metric_and_figure_only_one_side_has():
+    """agreement walks both extracts: a run, a metric or a joint only one side has and a figure finite on one
+    side only each count as one beyond the tolerance; figures not finite on both sides are not compared."""
+    from nlhinf.io.bench_check import agreement
+
+    run = lambda seed, peaks, status="ok": ["two_link", "nlpd", seed, status, {"peak_error": peaks}]  # noqa: E731
+    old = {"runs": [run(0, [0.1, 0.2]), run(1, [0.1, 0.2])]}
+    assert agreement(old, old) == (4, 0, 0.0)
+    assert agreement(old, {"runs": [run(0, [0.1, None])]}) == (2, 2, 0.0)  # seed 1 missing; a finite figure lost
+    assert agreement(old, {"runs": [run(0, [0.1]), run(1, [0.1, 0.2])]}) == (2, 1, 0.0)  # a joint dropped
+    assert agreement(old, {"runs": [run(0, [0.1, 0.2]), run(1, [0.1, 0.2], "diverged")]})[1] == 1
+    assert agreement({"runs": [run(0, [None, 0.2])]}, {"runs": [run(0, [None, 0.2 * (1 + 2e-9)])]})[:2] == (1, 1)
+
+
+def test_only_the_benchs_own_profiles_feed_the_docs_each_in_the_folder_of_its_scenario(tmp_path):
+    """bench_profiles: a profile another command left under robustness/ (marker "profile", which a bench's
+    --overwrite keeps) is not read, whatever scenario it names, and sorted order cannot let it replace the
+    bench's; a bench profile whose folder is not its scenario's name is refused in one line."""
+    from nlhinf.io.bench_check import bench_profiles
+    from nlhinf.sweep.journal import MARKER
+
+    def profile(folder: str, kind: str, scenario: str):
+        path = tmp_path / "robustness" / folder
+        path.mkdir(parents=True)
+        (path / MARKER).write_text(kind)
+        (path / "robustness.json").write_text(json.dumps({"scenario": scenario}))
+        return path / "robustness.json"
+
+    own = profile("two_link", "bench-profile", "two_link")
+    profile("zz_mytry", "profile", "two_link")
+    assert bench_profiles(tmp_path) == [own]
+    profile("arm_ur5", "bench-profile", "two_link")
+    with pytest.raises(ValueError, match="robustness/arm_ur5 holds 'two_link'"):
+        bench_profiles(tmp_path)
+
+
+def test_a_marker_that_is_a_fifo_is_one_line_not_a_hang(tmp_path):
+    """made_by opens the marker without blocking and refuses what is not a regular file (a FIFO blocked the
+    open forever)."""
+    import os
+
+    from nlhinf.sweep.journal import MARKER, made_by
+
+    os.mkfifo(tmp_path / MARKER)
+    with pytest.raises(ValueError, match="not a regular file"):
+        made_by(tmp_path)
+
+
+def test_the_rnl_pid_sentence_takes_its_verbs_from_the_data():
+    """rm10-rnlpid-helps: on the committed data it lowers the peak everywhere; with the RNL PID's peak twenty
+    times larger at one wrist joint on every seed the wrist part says it changes the error (a signed span);
+    with every wrist peak so it says "but raises it by"."""
+    from nlhinf.io.prose import fragment_text
+
+    assert "and by " in fragment_text("rm10-rnlpid-helps", _committed())
+
+    def enlarged(joints):
+        def edit(data):
+            for r in data["runs"]:
+                if r[0] == "rm10_rule" and r[1] == "rnlpid" and r[3] == "ok":
+                    for j in joints:
+                        r[4]["peak_error"][j] *= 20  # far above the NL PID's at that joint
+
+        return edit
+
+    one = fragment_text("rm10-rnlpid-helps", _edited(enlarged([5])))
+    assert "at the wrist changes it by" in one and one.endswith("%"), one
+    every = fragment_text("rm10-rnlpid-helps", _edited(enlarged([3, 4, 5])))
+    assert "but raises it by" in every, every
+
+
+def test_replace_all_never_writes_through_a_link_at_its_temporary_name(tmp_path):
+    """A link planted at a page's temporary name is removed, not followed: its target keeps its bytes and the
+    page becomes a regular file with the new text."""
+    import os
+
+    from nlhinf.atomic import PARTIAL, replace_all
+
+    victim, page = tmp_path / "victim.txt", tmp_path / "page.md"
+    victim.write_text("mine\n")
+    page.write_text("old\n")
+    (tmp_path / f".page.md.{os.getpid()}{PARTIAL}").symlink_to(victim)
+    replace_all({page: "generated\n"})
+    assert victim.read_text() == "mine\n" and page.read_text() == "generated\n" and not page.is_symlink()

@@ -3,8 +3,9 @@
 :func:`verify_bench` reads the folder as the sweep wrote it (``nlhinf/sweep/journal.py``): the journal
 ``runs.jsonl`` (every line passes its checksum), ``summary.json`` (not interrupted, every run's row equal
 to the journal's last row of its job, every seed of every scenario run by the same controllers, no failed
-run), ``verdicts.json`` (every run it reads equal to the summary's), every row's code key and scenario hash
-those of this checkout, the recordings' SHA-256 where the journal has one, and each robustness profile's
+run), ``verdicts.json`` (every scenario a claim reads that the bench ran, every run equal to the
+summary's; its nominal part is not journaled, so not checked), every row's code key and scenario hash those of
+this checkout, the recordings' SHA-256 where the journal has one, and each robustness profile's
 journal complete and of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with
 one line, before a file is touched. :func:`version_note` says, when the folder's MuJoCo, NumPy and SciPy
 differ from those of the committed data, whether the figures still agree within :data:`TOLERANCE`.
@@ -21,10 +22,12 @@ from ..analysis.robustness import plain_level
 from ..control.controllers import controller_code
 from ..errors import ResultsFolderError
 from ..model.data import code_version, library_versions
-from ..sweep.journal import RunResult, row_checksum
+from ..sweep.journal import RunResult, made_by, row_checksum
 from .scenario_files import load_scenario
 
-__all__ = ["TOLERANCE", "agreement", "environment_note", "tolerance_text", "verify_bench", "version_note"]
+__all__ = [
+    "TOLERANCE", "agreement", "bench_profiles", "environment_note", "tolerance_text", "verify_bench", "version_note",
+]  # fmt: skip
 
 #: The relative difference between two benches' figures that a change of MuJoCo, NumPy or SciPy is allowed
 #: (peaks moved by up to 1.8e-11 from MuJoCo 4.1.0 to 4.2.0); under the same three versions they are equal.
@@ -139,7 +142,15 @@ def _check_recordings(folder: Path, journal: dict[tuple, dict]) -> None:
 
 
 def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict]) -> None:
+    """verdicts.json's sweep part: every scenario of the bench that a claim reads, every run equal to the
+    summary's (the nominal part is the nominal plant's runs, which no journal files: it is not checked here)."""
+    from ..analysis.report import read_claims
+
     by_job = {(r["scenario"], r["controller"], r["seed"]): r for r in runs}
+    claimed = {c.scenario for c in read_claims()[1]} & {r["scenario"] for r in runs}
+    missing = sorted(claimed - set(verdicts.get("sweep") or {}))
+    if missing:
+        raise _refuse(folder, f"verdicts.json lacks the runs of {missing[0]}")
     for name, part in (verdicts.get("sweep") or {}).items():
         for controller, seed, status, peaks in part.get("runs", []):
             r = by_job.get((name, controller, seed))
@@ -156,10 +167,25 @@ def _profile_runs(profile: dict) -> int:
     return (1 + levels) * len(profile["seeds"]) * len(laws)
 
 
+def bench_profiles(folder: Path) -> list[Path]:
+    """The ``robustness.json`` of each profile the bench at ``folder`` made itself (marker "bench-profile"),
+    sorted: a profile another command wrote under ``robustness/`` (``--overwrite`` keeps it) is not the bench's.
+    A bench profile's folder is named for its scenario; one that is not is refused."""
+    paths = []
+    for path in sorted(folder.glob("robustness/*/robustness.json")):
+        if made_by(path.parent) != "bench-profile":
+            continue
+        scenario = _read_json(path.parent, "robustness.json").get("scenario")
+        if scenario != path.parent.name:
+            raise _refuse(folder, f"the bench profile robustness/{path.parent.name} holds {scenario!r}")
+        paths.append(path)
+    return paths
+
+
 def _check_profiles(folder: Path) -> None:
     """Each robustness profile's journal: every row of this code, every run of the profile finished."""
     code = code_version()
-    for path in sorted(folder.glob("robustness/*/robustness.json")):
+    for path in bench_profiles(folder):
         name, profile = path.parent.name, _read_json(path.parent, "robustness.json")
         rows = list(_journal(path.parent).values())
         if not rows or any(r["code"] != controller_code(code, r["controller"]) for r in rows):
@@ -197,19 +223,32 @@ def verify_bench(folder: str | Path) -> dict:
 
 def agreement(old: dict, new: dict) -> tuple[int, int, float]:
     """How two results extracts (``benchmarks/results.json``) agree: figures compared, those beyond
-    :data:`TOLERANCE` relative (a status that differs counts as one), and the largest relative difference."""
+    :data:`TOLERANCE` relative, and the largest relative difference.
+
+    Every run of either side is compared: a run only one side has, a status that differs, a metric or a joint
+    only one side has, or a figure finite on one side and not on the other each count as one beyond.
+    """
     before = {tuple(r[:3]): r for r in old.get("runs", [])}
+    after = {tuple(r[:3]): r for r in new.get("runs", [])}
     compared, beyond, worst = 0, 0, 0.0
-    for r in new.get("runs", []):
-        o = before.get(tuple(r[:3]))
-        if o is None or o[3] != r[3]:
+    for key in before.keys() | after.keys():
+        o, r = before.get(key), after.get(key)
+        if o is None or r is None or o[3] != r[3]:
             beyond += 1
             continue
-        for metric, values in r[4].items():
-            for a, b in zip(o[4].get(metric, []), values):
-                if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
+        for metric in o[4].keys() | r[4].keys():
+            a_values, b_values = o[4].get(metric), r[4].get(metric)
+            if a_values is None or b_values is None or len(a_values) != len(b_values):
+                beyond += 1
+                continue
+            for a, b in zip(a_values, b_values, strict=True):
+                finite = [x is not None and math.isfinite(x) for x in (a, b)]
+                if not any(finite):
                     continue
                 compared += 1
+                if not all(finite):
+                    beyond += 1
+                    continue
                 rel = abs(a - b) / max(abs(a), abs(b), 1e-300)
                 worst = max(worst, rel)
                 beyond += rel > TOLERANCE

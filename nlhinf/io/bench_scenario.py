@@ -21,7 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ..atomic import atomic_write_text
+from ..atomic import atomic_write_text, write_new_text
 from ..errors import ModelError
 from ..model.plant import torque_limits
 
@@ -58,7 +58,8 @@ def bench_amplitudes(home: np.ndarray, ranges: np.ndarray, limited: np.ndarray) 
     down = np.where(limited, home - ranges[:, 0] - margin, 0.0)
     room = np.maximum(np.maximum(up, down), 0.0)
     size = np.minimum(MAX_AMPLITUDE, room)
-    return np.round(np.where(up >= down, size, -size), 3)
+    size = np.floor(size * 1000 + 1e-9) / 1000  # down to the mm-radian: the end stays MARGIN inside
+    return np.where(up >= down, size, -size)
 
 
 def loop_compliance(scenario) -> np.ndarray:
@@ -291,10 +292,10 @@ def write_bench_scenario(starter: Path, out: Path, name: str, payload: float | N
     try:
         # R and epsilon depend on the moves (the states the rule checks), the step torques and the payload's
         # cap on R: two drafts
-        draft.write_text(_text(data, name, scenario.robot.name, motion, None, joints, None))
+        write_new_text(draft, _text(data, name, scenario.robot.name, motion, None, joints, None))
         R, epsilon = rule_design(draft)
         data["weights"]["R"], data["robust"]["epsilon"] = R, epsilon
-        draft.write_text(_text(data, name, scenario.robot.name, motion, None, joints, None))
+        write_new_text(draft, _text(data, name, scenario.robot.name, motion, None, joints, None))
         sized = load_scenario(draft)
         compliance = loop_compliance(sized)
         torques = step_torques(limits, compliance)

@@ -1117,8 +1117,10 @@ def main(argv: list[str] | None = None) -> int:
         print("nlhinf: interrupted", file=sys.stderr)
         return 130
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        if main_thread:  # the package's early start-up handler is not put back: after the command it would
+            # call a SIGTERM in the interpreter's shutdown (Dask's teardown) "interrupted", exit 130
+            early = getattr(previous, "__module__", None) == "nlhinf"
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None or early else previous)
 
 
 def _main(argv: list[str] | None) -> int:

@@ -47,7 +47,7 @@ from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult, strict_json
-from .bench_check import environment_note, verify_bench, version_note
+from .bench_check import bench_profiles, environment_note, verify_bench, version_note
 from .prose import FRAGMENTS, fragment_text
 from .scenario_files import load_scenario
 
@@ -233,7 +233,7 @@ def results_data(results: str | Path) -> dict:
         values = {m: [metrics[m][j] for j in joints[r["scenario"]]] for m in DOC_METRICS if m in metrics}
         runs.append([r["scenario"], r["controller"], r["seed"], r["status"], values])
     profiles = {}
-    for path in sorted(results.glob("robustness/*/robustness.json")):
+    for path in bench_profiles(results):
         p = json.loads(path.read_text())
         keep = ("scenario", "joints", "seeds", "levels", "median_peak_error", "failures")
         profiles[p["scenario"]] = {k: p[k] for k in keep}

@@ -106,11 +106,21 @@ def _rm10_rnlpid(bench: Any) -> str:
 
 
 def _rm10_rnlpid_helps(bench: Any) -> str:
-    cut = 1 - _ratio(bench, "rm10_rule", _RNLPID, _NLPID)
-    heavy = [f"{_pct(c)} ({_joint(bench, 'rm10_rule', i)})" for i, c in enumerate(cut[:3])]
+    """Where the RNL PID lowers (or raises) the NL PID's peak: the heavy joints one by one, the wrist as a span;
+    the verb of each part is the data's (a wrist cut below zero reads "raises")."""
+    r = _ratio(bench, "rm10_rule", _RNLPID, _NLPID)
+    if np.all(r[:3] < 1):
+        heavy = [f"{_pct(1 - c)} ({_joint(bench, 'rm10_rule', i)})" for i, c in enumerate(r[:3])]
+        first = f"lowers NL PID's peak error by {heavy[0]}, {heavy[1]} and {heavy[2]}"
+    else:
+        first = "; ".join(f"{_change(c, 'the ' + _joint(bench, 'rm10_rule', i))}" for i, c in enumerate(r[:3]))
+    wrist = r[3:]
+    if np.all(wrist < 1) or np.all(wrist > 1):
+        verb = "by" if np.all(wrist < 1) else "but raises it by"
+        cut = 100 * np.abs(1 - wrist)
+        return f"{first}, and {verb} {_span(cut.min(), cut.max(), '.1f')} % at the wrist"
     return (
-        f"lowers NL PID's peak error by {heavy[0]}, {heavy[1]} and {heavy[2]}, and by"
-        f" {_span(100 * cut[3:].min(), 100 * cut[3:].max(), '.1f')} % at the wrist"
+        f"{first}, and at the wrist changes it by {_span(100 * (wrist.min() - 1), 100 * (wrist.max() - 1), '+.1f')} %"
     )
 
 

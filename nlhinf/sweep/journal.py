@@ -277,12 +277,14 @@ def made_by(folder: Path) -> str | None:
     """What the folder's marker says made it (:data:`KINDS`; "" for an earlier version's empty marker), or None
     without a marker."""
     try:
-        fd = open_no_link(folder / MARKER, os.O_RDONLY)
+        fd = open_no_link(folder / MARKER, os.O_RDONLY | os.O_NONBLOCK)  # a FIFO there would block the open
     except FileNotFoundError:
         return None
     except OSError as exc:
         raise ResultsFolderError(f"cannot read {folder / MARKER}: {exc.strerror}") from None
     try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ResultsFolderError(f"cannot read {folder / MARKER}: not a regular file")
         return os.read(fd, 64).decode(errors="replace").strip()
     except OSError as exc:  # a folder of that name, say
         raise ResultsFolderError(f"cannot read {folder / MARKER}: {exc.strerror}") from None
