@@ -249,7 +249,7 @@ MUTATIONS += [
     ),
     (
         "the CVaR tail of floor(level n) seeds instead of ceil",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/statistics.py",
         "k = max(1, int(np.ceil(level * len(v))))",
         "k = max(1, int(np.floor(level * len(v))))",
         PINNED,

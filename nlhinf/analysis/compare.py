@@ -21,7 +21,8 @@ from ..model.data import CLAIMS_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult
-from .statistics import median_interval, order_statistic_rank
+from .statistics import finite_median as finite_median  # moved to statistics.py; importable here as before
+from .statistics import interval_note, median_ci
 
 __all__ = [
     "RATIOS",
@@ -29,8 +30,6 @@ __all__ = [
     "divergence_line",
     "format_report",
     "from_sweep",
-    "interval_note",
-    "median_ci",
     "paper_figures",
     "ratio_pairs",
 ]
@@ -120,32 +119,6 @@ def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
 def _finite(value: float | None) -> float:
     """A metric as stored (strict JSON writes NaN as null) back to a float."""
     return np.nan if value is None else value
-
-
-def finite_median(values: np.ndarray) -> float:
-    """Median of the finite values (diverged runs are NaN), NaN if there are none."""
-    v = values[np.isfinite(values)]
-    return float(np.median(v)) if len(v) else float("nan")
-
-
-def median_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float, int]:
-    """(median, interval low, high, count) of the finite values; NaNs and 0 if there are none.
-
-    The interval is the distribution-free one of the order statistics
-    (:func:`nlhinf.analysis.statistics.median_interval`): it covers the population's
-    median with at least ``level`` probability, or, for five seeds or fewer,
-    with the coverage :func:`interval_note` states.
-    """
-    mi = median_interval(values, level)
-    return mi.median, mi.low, mi.high, mi.n
-
-
-def interval_note(n: int, level: float = 0.95) -> str:
-    """``", 88 %"`` where ``n`` seeds cannot reach ``level`` (the interval's achieved coverage), else ``""``."""
-    if n < 2:
-        return ""
-    _, coverage = order_statistic_rank(n, level)
-    return f", {coverage:.0%}" if coverage < level else ""
 
 
 def _fmt(values: np.ndarray, spec: str = ".3g") -> str:

@@ -31,16 +31,21 @@ from ..errors import ClaimsError
 from ..model.data import CLAIMS_DIR, SCENARIO_DIR, toml_file
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
-from .compare import Comparison, format_report, from_sweep, interval_note, median_ci, ratio_pairs
+from .compare import Comparison, format_report, from_sweep, ratio_pairs
 from .statistics import (
+    CVAR_LEVEL,
     band_distance,
     bootstrap_power,
+    cvar,
     equivalence_verdict,
+    interval_note,
+    median_ci,
     median_interval,
     min_seeds_for_level,
     power_interval,
     ratio_band,
     seeds_for_power,
+    wilson_interval,
 )
 
 __all__ = [
@@ -54,7 +59,6 @@ __all__ = [
     "bench_header",
     "bench_report",
     "claimed_scenarios",
-    "cvar",
     "evaluate_claim",
     "import_dependencies",
     "load_claims",
@@ -65,7 +69,6 @@ __all__ = [
     "summary_table",
     "arms_table",
     "ARM_PREFIX",
-    "wilson_interval",
     "win_rate_table",
     "win_rates",
     "worst_case_table",
@@ -575,27 +578,6 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
 
 #: A run fails when it diverges or when its torque limit clips more than this fraction of its periods.
 SATURATION_FAILURE = 0.05
-#: The tail of the worst cases: CVaR over the worst 10 % of the seeds.
-CVAR_LEVEL = 0.10
-
-
-def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """95 % Wilson score interval of a proportion k / n (sensible at 0 and n, unlike the normal one)."""
-    if n == 0:
-        return (np.nan, np.nan)
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
-def cvar(values: np.ndarray, level: float = CVAR_LEVEL) -> float:
-    """Mean of the worst ``level`` fraction of ``values`` (at least one value): the expected tail."""
-    v = np.sort(values[np.isfinite(values)])[::-1]
-    if not len(v):
-        return np.nan
-    k = max(1, int(np.ceil(level * len(v))))
-    return float(v[:k].mean())
 
 
 def _overall_peak(comp: Comparison, controller: str) -> np.ndarray:

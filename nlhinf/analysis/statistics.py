@@ -15,7 +15,7 @@ plants, one paired ratio per seed. A verdict is drawn in three steps:
    Where the true median lies outside the band the rule says *reproduced* with probability at most
    ``(1 - coverage) / 2`` (:func:`false_pass_bound`), whatever the distribution.
 
-The derivations: ``docs/index.md`` (how a verdict is drawn).
+The derivations: ``docs/index.md``. Here too: the tables' :func:`median_ci`, :func:`wilson_interval`, :func:`cvar`.
 """
 
 from __future__ import annotations
@@ -28,20 +28,26 @@ import numpy as np
 
 __all__ = [
     "BOOTSTRAP_SEED",
+    "CVAR_LEVEL",
     "INNER_RESAMPLES",
     "MedianInterval",
     "OUTER_RESAMPLES",
     "RESAMPLES",
     "band_distance",
     "bootstrap_power",
+    "cvar",
     "equivalence_verdict",
     "false_pass_bound",
+    "finite_median",
+    "interval_note",
+    "median_ci",
     "median_interval",
     "min_seeds_for_level",
     "order_statistic_rank",
     "power_interval",
     "ratio_band",
     "seeds_for_power",
+    "wilson_interval",
 ]
 
 #: The bootstrap's fixed seed: every power, interval and seed count is the same, bit for bit, on every run.
@@ -78,6 +84,10 @@ class MedianInterval:
     coverage: float
     n: int
     k: int
+
+
+#: The tail of the worst cases: CVaR over the worst 10 % of the seeds.
+CVAR_LEVEL = 0.10
 
 
 @functools.cache  # a pure function of (n, level), called per table cell; scipy's cdf is slow
@@ -117,6 +127,32 @@ def median_interval(values: np.ndarray, level: float = 0.95) -> MedianInterval:
         return MedianInterval(float(v[0]), np.nan, np.nan, 0.0, 1, 1)
     k, coverage = order_statistic_rank(n, level)
     return MedianInterval(float(np.median(v)), float(v[k - 1]), float(v[n - k]), coverage, n, k)
+
+
+def median_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float, int]:
+    """(median, interval low, high, count) of the finite values; NaNs and 0 if there are none.
+
+    The interval is the distribution-free one of the order statistics
+    (:func:`median_interval`): it covers the population's
+    median with at least ``level`` probability, or, for five seeds or fewer,
+    with the coverage :func:`interval_note` states.
+    """
+    mi = median_interval(values, level)
+    return mi.median, mi.low, mi.high, mi.n
+
+
+def interval_note(n: int, level: float = 0.95) -> str:
+    """``", 88 %"`` where ``n`` seeds cannot reach ``level`` (the interval's achieved coverage), else ``""``."""
+    if n < 2:
+        return ""
+    _, coverage = order_statistic_rank(n, level)
+    return f", {coverage:.0%}" if coverage < level else ""
+
+
+def finite_median(values: np.ndarray) -> float:
+    """Median of the finite values (diverged runs are NaN), NaN if there are none."""
+    v = values[np.isfinite(values)]
+    return float(np.median(v)) if len(v) else float("nan")
 
 
 def min_seeds_for_level(level: float) -> int:
@@ -299,3 +335,22 @@ def seeds_for_power(ratios: np.ndarray, paper: float, margin: float, target: flo
         mid = (lo + hi) // 2
         lo, hi = (lo, mid) if reach(ends[mid]) else (mid, hi)
     return ends[hi - 1] + 1 if hi > 0 else max(min_seeds, 2)
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n (sensible at 0 and n, unlike the normal one)."""
+    if n == 0:
+        return (np.nan, np.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def cvar(values: np.ndarray, level: float = CVAR_LEVEL) -> float:
+    """Mean of the worst ``level`` fraction of ``values`` (at least one value): the expected tail."""
+    v = np.sort(values[np.isfinite(values)])[::-1]
+    if not len(v):
+        return np.nan
+    k = max(1, int(np.ceil(level * len(v))))
+    return float(v[:k].mean())

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.compare import RATIOS, finite_median, from_sweep
+from ..analysis.compare import RATIOS, from_sweep
+from ..analysis.statistics import finite_median
 from ..control.controllers import CONTROLLERS
 from ..errors import BaselineError
 from ..model.data import SCENARIO_DIR, library_versions
