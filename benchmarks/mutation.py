@@ -242,7 +242,7 @@ MUTATIONS += [
     ),
     (
         "the 'all joints' ratio reduced over seeds instead of joints",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         "return pa.max(axis=1) / pb.max(axis=1)",
         "return pa.max(axis=0) / pb.max(axis=0)",
         PINNED,
@@ -256,21 +256,21 @@ MUTATIONS += [
     ),
     (
         "the sensitivity ranking by signed instead of absolute rho",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/tables.py",
         "key=lambda r: -abs(r[1]) if np.isfinite(r[1]) else 0.0",
         "key=lambda r: -r[1] if np.isfinite(r[1]) else 0.0",
         PINNED,
     ),
     (
         "the win-rate table with the pair swapped",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/tables.py",
         "k, n = win_rates(comp, a, b)",
         "k, n = win_rates(comp, b, a)",
         PINNED,
     ),
     (
         "the 'every joint < 1' claim counting medians instead of intervals",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         "better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)",
         "better = sum(mi.median < 1.0 for mi in meds if mi.n >= 2)",
         PINNED,
@@ -338,14 +338,14 @@ MUTATIONS += [
     ),
     (
         "a power printed on a row whose interval lies wholly outside the band",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         'far = verdict in ("larger improvement", "smaller improvement", "not reproduced")',
         'far = verdict in ("not reproduced",)',
         ["tests/test_report.py"],
     ),
     (
         "min_seeds accepted one below the fewest seeds that reach the level",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         "if min_seeds < least:",
         "if min_seeds < least - 1:",
         ["tests/test_claims.py"],
@@ -396,7 +396,7 @@ MUTATIONS += [
     (
         # the verdict table: 4 of 8 failing runs read "reproduced"
         "a fails claim reproduced at k >= n / 2 instead of k > n / 2",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         'verdict = "reproduced" if n and k > n / 2 else "not reproduced"',
         'verdict = "reproduced" if n and k >= n / 2 else "not reproduced"',
         ["tests/test_report.py::test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail"],
@@ -434,7 +434,7 @@ MUTATIONS += [
     (
         # the verdict table: a ratio claim with half its numerator runs diverged reads "not reproduced"
         "a ratio claim refused at half its numerator runs diverged instead of more than half",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         "if n_runs and k_div > n_runs / 2:",
         "if n_runs and k_div >= n_runs / 2:",
         [
@@ -498,7 +498,7 @@ MUTATIONS += [
     (
         # the worst-case table's failures and the robustness tolerance: 150 of 3000 periods saturated counts
         "a run failing at exactly 5 % of its periods saturated",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/tables.py",
         "if run.diverged or sat > SATURATION_FAILURE:",
         "if run.diverged or sat >= SATURATION_FAILURE:",
         ["tests/test_report.py::test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods"],
@@ -538,7 +538,7 @@ MUTATIONS += [
     (
         # the verdict table: an all-joints claim whose interval ends at a ratio of exactly 1 reads "reproduced"
         "the 'every joint < 1' claim taking an interval that reaches one",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/claims.py",
         "better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)",
         "better = sum(mi.high <= 1.0 for mi in meds if mi.n >= 2)",
         ["tests/test_report.py::test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one"],
@@ -649,7 +649,7 @@ MUTATIONS += [
     (
         # report.md's sensitivity table and plot: a bench of 4 seeds shows none
         "the sensitivity ranking refused at four finished seeds",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/tables.py",
         "if keep.sum() < 4 or",
         "if keep.sum() <= 4 or",
         ["tests/test_report.py::test_the_sensitivity_ranking_needs_four_finished_seeds"],
@@ -657,7 +657,7 @@ MUTATIONS += [
     (
         # report.md's win-rate table: a seed where both controllers reach the same peak counts as a win for each
         "a tie counted as a win",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/tables.py",
         "wins += bool(np.isfinite(x) and (np.isnan(y) or x < y))",
         "wins += bool(np.isfinite(x) and (np.isnan(y) or x <= y))",
         ["tests/test_report.py::test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest"],
@@ -691,7 +691,7 @@ MUTATIONS += [
     (
         "the cross-robot ordering reads only an interval with its coverage note (docs/arms.md's ordering column"
         " all '-' at 16 seeds)",
-        "nlhinf/analysis/report.py",
+        "nlhinf/analysis/tables.py",
         '_INTERVAL = re.compile(r"\\(([0-9.e+-]+)–([0-9.e+-]+)[,)]")',
         '_INTERVAL = re.compile(r"\\(([0-9.e+-]+)–([0-9.e+-]+),")',
         ["tests/test_arms.py::test_the_ordering_reads_an_interval_with_or_without_its_coverage_note"],

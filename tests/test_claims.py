@@ -7,7 +7,7 @@ command line prints as one line with exit status 2.
 
 import pytest
 
-from nlhinf.analysis import report
+from nlhinf.analysis import claims as claims_module
 from nlhinf.analysis.report import CLAIMS, read_claims
 from nlhinf.errors import ClaimsError, ScenarioError
 
@@ -137,7 +137,7 @@ def test_a_refused_claims_file_is_one_line_and_exit_2_and_writes_nothing(tmp_pat
 
     readme = tmp_path / "README.md"
     readme.write_text(f"{BEGIN}\nold\n{END}\n")
-    monkeypatch.setattr(report, "CLAIMS", _file(tmp_path, RULE, _rule(min_seeds=2)))
+    monkeypatch.setattr(claims_module, "CLAIMS", _file(tmp_path, RULE, _rule(min_seeds=2)))
     assert main(["docs", "--committed", "--readme", str(readme), "--docs", str(tmp_path / "pages")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "min_seeds must be at least 6" in err
@@ -147,7 +147,7 @@ def test_a_refused_claims_file_is_one_line_and_exit_2_and_writes_nothing(tmp_pat
 def test_bench_refuses_a_bad_claims_file_before_it_runs_or_writes_anything(tmp_path, monkeypatch, capsys):
     from nlhinf.io.cli import main
 
-    monkeypatch.setattr(report, "CLAIMS", _file(tmp_path, RULE, _rule(margin=-0.1)))
+    monkeypatch.setattr(claims_module, "CLAIMS", _file(tmp_path, RULE, _rule(margin=-0.1)))
     out = tmp_path / "results"
     assert main(["bench", "two_link", "--seeds", "1", "--no-robustness", "--no-record", "--out", str(out)]) == 2
     err = capsys.readouterr().err

@@ -32,8 +32,8 @@ from ..errors import ScenarioError
 from ..model.scenario import MAX_AXIS_LEVELS, MAX_CONTROL_RATE, Scenario, validate
 from ..sweep.bench import refuse_large_run, run_sweep
 from .compare import from_sweep
-from .report import SATURATION_FAILURE, failed_seeds
 from .statistics import finite_median, median_ci, wilson_interval
+from .tables import SATURATION_FAILURE, failed_seeds
 
 __all__ = ["AXES", "PLAIN_LEVELS", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]
 

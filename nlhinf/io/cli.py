@@ -543,7 +543,8 @@ def _bench(args: argparse.Namespace) -> int:
     for sc in scenarios:
         seeds(sc)  # every scenario's seeds valid before the output folder is touched
 
-    from ..analysis.report import import_dependencies, nominal_plant_scenarios
+    from ..analysis.claims import nominal_plant_scenarios
+    from ..analysis.report import import_dependencies
 
     # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
     variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})

@@ -29,17 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.claims import claimed_scenarios
 from ..analysis.compare import format_report, from_sweep
-from ..analysis.report import (
-    ablation_groups,
-    ablation_table,
-    arms_table,
-    claimed_scenarios,
-    summary_table,
-    verdict_table,
-)
 from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
+from ..analysis.tables import ablation_groups, ablation_table, arms_table, summary_table, verdict_table
 from ..atomic import atomic_write_text, replace_all
 from ..design.stability import Prediction
 from ..errors import ResultsFolderError
@@ -151,7 +145,7 @@ def _sweep(part: dict, nominal: bool) -> Sweep | None:
 
 
 def verdicts_from_data(data: dict) -> str:
-    """The verdict table (:func:`nlhinf.analysis.report.verdict_table`) recomputed from :func:`verdict_data`."""
+    """The verdict table (:func:`nlhinf.analysis.tables.verdict_table`) recomputed from :func:`verdict_data`."""
     return verdict_table(_sweep(data["sweep"], False), nominal=_sweep(data["nominal"], True))
 
 
@@ -404,7 +398,7 @@ def _summary_block(bench: Bench, _arg: str) -> str:
 
 
 def _arms_block(bench: Bench, _arg: str) -> str:
-    """The cross-robot table of the bench's real arms (:func:`nlhinf.analysis.report.arms_table`)."""
+    """The cross-robot table of the bench's real arms (:func:`nlhinf.analysis.tables.arms_table`)."""
     return arms_table(bench.sweep)
 
 

@@ -48,8 +48,8 @@ CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 #: cache valid (the analysis, the report, the command line, the viewer, the tools; the scenario parser's
 #: output is covered by the scenario's own content hash).
 _NOT_IN_RUNS = {
-    "__init__", "__main__", "cli", "compare", "converge", "executor", "plots", "regression", "report",
-    "scenario_files", "speed", "viewer", "docs", "bench_check", "prose", "_version",
+    "__init__", "__main__", "cli", "claims", "compare", "converge", "executor", "plots", "regression", "report",
+    "tables", "scenario_files", "speed", "viewer", "docs", "bench_check", "prose", "_version",
 }  # fmt: skip
 
 
