@@ -17,8 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.compare import finite_median, from_sweep, median_ci
+from ..analysis.compare import from_sweep
 from ..analysis.robustness import PLAIN_LEVELS
+from ..analysis.statistics import finite_median, median_ci
 from ..control.controllers import CONTROLLERS, NLPD, NLPID, RNLPID, LinearPID
 
 __all__ = ["FRAGMENTS", "fragment_text"]
