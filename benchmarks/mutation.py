@@ -689,12 +689,11 @@ MUTATIONS += [
         ["tests/test_executor.py::test_a_scheduler_port_is_taken_from_1_to_65535"],
     ),
     (
-        "the cross-robot ordering reads only an interval with its coverage note (docs/arms.md's ordering column"
-        " all '-' at 16 seeds)",
+        "the cross-robot ordering reads an interval's lower end for 'holds' (docs/arms.md's ordering column)",
         "nlhinf/analysis/tables.py",
-        '_INTERVAL = re.compile(r"\\(([0-9.e+-]+)–([0-9.e+-]+)[,)]")',
-        '_INTERVAL = re.compile(r"\\(([0-9.e+-]+)–([0-9.e+-]+),")',
-        ["tests/test_arms.py::test_the_ordering_reads_an_interval_with_or_without_its_coverage_note"],
+        'said.append("–" if n == 0 else "holds" if high < 1 else "reversed" if low > 1 else "not shown")',
+        'said.append("–" if n == 0 else "holds" if low < 1 else "reversed" if low > 1 else "not shown")',
+        ["tests/test_arms.py::test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count"],
     ),
 ]
 

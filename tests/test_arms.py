@@ -217,16 +217,24 @@ def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
     assert cells[8] == "diag(" + ", ".join(f"{r:.3g}" for r in np.diag(sc.weights.R)) + ")", cells
 
 
-def test_the_ordering_reads_an_interval_with_or_without_its_coverage_note():
-    """At 16 seeds the summary's interval reaches 95 % and its cell carries no coverage note ("(a–b)"); at 4
-    it does ("(a–b, 88%)"): the ordering column reads both (16 seeds of a ratio exactly 0.5: "holds")."""
+def test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count():
+    """At 4 seeds the summary cell carries a coverage note, at 16 none: the ordering column reads the
+    intervals' numbers, not their text, either way. NL PID / NL PD spread over 0.9-1.1 across the seeds holds
+    one ("not shown"), RNL PID / NL PID is 2 ("reversed"), and NL PID / linear PID is 0.9996 on every seed: it
+    prints as 1 yet lies below one ("holds"; read from the rounded text it was "not shown")."""
     from nlhinf.io.docs import block
 
     sc = load_scenario("arm_ur5")
     for seeds in (4, 16):
+        nlpd = {s: 1 / (0.9 + 0.2 * s / (seeds - 1)) for s in range(seeds)}
         runs = [
-            ["arm_ur5", c, s, "ok", {"peak_error": [k * (1 + s) * 0.01] * 6, "steady_state_error": [0.001] * 6}]
-            for c, k in {"nlpd": 2.0, "nlpid": 1.0, "pid": 4.0, "rnlpid": 0.5}.items()
+            ["arm_ur5", c, s, "ok", {"peak_error": [k(s) * (1 + s) * 0.01] * 6, "steady_state_error": [0.001] * 6}]
+            for c, k in {
+                "nlpd": nlpd.get,
+                "nlpid": lambda s: 1.0,
+                "pid": lambda s: 1 / 0.9996,
+                "rnlpid": lambda s: 2.0,
+            }.items()
             for s in range(seeds)
         ]
         data = {"schema": 1, "seeds": {"arm_ur5": list(range(seeds))}, "joints": {"arm_ur5": list(sc.robot.joints)}}
@@ -235,7 +243,7 @@ def test_the_ordering_reads_an_interval_with_or_without_its_coverage_note():
         ]
         cells = row.split(" | ")
         assert ("%)" in cells[3]) == (seeds == 4), cells[3]
-        assert cells[9] == "holds, holds, holds", (seeds, row)
+        assert cells[5].startswith("1 (1–1") and cells[9] == "not shown, reversed, holds", (seeds, row)
 
 
 def test_the_cross_robot_table_says_where_the_papers_ordering_is_reversed_or_not_measured():

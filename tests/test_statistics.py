@@ -319,3 +319,19 @@ def test_seeds_for_power_is_where_the_power_stays_above_the_target():
 
 #: The figures of SKEWED (and its widened copy) that the seeded bootstrap gives.
 PINNED = {"power": 0.982, "interval": (0.58085, 1.0), "seeds": 35}
+
+
+def test_an_interval_reaching_one_never_reads_reproduced_on_a_band_stopped_at_one():
+    """paper 0.9 at margin 0.3: the band is (0.81, 1) (capped). An interval ending exactly at 1 is not within it
+    (inconclusive), one ending a hair below is (reproduced); an uncapped band's upper end stays inclusive
+    (paper 0.35: 0.455 exactly is reproduced). The bootstrap's rule agrees on the same edge."""
+    from nlhinf.analysis import statistics as st
+
+    assert st.ratio_band(0.9, 0.3) == (0.81, 1.0)
+    assert st.equivalence_verdict(0.85, 1.0, 0.9, 0.3, n=16, min_seeds=6) == "inconclusive"
+    assert st.equivalence_verdict(0.85, 1.0 - 1e-12, 0.9, 0.3, n=16, min_seeds=6) == "reproduced"
+    assert st.equivalence_verdict(0.3, 0.455, 0.35, 0.3, n=16, min_seeds=6) == "reproduced"
+    n = 6
+    at_one = np.log(np.array([[0.85, 0.9, 0.9, 0.9, 0.9, 1.0]]))
+    below = np.log(np.array([[0.85, 0.9, 0.9, 0.9, 0.9, 0.999]]))
+    assert not st._rule_holds(at_one, n, (0.81, 1.0), 0.95)[0] and st._rule_holds(below, n, (0.81, 1.0), 0.95)[0]

@@ -183,6 +183,13 @@ def ratio_band(paper: float, margin: float) -> tuple[float, float]:
     return round(paper / f, 12), round(paper * f, 12)
 
 
+def _within_upper(high, b: float):
+    """Whether an interval's upper end ``high`` (a number or an array) lies within the band's upper end ``b``:
+    inclusive, but strict where the band stops at one (an improvement claim's capped band), so that an interval
+    reaching one, no improvement, never reads *reproduced*."""
+    return high < b if b == 1.0 else high <= b
+
+
 def equivalence_verdict(low: float, high: float, paper: float, margin: float, n: int = 0, min_seeds: int = 0) -> str:
     """The verdict of the equivalence rule (module docstring) on an interval ``[low, high]`` of a ratio.
 
@@ -193,7 +200,7 @@ def equivalence_verdict(low: float, high: float, paper: float, margin: float, n:
     if n < max(min_seeds, 2) or not (np.isfinite(low) and np.isfinite(high)):
         return "too few seeds"
     a, b = ratio_band(paper, margin)
-    if a <= low and high <= b:
+    if a <= low and _within_upper(high, b):
         return "reproduced"
     if high < a:
         return "larger improvement"
@@ -259,7 +266,7 @@ def _rule_holds(x: np.ndarray, n: int, band: tuple[float, float], level: float) 
     k, _ = order_statistic_rank(n, level)
     s = np.sort(x, axis=-1)
     a, b = band
-    return (a <= np.exp(s[..., k - 1])) & (np.exp(s[..., n - k]) <= b)
+    return (a <= np.exp(s[..., k - 1])) & _within_upper(np.exp(s[..., n - k]), b)
 
 
 def bootstrap_power(ratios: np.ndarray, paper: float, margin: float, n: int | None = None, level: float = 0.95,

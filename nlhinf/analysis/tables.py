@@ -17,8 +17,6 @@ Their statistics are :mod:`nlhinf.analysis.statistics`'; :mod:`nlhinf.analysis.r
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
 from ..control.controllers import CONTROLLERS, capable
@@ -326,9 +324,6 @@ def summary_table(sweep: Sweep) -> str:
 ARM_PREFIX = "arm_"
 #: Each arm scenario's alpha over its bound box, by the scenario's content hash.
 _ALPHA: dict[str, float] = {}
-#: A summary cell's ratio interval: "median (low–high, coverage%)".
-# A summary cell's interval: "(low–high)", or "(low–high, 88%)" where fewer seeds cannot reach the level.
-_INTERVAL = re.compile(r"\(([0-9.e+-]+)–([0-9.e+-]+)[,)]")
 
 
 def _weight(sc: Scenario) -> str:
@@ -342,18 +337,17 @@ def _weight(sc: Scenario) -> str:
     return "full matrix"
 
 
-def _ordering(cells: list[str]) -> str:
+def _ordering(sweep: Sweep, name: str) -> str:
     """Whether the paper's ordering holds on an arm, ratio by ratio (NL PID / NL PD, RNL PID / NL PID, NL PID /
     linear PID, each below 1 in the paper): "holds" where the ratio's interval lies below 1, "reversed" where it
-    lies above, "not shown" where it holds 1, "–" where the ratio was not measured (a controller not run)."""
+    lies above, "not shown" where it holds 1, "–" where the ratio was not measured (a controller not run, or no
+    seed finished both). Decided on the intervals' numbers, not on their rounded text (an upper end of 0.9996
+    prints as 1.000 and still lies below one)."""
     said = []
-    for cell in cells:
-        m = _INTERVAL.search(cell)
-        if m is None:
-            said.append("–")
-            continue
-        low, high = float(m[1]), float(m[2])
-        said.append("holds" if high < 1 else "reversed" if low > 1 else "not shown")
+    for a, b in ratio_pairs()[:3]:
+        ran = all(any(k[0] == c for k in comparison_for(sweep, name, c).runs) for c in (a, b))
+        _, low, high, n = median_ci(paired_ratio(sweep, name, a, b)) if ran else (0.0, 0.0, 0.0, 0)
+        said.append("–" if n == 0 else "holds" if high < 1 else "reversed" if low > 1 else "not shown")
     return ", ".join(said)
 
 
@@ -380,6 +374,6 @@ def arms_table(sweep: Sweep) -> str:
         designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
         robot = f"`{sc.robot.name}` ({sc.robot.n})"
         lines.append(
-            "| " + " | ".join([robot, *row[:-1], designable, _weight(sc), _ordering(row[2:5]), row[-1]]) + " |"
+            "| " + " | ".join([robot, *row[:-1], designable, _weight(sc), _ordering(sweep, name), row[-1]]) + " |"
         )
     return "\n".join(lines)
