@@ -34,7 +34,7 @@ PARTS = {
     "physics": [("mj_step",)],
     "nominal model": [("dynamics.py", "evaluate")],
     "gains": [("synthesis.py", "gains")],
-    "Lyapunov": [("controllers.py", "solve_error_lyapunov_stack")],
+    "Lyapunov": [("lyapunov.py", "solve_error_lyapunov_stack")],
 }
 
 

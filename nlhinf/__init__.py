@@ -41,17 +41,10 @@ if _is_command_line() and _signal.getsignal(_signal.SIGTERM) == _signal.SIG_DFL:
     _signal.signal(_signal.SIGTERM, _early_sigterm)
 
 from ._version import __version__
-from .control.controllers import (
-    CONTROLLERS,
-    NLPD,
-    NLPID,
-    RNLPID,
-    Controller,
-    Design,
-    LinearPID,
-    register,
-    resolve_controller,
-)
+from .control.controllers import NLPD, NLPID, RNLPID, LinearPID
+from .control.design import Design
+from .control.protocol import Controller
+from .control.registry import CONTROLLERS, register, resolve_controller
 from .design.checked import make_design, prepare
 from .errors import ScenarioError
 from .io.scenario_files import load_scenario

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS, capable
+from ..control.registry import CONTROLLERS, capable
 from ..design.stability import Prediction
 from ..model.data import CLAIMS_DIR
 from ..model.scenario import Scenario
@@ -39,8 +39,8 @@ __all__ = [
 def ratio_pairs() -> tuple[tuple[str, str], ...]:
     """The paired peak-error ratios reported, as (numerator, denominator), from the registry's capabilities.
 
-    First each controller over the one it :attr:`~nlhinf.control.controllers.Controller.extends`, then
-    each such controller over the paper's :attr:`~nlhinf.control.controllers.Controller.baseline`, in
+    First each controller over the one it :attr:`~nlhinf.control.protocol.Controller.extends`, then
+    each such controller over the paper's :attr:`~nlhinf.control.protocol.Controller.baseline`, in
     registry order: for the built-ins NL PID / NL PD, RNL PID / NL PID, NL PID / linear PID, RNL PID /
     linear PID. A plugin joins them by declaring ``extends``.
     """

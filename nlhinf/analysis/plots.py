@@ -18,13 +18,13 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from ..atomic import atomic_write
-from ..control.controllers import CONTROLLERS
+from ..control.registry import CONTROLLERS
 
 __all__ = ["COLOURS", "error_traces", "ratio_boxplots", "sensitivity_bars"]
 
 
 class _Colours(Mapping):
-    """Controller name -> the colour its class declares (:attr:`nlhinf.control.controllers.Controller.colour`),
+    """Controller name -> the colour its class declares (:attr:`nlhinf.control.protocol.Controller.colour`),
     read from the registry at each look-up, so a plugin registered later has its own; a controller that
     declares none (or is not registered in this process) is absent, and the caller's default applies."""
 

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS, capable
+from ..control.registry import CONTROLLERS, capable
 from ..errors import ClaimsError
 from ..model.data import CLAIMS_DIR, SCENARIO_DIR, toml_file
 from ..model.scenario import Scenario

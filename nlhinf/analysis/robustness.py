@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS
+from ..control.registry import CONTROLLERS
 from ..design.stability import predict_seeds, refuse_slow_check
 from ..errors import ScenarioError
 from ..model.scenario import MAX_AXIS_LEVELS, MAX_CONTROL_RATE, Scenario, validate

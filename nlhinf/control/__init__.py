@@ -1,5 +1,5 @@
-"""The control laws: the H-infinity PID synthesis, the four controllers, their stacked (batched) forms,
-the Section 5 bounds.
+"""The control laws: the controller protocol and registry, the H-infinity PID synthesis, the design and
+its Section 5 bounds, the Lyapunov solvers, the four controllers and their stacked (batched) forms.
 
 May import :mod:`nlhinf.model`. (``tests/test_layers.py`` reads this order from
 :data:`nlhinf.LAYERS` and checks every import.)

@@ -26,7 +26,7 @@ import numpy as np
 from ..model.dynamics import NominalModel, RigidBodyDynamics
 from ..model.plant import compile_perturbed
 from ..model.scenario import Scenario
-from .controllers import Bounds
+from .design import Bounds
 
 __all__ = ["alpha_drivers", "box_alpha", "box_vertices", "compute_bounds"]
 

@@ -23,7 +23,10 @@ import numpy as np
 
 from ..errors import DesignError
 from ..model.dynamics import NominalModel
-from .controllers import CONTROLLERS, ComputedTorque, Controller, Design, coriolis_T
+from .controllers import ComputedTorque
+from .design import Design, coriolis_T
+from .protocol import Controller
+from .registry import CONTROLLERS
 from .synthesis import Synthesis
 
 __all__ = ["PerRun", "StackedComputedTorque", "StackedController", "StackedLinearPID", "StackedRNLPID", "stack"]
@@ -37,7 +40,7 @@ class StackedController:
     size : int
         The number of runs it holds (rows of every call).
     robust_norm : ndarray, shape (size,)
-        The per-run scalar of :attr:`nlhinf.control.controllers.Controller.robust_norm` for the last call.
+        The per-run scalar of :attr:`nlhinf.control.protocol.Controller.robust_norm` for the last call.
     """
 
     #: whether :attr:`robust_norm` may be other than zero (the loop records it only then)
@@ -63,7 +66,7 @@ class StackedController:
 
 
 class PerRun(StackedController):
-    """Any :class:`~nlhinf.control.controllers.Controller`, as ``size`` instances called in turn."""
+    """Any :class:`~nlhinf.control.protocol.Controller`, as ``size`` instances called in turn."""
 
     def __init__(self, cls: type[Controller], nominal: Callable[[], NominalModel], design: Design, size: int) -> None:
         super().__init__(size)
@@ -276,7 +279,7 @@ class StackedRNLPID(StackedComputedTorque):
 
 
 def stack(name: str, nominal: Callable[[], NominalModel], design: Design, size: int) -> StackedController:
-    """``size`` runs of controller ``name`` (a key of :data:`~nlhinf.control.controllers.CONTROLLERS`), stacked.
+    """``size`` runs of controller ``name`` (a key of :data:`~nlhinf.control.registry.CONTROLLERS`), stacked.
 
     Parameters
     ----------
@@ -290,7 +293,7 @@ def stack(name: str, nominal: Callable[[], NominalModel], design: Design, size: 
 
     Raises
     ------
-    nlhinf.control.controllers.DesignError
+    nlhinf.errors.DesignError
         As the single-run constructor does.
     """
     cls = CONTROLLERS[name]

@@ -7,7 +7,7 @@ judged at that error, not at x = 0 (:func:`nlhinf.design.stability.predict`).
 :func:`visited_layer` predicts the error from a reduced model of the run on
 each given plant (no MuJoCo stepping, no controller loop), with the gain, P,
 xi and relay growth of the checked controller's class (the contract of a
-``boundary_layer`` class: :class:`nlhinf.control.controllers.Controller`). A
+``boundary_layer`` class: :class:`nlhinf.control.protocol.Controller`). A
 plant is **stable** if the map is stable throughout and the term never leaves
 its layer; else the term chatters as a relay whose growth per sample says
 **diverges** (at least one) or **chatters**. The derivation is in
@@ -22,7 +22,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..control.controllers import BUILTIN, CONTROLLERS, Design, capable, controller_code, error_chain, frozen_terms
+from ..control.controllers import BUILTIN
+from ..control.design import Design
+from ..control.frozen import frozen_terms
+from ..control.lyapunov import error_chain
+from ..control.registry import CONTROLLERS, capable, controller_code
 from ..errors import PluginError
 from ..model.dynamics import RigidBodyDynamics
 from ..model.scenario import Scenario

@@ -35,16 +35,10 @@ import numpy as np
 
 from ..atomic import atomic_write_text
 from ..control.bounds import compute_bounds
-from ..control.controllers import (
-    BUILTIN,
-    CONTROLLERS,
-    Bounds,
-    Design,
-    FrozenTerms,
-    capable,
-    controller_code,
-    frozen_terms,
-)
+from ..control.controllers import BUILTIN
+from ..control.design import Bounds, Design
+from ..control.frozen import FrozenTerms, frozen_terms
+from ..control.registry import CONTROLLERS, capable, controller_code
 from ..control.synthesis import synthesize
 from ..errors import RuleError, ScenarioError, SynthesisError
 from ..model.data import code_version

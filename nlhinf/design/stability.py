@@ -27,7 +27,11 @@ from typing import Any
 import numpy as np
 
 from ..control.bounds import box_vertices
-from ..control.controllers import BUILTIN, CONTROLLERS, Design, FrozenTerms, error_chain, frozen_terms
+from ..control.controllers import BUILTIN
+from ..control.design import Design
+from ..control.frozen import FrozenTerms, frozen_terms
+from ..control.lyapunov import error_chain
+from ..control.registry import CONTROLLERS
 from ..errors import ScenarioError
 from ..model.dynamics import NominalModel, RigidBodyDynamics
 from ..model.plant import compile_perturbed
@@ -485,7 +489,7 @@ def frozen_gains(cls: type, design: Design, nominal: NominalModel, terms: Frozen
     """The controller's frozen gains at the checked states, shape (T, n, 3n), or None (no computed-torque form).
 
     A built-in's are a pure function of the nominal terms
-    (:meth:`nlhinf.control.controllers.Controller.frozen_gain`); a controller without one (a plugin) is
+    (:meth:`nlhinf.control.protocol.Controller.frozen_gain`); a controller without one (a plugin) is
     asked state by state through an instance's ``linear_gain``.
     """
     gains = cls.frozen_gain(design, terms)
@@ -517,7 +521,7 @@ def predict(
     ratios : ndarray, optional
         Precomputed :func:`plant_inertia_ratios` (to reuse across designs).
     terms : FrozenTerms, optional
-        Precomputed :func:`~nlhinf.control.controllers.frozen_terms` at :func:`frozen_states` (they depend on
+        Precomputed :func:`~nlhinf.control.frozen.frozen_terms` at :func:`frozen_states` (they depend on
         the design's home only: to reuse across designs of one scenario).
     """
     nominal = scenario.nominal_model()

@@ -18,7 +18,7 @@ import math
 from pathlib import Path
 
 from ..analysis.robustness import plain_level
-from ..control.controllers import controller_code
+from ..control.registry import controller_code
 from ..errors import ResultsFolderError
 from ..model.data import code_version, library_versions
 from ..sweep.journal import RunResult, row_checksum

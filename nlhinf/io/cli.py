@@ -27,7 +27,8 @@ import numpy as np
 
 from .._version import __version__
 from ..atomic import atomic_write_text
-from ..control.controllers import BUILTIN, CONTROLLERS, capable, load_entry_points, resolve_controller
+from ..control.controllers import BUILTIN
+from ..control.registry import CONTROLLERS, capable, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
     ModelError,

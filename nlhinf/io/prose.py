@@ -19,7 +19,8 @@ import numpy as np
 
 from ..analysis.compare import finite_median, from_sweep, median_ci
 from ..analysis.robustness import PLAIN_LEVELS
-from ..control.controllers import CONTROLLERS, NLPD, NLPID, RNLPID, LinearPID
+from ..control.controllers import NLPD, NLPID, RNLPID, LinearPID
+from ..control.registry import CONTROLLERS
 
 __all__ = ["FRAGMENTS", "fragment_text"]
 
@@ -155,10 +156,7 @@ def _two_link_paper_peaks(bench: Any) -> str:
 def _two_link_smaller(bench: Any) -> str:
     """How many times smaller two_link_paper's median peaks are than two_link's."""
     times = np.concatenate(
-        [
-            _medians(bench, "two_link", c) / _medians(bench, "two_link_paper", c)
-            for c in (_PID, _NLPD, _NLPID, _RNLPID)
-        ]
+        [_medians(bench, "two_link", c) / _medians(bench, "two_link_paper", c) for c in (_PID, _NLPD, _NLPID, _RNLPID)]
     )
     return f"every median peak error is {_span(times.min(), times.max(), '.0f')} times smaller"
 

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.compare import RATIOS, finite_median, from_sweep
-from ..control.controllers import CONTROLLERS
+from ..control.registry import CONTROLLERS
 from ..errors import BaselineError
 from ..model.data import SCENARIO_DIR, library_versions
 from ..sweep.bench import Sweep, run_sweep

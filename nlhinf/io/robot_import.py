@@ -1326,7 +1326,7 @@ def rule_design(path: Path) -> tuple[float | list[float], float]:
     Where no w_u in the rule's range meets its target, the best one found; where the RNL PID cannot be designed
     (its hypothesis alpha < 1 fails), epsilon = 1 (the comparison reports it undesignable).
     """
-    from ..control.controllers import CONTROLLERS, capable
+    from ..control.registry import CONTROLLERS, capable
     from ..design.checked import (
         PER_JOINT_SPREAD,
         joint_weight_scales,

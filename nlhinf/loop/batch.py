@@ -23,7 +23,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from ..control.controllers import Design
+from ..control.design import Design
 from ..control.stacked import stack
 from ..model.plant import Plant
 from ..model.scenario import Scenario
@@ -84,7 +84,7 @@ def simulate_batch(
     ----------
     scenario : Scenario
     runs : sequence of (str, int)
-        Controller names (keys of :data:`nlhinf.control.controllers.CONTROLLERS`) and plant seeds.
+        Controller names (keys of :data:`nlhinf.control.registry.CONTROLLERS`) and plant seeds.
     design : Design
         The scenario's design (:func:`nlhinf.design.checked.make_design`).
     size : int, optional

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from ..control.controllers import Design
+from ..control.design import Design
 from ..model.plant import Plant, torque_limits
 from ..model.scenario import Realism, Scenario
 
@@ -260,7 +260,7 @@ def simulate(*, scenario: Scenario, controller: str, seed: int, design: Design, 
     ----------
     scenario : Scenario
     controller : str
-        A key of :data:`nlhinf.control.controllers.CONTROLLERS`.
+        A key of :data:`nlhinf.control.registry.CONTROLLERS`.
     seed : int
         Seed of the plant's parameter draw.
     design : Design

@@ -71,7 +71,7 @@ def code_version() -> str:
     """Content hash of the source a run depends on and of the versions of MuJoCo, NumPy and SciPy (whose
     solvers and integrators give the numbers): runs of other code are not reused.
 
-    A plugin's source is not here but in its runs' code key (:func:`~nlhinf.control.controllers.source_digest`).
+    A plugin's source is not here but in its runs' code key (:func:`~nlhinf.control.registry.source_digest`).
     """
     h = hashlib.sha256(" ".join(f"{k} {v}" for k, v in library_versions().items()).encode())
     for path in sorted(p for p in _HERE.rglob("*.py") if p.stem not in _NOT_IN_RUNS):

@@ -33,7 +33,8 @@ from typing import NamedTuple
 
 from .._version import __version__
 from ..atomic import PARTIAL, atomic_write_text
-from ..control.controllers import CONTROLLERS, Design, capable, controller_code, plugin_sources, resolve_controller
+from ..control.design import Design
+from ..control.registry import CONTROLLERS, capable, controller_code, plugin_sources, resolve_controller
 from ..design.boundary_layer import LayerVerdict, predicted_layer
 from ..design.checked import prepare
 from ..design.stability import Prediction

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS, Design
+from ..control.design import Design
+from ..control.registry import CONTROLLERS
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
 

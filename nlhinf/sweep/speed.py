@@ -14,7 +14,8 @@ from collections.abc import Mapping, Sequence
 
 import mujoco
 
-from ..control.controllers import CONTROLLERS, Design
+from ..control.design import Design
+from ..control.registry import CONTROLLERS
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
 
