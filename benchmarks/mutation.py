@@ -183,7 +183,7 @@ MUTATIONS = [
     ),
     (
         "velocity filter's cut-off in Hz taken as rad/s",
-        "nlhinf/loop/sim.py",
+        "nlhinf/loop/parts.py",
         "1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts)",
         "1.0 - math.exp(-r.velocity_cutoff * Ts)",
         ["tests/test_sim.py::test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T"],
@@ -198,14 +198,14 @@ MUTATIONS = [
     # The realism fixes of the same issue (item 9): each undone is caught.
     (
         "position and torque noise drawn from one stream",
-        "nlhinf/loop/sim.py",
+        "nlhinf/loop/parts.py",
         "tau = [_stream(seed, _TORQUE_STREAM) for seed in seeds]",
         "tau = pos",
         ["tests/test_sim.py::test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit"],
     ),
     (
         "actuator lag holding the end-of-period value over the period",
-        "nlhinf/loop/sim.py",
+        "nlhinf/loop/parts.py",
         "out = u + self.c_lag * gap",
         "out = u + self.e_lag * gap",
         ["tests/test_sim.py::test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_order_lag"],
@@ -222,7 +222,7 @@ MUTATIONS = [
     ),
     (
         "encoder_rounding = 'floor' truncating toward zero",
-        "nlhinf/loop/sim.py",
+        "nlhinf/loop/parts.py",
         'self._count = np.floor if r.encoder_rounding == "floor" else np.round',
         'self._count = np.trunc if r.encoder_rounding == "floor" else np.round',
         ["tests/test_sim.py::test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below"],

@@ -50,7 +50,8 @@ from .errors import ScenarioError
 from .io.scenario_files import load_scenario
 from .loop.batch import simulate_batch
 from .loop.metrics import compute_metrics
-from .loop.sim import Tape, simulate
+from .loop.parts import Tape
+from .loop.sim import simulate
 from .model.dynamics import NominalModel
 from .model.scenario import Scenario
 from .sweep.journal import RunResult

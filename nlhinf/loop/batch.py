@@ -1,12 +1,12 @@
 """The lockstep loop, the package's only loop: the runs of one scenario advance together, one period at a time.
 
 :func:`simulate_batch` runs ``(controller, seed)`` pairs of one scenario and
-returns a :class:`~nlhinf.loop.sim.Tape` for each; :func:`~nlhinf.loop.sim.simulate`
+returns a :class:`~nlhinf.loop.parts.Tape` for each; :func:`~nlhinf.loop.sim.simulate`
 is a batch of one. Per control period it reads every plant's state, checks
 them all with one numpy operation, computes each controller's torques for all
 its runs at once (:mod:`nlhinf.control.stacked`, row by row, so a run's numbers
 do not depend on what shares its batch), clips and holds them, and steps every
-plant; a run that ends (:mod:`nlhinf.loop.sim` says when and why) leaves the
+plant; a run that ends (:mod:`nlhinf.loop.parts` says when and why) leaves the
 batch. Plants without constraints (the 2-link) step in one ``mujoco.rollout``
 call per period; those whose joint friction is a constraint (the RM-10) step
 with ``mj_step`` each, since a rollout call drops the solver's warm start
@@ -27,7 +27,7 @@ from ..control.design import Design
 from ..control.stacked import stack
 from ..model.plant import Plant
 from ..model.scenario import Scenario
-from .sim import (
+from .parts import (
     BAD_WARNINGS,
     Actuation,
     Sensing,

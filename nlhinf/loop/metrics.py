@@ -1,4 +1,4 @@
-"""Per-run metrics, computed from a :class:`~nlhinf.loop.sim.Tape`.
+"""Per-run metrics, computed from a :class:`~nlhinf.loop.parts.Tape`.
 
 Each metric is a small pure function of the tape returning one value per
 joint (shape (n,)); :data:`METRICS` gathers them under the names used in
@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .sim import Tape
+from .parts import Tape
 
 __all__ = ["METRICS", "STEADY_WINDOW", "compute_metrics"]
 

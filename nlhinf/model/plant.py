@@ -54,7 +54,7 @@ class Payload:
 
     At ``time`` the carrier body ``body`` (massless in the MJCF) takes the
     payload's mass, centre of mass ``offset`` (m, in the body's frame) and the
-    inertia of a uniform cube of edge ``size`` (m); see :mod:`nlhinf.loop.sim`.
+    inertia of a uniform cube of edge ``size`` (m); see :mod:`nlhinf.loop.batch`.
     """
 
     body: str

@@ -194,7 +194,7 @@ class Robot:
         The MJCF file.
     joints, actuators, position_sensors, velocity_sensors : tuple of str
         MJCF names, in joint order; ``n = len(joints)``. The loop reads the
-        state the sensors measure directly (:mod:`nlhinf.loop.sim`); the sensors
+        state the sensors measure directly (:mod:`nlhinf.loop.parts`); the sensors
         are the model's statement of what is measured, and a test holds them
         to it.
     home : str

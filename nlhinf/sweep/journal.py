@@ -127,7 +127,7 @@ class RunResult:
 
     @property
     def diverged(self) -> bool:
-        """A finished run that ran away (:attr:`nlhinf.loop.sim.Tape.diverged`)."""
+        """A finished run that ran away (:attr:`nlhinf.loop.parts.Tape.diverged`)."""
         return self.status == "diverged"
 
     def to_json(self) -> dict:

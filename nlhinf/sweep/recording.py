@@ -49,7 +49,7 @@ from mcap.well_known import SchemaEncoding
 from .._version import __version__
 from ..atomic import atomic_write
 from ..control.registry import CONTROLLERS
-from ..loop.sim import Tape
+from ..loop.parts import Tape
 from ..model.plant import compile_perturbed
 from ..model.robots import Robot
 from .journal import strict_json
