@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS
+from ..control.registry import CONTROLLERS
 from ..sweep.bench import Sweep
 from .claims import CLAIMS as CLAIMS  # re-exported, as each name below: defined in claims, tables, statistics
 from .claims import KINDS as KINDS

@@ -20,7 +20,8 @@ import numpy as np
 from ..analysis.compare import from_sweep
 from ..analysis.robustness import PLAIN_LEVELS
 from ..analysis.statistics import finite_median, median_ci
-from ..control.controllers import CONTROLLERS, NLPD, NLPID, RNLPID, LinearPID
+from ..control.controllers import NLPD, NLPID, RNLPID, LinearPID
+from ..control.registry import CONTROLLERS
 
 __all__ = ["FRAGMENTS", "fragment_text"]
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..analysis.compare import RATIOS, from_sweep
 from ..analysis.statistics import finite_median
-from ..control.controllers import CONTROLLERS
+from ..control.registry import CONTROLLERS
 from ..errors import BaselineError
 from ..model.data import SCENARIO_DIR, library_versions
 from ..sweep.bench import Sweep, run_sweep

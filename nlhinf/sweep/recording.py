@@ -48,8 +48,8 @@ from mcap.well_known import SchemaEncoding
 
 from .._version import __version__
 from ..atomic import atomic_write
-from ..control.controllers import CONTROLLERS
-from ..loop.sim import Tape
+from ..control.registry import CONTROLLERS
+from ..loop.parts import Tape
 from ..model.plant import compile_perturbed
 from ..model.robots import Robot
 from .journal import strict_json
