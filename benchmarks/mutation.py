@@ -299,7 +299,7 @@ MUTATIONS += [
     (
         "the equivalence rule as an overlap test",
         "nlhinf/analysis/statistics.py",
-        "if a <= low and high <= b:",
+        "if a <= low and _within_upper(high, b):",
         "if low <= b and high >= a:",
         ["tests/test_statistics.py"],
     ),
@@ -694,6 +694,13 @@ MUTATIONS += [
         'said.append("–" if n == 0 else "holds" if high < 1 else "reversed" if low > 1 else "not shown")',
         'said.append("–" if n == 0 else "holds" if low < 1 else "reversed" if low > 1 else "not shown")',
         ["tests/test_arms.py::test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count"],
+    ),
+    (
+        "a band stopped at one taken as inclusive (an interval reaching one, no improvement, reads reproduced)",
+        "nlhinf/analysis/statistics.py",
+        "return high < b if b == 1.0 else high <= b",
+        "return high <= b",
+        ["tests/test_statistics.py::test_an_interval_reaching_one_never_reads_reproduced_on_a_band_stopped_at_one"],
     ),
 ]
 
