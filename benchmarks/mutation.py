@@ -702,6 +702,22 @@ MUTATIONS += [
         "return high <= b",
         ["tests/test_statistics.py::test_an_interval_reaching_one_never_reads_reproduced_on_a_band_stopped_at_one"],
     ),
+    (
+        # found by an independent measure (issue 31): every metric of a run with a payload moves
+        "the payload cube's inertia halved (m s^2 / 12 about each axis)",
+        "nlhinf/model/plant.py",
+        "m.body_inertia[b] = payload.mass * payload.size**2 / 6.0",
+        "m.body_inertia[b] = payload.mass * payload.size**2 / 12.0",
+        ["tests/test_plant.py::test_a_payload_is_a_uniform_cube_on_its_carrier_and_detaching_restores_it"],
+    ),
+    (
+        # found by an independent measure (issue 31): a run needing all the free memory is not refused
+        "a run refused only above all the memory available, not half",
+        "nlhinf/sweep/bench.py",
+        "if free is not None and need > free / 2:",
+        "if free is not None and need > free:",
+        ["tests/test_bench.py::test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half"],
+    ),
 ]
 
 

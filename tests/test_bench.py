@@ -332,3 +332,21 @@ def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(t
     assert CONTROLLERS["rnlpid"].period_cost == 2.5
     # the costliest: the 6-joint arm's RNL PID, both its batches (its 5 runs cost more than 12 of a cost-1 law)
     assert [(b[0].job.scenario, b[0].job.controller) for b in batches[:2]] == [("rm10_rule", "rnlpid")] * 2
+
+
+def test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half(monkeypatch):
+    """refuse_large_run: a run needing exactly half the available memory is taken, one byte more than half is
+    refused in one line naming the estimate; with no reading of the memory nothing is refused."""
+    from nlhinf.errors import ScenarioError
+    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.sweep import bench
+
+    sc = load_scenario("two_link")
+    need = bench.run_bytes(sc)
+    monkeypatch.setattr(bench, "available_memory", lambda: 2 * need)
+    bench.refuse_large_run(sc)  # exactly half: taken
+    monkeypatch.setattr(bench, "available_memory", lambda: 2 * need - 1)
+    with pytest.raises(ScenarioError, match="more than half the"):
+        bench.refuse_large_run(sc)
+    monkeypatch.setattr(bench, "available_memory", lambda: None)
+    bench.refuse_large_run(sc)

@@ -91,3 +91,29 @@ def test_model_steps_random_torques_without_warnings(two_link):
     mujoco.mj_forward(m, d)
     np.testing.assert_allclose(d.sensordata[:2], d.qpos, rtol=0, atol=1e-12)
     np.testing.assert_allclose(d.sensordata[2:4], d.qvel, rtol=0, atol=1e-12)
+
+
+def test_a_payload_is_a_uniform_cube_on_its_carrier_and_detaching_restores_it():
+    """attach_payload gives the carrier the payload's mass, its centre of mass at ``offset`` and a uniform
+    cube's inertia m s^2 / 6 about each axis (m (s^2 + s^2) / 12: exact to 1e-15); the compiled frame places
+    the centre of mass ``offset`` from the carrier's origin; detach_payload restores the massless carrier."""
+    import mujoco
+
+    from nlhinf.io.scenario_files import load_scenario
+
+    sc = load_scenario("arm_ur5")
+    plant = sc.plant(0)
+    m, d = plant.model, plant.data
+    b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, sc.payload.body)
+    before = (m.body_mass[b].copy(), m.body_ipos[b].copy(), m.body_inertia[b].copy())
+    plant.attach_payload(sc.payload)
+    mass, size = sc.payload.mass, sc.payload.size
+    assert m.body_mass[b] == mass
+    np.testing.assert_allclose(m.body_inertia[b], [mass * (size**2 + size**2) / 12.0] * 3, rtol=1e-15)
+    mujoco.mj_forward(m, d)
+    np.testing.assert_allclose(
+        d.xipos[b] - d.xpos[b], d.xmat[b].reshape(3, 3) @ np.array(sc.payload.offset), atol=1e-12
+    )
+    plant.detach_payload()
+    for now, was in zip((m.body_mass[b], m.body_ipos[b], m.body_inertia[b]), before, strict=True):
+        np.testing.assert_array_equal(now, was)
