@@ -12,7 +12,7 @@ import pytest
 from nlhinf.design.checked import PER_JOINT_SPREAD, joint_weight_scales
 from nlhinf.design.stability import frozen_states
 from nlhinf.io.bench_scenario import MARGIN, STEP_DEFLECTION, STEP_SHARE, loop_compliance, payload_cap
-from nlhinf.io.robot_import import import_robot
+from nlhinf.io.robot_import import import_robot, parse_torque_limits
 from nlhinf.io.scenario_files import load_scenario
 from nlhinf.model.data import SCENARIO_DIR
 from nlhinf.model.plant import torque_limits
@@ -77,7 +77,7 @@ def _cli_options(options: list[str]) -> dict:
         if flag == "--tip":
             kw["tip"] = value
         elif flag == "--torque-limits":
-            kw["torque_limits"] = [float(v) for v in value.split(",")]
+            kw["torque_limits"] = parse_torque_limits(value)  # as the command line reads it
     return kw
 
 

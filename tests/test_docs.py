@@ -628,7 +628,7 @@ def test_only_the_benchs_own_profiles_feed_the_docs_each_in_the_folder_of_its_sc
 
     own = profile("two_link", "bench-profile", "two_link")
     profile("zz_mytry", "profile", "two_link")
-    assert bench_profiles(tmp_path) == [own]
+    assert bench_profiles(tmp_path) == [(own, {"scenario": "two_link"})]
     profile("arm_ur5", "bench-profile", "two_link")
     with pytest.raises(ValueError, match="robustness/arm_ur5 holds 'two_link'"):
         bench_profiles(tmp_path)

@@ -167,26 +167,26 @@ def _profile_runs(profile: dict) -> int:
     return (1 + levels) * len(profile["seeds"]) * len(laws)
 
 
-def bench_profiles(folder: Path) -> list[Path]:
+def bench_profiles(folder: Path) -> list[tuple[Path, dict]]:
     """The ``robustness.json`` of each profile the bench at ``folder`` made itself (marker "bench-profile"),
-    sorted: a profile another command wrote under ``robustness/`` (``--overwrite`` keeps it) is not the bench's.
-    A bench profile's folder is named for its scenario; one that is not is refused."""
-    paths = []
+    with its content, sorted: a profile another command wrote under ``robustness/`` (``--overwrite`` keeps it)
+    is not the bench's. A bench profile's folder is named for its scenario; one that is not is refused."""
+    found = []
     for path in sorted(folder.glob("robustness/*/robustness.json")):
         if made_by(path.parent) != "bench-profile":
             continue
-        scenario = _read_json(path.parent, "robustness.json").get("scenario")
-        if scenario != path.parent.name:
-            raise _refuse(folder, f"the bench profile robustness/{path.parent.name} holds {scenario!r}")
-        paths.append(path)
-    return paths
+        profile = _read_json(path.parent, "robustness.json")
+        if profile.get("scenario") != path.parent.name:
+            raise _refuse(folder, f"the bench profile robustness/{path.parent.name} holds {profile.get('scenario')!r}")
+        found.append((path, profile))
+    return found
 
 
 def _check_profiles(folder: Path) -> None:
     """Each robustness profile's journal: every row of this code, every run of the profile finished."""
     code = code_version()
-    for path in bench_profiles(folder):
-        name, profile = path.parent.name, _read_json(path.parent, "robustness.json")
+    for path, profile in bench_profiles(folder):
+        name = path.parent.name
         rows = list(_journal(path.parent).values())
         if not rows or any(r["code"] != controller_code(code, r["controller"]) for r in rows):
             raise _refuse(folder, f"the robustness profile {name} is not of this code")

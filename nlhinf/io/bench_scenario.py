@@ -72,8 +72,8 @@ def loop_compliance(scenario) -> np.ndarray:
     from ..control.controllers import NLPID, LinearPID
     from ..control.synthesis import synthesize
 
-    _, home = _home(scenario)
-    M = scenario.nominal_model().inertias(home[None])[0]
+    nominal = scenario.nominal_model()
+    M = nominal.inertias(_home(nominal.model, scenario.robot)[None])[0]
     n = len(M)
     K = synthesize(scenario.weights).gains(M, np.zeros((n, n)))
     assert LinearPID.synthesis_attr == NLPID.synthesis_attr  # its K: the NL PID's at home with C = 0
@@ -100,9 +100,9 @@ def move_time(amplitude: np.ndarray, velocity_limits) -> float:
     return MOVE_TIME if longest <= MOVE_TIME else math.ceil(longest * 10 - 1e-9) / 10
 
 
-def _home(scenario) -> tuple[mujoco.MjModel, np.ndarray]:
-    model = scenario.nominal_model().model
-    return model, model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, scenario.robot.home)].copy()
+def _home(model: mujoco.MjModel, robot) -> np.ndarray:
+    """The robot's home keyframe in ``model`` (rad), a copy."""
+    return model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, robot.home)].copy()
 
 
 def payload_cap(scenario, compliance: np.ndarray) -> float:
@@ -113,10 +113,9 @@ def payload_cap(scenario, compliance: np.ndarray) -> float:
     the deflection per kilogram is taken joint by joint as ``compliance * |g1|`` (an upper bound of each joint's
     share). Infinite where the weight loads no joint.
     """
-    _, home = _home(scenario)
     model = scenario.robot.spec().compile()  # a copy of its own: the carrier is loaded below
     data = mujoco.MjData(model)
-    data.qpos[:] = home
+    data.qpos[:] = _home(model, scenario.robot)
     mujoco.mj_forward(model, data)
     unloaded = data.qfrc_bias.copy()
     body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "payload")

@@ -227,8 +227,7 @@ def results_data(results: str | Path) -> dict:
         values = {m: [metrics[m][j] for j in joints[r["scenario"]]] for m in DOC_METRICS if m in metrics}
         runs.append([r["scenario"], r["controller"], r["seed"], r["status"], values])
     profiles = {}
-    for path in bench_profiles(results):
-        p = json.loads(path.read_text())
+    for _, p in bench_profiles(results):
         keep = ("scenario", "joints", "seeds", "levels", "median_peak_error", "failures")
         profiles[p["scenario"]] = {k: p[k] for k in keep}
     versions = {"versions": summary["versions"]} if "versions" in summary else {}
