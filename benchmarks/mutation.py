@@ -74,7 +74,7 @@ MUTATIONS = [
     ),
     (
         "integral updated before the torque instead of after",
-        "nlhinf/control/stacked.py",
+        "nlhinf/control/controllers.py",
         "        tau = self._torque(q, qd, qdd_r)\n"
         "        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)",
         "        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)\n"
@@ -90,7 +90,7 @@ MUTATIONS = [
     ),
     (
         "sign of Delta v flipped",
-        "nlhinf/control/stacked.py",
+        "nlhinf/control/controllers.py",
         "scale = -xi /",
         "scale = xi /",
         ["tests/test_sim.py"],
@@ -155,14 +155,14 @@ MUTATIONS = [
     ),
     (
         "batched RNL PID with phi = 'ed' reading e instead of ed",
-        "nlhinf/control/stacked.py",
+        "nlhinf/control/controllers.py",
         'qd if design.phi == "qd" else x[:, : self.n]',
         'qd if design.phi == "qd" else x[:, self.n : 2 * self.n]',
         ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers"],
     ),
     (
         "batched computed torque multiplying T1^-1 and M in the wrong order (non-scalar T1)",
-        "nlhinf/control/stacked.py",
+        "nlhinf/control/controllers.py",
         "self._y = _rows(M, _rows(self.T1_inv, np.linalg.solve(",
         "self._y = _rows(self.T1_inv, _rows(M, np.linalg.solve(",
         ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers"],

@@ -61,3 +61,61 @@ def test_the_integral_enters_the_torque_one_period_late(two_link, two_link_desig
         x = np.concatenate([ed, e, z])
         want = model.M @ (qdd_r - K @ x) + model.N
         np.testing.assert_allclose(ctrl.compute(q, qd, q_r, qd_r, qdd_r), want, rtol=1e-13, atol=1e-12)
+
+
+def test_a_built_in_is_one_class_whose_per_run_call_is_its_batch_of_ones_row(paper):
+    """One class per law (issue 32): the registered RNL PID is the loop's stacked law; built with the per-run
+    protocol's (model, design), its compute of one state (n,) is row 0 of a two-row batch fed the same state
+    in row 0, to the bit (the rows are independent: docs/runner.md), robust norm included."""
+    from nlhinf.control.controllers import RNLPID
+    from nlhinf.control.stacked import StackedController, stack
+    from nlhinf.design.checked import make_design
+
+    design = make_design(paper)
+    q_r, qd_r, qdd_r = np.array([0.3, -0.2]), np.array([0.5, 0.1]), np.array([1.0, -2.0])
+    q, qd = q_r + np.array([0.04, -0.03]), qd_r + np.array([-0.2, 0.1])
+    one = RNLPID(paper.nominal_model(), design)
+    two = stack("rnlpid", paper.nominal_model, design, 2)
+    assert type(two) is RNLPID and isinstance(one, StackedController) and (one.size, two.size) == (1, 2)
+    rows_q, rows_qd = np.stack([q, q + 0.1]), np.stack([qd, qd - 0.3])
+    for _ in range(3):  # the integral state advances alike
+        tau = one.compute(q, qd, q_r, qd_r, qdd_r)
+        taus = two.compute(rows_q, rows_qd, q_r[None], qd_r[None], qdd_r[None])
+        assert tau.shape == (2,) and np.array_equal(tau, taus[0])
+        assert one.robust_norm[0] == two.robust_norm[0] > 0.0
+
+
+def test_a_subclass_overriding_compute_runs_per_run_with_the_built_ins_numbers(paper):
+    """A plugin subclass of a built-in that overrides compute (and calls super) runs through the per-run
+    adapter, one state at a time; its torques and recorded robust norm are the stacked law's, to the bit."""
+    from nlhinf.control.controllers import RNLPID
+    from nlhinf.control.stacked import PerRun, stack
+    from nlhinf.design.checked import make_design
+
+    class Spy(RNLPID):
+        def compute(self, q, qd, q_r, qd_r, qdd_r):
+            return super().compute(q, qd, q_r, qd_r, qdd_r)
+
+    design = make_design(paper)
+    q_r, qd_r, qdd_r = np.array([[0.3, -0.2]]), np.array([[0.5, 0.1]]), np.array([[1.0, -2.0]])
+    rows_q, rows_qd = q_r + np.array([[0.04, -0.03], [0.1, 0.2]]), qd_r + np.array([[-0.2, 0.1], [0.0, 0.3]])
+    per_run = PerRun(Spy, paper.nominal_model, design, 2)
+    fast = stack("rnlpid", paper.nominal_model, design, 2)
+    for _ in range(3):
+        a = per_run.compute(rows_q, rows_qd, q_r[0], qd_r[0], qdd_r[0]).copy()
+        b = fast.compute(rows_q, rows_qd, q_r, qd_r, qdd_r)
+        assert np.array_equal(a, b) and np.array_equal(per_run.robust_norm, fast.robust_norm)
+
+
+def test_the_two_class_names_remain_as_deprecated_factories(paper):
+    """``StackedLinearPID(law, model, design, size)`` of the two-class layout warns and builds the law."""
+    from nlhinf.control import stacked
+    from nlhinf.control.controllers import LinearPID
+    from nlhinf.design.checked import make_design
+
+    design = make_design(paper)
+    with pytest.warns(DeprecationWarning, match="use LinearPID\\(model, design, size\\)"):
+        law = stacked.StackedLinearPID(LinearPID, paper.nominal_model(), design, 3)
+    assert type(law) is LinearPID and law.size == 3
+    with pytest.raises(AttributeError, match="StackedNothing"):
+        stacked.StackedNothing  # noqa: B018

@@ -129,3 +129,48 @@ def test_no_function_body_is_longer_than_sixty_lines():
                 if body and body[-1].end_lineno - body[0].lineno + 1 > MAX_BODY_LINES:
                     long.append(f"{_dotted(path)}.{node.name}: {body[-1].end_lineno - body[0].lineno + 1} lines")
     assert not long, "\n".join(long)
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """Each module's imports of the package's other modules (a package's ``__init__`` left out: it re-exports
+    what its modules define, and a module reaching a sibling through it is read as reaching the sibling)."""
+    modules = {_dotted(p): p for p in _modules() if p.name != "__init__.py"}
+    graph = {}
+    for name, path in modules.items():
+        graph[name] = {m for m in _imports(path) if m in modules and m != name}
+    return graph
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of ``graph`` as its modules in order, or None (a depth-first search)."""
+    state: dict[str, int] = {}  # 1 on the path, 2 done
+    path: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                return path[path.index(nxt) :] + [nxt]
+            if nxt not in state and (found := visit(nxt)):
+                return found
+        path.pop()
+        state[node] = 2
+        return None
+
+    for start in sorted(graph):
+        if start not in state and (found := visit(start)):
+            return found
+    return None
+
+
+def test_no_two_modules_import_each_other_round_a_circle():
+    """Within a layer too (issue 32): a circle of imports, module level or inside a function, is a pair of
+    topics that cannot be read, tested or changed apart."""
+    cycle = _cycle(_import_graph())
+    assert cycle is None, " -> ".join(cycle)
+
+
+def test_the_circle_search_finds_a_circle_and_passes_a_chain():
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None

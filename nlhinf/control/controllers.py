@@ -5,9 +5,11 @@ All four share the computed-torque structure ``tau = Mhat(q) v + Nhat(q, qd)``,
 the nominal model's Mhat and Nhat (:class:`~nlhinf.model.dynamics.NominalModel`, never
 the plant): :class:`LinearPID` (K frozen at the home configuration with C = 0),
 :class:`NLPD` (eq. 19 with w3 = 0, ref. 11), :class:`NLPID` (eq. 19, K(q, qd)) and
-:class:`RNLPID` (the NL PID plus the saturation-function term of Section 5.2). Their gains
-are pure functions of the nominal model's terms (:func:`~nlhinf.control.frozen.frozen_terms`),
-classmethods on the classes; their laws run in stacked form (:mod:`nlhinf.control.stacked`).
+:class:`RNLPID` (the NL PID plus the saturation-function term of Section 5.2). Each law is
+one class: its gains, pure functions of the nominal model's terms
+(:func:`~nlhinf.control.frozen.frozen_terms`), as classmethods, and its per-period arithmetic
+over (runs, joints) (a :class:`~nlhinf.control.stacked.StackedController`; a per-run
+controller is a batch of one, whose :meth:`ComputedTorque.compute` takes one state).
 
 The protocol is :class:`~nlhinf.control.protocol.Controller`, the registry
 :mod:`nlhinf.control.registry`, the design :mod:`nlhinf.control.design`, the
@@ -21,6 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..errors import DesignError
 from ..model.dynamics import NominalModel
 from .design import Bounds, Design, coriolis_T
 from .frozen import FrozenTerms, frozen_terms
@@ -38,6 +41,7 @@ from .registry import plugin_sources as plugin_sources
 from .registry import register
 from .registry import resolve_controller as resolve_controller
 from .registry import source_digest as source_digest
+from .stacked import StackedController
 from .synthesis import Synthesis
 
 # Imported ``X as X``: the names this module held before its topics moved out, importable from here as they
@@ -58,16 +62,59 @@ def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):
     return xi_den * (b.alpha * b.Q_max + b.alpha * K_norm * x_norm + b.M_bar * phi)
 
 
-class ComputedTorque(Controller):
-    """Computed torque with an external PID, ``tau = Mhat v + Nhat``; subclasses choose K and Delta v.
+def _rows(a: np.ndarray, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``a @ x_i`` for every row ``x_i`` of x: shape (b, m) from a (m, k) or (b, m, k) and x (b, k), into
+    ``out`` (b, m) if given.
 
-    The law itself exists once, for a batch of runs: :meth:`stacked` returns it
-    (:mod:`nlhinf.control.stacked`), and a per-run instance is a batch of one,
-    its :meth:`compute` one row. The gains the design freezes are pure
-    functions of the nominal model's terms (:meth:`frozen_gain`).
+    A stacked product, one matrix-vector product per row, and not ``x @ a.T``:
+    BLAS blocks a matrix-matrix product by its size, so a row's result would
+    depend on how many runs share the batch. Row by row it does not, and a
+    run's numbers are the same bit for bit whichever runs it is batched with.
+    """
+    if out is None:
+        return np.matmul(a, x[:, :, None])[:, :, 0]
+    np.matmul(a, x[:, :, None], out=out[:, :, None])
+    return out
+
+
+def _norms(x: np.ndarray) -> np.ndarray:
+    """The 2-norm of each row of x (b, k), shape (b,), as ``np.linalg.norm`` of the row gives it (a dot
+    product; ``norm(x, axis=1)`` sums the squares in another order)."""
+    return np.sqrt(np.matmul(x[:, None, :], x[:, :, None])[:, 0, 0])
+
+
+class ComputedTorque(Controller, StackedController):
+    """Computed torque with an external PID for ``size`` runs, ``tau = Mhat v + Nhat`` row by row; subclasses
+    choose K and Delta v.
+
+    ``v = qdd_r - K(q, qd) x`` with K never formed as a matrix:
+    ``tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N``, where
+    ``K = K0 + T1^-1 M^-1 (C T + H)`` (:meth:`nlhinf.control.synthesis.Synthesis.gains`),
+    so one C w product replaces the full C. The integral of e is forward Euler
+    at the control rate, after the torque (the sample used at step k sums e up
+    to k - 1). The class is the law and the controller at once: the loop's
+    :class:`~nlhinf.control.stacked.StackedController` over rows (size, n), and
+    the per-run :class:`~nlhinf.control.protocol.Controller` as a batch of one
+    (:meth:`compute` of one state, shape (n,), is its one row). The gains the
+    design freezes are pure functions of the nominal model's terms (:meth:`frozen_gain`).
+
+    Parameters
+    ----------
+    model : NominalModel
+        The controller's own nominal model (its stacked copies are compiled from it).
+    design : Design
+    size : int
+        The number of runs (rows of every call); 1 for the per-run controller.
+
+    Raises
+    ------
+    nlhinf.errors.DesignError
+        Where :meth:`undesignable` gives a reason.
     """
 
     synthesis_attr: ClassVar[str] = "nlpid"
+    robust = False  # no robust term: the RNL PID has one
+    reference_rows = True  # every use broadcasts it over the runs
 
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
@@ -76,24 +123,79 @@ class ComputedTorque(Controller):
 
     @classmethod
     def stacked(cls, nominal, design: Design, size: int):
-        """The law for ``size`` runs (:class:`nlhinf.control.stacked.StackedComputedTorque`); ``nominal``
-        returns the controller's own :class:`~nlhinf.model.dynamics.NominalModel`."""
-        from .stacked import StackedComputedTorque  # the stacked module builds on this one
+        """The law for ``size`` runs: an instance of ``size`` rows; ``nominal`` returns the controller's own
+        :class:`~nlhinf.model.dynamics.NominalModel`."""
+        return cls(nominal(), design, size)
 
-        return StackedComputedTorque(cls, nominal(), design, size)
+    def __init__(self, model: NominalModel, design: Design, size: int = 1) -> None:
+        reason = self.undesignable(design)
+        if reason is not None:
+            raise DesignError(f"{self.name}: {reason}")
+        Controller.__init__(self, model, design)
+        StackedController.__init__(self, size)
+        n = model.n
+        syn: Synthesis = getattr(design, self.synthesis_attr)
+        self.period, self.synthesis = design.period, syn
+        self.T, self.K0, self.H, self.T1_inv = coriolis_T(syn, design), syn.K0, syn.H, syn.T1_inv
+        rho = syn.T1[0, 0]
+        #: rho where T1 = rho I (the diagonal case: M T1^-1 M^-1 = I / rho, no solve), else None
+        self.rho = float(rho) if np.array_equal(syn.T1, rho * np.eye(n)) else None
+        #: the stacked nominal model of the rows (:class:`~nlhinf.model.dynamics.StackedDynamics`)
+        self.dynamics = model.stacked(size)
+        self._alloc(size)
 
-    def __init__(self, model: NominalModel, design: Design) -> None:
-        super().__init__(model, design)
-        self.row = self.stacked(lambda: model, design, 1)  # raises DesignError if undesignable
-        self.synthesis: Synthesis = self.row.synthesis
-        self.robust_norm = 0.0
+    def _alloc(self, size: int) -> None:
+        n = self.n
+        self.x = np.zeros((size, 3 * n))
+        self.M = np.zeros((size, n, n))
+        self.N = np.zeros((size, n))
+        self._y = np.zeros((size, n))
+        self._v, self._w, self._tau = np.zeros((size, n)), np.zeros((size, n)), np.zeros((size, n))
+        # views made once (each costs about a small ufunc call): x's three blocks, the buffers as columns
+        self._xd, self._xe, self._xint = self.x[:, :n], self.x[:, n : 2 * n], self.x[:, 2 * n :]
+        self._x3, self._v3, self._tau3 = self.x[:, :, None], self._v[:, :, None], self._tau[:, :, None]
+        self._w3 = self._w[:, :, None]
+        self._step = np.zeros((size, n))  # the integral's increment, period * e
+        # the scalars the law multiplies by, as arrays of the buffers' shape: numpy converts a Python float at
+        # every call, and same-shape operands take its fast path (the products are the same to the bit)
+        self._Ts = np.full((size, n), self.period)
+        self._layer = np.full((size, n), self.design.layer_scale)
 
-    def compute(
-        self, q: np.ndarray, qd: np.ndarray, q_r: np.ndarray, qd_r: np.ndarray, qdd_r: np.ndarray
-    ) -> np.ndarray:
-        """Torque for the measured ``q, qd`` and the reference at this sample, each shape (n,): one row."""
-        tau = self.row.compute(q[None], qd[None], q_r, qd_r, qdd_r)[0]
-        self.robust_norm = float(self.row.robust_norm[0])
+    def keep(self, mask):
+        x = self.x[mask]
+        self.size = len(x)
+        self._alloc(self.size)
+        self.x[:] = x
+        self.robust_norm = self.robust_norm[mask]
+
+    def compute(self, q, qd, q_r, qd_r, qdd_r):
+        """Torques, shape (size, n), N m, for measured ``q, qd`` of shape (size, n) and the reference, (n,) or
+        (1, n) rows; or, for a batch of one, the torque (n,) of one state ``q, qd`` of shape (n,) (the per-run
+        controller's call, :class:`~nlhinf.control.protocol.Controller`)."""
+        if q.ndim == 1:
+            return self.compute(q[None], qd[None], q_r, qd_r, qdd_r)[0]
+        np.subtract(qd, qd_r, out=self._xd)
+        np.subtract(q, q_r, out=self._xe)
+        tau = self._torque(q, qd, qdd_r)
+        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)
+        return tau
+
+    def _torque(self, q, qd, qdd_r):
+        """tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N, row by row."""
+        x3, M, v, tau = self._x3, self.M, self._v, self._tau
+        np.matmul(self.T, x3, out=self._w3)  # _rows(T, x, w), on the views made once
+        self.dynamics.evaluate(q, qd, M, self.N, w=self._w, Cw=self._y)
+        np.matmul(self.K0, x3, out=self._v3)
+        np.subtract(qdd_r, v, out=v)
+        np.matmul(M, self._v3, out=self._tau3)
+        np.matmul(self.H, x3, out=self._w3)
+        self._y += self._w
+        if self.rho is not None:
+            self._y /= self.rho
+        else:
+            self._y = _rows(M, _rows(self.T1_inv, np.linalg.solve(M, self._y[:, :, None])[:, :, 0]))
+        tau -= self._y
+        tau += self.N
         return tau
 
     def linear_gain(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -123,16 +225,20 @@ class LinearPID(ComputedTorque):
     colour = "#7f7f7f"
     baseline = True
 
-    @classmethod
-    def stacked(cls, nominal, design: Design, size: int):
-        """The law for ``size`` runs (:class:`nlhinf.control.stacked.StackedLinearPID`)."""
-        from .stacked import StackedLinearPID
+    def __init__(self, model: NominalModel, design: Design, size: int = 1) -> None:
+        super().__init__(model, design, size)
+        model.update(design.home, np.zeros(self.n))
+        #: the constant K, shape (n, 3n) (:meth:`home_gain`)
+        self.K = self.home_gain(design, model.M.copy())
 
-        return StackedLinearPID(cls, nominal(), design, size)
-
-    def __init__(self, model: NominalModel, design: Design) -> None:
-        super().__init__(model, design)
-        self.K = self.row.K
+    def _torque(self, q, qd, qdd_r):
+        v, tau = self._v, self._tau
+        self.dynamics.evaluate(q, qd, self.M, self.N)
+        np.matmul(self.K, self._x3, out=self._v3)  # _rows(K, x), on the views made once
+        np.subtract(qdd_r, v, out=v)
+        np.matmul(self.M, self._v3, out=self._tau3)  # _rows(M, v)
+        np.add(tau, self.N, out=tau)
+        return tau
 
     @classmethod
     def home_gain(cls, design: Design, M_home: np.ndarray) -> np.ndarray:
@@ -197,6 +303,7 @@ class RNLPID(ComputedTorque):
     name = "rnlpid"
     label = "RNL PID"
     colour = "#2ca02c"
+    robust = True  # the loop records its robust_norm
     robust_term = True
     boundary_layer = True
     # its Lyapunov solve and gain norm per period: two to three times the NL PID's batched period
@@ -218,12 +325,56 @@ class RNLPID(ComputedTorque):
             )
         return None
 
-    @classmethod
-    def stacked(cls, nominal, design: Design, size: int):
-        """The law for ``size`` runs (:class:`nlhinf.control.stacked.StackedRNLPID`)."""
-        from .stacked import StackedRNLPID
+    def _alloc(self, size: int) -> None:
+        super()._alloc(size)
+        n = self.n
+        self.C = np.zeros((size, n, n))
+        self.P = np.zeros((size, 3 * n, 3 * n))
+        # the buffers of the robust term and the views of them its products take, made once
+        self._BtP = self.P[:, :n, :]  # B'P, (size, n, 3n)
+        self._dv = np.zeros((size, n))
+        self._dv3, self._kx3 = self._dv[:, :, None], np.zeros((size, n, 1))
+        self._kx = self._kx3[:, :, 0]
+        self._row, self._col = self.x[:, None, :], self._x3  # x as (size, 1, 3n) and (size, 3n, 1)
+        self._dot = np.zeros((size, 1, 1))  # a row's dot product
+        self._sq = self._dot[:, 0, 0]
 
-        return StackedRNLPID(cls, nominal(), design, size)
+    def _norm(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """:func:`_norms` of the rows whose views as (b, 1, k) and (b, k, 1) are ``row`` and ``col``, into a
+        new (b,) array."""
+        np.matmul(row, col, out=self._dot)
+        return np.sqrt(self._sq)
+
+    def _torque(self, q, qd, qdd_r):
+        M, design, w, w3, dv = self.M, self.design, self._w, self._w3, self._dv
+        self.dynamics.evaluate(q, qd, M, self.N, C=self.C)
+        K = self.synthesis.gains(M, self.C, self.T)  # its products broadcast over the stack, row by row
+        self.lyapunov(design, K, out=self.P)
+        np.matmul(self._BtP, self._x3, out=w3)  # _rows(P[:, :n, :], x)
+        np.multiply(self._layer, w, out=w)  # layer_scale w
+        xi = self._xi(qd, K)
+        wn = self._norm(w[:, None, :], w3)
+        scale = -xi / np.where(wn >= design.epsilon, wn, design.epsilon)
+        np.multiply(w, scale[:, None], out=dv)
+        self.robust_norm[:] = self._norm(dv[:, None, :], self._dv3)
+        np.matmul(K, self._x3, out=self._kx3)  # _rows(K, x)
+        v = self._v
+        np.subtract(qdd_r, self._kx, out=v)
+        v += dv
+        np.matmul(M, self._v3, out=self._tau3)  # _rows(M, v)
+        tau = self._tau
+        tau += self.N
+        return tau
+
+    def _xi(self, qd: np.ndarray, K: np.ndarray):
+        """xi(x, t) of eq. (23) for each run, shape (b,) (a float for one run: the same operations on one
+        number, without numpy's per-call cost)."""
+        design, x = self.design, self.x
+        s = _norms(qd if design.phi == "qd" else x[:, : self.n])
+        K_norm, x_norm = self.gain_norm(K), self._norm(self._row, self._col)
+        if self.size == 1:
+            s, K_norm, x_norm = float(s[0]), float(K_norm[0]), float(x_norm[0])
+        return self.xi(design, s, K_norm, x_norm)
 
     @classmethod
     def lyapunov(cls, design: Design, K: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:

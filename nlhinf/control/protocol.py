@@ -80,9 +80,9 @@ class Controller:
       (:class:`nlhinf.control.stacked.PerRun`); a classmethod
       ``stacked(nominal, design, size)`` returning a
       :class:`nlhinf.control.stacked.StackedController` (all runs in one call, shape
-      (size, n)) makes it faster. The built-ins' laws exist only in that form
-      (:mod:`nlhinf.control.stacked`); a subclass of a built-in that overrides
-      ``compute`` runs per run unless it gives its own ``stacked``.
+      (size, n)) makes it faster. Each built-in is such a class itself
+      (:class:`~nlhinf.control.controllers.ComputedTorque`, one class per law); a subclass of a built-in
+      that overrides ``compute`` runs per run unless it gives its own ``stacked``.
     * The arrays ``compute`` receives are the loop's buffers, valid for that
       call: a controller copies what it keeps and never writes into them.
 

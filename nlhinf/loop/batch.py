@@ -4,7 +4,7 @@
 returns a :class:`~nlhinf.loop.parts.Tape` for each; :func:`~nlhinf.loop.sim.simulate`
 is a batch of one. Per control period it reads every plant's state, checks
 them all with one numpy operation, computes each controller's torques for all
-its runs at once (:mod:`nlhinf.control.stacked`, row by row, so a run's numbers
+its runs at once (:mod:`nlhinf.control.controllers`, row by row, so a run's numbers
 do not depend on what shares its batch), clips and holds them, and steps every
 plant; a run that ends (:mod:`nlhinf.loop.parts` says when and why) leaves the
 batch. Plants without constraints (the 2-link) step in one ``mujoco.rollout``
