@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import nlhinf.sweep.bench
-from nlhinf.control import stacked
+from nlhinf.control.controllers import RNLPID
 from nlhinf.errors import BaselineError
 from nlhinf.io.regression import BASELINE, SUBSET, compare_to_baseline, load_baseline, run_subset, summarise
 from nlhinf.io.scenario_files import load_scenario
@@ -74,9 +74,9 @@ def test_dropping_the_integral_term_of_the_nl_pid_is_caught(clean_sweep, baselin
 
 
 def test_flipping_the_sign_of_delta_v_is_caught(clean_sweep, baseline, monkeypatch):
-    real_xi = stacked.StackedRNLPID._xi
+    real_xi = RNLPID._xi
     # the one RNL PID law, which a single run (a batch of one) and the sweeps' batches share
-    monkeypatch.setattr(stacked.StackedRNLPID, "_xi", lambda self, x, qd, K: -real_xi(self, x, qd, K))
+    monkeypatch.setattr(RNLPID, "_xi", lambda self, qd, K: -real_xi(self, qd, K))
     faulty = _fast_subset(workers=1, controllers=("rnlpid",))
     problems = compare_to_baseline(with_faulty(clean_sweep, faulty), _only_fast(baseline))
     assert any("rnlpid/nlpid" in p or "rnlpid: diverged" in p for p in problems), problems

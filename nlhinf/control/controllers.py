@@ -172,8 +172,8 @@ class ComputedTorque(Controller, StackedController):
         """Torques, shape (size, n), N m, for measured ``q, qd`` of shape (size, n) and the reference, (n,) or
         (1, n) rows; or, for a batch of one, the torque (n,) of one state ``q, qd`` of shape (n,) (the per-run
         controller's call, :class:`~nlhinf.control.protocol.Controller`)."""
-        if q.ndim == 1:
-            return self.compute(q[None], qd[None], q_r, qd_r, qdd_r)[0]
+        if q.ndim == 1:  # this class's rows, not an override's: a subclass's compute calling super() runs once
+            return ComputedTorque.compute(self, q[None], qd[None], q_r, qd_r, qdd_r)[0]
         np.subtract(qd, qd_r, out=self._xd)
         np.subtract(q, q_r, out=self._xe)
         tau = self._torque(q, qd, qdd_r)
