@@ -284,9 +284,9 @@ MUTATIONS += [
     ),
     (
         "the robustness walk of velocity_cutoff starting at the largest departure",
-        "nlhinf/analysis/robustness.py",
-        '_DESCENDING = {"rate", "torque_limit", "encoder", "velocity_cutoff"}',
-        '_DESCENDING = {"rate", "torque_limit", "encoder"}',
+        "nlhinf/model/scenario.py",
+        'axis="velocity_cutoff", title="velocity filter (Hz)", descending=True)',
+        'axis="velocity_cutoff", title="velocity filter (Hz)")',
         PINNED,
     ),
     (

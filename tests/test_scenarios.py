@@ -616,3 +616,57 @@ def test_the_run_size_and_the_deviation_limits_at_their_edges(two_link, timing, 
     else:
         with pytest.raises(ScenarioError, match=re.escape(fragment)):
             validate(sc)
+
+
+def _knob_cases():
+    """Per :class:`Realism` field, what its schema (``knob``) makes the file's parser accept and refuse: the top
+    of its range and the next number past it, a negative number, or a string outside its choices."""
+    import dataclasses
+
+    from nlhinf.model.scenario import Realism
+
+    cases = []
+    for f in dataclasses.fields(Realism):
+        m = f.metadata
+        if m["choices"]:
+            cases += [(f.name, f'"{c}"', None) for c in m["choices"]]
+            cases.append((f.name, '"sideways"', f"realism.{f.name} must be one of {', '.join(m['choices'])}"))
+            continue
+        if type(f.default) is int:
+            cases += [(f.name, str(m["hi"]), None), (f.name, str(m["hi"] + 1), f"realism.{f.name} must be at most")]
+            cases.append((f.name, "-1", f"realism.{f.name} must be an integer >= 0"))
+            continue
+        cases += [(f.name, repr(float(m["hi"])), None), (f.name, repr(_up(float(m["hi"]))), f"realism.{f.name}")]
+        cases.append((f.name, "0.0" if m["positive"] else "-1e-300", f"realism.{f.name}"))
+    return cases
+
+
+@pytest.mark.parametrize("field, value, fragment", _knob_cases())
+def test_the_parser_holds_each_realism_knob_to_its_schema(tmp_path, field, value, fragment):
+    """Issue 32, each schema once: the ``[realism]`` table is read field by field from the dataclass's schema,
+    so a new knob is parsed, ranged and refused without a parser edit."""
+    extra = 'velocity = "difference"\n' if field == "velocity_cutoff" else ""
+    text = f'base = "two_link_paper"\n[realism]\n{extra}{field} = {value}\n'  # no [robustness] table
+    if fragment is None:
+        sc = load_text(tmp_path, text)
+        assert str(getattr(sc.realism, field)) == value.strip('"') or getattr(sc.realism, field) == float(value)
+        return
+    with pytest.raises(ScenarioError, match=re.escape(fragment)):
+        load_text(tmp_path, text)
+
+
+def test_the_realism_schema_gives_the_axes_their_fields_titles_order_and_plain_levels():
+    """The robustness axes are the knobs with an axis in their schema; pinned by value (a renamed axis is a
+    changed command line)."""
+    from nlhinf.analysis.robustness import _AXIS_TITLES, _DESCENDING, PLAIN_LEVELS
+    from nlhinf.model.scenario import REALISM_AXES, REALISM_POSITIVE, REALISM_RANGES
+
+    assert REALISM_AXES == {
+        "noise": "position_noise", "encoder": "encoder_counts", "velocity_cutoff": "velocity_cutoff",
+        "delay": "delay", "torque_noise": "torque_noise", "lag": "actuator_lag", "torque_limit": "torque_limit_scale",
+    }  # fmt: skip
+    assert PLAIN_LEVELS == {**{a: 0.0 for a in REALISM_AXES}, "torque_limit": 1.0, "deviation": 1.0}
+    assert _DESCENDING == {"rate", "torque_limit", "encoder", "velocity_cutoff"}
+    assert _AXIS_TITLES["torque_limit"] == "torque limits (× model)" and _AXIS_TITLES["lag"] == "actuator lag (s)"
+    assert REALISM_POSITIVE == {"torque_limit_scale"} and REALISM_RANGES["delay"] == (0, 1000)
+    assert all(type(lo) is type(hi) and lo == 0 for lo, hi in REALISM_RANGES.values())

@@ -29,7 +29,18 @@ import numpy as np
 from ..control.registry import CONTROLLERS
 from ..design.stability import predict_seeds, refuse_slow_check
 from ..errors import ScenarioError
-from ..model.scenario import MAX_AXIS_LEVELS, MAX_CONTROL_RATE, Scenario, validate
+from ..model.scenario import (
+    MAX_AXIS_LEVELS,
+    MAX_CONTROL_RATE,
+    REALISM_AXES,
+    REALISM_AXIS_TITLES,
+    REALISM_DESCENDING,
+    REALISM_PLAIN,
+    REALISM_POSITIVE,
+    Realism,
+    Scenario,
+    validate,
+)
 from ..sweep.bench import refuse_large_run, run_sweep
 from .compare import from_sweep
 from .statistics import finite_median, median_ci, wilson_interval
@@ -37,21 +48,11 @@ from .tables import SATURATION_FAILURE, failed_seeds
 
 __all__ = ["AXES", "PLAIN_LEVELS", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]
 
-#: Realism axes: command-line name -> Realism field.
-REALISM_AXES = {
-    "noise": "position_noise",
-    "encoder": "encoder_counts",
-    "velocity_cutoff": "velocity_cutoff",
-    "delay": "delay",
-    "torque_noise": "torque_noise",
-    "lag": "actuator_lag",
-    "torque_limit": "torque_limit_scale",
-}
 #: Every axis: the realism fields, the control rate, the plants' deviation from nominal as a multiple of
 #: the scenario's draw (the design still assumes its box), and one parameter's factor with the others nominal.
 AXES = (*REALISM_AXES, "rate", "deviation", "param:NAME")
 #: The level of each axis that leaves the scenario as it is (the rate's is the scenario's own).
-PLAIN_LEVELS = {**{a: 0.0 for a in REALISM_AXES}, "torque_limit": 1.0, "deviation": 1.0}
+PLAIN_LEVELS = {**REALISM_PLAIN, "deviation": 1.0}
 
 
 def parse_axis(text: str, scenario: Scenario) -> tuple[str, tuple[float, ...]]:
@@ -123,11 +124,11 @@ def _variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenari
     name = f"{scenario.name}-{axis.replace(':', '_')}-{index}"
     if axis in REALISM_AXES:
         field = REALISM_AXES[axis]
-        integer = field in ("delay", "encoder_counts")
+        integer = type(getattr(Realism(), field)) is int
         if integer and not float(level).is_integer():
             raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field} (a whole number)")
         value = int(level) if integer else float(level)
-        if value < 0 or (field == "torque_limit_scale" and not value > 0):
+        if value < 0 or (field in REALISM_POSITIVE and not value > 0):
             raise ScenarioError(f"--axis {axis}: level {level:g} is not a valid {field}")
         changes = {field: value}
         if field == "velocity_cutoff" and value > 0:
@@ -398,19 +399,13 @@ TOLERATED_FAILURE = 0.10
 #: ... and its median peak error (worst joint) stays below this multiple of the plain level's.
 TOLERATED_GROWTH = 2.0
 
-#: Axes along which a smaller level is the larger departure from the plain scenario (0 is plain for the
-#: encoder and the velocity filter: no encoder, the true velocity).
-_DESCENDING = {"rate", "torque_limit", "encoder", "velocity_cutoff"}
+#: Axes along which a smaller level is the larger departure from the plain scenario (the realism's: their
+#: schema, :data:`nlhinf.model.scenario.REALISM_DESCENDING`).
+_DESCENDING = {"rate", *REALISM_DESCENDING}
 
 #: How the summary names each axis and its unit.
 _AXIS_TITLES = {
-    "noise": "position noise σ (rad)",
-    "encoder": "encoder (counts/rev)",
-    "velocity_cutoff": "velocity filter (Hz)",
-    "delay": "delay (periods)",
-    "torque_noise": "torque noise σ (N m)",
-    "lag": "actuator lag (s)",
-    "torque_limit": "torque limits (× model)",
+    **REALISM_AXIS_TITLES,
     "rate": "control rate (Hz)",
     "deviation": "parameter deviation (± of nominal)",
 }

@@ -15,6 +15,7 @@ matrix).
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -27,8 +28,6 @@ from ..model.plant import INTEGRATORS, Payload
 from ..model.robots import Robot, finite_float, load_robot, short_repr
 from ..model.scenario import (
     BOUND_NAMES,
-    ENCODER_ROUNDINGS,
-    ENCODER_SIDES,
     LAYER_VARIABLES,
     MAX_AXIS_LEVELS,
     MAX_BOUND_CONFIGURATIONS,
@@ -38,8 +37,6 @@ from ..model.scenario import (
     MAX_SUBSTEPS,
     NAME_PATTERN,
     PHI_VELOCITIES,
-    REALISM_RANGES,
-    VELOCITY_SOURCES,
     WEIGHT_RANGE,
     Bench,
     ControllerOptions,
@@ -54,6 +51,7 @@ from ..model.scenario import (
     Timing,
     Uncertainty,
     check_timing,
+    realism_field,
     validate,
 )
 from ..model.trajectories import TRAJECTORIES, Reference
@@ -283,19 +281,7 @@ def read_scenario_data(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
 
 def _realism(rt: _Table) -> Realism:
     """``[realism]``: sensing and actuation effects, each within a range a real arm could have."""
-    hi = {k: v[1] for k, v in REALISM_RANGES.items()}  # the lower ends: 0 (or positive for the scale)
-    r = Realism(
-        position_noise=rt.number("position_noise", 0.0, nonneg=True, hi=hi["position_noise"]),
-        encoder_counts=rt.integer("encoder_counts", 0, minimum=0, maximum=hi["encoder_counts"]),
-        encoder_side=rt.string("encoder_side", "motor", choices=ENCODER_SIDES),
-        encoder_rounding=rt.string("encoder_rounding", "nearest", choices=ENCODER_ROUNDINGS),
-        velocity=rt.string("velocity", "true", choices=VELOCITY_SOURCES),
-        velocity_cutoff=rt.number("velocity_cutoff", 0.0, nonneg=True, hi=hi["velocity_cutoff"]),
-        delay=rt.integer("delay", 0, minimum=0, maximum=hi["delay"]),
-        torque_noise=rt.number("torque_noise", 0.0, nonneg=True, hi=hi["torque_noise"]),
-        actuator_lag=rt.number("actuator_lag", 0.0, nonneg=True, hi=hi["actuator_lag"]),
-        torque_limit_scale=rt.number("torque_limit_scale", 1.0, positive=True, hi=hi["torque_limit_scale"]),
-    )
+    r = Realism(**{f.name: realism_field(rt, f) for f in dataclasses.fields(Realism)})  # each field's schema
     rt.finish()
     if r.velocity == "true" and r.velocity_cutoff:
         raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')

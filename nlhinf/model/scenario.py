@@ -41,6 +41,14 @@ __all__ = [
     "Nominal",
     "RobustnessPlan",
     "Realism",
+    "REALISM_AXES",
+    "REALISM_AXIS_TITLES",
+    "REALISM_DESCENDING",
+    "REALISM_PLAIN",
+    "REALISM_POSITIVE",
+    "REALISM_RANGES",
+    "knob",
+    "realism_field",
     "Scenario",
     "Stability",
     "Timing",
@@ -97,6 +105,23 @@ ENCODER_SIDES = ("motor", "joint")
 ENCODER_ROUNDINGS = ("nearest", "floor")
 
 
+def knob(
+    default: float | str,
+    *,
+    hi: float | None = None,
+    positive: bool = False,
+    choices: tuple[str, ...] = (),
+    axis: str | None = None,
+    title: str | None = None,
+    descending: bool = False,
+) -> Any:
+    """A :class:`Realism` field and its schema: its default, the top of its range (numbers, from 0 up) or its
+    choices (strings), whether it must be above 0, and the robustness axis that varies it (its name, its
+    table's title with the unit, and whether a smaller level departs further)."""
+    meta = {"hi": hi, "positive": positive, "choices": choices, "axis": axis, "title": title, "descending": descending}
+    return dataclasses.field(default=default, metadata=meta)
+
+
 @dataclass(frozen=True)
 class Realism:
     """What stands between the plant and the controller on a real arm; every field off by default.
@@ -138,16 +163,20 @@ class Realism:
         Unlimited actuators stay unlimited.
     """
 
-    position_noise: float = 0.0
-    encoder_counts: int = 0
-    encoder_side: str = "motor"
-    encoder_rounding: str = "nearest"
-    velocity: str = "true"
-    velocity_cutoff: float = 0.0
-    delay: int = 0
-    torque_noise: float = 0.0
-    actuator_lag: float = 0.0
-    torque_limit_scale: float = 1.0
+    # Each knob's schema, once (:func:`knob`): the file's parser, :func:`validate`, the robustness axes and
+    # their table read it here. A new knob is its line here and its effect in nlhinf.loop.parts.Sensing.
+    position_noise: float = knob(0.0, hi=0.1, axis="noise", title="position noise σ (rad)")
+    encoder_counts: int = knob(0, hi=10**9, axis="encoder", title="encoder (counts/rev)", descending=True)
+    encoder_side: str = knob("motor", choices=ENCODER_SIDES)
+    encoder_rounding: str = knob("nearest", choices=ENCODER_ROUNDINGS)
+    velocity: str = knob("true", choices=VELOCITY_SOURCES)
+    velocity_cutoff: float = knob(0.0, hi=1e6, axis="velocity_cutoff", title="velocity filter (Hz)", descending=True)
+    delay: int = knob(0, hi=1000, axis="delay", title="delay (periods)")
+    torque_noise: float = knob(0.0, hi=1e4, axis="torque_noise", title="torque noise σ (N m)")
+    actuator_lag: float = knob(0.0, hi=10.0, axis="lag", title="actuator lag (s)")
+    torque_limit_scale: float = knob(
+        1.0, hi=100.0, positive=True, axis="torque_limit", title="torque limits (× model)", descending=True
+    )
 
     @property
     def active(self) -> bool:
@@ -155,21 +184,39 @@ class Realism:
         return self != Realism()
 
 
-#: ``[realism]``: the range of each field (inclusive; a torque limit scale must also be positive), what a
-#: real arm could have. The parser and :func:`validate` both hold a scenario to them.
-REALISM_RANGES = {
-    "position_noise": (0.0, 0.1),
-    "encoder_counts": (0, 10**9),
-    "velocity_cutoff": (0.0, 1e6),
-    "delay": (0, 1000),
-    "torque_noise": (0.0, 1e4),
-    "actuator_lag": (0.0, 10.0),
-    "torque_limit_scale": (0.0, 100.0),
-}
+_KNOBS = dataclasses.fields(Realism)
+#: ``[realism]``: the range of each numeric field (inclusive, from 0; a ``positive`` one must also be above 0),
+#: what a real arm could have. The parser and :func:`validate` both hold a scenario to them.
+REALISM_RANGES = {f.name: (type(f.default)(0), f.metadata["hi"]) for f in _KNOBS if f.metadata["hi"] is not None}
+#: The realism fields that must be above zero, not only at or above it.
+REALISM_POSITIVE = frozenset(f.name for f in _KNOBS if f.metadata["positive"])
+#: The realism axes of a robustness profile: axis name -> :class:`Realism` field.
+REALISM_AXES = {f.metadata["axis"]: f.name for f in _KNOBS if f.metadata["axis"]}
+#: How a profile's table names each realism axis, with its unit.
+REALISM_AXIS_TITLES = {f.metadata["axis"]: f.metadata["title"] for f in _KNOBS if f.metadata["axis"]}
+#: The realism axes along which a smaller level is the larger departure (0 being plain for the encoder and
+#: the velocity filter: no encoder, the true velocity).
+REALISM_DESCENDING = frozenset(f.metadata["axis"] for f in _KNOBS if f.metadata["descending"])
+#: Each realism axis's plain level: its field's default.
+REALISM_PLAIN = {f.metadata["axis"]: float(f.default) for f in _KNOBS if f.metadata["axis"]}
 #: Hz, the largest control rate (a period of 0.1 us).
 MAX_CONTROL_RATE = 1e7
 #: Levels of one robustness axis at most (each level is a sweep of every controller over the profile's seeds).
 MAX_AXIS_LEVELS = 50
+
+
+def realism_field(table, f: dataclasses.Field) -> Any:
+    """The value of :class:`Realism` field ``f`` read from a scenario file's ``[realism]`` ``table`` (the
+    parser's table of :mod:`nlhinf.io.scenario_files`: its ``string``, ``integer`` and ``number`` readers), held
+    to the field's schema (:func:`knob`)."""
+    m, default = f.metadata, f.default
+    if isinstance(default, str):
+        return table.string(f.name, default, choices=m["choices"])
+    if type(default) is int:
+        return table.integer(f.name, default, minimum=0, maximum=m["hi"])
+    if m["positive"]:
+        return table.number(f.name, default, positive=True, hi=m["hi"])
+    return table.number(f.name, default, nonneg=True, hi=m["hi"])
 
 
 def check_timing(timing: Timing) -> None:
@@ -208,7 +255,7 @@ def validate(scenario: Scenario) -> None:
     r = scenario.realism
     for name, (lo, hi) in REALISM_RANGES.items():
         value = getattr(r, name)
-        if not (lo <= value <= hi) or (name == "torque_limit_scale" and not value > 0):
+        if not (lo <= value <= hi) or (name in REALISM_POSITIVE and not value > 0):
             raise ScenarioError(f"realism.{name} must be within [{lo:g}, {hi:g}], not {value:g}")
     if r.velocity == "true" and r.velocity_cutoff:
         raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')
