@@ -19,18 +19,18 @@ The peak errors must agree to the integrators' accuracy (MuJoCo's fixed-step
 RK4 at 1 ms against Drake's RK3 at ``--accuracy``); throughput is simulated
 seconds per wall second, best of ``--repeats``, both measured here.
 
-Throughput is then set side by side for the ways each tool would run such a
+Throughput is then set side by side, in alternating rounds, for the ways each tool would run such a
 sweep: the suite one run at a time (``nlhinf run``) and with its batched loop
 (``--batch`` seeds of the linear PID together, as ``nlhinf bench`` runs
-them), and Drake with the Python controller above and in two C++
-configurations of the same law: its ``PidController`` (the suite's full K,
-through its state and output projections) feeding ``InverseDynamics`` of the
-nominal plant, (1) into a discrete MultibodyPlant at the control period,
-which samples its input each step, so no ``ZeroOrderHold`` (Drake's fastest;
-first order, its peaks a few per cent off RK4's), and (2) into the continuous
-plant under RK3 at the loosest accuracy whose peaks come within 1e-3
-(relative) of the suite's RK4 (equal accuracy); every row prints its peak
-error beside its speed; beside the bare
+them), and Drake with the Python controller above and in the C++ configurations of
+:data:`VARIANTS` (the suite's law as a discrete ``LinearSystem``, or Drake's
+``PidController`` with the suite's full K, into ``InverseDynamics`` of the nominal plant; a
+discrete plant at the control period, which samples its input each step, or a continuous one
+behind a ``ZeroOrderHold`` under fixed-step explicit Euler, RK2, or RK3 at the loosest accuracy
+within :data:`EQUAL_PEAKS`), every row with its peak error and its difference from the suite's.
+:func:`choose` names Drake's fastest (the fastest row of the suite's law, at any accuracy) and
+Drake at equal accuracy (the fastest whose peaks come within :data:`EQUAL_PEAKS`, relative, of
+the suite's RK4); beside the bare
 MuJoCo plant of seed 0 (zero torque, one ``mj_step`` call at a time: the
 most the suite's loop could reach), and beside that plant with, each control
 period, the MuJoCo calls one evaluation of the linear PID's nominal model
@@ -39,14 +39,16 @@ by slice assignment; no other numpy): the least work any computed-torque loop
 in Python that makes one MuJoCo call at a time can do; and the batched
 loop's counterpart, per run: the ``--batch`` plants in one ``mujoco.rollout``
 call per period, as that loop steps them, with one evaluation of the stacked
-nominal model for all of them. ``--json`` also writes both tables and the
+nominal model for all of them. ``--json`` also writes both tables, the choice, the load average and the
 versions of Python, MuJoCo, numpy and Drake.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import os
 import platform
 import sys
 import time
@@ -77,13 +79,17 @@ BATCH_FLOOR = (
 )
 
 
-def drake_arm(model, time_step: float = 0.0):
-    """A Drake MultibodyPlant of the 2-link arm with the inertial parameters of the MuJoCo ``model``."""
+def drake_arm(model, time_step: float = 0.0, approximation: str | None = None):
+    """A Drake MultibodyPlant of the 2-link arm with the inertial parameters of the MuJoCo ``model``, discrete at
+    ``time_step`` (0: continuous) with the ``DiscreteContactApproximation`` named ``approximation`` (None: the
+    plant's default; the arm has no contact, so every one is the same model)."""
     from pydrake.math import RigidTransform
-    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
     from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, RotationalInertia, SpatialInertia
 
     plant = MultibodyPlant(time_step)
+    if approximation is not None:
+        plant.set_discrete_contact_approximation(getattr(DiscreteContactApproximation, approximation))
     links = []
     for name in ("link1", "link2"):
         b = model.body(name)
@@ -197,78 +203,196 @@ def _pid_gains(K: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
     return P_x, P_y, kp, ki, kd
 
 
-def drake_pid_run(scenario, design, seed: int, accuracy: float | None, discrete: bool):
-    """Drake's C++ ``PidController`` (the suite's K, :func:`_pid_gains`) into ``InverseDynamics`` of the nominal
-    plant (``tau = Mhat (qdd_r + pid) + Chat qd - tau_g_hat``, the linear PID's law) on seed's plant, the
-    reference and step torques as trajectory sources; returns (peak |e| per joint at the control instants, rad;
-    wall s).
+def _linear_law(K: np.ndarray, n: int, period: float) -> tuple[np.ndarray, ...]:
+    """The suite's linear PID as the matrices ``(A, B, C, D)`` of a discrete Drake ``LinearSystem`` at the
+    control period: state the integral ``z``, input ``u = (q, v, q_r, qd_r, qdd_r)``, output the desired
+    acceleration ``a = qdd_r - K (v - qd_r, q - q_r, z)`` (``D u + C z``), and ``z_{k+1} = z_k + Ts (q_k -
+    q_r,k)`` (``A z + B u``): the sample at step k sums e up to k - 1, as the suite's law does."""
+    eye, zero = np.eye(n), np.zeros((n, n))
+    K_ed, K_e, K_z = K[:, :n], K[:, n : 2 * n], K[:, 2 * n :]
+    B = period * np.hstack([eye, zero, -eye, zero, zero])
+    D = np.hstack([-K_e, -K_ed, K_e, K_ed, eye])
+    return eye.copy(), B, -K_z, D
 
-    ``discrete``: the plant is a discrete MultibodyPlant at the control period, which samples its actuation
-    input at each step (a ZeroOrderHold in front would only repeat that: Drake's fastest, first order); else
-    a continuous plant under RK3 (``runge_kutta3``) at ``accuracy`` (None: Drake's default), the torque then
-    continuous too."""
-    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-    from pydrake.systems.controllers import InverseDynamics, PidController
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import Adder, LogVectorOutput, TrajectorySource
+
+@dataclasses.dataclass(frozen=True)
+class Variant:
+    """One C++ configuration of the linear PID in Drake (:func:`drake_cpp_run`), all into ``InverseDynamics``
+    of the nominal plant (``tau = Mhat a + Chat qd - tau_g_hat``).
+
+    ``law``: ``"linear"``, a discrete ``LinearSystem`` at the control period (:func:`_linear_law`, the suite's
+    law exactly) or ``"pid"``, a ``PidController`` (:func:`_pid_gains`, its integral continuous) beside the
+    reference acceleration. ``discrete``: the plant a discrete MultibodyPlant at the control period (which
+    samples its input each step) with ``approximation`` (a ``DiscreteContactApproximation`` name; None: its
+    default), else continuous under ``scheme`` at ``accuracy`` (None: fixed steps of the control period).
+    ``hold``: a ``ZeroOrderHold`` at the control period in front of the plant. ``same_law``: the suite's
+    sampled law (a candidate for Drake's fastest and its equal-accuracy row), or not (shown only)."""
+
+    label: str
+    law: str = "linear"
+    discrete: bool = False
+    hold: bool = True
+    scheme: str | None = None
+    accuracy: float | None = None
+    approximation: str | None = None
+    same_law: bool = True
+
+
+#: The configurations measured. A discrete plant needs no hold (it samples its input each step); with one it
+#: reads the hold's previous sample at each update, one period late. Without a hold a continuous plant sees a
+#: torque that moves within the period: the law in continuous time, not the sampled one.
+VARIANTS = (
+    Variant(
+        "C++ LinearSystem (the suite's law) + InverseDynamics, discrete plant (its default approximation), no hold",
+        discrete=True,
+        hold=False,
+    ),
+    Variant(
+        "C++ LinearSystem + InverseDynamics, discrete plant (TAMSI), no hold",
+        discrete=True,
+        hold=False,
+        approximation="kTamsi",
+    ),
+    Variant(
+        "C++ PidController (the suite's K, continuous integral) + InverseDynamics, discrete plant, no hold",
+        law="pid",
+        discrete=True,
+        hold=False,
+    ),
+    Variant(
+        "C++ LinearSystem + InverseDynamics + ZeroOrderHold, discrete plant (the hold makes it one period late:"
+        " another law)",
+        discrete=True,
+        same_law=False,
+    ),
+    Variant(
+        "C++ LinearSystem + InverseDynamics + ZeroOrderHold, continuous plant, explicit Euler, fixed 1-period steps",
+        scheme="explicit_euler",
+    ),
+    Variant(
+        "C++ LinearSystem + InverseDynamics + ZeroOrderHold, continuous plant, RK2, fixed 1-period steps",
+        scheme="runge_kutta2",
+    ),
+    Variant(
+        "C++ PidController + InverseDynamics, continuous plant, no hold (the law in continuous time), RK3 at"
+        " accuracy 1e-09",
+        law="pid",
+        hold=False,
+        scheme="runge_kutta3",
+        accuracy=1e-9,
+        same_law=False,
+    ),
+)
+#: The error-controlled RK3 row, its label formatted with the loosest accuracy found by :func:`equal_accuracy`.
+RK3 = "C++ LinearSystem + InverseDynamics + ZeroOrderHold, continuous plant, RK3 at accuracy {accuracy:g}"
+
+
+def _law_output(builder, state, K, scenario, law: str):
+    """Add the law of ``law`` (:class:`Variant`) fed by the plant's ``state`` port and the reference; its
+    desired-acceleration output port."""
+    from pydrake.systems.controllers import PidController
+    from pydrake.systems.primitives import Adder, LinearSystem, Multiplexer, TrajectorySource
     from pydrake.trajectories import PiecewisePolynomial
 
     Ts, N, n = scenario.timing.period, scenario.timing.steps, scenario.robot.n
-    K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K
     t = np.arange(N + 1) * Ts
     q_r, qd_r, qdd_r = scenario.reference.sample(t)
-    starts = sorted({0.0, *(d.start for d in scenario.disturbances), t[-1]})
-    dist = [
-        [sum(d.torque for d in scenario.disturbances if d.start <= a and d.joint == j) for j in range(n)]
-        for a in starts
-    ]
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(drake_arm(scenario.plant(seed).model, Ts if discrete else 0.0))
-    nominal = drake_arm(scenario.plant_from_factors({}).model)  # kept alive here: InverseDynamics holds a pointer
+
+    def source(values):
+        return builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, values))).get_output_port()
+
+    if law == "linear":
+        linear = builder.AddSystem(LinearSystem(*_linear_law(K, n, Ts), Ts))
+        inputs = builder.AddSystem(Multiplexer([2 * n, 3 * n]))
+        builder.Connect(state, inputs.get_input_port(0))
+        builder.Connect(source(np.vstack([q_r.T, qd_r.T, qdd_r.T])), inputs.get_input_port(1))
+        builder.Connect(inputs.get_output_port(0), linear.get_input_port())
+        return linear.get_output_port()
     pid = builder.AddSystem(PidController(*_pid_gains(K, n)))
-    inverse = builder.AddSystem(InverseDynamics(nominal))  # its default mode: kInverseDynamics
     accel = builder.AddSystem(Adder(2, n))
-    desired = np.vstack([q_r.T] * 3 + [qd_r.T] * 3)  # the three copies' (q_d, v_d)
-    desired = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, desired)))
-    reference_accel = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, qdd_r.T)))
-    steps = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(starts, np.array(dist).T)))
-    builder.Connect(plant.get_state_output_port(), pid.get_input_port_estimated_state())
-    builder.Connect(desired.get_output_port(), pid.get_input_port_desired_state())
+    builder.Connect(state, pid.get_input_port_estimated_state())
+    builder.Connect(source(np.vstack([q_r.T] * 3 + [qd_r.T] * 3)), pid.get_input_port_desired_state())
     builder.Connect(pid.get_output_port_control(), accel.get_input_port(0))
-    builder.Connect(reference_accel.get_output_port(), accel.get_input_port(1))
-    builder.Connect(plant.get_state_output_port(), inverse.get_input_port_estimated_state())
-    builder.Connect(accel.get_output_port(), inverse.get_input_port_desired_acceleration())
-    builder.Connect(inverse.get_output_port_generalized_force(), plant.get_actuation_input_port())
-    builder.Connect(steps.get_output_port(), plant.get_applied_generalized_force_input_port())
-    logger = LogVectorOutput(plant.get_state_output_port(), builder, Ts)
+    builder.Connect(source(qdd_r.T), accel.get_input_port(1))
+    return accel.get_output_port()
+
+
+def _steps_output(builder, scenario):
+    """Add the scenario's step torques as a source, each from the first physics step at or after its start
+    (the suite's rule, ``t >= start - h / 2``); its output port."""
+    from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    h, n = scenario.timing.period / scenario.timing.physics_substeps, scenario.robot.n
+    applied = [(np.ceil((d.start - 0.5 * h) / h) * h, d) for d in scenario.disturbances]
+    starts = sorted({0.0, *(a for a, _ in applied), scenario.timing.duration + 1.0})
+    values = [[sum(d.torque for a, d in applied if a <= s and d.joint == j) for j in range(n)] for s in starts]
+    source = TrajectorySource(PiecewisePolynomial.ZeroOrderHold(starts, np.array(values).T))
+    return builder.AddSystem(source).get_output_port()
+
+
+def drake_cpp_run(scenario, design, seed: int, variant: Variant):
+    """The linear PID on seed's plant in Drake's C++ systems as ``variant`` says, the reference and step
+    torques as trajectory sources; returns (peak |e| per joint at the control instants, rad; wall s)."""
+    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+    from pydrake.systems.controllers import InverseDynamics
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput, ZeroOrderHold
+
+    Ts, N, n = scenario.timing.period, scenario.timing.steps, scenario.robot.n
+    K = CONTROLLERS["pid"](NominalModel.from_robot(scenario.robot), design).K
+    builder = DiagramBuilder()
+    model = scenario.plant(seed).model
+    plant = builder.AddSystem(drake_arm(model, Ts if variant.discrete else 0.0, variant.approximation))
+    nominal = drake_arm(scenario.plant_from_factors({}).model)  # kept alive here: InverseDynamics holds a pointer
+    inverse = builder.AddSystem(InverseDynamics(nominal))  # its default mode: kInverseDynamics
+    state = plant.get_state_output_port()
+    builder.Connect(state, inverse.get_input_port_estimated_state())
+    builder.Connect(
+        _law_output(builder, state, K, scenario, variant.law), inverse.get_input_port_desired_acceleration()
+    )
+    torque = inverse.get_output_port_generalized_force()
+    if variant.hold:
+        hold = builder.AddSystem(ZeroOrderHold(Ts, n))
+        builder.Connect(torque, hold.get_input_port())
+        torque = hold.get_output_port()
+    builder.Connect(torque, plant.get_actuation_input_port())
+    builder.Connect(_steps_output(builder, scenario), plant.get_applied_generalized_force_input_port())
+    logger = LogVectorOutput(state, builder, Ts)
     sim = Simulator(builder.Build())
-    if not discrete:
-        integrator = ResetIntegratorFromFlags(sim, "runge_kutta3", Ts)
-        if accuracy is not None:
-            integrator.set_target_accuracy(accuracy)
+    if not variant.discrete:
+        integrator = ResetIntegratorFromFlags(sim, variant.scheme, Ts)
+        if variant.accuracy is None:
+            integrator.set_fixed_step_mode(True)
+        else:
+            integrator.set_target_accuracy(variant.accuracy)
     sim.Initialize()
     t0 = time.perf_counter()
     sim.AdvanceTo((N - 1) * Ts + 0.5 * Ts)
     wall = time.perf_counter() - t0
     q = logger.FindLog(sim.get_context()).data()[:n, :N].T
-    return np.abs(q - q_r[:N]).max(axis=0), wall
+    q_r = scenario.reference.sample(np.arange(N) * Ts)[0]
+    return np.abs(q - q_r).max(axis=0), wall
 
 
 #: How close a Drake configuration's peaks must come to the suite's RK4 ones (relative) to count as its equal.
 EQUAL_PEAKS = 1e-3
 
 
-def equal_accuracy(scenario, design, suite_peak: np.ndarray) -> tuple[float, float]:
-    """The loosest RK3 accuracy (a power of ten, 1e-2 to 1e-10) at which :func:`drake_pid_run` on the
-    continuous plant gives seed 0's peaks within :data:`EQUAL_PEAKS` (relative) of the suite's, and that
-    difference; the tightest tried, and its difference, if none does."""
-    for exponent in range(2, 11):
-        accuracy = 10.0**-exponent
-        peak, _ = drake_pid_run(scenario, design, 0, accuracy, discrete=False)
-        diff = float(np.max(np.abs(peak - suite_peak) / suite_peak))
-        if diff <= EQUAL_PEAKS:
+def relative(peak: np.ndarray, suite_peak: np.ndarray) -> float:
+    """The largest relative difference of ``peak`` from the suite's ``suite_peak``, over the joints."""
+    return float(np.max(np.abs(peak - suite_peak) / suite_peak))
+
+
+def equal_accuracy(scenario, design, suite_peak: np.ndarray) -> Variant:
+    """The :data:`RK3` row at the loosest accuracy (a power of ten, 1e-1 to 1e-10) at which seed 0's peaks
+    come within :data:`EQUAL_PEAKS` (relative) of the suite's ``suite_peak``; the tightest tried if none does."""
+    for exponent in range(1, 11):
+        variant = Variant(RK3.format(accuracy=10.0**-exponent), scheme="runge_kutta3", accuracy=10.0**-exponent)
+        peak, _ = drake_cpp_run(scenario, design, 0, variant)
+        if relative(peak, suite_peak) <= EQUAL_PEAKS:
             break
-    return accuracy, diff
+    return variant
 
 
 def floor_speed(scenario, duration: float) -> float:
@@ -356,56 +480,66 @@ def batch_floor_speed(scenario, duration: float, batch: int) -> float:
     return periods * scenario.timing.period * batch / wall
 
 
-def throughput(scenario, design, args) -> list[tuple[str, np.ndarray | None, float]]:
-    """(how, peak |e| per joint (rad), simulated s per wall s per run) of each way to run the linear PID, seed 0
-    (the batch: seeds 0 .. args.batch - 1), the speed the best of ``args.repeats``; the suite's two first, the
-    bare plant and the bare plant with the nominal model's calls (peak None) last."""
+#: The labels of the suite's rows and of the Python controller's.
+SINGLE = "suite, one run (nlhinf run)"
+BATCHED = "suite, batched ({batch} seeds together, per run; nlhinf bench)"
+LEAF = "Drake, the same linear PID as a Python LeafSystem"
+
+
+def throughput(scenario, design, args) -> list[dict]:
+    """Each way to run the linear PID on seed 0 (the batch: seeds 0 .. args.batch - 1), in alternating rounds,
+    the speed the best of ``args.repeats``: dicts of ``how``, ``kind`` (:func:`choose`'s), ``peak`` (|e| per
+    joint, rad; None for the bare plants), ``rel`` (:func:`relative` to the suite's one run) and ``speed``
+    (simulated s per wall s per run); the suite's two first, the bare plant and its floors last."""
     duration = scenario.timing.duration
     runs = [("pid", s) for s in range(args.batch)]
+    suite_peak = np.abs(simulate(scenario=scenario, controller="pid", seed=0, design=design).e).max(axis=0)
+    variants = [*VARIANTS, equal_accuracy(scenario, design, suite_peak)]
+    batched, batch_floor = BATCHED.format(batch=args.batch), BATCH_FLOOR.format(last=args.batch - 1)
     best, peaks = {}, {}
-    drake_rows = _drake_rows(scenario, design)
     for _ in range(args.repeats):
         walls = {}
         t0 = time.perf_counter()
         tape = simulate(scenario=scenario, controller="pid", seed=0, design=design)
-        walls["suite, one run (nlhinf run)"] = time.perf_counter() - t0
-        peaks["suite, one run (nlhinf run)"] = np.abs(tape.e).max(axis=0)
-        batched = f"suite, batched ({args.batch} seeds together, per run; nlhinf bench)"
+        walls[SINGLE], peaks[SINGLE] = time.perf_counter() - t0, np.abs(tape.e).max(axis=0)
         t0 = time.perf_counter()
         tapes = simulate_batch(scenario=scenario, runs=runs, design=design)
-        walls[batched] = (time.perf_counter() - t0) / args.batch
-        peaks[batched] = np.abs(tapes[0].e).max(axis=0)
-        leaf = "Drake, the same linear PID as a Python LeafSystem"
-        q, walls[leaf] = drake_run(scenario, design, 0, args.accuracy)
-        peaks[leaf] = np.abs(q - tape.q_r).max(axis=0)
-        for how, (accuracy, discrete) in drake_rows.items():
-            peaks[how], walls[how] = drake_pid_run(scenario, design, 0, accuracy, discrete)
+        walls[batched], peaks[batched] = (time.perf_counter() - t0) / args.batch, np.abs(tapes[0].e).max(axis=0)
+        q, walls[LEAF] = drake_run(scenario, design, 0, args.accuracy)
+        peaks[LEAF] = np.abs(q - tape.q_r).max(axis=0)
+        for variant in variants:
+            peaks[variant.label], walls[variant.label] = drake_cpp_run(scenario, design, 0, variant)
         walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
         walls[FLOOR], peaks[FLOOR] = duration / floor_speed(scenario, duration), None
-        batch_floor = BATCH_FLOOR.format(last=args.batch - 1)
         walls[batch_floor], peaks[batch_floor] = duration / batch_floor_speed(scenario, duration, args.batch), None
         for k, w in walls.items():
             best[k] = max(best.get(k, 0.0), duration / w)
-    return [(how, peaks[how], speed) for how, speed in best.items()]
+    kinds = {SINGLE: "suite_single", batched: "suite_batched", LEAF: "drake", BARE: "bare", FLOOR: "floor"}
+    kinds.update(
+        {batch_floor: "floor_batched"}, **{v.label: "drake" if v.same_law else "drake_other" for v in variants}
+    )
+    return [
+        dict(
+            how=how,
+            kind=kinds[how],
+            peak=None if peaks[how] is None else peaks[how].tolist(),
+            rel=None if peaks[how] is None else relative(peaks[how], suite_peak),
+            speed=speed,
+        )
+        for how, speed in best.items()
+    ]
 
 
-#: The label of Drake's fastest configuration, and of its equal-accuracy one (formatted with the accuracy found).
-FASTEST = (
-    "Drake's fastest: C++ PidController (the suite's K) + InverseDynamics, discrete plant at the control period"
-    " (it samples its input each step: no ZeroOrderHold; first order)"
-)
-EQUAL = (
-    "Drake at equal accuracy: C++ PidController + InverseDynamics, continuous plant, RK3 at accuracy {accuracy:g}"
-    " (seed 0's peaks within {diff:.1g} of the suite's RK4; the target {target:g})"
-)
-
-
-def _drake_rows(scenario, design) -> dict[str, tuple[float | None, bool]]:
-    """The C++ rows of :func:`throughput`: label -> (accuracy, discrete) of :func:`drake_pid_run`; the equal
-    accuracy is searched once here, on seed 0, against the suite's one run."""
-    tape = simulate(scenario=scenario, controller="pid", seed=0, design=design)
-    accuracy, diff = equal_accuracy(scenario, design, np.abs(tape.e).max(axis=0))
-    return {FASTEST: (None, True), EQUAL.format(accuracy=accuracy, diff=diff, target=EQUAL_PEAKS): (accuracy, False)}
+def choose(rows: list[dict], equal_peaks: float = EQUAL_PEAKS) -> dict:
+    """Drake's fastest (the fastest row of kind ``drake``, the suite's sampled law in Drake at any accuracy) and
+    its equal-accuracy row (the fastest of those whose ``rel`` is at most ``equal_peaks``; None if none):
+    ``dict(fastest=how, equal_accuracy=how or None)``. Rows of kind ``drake_other`` (another law) are neither."""
+    drake = [r for r in rows if r["kind"] == "drake"]
+    equal = [r for r in drake if r["rel"] <= equal_peaks]
+    return dict(
+        fastest=max(drake, key=lambda r: r["speed"])["how"],
+        equal_accuracy=max(equal, key=lambda r: r["speed"])["how"] if equal else None,
+    )
 
 
 def main(argv=None) -> int:
@@ -445,19 +579,31 @@ def main(argv=None) -> int:
     print("| " + " | ".join(columns) + " |")
     print("|---|---|---|---|---|---|")
     agreement = [_agreement(scenario, design, seed, args) for seed in range(args.seeds)]
-    print(f"\nThroughput, seed 0, best of {args.repeats}:\n")
-    print("| how | peak error, seed 0 (rad) | sim s / wall s |\n|---|---|---|")
+    load = [round(x, 2) for x in os.getloadavg()]
     rows = throughput(scenario, design, args)
-    for how, peak, speed in rows:
-        print(f"| {how} | {'–' if peak is None else ', '.join(f'{v:.6g}' for v in peak)} | {speed:.1f} |")
+    chosen = choose(rows)
+    load = [load, [round(x, 2) for x in os.getloadavg()]]
+    _print_throughput(rows, chosen, args.repeats, load)
     if args.json:
-        doc = dict(vars(args), versions=_versions(), agreement=agreement)
-        doc["throughput"] = [
-            dict(how=how, kind=_kind(i, how), peak=None if p is None else p.tolist(), speed=v)
-            for i, (how, p, v) in enumerate(rows)
-        ]
+        doc = dict(vars(args), versions=_versions(), load=load, agreement=agreement, equal_peaks=EQUAL_PEAKS)
+        doc.update(chosen, throughput=rows)
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
     return 0
+
+
+def _print_throughput(rows: list[dict], chosen: dict, repeats: int, load: list) -> None:
+    """The throughput table, each row's role (:func:`choose`) beside it, and the load average around it."""
+    print(f"\nThroughput, seed 0, best of {repeats} alternating rounds (load average {load[0][0]} -> {load[1][0]}):\n")
+    print("| how | peak error, seed 0 (rad) | relative to the suite's | sim s / wall s | role |\n|---|---|---|---|---|")
+    roles = {}
+    for key, text in (("fastest", "Drake's fastest"), ("equal_accuracy", f"Drake at equal accuracy ({EQUAL_PEAKS:g})")):
+        if chosen[key] is not None:
+            roles[chosen[key]] = f"{roles[chosen[key]]}; {text}" if chosen[key] in roles else text
+    for r in rows:
+        peak = "–" if r["peak"] is None else ", ".join(f"{v:.6g}" for v in r["peak"])
+        rel = "–" if r["rel"] is None else f"{r['rel']:.2g}"
+        role = roles.get(r["how"], "another law" if r["kind"] == "drake_other" else "")
+        print(f"| {r['how']} | {peak} | {rel} | {r['speed']:.1f} | {role} |")
 
 
 def _agreement(scenario, design, seed: int, args) -> dict:
@@ -482,20 +628,6 @@ def _agreement(scenario, design, seed: int, args) -> dict:
     return dict(
         seed=seed, suite_peak=suite_peak.tolist(), drake_peak=drake_peak.tolist(), rel=rel, speeds=[suite, drake]
     )
-
-
-def _kind(i: int, how: str) -> str:
-    """A throughput row's role in the speed targets: suite_single, suite_batched, drake (Drake's rows the
-    targets are set against: the fastest is the largest), drake_equal_accuracy (shown, not a target's
-    denominator), bare, floor (the bare plant with the nominal model's calls) or floor_batched (the batched
-    loop's)."""
-    if how.startswith(EQUAL.split("{")[0]):
-        return "drake_equal_accuracy"
-    if how in (BARE, FLOOR):
-        return "bare" if how == BARE else "floor"
-    if how.startswith(BATCH_FLOOR.split("{")[0]):
-        return "floor_batched"
-    return ("suite_single", "suite_batched")[i] if i < 2 else "drake"
 
 
 def _versions() -> dict:
