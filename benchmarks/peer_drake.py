@@ -224,7 +224,8 @@ class Variant:
     law exactly) or ``"pid"``, a ``PidController`` (:func:`_pid_gains`, its integral continuous) beside the
     reference acceleration. ``discrete``: the plant a discrete MultibodyPlant at the control period (which
     samples its input each step) with ``approximation`` (a ``DiscreteContactApproximation`` name; None: its
-    default), else continuous under ``scheme`` at ``accuracy`` (None: fixed steps of the control period).
+    default), else continuous; ``scheme`` integrates the continuous states (the plant's, the PidController's
+    integral; None: Drake's default) at ``accuracy`` (None: fixed steps of the control period).
     ``hold``: a ``ZeroOrderHold`` at the control period in front of the plant. ``same_law``: the suite's
     sampled law (a candidate for Drake's fastest and its equal-accuracy row), or not (shown only)."""
 
@@ -254,10 +255,19 @@ VARIANTS = (
         approximation="kTamsi",
     ),
     Variant(
-        "C++ PidController (the suite's K, continuous integral) + InverseDynamics, discrete plant, no hold",
+        "C++ PidController (the suite's K; its integral under Drake's default RK3) + InverseDynamics, discrete"
+        " plant, no hold",
         law="pid",
         discrete=True,
         hold=False,
+    ),
+    Variant(
+        "C++ PidController (its integral under fixed-step explicit Euler: the suite's rectangle sum) +"
+        " InverseDynamics, discrete plant, no hold",
+        law="pid",
+        discrete=True,
+        hold=False,
+        scheme="explicit_euler",
     ),
     Variant(
         "C++ LinearSystem + InverseDynamics + ZeroOrderHold, discrete plant (the hold makes it one period late:"
@@ -360,7 +370,7 @@ def drake_cpp_run(scenario, design, seed: int, variant: Variant):
     builder.Connect(_steps_output(builder, scenario), plant.get_applied_generalized_force_input_port())
     logger = LogVectorOutput(state, builder, Ts)
     sim = Simulator(builder.Build())
-    if not variant.discrete:
+    if variant.scheme is not None:  # on a discrete plant, the PidController's integral
         integrator = ResetIntegratorFromFlags(sim, variant.scheme, Ts)
         if variant.accuracy is None:
             integrator.set_fixed_step_mode(True)
