@@ -47,11 +47,12 @@ def performance(
     drake: float = 20.0,
     floor: float | None = None,
     floor_batched: float | None = None,
+    equal: float | None = 5.0,
 ) -> dict:
     """A hand-made performance.json: every part, the bench's wall ``bench_s`` (None: not measured), Drake's
-    fastest speed ``drake``, the speeds ``floor`` of the bare plant with the nominal model's calls and
-    ``floor_batched`` of the batched loop's counterpart (None: the row is absent, as in a file written before
-    peer_drake.py measured it)."""
+    fastest speed ``drake`` and its equal-accuracy one ``equal`` (None: no row came within the criterion), the
+    speeds ``floor`` of the bare plant with the nominal model's calls and ``floor_batched`` of the batched loop's
+    counterpart (None: the row is absent, as in a file written before peer_drake.py measured it)."""
     prof = _profile_cpu(physics=6.0, controllers=4.0, recording=1.5, other=0.5)  # 12 s, start-up 0 below
     eff_profile = dict(
         seeds=16, parts=PARTS, startup_cpu_s=0.0, cpu_s={"two_link": prof}, run_periods={"two_link": 200000}
@@ -105,15 +106,22 @@ def performance(
             "PYTHONPATH=$PWD /tmp/drakevenv/bin/python benchmarks/peer_drake.py",
             versions=dict(drake="1.51.1"),
             agreement=[dict(seed=0, rel=2.5e-9), dict(seed=1, rel=1e-9)],
+            equal_peaks=1e-3,
+            fastest="Drake, C++ Euler",
+            equal_accuracy=None if equal is None else "Drake, C++ RK2",
             throughput=[
-                dict(how="suite, one run", kind="suite_single", speed=25.0),
-                dict(how="suite, batched", kind="suite_batched", speed=110.0),
-                dict(how="Drake, Python", kind="drake", speed=drake / 4),
-                dict(how="Drake, C++", kind="drake", speed=drake),
-                dict(how="bare plant", kind="bare", speed=500.0),
+                dict(how="suite, one run", kind="suite_single", peak=[0.0125, 0.005], rel=0.0, speed=25.0),
+                dict(how="suite, batched", kind="suite_batched", peak=[0.0125, 0.005], rel=0.0, speed=110.0),
+                dict(how="Drake, Python", kind="drake", peak=[0.0125, 0.005], rel=2.5e-9, speed=drake / 4),
+                dict(how="Drake, C++ Euler", kind="drake", peak=[0.01375, 0.0045], rel=0.1, speed=drake),
+                dict(how="Drake, C++ hold", kind="drake_other", peak=[0.015, 0.00625], rel=0.25, speed=drake / 2),
+                dict(how="bare plant", kind="bare", peak=None, rel=None, speed=500.0),
             ],
         ),
     }
+    if equal is not None:
+        row = dict(how="Drake, C++ RK2", kind="drake", peak=[0.0125, 0.005], rel=7.5e-5, speed=equal)
+        parts["drake"]["throughput"].insert(4, row)
     if floor is not None:
         parts["drake"]["throughput"].append(dict(how="bare plant + nominal calls", kind="floor", speed=floor))
     if floor_batched is not None:
@@ -233,70 +241,104 @@ def test_a_bench_floor_above_the_target_is_what_stops_it(bench_s):
     assert text.endswith("cores is 150.0 s. The floor is above the target: it is what stops it.")
 
 
-def test_the_drake_ratios_are_the_suites_speeds_over_drakes_fastest():
-    text = performance_block("drake", performance(drake=20.0))
-    # batched 110 / 20 = 5.50 >= 5, single 25 / 20 = 1.25 >= 1; Python LeafSystem 5 / 20 = 0.25
-    assert "batched: 5.50× Drake's fastest, target ≥ 5×: **met**" in text
-    assert "one run at a time: 1.25× Drake's fastest, target ≥ 1×: **met**" in text
-    assert "| Drake, Python | 5.0 | 0.25 |" in text and "| bare plant | 500.0 | 25.00 |" in text
-    assert "agree within a relative 2.5e-09" in text
-    ratios = {"1.25", "5.50", "0.25", "1.00", "25.00", "2.5"}  # and the agreement, 2.5e-09
-    assert _figures(text) == {"25.0", "110.0", "5.0", "20.0", "500.0"} | ratios
-    slow = performance_block("drake", performance(drake=40.0))  # 110 / 40 = 2.75, 25 / 40 = 0.625, bare 12.5
-    assert "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×:" in slow
-    assert "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met** (the bare MuJoCo plant" in slow
-    floor = performance_block("drake", performance(drake=125.0))  # bare 500 / 125 = 4.00 < 5
-    assert "batched: 0.88× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it:" in floor
-    assert "the bare MuJoCo plant alone is 4.00×)" in floor
+def test_the_drake_table_sets_every_row_beside_both_drake_references_with_its_peaks():
+    text = performance_block("drake", performance(drake=10.0, equal=5.0))
+    header = (
+        "| how | peak error, seed 0 (rad) | relative to the suite's | sim s / wall s | over Drake's fastest"
+        " | over Drake at equal accuracy |"
+    )
+    assert header + "\n|---|---|---|---|---|---|\n" in text
+    # 25 / 10 = 2.50 and 25 / 5 = 5.00; the Python controller 2.5 / 10 = 0.25 and 2.5 / 5 = 0.50
+    assert "| suite, one run | 0.0125, 0.005 | 0 | 25.0 | 2.50 | 5.00 |" in text
+    assert "| Drake, Python | 0.0125, 0.005 | 2.5e-09 | 2.5 | 0.25 | 0.50 |" in text
+    assert "| Drake, C++ Euler | 0.01375, 0.0045 | 0.1 | 10.0 | 1.00 | 2.00 |" in text
+    assert "| Drake, C++ RK2 | 0.0125, 0.005 | 7.5e-05 | 5.0 | 0.50 | 1.00 |" in text
+    assert "| Drake, C++ hold | 0.015, 0.00625 | 0.25 | 5.0 | 0.50 | 1.00 |" in text
+    assert "| bare plant | – | – | 500.0 | 50.00 | 100.00 |" in text
+    assert text.endswith(
+        "Peak errors of seeds 0..1 (the Python LeafSystem's against the suite's) agree within a relative 2.5e-09."
+    )
+    speeds = {"25.0", "110.0", "2.5", "10.0", "5.0", "500.0"}
+    ratios = {"2.50", "5.00", "11.00", "22.00", "0.25", "0.50", "1.00", "2.00", "50.00", "100.00"}
+    peaks = {"0.0125", "0.005", "0.01375", "0.0045", "0.015", "0.00625", "0.1", "7.5", "0.25", "2.5"}
+    assert _figures(text) == speeds | ratios | peaks | {"1.5"}  # and the one-run target
+
+
+def test_the_targets_are_stated_against_drakes_fastest_and_against_drake_at_equal_accuracy():
+    text = performance_block("drake", performance(drake=10.0, equal=5.0))
+    # against the fastest (10): batched 110 / 10 = 11.00 >= 3, one run 25 / 10 = 2.50 >= 1.5
+    assert (
+        "Against Drake's fastest (Drake, C++ Euler, peaks within a relative 0.1 of the suite's): the linear PID"
+        " batched (per core) 11.00×, target ≥ 3×: **met**; one run at a time 2.50×, target ≥ 1.5×: **met**."
+    ) in text
+    assert (
+        "Against Drake at equal accuracy (Drake, C++ RK2, peaks within a relative 7.5e-05 of the suite's): the linear"
+        " PID batched (per core) 22.00×, target ≥ 3×: **met**; one run at a time 5.00×, target ≥ 1.5×: **met**."
+    ) in text
+    # Drake's fastest 40: batched 2.75 < 3, one run 0.625 < 1.5, the bare plant 12.50 above both; at equal
+    # accuracy (20): batched 5.50 met, one run 1.25 not
+    slow = performance_block("drake", performance(drake=40.0, equal=20.0))
+    assert (
+        "batched (per core) 2.75×, target ≥ 3×: **not met** (the bare MuJoCo plant alone is 12.50×: the controller"
+        " and the loop are the gap); one run at a time 0.62×, target ≥ 1.5×: **not met** (the bare MuJoCo plant"
+        " alone is 12.50×: the controller and the loop are the gap)."
+    ) in slow
+    assert "22.00" not in slow and "batched (per core) 5.50×, target ≥ 3×: **met**; one run at a time 1.25×" in slow
+    # bare 500 / 200 = 2.50 < 3: the bare plant is the floor that stops the batched target
+    floor = performance_block("drake", performance(drake=200.0, equal=None))
+    assert (
+        "batched (per core) 0.55×, target ≥ 3×: **not met** (the measured floor that stops it: the bare MuJoCo" in floor
+    )
+    assert "plant alone is 2.50×)" in floor
+    # no row within the criterion: the fastest alone, no equal-accuracy column or sentence
+    assert "equal accuracy" not in floor and "| bare plant | – | – | 500.0 | 2.50 |" in floor
 
 
 def test_a_missed_drake_target_names_its_own_floor_row_when_that_is_below_it():
-    # Drake's fastest 40: batched 110 / 40 = 2.75 < 5, one run 25 / 40 = 0.625 < 1, bare plant 500 / 40 = 12.5;
-    # the one-run floor 180 / 40 = 4.50 and the batched floor 190 / 40 = 4.75, both below 5 and above 1
-    below = performance_block("drake", performance(drake=40.0, floor=180.0, floor_batched=190.0))
-    assert "| bare plant + nominal calls | 180.0 | 4.50 |" in below
-    assert "| bare plants, rollout + stacked calls | 190.0 | 4.75 |" in below
+    # Drake's fastest 40: batched 110 / 40 = 2.75 < 3, one run 25 / 40 = 0.625 < 1.5, bare 500 / 40 = 12.5;
+    # the one-run floor 50 / 40 = 1.25 < 1.5 and the batched floor 100 / 40 = 2.50 < 3
+    below = performance_block("drake", performance(drake=40.0, floor=50.0, floor_batched=100.0, equal=None))
+    assert "| bare plant + nominal calls | – | – | 50.0 | 1.25 |" in below
+    assert "| bare plants, rollout + stacked calls | – | – | 100.0 | 2.50 |" in below
     assert (
-        "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the measured floor that stops it: the bare plants"
-        " stepped as the batched loop steps them plus the stacked nominal model's calls are 4.75× per run: the least"
+        "batched (per core) 2.75×, target ≥ 3×: **not met** (the measured floor that stops it: the bare plants"
+        " stepped as the batched loop steps them plus the stacked nominal model's calls are 2.50× per run: the least"
         " the batched computed-torque loop can reach)" in below
     )
-    # the one-run target (1×) is below its floor: the controller and the loop are that gap
     assert (
-        "one run at a time: 0.62× Drake's fastest, target ≥ 1×: **not met** (the bare MuJoCo plant alone is"
-        " 12.50×, with the nominal model's calls 4.50×: the controller and the loop are the gap)" in below
+        "one run at a time 0.62×, target ≥ 1.5×: **not met** (the measured floor that stops it: the bare plant plus"
+        " the nominal model's calls is 1.25×: the least any computed-torque loop in Python that steps one MuJoCo call"
+        " at a time can reach)" in below
     )
-    single = performance_block("drake", performance(drake=125.0, floor=100.0))  # one run 0.20, its floor 0.80 < 1
+    # the floors above their targets (180 / 40 = 4.50 >= 1.5, 300 / 40 = 7.50 >= 3): the controller and the loop
+    above = performance_block("drake", performance(drake=40.0, floor=180.0, floor_batched=300.0, equal=None))
     assert (
-        "one run at a time: 0.20× Drake's fastest, target ≥ 1×: **not met** (the measured floor that stops it: the"
-        " bare plant plus the nominal model's calls is 0.80×: the least any computed-torque loop in Python that steps"
-        " one MuJoCo call at a time can reach)" in single
-    )
-
-
-def test_a_drake_floor_row_above_its_target_or_absent_leaves_the_verdict_to_the_bare_plant():
-    # the batched floor 300 / 40 = 7.50 >= 5: the gap is the controller's and the loop's, whatever the one-run
-    # floor (4.50 < 5) says, which is not the batched loop's
-    above = performance_block("drake", performance(drake=40.0, floor=180.0, floor_batched=300.0))
-    assert (
-        "batched: 2.75× Drake's fastest, target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×, with the"
+        "batched (per core) 2.75×, target ≥ 3×: **not met** (the bare MuJoCo plant alone is 12.50×, with the"
         " nominal model's calls 7.50×: the controller and the loop are the gap)" in above
     )
+    assert (
+        "one run at a time 0.62×, target ≥ 1.5×: **not met** (the bare MuJoCo plant alone is 12.50×, with the" in above
+    )
     assert "the measured floor" not in above
-    # no batched floor row (a file written before it was measured): the bare plant's verdict, as before
-    absent = performance_block("drake", performance(drake=40.0, floor=180.0))
-    assert "target ≥ 5×: **not met** (the bare MuJoCo plant alone is 12.50×: the controller and the loop" in absent
-    # bare plant 500 / 125 = 4.00 < 5 too: the lower floor, the batched one's 300 / 125 = 2.40, is what stops it
-    both = performance_block("drake", performance(drake=125.0, floor=300.0, floor_batched=300.0))
-    assert "target ≥ 5×: **not met** (the measured floor that stops it: the bare plants stepped as the batched" in both
-    assert "nominal model's calls are 2.40× per run" in both and "the bare MuJoCo plant alone is 4.00×)" not in both
-    met = performance_block("drake", performance(drake=20.0, floor=300.0, floor_batched=300.0)).split("\n\n")[-1]
-    assert met.startswith("The linear PID batched: 5.50× Drake's fastest, target ≥ 5×: **met**; one run at a time:")
-    assert "floor" not in met and "gap" not in met  # both met (5.50, 1.25): no floor named
+    # no batched floor row (a file written before it was measured): the bare plant's verdict
+    absent = performance_block("drake", performance(drake=40.0, floor=180.0, equal=None))
+    assert "target ≥ 3×: **not met** (the bare MuJoCo plant alone is 12.50×: the controller and the loop" in absent
 
 
-def test_the_targets_are_issue_22s():
-    assert TARGETS == {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 5.0, "drake_single": 1.0}
+def test_a_file_without_the_choice_holds_the_targets_against_its_fastest_drake_row():
+    data = performance(drake=10.0, equal=5.0)
+    for key in ("fastest", "equal_accuracy"):
+        del data["parts"]["drake"][key]
+    text = performance_block("drake", data)
+    assert (
+        "over Drake at equal accuracy" not in text
+        and "| Drake, C++ Euler | 0.01375, 0.0045 | 0.1 | 10.0 | 1.00 |" in text
+    )
+    assert "Against Drake's fastest (Drake, C++ Euler, peaks within a relative 0.1 of the suite's)" in text
+
+
+def test_the_targets_are_issue_22s_and_the_drake_ones_issue_33s():
+    assert TARGETS == {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5}
 
 
 def test_a_part_not_measured_names_the_command_that_measures_it_and_an_unknown_kind_is_refused():

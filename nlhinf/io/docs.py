@@ -406,9 +406,10 @@ def _arms_block(bench: Bench, _arg: str) -> str:
 
 #: Where ``benchmarks/performance.py`` writes the speed measurements the performance blocks read.
 PERFORMANCE = SCENARIO_DIR.parent / "performance.json"
-#: The speed targets of issue 22: the efficiency of the recorded sweep, ``make bench``'s wall seconds on two
-#: cores, and the linear PID's throughput over Drake's fastest configuration, batched and one run at a time.
-TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 5.0, "drake_single": 1.0}
+#: The speed targets: issue 22's efficiency of the recorded sweep and ``make bench``'s wall seconds on two
+#: cores, and issue 33's linear PID throughput over each Drake reference row (Drake's fastest, Drake at equal
+#: accuracy), batched per core and one run at a time.
+TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5}
 
 
 def _performance_data() -> dict:
@@ -613,15 +614,27 @@ def _bench_block(data: dict) -> str:
     return f"{_measured(floor)}\n\n" + "\n".join(lines) + "\n\n" + _bench_verdict(floor, data.get("bench"))
 
 
-def _drake_ratios(part: dict) -> dict[str, float]:
+def _drake_references(part: dict) -> list[tuple[str, dict]]:
+    """The Drake rows the targets are held against, ``(name, row)``: Drake's fastest and Drake at equal
+    accuracy as peer_drake.py chose them (its ``fastest`` and ``equal_accuracy``; a file without them: the
+    fastest row of kind ``drake`` alone)."""
+    rows = {r["how"]: r for r in part["throughput"]}
+    if "fastest" not in part:
+        return [("Drake's fastest", max((r for r in rows.values() if r["kind"] == "drake"), key=lambda r: r["speed"]))]
+    refs = [("Drake's fastest", rows[part["fastest"]])]
+    if part.get("equal_accuracy") is not None:
+        refs.append(("Drake at equal accuracy", rows[part["equal_accuracy"]]))
+    return refs
+
+
+def _drake_ratios(part: dict, speed: float) -> dict[str, float]:
     """The suite's speeds (batched, one run, bare plant, and where measured the floors: the bare plant with the
-    nominal model's calls, one run's and the batched loop's) over Drake's fastest configuration."""
+    nominal model's calls, one run's and the batched loop's) over a Drake row's ``speed``."""
     by = {}
     for row in part["throughput"]:
         by.setdefault(row["kind"], []).append(row["speed"])
-    fastest = max(by["drake"])
     kinds = ("suite_batched", "suite_single", "bare", "floor", "floor_batched")
-    return {k: max(by[k]) / fastest for k in kinds if k in by}
+    return {k: max(by[k]) / speed for k in kinds if k in by}
 
 
 #: Each Drake target's floor row (kind in peer_drake.py's --json) and what it is, said of its ratio.
@@ -652,23 +665,36 @@ def _drake_gap(ratios: dict[str, float], key: str, target: float) -> str:
     return f" (the bare MuJoCo plant alone is {bare:.2f}×{with_calls}: the controller and the loop are the gap)"
 
 
-def _drake_block(part: dict) -> str:
-    fastest = max(r["speed"] for r in part["throughput"] if r["kind"] == "drake")
-    lines = ["| how | sim s / wall s | over Drake's fastest |", "|---|---|---|"]
-    lines += [f"| {r['how']} | {r['speed']:.1f} | {r['speed'] / fastest:.2f} |" for r in part["throughput"]]
-    ratios = _drake_ratios(part)
-    verdicts = []
-    for key, what in (("suite_batched", "batched"), ("suite_single", "one run at a time")):
+def _drake_verdicts(part: dict, name: str, row: dict) -> str:
+    """The two targets against one Drake reference row: each ratio, its target, met or not and what stops it."""
+    ratios, verdicts = _drake_ratios(part, row["speed"]), []
+    for key, what in (("suite_batched", "batched (per core)"), ("suite_single", "one run at a time")):
         target = TARGETS[f"drake_{key.split('_')[1]}"]
         ok = ratios[key] >= target
-        text = f"{what}: {ratios[key]:.2f}× Drake's fastest, target ≥ {target:g}×: {_verdict(ok)}"
+        text = f"{what} {ratios[key]:.2f}×, target ≥ {target:g}×: {_verdict(ok)}"
         verdicts.append(text if ok else text + _drake_gap(ratios, key, target))
+    peaks = "" if row.get("rel") is None else f", peaks within a relative {row['rel']:.2g} of the suite's"
+    return f"Against {name} ({row['how']}{peaks}): the linear PID {'; '.join(verdicts)}."
+
+
+def _drake_block(part: dict) -> str:
+    refs = _drake_references(part)
+    header = "| how | peak error, seed 0 (rad) | relative to the suite's | sim s / wall s |"
+    lines = [header + "".join(f" over {name} |" for name, _ in refs), "|---" * (4 + len(refs)) + "|"]
+    for r in part["throughput"]:
+        peak = "–" if r.get("peak") is None else ", ".join(f"{v:.4g}" for v in r["peak"])
+        rel = "–" if r.get("rel") is None else f"{r['rel']:.2g}"
+        ratios = "".join(f" {r['speed'] / ref['speed']:.2f} |" for _, ref in refs)
+        lines.append(f"| {r['how']} | {peak} | {rel} | {r['speed']:.1f} |{ratios}")
     agree = max(a["rel"] for a in part["agreement"])
-    return (
-        f"{_measured(part)}\n\n"
-        + "\n".join(lines)
-        + f"\n\nThe linear PID {'; '.join(verdicts)}. Peak errors of seeds 0..{len(part['agreement']) - 1} agree"
-        f" within a relative {agree:.2g}."
+    return "\n\n".join(
+        [
+            _measured(part),
+            "\n".join(lines),
+            *(_drake_verdicts(part, name, row) for name, row in refs),
+            f"Peak errors of seeds 0..{len(part['agreement']) - 1} (the Python LeafSystem's against the suite's)"
+            f" agree within a relative {agree:.2g}.",
+        ]
     )
 
 
