@@ -145,7 +145,7 @@ def drake(tmp: Path, args) -> dict | None:
     if subprocess.run([python, "-c", "import pydrake"], capture_output=True, check=False).returncode != 0:
         print(f"performance: {python} cannot import pydrake: the drake part is skipped", file=sys.stderr)
         return None
-    command, data = script(tmp, "peer_drake", "--seeds", "3", "--repeats", "3", python=python)
+    command, data = script(tmp, "peer_drake", "--seeds", "3", "--repeats", "5", python=python)
     return dict(command=f"PYTHONPATH=$PWD {python} {command.removeprefix('python ')}", **data)
 
 
