@@ -17,7 +17,8 @@ sample at or after their start, as in the suite.
 
 The peak errors must agree to the integrators' accuracy (MuJoCo's fixed-step
 RK4 at 1 ms against Drake's RK3 at ``--accuracy``); throughput is simulated
-seconds per wall second, best of ``--repeats``, both measured here.
+seconds per CPU second of this process (``--clock wall``: per wall second), best of ``--repeats``,
+both measured here.
 
 Throughput is then set side by side, in alternating rounds, for the ways each tool would run such a
 sweep: the suite one run at a time (``nlhinf run``) and with its batched loop
@@ -66,7 +67,29 @@ from nlhinf.io.scenario_files import load_scenario
 from nlhinf.loop.batch import simulate_batch  # noqa: E402
 from nlhinf.loop.sim import simulate  # noqa: E402
 from nlhinf.model.dynamics import NominalModel  # noqa: E402
-from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
+
+#: The clocks of ``--clock``: CPU seconds of this process (the default: on a shared machine the other
+#: processes' load leaves them nearly alone, the tools then compared by the work they do) or wall seconds.
+CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
+_clock = [CLOCKS["cpu"]]
+
+
+def clock() -> float:
+    """Seconds of the clock ``--clock`` chose (:data:`CLOCKS`; CPU seconds unless told)."""
+    return _clock[0]()
+
+
+def bare_speed(scenario, duration: float) -> float:
+    """Simulated s per second of :func:`clock` of seed 0's plant stepped with zero torque (the suite's ceiling;
+    :func:`nlhinf.sweep.speed.bare_plant_speed`'s loop on this script's clock)."""
+    plant = scenario.plant(0)
+    m, d, step = plant.model, plant.data, mujoco.mj_step
+    steps = int(round(duration / m.opt.timestep))
+    t0 = clock()
+    for _ in range(steps):
+        step(m, d)
+    return duration / (clock() - t0)
+
 
 #: The row of the bare plant in :func:`throughput` (no controller, so no peak error).
 BARE = "MuJoCo bare plant of seed 0, zero torque (the suite's ceiling)"
@@ -114,7 +137,7 @@ def drake_arm(model, time_step: float = 0.0, approximation: str | None = None):
 
 
 def drake_run(scenario, design, seed: int, accuracy: float):
-    """Simulate the linear PID on seed's plant in Drake; returns (q at the control instants (N, 2), wall s)."""
+    """Simulate the linear PID on seed's plant in Drake; returns (q at the control instants (N, 2), s of clock())."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
@@ -180,9 +203,9 @@ def drake_run(scenario, design, seed: int, accuracy: float):
     sim = Simulator(diagram)
     sim.get_mutable_integrator().set_target_accuracy(accuracy)
     sim.Initialize()
-    t0 = time.perf_counter()
+    t0 = clock()
     sim.AdvanceTo((N - 1) * Ts + 0.5 * Ts)
-    wall = time.perf_counter() - t0
+    wall = clock() - t0
     q = np.array(ctrl.log[:N])
     return q, wall
 
@@ -343,7 +366,7 @@ def _steps_output(builder, scenario):
 
 def drake_cpp_run(scenario, design, seed: int, variant: Variant):
     """The linear PID on seed's plant in Drake's C++ systems as ``variant`` says, the reference and step
-    torques as trajectory sources; returns (peak |e| per joint at the control instants, rad; wall s)."""
+    torques as trajectory sources; returns (peak |e| per joint at the control instants, rad; seconds of clock())."""
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
     from pydrake.systems.controllers import InverseDynamics
     from pydrake.systems.framework import DiagramBuilder
@@ -377,9 +400,9 @@ def drake_cpp_run(scenario, design, seed: int, variant: Variant):
         else:
             integrator.set_target_accuracy(variant.accuracy)
     sim.Initialize()
-    t0 = time.perf_counter()
+    t0 = clock()
     sim.AdvanceTo((N - 1) * Ts + 0.5 * Ts)
-    wall = time.perf_counter() - t0
+    wall = clock() - t0
     q = logger.FindLog(sim.get_context()).data()[:n, :N].T
     q_r = scenario.reference.sample(np.arange(N) * Ts)[0]
     return np.abs(q - q_r).max(axis=0), wall
@@ -406,7 +429,7 @@ def equal_accuracy(scenario, design, suite_peak: np.ndarray) -> Variant:
 
 
 def floor_speed(scenario, duration: float) -> float:
-    """Simulated s per wall s of seed 0's plant, zero torque, with the nominal model evaluated each period.
+    """Simulated s per :func:`clock` s of seed 0's plant, zero torque, with the nominal model evaluated each period.
 
     Per control period: the plant's state copied into a second ``MjData`` of the nominal model (numpy slice
     assignment, as the loop must), then the MuJoCo calls of one evaluation of the linear PID's model
@@ -429,7 +452,7 @@ def floor_speed(scenario, duration: float) -> float:
         mujoco.mj_fwdVelocity,
     )
     qpos, qvel, nqpos, nqvel = d.qpos, d.qvel, nd.qpos, nd.qvel
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(periods):
         nqpos[:] = qpos
         nqvel[:] = qvel
@@ -439,11 +462,11 @@ def floor_speed(scenario, duration: float) -> float:
         fwd_velocity(nm, nd)
         for _ in range(substeps):
             step(m, d)
-    return periods * scenario.timing.period / (time.perf_counter() - t0)
+    return periods * scenario.timing.period / (clock() - t0)
 
 
 def batch_floor_speed(scenario, duration: float, batch: int) -> float:
-    """Simulated s per wall s per run of the plants of seeds 0 .. batch - 1, zero torque, stepped as the batched
+    """Simulated s per :func:`clock` s per run of seeds 0 .. batch - 1's plants, zero torque, stepped as the batched
     loop steps constraint-free plants (one ``mujoco.rollout`` call per period from a state array), with one
     evaluation of the stacked nominal model per period (:class:`nlhinf.model.dynamics.StackedDynamics`: the
     states copied into its rows by slice assignment, then the calls of :func:`floor_speed` once for all runs).
@@ -472,7 +495,7 @@ def batch_floor_speed(scenario, duration: float, batch: int) -> float:
     periods = int(round(duration / scenario.timing.period))
     pool, scratch = mujoco.rollout.Rollout(nthread=0), [mujoco.MjData(models[0])]
     try:
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(periods):
             pos[...] = states[:, 1 : 1 + n]
             vel[...] = states[:, 1 + n : 1 + 2 * n]
@@ -484,7 +507,7 @@ def batch_floor_speed(scenario, duration: float, batch: int) -> float:
                 models, scratch, states, control, control_spec=control_spec, skip_checks=True, nstep=substeps, state=out
             )
             states[...] = out[:, -1]
-        wall = time.perf_counter() - t0
+        wall = clock() - t0
     finally:
         pool.close()
     return periods * scenario.timing.period * batch / wall
@@ -500,7 +523,7 @@ def throughput(scenario, design, args) -> list[dict]:
     """Each way to run the linear PID on seed 0 (the batch: seeds 0 .. args.batch - 1), in alternating rounds,
     the speed the best of ``args.repeats``: dicts of ``how``, ``kind`` (:func:`choose`'s), ``peak`` (|e| per
     joint, rad; None for the bare plants), ``rel`` (:func:`relative` to the suite's one run) and ``speed``
-    (simulated s per wall s per run); the suite's two first, the bare plant and its floors last."""
+    (simulated s per second of :func:`clock` per run); the suite's two first, the bare plant and its floors last."""
     duration = scenario.timing.duration
     runs = [("pid", s) for s in range(args.batch)]
     suite_peak = np.abs(simulate(scenario=scenario, controller="pid", seed=0, design=design).e).max(axis=0)
@@ -509,17 +532,17 @@ def throughput(scenario, design, args) -> list[dict]:
     best, peaks = {}, {}
     for _ in range(args.repeats):
         walls = {}
-        t0 = time.perf_counter()
+        t0 = clock()
         tape = simulate(scenario=scenario, controller="pid", seed=0, design=design)
-        walls[SINGLE], peaks[SINGLE] = time.perf_counter() - t0, np.abs(tape.e).max(axis=0)
-        t0 = time.perf_counter()
+        walls[SINGLE], peaks[SINGLE] = clock() - t0, np.abs(tape.e).max(axis=0)
+        t0 = clock()
         tapes = simulate_batch(scenario=scenario, runs=runs, design=design)
-        walls[batched], peaks[batched] = (time.perf_counter() - t0) / args.batch, np.abs(tapes[0].e).max(axis=0)
+        walls[batched], peaks[batched] = (clock() - t0) / args.batch, np.abs(tapes[0].e).max(axis=0)
         q, walls[LEAF] = drake_run(scenario, design, 0, args.accuracy)
         peaks[LEAF] = np.abs(q - tape.q_r).max(axis=0)
         for variant in variants:
             peaks[variant.label], walls[variant.label] = drake_cpp_run(scenario, design, 0, variant)
-        walls[BARE], peaks[BARE] = duration / bare_plant_speed(scenario, duration), None
+        walls[BARE], peaks[BARE] = duration / bare_speed(scenario, duration), None
         walls[FLOOR], peaks[FLOOR] = duration / floor_speed(scenario, duration), None
         walls[batch_floor], peaks[batch_floor] = duration / batch_floor_speed(scenario, duration, args.batch), None
         for k, w in walls.items():
@@ -560,6 +583,7 @@ def main(argv=None) -> int:
     parser.add_argument("--accuracy", type=float, default=1e-9, help="Drake's integrator target accuracy")
     parser.add_argument("--batch", type=int, default=32, help="seeds the suite's batched loop runs together")
     parser.add_argument("--json", default=None, help="also write both tables here")
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="cpu", help="the seconds speeds are per")
     args = parser.parse_args(argv)
     try:
         import pydrake  # noqa: F401
@@ -579,13 +603,14 @@ def main(argv=None) -> int:
     if scenario.payload is not None or scenario.realism.active or scenario.robot.name != "two_link":
         print("peer_drake: the 2-link arm without payload or realism only", file=sys.stderr)
         return 2
+    _clock[0] = CLOCKS[args.clock]
     design = prepare(scenario)[0]
     duration = scenario.timing.duration
     print(
         f"{args.scenario}: linear PID, {duration:g} s at {scenario.timing.control_rate:g} Hz, seeds 0..{args.seeds - 1}"
     )
     columns = ["seed", "peak error, suite (rad)", "peak error, Drake (rad)", "largest relative difference"]
-    columns += ["suite (sim s / wall s)", "Drake (sim s / wall s)"]
+    columns += [f"suite (sim s / {args.clock} s)", f"Drake (sim s / {args.clock} s)"]
     print("| " + " | ".join(columns) + " |")
     print("|---|---|---|---|---|---|")
     agreement = [_agreement(scenario, design, seed, args) for seed in range(args.seeds)]
@@ -593,7 +618,7 @@ def main(argv=None) -> int:
     rows = throughput(scenario, design, args)
     chosen = choose(rows)
     load = [load, [round(x, 2) for x in os.getloadavg()]]
-    _print_throughput(rows, chosen, args.repeats, load)
+    _print_throughput(rows, chosen, args, load)
     if args.json:
         doc = dict(vars(args), versions=_versions(), load=load, agreement=agreement, equal_peaks=EQUAL_PEAKS)
         doc.update(chosen, throughput=rows)
@@ -601,10 +626,12 @@ def main(argv=None) -> int:
     return 0
 
 
-def _print_throughput(rows: list[dict], chosen: dict, repeats: int, load: list) -> None:
+def _print_throughput(rows: list[dict], chosen: dict, args, load: list) -> None:
     """The throughput table, each row's role (:func:`choose`) beside it, and the load average around it."""
-    print(f"\nThroughput, seed 0, best of {repeats} alternating rounds (load average {load[0][0]} -> {load[1][0]}):\n")
-    print("| how | peak error, seed 0 (rad) | relative to the suite's | sim s / wall s | role |\n|---|---|---|---|---|")
+    rounds = f"best of {args.repeats} alternating rounds (load average {load[0][0]} -> {load[1][0]})"
+    print(f"\nThroughput, seed 0, {rounds}:\n")
+    print(f"| how | peak error, seed 0 (rad) | relative to the suite's | sim s / {args.clock} s | role |")
+    print("|---|---|---|---|---|")
     roles = {}
     for key, text in (("fastest", "Drake's fastest"), ("equal_accuracy", f"Drake at equal accuracy ({EQUAL_PEAKS:g})")):
         if chosen[key] is not None:
@@ -622,9 +649,9 @@ def _agreement(scenario, design, seed: int, args) -> dict:
     plant = scenario.plant(seed)
     suite_wall, drake_wall = [], []
     for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         tape = simulate(scenario=scenario, controller="pid", seed=seed, design=design, plant=plant)
-        suite_wall.append(time.perf_counter() - t0)
+        suite_wall.append(clock() - t0)
         q, wall = drake_run(scenario, design, seed, args.accuracy)
         drake_wall.append(wall)
     suite_peak = np.abs(tape.e).max(axis=0)

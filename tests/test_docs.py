@@ -180,7 +180,9 @@ def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_p
     (tmp_path / "performance.json").write_text(json.dumps(performance(drake=20.0)))
     assert main(["docs", "--committed", "--readme", str(readme), "--docs", str(pages)]) == 0
     text = page.read_text()
-    assert "Against Drake's fastest (Drake, C++ Euler" in text and "batched (per core) 5.50×, target ≥ 3×: **met**" in text
+    assert (
+        "Against Drake's fastest (Drake, C++ Euler" in text and "batched (per core) 5.50×, target ≥ 3×: **met**" in text
+    )
     assert docs.block("performance drake", docs.Bench({})) in text
     capsys.readouterr()
 
