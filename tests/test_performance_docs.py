@@ -107,6 +107,7 @@ def performance(
             versions=dict(drake="1.51.1"),
             agreement=[dict(seed=0, rel=2.5e-9), dict(seed=1, rel=1e-9)],
             equal_peaks=1e-3,
+            clock="cpu",
             fastest="Drake, C++ Euler",
             equal_accuracy=None if equal is None else "Drake, C++ RK2",
             throughput=[
@@ -244,7 +245,7 @@ def test_a_bench_floor_above_the_target_is_what_stops_it(bench_s):
 def test_the_drake_table_sets_every_row_beside_both_drake_references_with_its_peaks():
     text = performance_block("drake", performance(drake=10.0, equal=5.0))
     header = (
-        "| how | peak error, seed 0 (rad) | relative to the suite's | sim s / wall s | over Drake's fastest"
+        "| how | peak error, seed 0 (rad) | relative to the suite's | sim s / CPU s | over Drake's fastest"
         " | over Drake at equal accuracy |"
     )
     assert header + "\n|---|---|---|---|---|---|\n" in text
@@ -325,11 +326,12 @@ def test_a_missed_drake_target_names_its_own_floor_row_when_that_is_below_it():
     assert "target ≥ 3×: **not met** (the bare MuJoCo plant alone is 12.50×: the controller and the loop" in absent
 
 
-def test_a_file_without_the_choice_holds_the_targets_against_its_fastest_drake_row():
+def test_a_file_without_the_choice_or_clock_holds_the_targets_against_its_fastest_drake_row_in_wall_s():
     data = performance(drake=10.0, equal=5.0)
-    for key in ("fastest", "equal_accuracy"):
+    for key in ("fastest", "equal_accuracy", "clock"):
         del data["parts"]["drake"][key]
     text = performance_block("drake", data)
+    assert "| sim s / wall s | over Drake's fastest |\n" in text  # written before --clock: wall seconds
     assert (
         "over Drake at equal accuracy" not in text
         and "| Drake, C++ Euler | 0.01375, 0.0045 | 0.1 | 10.0 | 1.00 |" in text

@@ -679,7 +679,8 @@ def _drake_verdicts(part: dict, name: str, row: dict) -> str:
 
 def _drake_block(part: dict) -> str:
     refs = _drake_references(part)
-    header = "| how | peak error, seed 0 (rad) | relative to the suite's | sim s / wall s |"
+    clock = {"cpu": "CPU"}.get(part.get("clock"), "wall")  # peer_drake.py's --clock (a file without it: wall)
+    header = f"| how | peak error, seed 0 (rad) | relative to the suite's | sim s / {clock} s |"
     lines = [header + "".join(f" over {name} |" for name, _ in refs), "|---" * (4 + len(refs)) + "|"]
     for r in part["throughput"]:
         peak = "–" if r.get("peak") is None else ", ".join(f"{v:.4g}" for v in r["peak"])
