@@ -399,3 +399,26 @@ def test_the_joint_a_mujoco_warning_names():
     assert warning_joint("MuJoCo: Nan, Inf or huge value in CTRL at ACTUATOR 3", [2, 3]) == 1  # card order
     assert warning_joint("MuJoCo: unstable simulation", [0, 1]) is None
     assert warning_joint("MuJoCo: ... at DOF 7", [0, 1]) is None  # not one of the card's joints
+
+
+def test_the_loop_refuses_a_design_of_another_rate_or_robot(two_link, two_link_design, rm10_rule):
+    """Issue 32: once made, the design owns the control rate. A design of 1 kHz on the same scenario at 500 Hz
+    would integrate e at 1 ms while the loop samples at 2 ms (silently other numbers); one of the 2-link on the
+    RM-10 has the wrong shapes. Both are one-line DesignErrors before any step; a shorter run of the same
+    scenario, or a design made by hand (no robot named) of the right size and rate, runs."""
+    from nlhinf.errors import DesignError
+
+    slower = two_link.replace(timing=dict(control_rate=500.0, duration=0.05))
+    with pytest.raises(DesignError, match=r"^scenario two_link: the design is for 1000 Hz, not the scenario's 500 Hz$"):
+        simulate(scenario=slower, controller="pid", seed=0, design=two_link_design)
+    with pytest.raises(DesignError, match=r"the design is for robot two_link, not rm10$"):
+        simulate(scenario=rm10_rule, controller="pid", seed=0, design=two_link_design)
+    anonymous = dataclasses.replace(two_link_design, robot="")
+    with pytest.raises(DesignError, match=r"the design is for robot of 2 joints, not rm10$"):
+        simulate(scenario=rm10_rule, controller="pid", seed=0, design=anonymous)
+    short = two_link.replace(timing=dict(duration=0.05))
+    for design in (two_link_design, anonymous):
+        assert len(simulate(scenario=short, controller="pid", seed=0, design=design).t) == 50
+    # one period more or less is another rate: the check is exact (Design.period is the scenario's own float)
+    near = two_link.replace(timing=dict(control_rate=float(np.nextafter(1000.0, 2000.0)), duration=0.05))
+    assert two_link_design.belongs_to(near) is not None and two_link_design.belongs_to(short) is None

@@ -59,6 +59,9 @@ class Design:
     coriolis_in_integral : bool
         Whether K_I keeps its ``Mhat^-1 Chat T3`` part (eq. 19 does); False is
         an ablation that removes the Coriolis coupling of the integral channel only.
+    robot : str
+        The robot the design is for (its card's name; empty for a design made by hand), which with
+        ``period`` ties the design to its scenario: the loop refuses another's (:meth:`belongs_to`).
     """
 
     period: float
@@ -71,6 +74,19 @@ class Design:
     phi: str = "qd"
     layer_scale: float = 2.0
     coriolis_in_integral: bool = True
+    robot: str = ""
+
+    def belongs_to(self, scenario) -> str | None:
+        """Why this design is not ``scenario``'s (another robot, joint count or control rate: one line), or None.
+
+        The control rate has one owner once the design is made: a design of another rate would integrate
+        its error at one period while the loop samples at another."""
+        robot, timing = scenario.robot, scenario.timing
+        if (self.robot and self.robot != robot.name) or len(self.home) != robot.n:
+            return f"the design is for robot {self.robot or f'of {len(self.home)} joints'}, not {robot.name}"
+        if self.period != timing.period:
+            return f"the design is for {1.0 / self.period:g} Hz, not the scenario's {timing.control_rate:g} Hz"
+        return None
 
 
 def coriolis_T(synthesis: Synthesis, design: Design) -> np.ndarray:

@@ -95,6 +95,7 @@ def make_design(scenario: Scenario, *, bounds: Bounds | None = None) -> Design:
         phi=rob.phi,
         layer_scale=rob.layer_scale,
         coriolis_in_integral=scenario.controller.coriolis_in_integral,
+        robot=robot.name,
     )
 
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..control.design import Design
 from ..control.stacked import stack
+from ..errors import DesignError
 from ..model.plant import Plant
 from ..model.scenario import Scenario
 from .parts import (
@@ -102,6 +103,9 @@ def simulate_batch(
         In the order of ``runs``.
     """
     runs = [(c, int(s)) for c, s in runs]
+    mismatch = design.belongs_to(scenario)
+    if mismatch is not None:
+        raise DesignError(f"scenario {scenario.name}: {mismatch}")
     if plants is not None:
         if len(plants) != len(runs):
             raise ValueError(f"{len(plants)} plants for {len(runs)} runs")
