@@ -237,8 +237,40 @@ def _first_peak(d: dict) -> None:
     d["runs"][0]["metrics"]["peak_error"]["shoulder"] *= 1.001
 
 
+def _edit_verdicts_nominal(results: Path, edit) -> None:
+    data = json.loads((results / "verdicts.json").read_text())
+    edit(data["nominal"]["two_link"]["runs"])
+    (results / "verdicts.json").write_text(json.dumps(data))
+
+
+def _scale_first_nominal_peak(runs: list) -> None:
+    runs[0][3]["shoulder"] *= 1.001
+
+
+def _nominal_rows_of_the_drawn_plant(results: Path) -> None:
+    """nominal.jsonl's rows relabelled as runs of two_link's own (perturbed) plants, checksums made good."""
+    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.sweep.journal import row_checksum
+
+    rows = [json.loads(line) for line in (results / "nominal.jsonl").read_text().splitlines()]
+    for row in rows:
+        row["scenario_hash"] = load_scenario("two_link").content_hash
+        row["checksum"] = row_checksum(row)
+    (results / "nominal.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
 #: Folders ``docs`` refuses: how each is made from a complete bench, and what its line says.
 REFUSED = {
+    "tampered_nominal_verdicts": (
+        lambda r: _edit_verdicts_nominal(r, _scale_first_nominal_peak),
+        "verdicts.json's nominal-plant run ('two_link', 'nlpd', 0) is not nominal.jsonl's",
+    ),
+    "nominal_run_missing": (
+        lambda r: _edit_verdicts_nominal(r, lambda runs: runs.pop()),
+        "verdicts.json lacks the nominal-plant run of nlpid on two_link",
+    ),
+    "no_nominal_journal": (lambda r: (r / "nominal.jsonl").unlink(), "no journal (nominal.jsonl)"),
+    "nominal_journal_of_the_drawn_plants": (_nominal_rows_of_the_drawn_plant, "the nominal plant of its scenario"),
     "tampered_summary": (lambda r: _rewrite_summary(r, _first_peak), "is not the journal's"),
     "tampered_journal": (_tamper_journal, "fails its checksum"),
     "tampered_verdicts": (

@@ -4,11 +4,12 @@
 ``runs.jsonl`` (every line passes its checksum), ``summary.json`` (not interrupted, every run's row equal
 to the journal's last row of its job, every seed of every scenario run by the same controllers, no failed
 run), ``verdicts.json`` (every scenario a claim reads that the bench ran, every run equal to the
-summary's; its nominal part is not journaled, so not checked), every row's code key and scenario hash those of
-this checkout, the recordings' SHA-256 where the journal has one, and each robustness profile's
-journal complete and of this code. Anything else raises :class:`~nlhinf.errors.ResultsFolderError` with
-one line, before a file is touched. :func:`version_note` says, when the folder's MuJoCo, NumPy and SciPy
-differ from those of the committed data, whether the figures still agree within :data:`TOLERANCE`.
+summary's; its nominal part equal to ``nominal.jsonl``, the nominal plant's runs), every row's code key
+and scenario hash those of this checkout, the recordings' SHA-256 where the journal has one, and each
+robustness profile's journal complete and of this code. Anything else raises
+:class:`~nlhinf.errors.ResultsFolderError` with one line, before a file is touched. :func:`version_note`
+says, when the folder's MuJoCo, NumPy and SciPy differ from those of the committed data, whether the
+figures still agree within :data:`TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -59,11 +60,11 @@ def _read_json(folder: Path, name: str) -> dict:
     return data
 
 
-def _journal(folder: Path) -> dict[tuple, dict]:
+def _journal(folder: Path, name: str = "runs.jsonl") -> dict[tuple, dict]:
     """The journal's last row per job, each as ``summary.json`` writes it; every line must pass its checksum."""
-    path = folder / "runs.jsonl"
+    path = folder / name
     if not path.is_file():
-        raise _refuse(folder, "no journal (runs.jsonl): a summary without its journal cannot be checked")
+        raise _refuse(folder, f"no journal ({name}): what it files cannot be checked without it")
     rows: dict[tuple, dict] = {}
     for n, line in enumerate(path.read_bytes().splitlines(), 1):
         try:
@@ -72,7 +73,7 @@ def _journal(folder: Path) -> dict[tuple, dict]:
         except (UnicodeDecodeError, json.JSONDecodeError):
             ok = False
         if not ok:
-            raise _refuse(folder, f"line {n} of runs.jsonl fails its checksum (cut short or edited)")
+            raise _refuse(folder, f"line {n} of {name} fails its checksum (cut short or edited)")
         result = RunResult.from_json(row)
         rows[(result.scenario, result.controller, result.seed)] = result.to_json()
     return rows
@@ -143,19 +144,52 @@ def _check_recordings(folder: Path, journal: dict[tuple, dict]) -> None:
 
 def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict]) -> None:
     """verdicts.json's sweep part: every scenario of the bench that a claim reads, every run equal to the
-    summary's (the nominal part is the nominal plant's runs, which no journal files: it is not checked here)."""
+    summary's; its nominal part: every run equal to the nominal plant's journal (:func:`_check_nominal`)."""
     from ..analysis.report import read_claims
 
-    by_job = {(r["scenario"], r["controller"], r["seed"]): r for r in runs}
     claimed = {c.scenario for c in read_claims()[1]} & {r["scenario"] for r in runs}
     missing = sorted(claimed - set(verdicts.get("sweep") or {}))
     if missing:
         raise _refuse(folder, f"verdicts.json lacks the runs of {missing[0]}")
-    for name, part in (verdicts.get("sweep") or {}).items():
-        for controller, seed, status, peaks in part.get("runs", []):
+    _same_runs(folder, verdicts.get("sweep") or {}, runs, "summary.json's")
+    _check_nominal(folder, verdicts.get("nominal") or {}, runs)
+
+
+def _same_runs(folder: Path, part: dict, rows: list[dict], whose: str, nominal: bool = False) -> None:
+    """Every run of a verdicts.json ``part`` is the row of ``rows`` of its job, status and peaks."""
+    by_job = {(r["scenario"], r["controller"], r["seed"]): r for r in rows}
+    for name, scenario_part in part.items():
+        for controller, seed, status, peaks in scenario_part.get("runs", []):
             r = by_job.get((name, controller, seed))
             if r is None or [r["status"], r["metrics"].get("peak_error", {})] != [status, peaks]:
-                raise _refuse(folder, f"verdicts.json's run {(name, controller, seed)} is not summary.json's")
+                what = "nominal-plant run" if nominal else "run"
+                raise _refuse(folder, f"verdicts.json's {what} {(name, controller, seed)} is not {whose}")
+
+
+def _check_nominal(folder: Path, part: dict, runs: list[dict]) -> None:
+    """verdicts.json's nominal part against ``nominal.jsonl``: every controller the bench ran on a claimed
+    scenario, run on its nominal plant (:func:`~nlhinf.analysis.claims.nominal_plant_scenarios`), each row of
+    this code and of that nominal plant's scenario, each run of the part equal to its row."""
+    from ..analysis.claims import nominal_plant_scenarios
+
+    laws: dict[str, set[str]] = {}
+    for r in runs:
+        laws.setdefault(r["scenario"], set()).add(r["controller"])
+    variants = nominal_plant_scenarios({name: load_scenario(name) for name in sorted(laws)})
+    if not variants:
+        return
+    rows = _journal(folder, "nominal.jsonl")
+    code, hashes = code_version(), {v.name: v.content_hash for v in variants}
+    for (name, controller, seed), r in rows.items():
+        if r["code"] != controller_code(code, controller) or hashes.get(name) != r["scenario_hash"]:
+            raise _refuse(folder, f"nominal.jsonl's run {(name, controller, seed)} is not of this code and the "
+                          "nominal plant of its scenario")  # fmt: skip
+    for name in sorted(hashes):
+        listed = {c for c, *_ in (part.get(name) or {}).get("runs", [])}
+        lacking = sorted(laws[name] - listed)
+        if lacking:
+            raise _refuse(folder, f"verdicts.json lacks the nominal-plant run of {lacking[0]} on {name}")
+    _same_runs(folder, part, list(rows.values()), "nominal.jsonl's", nominal=True)
 
 
 def _profile_runs(profile: dict) -> int:

@@ -93,7 +93,8 @@ _worker: dict = {}
 
 class _Task(NamedTuple):
     """A job as a worker gets it: the job, its recording's temporary path (None: not recorded) and whether it
-    runs on its scenario's nominal plant (``run_sweep(nominal=...)``: never recorded nor journalled)."""
+    runs on its scenario's nominal plant (``run_sweep(nominal=...)``: never recorded; journalled apart, in
+    ``nominal.jsonl``)."""
 
     job: Job
     tmp: str | None
@@ -483,8 +484,9 @@ def run_sweep(
         Variants of some of ``scenarios`` (same names) whose plants are the
         nominal one (``deviation_scale = 0``): seed 0 of each runs, with the
         same controllers and design, as rows of the sweep's batches, into
-        :attr:`Sweep.nominal`; neither recorded nor journalled (redone by a
-        resumed sweep too).
+        :attr:`Sweep.nominal`; never recorded, journalled apart in the
+        folder's ``nominal.jsonl`` (what ``docs`` checks them against), and
+        redone by a resumed sweep.
     meanwhile : callable, optional
         Work for this process while local worker processes run the sweep
         (:class:`nlhinf.sweep.executor.LocalPool`'s ``meanwhile``: the
@@ -648,7 +650,7 @@ class _Filer:
         self.folder, self.recorded, self.results, self.bar = folder, recorded, results, bar
         self.by_name, self.code = by_name, code
         self.stop: _Stop | None = None
-        self.nominal: dict[Job, RunResult] = {}  # the nominal-plant runs: kept here, not journalled
+        self.nominal: dict[Job, RunResult] = {}  # the nominal-plant runs, journalled apart (nominal.jsonl)
 
     def task(self, job: Job) -> _Task:
         """The job and the temporary path of its recording (None if it is not recorded)."""
@@ -672,6 +674,8 @@ class _Filer:
             for task, result in zip(tasks, outcome if isinstance(outcome, list) else [outcome]):
                 if task.nominal:
                     self.nominal[task.job] = result
+                    if self.folder is not None:  # what `docs` checks verdicts.json's nominal part against
+                        self.folder.nominal_journal.append(result)
                 else:
                     self.take(result)
         finally:

@@ -39,7 +39,7 @@ __all__ = ["Job", "Journal", "ResultsFolder", "RunResult", "strict_json"]
 
 #: Files at the top of a results folder that a sweep or a robustness profile writes (``--overwrite`` removes
 #: these, the figures of the scenarios its journal names, and the recordings under ``runs/``; nothing else).
-OUTPUTS = ("runs.jsonl", "summary.json", "summary.csv", "report.md", "robustness.json", "summary.md")
+OUTPUTS = ("runs.jsonl", "nominal.jsonl", "summary.json", "summary.csv", "report.md", "robustness.json", "summary.md")
 #: Figures a sweep or a robustness profile writes, by scenario name (``{}``): removed by ``overwrite`` for the
 #: scenarios that the folder's journal and summaries name, so that a user's ``fig-errors.png`` survives.
 FIGURES = ("{}-errors.png", "{}-ratios.png", "{}-sensitivity.png", "robustness-{}-*.png")
@@ -502,6 +502,9 @@ class ResultsFolder:
             os.close(self._lock)
             raise ResultsFolderError(f"results folder {self.path} is in use by another sweep (pid {holder})") from None
         self.journal = Journal(self.path / "runs.jsonl")
+        #: the nominal-plant runs' journal (``run_sweep(nominal=...)``): apart, since a nominal run's job is
+        #: the scenario's own seed 0 (its plant is the variant's); redone on resume, its last row counting
+        self.nominal_journal = Journal(self.path / "nominal.jsonl")
         try:
             os.ftruncate(self._lock, 0)
             os.pwrite(self._lock, f"{os.getpid()}\n".encode(), 0)
@@ -628,6 +631,7 @@ class ResultsFolder:
         """Let go of the folder; first remove the temporary files a cut write left (an interrupted figure,
         say), while the lock still keeps every other writer out."""
         self.journal.close()
+        self.nominal_journal.close()
         if self._opened and self._lock is not None:
             with contextlib.suppress(OSError):
                 self.remove_partials()
