@@ -123,7 +123,7 @@ def simulate_batch(
 def _schedule(scenario: Scenario, time0: float, h: float) -> tuple[dict, np.ndarray, list]:
     """When each event falls, ``{(period, substep): [events]}``; the plants' time at each period's end; the events.
 
-    The single-run loop applies an event at the first physics step whose time
+    An event applies at the first physics step whose time (as in the reference loop, tests/reference)
     ``d.time >= t_event - h / 2``; MuJoCo advances ``d.time`` by ``h`` per step,
     so the same sum, run here once, gives the same step for every plant.
     """
@@ -299,7 +299,8 @@ class _Batch:
         return q, qd, u, err, (q.reshape(-1), qd.reshape(-1), err.reshape(-1))
 
     def _loop(self, messages: list[str]) -> None:
-        """The periods: the single-run loop's per-period path, each step for every live run at once."""
+        """The periods: a run's per-period path (the reference loop's, tests/reference), each step for every
+        live run at once."""
         B, N, sub = len(self.runs), self.sc.timing.steps, self.sub
         q_rows, TAU, real = self.q_r[:, None, :], self.TAU, self.real  # q_r as rows (1, n): see _Batch.groups
         live, alive = np.ones(B, dtype=bool), list(range(B))
@@ -461,7 +462,7 @@ class _Batch:
         return due
 
     def _step_plant(self, i: int, k: int, u: np.ndarray, due, hold: np.ndarray, messages: list[str]) -> str:
-        """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, the single-run loop's way.
+        """Hold ``u`` on plant i over period k with MuJoCo's ``mj_step``, one physics step at a time.
 
         ``due`` is period k's entry of :meth:`_disturbances` (None without events); ``hold`` the disturbance
         torque from the period's start.
@@ -512,7 +513,8 @@ class _Batch:
 
         MuJoCo resets a plant whose state goes bad, and its time with it: a
         plant whose time is not the period's end warned, and its period is
-        replayed with ``mj_step`` for the single-run loop's reason.
+        replayed with ``mj_step`` step by step, so that it ends where MuJoCo warned, with its message, as a
+        plant stepped on its own does.
         """
         n, S = self.sc.robot.n, self.states
         if due is not None and due[0][0]:
