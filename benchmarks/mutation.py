@@ -580,7 +580,7 @@ MUTATIONS += [
     (
         # `--first-seed 9223372036854775807 --seeds 1` (the largest seed itself) refused in one line
         "the seed range refusing a last seed equal to the largest",
-        "nlhinf/io/cli.py",
+        "nlhinf/io/pipeline.py",
         "if first + n - 1 > MAX_SEED:",
         "if first + n - 1 >= MAX_SEED:",
         ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],

@@ -437,7 +437,8 @@ def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
     import math
 
     from nlhinf.errors import ScenarioError
-    from nlhinf.io.cli import MAX_SEED, RATE, SEED, SEEDS, _seed_range
+    from nlhinf.io.cli import RATE, SEED, SEEDS
+    from nlhinf.io.pipeline import MAX_SEED, seed_range
 
     assert (SEEDS("1"), SEEDS("100000"), SEED("0"), SEED(str(MAX_SEED)), RATE("1e7")) == (1, 100000, 0, MAX_SEED, 1e7)
     assert RATE("5e-324") == 5e-324
@@ -446,10 +447,10 @@ def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
             parse(text)
     with pytest.raises(argparse.ArgumentTypeError, match="not a control rate in"):
         RATE(repr(math.nextafter(1e7, math.inf)))
-    assert _seed_range(MAX_SEED, 1) == range(MAX_SEED, MAX_SEED + 1)
-    assert _seed_range(MAX_SEED - 1, 2)[-1] == MAX_SEED
+    assert seed_range(MAX_SEED, 1) == range(MAX_SEED, MAX_SEED + 1)
+    assert seed_range(MAX_SEED - 1, 2)[-1] == MAX_SEED
     with pytest.raises(ScenarioError, match="goes past the largest seed"):
-        _seed_range(MAX_SEED, 2)
+        seed_range(MAX_SEED, 2)
 
 
 def test_a_live_progress_bar_in_a_log_silences_the_heartbeat():

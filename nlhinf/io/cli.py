@@ -3,14 +3,15 @@ import-robot).
 
 Each command is one ``_add_COMMAND`` (its arguments) and one ``_COMMAND``
 (parsing its input and calling the package: :func:`nlhinf.loop.sim.simulate`,
-:mod:`nlhinf.design.stability`, :func:`nlhinf.sweep.bench.run_sweep`, :mod:`nlhinf.analysis.report`,
-...). Bad input ends with one line on stderr naming the problem and exit
+:mod:`nlhinf.design.stability`, :func:`nlhinf.sweep.bench.run_sweep`, :func:`nlhinf.io.pipeline.run_bench`,
+...) and printing what it returns. Bad input ends with one line on stderr naming the problem and exit
 status 2, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import inspect
 import json
 import math
@@ -40,15 +41,21 @@ from ..errors import (
     SynthesisError,
 )
 from ..loop.metrics import compute_metrics
-from ..sweep.executor import check_scheduler
 from ..sweep.journal import ResultsFolder, strict_json
+from .pipeline import (
+    DEFAULT_SEEDS,
+    MAX_SEED,
+    BenchOptions,
+    run_bench,
+    seed_range,
+    stability_warnings,
+    validate_sweep,
+    write_or_refuse,
+)
 from .progress import heartbeat, phase
 from .scenario_files import available_scenarios, load_scenario
 
-__all__ = ["DEFAULT_SEEDS", "main"]
-
-#: Seeds per scenario in a benchmark sweep unless the scenario file sets fewer ([bench] seeds).
-DEFAULT_SEEDS = 32
+__all__ = ["main"]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -83,20 +90,12 @@ def _rate(text: str) -> float:
 
 
 _rate.__name__ = "rate"
-#: Seeds are non-negative (numpy's generator takes no negative seed); counts and workers are bounded so a
-#: typo cannot ask for a billion runs or processes.
-MAX_SEED = 2**63 - 1  # numpy's generator takes more, but the journal and the recordings store an int64
+#: Seeds are non-negative (numpy's generator takes no negative seed), at most MAX_SEED; counts and workers are
+#: bounded so a typo cannot ask for a billion runs or processes.
 SEED = _int_in(0, MAX_SEED)
 SEEDS = _int_in(1, 100_000)
 WORKERS = _int_in(0, 256)
 RATE = _rate
-
-
-def _seed_range(first: int, n: int) -> range:
-    """Seeds ``first .. first + n - 1``; ScenarioError unless the last is a seed too (K10)."""
-    if first + n - 1 > MAX_SEED:
-        raise ScenarioError(f"--first-seed {first} with {n} seeds goes past the largest seed, {MAX_SEED}")
-    return range(first, first + n)
 
 
 def _controllers(text: str | None) -> tuple[str, ...] | None:
@@ -132,40 +131,6 @@ def _mode(args: argparse.Namespace) -> str:
     if args.resume and args.overwrite:
         raise ScenarioError("--resume and --overwrite exclude each other")
     return "resume" if args.resume else "overwrite" if args.overwrite else "new"
-
-
-def _validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False, seeds=None) -> None:
-    """Refuse, before any folder is created or removed, what the sweep would refuse at its start.
-
-    Every scenario is designed and checked as the sweep does it
-    (:func:`nlhinf.design.checked.prepare`; cached, so the sweep does not pay twice),
-    and the levels of its robustness profile (``profiles``) are built;
-    ``warn``: as a robustness profile runs it, an unstable prediction warned. ``seeds(scenario)``: the
-    profile's seed count, whose own plants the rate and delay levels are checked on too (estimated first).
-    """
-    from ..analysis.robustness import variant
-    from ..design.checked import prepare
-    from ..design.stability import refuse_slow_check
-    from ..sweep.bench import refuse_large_run
-
-    seen: set[str] = set()
-    for sc in scenarios:
-        if sc.name in seen:
-            raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
-        seen.add(sc.name)
-        prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
-        refuse_large_run(sc)
-        for axis, levels in sc.robustness.axes if profiles else ():
-            for i, level in enumerate(levels):
-                v = variant(sc, axis, level, i)
-                if axis in ("rate", "delay") and seeds is not None:
-                    try:
-                        refuse_slow_check(v, plants=seeds(sc))
-                    except ScenarioError as exc:
-                        raise ScenarioError(f"--axis {axis}: level {level:g} with {seeds(sc)} seeds: {exc}") from None
-    for c in controllers or ():
-        if c not in CONTROLLERS:
-            raise ScenarioError(f"unknown controller {c!r}")
 
 
 def _weights_dict(scenario) -> dict[str, object]:
@@ -276,26 +241,8 @@ def _plugin_failure(name: str, n: int, exc: Exception) -> str:
 
 def _warn(scenario, prediction, controllers, layer=None) -> None:
     """Print the stability warnings that concern ``controllers`` (``layer``: seed -> LayerVerdict of the RNL PID)."""
-    bad = {s: v for s, v in (layer or {}).items() if v.verdict != "stable"}
-    for c in capable("boundary_layer", controllers) if bad else ():
-        seeds = ", ".join(f"{s} ({v.verdict})" for s, v in bad.items())
-        print(
-            f"nlhinf: warning: {scenario.name}: the boundary-layer check predicts that {c} is not stable on "
-            f"seed {seeds} (python -m nlhinf check {scenario.name} --seeds N)",
-            file=sys.stderr,
-        )
-    for c in [c for c in prediction.unstable() if c in controllers]:
-        print(
-            f"nlhinf: warning: {scenario.name}: {c} predicted unstable ({prediction.why_unstable(c)})",
-            file=sys.stderr,
-        )
-    for c in [c for c in prediction.chattering() if c in controllers]:
-        print(
-            f"nlhinf: warning: {scenario.name}: {c}'s boundary layer epsilon = {scenario.robust.epsilon:g} is too thin "
-            f"for {scenario.timing.control_rate:g} Hz; its robust term chatters (layer radius "
-            f"{prediction.layer_radius[c]:.3g}, relay growth {prediction.relay_growth[c]:.3g} per sample)",
-            file=sys.stderr,
-        )
+    for line in stability_warnings(scenario, prediction, controllers, layer):
+        print(line, file=sys.stderr)
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -458,7 +405,7 @@ def _robustness(args: argparse.Namespace) -> int:
     seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
     levels = sum(len(lv) for _, lv in axes)
     phase(f"designing and checking {scenario.name} and its {levels} levels")
-    _validate_sweep(
+    validate_sweep(
         [scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True, seeds=lambda sc: len(seeds)
     )
     out = Path(args.out)
@@ -477,7 +424,7 @@ def _robustness(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
             return 130
-        _write_or_refuse(folder.path, lambda: write_profile(result, scenario, folder.path))
+        write_or_refuse(folder.path, lambda: write_profile(result, scenario, folder.path))
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -501,7 +448,7 @@ def _compare(args: argparse.Namespace) -> int:
     from ..sweep.bench import run_sweep
 
     scenario = load_scenario(args.scenario)
-    seeds = tuple(_seed_range(args.first_seed, args.seeds))
+    seeds = tuple(seed_range(args.first_seed, args.seeds))
     chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
     phase(f"comparing on {scenario.name}: {len(seeds)} seeds x {len(chosen)} controllers")
     sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
@@ -512,223 +459,36 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    """The benchmark; every input is validated before the results folder is created or overwritten."""
-    from ..sweep.bench import run_sweep
-
-    mode = _mode(args)
-    if args.scheduler is not None and args.executor != "dask":
-        raise ScenarioError("--scheduler needs --executor dask")
-    if args.executor == "dask":
-        import importlib.util
-
-        if importlib.util.find_spec("distributed") is None:
-            raise ScenarioError("--executor dask needs the dask extra: pip install 'nlhinf[dask]'")
-    ResultsFolder.check(args.out, mode)
+    """The benchmark (:func:`nlhinf.io.pipeline.run_bench`); every input is validated before the results folder
+    is created or overwritten."""
     names = args.scenarios or available_scenarios()
-    scenarios = [load_scenario(n) for n in names]
-    controllers = _controllers(args.controllers)
-    profile_seeds = lambda sc: args.seeds if args.seeds is not None else sc.robustness.seeds  # noqa: E731
-    phase(f"designing and checking {len(scenarios)} scenarios")
-    _validate_sweep(scenarios, controllers, profiles=not args.no_robustness, seeds=profile_seeds)
-    for sc in scenarios if not args.no_robustness else ():  # the profiles' folders, before the sweep's hours
-        if sc.robustness.axes:
-            profile_folder = ResultsFolder.check(args.out, mode) / "robustness" / sc.name
-            ResultsFolder.check(profile_folder, "resume" if args.resume else mode, kind="bench-profile")
-    if args.scheduler is not None:
-        check_scheduler(args.scheduler)
-
-    def seeds(sc):
-        n = args.seeds if args.seeds is not None else (sc.bench.seeds or DEFAULT_SEEDS)
-        return _seed_range(args.first_seed, n)
-
-    for sc in scenarios:
-        seeds(sc)  # every scenario's seeds valid before the output folder is touched
-
-    from ..analysis.claims import nominal_plant_scenarios
-    from ..analysis.report import import_dependencies
-
-    # the claims' scenarios on their nominal plants: one seed each, run in the sweep's batches (report's column)
-    variants = nominal_plant_scenarios({sc.name: sc for sc in scenarios})
-    phase("sweeping (its progress line follows the design of each scenario)")
-    with ResultsFolder(args.out, mode) as folder:
-        if variants:
-            print(f"the paper's claims on the nominal plant: {len(variants)} scenarios, in the sweep", file=sys.stderr)
-        sweep = run_sweep(
-            scenarios,
-            seeds,
-            workers=args.workers,
-            out=folder,
-            progress=True,
-            resume=args.resume,
-            record=False if args.no_record else args.record_every,
-            controllers=controllers,
-            executor=args.executor,
-            scheduler=args.scheduler,
-            batch=args.batch,
-            nominal=variants,
-            meanwhile=import_dependencies,  # the report's imports, while this process waits for the workers
-        )
-        status = _after_sweep(args, names, scenarios, sweep, folder.path)
-    if status:
-        return status
-    return 1 if sweep.failed else 0
-
-
-def _after_sweep(args, names, scenarios, sweep, out: Path) -> int:
-    """The profiles and the outputs of a sweep (:func:`_bench_outputs`' status); a Dask cluster that lost its
-    workers during the profiles still gets the sweep's summary and report written, then is one line and 2."""
-    lost = None
-    try:
-        robustness, interrupted = (
-            ({}, sweep.interrupted) if args.no_robustness else _bench_robustness(args, scenarios, sweep, out)
-        )
-    except SchedulerError as exc:
-        lost, robustness, interrupted = exc, {}, True
-    status = _bench_outputs(args, names, scenarios, sweep, out, robustness, interrupted)
-    if lost is not None:
-        raise lost
-    return status
-
-
-def _bench_robustness(args, scenarios, sweep, out: Path) -> tuple[dict[str, str], bool]:
-    """The robustness profile of every scenario with a ``[robustness]`` table, after the sweep.
-
-    Seeds 0..N-1 with N the bench's ``--seeds`` if given, else the table's
-    ``seeds``. Its runs are journalled in ``robustness/SCENARIO/`` (a results
-    folder of its own, without recordings), so ``--resume`` continues them; a
-    Ctrl-C here stops the profiles but not the report of the sweep. Returns
-    the summary tables by scenario and whether the bench was interrupted.
-    """
-    from ..analysis.robustness import profile, summary_section, write_profile
-
-    tables: dict[str, str] = {}
-    if sweep.interrupted:
-        return tables, True
-    try:
-        for sc in scenarios:
-            if not sc.robustness.axes:
-                continue
-            print(f"robustness profile of {sc.name}: {', '.join(a for a, _ in sc.robustness.axes)}", file=sys.stderr)
-            phase(f"robustness profile of {sc.name} (designing each level, then its runs)")
-            n = args.seeds if args.seeds is not None else sc.robustness.seeds
-            # the bench's overwrite has removed robustness/: "new" there, unless resuming
-            where, how = out / "robustness" / sc.name, "resume" if args.resume else "new"
-            with ResultsFolder(where, how, kind="bench-profile") as folder:
-                result = profile(
-                    sc,
-                    sc.robustness.axes,
-                    seeds=range(n),
-                    workers=args.workers,
-                    controllers=_controllers(args.controllers),
-                    out=folder,
-                    resume=args.resume,
-                    executor=args.executor,
-                    scheduler=args.scheduler,
-                )
-                _write_or_refuse(folder.path, lambda: write_profile(result, sc, folder.path))  # noqa: B023
-            tables[sc.name] = summary_section(result, sc)
-    except KeyboardInterrupt:
-        print("interrupted: the robustness profiles stop; the sweep's report is written", file=sys.stderr)
-        return tables, True
-    return tables, False
-
-
-def _bench_outputs(
-    args, names, scenarios, sweep, out: Path, robustness: dict[str, str] | None = None, interrupted: bool = False
-) -> int:
-    """Summary, report and plots of a sweep (the report only, without plots or speed, if it was interrupted).
-
-    A Ctrl-C (or SIGTERM) or an error while the speed is measured or the plots
-    are drawn still writes summary.json, summary.csv and a report without
-    plots. ``interrupted``: an earlier phase (the robustness profiles) was cut.
-    summary.json's ``interrupted`` says whether the bench ran to its end.
-    Returns 130 if interrupted, 1 if the report failed, else 0.
-    """
-    from ..analysis.report import bench_header, bench_report
-
-    command = f"python -m nlhinf bench {' '.join(names)}" + (f" --seeds {args.seeds}" if args.seeds is not None else "")
-    header = bench_header(command, sweep, args.workers)
-    for sc in scenarios:
-        _warn(sc, sweep.predictions[sc.name], tuple(CONTROLLERS), sweep.layer.get(sc.name))
-    report, failed, nominal, plot_failures = None, "", sweep.nominal, []
-    phase("measuring the speed, drawing the plots and writing the report")
-    try:
-        speed_table = None
-        if not args.no_speed and not sweep.interrupted:
-            from ..sweep.speed import speed_section
-
-            speed_table = speed_section([sc for sc in scenarios if sc.bench.controllers is None], sweep.designs)
-            print(speed_table)
-        report = bench_report(
-            sweep,
-            header=header,
-            out=out,
-            plots=not sweep.interrupted,
-            speed=speed_table,
-            echo=None if sweep.interrupted else print,
-            robustness=robustness,
-            nominal=nominal,
-            plot_failures=plot_failures,
-        )
-        if plot_failures:
-            failed = plot_failures[0]
-            print(f"nlhinf: error: {'; '.join(plot_failures)}; the summary and the report are written", file=sys.stderr)
-    except KeyboardInterrupt:
-        interrupted = True
-        print("nlhinf: interrupted: the summary and a report without plots are written", file=sys.stderr)
-    except Exception as exc:  # noqa: BLE001 - the runs are kept whatever the plots do
-        failed = f"{type(exc).__name__}: {exc}".splitlines()[0]
-        print(
-            f"nlhinf: error: the report failed ({failed}); the summary and a report without plots are written",
-            file=sys.stderr,
-        )
-    sweep.interrupted = sweep.interrupted or interrupted
-    if report is None:
-        report = _plain_report(sweep, header, robustness, failed or "interrupted before the plots were drawn", nominal)
-    _write_or_refuse(out, lambda: _write_bench_files(sweep, nominal, out, report))
-    reused = f" ({sweep.reused} reused from the journal)" if sweep.reused else ""
-    print(
-        f"wrote {out / 'report.md'}, summary.json, summary.csv"
-        + ("" if args.no_record else " and the MCAP recordings")
-        + reused
-        + (f"; {len(sweep.failed)} runs failed" if sweep.failed else "")
+    seeds = f" --seeds {args.seeds}" if args.seeds is not None else ""
+    options = BenchOptions(  # its own refusals (--resume with --overwrite, ...) before a scenario is read
+        out=args.out,
+        seeds=args.seeds,
+        first_seed=args.first_seed,
+        workers=args.workers,
+        record=not args.no_record,
+        record_every=args.record_every,
+        batch=args.batch,
+        speed=not args.no_speed,
+        robustness=not args.no_robustness,
+        executor=args.executor,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        command=f"python -m nlhinf bench {' '.join(names)}{seeds}",
     )
-    return 130 if interrupted else 1 if failed else 0
-
-
-def _write_bench_files(sweep, nominal, out: Path, report: str) -> None:
-    """summary.json, summary.csv, report.md and verdicts.json of a finished (or interrupted) sweep."""
-    from ..sweep.bench import write_outputs
-    from .docs import write_verdicts
-
-    write_outputs(sweep, out, report)
-    write_verdicts(sweep, nominal, out)
-
-
-def _write_or_refuse(out: Path, write) -> None:
-    """``write()``; a folder that became read-only or full meanwhile is one line (ResultsFolderError), not a
-    traceback: every finished run is in the journal already, and --resume writes the outputs from it."""
-    try:
-        write()
-    except OSError as exc:
-        raise ResultsFolderError(
-            f"cannot write the outputs to {out}: {exc.strerror or exc}; the finished runs are in its journal "
-            "(--resume writes them once the folder can be written)"
-        ) from None
-
-
-def _plain_report(sweep, header: str, robustness: dict[str, str] | None, why: str, nominal=None) -> str:
-    """The report without plots or speed (after a Ctrl-C or a failure in them); its header only, should the
-    tables fail too. The summary.json beside it holds every run either way."""
-    from ..analysis.report import bench_report
-
-    note = f"\n\n**Report without plots: {why}.**"
-    try:
-        return bench_report(
-            sweep, header=header + note, out=Path(), plots=False, robustness=robustness, nominal=nominal
-        )
-    except Exception as exc:  # noqa: BLE001
-        return f"# nlhinf benchmark report\n\n{header}{note}\n\nThe tables failed too: {type(exc).__name__}: {exc}\n"
+    scenarios = [load_scenario(n) for n in names]
+    options = dataclasses.replace(options, controllers=_controllers(args.controllers))  # plugins load here
+    outputs = run_bench(scenarios, options, echo=print, note=lambda line: print(line, file=sys.stderr))
+    reused = f" ({outputs.sweep.reused} reused from the journal)" if outputs.sweep.reused else ""
+    failed = f"; {len(outputs.sweep.failed)} runs failed" if outputs.sweep.failed else ""
+    recordings = " and the MCAP recordings" if options.record else ""
+    print(f"wrote {outputs.report}, summary.json, summary.csv{recordings}{reused}{failed}")
+    if outputs.error is not None:  # a Dask cluster lost during the profiles: the outputs are written, then 2
+        raise outputs.error
+    return outputs.status
 
 
 def _baseline(args: argparse.Namespace) -> int:

@@ -1,0 +1,82 @@
+"""nlhinf.io.pipeline: the bench as a library call, without argv (issue 32, "commands only parse and print").
+
+``python -m nlhinf bench`` is the command line's face of :func:`run_bench`; the tests of the command
+(test_bench.py, test_results_folder.py, test_resume.py, ...) pin its messages and files. These call it from
+Python on a short scenario and check what it returns against what it wrote.
+"""
+
+import dataclasses
+import json
+
+import pytest
+
+from nlhinf.errors import ScenarioError
+from nlhinf.io.pipeline import BenchOptions, BenchOutputs, run_bench
+
+
+@pytest.fixture
+def short(two_link):
+    """two_link cut to 0.3 s with a small sample of its bound box, profiled on one axis of two levels."""
+    return two_link.replace(
+        name="short",
+        timing=dict(duration=0.3),
+        uncertainty=dict(bound_configurations=3, bound_vertices=4),
+        robustness=dict(axes=(("delay", (0.0, 1.0)),)),
+    )
+
+
+def test_run_bench_writes_the_bench_and_returns_what_it_wrote(short, tmp_path, capsys):
+    out = tmp_path / "results"
+    options = BenchOptions(out=out, seeds=2, workers=1, controllers=("pid", "nlpid"), record_every=2, speed=False)
+    lines, notes = [], []
+    outputs = run_bench([short], options, echo=lines.append, note=notes.append)
+    assert isinstance(outputs, BenchOutputs)
+    assert (outputs.status, outputs.interrupted, outputs.report_error, outputs.error) == (0, False, "", None)
+    assert outputs.out == out and outputs.report == out / "report.md"
+    assert [p.name for p in outputs.files] == ["report.md", "summary.json", "summary.csv", "verdicts.json"]
+    assert all(p.parent == out and p.stat().st_size > 0 for p in outputs.files)
+    # the runs it returns are the runs it wrote: two controllers x seeds 0, 1, none failed
+    runs = json.loads((out / "summary.json").read_text())["runs"]
+    wrote = sorted((r["controller"], r["seed"], r["status"]) for r in runs)
+    assert wrote == sorted((r.controller, r.seed, r.status) for r in outputs.sweep.rows)
+    assert wrote == [("nlpid", 0, "ok"), ("nlpid", 1, "ok"), ("pid", 0, "ok"), ("pid", 1, "ok")]
+    assert not outputs.sweep.failed and outputs.sweep.reused == 0
+    # record_every=2: the recordings of seed 0 only
+    recorded = sorted(p.name for p in (out / "runs" / "short").glob("*.mcap"))
+    assert recorded == ["nlpid-seed0000.mcap", "pid-seed0000.mcap"]
+    # the profile on the bench's seeds, its summary in the report; the header names the equivalent command
+    assert outputs.profiles == (out / "robustness" / "short",)
+    profile = json.loads((outputs.profiles[0] / "robustness.json").read_text())
+    assert profile["seeds"] == [0, 1] and profile["levels"] == {"delay": [0.0, 1.0]}
+    report = outputs.report.read_text()
+    assert "Command: `python -m nlhinf bench short --seeds 2`;" in report and "## Robustness summary: `short`" in report
+    # nothing printed but the sweep's progress line (shown with a note): the tables went to echo, the lines to note
+    printed = capsys.readouterr()
+    assert printed.out == "" and "robustness profile" not in printed.err and "run/s" in printed.err
+    assert any(line.startswith("| peak_error (rad)") for line in "\n".join(lines).splitlines())
+    assert "robustness profile of short: delay" in notes
+
+
+def test_run_bench_refuses_bad_input_before_the_folder_is_made(short, tmp_path):
+    with pytest.raises(ScenarioError, match="--resume and --overwrite exclude each other"):
+        BenchOptions(out=tmp_path / "x", resume=True, overwrite=True)
+    with pytest.raises(ScenarioError, match="--scheduler needs --executor dask"):
+        BenchOptions(scheduler="tcp://127.0.0.1:1")
+    out = tmp_path / "never"
+    with pytest.raises(ScenarioError, match="unknown controller 'nope'"):
+        run_bench([short], BenchOptions(out=out, seeds=1, workers=1, controllers=("nope",), speed=False))
+    with pytest.raises(ScenarioError, match="named 'short': names must differ"):
+        run_bench([short, short], BenchOptions(out=out, seeds=1, workers=1, speed=False))
+    assert not out.exists()
+
+
+def test_run_bench_resumes_in_silence_without_echo_or_note(short, tmp_path, capsys):
+    out = tmp_path / "results"
+    options = BenchOptions(out=out, seeds=1, workers=1, controllers=("pid",), record=False, speed=False)
+    first = run_bench([short], options)
+    again = run_bench([short], dataclasses.replace(options, resume=True))
+    assert (first.status, again.status) == (0, 0)
+    assert (first.sweep.reused, again.sweep.reused) == (0, 1)
+    assert capsys.readouterr() == ("", "")
+    assert not (out / "runs" / "short").exists() or not list((out / "runs" / "short").glob("*.mcap"))
+    assert json.loads((out / "summary.json").read_text())["interrupted"] is False
