@@ -274,7 +274,7 @@ def main() -> None:
         for name in args.scenarios or available_scenarios():
             rows[name] = profile_bench(name, args.seeds, extra)
             print(f"{name}: {rows[name]['total']:.1f} CPU s", file=sys.stderr, flush=True)
-    from nlhinf.io.docs import profile_rows  # the table the docs render from the --json, printed here
+    from nlhinf.analysis.performance import profile_rows  # the table the docs render from the --json, printed here
 
     periods = {name: r.pop("run_periods") for name, r in rows.items()}
     steps = {name: r.pop("steps") for name, r in rows.items()}

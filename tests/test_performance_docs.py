@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from nlhinf.io.docs import TARGETS, performance_block
+from nlhinf.analysis.performance import TARGETS, performance_block
 
 ROOT = Path(__file__).resolve().parent.parent
 #: A figure as the blocks print them: digits with a decimal point (counts and years are left out).
@@ -355,7 +355,8 @@ def test_the_committed_performance_json_fills_every_block_of_the_page():
     """docs/performance.md holds one block of each kind, each what benchmarks/performance.json gives."""
     import json
 
-    from nlhinf.io.docs import PERFORMANCE, PERFORMANCE_KINDS, Bench, block, blocks_in
+    from nlhinf.analysis.performance import PERFORMANCE_KINDS
+    from nlhinf.io.docs import PERFORMANCE, Bench, block, blocks_in
 
     text = (ROOT / "docs" / "performance.md").read_text()
     keys = [k for k in blocks_in(text) if k.startswith("performance ")]

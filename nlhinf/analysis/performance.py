@@ -1,0 +1,333 @@
+"""The speed targets of docs/performance.md judged: met or not, the floors and ceilings that stop a missed one.
+
+``benchmarks/performance.py`` measures into ``benchmarks/performance.json``;
+:func:`performance_block` renders the body of each ``performance KIND`` block
+of the page from that file's content (:data:`PERFORMANCE_KINDS`): the line
+that names the part's command, machine and date, its table, and each verdict
+against :data:`TARGETS` with what stops it when missed (the efficiency's
+ceilings, ``make bench``'s floor, the Drake ratios' floor rows). Every function
+takes the file's data as read: :mod:`nlhinf.io.docs` reads the file and writes
+the pages. ``benchmarks/sweep_profile.py`` prints :func:`profile_rows` too.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+__all__ = ["PERFORMANCE_KINDS", "TARGETS", "performance_block", "profile_rows"]
+
+#: The speed targets: issue 22's efficiency of the recorded sweep and ``make bench``'s wall seconds on two
+#: cores, and issue 33's linear PID throughput over each Drake reference row (Drake's fastest, Drake at equal
+#: accuracy), batched per core and one run at a time.
+TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5}
+
+
+def _verdict(met: bool) -> str:
+    return "**met**" if met else "**not met**"
+
+
+def _measured(part: dict) -> str:
+    """The line that names a part's command, machine and date."""
+    m = part["machine"]
+    load = " → ".join(f"{a:.2f}" for a in (m["load_start"][0], m["load_end"][0]))
+    version = part.get("versions", {}).get("drake")
+    drake = f", Drake {version}" if version else ""
+    return (
+        f"Measured by `{part['command']}` on {m['cpu']} ({m['cores']} cores; Python {m['python']}, "
+        f"MuJoCo {m['mujoco']}, numpy {m['numpy']}{drake}; load average {load}), {part['date']}, "
+        f"commit `{part['commit'][:9]}`{' with uncommitted changes' if part['commit'].endswith('+') else ''}."
+    )
+
+
+def profile_rows(profile: dict, cpu: dict[str, dict[str, float]]) -> list[str]:
+    """benchmarks/sweep_profile.py's table (it prints it, the docs render it) from its ``--json``
+    ``profile`` (its parts in order, start-up, run-periods): per scenario of ``cpu`` each part's share of its
+    CPU time (start-up included), the CPU seconds and the controllers' CPU per run-period."""
+    parts, startup, periods = profile["parts"], profile["startup_cpu_s"], profile.get("run_periods", {})
+    lines = [
+        "| scenario | " + " | ".join(parts) + " | CPU s | controllers: µs per run-period |",
+        "|---" * (len(parts) + 3) + "|",
+    ]
+    for name, r in cpu.items():
+        total = r["total"] + startup
+        cells = [startup if p == "start-up" else r.get(p, 0.0) for p in parts]
+        per = f"{1e6 * r.get('controllers', 0.0) / periods[name]:.1f}" if periods.get(name) else "–"
+        shares = " | ".join(f"{100 * c / total:.1f} %" for c in cells)
+        lines.append(f"| `{name}` | {shares} | {total:.1f} | {per} |")
+    return lines
+
+
+def _profile_block(part: dict) -> str:
+    rows = profile_rows(part, part["cpu_s"])
+    seeds = "each scenario's own seeds" if part["seeds"] is None else f"{part['seeds']} seeds"
+    return "\n".join(
+        [
+            _measured(part),
+            "",
+            f"Shares of each scenario's CPU time (`time.process_time`, one worker, {seeds}; a run-period is one"
+            " run's control period):",
+            "",
+            *rows,
+        ]
+    )
+
+
+def _recording_block(part: dict) -> str:
+    lines = [
+        "| scenario | compression | write: CPU µs per recorded period | wall µs | bytes per recorded period "
+        "| write / physics (CPU) |",
+        "|---|---|---|---|---|---|",
+    ]
+    physics = []
+    for name, sc in part["scenarios"].items():
+        physics.append(f"`{name}` {sc['physics_cpu_us']:.1f} µs")
+        for s in sc["settings"]:
+            label = s["compression"] if s["level"] is None else f"{s['compression']} level {s['level']}"
+            if s["compression"] == part["default_compression"] and s["level"] in (None, part["default_level"]):
+                label += " (the writer's)"
+            lines.append(
+                f"| `{name}` | {label} | {s['cpu_us']:.1f} | {s['wall_us']:.1f} | {s['bytes']:.0f} | "
+                f"{s['cpu_us'] / sc['physics_cpu_us']:.2f} |"
+            )
+    head = (
+        f"{_measured(part)}\n\nOne recording of `{part['controller']}` on seed 0, median of {part['repeats']}; the"
+        f" bare physics per control period (CPU): {', '.join(physics)}."
+    )
+    return head + "\n\n" + "\n".join(lines)
+
+
+#: A ceiling this close below a target (as a fraction of it) is not called the floor that stops it: the profile's
+#: CPU times vary by a few per cent between runs.
+CLOSE = 0.98
+
+
+def _efficiency_gap(ceilings: tuple[float, float, float], prof: dict, parts: list[str], per_period: float,
+                    floor: str) -> str:  # fmt: skip
+    """Why the efficiency misses its target: the first ceiling below it (physics and controllers; and start-up
+    and recordings, ``floor`` says of what; and the report), or else the other parts a cut could remove."""
+    target, (ceiling, required, reported) = TARGETS["efficiency"], ceilings
+    why = f"the controllers' {per_period:.1f} µs of CPU per run-period (measured by the profile below)"
+    cpu = prof.get("report", 0.0), prof.get("plots", 0.0)
+    report = f"the report after the last run ({cpu[0]:.1f} s of CPU, its figures {cpu[1]:.1f} s)"
+    if ceiling < target:
+        return (
+            f"The measured floor that stops it: {why} and the physics leave a ceiling of {ceiling:.2f} even with"
+            " no other cost, below the target; no cut of the sweep's overhead can remove it."
+        )
+    if required < CLOSE * target:
+        return (
+            f"The measured floor that stops it: {floor} leave a ceiling of {required:.2f}, below the target, with"
+            f" no report, journal or bookkeeping; {report} and the workers' waits take the rest."
+        )
+    thin = ""
+    if required < target:
+        thin = (
+            f"Start-up and the runs' physics, controllers and recordings leave a ceiling of {required:.3f}, within"
+            f" {100 * (1 - required / target):.1f} % of the target: too close to call from CPU times. "
+        )
+    if reported < target:
+        return thin + (
+            f"The measured floor that stops it: {floor} and {report} over the workers leave a ceiling of"
+            f" {reported:.2f}, below the target, with no journal or bookkeeping: every bench writes them; the"
+            " workers' waits (one batch per controller, the costliest the longest) take the rest."
+        )
+    rest = {p: prof.get(p, 0.0) for p in parts if p not in ("physics", "controllers", "start-up")}
+    big = max(rest, key=rest.get)
+    return thin + (
+        f"Physics and {why} leave a ceiling of {ceiling:.2f}, above the target: the gap is the sweep's other"
+        f" CPU ({sum(rest.values()):.1f} s, the largest part {big}, {rest[big]:.1f} s) and the waits for a core."
+    )
+
+
+def _efficiency_block(part: dict) -> str:
+    """The efficiency (bare plants' one-thread wall over the sweep's wall) against its target, and the ceiling
+    that the profile's physics and controllers leave (bare plants' CPU times the workers over their CPU)."""
+    fl, w = part["floor"], part["workers"]
+    prof = part["profile"]["cpu_s"]["two_link"]
+    e = fl["bare_wall_s"] / part["wall_s"]
+    ceiling = fl["bare_cpu_s"] * w / (prof["physics"] + prof["controllers"])
+    # what every recorded sweep must do: start an interpreter, then step, control and record its runs on w workers
+    startup = part["profile"]["startup_cpu_s"]
+    required_s = startup + (prof["physics"] + prof["controllers"] + prof["recording"]) / w
+    required = fl["bare_cpu_s"] / required_s
+    # and the report every bench writes after its last run, its figures drawn over the workers too
+    reported = fl["bare_cpu_s"] / (required_s + (prof.get("report", 0.0) + prof.get("plots", 0.0)) / w)
+    floor = (
+        f"start-up ({startup:.2f} s) and the runs' physics, controllers and recordings over the {w} workers"
+        f" ({required_s - startup:.2f} s), each a part of any recorded sweep,"
+    )
+    per_period = 1e6 * prof["controllers"] / part["profile"]["run_periods"]["two_link"]
+    ok = e >= TARGETS["efficiency"]
+    lines = [
+        "| runs | workers | wall s | CPU s | bare plants, one thread: wall s | CPU s | recordings: CPU s "
+        "| efficiency | target | ceiling (physics and controllers only) | ceiling (and start-up, recordings) "
+        "| ceiling (and the report) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        f"| {fl['runs']} | {w} | {part['wall_s']:.1f} | {part['cpu_s']:.1f} | {fl['bare_wall_s']:.1f} | "
+        f"{fl['bare_cpu_s']:.1f} | {fl['recording_cpu_s']:.1f} | {e:.2f} | ≥ {TARGETS['efficiency']:g}: "
+        f"{_verdict(ok)} | {ceiling:.2f} | {required:.3f} | {reported:.2f} |",
+    ]
+    gaps = (ceiling, required, reported), prof, part["profile"]["parts"], per_period, floor
+    verdict = "" if ok else "\n\n" + _efficiency_gap(*gaps)
+    profile = profile_rows(part["profile"], {"two_link": prof})
+    return (
+        f"{_measured(part)} Floor: `{part['floor_command']}`; profile: `{part['profile_command']}`.\n\n"
+        + "\n".join(lines)
+        + verdict
+        + "\n\nThe same sweep in one worker, shares of its CPU time:\n\n"
+        + "\n".join(profile)
+    )
+
+
+def _bench_floor_s(floor: dict) -> float:
+    """``make bench``'s floor: (bare plants' CPU + recordings' CPU) over the floor machine's cores, s."""
+    return (floor["all"]["bare_cpu_s"] + floor["all"]["recording_cpu_s"]) / floor["machine"]["cores"]
+
+
+def _bench_verdict(floor: dict, bench: dict | None) -> str:
+    target, f = TARGETS["bench_s"], _bench_floor_s(floor)
+    limit = f"its floor (bare plants + recordings) / cores is {f:.1f} s"
+    stop = " The floor is above the target: it is what stops it." if f > target else ""
+    if bench is None:
+        return (
+            f"`make bench`'s wall time is not measured in benchmarks/performance.json (`python benchmarks/"
+            f"performance.py --only bench`, as long as the bench); against the target of {target:g} s, {limit}." + stop
+        )
+    ok = bench["wall_s"] <= target
+    head = (
+        f"{_measured(bench)}\n\n`make bench`: {bench['wall_s']:.1f} s wall ({bench['cpu_s']:.1f} s CPU; the sweep"
+        f" {bench['sweep_wall_s']:.1f} s of it), target ≤ {target:g} s: {_verdict(ok)}; {limit}."
+    )
+    if ok or stop:
+        return head + ("" if ok else stop)
+    excess = bench["wall_s"] - f
+    return head + f" The {excess:.1f} s above the floor are the bench's other parts (*Where a sweep's time goes*)."
+
+
+def _bench_block(data: dict) -> str:
+    """The floor of ``make bench`` per scenario and its total, and the bench's wall time against its target."""
+    floor = data["floor"]
+    lines = [
+        "| scenario | runs | bare plants, one thread: wall s | CPU s | recordings: CPU s | recorded periods |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, r in [*floor["scenarios"].items(), ("all", floor["all"])]:
+        label = name if name == "all" else f"`{name}`"
+        lines.append(
+            f"| {label} | {r['runs']} | {r['bare_wall_s']:.1f} | {r['bare_cpu_s']:.1f} | "
+            f"{r['recording_cpu_s']:.1f} | {r['recorded_periods']:,} |"
+        )
+    return f"{_measured(floor)}\n\n" + "\n".join(lines) + "\n\n" + _bench_verdict(floor, data.get("bench"))
+
+
+def _drake_references(part: dict) -> list[tuple[str, dict]]:
+    """The Drake rows the targets are held against, ``(name, row)``: Drake's fastest and Drake at equal
+    accuracy as peer_drake.py chose them (its ``fastest`` and ``equal_accuracy``; a file without them: the
+    fastest row of kind ``drake`` alone)."""
+    rows = {r["how"]: r for r in part["throughput"]}
+    if "fastest" not in part:
+        return [("Drake's fastest", max((r for r in rows.values() if r["kind"] == "drake"), key=lambda r: r["speed"]))]
+    refs = [("Drake's fastest", rows[part["fastest"]])]
+    if part.get("equal_accuracy") is not None:
+        refs.append(("Drake at equal accuracy", rows[part["equal_accuracy"]]))
+    return refs
+
+
+def _drake_ratios(part: dict, speed: float) -> dict[str, float]:
+    """The suite's speeds (batched, one run, bare plant, and where measured the floors: the bare plant with the
+    nominal model's calls, one run's and the batched loop's) over a Drake row's ``speed``."""
+    by = {}
+    for row in part["throughput"]:
+        by.setdefault(row["kind"], []).append(row["speed"])
+    kinds = ("suite_batched", "suite_single", "bare", "floor", "floor_batched")
+    return {k: max(by[k]) / speed for k in kinds if k in by}
+
+
+#: Each Drake target's floor row (kind in peer_drake.py's --json) and what it is, said of its ratio.
+_DRAKE_FLOORS = {
+    "suite_single": (
+        "floor",
+        "the bare plant plus the nominal model's calls is {:.2f}×: the least any computed-torque loop in Python"
+        " that steps one MuJoCo call at a time can reach",
+    ),
+    "suite_batched": (
+        "floor_batched",
+        "the bare plants stepped as the batched loop steps them plus the stacked nominal model's calls are {:.2f}×"
+        " per run: the least the batched computed-torque loop can reach",
+    ),
+}
+
+
+def _drake_gap(ratios: dict[str, float], key: str, target: float) -> str:
+    """What stops the missed Drake target of ``key``: its floor row where measured and below the target, else the
+    bare plant where below it, else the controller and the loop (a file without the floor rows: the bare plant)."""
+    kind, said = _DRAKE_FLOORS[key]
+    floor, bare = ratios.get(kind), ratios["bare"]
+    if floor is not None and floor < target:
+        return f" (the measured floor that stops it: {said.format(floor)})"
+    if bare < target:
+        return f" (the measured floor that stops it: the bare MuJoCo plant alone is {bare:.2f}×)"
+    with_calls = "" if floor is None else f", with the nominal model's calls {floor:.2f}×"
+    return f" (the bare MuJoCo plant alone is {bare:.2f}×{with_calls}: the controller and the loop are the gap)"
+
+
+def _drake_verdicts(part: dict, name: str, row: dict) -> str:
+    """The two targets against one Drake reference row: each ratio, its target, met or not and what stops it."""
+    ratios, verdicts = _drake_ratios(part, row["speed"]), []
+    for key, what in (("suite_batched", "batched (per core)"), ("suite_single", "one run at a time")):
+        target = TARGETS[f"drake_{key.split('_')[1]}"]
+        ok = ratios[key] >= target
+        text = f"{what} {ratios[key]:.2f}×, target ≥ {target:g}×: {_verdict(ok)}"
+        verdicts.append(text if ok else text + _drake_gap(ratios, key, target))
+    peaks = "" if row.get("rel") is None else f", peaks within a relative {row['rel']:.2g} of the suite's"
+    return f"Against {name} ({row['how']}{peaks}): the linear PID {'; '.join(verdicts)}."
+
+
+def _drake_block(part: dict) -> str:
+    refs = _drake_references(part)
+    clock = {"cpu": "CPU"}.get(part.get("clock"), "wall")  # peer_drake.py's --clock (a file without it: wall)
+    header = f"| how | peak error, seed 0 (rad) | relative to the suite's | sim s / {clock} s |"
+    lines = [header + "".join(f" over {name} |" for name, _ in refs), "|---" * (4 + len(refs)) + "|"]
+    for r in part["throughput"]:
+        peak = "–" if r.get("peak") is None else ", ".join(f"{v:.4g}" for v in r["peak"])
+        rel = "–" if r.get("rel") is None else f"{r['rel']:.2g}"
+        ratios = "".join(f" {r['speed'] / ref['speed']:.2f} |" for _, ref in refs)
+        lines.append(f"| {r['how']} | {peak} | {rel} | {r['speed']:.1f} |{ratios}")
+    agree = max(a["rel"] for a in part["agreement"])
+    return "\n\n".join(
+        [
+            _measured(part),
+            "\n".join(lines),
+            *(_drake_verdicts(part, name, row) for name, row in refs),
+            f"Peak errors of seeds 0..{len(part['agreement']) - 1} (the Python LeafSystem's against the suite's)"
+            f" agree within a relative {agree:.2g}.",
+        ]
+    )
+
+
+#: The performance blocks: ``KIND`` -> (the parts of performance.json it needs, function of the file's parts).
+PERFORMANCE_KINDS: dict[str, tuple[tuple[str, ...], Callable[[dict], str]]] = {
+    "profile": (("profile",), lambda d: _profile_block(d["profile"])),
+    "recording": (("recording",), lambda d: _recording_block(d["recording"])),
+    "efficiency": (("efficiency",), lambda d: _efficiency_block(d["efficiency"])),
+    "bench": (("floor",), _bench_block),
+    "drake": (("drake",), lambda d: _drake_block(d["drake"])),
+}
+
+
+def performance_block(kind: str, data: dict) -> str:
+    """The body of block ``performance KIND`` from ``data`` (``benchmarks/performance.json``'s content).
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is not one of :data:`PERFORMANCE_KINDS`.
+    """
+    if kind not in PERFORMANCE_KINDS:
+        raise ValueError(f"unknown performance block {kind!r} (kinds: {', '.join(PERFORMANCE_KINDS)})")
+    needs, render = PERFORMANCE_KINDS[kind]
+    parts = data.get("parts", {})
+    missing = [p for p in needs if p not in parts]
+    if missing:
+        return f"Not measured yet: `python benchmarks/performance.py --only {','.join(missing)}`."
+    return render(parts)
