@@ -314,9 +314,11 @@ def run_bench(
 
     Raises
     ------
-    ScenarioError, ResultsFolderError, SchedulerError, SynthesisError, PluginError
-        If an input is refused (before the results folder is created or overwritten), or the outputs cannot
-        be written.
+    ScenarioError, SynthesisError, ResultsFolderError, SchedulerError
+        If an input is refused (before the results folder is created or overwritten; a scenario predicted
+        unstable, a folder nlhinf did not make, a scheduler that does not answer), or the outputs cannot be
+        written. A Dask cluster lost during the profiles is :attr:`BenchOutputs.error` instead, once the
+        outputs are written.
     """
     from ..analysis.claims import nominal_plant_scenarios
     from ..analysis.report import import_dependencies
