@@ -682,3 +682,21 @@ def test_replace_all_never_writes_through_a_link_at_its_temporary_name(tmp_path)
     (tmp_path / f".page.md.{os.getpid()}{PARTIAL}").symlink_to(victim)
     replace_all({page: "generated\n"})
     assert victim.read_text() == "mine\n" and page.read_text() == "generated\n" and not page.is_symlink()
+
+# ----------------------------------------------------------------------------------------------------------
+# the machine line and the studies beside the bench (nlhinf/io/studies.py): rendered from committed data
+
+
+def test_the_machine_line_says_what_the_data_record_and_nothing_they_lack(bench_folder):
+    """The committed data record the MuJoCo version only (the machine comes with the next bench): the line
+    names the version alone; with the machine recorded, the CPU, its cores and Python."""
+    from nlhinf.io.docs import results_data
+    from nlhinf.io.prose import fragment_text
+
+    assert fragment_text("machine", _committed()) == "ran under MuJoCo 4.2.0"
+    machine = {"python": "3.11.7", "cpu": "AMD EPYC", "cores": 2}
+    text = fragment_text("machine", _edited(lambda d: d.update(machine=machine)))
+    assert text == "ran on AMD EPYC (2 cores) under Python 3.11.7 and MuJoCo 4.2.0"
+    assert "do not record" in fragment_text("machine", _edited(lambda d: d.pop("versions")))
+    data = results_data(bench_folder)  # a bench records the machine beside the versions, and docs keeps it
+    assert set(data["machine"]) == {"python", "cpu", "cores"} and data["machine"]["cores"] >= 1

@@ -207,7 +207,8 @@ def update_readme(readme: str | Path, data: str | Path = VERDICTS) -> bool:
 def results_data(results: str | Path) -> dict:
     """What the docs' tables read of a bench's results folder, as strict-JSON-ready data.
 
-    Per scenario its seeds and joints; per run ``[scenario, controller, seed, status, {metric: per-joint
+    The bench's library versions and machine (``versions``, ``machine``) where ``summary.json`` records them;
+    per scenario its seeds and joints; per run ``[scenario, controller, seed, status, {metric: per-joint
     list}]`` for :data:`DOC_METRICS`; per profiled scenario (``robustness/NAME/robustness.json``) its
     seeds, levels, median peak errors and failure counts.
 
@@ -230,7 +231,7 @@ def results_data(results: str | Path) -> dict:
     for _, p in bench_profiles(results):
         keep = ("scenario", "joints", "seeds", "levels", "median_peak_error", "failures")
         profiles[p["scenario"]] = {k: p[k] for k in keep}
-    versions = {"versions": summary["versions"]} if "versions" in summary else {}
+    versions = {k: summary[k] for k in ("versions", "machine") if k in summary}
     data = {"schema": 1, **versions, "seeds": summary["seeds"], "joints": joints, "runs": runs, "robustness": profiles}
     return strict_json(data)
 

@@ -492,6 +492,15 @@ def _versions(bench: Any) -> str:
     )
 
 
+def _machine(bench: Any) -> str:
+    """Where the committed data ran: the machine and Python where the data record them, and MuJoCo's version."""
+    v, m = bench.data.get("versions") or {}, bench.data.get("machine")
+    mujoco = f"MuJoCo {v['mujoco']}" if "mujoco" in v else "a MuJoCo version the committed data do not record"
+    if not m:
+        return f"ran under {mujoco}"
+    return f"ran on {m['cpu']} ({m['cores']} cores) under Python {m['python']} and {mujoco}"
+
+
 #: Fragment names -> their template.
 FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "rm10-paper-weights": _rm10_paper_weights,
@@ -526,6 +535,7 @@ FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "rm10-bounds": _rm10_bounds,
     "rm10-gearless-alpha": _rm10_gearless_alpha,
     "versions": _versions,
+    "machine": _machine,
 }
 
 

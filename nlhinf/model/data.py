@@ -13,7 +13,7 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "library_versions", "toml_file"]
+__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "library_versions", "machine", "toml_file"]
 
 #: The package folder (this module sits in its ``model/`` layer).
 _HERE = Path(__file__).resolve().parent.parent
@@ -74,6 +74,26 @@ def library_versions() -> dict[str, str]:
     import scipy
 
     return {"mujoco": mujoco.__version__, "numpy": numpy.__version__, "scipy": scipy.__version__}
+
+
+def machine() -> dict[str, str | int | None]:
+    """The interpreter and the machine a bench ran on: Python's version, the CPU's model name
+    (``/proc/cpuinfo``, else :func:`platform.processor`) and the cores :func:`os.cpu_count` sees.
+
+    ``summary.json`` and ``benchmarks/results.json`` carry them beside :func:`library_versions`, for the
+    docs' machine line; unlike the versions they change no run's numbers (:func:`code_version` leaves them out).
+    """
+    import os
+    import platform
+
+    cpu = ""
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+        cpu = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")), "")
+    except OSError:
+        pass
+    cpu = cpu or platform.processor() or platform.machine()
+    return {"python": platform.python_version(), "cpu": cpu, "cores": os.cpu_count()}
 
 
 @cache

@@ -40,7 +40,7 @@ from ..design.checked import prepare
 from ..design.stability import Prediction
 from ..errors import ScenarioError, WorkerDied
 from ..loop.metrics import compute_metrics
-from ..model.data import code_version, library_versions
+from ..model.data import code_version, library_versions, machine
 from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool
 from .journal import Job, ResultsFolder, RunResult, strict_json
@@ -728,6 +728,7 @@ def write_outputs(sweep: Sweep, out: str | os.PathLike, report: str) -> None:
     doc = {
         "version": __version__,
         "versions": library_versions(),
+        "machine": machine(),
         "interrupted": sweep.interrupted,
         "wall_s": sweep.wall_s,
         "seeds": {k: list(v) for k, v in sweep.seeds.items()},
