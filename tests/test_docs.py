@@ -683,6 +683,7 @@ def test_replace_all_never_writes_through_a_link_at_its_temporary_name(tmp_path)
     replace_all({page: "generated\n"})
     assert victim.read_text() == "mine\n" and page.read_text() == "generated\n" and not page.is_symlink()
 
+
 # ----------------------------------------------------------------------------------------------------------
 # the machine line and the studies beside the bench (nlhinf/io/studies.py): rendered from committed data
 
@@ -700,3 +701,153 @@ def test_the_machine_line_says_what_the_data_record_and_nothing_they_lack(bench_
     assert "do not record" in fragment_text("machine", _edited(lambda d: d.pop("versions")))
     data = results_data(bench_folder)  # a bench records the machine beside the versions, and docs keeps it
     assert set(data["machine"]) == {"python", "cpu", "cores"} and data["machine"]["cores"] >= 1
+
+
+def _edited_study(name: str, edit) -> object:
+    from nlhinf.io.docs import Bench
+    from nlhinf.io.studies import load_studies
+
+    bench, studies = _committed(), json.loads(json.dumps(load_studies()))
+    edit(studies[name])
+    return Bench(bench.data, bench.verdicts, studies)
+
+
+def _row(study: dict, table: str, axis: str, level: float, controller: str) -> dict:
+    return next(r for r in study[table] if (r["axis"], r["level"], r["controller"]) == (axis, level, controller))
+
+
+def test_the_seed_by_seed_check_sentences_are_the_rate_delay_profiles():
+    from nlhinf.io.prose import fragment_text
+
+    bench = _committed()
+    assert fragment_text("seed-check", bench) == (
+        "Of its 352 runs the seed-by-seed check calls 168 unstable: 155 of them fail, 13 finish (frozen radius"
+        " 1.002–1.086, worst at the start configuration, which the arm leaves within a fraction of a second)"
+    )
+    assert fragment_text("seed-misses", bench) == (
+        "184 it calls stable one fails: the RNL PID at 300 Hz on seed 0, which diverges at 0.067 s"
+    )
+    assert fragment_text("box-warns", bench) == (
+        "it already warns at 500 Hz (the RNL PID), 400 Hz (every controller) and a delay of 1 period (the RNL"
+        " PID), where none of the drawn plants fails"
+    )
+
+    def caught(study):  # the miss predicted after all, the first false alarm a failure at t = 0.2 s
+        _row(study, "predicted_failing_seeds", "rate", 300.0, "rnlpid")["value"].append(0)
+        study["missed"] = []
+        study["finished"][0][5] = 0.2
+
+    edited = _edited_study("two_link-rate-delay", caught)
+    assert fragment_text("seed-misses", edited) == "183 it calls stable none fails"
+    assert "calls 169 unstable: 156 of them fail" in fragment_text("seed-check", edited)
+    assert "worst at t = 0.00–0.20 s of the reference" in fragment_text("seed-check", edited)
+
+    def quiet(study):  # the box-wide check silent at 500 Hz, and a failure at 400 Hz for the NL PD
+        _row(study, "predicted_unstable", "rate", 500.0, "rnlpid")["value"] = False
+        _row(study, "failures", "rate", 400.0, "nlpd")["value"][0] = 1
+
+    text = fragment_text("box-warns", _edited_study("two_link-rate-delay", quiet))
+    assert text.startswith("it already warns at 400 Hz (the linear PID, the NL PID and the RNL PID) and a delay")
+
+
+def test_a_profile_studys_file_is_the_extract_of_what_its_command_writes(tmp_path):
+    """The committed profile is profile_extract's output of its command: its keys, the command's table rows
+    (ProfileResult.to_json's) and the rows it adds, as a small profile of the same command gives them."""
+    import contextlib
+    import io
+
+    from nlhinf.analysis.robustness import ProfileResult
+    from nlhinf.io.cli import main
+    from nlhinf.io.studies import PROFILE_KEYS, STUDIES, load_studies, profile_extract, study_path, study_text
+
+    empty = ProfileResult("x", (), (), {}, {}, {}, {}, {}, {}).to_json()
+    assert set(PROFILE_KEYS) <= set(empty)
+    out = tmp_path / "profile"
+    argv = ["robustness", "two_link", "--axis", "rate=1000,250", "--seeds", "2", "--controllers", "nlpid"]
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main([*argv, "--out", str(out)]) == 0
+    small = profile_extract(out, " ".join(argv))
+    assert all(len(r) == 6 for r in small["finished"]) and all(len(r) == 5 for r in small["missed"])
+    for name, study in load_studies().items():
+        if "robustness" not in STUDIES[name][1]:
+            continue
+        assert study["command"] == STUDIES[name][1] and study.keys() == small.keys(), name
+        assert study_path(name).read_text() == study_text(study), name  # as `python -m nlhinf.io.studies` writes it
+        for key in PROFILE_KEYS:
+            rows = study[key]
+            assert type(rows) is type(small[key]), (name, key)
+            if isinstance(rows, list) and rows and isinstance(rows[0], dict):
+                assert all(r.keys() == {"axis", "level", "controller", "value"} for r in rows), (name, key)
+        assert all(len(r) == 5 for r in study["missed"]) and all(len(r) == 6 for r in study["finished"])
+
+
+def test_the_torque_limit_sentences_are_the_rm10_profiles():
+    from nlhinf.io.prose import fragment_text
+
+    bench = _committed()
+    assert fragment_text("torque-saturation", bench) == (
+        "at the model's limits no controller saturates; at 0.9 of them the command is clipped in at most 1.3 % of"
+        " the periods and no peak error moves by more than 9 %; at 0.8 the waist and shoulder saturate in 2–9 % of"
+        " the periods, the RNL PID's elbow in 2 %"
+    )
+    assert fragment_text("torque-fails", bench) == "at 0.7 every integral controller fails on every seed"
+    assert fragment_text("torque-windup", bench) == (
+        "the shoulder's peak |∫e dt| of the linear PID and NL PID grows from 0.18 / 0.16 rad s to 0.72 / 0.74 rad s"
+        " at 0.7 (the shoulder saturated in 33–34 % of the periods) and their shoulder peak errors from 0.08–0.10"
+        " to 0.41–0.42 rad"
+    )
+    assert fragment_text("torque-rnlpid", bench) == (
+        "holds the smallest shoulder integral at 0.9 but fails most at 0.8 (3 of 4, the others at most 1 of 4),"
+        " saturating most (7–9 % of the periods against 2–4 %)"
+    )
+    assert fragment_text("torque-nlpd", bench) == "its (large) peak errors move by at most 9 % down to 0.8"
+
+    def edit(study):  # the NL PID holds every seed at 0.7; the RNL PID's shoulder winds up at 0.9
+        _row(study, "failures", "torque_limit", 0.7, "nlpid")["value"][0] = 0
+        _row(study, "median_peak_integral_error", "torque_limit", 0.9, "rnlpid")["value"][1] = 1.0
+        _row(study, "median_peak_error", "torque_limit", 0.9, "pid")["value"][0] *= 1.5
+
+    edited = _edited_study("rm10_rule-torque_limit", edit)
+    assert fragment_text("torque-fails", edited) == "at 0.6 every integral controller fails on every seed"
+    assert fragment_text("torque-rnlpid", edited).startswith("does not hold the shoulder integral at 0.9")
+    assert "no peak error moves by more than 50 %" in fragment_text("torque-saturation", edited)
+
+
+def test_the_exponent_sentence_is_the_per_joint_exponent_study():
+    from nlhinf.io.prose import fragment_text
+
+    assert fragment_text("exponent-runs", _committed()) == (
+        "On the UR5 the NL PID's worst joint peaks at about 0.097 rad at p = ½ (shoulder lift), 0.12 at ¾ and 0.37"
+        " at 1 (wrist 3, whose R grows 10-fold), while the shoulder lift's peak drops to 0.089; on the Z1 the NL"
+        " PID's worst joint (joint 6) peaks at about 0.66 rad at p = ½, 0.93 at ¾ and 0.83 at 1. The linear PID"
+        " orders the exponents the same on both arms"
+    )
+
+    def edit(study):  # the Z1's linear PID worst at p = 1, its NL PID's wrist 3 at p = 1 halved
+        z1 = [r for r in study["rows"] if r["arm"] == "arm_z1"]
+        z1[-1]["peak_error"]["linear PID"][5] = 5.0
+        z1[-1]["peak_error"]["NL PID"][5] /= 2
+
+    text = fragment_text("exponent-runs", _edited_study("per_joint_exponent", edit))
+    assert "0.93 at ¾ and 0.41 at 1" in text and text.endswith("orders the exponents otherwise on arm_z1")
+
+
+def test_the_exponent_studys_file_is_what_its_script_writes(tmp_path, monkeypatch):
+    """benchmarks/per_joint_exponent.py --json, its compare runs replaced by the committed peaks: the w and R it
+    computes today and the file's layout are the committed file's."""
+    import importlib.util
+    import sys
+
+    from nlhinf.io.studies import load_studies
+
+    spec = importlib.util.spec_from_file_location("pje", ROOT / "benchmarks" / "per_joint_exponent.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    committed = load_studies()["per_joint_exponent"]
+    row = committed["rows"][0]
+    monkeypatch.setattr(script, "peak_errors", lambda path, seeds: row["peak_error"])
+    out = tmp_path / "e.json"
+    argv = ["pje", row["arm"], "--p", f"{row['p']:g}", "--seeds", str(committed["seeds"]), "--json", str(out)]
+    monkeypatch.setattr(sys, "argv", argv)
+    script.main()
+    assert json.loads(out.read_text()) == {"seeds": committed["seeds"], "rows": [row]}

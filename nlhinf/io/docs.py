@@ -44,6 +44,7 @@ from ..sweep.journal import RunResult, strict_json
 from .bench_check import bench_profiles, environment_note, verify_bench, version_note
 from .prose import FRAGMENTS, fragment_text
 from .scenario_files import load_scenario
+from .studies import load_studies
 
 __all__ = [
     "BEGIN",
@@ -264,16 +265,24 @@ def _scenario(name: str) -> Scenario:
 @dataclasses.dataclass
 class Bench:
     """The results extract (:func:`results_data`) of one bench and the sweep built from it once, for the blocks;
-    ``verdicts`` the bench's :func:`verdict_data` (None: the committed :data:`VERDICTS`, read when needed)."""
+    ``verdicts`` the bench's :func:`verdict_data` (None: the committed :data:`VERDICTS`, read when needed);
+    ``studies`` the studies beside the bench by name (None: the committed ones, :mod:`nlhinf.io.studies`)."""
 
     data: dict
     verdicts: dict | None = None
+    studies: dict | None = None
 
     @property
     def verdict_data(self) -> dict:
         if self.verdicts is None:
             self.verdicts = json.loads(VERDICTS.read_text())
         return self.verdicts
+
+    @property
+    def study_data(self) -> dict:
+        if self.studies is None:
+            self.studies = load_studies()
+        return self.studies
 
     @functools.cached_property
     def sweep(self) -> Sweep:

@@ -4,7 +4,8 @@ A page writes such a sentence (or the part of one that holds the figures) betwee
 ``<!-- generated: fig NAME -->`` and ``<!-- end of generated: fig NAME -->`` on one line;
 :data:`FRAGMENTS` maps ``NAME`` to a function of the bench's results (:class:`nlhinf.io.docs.Bench`)
 that returns the text, the claim's words included where the data decide them ("all 32", "lowers" or
-"raises"). Constants (the paper's figures, a scenario's parameters, units) stay typed in the page.
+"raises"), and of the studies beside it (``Bench.study_data``: the profiles and the exponent study that
+:mod:`nlhinf.io.studies` commits). Constants (the paper's figures, a scenario's parameters, units) stay typed.
 ``tests/test_docs.py`` renders every fragment from the committed data and compares it with the page.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -398,6 +400,224 @@ def _two_link_deviation(bench: Any) -> str:
 
 
 # ----------------------------------------------------------------------------------------------------------
+# docs/robustness.md: the studies beside the bench (nlhinf.io.studies), the rate/delay and torque-limit profiles
+
+
+def _study(bench: Any, name: str) -> tuple[dict, dict[str, dict]]:
+    """A committed profile study and its tables keyed (axis, level, controller)."""
+    s = bench.study_data[name]
+    keys = ("median_peak_error", "failures", "predicted_unstable", "median_saturation", "median_peak_integral_error")
+    tables = {k: {(r["axis"], r["level"], r["controller"]): r["value"] for r in s[k]} for k in keys}
+    for k in ("failed_seeds", "predicted_failing_seeds"):
+        tables[k] = {(r["axis"], r["level"], r["controller"]): set(r["value"]) for r in s[k]}
+    return s, tables
+
+
+def _level(axis: str, level: float) -> str:
+    """A level of the rate or delay axis as the docs say it (300 Hz, a delay of 2 periods)."""
+    if axis == "rate":
+        return f"{level:g} Hz"
+    return f"a delay of {level:g} period{'' if level == 1 else 's'}"
+
+
+def _count(n: int) -> str:
+    return "one" if n == 1 else str(n)
+
+
+def _seed_check(bench: Any) -> str:
+    """The seed-by-seed check against the runs of the rate/delay profile: how many it calls unstable, of those
+    how many fail and how many finish (with their frozen radii)."""
+    s, t = _study(bench, "two_link-rate-delay")
+    runs = sum(f[1] for f in t["failures"].values())
+    called = sum(len(v) for v in t["predicted_failing_seeds"].values())
+    caught = sum(len(v & t["failed_seeds"][k]) for k, v in t["predicted_failing_seeds"].items())
+    radii, times = [r[4] for r in s["finished"]], [r[5] for r in s["finished"]]
+    where = (
+        "worst at the start configuration, which the arm leaves within a fraction of a second"
+        if max(times, default=0.0) == 0.0
+        else f"worst at t = {_span(min(times), max(times), '.2f')} s of the reference"
+    )
+    finish = (
+        f"{_count(len(radii))} finish (frozen radius {_span(min(radii), max(radii), '.3f')}, {where})"
+        if radii
+        else "none finishes"
+    )
+    return f"Of its {runs} runs the seed-by-seed check calls {called} unstable: {caught} of them fail, {finish}"
+
+
+def _seed_misses(bench: Any) -> str:
+    """The runs that fail where the seed-by-seed check calls the loop stable, and when each diverged."""
+    s, t = _study(bench, "two_link-rate-delay")
+    runs = sum(f[1] for f in t["failures"].values())
+    stable = runs - sum(len(v) for v in t["predicted_failing_seeds"].values())
+    if not s["missed"]:
+        return f"{stable} it calls stable none fails"
+    which = [
+        f"the {CONTROLLERS[c].label} at {_level(axis, lv)} on seed {seed}"
+        + ("" if time is None else f", which diverges at {time:.3f} s")
+        for axis, lv, c, seed, time in s["missed"]
+    ]
+    return f"{stable} it calls stable {_count(len(which))} fail{'s' if len(which) == 1 else ''}: {'; '.join(which)}"
+
+
+def _box_warns(bench: Any) -> str:
+    """The levels at which the box-wide check warns and no drawn plant fails, with the controllers it warns for."""
+    s, t = _study(bench, "two_link-rate-delay")
+    laws = [c for c in CONTROLLERS if any(k[2] == c for k in t["failures"])]
+    quiet: dict[tuple, list[str]] = {}
+    for (axis, lv, c), warned in t["predicted_unstable"].items():
+        if warned and t["failures"][(axis, lv, c)][0] == 0:
+            quiet.setdefault((axis, lv), []).append(c)
+    order = [(axis, lv) for axis, levels in s["levels"].items() for lv in levels if (axis, lv) in quiet]
+    if not order:
+        return "it warns only where some drawn plant fails"
+    parts = [
+        f"{_level(axis, lv)} ("
+        + ("every controller" if len(quiet[(axis, lv)]) == len(laws) else _and(quiet[(axis, lv)]))
+        + ")"
+        for axis, lv in order
+    ]
+    head = ", ".join(parts[:-1]) + f" and {parts[-1]}" if len(parts) > 1 else parts[0]
+    return f"it already warns at {head}, where none of the drawn plants fails"
+
+
+def _and(controllers: list[str]) -> str:
+    """``the A, the B and the C``, in the registry's order."""
+    names = [f"the {CONTROLLERS[c].label}" for c in CONTROLLERS if c in controllers]
+    return ", ".join(names[:-1]) + f" and {names[-1]}" if len(names) > 1 else names[0]
+
+
+_TORQUE = "rm10_rule-torque_limit"
+#: The controllers with an integral to wind up.
+_INTEGRAL = (_PID, _NLPID, _RNLPID)
+
+
+def _torque(bench: Any) -> tuple[dict, dict, list[float]]:
+    """The torque-limit profile, its tables and its levels from the model's limits down."""
+    s, t = _study(bench, _TORQUE)
+    return s, t, sorted(s["levels"]["torque_limit"], reverse=True)
+
+
+def _get(t: dict, table: str, lv: float, c: str) -> np.ndarray:
+    return np.array([np.nan if v is None else v for v in t[table][("torque_limit", lv, c)]], dtype=float)
+
+
+def _all_fail(t: dict, lv: float) -> bool:
+    counts = [t["failures"][("torque_limit", lv, c)][:2] for c in _INTEGRAL]
+    return all(k == n for k, n in counts)
+
+
+def _saturating(s: dict, t: dict, lv: float) -> tuple[list[int], list[tuple[str, int]]]:
+    """The joints every controller saturates at ``lv``, and the other (controller, joint) pairs that saturate."""
+    laws = [c for c in CONTROLLERS if ("torque_limit", lv, c) in t["median_saturation"]]
+    sat = {c: _get(t, "median_saturation", lv, c) for c in laws}
+    common = [j for j in range(len(s["joints"])) if all(sat[c][j] > 0 for c in laws)]
+    extra = [(c, j) for c in laws for j in range(len(s["joints"])) if sat[c][j] > 0 and j not in common]
+    return common, extra
+
+
+def _torque_saturation(bench: Any) -> str:
+    """What the first levels below the model's limits clip and move, and which joints saturate at the next."""
+    s, t, levels = _torque(bench)
+    plain, first, second = levels[:3]
+    laws = [c for c in CONTROLLERS if ("torque_limit", plain, c) in t["median_saturation"]]
+    top = max(np.nanmax(_get(t, "median_saturation", plain, c)) for c in laws)
+    head = (
+        "at the model's limits no controller saturates"
+        if top == 0
+        else f"at the model's limits the command is clipped in at most {_pct(top, 1)} of the periods"
+    )
+    clip = max(np.nanmax(_get(t, "median_saturation", first, c)) for c in laws)
+    moves = max(
+        np.nanmax(np.abs(_get(t, "median_peak_error", first, c) / _get(t, "median_peak_error", plain, c) - 1))
+        for c in laws
+    )
+    common, extra = _saturating(s, t, second)
+    values = [_get(t, "median_saturation", second, c)[j] for c in laws for j in common]
+    joints = [s["joints"][j].replace("_", " ") for j in common]
+    named = ", ".join(joints[:-1]) + f" and {joints[-1]}" if len(joints) > 1 else "".join(joints)
+    more = "; ".join(
+        f"the {CONTROLLERS[c].label}'s {s['joints'][j].replace('_', ' ')} in"
+        f" {_pct(_get(t, 'median_saturation', second, c)[j])}"
+        for c, j in extra
+    )
+    at_second = (
+        f"the {named} saturate in {_span(100 * min(values), 100 * max(values), '.0f')} % of the periods"
+        + (f", {more}" if more else "")
+        if common
+        else "no joint saturates under every controller"
+    )
+    return (
+        f"{head}; at {first:g} of them the command is clipped in at most {_pct(clip, 1)} of the periods and no"
+        f" peak error moves by more than {_pct(moves)}; at {second:g} {at_second}"
+    )
+
+
+def _torque_fails(bench: Any) -> str:
+    _, t, levels = _torque(bench)
+    lv = next((lv for lv in levels if _all_fail(t, lv)), None)
+    if lv is None:
+        return "at no level does every integral controller fail on every seed"
+    return f"at {lv:g} every integral controller fails on every seed"
+
+
+def _windup_joint(s: dict, t: dict, lv: float) -> int:
+    """The joint the linear PID and NL PID saturate most at ``lv``."""
+    return int(np.nanargmax(sum(_get(t, "median_saturation", lv, c) for c in (_PID, _NLPID))))
+
+
+def _torque_windup(bench: Any) -> str:
+    """How the linear PID's and NL PID's integral and peak error grow at the first level that fails them all."""
+    s, t, levels = _torque(bench)
+    plain, lv = levels[0], next((lv for lv in levels if _all_fail(t, lv)), levels[-1])
+    j = _windup_joint(s, t, lv)
+    joint, pair = s["joints"][j].replace("_", " "), (_PID, _NLPID)
+    before, after = ([_get(t, "median_peak_integral_error", x, c)[j] for c in pair] for x in (plain, lv))
+    sat = [_get(t, "median_saturation", lv, c)[j] for c in pair]
+    peaks = [[_get(t, "median_peak_error", x, c)[j] for c in pair] for x in (plain, lv)]
+    verb = "grows" if all(a > b for a, b in zip(after, before, strict=True)) else "goes"
+    return (
+        f"the {joint}'s peak |∫e dt| of the linear PID and NL PID {verb} from {before[0]:.2f} / {before[1]:.2f} rad s"
+        f" to {after[0]:.2f} / {after[1]:.2f} rad s at {lv:g} (the {joint} saturated in"
+        f" {_span(100 * min(sat), 100 * max(sat), '.0f')} % of the periods) and their {joint} peak errors from"
+        f" {_span(min(peaks[0]), max(peaks[0]), '.2f')} to {_span(min(peaks[1]), max(peaks[1]), '.2f')} rad"
+    )
+
+
+def _torque_rnlpid(bench: Any) -> str:
+    """The RNL PID's integral at the first level below the limits, and where it fails and saturates."""
+    s, t, levels = _torque(bench)
+    j = _windup_joint(s, t, next((lv for lv in levels if _all_fail(t, lv)), levels[-1]))
+    first = levels[1]
+    integral = {c: _get(t, "median_peak_integral_error", first, c)[j] for c in _INTEGRAL}
+    least = integral[_RNLPID] < min(integral[_PID], integral[_NLPID])
+    smallest = "holds the smallest" if least else "does not hold the"
+    lv = next((lv for lv in levels if t["failures"][("torque_limit", lv, _RNLPID)][0]), levels[-1])
+    k, n = t["failures"][("torque_limit", lv, _RNLPID)][:2]
+    others = [c for c in CONTROLLERS if c != _RNLPID and ("torque_limit", lv, c) in t["failures"]]
+    most = max(t["failures"][("torque_limit", lv, c)][0] for c in others)
+    how = "fails most" if k > most else "fails"
+    common, _ = _saturating(s, t, lv)
+    mine = [_get(t, "median_saturation", lv, _RNLPID)[i] for i in common]
+    theirs = [_get(t, "median_saturation", lv, c)[i] for c in others for i in common]
+    return (
+        f"{smallest} {s['joints'][j].replace('_', ' ')} integral at {first:g} but {how} at {lv:g} ({k} of {n}, the"
+        f" others at most {most} of {n}), saturating"
+        f" {'most' if min(mine) > max(theirs) else 'as much'} ({_span(100 * min(mine), 100 * max(mine), '.0f')} %"
+        f" of the periods against {_span(100 * min(theirs), 100 * max(theirs), '.0f')} %)"
+    )
+
+
+def _torque_nlpd(bench: Any) -> str:
+    """How far the NL PD's peak errors move down to the lowest level at which it does not fail."""
+    _, t, levels = _torque(bench)
+    held = [lv for lv in levels if t["failures"][("torque_limit", lv, _NLPD)][0] == 0]
+    lv = min(held)
+    moves = np.abs(_get(t, "median_peak_error", lv, _NLPD) / _get(t, "median_peak_error", levels[0], _NLPD) - 1)
+    return f"its (large) peak errors move by at most {_pct(np.nanmax(moves))} down to {lv:g}"
+
+
+# ----------------------------------------------------------------------------------------------------------
 # docs/design.md: the relay growth of the printed design on the plants that hold
 
 
@@ -443,6 +663,71 @@ def _layer_inside(bench: Any) -> str:
     verdicts, _ = _printed_layer(bench)
     worst = max(verdicts[s].layer_max for s in list(verdicts)[:4])
     return f"‖BᵀPx‖/ε ≤ {math.ceil(worst * 1000) / 1000:.3f} on seeds 0–3"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# docs/design.md: the per-joint rule's exponent by runs (benchmarks/per_joint_exponent.py --json)
+
+#: The exponents as the docs write them.
+_EXPONENTS = {0.5: "½", 0.75: "¾", 0.25: "¼"}
+
+
+def _joint_name(joint: str) -> str:
+    """A URDF joint's name as prose says it: ``wrist_3_joint`` is wrist 3, ``joint6`` joint 6."""
+    return re.sub(r"(?<=[^\d\s])(\d+)$", r" \1", joint.removesuffix("_joint").replace("_", " "))
+
+
+def _worst(study: dict, arm: str, controller: str) -> list[tuple[float, float, int]]:
+    """Per exponent of ``arm`` (in the study's order): p, the worst joint's median peak error and its index."""
+    label, out = CONTROLLERS[controller].label, []
+    for row in (r for r in study["rows"] if r["arm"] == arm):
+        peaks = row["peak_error"][label][:-1]  # the last column is the diverged count
+        out.append((row["p"], max(peaks), peaks.index(max(peaks))))
+    return out
+
+
+def _exponent_arm(bench: Any, arm: str) -> str:
+    """How the NL PID's worst joint moves with p on ``arm``: the joint at the first p and, where another, at the
+    last, with how much that joint's R grows between them."""
+    from .scenario_files import load_scenario
+
+    study = bench.study_data["per_joint_exponent"]
+    sc = load_scenario(arm)
+    rows, worst = [r for r in study["rows"] if r["arm"] == arm], _worst(study, arm, _NLPID)
+    names = [_joint_name(sc.robot.joints[j]) for _, _, j in worst]
+    _, peak0, j0 = worst[0]
+    parts = []
+    for k, (p, peak, j) in enumerate(worst):
+        where = ""
+        if names[0] != names[-1] and k in (0, len(worst) - 1):
+            grows = rows[k]["R"][j] / rows[0]["R"][j]
+            where = f" ({names[k]})" if k == 0 else f" ({names[k]}, whose R grows {grows:.0f}-fold)"
+        at = f"{' rad' if k == 0 else ''} at {'p = ' if k == 0 else ''}{_EXPONENTS.get(p, f'{p:g}')}"
+        parts.append(f"{peak:.2g}{at}{where}")
+    said = ", ".join(parts[:-1]) + f" and {parts[-1]}"
+    head = f"on the {sc.robot.name.upper()} the NL PID's worst joint"
+    if names[0] == names[-1]:
+        return f"{head} ({names[0]}) peaks at about {said}"
+    then = rows[-1]["peak_error"][CONTROLLERS[_NLPID].label][j0]
+    verb = "drops" if then < peak0 else "rises"
+    return f"{head} peaks at about {said}, while the {names[0]}'s peak {verb} to {then:.2g}"
+
+
+def _exponent_runs(bench: Any) -> str:
+    """The exponent study: each arm's NL PID worst joint against p, and whether the linear PID orders alike."""
+    study = bench.study_data["per_joint_exponent"]
+    arms = list(dict.fromkeys(r["arm"] for r in study["rows"]))
+    text = "; ".join(_exponent_arm(bench, arm) for arm in arms)
+    same = [
+        np.argsort([w for _, w, _ in _worst(study, a, _PID)]).tolist()
+        == np.argsort([w for _, w, _ in _worst(study, a, _NLPID)]).tolist()
+        for a in arms
+    ]
+    if all(same):
+        order = f"orders the exponents the same on {'both arms' if len(arms) == 2 else 'every arm'}"
+    else:
+        order = "orders the exponents otherwise on " + ", ".join(a for a, s in zip(arms, same, strict=True) if not s)
+    return f"{text[0].upper()}{text[1:]}. The linear PID {order}"
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -536,6 +821,15 @@ FRAGMENTS: dict[str, Callable[[Any], str]] = {
     "rm10-gearless-alpha": _rm10_gearless_alpha,
     "versions": _versions,
     "machine": _machine,
+    "seed-check": _seed_check,
+    "seed-misses": _seed_misses,
+    "box-warns": _box_warns,
+    "torque-saturation": _torque_saturation,
+    "torque-fails": _torque_fails,
+    "torque-windup": _torque_windup,
+    "torque-rnlpid": _torque_rnlpid,
+    "torque-nlpd": _torque_nlpd,
+    "exponent-runs": _exponent_runs,
 }
 
 
