@@ -488,31 +488,17 @@ def test_bit_for_bit_names_the_library_versions_of_the_data():
 #: A number in prose (a version, a decimal, a count, a power of ten).
 _NUMBER = re.compile(r"(?<![\w.])[−-]?\d+(?:[.,]\d+)*(?:e[-+−]?\d+)?(?:·10[⁰¹²³⁴⁵⁶⁷⁸⁹⁻]+)?")
 
-#: Per page, the numbers its prose types outside generated text: ``constants`` (the paper's figures, the
-#: scenarios' parameters, the statistics' coverage, section numbers, test tolerances, design-check and model
-#: constants) and ``unbacked`` (a run's figure whose data are not in benchmarks/*.json: the machine and its
-#: versions, the timings, the rate/delay and torque-limit profiles, the per-joint exponent study); a new
-#: number fails here until it is generated (nlhinf/io/prose.py) or declared.
+#: Per page, the numbers its prose types outside generated text: the paper's figures, the scenarios' parameters,
+#: the statistics' coverage, section numbers, test tolerances, design-check and model constants. A run's figure
+#: is never among them (the bench's data, and the studies beside it, nlhinf/io/studies.py, are rendered by
+#: nlhinf/io/prose.py); a new number fails here until it is generated or declared.
 TYPED = {
-    "results-rm10.md": {
-        "constants": "0 1 2 4 19 20 32 40 50 95 98 −8 1000 6.25 0.082",
-        "unbacked": "4.1.0",
-    },
-    "results-two-link.md": {
-        "constants": "0 1 2 5 7 31 32 50 83 95 98 0.5 −60 0.01 0.074",
-        "unbacked": "4.1.0 3.11.7",
-    },
-    "robustness.md": {
-        "constants": "0 1 2 3 4 5 7 8 9 10 16 20 50 60 120 600 3.4·10⁶ 0.239 0.314 0.2696 8.8e-7 6.8e-10 1.6031873",
-        "unbacked": "69 155 168 184 300 305 352 400 1.002 1.087 0.067 13 0.7 0.8 0.9 1.3 0.08 0.10 0.16 0.18 0.41"
-        " 0.42 0.72 0.74",
-    },
-    "design.md": {
-        "constants": "0 1 2 3 4 5 6 10 11 12 17 18 19 20 23 25 29 30 31 32 40 41 50 60 64 79 95 −1 0.1 0.2 0.3 0.5"
-        " 0.9 110 134 160 200 256 5.1 5.2 9.1 −20 −70 0.01 0.05 0.14 0.34 1e-4 4.98 0.074 0.091 0.736 1.035"
-        " 1.134 1.603 26.70 3·10⁵ 6.505 0.7053 26.683 3.5981 −7·10⁴ 2.7·10⁵",
-        "unbacked": "0.4 0.097 0.12 0.37 0.089 0.66 0.93 0.83",
-    },
+    "results-rm10.md": "0 1 2 4 19 20 32 40 50 95 98 −8 1000 6.25 0.082",
+    "results-two-link.md": "0 1 2 5 7 31 32 50 83 95 98 0.5 −60 0.01 0.074",
+    "robustness.md": "0 1 2 3 4 5 8 10 16 20 50 60 120 600 3.4·10⁶ 0.239 0.314 0.2696 8.8e-7 6.8e-10 1.6031873",
+    "design.md": "0 1 2 3 4 5 6 10 11 12 17 18 19 20 23 25 29 30 31 32 40 41 50 60 64 79 95 −1 0.1 0.2 0.3 0.5"
+    " 0.9 110 134 160 200 256 5.1 5.2 9.1 −20 −70 0.01 0.05 0.14 0.34 1e-4 4.98 0.074 0.091 0.736 1.035"
+    " 1.134 1.603 26.70 3·10⁵ 6.505 0.7053 26.683 3.5981 −7·10⁴ 2.7·10⁵",
 }
 
 
@@ -525,9 +511,8 @@ def typed_numbers(text: str) -> set[str]:
 
 
 @pytest.mark.parametrize("page", TYPED)
-def test_every_number_typed_in_a_results_page_is_a_declared_constant_or_unbacked_figure(page):
-    declared = set(TYPED[page]["constants"].split()) | set(TYPED[page]["unbacked"].split())
-    new = typed_numbers((ROOT / "docs" / page).read_text()) - declared
+def test_every_number_typed_in_a_results_page_is_a_declared_constant(page):
+    new = typed_numbers((ROOT / "docs" / page).read_text()) - set(TYPED[page].split())
     assert not new, f"{page} types {sorted(new)}: generate them from the data (nlhinf/io/prose.py) or declare them"
 
 
