@@ -522,31 +522,17 @@ def test_bit_for_bit_names_the_library_versions_of_the_data():
 #: A number in prose (a version, a decimal, a count, a power of ten).
 _NUMBER = re.compile(r"(?<![\w.])[−-]?\d+(?:[.,]\d+)*(?:e[-+−]?\d+)?(?:·10[⁰¹²³⁴⁵⁶⁷⁸⁹⁻]+)?")
 
-#: Per page, the numbers its prose types outside generated text: ``constants`` (the paper's figures, the
-#: scenarios' parameters, the statistics' coverage, section numbers, test tolerances, design-check and model
-#: constants) and ``unbacked`` (a run's figure whose data are not in benchmarks/*.json: the machine and its
-#: versions, the timings, the rate/delay and torque-limit profiles, the per-joint exponent study); a new
-#: number fails here until it is generated (nlhinf/io/prose.py) or declared.
+#: Per page, the numbers its prose types outside generated text: the paper's figures, the scenarios' parameters,
+#: the statistics' coverage, section numbers, test tolerances, design-check and model constants. A run's figure
+#: is never among them (the bench's data, and the studies beside it, nlhinf/io/studies.py, are rendered by
+#: nlhinf/io/prose.py); a new number fails here until it is generated or declared.
 TYPED = {
-    "results-rm10.md": {
-        "constants": "0 1 2 4 19 20 32 40 50 95 98 −8 1000 6.25 0.082",
-        "unbacked": "4.1.0",
-    },
-    "results-two-link.md": {
-        "constants": "0 1 2 5 7 31 32 50 83 95 98 0.5 −60 0.01 0.074",
-        "unbacked": "4.1.0 3.11.7",
-    },
-    "robustness.md": {
-        "constants": "0 1 2 3 4 5 7 8 9 10 16 20 50 60 120 600 3.4·10⁶ 0.239 0.314 0.2696 8.8e-7 6.8e-10 1.6031873",
-        "unbacked": "69 155 168 184 300 305 352 400 1.002 1.087 0.067 13 0.7 0.8 0.9 1.3 0.08 0.10 0.16 0.18 0.41"
-        " 0.42 0.72 0.74",
-    },
-    "design.md": {
-        "constants": "0 1 2 3 4 5 6 10 11 12 17 18 19 20 23 25 29 30 31 32 40 41 50 60 64 79 95 −1 0.1 0.2 0.3 0.5"
-        " 0.9 110 134 160 200 256 5.1 5.2 9.1 −20 −70 0.01 0.05 0.14 0.34 1e-4 4.98 0.074 0.091 0.736 1.035"
-        " 1.134 1.603 26.70 3·10⁵ 6.505 0.7053 26.683 3.5981 −7·10⁴ 2.7·10⁵",
-        "unbacked": "0.4 0.097 0.12 0.37 0.089 0.66 0.93 0.83",
-    },
+    "results-rm10.md": "0 1 2 4 19 20 32 40 50 95 98 −8 1000 6.25 0.082",
+    "results-two-link.md": "0 1 2 5 7 31 32 50 83 95 98 0.5 −60 0.01 0.074",
+    "robustness.md": "0 1 2 3 4 5 8 10 16 20 50 60 120 600 3.4·10⁶ 0.239 0.314 0.2696 8.8e-7 6.8e-10 1.6031873",
+    "design.md": "0 1 2 3 4 5 6 10 11 12 17 18 19 20 23 25 29 30 31 32 40 41 50 60 64 79 95 −1 0.1 0.2 0.3 0.5"
+    " 0.9 110 134 160 200 256 5.1 5.2 9.1 −20 −70 0.01 0.05 0.14 0.34 1e-4 4.98 0.074 0.091 0.736 1.035"
+    " 1.134 1.603 26.70 3·10⁵ 6.505 0.7053 26.683 3.5981 −7·10⁴ 2.7·10⁵",
 }
 
 
@@ -559,9 +545,8 @@ def typed_numbers(text: str) -> set[str]:
 
 
 @pytest.mark.parametrize("page", TYPED)
-def test_every_number_typed_in_a_results_page_is_a_declared_constant_or_unbacked_figure(page):
-    declared = set(TYPED[page]["constants"].split()) | set(TYPED[page]["unbacked"].split())
-    new = typed_numbers((ROOT / "docs" / page).read_text()) - declared
+def test_every_number_typed_in_a_results_page_is_a_declared_constant(page):
+    new = typed_numbers((ROOT / "docs" / page).read_text()) - set(TYPED[page].split())
     assert not new, f"{page} types {sorted(new)}: generate them from the data (nlhinf/io/prose.py) or declare them"
 
 
@@ -716,3 +701,172 @@ def test_replace_all_never_writes_through_a_link_at_its_temporary_name(tmp_path)
     (tmp_path / f".page.md.{os.getpid()}{PARTIAL}").symlink_to(victim)
     replace_all({page: "generated\n"})
     assert victim.read_text() == "mine\n" and page.read_text() == "generated\n" and not page.is_symlink()
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the machine line and the studies beside the bench (nlhinf/io/studies.py): rendered from committed data
+
+
+def test_the_machine_line_says_what_the_data_record_and_nothing_they_lack(bench_folder):
+    """The committed data record the MuJoCo version only (the machine comes with the next bench): the line
+    names the version alone; with the machine recorded, the CPU, its cores and Python."""
+    from nlhinf.io.docs import results_data
+    from nlhinf.io.prose import fragment_text
+
+    assert fragment_text("machine", _committed()) == "ran under MuJoCo 4.2.0"
+    machine = {"python": "3.11.7", "cpu": "AMD EPYC", "cores": 2}
+    text = fragment_text("machine", _edited(lambda d: d.update(machine=machine)))
+    assert text == "ran on AMD EPYC (2 cores) under Python 3.11.7 and MuJoCo 4.2.0"
+    assert "do not record" in fragment_text("machine", _edited(lambda d: d.pop("versions")))
+    data = results_data(bench_folder)  # a bench records the machine beside the versions, and docs keeps it
+    assert set(data["machine"]) == {"python", "cpu", "cores"} and data["machine"]["cores"] >= 1
+
+
+def _edited_study(name: str, edit) -> object:
+    from nlhinf.io.docs import Bench
+    from nlhinf.io.studies import load_studies
+
+    bench, studies = _committed(), json.loads(json.dumps(load_studies()))
+    edit(studies[name])
+    return Bench(bench.data, bench.verdicts, studies)
+
+
+def _row(study: dict, table: str, axis: str, level: float, controller: str) -> dict:
+    return next(r for r in study[table] if (r["axis"], r["level"], r["controller"]) == (axis, level, controller))
+
+
+def test_the_seed_by_seed_check_sentences_are_the_rate_delay_profiles():
+    from nlhinf.io.prose import fragment_text
+
+    bench = _committed()
+    assert fragment_text("seed-check", bench) == (
+        "Of its 352 runs the seed-by-seed check calls 168 unstable: 155 of them fail, 13 finish (frozen radius"
+        " 1.002–1.086, worst at the start configuration, which the arm leaves within a fraction of a second)"
+    )
+    assert fragment_text("seed-misses", bench) == (
+        "184 it calls stable one fails: the RNL PID at 300 Hz on seed 0, which diverges at 0.067 s"
+    )
+    assert fragment_text("box-warns", bench) == (
+        "it already warns at 500 Hz (the RNL PID), 400 Hz (every controller) and a delay of 1 period (the RNL"
+        " PID), where none of the drawn plants fails"
+    )
+
+    def caught(study):  # the miss predicted after all, the first false alarm a failure at t = 0.2 s
+        _row(study, "predicted_failing_seeds", "rate", 300.0, "rnlpid")["value"].append(0)
+        study["missed"] = []
+        study["finished"][0][5] = 0.2
+
+    edited = _edited_study("two_link-rate-delay", caught)
+    assert fragment_text("seed-misses", edited) == "183 it calls stable none fails"
+    assert "calls 169 unstable: 156 of them fail" in fragment_text("seed-check", edited)
+    assert "worst at t = 0.00–0.20 s of the reference" in fragment_text("seed-check", edited)
+
+    def quiet(study):  # the box-wide check silent at 500 Hz, and a failure at 400 Hz for the NL PD
+        _row(study, "predicted_unstable", "rate", 500.0, "rnlpid")["value"] = False
+        _row(study, "failures", "rate", 400.0, "nlpd")["value"][0] = 1
+
+    text = fragment_text("box-warns", _edited_study("two_link-rate-delay", quiet))
+    assert text.startswith("it already warns at 400 Hz (the linear PID, the NL PID and the RNL PID) and a delay")
+
+
+def test_a_profile_studys_file_is_the_extract_of_what_its_command_writes(tmp_path):
+    """The committed profile is profile_extract's output of its command: its keys, the command's table rows
+    (ProfileResult.to_json's) and the rows it adds, as a small profile of the same command gives them."""
+    import contextlib
+    import io
+
+    from nlhinf.analysis.robustness import ProfileResult
+    from nlhinf.io.cli import main
+    from nlhinf.io.studies import PROFILE_KEYS, STUDIES, load_studies, profile_extract, study_path, study_text
+
+    empty = ProfileResult("x", (), (), {}, {}, {}, {}, {}, {}).to_json()
+    assert set(PROFILE_KEYS) <= set(empty)
+    out = tmp_path / "profile"
+    argv = ["robustness", "two_link", "--axis", "rate=1000,250", "--seeds", "2", "--controllers", "nlpid"]
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main([*argv, "--out", str(out)]) == 0
+    small = profile_extract(out, " ".join(argv))
+    assert all(len(r) == 6 for r in small["finished"]) and all(len(r) == 5 for r in small["missed"])
+    for name, study in load_studies().items():
+        if "robustness" not in STUDIES[name][1]:
+            continue
+        assert study["command"] == STUDIES[name][1] and study.keys() == small.keys(), name
+        assert study_path(name).read_text() == study_text(study), name  # as `python -m nlhinf.io.studies` writes it
+        for key in PROFILE_KEYS:
+            rows = study[key]
+            assert type(rows) is type(small[key]), (name, key)
+            if isinstance(rows, list) and rows and isinstance(rows[0], dict):
+                assert all(r.keys() == {"axis", "level", "controller", "value"} for r in rows), (name, key)
+        assert all(len(r) == 5 for r in study["missed"]) and all(len(r) == 6 for r in study["finished"])
+
+
+def test_the_torque_limit_sentences_are_the_rm10_profiles():
+    from nlhinf.io.prose import fragment_text
+
+    bench = _committed()
+    assert fragment_text("torque-saturation", bench) == (
+        "at the model's limits no controller saturates; at 0.9 of them the command is clipped in at most 1.3 % of"
+        " the periods and no peak error moves by more than 9 %; at 0.8 the waist and shoulder saturate in 2–9 % of"
+        " the periods, the RNL PID's elbow in 2 %"
+    )
+    assert fragment_text("torque-fails", bench) == "at 0.7 every integral controller fails on every seed"
+    assert fragment_text("torque-windup", bench) == (
+        "the shoulder's peak |∫e dt| of the linear PID and NL PID grows from 0.18 / 0.16 rad s to 0.72 / 0.74 rad s"
+        " at 0.7 (the shoulder saturated in 33–34 % of the periods) and their shoulder peak errors from 0.08–0.10"
+        " to 0.41–0.42 rad"
+    )
+    assert fragment_text("torque-rnlpid", bench) == (
+        "holds the smallest shoulder integral at 0.9 but fails most at 0.8 (3 of 4, the others at most 1 of 4),"
+        " saturating most (7–9 % of the periods against 2–4 %)"
+    )
+    assert fragment_text("torque-nlpd", bench) == "its (large) peak errors move by at most 9 % down to 0.8"
+
+    def edit(study):  # the NL PID holds every seed at 0.7; the RNL PID's shoulder winds up at 0.9
+        _row(study, "failures", "torque_limit", 0.7, "nlpid")["value"][0] = 0
+        _row(study, "median_peak_integral_error", "torque_limit", 0.9, "rnlpid")["value"][1] = 1.0
+        _row(study, "median_peak_error", "torque_limit", 0.9, "pid")["value"][0] *= 1.5
+
+    edited = _edited_study("rm10_rule-torque_limit", edit)
+    assert fragment_text("torque-fails", edited) == "at 0.6 every integral controller fails on every seed"
+    assert fragment_text("torque-rnlpid", edited).startswith("does not hold the shoulder integral at 0.9")
+    assert "no peak error moves by more than 50 %" in fragment_text("torque-saturation", edited)
+
+
+def test_the_exponent_sentence_is_the_per_joint_exponent_study():
+    from nlhinf.io.prose import fragment_text
+
+    assert fragment_text("exponent-runs", _committed()) == (
+        "On the UR5 the NL PID's worst joint peaks at about 0.097 rad at p = ½ (shoulder lift), 0.12 at ¾ and 0.37"
+        " at 1 (wrist 3, whose R grows 10-fold), while the shoulder lift's peak drops to 0.089; on the Z1 the NL"
+        " PID's worst joint (joint 6) peaks at about 0.66 rad at p = ½, 0.93 at ¾ and 0.83 at 1. The linear PID"
+        " orders the exponents the same on both arms"
+    )
+
+    def edit(study):  # the Z1's linear PID worst at p = 1, its NL PID's wrist 3 at p = 1 halved
+        z1 = [r for r in study["rows"] if r["arm"] == "arm_z1"]
+        z1[-1]["peak_error"]["linear PID"][5] = 5.0
+        z1[-1]["peak_error"]["NL PID"][5] /= 2
+
+    text = fragment_text("exponent-runs", _edited_study("per_joint_exponent", edit))
+    assert "0.93 at ¾ and 0.41 at 1" in text and text.endswith("orders the exponents otherwise on arm_z1")
+
+
+def test_the_exponent_studys_file_is_what_its_script_writes(tmp_path, monkeypatch):
+    """benchmarks/per_joint_exponent.py --json, its compare runs replaced by the committed peaks: the w and R it
+    computes today and the file's layout are the committed file's."""
+    import importlib.util
+    import sys
+
+    from nlhinf.io.studies import load_studies
+
+    spec = importlib.util.spec_from_file_location("pje", ROOT / "benchmarks" / "per_joint_exponent.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    committed = load_studies()["per_joint_exponent"]
+    row = committed["rows"][0]
+    monkeypatch.setattr(script, "peak_errors", lambda path, seeds: row["peak_error"])
+    out = tmp_path / "e.json"
+    argv = ["pje", row["arm"], "--p", f"{row['p']:g}", "--seeds", str(committed["seeds"]), "--json", str(out)]
+    monkeypatch.setattr(sys, "argv", argv)
+    script.main()
+    assert json.loads(out.read_text()) == {"seeds": committed["seeds"], "rows": [row]}

@@ -45,6 +45,7 @@ from ..sweep.journal import RunResult, strict_json
 from .bench_check import bench_profiles, environment_note, verify_bench, version_note
 from .prose import FRAGMENTS, fragment_text
 from .scenario_files import load_scenario
+from .studies import load_studies
 
 __all__ = [
     "BEGIN",
@@ -204,7 +205,8 @@ def update_readme(readme: str | Path, data: str | Path = VERDICTS) -> bool:
 def results_data(results: str | Path) -> dict:
     """What the docs' tables read of a bench's results folder, as strict-JSON-ready data.
 
-    Per scenario its seeds and joints; per run ``[scenario, controller, seed, status, {metric: per-joint
+    The bench's library versions and machine (``versions``, ``machine``) where ``summary.json`` records them;
+    per scenario its seeds and joints; per run ``[scenario, controller, seed, status, {metric: per-joint
     list}]`` for :data:`DOC_METRICS`; per profiled scenario (``robustness/NAME/robustness.json``) its
     seeds, levels, median peak errors and failure counts.
 
@@ -227,7 +229,7 @@ def results_data(results: str | Path) -> dict:
     for _, p in bench_profiles(results):
         keep = ("scenario", "joints", "seeds", "levels", "median_peak_error", "failures")
         profiles[p["scenario"]] = {k: p[k] for k in keep}
-    versions = {"versions": summary["versions"]} if "versions" in summary else {}
+    versions = {k: summary[k] for k in ("versions", "machine") if k in summary}
     data = {"schema": 1, **versions, "seeds": summary["seeds"], "joints": joints, "runs": runs, "robustness": profiles}
     return strict_json(data)
 
@@ -260,16 +262,24 @@ def _scenario(name: str) -> Scenario:
 @dataclasses.dataclass
 class Bench:
     """The results extract (:func:`results_data`) of one bench and the sweep built from it once, for the blocks;
-    ``verdicts`` the bench's :func:`verdict_data` (None: the committed :data:`VERDICTS`, read when needed)."""
+    ``verdicts`` the bench's :func:`verdict_data` (None: the committed :data:`VERDICTS`, read when needed);
+    ``studies`` the studies beside the bench by name (None: the committed ones, :mod:`nlhinf.io.studies`)."""
 
     data: dict
     verdicts: dict | None = None
+    studies: dict | None = None
 
     @property
     def verdict_data(self) -> dict:
         if self.verdicts is None:
             self.verdicts = json.loads(VERDICTS.read_text())
         return self.verdicts
+
+    @property
+    def study_data(self) -> dict:
+        if self.studies is None:
+            self.studies = load_studies()
+        return self.studies
 
     @functools.cached_property
     def sweep(self) -> Sweep:
