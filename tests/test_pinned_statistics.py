@@ -260,3 +260,55 @@ def test_the_verdict_tables_new_columns_equal_an_independent_implementation_on_t
         assert tuple(computed[f"{claim.claim} ({claim.section})"][4:7]) == own, claim.claim
         checked += 1
     assert checked == 6
+
+
+def _exact_power(logs: np.ndarray, paper: float, band: tuple[float, float], n: int) -> float:
+    """The bootstrap's limit, with no resampling: a resample's interval ``[x_(k), x_(n-k+1)]`` lies in the band
+    exactly when fewer than k of its n draws fall below the band and fewer than k above it, so P(*reproduced*)
+    is a trinomial sum over (below, inside, above) with the shares of the moved log-ratios (found by an
+    independent review, 2026-12-25). At a band stopped at one the upper end is strict (a ratio of one is
+    above it)."""
+    x = np.exp(logs - np.median(logs) + math.log(paper))
+    below = float(np.mean(x < band[0]))
+    above = float(np.mean(x >= band[1] if band[1] == 1.0 else x > band[1]))
+    inside, k = 1.0 - below - above, _own_k(n)
+    return sum(
+        math.comb(n, i) * math.comb(n - i, j) * below**i * above**j * inside ** (n - i - j)
+        for i in range(k)
+        for j in range(k)
+        if i + j <= n
+    )
+
+
+def test_each_rows_bootstrap_power_is_within_its_monte_carlo_error_of_the_exact_trinomial_sum():
+    """The power column's draws against the exact probability they estimate, on every ratio row of the
+    committed data that is not far from the paper: within 4 standard errors of the mean of 4000 Bernoulli
+    draws (sqrt(p (1 - p) / 4000) <= 0.0079), so a bias of the draws (a modulo gone wrong, a recentring on
+    the ratios instead of their logs) shows though the bootstrap's own noise cannot fail it."""
+    import json
+
+    from nlhinf.analysis.report import load_claims, load_rule
+    from nlhinf.analysis.statistics import RESAMPLES, bootstrap_power, ratio_band
+    from nlhinf.io.docs import VERDICTS
+
+    data, rule = json.loads(VERDICTS.read_text()), load_rule()
+    checked = 0
+    for claim in load_claims():
+        if claim.kind != "ratio" or claim.scenario not in data["sweep"]:
+            continue
+        r = _own_ratios(data, claim)
+        r = r[np.isfinite(r)]
+        if len(r) < 2:
+            continue
+        margin = rule.margin if claim.margin is None else claim.margin
+        exact = _exact_power(np.log(r), claim.paper, ratio_band(claim.paper, margin), len(r))
+        got = bootstrap_power(r, claim.paper, margin, min_seeds=rule.min_seeds)
+        assert abs(got - exact) <= 4 * math.sqrt(exact * (1 - exact) / RESAMPLES) + 1e-12, (claim.claim, got, exact)
+        checked += 1
+    assert checked >= 6
+
+
+def test_the_exact_trinomial_sum_is_one_inside_a_wide_band_and_zero_outside():
+    logs = np.log(np.array([0.9, 1.0, 1.1, 1.2, 0.8, 1.05, 0.95]))
+    assert _exact_power(logs, 2.0, (0.5, 8.0), 7) == 1.0  # every moved ratio inside
+    assert _exact_power(logs, 2.0, (5.0, 8.0), 7) == 0.0  # every moved ratio below

@@ -71,3 +71,14 @@ def test_the_readmes_verdict_table_is_the_one_the_committed_bench_data_gives():
 
     text = (ROOT / "README.md").read_text()
     assert readme_block(VERDICTS) in text
+
+
+def test_the_readmes_method_text_names_the_rules_constants():
+    """The constants the verdict method's prose types (the bootstrap's seed, the most seeds the power is
+    searched to, the power target) are the code's and the claims file's (a typed copy drifts)."""
+    from nlhinf.analysis.report import load_rule
+    from nlhinf.analysis.statistics import BOOTSTRAP_SEED
+
+    text, rule = (ROOT / "README.md").read_text(), load_rule()
+    assert f"(PCG64's raw stream, seed {BOOTSTRAP_SEED})" in text
+    assert f"stays at {rule.power_target:.0%} or more up to {rule.max_seeds} seeds".replace("%", " %") in text
