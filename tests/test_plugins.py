@@ -140,10 +140,11 @@ def test_a_robot_card_outside_the_package_is_a_robot(tmp_path):
     shipped = load_scenario("two_link")
     design = nlhinf.make_design(sc)
     tape = nlhinf.simulate(scenario=sc, controller="nlpid", seed=3, design=design)
-    same = nlhinf.simulate(
-        scenario=shipped.replace(timing=dict(duration=1.3)), controller="nlpid", seed=3, design=design
-    )
+    short = shipped.replace(timing=dict(duration=1.3))
+    same = nlhinf.simulate(scenario=short, controller="nlpid", seed=3, design=nlhinf.make_design(short))
     np.testing.assert_array_equal(tape.q, same.q)  # the same model under another name: the same run
+    with pytest.raises(nlhinf.errors.DesignError, match="the design is for robot arm, not two_link"):
+        nlhinf.simulate(scenario=short, controller="nlpid", seed=3, design=design)  # a design names its robot
 
 
 #: Two plugins for the capability tests: a joint PD on computed torque whose robust_norm is 1 + ||e||
