@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: venv test test-all bench perf baseline regression lint mutation wheel-check docs clean
+.PHONY: venv test test-all bench studies perf baseline regression lint mutation wheel-check docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,11 @@ test-all: $(STAMP)
 # BENCH_ARGS="--seeds 8 --no-record".
 bench: $(STAMP)
 	$(BIN)/python -m nlhinf bench --out results --overwrite $(BENCH_ARGS)
+
+# The studies the docs quote beside the bench (nlhinf/io/studies.py: two robustness profiles, the per-joint
+# exponent study; about 10 min) into benchmarks/; `python -m nlhinf docs --committed` then renders them.
+studies: $(STAMP)
+	$(BIN)/python -m nlhinf.io.studies --rerun results/studies
 
 # The speed measurements of docs/performance.md into benchmarks/performance.json (not the bench itself unless
 # PERF_ARGS="--only bench"); `python -m nlhinf docs --committed` then rewrites the page's blocks.

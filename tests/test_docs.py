@@ -870,3 +870,28 @@ def test_the_exponent_studys_file_is_what_its_script_writes(tmp_path, monkeypatc
     monkeypatch.setattr(sys, "argv", argv)
     script.main()
     assert json.loads(out.read_text()) == {"seeds": committed["seeds"], "rows": [row]}
+
+
+def test_make_studies_reruns_each_studys_own_command_and_writes_its_file(tmp_path, monkeypatch):
+    """``make studies`` (:func:`nlhinf.io.studies.rerun`): each study's command as :data:`STUDIES` states it,
+    under this interpreter, from the checkout's root; a profile into its own folder (replaced), then its
+    extract written to its committed file; the exponent study writes its own."""
+    import sys
+
+    from nlhinf.io import studies
+
+    calls, written = [], {}
+    monkeypatch.setattr(studies.subprocess, "run", lambda argv, check, cwd: calls.append((argv, check, cwd)))
+    monkeypatch.setattr(studies, "profile_extract", lambda folder, command: {"folder": str(folder), "c": command})
+    monkeypatch.setattr(studies, "atomic_write_text", lambda path, text: written.update({path: text}))
+    paths = studies.rerun(tmp_path)
+    assert paths == [studies.study_path(n) for n in studies.STUDIES]
+    root = studies.SCENARIO_DIR.parent.parent
+    for (argv, check, cwd), (name, (_, command)) in zip(calls, studies.STUDIES.items()):
+        assert check and cwd == root and argv[0] == sys.executable
+        own = command.split()[1:]
+        if "robustness" in command:
+            assert argv[1:] == [*own, "--out", str(tmp_path / name), "--overwrite"]
+            assert json.loads(written[studies.study_path(name)])["folder"] == str(tmp_path / name)
+        else:
+            assert argv[1:] == own and studies.study_path(name) not in written

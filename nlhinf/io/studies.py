@@ -6,19 +6,21 @@ profile's extract (:func:`profile_extract`) is its ``robustness.json`` without t
 file leaves out and a sentence reads: when each failure the seed-by-seed check did not predict diverged, and
 the frozen radius of each predicted failure that finished. ``python -m nlhinf.io.studies NAME FOLDER`` writes
 a profile's extract from the folder its command wrote; the exponent study's script writes its own file
-(``--json``).
+(``--json``); ``make studies`` reruns them all.
 """
 
 from __future__ import annotations
 
 import json
+import shlex
+import subprocess
 import sys
 from pathlib import Path
 
 from ..atomic import atomic_write_text
 from ..model.data import SCENARIO_DIR
 
-__all__ = ["PROFILE_KEYS", "STUDIES", "load_studies", "profile_extract", "study_path", "study_text"]
+__all__ = ["PROFILE_KEYS", "STUDIES", "load_studies", "profile_extract", "rerun", "study_path", "study_text"]
 
 #: Study name -> (its file under ``benchmarks/``, the command whose output it is).
 STUDIES: dict[str, tuple[str, str]] = {
@@ -120,9 +122,30 @@ def study_text(data: dict) -> str:
     return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
+def rerun(folder: str | Path, names: tuple[str, ...] | None = None) -> list[Path]:
+    """Run each study's command (:data:`STUDIES`; a profile into ``folder/NAME``, replacing it) from the
+    checkout's root and write its committed file; the files written, in order (``make studies``)."""
+    root, written = SCENARIO_DIR.parent.parent, []
+    for name in names or tuple(STUDIES):
+        argv = [sys.executable, *shlex.split(STUDIES[name][1])[1:]]
+        profile = argv[1:4] == ["-m", "nlhinf", "robustness"]
+        if profile:
+            argv += ["--out", str(Path(folder) / name), "--overwrite"]
+        subprocess.run(argv, check=True, cwd=root)
+        if profile:
+            atomic_write_text(study_path(name), study_text(profile_extract(Path(folder) / name, STUDIES[name][1])))
+        written.append(study_path(name))
+    return written
+
+
 def main(argv: list[str] | None = None) -> int:
-    """``python -m nlhinf.io.studies NAME FOLDER``: write profile study NAME's extract of FOLDER."""
+    """``python -m nlhinf.io.studies NAME FOLDER``: write profile study NAME's extract of FOLDER;
+    ``python -m nlhinf.io.studies --rerun FOLDER``: run every study (:func:`rerun`)."""
     args = sys.argv[1:] if argv is None else argv
+    if len(args) == 2 and args[0] == "--rerun":
+        for path in rerun(args[1]):
+            print(f"wrote {path}")
+        return 0
     if len(args) != 2 or args[0] not in STUDIES or not STUDIES[args[0]][1].startswith("python -m nlhinf robustness"):
         profiles = [n for n, (_, c) in STUDIES.items() if "robustness" in c]
         print(f"usage: python -m nlhinf.io.studies {{{','.join(profiles)}}} FOLDER", file=sys.stderr)
