@@ -429,3 +429,16 @@ def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nomin
     run = next(r for r in nominal.rows if r.controller == "nlpid")
     alone = compute_metrics(simulate(scenario=sc, controller="nlpid", seed=0, design=nominal.designs["two_link"]))
     assert run.metrics == strict_json(alone)  # as filed: NaN (no disturbance) as None
+
+
+def test_a_table_is_data_rendered_once_and_its_columns_are_selected_as_data():
+    """Issue 32, tables as data: the one markdown renderer, a column dropped or read by its title, and a row
+    of the wrong length refused."""
+    from nlhinf.analysis.tables import Table
+
+    t = Table(("a", "b", "d"), (("1", "2", "3"), ("x", "y", "z")))
+    assert t.markdown() == "| a | b | d |\n|---|---|---|\n| 1 | 2 | 3 |\n| x | y | z |"
+    assert t.without("b").markdown() == "| a | d |\n|---|---|\n| 1 | 3 |\n| x | z |"
+    assert t.column("d") == ("3", "z") and t.without("nothing") == t
+    with pytest.raises(ValueError, match="a row of 2 cells in a table of 3 columns"):
+        Table(("a", "b", "c"), (("1", "2"),))

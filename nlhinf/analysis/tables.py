@@ -1,4 +1,5 @@
-"""The report's tables, each a markdown string computed from a sweep (or one scenario's comparison).
+"""The report's tables, computed from a sweep (or one scenario's comparison): as data (:class:`Table`), or
+its markdown.
 
 * the **verdict table** (:func:`verdict_table`): each claim of the paper
   listed in ``benchmarks/claims/paper.toml`` (:mod:`nlhinf.analysis.claims`), the paper's figure, this sweep's
@@ -13,9 +14,12 @@
   the sensitivity to the plant's parameters (:func:`sensitivity_table`).
 
 Their statistics are :mod:`nlhinf.analysis.statistics`'; :mod:`nlhinf.analysis.report` assembles them.
+A :class:`Table` is rendered to markdown in one place (:meth:`Table.markdown`); its columns are selected as data.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -39,7 +43,10 @@ from .compare import Comparison, from_sweep, ratio_pairs
 from .statistics import CVAR_LEVEL, cvar, median_ci, ratio_band, wilson_interval
 
 __all__ = [
+    "Table",
+    "ablation",
     "ablation_table",
+    "summary",
     "summary_table",
     "arms_table",
     "ARM_PREFIX",
@@ -47,6 +54,40 @@ __all__ = [
     "win_rates",
     "worst_case_table",
 ]
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table as data: its column titles and its rows of cells (text, as printed), one cell per column.
+
+    Attributes
+    ----------
+    columns : tuple of str
+    rows : tuple of tuple of str
+    """
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+
+    def __post_init__(self) -> None:
+        short = [r for r in self.rows if len(r) != len(self.columns)]
+        if short:
+            raise ValueError(f"a row of {len(short[0])} cells in a table of {len(self.columns)} columns")
+
+    def markdown(self) -> str:
+        """The table in markdown (GitHub's pipe table): the one place a table is written out."""
+        lines = ["| " + " | ".join(self.columns) + " |", "|---" * len(self.columns) + "|"]
+        return "\n".join([*lines, *("| " + " | ".join(row) + " |" for row in self.rows)])
+
+    def without(self, *names: str) -> Table:
+        """This table without the columns titled ``names``."""
+        keep = [i for i, c in enumerate(self.columns) if c not in names]
+        return Table(tuple(self.columns[i] for i in keep), tuple(tuple(r[i] for i in keep) for r in self.rows))
+
+    def column(self, name: str) -> tuple[str, ...]:
+        """The cells of the column titled ``name``, top to bottom."""
+        i = self.columns.index(name)
+        return tuple(r[i] for r in self.rows)
 
 
 def _percent(x: float) -> str:
@@ -136,7 +177,12 @@ def ablation_groups(sweep: Sweep) -> dict[str, list[str]]:
 
 
 def ablation_table(sweep: Sweep, names: list[str]) -> str:
-    """Markdown table of one ablation: a base scenario, then each scenario derived from it.
+    """:func:`ablation` in markdown."""
+    return ablation(sweep, names).markdown()
+
+
+def ablation(sweep: Sweep, names: list[str]) -> Table:
+    """The table of one ablation: a base scenario, then each scenario derived from it.
 
     Per row: the RNL PID's diverged count and what the boundary-layer check
     predicted, the RNL PID / NL PID ratio over all joints, and the NL PID /
@@ -149,11 +195,11 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
     r = capable("boundary_layer")[0]
     p, base = CONTROLLERS[r].extends, capable("baseline")[0]
     R, P, B = (CONTROLLERS[c].label for c in (r, p, base))
-    lines = [
-        f"| scenario | what changes | seeds | {R} diverged | predicted (boundary-layer check) | agrees "
-        f"| {R} / {P}, all joints | {P} / {B}, {first} | {P} / {B}, all joints |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
+    columns = (
+        "scenario", "what changes", "seeds", f"{R} diverged", "predicted (boundary-layer check)", "agrees",
+        f"{R} / {P}, all joints", f"{P} / {B}, {first}", f"{P} / {B}, all joints",
+    )  # fmt: skip
+    rows = []
     for name in names:
         sc = sweep.scenarios[name]
         comp = comparison_for(sweep, name, r)
@@ -166,11 +212,9 @@ def ablation_table(sweep: Sweep, names: list[str]) -> str:
             for a, b, j in ((r, p, "all"), (p, base, first), (p, base, "all"))
         ]
         what = "the base" if sc.base is None or sc.base not in sweep.scenarios else sc.description
-        lines.append(
-            f"| `{name}` | {what} | {len(sweep.seeds[name])} | {f'{k} of {n}' if n else '-'} | {predicted} "
-            f"| {'yes' if agree else '**no**'} | " + " | ".join(cells) + " |"
-        )
-    return "\n".join(lines)
+        diverged, agrees = (f"{k} of {n}" if n else "-"), ("yes" if agree else "**no**")
+        rows.append((f"`{name}`", what, str(len(sweep.seeds[name])), diverged, predicted, agrees, *cells))
+    return Table(columns, tuple(rows))
 
 
 #: A run fails when it diverges or when its torque limit clips more than this fraction of its periods.
@@ -299,14 +343,19 @@ def sensitivity_table(comp: Comparison, top: int = 3, ranked: dict | None = None
 
 
 def summary_table(sweep: Sweep) -> str:
+    """:func:`summary` in markdown."""
+    return summary(sweep).markdown()
+
+
+#: The summary's last column.
+DIVERGED = "diverged (of each controller's runs)"
+
+
+def summary(sweep: Sweep) -> Table:
     """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs."""
     pairs = ratio_pairs()
-    lines = [
-        "| scenario | seeds | "
-        + " | ".join(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in pairs)
-        + " | diverged (of each controller's runs) |",
-        "|---" * (len(pairs) + 3) + "|",
-    ]
+    columns = ("scenario", "seeds", *(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in pairs), DIVERGED)
+    rows = []
     for name in sweep.scenarios:
         cells = []
         for a, b in pairs:
@@ -316,8 +365,8 @@ def summary_table(sweep: Sweep) -> str:
         diverged = ", ".join(
             f"{CONTROLLERS[c].label} {k}/{n}" for c in CONTROLLERS for k, n in [diverged_count(comp, c)] if n and k
         )
-        lines.append(f"| `{name}` | {len(sweep.seeds[name])} | " + " | ".join(cells) + f" | {diverged or 'none'} |")
-    return "\n".join(lines)
+        rows.append((f"`{name}`", str(len(sweep.seeds[name])), *cells, diverged or "none"))
+    return Table(columns, tuple(rows))
 
 
 #: The bench scenarios of the real arms (one per arm, ``benchmarks/scenarios/arm_ROBOT.toml``) start so.
@@ -359,12 +408,11 @@ def arms_table(sweep: Sweep) -> str:
     empty where the sweep has no arm."""
     from ..control.bounds import box_alpha
 
-    head, _rule, *body = (line[2:-2].split(" | ") for line in summary_table(sweep).splitlines())
+    table = summary(sweep)
     order = "the paper's ordering (NL PID < NL PD, RNL PID < NL PID, NL PID < linear PID)"
-    cells = ["robot (joints)", *head[:-1], "RNL PID designable", "control weight R", order, head[-1]]
-    lines = ["| " + " | ".join(cells) + " |", "|---" * len(cells) + "|"]
-    for row in body:
-        name = row[0].strip("`")
+    columns = ("robot (joints)", *table.columns[:-1], "RNL PID designable", "control weight R", order, DIVERGED)
+    rows = []
+    for name, row in zip(sweep.scenarios, table.rows, strict=True):
         if not name.startswith(ARM_PREFIX):
             continue
         sc = sweep.scenarios[name]
@@ -373,7 +421,5 @@ def arms_table(sweep: Sweep) -> str:
         box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
         designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
         robot = f"`{sc.robot.name}` ({sc.robot.n})"
-        lines.append(
-            "| " + " | ".join([robot, *row[:-1], designable, _weight(sc), _ordering(sweep, name), row[-1]]) + " |"
-        )
-    return "\n".join(lines)
+        rows.append((robot, *row[:-1], designable, _weight(sc), _ordering(sweep, name), row[-1]))
+    return Table(columns, tuple(rows)).markdown()

@@ -34,7 +34,7 @@ from ..analysis.compare import format_report, from_sweep
 from ..analysis.performance import performance_block
 from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
-from ..analysis.tables import ablation_groups, ablation_table, arms_table, summary_table, verdict_table
+from ..analysis.tables import ablation, ablation_groups, arms_table, summary_table, verdict_table
 from ..atomic import atomic_write_text, replace_all
 from ..design.stability import Prediction
 from ..errors import ResultsFolderError
@@ -298,21 +298,12 @@ def _scenario_block(bench: Bench, name: str) -> str:
     return _tables(text, ("| peak_error", "| steady_state_error", "| ratio"))
 
 
-def _drop_columns(table: str, names: tuple[str, ...]) -> str:
-    """``table`` without the columns headed ``names`` (cells are joined by ``" | "``, as the report writes them)."""
-    head, rule, *body = table.splitlines()
-    rows = [line[2:-2].split(" | ") for line in (head, *body)]
-    keep = [i for i, cell in enumerate(rows[0]) if cell not in names]
-    lines = ["| " + " | ".join(row[i] for i in keep) + " |" for row in rows]
-    return "\n".join([lines[0], "|---" * len(keep) + "|", *lines[1:]])
-
-
 def _ablation_block(bench: Bench, base: str) -> str:
     """The report's ablation table of ``base`` without the boundary-layer predictions (not in the extract:
     ``python -m nlhinf check SCENARIO --seeds N`` prints them)."""
     sweep = bench.sweep
-    table = ablation_table(sweep, ablation_groups(sweep)[base])
-    return _drop_columns(table, ("predicted (boundary-layer check)", "agrees"))
+    table = ablation(sweep, ablation_groups(sweep)[base])
+    return table.without("predicted (boundary-layer check)", "agrees").markdown()
 
 
 def _profile(p: dict) -> ProfileResult:
