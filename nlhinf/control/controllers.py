@@ -19,6 +19,7 @@ before (``docs/architecture.md``, extension points).
 
 from __future__ import annotations
 
+import os
 from typing import ClassVar
 
 import numpy as np
@@ -27,8 +28,8 @@ from ..errors import DesignError
 from ..model.dynamics import NominalModel
 from .design import Bounds, Design, coriolis_T
 from .frozen import FrozenTerms, frozen_terms
+from .lyapunov import REDUCED_MAX, reduced_system, solve_error_lyapunov_stack
 from .lyapunov import error_chain as error_chain
-from .lyapunov import solve_error_lyapunov_stack
 from .lyapunov import solve_lyapunov as solve_lyapunov
 from .protocol import LAYER_CONTRACT as LAYER_CONTRACT
 from .protocol import Controller
@@ -46,10 +47,27 @@ from .synthesis import Synthesis
 
 # Imported ``X as X``: the names this module held before its topics moved out, importable from here as they
 # were (re-exported, outside ``__all__``, which names what is defined here).
-__all__ = ["BUILTIN", "NLPD", "NLPID", "RNLPID", "ComputedTorque", "LinearPID", "xi_bound"]
+__all__ = ["BUILTIN", "KERNELS", "NLPD", "NLPID", "RNLPID", "ComputedTorque", "LinearPID", "xi_bound"]
 
 #: The controllers of the paper; every other entry of :data:`CONTROLLERS` is a plugin.
 BUILTIN = ("pid", "nlpd", "nlpid", "rnlpid")
+
+
+#: The per-period path of the built-in laws: "numba", the compiled kernels of :mod:`nlhinf.control.kernels`
+#: (the default), or "numpy", the reference path they are tested against; ``NLHINF_KERNELS`` chooses it.
+KERNELS = os.environ.get("NLHINF_KERNELS", "numba")
+
+
+def _kernels(path: str):
+    """The kernels module for ``path`` ("numba"), or None (the numpy path); imported on first use, so a
+    process that builds no law (``--help``, the report) does not import numba."""
+    if path == "numpy":
+        return None
+    if path != "numba":
+        raise ValueError(f"NLHINF_KERNELS must be 'numba' or 'numpy', not {path!r}")
+    from . import kernels
+
+    return kernels
 
 
 def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):
@@ -113,6 +131,8 @@ class ComputedTorque(Controller, StackedController):
     """
 
     synthesis_attr: ClassVar[str] = "nlpid"
+    #: the per-period path, "numba" or "numpy" (:data:`KERNELS`), read when a law is built
+    kernels: ClassVar[str] = KERNELS
     robust = False  # no robust term: the RNL PID has one
     reference_rows = True  # every use broadcasts it over the runs
 
@@ -142,6 +162,11 @@ class ComputedTorque(Controller, StackedController):
         self.rho = float(rho) if np.array_equal(syn.T1, rho * np.eye(n)) else None
         #: the stacked nominal model of the rows (:class:`~nlhinf.model.dynamics.StackedDynamics`)
         self.dynamics = model.stacked(size)
+        #: the compiled kernels (:mod:`nlhinf.control.kernels`), or None on the numpy path
+        self.compiled = _kernels(self.kernels)
+        # the kernels' operands, contiguous once (a view would make numba compile another layout)
+        self._T, self._K0, self._H = (np.ascontiguousarray(a, dtype=float) for a in (self.T, self.K0, self.H))
+        self._T1_inv = np.ascontiguousarray(self.T1_inv, dtype=float)
         self._alloc(size)
 
     def _alloc(self, size: int) -> None:
@@ -160,6 +185,8 @@ class ComputedTorque(Controller, StackedController):
         # every call, and same-shape operands take its fast path (the products are the same to the bit)
         self._Ts = np.full((size, n), self.period)
         self._layer = np.full((size, n), self.design.layer_scale)
+        # the kernels' scratch of one row: the LU of M (n, n), its pivots, (correction, v, product) (n, 3)
+        self._lu, self._piv, self._ybuf = np.zeros((n, n)), np.zeros(n + 1, dtype=np.int32), np.zeros((n, 3))
 
     def keep(self, mask):
         x = self.x[mask]
@@ -174,11 +201,28 @@ class ComputedTorque(Controller, StackedController):
         controller's call, :class:`~nlhinf.control.protocol.Controller`)."""
         if q.ndim == 1:  # this class's rows, not an override's: a subclass's compute calling super() runs once
             return ComputedTorque.compute(self, q[None], qd[None], q_r, qd_r, qdd_r)[0]
+        if self.compiled is not None:
+            if q_r.ndim == 1:  # the kernels read the reference as rows (1, n)
+                q_r, qd_r, qdd_r = q_r[None], qd_r[None], qdd_r[None]
+            return self._compiled(q, qd, q_r, qd_r, qdd_r)
         np.subtract(qd, qd_r, out=self._xd)
         np.subtract(q, q_r, out=self._xe)
         tau = self._torque(q, qd, qdd_r)
         np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)
         return tau
+
+    def _compiled(self, q, qd, q_r, qd_r, qdd_r):
+        """:meth:`compute` by the kernels (:func:`~nlhinf.control.kernels.computed_torque_pre` and ``_post``),
+        the nominal model between them; the integral step included."""
+        k = self.compiled
+        k.computed_torque_pre(q, qd, q_r, qd_r, self.x, self._T, self._w)
+        self.dynamics.evaluate(q, qd, self.M, self.N, w=self._w, Cw=self._y)
+        rho = -1.0 if self.rho is None else self.rho
+        k.computed_torque_post(
+            self.M, self.N, self._y, self.x, qdd_r, self._K0, self._H, self._T1_inv, rho, self.period,
+            self._lu, self._piv, self._ybuf, self._tau,
+        )  # fmt: skip
+        return self._tau
 
     def _torque(self, q, qd, qdd_r):
         """tau = M (qdd_r - K0 x) - M T1^-1 M^-1 (C T x + H x) + N, row by row."""
@@ -230,6 +274,14 @@ class LinearPID(ComputedTorque):
         model.update(design.home, np.zeros(self.n))
         #: the constant K, shape (n, 3n) (:meth:`home_gain`)
         self.K = self.home_gain(design, model.M.copy())
+        self._Kc = np.ascontiguousarray(self.K)
+
+    def _compiled(self, q, qd, q_r, qd_r, qdd_r):
+        self.dynamics.evaluate(q, qd, self.M, self.N)
+        self.compiled.linear_pid(
+            q, qd, q_r, qd_r, qdd_r, self.x, self._Kc, self.M, self.N, self.period, self._v, self._tau
+        )
+        return self._tau
 
     def _torque(self, q, qd, qdd_r):
         v, tau = self._v, self._tau
@@ -338,6 +390,42 @@ class RNLPID(ComputedTorque):
         self._row, self._col = self.x[:, None, :], self._x3  # x as (size, 1, 3n) and (size, 3n, 1)
         self._dot = np.zeros((size, 1, 1))  # a row's dot product
         self._sq = self._dot[:, 0, 0]
+        # the kernels' K of each row, the scratch of one row, the integers LAPACK and the LU take
+        r = (5 * n * n + n) // 2 if n <= REDUCED_MAX else 0
+        self._K = np.zeros((size, n, 3 * n))
+        self._scratch = np.zeros(self.compiled.scratch_size(n, r) if self.compiled is not None else 0)
+        self._iwork, self._failed = np.zeros(6 + 3 * n + r, dtype=np.int32), np.zeros(size, dtype=np.int32)
+
+    def __init__(self, model: NominalModel, design: Design, size: int = 1) -> None:
+        super().__init__(model, design, size)
+        n, b = self.n, design.bounds
+        Phi = np.ascontiguousarray(design.Phi, dtype=float)
+        #: the kernels' constants: [T | K0 | H | T1^-1], Phi, the reduced system's nonzeros (up to REDUCED_MAX
+        #: joints; none above: the Schur method), LAPACK's flags, the scalars of the robust term
+        self._syn = np.ascontiguousarray(np.hstack([self._T, self._K0, self._H, self._T1_inv]))
+        self._Phi = Phi
+        if n <= REDUCED_MAX:
+            self._gidx, self._gval, self._rhs = reduced_system(n, Phi)
+        else:
+            self._gidx, self._gval, self._rhs = np.zeros((2, 0), dtype=np.int64), np.zeros(0), np.zeros(0)
+        self._chars = np.frombuffer(b"VNT", dtype=np.uint8).copy()
+        self._consts = np.array(
+            [self.period, design.layer_scale, design.epsilon, 1.0 / (1.0 - b.alpha), b.alpha, b.Q_max, b.M_bar,
+             b.gamma_v, b.gamma_d, b.gamma_g, 1.0 if design.phi == "qd" else 0.0]
+        )  # fmt: skip
+
+    def _compiled(self, q, qd, q_r, qd_r, qdd_r):
+        k, M, K, P = self.compiled, self.M, self._K, self.P
+        self.dynamics.evaluate(q, qd, M, self.N, C=self.C)
+        k.rnl_gains(q, qd, q_r, qd_r, self.x, M, self.C, self._syn, K, self._scratch, self._iwork)
+        failed = self._failed[: len(q)]
+        if k.lyapunov_rows(K, self._Phi, self._gidx, self._gval, self._rhs, self._scratch, self._iwork,
+                           self._chars, P, failed):  # fmt: skip
+            rows = np.flatnonzero(failed)  # LAPACK failed, or a singular system: the numpy path's solve and error
+            P[rows] = self.lyapunov(self.design, K[rows])
+        k.rnl_torque(qd, qdd_r, self.x, M, self.N, K, P, self._consts, self._scratch, self._w, self._dv,
+                     self.robust_norm, self._tau)  # fmt: skip
+        return self._tau
 
     def _norm(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
         """:func:`_norms` of the rows whose views as (b, 1, k) and (b, k, 1) are ``row`` and ``col``, into a

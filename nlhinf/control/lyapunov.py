@@ -16,7 +16,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
-__all__ = ["error_chain", "solve_error_lyapunov_stack", "solve_lyapunov"]
+__all__ = ["REDUCED_MAX", "error_chain", "reduced_system", "solve_error_lyapunov_stack", "solve_lyapunov"]
 
 
 def _no_sort(wr: float, wi: float) -> None:
@@ -48,7 +48,8 @@ def error_chain(n: int) -> np.ndarray:
 
 
 #: Most joints for which :func:`solve_error_lyapunov_stack` solves the reduced linear system (above: Schur).
-_REDUCED_MAX = 3
+REDUCED_MAX = 3
+_REDUCED_MAX = REDUCED_MAX
 _REDUCED_MAPS: dict[int, tuple[np.ndarray, np.ndarray, int]] = {}
 _REDUCED_RHS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
@@ -113,6 +114,15 @@ def _reduced_map(n: int, Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     G, H, r = _REDUCED_MAPS[n]
     rhs, p0 = _REDUCED_RHS[key]
     return G, rhs, H, p0, r
+
+
+def reduced_system(n: int, Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The reduced system of :func:`solve_error_lyapunov_stack` as its nonzeros, for a compiled solve:
+    ``L[idx // r, idx % r] += [1, vec K][c] value`` over the columns (c, idx) of ``index`` (2, nnz) and
+    ``values`` (nnz,) gives L (r, r), and ``L u = rhs`` (r,) the unknowns (G's integer coefficients, exact)."""
+    G, rhs, _, _, _ = _reduced_map(n, Phi)
+    c, idx = np.nonzero(G)
+    return np.stack([c, idx]).astype(np.int64), np.ascontiguousarray(G[c, idx]), np.ascontiguousarray(rhs)
 
 
 def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
