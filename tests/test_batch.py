@@ -316,3 +316,61 @@ def test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path(two
         assert tape.diverged_time == pytest.approx(ended * 1e-3, abs=1e-15) and tape.diverged_joint == 1
         assert "tracking error above" in tape.reason
         np.testing.assert_array_equal(tape.q, free.q[:ended])  # the same run up to its end
+
+
+#: Closed-loop agreement of the compiled kernels with the numpy path, relative to each series' scale: the paths
+#: differ by ~1e-15 per period (tests/test_controllers.py holds 1e-12 per period); a contracting loop keeps it
+#: there (seen at most 5e-12, the RM-10's RNL PID), a chattering one amplifies it as it does any rounding (the
+#: 7-joint arm's RNL PID under a two-period delay: 3e-8 in 0.3 s, so that case runs with a one-period delay).
+KERNEL_RTOL = 1e-10
+
+
+@pytest.mark.parametrize(
+    "case, duration, delay", [("two_link", 1.0, 2), ("paper", 1.0, 2), ("rm10_rule", 0.3, 2), ("arm_xarm7", 0.3, 1)]
+)
+def test_the_compiled_kernels_run_as_the_numpy_path_with_noise_and_a_delay(case, duration, delay, request, monkeypatch):
+    """Two seeds of every designable built-in law in one batch, position noise and a delay on, on either path
+    (NLHINF_KERNELS's switch): each run ends at the same sample for the same reason (two_link_paper's all
+    diverge), its series within KERNEL_RTOL; and replayed on the numpy run's measured states, each period's
+    torque and robust norm within 1e-12 of the numpy law's."""
+    from nlhinf.control.controllers import ComputedTorque
+    from nlhinf.io.scenario_files import load_scenario
+
+    sc = load_scenario("arm_xarm7") if case == "arm_xarm7" else request.getfixturevalue(case)
+    design = request.getfixturevalue("rm10_design") if case == "rm10_rule" else make_design(sc)
+    noisy = dataclasses.replace(sc.realism, position_noise=1e-4, delay=delay)
+    sc = sc.replace(realism=noisy, timing=dict(duration=duration))
+    laws = [c for c in FOUR if CONTROLLERS[c].undesignable(design) is None]
+    runs = [(c, s) for s in range(2) for c in laws]
+    tapes = {}
+    for path in ("numpy", "numba"):
+        monkeypatch.setattr(ComputedTorque, "kernels", path)
+        tapes[path] = simulate_batch(scenario=sc, runs=runs, design=design)
+    assert case != "paper" or all(t.diverged for t in tapes["numpy"])
+    for (c, s), a, b in zip(runs, tapes["numpy"], tapes["numba"]):
+        assert (len(a.t), a.reason, a.diverged_time, a.diverged_joint) == (
+            len(b.t), b.reason, b.diverged_time, b.diverged_joint,
+        ), (c, s)  # fmt: skip
+        for name in (*SERIES, "q_meas", "qd_meas"):
+            x, y = getattr(a, name), getattr(b, name)
+            assert np.abs(x - y).max() <= KERNEL_RTOL * max(np.abs(x).max(), 1e-300), (c, s, name)
+    for c in laws:
+        _replay(CONTROLLERS[c], sc, design, tapes["numpy"][runs.index((c, 0))], monkeypatch)
+
+
+def _replay(cls, sc, design, tape, monkeypatch):
+    """The law on either path fed the tape's measured states and reference, period by period: the torques and
+    robust norms within 1e-12 of the numpy path's (relative to the run's largest)."""
+    laws = {}
+    for path in ("numpy", "numba"):
+        monkeypatch.setattr(cls, "kernels", path)
+        laws[path] = cls(sc.nominal_model(), design, 1)
+    taus, norms = {p: [] for p in laws}, {p: [] for p in laws}
+    for k in range(len(tape.t)):
+        row = (tape.q_meas[k : k + 1], tape.qd_meas[k : k + 1], tape.q_r[k : k + 1], tape.qd_r[k : k + 1])
+        for path, law in laws.items():
+            taus[path].append(law.compute(*row, tape.qdd_r[k : k + 1])[0].copy())
+            norms[path].append(law.robust_norm[0])
+    for got in (taus, norms):
+        want, fast = np.array(got["numpy"]), np.array(got["numba"])
+        np.testing.assert_allclose(fast, want, rtol=0, atol=1e-12 * max(np.abs(want).max(), 1e-300), err_msg=cls.name)

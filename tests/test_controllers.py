@@ -119,3 +119,89 @@ def test_the_two_class_names_remain_as_deprecated_factories(paper):
     assert type(law) is LinearPID and law.size == 3
     with pytest.raises(AttributeError, match="StackedNothing"):
         stacked.StackedNothing  # noqa: B018
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 6, 7])
+def test_the_compiled_error_lyapunov_solve_equals_the_numpy_one(n):
+    """nlhinf.control.kernels.lyapunov_rows (the reduced system by a compiled LU up to three joints, LAPACK's
+    Schur method from compiled code above) against solve_error_lyapunov_stack: within 1e-12 of max |P| (seen:
+    ~4e-14), the same P whatever the stack."""
+    from nlhinf.control import kernels
+    from nlhinf.control.lyapunov import REDUCED_MAX, reduced_system
+
+    rng = np.random.default_rng(20 + n)
+    m, b = 3 * n, 4
+    gains = np.concatenate([30 * np.eye(n), 300 * np.eye(n), 1000 * np.eye(n)], axis=1)
+    K = gains * (1 + 0.2 * rng.normal(size=(b, n, m)))
+    Phi = np.eye(m) + 0.1 * (lambda r: r @ r.T)(rng.normal(size=(m, m)))
+    if n <= REDUCED_MAX:
+        gidx, gval, rhs = reduced_system(n, Phi)
+    else:
+        gidx, gval, rhs = np.zeros((2, 0), dtype=np.int64), np.zeros(0), np.zeros(0)
+    r = len(rhs)
+
+    def solve(K):
+        P, failed = np.zeros((len(K), m, m)), np.zeros(len(K), dtype=np.int32)
+        scratch, iwork = np.zeros(kernels.scratch_size(n, r)), np.zeros(6 + 3 * n + r, dtype=np.int32)
+        chars = np.frombuffer(b"VNT", dtype=np.uint8).copy()
+        assert kernels.lyapunov_rows(K, Phi, gidx, gval, rhs, scratch, iwork, chars, P, failed) == 0
+        return P
+
+    P, ref = solve(K), solve_error_lyapunov_stack(K, Phi)
+    np.testing.assert_allclose(P, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    assert np.array_equal(solve(K[2:3])[0], P[2]) and np.array_equal(solve(K[::-1])[::-1], P)
+
+
+@pytest.fixture(scope="module")
+def xarm7():
+    """A 7-joint arm whose RNL PID is designable (alpha < 1 over its box)."""
+    from nlhinf.io.scenario_files import load_scenario
+
+    return load_scenario("arm_xarm7")
+
+
+@pytest.fixture(scope="module")
+def xarm7_design(xarm7):
+    from nlhinf.design.checked import make_design
+
+    return make_design(xarm7)
+
+
+def _laws_on_both_paths(cls, sc, design, size, monkeypatch):
+    """The law ``cls`` for ``size`` runs on the numpy path and on the compiled one."""
+    laws = {}
+    for path in ("numpy", "numba"):
+        monkeypatch.setattr(cls, "kernels", path)
+        laws[path] = cls(sc.nominal_model(), design, size)
+    assert laws["numpy"].compiled is None and laws["numba"].compiled is not None
+    return laws["numpy"], laws["numba"]
+
+
+@pytest.mark.parametrize("size", [1, 3])
+@pytest.mark.parametrize("case", ["two_link", "paper", "rm10_rule", "arm_xarm7"])
+def test_the_compiled_kernels_equal_the_numpy_path_period_by_period(case, size, request, monkeypatch):
+    """Every built-in law on n = 2 (two_link, two_link_paper), 6 (rm10_rule) and 7 (arm_xarm7), batches of
+    one and three, fed the same states: the torque, the robust norm and the error state (its integral included)
+    of the compiled kernels within 1e-12 of the numpy path's, relative to their largest entry, over 12
+    periods (seen: at most 4e-13, the RNL PID's; the others ~1e-15)."""
+    from nlhinf.control.controllers import BUILTIN, CONTROLLERS
+    from nlhinf.design.checked import make_design
+    from nlhinf.errors import DesignError
+
+    designs = {"rm10_rule": "rm10_design", "arm_xarm7": "xarm7_design"}
+    sc = request.getfixturevalue("xarm7" if case == "arm_xarm7" else case)
+    design = request.getfixturevalue(designs[case]) if case in designs else make_design(sc)
+    rng = np.random.default_rng(size)
+    for name in BUILTIN:
+        try:
+            ref, fast = _laws_on_both_paths(CONTROLLERS[name], sc, design, size, monkeypatch)
+        except DesignError:  # an arm whose uncertainty box leaves alpha >= 1 has no RNL PID
+            continue
+        n = ref.n
+        for _ in range(12):
+            q_r, (qd_r, qdd_r) = design.home[None] + 0.2 * rng.normal(size=(1, n)), rng.normal(size=(2, 1, n))
+            q, qd = q_r + 0.05 * rng.normal(size=(size, n)), qd_r + 0.5 * rng.normal(size=(size, n))
+            a = ref.compute(q, qd, q_r, qd_r, qdd_r).copy()
+            b = fast.compute(q, qd, q_r, qd_r, qdd_r)
+            for x, y in ((a, b), (ref.robust_norm, fast.robust_norm), (ref.x, fast.x)):
+                np.testing.assert_allclose(y, x, rtol=0, atol=1e-12 * max(np.abs(x).max(), 1e-300), err_msg=name)

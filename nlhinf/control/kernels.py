@@ -5,7 +5,7 @@ does for each row in turn what :mod:`nlhinf.control.controllers` does with
 numpy: the error state x = (ed, e, int e) (b, 3n), the torque (b, n), N m, and
 the integral's forward Euler step. Row by row with no matrix-matrix product, so
 a run's numbers do not depend on its batch; they equal the numpy path's to
-rounding (~1e-15 relative per period; tests/test_kernels.py). The RNL PID's
+rounding (~1e-15 relative per period; tests/test_controllers.py, tests/test_batch.py). The RNL PID's
 kernels form K (b, n, 3n), P (b, 3n, 3n) of eq. (28) (the reduced linear
 system up to :data:`~nlhinf.control.lyapunov.REDUCED_MAX` joints, LAPACK's
 Schur method above, as :mod:`nlhinf.control.lyapunov`), ||K|| (Jacobi
@@ -48,7 +48,7 @@ DGEES_WORK = 3
 def scratch_size(n: int, r: int) -> int:
     """Length of the RNL PID's flat scratch for n joints and r reduced unknowns (0 above the reduced range)."""
     m = 3 * n
-    return 2 * n * n + n * m + r * r + r + 4 * m * m + (DGEES_WORK + 2) * m
+    return 2 * n * n + n * m + r * r + r + 5 * m * m + (DGEES_WORK + 2) * m
 
 
 @njit(cache=True)
@@ -316,12 +316,24 @@ def _error_blocks(u, K, Phi, n, P):
 
 
 @njit(cache=True)
-def _schur_lyapunov(K, Phi, a, z, F, Y, wr, wi, work, iwork, chars, P):
+def _mul(a, b, out):
+    """out = a b (k, k), each entry summed in k's order as a dot product, the rows contiguous (vectorised)."""
+    m = a.shape[0]
+    out[:, :] = 0.0
+    for i in range(m):
+        for k in range(m):
+            f = a[i, k]
+            for j in range(m):
+                out[i, j] += f * b[k, j]
+
+
+@njit(cache=True)
+def _schur_lyapunov(K, Phi, a, z, Zc, F, Y, wr, wi, work, iwork, chars, P):
     """P (3n, 3n) of one K by Bartels-Stewart with LAPACK's dgees and dtrsyl
     (:func:`~nlhinf.control.lyapunov.solve_lyapunov`); False where LAPACK fails.
 
     The buffers are C-ordered and LAPACK reads columns, so a[j, i] holds Abar[i, j]: z and t come back
-    transposed, z[j, i] = Z[i, j], and F and Y likewise."""
+    transposed, z[j, i] = Z[i, j]."""
     n, m = K.shape[0], 3 * K.shape[0]
     a[:, :] = 0.0
     for i in range(n):
@@ -336,52 +348,39 @@ def _schur_lyapunov(K, Phi, a, z, F, Y, wr, wi, work, iwork, chars, P):
            iwork[5:].ctypes, iwork[3:].ctypes)  # fmt: skip
     if iwork[3] != 0:
         return False
-    for i in range(m):  # Y = Z' Phi (Y[i, j] = sum_k Z[k, i] Phi[k, j]), then F = Y Z, stored transposed
+    for i in range(m):  # Zc = Z, C-ordered (z holds Z'): the products below run along contiguous rows
         for j in range(m):
-            s = 0.0
-            for k in range(m):
-                s += z[i, k] * Phi[k, j]
-            Y[i, j] = s
-    for i in range(m):
-        for j in range(m):
-            s = 0.0
-            for k in range(m):
-                s += Y[i, k] * z[j, k]
-            F[j, i] = s
-    # trana 'T', tranb 'N', isgn 1, m, n, A = t, lda, B = t, ldb, C = F, ldc, scale, info: t' Y + Y t = scale F
+            Zc[i, j] = z[j, i]
+    _mul(z, Phi, Y)  # Z' Phi (z is Z')
+    _mul(Y, Zc, F)  # F = Z' Phi Z
+    # trana 'T', tranb 'N', isgn 1, m, n, A = t, lda, B = t, ldb, C = F, ldc, scale, info: t' Y + Y t = scale F;
+    # the equation is its own transpose, so F and Y C-ordered (LAPACK reads their transposes) solve it as well
     _dtrsyl(chars[2:].ctypes, chars[1:].ctypes, iwork[4:].ctypes, iwork[0:].ctypes, iwork[0:].ctypes, a.ctypes,
             iwork[0:].ctypes, a.ctypes, iwork[0:].ctypes, F.ctypes, iwork[0:].ctypes, wr.ctypes,
             iwork[3:].ctypes)  # fmt: skip
     if iwork[3] < 0:
         return False
+    _mul(Zc, F, Y)  # Z y
+    _mul(Y, z, P)  # (Z y) Z'
     scale = -1.0 / wr[0]
-    for i in range(m):  # Y = Z y (y[k, j] = F[j, k]), then P = (Y Z') (-1 / scale)
-        for j in range(m):
-            s = 0.0
-            for k in range(m):
-                s += z[k, i] * F[j, k]
-            Y[i, j] = s
     for i in range(m):
         for j in range(m):
-            s = 0.0
-            for k in range(m):
-                s += Y[i, k] * z[k, j]
-            P[i, j] = s * scale
+            P[i, j] *= scale
     return True
 
 
 @njit(cache=True)
 def _views(scratch, n, r):
     """The flat scratch as the buffers of one row (:func:`scratch_size`): LU (n, n), C T + H (n, 3n), K K'
-    (n, n), the reduced system (r, r) and its unknowns (r, 1), Abar, Z, F, Y (3n, 3n), wr, wi, dgees' work."""
+    (n, n), the reduced system (r, r) and its unknowns (r, 1), Abar, Z', F, Y, Z (3n, 3n), wr, wi, dgees' work."""
     m = 3 * n
     o1 = n * n
     o2 = o1 + n * m
     o3 = o2 + n * n
     o4 = o3 + r * r
     o5 = o4 + r
-    o6, o7, o8, o9 = o5 + m * m, o5 + 2 * m * m, o5 + 3 * m * m, o5 + 4 * m * m
-    o10, o11 = o9 + m, o9 + 2 * m
+    o6, o7, o8, o9, o9z = o5 + m * m, o5 + 2 * m * m, o5 + 3 * m * m, o5 + 4 * m * m, o5 + 5 * m * m
+    o10, o11 = o9z + m, o9z + 2 * m
     return (
         scratch[:o1].reshape(n, n),
         scratch[o1:o2].reshape(n, m),
@@ -392,7 +391,8 @@ def _views(scratch, n, r):
         scratch[o6:o7].reshape(m, m),
         scratch[o7:o8].reshape(m, m),
         scratch[o8:o9].reshape(m, m),
-        scratch[o9:o10],
+        scratch[o9:o9z].reshape(m, m),
+        scratch[o9z:o10],
         scratch[o10:o11],
         scratch[o11 : o11 + DGEES_WORK * m],
     )
@@ -404,13 +404,13 @@ def lyapunov_rows(K, Phi, gidx, gval, rhs, scratch, iwork, chars, P, failed):
     REDUCED_MAX joints), else the Schur method; ``failed[i]`` 1 where the solve failed (P[i] unset)."""
     n = K.shape[1]
     r = rhs.shape[0]
-    lu, A, g, L, u, a, z, F, Y, wr, wi, work = _views(scratch, n, r)
+    lu, A, g, L, u, a, z, F, Y, Zc, wr, wi, work = _views(scratch, n, r)
     bad = 0
     for i in range(K.shape[0]):
         if r > 0:
             ok = _reduced_lyapunov(K[i], Phi, gidx, gval, rhs, L, u, iwork, P[i])
         else:
-            ok = _schur_lyapunov(K[i], Phi, a, z, F, Y, wr, wi, work, iwork, chars, P[i])
+            ok = _schur_lyapunov(K[i], Phi, a, z, Zc, F, Y, wr, wi, work, iwork, chars, P[i])
         failed[i] = 0 if ok else 1
         bad += failed[i]
     return bad
@@ -423,7 +423,7 @@ def rnl_gains(q, qd, q_r, qd_r, x, M, C, syn, K, scratch, iwork):
     n = q.shape[1]
     m = 3 * n
     T, K0, H, T1_inv = syn[:, :m], syn[:, m : 2 * m], syn[:, 2 * m : 3 * m], syn[:, 3 * m :]
-    lu, A, g, L, u, a, z, F, Y, wr, wi, work = _views(scratch, n, 0)
+    lu, A = _views(scratch, n, 0)[:2]
     for i in range(q.shape[0]):
         _error_state(q, qd, q_r, qd_r, x, i)
         _gains(M[i], C[i], T, K0, H, T1_inv, lu, iwork, A, K[i])
