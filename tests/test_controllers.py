@@ -205,3 +205,32 @@ def test_the_compiled_kernels_equal_the_numpy_path_period_by_period(case, size, 
             b = fast.compute(q, qd, q_r, qd_r, qdd_r)
             for x, y in ((a, b), (ref.robust_norm, fast.robust_norm), (ref.x, fast.x)):
                 np.testing.assert_allclose(y, x, rtol=0, atol=1e-12 * max(np.abs(x).max(), 1e-300), err_msg=name)
+
+
+def test_a_law_whose_kernel_hook_is_replaced_runs_the_numpy_path(paper, monkeypatch):
+    """The kernels do the arithmetic of _torque, xi, gain_norm, lyapunov...: a subclass replacing one (or a patch
+    of the built-in's) runs the numpy path, so that the replacement acts; a subclass that replaces none (or only
+    compute) keeps the kernels; NLHINF_KERNELS's switch is the class's ``kernels``."""
+    from nlhinf.control.controllers import NLPID, RNLPID, ComputedTorque
+    from nlhinf.design.checked import make_design
+
+    design = make_design(paper)
+
+    class Plain(RNLPID):
+        def compute(self, q, qd, q_r, qd_r, qdd_r):
+            return super().compute(q, qd, q_r, qd_r, qdd_r)
+
+    class Wider(RNLPID):
+        @staticmethod
+        def gain_norm(K):
+            return 2.0 * RNLPID.gain_norm(K)
+
+    assert Plain(paper.nominal_model(), design).compiled is not None
+    assert Wider(paper.nominal_model(), design).compiled is None
+    monkeypatch.setattr(NLPID, "_torque", lambda self, q, qd, qdd_r: ComputedTorque._torque(self, q, qd, qdd_r))
+    assert NLPID(paper.nominal_model(), design).compiled is None
+    monkeypatch.setattr(RNLPID, "kernels", "numpy")
+    assert RNLPID(paper.nominal_model(), design).compiled is None
+    monkeypatch.setattr(RNLPID, "kernels", "fortran")
+    with pytest.raises(ValueError, match="NLHINF_KERNELS must be 'numba' or 'numpy'"):
+        RNLPID(paper.nominal_model(), design)

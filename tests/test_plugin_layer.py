@@ -111,9 +111,11 @@ def test_a_plugins_layer_verdicts_are_cached_apart_from_the_built_ins(paper, tmp
     assert len(list((tmp_path / "layer").glob("*.json"))) == 2
 
 
-def test_a_plugin_with_twice_the_xi_runs_with_it(paper):
+def test_a_plugin_with_twice_the_xi_runs_with_it(paper, monkeypatch):
     """Outside the layer ||Delta v|| = xi: the doubled plugin's stacked law applies twice the RNL PID's, and that
-    is eq. (23) at the state (K and ||x|| as the controller sees them: rounding only, 1e-12)."""
+    is eq. (23) at the state (K and ||x|| as the controller sees them: rounding only, 1e-12). A replaced xi runs
+    the numpy path (the kernels would bypass it), so the RNL PID is taken on that path too: twice to the bit."""
+    monkeypatch.setattr(RNLPID, "kernels", "numpy")
     name = _doubled()
     design = make_design(paper)
     n = paper.robot.n

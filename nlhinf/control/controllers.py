@@ -19,6 +19,7 @@ before (``docs/architecture.md``, extension points).
 
 from __future__ import annotations
 
+import inspect
 import os
 from typing import ClassVar
 
@@ -68,6 +69,15 @@ def _kernels(path: str):
     from . import kernels
 
     return kernels
+
+
+#: The methods whose arithmetic the kernels do: a subclass (or a patch) that replaces one of them runs the numpy
+#: path, so that its replacement acts (a plugin's doubled xi, a fault injected by a test)
+_KERNEL_HOOKS = ("_torque", "_xi", "xi", "gain_norm", "lyapunov", "_norm")
+
+
+def _hooks(cls: type) -> tuple:
+    return tuple(inspect.getattr_static(cls, name, None) for name in _KERNEL_HOOKS)
 
 
 def xi_bound(b: Bounds, xi_den: float, s, K_norm, x_norm):
@@ -162,8 +172,9 @@ class ComputedTorque(Controller, StackedController):
         self.rho = float(rho) if np.array_equal(syn.T1, rho * np.eye(n)) else None
         #: the stacked nominal model of the rows (:class:`~nlhinf.model.dynamics.StackedDynamics`)
         self.dynamics = model.stacked(size)
-        #: the compiled kernels (:mod:`nlhinf.control.kernels`), or None on the numpy path
-        self.compiled = _kernels(self.kernels)
+        #: the compiled kernels (:mod:`nlhinf.control.kernels`), or None on the numpy path (chosen, or a hook of
+        #: the law replaced: :data:`_KERNEL_HOOKS`)
+        self.compiled = _kernels(self.kernels) if self._hooks_are_built_in() else None
         # the kernels' operands, contiguous once (a view would make numba compile another layout)
         self._T, self._K0, self._H = (np.ascontiguousarray(a, dtype=float) for a in (self.T, self.K0, self.H))
         self._T1_inv = np.ascontiguousarray(self.T1_inv, dtype=float)
@@ -187,6 +198,12 @@ class ComputedTorque(Controller, StackedController):
         self._layer = np.full((size, n), self.design.layer_scale)
         # the kernels' scratch of one row: the LU of M (n, n), its pivots, (correction, v, product) (n, 3)
         self._lu, self._piv, self._ybuf = np.zeros((n, n)), np.zeros(n + 1, dtype=np.int32), np.zeros((n, 3))
+
+    def _hooks_are_built_in(self) -> bool:
+        """Whether every method of :data:`_KERNEL_HOOKS` is the built-in law's this class derives from, as
+        the module defined it (not overridden by a subclass, not patched)."""
+        base = next((k for k in type(self).__mro__ if k in _BUILT_IN_HOOKS), None)
+        return base is not None and _hooks(type(self)) == _BUILT_IN_HOOKS[base]
 
     def keep(self, mask):
         x = self.x[mask]
@@ -505,3 +522,7 @@ class RNLPID(ComputedTorque):
         """
         b = design.bounds
         return design.period * b.alpha * cls.gain_norm(cls.frozen_gain(design, terms)) * (1.0 / (1.0 - b.alpha))
+
+
+#: The kernel hooks of each built-in law as this module defines them (:meth:`ComputedTorque._hooks_are_built_in`).
+_BUILT_IN_HOOKS = {cls: _hooks(cls) for cls in (LinearPID, NLPD, NLPID, RNLPID)}
