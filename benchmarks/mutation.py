@@ -93,7 +93,7 @@ MUTATIONS = [
         "nlhinf/control/controllers.py",
         "scale = -xi /",
         "scale = xi /",
-        ["tests/test_sim.py"],
+        ["tests/test_sim.py", "tests/test_controllers.py"],
     ),
     (
         "K_P built from T2 twice (T3 dropped)",
@@ -158,14 +158,20 @@ MUTATIONS = [
         "nlhinf/control/controllers.py",
         'qd if design.phi == "qd" else x[:, : self.n]',
         'qd if design.phi == "qd" else x[:, self.n : 2 * self.n]',
-        ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers"],
+        [
+            "tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers",
+            "tests/test_controllers.py",
+        ],
     ),
     (
         "batched computed torque multiplying T1^-1 and M in the wrong order (non-scalar T1)",
         "nlhinf/control/controllers.py",
         "self._y = _rows(M, _rows(self.T1_inv, np.linalg.solve(",
         "self._y = _rows(self.T1_inv, _rows(M, np.linalg.solve(",
-        ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers"],
+        [
+            "tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers",
+            "tests/test_controllers.py",
+        ],
     ),
     (
         "every batched tape carrying the first run's plant",
@@ -717,6 +723,42 @@ MUTATIONS += [
         "if free is not None and need > free / 2:",
         "if free is not None and need > free:",
         ["tests/test_bench.py::test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half"],
+    ),
+]
+
+
+# Issue 33: the built-in laws run in compiled kernels (nlhinf/control/kernels.py) and the numpy path is the
+# reference they are held to. The numpy path's mutations above are caught by the tests that compare the two
+# paths (tests/test_controllers.py); these four are the same faults in the kernels, caught by the tests that
+# caught them in the numpy path.
+MUTATIONS += [
+    (
+        "kernel: integral updated before the torque as well as after",
+        "nlhinf/control/kernels.py",
+        "        _error_state(q, qd, q_r, qd_r, x, i)\n        _mv(K, x[i], v[i])",
+        "        _error_state(q, qd, q_r, qd_r, x, i)\n        _integrate(x, Ts, i)\n        _mv(K, x[i], v[i])",
+        ["tests/test_controllers.py::test_the_integral_enters_the_torque_one_period_late"],
+    ),
+    (
+        "kernel: sign of Delta v flipped",
+        "nlhinf/control/kernels.py",
+        "scale = -xi / (wn if wn >= eps else eps)",
+        "scale = xi / (wn if wn >= eps else eps)",
+        ["tests/test_sim.py"],
+    ),
+    (
+        "kernel: RNL PID with phi = 'ed' reading e instead of ed",
+        "nlhinf/control/kernels.py",
+        "np.sqrt(_dot(xi_row[:n], xi_row[:n]))",
+        "np.sqrt(_dot(xi_row[n : 2 * n], xi_row[n : 2 * n]))",
+        ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers"],
+    ),
+    (
+        "kernel: computed torque multiplying T1^-1 and M in the wrong order (non-scalar T1)",
+        "nlhinf/control/kernels.py",
+        "    _mv(T1_inv, y[:, 0], y[:, 2])\n    _mv(M, y[:, 2], y[:, 0])",
+        "    _mv(M, y[:, 0], y[:, 2])\n    _mv(T1_inv, y[:, 2], y[:, 0])",
+        ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers"],
     ),
 ]
 

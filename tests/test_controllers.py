@@ -178,18 +178,22 @@ def _laws_on_both_paths(cls, sc, design, size, monkeypatch):
 
 
 @pytest.mark.parametrize("size", [1, 3])
-@pytest.mark.parametrize("case", ["two_link", "paper", "rm10_rule", "arm_xarm7"])
+@pytest.mark.parametrize("case", ["two_link", "two_link_t1", "paper", "rm10_rule", "arm_xarm7"])
 def test_the_compiled_kernels_equal_the_numpy_path_period_by_period(case, size, request, monkeypatch):
-    """Every built-in law on n = 2 (two_link, two_link_paper), 6 (rm10_rule) and 7 (arm_xarm7), batches of
-    one and three, fed the same states: the torque, the robust norm and the error state (its integral included)
-    of the compiled kernels within 1e-12 of the numpy path's, relative to their largest entry, over 12
-    periods (seen: at most 4e-13, the RNL PID's; the others ~1e-15)."""
+    """Every built-in law on n = 2 (two_link; with a T1 other than rho I; two_link_paper, phi of ed), 6
+    (rm10_rule) and 7 (arm_xarm7), batches of one and three, fed the same states: the torque, the robust norm
+    and the error state (its integral included) of the compiled kernels within 1e-12 of the numpy path's,
+    relative to their largest entry, over 12 periods (seen: at most 4e-13, the RNL PID's; the others ~1e-15)."""
+    import dataclasses
+
     from nlhinf.control.controllers import BUILTIN, CONTROLLERS
     from nlhinf.design.checked import make_design
     from nlhinf.errors import DesignError
 
     designs = {"rm10_rule": "rm10_design", "arm_xarm7": "xarm7_design"}
-    sc = request.getfixturevalue("xarm7" if case == "arm_xarm7" else case)
+    sc = request.getfixturevalue({"arm_xarm7": "xarm7", "two_link_t1": "two_link"}.get(case, case))
+    if case == "two_link_t1":  # T1 = diag(0.0455, 0.091): the NL PD's and NL PID's M T1^-1 M^-1 correction
+        sc = sc.replace(weights=dataclasses.replace(sc.weights, Q1=np.diag([0.25, 1.0])))
     design = request.getfixturevalue(designs[case]) if case in designs else make_design(sc)
     rng = np.random.default_rng(size)
     for name in BUILTIN:
