@@ -8,6 +8,8 @@ time of each component divided by the number of control periods:
   products or C by polarised RNE passes, by MuJoCo; a run is a batch of one);
 * gains: ``Synthesis.gains``, K(q, qd) from M and C;
 * Lyapunov: the RNL PID's ``solve_error_lyapunov_stack`` (a reduced linear solve, or Schur above 3 joints);
+* kernels: the compiled path's ``_compiled`` less its nominal model (gains and Lyapunov solve included: the
+  compiled code is one call the profiler does not see into; ``NLHINF_KERNELS=numpy`` profiles the numpy path);
 * loop: everything else in ``simulate`` (error state, torque assembly, checks, bookkeeping);
 * recording: ``write_mcap`` of the same run, timed apart (a sweep writes it after the run).
 
@@ -35,6 +37,7 @@ PARTS = {
     "nominal model": [("dynamics.py", "evaluate")],
     "gains": [("synthesis.py", "gains")],
     "Lyapunov": [("lyapunov.py", "solve_error_lyapunov_stack")],
+    "kernels": [("controllers.py", "_compiled")],
 }
 
 
@@ -58,6 +61,8 @@ def profile_run(name: str, controller: str) -> dict[str, float]:
     periods = len(tape.t)
     total = _cum(stats, [("sim.py", "simulate")])
     out = {part: 1e6 * _cum(stats, keys) / periods for part, keys in PARTS.items()}
+    if out["kernels"]:  # the compiled path's nominal model is inside _compiled: counted once, as the nominal model
+        out["kernels"] -= out["nominal model"]
     out["loop"] = 1e6 * total / periods - sum(out.values())
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
