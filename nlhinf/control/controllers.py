@@ -435,10 +435,9 @@ class RNLPID(ComputedTorque):
         k, M, K, P = self.compiled, self.M, self._K, self.P
         self.dynamics.evaluate(q, qd, M, self.N, C=self.C)
         k.rnl_gains(q, qd, q_r, qd_r, self.x, M, self.C, self._syn, K, self._scratch, self._iwork)
-        failed = self._failed[: len(q)]
         if k.lyapunov_rows(K, self._Phi, self._gidx, self._gval, self._rhs, self._scratch, self._iwork,
-                           self._chars, P, failed):  # fmt: skip
-            rows = np.flatnonzero(failed)  # LAPACK failed, or a singular system: the numpy path's solve and error
+                           self._chars, P, self._failed):  # fmt: skip
+            rows = np.flatnonzero(self._failed)  # LAPACK failed, or a singular system: the numpy path's solve and error
             P[rows] = self.lyapunov(self.design, K[rows])
         k.rnl_torque(qd, qdd_r, self.x, M, self.N, K, P, self._consts, self._scratch, self._w, self._dv,
                      self.robust_norm, self._tau)  # fmt: skip
