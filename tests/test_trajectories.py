@@ -69,3 +69,19 @@ def test_bad_trapezoid_parameters_are_refused():
         SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=1.0, hold_time=0.0, blend=0.7)
     with pytest.raises(ValueError, match="move_time"):
         SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=0.0, hold_time=0.0)
+
+
+def test_a_blend_of_one_half_is_the_largest_taken_and_is_all_ramp():
+    """blend is in (0, 0.5]: 0.5 itself is taken (the move is two sin^2 ramps and no cruise), one float above
+    refused, one float below taken. At blend 0.5, a0 = 2 / (f (1 - f)) = 8: over a 1 s move of 1 rad the
+    acceleration peaks at 8 rad/s^2 a quarter in, the velocity at a0 f / 2 = 2 rad/s half-way, where q = 0.5
+    (a quarter in, q = a0 / 2 (u^2 / 2 - 2 / w^2) with w = 2 pi / f: 1/8 - 1 / (2 pi^2)).
+    The closed form is a few flops per sample, so 1e-12 absolute holds it (round-off is ~1e-15 here)."""
+    half = SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=1.0, hold_time=0.5, blend=0.5)
+    q, qd, qdd = half.sample(np.array([0.25, 0.5, 1.0]))
+    np.testing.assert_allclose(q[:, 0], [0.125 - 0.5 / np.pi**2, 0.5, 1.0], atol=1e-12)
+    np.testing.assert_allclose(qd[:, 0], [1.0, 2.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(qdd[:, 0], [8.0, 0.0, 0.0], atol=1e-12)
+    SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=1.0, hold_time=0.5, blend=np.nextafter(0.5, 0.0))
+    with pytest.raises(ValueError, match=r"blend must be in \(0, 0.5\]"):
+        SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=1.0, hold_time=0.5, blend=np.nextafter(0.5, 1.0))
