@@ -107,6 +107,8 @@ PRINTED_BOUNDS = "[robust.bounds]\nQ_max = 1.0\nalpha = {}\nM_bar = 1.0\ngamma_v
         # the step torque within the robot's runaway torque (the 2-link's 1e4 N m), inclusive
         ("GOOD", "torque = 1.0", "torque = -10000.0", None),
         ("GOOD", "torque = 1.0", f"torque = {_up(10000.0)!r}", "within [-10000, 10000]"),
+        ("GOOD", "torque = 1.0", "torque = 10000.0", None),  # the upper end itself (a range's hi is inclusive)
+        ("GOOD", "torque = 1.0", f"torque = {_down(10000.0)!r}", None),
         ("RM10", "time = 5.0", "time = 12.0", "payload.time = 12 s is not within the run"),
         ("RM10", "time = 5.0", f"time = {_down(12.0)!r}", None),
         # each offset component within 10 m, inclusive
@@ -588,6 +590,11 @@ def test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond(two_link,
     [
         ({"control_rate": 1e7, "duration": 1e-6}, {}, None),  # MAX_CONTROL_RATE itself
         ({"control_rate": _up(1e7), "duration": 1e-6}, {}, "control_rate must be within"),
+        # one control period is the shortest run (duration x rate = 1 exactly in binary: 1e-3 x 1000 = 1.0);
+        # half a period rounds to none, two are taken
+        ({"control_rate": 1000.0, "duration": 1e-3}, {}, None),
+        ({"control_rate": 1000.0, "duration": 0.5e-3}, {}, "duration is shorter than one control period"),
+        ({"control_rate": 1000.0, "duration": 2e-3}, {}, None),
         ({"physics_substeps": 1000, "duration": 0.01}, {}, None),  # MAX_SUBSTEPS
         ({"physics_substeps": 1001, "duration": 0.01}, {}, "physics_substeps must be an integer within"),
         ({"physics_substeps": 0}, {}, "physics_substeps must be an integer within"),
