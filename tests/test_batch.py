@@ -220,6 +220,18 @@ def test_events_inside_a_period_step_those_plants_one_by_one(two_link, two_link_
         assert tape.tau_dist[101, 0] == 5.0 and tape.tau_dist[100, 0] == 0.0
 
 
+def test_two_steps_on_one_joint_add_up_from_the_second_ones_start(two_link, two_link_design):
+    """Step torques are summed per joint: +5 N m from 0.05 s and -2 N m from 0.1 s on the shoulder make 5 N m
+    over [0.05, 0.1) and 3 N m from 0.1 s on (the samples at each start and one before it), the elbow none;
+    the loop's runs are the oracle's. 5 - 2 = 3 in binary, so the recorded torques are compared exactly."""
+    sc = two_link.replace(
+        disturbances=(Disturbance(0, 5.0, 0.05), Disturbance(0, -2.0, 0.1)), payload=None, timing=dict(duration=0.15)
+    )
+    for tape in _against_reference(sc, two_link_design, [("pid", 0), ("nlpid", 1)]):
+        assert tape.tau_dist[[49, 50, 99, 100, 149], 0].tolist() == [0.0, 5.0, 5.0, 3.0, 3.0]
+        assert not tape.tau_dist[:, 1].any()
+
+
 def test_a_plugin_without_a_stacked_form_runs_per_run_in_the_batch_to_the_bit(two_link, two_link_design):
     """Slotine-Li through the per-run adapter, beside a stacked built-in: its runs are its own class in the
     oracle's loop to the bit (the same compute; the loops' other operations are exact copies)."""
