@@ -1,5 +1,6 @@
 """nlhinf.sweep.converge: every shipped scenario runs at the cheapest physics that agrees with a 16x finer RK4."""
 
+import numpy as np
 import pytest
 
 from nlhinf.design.checked import make_design
@@ -52,3 +53,27 @@ def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_p
     assert err[0].startswith("converge s: 40 runs of 20 control periods (800 in all), 1.42e+04 MuJoCo force")
     assert [line.split(":")[0].strip() for line in err[1:]] == [f"{i}/10" for i in range(1, 11)]
     assert err[1].endswith("rk4 x 32 done")
+
+
+@pytest.mark.parametrize(
+    "euler, cheapest",
+    [
+        (TOLERANCE, ("euler", 1)),  # exactly at the tolerance: within it, and the cheapest
+        (float(np.nextafter(TOLERANCE, 0.0)), ("euler", 1)),
+        (float(np.nextafter(TOLERANCE, np.inf)), ("rk4", 1)),  # one ulp past it: the next cheapest that agrees
+    ],
+)
+def test_a_candidate_exactly_at_the_tolerance_is_within_it(euler, cheapest):
+    """ "Within TOLERANCE" is ``worst <= TOLERANCE``: Euler x 1 (1 force evaluation per period) at the tolerance
+    itself is the cheapest converged setting, and the table marks it; one ulp past it, RK4 x 1 (4 evaluations,
+    difference 0) is. The differences are given, not computed, so the edge is hit exactly."""
+    from nlhinf.sweep.converge import Convergence, format_convergence
+
+    result = Convergence(
+        "s", ("rk4", 16), {("euler", 1): {"pid": euler, "nlpid": 0.0}, ("rk4", 1): {"pid": 0.0, "nlpid": 0.0}}
+    )
+    assert result.cheapest() == cheapest
+    rows = {line.split(" | ")[0]: line for line in format_convergence(result, ("rk4", 1)).splitlines()}
+    assert rows[f"| {cheapest[0]} x 1"].endswith(
+        f"cheapest within {TOLERANCE:g}" + (", shipped |" if cheapest[0] == "rk4" else " |")
+    )
