@@ -206,6 +206,23 @@ def test_band_distance_by_hand(low, high, distance, side):
     assert (np.isnan(d) and np.isnan(distance)) or d == pytest.approx(distance, abs=1e-15)
 
 
+@pytest.mark.parametrize(
+    "high, side",
+    [
+        (0.625, "past the upper end"),  # 0.125 past each end: the tie goes to the upper end
+        (float(np.nextafter(0.625, 0.0)), "past the lower end"),  # one ulp less over the upper end
+        (float(np.nextafter(0.625, 1.0)), "past the upper end"),
+    ],
+)
+def test_an_interval_past_both_ends_by_the_same_amount_is_past_the_upper_end(high, side):
+    """Across both ends of the band (0.25, 0.5) the farther overshoot is named, and a tie (0.125 each way,
+    exact in binary) the upper end: the claims table's distance column. One ulp either side of the tie moves
+    the distance by one ulp (1e-16 of 0.125), within the 1e-15 held."""
+    d, s = band_distance(0.125, high, (0.25, 0.5))
+    assert s == side
+    assert d == pytest.approx(0.125, abs=1e-15)
+
+
 def _simulated(n, sigma, m, paper, margin, draws=20000, seed=11):
     """The rule applied to simulated sweeps: vectorised, and checked row by row on the first 200 draws."""
     rng = np.random.default_rng(seed)
