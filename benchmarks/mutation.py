@@ -718,6 +718,54 @@ MUTATIONS += [
         "if free is not None and need > free:",
         ["tests/test_bench.py::test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half"],
     ),
+    (
+        # found by a second independent set (issue 31): a scenario file with blend = 0.5 refused in one line
+        "the smoothed trapezoid's blend refused at its upper end 0.5",
+        "nlhinf/model/trajectories.py",
+        "if not 0 < self.blend <= 0.5:",
+        "if not 0 < self.blend < 0.5:",
+        ["tests/test_trajectories.py::test_a_blend_of_one_half_is_the_largest_taken_and_is_all_ramp"],
+    ),
+    (
+        # found by a second independent set (issue 31): a run of one control period refused in one line
+        "a run of exactly one control period taken as shorter than one",
+        "nlhinf/model/scenario.py",
+        "    if timing.steps < 1:",
+        "    if timing.steps <= 1:",
+        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+    ),
+    (
+        # found by a second independent set (issue 31): tau_dist and every metric after the second step
+        "a second step torque on a joint replacing the first instead of adding to it",
+        "nlhinf/loop/batch.py",
+        "dist_now[j] += torque",
+        "dist_now[j] = torque",
+        ["tests/test_batch.py::test_two_steps_on_one_joint_add_up_from_the_second_ones_start"],
+    ),
+    (
+        # found by a second independent set (issue 31): converge's cheapest setting and its table's mark
+        "a candidate exactly at the convergence tolerance taken as outside it",
+        "nlhinf/sweep/converge.py",
+        "if self.worst(c) <= tolerance]",
+        "if self.worst(c) < tolerance]",
+        ["tests/test_converge.py::test_a_candidate_exactly_at_the_tolerance_is_within_it"],
+    ),
+    (
+        # found by a second independent set (issue 31): the claims table's distance column
+        "an interval past both band ends by the same amount named past the lower end",
+        "nlhinf/analysis/statistics.py",
+        "if over >= under else",
+        "if over > under else",
+        ["tests/test_statistics.py::test_an_interval_past_both_ends_by_the_same_amount_is_past_the_upper_end"],
+    ),
+    (
+        # found by a second independent set (issue 31): a step torque of exactly the runaway torque refused
+        "a scenario number's range open at its upper end",
+        "nlhinf/io/scenario_files.py",
+        "(hi is not None and value > hi)",
+        "(hi is not None and value >= hi)",
+        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+    ),
 ]
 
 
