@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import inspect
 import json
 import math
 import os
@@ -20,7 +19,6 @@ import shutil
 import signal
 import sys
 import threading
-import traceback
 from pathlib import Path
 from typing import NoReturn
 
@@ -28,7 +26,6 @@ import numpy as np
 
 from .._version import __version__
 from ..atomic import atomic_write_text
-from ..control.controllers import BUILTIN
 from ..control.registry import CONTROLLERS, capable, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
@@ -40,7 +37,6 @@ from ..errors import (
     SchedulerError,
     SynthesisError,
 )
-from ..loop.metrics import compute_metrics
 from ..sweep.journal import ResultsFolder, strict_json
 from .pipeline import (
     DEFAULT_SEEDS,
@@ -54,6 +50,7 @@ from .pipeline import (
 )
 from .progress import heartbeat, phase
 from .scenario_files import available_scenarios, load_scenario
+from .single_run import RunOptions, SingleRun, run_one
 
 __all__ = ["main"]
 
@@ -133,110 +130,30 @@ def _mode(args: argparse.Namespace) -> str:
     return "resume" if args.resume else "overwrite" if args.overwrite else "new"
 
 
-def _weights_dict(scenario) -> dict[str, object]:
-    w = scenario.weights
-    out: dict[str, object] = {
-        k: getattr(w, k).tolist() for k in ("Q1", "Q2", "Q3", "R", "Q12", "Q13", "Q23", "S1", "S2", "S3")
-    }
-    out["gamma"] = w.gamma if np.isfinite(w.gamma) else "inf"
-    return out
-
-
 def _run(args: argparse.Namespace) -> int:
-    from ..design.checked import prepare
-    from ..loop.sim import simulate
-
-    args.controller = resolve_controller(args.controller)
-    scenario = load_scenario(args.scenario)
-    phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
-    design, prediction = prepare(scenario, (args.controller,))
-    layer = None
-    if CONTROLLERS[args.controller].boundary_layer:
-        from ..design.boundary_layer import visited_layer
-        from ..model.plant import draw_factors
-
-        (verdict,) = visited_layer(
-            scenario,
-            design,
-            [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, args.seed)],
-            controller=args.controller,
-        )
-        layer = {args.seed: verdict}
-    _warn(scenario, prediction, (args.controller,), layer)
-    phase(f"running {args.controller} on {scenario.name}, seed {args.seed} ({scenario.timing.steps} control periods)")
-    try:
-        tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
-    except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
-        if args.controller in BUILTIN:
-            raise
-        raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
-    _refuse_non_finite_plugin(args.controller, scenario.robot.n, tape)
-    metrics = compute_metrics(tape)
+    """One run (:func:`nlhinf.io.single_run.run_one`): its metrics as a table, or one JSON object."""
+    options = RunOptions(controller=resolve_controller(args.controller), seed=args.seed)  # a plugin loads here
+    run = run_one(load_scenario(args.scenario), options, note=lambda line: print(line, file=sys.stderr))
     if args.json:
-        result = {
-            "scenario": scenario.name,
-            "controller": args.controller,
-            "seed": args.seed,
-            "control_rate_hz": scenario.timing.control_rate,
-            "physics_timestep_s": scenario.timing.physics_timestep,
-            "plant_parameters": tape.plant_parameters,
-            "plant_factors": tape.plant_factors,
-            "weights": _weights_dict(scenario),
-            "epsilon": scenario.robust.epsilon,
-            "bounds": design.bounds.as_dict(),
-            "predicted_spectral_radius": prediction.radius.get(args.controller),
-            "metrics": metrics,
-            "version": __version__,
-        }
-        json.dump(strict_json(result), sys.stdout, indent=2, allow_nan=False)
+        json.dump(strict_json(run.record()), sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
         return 0
-    print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.timing.control_rate:g} Hz")
+    _print_run(run)
+    return 0
+
+
+def _print_run(run: SingleRun) -> None:
+    """The run's header, plant factors, divergence and one row per per-joint metric."""
+    scenario, tape = run.scenario, run.tape
+    print(f"{scenario.name}  controller={run.controller}  seed={run.seed}  rate={scenario.timing.control_rate:g} Hz")
     print("plant factors: " + "  ".join(f"{k}={v:.4f}" for k, v in tape.plant_factors.items()))
     if tape.diverged:
         print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
     joints = scenario.robot.joints
     print(f"{'metric':32s}" + "".join(f"{j:>14s}" for j in joints))
-    for name, values in metrics.items():
+    for name, values in run.metrics.items():
         if isinstance(values, dict):
             print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
-    return 0
-
-
-def _refuse_non_finite_plugin(name: str, n: int, tape) -> None:
-    """Raise PluginError if plugin ``name``'s run ended on a non-finite command: the loop checks the state
-    before the command, so the state was finite and the NaN is the plugin's (``run``'s exit 2, as documented)."""
-    if tape.reason == "non-finite torque" and name not in BUILTIN:
-        raise PluginError(
-            f"controller {name} ({_plugin_source(name)}): compute did not return {n} finite torques "
-            f"(a non-finite torque at t = {tape.diverged_time:g} s, from a finite state)"
-        )
-
-
-def _plugin_source(name: str) -> str:
-    """Where plugin ``name`` came from: its ``PATH.py:Class`` or entry point, else its module."""
-    cls = CONTROLLERS[name]
-    return getattr(cls, "_source", cls.__module__)
-
-
-def _plugin_failure(name: str, n: int, exc: Exception) -> str:
-    """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
-
-    The error text is the one ``bench`` files for the run (``Type: message``); a failure outside the
-    plugin's file is the loop refusing what its ``compute`` returned.
-    """
-    cls = CONTROLLERS[name]
-    where = _plugin_source(name)
-    try:
-        own = inspect.getfile(cls)
-    except TypeError:
-        own = None
-    frames = [f.name for f in traceback.extract_tb(exc.__traceback__) if own is not None and f.filename == own]
-    text = f"{type(exc).__name__}: {exc}"
-    if frames:
-        method = frames[0]
-        return f"controller {name} ({where}) raised in {method}: {text}"
-    return f"controller {name} ({where}): compute did not return {n} finite torques ({text})"
 
 
 def _warn(scenario, prediction, controllers, layer=None) -> None:
