@@ -37,7 +37,7 @@ from ..errors import (
     SchedulerError,
     SynthesisError,
 )
-from ..sweep.journal import ResultsFolder, strict_json
+from ..sweep.journal import strict_json
 from .pipeline import (
     DEFAULT_SEEDS,
     MAX_SEED,
@@ -45,10 +45,9 @@ from .pipeline import (
     run_bench,
     seed_range,
     stability_warnings,
-    validate_sweep,
-    write_or_refuse,
 )
 from .progress import heartbeat, phase
+from .robustness_profile import ProfileOptions, run_profile
 from .scenario_files import available_scenarios, load_scenario
 from .single_run import RunOptions, SingleRun, run_one
 
@@ -121,13 +120,6 @@ def _out(text: str) -> str:
 
 
 _out.__name__ = "folder"
-
-
-def _mode(args: argparse.Namespace) -> str:
-    """The results folder's mode from ``--resume`` / ``--overwrite`` (which exclude each other)."""
-    if args.resume and args.overwrite:
-        raise ScenarioError("--resume and --overwrite exclude each other")
-    return "resume" if args.resume else "overwrite" if args.overwrite else "new"
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -306,42 +298,24 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from ..analysis.robustness import parse_axis, profile, summary_table, write_profile
-
-    mode = _mode(args)
-    ResultsFolder.check(args.out, mode, kind="profile")
+    """A robustness profile (:func:`nlhinf.io.robustness_profile.run_profile`): failures per level, the summary."""
+    options = ProfileOptions(  # its own refusal (--resume with --overwrite) before a scenario is read
+        out=args.out, axes=tuple(args.axis), seeds=args.seeds, workers=args.workers,
+        resume=args.resume, overwrite=args.overwrite,
+    )  # fmt: skip
     scenario = load_scenario(args.scenario)
-    axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
-    names = [a for a, _ in axes]
-    if len(set(names)) < len(names):  # two flags of one axis would file two profiles under one key
-        twice = next(a for i, a in enumerate(names) if a in names[:i])
-        raise ScenarioError(f"--axis {twice} is given twice: give all its levels in one --axis {twice}=V1,V2,...")
-    if not axes:
-        raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
-    controllers = _controllers(args.controllers)
-    seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
-    levels = sum(len(lv) for _, lv in axes)
-    phase(f"designing and checking {scenario.name} and its {levels} levels")
-    validate_sweep(
-        [scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True, seeds=lambda sc: len(seeds)
-    )
-    out = Path(args.out)
-    phase(f"profile of {scenario.name}: {levels} levels x {len(seeds)} seeds (designing each level, then its runs)")
-    with ResultsFolder(out, mode, kind="profile") as folder:
-        try:
-            result = profile(
-                scenario,
-                axes,
-                seeds=seeds,
-                workers=args.workers,
-                controllers=controllers,
-                out=folder,
-                resume=args.resume,
-            )
-        except KeyboardInterrupt:
-            print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
-            return 130
-        write_or_refuse(folder.path, lambda: write_profile(result, scenario, folder.path))
+    options = dataclasses.replace(options, controllers=_controllers(args.controllers))  # plugins load here
+    outputs = run_profile(scenario, options, note=lambda line: print(line, file=sys.stderr))
+    if outputs.result is None:  # interrupted: the line on stderr says where the finished runs are
+        return outputs.status
+    _print_profile(outputs.result, outputs.axes)
+    print(outputs.summary())
+    print(f"wrote {outputs.out / 'robustness.json'}, summary.md and one figure per axis")
+    return outputs.status
+
+
+def _print_profile(result, axes) -> None:
+    """One line per axis: each level's failed runs out of its runs, per controller."""
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -355,9 +329,6 @@ def _robustness(args: argparse.Namespace) -> int:
                 for lv in levels
             )
         )
-    print(summary_table(result, scenario))
-    print(f"wrote {out / 'robustness.json'}, summary.md and one figure per axis")
-    return 0
 
 
 def _compare(args: argparse.Namespace) -> int:
