@@ -317,13 +317,14 @@ def test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes(two_
     from types import SimpleNamespace
 
     import nlhinf.design.checked as checked
+    from nlhinf.analysis.stability_check import design_rules
     from nlhinf.io import cli
 
     found, none = checked.RuleValue(1.1, *[float("nan")] * 4), checked.RuleValue(None, 1e-8, 1e8, 0.5, -0.1)
     rules = checked.Rules(found, found, np.ones(2), none)
     monkeypatch.setattr(checked, "rule_values", lambda *args, **kwargs: rules)
     sc = two_link.replace(weights=dataclasses.replace(two_link.weights, R=R * np.eye(2)))
-    cli._check_rule(sc, None, SimpleNamespace(undesignable={}))
+    cli._print_rule(sc, design_rules(sc, None, SimpleNamespace(undesignable={})))
     (line,) = [s for s in capsys.readouterr().out.splitlines() if "no epsilon" in s]
     assert line.endswith("; the scenario's R is below the rule's 1.21 I") == below, line
 

@@ -22,11 +22,10 @@ import threading
 from pathlib import Path
 from typing import NoReturn
 
-import numpy as np
-
 from .._version import __version__
+from ..analysis.stability_check import CheckOptions, LayerCheck, RuleReport, StabilityCheck, check_stability
 from ..atomic import atomic_write_text
-from ..control.registry import CONTROLLERS, capable, load_entry_points, resolve_controller
+from ..control.registry import CONTROLLERS, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
     ModelError,
@@ -155,60 +154,44 @@ def _warn(scenario, prediction, controllers, layer=None) -> None:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from ..design.checked import prepare
-
+    """The stability check (:func:`nlhinf.analysis.stability_check.check_stability`): findings, verdicts, bounds."""
+    options = CheckOptions(rate=args.rate, rule=args.rule, seeds=args.seeds, vertices=args.vertices)
     scenario = load_scenario(args.scenario)
-    if args.rate is not None:
-        scenario = scenario.replace(timing=dict(control_rate=args.rate))
     phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
-    design, pred = prepare(scenario, policy=False)
-    findings = _print_findings(scenario)
+    check = check_stability(scenario, options)
+    _print_check(check)
+    if check.layer is not None:
+        _print_layer(check.layer)
+    if check.rule is not None:
+        _print_rule(check.scenario, check.rule)
+    return check.status
+
+
+def _print_check(check: StabilityCheck) -> None:
+    """The findings (``finding:`` lines), one verdict row per controller, the bounds, the undesignable ones."""
+    scenario, pred = check.scenario, check.prediction
+    for f in check.findings:
+        print(f"finding: {f.message}")
     print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
     print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
     for c, r in pred.radius.items():
         layer = pred.layer_radius.get(c)
-        verdict = "UNSTABLE" if c in pred.unstable() else "stable"
-        if c in pred.chattering():
-            verdict += ", boundary layer chatters"
-        elif c in pred.runaway():
-            verdict += ", relay runs away should the error leave the layer"
         layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
-        print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
-    if any(f.kind == "torque_limit" for f in findings):
+        print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {check.verdict(c)}")
+    if check.torque_limited:
         print(
             "(these verdicts assume unlimited torque: the findings above say the arm cannot be held on its reference)"
         )
-    b = design.bounds
-    print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
+    print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in check.design.bounds.as_dict().items()))
     for c, reason in pred.undesignable.items():
         print(f"{c:12s}not designable: {reason}")
-    for c in capable("boundary_layer", pred.radius)[:1] if args.seeds or args.vertices else ():
-        _check_layer(scenario, design, args, c)
-    if args.rule:
-        _check_rule(scenario, design, pred)
-    return 1 if pred.unstable() else 0
 
 
-def _print_findings(scenario) -> list:
-    """Print the physics sanity findings of the scenario's nominal model (:func:`nlhinf.design.sanity.sanity_findings`),
-    one ``finding:`` line each, before the verdicts: a loop the check calls stable still cannot hold an arm whose
-    torque limits are below its weight. A finding warns; it does not change the exit status."""
-    from ..design.sanity import sanity_findings
-
-    findings = sanity_findings(scenario)
-    for f in findings:
-        print(f"finding: {f.message}")
-    return findings
-
-
-def _check_rule(scenario, design, pred) -> None:
-    """Print the design rules at the scenario's rate: the scalar w_u, the per-joint R and epsilon, or, where no
-    value in a rule's range meets its target, that none does and the best value found (its margin: the smallest
-    real part of the sampled modes). The rules' values are cached with the design (nlhinf.design.checked)."""
-    from ..design.checked import rule_values
-
-    rate = f"rule at {scenario.timing.control_rate:g} Hz"
-    rules = rule_values(scenario, design, with_epsilon=capable("boundary_layer")[0] not in pred.undesignable)
+def _print_rule(scenario, report: RuleReport) -> None:
+    """The design rules at the scenario's rate: the scalar w_u, the per-joint R and epsilon, or, where no value
+    in a rule's range meets its target, that none does and the best value found (its margin: the smallest real
+    part of the sampled modes)."""
+    rate, rules = f"rule at {scenario.timing.control_rate:g} Hz", report.rules
     for what, found in (("w_u", rules.scalar), ("per-joint w", rules.per_joint)):
         head = rate if what == "w_u" else f"{rate}, R = w^2 diag(s) per joint"
         if found.value is None:
@@ -229,45 +212,31 @@ def _check_rule(scenario, design, pred) -> None:
         print(f"{rate} with this scenario's weights: smallest epsilon = {eps.value:g}")
         return
     wu = rules.scalar.value
-    # against the rule's R as written (six digits): 1.1**2 is 1.2100000000000002, and R = 1.21 is the rule's
-    below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < float(f"{wu**2:.6g}")
     print(
         f"{rate} with this scenario's weights: no epsilon in [{eps.lo:g}, {eps.hi:g}] meets the target; "
         f"best found epsilon = {eps.best:g} (layer min Re {eps.margin:.4g} < 0)"
-        + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
+        + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if report.r_below_rule else "")
     )
 
 
-def _check_layer(scenario, design, args: argparse.Namespace, name: str) -> None:
-    """Print the boundary-layer check of controller ``name`` (the RNL PID) on the plants of seeds 0..N-1 and,
-    optionally, the box."""
-    from ..control.bounds import box_vertices
-    from ..design.boundary_layer import visited_layer
-    from ..model.plant import draw_factors
-
+def _print_layer(layer: LayerCheck) -> None:
+    """The boundary-layer check: one row per seed's plant and, if checked, the box's vertices' verdicts."""
     print(
-        f"{name} boundary layer at the states each run is predicted to visit (nlhinf.design.boundary_layer): "
-        "excess = growth per sample of the layer's fastest mode, growth = over the run"
+        f"{layer.controller} boundary layer at the states each run is predicted to visit "
+        "(nlhinf.design.boundary_layer): excess = growth per sample of the layer's fastest mode, growth = over the run"
     )
     print(
         f"{'plant':>10s}{'excess':>11s}{'growth':>11s}{'at t (s)':>10s}{'xi max':>11s}{'|w|/eps':>10s}"
         f"{'relay':>8s}  {'verdict':10s}peak |e| (rad) of the reduced model"
     )
-    seeds = range(args.seeds)
-    plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
-    for s, v in zip(seeds, visited_layer(scenario, design, plants, controller=name) if plants else []):
+    for s, v in zip(layer.seeds, layer.verdicts):
         print(
             f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
             f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict:10s}" + "  ".join(f"{p:.4e}" for p in v.peak_error)
         )
-    if args.vertices:
-        vertices = box_vertices(
-            scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
-        )
-        counts: dict[str, int] = {}
-        for v in visited_layer(scenario, design, vertices, controller=name):
-            counts[v.verdict] = counts.get(v.verdict, 0) + 1
-        print(f"box vertices ({len(vertices)}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
+    if layer.vertices is not None:
+        counts = layer.vertices
+        print(f"box vertices ({layer.n_vertices}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
 
 
 def _converge(args: argparse.Namespace) -> int:
