@@ -15,7 +15,6 @@ import dataclasses
 import json
 import math
 import os
-import shutil
 import signal
 import sys
 import threading
@@ -46,6 +45,7 @@ from .pipeline import (
     stability_warnings,
 )
 from .progress import heartbeat, phase
+from .rerun_view import ViewOptions, view_recordings
 from .robustness_profile import ProfileOptions, run_profile
 from .scenario_files import available_scenarios, load_scenario
 from .single_run import RunOptions, SingleRun, run_one
@@ -374,25 +374,6 @@ def _baseline(args: argparse.Namespace) -> int:
     return 0
 
 
-def _read_folder_runs(paths: list[Path]) -> list:
-    """The recordings of a results folder's (scenario, seed); those without samples (diverged at t = 0) are
-    skipped, each with a note on stderr, unless every one is."""
-    from ..errors import EmptyRecording
-    from .viewer import read_recording
-
-    recordings, empty = [], []
-    for p in paths:
-        try:
-            recordings.append(read_recording(p))
-        except EmptyRecording as exc:
-            empty.append(exc)
-    if not recordings:
-        raise empty[0]
-    for exc in empty:
-        print(f"nlhinf: note: skipped {exc.path.name}, which holds no samples: {exc.why}", file=sys.stderr)
-    return recordings
-
-
 def _docs(args: argparse.Namespace) -> int:
     """Check a bench, then replace benchmarks/'s data and the README's and docs/'s generated blocks with it."""
     from .docs import RESULTS, VERDICTS, regenerate
@@ -411,56 +392,11 @@ def _docs(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from ..errors import RecordingError
-    from .viewer import check_recordings, find_runs, log_recordings, read_recording
-
-    try:
-        import mcap_ros2  # noqa: F401
-        import rerun  # noqa: F401
-    except ImportError:
-        raise RecordingError("the Rerun viewer is an extra: pip install 'nlhinf[viewer]'") from None
-
-    path = Path(args.path)
-    if path.is_dir():
-        if args.scenario is None or args.seed is None:
-            raise RecordingError(f"{path} is a results folder: give --scenario and --seed")
-        recordings = _read_folder_runs(find_runs(path, args.scenario, args.seed))
-    else:
-        recordings = [read_recording(path)]
-    keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
-    if len(keys) > 1:
-        raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
-    model = check_recordings(recordings)  # before a viewer is spawned or a file begun
-    if args.save:
-        out = Path(args.save)
-        if out.is_dir():
-            raise RecordingError(f"--save {out} is a directory: give a file name ending in .rrd")
-        if not out.parent.is_dir() or not os.access(out.parent, os.W_OK):
-            raise RecordingError(f"cannot write {out}: its folder is missing or not writable")
-    elif shutil.which("rerun") is None:
-        beside = Path(sys.executable).parent  # a virtual environment's bin, not activated
-        if not (beside / "rerun").is_file():
-            raise RecordingError(
-                "no Rerun viewer on PATH (it comes with rerun-sdk); use --save FILE.rrd to write a file"
-            )
-        os.environ["PATH"] = f"{beside}{os.pathsep}{os.environ.get('PATH', '')}"  # where Rerun's spawn looks
-    import rerun as rr
-
-    stream = rr.RecordingStream("nlhinf", recording_id="-".join(map(str, next(iter(keys)))))
-    if args.save:
-        tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
-        try:
-            stream.save(str(tmp))
-            log_recordings(recordings, rr_stream=stream, model=model)
-            stream.flush()
-            stream.disconnect()
-            tmp.replace(out)
-        finally:
-            tmp.unlink(missing_ok=True)
-        print(f"wrote {out}")
-    else:
-        stream.spawn()
-        log_recordings(recordings, rr_stream=stream, model=model)
+    """Recordings in Rerun (:func:`nlhinf.io.rerun_view.view_recordings`): an .rrd written, or a viewer spawned."""
+    options = ViewOptions(scenario=args.scenario, seed=args.seed, save=args.save)
+    outputs = view_recordings(args.path, options, note=lambda line: print(line, file=sys.stderr))
+    if outputs.saved is not None:
+        print(f"wrote {outputs.saved}")
     return 0
 
 
