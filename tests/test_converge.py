@@ -52,3 +52,28 @@ def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_p
     assert err[0].startswith("converge s: 40 runs of 20 control periods (800 in all), 1.42e+04 MuJoCo force")
     assert [line.split(":")[0].strip() for line in err[1:]] == [f"{i}/10" for i in range(1, 11)]
     assert err[1].endswith("rk4 x 32 done")
+
+
+def test_run_converge_returns_the_table_it_announced(tmp_path, capsys):
+    """The command's library call (issue 32): the plan and each setting's line go to ``note``, the result back."""
+    from nlhinf.sweep.converge import Convergence, ConvergeOptions, run_converge
+
+    from .test_cli import GOOD
+
+    sc = load_scenario(write_short(tmp_path, GOOD))
+    notes = []
+    result = run_converge(sc, ConvergeOptions(seeds=1), note=notes.append)
+    assert isinstance(result, Convergence) and set(result.errors) == set(CANDIDATES)
+    assert result.reference == ("rk4", 16 * sc.timing.physics_substeps)
+    assert notes[0].startswith("converge s: 40 runs of 20 control periods (800 in all)")
+    assert notes[1:] == [f"  {i}/10: {s[0]} x {s[1]} done" for i, s in enumerate([result.reference, *CANDIDATES], 1)]
+    best = result.cheapest()
+    assert best in CANDIDATES and result.worst(best) <= TOLERANCE
+    assert capsys.readouterr() == ("", "")
+
+
+def write_short(tmp_path, good: str) -> str:
+    """``good`` cut to 20 ms (its step torque at 10 ms), written to ``tmp_path/s.toml``."""
+    path = tmp_path / "s.toml"
+    path.write_text(good.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01"))
+    return str(path)

@@ -240,26 +240,11 @@ def _print_layer(layer: LayerCheck) -> None:
 
 
 def _converge(args: argparse.Namespace) -> int:
-    from ..design.checked import prepare
-    from ..sweep.converge import CANDIDATES, converge, format_convergence, plan
+    """The physics convergence table (:func:`nlhinf.sweep.converge.run_converge`) and its cheapest setting."""
+    from ..sweep.converge import ConvergeOptions, format_convergence, run_converge
 
     scenario = load_scenario(args.scenario)
-    design, _ = prepare(scenario, policy=False)
-    seeds = tuple(range(args.seeds))
-    runs, periods, evals = plan(scenario, design, seeds=seeds)
-    print(
-        f"converge {scenario.name}: {runs} runs of {scenario.timing.steps} control periods ({periods:.3g} in all), "
-        f"{evals:.3g} MuJoCo force evaluations, the RK4 x {16 * scenario.timing.physics_substeps} reference "
-        "first; Ctrl-C stops it",
-        file=sys.stderr,
-    )
-    done = iter(range(1, len(CANDIDATES) + 2))
-    result = converge(
-        scenario,
-        design,
-        seeds=seeds,
-        progress=lambda s: print(f"  {next(done)}/{len(CANDIDATES) + 1}: {s[0]} x {s[1]} done", file=sys.stderr),
-    )
+    result = run_converge(scenario, ConvergeOptions(seeds=args.seeds), note=lambda line: print(line, file=sys.stderr))
     print(format_convergence(result, (scenario.timing.integrator, scenario.timing.physics_substeps)))
     best = result.cheapest()
     print(f"cheapest converged setting: {best[0]} x {best[1]}" if best else "no candidate converged")

@@ -9,7 +9,7 @@ MuJoCo's force evaluations per control period (RK4 takes four per step).
 Runs that diverge are compared by their divergence instead: a candidate
 agrees only if it diverges where the reference does.
 
-``python -m nlhinf converge SCENARIO [--seeds N]`` prints the table.
+``python -m nlhinf converge SCENARIO [--seeds N]`` prints the table (:func:`run_converge`, its library call).
 """
 
 from __future__ import annotations
@@ -24,7 +24,17 @@ from ..control.registry import CONTROLLERS
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
 
-__all__ = ["CANDIDATES", "EVALUATIONS", "TOLERANCE", "Convergence", "converge", "plan"]
+__all__ = [
+    "CANDIDATES",
+    "EVALUATIONS",
+    "TOLERANCE",
+    "ConvergeOptions",
+    "Convergence",
+    "converge",
+    "format_convergence",
+    "plan",
+    "run_converge",
+]
 
 #: Largest relative difference of a peak error from the reference's for a setting to count as converged.
 TOLERANCE = 1e-6
@@ -161,3 +171,56 @@ def format_convergence(result: Convergence, current: tuple[str, int]) -> str:
         )
         lines.append(f"| {cand[0]} x {cand[1]} | {result.cost(cand)} | {cells} | {', '.join(mark)} |")
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class ConvergeOptions:
+    """What ``converge``'s options mean (``python -m nlhinf converge --help``).
+
+    Parameters
+    ----------
+    seeds : int
+        The plants of seeds 0..N-1 each setting runs on.
+    """
+
+    seeds: int = 2
+
+
+def run_converge(
+    scenario: Scenario, options: ConvergeOptions = ConvergeOptions(), *, note: Callable[[str], object] | None = None
+) -> Convergence:
+    """Design ``scenario`` (without its refuse/warn policy) and compare every candidate physics setting with the
+    16x finer RK4 reference on the plants of ``options.seeds`` seeds (:func:`converge`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose integrator and substeps are in question.
+    options : ConvergeOptions
+        The seed count.
+    note : callable, optional
+        Receives, before any run, what the comparison will cost (:func:`plan`: runs, control periods, MuJoCo
+        force evaluations), then a line as each setting's runs are done (the reference first).
+
+    Returns
+    -------
+    Convergence
+        Per candidate, the worst relative peak-error difference from the reference (its
+        :meth:`~Convergence.cheapest` converged setting, or None).
+    """
+    from ..design.checked import prepare
+
+    design, _ = prepare(scenario, policy=False)
+    seeds = tuple(range(options.seeds))
+    say = note or (lambda line: None)
+    runs, periods, evals = plan(scenario, design, seeds=seeds)
+    say(
+        f"converge {scenario.name}: {runs} runs of {scenario.timing.steps} control periods ({periods:.3g} in all), "
+        f"{evals:.3g} MuJoCo force evaluations, the RK4 x {16 * scenario.timing.physics_substeps} reference "
+        "first; Ctrl-C stops it"
+    )
+    done = iter(range(1, len(CANDIDATES) + 2))
+    total = len(CANDIDATES) + 1
+    return converge(
+        scenario, design, seeds=seeds, progress=lambda s: say(f"  {next(done)}/{total}: {s[0]} x {s[1]} done")
+    )
