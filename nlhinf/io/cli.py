@@ -12,24 +12,19 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import inspect
 import json
 import math
 import os
-import shutil
 import signal
 import sys
 import threading
-import traceback
 from pathlib import Path
 from typing import NoReturn
 
-import numpy as np
-
 from .._version import __version__
+from ..analysis.stability_check import CheckOptions, LayerCheck, RuleReport, StabilityCheck, check_stability
 from ..atomic import atomic_write_text
-from ..control.controllers import BUILTIN
-from ..control.registry import CONTROLLERS, capable, load_entry_points, resolve_controller
+from ..control.registry import CONTROLLERS, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
     ModelError,
@@ -40,8 +35,7 @@ from ..errors import (
     SchedulerError,
     SynthesisError,
 )
-from ..loop.metrics import compute_metrics
-from ..sweep.journal import ResultsFolder, strict_json
+from ..sweep.journal import strict_json
 from .pipeline import (
     DEFAULT_SEEDS,
     MAX_SEED,
@@ -49,11 +43,12 @@ from .pipeline import (
     run_bench,
     seed_range,
     stability_warnings,
-    validate_sweep,
-    write_or_refuse,
 )
 from .progress import heartbeat, phase
+from .rerun_view import ViewOptions, view_recordings
+from .robustness_profile import ProfileOptions, run_profile
 from .scenario_files import available_scenarios, load_scenario
+from .single_run import RunOptions, SingleRun, run_one
 
 __all__ = ["main"]
 
@@ -126,117 +121,30 @@ def _out(text: str) -> str:
 _out.__name__ = "folder"
 
 
-def _mode(args: argparse.Namespace) -> str:
-    """The results folder's mode from ``--resume`` / ``--overwrite`` (which exclude each other)."""
-    if args.resume and args.overwrite:
-        raise ScenarioError("--resume and --overwrite exclude each other")
-    return "resume" if args.resume else "overwrite" if args.overwrite else "new"
-
-
-def _weights_dict(scenario) -> dict[str, object]:
-    w = scenario.weights
-    out: dict[str, object] = {
-        k: getattr(w, k).tolist() for k in ("Q1", "Q2", "Q3", "R", "Q12", "Q13", "Q23", "S1", "S2", "S3")
-    }
-    out["gamma"] = w.gamma if np.isfinite(w.gamma) else "inf"
-    return out
-
-
 def _run(args: argparse.Namespace) -> int:
-    from ..design.checked import prepare
-    from ..loop.sim import simulate
-
-    args.controller = resolve_controller(args.controller)
-    scenario = load_scenario(args.scenario)
-    phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
-    design, prediction = prepare(scenario, (args.controller,))
-    layer = None
-    if CONTROLLERS[args.controller].boundary_layer:
-        from ..design.boundary_layer import visited_layer
-        from ..model.plant import draw_factors
-
-        (verdict,) = visited_layer(
-            scenario,
-            design,
-            [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, args.seed)],
-            controller=args.controller,
-        )
-        layer = {args.seed: verdict}
-    _warn(scenario, prediction, (args.controller,), layer)
-    phase(f"running {args.controller} on {scenario.name}, seed {args.seed} ({scenario.timing.steps} control periods)")
-    try:
-        tape = simulate(scenario=scenario, controller=args.controller, seed=args.seed, design=design)
-    except Exception as exc:  # a plugin's bug, filed as a run failure by bench: here one line, as bad input
-        if args.controller in BUILTIN:
-            raise
-        raise PluginError(_plugin_failure(args.controller, scenario.robot.n, exc)) from None
-    _refuse_non_finite_plugin(args.controller, scenario.robot.n, tape)
-    metrics = compute_metrics(tape)
+    """One run (:func:`nlhinf.io.single_run.run_one`): its metrics as a table, or one JSON object."""
+    options = RunOptions(controller=resolve_controller(args.controller), seed=args.seed)  # a plugin loads here
+    run = run_one(load_scenario(args.scenario), options, note=lambda line: print(line, file=sys.stderr))
     if args.json:
-        result = {
-            "scenario": scenario.name,
-            "controller": args.controller,
-            "seed": args.seed,
-            "control_rate_hz": scenario.timing.control_rate,
-            "physics_timestep_s": scenario.timing.physics_timestep,
-            "plant_parameters": tape.plant_parameters,
-            "plant_factors": tape.plant_factors,
-            "weights": _weights_dict(scenario),
-            "epsilon": scenario.robust.epsilon,
-            "bounds": design.bounds.as_dict(),
-            "predicted_spectral_radius": prediction.radius.get(args.controller),
-            "metrics": metrics,
-            "version": __version__,
-        }
-        json.dump(strict_json(result), sys.stdout, indent=2, allow_nan=False)
+        json.dump(strict_json(run.record()), sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
         return 0
-    print(f"{scenario.name}  controller={args.controller}  seed={args.seed}  rate={scenario.timing.control_rate:g} Hz")
+    _print_run(run)
+    return 0
+
+
+def _print_run(run: SingleRun) -> None:
+    """The run's header, plant factors, divergence and one row per per-joint metric."""
+    scenario, tape = run.scenario, run.tape
+    print(f"{scenario.name}  controller={run.controller}  seed={run.seed}  rate={scenario.timing.control_rate:g} Hz")
     print("plant factors: " + "  ".join(f"{k}={v:.4f}" for k, v in tape.plant_factors.items()))
     if tape.diverged:
         print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
     joints = scenario.robot.joints
     print(f"{'metric':32s}" + "".join(f"{j:>14s}" for j in joints))
-    for name, values in metrics.items():
+    for name, values in run.metrics.items():
         if isinstance(values, dict):
             print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
-    return 0
-
-
-def _refuse_non_finite_plugin(name: str, n: int, tape) -> None:
-    """Raise PluginError if plugin ``name``'s run ended on a non-finite command: the loop checks the state
-    before the command, so the state was finite and the NaN is the plugin's (``run``'s exit 2, as documented)."""
-    if tape.reason == "non-finite torque" and name not in BUILTIN:
-        raise PluginError(
-            f"controller {name} ({_plugin_source(name)}): compute did not return {n} finite torques "
-            f"(a non-finite torque at t = {tape.diverged_time:g} s, from a finite state)"
-        )
-
-
-def _plugin_source(name: str) -> str:
-    """Where plugin ``name`` came from: its ``PATH.py:Class`` or entry point, else its module."""
-    cls = CONTROLLERS[name]
-    return getattr(cls, "_source", cls.__module__)
-
-
-def _plugin_failure(name: str, n: int, exc: Exception) -> str:
-    """What went wrong in a run of plugin ``name``: where its own code raised, or what it returned.
-
-    The error text is the one ``bench`` files for the run (``Type: message``); a failure outside the
-    plugin's file is the loop refusing what its ``compute`` returned.
-    """
-    cls = CONTROLLERS[name]
-    where = _plugin_source(name)
-    try:
-        own = inspect.getfile(cls)
-    except TypeError:
-        own = None
-    frames = [f.name for f in traceback.extract_tb(exc.__traceback__) if own is not None and f.filename == own]
-    text = f"{type(exc).__name__}: {exc}"
-    if frames:
-        method = frames[0]
-        return f"controller {name} ({where}) raised in {method}: {text}"
-    return f"controller {name} ({where}): compute did not return {n} finite torques ({text})"
 
 
 def _warn(scenario, prediction, controllers, layer=None) -> None:
@@ -246,60 +154,44 @@ def _warn(scenario, prediction, controllers, layer=None) -> None:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from ..design.checked import prepare
-
+    """The stability check (:func:`nlhinf.analysis.stability_check.check_stability`): findings, verdicts, bounds."""
+    options = CheckOptions(rate=args.rate, rule=args.rule, seeds=args.seeds, vertices=args.vertices)
     scenario = load_scenario(args.scenario)
-    if args.rate is not None:
-        scenario = scenario.replace(timing=dict(control_rate=args.rate))
     phase(f"designing and checking {scenario.name} ({scenario.robot.n} joints)")
-    design, pred = prepare(scenario, policy=False)
-    findings = _print_findings(scenario)
+    check = check_stability(scenario, options)
+    _print_check(check)
+    if check.layer is not None:
+        _print_layer(check.layer)
+    if check.rule is not None:
+        _print_rule(check.scenario, check.rule)
+    return check.status
+
+
+def _print_check(check: StabilityCheck) -> None:
+    """The findings (``finding:`` lines), one verdict row per controller, the bounds, the undesignable ones."""
+    scenario, pred = check.scenario, check.prediction
+    for f in check.findings:
+        print(f"finding: {f.message}")
     print(f"{scenario.name} at {scenario.timing.control_rate:g} Hz (frozen gains along the reference, box vertices)")
     print(f"{'controller':12s}{'radius':>12s}{'min Re':>12s}{'layer at x=0':>14s}{'relay growth':>14s}  verdict")
     for c, r in pred.radius.items():
         layer = pred.layer_radius.get(c)
-        verdict = "UNSTABLE" if c in pred.unstable() else "stable"
-        if c in pred.chattering():
-            verdict += ", boundary layer chatters"
-        elif c in pred.runaway():
-            verdict += ", relay runs away should the error leave the layer"
         layer_s = f"{layer:14.6g}{pred.relay_growth[c]:14.4g}" if layer is not None else f"{'-':>14s}{'-':>14s}"
-        print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {verdict}")
-    if any(f.kind == "torque_limit" for f in findings):
+        print(f"{c:12s}{r:12.6g}{pred.min_real[c]:12.4g}{layer_s}  {check.verdict(c)}")
+    if check.torque_limited:
         print(
             "(these verdicts assume unlimited torque: the findings above say the arm cannot be held on its reference)"
         )
-    b = design.bounds
-    print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in b.as_dict().items()))
+    print("bounds: " + "  ".join(f"{k}={v:.5g}" for k, v in check.design.bounds.as_dict().items()))
     for c, reason in pred.undesignable.items():
         print(f"{c:12s}not designable: {reason}")
-    for c in capable("boundary_layer", pred.radius)[:1] if args.seeds or args.vertices else ():
-        _check_layer(scenario, design, args, c)
-    if args.rule:
-        _check_rule(scenario, design, pred)
-    return 1 if pred.unstable() else 0
 
 
-def _print_findings(scenario) -> list:
-    """Print the physics sanity findings of the scenario's nominal model (:func:`nlhinf.design.sanity.sanity_findings`),
-    one ``finding:`` line each, before the verdicts: a loop the check calls stable still cannot hold an arm whose
-    torque limits are below its weight. A finding warns; it does not change the exit status."""
-    from ..design.sanity import sanity_findings
-
-    findings = sanity_findings(scenario)
-    for f in findings:
-        print(f"finding: {f.message}")
-    return findings
-
-
-def _check_rule(scenario, design, pred) -> None:
-    """Print the design rules at the scenario's rate: the scalar w_u, the per-joint R and epsilon, or, where no
-    value in a rule's range meets its target, that none does and the best value found (its margin: the smallest
-    real part of the sampled modes). The rules' values are cached with the design (nlhinf.design.checked)."""
-    from ..design.checked import rule_values
-
-    rate = f"rule at {scenario.timing.control_rate:g} Hz"
-    rules = rule_values(scenario, design, with_epsilon=capable("boundary_layer")[0] not in pred.undesignable)
+def _print_rule(scenario, report: RuleReport) -> None:
+    """The design rules at the scenario's rate: the scalar w_u, the per-joint R and epsilon, or, where no value
+    in a rule's range meets its target, that none does and the best value found (its margin: the smallest real
+    part of the sampled modes)."""
+    rate, rules = f"rule at {scenario.timing.control_rate:g} Hz", report.rules
     for what, found in (("w_u", rules.scalar), ("per-joint w", rules.per_joint)):
         head = rate if what == "w_u" else f"{rate}, R = w^2 diag(s) per joint"
         if found.value is None:
@@ -320,68 +212,39 @@ def _check_rule(scenario, design, pred) -> None:
         print(f"{rate} with this scenario's weights: smallest epsilon = {eps.value:g}")
         return
     wu = rules.scalar.value
-    # against the rule's R as written (six digits): 1.1**2 is 1.2100000000000002, and R = 1.21 is the rule's
-    below = wu is not None and np.linalg.eigvalsh(scenario.weights.R).min() < float(f"{wu**2:.6g}")
     print(
         f"{rate} with this scenario's weights: no epsilon in [{eps.lo:g}, {eps.hi:g}] meets the target; "
         f"best found epsilon = {eps.best:g} (layer min Re {eps.margin:.4g} < 0)"
-        + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if below else "")
+        + (f"; the scenario's R is below the rule's {wu**2:.6g} I" if report.r_below_rule else "")
     )
 
 
-def _check_layer(scenario, design, args: argparse.Namespace, name: str) -> None:
-    """Print the boundary-layer check of controller ``name`` (the RNL PID) on the plants of seeds 0..N-1 and,
-    optionally, the box."""
-    from ..control.bounds import box_vertices
-    from ..design.boundary_layer import visited_layer
-    from ..model.plant import draw_factors
-
+def _print_layer(layer: LayerCheck) -> None:
+    """The boundary-layer check: one row per seed's plant and, if checked, the box's vertices' verdicts."""
     print(
-        f"{name} boundary layer at the states each run is predicted to visit (nlhinf.design.boundary_layer): "
-        "excess = growth per sample of the layer's fastest mode, growth = over the run"
+        f"{layer.controller} boundary layer at the states each run is predicted to visit "
+        "(nlhinf.design.boundary_layer): excess = growth per sample of the layer's fastest mode, growth = over the run"
     )
     print(
         f"{'plant':>10s}{'excess':>11s}{'growth':>11s}{'at t (s)':>10s}{'xi max':>11s}{'|w|/eps':>10s}"
         f"{'relay':>8s}  {'verdict':10s}peak |e| (rad) of the reduced model"
     )
-    seeds = range(args.seeds)
-    plants = [draw_factors(scenario.uncertainty.parameters, scenario.uncertainty.fraction, s) for s in seeds]
-    for s, v in zip(seeds, visited_layer(scenario, design, plants, controller=name) if plants else []):
+    for s, v in zip(layer.seeds, layer.verdicts):
         print(
             f"{'seed ' + str(s):>10s}{v.excess:11.6g}{v.growth:11.3g}{v.worst_time:10.3f}{v.xi_max:11.4g}"
             f"{v.layer_max:10.3g}{v.relay_growth:8.3g}  {v.verdict:10s}" + "  ".join(f"{p:.4e}" for p in v.peak_error)
         )
-    if args.vertices:
-        vertices = box_vertices(
-            scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
-        )
-        counts: dict[str, int] = {}
-        for v in visited_layer(scenario, design, vertices, controller=name):
-            counts[v.verdict] = counts.get(v.verdict, 0) + 1
-        print(f"box vertices ({len(vertices)}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
+    if layer.vertices is not None:
+        counts = layer.vertices
+        print(f"box vertices ({layer.n_vertices}): " + ", ".join(f"{k} {n}" for k, n in sorted(counts.items())))
 
 
 def _converge(args: argparse.Namespace) -> int:
-    from ..design.checked import prepare
-    from ..sweep.converge import CANDIDATES, converge, format_convergence, plan
+    """The physics convergence table (:func:`nlhinf.sweep.converge.run_converge`) and its cheapest setting."""
+    from ..sweep.converge import ConvergeOptions, format_convergence, run_converge
 
     scenario = load_scenario(args.scenario)
-    design, _ = prepare(scenario, policy=False)
-    seeds = tuple(range(args.seeds))
-    runs, periods, evals = plan(scenario, design, seeds=seeds)
-    print(
-        f"converge {scenario.name}: {runs} runs of {scenario.timing.steps} control periods ({periods:.3g} in all), "
-        f"{evals:.3g} MuJoCo force evaluations, the RK4 x {16 * scenario.timing.physics_substeps} reference "
-        "first; Ctrl-C stops it",
-        file=sys.stderr,
-    )
-    done = iter(range(1, len(CANDIDATES) + 2))
-    result = converge(
-        scenario,
-        design,
-        seeds=seeds,
-        progress=lambda s: print(f"  {next(done)}/{len(CANDIDATES) + 1}: {s[0]} x {s[1]} done", file=sys.stderr),
-    )
+    result = run_converge(scenario, ConvergeOptions(seeds=args.seeds), note=lambda line: print(line, file=sys.stderr))
     print(format_convergence(result, (scenario.timing.integrator, scenario.timing.physics_substeps)))
     best = result.cheapest()
     print(f"cheapest converged setting: {best[0]} x {best[1]}" if best else "no candidate converged")
@@ -389,42 +252,24 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from ..analysis.robustness import parse_axis, profile, summary_table, write_profile
-
-    mode = _mode(args)
-    ResultsFolder.check(args.out, mode, kind="profile")
+    """A robustness profile (:func:`nlhinf.io.robustness_profile.run_profile`): failures per level, the summary."""
+    options = ProfileOptions(  # its own refusal (--resume with --overwrite) before a scenario is read
+        out=args.out, axes=tuple(args.axis), seeds=args.seeds, workers=args.workers,
+        resume=args.resume, overwrite=args.overwrite,
+    )  # fmt: skip
     scenario = load_scenario(args.scenario)
-    axes = [parse_axis(a, scenario) for a in args.axis] if args.axis else list(scenario.robustness.axes)
-    names = [a for a, _ in axes]
-    if len(set(names)) < len(names):  # two flags of one axis would file two profiles under one key
-        twice = next(a for i, a in enumerate(names) if a in names[:i])
-        raise ScenarioError(f"--axis {twice} is given twice: give all its levels in one --axis {twice}=V1,V2,...")
-    if not axes:
-        raise ScenarioError(f"give at least one --axis NAME=V1,V2,... (scenario {scenario.name} has no [robustness])")
-    controllers = _controllers(args.controllers)
-    seeds = range(args.seeds if args.seeds is not None else scenario.robustness.seeds)
-    levels = sum(len(lv) for _, lv in axes)
-    phase(f"designing and checking {scenario.name} and its {levels} levels")
-    validate_sweep(
-        [scenario.replace(robustness=dict(axes=tuple(axes)))], controllers, warn=True, seeds=lambda sc: len(seeds)
-    )
-    out = Path(args.out)
-    phase(f"profile of {scenario.name}: {levels} levels x {len(seeds)} seeds (designing each level, then its runs)")
-    with ResultsFolder(out, mode, kind="profile") as folder:
-        try:
-            result = profile(
-                scenario,
-                axes,
-                seeds=seeds,
-                workers=args.workers,
-                controllers=controllers,
-                out=folder,
-                resume=args.resume,
-            )
-        except KeyboardInterrupt:
-            print(f"interrupted: the finished runs are in {out / 'runs.jsonl'} (--resume continues)", file=sys.stderr)
-            return 130
-        write_or_refuse(folder.path, lambda: write_profile(result, scenario, folder.path))
+    options = dataclasses.replace(options, controllers=_controllers(args.controllers))  # plugins load here
+    outputs = run_profile(scenario, options, note=lambda line: print(line, file=sys.stderr))
+    if outputs.result is None:  # interrupted: the line on stderr says where the finished runs are
+        return outputs.status
+    _print_profile(outputs.result, outputs.axes)
+    print(outputs.summary())
+    print(f"wrote {outputs.out / 'robustness.json'}, summary.md and one figure per axis")
+    return outputs.status
+
+
+def _print_profile(result, axes) -> None:
+    """One line per axis: each level's failed runs out of its runs, per controller."""
     for axis, levels in axes:
         print(
             f"{axis}: "
@@ -438,9 +283,6 @@ def _robustness(args: argparse.Namespace) -> int:
                 for lv in levels
             )
         )
-    print(summary_table(result, scenario))
-    print(f"wrote {out / 'robustness.json'}, summary.md and one figure per axis")
-    return 0
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -517,25 +359,6 @@ def _baseline(args: argparse.Namespace) -> int:
     return 0
 
 
-def _read_folder_runs(paths: list[Path]) -> list:
-    """The recordings of a results folder's (scenario, seed); those without samples (diverged at t = 0) are
-    skipped, each with a note on stderr, unless every one is."""
-    from ..errors import EmptyRecording
-    from .viewer import read_recording
-
-    recordings, empty = [], []
-    for p in paths:
-        try:
-            recordings.append(read_recording(p))
-        except EmptyRecording as exc:
-            empty.append(exc)
-    if not recordings:
-        raise empty[0]
-    for exc in empty:
-        print(f"nlhinf: note: skipped {exc.path.name}, which holds no samples: {exc.why}", file=sys.stderr)
-    return recordings
-
-
 def _docs(args: argparse.Namespace) -> int:
     """Check a bench, then replace benchmarks/'s data and the README's and docs/'s generated blocks with it."""
     from .docs import RESULTS, VERDICTS, regenerate
@@ -554,56 +377,11 @@ def _docs(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from ..errors import RecordingError
-    from .viewer import check_recordings, find_runs, log_recordings, read_recording
-
-    try:
-        import mcap_ros2  # noqa: F401
-        import rerun  # noqa: F401
-    except ImportError:
-        raise RecordingError("the Rerun viewer is an extra: pip install 'nlhinf[viewer]'") from None
-
-    path = Path(args.path)
-    if path.is_dir():
-        if args.scenario is None or args.seed is None:
-            raise RecordingError(f"{path} is a results folder: give --scenario and --seed")
-        recordings = _read_folder_runs(find_runs(path, args.scenario, args.seed))
-    else:
-        recordings = [read_recording(path)]
-    keys = {(r.meta.get("scenario"), r.meta.get("seed")) for r in recordings}
-    if len(keys) > 1:
-        raise RecordingError(f"recordings of different runs cannot be overlaid: {sorted(keys)}")
-    model = check_recordings(recordings)  # before a viewer is spawned or a file begun
-    if args.save:
-        out = Path(args.save)
-        if out.is_dir():
-            raise RecordingError(f"--save {out} is a directory: give a file name ending in .rrd")
-        if not out.parent.is_dir() or not os.access(out.parent, os.W_OK):
-            raise RecordingError(f"cannot write {out}: its folder is missing or not writable")
-    elif shutil.which("rerun") is None:
-        beside = Path(sys.executable).parent  # a virtual environment's bin, not activated
-        if not (beside / "rerun").is_file():
-            raise RecordingError(
-                "no Rerun viewer on PATH (it comes with rerun-sdk); use --save FILE.rrd to write a file"
-            )
-        os.environ["PATH"] = f"{beside}{os.pathsep}{os.environ.get('PATH', '')}"  # where Rerun's spawn looks
-    import rerun as rr
-
-    stream = rr.RecordingStream("nlhinf", recording_id="-".join(map(str, next(iter(keys)))))
-    if args.save:
-        tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
-        try:
-            stream.save(str(tmp))
-            log_recordings(recordings, rr_stream=stream, model=model)
-            stream.flush()
-            stream.disconnect()
-            tmp.replace(out)
-        finally:
-            tmp.unlink(missing_ok=True)
-        print(f"wrote {out}")
-    else:
-        stream.spawn()
-        log_recordings(recordings, rr_stream=stream, model=model)
+    """Recordings in Rerun (:func:`nlhinf.io.rerun_view.view_recordings`): an .rrd written, or a viewer spawned."""
+    options = ViewOptions(scenario=args.scenario, seed=args.seed, save=args.save)
+    outputs = view_recordings(args.path, options, note=lambda line: print(line, file=sys.stderr))
+    if outputs.saved is not None:
+        print(f"wrote {outputs.saved}")
     return 0
 
 
