@@ -389,22 +389,34 @@ def test_a_command_that_works_in_silence_says_so_within_two_seconds(tmp_path):
     assert "nlhinf" not in proc.stdout and "metric" in proc.stdout
 
 
-def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before(capsys):
-    """The first line comes after FIRST_S (1.5 s) without output on stderr, within two seconds; a command
-    that ends or writes sooner gets none."""
-    import time
+def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before():
+    """The rule, on given times (no clock, so a loaded machine cannot move it): the first line exactly at
+    FIRST_S (1.5 s) of quiet on stderr and not one tick before, then only after EVERY_S (60 s) of quiet; a
+    write restarts the quiet."""
+    import io
+    import math
 
+    from nlhinf.io.progress import EVERY_S, FIRST_S, tick
+
+    class Watched(io.StringIO):
+        command, phase, started, last, lines = "x", "thinking", 100.0, 100.0, 0
+
+    w = Watched()
+    assert tick(w, math.nextafter(100.0 + FIRST_S, 0.0), FIRST_S) == FIRST_S and w.getvalue() == ""
+    assert tick(w, 100.0 + FIRST_S, FIRST_S) == EVERY_S
+    assert w.getvalue() == "nlhinf: x: thinking (2 s)\n" and w.lines == 1
+    w.last = 130.0  # a write: the quiet starts again
+    assert tick(w, math.nextafter(130.0 + EVERY_S, 0.0), EVERY_S) == EVERY_S and w.lines == 1
+    assert tick(w, 130.0 + EVERY_S, EVERY_S) == EVERY_S and w.getvalue().endswith("nlhinf: x: thinking (90 s)\n")
+
+
+def test_the_heartbeat_is_quiet_for_a_command_that_ends_first(capsys):
+    """A block that ends within FIRST_S prints nothing (the thread stops with it)."""
     from nlhinf.io.progress import heartbeat, phase
 
     with heartbeat("x"):
-        for _ in range(4):  # talking every half second: no heartbeat
-            time.sleep(0.5)
-            print("working", file=sys.stderr)
-    assert "nlhinf: x" not in capsys.readouterr().err
-    with heartbeat("x"):
         phase("thinking")
-        time.sleep(2.1)
-    assert capsys.readouterr().err.splitlines() == ["nlhinf: x: thinking (2 s)"]
+    assert capsys.readouterr().err == ""
 
 
 def test_a_profile_of_many_seeds_says_what_it_does_and_a_sigterm_then_ends_it(tmp_path):
@@ -424,7 +436,7 @@ def test_a_profile_of_many_seeds_says_what_it_does_and_a_sigterm_then_ends_it(tm
     first = proc.stderr.readline()
     waited = time.monotonic() - started
     os.kill(proc.pid, signal.SIGTERM)
-    rest = proc.communicate(timeout=120)[1]
+    rest = proc.communicate(timeout=600)[1]  # generous: what is tested is the status and the line, not the speed
     assert first.startswith("nlhinf: robustness: "), first + rest
     assert "two_link" in first and waited < 60
     assert proc.returncode == 130 and "Traceback" not in rest, rest

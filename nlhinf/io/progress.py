@@ -18,7 +18,7 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
-__all__ = ["EVERY_S", "FIRST_S", "heartbeat", "phase"]
+__all__ = ["EVERY_S", "FIRST_S", "heartbeat", "phase", "tick"]
 
 #: Seconds of quiet on stderr before the first line (issue 31: a progress line within two seconds) ...
 FIRST_S = 1.5
@@ -52,16 +52,23 @@ def phase(text: str) -> None:
         _current.phase = text
 
 
+def tick(watched: Any, now: float, wait: float) -> float:
+    """One look of the heartbeat at ``now`` (s, the monotonic clock): a line if stderr has been quiet for
+    ``wait`` seconds; the quiet the next line waits for (:data:`EVERY_S` once one was printed). A function of
+    the times it is given, so that its rule is tested without a clock."""
+    if now - watched.last < wait:
+        return wait
+    with contextlib.suppress(Exception):  # a closed pipe: the command learns it on its own writes
+        watched.write(f"nlhinf: {watched.command}: {watched.phase} ({now - watched.started:.0f} s)\n")
+        watched.flush()
+    watched.lines += 1
+    return EVERY_S  # the first line said it is alive; later ones only in a long quiet
+
+
 def _beat(watched: _Watched, stop: threading.Event) -> None:
     wait = FIRST_S
     while not stop.wait(0.1):
-        now = time.monotonic()
-        if now - watched.last >= wait:
-            with contextlib.suppress(Exception):  # a closed pipe: the command learns it on its own writes
-                watched.write(f"nlhinf: {watched.command}: {watched.phase} ({now - watched.started:.0f} s)\n")
-                watched.flush()
-            watched.lines += 1
-            wait = EVERY_S  # the first line said it is alive; later ones only in a long quiet
+        wait = tick(watched, time.monotonic(), wait)
 
 
 @contextlib.contextmanager
