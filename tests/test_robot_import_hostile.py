@@ -87,7 +87,7 @@ def test_a_cycle_of_joints_beside_the_chain_is_refused_quickly(tmp_path):
         raise SystemExit(main(["import-robot", {str(tmp_path / "cyc.urdf")!r}, "--name", "cyc",
                                "--out", {str(tmp_path / "o")!r}, "--no-rule"]))
     """)
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)  # a block: not load
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)  # a hang
     assert done.returncode == 2, done.stderr
     assert done.stderr.count("\n") == 1, done.stderr
     assert "link 'c' is not connected to the root link 'base': its joints form a cycle (c, d)" in done.stderr
@@ -153,7 +153,7 @@ def test_a_fifo_is_refused_without_being_opened(tmp_path):
         raise SystemExit(main(["import-robot", {str(tmp_path / "pipe.urdf")!r}, "--name", "p",
                                "--out", {str(tmp_path / "o")!r}, "--no-rule"]))
     """)
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)  # a block: not load
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)  # a hang
     assert done.returncode == 2, done.stderr
     assert done.stderr.count("\n") == 1 and "pipe.urdf is not a regular file" in done.stderr, done.stderr
 
