@@ -512,7 +512,7 @@ def test_bit_for_bit_names_the_library_versions_of_the_data():
     versions = {"mujoco": "4.1.0", "numpy": "2.3.0", "scipy": "1.16.0"}
     text = fragment_text("versions", _edited(lambda d: d.update(versions=versions)))
     assert "(the committed data's are mujoco 4.1.0, numpy 2.3.0, scipy 1.16.0)" in text
-    assert text.startswith("bit for bit under the same MuJoCo, NumPy and SciPy versions")
+    assert text.startswith("bit for bit under the same MuJoCo, NumPy, SciPy and Numba versions")
     assert text.endswith("`docs` compares the figures within 1e-9 relative")
 
 

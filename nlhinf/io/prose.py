@@ -772,7 +772,7 @@ def _versions(bench: Any) -> str:
         " from the next bench on"
     )
     return (
-        f"bit for bit under the same MuJoCo, NumPy and SciPy versions ({which}); under others `docs` and"
+        f"bit for bit under the same MuJoCo, NumPy, SciPy and Numba versions ({which}); under others `docs` and"
         f" `baseline --check` say so, and `docs` compares the figures within {tolerance_text()} relative"
     )
 

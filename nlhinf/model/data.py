@@ -10,6 +10,7 @@ and a source checkout (or an editable install) finds it in the folders.
 from __future__ import annotations
 
 import hashlib
+import os
 from functools import cache
 from pathlib import Path
 
@@ -64,16 +65,26 @@ def run_sources() -> list[Path]:
 
 
 def library_versions() -> dict[str, str]:
-    """The versions of MuJoCo, NumPy and SciPy, whose solvers and integrators give a run's numbers.
+    """The versions of MuJoCo, NumPy, SciPy and Numba, whose solvers, integrators and compiled laws give a
+    run's numbers.
 
-    The same seeds give the same numbers bit for bit under the same three versions; ``summary.json`` and
+    The same seeds give the same numbers bit for bit under the same four versions; ``summary.json`` and
     ``benchmarks/results.json`` carry them, and ``docs`` and ``baseline --check`` say when they differ.
+    Numba's entry names the laws' path (``NLHINF_KERNELS``, :data:`nlhinf.control.controllers.KERNELS`): the
+    numpy path agrees with the compiled one to 1e-12, not to the bit, so a run of either is kept apart.
     """
+    import importlib.metadata
+
     import mujoco
     import numpy
     import scipy
 
-    return {"mujoco": mujoco.__version__, "numpy": numpy.__version__, "scipy": scipy.__version__}
+    versions = {"mujoco": mujoco.__version__, "numpy": numpy.__version__, "scipy": scipy.__version__}
+    if os.environ.get("NLHINF_KERNELS", "numba") == "numba":
+        versions["numba"] = importlib.metadata.version("numba")
+    else:
+        versions["numba"] = "not used (NLHINF_KERNELS=numpy)"
+    return versions
 
 
 def machine() -> dict[str, str | int | None]:
