@@ -375,7 +375,7 @@ def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_t
 
     results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
     data = json.loads(files[1].read_text())
-    assert data["versions"].keys() == {"mujoco", "numpy", "scipy"} and version_note(data, data) is None
+    assert data["versions"].keys() == {"mujoco", "numpy", "scipy", "numba"} and version_note(data, data) is None
     old = json.loads(json.dumps(data))
     old["versions"]["mujoco"] = "4.1.0"
     old["runs"][0][4]["peak_error"][0] *= 1 + 1e-11  # what a MuJoCo release moves
