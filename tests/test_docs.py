@@ -708,12 +708,15 @@ def test_replace_all_never_writes_through_a_link_at_its_temporary_name(tmp_path)
 
 
 def test_the_machine_line_says_what_the_data_record_and_nothing_they_lack(bench_folder):
-    """The committed data record the MuJoCo version only (the machine comes with the next bench): the line
-    names the version alone; with the machine recorded, the CPU, its cores and Python."""
+    """Data without a machine record (a bench before it was recorded) name the MuJoCo version alone; with it,
+    the CPU, its cores and Python; the committed data's line is theirs."""
     from nlhinf.io.docs import results_data
     from nlhinf.io.prose import fragment_text
 
-    assert fragment_text("machine", _committed()) == "ran under MuJoCo 4.2.0"
+    assert fragment_text("machine", _edited(lambda d: d.pop("machine", None))) == "ran under MuJoCo 4.2.0"
+    m = _committed().data["machine"]
+    want = f"ran on {m['cpu']} ({m['cores']} cores) under Python {m['python']} and MuJoCo 4.2.0"
+    assert fragment_text("machine", _committed()) == want
     machine = {"python": "3.11.7", "cpu": "AMD EPYC", "cores": 2}
     text = fragment_text("machine", _edited(lambda d: d.update(machine=machine)))
     assert text == "ran on AMD EPYC (2 cores) under Python 3.11.7 and MuJoCo 4.2.0"
