@@ -102,9 +102,21 @@ def _check_complete(folder: Path, summary: dict, journal: dict[tuple, dict]) -> 
         raise _refuse(folder, f"{len(failed)} runs failed, e.g. {failed[0]['scenario']} {failed[0]['controller']}")
 
 
-def _check_code(folder: Path, summary: dict, rows: list[dict]) -> None:
-    """Every row of ``rows`` made by this checkout's code and scenario files."""
-    code, hashes = code_version(), {}
+def _shipped(names) -> dict:
+    """Each shipped scenario of ``names``, loaded once for every check that reads it; None for one that does not
+    load (whatever stops it: the row that names it is refused as not the file it ran)."""
+    out = {}
+    for name in sorted(names):
+        try:
+            out[name] = load_scenario(name)
+        except Exception:  # noqa: BLE001 - whatever stops the shipped file loading, one line
+            out[name] = None
+    return out
+
+
+def _check_code(folder: Path, summary: dict, rows: list[dict], shipped: dict) -> None:
+    """Every row of ``rows`` made by this checkout's code and scenario files (``shipped``: :func:`_shipped`)."""
+    code = code_version()
     versions = summary.get("versions")
     for r in rows:
         if r["code"] != controller_code(code, r["controller"]):
@@ -115,13 +127,8 @@ def _check_code(folder: Path, summary: dict, rows: list[dict]) -> None:
                 f"its runs are of code {r['code']}, this checkout is {code} (libraries: the bench's {there};"
                 f" here {here}); rerun the bench",
             )
-        name = r["scenario"]
-        if name not in hashes:
-            try:
-                hashes[name] = load_scenario(name).content_hash
-            except Exception:  # noqa: BLE001 - whatever stops the shipped file loading, one line
-                hashes[name] = None
-        if r["scenario_hash"] != hashes[name]:
+        name, sc = r["scenario"], shipped.get(r["scenario"])
+        if sc is None or r["scenario_hash"] != sc.content_hash:
             raise _refuse(folder, f"scenario {name} is not the shipped benchmarks/scenarios/{name}.toml it ran")
 
 
@@ -142,7 +149,7 @@ def _check_recordings(folder: Path, journal: dict[tuple, dict]) -> None:
                 raise _refuse(folder, f"recording {row['mcap']} is missing or not the one the journal filed")
 
 
-def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict]) -> None:
+def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict], shipped: dict) -> None:
     """verdicts.json's sweep part: every scenario of the bench that a claim reads, every run equal to the
     summary's; its nominal part: every run equal to the nominal plant's journal (:func:`_check_nominal`)."""
     from ..analysis.report import read_claims
@@ -152,7 +159,7 @@ def _check_verdicts(folder: Path, verdicts: dict, runs: list[dict]) -> None:
     if missing:
         raise _refuse(folder, f"verdicts.json lacks the runs of {missing[0]}")
     _same_runs(folder, verdicts.get("sweep") or {}, runs, "summary.json's")
-    _check_nominal(folder, verdicts.get("nominal") or {}, runs)
+    _check_nominal(folder, verdicts.get("nominal") or {}, runs, shipped)
 
 
 def _same_runs(folder: Path, part: dict, rows: list[dict], whose: str, nominal: bool = False) -> None:
@@ -166,7 +173,7 @@ def _same_runs(folder: Path, part: dict, rows: list[dict], whose: str, nominal: 
                 raise _refuse(folder, f"verdicts.json's {what} {(name, controller, seed)} is not {whose}")
 
 
-def _check_nominal(folder: Path, part: dict, runs: list[dict]) -> None:
+def _check_nominal(folder: Path, part: dict, runs: list[dict], shipped: dict) -> None:
     """verdicts.json's nominal part against ``nominal.jsonl``: every controller the bench ran on a claimed
     scenario, run on its nominal plant (:func:`~nlhinf.analysis.claims.nominal_plant_scenarios`), each row of
     this code and of that nominal plant's scenario, each run of the part equal to its row."""
@@ -175,7 +182,7 @@ def _check_nominal(folder: Path, part: dict, runs: list[dict]) -> None:
     laws: dict[str, set[str]] = {}
     for r in runs:
         laws.setdefault(r["scenario"], set()).add(r["controller"])
-    variants = nominal_plant_scenarios({name: load_scenario(name) for name in sorted(laws)})
+    variants = nominal_plant_scenarios({name: shipped[name] for name in sorted(laws)})
     if not variants:
         return
     rows = _journal(folder, "nominal.jsonl")
@@ -248,9 +255,10 @@ def verify_bench(folder: str | Path) -> dict:
     verdicts = _read_json(folder, "verdicts.json")
     journal = _journal(folder)
     _check_complete(folder, summary, journal)
-    _check_code(folder, summary, summary["runs"])
+    shipped = _shipped({r["scenario"] for r in summary["runs"]})
+    _check_code(folder, summary, summary["runs"], shipped)
     _check_recordings(folder, journal)
-    _check_verdicts(folder, verdicts, summary["runs"])
+    _check_verdicts(folder, verdicts, summary["runs"], shipped)
     _check_profiles(folder)
     return summary
 
