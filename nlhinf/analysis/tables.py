@@ -351,16 +351,26 @@ def summary_table(sweep: Sweep) -> str:
 DIVERGED = "diverged (of each controller's runs)"
 
 
-def summary(sweep: Sweep) -> Table:
-    """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs."""
+def _pair_intervals(sweep: Sweep, name: str) -> list[tuple | None]:
+    """Per pair of :func:`~nlhinf.analysis.compare.ratio_pairs`, the median and interval of its paired ratio over
+    all joints on scenario ``name`` (:func:`~nlhinf.analysis.statistics.median_ci`), or None where a controller
+    of the pair did not run there (by its own runs or its base's)."""
+    out = []
+    for a, b in ratio_pairs():
+        ran = all(any(k[0] == c for k in comparison_for(sweep, name, c).runs) for c in (a, b))  # own or the base's
+        out.append(median_ci(paired_ratio(sweep, name, a, b)) if ran else None)
+    return out
+
+
+def summary(sweep: Sweep, intervals: dict[str, list] | None = None) -> Table:
+    """One row per scenario: seeds, the paired ratios over all joints with their intervals, diverged runs
+    (``intervals``: :func:`_pair_intervals` of each scenario, if the caller has them)."""
     pairs = ratio_pairs()
     columns = ("scenario", "seeds", *(f"{CONTROLLERS[a].label} / {CONTROLLERS[b].label}" for a, b in pairs), DIVERGED)
     rows = []
     for name in sweep.scenarios:
-        cells = []
-        for a, b in pairs:
-            ran = all(any(k[0] == c for k in comparison_for(sweep, name, c).runs) for c in (a, b))  # own or the base's
-            cells.append(ratio_text(*median_ci(paired_ratio(sweep, name, a, b))) if ran else "-")
+        found = intervals[name] if intervals is not None else _pair_intervals(sweep, name)
+        cells = ["-" if iv is None else ratio_text(*iv) for iv in found]
         comp = from_sweep(sweep, name)
         diverged = ", ".join(
             f"{CONTROLLERS[c].label} {k}/{n}" for c in CONTROLLERS for k, n in [diverged_count(comp, c)] if n and k
@@ -386,16 +396,15 @@ def _weight(sc: Scenario) -> str:
     return "full matrix"
 
 
-def _ordering(sweep: Sweep, name: str) -> str:
+def _ordering(intervals: list[tuple | None]) -> str:
     """Whether the paper's ordering holds on an arm, ratio by ratio (NL PID / NL PD, RNL PID / NL PID, NL PID /
     linear PID, each below 1 in the paper): "holds" where the ratio's interval lies below 1, "reversed" where it
     lies above, "not shown" where it holds 1, "–" where the ratio was not measured (a controller not run, or no
-    seed finished both). Decided on the intervals' numbers, not on their rounded text (an upper end of 0.9996
-    prints as 1.000 and still lies below one)."""
+    seed finished both). Decided on the intervals' numbers (an arm's :func:`_pair_intervals`), not on their
+    rounded text (an upper end of 0.9996 prints as 1.000 and still lies below one)."""
     said = []
-    for a, b in ratio_pairs()[:3]:
-        ran = all(any(k[0] == c for k in comparison_for(sweep, name, c).runs) for c in (a, b))
-        _, low, high, n = median_ci(paired_ratio(sweep, name, a, b)) if ran else (0.0, 0.0, 0.0, 0)
+    for iv in intervals[:3]:
+        _, low, high, n = (0.0, 0.0, 0.0, 0) if iv is None else iv
         said.append("–" if n == 0 else "holds" if high < 1 else "reversed" if low > 1 else "not shown")
     return ", ".join(said)
 
@@ -408,7 +417,8 @@ def arms_table(sweep: Sweep) -> str:
     empty where the sweep has no arm."""
     from ..control.bounds import box_alpha
 
-    table = summary(sweep)
+    intervals = {name: _pair_intervals(sweep, name) for name in sweep.scenarios}  # the summary's and the order's
+    table = summary(sweep, intervals)
     order = "the paper's ordering (NL PID < NL PD, RNL PID < NL PID, NL PID < linear PID)"
     columns = ("robot (joints)", *table.columns[:-1], "RNL PID designable", "control weight R", order, DIVERGED)
     rows = []
@@ -421,5 +431,5 @@ def arms_table(sweep: Sweep) -> str:
         box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
         designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
         robot = f"`{sc.robot.name}` ({sc.robot.n})"
-        rows.append((robot, *row[:-1], designable, _weight(sc), _ordering(sweep, name), row[-1]))
+        rows.append((robot, *row[:-1], designable, _weight(sc), _ordering(intervals[name]), row[-1]))
     return Table(columns, tuple(rows)).markdown()
