@@ -4,8 +4,9 @@
 
 The order is :data:`nlhinf.LAYERS`; each folder's docstring says what it may
 import. Imports are read from the source (module level and inside functions),
-so a lazy import does not hide an upward arrow. ``nlhinf/errors.py`` and
-``nlhinf/_version.py`` and ``nlhinf/atomic.py`` sit below every layer and import nothing of the package.
+so a lazy import does not hide an upward arrow. ``nlhinf/errors.py``,
+``nlhinf/_version.py``, ``nlhinf/atomic.py`` and ``nlhinf/interrupt.py`` sit below every layer and import
+nothing of the package.
 """
 
 import ast
@@ -15,7 +16,7 @@ import nlhinf
 
 PACKAGE = Path(nlhinf.__file__).parent
 #: Modules beneath every layer, at the package's top.
-BASE = {"errors", "_version", "atomic"}
+BASE = {"errors", "_version", "atomic", "interrupt"}
 RANK = {**{m: -1 for m in BASE}, **{layer: i for i, layer in enumerate(nlhinf.LAYERS)}}
 
 

@@ -472,3 +472,83 @@ def test_a_folder_of_an_earlier_version_is_told_apart_by_what_it_holds(old_sweep
     assert _tree(old_sweep) == before
     assert main(["bench", _short(tmp_path), "--out", str(old_sweep), *FAST, "--resume", "--controllers", "pid"]) == 0
     assert (old_sweep / MARKER).read_text() == "bench\n"
+
+
+def _lost_sigterm(real):
+    """``real``, after a SIGTERM whose KeyboardInterrupt is lost on the way (as one raised inside a finaliser
+    is: printed as ignored, dropped), so that only the stop's note (:mod:`nlhinf.interrupt`) is left of it."""
+    import signal
+
+    def patched(*args, **kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+        except KeyboardInterrupt:
+            pass  # the raise lost
+        return real(*args, **kwargs)
+
+    return patched
+
+
+def test_a_sigterm_whose_raise_is_lost_in_the_design_still_stops_the_bench_before_its_first_run(
+    tmp_path, capsys, monkeypatch
+):
+    """The issue 31 defect: a profile SIGTERMed in its first seconds swept on for an hour, the signal taken and
+    its KeyboardInterrupt lost. The note the handler leaves stops the sweep before its first run: 130, the
+    bench's interrupted summary with no run in it; and the note does not outlive the command."""
+    import nlhinf.design.checked
+    import nlhinf.sweep.bench
+    from nlhinf import interrupt
+
+    monkeypatch.setattr(nlhinf.sweep.bench, "prepare", _lost_sigterm(nlhinf.design.checked.prepare))
+    out = tmp_path / "b"
+    assert main(["bench", _short(tmp_path), "--out", str(out), *FAST]) == 130
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["interrupted"] is True and doc["runs"] == []
+    assert not interrupt.requested()
+
+
+def test_a_stop_noted_before_a_sweep_is_its_keyboard_interrupt_and_is_then_forgotten():
+    """A library caller's sweep: a stop noted before it (its raise lost) is the KeyboardInterrupt it stood for,
+    before any design or run; once it has been delivered so, the next sweep runs."""
+    from nlhinf import interrupt
+    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.sweep.bench import run_sweep
+
+    sc = load_scenario("two_link").replace(timing={"duration": 0.01})
+    interrupt.request()
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep([sc], lambda s: (0,), workers=1, controllers=("pid",))
+    assert not interrupt.requested()
+    again = run_sweep([sc], lambda s: (0,), workers=1, controllers=("pid",))
+    assert not again.interrupted and len(again.rows) == 1
+
+
+@pytest.mark.parametrize("command", [["compare", "two_link", "--seeds", "1"], ["baseline", "never.json"]])
+def test_compare_and_baseline_cut_by_a_ctrl_c_print_no_report_and_write_no_baseline(
+    tmp_path, capsys, monkeypatch, command
+):
+    """A Ctrl-C in their sweep: a report of the runs that finished would read as one of every seed, a baseline
+    of half the subset as one of all of it; both are the interrupted line and 130, nothing written."""
+    import nlhinf.io.regression
+    import nlhinf.sweep.bench
+    from nlhinf.sweep.bench import Sweep
+
+    def cut(scenarios, *args, **kwargs):
+        return Sweep({sc.name: sc for sc in scenarios}, {}, {}, {}, interrupted=True)
+
+    monkeypatch.setattr(nlhinf.sweep.bench, "run_sweep", cut)
+    monkeypatch.setattr(nlhinf.io.regression, "run_sweep", cut)
+    monkeypatch.chdir(tmp_path)
+    assert main(command) == 130
+    captured = capsys.readouterr()
+    assert captured.err.strip() == "nlhinf: interrupted" and captured.out == ""
+    assert not (tmp_path / "never.json").exists()
+
+
+def test_a_stop_noted_before_main_does_not_stop_its_command(tmp_path, capsys):
+    """main() starts with the note cleared: a program's earlier interrupted main([...]) does not end the next."""
+    from nlhinf import interrupt
+
+    interrupt.request()
+    assert main(["compare", _short(tmp_path), "--seeds", "1", "--controllers", "pid", "--workers", "1"]) == 0
+    assert "## short: 1 seeds" in capsys.readouterr().out and not interrupt.requested()

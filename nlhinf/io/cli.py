@@ -21,6 +21,7 @@ import threading
 from pathlib import Path
 from typing import NoReturn
 
+from .. import interrupt
 from .._version import __version__
 from ..analysis.stability_check import CheckOptions, LayerCheck, RuleReport, StabilityCheck, check_stability
 from ..atomic import atomic_write_text
@@ -294,6 +295,8 @@ def _compare(args: argparse.Namespace) -> int:
     chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
     phase(f"comparing on {scenario.name}: {len(seeds)} seeds x {len(chosen)} controllers")
     sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
+    if sweep.interrupted:  # a report of the runs that finished would read as one of every seed
+        raise KeyboardInterrupt
     result = from_sweep(sweep, scenario.name)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
     print(format_report(result))
@@ -642,25 +645,42 @@ def _add_view(sub) -> None:
     view.set_defaults(func=_view)
 
 
-def _sigterm(signum, frame) -> NoReturn:
-    """SIGTERM (what a batch scheduler sends) as Ctrl-C: the same message, outputs and exit status 130."""
+def _stop_signal(signum, frame) -> NoReturn:
+    """Ctrl-C, and SIGTERM (what a batch scheduler sends) as Ctrl-C: the same message, outputs and exit status
+    130. Noted first (:mod:`nlhinf.interrupt`): a raise that lands in a finaliser is dropped, the note is not."""
+    interrupt.request()
     raise KeyboardInterrupt
+
+
+def _take_signals() -> dict:
+    """Put :func:`_stop_signal` in for SIGTERM and for a SIGINT that Python's default handles; the previous ones."""
+    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _stop_signal)}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not an ignored or a caller's own SIGINT
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, _stop_signal)
+    return previous
+
+
+def _give_back_signals(previous: dict) -> None:
+    """Put back what :func:`_take_signals` replaced, but not the package's early start-up handler: after the
+    command it would call a SIGTERM in the interpreter's shutdown (Dask's teardown) "interrupted", exit 130."""
+    for sig, handler in previous.items():
+        early = getattr(handler, "__module__", None) == "nlhinf"
+        signal.signal(sig, signal.SIG_DFL if handler is None or early else handler)
 
 
 def main(argv: list[str] | None = None) -> int:
     """The command line (module docstring); SIGTERM is Ctrl-C in every phase while it runs."""
     main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _sigterm) if main_thread else None
+    previous = _take_signals() if main_thread else {}
+    interrupt.clear()  # a caller's earlier main([...]) that was interrupted does not stop this one
     try:
         return _main(argv)
     except KeyboardInterrupt:  # while the plugins load or the command line is parsed, before a command runs
         print("nlhinf: interrupted", file=sys.stderr)
         return 130
     finally:
-        if main_thread:  # the package's early start-up handler is not put back: after the command it would
-            # call a SIGTERM in the interpreter's shutdown (Dask's teardown) "interrupted", exit 130
-            early = getattr(previous, "__module__", None) == "nlhinf"
-            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None or early else previous)
+        interrupt.clear()
+        _give_back_signals(previous)
 
 
 def _main(argv: list[str] | None) -> int:

@@ -43,9 +43,13 @@ TOLERANCE = 0.03
 
 
 def run_subset(*, workers: int = 0, controllers: tuple[str, ...] | None = None) -> Sweep:
-    """Run the CI subset (no recordings)."""
+    """Run the CI subset (no recordings). Raises KeyboardInterrupt if a Ctrl-C (or SIGTERM) cut it: a baseline
+    or a check of part of the subset would read as one of all of it."""
     scenarios = [load_scenario(name) for name in SUBSET]
-    return run_sweep(scenarios, lambda sc: SUBSET[sc.name], workers=workers, controllers=controllers)
+    sweep = run_sweep(scenarios, lambda sc: SUBSET[sc.name], workers=workers, controllers=controllers)
+    if sweep.interrupted:
+        raise KeyboardInterrupt
+    return sweep
 
 
 def summarise(sweep: Sweep) -> dict:

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
+from .. import interrupt
 from .._version import __version__
 from ..atomic import PARTIAL, atomic_write_text
 from ..control.design import Design
@@ -359,10 +360,15 @@ class _Progress:
 
 
 class _Stop:
-    """SIGINT/SIGTERM while a sweep runs: the first stops it, the second exits the process at once."""
+    """SIGINT/SIGTERM while a sweep runs: the first stops it, the second exits the process at once.
+
+    A stop asked for before the sweep, whose KeyboardInterrupt was lost (:mod:`nlhinf.interrupt`), stops
+    it before its first run; the sweep reports it as interrupted, and the note is cleared as it ends.
+    """
 
     def __init__(self, inline: bool) -> None:
-        self.inline, self.requested, self.critical, self._previous = inline, False, False, {}
+        self.inline, self.critical, self._previous = inline, False, {}
+        self.requested = interrupt.requested()
         self.exit_after_filing = False
 
     def __call__(self, signum, frame) -> None:
@@ -372,6 +378,7 @@ class _Stop:
                 return
             os._exit(130)  # the journal is fsynced run by run: nothing finished is lost
         self.requested = True
+        interrupt.request()
         # A run in this process is abandoned where it stands; a finished run being filed is not.
         if self.inline and not self.critical:
             raise KeyboardInterrupt
@@ -385,6 +392,7 @@ class _Stop:
     def __exit__(self, *exc) -> None:
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
+        interrupt.clear()  # delivered: the sweep returns interrupted
 
 
 def _reusable(
@@ -618,6 +626,7 @@ def _plan(
     """
     designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
     for sc in scenarios:
+        interrupt.check()  # a Ctrl-C whose raise was lost in an earlier scenario's design
         seed_lists[sc.name] = tuple(seeds(sc))
         if progress:
             print(f"{sc.name}: designing and checking ({len(seed_lists[sc.name])} seeds to run)", file=sys.stderr)
