@@ -350,3 +350,74 @@ def test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_ha
         bench.refuse_large_run(sc)
     monkeypatch.setattr(bench, "available_memory", lambda: None)
     bench.refuse_large_run(sc)
+
+
+def _designed(sweep) -> str:
+    """A sweep's designs, predictions and layer verdicts, every float by its bits (the design cache's codec)."""
+    from nlhinf.design.checked import to_data
+
+    return json.dumps(to_data((sweep.designs, sweep.predictions, sweep.layer)), sort_keys=True)
+
+
+def test_the_design_phase_over_two_workers_equals_one_process_line_for_line_and_bit_for_bit(
+    tmp_path, capsys, monkeypatch
+):
+    """Issue 33 item 2: the scenarios are designed and checked over the workers (in processes other than this
+    one); the designs, predictions and the RNL PID's layer verdicts equal one process's to the bit, and the
+    progress lines come in the scenarios' order."""
+    import nlhinf.sweep.bench
+    from nlhinf.io.scenario_files import load_scenario
+
+    where = tmp_path / "pids"
+    real = nlhinf.sweep.bench.prepare
+
+    def noted(sc, *args, **kwargs):
+        with where.open("a") as f:
+            f.write(f"{os.getpid()}\n")
+        return real(sc, *args, **kwargs)
+
+    monkeypatch.setattr(nlhinf.sweep.bench, "prepare", noted)
+
+    scenarios = []
+    for name, extra in (("a", ""), ("b", "[weights]\nR = 0.01\n"), ("c", "")):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(SHORT.replace('name = "short"', f'name = "{name}"') + extra)
+        scenarios.append(load_scenario(str(path)))
+    kw = dict(controllers=("pid", "rnlpid"), record=False, progress=True)
+    alone = run_sweep(scenarios, lambda sc: (0, 1), workers=1, **kw)
+    one = capsys.readouterr().err
+    assert set(where.read_text().split()) == {str(os.getpid())}
+    where.unlink()
+    pooled = run_sweep(scenarios, lambda sc: (0, 1), workers=2, **kw)
+    two = capsys.readouterr().err
+    pids = where.read_text().split()
+    assert len(pids) == 3 and str(os.getpid()) not in pids
+    assert _designed(pooled) == _designed(alone) and set(pooled.layer) == {"a", "b", "c"}
+    lines = [f"{n}: designing and checking (2 seeds to run)" for n in "abc"]
+    assert (
+        [ln for ln in two.splitlines() if "designing" in ln]
+        == lines
+        == [ln for ln in one.splitlines() if "designing" in ln]
+    )
+    assert [json.dumps(r.metrics, sort_keys=True) for r in pooled.rows] == [
+        json.dumps(r.metrics, sort_keys=True) for r in alone.rows
+    ]
+
+
+def test_the_design_phase_over_two_workers_refuses_as_one_process_the_first_refused_scenario(tmp_path):
+    """Two refused scenarios designed over two workers: the error is the first one's in the scenarios' order,
+    the message one process gives, whichever worker ends first."""
+    from nlhinf.errors import ScenarioError
+    from nlhinf.io.scenario_files import load_scenario
+
+    scenarios = []
+    for name, extra in (("a", ""), ("b", "[weights]\nR = 1e-4\n"), ("c", "[weights]\nR = 2e-4\n")):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(SHORT.replace('name = "short"', f'name = "{name}"') + extra)
+        scenarios.append(load_scenario(str(path)))
+    messages = []
+    for workers in (1, 2):
+        with pytest.raises(ScenarioError) as caught:
+            run_sweep(scenarios, lambda sc: (0,), workers=workers, controllers=("pid",), record=False)
+        messages.append(str(caught.value))
+    assert messages[0] == messages[1] and "scenario b" in messages[0], messages

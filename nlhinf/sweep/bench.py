@@ -21,6 +21,7 @@ import dataclasses
 import itertools
 import math
 import os
+import pickle
 import signal
 import sys
 import threading
@@ -531,7 +532,10 @@ def run_sweep(
                 meanwhile=meanwhile,
             )
     folder = out
-    designs, predictions, seed_lists, layer, chosen = _plan(scenarios, seeds, controllers, progress)
+    local = executor == "local" and workers != 1  # a Dask cluster's workers are not this machine's
+    designs, predictions, seed_lists, layer, chosen = _plan(
+        scenarios, seeds, controllers, progress, workers=(workers or os.cpu_count() or 1) if local else 1
+    )
     jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
     by_name = {sc.name: sc for sc in scenarios}
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
@@ -617,26 +621,93 @@ def _execute(
 
 
 def _plan(
-    scenarios: Sequence[Scenario], seeds: Callable, controllers: Sequence[str] | None, progress: bool = False
+    scenarios: Sequence[Scenario],
+    seeds: Callable,
+    controllers: Sequence[str] | None,
+    progress: bool = False,
+    workers: int = 1,
 ) -> tuple[dict, ...]:
     """Per scenario: its design and prediction, its seeds, the controllers that run, the RNL PID's layer verdicts.
 
-    With ``progress``, one line per scenario says what is being prepared: a sweep of many seeds spends
-    its first seconds (the layer check of every seed) before the progress bar has anything to count.
+    With ``workers`` > 1 the scenarios are designed and checked over that many processes (a cold design of the
+    bench's scenarios is a minute of CPU), the same designs to the bit; an error is the first scenario's in
+    their order, as one process would meet it. With ``progress``, one line per scenario, in their order, says
+    what is being prepared: a sweep of many seeds spends its first seconds (the layer check of every seed)
+    before the progress bar has anything to count.
     """
-    designs, predictions, seed_lists, layer, chosen = {}, {}, {}, {}, {}
-    for sc in scenarios:
-        interrupt.check()  # a Ctrl-C whose raise was lost in an earlier scenario's design
-        seed_lists[sc.name] = tuple(seeds(sc))
-        if progress:
-            print(f"{sc.name}: designing and checking ({len(seed_lists[sc.name])} seeds to run)", file=sys.stderr)
-        designs[sc.name], predictions[sc.name] = prepare(sc)
-        names = tuple(resolve_controller(c) for c in (controllers or sc.bench.controllers or CONTROLLERS))
-        chosen[sc.name] = [c for c in names if c not in predictions[sc.name].undesignable]
-        layered = capable("boundary_layer", chosen[sc.name])  # the report compares the first one's verdicts
-        if layered and seed_lists[sc.name]:
-            layer[sc.name] = predicted_layer(sc, designs[sc.name], seed_lists[sc.name], controller=layered[0])
+    seed_lists = {sc.name: tuple(seeds(sc)) for sc in scenarios}
+    names = {sc.name: tuple(resolve_controller(c) for c in (controllers or sc.bench.controllers or CONTROLLERS))
+             for sc in scenarios}  # fmt: skip
+    announce = (
+        (lambda sc: print(f"{sc.name}: designing and checking ({len(seed_lists[sc.name])} seeds to run)",
+                          file=sys.stderr))
+        if progress else (lambda sc: None)
+    )  # fmt: skip
+    plans = [(sc, seed_lists[sc.name], names[sc.name]) for sc in scenarios]
+    if workers > 1 and len(scenarios) > 1:
+        outcomes = _design_over(plans, workers, announce)
+    else:
+        outcomes = []
+        for plan in plans:
+            interrupt.check()  # a Ctrl-C whose raise was lost in an earlier scenario's design
+            announce(plan[0])
+            outcomes.append(_design_one(plan))
+    designs, predictions, layer, chosen = {}, {}, {}, {}
+    for sc, outcome in zip(scenarios, outcomes):
+        if isinstance(outcome, BaseException):
+            raise outcome
+        designs[sc.name], predictions[sc.name], chosen[sc.name], verdicts = outcome
+        if verdicts is not None:
+            layer[sc.name] = verdicts
     return designs, predictions, seed_lists, layer, chosen
+
+
+def _design_one(plan: tuple) -> tuple:
+    """One scenario's part of :func:`_plan`: (design, prediction, controllers that run, layer verdicts or None)."""
+    sc, seed_list, names = plan
+    design, prediction = prepare(sc)
+    chosen = [c for c in names if c not in prediction.undesignable]
+    layered = capable("boundary_layer", chosen)  # the report compares the first one's verdicts
+    verdicts = predicted_layer(sc, design, seed_list, controller=layered[0]) if layered and seed_list else None
+    return design, prediction, chosen, verdicts
+
+
+_PLANS: list = []
+
+
+def _set_plans(plans: list) -> None:
+    _PLANS[:] = plans
+
+
+def _design_job(index: int) -> tuple | BaseException:
+    """:func:`_design_one` in a worker, its error returned (a :class:`LocalPool` job must not raise)."""
+    try:
+        return _design_one(_PLANS[index])
+    except Exception as exc:  # noqa: BLE001 - the parent raises it, in the scenarios' order
+        try:
+            pickle.dumps(exc)
+        except Exception:  # noqa: BLE001 - an error that does not travel back (a constructor of its own)
+            return RuntimeError(f"{type(exc).__name__}: {exc}")
+        return exc
+
+
+def _design_over(plans: list, workers: int, announce: Callable) -> list:
+    """:func:`_design_one` of every plan over ``workers`` processes (they fork with the plans, which need not
+    pickle); the outcomes in the plans' order, an error as its exception. The pool hands the plans out in their
+    order, one as each ends, so each line of ``announce`` comes as its scenario starts."""
+    n = min(workers, len(plans))
+    for plan in plans[:n]:
+        announce(plan[0])
+    outcomes: dict[int, object] = {}
+    pool = LocalPool(_design_job, n, _set_plans, (plans,))
+    for index, outcome in pool.run(range(len(plans)), stop=interrupt.requested):
+        if isinstance(outcome, WorkerDied):
+            outcome = ScenarioError(f"scenario {plans[index][0].name}: the design's {outcome}")
+        outcomes[index] = outcome
+        if n + len(outcomes) - 1 < len(plans):
+            announce(plans[n + len(outcomes) - 1][0])
+    interrupt.check()  # stopped by a Ctrl-C whose raise was lost: the pool ended early
+    return [outcomes[i] for i in range(len(plans))]
 
 
 def _recorded(seed_lists: dict[str, tuple[int, ...]], record: bool | int) -> set[tuple[str, int]]:
