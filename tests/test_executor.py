@@ -1,5 +1,7 @@
 """nlhinf.sweep.executor: a Dask scheduler's address is read as HOST:PORT with a port in 1-65535, at each edge."""
 
+import os
+
 import pytest
 
 from nlhinf.errors import SchedulerError
@@ -17,3 +19,48 @@ def test_a_scheduler_port_is_taken_from_1_to_65535(port, an_address):
     message = str(info.value)
     assert ("is not a scheduler address" not in message) == an_address and address in message, message
     assert "\n" not in message
+
+
+def _slow_then_fail(item):
+    """Items of :func:`test_ordered_map_...`: ("ok", x) gives x squared; ("fail", s) raises after s seconds."""
+    import time
+
+    kind, x = item
+    if kind == "fail":
+        time.sleep(x)
+        raise ValueError(f"item {x}")
+    return os.getpid(), x * x
+
+
+def test_ordered_map_gives_the_items_results_in_their_order_from_other_processes():
+    from nlhinf.sweep.executor import ordered_map
+
+    items = [("ok", x) for x in range(5)]
+    started = []
+    out = ordered_map(_slow_then_fail, items, 2, started.append)
+    assert [r[1] for r in out] == [0, 1, 4, 9, 16] and started == items
+    assert os.getpid() not in {r[0] for r in out}
+    alone = ordered_map(_slow_then_fail, items, 1)
+    assert {r[0] for r in alone} == {os.getpid()} and [r[1] for r in alone] == [0, 1, 4, 9, 16]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_ordered_map_raises_the_first_failing_items_error_in_their_order_as_one_process_would(workers):
+    """The first item fails last (after 0.5 s), the second at once: the error is the first's, as in one process."""
+    from nlhinf.sweep.executor import ordered_map
+
+    with pytest.raises(ValueError, match=r"^item 0.5$"):
+        ordered_map(_slow_then_fail, [("fail", 0.5), ("fail", 0.0), ("ok", 2)], workers)
+
+
+def test_ordered_map_ends_with_keyboard_interrupt_on_a_stop_noted_before_it():
+    """A Ctrl-C whose raise was lost (nlhinf.interrupt): no item starts, and the stop is delivered once."""
+    from nlhinf import interrupt
+    from nlhinf.sweep.executor import ordered_map
+
+    for workers in (1, 2):
+        started = []
+        interrupt.request()
+        with pytest.raises(KeyboardInterrupt):
+            ordered_map(_slow_then_fail, [("ok", 1), ("ok", 2)], workers, started.append)
+        assert not interrupt.requested() and started == []

@@ -8,6 +8,7 @@ Python on a short scenario and check what it returns against what it wrote.
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 
 from nlhinf.errors import ScenarioError
@@ -80,3 +81,17 @@ def test_run_bench_resumes_in_silence_without_echo_or_note(short, tmp_path, caps
     assert capsys.readouterr() == ("", "")
     assert not (out / "runs" / "short").exists() or not list((out / "runs" / "short").glob("*.mcap"))
     assert json.loads((out / "summary.json").read_text())["interrupted"] is False
+
+
+def test_the_bench_validates_its_scenarios_over_the_workers_and_refuses_the_first_refused_one(short, tmp_path):
+    """Two scenarios predicted unstable (R too small for the 2-link), validated over two workers: the error is
+    the first's in the command's order, as one process gives it, and no folder is made."""
+    bad = [short.replace(name=n, weights=dict(R=r * np.eye(2))) for n, r in (("first", 1e-4), ("second", 2e-4))]
+    messages = []
+    for workers in (1, 2):
+        options = BenchOptions(out=tmp_path / f"never{workers}", seeds=1, workers=workers, speed=False)
+        with pytest.raises(ScenarioError) as caught:
+            run_bench([short, *bad], options)
+        messages.append(str(caught.value))
+        assert not options.out.exists()
+    assert messages[0] == messages[1] and "first" in messages[0] and "unstable" in messages[0], messages

@@ -223,38 +223,48 @@ def stability_warnings(scenario: Scenario, prediction, controllers: Iterable[str
     return lines
 
 
-def validate_sweep(scenarios, controllers, profiles: bool = True, warn: bool = False, seeds=None) -> None:
+def validate_sweep(
+    scenarios, controllers, profiles: bool = True, warn: bool = False, seeds=None, workers: int = 1
+) -> None:
     """Refuse, before any folder is created or removed, what the sweep would refuse at its start.
 
     Every scenario is designed and checked as the sweep does it
-    (:func:`nlhinf.design.checked.prepare`; cached, so the sweep does not pay twice),
+    (:func:`nlhinf.design.checked.prepare`; cached, so the sweep does not pay twice), over ``workers``
+    processes (0: one per core), the first refused scenario's error in their order;
     and the levels of its robustness profile (``profiles``) are built;
     ``warn``: as a robustness profile runs it, an unstable prediction warned. ``seeds(scenario)``: the
     profile's seed count, whose own plants the rate and delay levels are checked on too (estimated first).
     """
-    from ..analysis.robustness import variant
-    from ..design.checked import prepare
-    from ..design.stability import refuse_slow_check
-    from ..sweep.bench import refuse_large_run
+    from ..sweep.executor import ordered_map
 
     seen: set[str] = set()
     for sc in scenarios:
         if sc.name in seen:
             raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
         seen.add(sc.name)
-        prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
-        refuse_large_run(sc)
-        for axis, levels in sc.robustness.axes if profiles else ():
-            for i, level in enumerate(levels):
-                v = variant(sc, axis, level, i)
-                if axis in ("rate", "delay") and seeds is not None:
-                    try:
-                        refuse_slow_check(v, plants=seeds(sc))
-                    except ScenarioError as exc:
-                        raise ScenarioError(f"--axis {axis}: level {level:g} with {seeds(sc)} seeds: {exc}") from None
+    ordered_map(lambda sc: _validate_one(sc, profiles, warn, seeds), list(scenarios), workers or os.cpu_count() or 1)
     for c in controllers or ():
         if c not in CONTROLLERS:
             raise ScenarioError(f"unknown controller {c!r}")
+
+
+def _validate_one(sc: Scenario, profiles: bool, warn: bool, seeds) -> None:
+    """One scenario's part of :func:`validate_sweep`."""
+    from ..analysis.robustness import variant
+    from ..design.checked import prepare
+    from ..design.stability import refuse_slow_check
+    from ..sweep.bench import refuse_large_run
+
+    prepare(sc.replace(stability=dict(action="warn")) if warn else sc)
+    refuse_large_run(sc)
+    for axis, levels in sc.robustness.axes if profiles else ():
+        for i, level in enumerate(levels):
+            v = variant(sc, axis, level, i)
+            if axis in ("rate", "delay") and seeds is not None:
+                try:
+                    refuse_slow_check(v, plants=seeds(sc))
+                except ScenarioError as exc:
+                    raise ScenarioError(f"--axis {axis}: level {level:g} with {seeds(sc)} seeds: {exc}") from None
 
 
 def write_or_refuse(out: Path, write: Callable[[], object]) -> None:
@@ -279,7 +289,10 @@ def _check_inputs(scenarios: list[Scenario], options: BenchOptions) -> None:
     """Refuse, creating and removing nothing, every input the bench would refuse later."""
     ResultsFolder.check(options.out, options.mode)
     phase(f"designing and checking {len(scenarios)} scenarios")
-    validate_sweep(scenarios, options.controllers, profiles=options.robustness, seeds=options.profile_seeds)
+    workers = options.workers if options.executor == "local" else 1  # a Dask cluster's are not this machine's
+    validate_sweep(
+        scenarios, options.controllers, profiles=options.robustness, seeds=options.profile_seeds, workers=workers
+    )
     for sc in scenarios if options.robustness else ():  # the profiles' folders, before the sweep's hours
         if sc.robustness.axes:
             profile_folder = ResultsFolder.check(options.out, options.mode) / "robustness" / sc.name

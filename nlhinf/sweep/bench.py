@@ -21,7 +21,6 @@ import dataclasses
 import itertools
 import math
 import os
-import pickle
 import signal
 import sys
 import threading
@@ -44,7 +43,7 @@ from ..errors import ScenarioError, WorkerDied
 from ..loop.metrics import compute_metrics
 from ..model.data import code_version, library_versions, machine
 from ..model.scenario import Scenario
-from .executor import DaskPool, LocalPool
+from .executor import DaskPool, LocalPool, ordered_map
 from .journal import Job, ResultsFolder, RunResult, strict_json
 
 __all__ = ["LOG_EVERY_S", "Sweep", "refuse_large_run", "run_bytes", "run_sweep", "summary_rows", "write_outputs"]
@@ -644,18 +643,9 @@ def _plan(
         if progress else (lambda sc: None)
     )  # fmt: skip
     plans = [(sc, seed_lists[sc.name], names[sc.name]) for sc in scenarios]
-    if workers > 1 and len(scenarios) > 1:
-        outcomes = _design_over(plans, workers, announce)
-    else:
-        outcomes = []
-        for plan in plans:
-            interrupt.check()  # a Ctrl-C whose raise was lost in an earlier scenario's design
-            announce(plan[0])
-            outcomes.append(_design_one(plan))
+    outcomes = ordered_map(_design_one, plans, workers, lambda plan: announce(plan[0]))
     designs, predictions, layer, chosen = {}, {}, {}, {}
     for sc, outcome in zip(scenarios, outcomes):
-        if isinstance(outcome, BaseException):
-            raise outcome
         designs[sc.name], predictions[sc.name], chosen[sc.name], verdicts = outcome
         if verdicts is not None:
             layer[sc.name] = verdicts
@@ -670,44 +660,6 @@ def _design_one(plan: tuple) -> tuple:
     layered = capable("boundary_layer", chosen)  # the report compares the first one's verdicts
     verdicts = predicted_layer(sc, design, seed_list, controller=layered[0]) if layered and seed_list else None
     return design, prediction, chosen, verdicts
-
-
-_PLANS: list = []
-
-
-def _set_plans(plans: list) -> None:
-    _PLANS[:] = plans
-
-
-def _design_job(index: int) -> tuple | BaseException:
-    """:func:`_design_one` in a worker, its error returned (a :class:`LocalPool` job must not raise)."""
-    try:
-        return _design_one(_PLANS[index])
-    except Exception as exc:  # noqa: BLE001 - the parent raises it, in the scenarios' order
-        try:
-            pickle.dumps(exc)
-        except Exception:  # noqa: BLE001 - an error that does not travel back (a constructor of its own)
-            return RuntimeError(f"{type(exc).__name__}: {exc}")
-        return exc
-
-
-def _design_over(plans: list, workers: int, announce: Callable) -> list:
-    """:func:`_design_one` of every plan over ``workers`` processes (they fork with the plans, which need not
-    pickle); the outcomes in the plans' order, an error as its exception. The pool hands the plans out in their
-    order, one as each ends, so each line of ``announce`` comes as its scenario starts."""
-    n = min(workers, len(plans))
-    for plan in plans[:n]:
-        announce(plan[0])
-    outcomes: dict[int, object] = {}
-    pool = LocalPool(_design_job, n, _set_plans, (plans,))
-    for index, outcome in pool.run(range(len(plans)), stop=interrupt.requested):
-        if isinstance(outcome, WorkerDied):
-            outcome = ScenarioError(f"scenario {plans[index][0].name}: the design's {outcome}")
-        outcomes[index] = outcome
-        if n + len(outcomes) - 1 < len(plans):
-            announce(plans[n + len(outcomes) - 1][0])
-    interrupt.check()  # stopped by a Ctrl-C whose raise was lost: the pool ended early
-    return [outcomes[i] for i in range(len(plans))]
 
 
 def _recorded(seed_lists: dict[str, tuple[int, ...]], record: bool | int) -> set[tuple[str, int]]:

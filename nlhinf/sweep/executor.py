@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import multiprocessing as mp
+import pickle
 import re
 import signal
 import sys
@@ -30,9 +31,10 @@ from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
+from .. import interrupt
 from ..errors import SchedulerError, WorkerDied
 
-__all__ = ["DaskPool", "LocalPool", "check_scheduler", "wait_for_workers"]
+__all__ = ["DaskPool", "LocalPool", "check_scheduler", "ordered_map", "wait_for_workers"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -182,6 +184,56 @@ class LocalPool:
         self._procs.clear()
         if self._thread is not None:
             self._thread.join()
+
+
+def ordered_map(
+    fn: Callable[[Any], Any], items: list, workers: int, announce: Callable[[Any], object] = lambda item: None
+) -> list:
+    """``fn`` of every item, over ``workers`` forked processes (in this one for one worker or one item); the
+    results in the items' order.
+
+    An error is raised as one process would meet it: the first failing item's in their order (the items
+    after it may have run meanwhile; one process would not have started them). ``announce(item)`` is called
+    as each item starts; the pool hands them out in their order, so the calls come in it. ``fn`` and the
+    items travel by the fork, not by pickle; only the results (and errors) must pickle. A stop noted by a
+    signal (:mod:`nlhinf.interrupt`) ends it with KeyboardInterrupt.
+    """
+    if workers <= 1 or len(items) <= 1:
+        out = []
+        for item in items:
+            interrupt.check()  # a Ctrl-C whose raise was lost in an earlier item
+            announce(item)
+            out.append(fn(item))
+        return out
+    interrupt.check()
+    n = min(workers, len(items))
+    for item in items[:n]:
+        announce(item)
+    outcomes: dict[int, Any] = {}
+    pool = LocalPool(lambda index: _caught(fn, items[index]), n)
+    for index, outcome in pool.run(range(len(items)), stop=interrupt.requested):
+        outcomes[index] = outcome
+        if n + len(outcomes) - 1 < len(items):
+            announce(items[n + len(outcomes) - 1])
+    interrupt.check()  # the pool stopped early for a Ctrl-C whose raise was lost
+    for index in range(len(items)):
+        if isinstance(outcomes[index], BaseException):  # its error, or a WorkerDied
+            raise outcomes[index]
+    return [outcomes[i][0] for i in range(len(items))]
+
+
+def _caught(fn: Callable[[Any], Any], item: Any) -> Any:
+    """``(fn(item),)`` (a pool reads a None result as its worker's death), or its error returned (a
+    :class:`LocalPool` job must not raise); an error that does not pickle (a constructor of its own) as a
+    RuntimeError of its text."""
+    try:
+        return (fn(item),)
+    except Exception as exc:  # noqa: BLE001 - the parent raises it, in the items' order
+        try:
+            pickle.dumps(exc)
+        except Exception:  # noqa: BLE001
+            return RuntimeError(f"{type(exc).__name__}: {exc}")
+        return exc
 
 
 #: Seconds a sweep waits for a Dask scheduler before it refuses the address (distributed's own default is 30 s,
