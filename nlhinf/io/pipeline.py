@@ -460,7 +460,10 @@ def _report(scenarios, sweep: Sweep, out: Path, options: BenchOptions, header: s
         if options.speed and not sweep.interrupted:
             from ..sweep.speed import speed_section
 
-            speed_table = speed_section([sc for sc in scenarios if sc.bench.controllers is None], sweep.designs)
+            workers = (options.workers or os.cpu_count() or 1) if options.executor == "local" else 1
+            speed_table = speed_section(
+                [sc for sc in scenarios if sc.bench.controllers is None], sweep.designs, workers=workers
+            )
             if echo is not None:
                 echo(speed_table)
         report = bench_report(

@@ -18,6 +18,7 @@ from ..control.design import Design
 from ..control.registry import CONTROLLERS
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
+from .executor import ordered_map
 
 __all__ = ["bare_plant_speed", "format_speed", "measure_batch_speed", "measure_speed", "speed_section"]
 
@@ -103,24 +104,33 @@ def format_speed(results: dict[str, dict[str, float | None]]) -> str:
     return "\n".join(lines)
 
 
-def speed_section(scenarios: Sequence[Scenario], designs: Mapping[str, Design]) -> str:
-    """The speed section of a bench report: a short measurement of both loops on each scenario (markdown)."""
-    single = {
-        sc.name: measure_speed(sc, designs[sc.name], duration=0.5 if sc.timing.control_rate > 1e4 else 2.0)
-        for sc in scenarios
-    }
-    batched = {
-        sc.name: measure_batch_speed(
-            sc, designs[sc.name], duration=0.1 if sc.timing.control_rate > 1e4 else 1.0, runs=16, repeats=1
-        )
-        for sc in scenarios
-    }
+def speed_section(scenarios: Sequence[Scenario], designs: Mapping[str, Design], workers: int = 1) -> str:
+    """The speed section of a bench report: a short measurement of both loops on each scenario (markdown).
+
+    ``workers`` processes measure the scenarios side by side, each its own scenarios one run at a time (a core
+    each: the sweep's workers are done by then); the figures are each process's own wall clock.
+    """
+    measured = ordered_map(lambda sc: _both_loops(sc, designs[sc.name]), list(scenarios), workers)
+    single = {sc.name: m[0] for sc, m in zip(scenarios, measured)}
+    batched = {sc.name: m[1] for sc, m in zip(scenarios, measured)}
     return "\n\n".join(
         [
-            "One run at a time (a batch of one, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz):",
+            "One run at a time (a batch of one, `nlhinf run`), seed 0, 2 s runs (0.5 s above 10 kHz)"
+            + (
+                f"; {min(workers, len(measured))} scenarios measured side by side, a process each:"
+                if workers > 1 and len(measured) > 1
+                else ":"
+            ),
             format_speed(single),
             "Batched (the lockstep loop of the sweeps): 16 seeds of one controller advanced together, "
             "1 s runs (0.1 s above 10 kHz), simulated seconds per wall second per run:",
             format_speed(batched),
         ]
     )
+
+
+def _both_loops(sc: Scenario, design: Design) -> tuple[dict, dict]:
+    """One scenario's figures of :func:`speed_section`: one run at a time, and 16 seeds batched."""
+    fast = sc.timing.control_rate > 1e4
+    single = measure_speed(sc, design, duration=0.5 if fast else 2.0)
+    return single, measure_batch_speed(sc, design, duration=0.1 if fast else 1.0, runs=16, repeats=1)

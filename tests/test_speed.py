@@ -1,0 +1,42 @@
+"""nlhinf.sweep.speed: the bench's speed section, measured over the workers, reads as measured in one process.
+
+The figures are timings (benchmarks/performance.py measures them); what is tested is which figures the
+section holds, for which scenarios, in which order, and what its text says of how they were taken.
+"""
+
+import re
+
+from nlhinf.design.checked import prepare
+from nlhinf.io.scenario_files import load_scenario
+from nlhinf.sweep.speed import speed_section
+
+#: Above 10 kHz the section runs 0.5 s and 0.1 s: the cheapest scenario that measures both loops.
+FAST = 'base = "two_link"\nname = "{name}"\ncontrol_rate = 20000.0\n[uncertainty]\nbound_configurations = 3\n'
+FAST += "bound_vertices = 4\n"
+
+
+def _rows(table: str) -> list[list[str]]:
+    return [[c.strip() for c in ln.strip("|").split("|")] for ln in table.splitlines() if ln.startswith("| ")]
+
+
+def test_the_speed_section_over_two_workers_holds_every_scenarios_figures_in_their_order(tmp_path):
+    scenarios, designs = [], {}
+    for name in ("b", "a"):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(FAST.format(name=name))
+        sc = load_scenario(str(path))
+        scenarios.append(sc)
+        designs[name] = prepare(sc)[0]
+    for workers, clause in ((1, ":"), (2, "; 2 scenarios measured side by side, a process each:")):
+        text = speed_section(scenarios, designs, workers=workers)
+        first = text.splitlines()[0]
+        assert first.endswith("(0.5 s above 10 kHz)" + clause), first
+        tables = [t for t in text.split("\n\n") if t.startswith("| scenario")]
+        assert len(tables) == 2
+        for table in tables:
+            rows = _rows(table)
+            assert [r[0] for r in rows[1:]] == ["b", "a"]  # the scenarios' order, not the workers'
+            for r in rows[1:]:
+                assert float(r[1]) > 0  # the bare plant, simulated s per wall s
+                for cell in r[2:]:  # each controller's speed and its ratio to the bare plant
+                    assert re.fullmatch(r"\d+\.\d\d \(\d+\.\d\d\)", cell), cell
