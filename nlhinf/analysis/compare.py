@@ -23,15 +23,19 @@ from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult
 from .statistics import finite_median as finite_median  # moved to statistics.py; importable here as before
 from .statistics import interval_note, median_ci
+from .table import Table
 
 __all__ = [
+    "METRICS",
     "RATIOS",
     "Comparison",
     "divergence_line",
     "format_report",
     "from_sweep",
+    "metric_table",
     "paper_figures",
     "ratio_pairs",
+    "ratio_table",
 ]
 
 
@@ -140,17 +144,56 @@ def _fmt_ratio(values: np.ndarray, ci: bool) -> str:
     return f"{m:.3f} ({lo:.3f}–{hi:.3f}{interval_note(n)})"
 
 
-def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> str | None:
+def _metric_row(result: Comparison, c: str, name: str, ran: set[str]) -> tuple[str, ...] | None:
     """One controller's row of a metric's table (None for a controller that neither ran nor failed)."""
     cls, joints = CONTROLLERS[c], result.scenario.robot.joints
-    dashes = " | ".join("-" for _ in joints)
+    dashes = tuple("-" for _ in joints)
     if c in result.undesignable:
-        return f"| {cls.label} | {dashes} | not designable |"
+        return (cls.label, *dashes, "not designable")
     if c not in ran:
         k, n, _ = result.failures(c)
-        return f"| {cls.label} | {dashes} | failed in {k} of {n} |" if k else None
+        return (cls.label, *dashes, f"failed in {k} of {n}") if k else None
     vals = result.metric(c, name)
-    return f"| {cls.label} | " + " | ".join(_fmt(vals[:, j]) for j in range(len(joints))) + f" | {result.diverged(c)} |"
+    return (cls.label, *(_fmt(vals[:, j]) for j in range(len(joints))), str(result.diverged(c)))
+
+
+#: The metrics of a comparison's tables, in their order, with their units.
+METRICS = (
+    ("peak_error", "rad"),
+    ("steady_state_error", "rad"),
+    ("peak_torque", "N m"),
+    ("torque_variation", "N m"),
+    ("saturation", "fraction of periods"),
+    ("peak_integral_error", "rad s"),
+)
+
+
+def metric_table(result: Comparison, name: str) -> Table:
+    """The median [IQR] of metric ``name`` (one of :data:`METRICS`) per controller and joint, and the diverged
+    count: a row per controller that ran, failed or cannot be designed."""
+    unit = dict(METRICS)[name]
+    ran = {c for c, _ in result.runs}
+    rows = tuple(row for c in CONTROLLERS if (row := _metric_row(result, c, name, ran)) is not None)
+    return Table((f"{name} ({unit})", *result.scenario.robot.joints, "diverged"), rows)
+
+
+def ratio_table(result: Comparison, *, ci: bool = False, figures: dict | None = None) -> Table:
+    """The paired peak-error ratios (:func:`ratio_pairs`) per joint and over all joints, median with its
+    interquartile range (``ci``: its distribution-free 95 % interval), beside the paper's figure for the
+    scenario's robot where ``figures`` (default :func:`paper_figures`) has one."""
+    joints = result.scenario.robot.joints
+    ran = {c for c, _ in result.runs}
+    paper = (paper_figures() if figures is None else figures).get(result.scenario.robot.name, {})
+    rows = []
+    for num, den in ratio_pairs():
+        if num not in ran or den not in ran:
+            continue
+        r = result.ratio(num, den)
+        overall = result.metric(num, "peak_error").max(axis=1) / result.metric(den, "peak_error").max(axis=1)
+        label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
+        cells = [_fmt_ratio(r[:, j], ci) for j in range(len(joints))] + [_fmt_ratio(overall, ci)]
+        rows.append((label, *cells, paper.get((num, den)) or "-"))
+    return Table(("ratio", *joints, "all joints", "paper"), tuple(rows))
 
 
 def _divergence(run: RunResult) -> str:
@@ -190,7 +233,6 @@ def format_report(result: Comparison, *, ci: bool = False, figures: dict | None 
     """Markdown tables: medians [IQR] per controller and joint, then the paired ratios (:func:`ratio_pairs`),
     beside the paper's figure for the scenario's robot where ``figures`` (default :func:`paper_figures`) has one."""
     sc = result.scenario
-    joints = sc.robot.joints
     ran = {c for c, _ in result.runs}
     raised = {c for c, _ in result.errors}
     skipped = [CONTROLLERS[c].label for c in CONTROLLERS if c not in ran | raised and c not in result.undesignable]
@@ -202,18 +244,8 @@ def format_report(result: Comparison, *, ci: bool = False, figures: dict | None 
         f"Each row rests on the runs that finished without diverging, of {len(result.seeds)}.",
         "",
     ]
-    for name, unit in (
-        ("peak_error", "rad"),
-        ("steady_state_error", "rad"),
-        ("peak_torque", "N m"),
-        ("torque_variation", "N m"),
-        ("saturation", "fraction of periods"),
-        ("peak_integral_error", "rad s"),
-    ):
-        lines.append(f"| {name} ({unit}) | " + " | ".join(joints) + " | diverged |")
-        lines.append("|---" * (len(joints) + 2) + "|")
-        lines += [row for c in CONTROLLERS if (row := _metric_row(result, c, name, ran)) is not None]
-        lines.append("")
+    for name, _ in METRICS:
+        lines += [metric_table(result, name).markdown(), ""]
     why = [line for c in CONTROLLERS if c in ran and (line := divergence_line(result, c)) is not None]
     lines += [*why, ""] if why else []
     for c, reason in result.undesignable.items():
@@ -224,22 +256,11 @@ def format_report(result: Comparison, *, ci: bool = False, figures: dict | None 
         lines += [f"{CONTROLLERS[c].label} failed in {k} of {n} runs: {first}", ""]
     if skipped:
         lines += [f"Not run in this sweep: {', '.join(skipped)}.", ""]
-    paper = (paper_figures() if figures is None else figures).get(sc.robot.name, {})
     lines.append(
         "Paired peak-error ratios, seed by seed: median "
         + ("(distribution-free 95 % interval of the median, from order statistics)" if ci else "[interquartile range]")
         + ". 'all joints' compares the largest peak over the joints."
     )
     lines.append("")
-    lines.append("| ratio | " + " | ".join(joints) + " | all joints | paper |")
-    lines.append("|---" * (len(joints) + 3) + "|")
-    for num, den in ratio_pairs():
-        if num not in ran or den not in ran:
-            continue
-        r = result.ratio(num, den)
-        overall = result.metric(num, "peak_error").max(axis=1) / result.metric(den, "peak_error").max(axis=1)
-        p = paper.get((num, den))
-        label = f"{CONTROLLERS[num].label} / {CONTROLLERS[den].label}"
-        cells = [_fmt_ratio(r[:, j], ci) for j in range(len(joints))] + [_fmt_ratio(overall, ci)]
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {p or '-'} |")
+    lines.append(ratio_table(result, ci=ci, figures=figures).markdown())
     return "\n".join(lines)

@@ -44,6 +44,7 @@ from ..model.scenario import (
 from ..sweep.bench import refuse_large_run, run_sweep
 from .compare import from_sweep
 from .statistics import finite_median, median_ci, wilson_interval
+from .table import Table
 from .tables import SATURATION_FAILURE, failed_seeds
 
 __all__ = ["AXES", "PLAIN_LEVELS", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]
@@ -474,19 +475,19 @@ def tolerance(result: ProfileResult, scenario: Scenario, axis: str, controller: 
 
 
 def summary_table(result: ProfileResult, scenario: Scenario) -> str:
-    """One row per controller, one column per axis: :func:`tolerance` (markdown)."""
+    """:func:`tolerances` in markdown."""
+    return tolerances(result, scenario).markdown()
+
+
+def tolerances(result: ProfileResult, scenario: Scenario) -> Table:
+    """One row per controller, one column per axis: :func:`tolerance`."""
     axes = list(result.levels)
-    lines = [
-        "| controller | " + " | ".join(_AXIS_TITLES.get(a, a) for a in axes) + " |",
-        "|---" * (len(axes) + 1) + "|",
-    ]
-    for c in CONTROLLERS:
-        if (axes[0], result.levels[axes[0]][0], c) not in result.median:
-            continue
-        lines.append(
-            f"| {CONTROLLERS[c].label} | " + " | ".join(tolerance(result, scenario, a, c) for a in axes) + " |"
-        )
-    return "\n".join(lines)
+    rows = tuple(
+        (CONTROLLERS[c].label, *(tolerance(result, scenario, a, c) for a in axes))
+        for c in CONTROLLERS
+        if (axes[0], result.levels[axes[0]][0], c) in result.median
+    )
+    return Table(("controller", *(_AXIS_TITLES.get(a, a) for a in axes)), rows)
 
 
 def summary_section(result: ProfileResult, scenario: Scenario) -> str:

@@ -14,12 +14,10 @@ its markdown.
   the sensitivity to the plant's parameters (:func:`sensitivity_table`).
 
 Their statistics are :mod:`nlhinf.analysis.statistics`'; :mod:`nlhinf.analysis.report` assembles them.
-A :class:`Table` is rendered to markdown in one place (:meth:`Table.markdown`); its columns are selected as data.
+Each is a :class:`~nlhinf.analysis.table.Table`, rendered to markdown in one place; its columns are selected as data.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -41,53 +39,25 @@ from .claims import (
 )
 from .compare import Comparison, from_sweep, ratio_pairs
 from .statistics import CVAR_LEVEL, cvar, median_ci, ratio_band, wilson_interval
+from .table import Table as Table  # moved to table.py; importable here as before
 
 __all__ = [
-    "Table",
     "ablation",
     "ablation_table",
     "summary",
     "summary_table",
     "arms_table",
     "ARM_PREFIX",
+    "sensitivity_table",
+    "strongest_parameters",
+    "verdict_table",
+    "verdicts",
     "win_rate_table",
     "win_rates",
+    "wins",
     "worst_case_table",
+    "worst_cases",
 ]
-
-
-@dataclass(frozen=True)
-class Table:
-    """A table as data: its column titles and its rows of cells (text, as printed), one cell per column.
-
-    Attributes
-    ----------
-    columns : tuple of str
-    rows : tuple of tuple of str
-    """
-
-    columns: tuple[str, ...]
-    rows: tuple[tuple[str, ...], ...]
-
-    def __post_init__(self) -> None:
-        short = [r for r in self.rows if len(r) != len(self.columns)]
-        if short:
-            raise ValueError(f"a row of {len(short[0])} cells in a table of {len(self.columns)} columns")
-
-    def markdown(self) -> str:
-        """The table in markdown (GitHub's pipe table): the one place a table is written out."""
-        lines = ["| " + " | ".join(self.columns) + " |", "|---" * len(self.columns) + "|"]
-        return "\n".join([*lines, *("| " + " | ".join(row) + " |" for row in self.rows)])
-
-    def without(self, *names: str) -> Table:
-        """This table without the columns titled ``names``."""
-        keep = [i for i, c in enumerate(self.columns) if c not in names]
-        return Table(tuple(self.columns[i] for i in keep), tuple(tuple(r[i] for i in keep) for r in self.rows))
-
-    def column(self, name: str) -> tuple[str, ...]:
-        """The cells of the column titled ``name``, top to bottom."""
-        i = self.columns.index(name)
-        return tuple(r[i] for r in self.rows)
 
 
 def _percent(x: float) -> str:
@@ -118,7 +88,15 @@ def _power_cells(v: Verdict, rule: Rule) -> tuple[str, str, str]:
 def verdict_table(
     sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None, nominal: Sweep | None = None
 ) -> str:
-    """Markdown table of the paper's claims that this sweep tests, under the equivalence ``rule``.
+    """:func:`verdicts` in markdown ("" where the sweep tests no claim)."""
+    table = verdicts(sweep, claims, rule, nominal)
+    return "" if table is None else table.markdown()
+
+
+def verdicts(
+    sweep: Sweep, claims: list[Claim] | None = None, rule: Rule | None = None, nominal: Sweep | None = None
+) -> Table | None:
+    """The paper's claims that this sweep tests, under the equivalence ``rule`` (None where it tests none).
 
     Columns: the paper's figure and the rule's band, this sweep's median with its order-statistic interval
     and that interval's achieved coverage, the rule's power at these seeds with its interval (or "far from
@@ -129,13 +107,13 @@ def verdict_table(
     rule = rule or load_rule()
     rows = [v for c in (claims if claims is not None else load_claims()) if (v := evaluate_claim(c, sweep, rule))]
     if not rows:
-        return ""
-    lines = [
-        "| claim of the paper (section) | paper (band) | this benchmark: median (interval) | coverage "
-        f"| power (interval) | seeds for {rule.power_target:.0%} power | interval to the band | verdict "
-        "| nominal plant | why |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
+        return None
+    columns = (
+        "claim of the paper (section)", "paper (band)", "this benchmark: median (interval)", "coverage",
+        "power (interval)", f"seeds for {rule.power_target:.0%} power", "interval to the band", "verdict",
+        "nominal plant", "why",
+    )  # fmt: skip
+    cells = []
     for v in rows:
         c = v.claim
         if c.kind == "ratio":
@@ -144,9 +122,9 @@ def verdict_table(
         else:
             paper = "fails" if c.kind == "fails" else "every joint < 1"
         why = c.reason if v.verdict == c.expect else f"(differs from the committed results' verdict, {c.expect!r})"
-        cells = " | ".join((paper, v.figure, _percent(v.coverage), *_power_cells(v, rule)))
-        lines.append(f"| {c.claim} ({c.section}) | {cells} | **{v.verdict}** | {nominal_figure(c, nominal)} | {why} |")
-    return "\n".join(lines)
+        row = (paper, v.figure, _percent(v.coverage), *_power_cells(v, rule))
+        cells.append((f"{c.claim} ({c.section})", *row, f"**{v.verdict}**", nominal_figure(c, nominal), why))
+    return Table(columns, tuple(cells))
 
 
 def _predicted(sweep: Sweep, scenario: str, checked: str) -> tuple[str, bool]:
@@ -247,11 +225,16 @@ def failure_count(comp: Comparison, controller: str) -> tuple[int, int]:
 
 
 def worst_case_table(comp: Comparison) -> str:
+    """:func:`worst_cases` in markdown."""
+    return worst_cases(comp).markdown()
+
+
+def worst_cases(comp: Comparison) -> Table:
     """Per controller: median, max and CVaR (10 %) of the all-joint peak error, and the failure rate."""
-    lines = [
-        f"| controller | median peak (rad) | max (rad) | CVaR {CVAR_LEVEL:.0%} (rad) | failures (95 % interval) |",
-        "|---|---|---|---|---|",
-    ]
+    columns = (
+        "controller", "median peak (rad)", "max (rad)", f"CVaR {CVAR_LEVEL:.0%} (rad)", "failures (95 % interval)",
+    )  # fmt: skip
+    rows = []
     for c, cls in CONTROLLERS.items():
         if not any(k[0] == c for k in comp.runs):
             continue
@@ -262,8 +245,8 @@ def worst_case_table(comp: Comparison) -> str:
         med = f"{np.median(finite):.3g}" if len(finite) else "n/a"
         mx = f"{finite.max():.3g}" if len(finite) else "n/a"
         tail = f"{cvar(peaks):.3g}" if len(finite) else "n/a"
-        lines.append(f"| {cls.label} | {med} | {mx} | {tail} | {k} of {n} ({lo:.2f}–{hi:.2f}) |")
-    return "\n".join(lines)
+        rows.append((cls.label, med, mx, tail, f"{k} of {n} ({lo:.2f}–{hi:.2f})"))
+    return Table(columns, tuple(rows))
 
 
 def win_rates(comp: Comparison, a: str, b: str) -> tuple[int, int]:
@@ -280,12 +263,14 @@ def win_rates(comp: Comparison, a: str, b: str) -> tuple[int, int]:
 
 
 def win_rate_table(comp: Comparison) -> str:
+    """:func:`wins` in markdown."""
+    return wins(comp).markdown()
+
+
+def wins(comp: Comparison) -> Table:
     """Paired win rate of each controller (row) over each other (column), with 95 % Wilson intervals."""
     names = [c for c in CONTROLLERS if any(k[0] == c for k in comp.runs)]
-    lines = [
-        "| wins of ↓ over → | " + " | ".join(CONTROLLERS[c].label for c in names) + " |",
-        "|---" * (len(names) + 1) + "|",
-    ]
+    rows = []
     for a in names:
         cells = []
         for b in names:
@@ -295,8 +280,8 @@ def win_rate_table(comp: Comparison) -> str:
             k, n = win_rates(comp, a, b)
             lo, hi = wilson_interval(k, n)
             cells.append(f"{k}/{n} ({lo:.2f}–{hi:.2f})" if n else "n/a")
-        lines.append(f"| {CONTROLLERS[a].label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        rows.append((CONTROLLERS[a].label, *cells))
+    return Table(("wins of ↓ over →", *(CONTROLLERS[c].label for c in names)), tuple(rows))
 
 
 def sensitivity(comp: Comparison, controller: str) -> list[tuple[str, float, float]]:
@@ -328,18 +313,24 @@ def sensitivity_ranking(comp: Comparison) -> dict[str, list[tuple[str, float, fl
 
 
 def sensitivity_table(comp: Comparison, top: int = 3, ranked: dict | None = None) -> str:
+    """:func:`strongest_parameters` in markdown ("" where no controller has a ranking)."""
+    table = strongest_parameters(comp, top, ranked)
+    return table.markdown() if table.rows else ""
+
+
+def strongest_parameters(comp: Comparison, top: int = 3, ranked: dict | None = None) -> Table:
     """Per controller, the ``top`` parameters that most order its peak error (Spearman rho, p-value).
 
     ``ranked`` is :func:`sensitivity_ranking` of ``comp`` if already computed.
     """
     if ranked is None:
         ranked = sensitivity_ranking(comp)
-    lines = ["| controller | seeds | strongest parameters: rho (p) |", "|---|---|---|"]
-    for c, rows in ranked.items():
+    rows = []
+    for c, ranking in ranked.items():
         n = int(np.isfinite(_overall_peak(comp, c)).sum())
-        cells = ", ".join(f"{name} {rho:+.2f} ({p:.2g})" for name, rho, p in rows[:top])
-        lines.append(f"| {CONTROLLERS[c].label} | {n} | {cells} |")
-    return "\n".join(lines) if len(lines) > 2 else ""
+        cells = ", ".join(f"{name} {rho:+.2f} ({p:.2g})" for name, rho, p in ranking[:top])
+        rows.append((CONTROLLERS[c].label, str(n), cells))
+    return Table(("controller", "seeds", "strongest parameters: rho (p)"), tuple(rows))
 
 
 def summary_table(sweep: Sweep) -> str:

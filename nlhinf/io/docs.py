@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.claims import claimed_scenarios
-from ..analysis.compare import format_report, from_sweep
+from ..analysis.compare import from_sweep, metric_table, ratio_table
 from ..analysis.performance import performance_block
 from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
@@ -286,16 +286,11 @@ class Bench:
         return _results_sweep(self.data)
 
 
-def _tables(text: str, heads: tuple[str, ...]) -> str:
-    """The markdown tables of ``text`` whose header row starts with one of ``heads``, blank-line separated."""
-    tables = [t for t in text.split("\n\n") if t.startswith("|") and t.startswith(heads)]
-    return "\n\n".join(t.strip("\n") for t in tables)
-
-
 def _scenario_block(bench: Bench, name: str) -> str:
     """One scenario's median [IQR] peak and steady-state errors and its paired ratios (the report's tables)."""
-    text = format_report(from_sweep(bench.sweep, name), ci=True)
-    return _tables(text, ("| peak_error", "| steady_state_error", "| ratio"))
+    result = from_sweep(bench.sweep, name)
+    tables = (metric_table(result, "peak_error"), metric_table(result, "steady_state_error"))
+    return "\n\n".join(t.markdown() for t in (*tables, ratio_table(result, ci=True)))
 
 
 def _ablation_block(bench: Bench, base: str) -> str:
