@@ -152,11 +152,10 @@ def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_n
 
 
 def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_columns():
-    from nlhinf.io.docs import escape_pipes
+    from nlhinf.table import Table
 
-    table = "| a | b |\n|---|---|\n| phi on ||qd|| | 0.5 |"
-    out = escape_pipes(table)
-    assert out.splitlines()[2] == r"| phi on \|\|qd\|\| | 0.5 |" and out.splitlines()[:2] == table.splitlines()[:2]
+    out = Table(("a", "b"), (("phi on ||qd||", "0.5"),)).markdown()
+    assert out.splitlines() == ["| a | b |", "|---|---|", r"| phi on \|\|qd\|\| | 0.5 |"]
     assert [len(re.split(r"(?<!\\)\|", row)) for row in out.splitlines()] == [4, 4, 4]
 
 

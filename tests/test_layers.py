@@ -5,8 +5,8 @@
 The order is :data:`nlhinf.LAYERS`; each folder's docstring says what it may
 import. Imports are read from the source (module level and inside functions),
 so a lazy import does not hide an upward arrow. ``nlhinf/errors.py``,
-``nlhinf/_version.py``, ``nlhinf/atomic.py`` and ``nlhinf/interrupt.py`` sit below every layer and import
-nothing of the package.
+``nlhinf/_version.py``, ``nlhinf/atomic.py``, ``nlhinf/interrupt.py`` and ``nlhinf/table.py`` sit below every
+layer and import nothing of the package.
 """
 
 import ast
@@ -16,7 +16,7 @@ import nlhinf
 
 PACKAGE = Path(nlhinf.__file__).parent
 #: Modules beneath every layer, at the package's top.
-BASE = {"errors", "_version", "atomic", "interrupt"}
+BASE = {"errors", "_version", "atomic", "interrupt", "table"}
 RANK = {**{m: -1 for m in BASE}, **{layer: i for i, layer in enumerate(nlhinf.LAYERS)}}
 
 
@@ -175,3 +175,14 @@ def test_no_two_modules_import_each_other_round_a_circle():
 def test_the_circle_search_finds_a_circle_and_passes_a_chain():
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_every_markdown_table_is_written_by_the_one_table_type():
+    """Issue 32, tables as data: a table is a :class:`nlhinf.table.Table`, rendered in one place; a module that
+    writes a table's rule line itself builds a table the docs could only read back by parsing it."""
+    writers = [
+        _dotted(path)
+        for path in _modules()
+        if path.name != "table.py" and ("|---" in path.read_text() or "|:--" in path.read_text())
+    ]
+    assert not writers, writers

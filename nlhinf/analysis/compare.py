@@ -21,9 +21,9 @@ from ..model.data import CLAIMS_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult
+from ..table import Table
 from .statistics import finite_median as finite_median  # moved to statistics.py; importable here as before
 from .statistics import interval_note, median_ci
-from .table import Table
 
 __all__ = [
     "METRICS",

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-__all__ = ["PERFORMANCE_KINDS", "TARGETS", "performance_block", "profile_rows"]
+from ..table import Table
+
+__all__ = ["PERFORMANCE_KINDS", "TARGETS", "performance_block", "profile_rows", "profile_table"]
 
 #: The speed targets: issue 22's efficiency of the recorded sweep and ``make bench``'s wall seconds on two
 #: cores, and issue 33's linear PID throughput over each Drake reference row (Drake's fastest, Drake at equal
@@ -43,18 +45,19 @@ def profile_rows(profile: dict, cpu: dict[str, dict[str, float]]) -> list[str]:
     """benchmarks/sweep_profile.py's table (it prints it, the docs render it) from its ``--json``
     ``profile`` (its parts in order, start-up, run-periods): per scenario of ``cpu`` each part's share of its
     CPU time (start-up included), the CPU seconds and the controllers' CPU per run-period."""
+    return profile_table(profile, cpu).markdown().splitlines()
+
+
+def profile_table(profile: dict, cpu: dict[str, dict[str, float]]) -> Table:
+    """:func:`profile_rows` as a table."""
     parts, startup, periods = profile["parts"], profile["startup_cpu_s"], profile.get("run_periods", {})
-    lines = [
-        "| scenario | " + " | ".join(parts) + " | CPU s | controllers: µs per run-period |",
-        "|---" * (len(parts) + 3) + "|",
-    ]
+    rows = []
     for name, r in cpu.items():
         total = r["total"] + startup
         cells = [startup if p == "start-up" else r.get(p, 0.0) for p in parts]
         per = f"{1e6 * r.get('controllers', 0.0) / periods[name]:.1f}" if periods.get(name) else "–"
-        shares = " | ".join(f"{100 * c / total:.1f} %" for c in cells)
-        lines.append(f"| `{name}` | {shares} | {total:.1f} | {per} |")
-    return lines
+        rows.append((f"`{name}`", *(f"{100 * c / total:.1f} %" for c in cells), f"{total:.1f}", per))
+    return Table(("scenario", *parts, "CPU s", "controllers: µs per run-period"), tuple(rows))
 
 
 def _profile_block(part: dict) -> str:
@@ -73,27 +76,24 @@ def _profile_block(part: dict) -> str:
 
 
 def _recording_block(part: dict) -> str:
-    lines = [
-        "| scenario | compression | write: CPU µs per recorded period | wall µs | bytes per recorded period "
-        "| write / physics (CPU) |",
-        "|---|---|---|---|---|---|",
-    ]
-    physics = []
+    columns = ("scenario", "compression", "write: CPU µs per recorded period", "wall µs", "bytes per recorded period",
+               "write / physics (CPU)")  # fmt: skip
+    physics, rows = [], []
     for name, sc in part["scenarios"].items():
         physics.append(f"`{name}` {sc['physics_cpu_us']:.1f} µs")
         for s in sc["settings"]:
             label = s["compression"] if s["level"] is None else f"{s['compression']} level {s['level']}"
             if s["compression"] == part["default_compression"] and s["level"] in (None, part["default_level"]):
                 label += " (the writer's)"
-            lines.append(
-                f"| `{name}` | {label} | {s['cpu_us']:.1f} | {s['wall_us']:.1f} | {s['bytes']:.0f} | "
-                f"{s['cpu_us'] / sc['physics_cpu_us']:.2f} |"
-            )
+            rows.append(
+                (f"`{name}`", label, f"{s['cpu_us']:.1f}", f"{s['wall_us']:.1f}", f"{s['bytes']:.0f}",
+                 f"{s['cpu_us'] / sc['physics_cpu_us']:.2f}")
+            )  # fmt: skip
     head = (
         f"{_measured(part)}\n\nOne recording of `{part['controller']}` on seed 0, median of {part['repeats']}; the"
         f" bare physics per control period (CPU): {', '.join(physics)}."
     )
-    return head + "\n\n" + "\n".join(lines)
+    return head + "\n\n" + Table(columns, tuple(rows)).markdown()
 
 
 #: A ceiling this close below a target (as a fraction of it) is not called the floor that stops it: the profile's
@@ -158,21 +158,22 @@ def _efficiency_block(part: dict) -> str:
     )
     per_period = 1e6 * prof["controllers"] / part["profile"]["run_periods"]["two_link"]
     ok = e >= TARGETS["efficiency"]
-    lines = [
-        "| runs | workers | wall s | CPU s | bare plants, one thread: wall s | CPU s | recordings: CPU s "
-        "| efficiency | target | ceiling (physics and controllers only) | ceiling (and start-up, recordings) "
-        "| ceiling (and the report) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
-        f"| {fl['runs']} | {w} | {part['wall_s']:.1f} | {part['cpu_s']:.1f} | {fl['bare_wall_s']:.1f} | "
-        f"{fl['bare_cpu_s']:.1f} | {fl['recording_cpu_s']:.1f} | {e:.2f} | ≥ {TARGETS['efficiency']:g}: "
-        f"{_verdict(ok)} | {ceiling:.2f} | {required:.3f} | {reported:.2f} |",
-    ]
+    columns = (
+        "runs", "workers", "wall s", "CPU s", "bare plants, one thread: wall s", "CPU s", "recordings: CPU s",
+        "efficiency", "target", "ceiling (physics and controllers only)", "ceiling (and start-up, recordings)",
+        "ceiling (and the report)",
+    )  # fmt: skip
+    row = (
+        str(fl["runs"]), str(w), f"{part['wall_s']:.1f}", f"{part['cpu_s']:.1f}", f"{fl['bare_wall_s']:.1f}",
+        f"{fl['bare_cpu_s']:.1f}", f"{fl['recording_cpu_s']:.1f}", f"{e:.2f}",
+        f"≥ {TARGETS['efficiency']:g}: {_verdict(ok)}", f"{ceiling:.2f}", f"{required:.3f}", f"{reported:.2f}",
+    )  # fmt: skip
     gaps = (ceiling, required, reported), prof, part["profile"]["parts"], per_period, floor
     verdict = "" if ok else "\n\n" + _efficiency_gap(*gaps)
     profile = profile_rows(part["profile"], {"two_link": prof})
     return (
         f"{_measured(part)} Floor: `{part['floor_command']}`; profile: `{part['profile_command']}`.\n\n"
-        + "\n".join(lines)
+        + Table(columns, (row,)).markdown()
         + verdict
         + "\n\nThe same sweep in one worker, shares of its CPU time:\n\n"
         + "\n".join(profile)
@@ -207,17 +208,14 @@ def _bench_verdict(floor: dict, bench: dict | None) -> str:
 def _bench_block(data: dict) -> str:
     """The floor of ``make bench`` per scenario and its total, and the bench's wall time against its target."""
     floor = data["floor"]
-    lines = [
-        "| scenario | runs | bare plants, one thread: wall s | CPU s | recordings: CPU s | recorded periods |",
-        "|---|---|---|---|---|---|",
-    ]
-    for name, r in [*floor["scenarios"].items(), ("all", floor["all"])]:
-        label = name if name == "all" else f"`{name}`"
-        lines.append(
-            f"| {label} | {r['runs']} | {r['bare_wall_s']:.1f} | {r['bare_cpu_s']:.1f} | "
-            f"{r['recording_cpu_s']:.1f} | {r['recorded_periods']:,} |"
-        )
-    return f"{_measured(floor)}\n\n" + "\n".join(lines) + "\n\n" + _bench_verdict(floor, data.get("bench"))
+    columns = ("scenario", "runs", "bare plants, one thread: wall s", "CPU s", "recordings: CPU s", "recorded periods")
+    rows = tuple(
+        (name if name == "all" else f"`{name}`", str(r["runs"]), f"{r['bare_wall_s']:.1f}", f"{r['bare_cpu_s']:.1f}",
+         f"{r['recording_cpu_s']:.1f}", f"{r['recorded_periods']:,}")
+        for name, r in [*floor["scenarios"].items(), ("all", floor["all"])]
+    )  # fmt: skip
+    table = Table(columns, rows).markdown()
+    return f"{_measured(floor)}\n\n{table}\n\n" + _bench_verdict(floor, data.get("bench"))
 
 
 def _drake_references(part: dict) -> list[tuple[str, dict]]:
@@ -286,18 +284,19 @@ def _drake_verdicts(part: dict, name: str, row: dict) -> str:
 def _drake_block(part: dict) -> str:
     refs = _drake_references(part)
     clock = {"cpu": "CPU"}.get(part.get("clock"), "wall")  # peer_drake.py's --clock (a file without it: wall)
-    header = f"| how | peak error, seed 0 (rad) | relative to the suite's | sim s / {clock} s |"
-    lines = [header + "".join(f" over {name} |" for name, _ in refs), "|---" * (4 + len(refs)) + "|"]
+    columns = ("how", "peak error, seed 0 (rad)", "relative to the suite's", f"sim s / {clock} s",
+               *(f"over {name}" for name, _ in refs))  # fmt: skip
+    rows = []
     for r in part["throughput"]:
         peak = "–" if r.get("peak") is None else ", ".join(f"{v:.4g}" for v in r["peak"])
         rel = "–" if r.get("rel") is None else f"{r['rel']:.2g}"
-        ratios = "".join(f" {r['speed'] / ref['speed']:.2f} |" for _, ref in refs)
-        lines.append(f"| {r['how']} | {peak} | {rel} | {r['speed']:.1f} |{ratios}")
+        ratios = (f"{r['speed'] / ref['speed']:.2f}" for _, ref in refs)
+        rows.append((r["how"], peak, rel, f"{r['speed']:.1f}", *ratios))
     agree = max(a["rel"] for a in part["agreement"])
     return "\n\n".join(
         [
             _measured(part),
-            "\n".join(lines),
+            Table(columns, tuple(rows)).markdown(),
             *(_drake_verdicts(part, name, row) for name, row in refs),
             f"Peak errors of seeds 0..{len(part['agreement']) - 1} (the Python LeafSystem's against the suite's)"
             f" agree within a relative {agree:.2g}.",

@@ -42,9 +42,9 @@ from ..model.scenario import (
     validate,
 )
 from ..sweep.bench import refuse_large_run, run_sweep
+from ..table import Table
 from .compare import from_sweep
 from .statistics import finite_median, median_ci, wilson_interval
-from .table import Table
 from .tables import SATURATION_FAILURE, failed_seeds
 
 __all__ = ["AXES", "PLAIN_LEVELS", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]

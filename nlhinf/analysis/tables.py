@@ -14,7 +14,7 @@ its markdown.
   the sensitivity to the plant's parameters (:func:`sensitivity_table`).
 
 Their statistics are :mod:`nlhinf.analysis.statistics`'; :mod:`nlhinf.analysis.report` assembles them.
-Each is a :class:`~nlhinf.analysis.table.Table`, rendered to markdown in one place; its columns are selected as data.
+Each is a :class:`~nlhinf.table.Table`, rendered to markdown in one place; its columns are selected as data.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import numpy as np
 from ..control.controllers import CONTROLLERS, capable
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
+from ..table import Table as Table  # moved to nlhinf/table.py; importable here as before
 from .claims import (
     Claim,
     Rule,
@@ -39,7 +40,6 @@ from .claims import (
 )
 from .compare import Comparison, from_sweep, ratio_pairs
 from .statistics import CVAR_LEVEL, cvar, median_ci, ratio_band, wilson_interval
-from .table import Table as Table  # moved to table.py; importable here as before
 
 __all__ = [
     "ablation",

@@ -42,6 +42,7 @@ from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult, strict_json
+from ..table import Table
 from .bench_check import bench_profiles, environment_note, verify_bench, version_note
 from .prose import FRAGMENTS, fragment_text
 from .scenario_files import load_scenario
@@ -59,7 +60,6 @@ __all__ = [
     "blocks_text",
     "fragment",
     "fragments_in",
-    "escape_pipes",
     "readme_block",
     "readme_text",
     "regenerate",
@@ -147,23 +147,10 @@ def verdicts_from_data(data: dict) -> str:
     return verdict_table(_sweep(data["sweep"], False), nominal=_sweep(data["nominal"], True))
 
 
-def escape_pipes(table: str) -> str:
-    """``table`` with every ``|`` inside a cell (``||qd||``) escaped, so that markdown does not split the cell.
-
-    Cells are told apart as the report writes them: joined by ``" | "``, each row between ``"| "`` and ``" |"``.
-    """
-    rows = []
-    for line in table.splitlines():
-        if line.startswith("| ") and line.endswith(" |"):
-            line = "| " + " | ".join(c.replace("|", "\\|") for c in line[2:-2].split(" | ")) + " |"
-        rows.append(line)
-    return "\n".join(rows)
-
-
 def readme_block(path: str | Path | dict = VERDICTS) -> str:
     """The README's generated block: the markers around the table recomputed from ``path`` (or its data)."""
     data = path if isinstance(path, dict) else json.loads(Path(path).read_text())
-    table = escape_pipes(verdicts_from_data(data))
+    table = verdicts_from_data(data)
     return f"{BEGIN}\n\n{table}\n\n{END}"
 
 
@@ -338,21 +325,19 @@ def _robust_text(sc: Scenario) -> str:
 
 def _scenarios_block(robot: str) -> str:
     """The shipped scenarios of ``robot`` (from ``benchmarks/scenarios/*.toml``): rates, weights, robust term."""
-    lines = [
-        "| scenario | base | control rate (Hz) | physics step (ms) | Q1, Q2, Q3 | R | robust term | description |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
+    columns = ("scenario", "base", "control rate (Hz)", "physics step (ms)", "Q1, Q2, Q3", "R", "robust term",
+               "description")  # fmt: skip
+    rows = []
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
         sc = load_scenario(path.stem)
         if sc.robot.name != robot:
             continue
         w, t = sc.weights, sc.timing
         q = ", ".join(_diagonal(m) for m in (w.Q1, w.Q2, w.Q3))
-        lines.append(
-            f"| `{sc.name}` | {f'`{sc.base}`' if sc.base else '–'} | {t.control_rate:g} | "
-            f"{t.physics_timestep * 1e3:g} | {q} | {_diagonal(w.R)} | {_robust_text(sc)} | {sc.description} |"
-        )
-    return "\n".join(lines)
+        base = f"`{sc.base}`" if sc.base else "–"
+        rate, step = f"{t.control_rate:g}", f"{t.physics_timestep * 1e3:g}"
+        rows.append((f"`{sc.name}`", base, rate, step, q, _diagonal(w.R), _robust_text(sc), sc.description))
+    return Table(columns, tuple(rows)).markdown()
 
 
 #: The scenario whose ``[robust.bounds]`` are the paper's printed constants (Section 6), and the bounds shown.
@@ -376,13 +361,11 @@ def _bounds_block(name: str) -> str:
     ours, box = (compute_bounds(s, s.nominal_model()).as_dict() for s in (sc, whole))
     paper = load_scenario(PAPER_BOUNDS).robust.bounds
     params = ", ".join(sc.uncertainty.bound_parameters)
-    lines = [
-        f"| bound | paper (as printed, `{PAPER_BOUNDS}`) | `{name}`, box of {params} "
-        f"(±{sc.uncertainty.fraction:.0%}) | whole ±{sc.uncertainty.fraction:.0%} box |",
-        "|---|---|---|---|",
-    ]
-    lines += [f"| {t} | {paper[k]:.5g} | {ours[k]:.4g} | {box[k]:.4g} |" for k, t in _BOUND_ROWS.items()]
-    return "\n".join(lines)
+    frac = f"±{sc.uncertainty.fraction:.0%}"
+    paper_title, ours_title = f"paper (as printed, `{PAPER_BOUNDS}`)", f"`{name}`, box of {params} ({frac})"
+    columns = ("bound", paper_title, ours_title, f"whole {frac} box")
+    rows = tuple((t, f"{paper[k]:.5g}", f"{ours[k]:.4g}", f"{box[k]:.4g}") for k, t in _BOUND_ROWS.items())
+    return Table(columns, rows).markdown()
 
 
 def _summary_block(bench: Bench, _arg: str) -> str:
@@ -432,7 +415,7 @@ def block(key: str, data: dict | Bench) -> str:
     """The generated block ``key`` (``"KIND ARG"``), markers included, computed from ``data``
     (:func:`results_data`, or a :class:`Bench` of it)."""
     kind, _, arg = key.partition(" ")
-    body = escape_pipes(BLOCKS[kind](data if isinstance(data, Bench) else Bench(data), arg))
+    body = BLOCKS[kind](data if isinstance(data, Bench) else Bench(data), arg)
     return (
         f"<!-- generated: {key}; by `python -m nlhinf docs results` from {_source(kind)} -->\n\n"
         f"{body}\n\n<!-- end of generated: {key} -->"

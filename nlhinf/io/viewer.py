@@ -29,6 +29,7 @@ from ..analysis.plots import COLOURS
 from ..errors import EmptyRecording, ModelError, RecordingError
 from ..model.robots import Robot, load_robot
 from ..sweep.recording import body_poses
+from ..table import Table
 
 __all__ = [
     "FIELD_OF_VIEW",
@@ -482,12 +483,10 @@ def _describe(recordings: list[Recording]) -> str:
             if r.diverged
         ),
         "",
-        "| plant parameter | value | factor |",
-        "|---|---|---|",
     ]
     factors = m.get("plant_factors", {})
-    for k, v in m.get("plant_parameters", {}).items():
-        lines.append(f"| {k} | {v} | {factors.get(k, 1.0):.4f} |")
+    rows = tuple((k, str(v), f"{factors.get(k, 1.0):.4f}") for k, v in m.get("plant_parameters", {}).items())
+    lines.append(Table(("plant parameter", "value", "factor"), rows).markdown())
     lines += ["", "weights: " + json.dumps({k: v for k, v in m.get("weights", {}).items() if any(map(any, v))})]
     lines += ["", f"epsilon = {m.get('epsilon')}; bounds: {json.dumps(m.get('bounds'))}"]
     lines += ["", f"nlhinf {m.get('version')} at {m.get('git_revision')}"]

@@ -23,6 +23,7 @@ from ..control.design import Design
 from ..control.registry import CONTROLLERS
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
+from ..table import Table
 
 __all__ = [
     "CANDIDATES",
@@ -155,22 +156,21 @@ def format_convergence(result: Convergence, current: tuple[str, int]) -> str:
         f"{result.scenario}: worst relative difference of the peak |e| from RK4 x {result.reference[1]} "
         f"(the reference), over the seeds",
         "",
-        "| integrator, substeps | evaluations per period | " + " | ".join(names) + " | |",
-        "|---" * (len(names) + 3) + "|",
     ]
-    best = result.cheapest()
+    best, rows = result.cheapest(), []
     for cand, per in result.errors.items():
         mark = []
         if cand == best:
             mark.append(f"cheapest within {TOLERANCE:g}")
         if cand == current:
             mark.append("shipped")
-        cells = " | ".join(
+        cells = (
             "diverges alike" if np.isnan(v) else "diverges differently" if np.isinf(v) else f"{v:.2g}"
             for v in per.values()
         )
-        lines.append(f"| {cand[0]} x {cand[1]} | {result.cost(cand)} | {cells} | {', '.join(mark)} |")
-    return "\n".join(lines)
+        rows.append((f"{cand[0]} x {cand[1]}", str(result.cost(cand)), *cells, ", ".join(mark)))
+    table = Table(("integrator, substeps", "evaluations per period", *names, ""), tuple(rows))
+    return "\n".join([*lines, table.markdown()])
 
 
 @dataclass(frozen=True)

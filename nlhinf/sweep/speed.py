@@ -18,6 +18,7 @@ from ..control.design import Design
 from ..control.registry import CONTROLLERS
 from ..loop.sim import simulate
 from ..model.scenario import Scenario
+from ..table import Table
 from .executor import ordered_map
 
 __all__ = ["bare_plant_speed", "format_speed", "measure_batch_speed", "measure_speed", "speed_section"]
@@ -89,19 +90,15 @@ def _best_of(scenario: Scenario, design: Design, duration: float, repeats: int, 
 
 def format_speed(results: dict[str, dict[str, float | None]]) -> str:
     """Markdown table: scenario rows, simulated s per wall s and the ratio to the bare plant."""
-    names = ["bare plant", *CONTROLLERS]
-    lines = [
-        "| scenario | " + " | ".join(names) + " |",
-        "|---" * (len(names) + 1) + "|",
-    ]
+    rows = []
     for sc, r in results.items():
         floor = r["bare plant"]
         cells = [f"{floor:.1f}"] + [
             "-" if c not in r else "diverged" if r[c] is None else f"{r[c]:.2f} ({r[c] / floor:.2f})"
             for c in CONTROLLERS
         ]
-        lines.append(f"| {sc} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        rows.append((sc, *cells))
+    return Table(("scenario", "bare plant", *CONTROLLERS), tuple(rows)).markdown()
 
 
 def speed_section(scenarios: Sequence[Scenario], designs: Mapping[str, Design], workers: int = 1) -> str:

@@ -1,7 +1,8 @@
 """A table as data (:class:`Table`): column titles and rows of cells, rendered to markdown in one place.
 
-Every table the package prints is one (:mod:`nlhinf.analysis.tables`, :mod:`nlhinf.analysis.compare`), so a
-page or a check selects a table and its columns as data, never by parsing markdown back.
+Every table the package prints is one (:mod:`nlhinf.analysis.tables`, :mod:`nlhinf.analysis.compare`, the
+speed and convergence tables, the pages' tables), so a page or a check selects a table and its columns as
+data, never by parsing markdown back. Imports nothing of the package, so that every layer may use it.
 """
 
 from __future__ import annotations
@@ -30,9 +31,13 @@ class Table:
             raise ValueError(f"a row of {len(short[0])} cells in a table of {len(self.columns)} columns")
 
     def markdown(self) -> str:
-        """The table in markdown (GitHub's pipe table): the one place a table is written out."""
-        lines = ["| " + " | ".join(self.columns) + " |", "|---" * len(self.columns) + "|"]
-        return "\n".join([*lines, *("| " + " | ".join(row) + " |" for row in self.rows)])
+        """The table in markdown (GitHub's pipe table): the one place a table is written out. A ``|`` in a cell
+        (``||qd||``) is escaped, so that the row keeps its columns."""
+
+        def line(cells: tuple[str, ...]) -> str:
+            return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+        return "\n".join([line(self.columns), "|---" * len(self.columns) + "|", *(line(r) for r in self.rows)])
 
     def without(self, *names: str) -> Table:
         """This table without the columns titled ``names``."""
