@@ -24,7 +24,7 @@ from nlhinf.sweep.journal import RunResult
 
 from .test_report import _claim, _hand_sweep
 
-NO_PREDICTION = Prediction({}, {}, {}, {}, {}, {}, {}, {}, 1000.0, {})
+NO_PREDICTION = Prediction({}, 1000.0)
 
 
 def _comparison(peaks: dict[str, list[list[float]]]) -> Comparison:

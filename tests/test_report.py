@@ -87,7 +87,7 @@ def _hand_sweep(ratios, diverged=()):
         for c, peak in (("nlpd", 1.0), ("nlpid", r)):
             status = "diverged" if (c, s) in diverged else "ok"
             rows.append(RunResult(sc.name, c, s, status, metrics={"peak_error": {"shoulder": peak, "elbow": peak / 2}}))
-    nothing = Prediction({}, {}, {}, {}, {}, {}, {}, {}, 1000.0, {})
+    nothing = Prediction({}, 1000.0)
     return Sweep({sc.name: sc}, {sc.name: tuple(range(len(ratios)))}, {sc.name: nothing}, {}, rows=rows)
 
 

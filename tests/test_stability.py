@@ -119,13 +119,10 @@ def test_shipped_1khz_weights_and_epsilon_follow_the_rule(two_link, two_link_des
 
 def _prediction(radius, excess, layer_radius=0.5, layer_excess=0.5, relay_growth=0.5):
     """A Prediction of one controller ("c") with the given figures (the rest irrelevant to the verdicts)."""
-    from nlhinf.design.stability import Prediction
+    from nlhinf.design.stability import LayerPrediction, LoopPrediction, Prediction
 
-    one = lambda v: {"c": v}  # noqa: E731
-    return Prediction(
-        one(radius), one(0.0), one(excess), one(layer_radius), one(0.0), one(layer_excess), one(relay_growth),
-        one(0.0), 1000.0, {},
-    )  # fmt: skip
+    layer = LayerPrediction(layer_radius, 0.0, layer_excess, relay_growth)
+    return Prediction({"c": LoopPrediction(radius, 0.0, excess, 0.0, layer)}, 1000.0)
 
 
 _TOL = 1.0 + 1e-3  # 1 + EXCESS_TOL, the transient growth a loop may show and still be called stable

@@ -21,7 +21,7 @@ from __future__ import annotations
 import hashlib
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -44,6 +44,8 @@ __all__ = [
     "PLANT_MEMO",
     "RATIO_MEMO",
     "DigestMemo",
+    "LayerPrediction",
+    "LoopPrediction",
     "Prediction",
     "frozen_gains",
     "frozen_states",
@@ -94,52 +96,110 @@ def hold_matrices(n: int, Ts: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class Prediction:
-    """Worst spectral radius per controller over the box and the reference.
+class LayerPrediction:
+    """A boundary-layer controller's (the RNL PID's) sampled map with the layer's linear gain added.
 
     Attributes
     ----------
-    radius : dict of str to float
-        Of ``F - G E K`` with the controller's feedback gain K.
-    min_real : dict of str to float
+    radius, min_real, excess : float
+        As :class:`LoopPrediction`'s, of that map. At or above one the robust term chatters as a relay
+        instead of acting linearly.
+    relay_growth : float
+        The worst per-sample growth of that relay's amplitude
+        (:meth:`nlhinf.control.controllers.RNLPID.relay_growth` times ``||M^-1 Mhat||``). A chattering layer
+        with growth below one is bounded chatter (a warning); at or above one the run is predicted to diverge.
+    """
+
+    radius: float
+    min_real: float
+    excess: float
+    relay_growth: float
+
+
+@dataclass(frozen=True)
+class LoopPrediction:
+    """One controller's predicted sampled loop over the box and the reference.
+
+    Attributes
+    ----------
+    radius : float
+        Worst spectral radius of ``F - G E K`` with the controller's feedback gain K.
+    min_real : float
         Smallest real part of those eigenvalues; negative means a mode that
         flips sign from one sample to the next (the loop over-corrects within
         a period), which the design rules exclude.
-    excess : dict of str to float
+    excess : float
         Largest growth per period that sampling adds to the frozen
         continuous-time loop (1 where it adds none). A frozen time-varying loop
         can have slowly growing modes (radius a hair above 1) that are no
         sampling effect and that its H-infinity storage function rules out;
         the loop is predicted unstable only where the radius is at least 1
         *and* sampling is the cause (excess above ``1 + EXCESS_TOL``).
-    layer_radius, layer_min_real, layer_excess : dict of str to float
-        For controllers with a boundary layer (RNL PID): of the map with the
-        layer's linear gain added. At or above one the robust term chatters as
-        a relay instead of acting linearly.
-    undesignable : dict of str to str
-        Controllers that cannot be built for this scenario, with the reason
-        (they have no entry in the other tables).
-    relay_growth : dict of str to float
-        For those controllers, the worst per-sample growth of that relay's
-        amplitude (:meth:`nlhinf.control.controllers.RNLPID.relay_growth` times
-        ``||M^-1 Mhat||``). A chattering layer with growth below one is bounded
-        chatter (a warning); at or above one the run is predicted to diverge.
-    worst_time : dict of str to float
+    worst_time : float
         Reference time (s) of the frozen state where ``radius`` is worst.
-    control_rate : float
-        Hz.
+    layer : LayerPrediction or None
+        For a controller with a boundary layer (RNL PID), its map with the layer's gain.
     """
 
-    radius: dict[str, float]
-    min_real: dict[str, float]
-    excess: dict[str, float]
-    layer_radius: dict[str, float]
-    layer_min_real: dict[str, float]
-    layer_excess: dict[str, float]
-    relay_growth: dict[str, float]
-    worst_time: dict[str, float]
+    radius: float
+    min_real: float
+    excess: float
+    worst_time: float
+    layer: LayerPrediction | None = None
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """The predicted sampled loop of each controller of a scenario: a record per controller.
+
+    Attributes
+    ----------
+    loops : dict of str to LoopPrediction
+        By controller, for those of the computed-torque form that can be designed.
+    control_rate : float
+        Hz.
+    undesignable : dict of str to str
+        Controllers that cannot be built for this scenario, with the reason (they have no loop).
+
+    The per-controller views (``radius``, ``min_real``, ``excess``, ``worst_time``, and ``layer_radius``,
+    ``layer_min_real``, ``layer_excess``, ``relay_growth`` for those with a layer) are read from ``loops``.
+    """
+
+    loops: dict[str, LoopPrediction]
     control_rate: float
-    undesignable: dict[str, str]
+    undesignable: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def radius(self) -> dict[str, float]:
+        return {c: p.radius for c, p in self.loops.items()}
+
+    @property
+    def min_real(self) -> dict[str, float]:
+        return {c: p.min_real for c, p in self.loops.items()}
+
+    @property
+    def excess(self) -> dict[str, float]:
+        return {c: p.excess for c, p in self.loops.items()}
+
+    @property
+    def worst_time(self) -> dict[str, float]:
+        return {c: p.worst_time for c, p in self.loops.items()}
+
+    @property
+    def layer_radius(self) -> dict[str, float]:
+        return {c: p.layer.radius for c, p in self.loops.items() if p.layer is not None}
+
+    @property
+    def layer_min_real(self) -> dict[str, float]:
+        return {c: p.layer.min_real for c, p in self.loops.items() if p.layer is not None}
+
+    @property
+    def layer_excess(self) -> dict[str, float]:
+        return {c: p.layer.excess for c, p in self.loops.items() if p.layer is not None}
+
+    @property
+    def relay_growth(self) -> dict[str, float]:
+        return {c: p.layer.relay_growth for c, p in self.loops.items() if p.layer is not None}
 
     def unstable(self) -> list[str]:
         """Controllers whose sampled loop is predicted unstable.
@@ -530,7 +590,7 @@ def predict(
         ratios = plant_inertia_ratios(scenario, nominal, q)
     if terms is None:
         terms = frozen_terms(nominal, design, q, qd)  # the nominal model at every checked state, once
-    radius, min_real, excess, layer, layer_real, layer_excess, relay, worst = {}, {}, {}, {}, {}, {}, {}, {}
+    loops: dict[str, LoopPrediction] = {}
     keep, group = _distinct_states(None, ratios)
     e_norm = np.linalg.norm(ratios[:, keep], ord=2, axis=(-2, -1)).max(axis=0)[group]  # (P,)
     undesignable = {}
@@ -558,12 +618,11 @@ def predict(
             continue
         if gains is None:  # not of the computed-torque form: nothing to freeze
             continue
-        radius[name], min_real[name], excess[name], p = summary(gains)
-        worst[name] = float(tc[p])
+        radius, min_real, excess, p = summary(gains)
         layer_gain, relay_growth = getattr(cls, "layer_gain", None), getattr(cls, "relay_growth", None)
+        layer = None
         if layer_gain is not None and relay_growth is not None:
-            layer[name], layer_real[name], layer_excess[name], _ = summary(layer_gain(design, terms))
-            relay[name] = float(np.max(relay_growth(design, terms) * e_norm))
-    return Prediction(
-        radius, min_real, excess, layer, layer_real, layer_excess, relay, worst, 1.0 / design.period, undesignable
-    )
+            relay = float(np.max(relay_growth(design, terms) * e_norm))
+            layer = LayerPrediction(*summary(layer_gain(design, terms))[:3], relay)
+        loops[name] = LoopPrediction(radius, min_real, excess, float(tc[p]), layer)
+    return Prediction(loops, 1.0 / design.period, undesignable)

@@ -116,12 +116,6 @@ def write_verdicts(sweep: Sweep, nominal: Sweep | None, out: Path) -> None:
     atomic_write_text(Path(out) / "verdicts.json", json.dumps(verdict_data(sweep, nominal), indent=1) + "\n")
 
 
-def _no_prediction(control_rate: float) -> Prediction:
-    values = {f.name: {} for f in dataclasses.fields(Prediction)}
-    values["control_rate"] = control_rate
-    return Prediction(**values)
-
-
 def _sweep(part: dict, nominal: bool) -> Sweep | None:
     if not part:
         return None
@@ -137,7 +131,7 @@ def _sweep(part: dict, nominal: bool) -> Sweep | None:
     return Sweep(
         scenarios,
         {n: tuple(p["seeds"]) for n, p in part.items()},
-        {n: _no_prediction(sc.timing.control_rate) for n, sc in scenarios.items()},
+        {n: Prediction({}, sc.timing.control_rate) for n, sc in scenarios.items()},  # verdicts read no loop
         {},
         rows=rows,
     )
@@ -235,7 +229,7 @@ def _results_sweep(data: dict) -> Sweep:
     return Sweep(
         scenarios,
         {n: tuple(s) for n, s in data["seeds"].items()},
-        {n: _no_prediction(sc.timing.control_rate) for n, sc in scenarios.items()},
+        {n: Prediction({}, sc.timing.control_rate) for n, sc in scenarios.items()},  # verdicts read no loop
         {},
         rows=[r for r in rows if r.status != "error" or r.metrics],
     )
