@@ -781,7 +781,7 @@ def test_a_profile_studys_file_is_the_extract_of_what_its_command_writes(tmp_pat
     from nlhinf.io.cli import main
     from nlhinf.io.studies import PROFILE_KEYS, STUDIES, load_studies, profile_extract, study_path, study_text
 
-    empty = ProfileResult("x", (), (), {}, {}, {}, {}, {}, {}).to_json()
+    empty = ProfileResult("x", (), (), {}, {}).to_json()
     assert set(PROFILE_KEYS) <= set(empty)
     out = tmp_path / "profile"
     argv = ["robustness", "two_link", "--axis", "rate=1000,250", "--seeds", "2", "--controllers", "nlpid"]

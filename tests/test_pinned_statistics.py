@@ -15,7 +15,7 @@ import pytest
 
 from nlhinf.analysis.compare import Comparison, median_ci
 from nlhinf.analysis.report import cvar, evaluate_claim, paired_ratio, sensitivity, win_rate_table, win_rates
-from nlhinf.analysis.robustness import ProfileResult, tolerance
+from nlhinf.analysis.robustness import ProfileCell, ProfileResult, tolerance
 from nlhinf.design.stability import Prediction
 from nlhinf.io.regression import compare_to_baseline
 from nlhinf.io.scenario_files import load_scenario
@@ -144,11 +144,7 @@ def test_velocity_cutoff_walk_starts_at_the_mildest_filter():
         joints=sc.robot.joints,
         seeds=tuple(range(8)),
         levels={"velocity_cutoff": levels},
-        median={k: [0.01, 0.01] for k in key},
-        ci_low={k: [0.01, 0.01] for k in key},
-        ci_high={k: [0.01, 0.01] for k in key},
-        failures={k: (fails[k[1]], 8, 0.0, 1.0) for k in key},
-        predicted={},
+        cells={k: ProfileCell([0.01, 0.01], (fails[k[1]], 8, 0.0, 1.0), [0.01, 0.01], [0.01, 0.01]) for k in key},
     )
     assert tolerance(result, sc, "velocity_cutoff", "pid") == "50 (at 10: 8/8 fail)"
 

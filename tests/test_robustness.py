@@ -155,7 +155,7 @@ def test_the_deviation_axis_scales_each_seeds_draw_and_keeps_the_design(two_link
 
 def _profile(axis, levels, peaks, failed, runs=8):
     """A profile of one controller (pid) with the given worst-joint median peaks and failure counts."""
-    from nlhinf.analysis.robustness import ProfileResult
+    from nlhinf.analysis.robustness import ProfileCell, ProfileResult
 
     key = [(axis, lv, "pid") for lv in levels]
     return ProfileResult(
@@ -163,11 +163,10 @@ def _profile(axis, levels, peaks, failed, runs=8):
         ("shoulder", "elbow"),
         tuple(range(runs)),
         {axis: tuple(levels)},
-        {k: [p, p / 2] for k, p in zip(key, peaks)},
-        {k: [p, p / 2] for k, p in zip(key, peaks)},
-        {k: [p, p / 2] for k, p in zip(key, peaks)},
-        {k: (f, runs, 0.0, 1.0) for k, f in zip(key, failed)},
-        {},
+        {
+            k: ProfileCell([p, p / 2], (f, runs, 0.0, 1.0), [p, p / 2], [p, p / 2])
+            for k, p, f in zip(key, peaks, failed)
+        },
     )
 
 
@@ -334,16 +333,13 @@ def test_every_variant_is_validated_as_a_scenario_file(two_link):
 def test_a_profile_whose_every_run_failed_still_draws_its_figure(tmp_path, axis, value):
     """N14 (issue 31): ``--axis rate=3`` (every run diverges at once) left every median NaN and the log scale
     raised ("Data cannot be log-scaled"); a panel with nothing positive now stays linear, with a note."""
-    from nlhinf.analysis.robustness import ProfileResult, plot_axis
+    from nlhinf.analysis.robustness import ProfileCell, ProfileResult, plot_axis
 
     levels = (3.0, 5.0)
     keys = [(axis, lv, c) for lv in levels for c in ("pid", "nlpid")]
-    nan = {k: [value, value] for k in keys}
-    result = ProfileResult(
-        "s", ("shoulder", "elbow"), (0,), {axis: levels}, nan, nan, nan,
-        {k: (1, 1, 0.2, 1.0) for k in keys}, {k: True for k in keys},
-        saturation={k: [np.nan, np.nan] for k in keys}, integral=nan,
-    )  # fmt: skip
+    v = [value, value]
+    cell = ProfileCell(v, (1, 1, 0.2, 1.0), v, v, saturation=[np.nan, np.nan], integral=v, predicted=True)
+    result = ProfileResult("s", ("shoulder", "elbow"), (0,), {axis: levels}, {k: cell for k in keys})
     path = tmp_path / "f.png"
     plot_axis(result, axis, path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -402,3 +398,23 @@ def test_a_level_whose_runs_cannot_be_held_is_refused_and_batches_are_cut_to_fit
     tasks = [bench._Task(bench.Job(sc.name, "pid", s), None) for s in range(64)]
     monkeypatch.setattr(bench, "BATCH_BYTES", 3 * bench.run_bytes(sc))
     assert {len(b) for b in bench._batches(tasks, 64, 1, {sc.name: sc})} == {3, 1}
+
+
+def test_a_profile_read_back_from_its_file_writes_the_same_tables():
+    """ProfileResult.from_json of the committed rate/delay profile (an extract without the intervals): every
+    table it holds is written back as it was read (NaN medians, null in the file, included), and the tables it
+    lacks are empty rather than invented."""
+    import json
+    from pathlib import Path
+
+    from nlhinf.analysis.robustness import ProfileResult
+    from nlhinf.sweep.journal import strict_json
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "profiles" / "two_link-rate-delay.json"
+    data = json.loads(path.read_text())
+    back = strict_json(ProfileResult.from_json(data).to_json())
+    kept = set(data) - {"command", "missed", "finished"}  # the extract's own rows
+    assert kept < set(back) and len(kept) == 11
+    for key in sorted(kept):
+        assert back[key] == data[key], key
+    assert back["ci_low"] == back["ci_high"] == []

@@ -47,7 +47,7 @@ from .compare import from_sweep
 from .statistics import finite_median, median_ci, wilson_interval
 from .tables import SATURATION_FAILURE, failed_seeds
 
-__all__ = ["AXES", "PLAIN_LEVELS", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]
+__all__ = ["AXES", "PLAIN_LEVELS", "ProfileCell", "ProfileResult", "check_axis", "parse_axis", "profile", "variant"]
 
 #: Every axis: the realism fields, the control rate, the plants' deviation from nominal as a multiple of
 #: the scenario's draw (the design still assumes its box), and one parameter's factor with the others nominal.
@@ -155,35 +155,102 @@ def _variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenari
 
 
 @dataclass(frozen=True)
-class ProfileResult:
-    """Per axis and level, per controller: peak errors by joint and the failure rate, and what was predicted.
+class ProfileCell:
+    """One controller at one level of one axis of a profile: what its runs gave and what was predicted.
 
-    ``levels[axis]`` are the levels; ``median``, ``ci_low``, ``ci_high`` map
-    ``(axis, level, controller)`` to per-joint arrays (rad); ``failures`` to
-    ``(failed, runs, low, high)``; ``predicted`` (rate and delay axes only) to
-    whether the sampled-data check predicts the loop unstable somewhere in the box.
-    ``failed_seeds`` are the seeds whose run failed; ``predicted_seeds`` (rate
-    and delay axes) the seeds whose own plant the check calls unstable
-    (:func:`nlhinf.design.stability.predict_seeds`; for the RNL PID without delay also
-    the seeds whose boundary layer :mod:`nlhinf.design.boundary_layer` predicts to diverge).
-    ``saturation`` and ``integral`` are per-joint medians of the fraction of
-    periods clipped by a torque limit and of the peak ``|int e dt|`` (rad s),
-    over the runs that finished: what the integral does under saturation.
+    Attributes
+    ----------
+    median : list of float
+        Per joint, the median peak error over the runs that finished (rad).
+    failures : tuple
+        ``(failed, runs, low, high)``: the failed runs, the runs, and the 95 % Wilson interval of the rate.
+    ci_low, ci_high : list of float, optional
+        Per joint, the distribution-free 95 % interval of the median (rad).
+    failed_seeds : tuple of int
+        The seeds whose run failed.
+    saturation, integral : list of float, optional
+        Per-joint medians, over the runs that finished, of the fraction of periods clipped by a torque limit
+        and of the peak ``|int e dt|`` (rad s): what the integral does under saturation.
+    predicted : bool, optional
+        Rate and delay axes only: whether the sampled-data check predicts the loop unstable somewhere in
+        the box.
+    predicted_seeds : tuple of int, optional
+        Rate and delay axes only: the seeds whose own plant the check calls unstable
+        (:func:`nlhinf.design.stability.predict_seeds`; for the RNL PID without delay also the seeds whose
+        boundary layer :mod:`nlhinf.design.boundary_layer` predicts to diverge).
+
+    Data read back from a file that lacks a table (the docs' extract keeps the medians and failures) have
+    None there.
+    """
+
+    median: list[float]
+    failures: tuple[int, int, float, float]
+    ci_low: list[float] | None = None
+    ci_high: list[float] | None = None
+    failed_seeds: tuple[int, ...] | None = None
+    saturation: list[float] | None = None
+    integral: list[float] | None = None
+    predicted: bool | None = None
+    predicted_seeds: tuple[int, ...] | None = None
+
+
+#: ProfileCell's fields as ``robustness.json`` names its tables, in the file's order.
+_TABLES = {
+    "median": "median_peak_error", "ci_low": "ci_low", "ci_high": "ci_high", "failures": "failures",
+    "predicted": "predicted_unstable", "saturation": "median_saturation", "integral": "median_peak_integral_error",
+    "failed_seeds": "failed_seeds", "predicted_seeds": "predicted_failing_seeds",
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ProfileResult:
+    """Per axis and level, per controller: a :class:`ProfileCell`.
+
+    ``levels[axis]`` are the levels; ``cells`` maps ``(axis, level, controller)`` to its cell. The tables
+    ``median``, ``ci_low``, ``ci_high``, ``failures``, ``predicted``, ``failed_seeds``, ``predicted_seeds``,
+    ``saturation`` and ``integral`` map the same keys to that field of each cell that has it.
     """
 
     scenario: str
     joints: tuple[str, ...]
     seeds: tuple[int, ...]
     levels: dict[str, tuple[float, ...]]
-    median: dict[tuple[str, float, str], list[float]]
-    ci_low: dict[tuple[str, float, str], list[float]]
-    ci_high: dict[tuple[str, float, str], list[float]]
-    failures: dict[tuple[str, float, str], tuple[int, int, float, float]]
-    predicted: dict[tuple[str, float, str], bool]
-    failed_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
-    predicted_seeds: dict[tuple[str, float, str], tuple[int, ...]] = dataclasses.field(default_factory=dict)
-    saturation: dict[tuple[str, float, str], list[float]] = dataclasses.field(default_factory=dict)
-    integral: dict[tuple[str, float, str], list[float]] = dataclasses.field(default_factory=dict)
+    cells: dict[tuple[str, float, str], ProfileCell]
+
+    def table(self, name: str) -> dict[tuple[str, float, str], object]:
+        """Field ``name`` of every cell that has it, by ``(axis, level, controller)``."""
+        return {k: v for k, cell in self.cells.items() if (v := getattr(cell, name)) is not None}
+
+    median = property(lambda self: self.table("median"))
+    ci_low = property(lambda self: self.table("ci_low"))
+    ci_high = property(lambda self: self.table("ci_high"))
+    failures = property(lambda self: self.table("failures"))
+    predicted = property(lambda self: self.table("predicted"))
+    failed_seeds = property(lambda self: self.table("failed_seeds"))
+    predicted_seeds = property(lambda self: self.table("predicted_seeds"))
+    saturation = property(lambda self: self.table("saturation"))
+    integral = property(lambda self: self.table("integral"))
+
+    @classmethod
+    def from_json(cls, data: dict) -> ProfileResult:
+        """The profile :meth:`to_json` wrote (or an extract of its tables: a table it lacks is None in every
+        cell)."""
+        found: dict[tuple, dict] = {}
+        for name, key in _TABLES.items():
+            for r in data.get(key, ()):
+                value = r["value"]
+                if name in ("failures", "failed_seeds", "predicted_seeds"):
+                    value = tuple(value)
+                elif isinstance(value, list):  # per-joint figures: strict JSON wrote NaN (no run finished) as null
+                    value = [math.nan if x is None else float(x) for x in value]
+                found.setdefault((r["axis"], r["level"], r["controller"]), {})[name] = value
+        return cls(
+            data["scenario"],
+            tuple(data["joints"]),
+            tuple(data["seeds"]),
+            {a: tuple(v) for a, v in data["levels"].items()},
+            {k: ProfileCell(**fields) for k, fields in found.items()},
+        )
 
     def to_json(self) -> dict:
         def rows(table):
@@ -250,56 +317,50 @@ def profile(
     )
     if sweep.interrupted:
         raise KeyboardInterrupt
-    median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = ({} for _ in range(9))
-    tables = (median, lo, hi, failures, predicted, failed, per_seed, saturation, integral)
+    cells: dict[tuple[str, float, str], ProfileCell] = {}
     for axis, lv in variants:  # each level from the runs of its unique variant
-        _tabulate_level(sweep, sweep.scenarios[runs_of[(axis, lv)]], axis, lv, names, tables)
-    return ProfileResult(
-        scenario.name,
-        scenario.robot.joints,
-        tuple(seeds),
-        {axis: levels for axis, levels in axes},
-        median,
-        lo,
-        hi,
-        failures,
-        predicted,
-        failed,
-        per_seed,
-        saturation,
-        integral,
-    )
+        cells.update(_level_cells(sweep, sweep.scenarios[runs_of[(axis, lv)]], axis, lv, names))
+    return ProfileResult(scenario.name, scenario.robot.joints, tuple(seeds), dict(axes), cells)
 
 
-def _tabulate_level(sweep, sc: Scenario, axis: str, lv: float, names: tuple[str, ...], tables: tuple) -> None:
-    """One level's entries of the profile's tables (in :class:`ProfileResult`'s order), for every controller it ran."""
-    median, lo, hi, failures, predicted, failed, per_seed, saturation, integral = tables
+def _level_cells(sweep, sc: Scenario, axis: str, lv: float, names: tuple[str, ...]) -> dict:
+    """One level's cells of the profile, ``(axis, lv, controller)`` -> :class:`ProfileCell`, for every
+    controller it ran."""
     comp = from_sweep(sweep, sc.name)
     run = [c for c in names if c not in comp.undesignable]
-    seed_predictions = (
-        predict_seeds(sc, sweep.designs[sc.name], comp.seeds, controllers=tuple(run))
-        if axis in ("rate", "delay")
-        else {}
-    )
+    sampled = axis in ("rate", "delay")
+    seed_predictions = predict_seeds(sc, sweep.designs[sc.name], comp.seeds, controllers=tuple(run)) if sampled else {}
+    cells = {}
     for c in run:
         stats = [median_ci(col) for col in comp.metric(c, "peak_error").T]
-        median[(axis, lv, c)] = [float(s[0]) for s in stats]
-        lo[(axis, lv, c)] = [float(s[1]) for s in stats]
-        hi[(axis, lv, c)] = [float(s[2]) for s in stats]
-        for table, metric in ((saturation, "saturation"), (integral, "peak_integral_error")):
-            table[(axis, lv, c)] = [finite_median(col) for col in comp.metric(c, metric).T]
+        saturation, integral = ([finite_median(col) for col in comp.metric(c, m).T] for m in _MEDIANS)
         bad, n = failed_seeds(comp, c)
-        failures[(axis, lv, c)] = (len(bad), n, *wilson_interval(len(bad), n))
-        failed[(axis, lv, c)] = tuple(bad)
-        if axis in ("rate", "delay"):
-            predicted[(axis, lv, c)] = c in sweep.predictions[sc.name].unstable()
+        predicted = per_seed = None
+        if sampled:
+            predicted = c in sweep.predictions[sc.name].unstable()
             checked = getattr(CONTROLLERS.get(c), "boundary_layer", False) and not sc.realism.delay
             layer = sweep.layer.get(sc.name, {}) if checked else {}
-            per_seed[(axis, lv, c)] = tuple(
+            per_seed = tuple(
                 s
                 for s in comp.seeds
                 if c in seed_predictions[s].unstable() or (s in layer and layer[s].verdict == "diverges")
             )
+        cells[(axis, lv, c)] = ProfileCell(
+            median=[float(s[0]) for s in stats],
+            failures=(len(bad), n, *wilson_interval(len(bad), n)),
+            ci_low=[float(s[1]) for s in stats],
+            ci_high=[float(s[2]) for s in stats],
+            failed_seeds=tuple(bad),
+            saturation=saturation,
+            integral=integral,
+            predicted=predicted,
+            predicted_seeds=per_seed,
+        )
+    return cells
+
+
+#: The per-joint medians of a cell beside the peak error: saturation and the integral's peak.
+_MEDIANS = ("saturation", "peak_integral_error")
 
 
 def plot_axis(result: ProfileResult, axis: str, path) -> None:

@@ -283,26 +283,9 @@ def _ablation_block(bench: Bench, base: str) -> str:
     return table.without("predicted (boundary-layer check)", "agrees").markdown()
 
 
-def _profile(p: dict) -> ProfileResult:
-    def table(rows):
-        return {(r["axis"], r["level"], r["controller"]): r["value"] for r in rows}
-
-    return ProfileResult(
-        p["scenario"],
-        tuple(p["joints"]),
-        tuple(p["seeds"]),
-        {a: tuple(v) for a, v in p["levels"].items()},
-        {k: np.asarray(v, dtype=float) for k, v in table(p["median_peak_error"]).items()},
-        {},
-        {},
-        {k: tuple(v) for k, v in table(p["failures"]).items()},
-        {},
-    )
-
-
 def _robustness_block(bench: Bench, name: str) -> str:
     """The report's robustness summary table of ``name`` (the largest departure each controller tolerates)."""
-    return robustness_table(_profile(bench.data["robustness"][name]), _scenario(name))
+    return robustness_table(ProfileResult.from_json(bench.data["robustness"][name]), _scenario(name))
 
 
 def _diagonal(matrix: np.ndarray) -> str:
