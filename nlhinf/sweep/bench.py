@@ -29,7 +29,7 @@ import traceback
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from .. import interrupt
 from .._version import __version__
@@ -46,7 +46,16 @@ from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool, ordered_map
 from .journal import Job, ResultsFolder, RunResult, strict_json
 
-__all__ = ["LOG_EVERY_S", "Sweep", "refuse_large_run", "run_bytes", "run_sweep", "summary_rows", "write_outputs"]
+__all__ = [
+    "LOG_EVERY_S",
+    "Sweep",
+    "SweepOptions",
+    "refuse_large_run",
+    "run_bytes",
+    "run_sweep",
+    "summary_rows",
+    "write_outputs",
+]
 
 #: Control samples between points of the error traces kept for plots.
 TRACE_EVERY = 10
@@ -437,35 +446,14 @@ def _recording_digest(path: str | os.PathLike) -> tuple[str, int]:
     return h.hexdigest(), int(summary.statistics.message_count)
 
 
-def run_sweep(
-    scenarios: Sequence[Scenario],
-    seeds: Callable[[Scenario], Iterable[int]],
-    *,
-    workers: int = 0,
-    out: ResultsFolder | str | os.PathLike | None = None,
-    progress: bool = False,
-    controllers: Sequence[str] | None = None,
-    resume: bool = False,
-    record: bool | int = True,
-    executor: str = "local",
-    scheduler: str | None = None,
-    batch: int = 64,
-    nominal: Sequence[Scenario] = (),
-    meanwhile: Callable[[], object] | None = None,
-) -> Sweep:
-    """Run every designable controller on every seed of every scenario (module docstring).
+@dataclass(frozen=True)
+class SweepOptions:
+    """How a sweep runs: :func:`run_sweep`'s keywords as one value (a caller keeps one and passes it on).
 
-    Parameters
+    Attributes
     ----------
-    scenarios : sequence of Scenario
-        Their names must differ (they name the recordings' folders).
-    seeds : callable
-        ``seeds(scenario)`` gives that scenario's seeds.
     workers : int
         Worker processes (0: one per core, at most one per run; 1: in this process).
-    out : ResultsFolder or path-like, optional
-        The results folder for the recordings and the journal; none are
-        written without it. A path is opened as a new folder.
     progress : bool
         Show a progress line on stderr.
     controllers : sequence of str, optional
@@ -499,6 +487,43 @@ def run_sweep(
         Work for this process while local worker processes run the sweep
         (:class:`nlhinf.sweep.executor.LocalPool`'s ``meanwhile``: the
         bench imports what its report draws with); not called otherwise.
+    """
+
+    workers: int = 0
+    progress: bool = False
+    controllers: Sequence[str] | None = None
+    resume: bool = False
+    record: bool | int = True
+    executor: str = "local"
+    scheduler: str | None = None
+    batch: int = 64
+    nominal: Sequence[Scenario] = ()
+    meanwhile: Callable[[], object] | None = None
+
+
+def run_sweep(
+    scenarios: Sequence[Scenario],
+    seeds: Callable[[Scenario], Iterable[int]],
+    *,
+    out: ResultsFolder | str | os.PathLike | None = None,
+    options: SweepOptions | None = None,
+    **keywords: Any,
+) -> Sweep:
+    """Run every designable controller on every seed of every scenario (module docstring).
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        Their names must differ (they name the recordings' folders).
+    seeds : callable
+        ``seeds(scenario)`` gives that scenario's seeds.
+    out : ResultsFolder or path-like, optional
+        The results folder for the recordings and the journal; none are
+        written without it. A path is opened as a new folder.
+    options : SweepOptions, optional
+        How it runs (default: :class:`SweepOptions`'s defaults).
+    **keywords
+        Fields of :class:`SweepOptions` (``workers=2``, ``record=False``, ...), in place of those of ``options``.
 
     Raises
     ------
@@ -510,52 +535,45 @@ def run_sweep(
     (:func:`nlhinf.design.boundary_layer.visited_layer`), into :attr:`Sweep.layer`.
     """
     t0 = time.monotonic()
+    o = dataclasses.replace(options or SweepOptions(), **keywords)
     if len({sc.name for sc in scenarios}) < len(scenarios):
-        twice = next(sc.name for i, sc in enumerate(scenarios) if sc.name in {o.name for o in scenarios[:i]})
+        twice = next(sc.name for i, sc in enumerate(scenarios) if sc.name in {other.name for other in scenarios[:i]})
         raise ScenarioError(f"two scenarios of this sweep are named {twice!r}: names must differ")
     if out is not None and not isinstance(out, ResultsFolder):  # a path: the sweep owns the folder for its time
-        with ResultsFolder(out, "resume" if resume else "new") as owned:
-            return run_sweep(
-                scenarios,
-                seeds,
-                workers=workers,
-                out=owned,
-                progress=progress,
-                controllers=controllers,
-                resume=resume,
-                record=record,
-                executor=executor,
-                scheduler=scheduler,
-                batch=batch,
-                nominal=nominal,
-                meanwhile=meanwhile,
-            )
-    folder = out
-    local = executor == "local" and workers != 1  # a Dask cluster's workers are not this machine's
+        with ResultsFolder(out, "resume" if o.resume else "new") as owned:
+            return _sweep(scenarios, seeds, owned, o, t0)
+    return _sweep(scenarios, seeds, out, o, t0)
+
+
+def _sweep(
+    scenarios: Sequence[Scenario], seeds: Callable, folder: ResultsFolder | None, o: SweepOptions, t0: float
+) -> Sweep:
+    """:func:`run_sweep` into ``folder`` (None: no recordings, no journal), begun at ``t0`` (monotonic s)."""
+    local = o.executor == "local" and o.workers != 1  # a Dask cluster's workers are not this machine's
     designs, predictions, seed_lists, layer, chosen = _plan(
-        scenarios, seeds, controllers, progress, workers=(workers or os.cpu_count() or 1) if local else 1
+        scenarios, seeds, o.controllers, o.progress, workers=(o.workers or os.cpu_count() or 1) if local else 1
     )
     jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
     by_name = {sc.name: sc for sc in scenarios}
     sweep = Sweep(by_name, seed_lists, predictions, designs, layer)
     code = code_version()
-    recorded = _recorded(seed_lists, record)
+    recorded = _recorded(seed_lists, o.record)
     trace_seeds = {name: s[0] for name, s in seed_lists.items() if s}
-    results = _reused(folder, jobs, by_name, code, recorded, trace_seeds) if resume and folder is not None else {}
+    results = _reused(folder, jobs, by_name, code, recorded, trace_seeds) if o.resume and folder is not None else {}
     sweep.reused = len(results)
     todo = [j for j in jobs if j not in results]
-    variants = {v.name: v for v in nominal if v.name in by_name}
+    variants = {v.name: v for v in o.nominal if v.name in by_name}
     plugins = plugin_sources(sorted({j.controller for j in jobs}))
     init_args = (by_name, designs, trace_seeds, code, plugins, variants)
-    filer = _Filer(folder, recorded, results, _Progress(len(todo), progress), by_name, code)
+    filer = _Filer(folder, recorded, results, _Progress(len(todo), o.progress), by_name, code)
     tasks = [filer.task(j) for j in todo] + [_Task(Job(v, c, 0), None, True) for v in variants for c in chosen[v]]
-    n = min(workers or os.cpu_count() or 1, max(1, len(tasks)))
-    if batch > 1:
-        work, fn = _batches(tasks, batch, n, by_name), run_batch
+    n = min(o.workers or os.cpu_count() or 1, max(1, len(tasks)))
+    if o.batch > 1:
+        work, fn = _batches(tasks, o.batch, n, by_name), run_batch
         n = min(n, max(1, len(work)))
     else:
         work, fn = tasks, run_job
-    sweep.interrupted = _execute(work, fn, n, init_args, filer, executor, scheduler, meanwhile)
+    sweep.interrupted = _execute(work, fn, n, init_args, filer, o.executor, o.scheduler, o.meanwhile)
     order = list(CONTROLLERS)
     sweep.rows = sorted(results.values(), key=lambda r: (r.scenario, r.seed, order.index(r.controller)))
     if variants and not sweep.interrupted:  # the design is the sweep's: the plants' draw is not in its key
