@@ -122,3 +122,22 @@ def test_baseline_check_says_when_the_library_versions_differ_and_the_tolerance_
     assert "the baseline ran under mujoco 4.1.0" in note and f"mujoco {library_versions()['mujoco']}" in note
     assert note.endswith("compared within the baseline's tolerance of 3% relative")
     assert "versions it does not record" in versions_note(here, {k: v for k, v in here.items() if k != "versions"})
+
+
+def test_the_baseline_command_writes_the_subset_and_its_check_finds_no_regression_against_it(
+    tmp_path, capsys, monkeypatch
+):
+    """``baseline PATH`` and ``baseline --check PATH`` as library calls behind the command: the written file is
+    the subset's summary, and checking the same code against it gives no regression and no library note."""
+    import nlhinf.io.regression
+    from nlhinf.io.cli import main
+
+    monkeypatch.delitem(nlhinf.io.regression.SUBSET, "rm10_rule")  # the fast part: two_link's four seeds
+    path = tmp_path / "baseline.json"
+    assert main(["baseline", str(path), "--workers", "1"]) == 0
+    assert capsys.readouterr().out == f"wrote {path}\n"
+    written = load_baseline(path)
+    assert list(written["scenarios"]) == [FAST]
+    assert compare_to_baseline(written, _only_fast(load_baseline(BASELINE))) == []  # the committed one's figures
+    assert main(["baseline", "--check", str(path), "--workers", "1"]) == 0
+    assert capsys.readouterr().out == f"0 regressions against {path}\n"

@@ -14,7 +14,6 @@ import argparse
 import dataclasses
 import json
 import math
-import os
 import signal
 import sys
 import threading
@@ -24,7 +23,6 @@ from typing import NoReturn
 from .. import interrupt
 from .._version import __version__
 from ..analysis.stability_check import CheckOptions, LayerCheck, RuleReport, StabilityCheck, check_stability
-from ..atomic import atomic_write_text
 from ..control.registry import CONTROLLERS, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
@@ -337,29 +335,19 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _baseline(args: argparse.Namespace) -> int:
-    from .regression import compare_to_baseline, load_baseline, run_subset, summarise, versions_note
+    """The CI baseline (:func:`nlhinf.io.regression.write_baseline`) or its check (:func:`check_baseline`)."""
+    from .regression import check_baseline, write_baseline
 
-    path = Path(args.path)
-    if not args.check:  # find out now, not after the runs, that the baseline cannot be written
-        if path.is_dir():
-            raise BaselineError(f"baseline path {path} is a directory")
-        if not path.parent.is_dir() or not os.access(path.parent, os.W_OK):
-            raise BaselineError(f"cannot write the baseline to {path}: its folder is missing or not writable")
-    if args.check:
-        baseline = load_baseline(args.path)
-        current = summarise(run_subset(workers=args.workers))
-        note = versions_note(current, baseline)
-        if note:
-            print(note)
-        problems = compare_to_baseline(current, baseline)
-        for line in problems:
-            print(f"REGRESSION {line}")
-        print(f"{len(problems)} regressions against {args.path}")
-        return 1 if problems else 0
-    data = summarise(run_subset(workers=args.workers))
-    atomic_write_text(path, json.dumps(strict_json(data), indent=1, allow_nan=False) + "\n")
-    print(f"wrote {path}")
-    return 0
+    if not args.check:
+        print(f"wrote {write_baseline(args.path, args.workers)}")
+        return 0
+    check = check_baseline(args.path, args.workers)
+    if check.note:
+        print(check.note)
+    for line in check.problems:
+        print(f"REGRESSION {line}")
+    print(f"{len(check.problems)} regressions against {args.path}")
+    return 1 if check.problems else 0
 
 
 def _docs(args: argparse.Namespace) -> int:

@@ -20,19 +20,33 @@ from __future__ import annotations
 import json
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..analysis.compare import RATIOS, from_sweep
 from ..analysis.statistics import finite_median
+from ..atomic import atomic_write_text
 from ..control.registry import CONTROLLERS
 from ..errors import BaselineError
 from ..model.data import SCENARIO_DIR, library_versions
 from ..sweep.bench import Sweep, run_sweep
+from ..sweep.journal import strict_json
 from .scenario_files import load_scenario
 
-__all__ = ["BASELINE", "SUBSET", "TOLERANCE", "compare_to_baseline", "run_subset", "summarise", "versions_note"]
+__all__ = [
+    "BASELINE",
+    "SUBSET",
+    "TOLERANCE",
+    "BaselineCheck",
+    "check_baseline",
+    "compare_to_baseline",
+    "run_subset",
+    "summarise",
+    "versions_note",
+    "write_baseline",
+]
 
 # The baseline is development data: it lives in the source tree and is not shipped in the wheel.
 BASELINE = SCENARIO_DIR.parent / "baseline.json"
@@ -139,3 +153,48 @@ def versions_note(current: dict, baseline: dict) -> str | None:
         f" bit across versions and are compared within the baseline's tolerance of {float(baseline['tolerance']):.0%}"
         " relative"
     )
+
+
+@dataclass(frozen=True)
+class BaselineCheck:
+    """What ``baseline --check`` found: the libraries' note (None when they are the baseline's) and one line
+    per regression."""
+
+    note: str | None
+    problems: list[str]
+
+
+def check_baseline(path: str | os.PathLike, workers: int = 0) -> BaselineCheck:
+    """Run the CI subset and hold it against the baseline at ``path`` (``python -m nlhinf baseline --check``).
+
+    Raises
+    ------
+    BaselineError
+        If ``path`` is not a baseline.
+    KeyboardInterrupt
+        If a Ctrl-C (or SIGTERM) cut the subset.
+    """
+    baseline = load_baseline(path)
+    current = summarise(run_subset(workers=workers))
+    return BaselineCheck(versions_note(current, baseline), compare_to_baseline(current, baseline))
+
+
+def write_baseline(path: str | os.PathLike, workers: int = 0) -> Path:
+    """Run the CI subset and write its summary to ``path`` (``python -m nlhinf baseline``), atomically; the
+    path is checked before the runs, so that an unwritable one costs nothing.
+
+    Raises
+    ------
+    BaselineError
+        If ``path`` is a folder, or its folder is missing or not writable.
+    KeyboardInterrupt
+        If a Ctrl-C (or SIGTERM) cut the subset: nothing is written.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise BaselineError(f"baseline path {path} is a directory")
+    if not path.parent.is_dir() or not os.access(path.parent, os.W_OK):
+        raise BaselineError(f"cannot write the baseline to {path}: its folder is missing or not writable")
+    data = summarise(run_subset(workers=workers))
+    atomic_write_text(path, json.dumps(strict_json(data), indent=1, allow_nan=False) + "\n")
+    return path
