@@ -377,49 +377,28 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _import_robot(args: argparse.Namespace) -> int:
-    from .robot_import import import_robot, parse_lock, parse_torque_limits
+    """``import-robot`` (:func:`nlhinf.io.robot_intake.intake`), or ``--list`` of what each source offers."""
+    from .robot_intake import IntakeOptions, intake
     from .robot_sources import listing
 
     if args.list:
         print("\n".join(listing(args.menagerie)))
         return 0
-    if args.source is None or args.name is None:
-        raise ModelError("import-robot needs a SOURCE and --name NAME (or --list to see the sources)")
-    locks = dict(parse_lock(text) for text in args.lock)
-    limits = parse_torque_limits(args.torque_limits) if args.torque_limits is not None else None
-    result = import_robot(
-        args.source, args.name, Path(args.out), tip=args.tip, locks=locks, rule=not args.no_rule,
-        torque_limits=limits, menagerie=args.menagerie, base=args.base, overwrite=args.overwrite,
-    )  # fmt: skip
-    for note in result.notes:
-        print(f"note: {note}")
-    for finding in _import_findings(result.scenario):
-        print(f"warning: {finding}")
-    print(f"wrote {result.mjcf}, {result.card} and {result.scenario}")
-    print(f"joints: {', '.join(result.joints)}; flange: {result.flange}")
-    scenario = result.scenario
-    if args.bench:
-        from .bench_scenario import write_bench_scenario
-
-        scenario = write_bench_scenario(
-            result.scenario,
-            result.scenario.with_name(f"arm_{args.name}.toml"),
-            f"arm_{args.name}",
-            args.payload,
-            result.velocity_limits,
+    done = intake(
+        IntakeOptions(
+            args.source, args.name, Path(args.out), tip=args.tip, locks=tuple(args.lock),
+            rule=not args.no_rule, torque_limits=args.torque_limits, menagerie=args.menagerie, base=args.base,
+            overwrite=args.overwrite, bench=args.bench, payload=args.payload,
         )
-        print(f"wrote {scenario} (the bench scenario: python -m nlhinf bench {scenario})")
-    print(f"next: python -m nlhinf compare {scenario}")
+    )  # fmt: skip
+    r = done.result
+    print("".join(f"note: {note}\n" for note in r.notes) + "".join(f"warning: {f}\n" for f in done.findings), end="")
+    print(f"wrote {r.mjcf}, {r.card} and {r.scenario}")
+    print(f"joints: {', '.join(r.joints)}; flange: {r.flange}")
+    if done.bench_scenario is not None:
+        print(f"wrote {done.bench_scenario} (the bench scenario: python -m nlhinf bench {done.bench_scenario})")
+    print(f"next: python -m nlhinf compare {done.next_scenario}")
     return 0
-
-
-def _import_findings(path: Path) -> list[str]:
-    """The physics findings of ``check`` on a freshly imported starter scenario (torque limits below the
-    gravity torque of its reference, an armature that dominates a joint's inertia)."""
-    from ..design.sanity import sanity_findings
-    from .scenario_files import load_scenario
-
-    return [f.message for f in sanity_findings(load_scenario(path))]
 
 
 def _add_import_robot(sub) -> None:
