@@ -104,3 +104,18 @@ def _layer_pair(paper):
     design = make_design(paper)
     plants = [paper.factors(s) for s in (0, 3)]
     return visited_layer(paper, design, plants), visited_layer(paper, design, plants, band=0)
+
+
+def test_the_bounds_and_alpha_compile_each_vertex_of_the_box_once_between_them(two_link):
+    """Issue 32: one memoised builder of a perturbed plant's dynamics (nlhinf.model.perturbed): the Section 5
+    bounds, the box's alpha and its top drivers read the same vertices' plants, compiled once per process."""
+    from nlhinf.control.bounds import box_alpha, box_vertices, compute_bounds
+
+    u = two_link.uncertainty
+    vertices = box_vertices(u.bound_parameters, u.fraction, u.bound_vertices)
+    nominal = two_link.nominal_model()
+    PLANT_MEMO.clear()
+    bounds = compute_bounds(two_link, nominal)
+    assert len(PLANT_MEMO.keys()) == len(vertices)
+    assert box_alpha(two_link, nominal) == bounds.alpha  # the same plants, the same figure to the bit
+    assert len(PLANT_MEMO.keys()) == len(vertices)

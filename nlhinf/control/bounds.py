@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 
 from ..model.dynamics import NominalModel, RigidBodyDynamics
-from ..model.plant import compile_perturbed
+from ..model.perturbed import perturbed_dynamics, robot_digest
 from ..model.scenario import Scenario
 from .design import Bounds
 
@@ -71,7 +71,7 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
     _, _, qdd_r = scenario.reference.sample(t)
     Q_max = float(np.linalg.norm(qdd_r, axis=1).max())
 
-    qs = _configurations(scenario)
+    qs, digest = _configurations(scenario), robot_digest(scenario.robot)
     zero = np.zeros(n)
     nominal_terms = []
     for q in qs:
@@ -86,8 +86,8 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
     for factors in box_vertices(
         scenario.uncertainty.bound_parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
     ):
-        model = compile_perturbed(robot, factors)
-        plant = RigidBodyDynamics(robot, model, viscous_friction=True)
+        plant = perturbed_dynamics(robot, factors, viscous_friction=True, digest=digest)
+        model = plant.model
         gamma_d = max(gamma_d, float(np.abs(model.dof_damping - nominal.damping).max()))
         coulomb = max(coulomb, float(np.linalg.norm(model.dof_frictionloss)))
         Ms = np.empty((len(qs), n, n))
@@ -120,11 +120,11 @@ def box_alpha(scenario: Scenario, nominal: NominalModel) -> float:
     the docs' cross-robot table.
     """
     robot, u, n = scenario.robot, scenario.uncertainty, scenario.robot.n
-    qs = _configurations(scenario)
+    qs, digest = _configurations(scenario), robot_digest(scenario.robot)
     Mh = nominal.inertias(qs)
     alpha = 0.0
     for factors in box_vertices(u.bound_parameters, u.fraction, u.bound_vertices):
-        Ms = RigidBodyDynamics(robot, compile_perturbed(robot, factors)).inertias(qs)
+        Ms = perturbed_dynamics(robot, factors, digest=digest).inertias(qs)
         alpha = max(alpha, float(np.linalg.norm(np.linalg.inv(Ms) @ Mh - np.eye(n), 2, axis=(-2, -1)).max()))
     return alpha
 
@@ -175,13 +175,13 @@ def alpha_drivers(scenario: Scenario, nominal: NominalModel, top: int = 3) -> tu
     """
     u = scenario.uncertainty
     n = scenario.robot.n
-    qs = _configurations(scenario)
+    qs, digest = _configurations(scenario), robot_digest(scenario.robot)
     Mh = nominal.inertias(qs)
     found = []
     for name in u.bound_parameters:
         a = 0.0
         for factor in (1.0 - u.fraction, 1.0 + u.fraction):
-            Ms = RigidBodyDynamics(scenario.robot, compile_perturbed(scenario.robot, {name: factor})).inertias(qs)
+            Ms = perturbed_dynamics(scenario.robot, {name: factor}, digest=digest).inertias(qs)
             a = max(a, float(np.linalg.norm(np.linalg.solve(Ms, Mh) - np.eye(n), 2, axis=(-2, -1)).max()))
         found.append((name, a))
     return tuple(sorted(found, key=lambda na: -na[1])[:top])

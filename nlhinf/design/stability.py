@@ -19,10 +19,8 @@ bounded chatter and divergence. The derivation is in ``docs/design.md``.
 from __future__ import annotations
 
 import hashlib
-from collections import OrderedDict
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -33,17 +31,15 @@ from ..control.frozen import FrozenTerms, frozen_terms
 from ..control.lyapunov import error_chain
 from ..control.registry import CONTROLLERS
 from ..errors import ScenarioError
-from ..model.dynamics import NominalModel, RigidBodyDynamics
-from ..model.plant import compile_perturbed
-from ..model.robots import Robot
-from ..model.scenario import Scenario, model_digest
+from ..model.dynamics import NominalModel
+from ..model.perturbed import PLANT_MEMO as PLANT_MEMO  # moved to model/perturbed.py; importable here as before
+from ..model.perturbed import DigestMemo, factors_digest, perturbed_dynamics, robot_digest
+from ..model.scenario import Scenario
 
 __all__ = [
     "EXCESS_TOL",
     "MAX_CHECK_SECONDS",
-    "PLANT_MEMO",
     "RATIO_MEMO",
-    "DigestMemo",
     "LayerPrediction",
     "LoopPrediction",
     "Prediction",
@@ -239,63 +235,8 @@ def frozen_states(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return tc, q, qd
 
 
-class DigestMemo:
-    """A per-process least-recently-used memo keyed by a content digest (never by object identity).
-
-    Parameters
-    ----------
-    size : int
-        Most entries kept; the least recently used one is dropped beyond it.
-    """
-
-    def __init__(self, size: int) -> None:
-        self.size = size
-        self._entries: OrderedDict[str, Any] = OrderedDict()
-
-    def get(self, key: str, compute: Callable[[], Any]) -> Any:
-        """The entry under ``key``, ``compute()`` (kept) if there is none."""
-        if key in self._entries:
-            self._entries.move_to_end(key)
-            return self._entries[key]
-        value = compute()
-        self._entries[key] = value
-        while len(self._entries) > self.size:
-            self._entries.popitem(last=False)
-        return value
-
-    def keys(self) -> list[str]:
-        """The keys held, least recently used first."""
-        return list(self._entries)
-
-    def clear(self) -> None:
-        """Drop every entry."""
-        self._entries.clear()
-
-
-#: The compiled plants of :func:`plant_inertia_ratios`, by robot digest and factors: a box's vertices are
-#: compiled once per process, whatever the duration, rate or weights of the scenarios checked on it
-#: (one box's worth: a plant of a six-joint arm holds about half a megabyte).
-PLANT_MEMO = DigestMemo(256)
 #: :func:`plant_inertia_ratios` by robot digest, plants, checked states and nominal inertia.
 RATIO_MEMO = DigestMemo(16)
-
-
-def _robot_digest(robot: Robot) -> str:
-    """The robot's compiled model and card (:func:`~nlhinf.model.scenario.model_digest`) and its parameters'
-    targets (what ``perturb`` scales, also for a card built in memory)."""
-    return hashlib.sha256(f"{model_digest(robot)} {robot.parameters!r}".encode()).hexdigest()
-
-
-def _factors_digest(robot_digest: str, factors: Mapping[str, float]) -> str:
-    items = ",".join(f"{k}={float(v).hex()}" for k, v in sorted(factors.items()))
-    return hashlib.sha256(f"{robot_digest} {items}".encode()).hexdigest()
-
-
-def _plant_dynamics(robot: Robot, digest: str, factors: Mapping[str, float]) -> RigidBodyDynamics:
-    """The compiled plant of ``factors`` (memoised; its M at a state depends on that state only)."""
-    return PLANT_MEMO.get(
-        _factors_digest(digest, factors), lambda: RigidBodyDynamics(robot, compile_perturbed(robot, factors))
-    )
 
 
 def plant_inertia_ratios(
@@ -315,17 +256,17 @@ def plant_inertia_ratios(
             scenario.uncertainty.parameters, scenario.uncertainty.fraction, scenario.uncertainty.bound_vertices
         )
     plants = [dict(f) for f in plants]
-    digest = _robot_digest(robot)
+    digest = robot_digest(robot)
     h = hashlib.sha256(digest.encode())
     for f in plants:
-        h.update(_factors_digest(digest, f).encode())
+        h.update(factors_digest(digest, f).encode())
     for a in (np.asarray(q, dtype=float), Mh):
         h.update(str(a.shape).encode() + a.tobytes())
 
     def compute() -> np.ndarray:
         out = []
         for factors in plants:
-            out.append(np.linalg.solve(_plant_dynamics(robot, digest, factors).inertias(q), Mh))
+            out.append(np.linalg.solve(perturbed_dynamics(robot, factors, digest=digest).inertias(q), Mh))
         return np.array(out)
 
     return RATIO_MEMO.get(h.hexdigest(), compute).copy()
