@@ -529,14 +529,14 @@ def test_compare_and_baseline_cut_by_a_ctrl_c_print_no_report_and_write_no_basel
 ):
     """A Ctrl-C in their sweep: a report of the runs that finished would read as one of every seed, a baseline
     of half the subset as one of all of it; both are the interrupted line and 130, nothing written."""
+    import nlhinf.analysis.compare
     import nlhinf.io.regression
-    import nlhinf.sweep.bench
     from nlhinf.sweep.bench import Sweep
 
     def cut(scenarios, *args, **kwargs):
         return Sweep({sc.name: sc for sc in scenarios}, {}, {}, {}, interrupted=True)
 
-    monkeypatch.setattr(nlhinf.sweep.bench, "run_sweep", cut)
+    monkeypatch.setattr(nlhinf.analysis.compare, "run_sweep", cut)
     monkeypatch.setattr(nlhinf.io.regression, "run_sweep", cut)
     monkeypatch.chdir(tmp_path)
     assert main(command) == 130

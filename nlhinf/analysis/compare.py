@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,7 +20,7 @@ from ..control.registry import CONTROLLERS, capable
 from ..design.stability import Prediction
 from ..model.data import CLAIMS_DIR
 from ..model.scenario import Scenario
-from ..sweep.bench import Sweep
+from ..sweep.bench import Sweep, run_sweep
 from ..sweep.journal import RunResult
 from ..table import Table
 from .statistics import finite_median as finite_median  # moved to statistics.py; importable here as before
@@ -29,6 +30,7 @@ __all__ = [
     "METRICS",
     "RATIOS",
     "Comparison",
+    "compare",
     "divergence_line",
     "format_report",
     "from_sweep",
@@ -227,6 +229,25 @@ def divergence_line(result: Comparison, controller: str) -> str | None:
         groups.setdefault((kind, r.metrics.get("diverged_joint")), []).append(r)
     parts = [_divergence(g[0]) + (f", and {len(g) - 1} more such" if len(g) > 1 else "") for g in groups.values()]
     return f"{CONTROLLERS[controller].label} diverged in {len(diverged)} of {len(runs)}: " + "; ".join(parts)
+
+
+def compare(
+    scenario: Scenario, seeds: Sequence[int], controllers: Sequence[str] | None = None, workers: int = 0
+) -> Comparison:
+    """``python -m nlhinf compare`` as a library call: a sweep of ``scenario``'s ``seeds`` with
+    ``controllers`` (default: every registered one) over ``workers`` processes, compared.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        If a Ctrl-C (or SIGTERM) cut the sweep: a comparison of the runs that finished would read as one of
+        every seed.
+    """
+    chosen = tuple(controllers or CONTROLLERS)
+    sweep = run_sweep([scenario], lambda sc: tuple(seeds), workers=workers, controllers=chosen)
+    if sweep.interrupted:
+        raise KeyboardInterrupt
+    return from_sweep(sweep, scenario.name)
 
 
 def format_report(result: Comparison, *, ci: bool = False, figures: dict | None = None) -> str:

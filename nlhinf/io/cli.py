@@ -285,20 +285,17 @@ def _print_profile(result, axes) -> None:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from ..analysis.compare import format_report, from_sweep
-    from ..sweep.bench import run_sweep
+    """``compare`` (:func:`nlhinf.analysis.compare.compare`): the report of a sweep of one scenario."""
+    from ..analysis.compare import compare, format_report
 
     scenario = load_scenario(args.scenario)
     seeds = tuple(seed_range(args.first_seed, args.seeds))
     chosen = _controllers(args.controllers) or tuple(CONTROLLERS)
     phase(f"comparing on {scenario.name}: {len(seeds)} seeds x {len(chosen)} controllers")
-    sweep = run_sweep([scenario], lambda sc: seeds, workers=args.workers, controllers=chosen)
-    if sweep.interrupted:  # a report of the runs that finished would read as one of every seed
-        raise KeyboardInterrupt
-    result = from_sweep(sweep, scenario.name)
+    result = compare(scenario, seeds, chosen, workers=args.workers)
     _warn(scenario, result.prediction, tuple(CONTROLLERS), result.layer)
     print(format_report(result))
-    return 1 if sweep.failed else 0  # as bench: a run that raised is a failure of the command
+    return 1 if result.errors else 0  # as bench: a run that raised is a failure of the command
 
 
 def _bench(args: argparse.Namespace) -> int:
