@@ -142,6 +142,21 @@ def test_the_rm10_core_gives_the_reference_loops_numbers_across_the_payload_pick
     assert np.abs(pid.tau[400:, 1] - bare.tau[400:, 1]).mean() > 10.0
 
 
+def test_the_core_without_the_integrals_coriolis_part_gives_the_reference_loops_numbers(two_link_short):
+    """``[controller] coriolis_in_integral = false`` (the rm10_rule_no_cint ablation) drops C T3 int e alone:
+    the NL PID and RNL PID of that design equal the oracle, which keeps C T1 ed and C T2 e; and the ablation
+    acts, its torques differing from the full law's once the integral has grown."""
+    from nlhinf.design.checked import make_design
+
+    ablated = two_link_short.replace(controller=dict(coriolis_in_integral=False))
+    design = make_design(ablated)
+    runs = [("nlpid", 0), ("rnlpid", 1)]
+    tapes = _against_reference(ablated, design, runs)
+    full = simulate_batch(scenario=two_link_short, runs=runs, design=make_design(two_link_short))
+    for cut, whole in zip(tapes, full):
+        assert np.abs(cut.tau - whole.tau).max() > 1e-6 * np.abs(whole.tau).max()
+
+
 def test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with(
     two_link_short, two_link_design, two_link_batch, rm10_payload, rm10_design, rm10_batch
 ):
