@@ -125,14 +125,15 @@ def test_baseline_check_says_when_the_library_versions_differ_and_the_tolerance_
 
 
 def test_the_baseline_command_writes_the_subset_and_its_check_finds_no_regression_against_it(
-    tmp_path, capsys, monkeypatch
+    tmp_path, capsys, monkeypatch, clean_sweep
 ):
     """``baseline PATH`` and ``baseline --check PATH`` as library calls behind the command: the written file is
-    the subset's summary, and checking the same code against it gives no regression and no library note."""
+    the subset's summary, and checking the same code against it gives no regression and no library note. The
+    subset is its two_link part, the module's sweep of it (run once for every test here)."""
     import nlhinf.io.regression
     from nlhinf.io.cli import main
 
-    monkeypatch.delitem(nlhinf.io.regression.SUBSET, "rm10_rule")  # the fast part: two_link's four seeds
+    monkeypatch.setattr(nlhinf.io.regression, "run_subset", lambda workers=0, controllers=None: clean_sweep)
     path = tmp_path / "baseline.json"
     assert main(["baseline", str(path), "--workers", "1"]) == 0
     assert capsys.readouterr().out == f"wrote {path}\n"

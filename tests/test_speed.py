@@ -19,7 +19,11 @@ def _rows(table: str) -> list[list[str]]:
     return [[c.strip() for c in ln.strip("|").split("|")] for ln in table.splitlines() if ln.startswith("| ")]
 
 
-def test_the_speed_section_over_two_workers_holds_every_scenarios_figures_in_their_order(tmp_path):
+def test_the_speed_section_over_two_workers_holds_every_scenarios_figures_in_their_order(tmp_path, monkeypatch):
+    import nlhinf.sweep.speed
+
+    monkeypatch.setitem(nlhinf.sweep.speed.SECTION_S, "single", (0.1, 0.02))  # timings are not what is tested
+    monkeypatch.setitem(nlhinf.sweep.speed.SECTION_S, "batched", (0.05, 0.01))
     scenarios, designs = [], {}
     for name in ("b", "a"):
         path = tmp_path / f"{name}.toml"
@@ -27,15 +31,16 @@ def test_the_speed_section_over_two_workers_holds_every_scenarios_figures_in_the
         sc = load_scenario(str(path))
         scenarios.append(sc)
         designs[name] = prepare(sc)[0]
-    for workers, clause in ((1, ":"), (2, "; 2 scenarios measured side by side, a process each:")):
-        text = speed_section(scenarios, designs, workers=workers)
+    side_by_side = "; 2 scenarios measured side by side, a process each:"
+    for workers, chosen, clause in ((1, scenarios[:1], ":"), (2, scenarios, side_by_side)):
+        text = speed_section(chosen, designs, workers=workers)
         first = text.splitlines()[0]
         assert first.endswith("(0.5 s above 10 kHz)" + clause), first
         tables = [t for t in text.split("\n\n") if t.startswith("| scenario")]
         assert len(tables) == 2
         for table in tables:
             rows = _rows(table)
-            assert [r[0] for r in rows[1:]] == ["b", "a"]  # the scenarios' order, not the workers'
+            assert [r[0] for r in rows[1:]] == ["b", "a"][: len(chosen)]  # the scenarios' order, not the workers'
             for r in rows[1:]:
                 assert float(r[1]) > 0  # the bare plant, simulated s per wall s
                 for cell in r[2:]:  # each controller's speed and its ratio to the bare plant

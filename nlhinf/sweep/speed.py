@@ -126,8 +126,12 @@ def speed_section(scenarios: Sequence[Scenario], designs: Mapping[str, Design], 
     )
 
 
+#: The speed section's run lengths (s): one run at a time, and batched; above 10 kHz, each shorter.
+SECTION_S = {"single": (2.0, 0.5), "batched": (1.0, 0.1)}
+
+
 def _both_loops(sc: Scenario, design: Design) -> tuple[dict, dict]:
     """One scenario's figures of :func:`speed_section`: one run at a time, and 16 seeds batched."""
-    fast = sc.timing.control_rate > 1e4
-    single = measure_speed(sc, design, duration=0.5 if fast else 2.0)
-    return single, measure_batch_speed(sc, design, duration=0.1 if fast else 1.0, runs=16, repeats=1)
+    fast = int(sc.timing.control_rate > 1e4)
+    single = measure_speed(sc, design, duration=SECTION_S["single"][fast])
+    return single, measure_batch_speed(sc, design, duration=SECTION_S["batched"][fast], runs=16, repeats=1)
