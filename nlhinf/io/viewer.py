@@ -1,6 +1,6 @@
 """Rerun view of recordings: the arm in 3-D and the controllers side by side.
 
-:func:`read_recording` reads one run's MCAP file (:mod:`nlhinf.sweep.recording`);
+:func:`~nlhinf.sweep.recording.read_recording` (beside its writer) reads one run's MCAP file;
 :func:`log_recordings` logs one or more runs of the same (scenario, seed) to
 a Rerun recording stream with a blueprint that puts the comparison first:
 
@@ -26,9 +26,11 @@ import mujoco
 import numpy as np
 
 from ..analysis.plots import COLOURS
-from ..errors import EmptyRecording, ModelError, RecordingError
+from ..errors import ModelError, RecordingError
 from ..model.robots import Robot, load_robot
+from ..sweep.recording import Recording as Recording  # the reader lives beside its writer
 from ..sweep.recording import body_poses
+from ..sweep.recording import read_recording as read_recording
 from ..table import Table
 
 __all__ = [
@@ -37,12 +39,10 @@ __all__ = [
     "POSE_RATE",
     "ROW_SHARES",
     "Framing",
-    "Recording",
     "camera_framing",
     "check_recordings",
     "find_runs",
     "log_recordings",
-    "read_recording",
 ]
 
 #: Rate at which 3-D poses are logged for display, Hz (plots keep every sample).
@@ -61,99 +61,6 @@ _EYE_DIRECTION = np.array([0.45, -1.0, 0.35]) / np.linalg.norm([0.45, -1.0, 0.35
 
 #: A scenario's name as a results folder files it (``runs/NAME/``): no path separators, no dots.
 _SCENARIO_NAME = re.compile(r"[A-Za-z0-9_-]{1,100}")
-
-
-@dataclass
-class Recording:
-    """One run read back from its MCAP file (arrays (N,) or (N, n))."""
-
-    path: Path
-    meta: dict
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    tau: np.ndarray
-    q_r: np.ndarray
-    e: np.ndarray
-    tau_dist: np.ndarray
-
-    @property
-    def controller(self) -> str:
-        return self.meta["controller"]
-
-    @property
-    def diverged(self) -> bool:
-        return bool(self.meta.get("diverged"))
-
-    @property
-    def diverged_time(self) -> float:
-        """s: the end of the recording for a diverged run (where it was stopped)."""
-        t = self.meta.get("diverged_time")
-        return float(t) if isinstance(t, (int, float)) else float(self.t[-1]) if len(self.t) else 0.0
-
-
-def read_recording(path: str | os.PathLike) -> Recording:
-    """Read an nlhinf MCAP recording.
-
-    Raises
-    ------
-    RecordingError
-        If the file is missing, is not MCAP, or was not written by nlhinf.
-    """
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
-
-    path = Path(path)
-    series: dict[str, list] = {"/joint_states": [], "/reference": [], "/tracking_error": [], "/disturbance": []}
-    try:
-        with path.open("rb") as f:
-            reader = make_reader(f, decoder_factories=[DecoderFactory()])
-            meta_raw = {m.name: m.metadata for m in reader.iter_metadata()}
-            if "nlhinf" not in meta_raw:
-                raise RecordingError(f"{path} is an MCAP file but not an nlhinf recording (no 'nlhinf' metadata)")
-            for _, channel, message, decoded in reader.iter_decoded_messages(topics=list(series)):
-                series[channel.topic].append((message.log_time, decoded))
-    except FileNotFoundError:
-        raise RecordingError(f"recording {path} not found") from None
-    except IsADirectoryError:
-        raise RecordingError(f"{path} is a directory: give a scenario and a seed to view a results folder") from None
-    except PermissionError:
-        raise RecordingError(f"recording {path} cannot be read (permission denied)") from None
-    except RecordingError:
-        raise
-    except Exception as exc:  # a truncated or foreign file can fail anywhere in the reader and its decoders
-        raise RecordingError(f"{path} is not a readable MCAP file ({type(exc).__name__})") from None
-    try:
-        meta = {k: json.loads(v) for k, v in meta_raw["nlhinf"].items()}
-    except (json.JSONDecodeError, TypeError):
-        raise RecordingError(f"{path}: its 'nlhinf' metadata is not JSON") from None
-    for key, kind in (("controller", str), ("robot", str), ("joint_names", list)):
-        if not isinstance(meta.get(key), kind):
-            raise RecordingError(f"{path}: its 'nlhinf' metadata lacks a valid {key!r}")
-    js = series["/joint_states"]
-    if not js:
-        if meta.get("diverged"):
-            why = f"its run diverged at t = {meta.get('diverged_time', 0.0)} s: {meta.get('diverged_reason')}"
-            raise EmptyRecording(path, why, meta)
-        raise RecordingError(f"{path} holds no joint states")
-    lengths = {len(series[t]) for t in ("/joint_states", "/reference", "/tracking_error", "/disturbance")}
-    if len(lengths) != 1:
-        raise RecordingError(f"{path}: its topics hold different numbers of samples {sorted(lengths)}")
-
-    def arr(topic, field):
-        return np.array([getattr(m, field) for _, m in series[topic]], dtype=float)
-
-    return Recording(
-        path=path,
-        meta=meta,
-        t=np.array([ns for ns, _ in js], dtype=float) * 1e-9,
-        q=arr("/joint_states", "position"),
-        qd=arr("/joint_states", "velocity"),
-        tau=arr("/joint_states", "effort"),
-        q_r=arr("/reference", "position"),
-        e=arr("/tracking_error", "position"),
-        tau_dist=arr("/disturbance", "effort"),
-    )
 
 
 def find_runs(results: str | os.PathLike, scenario: str, seed: int) -> list[Path]:

@@ -11,6 +11,7 @@ topic (types, fields, which topics a run has), is specified in ``docs/runner.md`
 operations per topic instead of Python calls per message. A file is written
 under a temporary name, fsynced and renamed when complete, and deleted if
 writing fails part-way: a file under its final name is always complete.
+:func:`read_recording`, the reader, reads one back as a :class:`Recording`.
 """
 
 from __future__ import annotations
@@ -49,12 +50,22 @@ from mcap.well_known import SchemaEncoding
 from .._version import __version__
 from ..atomic import atomic_write
 from ..control.registry import CONTROLLERS
+from ..errors import EmptyRecording, RecordingError
 from ..loop.parts import Tape
 from ..model.plant import compile_perturbed
 from ..model.robots import Robot
 from .journal import strict_json
 
-__all__ = ["COMPRESSIONS", "DEFAULT_COMPRESSION", "METADATA_NAME", "TOPICS", "git_revision", "write_mcap"]
+__all__ = [
+    "COMPRESSIONS",
+    "DEFAULT_COMPRESSION",
+    "METADATA_NAME",
+    "TOPICS",
+    "Recording",
+    "git_revision",
+    "read_recording",
+    "write_mcap",
+]
 
 METADATA_NAME = "nlhinf"
 TOPICS = (
@@ -583,3 +594,96 @@ def _interleave(blocks: list[_Messages], every: int) -> _Stream:
     t = len(b.log_time)
     other = (np.tile(b.channels, (t, 1)), b.log_time[:, None], np.tile(b.sizes, (t, 1)))
     return _Stream(_weave(a.records, b.records, every), *(_weave(x, y, every) for x, y in zip(cols, other)))
+
+
+@dataclass
+class Recording:
+    """One run read back from its MCAP file (arrays (N,) or (N, n))."""
+
+    path: Path
+    meta: dict
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    q_r: np.ndarray
+    e: np.ndarray
+    tau_dist: np.ndarray
+
+    @property
+    def controller(self) -> str:
+        return self.meta["controller"]
+
+    @property
+    def diverged(self) -> bool:
+        return bool(self.meta.get("diverged"))
+
+    @property
+    def diverged_time(self) -> float:
+        """s: the end of the recording for a diverged run (where it was stopped)."""
+        t = self.meta.get("diverged_time")
+        return float(t) if isinstance(t, (int, float)) else float(self.t[-1]) if len(self.t) else 0.0
+
+
+def read_recording(path: str | os.PathLike) -> Recording:
+    """Read an nlhinf MCAP recording.
+
+    Raises
+    ------
+    RecordingError
+        If the file is missing, is not MCAP, or was not written by nlhinf.
+    """
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    path = Path(path)
+    series: dict[str, list] = {"/joint_states": [], "/reference": [], "/tracking_error": [], "/disturbance": []}
+    try:
+        with path.open("rb") as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            meta_raw = {m.name: m.metadata for m in reader.iter_metadata()}
+            if "nlhinf" not in meta_raw:
+                raise RecordingError(f"{path} is an MCAP file but not an nlhinf recording (no 'nlhinf' metadata)")
+            for _, channel, message, decoded in reader.iter_decoded_messages(topics=list(series)):
+                series[channel.topic].append((message.log_time, decoded))
+    except FileNotFoundError:
+        raise RecordingError(f"recording {path} not found") from None
+    except IsADirectoryError:
+        raise RecordingError(f"{path} is a directory: give a scenario and a seed to view a results folder") from None
+    except PermissionError:
+        raise RecordingError(f"recording {path} cannot be read (permission denied)") from None
+    except RecordingError:
+        raise
+    except Exception as exc:  # a truncated or foreign file can fail anywhere in the reader and its decoders
+        raise RecordingError(f"{path} is not a readable MCAP file ({type(exc).__name__})") from None
+    try:
+        meta = {k: json.loads(v) for k, v in meta_raw["nlhinf"].items()}
+    except (json.JSONDecodeError, TypeError):
+        raise RecordingError(f"{path}: its 'nlhinf' metadata is not JSON") from None
+    for key, kind in (("controller", str), ("robot", str), ("joint_names", list)):
+        if not isinstance(meta.get(key), kind):
+            raise RecordingError(f"{path}: its 'nlhinf' metadata lacks a valid {key!r}")
+    js = series["/joint_states"]
+    if not js:
+        if meta.get("diverged"):
+            why = f"its run diverged at t = {meta.get('diverged_time', 0.0)} s: {meta.get('diverged_reason')}"
+            raise EmptyRecording(path, why, meta)
+        raise RecordingError(f"{path} holds no joint states")
+    lengths = {len(series[t]) for t in ("/joint_states", "/reference", "/tracking_error", "/disturbance")}
+    if len(lengths) != 1:
+        raise RecordingError(f"{path}: its topics hold different numbers of samples {sorted(lengths)}")
+
+    def arr(topic, field):
+        return np.array([getattr(m, field) for _, m in series[topic]], dtype=float)
+
+    return Recording(
+        path=path,
+        meta=meta,
+        t=np.array([ns for ns, _ in js], dtype=float) * 1e-9,
+        q=arr("/joint_states", "position"),
+        qd=arr("/joint_states", "velocity"),
+        tau=arr("/joint_states", "effort"),
+        q_r=arr("/reference", "position"),
+        e=arr("/tracking_error", "position"),
+        tau_dist=arr("/disturbance", "effort"),
+    )
