@@ -5,6 +5,9 @@ file raises :class:`nlhinf.errors.ClaimsError` (a :class:`~nlhinf.errors.Scenari
 command line prints as one line with exit status 2.
 """
 
+import math
+
+import numpy as np
 import pytest
 
 from nlhinf.analysis import claims as claims_module
@@ -122,6 +125,34 @@ def test_a_claim_is_refused_unless_its_kind_controllers_scenario_and_figure_are_
     assert "\n" not in str(info.value) and named in str(info.value)
 
 
+FAILS = 'controller = "nlpd"\npaper = 1.0\nexpect = "reproduced"'
+
+
+@pytest.mark.parametrize(
+    "paper, accepted",
+    [
+        (0.0, True),  # no run fails: the fraction's lower end
+        (-math.nextafter(0.0, 1.0), False),  # the least negative float
+        (1.0, True),  # every run fails: the shipped RM-10 PD claim
+        (math.nextafter(1.0, 2.0), False),
+    ],
+)
+def test_a_fails_claims_figure_is_a_fraction_with_both_ends_included(tmp_path, paper, accepted):
+    """A fails claim's figure is the fraction of runs that fail, so [0, 1] is read closed at both ends.
+
+    0 (the paper says no run fails) and 1 (every run fails, the shipped RM-10 PD claim) are figures a claims
+    file states; one float past either end is refused in one line naming ``paper``.
+    """
+    path = _file(tmp_path, FAILS, FAILS.replace("paper = 1.0", f"paper = {paper!r}"))
+    if accepted:
+        _, claims = read_claims(path)
+        assert [c.paper for c in claims if c.kind == "fails"] == [paper]
+        return
+    with pytest.raises(ClaimsError, match="paper must be a fraction of runs in") as info:
+        read_claims(path)
+    assert "\n" not in str(info.value)
+
+
 def test_a_file_that_is_not_toml_is_one_line(tmp_path):
     with pytest.raises(ClaimsError, match="is not valid TOML") as info:
         read_claims(_file(tmp_path, text="[rule\nmargin = 0.3\n"))
@@ -189,3 +220,58 @@ def test_the_reasons_figures_are_what_the_committed_data_give():
     assert f"on the {held.sum()} of {len(cut)} plants where it holds ({len(cut) - held.sum()} diverge)" in printed
     ratio = float(load_scenario("two_link").weights.R[0, 0] / load_scenario("two_link_paper").weights.R[0, 0])
     assert f"R must be {ratio:.0f} times softer" in reason("at 1 kHz R must be")
+
+
+@pytest.mark.parametrize("seeds", [1, 2, 3])
+def test_a_ratio_claims_power_is_computed_from_two_finite_ratios_on(seeds):
+    """The power columns of a ratio row need an interval, which two finite ratios already give (the range).
+
+    The verdict of 2 or 3 seeds is *too few seeds*, and the row still states its power at these seeds (0: below
+    min_seeds the rule never says *reproduced*) and the seeds that would reach the target; one seed has no
+    interval, so no power and no seeds needed.
+    """
+    from nlhinf.analysis.claims import evaluate_claim
+    from nlhinf.analysis.statistics import seeds_for_power
+
+    from .test_report import _claim, _hand_sweep
+
+    ratios = [0.34, 0.36, 0.35][:seeds]
+    rule = read_claims()[0]
+    v = evaluate_claim(_claim(scenario="two_link"), _hand_sweep(ratios), rule)
+    assert (v.seeds, v.verdict) == (seeds, "too few seeds")
+    if seeds == 1:
+        assert math.isnan(v.power) and math.isnan(v.power_low) and v.seeds_needed is None
+        return
+    assert (v.power, v.power_low, v.power_high, v.far) == (0.0, 0.0, 0.0, False)
+    needed = seeds_for_power(
+        np.array(ratios), 0.35, rule.margin, rule.power_target, rule.level, rule.min_seeds, rule.max_seeds
+    )
+    assert needed is not None and v.seeds_needed == needed and v.reachable
+
+
+#: the nominal figure's tolerance as the code computes it: half the paper's rounding and the decimals' slack
+TOLERANCE = claims_module.PAPER_ROUNDING / 2 + 1e-12
+
+
+@pytest.mark.parametrize(
+    "ratio, sign",
+    [
+        (math.nextafter(2 * TOLERANCE, 0.0), "="),
+        (2 * TOLERANCE, "="),  # |ratio - paper| is the tolerance exactly (both doubled: the difference is exact)
+        (math.nextafter(2 * TOLERANCE, 1.0), "≠"),
+    ],
+)
+def test_the_nominal_figure_agrees_with_the_paper_at_the_tolerance_itself(ratio, sign):
+    """The nominal plant's ratio agrees with the paper's figure within half its rounding, the edge included.
+
+    A figure of exactly the tolerance (0.025 + 1e-12) against a ratio of twice it puts the difference on the
+    edge with no rounding (the subtraction of two floats within a factor two is exact); one float further
+    out is ``≠``.
+    """
+    from nlhinf.analysis.claims import nominal_figure
+
+    from .test_report import _claim, _hand_sweep
+
+    claim = _claim(scenario="two_link", paper=TOLERANCE)
+    assert abs(2 * TOLERANCE - TOLERANCE) == TOLERANCE
+    assert nominal_figure(claim, _hand_sweep([ratio])) == f"{ratio:.3g} ({sign} 0.025 at ±0.025)"
