@@ -10,6 +10,7 @@ verdict must follow from its target. The numbers are chosen so that every derive
 import copy
 import importlib.util
 import json
+import math
 import re
 from pathlib import Path
 
@@ -387,3 +388,120 @@ def test_the_committed_profiles_carry_the_parts_of_sweep_profile_in_its_order():
     parts = json.loads((ROOT / "benchmarks" / "performance.json").read_text())["parts"]
     assert parts["profile"]["parts"] == list(script.PARTS) == PARTS
     assert parts["efficiency"]["profile"]["parts"] == list(script.PARTS)
+
+
+def _step(x: float, side: int) -> float:
+    """``x`` (side 0), or the next float below (-1) or above (+1) it."""
+    return x if side == 0 else math.nextafter(x, math.copysign(math.inf, side))
+
+
+@pytest.mark.parametrize("side, verdict", [(-1, "**met**"), (0, "**met**"), (1, "**not met**")])
+def test_an_efficiency_of_exactly_the_target_meets_it(side, verdict):
+    """The efficiency target is ≥ 0.8: 9.0 s of bare plants over a sweep of 11.25 s is 0.8 exactly and meets it;
+    the sweep one float longer misses it (and names what stops it), one float shorter meets it."""
+    wall = _step(11.25, side)
+    assert (9.0 / wall > 0.8, 9.0 / wall == 0.8, 9.0 / wall < 0.8)[side + 1]
+    text = performance_block("efficiency", performance(wall_s=wall))
+    assert f"| 0.80 | ≥ 0.8: {verdict} |" in text
+    assert ("floor that stops it" in text or "the gap is" in text) == (side == 1)
+
+
+def _missed(bare_cpu: float, startup: float, cpu: dict) -> dict:
+    """performance() with the efficiency missed (9 / 15 = 0.60) and its floor's bare CPU, start-up and profile
+    CPU set, so that one ceiling of the gap sits where a case puts it."""
+    data = copy.deepcopy(performance(wall_s=15.0))
+    eff = data["parts"]["efficiency"]
+    eff["floor"] = dict(eff["floor"], bare_cpu_s=bare_cpu)
+    eff["profile"]["startup_cpu_s"] = startup
+    eff["profile"]["cpu_s"]["two_link"].update(cpu)
+    return data
+
+
+SMALL = dict(physics=0.5, controllers=0.5, recording=0.5)  # with 0.25 s of start-up: 1.0 s per worker
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_physics_and_controllers_ceiling_of_exactly_the_target_is_not_the_floor_that_stops_it(side):
+    """The first floor named is the ceiling of physics and controllers alone when it lies below the target:
+    8.0 s of bare CPU x 2 workers over 6 + 14 s is 0.8 exactly, not below, so the start-up and recordings
+    (0.74) are named; one float less of bare CPU puts that ceiling below and names it."""
+    bare = _step(8.0, side)
+    text = performance_block("efficiency", _missed(bare, 0.0, dict(controllers=14.0)))
+    alone = "leave a ceiling of 0.80 even with no other cost, below the target"
+    assert (alone in text) == (side == -1)
+    assert ("start-up (0.00 s) and the runs' physics, controllers and recordings" in text) == (side != -1)
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_start_up_and_recordings_ceiling_of_exactly_the_close_margin_is_too_close_to_call(side):
+    """Start-up and recordings are named the floor only below 0.98 of the target: a ceiling of exactly
+    0.98 x 0.8 (bare CPU 0.784 s over 1.0 s per worker) is too close to call, one float below is the floor."""
+    bare = _step(0.98 * 0.8, side)
+    text = performance_block("efficiency", _missed(bare, 0.25, SMALL))
+    floor = "each a part of any recorded sweep, leave a ceiling of 0.78, below the target, with no report"
+    assert (floor in text) == (side == -1)
+    assert ("within 2.0 % of the target: too close to call" in text) == (side != -1)
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_start_up_and_recordings_ceiling_of_exactly_the_target_is_not_said_to_be_close_to_it(side):
+    """The sentence "within x % of the target" is for a ceiling below it: 0.8 s of bare CPU over 1.0 s per
+    worker is 0.8 exactly, said of nothing; one float less is within 0.0 % (the report, 0.25 s per worker,
+    is the floor named in each case)."""
+    text = performance_block("efficiency", _missed(_step(0.8, side), 0.25, dict(SMALL, report=0.25, plots=0.25)))
+    assert ("leave a ceiling of 0.800, within 0.0 % of the target" in text) == (side == -1)
+    assert "the report after the last run (0.2 s of CPU, its figures 0.2 s) over the workers leave a ceiling" in text
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_ceiling_with_the_report_of_exactly_the_target_is_not_the_floor_that_stops_it(side):
+    """The report is named the floor when the ceiling with it lies below the target: 1.0 s of bare CPU over
+    1.25 s per worker is 0.8 exactly, so the gap is the sweep's other CPU; one float less names the report."""
+    text = performance_block("efficiency", _missed(_step(1.0, side), 0.25, dict(SMALL, report=0.25, plots=0.25)))
+    assert ("over the workers leave a ceiling of 0.80, below the target" in text) == (side == -1)
+    assert ("the gap is the sweep's other CPU" in text) == (side != -1)
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_make_bench_of_exactly_two_minutes_meets_its_target_and_a_floor_of_exactly_it_does_not_stop_it(side):
+    """``make bench`` meets its target at ≤ 120 s; its floor is said to stop it only above 120 s: (190 + 50) / 2
+    cores is 120 s exactly, with the bench's wall 120 s exactly; one float more of each is past."""
+    data = performance(bench_s=_step(120.0, side))
+    data["parts"]["floor"]["all"]["bare_cpu_s"] = _step(190.0, side)
+    text = performance_block("bench", data)
+    assert ("target ≤ 120 s: **met**" in text) == (side != 1)
+    assert ("The floor is above the target: it is what stops it." in text) == (side == 1)
+
+
+def _drake_speeds(data: dict, **speeds: float) -> dict:
+    """``data`` with the speed of each throughput row of the given kinds set (every such row)."""
+    for row in data["parts"]["drake"]["throughput"]:
+        row["speed"] = speeds.get(row["kind"], row["speed"])
+    return data
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_drake_ratio_of_exactly_its_target_meets_it(side):
+    """The one-run target is ≥ 1.5x Drake's fastest: 48 over 32 is 1.5 exactly (a division by a power of two);
+    one float slower misses it."""
+    data = _drake_speeds(performance(drake=32.0, equal=None), suite_single=_step(48.0, side))
+    text = performance_block("drake", data)
+    verdict = "**not met**" if side == -1 else "**met**"
+    assert f"one run at a time 1.50×, target ≥ 1.5×: {verdict}" in text
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_floor_or_bare_plant_of_exactly_the_target_is_not_what_stops_it(side):
+    """A missed Drake target names as its floor the floor row, else the bare plant, only below the target:
+    each at 48 over 32 = 1.5 exactly is not below, so the controller and the loop are the gap; one float
+    less names it (the one-run suite 25 / 32 misses 1.5 in every case)."""
+    floor = performance_block("drake", performance(drake=32.0, floor=_step(48.0, side), equal=None))
+    named = "(the measured floor that stops it: the bare plant plus the nominal model's calls is 1.50×"
+    assert (named in floor) == (side == -1)
+    assert ("with the nominal model's calls 1.50×: the controller and the loop are the gap" in floor) == (side != -1)
+    bare = performance_block("drake", _drake_speeds(performance(drake=32.0, equal=None), bare=_step(48.0, side)))
+    one_run = "one run at a time 0.78×, target ≥ 1.5×: **not met** ("
+    assert one_run + "the measured floor that stops it: the bare MuJoCo plant alone is 1.50×)" in bare or side != -1
+    assert (one_run + "the bare MuJoCo plant alone is 1.50×: the controller and the loop are the gap" in bare) == (
+        side != -1
+    )
