@@ -442,3 +442,26 @@ def test_a_table_is_data_rendered_once_and_its_columns_are_selected_as_data():
     assert t.column("d") == ("3", "z") and t.without("nothing") == t
     with pytest.raises(ValueError, match="a row of 2 cells in a table of 3 columns"):
         Table(("a", "b", "c"), (("1", "2"),))
+
+
+@pytest.mark.parametrize("kept", [1, 2, 3])
+def test_the_error_plot_is_drawn_only_where_two_controllers_traces_can_be_compared(sweep, tmp_path, monkeypatch, kept):
+    """The tracking-error figure compares controllers: the report draws it where at least two controllers kept
+    a trace of the seed (a sweep of one controller, or one whose others diverged at t = 0, has no such plot)."""
+    import copy
+
+    import nlhinf.analysis.plots
+
+    one = copy.deepcopy(sweep)
+    traced = [c for c in CONTROLLERS if any(r.controller == c and r.trace is not None for r in one.rows)][:kept]
+    assert len(traced) == kept
+    for r in one.rows:
+        if r.controller not in traced:
+            r.trace = None
+    drawn = []
+    monkeypatch.setattr(
+        nlhinf.analysis.plots, "error_traces", lambda traces, joints, title, path: drawn.append(list(traces)) or path
+    )
+    text = bench_report(one, header="", out=tmp_path)
+    assert drawn == ([] if kept == 1 else [traced])
+    assert ("![tracking error, two_link_paper](two_link_paper-errors.png)" in text) == (kept > 1)
