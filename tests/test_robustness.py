@@ -1,5 +1,6 @@
 """nlhinf.analysis.robustness: level 0 is the plain scenario; the check's delay boundary is where runs start failing."""
 
+import math
 import re
 
 import numpy as np
@@ -402,3 +403,104 @@ def test_a_level_whose_runs_cannot_be_held_is_refused_and_batches_are_cut_to_fit
     tasks = [bench._Task(bench.Job(sc.name, "pid", s), None) for s in range(64)]
     monkeypatch.setattr(bench, "BATCH_BYTES", 3 * bench.run_bytes(sc))
     assert {len(b) for b in bench._batches(tasks, 64, 1, {sc.name: sc})} == {3, 1}
+
+
+@pytest.mark.parametrize("length", [57, 58, 59])
+def test_an_unknown_axis_name_is_shown_whole_up_to_sixty_characters_and_cut_past(two_link, length):
+    """An error names what the user typed, repr and all, whole up to 60 characters (an axis name of 58 letters
+    in quotes) and cut to 57 and "..." past that, so that the line stays readable."""
+    name = "n" * length
+    with pytest.raises(ScenarioError) as info:
+        parse_axis(f"{name}=1", two_link)
+    message = str(info.value)
+    shown = repr(name) if length <= 58 else repr(name)[:57] + "..."
+    assert f": {shown} is not an axis (" in message
+    assert len(shown) == min(length + 2, 60)
+
+
+@pytest.mark.parametrize("levels, ok", [((), False), ((0.0,), True), ((0.0, 0.001), True)])
+def test_an_axis_needs_at_least_one_level(two_link, levels, ok):
+    """``check_axis`` (public: a library caller's axes) refuses an axis with no level, which would profile
+    nothing and still write its table; one level is an axis."""
+    from nlhinf.analysis.robustness import check_axis
+
+    if ok:
+        assert check_axis("noise", levels, two_link, where="axis") is None
+        return
+    with pytest.raises(ScenarioError, match=r"^axis: give 1 to \d+ levels, not 0$"):
+        check_axis("noise", levels, two_link, where="axis")
+
+
+@pytest.mark.parametrize(
+    "axis, level, message",
+    [
+        ("torque_limit", -5e-324, "--axis torque_limit: level -4.94066e-324 is not a valid torque_limit_scale"),
+        ("torque_limit", 0.0, "--axis torque_limit: level 0 is not a valid torque_limit_scale"),
+        ("torque_limit", 5e-324, None),  # the least positive scale: every torque limit about zero, still a run
+        ("rate", -5e-324, "--axis rate: -4.94066e-324 Hz is not a control rate"),
+        ("rate", 0.0, "--axis rate: 0 Hz is not a control rate"),
+        # the least positive rate is a control rate, refused only by the run it makes (no period in the run)
+        ("rate", 5e-324, "--axis rate: level 4.94066e-324: duration is shorter than one control period"),
+    ],
+)
+def test_an_axis_level_of_zero_is_refused_as_no_setting_of_a_positive_knob(two_link, axis, level, message):
+    """A torque-limit scale and a control rate must be positive: level 0 is refused by the axis itself, in the
+    axis's words ("not a valid torque_limit_scale", "not a control rate"), and the least positive float is a
+    setting of it (a scale taken, a rate refused only for the run it would make)."""
+    if message is None:
+        assert variant(two_link, axis, level, 0).realism.torque_limit_scale == level
+        return
+    with pytest.raises(ScenarioError) as info:
+        variant(two_link, axis, level, 0)
+    assert str(info.value).startswith(message)
+
+
+def _drawn_profile(monkeypatch, tmp_path, value: float, fraction: float):
+    """The figure plot_axis draws along torque_limit (error, windup and failure panels) where every median
+    peak error and peak integral is ``value`` and every saturated fraction ``fraction``."""
+    import nlhinf.analysis.plots
+    from nlhinf.analysis.robustness import ProfileResult, plot_axis
+
+    drawn = []
+    monkeypatch.setattr(nlhinf.analysis.plots, "save_figure", lambda fig, path: drawn.append(fig))
+    levels = (0.5, 1.0)
+    keys = [("torque_limit", lv, c) for lv in levels for c in ("pid", "nlpid")]
+    medians = {k: [value, value] for k in keys}
+    result = ProfileResult(
+        "s", ("shoulder", "elbow"), (0,), {"torque_limit": levels}, medians, medians, medians,
+        {k: (0, 1, 0.0, 0.8) for k in keys}, {k: False for k in keys},
+        saturation={k: [fraction, fraction] for k in keys}, integral=medians,
+    )  # fmt: skip
+    plot_axis(result, "torque_limit", tmp_path / "f.png")
+    (fig,) = drawn
+    return fig.axes
+
+
+@pytest.mark.parametrize("value, log", [(0.0, False), (5e-324, True)])
+def test_a_profile_panel_is_drawn_on_a_log_scale_only_where_a_value_is_positive(monkeypatch, tmp_path, value, log):
+    """A log scale shows only positive values: medians of exactly zero (no error, no integral: a PD's
+    windup) keep the panel linear with its note, the least positive float already puts it on a log scale."""
+    errors, windup, _ = _drawn_profile(monkeypatch, tmp_path, value, 0.0)
+    for ax in (errors, windup):
+        assert ax.get_yscale() == ("log" if log else "linear")
+        notes = [t.get_text() for t in ax.texts]
+        assert ("no run finished at any level" in notes) == (not log)
+
+
+@pytest.mark.parametrize("fraction, labels", [(0.0, []), (5e-324, ["0%"] * 4)])
+def test_the_windup_panel_labels_only_the_levels_that_saturated(monkeypatch, tmp_path, fraction, labels):
+    """Each windup point is labelled with its fraction of saturated periods where there was any: a fraction of
+    zero leaves the point bare, the least positive one is labelled (as 0 %, the rounding of its text)."""
+    _, windup, _ = _drawn_profile(monkeypatch, tmp_path, 0.25, fraction)
+    assert [t.get_text() for t in windup.texts] == labels
+
+
+@pytest.mark.parametrize("level", [5.0, math.nextafter(5.0, 10.0)])
+def test_a_deviation_that_reaches_zero_is_refused_by_the_axis_in_its_own_words(two_link, level):
+    """5 times the ±20 % draw is a deviation of exactly 1 (5 x 0.2 rounds to 1.0): some plant's parameter
+    would be zero, so the axis refuses it, naming the level and the draw (one float below is taken, by
+    the edge test above)."""
+    assert 5.0 * two_link.uncertainty.fraction == 1.0
+    with pytest.raises(ScenarioError) as info:
+        variant(two_link, "deviation", level, 0)
+    assert str(info.value) == f"--axis deviation: {level:g} times the ±20% draw leaves no parameter positive"
