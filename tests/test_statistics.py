@@ -352,3 +352,42 @@ def test_an_interval_reaching_one_never_reads_reproduced_on_a_band_stopped_at_on
     at_one = np.log(np.array([[0.85, 0.9, 0.9, 0.9, 0.9, 1.0]]))
     below = np.log(np.array([[0.85, 0.9, 0.9, 0.9, 0.9, 0.999]]))
     assert not st._rule_holds(at_one, n, (0.81, 1.0), 0.95)[0] and st._rule_holds(below, n, (0.81, 1.0), 0.95)[0]
+
+
+@pytest.mark.parametrize("n, expected", [(0, None), (1, (1, 0.0)), (2, (1, 0.5))])
+def test_order_statistic_rank_takes_one_value_as_no_interval_and_refuses_none(n, expected):
+    """One value has no interval (rank 1, coverage 0, as the docstring states); zero values are refused."""
+    if expected is None:
+        with pytest.raises(ValueError, match="order_statistic_rank needs n >= 1, got 0"):
+            order_statistic_rank(n, 0.95)
+        return
+    assert order_statistic_rank(n, 0.95) == expected
+
+
+@pytest.mark.parametrize(
+    "level, expected",
+    [
+        (0.0, None),
+        (5e-324, (5, 1 - 2 * 386 / 1024)),  # any positive level: the narrowest interval, ranks 5 and 6 of 10
+        (math.nextafter(1.0, 0.0), (1, 1 - 2 / 1024)),  # no rank reaches it: the range, and its coverage
+        (1.0, None),
+    ],
+)
+def test_order_statistic_rank_takes_a_level_strictly_between_zero_and_one(level, expected):
+    """The level is a probability the interval must reach: 0 and 1 are refused (one asks nothing, the other
+    what no finite sample gives); the floats next to them inside are levels."""
+    if expected is None:
+        with pytest.raises(ValueError, match="level must lie in"):
+            order_statistic_rank(10, level)
+        return
+    k, coverage = order_statistic_rank(10, level)
+    assert k == expected[0] and coverage == pytest.approx(expected[1], abs=1e-12)
+
+
+@pytest.mark.parametrize("n, note", [(1, ""), (2, ", 50%"), (3, ", 75%")])
+def test_the_interval_note_states_the_coverage_from_two_values_on(n, note):
+    """Two values already have an interval (their range, covering the median half the time), so a table of
+    two seeds says its coverage; one value has no interval and no note."""
+    from nlhinf.analysis.statistics import interval_note
+
+    assert interval_note(n, 0.95) == note
