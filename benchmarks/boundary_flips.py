@@ -63,12 +63,25 @@ COMPILED: dict[str, list[str]] = {
     "nlhinf/control/kernels.py": ["tests/test_batch.py", "tests/test_controllers.py", "tests/test_plugin_layer.py"],
 }
 
-#: (file, the comparison's source text, why flipping it changes nothing a user reads)
+#: (file, the comparison's source text, why flipping it changes nothing a user reads); where the text occurs in
+#: more than one function, ``"function: text"`` names the one meant
 EQUIVALENT: list[tuple[str, str, str]] = [
     (
         "nlhinf/analysis/report.py",
-        'n < 2 or "fork" not in mp.get_all_start_methods() or mp.current_process().daemon',
+        "n < 2",
         "how many processes draw the figures (two figures in this process or in two): the same files either way",
+    ),
+    (
+        "nlhinf/analysis/statistics.py",
+        "min_seeds_for_level: 0.0 < level < 1.0",
+        "a level of 0 or 1 let through is refused by order_statistic_rank, called at once, with the same"
+        " ValueError and message (level must lie in (0, 1), got ...)",
+    ),
+    (
+        "nlhinf/analysis/statistics.py",
+        "n > 1",
+        "at n = 1 both branches agree: order_statistic_rank's coverage 1 - 2 P(B <= 0) = 1 - 2 x 0.5 = 0.0, and"
+        " false_pass_bound's (1 - 0.0) / 2 = 0.5",
     ),
 ]
 
@@ -93,6 +106,8 @@ class Mutant:
         The whole comparison's text, on one line.
     compiled : bool
         Whether it lies in an ``@njit`` function (coverage does not see its line).
+    function : str
+        The innermost function (or class) around it, dotted (``""`` at a module's top level).
     """
 
     file: str
@@ -103,6 +118,7 @@ class Mutant:
     flipped: str
     source: str
     compiled: bool = False
+    function: str = ""
 
     @property
     def ident(self) -> str:
@@ -114,6 +130,23 @@ def _char_offset(line_starts: list[int], lines: list[str], lineno: int, byte_col
     """The character offset in the text of an AST position (its column counts UTF-8 bytes)."""
     line = lines[lineno - 1]
     return line_starts[lineno - 1] + len(line.encode()[:byte_col].decode())
+
+
+def _scopes(tree: ast.Module) -> dict[int, str]:
+    """The dotted name of the innermost function or class around each node (by ``id``)."""
+    names: dict[int, str] = {}
+
+    def visit(node: ast.AST, scope: str) -> None:
+        """Name ``node``'s children with ``scope``, or their own name for a definition."""
+        for child in ast.iter_child_nodes(node):
+            inner = scope
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                inner = f"{scope}.{child.name}" if scope else child.name
+            names[id(child)] = inner
+            visit(child, inner)
+
+    visit(tree, "")
+    return names
 
 
 def _njit_spans(tree: ast.Module) -> list[tuple[int, int]]:
@@ -137,7 +170,7 @@ def file_mutants(rel: str) -> list[Mutant]:
     for line in lines:
         starts.append(starts[-1] + len(line))
     tree = ast.parse(text)
-    spans = _njit_spans(tree)
+    spans, scopes = _njit_spans(tree), _scopes(tree)
     found = []
     for node in ast.walk(tree):
         if not isinstance(node, ast.Compare):
@@ -159,7 +192,7 @@ def file_mutants(rel: str) -> list[Mutant]:
             lineno = text.count("\n", 0, offset) + 1
             col = offset - starts[lineno - 1] + 1
             compiled = any(a <= lineno <= b for a, b in spans)
-            found.append(Mutant(rel, lineno, col, offset, symbol, flipped, source, compiled))
+            found.append(Mutant(rel, lineno, col, offset, symbol, flipped, source, compiled, scopes[id(node)]))
     return sorted(found, key=lambda m: m.offset)
 
 
@@ -380,7 +413,7 @@ def run_mutant(mutant: Mutant, tests: list[str], timeout: float, source: Path) -
 def equivalence(mutant: Mutant) -> str | None:
     """The reason :data:`EQUIVALENT` gives for this comparison, if it lists it."""
     for file, source, reason in EQUIVALENT:
-        if file == mutant.file and source == mutant.source:
+        if file == mutant.file and source in (mutant.source, f"{mutant.function}: {mutant.source}"):
             return reason
     return None
 
@@ -489,7 +522,7 @@ def main(argv: list[str]) -> int:
         rows = run_all(mutants, cov, args)
     print(markdown(rows))
     listed = {(f, s) for f, s, _ in EQUIVALENT}
-    stale = listed - {(m.file, m.source) for m in mutants}
+    stale = listed - {(m.file, s) for m in mutants for s in (m.source, f"{m.function}: {m.source}")}
     if stale and not args.files and not args.only:
         print(f"EQUIVALENT entries that match no comparison: {sorted(stale)}", file=sys.stderr)
     if args.json:
