@@ -391,3 +391,113 @@ def test_the_interval_note_states_the_coverage_from_two_values_on(n, note):
     from nlhinf.analysis.statistics import interval_note
 
     assert interval_note(n, 0.95) == note
+
+
+@pytest.mark.parametrize(
+    "low, high, distance, side",
+    [
+        # an interval that ends at the band's lower end 0.25 touches it: past the lower end by 0.25 - 0.125
+        (0.125, float(np.nextafter(0.25, 0.0)), 0.25 - float(np.nextafter(0.25, 0.0)), "below"),
+        (0.125, 0.25, 0.125, "past the lower end"),
+        (0.125, float(np.nextafter(0.25, 1.0)), 0.125, "past the lower end"),
+        # one that starts at the upper end 0.5 touches it too: past the upper end by 0.75 - 0.5
+        (float(np.nextafter(0.5, 1.0)), 0.75, float(np.nextafter(0.5, 1.0)) - 0.5, "above"),
+        (0.5, 0.75, 0.25, "past the upper end"),
+        (float(np.nextafter(0.5, 0.0)), 0.75, 0.25, "past the upper end"),
+    ],
+)
+def test_an_interval_that_ends_on_an_edge_of_the_band_touches_it(low, high, distance, side):
+    """*Below* and *above* are for an interval wholly outside the band (0.25, 0.5): one whose end lies on an
+    edge touches the band and is past that end by how far its other end reaches (the claims table's distance
+    column); one float further out it lies outside, at a distance of that float."""
+    assert band_distance(low, high, (0.25, 0.5)) == (distance, side)
+
+
+UP_HALF, DOWN_HALF = float(np.nextafter(0.5, 1.0)), float(np.nextafter(0.5, 0.0))
+UP_QUARTER, DOWN_QUARTER = float(np.nextafter(0.25, 1.0)), float(np.nextafter(0.25, 0.0))
+
+
+@pytest.mark.parametrize(
+    "low, high, distance, side",
+    [
+        (0.375, DOWN_HALF, 0.5 - DOWN_HALF, "inside"),
+        (0.375, 0.5, 0.0, "inside"),  # the upper end on the band's edge: inside, at no distance from it
+        (0.375, UP_HALF, UP_HALF - 0.5, "past the upper end"),
+        (UP_QUARTER, 0.375, UP_QUARTER - 0.25, "inside"),
+        (0.25, 0.375, 0.0, "inside"),  # the lower end on the band's edge
+        (DOWN_QUARTER, 0.375, 0.25 - DOWN_QUARTER, "past the lower end"),
+    ],
+)
+def test_an_interval_whose_end_is_an_edge_of_the_band_lies_inside_it(low, high, distance, side):
+    """The band (0.25, 0.5) is closed, as the rule's *reproduced* is: an interval ending on an edge lies inside
+    it, at distance 0; one float further out it is past that end by that float."""
+    assert band_distance(low, high, (0.25, 0.5)) == (distance, side)
+
+
+@pytest.mark.parametrize("low", [float(np.nextafter(0.25, 0.0)), 0.25, float(np.nextafter(0.25, 1.0))])
+def test_bootstrap_power_counts_an_interval_that_starts_on_the_bands_lower_end_as_reproduced(low):
+    """The vectorised rule holds the band's lower end as the rule does (``a <= low``): ratios 0.25 and 0.5 with
+    the paper 0.5 at margin 1 (band 0.25 .. 1, its ends exact) move to themselves, so each replicate's interval
+    starts on 0.25 or at 0.5 and every one is *reproduced*: power 1, as the loop through equivalence_verdict
+    counts it; one float below 0.25 the replicates that start there are not."""
+    ratios = np.array([low] * 3 + [0.5] * 4)
+    assert ratio_band(0.5, 1.0) == (0.25, 1.0)
+    got = bootstrap_power(ratios, 0.5, 1.0, resamples=400)
+    assert got == _independent_power(ratios, 0.5, 1.0, 7, 400, BOOTSTRAP_SEED)
+    assert (got == 1.0) == (low >= 0.25)
+
+
+@pytest.mark.parametrize("low", [-5e-324, 0.0, 5e-324])
+def test_the_power_leaves_out_ratios_that_are_not_positive(low):
+    """The power is computed on the logs of the finite positive ratios: a ratio of 0 (or below) has no log and
+    is left out like a NaN, so with one other ratio there is too little to say (NaN); the least positive float
+    is a ratio (two values: a power, the loop through the rule's)."""
+    got = bootstrap_power(np.array([low, 0.5]), 0.5, 0.3, resamples=50)
+    if low <= 0:
+        assert np.isnan(got)
+        return
+    assert np.isfinite(got) and got == _independent_power([low, 0.5], 0.5, 0.3, 2, 50, BOOTSTRAP_SEED)
+
+
+@pytest.mark.parametrize("n", [5, 6, 7])
+def test_bootstrap_power_at_min_seeds_is_the_rules_power_and_below_it_zero(n):
+    """min_seeds = 6: a sample of 6 seeds is judged by the rule (power as the loop through it counts), one of 5
+    is *too few seeds*, never *reproduced* (power 0)."""
+    got = bootstrap_power(SKEWED, 0.35, 0.30, n, resamples=400, min_seeds=6)
+    assert got == (0.0 if n < 6 else _independent_power(SKEWED, 0.35, 0.30, n, 400, BOOTSTRAP_SEED, min_seeds=6))
+    assert n < 6 or got > 0.0
+
+
+@pytest.mark.parametrize("m", [1, 2, 3])
+def test_power_interval_from_two_ratios_on(m):
+    """The power's interval needs two ratios (one has no spread to resample): NaN for one, the outer
+    bootstrap's interval from two on."""
+    got = power_interval(SKEWED[:m], 0.35, 0.30, outer=20, inner=50)
+    if m == 1:
+        assert np.isnan(got).all()
+        return
+    assert got == _independent_interval(SKEWED[:m], 0.35, 0.30, 20, 50, BOOTSTRAP_SEED)
+
+
+@pytest.mark.parametrize("m", [5, 6, 7])
+def test_power_interval_at_min_seeds_is_computed_and_below_it_zero(m):
+    """min_seeds = 6: six observed seeds have a power interval; five are *too few seeds*, whose power is 0
+    at every replicate: (0, 0)."""
+    got = power_interval(SKEWED[:m], 0.35, 0.30, min_seeds=6, outer=20, inner=50)
+    assert got == ((0.0, 0.0) if m < 6 else _independent_interval(SKEWED[:m], 0.35, 0.30, 20, 50, BOOTSTRAP_SEED))
+    assert m < 6 or got[1] > 0.0
+
+
+def test_seeds_for_power_counts_a_power_of_exactly_the_target_as_reaching_it():
+    """The power must reach the target (at or above): with the target set to the power at the end of the run
+    of equal ranks that holds the answer for 0.8 (35 seeds for the widened sample), that end reaches it
+    and the answer stands; one float above that power it does not, and the answer moves past that run."""
+    r = SKEWED * np.exp(0.8 * (np.log(SKEWED) - np.median(np.log(SKEWED))))
+    first = seeds_for_power(r, 0.35, 0.30, min_seeds=6, max_seeds=96)
+    k = order_statistic_rank(first)[0]
+    end = max(n for n in range(first, 97) if order_statistic_rank(n)[0] == k)
+    exact = bootstrap_power(r, 0.35, 0.30, end, min_seeds=6)
+    assert exact >= 0.8
+    assert seeds_for_power(r, 0.35, 0.30, exact, min_seeds=6, max_seeds=96) == first
+    assert seeds_for_power(r, 0.35, 0.30, math.nextafter(exact, 0.0), min_seeds=6, max_seeds=96) == first
+    assert seeds_for_power(r, 0.35, 0.30, math.nextafter(exact, 1.0), min_seeds=6, max_seeds=96) > end
