@@ -314,7 +314,8 @@ def _empty() -> dict:
 
 
 def covering_tests(cov: dict, mutant: Mutant) -> list[str]:
-    """The tests that execute the mutant's line: the module's own test file first, then the quickest file first;
+    """The tests that execute the mutant's line: the module's own test file first (``test_NAME.py`` or
+    ``test_NAMEs.py``), then the quickest file first;
     a whole file where all its tests do."""
     if mutant.compiled and mutant.file in COMPILED:
         return list(COMPILED[mutant.file])
@@ -324,8 +325,9 @@ def covering_tests(cov: dict, mutant: Mutant) -> list[str]:
     for test in tests:
         by_file[test.split("::", 1)[0]].append(test)
     all_of: Counter[str] = Counter(t.split("::", 1)[0] for t in cov["durations"])
-    mirror = f"tests/test_{Path(mutant.file).stem}.py"
-    order = sorted(by_file, key=lambda f: (f != mirror, sum(cov["durations"].get(t, 60.0) for t in by_file[f]), f))
+    stem = Path(mutant.file).stem
+    mirror = {f"tests/test_{stem}.py", f"tests/test_{stem}s.py"}
+    order = sorted(by_file, key=lambda f: (f not in mirror, sum(cov["durations"].get(t, 60.0) for t in by_file[f]), f))
     chosen = []
     for file in order:
         if len(by_file[file]) == all_of[file] and not failing & {t for t in cov["durations"] if t.startswith(file)}:

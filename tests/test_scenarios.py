@@ -677,3 +677,39 @@ def test_the_realism_schema_gives_the_axes_their_fields_titles_order_and_plain_l
     assert _AXIS_TITLES["torque_limit"] == "torque limits (× model)" and _AXIS_TITLES["lag"] == "actuator lag (s)"
     assert REALISM_POSITIVE == {"torque_limit_scale"} and REALISM_RANGES["delay"] == (0, 1000)
     assert all(type(lo) is type(hi) and lo == 0 for lo, hi in REALISM_RANGES.values())
+
+
+TINY = math.nextafter(0.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    "timing, uncertainty, fragment",
+    [
+        ({"control_rate": -TINY}, {}, "control_rate must be within (0, 1e+07] Hz, not -4.94066e-324"),
+        ({"control_rate": 0.0}, {}, "control_rate must be within (0, 1e+07] Hz, not 0"),
+        # the least positive rate is a rate: refused only for the run it makes (no period in 5 s)
+        ({"control_rate": TINY}, {}, "duration is shorter than one control period"),
+        ({"duration": -TINY}, {}, "duration must be a positive number of seconds, not -4.94066e-324"),
+        ({"duration": 0.0}, {}, "duration must be a positive number of seconds, not 0"),
+        ({"duration": TINY}, {}, "duration is shorter than one control period"),
+        ({}, {"fraction": -TINY}, "leaves no parameter positive"),
+        ({}, {"fraction": 0.0}, None),  # the nominal plant on every seed
+        ({}, {"deviation_scale": -5 * TINY}, "leaves no parameter positive"),  # x 0.2: the least negative product
+        ({}, {"deviation_scale": 0.0}, None),
+    ],
+)
+def test_the_rate_duration_and_deviation_limits_at_their_lower_edges(two_link, timing, uncertainty, fragment):
+    """The lower ends of validate's limits: a control rate and a duration must be positive (0 is refused in
+    words naming the field; the least positive float passes that check and is refused only as a run with no
+    period), and the deviation's fraction and scale may be 0 (no deviation) but not one float below."""
+    from nlhinf.model.scenario import validate
+
+    sc = two_link.replace(timing=timing, uncertainty=uncertainty)
+    if uncertainty.get("deviation_scale", 0.0) < 0:
+        assert sc.uncertainty.deviation_scale * sc.uncertainty.fraction < 0  # not rounded to -0.0
+    if fragment is None:
+        validate(sc)
+        return
+    with pytest.raises(ScenarioError) as info:
+        validate(sc)
+    assert fragment in str(info.value) and "\n" not in str(info.value)
