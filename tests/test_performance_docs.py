@@ -505,3 +505,17 @@ def test_a_floor_or_bare_plant_of_exactly_the_target_is_not_what_stops_it(side):
     assert (one_run + "the bare MuJoCo plant alone is 1.50×: the controller and the loop are the gap" in bare) == (
         side != -1
     )
+
+
+@pytest.mark.parametrize("bench_s", [None, 130.0])
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_bench_floor_of_exactly_the_target_is_not_what_stops_it(bench_s, side):
+    """The floor is said to stop ``make bench`` only above its 120 s target: (190 + 50) / 2 cores is 120 s
+    exactly, not above, whether the bench is not measured or missed its target (then the excess over the
+    floor is the bench's other parts); one float more of bare CPU is above."""
+    data = performance(bench_s=bench_s)
+    data["parts"]["floor"]["all"]["bare_cpu_s"] = _step(190.0, side)
+    text = performance_block("bench", data)
+    assert ("The floor is above the target: it is what stops it." in text) == (side == 1)
+    if bench_s is not None:
+        assert ("The 10.0 s above the floor are the bench's other parts" in text) == (side != 1)
