@@ -15,6 +15,10 @@ rerun on the same commit is cheap; a test file that changed or is new is measure
 Lines run only in a subprocess or in compiled (numba) code are not seen; a comparison in an ``@njit`` function
 falls back to the tests of :data:`COMPILED`.
 
+Each outcome names the first test that failed: a timing-sensitive test (``tests/test_bench_processes.py``) that
+fails under load reads as a catch, so such a catch is worth a second run (delete its entry from
+``build/boundary_flips/outcomes-KEY.json`` and ``--resume``).
+
 A survivor listed in :data:`EQUIVALENT` (its file, the comparison's text, why no output a user reads can
 change) is reported as *equivalent*; exit status 1 if any other survivor remains (or a run errs).
 
@@ -454,13 +458,13 @@ def evaluate(mutant: Mutant, cov: dict, state: dict, args: argparse.Namespace) -
     digest = tests_digest(cov, tests)
     recorded = state.get(mutant.ident) if args.resume else None
     if recorded and (recorded["outcome"] in ("caught", "timeout") or recorded.get("digest") == digest):
-        result = dict(recorded)
+        result = {**recorded, "recorded": True}
     elif not tests:
         result = {"outcome": "uncovered", "seconds": 0.0, "detail": "no test executes the line"}
     else:
         result = run_mutant(mutant, tests, args.timeout, args.snapshot)
     result["digest"], result["tests"] = digest, len(tests)
-    state[mutant.ident] = dict(result)
+    state[mutant.ident] = {k: v for k, v in result.items() if k != "recorded"}
     return result
 
 
@@ -500,8 +504,9 @@ def run_all(mutants: list[Mutant], cov: dict, args: argparse.Namespace) -> list[
         if reason:
             row.update(outcome="equivalent", reason=reason, was=result["outcome"])
         rows.append(row)
+        was = " (recorded)" if row.get("recorded") else ""
         print(
-            f"[{i}/{len(mutants)}] {row['outcome']:10s} {row['seconds']:6.1f} s  {mutant.ident}  {mutant.source}"
+            f"[{i}/{len(mutants)}] {row['outcome']:10s} {row['seconds']:6.1f} s{was}  {mutant.ident}  {mutant.source}"
             f"  {row.get('detail', '')[:120]}",
             file=sys.stderr,
             flush=True,

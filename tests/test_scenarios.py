@@ -713,3 +713,43 @@ def test_the_rate_duration_and_deviation_limits_at_their_lower_edges(two_link, t
     with pytest.raises(ScenarioError) as info:
         validate(sc)
     assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+LEVELS_50 = ", ".join(repr(i * 1e-4) for i in range(50))
+
+
+@pytest.mark.parametrize(
+    "old, new, fragment",
+    [
+        # a positive number: 0 refused, the least positive float taken
+        ("epsilon = 0.074", "epsilon = 0.0", "robust.epsilon must be positive, not 0"),
+        ("epsilon = 0.074", f"epsilon = {TINY!r}", None),
+        # a weight's entries at most 1e12, inclusive
+        ("R = 0.008281", "R = 1e12", None),
+        ("R = 0.008281", f"R = {_up(1e12)!r}", "weights.R must be finite, with entries of at most 1e+12"),
+        # positive definite: a zero weight is refused as not positive, before the singularity check
+        ("R = 0.008281", "R = 0.0", "weights.R must be positive (definite)"),
+        # eigenvalues at least 1e-12, and 1e-12 of the largest, both inclusive
+        ("R = 0.008281", "R = 1e-12", None),
+        ("R = 0.008281", f"R = {_down(1e-12)!r}", "weights.R is too close to singular"),
+        ("Q1 = 0.25", "Q1 = [1.0, 1e-12]", None),
+        ("Q1 = 0.25", f"Q1 = [1.0, {_down(1e-12)!r}]", "weights.Q1 is too close to singular"),
+        # a robustness axis holds 1 to 50 levels
+        ("[uncertainty]", "[robustness]\nnoise = []\n[uncertainty]", "robustness.noise must be a list of 1 to 50"),
+        ("[uncertainty]", "[robustness]\nnoise = [0.0]\n[uncertainty]", None),
+        ("[uncertainty]", f"[robustness]\nnoise = [{LEVELS_50}]\n[uncertainty]", None),
+        ("[uncertainty]", f"[robustness]\nnoise = [{LEVELS_50}, 0.5]\n[uncertainty]", "robustness.noise must be a"),
+    ],
+)
+def test_a_files_numbers_weights_and_axes_at_their_edges(tmp_path, old, new, fragment):
+    """The parser's limits exactly at their edges (a positive number's 0; a weight's largest entry, its
+    eigenvalues' floor and ratio; an axis's count of levels) and one step beyond, each refusal one line
+    naming the field."""
+    assert GOOD.count(old) == 1
+    text = GOOD.replace(old, new)
+    if fragment is None:
+        load_text(tmp_path, text)
+        return
+    with pytest.raises(ScenarioError) as info:
+        load_text(tmp_path, text)
+    assert str(info.value).startswith(fragment) and "\n" not in str(info.value), str(info.value)
