@@ -430,7 +430,7 @@ def folder(file: str) -> str:
 
 
 def markdown(rows: list[dict]) -> str:
-    """The outcomes: counts per folder, then one row per mutant that is not plainly caught."""
+    """The outcomes: counts per folder, then one row per mutant."""
     counts: dict[str, Counter[str]] = defaultdict(Counter)
     for row in rows:
         counts[folder(row["file"])][row["outcome"]] += 1
