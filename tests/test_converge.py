@@ -102,3 +102,22 @@ def write_short(tmp_path, good: str) -> str:
     path = tmp_path / "s.toml"
     path.write_text(good.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01"))
     return str(path)
+
+
+def test_a_candidates_difference_is_relative_to_the_references_peak_joint_by_joint():
+    """The table's figure, recomputed from the two runs' tapes: the largest over the joints of
+    |peak - reference peak| / |reference peak|, relative to the 16x finer RK4's peak (not the candidate's:
+    a coarse setting whose peak doubles would read 0.5 against its own and 1 against the reference)."""
+    from nlhinf.loop.sim import simulate
+
+    sc = load_scenario("two_link").replace(timing=dict(duration=0.5))
+    design = make_design(sc)
+    cand = ("euler", 1)
+    got = converge(sc, design, seeds=(0,), candidates=(cand,), controllers=("pid",)).errors[cand]["pid"]
+    peaks = []
+    for integrator, substeps in (("rk4", 16 * sc.timing.physics_substeps), cand):
+        run = sc.replace(timing=dict(integrator=integrator, physics_substeps=substeps))
+        peaks.append(np.abs(simulate(scenario=run, controller="pid", seed=0, design=design).e).max(axis=0))
+    ref, peak = peaks
+    want = float(np.max(np.abs(peak - ref) / np.abs(ref)))
+    assert got == want and want != float(np.max(np.abs(peak - ref) / np.abs(peak)))
