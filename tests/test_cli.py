@@ -443,18 +443,20 @@ def test_a_profile_of_many_seeds_says_what_it_does_and_a_sigterm_then_ends_it(tm
 
 
 def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
-    """--seeds within [1, 100000], --seed within [0, 2^63 - 1], --rate within (0, 1e7] Hz, --first-seed with
-    --seeds ending at the largest seed at most: each end accepted, one step past it refused."""
+    """--seeds within [1, 100000], --seed within [0, 2^63 - 1], --rate within (0, 1e7] Hz, --workers within
+    [0, 256] (0: one per core), --first-seed with --seeds ending at the largest seed at most: each end accepted,
+    one step past it refused."""
     import argparse
     import math
 
     from nlhinf.errors import ScenarioError
-    from nlhinf.io.cli import RATE, SEED, SEEDS
+    from nlhinf.io.cli import RATE, SEED, SEEDS, WORKERS
     from nlhinf.io.pipeline import MAX_SEED, seed_range
 
     assert (SEEDS("1"), SEEDS("100000"), SEED("0"), SEED(str(MAX_SEED)), RATE("1e7")) == (1, 100000, 0, MAX_SEED, 1e7)
-    assert RATE("5e-324") == 5e-324
-    for parse, text in ((SEEDS, "0"), (SEEDS, "100001"), (SEED, "-1"), (SEED, str(MAX_SEED + 1)), (RATE, "0")):
+    assert RATE("5e-324") == 5e-324 and (WORKERS("0"), WORKERS("256")) == (0, 256)
+    bad = ((SEEDS, "0"), (SEEDS, "100001"), (SEED, "-1"), (SEED, str(MAX_SEED + 1)), (RATE, "0"), (WORKERS, "-1"))
+    for parse, text in (*bad, (WORKERS, "257")):
         with pytest.raises(argparse.ArgumentTypeError, match="not within|not a control rate"):
             parse(text)
     with pytest.raises(argparse.ArgumentTypeError, match="not a control rate in"):

@@ -125,6 +125,8 @@ MOTOR_MJCF = """<mujoco><worldbody><body name="l1"><joint name="j1" axis="0 1 0"
         ("", '<general joint="j1" gear="2" gainprm="1.5" ctrlrange="-3 3"/>', 9.0, None),  # x gain
         ("", '<motor joint="j1" gear="2" ctrlrange="-3 3" forcerange="-2 2"/>', 4.0, None),  # the tighter
         ("", '<motor joint="j1" ctrlrange="-3 4"/>', 3.0, None),  # asymmetric: the smaller side
+        ("", '<motor joint="j1" ctrlrange="-30 30" forcerange="-5 8"/>', 5.0, None),  # of a forcerange too
+        ('actuatorfrcrange="-6 4"', '<motor joint="j1" ctrlrange="-30 30"/>', 4.0, None),  # and of the joint's
         ('actuatorfrcrange="-5 5"', '<motor joint="j1" ctrlrange="-30 30"/>', 5.0, None),  # the joint's clamp
         ("", '<position joint="j1" kp="100" ctrlrange="-1.5 1.5"/>', None, "position"),  # an angle: no limit
         ("", '<position joint="j1" kp="100" kv="5" ctrlrange="-1 1" forcerange="-7 7"/>', 7.0, "position"),
