@@ -475,6 +475,27 @@ def test_editing_one_number_of_the_data_changes_the_sentence_that_quotes_it(edit
     assert fragment(name, bench) not in text
 
 
+def test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_included():
+    """The RNL PID's wrist span on the RM-10 runs over joints 4 to 6: lowering the RNL PID's peaks at joint 4
+    alone (the first wrist joint, not one of the three heavy joints the sentence names one by one) moves the
+    span; at joint 5 too, where it ends."""
+    from nlhinf.io.docs import fragment
+
+    def lower(joint):
+        def edit(data):
+            for r in data["runs"]:
+                if r[:2] == ["rm10_rule", "rnlpid"]:
+                    r[4]["peak_error"][joint] *= 0.1
+
+        return edit
+
+    plain = fragment("rm10-rnlpid-helps", _committed())
+    assert "at the wrist" in plain
+    for joint in (3, 4, 5):
+        edited = fragment("rm10-rnlpid-helps", _edited(lower(joint)))
+        assert edited != plain and edited.split(", and ")[0] == plain.split(", and ")[0], joint
+
+
 def test_an_unknown_fragment_is_one_line():
     from nlhinf.io.docs import blocks_text
 
