@@ -811,6 +811,53 @@ MUTATIONS += [
 ]
 
 
+# The survivors of issue 31's third fresh set (24 one-line bugs written from nlhinf/ alone by a reviewer who had
+# read no test; 18 of 22 applicable caught by make test before these tests): each changes what a user reads
+# for the input its comment names, and is caught by the test written for it.
+MUTATIONS += [
+    (
+        # rm10_rule_no_cint's NL PID and RNL PID torques, numbers and check radii (C T2 e dropped with C T3 int e)
+        "the ablation without C T3 int e also dropping C T2 e",
+        "nlhinf/control/design.py",
+        "T[:, 2 * T.shape[0] :] = 0.0",
+        "T[:, T.shape[0] :] = 0.0",
+        ["tests/test_batch.py::test_the_core_without_the_integrals_coriolis_part_gives_the_reference_loops_numbers"],
+    ),
+    (
+        # converge's table: each candidate's difference, and so which setting is the cheapest converged one
+        "converge's difference relative to the candidate's peak, not the reference's",
+        "nlhinf/sweep/converge.py",
+        "d = float(np.max(np.abs(peak - ref_peak) / np.abs(ref_peak)))",
+        "d = float(np.max(np.abs(peak - ref_peak) / np.abs(peak)))",
+        ["tests/test_converge.py::test_a_candidates_difference_is_relative_to_the_references_peak_joint_by_joint"],
+    ),
+    (
+        # import-robot of an MJCF with forcerange="-5 8": the card's torque limit 8 instead of 5 N m
+        "an asymmetric forcerange imported as its larger side",
+        "nlhinf/io/robot_import.py",
+        "float(np.abs(model.actuator_forcerange[a]).min())",
+        "float(np.abs(model.actuator_forcerange[a]).max())",
+        ["tests/test_robot_sources.py::test_every_mujoco_actuator_kind_maps_to_the_torque_limit_the_physics_means"],
+    ),
+    (
+        # bench/compare/robustness/baseline --workers 0 (one per core, as documented): exit 2
+        "--workers 0 refused",
+        "nlhinf/io/cli.py",
+        "WORKERS = _int_in(0, 256)",
+        "WORKERS = _int_in(1, 256)",
+        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+    ),
+    (
+        # the RM-10 results page's "at the wrist" span, once joint 4 is at one of its ends
+        "the RM-10 wrist span read from joints 5 and 6 only",
+        "nlhinf/io/prose.py",
+        "    wrist = r[3:]\n",
+        "    wrist = r[4:]\n",
+        ["tests/test_docs.py::test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_included"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):
