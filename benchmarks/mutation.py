@@ -812,7 +812,7 @@ MUTATIONS += [
 
 
 # The survivors of issue 31's third fresh set (24 one-line bugs written from nlhinf/ alone by a reviewer who had
-# read no test; 18 of 22 applicable caught by make test before these tests): each changes what a user reads
+# read no test; 18 of 24 caught by make test before these tests): each changes what a user reads
 # for the input its comment names, and is caught by the test written for it.
 MUTATIONS += [
     (
@@ -854,6 +854,14 @@ MUTATIONS += [
         "    wrist = r[3:]\n",
         "    wrist = r[4:]\n",
         ["tests/test_docs.py::test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_included"],
+    ),
+    (
+        # robustness.json's ci_high and the profile figure's band: the interval collapsed onto its lower end
+        "a profile cell's ci_high written as its ci_low",
+        "nlhinf/analysis/robustness.py",
+        "ci_high=[float(s[2]) for s in stats],",
+        "ci_high=[float(s[1]) for s in stats],",
+        ["tests/test_robustness.py::test_a_cells_median_and_interval_are_the_order_statistics_of_its_runs_peaks"],
     ),
 ]
 

@@ -517,3 +517,22 @@ def test_a_deviation_that_reaches_zero_is_refused_by_the_axis_in_its_own_words(t
     with pytest.raises(ScenarioError) as info:
         variant(two_link, "deviation", level, 0)
     assert str(info.value) == f"--axis deviation: {level:g} times the ±20% draw leaves no parameter positive"
+
+
+def test_a_cells_median_and_interval_are_the_order_statistics_of_its_runs_peaks(two_link):
+    """A profile cell's median, ci_low and ci_high, joint by joint, are median_ci of the peak errors of its
+    seeds' runs, recomputed here from the runs' tapes: the interval's two ends, not one end twice (the third
+    fresh set's bug that wrote ci_low into ci_high passed make test)."""
+    from nlhinf.analysis.statistics import median_ci
+
+    sc = two_link.replace(timing=dict(duration=0.3), uncertainty=dict(bound_configurations=3, bound_vertices=4))
+    seeds = (0, 1, 2, 3, 4, 5, 6)
+    result = profile(sc, [("noise", (0.0,))], seeds=seeds, workers=1, controllers=("pid",))
+    cell = result.cells[("noise", 0.0, "pid")]
+    design, _ = prepare(sc)
+    peaks = np.array(
+        [np.abs(simulate(scenario=sc, controller="pid", seed=s, design=design).e).max(axis=0) for s in seeds]
+    )
+    want = [median_ci(peaks[:, j]) for j in range(sc.robot.n)]
+    assert cell.median == [w[0] for w in want] and cell.ci_low == [w[1] for w in want]
+    assert cell.ci_high == [w[2] for w in want] and all(w[1] < w[2] for w in want)
