@@ -264,12 +264,9 @@ def test_the_cross_robot_table_says_where_the_papers_ordering_is_reversed_or_not
     assert row.split(" | ")[9] == "holds, –, reversed", row
 
 
-def test_a_bench_report_with_arms_holds_the_cross_robot_table(tmp_path):
-    """results/report.md carries the same table as docs/arms.md: a section after the summary whose table is the
-    docs' block, row for row (one arm, hand-made runs); a sweep of no arm has no such section."""
-    from nlhinf.analysis.report import bench_report
-    from nlhinf.io.docs import Bench, block
-
+def ur5_bench_data() -> dict:
+    """Hand-made bench data of one arm (arm_ur5, four seeds): the RNL PID halves the others' peaks, the NL PD
+    doubles them, each seed's peaks grow with the seed."""
     sc = load_scenario("arm_ur5")
     runs = [
         ["arm_ur5", c, s, "ok", {"peak_error": [k * (1 + s) * 0.01] * 6, "steady_state_error": [0.001] * 6}]
@@ -277,7 +274,16 @@ def test_a_bench_report_with_arms_holds_the_cross_robot_table(tmp_path):
         for s in range(4)
     ]
     data = {"schema": 1, "seeds": {"arm_ur5": [0, 1, 2, 3]}, "joints": {"arm_ur5": list(sc.robot.joints)}}
-    data |= {"runs": runs, "robustness": {}}
+    return data | {"runs": runs, "robustness": {}}
+
+
+def test_a_bench_report_with_arms_holds_the_cross_robot_table(tmp_path):
+    """results/report.md carries the same table as docs/arms.md: a section after the summary whose table is the
+    docs' block, row for row (one arm, hand-made runs); a sweep of no arm has no such section."""
+    from nlhinf.analysis.report import bench_report
+    from nlhinf.io.docs import Bench, block
+
+    data = ur5_bench_data()
     report = bench_report(Bench(data).sweep, header="test", out=tmp_path, plots=False)
     section = report.split("## The paper's ranking on each arm\n", 1)[1].split("\n## ", 1)[0]
     table = [line for line in section.splitlines() if line.startswith("|")]
