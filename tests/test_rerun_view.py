@@ -8,26 +8,16 @@ import pytest
 
 from nlhinf.errors import RecordingError
 from nlhinf.io.rerun_view import ViewOptions, ViewOutputs, view_recordings
-from nlhinf.loop.sim import simulate
-from nlhinf.sweep.recording import write_mcap
 
 from .test_recording import rrd_rows
+from .test_viewer import recorded_results
 
 
 @pytest.fixture(scope="module")
 def results(two_link, two_link_design, tmp_path_factory):
     """A results folder with two controllers' recordings of 0.2 s of the 2-link arm, seed 1."""
-    out = tmp_path_factory.mktemp("results")
-    folder = out / "runs" / "two_link"
-    folder.mkdir(parents=True)
     sc = two_link.replace(timing=dict(duration=0.2))
-    for c in ("pid", "nlpd"):
-        tape = simulate(scenario=sc, controller=c, seed=1, design=two_link_design)
-        meta = {"scenario": "two_link", "robot": "two_link", "controller": c, "seed": 1,
-                "joint_names": list(tape.joint_names), "plant_parameters": tape.plant_parameters,
-                "plant_factors": tape.plant_factors}  # fmt: skip
-        write_mcap(folder / f"{c}-seed0001.mcap", tape, sc.robot, meta)
-    return out
+    return recorded_results(tmp_path_factory.mktemp("results"), sc, two_link_design, ("pid", "nlpd"), 1)
 
 
 def test_view_recordings_saves_the_runs_it_returns(results, tmp_path, capsys):

@@ -24,26 +24,33 @@ from .test_cli import assert_one_line_error, in_process
 from .test_recording import RERUN, rrd_rows
 
 
-@pytest.fixture(scope="module")
-def results(two_link, two_link_design, tmp_path_factory):
-    """A results folder with the four controllers' recordings of one short 2-link run."""
-    out = tmp_path_factory.mktemp("results")
-    folder = out / "runs" / "two_link"
+def recorded_results(out, scenario, design, controllers, seed):
+    """``out`` as a results folder holding one recording per controller of ``scenario``'s run of ``seed``
+    (``runs/NAME/CONTROLLER-seedNNNN.mcap``, the metadata a sweep writes); ``out``."""
+    folder = out / "runs" / scenario.name
     folder.mkdir(parents=True)
-    sc = two_link.replace(timing=dict(duration=0.4))
-    for c in ("pid", "nlpd", "nlpid", "rnlpid"):
-        tape = simulate(scenario=sc, controller=c, seed=5, design=two_link_design)
+    for c in controllers:
+        tape = simulate(scenario=scenario, controller=c, seed=seed, design=design)
         meta = {
-            "scenario": "two_link",
-            "robot": "two_link",
+            "scenario": scenario.name,
+            "robot": scenario.robot.name,
             "controller": c,
-            "seed": 5,
+            "seed": seed,
             "joint_names": list(tape.joint_names),
             "plant_parameters": tape.plant_parameters,
             "plant_factors": tape.plant_factors,
         }
-        write_mcap(folder / f"{c}-seed0005.mcap", tape, sc.robot, meta)
+        write_mcap(folder / f"{c}-seed{seed:04d}.mcap", tape, scenario.robot, meta)
     return out
+
+
+@pytest.fixture(scope="module")
+def results(two_link, two_link_design, tmp_path_factory):
+    """A results folder with the four controllers' recordings of one short 2-link run."""
+    sc = two_link.replace(timing=dict(duration=0.4))
+    return recorded_results(
+        tmp_path_factory.mktemp("results"), sc, two_link_design, ("pid", "nlpd", "nlpid", "rnlpid"), 5
+    )
 
 
 def test_save_writes_a_verified_rrd_with_the_four_controllers(results, tmp_path, capsys):
