@@ -398,10 +398,12 @@ def _step(x: float, side: int) -> float:
 @pytest.mark.parametrize("side, verdict", [(-1, "**met**"), (0, "**met**"), (1, "**not met**")])
 def test_an_efficiency_of_exactly_the_target_meets_it(side, verdict):
     """The efficiency target is ≥ 0.8: 9.0 s of bare plants over a sweep of 11.25 s is 0.8 exactly and meets it;
-    the sweep one float longer misses it (and names what stops it), one float shorter meets it."""
-    wall = _step(11.25, side)
-    assert (9.0 / wall > 0.8, 9.0 / wall == 0.8, 9.0 / wall < 0.8)[side + 1]
-    text = performance_block("efficiency", performance(wall_s=wall))
+    the sweep one float longer misses it (and names what stops it), one float shorter meets it. The seconds are
+    figures of a hand-made performance.json, not a clock read here."""
+    recorded_s = _step(11.25, side)
+    efficiency = 9.0 / recorded_s
+    assert (efficiency > 0.8, efficiency == 0.8, efficiency < 0.8)[side + 1]  # the case sits where it says
+    text = performance_block("efficiency", performance(wall_s=recorded_s))
     assert f"| 0.80 | ≥ 0.8: {verdict} |" in text
     assert ("floor that stops it" in text or "the gap is" in text) == (side == 1)
 
