@@ -507,6 +507,11 @@ def _all_fail(t: dict, lv: float) -> bool:
     return all(k == n for k, n in counts)
 
 
+def _first_all_fail(t: dict, levels, default: float | None) -> float | None:
+    """The first torque-limit level at which every run of the integral controllers fails, else ``default``."""
+    return next((lv for lv in levels if _all_fail(t, lv)), default)
+
+
 def _saturating(s: dict, t: dict, lv: float) -> tuple[list[int], list[tuple[str, int]]]:
     """The joints every controller saturates at ``lv``, and the other (controller, joint) pairs that saturate."""
     laws = [c for c in CONTROLLERS if ("torque_limit", lv, c) in t["median_saturation"]]
@@ -555,7 +560,7 @@ def _torque_saturation(bench: Any) -> str:
 
 def _torque_fails(bench: Any) -> str:
     _, t, levels = _torque(bench)
-    lv = next((lv for lv in levels if _all_fail(t, lv)), None)
+    lv = _first_all_fail(t, levels, None)
     if lv is None:
         return "at no level does every integral controller fail on every seed"
     return f"at {lv:g} every integral controller fails on every seed"
@@ -569,7 +574,7 @@ def _windup_joint(s: dict, t: dict, lv: float) -> int:
 def _torque_windup(bench: Any) -> str:
     """How the linear PID's and NL PID's integral and peak error grow at the first level that fails them all."""
     s, t, levels = _torque(bench)
-    plain, lv = levels[0], next((lv for lv in levels if _all_fail(t, lv)), levels[-1])
+    plain, lv = levels[0], _first_all_fail(t, levels, levels[-1])
     j = _windup_joint(s, t, lv)
     joint, pair = s["joints"][j].replace("_", " "), (_PID, _NLPID)
     before, after = ([_get(t, "median_peak_integral_error", x, c)[j] for c in pair] for x in (plain, lv))
@@ -587,7 +592,7 @@ def _torque_windup(bench: Any) -> str:
 def _torque_rnlpid(bench: Any) -> str:
     """The RNL PID's integral at the first level below the limits, and where it fails and saturates."""
     s, t, levels = _torque(bench)
-    j = _windup_joint(s, t, next((lv for lv in levels if _all_fail(t, lv)), levels[-1]))
+    j = _windup_joint(s, t, _first_all_fail(t, levels, levels[-1]))
     first = levels[1]
     integral = {c: _get(t, "median_peak_integral_error", first, c)[j] for c in _INTEGRAL}
     least = integral[_RNLPID] < min(integral[_PID], integral[_NLPID])
