@@ -244,9 +244,7 @@ def compare(
         every seed.
     """
     chosen = tuple(controllers or CONTROLLERS)
-    sweep = run_sweep([scenario], lambda sc: tuple(seeds), workers=workers, controllers=chosen)
-    if sweep.interrupted:
-        raise KeyboardInterrupt
+    sweep = run_sweep([scenario], lambda sc: tuple(seeds), workers=workers, controllers=chosen).complete()
     return from_sweep(sweep, scenario.name)
 
 

@@ -314,9 +314,7 @@ def profile(
         record=False,
         executor=executor,
         scheduler=scheduler,
-    )
-    if sweep.interrupted:
-        raise KeyboardInterrupt
+    ).complete()
     cells: dict[tuple[str, float, str], ProfileCell] = {}
     for axis, lv in variants:  # each level from the runs of its unique variant
         cells.update(_level_cells(sweep, sweep.scenarios[runs_of[(axis, lv)]], axis, lv, names))

@@ -60,10 +60,7 @@ def run_subset(*, workers: int = 0, controllers: tuple[str, ...] | None = None) 
     """Run the CI subset (no recordings). Raises KeyboardInterrupt if a Ctrl-C (or SIGTERM) cut it: a baseline
     or a check of part of the subset would read as one of all of it."""
     scenarios = [load_scenario(name) for name in SUBSET]
-    sweep = run_sweep(scenarios, lambda sc: SUBSET[sc.name], workers=workers, controllers=controllers)
-    if sweep.interrupted:
-        raise KeyboardInterrupt
-    return sweep
+    return run_sweep(scenarios, lambda sc: SUBSET[sc.name], workers=workers, controllers=controllers).complete()
 
 
 def summarise(sweep: Sweep) -> dict:

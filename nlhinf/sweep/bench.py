@@ -93,6 +93,13 @@ class Sweep:
             if r.trace is not None and r.seed == first.get(r.scenario)
         }
 
+    def complete(self) -> Sweep:
+        """This sweep if it ran to its end; KeyboardInterrupt if a Ctrl-C (or SIGTERM) cut it, for a caller
+        whose output of the runs that finished would read as one of every run (a comparison, a baseline)."""
+        if self.interrupted:
+            raise KeyboardInterrupt
+        return self
+
     @property
     def failed(self) -> list[RunResult]:
         return [r for r in self.rows if r.status == "error"]
