@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 from ..control.registry import CONTROLLERS, capable
 from ..errors import ResultsFolderError, ScenarioError, SchedulerError
-from ..sweep.executor import check_scheduler
+from ..sweep.executor import check_scheduler, local_workers, ordered_map
 from ..sweep.journal import ResultsFolder
 from .progress import phase
 
@@ -235,14 +235,13 @@ def validate_sweep(
     ``warn``: as a robustness profile runs it, an unstable prediction warned. ``seeds(scenario)``: the
     profile's seed count, whose own plants the rate and delay levels are checked on too (estimated first).
     """
-    from ..sweep.executor import ordered_map
 
     seen: set[str] = set()
     for sc in scenarios:
         if sc.name in seen:
             raise ScenarioError(f"two scenarios of this sweep are named {sc.name!r}: names must differ")
         seen.add(sc.name)
-    ordered_map(lambda sc: _validate_one(sc, profiles, warn, seeds), list(scenarios), workers or os.cpu_count() or 1)
+    ordered_map(lambda sc: _validate_one(sc, profiles, warn, seeds), list(scenarios), local_workers(workers))
     for c in controllers or ():
         if c not in CONTROLLERS:
             raise ScenarioError(f"unknown controller {c!r}")
@@ -289,7 +288,7 @@ def _check_inputs(scenarios: list[Scenario], options: BenchOptions) -> None:
     """Refuse, creating and removing nothing, every input the bench would refuse later."""
     ResultsFolder.check(options.out, options.mode)
     phase(f"designing and checking {len(scenarios)} scenarios")
-    workers = options.workers if options.executor == "local" else 1  # a Dask cluster's are not this machine's
+    workers = local_workers(options.workers, options.executor)
     validate_sweep(
         scenarios, options.controllers, profiles=options.robustness, seeds=options.profile_seeds, workers=workers
     )
@@ -460,7 +459,7 @@ def _report(scenarios, sweep: Sweep, out: Path, options: BenchOptions, header: s
         if options.speed and not sweep.interrupted:
             from ..sweep.speed import speed_section
 
-            workers = (options.workers or os.cpu_count() or 1) if options.executor == "local" else 1
+            workers = local_workers(options.workers, options.executor)
             speed_table = speed_section(
                 [sc for sc in scenarios if sc.bench.controllers is None], sweep.designs, workers=workers
             )

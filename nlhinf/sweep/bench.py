@@ -43,7 +43,7 @@ from ..errors import ScenarioError, WorkerDied
 from ..loop.metrics import compute_metrics
 from ..model.data import code_version, library_versions, machine
 from ..model.scenario import Scenario
-from .executor import DaskPool, LocalPool, ordered_map
+from .executor import DaskPool, LocalPool, local_workers, ordered_map
 from .journal import Job, ResultsFolder, RunResult, strict_json
 
 __all__ = [
@@ -556,9 +556,8 @@ def _sweep(
     scenarios: Sequence[Scenario], seeds: Callable, folder: ResultsFolder | None, o: SweepOptions, t0: float
 ) -> Sweep:
     """:func:`run_sweep` into ``folder`` (None: no recordings, no journal), begun at ``t0`` (monotonic s)."""
-    local = o.executor == "local" and o.workers != 1  # a Dask cluster's workers are not this machine's
     designs, predictions, seed_lists, layer, chosen = _plan(
-        scenarios, seeds, o.controllers, o.progress, workers=(o.workers or os.cpu_count() or 1) if local else 1
+        scenarios, seeds, o.controllers, o.progress, workers=local_workers(o.workers, o.executor)
     )
     jobs = [Job(sc.name, c, s) for sc in scenarios for s in seed_lists[sc.name] for c in chosen[sc.name]]
     by_name = {sc.name: sc for sc in scenarios}

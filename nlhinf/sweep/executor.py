@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import multiprocessing as mp
+import os
 import pickle
 import re
 import signal
@@ -34,7 +35,7 @@ from typing import Any
 from .. import interrupt
 from ..errors import SchedulerError, WorkerDied
 
-__all__ = ["DaskPool", "LocalPool", "check_scheduler", "ordered_map", "wait_for_workers"]
+__all__ = ["DaskPool", "LocalPool", "check_scheduler", "local_workers", "ordered_map", "wait_for_workers"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -184,6 +185,12 @@ class LocalPool:
         self._procs.clear()
         if self._thread is not None:
             self._thread.join()
+
+
+def local_workers(workers: int, executor: str = "local") -> int:
+    """The processes of this machine a phase beside the runs (the design, the speed section) may use: ``workers``
+    (0: one per core) for the local executor, one under Dask (a cluster's workers are not this machine's)."""
+    return (workers or os.cpu_count() or 1) if executor == "local" else 1
 
 
 def ordered_map(
