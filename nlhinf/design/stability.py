@@ -165,37 +165,20 @@ class Prediction:
     control_rate: float
     undesignable: dict[str, str] = field(default_factory=dict)
 
-    @property
-    def radius(self) -> dict[str, float]:
-        return {c: p.radius for c, p in self.loops.items()}
+    radius = property(lambda self: self._view("radius"))
+    min_real = property(lambda self: self._view("min_real"))
+    excess = property(lambda self: self._view("excess"))
+    worst_time = property(lambda self: self._view("worst_time"))
+    layer_radius = property(lambda self: self._view("radius", layer=True))
+    layer_min_real = property(lambda self: self._view("min_real", layer=True))
+    layer_excess = property(lambda self: self._view("excess", layer=True))
+    relay_growth = property(lambda self: self._view("relay_growth", layer=True))
 
-    @property
-    def min_real(self) -> dict[str, float]:
-        return {c: p.min_real for c, p in self.loops.items()}
-
-    @property
-    def excess(self) -> dict[str, float]:
-        return {c: p.excess for c, p in self.loops.items()}
-
-    @property
-    def worst_time(self) -> dict[str, float]:
-        return {c: p.worst_time for c, p in self.loops.items()}
-
-    @property
-    def layer_radius(self) -> dict[str, float]:
-        return {c: p.layer.radius for c, p in self.loops.items() if p.layer is not None}
-
-    @property
-    def layer_min_real(self) -> dict[str, float]:
-        return {c: p.layer.min_real for c, p in self.loops.items() if p.layer is not None}
-
-    @property
-    def layer_excess(self) -> dict[str, float]:
-        return {c: p.layer.excess for c, p in self.loops.items() if p.layer is not None}
-
-    @property
-    def relay_growth(self) -> dict[str, float]:
-        return {c: p.layer.relay_growth for c, p in self.loops.items() if p.layer is not None}
+    def _view(self, name: str, layer: bool = False) -> dict[str, float]:
+        """Field ``name`` of each controller's loop (``layer``: of its boundary layer, for those with one)."""
+        if layer:
+            return {c: getattr(p.layer, name) for c, p in self.loops.items() if p.layer is not None}
+        return {c: getattr(p, name) for c, p in self.loops.items()}
 
     def unstable(self) -> list[str]:
         """Controllers whose sampled loop is predicted unstable.
