@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 from nlhinf.design.checked import make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.sim import simulate
 from nlhinf.sweep.journal import Journal, RunResult
 from nlhinf.sweep.recording import write_mcap

@@ -46,7 +46,7 @@ TARGETS = {"check 6-joint": (1.0, 5.0), "check --rule": 30.0}
 #: What the child runs: the command line in-process, its CPU time printed last on stderr.
 CHILD = """
 import contextlib, io, sys, time
-from nlhinf.io.cli import main
+from nlhinf.app.cli import main
 t0 = time.process_time()
 with contextlib.redirect_stdout(io.StringIO()):
     rc = main(sys.argv[1:])

@@ -27,7 +27,7 @@ import numpy as np
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS
 from nlhinf.design.checked import make_design
 from nlhinf.errors import DesignError
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 
 FIRST_USE = """
 import time
@@ -35,7 +35,7 @@ t0 = time.process_time()
 import numpy as np
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS
 from nlhinf.design.checked import make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 for name in ("two_link", "rm10_rule"):
     sc = load_scenario(name)
     design = make_design(sc)

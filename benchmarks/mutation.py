@@ -283,7 +283,7 @@ MUTATIONS += [
     ),
     (
         "the regression tolerance as an absolute 0.03 instead of 3 %",
-        "nlhinf/io/regression.py",
+        "nlhinf/app/regression.py",
         "abs(c - b) > tol * abs(b)",
         "abs(c - b) > tol",
         PINNED,
@@ -383,7 +383,7 @@ MUTATIONS += [
     (
         # the imported arm's MJCF and so its M(q), every run of it and the card's numbers
         "a turned inertial frame's products of inertia turned the wrong way (R^T I R)",
-        "nlhinf/io/robot_import.py",
+        "nlhinf/app/robot_import.py",
         "m = rot @ tensor @ rot.T",
         "m = rot.T @ tensor @ rot",
         [
@@ -394,7 +394,7 @@ MUTATIONS += [
     (
         # the starter scenario's R (and so every controller's gains on an imported arm)
         "the scalar 1 kHz rule's R written as w_u instead of w_u^2",
-        "nlhinf/io/robot_import.py",
+        "nlhinf/app/robot_import.py",
         'float(f"{wu * wu:.6g}")',
         'float(f"{wu:.6g}")',
         ["tests/test_robot_import.py::test_the_scalar_rules_r_is_the_square_of_its_weight"],
@@ -496,7 +496,7 @@ MUTATIONS += [
         # the starter scenario's R: an arm whose inertia scale rounds to 0.1 (a spread of about 10) gets the
         # per-joint R instead of the scalar one
         "the per-joint rule taken at a spread of exactly PER_JOINT_SPREAD",
-        "nlhinf/io/robot_import.py",
+        "nlhinf/app/robot_import.py",
         "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD < 1.0",
         "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD <= 1.0",
         ["tests/test_robot_import.py::test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times"],
@@ -512,7 +512,7 @@ MUTATIONS += [
     (
         # import-robot --bench --payload 0 writes a scenario with a 0 kg pickup instead of one line and exit 2
         "a payload of 0 kg accepted",
-        "nlhinf/io/bench_scenario.py",
+        "nlhinf/app/bench_scenario.py",
         "math.isfinite(payload) and payload > 0)",
         "math.isfinite(payload) and payload >= 0)",
         ["tests/test_bench_scenario.py::test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything"],
@@ -569,7 +569,7 @@ MUTATIONS += [
     (
         # a file whose step starts at the run's end is accepted (a disturbance that never acts) instead of refused
         "a disturbance at the run's end taken as within the run",
-        "nlhinf/io/scenario_files.py",
+        "nlhinf/app/scenario_files.py",
         "        if start >= duration:",
         "        if start > duration:",
         ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
@@ -578,7 +578,7 @@ MUTATIONS += [
         # a file with printed bounds alpha = 1 loads (its RNL PID is refused only later, at design) instead of the
         # file's one-line refusal
         "printed bounds with alpha = 1 accepted",
-        "nlhinf/io/scenario_files.py",
+        "nlhinf/app/scenario_files.py",
         'if not bounds["alpha"] < 1:',
         'if bounds["alpha"] > 1:',
         ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
@@ -586,7 +586,7 @@ MUTATIONS += [
     (
         # `--first-seed 9223372036854775807 --seeds 1` (the largest seed itself) refused in one line
         "the seed range refusing a last seed equal to the largest",
-        "nlhinf/io/pipeline.py",
+        "nlhinf/app/pipeline.py",
         "if first + n - 1 > MAX_SEED:",
         "if first + n - 1 >= MAX_SEED:",
         ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
@@ -594,7 +594,7 @@ MUTATIONS += [
     (
         # `--seeds 100000`, `--workers 256`, `--seed 2^63 - 1` refused: every integer option open at its top
         "the integer options' ranges open at their upper end",
-        "nlhinf/io/cli.py",
+        "nlhinf/app/cli.py",
         "if not lo <= value <= hi:",
         "if not lo <= value < hi:",
         ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
@@ -610,7 +610,7 @@ MUTATIONS += [
     (
         # import-robot --bench: a joint with equal room each way (home mid-range) moves down instead of up
         "the bench move's tie between up and down going down",
-        "nlhinf/io/bench_scenario.py",
+        "nlhinf/app/bench_scenario.py",
         "np.where(up >= down, size, -size)",
         "np.where(up > down, size, -size)",
         [
@@ -767,7 +767,7 @@ MUTATIONS += [
     (
         # found by a second independent set (issue 31): a step torque of exactly the runaway torque refused
         "a scenario number's range open at its upper end",
-        "nlhinf/io/scenario_files.py",
+        "nlhinf/app/scenario_files.py",
         "(hi is not None and value > hi)",
         "(hi is not None and value >= hi)",
         ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
@@ -834,7 +834,7 @@ MUTATIONS += [
     (
         # import-robot of an MJCF with forcerange="-5 8": the card's torque limit 8 instead of 5 N m
         "an asymmetric forcerange imported as its larger side",
-        "nlhinf/io/robot_import.py",
+        "nlhinf/app/robot_import.py",
         "float(np.abs(model.actuator_forcerange[a]).min())",
         "float(np.abs(model.actuator_forcerange[a]).max())",
         ["tests/test_robot_sources.py::test_every_mujoco_actuator_kind_maps_to_the_torque_limit_the_physics_means"],
@@ -842,7 +842,7 @@ MUTATIONS += [
     (
         # bench/compare/robustness/baseline --workers 0 (one per core, as documented): exit 2
         "--workers 0 refused",
-        "nlhinf/io/cli.py",
+        "nlhinf/app/cli.py",
         "WORKERS = _int_in(0, 256)",
         "WORKERS = _int_in(1, 256)",
         ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
@@ -850,7 +850,7 @@ MUTATIONS += [
     (
         # the RM-10 results page's "at the wrist" span, once joint 4 is at one of its ends
         "the RM-10 wrist span read from joints 5 and 6 only",
-        "nlhinf/io/prose.py",
+        "nlhinf/app/prose.py",
         "    wrist = r[3:]\n",
         "    wrist = r[4:]\n",
         ["tests/test_docs.py::test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_included"],

@@ -24,7 +24,7 @@ import tempfile
 from pathlib import Path
 
 from nlhinf.design.checked import joint_weight_scales, make_design, min_control_weight, per_joint_weights
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -14,7 +14,7 @@ puts a shorter measurement of both in report.md.
 import argparse
 
 from nlhinf.design.checked import make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.speed import format_speed, measure_batch_speed, measure_speed
 
 if __name__ == "__main__":

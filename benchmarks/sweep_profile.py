@@ -10,7 +10,7 @@ timers wrapped around the public functions that do each part, and prints the
 CPU seconds (``time.process_time`` plus waited-for children: the machine may be shared, so wall time
 would measure the other processes too) and shares of each part:
 
-* start-up: a fresh interpreter's ``import nlhinf.io.cli`` (what every
+* start-up: a fresh interpreter's ``import nlhinf.app.cli`` (what every
   ``python -m nlhinf`` pays once; forked workers inherit it), best of 3;
 * design: ``prepare`` and the boundary-layer prediction of every seed;
 * plants: compiling each run's perturbed plant (``build_plant``);
@@ -171,7 +171,7 @@ def patch_physics(t: Timers) -> None:
 
 def _install(t: Timers) -> None:
     from nlhinf.analysis import plots, report, robustness
-    from nlhinf.io import cli, docs
+    from nlhinf.app import cli, docs
     from nlhinf.loop import batch
     from nlhinf.model import scenario
     from nlhinf.sweep import bench, journal, recording, speed
@@ -214,7 +214,7 @@ def _install(t: Timers) -> None:
 def startup_cpu(repeats: int = 3) -> float:
     """CPU seconds (user + system) of a fresh interpreter importing the command line, best of ``repeats``."""
     code = (
-        "import resource, nlhinf.io.cli; r = resource.getrusage(resource.RUSAGE_SELF); print(r.ru_utime + r.ru_stime)"
+        "import resource, nlhinf.app.cli; r = resource.getrusage(resource.RUSAGE_SELF); print(r.ru_utime + r.ru_stime)"
     )
     return min(float(subprocess.check_output([sys.executable, "-c", code], text=True)) for _ in range(repeats))
 
@@ -227,7 +227,7 @@ def profile_bench(name: str, seeds: int | None, extra: tuple[str, ...] = ()) -> 
     loop, the recorder, the report; matplotlib, timed as "plots"), as the
     bench's one process does once.
     """
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     t = Timers()
     t0 = cpu_time()
@@ -264,7 +264,7 @@ def main() -> None:
     ap.add_argument("--no-robustness", action="store_true", help="passed on to the bench")
     args = ap.parse_args()
     extra = tuple(f"--{k.replace('_', '-')}" for k in ("no_speed", "no_robustness") if getattr(args, k))
-    from nlhinf.io.scenario_files import available_scenarios
+    from nlhinf.app.scenario_files import available_scenarios
 
     with tempfile.TemporaryDirectory() as cache:
         if not args.warm_design:

@@ -23,7 +23,7 @@ import sys as _sys
 
 def _early_sigterm(signum, frame) -> None:
     """SIGTERM before the command line's own handler is in place (the imports below take seconds on a loaded
-    machine): the same line and status as later (``nlhinf.io.cli.main``); nothing is written yet to lose."""
+    machine): the same line and status as later (``nlhinf.app.cli.main``); nothing is written yet to lose."""
     _os.write(2, b"nlhinf: interrupted\n")
     _os._exit(130)
 
@@ -47,7 +47,7 @@ from .control.protocol import Controller
 from .control.registry import CONTROLLERS, register, resolve_controller
 from .design.checked import make_design, prepare
 from .errors import ScenarioError
-from .io.scenario_files import load_scenario
+from .app.scenario_files import load_scenario
 from .loop.batch import simulate_batch
 from .loop.metrics import compute_metrics
 from .loop.parts import Tape
@@ -58,7 +58,7 @@ from .sweep.journal import RunResult
 
 #: The package's layers, lowest first: a module imports only from its own layer and those before it
 #: (``tests/test_layers.py`` checks every import against this order and the folders).
-LAYERS = ("model", "control", "design", "loop", "sweep", "analysis", "io")
+LAYERS = ("model", "control", "design", "loop", "sweep", "analysis", "app")
 
 __all__ = [
     "CONTROLLERS",

@@ -1,7 +1,7 @@
-"""``python -m nlhinf``: see :mod:`nlhinf.io.cli`."""
+"""``python -m nlhinf``: see :mod:`nlhinf.app.cli`."""
 
 import sys
 
-from .io.cli import main
+from .app.cli import main
 
 sys.exit(main())

@@ -11,7 +11,7 @@ import pytest
 from nlhinf import Design
 from nlhinf.control.controllers import CONTROLLERS
 from nlhinf.design.checked import cached, design_key, make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -89,7 +89,7 @@ def bench_folder(tmp_path_factory):
     import contextlib
     import io
 
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     out = tmp_path_factory.mktemp("bench") / "results"
     argv = ["bench", "two_link", "--seeds", "2", "--controllers", "nlpd,nlpid", "--no-speed", "--no-record"]

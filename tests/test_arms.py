@@ -11,9 +11,9 @@ import pytest
 
 from nlhinf.design.checked import PER_JOINT_SPREAD, joint_weight_scales
 from nlhinf.design.stability import frozen_states
-from nlhinf.io.bench_scenario import MARGIN, STEP_DEFLECTION, STEP_SHARE, loop_compliance, payload_cap
-from nlhinf.io.robot_import import import_robot, parse_torque_limits
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.bench_scenario import MARGIN, STEP_DEFLECTION, STEP_SHARE, loop_compliance, payload_cap
+from nlhinf.app.robot_import import import_robot, parse_torque_limits
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.model.data import SCENARIO_DIR
 from nlhinf.model.plant import torque_limits
 
@@ -193,7 +193,7 @@ def test_the_cross_robot_table_gives_each_arms_ratios_and_designability():
     2 : 1 : 1 : 0.5 for NL PD,
     NL PID, linear PID, RNL PID), no divergence, and alpha over its bound box below 1; a scenario not named
     arm_* is left out."""
-    from nlhinf.io.docs import block
+    from nlhinf.app.docs import block
 
     sc = load_scenario("arm_ur5")
     scale = {"nlpd": 2.0, "nlpid": 1.0, "pid": 1.0, "rnlpid": 0.5}
@@ -222,7 +222,7 @@ def test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count():
     intervals' numbers, not their text, either way. NL PID / NL PD spread over 0.9-1.1 across the seeds holds
     one ("not shown"), RNL PID / NL PID is 2 ("reversed"), and NL PID / linear PID is 0.9996 on every seed: it
     prints as 1 yet lies below one ("holds"; read from the rounded text it was "not shown")."""
-    from nlhinf.io.docs import block
+    from nlhinf.app.docs import block
 
     sc = load_scenario("arm_ur5")
     for seeds in (4, 16):
@@ -249,7 +249,7 @@ def test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count():
 def test_the_cross_robot_table_says_where_the_papers_ordering_is_reversed_or_not_measured():
     """The ordering column from exact ratios: an NL PID twice the linear PID's error on every seed (interval
     2-2, above 1) is "reversed", and with no RNL PID runs its ratio is "–"."""
-    from nlhinf.io.docs import block
+    from nlhinf.app.docs import block
 
     sc = load_scenario("arm_ur5")
     scale = {"nlpd": 4.0, "nlpid": 2.0, "pid": 1.0}
@@ -281,7 +281,7 @@ def test_a_bench_report_with_arms_holds_the_cross_robot_table(tmp_path):
     """results/report.md carries the same table as docs/arms.md: a section after the summary whose table is the
     docs' block, row for row (one arm, hand-made runs); a sweep of no arm has no such section."""
     from nlhinf.analysis.report import bench_report
-    from nlhinf.io.docs import Bench, block
+    from nlhinf.app.docs import Bench, block
 
     data = ur5_bench_data()
     report = bench_report(Bench(data).sweep, header="test", out=tmp_path, plots=False)

@@ -361,7 +361,7 @@ def test_the_compiled_kernels_run_as_the_numpy_path_with_noise_and_a_delay(case,
     diverge), its series within KERNEL_RTOL; and replayed on the numpy run's measured states, each period's
     torque and robust norm within 1e-12 of the numpy law's."""
     from nlhinf.control.controllers import ComputedTorque
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     sc = load_scenario("arm_xarm7") if case == "arm_xarm7" else request.getfixturevalue(case)
     design = request.getfixturevalue("rm10_design") if case == "rm10_rule" else make_design(sc)

@@ -189,7 +189,7 @@ def test_rerunning_into_a_finished_folder_refuses_without_resume_or_overwrite(tm
 
 
 def test_exit_status_says_whether_every_run_finished(tmp_path, monkeypatch):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     def broken(**kwargs):
         raise RuntimeError("injected failure")
@@ -338,7 +338,7 @@ def test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_ha
     """refuse_large_run: a run needing exactly half the available memory is taken, one byte more than half is
     refused in one line naming the estimate; with no reading of the memory nothing is refused."""
     from nlhinf.errors import ScenarioError
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
     from nlhinf.sweep import bench
 
     sc = load_scenario("two_link")
@@ -366,7 +366,7 @@ def test_the_design_phase_over_two_workers_equals_one_process_line_for_line_and_
     one); the designs, predictions and the RNL PID's layer verdicts equal one process's to the bit, and the
     progress lines come in the scenarios' order."""
     import nlhinf.sweep.bench
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     where = tmp_path / "pids"
     real = nlhinf.sweep.bench.prepare
@@ -408,7 +408,7 @@ def test_the_design_phase_over_two_workers_refuses_as_one_process_the_first_refu
     """Two refused scenarios designed over two workers: the error is the first one's in the scenarios' order,
     the message one process gives, whichever worker ends first."""
     from nlhinf.errors import ScenarioError
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     scenarios = []
     for name, extra in (("a", ""), ("b", "[weights]\nR = 1e-4\n"), ("c", "[weights]\nR = 2e-4\n")):

@@ -7,7 +7,7 @@ import json
 def test_the_blocks_that_read_two_link_paper_render_with_its_linear_pid_not_run():
     """Issue 33 item 3: a controller left out of a scenario's ``[bench] controllers`` is a missing row or a
     "-", never a crash. The committed runs of the 50 kHz family, its first 8 seeds, without the linear PID."""
-    from nlhinf.io.docs import RESULTS, block
+    from nlhinf.app.docs import RESULTS, block
 
     data = json.loads(RESULTS.read_text())
     family = [n for n in data["seeds"] if n.startswith("two_link_paper")]

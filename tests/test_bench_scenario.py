@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from nlhinf.errors import ModelError
-from nlhinf.io.bench_scenario import (
+from nlhinf.app.bench_scenario import (
     MARGIN,
     MAX_AMPLITUDE,
     PAYLOAD_OFFSET,
@@ -17,8 +17,8 @@ from nlhinf.io.bench_scenario import (
     step_torques,
     write_bench_scenario,
 )
-from nlhinf.io.robot_import import import_robot
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.robot_import import import_robot
+from nlhinf.app.scenario_files import load_scenario
 
 from .test_robot_import import URDF
 
@@ -141,7 +141,7 @@ def test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything(t
 def test_a_move_lasts_1_5_s_unless_a_velocity_limit_asks_for_longer():
     """move_time: a peak speed |a| / (T (1 - blend)) at most 90 % of the limit; 1.5 s where that holds (exactly
     at the limit's edge too), else the need rounded up to 0.1 s; a joint without a limit asks nothing."""
-    from nlhinf.io.bench_scenario import BLEND, MOVE_TIME, VELOCITY_SHARE, move_time
+    from nlhinf.app.bench_scenario import BLEND, MOVE_TIME, VELOCITY_SHARE, move_time
 
     assert (MOVE_TIME, BLEND, VELOCITY_SHARE) == (1.5, 0.25, 0.9)
     edge = 0.8 / (0.9 * 1.5 * 0.75)  # the limit at which 0.8 rad in 1.5 s peaks at exactly 90 % of it

@@ -23,7 +23,7 @@ import pytest
 
 from nlhinf.design.boundary_layer import visited_layer
 from nlhinf.design.checked import make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.sim import simulate
 from nlhinf.model.plant import draw_factors
 

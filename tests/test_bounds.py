@@ -103,7 +103,7 @@ def test_box_alpha_is_the_bounds_alpha_bit_for_bit(name):
     """The docs' designability column reads box_alpha: the same vertices, configurations and matrix functions
     as compute_bounds, so the same float (not merely close)."""
     from nlhinf.control.bounds import box_alpha
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     sc = load_scenario(name)
     assert box_alpha(sc, sc.nominal_model()) == compute_bounds(sc, sc.nominal_model()).alpha

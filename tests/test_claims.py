@@ -163,8 +163,8 @@ def test_a_file_that_is_not_toml_is_one_line(tmp_path):
 
 
 def test_a_refused_claims_file_is_one_line_and_exit_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
-    from nlhinf.io.cli import main
-    from nlhinf.io.docs import BEGIN, END
+    from nlhinf.app.cli import main
+    from nlhinf.app.docs import BEGIN, END
 
     readme = tmp_path / "README.md"
     readme.write_text(f"{BEGIN}\nold\n{END}\n")
@@ -176,7 +176,7 @@ def test_a_refused_claims_file_is_one_line_and_exit_2_and_writes_nothing(tmp_pat
 
 
 def test_bench_refuses_a_bad_claims_file_before_it_runs_or_writes_anything(tmp_path, monkeypatch, capsys):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     monkeypatch.setattr(claims_module, "CLAIMS", _file(tmp_path, RULE, _rule(margin=-0.1)))
     out = tmp_path / "results"
@@ -197,8 +197,8 @@ def test_the_reasons_figures_are_what_the_committed_data_give():
     import numpy as np
 
     from nlhinf.analysis.compare import from_sweep, median_ci
-    from nlhinf.io.docs import RESULTS, VERDICTS, Bench
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.docs import RESULTS, VERDICTS, Bench
+    from nlhinf.app.scenario_files import load_scenario
 
     reasons = [c.reason for c in read_claims()[1] if c.reason]
 

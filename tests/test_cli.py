@@ -1,6 +1,6 @@
 """python -m nlhinf: JSON output and one-line errors for bad input.
 
-The error matrix runs in this process through :func:`nlhinf.io.cli.main` (:func:`in_process`): a subprocess
+The error matrix runs in this process through :func:`nlhinf.app.cli.main` (:func:`in_process`): a subprocess
 costs an interpreter start and the package's imports (about half a second) per case. A few cases run in a
 real process (:func:`nlhinf`) for what only it shows: ``python -m nlhinf``'s exit status and stderr, and
 output that does not depend on the process (hash seeds, caches warmed by earlier tests).
@@ -13,7 +13,7 @@ import sys
 
 import pytest
 
-from nlhinf.io.cli import main
+from nlhinf.app.cli import main
 from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 
 
@@ -396,7 +396,7 @@ def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before():
     import io
     import math
 
-    from nlhinf.io.progress import EVERY_S, FIRST_S, tick
+    from nlhinf.app.progress import EVERY_S, FIRST_S, tick
 
     class Watched(io.StringIO):
         command, phase, started, last, lines = "x", "thinking", 100.0, 100.0, 0
@@ -412,7 +412,7 @@ def test_the_heartbeat_speaks_after_its_first_quiet_and_not_before():
 
 def test_the_heartbeat_is_quiet_for_a_command_that_ends_first(capsys):
     """A block that ends within FIRST_S prints nothing (the thread stops with it)."""
-    from nlhinf.io.progress import heartbeat, phase
+    from nlhinf.app.progress import heartbeat, phase
 
     with heartbeat("x"):
         phase("thinking")
@@ -450,8 +450,8 @@ def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
     import math
 
     from nlhinf.errors import ScenarioError
-    from nlhinf.io.cli import RATE, SEED, SEEDS, WORKERS
-    from nlhinf.io.pipeline import MAX_SEED, seed_range
+    from nlhinf.app.cli import RATE, SEED, SEEDS, WORKERS
+    from nlhinf.app.pipeline import MAX_SEED, seed_range
 
     assert (SEEDS("1"), SEEDS("100000"), SEED("0"), SEED(str(MAX_SEED)), RATE("1e7")) == (1, 100000, 0, MAX_SEED, 1e7)
     assert RATE("5e-324") == 5e-324 and (WORKERS("0"), WORKERS("256")) == (0, 256)
@@ -470,7 +470,7 @@ def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
 def test_a_live_progress_bar_in_a_log_silences_the_heartbeat():
     """In a log the sweep's bar writes every LOG_EVERY_S; the heartbeat speaks after EVERY_S of quiet, at least
     twice that, so a bench's log does not carry both lines every half minute (they alternated at 30 s each)."""
-    from nlhinf.io.progress import EVERY_S, FIRST_S
+    from nlhinf.app.progress import EVERY_S, FIRST_S
     from nlhinf.sweep.bench import LOG_EVERY_S
 
     assert LOG_EVERY_S == 30.0 and EVERY_S == 60.0 and EVERY_S >= 2 * LOG_EVERY_S and FIRST_S < 2.0
@@ -484,7 +484,7 @@ def test_after_main_the_start_up_handler_gives_way_to_the_default():
         "def _early_sigterm(*a): pass\n"
         "_early_sigterm.__module__ = 'nlhinf'\n"
         "signal.signal(signal.SIGTERM, _early_sigterm)\n"
-        "from nlhinf.io.cli import main\n"
+        "from nlhinf.app.cli import main\n"
         "main(['run', 'two_link', '--controller', 'pid'])\n"
         "print(signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)\n"
     )

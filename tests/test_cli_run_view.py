@@ -1,6 +1,6 @@
 """What users read from run, view, check, compare and the bench report, off the shipped path (issue 18).
 
-Every case runs in-process through :func:`nlhinf.io.cli.main` on short scenarios (0.3 s of the 2-link arm, a
+Every case runs in-process through :func:`nlhinf.app.cli.main` on short scenarios (0.3 s of the 2-link arm, a
 small bound box so that the design takes a fraction of a second) and asserts exit codes, files and the
 one line a user reads.
 """
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from nlhinf.control.controllers import CONTROLLERS
-from nlhinf.io.cli import main
+from nlhinf.app.cli import main
 
 from .test_recording import rrd_rows
 
@@ -318,7 +318,7 @@ def test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes(two_
 
     import nlhinf.design.checked as checked
     from nlhinf.analysis.stability_check import design_rules
-    from nlhinf.io import cli
+    from nlhinf.app import cli
 
     found, none = checked.RuleValue(1.1, *[float("nan")] * 4), checked.RuleValue(None, 1e-8, 1e8, 0.5, -0.1)
     rules = checked.Rules(found, found, np.ones(2), none)
@@ -346,7 +346,7 @@ def test_the_error_plot_is_titled_with_the_seed_whose_traces_it_shows(tmp_path, 
     """A resumed sweep can hold traces of another seed than its first (issue 18, F5)."""
     import nlhinf.analysis.plots
     from nlhinf.analysis.report import bench_report
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
     from nlhinf.sweep.bench import run_sweep
 
     drawn = []

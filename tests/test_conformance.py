@@ -32,7 +32,7 @@ import pytest
 from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.boundary_layer import visited_layer
 from nlhinf.design.checked import prepare
-from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.app.scenario_files import available_scenarios, load_scenario
 from nlhinf.loop.batch import simulate_batch
 from nlhinf.model.plant import draw_factors
 

@@ -155,7 +155,7 @@ def test_the_compiled_error_lyapunov_solve_equals_the_numpy_one(n):
 @pytest.fixture(scope="module")
 def xarm7():
     """A 7-joint arm whose RNL PID is designable (alpha < 1 over its box)."""
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     return load_scenario("arm_xarm7")
 

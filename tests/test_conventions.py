@@ -58,7 +58,7 @@ def test_q_max_is_sampled_at_the_control_instants_a_little_below_the_closed_form
     10/(sqrt(3) T^2) = 1.6031873 rad/s^2; compute_bounds samples it at 1 kHz on two_link (8.8e-7 below) and at
     50 kHz on two_link_paper (6.8e-10 below)."""
     from nlhinf.control.bounds import compute_bounds
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     closed = math.sqrt(2) * (math.pi / 4) * 10 / (math.sqrt(3) * 2.0**2)
     assert closed == pytest.approx(1.6031872877, abs=1e-10)

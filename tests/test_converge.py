@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from nlhinf.design.checked import make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.converge import CANDIDATES, EVALUATIONS, TOLERANCE, converge
 
 
@@ -41,7 +41,7 @@ def test_the_shipped_physics_is_the_cheapest_converged_setting(name, seeds, cont
 
 def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_path, capsys):
     """A scenario whose reference costs hours says so first (issue 18, K-list: converge without a word)."""
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     from .test_cli import GOOD, write
 

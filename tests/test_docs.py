@@ -24,7 +24,7 @@ NOT_FIGURES = re.compile(r"`[^`]*`|\b(?:Sections?|eqs?\.|Fig(?:ure)?s?\.?|Tables
 
 def _outside_blocks(text: str) -> str:
     """``text`` with every generated block (the README's verdict block included) cut out."""
-    from nlhinf.io.docs import BEGIN, END
+    from nlhinf.app.docs import BEGIN, END
 
     text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), "", text, flags=re.S)
     text = re.sub(r"<!-- generated: fig (\S+) -->.*?<!-- end of generated: fig \1 -->", "", text)
@@ -38,7 +38,7 @@ def hand_tables_with_figures(text: str) -> list[str]:
 
 
 def test_the_figure_check_flags_a_typed_table_and_passes_a_generated_one():
-    from nlhinf.io.docs import BEGIN, END
+    from nlhinf.app.docs import BEGIN, END
 
     typed = "| ratio | joint 1 |\n|---|---|\n| NL PID / NL PD | 0.444 (0.349–0.530) |\n"
     assert hand_tables_with_figures(typed) == ["| NL PID / NL PD | 0.444 (0.349–0.530) |"]
@@ -56,7 +56,7 @@ def test_every_table_with_figures_lies_in_a_generated_block(page):
 def test_every_generated_block_is_what_the_committed_bench_data_gives():
     """A hand edit of a generated table (or a change of the code behind it) fails here until
     `python -m nlhinf docs results` is rerun after `make bench`."""
-    from nlhinf.io.docs import RESULTS, Bench, block, blocks_in
+    from nlhinf.app.docs import RESULTS, Bench, block, blocks_in
 
     bench = Bench(json.loads(RESULTS.read_text()))
     found = []
@@ -81,7 +81,7 @@ def _results_folder(tmp_path: Path, bench_folder: Path) -> Path:
 
 def _sandbox(tmp_path, monkeypatch, readme_text: str, bench_folder: Path):
     """A results folder, and the committed data, README and docs/ of a checkout, all under tmp_path."""
-    import nlhinf.io.docs as docs
+    import nlhinf.app.docs as docs
 
     results = _results_folder(tmp_path, bench_folder)
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
@@ -95,8 +95,8 @@ def _sandbox(tmp_path, monkeypatch, readme_text: str, bench_folder: Path):
 
 
 def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path, monkeypatch, capsys, bench_folder):
-    import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
+    import nlhinf.app.docs as docs
+    from nlhinf.app.cli import main
 
     results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n", bench_folder)
     key = "scenario two_link"
@@ -116,8 +116,8 @@ def test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them(tmp_path
 def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_exit_2(
     tmp_path, monkeypatch, capsys, bench_folder
 ):
-    import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
+    import nlhinf.app.docs as docs
+    from nlhinf.app.cli import main
 
     results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     (pages / "a.md").write_text("<!-- generated: nonsense x; y -->\n<!-- end of generated: nonsense x -->\n")
@@ -133,8 +133,8 @@ def test_an_unknown_block_kind_or_a_results_folder_without_summary_is_one_line_e
 def test_docs_committed_rewrites_the_blocks_from_the_committed_data_and_copies_nothing(
     tmp_path, monkeypatch, capsys, bench_folder
 ):
-    import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
+    import nlhinf.app.docs as docs
+    from nlhinf.app.cli import main
 
     results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0
@@ -162,8 +162,8 @@ def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_col
 def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys, bench_folder):
     """The performance blocks read benchmarks/performance.json (tests/test_performance_docs.py checks their
     figures); a rerun of the driver shows in the page after ``docs --committed``."""
-    import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
+    import nlhinf.app.docs as docs
+    from nlhinf.app.cli import main
 
     from .test_performance_docs import performance
 
@@ -193,8 +193,8 @@ def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_p
 
 def _checkout(tmp_path, monkeypatch, bench_folder):
     """A sandbox checkout whose committed data and pages ``docs`` has written once from the bench: its files."""
-    import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
+    import nlhinf.app.docs as docs
+    from nlhinf.app.cli import main
 
     results, readme, pages = _sandbox(tmp_path, monkeypatch, f"# t\n\n{docs.BEGIN}\n{docs.END}\n", bench_folder)
     (pages / "r.md").write_text(
@@ -248,7 +248,7 @@ def _scale_first_nominal_peak(runs: list) -> None:
 
 def _nominal_rows_of_the_drawn_plant(results: Path) -> None:
     """nominal.jsonl's rows relabelled as runs of two_link's own (perturbed) plants, checksums made good."""
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
     from nlhinf.sweep.journal import row_checksum
 
     rows = [json.loads(line) for line in (results / "nominal.jsonl").read_text().splitlines()]
@@ -298,7 +298,7 @@ REFUSED = {
 def test_docs_refuses_anything_but_a_complete_bench_of_this_code_in_one_line_and_touches_no_file(
     case, tmp_path, monkeypatch, capsys, bench_folder
 ):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
     before = {f: f.read_bytes() for f in files}
@@ -316,7 +316,7 @@ def test_a_recording_whose_bytes_are_not_the_journals_is_refused(tmp_path, monke
     """Where the journal has a recording's SHA-256 the file must still have it (a rerecorded or edited MCAP)."""
     import hashlib
 
-    from nlhinf.io.bench_check import verify_bench
+    from nlhinf.app.bench_check import verify_bench
     from nlhinf.sweep.journal import row_checksum
 
     results = _results_folder(tmp_path, bench_folder)
@@ -369,8 +369,8 @@ def test_replace_all_stages_every_file_before_it_renames_one(tmp_path, monkeypat
 def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_tolerance(
     tmp_path, monkeypatch, capsys, bench_folder
 ):
-    from nlhinf.io.bench_check import agreement, version_note
-    from nlhinf.io.cli import main
+    from nlhinf.app.bench_check import agreement, version_note
+    from nlhinf.app.cli import main
 
     results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
     data = json.loads(files[1].read_text())
@@ -390,19 +390,19 @@ def test_docs_notes_other_library_versions_and_compares_the_figures_within_the_t
 
 
 # ----------------------------------------------------------------------------------------------------------
-# the sentences that quote a run: fragments rendered from the committed data (nlhinf/io/prose.py)
+# the sentences that quote a run: fragments rendered from the committed data (nlhinf/app/prose.py)
 
 
 def _committed():
-    from nlhinf.io.docs import RESULTS, VERDICTS, Bench
+    from nlhinf.app.docs import RESULTS, VERDICTS, Bench
 
     return Bench(json.loads(RESULTS.read_text()), json.loads(VERDICTS.read_text()))
 
 
 def test_every_generated_fragment_of_a_sentence_is_what_the_committed_data_give():
     """A sentence's figure typed over (or data that no longer give it) fails here until `docs --committed`."""
-    from nlhinf.io.docs import fragment, fragments_in
-    from nlhinf.io.prose import FRAGMENTS
+    from nlhinf.app.docs import fragment, fragments_in
+    from nlhinf.app.prose import FRAGMENTS
 
     bench, found = _committed(), set()
     for page in PAGES:
@@ -441,7 +441,7 @@ def test_the_sentences_issue_30_found_false_now_say_what_the_data_give(page):
 
 
 def _edited(edit) -> object:
-    from nlhinf.io.docs import Bench
+    from nlhinf.app.docs import Bench
 
     bench = _committed()
     data = json.loads(json.dumps(bench.data))
@@ -466,7 +466,7 @@ def _scale_profile(data: dict) -> None:
     [(_scale_steady, "results-rm10.md", "rm10-nlpd-steady"), (_scale_profile, "robustness.md", "two-link-noise")],
 )
 def test_editing_one_number_of_the_data_changes_the_sentence_that_quotes_it(edit, page, name):
-    from nlhinf.io.docs import blocks_text, fragment
+    from nlhinf.app.docs import blocks_text, fragment
 
     text = (ROOT / "docs" / page).read_text()
     bench = _edited(edit)
@@ -479,7 +479,7 @@ def test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_include
     """The RNL PID's wrist span on the RM-10 runs over joints 4 to 6: lowering the RNL PID's peaks at joint 4
     alone (the first wrist joint, not one of the three heavy joints the sentence names one by one) moves the
     span; at joint 5 too, where it ends."""
-    from nlhinf.io.docs import fragment
+    from nlhinf.app.docs import fragment
 
     def lower(joint):
         def edit(data):
@@ -497,7 +497,7 @@ def test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_include
 
 
 def test_an_unknown_fragment_is_one_line():
-    from nlhinf.io.docs import blocks_text
+    from nlhinf.app.docs import blocks_text
 
     with pytest.raises(ValueError, match="unknown generated fragment 'nonsense'"):
         blocks_text("a <!-- generated: fig nonsense -->x<!-- end of generated: fig nonsense --> b", {})
@@ -506,7 +506,7 @@ def test_an_unknown_fragment_is_one_line():
 def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_torques():
     """Data without peak |τ| (a bench before results.json carried it): the sentence says so rather than a
     figure; with them, the figures are the medians' spreads."""
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.prose import fragment_text
 
     def without(data):
         for r in data["runs"]:
@@ -526,7 +526,7 @@ def test_the_torque_sentence_renders_from_the_runs_once_the_data_carry_their_tor
 
 
 def test_bit_for_bit_names_the_library_versions_of_the_data():
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.prose import fragment_text
 
     assert "predate their record" in fragment_text("versions", _edited(lambda d: d.pop("versions", None)))
     versions = {"mujoco": "4.1.0", "numpy": "2.3.0", "scipy": "1.16.0"}
@@ -544,8 +544,8 @@ _NUMBER = re.compile(r"(?<![\w.])[−-]?\d+(?:[.,]\d+)*(?:e[-+−]?\d+)?(?:·10[
 
 #: Per page, the numbers its prose types outside generated text: the paper's figures, the scenarios' parameters,
 #: the statistics' coverage, section numbers, test tolerances, design-check and model constants. A run's figure
-#: is never among them (the bench's data, and the studies beside it, nlhinf/io/studies.py, are rendered by
-#: nlhinf/io/prose.py); a new number fails here until it is generated or declared.
+#: is never among them (the bench's data, and the studies beside it, nlhinf/app/studies.py, are rendered by
+#: nlhinf/app/prose.py); a new number fails here until it is generated or declared.
 TYPED = {
     "results-rm10.md": "0 1 2 4 19 20 32 40 50 95 98 −8 1000 6.25 0.082",
     "results-two-link.md": "0 1 2 5 7 31 32 50 83 95 98 0.5 −60 0.01 0.074",
@@ -567,7 +567,7 @@ def typed_numbers(text: str) -> set[str]:
 @pytest.mark.parametrize("page", TYPED)
 def test_every_number_typed_in_a_results_page_is_a_declared_constant(page):
     new = typed_numbers((ROOT / "docs" / page).read_text()) - set(TYPED[page].split())
-    assert not new, f"{page} types {sorted(new)}: generate them from the data (nlhinf/io/prose.py) or declare them"
+    assert not new, f"{page} types {sorted(new)}: generate them from the data (nlhinf/app/prose.py) or declare them"
 
 
 def test_the_typed_number_check_sees_a_typed_figure_and_not_a_generated_one():
@@ -578,7 +578,7 @@ def test_the_typed_number_check_sees_a_typed_figure_and_not_a_generated_one():
 
 def test_a_robustness_profile_with_a_run_missing_is_refused(tmp_path, bench_folder):
     """A profile's journal must hold every controller on every seed of each level, the plain level once."""
-    from nlhinf.io.bench_check import verify_bench
+    from nlhinf.app.bench_check import verify_bench
     from nlhinf.sweep.journal import row_checksum
 
     results = _results_folder(tmp_path, bench_folder)
@@ -604,8 +604,8 @@ def test_a_robustness_profile_with_a_run_missing_is_refused(tmp_path, bench_fold
 
 
 def test_docs_committed_notes_data_of_other_library_versions(tmp_path, monkeypatch, capsys, bench_folder):
-    from nlhinf.io.bench_check import environment_note
-    from nlhinf.io.cli import main
+    from nlhinf.app.bench_check import environment_note
+    from nlhinf.app.cli import main
 
     results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
     data = json.loads(files[1].read_text())
@@ -622,7 +622,7 @@ def test_docs_committed_notes_data_of_other_library_versions(tmp_path, monkeypat
 def test_a_bench_that_lacks_a_scenario_a_page_reads_is_one_line_and_touches_no_file(
     tmp_path, monkeypatch, capsys, bench_folder
 ):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     results, argv, files = _checkout(tmp_path, monkeypatch, bench_folder)
     page = tmp_path / "docs" / "paper.md"
@@ -640,7 +640,7 @@ def test_a_bench_that_lacks_a_scenario_a_page_reads_is_one_line_and_touches_no_f
 def test_the_version_note_counts_every_run_metric_and_figure_only_one_side_has():
     """agreement walks both extracts: a run, a metric or a joint only one side has and a figure finite on one
     side only each count as one beyond the tolerance; figures not finite on both sides are not compared."""
-    from nlhinf.io.bench_check import agreement
+    from nlhinf.app.bench_check import agreement
 
     run = lambda seed, peaks, status="ok": ["two_link", "nlpd", seed, status, {"peak_error": peaks}]  # noqa: E731
     old = {"runs": [run(0, [0.1, 0.2]), run(1, [0.1, 0.2])]}
@@ -655,7 +655,7 @@ def test_only_the_benchs_own_profiles_feed_the_docs_each_in_the_folder_of_its_sc
     """bench_profiles: a profile another command left under robustness/ (marker "profile", which a bench's
     --overwrite keeps) is not read, whatever scenario it names, and sorted order cannot let it replace the
     bench's; a bench profile whose folder is not its scenario's name is refused in one line."""
-    from nlhinf.io.bench_check import bench_profiles
+    from nlhinf.app.bench_check import bench_profiles
     from nlhinf.sweep.journal import MARKER
 
     def profile(folder: str, kind: str, scenario: str):
@@ -689,7 +689,7 @@ def test_the_rnl_pid_sentence_takes_its_verbs_from_the_data():
     """rm10-rnlpid-helps: on the committed data it lowers the peak everywhere; with the RNL PID's peak twenty
     times larger at one wrist joint on every seed the wrist part says it changes the error (a signed span);
     with every wrist peak so it says "but raises it by"."""
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.prose import fragment_text
 
     assert "and by " in fragment_text("rm10-rnlpid-helps", _committed())
 
@@ -724,14 +724,14 @@ def test_replace_all_never_writes_through_a_link_at_its_temporary_name(tmp_path)
 
 
 # ----------------------------------------------------------------------------------------------------------
-# the machine line and the studies beside the bench (nlhinf/io/studies.py): rendered from committed data
+# the machine line and the studies beside the bench (nlhinf/app/studies.py): rendered from committed data
 
 
 def test_the_machine_line_says_what_the_data_record_and_nothing_they_lack(bench_folder):
     """Data without a machine record (a bench before it was recorded) name the MuJoCo version alone; with it,
     the CPU, its cores and Python; the committed data's line is theirs."""
-    from nlhinf.io.docs import results_data
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.docs import results_data
+    from nlhinf.app.prose import fragment_text
 
     assert fragment_text("machine", _edited(lambda d: d.pop("machine", None))) == "ran under MuJoCo 4.2.0"
     m = _committed().data["machine"]
@@ -746,8 +746,8 @@ def test_the_machine_line_says_what_the_data_record_and_nothing_they_lack(bench_
 
 
 def _edited_study(name: str, edit) -> object:
-    from nlhinf.io.docs import Bench
-    from nlhinf.io.studies import load_studies
+    from nlhinf.app.docs import Bench
+    from nlhinf.app.studies import load_studies
 
     bench, studies = _committed(), json.loads(json.dumps(load_studies()))
     edit(studies[name])
@@ -759,7 +759,7 @@ def _row(study: dict, table: str, axis: str, level: float, controller: str) -> d
 
 
 def test_the_seed_by_seed_check_sentences_are_the_rate_delay_profiles():
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.prose import fragment_text
 
     bench = _committed()
     assert fragment_text("seed-check", bench) == (
@@ -799,8 +799,8 @@ def test_a_profile_studys_file_is_the_extract_of_what_its_command_writes(tmp_pat
     import io
 
     from nlhinf.analysis.robustness import ProfileResult
-    from nlhinf.io.cli import main
-    from nlhinf.io.studies import PROFILE_KEYS, STUDIES, load_studies, profile_extract, study_path, study_text
+    from nlhinf.app.cli import main
+    from nlhinf.app.studies import PROFILE_KEYS, STUDIES, load_studies, profile_extract, study_path, study_text
 
     empty = ProfileResult("x", (), (), {}, {}).to_json()
     assert set(PROFILE_KEYS) <= set(empty)
@@ -814,7 +814,7 @@ def test_a_profile_studys_file_is_the_extract_of_what_its_command_writes(tmp_pat
         if "robustness" not in STUDIES[name][1]:
             continue
         assert study["command"] == STUDIES[name][1] and study.keys() == small.keys(), name
-        assert study_path(name).read_text() == study_text(study), name  # as `python -m nlhinf.io.studies` writes it
+        assert study_path(name).read_text() == study_text(study), name  # as `python -m nlhinf.app.studies` writes it
         for key in PROFILE_KEYS:
             rows = study[key]
             assert type(rows) is type(small[key]), (name, key)
@@ -824,7 +824,7 @@ def test_a_profile_studys_file_is_the_extract_of_what_its_command_writes(tmp_pat
 
 
 def test_the_torque_limit_sentences_are_the_rm10_profiles():
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.prose import fragment_text
 
     bench = _committed()
     assert fragment_text("torque-saturation", bench) == (
@@ -856,7 +856,7 @@ def test_the_torque_limit_sentences_are_the_rm10_profiles():
 
 
 def test_the_exponent_sentence_is_the_per_joint_exponent_study():
-    from nlhinf.io.prose import fragment_text
+    from nlhinf.app.prose import fragment_text
 
     assert fragment_text("exponent-runs", _committed()) == (
         "On the UR5 the NL PID's worst joint peaks at about 0.097 rad at p = ½ (shoulder lift), 0.12 at ¾ and 0.37"
@@ -880,7 +880,7 @@ def test_the_exponent_studys_file_is_what_its_script_writes(tmp_path, monkeypatc
     import importlib.util
     import sys
 
-    from nlhinf.io.studies import load_studies
+    from nlhinf.app.studies import load_studies
 
     spec = importlib.util.spec_from_file_location("pje", ROOT / "benchmarks" / "per_joint_exponent.py")
     script = importlib.util.module_from_spec(spec)
@@ -896,12 +896,12 @@ def test_the_exponent_studys_file_is_what_its_script_writes(tmp_path, monkeypatc
 
 
 def test_make_studies_reruns_each_studys_own_command_and_writes_its_file(tmp_path, monkeypatch):
-    """``make studies`` (:func:`nlhinf.io.studies.rerun`): each study's command as :data:`STUDIES` states it,
+    """``make studies`` (:func:`nlhinf.app.studies.rerun`): each study's command as :data:`STUDIES` states it,
     under this interpreter, from the checkout's root; a profile into its own folder (replaced), then its
     extract written to its committed file; the exponent study writes its own."""
     import sys
 
-    from nlhinf.io import studies
+    from nlhinf.app import studies
 
     calls, written = [], {}
     monkeypatch.setattr(studies.subprocess, "run", lambda argv, check, cwd: calls.append((argv, check, cwd)))

@@ -59,7 +59,7 @@ def test_a_sweep_worker_imports_no_plotting_or_viewer_package(tmp_path):
         f"""
         import json, os, sys
         import nlhinf.sweep.bench as bench
-        from nlhinf.io.cli import main
+        from nlhinf.app.cli import main
 
         HEAVY, OUT, PARENT = {HEAVY!r}, {str(out)!r}, os.getpid()
         original = bench.run_batch

@@ -1,6 +1,6 @@
 """The package's layers are its folders, and every import points down.
 
-    model <- control <- design <- loop <- sweep <- analysis <- io
+    model <- control <- design <- loop <- sweep <- analysis <- app
 
 The order is :data:`nlhinf.LAYERS`; each folder's docstring says what it may
 import. Imports are read from the source (module level and inside functions),
@@ -17,6 +17,8 @@ import nlhinf
 PACKAGE = Path(nlhinf.__file__).parent
 #: Modules beneath every layer, at the package's top.
 BASE = {"errors", "_version", "atomic", "interrupt", "table"}
+#: Modules kept only as deprecated aliases of a renamed layer (``nlhinf.io`` is ``nlhinf.app``, issue 32).
+DEPRECATED = {"io"}
 RANK = {**{m: -1 for m in BASE}, **{layer: i for i, layer in enumerate(nlhinf.LAYERS)}}
 
 
@@ -56,11 +58,32 @@ def _layer(dotted: str) -> str | None:
 def test_the_package_is_its_layer_folders_and_the_base_modules():
     top = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__", "__main__"}
     folders = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()}
-    assert top == BASE, f"modules outside a layer folder: {top - BASE}"
+    assert top == BASE | DEPRECATED, f"modules outside a layer folder: {top - BASE - DEPRECATED}"
     assert folders == set(nlhinf.LAYERS), f"folders {folders} != layers {nlhinf.LAYERS}"
     for layer in nlhinf.LAYERS:
         doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
         assert doc and "import" in doc, f"nlhinf/{layer}/__init__.py does not say what it may import"
+
+
+def test_the_old_name_of_the_application_layer_warns_and_gives_its_modules_themselves():
+    """``nlhinf.io`` was renamed ``nlhinf.app``: a script of the old name still runs, told to move, and what it
+    imports is the one module (its functions and state), not a second copy of it."""
+    import importlib.util
+    import subprocess
+    import sys
+
+    code = (
+        "import warnings; warnings.simplefilter('error', DeprecationWarning)\n"
+        "try:\n import nlhinf.io.scenario_files\nexcept DeprecationWarning as w: print(w)\n"
+        "warnings.simplefilter('ignore')\n"
+        "import nlhinf.io.scenario_files as old, nlhinf.app.scenario_files as new\n"
+        "from nlhinf.io.cli import main\n"
+        "import nlhinf.app.cli\n"
+        "print(old is new, new.__spec__.name, main is nlhinf.app.cli.main)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.splitlines() == ["nlhinf.io is deprecated: it is now nlhinf.app", "True nlhinf.app.scenario_files True"]
+    assert importlib.util.find_spec("nlhinf.app.cli") is not None
 
 
 def test_no_module_imports_from_a_layer_above_it():

@@ -357,7 +357,7 @@ def test_the_committed_performance_json_fills_every_block_of_the_page():
     import json
 
     from nlhinf.analysis.performance import PERFORMANCE_KINDS
-    from nlhinf.io.docs import PERFORMANCE, Bench, block, blocks_in
+    from nlhinf.app.docs import PERFORMANCE, Bench, block, blocks_in
 
     text = (ROOT / "docs" / "performance.md").read_text()
     keys = [k for k in blocks_in(text) if k.startswith("performance ")]

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from nlhinf.io.cli import main
+from nlhinf.app.cli import main
 from nlhinf.sweep.journal import MARKER
 
 SHORT = 'base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n'

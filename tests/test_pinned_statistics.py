@@ -17,8 +17,8 @@ from nlhinf.analysis.compare import Comparison, median_ci
 from nlhinf.analysis.report import cvar, evaluate_claim, paired_ratio, sensitivity, win_rate_table, win_rates
 from nlhinf.analysis.robustness import ProfileCell, ProfileResult, tolerance
 from nlhinf.design.stability import Prediction
-from nlhinf.io.regression import compare_to_baseline
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.regression import compare_to_baseline
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.metrics import peak_integral_error
 from nlhinf.sweep.journal import RunResult
 
@@ -235,7 +235,7 @@ def test_the_verdict_tables_new_columns_equal_an_independent_implementation_on_t
     import json
 
     from nlhinf.analysis.report import load_claims, load_rule
-    from nlhinf.io.docs import VERDICTS, verdicts_from_data
+    from nlhinf.app.docs import VERDICTS, verdicts_from_data
 
     data, rule = json.loads(VERDICTS.read_text()), load_rule()
     readme = {
@@ -285,7 +285,7 @@ def test_each_rows_bootstrap_power_is_within_its_monte_carlo_error_of_the_exact_
 
     from nlhinf.analysis.report import load_claims, load_rule
     from nlhinf.analysis.statistics import RESAMPLES, bootstrap_power, ratio_band
-    from nlhinf.io.docs import VERDICTS
+    from nlhinf.app.docs import VERDICTS
 
     data, rule = json.loads(VERDICTS.read_text()), load_rule()
     checked = 0

@@ -1,4 +1,4 @@
-"""nlhinf.io.pipeline: the bench as a library call, without argv (issue 32, "commands only parse and print").
+"""nlhinf.app.pipeline: the bench as a library call, without argv (issue 32, "commands only parse and print").
 
 ``python -m nlhinf bench`` is the command line's face of :func:`run_bench`; the tests of the command
 (test_bench.py, test_results_folder.py, test_resume.py, ...) pin its messages and files. These call it from
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from nlhinf.errors import ScenarioError
-from nlhinf.io.pipeline import BenchOptions, BenchOutputs, run_bench
+from nlhinf.app.pipeline import BenchOptions, BenchOutputs, run_bench
 
 
 @pytest.fixture

@@ -99,7 +99,7 @@ def test_a_payload_is_a_uniform_cube_on_its_carrier_and_detaching_restores_it():
     the centre of mass ``offset`` from the carrier's origin; detach_payload restores the massless carrier."""
     import mujoco
 
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     sc = load_scenario("arm_ur5")
     plant = sc.plant(0)

@@ -129,7 +129,7 @@ def test_a_robot_card_outside_the_package_is_a_robot(tmp_path):
     """A card file (its MJCF beside it) names a robot, as a path from the scenario file."""
     import shutil
 
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     shutil.copy(ROOT / "mjcf" / "two_link.xml", tmp_path / "arm.xml")
     card = (ROOT / "mjcf" / "two_link.toml").read_text().replace('mjcf = "two_link.xml"', 'mjcf = "arm.xml"')

@@ -31,7 +31,7 @@ def test_every_test_the_readme_and_docs_name_exists():
 
 def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_path):
     from nlhinf.analysis.report import verdict_table
-    from nlhinf.io.docs import verdict_data, verdicts_from_data
+    from nlhinf.app.docs import verdict_data, verdicts_from_data
 
     from .test_report import EVEN, _hand_sweep
 
@@ -42,8 +42,8 @@ def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_p
 
 
 def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monkeypatch, bench_folder):
-    import nlhinf.io.docs as docs
-    from nlhinf.io.cli import main
+    import nlhinf.app.docs as docs
+    from nlhinf.app.cli import main
 
     from .test_docs import _results_folder
 
@@ -67,7 +67,7 @@ def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monk
 def test_the_readmes_verdict_table_is_the_one_the_committed_bench_data_gives():
     """A hand edit of the table (or a change of the claims, the rule or the statistics) fails here until
     `python -m nlhinf docs results` is rerun after `make bench`."""
-    from nlhinf.io.docs import VERDICTS, readme_block
+    from nlhinf.app.docs import VERDICTS, readme_block
 
     text = (ROOT / "README.md").read_text()
     assert readme_block(VERDICTS) in text

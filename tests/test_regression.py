@@ -1,4 +1,4 @@
-"""CI regression on the peak-error ratios (nlhinf.io.regression) and that it catches broken controllers.
+"""CI regression on the peak-error ratios (nlhinf.app.regression) and that it catches broken controllers.
 
 The fast suite regresses the two_link part of the committed baseline (every seed of its subset, whole runs:
 the same numbers ``make baseline`` wrote) and injects the faults there; the full subset, the 6-DOF rm10_rule's
@@ -15,8 +15,8 @@ import pytest
 import nlhinf.sweep.bench
 from nlhinf.control.controllers import RNLPID
 from nlhinf.errors import BaselineError
-from nlhinf.io.regression import BASELINE, SUBSET, compare_to_baseline, load_baseline, run_subset, summarise
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.regression import BASELINE, SUBSET, compare_to_baseline, load_baseline, run_subset, summarise
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.bench import run_sweep
 
 #: the scenario of the subset the fast tests regress on
@@ -95,7 +95,7 @@ def test_the_report_names_scenario_joint_ratio_baseline_and_tolerance(baseline):
 
 
 def test_tolerance_is_tighter_than_the_injected_faults_move_the_ratios(clean_sweep, baseline):
-    """The margin argument of nlhinf.io.regression, checked on the committed numbers."""
+    """The margin argument of nlhinf.app.regression, checked on the committed numbers."""
     tol = baseline["tolerance"]
     r = baseline["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]
     # without its integral the NL PID *is* the NL PD: the ratio becomes 1
@@ -112,7 +112,7 @@ def test_corrupted_baseline_is_refused(tmp_path, text):
 
 
 def test_baseline_check_says_when_the_library_versions_differ_and_the_tolerance_it_compares_within(baseline):
-    from nlhinf.io.regression import versions_note
+    from nlhinf.app.regression import versions_note
     from nlhinf.model.data import library_versions
 
     here = {**baseline, "versions": library_versions()}
@@ -130,10 +130,10 @@ def test_the_baseline_command_writes_the_subset_and_its_check_finds_no_regressio
     """``baseline PATH`` and ``baseline --check PATH`` as library calls behind the command: the written file is
     the subset's summary, and checking the same code against it gives no regression and no library note. The
     subset is its two_link part, the module's sweep of it (run once for every test here)."""
-    import nlhinf.io.regression
-    from nlhinf.io.cli import main
+    import nlhinf.app.regression
+    from nlhinf.app.cli import main
 
-    monkeypatch.setattr(nlhinf.io.regression, "run_subset", lambda workers=0, controllers=None: clean_sweep)
+    monkeypatch.setattr(nlhinf.app.regression, "run_subset", lambda workers=0, controllers=None: clean_sweep)
     path = tmp_path / "baseline.json"
     assert main(["baseline", str(path), "--workers", "1"]) == 0
     assert capsys.readouterr().out == f"wrote {path}\n"

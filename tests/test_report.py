@@ -16,7 +16,7 @@ from nlhinf.analysis.report import (
     paired_ratio,
 )
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS
-from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.app.scenario_files import available_scenarios, load_scenario
 from nlhinf.sweep.bench import run_sweep
 
 from .test_compare import results

@@ -1,4 +1,4 @@
-"""nlhinf.io.rerun_view: opening recordings in Rerun as a library call, without argv (issue 32).
+"""nlhinf.app.rerun_view: opening recordings in Rerun as a library call, without argv (issue 32).
 
 ``python -m nlhinf view`` is the command line's face of :func:`view_recordings`; test_viewer.py and
 test_cli_run_view.py pin its messages and the .rrd it writes. These call it from Python on a short run.
@@ -7,7 +7,7 @@ test_cli_run_view.py pin its messages and the .rrd it writes. These call it from
 import pytest
 
 from nlhinf.errors import RecordingError
-from nlhinf.io.rerun_view import ViewOptions, ViewOutputs, view_recordings
+from nlhinf.app.rerun_view import ViewOptions, ViewOutputs, view_recordings
 
 from .test_recording import rrd_rows
 from .test_viewer import recorded_results

@@ -8,7 +8,7 @@ import os
 import pytest
 
 from nlhinf.errors import ResultsFolderError, SchedulerError
-from nlhinf.io.cli import main
+from nlhinf.app.cli import main
 from nlhinf.sweep.journal import MARKER, ResultsFolder
 
 #: two_link cut to 0.3 s: a sweep of a few runs in well under a second of loop time (benches here skip its
@@ -511,7 +511,7 @@ def test_a_stop_noted_before_a_sweep_is_its_keyboard_interrupt_and_is_then_forgo
     """A library caller's sweep: a stop noted before it (its raise lost) is the KeyboardInterrupt it stood for,
     before any design or run; once it has been delivered so, the next sweep runs."""
     from nlhinf import interrupt
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
     from nlhinf.sweep.bench import run_sweep
 
     sc = load_scenario("two_link").replace(timing={"duration": 0.01})
@@ -530,14 +530,14 @@ def test_compare_and_baseline_cut_by_a_ctrl_c_print_no_report_and_write_no_basel
     """A Ctrl-C in their sweep: a report of the runs that finished would read as one of every seed, a baseline
     of half the subset as one of all of it; both are the interrupted line and 130, nothing written."""
     import nlhinf.analysis.compare
-    import nlhinf.io.regression
+    import nlhinf.app.regression
     from nlhinf.sweep.bench import Sweep
 
     def cut(scenarios, *args, **kwargs):
         return Sweep({sc.name: sc for sc in scenarios}, {}, {}, {}, interrupted=True)
 
     monkeypatch.setattr(nlhinf.analysis.compare, "run_sweep", cut)
-    monkeypatch.setattr(nlhinf.io.regression, "run_sweep", cut)
+    monkeypatch.setattr(nlhinf.app.regression, "run_sweep", cut)
     monkeypatch.chdir(tmp_path)
     assert main(command) == 130
     captured = capsys.readouterr()

@@ -14,7 +14,7 @@ import pytest
 from nlhinf.control.controllers import CONTROLLERS, resolve_controller
 from nlhinf.design.checked import design_key
 from nlhinf.errors import PluginError
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.bench import run_sweep
 from nlhinf.sweep.journal import ResultsFolder
 
@@ -161,7 +161,7 @@ def test_editing_a_plugin_reruns_its_runs_and_reuses_the_built_ins(short, tmp_pa
 
 
 def test_a_plugin_named_like_a_built_in_is_refused_naming_both(tmp_path, capsys):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     plugin = tmp_path / "fake.py"
     plugin.write_text(PLUGIN.replace("class JointPD", "class LinearPID").replace('"jointpd"', '"pid"'))
@@ -353,7 +353,7 @@ def test_a_full_disk_during_a_bench_is_one_line_exit_2_and_the_resume_completes(
     import os
 
     import nlhinf.sweep.journal as jmod
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     scenario = tmp_path / "short.toml"
     scenario.write_text('base = "two_link"\nname = "short"\nduration = 0.3\ndisturbances = []\n' + SMALL_BOX)
@@ -415,7 +415,7 @@ def test_editing_a_mesh_file_the_mjcf_loads_changes_the_hash(tmp_path):
 
 def test_the_code_version_hashes_the_run_layers_by_a_rule_of_folders():
     """code_version reads every module of the layers a run imports (model, control, design, loop, sweep, and
-    the leaves errors and atomic), a new one without an edit, and none above them (analysis/, io/: issue 32
+    the leaves errors and atomic), a new one without an edit, and none above them (analysis/, app/: issue 32
     found statistics, robustness and robot_import hashed by mistake), nor the sweep's three tools."""
     import nlhinf
     from nlhinf.model.data import RUN_FOLDER_TOOLS, RUN_FOLDERS, run_sources
@@ -427,5 +427,5 @@ def test_the_code_version_hashes_the_run_layers_by_a_rule_of_folders():
     }
     assert hashed == (every - RUN_FOLDER_TOOLS) | {"errors.py", "atomic.py"}
     assert {"loop/batch.py", "control/controllers.py", "model/plant.py", "sweep/journal.py"} <= hashed
-    assert not [f for f in hashed if f.startswith(("analysis/", "io/"))]
+    assert not [f for f in hashed if f.startswith(("analysis/", "app/"))]
     assert RUN_FOLDER_TOOLS == {"sweep/converge.py", "sweep/executor.py", "sweep/speed.py"}

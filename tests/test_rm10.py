@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from nlhinf.design.checked import make_design
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.metrics import compute_metrics
 from nlhinf.loop.sim import simulate
 from nlhinf.model.dynamics import NominalModel, RigidBodyDynamics

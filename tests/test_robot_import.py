@@ -11,10 +11,10 @@ import pytest
 from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.checked import make_design
 from nlhinf.errors import ModelError
-from nlhinf.io.cli import main
-from nlhinf.io.robot_import import import_robot
-from nlhinf.io.robot_sources import ERD_MODELS, erd_urdf
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.cli import main
+from nlhinf.app.robot_import import import_robot
+from nlhinf.app.robot_sources import ERD_MODELS, erd_urdf
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.sim import simulate
 from nlhinf.model.data import MJCF_DIR
 from nlhinf.model.dynamics import RigidBodyDynamics
@@ -427,7 +427,7 @@ def test_the_scalar_rules_r_is_the_square_of_its_weight(imported, monkeypatch):
     with the rule's search replaced by a known w_u = 7.3 (and epsilon = 0.02) the rule gives R = 53.29 and that
     epsilon for the imported starter (the slow test below runs the search itself, and writes the file)."""
     import nlhinf.design.checked as checked
-    from nlhinf.io.robot_import import rule_design
+    from nlhinf.app.robot_import import rule_design
 
     monkeypatch.setattr(checked, "min_control_weight", lambda *args, **kwargs: 7.3)
     monkeypatch.setattr(checked, "min_boundary_layer", lambda *args, **kwargs: 0.02)
@@ -442,7 +442,7 @@ def test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times
     times PER_JOINT_SPREAD falls below one: 0.1 (a spread of 10) keeps the scalar w_u^2 I, 0.099 the next
     value written, gives w_u^2 s_i with the scales at the rule's p (here a stand-in 1 and 0.32)."""
     import nlhinf.design.checked as checked
-    from nlhinf.io.robot_import import rule_design
+    from nlhinf.app.robot_import import rule_design
 
     monkeypatch.setattr(
         checked, "joint_weight_scales", lambda sc, p=0.5: np.array([1.0, lightest if p == 1.0 else 0.32])

@@ -10,7 +10,7 @@ import textwrap
 import pytest
 
 from nlhinf.errors import ModelError
-from nlhinf.io.cli import main
+from nlhinf.app.cli import main
 
 LINK = (
     '<link name="{}"><inertial><mass value="{}"/>'
@@ -83,7 +83,7 @@ def test_a_cycle_of_joints_beside_the_chain_is_refused_quickly(tmp_path):
     cycle = LINK.format("c", "1") + LINK.format("d", "1") + JOINT.format("jc", "c", "d") + JOINT.format("jd", "d", "c")
     (tmp_path / "cyc.urdf").write_text(_urdf(cycle))
     code = textwrap.dedent(f"""
-        from nlhinf.io.cli import main
+        from nlhinf.app.cli import main
         raise SystemExit(main(["import-robot", {str(tmp_path / "cyc.urdf")!r}, "--name", "cyc",
                                "--out", {str(tmp_path / "o")!r}, "--no-rule"]))
     """)
@@ -149,7 +149,7 @@ def test_a_fifo_is_refused_without_being_opened(tmp_path):
     timeout, so a block fails the test)."""
     os.mkfifo(tmp_path / "pipe.urdf")
     code = textwrap.dedent(f"""
-        from nlhinf.io.cli import main
+        from nlhinf.app.cli import main
         raise SystemExit(main(["import-robot", {str(tmp_path / "pipe.urdf")!r}, "--name", "p",
                                "--out", {str(tmp_path / "o")!r}, "--no-rule"]))
     """)
@@ -279,7 +279,7 @@ def test_no_file_is_written_through_a_symbolic_link(tmp_path, capsys, link):
 
 def _no_rule_texts(monkeypatch, failure: BaseException):
     """Make the design rule quick and then fail with ``failure`` (a bound set chosen at once)."""
-    import nlhinf.io.robot_import as ri
+    import nlhinf.app.robot_import as ri
 
     monkeypatch.setattr(ri, "_bound_choice", lambda path, sets: (sets[0], "chosen by the test"))
 
@@ -348,7 +348,7 @@ def test_a_full_disk_is_one_line_and_leaves_nothing_behind(tmp_path, capsys, mon
     line, and neither the new folder nor a temporary file is left."""
     import errno
 
-    import nlhinf.io.robot_import as ri
+    import nlhinf.app.robot_import as ri
 
     real = ri._write_new
 
@@ -383,7 +383,7 @@ def test_a_second_import_of_the_name_while_one_runs_is_refused(tmp_path, capsys,
     at once in one line; the first then completes, and the lock file is gone."""
     import threading
 
-    import nlhinf.io.robot_import as ri
+    import nlhinf.app.robot_import as ri
 
     inside, release, results = threading.Event(), threading.Event(), []
     real = ri._checked
@@ -504,7 +504,7 @@ def _user_ur5(tmp_path, capsys):
 def test_view_draws_the_recorded_card_not_the_shipped_robot_of_its_name(tmp_path, capsys):
     """A recording of the user's ur5 (its metadata as a sweep writes it: the robot's name and its card's path)
     gives the viewer the user's two-joint model, not the shipped six-joint UR5."""
-    from nlhinf.io.viewer import _plant_model
+    from nlhinf.app.viewer import _plant_model
 
     card = _user_ur5(tmp_path, capsys)
     meta = {"robot": "ur5", "robot_card": str(card), "joint_names": ["j1", "j2"], "plant_factors": {}}
@@ -515,7 +515,7 @@ def test_view_draws_the_recorded_card_not_the_shipped_robot_of_its_name(tmp_path
 def test_view_refuses_a_shipped_robot_of_the_name_when_the_recorded_card_is_gone(tmp_path, capsys):
     """The card moved away: the shipped ur5 has other joints than the recording, so it is not drawn in its place."""
     from nlhinf.errors import RecordingError
-    from nlhinf.io.viewer import _plant_model
+    from nlhinf.app.viewer import _plant_model
 
     card = _user_ur5(tmp_path, capsys)
     card.unlink()

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from nlhinf.errors import ModelError
-from nlhinf.io import robot_sources
-from nlhinf.io.cli import main
-from nlhinf.io.robot_import import import_robot
+from nlhinf.app import robot_sources
+from nlhinf.app.cli import main
+from nlhinf.app.robot_import import import_robot
 from nlhinf.model.dynamics import RigidBodyDynamics
 from nlhinf.model.robots import load_robot
 

@@ -198,7 +198,7 @@ def test_bad_card_fields_are_one_line_model_errors(tmp_path, edit, fragment):
 
 
 def test_a_bad_card_is_one_line_and_exit_2_from_the_command_line(tmp_path, capsys):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     shutil.copy(MJCF_DIR / "two_link.xml", tmp_path)
     (tmp_path / "card.toml").write_text(TWO_LINK_CARD.replace('flange = "link2"', 'flang = "link2"'))

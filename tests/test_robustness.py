@@ -218,7 +218,7 @@ def test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_medi
 def test_the_robustness_command_journals_its_runs_and_refuses_to_mix_two_profiles(tmp_path, capsys):
     import json
 
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     scenario = tmp_path / "s.toml"
     scenario.write_text('base = "two_link"\nname = "s"\nduration = 1.3\n')
@@ -277,7 +277,7 @@ start = 0.4
     ],
 )
 def test_an_axis_level_the_scenario_file_could_not_hold_is_refused_before_any_run(tmp_path, capsys, axis, fragment):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     (tmp_path / "short.toml").write_text(SHORT)
     out = tmp_path / "out"
@@ -288,7 +288,7 @@ def test_an_axis_level_the_scenario_file_could_not_hold_is_refused_before_any_ru
 
 
 def test_an_axis_given_twice_is_refused_before_any_run(tmp_path, capsys):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     (tmp_path / "short.toml").write_text(SHORT)
     out = tmp_path / "out"
@@ -308,7 +308,7 @@ def test_an_axis_given_twice_is_refused_before_any_run(tmp_path, capsys):
     ],
 )
 def test_the_robustness_table_is_held_to_the_same_checks_as_axis_flags(tmp_path, table, fragment):
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     (tmp_path / "s.toml").write_text(SHORT + f"[robustness]\n{table}\n")
     with pytest.raises(ScenarioError) as info:
@@ -351,7 +351,7 @@ def test_a_level_whose_check_cannot_end_is_refused_with_its_estimate_before_any_
     check; each level's check is now estimated first (maps x 10 size^3 operations at EIG_RATE) and one above
     MAX_CHECK_SECONDS is refused in one line with the figure; the rate and delay levels count the profile's
     seeds too (their own plants are checked)."""
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     out = tmp_path / "never"
     assert main(["robustness", "two_link", "--axis", "delay=0,1000", "--out", str(out)]) == 2
@@ -371,7 +371,7 @@ def test_the_check_walks_the_box_in_chunks_with_the_same_numbers(monkeypatch):
     """The maps are built a chunk of vertices at a time (CHECK_CHUNK_BYTES), bit for bit the one-chunk result."""
     import nlhinf.design.stability as stability
     from nlhinf.design.checked import make_design
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     sc = variant(load_scenario("two_link").replace(uncertainty=dict(bound_configurations=5)), "delay", 2, 0)
     design = make_design(sc)
@@ -385,8 +385,8 @@ def test_a_level_whose_runs_cannot_be_held_is_refused_and_batches_are_cut_to_fit
     """N14: a run's memory is estimated (periods x joints x RUN_ARRAYS doubles); a level one run of which needs
     more than half the available memory is refused with the figure, and a batch is cut to BATCH_BYTES."""
     import nlhinf.sweep.bench as bench
-    from nlhinf.io.cli import main
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.cli import main
+    from nlhinf.app.scenario_files import load_scenario
 
     monkeypatch.setattr(bench, "available_memory", lambda: 3 * 2**20)  # 3 MiB: a 1 kHz run of two_link fits
     out = tmp_path / "never"

@@ -1,4 +1,4 @@
-"""nlhinf.io.robustness_profile: a robustness profile as a library call, without argv (issue 32).
+"""nlhinf.app.robustness_profile: a robustness profile as a library call, without argv (issue 32).
 
 ``python -m nlhinf robustness`` is the command line's face of :func:`run_profile`; test_robustness.py pins its
 messages and files. These call it from Python on a short scenario and check what it returns against what it wrote.
@@ -10,7 +10,7 @@ import json
 import pytest
 
 from nlhinf.errors import ScenarioError
-from nlhinf.io.robustness_profile import ProfileOptions, ProfileOutputs, run_profile
+from nlhinf.app.robustness_profile import ProfileOptions, ProfileOutputs, run_profile
 
 
 @pytest.fixture

@@ -19,9 +19,9 @@ from nlhinf.design.checked import (
     rule_context,
 )
 from nlhinf.design.stability import predict
-from nlhinf.io.cli import main
-from nlhinf.io.robot_import import write_rule_weights
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.cli import main
+from nlhinf.app.robot_import import write_rule_weights
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 from nlhinf.model.dynamics import NominalModel
 from nlhinf.model.plant import compile_perturbed
@@ -167,7 +167,7 @@ ARMS = ("gen3", "iiwa14", "panda", "so101", "ur10", "ur5", "z1")  # the arms wit
 @pytest.mark.parametrize("arm", ARMS)
 def test_check_rule_prints_the_r_each_arm_ships(arm, capsys):
     """``check arm_NAME --rule`` prints, as its per-joint R, exactly the R the file ships (the files are
-    written from the rule by nlhinf.io.robot_import.write_rule_weights; the rule does not read the file's R),
+    written from the rule by nlhinf.app.robot_import.write_rule_weights; the rule does not read the file's R),
     each entry equal as the six-digit number printed."""
     assert main(["check", f"arm_{arm}", "--rule", "--seeds", "0"]) == 0  # and predicted stable as shipped
     out = capsys.readouterr().out

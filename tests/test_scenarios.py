@@ -1,4 +1,4 @@
-"""nlhinf.io.scenario_files: every field is validated; a bad file is one clear error, never a traceback."""
+"""nlhinf.app.scenario_files: every field is validated; a bad file is one clear error, never a traceback."""
 
 import copy
 import math
@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from nlhinf.errors import ModelError, ScenarioError
-from nlhinf.io.scenario_files import available_scenarios, load_scenario
+from nlhinf.app.scenario_files import available_scenarios, load_scenario
 from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 from nlhinf.model.plant import build_plant
 from nlhinf.model.robots import load_robot
@@ -245,7 +245,7 @@ def test_a_huge_or_nested_payload_offset_is_a_one_line_error(tmp_path, offset):
 
 
 def test_a_huge_integer_is_exit_2_and_one_line_from_the_command_line(tmp_path, capsys):
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     (tmp_path / "s.toml").write_text(f'base = "two_link"\nduration = {BIG}\n')
     assert main(["check", str(tmp_path / "s.toml")]) == 2
@@ -435,7 +435,7 @@ def test_any_single_field_mutation_loads_or_is_one_clear_error(tmp_path, field, 
 )
 def test_seeds_past_the_largest_int64_are_refused_before_any_work(tmp_path, capsys, args):
     """K10: --first-seed + --seeds - 1 must stay a seed (<= 2**63 - 1); nothing is created when it does not."""
-    from nlhinf.io.cli import main
+    from nlhinf.app.cli import main
 
     out = tmp_path / "out"
     assert main([*args, "--out", str(out)] if args[0] == "bench" else args) == 2

@@ -261,7 +261,7 @@ def test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below(tm
     the lines passed): the multiple of the step at or below the position, also for negative angles. A scenario
     file sets it, and a value that is neither is refused."""
     from nlhinf.errors import ScenarioError
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
     from nlhinf.loop.sim import Sensing
     from nlhinf.model.scenario import Realism
 
@@ -374,7 +374,7 @@ def test_the_cards_sensors_measure_what_the_loop_reads_and_why_it_reads_the_stat
     the sampling instant, without a second forward pass per period."""
     import mujoco
 
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
 
     sc = load_scenario(name)
     plant = sc.plant(0)

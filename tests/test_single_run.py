@@ -1,4 +1,4 @@
-"""nlhinf.io.single_run: one run as a library call, without argv (issue 32, "commands only parse and print").
+"""nlhinf.app.single_run: one run as a library call, without argv (issue 32, "commands only parse and print").
 
 ``python -m nlhinf run`` is the command line's face of :func:`run_one`; test_cli.py and test_cli_run_view.py pin
 its output and one-line errors. These call it from Python on a short scenario and check what it returns.
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from nlhinf.errors import PluginError
-from nlhinf.io.single_run import RunOptions, SingleRun, run_one
+from nlhinf.app.single_run import RunOptions, SingleRun, run_one
 from nlhinf.loop.sim import simulate
 
 PLUGIN = """

@@ -9,7 +9,7 @@ from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.checked import make_design, min_boundary_layer, min_control_weight, prepare, rule_context
 from nlhinf.design.stability import predict, zoh_error_map
 from nlhinf.errors import ScenarioError
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.batch import simulate_batch
 from nlhinf.loop.sim import simulate
 

@@ -14,7 +14,7 @@ import pytest
 
 from nlhinf.analysis import plots, report
 from nlhinf.analysis.report import bench_report, nominal_plant_scenarios
-from nlhinf.io.scenario_files import load_scenario
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.bench import run_sweep
 
 #: two_link cut to 0.3 s (its step torques at 0.1 s and 0.2 s kept, so that the nominal plant is pushed as

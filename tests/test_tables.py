@@ -15,7 +15,7 @@ def test_an_arm_is_designable_only_for_an_alpha_below_one(monkeypatch, alpha, ce
     what is tested is the column's rule)."""
     import nlhinf.analysis.tables as tables
     import nlhinf.control.bounds
-    from nlhinf.io.docs import block
+    from nlhinf.app.docs import block
 
     monkeypatch.setattr(nlhinf.control.bounds, "box_alpha", lambda sc, nominal: alpha)
     monkeypatch.setattr(tables, "_ALPHA", {})

@@ -1,4 +1,4 @@
-"""nlhinf.io.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
+"""nlhinf.app.viewer: --save writes an .rrd that Rerun verifies, with the expected entities and counts."""
 
 import subprocess
 
@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.io.viewer import (
+from nlhinf.app.viewer import (
     FIELD_OF_VIEW,
     LIMIT_NAME,
     ROW_SHARES,
@@ -112,7 +112,7 @@ def test_bad_view_inputs_are_one_line_errors(results, tmp_path, capsys):
 def test_a_results_folder_with_a_diverged_run_is_viewed_up_to_its_divergence(tmp_path, capsys):
     """make bench writes diverged runs (two_link_paper_computed's RNL PID stops within 0.1 ms): view draws each
     run as far as it went and says where it stopped."""
-    from nlhinf.io.scenario_files import load_scenario
+    from nlhinf.app.scenario_files import load_scenario
     from nlhinf.sweep.bench import run_sweep
 
     # the base only for the NL PID the derived file borrows from it (its RNL PID's layer check costs seconds)

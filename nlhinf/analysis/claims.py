@@ -284,7 +284,7 @@ def load_rule(path: str | Path | None = None) -> Rule:
 
 def comparison_for(sweep: Sweep, scenario: str, controller: str) -> Comparison:
     """The comparison holding ``controller``'s runs of ``scenario``: its own, or, if it did not run them and
-    changes nothing the controller reads (:meth:`~nlhinf.io.scenario_files.Scenario.runs_as_base`), its base's."""
+    changes nothing the controller reads (:meth:`~nlhinf.app.scenario_files.Scenario.runs_as_base`), its base's."""
     comp = from_sweep(sweep, scenario)
     sc = comp.scenario
     if not any(c == controller for c, _ in comp.runs) and sc.runs_as_base(CONTROLLERS[controller].reads):

@@ -54,7 +54,7 @@ def ratio_pairs() -> tuple[tuple[str, str], ...]:
 
 
 #: :func:`ratio_pairs` of the built-ins (taken at import, before any plugin registers): the fixed set of
-#: ratios that the regression baselines (:mod:`nlhinf.io.regression`) store.
+#: ratios that the regression baselines (:mod:`nlhinf.app.regression`) store.
 RATIOS = ratio_pairs()
 
 

@@ -6,7 +6,7 @@ of the page from that file's content (:data:`PERFORMANCE_KINDS`): the line
 that names the part's command, machine and date, its table, and each verdict
 against :data:`TARGETS` with what stops it when missed (the efficiency's
 ceilings, ``make bench``'s floor, the Drake ratios' floor rows). Every function
-takes the file's data as read: :mod:`nlhinf.io.docs` reads the file and writes
+takes the file's data as read: :mod:`nlhinf.app.docs` reads the file and writes
 the pages. ``benchmarks/sweep_profile.py`` prints :func:`profile_rows` too.
 """
 

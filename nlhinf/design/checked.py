@@ -506,7 +506,7 @@ def prepare(
 
     Raises
     ------
-    nlhinf.io.scenario_files.ScenarioError
+    nlhinf.app.scenario_files.ScenarioError
         If the weights are not admissible, if one of ``controllers`` cannot be
         designed (:attr:`Prediction.undesignable`), or if one is predicted
         unstable and the scenario's ``stability.action`` is ``"refuse"``.

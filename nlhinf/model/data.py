@@ -47,7 +47,7 @@ CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 
 #: What a run's numbers and recording depend on, by a rule of folders: the layers a run imports (the model, the
 #: laws and their design, the loop, the sweep that batches and files it) and the leaves they import. The
-#: layers above (analysis/, io/: the report, the command line, the importer, the docs) cannot change a run:
+#: layers above (analysis/, app/: the report, the command line, the importer, the docs) cannot change a run:
 #: tests/test_layers.py holds that nothing below imports them, and the scenario parser's output is covered by
 #: the scenario's own content hash. A module added to a run folder is hashed without an edit here.
 RUN_FOLDERS, RUN_LEAVES = ("model", "control", "design", "loop", "sweep"), ("errors.py", "atomic.py")

@@ -4,7 +4,7 @@ A :class:`Scenario` names the robot, the reference, the disturbances, the
 design weights, the robust term (:class:`Robust`), the randomisation of the
 plant, the sampling rates and the divergence limits. It sits at the bottom of
 the package beside the model, so that every layer may read it; reading and
-validating TOML files into it is :mod:`nlhinf.io.scenario_files`, at the top.
+validating TOML files into it is :mod:`nlhinf.app.scenario_files`, at the top.
 """
 
 from __future__ import annotations
@@ -207,7 +207,7 @@ MAX_AXIS_LEVELS = 50
 
 def realism_field(table, f: dataclasses.Field) -> Any:
     """The value of :class:`Realism` field ``f`` read from a scenario file's ``[realism]`` ``table`` (the
-    parser's table of :mod:`nlhinf.io.scenario_files`: its ``string``, ``integer`` and ``number`` readers), held
+    parser's table of :mod:`nlhinf.app.scenario_files`: its ``string``, ``integer`` and ``number`` readers), held
     to the field's schema (:func:`knob`)."""
     m, default = f.metadata, f.default
     if isinstance(default, str):

@@ -534,7 +534,7 @@ def run_sweep(
 
     Raises
     ------
-    nlhinf.io.scenario_files.ScenarioError
+    nlhinf.app.scenario_files.ScenarioError
         For two scenarios of one name, an unknown controller, or a scenario
         that :func:`nlhinf.design.checked.prepare` refuses.
 

@@ -86,7 +86,7 @@ class RunResult:
     wall_s : float
         Wall-clock seconds of the run.
     scenario_hash, code : str
-        Content hash of the scenario (:attr:`nlhinf.io.scenario_files.Scenario.content_hash`)
+        Content hash of the scenario (:attr:`nlhinf.app.scenario_files.Scenario.content_hash`)
         and of the package (:func:`code_version`) the run was made with;
         ``--resume`` reuses a run only where both match.
     mcap : str or None

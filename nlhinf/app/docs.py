@@ -3,14 +3,14 @@
 ``bench`` writes ``verdicts.json`` beside its report (:func:`write_verdicts`):
 the status and per-joint peak errors of every run the verdict table reads.
 ``python -m nlhinf docs RESULTS`` checks that RESULTS is a complete bench of
-this code (:mod:`nlhinf.io.bench_check`), then replaces as one set
+this code (:mod:`nlhinf.app.bench_check`), then replaces as one set
 ``benchmarks/verdicts.json`` (a copy), ``benchmarks/results.json`` (what the
 docs read of ``summary.json`` and the profiles, :func:`results_data`) and
 every generated block: the README's verdict table between :data:`BEGIN` and
 :data:`END`, and in ``docs/*.md`` each block between
 ``<!-- generated: KIND ARG ... -->`` and ``<!-- end of generated: KIND ARG -->``
 (:data:`BLOCKS` lists the kinds), and each sentence's fragment between
-``<!-- generated: fig NAME -->`` and its end (:mod:`nlhinf.io.prose`). ``tests/test_readme.py`` and
+``<!-- generated: fig NAME -->`` and its end (:mod:`nlhinf.app.prose`). ``tests/test_readme.py`` and
 ``tests/test_docs.py`` recompute every block from the committed files, so a
 hand edit of a table fails the suite until the command is rerun. The
 ``performance KIND`` blocks read :data:`PERFORMANCE`, which
@@ -245,7 +245,7 @@ def _scenario(name: str) -> Scenario:
 class Bench:
     """The results extract (:func:`results_data`) of one bench and the sweep built from it once, for the blocks;
     ``verdicts`` the bench's :func:`verdict_data` (None: the committed :data:`VERDICTS`, read when needed);
-    ``studies`` the studies beside the bench by name (None: the committed ones, :mod:`nlhinf.io.studies`)."""
+    ``studies`` the studies beside the bench by name (None: the committed ones, :mod:`nlhinf.app.studies`)."""
 
     data: dict
     verdicts: dict | None = None
@@ -401,7 +401,7 @@ def block(key: str, data: dict | Bench) -> str:
 
 
 def fragment(name: str, data: dict | Bench) -> str:
-    """The generated fragment ``name`` of a sentence (:data:`nlhinf.io.prose.FRAGMENTS`), markers included."""
+    """The generated fragment ``name`` of a sentence (:data:`nlhinf.app.prose.FRAGMENTS`), markers included."""
     text = fragment_text(name, data if isinstance(data, Bench) else Bench(data))
     return f"<!-- generated: fig {name} -->{text}<!-- end of generated: fig {name} -->"
 
@@ -483,13 +483,13 @@ def regenerate(
     """``python -m nlhinf docs RESULTS``: check the bench, then replace its data in ``benchmarks/`` and every
     generated block as one set.
 
-    :func:`nlhinf.io.bench_check.verify_bench` checks that ``RESULTS`` is a complete bench of this code; then
+    :func:`nlhinf.app.bench_check.verify_bench` checks that ``RESULTS`` is a complete bench of this code; then
     :data:`VERDICTS` (a copy of ``RESULTS/verdicts.json``), :data:`RESULTS` (:func:`results_data`), the
     README's verdict block and every generated block of ``docs/*.md`` are computed in memory and written by
     :func:`nlhinf.atomic.replace_all` (all staged, then renamed): a refusal or a failure leaves every file as it
     was. With ``results=None`` (``docs --committed``) it copies nothing and rewrites the blocks from the
     committed files, as after a change of the code that formats them. ``echo`` gets a note when the bench's
-    library versions differ from the committed data's (:func:`nlhinf.io.bench_check.version_note`). Returns
+    library versions differ from the committed data's (:func:`nlhinf.app.bench_check.version_note`). Returns
     the pages that changed.
 
     Raises

@@ -2,10 +2,10 @@
 
 A page writes such a sentence (or the part of one that holds the figures) between
 ``<!-- generated: fig NAME -->`` and ``<!-- end of generated: fig NAME -->`` on one line;
-:data:`FRAGMENTS` maps ``NAME`` to a function of the bench's results (:class:`nlhinf.io.docs.Bench`)
+:data:`FRAGMENTS` maps ``NAME`` to a function of the bench's results (:class:`nlhinf.app.docs.Bench`)
 that returns the text, the claim's words included where the data decide them ("all 32", "lowers" or
 "raises"), and of the studies beside it (``Bench.study_data``: the profiles and the exponent study that
-:mod:`nlhinf.io.studies` commits). Constants (the paper's figures, a scenario's parameters, units) stay typed.
+:mod:`nlhinf.app.studies` commits). Constants (the paper's figures, a scenario's parameters, units) stay typed.
 ``tests/test_docs.py`` renders every fragment from the committed data and compares it with the page.
 """
 
@@ -400,7 +400,7 @@ def _two_link_deviation(bench: Any) -> str:
 
 
 # ----------------------------------------------------------------------------------------------------------
-# docs/robustness.md: the studies beside the bench (nlhinf.io.studies), the rate/delay and torque-limit profiles
+# docs/robustness.md: the studies beside the bench (nlhinf.app.studies), the rate/delay and torque-limit profiles
 
 
 def _study(bench: Any, name: str) -> tuple[dict, dict[str, dict]]:

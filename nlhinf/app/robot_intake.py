@@ -1,8 +1,8 @@
 """``import-robot`` as a library call: the import, its physics findings and, on request, the bench scenario.
 
 :func:`intake` is what the command does between parsing and printing
-(:func:`nlhinf.io.robot_import.import_robot` for the three files, ``check``'s
-findings on the starter scenario, :func:`nlhinf.io.bench_scenario.write_bench_scenario`
+(:func:`nlhinf.app.robot_import.import_robot` for the three files, ``check``'s
+findings on the starter scenario, :func:`nlhinf.app.bench_scenario.write_bench_scenario`
 for ``--bench``); the command prints :class:`Intake`.
 """
 
@@ -63,7 +63,7 @@ def intake(options: IntakeOptions) -> Intake:
     ------
     ModelError
         For a source, name, lock or limit refused (before anything is written), as
-        :func:`~nlhinf.io.robot_import.import_robot` refuses them.
+        :func:`~nlhinf.app.robot_import.import_robot` refuses them.
     """
     if options.source is None or options.name is None:
         raise ModelError("import-robot needs a SOURCE and --name NAME (or --list to see the sources)")

@@ -1,10 +1,10 @@
 """The studies the docs quote beside the bench: profiles and sweeps that ``make bench`` does not run.
 
 Each is one command (:data:`STUDIES`) whose output, cut to what the docs' sentences read, is committed under
-``benchmarks/`` (:func:`study_path`) and rendered by :mod:`nlhinf.io.prose` like the bench's data. A robustness
+``benchmarks/`` (:func:`study_path`) and rendered by :mod:`nlhinf.app.prose` like the bench's data. A robustness
 profile's extract (:func:`profile_extract`) is its ``robustness.json`` without the intervals, plus what that
 file leaves out and a sentence reads: when each failure the seed-by-seed check did not predict diverged, and
-the frozen radius of each predicted failure that finished. ``python -m nlhinf.io.studies NAME FOLDER`` writes
+the frozen radius of each predicted failure that finished. ``python -m nlhinf.app.studies NAME FOLDER`` writes
 a profile's extract from the folder its command wrote; the exponent study's script writes its own file
 (``--json``); ``make studies`` reruns them all.
 """
@@ -139,8 +139,8 @@ def rerun(folder: str | Path, names: tuple[str, ...] | None = None) -> list[Path
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m nlhinf.io.studies NAME FOLDER``: write profile study NAME's extract of FOLDER;
-    ``python -m nlhinf.io.studies --rerun FOLDER``: run every study (:func:`rerun`)."""
+    """``python -m nlhinf.app.studies NAME FOLDER``: write profile study NAME's extract of FOLDER;
+    ``python -m nlhinf.app.studies --rerun FOLDER``: run every study (:func:`rerun`)."""
     args = sys.argv[1:] if argv is None else argv
     if len(args) == 2 and args[0] == "--rerun":
         for path in rerun(args[1]):
@@ -148,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if len(args) != 2 or args[0] not in STUDIES or not STUDIES[args[0]][1].startswith("python -m nlhinf robustness"):
         profiles = [n for n, (_, c) in STUDIES.items() if "robustness" in c]
-        print(f"usage: python -m nlhinf.io.studies {{{','.join(profiles)}}} FOLDER", file=sys.stderr)
+        print(f"usage: python -m nlhinf.app.studies {{{','.join(profiles)}}} FOLDER", file=sys.stderr)
         return 2
     name, folder = args
     data = profile_extract(folder, STUDIES[name][1])

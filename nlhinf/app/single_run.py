@@ -6,7 +6,7 @@ for that controller, checks the seed's boundary layer where the controller has o
 its metrics, and :meth:`SingleRun.record`, the object ``run --json`` prints. A plugin's bug (it raised, or
 returned what the loop refuses, or a non-finite torque from a finite state) is a one-line
 :class:`~nlhinf.errors.PluginError` naming the plugin and where it raised. It prints nothing: ``note`` gets the
-stability warnings (the command's stderr). In the application layer, beside :mod:`nlhinf.io.pipeline`, whose
+stability warnings (the command's stderr). In the application layer, beside :mod:`nlhinf.app.pipeline`, whose
 warnings it reports; no run folder's hash covers it (:data:`nlhinf.model.data.RUN_FOLDERS`).
 """
 

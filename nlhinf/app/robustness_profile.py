@@ -6,7 +6,7 @@ against one departure from the ideal at a time (:func:`nlhinf.analysis.robustnes
 the folder so that ``resume`` continues it), writes ``robustness.json``, ``summary.md`` and one figure per
 axis, and returns :class:`ProfileOutputs`. It prints no results: ``note`` gets what a Ctrl-C kept (a line of
 the command's stderr; a level predicted unstable is warned there by the design check). In the application
-layer, beside :mod:`nlhinf.io.pipeline`, whose checks of a sweep and of a folder's writes it shares; no run
+layer, beside :mod:`nlhinf.app.pipeline`, whose checks of a sweep and of a folder's writes it shares; no run
 folder's hash covers it (:data:`nlhinf.model.data.RUN_FOLDERS`).
 """
 

@@ -3,7 +3,7 @@
 :class:`ViewOptions` holds what the command's options mean; :func:`view_recordings` reads one MCAP recording,
 or every controller's recording of one (scenario, seed) of a results folder, checks that they can be overlaid
 and that their robot's model compiles, checks where an ``.rrd`` is to be written (or that a Rerun viewer can
-be spawned) before anything is begun, then logs them (:func:`nlhinf.io.viewer.log_recordings`) to the
+be spawned) before anything is begun, then logs them (:func:`nlhinf.app.viewer.log_recordings`) to the
 ``.rrd`` or to a spawned viewer, and returns :class:`ViewOutputs`. It prints nothing: ``note`` gets a line for
 each recording skipped for holding no samples (the command's stderr). In the application layer, beside the
 viewer whose functions it calls; the viewer's packages (Rerun, mcap-ros2) are imported only when it runs.

@@ -6,7 +6,7 @@ significant digits; a URDF ``effort`` into ``actuatorfrcrange``). Inertial numbe
 the compiled doubles; fixed and locked joints become welded bodies, meshes massless capsules. An MJCF's
 actuators become torque motors limited by what MuJoCo applies to the joint (``forcerange`` x gear, a motor's
 ``ctrlrange`` x gain x gear, ``actuatorfrcrange``; a servo's ``ctrlrange`` is a set point); tendons and
-equalities inside what the import welds are dropped. Sources: :mod:`nlhinf.io.robot_sources`. What the
+equalities inside what the import welds are dropped. Sources: :mod:`nlhinf.app.robot_sources`. What the
 controllers cannot handle is refused in one line naming the element and the fix
 (:class:`~nlhinf.errors.ModelError`); ``mjcf/README.md`` ("nlhinf import-robot") gives every rule.
 
@@ -1017,7 +1017,7 @@ def import_robot(
     ----------
     source : str
         A URDF or MJCF file, ``erd:NAME`` (any URDF of example-robot-data) or ``menagerie:NAME[/MODEL]`` (a model
-        of MuJoCo Menagerie): :mod:`nlhinf.io.robot_sources`.
+        of MuJoCo Menagerie): :mod:`nlhinf.app.robot_sources`.
     name : str
         The robot's name (letters, digits, ``_``, ``-``): the files' stem and the scenario's name.
     out : Path

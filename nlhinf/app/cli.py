@@ -3,7 +3,7 @@ import-robot).
 
 Each command is one ``_add_COMMAND`` (its arguments) and one ``_COMMAND``
 (parsing its input and calling the package: :func:`nlhinf.loop.sim.simulate`,
-:mod:`nlhinf.design.stability`, :func:`nlhinf.sweep.bench.run_sweep`, :func:`nlhinf.io.pipeline.run_bench`,
+:mod:`nlhinf.design.stability`, :func:`nlhinf.sweep.bench.run_sweep`, :func:`nlhinf.app.pipeline.run_bench`,
 ...) and printing what it returns. Bad input ends with one line on stderr naming the problem and exit
 status 2, never a traceback.
 """
@@ -121,7 +121,7 @@ _out.__name__ = "folder"
 
 
 def _run(args: argparse.Namespace) -> int:
-    """One run (:func:`nlhinf.io.single_run.run_one`): its metrics as a table, or one JSON object."""
+    """One run (:func:`nlhinf.app.single_run.run_one`): its metrics as a table, or one JSON object."""
     options = RunOptions(controller=resolve_controller(args.controller), seed=args.seed)  # a plugin loads here
     run = run_one(load_scenario(args.scenario), options, note=lambda line: print(line, file=sys.stderr))
     if args.json:
@@ -251,7 +251,7 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    """A robustness profile (:func:`nlhinf.io.robustness_profile.run_profile`): failures per level, the summary."""
+    """A robustness profile (:func:`nlhinf.app.robustness_profile.run_profile`): failures per level, the summary."""
     options = ProfileOptions(  # its own refusal (--resume with --overwrite) before a scenario is read
         out=args.out, axes=tuple(args.axis), seeds=args.seeds, workers=args.workers,
         resume=args.resume, overwrite=args.overwrite,
@@ -299,7 +299,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    """The benchmark (:func:`nlhinf.io.pipeline.run_bench`); every input is validated before the results folder
+    """The benchmark (:func:`nlhinf.app.pipeline.run_bench`); every input is validated before the results folder
     is created or overwritten."""
     names = args.scenarios or available_scenarios()
     seeds = f" --seeds {args.seeds}" if args.seeds is not None else ""
@@ -332,7 +332,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _baseline(args: argparse.Namespace) -> int:
-    """The CI baseline (:func:`nlhinf.io.regression.write_baseline`) or its check (:func:`check_baseline`)."""
+    """The CI baseline (:func:`nlhinf.app.regression.write_baseline`) or its check (:func:`check_baseline`)."""
     from .regression import check_baseline, write_baseline
 
     if not args.check:
@@ -365,7 +365,7 @@ def _docs(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    """Recordings in Rerun (:func:`nlhinf.io.rerun_view.view_recordings`): an .rrd written, or a viewer spawned."""
+    """Recordings in Rerun (:func:`nlhinf.app.rerun_view.view_recordings`): an .rrd written, or a viewer spawned."""
     options = ViewOptions(scenario=args.scenario, seed=args.seed, save=args.save)
     outputs = view_recordings(args.path, options, note=lambda line: print(line, file=sys.stderr))
     if outputs.saved is not None:
@@ -374,7 +374,7 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _import_robot(args: argparse.Namespace) -> int:
-    """``import-robot`` (:func:`nlhinf.io.robot_intake.intake`), or ``--list`` of what each source offers."""
+    """``import-robot`` (:func:`nlhinf.app.robot_intake.intake`), or ``--list`` of what each source offers."""
     from .robot_intake import IntakeOptions, intake
     from .robot_sources import listing
 
