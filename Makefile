@@ -5,15 +5,22 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
+# Bytecode (and pytest's rewritten tests) cached on disk even where the environment turns it off: the suite and
+# a sweep start many Python processes, each of which would otherwise compile the package's sources again.
+unexport PYTHONDONTWRITEBYTECODE
+
 .PHONY: venv test test-all bench studies perf baseline regression lint mutation wheel-check docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m nlhinf.app.warm
 	touch $(STAMP)
 
 # The virtual environment alone (what `make test` builds first when it is missing): CI times it apart from the suite.
+# Its last step compiles the laws' kernels into numba's cache (nlhinf/app/warm.py, about 25 CPU-s once), so that
+# no worker of the suite or of a sweep compiles them again.
 venv: $(STAMP)
 
 # Two test processes (pytest-xdist), whole files to each so that a file's fixtures are built once. The slowest
@@ -34,10 +41,10 @@ test-all: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m nlhinf bench --out results --overwrite $(BENCH_ARGS)
 
-# The studies the docs quote beside the bench (nlhinf/io/studies.py: two robustness profiles, the per-joint
+# The studies the docs quote beside the bench (nlhinf/app/studies.py: two robustness profiles, the per-joint
 # exponent study; about 10 min) into benchmarks/; `python -m nlhinf docs --committed` then renders them.
 studies: $(STAMP)
-	$(BIN)/python -m nlhinf.io.studies --rerun results/studies
+	$(BIN)/python -m nlhinf.app.studies --rerun results/studies
 
 # The speed measurements of docs/performance.md into benchmarks/performance.json (not the bench itself unless
 # PERF_ARGS="--only bench"); `python -m nlhinf docs --committed` then rewrites the page's blocks.
