@@ -31,8 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from nlhinf.design.checked import make_design
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import make_design
 from nlhinf.loop.sim import simulate
 from nlhinf.sweep.journal import Journal, RunResult
 from nlhinf.sweep.recording import write_mcap

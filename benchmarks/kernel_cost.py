@@ -24,10 +24,10 @@ import time
 
 import numpy as np
 
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS
 from nlhinf.design.checked import make_design
 from nlhinf.errors import DesignError
-from nlhinf.app.scenario_files import load_scenario
 
 FIRST_USE = """
 import time

@@ -60,10 +60,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.controllers import CONTROLLERS  # noqa: E402
 from nlhinf.design.checked import prepare  # noqa: E402
 from nlhinf.errors import ModelError, ScenarioError
-from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.batch import simulate_batch  # noqa: E402
 from nlhinf.loop.sim import simulate  # noqa: E402
 from nlhinf.model.dynamics import NominalModel  # noqa: E402

@@ -23,8 +23,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from nlhinf.design.checked import joint_weight_scales, make_design, min_control_weight, per_joint_weights
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import joint_weight_scales, make_design, min_control_weight, per_joint_weights
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -27,8 +27,8 @@ import time
 
 import numpy as np
 
-from nlhinf.design.checked import make_design
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import make_design
 from nlhinf.loop.sim import simulate
 from nlhinf.model import plant as plant_module
 from nlhinf.sweep.converge import TOLERANCE

@@ -23,9 +23,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.design.checked import prepare  # noqa: E402
 from nlhinf.errors import ModelError, ScenarioError
-from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.bench import run_sweep  # noqa: E402
 from nlhinf.sweep.speed import bare_plant_speed  # noqa: E402
 

@@ -13,8 +13,8 @@ puts a shorter measurement of both in report.md.
 
 import argparse
 
-from nlhinf.design.checked import make_design
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import make_design
 from nlhinf.sweep.speed import format_speed, measure_batch_speed, measure_speed
 
 if __name__ == "__main__":

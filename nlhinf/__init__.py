@@ -41,13 +41,13 @@ if _is_command_line() and _signal.getsignal(_signal.SIGTERM) == _signal.SIG_DFL:
     _signal.signal(_signal.SIGTERM, _early_sigterm)
 
 from ._version import __version__
+from .app.scenario_files import load_scenario
 from .control.controllers import NLPD, NLPID, RNLPID, LinearPID
 from .control.design import Design
 from .control.protocol import Controller
 from .control.registry import CONTROLLERS, register, resolve_controller
 from .design.checked import make_design, prepare
 from .errors import ScenarioError
-from .app.scenario_files import load_scenario
 from .loop.batch import simulate_batch
 from .loop.metrics import compute_metrics
 from .loop.parts import Tape

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from nlhinf import Design
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.controllers import CONTROLLERS
 from nlhinf.design.checked import cached, design_key, make_design
-from nlhinf.app.scenario_files import load_scenario
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -9,11 +9,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.design.checked import PER_JOINT_SPREAD, joint_weight_scales
-from nlhinf.design.stability import frozen_states
 from nlhinf.app.bench_scenario import MARGIN, STEP_DEFLECTION, STEP_SHARE, loop_compliance, payload_cap
 from nlhinf.app.robot_import import import_robot, parse_torque_limits
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import PER_JOINT_SPREAD, joint_weight_scales
+from nlhinf.design.stability import frozen_states
 from nlhinf.model.data import SCENARIO_DIR
 from nlhinf.model.plant import torque_limits
 

@@ -360,8 +360,8 @@ def test_the_compiled_kernels_run_as_the_numpy_path_with_noise_and_a_delay(case,
     (NLHINF_KERNELS's switch): each run ends at the same sample for the same reason (two_link_paper's all
     diverge), its series within KERNEL_RTOL; and replayed on the numpy run's measured states, each period's
     torque and robust norm within 1e-12 of the numpy law's."""
-    from nlhinf.control.controllers import ComputedTorque
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.control.controllers import ComputedTorque
 
     sc = load_scenario("arm_xarm7") if case == "arm_xarm7" else request.getfixturevalue(case)
     design = request.getfixturevalue("rm10_design") if case == "rm10_rule" else make_design(sc)

@@ -337,8 +337,8 @@ def test_batches_cover_every_run_once_by_controller_and_go_out_costliest_first(t
 def test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half(monkeypatch):
     """refuse_large_run: a run needing exactly half the available memory is taken, one byte more than half is
     refused in one line naming the estimate; with no reading of the memory nothing is refused."""
-    from nlhinf.errors import ScenarioError
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.errors import ScenarioError
     from nlhinf.sweep import bench
 
     sc = load_scenario("two_link")
@@ -407,8 +407,8 @@ def test_the_design_phase_over_two_workers_equals_one_process_line_for_line_and_
 def test_the_design_phase_over_two_workers_refuses_as_one_process_the_first_refused_scenario(tmp_path):
     """Two refused scenarios designed over two workers: the error is the first one's in the scenarios' order,
     the message one process gives, whichever worker ends first."""
-    from nlhinf.errors import ScenarioError
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.errors import ScenarioError
 
     scenarios = []
     for name, extra in (("a", ""), ("b", "[weights]\nR = 1e-4\n"), ("c", "[weights]\nR = 2e-4\n")):

@@ -4,7 +4,6 @@ boundary), and the file it writes loads with the rule's R, the step torques and 
 import numpy as np
 import pytest
 
-from nlhinf.errors import ModelError
 from nlhinf.app.bench_scenario import (
     MARGIN,
     MAX_AMPLITUDE,
@@ -19,6 +18,7 @@ from nlhinf.app.bench_scenario import (
 )
 from nlhinf.app.robot_import import import_robot
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.errors import ModelError
 
 from .test_robot_import import URDF
 

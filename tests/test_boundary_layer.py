@@ -21,9 +21,9 @@ import functools
 import numpy as np
 import pytest
 
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.design.boundary_layer import visited_layer
 from nlhinf.design.checked import make_design
-from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.sim import simulate
 from nlhinf.model.plant import draw_factors
 

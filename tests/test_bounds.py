@@ -102,8 +102,8 @@ def test_the_printed_constants_against_the_computed_ones(two_link):
 def test_box_alpha_is_the_bounds_alpha_bit_for_bit(name):
     """The docs' designability column reads box_alpha: the same vertices, configurations and matrix functions
     as compute_bounds, so the same float (not merely close)."""
-    from nlhinf.control.bounds import box_alpha
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.control.bounds import box_alpha
 
     sc = load_scenario(name)
     assert box_alpha(sc, sc.nominal_model()) == compute_bounds(sc, sc.nominal_model()).alpha

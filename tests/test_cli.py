@@ -449,9 +449,9 @@ def test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond():
     import argparse
     import math
 
-    from nlhinf.errors import ScenarioError
     from nlhinf.app.cli import RATE, SEED, SEEDS, WORKERS
     from nlhinf.app.pipeline import MAX_SEED, seed_range
+    from nlhinf.errors import ScenarioError
 
     assert (SEEDS("1"), SEEDS("100000"), SEED("0"), SEED(str(MAX_SEED)), RATE("1e7")) == (1, 100000, 0, MAX_SEED, 1e7)
     assert RATE("5e-324") == 5e-324 and (WORKERS("0"), WORKERS("256")) == (0, 256)

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nlhinf.control.controllers import CONTROLLERS
 from nlhinf.app.cli import main
+from nlhinf.control.controllers import CONTROLLERS
 
 from .test_recording import rrd_rows
 

@@ -29,10 +29,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from nlhinf.app.scenario_files import available_scenarios, load_scenario
 from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.boundary_layer import visited_layer
 from nlhinf.design.checked import prepare
-from nlhinf.app.scenario_files import available_scenarios, load_scenario
 from nlhinf.loop.batch import simulate_batch
 from nlhinf.model.plant import draw_factors
 

@@ -57,8 +57,8 @@ def test_q_max_is_sampled_at_the_control_instants_a_little_below_the_closed_form
     """The quintic rest-to-rest move of pi/4 on both joints in T = 2 s peaks at ||qdd|| = sqrt(2) (pi/4)
     10/(sqrt(3) T^2) = 1.6031873 rad/s^2; compute_bounds samples it at 1 kHz on two_link (8.8e-7 below) and at
     50 kHz on two_link_paper (6.8e-10 below)."""
-    from nlhinf.control.bounds import compute_bounds
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.control.bounds import compute_bounds
 
     closed = math.sqrt(2) * (math.pi / 4) * 10 / (math.sqrt(3) * 2.0**2)
     assert closed == pytest.approx(1.6031872877, abs=1e-10)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from nlhinf.design.checked import make_design
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import make_design
 from nlhinf.sweep.converge import CANDIDATES, EVALUATIONS, TOLERANCE, converge
 
 

@@ -16,9 +16,9 @@ import pytest
 from nlhinf.analysis.compare import Comparison, median_ci
 from nlhinf.analysis.report import cvar, evaluate_claim, paired_ratio, sensitivity, win_rate_table, win_rates
 from nlhinf.analysis.robustness import ProfileCell, ProfileResult, tolerance
-from nlhinf.design.stability import Prediction
 from nlhinf.app.regression import compare_to_baseline
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.stability import Prediction
 from nlhinf.loop.metrics import peak_integral_error
 from nlhinf.sweep.journal import RunResult
 

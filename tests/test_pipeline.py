@@ -11,8 +11,8 @@ import json
 import numpy as np
 import pytest
 
-from nlhinf.errors import ScenarioError
 from nlhinf.app.pipeline import BenchOptions, BenchOutputs, run_bench
+from nlhinf.errors import ScenarioError
 
 
 @pytest.fixture

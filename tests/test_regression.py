@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import nlhinf.sweep.bench
-from nlhinf.control.controllers import RNLPID
-from nlhinf.errors import BaselineError
 from nlhinf.app.regression import BASELINE, SUBSET, compare_to_baseline, load_baseline, run_subset, summarise
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.control.controllers import RNLPID
+from nlhinf.errors import BaselineError
 from nlhinf.sweep.bench import run_sweep
 
 #: the scenario of the subset the fast tests regress on

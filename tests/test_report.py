@@ -15,8 +15,8 @@ from nlhinf.analysis.report import (
     load_claims,
     paired_ratio,
 )
-from nlhinf.control.controllers import BUILTIN, CONTROLLERS
 from nlhinf.app.scenario_files import available_scenarios, load_scenario
+from nlhinf.control.controllers import BUILTIN, CONTROLLERS
 from nlhinf.sweep.bench import run_sweep
 
 from .test_compare import results

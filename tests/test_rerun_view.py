@@ -6,8 +6,8 @@ test_cli_run_view.py pin its messages and the .rrd it writes. These call it from
 
 import pytest
 
-from nlhinf.errors import RecordingError
 from nlhinf.app.rerun_view import ViewOptions, ViewOutputs, view_recordings
+from nlhinf.errors import RecordingError
 
 from .test_recording import rrd_rows
 from .test_viewer import recorded_results

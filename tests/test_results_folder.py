@@ -7,8 +7,8 @@ import os
 
 import pytest
 
-from nlhinf.errors import ResultsFolderError, SchedulerError
 from nlhinf.app.cli import main
+from nlhinf.errors import ResultsFolderError, SchedulerError
 from nlhinf.sweep.journal import MARKER, ResultsFolder
 
 #: two_link cut to 0.3 s: a sweep of a few runs in well under a second of loop time (benches here skip its

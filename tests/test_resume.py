@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.controllers import CONTROLLERS, resolve_controller
 from nlhinf.design.checked import design_key
 from nlhinf.errors import PluginError
-from nlhinf.app.scenario_files import load_scenario
 from nlhinf.sweep.bench import run_sweep
 from nlhinf.sweep.journal import ResultsFolder
 

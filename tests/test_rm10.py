@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.design.checked import make_design
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import make_design
 from nlhinf.loop.metrics import compute_metrics
 from nlhinf.loop.sim import simulate
 from nlhinf.model.dynamics import NominalModel, RigidBodyDynamics

@@ -8,13 +8,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.control.controllers import BUILTIN
-from nlhinf.design.checked import make_design
-from nlhinf.errors import ModelError
 from nlhinf.app.cli import main
 from nlhinf.app.robot_import import import_robot
 from nlhinf.app.robot_sources import ERD_MODELS, erd_urdf
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.control.controllers import BUILTIN
+from nlhinf.design.checked import make_design
+from nlhinf.errors import ModelError
 from nlhinf.loop.sim import simulate
 from nlhinf.model.data import MJCF_DIR
 from nlhinf.model.dynamics import RigidBodyDynamics

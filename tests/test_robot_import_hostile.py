@@ -9,8 +9,8 @@ import textwrap
 
 import pytest
 
-from nlhinf.errors import ModelError
 from nlhinf.app.cli import main
+from nlhinf.errors import ModelError
 
 LINK = (
     '<link name="{}"><inertial><mass value="{}"/>'
@@ -514,8 +514,8 @@ def test_view_draws_the_recorded_card_not_the_shipped_robot_of_its_name(tmp_path
 
 def test_view_refuses_a_shipped_robot_of_the_name_when_the_recorded_card_is_gone(tmp_path, capsys):
     """The card moved away: the shipped ur5 has other joints than the recording, so it is not drawn in its place."""
-    from nlhinf.errors import RecordingError
     from nlhinf.app.viewer import _plant_model
+    from nlhinf.errors import RecordingError
 
     card = _user_ur5(tmp_path, capsys)
     card.unlink()

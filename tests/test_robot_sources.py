@@ -8,10 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.errors import ModelError
 from nlhinf.app import robot_sources
 from nlhinf.app.cli import main
 from nlhinf.app.robot_import import import_robot
+from nlhinf.errors import ModelError
 from nlhinf.model.dynamics import RigidBodyDynamics
 from nlhinf.model.robots import load_robot
 

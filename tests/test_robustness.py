@@ -370,8 +370,8 @@ def test_a_level_whose_check_cannot_end_is_refused_with_its_estimate_before_any_
 def test_the_check_walks_the_box_in_chunks_with_the_same_numbers(monkeypatch):
     """The maps are built a chunk of vertices at a time (CHECK_CHUNK_BYTES), bit for bit the one-chunk result."""
     import nlhinf.design.stability as stability
-    from nlhinf.design.checked import make_design
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.design.checked import make_design
 
     sc = variant(load_scenario("two_link").replace(uncertainty=dict(bound_configurations=5)), "delay", 2, 0)
     design = make_design(sc)

@@ -9,8 +9,8 @@ import json
 
 import pytest
 
-from nlhinf.errors import ScenarioError
 from nlhinf.app.robustness_profile import ProfileOptions, ProfileOutputs, run_profile
+from nlhinf.errors import ScenarioError
 
 
 @pytest.fixture

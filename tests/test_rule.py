@@ -7,6 +7,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from nlhinf.app.cli import main
+from nlhinf.app.robot_import import write_rule_weights
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.bounds import alpha_drivers, compute_bounds
 from nlhinf.control.synthesis import diagonal_gains, synthesize
 from nlhinf.design import checked
@@ -19,9 +22,6 @@ from nlhinf.design.checked import (
     rule_context,
 )
 from nlhinf.design.stability import predict
-from nlhinf.app.cli import main
-from nlhinf.app.robot_import import write_rule_weights
-from nlhinf.app.scenario_files import load_scenario
 from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 from nlhinf.model.dynamics import NominalModel
 from nlhinf.model.plant import compile_perturbed

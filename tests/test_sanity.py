@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from nlhinf.design.sanity import ARMATURE_SHARE, GRAVITY_SAMPLES, Finding, gravity_on_reference, sanity_findings
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.sanity import ARMATURE_SHARE, GRAVITY_SAMPLES, Finding, gravity_on_reference, sanity_findings
 from nlhinf.model.robots import Target
 
 G0 = 9.81

@@ -13,8 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nlhinf.errors import ModelError, ScenarioError
 from nlhinf.app.scenario_files import available_scenarios, load_scenario
+from nlhinf.errors import ModelError, ScenarioError
 from nlhinf.model.data import MJCF_DIR, SCENARIO_DIR
 from nlhinf.model.plant import build_plant
 from nlhinf.model.robots import load_robot

@@ -260,8 +260,8 @@ def test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below(tm
     """encoder_rounding = "nearest" (the default): within half a step; "floor" (an incremental encoder's count of
     the lines passed): the multiple of the step at or below the position, also for negative angles. A scenario
     file sets it, and a value that is neither is refused."""
-    from nlhinf.errors import ScenarioError
     from nlhinf.app.scenario_files import load_scenario
+    from nlhinf.errors import ScenarioError
     from nlhinf.loop.sim import Sensing
     from nlhinf.model.scenario import Realism
 

@@ -7,8 +7,8 @@ its output and one-line errors. These call it from Python on a short scenario an
 import numpy as np
 import pytest
 
-from nlhinf.errors import PluginError
 from nlhinf.app.single_run import RunOptions, SingleRun, run_one
+from nlhinf.errors import PluginError
 from nlhinf.loop.sim import simulate
 
 PLUGIN = """

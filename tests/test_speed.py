@@ -6,8 +6,8 @@ section holds, for which scenarios, in which order, and what its text says of ho
 
 import re
 
-from nlhinf.design.checked import prepare
 from nlhinf.app.scenario_files import load_scenario
+from nlhinf.design.checked import prepare
 from nlhinf.sweep.speed import speed_section
 
 #: Above 10 kHz the section runs 0.5 s and 0.1 s: the cheapest scenario that measures both loops.

@@ -5,11 +5,11 @@ import dataclasses
 import numpy as np
 import pytest
 
+from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.checked import make_design, min_boundary_layer, min_control_weight, prepare, rule_context
 from nlhinf.design.stability import predict, zoh_error_map
 from nlhinf.errors import ScenarioError
-from nlhinf.app.scenario_files import load_scenario
 from nlhinf.loop.batch import simulate_batch
 from nlhinf.loop.sim import simulate
 
