@@ -70,7 +70,7 @@ def journal_runs(path: str | Path) -> dict[str, list[RunResult]]:
 
 def run_end(sc, r: RunResult) -> float:
     """Run ``r``'s own simulated seconds: its divergence time if it diverged, else the scenario's duration."""
-    t = r.metrics.get("diverged_time")
+    t = r.metrics.diverged_time
     return float(t) if r.diverged and t is not None else sc.timing.duration
 
 

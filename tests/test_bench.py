@@ -399,8 +399,8 @@ def test_the_design_phase_over_two_workers_equals_one_process_line_for_line_and_
         == lines
         == [ln for ln in one.splitlines() if "designing" in ln]
     )
-    assert [json.dumps(r.metrics, sort_keys=True) for r in pooled.rows] == [
-        json.dumps(r.metrics, sort_keys=True) for r in alone.rows
+    assert [json.dumps(r.metrics.to_json(), sort_keys=True) for r in pooled.rows] == [
+        json.dumps(r.metrics.to_json(), sort_keys=True) for r in alone.rows
     ]
 
 

@@ -22,7 +22,8 @@ def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_desi
     r = one.ratio("nlpid", "nlpd")
     expected = [
         [
-            one.runs[("nlpid", s)].metrics["peak_error"][j] / one.runs[("nlpd", s)].metrics["peak_error"][j]
+            one.runs[("nlpid", s)].metrics.values["peak_error"][j]
+            / one.runs[("nlpd", s)].metrics.values["peak_error"][j]
             for j in sc.robot.joints
         ]
         for s in (3, 4)
@@ -61,10 +62,11 @@ def test_diverged_runs_are_left_out_of_the_metrics_and_counted(two_link):
 
 def results(metrics: dict) -> dict:
     """RunResults of the given metrics by (controller, seed), as a sweep files them."""
+    from nlhinf.loop.metrics import RunMetrics
     from nlhinf.sweep.journal import RunResult
 
     return {
-        (c, s): RunResult("two_link", c, s, "diverged" if m["diverged"] else "ok", metrics=m)
+        (c, s): RunResult("two_link", c, s, "diverged" if m["diverged"] else "ok", metrics=RunMetrics.from_json(m))
         for (c, s), m in metrics.items()
     }
 
@@ -119,8 +121,8 @@ def test_compare_of_diverging_runs_names_the_reason_joint_and_saturation(paper):
     )
     comp = from_sweep(run_sweep([sc], lambda s: (0, 1), workers=1, controllers=("pid",)), sc.name)
     m = comp.runs[("pid", 0)].metrics
-    assert m["diverged"] and m["diverged_joint"] in sc.robot.joints
+    assert m.diverged and m.diverged_joint in sc.robot.joints
     line = next(line for line in format_report(comp).splitlines() if line.startswith("linear PID diverged in 2 of 2: "))
-    joint = m["diverged_joint"]
-    share = f"{100 * m['saturation'][joint]:.0f} % of periods saturated at {joint!r}"
-    assert f"{m['diverged_reason']} at joint {joint!r} (seed 0 at {m['diverged_time']:.3g} s, {share})" in line
+    joint = m.diverged_joint
+    share = f"{100 * m.values['saturation'][joint]:.0f} % of periods saturated at {joint!r}"
+    assert f"{m.diverged_reason} at joint {joint!r} (seed 0 at {m.diverged_time:.3g} s, {share})" in line

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from nlhinf.loop.batch import simulate_batch
+from nlhinf.loop.metrics import RunMetrics
 from nlhinf.loop.sim import simulate
 from nlhinf.sweep.journal import Journal, RunResult
 
@@ -51,7 +52,7 @@ def test_a_batch_counts_each_plant_of_its_rollout(timers, two_link, two_link_des
 
 
 def _row(seed: int, status: str, end: float | None = None, mcap: str | None = None, **kw) -> RunResult:
-    metrics = {} if status == "error" else dict(diverged=status == "diverged", diverged_time=end)
+    metrics = None if status == "error" else RunMetrics({}, diverged=status == "diverged", diverged_time=end)
     return RunResult(kw.get("scenario", "two_link"), kw.get("controller", "pid"), seed, status, metrics, mcap=mcap)
 
 

@@ -48,7 +48,7 @@ def known_tape(**changes):
 
 
 def test_metrics_equal_their_definitions_on_a_known_tape():
-    m = compute_metrics(known_tape())
+    m = compute_metrics(known_tape()).values
     assert m["peak_error"] == {"a": 0.01, "b": pytest.approx(1.999e-3, rel=1e-12)}
     # after the first disturbance (1 s) joint 0's error is 0.002, not the 0.01 of before
     assert m["peak_error_after_disturbance"]["a"] == 0.002
@@ -69,4 +69,5 @@ def test_metrics_equal_their_definitions_on_a_known_tape():
 
 def test_a_tape_without_disturbances_has_no_after_disturbance_peak():
     m = compute_metrics(dataclasses.replace(known_tape(), disturbance_start=None))
-    assert np.isnan(m["peak_error_after_disturbance"]["a"])
+    assert m.values["peak_error_after_disturbance"] == {"a": None, "b": None}  # NaN, as JSON writes it
+    assert np.isnan(m.array("peak_error_after_disturbance", ["a", "b"])).all()

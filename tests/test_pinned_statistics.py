@@ -19,7 +19,7 @@ from nlhinf.analysis.robustness import ProfileCell, ProfileResult, tolerance
 from nlhinf.app.regression import compare_to_baseline
 from nlhinf.app.scenario_files import load_scenario
 from nlhinf.design.stability import Prediction
-from nlhinf.loop.metrics import peak_integral_error
+from nlhinf.loop.metrics import RunMetrics, peak_integral_error
 from nlhinf.sweep.journal import RunResult
 
 from .test_report import _claim, _hand_sweep
@@ -35,7 +35,9 @@ def _comparison(peaks: dict[str, list[list[float]]]) -> Comparison:
     for c, rows in peaks.items():
         for s, row in enumerate(rows):
             status = "diverged" if np.isnan(row).any() else "ok"
-            runs[(c, s)] = RunResult(sc.name, c, s, status, metrics={"peak_error": dict(zip(sc.robot.joints, row))})
+            runs[(c, s)] = RunResult(
+                sc.name, c, s, status, metrics=RunMetrics({"peak_error": dict(zip(sc.robot.joints, row))})
+            )
     return Comparison(sc, tuple(range(n)), runs, NO_PREDICTION)
 
 
@@ -102,12 +104,12 @@ def test_every_joint_claim_counts_intervals_below_one_not_medians():
     sweep = _hand_sweep(ratios)
     for r in sweep.rows:  # the elbow: ratios 0.6 .. 1.22, median 0.91 below one, interval 0.78-1.04 reaching it
         if r.controller == "nlpid":
-            r.metrics["peak_error"]["elbow"] = 0.5 * (r.metrics["peak_error"]["shoulder"] + 0.1)
+            r.metrics.values["peak_error"]["elbow"] = 0.5 * (r.metrics.values["peak_error"]["shoulder"] + 0.1)
     v = evaluate_claim(_claim(scenario="two_link", kind="all_joints_below_one", den="nlpd", paper=1.0), sweep)
     assert v.verdict == "not reproduced" and "interval below one at 1 of 2 joints" in v.figure
     for r in sweep.rows:  # every elbow ratio 0.5: both intervals below one
         if r.controller == "nlpid":
-            r.metrics["peak_error"]["elbow"] = 0.25
+            r.metrics.values["peak_error"]["elbow"] = 0.25
     v = evaluate_claim(_claim(scenario="two_link", kind="all_joints_below_one", den="nlpd", paper=1.0), sweep)
     assert v.verdict == "reproduced" and "at 2 of 2 joints" in v.figure
 

@@ -17,6 +17,7 @@ from nlhinf.analysis.report import (
 )
 from nlhinf.app.scenario_files import available_scenarios, load_scenario
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS
+from nlhinf.loop.metrics import RunMetrics
 from nlhinf.sweep.bench import run_sweep
 
 from .test_compare import results
@@ -38,7 +39,7 @@ def test_a_derived_scenario_runs_only_what_it_changes_and_borrows_the_rest(sweep
     # the derived scenario's RNL PID / NL PID ratio takes the base's NL PID run of the same seed
     def peak(scenario, controller, seed):
         row = next(x for x in sweep.rows if (x.scenario, x.controller, x.seed) == (scenario, controller, seed))
-        return row.metrics["peak_error"]["shoulder"]
+        return row.metrics.values["peak_error"]["shoulder"]
 
     r = paired_ratio(sweep, "two_link_paper", "rnlpid", "nlpid", "shoulder")
     np.testing.assert_array_equal(
@@ -86,7 +87,11 @@ def _hand_sweep(ratios, diverged=()):
     for s, r in enumerate(ratios):
         for c, peak in (("nlpd", 1.0), ("nlpid", r)):
             status = "diverged" if (c, s) in diverged else "ok"
-            rows.append(RunResult(sc.name, c, s, status, metrics={"peak_error": {"shoulder": peak, "elbow": peak / 2}}))
+            rows.append(
+                RunResult(
+                    sc.name, c, s, status, metrics=RunMetrics({"peak_error": {"shoulder": peak, "elbow": peak / 2}})
+                )
+            )
     nothing = Prediction({}, 1000.0)
     return Sweep({sc.name: sc}, {sc.name: tuple(range(len(ratios)))}, {sc.name: nothing}, {}, rows=rows)
 
@@ -226,7 +231,7 @@ def test_a_derived_ratio_divides_by_the_base_runs_of_the_same_seed():
 
     def peak(scenario, controller, seed):
         row = next(x for x in sw.rows if (x.scenario, x.controller, x.seed) == (scenario, controller, seed))
-        return row.metrics["peak_error"]["elbow"]
+        return row.metrics.values["peak_error"]["elbow"]
 
     r = paired_ratio(sw, "thicker", "rnlpid", "nlpid", "elbow")
     np.testing.assert_array_equal(
@@ -417,7 +422,6 @@ def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nomin
     from nlhinf.loop.metrics import compute_metrics
     from nlhinf.loop.sim import simulate
     from nlhinf.sweep.bench import run_sweep
-    from nlhinf.sweep.journal import strict_json
 
     short = load_scenario("two_link").replace(timing=dict(duration=0.3), disturbances=())
     variants = nominal_plant_scenarios({"two_link": short})  # as the bench runs them: rows of its sweep
@@ -428,7 +432,7 @@ def test_the_benchs_nominal_sweep_runs_each_claims_controllers_once_on_the_nomin
     assert set(sc.factors(0).values()) == {1.0}
     run = next(r for r in nominal.rows if r.controller == "nlpid")
     alone = compute_metrics(simulate(scenario=sc, controller="nlpid", seed=0, design=nominal.designs["two_link"]))
-    assert run.metrics == strict_json(alone)  # as filed: NaN (no disturbance) as None
+    assert run.metrics == alone  # as filed: NaN (no disturbance) as None, in both
 
 
 def test_a_table_is_data_rendered_once_and_its_columns_are_selected_as_data():

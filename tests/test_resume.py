@@ -15,6 +15,7 @@ from nlhinf.app.scenario_files import load_scenario
 from nlhinf.control.controllers import CONTROLLERS, resolve_controller
 from nlhinf.design.checked import design_key
 from nlhinf.errors import PluginError
+from nlhinf.loop.metrics import RunMetrics
 from nlhinf.sweep.bench import run_sweep
 from nlhinf.sweep.journal import ResultsFolder
 
@@ -47,7 +48,7 @@ def _sweep(scenario, folder, seeds=(0,), controllers=("pid",), resume=True, reco
 
 
 def _peaks(sweep):
-    return {(r.controller, r.seed): r.metrics["peak_error"] for r in sweep.rows}
+    return {(r.controller, r.seed): r.metrics.values["peak_error"] for r in sweep.rows}
 
 
 # --- every input in the hash ------------------------------------------------------------------------------
@@ -190,7 +191,7 @@ def test_a_row_whose_metric_was_edited_is_redone_not_reused(short, tmp_path):
     again = _sweep(short, tmp_path, seeds=(0, 1))
     assert again.reused == 1
     assert _peaks(again) == _peaks(first)
-    assert next(r for r in again.rows if r.seed == row["seed"]).metrics["peak_error"]["shoulder"] == true_peak
+    assert next(r for r in again.rows if r.seed == row["seed"]).metrics.values["peak_error"]["shoulder"] == true_peak
 
 
 def test_a_truncated_or_altered_recording_is_redone(short, tmp_path):
@@ -255,7 +256,7 @@ def test_the_plotted_traces_are_those_of_the_seed_the_plot_names(short, tmp_path
 def _row(seed: int):
     from nlhinf.sweep.journal import RunResult
 
-    return RunResult("short", "pid", seed, "ok", metrics={"peak_error": {"shoulder": 0.1 * (seed + 1)}})
+    return RunResult("short", "pid", seed, "ok", metrics=RunMetrics({"peak_error": {"shoulder": 0.1 * (seed + 1)}}))
 
 
 def test_a_torn_last_line_is_dropped_before_the_next_row_is_appended(tmp_path):
@@ -274,8 +275,8 @@ def test_a_torn_last_line_is_dropped_before_the_next_row_is_appended(tmp_path):
     lines = path.read_bytes().splitlines()
     assert len(lines) == 2 and lines[0] == whole.rstrip(b"\n")
     assert {j.seed: r.metrics for j, r in Journal(path).read().items()} == {
-        0: {"peak_error": {"shoulder": 0.1}},
-        1: {"peak_error": {"shoulder": 0.2}},
+        0: RunMetrics({"peak_error": {"shoulder": 0.1}}),
+        1: RunMetrics({"peak_error": {"shoulder": 0.2}}),
     }
 
 
@@ -388,7 +389,9 @@ def test_journal_lines_that_are_not_rows_of_the_right_types_are_skipped(tmp_path
     lines = [json.dumps({**odd, "checksum": row_checksum(odd)}), "[" * 100_000, json.dumps([1, 2]), "{}"]
     with path.open("a") as f:
         f.write("\n".join(lines) + "\n")
-    assert [(j.seed, r.metrics) for j, r in Journal(path).read().items()] == [(0, {"peak_error": {"shoulder": 0.1}})]
+    assert [(j.seed, r.metrics) for j, r in Journal(path).read().items()] == [
+        (0, RunMetrics({"peak_error": {"shoulder": 0.1}}))
+    ]
 
 
 def test_editing_a_mesh_file_the_mjcf_loads_changes_the_hash(tmp_path):

@@ -41,12 +41,12 @@ def test_run_one_returns_the_run_its_metrics_and_its_record(short, capsys):
     # the tape is the loop's own run of that seed, bit for bit, and the metrics are its metrics
     again = simulate(scenario=short, controller="pid", seed=3, design=run.design)
     assert np.array_equal(run.tape.q, again.q)
-    peak = run.metrics["peak_error"]
+    peak = run.metrics.values["peak_error"]
     assert set(peak) == {"shoulder", "elbow"} and all(0 < v < 0.1 for v in peak.values())
-    assert run.metrics["diverged"] is False
+    assert run.metrics.diverged is False
     record = run.record()
     assert (record["scenario"], record["controller"], record["seed"]) == (short.name, "pid", 3)
-    assert record["control_rate_hz"] == 1000.0 and record["metrics"] is run.metrics
+    assert record["control_rate_hz"] == 1000.0 and record["metrics"] == run.metrics.to_json()
     assert record["predicted_spectral_radius"] == run.prediction.radius["pid"] < 1
     assert record["weights"]["R"] == short.weights.R.tolist()
     assert capsys.readouterr() == ("", "")  # it prints nothing

@@ -34,7 +34,9 @@ def scenario(tmp_path_factory):
 
 
 def _peaks(rows) -> dict:
-    return {(r.controller, r.seed): (r.status, r.metrics["peak_error"], r.metrics["rms_error"]) for r in rows}
+    return {
+        (r.controller, r.seed): (r.status, r.metrics.values["peak_error"], r.metrics.values["rms_error"]) for r in rows
+    }
 
 
 def test_the_nominal_plant_runs_in_the_sweeps_batches_as_it_runs_alone(scenario, tmp_path):

@@ -97,7 +97,9 @@ class Comparison:
         rows = []
         for s in self.seeds:
             run = self.runs.get((controller, s))
-            rows.append([np.nan if run is None or run.diverged else _finite(run.metrics[name][j]) for j in joints])
+            rows.append(
+                np.full(len(joints), np.nan) if run is None or run.diverged else run.metrics.array(name, joints)
+            )
         return np.array(rows, dtype=float)
 
     def diverged(self, controller: str) -> int:
@@ -120,11 +122,6 @@ def from_sweep(sweep: Sweep, scenario: str) -> Comparison:
         sweep.layer.get(scenario, {}),
         errors,
     )
-
-
-def _finite(value: float | None) -> float:
-    """A metric as stored (strict JSON writes NaN as null) back to a float."""
-    return np.nan if value is None else value
 
 
 def _fmt(values: np.ndarray, spec: str = ".3g") -> str:
@@ -201,13 +198,13 @@ def ratio_table(result: Comparison, *, ci: bool = False, figures: dict | None = 
 def _divergence(run: RunResult) -> str:
     """Why one diverged run ended: its reason, joint, seed, time and the share of its periods saturated there."""
     m = run.metrics
-    joint = m.get("diverged_joint")  # absent from a journal written before it was recorded
-    when = f"seed {run.seed} at {m.get('diverged_time') or 0.0:.3g} s"
+    joint = m.diverged_joint  # None in a journal written before it was recorded
+    when = f"seed {run.seed} at {m.diverged_time or 0.0:.3g} s"
     if joint is None:
-        return f"{m.get('diverged_reason') or 'diverged'} ({when})"
-    sat = _finite(m.get("saturation", {}).get(joint))
+        return f"{m.diverged_reason or 'diverged'} ({when})"
+    sat = float(m.array("saturation", [joint])[0])
     share = "no period run" if np.isnan(sat) else f"{100 * sat:.0f} % of periods saturated at {joint!r}"
-    return f"{m.get('diverged_reason') or 'diverged'} at joint {joint!r} ({when}, {share})"
+    return f"{m.diverged_reason or 'diverged'} at joint {joint!r} ({when}, {share})"
 
 
 def divergence_line(result: Comparison, controller: str) -> str | None:
@@ -225,8 +222,8 @@ def divergence_line(result: Comparison, controller: str) -> str | None:
         return None
     groups: dict[tuple, list[RunResult]] = {}
     for r in diverged:
-        kind = re.split("[0-9]", r.metrics.get("diverged_reason") or "", maxsplit=1)[0]
-        groups.setdefault((kind, r.metrics.get("diverged_joint")), []).append(r)
+        kind = re.split("[0-9]", r.metrics.diverged_reason or "", maxsplit=1)[0]
+        groups.setdefault((kind, r.metrics.diverged_joint), []).append(r)
     parts = [_divergence(g[0]) + (f", and {len(g) - 1} more such" if len(g) > 1 else "") for g in groups.values()]
     return f"{CONTROLLERS[controller].label} diverged in {len(diverged)} of {len(runs)}: " + "; ".join(parts)
 

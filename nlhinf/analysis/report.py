@@ -141,11 +141,11 @@ def _opening(sweep: Sweep, robustness: dict[str, str] | None, nominal: Sweep | N
 
 def _diverged_at_start(sweep: Sweep) -> list[str]:
     """The runs that diverged at their first sample, by name and reason: they have no metrics and no trace."""
-    rows = [r for r in sweep.rows if r.diverged and r.metrics.get("diverged_time") == 0.0]
+    rows = [r for r in sweep.rows if r.diverged and r.metrics.diverged_time == 0.0]
     if not rows:
         return []
     lines = [f"{len(rows)} runs diverged at their first sample (t = 0; no metrics, no error trace):", ""]
-    lines += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.metrics.get('diverged_reason')}" for r in rows]
+    lines += [f"- {r.scenario} {r.controller} seed {r.seed}: {r.metrics.diverged_reason}" for r in rows]
     return lines + [""]
 
 

@@ -212,7 +212,7 @@ def failed_seeds(comp: Comparison, controller: str) -> tuple[list[int], int]:
         if run is None:
             continue
         n += 1
-        sat = max((v for v in run.metrics.get("saturation", {}).values() if v is not None), default=0.0)
+        sat = max((v for v in run.metrics.of("saturation").values() if v is not None), default=0.0)
         if run.diverged or sat > SATURATION_FAILURE:
             failed.append(s)
     return failed, n

@@ -141,9 +141,8 @@ def _print_run(run: SingleRun) -> None:
         print(f"DIVERGED at t = {tape.diverged_time:.4f} s: {tape.reason}")
     joints = scenario.robot.joints
     print(f"{'metric':32s}" + "".join(f"{j:>14s}" for j in joints))
-    for name, values in run.metrics.items():
-        if isinstance(values, dict):
-            print(f"{name:32s}" + "".join(f"{values[j]:14.4e}" for j in joints))
+    for name in run.metrics.values:
+        print(f"{name:32s}" + "".join(f"{v:14.4e}" for v in run.metrics.array(name, joints)))
 
 
 def _warn(scenario, prediction, controllers, layer=None) -> None:

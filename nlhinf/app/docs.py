@@ -38,6 +38,7 @@ from ..analysis.tables import ablation, ablation_groups, arms_table, summary_tab
 from ..atomic import atomic_write_text, replace_all
 from ..design.stability import Prediction
 from ..errors import ResultsFolderError
+from ..loop.metrics import RunMetrics
 from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
@@ -97,7 +98,7 @@ def _part(sweep: Sweep | None) -> dict:
         name: {
             "seeds": list(sweep.seeds[name]),
             "runs": [
-                [r.controller, r.seed, r.status, r.metrics.get("peak_error", {})]
+                [r.controller, r.seed, r.status, {} if r.metrics is None else r.metrics.of("peak_error")]
                 for r in sweep.rows
                 if r.scenario == name
             ],
@@ -124,7 +125,7 @@ def _sweep(part: dict, nominal: bool) -> Sweep | None:
         sc = load_scenario(name)
         scenarios[name] = sc.replace(uncertainty=dict(deviation_scale=0.0)) if nominal else sc
     rows = [
-        RunResult(name, c, s, status, metrics={"peak_error": peaks})
+        RunResult(name, c, s, status, metrics=RunMetrics({"peak_error": peaks}))
         for name, p in part.items()
         for c, s, status, peaks in p["runs"]
     ]
@@ -225,7 +226,7 @@ def _results_sweep(data: dict) -> Sweep:
         metrics = {m: dict(zip(data["joints"][name], v)) for m, v in values.items()}
         for m in ("peak_torque", "torque_variation", "saturation", "peak_integral_error"):
             metrics.setdefault(m, dict.fromkeys(joints))
-        rows.append(RunResult(name, c, s, status, metrics=metrics))
+        rows.append(RunResult(name, c, s, status, metrics=RunMetrics(metrics)))
     return Sweep(
         scenarios,
         {n: tuple(s) for n, s in data["seeds"].items()},

@@ -24,7 +24,7 @@ from .._version import __version__
 from ..control.controllers import BUILTIN
 from ..control.registry import CONTROLLERS, resolve_controller
 from ..errors import PluginError
-from ..loop.metrics import compute_metrics
+from ..loop.metrics import RunMetrics, compute_metrics
 from .pipeline import stability_warnings
 from .progress import phase
 
@@ -72,10 +72,9 @@ class SingleRun:
         The sampled-data prediction of the scenario for this controller.
     tape : Tape
         The run: its samples over time, ``(steps, joints)``, and how it ended (``tape.diverged``).
-    metrics : dict
-        :func:`nlhinf.loop.metrics.compute_metrics` of the tape: each metric a dict joint -> value (its unit
-        the metric's: rad, rad/s, N m, s), plus ``diverged``, ``diverged_time`` (s), ``diverged_reason`` and
-        ``diverged_joint``.
+    metrics : RunMetrics
+        :func:`nlhinf.loop.metrics.compute_metrics` of the tape: each metric per joint (its unit the
+        metric's: rad, rad/s, N m, s) and how the run ended.
     warnings : tuple of str
         The stability warnings concerning the controller (``nlhinf: warning: ...`` lines), given to ``note``
         before the run.
@@ -87,7 +86,7 @@ class SingleRun:
     design: Design
     prediction: Prediction
     tape: Tape
-    metrics: dict[str, object]
+    metrics: RunMetrics
     warnings: tuple[str, ...] = ()
 
     def record(self) -> dict[str, object]:
@@ -108,7 +107,7 @@ class SingleRun:
             "epsilon": sc.robust.epsilon,
             "bounds": self.design.bounds.as_dict(),
             "predicted_spectral_radius": self.prediction.radius.get(self.controller),
-            "metrics": self.metrics,
+            "metrics": self.metrics.to_json(),
             "version": __version__,
         }
 

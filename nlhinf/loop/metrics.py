@@ -12,13 +12,16 @@ the peak of the error's integral in rad s.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .parts import Tape
 
-__all__ = ["METRICS", "STEADY_WINDOW", "compute_metrics"]
+__all__ = ["METRICS", "STEADY_WINDOW", "RunMetrics", "compute_metrics"]
 
 #: Length of the final window over which the steady-state error is averaged, s.
 STEADY_WINDOW = 0.5
@@ -89,16 +92,93 @@ METRICS: dict[str, Callable[[Tape], np.ndarray]] = {
 }
 
 
-def compute_metrics(tape: Tape) -> dict[str, object]:
-    """All metrics of a tape: each per joint as a dict joint -> value, plus ``diverged``.
+#: How a run ended, in a metrics record's JSON after the per-joint metrics (its keys, in their order).
+ENDING = ("diverged", "diverged_time", "diverged_reason", "diverged_joint")
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """The metrics of one run (:func:`compute_metrics`): each per-joint metric, and how the run ended.
+
+    Attributes
+    ----------
+    values : dict of str to dict of str to float or None
+        Metric name (:data:`METRICS`, in its order) -> joint name (the robot's order) -> value in the metric's
+        unit; None where the value is not finite (JSON has no NaN: a metric with no sample, no disturbance).
+    diverged : bool
+        Whether the run ran away (:attr:`nlhinf.loop.parts.Tape.diverged`); its metrics then cover the
+        samples before.
+    diverged_time : float or None
+        s, when a diverged run ended.
+    diverged_reason : str or None
+        Why it ended (:attr:`nlhinf.loop.parts.Tape.reason`).
+    diverged_joint : str or None
+        At which joint, or None (a run that did not diverge, a MuJoCo warning that named no joint, or a journal
+        written before the joint was recorded).
+    """
+
+    values: dict[str, dict[str, float | None]]
+    diverged: bool = False
+    diverged_time: float | None = None
+    diverged_reason: str | None = None
+    diverged_joint: str | None = None
+
+    def of(self, metric: str) -> dict[str, float | None]:
+        """``metric`` per joint (joint -> value), empty where the record has no such metric."""
+        return self.values.get(metric, {})
+
+    def array(self, metric: str, joints: Sequence[str]) -> np.ndarray:
+        """``metric`` at ``joints`` (shape (len(joints),)), NaN where missing or not finite."""
+        per = self.of(metric)
+        return np.array([np.nan if per.get(j) is None else float(per[j]) for j in joints])
+
+    def to_json(self) -> dict[str, Any]:
+        """The journal's and summary's layout: each metric's ``{joint: value}``, then :data:`ENDING`."""
+        ending = (self.diverged, self.diverged_time, self.diverged_reason, self.diverged_joint)
+        return {**{k: dict(v) for k, v in self.values.items()}, **dict(zip(ENDING, ending))}
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> RunMetrics:
+        """:meth:`to_json`'s layout read back; every entry that is not of :data:`ENDING` is a metric (a journal
+        of other code may hold other metrics).
+
+        Raises
+        ------
+        TypeError
+            If a metric is not a dict of joint names to numbers or None, or the ending's fields are not
+            of their types.
+        """
+        values = {k: v for k, v in data.items() if k not in ENDING}
+        for name, per in values.items():
+            ok = isinstance(per, dict) and all(
+                isinstance(j, str) and (v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)))
+                for j, v in per.items()
+            )
+            if not ok:
+                raise TypeError(f"metric {name!r} is not joint -> number")
+        record = cls({k: {j: None if v is None else float(v) for j, v in per.items()} for k, per in values.items()},
+                     *(data.get(k) for k in ENDING))  # fmt: skip
+        kinds = ((record.diverged, (bool, type(None))), (record.diverged_time, (int, float, type(None))),
+                 (record.diverged_reason, (str, type(None))), (record.diverged_joint, (str, type(None))))  # fmt: skip
+        if not all(isinstance(v, t) for v, t in kinds):
+            raise TypeError("a metrics record whose ending is not (bool, seconds, reason, joint)")
+        return cls(record.values, bool(record.diverged), record.diverged_time, record.diverged_reason,
+                   record.diverged_joint)  # fmt: skip
+
+
+def _json_float(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def compute_metrics(tape: Tape) -> RunMetrics:
+    """All metrics of a tape (:data:`METRICS`, each per joint) and how it ended.
 
     A diverged run's metrics cover the samples before divergence; its
     ``diverged_time`` says when it ended, ``diverged_reason`` why, and ``diverged_joint`` at which joint
-    (its name, or None: a run that did not diverge, or a MuJoCo warning that named no joint).
+    (its name, or None: a run that did not diverge, or a MuJoCo warning that named no joint). Non-finite
+    values are None.
     """
-    out: dict[str, object] = {name: dict(zip(tape.joint_names, map(float, fn(tape)))) for name, fn in METRICS.items()}
-    out["diverged"] = tape.diverged
-    out["diverged_time"] = tape.diverged_time
-    out["diverged_reason"] = tape.reason
-    out["diverged_joint"] = None if tape.diverged_joint is None else tape.joint_names[tape.diverged_joint]
-    return out
+    values = {name: dict(zip(tape.joint_names, map(_json_float, map(float, fn(tape))))) for name, fn in METRICS.items()}
+    joint = None if tape.diverged_joint is None else tape.joint_names[tape.diverged_joint]
+    time = None if tape.diverged_time is None else _json_float(float(tape.diverged_time))
+    return RunMetrics(values, bool(tape.diverged), time, tape.reason, joint)

@@ -188,7 +188,7 @@ def _file(task: _Task, scenario: Scenario, design: Design, tape, result: RunResu
     from .recording import write_mcap
 
     job, tmp = task.job, task.tmp
-    result.metrics = strict_json(compute_metrics(tape))
+    result.metrics = compute_metrics(tape)
     if tmp is not None:
         write_mcap(tmp, tape, scenario.robot, _metadata(scenario, design, tape, job.controller))
         result.mcap = tmp
@@ -769,7 +769,7 @@ def summary_rows(sweep: Sweep) -> list[dict]:
     flat = []
     for result in sweep.rows:
         r = {k: v for k, v in result.to_json().items() if k not in ("metrics", "traceback", *_JOURNAL_ONLY)}
-        for name, value in result.metrics.items():
+        for name, value in ({} if result.metrics is None else result.metrics.to_json()).items():
             if isinstance(value, dict):
                 for joint, v in value.items():
                     r[f"{name}.{joint}"] = v

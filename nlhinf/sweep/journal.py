@@ -27,13 +27,14 @@ import os
 import re
 import stat
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, fields
 from glob import escape as glob_escape
 from pathlib import Path
 from typing import Any
 
 from ..atomic import PARTIAL
 from ..errors import JournalError, ResultsFolderError
+from ..loop.metrics import RunMetrics
 
 __all__ = ["Job", "Journal", "ResultsFolder", "RunResult", "strict_json"]
 
@@ -79,10 +80,9 @@ class RunResult:
     status : str
         ``"ok"``, ``"diverged"`` (a result: the loop ran away) or ``"error"``
         (the run raised, or its worker died).
-    metrics : dict
-        :func:`nlhinf.loop.metrics.compute_metrics` of the run (empty on error):
-        per-joint dicts of every metric, plus ``diverged``, ``diverged_time`` and
-        ``diverged_reason``.
+    metrics : RunMetrics or None
+        :func:`nlhinf.loop.metrics.compute_metrics` of the run (None on error): every metric per joint, and
+        how the run ended; in JSON, :meth:`~nlhinf.loop.metrics.RunMetrics.to_json`'s layout (``{}`` on error).
     wall_s : float
         Wall-clock seconds of the run.
     scenario_hash, code : str
@@ -105,7 +105,7 @@ class RunResult:
     controller: str
     seed: int
     status: str
-    metrics: dict = field(default_factory=dict)
+    metrics: RunMetrics | None = None
     wall_s: float = 0.0
     scenario_hash: str = ""
     code: str = ""
@@ -131,11 +131,24 @@ class RunResult:
         return self.status == "diverged"
 
     def to_json(self) -> dict:
-        return strict_json(asdict(self))
+        row = {f.name: getattr(self, f.name) for f in fields(self)}
+        row["metrics"] = {} if self.metrics is None else self.metrics.to_json()
+        return strict_json(row)
 
     @classmethod
     def from_json(cls, data: dict) -> RunResult:
+        """:meth:`to_json`'s row read back (fields it does not know left out).
+
+        Raises
+        ------
+        TypeError
+            If its metrics are not a metrics record's layout.
+        """
         known = {f: data[f] for f in cls.__dataclass_fields__ if f in data}
+        metrics = known.get("metrics")
+        if not isinstance(metrics, (dict, type(None))):
+            raise TypeError("a row whose metrics are not an object")
+        known["metrics"] = RunMetrics.from_json(metrics) if metrics else None
         return cls(**known)
 
 
@@ -443,7 +456,13 @@ def _parse(line: bytes) -> RunResult | None:
         if not isinstance(row, dict) or row.get("checksum") != row_checksum(row):
             return None
         r = RunResult.from_json(row)
-        kinds = ((r.scenario, str), (r.controller, str), (r.status, str), (r.metrics, dict), (r.code, str))
+        kinds = (
+            (r.scenario, str),
+            (r.controller, str),
+            (r.status, str),
+            (r.metrics, (RunMetrics, type(None))),
+            (r.code, str),
+        )
         if not all(isinstance(v, t) for v, t in kinds) or type(r.seed) is not int:
             return None
         return r
