@@ -401,3 +401,20 @@ def _replay(cls, sc, design, tape, monkeypatch):
     for got in (taus, norms):
         want, fast = np.array(got["numpy"]), np.array(got["numba"])
         np.testing.assert_allclose(fast, want, rtol=0, atol=1e-12 * max(np.abs(want).max(), 1e-300), err_msg=cls.name)
+
+
+def test_a_size_of_zero_or_of_all_the_runs_is_one_batch_and_takes_the_given_plants(two_link, two_link_design):
+    """simulate_batch splits only for 0 < size < len(runs): a size of 0 and of exactly the three runs (and of
+    four) advance them as one batch, so plants given for the runs are taken (and give the batch's numbers); a
+    size of 1 or 2 splits the batch and is refused with plants."""
+    sc = two_link.replace(timing=dict(duration=0.02))
+    runs = [("pid", 0), ("nlpd", 1), ("nlpid", 2)]
+    whole = simulate_batch(scenario=sc, runs=runs, design=two_link_design)
+    for size in (0, 3, 4):
+        plants = [sc.plant(s) for _, s in runs]
+        for given in (None, plants):
+            tapes = simulate_batch(scenario=sc, runs=runs, design=two_link_design, size=size, plants=given)
+            for a, b in zip(whole, tapes, strict=True):
+                _assert_equal(a, b)
+    with pytest.raises(ValueError, match="plants are given for one batch: leave size out"):
+        simulate_batch(scenario=sc, runs=runs, design=two_link_design, size=2, plants=plants)

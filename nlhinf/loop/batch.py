@@ -106,12 +106,13 @@ def simulate_batch(
     mismatch = design.belongs_to(scenario)
     if mismatch is not None:
         raise DesignError(f"scenario {scenario.name}: {mismatch}")
+    split = size is not None and 0 < size < len(runs)  # a size of 0 or of all the runs is one batch
     if plants is not None:
         if len(plants) != len(runs):
             raise ValueError(f"{len(plants)} plants for {len(runs)} runs")
-        if size is not None and 0 < size < len(runs):
+        if split:
             raise ValueError("plants are given for one batch: leave size out")
-    if size is not None and 0 < size < len(runs):
+    if split:
         return [
             tape
             for i in range(0, len(runs), size)
