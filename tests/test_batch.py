@@ -30,7 +30,7 @@ import pytest
 
 from nlhinf.control.controllers import CONTROLLERS, resolve_controller
 from nlhinf.design.checked import make_design
-from nlhinf.loop.batch import _rollout_exact, simulate_batch
+from nlhinf.loop.batch import _rollout_exact, _schedule, simulate_batch
 from nlhinf.loop.metrics import compute_metrics
 from nlhinf.loop.sim import Actuation, simulate
 from nlhinf.model.scenario import Disturbance
@@ -418,3 +418,20 @@ def test_a_size_of_zero_or_of_all_the_runs_is_one_batch_and_takes_the_given_plan
                 _assert_equal(a, b)
     with pytest.raises(ValueError, match="plants are given for one batch: leave size out"):
         simulate_batch(scenario=sc, runs=runs, design=two_link_design, size=2, plants=plants)
+
+
+def test_an_event_applies_at_the_first_step_whose_time_reaches_half_a_step_before_it(two_link):
+    """_schedule's rule ``t >= t_event - h / 2`` (the reference loop's) at its edge: with four substeps of
+    h = 0.25 ms, a step torque at the 42nd step's time plus h / 2 (so that t_event - h / 2 is that time
+    exactly) applies at that step, period 10's third substep; one float later it waits for the fourth, one
+    float earlier it stays at the third."""
+    sc = two_link.replace(payload=None, timing=dict(duration=0.02, physics_substeps=4))
+    h = sc.timing.physics_timestep
+    t = 0.0
+    for _ in range(42):  # the plants' time after 42 steps, summed as MuJoCo and _schedule do
+        t += h
+    edge = t + 0.5 * h
+    assert edge - 0.5 * h == t and np.nextafter(edge, 1.0) - 0.5 * h > t
+    for start, substep in ((np.nextafter(edge, 0.0), 2), (edge, 2), (np.nextafter(edge, 1.0), 3)):
+        at, _, events = _schedule(sc.replace(disturbances=(Disturbance(0, 5.0, float(start)),)), 0.0, h)
+        assert at == {(10, substep): [(start, 0, 5.0)]} and events == [(start, 0, 5.0)], start
