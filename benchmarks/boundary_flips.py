@@ -87,6 +87,12 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         "at n = 1 both branches agree: order_statistic_rank's coverage 1 - 2 P(B <= 0) = 1 - 2 x 0.5 = 0.0, and"
         " false_pass_bound's (1 - 0.0) / 2 = 0.5",
     ),
+    (
+        "nlhinf/loop/batch.py",
+        "B * n <= 16",
+        "which of two exact at-a-glance checks runs (Python's max and min on a list, or numpy's reductions): both"
+        " pass the same states and torques, and a period either fails goes to the run-by-run check",
+    ),
 ]
 
 OUTCOMES = ("caught", "timeout", "survivor", "equivalent", "uncovered", "error")
