@@ -1,6 +1,7 @@
 """nlhinf.loop.metrics on tapes whose answers are known by construction."""
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -70,3 +71,43 @@ def test_metrics_equal_their_definitions_on_a_known_tape():
 def test_a_tape_without_disturbances_has_no_after_disturbance_peak():
     m = compute_metrics(dataclasses.replace(known_tape(), disturbance_start=None))
     assert np.isnan(m["peak_error_after_disturbance"]["a"])
+
+
+@pytest.mark.parametrize(
+    "start, peak", [(np.nextafter(1.0, 0.0), 0.005), (1.0, 0.005), (np.nextafter(1.0, 2.0), 0.002)]
+)
+def test_the_peak_after_a_disturbance_counts_the_sample_at_its_start(start, peak):
+    """peak_error_after_disturbance takes the samples with t >= the first disturbance's start: with 0.005 rad
+    at the sample of 1 s (sample 1000), a start at exactly 1 s counts it, one float later leaves it out (the
+    0.002 after it), one float earlier counts it as well (and not sample 999's 0.01 a millisecond before)."""
+    tape = known_tape(disturbance_start=float(start))
+    tape.q[1000, 0] = 0.005
+    assert tape.t[1000] == 1.0
+    assert compute_metrics(tape)["peak_error_after_disturbance"]["a"] == peak
+
+
+def _first(tape, k, **changes):
+    """The tape's first k samples (every per-sample array cut), with ``changes``."""
+    arrays = {f.name: getattr(tape, f.name) for f in dataclasses.fields(tape)}
+    cut = {name: value[:k] for name, value in arrays.items() if isinstance(value, np.ndarray)}
+    return dataclasses.replace(tape, **{**cut, **changes})
+
+
+@pytest.mark.parametrize("rate, error", [(np.nextafter(1.0, 0.0), None), (1.0, 0.01), (np.nextafter(1.0, 2.0), 0.01)])
+def test_the_steady_window_counts_a_sample_on_its_edge(rate, error):
+    """steady_state_error takes the samples with t >= t_end - 0.5 s + half a period: a run of one sample at
+    1 Hz puts the edge on that sample (0 - 0.5 + 0.5 = 0 s), which counts (its 0.01 rad); at one float above
+    1 Hz the edge lies just below it (the same mean), at one float below just above it: no sample, NaN."""
+    tape = _first(known_tape(), 1, control_rate=float(rate))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the mean of no sample
+        got = compute_metrics(tape)["steady_state_error"]["a"]
+    assert np.isnan(got) if error is None else got == error
+
+
+def test_the_torque_variation_of_a_tape_of_one_sample_is_undefined():
+    """torque_variation needs two samples (len(t) > 1): one sample gives NaN, not a variation of 0; two give
+    the one step, |1 - 3| = 2 N m on joint a."""
+    two, one = _first(known_tape(), 2), _first(known_tape(), 1)
+    assert compute_metrics(two)["torque_variation"] == {"a": 2.0, "b": 0.0}
+    assert all(np.isnan(v) for v in compute_metrics(one)["torque_variation"].values())
