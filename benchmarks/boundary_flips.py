@@ -93,6 +93,12 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         "which of two exact at-a-glance checks runs (Python's max and min on a list, or numpy's reductions): both"
         " pass the same states and torques, and a period either fails goes to the run-by-run check",
     ),
+    (
+        "nlhinf/loop/batch.py",
+        "peak / np.abs(self.gear) < 0.5 * _MAXVAL",
+        "at equality every control is at most half of mjMAXVAL, so the check this skips (a control above"
+        " mjMAXVAL) could not find one: the same periods step in the rollout either way",
+    ),
 ]
 
 OUTCOMES = ("caught", "timeout", "survivor", "equivalent", "uncovered", "error")

@@ -151,3 +151,63 @@ def test_a_cached_entry_of_the_wrong_type_is_recomputed_for_a_plain_run(two_link
     again, pred = prepare(two_link)
     assert isinstance(pred, Prediction)
     assert_same(again, design)
+
+
+TINY = np.nextafter(0.0, 1.0)
+
+
+def test_round_up_leaves_zero_and_below_as_they_are():
+    """_round_up's x <= 0 guard: 0 and one float below it come back unchanged (a logarithm of 0 is not taken);
+    above it a value is rounded up to two digits."""
+    from nlhinf.design.checked import _round_up
+
+    assert _round_up(0.0) == 0.0 and _round_up(-TINY) == -TINY
+    assert _round_up(0.0123) == pytest.approx(0.013, rel=1e-15) and _round_up(0.012) == 0.012
+
+
+@pytest.mark.parametrize("at_hi, want", [(-TINY, None), (0.0, 2.0), (TINY, 2.0)])
+def test_bisect_log_takes_a_margin_of_zero_at_the_top_of_its_range(at_hi, want):
+    """_bisect_log's top >= 0 rule: a margin of exactly 0 at hi meets the target (the answer is hi, the only
+    value that does), one float below it refuses the range (RuleError)."""
+    from nlhinf.design.checked import RuleError, _bisect_log
+
+    def margin(v):
+        return at_hi if v == 2.0 else -1.0
+
+    if want is None:
+        with pytest.raises(RuleError):
+            _bisect_log(margin, 1.0, 2.0)
+    else:
+        assert _bisect_log(margin, 1.0, 2.0) == want
+
+
+@pytest.mark.parametrize("at_lo, want", [(-TINY, 2.0), (0.0, 1.0), (TINY, 1.0)])
+def test_bisect_log_returns_lo_where_its_margin_is_zero(at_lo, want):
+    """_bisect_log's ok, margin >= 0: a margin of exactly 0 at lo meets the target, so lo is the answer; one
+    float below it does not, and the bisection closes on hi (every value but hi misses)."""
+    from nlhinf.design.checked import _bisect_log
+
+    def margin(v):
+        return 0.0 if v == 2.0 else at_lo if v == 1.0 else -1.0
+
+    assert _bisect_log(margin, 1.0, 2.0) == want
+
+
+def test_a_bracket_is_settled_only_with_lo_above_zero_and_below_hi():
+    """_settled's 0 < lo < hi: an empty bracket (lo == hi) and one from 0 are not settled (0 has no decade);
+    a bracket one float wide is (both ends round up to 0.5), one across two roundings is not."""
+    from nlhinf.design.checked import _settled
+
+    assert not _settled(1.0, 1.0) and not _settled(0.0, 1.0)
+    assert _settled(0.5, np.nextafter(0.5, 1.0)) and not _settled(0.51, 0.52)
+
+
+def test_a_cached_array_may_have_a_length_of_zero_but_not_below():
+    """_decode's rule for a cached array's shape, every length d >= 0: an empty (0, 2) array comes back as
+    written, a length of -1 is refused as not written here, and a length of 1 is an array of one row."""
+    for shape in ((0, 2), (1, 2)):
+        back = from_data(to_data(np.zeros(shape)), np.ndarray)
+        assert back.shape == shape and back.dtype == np.float64
+    bad = {**to_data(np.zeros((0, 2))), "shape": [-1, 2]}
+    with pytest.raises(ValueError, match="a cached array of a dtype or shape not written here"):
+        from_data(bad, np.ndarray)
