@@ -99,6 +99,54 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         "at equality every control is at most half of mjMAXVAL, so the check this skips (a control above"
         " mjMAXVAL) could not find one: the same periods step in the rollout either way",
     ),
+    (
+        "nlhinf/loop/batch.py",
+        "len(self.runs) > 1",
+        "a batch of one steps in mujoco.rollout or on its own MjData: the same steps bit for bit (a run alone"
+        " against the batch, test_batch's test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with)",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "Quintic.sample: np.asarray(t) > 0",
+        "at t = 0 (s = 0) both derivatives are exactly 0 (30 s^2 - 60 s^3 + 30 s^4 and 60 s - 180 s^2 + 120"
+        " s^3), so masking them changes no number",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "Quintic.sample: np.asarray(t) < T",
+        "at t = T (s = 1) both derivatives are exactly 0 (30 - 60 + 30 and 60 - 180 + 120), so masking them"
+        " changes no number",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "SmoothedTrapezoid.sample: t < 0",
+        "at t = delay the first move starts from rest: s, ds and dds of tau = 0 are exactly 0 (sin 0 = 0,"
+        " cos 0 = 1), the same as before the delay",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "SmoothedTrapezoid.sample: tp >= 0",
+        "tp = 0 is a move's start, where s, ds and dds are exactly 0: the same level and zero rates as not rising",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "SmoothedTrapezoid.sample: tp < Tm + Th",
+        "at tp = Tm + Th falling is true and the level and signs read falling before up, so up's end is never read",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "SmoothedTrapezoid.sample: tp < Tm",
+        "at tp = Tm (a rise's end) rising at tau = 1 and holding give q = start + A and qd = 0 alike; only"
+        " the sign of a zero qdd differs, which v = qdd_r - K x and every metric (|e|, e^2, |tau|) read as"
+        " equal",
+    ),
+    (
+        "nlhinf/model/trajectories.py",
+        "SmoothedTrapezoid.sample: tp < 2 * Tm + Th",
+        "at tp = 2 Tm + Th (a fall's end) falling at tau = 1 and resting give q = start and qd = 0 alike;"
+        " only the sign of a zero qdd differs, which v = qdd_r - K x and every metric (|e|, e^2, |tau|) read"
+        " as equal",
+    ),
 ]
 
 OUTCOMES = ("caught", "timeout", "survivor", "equivalent", "uncovered", "error")

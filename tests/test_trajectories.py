@@ -85,3 +85,27 @@ def test_a_blend_of_one_half_is_the_largest_taken_and_is_all_ramp():
     SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=1.0, hold_time=0.5, blend=np.nextafter(0.5, 0.0))
     with pytest.raises(ValueError, match=r"blend must be in \(0, 0.5\]"):
         SmoothedTrapezoid(start=(0.0,), amplitude=1.0, move_time=1.0, hold_time=0.5, blend=np.nextafter(0.5, 1.0))
+
+
+TINY = np.nextafter(0.0, 1.0)
+
+
+@pytest.mark.parametrize("duration, ok", [(-TINY, False), (0.0, False), (TINY, True)])
+def test_a_quintic_needs_a_positive_duration(duration, ok):
+    """Quintic's rule, duration > 0: 0 and one float below are refused, the least positive float is a move."""
+    if ok:
+        assert Quintic((0.0,), (1.0,), duration).duration == duration
+    else:
+        with pytest.raises(ValueError, match="reference duration must be positive"):
+            Quintic((0.0,), (1.0,), duration)
+
+
+@pytest.mark.parametrize("blend, ok", [(-TINY, False), (0.0, False), (TINY, True)])
+def test_a_trapezoids_blend_must_be_above_zero(blend, ok):
+    """SmoothedTrapezoid's rule 0 < blend <= 0.5 at its lower end: a blend of 0 (no ramp: an infinite
+    acceleration) and one float below are refused, the least positive float is taken."""
+    if ok:
+        assert SmoothedTrapezoid((0.0,), 1.0, 1.0, 0.5, blend=blend).blend == blend
+    else:
+        with pytest.raises(ValueError, match=r"reference blend must be in \(0, 0.5\]"):
+            SmoothedTrapezoid((0.0,), 1.0, 1.0, 0.5, blend=blend)
