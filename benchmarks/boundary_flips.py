@@ -106,6 +106,12 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " against the batch, test_batch's test_a_runs_numbers_do_not_depend_on_the_runs_it_is_batched_with)",
     ),
     (
+        "nlhinf/loop/batch.py",
+        "np.abs(u[alive]) > _MAXVAL",
+        "a control of exactly mjMAXVAL is not bad to MuJoCo (mju_isBad: |x| > mjMAXVAL), and the period this"
+        " sends plant by plant steps the same numbers as the rollout, bit for bit",
+    ),
+    (
         "nlhinf/model/trajectories.py",
         "Quintic.sample: np.asarray(t) > 0",
         "at t = 0 (s = 0) both derivatives are exactly 0 (30 s^2 - 60 s^3 + 30 s^4 and 60 s - 180 s^2 + 120"

@@ -490,3 +490,32 @@ def test_after_main_the_start_up_handler_gives_way_to_the_default():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip().splitlines()[-1] == "True", (out.stdout, out.stderr)
+
+
+def test_an_integer_option_takes_both_ends_of_its_range():
+    """_int_in(lo, hi)'s rule lo <= value <= hi: lo and hi themselves are taken, one integer beyond each end
+    is refused in words naming the range."""
+    import argparse
+
+    from nlhinf.io.cli import _int_in
+
+    parse = _int_in(1, 8)
+    assert [parse(t) for t in ("1", "2", "7", "8")] == [1, 2, 7, 8]
+    for text in ("0", "9"):
+        with pytest.raises(argparse.ArgumentTypeError, match=rf"^{text} is not within \[1, 8\]$"):
+            parse(text)
+
+
+def test_a_control_rate_option_is_taken_in_0_to_1e7_hz():
+    """_rate's rule 0 < value <= 1e7: 0 and one float below are refused, the least positive float taken;
+    1e7 Hz itself is taken, one float above it refused."""
+    import argparse
+    import math
+
+    from nlhinf.io.cli import _rate
+
+    for value in (5e-324, 1e7, math.nextafter(1e7, 0.0)):
+        assert _rate(repr(value)) == value
+    for value in (-5e-324, 0.0, math.nextafter(1e7, math.inf)):
+        with pytest.raises(argparse.ArgumentTypeError, match=r"is not a control rate in \(0, 1e7\] Hz"):
+            _rate(repr(value))

@@ -223,3 +223,13 @@ def test_a_field_scaled_twice_or_by_a_wildcard_is_refused(tmp_path, edit, fragme
     with pytest.raises(ModelError) as info:
         load_robot(str(_card(tmp_path, edit(TWO_LINK_CARD))))
     assert fragment in str(info.value), str(info.value)
+
+
+def test_a_value_in_a_message_is_cut_only_past_40_characters():
+    """short_repr's rule len(repr) <= 40: a repr of exactly 40 characters is shown whole, one of 41 is cut to
+    37 and "..." (40 again), one of 39 whole."""
+    from nlhinf.model.robots import short_repr
+
+    for n in (37, 38):  # repr adds the two quotes
+        assert short_repr("x" * n) == repr("x" * n) and len(short_repr("x" * n)) == n + 2
+    assert short_repr("x" * 39) == "'" + "x" * 36 + "..."
