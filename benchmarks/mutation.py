@@ -54,8 +54,8 @@ MUTATIONS = [
     (
         "diverged runs kept in the comparison's metrics",
         "nlhinf/analysis/compare.py",
-        "np.nan if run is None or run.diverged else",
-        "np.nan if run is None else",
+        "np.full(len(joints), np.nan) if run is None or run.diverged else",
+        "np.full(len(joints), np.nan) if run is None else",
         ["tests/test_compare.py"],
     ),
     (

@@ -59,13 +59,17 @@ def _assert_close(a, b, rtol=RTOL):
         scale = max(np.abs(x).max(initial=0.0), 1e-300)
         assert np.abs(x - y).max(initial=0.0) <= rtol * scale, (a.controller, a.seed, name)
     ma, mb = compute_metrics(a), compute_metrics(b)
-    for key, value in ma.items():
-        if isinstance(value, dict):
-            for joint, v in value.items():
-                w = mb[key][joint]
-                assert (np.isnan(v) and np.isnan(w)) or abs(v - w) <= rtol * abs(v), (a.controller, key, joint)
-        else:
-            assert value == mb[key], key
+    assert ma.values.keys() == mb.values.keys() and ma.values["peak_error"].keys() == mb.values["peak_error"].keys()
+    for key in ma.values:
+        v, w = ma.array(key, a.joint_names), mb.array(key, a.joint_names)
+        both_nan = np.isnan(v) & np.isnan(w)
+        assert (both_nan | (np.abs(v - w) <= rtol * np.abs(v))).all(), (a.controller, key)
+    assert (ma.diverged, ma.diverged_time, ma.diverged_reason, ma.diverged_joint) == (
+        mb.diverged,
+        mb.diverged_time,
+        mb.diverged_reason,
+        mb.diverged_joint,
+    )
 
 
 def _assert_equal(a, b):

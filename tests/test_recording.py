@@ -90,8 +90,8 @@ def test_summary_numbers_match_the_mcap_contents(mcap_file, tape):
     msgs, _ = read_all(mcap_file)
     e = np.array([m[2].position for m in msgs["/tracking_error"]])
     m = compute_metrics(tape)
-    assert m["peak_error"]["shoulder"] == np.abs(e[:, 0]).max()
-    assert m["rms_error"]["elbow"] == pytest.approx(np.sqrt(np.mean(e[:, 1] ** 2)), rel=1e-15)
+    assert m.values["peak_error"]["shoulder"] == np.abs(e[:, 0]).max()
+    assert m.values["rms_error"]["elbow"] == pytest.approx(np.sqrt(np.mean(e[:, 1] ** 2)), rel=1e-15)
 
 
 def test_tf_poses_follow_forward_kinematics(mcap_file, tape):

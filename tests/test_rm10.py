@@ -181,7 +181,7 @@ def test_nl_pid_and_rnl_pid_stay_bounded_and_nl_pd_settles_worse(tmp_path, rm10_
         # second (which already carries the payload from 5 s): it does not grow
         e = np.abs(tape.e)
         assert e[2 * period :].max() <= 1.05 * e[period : 2 * period].max(), c
-    ss = {c: np.array(list(compute_metrics(t)["steady_state_error"].values())) for c, t in runs.items()}
+    ss = {c: compute_metrics(t).array("steady_state_error", t.joint_names) for c, t in runs.items()}
     # without integral action the persistent loads (gravity error, Coulomb friction, payload) leave an offset
     assert np.all(ss["nlpd"][:3] > ss["nlpid"][:3])
     assert np.all(ss["nlpd"][:3] > ss["rnlpid"][:3])

@@ -65,7 +65,7 @@ def test_nl_pd_keeps_the_predicted_steady_state_error_under_step_torques(two_lin
     w1, w2, _, wu = weights(sc)
     expected = wu**2 * w1 / w2 * np.array([7.0, 2.0])
     np.testing.assert_allclose(tape.e[-1], expected, rtol=1e-2)
-    ss = compute_metrics(tape)["steady_state_error"]
+    ss = compute_metrics(tape).values["steady_state_error"]
     assert ss["shoulder"] == pytest.approx(expected[0], rel=1e-2)
 
 
@@ -139,8 +139,8 @@ def test_divergence_ends_the_run_cleanly(paper, two_link_design):
     assert 0 < tape.diverged_time < 0.1
     assert len(tape.t) == pytest.approx(tape.diverged_time * 1000, abs=1)
     m = compute_metrics(tape)
-    assert m["diverged"] is True and m["diverged_reason"]
-    assert m["diverged_joint"] in sc.robot.joints and tape.diverged_joint is not None
+    assert m.diverged is True and m.diverged_reason
+    assert m.diverged_joint in sc.robot.joints and tape.diverged_joint is not None
     assert np.isfinite(tape.q).all()
 
 
