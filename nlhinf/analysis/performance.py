@@ -5,9 +5,11 @@
 of the page from that file's content (:data:`PERFORMANCE_KINDS`): the line
 that names the part's command, machine and date, its table, and each verdict
 against :data:`TARGETS` with what stops it when missed (the efficiency's
-ceilings, ``make bench``'s floor, the Drake ratios' floor rows). Every function
-takes the file's data as read: :mod:`nlhinf.app.docs` reads the file and writes
-the pages. ``benchmarks/sweep_profile.py`` prints :func:`profile_rows` too.
+ceilings, ``make bench``'s floor, the Drake ratios' floor rows, the 6-joint
+RNL PID's nominal model and solve of eq. (28)). Every function takes the file's
+data as read: :mod:`nlhinf.app.docs` reads the file and writes the pages.
+``benchmarks/sweep_profile.py`` prints :func:`profile_rows` too, and
+``benchmarks/kernel_cost.py`` :func:`kernel_rows` and :func:`solve_rows`.
 """
 
 from __future__ import annotations
@@ -16,7 +18,16 @@ from collections.abc import Callable
 
 from ..table import Table
 
-__all__ = ["PERFORMANCE_KINDS", "TARGETS", "performance_block", "profile_rows", "profile_table"]
+__all__ = [
+    "PERFORMANCE_KINDS",
+    "TARGETS",
+    "kernel_rows",
+    "kernel_table",
+    "performance_block",
+    "profile_rows",
+    "profile_table",
+    "solve_rows",
+]
 
 #: The speed targets: issue 22's efficiency of the recorded sweep and ``make bench``'s wall seconds on two
 #: cores, and issue 33's linear PID throughput over each Drake reference row (Drake's fastest, Drake at equal
@@ -302,6 +313,143 @@ def _drake_block(part: dict) -> str:
             f" agree within a relative {agree:.2g}.",
         ]
     )
+
+
+def kernel_table(rows: list[dict]) -> Table:
+    """benchmarks/kernel_cost.py's rows (its ``--json`` ``rows``) as a table: CPU µs per run-period of each path,
+    their ratio, the nominal model's calls alone, and the largest relative difference of the two paths' torques."""
+    columns = ("scenario", "law", "joints", "batch", "numpy", "compiled", "numpy / compiled", "nominal model alone",
+               "largest relative difference")  # fmt: skip
+    cells = tuple(
+        (f"`{r['scenario']}`", r["label"], str(r["n"]), str(r["batch"]), f"{r['numpy_us']:.1f}",
+         f"{r['compiled_us']:.1f}", f"{r['numpy_us'] / r['compiled_us']:.2f}", f"{r['nominal_us']:.1f}",
+         f"{r['rel_diff']:.1g}")
+        for r in rows
+    )  # fmt: skip
+    return Table(columns, cells)
+
+
+def kernel_rows(rows: list[dict]) -> list[str]:
+    """:func:`kernel_table` as the lines benchmarks/kernel_cost.py prints (the header alone for no rows)."""
+    return kernel_table(rows).markdown().splitlines()
+
+
+def solve_rows(solves: list[dict]) -> list[str]:
+    """benchmarks/kernel_cost.py's ``solve`` (the RNL PID's solve of eq. (28) alone, µs per state) as lines."""
+    columns = ("scenario", "joints", "reduced system: µs per state", "Schur method: µs per state", "the law's")
+    cells = tuple(
+        (f"`{s['scenario']}`", str(s["n"]), f"{s['reduced_us']:.1f}", f"{s['schur_us']:.1f}",
+         "reduced" if s["path"] == "reduced" else "Schur")
+        for s in solves
+    )  # fmt: skip
+    return Table(columns, cells).markdown().splitlines()
+
+
+def _span(lo: float, hi: float, spec: str) -> str:
+    """``lo to hi`` in ``spec``, or one figure where both print the same."""
+    a, b = f"{lo:{spec}}", f"{hi:{spec}}"
+    return a if a == b else f"{a} to {b}"
+
+
+def _kernel_summary(rows: list[dict]) -> str:
+    """The two paths' largest difference (the worst law's, the others'), what the laws other than the RNL PID
+    cost beyond their nominal model, and how much cheaper the RNL PID's compiled period is per scenario."""
+    worst = max(rows, key=lambda r: r["rel_diff"])
+    others = [r["rel_diff"] for r in rows if r["controller"] != worst["controller"]]
+    rest = f"; the other laws' at most {max(others):.1g}" if others else ""
+    text = (
+        f"Over the states timed, the compiled path's torque differs from the numpy path's by at most"
+        f" {worst['rel_diff']:.1g} of its largest entry (the {worst['label']}'s on `{worst['scenario']}`,"
+        f" {worst['n']} joints){rest}."
+    )
+    extra = [r["compiled_us"] - r["nominal_us"] for r in rows if r["controller"] != "rnlpid"]
+    if extra:
+        plus = _span(min(extra), max(extra), ".1f")
+        text += f" The laws other than the RNL PID cost their nominal model's calls plus {plus} µs."
+    cheaper = {}
+    for r in rows:
+        if r["controller"] == "rnlpid":
+            cheaper.setdefault(r["scenario"], []).append(r["numpy_us"] / r["compiled_us"])
+    if cheaper:
+        spans = [f"{_span(min(v), max(v), '.1f')} times on `{name}`" for name, v in cheaper.items()]
+        text += f" The RNL PID's compiled period is cheaper than the numpy path's by {', '.join(spans)}."
+    return text
+
+
+def _rnl_row(rows: list[dict], n: int, batch: int) -> dict | None:
+    """The RNL PID's row on the first scenario of ``n`` joints at ``batch``, or None."""
+    return next((r for r in rows if r["controller"] == "rnlpid" and r["n"] == n and r["batch"] == batch), None)
+
+
+def _kernel_gap(part: dict, six: dict, two: dict) -> str:
+    """What stops the 6-joint ratio: the nominal model's calls and the law's solve of eq. (28) at 6 joints over
+    the 2-link's period, the floor where above the target; else the rest of the 6-joint period."""
+    solve = next((s for s in part.get("solve", []) if s["n"] == six["n"]), None)
+    if solve is None:
+        return ""
+    method = "Schur" if solve["path"] == "schur" else "reduced-system"
+    other = solve["reduced_us" if solve["path"] == "schur" else "schur_us"]
+    us = solve[f"{solve['path']}_us"]
+    floor = (six["nominal_us"] + us) / two["compiled_us"]
+    said = (
+        f"the nominal model's calls ({six['nominal_us']:.1f} µs) and the {method} solve of eq. (28)"
+        f" ({us:.1f} µs per state, {100 * us / six['compiled_us']:.0f} % of the 6-joint period; the other method"
+        f" {other:.1f} µs) alone are {floor:.2f}× the 2-link's period"
+    )
+    if floor > TARGETS["kernels_ratio"]:
+        return f" (the measured floor that stops it: {said})"
+    rest = six["compiled_us"] - six["nominal_us"] - us
+    return f" ({said}, within the target: the rest of the 6-joint period, {rest:.1f} µs, is the gap)"
+
+
+def _kernel_verdict(part: dict) -> str:
+    """The RNL PID's compiled period one run at a time on 6 joints over the 2-link's against its target (≤ 3×),
+    what stops it when missed, and the batched ratio beside it."""
+    rows, target = part["rows"], TARGETS["kernels_ratio"]
+    six, two = _rnl_row(rows, 6, 1), _rnl_row(rows, 2, 1)
+    if six is None or two is None:
+        return "The RNL PID's 6-joint over 2-joint ratio is not measured (no RNL PID row of 6 or 2 joints at batch 1)."
+    ratio = six["compiled_us"] / two["compiled_us"]
+    ok = ratio <= target
+    text = (
+        f"The RNL PID's compiled period one run at a time on 6 joints (`{six['scenario']}`, {six['compiled_us']:.1f}"
+        f" µs) over 2 (`{two['scenario']}`, {two['compiled_us']:.1f} µs): {ratio:.2f}×, target ≤ {target:g}×:"
+        f" {_verdict(ok)}"
+    )
+    if not ok:
+        text += _kernel_gap(part, six, two)
+    batch = max(part.get("batches", [1]))
+    six_b, two_b = _rnl_row(rows, 6, batch), _rnl_row(rows, 2, batch)
+    if batch > 1 and six_b is not None and two_b is not None:
+        text += f"; batched ({batch} runs) {six_b['compiled_us'] / two_b['compiled_us']:.2f}× per run"
+    return text + "."
+
+
+def _kernels_block(part: dict) -> str:
+    """benchmarks/kernel_cost.py's figures: the paths' cost per law and batch, the solve of eq. (28) alone, the
+    6-joint ratio against its target, and the kernels' first use."""
+    head = (
+        f"{_measured(part)}\n\nCPU µs per run-period of `law.compute` (the nominal model's calls included), the"
+        f" two paths alternated in {part['rounds']} rounds of {part['periods']} periods in one process, median;"
+        " beside them the nominal model's calls alone, and the largest difference of the two paths' torques over"
+        " the states timed, relative to the largest entry, per period:"
+    )
+    solve = (
+        f"The RNL PID's solve of eq. (28) alone in the kernel (`lyapunov_rows`, batches of {part['solve_batch']}"
+        f" states), CPU µs per state:"
+    )
+    parts = [head, "\n".join(kernel_rows(part["rows"])), _kernel_summary(part["rows"])]
+    if part.get("solve"):
+        parts += [solve, "\n".join(solve_rows(part["solve"]))]
+    parts.append(_kernel_verdict(part))
+    first = part.get("first_use")
+    if first is not None:
+        parts.append(
+            "First use, CPU s of a fresh interpreter building and calling every law on `two_link` and `rm10_rule`:"
+            f" {first['compile_s']:.1f} s with an empty numba cache (the compile), {first['cache_s']:.2f} s with"
+            f" the cache it left, {first['numpy_s']:.2f} s on the numpy path."
+        )
+    return "\n\n".join(parts)
 
 
 #: The performance blocks: ``KIND`` -> (the parts of performance.json it needs, function of the file's parts).
