@@ -16,6 +16,8 @@ and keeps the others, so that they can be measured again on a quiet machine.
 * floor: ``bench_floor.py`` of every scenario of a bench's journal (``--bench-out``'s, else ``results/``),
   the floor of ``make bench`` (each run to its own end: after ``make bench``, or ``--only bench,floor``);
 * drake: ``peer_drake.py`` with ``--drake-python`` (skipped when it cannot import pydrake);
+* kernels: ``kernel_cost.py two_link rm10_rule arm_xarm7 --compile``, the laws' CPU us per run-period on
+  the numpy path and the compiled kernels, the solve of eq. (28) alone and the kernels' first use;
 * bench (only when named, about as long as ``make bench``): the wall and CPU
   time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder
   (or ``--bench-out results``, which then serves as the bench's own results).
@@ -44,7 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "performance.json"
 #: The efficiency's sweep (issue 22): its seeds and workers.
 EFFICIENCY_SEEDS, EFFICIENCY_WORKERS = 16, 2
-PARTS = ("profile", "recording", "efficiency", "floor", "drake", "bench")
+PARTS = ("profile", "recording", "efficiency", "floor", "drake", "kernels", "bench")
 #: What runs without ``--only``: every part but the bench itself.
 DEFAULT = PARTS[:-1]
 
@@ -147,6 +149,13 @@ def drake(tmp: Path, args) -> dict | None:
         return None
     command, data = script(tmp, "peer_drake", "--seeds", "3", "--repeats", "5", python=python)
     return dict(command=f"PYTHONPATH=$PWD {python} {command.removeprefix('python ')}", **data)
+
+
+def kernels(tmp: Path, _args) -> dict:
+    """The built-in laws' cost on either path, three scenarios of 2, 6 and 7 joints (issue 33, item 1)."""
+    args = ("two_link", "rm10_rule", "arm_xarm7", "--periods", "1000", "--rounds", "5", "--compile")
+    command, data = script(tmp, "kernel_cost", *args)
+    return dict(command=command, **data)
 
 
 def bench(tmp: Path, _args) -> dict:

@@ -376,7 +376,9 @@ def test_the_driver_refuses_an_unknown_part_in_one_line(capsys):
         driver.main(["--only", "efficiency,nope", "--out", "/nonexistent/never-written.json"])
     assert exit_.value.code == 2
     err = capsys.readouterr().err
-    assert err == "performance: unknown part nope; parts: profile, recording, efficiency, floor, drake, bench\n"
+    assert (
+        err == "performance: unknown part nope; parts: profile, recording, efficiency, floor, drake, kernels, bench\n"
+    )
 
 
 def test_the_committed_profiles_carry_the_parts_of_sweep_profile_in_its_order():
