@@ -7,10 +7,11 @@ For each scenario, law and batch size, ``law.compute`` of a batch (its nominal
 model's MuJoCo calls included) on the same states, the two paths alternated in
 rounds in one process, CPU time (``time.process_time``: a loaded machine
 disturbs it less than wall time); the median over the rounds, in µs per
-run-period (one run's control period), the nominal model alone beside them,
+run-period (one run's control period), the nominal model alone beside them
+(and the RNL PID's solve of eq. (28) alone, its method, in the same rounds),
 and the largest difference of the two paths' torques over those states
 (relative to the largest entry, per period). Then the RNL PID's solve of eq.
-(28) alone, µs per state, by the reduced system and by the Schur method.
+(28) alone, µs per state, by the reduced system and by the Schur method each.
 ``--compile`` also times the kernels' first use in fresh interpreters: with an
 empty numba cache (the compile), with the cache it left, on the numpy path.
 ``--json`` writes it all (``benchmarks/performance.py``'s part ``kernels``).
@@ -108,9 +109,21 @@ def _nominal(law, c: str):
     return nominal
 
 
+def _solve(law):
+    """The RNL PID ``law``'s solve of eq. (28) in its kernel, its own method and buffers, on the gains of its last
+    period, as a function of a state (which it ignores)."""
+    args = (law._K, law._Phi, law._gidx, law._gval, law._rhs, law._scratch, law._iwork, law._chars, law.P,
+            law._failed)  # fmt: skip
+
+    def solve(q, qd, q_r, qd_r, qdd_r):
+        law.compiled.lyapunov_rows(*args)
+
+    return solve
+
+
 def measure(name: str, batches, periods: int, rounds: int) -> list[dict]:
-    """One row per (law, batch): µs per run-period on each path and of the nominal model alone, and the two
-    paths' largest relative difference over the states timed."""
+    """One row per (law, batch): µs per run-period on each path, of the nominal model alone and (the RNL PID) of
+    its solve of eq. (28) alone, and the two paths' largest relative difference over the states timed."""
     sc = load_scenario(name)
     design = make_design(sc)
     rows = []
@@ -124,15 +137,18 @@ def measure(name: str, batches, periods: int, rounds: int) -> list[dict]:
             n = laws["numpy"].n
             states = _states(design, n, size, 64)
             diff = _largest_difference(laws, states)
-            paths = (("numpy", laws["numpy"].compute), ("numba", laws["numba"].compute),
-                     ("nominal", _nominal(laws["numba"], c)))  # fmt: skip
+            paths = [("numpy", laws["numpy"].compute), ("numba", laws["numba"].compute),
+                     ("nominal", _nominal(laws["numba"], c))]  # fmt: skip
+            if c == "rnlpid":
+                paths.append(("solve", _solve(laws["numba"])))
             got = {path: [] for path, _ in paths}
             for _ in range(rounds):
                 for path, fn in paths:
                     got[path].append(_time(fn, states, periods) / size)
             us = {path: statistics.median(v) for path, v in got.items()}
             rows.append(dict(scenario=name, controller=c, label=cls.label, n=n, batch=size, numpy_us=us["numpy"],
-                             compiled_us=us["numba"], nominal_us=us["nominal"], rel_diff=diff))  # fmt: skip
+                             compiled_us=us["numba"], nominal_us=us["nominal"], solve_us=us.get("solve"),
+                             rel_diff=diff))  # fmt: skip
             print(kernel_rows(rows[-1:])[-1], flush=True)
     return rows
 
