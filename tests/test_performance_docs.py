@@ -121,6 +121,7 @@ def performance(
             ],
         ),
     }
+    parts["kernels"] = kernels_part()
     if equal is not None:
         row = dict(how="Drake, C++ RK2", kind="drake", peak=[0.0125, 0.005], rel=7.5e-5, speed=equal)
         parts["drake"]["throughput"].insert(4, row)
@@ -134,6 +135,43 @@ def performance(
     return {"schema": 1, "parts": parts}
 
 
+def _kernel_row(scenario, controller, n, batch, numpy_us, compiled_us, nominal_us, rel_diff, solve_us=None):
+    label = {"pid": "linear PID", "rnlpid": "RNL PID"}[controller]
+    return dict(scenario=scenario, controller=controller, label=label, n=n, batch=batch, numpy_us=numpy_us,
+                compiled_us=compiled_us, nominal_us=nominal_us, solve_us=solve_us, rel_diff=rel_diff)  # fmt: skip
+
+
+def kernels_part(six: float = 80.0, nominal: float = 28.0, schur: float = 44.0) -> dict:
+    """A hand-made kernel_cost.py --json: the linear PID and the RNL PID on 2 and 6 joints, batches 1 and 4;
+    the 6-joint RNL PID's compiled µs ``six`` at batch 1 (the 2-link's is 16), its nominal model's ``nominal``
+    and its Schur solve's ``schur`` µs per state (timed in its rounds; the solve table's apart is 46 µs)."""
+    rows = [
+        _kernel_row("two_link", "pid", 2, 1, 12.0, 8.0, 6.0, 2e-16),
+        _kernel_row("two_link", "rnlpid", 2, 1, 40.0, 16.0, 8.0, 3e-15, 2.0),
+        _kernel_row("two_link", "rnlpid", 2, 4, 10.0, 4.0, 1.0, 1e-15, 1.5),
+        _kernel_row("rm10_rule", "pid", 6, 1, 9.0, 6.0, 5.5, 1e-16),
+        _kernel_row("rm10_rule", "rnlpid", 6, 1, 160.0, six, nominal, 4e-13, schur),
+        _kernel_row("rm10_rule", "rnlpid", 6, 4, 108.0, 72.0, 5.0, 2e-13, 40.0),
+    ]
+    solve = [
+        dict(scenario="two_link", n=2, path="reduced", reduced_us=1.5, schur_us=5.0),
+        dict(scenario="rm10_rule", n=6, path="schur", reduced_us=150.0, schur_us=46.0),
+    ]
+    return _part(
+        "python benchmarks/kernel_cost.py two_link rm10_rule --compile",
+        scenarios=["two_link", "rm10_rule"],
+        batches=[1, 4],
+        periods=1000,
+        rounds=5,
+        clock="process_time",
+        rows=rows,
+        solve=solve,
+        solve_batch=32,
+        first_use=dict(compile_s=22.5, cache_s=2.25, numpy_s=1.75),
+        load=[[1.25, 1.0, 1.0], [2.5, 1.0, 1.0]],
+    )
+
+
 def _figures(text: str) -> set[str]:
     """The decimals of a block's text, the line naming command and machine left out (checked on its own)."""
     body = "\n".join(line for line in text.splitlines() if not line.startswith("Measured by"))
@@ -142,7 +180,7 @@ def _figures(text: str) -> set[str]:
 
 def test_each_block_names_its_command_machine_and_date():
     data = performance(bench_s=100.0)
-    for kind in ("profile", "recording", "efficiency", "bench", "drake"):
+    for kind in ("profile", "recording", "efficiency", "bench", "drake", "kernels"):
         text = performance_block(kind, data)
         assert "on Test CPU (2 cores; Python 3.11.9, MuJoCo 4.2.0, numpy 2.4.6" in text, kind
         assert "load average 1.25 → 2.50), 2026-01-02 03:04 UTC, commit `012345678`." in text, kind
@@ -340,8 +378,14 @@ def test_a_file_without_the_choice_or_clock_holds_the_targets_against_its_fastes
     assert "Against Drake's fastest (Drake, C++ Euler, peaks within a relative 0.1 of the suite's)" in text
 
 
-def test_the_targets_are_issue_22s_and_the_drake_ones_issue_33s():
-    assert TARGETS == {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5}
+def test_the_targets_are_issue_22s_and_the_drake_and_kernel_ones_issue_33s():
+    assert TARGETS == {
+        "efficiency": 0.8,
+        "bench_s": 120.0,
+        "drake_batched": 3.0,
+        "drake_single": 1.5,
+        "kernels_ratio": 3.0,
+    }
 
 
 def test_a_part_not_measured_names_the_command_that_measures_it_and_an_unknown_kind_is_refused():
@@ -523,3 +567,87 @@ def test_a_bench_floor_of_exactly_the_target_is_not_what_stops_it(bench_s, side)
     assert ("The floor is above the target: it is what stops it." in text) == (side == 1)
     if bench_s is not None:
         assert ("The 10.0 s above the floor are the bench's other parts" in text) == (side != 1)
+
+
+def _kernels(**kw) -> str:
+    return performance_block("kernels", {"parts": {"kernels": kernels_part(**kw)}})
+
+
+def test_the_kernels_block_sets_each_law_and_batch_beside_its_nominal_model_and_the_paths_difference():
+    text = _kernels()
+    header = (
+        "| scenario | law | joints | batch | numpy | compiled | numpy / compiled | nominal model alone"
+        " | solve of eq. (28) alone | largest relative difference |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    assert header in text
+    assert "| `two_link` | linear PID | 2 | 1 | 12.0 | 8.0 | 1.50 | 6.0 | – | 2e-16 |" in text
+    assert "| `two_link` | RNL PID | 2 | 1 | 40.0 | 16.0 | 2.50 | 8.0 | 2.0 | 3e-15 |" in text
+    assert "| `rm10_rule` | RNL PID | 6 | 1 | 160.0 | 80.0 | 2.00 | 28.0 | 44.0 | 4e-13 |" in text
+    assert "| `rm10_rule` | RNL PID | 6 | 4 | 108.0 | 72.0 | 1.50 | 5.0 | 40.0 | 2e-13 |" in text
+    assert "alternated in 5 rounds of 1000 periods in one process, median" in text
+    # the worst difference is the RNL PID's (4e-13), the others' the linear PID's (at most 2e-16); the linear
+    # PID costs its nominal model plus 8 - 6 = 2.0 and 6 - 5.5 = 0.5 µs; the RNL PID 40 / 16 = 10 / 4 = 2.5
+    # times cheaper on two_link, 108 / 72 = 1.5 and 160 / 80 = 2.0 on rm10_rule
+    assert (
+        "differs from the numpy path's by at most 4e-13 of its largest entry (the RNL PID's on `rm10_rule`,"
+        " 6 joints); the other laws' at most 2e-16." in text
+    )
+    assert "The laws other than the RNL PID cost their nominal model's calls plus 0.5 to 2.0 µs." in text
+    assert "cheaper than the numpy path's by 2.5 times on `two_link`, 1.5 to 2.0 times on `rm10_rule`." in text
+    assert "| `two_link` | 2 | 1.5 | 5.0 | reduced |" in text and "| `rm10_rule` | 6 | 150.0 | 46.0 | Schur |" in text
+    assert text.endswith(
+        "every law on `two_link` and `rm10_rule`: 22.5 s with an empty numba cache (the compile), 2.25 s with the"
+        " cache it left, 1.75 s on the numpy path."
+    )
+
+
+def test_a_missed_kernels_ratio_names_the_nominal_model_and_the_solve_as_its_floor_or_the_rest_as_the_gap():
+    # 80 / 16 = 5.00 > 3; the nominal model's 28 µs and the Schur solve's 44 (55 % of 80) are 72 / 16 = 4.50
+    # above the target: the floor; batched 72 / 4 = 18.00
+    floor = _kernels()
+    assert (
+        "The RNL PID's compiled period one run at a time on 6 joints (`rm10_rule`, 80.0 µs) over 2 (`two_link`,"
+        " 16.0 µs): 5.00×, target ≤ 3×: **not met** (the measured floor that stops it: the nominal model's calls"
+        " (28.0 µs) and the Schur solve of eq. (28) (44.0 µs, 55 % of the 6-joint period; the reduced system"
+        " 150.0 µs per state) together are 4.50× the 2-link's period); batched (4 runs) 18.00× per run." in floor
+    )
+    # the nominal model's 20 and the solve's 20 are 40 / 16 = 2.50, within 3: the other 40 µs are the gap
+    gap = _kernels(nominal=20.0, schur=20.0)
+    # a file written without the solve timed in the rounds: the solve table's figure (46 µs, 74 / 16 = 4.62)
+    old = {"parts": {"kernels": kernels_part()}}
+    for row in old["parts"]["kernels"]["rows"]:
+        del row["solve_us"]
+    text = performance_block("kernels", old)
+    assert "the Schur solve of eq. (28) (46.0 µs, 58 % of the 6-joint period" in text and "4.62×" in text
+    assert "5.00×, target ≤ 3×: **not met** (the nominal model's calls (20.0 µs) and the Schur solve" in gap
+    assert "together are 2.50× the 2-link's period, within the target: the rest of the 6-joint period, 40.0 µs" in gap
+    assert "floor that stops it" not in gap
+
+
+@pytest.mark.parametrize("side, verdict", [(-1, "**met**"), (0, "**met**"), (1, "**not met**")])
+def test_a_kernels_ratio_of_exactly_three_meets_its_target(side, verdict):
+    """The issue's rule: the RNL PID's cost per run-period on a 6-joint arm within 3× the 2-link's, i.e. met at
+    ≤ 3: 48 µs over 16 (a division by a power of two) is 3 exactly and meets it; one float more misses it."""
+    six = _step(48.0, side)
+    assert (six / 16.0 < 3.0, six / 16.0 == 3.0, six / 16.0 > 3.0)[side + 1]  # the case sits where it says
+    text = _kernels(six=six)
+    assert f"16.0 µs): 3.00×, target ≤ 3×: {verdict}" in text
+    assert ("together are 4.50× the 2-link's period" in text) == (side == 1)
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_kernels_floor_of_exactly_the_target_is_not_what_stops_it(side):
+    """The nominal model and the solve are the floor that stops the missed ratio only above 3×: 8 + 40 µs over
+    16 is 3 exactly (each sum exact: 40 and 48 share their float spacing), so the rest of the period is the gap;
+    one float more of the solve is the floor, one less is within the target."""
+    schur = _step(40.0, side)
+    assert ((8.0 + schur) / 16.0 < 3.0, (8.0 + schur) / 16.0 == 3.0, (8.0 + schur) / 16.0 > 3.0)[side + 1]
+    text = _kernels(nominal=8.0, schur=schur)
+    assert ("(the measured floor that stops it: the nominal model's calls (8.0 µs)" in text) == (side == 1)
+    assert ("together are 3.00× the 2-link's period, within the target" in text) == (side != 1)
+
+
+def test_a_kernels_part_without_a_six_joint_row_says_the_ratio_is_not_measured():
+    data = {"parts": {"kernels": kernels_part()}}
+    data["parts"]["kernels"]["rows"] = [r for r in data["parts"]["kernels"]["rows"] if r["n"] != 6]
+    assert "ratio is not measured (no RNL PID row of 6 or 2 joints at batch 1)." in performance_block("kernels", data)

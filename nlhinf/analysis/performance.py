@@ -31,8 +31,9 @@ __all__ = [
 
 #: The speed targets: issue 22's efficiency of the recorded sweep and ``make bench``'s wall seconds on two
 #: cores, and issue 33's linear PID throughput over each Drake reference row (Drake's fastest, Drake at equal
-#: accuracy), batched per core and one run at a time.
-TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5}
+#: accuracy), batched per core and one run at a time, and the RNL PID's cost per run-period on a 6-joint arm over
+#: the 2-link's (at most).
+TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5, "kernels_ratio": 3.0}
 
 
 def _verdict(met: bool) -> str:
@@ -317,13 +318,14 @@ def _drake_block(part: dict) -> str:
 
 def kernel_table(rows: list[dict]) -> Table:
     """benchmarks/kernel_cost.py's rows (its ``--json`` ``rows``) as a table: CPU µs per run-period of each path,
-    their ratio, the nominal model's calls alone, and the largest relative difference of the two paths' torques."""
+    their ratio, the nominal model's calls alone, the RNL PID's solve of eq. (28) alone (its kernel, the law's
+    method; – for the other laws), and the largest relative difference of the two paths' torques."""
     columns = ("scenario", "law", "joints", "batch", "numpy", "compiled", "numpy / compiled", "nominal model alone",
-               "largest relative difference")  # fmt: skip
+               "solve of eq. (28) alone", "largest relative difference")  # fmt: skip
     cells = tuple(
         (f"`{r['scenario']}`", r["label"], str(r["n"]), str(r["batch"]), f"{r['numpy_us']:.1f}",
          f"{r['compiled_us']:.1f}", f"{r['numpy_us'] / r['compiled_us']:.2f}", f"{r['nominal_us']:.1f}",
-         f"{r['rel_diff']:.1g}")
+         "–" if r.get("solve_us") is None else f"{r['solve_us']:.1f}", f"{r['rel_diff']:.1g}")
         for r in rows
     )  # fmt: skip
     return Table(columns, cells)
@@ -382,19 +384,23 @@ def _rnl_row(rows: list[dict], n: int, batch: int) -> dict | None:
 
 
 def _kernel_gap(part: dict, six: dict, two: dict) -> str:
-    """What stops the 6-joint ratio: the nominal model's calls and the law's solve of eq. (28) at 6 joints over
-    the 2-link's period, the floor where above the target; else the rest of the 6-joint period."""
+    """What stops the 6-joint ratio: the nominal model's calls and the law's solve of eq. (28) (``solve_us``,
+    timed in the period's rounds; a file without it: the solve table's figure) over the 2-link's period, the
+    floor where above the target; else the rest of the 6-joint period."""
     solve = next((s for s in part.get("solve", []) if s["n"] == six["n"]), None)
-    if solve is None:
+    us = six.get("solve_us", None if solve is None else solve[f"{solve['path']}_us"])
+    if us is None:
         return ""
-    method = "Schur" if solve["path"] == "schur" else "reduced-system"
-    other = solve["reduced_us" if solve["path"] == "schur" else "schur_us"]
-    us = solve[f"{solve['path']}_us"]
+    method, other = "the solve of eq. (28)", ""
+    if solve is not None:
+        method = f"the {'Schur' if solve['path'] == 'schur' else 'reduced-system'} solve of eq. (28)"
+        name, key = ("reduced system", "reduced_us") if solve["path"] == "schur" else ("Schur method", "schur_us")
+        other = f"; the {name} {solve[key]:.1f} µs per state"
     floor = (six["nominal_us"] + us) / two["compiled_us"]
     said = (
-        f"the nominal model's calls ({six['nominal_us']:.1f} µs) and the {method} solve of eq. (28)"
-        f" ({us:.1f} µs per state, {100 * us / six['compiled_us']:.0f} % of the 6-joint period; the other method"
-        f" {other:.1f} µs) alone are {floor:.2f}× the 2-link's period"
+        f"the nominal model's calls ({six['nominal_us']:.1f} µs) and {method} ({us:.1f} µs,"
+        f" {100 * us / six['compiled_us']:.0f} % of the 6-joint period{other}) together are {floor:.2f}× the 2-link's"
+        " period"
     )
     if floor > TARGETS["kernels_ratio"]:
         return f" (the measured floor that stops it: {said})"
@@ -431,8 +437,9 @@ def _kernels_block(part: dict) -> str:
     head = (
         f"{_measured(part)}\n\nCPU µs per run-period of `law.compute` (the nominal model's calls included), the"
         f" two paths alternated in {part['rounds']} rounds of {part['periods']} periods in one process, median;"
-        " beside them the nominal model's calls alone, and the largest difference of the two paths' torques over"
-        " the states timed, relative to the largest entry, per period:"
+        " beside them the nominal model's calls alone, the RNL PID's solve of eq. (28) alone (the law's method, in"
+        " the same rounds), and the largest difference of the two paths' torques over the states timed, relative"
+        " to the largest entry, per period:"
     )
     solve = (
         f"The RNL PID's solve of eq. (28) alone in the kernel (`lyapunov_rows`, batches of {part['solve_batch']}"
@@ -459,6 +466,7 @@ PERFORMANCE_KINDS: dict[str, tuple[tuple[str, ...], Callable[[dict], str]]] = {
     "efficiency": (("efficiency",), lambda d: _efficiency_block(d["efficiency"])),
     "bench": (("floor",), _bench_block),
     "drake": (("drake",), lambda d: _drake_block(d["drake"])),
+    "kernels": (("kernels",), lambda d: _kernels_block(d["kernels"])),
 }
 
 
