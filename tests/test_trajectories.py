@@ -109,3 +109,25 @@ def test_a_trapezoids_blend_must_be_above_zero(blend, ok):
     else:
         with pytest.raises(ValueError, match=r"reference blend must be in \(0, 0.5\]"):
             SmoothedTrapezoid((0.0,), 1.0, 1.0, 0.5, blend=blend)
+
+
+@pytest.mark.parametrize("delay", [0.5, 1.25])
+def test_a_delayed_trapezoid_rests_at_its_start_until_the_delay_and_then_is_the_undelayed_wave(wave, delay):
+    """``delay`` (s) is an initial rest: until t = delay the reference is at ``start`` with no velocity or
+    acceleration, and from then on it is the undelayed wave shifted by the delay, sample for sample (the
+    shipped scenarios all have delay 0, so only this test reaches the shift)."""
+    import dataclasses
+
+    late = dataclasses.replace(wave, delay=delay)
+    before = np.linspace(0.0, delay, 7, endpoint=False)
+    q, qd, qdd = late.sample(before)
+    np.testing.assert_array_equal(q, np.broadcast_to([0.1, -0.5], q.shape))
+    np.testing.assert_array_equal(qd, 0.0)
+    np.testing.assert_array_equal(qdd, 0.0)
+    t = np.linspace(0.0, 6.0, 601)
+    # (t + delay) - delay is t to within one rounding: the same wave to 1e-12 rad, and visibly not the wave
+    # started early, which leads by 2 delay
+    for a, b in zip(late.sample(t + delay), wave.sample(t)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
+    early = wave.sample(t + 2 * delay)[0]
+    assert np.abs(late.sample(t + delay)[0] - early).max() > 0.1
