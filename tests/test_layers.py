@@ -10,6 +10,7 @@ layer and import nothing of the package.
 """
 
 import ast
+import functools
 from pathlib import Path
 
 import nlhinf
@@ -20,6 +21,12 @@ BASE = {"errors", "_version", "atomic", "interrupt", "table"}
 #: Modules kept only as deprecated aliases of a renamed layer (``nlhinf.io`` is ``nlhinf.app``, issue 32).
 DEPRECATED = {"io"}
 RANK = {**{m: -1 for m in BASE}, **{layer: i for i, layer in enumerate(nlhinf.LAYERS)}}
+
+
+@functools.cache
+def _tree(path: Path) -> ast.Module:
+    """``path`` parsed once for the whole file (the tests below walk every module four times; none edits it)."""
+    return ast.parse(path.read_text())
 
 
 def _modules() -> list[Path]:
@@ -36,7 +43,7 @@ def _imports(path: Path) -> set[str]:
     me = _dotted(path).split(".")
     package = me if path.name == "__init__.py" else me[:-1]
     out = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(_tree(path)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package[: len(package) - node.level + 1]
@@ -107,7 +114,7 @@ def test_the_base_modules_import_nothing_of_the_package():
 def test_no_module_imports_a_private_name_of_another():
     private = []
     for path in _modules():
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in ast.walk(_tree(path)):
             if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("nlhinf")):
                 private += [
                     f"{_dotted(path)}: {node.module}.{a.name}"
@@ -123,7 +130,7 @@ def test_every_name_a_module_exports_is_defined_there():
     for path in _modules():
         if path.name == "__init__.py":
             continue
-        tree = ast.parse(path.read_text())
+        tree = _tree(path)
         exported = next(
             (
                 ast.literal_eval(n.value)
@@ -145,7 +152,7 @@ MAX_BODY_LINES = 60
 def test_no_function_body_is_longer_than_sixty_lines():
     long = []
     for path in _modules():
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in ast.walk(_tree(path)):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 body = node.body
                 if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
