@@ -218,6 +218,15 @@ def test_a_subclass_of_a_built_in_inherits_its_law_but_not_its_name_colour_or_pl
         ("rnlpid", "pid"),
         (robust, "pid"),
     )
+    # the linear PID is the paper's baseline (every "X / linear PID" row); a subclass of it is not: no
+    # "X / my_pid" row joins the ratios
+    (tmp_path / "subpid.py").write_text(
+        "from nlhinf.control.controllers import LinearPID\n\nclass MyPID(LinearPID):\n    name = 'my_pid'\n"
+    )
+    mine = CONTROLLERS[resolve_controller(f"{tmp_path}/subpid.py:MyPID")]
+    assert CONTROLLERS["pid"].baseline is True
+    assert (mine.label, mine.colour, mine.extends, mine.baseline) == ("my_pid", None, None, False)
+    assert not [pair for pair in ratio_pairs() if "my_pid" in pair]
 
 
 def test_a_plugins_label_and_colour_are_its_rows_and_its_legend_entry(tmp_path, two_link, monkeypatch):

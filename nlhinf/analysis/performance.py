@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from ..control.registry import CONTROLLERS
 from ..table import Table
 
 __all__ = [
@@ -353,6 +354,11 @@ def _span(lo: float, hi: float, spec: str) -> str:
     return a if a == b else f"{a} to {b}"
 
 
+def _robust(row: dict) -> bool:
+    """Whether a kernel row's law is the one with the robust term (the RNL PID among the built-ins)."""
+    return bool(getattr(CONTROLLERS.get(row["controller"]), "robust_term", False))
+
+
 def _kernel_summary(rows: list[dict]) -> str:
     """The two paths' largest difference (the worst law's, the others'), what the laws other than the RNL PID
     cost beyond their nominal model, and how much cheaper the RNL PID's compiled period is per scenario."""
@@ -364,13 +370,13 @@ def _kernel_summary(rows: list[dict]) -> str:
         f" {worst['rel_diff']:.1g} of its largest entry (the {worst['label']}'s on `{worst['scenario']}`,"
         f" {worst['n']} joints){rest}."
     )
-    extra = [r["compiled_us"] - r["nominal_us"] for r in rows if r["controller"] != "rnlpid"]
+    extra = [r["compiled_us"] - r["nominal_us"] for r in rows if not _robust(r)]
     if extra:
         plus = _span(min(extra), max(extra), ".1f")
         text += f" The laws other than the RNL PID cost their nominal model's calls plus {plus} µs."
     cheaper = {}
     for r in rows:
-        if r["controller"] == "rnlpid":
+        if _robust(r):
             cheaper.setdefault(r["scenario"], []).append(r["numpy_us"] / r["compiled_us"])
     if cheaper:
         spans = [f"{_span(min(v), max(v), '.1f')} times on `{name}`" for name, v in cheaper.items()]
@@ -380,7 +386,7 @@ def _kernel_summary(rows: list[dict]) -> str:
 
 def _rnl_row(rows: list[dict], n: int, batch: int) -> dict | None:
     """The RNL PID's row on the first scenario of ``n`` joints at ``batch``, or None."""
-    return next((r for r in rows if r["controller"] == "rnlpid" and r["n"] == n and r["batch"] == batch), None)
+    return next((r for r in rows if _robust(r) and r["n"] == n and r["batch"] == batch), None)
 
 
 def _kernel_gap(part: dict, six: dict, two: dict) -> str:
