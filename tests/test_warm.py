@@ -11,22 +11,23 @@ _CHECK = """
 import json
 from numba.core.registry import CPUDispatcher
 from nlhinf.app.scenario_files import load_scenario
-from nlhinf.app.warm import warm
+from nlhinf.app.warm import WARM_SCENARIOS, short, warm_scenario
 from nlhinf.control import kernels
 from nlhinf.control.controllers import BUILTIN
 from nlhinf.design.checked import make_design
 from nlhinf.loop.batch import simulate_batch
 
-warm()
+scenarios = {name: short(load_scenario(name)) for name in WARM_SCENARIOS}
+designs = {name: make_design(sc) for name, sc in scenarios.items()}
+for name, sc in scenarios.items():
+    warm_scenario(sc, designs[name])  # what warm() runs
 compiled = {n: k for n, k in vars(kernels).items() if isinstance(k, CPUDispatcher)}
 before = {n: len(k.stats.cache_misses) for n, k in compiled.items()}
 for name, realism in (("two_link", dict(position_noise=1e-4, delay=1)), ("rm10", dict(velocity="difference"))):
-    sc = load_scenario(name)
-    sc = sc.replace(timing=dict(duration=40 * sc.timing.period), realism=realism,
-                    limits=dict(max_error=2e-3))
-    design = make_design(sc)
-    simulate_batch(scenario=sc, runs=[(c, s) for c in BUILTIN for s in (0, 1, 2)], design=design)
-    simulate_batch(scenario=sc, runs=[("rnlpid", 3)], design=design)
+    sc = scenarios[name]
+    sc = sc.replace(timing=dict(duration=40 * sc.timing.period), realism=realism, limits=dict(max_error=2e-3))
+    simulate_batch(scenario=sc, runs=[(c, s) for c in BUILTIN for s in (0, 1, 2)], design=designs[name])
+    simulate_batch(scenario=sc, runs=[("rnlpid", 3)], design=designs[name])
 print(json.dumps([sorted(compiled), sorted(n for n, k in compiled.items() if len(k.stats.cache_misses) > before[n])]))
 """
 

@@ -14,11 +14,13 @@ import sys
 import time
 
 from ..control.controllers import BUILTIN, KERNELS
+from ..control.design import Design
 from ..design.checked import make_design
 from ..loop.batch import simulate_batch
+from ..model.scenario import Scenario
 from .scenario_files import load_scenario
 
-__all__ = ["WARM_SCENARIOS", "warm"]
+__all__ = ["WARM_PERIODS", "WARM_SCENARIOS", "short", "warm", "warm_scenario"]
 
 #: The scenarios warmed: every law's kernels at two and at six joints, with and without constraints.
 WARM_SCENARIOS = ("two_link", "rm10")
@@ -35,12 +37,24 @@ def warm(scenarios: tuple[str, ...] = WARM_SCENARIOS) -> float:
     if KERNELS != "numba":
         return 0.0
     for name in scenarios:
-        sc = load_scenario(name)
-        sc = sc.replace(timing=dict(duration=WARM_PERIODS * sc.timing.period))
-        design = make_design(sc)
-        for runs in ([(c, s) for c in BUILTIN for s in (0, 1)], [(c, 0) for c in BUILTIN]):
-            simulate_batch(scenario=sc, runs=runs, design=design)
+        sc = short(load_scenario(name))
+        warm_scenario(sc, make_design(sc))
     return time.perf_counter() - t0
+
+
+def short(sc: Scenario) -> Scenario:
+    """``sc`` for :data:`WARM_PERIODS` periods, its bounds over a small box (the kernels' argument types do not
+    depend on the bounds' values, and the RM-10's full box takes seconds)."""
+    return sc.replace(
+        timing=dict(duration=WARM_PERIODS * sc.timing.period),
+        uncertainty=dict(bound_configurations=3, bound_vertices=4),
+    )
+
+
+def warm_scenario(sc: Scenario, design: Design) -> None:
+    """Every built-in law on ``sc`` as a batch of two seeds and as a batch of one (the two step paths)."""
+    for runs in ([(c, s) for c in BUILTIN for s in (0, 1)], [(c, 0) for c in BUILTIN]):
+        simulate_batch(scenario=sc, runs=runs, design=design)
 
 
 def main() -> int:
