@@ -149,7 +149,8 @@ def test_the_compiled_error_lyapunov_solve_equals_the_numpy_one(n):
 
     P, ref = solve(K), solve_error_lyapunov_stack(K, Phi)
     np.testing.assert_allclose(P, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
-    assert np.array_equal(solve(K[2:3])[0], P[2]) and np.array_equal(solve(K[::-1])[::-1], P)
+    # the stack reversed as the loop holds it (C order: a reversed view would be another signature to compile)
+    assert np.array_equal(solve(K[2:3])[0], P[2]) and np.array_equal(solve(np.ascontiguousarray(K[::-1]))[::-1], P)
 
 
 @pytest.fixture(scope="module")
