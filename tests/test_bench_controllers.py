@@ -3,6 +3,8 @@ controllers`` must render in every block that reads the scenario as not run (a m
 
 import json
 
+import pytest
+
 
 def test_the_blocks_that_read_two_link_paper_render_with_its_linear_pid_not_run():
     """Issue 33 item 3: a controller left out of a scenario's ``[bench] controllers`` is a missing row or a
@@ -20,3 +22,14 @@ def test_the_blocks_that_read_two_link_paper_render_with_its_linear_pid_not_run(
     assert base.split(" | ")[4:6] == ["-", "-"]  # NL PID / linear PID, RNL PID / linear PID: not run
     ablation = block("ablation two_link_paper", data)
     assert "| `two_link_paper` | the base | 8 |" in ablation
+
+
+@pytest.mark.parametrize("given, ran", [(None, {"nlpd"}), (("pid",), {"pid"}), (("pid", "nlpid"), {"pid", "nlpid"})])
+def test_the_command_lines_controllers_win_over_the_files_bench_list(two_link, given, ran):
+    """A scenario's ``[bench] controllers`` is its default; ``--controllers`` (``controllers=``) replaces it:
+    ``compare two_link_paper_bounds --controllers pid`` runs the linear PID, not the file's RNL PID."""
+    from nlhinf.sweep.bench import run_sweep
+
+    sc = two_link.replace(bench=dict(controllers=("nlpd",)), timing=dict(duration=0.02))
+    sweep = run_sweep([sc], lambda s: (0,), workers=1, controllers=given)
+    assert {r.controller for r in sweep.rows} == ran
