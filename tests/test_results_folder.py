@@ -147,7 +147,12 @@ def test_overwrite_removes_what_nlhinf_wrote_and_keeps_the_users_files_in_the_fo
     (old_sweep / "robustness" / "thesis.tex").write_text("thesis")
     (old_sweep / "fig-errors.png").write_bytes(b"mine")
     (old_sweep / "short-errors.png").write_bytes(b"old figure")  # the sweep's own, by its scenario's name
-    old_mcaps = sorted((old_sweep / "runs").rglob("*.mcap"))
+    # a recording's name has its seed in four digits or more (seed 12345 of a big sweep is one too); three
+    # digits is no name a sweep writes: the user's
+    (old_sweep / "runs" / "short" / "pid-seed12345.mcap").write_bytes(b"a recording of seed 12345")
+    (old_sweep / "runs" / "short" / "pid-seed123.mcap").write_bytes(b"mine")
+    old_mcaps = sorted(p for p in (old_sweep / "runs").rglob("*.mcap") if p.name != "pid-seed123.mcap")
+    assert len(old_mcaps) >= 2 and any(p.name == "pid-seed12345.mcap" for p in old_mcaps)
     other = _short(tmp_path, SHORT.replace('name = "short"', 'name = "other"'), "other.toml")
     assert main(["bench", other, "--out", str(old_sweep), "--overwrite", *FAST]) == 0
     for name, text in (
@@ -155,6 +160,7 @@ def test_overwrite_removes_what_nlhinf_wrote_and_keeps_the_users_files_in_the_fo
         ("runs/short/keep.txt", "kept"),
         ("robustness/thesis.tex", "thesis"),
         ("fig-errors.png", "mine"),
+        ("runs/short/pid-seed123.mcap", "mine"),
     ):
         assert (old_sweep / name).read_text() == text, name
     assert not [p for p in old_mcaps if p.exists()]  # --no-record: the new sweep recorded nothing
