@@ -48,3 +48,12 @@ def test_check_stability_at_another_rate_and_without_the_layer_check(short):
     assert all(
         check.verdict(c).startswith("UNSTABLE") == (c in check.prediction.unstable()) for c in check.prediction.radius
     )
+
+
+@pytest.mark.parametrize("seeds, vertices", [(1, False), (0, True)])
+def test_the_layer_check_runs_when_either_seeds_or_vertices_ask_for_it(short, seeds, vertices):
+    """``check``'s layer table is there with seeds alone (its default, 4, and no ``--vertices``) and with the
+    vertices alone (``--seeds 0 --vertices``); each part only where asked (neither: no check, above)."""
+    layer = check_stability(short, CheckOptions(seeds=seeds, vertices=vertices)).layer
+    assert layer is not None and (layer.seeds, len(layer.verdicts)) == (range(seeds), seeds)
+    assert (layer.vertices is not None, layer.n_vertices > 0) == (vertices, vertices)
