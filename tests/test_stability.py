@@ -165,3 +165,74 @@ def test_the_rnl_pid_is_undesignable_from_alpha_one(two_link_design, alpha, refu
     assert (why is not None) == refused
     if refused:
         assert why.startswith("alpha = sup ||M^-1 Mhat - I|| = 1 >= 1 over the uncertainty box")
+
+
+@pytest.mark.parametrize(
+    "radius, excess, says",
+    [
+        (1.0, _TOL, "spectral radius 1; raise control_rate"),  # unstable as a linear loop: its radius
+        (_BELOW(1.0), _TOL, "its boundary layer chatters"),  # a stable linear loop: the layer is why
+        (1.0, _BELOW(_TOL), "its boundary layer chatters"),
+    ],
+)
+def test_why_unstable_names_the_radius_from_radius_one_and_the_excess_tolerance(radius, excess, says):
+    """why_unstable's radius < 1 or excess < 1 + EXCESS_TOL: a loop exactly at radius 1 and the excess
+    tolerance is unstable by its radius and the phrase says so; one ulp below either, the linear loop is
+    stable and the phrase blames the chattering layer (its relay growth 1.5)."""
+    p = _prediction(radius, excess, 1.0, _TOL, 1.5)
+    assert p.why_unstable("c").startswith(says)
+    assert p.unstable() == ["c"]
+
+
+@pytest.mark.parametrize("above, refused", [(-1, False), (0, False), (1, True)])
+def test_the_sampled_data_check_is_refused_only_above_its_cap(two_link, monkeypatch, above, refused):
+    """refuse_slow_check's seconds > MAX_CHECK_SECONDS: an estimate of exactly the 600 s cap is taken, as is one
+    float below it; one float above it is refused in a ScenarioError giving the estimate and the cap."""
+    from nlhinf.design import stability
+
+    cap = stability.MAX_CHECK_SECONDS
+    seconds = {-1: np.nextafter(cap, 0.0), 0: cap, 1: np.nextafter(cap, np.inf)}[above]
+    monkeypatch.setattr(stability, "check_seconds", lambda scenario, plants=0: (float(seconds), 7, 6))
+    if refused:
+        with pytest.raises(ScenarioError, match=r"solve 7 eigenvalue problems of size 6 .* about 600 s .* 600 s cap"):
+            stability.refuse_slow_check(two_link)
+    else:
+        assert stability.refuse_slow_check(two_link) is None
+
+
+@pytest.mark.parametrize("second, state", [(np.nextafter(0.5, 0.0), 1), (0.5, 0), (np.nextafter(0.5, 1.0), 0)])
+def test_the_largest_excess_reports_the_first_state_that_reaches_it(second, state):
+    """_largest_excess's pruning, flat[idx] >= best: a map whose radius equals the largest excess found so far
+    is still examined (its excess, stable continuous loops: its radius, may tie), so a tie at state 0 found
+    in a later chunk is reported as the first state with it; one float below it, state 1 alone holds it."""
+    from nlhinf.design.stability import _largest_excess
+
+    rho = np.array([[0.1, 0.5], [second, 0.1]])  # (vertices, states); one map per chunk, largest radius first
+    cont = np.broadcast_to(-np.eye(2), (2, 2, 2, 2))  # continuous loops at -1: excess = radius
+    assert _largest_excess(rho, cont, 1e-3, chunk=1) == (max(0.5, float(second)), state)
+
+
+@pytest.mark.parametrize("second, state", [(np.nextafter(0.5, 0.0), 0), (0.5, 0), (np.nextafter(0.5, 1.0), 1)])
+def test_the_largest_excess_keeps_the_states_that_tie_it(second, state):
+    """_largest_excess's ex.max() > best: a later chunk that only ties the largest excess adds its states to
+    those with it (state 0 found first stays the answer); one float above it replaces them (state 1)."""
+    from nlhinf.design.stability import _largest_excess
+
+    rho = np.array([[0.5, second]])
+    cont = np.broadcast_to(-np.eye(2), (1, 2, 2, 2))
+    assert _largest_excess(rho, cont, 1e-3, chunk=1) == (max(0.5, float(second)), state)
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_min_real_part_stops_early_only_strictly_below_its_threshold(side):
+    """min_real_part's worst < below: a first vertex whose smallest real part equals ``below`` (or is one float
+    above it) does not stop the search, and the second vertex's smaller real part is returned; ``below`` one
+    float above the first vertex's, the search stops there (any value below it answers the question)."""
+    from nlhinf.design.stability import min_real_part
+
+    gains = np.array([[[20.0, 100.0, 50.0]]])
+    ratios = np.array([[[[1.0]]], [[[10.0]]]])
+    first, both = min_real_part(gains, ratios[:1], 1e-3), min_real_part(gains, ratios, 1e-3)
+    assert both < first
+    below = float(np.nextafter(first, side * np.inf)) if side else first
+    assert min_real_part(gains, ratios, 1e-3, below=below) == (first if side > 0 else both)
