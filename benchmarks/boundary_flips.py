@@ -88,6 +88,12 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " false_pass_bound's (1 - 0.0) / 2 = 0.5",
     ),
     (
+        "nlhinf/design/sanity.py",
+        "g > hi[i]",
+        "a finding at G = hi would need lo > G (its excess is above 0), and MuJoCo refuses a ctrlrange whose lower"
+        " end is not below its upper one (the positive scale keeps the order): no finding reads the edge",
+    ),
+    (
         "nlhinf/loop/batch.py",
         "B * n <= 16",
         "which of two exact at-a-glance checks runs (Python's max and min on a list, or numpy's reductions): both"

@@ -126,3 +126,35 @@ def test_the_rm10_wrists_are_armature_dominated():
     ]
     assert all(isinstance(f, Finding) and f.value == pytest.approx(a) for f, a in zip(findings, (0.64, 0.64, 0.18)))
     assert "94%" in findings[1].message  # 0.64 of 0.682 kg m^2
+
+
+@pytest.mark.parametrize(("shift", "extra"), [(-1, 2), (0, 2), (1, 1)])
+def test_the_samples_at_and_after_the_pickup_are_taken_again_with_the_payload(shift, extra):
+    """gravity_on_reference's t >= payload.time: with three samples (0, 3, 6 s) and the pickup exactly at 3 s,
+    the samples at 3 s and 6 s are taken again with the payload on; one float later only the one at 6 s, one
+    float earlier both."""
+    sc = load_scenario("arm_ur5")
+    pickup = sc.timing.duration / 2
+    pickup = float(np.nextafter(pickup, shift * np.inf)) if shift else pickup
+    t, G = gravity_on_reference(sc.replace(payload=dataclasses.replace(sc.payload, time=pickup)), samples=3)
+    assert t.tolist() == {2: [0.0, 3.0, 6.0, 3.0, 6.0], 1: [0.0, 3.0, 6.0, 6.0]}[extra]
+    assert G.shape == (3 + extra, sc.robot.n)
+
+
+@pytest.mark.parametrize(("ctrlrange", "bound"), [([-2.0, -1.0], 1.0), ([1.0, 2.0], 1.0)])
+def test_a_zero_gravity_torque_outside_the_range_names_the_limit_it_leaves(two_link, monkeypatch, ctrlrange, bound):
+    """_torque_findings at G = 0, the edge of the sign that picked the limit (g > 0: the upper one): a range
+    [-2, -1] N m is left through its upper limit, so the finding's bound is |-1| = 1 N m (the sign rule named
+    |-2|); a range [1, 2] through its lower one, 1 N m. The limit named is the one G lies beyond."""
+    from nlhinf.design import sanity
+
+    t, G = gravity_on_reference(two_link)
+    G = G.copy()
+    G[:, 0] = 0.0  # a shoulder that gravity does not load
+    monkeypatch.setattr(sanity, "gravity_on_reference", lambda scenario: (t, G))
+    sc = _with(
+        two_link, ("actuator", "shoulder", "ctrllimited", True), ("actuator", "shoulder", "ctrlrange", ctrlrange)
+    )
+    findings = sanity_findings(sc)
+    assert [(f.joint, f.value, f.bound) for f in findings] == [("shoulder", 0.0, bound)]
+    assert "its torque limit is 1 N m" in findings[0].message

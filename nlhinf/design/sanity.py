@@ -131,7 +131,7 @@ def _torque_findings(scenario: Scenario) -> list[Finding]:
     findings = []
     for i in np.flatnonzero(excess[worst, np.arange(robot.n)] > 0):
         g = G[worst[i], i]
-        limit = abs(hi[i] if g > 0 else lo[i])
+        limit = abs(hi[i] if g > hi[i] else lo[i])  # the limit it leaves: above hi, else below lo
         findings.append(_torque_finding(robot.joints[i], abs(g), limit, float(t[worst[i]])))
     return findings
 
