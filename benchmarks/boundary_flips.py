@@ -88,6 +88,47 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " false_pass_bound's (1 - 0.0) / 2 = 0.5",
     ),
     (
+        "nlhinf/control/controllers.py",
+        "wn >= design.epsilon",
+        "np.where(wn >= epsilon, wn, epsilon) is max(wn, epsilon): at wn == epsilon both branches are the same"
+        " number, so the robust term's scale is the same",
+    ),
+    (
+        "nlhinf/control/kernels.py",
+        "wn >= eps",
+        "wn if wn >= eps else eps is max(wn, eps): at wn == eps both branches are the same number",
+    ),
+    (
+        "nlhinf/control/kernels.py",
+        "rho > 0.0",
+        "rho is T1[0, 0] where T1 = rho I, or the sentinel -1: a rho of 0 is T1 = 0, whose T1^-1 (np.linalg.inv,"
+        " read in the constructor) raises first, so no controller runs with it",
+    ),
+    (
+        "nlhinf/control/kernels.py",
+        "abs(theta) > 1e150",
+        "at |theta| = 1e150 both branches give t bit for bit: theta^2 + 1 rounds to 1e300, whose root is 1e150"
+        " exactly, and 1 / (2e150) and 0.5 / 1e150 are the same correctly rounded quotient (the sign alike)",
+    ),
+    (
+        "nlhinf/control/lyapunov.py",
+        "len(_REDUCED_RHS) > 64",
+        "when a memo of the right-hand sides is cleared (64 or 65 entries): an entry dropped is recomputed from"
+        " the same Phi by the same arithmetic, the same numbers",
+    ),
+    (
+        "nlhinf/control/lyapunov.py",
+        "len(cache) > 64",
+        "when a memo of the reduced system's work buffers is cleared (64 or 65 entries): an entry dropped is"
+        " rebuilt with the same maps and shapes, the same numbers",
+    ),
+    (
+        "nlhinf/control/synthesis.py",
+        "w.gamma > 0",
+        "R is positive definite by then (checked above), so sigma_max(R) > 0 and gamma = 0 fails"
+        " gamma^2 > sigma_max with the same message either way",
+    ),
+    (
         "nlhinf/design/sanity.py",
         "g > hi[i]",
         "a finding at G = hi would need lo > G (its excess is above 0), and MuJoCo refuses a ctrlrange whose lower"

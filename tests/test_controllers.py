@@ -238,3 +238,75 @@ def test_a_law_whose_kernel_hook_is_replaced_runs_the_numpy_path(paper, monkeypa
     monkeypatch.setattr(RNLPID, "kernels", "fortran")
     with pytest.raises(ValueError, match="NLHINF_KERNELS must be 'numba' or 'numpy'"):
         RNLPID(paper.nominal_model(), design)
+
+
+def test_the_compiled_lu_pivots_on_the_first_of_tied_candidates():
+    """kernels._lu's abs(a[r, c]) > big: of two rows whose entries tie in magnitude (|1| and |-1| in column 0),
+    the first is the pivot, as LAPACK's dgetf2 takes idamax's first largest: no swap, then row 1 (2.0 against
+    one float less in column 1 after elimination) is pivot 1."""
+    from nlhinf.control import kernels
+
+    a, piv = np.array([[1.0, 2.0], [-1.0, 3.0]]), np.zeros(2, dtype=np.int64)
+    assert kernels._lu(a, piv)
+    assert piv.tolist() == [0, 1]
+    np.testing.assert_array_equal(a, [[1.0, 2.0], [-1.0, 5.0]])  # L's -1 below the unit diagonal, U = [1 2; 0 5]
+
+
+def test_the_compiled_jacobi_rotation_at_theta_zero_takes_t_one():
+    """kernels._rotate's theta < 0.0 (t = -t): at theta = 0 (equal diagonal entries) the rotation takes the
+    root t = +1, so [[1, 0.5], [0.5, 1]] becomes diag(0.5, 1.5) (t = -1 would give diag(1.5, 0.5)); one float
+    of theta either side keeps that order below zero and above it."""
+    from nlhinf.control import kernels
+
+    for qq, want in ((1.0, [0.5, 1.5]), (float(np.nextafter(1.0, 2.0)), [0.5, 1.5])):
+        g = np.array([[1.0, 0.5], [0.5, qq]])
+        kernels._rotate(g, 0, 1)
+        np.testing.assert_allclose(np.diag(g), want, rtol=1e-15, atol=0)
+        assert abs(g[0, 1]) < 1e-15
+    g = np.array([[float(np.nextafter(1.0, 2.0)), 0.5], [0.5, 1.0]])  # theta one float below zero: t = -1
+    kernels._rotate(g, 0, 1)
+    np.testing.assert_allclose(np.diag(g), [1.5, 0.5], rtol=1e-15, atol=0)
+
+
+@pytest.mark.parametrize("n, unknowns", [(2, 11), (3, 24), (4, 0)])
+def test_the_reduced_lyapunov_system_serves_up_to_reduced_max_joints(n, unknowns):
+    """reduced_unknowns' n <= REDUCED_MAX (3): 2 and 3 joints solve the reduced system of (5n^2 + n)/2 unknowns
+    (11, 24, as many as reduced_system gives), 4 joints none (the Schur method, state by state)."""
+    from nlhinf.control.lyapunov import REDUCED_MAX, reduced_system, reduced_unknowns
+
+    assert REDUCED_MAX == 3 and reduced_unknowns(n) == unknowns
+    if unknowns:
+        assert reduced_system(n, np.eye(3 * n))[2].shape == (unknowns,)
+
+
+def test_a_schur_lyapunov_solve_without_a_lapack_failure_is_taken_as_it_is(monkeypatch):
+    """solve_lyapunov's info < 0 (dtrsyl refused an argument): at info = 0, the solve of every well-posed
+    system, dtrsyl's answer is the result and scipy's checked solver is not called; it solves
+    Abar' P + P Abar + Phi = 0 to rounding."""
+    from types import SimpleNamespace
+
+    from nlhinf.control import lyapunov
+
+    def refuse(*args):
+        raise AssertionError("the fallback solver was called")
+
+    monkeypatch.setattr(lyapunov, "sla", SimpleNamespace(solve_continuous_lyapunov=refuse))
+    Abar = lyapunov.error_chain(1)
+    Abar[:1] = -np.array([[30.0, 300.0, 1000.0]])
+    P = lyapunov.solve_lyapunov(Abar, np.eye(3))
+    np.testing.assert_allclose(Abar.T @ P + P @ Abar, -np.eye(3), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("step", [-1, 0, 1])
+def test_the_compiled_largest_eigenvalue_stops_at_its_off_diagonal_threshold_itself(step):
+    """kernels._largest_eigenvalue's off <= 1e-36 diag: for [[1, b], [b, 1]] with b^2 exactly 1e-36 x 2 (the
+    squared diagonal) no rotation is made and the answer is 1.0, the eigenvalue 1 + b rounded; so one float of
+    b below. One float above, the rotations run (a 45-degree one: equal diagonal entries) and their rounding
+    gives 1 - 2^-52, two floats below 1: the threshold is where the answer changes."""
+    from nlhinf.control import kernels
+
+    b = 1.414213562373095e-18
+    assert b * b == 1e-36 * 2.0
+    b = float(np.nextafter(b, step * np.inf)) if step else b
+    g = np.array([[1.0, b], [b, 1.0]])
+    assert kernels._largest_eigenvalue(g) == (1.0 - 2.0**-52 if step > 0 else 1.0)

@@ -29,8 +29,8 @@ from ..errors import DesignError
 from ..model.dynamics import NominalModel
 from .design import Bounds, Design, coriolis_T
 from .frozen import FrozenTerms, frozen_terms
-from .lyapunov import REDUCED_MAX, reduced_system, solve_error_lyapunov_stack
 from .lyapunov import error_chain as error_chain
+from .lyapunov import reduced_system, reduced_unknowns, solve_error_lyapunov_stack
 from .lyapunov import solve_lyapunov as solve_lyapunov
 from .protocol import LAYER_CONTRACT as LAYER_CONTRACT
 from .protocol import Controller
@@ -408,7 +408,7 @@ class RNLPID(ComputedTorque):
         self._dot = np.zeros((size, 1, 1))  # a row's dot product
         self._sq = self._dot[:, 0, 0]
         # the kernels' K of each row, the scratch of one row, the integers LAPACK and the LU take
-        r = (5 * n * n + n) // 2 if n <= REDUCED_MAX else 0
+        r = reduced_unknowns(n)
         self._K = np.zeros((size, n, 3 * n))
         self._scratch = np.zeros(self.compiled.scratch_size(n, r) if self.compiled is not None else 0)
         self._iwork, self._failed = np.zeros(6 + 3 * n + r, dtype=np.int32), np.zeros(size, dtype=np.int32)
@@ -421,7 +421,7 @@ class RNLPID(ComputedTorque):
         #: joints; none above: the Schur method), LAPACK's flags, the scalars of the robust term
         self._syn = np.ascontiguousarray(np.hstack([self._T, self._K0, self._H, self._T1_inv]))
         self._Phi = Phi
-        if n <= REDUCED_MAX:
+        if reduced_unknowns(n):
             self._gidx, self._gval, self._rhs = reduced_system(n, Phi)
         else:
             self._gidx, self._gval, self._rhs = np.zeros((2, 0), dtype=np.int64), np.zeros(0), np.zeros(0)

@@ -16,7 +16,14 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
-__all__ = ["REDUCED_MAX", "error_chain", "reduced_system", "solve_error_lyapunov_stack", "solve_lyapunov"]
+__all__ = [
+    "REDUCED_MAX",
+    "error_chain",
+    "reduced_system",
+    "reduced_unknowns",
+    "solve_error_lyapunov_stack",
+    "solve_lyapunov",
+]
 
 
 def _no_sort(wr: float, wi: float) -> None:
@@ -50,8 +57,16 @@ def error_chain(n: int) -> np.ndarray:
 #: Most joints for which :func:`solve_error_lyapunov_stack` solves the reduced linear system (above: Schur).
 REDUCED_MAX = 3
 _REDUCED_MAX = REDUCED_MAX
+
 _REDUCED_MAPS: dict[int, tuple[np.ndarray, np.ndarray, int]] = {}
 _REDUCED_RHS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def reduced_unknowns(n: int) -> int:
+    """The unknowns of :func:`solve_error_lyapunov_stack`'s reduced system for ``n`` joints, (5n^2 + n)/2, up to
+    :data:`REDUCED_MAX` joints; 0 above, where each state is solved by the Schur method instead. The one rule
+    the numpy path, the RNL PID's kernel buffers and its kernels' choice of method read."""
+    return (5 * n * n + n) // 2 if n <= _REDUCED_MAX else 0
 
 
 def _error_blocks(u: np.ndarray, K: np.ndarray, Phi: np.ndarray, n: int) -> np.ndarray:
@@ -153,7 +168,7 @@ def solve_error_lyapunov_stack(K: np.ndarray, Phi: np.ndarray, out: np.ndarray |
     m = 3 * n
     if out is None:
         out = np.empty((b, m, m))
-    if n > _REDUCED_MAX:
+    if not reduced_unknowns(n):
         Abar = error_chain(n)
         for i in range(b):
             Abar[:n] = -K[i]
