@@ -129,6 +129,13 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " gamma^2 > sigma_max with the same message either way",
     ),
     (
+        "nlhinf/control/synthesis.py",
+        "smin < -1e-9 * scale",
+        "with integral weights the first disjunct (smin <= 1e-12 scale) already refuses smin = -1e-9 scale;"
+        " without (Q3 = Q13 = Q23 = S3 = 0) T3 = 0 and X = 0 exactly, so the matrix is exactly 0 and smin = 0,"
+        " never -1e-9 scale (scale >= 1)",
+    ),
+    (
         "nlhinf/design/sanity.py",
         "g > hi[i]",
         "a finding at G = hi would need lo > G (its excess is above 0), and MuJoCo refuses a ctrlrange whose lower"

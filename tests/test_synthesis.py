@@ -192,3 +192,62 @@ def test_weights_without_integral_give_nl_pd():
     np.testing.assert_array_equal(K[:, 4:], 0.0)
     KD, KP, KI = diagonal_gains(np.eye(2), np.zeros((2, 2)), 0.5, 1.0, 0.0, 0.01)
     np.testing.assert_allclose(K, np.hstack([KD, KP, KI]), rtol=1e-12)
+
+
+def _one_joint(**blocks):
+    """Weights of one joint: Q1 = Q2 = Q3 = R = 1 and no cross terms unless ``blocks`` sets them (scalars)."""
+    base = {"Q1": 1.0, "Q2": 1.0, "Q3": 1.0, "R": 1.0, **blocks}
+    return Weights(**{name: np.array([[float(v)]]) for name, v in base.items()})
+
+
+_EDGE = 1e-12
+_SIDES = [float(np.nextafter(_EDGE, 0.0)), _EDGE, float(np.nextafter(_EDGE, 1.0))]
+_Z_MESSAGE = r"Z - X Y\^-1 X \+ 2X is not positive definite"
+
+
+@pytest.mark.parametrize("q", _SIDES)
+def test_a_riccati_constant_term_may_be_negative_down_to_its_tolerance(q):
+    """_riccati's min eig(Qt) < -1e-12 max(1, |Qt|): Qt = -1e-12 exactly (D = R = 1, no cross term) is taken as
+    rounding and solves to T = 0 (its root clipped), as does one float above it; one float below is refused as
+    indefinite, in the label's words."""
+
+    one, zero = np.eye(1), np.zeros((1, 1))
+    if q > _EDGE:
+        with pytest.raises(SynthesisError, match="the Riccati equation for T9 has no real solution"):
+            _riccati(one, one, one, zero, -q * one, "T9")
+    else:
+        assert _riccati(one, one, one, zero, -q * one, "T9").tolist() == [[0.0]]
+
+
+@pytest.mark.parametrize("q", _SIDES)
+def test_the_weight_is_positive_semidefinite_down_to_its_tolerance(q):
+    """synthesize's min eig(W'W) < -1e-12 max(1, |W'W|): Q3 = -1e-12 exactly (the rest 1, so the scale is 1)
+    passes that check and the Riccati one, and is refused further on, by the storage function (T3 = 0, so
+    Z - X Y^-1 X + 2X = 0), as is one float above; one float below is refused as a weight not PSD."""
+    message = r"the weight W'W = \[\[Q, S\], \[S', R\]\] is not positive semidefinite" if q > _EDGE else _Z_MESSAGE
+    with pytest.raises(SynthesisError, match=message):
+        synthesize(_one_joint(Q3=-q))
+
+
+@pytest.mark.parametrize(
+    "q12, message", [(float(np.nextafter(1.0, 0.0)), _Z_MESSAGE), (1.0, "Y is"), (1.0 + 2**-52, "Y is")]
+)
+def test_y_must_be_positive_not_zero(q12, message):
+    """synthesize's min eig(Y) <= 0: every weight 1 (Q = the rank-one ones(3, 3), R = 1, so T1 = T2 = T3 = 1 and
+    X = 0) gives Y = T1 T2 - Q12 = 0 at Q12 = 1, refused as not positive definite, and -2^-52 one float above;
+    one float below, Y = 2^-53 > 0 passes, and the storage function's Z = 0 is refused instead."""
+    with pytest.raises(SynthesisError, match=message):
+        synthesize(_one_joint(Q12=q12, Q13=1.0, Q23=1.0))
+
+
+@pytest.mark.parametrize("z", _SIDES)
+def test_the_storage_function_with_an_integral_must_exceed_its_tolerance(z):
+    """synthesize's smin <= 1e-12 max(1, |schur|) with integral weights: Q3 = Q13 = 0 gives T3 = 0 and X = 0, so
+    Z - X Y^-1 X + 2X = -Q23 exactly; at 1e-12 it is refused (not positive definite), as one float below;
+    one float above, the synthesis succeeds with that Z."""
+    w = _one_joint(Q3=0.0, Q23=-z)
+    if z > _EDGE:
+        assert synthesize(w).Z.tolist() == [[z]]
+    else:
+        with pytest.raises(SynthesisError, match=_Z_MESSAGE):
+            synthesize(w)
