@@ -211,3 +211,13 @@ def test_a_cached_array_may_have_a_length_of_zero_but_not_below():
     bad = {**to_data(np.zeros((0, 2))), "shape": [-1, 2]}
     with pytest.raises(ValueError, match="a cached array of a dtype or shape not written here"):
         from_data(bad, np.ndarray)
+
+
+@pytest.mark.parametrize("alpha, holds", [(float(np.nextafter(1.0, 0.0)), True), (1.0, False), (1.0 + 2**-52, False)])
+def test_hypothesis_two_holds_strictly_below_alpha_one(alpha, holds):
+    """alpha_holds' alpha < 1 (Section 5.1's hypothesis 2), the one rule the RNL PID's refusal, compute_bounds'
+    attribution of alpha, the robot import's choice of bound parameters and the arms table's "designable" read:
+    one float below 1 it holds, at 1 and one float above it fails."""
+    from nlhinf.control.design import alpha_holds
+
+    assert alpha_holds(alpha) is holds

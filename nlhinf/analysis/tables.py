@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.controllers import CONTROLLERS, capable
+from ..control.design import alpha_holds
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..table import Table as Table  # moved to nlhinf/table.py; importable here as before
@@ -420,7 +421,7 @@ def arms_table(sweep: Sweep) -> str:
         key = sc.content_hash  # every file the scenario reads: alpha is a function of it (docs rebuild often)
         a = _ALPHA[key] if key in _ALPHA else _ALPHA.setdefault(key, box_alpha(sc, sc.nominal_model()))
         box = f"α = {a:.3g} over the box of {len(sc.uncertainty.bound_parameters)} parameters"
-        designable = f"yes, {box}" if a < 1 else f"no: {box} (≥ 1)"
+        designable = f"yes, {box}" if alpha_holds(a) else f"no: {box} (≥ 1)"
         robot = f"`{sc.robot.name}` ({sc.robot.n})"
         rows.append((robot, *row[:-1], designable, _weight(sc), _ordering(intervals[name]), row[-1]))
     return Table(columns, tuple(rows)).markdown()

@@ -861,6 +861,7 @@ def _bound_choice(path: Path, sets: list[list[str]]) -> tuple[list[str], str]:
     """The widest of ``sets`` over which the hypothesis alpha < 1 holds for the scenario at ``path`` (else the
     first), and the comment that says so."""
     from ..control.bounds import compute_bounds
+    from ..control.design import alpha_holds
     from .scenario_files import load_scenario
 
     scenario = load_scenario(path)
@@ -869,7 +870,7 @@ def _bound_choice(path: Path, sets: list[list[str]]) -> tuple[list[str], str]:
         sc = scenario.replace(uncertainty=dict(bound_parameters=tuple(names)))
         alpha = compute_bounds(sc, sc.nominal_model()).alpha
         alphas.append(f"{alpha:.3g} over the {what}")
-        if alpha < 1:
+        if alpha_holds(alpha):
             return names, f"the widest set with alpha < 1 (alpha = {'; '.join(alphas)})"
     return sets[0], f"alpha >= 1 on each set tried ({'; '.join(alphas)}): the RNL PID is not designable"
 

@@ -26,7 +26,7 @@ import numpy as np
 from ..model.dynamics import NominalModel, RigidBodyDynamics
 from ..model.perturbed import perturbed_dynamics, robot_digest
 from ..model.scenario import Scenario
-from .design import Bounds
+from .design import Bounds, alpha_holds
 
 __all__ = ["alpha_drivers", "box_alpha", "box_vertices", "compute_bounds"]
 
@@ -101,7 +101,7 @@ def compute_bounds(scenario: Scenario, nominal: NominalModel) -> Bounds:
         # the matrix functions over the configurations at once: each matrix's result is its own, bit for bit
         alpha = max(alpha, float(np.linalg.norm(np.linalg.inv(Ms) @ Mh - np.eye(n), 2, axis=(-2, -1)).max()))
         M_bar = max(M_bar, float((1.0 / np.linalg.eigvalsh(Ms).min(axis=-1)).max()))
-    drivers = alpha_drivers(scenario, nominal) if not alpha < 1 else ()
+    drivers = alpha_drivers(scenario, nominal) if not alpha_holds(alpha) else ()
     return Bounds(
         Q_max=Q_max,
         alpha=alpha,

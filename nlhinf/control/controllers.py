@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import DesignError
 from ..model.dynamics import NominalModel
-from .design import Bounds, Design, coriolis_T
+from .design import Bounds, Design, alpha_holds, coriolis_T
 from .frozen import FrozenTerms, frozen_terms
 from .lyapunov import error_chain as error_chain
 from .lyapunov import reduced_system, reduced_unknowns, solve_error_lyapunov_stack
@@ -384,7 +384,7 @@ class RNLPID(ComputedTorque):
     @classmethod
     def undesignable(cls, design: Design) -> str | None:
         a = design.bounds.alpha
-        if not a < 1:
+        if not alpha_holds(a):
             drivers = ", ".join(f"{name} ({value:.3g})" for name, value in design.bounds.alpha_drivers)
             return (
                 f"alpha = sup ||M^-1 Mhat - I|| = {a:.4g} >= 1 over the uncertainty box: hypothesis 2 of "

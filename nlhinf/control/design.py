@@ -13,7 +13,13 @@ import numpy as np
 
 from .synthesis import Synthesis
 
-__all__ = ["Bounds", "Design", "coriolis_T"]
+__all__ = ["Bounds", "Design", "alpha_holds", "coriolis_T"]
+
+
+def alpha_holds(alpha: float) -> bool:
+    """Hypothesis 2 of Section 5.1: ``alpha = sup ||M^-1 Mhat - I|| < 1`` over the uncertainty box (xi of
+    eq. (23) is bounded and the RNL PID can be designed). The one rule every reader of alpha applies."""
+    return alpha < 1
 
 
 @dataclass(frozen=True)
