@@ -64,3 +64,15 @@ def test_ordered_map_ends_with_keyboard_interrupt_on_a_stop_noted_before_it():
         with pytest.raises(KeyboardInterrupt):
             ordered_map(_slow_then_fail, [("ok", 1), ("ok", 2)], workers, started.append)
         assert not interrupt.requested() and started == []
+
+
+@pytest.mark.parametrize("count, here", [(0, True), (1, True), (2, False)])
+def test_ordered_map_runs_a_single_item_in_this_process(count, here):
+    """ordered_map's len(items) <= 1: with two workers, no item or one item runs in this process (no pool is
+    forked for it), two items run in other processes; the results in the items' order either way."""
+    from nlhinf.sweep.executor import ordered_map
+
+    items = [("ok", x) for x in range(count)]
+    out = ordered_map(_slow_then_fail, items, 2)
+    assert [r[1] for r in out] == [x * x for x in range(count)]
+    assert all((pid == os.getpid()) is here for pid, _ in out)

@@ -432,3 +432,37 @@ def test_the_code_version_hashes_the_run_layers_by_a_rule_of_folders():
     assert {"loop/batch.py", "control/controllers.py", "model/plant.py", "sweep/journal.py"} <= hashed
     assert not [f for f in hashed if f.startswith(("analysis/", "app/"))]
     assert RUN_FOLDER_TOOLS == {"sweep/converge.py", "sweep/executor.py", "sweep/speed.py"}
+
+
+@pytest.mark.parametrize("torn", [65534, 65535, 65536])
+def test_a_newline_at_the_start_of_the_last_block_read_ends_the_kept_rows(tmp_path, torn):
+    """Journal._mend's cut >= 0: the last newline sought back a 64 KiB block at a time is found at offset 0 of
+    the block (a row, then 65535 torn bytes: the block starts at the row's newline), so the row is kept and
+    only the torn bytes go; one torn byte fewer (offset 1) and one more (the newline in the block before) alike."""
+    from nlhinf.sweep.journal import Journal
+
+    path = tmp_path / "runs.jsonl"
+    journal = Journal(path)
+    journal.append(_row(0))
+    journal.close()
+    whole = path.read_bytes()
+    path.write_bytes(whole + b"x" * torn)
+    journal = Journal(path)
+    journal.append(_row(1))
+    journal.close()
+    assert path.read_bytes().startswith(whole) and path.read_bytes().count(b"\n") == 2
+    assert sorted(j.seed for j in Journal(path).read()) == [0, 1]
+
+
+def test_a_journal_of_one_torn_line_is_cut_to_nothing_before_the_next_row(tmp_path):
+    """Journal._mend's start > 0: a journal holding only a torn line (no newline anywhere) is read back to its
+    first byte and cut there, so the next row is its first line."""
+    from nlhinf.sweep.journal import Journal
+
+    path = tmp_path / "runs.jsonl"
+    path.write_bytes(b'{"scenario": "sho')
+    journal = Journal(path)
+    journal.append(_row(1))
+    journal.close()
+    assert path.read_bytes().count(b"\n") == 1 and path.read_bytes().startswith(b"{")
+    assert [j.seed for j in Journal(path).read()] == [1]
