@@ -471,3 +471,16 @@ def test_the_messages_are_those_the_per_message_writer_wrote_before(tape, two_li
         "/disturbance": "18d0d1df3945f95a",
         "/robust_term": "6fa25b5dec7622c1",
     }
+
+
+@pytest.mark.parametrize(("chunk_size", "full"), [(99, True), (100, False), (101, False)])
+def test_a_chunk_of_exactly_chunk_size_bytes_is_not_full(chunk_size, full):
+    """_McapFile._bounds' ends - base > chunk_size, mcap's Writer's rule (count > chunk_size): two messages of 40
+    and 60 bytes fill a chunk of 100 bytes exactly and it stays open (written after the metadata, as the
+    Writer's open chunk is flushed at finish); at 99 it is past, full and written before; at 101 open."""
+    from types import SimpleNamespace
+
+    chunks = recording._McapFile._bounds(
+        SimpleNamespace(chunk_size=chunk_size), SimpleNamespace(size=np.array([40, 60])), 0
+    )
+    assert chunks == [(0, 2, full)]
