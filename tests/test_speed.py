@@ -6,6 +6,9 @@ section holds, for which scenarios, in which order, and what its text says of ho
 
 import re
 
+import numpy as np
+import pytest
+
 from nlhinf.app.scenario_files import load_scenario
 from nlhinf.design.checked import prepare
 from nlhinf.sweep.speed import speed_section
@@ -45,3 +48,40 @@ def test_the_speed_section_over_two_workers_holds_every_scenarios_figures_in_the
                 assert float(r[1]) > 0  # the bare plant, simulated s per wall s
                 for cell in r[2:]:  # each controller's speed and its ratio to the bare plant
                     assert re.fullmatch(r"\d+\.\d\d \(\d+\.\d\d\)", cell), cell
+
+
+@pytest.mark.parametrize(
+    ("workers", "count", "clause"),
+    [(1, 1, ":"), (1, 2, ":"), (2, 1, ":"), (2, 2, "; 2 scenarios measured side by side, a process each:")],
+)
+def test_the_speed_section_says_side_by_side_only_for_two_workers_and_two_scenarios(
+    monkeypatch, workers, count, clause
+):
+    """speed_section's workers > 1 and len(measured) > 1: one worker, or one scenario, is measured alone (the
+    first line ends in a colon); two of each, side by side. The measurement and its tables are stubbed: the
+    sentence is what is tested."""
+    from types import SimpleNamespace
+
+    import nlhinf.sweep.speed as speed
+
+    monkeypatch.setattr(speed, "_both_loops", lambda sc, design: ({}, {}))
+    monkeypatch.setattr(speed, "format_speed", lambda figures: "| scenario |")
+    scenarios = [SimpleNamespace(name=f"s{i}") for i in range(count)]
+    text = speed_section(scenarios, {sc.name: None for sc in scenarios}, workers=workers)
+    assert text.splitlines()[0].endswith("(0.5 s above 10 kHz)" + clause)
+
+
+@pytest.mark.parametrize(("step", "single", "batched"), [(-1, 2.0, 1.0), (0, 2.0, 1.0), (1, 0.5, 0.1)])
+def test_the_speed_sections_runs_are_shorter_only_above_10_khz(monkeypatch, step, single, batched):
+    """_both_loops' control_rate > 1e4: at exactly 10 kHz (and one float below) the section runs 2 s one at a
+    time and 1 s batched; one float above, 0.5 s and 0.1 s (SECTION_S), as the section's sentence says."""
+    from types import SimpleNamespace
+
+    import nlhinf.sweep.speed as speed
+
+    taken = []
+    monkeypatch.setattr(speed, "measure_speed", lambda sc, design, duration: taken.append(duration))
+    monkeypatch.setattr(speed, "measure_batch_speed", lambda sc, design, duration, **kw: taken.append(duration))
+    rate = float(np.nextafter(1e4, step * np.inf)) if step else 1e4
+    speed._both_loops(SimpleNamespace(timing=SimpleNamespace(control_rate=rate)), None)
+    assert taken == [single, batched]
