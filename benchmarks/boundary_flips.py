@@ -136,6 +136,18 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " never -1e-9 scale (scale >= 1)",
     ),
     (
+        "nlhinf/design/boundary_layer.py",
+        "layer_max[p] < 1.0",
+        "growth = exp(log_growth_max) >= 1 (a Lindley recursion from 0, each step max(0, ...)), so at layer_max = 1"
+        " the other condition, growth x layer_max < 1, fails already: the same verdict",
+    ),
+    (
+        "nlhinf/design/boundary_layer.py",
+        "width > 0",
+        "a row whose bracket has width 0 is done at the first step (mid == lo == hi) and never moved (up and down"
+        " are masked by done): its kappa, inf at >=, reaches only an x that is never taken",
+    ),
+    (
         "nlhinf/design/sanity.py",
         "g > hi[i]",
         "a finding at G = hi would need lo > G (its excess is above 0), and MuJoCo refuses a ctrlrange whose lower"

@@ -211,3 +211,94 @@ def test_the_narrowing_ends_on_the_float_bisection_ends_on_in_fewer_steps(g, smo
     # ITP's guarantee: one step beyond bisection's at most; on a smooth g under half (bisection: 53 to 61 here)
     assert len(calls) <= steps + 1
     assert not smooth or len(calls) <= steps // 2
+
+
+_ONE_BELOW = float(np.nextafter(1.0, 0.0))
+
+
+@pytest.mark.parametrize(
+    ("layer_max", "growth", "relay", "verdict"),
+    [
+        (_ONE_BELOW, 1.0, 0.5, "stable"),  # inside its layer, undamped: the product one float below 1
+        (1.0, 1.0, 0.5, "chatters"),  # on the layer's edge: it leaves it
+        (0.5, float(np.nextafter(2.0, 0.0)), 0.5, "stable"),  # amplified to one float below the edge
+        (0.5, 2.0, 0.5, "chatters"),  # amplified exactly onto the edge
+        (1.0, 1.0, _ONE_BELOW, "chatters"),  # a relay one float short of growing
+        (1.0, 1.0, 1.0, "diverges"),  # a relay of growth 1: the run diverges
+    ],
+)
+def test_the_layer_verdicts_at_the_layers_edge_and_a_relay_growth_of_one(layer_max, growth, relay, verdict):
+    """_verdicts: stable where layer_max < 1 and growth x layer_max < 1 (the visited state, and the deviation
+    the sampled loop amplifies, stay strictly inside the layer), else diverges where the relay's growth is
+    >= 1 and chatters below; each figure at its edge and one float inside."""
+    from nlhinf.design.boundary_layer import _verdicts
+
+    a = lambda x: np.array([x])  # noqa: E731
+    (v,) = _verdicts(a(relay), a(1.5), a(growth), a(0.25), a(3.0), a(layer_max), np.zeros((1, 2)))
+    assert (v.verdict, v.layer_max, v.growth, v.relay_growth) == (verdict, layer_max, growth, relay)
+
+
+def test_the_layer_grid_runs_from_zero_to_the_duration_itself(two_link):
+    """_grid's 0 <= t <= duration: the first grid time is 0 and the last the duration itself; the refined
+    times past the duration (an event plus 2^k periods) are left out."""
+    from nlhinf.design.boundary_layer import _grid
+
+    t = _grid(two_link)
+    assert t[0] == 0.0 and t[-1] == two_link.timing.duration and np.all(np.diff(t) > 0)
+    assert two_link.timing.period * 2.0**39 > two_link.timing.duration  # some refined times were cut
+
+
+@pytest.mark.parametrize(("step", "torque"), [(-1, 0.0), (0, 3.0), (1, 3.0)])
+def test_a_disturbance_acts_on_the_layer_grid_from_1e12_s_before_its_start(step, torque):
+    """_disturbance_torques' t >= start - 1e-12: a grid time exactly 1e-12 s before a step's start (1 s) carries
+    its 3 N m on its joint, as one float after; one float before it does not."""
+    from types import SimpleNamespace
+
+    from nlhinf.design.boundary_layer import _disturbance_torques
+    from nlhinf.model.scenario import Disturbance
+
+    edge = 1.0 - 1e-12
+    t = np.array([float(np.nextafter(edge, step * np.inf)) if step else edge])
+    sc = SimpleNamespace(robot=SimpleNamespace(n=2), disturbances=(Disturbance(joint=1, torque=3.0, start=1.0),))
+    assert _disturbance_torques(sc, t).tolist() == [[0.0, torque]]
+
+
+def test_the_payload_is_on_the_plant_from_its_pickup_time_itself():
+    """_plant_terms' t >= payload.time: at the pickup time (3 s on arm_ur5) the plant's inertia holds the
+    payload, as one float after; one float before it, the plant's M is the bare arm's."""
+    from nlhinf.design.boundary_layer import _plant_terms
+
+    sc = load_scenario("arm_ur5")
+    at = sc.payload.time
+    M = {}
+    for name, time in (("before", np.nextafter(at, 0.0)), ("at", at), ("after", np.nextafter(at, np.inf))):
+        t = np.array([float(time)])
+        q, qd, _ = sc.reference.sample(t)
+        M[name] = _plant_terms(sc, {}, t, q, qd)[0][0]
+    np.testing.assert_allclose(M["at"], M["after"], rtol=0, atol=1e-12)
+    assert M["at"][1, 1] > M["before"][1, 1] + 0.1  # the shoulder lift carries 5 kg more
+
+
+@pytest.mark.parametrize("slope", [0.0, 1.0])
+def test_the_fixed_point_is_its_lower_bound_where_g_is_zero_there(slope):
+    """_fixed_point's doubling while g(hi) > 0: a law xi(x) = 2 + slope |ed| gives, at slope 0, g(lo) = 0 at
+    lo = 2 itself, so no doubling is done and the fixed point is 2 exactly (at g >= 0, doubling past it, the
+    narrowing of [2, 4] ends one float above); at slope 1, g(lo) > 0 and the fixed point lies above 2, the
+    first float where g <= 0."""
+    from nlhinf.design.boundary_layer import _fixed_point
+
+    def law(x, n):
+        return 2.0 + slope * np.abs(x[:, 0])
+
+    EK0, EBP = np.array([[[10.0, 100.0, 0.0]]]), np.array([[[1.0, 0.0, 0.0]]])
+    eta, e, z = np.ones((1, 1)), np.zeros((1, 1)), np.zeros((1, 1))
+    xi, x = _fixed_point(EK0, EBP, eta, e, z, law, 2000)
+
+    def g(v):
+        return law(np.array([[1.0 / (10.0 + v), 0.0, 0.0]]), 1)[0] - v
+
+    if slope == 0.0:
+        assert xi.tolist() == [2.0]
+    else:
+        assert xi[0] > 2.0 and g(xi[0]) <= 0.0 < g(float(np.nextafter(xi[0], 0.0)))
+    assert x[0, 0] == pytest.approx(1.0 / (10.0 + xi[0]), rel=1e-15)

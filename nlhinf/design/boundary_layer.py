@@ -143,14 +143,21 @@ def layer_law(controller: str | None = None) -> type:
     return cls
 
 
+def _disturbance_torques(scenario: Scenario, t: np.ndarray) -> np.ndarray:
+    """The scenario's step disturbances at the grid times ``t`` (T, n), N m: each from its start on (a grid
+    point within 1e-12 s below it counts, as the start's own rounding)."""
+    tau_d = np.zeros((len(t), scenario.robot.n))
+    for d in scenario.disturbances:
+        tau_d[t >= d.start - 1e-12, d.joint] += d.torque
+    return tau_d
+
+
 def _setup(scenario: Scenario, design: Design, plants: Sequence[Mapping[str, float]], law: type) -> _Setup:
     robot = scenario.robot
     n = robot.n
     t = _grid(scenario)
     q, qd, qdd = scenario.reference.sample(t)
-    tau_d = np.zeros((len(t), n))
-    for d in scenario.disturbances:
-        tau_d[t >= d.start - 1e-12, d.joint] += d.torque
+    tau_d = _disturbance_torques(scenario, t)
     # the nominal model at every grid point in one call, and the controller's own gains from it (no instance)
     terms = frozen_terms(scenario.nominal_model(), design, q, qd)
     Mh, Nh = terms.M, terms.N
