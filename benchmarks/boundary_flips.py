@@ -88,6 +88,17 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " false_pass_bound's (1 - 0.0) / 2 = 0.5",
     ),
     (
+        "nlhinf/app/bench_scenario.py",
+        "longest <= MOVE_TIME",
+        "at longest == MOVE_TIME (1.5 s) the other branch gives ceil(15 - 1e-9) / 10 = 1.5 as well: the same move time",
+    ),
+    (
+        "nlhinf/app/bench_scenario.py",
+        "body < 0",
+        "mj_name2id gives -1 or the id of the body named payload, never 0: id 0 is MuJoCo's world body, named"
+        " world and not renamable (the worldbody takes no attributes)",
+    ),
+    (
         "nlhinf/control/controllers.py",
         "wn >= design.epsilon",
         "np.where(wn >= epsilon, wn, epsilon) is max(wn, epsilon): at wn == epsilon both branches are the same"

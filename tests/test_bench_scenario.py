@@ -1,6 +1,8 @@
 """import-robot --bench: the bench scenario's moves stay inside the joints' limits (its rule tested at each
 boundary), and the file it writes loads with the rule's R, the step torques and the payload it states."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -179,3 +181,23 @@ def test_the_draft_is_never_written_through_a_link(tmp_path):
     out.with_name(f".{out.name}.draft").symlink_to(victim)
     write_bench_scenario(starter, out, "arm_x")
     assert victim.read_text() == "mine\n" and load_scenario(out).name == "arm_x"
+
+
+@pytest.mark.parametrize(("n", "joints"), [(1, []), (2, ["j1"]), (3, ["j1"]), (4, ["j1", "j3"]), (5, ["j1", "j3"])])
+def test_the_step_disturbances_go_on_the_second_and_fourth_joints_where_the_arm_has_them(n, joints):
+    """_disturbances' index >= len(joints): a one-joint arm gets no step, two and three joints one on the
+    second (index 1 itself is the last joint of two), four and five one on the second and one on the fourth."""
+    from nlhinf.app.bench_scenario import _disturbances
+
+    names = tuple(f"j{i}" for i in range(n))
+    text = "\n".join(_disturbances(names, 10.0 * np.arange(1, n + 1)))
+    assert re.findall(r'joint = "(\w+)"', text) == joints
+    assert re.findall(r"torque = ([\d.]+)", text) == [f"{10.0 * (int(j[1:]) + 1)!r}" for j in joints]
+
+
+def test_a_payload_that_loads_no_joint_has_no_cap():
+    """payload_cap's worst > 0: a compliance of 0 on every joint makes the largest deflection per kilogram
+    exactly 0, and the cap is infinite (no division by zero); a compliance of 1e-300 gives a finite cap."""
+    sc = load_scenario("arm_ur5")
+    assert payload_cap(sc, np.zeros(sc.robot.n)) == float("inf")
+    assert 1e290 < payload_cap(sc, np.full(sc.robot.n, 1e-300)) < float("inf")
