@@ -570,3 +570,138 @@ def test_a_bad_source_or_option_is_one_line_and_exit_2(tmp_path, capsys, monkeyp
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and err.startswith("nlhinf: error: "), err
     assert fragment in err
+
+
+# --- the writer's rules at their edges (boundary_flips, app/robot_import.py) ---------------------------------
+
+_UP = float(np.nextafter(0.5, 1.0))
+
+
+def _joint(**numbers):
+    """A revolute URDF joint about z with the given numbers (strings, as the source writes them)."""
+    from nlhinf.app.robot_import import _Joint
+
+    return _Joint("j", "revolute", "a", "b", ["0", "0", "0"], ["0", "0", "0"], ["0", "0", "1"], **numbers)
+
+
+@pytest.mark.parametrize(("upper", "ranged"), [("0.4", False), ("0.5", False), (repr(_UP), True)])
+def test_a_joint_range_is_written_and_its_rest_pose_kept_inside_only_when_lower_is_below_upper(upper, ranged):
+    """_joint_xml's and _home's lower < upper: a revolute joint whose limits are equal (0.5, 0.5), or reversed,
+    is written without a range and rests at 0; one float of width gives a range, and the rest pose its
+    lower end (a tenth of the width inside rounds to 0.5)."""
+    from nlhinf.app.robot_import import _home, _joint_xml
+
+    j = _joint(lower="0.5", upper=upper)
+    assert ("range=" in _joint_xml(j, "j")) is ranged
+    assert _home([j]) == [0.5 if ranged else 0.0]
+
+
+@pytest.mark.parametrize(("upper", "rest"), [("0.4", 0.0), ("0.5", 0.5), ("0.6", 0.5)])
+def test_a_joint_whose_range_excludes_zero_rests_at_its_nearest_limit_even_of_zero_width(upper, rest):
+    """_rest's lo <= hi: a range of zero width (0.5, 0.5) excludes 0, so the rest is its limit 0.5, as for
+    (0.5, 0.6); a reversed range (0.5, 0.4) is no range, and the rest is 0."""
+    from nlhinf.app.robot_import import _rest
+
+    assert _rest(_joint(lower="0.5", upper=upper)) == rest
+
+
+_BELOW_2, _ABOVE_2 = float(np.nextafter(-2.0, -3.0)), float(np.nextafter(-2.0, 0.0))
+
+
+@pytest.mark.parametrize(("home", "goal"), [(_BELOW_2, "up"), (-2.0, 0.75), (_ABOVE_2, "home")])
+def test_a_goal_may_end_exactly_a_tenth_of_the_range_below_the_upper_limit(home, goal):
+    """_goal's home + amplitude <= hi - margin: range (-3.75, 1.25), margin 0.5, a move of 2.75 from -2 ends at
+    0.75, the margin's edge itself, and is taken upwards; one float further down it is taken too; one float
+    higher it is not, and down does not fit either (-4.75 < -3.25): the goal is home."""
+    from nlhinf.app.robot_import import _goal
+
+    got = _goal(_joint(lower="-3.75", upper="1.25"), home, 2.75)
+    assert got == {"up": home + 2.75, "home": home}.get(goal, goal)
+
+
+_BELOW2, _ABOVE2 = float(np.nextafter(2.0, 0.0)), float(np.nextafter(2.0, 3.0))
+
+
+@pytest.mark.parametrize(("home", "goal"), [(_BELOW2, "home"), (2.0, -0.75), (_ABOVE2, "down")])
+def test_a_goal_may_end_exactly_a_tenth_of_the_range_above_the_lower_limit(home, goal):
+    """_goal's home - amplitude >= lo + margin: range (-1.25, 3.75), margin 0.5, a move of 2.75 that cannot go
+    up (4.75 > 3.25); from 2 it ends at -0.75, the margin's edge itself, and is taken; one float lower,
+    neither way fits and the goal is home; one float higher, down."""
+    from nlhinf.app.robot_import import _goal
+
+    got = _goal(_joint(lower="-1.25", upper="3.75"), home, 2.75)
+    assert got == {"home": home, "down": home - 2.75}.get(goal, goal)
+
+
+def test_an_effort_limit_of_zero_is_no_effort_limit_for_the_runaway_bound():
+    """_runaway's effort > 0: joints whose efforts are 0 (or none) give the 1e6 N m fallback, not 500 x 0; a
+    positive effort beside a 0 counts (500 x 2 N m)."""
+    from nlhinf.app.robot_import import _Emitted, _runaway
+
+    assert _runaway(_Emitted(joints=[_joint(effort="0"), _joint()]))[0] == 1e6
+    limit, why = _runaway(_Emitted(joints=[_joint(effort="0"), _joint(effort="2")]))
+    assert limit == 1000.0 and why == "500 times the largest effort limit (2 N m)"
+
+
+@pytest.mark.parametrize(("count", "cut"), [(6, False), (7, True)])
+def test_the_welded_joints_note_shows_six_names_whole(count, cut):
+    """_above_note's len(welded) > 6: six welded joints are all named; seven, the first six and ', ...'."""
+    from nlhinf.app.robot_import import _above_note
+
+    names = [f"w{i}" for i in range(count)]
+    (note,) = _above_note(names)
+    assert note.endswith(f"({', '.join(names[:6])}{', ...' if cut else ''})")
+    assert note.startswith(f"--base: {count} joints above the base")
+
+
+@pytest.mark.parametrize(("count", "cut"), [(4, False), (5, True)])
+def test_a_cycle_of_links_is_named_with_four_links_whole(count, cut):
+    """_check_connected's len(lost) > 4: four links the root does not reach are all named in the refusal;
+    five, the first four and ', ...'."""
+    from nlhinf.app.robot_import import _check_connected, _Tree
+
+    lost = [f"l{i}" for i in range(count)]
+    tree = _Tree("arm", "base", dict.fromkeys(["base", *lost]), {})
+    with pytest.raises(ModelError, match="is not connected") as refused:
+        _check_connected(tree)
+    assert f"({', '.join(lost[:4])}{', ...' if cut else ''}), which" in str(refused.value)
+
+
+@pytest.mark.parametrize(
+    ("offset", "drawn"),
+    [(float(np.nextafter(1e-6, 0.0)), False), (1e-6, False), (float(np.nextafter(1e-6, 1.0)), True)],
+)
+def test_a_link_is_drawn_only_to_a_joint_more_than_a_micrometre_away(offset, drawn):
+    """_drawn's hypot(xyz) > 1e-6: a child joint 1 um from its link's origin (or less) draws no capsule; one
+    float further, one."""
+    from nlhinf.app.robot_import import _drawn, _Joint, _Tree
+
+    j = _Joint("j", "revolute", "a", "b", [repr(offset), "0", "0"], ["0", "0", "0"], ["0", "0", "1"])
+    tree = _Tree("arm", "a", {}, {"b": j}, children={"a": [j]})
+    assert len(_drawn(tree, "a", 0.02, "")) == int(drawn)
+
+
+@pytest.mark.parametrize(("text", "ok"), [("0", False), ("5e-324", True), ("1,0", False), ("2,3.5", True)])
+def test_a_torque_limit_must_be_above_zero(text, ok):
+    """parse_torque_limits' v > 0: a limit of 0 N m is refused (one of several too), the least positive float
+    taken."""
+    from nlhinf.app.robot_import import parse_torque_limits
+
+    if ok:
+        assert parse_torque_limits(text) == [float(v) for v in text.split(",")]
+    else:
+        with pytest.raises(ModelError, match="each a finite number above 0"):
+            parse_torque_limits(text)
+
+
+@pytest.mark.parametrize(("length", "ok"), [(0, False), (1, True), (1000, True), (1001, False)])
+def test_a_tip_name_is_one_to_a_thousand_characters(length, ok):
+    """_check_options' 0 < len(text) <= 1000: --tip names of 1 and 1000 characters are taken, 0 and 1001
+    refused in one line."""
+    from nlhinf.app.robot_import import _check_options
+
+    if ok:
+        assert _check_options("arm", "t" * length, {}) is None
+    else:
+        with pytest.raises(ModelError, match="a link or joint name is 1-1000 printable characters"):
+            _check_options("arm", "t" * length, {})
