@@ -705,3 +705,22 @@ def test_a_tip_name_is_one_to_a_thousand_characters(length, ok):
     else:
         with pytest.raises(ModelError, match="a link or joint name is 1-1000 printable characters"):
             _check_options("arm", "t" * length, {})
+
+
+@pytest.mark.parametrize(("welded", "refused"), [(("f1", "f2"), False), (("f1",), True)])
+def test_a_coupling_within_one_rigid_group_is_dropped_and_one_across_two_refused(welded, refused):
+    """_drop_couplings' len(groups) > 1: a tendon between two fingers both welded (fixed joints) below the link
+    'hand' ties one rigid group, and is dropped with its name; with one finger on a moving hinge it ties two
+    groups and is refused."""
+    from nlhinf.app.robot_import import _drop_couplings, _Joint, _Tree
+
+    def joint(child, kind):
+        return _Joint(f"to_{child}", kind, "hand", child, ["0"] * 3, ["0"] * 3, ["0", "0", "1"])
+
+    into = {c: joint(c, "fixed" if c in welded else "revolute") for c in ("f1", "f2")}
+    tree = _Tree("arm", "hand", dict.fromkeys(["hand", "f1", "f2"]), into, couplings=[("tendon 't'", {"f1", "f2"})])
+    if refused:
+        with pytest.raises(ModelError, match="tendon 't' ties moving links together"):
+            _drop_couplings(tree)
+    else:
+        assert _drop_couplings(tree) == ["tendon 't'"]
