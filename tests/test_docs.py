@@ -9,6 +9,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -918,3 +919,37 @@ def test_make_studies_reruns_each_studys_own_command_and_writes_its_file(tmp_pat
             assert json.loads(written[studies.study_path(name)])["folder"] == str(tmp_path / name)
         else:
             assert argv[1:] == own and studies.study_path(name) not in written
+
+
+@pytest.mark.parametrize(
+    ("r", "said"),
+    [
+        (float(np.nextafter(1.0, 0.0)), "lowers the error by 0 %"),
+        (1.0, "raises the error by 0 %"),
+        (1.5, "raises the error by 50 %"),
+    ],
+)
+def test_a_ratio_of_one_reads_as_a_rise_of_0_percent(r, said):
+    """prose._change's r < 1: a ratio one float below 1 lowers, exactly 1 (no change) and above raise."""
+    from nlhinf.app.prose import _change
+
+    assert _change(r, "the error") == said
+
+
+@pytest.mark.parametrize(
+    ("names", "said"), [(["pid"], "the linear PID"), (["nlpid", "pid"], "the linear PID and the NL PID")]
+)
+def test_one_controller_is_named_alone_and_two_joined_by_and(names, said):
+    """prose._and's len(names) > 1: one controller is its name alone (no ' and ' before it), two are joined by
+    'and', in the registry's order."""
+    from nlhinf.app.prose import _and
+
+    assert _and(names) == said
+
+
+@pytest.mark.parametrize(("seeds", "said"), [([], ""), ([3], "3"), ([3, 5], "3 and 5"), ([1, 3, 5], "1, 3 and 5")])
+def test_one_seed_is_named_alone_and_more_joined_by_and(seeds, said):
+    """prose._seeds' len(seeds) > 1: one seed reads as itself, two or more end in 'and' (none: nothing)."""
+    from nlhinf.app.prose import _seeds
+
+    assert _seeds(seeds) == said
