@@ -577,7 +577,7 @@ def test_a_bad_source_or_option_is_one_line_and_exit_2(tmp_path, capsys, monkeyp
 _UP = float(np.nextafter(0.5, 1.0))
 
 
-def _joint(**numbers):
+def _urdf_joint(**numbers):
     """A revolute URDF joint about z with the given numbers (strings, as the source writes them)."""
     from nlhinf.app.robot_import import _Joint
 
@@ -591,7 +591,7 @@ def test_a_joint_range_is_written_and_its_rest_pose_kept_inside_only_when_lower_
     lower end (a tenth of the width inside rounds to 0.5)."""
     from nlhinf.app.robot_import import _home, _joint_xml
 
-    j = _joint(lower="0.5", upper=upper)
+    j = _urdf_joint(lower="0.5", upper=upper)
     assert ("range=" in _joint_xml(j, "j")) is ranged
     assert _home([j]) == [0.5 if ranged else 0.0]
 
@@ -602,7 +602,7 @@ def test_a_joint_whose_range_excludes_zero_rests_at_its_nearest_limit_even_of_ze
     (0.5, 0.6); a reversed range (0.5, 0.4) is no range, and the rest is 0."""
     from nlhinf.app.robot_import import _rest
 
-    assert _rest(_joint(lower="0.5", upper=upper)) == rest
+    assert _rest(_urdf_joint(lower="0.5", upper=upper)) == rest
 
 
 _BELOW_2, _ABOVE_2 = float(np.nextafter(-2.0, -3.0)), float(np.nextafter(-2.0, 0.0))
@@ -615,7 +615,7 @@ def test_a_goal_may_end_exactly_a_tenth_of_the_range_below_the_upper_limit(home,
     higher it is not, and down does not fit either (-4.75 < -3.25): the goal is home."""
     from nlhinf.app.robot_import import _goal
 
-    got = _goal(_joint(lower="-3.75", upper="1.25"), home, 2.75)
+    got = _goal(_urdf_joint(lower="-3.75", upper="1.25"), home, 2.75)
     assert got == {"up": home + 2.75, "home": home}.get(goal, goal)
 
 
@@ -629,7 +629,7 @@ def test_a_goal_may_end_exactly_a_tenth_of_the_range_above_the_lower_limit(home,
     neither way fits and the goal is home; one float higher, down."""
     from nlhinf.app.robot_import import _goal
 
-    got = _goal(_joint(lower="-1.25", upper="3.75"), home, 2.75)
+    got = _goal(_urdf_joint(lower="-1.25", upper="3.75"), home, 2.75)
     assert got == {"home": home, "down": home - 2.75}.get(goal, goal)
 
 
@@ -638,8 +638,8 @@ def test_an_effort_limit_of_zero_is_no_effort_limit_for_the_runaway_bound():
     positive effort beside a 0 counts (500 x 2 N m)."""
     from nlhinf.app.robot_import import _Emitted, _runaway
 
-    assert _runaway(_Emitted(joints=[_joint(effort="0"), _joint()]))[0] == 1e6
-    limit, why = _runaway(_Emitted(joints=[_joint(effort="0"), _joint(effort="2")]))
+    assert _runaway(_Emitted(joints=[_urdf_joint(effort="0"), _urdf_joint()]))[0] == 1e6
+    limit, why = _runaway(_Emitted(joints=[_urdf_joint(effort="0"), _urdf_joint(effort="2")]))
     assert limit == 1000.0 and why == "500 times the largest effort limit (2 N m)"
 
 
