@@ -724,3 +724,26 @@ def test_a_coupling_within_one_rigid_group_is_dropped_and_one_across_two_refused
             _drop_couplings(tree)
     else:
         assert _drop_couplings(tree) == ["tendon 't'"]
+
+
+_COUPLED = """<mujoco><worldbody>
+  <body name="a"><joint name="j0"/><geom size=".1" mass="1"/>
+    <body name="b" pos="0 0 .5"><joint name="j1"/><geom size=".1" mass="1"/></body>
+  </body></worldbody>
+  <tendon><fixed name="t0"><joint joint="j0" coef="1"/></fixed>
+    <fixed name="t1"><joint joint="j1" coef="1"/></fixed></tendon>
+  <equality><joint name="ej" joint1="j0" joint2="j1"/><tendon name="et" tendon1="t0" tendon2="t1"/>
+    <connect name="ec" body1="a" anchor="0 0 0"/></equality>
+</mujoco>"""
+
+
+def test_the_couplings_of_an_mjcf_count_its_first_joint_tendon_and_the_world_body():
+    """_equality_bodies' i >= 0 and _couplings' b >= 0 (MuJoCo's -1 is 'none', 0 a valid id): an equality on
+    joints 0 and 1, or on tendons 0 and 1, ties bodies a and b (joint 0's and tendon 0's body counted); a
+    connect of a to the world ties a and the world body (id 0), named, not read as a flex."""
+    from nlhinf.app.robot_import import _couplings, _equality_bodies
+
+    model = mujoco.MjModel.from_xml_string(_COUPLED)
+    assert [_equality_bodies(model, e) for e in range(model.neq)] == [{1, 2}, {1, 2}, {0, 1}]
+    couplings = dict(_couplings(model, ["world", "a", "b"]))
+    assert couplings["equality 'ec'"] == {"world", "a"} and couplings["equality 'ej'"] == {"a", "b"}
