@@ -747,3 +747,19 @@ def test_the_couplings_of_an_mjcf_count_its_first_joint_tendon_and_the_world_bod
     assert [_equality_bodies(model, e) for e in range(model.neq)] == [{1, 2}, {1, 2}, {0, 1}]
     couplings = dict(_couplings(model, ["world", "a", "b"]))
     assert couplings["equality 'ec'"] == {"world", "a"} and couplings["equality 'ej'"] == {"a", "b"}
+
+
+def test_a_massless_welded_body_of_an_mjcf_has_no_inertial(tmp_path):
+    """read_mjcf's body_mass > 0: a body of mass 0 exactly (welded, no geom, parent of a moving link) is read
+    with no inertial (None), the moving link below it with its mass."""
+    from nlhinf.app.robot_import import read_mjcf
+
+    path = tmp_path / "arm.xml"
+    path.write_text(
+        '<mujoco model="arm"><worldbody><body name="base"><geom size=".1" mass="2"/><body name="mid" pos="0 0 .1">'
+        '<body name="link" pos="0 0 .2"><joint name="j"/><geom size=".05" mass="0.5"/></body></body></body>'
+        "</worldbody></mujoco>"
+    )
+    tree = read_mjcf(path)
+    assert tree.inertials["mid"] is None
+    assert float(tree.inertials["link"].mass) == 0.5
