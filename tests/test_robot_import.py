@@ -763,3 +763,17 @@ def test_a_massless_welded_body_of_an_mjcf_has_no_inertial(tmp_path):
     tree = read_mjcf(path)
     assert tree.inertials["mid"] is None
     assert float(tree.inertials["link"].mass) == 0.5
+
+
+@pytest.mark.parametrize(("ctrlrange", "limit"), [("0 1", None), ("-5e-324 1", "5e-324"), ("-2 1", "1.0")])
+def test_a_drive_bound_of_zero_is_no_torque_limit(ctrlrange, limit):
+    """_drive's b > 0: a motor whose ctrlrange reaches 0 on one side ([0, 1]: its smaller side 0) bounds
+    nothing, and the joint has no torque limit from the source; the least positive float is a limit, and
+    [-2, 1] gives its smaller side, 1 N m."""
+    from nlhinf.app.robot_import import _drive
+
+    model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body><joint name="j"/><geom size=".1"/></body></worldbody><actuator>'
+        f'<motor joint="j" ctrllimited="true" ctrlrange="{ctrlrange}"/></actuator></mujoco>'
+    )
+    assert _drive(model, 0)[:2] == ((limit, "the motor's ctrlrange") if limit else (None, "none in the source"))
