@@ -777,3 +777,13 @@ def test_a_drive_bound_of_zero_is_no_torque_limit(ctrlrange, limit):
         f'<motor joint="j" ctrllimited="true" ctrlrange="{ctrlrange}"/></actuator></mujoco>'
     )
     assert _drive(model, 0)[:2] == ((limit, "the motor's ctrlrange") if limit else (None, "none in the source"))
+
+
+def test_a_velocity_limit_of_zero_is_no_velocity_limit(tmp_path):
+    """_import's velocity > 0: a URDF joint whose velocity is 0 has
+    no velocity limit (None, so --bench asks nothing of it); 2 rad/s and the least positive float are limits."""
+    text = URDF.replace('effort="40" velocity="2"', 'effort="40" velocity="0"', 1)
+    text = text.replace('effort="25" velocity="2"', 'effort="25" velocity="5e-324"', 1)
+    (tmp_path / "arm.urdf").write_text(text)
+    result = import_robot(str(tmp_path / "arm.urdf"), "varm", tmp_path / "out", rule=False)
+    assert result.velocity_limits == (None, 5e-324, 2.0)
