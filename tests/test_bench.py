@@ -217,6 +217,12 @@ def test_two_scenarios_of_one_name_in_a_sweep_are_refused(two_link):
         run_sweep([two_link, variant], lambda s: (0,), workers=1)
 
 
+def test_a_sweep_of_distinct_names_is_not_refused_for_its_names():
+    """run_sweep's len(names) < len(scenarios): as many names as scenarios is no clash (the edge: none of
+    either, an empty sweep, which runs nothing and has no rows)."""
+    assert run_sweep([], lambda s: (0,), workers=1).rows == []
+
+
 def test_no_more_workers_start_than_there_are_runs(two_link, monkeypatch):
     import nlhinf.sweep.executor
 
