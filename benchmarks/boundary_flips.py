@@ -88,6 +88,83 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " false_pass_bound's (1 - 0.0) / 2 = 0.5",
     ),
     (
+        "nlhinf/app/bench_scenario.py",
+        "longest <= MOVE_TIME",
+        "at longest == MOVE_TIME (1.5 s) the other branch gives ceil(15 - 1e-9) / 10 = 1.5 as well: the same move time",
+    ),
+    (
+        "nlhinf/app/bench_scenario.py",
+        "body < 0",
+        "mj_name2id gives -1 or the id of the body named payload, never 0: id 0 is MuJoCo's world body, named"
+        " world and not renamable (the worldbody takes no attributes)",
+    ),
+    (
+        "nlhinf/control/controllers.py",
+        "wn >= design.epsilon",
+        "np.where(wn >= epsilon, wn, epsilon) is max(wn, epsilon): at wn == epsilon both branches are the same"
+        " number, so the robust term's scale is the same",
+    ),
+    (
+        "nlhinf/control/kernels.py",
+        "wn >= eps",
+        "wn if wn >= eps else eps is max(wn, eps): at wn == eps both branches are the same number",
+    ),
+    (
+        "nlhinf/control/kernels.py",
+        "rho > 0.0",
+        "rho is T1[0, 0] where T1 = rho I, or the sentinel -1: a rho of 0 is T1 = 0, whose T1^-1 (np.linalg.inv,"
+        " read in the constructor) raises first, so no controller runs with it",
+    ),
+    (
+        "nlhinf/control/kernels.py",
+        "abs(theta) > 1e150",
+        "at |theta| = 1e150 both branches give t bit for bit: theta^2 + 1 rounds to 1e300, whose root is 1e150"
+        " exactly, and 1 / (2e150) and 0.5 / 1e150 are the same correctly rounded quotient (the sign alike)",
+    ),
+    (
+        "nlhinf/control/lyapunov.py",
+        "len(_REDUCED_RHS) > 64",
+        "when a memo of the right-hand sides is cleared (64 or 65 entries): an entry dropped is recomputed from"
+        " the same Phi by the same arithmetic, the same numbers",
+    ),
+    (
+        "nlhinf/control/lyapunov.py",
+        "len(cache) > 64",
+        "when a memo of the reduced system's work buffers is cleared (64 or 65 entries): an entry dropped is"
+        " rebuilt with the same maps and shapes, the same numbers",
+    ),
+    (
+        "nlhinf/control/synthesis.py",
+        "w.gamma > 0",
+        "R is positive definite by then (checked above), so sigma_max(R) > 0 and gamma = 0 fails"
+        " gamma^2 > sigma_max with the same message either way",
+    ),
+    (
+        "nlhinf/control/synthesis.py",
+        "smin < -1e-9 * scale",
+        "with integral weights the first disjunct (smin <= 1e-12 scale) already refuses smin = -1e-9 scale;"
+        " without (Q3 = Q13 = Q23 = S3 = 0) T3 = 0 and X = 0 exactly, so the matrix is exactly 0 and smin = 0,"
+        " never -1e-9 scale (scale >= 1)",
+    ),
+    (
+        "nlhinf/design/boundary_layer.py",
+        "layer_max[p] < 1.0",
+        "growth = exp(log_growth_max) >= 1 (a Lindley recursion from 0, each step max(0, ...)), so at layer_max = 1"
+        " the other condition, growth x layer_max < 1, fails already: the same verdict",
+    ),
+    (
+        "nlhinf/design/boundary_layer.py",
+        "width > 0",
+        "a row whose bracket has width 0 is done at the first step (mid == lo == hi) and never moved (up and down"
+        " are masked by done): its kappa, inf at >=, reaches only an x that is never taken",
+    ),
+    (
+        "nlhinf/design/sanity.py",
+        "g > hi[i]",
+        "a finding at G = hi would need lo > G (its excess is above 0), and MuJoCo refuses a ctrlrange whose lower"
+        " end is not below its upper one (the positive scale keeps the order): no finding reads the edge",
+    ),
+    (
         "nlhinf/loop/batch.py",
         "B * n <= 16",
         "which of two exact at-a-glance checks runs (Python's max and min on a list, or numpy's reductions): both"

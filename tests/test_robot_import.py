@@ -570,3 +570,220 @@ def test_a_bad_source_or_option_is_one_line_and_exit_2(tmp_path, capsys, monkeyp
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and err.startswith("nlhinf: error: "), err
     assert fragment in err
+
+
+# --- the writer's rules at their edges (boundary_flips, app/robot_import.py) ---------------------------------
+
+_UP = float(np.nextafter(0.5, 1.0))
+
+
+def _urdf_joint(**numbers):
+    """A revolute URDF joint about z with the given numbers (strings, as the source writes them)."""
+    from nlhinf.app.robot_import import _Joint
+
+    return _Joint("j", "revolute", "a", "b", ["0", "0", "0"], ["0", "0", "0"], ["0", "0", "1"], **numbers)
+
+
+@pytest.mark.parametrize(("upper", "ranged"), [("0.4", False), ("0.5", False), (repr(_UP), True)])
+def test_a_joint_range_is_written_and_its_rest_pose_kept_inside_only_when_lower_is_below_upper(upper, ranged):
+    """_joint_xml's and _home's lower < upper: a revolute joint whose limits are equal (0.5, 0.5), or reversed,
+    is written without a range and rests at 0; one float of width gives a range, and the rest pose its
+    lower end (a tenth of the width inside rounds to 0.5)."""
+    from nlhinf.app.robot_import import _home, _joint_xml
+
+    j = _urdf_joint(lower="0.5", upper=upper)
+    assert ("range=" in _joint_xml(j, "j")) is ranged
+    assert _home([j]) == [0.5 if ranged else 0.0]
+
+
+@pytest.mark.parametrize(("upper", "rest"), [("0.4", 0.0), ("0.5", 0.5), ("0.6", 0.5)])
+def test_a_joint_whose_range_excludes_zero_rests_at_its_nearest_limit_even_of_zero_width(upper, rest):
+    """_rest's lo <= hi: a range of zero width (0.5, 0.5) excludes 0, so the rest is its limit 0.5, as for
+    (0.5, 0.6); a reversed range (0.5, 0.4) is no range, and the rest is 0."""
+    from nlhinf.app.robot_import import _rest
+
+    assert _rest(_urdf_joint(lower="0.5", upper=upper)) == rest
+
+
+_BELOW_2, _ABOVE_2 = float(np.nextafter(-2.0, -3.0)), float(np.nextafter(-2.0, 0.0))
+
+
+@pytest.mark.parametrize(("home", "goal"), [(_BELOW_2, "up"), (-2.0, 0.75), (_ABOVE_2, "home")])
+def test_a_goal_may_end_exactly_a_tenth_of_the_range_below_the_upper_limit(home, goal):
+    """_goal's home + amplitude <= hi - margin: range (-3.75, 1.25), margin 0.5, a move of 2.75 from -2 ends at
+    0.75, the margin's edge itself, and is taken upwards; one float further down it is taken too; one float
+    higher it is not, and down does not fit either (-4.75 < -3.25): the goal is home."""
+    from nlhinf.app.robot_import import _goal
+
+    got = _goal(_urdf_joint(lower="-3.75", upper="1.25"), home, 2.75)
+    assert got == {"up": home + 2.75, "home": home}.get(goal, goal)
+
+
+_BELOW2, _ABOVE2 = float(np.nextafter(2.0, 0.0)), float(np.nextafter(2.0, 3.0))
+
+
+@pytest.mark.parametrize(("home", "goal"), [(_BELOW2, "home"), (2.0, -0.75), (_ABOVE2, "down")])
+def test_a_goal_may_end_exactly_a_tenth_of_the_range_above_the_lower_limit(home, goal):
+    """_goal's home - amplitude >= lo + margin: range (-1.25, 3.75), margin 0.5, a move of 2.75 that cannot go
+    up (4.75 > 3.25); from 2 it ends at -0.75, the margin's edge itself, and is taken; one float lower,
+    neither way fits and the goal is home; one float higher, down."""
+    from nlhinf.app.robot_import import _goal
+
+    got = _goal(_urdf_joint(lower="-1.25", upper="3.75"), home, 2.75)
+    assert got == {"home": home, "down": home - 2.75}.get(goal, goal)
+
+
+def test_an_effort_limit_of_zero_is_no_effort_limit_for_the_runaway_bound():
+    """_runaway's effort > 0: joints whose efforts are 0 (or none) give the 1e6 N m fallback, not 500 x 0; a
+    positive effort beside a 0 counts (500 x 2 N m)."""
+    from nlhinf.app.robot_import import _Emitted, _runaway
+
+    assert _runaway(_Emitted(joints=[_urdf_joint(effort="0"), _urdf_joint()]))[0] == 1e6
+    limit, why = _runaway(_Emitted(joints=[_urdf_joint(effort="0"), _urdf_joint(effort="2")]))
+    assert limit == 1000.0 and why == "500 times the largest effort limit (2 N m)"
+
+
+@pytest.mark.parametrize(("count", "cut"), [(6, False), (7, True)])
+def test_the_welded_joints_note_shows_six_names_whole(count, cut):
+    """_above_note's len(welded) > 6: six welded joints are all named; seven, the first six and ', ...'."""
+    from nlhinf.app.robot_import import _above_note
+
+    names = [f"w{i}" for i in range(count)]
+    (note,) = _above_note(names)
+    assert note.endswith(f"({', '.join(names[:6])}{', ...' if cut else ''})")
+    assert note.startswith(f"--base: {count} joints above the base")
+
+
+@pytest.mark.parametrize(("count", "cut"), [(4, False), (5, True)])
+def test_a_cycle_of_links_is_named_with_four_links_whole(count, cut):
+    """_check_connected's len(lost) > 4: four links the root does not reach are all named in the refusal;
+    five, the first four and ', ...'."""
+    from nlhinf.app.robot_import import _check_connected, _Tree
+
+    lost = [f"l{i}" for i in range(count)]
+    tree = _Tree("arm", "base", dict.fromkeys(["base", *lost]), {})
+    with pytest.raises(ModelError, match="is not connected") as refused:
+        _check_connected(tree)
+    assert f"({', '.join(lost[:4])}{', ...' if cut else ''}), which" in str(refused.value)
+
+
+@pytest.mark.parametrize(
+    ("offset", "drawn"),
+    [(float(np.nextafter(1e-6, 0.0)), False), (1e-6, False), (float(np.nextafter(1e-6, 1.0)), True)],
+)
+def test_a_link_is_drawn_only_to_a_joint_more_than_a_micrometre_away(offset, drawn):
+    """_drawn's hypot(xyz) > 1e-6: a child joint 1 um from its link's origin (or less) draws no capsule; one
+    float further, one."""
+    from nlhinf.app.robot_import import _drawn, _Joint, _Tree
+
+    j = _Joint("j", "revolute", "a", "b", [repr(offset), "0", "0"], ["0", "0", "0"], ["0", "0", "1"])
+    tree = _Tree("arm", "a", {}, {"b": j}, children={"a": [j]})
+    assert len(_drawn(tree, "a", 0.02, "")) == int(drawn)
+
+
+@pytest.mark.parametrize(("text", "ok"), [("0", False), ("5e-324", True), ("1,0", False), ("2,3.5", True)])
+def test_a_torque_limit_must_be_above_zero(text, ok):
+    """parse_torque_limits' v > 0: a limit of 0 N m is refused (one of several too), the least positive float
+    taken."""
+    from nlhinf.app.robot_import import parse_torque_limits
+
+    if ok:
+        assert parse_torque_limits(text) == [float(v) for v in text.split(",")]
+    else:
+        with pytest.raises(ModelError, match="each a finite number above 0"):
+            parse_torque_limits(text)
+
+
+@pytest.mark.parametrize(("length", "ok"), [(0, False), (1, True), (1000, True), (1001, False)])
+def test_a_tip_name_is_one_to_a_thousand_characters(length, ok):
+    """_check_options' 0 < len(text) <= 1000: --tip names of 1 and 1000 characters are taken, 0 and 1001
+    refused in one line."""
+    from nlhinf.app.robot_import import _check_options
+
+    if ok:
+        assert _check_options("arm", "t" * length, {}) is None
+    else:
+        with pytest.raises(ModelError, match="a link or joint name is 1-1000 printable characters"):
+            _check_options("arm", "t" * length, {})
+
+
+@pytest.mark.parametrize(("welded", "refused"), [(("f1", "f2"), False), (("f1",), True)])
+def test_a_coupling_within_one_rigid_group_is_dropped_and_one_across_two_refused(welded, refused):
+    """_drop_couplings' len(groups) > 1: a tendon between two fingers both welded (fixed joints) below the link
+    'hand' ties one rigid group, and is dropped with its name; with one finger on a moving hinge it ties two
+    groups and is refused."""
+    from nlhinf.app.robot_import import _drop_couplings, _Joint, _Tree
+
+    def joint(child, kind):
+        return _Joint(f"to_{child}", kind, "hand", child, ["0"] * 3, ["0"] * 3, ["0", "0", "1"])
+
+    into = {c: joint(c, "fixed" if c in welded else "revolute") for c in ("f1", "f2")}
+    tree = _Tree("arm", "hand", dict.fromkeys(["hand", "f1", "f2"]), into, couplings=[("tendon 't'", {"f1", "f2"})])
+    if refused:
+        with pytest.raises(ModelError, match="tendon 't' ties moving links together"):
+            _drop_couplings(tree)
+    else:
+        assert _drop_couplings(tree) == ["tendon 't'"]
+
+
+_COUPLED = """<mujoco><worldbody>
+  <body name="a"><joint name="j0"/><geom size=".1" mass="1"/>
+    <body name="b" pos="0 0 .5"><joint name="j1"/><geom size=".1" mass="1"/></body>
+  </body></worldbody>
+  <tendon><fixed name="t0"><joint joint="j0" coef="1"/></fixed>
+    <fixed name="t1"><joint joint="j1" coef="1"/></fixed></tendon>
+  <equality><joint name="ej" joint1="j0" joint2="j1"/><tendon name="et" tendon1="t0" tendon2="t1"/>
+    <connect name="ec" body1="a" anchor="0 0 0"/></equality>
+</mujoco>"""
+
+
+def test_the_couplings_of_an_mjcf_count_its_first_joint_tendon_and_the_world_body():
+    """_equality_bodies' i >= 0 and _couplings' b >= 0 (MuJoCo's -1 is 'none', 0 a valid id): an equality on
+    joints 0 and 1, or on tendons 0 and 1, ties bodies a and b (joint 0's and tendon 0's body counted); a
+    connect of a to the world ties a and the world body (id 0), named, not read as a flex."""
+    from nlhinf.app.robot_import import _couplings, _equality_bodies
+
+    model = mujoco.MjModel.from_xml_string(_COUPLED)
+    assert [_equality_bodies(model, e) for e in range(model.neq)] == [{1, 2}, {1, 2}, {0, 1}]
+    couplings = dict(_couplings(model, ["world", "a", "b"]))
+    assert couplings["equality 'ec'"] == {"world", "a"} and couplings["equality 'ej'"] == {"a", "b"}
+
+
+def test_a_massless_welded_body_of_an_mjcf_has_no_inertial(tmp_path):
+    """read_mjcf's body_mass > 0: a body of mass 0 exactly (welded, no geom, parent of a moving link) is read
+    with no inertial (None), the moving link below it with its mass."""
+    from nlhinf.app.robot_import import read_mjcf
+
+    path = tmp_path / "arm.xml"
+    path.write_text(
+        '<mujoco model="arm"><worldbody><body name="base"><geom size=".1" mass="2"/><body name="mid" pos="0 0 .1">'
+        '<body name="link" pos="0 0 .2"><joint name="j"/><geom size=".05" mass="0.5"/></body></body></body>'
+        "</worldbody></mujoco>"
+    )
+    tree = read_mjcf(path)
+    assert tree.inertials["mid"] is None
+    assert float(tree.inertials["link"].mass) == 0.5
+
+
+@pytest.mark.parametrize(("ctrlrange", "limit"), [("0 1", None), ("-5e-324 1", "5e-324"), ("-2 1", "1.0")])
+def test_a_drive_bound_of_zero_is_no_torque_limit(ctrlrange, limit):
+    """_drive's b > 0: a motor whose ctrlrange reaches 0 on one side ([0, 1]: its smaller side 0) bounds
+    nothing, and the joint has no torque limit from the source; the least positive float is a limit, and
+    [-2, 1] gives its smaller side, 1 N m."""
+    from nlhinf.app.robot_import import _drive
+
+    model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body><joint name="j"/><geom size=".1"/></body></worldbody><actuator>'
+        f'<motor joint="j" ctrllimited="true" ctrlrange="{ctrlrange}"/></actuator></mujoco>'
+    )
+    assert _drive(model, 0)[:2] == ((limit, "the motor's ctrlrange") if limit else (None, "none in the source"))
+
+
+def test_a_velocity_limit_of_zero_is_no_velocity_limit(tmp_path):
+    """_import's velocity > 0: a URDF joint whose velocity is 0 has
+    no velocity limit (None, so --bench asks nothing of it); 2 rad/s and the least positive float are limits."""
+    text = URDF.replace('effort="40" velocity="2"', 'effort="40" velocity="0"', 1)
+    text = text.replace('effort="25" velocity="2"', 'effort="25" velocity="5e-324"', 1)
+    (tmp_path / "arm.urdf").write_text(text)
+    result = import_robot(str(tmp_path / "arm.urdf"), "varm", tmp_path / "out", rule=False)
+    assert result.velocity_limits == (None, 5e-324, 2.0)
