@@ -95,3 +95,24 @@ def test_the_bench_validates_its_scenarios_over_the_workers_and_refuses_the_firs
         messages.append(str(caught.value))
         assert not options.out.exists()
     assert messages[0] == messages[1] and "first" in messages[0] and "unstable" in messages[0], messages
+
+
+def test_every_seed_the_layer_check_does_not_call_stable_is_warned_about(two_link):
+    """bench and compare warn of each seed whose boundary-layer verdict is not "stable": one that diverges,
+    one that chatters and one within the margin of the edge alike, each with its verdict; a stable seed is not
+    named, and with every seed stable there is no warning."""
+    from types import SimpleNamespace
+
+    from nlhinf.app.pipeline import stability_warnings
+    from nlhinf.design.boundary_layer import LayerVerdict
+
+    base = LayerVerdict(**{f.name: 0.0 for f in dataclasses.fields(LayerVerdict)})
+    verdicts = {
+        s: dataclasses.replace(base, verdict=v) for s, v in enumerate(["stable", "chatters", "marginal", "diverges"])
+    }
+    quiet = SimpleNamespace(warnings=lambda controllers: [], unstable=lambda: (), chattering=lambda: ())
+    lines = [line for line in stability_warnings(two_link, quiet, ("rnlpid",), verdicts) if "boundary-layer" in line]
+    assert len(lines) == 1 and "seed 1 (chatters), 2 (marginal), 3 (diverges)" in lines[0], lines
+    assert not [
+        line for line in stability_warnings(two_link, quiet, ("rnlpid",), {0: verdicts[0]}) if "boundary" in line
+    ]

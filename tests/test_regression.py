@@ -94,6 +94,19 @@ def test_the_report_names_scenario_joint_ratio_baseline_and_tolerance(baseline):
     assert compare_to_baseline(baseline, baseline) == []
 
 
+def test_a_ratio_that_had_no_finished_seed_is_a_regression_only_once_it_has_a_number(baseline):
+    """A null ratio (no seed finished) in the baseline and the current run is no regression; a number where the
+    baseline had null, or null where it had a number, is one, named with both sides."""
+    base = json.loads(json.dumps(baseline))
+    joints = base["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]
+    joints["shoulder"] = None
+    current = json.loads(json.dumps(base))
+    assert compare_to_baseline(current, base) == []
+    current["scenarios"]["two_link"]["ratios"]["nlpid/nlpd"]["shoulder"] = 0.5
+    assert compare_to_baseline(current, base) == ["two_link shoulder nlpid/nlpd: 0.5 vs baseline None (tolerance 3%)"]
+    assert compare_to_baseline(base, current) == ["two_link shoulder nlpid/nlpd: None vs baseline 0.5 (tolerance 3%)"]
+
+
 def test_tolerance_is_tighter_than_the_injected_faults_move_the_ratios(clean_sweep, baseline):
     """The margin argument of nlhinf.app.regression, checked on the committed numbers."""
     tol = baseline["tolerance"]
