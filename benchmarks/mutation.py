@@ -866,6 +866,73 @@ MUTATIONS += [
 ]
 
 
+# The survivors of issue 31's fourth fresh set (25 one-line bugs written from nlhinf/ alone by a reviewer who had
+# read no test; 18 of 25 caught by make test at 1dcfb35, before these tests): each changes what a user reads for
+# the input its comment names, and is caught by the test written for it.
+MUTATIONS += [
+    (
+        # a reference with delay > 0 starts part-way through its move instead of resting until the delay
+        "a reference delay shifting the wave earlier instead of later",
+        "nlhinf/model/trajectories.py",
+        "t = np.asarray(t, dtype=float)[:, None] - self.delay",
+        "t = np.asarray(t, dtype=float)[:, None] + self.delay",
+        ["tests/test_trajectories.py"],
+    ),
+    (
+        # a plugin subclassing the linear PID becomes a baseline: extra "X / my_pid" rows in every ratio table
+        "a subclass of the linear PID inheriting its place as the paper's baseline",
+        "nlhinf/control/registry.py",
+        'for attr in ("colour", "extends", "baseline"):',
+        'for attr in ("colour", "extends"):',
+        [
+            "tests/test_plugins.py::test_a_subclass_of_a_built_in_inherits_its_law_but_not_its_name_colour_or_place_in_the_paper"
+        ],
+    ),
+    (
+        # compare two_link_paper_bounds --controllers pid runs the file's RNL PID instead
+        "a scenario's [bench] controllers overriding --controllers",
+        "nlhinf/sweep/bench.py",
+        "controllers or sc.bench.controllers or CONTROLLERS",
+        "sc.bench.controllers or controllers or CONTROLLERS",
+        ["tests/test_bench_controllers.py"],
+    ),
+    (
+        # bench --overwrite leaves the recordings of seeds 10000 and above beside the new sweep's
+        "--overwrite's recording pattern matching four-digit seeds only",
+        "nlhinf/sweep/journal.py",
+        'RECORDING = re.compile(r"[^/]+-seed[0-9]{4,}\\.mcap")',
+        'RECORDING = re.compile(r"[^/]+-seed[0-9]{4}\\.mcap")',
+        [
+            "tests/test_results_folder.py::test_overwrite_removes_what_nlhinf_wrote_and_keeps_the_users_files_in_the_folder"
+        ],
+    ),
+    (
+        # a plain `check two_link` (4 seeds, no --vertices) prints no boundary-layer table
+        "check's layer table only with both seeds and --vertices",
+        "nlhinf/analysis/stability_check.py",
+        "if options.seeds or options.vertices else ()",
+        "if options.seeds and options.vertices else ()",
+        ["tests/test_stability_check.py"],
+    ),
+    (
+        # bench and compare stay silent on seeds the layer check predicts to chatter or to be marginal
+        "the layer warning only for seeds predicted to diverge",
+        "nlhinf/app/pipeline.py",
+        'if v.verdict != "stable"}',
+        'if v.verdict == "diverges"}',
+        ["tests/test_pipeline.py::test_every_seed_the_layer_check_does_not_call_stable_is_warned_about"],
+    ),
+    (
+        # baseline --check exits 0 though a ratio that had no finished seed now has a number
+        "baseline --check skipping every ratio that was null in the baseline",
+        "nlhinf/app/regression.py",
+        "if b is None and c is None:",
+        "if b is None:",
+        ["tests/test_regression.py::test_a_ratio_that_had_no_finished_seed_is_a_regression_only_once_it_has_a_number"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):

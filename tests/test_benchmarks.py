@@ -17,6 +17,6 @@ def test_every_mutation_applies_to_exactly_one_place():
     ]
     assert not stale, "\n".join(stale)
     # a dropped entry is a decision, not an accident (issue 31 added 38, 4, then 6; issue 33 4)
-    assert len(mutation.MUTATIONS) == 101
+    assert len(mutation.MUTATIONS) == 108
     # the package is mutated, never the test oracle (tests/reference) the core is checked against
     assert all(rel.startswith("nlhinf/") for _, rel, _, _, _ in mutation.MUTATIONS)
