@@ -140,6 +140,29 @@ KP = 400.0
 '''
 
 
+def test_an_edit_of_a_plugin_within_the_second_that_keeps_its_size_loads_the_edited_code(tmp_path, monkeypatch):
+    """Python's bytecode cache keys a source by its size and its mtime in whole seconds: a plugin edited within
+    the same second to a text of the same size (KP 400.0 -> 100.0) must still load as edited, not from a stale
+    .pyc, since its runs are filed under the edited source's digest."""
+    import os
+    import py_compile
+    import sys
+
+    monkeypatch.setattr(sys, "dont_write_bytecode", False)  # as in a shell without PYTHONDONTWRITEBYTECODE
+    plugin = tmp_path / "same.py"
+    plugin.write_text(PLUGIN.replace('name = "jointpd"', 'name = "samesize"'))
+    stamp = plugin.stat().st_mtime_ns
+    py_compile.compile(str(plugin))  # the bytecode a plain import of the first text leaves beside it
+    name = resolve_controller(f"{plugin}:JointPD")
+    key = CONTROLLERS[name].__module__
+    assert sys.modules[key].KP == 400.0
+    del CONTROLLERS[name], sys.modules[key]  # a new process: the edited file loads afresh
+    plugin.write_text(PLUGIN.replace('name = "jointpd"', 'name = "samesize"').replace("KP = 400.0", "KP = 100.0"))
+    os.utime(plugin, ns=(stamp, stamp))  # the same second and the same size: the .pyc still matches
+    assert resolve_controller(f"{plugin}:JointPD") == name
+    assert sys.modules[CONTROLLERS[name].__module__].KP == 100.0
+
+
 def test_editing_a_plugin_reruns_its_runs_and_reuses_the_built_ins(short, tmp_path):
     import sys
 

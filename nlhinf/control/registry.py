@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import importlib.machinery
 import importlib.util
 import re
 import sys
@@ -122,6 +123,15 @@ def controller_code(code: str, name: str) -> str:
     return code if digest is None else f"{code}+{digest}"
 
 
+class _SourceLoader(importlib.machinery.SourceFileLoader):
+    """A controller file's loader that compiles its source at every load and writes no bytecode: Python's cache
+    keys a file by its size and its mtime in whole seconds, so an edit within the second that keeps the size
+    (a gain 400.0 -> 100.0) would run the old code under the new source's digest (its runs' code key)."""
+
+    def get_code(self, fullname: str):
+        return compile(self.get_data(self.path), self.path, "exec", dont_inherit=True)
+
+
 def _load_class(module_spec: str, attr: str) -> type:
     if module_spec.endswith(".py"):
         path = Path(module_spec)
@@ -130,7 +140,7 @@ def _load_class(module_spec: str, attr: str) -> type:
         key = "nlhinf_plugin_" + hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]
         module = sys.modules.get(key)
         if module is None:
-            spec = importlib.util.spec_from_file_location(key, path)
+            spec = importlib.util.spec_from_file_location(key, path, loader=_SourceLoader(key, str(path)))
             module = importlib.util.module_from_spec(spec)
             sys.modules[key] = module
             try:
