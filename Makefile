@@ -15,12 +15,14 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m compileall -q nlhinf
 	$(BIN)/python -m nlhinf.app.warm
 	touch $(STAMP)
 
 # The virtual environment alone (what `make test` builds first when it is missing): CI times it apart from the suite.
-# Its last step compiles the laws' kernels into numba's cache (nlhinf/app/warm.py, about 25 CPU-s once), so that
-# no worker of the suite or of a sweep compiles them again.
+# Its last steps compile the package's bytecode (as a wheel's install does; an editable install does not) and the
+# laws' kernels into numba's cache (nlhinf/app/warm.py, about 25 CPU-s once), so that no process of the suite or
+# worker of a sweep compiles them again.
 venv: $(STAMP)
 
 # Two test processes (pytest-xdist), whole files to each so that a file's fixtures are built once. The slowest
