@@ -218,21 +218,19 @@ def results_data(results: str | Path) -> dict:
 
 
 def _results_sweep(data: dict) -> Sweep:
-    """A :class:`~nlhinf.sweep.bench.Sweep` of the extract's runs (metrics not in it read as missing)."""
+    """A :class:`~nlhinf.sweep.bench.Sweep` of the extract's runs (metrics not in it read as missing: NaN in
+    :meth:`~nlhinf.loop.metrics.RunMetrics.array`, empty in ``of``)."""
     scenarios = {name: _scenario(name) for name in data["seeds"]}
     rows = []
     for name, c, s, status, values in data["runs"]:
-        joints = scenarios[name].robot.joints
         metrics = {m: dict(zip(data["joints"][name], v)) for m, v in values.items()}
-        for m in ("peak_torque", "torque_variation", "saturation", "peak_integral_error"):
-            metrics.setdefault(m, dict.fromkeys(joints))
         rows.append(RunResult(name, c, s, status, metrics=RunMetrics(metrics)))
     return Sweep(
         scenarios,
         {n: tuple(s) for n, s in data["seeds"].items()},
         {n: Prediction({}, sc.timing.control_rate) for n, sc in scenarios.items()},  # verdicts read no loop
         {},
-        rows=[r for r in rows if r.status != "error" or r.metrics],
+        rows=rows,
     )
 
 

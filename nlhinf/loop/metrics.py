@@ -156,14 +156,12 @@ class RunMetrics:
             )
             if not ok:
                 raise TypeError(f"metric {name!r} is not joint -> number")
-        record = cls({k: {j: None if v is None else float(v) for j, v in per.items()} for k, per in values.items()},
-                     *(data.get(k) for k in ENDING))  # fmt: skip
-        kinds = ((record.diverged, (bool, type(None))), (record.diverged_time, (int, float, type(None))),
-                 (record.diverged_reason, (str, type(None))), (record.diverged_joint, (str, type(None))))  # fmt: skip
-        if not all(isinstance(v, t) for v, t in kinds):
+        diverged, time, reason, joint = ending = [data.get(k) for k in ENDING]
+        kinds = ((bool, type(None)), (int, float, type(None)), (str, type(None)), (str, type(None)))
+        if not all(isinstance(v, t) for v, t in zip(ending, kinds)):
             raise TypeError("a metrics record whose ending is not (bool, seconds, reason, joint)")
-        return cls(record.values, bool(record.diverged), record.diverged_time, record.diverged_reason,
-                   record.diverged_joint)  # fmt: skip
+        floats = {k: {j: None if v is None else float(v) for j, v in per.items()} for k, per in values.items()}
+        return cls(floats, bool(diverged), time, reason, joint)
 
 
 def _json_float(x: float) -> float | None:

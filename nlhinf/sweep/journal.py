@@ -456,13 +456,8 @@ def _parse(line: bytes) -> RunResult | None:
         if not isinstance(row, dict) or row.get("checksum") != row_checksum(row):
             return None
         r = RunResult.from_json(row)
-        kinds = (
-            (r.scenario, str),
-            (r.controller, str),
-            (r.status, str),
-            (r.metrics, (RunMetrics, type(None))),
-            (r.code, str),
-        )
+        # the metrics are checked by RunResult.from_json (a RunMetrics or None, else TypeError)
+        kinds = ((r.scenario, str), (r.controller, str), (r.status, str), (r.code, str))
         if not all(isinstance(v, t) for v, t in kinds) or type(r.seed) is not int:
             return None
         return r
