@@ -87,6 +87,19 @@ def _tarm(tmp_path, payload=1.5):
     return result.scenario
 
 
+#: The rule's (R, epsilon) of a test that reads neither: the rule's bisection over the box takes seconds per
+#: draft, and test_the_bench_scenario_loads_with_the_rules_r_its_steps_and_payload runs the real one.
+_FIXED_RULE = (0.16, 0.05)
+
+
+@pytest.fixture
+def fixed_rule(monkeypatch):
+    """write_bench_scenario with :data:`_FIXED_RULE` in place of the rule design it calls (read at call time)."""
+    calls = []
+    monkeypatch.setattr("nlhinf.app.robot_import.rule_design", lambda path: calls.append(path) or _FIXED_RULE)
+    return calls
+
+
 def test_the_loop_compliance_and_the_payload_cap_equal_their_definitions(tmp_path):
     """loop_compliance is the column maximum of |(M K_P)^-1| with K the linear PID's home gain of the design
     (1e-12 relative); payload_cap is STEP_DEFLECTION over the largest compliance-weighted gravity torque of
@@ -119,7 +132,7 @@ def test_the_loop_compliance_and_the_payload_cap_equal_their_definitions(tmp_pat
     np.testing.assert_allclose(payload_cap(sc, compliance), STEP_DEFLECTION / np.max(compliance * per_kg), rtol=1e-9)
 
 
-def test_a_payload_above_its_cap_is_written_as_the_cap_and_one_below_as_rated(tmp_path):
+def test_a_payload_above_its_cap_is_written_as_the_cap_and_one_below_as_rated(tmp_path, fixed_rule):
     """--payload above payload_cap is written as the cap rounded down to two digits, with the rated mass in the
     comment; one below it is written as given and called rated."""
     starter = _tarm(tmp_path)
@@ -153,7 +166,7 @@ def test_a_move_lasts_1_5_s_unless_a_velocity_limit_asks_for_longer():
     assert move_time(np.array([0.8]), [None]) == move_time(np.array([0.8]), ()) == 1.5
 
 
-def test_a_slow_joints_bench_scenario_moves_below_its_velocity_limit_and_lasts_its_moves(tmp_path):
+def test_a_slow_joints_bench_scenario_moves_below_its_velocity_limit_and_lasts_its_moves(tmp_path, fixed_rule):
     """With a 0.3 rad/s limit on j2 the moves stretch to 4 s (0.8 / (0.9 0.3 0.75) = 3.95) and the run to a whole
     cycle of the trapezoid, 2 (4 + 0.5) = 9 s: every joint's peak speed on the sampled reference is at most 90 %
     of its limit, and the last half second holds home; 0.5 rad/s stretches the moves to 2.4 s, whose cycle
@@ -169,9 +182,10 @@ def test_a_slow_joints_bench_scenario_moves_below_its_velocity_limit_and_lasts_i
     assert "stretched" in slow.read_text()
     less = load_scenario(write_bench_scenario(starter, starter.with_name("less.toml"), "less", None, [None, 0.5]))
     assert less.reference.move_time == pytest.approx(2.4) and less.timing.duration == 6.0
+    assert len(fixed_rule) == 2 and load_scenario(slow).robust.epsilon == _FIXED_RULE[1]  # the rule's, as written
 
 
-def test_the_draft_is_never_written_through_a_link(tmp_path):
+def test_the_draft_is_never_written_through_a_link(tmp_path, fixed_rule):
     """A link planted at the bench scenario's draft name is removed, not followed (its target keeps its bytes),
     and the scenario is written."""
     starter = _tarm(tmp_path)
