@@ -83,10 +83,10 @@ MUTATIONS = [
     ),
     (
         "NaN written into JSON",
-        "nlhinf/sweep/journal.py",
+        "nlhinf/codec.py",
         "return value if math.isfinite(value) else None",
         "return value",
-        ["tests/test_cli.py"],
+        ["tests/test_codec.py", "tests/test_cli.py"],
     ),
     (
         "sign of Delta v flipped",

@@ -360,7 +360,7 @@ def test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_ha
 
 def _designed(sweep) -> str:
     """A sweep's designs, predictions and layer verdicts, every float by its bits (the design cache's codec)."""
-    from nlhinf.design.checked import to_data
+    from nlhinf.codec import to_data
 
     return json.dumps(to_data((sweep.designs, sweep.predictions, sweep.layer)), sort_keys=True)
 

@@ -7,8 +7,9 @@ import pickle
 import numpy as np
 import pytest
 
+from nlhinf.codec import from_data, to_data
 from nlhinf.control.controllers import Design
-from nlhinf.design.checked import cached, design_key, from_data, prepare, to_data
+from nlhinf.design.checked import cached, design_key, prepare
 from nlhinf.design.stability import Prediction
 
 

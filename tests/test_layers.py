@@ -5,7 +5,8 @@
 The order is :data:`nlhinf.LAYERS`; each folder's docstring says what it may
 import. Imports are read from the source (module level and inside functions),
 so a lazy import does not hide an upward arrow. ``nlhinf/errors.py``,
-``nlhinf/_version.py``, ``nlhinf/atomic.py``, ``nlhinf/interrupt.py`` and ``nlhinf/table.py`` sit below every
+``nlhinf/_version.py``, ``nlhinf/atomic.py``, ``nlhinf/codec.py``, ``nlhinf/interrupt.py`` and ``nlhinf/table.py``
+sit below every
 layer and import nothing of the package.
 """
 
@@ -17,7 +18,7 @@ import nlhinf
 
 PACKAGE = Path(nlhinf.__file__).parent
 #: Modules beneath every layer, at the package's top.
-BASE = {"errors", "_version", "atomic", "interrupt", "table"}
+BASE = {"errors", "_version", "atomic", "codec", "interrupt", "table"}
 #: Modules kept only as deprecated aliases of a renamed layer (``nlhinf.io`` is ``nlhinf.app``, issue 32).
 DEPRECATED = {"io"}
 RANK = {**{m: -1 for m in BASE}, **{layer: i for i, layer in enumerate(nlhinf.LAYERS)}}

@@ -441,8 +441,11 @@ def test_editing_a_mesh_file_the_mjcf_loads_changes_the_hash(tmp_path):
 
 def test_the_code_version_hashes_the_run_layers_by_a_rule_of_folders():
     """code_version reads every module of the layers a run imports (model, control, design, loop, sweep, and
-    the leaves errors and atomic), a new one without an edit, and none above them (analysis/, app/: issue 32
-    found statistics, robustness and robot_import hashed by mistake), nor the sweep's three tools."""
+    the leaves errors, atomic and codec), a new one without an edit, and none above them (analysis/, app/: issue
+    32 found statistics, robustness and robot_import hashed by mistake), nor the sweep's three tools; every base
+    module a run folder imports but the version label is one of the leaves hashed."""
+    import re
+
     import nlhinf
     from nlhinf.model.data import RUN_FOLDER_TOOLS, RUN_FOLDERS, run_sources
 
@@ -451,7 +454,15 @@ def test_the_code_version_hashes_the_run_layers_by_a_rule_of_folders():
     every = {
         p.relative_to(pkg).as_posix() for f in RUN_FOLDERS for p in (pkg / f).glob("*.py") if p.name != "__init__.py"
     }
-    assert hashed == (every - RUN_FOLDER_TOOLS) | {"errors.py", "atomic.py"}
+    assert hashed == (every - RUN_FOLDER_TOOLS) | {"errors.py", "atomic.py", "codec.py"}
+    imported = {
+        f"{name}.py"
+        for f in every - RUN_FOLDER_TOOLS
+        for name in re.findall(r"^\s*from \.\.(\w+) import", (pkg / f).read_text(), re.MULTILINE)
+        if (pkg / f"{name}.py").is_file()
+    }
+    # the version is a label a recording carries, not code: a run reused across a release keeps its own
+    assert imported and imported - {"_version.py"} <= hashed, imported - hashed
     assert {"loop/batch.py", "control/controllers.py", "model/plant.py", "sweep/journal.py"} <= hashed
     assert not [f for f in hashed if f.startswith(("analysis/", "app/"))]
     assert RUN_FOLDER_TOOLS == {"sweep/converge.py", "sweep/executor.py", "sweep/speed.py"}

@@ -409,7 +409,7 @@ def test_a_profile_read_back_from_its_file_writes_the_same_tables():
     from pathlib import Path
 
     from nlhinf.analysis.robustness import ProfileResult
-    from nlhinf.sweep.journal import strict_json
+    from nlhinf.codec import strict_json
 
     path = Path(__file__).resolve().parent.parent / "benchmarks" / "profiles" / "two_link-rate-delay.json"
     data = json.loads(path.read_text())

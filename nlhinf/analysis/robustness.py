@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..codec import fields_from_plain, from_plain
 from ..control.registry import CONTROLLERS
 from ..design.stability import predict_seeds, refuse_slow_check
 from ..errors import ScenarioError
@@ -237,19 +238,16 @@ class ProfileResult:
         cell)."""
         found: dict[tuple, dict] = {}
         for name, key in _TABLES.items():
-            for r in data.get(key, ()):
-                value = r["value"]
-                if name in ("failures", "failed_seeds", "predicted_seeds"):
-                    value = tuple(value)
-                elif isinstance(value, list):  # per-joint figures: strict JSON wrote NaN (no run finished) as null
-                    value = [math.nan if x is None else float(x) for x in value]
-                found.setdefault((r["axis"], r["level"], r["controller"]), {})[name] = value
+            for i, r in enumerate(data.get(key, ())):
+                where = f"{key}[{i}]"
+                cell = from_plain([r["axis"], r["level"], r["controller"]], tuple[str, float, str], where)
+                found.setdefault(cell, {})[name] = r["value"]
         return cls(
-            data["scenario"],
-            tuple(data["joints"]),
-            tuple(data["seeds"]),
-            {a: tuple(v) for a, v in data["levels"].items()},
-            {k: ProfileCell(**fields) for k, fields in found.items()},
+            from_plain(data["scenario"], str, "scenario"),
+            from_plain(data["joints"], tuple[str, ...], "joints"),
+            from_plain(data["seeds"], tuple[int, ...], "seeds"),
+            from_plain(data["levels"], dict[str, tuple[float, ...]], "levels"),
+            {k: fields_from_plain(fields, ProfileCell, f"cell {k}") for k, fields in found.items()},
         )
 
     def to_json(self) -> dict:
@@ -574,7 +572,7 @@ def write_profile(result: ProfileResult, scenario: Scenario, out: Path) -> list[
     import json
 
     from ..atomic import atomic_write_text
-    from ..sweep.journal import strict_json
+    from ..codec import strict_json
 
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "robustness.json"]

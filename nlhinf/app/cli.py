@@ -23,6 +23,7 @@ from typing import NoReturn
 from .. import interrupt
 from .._version import __version__
 from ..analysis.stability_check import CheckOptions, LayerCheck, RuleReport, StabilityCheck, check_stability
+from ..codec import strict_json
 from ..control.registry import CONTROLLERS, load_entry_points, resolve_controller
 from ..errors import (
     BaselineError,
@@ -34,7 +35,6 @@ from ..errors import (
     SchedulerError,
     SynthesisError,
 )
-from ..sweep.journal import strict_json
 from .pipeline import (
     DEFAULT_SEEDS,
     MAX_SEED,

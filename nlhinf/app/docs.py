@@ -36,13 +36,14 @@ from ..analysis.robustness import ProfileResult
 from ..analysis.robustness import summary_table as robustness_table
 from ..analysis.tables import ablation, ablation_groups, arms_table, summary_table, verdict_table
 from ..atomic import atomic_write_text, replace_all
+from ..codec import from_plain, strict_json
 from ..design.stability import Prediction
 from ..errors import ResultsFolderError
 from ..loop.metrics import RunMetrics
 from ..model.data import SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
-from ..sweep.journal import RunResult, strict_json
+from ..sweep.journal import RunResult
 from ..table import Table
 from .bench_check import bench_profiles, environment_note, verify_bench, version_note
 from .prose import FRAGMENTS, fragment_text
@@ -117,6 +118,10 @@ def write_verdicts(sweep: Sweep, nominal: Sweep | None, out: Path) -> None:
     atomic_write_text(Path(out) / "verdicts.json", json.dumps(verdict_data(sweep, nominal), indent=1) + "\n")
 
 
+#: One run of the verdict data (:func:`verdict_data`): controller, seed, status and per-joint peak error (rad).
+_RUN_ROW = tuple[str, int, str, dict[str, float | None]]
+
+
 def _sweep(part: dict, nominal: bool) -> Sweep | None:
     if not part:
         return None
@@ -127,7 +132,7 @@ def _sweep(part: dict, nominal: bool) -> Sweep | None:
     rows = [
         RunResult(name, c, s, status, metrics=RunMetrics({"peak_error": peaks}))
         for name, p in part.items()
-        for c, s, status, peaks in p["runs"]
+        for c, s, status, peaks in from_plain(p["runs"], list[_RUN_ROW], f"{name}.runs")
     ]
     return Sweep(
         scenarios,

@@ -28,11 +28,11 @@ import numpy as np
 from ..analysis.compare import RATIOS, from_sweep
 from ..analysis.statistics import finite_median
 from ..atomic import atomic_write_text
+from ..codec import strict_json
 from ..control.registry import CONTROLLERS
 from ..errors import BaselineError
 from ..model.data import SCENARIO_DIR, library_versions
 from ..sweep.bench import Sweep, run_sweep
-from ..sweep.journal import strict_json
 from .scenario_files import load_scenario
 
 __all__ = [

@@ -375,7 +375,8 @@ def predicted_layer(
     also by its name and source digest)."""
     import json
 
-    from .checked import cached, design_key, to_data
+    from ..codec import to_data
+    from .checked import cached, design_key
 
     name = layer_law(controller).name
     plants = [scenario.factors(s) for s in seeds]

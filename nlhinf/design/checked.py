@@ -11,20 +11,17 @@
 
 Designs, checks and rules are cached per scenario content and package code
 (:func:`cached`; ``$NLHINF_CACHE``, default ``~/.cache/nlhinf``, ``off``
-disables it) as JSON data checked against key and type on every read.
+disables it) as JSON data checked against key and type on every read (:mod:`nlhinf.codec`'s tagged
+encoding).
 """
 
 from __future__ import annotations
 
-import base64
-import dataclasses
 import hashlib
 import json
 import math
 import os
 import sys
-import types
-import typing
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -34,6 +31,7 @@ import mujoco
 import numpy as np
 
 from ..atomic import atomic_write_text
+from ..codec import from_data, to_data
 from ..control.bounds import compute_bounds
 from ..control.controllers import BUILTIN
 from ..control.design import Bounds, Design
@@ -349,123 +347,6 @@ def _cache_unwritable(folder: Path, exc: OSError) -> None:
             "recomputed each time (NLHINF_CACHE moves the cache, NLHINF_CACHE=off turns it off)",
             file=sys.stderr,
         )
-
-
-def to_data(value: Any) -> Any:
-    """``value`` as JSON data that :func:`from_data` turns back into an equal value, arrays and floats bit for bit.
-
-    Dataclasses (their ``init`` fields), arrays of numbers (dtype, shape and
-    bytes in base64), tuples, dicts of any keys and non-finite floats are
-    tagged objects; lists, finite floats, ints, strings, booleans and None are
-    themselves.
-    """
-    if isinstance(value, np.ndarray):
-        if value.dtype.kind not in "biuf":
-            raise TypeError(f"cannot cache an array of dtype {value.dtype}")
-        data = base64.b64encode(np.ascontiguousarray(value).tobytes()).decode()
-        return {"ndarray": value.dtype.str, "shape": list(value.shape), "data": data}
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        fields = {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value) if f.init}
-        return {"type": type(value).__name__, "fields": fields}
-    if isinstance(value, tuple):
-        return {"tuple": [to_data(v) for v in value]}
-    if isinstance(value, list):
-        return [to_data(v) for v in value]
-    if isinstance(value, dict):
-        return {"dict": [[to_data(k), to_data(v)] for k, v in value.items()]}
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else {"float": repr(float(value))}
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if value is None or isinstance(value, str):
-        return value
-    raise TypeError(f"cannot cache a {type(value).__name__}")
-
-
-def from_data(data: Any, expect: Any) -> Any:
-    """The value :func:`to_data` gave ``data`` for, checked against the type hint ``expect``.
-
-    Only the dataclasses that ``expect`` names (through their fields' hints)
-    are built, each from exactly its fields; nothing in ``data`` chooses code.
-
-    Raises
-    ------
-    ValueError
-        If ``data`` is not such a value, or not of that type.
-    """
-    classes = _dataclasses_in(expect, {})
-    value = _decode(data, classes)
-    if not _conforms(value, expect):
-        raise ValueError(f"a cache entry that is not a {expect}")
-    return value
-
-
-def _dataclasses_in(hint: Any, found: dict[str, type]) -> dict[str, type]:
-    """The dataclasses a type hint names, with those their fields' hints name (by class name)."""
-    if dataclasses.is_dataclass(hint) and isinstance(hint, type):
-        if hint.__name__ not in found:
-            found[hint.__name__] = hint
-            for sub in typing.get_type_hints(hint).values():
-                _dataclasses_in(sub, found)
-    for arg in typing.get_args(hint):
-        _dataclasses_in(arg, found)
-    return found
-
-
-def _decode(data: Any, classes: dict[str, type]) -> Any:
-    if isinstance(data, list):
-        return [_decode(v, classes) for v in data]
-    if not isinstance(data, dict):
-        if data is not None and not isinstance(data, (bool, int, float, str)):
-            raise ValueError(f"not cache data: {type(data).__name__}")
-        return data
-    if set(data) == {"ndarray", "shape", "data"}:
-        dtype = np.dtype(data["ndarray"])
-        if dtype.kind not in "biuf" or not all(isinstance(d, int) and d >= 0 for d in data["shape"]):
-            raise ValueError("a cached array of a dtype or shape not written here")
-        return np.frombuffer(base64.b64decode(data["data"], validate=True), dtype=dtype).reshape(data["shape"]).copy()
-    if set(data) == {"type", "fields"} and data["type"] in classes:
-        cls = classes[data["type"]]
-        if set(data["fields"]) != {f.name for f in dataclasses.fields(cls) if f.init}:
-            raise ValueError(f"a cached {cls.__name__} with other fields")
-        return cls(**{k: _decode(v, classes) for k, v in data["fields"].items()})
-    if set(data) == {"tuple"} and isinstance(data["tuple"], list):
-        return tuple(_decode(v, classes) for v in data["tuple"])
-    if set(data) == {"dict"} and isinstance(data["dict"], list):
-        return {_decode(k, classes): _decode(v, classes) for k, v in data["dict"]}
-    if set(data) == {"float"} and data["float"] in ("inf", "-inf", "nan"):
-        return float(data["float"])
-    raise ValueError("not cache data: an unknown object")
-
-
-def _conforms(value: Any, hint: Any) -> bool:
-    """Whether ``value`` is of the type hint ``hint`` (classes, unions, and dict, list and tuple of them)."""
-    origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if origin in (typing.Union, types.UnionType):
-        return any(_conforms(value, a) for a in args)
-    if origin is dict:
-        items = value.items() if isinstance(value, dict) else None
-        return items is not None and all(_conforms(k, args[0]) and _conforms(v, args[1]) for k, v in items)
-    if origin is list:
-        return isinstance(value, list) and all(_conforms(v, args[0]) for v in value)
-    if origin is tuple:
-        if len(args) == 2 and args[1] is Ellipsis:
-            return isinstance(value, tuple) and all(_conforms(v, args[0]) for v in value)
-        return isinstance(value, tuple) and len(value) == len(args) and all(map(_conforms, value, args))
-    if hint is None or hint is type(None):
-        return value is None
-    if hint is float:
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
-    if hint is Any or not isinstance(hint, type):
-        return True
-    if not isinstance(value, hint):
-        return False
-    if dataclasses.is_dataclass(hint):
-        hints = typing.get_type_hints(hint)
-        return all(_conforms(getattr(value, f.name), hints[f.name]) for f in dataclasses.fields(hint) if f.init)
-    return True
 
 
 def _controllers() -> str:

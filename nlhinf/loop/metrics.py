@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..codec import from_plain
 from .parts import Tape
 
 __all__ = ["METRICS", "STEADY_WINDOW", "RunMetrics", "compute_metrics"]
@@ -145,23 +146,17 @@ class RunMetrics:
         Raises
         ------
         TypeError
-            If a metric is not a dict of joint names to numbers or None, or the ending's fields are not
-            of their types.
+            If a metric is not an object of joint names to numbers or null, or a field of the ending is not
+            of its type (the message names which).
         """
         values = {k: v for k, v in data.items() if k not in ENDING}
-        for name, per in values.items():
-            ok = isinstance(per, dict) and all(
-                isinstance(j, str) and (v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)))
-                for j, v in per.items()
-            )
-            if not ok:
-                raise TypeError(f"metric {name!r} is not joint -> number")
-        diverged, time, reason, joint = ending = [data.get(k) for k in ENDING]
-        kinds = ((bool, type(None)), (int, float, type(None)), (str, type(None)), (str, type(None)))
-        if not all(isinstance(v, t) for v, t in zip(ending, kinds)):
-            raise TypeError("a metrics record whose ending is not (bool, seconds, reason, joint)")
-        floats = {k: {j: None if v is None else float(v) for j, v in per.items()} for k, per in values.items()}
-        return cls(floats, bool(diverged), time, reason, joint)
+        floats = from_plain(values, dict[str, dict[str, float | None]], "metrics")
+        ending = [from_plain(data.get(k), hint, k) for k, hint in zip(ENDING, _ENDING_HINTS)]
+        return cls(floats, bool(ending[0]), *ending[1:])
+
+
+#: The type of each field of :data:`ENDING` in the JSON (null where a run did not diverge).
+_ENDING_HINTS = (bool | None, float | None, str | None, str | None)
 
 
 def _json_float(x: float) -> float | None:

@@ -50,7 +50,7 @@ CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
 #: layers above (analysis/, app/: the report, the command line, the importer, the docs) cannot change a run:
 #: tests/test_layers.py holds that nothing below imports them, and the scenario parser's output is covered by
 #: the scenario's own content hash. A module added to a run folder is hashed without an edit here.
-RUN_FOLDERS, RUN_LEAVES = ("model", "control", "design", "loop", "sweep"), ("errors.py", "atomic.py")
+RUN_FOLDERS, RUN_LEAVES = ("model", "control", "design", "loop", "sweep"), ("errors.py", "atomic.py", "codec.py")
 #: The tools inside the run folders that only read or time runs (converge, the Dask executor, the speed
 #: table): their edits keep the journal and the design cache valid.
 RUN_FOLDER_TOOLS = frozenset({"sweep/converge.py", "sweep/executor.py", "sweep/speed.py"})

@@ -34,6 +34,7 @@ from typing import Any, NamedTuple
 from .. import interrupt
 from .._version import __version__
 from ..atomic import PARTIAL, atomic_write_text
+from ..codec import strict_json
 from ..control.design import Design
 from ..control.registry import CONTROLLERS, capable, controller_code, plugin_sources, resolve_controller
 from ..design.boundary_layer import LayerVerdict, predicted_layer
@@ -44,7 +45,7 @@ from ..loop.metrics import compute_metrics
 from ..model.data import code_version, library_versions, machine
 from ..model.scenario import Scenario
 from .executor import DaskPool, LocalPool, local_workers, ordered_map
-from .journal import Job, ResultsFolder, RunResult, strict_json
+from .journal import Job, ResultsFolder, RunResult
 
 __all__ = [
     "LOG_EVERY_S",

@@ -22,21 +22,20 @@ import errno
 import fcntl
 import hashlib
 import json
-import math
 import os
 import re
 import stat
 from collections.abc import Iterator
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from glob import escape as glob_escape
 from pathlib import Path
-from typing import Any
 
 from ..atomic import PARTIAL
+from ..codec import fields_from_plain, fields_to_plain
 from ..errors import JournalError, ResultsFolderError
 from ..loop.metrics import RunMetrics
 
-__all__ = ["Job", "Journal", "ResultsFolder", "RunResult", "strict_json"]
+__all__ = ["Job", "Journal", "ResultsFolder", "RunResult"]
 
 #: Files at the top of a results folder that a sweep or a robustness profile writes (``--overwrite`` removes
 #: these, the figures of the scenarios its journal names, and the recordings under ``runs/``; nothing else).
@@ -131,38 +130,25 @@ class RunResult:
         return self.status == "diverged"
 
     def to_json(self) -> dict:
-        row = {f.name: getattr(self, f.name) for f in fields(self)}
-        row["metrics"] = {} if self.metrics is None else self.metrics.to_json()
-        return strict_json(row)
+        """The journal's and summary's row (:func:`nlhinf.codec.fields_to_plain`; no metrics are ``{}``)."""
+        row = fields_to_plain(self)
+        if self.metrics is None:
+            row["metrics"] = {}
+        return row
 
     @classmethod
     def from_json(cls, data: dict) -> RunResult:
-        """:meth:`to_json`'s row read back (fields it does not know left out).
+        """:meth:`to_json`'s row read back, every field checked against its type (fields it does not know left
+        out; :func:`nlhinf.codec.fields_from_plain`).
 
         Raises
         ------
         TypeError
-            If its metrics are not a metrics record's layout.
+            If a field is not of its type, or the metrics not a metrics record's layout.
         """
-        known = {f: data[f] for f in cls.__dataclass_fields__ if f in data}
-        metrics = known.get("metrics")
-        if not isinstance(metrics, (dict, type(None))):
-            raise TypeError("a row whose metrics are not an object")
-        known["metrics"] = RunMetrics.from_json(metrics) if metrics else None
-        return cls(**known)
-
-
-def strict_json(value: Any) -> Any:
-    """``value`` with every non-finite float replaced by None (JSON has no NaN) and tuples as lists."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: strict_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [strict_json(v) for v in value]
-    if hasattr(value, "tolist"):  # numpy scalars and arrays
-        return strict_json(value.tolist())
-    return value
+        if isinstance(data, dict) and data.get("metrics") == {}:
+            data = {**data, "metrics": None}
+        return fields_from_plain(data, cls, "run")
 
 
 class Journal:
@@ -455,12 +441,7 @@ def _parse(line: bytes) -> RunResult | None:
         row = json.loads(line)
         if not isinstance(row, dict) or row.get("checksum") != row_checksum(row):
             return None
-        r = RunResult.from_json(row)
-        # the metrics are checked by RunResult.from_json (a RunMetrics or None, else TypeError)
-        kinds = ((r.scenario, str), (r.controller, str), (r.status, str), (r.code, str))
-        if not all(isinstance(v, t) for v, t in kinds) or type(r.seed) is not int:
-            return None
-        return r
+        return RunResult.from_json(row)  # every field checked against its type, else TypeError
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, TypeError, KeyError, ValueError):
         return None
 

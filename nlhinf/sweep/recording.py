@@ -49,12 +49,12 @@ from mcap.well_known import SchemaEncoding
 
 from .._version import __version__
 from ..atomic import atomic_write
+from ..codec import strict_json
 from ..control.registry import CONTROLLERS
 from ..errors import EmptyRecording, RecordingError
 from ..loop.parts import Tape
 from ..model.plant import compile_perturbed
 from ..model.robots import Robot
-from .journal import strict_json
 
 __all__ = [
     "COMPRESSIONS",
