@@ -53,7 +53,7 @@ studies: $(STAMP)
 perf: $(STAMP)
 	$(BIN)/python benchmarks/performance.py $(PERF_ARGS)
 
-# The CI regression baseline of the peak-error ratios (tests/test_regression.py checks it).
+# The CI regression baseline of the peak-error ratios (tests/app/test_regression.py checks it).
 baseline: $(STAMP)
 	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
 

@@ -15,8 +15,8 @@ rerun on the same commit is cheap; a test file that changed or is new is measure
 Lines run only in a subprocess or in compiled (numba) code are not seen; a comparison in an ``@njit`` function
 falls back to the tests of :data:`COMPILED`.
 
-Each outcome names the first test that failed: a timing-sensitive test (``tests/test_bench_processes.py``) that
-fails under load reads as a catch, so such a catch is worth a second run (delete its entry from
+Each outcome names the first test that failed: a timing-sensitive test (``tests/sweep/test_bench_processes.py``)
+that fails under load reads as a catch, so such a catch is worth a second run (delete its entry from
 ``build/boundary_flips/outcomes-KEY.json`` and ``--resume``).
 
 A survivor listed in :data:`EQUIVALENT` (its file, the comparison's text, why no output a user reads can
@@ -64,7 +64,11 @@ FLIPS: dict[type[ast.cmpop], tuple[str, str]] = {
 
 #: files whose comparisons inside ``@njit`` functions coverage cannot see: the tests that check them instead
 COMPILED: dict[str, list[str]] = {
-    "nlhinf/control/kernels.py": ["tests/test_batch.py", "tests/test_controllers.py", "tests/test_plugin_layer.py"],
+    "nlhinf/control/kernels.py": [
+        "tests/loop/test_batch.py",
+        "tests/control/test_controllers.py",
+        "tests/design/test_plugin_layer.py",
+    ],
 }
 
 #: (file, the comparison's source text, why flipping it changes nothing a user reads); where the text occurs in
@@ -364,13 +368,13 @@ def package_key() -> str:
 
 
 def _is_test_file(path: Path) -> bool:
-    """Whether ``path`` is one of the suite's test files (``tests/test_*.py``)."""
-    return path.parent == ROOT / "tests" and path.name.startswith("test_") and path.suffix == ".py"
+    """Whether ``path`` is one of the suite's test files (``tests/test_*.py``, ``tests/LAYER/test_*.py``)."""
+    return ROOT / "tests" in path.parents and path.name.startswith("test_") and path.suffix == ".py"
 
 
 def test_file_hashes() -> dict[str, str]:
     """Each test file of the suite and the hash of its content."""
-    return {str(p.relative_to(ROOT)): _digest([p]) for p in sorted((ROOT / "tests").glob("test_*.py"))}
+    return {str(p.relative_to(ROOT)): _digest([p]) for p in sorted((ROOT / "tests").rglob("test_*.py"))}
 
 
 def _junit_key(nodeid: str) -> str:
@@ -462,7 +466,7 @@ def _empty() -> dict:
 
 def covering_tests(cov: dict, mutant: Mutant) -> list[str]:
     """The tests that execute the mutant's line: the module's own test file first (``test_NAME.py`` or
-    ``test_NAMEs.py``), then the quickest file first;
+    ``test_NAMEs.py``, in its layer's folder of ``tests/`` or any other), then the quickest file first;
     a whole file where all its tests do."""
     if mutant.compiled and mutant.file in COMPILED:
         return list(COMPILED[mutant.file])
@@ -473,8 +477,10 @@ def covering_tests(cov: dict, mutant: Mutant) -> list[str]:
         by_file[test.split("::", 1)[0]].append(test)
     all_of: Counter[str] = Counter(t.split("::", 1)[0] for t in cov["durations"])
     stem = Path(mutant.file).stem
-    mirror = {f"tests/test_{stem}.py", f"tests/test_{stem}s.py"}
-    order = sorted(by_file, key=lambda f: (f not in mirror, sum(cov["durations"].get(t, 60.0) for t in by_file[f]), f))
+    mirror = {f"test_{stem}.py", f"test_{stem}s.py"}  # by name: tests/sweep/test_bench.py for nlhinf/sweep/bench.py
+    order = sorted(
+        by_file, key=lambda f: (Path(f).name not in mirror, sum(cov["durations"].get(t, 60.0) for t in by_file[f]), f)
+    )
     chosen = []
     for file in order:
         if len(by_file[file]) == all_of[file] and not failing & {t for t in cov["durations"] if t.startswith(file)}:

@@ -35,42 +35,42 @@ MUTATIONS = [
         "nlhinf/loop/metrics.py",
         "np.mean(tape.tau_motor != tape.tau_applied, axis=0)",
         "np.mean(np.abs(tape.tau) >= np.abs(tape.tau).max(axis=0), axis=0)",
-        ["tests/test_metrics.py"],
+        ["tests/loop/test_metrics.py"],
     ),
     (
         "after-disturbance peak over the whole run",
         "nlhinf/loop/metrics.py",
         "mask = tape.t >= tape.disturbance_start",
         "mask = tape.t >= 0.0",
-        ["tests/test_metrics.py"],
+        ["tests/loop/test_metrics.py"],
     ),
     (
         "median interval at level 0.90 instead of 0.95",
         "nlhinf/analysis/statistics.py",
         "def median_interval(values: np.ndarray, level: float = 0.95)",
         "def median_interval(values: np.ndarray, level: float = 0.90)",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
     (
         "diverged runs kept in the comparison's metrics",
         "nlhinf/analysis/compare.py",
         "np.full(len(joints), np.nan) if run is None or run.diverged else",
         "np.full(len(joints), np.nan) if run is None else",
-        ["tests/test_compare.py"],
+        ["tests/analysis/test_compare.py"],
     ),
     (
         "MCAP header stamps off by a factor 1000",
         "nlhinf/sweep/recording.py",
         'values["nsec"] = stamps % 1_000_000_000',
         'values["nsec"] = (stamps // 1000) % 1_000_000_000',
-        ["tests/test_recording.py"],
+        ["tests/sweep/test_recording.py"],
     ),
     (
         "/disturbance carries the command instead of the disturbance",
         "nlhinf/sweep/recording.py",
         '("/disturbance", None, None, tape.tau_dist)',
         '("/disturbance", None, None, tape.tau)',
-        ["tests/test_recording.py"],
+        ["tests/sweep/test_recording.py"],
     ),
     (
         "integral updated before the torque instead of after",
@@ -79,70 +79,70 @@ MUTATIONS = [
         "        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)",
         "        np.add(self._xint, np.multiply(self._Ts, self._xe, out=self._step), out=self._xint)\n"
         "        tau = self._torque(q, qd, qdd_r)",
-        ["tests/test_controllers.py"],
+        ["tests/control/test_controllers.py"],
     ),
     (
         "NaN written into JSON",
         "nlhinf/codec.py",
         "return value if math.isfinite(value) else None",
         "return value",
-        ["tests/test_codec.py", "tests/test_cli.py"],
+        ["tests/test_codec.py", "tests/app/test_cli.py"],
     ),
     (
         "sign of Delta v flipped",
         "nlhinf/control/controllers.py",
         "scale = -xi /",
         "scale = xi /",
-        ["tests/test_sim.py", "tests/test_controllers.py"],
+        ["tests/loop/test_sim.py", "tests/control/test_controllers.py"],
     ),
     (
         "K_P built from T2 twice (T3 dropped)",
         "nlhinf/control/synthesis.py",
         "np.hstack([self.T2, self.T3, np.zeros((n, n))])",
         "np.hstack([self.T2, self.T2, np.zeros((n, n))])",
-        ["tests/test_synthesis.py"],
+        ["tests/control/test_synthesis.py"],
     ),
     (
         "Coriolis product by polarisation with 1/2 instead of 1/4",
         "nlhinf/model/dynamics.py",
         "        out *= 0.25",
         "        out *= 0.5",
-        ["tests/test_dynamics.py"],
+        ["tests/model/test_dynamics.py"],
     ),
     (
         "quintic acceleration halved",
         "nlhinf/model/trajectories.py",
         "ddp = (60 * s - 180 * s**2 + 120 * s**3) / T**2",
         "ddp = (30 * s - 90 * s**2 + 60 * s**3) / T**2",
-        ["tests/test_trajectories.py"],
+        ["tests/model/test_trajectories.py"],
     ),
     (
         "plant factors drawn only above nominal",
         "nlhinf/model/plant.py",
         "rng.uniform(-fraction, fraction, size=len(names))",
         "rng.uniform(0.0, fraction, size=len(names))",
-        ["tests/test_plant.py"],
+        ["tests/model/test_plant.py"],
     ),
     (
         "disturbance applied one physics step late",
         "nlhinf/loop/batch.py",
         "t >= events[i][0] - 0.5 * h",
         "t >= events[i][0] + 0.5 * h",
-        ["tests/test_sim.py"],
+        ["tests/loop/test_sim.py"],
     ),
     (
         "zero-order-hold map with Ts^2 instead of Ts^2 / 2",
         "nlhinf/design/stability.py",
         "G = np.vstack([Ts * eye, 0.5 * Ts**2 * eye, np.zeros((n, n))])",
         "G = np.vstack([Ts * eye, Ts**2 * eye, np.zeros((n, n))])",
-        ["tests/test_stability.py"],
+        ["tests/design/test_stability.py"],
     ),
     (
         "boundary-layer check ignores the layer's normalisation",
         "nlhinf/design/boundary_layer.py",
         "cs = [design.layer_scale * g / design.epsilon for g in gain_scales]",
         "cs = [g / design.epsilon for g in gain_scales]",
-        ["tests/test_boundary_layer.py"],
+        ["tests/design/test_boundary_layer.py"],
     ),
     # The bugs a second probe (issue 18, item 8) found surviving the fast suite; each is caught by a test that
     # asserts values from first principles (a node id: the one test that must catch it, fast).
@@ -151,7 +151,7 @@ MUTATIONS = [
         "nlhinf/sweep/recording.py",
         "pose = np.concatenate([pos, quat[..., [1, 2, 3, 0]]], axis=2)",
         "pose = np.concatenate([pos, quat], axis=2)",
-        ["tests/test_recording.py::test_each_tf_rotation_is_mujocos_body_quaternion_in_ros_order"],
+        ["tests/sweep/test_recording.py::test_each_tf_rotation_is_mujocos_body_quaternion_in_ros_order"],
     ),
     (
         "batched RNL PID with phi = 'ed' reading e instead of ed",
@@ -159,8 +159,8 @@ MUTATIONS = [
         'qd if design.phi == "qd" else x[:, : self.n]',
         'qd if design.phi == "qd" else x[:, self.n : 2 * self.n]',
         [
-            "tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers",
-            "tests/test_controllers.py",
+            "tests/loop/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers",
+            "tests/control/test_controllers.py",
         ],
     ),
     (
@@ -169,8 +169,8 @@ MUTATIONS = [
         "self._y = _rows(M, _rows(self.T1_inv, np.linalg.solve(",
         "self._y = _rows(self.T1_inv, _rows(M, np.linalg.solve(",
         [
-            "tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers",
-            "tests/test_controllers.py",
+            "tests/loop/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers",
+            "tests/control/test_controllers.py",
         ],
     ),
     (
@@ -178,28 +178,28 @@ MUTATIONS = [
         "nlhinf/loop/batch.py",
         "sc, p, L = self.sc, self.plants[i], int(self.length[i])",
         "sc, p, L = self.sc, self.plants[0], int(self.length[i])",
-        ["tests/test_batch.py::test_each_batched_tape_carries_its_own_plants_parameters_and_factors"],
+        ["tests/loop/test_batch.py::test_each_batched_tape_carries_its_own_plants_parameters_and_factors"],
     ),
     (
         "recording stride max_rate / control_rate (a 50 kHz run recorded at 50 kHz)",
         "nlhinf/sweep/recording.py",
         "stride = max(1, int(np.ceil(tape.control_rate / max_rate)))",
         "stride = max(1, int(np.ceil(max_rate / tape.control_rate)))",
-        ["tests/test_recording.py::test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond"],
+        ["tests/sweep/test_recording.py::test_a_50_khz_recording_holds_one_joint_state_message_per_millisecond"],
     ),
     (
         "velocity filter's cut-off in Hz taken as rad/s",
         "nlhinf/loop/parts.py",
         "1.0 - math.exp(-2 * math.pi * r.velocity_cutoff * Ts)",
         "1.0 - math.exp(-r.velocity_cutoff * Ts)",
-        ["tests/test_sim.py::test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T"],
+        ["tests/loop/test_sim.py::test_a_ramp_through_the_velocity_filter_reads_v_one_minus_exp_2pi_fc_k_T"],
     ),
     (
         "journal rows matched by scenario name instead of content hash on --resume",
         "nlhinf/sweep/bench.py",
         "result.scenario_hash != scenario.content_hash",
         "result.scenario != scenario.name",
-        ["tests/test_resume.py::test_resuming_a_same_named_scenario_of_other_content_reuses_nothing"],
+        ["tests/sweep/test_resume.py::test_resuming_a_same_named_scenario_of_other_content_reuses_nothing"],
     ),
     # The realism fixes of the same issue (item 9): each undone is caught.
     (
@@ -207,14 +207,14 @@ MUTATIONS = [
         "nlhinf/loop/parts.py",
         "tau = [_stream(seed, _TORQUE_STREAM) for seed in seeds]",
         "tau = pos",
-        ["tests/test_sim.py::test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit"],
+        ["tests/loop/test_sim.py::test_turning_torque_noise_on_leaves_the_position_noise_unchanged_bit_for_bit"],
     ),
     (
         "actuator lag holding the end-of-period value over the period",
         "nlhinf/loop/parts.py",
         "out = u + self.c_lag * gap",
         "out = u + self.e_lag * gap",
-        ["tests/test_sim.py::test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_order_lag"],
+        ["tests/loop/test_sim.py::test_an_actuator_lag_gives_the_plant_the_exact_period_average_of_a_first_order_lag"],
     ),
     (
         "/joint_states_measured carrying the true state",
@@ -222,7 +222,7 @@ MUTATIONS = [
         '("/joint_states_measured", tape.q_meas, tape.qd_meas, None)',
         '("/joint_states_measured", tape.q, tape.qd, None)',
         [
-            "tests/test_recording.py::"
+            "tests/sweep/test_recording.py::"
             "test_the_measured_joint_states_are_what_the_controller_read_and_differ_from_the_true_state"
         ],
     ),
@@ -231,13 +231,13 @@ MUTATIONS = [
         "nlhinf/loop/parts.py",
         'self._count = np.floor if r.encoder_rounding == "floor" else np.round',
         'self._count = np.trunc if r.encoder_rounding == "floor" else np.round',
-        ["tests/test_sim.py::test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below"],
+        ["tests/loop/test_sim.py::test_the_encoder_rounds_to_the_nearest_count_or_floors_to_the_count_below"],
     ),
 ]
 
 
-#: The statistics a user reads (the verdicts issue): each pinned by value in tests/test_pinned_statistics.py.
-PINNED = ["tests/test_pinned_statistics.py"]
+#: The statistics a user reads (the verdicts issue): each pinned by value in tests/analysis/test_pinned_statistics.py.
+PINNED = ["tests/analysis/test_pinned_statistics.py"]
 MUTATIONS += [
     (
         "peak |int e dt| computed from |e|",
@@ -300,14 +300,14 @@ MUTATIONS += [
         "nlhinf/analysis/statistics.py",
         "return MedianInterval(float(np.median(v)), float(v[k - 1]), float(v[n - k]), coverage, n, k)",
         "return MedianInterval(float(np.median(v)), float(v[0]), float(v[n - 1]), coverage, n, k)",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
     (
         "the equivalence rule as an overlap test",
         "nlhinf/analysis/statistics.py",
         "if a <= low and _within_upper(high, b):",
         "if low <= b and high >= a:",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
 ]
 
@@ -319,42 +319,42 @@ MUTATIONS += [
         "nlhinf/analysis/statistics.py",
         "return x - np.median(x, axis=-1, keepdims=True) + math.log(paper)",
         "return x",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
     (
         "the power interval's inner samples drawn from the outer samples' stream",
         "nlhinf/analysis/statistics.py",
         "idx = _draws(seed + 2, inner, m, m)",
         "idx = _draws(seed + 1, inner, m, m)",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
     (
         "an improvement claim's band not stopped at one",
         "nlhinf/analysis/statistics.py",
         "        f = min(f, 1.0 / paper)\n",
         "        f = f\n",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
     (
         "the seeds for the power target read at the end of the rank's run, not its start",
         "nlhinf/analysis/statistics.py",
         "return ends[hi - 1] + 1 if hi > 0 else max(min_seeds, 2)",
         "return ends[hi]",
-        ["tests/test_statistics.py"],
+        ["tests/analysis/test_statistics.py"],
     ),
     (
         "a power printed on a row whose interval lies wholly outside the band",
         "nlhinf/analysis/claims.py",
         'far = verdict in ("larger improvement", "smaller improvement", "not reproduced")',
         'far = verdict in ("not reproduced",)',
-        ["tests/test_report.py"],
+        ["tests/analysis/test_report.py"],
     ),
     (
         "min_seeds accepted one below the fewest seeds that reach the level",
         "nlhinf/analysis/claims.py",
         "if min_seeds < least:",
         "if min_seeds < least - 1:",
-        ["tests/test_claims.py"],
+        ["tests/analysis/test_claims.py"],
     ),
 ]
 
@@ -370,7 +370,7 @@ MUTATIONS += [
         "nlhinf/loop/batch.py",
         "max(e) <= max_error and -min(e) <= max_error",
         "max(e) <= max_error and min(e) <= max_error",
-        ["tests/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
+        ["tests/loop/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
     ),
     (
         # the RNL PID's xi (from gamma_g: the RM-10's 413.8 -> 345.5), so its robust term and every RNL PID number
@@ -378,7 +378,7 @@ MUTATIONS += [
         "nlhinf/control/bounds.py",
         "gamma_g=gamma_g + coulomb,",
         "gamma_g=gamma_g,",
-        ["tests/test_bounds.py::test_gamma_g_carries_the_coulomb_friction_of_the_box_on_the_rm10"],
+        ["tests/control/test_bounds.py::test_gamma_g_carries_the_coulomb_friction_of_the_box_on_the_rm10"],
     ),
     (
         # the imported arm's MJCF and so its M(q), every run of it and the card's numbers
@@ -387,7 +387,7 @@ MUTATIONS += [
         "m = rot @ tensor @ rot.T",
         "m = rot.T @ tensor @ rot",
         [
-            "tests/test_robot_import.py::"
+            "tests/app/test_robot_import.py::"
             "test_a_turned_inertial_frame_with_products_of_inertia_is_r_i_r_transpose_in_the_body_frame"
         ],
     ),
@@ -397,7 +397,7 @@ MUTATIONS += [
         "nlhinf/app/robot_import.py",
         'float(f"{wu * wu:.6g}")',
         'float(f"{wu:.6g}")',
-        ["tests/test_robot_import.py::test_the_scalar_rules_r_is_the_square_of_its_weight"],
+        ["tests/app/test_robot_import.py::test_the_scalar_rules_r_is_the_square_of_its_weight"],
     ),
     (
         # the verdict table: 4 of 8 failing runs read "reproduced"
@@ -405,7 +405,7 @@ MUTATIONS += [
         "nlhinf/analysis/claims.py",
         'verdict = "reproduced" if n and k > n / 2 else "not reproduced"',
         'verdict = "reproduced" if n and k >= n / 2 else "not reproduced"',
-        ["tests/test_report.py::test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail"],
+        ["tests/analysis/test_report.py::test_a_fails_claim_is_reproduced_when_more_than_half_of_the_runs_fail"],
     ),
     (
         # the robustness summary table: 1 of 10 failing ends the tolerated walk
@@ -414,7 +414,7 @@ MUTATIONS += [
         "if runs and failed / runs > TOLERATED_FAILURE:",
         "if runs and failed / runs >= TOLERATED_FAILURE:",
         [
-            "tests/test_robustness.py::"
+            "tests/analysis/test_robustness.py::"
             "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
         ],
     ),
@@ -425,7 +425,7 @@ MUTATIONS += [
         "np.arange(0, len(tape.t), tf_every * stride)",
         "np.arange(0, len(tape.t), tf_every)",
         [
-            "tests/test_recording.py::"
+            "tests/sweep/test_recording.py::"
             "test_a_50_khz_recordings_link_poses_are_every_tenth_recorded_sample_and_the_file_is_in_time_order"
         ],
     ),
@@ -435,7 +435,7 @@ MUTATIONS += [
         "nlhinf/loop/batch.py",
         "over = np.abs(q - self.q_r[k]).max(axis=1) > max_error",
         "over = np.abs(q - self.q_r[k]).max(axis=1) >= max_error",
-        ["tests/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
+        ["tests/loop/test_batch.py::test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path"],
     ),
     (
         # the verdict table: a ratio claim with half its numerator runs diverged reads "not reproduced"
@@ -444,7 +444,7 @@ MUTATIONS += [
         "if n_runs and k_div > n_runs / 2:",
         "if n_runs and k_div >= n_runs / 2:",
         [
-            "tests/test_report.py::"
+            "tests/analysis/test_report.py::"
             "test_a_ratio_claim_whose_numerator_diverges_in_more_than_half_of_the_runs_is_not_reproduced"
         ],
     ),
@@ -455,7 +455,7 @@ MUTATIONS += [
         "if peak >= TOLERATED_GROWTH * base:",
         "if peak > TOLERATED_GROWTH * base:",
         [
-            "tests/test_robustness.py::"
+            "tests/analysis/test_robustness.py::"
             "test_a_level_is_tolerated_up_to_ten_percent_failing_and_below_twice_the_median_peak"
         ],
     ),
@@ -465,7 +465,7 @@ MUTATIONS += [
         "nlhinf/loop/batch.py",
         "max(t) <= max_torque and -min(t) <= max_torque",
         "max(t) <= max_torque and min(t) <= max_torque",
-        ["tests/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
+        ["tests/loop/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
     ),
     (
         # the tape's end and reason: a command of exactly max_torque (a clipped law's ceiling) ends the run
@@ -473,7 +473,7 @@ MUTATIONS += [
         "nlhinf/loop/batch.py",
         "bad = live & ~(peak <= max_torque)",
         "bad = live & ~(peak < max_torque)",
-        ["tests/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
+        ["tests/loop/test_sim.py::test_a_command_ends_the_run_only_past_max_torque_at_either_sign"],
     ),
     (
         # the verdict table: a bench of min_seeds = 6 seeds (--seeds 6) reads "too few seeds" on every ratio
@@ -481,7 +481,9 @@ MUTATIONS += [
         "nlhinf/analysis/statistics.py",
         "if n < max(min_seeds, 2) or",
         "if n <= max(min_seeds, 2) or",
-        ["tests/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"],
+        [
+            "tests/analysis/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"
+        ],
     ),
     (
         # the verdict table: an interval above the band whose upper end is a ratio of exactly 1 (a seed whose
@@ -490,7 +492,9 @@ MUTATIONS += [
         "nlhinf/analysis/statistics.py",
         'return "smaller improvement" if high < 1.0 else "not reproduced"',
         'return "smaller improvement" if high <= 1.0 else "not reproduced"',
-        ["tests/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"],
+        [
+            "tests/analysis/test_statistics.py::test_the_equivalence_rule_at_each_edge_of_its_band_of_one_and_of_min_seeds"
+        ],
     ),
     (
         # the starter scenario's R: an arm whose inertia scale rounds to 0.1 (a spread of about 10) gets the
@@ -499,7 +503,9 @@ MUTATIONS += [
         "nlhinf/app/robot_import.py",
         "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD < 1.0",
         "joint_weight_scales(scenario, 1.0).min() * PER_JOINT_SPREAD <= 1.0",
-        ["tests/test_robot_import.py::test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times"],
+        [
+            "tests/app/test_robot_import.py::test_the_per_joint_rule_starts_where_the_inertias_spread_more_than_ten_times"
+        ],
     ),
     (
         # the worst-case table's failures and the robustness tolerance: 150 of 3000 periods saturated counts
@@ -507,7 +513,7 @@ MUTATIONS += [
         "nlhinf/analysis/tables.py",
         "if run.diverged or sat > SATURATION_FAILURE:",
         "if run.diverged or sat >= SATURATION_FAILURE:",
-        ["tests/test_report.py::test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods"],
+        ["tests/analysis/test_report.py::test_a_run_fails_on_saturation_only_above_five_percent_of_its_periods"],
     ),
     (
         # import-robot --bench --payload 0 writes a scenario with a 0 kg pickup instead of one line and exit 2
@@ -515,7 +521,9 @@ MUTATIONS += [
         "nlhinf/app/bench_scenario.py",
         "math.isfinite(payload) and payload > 0)",
         "math.isfinite(payload) and payload >= 0)",
-        ["tests/test_bench_scenario.py::test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything"],
+        [
+            "tests/app/test_bench_scenario.py::test_a_payload_of_zero_or_not_a_positive_number_is_refused_before_anything"
+        ],
     ),
     (
         # a scenario file or robustness level at a realism range's upper end (delay = 1000, noise = 0.1) refused
@@ -523,7 +531,7 @@ MUTATIONS += [
         "nlhinf/model/scenario.py",
         "if not (lo <= value <= hi) or",
         "if not (lo <= value < hi) or",
-        ["tests/test_scenarios.py::test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond"],
+        ["tests/app/test_scenarios.py::test_each_realism_range_holds_its_ends_and_refuses_one_step_beyond"],
     ),
     (
         # robustness --axis deviation=5 on a +-20 % scenario runs plants with a parameter at zero
@@ -531,7 +539,7 @@ MUTATIONS += [
         "nlhinf/model/scenario.py",
         "0 <= u.deviation_scale * u.fraction < 1):",
         "0 <= u.deviation_scale * u.fraction <= 1):",
-        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+        ["tests/app/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
     ),
     (
         # a run of exactly MAX_STEPS control periods (5000 s at 1 kHz) refused as too long
@@ -539,7 +547,7 @@ MUTATIONS += [
         "nlhinf/model/scenario.py",
         "if steps > MAX_STEPS or",
         "if steps >= MAX_STEPS or",
-        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+        ["tests/app/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
     ),
     (
         # the verdict table: an all-joints claim whose interval ends at a ratio of exactly 1 reads "reproduced"
@@ -547,7 +555,7 @@ MUTATIONS += [
         "nlhinf/analysis/claims.py",
         "better = sum(mi.high < 1.0 for mi in meds if mi.n >= 2)",
         "better = sum(mi.high <= 1.0 for mi in meds if mi.n >= 2)",
-        ["tests/test_report.py::test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one"],
+        ["tests/analysis/test_report.py::test_an_all_joints_claim_needs_each_joints_interval_strictly_below_one"],
     ),
     (
         # a scenario with gamma = w_u (R = 0.25 I, gamma = 0.5) gets a singular D instead of the one-line refusal
@@ -555,7 +563,7 @@ MUTATIONS += [
         "nlhinf/control/synthesis.py",
         "w.gamma**2 > sigma_max):",
         "w.gamma**2 >= sigma_max):",
-        ["tests/test_synthesis.py::test_gamma_must_exceed_the_root_of_r_s_largest_eigenvalue_strictly"],
+        ["tests/control/test_synthesis.py::test_gamma_must_exceed_the_root_of_r_s_largest_eigenvalue_strictly"],
     ),
     (
         # make_design on weights with R = 0 or a zero on its diagonal (the Python API: a file's R is refused
@@ -564,7 +572,7 @@ MUTATIONS += [
         "nlhinf/control/synthesis.py",
         "if _min_eig(w.R) <= 0:",
         "if _min_eig(w.R) < 0:",
-        ["tests/test_synthesis.py::test_inadmissible_weights_are_refused_with_the_failed_condition"],
+        ["tests/control/test_synthesis.py::test_inadmissible_weights_are_refused_with_the_failed_condition"],
     ),
     (
         # a file whose step starts at the run's end is accepted (a disturbance that never acts) instead of refused
@@ -572,7 +580,7 @@ MUTATIONS += [
         "nlhinf/app/scenario_files.py",
         "        if start >= duration:",
         "        if start > duration:",
-        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+        ["tests/app/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
     ),
     (
         # a file with printed bounds alpha = 1 loads (its RNL PID is refused only later, at design) instead of the
@@ -581,7 +589,7 @@ MUTATIONS += [
         "nlhinf/app/scenario_files.py",
         'if not bounds["alpha"] < 1:',
         'if bounds["alpha"] > 1:',
-        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+        ["tests/app/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
     ),
     (
         # `--first-seed 9223372036854775807 --seeds 1` (the largest seed itself) refused in one line
@@ -589,7 +597,7 @@ MUTATIONS += [
         "nlhinf/app/pipeline.py",
         "if first + n - 1 > MAX_SEED:",
         "if first + n - 1 >= MAX_SEED:",
-        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+        ["tests/app/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
     ),
     (
         # `--seeds 100000`, `--workers 256`, `--seed 2^63 - 1` refused: every integer option open at its top
@@ -597,7 +605,7 @@ MUTATIONS += [
         "nlhinf/app/cli.py",
         "if not lo <= value <= hi:",
         "if not lo <= value < hi:",
-        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+        ["tests/app/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
     ),
     (
         # `robustness --axis noise=<50 levels>` (MAX_AXIS_LEVELS itself) refused in one line
@@ -605,7 +613,9 @@ MUTATIONS += [
         "nlhinf/analysis/robustness.py",
         "if not 0 < len(levels) <= MAX_AXIS_LEVELS:",
         "if not 0 < len(levels) < MAX_AXIS_LEVELS:",
-        ["tests/test_robustness.py::test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused"],
+        [
+            "tests/analysis/test_robustness.py::test_an_axis_level_at_the_edge_of_its_range_is_taken_and_one_step_beyond_refused"
+        ],
     ),
     (
         # import-robot --bench: a joint with equal room each way (home mid-range) moves down instead of up
@@ -614,7 +624,7 @@ MUTATIONS += [
         "np.where(up >= down, size, -size)",
         "np.where(up > down, size, -size)",
         [
-            "tests/test_bench_scenario.py::test_a_move_is_capped_at_its_largest_and_kept_a_tenth_of_the_range_inside_the_limits"
+            "tests/app/test_bench_scenario.py::test_a_move_is_capped_at_its_largest_and_kept_a_tenth_of_the_range_inside_the_limits"
         ],
     ),
     (
@@ -624,7 +634,7 @@ MUTATIONS += [
         "nlhinf/design/sanity.py",
         "for i in np.flatnonzero(excess[worst, np.arange(robot.n)] > 0):",
         "for i in np.flatnonzero(excess[worst, np.arange(robot.n)] >= 0):",
-        ["tests/test_sanity.py::test_a_torque_limit_is_a_finding_strictly_below_the_gravity_torque"],
+        ["tests/design/test_sanity.py::test_a_torque_limit_is_a_finding_strictly_below_the_gravity_torque"],
     ),
     (
         # `nlhinf check`'s armature finding at an armature of exactly half of M_ii
@@ -632,7 +642,7 @@ MUTATIONS += [
         "nlhinf/design/sanity.py",
         "np.flatnonzero(armature > bound)",
         "np.flatnonzero(armature >= bound)",
-        ["tests/test_sanity.py::test_the_armature_rule_at_its_boundary"],
+        ["tests/design/test_sanity.py::test_the_armature_rule_at_its_boundary"],
     ),
     (
         # the recording of a 1.4 kHz run holds every sample (1.4 kHz) and a 2.5 kHz run's 1.25 kHz, above the
@@ -641,7 +651,7 @@ MUTATIONS += [
         "nlhinf/sweep/recording.py",
         "stride = max(1, int(np.ceil(tape.control_rate / max_rate)))",
         "stride = max(1, int(np.round(tape.control_rate / max_rate)))",
-        ["tests/test_recording.py::test_a_recording_is_never_denser_than_max_rate"],
+        ["tests/sweep/test_recording.py::test_a_recording_is_never_denser_than_max_rate"],
     ),
     (
         # the bounds (and so the RNL PID's xi) of a box of 8 parameters at the default 256 vertices: a random
@@ -650,7 +660,7 @@ MUTATIONS += [
         "nlhinf/control/bounds.py",
         "    if 2**p <= limit:",
         "    if 2**p < limit:",
-        ["tests/test_bounds.py::test_the_box_is_walked_whole_up_to_the_vertex_limit_itself"],
+        ["tests/control/test_bounds.py::test_the_box_is_walked_whole_up_to_the_vertex_limit_itself"],
     ),
     (
         # report.md's sensitivity table and plot: a bench of 4 seeds shows none
@@ -658,7 +668,7 @@ MUTATIONS += [
         "nlhinf/analysis/tables.py",
         "if keep.sum() < 4 or",
         "if keep.sum() <= 4 or",
-        ["tests/test_report.py::test_the_sensitivity_ranking_needs_four_finished_seeds"],
+        ["tests/analysis/test_report.py::test_the_sensitivity_ranking_needs_four_finished_seeds"],
     ),
     (
         # report.md's win-rate table: a seed where both controllers reach the same peak counts as a win for each
@@ -666,7 +676,7 @@ MUTATIONS += [
         "nlhinf/analysis/tables.py",
         "wins += bool(np.isfinite(x) and (np.isnan(y) or x < y))",
         "wins += bool(np.isfinite(x) and (np.isnan(y) or x <= y))",
-        ["tests/test_report.py::test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest"],
+        ["tests/analysis/test_report.py::test_a_tie_is_a_win_for_neither_and_two_divergences_are_no_contest"],
     ),
     (
         # a scenario whose quintic lasts 1e-300 s loads, runs and "diverges" at t = 0 (exit 0) instead of one line
@@ -674,7 +684,7 @@ MUTATIONS += [
         "nlhinf/model/scenario.py",
         "    _check_reference(scenario.reference, scenario.timing)\n",
         "",
-        ["tests/test_scenarios.py::test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line"],
+        ["tests/app/test_scenarios.py::test_a_reference_that_is_not_finite_on_the_run_is_refused_in_one_line"],
     ),
     (
         # `check --rule`: a scenario at the rule's own R (e.g. 1.21 I for w_u = 1.1) told its R is below the rule's
@@ -683,7 +693,7 @@ MUTATIONS += [
         "nlhinf/analysis/stability_check.py",
         'eigvalsh(scenario.weights.R).min() < float(f"{wu**2:.6g}")',
         "eigvalsh(scenario.weights.R).min() < wu**2",
-        ["tests/test_cli_run_view.py::test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes"],
+        ["tests/app/test_cli_run_view.py::test_check_rule_calls_r_below_the_rule_only_below_the_r_the_rule_writes"],
     ),
     (
         # `bench --executor dask --scheduler tcp://host:65536` tries to connect to a port that does not exist
@@ -692,21 +702,23 @@ MUTATIONS += [
         "nlhinf/sweep/executor.py",
         "not 0 < int(match.group(3)) < 65536:",
         "not 0 < int(match.group(3)) <= 65536:",
-        ["tests/test_executor.py::test_a_scheduler_port_is_taken_from_1_to_65535"],
+        ["tests/sweep/test_executor.py::test_a_scheduler_port_is_taken_from_1_to_65535"],
     ),
     (
         "the cross-robot ordering reads an interval's lower end for 'holds' (docs/arms.md's ordering column)",
         "nlhinf/analysis/tables.py",
         'said.append("–" if n == 0 else "holds" if high < 1 else "reversed" if low > 1 else "not shown")',
         'said.append("–" if n == 0 else "holds" if low < 1 else "reversed" if low > 1 else "not shown")',
-        ["tests/test_arms.py::test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count"],
+        ["tests/app/test_arms.py::test_the_ordering_is_decided_on_the_intervals_numbers_at_any_seed_count"],
     ),
     (
         "a band stopped at one taken as inclusive (an interval reaching one, no improvement, reads reproduced)",
         "nlhinf/analysis/statistics.py",
         "return high < b if b == 1.0 else high <= b",
         "return high <= b",
-        ["tests/test_statistics.py::test_an_interval_reaching_one_never_reads_reproduced_on_a_band_stopped_at_one"],
+        [
+            "tests/analysis/test_statistics.py::test_an_interval_reaching_one_never_reads_reproduced_on_a_band_stopped_at_one"
+        ],
     ),
     (
         # found by an independent measure (issue 31): every metric of a run with a payload moves
@@ -714,7 +726,7 @@ MUTATIONS += [
         "nlhinf/model/plant.py",
         "m.body_inertia[b] = payload.mass * payload.size**2 / 6.0",
         "m.body_inertia[b] = payload.mass * payload.size**2 / 12.0",
-        ["tests/test_plant.py::test_a_payload_is_a_uniform_cube_on_its_carrier_and_detaching_restores_it"],
+        ["tests/model/test_plant.py::test_a_payload_is_a_uniform_cube_on_its_carrier_and_detaching_restores_it"],
     ),
     (
         # found by an independent measure (issue 31): a run needing all the free memory is not refused
@@ -722,7 +734,7 @@ MUTATIONS += [
         "nlhinf/sweep/bench.py",
         "if free is not None and need > free / 2:",
         "if free is not None and need > free:",
-        ["tests/test_bench.py::test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half"],
+        ["tests/sweep/test_bench.py::test_a_run_is_refused_at_more_than_half_the_memory_available_and_taken_at_half"],
     ),
     (
         # found by a second independent set (issue 31): a scenario file with blend = 0.5 refused in one line
@@ -730,7 +742,7 @@ MUTATIONS += [
         "nlhinf/model/trajectories.py",
         "if not 0 < self.blend <= 0.5:",
         "if not 0 < self.blend < 0.5:",
-        ["tests/test_trajectories.py::test_a_blend_of_one_half_is_the_largest_taken_and_is_all_ramp"],
+        ["tests/model/test_trajectories.py::test_a_blend_of_one_half_is_the_largest_taken_and_is_all_ramp"],
     ),
     (
         # found by a second independent set (issue 31): a run of one control period refused in one line
@@ -738,7 +750,7 @@ MUTATIONS += [
         "nlhinf/model/scenario.py",
         "    if timing.steps < 1:",
         "    if timing.steps <= 1:",
-        ["tests/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
+        ["tests/app/test_scenarios.py::test_the_run_size_and_the_deviation_limits_at_their_edges"],
     ),
     (
         # found by a second independent set (issue 31): tau_dist and every metric after the second step
@@ -746,7 +758,7 @@ MUTATIONS += [
         "nlhinf/loop/batch.py",
         "dist_now[j] += torque",
         "dist_now[j] = torque",
-        ["tests/test_batch.py::test_two_steps_on_one_joint_add_up_from_the_second_ones_start"],
+        ["tests/loop/test_batch.py::test_two_steps_on_one_joint_add_up_from_the_second_ones_start"],
     ),
     (
         # found by a second independent set (issue 31): converge's cheapest setting and its table's mark
@@ -754,7 +766,7 @@ MUTATIONS += [
         "nlhinf/sweep/converge.py",
         "if self.worst(c) <= tolerance]",
         "if self.worst(c) < tolerance]",
-        ["tests/test_converge.py::test_a_candidate_exactly_at_the_tolerance_is_within_it"],
+        ["tests/sweep/test_converge.py::test_a_candidate_exactly_at_the_tolerance_is_within_it"],
     ),
     (
         # found by a second independent set (issue 31): the claims table's distance column
@@ -762,7 +774,7 @@ MUTATIONS += [
         "nlhinf/analysis/statistics.py",
         "if over >= under else",
         "if over > under else",
-        ["tests/test_statistics.py::test_an_interval_past_both_ends_by_the_same_amount_is_past_the_upper_end"],
+        ["tests/analysis/test_statistics.py::test_an_interval_past_both_ends_by_the_same_amount_is_past_the_upper_end"],
     ),
     (
         # found by a second independent set (issue 31): a step torque of exactly the runaway torque refused
@@ -770,14 +782,14 @@ MUTATIONS += [
         "nlhinf/app/scenario_files.py",
         "(hi is not None and value > hi)",
         "(hi is not None and value >= hi)",
-        ["tests/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
+        ["tests/app/test_scenarios.py::test_a_files_event_times_torques_offsets_and_printed_alpha_at_their_edges"],
     ),
 ]
 
 
 # Issue 33: the built-in laws run in compiled kernels (nlhinf/control/kernels.py) and the numpy path is the
 # reference they are held to. The numpy path's mutations above are caught by the tests that compare the two
-# paths (tests/test_controllers.py); these four are the same faults in the kernels, caught by the tests that
+# paths (tests/control/test_controllers.py); these four are the same faults in the kernels, caught by the tests that
 # caught them in the numpy path.
 MUTATIONS += [
     (
@@ -785,28 +797,28 @@ MUTATIONS += [
         "nlhinf/control/kernels.py",
         "        _error_state(q, qd, q_r, qd_r, x, i)\n        _mv(K, x[i], v[i])",
         "        _error_state(q, qd, q_r, qd_r, x, i)\n        _integrate(x, Ts, i)\n        _mv(K, x[i], v[i])",
-        ["tests/test_controllers.py::test_the_integral_enters_the_torque_one_period_late"],
+        ["tests/control/test_controllers.py::test_the_integral_enters_the_torque_one_period_late"],
     ),
     (
         "kernel: sign of Delta v flipped",
         "nlhinf/control/kernels.py",
         "scale = -xi / (wn if wn >= eps else eps)",
         "scale = xi / (wn if wn >= eps else eps)",
-        ["tests/test_sim.py"],
+        ["tests/loop/test_sim.py"],
     ),
     (
         "kernel: RNL PID with phi = 'ed' reading e instead of ed",
         "nlhinf/control/kernels.py",
         "np.sqrt(_dot(xi_row[:n], xi_row[:n]))",
         "np.sqrt(_dot(xi_row[n : 2 * n], xi_row[n : 2 * n]))",
-        ["tests/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers"],
+        ["tests/loop/test_batch.py::test_the_batched_rnl_pid_with_phi_ed_gives_the_reference_numbers"],
     ),
     (
         "kernel: computed torque multiplying T1^-1 and M in the wrong order (non-scalar T1)",
         "nlhinf/control/kernels.py",
         "    _mv(T1_inv, y[:, 0], y[:, 2])\n    _mv(M, y[:, 2], y[:, 0])",
         "    _mv(M, y[:, 0], y[:, 2])\n    _mv(T1_inv, y[:, 2], y[:, 0])",
-        ["tests/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers"],
+        ["tests/loop/test_batch.py::test_the_batched_computed_torque_with_a_non_scalar_t1_gives_the_reference_numbers"],
     ),
 ]
 
@@ -821,7 +833,9 @@ MUTATIONS += [
         "nlhinf/control/design.py",
         "T[:, 2 * T.shape[0] :] = 0.0",
         "T[:, T.shape[0] :] = 0.0",
-        ["tests/test_batch.py::test_the_core_without_the_integrals_coriolis_part_gives_the_reference_loops_numbers"],
+        [
+            "tests/loop/test_batch.py::test_the_core_without_the_integrals_coriolis_part_gives_the_reference_loops_numbers"
+        ],
     ),
     (
         # converge's table: each candidate's difference, and so which setting is the cheapest converged one
@@ -829,7 +843,9 @@ MUTATIONS += [
         "nlhinf/sweep/converge.py",
         "d = float(np.max(np.abs(peak - ref_peak) / np.abs(ref_peak)))",
         "d = float(np.max(np.abs(peak - ref_peak) / np.abs(peak)))",
-        ["tests/test_converge.py::test_a_candidates_difference_is_relative_to_the_references_peak_joint_by_joint"],
+        [
+            "tests/sweep/test_converge.py::test_a_candidates_difference_is_relative_to_the_references_peak_joint_by_joint"
+        ],
     ),
     (
         # import-robot of an MJCF with forcerange="-5 8": the card's torque limit 8 instead of 5 N m
@@ -837,7 +853,7 @@ MUTATIONS += [
         "nlhinf/app/robot_import.py",
         "float(np.abs(model.actuator_forcerange[a]).min())",
         "float(np.abs(model.actuator_forcerange[a]).max())",
-        ["tests/test_robot_sources.py::test_every_mujoco_actuator_kind_maps_to_the_torque_limit_the_physics_means"],
+        ["tests/app/test_robot_sources.py::test_every_mujoco_actuator_kind_maps_to_the_torque_limit_the_physics_means"],
     ),
     (
         # bench/compare/robustness/baseline --workers 0 (one per core, as documented): exit 2
@@ -845,7 +861,7 @@ MUTATIONS += [
         "nlhinf/app/cli.py",
         "WORKERS = _int_in(0, 256)",
         "WORKERS = _int_in(1, 256)",
-        ["tests/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+        ["tests/app/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
     ),
     (
         # the RM-10 results page's "at the wrist" span, once joint 4 is at one of its ends
@@ -853,7 +869,7 @@ MUTATIONS += [
         "nlhinf/app/prose.py",
         "    wrist = r[3:]\n",
         "    wrist = r[4:]\n",
-        ["tests/test_docs.py::test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_included"],
+        ["tests/app/test_docs.py::test_the_rm10_wrist_span_is_read_from_each_wrist_joint_the_first_one_included"],
     ),
     (
         # robustness.json's ci_high and the profile figure's band: the interval collapsed onto its lower end
@@ -861,7 +877,9 @@ MUTATIONS += [
         "nlhinf/analysis/robustness.py",
         "ci_high=[float(s[2]) for s in stats],",
         "ci_high=[float(s[1]) for s in stats],",
-        ["tests/test_robustness.py::test_a_cells_median_and_interval_are_the_order_statistics_of_its_runs_peaks"],
+        [
+            "tests/analysis/test_robustness.py::test_a_cells_median_and_interval_are_the_order_statistics_of_its_runs_peaks"
+        ],
     ),
 ]
 
@@ -876,7 +894,7 @@ MUTATIONS += [
         "nlhinf/model/trajectories.py",
         "t = np.asarray(t, dtype=float)[:, None] - self.delay",
         "t = np.asarray(t, dtype=float)[:, None] + self.delay",
-        ["tests/test_trajectories.py"],
+        ["tests/model/test_trajectories.py"],
     ),
     (
         # a plugin subclassing the linear PID becomes a baseline: extra "X / my_pid" rows in every ratio table
@@ -885,7 +903,7 @@ MUTATIONS += [
         'for attr in ("colour", "extends", "baseline"):',
         'for attr in ("colour", "extends"):',
         [
-            "tests/test_plugins.py::test_a_subclass_of_a_built_in_inherits_its_law_but_not_its_name_colour_or_place_in_the_paper"
+            "tests/control/test_plugins.py::test_a_subclass_of_a_built_in_inherits_its_law_but_not_its_name_colour_or_place_in_the_paper"
         ],
     ),
     (
@@ -894,7 +912,7 @@ MUTATIONS += [
         "nlhinf/sweep/bench.py",
         "controllers or sc.bench.controllers or CONTROLLERS",
         "sc.bench.controllers or controllers or CONTROLLERS",
-        ["tests/test_bench_controllers.py"],
+        ["tests/sweep/test_bench_controllers.py"],
     ),
     (
         # bench --overwrite leaves the recordings of seeds 10000 and above beside the new sweep's
@@ -903,7 +921,7 @@ MUTATIONS += [
         'RECORDING = re.compile(r"[^/]+-seed[0-9]{4,}\\.mcap")',
         'RECORDING = re.compile(r"[^/]+-seed[0-9]{4}\\.mcap")',
         [
-            "tests/test_results_folder.py::test_overwrite_removes_what_nlhinf_wrote_and_keeps_the_users_files_in_the_folder"
+            "tests/sweep/test_results_folder.py::test_overwrite_removes_what_nlhinf_wrote_and_keeps_the_users_files_in_the_folder"
         ],
     ),
     (
@@ -912,7 +930,7 @@ MUTATIONS += [
         "nlhinf/analysis/stability_check.py",
         "if options.seeds or options.vertices else ()",
         "if options.seeds and options.vertices else ()",
-        ["tests/test_stability_check.py"],
+        ["tests/analysis/test_stability_check.py"],
     ),
     (
         # bench and compare stay silent on seeds the layer check predicts to chatter or to be marginal
@@ -920,7 +938,7 @@ MUTATIONS += [
         "nlhinf/app/pipeline.py",
         'if v.verdict != "stable"}',
         'if v.verdict == "diverges"}',
-        ["tests/test_pipeline.py::test_every_seed_the_layer_check_does_not_call_stable_is_warned_about"],
+        ["tests/app/test_pipeline.py::test_every_seed_the_layer_check_does_not_call_stable_is_warned_about"],
     ),
     (
         # baseline --check exits 0 though a ratio that had no finished seed now has a number
@@ -928,7 +946,9 @@ MUTATIONS += [
         "nlhinf/app/regression.py",
         "if b is None and c is None:",
         "if b is None:",
-        ["tests/test_regression.py::test_a_ratio_that_had_no_finished_seed_is_a_regression_only_once_it_has_a_number"],
+        [
+            "tests/app/test_regression.py::test_a_ratio_that_had_no_finished_seed_is_a_regression_only_once_it_has_a_number"
+        ],
     ),
 ]
 
@@ -942,6 +962,9 @@ def _copy_tree(dest: Path) -> None:
 
 def run(number: int) -> tuple[bool, float, str]:
     what, rel, old, new, tests = MUTATIONS[number - 1]
+    missing = [t for t in tests if not (ROOT / t.split("::", 1)[0]).is_file()]
+    if missing:  # pytest's "file not found" exits non-zero: it would read as caught
+        return False, 0.0, f"no test file {missing[0].split('::', 1)[0]}: the mutation list is stale"
     with tempfile.TemporaryDirectory(prefix="nlhinf-mutant-") as tmp:
         root = Path(tmp)
         _copy_tree(root)

@@ -5,7 +5,7 @@
   turn about -y, so that a positive angle lifts the arm from the horizontal:
   q1 is link 1's angle from the +x axis, q2 is link 2's angle relative to
   link 1. With this convention MuJoCo's M(q), C(q, qd) qd and G(q) are the
-  paper's closed forms (checked in tests/test_dynamics.py).
+  paper's closed forms (checked in tests/model/test_dynamics.py).
 
   Every number is Table I's nominal value (see mjcf/README.md). Only the
   inertia about the joint axis (the y component of diaginertia) enters planar

@@ -14,7 +14,7 @@ import textwrap
 
 import pytest
 
-from .test_cli import GOOD, write
+from .app.test_cli import GOOD, write
 
 #: Top-level packages a run or a worker must not import.
 HEAVY = ("matplotlib", "rerun", "mcap_ros2", "pyarrow")

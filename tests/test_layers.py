@@ -5,9 +5,9 @@
 The order is :data:`nlhinf.LAYERS`; each folder's docstring says what it may
 import. Imports are read from the source (module level and inside functions),
 so a lazy import does not hide an upward arrow. ``nlhinf/errors.py``,
-``nlhinf/_version.py``, ``nlhinf/atomic.py``, ``nlhinf/codec.py``, ``nlhinf/interrupt.py`` and ``nlhinf/table.py``
-sit below every
-layer and import nothing of the package.
+``nlhinf/_version.py``, ``nlhinf/atomic.py``, ``nlhinf/codec.py``, ``nlhinf/interrupt.py`` and
+``nlhinf/table.py`` sit below every layer and import nothing of the package. The suite mirrors the layers
+(``tests/LAYER/``).
 """
 
 import ast
@@ -217,3 +217,54 @@ def test_every_markdown_table_is_written_by_the_one_table_type():
         if path.name != "table.py" and ("|---" in path.read_text() or "|:--" in path.read_text())
     ]
     assert not writers, writers
+
+
+TESTS = Path(__file__).parent
+
+
+def _tests_of(path: Path) -> set[str]:
+    """The layers a test module imports from (``nlhinf.LAYER...``) or its docstring names as its subject
+    (``nlhinf/LAYER/...``: a module that runs its code in a process of its own), and ``"sibling"`` for a test
+    module of its own folder (a relative import: the processes' tests drive the sweep through the bench tests')."""
+    tree = ast.parse(path.read_text())
+    found = {m for m in nlhinf.LAYERS if f"nlhinf/{m}/" in (ast.get_docstring(tree) or "").split(":")[0]}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            found.add("sibling")
+        names = [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+        names += [a.name for a in node.names] if isinstance(node, ast.Import) else []
+        if isinstance(node, ast.ImportFrom) and node.module == "nlhinf":
+            names += [f"nlhinf.{a.name}" for a in node.names]
+        found.update(n.split(".")[1] for n in names if n.startswith("nlhinf.") and n.count(".") >= 1)
+    return found
+
+
+def test_the_suite_mirrors_the_layers():
+    """Issue 32: ``tests/LAYER/`` for every layer and no other folder (beside the oracle ``reference/``), each a
+    package; a test module there imports from its layer (or a test module beside it)."""
+    folders = {p.name for p in TESTS.iterdir() if p.is_dir() and p.name != "__pycache__"}
+    assert folders == set(nlhinf.LAYERS) | {"reference"}
+    assert all((TESTS / f / "__init__.py").is_file() for f in folders)
+    strays = [
+        f"{path.relative_to(TESTS)} imports from {sorted(_tests_of(path)) or 'no layer'}"
+        for layer in nlhinf.LAYERS
+        for path in sorted((TESTS / layer).glob("test_*.py"))
+        if not _tests_of(path) & {layer, "sibling"}
+    ]
+    assert not strays, strays
+
+
+def test_the_mirror_rule_reads_an_import_of_the_layer_and_a_sibling(tmp_path):
+    cases = {
+        "import nlhinf.loop.sim": {"loop"},
+        "from nlhinf.sweep.bench import run_sweep": {"sweep"},
+        "from nlhinf import model": {"model"},
+        "from .test_bench import x": {"sibling"},
+        "import numpy": set(),
+        '"""nlhinf/app/warm.py: what make venv compiles."""': {"app"},
+        '"""The kernels\' cache: see nlhinf/app/warm.py."""': set(),  # named, not the subject
+    }
+    for i, (source, layers) in enumerate(cases.items()):
+        path = tmp_path / f"t{i}.py"
+        path.write_text(source + "\n")
+        assert _tests_of(path) == layers, source

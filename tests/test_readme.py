@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def _test_names() -> set[str]:
     names = set()
-    for path in (ROOT / "tests").glob("test_*.py"):
+    for path in (ROOT / "tests").rglob("test_*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
                 names.add(node.name)
@@ -33,7 +33,7 @@ def test_the_verdict_data_recomputes_the_verdict_table_it_was_written_from(tmp_p
     from nlhinf.analysis.report import verdict_table
     from nlhinf.app.docs import verdict_data, verdicts_from_data
 
-    from .test_report import EVEN, _hand_sweep
+    from .analysis.test_report import EVEN, _hand_sweep
 
     sweep, nominal = _hand_sweep(EVEN), _hand_sweep([0.36])
     data = json.loads(json.dumps(verdict_data(sweep, nominal)))  # through JSON, as the file holds it
@@ -45,7 +45,7 @@ def test_docs_rewrites_only_the_block_between_the_markers(tmp_path, capsys, monk
     import nlhinf.app.docs as docs
     from nlhinf.app.cli import main
 
-    from .test_docs import _results_folder
+    from .app.test_docs import _results_folder
 
     results = _results_folder(tmp_path, bench_folder)
     readme = tmp_path / "README.md"

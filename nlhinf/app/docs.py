@@ -11,7 +11,7 @@ every generated block: the README's verdict table between :data:`BEGIN` and
 ``<!-- generated: KIND ARG ... -->`` and ``<!-- end of generated: KIND ARG -->``
 (:data:`BLOCKS` lists the kinds), and each sentence's fragment between
 ``<!-- generated: fig NAME -->`` and its end (:mod:`nlhinf.app.prose`). ``tests/test_readme.py`` and
-``tests/test_docs.py`` recompute every block from the committed files, so a
+``tests/app/test_docs.py`` recompute every block from the committed files, so a
 hand edit of a table fails the suite until the command is rerun. The
 ``performance KIND`` blocks read :data:`PERFORMANCE`, which
 ``benchmarks/performance.py`` writes; :mod:`nlhinf.analysis.performance` judges its

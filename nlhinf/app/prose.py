@@ -6,7 +6,7 @@ A page writes such a sentence (or the part of one that holds the figures) betwee
 that returns the text, the claim's words included where the data decide them ("all 32", "lowers" or
 "raises"), and of the studies beside it (``Bench.study_data``: the profiles and the exponent study that
 :mod:`nlhinf.app.studies` commits). Constants (the paper's figures, a scenario's parameters, units) stay typed.
-``tests/test_docs.py`` renders every fragment from the committed data and compares it with the page.
+``tests/app/test_docs.py`` renders every fragment from the committed data and compares it with the page.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ A fast subset of the benchmark (:data:`SUBSET`: both robots, every
 controller, a few seeds) is summarised by the median of each paired
 peak-error ratio per scenario and joint, and by each controller's diverged
 count. ``make baseline`` writes that summary to ``benchmarks/baseline.json``;
-``tests/test_regression.py`` recomputes it and fails, with one readable line
+``tests/app/test_regression.py`` recomputes it and fails, with one readable line
 per difference, when a ratio moves beyond its tolerance or a controller
 diverges that did not before.
 

@@ -3,7 +3,7 @@
 The robust term of the RNL PID needs (Section 5.1, hypotheses 1-3, eq. (23))
 
 * ``Q_max = max_k ||qdd_r(k Ts)||``, the supremum sampled at the control instants (a hair below it:
-  8.8e-7 rad/s^2 on two_link's quintic at 1 kHz, ``tests/test_conventions.py``);
+  8.8e-7 rad/s^2 on two_link's quintic at 1 kHz, ``tests/loop/test_conventions.py``);
 * ``alpha  >= sup ||M(q)^-1 Mhat(q) - I||`` (must be < 1);
 * ``M_bar  >= sup ||M(q)^-1||``;
 * ``phi(x, t) >= ||Delta N(q, qd)||`` with ``phi = gamma_v ||qd||^2 + gamma_d ||qd|| + gamma_g``.

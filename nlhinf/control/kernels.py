@@ -5,7 +5,7 @@ does for each row in turn what :mod:`nlhinf.control.controllers` does with
 numpy: the error state x = (ed, e, int e) (b, 3n), the torque (b, n), N m, and
 the integral's forward Euler step. Row by row with no matrix-matrix product, so
 a run's numbers do not depend on its batch; they equal the numpy path's to
-rounding (~1e-15 relative per period; tests/test_controllers.py, tests/test_batch.py). The RNL PID's
+rounding (~1e-15 relative per period; tests/control/test_controllers.py, tests/loop/test_batch.py). The RNL PID's
 kernels form K (b, n, 3n), P (b, 3n, 3n) of eq. (28) (the reduced linear
 system up to :data:`~nlhinf.control.lyapunov.REDUCED_MAX` joints, LAPACK's
 Schur method above, as :mod:`nlhinf.control.lyapunov`), ||K|| (Jacobi

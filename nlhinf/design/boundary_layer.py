@@ -37,7 +37,7 @@ __all__ = ["LayerVerdict", "layer_law", "predicted_layer", "visited_layer"]
 #: Grid points of the reduced model per run (more near nothing: events are added to the grid).
 GRID = 400
 #: Relative band on the layer's gain within which a verdict is called marginal (:func:`visited_layer`):
-#: the reduced model's xi agrees with the simulation's to a few per cent (tests/test_boundary_layer.py).
+#: the reduced model's xi agrees with the simulation's to a few per cent (tests/design/test_boundary_layer.py).
 MARGIN = 0.05
 
 

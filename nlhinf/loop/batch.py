@@ -10,7 +10,7 @@ plant; a run that ends (:mod:`nlhinf.loop.parts` says when and why) leaves the
 batch. Plants without constraints (the 2-link) step in one ``mujoco.rollout``
 call per period; those whose joint friction is a constraint (the RM-10) step
 with ``mj_step`` each, since a rollout call drops the solver's warm start
-(``docs/runner.md``). ``tests/test_batch.py`` checks the loop against the
+(``docs/runner.md``). ``tests/loop/test_batch.py`` checks the loop against the
 plain oracle of ``tests/reference``.
 """
 

@@ -12,7 +12,7 @@ Euler at the control rate: the sample used at step k sums e up to k - 1.
 The core computes the same laws in another arrangement (the gains never
 formed as a matrix, the Lyapunov equation solved as a reduced linear system,
 products stacked over runs): the two agree up to rounding, which
-``tests/test_batch.py`` bounds.
+``tests/loop/test_batch.py`` bounds.
 """
 
 from __future__ import annotations

@@ -35,8 +35,8 @@ from nlhinf.loop.metrics import compute_metrics
 from nlhinf.loop.sim import Actuation, simulate
 from nlhinf.model.scenario import Disturbance
 
-from .reference.loop import simulate as reference
-from .test_plugins import SLOTINE_LI
+from ..control.test_plugins import SLOTINE_LI
+from ..reference.loop import simulate as reference
 
 FOUR = ("pid", "nlpd", "nlpid", "rnlpid")
 SERIES = ("q", "qd", "tau", "tau_applied", "tau_motor", "tau_dist", "robust")
@@ -350,7 +350,7 @@ def test_a_negative_error_ends_the_run_exactly_past_max_error_on_either_path(two
 
 
 #: Closed-loop agreement of the compiled kernels with the numpy path, relative to each series' scale: the paths
-#: differ by ~1e-15 per period (tests/test_controllers.py holds 1e-12 per period); a contracting loop keeps it
+#: differ by ~1e-15 per period (tests/control/test_controllers.py holds 1e-12 per period); a contracting loop keeps it
 #: there (seen at most 5e-12, the RM-10's RNL PID), a chattering one amplifies it as it does any rounding (the
 #: 7-joint arm's RNL PID under a two-period delay: 3e-8 in 0.3 s, so that case runs with a one-period delay).
 KERNEL_RTOL = 1e-10

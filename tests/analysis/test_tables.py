@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from .test_arms import ur5_bench_data
+from ..app.test_arms import ur5_bench_data
 
 
 @pytest.mark.parametrize("alpha, cell", [(math.nextafter(1.0, 0.0), "yes, α = 1"), (1.0, "no: α = 1"),

@@ -10,7 +10,7 @@ import nlhinf.loop.batch
 import nlhinf.loop.sim
 from nlhinf.sweep.bench import run_sweep, write_outputs
 
-from .test_cli import assert_one_line_error, in_process
+from ..app.test_cli import assert_one_line_error, in_process
 
 
 @pytest.mark.parametrize("batch", [1, 64])
@@ -148,7 +148,7 @@ SMALL_BOX = "[uncertainty]\nbound_configurations = 3\nbound_vertices = 4\n"
 SHORT = 'base = "two_link"\nname = "short"\nduration = 1.3\n' + SMALL_BOX
 SHORT_SAMPLES = 1300
 #: two_link's [robustness] axes at two levels each (a third of its runs): the profile's tests are about its
-#: outputs, journal and interruption, not about the levels (tests/test_robustness.py).
+#: outputs, journal and interruption, not about the levels (tests/analysis/test_robustness.py).
 SHORT_PROFILE = "[robustness]\nnoise = [0, 1e-3]\nvelocity_cutoff = [0, 200]\ndelay = [0, 1]\ndeviation = [1, 2]\n"
 
 

@@ -15,9 +15,9 @@ import pytest
 from nlhinf.app.cli import main
 from nlhinf.control.controllers import CONTROLLERS
 
-from .test_recording import rrd_rows
+from ..sweep.test_recording import rrd_rows
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 
 #: 0.3 s of two_link with one step torque at 0.1 s; a box of 3 configurations x 4 vertices for the design.
 SHORT = """

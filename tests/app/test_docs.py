@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 #: A figure: a decimal, a percentage, a power of ten or a number in scientific notation (an equation's or a
@@ -161,12 +161,12 @@ def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_col
 
 
 def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys, bench_folder):
-    """The performance blocks read benchmarks/performance.json (tests/test_performance_docs.py checks their
+    """The performance blocks read benchmarks/performance.json (tests/analysis/test_performance_docs.py checks their
     figures); a rerun of the driver shows in the page after ``docs --committed``."""
     import nlhinf.app.docs as docs
     from nlhinf.app.cli import main
 
-    from .test_performance_docs import performance
+    from ..analysis.test_performance_docs import performance
 
     results, readme, pages = _sandbox(tmp_path, monkeypatch, f"{docs.BEGIN}\n{docs.END}\n", bench_folder)
     assert main(["docs", str(results), "--readme", str(readme), "--docs", str(pages)]) == 0

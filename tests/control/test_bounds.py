@@ -12,7 +12,7 @@ from nlhinf.design.checked import cached, design_key
 from nlhinf.model.dynamics import NominalModel
 from nlhinf.model.robots import Target
 
-from .test_dynamics import paper_terms
+from ..model.test_dynamics import paper_terms
 
 NAMES = ("m1", "m2", "l1", "lc1", "lc2", "I1", "I2")
 NOMINAL = dict(zip(NAMES, (3.0, 3.0, 1.0, 0.5, 0.5, 0.2536, 0.2536)))
@@ -22,7 +22,7 @@ def whole_box_bounds(two_link) -> Bounds:
     """compute_bounds of two_link over the whole +-20 % box (every parameter, not the masses and inertias only),
     kept in this run's design cache (tests/conftest.py): three tests in two files read it, and it costs a
     second (all 256 vertices of the 8 parameters). The cache gives the computed Bounds back bit for bit
-    (tests/test_design.py)."""
+    (tests/design/test_design.py)."""
     whole = two_link.replace(uncertainty=dict(bound_parameters=two_link.uncertainty.parameters))
     compute = lambda: compute_bounds(whole, NominalModel.from_robot(two_link.robot))  # noqa: E731
     return cached("test-bounds", design_key(whole), compute, Bounds)

@@ -268,7 +268,7 @@ def test_a_plugin_that_declares_a_robust_term_gets_its_channel_and_one_that_does
     two_link, two_link_design, tmp_path
 ):
     """The /robust_term channel follows the class's ``robust_term``, not the controller's name."""
-    from .test_plugins import capable_plugins
+    from ..control.test_plugins import capable_plugins
 
     robust, plain = capable_plugins(tmp_path)
     sc = two_link.replace(timing=dict(duration=0.2))
@@ -287,7 +287,7 @@ def test_a_sweeps_recordings_carry_a_plugins_robust_term_and_only_where_it_decla
     """The recordings a sweep writes (in its worker, where the plugin registers from its spec) follow the class."""
     from nlhinf.sweep.bench import run_sweep
 
-    from .test_plugins import capable_plugins
+    from ..control.test_plugins import capable_plugins
 
     robust, plain = capable_plugins(tmp_path)
     sc = two_link.replace(timing=dict(duration=0.1))

@@ -16,11 +16,11 @@ import nlhinf
 from nlhinf.control.controllers import BUILTIN, CONTROLLERS, resolve_controller
 from nlhinf.errors import PluginError
 
-from .test_bench import SHORT
-from .test_cli import assert_one_line_error, in_process
-from .test_cli import nlhinf as cli
+from ..app.test_cli import assert_one_line_error, in_process
+from ..app.test_cli import nlhinf as cli
+from ..sweep.test_bench import SHORT
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 SLOTINE_LI = f"{ROOT}/benchmarks/controllers/slotine_li.py:SlotineLi"
 
 
@@ -233,7 +233,7 @@ def test_a_plugins_label_and_colour_are_its_rows_and_its_legend_entry(tmp_path, 
     from nlhinf.analysis import plots
     from nlhinf.analysis.compare import Comparison, format_report
 
-    from .test_compare import results
+    from ..analysis.test_compare import results
 
     robust, plain = capable_plugins(tmp_path)
     names = ("peak_error", "steady_state_error", "peak_torque", "torque_variation", "saturation", "peak_integral_error")

@@ -8,8 +8,8 @@ import os
 
 import pytest
 
+from ..app.test_cli import in_process
 from .test_bench import SHORT_SAMPLES, _bench_args
-from .test_cli import in_process
 
 
 def _sweep_process(out, *extra, seeds="64", robustness=False, env=None, prelude=None):

@@ -155,7 +155,7 @@ def test_velocity_cutoff_walk_starts_at_the_mildest_filter():
 # The verdict table's power, seeds and distance columns (issue 30): written out again here, from the committed
 # bench data as JSON, and held against the function's output and the README's rendered table.
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 
 
 def _own_k(n: int, level: float = 0.95) -> int:

@@ -11,7 +11,7 @@ from nlhinf.sweep.bench import run_sweep
 def test_comparison_is_paired_and_independent_of_workers(two_link, two_link_design):
     sc = two_link.replace(timing=dict(duration=1.5))
     # the three laws without a boundary layer: the RNL PID's check of the seeds costs seconds, and its runs'
-    # independence of their batch is tests/test_batch.py's (bit for bit)
+    # independence of their batch is tests/loop/test_batch.py's (bit for bit)
     three = ("pid", "nlpd", "nlpid")
     one = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=1, controllers=three), sc.name)
     two = from_sweep(run_sweep([sc], lambda s: (3, 4), workers=2, controllers=three), sc.name)

@@ -19,7 +19,7 @@ from nlhinf.loop.metrics import RunMetrics
 from nlhinf.sweep.bench import run_sweep
 from nlhinf.sweep.journal import ResultsFolder
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 
 
 @pytest.fixture(autouse=True)

@@ -13,8 +13,8 @@ from nlhinf.errors import ScenarioError
 from nlhinf.loop.batch import simulate_batch
 from nlhinf.loop.sim import simulate
 
-from .conftest import thin_layer
-from .test_bounds import whole_box_bounds
+from ..conftest import thin_layer
+from ..control.test_bounds import whole_box_bounds
 
 
 def test_zoh_map_is_the_exact_discretisation_of_the_double_integrator():
@@ -63,7 +63,7 @@ def test_shipped_1khz_scenario_predicted_stable_and_stays_bounded(two_link, two_
     # over the whole +-20 % box adds at most gamma_g(box) to the 7 N m step.
     gamma_g = whole_box_bounds(two_link).gamma_g  # compute_bounds over the whole box, once per run
     bound = two_link.weights.R[0, 0] * np.sqrt(two_link.weights.Q1[0, 0] / two_link.weights.Q2[0, 0]) * (7.0 + gamma_g)
-    # one lockstep batch: each run's numbers are its single run's to the bit (tests/test_batch.py)
+    # one lockstep batch: each run's numbers are its single run's to the bit (tests/loop/test_batch.py)
     runs = [(c, seed) for seed in (0, 1) for c in BUILTIN]
     for (c, seed), tape in zip(runs, simulate_batch(scenario=two_link, runs=runs, design=two_link_design)):
         assert not tape.diverged, (c, seed)
@@ -74,7 +74,7 @@ def test_paper_rate_linear_loops_stable_and_the_computed_rnl_pid_predicted_to_di
     design = make_design(paper)
     pred = predict(paper, design)
     # at 50 kHz every loop is stable, the printed RNL PID's boundary layer included (at x = 0; the check at the
-    # states a run visits is in tests/test_boundary_layer.py)
+    # states a run visits is in tests/design/test_boundary_layer.py)
     assert pred.unstable() == [] and pred.chattering() == []
     assert max(pred.radius.values()) < 1 and pred.layer_radius["rnlpid"] < 1
     computed = load_scenario("two_link_paper_computed")

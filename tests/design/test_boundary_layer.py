@@ -27,7 +27,7 @@ from nlhinf.design.checked import make_design
 from nlhinf.loop.sim import simulate
 from nlhinf.model.plant import draw_factors
 
-from .conftest import thin_layer
+from ..conftest import thin_layer
 
 ABLATION = ("two_link_paper_bounds", "two_link_paper_gradient", "two_link_paper_phi_qd", "two_link_paper_computed")
 

@@ -43,7 +43,7 @@ def test_converge_announces_its_runs_and_force_evaluations_before_any_work(tmp_p
     """A scenario whose reference costs hours says so first (issue 18, K-list: converge without a word)."""
     from nlhinf.app.cli import main
 
-    from .test_cli import GOOD, write
+    from ..app.test_cli import GOOD, write
 
     path = write(tmp_path, GOOD.replace("duration = 0.2", "duration = 0.02").replace("start = 0.1", "start = 0.01"))
     assert main(["converge", path, "--seeds", "1"]) == 0
@@ -83,7 +83,7 @@ def test_run_converge_returns_the_table_it_announced(tmp_path, capsys):
     """The command's library call (issue 32): the plan and each setting's line go to ``note``, the result back."""
     from nlhinf.sweep.converge import Convergence, ConvergeOptions, run_converge
 
-    from .test_cli import GOOD
+    from ..app.test_cli import GOOD
 
     sc = load_scenario(write_short(tmp_path, GOOD))
     notes = []

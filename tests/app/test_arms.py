@@ -107,7 +107,7 @@ def test_a_menagerie_arms_bench_scenario_is_what_import_robot_bench_writes(tmp_p
     written = (tmp_path / "scenarios" / f"arm_{arm}.toml").read_text()
     written = written.replace(f'robot = "../{arm}.toml"', f'robot = "{arm}"', 1)
     shipped = (SCENARIO_DIR / f"arm_{arm}.toml").read_text()
-    physics = re.compile(r"^physics_substeps = .*$", re.M)  # converge's choice (tests/test_converge.py)
+    physics = re.compile(r"^physics_substeps = .*$", re.M)  # converge's choice (tests/sweep/test_converge.py)
     assert physics.sub("", written) == physics.sub("", shipped)
 
 

@@ -18,7 +18,7 @@ from nlhinf.design.boundary_layer import LayerVerdict, predicted_layer, visited_
 from nlhinf.design.checked import make_design
 from nlhinf.errors import PluginError
 
-from .test_cli import assert_one_line_error, in_process
+from ..app.test_cli import assert_one_line_error, in_process
 
 FIELDS = ("excess", "growth", "worst_time", "xi_max", "layer_max", "relay_growth")
 

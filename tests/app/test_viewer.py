@@ -20,8 +20,8 @@ from nlhinf.model.plant import compile_perturbed
 from nlhinf.model.robots import load_robot
 from nlhinf.sweep.recording import body_poses, write_mcap
 
+from ..sweep.test_recording import RERUN, rrd_rows
 from .test_cli import assert_one_line_error, in_process
-from .test_recording import RERUN, rrd_rows
 
 
 def recorded_results(out, scenario, design, controllers, seed):

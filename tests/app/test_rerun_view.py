@@ -9,7 +9,7 @@ import pytest
 from nlhinf.app.rerun_view import ViewOptions, ViewOutputs, view_recordings
 from nlhinf.errors import RecordingError
 
-from .test_recording import rrd_rows
+from ..sweep.test_recording import rrd_rows
 from .test_viewer import recorded_results
 
 

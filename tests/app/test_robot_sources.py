@@ -17,7 +17,7 @@ from nlhinf.model.robots import load_robot
 
 from .test_robot_import import _dynamics_agree
 
-MENAGERIE = Path(__file__).parent.parent / "mjcf" / "menagerie"
+MENAGERIE = Path(__file__).parent.parent.parent / "mjcf" / "menagerie"
 
 
 def _one_line(capsys, argv):

@@ -18,7 +18,7 @@ import pytest
 
 from nlhinf.analysis.performance import TARGETS, performance_block
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 #: A figure as the blocks print them: digits with a decimal point (counts and years are left out).
 DECIMAL = re.compile(r"(?<![\w.])\d[\d,]*\.\d+")
 

@@ -1,0 +1,1 @@
+"""Tests of nlhinf.analysis: statistics, claims, comparisons, reports, tables, plots, robustness."""

@@ -1,0 +1,1 @@
+"""Tests of nlhinf.control: the control laws, their bounds, synthesis and registry."""
