@@ -44,23 +44,23 @@ bench: $(STAMP)
 	$(BIN)/python -m nlhinf bench --out results --overwrite $(BENCH_ARGS)
 
 # The studies the docs quote beside the bench (nlhinf/app/studies.py: two robustness profiles, the per-joint
-# exponent study; about 10 min) into benchmarks/; `python -m nlhinf docs --committed` then renders them.
+# exponent study; about 10 min) into benchmarks/data/; `python -m nlhinf docs --committed` then renders them.
 studies: $(STAMP)
 	$(BIN)/python -m nlhinf.app.studies --rerun results/studies
 
-# The speed measurements of docs/performance.md into benchmarks/performance.json (not the bench itself unless
+# The speed measurements of docs/performance.md into benchmarks/data/performance.json (not the bench itself unless
 # PERF_ARGS="--only bench"); `python -m nlhinf docs --committed` then rewrites the page's blocks.
 perf: $(STAMP)
 	$(BIN)/python benchmarks/performance.py $(PERF_ARGS)
 
 # The CI regression baseline of the peak-error ratios (tests/app/test_regression.py checks it).
 baseline: $(STAMP)
-	$(BIN)/python -m nlhinf baseline benchmarks/baseline.json
+	$(BIN)/python -m nlhinf baseline benchmarks/data/baseline.json
 
 # CI's regression on the peak-error ratios: a fresh run of the whole baseline subset (the 2-link's and the
-# RM-10's) against benchmarks/baseline.json; the fast suite checks only the 2-link part.
+# RM-10's) against benchmarks/data/baseline.json; the fast suite checks only the 2-link part.
 regression: $(STAMP)
-	$(BIN)/python -m nlhinf baseline --check benchmarks/baseline.json
+	$(BIN)/python -m nlhinf baseline --check benchmarks/data/baseline.json
 
 # The wheel carries its data and runs anywhere: build it, install it alone in a fresh virtual
 # environment, run a run and a one-seed sweep from /, then add the [viewer] extra and view the sweep.
@@ -87,7 +87,7 @@ docs: $(STAMP)
 
 # Plausible one-line bugs applied to a copy of the tree; each must make a test fail.
 mutation: $(STAMP)
-	$(BIN)/python benchmarks/mutation.py
+	$(BIN)/python benchmarks/tools/mutation.py
 
 lint: $(STAMP)
 	$(BIN)/python -m pip install --quiet ruff

@@ -1,4 +1,4 @@
-"""The speed issue's measurements as data: runs the benchmark scripts and writes ``benchmarks/performance.json``.
+"""The speed issue's measurements as data: runs the benchmark scripts and writes ``benchmarks/data/performance.json``.
 
     python benchmarks/performance.py [--only PART,...] [--drake-python PATH] [--out PATH]
 
@@ -43,7 +43,7 @@ from pathlib import Path
 from nlhinf.atomic import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "benchmarks" / "performance.json"
+OUT = ROOT / "benchmarks" / "data" / "performance.json"
 #: The efficiency's sweep (issue 22): its seeds and workers.
 EFFICIENCY_SEEDS, EFFICIENCY_WORKERS = 16, 2
 PARTS = ("profile", "recording", "efficiency", "floor", "drake", "kernels", "bench")

@@ -1,4 +1,4 @@
-"""benchmarks/: the mutation check's list still applies to the tree (a stale entry would count as survived)."""
+"""benchmarks/tools/: the mutation check's list still applies to the tree (a stale entry would count as survived)."""
 
 import importlib.util
 from pathlib import Path
@@ -7,7 +7,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_every_mutation_applies_to_exactly_one_place():
-    spec = importlib.util.spec_from_file_location("mutation", ROOT / "benchmarks" / "mutation.py")
+    spec = importlib.util.spec_from_file_location("mutation", ROOT / "benchmarks" / "tools" / "mutation.py")
     mutation = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mutation)
     stale = [

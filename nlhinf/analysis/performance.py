@@ -1,6 +1,6 @@
 """The speed targets of docs/performance.md judged: met or not, the floors and ceilings that stop a missed one.
 
-``benchmarks/performance.py`` measures into ``benchmarks/performance.json``;
+``benchmarks/performance.py`` measures into ``benchmarks/data/performance.json``;
 :func:`performance_block` renders the body of each ``performance KIND`` block
 of the page from that file's content (:data:`PERFORMANCE_KINDS`): the line
 that names the part's command, machine and date, its table, and each verdict
@@ -204,7 +204,7 @@ def _bench_verdict(floor: dict, bench: dict | None) -> str:
     stop = " The floor is above the target: it is what stops it." if f > target else ""
     if bench is None:
         return (
-            f"`make bench`'s wall time is not measured in benchmarks/performance.json (`python benchmarks/"
+            f"`make bench`'s wall time is not measured in benchmarks/data/performance.json (`python benchmarks/"
             f"performance.py --only bench`, as long as the bench); against the target of {target:g} s, {limit}." + stop
         )
     ok = bench["wall_s"] <= target
@@ -477,7 +477,7 @@ PERFORMANCE_KINDS: dict[str, tuple[tuple[str, ...], Callable[[dict], str]]] = {
 
 
 def performance_block(kind: str, data: dict) -> str:
-    """The body of block ``performance KIND`` from ``data`` (``benchmarks/performance.json``'s content).
+    """The body of block ``performance KIND`` from ``data`` (``benchmarks/data/performance.json``'s content).
 
     Raises
     ------

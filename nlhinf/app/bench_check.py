@@ -264,7 +264,7 @@ def verify_bench(folder: str | Path) -> dict:
 
 
 def agreement(old: dict, new: dict) -> tuple[int, int, float]:
-    """How two results extracts (``benchmarks/results.json``) agree: figures compared, those beyond
+    """How two results extracts (``benchmarks/data/results.json``) agree: figures compared, those beyond
     :data:`TOLERANCE` relative, and the largest relative difference.
 
     Every run of either side is compared: a run only one side has, a status that differs, a metric or a joint

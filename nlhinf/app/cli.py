@@ -347,11 +347,13 @@ def _baseline(args: argparse.Namespace) -> int:
 
 
 def _docs(args: argparse.Namespace) -> int:
-    """Check a bench, then replace benchmarks/'s data and the README's and docs/'s generated blocks with it."""
+    """Check a bench, then replace benchmarks/data/ and the README's and docs/'s generated blocks with it."""
     from .docs import RESULTS, VERDICTS, regenerate
 
-    if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/ folder
-        raise ResultsFolderError(f"docs updates a source checkout's benchmarks/ folder; {VERDICTS.parent} is not one")
+    if not (VERDICTS.parent / "baseline.json").is_file():  # an installed package has no benchmarks/data/ folder
+        raise ResultsFolderError(
+            f"docs updates a source checkout's benchmarks/data/ folder; {VERDICTS.parent} is not one"
+        )
     if (args.results is None) == (not args.committed):
         raise ResultsFolderError("docs takes either a bench's results folder or --committed")
     try:
@@ -576,7 +578,7 @@ def _add_bench(sub) -> None:
 def _add_baseline(sub) -> None:
     """The ``baseline`` command's arguments."""
     base = sub.add_parser("baseline", help="write (or --check against) the CI regression baseline")
-    base.add_argument("path", nargs="?", default="benchmarks/baseline.json")
+    base.add_argument("path", nargs="?", default="benchmarks/data/baseline.json")
     base.add_argument("--check", action="store_true", help="compare a fresh run with the baseline instead")
     base.add_argument("--workers", type=WORKERS, default=0)
     base.set_defaults(func=_baseline)
@@ -591,7 +593,9 @@ def _add_docs(sub) -> None:
         help="the bench's --out: a complete bench of this code (checked before anything is written)",
     )
     docs.add_argument(
-        "--committed", action="store_true", help="copy nothing: rewrite the blocks from benchmarks/*.json as committed"
+        "--committed",
+        action="store_true",
+        help="copy nothing: rewrite the blocks from benchmarks/data/*.json as committed",
     )
     docs.add_argument("--readme", default="README.md")
     docs.add_argument("--docs", default="docs", help="the folder of markdown pages whose generated blocks to rewrite")

@@ -4,7 +4,7 @@
 the status and per-joint peak errors of every run the verdict table reads.
 ``python -m nlhinf docs RESULTS`` checks that RESULTS is a complete bench of
 this code (:mod:`nlhinf.app.bench_check`), then replaces as one set
-``benchmarks/verdicts.json`` (a copy), ``benchmarks/results.json`` (what the
+``benchmarks/data/verdicts.json`` (a copy), ``benchmarks/data/results.json`` (what the
 docs read of ``summary.json`` and the profiles, :func:`results_data`) and
 every generated block: the README's verdict table between :data:`BEGIN` and
 :data:`END`, and in ``docs/*.md`` each block between
@@ -40,7 +40,7 @@ from ..codec import from_plain, strict_json
 from ..design.stability import Prediction
 from ..errors import ResultsFolderError
 from ..loop.metrics import RunMetrics
-from ..model.data import SCENARIO_DIR
+from ..model.data import BENCH_DATA_DIR, SCENARIO_DIR
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from ..sweep.journal import RunResult
@@ -74,12 +74,12 @@ __all__ = [
 ]
 
 #: The README's verdict block: a generated block of kind ``verdicts``, the one marker syntax of every page.
-BEGIN = "<!-- generated: verdicts; by `python -m nlhinf docs results` from benchmarks/verdicts.json -->"
+BEGIN = "<!-- generated: verdicts; by `python -m nlhinf docs results` from benchmarks/data/verdicts.json -->"
 END = "<!-- end of generated: verdicts -->"
 #: Where the committed copy of the last bench's verdict data lives (development data, like the baseline).
-VERDICTS = SCENARIO_DIR.parent / "verdicts.json"
+VERDICTS = BENCH_DATA_DIR / "verdicts.json"
 #: Where the committed extract of the last bench's summary and robustness profiles lives.
-RESULTS = SCENARIO_DIR.parent / "results.json"
+RESULTS = BENCH_DATA_DIR / "results.json"
 #: The metrics the docs' tables read of each run (the rest of summary.json stays out of the repository).
 DOC_METRICS = ("peak_error", "steady_state_error", "peak_torque", "torque_variation")
 #: A generated block of docs/: ``<!-- generated: KIND ARG; ... -->`` ... ``<!-- end of generated: KIND ARG -->``.
@@ -362,8 +362,9 @@ def _arms_block(bench: Bench, _arg: str) -> str:
 # ----------------------------------------------------------------------------------------------------------
 # docs/performance.md: the speed issue's measurements (benchmarks/performance.py)
 
-#: Where ``benchmarks/performance.py`` writes the speed measurements the performance blocks read.
-PERFORMANCE = SCENARIO_DIR.parent / "performance.json"
+#: Where ``benchmarks/performance.py`` writes the speed measurements the performance blocks read
+#: (``benchmarks/data/performance.json``).
+PERFORMANCE = BENCH_DATA_DIR / "performance.json"
 
 
 def _performance_data() -> dict:
@@ -387,10 +388,10 @@ BLOCKS: dict[str, Callable[[Bench, str], str]] = {
 
 def _source(kind: str) -> str:
     if kind == "verdicts":
-        return "benchmarks/verdicts.json"
+        return "benchmarks/data/verdicts.json"
     if kind == "performance":
-        return "benchmarks/performance.json"
-    return "benchmarks/scenarios/*.toml" if kind in ("scenarios", "bounds") else "benchmarks/results.json"
+        return "benchmarks/data/performance.json"
+    return "benchmarks/scenarios/*.toml" if kind in ("scenarios", "bounds") else "benchmarks/data/results.json"
 
 
 def block(key: str, data: dict | Bench) -> str:
@@ -484,7 +485,7 @@ def _render_pages(readme: Path, docs: Path, bench: Bench, results: str | Path | 
 def regenerate(
     results: str | Path | None, readme: str | Path, docs: str | Path, echo: Callable[[str], object] | None = None
 ) -> list[Path]:
-    """``python -m nlhinf docs RESULTS``: check the bench, then replace its data in ``benchmarks/`` and every
+    """``python -m nlhinf docs RESULTS``: check the bench, then replace its data in ``benchmarks/data/`` and every
     generated block as one set.
 
     :func:`nlhinf.app.bench_check.verify_bench` checks that ``RESULTS`` is a complete bench of this code; then

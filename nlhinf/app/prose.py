@@ -179,7 +179,7 @@ def _two_link_torque(bench: Any) -> str:
     if not any(r[0] == "two_link_paper" and "peak_torque" in r[4] for r in bench.data["runs"]):
         return (
             "How far the controllers' peak |τ| and torque total variation differ is not in the committed data"
-            " (`benchmarks/results.json` carries them from the next `make bench` on)"
+            " (`benchmarks/data/results.json` carries them from the next `make bench` on)"
         )
     laws = (_PID, _NLPD, _NLPID, _RNLPID)
     m = np.array([_medians(bench, "two_link_paper", c, "peak_torque") for c in laws])
@@ -773,7 +773,7 @@ def _versions(bench: Any) -> str:
     which = (
         "the committed data's are " + ", ".join(f"{k} {x}" for k, x in v.items())
         if v
-        else "the committed data predate their record, which `summary.json` and `benchmarks/results.json` carry"
+        else "the committed data predate their record, which `summary.json` and `benchmarks/data/results.json` carry"
         " from the next bench on"
     )
     return (

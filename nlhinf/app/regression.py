@@ -3,7 +3,7 @@
 A fast subset of the benchmark (:data:`SUBSET`: both robots, every
 controller, a few seeds) is summarised by the median of each paired
 peak-error ratio per scenario and joint, and by each controller's diverged
-count. ``make baseline`` writes that summary to ``benchmarks/baseline.json``;
+count. ``make baseline`` writes that summary to ``benchmarks/data/baseline.json``;
 ``tests/app/test_regression.py`` recomputes it and fails, with one readable line
 per difference, when a ratio moves beyond its tolerance or a controller
 diverges that did not before.
@@ -31,7 +31,7 @@ from ..atomic import atomic_write_text
 from ..codec import strict_json
 from ..control.registry import CONTROLLERS
 from ..errors import BaselineError
-from ..model.data import SCENARIO_DIR, library_versions
+from ..model.data import BENCH_DATA_DIR, library_versions
 from ..sweep.bench import Sweep, run_sweep
 from .scenario_files import load_scenario
 
@@ -49,7 +49,7 @@ __all__ = [
 ]
 
 # The baseline is development data: it lives in the source tree and is not shipped in the wheel.
-BASELINE = SCENARIO_DIR.parent / "baseline.json"
+BASELINE = BENCH_DATA_DIR / "baseline.json"
 #: scenario -> seeds of the CI subset
 SUBSET = {"two_link": (0, 1, 2, 3), "rm10_rule": (0, 1)}
 #: Allowed relative change of a median ratio.

@@ -1,7 +1,7 @@
 """The studies the docs quote beside the bench: profiles and sweeps that ``make bench`` does not run.
 
 Each is one command (:data:`STUDIES`) whose output, cut to what the docs' sentences read, is committed under
-``benchmarks/`` (:func:`study_path`) and rendered by :mod:`nlhinf.app.prose` like the bench's data. A robustness
+``benchmarks/data/`` (:func:`study_path`) and rendered by :mod:`nlhinf.app.prose` like the bench's data. A robustness
 profile's extract (:func:`profile_extract`) is its ``robustness.json`` without the intervals, plus what that
 file leaves out and a sentence reads: when each failure the seed-by-seed check did not predict diverged, and
 the frozen radius of each predicted failure that finished. ``python -m nlhinf.app.studies NAME FOLDER`` writes
@@ -18,11 +18,11 @@ import sys
 from pathlib import Path
 
 from ..atomic import atomic_write_text
-from ..model.data import SCENARIO_DIR
+from ..model.data import BENCH_DATA_DIR, SCENARIO_DIR
 
 __all__ = ["PROFILE_KEYS", "STUDIES", "load_studies", "profile_extract", "rerun", "study_path", "study_text"]
 
-#: Study name -> (its file under ``benchmarks/``, the command whose output it is).
+#: Study name -> (its file under ``benchmarks/data/``, the command whose output it is).
 STUDIES: dict[str, tuple[str, str]] = {
     "two_link-rate-delay": (
         "profiles/two_link-rate-delay.json",
@@ -35,7 +35,7 @@ STUDIES: dict[str, tuple[str, str]] = {
     "per_joint_exponent": (
         "per_joint_exponent.json",
         "python benchmarks/per_joint_exponent.py arm_ur5 arm_z1 --p 0.5,0.75,1"
-        " --json benchmarks/per_joint_exponent.json",
+        " --json benchmarks/data/per_joint_exponent.json",
     ),
 }
 #: What a profile's extract keeps of its ``robustness.json`` (:meth:`nlhinf.analysis.robustness.ProfileResult.to_json`).
@@ -55,8 +55,8 @@ PROFILE_KEYS = (
 
 
 def study_path(name: str) -> Path:
-    """The committed file of study ``name`` (under ``benchmarks/``)."""
-    return SCENARIO_DIR.parent / STUDIES[name][0]
+    """The committed file of study ``name`` (under ``benchmarks/data/``)."""
+    return BENCH_DATA_DIR / STUDIES[name][0]
 
 
 def load_studies() -> dict[str, dict]:

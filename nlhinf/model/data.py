@@ -4,7 +4,9 @@ The project keeps them in top-level folders (``mjcf/``, ``benchmarks/scenarios/`
 ``benchmarks/claims/``); the wheel maps those folders into the package
 (``nlhinf/_mjcf``, ``nlhinf/_scenarios``, ``nlhinf/_claims``, see
 ``pyproject.toml``), so an installed package finds its data beside its code
-and a source checkout (or an editable install) finds it in the folders.
+and a source checkout (or an editable install) finds it in the folders. The
+checkout's committed measurements (``benchmarks/data/``, :data:`BENCH_DATA_DIR`)
+are development data and stay out of the wheel.
 """
 
 from __future__ import annotations
@@ -14,7 +16,16 @@ import os
 from functools import cache
 from pathlib import Path
 
-__all__ = ["CLAIMS_DIR", "MJCF_DIR", "SCENARIO_DIR", "code_version", "library_versions", "machine", "toml_file"]
+__all__ = [
+    "BENCH_DATA_DIR",
+    "CLAIMS_DIR",
+    "MJCF_DIR",
+    "SCENARIO_DIR",
+    "code_version",
+    "library_versions",
+    "machine",
+    "toml_file",
+]
 
 #: The package folder (this module sits in its ``model/`` layer).
 _HERE = Path(__file__).resolve().parent.parent
@@ -43,6 +54,9 @@ MJCF_DIR = _folder("_mjcf", "mjcf")
 SCENARIO_DIR = _folder("_scenarios", "benchmarks", "scenarios")
 #: The paper's claims that the report's verdict table tests.
 CLAIMS_DIR = _folder("_claims", "benchmarks", "claims")
+#: The committed measurements of a source checkout (``benchmarks/data/``: the CI baseline, the last bench's
+#: verdict data and results extract, the speed measurements, the studies): development data, not in the wheel.
+BENCH_DATA_DIR = SCENARIO_DIR.parent / "data"
 
 
 #: What a run's numbers and recording depend on, by a rule of folders: the layers a run imports (the model, the
@@ -69,7 +83,7 @@ def library_versions() -> dict[str, str]:
     run's numbers.
 
     The same seeds give the same numbers bit for bit under the same four versions; ``summary.json`` and
-    ``benchmarks/results.json`` carry them, and ``docs`` and ``baseline --check`` say when they differ.
+    ``benchmarks/data/results.json`` carry them, and ``docs`` and ``baseline --check`` say when they differ.
     Numba's entry names the laws' path (``NLHINF_KERNELS``, :data:`nlhinf.control.controllers.KERNELS`): the
     numpy path agrees with the compiled one to 1e-12, not to the bit, so a run of either is kept apart.
     """
@@ -91,7 +105,7 @@ def machine() -> dict[str, str | int | None]:
     """The interpreter and the machine a bench ran on: Python's version, the CPU's model name
     (``/proc/cpuinfo``, else :func:`platform.processor`) and the cores :func:`os.cpu_count` sees.
 
-    ``summary.json`` and ``benchmarks/results.json`` carry them beside :func:`library_versions`, for the
+    ``summary.json`` and ``benchmarks/data/results.json`` carry them beside :func:`library_versions`, for the
     docs' machine line; unlike the versions they change no run's numbers (:func:`code_version` leaves them out).
     """
     import os

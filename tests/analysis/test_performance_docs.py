@@ -1,4 +1,4 @@
-"""The performance blocks of docs/performance.md, rendered from a hand-made ``benchmarks/performance.json``.
+"""The performance blocks of docs/performance.md, rendered from a hand-made ``benchmarks/data/performance.json``.
 
 Every figure of a block must be one the test computes from the hand-made data by the definitions of
 docs/performance.md (efficiency = bare plants' one-thread wall over the sweep's wall; its ceiling = bare
@@ -261,7 +261,7 @@ def test_a_ceiling_just_below_the_target_is_not_called_the_floor_and_the_report_
 @pytest.mark.parametrize(
     ("bench_s", "expect"),
     [
-        (None, "is not measured in benchmarks/performance.json"),
+        (None, "is not measured in benchmarks/data/performance.json"),
         (100.0, "`make bench`: 100.0 s wall (230.0 s CPU; the sweep 90.0 s of it), target ≤ 120 s: **met**"),
         (130.0, "target ≤ 120 s: **not met**; its floor (bare plants + recordings) / cores is 100.0 s. The 30.0 s"),
     ],
@@ -397,7 +397,7 @@ def test_a_part_not_measured_names_the_command_that_measures_it_and_an_unknown_k
 
 
 def test_the_committed_performance_json_fills_every_block_of_the_page():
-    """docs/performance.md holds one block of each kind, each what benchmarks/performance.json gives."""
+    """docs/performance.md holds one block of each kind, each what benchmarks/data/performance.json gives."""
     import json
 
     from nlhinf.analysis.performance import PERFORMANCE_KINDS
@@ -431,7 +431,7 @@ def test_the_committed_profiles_carry_the_parts_of_sweep_profile_in_its_order():
     spec = importlib.util.spec_from_file_location("sweep_profile", ROOT / "benchmarks" / "sweep_profile.py")
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
-    parts = json.loads((ROOT / "benchmarks" / "performance.json").read_text())["parts"]
+    parts = json.loads((ROOT / "benchmarks" / "data" / "performance.json").read_text())["parts"]
     assert parts["profile"]["parts"] == list(script.PARTS) == PARTS
     assert parts["efficiency"]["profile"]["parts"] == list(script.PARTS)
 

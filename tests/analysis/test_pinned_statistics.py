@@ -1,7 +1,7 @@
 """Every statistic a user reads, pinned by value on inputs built by hand (issue: verdicts a statistician would sign).
 
 Each test computes its expected figure from first principles in the test and
-names the plausible one-line bug it would catch; ``benchmarks/mutation.py``
+names the plausible one-line bug it would catch; ``benchmarks/tools/mutation.py``
 carries those bugs so that they stay caught.
 """
 

@@ -411,7 +411,9 @@ def test_a_profile_read_back_from_its_file_writes_the_same_tables():
     from nlhinf.analysis.robustness import ProfileResult
     from nlhinf.codec import strict_json
 
-    path = Path(__file__).resolve().parent.parent.parent / "benchmarks" / "profiles" / "two_link-rate-delay.json"
+    path = (
+        Path(__file__).resolve().parent.parent.parent / "benchmarks" / "data" / "profiles" / "two_link-rate-delay.json"
+    )
     data = json.loads(path.read_text())
     back = strict_json(ProfileResult.from_json(data).to_json())
     kept = set(data) - {"command", "missed", "finished"}  # the extract's own rows

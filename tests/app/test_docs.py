@@ -2,7 +2,7 @@
 
 A block lies between ``<!-- generated: KIND ARG; ... -->`` and ``<!-- end of generated: KIND ARG -->`` (the
 README's verdict block between its own markers) and is written by ``python -m nlhinf docs results`` from the
-bench data committed in ``benchmarks/`` (or, for the scenario and bound tables, from the shipped scenario files).
+bench data committed in ``benchmarks/data/`` (or, for the scenario and bound tables, from the shipped scenario files).
 """
 
 import json
@@ -87,7 +87,7 @@ def _sandbox(tmp_path, monkeypatch, readme_text: str, bench_folder: Path):
     results = _results_folder(tmp_path, bench_folder)
     monkeypatch.setattr(docs, "VERDICTS", tmp_path / "verdicts.json")
     monkeypatch.setattr(docs, "RESULTS", tmp_path / "results.json")
-    (tmp_path / "baseline.json").write_text("{}")  # what marks benchmarks/ as a source checkout's
+    (tmp_path / "baseline.json").write_text("{}")  # what marks benchmarks/data/ as a source checkout's
     readme = tmp_path / "README.md"
     readme.write_text(readme_text)
     pages = tmp_path / "docs"
@@ -161,8 +161,8 @@ def test_a_pipe_inside_a_generated_cell_is_escaped_so_that_the_row_keeps_its_col
 
 
 def test_docs_committed_rewrites_a_performance_block_from_performance_json(tmp_path, monkeypatch, capsys, bench_folder):
-    """The performance blocks read benchmarks/performance.json (tests/analysis/test_performance_docs.py checks their
-    figures); a rerun of the driver shows in the page after ``docs --committed``."""
+    """The performance blocks read benchmarks/data/performance.json (tests/analysis/test_performance_docs.py checks
+    their figures); a rerun of the driver shows in the page after ``docs --committed``."""
     import nlhinf.app.docs as docs
     from nlhinf.app.cli import main
 

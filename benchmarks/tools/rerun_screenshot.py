@@ -3,7 +3,7 @@
     .venv/bin/python -m nlhinf bench two_link --out results
     .venv/bin/python -m nlhinf view results --scenario two_link --seed 0 --save /tmp/view.rrd
     .venv/bin/rerun --serve-web --web-viewer-port 9090 --port 9876 /tmp/view.rrd &
-    python benchmarks/rerun_screenshot.py docs/figures/rerun-two-link.png
+    python benchmarks/tools/rerun_screenshot.py docs/figures/rerun-two-link.png
 
 Needs Debian's chromium and the `playwright` Python package (driving the
 system browser; no browser download). Rerun's web viewer renders with the

@@ -22,10 +22,10 @@ that fails under load reads as a catch, so such a catch is worth a second run (d
 A survivor listed in :data:`EQUIVALENT` (its file, the comparison's text, why no output a user reads can
 change) is reported as *equivalent*; exit status 1 if any other survivor remains (or a run errs).
 
-    python benchmarks/boundary_flips.py                               # every mutant of the package
-    python benchmarks/boundary_flips.py --files nlhinf/analysis/report.py --json build/flips.json
-    python benchmarks/boundary_flips.py --resume                      # reuse the outcomes already recorded
-    python benchmarks/boundary_flips.py --list                        # the mutants, nothing run
+    python benchmarks/tools/boundary_flips.py                               # every mutant of the package
+    python benchmarks/tools/boundary_flips.py --files nlhinf/analysis/report.py --json build/flips.json
+    python benchmarks/tools/boundary_flips.py --resume                      # reuse the outcomes already recorded
+    python benchmarks/tools/boundary_flips.py --list                        # the mutants, nothing run
 
 ``--resume`` reuses a recorded *caught* or *timeout* (the suite only grows) and a recorded survivor whose
 covering tests and their files are unchanged; every other mutant runs again.
@@ -50,7 +50,7 @@ import xml.etree.ElementTree as ET
 from collections import Counter, defaultdict
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # benchmarks/tools/ -> the checkout
 CACHE = ROOT / "build" / "boundary_flips"
 PYTEST = [sys.executable, "-m", "pytest", "-m", "not slow", "-p", "no:cacheprovider"]
 
@@ -619,7 +619,7 @@ def evaluate(mutant: Mutant, cov: dict, state: dict, args: argparse.Namespace) -
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     """The command line."""
-    parser = argparse.ArgumentParser(prog="benchmarks/boundary_flips.py", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="benchmarks/tools/boundary_flips.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--files", nargs="+", metavar="PATH", help="modules to mutate (all of nlhinf/)")
     parser.add_argument("--json", type=Path, metavar="PATH", help="write the outcomes as JSON here")
     parser.add_argument("--resume", action="store_true", help="reuse the outcomes recorded for this package")

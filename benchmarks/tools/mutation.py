@@ -11,8 +11,8 @@ The last block (issue 31) flips rules at their edges; an entry is kept only if
 it changes an output a user reads, which its comment names. Exit status 1 if
 any survives.
 
-    python benchmarks/mutation.py            # all of them
-    python benchmarks/mutation.py 3 7        # by number
+    python benchmarks/tools/mutation.py            # all of them
+    python benchmarks/tools/mutation.py 3 7        # by number
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # benchmarks/tools/ -> the checkout
 
 #: (what the bug is, file, text, replacement, tests that must catch it: pytest arguments, files or node ids)
 MUTATIONS = [
@@ -989,7 +989,8 @@ def run(number: int) -> tuple[bool, float, str]:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(
-        prog="benchmarks/mutation.py", description="Apply each mutation to a copy of the tree; a test must catch it."
+        prog="benchmarks/tools/mutation.py",
+        description="Apply each mutation to a copy of the tree; a test must catch it.",
     )
     parser.add_argument("numbers", nargs="*", type=int, help=f"mutations to apply, 1 to {len(MUTATIONS)} (all)")
     args = parser.parse_args(argv)
