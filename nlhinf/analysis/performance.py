@@ -31,10 +31,13 @@ __all__ = [
 ]
 
 #: The speed targets: issue 22's efficiency of the recorded sweep and ``make bench``'s wall seconds on two
-#: cores, and issue 33's linear PID throughput over each Drake reference row (Drake's fastest, Drake at equal
-#: accuracy), batched per core and one run at a time, and the RNL PID's cost per run-period on a 6-joint arm over
-#: the 2-link's (at most).
-TARGETS = {"efficiency": 0.8, "bench_s": 120.0, "drake_batched": 3.0, "drake_single": 1.5, "kernels_ratio": 3.0}
+#: cores; issue 33's ``make bench`` wall over its floor (at most), its linear PID throughput over each Drake
+#: reference row (Drake's fastest, Drake at equal accuracy), batched per core and one run at a time, and the
+#: RNL PID's cost per run-period on a 6-joint arm over the 2-link's (at most).
+TARGETS = {
+    "efficiency": 0.8, "bench_s": 120.0, "bench_over_floor": 1.3, "drake_batched": 3.0, "drake_single": 1.5,
+    "kernels_ratio": 3.0,
+}  # fmt: skip
 
 
 def _verdict(met: bool) -> str:
@@ -212,10 +215,15 @@ def _bench_verdict(floor: dict, bench: dict | None) -> str:
         f"{_measured(bench)}\n\n`make bench`: {bench['wall_s']:.1f} s wall ({bench['cpu_s']:.1f} s CPU; the sweep"
         f" {bench['sweep_wall_s']:.1f} s of it), target ≤ {target:g} s: {_verdict(ok)}; {limit}."
     )
-    if ok or stop:
-        return head + ("" if ok else stop)
+    ratio, most = bench["wall_s"] / f, TARGETS["bench_over_floor"]
+    over = f" Over its floor: {ratio:.2f}×, target ≤ {most:g}× (issue 33): {_verdict(ratio <= most)}"
+    if ratio <= most:
+        return head + stop + over + "."
     excess = bench["wall_s"] - f
-    return head + f" The {excess:.1f} s above the floor are the bench's other parts (*Where a sweep's time goes*)."
+    return (
+        head + stop + over + f"; the {excess:.1f} s above the floor are the bench's other parts (their shares"
+        " measured in *Where a sweep's time goes*)."
+    )
 
 
 def _bench_block(data: dict) -> str:

@@ -263,7 +263,16 @@ def test_a_ceiling_just_below_the_target_is_not_called_the_floor_and_the_report_
     [
         (None, "is not measured in benchmarks/data/performance.json"),
         (100.0, "`make bench`: 100.0 s wall (230.0 s CPU; the sweep 90.0 s of it), target ≤ 120 s: **met**"),
-        (130.0, "target ≤ 120 s: **not met**; its floor (bare plants + recordings) / cores is 100.0 s. The 30.0 s"),
+        (
+            130.0,
+            "target ≤ 120 s: **not met**; its floor (bare plants + recordings) / cores is 100.0 s. Over its floor:"
+            " 1.30×, target ≤ 1.3× (issue 33): **met**.",
+        ),
+        (
+            150.0,
+            "cores is 100.0 s. Over its floor: 1.50×, target ≤ 1.3× (issue 33): **not met**; the 50.0 s above the"
+            " floor are the bench's other parts (their shares measured in *Where a sweep's time goes*).",
+        ),
     ],
 )
 def test_make_bench_is_held_against_two_minutes_and_its_floor(bench_s, expect):
@@ -278,7 +287,9 @@ def test_a_bench_floor_above_the_target_is_what_stops_it(bench_s):
     data = performance(bench_s=bench_s)
     data["parts"]["floor"]["all"]["bare_cpu_s"] = 250.0  # (250 + 50) / 2 = 150 s > 120 s
     text = performance_block("bench", data)
-    assert text.endswith("cores is 150.0 s. The floor is above the target: it is what stops it.")
+    assert "cores is 150.0 s. The floor is above the target: it is what stops it." in text
+    # a bench of 160 s is 1.07x a floor of 150 s: within issue 33's 1.3x, though the floor misses two minutes
+    assert text.endswith("stops it.") if bench_s is None else text.endswith("1.07×, target ≤ 1.3× (issue 33): **met**.")
 
 
 def test_the_drake_table_sets_every_row_beside_both_drake_references_with_its_peaks():
@@ -382,6 +393,7 @@ def test_the_targets_are_issue_22s_and_the_drake_and_kernel_ones_issue_33s():
     assert TARGETS == {
         "efficiency": 0.8,
         "bench_s": 120.0,
+        "bench_over_floor": 1.3,
         "drake_batched": 3.0,
         "drake_single": 1.5,
         "kernels_ratio": 3.0,
@@ -560,13 +572,22 @@ def test_a_floor_or_bare_plant_of_exactly_the_target_is_not_what_stops_it(side):
 def test_a_bench_floor_of_exactly_the_target_is_not_what_stops_it(bench_s, side):
     """The floor is said to stop ``make bench`` only above its 120 s target: (190 + 50) / 2 cores is 120 s
     exactly, not above, whether the bench is not measured or missed its target (then the excess over the
-    floor is the bench's other parts); one float more of bare CPU is above."""
+    floor is within issue 33's 1.3x of it); one float more of bare CPU is above."""
     data = performance(bench_s=bench_s)
     data["parts"]["floor"]["all"]["bare_cpu_s"] = _step(190.0, side)
     text = performance_block("bench", data)
     assert ("The floor is above the target: it is what stops it." in text) == (side == 1)
     if bench_s is not None:
-        assert ("The 10.0 s above the floor are the bench's other parts" in text) == (side != 1)
+        assert "Over its floor: 1.08×, target ≤ 1.3× (issue 33): **met**." in text
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_a_bench_of_exactly_its_floors_target_meets_it(side):
+    """Issue 33: ``make bench`` within 1.3x its floor: 130 s over a floor of (150 + 50) / 2 = 100 s is 1.3 (the
+    double nearest 1.3, as the target's), and meets it; one float longer misses it and names the excess."""
+    text = performance_block("bench", performance(bench_s=_step(130.0, side)))
+    assert ("target ≤ 1.3× (issue 33): **met**." in text) == (side != 1)
+    assert ("target ≤ 1.3× (issue 33): **not met**; the 30.0 s above the floor are" in text) == (side == 1)
 
 
 def _kernels(**kw) -> str:
