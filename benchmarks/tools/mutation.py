@@ -953,6 +953,48 @@ MUTATIONS += [
 ]
 
 
+# The survivors of issue 31's fifth fresh set (25 one-line bugs written from nlhinf/ alone by a reviewer who had
+# read no test; 21 of 25 caught by make test at 8e6b288, before these tests): each changes what a user reads for
+# the input its comment names, and is caught by the test written for it.
+MUTATIONS += [
+    (
+        # check rm10_rule's boundary-layer table: seed 0's excess 10.020 -> 5.512, every peak |e| moves
+        "boundary layer adding the plant's Coulomb friction instead of subtracting it",
+        "nlhinf/design/boundary_layer.py",
+        "unmodelled = Nh[None] - N + tau_d[None] - fc[:, None, :] * np.sign(qd)[None]",
+        "unmodelled = Nh[None] - N + tau_d[None] + fc[:, None, :] * np.sign(qd)[None]",
+        [
+            "tests/design/test_boundary_layer.py::"
+            "test_the_reduced_models_unmodelled_acceleration_is_the_plants_own_friction_included"
+        ],
+    ),
+    (
+        # run two_link --controller pid: steady_state_error 2.58e-05 -> -1.21e-05 (a signed mean)
+        "steady-state error the mean of e instead of |e|",
+        "nlhinf/loop/metrics.py",
+        "    return np.abs(tape.e[mask]).mean(axis=0)",
+        "    return tape.e[mask].mean(axis=0)",
+        ["tests/loop/test_metrics.py::test_the_error_metrics_of_a_mirrored_error_are_the_same"],
+    ),
+    (
+        # import-robot of a URDF joint without <axis>: the arm turns about z instead of URDF's default x
+        "URDF joint's default axis read as MJCF's (0 0 1)",
+        "nlhinf/app/robot_import.py",
+        '3, "1 0 0", f"{where} axis")',
+        '3, "0 0 1", f"{where} axis")',
+        ["tests/app/test_robot_import.py::test_a_urdf_joint_without_its_axis_turns_about_x"],
+    ),
+    (
+        # a Ctrl-C while summary.json is written leaves .summary.json.PID.partial beside it
+        "atomic write cleaning up after an Exception only, not a Ctrl-C",
+        "nlhinf/atomic.py",
+        "    except BaseException:\n        tmp.unlink(missing_ok=True)",
+        "    except Exception:\n        tmp.unlink(missing_ok=True)",
+        ["tests/test_atomic.py"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):

@@ -787,3 +787,23 @@ def test_a_velocity_limit_of_zero_is_no_velocity_limit(tmp_path):
     (tmp_path / "arm.urdf").write_text(text)
     result = import_robot(str(tmp_path / "arm.urdf"), "varm", tmp_path / "out", rule=False)
     assert result.velocity_limits == (None, 5e-324, 2.0)
+
+
+@pytest.mark.parametrize("axis", ["", "<axis/>"])
+def test_a_urdf_joint_without_its_axis_turns_about_x(tmp_path, axis):
+    """The URDF's default axis is (1, 0, 0) (fresh set 5, p2: MJCF's default (0, 0, 1) read instead passed every
+    test, since every joint of the shipped and test URDFs names its axis). A joint with no ``<axis>``, or one
+    without ``xyz``, imports as turning about x in its frame; its gravity torque shows it: the link's centre of
+    mass 0.2 m off the joint along y under gravity -z weighs m g y = 2 * 9.81 * 0.2 N m about x, nothing about z."""
+    link = (
+        '<link name="a"><inertial><origin xyz="0 0.2 0"/><mass value="2"/>'
+        '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+    )
+    joint = f'<joint name="j" type="continuous"><parent link="base"/><child link="a"/>{axis}</joint>'
+    (tmp_path / "arm.urdf").write_text(_robot(link, joint))
+    result = import_robot(str(tmp_path / "arm.urdf"), "axis_arm", tmp_path / "out", rule=False)
+    model = mujoco.MjModel.from_xml_path(str(result.mjcf))
+    assert model.jnt_axis[0].tolist() == [1.0, 0.0, 0.0]
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert data.qfrc_bias[0] == pytest.approx(2 * 9.81 * 0.2, rel=1e-9)

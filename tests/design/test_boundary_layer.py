@@ -302,3 +302,32 @@ def test_the_fixed_point_is_its_lower_bound_where_g_is_zero_there(slope):
     else:
         assert xi[0] > 2.0 and g(xi[0]) <= 0.0 < g(float(np.nextafter(xi[0], 0.0)))
     assert x[0, 0] == pytest.approx(1.0 / (10.0 + xi[0]), rel=1e-15)
+
+
+@pytest.mark.parametrize("seed", [None, 0])
+def test_the_reduced_models_unmodelled_acceleration_is_the_plants_own_friction_included(seed):
+    """The reduced model's eta, at a grid point where every joint moves, is the acceleration error MuJoCo
+    itself gives the plant under the nominal computed torque ``Mh qdd_r + Nh`` and the disturbances (fresh
+    set 5, d1: Coulomb friction added instead of subtracted passed every test, since no test held eta to the
+    plant with friction). The RM-10 has friction on every joint; sliding, MuJoCo's friction constraint is
+    saturated at exactly the frictionloss, so the two agree to rounding (the nominal plant, and seed 0's)."""
+    import mujoco
+
+    from nlhinf.control.controllers import RNLPID
+    from nlhinf.control.frozen import frozen_terms
+    from nlhinf.design.boundary_layer import _disturbance_torques, _setup
+
+    sc, design = _design("rm10")
+    factors = {} if seed is None else draw_factors(sc.uncertainty.parameters, sc.uncertainty.fraction, seed)
+    setup = _setup(sc, design, [factors], RNLPID)
+    q, qd, qdd = sc.reference.sample(setup.t)
+    i = int(np.argmax(np.abs(qd).min(axis=1)))  # every joint sliding
+    assert np.abs(qd[i]).min() > 0.5
+    terms = frozen_terms(sc.nominal_model(), design, q[i : i + 1], qd[i : i + 1])
+    model = sc.plant_from_factors(factors).model
+    data = mujoco.MjData(model)
+    data.qpos[:], data.qvel[:] = q[i], qd[i]
+    data.qfrc_applied[:] = terms.M[0] @ qdd[i] + terms.N[0] + _disturbance_torques(sc, setup.t)[i]
+    mujoco.mj_forward(model, data)
+    assert np.abs(data.qfrc_constraint).tolist() == model.dof_frictionloss.tolist()  # saturated: exactly fc
+    np.testing.assert_allclose(setup.eta[0, i], data.qacc - qdd[i], rtol=1e-9, atol=1e-9)

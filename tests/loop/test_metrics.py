@@ -68,6 +68,25 @@ def test_metrics_equal_their_definitions_on_a_known_tape():
     assert m["peak_integral_error"]["b"] == pytest.approx(1e-6 * 1999 * 2000 / 2 * 1e-3, rel=1e-12)
 
 
+#: The metrics of the tracking error: each of |e| (or e squared), so an error and its mirror give the same.
+ERROR_METRICS = ("peak_error", "peak_error_after_disturbance", "rms_error", "steady_state_error",
+                 "peak_integral_error")  # fmt: skip
+
+
+def test_the_error_metrics_of_a_mirrored_error_are_the_same():
+    """A run below its reference reads as far off as one above it (fresh set 5, l3: a steady-state error
+    that averaged the signed e gave 0 for an error swinging about zero). Joint 0 swings +-0.002 rad in the
+    steady window, sample by sample; the mirrored tape (q -> -q, e -> -e) gives every error metric the same."""
+    tape = known_tape()
+    tape.q[1500:, 0] = np.where(np.arange(500) % 2 == 0, 0.002, -0.002)
+    mirrored = dataclasses.replace(tape, q=-tape.q)
+    m, mm = compute_metrics(tape).values, compute_metrics(mirrored).values
+    assert m["steady_state_error"]["a"] == pytest.approx(0.002, rel=1e-12)  # mean |e|, not the mean e of 0
+    assert mm["steady_state_error"]["b"] == pytest.approx(np.mean(np.arange(1500, 2000) * 1e-6), rel=1e-12)
+    for name in ERROR_METRICS:
+        assert mm[name] == pytest.approx(m[name], rel=1e-12), name
+
+
 def test_a_tape_without_disturbances_has_no_after_disturbance_peak():
     m = compute_metrics(dataclasses.replace(known_tape(), disturbance_start=None))
     assert m.values["peak_error_after_disturbance"] == {"a": None, "b": None}  # NaN, as JSON writes it
