@@ -469,3 +469,26 @@ def test_the_error_plot_is_drawn_only_where_two_controllers_traces_can_be_compar
     text = bench_report(one, header="", out=tmp_path)
     assert drawn == ([] if kept == 1 else [traced])
     assert ("![tracking error, two_link_paper](two_link_paper-errors.png)" in text) == (kept > 1)
+
+
+@pytest.mark.parametrize(
+    ("seeds", "drawn"), [([[0.5, 0.8], [math.nan, math.nan]], True), ([[math.nan] * 2] * 2, False)]
+)
+def test_the_ratios_figure_keeps_a_pair_with_one_finished_seed_and_drops_one_with_none(seeds, drawn):
+    """A pair of controllers is drawn in the ratios figure when any seed has a finite ratio (fresh set 6, A2:
+    keeping only pairs finite on every seed dropped the whole pair from the figure once a single run diverged,
+    and every tested report's runs all finished); a pair with no finite ratio is left out, and with none left
+    no figure is drawn."""
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from nlhinf.analysis.compare import ratio_pairs
+    from nlhinf.analysis.report import _scenario_figures
+
+    sc = load_scenario("two_link")
+    comp = SimpleNamespace(ratio=lambda a, b: np.array(seeds))
+    figures = _scenario_figures(SimpleNamespace(rows=[]), "two_link", sc, comp, (), Path("/nonexistent"))
+    ratios = [args[0] for alt, _, args in figures if alt.startswith("peak-error ratios")]
+    assert len(ratios) == drawn
+    if drawn:
+        assert len(ratios[0]) == len(ratio_pairs())  # every pair, each with its one finished seed

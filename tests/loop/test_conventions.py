@@ -53,6 +53,22 @@ def test_torque_noise_is_added_after_the_delay_and_the_lag_on_a_stream_of_its_ow
     assert np.array_equal(plain.pos_noise, s.pos_noise)  # the position noise's stream is untouched
 
 
+def test_torque_noise_without_a_lag_leaves_the_command_tape_as_it_is():
+    """Without a lag the motors' torque of sample k is the command of sample k - delay plus sample k's noise,
+    and the commands themselves stay as the controller wrote them (fresh set 6, L1: the motors' torque taken
+    as a view of the command tape wrote each sample's noise into the commands, which the tape records as
+    ``tau`` and the delay line reads again: every tested noise ran with a lag, whose path copies)."""
+    sigma = 0.3
+    s = Sensing(Realism(delay=1, torque_noise=sigma), [7], 4, 2, TS, (1.0, 1.0))
+    tau = np.array([[[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]]])
+    written = tau.copy()
+    out = [s.actuate(k, tau)[0].copy() for k in range(4)]
+    noise = np.random.default_rng(np.random.SeedSequence([7, 0x5EED], spawn_key=(1,))).normal(0.0, sigma, (4, 2))
+    assert np.array_equal(tau, written)
+    for k in range(4):
+        assert out[k] == pytest.approx(tau[0, max(0, k - 1)] + noise[k], rel=1e-12)
+
+
 def test_q_max_is_sampled_at_the_control_instants_a_little_below_the_closed_form():
     """The quintic rest-to-rest move of pi/4 on both joints in T = 2 s peaks at ||qdd|| = sqrt(2) (pi/4)
     10/(sqrt(3) T^2) = 1.6031873 rad/s^2; compute_bounds samples it at 1 kHz on two_link (8.8e-7 below) and at

@@ -86,6 +86,20 @@ def test_samples_read_back_exactly_at_1khz_with_schemas_and_metadata(mcap_file, 
     assert json.loads(meta[METADATA_NAME]["plant_parameters"]) == tape.plant_parameters
 
 
+def test_each_stamp_is_its_samples_time_to_the_nearest_nanosecond(tape, two_link, tmp_path):
+    """At 300 Hz a sample's time is no whole number of nanoseconds (k 3333333.33 ns): each message's log time is
+    the nearest one, never a truncation a nanosecond early (fresh set 6, S3: the 1 kHz and 50 kHz recordings'
+    times fall on whole nanoseconds, where a cut and a rounding agree)."""
+    t = np.arange(len(tape.t)) / 300.0
+    slow = dataclasses.replace(tape, t=t, control_rate=300.0)
+    write_mcap(tmp_path / "run.mcap", slow, two_link.robot, {"scenario": "two_link", "seed": 2})
+    msgs, _ = read_all(tmp_path / "run.mcap")
+    stamps = np.array([log_time for _, log_time, _ in msgs["/joint_states"]])
+    assert len(stamps) == len(t)
+    np.testing.assert_array_equal(stamps, np.round(t * 1e9).astype(np.int64))
+    assert np.abs(stamps - t * 1e9).max() <= 0.5 and (stamps > t * 1e9).any()  # some rounded up: not a cut
+
+
 def test_summary_numbers_match_the_mcap_contents(mcap_file, tape):
     msgs, _ = read_all(mcap_file)
     e = np.array([m[2].position for m in msgs["/tracking_error"]])
