@@ -753,3 +753,26 @@ def test_a_files_numbers_weights_and_axes_at_their_edges(tmp_path, old, new, fra
     with pytest.raises(ScenarioError) as info:
         load_text(tmp_path, text)
     assert str(info.value).startswith(fragment) and "\n" not in str(info.value), str(info.value)
+
+
+def test_a_derived_file_names_and_describes_itself_not_as_its_base(tmp_path):
+    """A derived file without a name or description is its own file's stem with no description, not its base's
+    (fresh set 6, P3: keeping the base's name gave the derived scenario its base's name in every table and
+    results folder; no tested base named itself)."""
+    (tmp_path / "a.toml").write_text('name = "the_base"\ndescription = "the base arm"\n' + GOOD)
+    derived = load_text(tmp_path, 'base = "a.toml"\n[robust]\nepsilon = 0.5\n', "b.toml")
+    assert (derived.name, derived.description) == ("b", "")
+    assert derived.base_changes == ("robust",)
+    assert load_scenario(tmp_path / "a.toml").name == "the_base"
+
+
+def test_the_bound_box_spans_the_randomised_parameters_unless_it_names_its_own(tmp_path):
+    """Without ``bound_parameters`` the bounds are computed over the parameters the plant randomises, not all
+    of the robot's (fresh set 6, P2: a default of all widened the box, and the RNL PID's bounds, of every
+    scenario that randomises a subset; every tested file named both or neither)."""
+    body = GOOD.replace('bound_parameters = ["m1", "m2", "I1", "I2"]\n', "")
+    assert "bound_parameters" not in body
+    some = load_text(tmp_path, body + 'parameters = ["m1", "I2"]\n')
+    assert some.uncertainty.parameters == ("m1", "I2") and some.uncertainty.bound_parameters == ("m1", "I2")
+    named = load_text(tmp_path, body + 'parameters = ["m1", "I2"]\nbound_parameters = ["m2"]\n', "n.toml")
+    assert named.uncertainty.bound_parameters == ("m2",)
