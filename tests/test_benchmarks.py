@@ -16,7 +16,7 @@ def test_every_mutation_applies_to_exactly_one_place():
         if (ROOT / rel).read_text().count(old) != 1
     ]
     assert not stale, "\n".join(stale)
-    # a dropped entry is a decision, not an accident (issue 31 added 38, 4, 6, 7, then 4; issue 33 4)
-    assert len(mutation.MUTATIONS) == 112
+    # a dropped entry is a decision, not an accident (issue 31 added 38, 4, 6, 7, 4, then 6; issue 33 4)
+    assert len(mutation.MUTATIONS) == 118
     # the package is mutated, never the test oracle (tests/reference) the core is checked against
     assert all(rel.startswith("nlhinf/") for _, rel, _, _, _ in mutation.MUTATIONS)

@@ -995,6 +995,63 @@ MUTATIONS += [
 ]
 
 
+# The survivors of issue 31's sixth fresh set (20 one-line bugs by another reviewer who had read no test; 14 of 20
+# caught by make test at 018014b, before these tests), each caught by the test written for it.
+MUTATIONS += [
+    (
+        # a run of 1.001 s at 1 kHz ends a period early (1000.9999999999999 periods cut to 1000)
+        "a run's periods cut instead of rounded",
+        "nlhinf/model/scenario.py",
+        "        return int(round(self.duration * self.control_rate))",
+        "        return int(self.duration * self.control_rate)",
+        ["tests/model/test_scenario.py"],
+    ),
+    (
+        # torque noise without a lag: the recorded command tau carries the noise, the delay line reads it again
+        "the motors' torque a view of the command tape (no lag)",
+        "nlhinf/loop/parts.py",
+        "            out = u.copy()",
+        "            out = u",
+        ["tests/loop/test_conventions.py::test_torque_noise_without_a_lag_leaves_the_command_tape_as_it_is"],
+    ),
+    (
+        # a 300 Hz recording's stamps a nanosecond early on a third of its samples
+        "recording stamps cut to the nanosecond instead of rounded",
+        "nlhinf/sweep/recording.py",
+        "    stamps = np.round(tape.t * 1e9).astype(np.int64)[rows]",
+        "    stamps = (tape.t * 1e9).astype(np.int64)[rows]",
+        ["tests/sweep/test_recording.py::test_each_stamp_is_its_samples_time_to_the_nearest_nanosecond"],
+    ),
+    (
+        # report.md's ratios figure loses every pair with one diverged seed
+        "the ratios figure keeping only pairs finite on every seed",
+        "nlhinf/analysis/report.py",
+        "    ratios = {k: v for k, v in ratios.items() if np.isfinite(v).any()}",
+        "    ratios = {k: v for k, v in ratios.items() if np.isfinite(v).all()}",
+        [
+            "tests/analysis/test_report.py::"
+            "test_the_ratios_figure_keeps_a_pair_with_one_finished_seed_and_drops_one_with_none"
+        ],
+    ),
+    (
+        # a scenario randomising a subset of parameters gets bounds over all of them (another RNL PID design)
+        "the bound box over all parameters by default, not the randomised ones",
+        "nlhinf/app/scenario_files.py",
+        'ut._get("bound_parameters", names), "uncertainty.bound_parameters")',
+        'ut._get("bound_parameters", "all"), "uncertainty.bound_parameters")',
+        ["tests/app/test_scenarios.py::test_the_bound_box_spans_the_randomised_parameters_unless_it_names_its_own"],
+    ),
+    (
+        # a derived file without a name takes its base's name in every table and folder
+        "a derived scenario keeping its base's name",
+        "nlhinf/app/scenario_files.py",
+        '    base = {k: v for k, v in base.items() if k not in ("name", "description")}',
+        '    base = {k: v for k, v in base.items() if k not in ("description",)}',
+        ["tests/app/test_scenarios.py::test_a_derived_file_names_and_describes_itself_not_as_its_base"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):
