@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..codec import fields_from_plain, from_plain
+from ..codec import fields_from_plain, from_plain, strict_json
 from ..control.registry import CONTROLLERS
 from ..design.stability import predict_seeds, refuse_slow_check
 from ..errors import ScenarioError
@@ -572,7 +572,6 @@ def write_profile(result: ProfileResult, scenario: Scenario, out: Path) -> list[
     import json
 
     from ..atomic import atomic_write_text
-    from ..codec import strict_json
 
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "robustness.json"]
