@@ -20,7 +20,10 @@ and keeps the others, so that they can be measured again on a quiet machine.
   the numpy path and the compiled kernels, the solve of eq. (28) alone and the kernels' first use;
 * bench (only when named, about as long as ``make bench``): the wall and CPU
   time of ``python -m nlhinf bench``, what ``make bench`` runs, into a temporary folder
-  (or ``--bench-out results``, which then serves as the bench's own results).
+  (or ``--bench-out results``, which then serves as the bench's own results);
+* work (only when named, about as long as the bench on two cores): ``sweep_profile.py`` of every scenario
+  with the bench's defaults, in two processes at once (each scenario's bench in one worker): the CPU of the
+  runs' physics, controllers and recordings, the floor above the bare physics that ``make bench`` is held to.
 
 ``python -m nlhinf docs --committed`` then rewrites the performance blocks
 of ``docs/performance.md`` from the file.
@@ -46,9 +49,9 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "data" / "performance.json"
 #: The efficiency's sweep (issue 22): its seeds and workers.
 EFFICIENCY_SEEDS, EFFICIENCY_WORKERS = 16, 2
-PARTS = ("profile", "recording", "efficiency", "floor", "drake", "kernels", "bench")
-#: What runs without ``--only``: every part but the bench itself.
-DEFAULT = PARTS[:-1]
+PARTS = ("profile", "recording", "efficiency", "floor", "drake", "kernels", "bench", "work")
+#: What runs without ``--only``: every part but the two as long as the bench (the bench, its work).
+DEFAULT = PARTS[:-2]
 
 
 def cpu_model() -> str:
@@ -172,6 +175,39 @@ def bench(tmp: Path, _args) -> dict:
         sweep_wall_s=summary["wall_s"],
         interrupted=summary["interrupted"],
     )
+
+
+def work(tmp: Path, _args) -> dict:
+    """``sweep_profile.py`` of every shipped scenario (every default of the bench), the scenarios dealt to two
+    processes that run at once, their figures merged: the CPU of each part of each scenario's bench."""
+    from nlhinf.app.scenario_files import available_scenarios
+
+    names = list(available_scenarios())
+    try:  # the floor measured before weighs each scenario, so that the two processes end together
+        weight = json.loads(_args.out.read_text())["parts"]["floor"]["scenarios"]
+    except (OSError, KeyError, json.JSONDecodeError):
+        weight = {}
+    halves: list[list[str]] = [[], []]
+    load = [0.0, 0.0]
+    for name in sorted(names, key=lambda n: -weight.get(n, {}).get("bare_cpu_s", 1.0)):
+        i = load.index(min(load))
+        halves[i].append(name)
+        load[i] += weight.get(name, {}).get("bare_cpu_s", 1.0)
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    outs = [tmp / f"work{i}.json" for i in range(2)]
+    argvs = [[sys.executable, str(ROOT / "benchmarks" / "sweep_profile.py"), *h, "--json", str(o)]
+             for h, o in zip(halves, outs)]  # fmt: skip
+    procs = [subprocess.Popen(a, cwd=ROOT, env=env, stdout=sys.stderr) for a in argvs]
+    codes = [p.wait() for p in procs]
+    for argv, code in zip(argvs, codes):
+        if code != 0:
+            raise subprocess.CalledProcessError(code, argv)
+    data = [json.loads(o.read_text()) for o in outs]
+    merged = dict(data[0], startup_cpu_s=min(d["startup_cpu_s"] for d in data))
+    for key in ("cpu_s", "run_periods", "physics_steps"):
+        merged[key] = {name: d[key][name] for d in data for name in d[key]}
+    command = "python benchmarks/sweep_profile.py (every scenario, dealt to two processes at once)"
+    return dict(command=command, **merged)
 
 
 def machine(python: str = sys.executable) -> dict:

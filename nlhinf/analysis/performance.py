@@ -201,7 +201,7 @@ def _bench_floor_s(floor: dict) -> float:
     return (floor["all"]["bare_cpu_s"] + floor["all"]["recording_cpu_s"]) / floor["machine"]["cores"]
 
 
-def _bench_verdict(floor: dict, bench: dict | None) -> str:
+def _bench_verdict(floor: dict, bench: dict | None, work: dict | None = None) -> str:
     target, f = TARGETS["bench_s"], _bench_floor_s(floor)
     limit = f"its floor (bare plants + recordings) / cores is {f:.1f} s"
     stop = " The floor is above the target: it is what stops it." if f > target else ""
@@ -219,10 +219,43 @@ def _bench_verdict(floor: dict, bench: dict | None) -> str:
     over = f" Over its floor: {ratio:.2f}×, target ≤ {most:g}× (issue 33): {_verdict(ratio <= most)}"
     if ratio <= most:
         return head + stop + over + "."
+    if work is not None:
+        return head + stop + over + ". " + _work_verdict(work, f, bench["wall_s"], floor["machine"]["cores"])
     excess = bench["wall_s"] - f
     return (
         head + stop + over + f"; the {excess:.1f} s above the floor are the bench's other parts (their shares"
         " measured in *Where a sweep's time goes*)."
+    )
+
+
+#: What a bench's runs must compute whatever the harness around them: the plants' steps, the laws' torques and
+#: the recordings (sweep_profile.py's parts of those names)
+WORK_PARTS = ("physics", "controllers", "recording")
+
+
+def _work_verdict(work: dict, f: float, wall: float, cores: int) -> str:
+    """The measured floor above the bare physics that a missed ``bench_over_floor`` is held against: the CPU of
+    the bench's own runs (:data:`WORK_PARTS`, the ``work`` part's profile of every scenario) over ``cores``, and
+    whether it alone is above the target's bound ``bench_over_floor`` × ``f`` (then it is what stops it)."""
+    cpu = {p: sum(r[p] for r in work["cpu_s"].values()) for p in WORK_PARTS}
+    rest = {p: sum(r[p] for r in work["cpu_s"].values()) for p in ("design", "speed", "robustness")}
+    rest["report and plots"] = sum(r["report"] + r["plots"] for r in work["cpu_s"].values())
+    w, bound = sum(cpu.values()) / cores, TARGETS["bench_over_floor"] * f
+    work_line = (
+        f"{_measured(work)} The runs' own work (each scenario's bench in one worker): physics {cpu['physics']:.1f},"
+        f" the controllers {cpu['controllers']:.1f} and the recordings {cpu['recording']:.1f} CPU s, over {cores}"
+        f" cores {w:.1f} s, {w / f:.2f}× the floor"
+    )
+    others = ", ".join(f"{k} {v:.1f}" for k, v in rest.items())
+    if w > bound:
+        return (
+            work_line + f", above the target's {bound:.1f} s: the measured floor that stops it is the runs' work, the"
+            f" controllers' arithmetic on top of the physics. The bench's {wall - w:.1f} s above that work are its"
+            f" other parts (CPU s: {others})."
+        )
+    return (
+        work_line + f", within the target's {bound:.1f} s: the gap is the bench's other {wall - w:.1f} s"
+        f" (CPU s: {others})."
     )
 
 
@@ -236,7 +269,7 @@ def _bench_block(data: dict) -> str:
         for name, r in [*floor["scenarios"].items(), ("all", floor["all"])]
     )  # fmt: skip
     table = Table(columns, rows).markdown()
-    return f"{_measured(floor)}\n\n{table}\n\n" + _bench_verdict(floor, data.get("bench"))
+    return f"{_measured(floor)}\n\n{table}\n\n" + _bench_verdict(floor, data.get("bench"), data.get("work"))
 
 
 def _drake_references(part: dict) -> list[tuple[str, dict]]:

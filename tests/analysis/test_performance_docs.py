@@ -433,7 +433,8 @@ def test_the_driver_refuses_an_unknown_part_in_one_line(capsys):
     assert exit_.value.code == 2
     err = capsys.readouterr().err
     assert (
-        err == "performance: unknown part nope; parts: profile, recording, efficiency, floor, drake, kernels, bench\n"
+        err
+        == "performance: unknown part nope; parts: profile, recording, efficiency, floor, drake, kernels, bench, work\n"
     )
 
 
@@ -672,3 +673,89 @@ def test_a_kernels_part_without_a_six_joint_row_says_the_ratio_is_not_measured()
     data = {"parts": {"kernels": kernels_part()}}
     data["parts"]["kernels"]["rows"] = [r for r in data["parts"]["kernels"]["rows"] if r["n"] != 6]
     assert "ratio is not measured (no RNL PID row of 6 or 2 joints at batch 1)." in performance_block("kernels", data)
+
+
+def _with_work(data: dict, **cpu: float) -> dict:
+    """``data`` with a ``work`` part: the runs of two scenarios profiled, their CPU per part split between them."""
+    half = {k: v / 2 for k, v in cpu.items()}
+    rows = {"two_link": _profile_cpu(**half), "rm10": _profile_cpu(**half)}
+    data["parts"]["work"] = _part(
+        "python benchmarks/sweep_profile.py", parts=PARTS, startup_cpu_s=0.5, cpu_s=rows, run_periods={}
+    )
+    return data
+
+
+WORK = dict(physics=150.0, controllers=100.0, recording=10.0, design=1.0, speed=2.0, robustness=3.0, report=4.0)
+
+
+def test_a_missed_bench_over_floor_is_held_against_the_runs_own_work():
+    """Issue 33: a ``make bench`` above 1.3x its floor names the measured floor above the physics, the runs' own
+    work (physics + controllers + recordings of every scenario's profile) over the cores: (150 + 100 + 10) / 2 =
+    130 s, 1.30x the floor of 100 s, the bound itself, so not above it; the gap is the bench's other 150 - 130 s,
+    with the CPU of the parts the profile names beside it (the report and its plots summed)."""
+    text = performance_block("bench", _with_work(performance(bench_s=150.0), **WORK, plots=2.0))
+    assert "Over its floor: 1.50×, target ≤ 1.3× (issue 33): **not met**. Measured by `python benchmarks/sweep" in text
+    assert (
+        "The runs' own work (each scenario's bench in one worker): physics 150.0, the controllers 100.0 and the"
+        " recordings 10.0 CPU s, over 2 cores 130.0 s, 1.30× the floor, within the target's 130.0 s: the gap is"
+        " the bench's other 20.0 s (CPU s: design 1.0, speed 2.0, robustness 3.0, report and plots 6.0)." in text
+    )
+    assert "the bench's other parts (their shares" not in text  # the excess is measured, not left unnamed
+
+
+@pytest.mark.parametrize("side", [-1, 0, 1])
+def test_runs_work_of_exactly_the_bench_bound_is_not_what_stops_it(side):
+    """The runs' work stops ``make bench`` only above 1.3x the floor: 130 s of work over a floor of exactly 100 s
+    is at the bound (1.3 * 100.0 is 130.0 in floats), within it; the work one float of its total more is above,
+    and the controllers' arithmetic on the physics is then the floor named; one float less keeps it within. The
+    recordings carry the step, the last term of the sum."""
+    total = _step(260.0, side)
+    work = dict(WORK, recording=total - 250.0)  # 150 + 100 + this is ``total`` exactly
+    data = _with_work(performance(bench_s=150.0), **work)
+    w = sum(sum(r[p] for r in data["parts"]["work"]["cpu_s"].values()) for p in ("physics", "controllers", "recording"))
+    bound = TARGETS["bench_over_floor"] * ((150.0 + 50.0) / 2)  # as the page computes it: the floor, then the bound
+    assert bound == 130.0 and (w / 2 < bound, w / 2 == bound, w / 2 > bound)[side + 1]  # the case sits where it says
+    text = performance_block("bench", data)
+    stops = "the measured floor that stops it is the runs' work, the controllers' arithmetic on top of the physics."
+    assert (stops in text) == (side == 1)
+    assert ("130.0 s, 1.30× the floor, within the target's 130.0 s: the gap is the bench's other 20.0 s" in text) == (
+        side != 1
+    )
+    assert ("The bench's 20.0 s above that work are its other parts (CPU s: design 1.0," in text) == (side == 1)
+
+
+def test_a_bench_within_its_bound_does_not_name_the_runs_work():
+    """A bench within 1.3x its floor meets the target: the work part, measured or not, adds nothing to it."""
+    text = performance_block("bench", _with_work(performance(bench_s=130.0), **WORK))
+    assert text.endswith("Over its floor: 1.30×, target ≤ 1.3× (issue 33): **met**.")
+
+
+def test_the_work_part_deals_the_scenarios_to_two_processes_by_weight_and_merges_their_profiles(tmp_path, monkeypatch):
+    """performance.py's work part: the heaviest scenario first to the lighter process (the floor measured before
+    weighs them), both run at once, their profiles merged per scenario, the start-up the lesser."""
+    spec = importlib.util.spec_from_file_location("performance", ROOT / "benchmarks" / "performance.py")
+    driver = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(driver)
+    weights = {"a": 10.0, "b": 6.0, "c": 5.0, "d": 1.0}
+    out = tmp_path / "performance.json"
+    out.write_text(json.dumps({"parts": {"floor": {"scenarios": {k: {"bare_cpu_s": v} for k, v in weights.items()}}}}))
+    monkeypatch.setattr("nlhinf.app.scenario_files.available_scenarios", lambda: list("abcd"))
+    calls = []
+
+    class Fake:
+        def __init__(self, argv, **_kw):
+            names, target = argv[2:-2], Path(argv[-1])
+            calls.append(names)
+            rows = {n: {"total": weights[n]} for n in names}
+            steps = {n: 1 for n in names}
+            data = dict(seeds=None, startup_cpu_s=0.5 + len(calls), cpu_s=rows, run_periods=steps, physics_steps=steps)
+            target.write_text(json.dumps(data))
+
+        def wait(self):
+            return 0
+
+    monkeypatch.setattr(driver.subprocess, "Popen", Fake)
+    data = driver.work(tmp_path, type("Args", (), {"out": out})())
+    assert calls == [["a", "d"], ["b", "c"]]  # 10 | 6, then 5 to the 6, then 1 to the 10: 11 and 11
+    assert data["cpu_s"] == {n: {"total": w} for n, w in [("a", 10.0), ("d", 1.0), ("b", 6.0), ("c", 5.0)]}
+    assert data["startup_cpu_s"] == 1.5 and data["run_periods"] == dict.fromkeys("adbc", 1)
