@@ -237,9 +237,10 @@ def _work_verdict(work: dict, f: float, wall: float, cores: int) -> str:
     """The measured floor above the bare physics that a missed ``bench_over_floor`` is held against: the CPU of
     the bench's own runs (:data:`WORK_PARTS`, the ``work`` part's profile of every scenario) over ``cores``, and
     whether it alone is above the target's bound ``bench_over_floor`` × ``f`` (then it is what stops it)."""
-    cpu = {p: sum(r[p] for r in work["cpu_s"].values()) for p in WORK_PARTS}
-    rest = {p: sum(r[p] for r in work["cpu_s"].values()) for p in ("design", "speed", "robustness")}
-    rest["report and plots"] = sum(r["report"] + r["plots"] for r in work["cpu_s"].values())
+    rows = work["cpu_s"].values()  # a part the profile never entered (no profile, no recording) is not a key
+    cpu = {p: sum(r.get(p, 0.0) for r in rows) for p in WORK_PARTS}
+    rest = {p: sum(r.get(p, 0.0) for r in rows) for p in ("design", "speed", "robustness")}
+    rest["report and plots"] = sum(r.get("report", 0.0) + r.get("plots", 0.0) for r in rows)
     w, bound = sum(cpu.values()) / cores, TARGETS["bench_over_floor"] * f
     work_line = (
         f"{_measured(work)} The runs' own work (each scenario's bench in one worker): physics {cpu['physics']:.1f},"

@@ -679,6 +679,8 @@ def _with_work(data: dict, **cpu: float) -> dict:
     """``data`` with a ``work`` part: the runs of two scenarios profiled, their CPU per part split between them."""
     half = {k: v / 2 for k, v in cpu.items()}
     rows = {"two_link": _profile_cpu(**half), "rm10": _profile_cpu(**half)}
+    # sweep_profile.py keys only the parts a bench entered: a scenario without profiles has no "robustness"
+    rows["rm10_rule_exact"] = {"physics": 0.0, "controllers": 0.0, "other": 0.25, "total": 0.25}
     data["parts"]["work"] = _part(
         "python benchmarks/sweep_profile.py", parts=PARTS, startup_cpu_s=0.5, cpu_s=rows, run_periods={}
     )
@@ -712,7 +714,8 @@ def test_runs_work_of_exactly_the_bench_bound_is_not_what_stops_it(side):
     total = _step(260.0, side)
     work = dict(WORK, recording=total - 250.0)  # 150 + 100 + this is ``total`` exactly
     data = _with_work(performance(bench_s=150.0), **work)
-    w = sum(sum(r[p] for r in data["parts"]["work"]["cpu_s"].values()) for p in ("physics", "controllers", "recording"))
+    rows = data["parts"]["work"]["cpu_s"].values()
+    w = sum(sum(r.get(p, 0.0) for r in rows) for p in ("physics", "controllers", "recording"))
     bound = TARGETS["bench_over_floor"] * ((150.0 + 50.0) / 2)  # as the page computes it: the floor, then the bound
     assert bound == 130.0 and (w / 2 < bound, w / 2 == bound, w / 2 > bound)[side + 1]  # the case sits where it says
     text = performance_block("bench", data)
