@@ -23,6 +23,7 @@ import numpy as np
 from ..control.controllers import CONTROLLERS
 from ..errors import ClaimsError
 from ..model.data import CLAIMS_DIR, SCENARIO_DIR, toml_file
+from ..model.robots import number_text
 from ..model.scenario import Scenario
 from ..sweep.bench import Sweep
 from .compare import Comparison, from_sweep
@@ -191,11 +192,11 @@ def _rule(table: object, where: str) -> Rule:
     table, d = _only(table, tuple(f.name for f in dataclasses.fields(Rule)), where), Rule()
     margin = _number(table, "margin", where, d.margin)
     if not margin > 0:
-        raise ClaimsError(f"{where}: margin must be positive, not {margin:g}")
+        raise ClaimsError(f"{where}: margin must be positive, not {number_text(margin)}")
     level, target = _number(table, "level", where, d.level), _number(table, "power_target", where, d.power_target)
     for key, value in (("level", level), ("power_target", target)):
         if not 0.0 < value < 1.0:
-            raise ClaimsError(f"{where}: {key} must lie strictly between 0 and 1, not {value:g}")
+            raise ClaimsError(f"{where}: {key} must lie strictly between 0 and 1, not {number_text(value)}")
     least = min_seeds_for_level(level)
     min_seeds = _integer(table, "min_seeds", where, d.min_seeds)
     if min_seeds < least:
@@ -227,14 +228,16 @@ def _claim(row: object, where: str) -> Claim:
             raise ClaimsError(f"{where}: {key} must be one of {', '.join(CONTROLLERS)}, not {row[key]!r}")
     paper = _number(row, "paper", where)
     if kind == "ratio" and not paper > 0:
-        raise ClaimsError(f"{where}: paper must be a positive ratio (its band lies about it), not {paper:g}")
+        raise ClaimsError(f"{where}: paper must be a positive ratio (its band lies about it), not {number_text(paper)}")
     if kind == "fails" and not 0.0 <= paper <= 1.0:
-        raise ClaimsError(f"{where}: paper must be a fraction of runs in [0, 1], not {paper:g}")
+        raise ClaimsError(f"{where}: paper must be a fraction of runs in [0, 1], not {number_text(paper)}")
     if kind == "all_joints_below_one" and paper != 1.0:
-        raise ClaimsError(f"{where}: paper must be 1 (the ratio every joint's interval lies below), not {paper:g}")
+        raise ClaimsError(
+            f"{where}: paper must be 1 (the ratio every joint's interval lies below), not {number_text(paper)}"
+        )
     margin = _number(row, "margin", where) if "margin" in row else None
     if margin is not None and not margin > 0:
-        raise ClaimsError(f"{where}: margin must be positive, not {margin:g}")
+        raise ClaimsError(f"{where}: margin must be positive, not {number_text(margin)}")
     if row["expect"] not in _VERDICTS[kind]:
         raise ClaimsError(f"{where}: expect must be one of {', '.join(_VERDICTS[kind])}, not {row['expect']!r}")
     return Claim(**{**row, "paper": paper, "margin": margin})

@@ -30,6 +30,7 @@ from ..codec import fields_from_plain, from_plain, strict_json
 from ..control.registry import CONTROLLERS
 from ..design.stability import predict_seeds, refuse_slow_check
 from ..errors import ScenarioError
+from ..model.robots import number_text
 from ..model.scenario import (
     MAX_AXIS_LEVELS,
     MAX_CONTROL_RATE,
@@ -150,7 +151,7 @@ def _variant(scenario: Scenario, axis: str, level: float, index: int) -> Scenari
         return scenario.replace(name=name, uncertainty=dict(deviation_scale=float(level)))
     factor = float(level)
     if not 0 < factor < 2:
-        raise ScenarioError(f"--axis {axis}: factor {level:g} is not within (0, 2)")
+        raise ScenarioError(f"--axis {axis}: factor {number_text(level)} is not within (0, 2)")
     # one parameter at a time: the others nominal (nothing drawn), this one scaled
     return scenario.replace(name=name, uncertainty=dict(parameters=(), fixed_factors=((axis[6:], factor),)))
 

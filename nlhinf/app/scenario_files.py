@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import ModelError, ScenarioError, SynthesisError
 from ..model.data import SCENARIO_DIR, toml_file
 from ..model.plant import INTEGRATORS, Payload
-from ..model.robots import Robot, finite_float, load_robot, short_repr
+from ..model.robots import Robot, finite_float, load_robot, number_text, short_repr
 from ..model.scenario import (
     BOUND_NAMES,
     LAYER_VARIABLES,
@@ -110,9 +110,9 @@ class _Table:
             raise ScenarioError(f"{where} must be a finite number, not {short_repr(value)}")
         value = float(value)
         if positive and not value > 0:
-            raise ScenarioError(f"{where} must be positive, not {value:g}")
+            raise ScenarioError(f"{where} must be positive, not {number_text(value)}")
         if nonneg and value < 0:
-            raise ScenarioError(f"{where} must not be negative, not {value:g}")
+            raise ScenarioError(f"{where} must not be negative, not {number_text(value)}")
         if (lo is not None and value < lo) or (hi is not None and value > hi):
             bound = (
                 f"within [{lo:g}, {hi:g}]"
@@ -121,7 +121,7 @@ class _Table:
                 if lo is not None
                 else f"at most {hi:g}"
             )
-            raise ScenarioError(f"{where} must be {bound}, not {value:g}")
+            raise ScenarioError(f"{where} must be {bound}, not {number_text(value)}")
         return value
 
     def integer(self, key: str, default: Any = None, *, minimum: int = 1, maximum: int | None = None) -> int:
@@ -316,7 +316,9 @@ def _robust(rt: _Table, n: int) -> Robust:
         bounds = {k: bt.number(k, 0.0 if k == "gamma_d" else None, nonneg=True) for k in BOUND_NAMES}
         bt.finish()
         if not bounds["alpha"] < 1:
-            raise ScenarioError(f"robust.bounds.alpha must be below 1 (hypothesis 2), not {bounds['alpha']:g}")
+            raise ScenarioError(
+                f"robust.bounds.alpha must be below 1 (hypothesis 2), not {number_text(bounds['alpha'])}"
+            )
     rt.finish()
     return Robust(epsilon=epsilon, Phi=Phi, bounds=bounds, phi=phi, layer=layer)
 

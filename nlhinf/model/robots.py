@@ -29,7 +29,16 @@ import numpy as np
 from ..errors import ModelError
 from .data import MJCF_DIR, toml_file
 
-__all__ = ["Parameter", "Robot", "Target", "available_robots", "finite_float", "load_robot", "short_repr"]
+__all__ = [
+    "Parameter",
+    "Robot",
+    "Target",
+    "available_robots",
+    "finite_float",
+    "load_robot",
+    "number_text",
+    "short_repr",
+]
 
 
 _TARGET_RE = re.compile(
@@ -370,6 +379,17 @@ def finite_float(value: object) -> float | None:
     except OverflowError:
         return None
     return out if math.isfinite(out) else None
+
+
+def number_text(value: float) -> str:
+    """``value`` as ``:g`` writes it, unless that rounds it onto another number: then its shortest exact form.
+
+    A message that refuses one float past a bound must not print the bound (``at most 10000, not 10000``):
+    10000.000000000002 is written out, 0.2 and 1e+07 stay as ``:g`` has them; an integer is written whole."""
+    if isinstance(value, int):
+        return str(value)
+    text = f"{value:g}"
+    return text if float(text) == value else repr(float(value))
 
 
 def short_repr(value: object) -> str:

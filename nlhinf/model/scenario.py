@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import ScenarioError
 from .dynamics import NominalModel
 from .plant import Payload, PhysicsOptions, Plant, build_plant, draw_factors
-from .robots import Robot
+from .robots import Robot, number_text
 from .trajectories import Reference
 from .weights import Weights
 
@@ -224,9 +224,9 @@ def check_timing(timing: Timing) -> None:
     limits (:data:`MAX_STEPS`, :data:`MAX_PHYSICS_STEPS`)."""
     rate, duration, substeps = timing.control_rate, timing.duration, timing.physics_substeps
     if not (np.isfinite(rate) and 0 < rate <= MAX_CONTROL_RATE):
-        raise ScenarioError(f"control_rate must be within (0, {MAX_CONTROL_RATE:g}] Hz, not {rate:g}")
+        raise ScenarioError(f"control_rate must be within (0, {MAX_CONTROL_RATE:g}] Hz, not {number_text(rate)}")
     if not (np.isfinite(duration) and duration > 0):
-        raise ScenarioError(f"duration must be a positive number of seconds, not {duration:g}")
+        raise ScenarioError(f"duration must be a positive number of seconds, not {number_text(duration)}")
     if not (isinstance(substeps, int) and 1 <= substeps <= MAX_SUBSTEPS):
         raise ScenarioError(f"physics_substeps must be an integer within [1, {MAX_SUBSTEPS}], not {substeps!r}")
     steps = duration * rate
@@ -256,7 +256,7 @@ def validate(scenario: Scenario) -> None:
     for name, (lo, hi) in REALISM_RANGES.items():
         value = getattr(r, name)
         if not (lo <= value <= hi) or (name in REALISM_POSITIVE and not value > 0):
-            raise ScenarioError(f"realism.{name} must be within [{lo:g}, {hi:g}], not {value:g}")
+            raise ScenarioError(f"realism.{name} must be within [{lo:g}, {hi:g}], not {number_text(value)}")
     if r.velocity == "true" and r.velocity_cutoff:
         raise ScenarioError('realism.velocity_cutoff filters the difference: set realism.velocity = "difference"')
     u = scenario.uncertainty
@@ -267,7 +267,7 @@ def validate(scenario: Scenario) -> None:
         )
     for name, factor in u.fixed_factors:
         if not 0 < factor < 2:
-            raise ScenarioError(f"the factor {factor:g} on parameter {name} is not within (0, 2)")
+            raise ScenarioError(f"the factor {number_text(factor)} on parameter {name} is not within (0, 2)")
     _check_reference(scenario.reference, scenario.timing)
 
 

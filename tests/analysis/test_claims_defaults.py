@@ -104,19 +104,19 @@ ALL = RATIO.replace('kind = "ratio"', 'kind = "all_joints_below_one"').replace("
             f"{WHERE}: paper must be a positive ratio (its band lies about it), not 0",
         ),  # fmt: skip
         (RATIO, "paper = 0.35", f"paper = {TINY!r}", None),
-        # an every-joint figure is 1 exactly: one float either side refused
+        # an every-joint figure is 1 exactly: one float either side refused, written out (not "not 1")
         (ALL, "", "", None),
         (
             ALL,
             "paper = 1.0",
             f"paper = {math.nextafter(1.0, 2.0)!r}",
-            f"{WHERE}: paper must be 1 (the ratio every joint's interval lies below), not 1",
+            f"{WHERE}: paper must be 1 (the ratio every joint's interval lies below), not 1.0000000000000002",
         ),  # fmt: skip
         (
             ALL,
             "paper = 1.0",
             f"paper = {math.nextafter(1.0, 0.0)!r}",
-            f"{WHERE}: paper must be 1 (the ratio every joint's interval lies below), not 1",
+            f"{WHERE}: paper must be 1 (the ratio every joint's interval lies below), not 0.9999999999999999",
         ),  # fmt: skip
         # a claim's own margin > 0, and the rule's
         (RATIO, "den", f"margin = {TINY!r}\nden", None),

@@ -233,3 +233,22 @@ def test_a_value_in_a_message_is_cut_only_past_40_characters():
     for n in (37, 38):  # repr adds the two quotes
         assert short_repr("x" * n) == repr("x" * n) and len(short_repr("x" * n)) == n + 2
     assert short_repr("x" * 39) == "'" + "x" * 36 + "..."
+
+
+def test_a_number_in_a_message_is_never_rounded_onto_the_bound_it_breaks():
+    """number_text: ``:g`` where it reads back as the same float (0.2, 1e+07, the least negative float), the
+    shortest exact form where ``:g`` would round the number onto another (one float past 10000 read
+    "10000", so a refusal said "at most 10000, not 10000"), and an integer whole (10^9 + 1, not 1e+09)."""
+    import math
+
+    from nlhinf.model.robots import number_text
+
+    assert [number_text(x) for x in (0.2, 1e7, 0.0, -math.nextafter(0.0, 1.0))] == [
+        "0.2",
+        "1e+07",
+        "0",
+        "-4.94066e-324",
+    ]
+    assert number_text(math.nextafter(1e4, 2e4)) == "10000.000000000002"
+    assert number_text(math.nextafter(1.0, 0.0)) == "0.9999999999999999"
+    assert number_text(10**9 + 1) == "1000000001" and number_text(1001) == "1001"
