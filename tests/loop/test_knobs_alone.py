@@ -1,6 +1,6 @@
 """nlhinf.loop: each realism knob alone, every other at its neutral default, changes what it says and nothing else.
 
-A 30 ms linear-PID run of ``two_link`` on seed 0 with one knob on is set beside the plain run. A sensing knob
+A 30 ms ``pid`` run of ``two_link`` on seed 0 with one knob on is set beside the plain run. A sensing knob
 (position noise, encoder, differenced velocity) changes only what the controller reads: the motors get its
 commands as written. An actuation knob (delay, torque noise, lag, torque limits) changes only what the motors
 give the plant: the controller reads the true state. Neither moves the plant's draw, and both runs start from
