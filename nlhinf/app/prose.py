@@ -66,8 +66,9 @@ def _sci(x: float) -> str:
 
 
 def _change(r: float, what: str) -> str:
-    """``lowers WHAT by X %`` or ``raises WHAT by X %`` for a ratio ``r``."""
-    return f"{'lowers' if r < 1 else 'raises'} {what} by {100 * abs(1 - r):.0f} %"
+    """``lowers WHAT by X %`` or ``raises WHAT by X %`` for a ratio ``r`` (exactly 1: ``leaves WHAT unchanged``)."""
+    verb = "lowers" if r < 1 else "raises" if r > 1 else None
+    return f"{verb} {what} by {100 * abs(1 - r):.0f} %" if verb else f"leaves {what} unchanged"
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -253,8 +254,13 @@ def _two_link_slow_mode(bench: Any) -> str:
 def _two_link_nlpid_linear(bench: Any) -> str:
     rule, paper = (_ratio(bench, n, _NLPID, _PID)[0] for n in ("two_link", "two_link_paper"))
     rates = "both rates" if f"{rule:.2f}" == f"{paper:.2f}" else f"{_pct(abs(1 - paper))} at 50 kHz"
-    verb = "lower" if rule < 1 else "raise"
-    return f"{verb} the linear PID's peak error by {_pct(abs(1 - rule))} at joint 1 ({rates})"
+    verb = "lower" if rule < 1 else "raise" if rule > 1 else None
+    change = (
+        f"{verb} the linear PID's peak error by {_pct(abs(1 - rule))}"
+        if verb
+        else "leave the linear PID's peak error unchanged"
+    )
+    return f"{change} at joint 1 ({rates})"
 
 
 def _two_link_first_seeds(bench: Any) -> str:

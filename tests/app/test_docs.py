@@ -925,12 +925,12 @@ def test_make_studies_reruns_each_studys_own_command_and_writes_its_file(tmp_pat
     ("r", "said"),
     [
         (float(np.nextafter(1.0, 0.0)), "lowers the error by 0 %"),
-        (1.0, "raises the error by 0 %"),
+        (1.0, "leaves the error unchanged"),
         (1.5, "raises the error by 50 %"),
     ],
 )
-def test_a_ratio_of_one_reads_as_a_rise_of_0_percent(r, said):
-    """prose._change's r < 1: a ratio one float below 1 lowers, exactly 1 (no change) and above raise."""
+def test_a_ratio_of_one_reads_as_no_change(r, said):
+    """prose._change's r < 1 / r > 1: a ratio one float below 1 lowers, exactly 1 leaves it, above raises."""
     from nlhinf.app.prose import _change
 
     assert _change(r, "the error") == said
