@@ -121,9 +121,9 @@ def _rm10_rnlpid_helps(bench: Any) -> str:
         first = "; ".join(f"{_change(c, 'the ' + _joint(bench, 'rm10_rule', i))}" for i, c in enumerate(r[:3]))
     wrist = r[3:]
     if np.all(wrist < 1) or np.all(wrist > 1):
-        verb = "by" if np.all(wrist < 1) else "but raises it by"
+        verb = "and by" if np.all(wrist < 1) else "but raises it by"
         cut = 100 * np.abs(1 - wrist)
-        return f"{first}, and {verb} {_span(cut.min(), cut.max(), '.1f')} % at the wrist"
+        return f"{first}, {verb} {_span(cut.min(), cut.max(), '.1f')} % at the wrist"
     return (
         f"{first}, and at the wrist changes it by {_span(100 * (wrist.min() - 1), 100 * (wrist.max() - 1), '+.1f')} %"
     )
