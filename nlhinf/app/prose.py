@@ -281,8 +281,8 @@ def _two_link_paper_held(bench: Any) -> str:
 def _design_paper_holds(bench: Any) -> str:
     comp = from_sweep(bench.sweep, "two_link_paper")
     lost = [s for s in comp.seeds if comp.runs[(_RNLPID, s)].diverged]
-    said = ", ".join(map(str, lost[:-1])) + f" and {lost[-1]}" if len(lost) > 1 else "".join(map(str, lost))
-    return f"finishes {len(comp.seeds) - len(lost)} of {len(comp.seeds)} seeds at 50 kHz (seeds {said} diverge"
+    said = f"seeds {_seeds(lost)} diverge" if len(lost) > 1 else f"seed {lost[0]} diverges" if lost else "none diverges"
+    return f"finishes {len(comp.seeds) - len(lost)} of {len(comp.seeds)} seeds at 50 kHz ({said}"
 
 
 def _design_paper_cut(bench: Any) -> str:
