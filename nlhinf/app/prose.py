@@ -611,10 +611,11 @@ def _torque_rnlpid(bench: Any) -> str:
     common, _ = _saturating(s, t, lv)
     mine = [_get(t, "median_saturation", lv, _RNLPID)[i] for i in common]
     theirs = [_get(t, "median_saturation", lv, c)[i] for c in others for i in common]
+    saturating = "most" if min(mine) > max(theirs) else "least" if max(mine) < min(theirs) else "as much"
     return (
         f"{smallest} {s['joints'][j].replace('_', ' ')} integral at {first:g} but {how} at {lv:g} ({k} of {n}, the"
         f" others at most {most} of {n}), saturating"
-        f" {'most' if min(mine) > max(theirs) else 'as much'} ({_span(100 * min(mine), 100 * max(mine), '.0f')} %"
+        f" {saturating} ({_span(100 * min(mine), 100 * max(mine), '.0f')} %"
         f" of the periods against {_span(100 * min(theirs), 100 * max(theirs), '.0f')} %)"
     )
 
