@@ -721,8 +721,8 @@ def _exponent_arm(bench: Any, arm: str) -> str:
     if names[0] == names[-1]:
         return f"{head} ({names[0]}) peaks at about {said}"
     then = rows[-1]["peak_error"][CONTROLLERS[_NLPID].label][j0]
-    verb = "drops" if then < peak0 else "rises"
-    return f"{head} peaks at about {said}, while the {names[0]}'s peak {verb} to {then:.2g}"
+    verb = "drops to" if then < peak0 else "rises to" if then > peak0 else "stays at"
+    return f"{head} peaks at about {said}, while the {names[0]}'s peak {verb} {then:.2g}"
 
 
 def _exponent_runs(bench: Any) -> str:
