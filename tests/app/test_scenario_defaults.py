@@ -24,30 +24,13 @@ from nlhinf.model import scenario as sc_module
 from nlhinf.model.plant import Payload, draw_factors
 from nlhinf.model.weights import Weights
 
-#: A 2-link file with its required fields only (one disturbance, to read its fields' rows).
-MINIMAL = """robot = "two_link"
-duration = 0.2
-control_rate = 1000.0
-[reference]
-kind = "quintic"
-start = [0.0, 0.0]
-goal = [0.5, 0.5]
-duration = 2.0
-[[disturbances]]
-kind = "step_torque"
-joint = "elbow"
-torque = 1.0
-start = 0.1
-[weights]
-Q1 = 0.25
-Q2 = 1.0
-Q3 = 4.0
-R = 0.008281
-[robust]
-epsilon = 0.074
-[uncertainty]
-fraction = 0.2
-"""
+from .test_cli import GOOD
+
+#: A 2-link file with its required fields only (one disturbance, to read its fields' rows): test_cli's GOOD less
+#: the two fields it writes that have defaults.
+MINIMAL = (
+    GOOD.lstrip("\n").replace("physics_substeps = 2\n", "").replace('bound_parameters = ["m1", "m2", "I1", "I2"]\n', "")
+)
 #: An RM-10 file whose payload names only its mass and time (the 2-link card has no payload carrier).
 PAYLOAD = (
     MINIMAL.replace('"two_link"', '"rm10"')
