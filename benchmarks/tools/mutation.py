@@ -1052,6 +1052,185 @@ MUTATIONS += [
 ]
 
 
+# Issue 31's seventh fresh set: 26 one-line bugs written from nlhinf/ alone by two reviewers who had read no test
+# (20, then 6 in files the first did not reach); all 26 caught by make test at 372d4ab. The 21 not already listed
+# above (five repeat entries of this file: the quintic's T**2, the hold's Ts**2/2, the /tf quaternion order, the
+# stamps' rounding, diverged runs in a comparison) are kept here, each with the output its reviewer's demo showed
+# changing and the test that failed first.
+MUTATIONS += [
+    (
+        # F1: the NL PID's peak error on two_link seed 0 7.77e-3 -> 5.69e-3 rad (compiled path only)
+        "the compiled kernels' integral state sums the velocity error ed instead of the position error e",
+        "nlhinf/control/kernels.py",
+        "        x[i, 2 * n + j] += Ts * x[i, n + j]",
+        "        x[i, 2 * n + j] += Ts * x[i, j]",
+        ["tests/control/test_controllers.py::test_the_integral_enters_the_torque_one_period_late"],
+    ),
+    (
+        # F2: the RNL PID's peaks move (1.03e-3 -> 1.41e-3 rad, two_link seed 0): xi no longer covers gravity
+        "the RNL PID kernel's phi without its constant gamma_g term",
+        "nlhinf/control/kernels.py",
+        "        phi = g_v * (s * s) + g_d * s + g_g\n",
+        "        phi = g_v * (s * s) + g_d * s\n",
+        ["tests/control/test_controllers.py", "tests/loop/test_batch.py"],
+    ),
+    (
+        # F3: `check` prints M_bar 0.161 for 6.23 (the 2-link): the RNL PID's bound and its layer change
+        "M_bar >= sup ||M^-1|| is taken from the largest eigenvalue of M instead of the smallest",
+        "nlhinf/control/bounds.py",
+        "M_bar = max(M_bar, float((1.0 / np.linalg.eigvalsh(Ms).min(axis=-1)).max()))",
+        "M_bar = max(M_bar, float((1.0 / np.linalg.eigvalsh(Ms).max(axis=-1)).max()))",
+        ["tests/control/test_bounds.py"],
+    ),
+    (
+        # F4: `check`'s layer eigenvalue at x = 0: 0.999592 -> 0.999395
+        "RNLPID.layer_gain drops the layer scale c",
+        "nlhinf/control/controllers.py",
+        "return K + ((xi0 / design.epsilon) * design.layer_scale)[:, None, None] * P[:, :n, :]",
+        "return K + (xi0 / design.epsilon)[:, None, None] * P[:, :n, :]",
+        ["tests/design/test_stability.py::test_shipped_1khz_weights_and_epsilon_follow_the_rule"],
+    ),
+    (
+        # F5: summary.json's rms_error 2.13e-3 -> 0 (joint 1)
+        "rms_error averages over the joints",
+        "nlhinf/loop/metrics.py",
+        "return np.sqrt(np.mean(tape.e**2, axis=0)) if len(tape.t) else _nan(tape)",
+        "return np.sqrt(np.mean(tape.e**2, axis=1)) if len(tape.t) else _nan(tape)",
+        ["tests/sweep/test_recording.py::test_summary_numbers_match_the_mcap_contents"],
+    ),
+    (
+        # F6: the torque-variation column 68.8 -> 6.29e4, joint 2 NaN
+        "torque_variation differences the torque across joints",
+        "nlhinf/loop/metrics.py",
+        "return np.abs(np.diff(tape.tau, axis=0)).sum(axis=0) if len(tape.t) > 1 else _nan(tape)",
+        "return np.abs(np.diff(tape.tau)).sum(axis=0) if len(tape.t) > 1 else _nan(tape)",
+        ["tests/app/test_docs.py::test_docs_rewrites_the_blocks_of_every_page_and_nothing_around_them"],
+    ),
+    (
+        # F7: the differenced velocity is always 0: the peak error 7.5e-3 -> 0.25 rad
+        "Sensing keeps a view of the measurement buffer as the previous position",
+        "nlhinf/loop/parts.py",
+        "self._q_prev = qm.copy()",
+        "self._q_prev = qm",
+        ["tests/loop/test_sim.py::test_sensing_models_measure_what_they_say"],
+    ),
+    (
+        # F9: the RM-10's trapezoid drops to its start for one sample: peak error 6.2e-3 -> 0.30 rad
+        "the smoothed trapezoid's upper hold excludes its first instant",
+        "nlhinf/model/trajectories.py",
+        "up = (tp >= Tm) & (tp < Tm + Th)",
+        "up = (tp > Tm) & (tp < Tm + Th)",
+        ["tests/model/test_rm10.py::test_nl_pid_and_rnl_pid_stay_bounded_and_nl_pd_settles_worse"],
+    ),
+    (
+        # F11: `check --rule`: w_u 0.091 -> 0.09, R 0.008281 -> 0.0081
+        "the design rules round their R and epsilon to the nearest two digits instead of up",
+        "nlhinf/design/checked.py",
+        "return math.ceil(x / 10**e - 1e-9) * 10**e",
+        "return round(x / 10**e) * 10**e",
+        ["tests/app/test_docs.py::test_the_exponent_studys_file_is_what_its_script_writes"],
+    ),
+    (
+        # F12: a resumed bench reads no runs back from a mended journal ([0, 1] -> [])
+        "mending a torn journal cuts one byte too many",
+        "nlhinf/sweep/journal.py",
+        "start -= len(block) - cut - 1",
+        "start -= len(block) - cut",
+        ["tests/sweep/test_resume.py::test_a_torn_last_line_is_dropped_before_the_next_row_is_appended"],
+    ),
+    (
+        # F15: the CVaR 10 % column 0.0114 -> 0.0118
+        "CVaR's tail size truncates level * n instead of rounding it up",
+        "nlhinf/analysis/statistics.py",
+        "k = max(1, int(np.ceil(level * len(v))))",
+        "k = max(1, int(level * len(v)))",
+        ["tests/analysis/test_pinned_statistics.py::test_cvar_averages_the_ceiling_of_level_times_n_worst_values"],
+    ),
+    (
+        # F16: the median intervals' upper ends one rank low
+        "the median's order-statistic interval takes x_(n-k) instead of x_(n-k+1) for its upper end",
+        "nlhinf/analysis/statistics.py",
+        "float(v[k - 1]), float(v[n - k]), coverage, n, k)",
+        "float(v[k - 1]), float(v[n - k - 1]), coverage, n, k)",
+        ["tests/analysis/test_statistics.py::test_median_interval_leaves_out_nans_and_reads_the_ranks"],
+    ),
+    (
+        # F18: a scenario without [robust] phi designs another RNL PID (peak 1.0284e-3 -> 1.0304e-3 rad)
+        "a scenario without [robust] phi gets phi on the velocity error ed instead of the documented default ",
+        "nlhinf/app/scenario_files.py",
+        'phi = rt.string("phi", "qd", choices=PHI_VELOCITIES)',
+        'phi = rt.string("phi", "ed", choices=PHI_VELOCITIES)',
+        [
+            "tests/app/test_scenario_defaults.py::test_a_file_that_leaves_a_field_out_reads_its_documented_default[Robust.phi]"
+        ],
+    ),
+    (
+        # F19: the panda card's runaway torque 43500 -> 44000 N m
+        "import-robot rounds the card's runaway torque to two significant digits instead of three",
+        "nlhinf/app/robot_import.py",
+        'return float(f"{500 * top:.3g}"), f"500 times',
+        'return float(f"{500 * top:.2g}"), f"500 times',
+        ["tests/app/test_robot_import.py::test_a_shipped_arm_is_what_import_robot_writes_from_its_carried_urdf[panda]"],
+    ),
+    (
+        # F20: `--rate 0` ends in a ZeroDivisionError traceback, exit 1, instead of one line and exit 2
+        "--rate accepts 0 Hz",
+        "nlhinf/app/cli.py",
+        "if not (math.isfinite(value) and 0 < value <= 1e7):",
+        "if not (math.isfinite(value) and 0 <= value <= 1e7):",
+        ["tests/app/test_cli.py::test_the_option_ranges_hold_their_ends_and_refuse_one_step_beyond"],
+    ),
+    (
+        # G1: `check arm_ur5` finds 6 joints that cannot hold the arm (0 without the bug)
+        "the physics sanity check measures the distance below the lower torque limit as G - lo instead of lo ",
+        "nlhinf/design/sanity.py",
+        "excess = np.maximum(G - hi, lo - G)",
+        "excess = np.maximum(G - hi, G - lo)",
+        ["tests/app/test_cli.py::test_check_prints_a_finding_where_the_motors_cannot_hold_the_arm"],
+    ),
+    (
+        # G2: the rate axis walked from its lowest level: every controller tolerates 'none'
+        "the robustness summary walks the control-rate axis in the wrong order",
+        "nlhinf/analysis/robustness.py",
+        "return sorted(others, reverse=axis in _DESCENDING)",
+        "return sorted(others, reverse=axis in REALISM_DESCENDING)",
+        ["tests/analysis/test_robustness.py::test_the_tolerated_level_walks_outwards_from_the_plain_scenario"],
+    ),
+    (
+        # G3: converge announces 72 runs for 80
+        "the converge plan counts the runs of the candidates only",
+        "nlhinf/sweep/converge.py",
+        "runs = runs_per_setting * len(settings)",
+        "runs = runs_per_setting * len(candidates)",
+        ["tests/sweep/test_converge.py::test_converge_announces_its_runs_and_force_evaluations_before_any_work"],
+    ),
+    (
+        # G4: DIVERGED at 1.4190 s for 1.4180 s, the peak above max_error kept
+        "a run ended by the tracking-error check keeps the offending sample: its length",
+        "nlhinf/loop/batch.py",
+        "self._end(i, k, why, state_joint(q[i], qd[i], self.q_r[k]))",
+        "self._end(i, k + 1, why, state_joint(q[i], qd[i], self.q_r[k]))",
+        ["tests/loop/test_batch.py::test_runs_that_end_leave_the_batch_with_the_reference_sample_and_reason"],
+    ),
+    (
+        # G5: the NL PD designed with the integral weight: its peaks are the NL PID's
+        "Weights.without_integral keeps Q3",
+        "nlhinf/model/weights.py",
+        "return replace(self, Q3=z, Q13=z, Q23=z, S3=z)",
+        "return replace(self, Q13=z, Q23=z, S3=z)",
+        ["tests/control/test_synthesis.py::test_weights_without_integral_give_nl_pd"],
+    ),
+    (
+        # G6: the win rates 1/15 -> 0/14 where one NL PID run diverged
+        "the win-rate table skips every seed where either controller diverged",
+        "nlhinf/analysis/tables.py",
+        "(b, s) not in comp.runs or (np.isnan(x) and np.isnan(y))",
+        "(b, s) not in comp.runs or (np.isnan(x) or np.isnan(y))",
+        ["tests/analysis/test_report.py::test_worst_cases_and_win_rates_count_divergence_as_failure_and_loss"],
+    ),
+]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "results", "__pycache__", ".pytest_cache", "*.mcap", "*.rrd")
     for name in ("nlhinf", "mjcf", "benchmarks", "tests"):
@@ -1081,7 +1260,9 @@ def run(number: int) -> tuple[bool, float, str]:
             capture_output=True,
             text=True,
         )
-        caught = proc.returncode != 0
+        # only failing tests catch a mutant: pytest's usage error (4) or "no tests ran" (5), e.g. a stale node id,
+        # would read as a catch
+        caught = proc.returncode in (1, 2)
         last = proc.stdout.strip().splitlines()[-1] if proc.stdout.strip() else proc.stderr.strip()[-200:]
         return caught, time.monotonic() - t0, last
 
