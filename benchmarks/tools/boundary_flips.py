@@ -234,6 +234,30 @@ EQUIVALENT: list[tuple[str, str, str]] = [
         " only the sign of a zero qdd differs, which v = qdd_r - K x and every metric (|e|, e^2, |tau|) read"
         " as equal",
     ),
+    *(
+        (
+            "nlhinf/loop/batch.py",
+            source,
+            "the batch loop's fast state check: a period it does not pass goes to _check_states, which ends a run"
+            " only where |error| > max_error, so a state exactly at the limit takes the slow path and the same"
+            " outcome (the test at the edge: tests/loop/test_batch.py's negative-error case)",
+        )
+        for source in ("max(e) <= max_error", "-min(e) <= max_error", "_max(np.abs(d, out=d), axis=None) <= max_error")
+    ),
+    *(
+        (
+            "nlhinf/loop/batch.py",
+            source,
+            "the batch loop's fast torque check: a period it does not pass goes to _check_torques, which ends a run"
+            " only where |tau| > max_torque (not peak <= max_torque), so a command exactly at the limit takes the"
+            " slow path and the same outcome",
+        )
+        for source in (
+            "max(t) <= max_torque",
+            "-min(t) <= max_torque",
+            "_max(np.abs(tau, out=self._abs), axis=None) <= max_torque",
+        )
+    ),
 ]
 
 OUTCOMES = ("caught", "timeout", "survivor", "equivalent", "uncovered", "error")
