@@ -177,22 +177,22 @@ def bench(tmp: Path, _args) -> dict:
     )
 
 
-def work(tmp: Path, _args) -> dict:
+def work(tmp: Path, args) -> dict:
     """``sweep_profile.py`` of every shipped scenario (every default of the bench), the scenarios dealt to two
     processes that run at once, their figures merged: the CPU of each part of each scenario's bench."""
     from nlhinf.app.scenario_files import available_scenarios
 
-    names = list(available_scenarios())
     try:  # the floor measured before weighs each scenario, so that the two processes end together
-        weight = json.loads(_args.out.read_text())["parts"]["floor"]["scenarios"]
+        floor = json.loads(args.out.read_text())["parts"]["floor"]["scenarios"]
     except (OSError, KeyError, json.JSONDecodeError):
-        weight = {}
+        floor = {}
+    weight = {name: floor.get(name, {}).get("bare_cpu_s", 1.0) for name in available_scenarios()}
     halves: list[list[str]] = [[], []]
     load = [0.0, 0.0]
-    for name in sorted(names, key=lambda n: -weight.get(n, {}).get("bare_cpu_s", 1.0)):
+    for name in sorted(weight, key=lambda n: -weight[n]):  # the heaviest first, each to the lighter process
         i = load.index(min(load))
         halves[i].append(name)
-        load[i] += weight.get(name, {}).get("bare_cpu_s", 1.0)
+        load[i] += weight[name]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     outs = [tmp / f"work{i}.json" for i in range(2)]
     argvs = [[sys.executable, str(ROOT / "benchmarks" / "sweep_profile.py"), *h, "--json", str(o)]
